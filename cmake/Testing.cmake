@@ -1,0 +1,21 @@
+# fp_add_unit_test(NAME src...): builds a test executable and registers every
+# TEST_CASE(name) found in its first source as its own CTest entry NAME.name
+# (the way Cyclone's CUnit.cmake registers each CU_Test).
+function(fp_add_unit_test name)
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES} ${PROJECT_SOURCE_DIR}/tests/harness.c)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(${name} PRIVATE ${T_LIBS})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 60)
+  endif()
+  list(GET T_SOURCES 0 first)
+  file(READ ${first} text)
+  string(REGEX MATCHALL "TEST_CASE\\(([a-z0-9_]+)\\)" cases "${text}")
+  foreach(c ${cases})
+    string(REGEX REPLACE "TEST_CASE\\(([a-z0-9_]+)\\)" "\\1" case "${c}")
+    add_test(NAME ${name}.${case} COMMAND ${name} ${case})
+    set_tests_properties(${name}.${case} PROPERTIES TIMEOUT ${T_TIMEOUT})
+  endforeach()
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${first})
+endfunction()

@@ -1,0 +1,22 @@
+# fp_common: what two or more processes need (geodesy, status codes, files,
+# configuration and mission loading, wind soundings).  No DDS here.
+set(FP_BUILTIN_FILES
+  ${PROJECT_SOURCE_DIR}/deploy/missions/change5-default.cfg
+  ${PROJECT_SOURCE_DIR}/deploy/missions/siziwang-dec-synthetic.wind)
+set(builtin_c ${CMAKE_CURRENT_BINARY_DIR}/builtin_files.c)
+string(REPLACE ";" "|" builtin_list "${FP_BUILTIN_FILES}")
+add_custom_command(
+  OUTPUT ${builtin_c}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${builtin_c} "-DFILES=${builtin_list}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake
+  DEPENDS ${FP_BUILTIN_FILES} ${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake
+  COMMENT "Embedding the default mission"
+  VERBATIM)
+
+add_library(fp_common STATIC
+  src/status.c src/geodesy.c src/fileutil.c src/cfg.c src/wind.c src/mission.c
+  ${builtin_c})
+target_include_directories(fp_common PUBLIC include)
+target_link_libraries(fp_common PUBLIC PkgConfig::LIBCONFIG ${MATH_LIBRARY})
+# The generated table's byte lists are not worth warning about.
+set_source_files_properties(${builtin_c} PROPERTIES COMPILE_OPTIONS "-Wno-overlength-strings")

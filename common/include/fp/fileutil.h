@@ -1,0 +1,23 @@
+/* Small file helpers: read a whole text file; write a file atomically
+ * (temporary name in the same directory, then rename, as Redis rdbSave). */
+#ifndef FP_FILEUTIL_H
+#define FP_FILEUTIL_H
+
+#include <stddef.h>
+
+#include "fp/status.h"
+
+/* Read `path` into a new NUL-terminated buffer (*text, caller frees).
+ * Fails for files larger than max_bytes or containing NUL bytes. */
+fp_status_t fp_read_text_file(const char *path, size_t max_bytes, char **text,
+                              fp_error_t *err);
+
+/* Write `len` bytes to `path` atomically: readers see the old file or the
+ * whole new one, never a part. */
+fp_status_t fp_write_file_atomic(const char *path, const char *data, size_t len,
+                                 fp_error_t *err);
+
+/* Directory part of a path into `dir` ("." when there is none). */
+void fp_dirname(const char *path, char *dir, size_t dirlen);
+
+#endif

@@ -1,0 +1,77 @@
+/*
+ * WGS-84 geodesy for the flight-pipeline system: geodetic <-> Earth-fixed
+ * (ECEF) conversions, the local East-North-Up frame of a ground point, height
+ * above that point's ellipsoid height without cancellation, and gravity.
+ *
+ * Angles are radians, lengths metres, unless a name says otherwise.  The
+ * paper's ground frame O-xyz is Up-East-North; this module stores vectors as
+ * (east, north, up) and the output code names each component, so the order is
+ * never implicit outside this file.
+ */
+#ifndef FP_GEODESY_H
+#define FP_GEODESY_H
+
+#include <stdbool.h>
+
+#define GEO_WGS84_A 6378137.0                 /* semi-major axis, m */
+#define GEO_WGS84_F (1.0 / 298.257223563)     /* flattening */
+#define GEO_WGS84_GM 3.986004418e14           /* m^3/s^2, with atmosphere */
+#define GEO_WGS84_OMEGA 7.292115e-5           /* Earth rotation, rad/s */
+#define GEO_WGS84_J2 1.08262982131e-3         /* = -sqrt(5) * C20, EGM96 */
+
+#define GEO_PI 3.14159265358979323846
+#define GEO_DEG (GEO_PI / 180.0)
+
+/* Geodetic (lat, lon, h above the ellipsoid) to ECEF. */
+void geo_lla_to_ecef(double lat, double lon, double h, double ecef[3]);
+
+/* ECEF to geodetic, closed form (Heikkinen 1982 as given by Zhu 1993);
+ * exact to better than 1 mm and 1e-10 rad anywhere near the Earth's surface. */
+void geo_ecef_to_lla(const double ecef[3], double *lat, double *lon, double *h);
+
+/* Geocentric latitude of an ECEF point. */
+double geo_geocentric_lat(const double ecef[3]);
+
+/*
+ * Local frame at a ground point.  Invariant: rows of `rot` are the ECEF unit
+ * vectors of east, north and up at (lat, lon); `r0` is the point in ECEF.
+ */
+typedef struct geo_frame {
+  double lat, lon, h;        /* origin, geodetic */
+  double r0[3];              /* origin, ECEF */
+  double rot[3][3];          /* ECEF -> ENU rotation (rows east, north, up) */
+  double r_east_m;           /* prime-vertical radius N + h */
+  double r_north_m;          /* meridian radius M + h */
+  double omega_enu[3];       /* Earth rotation vector in ENU, rad/s */
+} geo_frame_t;
+
+void geo_frame_init(geo_frame_t *f, double lat, double lon, double h);
+/* ENU offset from the origin <-> ECEF position. */
+void geo_frame_to_ecef(const geo_frame_t *f, const double enu[3], double ecef[3]);
+void geo_frame_from_ecef(const geo_frame_t *f, const double ecef[3], double enu[3]);
+/* Rotate a vector (not a position) between ENU and ECEF axes. */
+void geo_frame_vec_to_ecef(const geo_frame_t *f, const double enu[3], double ecef[3]);
+void geo_frame_vec_from_ecef(const geo_frame_t *f, const double ecef[3], double enu[3]);
+
+/*
+ * Height above the origin's ellipsoid height of the point at ENU offset
+ * `enu`, from the offset itself (no |r| - R cancellation): the ellipsoid is
+ * replaced near the origin by its osculating surface with radii r_east_m and
+ * r_north_m.  Within 50 km of the origin and 15 km up it agrees with
+ * geo_ecef_to_lla to better than 1 cm (tests/unit/test_geodesy.c).
+ */
+double geo_frame_height(const geo_frame_t *f, const double enu[3]);
+
+/* Unit vector, in ENU of the origin, of the local up at offset `enu`
+ * (first order in distance / Earth radius). */
+void geo_frame_local_up(const geo_frame_t *f, const double enu[3], double up[3]);
+
+/*
+ * Gravity at an ECEF point: WGS-84 GM with the J2 zonal term, plus the
+ * centrifugal acceleration when `centrifugal` is true.  Output in ECEF, m/s^2.
+ * With both, the magnitude on the ellipsoid matches WGS-84 normal gravity
+ * (9.7803 m/s^2 at the equator, 9.8322 at the poles) to about 1e-5 relative.
+ */
+void geo_gravity_ecef(const double ecef[3], bool centrifugal, double g[3]);
+
+#endif

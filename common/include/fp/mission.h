@@ -1,0 +1,115 @@
+/*
+ * Mission configuration: everything that describes one recovery (bodies,
+ * drag models, stage sequence, deployment state, site, wind, physics options
+ * and integrator settings), read from a libconfig file and validated.
+ *
+ * Invariant of a mission_t returned by mission_load_*(): every value is
+ * finite and within the documented range (docs/configuration.md), stages are
+ * in time order and do not overlap, part names are unique, and `wind` holds
+ * a validated sounding.  Plain data: copy it freely.
+ */
+#ifndef FP_MISSION_H
+#define FP_MISSION_H
+
+#include <stdbool.h>
+
+#include "fp/status.h"
+#include "fp/wind.h"
+
+#define MISSION_NAME_LEN 48
+#define MISSION_MAX_STAGES 8
+#define MISSION_MAX_PARTS 4
+#define MISSION_PATH_LEN 512
+
+/* One canopy stage on the capsule: its drag area grows from the previous
+ * stage's (same canopy) or 0 (new canopy) at start_s to cds_m2 at
+ * inflated_s, by eq. (5) with `exponent`.  A new canopy replaces the old one. */
+typedef struct mission_stage {
+  char canopy[MISSION_NAME_LEN];
+  double start_s;         /* t_f1, s after the deployment command */
+  double inflated_s;      /* t_f */
+  double cds_m2;          /* (C_d S)_2 */
+  double exponent;        /* n of eq. (5) */
+  double d0_m;            /* nominal diameter D_0 of eq. (6) */
+  double added_mass_coeff;/* K_a of eq. (6) */
+} mission_stage_t;
+
+/* A part that separates from the capsule and then falls on its own. */
+typedef struct mission_part {
+  char name[MISSION_NAME_LEN];
+  double mass_kg;
+  double cds_m2;          /* drag area after separation */
+  double separation_s;
+  double d0_m;            /* 0 for no canopy (no added mass) */
+  double added_mass_coeff;
+} mission_part_t;
+
+typedef enum mission_added_mass_form {
+  MISSION_ADDED_MASS_CONSISTENT, /* (m + m_a) a = D + m g */
+  MISSION_ADDED_MASS_PRINTED     /* eq. (4) as printed: a = D/(m + m_a) + g */
+} mission_added_mass_form_t;
+
+typedef enum mission_method {
+  MISSION_METHOD_ERK /* ARKODE ERKStep, Dormand-Prince 5(4) */
+} mission_method_t;
+
+typedef struct mission {
+  char name[128];
+  char source[MISSION_PATH_LEN];     /* file it came from, or "builtin:NAME" */
+  struct {
+    char name[MISSION_NAME_LEN];
+    double latitude_deg, longitude_deg, altitude_m;
+  } site;
+  struct {
+    double latitude_deg, longitude_deg, altitude_m; /* geodetic, above the ellipsoid */
+    double speed_mps;        /* Earth-relative */
+    double flight_path_deg;  /* gamma, positive above the horizontal */
+    double azimuth_deg;      /* compass: clockwise from north; paper psi = 90 - azimuth */
+  } deployment;
+  struct {
+    char name[MISSION_NAME_LEN];
+    double mass_kg;          /* capsule with its main chute */
+    double cds_m2;           /* the capsule body's own drag area, in every stage */
+  } capsule;
+  int n_stages;
+  mission_stage_t stage[MISSION_MAX_STAGES];
+  int n_parts;
+  mission_part_t part[MISSION_MAX_PARTS];
+  struct {
+    bool earth_rotation;
+    mission_added_mass_form_t added_mass_form;
+  } model;
+  struct {
+    mission_method_t method;
+    double rtol;
+    double atol_pos_m, atol_vel_mps;
+    int max_steps;           /* per trajectory */
+    double max_descent_s;    /* a body not landed by then is an error */
+  } integrator;
+  char wind_file[MISSION_PATH_LEN]; /* as resolved (path or builtin:NAME) */
+  wind_profile_t wind;
+} mission_t;
+
+/* Load and validate a mission file; the wind file is resolved relative to
+ * the mission file's directory.  On error *m is unchanged. */
+fp_status_t mission_load_file(const char *path, mission_t *m, fp_error_t *err);
+
+/* Load the mission embedded in the executables at build time (the default,
+ * deploy/missions/change5-default.cfg, with its wind file). */
+fp_status_t mission_load_builtin(mission_t *m, fp_error_t *err);
+
+/* Load from text already in memory; `source` names it in messages and
+ * `dir` resolves relative wind paths ("builtin:" for the embedded files). */
+fp_status_t mission_load_text(const char *text, const char *source, const char *dir,
+                              mission_t *m, fp_error_t *err);
+
+/* Cross-field checks (stage order, times, names); called by the loaders. */
+fp_status_t mission_validate(const mission_t *m, fp_error_t *err);
+
+/* Name of the embedded default mission, for messages. */
+#define MISSION_BUILTIN_NAME "builtin:change5-default.cfg"
+
+/* Embedded files (generated at build time from deploy/missions/). */
+const char *mission_builtin_file(const char *name);
+
+#endif

@@ -1,0 +1,93 @@
+/* File helpers (see fp/fileutil.h). */
+#define _POSIX_C_SOURCE 200809L
+#include "fp/fileutil.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+fp_status_t fp_read_text_file(const char *path, size_t max_bytes, char **text,
+                              fp_error_t *err)
+{
+  FILE *f = fopen(path, "rb");
+  if (!f)
+    return fp_fail(err, FP_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+  char *buf = malloc(max_bytes + 1);
+  if (!buf) {
+    fclose(f);
+    return fp_fail(err, FP_ERR_NOMEM, "%s: out of memory", path);
+  }
+  size_t n = fread(buf, 1, max_bytes + 1, f);
+  int bad = ferror(f);
+  fclose(f);
+  if (bad) {
+    free(buf);
+    return fp_fail(err, FP_ERR_IO, "%s: read error", path);
+  }
+  if (n > max_bytes) {
+    free(buf);
+    return fp_fail(err, FP_ERR_RANGE, "%s: larger than %zu bytes", path, max_bytes);
+  }
+  if (memchr(buf, '\0', n)) {
+    free(buf);
+    return fp_fail(err, FP_ERR_SYNTAX, "%s: contains a NUL byte (not a text file)", path);
+  }
+  buf[n] = '\0';
+  *text = buf;
+  return FP_OK;
+}
+
+fp_status_t fp_write_file_atomic(const char *path, const char *data, size_t len,
+                                 fp_error_t *err)
+{
+  char tmp[4096];
+  int k = snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
+  if (k < 0 || (size_t)k >= sizeof tmp)
+    return fp_fail(err, FP_ERR_ARG, "%s: path too long", path);
+  int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0)
+    return fp_fail(err, FP_ERR_IO, "%s: cannot create: %s", tmp, strerror(errno));
+  size_t off = 0;
+  while (off < len) {
+    ssize_t w = write(fd, data + off, len - off);
+    if (w < 0) {
+      if (errno == EINTR)
+        continue;
+      int e = errno;
+      close(fd);
+      unlink(tmp);
+      return fp_fail(err, FP_ERR_IO, "%s: write failed: %s", tmp, strerror(e));
+    }
+    off += (size_t)w;
+  }
+  if (fsync(fd) != 0 || close(fd) != 0) {
+    int e = errno;
+    unlink(tmp);
+    return fp_fail(err, FP_ERR_IO, "%s: cannot flush: %s", tmp, strerror(e));
+  }
+  if (rename(tmp, path) != 0) {
+    int e = errno;
+    unlink(tmp);
+    return fp_fail(err, FP_ERR_IO, "%s: cannot rename into place: %s", path, strerror(e));
+  }
+  return FP_OK;
+}
+
+void fp_dirname(const char *path, char *dir, size_t dirlen)
+{
+  const char *slash = strrchr(path, '/');
+  if (!slash) {
+    snprintf(dir, dirlen, ".");
+    return;
+  }
+  size_t n = (size_t)(slash - path);
+  if (n == 0)
+    n = 1; /* "/file" */
+  if (n >= dirlen)
+    n = dirlen - 1;
+  memcpy(dir, path, n);
+  dir[n] = '\0';
+}

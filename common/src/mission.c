@@ -1,0 +1,358 @@
+/*
+ * Mission configuration loading and validation (see fp/mission.h).
+ * Reads into a scratch mission_t and copies it out only when everything,
+ * including the wind file, has been read and validated.
+ */
+#include "fp/mission.h"
+
+#include <libconfig.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fp/cfg.h"
+#include "fp/fileutil.h"
+#include "fp/geodesy.h"
+
+#define NFIELDS(a) (sizeof(a) / sizeof((a)[0]))
+#define F_DBL(key, member, req, lo, hi, unit) \
+  { key, CFG_DOUBLE, offsetof(mission_t, member), req, lo, hi, unit, 0, NULL }
+#define F_INT(key, member, req, lo, hi) \
+  { key, CFG_INT, offsetof(mission_t, member), req, lo, hi, "", 0, NULL }
+#define F_BOOL(key, member, req) \
+  { key, CFG_BOOL, offsetof(mission_t, member), req, 0, 0, NULL, 0, NULL }
+#define F_STR(key, member, req, choices) \
+  { key, CFG_STRING, offsetof(mission_t, member), req, 0, 0, NULL, \
+    sizeof(((mission_t *)0)->member), choices }
+#define F_GROUP(key, req) { key, CFG_GROUP, 0, req, 0, 0, NULL, 0, NULL }
+
+static const cfg_field_t top_fields[] = {
+  F_STR("name", name, true, NULL),
+  F_GROUP("site", true),
+  F_GROUP("deployment", true),
+  F_GROUP("capsule", true),
+  F_GROUP("stages", true),
+  F_GROUP("parts", false),
+  F_GROUP("wind", true),
+  F_GROUP("model", false),
+  F_GROUP("integrator", false),
+};
+
+static const cfg_field_t site_fields[] = {
+  F_STR("name", site.name, false, NULL),
+  F_DBL("latitude_deg", site.latitude_deg, true, -89.0, 89.0, "deg"),
+  F_DBL("longitude_deg", site.longitude_deg, true, -180.0, 180.0, "deg"),
+  F_DBL("altitude_m", site.altitude_m, true, -400.0, 5000.0, "m"),
+};
+
+static const cfg_field_t deployment_fields[] = {
+  F_DBL("latitude_deg", deployment.latitude_deg, true, -89.0, 89.0, "deg"),
+  F_DBL("longitude_deg", deployment.longitude_deg, true, -180.0, 180.0, "deg"),
+  F_DBL("altitude_m", deployment.altitude_m, true, 0.0, 30000.0, "m"),
+  F_DBL("speed_mps", deployment.speed_mps, true, 1.0, 400.0, "m/s"),
+  F_DBL("flight_path_deg", deployment.flight_path_deg, true, -90.0, 30.0, "deg"),
+  F_DBL("azimuth_deg", deployment.azimuth_deg, true, 0.0, 360.0, "deg"),
+};
+
+static const cfg_field_t capsule_fields[] = {
+  F_STR("name", capsule.name, false, NULL),
+  F_DBL("mass_kg", capsule.mass_kg, true, 1.0, 20000.0, "kg"),
+  F_DBL("cds_m2", capsule.cds_m2, true, 0.0, 100.0, "m^2"),
+};
+
+static const char *const added_mass_choices[] = { "consistent", "printed", NULL };
+static const char *const method_choices[] = { "erk", NULL };
+_Static_assert(sizeof(mission_added_mass_form_t) == sizeof(int), "enum stored as int");
+_Static_assert(sizeof(mission_method_t) == sizeof(int), "enum stored as int");
+
+static const cfg_field_t model_fields[] = {
+  F_BOOL("earth_rotation", model.earth_rotation, false),
+  { "added_mass_form", CFG_ENUM, offsetof(mission_t, model.added_mass_form), false, 0, 0,
+    NULL, 0, added_mass_choices },
+};
+
+static const cfg_field_t integrator_fields[] = {
+  { "method", CFG_ENUM, offsetof(mission_t, integrator.method), false, 0, 0, NULL, 0,
+    method_choices },
+  F_DBL("rtol", integrator.rtol, false, 1e-12, 1e-2, ""),
+  F_DBL("atol_pos_m", integrator.atol_pos_m, false, 1e-9, 10.0, "m"),
+  F_DBL("atol_vel_mps", integrator.atol_vel_mps, false, 1e-10, 1.0, "m/s"),
+  F_INT("max_steps", integrator.max_steps, false, 100, 10000000),
+  F_DBL("max_descent_s", integrator.max_descent_s, false, 10.0, 86400.0, "s"),
+};
+
+#define S_DBL(key, member, req, lo, hi, unit) \
+  { key, CFG_DOUBLE, offsetof(mission_stage_t, member), req, lo, hi, unit, 0, NULL }
+static const cfg_field_t stage_fields[] = {
+  { "canopy", CFG_STRING, offsetof(mission_stage_t, canopy), true, 0, 0, NULL,
+    MISSION_NAME_LEN, NULL },
+  S_DBL("start_s", start_s, true, 0.0, 3600.0, "s"),
+  S_DBL("inflated_s", inflated_s, true, 0.0, 3600.0, "s"),
+  S_DBL("cds_m2", cds_m2, true, 0.01, 2000.0, "m^2"),
+  S_DBL("exponent", exponent, false, 0.1, 12.0, ""),
+  S_DBL("d0_m", d0_m, false, 0.0, 100.0, "m"),
+  S_DBL("added_mass_coeff", added_mass_coeff, false, 0.0, 2.0, ""),
+};
+
+#define P_DBL(key, member, req, lo, hi, unit) \
+  { key, CFG_DOUBLE, offsetof(mission_part_t, member), req, lo, hi, unit, 0, NULL }
+static const cfg_field_t part_fields[] = {
+  { "name", CFG_STRING, offsetof(mission_part_t, name), true, 0, 0, NULL,
+    MISSION_NAME_LEN, NULL },
+  P_DBL("mass_kg", mass_kg, true, 0.01, 10000.0, "kg"),
+  P_DBL("cds_m2", cds_m2, true, 0.001, 2000.0, "m^2"),
+  P_DBL("separation_s", separation_s, true, 0.0, 3600.0, "s"),
+  P_DBL("d0_m", d0_m, false, 0.0, 100.0, "m"),
+  P_DBL("added_mass_coeff", added_mass_coeff, false, 0.0, 2.0, ""),
+};
+
+typedef struct wind_opts {
+  char file[MISSION_PATH_LEN];
+} wind_opts_t;
+static const cfg_field_t wind_fields[] = {
+  { "file", CFG_STRING, offsetof(wind_opts_t, file), true, 0, 0, NULL, MISSION_PATH_LEN,
+    NULL },
+};
+
+static fp_status_t mission_validate_fields(const mission_t *m, fp_error_t *err);
+
+static void set_defaults(mission_t *m)
+{
+  memset(m, 0, sizeof *m);
+  snprintf(m->site.name, sizeof m->site.name, "site");
+  snprintf(m->capsule.name, sizeof m->capsule.name, "capsule");
+  m->model.earth_rotation = true;
+  m->model.added_mass_form = MISSION_ADDED_MASS_CONSISTENT;
+  m->integrator.rtol = 1e-6;
+  m->integrator.atol_pos_m = 1e-3;
+  m->integrator.atol_vel_mps = 1e-4;
+  m->integrator.max_steps = 200000;
+  m->integrator.max_descent_s = 7200.0;
+}
+
+static fp_status_t read_list(const config_setting_t *list, const char *name, int max,
+                             const cfg_field_t *fields, size_t nf, void *items,
+                             size_t item_size, void (*defaults)(void *), int *count,
+                             fp_error_t *err)
+{
+  char where[300];
+  cfg_where(list, where, sizeof where);
+  if (config_setting_type(list) != CONFIG_TYPE_LIST)
+    return fp_fail(err, FP_ERR_TYPE, "%s: %s must be a list ( { ... }, { ... } )", where,
+                   name);
+  int n = config_setting_length(list);
+  if (n > max)
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s has %d entries; at most %d allowed", where,
+                   name, n, max);
+  for (int i = 0; i < n; i++) {
+    char path[64];
+    snprintf(path, sizeof path, "%s.[%d]", name, i);
+    void *item = (char *)items + (size_t)i * item_size;
+    defaults(item);
+    fp_status_t rc = cfg_read_group(config_setting_get_elem(list, (unsigned)i), path,
+                                    fields, nf, item, err);
+    if (rc != FP_OK)
+      return rc;
+  }
+  *count = n;
+  return FP_OK;
+}
+
+static void stage_defaults(void *p)
+{
+  mission_stage_t *s = p;
+  memset(s, 0, sizeof *s);
+  s->exponent = 2.0;
+}
+
+static void part_defaults(void *p)
+{
+  memset(p, 0, sizeof(mission_part_t));
+}
+
+static fp_status_t resolve_wind(const char *dir, const char *file, char *out, size_t len,
+                                fp_error_t *err)
+{
+  int k;
+  if (strncmp(dir, "builtin:", 8) == 0)
+    k = snprintf(out, len, "builtin:%s", file);
+  else if (file[0] == '/')
+    k = snprintf(out, len, "%s", file);
+  else
+    k = snprintf(out, len, "%s/%s", dir, file);
+  if (k < 0 || (size_t)k >= len)
+    return fp_fail(err, FP_ERR_RANGE, "wind file path too long: %s/%s", dir, file);
+  return FP_OK;
+}
+
+static fp_status_t load_wind(const char *path, wind_profile_t *w, fp_error_t *err)
+{
+  if (strncmp(path, "builtin:", 8) == 0) {
+    const char *text = mission_builtin_file(path + 8);
+    if (!text)
+      return fp_fail(err, FP_ERR_IO, "%s: no such embedded file", path);
+    return wind_parse(text, path, w, err);
+  }
+  return wind_load_file(path, w, err);
+}
+
+static fp_status_t read_config(config_t *cfg, const char *dir, mission_t *m,
+                               fp_error_t *err)
+{
+  const config_setting_t *root = config_root_setting(cfg);
+  fp_status_t rc = cfg_read_group(root, "(top level)", top_fields, NFIELDS(top_fields), m,
+                                  err);
+  if (rc != FP_OK)
+    return rc;
+  static const struct { const char *name; const cfg_field_t *f; size_t n; } groups[] = {
+    { "site", site_fields, NFIELDS(site_fields) },
+    { "deployment", deployment_fields, NFIELDS(deployment_fields) },
+    { "capsule", capsule_fields, NFIELDS(capsule_fields) },
+    { "model", model_fields, NFIELDS(model_fields) },
+    { "integrator", integrator_fields, NFIELDS(integrator_fields) },
+  };
+  for (size_t i = 0; i < NFIELDS(groups); i++) {
+    const config_setting_t *g = config_setting_get_member(root, groups[i].name);
+    if (!g)
+      continue; /* required groups were checked by the top-level table */
+    rc = cfg_read_group(g, groups[i].name, groups[i].f, groups[i].n, m, err);
+    if (rc != FP_OK)
+      return rc;
+  }
+  rc = read_list(config_setting_get_member(root, "stages"), "stages", MISSION_MAX_STAGES,
+                 stage_fields, NFIELDS(stage_fields), m->stage, sizeof m->stage[0],
+                 stage_defaults, &m->n_stages, err);
+  if (rc != FP_OK)
+    return rc;
+  const config_setting_t *parts = config_setting_get_member(root, "parts");
+  if (parts) {
+    rc = read_list(parts, "parts", MISSION_MAX_PARTS, part_fields, NFIELDS(part_fields),
+                   m->part, sizeof m->part[0], part_defaults, &m->n_parts, err);
+    if (rc != FP_OK)
+      return rc;
+  }
+  wind_opts_t w = { "" };
+  rc = cfg_read_group(config_setting_get_member(root, "wind"), "wind", wind_fields,
+                      NFIELDS(wind_fields), &w, err);
+  if (rc != FP_OK)
+    return rc;
+  rc = resolve_wind(dir, w.file, m->wind_file, sizeof m->wind_file, err);
+  if (rc != FP_OK)
+    return rc;
+  rc = mission_validate_fields(m, err);
+  if (rc != FP_OK)
+    return rc;
+  return load_wind(m->wind_file, &m->wind, err);
+}
+
+fp_status_t mission_load_text(const char *text, const char *source, const char *dir,
+                              mission_t *m, fp_error_t *err)
+{
+  mission_t *tmp = malloc(sizeof *tmp);
+  if (!tmp)
+    return fp_fail(err, FP_ERR_NOMEM, "%s: out of memory", source);
+  set_defaults(tmp);
+  snprintf(tmp->source, sizeof tmp->source, "%s", source);
+  config_t cfg;
+  config_init(&cfg);
+  fp_status_t rc;
+  if (!config_read_string(&cfg, text)) {
+    rc = fp_fail(err, FP_ERR_SYNTAX, "%s:%d: %s", source, config_error_line(&cfg),
+                 config_error_text(&cfg));
+  } else {
+    config_setting_set_hook(config_root_setting(&cfg), (void *)(uintptr_t)tmp->source);
+    rc = read_config(&cfg, dir, tmp, err);
+  }
+  config_destroy(&cfg);
+  if (rc == FP_OK)
+    rc = mission_validate(tmp, err);
+  if (rc == FP_OK)
+    *m = *tmp;
+  free(tmp);
+  return rc;
+}
+
+fp_status_t mission_load_file(const char *path, mission_t *m, fp_error_t *err)
+{
+  char *text = NULL;
+  fp_status_t rc = fp_read_text_file(path, 1 << 20, &text, err);
+  if (rc != FP_OK)
+    return rc;
+  char dir[MISSION_PATH_LEN];
+  fp_dirname(path, dir, sizeof dir);
+  rc = mission_load_text(text, path, dir, m, err);
+  free(text);
+  return rc;
+}
+
+fp_status_t mission_load_builtin(mission_t *m, fp_error_t *err)
+{
+  const char *text = mission_builtin_file("change5-default.cfg");
+  if (!text)
+    return fp_fail(err, FP_ERR_IO, "%s: not embedded in this build", MISSION_BUILTIN_NAME);
+  return mission_load_text(text, MISSION_BUILTIN_NAME, "builtin:", m, err);
+}
+
+/* Checks that involve several fields of the file (before the wind is read). */
+static fp_status_t mission_validate_fields(const mission_t *m, fp_error_t *err)
+{
+  const char *src = m->source;
+  if (m->deployment.altitude_m < m->site.altitude_m + 200.0)
+    return fp_fail(err, FP_ERR_RANGE,
+                   "%s: deployment.altitude_m = %g m must be at least 200 m above "
+                   "site.altitude_m = %g m", src, m->deployment.altitude_m,
+                   m->site.altitude_m);
+  if (m->n_stages < 1)
+    return fp_fail(err, FP_ERR_MISSING, "%s: stages must list at least one canopy stage",
+                   src);
+  for (int i = 0; i < m->n_stages; i++) {
+    const mission_stage_t *s = &m->stage[i];
+    if (s->inflated_s < s->start_s)
+      return fp_fail(err, FP_ERR_ORDER,
+                     "%s: stages.[%d] (%s): inflated_s = %g s is before start_s = %g s",
+                     src, i, s->canopy, s->inflated_s, s->start_s);
+    if (i > 0 && s->start_s < m->stage[i - 1].inflated_s)
+      return fp_fail(err, FP_ERR_ORDER,
+                     "%s: stages.[%d] (%s): start_s = %g s is before the previous stage "
+                     "is inflated (%g s); stages must be in time order without overlap",
+                     src, i, s->canopy, s->start_s, m->stage[i - 1].inflated_s);
+  }
+  for (int i = 0; i < m->n_parts; i++) {
+    const mission_part_t *p = &m->part[i];
+    if (strcmp(p->name, m->capsule.name) == 0)
+      return fp_fail(err, FP_ERR_DUPLICATE, "%s: parts.[%d].name = \"%s\" is the "
+                     "capsule's name", src, i, p->name);
+    for (int j = 0; j < i; j++)
+      if (strcmp(p->name, m->part[j].name) == 0)
+        return fp_fail(err, FP_ERR_DUPLICATE, "%s: parts.[%d].name = \"%s\" is used by "
+                       "parts.[%d] too", src, i, p->name, j);
+    if (p->separation_s >= m->integrator.max_descent_s)
+      return fp_fail(err, FP_ERR_RANGE, "%s: parts.[%d] (%s): separation_s = %g s is "
+                     "after integrator.max_descent_s = %g s", src, i, p->name,
+                     p->separation_s, m->integrator.max_descent_s);
+  }
+  /* The site is the range's reference point; a deployment far from it is
+   * almost certainly a typo in a coordinate. */
+  double a[3], b[3];
+  geo_lla_to_ecef(m->site.latitude_deg * GEO_DEG, m->site.longitude_deg * GEO_DEG, 0.0, a);
+  geo_lla_to_ecef(m->deployment.latitude_deg * GEO_DEG,
+                  m->deployment.longitude_deg * GEO_DEG, 0.0, b);
+  double d = sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                  (a[2] - b[2]) * (a[2] - b[2]));
+  if (d > 200e3)
+    return fp_fail(err, FP_ERR_RANGE,
+                   "%s: the deployment point is %.0f km from the site; at most 200 km "
+                   "allowed (check deployment.latitude_deg/longitude_deg)", src, d / 1e3);
+  return FP_OK;
+}
+
+fp_status_t mission_validate(const mission_t *m, fp_error_t *err)
+{
+  fp_status_t rc = mission_validate_fields(m, err);
+  if (rc != FP_OK)
+    return rc;
+  return wind_validate(&m->wind, m->wind_file, err);
+}

@@ -1,0 +1,11 @@
+# traj: the descent physics (no DDS): atmosphere, air table, model, integrator.
+add_library(traj STATIC
+  lib/src/atmosphere.c lib/src/air.c lib/src/model.c lib/src/descent.c
+  lib/src/nominal.c)
+target_include_directories(traj PUBLIC lib/include PRIVATE lib/src)
+target_link_libraries(traj PUBLIC fp_common SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
+  ${MATH_LIBRARY})
+
+# The predictor executable (offline modes for now).
+add_executable(predictor src/main.c src/nominal.c src/bench.c)
+target_link_libraries(predictor PRIVATE traj PkgConfig::JSONC)

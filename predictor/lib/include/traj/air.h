@@ -1,0 +1,57 @@
+/*
+ * The air a body falls through: density and horizontal wind tabulated on a
+ * uniform altitude grid, so the right-hand side looks them up in O(1).
+ * Built once per sounding from US76 (or the sounding's own temperature and
+ * pressure, where it has them) and the sounding's winds.
+ * Invariant: node k holds the values at alt0_m + k * step_m, k < n.
+ */
+#ifndef TRAJ_AIR_H
+#define TRAJ_AIR_H
+
+#include <stddef.h>
+
+#include "fp/status.h"
+#include "fp/wind.h"
+
+typedef struct traj_air {
+  double alt0_m, step_m, inv_step;
+  size_t n;
+  double (*node)[3]; /* rho kg/m^3, wind toward east m/s, toward north m/s; owned */
+} traj_air_t;
+
+/* Tabulate from alt_min_m to alt_max_m (MSL) every step_m.  Within the
+ * sounding's altitude range a sounding with temperature and pressure gives
+ * the density (T linear, ln p linear in altitude); outside it, US76 scaled to
+ * meet the sounding at its end.  Allocates; free with traj_air_destroy(). */
+fp_status_t traj_air_create(traj_air_t *air, const wind_profile_t *w, double alt_min_m,
+                            double alt_max_m, double step_m, fp_error_t *err);
+
+/* Frees the table; safe on a zeroed or already destroyed table. */
+void traj_air_destroy(traj_air_t *air);
+
+/* Linear interpolation in the table; clamps beyond its ends. */
+static inline void traj_air_at(const traj_air_t *a, double alt_msl_m, double out[3])
+{
+  double x = (alt_msl_m - a->alt0_m) * a->inv_step;
+  size_t k;
+  double w;
+  if (x <= 0.0) {
+    k = 0;
+    w = 0.0;
+  } else if (x >= (double)(a->n - 1)) {
+    k = a->n - 2;
+    w = 1.0;
+  } else {
+    k = (size_t)x;
+    w = x - (double)k;
+  }
+  const double *p = a->node[k], *q = a->node[k + 1];
+  out[0] = p[0] + w * (q[0] - p[0]);
+  out[1] = p[1] + w * (q[1] - p[1]);
+  out[2] = p[2] + w * (q[2] - p[2]);
+}
+
+/* Density from the sounding / US76 rule above, without the table. */
+double traj_air_density_exact(const wind_profile_t *w, double alt_msl_m);
+
+#endif

@@ -1,0 +1,75 @@
+/* Tabulated density and wind (see traj/air.h). */
+#include "traj/air.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+#include "traj/atmosphere.h"
+
+static double us76_rho(double alt_m)
+{
+  double t, p, rho;
+  if (alt_m < -5000.0)
+    alt_m = -5000.0;
+  if (alt_m > 86000.0)
+    alt_m = 86000.0;
+  (void)atmo_us76(alt_m, &t, &p, &rho);
+  return rho;
+}
+
+/* Density from the sounding's T and p at an altitude inside its range. */
+static double sounding_rho(const wind_profile_t *w, double alt)
+{
+  size_t k = 0;
+  while (k + 2 < w->n && w->level[k + 1].alt_msl_m < alt)
+    k++;
+  const wind_level_t *a = &w->level[k], *b = &w->level[k + 1];
+  double f = (alt - a->alt_msl_m) / (b->alt_msl_m - a->alt_msl_m);
+  double t = a->temp_k + f * (b->temp_k - a->temp_k);
+  double p = exp(log(a->pressure_pa) + f * (log(b->pressure_pa) - log(a->pressure_pa)));
+  return p / (ATMO_R_AIR * t);
+}
+
+double traj_air_density_exact(const wind_profile_t *w, double alt)
+{
+  if (!w->has_thermo || w->n < 2)
+    return us76_rho(alt);
+  double lo = w->level[0].alt_msl_m, hi = w->level[w->n - 1].alt_msl_m;
+  if (alt < lo)
+    return us76_rho(alt) * sounding_rho(w, lo) / us76_rho(lo);
+  if (alt > hi)
+    return us76_rho(alt) * sounding_rho(w, hi) / us76_rho(hi);
+  return sounding_rho(w, alt);
+}
+
+fp_status_t traj_air_create(traj_air_t *air, const wind_profile_t *w, double alt_min_m,
+                            double alt_max_m, double step_m, fp_error_t *err)
+{
+  if (!(step_m > 0.0) || !(alt_max_m > alt_min_m + step_m))
+    return fp_fail(err, FP_ERR_ARG, "air table: bad range [%g, %g] step %g", alt_min_m,
+                   alt_max_m, step_m);
+  size_t n = (size_t)ceil((alt_max_m - alt_min_m) / step_m) + 1;
+  double (*node)[3] = malloc(n * sizeof *node);
+  if (!node)
+    return fp_fail(err, FP_ERR_NOMEM, "air table: out of memory for %zu nodes", n);
+  for (size_t k = 0; k < n; k++) {
+    double alt = alt_min_m + (double)k * step_m;
+    node[k][0] = traj_air_density_exact(w, alt);
+    wind_at(w, alt, &node[k][1], &node[k][2]);
+  }
+  air->alt0_m = alt_min_m;
+  air->step_m = step_m;
+  air->inv_step = 1.0 / step_m;
+  air->n = n;
+  air->node = node;
+  return FP_OK;
+}
+
+void traj_air_destroy(traj_air_t *air)
+{
+  if (!air)
+    return;
+  free(air->node);
+  air->node = NULL;
+  air->n = 0;
+}

@@ -1,0 +1,387 @@
+/*
+ * Batched descent integration with ARKODE ERKStep (see traj/descent.h).
+ *
+ * Main invariant of the stepping loop: between steps, y_prev/t_prev hold the
+ * state at the start of the step just taken and h_prev each sample's height
+ * there, so every level crossing and the landing lie inside [t_prev, t] and
+ * are found on the Hermite interpolant of that step.
+ */
+#include "traj/descent.h"
+
+#include <arkode/arkode_erkstep.h>
+#include <math.h>
+#include <nvector/nvector_serial.h>
+#include <stdbool.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sundials/sundials_context.h>
+
+#include "model_core.h"
+
+struct traj_integrator {
+  size_t max_samples;
+  SUNContext ctx;
+  N_Vector y;
+  void *mem;
+  /* per-call context used by the callbacks */
+  const traj_scenario_t *s;
+  const traj_phase_t *phase;
+  const traj_sample_t *samples;
+  size_t n;
+  bool *frozen;        /* max_samples */
+  double *cw, *sw;     /* cos/sin of each sample's wind rotation */
+  double *y_prev;      /* 6 * max_samples */
+  double *h_prev;      /* max_samples */
+  traj_stats_t stats;
+};
+
+/* Error norm: the largest over samples of each sample's RMS weighted norm.
+ * Installed in the vector's operations table, so ARKODE's clones use it. */
+static sunrealtype norm_max_over_samples(N_Vector x, N_Vector w)
+{
+  const sunrealtype *xd = N_VGetArrayPointer(x), *wd = N_VGetArrayPointer(w);
+  sunindextype len = N_VGetLength(x);
+  double worst = 0.0;
+  for (sunindextype i = 0; i + 5 < len; i += 6) {
+    double sum = 0.0;
+    for (int k = 0; k < 6; k++) {
+      double v = xd[i + k] * wd[i + k];
+      sum += v * v;
+    }
+    if (sum > worst)
+      worst = sum;
+  }
+  return sqrt(worst / 6.0);
+}
+
+static int ewt_fn(N_Vector y, N_Vector ewt, void *ud)
+{
+  traj_integrator_t *it = ud;
+  const double *yd = N_VGetArrayPointer(y);
+  double *w = N_VGetArrayPointer(ewt);
+  const traj_scenario_t *s = it->s;
+  for (size_t i = 0; i < it->max_samples; i++) {
+    double *wi = w + 6 * i;
+    if (i >= it->n || it->frozen[i]) {
+      for (int k = 0; k < 6; k++)
+        wi[k] = 0.0;
+      continue;
+    }
+    for (int k = 0; k < 6; k++) {
+      double atol = k < 3 ? s->atol_pos_m : s->atol_vel_mps;
+      wi[k] = 1.0 / (s->rtol * fabs(yd[6 * i + (size_t)k]) + atol);
+    }
+  }
+  return 0;
+}
+
+static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
+{
+  traj_integrator_t *it = ud;
+  const double *yd = N_VGetArrayPointer(y);
+  double *d = N_VGetArrayPointer(ydot);
+  size_t active = 0;
+  for (size_t i = 0; i < it->max_samples; i++) {
+    double *di = d + 6 * i;
+    if (i >= it->n || it->frozen[i]) {
+      for (int k = 0; k < 6; k++)
+        di[k] = 0.0;
+      continue;
+    }
+    traj_deriv_inline(it->s, it->phase, &it->samples[i], it->cw[i], it->sw[i], t,
+                      yd + 6 * i, di);
+    active++;
+  }
+  it->stats.rhs_evals += (long)active;
+  return 0;
+}
+
+traj_integrator_t *traj_integrator_create(size_t max_samples, fp_error_t *err)
+{
+  if (max_samples == 0) {
+    fp_fail(err, FP_ERR_ARG, "traj_integrator_create: max_samples must be positive");
+    return NULL;
+  }
+  traj_integrator_t *it = calloc(1, sizeof *it);
+  if (!it) {
+    fp_fail(err, FP_ERR_NOMEM, "traj_integrator_create: out of memory");
+    return NULL;
+  }
+  it->max_samples = max_samples;
+  it->frozen = calloc(max_samples, sizeof *it->frozen);
+  it->cw = calloc(max_samples, sizeof *it->cw);
+  it->sw = calloc(max_samples, sizeof *it->sw);
+  it->y_prev = calloc(6 * max_samples, sizeof *it->y_prev);
+  it->h_prev = calloc(max_samples, sizeof *it->h_prev);
+  if (!it->frozen || !it->cw || !it->sw || !it->y_prev || !it->h_prev) {
+    fp_fail(err, FP_ERR_NOMEM, "traj_integrator_create: out of memory");
+    traj_integrator_destroy(it);
+    return NULL;
+  }
+  if (SUNContext_Create(NULL, &it->ctx) != 0) {
+    fp_fail(err, FP_ERR_INTEGRATOR, "SUNContext_Create failed");
+    traj_integrator_destroy(it);
+    return NULL;
+  }
+  it->y = N_VNew_Serial((sunindextype)(6 * max_samples), it->ctx);
+  if (!it->y) {
+    fp_fail(err, FP_ERR_NOMEM, "N_VNew_Serial(%zu) failed", 6 * max_samples);
+    traj_integrator_destroy(it);
+    return NULL;
+  }
+  N_VConst(0.0, it->y);
+  N_VEnableFusedOps_Serial(it->y, SUNTRUE);
+  it->y->ops->nvwrmsnorm = norm_max_over_samples;
+  it->mem = ERKStepCreate(rhs_fn, 0.0, it->y, it->ctx);
+  int flag = it->mem ? 0 : -1;
+  if (!flag)
+    flag = ERKStepSetTableNum(it->mem, ARKODE_DORMAND_PRINCE_7_4_5);
+  if (!flag)
+    flag = ERKStepSetInterpolantDegree(it->mem, 3);
+  if (!flag)
+    flag = ERKStepSetUserData(it->mem, it);
+  if (!flag)
+    flag = ERKStepWFtolerances(it->mem, ewt_fn);
+  if (flag) {
+    fp_fail(err, FP_ERR_INTEGRATOR, "ERKStep set-up failed (flag %d)", flag);
+    traj_integrator_destroy(it);
+    return NULL;
+  }
+  return it;
+}
+
+void traj_integrator_destroy(traj_integrator_t *it)
+{
+  if (!it)
+    return;
+  if (it->mem)
+    ERKStepFree(&it->mem);
+  if (it->y)
+    N_VDestroy(it->y);
+  if (it->ctx)
+    SUNContext_Free(&it->ctx);
+  free(it->frozen);
+  free(it->cw);
+  free(it->sw);
+  free(it->y_prev);
+  free(it->h_prev);
+  free(it);
+}
+
+traj_stats_t traj_integrator_stats(const traj_integrator_t *it)
+{
+  return it->stats;
+}
+
+/* Cubic Hermite interpolation of position (whose derivative is the velocity
+ * held in the state) between a = y(t0) and b = y(t0 + dt), at fraction x. */
+static void hermite(const double *a, const double *b, double dt, double x, double p[3],
+                    double v[3])
+{
+  double x2 = x * x, x3 = x2 * x;
+  double h00 = 2 * x3 - 3 * x2 + 1, h10 = x3 - 2 * x2 + x;
+  double h01 = -2 * x3 + 3 * x2, h11 = x3 - x2;
+  double d00 = 6 * x2 - 6 * x, d10 = 3 * x2 - 4 * x + 1;
+  double d01 = -6 * x2 + 6 * x, d11 = 3 * x2 - 2 * x;
+  for (int k = 0; k < 3; k++) {
+    p[k] = h00 * a[k] + h10 * dt * a[3 + k] + h01 * b[k] + h11 * dt * b[3 + k];
+    if (v)
+      v[k] = (d00 * a[k] + d01 * b[k]) / dt + d10 * a[3 + k] + d11 * b[3 + k];
+  }
+}
+
+/* Fraction x in (0, 1] of the step at which the height crosses `level`,
+ * given height(0) > level >= height(1): Illinois (modified regula falsi). */
+static double find_crossing(const traj_scenario_t *s, const double *a, const double *b,
+                            double dt, double level, double ha, double hb)
+{
+  double x0 = 0.0, x1 = 1.0, f0 = ha - level, f1 = hb - level;
+  if (f1 == 0.0)
+    return 1.0;
+  int side = 0;
+  double x = 1.0;
+  for (int iter = 0; iter < 60; iter++) {
+    x = (x0 * f1 - x1 * f0) / (f1 - f0);
+    double p[3];
+    hermite(a, b, dt, x, p, NULL);
+    double fx = traj_height_agl(s, p) - level;
+    if (fabs(fx) < 1e-7 || (x1 - x0) * dt < 1e-9)
+      break;
+    if (fx > 0.0) {
+      x0 = x;
+      f0 = fx;
+      if (side == -1)
+        f1 *= 0.5;
+      side = -1;
+    } else {
+      x1 = x;
+      f1 = fx;
+      if (side == 1)
+        f0 *= 0.5;
+      side = 1;
+    }
+  }
+  return x;
+}
+
+static int find_phase(const traj_body_t *b, double t)
+{
+  for (int k = 0; k < b->n_phases; k++)
+    if (t >= b->phase[k].t_start_s && t < b->phase[k].t_end_s)
+      return k;
+  return -1;
+}
+
+/* Process one accepted step for every active sample; returns how many are
+ * still falling. */
+static size_t after_step(traj_integrator_t *it, double t_prev, double t, const double *y,
+                         traj_result_t *res, const traj_levels_t *lv)
+{
+  const traj_scenario_t *s = it->s;
+  double dt = t - t_prev;
+  size_t active = 0;
+  for (size_t i = 0; i < it->n; i++) {
+    if (it->frozen[i])
+      continue;
+    const double *a = it->y_prev + 6 * i, *b = y + 6 * i;
+    double ha = it->h_prev[i], hb = traj_height_agl(s, b);
+    if (lv) {
+      for (size_t j = 0; j < lv->n; j++) {
+        double L = lv->h_agl_m[j];
+        if (!(ha > L && hb <= L))
+          continue;
+        double x = find_crossing(s, a, b, dt, L, ha, hb), p[3];
+        hermite(a, b, dt, x, p, NULL);
+        lv->t_s[i * lv->n + j] = t_prev + x * dt;
+        lv->east_m[i * lv->n + j] = p[0];
+        lv->north_m[i * lv->n + j] = p[1];
+      }
+    }
+    if (hb <= 0.0) {
+      double x = find_crossing(s, a, b, dt, 0.0, ha, hb);
+      hermite(a, b, dt, x, res[i].land, res[i].vel_land);
+      res[i].t_land_s = t_prev + x * dt;
+      it->frozen[i] = true;
+      continue;
+    }
+    it->h_prev[i] = hb;
+    active++;
+  }
+  return active;
+}
+
+fp_status_t traj_integrate(traj_integrator_t *it, const traj_scenario_t *s, int body,
+                           double t0_s, size_t n, const double *y0,
+                           const traj_sample_t *samples, traj_result_t *res,
+                           const traj_levels_t *levels, fp_error_t *err)
+{
+  if (!it || !s || !y0 || !res || n == 0 || n > it->max_samples)
+    return fp_fail(err, FP_ERR_ARG, "traj_integrate: %zu samples for an integrator of %zu",
+                   n, it ? it->max_samples : 0);
+  if (body < 0 || body >= s->n_bodies)
+    return fp_fail(err, FP_ERR_ARG, "traj_integrate: no body %d", body);
+  const traj_body_t *b = &s->body[body];
+  int k = find_phase(b, t0_s);
+  if (k < 0)
+    return fp_fail(err, FP_ERR_ARG, "traj_integrate: %s starts at %g s, not %g s", b->name,
+                   b->t_first_s, t0_s);
+  it->s = s;
+  it->n = n;
+  it->samples = samples;
+  it->stats = (traj_stats_t){ 0, 0 };
+  traj_sample_t *own = NULL;
+  if (!samples) {
+    own = malloc(n * sizeof *own);
+    if (!own)
+      return fp_fail(err, FP_ERR_NOMEM, "traj_integrate: out of memory");
+    for (size_t i = 0; i < n; i++)
+      own[i] = traj_sample_nominal;
+    it->samples = own;
+  }
+  double *yd = N_VGetArrayPointer(it->y);
+  memset(yd, 0, 6 * it->max_samples * sizeof *yd);
+  memcpy(yd, y0, 6 * n * sizeof *yd);
+  for (size_t i = 0; i < n; i++) {
+    double a = it->samples[i].wind_dir_deg * GEO_DEG;
+    it->cw[i] = cos(a);
+    it->sw[i] = sin(a);
+    it->frozen[i] = false;
+    it->h_prev[i] = traj_height_agl(s, y0 + 6 * i);
+    res[i].t_land_s = NAN;
+    for (int p = 0; p < MISSION_MAX_PARTS; p++)
+      for (int c = 0; c < 6; c++)
+        res[i].sep_state[p][c] = NAN;
+    if (!(it->h_prev[i] > 0.0)) {
+      free(own);
+      return fp_fail(err, FP_ERR_ARG, "traj_integrate: %s sample %zu starts %.3f m above "
+                     "the site, not above it", b->name, i, it->h_prev[i]);
+    }
+  }
+  if (levels)
+    for (size_t j = 0; j < n * levels->n; j++)
+      levels->t_s[j] = levels->east_m[j] = levels->north_m[j] = NAN;
+  memcpy(it->y_prev, yd, 6 * n * sizeof *yd);
+
+  fp_status_t rc = FP_OK;
+  double t = t0_s, t_end_all = t0_s + s->max_descent_s;
+  size_t active = n;
+  bool restart = true;
+  while (active > 0) {
+    const traj_phase_t *ph = &b->phase[k];
+    double tstop = fmin(ph->t_end_s, t_end_all);
+    if (restart) {
+      it->phase = ph;
+      int flag = ERKStepReInit(it->mem, rhs_fn, t, it->y);
+      if (!flag)
+        flag = ERKStepSetStopTime(it->mem, tstop);
+      if (flag) {
+        rc = fp_fail(err, FP_ERR_INTEGRATOR, "%s: ERKStep restart at t = %g s failed "
+                     "(flag %d)", b->name, t, flag);
+        break;
+      }
+      restart = false;
+    }
+    double t_prev = t;
+    int flag = ERKStepEvolve(it->mem, tstop, it->y, &t, ARK_ONE_STEP);
+    if (flag < 0) {
+      rc = fp_fail(err, FP_ERR_INTEGRATOR, "%s: ERKStepEvolve failed at t = %g s (flag "
+                   "%d: %s)", b->name, t, flag, ERKStepGetReturnFlagName(flag));
+      break;
+    }
+    it->stats.steps++;
+    active = after_step(it, t_prev, t, yd, res, levels);
+    memcpy(it->y_prev, yd, 6 * n * sizeof *yd);
+    if (active == 0)
+      break;
+    if (it->stats.steps >= s->max_steps) {
+      rc = fp_fail(err, FP_ERR_NOT_LANDED, "%s: %zu of %zu samples still falling after "
+                   "integrator.max_steps = %d steps (t = %.1f s)", b->name, active, n,
+                   s->max_steps, t);
+      break;
+    }
+    if (t >= tstop - 1e-9 * fmax(1.0, fabs(tstop))) {
+      t = tstop;
+      if (tstop >= t_end_all) {
+        rc = fp_fail(err, FP_ERR_NOT_LANDED, "%s: %zu of %zu samples still falling %g s "
+                     "after t = %g s (integrator.max_descent_s)", b->name, active, n,
+                     s->max_descent_s, t0_s);
+        break;
+      }
+      /* Phase boundary: record separations that happen here, then restart. */
+      if (body == 0) {
+        for (int p = 0; p < s->n_bodies - 1; p++) {
+          if (fabs(s->body[1 + p].t_first_s - t) > 1e-9)
+            continue;
+          for (size_t i = 0; i < n; i++)
+            if (!it->frozen[i])
+              memcpy(res[i].sep_state[s->body[1 + p].part_index], yd + 6 * i,
+                     6 * sizeof *yd);
+        }
+      }
+      k++;
+      restart = true;
+    }
+  }
+  free(own);
+  return rc;
+}

@@ -1,0 +1,94 @@
+/*
+ * Inline core of the equations of motion, shared by model.c (public
+ * single-sample entry) and descent.c (the batched right-hand side).
+ */
+#ifndef TRAJ_MODEL_CORE_H
+#define TRAJ_MODEL_CORE_H
+
+#include <math.h>
+
+#include "traj/model.h"
+
+static inline void traj_phase_drag_inline(const traj_phase_t *ph, double t, double rho,
+                                          double *cds_m2, double *added_mass_kg)
+{
+  double canopy;
+  if (t <= ph->t_a_s)
+    canopy = ph->cds_a_m2;
+  else if (t >= ph->t_b_s)
+    canopy = ph->cds_b_m2;
+  else {
+    /* Zou 2024, eq. (5): drag area during inflation */
+    double x = (t - ph->t_a_s) / (ph->t_b_s - ph->t_a_s);
+    double xn = ph->exponent == 1.0 ? x : ph->exponent == 2.0 ? x * x : pow(x, ph->exponent);
+    canopy = ph->cds_a_m2 + (ph->cds_b_m2 - ph->cds_a_m2) * xn;
+  }
+  *cds_m2 = ph->cds_body_m2 + canopy;
+  double ma = 0.0;
+  if (ph->ma_coeff_m3 > 0.0 && canopy > 0.0) {
+    /* Zou 2024, eq. (6), with the enclosed air growing as the projected
+     * diameter cubed, i.e. (area ratio)^1.5, while the canopy inflates. */
+    double r = canopy >= ph->cds_full_m2 ? 1.0 : canopy / ph->cds_full_m2;
+    ma = ph->ma_coeff_m3 * rho * r * sqrt(r);
+  }
+  *added_mass_kg = ma;
+}
+
+/* cw, sw: cos and sin of the sample's wind-direction rotation. */
+static inline void traj_deriv_inline(const traj_scenario_t *s, const traj_phase_t *ph,
+                                     const traj_sample_t *smp, double cw, double sw, double t,
+                                     const double y[6], double dy[6])
+{
+  const geo_frame_t *f = &s->frame;
+  double h = geo_frame_height(f, y);
+  double air[3];
+  traj_air_at(&s->air, s->site_alt_msl_m + h, air);
+  double rho = air[0] * smp->rho_scale;
+  /* Rotating the from-direction clockwise rotates the wind vector clockwise. */
+  double we = smp->wind_scale * (cw * air[1] + sw * air[2]);
+  double wn = smp->wind_scale * (-sw * air[1] + cw * air[2]);
+  /* Horizontal at the body, expressed in the origin's axes: the local up
+   * tilts by (e/R_e, n/R_n), so a horizontal wind has a small vertical part. */
+  double wu = -(we * y[0] / f->r_east_m + wn * y[1] / f->r_north_m);
+  double vr[3] = { y[3] - we, y[4] - wn, y[5] - wu };
+  double vrel = sqrt(vr[0] * vr[0] + vr[1] * vr[1] + vr[2] * vr[2]);
+  double cds, ma;
+  traj_phase_drag_inline(ph, t, rho, &cds, &ma);
+  cds *= smp->cd_scale;
+  double m = ph->mass_kg + smp->dmass_kg;
+
+  /* Gravity (J2) and centrifugal acceleration at the body, in the frame's axes. */
+  double pe[3], ge[3], g[3];
+  geo_frame_to_ecef(f, y, pe);
+  geo_gravity_ecef(pe, s->earth_rotation, ge);
+  geo_frame_vec_from_ecef(f, ge, g);
+
+  /* Drag force against the air-relative velocity, eq. (4): rho CdS V_rel^2 / 2. */
+  double q = 0.5 * rho * cds * vrel;
+  double k_drag, k_grav;
+  if (s->printed_added_mass) {
+    /* Eq. (4) as printed: only the drag is divided by (m + m_a). */
+    k_drag = q / (m + ma);
+    k_grav = 1.0;
+  } else {
+    /* Consistent form: (m + m_a) a = D + m g; the added mass resists
+     * acceleration but leaves the terminal speed sqrt(2 m g / (rho CdS)). */
+    k_drag = q / (m + ma);
+    k_grav = m / (m + ma);
+  }
+  dy[0] = y[3];
+  dy[1] = y[4];
+  dy[2] = y[5];
+  dy[3] = -k_drag * vr[0] + k_grav * g[0];
+  dy[4] = -k_drag * vr[1] + k_grav * g[1];
+  dy[5] = -k_drag * vr[2] + k_grav * g[2];
+  if (s->earth_rotation) {
+    /* Coriolis: -2 omega x v */
+    const double *w = f->omega_enu;
+    dy[3] -= 2.0 * (w[1] * y[5] - w[2] * y[4]);
+    dy[4] -= 2.0 * (w[2] * y[3] - w[0] * y[5]);
+    dy[5] -= 2.0 * (w[0] * y[4] - w[1] * y[3]);
+  }
+}
+
+#endif

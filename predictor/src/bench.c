@@ -1,0 +1,120 @@
+/*
+ * `predictor bench`: cost of one trajectory per body (median over repeated
+ * runs, wall clock) and its landing error against a tight-tolerance
+ * reference integration of the same body from the same initial state.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cli.h"
+#include "traj/nominal.h"
+
+static double now_us(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+int cmd_bench(int argc, char **argv)
+{
+  static const struct option opts[] = {
+    { "config", required_argument, NULL, 'c' },
+    { "repeat", required_argument, NULL, 'r' },
+    { "help", no_argument, NULL, 'h' },
+    { NULL, 0, NULL, 0 },
+  };
+  const char *config = NULL;
+  long repeat = 200;
+  int c;
+  optind = 1;
+  while ((c = getopt_long(argc, argv, "c:r:h", opts, NULL)) != -1) {
+    switch (c) {
+    case 'c': config = optarg; break;
+    case 'r': {
+      char *end;
+      repeat = strtol(optarg, &end, 10);
+      if (*end || repeat < 1 || repeat > 1000000) {
+        fprintf(stderr, "predictor bench: --repeat %s: expected 1 to 1000000\n", optarg);
+        return 2;
+      }
+      break;
+    }
+    case 'h':
+      printf("usage: predictor bench [--config FILE] [--repeat N]\n");
+      return 0;
+    default:
+      fprintf(stderr, "usage: predictor bench [--config FILE] [--repeat N]\n");
+      return 2;
+    }
+  }
+  if (optind < argc) {
+    fprintf(stderr, "predictor bench: unexpected argument '%s'\n", argv[optind]);
+    return 2;
+  }
+  static mission_t m;
+  static traj_scenario_t s, ref;
+  if (cli_load(config, &m, &s) != 0)
+    return 1;
+  fp_error_t err;
+  int rc = 1;
+  double *times = malloc((size_t)repeat * sizeof *times);
+  traj_integrator_t *it = traj_integrator_create(1, &err);
+  ref = s; /* shares the air table; only tolerances differ */
+  ref.rtol = 1e-11;
+  ref.atol_pos_m = 1e-7;
+  ref.atol_vel_mps = 1e-8;
+  ref.max_steps = 10000000;
+  static traj_nominal_t nom_ref;
+  if (!times || !it) {
+    fprintf(stderr, "predictor: %s\n", it ? "out of memory" : err.msg);
+    goto done;
+  }
+  if (traj_run_nominal(it, &ref, NULL, 0, &nom_ref, &err) != FP_OK) {
+    fprintf(stderr, "predictor: reference run: %s\n", err.msg);
+    goto done;
+  }
+  cli_print_mission(&m, &s);
+  printf("\nOne trajectory per body, %ld runs each (median wall time); landing error "
+         "against a reference at rtol 1e-11\n", repeat);
+  printf("  %-10s %12s %10s %10s %14s %14s\n", "body", "us/traj", "steps", "RHS evals",
+         "land err m", "land dt s");
+  const traj_result_t *capsule_ref = &nom_ref.body[0].res;
+  for (int b = 0; b < s.n_bodies; b++) {
+    const double *y0 = b == 0 ? s.y0 : capsule_ref->sep_state[s.body[b].part_index];
+    double t0 = s.body[b].t_first_s;
+    traj_result_t res;
+    for (long r = 0; r < repeat; r++) {
+      double t1 = now_us();
+      if (traj_integrate(it, &s, b, t0, 1, y0, NULL, &res, NULL, &err) != FP_OK) {
+        fprintf(stderr, "predictor: %s\n", err.msg);
+        goto done;
+      }
+      times[r] = now_us() - t1;
+    }
+    traj_stats_t st = traj_integrator_stats(it);
+    qsort(times, (size_t)repeat, sizeof *times, cmp_double);
+    const traj_result_t *rr = &nom_ref.body[b].res;
+    double de = res.land[0] - rr->land[0], dn = res.land[1] - rr->land[1];
+    printf("  %-10s %12.1f %10ld %10ld %14.6f %14.2e\n", s.body[b].name,
+           times[repeat / 2], st.steps, st.rhs_evals, sqrt(de * de + dn * dn),
+           res.t_land_s - rr->t_land_s);
+  }
+  rc = 0;
+done:
+  free(times);
+  traj_integrator_destroy(it);
+  traj_scenario_destroy(&s);
+  return rc;
+}

@@ -1,0 +1,3 @@
+#include "harness.h"
+#include "fp/geodesy.h"
+TEST_CASE(placeholder) { CHECK(1); }

@@ -103,15 +103,6 @@ double geo_frame_height(const geo_frame_t *f, const double enu[3])
   return enu[2] + k / (s + sqrt(s * s + k / r));
 }
 
-void geo_frame_local_up(const geo_frame_t *f, const double enu[3], double up[3])
-{
-  double ex = enu[0] / f->r_east_m, ny = enu[1] / f->r_north_m;
-  double n = sqrt(1.0 + ex * ex + ny * ny);
-  up[0] = ex / n;
-  up[1] = ny / n;
-  up[2] = 1.0 / n;
-}
-
 void geo_gravity_ecef(const double ecef[3], bool centrifugal, double g[3])
 {
   double x = ecef[0], y = ecef[1], z = ecef[2];

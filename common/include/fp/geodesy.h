@@ -19,6 +19,9 @@
 #define GEO_WGS84_OMEGA 7.292115e-5           /* Earth rotation, rad/s */
 #define GEO_WGS84_J2 1.08262982131e-3         /* = -sqrt(5) * C20, EGM96 */
 
+/* 1 / (1 - e^2): scales z in the ellipsoid normal (x, y, z / (1 - e^2)). */
+#define GEO_WGS84_INV_1ME2 (1.0 / (1.0 - GEO_WGS84_F * (2.0 - GEO_WGS84_F)))
+
 #define GEO_PI 3.14159265358979323846
 #define GEO_DEG (GEO_PI / 180.0)
 
@@ -61,10 +64,6 @@ void geo_frame_vec_from_ecef(const geo_frame_t *f, const double ecef[3], double 
  * geo_ecef_to_lla to better than 1 cm (tests/unit/test_geodesy.c).
  */
 double geo_frame_height(const geo_frame_t *f, const double enu[3]);
-
-/* Unit vector, in ENU of the origin, of the local up at offset `enu`
- * (first order in distance / Earth radius). */
-void geo_frame_local_up(const geo_frame_t *f, const double enu[3], double up[3]);
 
 /*
  * Gravity at an ECEF point: WGS-84 GM with the J2 zonal term, plus the

@@ -13,10 +13,10 @@ static inline void traj_phase_drag_inline(const traj_phase_t *ph, double t, doub
                                           double *cds_m2, double *added_mass_kg)
 {
   double canopy;
-  if (t <= ph->t_a_s)
-    canopy = ph->cds_a_m2;
-  else if (t >= ph->t_b_s)
+  if (t >= ph->t_b_s)
     canopy = ph->cds_b_m2;
+  else if (t <= ph->t_a_s)
+    canopy = ph->cds_a_m2;
   else {
     /* Zou 2024, eq. (5): drag area during inflation */
     double x = (t - ph->t_a_s) / (ph->t_b_s - ph->t_a_s);
@@ -47,20 +47,36 @@ static inline void traj_deriv_inline(const traj_scenario_t *s, const traj_phase_
   /* Rotating the from-direction clockwise rotates the wind vector clockwise. */
   double we = smp->wind_scale * (cw * air[1] + sw * air[2]);
   double wn = smp->wind_scale * (-sw * air[1] + cw * air[2]);
-  /* Horizontal at the body, expressed in the origin's axes: the local up
-   * tilts by (e/R_e, n/R_n), so a horizontal wind has a small vertical part. */
-  double wu = -(we * y[0] / f->r_east_m + wn * y[1] / f->r_north_m);
-  double vr[3] = { y[3] - we, y[4] - wn, y[5] - wu };
+  /* The wind is horizontal along the body's own east and north, which turn
+   * away from the origin's axes as the body drifts (meridian convergence:
+   * about 11 m of northing over 12 km of eastward drift at 42 deg).  Local
+   * east is exact from the ECEF position; local up is the ellipsoid normal
+   * (to ~1e-5 rad at these heights); north = up x east. */
+  double pe[3];
+  geo_frame_to_ecef(f, y, pe);
+  double rxy = sqrt(pe[0] * pe[0] + pe[1] * pe[1]);
+  double east[3] = { -pe[1] / rxy, pe[0] / rxy, 0.0 };
+  double uz = pe[2] * GEO_WGS84_INV_1ME2;
+  double inv_u = 1.0 / sqrt(rxy * rxy + uz * uz);
+  double up[3] = { pe[0] * inv_u, pe[1] * inv_u, uz * inv_u };
+  double north[3] = { up[1] * east[2] - up[2] * east[1], up[2] * east[0] - up[0] * east[2],
+                      up[0] * east[1] - up[1] * east[0] };
+  double w_ecef[3] = { we * east[0] + wn * north[0], we * east[1] + wn * north[1],
+                       we * east[2] + wn * north[2] };
+  double wind[3];
+  geo_frame_vec_from_ecef(f, w_ecef, wind);
+  double vr[3] = { y[3] - wind[0], y[4] - wind[1], y[5] - wind[2] };
   double vrel = sqrt(vr[0] * vr[0] + vr[1] * vr[1] + vr[2] * vr[2]);
   double cds, ma;
   traj_phase_drag_inline(ph, t, rho, &cds, &ma);
   cds *= smp->cd_scale;
   double m = ph->mass_kg + smp->dmass_kg;
 
-  /* Gravity (J2) and centrifugal acceleration at the body, in the frame's axes. */
-  double pe[3], ge[3], g[3];
-  geo_frame_to_ecef(f, y, pe);
-  geo_gravity_ecef(pe, s->earth_rotation, ge);
+  /* Gravity (J2) plus centrifugal acceleration at the body, in the frame's
+   * axes.  The centrifugal part stays even with earth_rotation off: it is
+   * what makes the plumb line the geodetic vertical of the ellipsoid. */
+  double ge[3], g[3];
+  geo_gravity_ecef(pe, true, ge);
   geo_frame_vec_from_ecef(f, ge, g);
 
   /* Drag force against the air-relative velocity, eq. (4): rho CdS V_rel^2 / 2. */

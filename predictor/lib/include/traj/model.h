@@ -60,7 +60,7 @@ typedef struct traj_scenario {
   geo_frame_t frame;          /* origin: ground point below deployment, at site altitude */
   double site_alt_msl_m;
   traj_air_t air;             /* owned */
-  bool earth_rotation;
+  bool earth_rotation;        /* Coriolis term; gravity always includes the centrifugal part */
   bool printed_added_mass;    /* eq. (4) as printed instead of the consistent form */
   int n_bodies;
   traj_body_t body[TRAJ_MAX_BODIES];
@@ -97,7 +97,8 @@ void traj_phase_drag(const traj_phase_t *ph, double t, double rho, double *cds_m
 
 /* Time derivative of one body's state y = (e, n, u, ve, vn, vu) at time t
  * in phase `ph` with perturbation `smp`: drag against the air-relative
- * velocity, gravity, and (if enabled) Coriolis and centrifugal terms. */
+ * velocity, effective gravity (J2 gravitation + centrifugal, whose plumb line
+ * is the geodetic vertical) and, with earth_rotation, the Coriolis term. */
 void traj_deriv(const traj_scenario_t *s, const traj_phase_t *ph, const traj_sample_t *smp,
                 double t, const double y[6], double dy[6]);
 

@@ -1,0 +1,148 @@
+#define _POSIX_C_SOURCE 200809L
+/* Mission configuration: the default mission's values, and every kind of
+ * rejection with file, line, key, value and range (mission left unchanged). */
+#include "harness.h"
+
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "fp/mission.h"
+
+/* The embedded default mission with the first occurrence of `find`
+ * replaced by `repl`. */
+static char *variant(const char *find, const char *repl)
+{
+  const char *base = mission_builtin_file("change5-default.cfg");
+  const char *at = strstr(base, find);
+  if (!at) {
+    harness_fail(__FILE__, __LINE__, "'%s' not in the default mission", find);
+    return strdup(base);
+  }
+  size_t n = strlen(base) + strlen(repl) + 1;
+  char *out = malloc(n);
+  size_t pre = (size_t)(at - base);
+  memcpy(out, base, pre);
+  strcpy(out + pre, repl);
+  strcat(out, at + strlen(find));
+  return out;
+}
+
+static void expect(const char *find, const char *repl, fp_status_t code, const char *needle)
+{
+  char *text = variant(find, repl);
+  static mission_t m;
+  m.n_parts = 77;
+  fp_error_t err = { FP_OK, "" };
+  fp_status_t rc = mission_load_text(text, "v.cfg", "builtin:", &m, &err);
+  if (rc != code)
+    harness_fail(__FILE__, __LINE__, "replacing '%s' by '%s': code %d (%s), expected %d",
+                 find, repl, rc, err.msg, code);
+  if (!strstr(err.msg, needle))
+    harness_fail(__FILE__, __LINE__, "message '%s' lacks '%s'", err.msg, needle);
+  CHECK(m.n_parts == 77); /* unchanged on error */
+  free(text);
+}
+
+TEST_CASE(default_mission_matches_table1)
+{
+  static mission_t m;
+  fp_error_t err;
+  CHECK_OK(mission_load_builtin(&m, &err));
+  CHECK_NEAR(m.capsule.mass_kg, 327.5, 0.0, "Table 1");
+  CHECK_NEAR(m.deployment.altitude_m, 11000.0, 0.0, "Table 1");
+  CHECK_NEAR(m.deployment.speed_mps, 125.0, 0.0, "Table 1");
+  CHECK_NEAR(m.deployment.flight_path_deg, -80.0, 0.0, "Table 1");
+  CHECK_NEAR(m.site.altitude_m, 1260.0, 0.0, "Table 1");
+  CHECK(m.n_parts == 2);
+  CHECK(strcmp(m.part[0].name, "cover") == 0 && m.part[0].mass_kg == 8.0 &&
+        m.part[0].separation_s == 0.5);
+  CHECK(strcmp(m.part[1].name, "drogue") == 0 && m.part[1].mass_kg == 2.0 &&
+        m.part[1].separation_s == 15.0 && m.part[1].cds_m2 == 1.0);
+  CHECK(m.n_stages == 3 && m.stage[2].cds_m2 == 40.2);
+  CHECK(m.model.earth_rotation && m.model.added_mass_form == MISSION_ADDED_MASS_CONSISTENT);
+  CHECK(m.wind.n >= 10);
+}
+
+TEST_CASE(load_file_resolves_wind)
+{
+  char path[1024];
+  snprintf(path, sizeof path, "%s/../deploy/missions/change5-default.cfg",
+           harness_source_dir());
+  static mission_t m;
+  fp_error_t err;
+  CHECK_OK(mission_load_file(path, &m, &err));
+  CHECK(strstr(m.wind_file, "deploy/missions/siziwang-dec-synthetic.wind") != NULL);
+  CHECK(mission_load_file("/nonexistent.cfg", &m, &err) == FP_ERR_IO);
+}
+
+TEST_CASE(syntax_and_keys)
+{
+  expect("speed_mps = 125.0;", "speed_mps = = 125.0;", FP_ERR_SYNTAX, "v.cfg:22: syntax error");
+  expect("speed_mps = 125.0;", "speed_mps = 125.0; sped_mps = 3.0;", FP_ERR_UNKNOWN_KEY,
+         "unknown key deployment.sped_mps");
+  expect("name = \"Chang'e-5", "colour = 1; name = \"Chang'e-5", FP_ERR_UNKNOWN_KEY,
+         "unknown key (top level).colour");
+  expect("separation_s = 0.5;", "separation_s = 0.5; spin = 2;", FP_ERR_UNKNOWN_KEY,
+         "parts.[0].spin");
+  expect("  speed_mps = 125.0;\n", "", FP_ERR_MISSING, "deployment.speed_mps is required");
+  expect("speed_mps = 125.0;", "speed_mps = \"fast\";", FP_ERR_TYPE,
+         "deployment.speed_mps is a string; expected a number");
+  expect("max_steps = 200000;", "max_steps = 2.5;", FP_ERR_TYPE, "expected an integer");
+  expect("earth_rotation = true;", "earth_rotation = 1;", FP_ERR_TYPE, "true or false");
+  expect("wind = {", "wind2 = {", FP_ERR_UNKNOWN_KEY, "wind2");
+}
+
+TEST_CASE(ranges_with_line_numbers)
+{
+  /* deployment.speed_mps is on line 22 of the default mission. */
+  expect("speed_mps = 125.0;", "speed_mps = 1250.0;", FP_ERR_RANGE,
+         "v.cfg:22: deployment.speed_mps = 1250 m/s is out of range [1, 400]");
+  expect("mass_kg = 327.5;", "mass_kg = -1;", FP_ERR_RANGE, "capsule.mass_kg = -1 kg");
+  expect("latitude_deg = 42.05;", "latitude_deg = 95;", FP_ERR_RANGE, "site.latitude_deg");
+  expect("rtol = 1.0e-6;", "rtol = 0.5;", FP_ERR_RANGE, "integrator.rtol = 0.5");
+  expect("added_mass_form = \"consistent\";", "added_mass_form = \"other\";", FP_ERR_RANGE,
+         "is not one of \"consistent\", \"printed\"");
+  expect("method = \"erk\";", "method = \"rk4\";", FP_ERR_RANGE, "integrator.method");
+}
+
+TEST_CASE(cross_field_checks)
+{
+  expect("altitude_m = 11000.0;", "altitude_m = 1300.0;", FP_ERR_RANGE,
+         "at least 200 m above site.altitude_m");
+  expect("start_s = 23.0; inflated_s = 27.0;", "start_s = 16.0; inflated_s = 27.0;",
+         FP_ERR_ORDER, "stages.[2] (main): start_s = 16 s is before the previous stage");
+  expect("start_s = 15.0; inflated_s = 17.0;", "start_s = 15.0; inflated_s = 14.0;",
+         FP_ERR_ORDER, "inflated_s = 14 s is before start_s = 15 s");
+  expect("name = \"drogue\"; mass_kg", "name = \"cover\"; mass_kg", FP_ERR_DUPLICATE,
+         "parts.[1].name = \"cover\" is used by parts.[0]");
+  expect("name = \"cover\";", "name = \"capsule\";", FP_ERR_DUPLICATE, "capsule's name");
+  expect("longitude_deg = 111.36;", "longitude_deg = 116.36;", FP_ERR_RANGE,
+         "km from the site");
+  expect("file = \"siziwang-dec-synthetic.wind\";", "file = \"nope.wind\";", FP_ERR_IO,
+         "builtin:nope.wind");
+  expect("wind = {\n  file = \"siziwang-dec-synthetic.wind\";   # relative to this file\n};",
+         "wind = \"x.wind\";", FP_ERR_TYPE, "wind is a string; expected a group or list");
+}
+
+TEST_CASE(bad_wind_file_is_reported_with_its_name)
+{
+  char dir[] = "/tmp/fp_mission_XXXXXX";
+  CHECK(mkdtemp(dir) != NULL);
+  char cfg[1200], wind[1200];
+  snprintf(cfg, sizeof cfg, "%s/m.cfg", dir);
+  snprintf(wind, sizeof wind, "%s/siziwang-dec-synthetic.wind", dir);
+  FILE *f = fopen(wind, "w");
+  fputs("1260 6 290\n1000 5 280\n", f);
+  fclose(f);
+  f = fopen(cfg, "w");
+  fputs(mission_builtin_file("change5-default.cfg"), f);
+  fclose(f);
+  static mission_t m;
+  fp_error_t err;
+  CHECK(mission_load_file(cfg, &m, &err) == FP_ERR_ORDER);
+  CHECK(strstr(err.msg, "siziwang-dec-synthetic.wind:2") != NULL);
+  remove(cfg);
+  remove(wind);
+  rmdir(dir);
+}

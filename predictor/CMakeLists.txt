@@ -1,7 +1,7 @@
 # traj: the descent physics (no DDS): atmosphere, air table, model, integrator.
 add_library(traj STATIC
   lib/src/atmosphere.c lib/src/air.c lib/src/model.c lib/src/descent.c
-  lib/src/nominal.c)
+  lib/src/nominal.c lib/src/nvec_fast.c)
 target_include_directories(traj PUBLIC lib/include PRIVATE lib/src)
 target_link_libraries(traj PUBLIC fp_common SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
   ${MATH_LIBRARY})

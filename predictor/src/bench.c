@@ -27,21 +27,45 @@ static int cmp_double(const void *a, const void *b)
   return (x > y) - (x < y);
 }
 
+/* The timed loop, a function of its own so that
+ * `valgrind --tool=callgrind --toggle-collect=bench_body` counts only it. */
+__attribute__((noinline)) fp_status_t bench_body(traj_integrator_t *it,
+                                                 const traj_scenario_t *s, int b,
+                                                 const double *y0, long repeat,
+                                                 double *times, traj_result_t *res,
+                                                 fp_error_t *err);
+fp_status_t bench_body(traj_integrator_t *it, const traj_scenario_t *s, int b,
+                       const double *y0, long repeat, double *times, traj_result_t *res,
+                       fp_error_t *err)
+{
+  for (long r = 0; r < repeat; r++) {
+    double t1 = now_us();
+    fp_status_t rc = traj_integrate(it, s, b, s->body[b].t_first_s, 1, y0, NULL, res, NULL,
+                                    err);
+    if (rc != FP_OK)
+      return rc;
+    times[r] = now_us() - t1;
+  }
+  return FP_OK;
+}
+
 int cmd_bench(int argc, char **argv)
 {
   static const struct option opts[] = {
     { "config", required_argument, NULL, 'c' },
     { "repeat", required_argument, NULL, 'r' },
+    { "body", required_argument, NULL, 'b' },
     { "help", no_argument, NULL, 'h' },
     { NULL, 0, NULL, 0 },
   };
-  const char *config = NULL;
+  const char *config = NULL, *only = NULL;
   long repeat = 200;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:r:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:r:b:h", opts, NULL)) != -1) {
     switch (c) {
     case 'c': config = optarg; break;
+    case 'b': only = optarg; break;
     case 'r': {
       char *end;
       repeat = strtol(optarg, &end, 10);
@@ -52,10 +76,10 @@ int cmd_bench(int argc, char **argv)
       break;
     }
     case 'h':
-      printf("usage: predictor bench [--config FILE] [--repeat N]\n");
+      printf("usage: predictor bench [--config FILE] [--repeat N] [--body NAME]\n");
       return 0;
     default:
-      fprintf(stderr, "usage: predictor bench [--config FILE] [--repeat N]\n");
+      fprintf(stderr, "usage: predictor bench [--config FILE] [--repeat N] [--body NAME]\n");
       return 2;
     }
   }
@@ -67,6 +91,11 @@ int cmd_bench(int argc, char **argv)
   static traj_scenario_t s, ref;
   if (cli_load(config, &m, &s) != 0)
     return 1;
+  if (only && traj_scenario_find_body(&s, only) < 0) {
+    fprintf(stderr, "predictor bench: --body %s: no such body in %s\n", only, m.source);
+    traj_scenario_destroy(&s);
+    return 2;
+  }
   fp_error_t err;
   int rc = 1;
   double *times = malloc((size_t)repeat * sizeof *times);
@@ -92,16 +121,13 @@ int cmd_bench(int argc, char **argv)
          "land err m", "land dt s");
   const traj_result_t *capsule_ref = &nom_ref.body[0].res;
   for (int b = 0; b < s.n_bodies; b++) {
+    if (only && strcmp(only, s.body[b].name) != 0)
+      continue;
     const double *y0 = b == 0 ? s.y0 : capsule_ref->sep_state[s.body[b].part_index];
-    double t0 = s.body[b].t_first_s;
     traj_result_t res;
-    for (long r = 0; r < repeat; r++) {
-      double t1 = now_us();
-      if (traj_integrate(it, &s, b, t0, 1, y0, NULL, &res, NULL, &err) != FP_OK) {
-        fprintf(stderr, "predictor: %s\n", err.msg);
-        goto done;
-      }
-      times[r] = now_us() - t1;
+    if (bench_body(it, &s, b, y0, repeat, times, &res, &err) != FP_OK) {
+      fprintf(stderr, "predictor: %s\n", err.msg);
+      goto done;
     }
     traj_stats_t st = traj_integrator_stats(it);
     qsort(times, (size_t)repeat, sizeof *times, cmp_double);

@@ -17,6 +17,7 @@
 #include <sundials/sundials_context.h>
 
 #include "model_core.h"
+#include "nvec_fast.h"
 
 struct traj_integrator {
   size_t max_samples;
@@ -39,8 +40,8 @@ struct traj_integrator {
  * Installed in the vector's operations table, so ARKODE's clones use it. */
 static sunrealtype norm_max_over_samples(N_Vector x, N_Vector w)
 {
-  const sunrealtype *xd = N_VGetArrayPointer(x), *wd = N_VGetArrayPointer(w);
-  sunindextype len = N_VGetLength(x);
+  const sunrealtype *xd = NV_DATA_S(x), *wd = NV_DATA_S(w);
+  sunindextype len = NV_LENGTH_S(x);
   double worst = 0.0;
   for (sunindextype i = 0; i + 5 < len; i += 6) {
     double sum = 0.0;
@@ -57,8 +58,8 @@ static sunrealtype norm_max_over_samples(N_Vector x, N_Vector w)
 static int ewt_fn(N_Vector y, N_Vector ewt, void *ud)
 {
   traj_integrator_t *it = ud;
-  const double *yd = N_VGetArrayPointer(y);
-  double *w = N_VGetArrayPointer(ewt);
+  const double *yd = NV_DATA_S(y);
+  double *w = NV_DATA_S(ewt);
   const traj_scenario_t *s = it->s;
   for (size_t i = 0; i < it->max_samples; i++) {
     double *wi = w + 6 * i;
@@ -78,8 +79,8 @@ static int ewt_fn(N_Vector y, N_Vector ewt, void *ud)
 static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
 {
   traj_integrator_t *it = ud;
-  const double *yd = N_VGetArrayPointer(y);
-  double *d = N_VGetArrayPointer(ydot);
+  const double *yd = NV_DATA_S(y);
+  double *d = NV_DATA_S(ydot);
   size_t active = 0;
   for (size_t i = 0; i < it->max_samples; i++) {
     double *di = d + 6 * i;
@@ -131,6 +132,7 @@ traj_integrator_t *traj_integrator_create(size_t max_samples, fp_error_t *err)
   }
   N_VConst(0.0, it->y);
   N_VEnableFusedOps_Serial(it->y, SUNTRUE);
+  traj_nvec_fast_install(it->y);
   it->y->ops->nvwrmsnorm = norm_max_over_samples;
   it->mem = ERKStepCreate(rhs_fn, 0.0, it->y, it->ctx);
   int flag = it->mem ? 0 : -1;

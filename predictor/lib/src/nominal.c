@@ -27,7 +27,8 @@ fp_status_t traj_run_nominal(traj_integrator_t *it, const traj_scenario_t *s,
     traj_nominal_body_t *nb = &out->body[b];
     snprintf(nb->name, sizeof nb->name, "%s", s->body[b].name);
     nb->n_levels = n_levels;
-    memcpy(nb->h_agl_m, h_agl_m, n_levels * sizeof *h_agl_m);
+    if (n_levels > 0)
+      memcpy(nb->h_agl_m, h_agl_m, n_levels * sizeof *h_agl_m);
     traj_levels_t lv = { n_levels, nb->h_agl_m, nb->t_s, nb->east_m, nb->north_m };
     const double *y0 = s->y0;
     double t0 = 0.0;
@@ -38,7 +39,8 @@ fp_status_t traj_run_nominal(traj_integrator_t *it, const traj_scenario_t *s,
         return fp_fail(err, FP_ERR_ARG, "%s: the capsule landed before %s separated at "
                        "%g s", s->body[b].name, s->body[b].name, t0);
     }
-    fp_status_t rc = traj_integrate(it, s, b, t0, 1, y0, NULL, &nb->res, &lv, err);
+    fp_status_t rc = traj_integrate(it, s, b, t0, 1, y0, NULL, &nb->res,
+                                    n_levels > 0 ? &lv : NULL, err);
     if (rc != FP_OK)
       return rc;
     nb->stats = traj_integrator_stats(it);

@@ -1,0 +1,157 @@
+/* The predictor's offline command line: exit codes, messages that say what
+ * and where, no partial output files, and the JSON shape of issue 2. */
+#define _POSIX_C_SOURCE 200809L
+#include "harness.h"
+
+#include <json-c/json.h>
+#include <stdbool.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+static char out[65536];
+static char tmpdir[64];
+
+/* Run the predictor with `args`; returns its exit status, output in `out`. */
+static int run(const char *args)
+{
+  char cmd[4096];
+  snprintf(cmd, sizeof cmd, "%s %s 2>&1", PREDICTOR_EXE, args);
+  FILE *p = popen(cmd, "r");
+  size_t n = fread(out, 1, sizeof out - 1, p);
+  out[n] = '\0';
+  int st = pclose(p);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static bool exists(const char *path)
+{
+  struct stat st;
+  return stat(path, &st) == 0;
+}
+
+static void setup(void)
+{
+  if (!tmpdir[0]) {
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/fp_cli_XXXXXX");
+    if (!mkdtemp(tmpdir))
+      harness_fail(__FILE__, __LINE__, "mkdtemp failed");
+  }
+}
+
+static void teardown(void)
+{
+  char cmd[128];
+  snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
+  if (system(cmd) != 0)
+    harness_fail(__FILE__, __LINE__, "cannot remove %s", tmpdir);
+}
+
+/* Count the directory's entries other than . and .. (no temp files left). */
+static int dir_entries(const char *dir)
+{
+  char cmd[256];
+  snprintf(cmd, sizeof cmd, "ls -A %s | wc -l", dir);
+  FILE *p = popen(cmd, "r");
+  int n = -1;
+  if (fscanf(p, "%d", &n) != 1)
+    n = -1;
+  pclose(p);
+  return n;
+}
+
+TEST_CASE(bad_arguments)
+{
+  CHECK(run("") == 2 && strstr(out, "usage: predictor"));
+  CHECK(run("frobnicate") == 2 && strstr(out, "unknown command 'frobnicate'"));
+  CHECK(run("nominal --bogus") == 2 && strstr(out, "usage: predictor nominal"));
+  CHECK(run("nominal extra") == 2 && strstr(out, "unexpected argument 'extra'"));
+  CHECK(run("bench --repeat 0") == 2 && strstr(out, "--repeat 0"));
+  CHECK(run("bench --repeat x") == 2);
+  CHECK(run("--help") == 0 && strstr(out, "nominal"));
+}
+
+TEST_CASE(bad_files_write_nothing)
+{
+  setup();
+  char args[4096], json[512], cfg[512];
+  snprintf(json, sizeof json, "%s/out.json", tmpdir);
+  snprintf(args, sizeof args, "nominal --config /nonexistent/m.cfg --out %s", json);
+  CHECK(run(args) == 1 && strstr(out, "/nonexistent/m.cfg: cannot open"));
+  CHECK(!exists(json));
+  /* A mission with one bad value: the message names file, line, key, range. */
+  snprintf(cfg, sizeof cfg, "%s/bad.cfg", tmpdir);
+  snprintf(args, sizeof args,
+           "sed 's/speed_mps = 125.0;/speed_mps = 999.0;/' %s/../deploy/missions/"
+           "change5-default.cfg > %s && cp %s/../deploy/missions/*.wind %s/",
+           harness_source_dir(), cfg, harness_source_dir(), tmpdir);
+  CHECK(system(args) == 0);
+  snprintf(args, sizeof args, "nominal --config %s --out %s", cfg, json);
+  CHECK(run(args) == 1);
+  CHECK(strstr(out, "bad.cfg:22: deployment.speed_mps = 999 m/s is out of range [1, 400]"));
+  CHECK(!exists(json));
+  /* An unwritable output path fails cleanly, leaving no temporary file. */
+  snprintf(args, sizeof args, "nominal --out %s/no/such/dir/out.json", tmpdir);
+  CHECK(run(args) == 1 && strstr(out, "cannot create"));
+  CHECK(dir_entries(tmpdir) == 2); /* bad.cfg and the wind file, nothing else */
+  teardown();
+}
+
+static json_object *get(json_object *o, const char *key)
+{
+  json_object *v = NULL;
+  if (!json_object_object_get_ex(o, key, &v))
+    harness_fail(__FILE__, __LINE__, "JSON lacks \"%s\"", key);
+  return v;
+}
+
+TEST_CASE(nominal_json_shape)
+{
+  setup();
+  char args[4096], json[512];
+  snprintf(json, sizeof json, "%s/nominal.json", tmpdir);
+  snprintf(args, sizeof args, "nominal --out %s", json);
+  CHECK(run(args) == 0);
+  CHECK(strstr(out, "Landing (nominal)") && strstr(out, "capsule"));
+  json_object *root = json_object_from_file(json);
+  CHECK(root != NULL);
+  if (!root) {
+    teardown();
+    return;
+  }
+  json_object *bodies = get(root, "bodies");
+  CHECK(json_object_array_length(bodies) == 3);
+  static const char *names[3] = { "capsule", "cover", "drogue" };
+  for (size_t b = 0; b < 3 && b < json_object_array_length(bodies); b++) {
+    json_object *jb = json_object_array_get_idx(bodies, b);
+    CHECK(strcmp(json_object_get_string(get(jb, "name")), names[b]) == 0);
+    json_object *land = get(jb, "landing");
+    double t = json_object_get_double(get(land, "time_s"));
+    CHECK(t > 400.0 && t < 1500.0);
+    CHECK(json_object_get_double(get(land, "east_m")) > 0.0);
+    CHECK(json_object_get_double(get(land, "speed_mps")) > 1.0);
+    (void)get(land, "north_m");
+    json_object *levels = get(jb, "levels");
+    CHECK(json_object_array_length(levels) == 9); /* 1..9 km below 9.74 km */
+    double prev_h = 0.0;
+    for (size_t j = 0; j < json_object_array_length(levels); j++) {
+      json_object *l = json_object_array_get_idx(levels, j);
+      double h = json_object_get_double(get(l, "h_agl_m"));
+      CHECK(h > prev_h);
+      prev_h = h;
+      (void)get(l, "time_s");
+      (void)get(l, "east_m");
+      (void)get(l, "north_m");
+    }
+  }
+  json_object_put(root);
+  teardown();
+}
+
+TEST_CASE(bench_prints_figures)
+{
+  CHECK(run("bench --repeat 3") == 0);
+  CHECK(strstr(out, "us/traj") && strstr(out, "drogue"));
+}

@@ -1,11 +1,14 @@
 # traj: the descent physics (no DDS): atmosphere, air table, model, integrator.
 add_library(traj STATIC
   lib/src/atmosphere.c lib/src/air.c lib/src/model.c lib/src/descent.c
-  lib/src/nominal.c lib/src/nvec_fast.c)
+  lib/src/nominal.c lib/src/nvec_fast.c lib/src/uncertainty.c lib/src/sampler.c
+  lib/src/odesign.c lib/src/circle.c lib/src/pipeline.c)
 target_include_directories(traj PUBLIC lib/include PRIVATE lib/src)
+find_package(Threads REQUIRED)
 target_link_libraries(traj PUBLIC fp_common SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
+  PkgConfig::GSL Threads::Threads
   ${MATH_LIBRARY})
 
 # The predictor executable (offline modes for now).
-add_executable(predictor src/main.c src/nominal.c src/bench.c)
+add_executable(predictor src/main.c src/nominal.c src/bench.c src/offline.c src/jsonout.c)
 target_link_libraries(predictor PRIVATE traj PkgConfig::JSONC)

@@ -39,6 +39,8 @@ static const cfg_field_t top_fields[] = {
   F_GROUP("wind", true),
   F_GROUP("model", false),
   F_GROUP("integrator", false),
+  F_GROUP("uncertainty", false),
+  F_GROUP("pipeline", false),
 };
 
 static const cfg_field_t site_fields[] = {
@@ -82,6 +84,36 @@ static const cfg_field_t integrator_fields[] = {
   F_DBL("atol_vel_mps", integrator.atol_vel_mps, false, 1e-10, 1.0, "m/s"),
   F_INT("max_steps", integrator.max_steps, false, 100, 10000000),
   F_DBL("max_descent_s", integrator.max_descent_s, false, 10.0, 86400.0, "s"),
+};
+
+#define U_DBL(key, f, hi, unit) \
+  { key, CFG_DOUBLE, offsetof(mission_t, three_sigma) + (f) * sizeof(double), false, 0.0, hi, \
+    unit, 0, NULL }
+static const cfg_field_t uncertainty_fields[] = {
+  U_DBL("altitude_m", MF_ALTITUDE, 3000.0, "m"),
+  U_DBL("longitude_deg", MF_LONGITUDE, 0.5, "deg"),
+  U_DBL("latitude_deg", MF_LATITUDE, 0.5, "deg"),
+  U_DBL("speed_mps", MF_SPEED, 100.0, "m/s"),
+  U_DBL("flight_path_deg", MF_FLIGHT_PATH, 30.0, "deg"),
+  U_DBL("azimuth_deg", MF_AZIMUTH, 90.0, "deg"),
+  U_DBL("mass_kg", MF_MASS, 1000.0, "kg"),
+  U_DBL("drag_coeff_rel", MF_DRAG_COEFF, 0.5, ""),
+  U_DBL("density_rel", MF_DENSITY, 0.5, ""),
+  U_DBL("wind_direction_deg", MF_WIND_DIR, 90.0, "deg"),
+  U_DBL("wind_speed_rel", MF_WIND_SPEED, 0.9, ""),
+};
+
+static const char *const sampler_choices[] = { "halton", "mc", "rqmc", NULL };
+_Static_assert(sizeof(mission_sampler_t) == sizeof(int), "enum stored as int");
+static const cfg_field_t pipeline_fields[] = {
+  F_DBL("level_step_m", pipeline.level_step_m, false, 10.0, 5000.0, "m"),
+  F_INT("samples", pipeline.samples, false, 3, 200000),
+  { "sampler", CFG_ENUM, offsetof(mission_t, pipeline.sampler), false, 0, 0, NULL, 0,
+    sampler_choices },
+  F_INT("seed", pipeline.seed, false, 0, 2147483647),
+  F_INT("rqmc_replicates", pipeline.rqmc_replicates, false, 2, 1000),
+  F_DBL("coverage_probability", pipeline.coverage_probability, false, 0.5, 1.0, ""),
+  F_INT("threads", pipeline.threads, false, 1, 64),
 };
 
 #define S_DBL(key, member, req, lo, hi, unit) \
@@ -131,6 +163,18 @@ static void set_defaults(mission_t *m)
   m->integrator.atol_vel_mps = 1e-4;
   m->integrator.max_steps = 200000;
   m->integrator.max_descent_s = 7200.0;
+  /* Table 2, and the choices of docs/model.md for latitude, longitude and
+   * wind direction. */
+  static const double table2[MF_COUNT] = { 500.0, 0.004, 0.003, 20.0, 2.0, 20.0,
+                                           6.5, 0.10, 0.20, 18.0, 0.20 };
+  memcpy(m->three_sigma, table2, sizeof table2);
+  m->pipeline.level_step_m = 100.0;
+  m->pipeline.samples = 500;
+  m->pipeline.sampler = MISSION_SAMPLER_HALTON;
+  m->pipeline.seed = 1;
+  m->pipeline.rqmc_replicates = 10;
+  m->pipeline.coverage_probability = 0.99;
+  m->pipeline.threads = 2;
 }
 
 static fp_status_t read_list(const config_setting_t *list, const char *name, int max,
@@ -213,6 +257,8 @@ static fp_status_t read_config(config_t *cfg, const char *dir, mission_t *m,
     { "capsule", capsule_fields, NFIELDS(capsule_fields) },
     { "model", model_fields, NFIELDS(model_fields) },
     { "integrator", integrator_fields, NFIELDS(integrator_fields) },
+    { "uncertainty", uncertainty_fields, NFIELDS(uncertainty_fields) },
+    { "pipeline", pipeline_fields, NFIELDS(pipeline_fields) },
   };
   for (size_t i = 0; i < NFIELDS(groups); i++) {
     const config_setting_t *g = config_setting_get_member(root, groups[i].name);

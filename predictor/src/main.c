@@ -18,7 +18,11 @@ static void usage(FILE *f)
           "  nominal [--config FILE] [--out FILE.json]\n"
           "      integrate the nominal descent of every body; print landing points and\n"
           "      the crossing of each whole kilometre above the site\n"
-          "  bench [--config FILE] [--repeat N]\n"
+          "  offline [--config FILE] [--samples N] [--sampler halton|mc|rqmc] [--seed S]\n"
+          "          [--threads T] --out FILE.json\n"
+          "      flight pipelines of every body under uncertainty (Zou 2024 section 2):\n"
+          "      radius, safe time, earliest and expected time per altitude level\n"
+          "  bench [--config FILE] [--repeat N] [--body NAME]\n"
           "      microseconds per trajectory for each body, and the landing error\n"
           "      against a tight-tolerance reference run\n"
           "Without --config the embedded default mission (%s) is used.\n",
@@ -73,6 +77,8 @@ int main(int argc, char **argv)
   }
   if (strcmp(cmd, "nominal") == 0)
     return cmd_nominal(argc - 1, argv + 1);
+  if (strcmp(cmd, "offline") == 0)
+    return cmd_offline(argc - 1, argv + 1);
   if (strcmp(cmd, "bench") == 0)
     return cmd_bench(argc - 1, argv + 1);
   fprintf(stderr, "predictor: unknown command '%s'\n", cmd);

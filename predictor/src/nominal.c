@@ -7,13 +7,7 @@
 #include <string.h>
 
 #include "cli.h"
-#include "fp/fileutil.h"
 #include "traj/nominal.h"
-
-static json_object *num(double v)
-{
-  return isfinite(v) ? json_object_new_double(v) : NULL; /* NULL serialises as null */
-}
 
 static int write_json(const char *path, const traj_nominal_t *nom)
 {
@@ -24,34 +18,26 @@ static int write_json(const char *path, const traj_nominal_t *nom)
     json_object *jb = json_object_new_object();
     json_object_object_add(jb, "name", json_object_new_string(nb->name));
     json_object *land = json_object_new_object();
-    json_object_object_add(land, "time_s", num(nb->res.t_land_s));
-    json_object_object_add(land, "east_m", num(nb->res.land[0]));
-    json_object_object_add(land, "north_m", num(nb->res.land[1]));
+    json_object_object_add(land, "time_s", json_num(nb->res.t_land_s));
+    json_object_object_add(land, "east_m", json_num(nb->res.land[0]));
+    json_object_object_add(land, "north_m", json_num(nb->res.land[1]));
     const double *v = nb->res.vel_land;
-    json_object_object_add(land, "speed_mps", num(sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])));
+    json_object_object_add(land, "speed_mps", json_num(sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])));
     json_object_object_add(jb, "landing", land);
     json_object *levels = json_object_new_array();
     for (size_t j = 0; j < nb->n_levels; j++) {
       json_object *l = json_object_new_object();
-      json_object_object_add(l, "h_agl_m", num(nb->h_agl_m[j]));
-      json_object_object_add(l, "time_s", num(nb->t_s[j]));
-      json_object_object_add(l, "east_m", num(nb->east_m[j]));
-      json_object_object_add(l, "north_m", num(nb->north_m[j]));
+      json_object_object_add(l, "h_agl_m", json_num(nb->h_agl_m[j]));
+      json_object_object_add(l, "time_s", json_num(nb->t_s[j]));
+      json_object_object_add(l, "east_m", json_num(nb->east_m[j]));
+      json_object_object_add(l, "north_m", json_num(nb->north_m[j]));
       json_object_array_add(levels, l);
     }
     json_object_object_add(jb, "levels", levels);
     json_object_array_add(bodies, jb);
   }
   json_object_object_add(root, "bodies", bodies);
-  json_c_set_serialization_double_format("%.10g", JSON_C_OPTION_THREAD);
-  const char *text = json_object_to_json_string_ext(root, JSON_C_TO_STRING_PRETTY |
-                                                              JSON_C_TO_STRING_NOSLASHESCAPE);
-  fp_error_t err;
-  int rc = 0;
-  if (fp_write_file_atomic(path, text, strlen(text), &err) != FP_OK) {
-    fprintf(stderr, "predictor: %s\n", err.msg);
-    rc = 1;
-  }
+  int rc = json_write_atomic(path, root);
   json_object_put(root);
   return rc;
 }

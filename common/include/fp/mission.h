@@ -53,6 +53,18 @@ typedef enum mission_method {
   MISSION_METHOD_ERK /* ARKODE ERKStep, Dormand-Prince 5(4) */
 } mission_method_t;
 
+/* The eleven uncertain factors of Zou 2024 section 2.2, in Table 3 order. */
+typedef enum mission_factor {
+  MF_ALTITUDE, MF_LONGITUDE, MF_LATITUDE, MF_SPEED, MF_FLIGHT_PATH, MF_AZIMUTH,
+  MF_MASS, MF_DRAG_COEFF, MF_DENSITY, MF_WIND_DIR, MF_WIND_SPEED, MF_COUNT
+} mission_factor_t;
+
+typedef enum mission_sampler {
+  MISSION_SAMPLER_HALTON, /* the paper's: Halton points in the box, weights f_0 */
+  MISSION_SAMPLER_MC,     /* pseudo-random points in the box, weights f_0 */
+  MISSION_SAMPLER_RQMC    /* randomly shifted Halton replicates (Cranley-Patterson) */
+} mission_sampler_t;
+
 typedef struct mission {
   char name[128];
   char source[MISSION_PATH_LEN];     /* file it came from, or "builtin:NAME" */
@@ -86,6 +98,19 @@ typedef struct mission {
     int max_steps;           /* per trajectory */
     double max_descent_s;    /* a body not landed by then is an error */
   } integrator;
+  /* 3-sigma half-widths of the factors (normal, truncated at 3 sigma); 0
+   * makes a factor certain.  Units: m, deg, deg, m/s, deg, deg, kg, relative,
+   * relative, deg (rotation of the whole wind profile), relative. */
+  double three_sigma[MF_COUNT];
+  struct {
+    double level_step_m;      /* altitude grid above the site */
+    int samples;              /* N of the paper (N - 2 sampled + 2 OD schemes) */
+    mission_sampler_t sampler;
+    int seed;                 /* for mc and rqmc */
+    int rqmc_replicates;      /* independent shifts for the error estimate */
+    double coverage_probability;
+    int threads;
+  } pipeline;
   char wind_file[MISSION_PATH_LEN]; /* as resolved (path or builtin:NAME) */
   wind_profile_t wind;
 } mission_t;

@@ -1,0 +1,98 @@
+/*
+ * Flight pipelines under uncertainty (Zou 2024 section 2): for every body,
+ * the Koopman expectation (eq. 16) of its trajectory from N - 2 sampled
+ * trajectories, the orthogonal design's max-deviation and latest-landing
+ * schemes (N in all), and per altitude level the pipeline radius, safe time,
+ * earliest and expected time, with the free-centre enclosing circle and a
+ * coverage radius beside them.
+ *
+ * A pipe_t owns all memory for up to max_samples samples, created once;
+ * pipe_compute() allocates nothing.  The result it returns points into the
+ * pipe_t and stays valid until the next pipe_compute() or pipe_destroy().
+ */
+#ifndef TRAJ_PIPELINE_H
+#define TRAJ_PIPELINE_H
+
+#include <stdbool.h>
+
+#include "fp/mission.h"
+#include "traj/descent.h"
+#include "traj/odesign.h"
+
+typedef struct pipe_level {
+  double h_agl_m;
+  int n_crossing;            /* trajectories that reach this level */
+  double fraction;           /* f_0-weighted probability of reaching it */
+  double east_m, north_m;    /* expected position, eq. (16) */
+  double expected_time_s;    /* expected crossing time, eq. (16) */
+  double radius_m;           /* the paper's: circle about the expected position
+                                holding every trajectory */
+  double safe_time_s;        /* latest crossing of any trajectory */
+  double earliest_time_s;
+  double mec_radius_m, mec_east_m, mec_north_m; /* smallest circle, free centre */
+  double coverage_radius_m;  /* about the expected position, weighted probability p */
+  double east_se_m, north_se_m, time_se_s; /* rqmc standard errors, else NAN */
+} pipe_level_t;
+
+typedef struct pipe_body {
+  char name[MISSION_NAME_LEN];
+  double exp_land_time_s, exp_land_east_m, exp_land_north_m; /* eq. (16) */
+  double exp_land_east_se_m, exp_land_north_se_m, exp_land_time_se_s;
+  double latest_landing_time_s;
+  bool od_done;
+  int od_max_dev_levels[OD_COLS];    /* Table 3 order; 1 = -3 sigma, 2 = +3 sigma */
+  int od_latest_levels[OD_COLS];
+  double od_range_dev_m[OD_COLS], od_range_time_s[OD_COLS];
+  size_t n_levels;
+  pipe_level_t *level;               /* ascending h_agl_m, level[0] at the ground */
+} pipe_body_t;
+
+typedef struct pipe_result {
+  int samples;                       /* N, including the two OD schemes */
+  mission_sampler_t sampler;
+  int replicates;                    /* rqmc replicates, else 1 */
+  double compute_ms;
+  int n_bodies;
+  pipe_body_t body[TRAJ_MAX_BODIES];
+} pipe_result_t;
+
+typedef struct pipe_request {
+  int samples;                       /* N >= 3 (>= 2 + replicates for rqmc) */
+  mission_sampler_t sampler;
+  unsigned long seed;
+  int replicates;                    /* rqmc only */
+  bool orthogonal_design;            /* false: all N from the sampler (studies) */
+  double coverage_probability;
+} pipe_request_t;
+
+/* Per-sample data of one body after pipe_compute(), for studies and tests.
+ * Arrays have n entries (levels: n * n_levels, sample-major); samples
+ * n - 2 and n - 1 are the OD schemes when the design ran. */
+typedef struct pipe_samples {
+  size_t n, n_levels;
+  const double *weight;              /* f_0 up to a common factor */
+  const double *land_t, *land_e, *land_n;
+  const double *lev_t, *lev_e, *lev_n;
+} pipe_samples_t;
+
+typedef struct pipe pipe_t;
+
+/* The request the mission's pipeline section describes. */
+pipe_request_t pipe_request_from_mission(const mission_t *m);
+
+/* For scenario s (borrowed: must outlive the pipe_t) and mission m. */
+pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_samples, int threads,
+                    fp_error_t *err);
+void pipe_destroy(pipe_t *p);
+
+/* Compute every body's pipeline.  On error the previous result is gone;
+ * *out is set only on success. */
+fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_t **out,
+                         fp_error_t *err);
+
+pipe_samples_t pipe_get_samples(const pipe_t *p, int body);
+
+/* Total integrator work of the last computation. */
+traj_stats_t pipe_stats(const pipe_t *p);
+
+#endif

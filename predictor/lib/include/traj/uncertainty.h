@@ -1,0 +1,43 @@
+/*
+ * The uncertainty model of Zou 2024 section 2.2: eleven independent normal
+ * factors, each truncated at +-3 sigma, their joint density f_0 on the box,
+ * and the mapping from a point of the unit cube to a deployment state and a
+ * model perturbation.  Factors whose 3-sigma width is 0 are certain and take
+ * no dimension of the cube.
+ */
+#ifndef TRAJ_UNCERTAINTY_H
+#define TRAJ_UNCERTAINTY_H
+
+#include "fp/mission.h"
+#include "traj/model.h"
+
+/* Short names in Table 3 order (r, theta, phi, V, gamma, psi, m, C_d, rho,
+ * psi_w, V_w). */
+extern const char *const unc_factor_names[MF_COUNT];
+
+typedef struct unc_model {
+  int dim;                     /* number of uncertain factors */
+  int factor[MF_COUNT];        /* dimension k -> factor */
+  double three_sigma[MF_COUNT];
+  double dep_lat_deg, dep_lon_deg, dep_alt_m, dep_speed_mps, dep_fpa_deg, dep_az_deg;
+} unc_model_t;
+
+void unc_init(unc_model_t *u, const mission_t *m);
+
+/* Deviations (in each factor's unit, 0 for certain factors) of the point
+ * `x` of the unit cube (dim coordinates in [0, 1]): uniform in the box
+ * [-3 sigma, +3 sigma], as the paper samples it. */
+void unc_from_unit(const unc_model_t *u, const double *x, double dev[MF_COUNT]);
+
+/* Deviations of an orthogonal-design run: level 1 = -3 sigma, 2 = +3 sigma. */
+void unc_from_levels(const unc_model_t *u, const int level[MF_COUNT], double dev[MF_COUNT]);
+
+/* log f_0: the joint density of the truncated normals at `dev`
+ * (normalised on the box; -INFINITY outside it). */
+double unc_log_density(const unc_model_t *u, const double dev[MF_COUNT]);
+
+/* Initial state and model perturbation of a sample with deviations `dev`. */
+void unc_apply(const unc_model_t *u, const traj_scenario_t *s, const double dev[MF_COUNT],
+               double y0[6], traj_sample_t *smp);
+
+#endif

@@ -1,0 +1,549 @@
+/*
+ * Flight-pipeline computation (see traj/pipeline.h).
+ *
+ * Data layout: for body b, sample i, level j the crossing lies at
+ * lev_*[b][i * L + j]; samples [0, n_sampled) come from the sampler, then
+ * (with the orthogonal design) the max-deviation and latest-landing schemes
+ * of that body.  Batches are split into one contiguous chunk per thread,
+ * each with its own integrator (one SUNContext per thread).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "traj/pipeline.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "traj/circle.h"
+#include "traj/sampler.h"
+#include "traj/uncertainty.h"
+
+#define PIPE_MAX_THREADS 16
+
+typedef struct body_store {
+  double *land_t, *land_e, *land_n;
+  double *lev_t, *lev_e, *lev_n;
+  traj_result_t *res;
+} body_store_t;
+
+struct pipe {
+  const traj_scenario_t *s;
+  unc_model_t unc;
+  int max_samples, threads;
+  size_t chunk;                      /* max samples per thread */
+  size_t n_levels;
+  double *h;                         /* level heights */
+  traj_integrator_t *integ[PIPE_MAX_THREADS];
+  double *ysep[PIPE_MAX_THREADS];    /* 6 * chunk */
+  traj_sample_t *smp_part[PIPE_MAX_THREADS];
+  double *y0;                        /* 6 * max_samples */
+  traj_sample_t *smp;
+  double *logw, *weight, *x, *dev;   /* per sample; x: points, dev: MF_COUNT each */
+  body_store_t st[TRAJ_MAX_BODIES];
+  double *scratch;                   /* 2 * max_samples doubles */
+  size_t *iscratch;
+  double *px, *py, *pw;              /* per-level gathers */
+  pipe_level_t *levels;              /* n_bodies * n_levels */
+  pipe_result_t result;
+  size_t n_total;                    /* samples in the last computation */
+  traj_stats_t stats;
+};
+
+pipe_request_t pipe_request_from_mission(const mission_t *m)
+{
+  pipe_request_t r = { m->pipeline.samples, m->pipeline.sampler,
+                       (unsigned long)m->pipeline.seed, m->pipeline.rqmc_replicates, true,
+                       m->pipeline.coverage_probability };
+  return r;
+}
+
+void pipe_destroy(pipe_t *p)
+{
+  if (!p)
+    return;
+  for (int t = 0; t < PIPE_MAX_THREADS; t++) {
+    traj_integrator_destroy(p->integ[t]);
+    free(p->ysep[t]);
+    free(p->smp_part[t]);
+  }
+  for (int b = 0; b < TRAJ_MAX_BODIES; b++) {
+    body_store_t *st = &p->st[b];
+    free(st->land_t);
+    free(st->land_e);
+    free(st->land_n);
+    free(st->lev_t);
+    free(st->lev_e);
+    free(st->lev_n);
+    free(st->res);
+  }
+  free(p->h);
+  free(p->y0);
+  free(p->smp);
+  free(p->logw);
+  free(p->weight);
+  free(p->x);
+  free(p->dev);
+  free(p->scratch);
+  free(p->iscratch);
+  free(p->px);
+  free(p->py);
+  free(p->pw);
+  free(p->levels);
+  free(p);
+}
+
+pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_samples, int threads,
+                    fp_error_t *err)
+{
+  if (max_samples < 3 || threads < 1 || threads > PIPE_MAX_THREADS) {
+    fp_fail(err, FP_ERR_ARG, "pipe_create: %d samples, %d threads", max_samples, threads);
+    return NULL;
+  }
+  pipe_t *p = calloc(1, sizeof *p);
+  if (!p) {
+    fp_fail(err, FP_ERR_NOMEM, "pipe_create: out of memory");
+    return NULL;
+  }
+  p->s = s;
+  unc_init(&p->unc, m);
+  /* Room for the sampled set plus the 12 design runs and 2 schemes per body. */
+  size_t ms = (size_t)max_samples + OD_RUNS + 2 * TRAJ_MAX_BODIES;
+  p->max_samples = max_samples;
+  p->threads = threads;
+  p->chunk = (ms + (size_t)threads - 1) / (size_t)threads;
+  double top = traj_height_agl(s, s->y0);
+  p->n_levels = (size_t)floor(top / m->pipeline.level_step_m) + 1;
+  bool ok = true;
+  p->h = malloc(p->n_levels * sizeof *p->h);
+  ok = ok && p->h;
+  for (size_t j = 0; ok && j < p->n_levels; j++)
+    p->h[j] = (double)j * m->pipeline.level_step_m;
+  for (int t = 0; ok && t < threads; t++) {
+    p->integ[t] = traj_integrator_create(p->chunk, err);
+    p->ysep[t] = malloc(6 * p->chunk * sizeof(double));
+    p->smp_part[t] = malloc(p->chunk * sizeof(traj_sample_t));
+    ok = p->integ[t] && p->ysep[t] && p->smp_part[t];
+  }
+  size_t L = p->n_levels;
+  for (int b = 0; ok && b < s->n_bodies; b++) {
+    body_store_t *st = &p->st[b];
+    st->land_t = malloc(ms * sizeof(double));
+    st->land_e = malloc(ms * sizeof(double));
+    st->land_n = malloc(ms * sizeof(double));
+    st->lev_t = malloc(ms * L * sizeof(double));
+    st->lev_e = malloc(ms * L * sizeof(double));
+    st->lev_n = malloc(ms * L * sizeof(double));
+    st->res = malloc(ms * sizeof(traj_result_t));
+    ok = st->land_t && st->land_e && st->land_n && st->lev_t && st->lev_e && st->lev_n &&
+         st->res;
+  }
+  if (ok) {
+    p->y0 = malloc(6 * ms * sizeof(double));
+    p->smp = malloc(ms * sizeof(traj_sample_t));
+    p->logw = malloc(ms * sizeof(double));
+    p->weight = malloc(ms * sizeof(double));
+    p->x = malloc(ms * MF_COUNT * sizeof(double));
+    p->dev = malloc(ms * MF_COUNT * sizeof(double));
+    p->scratch = malloc(2 * ms * sizeof(double));
+    p->iscratch = malloc(ms * sizeof(size_t));
+    p->px = malloc(ms * sizeof(double));
+    p->py = malloc(ms * sizeof(double));
+    p->pw = malloc(ms * sizeof(double));
+    p->levels = malloc((size_t)s->n_bodies * L * sizeof(pipe_level_t));
+    ok = p->y0 && p->smp && p->logw && p->weight && p->x && p->dev && p->scratch &&
+         p->iscratch && p->px && p->py && p->pw && p->levels;
+  }
+  if (!ok) {
+    if (err && err->code != FP_ERR_INTEGRATOR)
+      fp_fail(err, FP_ERR_NOMEM, "pipe_create: out of memory for %d samples", max_samples);
+    pipe_destroy(p);
+    return NULL;
+  }
+  return p;
+}
+
+/* ---- batches over threads ---- */
+
+typedef struct job {
+  pipe_t *p;
+  int thread;
+  size_t i0, i1;        /* samples [i0, i1) of the batch */
+  size_t off;           /* where sample i0 goes in the body stores */
+  bool levels;
+  fp_status_t rc;
+  fp_error_t err;
+  traj_stats_t stats;
+} job_t;
+
+static void add_stats(traj_stats_t *a, traj_stats_t b)
+{
+  a->steps += b.steps;
+  a->rhs_evals += b.rhs_evals;
+}
+
+static void *worker(void *arg)
+{
+  job_t *j = arg;
+  pipe_t *p = j->p;
+  const traj_scenario_t *s = p->s;
+  traj_integrator_t *it = p->integ[j->thread];
+  size_t n = j->i1 - j->i0, L = p->n_levels;
+  j->rc = FP_OK;
+  j->stats = (traj_stats_t){ 0, 0 };
+  if (n == 0)
+    return NULL;
+  for (int b = 0; b < s->n_bodies; b++) {
+    body_store_t *st = &p->st[b];
+    size_t o = j->off;
+    traj_levels_t lv = { L, p->h, st->lev_t + o * L, st->lev_e + o * L, st->lev_n + o * L };
+    const double *y0 = p->y0 + 6 * j->i0;
+    const traj_sample_t *smp = p->smp + j->i0;
+    if (b > 0) {
+      /* Each part starts from its sample's capsule state at separation and
+       * keeps the sample's drag, density and wind factors; its mass is known. */
+      int part = s->body[b].part_index;
+      for (size_t i = 0; i < n; i++) {
+        const double *sep = p->st[0].res[o + i].sep_state[part];
+        if (isnan(sep[0])) {
+          j->rc = fp_fail(&j->err, FP_ERR_NOT_LANDED, "%s: a capsule sample landed "
+                          "before %s separated", s->body[b].name, s->body[b].name);
+          return NULL;
+        }
+        memcpy(p->ysep[j->thread] + 6 * i, sep, 6 * sizeof(double));
+        p->smp_part[j->thread][i] = smp[i];
+        p->smp_part[j->thread][i].dmass_kg = 0.0;
+      }
+      y0 = p->ysep[j->thread];
+      smp = p->smp_part[j->thread];
+    }
+    j->rc = traj_integrate(it, s, b, s->body[b].t_first_s, n, y0, smp, st->res + o,
+                           j->levels ? &lv : NULL, &j->err);
+    add_stats(&j->stats, traj_integrator_stats(it));
+    if (j->rc != FP_OK)
+      return NULL;
+    for (size_t i = 0; i < n; i++) {
+      st->land_t[o + i] = st->res[o + i].t_land_s;
+      st->land_e[o + i] = st->res[o + i].land[0];
+      st->land_n[o + i] = st->res[o + i].land[1];
+    }
+  }
+  return NULL;
+}
+
+/* Integrate samples [0, n) of p->y0 / p->smp for every body, storing
+ * results from position `off` of the body stores. */
+static fp_status_t run_batch(pipe_t *p, size_t n, size_t off, bool levels, fp_error_t *err)
+{
+  job_t jobs[PIPE_MAX_THREADS];
+  pthread_t tid[PIPE_MAX_THREADS];
+  int nt = p->threads;
+  if ((size_t)nt > n)
+    nt = (int)n;
+  size_t per = (n + (size_t)nt - 1) / (size_t)nt;
+  bool started[PIPE_MAX_THREADS] = { false };
+  for (int t = 0; t < nt; t++) {
+    size_t i0 = (size_t)t * per, i1 = i0 + per > n ? n : i0 + per;
+    jobs[t] = (job_t){ p, t, i0, i1, off + i0, levels, FP_OK, { FP_OK, "" }, { 0, 0 } };
+    if (t == nt - 1)
+      worker(&jobs[t]);
+    else
+      started[t] = pthread_create(&tid[t], NULL, worker, &jobs[t]) == 0;
+    if (t < nt - 1 && !started[t])
+      worker(&jobs[t]); /* no thread to be had: do it here */
+  }
+  fp_status_t rc = FP_OK;
+  for (int t = 0; t < nt; t++) {
+    if (started[t])
+      pthread_join(tid[t], NULL);
+    add_stats(&p->stats, jobs[t].stats);
+    if (jobs[t].rc != FP_OK && rc == FP_OK) {
+      rc = jobs[t].rc;
+      if (err)
+        *err = jobs[t].err;
+    }
+  }
+  return rc;
+}
+
+/* ---- statistics ---- */
+
+/* Eq. (16) over samples [a, b) that cross level j (j = SIZE_MAX: landing). */
+static void koopman_mean(const pipe_t *p, const body_store_t *st, size_t a, size_t b,
+                         size_t j, double *e, double *n, double *t, double *wsum)
+{
+  size_t L = p->n_levels;
+  double sw = 0.0, se = 0.0, sn = 0.0, stt = 0.0;
+  for (size_t i = a; i < b; i++) {
+    double ti = j == SIZE_MAX ? st->land_t[i] : st->lev_t[i * L + j];
+    if (isnan(ti))
+      continue;
+    double w = p->weight[i];
+    double ei = j == SIZE_MAX ? st->land_e[i] : st->lev_e[i * L + j];
+    double ni = j == SIZE_MAX ? st->land_n[i] : st->lev_n[i * L + j];
+    /* Zou 2024, eq. (16): E[g] = sum g f0 / sum f0 */
+    sw += w;
+    se += w * ei;
+    sn += w * ni;
+    stt += w * ti;
+  }
+  *wsum = sw;
+  *e = sw > 0 ? se / sw : (double)NAN;
+  *n = sw > 0 ? sn / sw : (double)NAN;
+  *t = sw > 0 ? stt / sw : (double)NAN;
+}
+
+/* Expected values as the mean of `reps` replicate estimates over equal
+ * slices of [0, ns), with the replicates' standard errors (reps > 1). */
+static void expectation(const pipe_t *p, const body_store_t *st, size_t ns, int reps, size_t j,
+                        double out[3], double se[3], double *wsum)
+{
+  size_t m = ns / (size_t)reps;
+  double sum[3] = { 0, 0, 0 }, sq[3] = { 0, 0, 0 };
+  int good = 0;
+  *wsum = 0.0;
+  for (int r = 0; r < reps; r++) {
+    double v[3], w;
+    koopman_mean(p, st, (size_t)r * m, (size_t)(r + 1) * m, j, &v[0], &v[1], &v[2], &w);
+    *wsum += w;
+    if (isnan(v[0]))
+      continue;
+    good++;
+    for (int k = 0; k < 3; k++) {
+      sum[k] += v[k];
+      sq[k] += v[k] * v[k];
+    }
+  }
+  for (int k = 0; k < 3; k++) {
+    out[k] = good ? sum[k] / good : (double)NAN;
+    se[k] = good > 1 ? sqrt(fmax(0.0, (sq[k] - good * out[k] * out[k]) / (good - 1)) / good)
+                     : (double)NAN;
+  }
+}
+
+static void level_stats(pipe_t *p, int b, size_t ns, size_t ntot, int reps, double cover_p,
+                        pipe_level_t *lv, size_t j)
+{
+  const body_store_t *st = &p->st[b];
+  size_t L = p->n_levels;
+  double e[3], se[3], wsum, wall = 0.0;
+  expectation(p, st, ns, reps, j, e, se, &wsum);
+  for (size_t i = 0; i < ns; i++)
+    wall += p->weight[i];
+  lv->h_agl_m = p->h[j];
+  lv->east_m = e[0];
+  lv->north_m = e[1];
+  lv->expected_time_s = e[2];
+  lv->east_se_m = se[0];
+  lv->north_se_m = se[1];
+  lv->time_se_s = se[2];
+  lv->fraction = wall > 0 ? wsum / wall : (double)NAN;
+  size_t k = 0;
+  double safe = -INFINITY, early = INFINITY, rmax = 0.0;
+  for (size_t i = 0; i < ntot; i++) {
+    double t = st->lev_t[i * L + j];
+    if (isnan(t))
+      continue;
+    double x = st->lev_e[i * L + j], y = st->lev_n[i * L + j];
+    p->px[k] = x;
+    p->py[k] = y;
+    p->pw[k] = p->weight[i];
+    k++;
+    safe = fmax(safe, t);
+    early = fmin(early, t);
+    if (!isnan(e[0]))
+      rmax = fmax(rmax, hypot(x - e[0], y - e[1]));
+  }
+  lv->n_crossing = (int)k;
+  if (k == 0 || isnan(e[0])) {
+    lv->radius_m = lv->safe_time_s = lv->earliest_time_s = NAN;
+    lv->mec_radius_m = lv->mec_east_m = lv->mec_north_m = lv->coverage_radius_m = NAN;
+    if (k > 0) {
+      lv->safe_time_s = safe;
+      lv->earliest_time_s = early;
+    }
+    return;
+  }
+  lv->radius_m = rmax;
+  lv->safe_time_s = safe;
+  lv->earliest_time_s = early;
+  circle_min_enclosing(p->px, p->py, k, p->iscratch, &lv->mec_east_m, &lv->mec_north_m,
+                       &lv->mec_radius_m);
+  lv->coverage_radius_m =
+      circle_coverage_radius(p->px, p->py, p->pw, k, e[0], e[1], cover_p, p->scratch);
+}
+
+static double now_ms(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
+}
+
+/* Fill y0/smp[k] from deviations dev[k], and log-weights. */
+static void prepare(pipe_t *p, size_t k, const double dev[MF_COUNT])
+{
+  unc_apply(&p->unc, p->s, dev, p->y0 + 6 * k, &p->smp[k]);
+  p->logw[k] = unc_log_density(&p->unc, dev);
+}
+
+fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_t **out,
+                         fp_error_t *err)
+{
+  double t_start = now_ms();
+  const traj_scenario_t *s = p->s;
+  int reps = rq->sampler == MISSION_SAMPLER_RQMC ? rq->replicates : 1;
+  int n_od = rq->orthogonal_design ? 2 : 0;
+  if (rq->samples < 3 || rq->samples > p->max_samples || reps < 1 ||
+      rq->samples - n_od < reps)
+    return fp_fail(err, FP_ERR_ARG, "pipeline: %d samples (at most %d, with %d replicates)",
+                   rq->samples, p->max_samples, reps);
+  if (!(rq->coverage_probability > 0.0 && rq->coverage_probability <= 1.0))
+    return fp_fail(err, FP_ERR_ARG, "pipeline: coverage probability %g outside (0, 1]",
+                   rq->coverage_probability);
+  p->stats = (traj_stats_t){ 0, 0 };
+  /* Sampled set: rqmc uses `reps` equal replicates of Halton points, each
+   * with its own random shift. */
+  size_t ns = (size_t)(rq->samples - n_od);
+  size_t per_rep = ns / (size_t)reps;
+  ns = per_rep * (size_t)reps;
+  int dim = p->unc.dim;
+  if (dim > 0) {
+    samp_t *sm = samp_create(rq->sampler, (unsigned)dim, rq->seed, err);
+    if (!sm)
+      return err ? err->code : FP_ERR_NOMEM;
+    for (int r = 0; r < reps; r++) {
+      samp_next_replicate(sm);
+      samp_points(sm, per_rep, p->x + (size_t)r * per_rep * (size_t)dim);
+    }
+    samp_destroy(sm);
+  }
+  for (size_t i = 0; i < ns; i++) {
+    double dev[MF_COUNT];
+    unc_from_unit(&p->unc, p->x + i * (size_t)dim, dev);
+    prepare(p, i, dev);
+  }
+  double lmax = -INFINITY;
+  for (size_t i = 0; i < ns; i++)
+    lmax = fmax(lmax, p->logw[i]);
+  for (size_t i = 0; i < ns; i++)
+    p->weight[i] = exp(p->logw[i] - lmax);
+  fp_status_t rc = run_batch(p, ns, 0, true, err);
+  if (rc != FP_OK)
+    return rc;
+
+  pipe_result_t *res = &p->result;
+  memset(res, 0, sizeof *res);
+  res->n_bodies = s->n_bodies;
+  res->sampler = rq->sampler;
+  res->replicates = reps;
+  for (int b = 0; b < s->n_bodies; b++) {
+    pipe_body_t *pb = &res->body[b];
+    snprintf(pb->name, sizeof pb->name, "%s", s->body[b].name);
+    double e[3], se[3], w;
+    expectation(p, &p->st[b], ns, reps, SIZE_MAX, e, se, &w);
+    pb->exp_land_east_m = e[0];
+    pb->exp_land_north_m = e[1];
+    pb->exp_land_time_s = e[2];
+    pb->exp_land_east_se_m = se[0];
+    pb->exp_land_north_se_m = se[1];
+    pb->exp_land_time_se_s = se[2];
+  }
+
+  size_t ntot = ns;
+  if (rq->orthogonal_design) {
+    /* Step 2: the 12 runs of L12(2^11), stored after the sampled set. */
+    int a[OD_RUNS][OD_COLS];
+    od_l12(a);
+    for (int r = 0; r < OD_RUNS; r++) {
+      double dev[MF_COUNT];
+      unc_from_levels(&p->unc, a[r], dev);
+      prepare(p, ns + (size_t)r, dev);
+    }
+    memmove(p->y0, p->y0 + 6 * ns, 6 * OD_RUNS * sizeof(double));
+    memmove(p->smp, p->smp + ns, OD_RUNS * sizeof(traj_sample_t));
+    rc = run_batch(p, OD_RUNS, ns, false, err);
+    if (rc != FP_OK)
+      return rc;
+    /* Range analysis per body; its two schemes go to y0[2b], y0[2b + 1]. */
+    double scheme_dev[2 * TRAJ_MAX_BODIES][MF_COUNT];
+    for (int b = 0; b < s->n_bodies; b++) {
+      pipe_body_t *pb = &res->body[b];
+      const body_store_t *st = &p->st[b];
+      double dist[OD_RUNS], tl[OD_RUNS], mean[OD_COLS][2];
+      for (int r = 0; r < OD_RUNS; r++) {
+        dist[r] = hypot(st->land_e[ns + (size_t)r] - pb->exp_land_east_m,
+                        st->land_n[ns + (size_t)r] - pb->exp_land_north_m);
+        tl[r] = st->land_t[ns + (size_t)r];
+      }
+      od_range_analysis((const int(*)[OD_COLS])a, dist, mean, pb->od_range_dev_m,
+                        pb->od_max_dev_levels);
+      od_range_analysis((const int(*)[OD_COLS])a, tl, mean, pb->od_range_time_s,
+                        pb->od_latest_levels);
+      pb->od_done = true;
+      unc_from_levels(&p->unc, pb->od_max_dev_levels, scheme_dev[2 * b]);
+      unc_from_levels(&p->unc, pb->od_latest_levels, scheme_dev[2 * b + 1]);
+    }
+    size_t nsch = 2 * (size_t)s->n_bodies;
+    for (size_t k = 0; k < nsch; k++)
+      prepare(p, ns + k, scheme_dev[k]);
+    memmove(p->y0, p->y0 + 6 * ns, 6 * nsch * sizeof(double));
+    memmove(p->smp, p->smp + ns, nsch * sizeof(traj_sample_t));
+    rc = run_batch(p, nsch, ns, true, err);
+    if (rc != FP_OK)
+      return rc;
+    /* Keep body b's own two schemes at ns, ns + 1 of its store. */
+    size_t L = p->n_levels;
+    for (int b = 0; b < s->n_bodies; b++) {
+      body_store_t *st = &p->st[b];
+      for (size_t k = 0; k < 2; k++) {
+        size_t from = ns + 2 * (size_t)b + k, to = ns + k;
+        st->land_t[to] = st->land_t[from];
+        st->land_e[to] = st->land_e[from];
+        st->land_n[to] = st->land_n[from];
+        memmove(st->lev_t + to * L, st->lev_t + from * L, L * sizeof(double));
+        memmove(st->lev_e + to * L, st->lev_e + from * L, L * sizeof(double));
+        memmove(st->lev_n + to * L, st->lev_n + from * L, L * sizeof(double));
+      }
+    }
+    /* Scheme weights are f_0 at their corners (tiny: they bound, not average). */
+    for (size_t k = 0; k < 2; k++)
+      p->weight[ns + k] = exp(p->logw[ns + k] - lmax);
+    ntot = ns + 2;
+  }
+  p->n_total = ntot;
+
+  /* Step 3: per level. */
+  size_t L = p->n_levels;
+  for (int b = 0; b < s->n_bodies; b++) {
+    pipe_body_t *pb = &res->body[b];
+    pb->n_levels = L;
+    pb->level = p->levels + (size_t)b * L;
+    double latest = -INFINITY;
+    for (size_t i = 0; i < ntot; i++)
+      latest = fmax(latest, p->st[b].land_t[i]);
+    pb->latest_landing_time_s = latest;
+    for (size_t j = 0; j < L; j++)
+      level_stats(p, b, ns, ntot, reps, rq->coverage_probability, &pb->level[j], j);
+  }
+  res->samples = (int)ntot;
+  res->compute_ms = now_ms() - t_start;
+  *out = res;
+  return FP_OK;
+}
+
+pipe_samples_t pipe_get_samples(const pipe_t *p, int b)
+{
+  const body_store_t *st = &p->st[b];
+  pipe_samples_t s = { p->n_total, p->n_levels, p->weight, st->land_t, st->land_e,
+                       st->land_n, st->lev_t, st->lev_e, st->lev_n };
+  return s;
+}
+
+traj_stats_t pipe_stats(const pipe_t *p)
+{
+  return p->stats;
+}

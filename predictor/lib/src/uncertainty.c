@@ -1,0 +1,72 @@
+/* The uncertainty model (see traj/uncertainty.h). */
+#include "traj/uncertainty.h"
+
+#include <gsl/gsl_cdf.h>
+#include <math.h>
+
+const char *const unc_factor_names[MF_COUNT] = { "r", "theta", "phi", "V", "gamma", "psi",
+                                                 "m", "C_d", "rho", "psi_w", "V_w" };
+
+void unc_init(unc_model_t *u, const mission_t *m)
+{
+  u->dim = 0;
+  for (int f = 0; f < MF_COUNT; f++) {
+    u->three_sigma[f] = m->three_sigma[f];
+    if (m->three_sigma[f] > 0.0)
+      u->factor[u->dim++] = f;
+  }
+  u->dep_lat_deg = m->deployment.latitude_deg;
+  u->dep_lon_deg = m->deployment.longitude_deg;
+  u->dep_alt_m = m->deployment.altitude_m;
+  u->dep_speed_mps = m->deployment.speed_mps;
+  u->dep_fpa_deg = m->deployment.flight_path_deg;
+  u->dep_az_deg = m->deployment.azimuth_deg;
+}
+
+void unc_from_unit(const unc_model_t *u, const double *x, double dev[MF_COUNT])
+{
+  for (int f = 0; f < MF_COUNT; f++)
+    dev[f] = 0.0;
+  for (int k = 0; k < u->dim; k++) {
+    int f = u->factor[k];
+    dev[f] = (2.0 * x[k] - 1.0) * u->three_sigma[f];
+  }
+}
+
+void unc_from_levels(const unc_model_t *u, const int level[MF_COUNT], double dev[MF_COUNT])
+{
+  for (int f = 0; f < MF_COUNT; f++)
+    dev[f] = (level[f] == 2 ? 1.0 : -1.0) * u->three_sigma[f];
+}
+
+double unc_log_density(const unc_model_t *u, const double dev[MF_COUNT])
+{
+  /* Each factor: N(0, sigma) truncated to [-3 sigma, 3 sigma], so its
+   * density is phi(z) / (sigma (Phi(3) - Phi(-3))). */
+  static const double log_sqrt_2pi = 0.91893853320467274178;
+  double mass3 = gsl_cdf_ugaussian_P(3.0) - gsl_cdf_ugaussian_P(-3.0);
+  double lp = 0.0;
+  for (int k = 0; k < u->dim; k++) {
+    int f = u->factor[k];
+    double sigma = u->three_sigma[f] / 3.0, z = dev[f] / sigma;
+    if (fabs(z) > 3.0 + 1e-12)
+      return -INFINITY;
+    lp += -0.5 * z * z - log_sqrt_2pi - log(sigma * mass3);
+  }
+  return lp;
+}
+
+void unc_apply(const unc_model_t *u, const traj_scenario_t *s, const double dev[MF_COUNT],
+               double y0[6], traj_sample_t *smp)
+{
+  traj_state_from_geodetic(s, u->dep_lat_deg + dev[MF_LATITUDE],
+                           u->dep_lon_deg + dev[MF_LONGITUDE], u->dep_alt_m + dev[MF_ALTITUDE],
+                           u->dep_speed_mps + dev[MF_SPEED],
+                           fmin(90.0, fmax(-90.0, u->dep_fpa_deg + dev[MF_FLIGHT_PATH])),
+                           u->dep_az_deg + dev[MF_AZIMUTH], y0);
+  smp->dmass_kg = dev[MF_MASS];
+  smp->cd_scale = 1.0 + dev[MF_DRAG_COEFF];
+  smp->rho_scale = 1.0 + dev[MF_DENSITY];
+  smp->wind_dir_deg = dev[MF_WIND_DIR];
+  smp->wind_scale = 1.0 + dev[MF_WIND_SPEED];
+}

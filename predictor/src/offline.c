@@ -1,0 +1,233 @@
+/*
+ * `predictor offline`: the flight pipelines of every body under the mission's
+ * uncertainty (Zou 2024 section 2), as Table-4-style tables and JSON.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <getopt.h>
+#include <json-c/json.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "traj/pipeline.h"
+#include "traj/sampler.h"
+#include "traj/uncertainty.h"
+
+static const char *usage_text =
+    "usage: predictor offline [--config FILE] [--samples N] [--sampler halton|mc|rqmc]\n"
+    "                         [--seed S] [--threads T] --out FILE.json\n";
+
+/* Parse a whole number in [lo, hi]; prints the error. */
+int cli_parse_long(const char *opt, const char *arg, long lo, long hi, long *out)
+{
+  char *end;
+  long v = strtol(arg, &end, 10);
+  if (*arg == '\0' || *end != '\0' || v < lo || v > hi) {
+    fprintf(stderr, "predictor: %s %s: expected a whole number from %ld to %ld\n", opt, arg,
+            lo, hi);
+    return 1;
+  }
+  *out = v;
+  return 0;
+}
+
+int cli_parse_sampler(const char *arg, mission_sampler_t *out)
+{
+  for (int k = 0; k <= MISSION_SAMPLER_RQMC; k++)
+    if (strcmp(arg, samp_name((mission_sampler_t)k)) == 0) {
+      *out = (mission_sampler_t)k;
+      return 0;
+    }
+  fprintf(stderr, "predictor: --sampler %s: expected halton, mc or rqmc\n", arg);
+  return 1;
+}
+
+static void print_levels(const char *label, const int lv[OD_COLS])
+{
+  printf("  %s:", label);
+  for (int f = 0; f < OD_COLS; f++)
+    printf(" %s %d", unc_factor_names[f], lv[f]);
+  printf("\n");
+}
+
+void cli_print_pipelines(const pipe_result_t *r, double cover_p)
+{
+  printf("\n%d samples (%s%s), computed in %.1f ms\n", r->samples, samp_name(r->sampler),
+         r->replicates > 1 ? ", replicated" : "", r->compute_ms);
+  for (int b = 0; b < r->n_bodies; b++) {
+    const pipe_body_t *pb = &r->body[b];
+    printf("\n== %s: expected landing %.1f s at east %.0f m, north %.0f m; latest landing "
+           "%.1f s\n", pb->name, pb->exp_land_time_s, pb->exp_land_east_m,
+           pb->exp_land_north_m, pb->latest_landing_time_s);
+    if (pb->od_done) {
+      printf("  orthogonal design (levels 1 = -3 sigma, 2 = +3 sigma, Table 3 order)\n");
+      print_levels("max deviation", pb->od_max_dev_levels);
+      print_levels("latest landing", pb->od_latest_levels);
+    }
+    printf("  %5s %8s %8s %8s %8s %8s %8s %8s %6s\n", "h km", "R km", "T_s s", "early s",
+           "expect s", "MEC km", "", "east km", "P");
+    printf("  %5s %8s %8s %8s %8s %8s %7.0f%% %8s %6s\n", "", "", "", "", "", "",
+           cover_p * 100.0, "", "");
+    for (size_t j = 0; j < pb->n_levels; j++) {
+      const pipe_level_t *l = &pb->level[j];
+      if (fmod(l->h_agl_m, 1000.0) != 0.0)
+        continue;
+      if (l->n_crossing == 0) {
+        printf("  %5.0f %8s\n", l->h_agl_m / 1000.0, "(not reached)");
+        continue;
+      }
+      printf("  %5.0f %8.2f %8.1f %8.1f %8.1f %8.2f %8.2f %8.2f %6.3f\n", l->h_agl_m / 1000.0,
+             l->radius_m / 1000.0, l->safe_time_s, l->earliest_time_s, l->expected_time_s,
+             l->mec_radius_m / 1000.0, l->coverage_radius_m / 1000.0, l->east_m / 1000.0,
+             l->fraction);
+    }
+  }
+  printf("\nR: pipeline radius about the expected position (paper); T_s: safe time;\n"
+         "MEC: smallest enclosing circle, free centre; %.0f%%: coverage radius about the\n"
+         "expected position; P: probability of reaching the level.\n", cover_p * 100.0);
+}
+
+static json_object *levels_json(const int lv[OD_COLS])
+{
+  json_object *a = json_object_new_array();
+  for (int f = 0; f < OD_COLS; f++)
+    json_object_array_add(a, json_object_new_int(lv[f]));
+  return a;
+}
+
+static int write_json(const char *path, const pipe_result_t *r)
+{
+  json_object *root = json_object_new_object();
+  json_object_object_add(root, "samples", json_object_new_int(r->samples));
+  json_object_object_add(root, "sampler", json_object_new_string(samp_name(r->sampler)));
+  json_object_object_add(root, "replicates", json_object_new_int(r->replicates));
+  json_object_object_add(root, "compute_ms", json_num(r->compute_ms));
+  json_object *factors = json_object_new_array();
+  for (int f = 0; f < OD_COLS; f++)
+    json_object_array_add(factors, json_object_new_string(unc_factor_names[f]));
+  json_object_object_add(root, "factor_order", factors);
+  json_object *bodies = json_object_new_array();
+  for (int b = 0; b < r->n_bodies; b++) {
+    const pipe_body_t *pb = &r->body[b];
+    json_object *jb = json_object_new_object();
+    json_object_object_add(jb, "name", json_object_new_string(pb->name));
+    json_object *el = json_object_new_object();
+    json_object_object_add(el, "time_s", json_num(pb->exp_land_time_s));
+    json_object_object_add(el, "east_m", json_num(pb->exp_land_east_m));
+    json_object_object_add(el, "north_m", json_num(pb->exp_land_north_m));
+    json_object_object_add(el, "time_se_s", json_num(pb->exp_land_time_se_s));
+    json_object_object_add(el, "east_se_m", json_num(pb->exp_land_east_se_m));
+    json_object_object_add(el, "north_se_m", json_num(pb->exp_land_north_se_m));
+    json_object_object_add(jb, "expected_landing", el);
+    json_object_object_add(jb, "latest_landing_time_s", json_num(pb->latest_landing_time_s));
+    if (pb->od_done) {
+      json_object_object_add(jb, "od_max_deviation_levels", levels_json(pb->od_max_dev_levels));
+      json_object_object_add(jb, "od_latest_landing_levels", levels_json(pb->od_latest_levels));
+    }
+    json_object *levels = json_object_new_array();
+    for (size_t j = 0; j < pb->n_levels; j++) {
+      const pipe_level_t *l = &pb->level[j];
+      json_object *o = json_object_new_object();
+      json_object_object_add(o, "h_agl_m", json_num(l->h_agl_m));
+      json_object_object_add(o, "radius_m", json_num(l->radius_m));
+      json_object_object_add(o, "safe_time_s", json_num(l->safe_time_s));
+      json_object_object_add(o, "earliest_time_s", json_num(l->earliest_time_s));
+      json_object_object_add(o, "expected_time_s", json_num(l->expected_time_s));
+      json_object_object_add(o, "east_m", json_num(l->east_m));
+      json_object_object_add(o, "north_m", json_num(l->north_m));
+      json_object_object_add(o, "mec_radius_m", json_num(l->mec_radius_m));
+      json_object_object_add(o, "mec_east_m", json_num(l->mec_east_m));
+      json_object_object_add(o, "mec_north_m", json_num(l->mec_north_m));
+      json_object_object_add(o, "coverage_radius_m", json_num(l->coverage_radius_m));
+      json_object_object_add(o, "reach_probability", json_num(l->fraction));
+      json_object_object_add(o, "n_trajectories", json_object_new_int(l->n_crossing));
+      json_object_array_add(levels, o);
+    }
+    json_object_object_add(jb, "levels", levels);
+    json_object_array_add(bodies, jb);
+  }
+  json_object_object_add(root, "bodies", bodies);
+  int rc = json_write_atomic(path, root);
+  json_object_put(root);
+  return rc;
+}
+
+int cmd_offline(int argc, char **argv)
+{
+  static const struct option opts[] = {
+    { "config", required_argument, NULL, 'c' }, { "samples", required_argument, NULL, 'n' },
+    { "sampler", required_argument, NULL, 's' }, { "seed", required_argument, NULL, 'S' },
+    { "threads", required_argument, NULL, 't' }, { "out", required_argument, NULL, 'o' },
+    { "help", no_argument, NULL, 'h' },          { NULL, 0, NULL, 0 },
+  };
+  const char *config = NULL, *out = NULL;
+  long samples = -1, seed = -1, threads = -1;
+  mission_sampler_t sampler = MISSION_SAMPLER_HALTON;
+  bool sampler_set = false;
+  int c;
+  optind = 1;
+  while ((c = getopt_long(argc, argv, "c:n:s:S:t:o:h", opts, NULL)) != -1) {
+    switch (c) {
+    case 'c': config = optarg; break;
+    case 'o': out = optarg; break;
+    case 'n':
+      if (cli_parse_long("--samples", optarg, 3, 200000, &samples))
+        return 2;
+      break;
+    case 'S':
+      if (cli_parse_long("--seed", optarg, 0, 2147483647, &seed))
+        return 2;
+      break;
+    case 't':
+      if (cli_parse_long("--threads", optarg, 1, 16, &threads))
+        return 2;
+      break;
+    case 's':
+      if (cli_parse_sampler(optarg, &sampler))
+        return 2;
+      sampler_set = true;
+      break;
+    case 'h': printf("%s", usage_text); return 0;
+    default: fprintf(stderr, "%s", usage_text); return 2;
+    }
+  }
+  if (optind < argc) {
+    fprintf(stderr, "predictor offline: unexpected argument '%s'\n", argv[optind]);
+    return 2;
+  }
+  if (!out) {
+    fprintf(stderr, "predictor offline: --out FILE.json is required\n%s", usage_text);
+    return 2;
+  }
+  static mission_t m;
+  static traj_scenario_t s;
+  if (cli_load(config, &m, &s) != 0)
+    return 1;
+  pipe_request_t rq = pipe_request_from_mission(&m);
+  if (samples > 0)
+    rq.samples = (int)samples;
+  if (sampler_set)
+    rq.sampler = sampler;
+  if (seed >= 0)
+    rq.seed = (unsigned long)seed;
+  int nthreads = threads > 0 ? (int)threads : m.pipeline.threads;
+  int rc = 1;
+  fp_error_t err;
+  pipe_t *p = pipe_create(&s, &m, rq.samples, nthreads, &err);
+  const pipe_result_t *r = NULL;
+  if (!p || pipe_compute(p, &rq, &r, &err) != FP_OK) {
+    fprintf(stderr, "predictor: %s\n", err.msg);
+    goto done;
+  }
+  cli_print_mission(&m, &s);
+  cli_print_pipelines(r, rq.coverage_probability);
+  rc = write_json(out, r);
+  if (rc == 0)
+    printf("\nwrote %s\n", out);
+done:
+  pipe_destroy(p);
+  traj_scenario_destroy(&s);
+  return rc;
+}

@@ -5,6 +5,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include <getopt.h>
+#include <stdbool.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -13,6 +14,7 @@
 
 #include "cli.h"
 #include "traj/nominal.h"
+#include "traj/pipeline.h"
 
 static double now_us(void)
 {
@@ -49,23 +51,87 @@ fp_status_t bench_body(traj_integrator_t *it, const traj_scenario_t *s, int b,
   return FP_OK;
 }
 
+/* Median wall time of full pipeline updates, and every trajectory's landing
+ * error against the same samples integrated at rtol 1e-10. */
+static int bench_pipeline(const mission_t *m, traj_scenario_t *s, long repeat, int threads)
+{
+  fp_error_t err;
+  pipe_request_t rq = pipe_request_from_mission(m);
+  static traj_scenario_t ref;
+  ref = *s;
+  ref.rtol = 1e-10;
+  ref.atol_pos_m = 1e-6;
+  ref.atol_vel_mps = 1e-7;
+  ref.max_steps = 10000000;
+  pipe_t *p = pipe_create(s, m, rq.samples, threads, &err);
+  pipe_t *pr = p ? pipe_create(&ref, m, rq.samples, threads, &err) : NULL;
+  double *ms = malloc((size_t)repeat * sizeof *ms);
+  int rc = 1;
+  const pipe_result_t *r, *rr;
+  if (!p || !pr || !ms) {
+    fprintf(stderr, "predictor: %s\n", err.msg);
+    goto done;
+  }
+  for (long k = 0; k < repeat; k++) {
+    if (pipe_compute(p, &rq, &r, &err) != FP_OK) {
+      fprintf(stderr, "predictor: %s\n", err.msg);
+      goto done;
+    }
+    ms[k] = r->compute_ms;
+  }
+  traj_stats_t st = pipe_stats(p);
+  if (pipe_compute(pr, &rq, &rr, &err) != FP_OK) {
+    fprintf(stderr, "predictor: reference: %s\n", err.msg);
+    goto done;
+  }
+  qsort(ms, (size_t)repeat, sizeof *ms, cmp_double);
+  cli_print_mission(m, s);
+  printf("\nFull update: %d samples per body (%s) plus the orthogonal design, %d bodies, "
+         "%d threads\n", r->samples, rq.sampler == MISSION_SAMPLER_HALTON ? "halton" : "other",
+         r->n_bodies, threads);
+  printf("  wall time: median %.1f ms over %ld updates (min %.1f, max %.1f)\n",
+         ms[repeat / 2], repeat, ms[0], ms[repeat - 1]);
+  printf("  work per update: %ld integrator steps, %ld sample right-hand sides\n", st.steps,
+         st.rhs_evals);
+  printf("  landing error of every trajectory against rtol 1e-10:\n");
+  for (int b = 0; b < s->n_bodies; b++) {
+    pipe_samples_t a = pipe_get_samples(p, b), c = pipe_get_samples(pr, b);
+    double worst = 0.0, worst_t = 0.0;
+    for (size_t i = 0; i < a.n; i++) {
+      worst = fmax(worst, hypot(a.land_e[i] - c.land_e[i], a.land_n[i] - c.land_n[i]));
+      worst_t = fmax(worst_t, fabs(a.land_t[i] - c.land_t[i]));
+    }
+    printf("    %-10s worst %.3f m, %.4f s over %zu trajectories\n", s->body[b].name, worst,
+           worst_t, a.n);
+  }
+  rc = 0;
+done:
+  free(ms);
+  pipe_destroy(p);
+  pipe_destroy(pr);
+  return rc;
+}
+
 int cmd_bench(int argc, char **argv)
 {
   static const struct option opts[] = {
     { "config", required_argument, NULL, 'c' },
     { "repeat", required_argument, NULL, 'r' },
     { "body", required_argument, NULL, 'b' },
+    { "pipeline", no_argument, NULL, 'p' },
     { "help", no_argument, NULL, 'h' },
     { NULL, 0, NULL, 0 },
   };
   const char *config = NULL, *only = NULL;
+  bool pipeline = false;
   long repeat = 200;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:r:b:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:r:b:ph", opts, NULL)) != -1) {
     switch (c) {
     case 'c': config = optarg; break;
     case 'b': only = optarg; break;
+    case 'p': pipeline = true; break;
     case 'r': {
       char *end;
       repeat = strtol(optarg, &end, 10);
@@ -76,10 +142,10 @@ int cmd_bench(int argc, char **argv)
       break;
     }
     case 'h':
-      printf("usage: predictor bench [--config FILE] [--repeat N] [--body NAME]\n");
+      printf("usage: predictor bench [--config FILE] [--repeat N] [--body NAME | --pipeline]\n");
       return 0;
     default:
-      fprintf(stderr, "usage: predictor bench [--config FILE] [--repeat N] [--body NAME]\n");
+      fprintf(stderr, "usage: predictor bench [--config FILE] [--repeat N] [--body NAME | --pipeline]\n");
       return 2;
     }
   }
@@ -95,6 +161,11 @@ int cmd_bench(int argc, char **argv)
     fprintf(stderr, "predictor bench: --body %s: no such body in %s\n", only, m.source);
     traj_scenario_destroy(&s);
     return 2;
+  }
+  if (pipeline) {
+    int prc = bench_pipeline(&m, &s, repeat > 50 ? 21 : repeat, m.pipeline.threads);
+    traj_scenario_destroy(&s);
+    return prc;
   }
   fp_error_t err;
   int rc = 1;

@@ -25,6 +25,7 @@
 #define PIPE_MAX_THREADS 16
 
 typedef struct body_store {
+  double *weight;                    /* f_0 up to a common factor; own OD schemes */
   double *land_t, *land_e, *land_n;
   double *lev_t, *lev_e, *lev_n;
   traj_result_t *res;
@@ -50,6 +51,7 @@ struct pipe {
   pipe_level_t *levels;              /* n_bodies * n_levels */
   pipe_result_t result;
   size_t n_total;                    /* samples in the last computation */
+  int n_bodies_run;                  /* bodies of the last computation */
   traj_stats_t stats;
 };
 
@@ -57,7 +59,7 @@ pipe_request_t pipe_request_from_mission(const mission_t *m)
 {
   pipe_request_t r = { m->pipeline.samples, m->pipeline.sampler,
                        (unsigned long)m->pipeline.seed, m->pipeline.rqmc_replicates, true,
-                       m->pipeline.coverage_probability };
+                       m->pipeline.coverage_probability, 0 };
   return r;
 }
 
@@ -72,6 +74,7 @@ void pipe_destroy(pipe_t *p)
   }
   for (int b = 0; b < TRAJ_MAX_BODIES; b++) {
     body_store_t *st = &p->st[b];
+    free(st->weight);
     free(st->land_t);
     free(st->land_e);
     free(st->land_n);
@@ -131,6 +134,7 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
   size_t L = p->n_levels;
   for (int b = 0; ok && b < s->n_bodies; b++) {
     body_store_t *st = &p->st[b];
+    st->weight = malloc(ms * sizeof(double));
     st->land_t = malloc(ms * sizeof(double));
     st->land_e = malloc(ms * sizeof(double));
     st->land_n = malloc(ms * sizeof(double));
@@ -138,7 +142,7 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
     st->lev_e = malloc(ms * L * sizeof(double));
     st->lev_n = malloc(ms * L * sizeof(double));
     st->res = malloc(ms * sizeof(traj_result_t));
-    ok = st->land_t && st->land_e && st->land_n && st->lev_t && st->lev_e && st->lev_n &&
+    ok = st->weight && st->land_t && st->land_e && st->land_n && st->lev_t && st->lev_e && st->lev_n &&
          st->res;
   }
   if (ok) {
@@ -192,11 +196,12 @@ static void *worker(void *arg)
   const traj_scenario_t *s = p->s;
   traj_integrator_t *it = p->integ[j->thread];
   size_t n = j->i1 - j->i0, L = p->n_levels;
+  int nb = p->n_bodies_run;
   j->rc = FP_OK;
   j->stats = (traj_stats_t){ 0, 0 };
   if (n == 0)
     return NULL;
-  for (int b = 0; b < s->n_bodies; b++) {
+  for (int b = 0; b < nb; b++) {
     body_store_t *st = &p->st[b];
     size_t o = j->off;
     traj_levels_t lv = { L, p->h, st->lev_t + o * L, st->lev_e + o * L, st->lev_n + o * L };
@@ -281,7 +286,7 @@ static void koopman_mean(const pipe_t *p, const body_store_t *st, size_t a, size
     double ti = j == SIZE_MAX ? st->land_t[i] : st->lev_t[i * L + j];
     if (isnan(ti))
       continue;
-    double w = p->weight[i];
+    double w = st->weight[i];
     double ei = j == SIZE_MAX ? st->land_e[i] : st->lev_e[i * L + j];
     double ni = j == SIZE_MAX ? st->land_n[i] : st->lev_n[i * L + j];
     /* Zou 2024, eq. (16): E[g] = sum g f0 / sum f0 */
@@ -332,7 +337,7 @@ static void level_stats(pipe_t *p, int b, size_t ns, size_t ntot, int reps, doub
   double e[3], se[3], wsum, wall = 0.0;
   expectation(p, st, ns, reps, j, e, se, &wsum);
   for (size_t i = 0; i < ns; i++)
-    wall += p->weight[i];
+    wall += st->weight[i];
   lv->h_agl_m = p->h[j];
   lv->east_m = e[0];
   lv->north_m = e[1];
@@ -350,7 +355,7 @@ static void level_stats(pipe_t *p, int b, size_t ns, size_t ntot, int reps, doub
     double x = st->lev_e[i * L + j], y = st->lev_n[i * L + j];
     p->px[k] = x;
     p->py[k] = y;
-    p->pw[k] = p->weight[i];
+    p->pw[k] = st->weight[i];
     k++;
     safe = fmax(safe, t);
     early = fmin(early, t);
@@ -358,7 +363,18 @@ static void level_stats(pipe_t *p, int b, size_t ns, size_t ntot, int reps, doub
       rmax = fmax(rmax, hypot(x - e[0], y - e[1]));
   }
   lv->n_crossing = (int)k;
-  if (k == 0 || isnan(e[0])) {
+  if (k > 0 && isnan(e[0])) {
+    /* Only the design's extreme schemes reach this level: centre on their
+     * own eq. (16) mean so that the level still has a radius. */
+    koopman_mean(p, st, 0, ntot, j, &e[0], &e[1], &e[2], &wsum);
+    lv->east_m = e[0];
+    lv->north_m = e[1];
+    lv->expected_time_s = e[2];
+    rmax = 0.0;
+    for (size_t i = 0; i < k; i++)
+      rmax = fmax(rmax, hypot(p->px[i] - e[0], p->py[i] - e[1]));
+  }
+  if (k == 0) {
     lv->radius_m = lv->safe_time_s = lv->earliest_time_s = NAN;
     lv->mec_radius_m = lv->mec_east_m = lv->mec_north_m = lv->coverage_radius_m = NAN;
     if (k > 0) {
@@ -405,6 +421,9 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     return fp_fail(err, FP_ERR_ARG, "pipeline: coverage probability %g outside (0, 1]",
                    rq->coverage_probability);
   p->stats = (traj_stats_t){ 0, 0 };
+  p->n_bodies_run = rq->n_bodies > 0 && rq->n_bodies < s->n_bodies ? rq->n_bodies
+                                                                     : s->n_bodies;
+  int nbod = p->n_bodies_run;
   /* Sampled set: rqmc uses `reps` equal replicates of Halton points, each
    * with its own random shift. */
   size_t ns = (size_t)(rq->samples - n_od);
@@ -431,16 +450,18 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     lmax = fmax(lmax, p->logw[i]);
   for (size_t i = 0; i < ns; i++)
     p->weight[i] = exp(p->logw[i] - lmax);
+  for (int b = 0; b < nbod; b++)
+    memcpy(p->st[b].weight, p->weight, ns * sizeof(double));
   fp_status_t rc = run_batch(p, ns, 0, true, err);
   if (rc != FP_OK)
     return rc;
 
   pipe_result_t *res = &p->result;
   memset(res, 0, sizeof *res);
-  res->n_bodies = s->n_bodies;
+  res->n_bodies = nbod;
   res->sampler = rq->sampler;
   res->replicates = reps;
-  for (int b = 0; b < s->n_bodies; b++) {
+  for (int b = 0; b < nbod; b++) {
     pipe_body_t *pb = &res->body[b];
     snprintf(pb->name, sizeof pb->name, "%s", s->body[b].name);
     double e[3], se[3], w;
@@ -470,7 +491,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
       return rc;
     /* Range analysis per body; its two schemes go to y0[2b], y0[2b + 1]. */
     double scheme_dev[2 * TRAJ_MAX_BODIES][MF_COUNT];
-    for (int b = 0; b < s->n_bodies; b++) {
+    for (int b = 0; b < nbod; b++) {
       pipe_body_t *pb = &res->body[b];
       const body_store_t *st = &p->st[b];
       double dist[OD_RUNS], tl[OD_RUNS], mean[OD_COLS][2];
@@ -487,7 +508,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
       unc_from_levels(&p->unc, pb->od_max_dev_levels, scheme_dev[2 * b]);
       unc_from_levels(&p->unc, pb->od_latest_levels, scheme_dev[2 * b + 1]);
     }
-    size_t nsch = 2 * (size_t)s->n_bodies;
+    size_t nsch = 2 * (size_t)nbod;
     for (size_t k = 0; k < nsch; k++)
       prepare(p, ns + k, scheme_dev[k]);
     memmove(p->y0, p->y0 + 6 * ns, 6 * nsch * sizeof(double));
@@ -495,12 +516,14 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     rc = run_batch(p, nsch, ns, true, err);
     if (rc != FP_OK)
       return rc;
-    /* Keep body b's own two schemes at ns, ns + 1 of its store. */
+    /* Keep body b's own two schemes at ns, ns + 1 of its store, weighted
+     * by f_0 at their corners (tiny: they bound, they do not average). */
     size_t L = p->n_levels;
-    for (int b = 0; b < s->n_bodies; b++) {
+    for (int b = 0; b < nbod; b++) {
       body_store_t *st = &p->st[b];
       for (size_t k = 0; k < 2; k++) {
         size_t from = ns + 2 * (size_t)b + k, to = ns + k;
+        st->weight[to] = exp(p->logw[from] - lmax);
         st->land_t[to] = st->land_t[from];
         st->land_e[to] = st->land_e[from];
         st->land_n[to] = st->land_n[from];
@@ -509,16 +532,13 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
         memmove(st->lev_n + to * L, st->lev_n + from * L, L * sizeof(double));
       }
     }
-    /* Scheme weights are f_0 at their corners (tiny: they bound, not average). */
-    for (size_t k = 0; k < 2; k++)
-      p->weight[ns + k] = exp(p->logw[ns + k] - lmax);
     ntot = ns + 2;
   }
   p->n_total = ntot;
 
   /* Step 3: per level. */
   size_t L = p->n_levels;
-  for (int b = 0; b < s->n_bodies; b++) {
+  for (int b = 0; b < nbod; b++) {
     pipe_body_t *pb = &res->body[b];
     pb->n_levels = L;
     pb->level = p->levels + (size_t)b * L;
@@ -538,7 +558,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
 pipe_samples_t pipe_get_samples(const pipe_t *p, int b)
 {
   const body_store_t *st = &p->st[b];
-  pipe_samples_t s = { p->n_total, p->n_levels, p->weight, st->land_t, st->land_e,
+  pipe_samples_t s = { p->n_total, p->n_levels, st->weight, st->land_t, st->land_e,
                        st->land_n, st->lev_t, st->lev_e, st->lev_n };
   return s;
 }

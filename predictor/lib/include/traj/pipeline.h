@@ -63,6 +63,7 @@ typedef struct pipe_request {
   int replicates;                    /* rqmc only */
   bool orthogonal_design;            /* false: all N from the sampler (studies) */
   double coverage_probability;
+  int n_bodies;                      /* integrate bodies [0, n_bodies); 0: all */
 } pipe_request_t;
 
 /* Per-sample data of one body after pipe_compute(), for studies and tests.

@@ -1,0 +1,302 @@
+/*
+ * Flight pipelines (Zou 2024 section 2) against independent expectations:
+ * orthogonality of L12, range analysis on a known additive function, eq. (16)
+ * on maps with known expectations, Halton's error against Monte Carlo's RMSE
+ * (Fig. 6), the pipeline trends and the max-deviation scheme of Table 3.
+ */
+#include "harness.h"
+
+#include <gsl/gsl_cdf.h>
+#include <gsl/gsl_randist.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "traj/circle.h"
+#include "traj/pipeline.h"
+#include "traj/sampler.h"
+#include "traj/uncertainty.h"
+
+TEST_CASE(l12_is_orthogonal)
+{
+  int a[OD_RUNS][OD_COLS];
+  od_l12(a);
+  for (int c = 0; c < OD_COLS; c++) {
+    int ones = 0;
+    for (int r = 0; r < OD_RUNS; r++)
+      ones += a[r][c] == 1;
+    CHECK(ones == 6);
+    for (int d = c + 1; d < OD_COLS; d++) {
+      int n[2][2] = { { 0, 0 }, { 0, 0 } };
+      for (int r = 0; r < OD_RUNS; r++)
+        n[a[r][c] - 1][a[r][d] - 1]++;
+      CHECK(n[0][0] == 3 && n[0][1] == 3 && n[1][0] == 3 && n[1][1] == 3);
+    }
+  }
+}
+
+TEST_CASE(range_analysis_finds_known_maximum)
+{
+  /* y = 7.3 + sum_c coef[c] * (+1 at level 2, -1 at level 1): additive, so
+   * orthogonality makes mean(level 2) - mean(level 1) exactly 2 coef[c]. */
+  static const double coef[OD_COLS] = { 2.385, -1.17, 0.0031, -4.2, 0.77, 3.3,
+                                        -0.5, 1.9, -2.6, 0.05, -0.9 };
+  int a[OD_RUNS][OD_COLS], best[OD_COLS];
+  od_l12(a);
+  double y[OD_RUNS], mean[OD_COLS][2], range[OD_COLS];
+  for (int r = 0; r < OD_RUNS; r++) {
+    y[r] = 7.3;
+    for (int c = 0; c < OD_COLS; c++)
+      y[r] += coef[c] * (a[r][c] == 2 ? 1.0 : -1.0);
+  }
+  od_range_analysis((const int(*)[OD_COLS])a, y, mean, range, best);
+  for (int c = 0; c < OD_COLS; c++) {
+    CHECK(best[c] == (coef[c] > 0 ? 2 : 1));
+    CHECK_NEAR(range[c], 2.0 * fabs(coef[c]), 1e-12, "orthogonal array, additive function");
+  }
+}
+
+static mission_t mis;
+
+static void load(void)
+{
+  fp_error_t err;
+  if (mission_load_builtin(&mis, &err) != FP_OK)
+    harness_fail(__FILE__, __LINE__, "%s", err.msg);
+}
+
+/* Eq. (16) with the paper's weighting over n points of a sampler. */
+static void koopman(const unc_model_t *u, mission_sampler_t kind, unsigned long seed, size_t n,
+                    double (*g)(const double dev[MF_COUNT]), double *out)
+{
+  samp_t *s = samp_create(kind, (unsigned)u->dim, seed, NULL);
+  samp_next_replicate(s);
+  double x[MF_COUNT], sw = 0.0, sg = 0.0;
+  for (size_t i = 0; i < n; i++) {
+    samp_points(s, 1, x);
+    double dev[MF_COUNT];
+    unc_from_unit(u, x, dev);
+    double w = exp(unc_log_density(u, dev));
+    sw += w;
+    sg += w * g(dev);
+  }
+  samp_destroy(s);
+  *out = sg / sw;
+}
+
+static double g_linear(const double d[MF_COUNT])
+{
+  return 3.7 + 2.385 * d[MF_ALTITUDE] - 11.0 * d[MF_SPEED] + 40.0 * d[MF_MASS];
+}
+
+static double g_square_speed(const double d[MF_COUNT])
+{
+  return d[MF_SPEED] * d[MF_SPEED];
+}
+
+TEST_CASE(koopman_expectation_of_known_maps)
+{
+  load();
+  unc_model_t u;
+  unc_init(&u, &mis);
+  CHECK(u.dim == 11);
+  /* The density integrates to 1 over the box: check one factor's marginal. */
+  double sigma = mis.three_sigma[MF_SPEED] / 3.0;
+  double z = gsl_cdf_ugaussian_P(3.0) - gsl_cdf_ugaussian_P(-3.0);
+  double dev[MF_COUNT] = { 0 };
+  double lp0 = unc_log_density(&u, dev);
+  dev[MF_SPEED] = 1.3 * sigma;
+  CHECK_NEAR(unc_log_density(&u, dev) - lp0, -0.5 * 1.69, 1e-12, "Gaussian exponent");
+  dev[MF_SPEED] = 3.01 * sigma;
+  CHECK(isinf(unc_log_density(&u, dev)));
+  /* Linear map of truncated normals: E = 3.7 exactly (symmetric truncation).
+   * With all 11 factors the box-uniform points weighted by f_0 keep only
+   * ~0.3 % of their effective size (docs/model.md), so the convergence
+   * check uses three uncertain factors. */
+  mission_t m3 = mis;
+  for (int f = 0; f < MF_COUNT; f++)
+    if (f != MF_ALTITUDE && f != MF_SPEED && f != MF_MASS)
+      m3.three_sigma[f] = 0.0;
+  unc_model_t u3;
+  unc_init(&u3, &m3);
+  CHECK(u3.dim == 3);
+  double spread = 2.385 * 166.7 + 11.0 * 6.67 + 40.0 * 2.17;
+  double e250, e4000;
+  koopman(&u3, MISSION_SAMPLER_HALTON, 0, 250, g_linear, &e250);
+  koopman(&u3, MISSION_SAMPLER_HALTON, 0, 4000, g_linear, &e4000);
+  printf("linear map: N = 250 error %.3g, N = 4000 error %.3g (spread %.0f)\n", e250 - 3.7,
+         e4000 - 3.7, spread);
+  CHECK_NEAR(e4000, 3.7, 0.005 * spread, "0.5 % of the map's spread, Halton N = 4000");
+  CHECK(fabs(e4000 - 3.7) < fabs(e250 - 3.7));
+  /* Second moment: the truncated normal's variance
+   * sigma^2 (1 - 6 phi(3) / (Phi(3) - Phi(-3))). */
+  double var = sigma * sigma * (1.0 - 6.0 * gsl_ran_ugaussian_pdf(3.0) / z);
+  double e;
+  koopman(&u3, MISSION_SAMPLER_HALTON, 0, 4000, g_square_speed, &e);
+  CHECK_NEAR(e / var, 1.0, 0.01, "Halton N = 4000 in 3 dimensions");
+}
+
+static traj_scenario_t sc;
+
+static const pipe_result_t *run(pipe_t **pp, pipe_request_t rq)
+{
+  fp_error_t err;
+  if (!*pp)
+    *pp = pipe_create(&sc, &mis, rq.samples, 2, &err);
+  const pipe_result_t *r = NULL;
+  if (!*pp || pipe_compute(*pp, &rq, &r, &err) != FP_OK)
+    harness_fail(__FILE__, __LINE__, "pipeline: %s", err.msg);
+  return r;
+}
+
+TEST_CASE(halton_beats_monte_carlo_rmse)
+{
+  load();
+  fp_error_t err;
+  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  pipe_request_t rq = pipe_request_from_mission(&mis);
+  rq.orthogonal_design = false;
+  rq.n_bodies = 1;
+  /* Reference: a large Halton run (the estimator converges to the same value
+   * for every point set). */
+  pipe_t *big = NULL, *p = NULL;
+  rq.samples = 6000;
+  double ref = run(&big, rq)->body[0].exp_land_east_m;
+  pipe_destroy(big);
+  rq.samples = 500;
+  double halton = run(&p, rq)->body[0].exp_land_east_m;
+  double se2 = 0.0;
+  rq.sampler = MISSION_SAMPLER_MC;
+  for (unsigned long seed = 1; seed <= 20; seed++) {
+    rq.seed = seed;
+    double e = run(&p, rq)->body[0].exp_land_east_m - ref;
+    se2 += e * e;
+  }
+  double rmse = sqrt(se2 / 20.0);
+  printf("expected landing east: reference %.2f m; Halton N=500 error %.2f m; MC RMSE "
+         "%.2f m (20 seeds)\n", ref, halton - ref, rmse);
+  CHECK(fabs(halton - ref) < rmse);
+  /* Randomised QMC: replicates give a standard error that covers the error. */
+  rq.sampler = MISSION_SAMPLER_RQMC;
+  rq.replicates = 10;
+  rq.seed = 7;
+  const pipe_result_t *r = run(&p, rq);
+  double e = r->body[0].exp_land_east_m, se = r->body[0].exp_land_east_se_m;
+  printf("rqmc: %.2f m +- %.2f m (error %.2f m)\n", e, se, e - ref);
+  CHECK(se > 0.0 && se < rmse);
+  CHECK(fabs(e - ref) < 4.0 * se + 1.0);
+  pipe_destroy(p);
+  traj_scenario_destroy(&sc);
+}
+
+TEST_CASE(pipeline_trends_and_schemes)
+{
+  load();
+  fp_error_t err;
+  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  pipe_request_t rq = pipe_request_from_mission(&mis);
+  rq.samples = 200;
+  pipe_t *p = NULL;
+  const pipe_result_t *r = run(&p, rq);
+  CHECK(r->n_bodies == 3 && r->samples == 200);
+  for (int b = 0; b < r->n_bodies; b++) {
+    const pipe_body_t *pb = &r->body[b];
+    pipe_samples_t sm = pipe_get_samples(p, b);
+    CHECK(sm.n == 200);
+    CHECK_NEAR(pb->level[0].safe_time_s, pb->latest_landing_time_s, 1e-9,
+               "safe time at the site is the latest landing");
+    double prev_r = -1.0, prev_t = -1.0; /* -1: no level checked yet */
+    for (size_t j = 0; j < pb->n_levels; j++) {
+      const pipe_level_t *l = &pb->level[j];
+      if (l->n_crossing == 0)
+        continue;
+      /* every trajectory inside the radius; MEC and coverage never larger */
+      for (size_t i = 0; i < sm.n; i++) {
+        double t = sm.lev_t[i * sm.n_levels + j];
+        if (isnan(t))
+          continue;
+        double d = hypot(sm.lev_e[i * sm.n_levels + j] - l->east_m,
+                         sm.lev_n[i * sm.n_levels + j] - l->north_m);
+        CHECK(d <= l->radius_m + 1e-9);
+        CHECK(t <= l->safe_time_s && t >= l->earliest_time_s);
+      }
+      CHECK(l->mec_radius_m <= l->radius_m + 1e-9);
+      CHECK(l->coverage_radius_m <= l->radius_m + 1e-9);
+      if (l->fraction > 0.999 && fmod(l->h_agl_m, 1000.0) == 0.0) {
+        /* radius and safe time fall as altitude grows (whole kilometres) */
+        if (prev_r >= 0.0) {
+          CHECK(l->radius_m < prev_r);
+          CHECK(l->safe_time_s < prev_t);
+        }
+        prev_r = l->radius_m;
+        prev_t = l->safe_time_s;
+      }
+    }
+  }
+  /* Bodies that fall slower or start later spread wider (Fig. 7). */
+  CHECK(r->body[1].level[0].radius_m > r->body[0].level[0].radius_m);
+  CHECK(r->body[2].level[0].radius_m > r->body[0].level[0].radius_m);
+  /* Table 3's physics: lightest, most drag, densest air, strongest wind. */
+  const int *lv = r->body[0].od_max_dev_levels;
+  CHECK(lv[MF_MASS] == 1 && lv[MF_DRAG_COEFF] == 2 && lv[MF_DENSITY] == 2 &&
+        lv[MF_WIND_SPEED] == 2);
+  printf("capsule max-deviation scheme:");
+  for (int f = 0; f < MF_COUNT; f++)
+    printf(" %s %d", unc_factor_names[f], lv[f]);
+  printf("\nground radius: capsule %.0f m, cover %.0f m, drogue %.0f m\n",
+         r->body[0].level[0].radius_m, r->body[1].level[0].radius_m,
+         r->body[2].level[0].radius_m);
+  pipe_destroy(p);
+  traj_scenario_destroy(&sc);
+}
+
+TEST_CASE(enclosing_circle_matches_brute_force)
+{
+  enum { N = 60 };
+  double x[N], y[N], w[N], scratch[2 * N];
+  size_t idx[N];
+  unsigned long long st = 12345;
+  for (int i = 0; i < N; i++) {
+    st = st * 6364136223846793005ULL + 1442695040888963407ULL;
+    x[i] = (double)(st >> 11) / 9007199254740992.0 * 2385.0;
+    st = st * 6364136223846793005ULL + 1442695040888963407ULL;
+    y[i] = (double)(st >> 11) / 9007199254740992.0 * 1170.0;
+    w[i] = 1.0;
+  }
+  double cx, cy, r;
+  circle_min_enclosing(x, y, N, idx, &cx, &cy, &r);
+  /* Brute force: the smallest circle through 2 or 3 points holding all. */
+  double best = INFINITY;
+  for (int i = 0; i < N; i++)
+    for (int j = i + 1; j < N; j++) {
+      double mx = 0.5 * (x[i] + x[j]), my = 0.5 * (y[i] + y[j]);
+      double rr = 0.5 * hypot(x[i] - x[j], y[i] - y[j]);
+      int ok = 1;
+      for (int k = 0; k < N && ok; k++)
+        ok = hypot(x[k] - mx, y[k] - my) <= rr + 1e-9;
+      if (ok && rr < best)
+        best = rr;
+      for (int k = j + 1; k < N; k++) {
+        double ax = x[i], ay = y[i], bx = x[j] - ax, by = y[j] - ay, qx = x[k] - ax,
+               qy = y[k] - ay, d = 2.0 * (bx * qy - by * qx);
+        if (fabs(d) < 1e-9)
+          continue;
+        double b2 = bx * bx + by * by, q2 = qx * qx + qy * qy;
+        double ux = (qy * b2 - by * q2) / d, uy = (bx * q2 - qx * b2) / d;
+        double r3 = hypot(ux, uy);
+        int ok3 = 1;
+        for (int m = 0; m < N && ok3; m++)
+          ok3 = hypot(x[m] - ax - ux, y[m] - ay - uy) <= r3 + 1e-9;
+        if (ok3 && r3 < best)
+          best = r3;
+      }
+    }
+  CHECK_NEAR(r, best, 1e-6, "exact algorithm");
+  /* Coverage: half the weight of points on a line at distances 1..N. */
+  for (int i = 0; i < N; i++) {
+    x[i] = i + 1.0;
+    y[i] = 0.0;
+  }
+  CHECK_NEAR(circle_coverage_radius(x, y, w, N, 0.0, 0.0, 0.5, scratch), 30.0, 0.0,
+             "30 of 60 unit weights");
+  CHECK_NEAR(circle_coverage_radius(x, y, w, N, 0.0, 0.0, 1.0, scratch), 60.0, 0.0, "all");
+}

@@ -22,6 +22,10 @@ static void usage(FILE *f)
           "          [--threads T] --out FILE.json\n"
           "      flight pipelines of every body under uncertainty (Zou 2024 section 2):\n"
           "      radius, safe time, earliest and expected time per altitude level\n"
+          "  study convergence [--config FILE] [--reference N] [--seeds K] [--out FILE.csv]\n"
+          "      Fig. 6: expected landing against N for Halton, Monte Carlo and RQMC\n"
+          "  study radius [--config FILE] [--samples N] [--out FILE.csv]\n"
+          "      Fig. 5: ground radius for MC and Halton at large N and the design's\n"
           "  bench [--config FILE] [--repeat N] [--body NAME]\n"
           "      microseconds per trajectory for each body, and the landing error\n"
           "      against a tight-tolerance reference run\n"
@@ -79,6 +83,8 @@ int main(int argc, char **argv)
     return cmd_nominal(argc - 1, argv + 1);
   if (strcmp(cmd, "offline") == 0)
     return cmd_offline(argc - 1, argv + 1);
+  if (strcmp(cmd, "study") == 0)
+    return cmd_study(argc - 1, argv + 1);
   if (strcmp(cmd, "bench") == 0)
     return cmd_bench(argc - 1, argv + 1);
   fprintf(stderr, "predictor: unknown command '%s'\n", cmd);

@@ -499,6 +499,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
         dist[r] = hypot(st->land_e[ns + (size_t)r] - pb->exp_land_east_m,
                         st->land_n[ns + (size_t)r] - pb->exp_land_north_m);
         tl[r] = st->land_t[ns + (size_t)r];
+        pb->od_run_distance_m[r] = dist[r];
       }
       od_range_analysis((const int(*)[OD_COLS])a, dist, mean, pb->od_range_dev_m,
                         pb->od_max_dev_levels);
@@ -533,6 +534,10 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
       }
     }
     ntot = ns + 2;
+    for (int b = 0; b < nbod; b++)
+      res->body[b].od_scheme_distance_m =
+          hypot(p->st[b].land_e[ns] - res->body[b].exp_land_east_m,
+                p->st[b].land_n[ns] - res->body[b].exp_land_north_m);
   }
   p->n_total = ntot;
 

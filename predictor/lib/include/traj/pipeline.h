@@ -43,6 +43,8 @@ typedef struct pipe_body {
   int od_max_dev_levels[OD_COLS];    /* Table 3 order; 1 = -3 sigma, 2 = +3 sigma */
   int od_latest_levels[OD_COLS];
   double od_range_dev_m[OD_COLS], od_range_time_s[OD_COLS];
+  double od_run_distance_m[OD_RUNS];  /* each L12 run's landing from the expected one */
+  double od_scheme_distance_m;        /* the max-deviation scheme's */
   size_t n_levels;
   pipe_level_t *level;               /* ascending h_agl_m, level[0] at the ground */
 } pipe_body_t;

@@ -62,63 +62,14 @@ void geo_frame_init(geo_frame_t *f, double lat, double lon, double h)
   f->rot[2][0] = cl * co;  f->rot[2][1] = cl * so;  f->rot[2][2] = sl;
   f->r_east_m = GEO_WGS84_A / w + h;
   f->r_north_m = GEO_WGS84_A * (1.0 - geo_e2) / (w * w * w) + h;
+  f->r_mean_m = sqrt(f->r_east_m * f->r_north_m);
   f->omega_enu[0] = 0.0;
   f->omega_enu[1] = GEO_WGS84_OMEGA * cl;
   f->omega_enu[2] = GEO_WGS84_OMEGA * sl;
 }
 
-void geo_frame_vec_to_ecef(const geo_frame_t *f, const double enu[3], double ecef[3])
-{
-  for (int i = 0; i < 3; i++)
-    ecef[i] = f->rot[0][i] * enu[0] + f->rot[1][i] * enu[1] + f->rot[2][i] * enu[2];
-}
 
-void geo_frame_vec_from_ecef(const geo_frame_t *f, const double ecef[3], double enu[3])
-{
-  for (int i = 0; i < 3; i++)
-    enu[i] = f->rot[i][0] * ecef[0] + f->rot[i][1] * ecef[1] + f->rot[i][2] * ecef[2];
-}
 
-void geo_frame_to_ecef(const geo_frame_t *f, const double enu[3], double ecef[3])
-{
-  geo_frame_vec_to_ecef(f, enu, ecef);
-  for (int i = 0; i < 3; i++)
-    ecef[i] += f->r0[i];
-}
 
-void geo_frame_from_ecef(const geo_frame_t *f, const double ecef[3], double enu[3])
-{
-  double d[3] = { ecef[0] - f->r0[0], ecef[1] - f->r0[1], ecef[2] - f->r0[2] };
-  geo_frame_vec_from_ecef(f, d, enu);
-}
 
-double geo_frame_height(const geo_frame_t *f, const double enu[3])
-{
-  /* On a sphere of radius R: h = u + d^2 / (sqrt(d^2 + (R+u)^2) + R + u),
-   * written so that nothing cancels.  d^2/R becomes the sum over the two
-   * principal directions of the ellipsoid's curvature. */
-  double r = sqrt(f->r_east_m * f->r_north_m);
-  double k = enu[0] * enu[0] / f->r_east_m + enu[1] * enu[1] / f->r_north_m;
-  double s = 1.0 + enu[2] / r;
-  return enu[2] + k / (s + sqrt(s * s + k / r));
-}
 
-void geo_gravity_ecef(const double ecef[3], bool centrifugal, double g[3])
-{
-  double x = ecef[0], y = ecef[1], z = ecef[2];
-  double r2 = x * x + y * y + z * z;
-  double r = sqrt(r2);
-  double mu_r3 = GEO_WGS84_GM / (r2 * r);
-  double zr2 = z * z / r2;
-  double j = 1.5 * GEO_WGS84_J2 * GEO_WGS84_A * GEO_WGS84_A / r2;
-  double cxy = 1.0 + j * (1.0 - 5.0 * zr2);
-  double cz = 1.0 + j * (3.0 - 5.0 * zr2);
-  g[0] = -mu_r3 * x * cxy;
-  g[1] = -mu_r3 * y * cxy;
-  g[2] = -mu_r3 * z * cz;
-  if (centrifugal) {
-    double w2 = GEO_WGS84_OMEGA * GEO_WGS84_OMEGA;
-    g[0] += w2 * x;
-    g[1] += w2 * y;
-  }
-}

@@ -155,3 +155,78 @@ TEST_CASE(bench_prints_figures)
   CHECK(run("bench --repeat 3") == 0);
   CHECK(strstr(out, "us/traj") && strstr(out, "drogue"));
 }
+
+TEST_CASE(offline_bad_arguments_write_nothing)
+{
+  setup();
+  char args[4096], json[512];
+  snprintf(json, sizeof json, "%s/p.json", tmpdir);
+  CHECK(run("offline") == 2 && strstr(out, "--out FILE.json is required"));
+  snprintf(args, sizeof args, "offline --samples 2 --out %s", json);
+  CHECK(run(args) == 2 && strstr(out, "--samples 2: expected a whole number from 3"));
+  snprintf(args, sizeof args, "offline --sampler sobol --out %s", json);
+  CHECK(run(args) == 2 && strstr(out, "--sampler sobol: expected halton, mc or rqmc"));
+  snprintf(args, sizeof args, "offline --seed -4 --out %s", json);
+  CHECK(run(args) == 2);
+  snprintf(args, sizeof args, "offline --sampler rqmc --samples 9 --out %s", json);
+  CHECK(run(args) == 1 && strstr(out, "replicates"));
+  snprintf(args, sizeof args, "offline --config /nonexistent.cfg --out %s", json);
+  CHECK(run(args) == 1 && strstr(out, "/nonexistent.cfg"));
+  CHECK(!exists(json));
+  CHECK(run("study") == 2 && strstr(out, "usage: predictor study"));
+  CHECK(run("study radius --samples 10") == 2);
+  teardown();
+}
+
+TEST_CASE(offline_json_shape)
+{
+  setup();
+  char args[4096], json[512];
+  snprintf(json, sizeof json, "%s/p.json", tmpdir);
+  snprintf(args, sizeof args, "offline --samples 60 --sampler mc --seed 3 --out %s", json);
+  CHECK(run(args) == 0);
+  CHECK(strstr(out, "== capsule") && strstr(out, "R km") && strstr(out, "max deviation"));
+  json_object *root = json_object_from_file(json);
+  CHECK(root != NULL);
+  if (!root) {
+    teardown();
+    return;
+  }
+  CHECK(json_object_get_int(get(root, "samples")) == 60);
+  CHECK(strcmp(json_object_get_string(get(root, "sampler")), "mc") == 0);
+  CHECK(json_object_get_double(get(root, "compute_ms")) > 0.0);
+  json_object *bodies = get(root, "bodies");
+  CHECK(json_object_array_length(bodies) == 3);
+  static const char *names[3] = { "capsule", "cover", "drogue" };
+  for (size_t b = 0; b < 3 && b < json_object_array_length(bodies); b++) {
+    json_object *jb = json_object_array_get_idx(bodies, b);
+    CHECK(strcmp(json_object_get_string(get(jb, "name")), names[b]) == 0);
+    json_object *el = get(jb, "expected_landing");
+    CHECK(json_object_get_double(get(el, "time_s")) > 400.0);
+    (void)get(el, "east_m");
+    (void)get(el, "north_m");
+    CHECK(json_object_get_double(get(jb, "latest_landing_time_s")) >
+          json_object_get_double(get(el, "time_s")));
+    json_object *od = get(jb, "od_max_deviation_levels");
+    CHECK(json_object_array_length(od) == 11);
+    for (size_t f = 0; f < json_object_array_length(od); f++) {
+      int lv = json_object_get_int(json_object_array_get_idx(od, f));
+      CHECK(lv == 1 || lv == 2);
+    }
+    json_object *levels = get(jb, "levels");
+    CHECK(json_object_array_length(levels) == 98); /* 0, 100, ..., 9700 m */
+    double prev = -1.0;
+    for (size_t j = 0; j < json_object_array_length(levels); j++) {
+      json_object *l = json_object_array_get_idx(levels, j);
+      double h = json_object_get_double(get(l, "h_agl_m"));
+      CHECK(h > prev);
+      prev = h;
+      static const char *keys[] = { "radius_m", "safe_time_s", "earliest_time_s",
+                                    "expected_time_s", "east_m", "north_m" };
+      for (size_t k = 0; k < 6; k++)
+        (void)get(l, keys[k]);
+    }
+  }
+  json_object_put(root);
+  teardown();
+}

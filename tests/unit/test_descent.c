@@ -124,7 +124,7 @@ TEST_CASE(constant_wind_drift_and_time_constant)
   double h[NL], t[NL], e[NL], n[NL];
   double h0 = traj_height_agl(&sc, sc.y0);
   for (int j = 0; j < NL; j++)
-    h[j] = h0 - 2.0 * (j + 1); /* every 2 m over the first 400 m */
+    h[j] = h0 - 2.0 * (NL - j); /* every 2 m over the first 400 m, ascending */
   traj_levels_t lv = { NL, h, t, e, n };
   traj_result_t r;
   fp_error_t err;
@@ -132,13 +132,13 @@ TEST_CASE(constant_wind_drift_and_time_constant)
   /* Horizontal velocity from central differences of the crossings; find
    * when it reaches W (1 - 1/e): that is the drag time constant. */
   double t_tau = NAN, alt_tau = NAN;
-  for (int j = 1; j + 1 < NL; j++) {
-    double v0 = (e[j] - e[j - 1]) / (t[j] - t[j - 1]);
-    double v1 = (e[j + 1] - e[j]) / (t[j + 1] - t[j]);
+  for (int j = NL - 2; j >= 1; j--) { /* in time order: descending altitude */
+    double v0 = (e[j] - e[j + 1]) / (t[j] - t[j + 1]);
+    double v1 = (e[j - 1] - e[j]) / (t[j - 1] - t[j]);
     double target = W * (1.0 - exp(-1.0));
     if (v0 < target && v1 >= target) {
       double f = (target - v0) / (v1 - v0);
-      t_tau = 0.5 * (t[j - 1] + t[j]) + f * 0.5 * (t[j + 1] - t[j - 1]);
+      t_tau = 0.5 * (t[j + 1] + t[j]) + f * 0.5 * (t[j - 1] - t[j + 1]);
       alt_tau = mis.site.altitude_m + h[j];
       break;
     }
@@ -500,6 +500,10 @@ TEST_CASE(bad_calls_are_rejected)
   fp_error_t err;
   CHECK(traj_integrate(integ, &sc, 5, 0.0, 1, sc.y0, NULL, &r, NULL, &err) == FP_ERR_ARG);
   CHECK(traj_integrate(integ, &sc, 0, 0.0, 99, sc.y0, NULL, &r, NULL, &err) == FP_ERR_ARG);
+  double hdesc[2] = { 2000.0, 1000.0 }, tt[2], ee[2], nn[2];
+  traj_levels_t bad = { 2, hdesc, tt, ee, nn };
+  CHECK(traj_integrate(integ, &sc, 0, 0.0, 1, sc.y0, NULL, &r, &bad, &err) == FP_ERR_ARG);
+  CHECK(strstr(err.msg, "must ascend") != NULL);
   CHECK(traj_integrate(integ, &sc, 1, 0.0, 1, sc.y0, NULL, &r, NULL, &err) == FP_ERR_ARG);
   double below[6] = { 0, 0, -5.0, 0, 0, -10 };
   CHECK(traj_integrate(integ, &sc, 0, 0.0, 1, below, NULL, &r, NULL, &err) == FP_ERR_ARG);

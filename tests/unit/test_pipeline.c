@@ -159,7 +159,7 @@ TEST_CASE(halton_beats_monte_carlo_rmse)
   /* Reference: a large Halton run (the estimator converges to the same value
    * for every point set). */
   pipe_t *big = NULL, *p = NULL;
-  rq.samples = 6000;
+  rq.samples = 20000; /* its own error is tens of metres (study convergence) */
   double ref = run(&big, rq)->body[0].exp_land_east_m;
   pipe_destroy(big);
   rq.samples = 500;

@@ -11,6 +11,7 @@
 #ifndef FP_GEODESY_H
 #define FP_GEODESY_H
 
+#include <math.h>
 #include <stdbool.h>
 
 #define GEO_WGS84_A 6378137.0                 /* semi-major axis, m */
@@ -45,16 +46,41 @@ typedef struct geo_frame {
   double rot[3][3];          /* ECEF -> ENU rotation (rows east, north, up) */
   double r_east_m;           /* prime-vertical radius N + h */
   double r_north_m;          /* meridian radius M + h */
+  double r_mean_m;           /* sqrt of their product (Gaussian mean radius) */
   double omega_enu[3];       /* Earth rotation vector in ENU, rad/s */
 } geo_frame_t;
 
 void geo_frame_init(geo_frame_t *f, double lat, double lon, double h);
+/* Rotate a vector (not a position) between ENU and ECEF axes.  Inline: the
+ * equations of motion call these several times per evaluation. */
+static inline void geo_frame_vec_to_ecef(const geo_frame_t *f, const double enu[3],
+                                         double ecef[3])
+{
+  for (int i = 0; i < 3; i++)
+    ecef[i] = f->rot[0][i] * enu[0] + f->rot[1][i] * enu[1] + f->rot[2][i] * enu[2];
+}
+
+static inline void geo_frame_vec_from_ecef(const geo_frame_t *f, const double ecef[3],
+                                           double enu[3])
+{
+  for (int i = 0; i < 3; i++)
+    enu[i] = f->rot[i][0] * ecef[0] + f->rot[i][1] * ecef[1] + f->rot[i][2] * ecef[2];
+}
+
 /* ENU offset from the origin <-> ECEF position. */
-void geo_frame_to_ecef(const geo_frame_t *f, const double enu[3], double ecef[3]);
-void geo_frame_from_ecef(const geo_frame_t *f, const double ecef[3], double enu[3]);
-/* Rotate a vector (not a position) between ENU and ECEF axes. */
-void geo_frame_vec_to_ecef(const geo_frame_t *f, const double enu[3], double ecef[3]);
-void geo_frame_vec_from_ecef(const geo_frame_t *f, const double ecef[3], double enu[3]);
+static inline void geo_frame_to_ecef(const geo_frame_t *f, const double enu[3], double ecef[3])
+{
+  geo_frame_vec_to_ecef(f, enu, ecef);
+  for (int i = 0; i < 3; i++)
+    ecef[i] += f->r0[i];
+}
+
+static inline void geo_frame_from_ecef(const geo_frame_t *f, const double ecef[3],
+                                       double enu[3])
+{
+  double d[3] = { ecef[0] - f->r0[0], ecef[1] - f->r0[1], ecef[2] - f->r0[2] };
+  geo_frame_vec_from_ecef(f, d, enu);
+}
 
 /*
  * Height above the origin's ellipsoid height of the point at ENU offset
@@ -63,7 +89,16 @@ void geo_frame_vec_from_ecef(const geo_frame_t *f, const double ecef[3], double 
  * r_north_m.  Within 50 km of the origin and 15 km up it agrees with
  * geo_ecef_to_lla to better than 1 cm (tests/unit/test_geodesy.c).
  */
-double geo_frame_height(const geo_frame_t *f, const double enu[3]);
+static inline double geo_frame_height(const geo_frame_t *f, const double enu[3])
+{
+  /* On a sphere of radius R: h = u + d^2 / (sqrt(d^2 + (R+u)^2) + R + u),
+   * written so that nothing cancels.  d^2/R becomes the sum over the two
+   * principal directions of the ellipsoid's curvature. */
+  double r = f->r_mean_m;
+  double k = enu[0] * enu[0] / f->r_east_m + enu[1] * enu[1] / f->r_north_m;
+  double s = 1.0 + enu[2] / r;
+  return enu[2] + k / (s + sqrt(s * s + k / r));
+}
 
 /*
  * Gravity at an ECEF point: WGS-84 GM with the J2 zonal term, plus the
@@ -71,6 +106,24 @@ double geo_frame_height(const geo_frame_t *f, const double enu[3]);
  * With both, the magnitude on the ellipsoid matches WGS-84 normal gravity
  * (9.7803 m/s^2 at the equator, 9.8322 at the poles) to about 1e-5 relative.
  */
-void geo_gravity_ecef(const double ecef[3], bool centrifugal, double g[3]);
+static inline void geo_gravity_ecef(const double ecef[3], bool centrifugal, double g[3])
+{
+  double x = ecef[0], y = ecef[1], z = ecef[2];
+  double r2 = x * x + y * y + z * z;
+  double inv_r2 = 1.0 / r2;
+  double mu_r3 = GEO_WGS84_GM * inv_r2 * sqrt(inv_r2);
+  double zr2 = z * z * inv_r2;
+  double j = 1.5 * GEO_WGS84_J2 * GEO_WGS84_A * GEO_WGS84_A * inv_r2;
+  double cxy = 1.0 + j * (1.0 - 5.0 * zr2);
+  double cz = 1.0 + j * (3.0 - 5.0 * zr2);
+  g[0] = -mu_r3 * x * cxy;
+  g[1] = -mu_r3 * y * cxy;
+  g[2] = -mu_r3 * z * cz;
+  if (centrifugal) {
+    double w2 = GEO_WGS84_OMEGA * GEO_WGS84_OMEGA;
+    g[0] += w2 * x;
+    g[1] += w2 * y;
+  }
+}
 
 #endif

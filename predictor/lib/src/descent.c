@@ -247,11 +247,18 @@ static size_t after_step(traj_integrator_t *it, double t_prev, double t, const d
       continue;
     const double *a = it->y_prev + 6 * i, *b = y + 6 * i;
     double ha = it->h_prev[i], hb = traj_height_agl(s, b);
-    if (lv) {
-      for (size_t j = 0; j < lv->n; j++) {
+    if (lv && lv->n > 0) {
+      /* Levels crossed in this step: hb <= L < ha, found by bisection. */
+      size_t lo = 0, hi = lv->n;
+      while (lo < hi) {
+        size_t mid = (lo + hi) / 2;
+        if (lv->h_agl_m[mid] < hb)
+          lo = mid + 1;
+        else
+          hi = mid;
+      }
+      for (size_t j = lo; j < lv->n && lv->h_agl_m[j] < ha; j++) {
         double L = lv->h_agl_m[j];
-        if (!(ha > L && hb <= L))
-          continue;
         double x = find_crossing(s, a, b, dt, L, ha, hb), p[3];
         hermite(a, b, dt, x, p, NULL);
         lv->t_s[i * lv->n + j] = t_prev + x * dt;
@@ -319,6 +326,14 @@ fp_status_t traj_integrate(traj_integrator_t *it, const traj_scenario_t *s, int 
                      "the site, not above it", b->name, i, it->h_prev[i]);
     }
   }
+  if (levels)
+    for (size_t j = 1; j < levels->n; j++)
+      if (!(levels->h_agl_m[j] > levels->h_agl_m[j - 1])) {
+        free(own);
+        return fp_fail(err, FP_ERR_ARG, "traj_integrate: level heights must ascend "
+                       "(level %zu: %g m after %g m)", j, levels->h_agl_m[j],
+                       levels->h_agl_m[j - 1]);
+      }
   if (levels)
     for (size_t j = 0; j < n * levels->n; j++)
       levels->t_s[j] = levels->east_m[j] = levels->north_m[j] = NAN;

@@ -28,30 +28,42 @@ static void fast_const(sunrealtype c, N_Vector z)
     zd[i] = c;
 }
 
-/* z = sum_j c[j] x[j]; z may be x[0] (SUNDIALS allows it). */
+/* z = sum_j c[j] x[j]; z may be x[0] (SUNDIALS allows it).  Terms are
+ * taken two vectors at a time so z is read and written half as often. */
 static int fast_linearcombination(int nv, sunrealtype *c, N_Vector *x, N_Vector z)
 {
+  enum { MAXV = 32 };
+  if (nv < 1 || nv > MAXV)
+    return -1;
   sunindextype n = NV_LENGTH_S(z);
   sunrealtype *zd = NV_DATA_S(z);
-  if (nv < 1)
-    return -1;
-  const sunrealtype *x0 = NV_DATA_S(x[0]);
-  if (x[0] == z) {
-    for (sunindextype i = 0; i < n; i++) {
-      sunrealtype s = c[0] * zd[i];
-      for (int j = 1; j < nv; j++)
-        s += c[j] * NV_DATA_S(x[j])[i];
-      zd[i] = s;
-    }
-    return 0;
-  }
-  for (sunindextype i = 0; i < n; i++)
-    zd[i] = c[0] * x0[i];
-  for (int j = 1; j < nv; j++) {
-    const sunrealtype *xj = NV_DATA_S(x[j]);
-    sunrealtype cj = c[j];
+  const sunrealtype *xd[MAXV];
+  for (int j = 0; j < nv; j++)
+    xd[j] = NV_DATA_S(x[j]);
+  const sunrealtype *x0 = xd[0];
+  sunrealtype c0 = c[0];
+  int j = 1;
+  if (nv >= 2) {
+    const sunrealtype *x1 = xd[1];
+    sunrealtype c1 = c[1];
     for (sunindextype i = 0; i < n; i++)
-      zd[i] += cj * xj[i];
+      zd[i] = c0 * x0[i] + c1 * x1[i];
+    j = 2;
+  } else {
+    for (sunindextype i = 0; i < n; i++)
+      zd[i] = c0 * x0[i];
+  }
+  for (; j + 1 < nv; j += 2) {
+    const sunrealtype *xa = xd[j], *xb = xd[j + 1];
+    sunrealtype ca = c[j], cb = c[j + 1];
+    for (sunindextype i = 0; i < n; i++)
+      zd[i] += ca * xa[i] + cb * xb[i];
+  }
+  if (j < nv) {
+    const sunrealtype *xa = xd[j];
+    sunrealtype ca = c[j];
+    for (sunindextype i = 0; i < n; i++)
+      zd[i] += ca * xa[i];
   }
   return 0;
 }

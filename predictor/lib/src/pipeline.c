@@ -39,6 +39,9 @@ struct pipe {
   size_t n_levels;
   double *h;                         /* level heights */
   traj_integrator_t *integ[PIPE_MAX_THREADS];
+  /* For the small scheme batch: vector operations cost the full vector
+   * length whatever the number of samples, so small batches get their own. */
+  traj_integrator_t *integ_small[PIPE_MAX_THREADS];
   double *ysep[PIPE_MAX_THREADS];    /* 6 * chunk */
   traj_sample_t *smp_part[PIPE_MAX_THREADS];
   double *y0;                        /* 6 * max_samples */
@@ -69,6 +72,7 @@ void pipe_destroy(pipe_t *p)
     return;
   for (int t = 0; t < PIPE_MAX_THREADS; t++) {
     traj_integrator_destroy(p->integ[t]);
+    traj_integrator_destroy(p->integ_small[t]);
     free(p->ysep[t]);
     free(p->smp_part[t]);
   }
@@ -127,9 +131,10 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
     p->h[j] = (double)j * m->pipeline.level_step_m;
   for (int t = 0; ok && t < threads; t++) {
     p->integ[t] = traj_integrator_create(p->chunk, err);
+    p->integ_small[t] = traj_integrator_create(2 * TRAJ_MAX_BODIES, err);
     p->ysep[t] = malloc(6 * p->chunk * sizeof(double));
     p->smp_part[t] = malloc(p->chunk * sizeof(traj_sample_t));
-    ok = p->integ[t] && p->ysep[t] && p->smp_part[t];
+    ok = p->integ[t] && p->integ_small[t] && p->ysep[t] && p->smp_part[t];
   }
   size_t L = p->n_levels;
   for (int b = 0; ok && b < s->n_bodies; b++) {
@@ -194,7 +199,8 @@ static void *worker(void *arg)
   job_t *j = arg;
   pipe_t *p = j->p;
   const traj_scenario_t *s = p->s;
-  traj_integrator_t *it = p->integ[j->thread];
+  traj_integrator_t *it = j->i1 - j->i0 <= 2 * TRAJ_MAX_BODIES ? p->integ_small[j->thread]
+                                                               : p->integ[j->thread];
   size_t n = j->i1 - j->i0, L = p->n_levels;
   int nb = p->n_bodies_run;
   j->rc = FP_OK;
@@ -452,7 +458,20 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     p->weight[i] = exp(p->logw[i] - lmax);
   for (int b = 0; b < nbod; b++)
     memcpy(p->st[b].weight, p->weight, ns * sizeof(double));
-  fp_status_t rc = run_batch(p, ns, 0, true, err);
+  /* Step 2's 12 runs of L12(2^11) need no expectation to be integrated:
+   * they ride in the same batch, stored after the sampled set. */
+  int a[OD_RUNS][OD_COLS];
+  od_l12(a);
+  size_t n_batch = ns;
+  if (rq->orthogonal_design) {
+    for (int r = 0; r < OD_RUNS; r++) {
+      double dev[MF_COUNT];
+      unc_from_levels(&p->unc, a[r], dev);
+      prepare(p, ns + (size_t)r, dev);
+    }
+    n_batch += OD_RUNS;
+  }
+  fp_status_t rc = run_batch(p, n_batch, 0, true, err);
   if (rc != FP_OK)
     return rc;
 
@@ -476,19 +495,6 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
 
   size_t ntot = ns;
   if (rq->orthogonal_design) {
-    /* Step 2: the 12 runs of L12(2^11), stored after the sampled set. */
-    int a[OD_RUNS][OD_COLS];
-    od_l12(a);
-    for (int r = 0; r < OD_RUNS; r++) {
-      double dev[MF_COUNT];
-      unc_from_levels(&p->unc, a[r], dev);
-      prepare(p, ns + (size_t)r, dev);
-    }
-    memmove(p->y0, p->y0 + 6 * ns, 6 * OD_RUNS * sizeof(double));
-    memmove(p->smp, p->smp + ns, OD_RUNS * sizeof(traj_sample_t));
-    rc = run_batch(p, OD_RUNS, ns, false, err);
-    if (rc != FP_OK)
-      return rc;
     /* Range analysis per body; its two schemes go to y0[2b], y0[2b + 1]. */
     double scheme_dev[2 * TRAJ_MAX_BODIES][MF_COUNT];
     for (int b = 0; b < nbod; b++) {

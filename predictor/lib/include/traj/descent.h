@@ -39,7 +39,7 @@ typedef struct traj_result {
  * that is the latest time the body is at or above the level. */
 typedef struct traj_levels {
   size_t n;
-  const double *h_agl_m;    /* heights above the site, any order */
+  const double *h_agl_m;    /* heights above the site, strictly ascending */
   double *t_s, *east_m, *north_m;
 } traj_levels_t;
 

@@ -63,6 +63,9 @@ void geo_frame_init(geo_frame_t *f, double lat, double lon, double h)
   f->r_east_m = GEO_WGS84_A / w + h;
   f->r_north_m = GEO_WGS84_A * (1.0 - geo_e2) / (w * w * w) + h;
   f->r_mean_m = sqrt(f->r_east_m * f->r_north_m);
+  f->inv_r_east = 1.0 / f->r_east_m;
+  f->inv_r_north = 1.0 / f->r_north_m;
+  f->inv_r_mean = 1.0 / f->r_mean_m;
   f->omega_enu[0] = 0.0;
   f->omega_enu[1] = GEO_WGS84_OMEGA * cl;
   f->omega_enu[2] = GEO_WGS84_OMEGA * sl;

@@ -66,7 +66,7 @@ static const cfg_field_t capsule_fields[] = {
 };
 
 static const char *const added_mass_choices[] = { "consistent", "printed", NULL };
-static const char *const method_choices[] = { "erk", NULL };
+static const char *const method_choices[] = { "dormand_prince", "bogacki_shampine", NULL };
 _Static_assert(sizeof(mission_added_mass_form_t) == sizeof(int), "enum stored as int");
 _Static_assert(sizeof(mission_method_t) == sizeof(int), "enum stored as int");
 

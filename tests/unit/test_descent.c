@@ -492,6 +492,33 @@ TEST_CASE(batch_matches_single_runs)
   CHECK(batch[1].land[0] > batch[0].land[0] && batch[0].land[0] > batch[2].land[0]);
 }
 
+TEST_CASE(second_order_fields_match_exact)
+{
+  load_default();
+  build();
+  double worst_g = 0.0, worst_ax = 0.0;
+  for (double e = -60e3; e <= 60e3; e += 7777.0)
+    for (double n = -60e3; n <= 60e3; n += 6666.0)
+      for (double u = -500.0; u <= 20000.0; u += 4100.0) {
+        double p[3] = { e, n, u }, g[3], gm[3], ea[3], na[3], eam[3], nam[3];
+        traj_exact_gravity(&sc.frame, p, g);
+        traj_field2_eval(&sc.gravity, p, gm);
+        traj_exact_local_axes(&sc.frame, p, ea, na);
+        traj_field2_eval(&sc.east_axis, p, eam);
+        traj_field2_eval(&sc.north_axis, p, nam);
+        for (int i = 0; i < 3; i++) {
+          worst_g = fmax(worst_g, fabs(g[i] - gm[i]));
+          worst_ax = fmax(worst_ax, fmax(fabs(ea[i] - eam[i]), fabs(na[i] - nam[i])));
+        }
+      }
+  printf("second-order models within 60 km: gravity %.2e m/s^2, axes %.2e\n", worst_g,
+         worst_ax);
+  /* third-order terms at the corners (87 km from the origin): (d/R)^3 =
+   * 2.5e-6, i.e. 2.5e-5 m/s^2 of gravity; bounds twice that */
+  CHECK(worst_g < 5e-5);
+  CHECK(worst_ax < 5e-6);
+}
+
 TEST_CASE(bad_calls_are_rejected)
 {
   load_default();

@@ -47,6 +47,7 @@ typedef struct geo_frame {
   double r_east_m;           /* prime-vertical radius N + h */
   double r_north_m;          /* meridian radius M + h */
   double r_mean_m;           /* sqrt of their product (Gaussian mean radius) */
+  double inv_r_east, inv_r_north, inv_r_mean;
   double omega_enu[3];       /* Earth rotation vector in ENU, rad/s */
 } geo_frame_t;
 
@@ -94,10 +95,9 @@ static inline double geo_frame_height(const geo_frame_t *f, const double enu[3])
   /* On a sphere of radius R: h = u + d^2 / (sqrt(d^2 + (R+u)^2) + R + u),
    * written so that nothing cancels.  d^2/R becomes the sum over the two
    * principal directions of the ellipsoid's curvature. */
-  double r = f->r_mean_m;
-  double k = enu[0] * enu[0] / f->r_east_m + enu[1] * enu[1] / f->r_north_m;
-  double s = 1.0 + enu[2] / r;
-  return enu[2] + k / (s + sqrt(s * s + k / r));
+  double k = enu[0] * enu[0] * f->inv_r_east + enu[1] * enu[1] * f->inv_r_north;
+  double s = 1.0 + enu[2] * f->inv_r_mean;
+  return enu[2] + k / (s + sqrt(s * s + k * f->inv_r_mean));
 }
 
 /*

@@ -50,7 +50,8 @@ typedef enum mission_added_mass_form {
 } mission_added_mass_form_t;
 
 typedef enum mission_method {
-  MISSION_METHOD_ERK /* ARKODE ERKStep, Dormand-Prince 5(4) */
+  MISSION_METHOD_DORMAND_PRINCE,   /* ARKODE ERKStep, Dormand-Prince 5(4), 7 stages */
+  MISSION_METHOD_BOGACKI_SHAMPINE  /* ARKODE ERKStep, Bogacki-Shampine 3(2), 4 stages */
 } mission_method_t;
 
 /* The eleven uncertain factors of Zou 2024 section 2.2, in Table 3 order. */

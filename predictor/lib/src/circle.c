@@ -6,9 +6,14 @@
 
 typedef struct { double x, y, r; } circ_t;
 
+static inline double dist(double dx, double dy)
+{
+  return sqrt(dx * dx + dy * dy); /* libm's hypot guards overflow we cannot have */
+}
+
 static circ_t from2(double ax, double ay, double bx, double by)
 {
-  circ_t c = { 0.5 * (ax + bx), 0.5 * (ay + by), 0.5 * hypot(ax - bx, ay - by) };
+  circ_t c = { 0.5 * (ax + bx), 0.5 * (ay + by), 0.5 * dist(ax - bx, ay - by) };
   return c;
 }
 
@@ -24,13 +29,13 @@ static circ_t from3(double ax, double ay, double bx, double by, double cx, doubl
   }
   double b2 = bxp * bxp + byp * byp, c2 = cxp * cxp + cyp * cyp;
   double ux = (cyp * b2 - byp * c2) / d, uy = (bxp * c2 - cxp * b2) / d;
-  circ_t c = { ax + ux, ay + uy, hypot(ux, uy) };
+  circ_t c = { ax + ux, ay + uy, dist(ux, uy) };
   return c;
 }
 
 static int inside(const circ_t *c, double x, double y)
 {
-  return hypot(x - c->x, y - c->y) <= c->r * (1.0 + 1e-12) + 1e-9;
+  return dist(x - c->x, y - c->y) <= c->r * (1.0 + 1e-12) + 1e-9;
 }
 
 void circle_min_enclosing(const double *x, const double *y, size_t n, size_t *idx,
@@ -87,7 +92,7 @@ double circle_coverage_radius(const double *x, const double *y, const double *w,
 {
   double total = 0.0;
   for (size_t i = 0; i < n; i++) {
-    scratch[2 * i] = hypot(x[i] - cx, y[i] - cy);
+    scratch[2 * i] = dist(x[i] - cx, y[i] - cy);
     scratch[2 * i + 1] = w[i];
     total += w[i];
   }

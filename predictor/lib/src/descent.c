@@ -34,7 +34,14 @@ struct traj_integrator {
   double *y_prev;      /* 6 * max_samples */
   double *h_prev;      /* max_samples */
   traj_stats_t stats;
+  int table;           /* ARKODE table in use */
 };
+
+static int table_of(mission_method_t m)
+{
+  return m == MISSION_METHOD_BOGACKI_SHAMPINE ? ARKODE_BOGACKI_SHAMPINE_4_2_3
+                                              : ARKODE_DORMAND_PRINCE_7_4_5;
+}
 
 /* Error norm: the largest over samples of each sample's RMS weighted norm.
  * Installed in the vector's operations table, so ARKODE's clones use it. */
@@ -138,6 +145,7 @@ traj_integrator_t *traj_integrator_create(size_t max_samples, fp_error_t *err)
   int flag = it->mem ? 0 : -1;
   if (!flag)
     flag = ERKStepSetTableNum(it->mem, ARKODE_DORMAND_PRINCE_7_4_5);
+  it->table = ARKODE_DORMAND_PRINCE_7_4_5;
   if (!flag)
     flag = ERKStepSetInterpolantDegree(it->mem, 3);
   if (!flag)
@@ -306,6 +314,14 @@ fp_status_t traj_integrate(traj_integrator_t *it, const traj_scenario_t *s, int 
     for (size_t i = 0; i < n; i++)
       own[i] = traj_sample_nominal;
     it->samples = own;
+  }
+  if (table_of(s->method) != it->table) {
+    int flag = ERKStepSetTableNum(it->mem, (ARKODE_ERKTableID)table_of(s->method));
+    if (flag) {
+      free(own);
+      return fp_fail(err, FP_ERR_INTEGRATOR, "ERKStepSetTableNum failed (flag %d)", flag);
+    }
+    it->table = table_of(s->method);
   }
   double *yd = N_VGetArrayPointer(it->y);
   memset(yd, 0, 6 * it->max_samples * sizeof *yd);

@@ -113,6 +113,80 @@ static void build_part(traj_body_t *b, const mission_t *m, int i)
   ph->ma_coeff_m3 = p->added_mass_coeff * GEO_PI * p->d0_m * p->d0_m * p->d0_m;
 }
 
+void traj_exact_gravity(const geo_frame_t *f, const double p[3], double g[3])
+{
+  double pe[3], ge[3];
+  geo_frame_to_ecef(f, p, pe);
+  geo_gravity_ecef(pe, true, ge);
+  geo_frame_vec_from_ecef(f, ge, g);
+}
+
+void traj_exact_local_axes(const geo_frame_t *f, const double p[3], double east[3],
+                           double north[3])
+{
+  double pe[3];
+  geo_frame_to_ecef(f, p, pe);
+  double rxy = sqrt(pe[0] * pe[0] + pe[1] * pe[1]);
+  double ee[3] = { -pe[1] / rxy, pe[0] / rxy, 0.0 };
+  double uz = pe[2] * GEO_WGS84_INV_1ME2;
+  double inv_u = 1.0 / sqrt(rxy * rxy + uz * uz);
+  double up[3] = { pe[0] * inv_u, pe[1] * inv_u, uz * inv_u };
+  double ne[3] = { up[1] * ee[2] - up[2] * ee[1], up[2] * ee[0] - up[0] * ee[2],
+                   up[0] * ee[1] - up[1] * ee[0] };
+  geo_frame_vec_from_ecef(f, ee, east);
+  geo_frame_vec_from_ecef(f, ne, north);
+}
+
+typedef void (*field_fn_t)(const geo_frame_t *f, const double p[3], double out[3], int which);
+
+static void field_eval(const geo_frame_t *f, const double p[3], double out[3], int which)
+{
+  double e[3], n[3];
+  if (which == 0) {
+    traj_exact_gravity(f, p, out);
+    return;
+  }
+  traj_exact_local_axes(f, p, e, n);
+  for (int i = 0; i < 3; i++)
+    out[i] = which == 1 ? e[i] : n[i];
+}
+
+/* Second-order Taylor model by central differences with step h (the
+ * truncation error of the differences, ~h^2 (d/R)^4, is negligible). */
+static void fit_field2(const geo_frame_t *f, int which, traj_field2_t *m)
+{
+  const double h = 2000.0;
+  double f0[3];
+  field_eval(f, (double[3]){ 0, 0, 0 }, f0, which);
+  for (int i = 0; i < 3; i++)
+    m->c[i] = f0[i];
+  double fp[3][3], fm[3][3];
+  for (int k = 0; k < 3; k++) {
+    double a[3] = { 0, 0, 0 }, b[3] = { 0, 0, 0 };
+    a[k] = h;
+    b[k] = -h;
+    field_eval(f, a, fp[k], which);
+    field_eval(f, b, fm[k], which);
+    for (int i = 0; i < 3; i++) {
+      m->lin[i][k] = (fp[k][i] - fm[k][i]) / (2.0 * h);
+      m->quad[i][k] = 0.5 * (fp[k][i] - 2.0 * f0[i] + fm[k][i]) / (h * h);
+    }
+  }
+  static const int pairs[3][2] = { { 0, 1 }, { 0, 2 }, { 1, 2 } };
+  for (int q = 0; q < 3; q++) {
+    int k = pairs[q][0], l = pairs[q][1];
+    double v[4][3];
+    for (int sgn = 0; sgn < 4; sgn++) {
+      double p[3] = { 0, 0, 0 };
+      p[k] = (sgn & 1) ? -h : h;
+      p[l] = (sgn & 2) ? -h : h;
+      field_eval(f, p, v[sgn], which);
+    }
+    for (int i = 0; i < 3; i++)
+      m->quad[i][3 + q] = (v[0][i] - v[1][i] - v[2][i] + v[3][i]) / (4.0 * h * h);
+  }
+}
+
 void traj_state_from_geodetic(const traj_scenario_t *s, double lat_deg, double lon_deg,
                               double alt_msl_m, double speed_mps, double flight_path_deg,
                               double azimuth_deg, double y[6])
@@ -144,6 +218,7 @@ fp_status_t traj_scenario_create(traj_scenario_t *s, const mission_t *m, fp_erro
   s->site_alt_msl_m = m->site.altitude_m;
   s->earth_rotation = m->model.earth_rotation;
   s->printed_added_mass = m->model.added_mass_form == MISSION_ADDED_MASS_PRINTED;
+  s->method = m->integrator.method;
   s->rtol = m->integrator.rtol;
   s->atol_pos_m = m->integrator.atol_pos_m;
   s->atol_vel_mps = m->integrator.atol_vel_mps;
@@ -155,6 +230,9 @@ fp_status_t traj_scenario_create(traj_scenario_t *s, const mission_t *m, fp_erro
   for (int i = 0; i < m->n_parts; i++)
     build_part(&s->body[1 + i], m, i);
   s->n_bodies = 1 + m->n_parts;
+  fit_field2(&s->frame, 0, &s->gravity);
+  fit_field2(&s->frame, 1, &s->east_axis);
+  fit_field2(&s->frame, 2, &s->north_axis);
   traj_state_from_geodetic(s, m->deployment.latitude_deg, m->deployment.longitude_deg,
                            m->deployment.altitude_m, m->deployment.speed_mps,
                            m->deployment.flight_path_deg, m->deployment.azimuth_deg, s->y0);

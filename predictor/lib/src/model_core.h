@@ -49,22 +49,12 @@ static inline void traj_deriv_inline(const traj_scenario_t *s, const traj_phase_
   double wn = smp->wind_scale * (-sw * air[1] + cw * air[2]);
   /* The wind is horizontal along the body's own east and north, which turn
    * away from the origin's axes as the body drifts (meridian convergence:
-   * about 11 m of northing over 12 km of eastward drift at 42 deg).  Local
-   * east is exact from the ECEF position; local up is the ellipsoid normal
-   * (to ~1e-5 rad at these heights); north = up x east. */
-  double pe[3];
-  geo_frame_to_ecef(f, y, pe);
-  double rxy = sqrt(pe[0] * pe[0] + pe[1] * pe[1]);
-  double east[3] = { -pe[1] / rxy, pe[0] / rxy, 0.0 };
-  double uz = pe[2] * GEO_WGS84_INV_1ME2;
-  double inv_u = 1.0 / sqrt(rxy * rxy + uz * uz);
-  double up[3] = { pe[0] * inv_u, pe[1] * inv_u, uz * inv_u };
-  double north[3] = { up[1] * east[2] - up[2] * east[1], up[2] * east[0] - up[0] * east[2],
-                      up[0] * east[1] - up[1] * east[0] };
-  double w_ecef[3] = { we * east[0] + wn * north[0], we * east[1] + wn * north[1],
-                       we * east[2] + wn * north[2] };
-  double wind[3];
-  geo_frame_vec_from_ecef(f, w_ecef, wind);
+   * about 11 m of northing over 12 km of eastward drift at 42 deg); the axes
+   * come from the scenario's second-order model of them. */
+  double ea[3], na[3];
+  traj_field2_eval(&s->east_axis, y, ea);
+  traj_field2_eval(&s->north_axis, y, na);
+  double wind[3] = { we * ea[0] + wn * na[0], we * ea[1] + wn * na[1], we * ea[2] + wn * na[2] };
   double vr[3] = { y[3] - wind[0], y[4] - wind[1], y[5] - wind[2] };
   double vrel = sqrt(vr[0] * vr[0] + vr[1] * vr[1] + vr[2] * vr[2]);
   double cds, ma;
@@ -75,23 +65,17 @@ static inline void traj_deriv_inline(const traj_scenario_t *s, const traj_phase_
   /* Gravity (J2) plus centrifugal acceleration at the body, in the frame's
    * axes.  The centrifugal part stays even with earth_rotation off: it is
    * what makes the plumb line the geodetic vertical of the ellipsoid. */
-  double ge[3], g[3];
-  geo_gravity_ecef(pe, true, ge);
-  geo_frame_vec_from_ecef(f, ge, g);
+  double g[3];
+  traj_field2_eval(&s->gravity, y, g);
 
   /* Drag force against the air-relative velocity, eq. (4): rho CdS V_rel^2 / 2. */
   double q = 0.5 * rho * cds * vrel;
-  double k_drag, k_grav;
-  if (s->printed_added_mass) {
-    /* Eq. (4) as printed: only the drag is divided by (m + m_a). */
-    k_drag = q / (m + ma);
-    k_grav = 1.0;
-  } else {
-    /* Consistent form: (m + m_a) a = D + m g; the added mass resists
-     * acceleration but leaves the terminal speed sqrt(2 m g / (rho CdS)). */
-    k_drag = q / (m + ma);
-    k_grav = m / (m + ma);
-  }
+  double inv_mt = 1.0 / (m + ma);
+  /* Eq. (4) as printed divides only the drag by (m + m_a).  The consistent
+   * form, (m + m_a) a = D + m g, lets the added mass resist acceleration but
+   * leaves the terminal speed sqrt(2 m g / (rho CdS)). */
+  double k_drag = q * inv_mt;
+  double k_grav = s->printed_added_mass ? 1.0 : m * inv_mt;
   dy[0] = y[3];
   dy[1] = y[4];
   dy[2] = y[5];

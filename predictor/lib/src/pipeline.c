@@ -366,7 +366,7 @@ static void level_stats(pipe_t *p, int b, size_t ns, size_t ntot, int reps, doub
     safe = fmax(safe, t);
     early = fmin(early, t);
     if (!isnan(e[0]))
-      rmax = fmax(rmax, hypot(x - e[0], y - e[1]));
+      rmax = fmax(rmax, sqrt((x - e[0]) * (x - e[0]) + (y - e[1]) * (y - e[1])));
   }
   lv->n_crossing = (int)k;
   if (k > 0 && isnan(e[0])) {

@@ -56,6 +56,29 @@ typedef struct traj_sample {
 /* The unperturbed sample: no change to the model. */
 extern const traj_sample_t traj_sample_nominal;
 
+/*
+ * A smooth vector field of the local position p = (e, n, u), replaced by its
+ * second-order Taylor model about the origin: c + L p + sum of quadratic
+ * terms (ee, nn, uu, en, eu, nu).  Within 60 km of the origin the neglected
+ * third-order terms are ~ (d/R)^3 relative: 1e-6 (tests/unit/test_descent.c).
+ */
+typedef struct traj_field2 {
+  double c[3];
+  double lin[3][3];
+  double quad[3][6];
+} traj_field2_t;
+
+static inline void traj_field2_eval(const traj_field2_t *m, const double p[3], double out[3])
+{
+  double q[6] = { p[0] * p[0], p[1] * p[1], p[2] * p[2], p[0] * p[1], p[0] * p[2], p[1] * p[2] };
+  for (int i = 0; i < 3; i++) {
+    double v = m->c[i] + m->lin[i][0] * p[0] + m->lin[i][1] * p[1] + m->lin[i][2] * p[2];
+    for (int k = 0; k < 6; k++)
+      v += m->quad[i][k] * q[k];
+    out[i] = v;
+  }
+}
+
 typedef struct traj_scenario {
   geo_frame_t frame;          /* origin: ground point below deployment, at site altitude */
   double site_alt_msl_m;
@@ -65,6 +88,9 @@ typedef struct traj_scenario {
   int n_bodies;
   traj_body_t body[TRAJ_MAX_BODIES];
   double y0[6];               /* nominal deployment state: ENU position m, velocity m/s */
+  traj_field2_t gravity;      /* effective gravity (J2 + centrifugal) in the frame's axes */
+  traj_field2_t east_axis, north_axis; /* the body's local east and north unit vectors */
+  mission_method_t method;    /* ERK table */
   double rtol, atol_pos_m, atol_vel_mps;
   int max_steps;
   double max_descent_s;
@@ -89,6 +115,14 @@ static inline double traj_height_agl(const traj_scenario_t *s, const double p[3]
 {
   return geo_frame_height(&s->frame, p);
 }
+
+/* Exact versions of the fields the scenario models to second order: effective
+ * gravity at ENU offset p, and the local east and north unit vectors there
+ * (local east exact from the ECEF position, up the ellipsoid normal, north =
+ * up x east), all in the frame's axes. */
+void traj_exact_gravity(const geo_frame_t *f, const double p[3], double g[3]);
+void traj_exact_local_axes(const geo_frame_t *f, const double p[3], double east[3],
+                           double north[3]);
 
 /* Drag area (both parts, before cd_scale) and added mass of a phase at time
  * t and density rho (eq. 5 and 6). */

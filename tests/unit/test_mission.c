@@ -103,7 +103,8 @@ TEST_CASE(ranges_with_line_numbers)
   expect("rtol = 1.0e-6;", "rtol = 0.5;", FP_ERR_RANGE, "integrator.rtol = 0.5");
   expect("added_mass_form = \"consistent\";", "added_mass_form = \"other\";", FP_ERR_RANGE,
          "is not one of \"consistent\", \"printed\"");
-  expect("method = \"erk\";", "method = \"rk4\";", FP_ERR_RANGE, "integrator.method");
+  expect("method = \"dormand_prince\";", "method = \"rk4\";", FP_ERR_RANGE,
+         "integrator.method = \"rk4\" is not one of \"dormand_prince\", \"bogacki_shampine\"");
 }
 
 TEST_CASE(cross_field_checks)

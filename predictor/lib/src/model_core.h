@@ -34,13 +34,39 @@ static inline void traj_phase_drag_inline(const traj_phase_t *ph, double t, doub
   *added_mass_kg = ma;
 }
 
-/* cw, sw: cos and sin of the sample's wind-direction rotation. */
-static inline void traj_deriv_inline(const traj_scenario_t *s, const traj_phase_t *ph,
-                                     const traj_sample_t *smp, double cw, double sw, double t,
-                                     const double y[6], double dy[6])
+/* The derivative in two parts whose sum is the whole: kinematics and
+ * Coriolis (non-stiff), and drag with effective gravity (stiff for light
+ * bodies: the drag relaxes velocity at up to ~20 1/s).  The second also
+ * returns the drag rate k and the unit air-relative velocity u (when k_out
+ * is not NULL), the Jacobian of the drag being -k (I + u u^T), for an
+ * implicit treatment. */
+static inline void traj_deriv_explicit_inline(const traj_scenario_t *s, const double y[6],
+                                              double dy[6])
 {
-  const geo_frame_t *f = &s->frame;
-  double h = geo_frame_height(f, y);
+  dy[0] = y[3];
+  dy[1] = y[4];
+  dy[2] = y[5];
+  dy[3] = dy[4] = dy[5] = 0.0;
+  if (s->earth_rotation) {
+    const double *w = s->frame.omega_enu;
+    dy[3] = -2.0 * (w[1] * y[5] - w[2] * y[4]);
+    dy[4] = -2.0 * (w[2] * y[3] - w[0] * y[5]);
+    dy[5] = -2.0 * (w[0] * y[4] - w[1] * y[3]);
+  }
+}
+
+static inline void traj_deriv_implicit_inline(const traj_scenario_t *s, const traj_phase_t *ph,
+                                              const traj_sample_t *smp, double cw, double sw,
+                                              double t, const double y[6], double dy[6],
+                                              double *k_out, double u_out[3]);
+
+/* cw, sw: cos and sin of the sample's wind-direction rotation. */
+static inline void traj_deriv_implicit_inline(const traj_scenario_t *s, const traj_phase_t *ph,
+                                              const traj_sample_t *smp, double cw, double sw,
+                                              double t, const double y[6], double dy[6],
+                                              double *k_out, double u_out[3])
+{
+  double h = geo_frame_height(&s->frame, y);
   double air[3];
   traj_air_at(&s->air, s->site_alt_msl_m + h, air);
   double rho = air[0] * smp->rho_scale;
@@ -76,19 +102,32 @@ static inline void traj_deriv_inline(const traj_scenario_t *s, const traj_phase_
    * leaves the terminal speed sqrt(2 m g / (rho CdS)). */
   double k_drag = q * inv_mt;
   double k_grav = s->printed_added_mass ? 1.0 : m * inv_mt;
-  dy[0] = y[3];
-  dy[1] = y[4];
-  dy[2] = y[5];
+  dy[0] = dy[1] = dy[2] = 0.0;
   dy[3] = -k_drag * vr[0] + k_grav * g[0];
   dy[4] = -k_drag * vr[1] + k_grav * g[1];
   dy[5] = -k_drag * vr[2] + k_grav * g[2];
-  if (s->earth_rotation) {
-    /* Coriolis: -2 omega x v */
-    const double *w = f->omega_enu;
-    dy[3] -= 2.0 * (w[1] * y[5] - w[2] * y[4]);
-    dy[4] -= 2.0 * (w[2] * y[3] - w[0] * y[5]);
-    dy[5] -= 2.0 * (w[0] * y[4] - w[1] * y[3]);
+  if (k_out) {
+    *k_out = k_drag;
+    double inv = vrel > 0.0 ? 1.0 / vrel : 0.0;
+    u_out[0] = vr[0] * inv;
+    u_out[1] = vr[1] * inv;
+    u_out[2] = vr[2] * inv;
   }
 }
+
+/* The full derivative: explicit (kinematics, Coriolis: -2 omega x v) plus
+ * implicit (drag and effective gravity) parts. */
+static inline void traj_deriv_inline(const traj_scenario_t *s, const traj_phase_t *ph,
+                                     const traj_sample_t *smp, double cw, double sw, double t,
+                                     const double y[6], double dy[6])
+{
+  double de[6];
+  traj_deriv_explicit_inline(s, y, de);
+  traj_deriv_implicit_inline(s, ph, smp, cw, sw, t, y, dy, NULL, NULL);
+  for (int k = 0; k < 6; k++)
+    dy[k] += de[k];
+}
+
+
 
 #endif

@@ -13,6 +13,11 @@ endif()
 option(WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 set(SANITIZER "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
 
+# -O3 for optimised builds: the batched right-hand side and vector kernels
+# vectorise (about 40 % fewer instructions than -O2, docs/performance.md).
+# Compile options come after CMAKE_C_FLAGS_<CONFIG>, so this one wins.
+add_compile_options($<$<CONFIG:RelWithDebInfo,Release>:-O3>)
+
 include(cmake/Warnings.cmake)
 include(cmake/Testing.cmake)
 

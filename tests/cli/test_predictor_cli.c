@@ -17,7 +17,7 @@ static char tmpdir[64];
 /* Run the predictor with `args`; returns its exit status, output in `out`. */
 static int run(const char *args)
 {
-  char cmd[4096];
+  char cmd[8192];
   snprintf(cmd, sizeof cmd, "%s %s 2>&1", PREDICTOR_EXE, args);
   FILE *p = popen(cmd, "r");
   size_t n = fread(out, 1, sizeof out - 1, p);

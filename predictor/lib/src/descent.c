@@ -18,6 +18,7 @@
 
 #include "model_core.h"
 #include "nvec_fast.h"
+#include "simd.h"
 
 struct traj_integrator {
   size_t max_samples;
@@ -45,7 +46,7 @@ static int table_of(mission_method_t m)
 
 /* Error norm: the largest over samples of each sample's RMS weighted norm.
  * Installed in the vector's operations table, so ARKODE's clones use it. */
-static sunrealtype norm_max_over_samples(N_Vector x, N_Vector w)
+TRAJ_SIMD static sunrealtype norm_max_over_samples(N_Vector x, N_Vector w)
 {
   const sunrealtype *xd = NV_DATA_S(x), *wd = NV_DATA_S(w);
   sunindextype len = NV_LENGTH_S(x);
@@ -62,7 +63,7 @@ static sunrealtype norm_max_over_samples(N_Vector x, N_Vector w)
   return sqrt(worst / 6.0);
 }
 
-static int ewt_fn(N_Vector y, N_Vector ewt, void *ud)
+TRAJ_SIMD static int ewt_fn(N_Vector y, N_Vector ewt, void *ud)
 {
   traj_integrator_t *it = ud;
   const double *yd = NV_DATA_S(y);
@@ -83,7 +84,7 @@ static int ewt_fn(N_Vector y, N_Vector ewt, void *ud)
   return 0;
 }
 
-static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
+TRAJ_SIMD static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
 {
   traj_integrator_t *it = ud;
   const double *yd = NV_DATA_S(y);

@@ -233,6 +233,16 @@ fp_status_t traj_scenario_create(traj_scenario_t *s, const mission_t *m, fp_erro
   fit_field2(&s->frame, 0, &s->gravity);
   fit_field2(&s->frame, 1, &s->east_axis);
   fit_field2(&s->frame, 2, &s->north_axis);
+  memset(&s->fields, 0, sizeof s->fields);
+  const traj_field2_t *parts[3] = { &s->gravity, &s->east_axis, &s->north_axis };
+  for (int f = 0; f < 3; f++)
+    for (int i = 0; i < 3; i++) {
+      s->fields.c[3 * f + i] = parts[f]->c[i];
+      for (int k = 0; k < 3; k++)
+        s->fields.m[k][3 * f + i] = parts[f]->lin[i][k];
+      for (int k = 0; k < 6; k++)
+        s->fields.m[3 + k][3 * f + i] = parts[f]->quad[i][k];
+    }
   traj_state_from_geodetic(s, m->deployment.latitude_deg, m->deployment.longitude_deg,
                            m->deployment.altitude_m, m->deployment.speed_mps,
                            m->deployment.flight_path_deg, m->deployment.azimuth_deg, s->y0);

@@ -55,13 +55,13 @@ static inline void traj_deriv_explicit_inline(const traj_scenario_t *s, const do
   }
 }
 
-static inline void traj_deriv_implicit_inline(const traj_scenario_t *s, const traj_phase_t *ph,
+__attribute__((always_inline)) static inline void traj_deriv_implicit_inline(const traj_scenario_t *s, const traj_phase_t *ph,
                                               const traj_sample_t *smp, double cw, double sw,
                                               double t, const double y[6], double dy[6],
                                               double *k_out, double u_out[3]);
 
 /* cw, sw: cos and sin of the sample's wind-direction rotation. */
-static inline void traj_deriv_implicit_inline(const traj_scenario_t *s, const traj_phase_t *ph,
+__attribute__((always_inline)) static inline void traj_deriv_implicit_inline(const traj_scenario_t *s, const traj_phase_t *ph,
                                               const traj_sample_t *smp, double cw, double sw,
                                               double t, const double y[6], double dy[6],
                                               double *k_out, double u_out[3])
@@ -77,9 +77,9 @@ static inline void traj_deriv_implicit_inline(const traj_scenario_t *s, const tr
    * away from the origin's axes as the body drifts (meridian convergence:
    * about 11 m of northing over 12 km of eastward drift at 42 deg); the axes
    * come from the scenario's second-order model of them. */
-  double ea[3], na[3];
-  traj_field2_eval(&s->east_axis, y, ea);
-  traj_field2_eval(&s->north_axis, y, na);
+  double fl[TRAJ_FIELDS_W];
+  traj_fields_eval(&s->fields, y, fl);
+  const double *g = fl, *ea = fl + 3, *na = fl + 6;
   double wind[3] = { we * ea[0] + wn * na[0], we * ea[1] + wn * na[1], we * ea[2] + wn * na[2] };
   double vr[3] = { y[3] - wind[0], y[4] - wind[1], y[5] - wind[2] };
   double vrel = sqrt(vr[0] * vr[0] + vr[1] * vr[1] + vr[2] * vr[2]);
@@ -91,8 +91,6 @@ static inline void traj_deriv_implicit_inline(const traj_scenario_t *s, const tr
   /* Gravity (J2) plus centrifugal acceleration at the body, in the frame's
    * axes.  The centrifugal part stays even with earth_rotation off: it is
    * what makes the plumb line the geodetic vertical of the ellipsoid. */
-  double g[3];
-  traj_field2_eval(&s->gravity, y, g);
 
   /* Drag force against the air-relative velocity, eq. (4): rho CdS V_rel^2 / 2. */
   double q = 0.5 * rho * cds * vrel;
@@ -117,7 +115,7 @@ static inline void traj_deriv_implicit_inline(const traj_scenario_t *s, const tr
 
 /* The full derivative: explicit (kinematics, Coriolis: -2 omega x v) plus
  * implicit (drag and effective gravity) parts. */
-static inline void traj_deriv_inline(const traj_scenario_t *s, const traj_phase_t *ph,
+__attribute__((always_inline)) static inline void traj_deriv_inline(const traj_scenario_t *s, const traj_phase_t *ph,
                                      const traj_sample_t *smp, double cw, double sw, double t,
                                      const double y[6], double dy[6])
 {

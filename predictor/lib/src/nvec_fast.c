@@ -1,8 +1,9 @@
 /* Project-compiled serial vector kernels (see nvec_fast.h).  Same semantics
  * as SUNDIALS' N_V*_Serial functions of the same names. */
 #include "nvec_fast.h"
+#include "simd.h"
 
-static void fast_linearsum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
+TRAJ_SIMD static void fast_linearsum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
 {
   sunindextype n = NV_LENGTH_S(x);
   const sunrealtype *xd = NV_DATA_S(x), *yd = NV_DATA_S(y);
@@ -11,7 +12,7 @@ static void fast_linearsum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y,
     zd[i] = a * xd[i] + b * yd[i];
 }
 
-static void fast_scale(sunrealtype c, N_Vector x, N_Vector z)
+TRAJ_SIMD static void fast_scale(sunrealtype c, N_Vector x, N_Vector z)
 {
   sunindextype n = NV_LENGTH_S(x);
   const sunrealtype *xd = NV_DATA_S(x);
@@ -20,7 +21,7 @@ static void fast_scale(sunrealtype c, N_Vector x, N_Vector z)
     zd[i] = c * xd[i];
 }
 
-static void fast_const(sunrealtype c, N_Vector z)
+TRAJ_SIMD static void fast_const(sunrealtype c, N_Vector z)
 {
   sunindextype n = NV_LENGTH_S(z);
   sunrealtype *zd = NV_DATA_S(z);
@@ -30,7 +31,7 @@ static void fast_const(sunrealtype c, N_Vector z)
 
 /* z = sum_j c[j] x[j]; z may be x[0] (SUNDIALS allows it).  Terms are
  * taken two vectors at a time so z is read and written half as often. */
-static int fast_linearcombination(int nv, sunrealtype *c, N_Vector *x, N_Vector z)
+TRAJ_SIMD static int fast_linearcombination(int nv, sunrealtype *c, N_Vector *x, N_Vector z)
 {
   enum { MAXV = 32 };
   if (nv < 1 || nv > MAXV)
@@ -69,7 +70,7 @@ static int fast_linearcombination(int nv, sunrealtype *c, N_Vector *x, N_Vector 
 }
 
 /* z[j] = a[j] x + y[j] */
-static int fast_scaleaddmulti(int nv, sunrealtype *a, N_Vector x, N_Vector *y, N_Vector *z)
+TRAJ_SIMD static int fast_scaleaddmulti(int nv, sunrealtype *a, N_Vector x, N_Vector *y, N_Vector *z)
 {
   sunindextype n = NV_LENGTH_S(x);
   const sunrealtype *xd = NV_DATA_S(x);

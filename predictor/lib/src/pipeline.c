@@ -42,8 +42,13 @@ struct pipe {
   /* For the small scheme batch: vector operations cost the full vector
    * length whatever the number of samples, so small batches get their own. */
   traj_integrator_t *integ_small[PIPE_MAX_THREADS];
+  /* Per-thread gather/scatter buffers (chunk samples): a thread integrates
+   * every T-th sample of a batch, so extreme samples (the design's corners)
+   * are shared out and no thread waits on the stiffest ones alone. */
   double *ysep[PIPE_MAX_THREADS];    /* 6 * chunk */
   traj_sample_t *smp_part[PIPE_MAX_THREADS];
+  traj_result_t *res_buf[PIPE_MAX_THREADS];
+  double *lev_buf[PIPE_MAX_THREADS]; /* 3 * chunk * n_levels */
   double *y0;                        /* 6 * max_samples */
   traj_sample_t *smp;
   double *logw, *weight, *x, *dev;   /* per sample; x: points, dev: MF_COUNT each */
@@ -75,6 +80,8 @@ void pipe_destroy(pipe_t *p)
     traj_integrator_destroy(p->integ_small[t]);
     free(p->ysep[t]);
     free(p->smp_part[t]);
+    free(p->res_buf[t]);
+    free(p->lev_buf[t]);
   }
   for (int b = 0; b < TRAJ_MAX_BODIES; b++) {
     body_store_t *st = &p->st[b];
@@ -130,6 +137,11 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
   for (size_t j = 0; ok && j < p->n_levels; j++)
     p->h[j] = (double)j * m->pipeline.level_step_m;
   for (int t = 0; ok && t < threads; t++) {
+    p->res_buf[t] = malloc(p->chunk * sizeof(traj_result_t));
+    p->lev_buf[t] = malloc(3 * p->chunk * p->n_levels * sizeof(double));
+    ok = p->res_buf[t] && p->lev_buf[t];
+    if (!ok)
+      break;
     p->integ[t] = traj_integrator_create(p->chunk, err);
     p->integ_small[t] = traj_integrator_create(2 * TRAJ_MAX_BODIES, err);
     p->ysep[t] = malloc(6 * p->chunk * sizeof(double));
@@ -179,9 +191,9 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
 
 typedef struct job {
   pipe_t *p;
-  int thread;
-  size_t i0, i1;        /* samples [i0, i1) of the batch */
-  size_t off;           /* where sample i0 goes in the body stores */
+  int thread, nthreads;
+  size_t n;             /* batch size: this thread takes positions thread, +nthreads, ... */
+  size_t off;           /* where batch position 0 goes in the body stores */
   bool levels;
   fp_status_t rc;
   fp_error_t err;
@@ -199,47 +211,57 @@ static void *worker(void *arg)
   job_t *j = arg;
   pipe_t *p = j->p;
   const traj_scenario_t *s = p->s;
-  traj_integrator_t *it = j->i1 - j->i0 <= 2 * TRAJ_MAX_BODIES ? p->integ_small[j->thread]
-                                                               : p->integ[j->thread];
-  size_t n = j->i1 - j->i0, L = p->n_levels;
+  int t = j->thread;
+  size_t T = (size_t)j->nthreads, L = p->n_levels;
+  size_t n = j->n > (size_t)t ? (j->n - (size_t)t + T - 1) / T : 0;
+  traj_integrator_t *it = n <= 2 * TRAJ_MAX_BODIES ? p->integ_small[t] : p->integ[t];
   int nb = p->n_bodies_run;
   j->rc = FP_OK;
   j->stats = (traj_stats_t){ 0, 0 };
   if (n == 0)
     return NULL;
+  double *y0 = p->ysep[t], *lt = p->lev_buf[t], *le = lt + n * L, *ln = le + n * L;
+  traj_sample_t *smp = p->smp_part[t];
+  traj_result_t *res = p->res_buf[t];
   for (int b = 0; b < nb; b++) {
     body_store_t *st = &p->st[b];
-    size_t o = j->off;
-    traj_levels_t lv = { L, p->h, st->lev_t + o * L, st->lev_e + o * L, st->lev_n + o * L };
-    const double *y0 = p->y0 + 6 * j->i0;
-    const traj_sample_t *smp = p->smp + j->i0;
-    if (b > 0) {
+    /* Gather this thread's samples: batch position k = t + i T. */
+    for (size_t i = 0; i < n; i++) {
+      size_t k = (size_t)t + i * T;
+      smp[i] = p->smp[k];
+      if (b == 0) {
+        memcpy(y0 + 6 * i, p->y0 + 6 * k, 6 * sizeof(double));
+        continue;
+      }
       /* Each part starts from its sample's capsule state at separation and
        * keeps the sample's drag, density and wind factors; its mass is known. */
-      int part = s->body[b].part_index;
-      for (size_t i = 0; i < n; i++) {
-        const double *sep = p->st[0].res[o + i].sep_state[part];
-        if (isnan(sep[0])) {
-          j->rc = fp_fail(&j->err, FP_ERR_NOT_LANDED, "%s: a capsule sample landed "
-                          "before %s separated", s->body[b].name, s->body[b].name);
-          return NULL;
-        }
-        memcpy(p->ysep[j->thread] + 6 * i, sep, 6 * sizeof(double));
-        p->smp_part[j->thread][i] = smp[i];
-        p->smp_part[j->thread][i].dmass_kg = 0.0;
+      const double *sep = p->st[0].res[j->off + k].sep_state[s->body[b].part_index];
+      if (isnan(sep[0])) {
+        j->rc = fp_fail(&j->err, FP_ERR_NOT_LANDED, "%s: a capsule sample landed before "
+                        "%s separated", s->body[b].name, s->body[b].name);
+        return NULL;
       }
-      y0 = p->ysep[j->thread];
-      smp = p->smp_part[j->thread];
+      memcpy(y0 + 6 * i, sep, 6 * sizeof(double));
+      smp[i].dmass_kg = 0.0;
     }
-    j->rc = traj_integrate(it, s, b, s->body[b].t_first_s, n, y0, smp, st->res + o,
+    traj_levels_t lv = { L, p->h, lt, le, ln };
+    j->rc = traj_integrate(it, s, b, s->body[b].t_first_s, n, y0, smp, res,
                            j->levels ? &lv : NULL, &j->err);
     add_stats(&j->stats, traj_integrator_stats(it));
     if (j->rc != FP_OK)
       return NULL;
+    /* Scatter into the body's store. */
     for (size_t i = 0; i < n; i++) {
-      st->land_t[o + i] = st->res[o + i].t_land_s;
-      st->land_e[o + i] = st->res[o + i].land[0];
-      st->land_n[o + i] = st->res[o + i].land[1];
+      size_t o = j->off + (size_t)t + i * T;
+      st->res[o] = res[i];
+      st->land_t[o] = res[i].t_land_s;
+      st->land_e[o] = res[i].land[0];
+      st->land_n[o] = res[i].land[1];
+      if (j->levels) {
+        memcpy(st->lev_t + o * L, lt + i * L, L * sizeof(double));
+        memcpy(st->lev_e + o * L, le + i * L, L * sizeof(double));
+        memcpy(st->lev_n + o * L, ln + i * L, L * sizeof(double));
+      }
     }
   }
   return NULL;
@@ -254,18 +276,18 @@ static fp_status_t run_batch(pipe_t *p, size_t n, size_t off, bool levels, fp_er
   int nt = p->threads;
   if ((size_t)nt > n)
     nt = (int)n;
-  size_t per = (n + (size_t)nt - 1) / (size_t)nt;
   bool started[PIPE_MAX_THREADS] = { false };
   for (int t = 0; t < nt; t++) {
-    size_t i0 = (size_t)t * per, i1 = i0 + per > n ? n : i0 + per;
-    jobs[t] = (job_t){ p, t, i0, i1, off + i0, levels, FP_OK, { FP_OK, "" }, { 0, 0 } };
-    if (t == nt - 1)
-      worker(&jobs[t]);
-    else
+    jobs[t] = (job_t){ p, t, nt, n, off, levels, FP_OK, { FP_OK, "" }, { 0, 0 } };
+    if (t < nt - 1)
       started[t] = pthread_create(&tid[t], NULL, worker, &jobs[t]) == 0;
-    if (t < nt - 1 && !started[t])
-      worker(&jobs[t]); /* no thread to be had: do it here */
   }
+  /* The calling thread takes the last share, and any share no thread could
+   * be created for. */
+  worker(&jobs[nt - 1]);
+  for (int t = 0; t < nt - 1; t++)
+    if (!started[t])
+      worker(&jobs[t]);
   fp_status_t rc = FP_OK;
   for (int t = 0; t < nt; t++) {
     if (started[t])

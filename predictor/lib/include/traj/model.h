@@ -79,6 +79,28 @@ static inline void traj_field2_eval(const traj_field2_t *m, const double p[3], d
   }
 }
 
+/* Effective gravity, local east and local north (9 outputs) together, laid
+ * out monomial by monomial so the evaluation vectorises across outputs; the
+ * same models as the three traj_field2_t. */
+#define TRAJ_FIELDS_W 10 /* 9 outputs padded to an even width for SIMD */
+typedef struct traj_fields {
+  double c[TRAJ_FIELDS_W];
+  double m[9][TRAJ_FIELDS_W]; /* m[k][i]: output i's coefficient of monomial k
+                                 of (e, n, u, ee, nn, uu, en, eu, nu) */
+} traj_fields_t;
+
+static inline void traj_fields_eval(const traj_fields_t *f, const double p[3],
+                                    double out[TRAJ_FIELDS_W])
+{
+  const double x[9] = { p[0], p[1], p[2], p[0] * p[0], p[1] * p[1], p[2] * p[2],
+                        p[0] * p[1], p[0] * p[2], p[1] * p[2] };
+  for (int i = 0; i < TRAJ_FIELDS_W; i++)
+    out[i] = f->c[i];
+  for (int k = 0; k < 9; k++)
+    for (int i = 0; i < TRAJ_FIELDS_W; i++)
+      out[i] += f->m[k][i] * x[k];
+}
+
 typedef struct traj_scenario {
   geo_frame_t frame;          /* origin: ground point below deployment, at site altitude */
   double site_alt_msl_m;
@@ -90,6 +112,7 @@ typedef struct traj_scenario {
   double y0[6];               /* nominal deployment state: ENU position m, velocity m/s */
   traj_field2_t gravity;      /* effective gravity (J2 + centrifugal) in the frame's axes */
   traj_field2_t east_axis, north_axis; /* the body's local east and north unit vectors */
+  traj_fields_t fields;       /* the three above in one, for the right-hand side */
   mission_method_t method;    /* ERK table */
   double rtol, atol_pos_m, atol_vel_mps;
   int max_steps;

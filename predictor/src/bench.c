@@ -79,7 +79,7 @@ static int bench_pipeline(const mission_t *m, traj_scenario_t *s, long repeat, i
     }
     ms[k] = r->compute_ms;
   }
-  traj_stats_t st = pipe_stats(p);
+  traj_stats_t st = pipe_stats(p, -1);
   if (pipe_compute(pr, &rq, &rr, &err) != FP_OK) {
     fprintf(stderr, "predictor: reference: %s\n", err.msg);
     goto done;
@@ -101,8 +101,9 @@ static int bench_pipeline(const mission_t *m, traj_scenario_t *s, long repeat, i
       worst = fmax(worst, hypot(a.land_e[i] - c.land_e[i], a.land_n[i] - c.land_n[i]));
       worst_t = fmax(worst_t, fabs(a.land_t[i] - c.land_t[i]));
     }
-    printf("    %-10s worst %.3f m, %.4f s over %zu trajectories\n", s->body[b].name, worst,
-           worst_t, a.n);
+    traj_stats_t sb = pipe_stats(p, b);
+    printf("    %-10s worst %.3f m, %.4f s over %zu trajectories (%ld steps, %ld RHS)\n",
+           s->body[b].name, worst, worst_t, a.n, sb.steps, sb.rhs_evals);
   }
   rc = 0;
 done:

@@ -216,7 +216,7 @@ static double find_crossing(const traj_scenario_t *s, const double *a, const dou
     double p[3];
     hermite(a, b, dt, x, p, NULL);
     double fx = traj_height_agl(s, p) - level;
-    if (fabs(fx) < 1e-7 || (x1 - x0) * dt < 1e-9)
+    if (fabs(fx) < 1e-5 || (x1 - x0) * dt < 1e-9) /* 0.01 mm, or 1 ns */
       break;
     if (fx > 0.0) {
       x0 = x;

@@ -53,14 +53,16 @@ struct pipe {
   traj_sample_t *smp;
   double *logw, *weight, *x, *dev;   /* per sample; x: points, dev: MF_COUNT each */
   body_store_t st[TRAJ_MAX_BODIES];
-  double *scratch;                   /* 2 * max_samples doubles */
-  size_t *iscratch;
-  double *px, *py, *pw;              /* per-level gathers */
+  struct level_scratch {             /* one per thread, for level_stats() */
+    double *scratch;                 /* 2 * ms doubles */
+    size_t *iscratch;
+    double *px, *py, *pw;            /* per-level gathers */
+  } ls[PIPE_MAX_THREADS];
   pipe_level_t *levels;              /* n_bodies * n_levels */
   pipe_result_t result;
   size_t n_total;                    /* samples in the last computation */
   int n_bodies_run;                  /* bodies of the last computation */
-  traj_stats_t stats;
+  traj_stats_t stats, body_stats[TRAJ_MAX_BODIES];
 };
 
 pipe_request_t pipe_request_from_mission(const mission_t *m)
@@ -101,11 +103,13 @@ void pipe_destroy(pipe_t *p)
   free(p->weight);
   free(p->x);
   free(p->dev);
-  free(p->scratch);
-  free(p->iscratch);
-  free(p->px);
-  free(p->py);
-  free(p->pw);
+  for (int t = 0; t < PIPE_MAX_THREADS; t++) {
+    free(p->ls[t].scratch);
+    free(p->ls[t].iscratch);
+    free(p->ls[t].px);
+    free(p->ls[t].py);
+    free(p->ls[t].pw);
+  }
   free(p->levels);
   free(p);
 }
@@ -169,14 +173,17 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
     p->weight = malloc(ms * sizeof(double));
     p->x = malloc(ms * MF_COUNT * sizeof(double));
     p->dev = malloc(ms * MF_COUNT * sizeof(double));
-    p->scratch = malloc(2 * ms * sizeof(double));
-    p->iscratch = malloc(ms * sizeof(size_t));
-    p->px = malloc(ms * sizeof(double));
-    p->py = malloc(ms * sizeof(double));
-    p->pw = malloc(ms * sizeof(double));
+    for (int t = 0; ok && t < threads; t++) {
+      struct level_scratch *l = &p->ls[t];
+      l->scratch = malloc(2 * ms * sizeof(double));
+      l->iscratch = malloc(ms * sizeof(size_t));
+      l->px = malloc(ms * sizeof(double));
+      l->py = malloc(ms * sizeof(double));
+      l->pw = malloc(ms * sizeof(double));
+      ok = l->scratch && l->iscratch && l->px && l->py && l->pw;
+    }
     p->levels = malloc((size_t)s->n_bodies * L * sizeof(pipe_level_t));
-    ok = p->y0 && p->smp && p->logw && p->weight && p->x && p->dev && p->scratch &&
-         p->iscratch && p->px && p->py && p->pw && p->levels;
+    ok = ok && p->y0 && p->smp && p->logw && p->weight && p->x && p->dev && p->levels;
   }
   if (!ok) {
     if (err && err->code != FP_ERR_INTEGRATOR)
@@ -197,7 +204,7 @@ typedef struct job {
   bool levels;
   fp_status_t rc;
   fp_error_t err;
-  traj_stats_t stats;
+  traj_stats_t stats, body_stats[TRAJ_MAX_BODIES];
 } job_t;
 
 static void add_stats(traj_stats_t *a, traj_stats_t b)
@@ -248,6 +255,7 @@ static void *worker(void *arg)
     j->rc = traj_integrate(it, s, b, s->body[b].t_first_s, n, y0, smp, res,
                            j->levels ? &lv : NULL, &j->err);
     add_stats(&j->stats, traj_integrator_stats(it));
+    add_stats(&j->body_stats[b], traj_integrator_stats(it));
     if (j->rc != FP_OK)
       return NULL;
     /* Scatter into the body's store. */
@@ -278,7 +286,13 @@ static fp_status_t run_batch(pipe_t *p, size_t n, size_t off, bool levels, fp_er
     nt = (int)n;
   bool started[PIPE_MAX_THREADS] = { false };
   for (int t = 0; t < nt; t++) {
-    jobs[t] = (job_t){ p, t, nt, n, off, levels, FP_OK, { FP_OK, "" }, { 0, 0 } };
+    memset(&jobs[t], 0, sizeof jobs[t]);
+    jobs[t].p = p;
+    jobs[t].thread = t;
+    jobs[t].nthreads = nt;
+    jobs[t].n = n;
+    jobs[t].off = off;
+    jobs[t].levels = levels;
     if (t < nt - 1)
       started[t] = pthread_create(&tid[t], NULL, worker, &jobs[t]) == 0;
   }
@@ -293,6 +307,8 @@ static fp_status_t run_batch(pipe_t *p, size_t n, size_t off, bool levels, fp_er
     if (started[t])
       pthread_join(tid[t], NULL);
     add_stats(&p->stats, jobs[t].stats);
+    for (int b = 0; b < TRAJ_MAX_BODIES; b++)
+      add_stats(&p->body_stats[b], jobs[t].body_stats[b]);
     if (jobs[t].rc != FP_OK && rc == FP_OK) {
       rc = jobs[t].rc;
       if (err)
@@ -357,8 +373,8 @@ static void expectation(const pipe_t *p, const body_store_t *st, size_t ns, int 
   }
 }
 
-static void level_stats(pipe_t *p, int b, size_t ns, size_t ntot, int reps, double cover_p,
-                        pipe_level_t *lv, size_t j)
+static void level_stats(pipe_t *p, struct level_scratch *ls, int b, size_t ns, size_t ntot,
+                        int reps, double cover_p, pipe_level_t *lv, size_t j)
 {
   const body_store_t *st = &p->st[b];
   size_t L = p->n_levels;
@@ -381,9 +397,9 @@ static void level_stats(pipe_t *p, int b, size_t ns, size_t ntot, int reps, doub
     if (isnan(t))
       continue;
     double x = st->lev_e[i * L + j], y = st->lev_n[i * L + j];
-    p->px[k] = x;
-    p->py[k] = y;
-    p->pw[k] = st->weight[i];
+    ls->px[k] = x;
+    ls->py[k] = y;
+    ls->pw[k] = st->weight[i];
     k++;
     safe = fmax(safe, t);
     early = fmin(early, t);
@@ -400,7 +416,7 @@ static void level_stats(pipe_t *p, int b, size_t ns, size_t ntot, int reps, doub
     lv->expected_time_s = e[2];
     rmax = 0.0;
     for (size_t i = 0; i < k; i++)
-      rmax = fmax(rmax, hypot(p->px[i] - e[0], p->py[i] - e[1]));
+      rmax = fmax(rmax, sqrt((ls->px[i] - e[0]) * (ls->px[i] - e[0]) + (ls->py[i] - e[1]) * (ls->py[i] - e[1])));
   }
   if (k == 0) {
     lv->radius_m = lv->safe_time_s = lv->earliest_time_s = NAN;
@@ -414,10 +430,53 @@ static void level_stats(pipe_t *p, int b, size_t ns, size_t ntot, int reps, doub
   lv->radius_m = rmax;
   lv->safe_time_s = safe;
   lv->earliest_time_s = early;
-  circle_min_enclosing(p->px, p->py, k, p->iscratch, &lv->mec_east_m, &lv->mec_north_m,
+  circle_min_enclosing(ls->px, ls->py, k, ls->iscratch, &lv->mec_east_m, &lv->mec_north_m,
                        &lv->mec_radius_m);
   lv->coverage_radius_m =
-      circle_coverage_radius(p->px, p->py, p->pw, k, e[0], e[1], cover_p, p->scratch);
+      circle_coverage_radius(ls->px, ls->py, ls->pw, k, e[0], e[1], cover_p, ls->scratch);
+}
+
+/* Step 3 for every (body, level), shared out over the threads. */
+typedef struct stats_job {
+  pipe_t *p;
+  int thread, nthreads;
+  size_t ns, ntot;
+  int reps;
+  double cover_p;
+} stats_job_t;
+
+static void *stats_worker(void *arg)
+{
+  stats_job_t *j = arg;
+  pipe_t *p = j->p;
+  size_t L = p->n_levels, total = (size_t)p->result.n_bodies * L;
+  for (size_t q = (size_t)j->thread; q < total; q += (size_t)j->nthreads) {
+    int b = (int)(q / L);
+    size_t lvl = q % L;
+    level_stats(p, &p->ls[j->thread], b, j->ns, j->ntot, j->reps, j->cover_p,
+                &p->result.body[b].level[lvl], lvl);
+  }
+  return NULL;
+}
+
+static void run_stats(pipe_t *p, size_t ns, size_t ntot, int reps, double cover_p)
+{
+  stats_job_t jobs[PIPE_MAX_THREADS];
+  pthread_t tid[PIPE_MAX_THREADS];
+  bool started[PIPE_MAX_THREADS] = { false };
+  int nt = p->threads;
+  for (int t = 0; t < nt; t++) {
+    jobs[t] = (stats_job_t){ p, t, nt, ns, ntot, reps, cover_p };
+    if (t < nt - 1)
+      started[t] = pthread_create(&tid[t], NULL, stats_worker, &jobs[t]) == 0;
+  }
+  stats_worker(&jobs[nt - 1]);
+  for (int t = 0; t < nt - 1; t++) {
+    if (started[t])
+      pthread_join(tid[t], NULL);
+    else
+      stats_worker(&jobs[t]);
+  }
 }
 
 static double now_ms(void)
@@ -449,6 +508,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     return fp_fail(err, FP_ERR_ARG, "pipeline: coverage probability %g outside (0, 1]",
                    rq->coverage_probability);
   p->stats = (traj_stats_t){ 0, 0 };
+  memset(p->body_stats, 0, sizeof p->body_stats);
   p->n_bodies_run = rq->n_bodies > 0 && rq->n_bodies < s->n_bodies ? rq->n_bodies
                                                                      : s->n_bodies;
   int nbod = p->n_bodies_run;
@@ -579,9 +639,8 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     for (size_t i = 0; i < ntot; i++)
       latest = fmax(latest, p->st[b].land_t[i]);
     pb->latest_landing_time_s = latest;
-    for (size_t j = 0; j < L; j++)
-      level_stats(p, b, ns, ntot, reps, rq->coverage_probability, &pb->level[j], j);
   }
+  run_stats(p, ns, ntot, reps, rq->coverage_probability);
   res->samples = (int)ntot;
   res->compute_ms = now_ms() - t_start;
   *out = res;
@@ -596,7 +655,7 @@ pipe_samples_t pipe_get_samples(const pipe_t *p, int b)
   return s;
 }
 
-traj_stats_t pipe_stats(const pipe_t *p)
+traj_stats_t pipe_stats(const pipe_t *p, int body)
 {
-  return p->stats;
+  return body < 0 ? p->stats : p->body_stats[body];
 }

@@ -95,7 +95,8 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
 
 pipe_samples_t pipe_get_samples(const pipe_t *p, int body);
 
-/* Total integrator work of the last computation. */
-traj_stats_t pipe_stats(const pipe_t *p);
+/* Integrator work of the last computation: one body's, or all (body < 0);
+ * steps summed over the threads' batches. */
+traj_stats_t pipe_stats(const pipe_t *p, int body);
 
 #endif

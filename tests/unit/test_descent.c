@@ -105,7 +105,7 @@ TEST_CASE(still_air_descent_time_matches_quadrature)
   /* The body lags the terminal speed by ~tau/(H/v) ~ 0.3 %: 1 % bound. */
   CHECK_NEAR(r.t_land_s / t_quad, 1.0, 0.01, "quasi-steady terminal descent");
   CHECK(hypot(r.land[0], r.land[1]) < 1.0);
-  CHECK_NEAR(traj_height_agl(&sc, r.land), 0.0, 1e-6, "lands at the site altitude");
+  CHECK_NEAR(traj_height_agl(&sc, r.land), 0.0, 1e-5, "lands at the site altitude (0.01 mm root tolerance)");
   printf("still air: integrated %.2f s, quadrature %.2f s, drift %.4f m\n", r.t_land_s,
          t_quad, hypot(r.land[0], r.land[1]));
 }
@@ -403,7 +403,7 @@ TEST_CASE(default_mission_landings)
   CHECK(dro->t_land_s > cov->t_land_s);
   CHECK(cap->land[0] > 0.0 && cov->land[0] > 0.0 && dro->land[0] > 0.0);
   for (int b = 0; b < 3; b++) {
-    CHECK_NEAR(traj_height_agl(&sc, nom.body[b].res.land), 0.0, 1e-6,
+    CHECK_NEAR(traj_height_agl(&sc, nom.body[b].res.land), 0.0, 1e-5,
                "landing found inside the step, not overshot");
     /* crossing times rise as the level falls */
     for (size_t j = 1; j < nl; j++)

@@ -59,6 +59,7 @@ static int bench_pipeline(const mission_t *m, traj_scenario_t *s, long repeat, i
   pipe_request_t rq = pipe_request_from_mission(m);
   static traj_scenario_t ref;
   ref = *s;
+  ref.method = MISSION_METHOD_DORMAND_PRINCE; /* 5th order for the tight reference */
   ref.rtol = 1e-10;
   ref.atol_pos_m = 1e-6;
   ref.atol_vel_mps = 1e-7;
@@ -173,6 +174,7 @@ int cmd_bench(int argc, char **argv)
   double *times = malloc((size_t)repeat * sizeof *times);
   traj_integrator_t *it = traj_integrator_create(1, &err);
   ref = s; /* shares the air table; only tolerances differ */
+  ref.method = MISSION_METHOD_DORMAND_PRINCE;
   ref.rtol = 1e-11;
   ref.atol_pos_m = 1e-7;
   ref.atol_vel_mps = 1e-8;

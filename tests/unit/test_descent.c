@@ -361,6 +361,7 @@ static void compare_landing(const char *name, const traj_result_t *r, double t_s
 TEST_CASE(cartesian_agrees_with_spherical_eq3)
 {
   load_default();
+  mis.integrator.method = MISSION_METHOD_DORMAND_PRINCE; /* 5th order for tight runs */
   mis.integrator.rtol = 1e-10;
   mis.integrator.atol_pos_m = 1e-6;
   mis.integrator.atol_vel_mps = 1e-7;
@@ -417,6 +418,8 @@ TEST_CASE(default_mission_landings)
 TEST_CASE(level_crossings_match_tight_run)
 {
   load_default();
+  mis.integrator.method = MISSION_METHOD_DORMAND_PRINCE;
+  mis.integrator.rtol = 1e-6;
   build();
   double levels[TRAJ_NOMINAL_MAX_LEVELS];
   size_t nl = traj_km_levels(&sc, levels, TRAJ_NOMINAL_MAX_LEVELS);
@@ -465,6 +468,8 @@ TEST_CASE(printed_added_mass_raises_terminal_speed)
 TEST_CASE(batch_matches_single_runs)
 {
   load_default();
+  mis.integrator.method = MISSION_METHOD_DORMAND_PRINCE;
+  mis.integrator.rtol = 1e-6;
   build();
   traj_sample_t smp[3] = {
     { 0.0, 1.0, 1.0, 1.0, 0.0 },

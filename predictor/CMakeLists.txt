@@ -4,8 +4,9 @@ add_library(traj STATIC
   lib/src/nominal.c lib/src/nvec_fast.c lib/src/uncertainty.c lib/src/sampler.c
   lib/src/odesign.c lib/src/circle.c lib/src/pipeline.c)
 target_include_directories(traj PUBLIC lib/include PRIVATE lib/src)
-# sqrt without errno (nothing here reads errno after it): lets it inline.
-target_compile_options(traj PRIVATE -fno-math-errno)
+# Let the batched right-hand side vectorise: `#pragma omp simd` without the
+# OpenMP runtime, and sqrt without errno (nothing here reads errno after it).
+target_compile_options(traj PRIVATE -fopenmp-simd -fno-math-errno)
 find_package(Threads REQUIRED)
 target_link_libraries(traj PUBLIC fp_common SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
   PkgConfig::GSL Threads::Threads

@@ -497,6 +497,43 @@ TEST_CASE(batch_matches_single_runs)
   CHECK(batch[1].land[0] > batch[0].land[0] && batch[0].land[0] > batch[2].land[0]);
 }
 
+TEST_CASE(batched_rhs_matches_scalar_form)
+{
+  /* The vectorised batch right-hand side against traj_deriv() (model_core.h),
+   * sample by sample, over phases, perturbations and both added-mass forms. */
+  load_default();
+  enum { N = 7 };
+  for (int form = 0; form < 2; form++) {
+    mis.model.added_mass_form = form ? MISSION_ADDED_MASS_PRINTED : MISSION_ADDED_MASS_CONSISTENT;
+    build();
+    traj_sample_t smp[N];
+    double y[6 * N], dy[6 * N];
+    for (int i = 0; i < N; i++) {
+      smp[i] = (traj_sample_t){ -6.5 + 2.1 * i, 0.9 + 0.03 * i, 0.8 + 0.06 * i,
+                                0.8 + 0.05 * i, -18.0 + 6.0 * i };
+      double st[6] = { -3000.0 + 2385.0 * i, 1170.0 * i - 4000.0, 300.0 + 1400.0 * i,
+                       3.0 + i, -2.0 + 0.5 * i, -60.0 + 7.0 * i };
+      memcpy(y + 6 * i, st, sizeof st);
+    }
+    static const double times[] = { 0.3, 1.0, 16.0, 20.0, 25.0, 300.0 };
+    for (size_t k = 0; k < sizeof times / sizeof times[0]; k++) {
+      fp_error_t err;
+      CHECK_OK(traj_integrator_eval_rhs(integ, &sc, 0, times[k], N, y, smp, dy, &err));
+      const traj_phase_t *ph = NULL;
+      for (int p = 0; p < sc.body[0].n_phases; p++)
+        if (times[k] >= sc.body[0].phase[p].t_start_s && times[k] < sc.body[0].phase[p].t_end_s)
+          ph = &sc.body[0].phase[p];
+      for (int i = 0; i < N; i++) {
+        double ref[6];
+        traj_deriv(&sc, ph, &smp[i], times[k], y + 6 * i, ref);
+        for (int c = 0; c < 6; c++)
+          CHECK_NEAR(dy[6 * i + c], ref[c], 1e-12 * (1.0 + fabs(ref[c])),
+                     "same equations, other rounding");
+      }
+    }
+  }
+}
+
 TEST_CASE(second_order_fields_match_exact)
 {
   load_default();

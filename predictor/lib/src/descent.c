@@ -32,6 +32,10 @@ struct traj_integrator {
   size_t n;
   bool *frozen;        /* max_samples */
   double *cw, *sw;     /* cos/sin of each sample's wind rotation */
+  /* the samples' factors as arrays, and 1/0 for falling/frozen (rhs_fn) */
+  double *rho_s, *wind_s, *dmass, *cd_s, *live;
+  double *soa;         /* 9 * max_samples scratch of rhs_fn */
+  size_t n_active;
   double *y_prev;      /* 6 * max_samples */
   double *h_prev;      /* max_samples */
   traj_stats_t stats;
@@ -84,24 +88,105 @@ TRAJ_SIMD static int ewt_fn(N_Vector y, N_Vector ewt, void *ud)
   return 0;
 }
 
+/*
+ * The batched right-hand side: the equations of traj_deriv_inline()
+ * (model_core.h), written over structure-of-arrays scratch and without
+ * branches so that the compiler vectorises the loop over samples (the phase,
+ * and so the drag schedule, is common to the batch; frozen samples are
+ * computed and multiplied by 0).  tests/unit/test_descent.c checks it
+ * against the scalar form.
+ */
 TRAJ_SIMD static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
 {
   traj_integrator_t *it = ud;
+  const traj_scenario_t *s = it->s;
   const double *yd = NV_DATA_S(y);
   double *d = NV_DATA_S(ydot);
-  size_t active = 0;
-  for (size_t i = 0; i < it->max_samples; i++) {
-    double *di = d + 6 * i;
-    if (i >= it->n || it->frozen[i]) {
-      for (int k = 0; k < 6; k++)
-        di[k] = 0.0;
-      continue;
-    }
-    traj_deriv_inline(it->s, it->phase, &it->samples[i], it->cw[i], it->sw[i], t,
-                      yd + 6 * i, di);
-    active++;
+  const size_t n = it->n, M = it->max_samples;
+  double cds_phase, ma_per_rho;
+  traj_phase_drag_inline(it->phase, t, 1.0, &cds_phase, &ma_per_rho); /* m_a is linear in rho */
+  const double mass_phase = it->phase->mass_kg;
+  const double site = s->site_alt_msl_m;
+  const traj_air_t *air = &s->air;
+  const double alt0 = air->alt0_m, inv_step = air->inv_step;
+  const unsigned kmaxu = (unsigned)(air->n - 2);
+  const double *nodef = &air->node[0][0];
+  const geo_frame_t *f = &s->frame;
+  const double ire = f->inv_r_east, irn = f->inv_r_north, irm = f->inv_r_mean;
+  const traj_fields_t *F = &s->fields;
+  const double om0 = f->omega_enu[0], om1 = f->omega_enu[1], om2 = f->omega_enu[2];
+  const double cor = s->earth_rotation ? 2.0 : 0.0;
+  const double printed = s->printed_added_mass ? 1.0 : 0.0;
+  double *restrict pe = it->soa, *restrict pn = pe + M, *restrict pu = pn + M;
+  double *restrict qe = pu + M, *restrict qn = qe + M, *restrict qu = qn + M;
+  double *restrict oe = qu + M, *restrict on = oe + M, *restrict ou = on + M;
+  const double *restrict live = it->live, *restrict rs = it->rho_s, *restrict ws = it->wind_s,
+                         *restrict dm = it->dmass, *restrict cs = it->cd_s,
+                         *restrict cw = it->cw, *restrict sw = it->sw;
+  for (size_t i = 0; i < n; i++) {
+    const double *p = yd + 6 * i;
+    pe[i] = p[0];
+    pn[i] = p[1];
+    pu[i] = p[2];
+    qe[i] = p[3];
+    qn[i] = p[4];
+    qu[i] = p[5];
   }
-  it->stats.rhs_evals += (long)active;
+#pragma omp simd
+  for (size_t i = 0; i < n; i++) {
+    const double e = pe[i], no = pn[i], u = pu[i], ve = qe[i], vn = qn[i], vu = qu[i];
+    /* height above the site (geo_frame_height) */
+    double kk = e * e * ire + no * no * irn, sx = 1.0 + u * irm;
+    double h = u + kk / (sx + sqrt(sx * sx + kk * irm));
+    /* air table (traj_air_at); clamps in branch-free form */
+    double x = (site + h - alt0) * inv_step;
+    x = 0.5 * (x + fabs(x));
+    /* unsigned, so that NaN (converted to INT_MIN) lands on the clamp too */
+    unsigned ku = (unsigned)(int)x;
+    ku = ku > kmaxu ? kmaxu : ku;
+    double wt = x - (double)ku;
+    wt = 0.5 * (wt + 1.0 - fabs(wt - 1.0));
+    int k = 3 * (int)ku; /* indexed, not as a pointer: the gather then vectorises */
+    double rho = (nodef[k] + wt * (nodef[k + 3] - nodef[k])) * rs[i];
+    double ae = nodef[k + 1] + wt * (nodef[k + 4] - nodef[k + 1]);
+    double an = nodef[k + 2] + wt * (nodef[k + 5] - nodef[k + 2]);
+    /* rotating the from-direction clockwise rotates the wind vector clockwise */
+    double we = ws[i] * (cw[i] * ae + sw[i] * an);
+    double wn = ws[i] * (-sw[i] * ae + cw[i] * an);
+    /* gravity and the body's local east and north (traj_fields_eval) */
+    const double ee = e * e, nn = no * no, uu = u * u, en = e * no, eu = e * u, nu = no * u;
+#define TRAJ_FIELD(j)                                                                      \
+  (F->c[j] + F->m[0][j] * e + F->m[1][j] * no + F->m[2][j] * u + F->m[3][j] * ee +           \
+   F->m[4][j] * nn + F->m[5][j] * uu + F->m[6][j] * en + F->m[7][j] * eu + F->m[8][j] * nu)
+    double g0 = TRAJ_FIELD(0), g1 = TRAJ_FIELD(1), g2 = TRAJ_FIELD(2);
+    double vre = ve - (we * TRAJ_FIELD(3) + wn * TRAJ_FIELD(6));
+    double vrn = vn - (we * TRAJ_FIELD(4) + wn * TRAJ_FIELD(7));
+    double vru = vu - (we * TRAJ_FIELD(5) + wn * TRAJ_FIELD(8));
+#undef TRAJ_FIELD
+    double vrel = sqrt(vre * vre + vrn * vrn + vru * vru);
+    double m = mass_phase + dm[i];
+    double inv_mt = 1.0 / (m + ma_per_rho * rho);
+    /* Zou 2024, eq. (4): drag rho CdS V_rel^2 / 2 against v_r, over m + m_a;
+     * gravity over the same (consistent form) or not (printed form) */
+    double k_drag = 0.5 * rho * cds_phase * cs[i] * vrel * inv_mt;
+    double k_grav = printed + (1.0 - printed) * m * inv_mt;
+    /* Coriolis: -2 omega x v */
+    oe[i] = live[i] * (-k_drag * vre + k_grav * g0 - cor * (om1 * vu - om2 * vn));
+    on[i] = live[i] * (-k_drag * vrn + k_grav * g1 - cor * (om2 * ve - om0 * vu));
+    ou[i] = live[i] * (-k_drag * vru + k_grav * g2 - cor * (om0 * vn - om1 * ve));
+  }
+  for (size_t i = 0; i < n; i++) {
+    double *di = d + 6 * i;
+    di[0] = live[i] * qe[i];
+    di[1] = live[i] * qn[i];
+    di[2] = live[i] * qu[i];
+    di[3] = oe[i];
+    di[4] = on[i];
+    di[5] = ou[i];
+  }
+  for (size_t i = 6 * n; i < 6 * M; i++)
+    d[i] = 0.0;
+  it->stats.rhs_evals += (long)it->n_active;
   return 0;
 }
 
@@ -122,7 +207,14 @@ traj_integrator_t *traj_integrator_create(size_t max_samples, fp_error_t *err)
   it->sw = calloc(max_samples, sizeof *it->sw);
   it->y_prev = calloc(6 * max_samples, sizeof *it->y_prev);
   it->h_prev = calloc(max_samples, sizeof *it->h_prev);
-  if (!it->frozen || !it->cw || !it->sw || !it->y_prev || !it->h_prev) {
+  it->rho_s = calloc(max_samples, sizeof(double));
+  it->wind_s = calloc(max_samples, sizeof(double));
+  it->dmass = calloc(max_samples, sizeof(double));
+  it->cd_s = calloc(max_samples, sizeof(double));
+  it->live = calloc(max_samples, sizeof(double));
+  it->soa = calloc(9 * max_samples, sizeof(double));
+  if (!it->frozen || !it->cw || !it->sw || !it->y_prev || !it->h_prev || !it->rho_s ||
+      !it->wind_s || !it->dmass || !it->cd_s || !it->live || !it->soa) {
     fp_fail(err, FP_ERR_NOMEM, "traj_integrator_create: out of memory");
     traj_integrator_destroy(it);
     return NULL;
@@ -176,7 +268,61 @@ void traj_integrator_destroy(traj_integrator_t *it)
   free(it->sw);
   free(it->y_prev);
   free(it->h_prev);
+  free(it->rho_s);
+  free(it->wind_s);
+  free(it->dmass);
+  free(it->cd_s);
+  free(it->live);
+  free(it->soa);
   free(it);
+}
+
+static int find_phase(const traj_body_t *b, double t);
+
+/* Per-call set-up of the samples' factor arrays that rhs_fn reads. */
+static void load_samples(traj_integrator_t *it, size_t n)
+{
+  for (size_t i = 0; i < n; i++) {
+    double a = it->samples[i].wind_dir_deg * GEO_DEG;
+    it->cw[i] = cos(a);
+    it->sw[i] = sin(a);
+    it->rho_s[i] = it->samples[i].rho_scale;
+    it->wind_s[i] = it->samples[i].wind_scale;
+    it->dmass[i] = it->samples[i].dmass_kg;
+    it->cd_s[i] = it->samples[i].cd_scale;
+    it->live[i] = 1.0;
+    it->frozen[i] = false;
+  }
+}
+
+fp_status_t traj_integrator_eval_rhs(traj_integrator_t *it, const traj_scenario_t *s, int body,
+                                     double t, size_t n, const double *y,
+                                     const traj_sample_t *samples, double *dy, fp_error_t *err)
+{
+  if (!it || !s || !y || !samples || !dy || n == 0 || n > it->max_samples || body < 0 ||
+      body >= s->n_bodies)
+    return fp_fail(err, FP_ERR_ARG, "traj_integrator_eval_rhs: bad arguments");
+  const traj_body_t *b = &s->body[body];
+  int k = find_phase(b, t);
+  if (k < 0)
+    return fp_fail(err, FP_ERR_ARG, "traj_integrator_eval_rhs: %s has no phase at %g s",
+                   b->name, t);
+  it->s = s;
+  it->n = n;
+  it->n_active = n;
+  it->samples = samples;
+  it->phase = &b->phase[k];
+  load_samples(it, n);
+  double *yd = N_VGetArrayPointer(it->y);
+  memset(yd, 0, 6 * it->max_samples * sizeof *yd);
+  memcpy(yd, y, 6 * n * sizeof *yd);
+  N_Vector out = N_VClone(it->y);
+  if (!out)
+    return fp_fail(err, FP_ERR_NOMEM, "traj_integrator_eval_rhs: out of memory");
+  rhs_fn(t, it->y, out, it);
+  memcpy(dy, N_VGetArrayPointer(out), 6 * n * sizeof *dy);
+  N_VDestroy(out);
+  return FP_OK;
 }
 
 traj_stats_t traj_integrator_stats(const traj_integrator_t *it)
@@ -280,6 +426,7 @@ static size_t after_step(traj_integrator_t *it, double t_prev, double t, const d
       hermite(a, b, dt, x, res[i].land, res[i].vel_land);
       res[i].t_land_s = t_prev + x * dt;
       it->frozen[i] = true;
+      it->live[i] = 0.0;
       continue;
     }
     it->h_prev[i] = hb;
@@ -327,11 +474,8 @@ fp_status_t traj_integrate(traj_integrator_t *it, const traj_scenario_t *s, int 
   double *yd = N_VGetArrayPointer(it->y);
   memset(yd, 0, 6 * it->max_samples * sizeof *yd);
   memcpy(yd, y0, 6 * n * sizeof *yd);
+  load_samples(it, n);
   for (size_t i = 0; i < n; i++) {
-    double a = it->samples[i].wind_dir_deg * GEO_DEG;
-    it->cw[i] = cos(a);
-    it->sw[i] = sin(a);
-    it->frozen[i] = false;
     it->h_prev[i] = traj_height_agl(s, y0 + 6 * i);
     res[i].t_land_s = NAN;
     for (int p = 0; p < MISSION_MAX_PARTS; p++)
@@ -359,6 +503,7 @@ fp_status_t traj_integrate(traj_integrator_t *it, const traj_scenario_t *s, int 
   fp_status_t rc = FP_OK;
   double t = t0_s, t_end_all = t0_s + s->max_descent_s;
   size_t active = n;
+  it->n_active = n;
   bool restart = true;
   while (active > 0) {
     const traj_phase_t *ph = &b->phase[k];
@@ -384,6 +529,7 @@ fp_status_t traj_integrate(traj_integrator_t *it, const traj_scenario_t *s, int 
     }
     it->stats.steps++;
     active = after_step(it, t_prev, t, yd, res, levels);
+    it->n_active = active;
     memcpy(it->y_prev, yd, 6 * n * sizeof *yd);
     if (active == 0)
       break;

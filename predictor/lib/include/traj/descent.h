@@ -69,6 +69,13 @@ fp_status_t traj_integrate(traj_integrator_t *it, const traj_scenario_t *s, int 
                            const traj_sample_t *samples, traj_result_t *res,
                            const traj_levels_t *levels, fp_error_t *err);
 
+/* The batched right-hand side that traj_integrate() uses, evaluated once:
+ * dy (6 n) for states y (6 n) of n samples of `body` in its phase at time t.
+ * For tests and diagnostics (it must equal traj_deriv() sample by sample). */
+fp_status_t traj_integrator_eval_rhs(traj_integrator_t *it, const traj_scenario_t *s, int body,
+                                     double t, size_t n, const double *y,
+                                     const traj_sample_t *samples, double *dy, fp_error_t *err);
+
 /* Work counters of the last traj_integrate() call. */
 traj_stats_t traj_integrator_stats(const traj_integrator_t *it);
 

@@ -190,6 +190,28 @@ TRAJ_SIMD static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
   return 0;
 }
 
+/* (Re)create the ERKStep memory for a Butcher table.  A table of fewer
+ * stages set on existing memory with ERKStepSetTableNum leaks the extra
+ * stage vectors in SUNDIALS 6.4 (LeakSanitizer), so a change of table makes
+ * new memory; creation is cheap next to one batch. */
+static int erk_setup(traj_integrator_t *it, int table)
+{
+  if (it->mem)
+    ERKStepFree(&it->mem);
+  it->mem = ERKStepCreate(rhs_fn, 0.0, it->y, it->ctx);
+  int flag = it->mem ? 0 : -1;
+  if (!flag)
+    flag = ERKStepSetTableNum(it->mem, (ARKODE_ERKTableID)table);
+  if (!flag)
+    flag = ERKStepSetInterpolantDegree(it->mem, 3);
+  if (!flag)
+    flag = ERKStepSetUserData(it->mem, it);
+  if (!flag)
+    flag = ERKStepWFtolerances(it->mem, ewt_fn);
+  it->table = flag ? -1 : table;
+  return flag;
+}
+
 traj_integrator_t *traj_integrator_create(size_t max_samples, fp_error_t *err)
 {
   if (max_samples == 0) {
@@ -234,17 +256,7 @@ traj_integrator_t *traj_integrator_create(size_t max_samples, fp_error_t *err)
   N_VEnableFusedOps_Serial(it->y, SUNTRUE);
   traj_nvec_fast_install(it->y);
   it->y->ops->nvwrmsnorm = norm_max_over_samples;
-  it->mem = ERKStepCreate(rhs_fn, 0.0, it->y, it->ctx);
-  int flag = it->mem ? 0 : -1;
-  if (!flag)
-    flag = ERKStepSetTableNum(it->mem, ARKODE_DORMAND_PRINCE_7_4_5);
-  it->table = ARKODE_DORMAND_PRINCE_7_4_5;
-  if (!flag)
-    flag = ERKStepSetInterpolantDegree(it->mem, 3);
-  if (!flag)
-    flag = ERKStepSetUserData(it->mem, it);
-  if (!flag)
-    flag = ERKStepWFtolerances(it->mem, ewt_fn);
+  int flag = erk_setup(it, ARKODE_BOGACKI_SHAMPINE_4_2_3);
   if (flag) {
     fp_fail(err, FP_ERR_INTEGRATOR, "ERKStep set-up failed (flag %d)", flag);
     traj_integrator_destroy(it);
@@ -464,12 +476,11 @@ fp_status_t traj_integrate(traj_integrator_t *it, const traj_scenario_t *s, int 
     it->samples = own;
   }
   if (table_of(s->method) != it->table) {
-    int flag = ERKStepSetTableNum(it->mem, (ARKODE_ERKTableID)table_of(s->method));
+    int flag = erk_setup(it, table_of(s->method));
     if (flag) {
       free(own);
-      return fp_fail(err, FP_ERR_INTEGRATOR, "ERKStepSetTableNum failed (flag %d)", flag);
+      return fp_fail(err, FP_ERR_INTEGRATOR, "ERKStep set-up failed (flag %d)", flag);
     }
-    it->table = table_of(s->method);
   }
   double *yd = N_VGetArrayPointer(it->y);
   memset(yd, 0, 6 * it->max_samples * sizeof *yd);

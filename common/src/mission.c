@@ -113,7 +113,7 @@ static const cfg_field_t pipeline_fields[] = {
   F_INT("seed", pipeline.seed, false, 0, 2147483647),
   F_INT("rqmc_replicates", pipeline.rqmc_replicates, false, 2, 1000),
   F_DBL("coverage_probability", pipeline.coverage_probability, false, 0.5, 1.0, ""),
-  F_INT("threads", pipeline.threads, false, 1, 64),
+  F_INT("threads", pipeline.threads, false, 1, 16),
 };
 
 #define S_DBL(key, member, req, lo, hi, unit) \

@@ -66,10 +66,8 @@ void cli_print_pipelines(const pipe_result_t *r, double cover_p)
       print_levels("max deviation", pb->od_max_dev_levels);
       print_levels("latest landing", pb->od_latest_levels);
     }
-    printf("  %5s %8s %8s %8s %8s %8s %8s %8s %6s\n", "h km", "R km", "T_s s", "early s",
-           "expect s", "MEC km", "", "east km", "P");
-    printf("  %5s %8s %8s %8s %8s %8s %7.0f%% %8s %6s\n", "", "", "", "", "", "",
-           cover_p * 100.0, "", "");
+    printf("  %5s %8s %8s %8s %8s %8s %8s %8s %8s %6s\n", "h km", "R km", "T_s s", "early s",
+           "expect s", "MEC km", "cov km", "east km", "north km", "P");
     for (size_t j = 0; j < pb->n_levels; j++) {
       const pipe_level_t *l = &pb->level[j];
       if (fmod(l->h_agl_m, 1000.0) != 0.0)
@@ -78,15 +76,17 @@ void cli_print_pipelines(const pipe_result_t *r, double cover_p)
         printf("  %5.0f %8s\n", l->h_agl_m / 1000.0, "(not reached)");
         continue;
       }
-      printf("  %5.0f %8.2f %8.1f %8.1f %8.1f %8.2f %8.2f %8.2f %6.3f\n", l->h_agl_m / 1000.0,
-             l->radius_m / 1000.0, l->safe_time_s, l->earliest_time_s, l->expected_time_s,
-             l->mec_radius_m / 1000.0, l->coverage_radius_m / 1000.0, l->east_m / 1000.0,
-             l->fraction);
+      printf("  %5.0f %8.2f %8.1f %8.1f %8.1f %8.2f %8.2f %8.2f %8.2f %6.3f\n",
+             l->h_agl_m / 1000.0, l->radius_m / 1000.0, l->safe_time_s, l->earliest_time_s,
+             l->expected_time_s, l->mec_radius_m / 1000.0, l->coverage_radius_m / 1000.0,
+             l->east_m / 1000.0, l->north_m / 1000.0, l->fraction);
     }
   }
-  printf("\nR: pipeline radius about the expected position (paper); T_s: safe time;\n"
-         "MEC: smallest enclosing circle, free centre; %.0f%%: coverage radius about the\n"
-         "expected position; P: probability of reaching the level.\n", cover_p * 100.0);
+  printf("\nR: pipeline radius about the expected position (the paper's); T_s: safe time\n"
+         "(latest crossing); early/expect: earliest and expected crossing time; MEC: smallest\n"
+         "enclosing circle, free centre; cov: radius about the expected position holding\n"
+         "%.0f %% of the probability; east/north: expected position; P: probability of\n"
+         "reaching the level.  Times from the deployment command.\n", cover_p * 100.0);
 }
 
 static json_object *levels_json(const int lv[OD_COLS])

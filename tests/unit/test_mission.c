@@ -107,6 +107,28 @@ TEST_CASE(ranges_with_line_numbers)
          "integrator.method = \"rk4\" is not one of \"dormand_prince\", \"bogacki_shampine\"");
 }
 
+TEST_CASE(uncertainty_and_pipeline_keys)
+{
+  static mission_t m;
+  fp_error_t err;
+  CHECK_OK(mission_load_builtin(&m, &err));
+  CHECK_NEAR(m.three_sigma[MF_ALTITUDE], 500.0, 0.0, "Table 2");
+  CHECK_NEAR(m.three_sigma[MF_SPEED], 20.0, 0.0, "Table 2");
+  CHECK_NEAR(m.three_sigma[MF_MASS], 6.5, 0.0, "Table 2");
+  CHECK_NEAR(m.three_sigma[MF_DENSITY], 0.20, 0.0, "Table 2");
+  CHECK(m.pipeline.samples == 500 && m.pipeline.sampler == MISSION_SAMPLER_HALTON);
+  CHECK_NEAR(m.pipeline.level_step_m, 100.0, 0.0, "issue 3 default");
+  expect("  mass_kg = 6.5;", "  mass_kg = -6.5;", FP_ERR_RANGE, "uncertainty.mass_kg = -6.5");
+  expect("density_rel = 0.20;", "density_rel = 0.20; humidity_rel = 0.1;", FP_ERR_UNKNOWN_KEY,
+         "uncertainty.humidity_rel");
+  expect("sampler = \"halton\";", "sampler = \"sobol\";", FP_ERR_RANGE,
+         "pipeline.sampler = \"sobol\" is not one of \"halton\", \"mc\", \"rqmc\"");
+  expect("samples = 500;", "samples = 2;", FP_ERR_RANGE, "pipeline.samples = 2");
+  expect("threads = 2;", "threads = 17;", FP_ERR_RANGE, "pipeline.threads = 17");
+  expect("level_step_m = 100.0;", "level_step_m = 1.0;", FP_ERR_RANGE,
+         "pipeline.level_step_m = 1 m is out of range [10, 5000]");
+}
+
 TEST_CASE(cross_field_checks)
 {
   expect("altitude_m = 11000.0;", "altitude_m = 1300.0;", FP_ERR_RANGE,

@@ -93,6 +93,57 @@ static double g_square_speed(const double d[MF_COUNT])
   return d[MF_SPEED] * d[MF_SPEED];
 }
 
+/* Point k of the first n of a sampler falls in bin floor(x b^m) of b^m bins. */
+static void check_stratified(mission_sampler_t kind, unsigned long seed, unsigned dim,
+                             unsigned coord, int bins)
+{
+  samp_t *s = samp_create(kind, dim, seed, NULL);
+  samp_next_replicate(s);
+  int count[256] = { 0 };
+  double x[16];
+  for (int i = 0; i < bins; i++) {
+    samp_points(s, 1, x);
+    CHECK(x[coord] >= 0.0 && x[coord] < 1.0);
+    count[(int)(x[coord] * bins + 1e-9)]++; /* j/b^m itself may round below */
+  }
+  for (int b = 0; b < bins; b++)
+    CHECK(count[b] == 1);
+  samp_destroy(s);
+}
+
+TEST_CASE(scrambled_halton_is_stratified)
+{
+  /* The first b^m points of a (scrambled) radical inverse in base b put one
+   * point in each of the b^m equal intervals: digit permutations keep it. */
+  check_stratified(MISSION_SAMPLER_HALTON, 0, 11, 0, 64);  /* base 2 */
+  check_stratified(MISSION_SAMPLER_HALTON, 0, 11, 1, 81);  /* base 3 */
+  for (unsigned long seed = 1; seed <= 5; seed++) {
+    check_stratified(MISSION_SAMPLER_RQMC, seed, 11, 0, 64);
+    check_stratified(MISSION_SAMPLER_RQMC, seed, 11, 1, 81);
+    check_stratified(MISSION_SAMPLER_RQMC, seed, 11, 2, 125); /* base 5 */
+  }
+  /* Replicates differ, and a coordinate's mean over replicates is 1/2. */
+  samp_t *s = samp_create(MISSION_SAMPLER_RQMC, 11, 9, NULL);
+  double sum = 0.0, first = -1.0, x[11];
+  int differ = 0;
+  for (int r = 0; r < 400; r++) {
+    samp_next_replicate(s);
+    samp_points(s, 1, x);
+    sum += x[4];
+    if (r == 0)
+      first = x[4];
+    else if (x[4] != first)
+      differ++;
+  }
+  samp_destroy(s);
+  CHECK(differ > 390);
+  /* uniform on [0,1): sd of the mean of 400 is 0.0144; 4 sd */
+  CHECK_NEAR(sum / 400.0, 0.5, 0.058, "unbiased scrambling");
+  fp_error_t err;
+  CHECK(samp_create(MISSION_SAMPLER_RQMC, 65, 1, &err) == NULL);
+  CHECK(samp_create(MISSION_SAMPLER_HALTON, 0, 1, &err) == NULL);
+}
+
 TEST_CASE(koopman_expectation_of_known_maps)
 {
   load();

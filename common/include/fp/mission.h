@@ -63,7 +63,7 @@ typedef enum mission_factor {
 typedef enum mission_sampler {
   MISSION_SAMPLER_HALTON, /* the paper's: Halton points in the box, weights f_0 */
   MISSION_SAMPLER_MC,     /* pseudo-random points in the box, weights f_0 */
-  MISSION_SAMPLER_RQMC    /* randomly shifted Halton replicates (Cranley-Patterson) */
+  MISSION_SAMPLER_RQMC    /* replicates of Halton points with random digit scrambling */
 } mission_sampler_t;
 
 typedef struct mission {
@@ -108,7 +108,7 @@ typedef struct mission {
     int samples;              /* N of the paper (N - 2 sampled + 2 OD schemes) */
     mission_sampler_t sampler;
     int seed;                 /* for mc and rqmc */
-    int rqmc_replicates;      /* independent shifts for the error estimate */
+    int rqmc_replicates;      /* independent scramblings for the error estimate */
     double coverage_probability;
     int threads;
   } pipeline;

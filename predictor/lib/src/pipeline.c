@@ -513,7 +513,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
                                                                      : s->n_bodies;
   int nbod = p->n_bodies_run;
   /* Sampled set: rqmc uses `reps` equal replicates of Halton points, each
-   * with its own random shift. */
+   * with its own random scrambling. */
   size_t ns = (size_t)(rq->samples - n_od);
   size_t per_rep = ns / (size_t)reps;
   ns = per_rep * (size_t)reps;

@@ -48,9 +48,11 @@ static int study_convergence(const mission_t *m, traj_scenario_t *s, long ref_n,
     goto fail;
   double ref = r->body[0].exp_land_east_m;
   fprintf(csv, "sampler,seed,samples,east_m,error_m,se_m\n");
-  printf("\nExpected capsule landing, east coordinate (reference %.1f m, Halton N=%ld)\n", ref,
-         ref_n);
-  printf("  %6s %12s %14s %20s\n", "N", "Halton err m", "MC RMSE m", "RQMC err m (+-se)");
+  printf("\nExpected capsule landing, east coordinate (reference %.1f m, Halton N=%ld);\n"
+         "MC and RQMC over %ld seeds each (RQMC: %d scrambled replicates per run, and the\n"
+         "RMS of its quoted jackknife standard errors)\n", ref, ref_n, seeds, rq.replicates);
+  printf("  %6s %12s %14s %14s %14s\n", "N", "Halton err m", "MC RMSE m", "RQMC RMSE m",
+         "RQMC RMS se m");
   for (int k = 0; k < nn; k++) {
     rq.samples = ns[k];
     rq.sampler = MISSION_SAMPLER_HALTON;
@@ -68,14 +70,20 @@ static int study_convergence(const mission_t *m, traj_scenario_t *s, long ref_n,
       se2 += e * e;
       fprintf(csv, "mc,%ld,%d,%.3f,%.3f,\n", sd, ns[k], r->body[0].exp_land_east_m, e);
     }
+    double q2 = 0.0, qse2 = 0.0;
     rq.sampler = MISSION_SAMPLER_RQMC;
-    rq.seed = 1;
-    if (!(r = compute(p, rq, &err)))
-      goto fail;
-    double q = r->body[0].exp_land_east_m - ref, qse = r->body[0].exp_land_east_se_m;
-    fprintf(csv, "rqmc,1,%d,%.3f,%.3f,%.3f\n", ns[k], r->body[0].exp_land_east_m, q, qse);
-    printf("  %6d %12.1f %14.1f %12.1f (+-%.1f)\n", ns[k], h, sqrt(se2 / (double)seeds), q,
-           qse);
+    for (long sd = 1; sd <= seeds; sd++) {
+      rq.seed = (unsigned long)sd;
+      if (!(r = compute(p, rq, &err)))
+        goto fail;
+      double q = r->body[0].exp_land_east_m - ref, qse = r->body[0].exp_land_east_se_m;
+      q2 += q * q;
+      qse2 += isnan(qse) ? 0.0 : qse * qse;
+      fprintf(csv, "rqmc,%ld,%d,%.3f,%.3f,%.3f\n", sd, ns[k], r->body[0].exp_land_east_m, q,
+              qse);
+    }
+    printf("  %6d %12.1f %14.1f %14.1f %14.1f\n", ns[k], h, sqrt(se2 / (double)seeds),
+           sqrt(q2 / (double)seeds), sqrt(qse2 / (double)seeds));
     fprintf(stderr, "  N = %d done (%d of %d)\n", ns[k], k + 1, nn);
   }
   rc = 0;

@@ -226,15 +226,24 @@ TEST_CASE(halton_beats_monte_carlo_rmse)
   printf("expected landing east: reference %.2f m; Halton N=500 error %.2f m; MC RMSE "
          "%.2f m (20 seeds)\n", ref, halton - ref, rmse);
   CHECK(fabs(halton - ref) < rmse);
-  /* Randomised QMC: replicates give a standard error that covers the error. */
+  /* Randomised QMC: its replicates' standard error must be calibrated:
+   * over independent randomisations, the RMS of the quoted errors matches
+   * the RMS of the actual errors (within the noise of 12 runs: x2). */
   rq.sampler = MISSION_SAMPLER_RQMC;
   rq.replicates = 10;
-  rq.seed = 7;
-  const pipe_result_t *r = run(&p, rq);
-  double e = r->body[0].exp_land_east_m, se = r->body[0].exp_land_east_se_m;
-  printf("rqmc: %.2f m +- %.2f m (error %.2f m)\n", e, se, e - ref);
-  CHECK(se > 0.0 && se < rmse);
-  CHECK(fabs(e - ref) < 4.0 * se + 1.0);
+  double err2 = 0.0, quoted2 = 0.0;
+  for (unsigned long seed = 1; seed <= 12; seed++) {
+    rq.seed = seed;
+    const pipe_result_t *r = run(&p, rq);
+    double e = r->body[0].exp_land_east_m - ref, se = r->body[0].exp_land_east_se_m;
+    CHECK(se > 0.0);
+    err2 += e * e;
+    quoted2 += se * se;
+  }
+  double rms_err = sqrt(err2 / 12.0), rms_se = sqrt(quoted2 / 12.0);
+  printf("rqmc: RMSE %.1f m, RMS of quoted standard errors %.1f m (12 seeds)\n", rms_err,
+         rms_se);
+  CHECK(rms_se > 0.5 * rms_err && rms_se < 2.0 * rms_err);
   pipe_destroy(p);
   traj_scenario_destroy(&sc);
 }

@@ -320,9 +320,10 @@ static fp_status_t run_batch(pipe_t *p, size_t n, size_t off, bool levels, fp_er
 
 /* ---- statistics ---- */
 
-/* Eq. (16) over samples [a, b) that cross level j (j = SIZE_MAX: landing). */
-static void koopman_mean(const pipe_t *p, const body_store_t *st, size_t a, size_t b,
-                         size_t j, double *e, double *n, double *t, double *wsum)
+/* Sums of eq. (16) over samples [a, b) that cross level j (j = SIZE_MAX:
+ * landing): w = sum f0, and sum f0 g for g = east, north, time. */
+static void koopman_sums(const pipe_t *p, const body_store_t *st, size_t a, size_t b,
+                         size_t j, double sums[4])
 {
   size_t L = p->n_levels;
   double sw = 0.0, se = 0.0, sn = 0.0, stt = 0.0;
@@ -333,43 +334,67 @@ static void koopman_mean(const pipe_t *p, const body_store_t *st, size_t a, size
     double w = st->weight[i];
     double ei = j == SIZE_MAX ? st->land_e[i] : st->lev_e[i * L + j];
     double ni = j == SIZE_MAX ? st->land_n[i] : st->lev_n[i * L + j];
-    /* Zou 2024, eq. (16): E[g] = sum g f0 / sum f0 */
     sw += w;
     se += w * ei;
     sn += w * ni;
     stt += w * ti;
   }
-  *wsum = sw;
-  *e = sw > 0 ? se / sw : (double)NAN;
-  *n = sw > 0 ? sn / sw : (double)NAN;
-  *t = sw > 0 ? stt / sw : (double)NAN;
+  sums[0] = sw;
+  sums[1] = se;
+  sums[2] = sn;
+  sums[3] = stt;
 }
 
-/* Expected values as the mean of `reps` replicate estimates over equal
- * slices of [0, ns), with the replicates' standard errors (reps > 1). */
+/* Zou 2024, eq. (16): E[g] = sum g f0 / sum f0 over samples [a, b). */
+static void koopman_mean(const pipe_t *p, const body_store_t *st, size_t a, size_t b,
+                         size_t j, double *e, double *n, double *t, double *wsum)
+{
+  double s[4];
+  koopman_sums(p, st, a, b, j, s);
+  *wsum = s[0];
+  *e = s[0] > 0 ? s[1] / s[0] : (double)NAN;
+  *n = s[0] > 0 ? s[2] / s[0] : (double)NAN;
+  *t = s[0] > 0 ? s[3] / s[0] : (double)NAN;
+}
+
+/* Eq. (16) over [0, ns).  With `reps` > 1 replicates (equal slices, each an
+ * independent randomisation), the estimate pools them (one ratio of sums:
+ * averaging the replicates' own ratios would keep each small replicate's
+ * ratio bias) and its standard error is the jackknife over replicates. */
 static void expectation(const pipe_t *p, const body_store_t *st, size_t ns, int reps, size_t j,
                         double out[3], double se[3], double *wsum)
 {
+  enum { MAXR = 1000 };
+  double tot[4] = { 0, 0, 0, 0 }, part[MAXR][4];
   size_t m = ns / (size_t)reps;
-  double sum[3] = { 0, 0, 0 }, sq[3] = { 0, 0, 0 };
-  int good = 0;
-  *wsum = 0.0;
-  for (int r = 0; r < reps; r++) {
-    double v[3], w;
-    koopman_mean(p, st, (size_t)r * m, (size_t)(r + 1) * m, j, &v[0], &v[1], &v[2], &w);
-    *wsum += w;
-    if (isnan(v[0]))
-      continue;
-    good++;
-    for (int k = 0; k < 3; k++) {
-      sum[k] += v[k];
-      sq[k] += v[k] * v[k];
-    }
+  int R = reps > MAXR ? MAXR : reps;
+  for (int r = 0; r < R; r++) {
+    koopman_sums(p, st, (size_t)r * m, (size_t)(r + 1) * m, j, part[r]);
+    for (int k = 0; k < 4; k++)
+      tot[k] += part[r][k];
   }
+  *wsum = tot[0];
   for (int k = 0; k < 3; k++) {
-    out[k] = good ? sum[k] / good : (double)NAN;
-    se[k] = good > 1 ? sqrt(fmax(0.0, (sq[k] - good * out[k] * out[k]) / (good - 1)) / good)
-                     : (double)NAN;
+    out[k] = tot[0] > 0 ? tot[k + 1] / tot[0] : (double)NAN;
+    se[k] = (double)NAN;
+  }
+  if (R < 2 || !(tot[0] > 0))
+    return;
+  for (int k = 0; k < 3; k++) {
+    double loo[MAXR], mean = 0.0, ss = 0.0;
+    bool ok = true;
+    for (int r = 0; r < R && ok; r++) {
+      double w = tot[0] - part[r][0];
+      ok = w > 0;
+      loo[r] = ok ? (tot[k + 1] - part[r][k + 1]) / w : 0.0;
+      mean += loo[r];
+    }
+    if (!ok)
+      continue;
+    mean /= R;
+    for (int r = 0; r < R; r++)
+      ss += (loo[r] - mean) * (loo[r] - mean);
+    se[k] = sqrt((double)(R - 1) / R * ss);
   }
 }
 

@@ -31,7 +31,7 @@ typedef struct pipe_level {
   double earliest_time_s;
   double mec_radius_m, mec_east_m, mec_north_m; /* smallest circle, free centre */
   double coverage_radius_m;  /* about the expected position, weighted probability p */
-  double east_se_m, north_se_m, time_se_s; /* rqmc standard errors, else NAN */
+  double east_se_m, north_se_m, time_se_s; /* rqmc: jackknife standard errors, else NAN */
 } pipe_level_t;
 
 typedef struct pipe_body {

@@ -23,6 +23,7 @@ include(cmake/Testing.cmake)
 
 find_package(PkgConfig REQUIRED)
 find_package(SUNDIALS 6.4 REQUIRED)
+find_package(CycloneDDS 0.10 REQUIRED)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(LIBCONFIG REQUIRED IMPORTED_TARGET libconfig)
 pkg_check_modules(JSONC REQUIRED IMPORTED_TARGET json-c)
@@ -30,6 +31,7 @@ find_library(MATH_LIBRARY m REQUIRED)
 
 enable_testing()
 
+add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(predictor)
 add_subdirectory(tests)

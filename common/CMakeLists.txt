@@ -20,3 +20,9 @@ target_include_directories(fp_common PUBLIC include)
 target_link_libraries(fp_common PUBLIC PkgConfig::LIBCONFIG ${MATH_LIBRARY})
 # The generated table's byte lists are not worth warning about.
 set_source_files_properties(${builtin_c} PROPERTIES COMPILE_OPTIONS "-Wno-overlength-strings")
+
+# fp_node: node plumbing (participant, QoS profiles, signals, reject
+# counters).  DDS code: linked only by the process executables.
+add_library(fp_node STATIC src/node.c)
+target_include_directories(fp_node PUBLIC include)
+target_link_libraries(fp_node PUBLIC fp_idl fp_common CycloneDDS::ddsc)

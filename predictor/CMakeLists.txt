@@ -13,5 +13,6 @@ target_link_libraries(traj PUBLIC fp_common SUNDIALS::arkode_shared SUNDIALS::nv
   ${MATH_LIBRARY})
 
 # The predictor executable (offline modes for now).
-add_executable(predictor src/main.c src/nominal.c src/bench.c src/offline.c src/study.c src/jsonout.c)
-target_link_libraries(predictor PRIVATE traj PkgConfig::JSONC)
+add_executable(predictor src/main.c src/nominal.c src/bench.c src/offline.c src/study.c
+  src/jsonout.c src/run.c src/node_io.c)
+target_link_libraries(predictor PRIVATE traj fp_node PkgConfig::JSONC)

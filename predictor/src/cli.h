@@ -29,6 +29,7 @@ void cli_print_pipelines(const struct pipe_result *r, double cover_p);
 int cmd_nominal(int argc, char **argv);
 int cmd_offline(int argc, char **argv);
 int cmd_study(int argc, char **argv);
+int cmd_run(int argc, char **argv);
 int cmd_bench(int argc, char **argv);
 
 #endif

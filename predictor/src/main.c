@@ -15,6 +15,9 @@ static void usage(FILE *f)
   fprintf(f,
           "usage: predictor COMMAND [options]\n"
           "commands:\n"
+          "  run [--config FILE] [--domain N] [--lease S] [--status-period S]\n"
+          "      the predictor as a DDS process: publishes FlightPipeline and NodeStatus,\n"
+          "      recomputes on DeploymentEvent and WindSounding (docs/topics.md)\n"
           "  nominal [--config FILE] [--out FILE.json]\n"
           "      integrate the nominal descent of every body; print landing points and\n"
           "      the crossing of each whole kilometre above the site\n"
@@ -83,6 +86,8 @@ int main(int argc, char **argv)
     return cmd_nominal(argc - 1, argv + 1);
   if (strcmp(cmd, "offline") == 0)
     return cmd_offline(argc - 1, argv + 1);
+  if (strcmp(cmd, "run") == 0)
+    return cmd_run(argc - 1, argv + 1);
   if (strcmp(cmd, "study") == 0)
     return cmd_study(argc - 1, argv + 1);
   if (strcmp(cmd, "bench") == 0)

@@ -1,0 +1,80 @@
+/*
+ * Node plumbing shared by the DDS processes: participant, the project's QoS
+ * profiles (docs/topics.md), signal handling, input-reject counters with
+ * rate-limited logging, and UTC time.  Only node code includes this (it
+ * pulls in Cyclone DDS); the libraries stay free of DDS.
+ */
+#ifndef FP_NODE_H
+#define FP_NODE_H
+
+#include <dds/dds.h>
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "flight_pipeline.h"
+
+/* Topic names: the stable interface other range software subscribes to. */
+#define FPN_TOPIC_DEPLOYMENT "DeploymentEvent"
+#define FPN_TOPIC_TRACK "BodyTrack"
+#define FPN_TOPIC_WIND "WindSounding"
+#define FPN_TOPIC_HELICOPTER "HelicopterState"
+#define FPN_TOPIC_PIPELINE "FlightPipeline"
+#define FPN_TOPIC_STATUS "NodeStatus"
+
+/* QoS profiles.  The caller deletes the returned dds_qos_t. */
+typedef enum fpn_qos_kind {
+  FPN_QOS_STATE,    /* reliable, transient-local, keep-last 1 per instance:
+                       latest-state topics a late joiner must get at once
+                       (DeploymentEvent, WindSounding, NodeStatus) */
+  FPN_QOS_PIPELINE, /* FPN_QOS_STATE plus automatic liveliness with the
+                       given lease, so readers learn a dead predictor */
+  FPN_QOS_STREAM    /* reliable, volatile, keep-last 8 per instance:
+                       telemetry streams where only fresh samples matter
+                       (BodyTrack, HelicopterState) */
+} fpn_qos_kind_t;
+
+dds_qos_t *fpn_qos(fpn_qos_kind_t kind, double lease_s);
+
+/* Domain id from --domain (negative: Cyclone's default, or CYCLONEDDS_URI). */
+dds_entity_t fpn_participant(int domain);
+
+/* SIGINT / SIGTERM set a flag; fpn_stop_requested() reads it. */
+void fpn_install_signals(void);
+bool fpn_stop_requested(void);
+
+/* UTC now, seconds since the Unix epoch. */
+double fpn_now_utc(void);
+
+/*
+ * Input accounting for NodeStatus: accepted samples and rejects by reason.
+ * fpn_reject() counts and logs to stderr at most once per reason per 10 s
+ * (saying how many were suppressed), so a flood of bad samples cannot flood
+ * the log.
+ */
+#define FPN_MAX_REASONS 32
+typedef struct fpn_counters {
+  uint64_t accepted;
+  int n_reasons;
+  struct {
+    char reason[33];
+    uint64_t count;
+    double last_log_s;
+    uint64_t suppressed;
+  } r[FPN_MAX_REASONS];
+} fpn_counters_t;
+
+void fpn_accept(fpn_counters_t *c);
+void fpn_reject(fpn_counters_t *c, const char *node, const char *reason, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+uint64_t fpn_rejected(const fpn_counters_t *c, const char *reason);
+
+/* Fill a NodeStatus sample from the counters (its rejected sequence points
+ * into `buf`, which must have FPN_MAX_REASONS entries). */
+void fpn_status_fill(fp_NodeStatus *st, const char *node, const char *health,
+                     const char *clock, const fpn_counters_t *c, double last_compute_ms,
+                     const char *detail, fp_RejectCount *buf);
+
+/* Copy a C string into a bounded IDL string (truncating safely). */
+void fpn_strcpy(char *dst, size_t size, const char *src);
+
+#endif

@@ -1,0 +1,146 @@
+/* Node plumbing (see fp/node.h). */
+#define _POSIX_C_SOURCE 200809L
+#include "fp/node.h"
+
+#include <signal.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+dds_qos_t *fpn_qos(fpn_qos_kind_t kind, double lease_s)
+{
+  dds_qos_t *q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  switch (kind) {
+  case FPN_QOS_PIPELINE:
+    dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS((int64_t)(lease_s * 1000.0)));
+    /* fall through */
+  case FPN_QOS_STATE:
+    dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+    break;
+  case FPN_QOS_STREAM:
+    dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 8);
+    break;
+  }
+  return q;
+}
+
+dds_entity_t fpn_participant(int domain)
+{
+  return dds_create_participant(domain < 0 ? DDS_DOMAIN_DEFAULT : (dds_domainid_t)domain, NULL,
+                                NULL);
+}
+
+static volatile sig_atomic_t stop_flag;
+
+static void on_signal(int sig)
+{
+  (void)sig;
+  stop_flag = 1;
+}
+
+void fpn_install_signals(void)
+{
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
+}
+
+bool fpn_stop_requested(void)
+{
+  return stop_flag != 0;
+}
+
+double fpn_now_utc(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static double mono_s(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+void fpn_strcpy(char *dst, size_t size, const char *src)
+{
+  snprintf(dst, size, "%s", src ? src : "");
+}
+
+void fpn_accept(fpn_counters_t *c)
+{
+  c->accepted++;
+}
+
+void fpn_reject(fpn_counters_t *c, const char *node, const char *reason, const char *fmt, ...)
+{
+  int k;
+  for (k = 0; k < c->n_reasons; k++)
+    if (strcmp(c->r[k].reason, reason) == 0)
+      break;
+  if (k == c->n_reasons) {
+    if (c->n_reasons == FPN_MAX_REASONS)
+      k = FPN_MAX_REASONS - 1; /* the last slot collects the overflow */
+    else {
+      c->n_reasons++;
+      fpn_strcpy(c->r[k].reason, sizeof c->r[k].reason, reason);
+      c->r[k].last_log_s = -1e9;
+    }
+  }
+  c->r[k].count++;
+  double now = mono_s();
+  if (now - c->r[k].last_log_s < 10.0) {
+    c->r[k].suppressed++;
+    return;
+  }
+  char msg[1024];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(msg, sizeof msg, fmt, ap);
+  va_end(ap);
+  if (c->r[k].suppressed)
+    fprintf(stderr, "%s: rejected (%s): %s [%llu more of this reason not shown]\n", node,
+            reason, msg, (unsigned long long)c->r[k].suppressed);
+  else
+    fprintf(stderr, "%s: rejected (%s): %s\n", node, reason, msg);
+  c->r[k].suppressed = 0;
+  c->r[k].last_log_s = now;
+}
+
+uint64_t fpn_rejected(const fpn_counters_t *c, const char *reason)
+{
+  for (int k = 0; k < c->n_reasons; k++)
+    if (strcmp(c->r[k].reason, reason) == 0)
+      return c->r[k].count;
+  return 0;
+}
+
+void fpn_status_fill(fp_NodeStatus *st, const char *node, const char *health,
+                     const char *clock, const fpn_counters_t *c, double last_compute_ms,
+                     const char *detail, fp_RejectCount *buf)
+{
+  memset(st, 0, sizeof *st);
+  fpn_strcpy(st->node, sizeof st->node, node);
+  st->t_utc_s = fpn_now_utc();
+  fpn_strcpy(st->health, sizeof st->health, health);
+  fpn_strcpy(st->clock, sizeof st->clock, clock);
+  st->accepted = c->accepted;
+  for (int k = 0; k < c->n_reasons; k++) {
+    fpn_strcpy(buf[k].reason, sizeof buf[k].reason, c->r[k].reason);
+    buf[k].count = c->r[k].count;
+  }
+  st->rejected._buffer = buf;
+  st->rejected._length = st->rejected._maximum = (uint32_t)c->n_reasons;
+  st->rejected._release = false;
+  st->last_compute_ms = last_compute_ms;
+  fpn_strcpy(st->detail, sizeof st->detail, detail);
+}

@@ -1,0 +1,133 @@
+/* IDL <-> library conversions of the predictor node (see node_io.h). */
+#include "node_io.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "fp/geodesy.h"
+#include "traj/sampler.h"
+
+static void copy_str(char *dst, size_t n, const char *src)
+{
+  snprintf(dst, n, "%s", src);
+}
+
+void pio_pipeline_to_msg(const pipe_result_t *r, int b, const mission_t *m,
+                         const pio_meta_t *meta, uint64_t seq, fp_PipelineStatus status,
+                         const char *status_text, fp_FlightPipeline *msg,
+                         fp_PipelineLevel *buf)
+{
+  const pipe_body_t *pb = &r->body[b];
+  memset(msg, 0, sizeof *msg);
+  copy_str(msg->body, sizeof msg->body, pb->name);
+  msg->seq = seq;
+  msg->status = status;
+  copy_str(msg->status_text, sizeof msg->status_text, status_text);
+  msg->t_origin_utc_s = meta->t_origin_utc_s;
+  msg->origin_latitude_deg = m->deployment.latitude_deg;
+  msg->origin_longitude_deg = m->deployment.longitude_deg;
+  msg->origin_altitude_m = m->site.altitude_m;
+  msg->computed_utc_s = meta->computed_utc_s;
+  msg->valid_from_utc_s = meta->valid_from_utc_s;
+  msg->compute_ms = r->compute_ms;
+  msg->samples = (uint32_t)r->samples;
+  copy_str(msg->sampler, sizeof msg->sampler, samp_name(r->sampler));
+  msg->coverage_probability = m->pipeline.coverage_probability;
+  msg->deployment_seq = meta->deployment_seq;
+  msg->track_seq = meta->track_seq;
+  msg->track_t_utc_s = meta->track_t_utc_s;
+  copy_str(msg->wind_station, sizeof msg->wind_station, meta->wind_station);
+  msg->wind_seq = meta->wind_seq;
+  msg->expected_landing_time_s = pb->exp_land_time_s;
+  msg->expected_landing_east_m = pb->exp_land_east_m;
+  msg->expected_landing_north_m = pb->exp_land_north_m;
+  msg->latest_landing_time_s = pb->latest_landing_time_s;
+  size_t n = pb->n_levels < fp_MAX_PIPELINE_LEVELS ? pb->n_levels : fp_MAX_PIPELINE_LEVELS;
+  for (size_t j = 0; j < n; j++) {
+    const pipe_level_t *l = &pb->level[j];
+    fp_PipelineLevel *o = &buf[j];
+    o->h_agl_m = l->h_agl_m;
+    o->radius_m = l->radius_m;
+    o->safe_time_s = l->safe_time_s;
+    o->earliest_time_s = l->earliest_time_s;
+    o->expected_time_s = l->expected_time_s;
+    o->east_m = l->east_m;
+    o->north_m = l->north_m;
+    o->mec_radius_m = l->mec_radius_m;
+    o->mec_east_m = l->mec_east_m;
+    o->mec_north_m = l->mec_north_m;
+    o->coverage_radius_m = l->coverage_radius_m;
+    o->reach_probability = l->fraction;
+  }
+  msg->levels._buffer = buf;
+  msg->levels._length = msg->levels._maximum = (uint32_t)n;
+  msg->levels._release = false;
+}
+
+fp_status_t pio_wind_from_msg(const fp_WindSounding *msg, wind_profile_t *w, fp_error_t *err)
+{
+  char source[96];
+  snprintf(source, sizeof source, "WindSounding station %.32s", msg->station);
+  if (msg->levels._length == 0)
+    return fp_fail(err, FP_ERR_MISSING, "%s: no levels", source);
+  if (msg->levels._length > WIND_MAX_LEVELS)
+    return fp_fail(err, FP_ERR_RANGE, "%s: %u levels, at most %d", source,
+                   msg->levels._length, WIND_MAX_LEVELS);
+  if (!isfinite(msg->t_utc_s))
+    return fp_fail(err, FP_ERR_NONFINITE, "%s: t_utc_s = %g is not finite", source,
+                   msg->t_utc_s);
+  wind_profile_t tmp;
+  memset(&tmp, 0, sizeof tmp);
+  tmp.n = msg->levels._length;
+  tmp.has_thermo = msg->has_thermo;
+  for (uint32_t k = 0; k < msg->levels._length; k++) {
+    const fp_WindLevel *l = &msg->levels._buffer[k];
+    tmp.level[k] = (wind_level_t){ l->alt_msl_m, l->speed_mps, l->dir_from_deg,
+                                   msg->has_thermo ? l->temp_k : (double)NAN,
+                                   msg->has_thermo ? l->pressure_pa : (double)NAN };
+  }
+  fp_status_t rc = wind_validate(&tmp, source, err);
+  if (rc == FP_OK)
+    *w = tmp;
+  return rc;
+}
+
+static fp_status_t check(double v, double lo, double hi, const char *what, const char *unit,
+                         const char *src, fp_error_t *err)
+{
+  if (!isfinite(v))
+    return fp_fail(err, FP_ERR_NONFINITE, "%s: %s = %g is not finite", src, what, v);
+  if (v < lo || v > hi)
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s = %g %s is out of range [%g, %g]", src, what, v,
+                   unit, lo, hi);
+  return FP_OK;
+}
+
+fp_status_t pio_deployment_from_msg(const fp_DeploymentEvent *msg, mission_t *m,
+                                    fp_error_t *err)
+{
+  char src[96];
+  snprintf(src, sizeof src, "DeploymentEvent mission %.32s", msg->mission);
+  fp_status_t rc;
+  if ((rc = check(msg->t_utc_s, 0.0, 1e10, "t_utc_s", "s", src, err)) ||
+      (rc = check(msg->latitude_deg, -89.0, 89.0, "latitude_deg", "deg", src, err)) ||
+      (rc = check(msg->longitude_deg, -180.0, 180.0, "longitude_deg", "deg", src, err)) ||
+      (rc = check(msg->altitude_m, m->site.altitude_m + 200.0, 30000.0, "altitude_m", "m", src,
+                  err)) ||
+      (rc = check(msg->speed_mps, 1.0, 400.0, "speed_mps", "m/s", src, err)) ||
+      (rc = check(msg->flight_path_deg, -90.0, 30.0, "flight_path_deg", "deg", src, err)) ||
+      (rc = check(msg->azimuth_deg, 0.0, 360.0, "azimuth_deg", "deg", src, err)))
+    return rc;
+  mission_t tmp = *m;
+  tmp.deployment.latitude_deg = msg->latitude_deg;
+  tmp.deployment.longitude_deg = msg->longitude_deg;
+  tmp.deployment.altitude_m = msg->altitude_m;
+  tmp.deployment.speed_mps = msg->speed_mps;
+  tmp.deployment.flight_path_deg = msg->flight_path_deg;
+  tmp.deployment.azimuth_deg = msg->azimuth_deg;
+  if ((rc = mission_validate(&tmp, err)) != FP_OK)
+    return rc;
+  *m = tmp;
+  return FP_OK;
+}

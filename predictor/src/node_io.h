@@ -1,0 +1,37 @@
+/*
+ * The predictor node's conversions between IDL samples and library structs,
+ * one function per topic, each validating what comes in (docs/topics.md).
+ */
+#ifndef PREDICTOR_NODE_IO_H
+#define PREDICTOR_NODE_IO_H
+
+#include "flight_pipeline.h"
+#include "fp/mission.h"
+#include "traj/pipeline.h"
+
+/* What a pipeline was computed from, for the FlightPipeline sample. */
+typedef struct pio_meta {
+  double t_origin_utc_s;      /* deployment instant, NAN for the plan */
+  double computed_utc_s, valid_from_utc_s;
+  uint32_t deployment_seq, track_seq, wind_seq;
+  double track_t_utc_s;
+  char wind_station[33];
+} pio_meta_t;
+
+/* FlightPipeline sample for body b of a result.  msg->levels points into
+ * `buf` (MAX_PIPELINE_LEVELS entries), owned by the caller. */
+void pio_pipeline_to_msg(const pipe_result_t *r, int b, const mission_t *m,
+                         const pio_meta_t *meta, uint64_t seq, fp_PipelineStatus status,
+                         const char *status_text, fp_FlightPipeline *msg,
+                         fp_PipelineLevel *buf);
+
+/* Validate a WindSounding and convert it; err says station, level, field,
+ * value and limit.  *w is unchanged on error. */
+fp_status_t pio_wind_from_msg(const fp_WindSounding *msg, wind_profile_t *w, fp_error_t *err);
+
+/* Validate a DeploymentEvent against the mission's ranges and write its
+ * state into m->deployment.  *m is unchanged on error. */
+fp_status_t pio_deployment_from_msg(const fp_DeploymentEvent *msg, mission_t *m,
+                                    fp_error_t *err);
+
+#endif

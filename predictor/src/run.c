@@ -1,0 +1,310 @@
+/*
+ * `predictor run`: the predictor as a DDS process.  It publishes the
+ * pipelines of the mission's plan at start, then recomputes whenever a
+ * valid DeploymentEvent or WindSounding arrives.  Inputs are drained before
+ * each computation, so a burst costs one computation and the newest inputs
+ * win; bad samples are rejected, counted by reason on NodeStatus and change
+ * nothing.  A failed computation republishes the last good levels marked
+ * PIPELINE_FAILED, never silence.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "fp/node.h"
+#include "node_io.h"
+#include "traj/pipeline.h"
+
+#define NODE "predictor"
+#define MAX_TAKE 32
+
+typedef struct run_state {
+  mission_t m;                 /* the mission as updated by inputs */
+  traj_scenario_t s;
+  pipe_t *p;
+  /* the last good pipelines as published, republished marked failed when a
+   * computation fails (the pipe's own result may be half overwritten) */
+  int n_good;
+  fp_FlightPipeline good[TRAJ_MAX_BODIES];
+  fp_PipelineLevel good_levels[TRAJ_MAX_BODIES][fp_MAX_PIPELINE_LEVELS];
+  pio_meta_t meta;
+  uint64_t seq;
+  fpn_counters_t counters;
+  double last_compute_ms;
+  char detail[1200];
+  bool failed;
+  /* newest accepted input times per kind, to reject stale or reordered ones */
+  double dep_t, wind_t;
+  uint32_t dep_seq_seen, wind_seq_seen;
+} run_state_t;
+
+static const char *usage_text =
+    "usage: predictor run [--config FILE] [--domain N] [--lease SECONDS]\n"
+    "                     [--status-period SECONDS]\n";
+
+static int build(run_state_t *st, fp_error_t *err)
+{
+  traj_scenario_destroy(&st->s);
+  pipe_destroy(st->p);
+  st->p = NULL;
+  if (traj_scenario_create(&st->s, &st->m, err) != FP_OK)
+    return 1;
+  st->p = pipe_create(&st->s, &st->m, st->m.pipeline.samples, st->m.pipeline.threads, err);
+  return st->p ? 0 : 1;
+}
+
+static void write_pipelines(run_state_t *st, dds_entity_t wr_pipe)
+{
+  for (int b = 0; b < st->n_good; b++) {
+    dds_return_t rc = dds_write(wr_pipe, &st->good[b]);
+    if (rc < 0)
+      fprintf(stderr, NODE ": writing FlightPipeline %s failed: %s\n", st->good[b].body,
+              dds_strretcode(rc));
+  }
+}
+static void publish_status(run_state_t *st, dds_entity_t wr_status)
+{
+  static fp_RejectCount buf[FPN_MAX_REASONS];
+  fp_NodeStatus msg;
+  fpn_status_fill(&msg, NODE, st->failed ? "degraded" : "ok", "message times", &st->counters,
+                  st->last_compute_ms, st->detail, buf);
+  dds_write(wr_status, &msg);
+}
+
+static void compute_and_publish(run_state_t *st, dds_entity_t wr_pipe)
+{
+  fp_error_t err;
+  pipe_request_t rq = pipe_request_from_mission(&st->m);
+  const pipe_result_t *r = NULL;
+  st->meta.computed_utc_s = fpn_now_utc();
+  if (pipe_compute(st->p, &rq, &r, &err) != FP_OK) {
+    st->failed = true;
+    snprintf(st->detail, sizeof st->detail, "computation failed: %s", err.msg);
+    fprintf(stderr, NODE ": %s\n", st->detail);
+    for (int b = 0; b < st->n_good; b++) {
+      st->good[b].seq = ++st->seq;
+      st->good[b].status = fp_PIPELINE_FAILED;
+      fpn_strcpy(st->good[b].status_text, sizeof st->good[b].status_text, st->detail);
+    }
+    write_pipelines(st, wr_pipe);
+    return;
+  }
+  st->failed = false;
+  st->last_compute_ms = r->compute_ms;
+  const char *text = isnan(st->meta.t_origin_utc_s) ? "plan: no deployment event yet" : "live";
+  st->n_good = r->n_bodies;
+  for (int b = 0; b < r->n_bodies; b++)
+    pio_pipeline_to_msg(r, b, &st->m, &st->meta, ++st->seq, fp_PIPELINE_OK, text, &st->good[b],
+                        st->good_levels[b]);
+  snprintf(st->detail, sizeof st->detail, "pipelines up to seq %llu computed in %.1f ms",
+           (unsigned long long)st->seq, r->compute_ms);
+  write_pipelines(st, wr_pipe);
+}
+
+/* Drain the DeploymentEvent reader; true when a new valid event applies. */
+static bool take_deployments(run_state_t *st, dds_entity_t rd)
+{
+  void *ptrs[MAX_TAKE] = { NULL };
+  dds_sample_info_t info[MAX_TAKE];
+  bool changed = false;
+  for (;;) {
+    int n = dds_take(rd, ptrs, info, MAX_TAKE, MAX_TAKE);
+    if (n <= 0)
+      break;
+    for (int i = 0; i < n; i++) {
+      if (!info[i].valid_data)
+        continue;
+      const fp_DeploymentEvent *e = ptrs[i];
+      fp_error_t err;
+      if (st->dep_seq_seen && e->t_utc_s <= st->dep_t) {
+        fpn_reject(&st->counters, NODE, "deployment_stale",
+                   "DeploymentEvent mission %s seq %u at %.3f s is not newer than %.3f s",
+                   e->mission, e->seq, e->t_utc_s, st->dep_t);
+        continue;
+      }
+      mission_t *tmp = malloc(sizeof *tmp);
+      if (!tmp)
+        continue;
+      *tmp = st->m;
+      if (pio_deployment_from_msg(e, tmp, &err) != FP_OK) {
+        fpn_reject(&st->counters, NODE, "deployment_invalid", "%s", err.msg);
+        free(tmp);
+        continue;
+      }
+      fpn_accept(&st->counters);
+      st->m = *tmp;
+      free(tmp);
+      st->dep_t = e->t_utc_s;
+      st->dep_seq_seen = e->seq ? e->seq : 1;
+      st->meta.t_origin_utc_s = e->t_utc_s;
+      st->meta.deployment_seq = e->seq;
+      st->meta.valid_from_utc_s = fmax(st->meta.valid_from_utc_s, e->t_utc_s);
+      changed = true;
+    }
+    dds_return_loan(rd, ptrs, n);
+  }
+  return changed;
+}
+
+static bool take_winds(run_state_t *st, dds_entity_t rd)
+{
+  void *ptrs[MAX_TAKE] = { NULL };
+  dds_sample_info_t info[MAX_TAKE];
+  bool changed = false;
+  for (;;) {
+    int n = dds_take(rd, ptrs, info, MAX_TAKE, MAX_TAKE);
+    if (n <= 0)
+      break;
+    for (int i = 0; i < n; i++) {
+      if (!info[i].valid_data)
+        continue;
+      const fp_WindSounding *w = ptrs[i];
+      fp_error_t err;
+      if (st->wind_seq_seen && w->t_utc_s <= st->wind_t) {
+        fpn_reject(&st->counters, NODE, "wind_stale",
+                   "WindSounding station %s seq %u at %.3f s is not newer than %.3f s",
+                   w->station, w->seq, w->t_utc_s, st->wind_t);
+        continue;
+      }
+      if (pio_wind_from_msg(w, &st->m.wind, &err) != FP_OK) {
+        fpn_reject(&st->counters, NODE, "wind_invalid", "%s", err.msg);
+        continue;
+      }
+      fpn_accept(&st->counters);
+      st->wind_t = w->t_utc_s;
+      st->wind_seq_seen = w->seq ? w->seq : 1;
+      snprintf(st->m.wind_file, sizeof st->m.wind_file, "WindSounding %.32s", w->station);
+      fpn_strcpy(st->meta.wind_station, sizeof st->meta.wind_station, w->station);
+      st->meta.wind_seq = w->seq;
+      st->meta.valid_from_utc_s = fmax(st->meta.valid_from_utc_s, w->t_utc_s);
+      changed = true;
+    }
+    dds_return_loan(rd, ptrs, n);
+  }
+  return changed;
+}
+
+int cmd_run(int argc, char **argv)
+{
+  static const struct option opts[] = {
+    { "config", required_argument, NULL, 'c' },  { "domain", required_argument, NULL, 'd' },
+    { "lease", required_argument, NULL, 'l' },   { "status-period", required_argument, NULL, 'p' },
+    { "help", no_argument, NULL, 'h' },          { NULL, 0, NULL, 0 },
+  };
+  const char *config = NULL;
+  long domain = -1;
+  double lease = 1.0, period = 1.0;
+  int c;
+  optind = 1;
+  while ((c = getopt_long(argc, argv, "c:d:l:p:h", opts, NULL)) != -1) {
+    char *end;
+    switch (c) {
+    case 'c': config = optarg; break;
+    case 'd':
+      if (cli_parse_long("--domain", optarg, 0, 232, &domain))
+        return 2;
+      break;
+    case 'l':
+    case 'p': {
+      double v = strtod(optarg, &end);
+      if (*optarg == '\0' || *end || !(v >= 0.05 && v <= 3600.0)) {
+        fprintf(stderr, "predictor run: %s %s: expected seconds from 0.05 to 3600\n",
+                c == 'l' ? "--lease" : "--status-period", optarg);
+        return 2;
+      }
+      if (c == 'l')
+        lease = v;
+      else
+        period = v;
+      break;
+    }
+    case 'h': printf("%s", usage_text); return 0;
+    default: fprintf(stderr, "%s", usage_text); return 2;
+    }
+  }
+  if (optind < argc) {
+    fprintf(stderr, "predictor run: unexpected argument '%s'\n", argv[optind]);
+    return 2;
+  }
+  static run_state_t st;
+  memset(&st, 0, sizeof st);
+  st.meta.t_origin_utc_s = NAN;
+  st.meta.track_t_utc_s = NAN;
+  fpn_strcpy(st.meta.wind_station, sizeof st.meta.wind_station, "mission file");
+  fp_error_t err;
+  fp_status_t lrc = config ? mission_load_file(config, &st.m, &err) : mission_load_builtin(&st.m, &err);
+  if (lrc != FP_OK) {
+    fprintf(stderr, "predictor: %s\n", err.msg);
+    return 1;
+  }
+  if (build(&st, &err)) {
+    fprintf(stderr, "predictor: %s\n", err.msg);
+    return 1;
+  }
+  fpn_install_signals();
+  dds_entity_t pp = fpn_participant((int)domain);
+  if (pp < 0) {
+    fprintf(stderr, "predictor: cannot create a DDS participant on domain %ld: %s\n", domain,
+            dds_strretcode(pp));
+    return 1;
+  }
+  dds_qos_t *q_state = fpn_qos(FPN_QOS_STATE, 0), *q_pipe = fpn_qos(FPN_QOS_PIPELINE, lease);
+  dds_qset_writer_data_lifecycle(q_pipe, false); /* a dead writer: NO_WRITERS, not disposed */
+  dds_entity_t t_dep = dds_create_topic(pp, &fp_DeploymentEvent_desc, FPN_TOPIC_DEPLOYMENT, NULL, NULL);
+  dds_entity_t t_wind = dds_create_topic(pp, &fp_WindSounding_desc, FPN_TOPIC_WIND, NULL, NULL);
+  dds_entity_t t_pipe = dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL, NULL);
+  dds_entity_t t_stat = dds_create_topic(pp, &fp_NodeStatus_desc, FPN_TOPIC_STATUS, NULL, NULL);
+  dds_entity_t rd_dep = dds_create_reader(pp, t_dep, q_state, NULL);
+  dds_entity_t rd_wind = dds_create_reader(pp, t_wind, q_state, NULL);
+  dds_entity_t wr_pipe = dds_create_writer(pp, t_pipe, q_pipe, NULL);
+  dds_entity_t wr_stat = dds_create_writer(pp, t_stat, q_state, NULL);
+  dds_delete_qos(q_state);
+  dds_delete_qos(q_pipe);
+  if (t_dep < 0 || t_wind < 0 || t_pipe < 0 || t_stat < 0 || rd_dep < 0 || rd_wind < 0 ||
+      wr_pipe < 0 || wr_stat < 0) {
+    fprintf(stderr, "predictor: creating topics, readers or writers failed\n");
+    dds_delete(pp);
+    return 1;
+  }
+  dds_entity_t ws = dds_create_waitset(pp);
+  dds_entity_t rc_dep = dds_create_readcondition(rd_dep, DDS_ANY_STATE);
+  dds_entity_t rc_wind = dds_create_readcondition(rd_wind, DDS_ANY_STATE);
+  dds_waitset_attach(ws, rc_dep, rd_dep);
+  dds_waitset_attach(ws, rc_wind, rd_wind);
+
+  printf(NODE ": domain %ld, mission %s; publishing the plan\n", domain, st.m.source);
+  fflush(stdout);
+  compute_and_publish(&st, wr_pipe);
+  publish_status(&st, wr_stat);
+  double next_status = fpn_now_utc() + period;
+  while (!fpn_stop_requested()) {
+    dds_attach_t trig[2];
+    dds_waitset_wait(ws, trig, 2, DDS_MSECS(100));
+    bool dep = take_deployments(&st, rd_dep);
+    bool wind = take_winds(&st, rd_wind);
+    if (dep || wind) {
+      if (build(&st, &err)) {
+        st.failed = true;
+        snprintf(st.detail, sizeof st.detail, "rebuilding the model failed: %s", err.msg);
+        fprintf(stderr, NODE ": %s\n", st.detail);
+      } else {
+        compute_and_publish(&st, wr_pipe);
+      }
+      publish_status(&st, wr_stat);
+    }
+    double now = fpn_now_utc();
+    if (now >= next_status) {
+      publish_status(&st, wr_stat);
+      next_status = now + period;
+    }
+  }
+  printf(NODE ": stopping\n");
+  dds_delete(pp);
+  pipe_destroy(st.p);
+  traj_scenario_destroy(&st.s);
+  return 0;
+}

@@ -1,0 +1,276 @@
+/*
+ * The predictor as a real process on a private DDS domain (loopback only):
+ * a late joiner gets every body's pipeline; a new sounding or deployment
+ * event produces new pipelines that say so; bad samples are rejected,
+ * counted and change nothing; SIGTERM stops it cleanly; after SIGKILL the
+ * readers learn it within the liveliness lease.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "harness.h"
+
+#include <dds/dds.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "flight_pipeline.h"
+#include "fp/node.h"
+
+extern char **environ;
+
+static pid_t child = -1;
+static dds_entity_t pp, rd_pipe, rd_stat, wr_wind, wr_dep;
+
+/* Loopback only, and a domain of our own per test case. */
+static void use_loopback(void)
+{
+  setenv("CYCLONEDDS_URI",
+         "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface "
+         "name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General>"
+         "<Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer "
+         "address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>",
+         1);
+}
+
+static void start(int domain)
+{
+  use_loopback();
+  char dom[16];
+  snprintf(dom, sizeof dom, "%d", domain);
+  static char a0[] = PREDICTOR_EXE, a1[] = "run", a2[] = "--domain", a4[] = "--lease",
+              a5[] = "0.5", a6[] = "--status-period", a7[] = "0.2";
+  char *argv[] = { a0, a1, a2, dom, a4, a5, a6, a7, NULL };
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  if (posix_spawn(&child, PREDICTOR_EXE, &fa, NULL, argv, environ) != 0)
+    harness_fail(__FILE__, __LINE__, "cannot start the predictor");
+  posix_spawn_file_actions_destroy(&fa);
+  pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  dds_qos_t *q = fpn_qos(FPN_QOS_STATE, 0);
+  dds_entity_t tp = dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL, NULL);
+  dds_entity_t ts = dds_create_topic(pp, &fp_NodeStatus_desc, FPN_TOPIC_STATUS, NULL, NULL);
+  dds_entity_t tw = dds_create_topic(pp, &fp_WindSounding_desc, FPN_TOPIC_WIND, NULL, NULL);
+  dds_entity_t td = dds_create_topic(pp, &fp_DeploymentEvent_desc, FPN_TOPIC_DEPLOYMENT, NULL, NULL);
+  rd_pipe = dds_create_reader(pp, tp, q, NULL);
+  rd_stat = dds_create_reader(pp, ts, q, NULL);
+  wr_wind = dds_create_writer(pp, tw, q, NULL);
+  wr_dep = dds_create_writer(pp, td, q, NULL);
+  dds_delete_qos(q);
+  CHECK(rd_pipe > 0 && rd_stat > 0 && wr_wind > 0 && wr_dep > 0);
+}
+
+static int stop(int sig)
+{
+  int status = -1;
+  if (child > 0) {
+    kill(child, sig);
+    waitpid(child, &status, 0);
+    child = -1;
+  }
+  dds_delete(pp);
+  return status;
+}
+
+static double mono(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+/* Latest pipeline per body seen so far (read, not take: keeps state). */
+typedef struct seen {
+  int n;
+  char body[3][33];
+  uint64_t seq[3];
+  double t_origin[3];
+  uint32_t wind_seq[3], dep_seq[3];
+  char wind_station[3][33];
+  fp_PipelineStatus status[3];
+  uint32_t n_levels[3];
+  double ground_radius[3];
+} seen_t;
+
+static void poll_pipelines(seen_t *s)
+{
+  void *ptrs[16] = { NULL };
+  dds_sample_info_t info[16];
+  int n = dds_take(rd_pipe, ptrs, info, 16, 16);
+  for (int i = 0; i < n; i++) {
+    if (!info[i].valid_data)
+      continue;
+    const fp_FlightPipeline *p = ptrs[i];
+    int k;
+    for (k = 0; k < s->n; k++)
+      if (strcmp(s->body[k], p->body) == 0)
+        break;
+    if (k == s->n && s->n < 3)
+      snprintf(s->body[s->n++], 33, "%s", p->body);
+    if (k >= 3)
+      continue;
+    s->seq[k] = p->seq;
+    s->t_origin[k] = p->t_origin_utc_s;
+    s->wind_seq[k] = p->wind_seq;
+    s->dep_seq[k] = p->deployment_seq;
+    snprintf(s->wind_station[k], 33, "%s", p->wind_station);
+    s->status[k] = p->status;
+    s->n_levels[k] = p->levels._length;
+    s->ground_radius[k] = p->levels._length ? p->levels._buffer[0].radius_m : (double)NAN;
+  }
+  if (n > 0)
+    dds_return_loan(rd_pipe, ptrs, n);
+}
+
+static bool wait_for(seen_t *s, bool (*pred)(const seen_t *), double timeout_s)
+{
+  double t0 = mono();
+  while (mono() - t0 < timeout_s) {
+    poll_pipelines(s);
+    if (pred(s))
+      return true;
+    dds_sleepfor(DDS_MSECS(20));
+  }
+  return false;
+}
+
+static bool all_three(const seen_t *s)
+{
+  return s->n == 3;
+}
+
+static bool wind_applied(const seen_t *s)
+{
+  for (int k = 0; k < 3; k++)
+    if (s->wind_seq[k] != 7 || strcmp(s->wind_station[k], "test-station") != 0)
+      return false;
+  return s->n == 3;
+}
+
+static bool deployment_applied(const seen_t *s)
+{
+  for (int k = 0; k < 3; k++)
+    if (s->dep_seq[k] != 3)
+      return false;
+  return s->n == 3;
+}
+
+static void sounding(fp_WindSounding *w, fp_WindLevel *lv, uint32_t seq, double t, double shift)
+{
+  memset(w, 0, sizeof *w);
+  snprintf(w->station, sizeof w->station, "test-station");
+  w->seq = seq;
+  w->t_utc_s = t;
+  w->has_thermo = false;
+  for (int k = 0; k < 5; k++)
+    lv[k] = (fp_WindLevel){ 1260.0 + 3000.0 * k, 5.0 + 8.0 * k, 270.0, NAN, NAN };
+  lv[2].alt_msl_m += shift; /* shift < -3000 makes the levels unsorted */
+  w->levels._buffer = lv;
+  w->levels._length = w->levels._maximum = 5;
+}
+
+static uint64_t rejected(const char *reason)
+{
+  void *ptrs[4] = { NULL };
+  dds_sample_info_t info[4];
+  uint64_t count = 0;
+  int n = dds_read(rd_stat, ptrs, info, 4, 4);
+  for (int i = 0; i < n; i++) {
+    if (!info[i].valid_data)
+      continue;
+    const fp_NodeStatus *st = ptrs[i];
+    for (uint32_t k = 0; k < st->rejected._length; k++)
+      if (strcmp(st->rejected._buffer[k].reason, reason) == 0)
+        count = st->rejected._buffer[k].count;
+  }
+  if (n > 0)
+    dds_return_loan(rd_stat, ptrs, n);
+  return count;
+}
+
+TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
+{
+  start(71);
+  seen_t s = { 0 };
+  CHECK(wait_for(&s, all_three, 20.0));
+  for (int k = 0; k < s.n; k++) {
+    CHECK(s.status[k] == fp_PIPELINE_OK);
+    CHECK(isnan(s.t_origin[k])); /* a plan until a deployment event */
+    CHECK(s.n_levels[k] == 98);
+    CHECK(s.ground_radius[k] > 1000.0);
+  }
+  /* A new sounding: new pipelines computed from it. */
+  fp_WindSounding w;
+  fp_WindLevel lv[5];
+  double now = fpn_now_utc();
+  sounding(&w, lv, 7, now, 0.0);
+  CHECK(dds_write(wr_wind, &w) == 0);
+  CHECK(wait_for(&s, wind_applied, 10.0));
+  uint64_t seq_after_wind = s.seq[0];
+  /* A bad sounding (unsorted levels), then a stale one: rejected, counted,
+   * nothing republished.  (One at a time: the topic keeps the latest sample
+   * per station, so a newer one would replace it before it is read.) */
+  sounding(&w, lv, 8, now + 1.0, -5000.0);
+  CHECK(dds_write(wr_wind, &w) == 0);
+  double t0 = mono();
+  while (mono() - t0 < 5.0 && rejected("wind_invalid") < 1)
+    dds_sleepfor(DDS_MSECS(50));
+  sounding(&w, lv, 9, now - 100.0, 0.0);
+  CHECK(dds_write(wr_wind, &w) == 0);
+  t0 = mono();
+  while (mono() - t0 < 5.0 && rejected("wind_stale") < 1)
+    dds_sleepfor(DDS_MSECS(50));
+  CHECK(rejected("wind_invalid") >= 1);
+  CHECK(rejected("wind_stale") >= 1);
+  poll_pipelines(&s);
+  CHECK(s.seq[0] == seq_after_wind);
+  /* A deployment event anchors the pipelines in time. */
+  fp_DeploymentEvent e = { "change5", 3, now + 2.0, 42.031, 111.361, 11050.0, 124.0, -79.5, 71.0 };
+  CHECK(dds_write(wr_dep, &e) == 0);
+  CHECK(wait_for(&s, deployment_applied, 10.0));
+  for (int k = 0; k < 3; k++)
+    CHECK_NEAR(s.t_origin[k], now + 2.0, 1e-6, "the event's time");
+  /* An invalid one is rejected. */
+  fp_DeploymentEvent bad = e;
+  bad.seq = 4;
+  bad.t_utc_s = now + 3.0;
+  bad.speed_mps = NAN;
+  CHECK(dds_write(wr_dep, &bad) == 0);
+  t0 = mono();
+  while (mono() - t0 < 5.0 && rejected("deployment_invalid") < 1)
+    dds_sleepfor(DDS_MSECS(50));
+  CHECK(rejected("deployment_invalid") >= 1);
+  int status = stop(SIGTERM);
+  CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+}
+
+TEST_CASE(killed_predictor_is_noticed_within_the_lease)
+{
+  start(72);
+  seen_t s = { 0 };
+  CHECK(wait_for(&s, all_three, 20.0));
+  dds_liveliness_changed_status_t lc;
+  dds_get_liveliness_changed_status(rd_pipe, &lc);
+  CHECK(lc.alive_count == 1);
+  kill(child, SIGKILL);
+  double t_kill = mono();
+  double noticed = NAN;
+  while (mono() - t_kill < 5.0) {
+    dds_get_liveliness_changed_status(rd_pipe, &lc);
+    if (lc.alive_count == 0) {
+      noticed = mono() - t_kill;
+      break;
+    }
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  printf("liveliness lost %.3f s after SIGKILL (lease 0.5 s)\n", noticed);
+  CHECK(noticed < 0.5 + 0.3); /* lease plus detection slack */
+  waitpid(child, NULL, 0);
+  child = -1;
+  dds_delete(pp);
+}

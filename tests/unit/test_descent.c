@@ -444,6 +444,36 @@ TEST_CASE(level_crossings_match_tight_run)
     }
 }
 
+TEST_CASE(states_at_times_agree_with_level_crossings)
+{
+  /* Two dense outputs of one integration: the state reported at the time a
+   * level was crossed must be at that level, where the crossing was. */
+  load_default();
+  build();
+  double levels[TRAJ_NOMINAL_MAX_LEVELS];
+  size_t nl = traj_km_levels(&sc, levels, TRAJ_NOMINAL_MAX_LEVELS);
+  double lt[16], le[16], ln[16], y[16 * 6];
+  traj_levels_t lv = { nl, levels, lt, le, ln };
+  traj_result_t r;
+  fp_error_t err;
+  CHECK_OK(traj_integrate(integ, &sc, 0, 0.0, 1, sc.y0, NULL, &r, &lv, &err));
+  double times[17];
+  for (size_t j = 0; j < nl; j++)
+    times[j] = lt[nl - 1 - j]; /* ascending times: descending levels */
+  times[nl] = r.t_land_s + 10.0; /* after landing */
+  traj_times_t tm = { nl + 1, times, y };
+  CHECK_OK(traj_integrate_ex(integ, &sc, 0, 0.0, 1, sc.y0, NULL, &r, NULL, &tm, &err));
+  for (size_t j = 0; j < nl; j++) {
+    const double *st = y + 6 * j;
+    size_t lvl = nl - 1 - j;
+    CHECK_NEAR(traj_height_agl(&sc, st), levels[lvl], 1e-3, "same interpolant; 0.01 mm root");
+    CHECK_NEAR(st[0], le[lvl], 1e-3, "same interpolant");
+    CHECK_NEAR(st[1], ln[lvl], 1e-3, "same interpolant");
+    CHECK(st[5] < 0.0); /* descending */
+  }
+  CHECK(isnan(y[6 * nl]));
+}
+
 TEST_CASE(printed_added_mass_raises_terminal_speed)
 {
   load_default();

@@ -309,6 +309,69 @@ TEST_CASE(pipeline_trends_and_schemes)
   traj_scenario_destroy(&sc);
 }
 
+TEST_CASE(tracking_narrows_the_pipeline_toward_the_truth)
+{
+  load();
+  fp_error_t err;
+  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  unc_model_t u;
+  unc_init(&u, &mis);
+  /* The truth: one draw of the factors, 2.385 sigma-ish off in the winds. */
+  double dev[MF_COUNT] = { 0 };
+  dev[MF_ALTITUDE] = 120.0;
+  dev[MF_SPEED] = -6.0;
+  dev[MF_MASS] = 2.0;
+  dev[MF_DRAG_COEFF] = 0.04;
+  dev[MF_DENSITY] = -0.07;
+  dev[MF_WIND_SPEED] = 0.15;
+  dev[MF_WIND_DIR] = 6.0;
+  double y0[6];
+  traj_sample_t smp;
+  unc_apply(&u, &sc, dev, y0, &smp);
+  traj_integrator_t *it = traj_integrator_create(1, &err);
+  traj_result_t truth;
+  double t_track = 250.0, y_track[6];
+  traj_times_t tm = { 1, &t_track, y_track };
+  CHECK_OK(traj_integrate_ex(it, &sc, 0, 0.0, 1, y0, &smp, &truth, NULL, &tm, &err));
+  traj_integrator_destroy(it);
+  /* Plan, then a track at 250 s with 50 m and 0.5 m/s (1 sigma) errors. */
+  pipe_request_t rq = pipe_request_from_mission(&mis);
+  rq.samples = 200;
+  pipe_t *p = NULL;
+  const pipe_result_t *plan = run(&p, rq);
+  double plan_r0 = plan->body[0].level[0].radius_m;
+  double plan_miss = hypot(plan->body[0].exp_land_east_m - truth.land[0],
+                           plan->body[0].exp_land_north_m - truth.land[1]);
+  rq.track_body = 0;
+  rq.track_t_s = t_track;
+  memcpy(rq.track_y, y_track, sizeof y_track);
+  rq.track_y[0] += 40.0; /* a measurement error */
+  rq.track_pos_3sigma_m = 150.0;
+  rq.track_vel_3sigma_mps = 1.5;
+  const pipe_result_t *tr = run(&p, rq);
+  const pipe_body_t *c = &tr->body[0];
+  double miss = hypot(c->exp_land_east_m - truth.land[0], c->exp_land_north_m - truth.land[1]);
+  printf("ground radius plan %.0f m, tracked %.0f m; landing miss plan %.0f m, tracked %.0f m\n",
+         plan_r0, c->level[0].radius_m, plan_miss, miss);
+  CHECK(c->computed && !tr->body[1].computed && !tr->body[2].computed);
+  CHECK(c->level[0].radius_m < 0.6 * plan_r0);
+  CHECK(miss < plan_miss);
+  CHECK(miss < c->level[0].radius_m);
+  double h_track = traj_height_agl(&sc, y_track);
+  for (size_t j = 0; j < c->n_levels; j++) {
+    const pipe_level_t *l = &c->level[j];
+    if (l->h_agl_m > h_track + 200.0) { /* passed: above every start */
+      CHECK(l->n_crossing == 0 && l->radius_m == 0.0);
+      CHECK_NEAR(l->safe_time_s, t_track, 0.0, "passed at the latest when tracked");
+    } else if (l->h_agl_m < h_track - 200.0) {
+      CHECK(l->n_crossing == 200);
+      CHECK(l->earliest_time_s > t_track);
+    }
+  }
+  pipe_destroy(p);
+  traj_scenario_destroy(&sc);
+}
+
 TEST_CASE(enclosing_circle_matches_brute_force)
 {
   enum { N = 60 };

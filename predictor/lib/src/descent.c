@@ -404,7 +404,7 @@ static int find_phase(const traj_body_t *b, double t)
 /* Process one accepted step for every active sample; returns how many are
  * still falling. */
 static size_t after_step(traj_integrator_t *it, double t_prev, double t, const double *y,
-                         traj_result_t *res, const traj_levels_t *lv)
+                         traj_result_t *res, const traj_levels_t *lv, const traj_times_t *tm)
 {
   const traj_scenario_t *s = it->s;
   double dt = t - t_prev;
@@ -412,6 +412,18 @@ static size_t after_step(traj_integrator_t *it, double t_prev, double t, const d
   for (size_t i = 0; i < it->n; i++) {
     if (it->frozen[i])
       continue;
+    if (tm) {
+      /* requested times inside this step (before any landing in it: the
+       * landing check below marks later ones NAN by never reaching them) */
+      double t_land_cap = t;
+      for (size_t k = 0; k < tm->n; k++) {
+        double tk = tm->t_s[k];
+        if (!(tk > t_prev && tk <= t_land_cap))
+          continue;
+        double *o = tm->y + (i * tm->n + k) * 6;
+        hermite(it->y_prev + 6 * i, y + 6 * i, dt, (tk - t_prev) / dt, o, o + 3);
+      }
+    }
     const double *a = it->y_prev + 6 * i, *b = y + 6 * i;
     double ha = it->h_prev[i], hb = traj_height_agl(s, b);
     if (lv && lv->n > 0) {
@@ -437,6 +449,11 @@ static size_t after_step(traj_integrator_t *it, double t_prev, double t, const d
       double x = find_crossing(s, a, b, dt, 0.0, ha, hb);
       hermite(a, b, dt, x, res[i].land, res[i].vel_land);
       res[i].t_land_s = t_prev + x * dt;
+      if (tm) /* times after the landing: the body is on the ground */
+        for (size_t k = 0; k < tm->n; k++)
+          if (tm->t_s[k] > res[i].t_land_s)
+            for (int c = 0; c < 6; c++)
+              tm->y[(i * tm->n + k) * 6 + (size_t)c] = NAN;
       it->frozen[i] = true;
       it->live[i] = 0.0;
       continue;
@@ -451,6 +468,15 @@ fp_status_t traj_integrate(traj_integrator_t *it, const traj_scenario_t *s, int 
                            double t0_s, size_t n, const double *y0,
                            const traj_sample_t *samples, traj_result_t *res,
                            const traj_levels_t *levels, fp_error_t *err)
+{
+  return traj_integrate_ex(it, s, body, t0_s, n, y0, samples, res, levels, NULL, err);
+}
+
+fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, int body,
+                              double t0_s, size_t n, const double *y0,
+                              const traj_sample_t *samples, traj_result_t *res,
+                              const traj_levels_t *levels, const traj_times_t *times,
+                              fp_error_t *err)
 {
   if (!it || !s || !y0 || !res || n == 0 || n > it->max_samples)
     return fp_fail(err, FP_ERR_ARG, "traj_integrate: %zu samples for an integrator of %zu",
@@ -506,6 +532,14 @@ fp_status_t traj_integrate(traj_integrator_t *it, const traj_scenario_t *s, int 
                        "(level %zu: %g m after %g m)", j, levels->h_agl_m[j],
                        levels->h_agl_m[j - 1]);
       }
+  if (times) {
+    for (size_t j = 0; j < n * times->n * 6; j++)
+      times->y[j] = NAN;
+    for (size_t i = 0; i < n; i++)
+      for (size_t q = 0; q < times->n; q++)
+        if (times->t_s[q] == t0_s)
+          memcpy(times->y + (i * times->n + q) * 6, y0 + 6 * i, 6 * sizeof(double));
+  }
   if (levels)
     for (size_t j = 0; j < n * levels->n; j++)
       levels->t_s[j] = levels->east_m[j] = levels->north_m[j] = NAN;
@@ -539,7 +573,7 @@ fp_status_t traj_integrate(traj_integrator_t *it, const traj_scenario_t *s, int 
       break;
     }
     it->stats.steps++;
-    active = after_step(it, t_prev, t, yd, res, levels);
+    active = after_step(it, t_prev, t, yd, res, levels, times);
     it->n_active = active;
     memcpy(it->y_prev, yd, 6 * n * sizeof *yd);
     if (active == 0)

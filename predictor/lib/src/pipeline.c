@@ -61,7 +61,11 @@ struct pipe {
   pipe_level_t *levels;              /* n_bodies * n_levels */
   pipe_result_t result;
   size_t n_total;                    /* samples in the last computation */
-  int n_bodies_run;                  /* bodies of the last computation */
+  bool run[TRAJ_MAX_BODIES];         /* bodies of the current computation */
+  int first_body;                    /* the body whose initial states are y0 */
+  double first_t0_s;                 /* its start time */
+  double track_h0_m;                 /* height of the tracked state above the site */
+  unc_model_t unc_run;               /* the model of the current computation */
   traj_stats_t stats, body_stats[TRAJ_MAX_BODIES];
 };
 
@@ -69,7 +73,8 @@ pipe_request_t pipe_request_from_mission(const mission_t *m)
 {
   pipe_request_t r = { m->pipeline.samples, m->pipeline.sampler,
                        (unsigned long)m->pipeline.seed, m->pipeline.rqmc_replicates, true,
-                       m->pipeline.coverage_probability, 0 };
+                       m->pipeline.coverage_probability, 0, -1, 0.0,
+                       { 0, 0, 0, 0, 0, 0 }, 0.0, 0.0 };
   return r;
 }
 
@@ -222,7 +227,6 @@ static void *worker(void *arg)
   size_t T = (size_t)j->nthreads, L = p->n_levels;
   size_t n = j->n > (size_t)t ? (j->n - (size_t)t + T - 1) / T : 0;
   traj_integrator_t *it = n <= 2 * TRAJ_MAX_BODIES ? p->integ_small[t] : p->integ[t];
-  int nb = p->n_bodies_run;
   j->rc = FP_OK;
   j->stats = (traj_stats_t){ 0, 0 };
   if (n == 0)
@@ -230,13 +234,15 @@ static void *worker(void *arg)
   double *y0 = p->ysep[t], *lt = p->lev_buf[t], *le = lt + n * L, *ln = le + n * L;
   traj_sample_t *smp = p->smp_part[t];
   traj_result_t *res = p->res_buf[t];
-  for (int b = 0; b < nb; b++) {
+  for (int b = 0; b < s->n_bodies; b++) {
+    if (!p->run[b])
+      continue;
     body_store_t *st = &p->st[b];
     /* Gather this thread's samples: batch position k = t + i T. */
     for (size_t i = 0; i < n; i++) {
       size_t k = (size_t)t + i * T;
       smp[i] = p->smp[k];
-      if (b == 0) {
+      if (b == p->first_body) {
         memcpy(y0 + 6 * i, p->y0 + 6 * k, 6 * sizeof(double));
         continue;
       }
@@ -252,8 +258,8 @@ static void *worker(void *arg)
       smp[i].dmass_kg = 0.0;
     }
     traj_levels_t lv = { L, p->h, lt, le, ln };
-    j->rc = traj_integrate(it, s, b, s->body[b].t_first_s, n, y0, smp, res,
-                           j->levels ? &lv : NULL, &j->err);
+    double t0 = b == p->first_body ? p->first_t0_s : s->body[b].t_first_s;
+    j->rc = traj_integrate(it, s, b, t0, n, y0, smp, res, j->levels ? &lv : NULL, &j->err);
     add_stats(&j->stats, traj_integrator_stats(it));
     add_stats(&j->body_stats[b], traj_integrator_stats(it));
     if (j->rc != FP_OK)
@@ -443,6 +449,16 @@ static void level_stats(pipe_t *p, struct level_scratch *ls, int b, size_t ns, s
     for (size_t i = 0; i < k; i++)
       rmax = fmax(rmax, sqrt((ls->px[i] - e[0]) * (ls->px[i] - e[0]) + (ls->py[i] - e[1]) * (ls->py[i] - e[1])));
   }
+  if (k == 0 && p->unc_run.track && p->h[j] > p->track_h0_m) {
+    /* Above the tracked body: it has passed this level, at the latest when
+     * it was tracked below it. */
+    lv->radius_m = lv->mec_radius_m = lv->coverage_radius_m = 0.0;
+    lv->mec_east_m = lv->mec_north_m = (double)NAN;
+    lv->safe_time_s = p->first_t0_s;
+    lv->earliest_time_s = (double)NAN;
+    lv->fraction = 0.0;
+    return;
+  }
   if (k == 0) {
     lv->radius_m = lv->safe_time_s = lv->earliest_time_s = NAN;
     lv->mec_radius_m = lv->mec_east_m = lv->mec_north_m = lv->coverage_radius_m = NAN;
@@ -478,6 +494,8 @@ static void *stats_worker(void *arg)
   for (size_t q = (size_t)j->thread; q < total; q += (size_t)j->nthreads) {
     int b = (int)(q / L);
     size_t lvl = q % L;
+    if (!p->run[b])
+      continue;
     level_stats(p, &p->ls[j->thread], b, j->ns, j->ntot, j->reps, j->cover_p,
                 &p->result.body[b].level[lvl], lvl);
   }
@@ -514,8 +532,8 @@ static double now_ms(void)
 /* Fill y0/smp[k] from deviations dev[k], and log-weights. */
 static void prepare(pipe_t *p, size_t k, const double dev[MF_COUNT])
 {
-  unc_apply(&p->unc, p->s, dev, p->y0 + 6 * k, &p->smp[k]);
-  p->logw[k] = unc_log_density(&p->unc, dev);
+  unc_apply(&p->unc_run, p->s, dev, p->y0 + 6 * k, &p->smp[k]);
+  p->logw[k] = unc_log_density(&p->unc_run, dev);
 }
 
 fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_t **out,
@@ -534,15 +552,37 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
                    rq->coverage_probability);
   p->stats = (traj_stats_t){ 0, 0 };
   memset(p->body_stats, 0, sizeof p->body_stats);
-  p->n_bodies_run = rq->n_bodies > 0 && rq->n_bodies < s->n_bodies ? rq->n_bodies
-                                                                     : s->n_bodies;
-  int nbod = p->n_bodies_run;
+  /* Which bodies, from where. */
+  int nbod = s->n_bodies;
+  p->unc_run = p->unc;
+  p->first_body = 0;
+  p->first_t0_s = 0.0;
+  if (rq->track_body >= 0) {
+    if (rq->track_body >= s->n_bodies || !isfinite(rq->track_t_s) ||
+        rq->track_t_s < s->body[rq->track_body].t_first_s ||
+        !(rq->track_pos_3sigma_m >= 0.0) || !(rq->track_vel_3sigma_mps >= 0.0))
+      return fp_fail(err, FP_ERR_ARG, "pipeline: bad track request (body %d at %g s)",
+                     rq->track_body, rq->track_t_s);
+    p->first_body = rq->track_body;
+    p->first_t0_s = rq->track_t_s;
+    p->track_h0_m = traj_height_agl(s, rq->track_y);
+    unc_set_track(&p->unc_run, rq->track_y, rq->track_pos_3sigma_m, rq->track_vel_3sigma_mps);
+  }
+  for (int b = 0; b < nbod; b++) {
+    bool limit = rq->n_bodies > 0 && b >= rq->n_bodies;
+    if (rq->track_body < 0)
+      p->run[b] = !limit;
+    else if (rq->track_body == 0)
+      p->run[b] = !limit && (b == 0 || s->body[b].t_first_s >= rq->track_t_s);
+    else
+      p->run[b] = b == rq->track_body;
+  }
   /* Sampled set: rqmc uses `reps` equal replicates of Halton points, each
    * with its own random scrambling. */
   size_t ns = (size_t)(rq->samples - n_od);
   size_t per_rep = ns / (size_t)reps;
   ns = per_rep * (size_t)reps;
-  int dim = p->unc.dim;
+  int dim = p->unc_run.dim;
   if (dim > 0) {
     samp_t *sm = samp_create(rq->sampler, (unsigned)dim, rq->seed, err);
     if (!sm)
@@ -555,7 +595,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
   }
   for (size_t i = 0; i < ns; i++) {
     double dev[MF_COUNT];
-    unc_from_unit(&p->unc, p->x + i * (size_t)dim, dev);
+    unc_from_unit(&p->unc_run, p->x + i * (size_t)dim, dev);
     prepare(p, i, dev);
   }
   double lmax = -INFINITY;
@@ -564,7 +604,8 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
   for (size_t i = 0; i < ns; i++)
     p->weight[i] = exp(p->logw[i] - lmax);
   for (int b = 0; b < nbod; b++)
-    memcpy(p->st[b].weight, p->weight, ns * sizeof(double));
+    if (p->run[b])
+      memcpy(p->st[b].weight, p->weight, ns * sizeof(double));
   /* Step 2's 12 runs of L12(2^11) need no expectation to be integrated:
    * they ride in the same batch, stored after the sampled set. */
   int a[OD_RUNS][OD_COLS];
@@ -573,7 +614,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
   if (rq->orthogonal_design) {
     for (int r = 0; r < OD_RUNS; r++) {
       double dev[MF_COUNT];
-      unc_from_levels(&p->unc, a[r], dev);
+      unc_from_levels(&p->unc_run, a[r], dev);
       prepare(p, ns + (size_t)r, dev);
     }
     n_batch += OD_RUNS;
@@ -587,9 +628,13 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
   res->n_bodies = nbod;
   res->sampler = rq->sampler;
   res->replicates = reps;
+  res->track_body = rq->track_body;
   for (int b = 0; b < nbod; b++) {
     pipe_body_t *pb = &res->body[b];
     snprintf(pb->name, sizeof pb->name, "%s", s->body[b].name);
+    pb->computed = p->run[b];
+    if (!p->run[b])
+      continue;
     double e[3], se[3], w;
     expectation(p, &p->st[b], ns, reps, SIZE_MAX, e, se, &w);
     pb->exp_land_east_m = e[0];
@@ -606,6 +651,12 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     double scheme_dev[2 * TRAJ_MAX_BODIES][MF_COUNT];
     for (int b = 0; b < nbod; b++) {
       pipe_body_t *pb = &res->body[b];
+      if (!p->run[b]) {
+        /* keep the schemes' slots aligned: reuse the nominal point */
+        memset(scheme_dev[2 * b], 0, sizeof scheme_dev[2 * b]);
+        memset(scheme_dev[2 * b + 1], 0, sizeof scheme_dev[2 * b + 1]);
+        continue;
+      }
       const body_store_t *st = &p->st[b];
       double dist[OD_RUNS], tl[OD_RUNS], mean[OD_COLS][2];
       for (int r = 0; r < OD_RUNS; r++) {
@@ -619,8 +670,8 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
       od_range_analysis((const int(*)[OD_COLS])a, tl, mean, pb->od_range_time_s,
                         pb->od_latest_levels);
       pb->od_done = true;
-      unc_from_levels(&p->unc, pb->od_max_dev_levels, scheme_dev[2 * b]);
-      unc_from_levels(&p->unc, pb->od_latest_levels, scheme_dev[2 * b + 1]);
+      unc_from_levels(&p->unc_run, pb->od_max_dev_levels, scheme_dev[2 * b]);
+      unc_from_levels(&p->unc_run, pb->od_latest_levels, scheme_dev[2 * b + 1]);
     }
     size_t nsch = 2 * (size_t)nbod;
     for (size_t k = 0; k < nsch; k++)
@@ -635,6 +686,8 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     size_t L = p->n_levels;
     for (int b = 0; b < nbod; b++) {
       body_store_t *st = &p->st[b];
+      if (!p->run[b])
+        continue;
       for (size_t k = 0; k < 2; k++) {
         size_t from = ns + 2 * (size_t)b + k, to = ns + k;
         st->weight[to] = exp(p->logw[from] - lmax);
@@ -648,7 +701,8 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     }
     ntot = ns + 2;
     for (int b = 0; b < nbod; b++)
-      res->body[b].od_scheme_distance_m =
+      if (p->run[b])
+        res->body[b].od_scheme_distance_m =
           hypot(p->st[b].land_e[ns] - res->body[b].exp_land_east_m,
                 p->st[b].land_n[ns] - res->body[b].exp_land_north_m);
   }
@@ -658,6 +712,8 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
   size_t L = p->n_levels;
   for (int b = 0; b < nbod; b++) {
     pipe_body_t *pb = &res->body[b];
+    if (!p->run[b])
+      continue;
     pb->n_levels = L;
     pb->level = p->levels + (size_t)b * L;
     double latest = -INFINITY;

@@ -7,8 +7,29 @@
 const char *const unc_factor_names[MF_COUNT] = { "r", "theta", "phi", "V", "gamma", "psi",
                                                  "m", "C_d", "rho", "psi_w", "V_w" };
 
+static void set_dims(unc_model_t *u)
+{
+  u->dim = 0;
+  for (int f = 0; f < MF_COUNT; f++)
+    if (u->three_sigma[f] > 0.0)
+      u->factor[u->dim++] = f;
+}
+
+void unc_set_track(unc_model_t *u, const double track_y[6], double pos_3s_m, double vel_3s_mps)
+{
+  u->track = true;
+  for (int k = 0; k < 6; k++)
+    u->track_y[k] = track_y[k];
+  u->three_sigma[MF_LONGITUDE] = u->three_sigma[MF_LATITUDE] = u->three_sigma[MF_ALTITUDE] =
+      pos_3s_m;
+  u->three_sigma[MF_SPEED] = u->three_sigma[MF_FLIGHT_PATH] = u->three_sigma[MF_AZIMUTH] =
+      vel_3s_mps;
+  set_dims(u);
+}
+
 void unc_init(unc_model_t *u, const mission_t *m)
 {
+  u->track = false;
   u->dim = 0;
   for (int f = 0; f < MF_COUNT; f++) {
     u->three_sigma[f] = m->three_sigma[f];
@@ -59,6 +80,12 @@ double unc_log_density(const unc_model_t *u, const double dev[MF_COUNT])
 void unc_apply(const unc_model_t *u, const traj_scenario_t *s, const double dev[MF_COUNT],
                double y0[6], traj_sample_t *smp)
 {
+  if (u->track) {
+    static const int slot[6] = { MF_LONGITUDE, MF_LATITUDE, MF_ALTITUDE,
+                                 MF_SPEED,     MF_FLIGHT_PATH, MF_AZIMUTH };
+    for (int k = 0; k < 6; k++)
+      y0[k] = u->track_y[k] + dev[slot[k]];
+  } else
   traj_state_from_geodetic(s, u->dep_lat_deg + dev[MF_LATITUDE],
                            u->dep_lon_deg + dev[MF_LONGITUDE], u->dep_alt_m + dev[MF_ALTITUDE],
                            u->dep_speed_mps + dev[MF_SPEED],

@@ -43,6 +43,15 @@ typedef struct traj_levels {
   double *t_s, *east_m, *north_m;
 } traj_levels_t;
 
+/* States at given times, for every sample: y has n_samples * n * 6
+ * entries (sample i, time k at [(i * n + k) * 6]); times ascending; a time
+ * before the start or after the landing gets NAN. */
+typedef struct traj_times {
+  size_t n;
+  const double *t_s;
+  double *y;
+} traj_times_t;
+
 typedef struct traj_stats {
   long steps;
   long rhs_evals;           /* sample right-hand sides evaluated */
@@ -75,6 +84,14 @@ fp_status_t traj_integrate(traj_integrator_t *it, const traj_scenario_t *s, int 
 fp_status_t traj_integrator_eval_rhs(traj_integrator_t *it, const traj_scenario_t *s, int body,
                                      double t, size_t n, const double *y,
                                      const traj_sample_t *samples, double *dy, fp_error_t *err);
+
+/* traj_integrate() that also reports each sample's state at the times in
+ * `times` (may be NULL), from the same Hermite interpolant. */
+fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, int body,
+                              double t0_s, size_t n, const double *y0,
+                              const traj_sample_t *samples, traj_result_t *res,
+                              const traj_levels_t *levels, const traj_times_t *times,
+                              fp_error_t *err);
 
 /* Work counters of the last traj_integrate() call. */
 traj_stats_t traj_integrator_stats(const traj_integrator_t *it);

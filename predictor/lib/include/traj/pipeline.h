@@ -36,6 +36,7 @@ typedef struct pipe_level {
 
 typedef struct pipe_body {
   char name[MISSION_NAME_LEN];
+  bool computed;                     /* false: not part of this computation */
   double exp_land_time_s, exp_land_east_m, exp_land_north_m; /* eq. (16) */
   double exp_land_east_se_m, exp_land_north_se_m, exp_land_time_se_s;
   double latest_landing_time_s;
@@ -51,6 +52,7 @@ typedef struct pipe_body {
 
 typedef struct pipe_result {
   int samples;                       /* N, including the two OD schemes */
+  int track_body;                    /* as requested */
   mission_sampler_t sampler;
   int replicates;                    /* rqmc replicates, else 1 */
   double compute_ms;
@@ -66,6 +68,22 @@ typedef struct pipe_request {
   bool orthogonal_design;            /* false: all N from the sampler (studies) */
   double coverage_probability;
   int n_bodies;                      /* integrate bodies [0, n_bodies); 0: all */
+  /*
+   * Re-prediction from a tracked state (track_body >= 0): that body starts
+   * at track_t_s (seconds after deployment) from track_y (ENU state in the
+   * scenario's frame), and the six initial-state factors become offsets of
+   * that state, normal with the given 3-sigma: east, north, up position in
+   * the slots of longitude, latitude and altitude; east, north, up velocity
+   * in those of speed, flight path and azimuth.  The model factors keep
+   * their spread.  A tracked capsule carries the parts not yet separated;
+   * parts already separated, and the capsule when a part is tracked, are
+   * not computed.  Levels above every trajectory's start are marked passed:
+   * no trajectory, radius 0, safe time = track_t_s.
+   */
+  int track_body;                    /* -1: from the deployment state */
+  double track_t_s;
+  double track_y[6];
+  double track_pos_3sigma_m, track_vel_3sigma_mps;
 } pipe_request_t;
 
 /* Per-sample data of one body after pipe_compute(), for studies and tests.

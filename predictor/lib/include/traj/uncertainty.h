@@ -8,6 +8,8 @@
 #ifndef TRAJ_UNCERTAINTY_H
 #define TRAJ_UNCERTAINTY_H
 
+#include <stdbool.h>
+
 #include "fp/mission.h"
 #include "traj/model.h"
 
@@ -20,6 +22,8 @@ typedef struct unc_model {
   int factor[MF_COUNT];        /* dimension k -> factor */
   double three_sigma[MF_COUNT];
   double dep_lat_deg, dep_lon_deg, dep_alt_m, dep_speed_mps, dep_fpa_deg, dep_az_deg;
+  bool track;                  /* initial state = track_y + ENU offsets */
+  double track_y[6];
 } unc_model_t;
 
 void unc_init(unc_model_t *u, const mission_t *m);
@@ -35,6 +39,12 @@ void unc_from_levels(const unc_model_t *u, const int level[MF_COUNT], double dev
 /* log f_0: the joint density of the truncated normals at `dev`
  * (normalised on the box; -INFINITY outside it). */
 double unc_log_density(const unc_model_t *u, const double dev[MF_COUNT]);
+
+/* Re-prediction from a tracked state: the six initial-state factors become
+ * ENU offsets (position 3-sigma pos_3s_m on e, n, u in the slots of
+ * longitude, latitude, altitude; velocity vel_3s_mps on ve, vn, vu in those
+ * of speed, flight path, azimuth), and unc_apply() adds them to track_y. */
+void unc_set_track(unc_model_t *u, const double track_y[6], double pos_3s_m, double vel_3s_mps);
 
 /* Initial state and model perturbation of a sample with deviations `dev`. */
 void unc_apply(const unc_model_t *u, const traj_scenario_t *s, const double dev[MF_COUNT],

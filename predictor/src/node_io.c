@@ -131,3 +131,59 @@ fp_status_t pio_deployment_from_msg(const fp_DeploymentEvent *msg, mission_t *m,
   *m = tmp;
   return FP_OK;
 }
+
+fp_status_t pio_track_from_msg(const fp_BodyTrack *msg, const traj_scenario_t *s,
+                               const mission_t *m, double t_origin_utc_s, pio_track_t *out,
+                               const char **reason, fp_error_t *err)
+{
+  char src[96];
+  snprintf(src, sizeof src, "BodyTrack body %.32s seq %u", msg->body, msg->seq);
+  int b = traj_scenario_find_body(s, msg->body);
+  if (b < 0) {
+    *reason = "track_unknown_body";
+    return fp_fail(err, FP_ERR_ARG, "%s: no body of that name in the mission", src);
+  }
+  fp_status_t rc;
+  *reason = "track_invalid";
+  if ((rc = check(msg->t_utc_s, 0.0, 1e10, "t_utc_s", "s", src, err)) ||
+      (rc = check(msg->latitude_deg, -89.0, 89.0, "latitude_deg", "deg", src, err)) ||
+      (rc = check(msg->longitude_deg, -180.0, 180.0, "longitude_deg", "deg", src, err)) ||
+      (rc = check(msg->altitude_m, m->site.altitude_m - 200.0, 40000.0, "altitude_m", "m", src,
+                  err)) ||
+      (rc = check(msg->vel_east_mps, -400.0, 400.0, "vel_east_mps", "m/s", src, err)) ||
+      (rc = check(msg->vel_north_mps, -400.0, 400.0, "vel_north_mps", "m/s", src, err)) ||
+      (rc = check(msg->vel_up_mps, -400.0, 400.0, "vel_up_mps", "m/s", src, err)) ||
+      (rc = check(msg->pos_sigma_m, 0.01, 10000.0, "pos_sigma_m", "m", src, err)) ||
+      (rc = check(msg->vel_sigma_mps, 0.001, 100.0, "vel_sigma_mps", "m/s", src, err)))
+    return rc;
+  if (isnan(t_origin_utc_s)) {
+    *reason = "track_no_deployment";
+    return fp_fail(err, FP_ERR_ARG, "%s: no DeploymentEvent yet to place it in time", src);
+  }
+  double t_rel = msg->t_utc_s - t_origin_utc_s;
+  if (t_rel < s->body[b].t_first_s || t_rel > s->max_descent_s) {
+    *reason = "track_time";
+    return fp_fail(err, FP_ERR_RANGE, "%s: %.3f s after deployment is outside [%g, %g] s "
+                   "(%s falls on its own from %g s)", src, t_rel, s->body[b].t_first_s,
+                   s->max_descent_s, msg->body, s->body[b].t_first_s);
+  }
+  pio_track_t t;
+  t.body = b;
+  t.t_rel_s = t_rel;
+  t.t_utc_s = msg->t_utc_s;
+  t.seq = msg->seq;
+  t.pos_3sigma_m = 3.0 * msg->pos_sigma_m;
+  t.vel_3sigma_mps = 3.0 * msg->vel_sigma_mps;
+  traj_state_from_track(s, msg->latitude_deg, msg->longitude_deg, msg->altitude_m,
+                        msg->vel_east_mps, msg->vel_north_mps, msg->vel_up_mps, t.y);
+  double h = traj_height_agl(s, t.y);
+  double d = hypot(t.y[0], t.y[1]);
+  if (!(h > 0.0) || d > 300e3) {
+    *reason = "track_invalid";
+    return fp_fail(err, FP_ERR_RANGE, "%s: %.0f m above the site and %.0f km from the "
+                   "deployment point (expected above the site, within 300 km)", src, h,
+                   d / 1e3);
+  }
+  *out = t;
+  return FP_OK;
+}

@@ -34,4 +34,19 @@ fp_status_t pio_wind_from_msg(const fp_WindSounding *msg, wind_profile_t *w, fp_
 fp_status_t pio_deployment_from_msg(const fp_DeploymentEvent *msg, mission_t *m,
                                     fp_error_t *err);
 
+/* A validated track: which body, when (after deployment), the ENU state. */
+typedef struct pio_track {
+  int body;
+  double t_rel_s, t_utc_s;
+  double y[6];
+  double pos_3sigma_m, vel_3sigma_mps;
+  uint32_t seq;
+} pio_track_t;
+
+/* Validate a BodyTrack against the scenario and the deployment time origin
+ * and convert it.  *reason receives a short reject reason on error. */
+fp_status_t pio_track_from_msg(const fp_BodyTrack *msg, const traj_scenario_t *s,
+                               const mission_t *m, double t_origin_utc_s, pio_track_t *out,
+                               const char **reason, fp_error_t *err);
+
 #endif

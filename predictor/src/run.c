@@ -1,7 +1,9 @@
 /*
  * `predictor run`: the predictor as a DDS process.  It publishes the
  * pipelines of the mission's plan at start, then recomputes whenever a
- * valid DeploymentEvent or WindSounding arrives.  Inputs are drained before
+ * valid DeploymentEvent, WindSounding or BodyTrack arrives: a track
+ * re-predicts its body (and, for the capsule, the parts not yet separated)
+ * from the measured state with the measured uncertainty.  Inputs are drained before
  * each computation, so a burst costs one computation and the newest inputs
  * win; bad samples are rejected, counted by reason on NodeStatus and change
  * nothing.  A failed computation republishes the last good levels marked
@@ -40,6 +42,9 @@ typedef struct run_state {
   /* newest accepted input times per kind, to reject stale or reordered ones */
   double dep_t, wind_t;
   uint32_t dep_seq_seen, wind_seq_seen;
+  /* newest accepted track per body, and whether it awaits a computation */
+  bool has_track[TRAJ_MAX_BODIES], track_new[TRAJ_MAX_BODIES];
+  pio_track_t track[TRAJ_MAX_BODIES];
 } run_state_t;
 
 static const char *usage_text =
@@ -75,34 +80,125 @@ static void publish_status(run_state_t *st, dds_entity_t wr_status)
   dds_write(wr_status, &msg);
 }
 
-static void compute_and_publish(run_state_t *st, dds_entity_t wr_pipe)
+/* Mark every published pipeline failed and republish (the levels are the
+ * last good ones). */
+static void publish_failed(run_state_t *st, dds_entity_t wr_pipe, const char *what,
+                           const fp_error_t *err)
 {
-  fp_error_t err;
+  st->failed = true;
+  snprintf(st->detail, sizeof st->detail, "%s failed: %s", what, err->msg);
+  fprintf(stderr, NODE ": %s\n", st->detail);
+  for (int b = 0; b < st->n_good; b++) {
+    st->good[b].seq = ++st->seq;
+    st->good[b].status = fp_PIPELINE_FAILED;
+    fpn_strcpy(st->good[b].status_text, sizeof st->good[b].status_text, st->detail);
+  }
+  write_pipelines(st, wr_pipe);
+}
+
+/* One computation (the plan when track_body < 0); its bodies replace their
+ * entries in st->good.  Returns false on failure (err filled). */
+static bool compute(run_state_t *st, int track_body, fp_error_t *err)
+{
   pipe_request_t rq = pipe_request_from_mission(&st->m);
+  if (track_body >= 0) {
+    const pio_track_t *t = &st->track[track_body];
+    rq.track_body = track_body;
+    rq.track_t_s = t->t_rel_s;
+    memcpy(rq.track_y, t->y, sizeof rq.track_y);
+    rq.track_pos_3sigma_m = t->pos_3sigma_m;
+    rq.track_vel_3sigma_mps = t->vel_3sigma_mps;
+  }
   const pipe_result_t *r = NULL;
   st->meta.computed_utc_s = fpn_now_utc();
-  if (pipe_compute(st->p, &rq, &r, &err) != FP_OK) {
-    st->failed = true;
-    snprintf(st->detail, sizeof st->detail, "computation failed: %s", err.msg);
-    fprintf(stderr, NODE ": %s\n", st->detail);
-    for (int b = 0; b < st->n_good; b++) {
-      st->good[b].seq = ++st->seq;
-      st->good[b].status = fp_PIPELINE_FAILED;
-      fpn_strcpy(st->good[b].status_text, sizeof st->good[b].status_text, st->detail);
+  if (pipe_compute(st->p, &rq, &r, err) != FP_OK)
+    return false;
+  st->last_compute_ms = r->compute_ms;
+  const char *text = isnan(st->meta.t_origin_utc_s) ? "plan: no deployment event yet"
+                     : track_body >= 0              ? "live: from tracking"
+                                                    : "live: from the deployment event";
+  for (int b = 0; b < r->n_bodies; b++) {
+    if (!r->body[b].computed)
+      continue;
+    pio_meta_t meta = st->meta;
+    if (track_body >= 0) {
+      meta.track_seq = st->track[track_body].seq;
+      meta.track_t_utc_s = st->track[track_body].t_utc_s;
+      meta.valid_from_utc_s = fmax(meta.valid_from_utc_s, meta.track_t_utc_s);
     }
-    write_pipelines(st, wr_pipe);
-    return;
+    pio_pipeline_to_msg(r, b, &st->m, &meta, ++st->seq, fp_PIPELINE_OK, text, &st->good[b],
+                        st->good_levels[b]);
+  }
+  if (st->n_good < r->n_bodies)
+    st->n_good = r->n_bodies;
+  return true;
+}
+
+/* Recompute what the new inputs call for and publish every pipeline:
+ * the plan when the model changed, then each body with a new track (the
+ * capsule's first: it also carries the parts not yet separated). */
+static void compute_and_publish(run_state_t *st, dds_entity_t wr_pipe, bool model_changed)
+{
+  fp_error_t err;
+  if (model_changed) {
+    if (!compute(st, -1, &err)) {
+      publish_failed(st, wr_pipe, "computation", &err);
+      return;
+    }
+    for (int b = 0; b < st->s.n_bodies; b++)
+      st->track_new[b] = st->has_track[b];
+  }
+  for (int b = 0; b < st->s.n_bodies; b++) {
+    if (!st->track_new[b])
+      continue;
+    st->track_new[b] = false;
+    if (!compute(st, b, &err)) {
+      publish_failed(st, wr_pipe, "re-prediction from tracking", &err);
+      return;
+    }
   }
   st->failed = false;
-  st->last_compute_ms = r->compute_ms;
-  const char *text = isnan(st->meta.t_origin_utc_s) ? "plan: no deployment event yet" : "live";
-  st->n_good = r->n_bodies;
-  for (int b = 0; b < r->n_bodies; b++)
-    pio_pipeline_to_msg(r, b, &st->m, &st->meta, ++st->seq, fp_PIPELINE_OK, text, &st->good[b],
-                        st->good_levels[b]);
-  snprintf(st->detail, sizeof st->detail, "pipelines up to seq %llu computed in %.1f ms",
-           (unsigned long long)st->seq, r->compute_ms);
+  snprintf(st->detail, sizeof st->detail, "pipelines up to seq %llu, last computed in %.1f ms",
+           (unsigned long long)st->seq, st->last_compute_ms);
   write_pipelines(st, wr_pipe);
+}
+
+/* Drain the BodyTrack reader; true when a body has a new valid track. */
+static bool take_tracks(run_state_t *st, dds_entity_t rd)
+{
+  void *ptrs[MAX_TAKE] = { NULL };
+  dds_sample_info_t info[MAX_TAKE];
+  bool changed = false;
+  for (;;) {
+    int n = dds_take(rd, ptrs, info, MAX_TAKE, MAX_TAKE);
+    if (n <= 0)
+      break;
+    for (int i = 0; i < n; i++) {
+      if (!info[i].valid_data)
+        continue;
+      const fp_BodyTrack *tr = ptrs[i];
+      fp_error_t err;
+      const char *reason = "track_invalid";
+      pio_track_t t;
+      if (pio_track_from_msg(tr, &st->s, &st->m, st->meta.t_origin_utc_s, &t, &reason,
+                             &err) != FP_OK) {
+        fpn_reject(&st->counters, NODE, reason, "%s", err.msg);
+        continue;
+      }
+      if (st->has_track[t.body] && t.t_utc_s <= st->track[t.body].t_utc_s) {
+        fpn_reject(&st->counters, NODE, "track_stale",
+                   "BodyTrack body %s seq %u at %.3f s is not newer than %.3f s", tr->body,
+                   tr->seq, tr->t_utc_s, st->track[t.body].t_utc_s);
+        continue;
+      }
+      fpn_accept(&st->counters);
+      st->track[t.body] = t;
+      st->has_track[t.body] = st->track_new[t.body] = true;
+      changed = true;
+    }
+    dds_return_loan(rd, ptrs, n);
+  }
+  return changed;
 }
 
 /* Drain the DeploymentEvent reader; true when a new valid event applies. */
@@ -142,6 +238,9 @@ static bool take_deployments(run_state_t *st, dds_entity_t rd)
       st->dep_seq_seen = e->seq ? e->seq : 1;
       st->meta.t_origin_utc_s = e->t_utc_s;
       st->meta.deployment_seq = e->seq;
+      /* a new timeline: earlier tracks belong to the old one */
+      memset(st->has_track, 0, sizeof st->has_track);
+      memset(st->track_new, 0, sizeof st->track_new);
       st->meta.valid_from_utc_s = fmax(st->meta.valid_from_utc_s, e->t_utc_s);
       changed = true;
     }
@@ -253,19 +352,23 @@ int cmd_run(int argc, char **argv)
     return 1;
   }
   dds_qos_t *q_state = fpn_qos(FPN_QOS_STATE, 0), *q_pipe = fpn_qos(FPN_QOS_PIPELINE, lease);
+  dds_qos_t *q_stream = fpn_qos(FPN_QOS_STREAM, 0);
   dds_qset_writer_data_lifecycle(q_pipe, false); /* a dead writer: NO_WRITERS, not disposed */
   dds_entity_t t_dep = dds_create_topic(pp, &fp_DeploymentEvent_desc, FPN_TOPIC_DEPLOYMENT, NULL, NULL);
   dds_entity_t t_wind = dds_create_topic(pp, &fp_WindSounding_desc, FPN_TOPIC_WIND, NULL, NULL);
+  dds_entity_t t_track = dds_create_topic(pp, &fp_BodyTrack_desc, FPN_TOPIC_TRACK, NULL, NULL);
   dds_entity_t t_pipe = dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL, NULL);
   dds_entity_t t_stat = dds_create_topic(pp, &fp_NodeStatus_desc, FPN_TOPIC_STATUS, NULL, NULL);
   dds_entity_t rd_dep = dds_create_reader(pp, t_dep, q_state, NULL);
   dds_entity_t rd_wind = dds_create_reader(pp, t_wind, q_state, NULL);
+  dds_entity_t rd_track = dds_create_reader(pp, t_track, q_stream, NULL);
   dds_entity_t wr_pipe = dds_create_writer(pp, t_pipe, q_pipe, NULL);
   dds_entity_t wr_stat = dds_create_writer(pp, t_stat, q_state, NULL);
   dds_delete_qos(q_state);
   dds_delete_qos(q_pipe);
-  if (t_dep < 0 || t_wind < 0 || t_pipe < 0 || t_stat < 0 || rd_dep < 0 || rd_wind < 0 ||
-      wr_pipe < 0 || wr_stat < 0) {
+  dds_delete_qos(q_stream);
+  if (t_dep < 0 || t_wind < 0 || t_track < 0 || t_pipe < 0 || t_stat < 0 || rd_dep < 0 ||
+      rd_wind < 0 || rd_track < 0 || wr_pipe < 0 || wr_stat < 0) {
     fprintf(stderr, "predictor: creating topics, readers or writers failed\n");
     dds_delete(pp);
     return 1;
@@ -275,27 +378,30 @@ int cmd_run(int argc, char **argv)
   dds_entity_t rc_wind = dds_create_readcondition(rd_wind, DDS_ANY_STATE);
   dds_waitset_attach(ws, rc_dep, rd_dep);
   dds_waitset_attach(ws, rc_wind, rd_wind);
+  dds_entity_t rc_track = dds_create_readcondition(rd_track, DDS_ANY_STATE);
+  dds_waitset_attach(ws, rc_track, rd_track);
 
   printf(NODE ": domain %ld, mission %s; publishing the plan\n", domain, st.m.source);
   fflush(stdout);
-  compute_and_publish(&st, wr_pipe);
+  compute_and_publish(&st, wr_pipe, true);
   publish_status(&st, wr_stat);
   double next_status = fpn_now_utc() + period;
   while (!fpn_stop_requested()) {
-    dds_attach_t trig[2];
-    dds_waitset_wait(ws, trig, 2, DDS_MSECS(100));
+    dds_attach_t trig[3];
+    dds_waitset_wait(ws, trig, 3, DDS_MSECS(100));
     bool dep = take_deployments(&st, rd_dep);
     bool wind = take_winds(&st, rd_wind);
-    if (dep || wind) {
-      if (build(&st, &err)) {
-        st.failed = true;
-        snprintf(st.detail, sizeof st.detail, "rebuilding the model failed: %s", err.msg);
-        fprintf(stderr, NODE ": %s\n", st.detail);
-      } else {
-        compute_and_publish(&st, wr_pipe);
-      }
-      publish_status(&st, wr_stat);
+    bool model_ok = true;
+    if ((dep || wind) && build(&st, &err)) {
+      publish_failed(&st, wr_pipe, "rebuilding the model", &err);
+      model_ok = false;
     }
+    /* tracks after the rebuild: they are placed in the new frame and time */
+    bool track = model_ok && take_tracks(&st, rd_track);
+    if (model_ok && (dep || wind || track))
+      compute_and_publish(&st, wr_pipe, dep || wind);
+    if (dep || wind || track)
+      publish_status(&st, wr_stat);
     double now = fpn_now_utc();
     if (now >= next_status) {
       publish_status(&st, wr_stat);

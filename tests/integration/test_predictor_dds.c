@@ -24,7 +24,7 @@
 extern char **environ;
 
 static pid_t child = -1;
-static dds_entity_t pp, rd_pipe, rd_stat, wr_wind, wr_dep;
+static dds_entity_t pp, rd_pipe, rd_stat, wr_wind, wr_dep, wr_track;
 
 /* Loopback only, and a domain of our own per test case. */
 static void use_loopback(void)
@@ -57,6 +57,10 @@ static void start(int domain)
   dds_entity_t ts = dds_create_topic(pp, &fp_NodeStatus_desc, FPN_TOPIC_STATUS, NULL, NULL);
   dds_entity_t tw = dds_create_topic(pp, &fp_WindSounding_desc, FPN_TOPIC_WIND, NULL, NULL);
   dds_entity_t td = dds_create_topic(pp, &fp_DeploymentEvent_desc, FPN_TOPIC_DEPLOYMENT, NULL, NULL);
+  dds_entity_t tt = dds_create_topic(pp, &fp_BodyTrack_desc, FPN_TOPIC_TRACK, NULL, NULL);
+  dds_qos_t *qs = fpn_qos(FPN_QOS_STREAM, 0);
+  wr_track = dds_create_writer(pp, tt, qs, NULL);
+  dds_delete_qos(qs);
   rd_pipe = dds_create_reader(pp, tp, q, NULL);
   rd_stat = dds_create_reader(pp, ts, q, NULL);
   wr_wind = dds_create_writer(pp, tw, q, NULL);
@@ -95,6 +99,7 @@ typedef struct seen {
   fp_PipelineStatus status[3];
   uint32_t n_levels[3];
   double ground_radius[3];
+  uint32_t track_seq[3];
 } seen_t;
 
 static void poll_pipelines(seen_t *s)
@@ -122,6 +127,7 @@ static void poll_pipelines(seen_t *s)
     s->status[k] = p->status;
     s->n_levels[k] = p->levels._length;
     s->ground_radius[k] = p->levels._length ? p->levels._buffer[0].radius_m : (double)NAN;
+    s->track_seq[k] = p->track_seq;
   }
   if (n > 0)
     dds_return_loan(rd_pipe, ptrs, n);
@@ -158,6 +164,14 @@ static bool deployment_applied(const seen_t *s)
     if (s->dep_seq[k] != 3)
       return false;
   return s->n == 3;
+}
+
+static bool capsule_tracked(const seen_t *s)
+{
+  for (int k = 0; k < s->n; k++)
+    if (strcmp(s->body[k], "capsule") == 0)
+      return s->track_seq[k] == 11;
+  return false;
 }
 
 static void sounding(fp_WindSounding *w, fp_WindLevel *lv, uint32_t seq, double t, double shift)
@@ -245,6 +259,36 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
   while (mono() - t0 < 5.0 && rejected("deployment_invalid") < 1)
     dds_sleepfor(DDS_MSECS(50));
   CHECK(rejected("deployment_invalid") >= 1);
+  /* A capsule track 250 s after deployment, 3.5 km above the site: the
+   * capsule's pipeline is re-predicted from it and narrows. */
+  double plan_radius = s.ground_radius[0];
+  int cap = 0;
+  for (int k = 0; k < 3; k++)
+    if (strcmp(s.body[k], "capsule") == 0)
+      cap = k;
+  plan_radius = s.ground_radius[cap];
+  fp_BodyTrack tr = { "capsule", 11, now + 2.0 + 250.0, 42.035, 111.50, 1260.0 + 3500.0,
+                      20.0, 0.5, -14.0, 50.0, 0.5, "test" };
+  CHECK(dds_write(wr_track, &tr) == 0);
+  CHECK(wait_for(&s, capsule_tracked, 10.0));
+  printf("capsule ground radius: plan %.0f m, tracked %.0f m\n", plan_radius,
+         s.ground_radius[cap]);
+  CHECK(s.ground_radius[cap] < 0.6 * plan_radius);
+  /* Bad tracks are rejected and counted. */
+  fp_BodyTrack bad_tr = tr;
+  bad_tr.seq = 12;
+  bad_tr.t_utc_s += 1.0;
+  bad_tr.vel_up_mps = NAN;
+  CHECK(dds_write(wr_track, &bad_tr) == 0);
+  fp_BodyTrack odd = tr;
+  snprintf(odd.body, sizeof odd.body, "parachute");
+  odd.seq = 13;
+  CHECK(dds_write(wr_track, &odd) == 0);
+  t0 = mono();
+  while (mono() - t0 < 5.0 && (rejected("track_invalid") < 1 || rejected("track_unknown_body") < 1))
+    dds_sleepfor(DDS_MSECS(50));
+  CHECK(rejected("track_invalid") >= 1);
+  CHECK(rejected("track_unknown_body") >= 1);
   int status = stop(SIGTERM);
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 }

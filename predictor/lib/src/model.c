@@ -210,6 +210,24 @@ void traj_state_from_geodetic(const traj_scenario_t *s, double lat_deg, double l
   }
 }
 
+void traj_state_from_track(const traj_scenario_t *s, double lat_deg, double lon_deg,
+                           double alt_m, double ve_mps, double vn_mps, double vu_mps,
+                           double y[6])
+{
+  double ecef[3], enu[3], v_ecef[3], v[3];
+  geo_lla_to_ecef(lat_deg * GEO_DEG, lon_deg * GEO_DEG, alt_m, ecef);
+  geo_frame_from_ecef(&s->frame, ecef, enu);
+  geo_frame_t here;
+  geo_frame_init(&here, lat_deg * GEO_DEG, lon_deg * GEO_DEG, alt_m);
+  double v_local[3] = { ve_mps, vn_mps, vu_mps };
+  geo_frame_vec_to_ecef(&here, v_local, v_ecef);
+  geo_frame_vec_from_ecef(&s->frame, v_ecef, v);
+  for (int i = 0; i < 3; i++) {
+    y[i] = enu[i];
+    y[3 + i] = v[i];
+  }
+}
+
 fp_status_t traj_scenario_create(traj_scenario_t *s, const mission_t *m, fp_error_t *err)
 {
   memset(s, 0, sizeof *s);

@@ -133,6 +133,12 @@ void traj_state_from_geodetic(const traj_scenario_t *s, double lat_deg, double l
                               double alt_msl_m, double speed_mps, double flight_path_deg,
                               double azimuth_deg, double y[6]);
 
+/* ENU state (relative to s->frame) of a tracked body: geodetic position and
+ * velocity components along the local east, north and up there. */
+void traj_state_from_track(const traj_scenario_t *s, double lat_deg, double lon_deg,
+                           double alt_m, double ve_mps, double vn_mps, double vu_mps,
+                           double y[6]);
+
 /* Height of an ENU position above the site altitude. */
 static inline double traj_height_agl(const traj_scenario_t *s, const double p[3])
 {

@@ -368,6 +368,30 @@ TEST_CASE(tracking_narrows_the_pipeline_toward_the_truth)
       CHECK(l->earliest_time_s > t_track);
     }
   }
+  /* A tracked part alone: the drogue 100 s after deployment.  (The mass
+   * factor is the capsule's: a part tracked on its own must not take it.) */
+  traj_result_t cap_truth;
+  it = traj_integrator_create(1, &err);
+  CHECK_OK(traj_integrate(it, &sc, 0, 0.0, 1, y0, &smp, &cap_truth, NULL, &err));
+  traj_sample_t smp_part = smp;
+  smp_part.dmass_kg = 0.0;
+  double t_d = 100.0, y_d[6];
+  traj_times_t tmd = { 1, &t_d, y_d };
+  traj_result_t drogue_truth;
+  CHECK_OK(traj_integrate_ex(it, &sc, 2, 15.0, 1, cap_truth.sep_state[1], &smp_part,
+                             &drogue_truth, NULL, &tmd, &err));
+  traj_integrator_destroy(it);
+  rq.track_body = 2;
+  rq.track_t_s = t_d;
+  memcpy(rq.track_y, y_d, sizeof y_d);
+  const pipe_result_t *td = run(&p, rq);
+  CHECK(td->body[2].computed && !td->body[0].computed && !td->body[1].computed);
+  double dmiss = hypot(td->body[2].exp_land_east_m - drogue_truth.land[0],
+                       td->body[2].exp_land_north_m - drogue_truth.land[1]);
+  printf("drogue tracked at 100 s: ground radius %.0f m, landing miss %.0f m\n",
+         td->body[2].level[0].radius_m, dmiss);
+  CHECK(dmiss < td->body[2].level[0].radius_m);
+  CHECK(td->body[2].latest_landing_time_s < 1.5 * drogue_truth.t_land_s);
   pipe_destroy(p);
   traj_scenario_destroy(&sc);
 }

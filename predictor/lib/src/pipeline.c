@@ -242,6 +242,8 @@ static void *worker(void *arg)
     for (size_t i = 0; i < n; i++) {
       size_t k = (size_t)t + i * T;
       smp[i] = p->smp[k];
+      if (b > 0)
+        smp[i].dmass_kg = 0.0; /* the mass factor is the capsule's; parts' masses are known */
       if (b == p->first_body) {
         memcpy(y0 + 6 * i, p->y0 + 6 * k, 6 * sizeof(double));
         continue;
@@ -255,7 +257,6 @@ static void *worker(void *arg)
         return NULL;
       }
       memcpy(y0 + 6 * i, sep, 6 * sizeof(double));
-      smp[i].dmass_kg = 0.0;
     }
     traj_levels_t lv = { L, p->h, lt, le, ln };
     double t0 = b == p->first_body ? p->first_t0_s : s->body[b].t_first_s;

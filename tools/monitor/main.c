@@ -1,0 +1,243 @@
+/*
+ * fp_monitor: a topic monitor for the running system (Debian's Cyclone has
+ * none).  Lists participants (host, process) and the endpoints of every
+ * topic with type and QoS from the built-in topics, and prints the
+ * project's topics as readable text as they arrive.
+ *   fp_monitor [--domain N] [--duration S] [--list] [--topics a,b,...]
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fp/node.h"
+
+static const char *usage_text =
+    "usage: fp_monitor [--domain N] [--duration SECONDS] [--list] [--topics T1,T2,...]\n"
+    "  --list     print participants and endpoints (built-in topics), then continue\n"
+    "  --topics   project topics to print (default all): DeploymentEvent, BodyTrack,\n"
+    "             WindSounding, HelicopterState, FlightPipeline, NodeStatus\n";
+
+static double mono(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static const char *prop(const dds_qos_t *q, const char *name)
+{
+  char *v = NULL;
+  static char buf[128];
+  if (q && dds_qget_prop(q, name, &v) && v) {
+    snprintf(buf, sizeof buf, "%s", v);
+    dds_free(v);
+    return buf;
+  }
+  return "?";
+}
+
+static void print_qos(const dds_qos_t *q)
+{
+  dds_reliability_kind_t rel;
+  dds_durability_kind_t dur;
+  dds_history_kind_t hk;
+  int32_t depth;
+  dds_liveliness_kind_t lk;
+  dds_duration_t lease, dl;
+  dds_ownership_kind_t own;
+  if (dds_qget_reliability(q, &rel, NULL))
+    printf(" %s", rel == DDS_RELIABILITY_RELIABLE ? "reliable" : "best-effort");
+  if (dds_qget_durability(q, &dur))
+    printf(" %s", dur == DDS_DURABILITY_VOLATILE ? "volatile"
+                  : dur == DDS_DURABILITY_TRANSIENT_LOCAL ? "transient-local" : "durable");
+  if (dds_qget_history(q, &hk, &depth))
+    printf(hk == DDS_HISTORY_KEEP_ALL ? " keep-all" : " keep-last %d", (int)depth);
+  if (dds_qget_liveliness(q, &lk, &lease) && lease != DDS_INFINITY)
+    printf(" lease %.2fs", (double)lease * 1e-9);
+  if (dds_qget_deadline(q, &dl) && dl != DDS_INFINITY)
+    printf(" deadline %.2fs", (double)dl * 1e-9);
+  if (dds_qget_ownership(q, &own) && own == DDS_OWNERSHIP_EXCLUSIVE)
+    printf(" exclusive");
+}
+
+static void list_builtin(dds_entity_t pp)
+{
+  dds_entity_t rp = dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, NULL, NULL);
+  dds_entity_t rpub = dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, NULL, NULL);
+  dds_entity_t rsub = dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, NULL, NULL);
+  dds_sleepfor(DDS_MSECS(800)); /* discovery */
+  void *ptrs[64] = { NULL };
+  dds_sample_info_t info[64];
+  int n = dds_read(rp, ptrs, info, 64, 64);
+  printf("participants:\n");
+  for (int i = 0; i < n; i++) {
+    if (!info[i].valid_data)
+      continue;
+    const dds_builtintopic_participant_t *p = ptrs[i];
+    printf("  host %-16s process %-18s pid %s\n", prop(p->qos, "__Hostname"),
+           prop(p->qos, "__ProcessName"), prop(p->qos, "__Pid"));
+  }
+  if (n > 0)
+    dds_return_loan(rp, ptrs, n);
+  dds_entity_t rds[2] = { rpub, rsub };
+  for (int k = 0; k < 2; k++) {
+    n = dds_read(rds[k], ptrs, info, 64, 64);
+    printf("%s:\n", k == 0 ? "writers" : "readers");
+    for (int i = 0; i < n; i++) {
+      if (!info[i].valid_data)
+        continue;
+      const dds_builtintopic_endpoint_t *e = ptrs[i];
+      if (strncmp(e->topic_name, "DCPS", 4) == 0)
+        continue;
+      printf("  %-16s %-22s", e->topic_name, e->type_name);
+      print_qos(e->qos);
+      printf("\n");
+    }
+    if (n > 0)
+      dds_return_loan(rds[k], ptrs, n);
+  }
+  fflush(stdout);
+}
+
+static bool wanted(const char *list, const char *topic)
+{
+  if (!list)
+    return true;
+  const char *p = strstr(list, topic);
+  return p && (p == list || p[-1] == ',') && (p[strlen(topic)] == '\0' || p[strlen(topic)] == ',');
+}
+
+static void print_sample(const char *topic, const void *d)
+{
+  if (strcmp(topic, FPN_TOPIC_PIPELINE) == 0) {
+    const fp_FlightPipeline *p = d;
+    static const char *st[] = { "OK", "FAILED", "NO_DATA" };
+    const fp_PipelineLevel *g = p->levels._length ? &p->levels._buffer[0] : NULL;
+    printf("FlightPipeline %-8s seq %llu %s (%s) N=%u %s %.0f ms  landing %.1f s at "
+           "(%.0f, %.0f) m, latest %.1f s; ground R %.0f m; track seq %u, wind %s/%u\n",
+           p->body, (unsigned long long)p->seq, st[p->status % 3], p->status_text, p->samples,
+           p->sampler, p->compute_ms, p->expected_landing_time_s, p->expected_landing_east_m,
+           p->expected_landing_north_m, p->latest_landing_time_s, g ? g->radius_m : (double)NAN,
+           p->track_seq, p->wind_station, p->wind_seq);
+  } else if (strcmp(topic, FPN_TOPIC_STATUS) == 0) {
+    const fp_NodeStatus *s = d;
+    printf("NodeStatus %s %s clock=%s accepted %llu last compute %.1f ms", s->node, s->health,
+           s->clock, (unsigned long long)s->accepted, s->last_compute_ms);
+    for (uint32_t k = 0; k < s->rejected._length; k++)
+      printf(" %s=%llu", s->rejected._buffer[k].reason,
+             (unsigned long long)s->rejected._buffer[k].count);
+    printf(" | %s\n", s->detail);
+  } else if (strcmp(topic, FPN_TOPIC_TRACK) == 0) {
+    const fp_BodyTrack *t = d;
+    printf("BodyTrack %-8s seq %u t %.3f (%.5f, %.5f, %.0f m) v (%.1f, %.1f, %.1f) m/s "
+           "sigma %.0f m %.1f m/s\n", t->body, t->seq, t->t_utc_s, t->latitude_deg,
+           t->longitude_deg, t->altitude_m, t->vel_east_mps, t->vel_north_mps, t->vel_up_mps,
+           t->pos_sigma_m, t->vel_sigma_mps);
+  } else if (strcmp(topic, FPN_TOPIC_HELICOPTER) == 0) {
+    const fp_HelicopterState *h = d;
+    printf("HelicopterState %s seq %u t %.3f (%.5f, %.5f, %.0f m)\n", h->helicopter_id, h->seq,
+           h->t_utc_s, h->latitude_deg, h->longitude_deg, h->altitude_m);
+  } else if (strcmp(topic, FPN_TOPIC_WIND) == 0) {
+    const fp_WindSounding *w = d;
+    printf("WindSounding %s seq %u t %.3f, %u levels\n", w->station, w->seq, w->t_utc_s,
+           w->levels._length);
+  } else if (strcmp(topic, FPN_TOPIC_DEPLOYMENT) == 0) {
+    const fp_DeploymentEvent *e = d;
+    printf("DeploymentEvent %s seq %u t %.3f (%.5f, %.5f, %.0f m) %.1f m/s %.1f deg %.1f deg\n",
+           e->mission, e->seq, e->t_utc_s, e->latitude_deg, e->longitude_deg, e->altitude_m,
+           e->speed_mps, e->flight_path_deg, e->azimuth_deg);
+  }
+}
+
+int main(int argc, char **argv)
+{
+  static const struct option opts[] = {
+    { "domain", required_argument, NULL, 'd' }, { "duration", required_argument, NULL, 't' },
+    { "list", no_argument, NULL, 'l' },         { "topics", required_argument, NULL, 'T' },
+    { "help", no_argument, NULL, 'h' },         { NULL, 0, NULL, 0 },
+  };
+  long domain = -1;
+  double duration = 1e12;
+  bool list = false;
+  const char *topics = NULL;
+  int c;
+  while ((c = getopt_long(argc, argv, "d:t:lT:h", opts, NULL)) != -1) {
+    char *end;
+    switch (c) {
+    case 'd':
+      domain = strtol(optarg, &end, 10);
+      if (*end || domain < 0 || domain > 232) {
+        fprintf(stderr, "fp_monitor: --domain %s: expected 0 to 232\n", optarg);
+        return 2;
+      }
+      break;
+    case 't':
+      duration = strtod(optarg, &end);
+      if (*end || !(duration > 0)) {
+        fprintf(stderr, "fp_monitor: --duration %s: expected positive seconds\n", optarg);
+        return 2;
+      }
+      break;
+    case 'l': list = true; break;
+    case 'T': topics = optarg; break;
+    case 'h': printf("%s", usage_text); return 0;
+    default: fprintf(stderr, "%s", usage_text); return 2;
+    }
+  }
+  fpn_install_signals();
+  dds_entity_t pp = fpn_participant((int)domain);
+  if (pp < 0) {
+    fprintf(stderr, "fp_monitor: cannot create a participant: %s\n", dds_strretcode(pp));
+    return 1;
+  }
+  if (list)
+    list_builtin(pp);
+  struct { const char *name; const dds_topic_descriptor_t *desc; fpn_qos_kind_t q; } tt[] = {
+    { FPN_TOPIC_DEPLOYMENT, &fp_DeploymentEvent_desc, FPN_QOS_STATE },
+    { FPN_TOPIC_WIND, &fp_WindSounding_desc, FPN_QOS_STATE },
+    { FPN_TOPIC_TRACK, &fp_BodyTrack_desc, FPN_QOS_STREAM },
+    { FPN_TOPIC_HELICOPTER, &fp_HelicopterState_desc, FPN_QOS_STREAM },
+    { FPN_TOPIC_PIPELINE, &fp_FlightPipeline_desc, FPN_QOS_STATE },
+    { FPN_TOPIC_STATUS, &fp_NodeStatus_desc, FPN_QOS_STATE },
+  };
+  enum { NT = sizeof tt / sizeof tt[0] };
+  dds_entity_t rd[NT];
+  dds_entity_t ws = dds_create_waitset(pp);
+  for (int k = 0; k < (int)NT; k++) {
+    rd[k] = 0;
+    if (!wanted(topics, tt[k].name))
+      continue;
+    dds_qos_t *q = fpn_qos(tt[k].q, 0);
+    rd[k] = dds_create_reader(pp, dds_create_topic(pp, tt[k].desc, tt[k].name, NULL, NULL), q,
+                              NULL);
+    dds_delete_qos(q);
+    dds_waitset_attach(ws, dds_create_readcondition(rd[k], DDS_ANY_STATE), k);
+  }
+  double t0 = mono();
+  while (!fpn_stop_requested() && mono() - t0 < duration) {
+    dds_attach_t trig[NT];
+    dds_waitset_wait(ws, trig, NT, DDS_MSECS(100));
+    for (int k = 0; k < (int)NT; k++) {
+      if (rd[k] <= 0)
+        continue;
+      void *ptrs[16] = { NULL };
+      dds_sample_info_t info[16];
+      int n;
+      while ((n = dds_take(rd[k], ptrs, info, 16, 16)) > 0) {
+        for (int i = 0; i < n; i++)
+          if (info[i].valid_data)
+            print_sample(tt[k].name, ptrs[i]);
+          else
+            printf("%s: an instance lost its writers\n", tt[k].name);
+        dds_return_loan(rd[k], ptrs, n);
+      }
+    }
+    fflush(stdout);
+  }
+  dds_delete(pp);
+  return 0;
+}

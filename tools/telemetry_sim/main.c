@@ -1,0 +1,304 @@
+/*
+ * telemetry_sim: publishes a simulated recovery over DDS.  A "true" descent
+ * is drawn from the mission's uncertainty model (deterministic given
+ * --seed) and every body is tracked at --track-rate with Gaussian noise and
+ * dropouts; the sounding and the deployment event are published, and
+ * helicopters fly circles at the working altitude.  --time-scale runs the
+ * recovery faster than real time: every message carries the simulated time
+ * (UTC = start + scale * elapsed), which is what the other processes
+ * reason on.  --bad-rate injects invalid samples of every kind the
+ * validators reject.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <getopt.h>
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fp/geodesy.h"
+#include "fp/node.h"
+#include "traj/descent.h"
+#include "traj/uncertainty.h"
+
+#define NODE "telemetry_sim"
+
+static const char *usage_text =
+    "usage: telemetry_sim [--config FILE] [--domain N] [--seed S] [--duration SECONDS]\n"
+    "                     [--time-scale K] [--track-rate HZ] [--pos-noise M]\n"
+    "                     [--vel-noise MPS] [--dropout P] [--bad-rate P]\n"
+    "                     [--helicopters N] [--quiet]\n";
+
+typedef struct truth_body {
+  size_t n;           /* track times */
+  double *t;          /* seconds after deployment */
+  double *y;          /* 6 per time, NAN after landing */
+  double t_land;
+} truth_body_t;
+
+static double parse_double(const char *opt, const char *arg, double lo, double hi, int *bad)
+{
+  char *end;
+  double v = strtod(arg, &end);
+  if (*arg == '\0' || *end || !(v >= lo && v <= hi)) {
+    fprintf(stderr, NODE ": %s %s: expected a number from %g to %g\n", opt, arg, lo, hi);
+    *bad = 1;
+  }
+  return v;
+}
+
+static double truncated_normal(gsl_rng *r, double three_sigma)
+{
+  if (three_sigma <= 0.0)
+    return 0.0;
+  double sigma = three_sigma / 3.0, x;
+  do
+    x = gsl_ran_gaussian(r, sigma);
+  while (fabs(x) > three_sigma);
+  return x;
+}
+
+/* Geodetic position and local-ENU velocity of an ENU state of the frame. */
+static void to_geodetic(const traj_scenario_t *s, const double y[6], double *lat, double *lon,
+                        double *alt, double v[3])
+{
+  double ecef[3], ve[3];
+  geo_frame_to_ecef(&s->frame, y, ecef);
+  geo_ecef_to_lla(ecef, lat, lon, alt);
+  geo_frame_vec_to_ecef(&s->frame, y + 3, ve);
+  geo_frame_t here;
+  geo_frame_init(&here, *lat, *lon, *alt);
+  geo_frame_vec_from_ecef(&here, ve, v);
+  *lat /= GEO_DEG;
+  *lon /= GEO_DEG;
+}
+
+static double mono(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+int main(int argc, char **argv)
+{
+  static const struct option opts[] = {
+    { "config", required_argument, NULL, 'c' },     { "domain", required_argument, NULL, 'd' },
+    { "seed", required_argument, NULL, 's' },       { "duration", required_argument, NULL, 'D' },
+    { "time-scale", required_argument, NULL, 'k' }, { "track-rate", required_argument, NULL, 'r' },
+    { "pos-noise", required_argument, NULL, 'p' },  { "vel-noise", required_argument, NULL, 'v' },
+    { "dropout", required_argument, NULL, 'o' },    { "bad-rate", required_argument, NULL, 'b' },
+    { "helicopters", required_argument, NULL, 'H' }, { "quiet", no_argument, NULL, 'q' },
+    { "help", no_argument, NULL, 'h' },             { NULL, 0, NULL, 0 },
+  };
+  const char *config = NULL;
+  double domain = -1, seed = 1, duration = 1e9, scale = 1.0, rate = 1.0, pos_noise = 30.0,
+         vel_noise = 0.5, dropout = 0.05, bad_rate = 0.0, helis = 2;
+  int quiet = 0, bad = 0, c;
+  while ((c = getopt_long(argc, argv, "c:d:s:D:k:r:p:v:o:b:H:qh", opts, NULL)) != -1) {
+    switch (c) {
+    case 'c': config = optarg; break;
+    case 'd': domain = parse_double("--domain", optarg, 0, 232, &bad); break;
+    case 's': seed = parse_double("--seed", optarg, 0, 4e9, &bad); break;
+    case 'D': duration = parse_double("--duration", optarg, 0.1, 1e7, &bad); break;
+    case 'k': scale = parse_double("--time-scale", optarg, 0.01, 1000, &bad); break;
+    case 'r': rate = parse_double("--track-rate", optarg, 0.01, 100, &bad); break;
+    case 'p': pos_noise = parse_double("--pos-noise", optarg, 0.01, 10000, &bad); break;
+    case 'v': vel_noise = parse_double("--vel-noise", optarg, 0.001, 100, &bad); break;
+    case 'o': dropout = parse_double("--dropout", optarg, 0, 1, &bad); break;
+    case 'b': bad_rate = parse_double("--bad-rate", optarg, 0, 1, &bad); break;
+    case 'H': helis = parse_double("--helicopters", optarg, 0, 100, &bad); break;
+    case 'q': quiet = 1; break;
+    case 'h': printf("%s", usage_text); return 0;
+    default: fprintf(stderr, "%s", usage_text); return 2;
+    }
+    if (bad)
+      return 2;
+  }
+  if (optind < argc) {
+    fprintf(stderr, NODE ": unexpected argument '%s'\n%s", argv[optind], usage_text);
+    return 2;
+  }
+  static mission_t m;
+  static traj_scenario_t s;
+  fp_error_t err;
+  if ((config ? mission_load_file(config, &m, &err) : mission_load_builtin(&m, &err)) != FP_OK ||
+      traj_scenario_create(&s, &m, &err) != FP_OK) {
+    fprintf(stderr, NODE ": %s\n", err.msg);
+    return 1;
+  }
+  gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(rng, (unsigned long)seed);
+
+  /* The truth: one draw of every factor, integrated for every body. */
+  unc_model_t u;
+  unc_init(&u, &m);
+  double dev[MF_COUNT];
+  for (int f = 0; f < MF_COUNT; f++)
+    dev[f] = truncated_normal(rng, m.three_sigma[f]);
+  double y0[6];
+  traj_sample_t smp;
+  unc_apply(&u, &s, dev, y0, &smp);
+  traj_integrator_t *it = traj_integrator_create(1, &err);
+  static truth_body_t tb[TRAJ_MAX_BODIES];
+  traj_result_t capsule;
+  double dt_track = 1.0 / rate;
+  for (int b = 0; b < s.n_bodies && it; b++) {
+    double t0 = s.body[b].t_first_s;
+    size_t n = (size_t)ceil((s.max_descent_s - t0) / dt_track) + 1;
+    tb[b].n = n;
+    tb[b].t = malloc(n * sizeof(double));
+    tb[b].y = malloc(6 * n * sizeof(double));
+    for (size_t k = 0; k < n; k++)
+      tb[b].t[k] = t0 + (double)k * dt_track;
+    traj_times_t tm = { n, tb[b].t, tb[b].y };
+    traj_sample_t sb = smp;
+    if (b > 0)
+      sb.dmass_kg = 0.0;
+    const double *start = b == 0 ? y0 : capsule.sep_state[s.body[b].part_index];
+    traj_result_t res;
+    if (traj_integrate_ex(it, &s, b, t0, 1, start, &sb, &res, NULL, &tm, &err) != FP_OK) {
+      fprintf(stderr, NODE ": the true descent failed: %s\n", err.msg);
+      return 1;
+    }
+    tb[b].t_land = res.t_land_s;
+    if (b == 0)
+      capsule = res;
+    if (!quiet)
+      printf(NODE ": true %s lands %.1f s after deployment at east %.0f m, north %.0f m\n",
+             s.body[b].name, res.t_land_s, res.land[0], res.land[1]);
+  }
+  traj_integrator_destroy(it);
+  double t_end = 0.0;
+  for (int b = 0; b < s.n_bodies; b++)
+    t_end = fmax(t_end, tb[b].t_land + 5.0);
+
+  fpn_install_signals();
+  dds_entity_t pp = fpn_participant((int)domain);
+  if (pp < 0) {
+    fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
+    return 1;
+  }
+  dds_qos_t *qs = fpn_qos(FPN_QOS_STATE, 0), *qt = fpn_qos(FPN_QOS_STREAM, 0);
+  dds_entity_t wr_dep = dds_create_writer(
+      pp, dds_create_topic(pp, &fp_DeploymentEvent_desc, FPN_TOPIC_DEPLOYMENT, NULL, NULL), qs, NULL);
+  dds_entity_t wr_wind = dds_create_writer(
+      pp, dds_create_topic(pp, &fp_WindSounding_desc, FPN_TOPIC_WIND, NULL, NULL), qs, NULL);
+  dds_entity_t wr_track = dds_create_writer(
+      pp, dds_create_topic(pp, &fp_BodyTrack_desc, FPN_TOPIC_TRACK, NULL, NULL), qt, NULL);
+  dds_entity_t wr_heli = dds_create_writer(
+      pp, dds_create_topic(pp, &fp_HelicopterState_desc, FPN_TOPIC_HELICOPTER, NULL, NULL), qt, NULL);
+  dds_delete_qos(qs);
+  dds_delete_qos(qt);
+  if (wr_dep < 0 || wr_wind < 0 || wr_track < 0 || wr_heli < 0) {
+    fprintf(stderr, NODE ": creating writers failed\n");
+    return 1;
+  }
+  /* Let discovery finish so the first samples reach everyone. */
+  dds_sleepfor(DDS_MSECS(300));
+
+  double origin = fpn_now_utc(), w0 = mono();
+  static fp_WindLevel wl[WIND_MAX_LEVELS];
+  fp_WindSounding ws = { "sim", 1, origin, m.wind.has_thermo, { 0, 0, wl, false } };
+  for (size_t k = 0; k < m.wind.n; k++)
+    wl[k] = (fp_WindLevel){ m.wind.level[k].alt_msl_m, m.wind.level[k].speed_mps,
+                            m.wind.level[k].dir_from_deg, m.wind.level[k].temp_k,
+                            m.wind.level[k].pressure_pa };
+  ws.levels._length = ws.levels._maximum = (uint32_t)m.wind.n;
+  dds_write(wr_wind, &ws);
+  fp_DeploymentEvent de = { "", 1, origin, u.dep_lat_deg + dev[MF_LATITUDE],
+                            u.dep_lon_deg + dev[MF_LONGITUDE], u.dep_alt_m + dev[MF_ALTITUDE],
+                            u.dep_speed_mps + dev[MF_SPEED], u.dep_fpa_deg + dev[MF_FLIGHT_PATH],
+                            fmod(u.dep_az_deg + dev[MF_AZIMUTH] + 360.0, 360.0) };
+  fpn_strcpy(de.mission, sizeof de.mission, "sim");
+  dds_write(wr_dep, &de);
+  if (!quiet)
+    printf(NODE ": deployment event and sounding published; time scale %g\n", scale);
+
+  size_t next[TRAJ_MAX_BODIES] = { 0 };
+  uint32_t seq[TRAJ_MAX_BODIES] = { 0 }, heli_seq = 0, bad_seq = 1000000;
+  double next_heli = 0.0, next_print = 0.0;
+  int rc = 0;
+  while (!fpn_stop_requested()) {
+    double tau = (mono() - w0) * scale; /* simulated seconds after deployment */
+    if (tau > t_end || mono() - w0 > duration)
+      break;
+    for (int b = 0; b < s.n_bodies; b++) {
+      while (next[b] < tb[b].n && tb[b].t[next[b]] <= tau) {
+        size_t k = next[b]++;
+        const double *y = tb[b].y + 6 * k;
+        if (isnan(y[0]) || gsl_rng_uniform(rng) < dropout)
+          continue;
+        double noisy[6];
+        for (int q = 0; q < 6; q++)
+          noisy[q] = y[q] + gsl_ran_gaussian(rng, q < 3 ? pos_noise : vel_noise);
+        fp_BodyTrack tr;
+        memset(&tr, 0, sizeof tr);
+        fpn_strcpy(tr.body, sizeof tr.body, s.body[b].name);
+        tr.seq = ++seq[b];
+        tr.t_utc_s = origin + tb[b].t[k];
+        double v[3];
+        to_geodetic(&s, noisy, &tr.latitude_deg, &tr.longitude_deg, &tr.altitude_m, v);
+        tr.vel_east_mps = v[0];
+        tr.vel_north_mps = v[1];
+        tr.vel_up_mps = v[2];
+        tr.pos_sigma_m = pos_noise;
+        tr.vel_sigma_mps = vel_noise;
+        fpn_strcpy(tr.source, sizeof tr.source, "sim radar");
+        dds_write(wr_track, &tr);
+        if (bad_rate > 0.0 && gsl_rng_uniform(rng) < bad_rate) {
+          /* one invalid sample of a kind the validators reject */
+          fp_BodyTrack badt = tr;
+          badt.seq = ++bad_seq;
+          switch (gsl_rng_uniform_int(rng, 4)) {
+          case 0: badt.vel_up_mps = NAN; break;
+          case 1: fpn_strcpy(badt.body, sizeof badt.body, "meteorite"); break;
+          case 2: badt.t_utc_s = origin - 100.0; break;
+          default: badt.pos_sigma_m = -1.0; break;
+          }
+          dds_write(wr_track, &badt);
+        }
+      }
+    }
+    if (helis > 0 && tau >= next_heli) {
+      next_heli = tau + 1.0;
+      for (int h = 0; h < (int)helis; h++) {
+        /* circles of 6 km radius at 2 km above the site, 260 km/h */
+        double w = 72.2 / 6000.0, ph = w * tau + 2.0 * GEO_PI * h / helis;
+        double yh[6] = { 8000.0 + 6000.0 * cos(ph), 6000.0 * sin(ph), 2000.0,
+                         -72.2 * sin(ph), 72.2 * cos(ph), 0.0 };
+        fp_HelicopterState hs;
+        memset(&hs, 0, sizeof hs);
+        snprintf(hs.helicopter_id, sizeof hs.helicopter_id, "heli-%d", h + 1);
+        hs.seq = ++heli_seq;
+        hs.t_utc_s = origin + tau;
+        double v[3];
+        to_geodetic(&s, yh, &hs.latitude_deg, &hs.longitude_deg, &hs.altitude_m, v);
+        hs.vel_east_mps = v[0];
+        hs.vel_north_mps = v[1];
+        hs.vel_up_mps = v[2];
+        dds_write(wr_heli, &hs);
+      }
+    }
+    if (!quiet && tau >= next_print) {
+      next_print = tau + 30.0;
+      printf(NODE ": t = %6.1f s after deployment\n", tau);
+      fflush(stdout);
+    }
+    dds_sleepfor(DDS_MSECS(5));
+  }
+  if (!quiet)
+    printf(NODE ": done\n");
+  dds_sleepfor(DDS_MSECS(200)); /* let reliable samples drain */
+  dds_delete(pp);
+  for (int b = 0; b < s.n_bodies; b++) {
+    free(tb[b].t);
+    free(tb[b].y);
+  }
+  gsl_rng_free(rng);
+  traj_scenario_destroy(&s);
+  return rc;
+}

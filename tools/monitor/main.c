@@ -3,7 +3,7 @@
  * none).  Lists participants (host, process) and the endpoints of every
  * topic with type and QoS from the built-in topics, and prints the
  * project's topics as readable text as they arrive.
- *   fp_monitor [--domain N] [--duration S] [--list] [--topics a,b,...]
+ *   fp_monitor [--domain N] [--duration S] [--list] [--table] [--topics a,b,...]
  */
 #define _POSIX_C_SOURCE 200809L
 #include <getopt.h>
@@ -16,7 +16,9 @@
 #include "fp/node.h"
 
 static const char *usage_text =
-    "usage: fp_monitor [--domain N] [--duration SECONDS] [--list] [--topics T1,T2,...]\n"
+    "usage: fp_monitor [--domain N] [--duration SECONDS] [--list] [--table]\n"
+    "                  [--topics T1,T2,...]\n"
+    "  --table    print each FlightPipeline as a Table-4-style view (whole kilometres)\n"
     "  --list     print participants and endpoints (built-in topics), then continue\n"
     "  --topics   project topics to print (default all): DeploymentEvent, BodyTrack,\n"
     "             WindSounding, HelicopterState, FlightPipeline, NodeStatus\n";
@@ -111,8 +113,41 @@ static bool wanted(const char *list, const char *topic)
   return p && (p == list || p[-1] == ',') && (p[strlen(topic)] == '\0' || p[strlen(topic)] == ',');
 }
 
+static bool table_mode;
+
+/* Table-4-style view of a pipeline: every whole kilometre above the site. */
+static void print_table(const fp_FlightPipeline *p)
+{
+  printf("  %5s %8s %9s %9s %9s %9s\n", "h km", "R km", "T_s s", "east km", "north km",
+         "P reach");
+  for (uint32_t j = 0; j < p->levels._length; j++) {
+    const fp_PipelineLevel *l = &p->levels._buffer[j];
+    if (fmod(l->h_agl_m, 1000.0) != 0.0)
+      continue;
+    if (isnan(l->east_m) && l->radius_m == 0.0)
+      printf("  %5.0f   passed (below this level since %.1f s)\n", l->h_agl_m / 1000.0,
+             l->safe_time_s);
+    else if (isnan(l->east_m))
+      printf("  %5.0f   not reached\n", l->h_agl_m / 1000.0);
+    else
+      printf("  %5.0f %8.2f %9.1f %9.2f %9.2f %9.3f\n", l->h_agl_m / 1000.0,
+             l->radius_m / 1000.0, l->safe_time_s, l->east_m / 1000.0, l->north_m / 1000.0,
+             l->reach_probability);
+  }
+}
+
 static void print_sample(const char *topic, const void *d)
 {
+  if (strcmp(topic, FPN_TOPIC_PIPELINE) == 0 && table_mode) {
+    const fp_FlightPipeline *p = d;
+    printf("\n== %s (seq %llu, %s; %s): expected landing %.1f s at east %.2f km, north "
+           "%.2f km; latest %.1f s\n", p->body, (unsigned long long)p->seq,
+           p->status == fp_PIPELINE_OK ? "ok" : "FAILED", p->status_text,
+           p->expected_landing_time_s, p->expected_landing_east_m / 1000.0,
+           p->expected_landing_north_m / 1000.0, p->latest_landing_time_s);
+    print_table(p);
+    return;
+  }
   if (strcmp(topic, FPN_TOPIC_PIPELINE) == 0) {
     const fp_FlightPipeline *p = d;
     static const char *st[] = { "OK", "FAILED", "NO_DATA" };
@@ -158,6 +193,7 @@ int main(int argc, char **argv)
   static const struct option opts[] = {
     { "domain", required_argument, NULL, 'd' }, { "duration", required_argument, NULL, 't' },
     { "list", no_argument, NULL, 'l' },         { "topics", required_argument, NULL, 'T' },
+    { "table", no_argument, NULL, 'b' },
     { "help", no_argument, NULL, 'h' },         { NULL, 0, NULL, 0 },
   };
   long domain = -1;
@@ -165,7 +201,7 @@ int main(int argc, char **argv)
   bool list = false;
   const char *topics = NULL;
   int c;
-  while ((c = getopt_long(argc, argv, "d:t:lT:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "d:t:lT:bh", opts, NULL)) != -1) {
     char *end;
     switch (c) {
     case 'd':
@@ -184,6 +220,7 @@ int main(int argc, char **argv)
       break;
     case 'l': list = true; break;
     case 'T': topics = optarg; break;
+    case 'b': table_mode = true; break;
     case 'h': printf("%s", usage_text); return 0;
     default: fprintf(stderr, "%s", usage_text); return 2;
     }

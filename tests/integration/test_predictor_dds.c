@@ -293,6 +293,69 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 }
 
+static pid_t spawn_sim(int domain, const char *bad_rate, const char *seconds)
+{
+  char dom[16];
+  snprintf(dom, sizeof dom, "%d", domain);
+  static char a0[] = SIM_EXE, a2[] = "--domain", a4[] = "--time-scale", a5[] = "20",
+              a6[] = "--bad-rate", a8[] = "--duration", a10[] = "--quiet";
+  char *argv[] = { a0, a2, dom, a4, a5, a6, (char *)bad_rate, a8, (char *)seconds, a10, NULL };
+  pid_t pid = -1;
+  if (posix_spawn(&pid, SIM_EXE, NULL, NULL, argv, environ) != 0)
+    harness_fail(__FILE__, __LINE__, "cannot start the simulator");
+  return pid;
+}
+
+static uint64_t total_rejected(void)
+{
+  void *ptrs[4] = { NULL };
+  dds_sample_info_t info[4];
+  uint64_t count = 0;
+  int n = dds_read(rd_stat, ptrs, info, 4, 4);
+  for (int i = 0; i < n; i++)
+    if (info[i].valid_data) {
+      const fp_NodeStatus *st = ptrs[i];
+      count = 0;
+      for (uint32_t k = 0; k < st->rejected._length; k++)
+        count += st->rejected._buffer[k].count;
+    }
+  if (n > 0)
+    dds_return_loan(rd_stat, ptrs, n);
+  return count;
+}
+
+TEST_CASE(a_flood_of_bad_samples_does_not_stall_good_ones)
+{
+  /* Every good track is followed by a bad one (NaN, unknown body, before
+   * deployment, negative sigma): the predictor keeps re-predicting. */
+  start(73);
+  seen_t s = { 0 };
+  CHECK(wait_for(&s, all_three, 20.0));
+  pid_t sim = spawn_sim(73, "1.0", "8");
+  uint32_t first = 0, last = 0;
+  int updates = 0;
+  double t0 = mono();
+  while (mono() - t0 < 9.0) {
+    poll_pipelines(&s);
+    for (int k = 0; k < s.n; k++)
+      if (strcmp(s.body[k], "capsule") == 0 && s.track_seq[k] != last) {
+        if (!first)
+          first = s.track_seq[k];
+        last = s.track_seq[k];
+        updates++;
+      }
+    dds_sleepfor(DDS_MSECS(20));
+  }
+  waitpid(sim, NULL, 0);
+  uint64_t rej = total_rejected();
+  printf("capsule re-predicted %d times (tracks %u..%u) while %llu bad samples were rejected\n",
+         updates, first, last, (unsigned long long)rej);
+  CHECK(updates >= 5);
+  CHECK(rej >= 20);
+  int status = stop(SIGTERM);
+  CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+}
+
 TEST_CASE(killed_predictor_is_noticed_within_the_lease)
 {
   start(72);

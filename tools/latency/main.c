@@ -1,0 +1,123 @@
+/*
+ * fp_latency: the tracking-to-pipeline latency of a running predictor.
+ * Publishes a DeploymentEvent, then --count capsule BodyTrack samples, one
+ * at a time, and times each from the write until the capsule's
+ * FlightPipeline computed from that very track (track_seq) arrives.
+ * Prints the median, 90th percentile and maximum.  Run it against a
+ * predictor on a private domain: tools/bench-latency does that.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fp/geodesy.h"
+#include "fp/node.h"
+
+static double mono(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static int cmp(const void *a, const void *b)
+{
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* Wait for a capsule pipeline satisfying the given sequence numbers. */
+static bool wait_pipeline(dds_entity_t rd, uint32_t dep_seq, uint32_t track_seq, double timeout)
+{
+  double t0 = mono();
+  while (mono() - t0 < timeout) {
+    void *ptrs[8] = { NULL };
+    dds_sample_info_t info[8];
+    int n = dds_take(rd, ptrs, info, 8, 8);
+    bool hit = false;
+    for (int i = 0; i < n; i++) {
+      const fp_FlightPipeline *p = ptrs[i];
+      if (info[i].valid_data && strcmp(p->body, "capsule") == 0 &&
+          p->deployment_seq == dep_seq && p->track_seq == track_seq)
+        hit = true;
+    }
+    if (n > 0)
+      dds_return_loan(rd, ptrs, n);
+    if (hit)
+      return true;
+    dds_sleepfor(DDS_USECS(200));
+  }
+  return false;
+}
+
+int main(int argc, char **argv)
+{
+  long domain = -1, count = 30;
+  int c;
+  while ((c = getopt(argc, argv, "d:n:h")) != -1) {
+    if (c == 'd')
+      domain = strtol(optarg, NULL, 10);
+    else if (c == 'n')
+      count = strtol(optarg, NULL, 10);
+    else {
+      printf("usage: fp_latency [-d DOMAIN] [-n COUNT]\n");
+      return c == 'h' ? 0 : 2;
+    }
+  }
+  if (count < 1 || count > 10000) {
+    fprintf(stderr, "fp_latency: -n %ld: expected 1 to 10000\n", count);
+    return 2;
+  }
+  dds_entity_t pp = fpn_participant((int)domain);
+  if (pp < 0) {
+    fprintf(stderr, "fp_latency: no participant: %s\n", dds_strretcode(pp));
+    return 1;
+  }
+  dds_qos_t *qs = fpn_qos(FPN_QOS_STATE, 0), *qt = fpn_qos(FPN_QOS_STREAM, 0);
+  dds_entity_t rd = dds_create_reader(
+      pp, dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL, NULL), qs, NULL);
+  dds_entity_t wr_dep = dds_create_writer(
+      pp, dds_create_topic(pp, &fp_DeploymentEvent_desc, FPN_TOPIC_DEPLOYMENT, NULL, NULL), qs, NULL);
+  dds_entity_t wr_tr = dds_create_writer(
+      pp, dds_create_topic(pp, &fp_BodyTrack_desc, FPN_TOPIC_TRACK, NULL, NULL), qt, NULL);
+  dds_delete_qos(qs);
+  dds_delete_qos(qt);
+  dds_sleepfor(DDS_MSECS(500));
+  double origin = fpn_now_utc();
+  fp_DeploymentEvent e = { "latency", 1, origin, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
+  dds_write(wr_dep, &e);
+  if (!wait_pipeline(rd, 1, 0, 20.0)) {
+    fprintf(stderr, "fp_latency: no pipeline from the deployment event (is the predictor "
+            "running on domain %ld?)\n", domain);
+    dds_delete(pp);
+    return 1;
+  }
+  double *lat = malloc((size_t)count * sizeof *lat);
+  int got = 0;
+  for (long i = 0; i < count; i++) {
+    double t_rel = 100.0 + 5.0 * (double)i, east = 4000.0 + 100.0 * (double)i;
+    fp_BodyTrack tr = { "capsule", (uint32_t)(i + 1), origin + t_rel,
+                        42.03, 111.36 + east / (6.38e6 * cos(42.03 * GEO_DEG)) / GEO_DEG,
+                        1260.0 + 7000.0 - 70.0 * (double)i, 20.0, 0.0, -14.0, 50.0, 0.5,
+                        "latency" };
+    double t0 = mono();
+    dds_write(wr_tr, &tr);
+    if (!wait_pipeline(rd, 1, (uint32_t)(i + 1), 10.0)) {
+      fprintf(stderr, "fp_latency: no pipeline for track %ld\n", i + 1);
+      continue;
+    }
+    lat[got++] = (mono() - t0) * 1e3;
+  }
+  qsort(lat, (size_t)got, sizeof *lat, cmp);
+  if (got > 0)
+    printf("tracking sample -> capsule pipeline: %d of %ld, median %.1f ms, p90 %.1f ms, "
+           "max %.1f ms\n", got, count, lat[got / 2], lat[(got * 9) / 10 < got ? (got * 9) / 10 : got - 1],
+           lat[got - 1]);
+  free(lat);
+  dds_delete(pp);
+  return got == count ? 0 : 1;
+}

@@ -2,8 +2,9 @@
 add_compile_definitions(FP_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_subdirectory(unit)
 fp_add_unit_test(test_predictor_cli SOURCES cli/test_predictor_cli.c LIBS PkgConfig::JSONC)
-target_compile_definitions(test_predictor_cli PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>")
-add_dependencies(test_predictor_cli predictor)
+target_compile_definitions(test_predictor_cli PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
+  SIM_EXE="$<TARGET_FILE:telemetry_sim>" MONITOR_EXE="$<TARGET_FILE:fp_monitor>")
+add_dependencies(test_predictor_cli predictor telemetry_sim fp_monitor)
 
 # Integration: the real predictor process on a private DDS domain (loopback).
 fp_add_unit_test(test_predictor_dds SOURCES integration/test_predictor_dds.c

@@ -14,16 +14,21 @@
 static char out[65536];
 static char tmpdir[64];
 
-/* Run the predictor with `args`; returns its exit status, output in `out`. */
-static int run(const char *args)
+/* Run an executable with `args`; returns its exit status, output in `out`. */
+static int run_exe(const char *exe, const char *args)
 {
   char cmd[8192];
-  snprintf(cmd, sizeof cmd, "%s %s 2>&1", PREDICTOR_EXE, args);
+  snprintf(cmd, sizeof cmd, "%s %s 2>&1", exe, args);
   FILE *p = popen(cmd, "r");
   size_t n = fread(out, 1, sizeof out - 1, p);
   out[n] = '\0';
   int st = pclose(p);
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static int run(const char *args)
+{
+  return run_exe(PREDICTOR_EXE, args);
 }
 
 static bool exists(const char *path)
@@ -229,4 +234,21 @@ TEST_CASE(offline_json_shape)
   }
   json_object_put(root);
   teardown();
+}
+
+TEST_CASE(node_commands_reject_bad_arguments)
+{
+  /* Bad arguments are refused before any DDS entity exists. */
+  CHECK(run("run --domain 999") == 2 && strstr(out, "--domain 999"));
+  CHECK(run("run --lease 0") == 2 && strstr(out, "--lease 0: expected seconds"));
+  CHECK(run("run --bogus") == 2 && strstr(out, "usage: predictor run"));
+  CHECK(run("run --config /nonexistent/m.cfg") == 1 && strstr(out, "/nonexistent/m.cfg"));
+  CHECK(run_exe(SIM_EXE, "--time-scale 0") == 2 && strstr(out, "--time-scale 0"));
+  CHECK(run_exe(SIM_EXE, "--dropout 2") == 2 && strstr(out, "--dropout 2"));
+  CHECK(run_exe(SIM_EXE, "extra") == 2 && strstr(out, "unexpected argument 'extra'"));
+  CHECK(run_exe(SIM_EXE, "--config /nonexistent/m.cfg") == 1);
+  CHECK(run_exe(SIM_EXE, "--help") == 0 && strstr(out, "usage: telemetry_sim"));
+  CHECK(run_exe(MONITOR_EXE, "--domain x") == 2);
+  CHECK(run_exe(MONITOR_EXE, "--duration -1") == 2);
+  CHECK(run_exe(MONITOR_EXE, "--help") == 0 && strstr(out, "usage: fp_monitor"));
 }

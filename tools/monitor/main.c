@@ -30,16 +30,17 @@ static double mono(void)
   return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
-static const char *prop(const dds_qos_t *q, const char *name)
+/* A participant property into the caller's buffer ("?" when absent). */
+static const char *prop(const dds_qos_t *q, const char *name, char *buf, size_t len)
 {
   char *v = NULL;
-  static char buf[128];
   if (q && dds_qget_prop(q, name, &v) && v) {
-    snprintf(buf, sizeof buf, "%s", v);
+    snprintf(buf, len, "%s", v);
     dds_free(v);
-    return buf;
+  } else {
+    snprintf(buf, len, "?");
   }
-  return "?";
+  return buf;
 }
 
 static void print_qos(const dds_qos_t *q)
@@ -80,8 +81,9 @@ static void list_builtin(dds_entity_t pp)
     if (!info[i].valid_data)
       continue;
     const dds_builtintopic_participant_t *p = ptrs[i];
-    printf("  host %-16s process %-18s pid %s\n", prop(p->qos, "__Hostname"),
-           prop(p->qos, "__ProcessName"), prop(p->qos, "__Pid"));
+    char host[128], proc[128], pid[32];
+    printf("  host %-16s process %-18s pid %s\n", prop(p->qos, "__Hostname", host, sizeof host),
+           prop(p->qos, "__ProcessName", proc, sizeof proc), prop(p->qos, "__Pid", pid, sizeof pid));
   }
   if (n > 0)
     dds_return_loan(rp, ptrs, n);

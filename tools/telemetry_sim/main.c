@@ -220,7 +220,7 @@ int main(int argc, char **argv)
 
   size_t next[TRAJ_MAX_BODIES] = { 0 };
   uint32_t seq[TRAJ_MAX_BODIES] = { 0 }, heli_seq = 0, bad_seq = 1000000;
-  double next_heli = 0.0, next_print = 0.0;
+  double next_heli = 0.0, next_print = 0.0, next_bad_state = 5.0;
   int rc = 0;
   while (!fpn_stop_requested()) {
     double tau = (mono() - w0) * scale; /* simulated seconds after deployment */
@@ -262,6 +262,21 @@ int main(int argc, char **argv)
           dds_write(wr_track, &badt);
         }
       }
+    }
+    if (bad_rate > 0.0 && tau >= next_bad_state) {
+      /* now and then an invalid sounding (levels out of order) and an
+       * invalid deployment event (speed not finite): both must be rejected
+       * and leave the good ones in force */
+      next_bad_state = tau + 60.0;
+      fp_WindLevel bl[3] = { { 1260.0, 5.0, 270.0, NAN, NAN }, { 900.0, 6.0, 270.0, NAN, NAN },
+                             { 3000.0, 9.0, 270.0, NAN, NAN } };
+      fp_WindSounding bw = { "sim", ++ws.seq, origin + tau, false, { 3, 3, bl, false } };
+      dds_write(wr_wind, &bw);
+      fp_DeploymentEvent bd = de;
+      bd.seq = ++de.seq;
+      bd.t_utc_s = origin + tau;
+      bd.speed_mps = NAN;
+      dds_write(wr_dep, &bd);
     }
     if (helis > 0 && tau >= next_heli) {
       next_heli = tau + 1.0;

@@ -15,7 +15,7 @@ static void usage(FILE *f)
   fprintf(f,
           "usage: predictor COMMAND [options]\n"
           "commands:\n"
-          "  run [--config FILE] [--domain N] [--lease S] [--status-period S]\n"
+          "  run [--config FILE] [--domain N] [--lease S] [--status-period S] [--samples N]\n"
           "      the predictor as a DDS process: publishes FlightPipeline and NodeStatus,\n"
           "      recomputes on DeploymentEvent and WindSounding (docs/topics.md)\n"
           "  nominal [--config FILE] [--out FILE.json]\n"

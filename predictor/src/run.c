@@ -49,7 +49,7 @@ typedef struct run_state {
 
 static const char *usage_text =
     "usage: predictor run [--config FILE] [--domain N] [--lease SECONDS]\n"
-    "                     [--status-period SECONDS]\n";
+    "                     [--status-period SECONDS] [--samples N]\n";
 
 static int build(run_state_t *st, fp_error_t *err)
 {
@@ -292,19 +292,24 @@ int cmd_run(int argc, char **argv)
   static const struct option opts[] = {
     { "config", required_argument, NULL, 'c' },  { "domain", required_argument, NULL, 'd' },
     { "lease", required_argument, NULL, 'l' },   { "status-period", required_argument, NULL, 'p' },
+    { "samples", required_argument, NULL, 'n' },
     { "help", no_argument, NULL, 'h' },          { NULL, 0, NULL, 0 },
   };
   const char *config = NULL;
-  long domain = -1;
+  long domain = -1, samples = -1;
   double lease = 1.0, period = 1.0;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:d:l:p:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:d:l:p:n:h", opts, NULL)) != -1) {
     char *end;
     switch (c) {
     case 'c': config = optarg; break;
     case 'd':
       if (cli_parse_long("--domain", optarg, 0, 232, &domain))
+        return 2;
+      break;
+    case 'n':
+      if (cli_parse_long("--samples", optarg, 3, 200000, &samples))
         return 2;
       break;
     case 'l':
@@ -340,6 +345,8 @@ int cmd_run(int argc, char **argv)
     fprintf(stderr, "predictor: %s\n", err.msg);
     return 1;
   }
+  if (samples > 0)
+    st.m.pipeline.samples = (int)samples;
   if (build(&st, &err)) {
     fprintf(stderr, "predictor: %s\n", err.msg);
     return 1;
@@ -359,8 +366,15 @@ int cmd_run(int argc, char **argv)
   dds_entity_t t_track = dds_create_topic(pp, &fp_BodyTrack_desc, FPN_TOPIC_TRACK, NULL, NULL);
   dds_entity_t t_pipe = dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL, NULL);
   dds_entity_t t_stat = dds_create_topic(pp, &fp_NodeStatus_desc, FPN_TOPIC_STATUS, NULL, NULL);
-  dds_entity_t rd_dep = dds_create_reader(pp, t_dep, q_state, NULL);
-  dds_entity_t rd_wind = dds_create_reader(pp, t_wind, q_state, NULL);
+  /* Input readers keep the last 8 samples per instance: a valid event
+   * followed at once by an invalid one must not be lost while a
+   * computation runs (the writers still keep only the latest for late
+   * joiners). */
+  dds_qos_t *q_in = fpn_qos(FPN_QOS_STATE, 0);
+  dds_qset_history(q_in, DDS_HISTORY_KEEP_LAST, 8);
+  dds_entity_t rd_dep = dds_create_reader(pp, t_dep, q_in, NULL);
+  dds_entity_t rd_wind = dds_create_reader(pp, t_wind, q_in, NULL);
+  dds_delete_qos(q_in);
   dds_entity_t rd_track = dds_create_reader(pp, t_track, q_stream, NULL);
   dds_entity_t wr_pipe = dds_create_writer(pp, t_pipe, q_pipe, NULL);
   dds_entity_t wr_stat = dds_create_writer(pp, t_stat, q_state, NULL);

@@ -42,9 +42,11 @@ static void start(int domain)
   use_loopback();
   char dom[16];
   snprintf(dom, sizeof dom, "%d", domain);
+  /* 200 samples: the sanitizer build computes several times slower */
   static char a0[] = PREDICTOR_EXE, a1[] = "run", a2[] = "--domain", a4[] = "--lease",
-              a5[] = "0.5", a6[] = "--status-period", a7[] = "0.2";
-  char *argv[] = { a0, a1, a2, dom, a4, a5, a6, a7, NULL };
+              a5[] = "0.5", a6[] = "--status-period", a7[] = "0.2", a8[] = "--samples",
+              a9[] = "200";
+  char *argv[] = { a0, a1, a2, dom, a4, a5, a6, a7, a8, a9, NULL };
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
@@ -227,8 +229,7 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
   CHECK(wait_for(&s, wind_applied, 10.0));
   uint64_t seq_after_wind = s.seq[0];
   /* A bad sounding (unsorted levels), then a stale one: rejected, counted,
-   * nothing republished.  (One at a time: the topic keeps the latest sample
-   * per station, so a newer one would replace it before it is read.) */
+   * nothing republished. */
   sounding(&w, lv, 8, now + 1.0, -5000.0);
   CHECK(dds_write(wr_wind, &w) == 0);
   double t0 = mono();
@@ -331,11 +332,11 @@ TEST_CASE(a_flood_of_bad_samples_does_not_stall_good_ones)
   start(73);
   seen_t s = { 0 };
   CHECK(wait_for(&s, all_three, 20.0));
-  pid_t sim = spawn_sim(73, "1.0", "8");
+  pid_t sim = spawn_sim(73, "1.0", "10");
   uint32_t first = 0, last = 0;
   int updates = 0;
   double t0 = mono();
-  while (mono() - t0 < 9.0) {
+  while (mono() - t0 < 11.0) {
     poll_pipelines(&s);
     for (int k = 0; k < s.n; k++)
       if (strcmp(s.body[k], "capsule") == 0 && s.track_seq[k] != last) {

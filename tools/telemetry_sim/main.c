@@ -220,7 +220,7 @@ int main(int argc, char **argv)
 
   size_t next[TRAJ_MAX_BODIES] = { 0 };
   uint32_t seq[TRAJ_MAX_BODIES] = { 0 }, heli_seq = 0, bad_seq = 1000000;
-  double next_heli = 0.0, next_print = 0.0, next_bad_state = 5.0;
+  double next_heli = 0.0, next_print = 0.0, next_bad_state = 30.0;
   int rc = 0;
   while (!fpn_stop_requested()) {
     double tau = (mono() - w0) * scale; /* simulated seconds after deployment */

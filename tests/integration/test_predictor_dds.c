@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "flight_pipeline.h"
+#include "fp/geodesy.h"
 #include "fp/node.h"
 
 extern char **environ;
@@ -353,6 +354,107 @@ TEST_CASE(a_flood_of_bad_samples_does_not_stall_good_ones)
          updates, first, last, (unsigned long long)rej);
   CHECK(updates >= 5);
   CHECK(rej >= 20);
+  int status = stop(SIGTERM);
+  CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+}
+
+/* Ground distance between a pipeline's expected landing (east/north in its
+ * own frame) and a geodetic point. */
+static double miss_m(double olat, double olon, double oalt, double east, double north,
+                     double lat, double lon)
+{
+  geo_frame_t f;
+  geo_frame_init(&f, olat * GEO_DEG, olon * GEO_DEG, oalt);
+  double ecef[3], enu[3];
+  geo_lla_to_ecef(lat * GEO_DEG, lon * GEO_DEG, oalt, ecef);
+  geo_frame_from_ecef(&f, ecef, enu);
+  return hypot(enu[0] - east, enu[1] - north);
+}
+
+TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
+{
+  start(74);
+  /* the plan, before any tracking */
+  double plan_radius = NAN, plan_miss_e = NAN, plan_miss_n = NAN, plan_lat = NAN, plan_lon = NAN,
+         plan_alt = NAN;
+  double t0 = mono();
+  while (mono() - t0 < 20.0 && isnan(plan_radius)) {
+    void *ptrs[8] = { NULL };
+    dds_sample_info_t info[8];
+    int n = dds_take(rd_pipe, ptrs, info, 8, 8);
+    for (int i = 0; i < n; i++) {
+      const fp_FlightPipeline *p = ptrs[i];
+      if (info[i].valid_data && strcmp(p->body, "capsule") == 0 && p->levels._length) {
+        plan_radius = p->levels._buffer[0].radius_m;
+        plan_miss_e = p->expected_landing_east_m;
+        plan_miss_n = p->expected_landing_north_m;
+        plan_lat = p->origin_latitude_deg;
+        plan_lon = p->origin_longitude_deg;
+        plan_alt = p->origin_altitude_m;
+      }
+    }
+    if (n > 0)
+      dds_return_loan(rd_pipe, ptrs, n);
+    dds_sleepfor(DDS_MSECS(20));
+  }
+  CHECK(!isnan(plan_radius));
+  /* the simulator: 20x real time for 12 s, i.e. tracking to 240 s after deployment;
+   * seed 2 draws a truth landing about 3 km from the plan's expectation */
+  char log[] = "/tmp/fp_sim_XXXXXX";
+  int fd = mkstemp(log);
+  CHECK(fd >= 0);
+  char dom[] = "74";
+  static char a0[] = SIM_EXE, a1[] = "--domain", a3[] = "--time-scale", a4[] = "20",
+              a5[] = "--duration", a6[] = "12", a7[] = "--seed", a8[] = "2";
+  char *argv[] = { a0, a1, dom, a3, a4, a5, a6, a7, a8, NULL };
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, fd, 1);
+  pid_t sim = -1;
+  CHECK(posix_spawn(&sim, SIM_EXE, &fa, NULL, argv, environ) == 0);
+  posix_spawn_file_actions_destroy(&fa);
+  fp_FlightPipeline last;
+  memset(&last, 0, sizeof last);
+  static fp_PipelineLevel ground;
+  t0 = mono();
+  while (mono() - t0 < 14.0) {
+    void *ptrs[8] = { NULL };
+    dds_sample_info_t info[8];
+    int n = dds_take(rd_pipe, ptrs, info, 8, 8);
+    for (int i = 0; i < n; i++) {
+      const fp_FlightPipeline *p = ptrs[i];
+      if (info[i].valid_data && strcmp(p->body, "capsule") == 0 && p->track_seq > 0 &&
+          p->levels._length) {
+        last = *p;
+        ground = p->levels._buffer[0];
+        last.levels._buffer = NULL;
+      }
+    }
+    if (n > 0)
+      dds_return_loan(rd_pipe, ptrs, n);
+    dds_sleepfor(DDS_MSECS(20));
+  }
+  waitpid(sim, NULL, 0);
+  FILE *f = fopen(log, "r");
+  double tlat = NAN, tlon = NAN;
+  char line[512];
+  while (f && fgets(line, sizeof line, f))
+    if (strstr(line, "true capsule lands"))
+      sscanf(strstr(line, "(lat "), "(lat %lf lon %lf)", &tlat, &tlon);
+  if (f)
+    fclose(f);
+  unlink(log);
+  CHECK(!isnan(tlat) && last.track_seq > 0);
+  double miss_plan = miss_m(plan_lat, plan_lon, plan_alt, plan_miss_e, plan_miss_n, tlat, tlon);
+  double miss_track = miss_m(last.origin_latitude_deg, last.origin_longitude_deg,
+                             last.origin_altitude_m, last.expected_landing_east_m,
+                             last.expected_landing_north_m, tlat, tlon);
+  printf("capsule: ground radius plan %.0f m, tracked (track %u) %.0f m; expected landing "
+         "%.0f m from the truth in the plan, %.0f m after tracking\n", plan_radius,
+         last.track_seq, ground.radius_m, miss_plan, miss_track);
+  CHECK(ground.radius_m < 0.7 * plan_radius);
+  CHECK(miss_track < miss_plan);
+  CHECK(miss_track < ground.radius_m);
   int status = stop(SIGTERM);
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 }

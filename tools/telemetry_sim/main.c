@@ -167,9 +167,13 @@ int main(int argc, char **argv)
     tb[b].t_land = res.t_land_s;
     if (b == 0)
       capsule = res;
-    if (!quiet)
-      printf(NODE ": true %s lands %.1f s after deployment at east %.0f m, north %.0f m\n",
-             s.body[b].name, res.t_land_s, res.land[0], res.land[1]);
+    if (!quiet) {
+      double la, lo, al, v[3], yl[6] = { res.land[0], res.land[1], res.land[2], 0, 0, 0 };
+      to_geodetic(&s, yl, &la, &lo, &al, v);
+      printf(NODE ": true %s lands %.1f s after deployment at east %.0f m, north %.0f m "
+             "(lat %.6f lon %.6f)\n", s.body[b].name, res.t_land_s, res.land[0], res.land[1],
+             la, lo);
+    }
   }
   traj_integrator_destroy(it);
   double t_end = 0.0;

@@ -163,128 +163,106 @@ static void compute_and_publish(run_state_t *st, dds_entity_t wr_pipe, bool mode
   write_pipelines(st, wr_pipe);
 }
 
-/* Drain the BodyTrack reader; true when a body has a new valid track. */
-static bool take_tracks(run_state_t *st, dds_entity_t rd)
+/* Take every sample of a reader, handing each valid one to `fn`; true when
+ * any of them changed the inputs. */
+typedef bool (*sample_fn_t)(run_state_t *st, const void *sample);
+
+static bool drain(run_state_t *st, dds_entity_t rd, sample_fn_t fn)
 {
   void *ptrs[MAX_TAKE] = { NULL };
   dds_sample_info_t info[MAX_TAKE];
   bool changed = false;
-  for (;;) {
-    int n = dds_take(rd, ptrs, info, MAX_TAKE, MAX_TAKE);
-    if (n <= 0)
-      break;
-    for (int i = 0; i < n; i++) {
-      if (!info[i].valid_data)
-        continue;
-      const fp_BodyTrack *tr = ptrs[i];
-      fp_error_t err;
-      const char *reason = "track_invalid";
-      pio_track_t t;
-      if (pio_track_from_msg(tr, &st->s, &st->m, st->meta.t_origin_utc_s, &t, &reason,
-                             &err) != FP_OK) {
-        fpn_reject(&st->counters, NODE, reason, "%s", err.msg);
-        continue;
-      }
-      if (st->has_track[t.body] && t.t_utc_s <= st->track[t.body].t_utc_s) {
-        fpn_reject(&st->counters, NODE, "track_stale",
-                   "BodyTrack body %s seq %u at %.3f s is not newer than %.3f s", tr->body,
-                   tr->seq, tr->t_utc_s, st->track[t.body].t_utc_s);
-        continue;
-      }
-      fpn_accept(&st->counters);
-      st->track[t.body] = t;
-      st->has_track[t.body] = st->track_new[t.body] = true;
-      changed = true;
-    }
+  int n;
+  while ((n = dds_take(rd, ptrs, info, MAX_TAKE, MAX_TAKE)) > 0) {
+    for (int i = 0; i < n; i++)
+      if (info[i].valid_data && fn(st, ptrs[i]))
+        changed = true;
     dds_return_loan(rd, ptrs, n);
   }
   return changed;
 }
 
-/* Drain the DeploymentEvent reader; true when a new valid event applies. */
-static bool take_deployments(run_state_t *st, dds_entity_t rd)
+/* A BodyTrack: validated, newer than the body's last, kept for its body. */
+static bool on_track(run_state_t *st, const void *sample)
 {
-  void *ptrs[MAX_TAKE] = { NULL };
-  dds_sample_info_t info[MAX_TAKE];
-  bool changed = false;
-  for (;;) {
-    int n = dds_take(rd, ptrs, info, MAX_TAKE, MAX_TAKE);
-    if (n <= 0)
-      break;
-    for (int i = 0; i < n; i++) {
-      if (!info[i].valid_data)
-        continue;
-      const fp_DeploymentEvent *e = ptrs[i];
-      fp_error_t err;
-      if (st->dep_seq_seen && e->t_utc_s <= st->dep_t) {
-        fpn_reject(&st->counters, NODE, "deployment_stale",
-                   "DeploymentEvent mission %s seq %u at %.3f s is not newer than %.3f s",
-                   e->mission, e->seq, e->t_utc_s, st->dep_t);
-        continue;
-      }
-      mission_t *tmp = malloc(sizeof *tmp);
-      if (!tmp)
-        continue;
-      *tmp = st->m;
-      if (pio_deployment_from_msg(e, tmp, &err) != FP_OK) {
-        fpn_reject(&st->counters, NODE, "deployment_invalid", "%s", err.msg);
-        free(tmp);
-        continue;
-      }
-      fpn_accept(&st->counters);
-      st->m = *tmp;
-      free(tmp);
-      st->dep_t = e->t_utc_s;
-      st->dep_seq_seen = e->seq ? e->seq : 1;
-      st->meta.t_origin_utc_s = e->t_utc_s;
-      st->meta.deployment_seq = e->seq;
-      /* a new timeline: earlier tracks belong to the old one */
-      memset(st->has_track, 0, sizeof st->has_track);
-      memset(st->track_new, 0, sizeof st->track_new);
-      st->meta.valid_from_utc_s = fmax(st->meta.valid_from_utc_s, e->t_utc_s);
-      changed = true;
-    }
-    dds_return_loan(rd, ptrs, n);
+  const fp_BodyTrack *tr = sample;
+  fp_error_t err;
+  const char *reason = "track_invalid";
+  pio_track_t t;
+  if (pio_track_from_msg(tr, &st->s, &st->m, st->meta.t_origin_utc_s, &t, &reason,
+                         &err) != FP_OK) {
+    fpn_reject(&st->counters, NODE, reason, "%s", err.msg);
+    return false;
   }
-  return changed;
+  if (st->has_track[t.body] && t.t_utc_s <= st->track[t.body].t_utc_s) {
+    fpn_reject(&st->counters, NODE, "track_stale",
+               "BodyTrack body %s seq %u at %.3f s is not newer than %.3f s", tr->body,
+               tr->seq, tr->t_utc_s, st->track[t.body].t_utc_s);
+    return false;
+  }
+  fpn_accept(&st->counters);
+  st->track[t.body] = t;
+  st->has_track[t.body] = st->track_new[t.body] = true;
+  return true;
 }
 
-static bool take_winds(run_state_t *st, dds_entity_t rd)
+/* A DeploymentEvent: validated, newer than the last; starts a new timeline. */
+static bool on_deployment(run_state_t *st, const void *sample)
 {
-  void *ptrs[MAX_TAKE] = { NULL };
-  dds_sample_info_t info[MAX_TAKE];
-  bool changed = false;
-  for (;;) {
-    int n = dds_take(rd, ptrs, info, MAX_TAKE, MAX_TAKE);
-    if (n <= 0)
-      break;
-    for (int i = 0; i < n; i++) {
-      if (!info[i].valid_data)
-        continue;
-      const fp_WindSounding *w = ptrs[i];
-      fp_error_t err;
-      if (st->wind_seq_seen && w->t_utc_s <= st->wind_t) {
-        fpn_reject(&st->counters, NODE, "wind_stale",
-                   "WindSounding station %s seq %u at %.3f s is not newer than %.3f s",
-                   w->station, w->seq, w->t_utc_s, st->wind_t);
-        continue;
-      }
-      if (pio_wind_from_msg(w, &st->m.wind, &err) != FP_OK) {
-        fpn_reject(&st->counters, NODE, "wind_invalid", "%s", err.msg);
-        continue;
-      }
-      fpn_accept(&st->counters);
-      st->wind_t = w->t_utc_s;
-      st->wind_seq_seen = w->seq ? w->seq : 1;
-      snprintf(st->m.wind_file, sizeof st->m.wind_file, "WindSounding %.32s", w->station);
-      fpn_strcpy(st->meta.wind_station, sizeof st->meta.wind_station, w->station);
-      st->meta.wind_seq = w->seq;
-      st->meta.valid_from_utc_s = fmax(st->meta.valid_from_utc_s, w->t_utc_s);
-      changed = true;
-    }
-    dds_return_loan(rd, ptrs, n);
+  const fp_DeploymentEvent *e = sample;
+  fp_error_t err;
+  if (st->dep_seq_seen && e->t_utc_s <= st->dep_t) {
+    fpn_reject(&st->counters, NODE, "deployment_stale",
+               "DeploymentEvent mission %s seq %u at %.3f s is not newer than %.3f s",
+               e->mission, e->seq, e->t_utc_s, st->dep_t);
+    return false;
   }
-  return changed;
+  mission_t *tmp = malloc(sizeof *tmp);
+  if (!tmp)
+    return false;
+  *tmp = st->m;
+  if (pio_deployment_from_msg(e, tmp, &err) != FP_OK) {
+    fpn_reject(&st->counters, NODE, "deployment_invalid", "%s", err.msg);
+    free(tmp);
+    return false;
+  }
+  fpn_accept(&st->counters);
+  st->m = *tmp;
+  free(tmp);
+  st->dep_t = e->t_utc_s;
+  st->dep_seq_seen = e->seq ? e->seq : 1;
+  st->meta.t_origin_utc_s = e->t_utc_s;
+  st->meta.deployment_seq = e->seq;
+  /* a new timeline: earlier tracks belong to the old one */
+  memset(st->has_track, 0, sizeof st->has_track);
+  memset(st->track_new, 0, sizeof st->track_new);
+  st->meta.valid_from_utc_s = fmax(st->meta.valid_from_utc_s, e->t_utc_s);
+  return true;
+}
+
+/* A WindSounding: validated, newer than the last; replaces the profile. */
+static bool on_wind(run_state_t *st, const void *sample)
+{
+  const fp_WindSounding *w = sample;
+  fp_error_t err;
+  if (st->wind_seq_seen && w->t_utc_s <= st->wind_t) {
+    fpn_reject(&st->counters, NODE, "wind_stale",
+               "WindSounding station %s seq %u at %.3f s is not newer than %.3f s",
+               w->station, w->seq, w->t_utc_s, st->wind_t);
+    return false;
+  }
+  if (pio_wind_from_msg(w, &st->m.wind, &err) != FP_OK) {
+    fpn_reject(&st->counters, NODE, "wind_invalid", "%s", err.msg);
+    return false;
+  }
+  fpn_accept(&st->counters);
+  st->wind_t = w->t_utc_s;
+  st->wind_seq_seen = w->seq ? w->seq : 1;
+  snprintf(st->m.wind_file, sizeof st->m.wind_file, "WindSounding %.32s", w->station);
+  fpn_strcpy(st->meta.wind_station, sizeof st->meta.wind_station, w->station);
+  st->meta.wind_seq = w->seq;
+  st->meta.valid_from_utc_s = fmax(st->meta.valid_from_utc_s, w->t_utc_s);
+  return true;
 }
 
 int cmd_run(int argc, char **argv)
@@ -403,15 +381,15 @@ int cmd_run(int argc, char **argv)
   while (!fpn_stop_requested()) {
     dds_attach_t trig[3];
     dds_waitset_wait(ws, trig, 3, DDS_MSECS(100));
-    bool dep = take_deployments(&st, rd_dep);
-    bool wind = take_winds(&st, rd_wind);
+    bool dep = drain(&st, rd_dep, on_deployment);
+    bool wind = drain(&st, rd_wind, on_wind);
     bool model_ok = true;
     if ((dep || wind) && build(&st, &err)) {
       publish_failed(&st, wr_pipe, "rebuilding the model", &err);
       model_ok = false;
     }
     /* tracks after the rebuild: they are placed in the new frame and time */
-    bool track = model_ok && take_tracks(&st, rd_track);
+    bool track = model_ok && drain(&st, rd_track, on_track);
     if (model_ok && (dep || wind || track))
       compute_and_publish(&st, wr_pipe, dep || wind);
     if (dep || wind || track)

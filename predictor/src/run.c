@@ -88,6 +88,31 @@ static void publish_failed(run_state_t *st, dds_entity_t wr_pipe, const char *wh
   st->failed = true;
   snprintf(st->detail, sizeof st->detail, "%s failed: %s", what, err->msg);
   fprintf(stderr, NODE ": %s\n", st->detail);
+  if (st->n_good == 0) {
+    /* Nothing good yet: say so for every body rather than stay silent. */
+    for (int b = 0; b < st->s.n_bodies; b++) {
+      fp_FlightPipeline *g = &st->good[b];
+      memset(g, 0, sizeof *g);
+      fpn_strcpy(g->body, sizeof g->body, st->s.body[b].name);
+      g->t_origin_utc_s = st->meta.t_origin_utc_s;
+      g->origin_latitude_deg = st->m.deployment.latitude_deg;
+      g->origin_longitude_deg = st->m.deployment.longitude_deg;
+      g->origin_altitude_m = st->m.site.altitude_m;
+      g->computed_utc_s = fpn_now_utc();
+      g->expected_landing_time_s = g->expected_landing_east_m = NAN;
+      g->expected_landing_north_m = g->latest_landing_time_s = NAN;
+      g->track_t_utc_s = NAN;
+      g->levels._buffer = st->good_levels[b];
+    }
+    st->n_good = st->s.n_bodies;
+    for (int b = 0; b < st->n_good; b++) {
+      st->good[b].seq = ++st->seq;
+      st->good[b].status = fp_PIPELINE_NO_DATA;
+      fpn_strcpy(st->good[b].status_text, sizeof st->good[b].status_text, st->detail);
+    }
+    write_pipelines(st, wr_pipe);
+    return;
+  }
   for (int b = 0; b < st->n_good; b++) {
     st->good[b].seq = ++st->seq;
     st->good[b].status = fp_PIPELINE_FAILED;

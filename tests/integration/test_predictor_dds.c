@@ -38,6 +38,8 @@ static void use_loopback(void)
          1);
 }
 
+static const char *start_config; /* NULL: the embedded mission */
+
 static void start(int domain)
 {
   use_loopback();
@@ -47,7 +49,9 @@ static void start(int domain)
   static char a0[] = PREDICTOR_EXE, a1[] = "run", a2[] = "--domain", a4[] = "--lease",
               a5[] = "0.5", a6[] = "--status-period", a7[] = "0.2", a8[] = "--samples",
               a9[] = "200";
-  char *argv[] = { a0, a1, a2, dom, a4, a5, a6, a7, a8, a9, NULL };
+  static char a10[] = "--config";
+  char *argv[] = { a0, a1, a2, dom, a4, a5, a6, a7, a8, a9,
+                   start_config ? a10 : NULL, (char *)start_config, NULL };
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
@@ -457,6 +461,38 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
   CHECK(miss_track < ground.radius_m);
   int status = stop(SIGTERM);
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+}
+
+static bool all_no_data(const seen_t *s)
+{
+  for (int k = 0; k < s->n; k++)
+    if (s->status[k] != fp_PIPELINE_NO_DATA || s->n_levels[k] != 0)
+      return false;
+  return s->n == 3;
+}
+
+TEST_CASE(a_failing_computation_is_published_never_silent)
+{
+  /* A mission whose integrator cannot finish (max_steps 100): the very
+   * first computation fails, and every body's pipeline says NO_DATA. */
+  char dir[] = "/tmp/fp_fail_XXXXXX";
+  CHECK(mkdtemp(dir) != NULL);
+  char cfg[128], cmd[512];
+  snprintf(cfg, sizeof cfg, "%s/m.cfg", dir);
+  snprintf(cmd, sizeof cmd,
+           "sed 's/max_steps = 200000;/max_steps = 100;/' %s/../deploy/missions/"
+           "change5-default.cfg > %s && cp %s/../deploy/missions/*.wind %s/",
+           harness_source_dir(), cfg, harness_source_dir(), dir);
+  CHECK(system(cmd) == 0);
+  start_config = cfg;
+  start(75);
+  start_config = NULL;
+  seen_t s = { 0 };
+  CHECK(wait_for(&s, all_no_data, 20.0));
+  int status = stop(SIGTERM);
+  CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+  CHECK(system(cmd) == 0);
 }
 
 TEST_CASE(killed_predictor_is_noticed_within_the_lease)

@@ -231,6 +231,16 @@ static bool on_track(run_state_t *st, const void *sample)
   return true;
 }
 
+/* While the model cannot be built, tracks cannot be placed: count them. */
+static bool on_track_unplaceable(run_state_t *st, const void *sample)
+{
+  const fp_BodyTrack *tr = sample;
+  fpn_reject(&st->counters, NODE, "track_model_unavailable",
+             "BodyTrack body %s seq %u: the model could not be rebuilt (%s)", tr->body, tr->seq,
+             st->detail);
+  return false;
+}
+
 /* A DeploymentEvent: validated, newer than the last; starts a new timeline. */
 static bool on_deployment(run_state_t *st, const void *sample)
 {
@@ -413,8 +423,9 @@ int cmd_run(int argc, char **argv)
       publish_failed(&st, wr_pipe, "rebuilding the model", &err);
       model_ok = false;
     }
-    /* tracks after the rebuild: they are placed in the new frame and time */
-    bool track = model_ok && drain(&st, rd_track, on_track);
+    /* tracks after the rebuild: they are placed in the new frame and time
+     * (and drained even when it failed, so the loop never spins on them) */
+    bool track = drain(&st, rd_track, model_ok ? on_track : on_track_unplaceable);
     if (model_ok && (dep || wind || track))
       compute_and_publish(&st, wr_pipe, dep || wind);
     if (dep || wind || track)

@@ -39,6 +39,7 @@ typedef struct run_state {
   double last_compute_ms;
   char detail[1200];
   bool failed;
+  bool model_ok;               /* false after a failed rebuild, until one succeeds */
   /* newest accepted input times per kind, to reject stale or reordered ones */
   double dep_t, wind_t;
   uint32_t dep_seq_seen, wind_seq_seen;
@@ -364,6 +365,7 @@ int cmd_run(int argc, char **argv)
     fprintf(stderr, "predictor: %s\n", err.msg);
     return 1;
   }
+  st.model_ok = true;
   fpn_install_signals();
   dds_entity_t pp = fpn_participant((int)domain);
   if (pp < 0) {
@@ -418,11 +420,12 @@ int cmd_run(int argc, char **argv)
     dds_waitset_wait(ws, trig, 3, DDS_MSECS(100));
     bool dep = drain(&st, rd_dep, on_deployment);
     bool wind = drain(&st, rd_wind, on_wind);
-    bool model_ok = true;
-    if ((dep || wind) && build(&st, &err)) {
-      publish_failed(&st, wr_pipe, "rebuilding the model", &err);
-      model_ok = false;
+    if (dep || wind) {
+      st.model_ok = build(&st, &err) == 0;
+      if (!st.model_ok)
+        publish_failed(&st, wr_pipe, "rebuilding the model", &err);
     }
+    bool model_ok = st.model_ok;
     /* tracks after the rebuild: they are placed in the new frame and time
      * (and drained even when it failed, so the loop never spins on them) */
     bool track = drain(&st, rd_track, model_ok ? on_track : on_track_unplaceable);

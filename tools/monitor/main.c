@@ -21,7 +21,8 @@ static const char *usage_text =
     "  --table    print each FlightPipeline as a Table-4-style view (whole kilometres)\n"
     "  --list     print participants and endpoints (built-in topics), then continue\n"
     "  --topics   project topics to print (default all): DeploymentEvent, BodyTrack,\n"
-    "             WindSounding, HelicopterState, FlightPipeline, NodeStatus\n";
+    "             WindSounding, HelicopterState, FlightPipeline, NodeStatus,\n"
+    "             SafetyAdvisory\n";
 
 static double mono(void)
 {
@@ -182,6 +183,16 @@ static void print_sample(const char *topic, const void *d)
     const fp_WindSounding *w = d;
     printf("WindSounding %s seq %u t %.3f, %u levels\n", w->station, w->seq, w->t_utc_s,
            w->levels._length);
+  } else if (strcmp(topic, FPN_TOPIC_ADVISORY) == 0) {
+    const fp_SafetyAdvisory *a = d;
+    static const char *v[] = { "safe by time", "safe by distance", "AT RISK", "NO DATA" };
+    printf("SafetyAdvisory %s seq %llu t %.3f at %.0f m: %s", a->helicopter_id,
+           (unsigned long long)a->seq, a->t_utc_s, a->h_agl_m, v[a->overall % 4]);
+    if (a->overall == fp_AT_RISK)
+      printf(", escape heading %.0f deg", a->escape_heading_deg);
+    for (uint32_t k = 0; k < a->bodies._length; k++)
+      printf(" | %s: %s", a->bodies._buffer[k].body, v[a->bodies._buffer[k].verdict % 4]);
+    printf("\n");
   } else if (strcmp(topic, FPN_TOPIC_DEPLOYMENT) == 0) {
     const fp_DeploymentEvent *e = d;
     printf("DeploymentEvent %s seq %u t %.3f (%.5f, %.5f, %.0f m) %.1f m/s %.1f deg %.1f deg\n",
@@ -242,6 +253,7 @@ int main(int argc, char **argv)
     { FPN_TOPIC_HELICOPTER, &fp_HelicopterState_desc, FPN_QOS_STREAM },
     { FPN_TOPIC_PIPELINE, &fp_FlightPipeline_desc, FPN_QOS_STATE },
     { FPN_TOPIC_STATUS, &fp_NodeStatus_desc, FPN_QOS_STATE },
+    { FPN_TOPIC_ADVISORY, &fp_SafetyAdvisory_desc, FPN_QOS_STATE },
   };
   enum { NT = sizeof tt / sizeof tt[0] };
   dds_entity_t rd[NT];

@@ -20,6 +20,7 @@
 #define FPN_TOPIC_HELICOPTER "HelicopterState"
 #define FPN_TOPIC_PIPELINE "FlightPipeline"
 #define FPN_TOPIC_STATUS "NodeStatus"
+#define FPN_TOPIC_ADVISORY "SafetyAdvisory"
 
 /* QoS profiles.  The caller deletes the returned dds_qos_t. */
 typedef enum fpn_qos_kind {

@@ -1,0 +1,198 @@
+/*
+ * The safety monitor and the predictor as real processes on a private DDS
+ * domain (loopback): a helicopter flown into the capsule's pipeline before
+ * its safe time is told "at risk" with an escape heading away from the
+ * capsule; after the safe time the capsule is "safe by time"; when the
+ * predictor dies, the advisory becomes "no data", never "safe".
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "harness.h"
+
+#include <dds/dds.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+
+#include "flight_pipeline.h"
+#include "fp/geodesy.h"
+#include "fp/node.h"
+
+extern char **environ;
+
+static double mono(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static pid_t spawn(char *const argv[])
+{
+  pid_t pid = -1;
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  if (posix_spawn(&pid, argv[0], &fa, NULL, argv, environ) != 0)
+    harness_fail(__FILE__, __LINE__, "cannot start %s", argv[0]);
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+
+/* Geodetic point at ENU (e, n) of a frame, h above its origin's height. */
+static void point(double olat, double olon, double oalt, double e, double n, double h,
+                  double *lat, double *lon, double *alt)
+{
+  geo_frame_t f;
+  geo_frame_init(&f, olat * GEO_DEG, olon * GEO_DEG, oalt);
+  double u = h;
+  for (int it = 0; it < 3; it++) {
+    double p[3] = { e, n, u };
+    u += h - geo_frame_height(&f, p);
+  }
+  double enu[3] = { e, n, u }, ecef[3];
+  geo_frame_to_ecef(&f, enu, ecef);
+  geo_ecef_to_lla(ecef, lat, lon, alt);
+  *lat /= GEO_DEG;
+  *lon /= GEO_DEG;
+}
+
+static bool advisory(dds_entity_t rd, uint64_t min_seq, fp_SafetyAdvisory *out,
+                     fp_BodyAdvice *bodies, double timeout)
+{
+  double t0 = mono();
+  while (mono() - t0 < timeout) {
+    void *ptrs[8] = { NULL };
+    dds_sample_info_t info[8];
+    int n = dds_take(rd, ptrs, info, 8, 8);
+    bool hit = false;
+    for (int i = 0; i < n; i++) {
+      const fp_SafetyAdvisory *a = ptrs[i];
+      if (info[i].valid_data && a->seq >= min_seq) {
+        *out = *a;
+        memcpy(bodies, a->bodies._buffer, a->bodies._length * sizeof *bodies);
+        out->bodies._buffer = bodies;
+        hit = true;
+      }
+    }
+    if (n > 0)
+      dds_return_loan(rd, ptrs, n);
+    if (hit)
+      return true;
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  return false;
+}
+
+static const fp_BodyAdvice *body(const fp_SafetyAdvisory *a, const char *name)
+{
+  for (uint32_t k = 0; k < a->bodies._length; k++)
+    if (strcmp(a->bodies._buffer[k].body, name) == 0)
+      return &a->bodies._buffer[k];
+  return NULL;
+}
+
+TEST_CASE(at_risk_then_safe_by_time_then_no_data)
+{
+  setenv("CYCLONEDDS_URI",
+         "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface "
+         "name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General>"
+         "<Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer "
+         "address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>",
+         1);
+  static char p0[] = PREDICTOR_EXE, p1[] = "run", p2[] = "--domain", p3[] = "76",
+              p4[] = "--lease", p5[] = "0.5", p6[] = "--samples", p7[] = "200";
+  char *pargv[] = { p0, p1, p2, p3, p4, p5, p6, p7, NULL };
+  static char s0[] = SAFETY_EXE, s1[] = "--domain", s2[] = "76", s3[] = "--max-age",
+              s4[] = "3600";
+  char *sargv[] = { s0, s1, s2, s3, s4, NULL };
+  pid_t pred = spawn(pargv), safe = spawn(sargv);
+  dds_entity_t pp = dds_create_participant(76, NULL, NULL);
+  dds_qos_t *qs = fpn_qos(FPN_QOS_STATE, 0), *qt = fpn_qos(FPN_QOS_STREAM, 0);
+  dds_entity_t rd_pipe = dds_create_reader(
+      pp, dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL, NULL), qs, NULL);
+  dds_entity_t rd_adv = dds_create_reader(
+      pp, dds_create_topic(pp, &fp_SafetyAdvisory_desc, FPN_TOPIC_ADVISORY, NULL, NULL), qs, NULL);
+  dds_entity_t wr_dep = dds_create_writer(
+      pp, dds_create_topic(pp, &fp_DeploymentEvent_desc, FPN_TOPIC_DEPLOYMENT, NULL, NULL), qs, NULL);
+  dds_entity_t wr_heli = dds_create_writer(
+      pp, dds_create_topic(pp, &fp_HelicopterState_desc, FPN_TOPIC_HELICOPTER, NULL, NULL), qt, NULL);
+  dds_delete_qos(qs);
+  dds_delete_qos(qt);
+  double origin = fpn_now_utc();
+  fp_DeploymentEvent e = { "test", 1, origin, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
+  dds_sleepfor(DDS_MSECS(500));
+  CHECK(dds_write(wr_dep, &e) == 0);
+  /* The capsule pipeline anchored by that event: its 2 km level. */
+  fp_PipelineLevel l2 = { 0 };
+  double olat = NAN, olon = NAN, oalt = NAN;
+  double t0 = mono();
+  while (mono() - t0 < 20.0 && isnan(olat)) {
+    void *ptrs[8] = { NULL };
+    dds_sample_info_t info[8];
+    int n = dds_take(rd_pipe, ptrs, info, 8, 8);
+    for (int i = 0; i < n; i++) {
+      const fp_FlightPipeline *p = ptrs[i];
+      if (info[i].valid_data && strcmp(p->body, "capsule") == 0 && p->deployment_seq == 1)
+        for (uint32_t k = 0; k < p->levels._length; k++)
+          if (p->levels._buffer[k].h_agl_m == 2000.0) {
+            l2 = p->levels._buffer[k];
+            olat = p->origin_latitude_deg;
+            olon = p->origin_longitude_deg;
+            oalt = p->origin_altitude_m;
+          }
+    }
+    if (n > 0)
+      dds_return_loan(rd_pipe, ptrs, n);
+    dds_sleepfor(DDS_MSECS(20));
+  }
+  CHECK(!isnan(olat) && l2.radius_m > 500.0);
+  /* 300 m east of the capsule's expected position at 2 km, 100 s after deployment. */
+  fp_HelicopterState h = { "rescue-1", 1, origin + 100.0, 0, 0, 0, 0, 0, 0 };
+  point(olat, olon, oalt, l2.east_m + 300.0, l2.north_m, 2000.0, &h.latitude_deg,
+        &h.longitude_deg, &h.altitude_m);
+  CHECK(dds_write(wr_heli, &h) == 0);
+  fp_SafetyAdvisory a;
+  fp_BodyAdvice bb[8];
+  CHECK(advisory(rd_adv, 1, &a, bb, 10.0));
+  const fp_BodyAdvice *cap = body(&a, "capsule");
+  CHECK(cap != NULL);
+  if (cap) {
+    printf("at %.0f s: capsule %d, %s; escape %.1f deg\n", a.t_utc_s - origin, cap->verdict,
+           cap->reason, cap->escape_heading_deg);
+    CHECK(a.overall == fp_AT_RISK && cap->verdict == fp_AT_RISK);
+    CHECK_NEAR(cap->escape_heading_deg, 90.0, 2.0, "away from the capsule: east");
+    CHECK_NEAR(cap->distance_m, 300.0, 5.0, "placed 300 m away");
+    CHECK_NEAR(a.h_agl_m, 2000.0, 1.0, "placed at 2 km");
+  }
+  /* After the capsule's safe time at 2 km: safe by time for the capsule. */
+  h.seq = 2;
+  h.t_utc_s = origin + l2.safe_time_s + 20.0;
+  CHECK(dds_write(wr_heli, &h) == 0);
+  CHECK(advisory(rd_adv, 2, &a, bb, 10.0));
+  cap = body(&a, "capsule");
+  CHECK(cap && cap->verdict == fp_SAFE_BY_TIME);
+  /* The predictor dies: once its lease ends, no data, never safe. */
+  kill(pred, SIGKILL);
+  waitpid(pred, NULL, 0);
+  dds_sleepfor(DDS_MSECS(900));
+  h.seq = 3;
+  h.t_utc_s += 1.0;
+  CHECK(dds_write(wr_heli, &h) == 0);
+  bool got = false;
+  t0 = mono();
+  while (mono() - t0 < 5.0 && !got)
+    if (advisory(rd_adv, 3, &a, bb, 1.0) && a.overall == fp_NO_DATA)
+      got = true;
+  CHECK(got);
+  cap = body(&a, "capsule");
+  CHECK(cap && cap->verdict == fp_NO_DATA);
+  kill(safe, SIGTERM);
+  int status = -1;
+  waitpid(safe, &status, 0);
+  CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  dds_delete(pp);
+}

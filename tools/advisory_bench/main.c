@@ -1,0 +1,148 @@
+/*
+ * fp_advisory_bench: latency and throughput of a running safety monitor.
+ * Publishes a DeploymentEvent (so the predictor anchors its pipelines),
+ * waits for advice, then flies -n helicopters at -r Hz for -t seconds and
+ * times every sample from its write to the SafetyAdvisory answering it
+ * (same helicopter, same sample time).  Prints median, p99 and max latency
+ * and how many samples got no answer.  tools/bench-advisory runs it.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fp/node.h"
+
+#define MAXH 1000
+
+static double mono(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static int cmp(const void *a, const void *b)
+{
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+static double *lat_ms;
+static size_t n_lat;
+static double sent_at[MAXH][64]; /* ring of write times per helicopter, by seq */
+
+static void drain(dds_entity_t rd)
+{
+  void *ptrs[256] = { NULL };
+  dds_sample_info_t info[256];
+  int n;
+  while ((n = dds_take(rd, ptrs, info, 256, 256)) > 0) {
+    double now = mono();
+    for (int i = 0; i < n; i++) {
+      if (!info[i].valid_data)
+        continue;
+      const fp_SafetyAdvisory *a = ptrs[i];
+      int h = atoi(a->helicopter_id + 2);
+      if (h < 0 || h >= MAXH)
+        continue;
+      /* the sample time encodes the sequence: t = 1e9 + seq * 0.01 */
+      long seq = lround((a->t_utc_s - 1e9) * 100.0);
+      double *slot = &sent_at[h][seq % 64];
+      if (*slot > 0.0) {
+        lat_ms[n_lat++] = (now - *slot) * 1e3;
+        *slot = 0.0;
+      }
+    }
+    dds_return_loan(rd, ptrs, n);
+  }
+}
+
+int main(int argc, char **argv)
+{
+  long domain = -1, helis = 100;
+  double rate = 10.0, seconds = 10.0;
+  int c;
+  while ((c = getopt(argc, argv, "d:n:r:t:h")) != -1) {
+    switch (c) {
+    case 'd': domain = strtol(optarg, NULL, 10); break;
+    case 'n': helis = strtol(optarg, NULL, 10); break;
+    case 'r': rate = strtod(optarg, NULL); break;
+    case 't': seconds = strtod(optarg, NULL); break;
+    default:
+      printf("usage: fp_advisory_bench [-d DOMAIN] [-n HELICOPTERS] [-r HZ] [-t SECONDS]\n");
+      return c == 'h' ? 0 : 2;
+    }
+  }
+  if (helis < 1 || helis > MAXH || !(rate > 0 && rate <= 100) || !(seconds > 0 && seconds < 3600)) {
+    fprintf(stderr, "fp_advisory_bench: -n 1..%d, -r (0, 100], -t (0, 3600)\n", MAXH);
+    return 2;
+  }
+  dds_entity_t pp = fpn_participant((int)domain);
+  dds_qos_t *qs = fpn_qos(FPN_QOS_STATE, 0), *qt = fpn_qos(FPN_QOS_STREAM, 0);
+  dds_qos_t *qa = fpn_qos(FPN_QOS_STATE, 0);
+  dds_qset_history(qa, DDS_HISTORY_KEEP_ALL, 0); /* count every advisory */
+  dds_entity_t rd = dds_create_reader(
+      pp, dds_create_topic(pp, &fp_SafetyAdvisory_desc, FPN_TOPIC_ADVISORY, NULL, NULL), qa, NULL);
+  dds_entity_t wr_dep = dds_create_writer(
+      pp, dds_create_topic(pp, &fp_DeploymentEvent_desc, FPN_TOPIC_DEPLOYMENT, NULL, NULL), qs, NULL);
+  dds_entity_t wr = dds_create_writer(
+      pp, dds_create_topic(pp, &fp_HelicopterState_desc, FPN_TOPIC_HELICOPTER, NULL, NULL), qt, NULL);
+  dds_delete_qos(qs);
+  dds_delete_qos(qt);
+  dds_delete_qos(qa);
+  if (pp < 0 || rd < 0 || wr < 0 || wr_dep < 0) {
+    fprintf(stderr, "fp_advisory_bench: DDS set-up failed\n");
+    return 1;
+  }
+  dds_sleepfor(DDS_MSECS(800));
+  fp_DeploymentEvent e = { "bench", 1, 1e9 - 100.0, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
+  dds_write(wr_dep, &e);
+  dds_sleepfor(DDS_MSECS(1500)); /* pipelines computed and delivered */
+  size_t total = (size_t)((double)helis * rate * seconds) + (size_t)helis + 16;
+  lat_ms = malloc(total * sizeof *lat_ms);
+  size_t sent = 0;
+  double t0 = mono(), period = 1.0 / rate;
+  long tick = 0;
+  while (mono() - t0 < seconds) {
+    double due = t0 + (double)tick * period;
+    while (mono() < due) {
+      drain(rd);
+      dds_sleepfor(DDS_USECS(200));
+    }
+    for (long h = 0; h < helis; h++) {
+      fp_HelicopterState s;
+      memset(&s, 0, sizeof s);
+      snprintf(s.helicopter_id, sizeof s.helicopter_id, "h-%ld", h);
+      s.seq = (uint32_t)(tick + 1);
+      s.t_utc_s = 1e9 + (double)(tick + 1) * 0.01;
+      double ang = 2.0 * 3.14159265 * (double)h / (double)helis;
+      s.latitude_deg = 42.03 + 0.05 * sin(ang);
+      s.longitude_deg = 111.45 + 0.07 * cos(ang);
+      s.altitude_m = 3260.0;
+      sent_at[h][(tick + 1) % 64] = mono();
+      dds_write(wr, &s);
+      sent++;
+    }
+    tick++;
+    drain(rd);
+  }
+  double end = mono() + 2.0;
+  while (mono() < end && n_lat < sent) {
+    drain(rd);
+    dds_sleepfor(DDS_MSECS(1));
+  }
+  qsort(lat_ms, n_lat, sizeof *lat_ms, cmp);
+  if (n_lat)
+    printf("%ld helicopters at %g Hz for %g s: %zu samples, %zu answered, %zu missing; latency "
+           "median %.2f ms, p99 %.2f ms, max %.2f ms\n", helis, rate, seconds, sent, n_lat,
+           sent - n_lat, lat_ms[n_lat / 2], lat_ms[(n_lat * 99) / 100], lat_ms[n_lat - 1]);
+  else
+    printf("no advisories received (is the safety monitor running on domain %ld?)\n", domain);
+  free(lat_ms);
+  dds_delete(pp);
+  return n_lat == sent ? 0 : 1;
+}

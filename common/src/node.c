@@ -28,6 +28,56 @@ dds_qos_t *fpn_qos(fpn_qos_kind_t kind, double lease_s)
   return q;
 }
 
+static const struct {
+  const char *name;
+  const dds_topic_descriptor_t *desc;
+  fpn_qos_kind_t kind;
+} topics[FPN_T_COUNT] = {
+  [FPN_T_DEPLOYMENT] = { FPN_TOPIC_DEPLOYMENT, &fp_DeploymentEvent_desc, FPN_QOS_STATE },
+  [FPN_T_TRACK] = { FPN_TOPIC_TRACK, &fp_BodyTrack_desc, FPN_QOS_STREAM },
+  [FPN_T_WIND] = { FPN_TOPIC_WIND, &fp_WindSounding_desc, FPN_QOS_STATE },
+  [FPN_T_HELICOPTER] = { FPN_TOPIC_HELICOPTER, &fp_HelicopterState_desc, FPN_QOS_STREAM },
+  [FPN_T_PIPELINE] = { FPN_TOPIC_PIPELINE, &fp_FlightPipeline_desc, FPN_QOS_STATE },
+  [FPN_T_STATUS] = { FPN_TOPIC_STATUS, &fp_NodeStatus_desc, FPN_QOS_STATE },
+  [FPN_T_ADVISORY] = { FPN_TOPIC_ADVISORY, &fp_SafetyAdvisory_desc, FPN_QOS_STATE },
+};
+
+const char *fpn_topic_name(fpn_topic_id_t t)
+{
+  return t < FPN_T_COUNT ? topics[t].name : "?";
+}
+
+static dds_entity_t endpoint(dds_entity_t pp, fpn_topic_id_t t, int history, double lease_s,
+                             bool writer)
+{
+  if (t >= FPN_T_COUNT)
+    return DDS_RETCODE_BAD_PARAMETER;
+  dds_entity_t topic = dds_create_topic(pp, topics[t].desc, topics[t].name, NULL, NULL);
+  if (topic < 0)
+    return topic;
+  dds_qos_t *q = fpn_qos(lease_s > 0.0 ? FPN_QOS_PIPELINE : topics[t].kind, lease_s);
+  if (history > 0)
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, history);
+  else if (history < 0)
+    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+  if (writer && lease_s > 0.0) /* a dead writer shows as NO_WRITERS, not disposed */
+    dds_qset_writer_data_lifecycle(q, false);
+  dds_entity_t e = writer ? dds_create_writer(pp, topic, q, NULL)
+                          : dds_create_reader(pp, topic, q, NULL);
+  dds_delete_qos(q);
+  return e;
+}
+
+dds_entity_t fpn_reader(dds_entity_t pp, fpn_topic_id_t t, int history)
+{
+  return endpoint(pp, t, history, 0.0, false);
+}
+
+dds_entity_t fpn_writer(dds_entity_t pp, fpn_topic_id_t t, double lease_s)
+{
+  return endpoint(pp, t, 0, lease_s, true);
+}
+
 dds_entity_t fpn_participant(int domain)
 {
   return dds_create_participant(domain < 0 ? DDS_DOMAIN_DEFAULT : (dds_domainid_t)domain, NULL,

@@ -373,32 +373,17 @@ int cmd_run(int argc, char **argv)
             dds_strretcode(pp));
     return 1;
   }
-  dds_qos_t *q_state = fpn_qos(FPN_QOS_STATE, 0), *q_pipe = fpn_qos(FPN_QOS_PIPELINE, lease);
-  dds_qos_t *q_stream = fpn_qos(FPN_QOS_STREAM, 0);
-  dds_qset_writer_data_lifecycle(q_pipe, false); /* a dead writer: NO_WRITERS, not disposed */
-  dds_entity_t t_dep = dds_create_topic(pp, &fp_DeploymentEvent_desc, FPN_TOPIC_DEPLOYMENT, NULL, NULL);
-  dds_entity_t t_wind = dds_create_topic(pp, &fp_WindSounding_desc, FPN_TOPIC_WIND, NULL, NULL);
-  dds_entity_t t_track = dds_create_topic(pp, &fp_BodyTrack_desc, FPN_TOPIC_TRACK, NULL, NULL);
-  dds_entity_t t_pipe = dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL, NULL);
-  dds_entity_t t_stat = dds_create_topic(pp, &fp_NodeStatus_desc, FPN_TOPIC_STATUS, NULL, NULL);
   /* Input readers keep the last 8 samples per instance: a valid event
    * followed at once by an invalid one must not be lost while a
    * computation runs (the writers still keep only the latest for late
    * joiners). */
-  dds_qos_t *q_in = fpn_qos(FPN_QOS_STATE, 0);
-  dds_qset_history(q_in, DDS_HISTORY_KEEP_LAST, 8);
-  dds_entity_t rd_dep = dds_create_reader(pp, t_dep, q_in, NULL);
-  dds_entity_t rd_wind = dds_create_reader(pp, t_wind, q_in, NULL);
-  dds_delete_qos(q_in);
-  dds_entity_t rd_track = dds_create_reader(pp, t_track, q_stream, NULL);
-  dds_entity_t wr_pipe = dds_create_writer(pp, t_pipe, q_pipe, NULL);
-  dds_entity_t wr_stat = dds_create_writer(pp, t_stat, q_state, NULL);
-  dds_delete_qos(q_state);
-  dds_delete_qos(q_pipe);
-  dds_delete_qos(q_stream);
-  if (t_dep < 0 || t_wind < 0 || t_track < 0 || t_pipe < 0 || t_stat < 0 || rd_dep < 0 ||
-      rd_wind < 0 || rd_track < 0 || wr_pipe < 0 || wr_stat < 0) {
-    fprintf(stderr, "predictor: creating topics, readers or writers failed\n");
+  dds_entity_t rd_dep = fpn_reader(pp, FPN_T_DEPLOYMENT, 8);
+  dds_entity_t rd_wind = fpn_reader(pp, FPN_T_WIND, 8);
+  dds_entity_t rd_track = fpn_reader(pp, FPN_T_TRACK, 0);
+  dds_entity_t wr_pipe = fpn_writer(pp, FPN_T_PIPELINE, lease);
+  dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0);
+  if (rd_dep < 0 || rd_wind < 0 || rd_track < 0 || wr_pipe < 0 || wr_stat < 0) {
+    fprintf(stderr, "predictor: creating readers or writers failed\n");
     dds_delete(pp);
     return 1;
   }

@@ -200,17 +200,10 @@ int main(int argc, char **argv)
     fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
     return 1;
   }
-  dds_qos_t *qs = fpn_qos(FPN_QOS_STATE, 0), *qt = fpn_qos(FPN_QOS_STREAM, 0);
-  dds_entity_t rd_pipe = dds_create_reader(
-      pp, dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL, NULL), qs, NULL);
-  dds_entity_t rd_heli = dds_create_reader(
-      pp, dds_create_topic(pp, &fp_HelicopterState_desc, FPN_TOPIC_HELICOPTER, NULL, NULL), qt, NULL);
-  dds_entity_t wr_adv = dds_create_writer(
-      pp, dds_create_topic(pp, &fp_SafetyAdvisory_desc, FPN_TOPIC_ADVISORY, NULL, NULL), qs, NULL);
-  dds_entity_t wr_stat = dds_create_writer(
-      pp, dds_create_topic(pp, &fp_NodeStatus_desc, FPN_TOPIC_STATUS, NULL, NULL), qs, NULL);
-  dds_delete_qos(qs);
-  dds_delete_qos(qt);
+  dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
+  dds_entity_t rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
+  dds_entity_t wr_adv = fpn_writer(pp, FPN_T_ADVISORY, 0);
+  dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0);
   if (rd_pipe < 0 || rd_heli < 0 || wr_adv < 0 || wr_stat < 0) {
     fprintf(stderr, NODE ": creating readers or writers failed\n");
     dds_delete(pp);

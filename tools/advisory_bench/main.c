@@ -82,18 +82,9 @@ int main(int argc, char **argv)
     return 2;
   }
   dds_entity_t pp = fpn_participant((int)domain);
-  dds_qos_t *qs = fpn_qos(FPN_QOS_STATE, 0), *qt = fpn_qos(FPN_QOS_STREAM, 0);
-  dds_qos_t *qa = fpn_qos(FPN_QOS_STATE, 0);
-  dds_qset_history(qa, DDS_HISTORY_KEEP_ALL, 0); /* count every advisory */
-  dds_entity_t rd = dds_create_reader(
-      pp, dds_create_topic(pp, &fp_SafetyAdvisory_desc, FPN_TOPIC_ADVISORY, NULL, NULL), qa, NULL);
-  dds_entity_t wr_dep = dds_create_writer(
-      pp, dds_create_topic(pp, &fp_DeploymentEvent_desc, FPN_TOPIC_DEPLOYMENT, NULL, NULL), qs, NULL);
-  dds_entity_t wr = dds_create_writer(
-      pp, dds_create_topic(pp, &fp_HelicopterState_desc, FPN_TOPIC_HELICOPTER, NULL, NULL), qt, NULL);
-  dds_delete_qos(qs);
-  dds_delete_qos(qt);
-  dds_delete_qos(qa);
+  dds_entity_t rd = fpn_reader(pp, FPN_T_ADVISORY, -1); /* keep all: count every advisory */
+  dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0);
+  dds_entity_t wr = fpn_writer(pp, FPN_T_HELICOPTER, 0);
   if (pp < 0 || rd < 0 || wr < 0 || wr_dep < 0) {
     fprintf(stderr, "fp_advisory_bench: DDS set-up failed\n");
     return 1;

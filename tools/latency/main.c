@@ -77,15 +77,14 @@ int main(int argc, char **argv)
     fprintf(stderr, "fp_latency: no participant: %s\n", dds_strretcode(pp));
     return 1;
   }
-  dds_qos_t *qs = fpn_qos(FPN_QOS_STATE, 0), *qt = fpn_qos(FPN_QOS_STREAM, 0);
-  dds_entity_t rd = dds_create_reader(
-      pp, dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL, NULL), qs, NULL);
-  dds_entity_t wr_dep = dds_create_writer(
-      pp, dds_create_topic(pp, &fp_DeploymentEvent_desc, FPN_TOPIC_DEPLOYMENT, NULL, NULL), qs, NULL);
-  dds_entity_t wr_tr = dds_create_writer(
-      pp, dds_create_topic(pp, &fp_BodyTrack_desc, FPN_TOPIC_TRACK, NULL, NULL), qt, NULL);
-  dds_delete_qos(qs);
-  dds_delete_qos(qt);
+  dds_entity_t rd = fpn_reader(pp, FPN_T_PIPELINE, 0);
+  dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0);
+  dds_entity_t wr_tr = fpn_writer(pp, FPN_T_TRACK, 0);
+  if (rd < 0 || wr_dep < 0 || wr_tr < 0) {
+    fprintf(stderr, "fp_latency: DDS set-up failed\n");
+    dds_delete(pp);
+    return 1;
+  }
   dds_sleepfor(DDS_MSECS(500));
   double origin = fpn_now_utc();
   fp_DeploymentEvent e = { "latency", 1, origin, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };

@@ -246,26 +246,20 @@ int main(int argc, char **argv)
   }
   if (list)
     list_builtin(pp);
-  struct { const char *name; const dds_topic_descriptor_t *desc; fpn_qos_kind_t q; } tt[] = {
-    { FPN_TOPIC_DEPLOYMENT, &fp_DeploymentEvent_desc, FPN_QOS_STATE },
-    { FPN_TOPIC_WIND, &fp_WindSounding_desc, FPN_QOS_STATE },
-    { FPN_TOPIC_TRACK, &fp_BodyTrack_desc, FPN_QOS_STREAM },
-    { FPN_TOPIC_HELICOPTER, &fp_HelicopterState_desc, FPN_QOS_STREAM },
-    { FPN_TOPIC_PIPELINE, &fp_FlightPipeline_desc, FPN_QOS_STATE },
-    { FPN_TOPIC_STATUS, &fp_NodeStatus_desc, FPN_QOS_STATE },
-    { FPN_TOPIC_ADVISORY, &fp_SafetyAdvisory_desc, FPN_QOS_STATE },
-  };
-  enum { NT = sizeof tt / sizeof tt[0] };
+  enum { NT = FPN_T_COUNT };
   dds_entity_t rd[NT];
   dds_entity_t ws = dds_create_waitset(pp);
   for (int k = 0; k < (int)NT; k++) {
     rd[k] = 0;
-    if (!wanted(topics, tt[k].name))
+    if (!wanted(topics, fpn_topic_name((fpn_topic_id_t)k)))
       continue;
-    dds_qos_t *q = fpn_qos(tt[k].q, 0);
-    rd[k] = dds_create_reader(pp, dds_create_topic(pp, tt[k].desc, tt[k].name, NULL, NULL), q,
-                              NULL);
-    dds_delete_qos(q);
+    rd[k] = fpn_reader(pp, (fpn_topic_id_t)k, 0);
+    if (rd[k] < 0) {
+      fprintf(stderr, "fp_monitor: cannot read %s: %s\n", fpn_topic_name((fpn_topic_id_t)k),
+              dds_strretcode(rd[k]));
+      rd[k] = 0;
+      continue;
+    }
     dds_waitset_attach(ws, dds_create_readcondition(rd[k], DDS_ANY_STATE), k);
   }
   double t0 = mono();
@@ -281,9 +275,9 @@ int main(int argc, char **argv)
       while ((n = dds_take(rd[k], ptrs, info, 16, 16)) > 0) {
         for (int i = 0; i < n; i++)
           if (info[i].valid_data)
-            print_sample(tt[k].name, ptrs[i]);
+            print_sample(fpn_topic_name((fpn_topic_id_t)k), ptrs[i]);
           else
-            printf("%s: an instance lost its writers\n", tt[k].name);
+            printf("%s: an instance lost its writers\n", fpn_topic_name((fpn_topic_id_t)k));
         dds_return_loan(rd[k], ptrs, n);
       }
     }

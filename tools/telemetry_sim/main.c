@@ -186,17 +186,10 @@ int main(int argc, char **argv)
     fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
     return 1;
   }
-  dds_qos_t *qs = fpn_qos(FPN_QOS_STATE, 0), *qt = fpn_qos(FPN_QOS_STREAM, 0);
-  dds_entity_t wr_dep = dds_create_writer(
-      pp, dds_create_topic(pp, &fp_DeploymentEvent_desc, FPN_TOPIC_DEPLOYMENT, NULL, NULL), qs, NULL);
-  dds_entity_t wr_wind = dds_create_writer(
-      pp, dds_create_topic(pp, &fp_WindSounding_desc, FPN_TOPIC_WIND, NULL, NULL), qs, NULL);
-  dds_entity_t wr_track = dds_create_writer(
-      pp, dds_create_topic(pp, &fp_BodyTrack_desc, FPN_TOPIC_TRACK, NULL, NULL), qt, NULL);
-  dds_entity_t wr_heli = dds_create_writer(
-      pp, dds_create_topic(pp, &fp_HelicopterState_desc, FPN_TOPIC_HELICOPTER, NULL, NULL), qt, NULL);
-  dds_delete_qos(qs);
-  dds_delete_qos(qt);
+  dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0);
+  dds_entity_t wr_wind = fpn_writer(pp, FPN_T_WIND, 0);
+  dds_entity_t wr_track = fpn_writer(pp, FPN_T_TRACK, 0);
+  dds_entity_t wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0);
   if (wr_dep < 0 || wr_wind < 0 || wr_track < 0 || wr_heli < 0) {
     fprintf(stderr, NODE ": creating writers failed\n");
     return 1;

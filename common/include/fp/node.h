@@ -36,6 +36,24 @@ typedef enum fpn_qos_kind {
 
 dds_qos_t *fpn_qos(fpn_qos_kind_t kind, double lease_s);
 
+/* The project's topics, each with its one QoS profile (docs/topics.md), so
+ * that every process creates them alike. */
+typedef enum fpn_topic_id {
+  FPN_T_DEPLOYMENT, FPN_T_TRACK, FPN_T_WIND, FPN_T_HELICOPTER, FPN_T_PIPELINE,
+  FPN_T_STATUS, FPN_T_ADVISORY, FPN_T_COUNT
+} fpn_topic_id_t;
+
+const char *fpn_topic_name(fpn_topic_id_t t);
+
+/*
+ * A reader or writer of a project topic with that topic's QoS (creating the
+ * topic on pp).  history: 0 keeps the profile's depth, n > 0 keeps the last
+ * n per instance, n < 0 keeps all.  lease_s > 0 sets the writer's
+ * liveliness lease (FlightPipeline).  Negative on failure (a DDS code).
+ */
+dds_entity_t fpn_reader(dds_entity_t pp, fpn_topic_id_t t, int history);
+dds_entity_t fpn_writer(dds_entity_t pp, fpn_topic_id_t t, double lease_s);
+
 /* Domain id from --domain (negative: Cyclone's default, or CYCLONEDDS_URI). */
 dds_entity_t fpn_participant(int domain);
 

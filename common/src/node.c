@@ -114,7 +114,7 @@ double fpn_now_utc(void)
   return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
-static double mono_s(void)
+double fpn_mono_s(void)
 {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -147,7 +147,7 @@ void fpn_reject(fpn_counters_t *c, const char *node, const char *reason, const c
     }
   }
   c->r[k].count++;
-  double now = mono_s();
+  double now = fpn_mono_s();
   if (now - c->r[k].last_log_s < 10.0) {
     c->r[k].suppressed++;
     return;

@@ -88,13 +88,6 @@ static int stop(int sig)
   return status;
 }
 
-static double mono(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
 /* Latest pipeline per body seen so far (read, not take: keeps state). */
 typedef struct seen {
   int n;
@@ -142,8 +135,8 @@ static void poll_pipelines(seen_t *s)
 
 static bool wait_for(seen_t *s, bool (*pred)(const seen_t *), double timeout_s)
 {
-  double t0 = mono();
-  while (mono() - t0 < timeout_s) {
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < timeout_s) {
     poll_pipelines(s);
     if (pred(s))
       return true;
@@ -237,13 +230,13 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
    * nothing republished. */
   sounding(&w, lv, 8, now + 1.0, -5000.0);
   CHECK(dds_write(wr_wind, &w) == 0);
-  double t0 = mono();
-  while (mono() - t0 < 5.0 && rejected("wind_invalid") < 1)
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 5.0 && rejected("wind_invalid") < 1)
     dds_sleepfor(DDS_MSECS(50));
   sounding(&w, lv, 9, now - 100.0, 0.0);
   CHECK(dds_write(wr_wind, &w) == 0);
-  t0 = mono();
-  while (mono() - t0 < 5.0 && rejected("wind_stale") < 1)
+  t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 5.0 && rejected("wind_stale") < 1)
     dds_sleepfor(DDS_MSECS(50));
   CHECK(rejected("wind_invalid") >= 1);
   CHECK(rejected("wind_stale") >= 1);
@@ -261,8 +254,8 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
   bad.t_utc_s = now + 3.0;
   bad.speed_mps = NAN;
   CHECK(dds_write(wr_dep, &bad) == 0);
-  t0 = mono();
-  while (mono() - t0 < 5.0 && rejected("deployment_invalid") < 1)
+  t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 5.0 && rejected("deployment_invalid") < 1)
     dds_sleepfor(DDS_MSECS(50));
   CHECK(rejected("deployment_invalid") >= 1);
   /* A capsule track 250 s after deployment, 3.5 km above the site: the
@@ -290,8 +283,8 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
   snprintf(odd.body, sizeof odd.body, "parachute");
   odd.seq = 13;
   CHECK(dds_write(wr_track, &odd) == 0);
-  t0 = mono();
-  while (mono() - t0 < 5.0 && (rejected("track_invalid") < 1 || rejected("track_unknown_body") < 1))
+  t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 5.0 && (rejected("track_invalid") < 1 || rejected("track_unknown_body") < 1))
     dds_sleepfor(DDS_MSECS(50));
   CHECK(rejected("track_invalid") >= 1);
   CHECK(rejected("track_unknown_body") >= 1);
@@ -340,8 +333,8 @@ TEST_CASE(a_flood_of_bad_samples_does_not_stall_good_ones)
   pid_t sim = spawn_sim(73, "1.0", "10");
   uint32_t first = 0, last = 0;
   int updates = 0;
-  double t0 = mono();
-  while (mono() - t0 < 11.0) {
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 11.0) {
     poll_pipelines(&s);
     for (int k = 0; k < s.n; k++)
       if (strcmp(s.body[k], "capsule") == 0 && s.track_seq[k] != last) {
@@ -381,8 +374,8 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
   /* the plan, before any tracking */
   double plan_radius = NAN, plan_miss_e = NAN, plan_miss_n = NAN, plan_lat = NAN, plan_lon = NAN,
          plan_alt = NAN;
-  double t0 = mono();
-  while (mono() - t0 < 20.0 && isnan(plan_radius)) {
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 20.0 && isnan(plan_radius)) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd_pipe, ptrs, info, 8, 8);
@@ -420,8 +413,8 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
   fp_FlightPipeline last;
   memset(&last, 0, sizeof last);
   static fp_PipelineLevel ground;
-  t0 = mono();
-  while (mono() - t0 < 14.0) {
+  t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 14.0) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd_pipe, ptrs, info, 8, 8);
@@ -504,12 +497,12 @@ TEST_CASE(killed_predictor_is_noticed_within_the_lease)
   dds_get_liveliness_changed_status(rd_pipe, &lc);
   CHECK(lc.alive_count == 1);
   kill(child, SIGKILL);
-  double t_kill = mono();
+  double t_kill = fpn_mono_s();
   double noticed = NAN;
-  while (mono() - t_kill < 5.0) {
+  while (fpn_mono_s() - t_kill < 5.0) {
     dds_get_liveliness_changed_status(rd_pipe, &lc);
     if (lc.alive_count == 0) {
-      noticed = mono() - t_kill;
+      noticed = fpn_mono_s() - t_kill;
       break;
     }
     dds_sleepfor(DDS_MSECS(10));

@@ -23,13 +23,6 @@
 
 extern char **environ;
 
-static double mono(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
 static pid_t spawn(char *const argv[])
 {
   pid_t pid = -1;
@@ -63,8 +56,8 @@ static void point(double olat, double olon, double oalt, double e, double n, dou
 static bool advisory(dds_entity_t rd, uint64_t min_seq, fp_SafetyAdvisory *out,
                      fp_BodyAdvice *bodies, double timeout)
 {
-  double t0 = mono();
-  while (mono() - t0 < timeout) {
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < timeout) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd, ptrs, info, 8, 8);
@@ -129,8 +122,8 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   /* The capsule pipeline anchored by that event: its 2 km level. */
   fp_PipelineLevel l2 = { 0 };
   double olat = NAN, olon = NAN, oalt = NAN;
-  double t0 = mono();
-  while (mono() - t0 < 20.0 && isnan(olat)) {
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 20.0 && isnan(olat)) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd_pipe, ptrs, info, 8, 8);
@@ -183,8 +176,8 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   h.t_utc_s += 1.0;
   CHECK(dds_write(wr_heli, &h) == 0);
   bool got = false;
-  t0 = mono();
-  while (mono() - t0 < 5.0 && !got)
+  t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 5.0 && !got)
     if (advisory(rd_adv, 3, &a, bb, 1.0) && a.overall == fp_NO_DATA)
       got = true;
   CHECK(got);

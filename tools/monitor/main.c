@@ -24,13 +24,6 @@ static const char *usage_text =
     "             WindSounding, HelicopterState, FlightPipeline, NodeStatus,\n"
     "             SafetyAdvisory\n";
 
-static double mono(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
 /* A participant property into the caller's buffer ("?" when absent). */
 static const char *prop(const dds_qos_t *q, const char *name, char *buf, size_t len)
 {
@@ -262,8 +255,8 @@ int main(int argc, char **argv)
     }
     dds_waitset_attach(ws, dds_create_readcondition(rd[k], DDS_ANY_STATE), k);
   }
-  double t0 = mono();
-  while (!fpn_stop_requested() && mono() - t0 < duration) {
+  double t0 = fpn_mono_s();
+  while (!fpn_stop_requested() && fpn_mono_s() - t0 < duration) {
     dds_attach_t trig[NT];
     dds_waitset_wait(ws, trig, NT, DDS_MSECS(100));
     for (int k = 0; k < (int)NT; k++) {

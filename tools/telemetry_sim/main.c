@@ -76,13 +76,6 @@ static void to_geodetic(const traj_scenario_t *s, const double y[6], double *lat
   *lon /= GEO_DEG;
 }
 
-static double mono(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
 int main(int argc, char **argv)
 {
   static const struct option opts[] = {
@@ -197,7 +190,7 @@ int main(int argc, char **argv)
   /* Let discovery finish so the first samples reach everyone. */
   dds_sleepfor(DDS_MSECS(300));
 
-  double origin = fpn_now_utc(), w0 = mono();
+  double origin = fpn_now_utc(), w0 = fpn_mono_s();
   static fp_WindLevel wl[WIND_MAX_LEVELS];
   fp_WindSounding ws = { "sim", 1, origin, m.wind.has_thermo, { 0, 0, wl, false } };
   for (size_t k = 0; k < m.wind.n; k++)
@@ -220,8 +213,8 @@ int main(int argc, char **argv)
   double next_heli = 0.0, next_print = 0.0, next_bad_state = 30.0;
   int rc = 0;
   while (!fpn_stop_requested()) {
-    double tau = (mono() - w0) * scale; /* simulated seconds after deployment */
-    if (tau > t_end || mono() - w0 > duration)
+    double tau = (fpn_mono_s() - w0) * scale; /* simulated seconds after deployment */
+    if (tau > t_end || fpn_mono_s() - w0 > duration)
       break;
     for (int b = 0; b < s.n_bodies; b++) {
       while (next[b] < tb[b].n && tb[b].t[next[b]] <= tau) {

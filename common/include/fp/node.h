@@ -64,6 +64,9 @@ bool fpn_stop_requested(void);
 /* UTC now, seconds since the Unix epoch. */
 double fpn_now_utc(void);
 
+/* A monotonic clock in seconds, for timeouts and latency measurements. */
+double fpn_mono_s(void);
+
 /*
  * Input accounting for NodeStatus: accepted samples and rejects by reason.
  * fpn_reject() counts and logs to stderr at most once per reason per 10 s

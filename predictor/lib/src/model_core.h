@@ -1,6 +1,7 @@
 /*
- * Inline core of the equations of motion, shared by model.c (public
- * single-sample entry) and descent.c (the batched right-hand side).
+ * Inline core of the equations of motion: the drag schedule (shared by
+ * model.c and the batched right-hand side in descent.c) and the scalar
+ * single-sample form behind traj_deriv().
  */
 #ifndef TRAJ_MODEL_CORE_H
 #define TRAJ_MODEL_CORE_H
@@ -34,37 +35,13 @@ static inline void traj_phase_drag_inline(const traj_phase_t *ph, double t, doub
   *added_mass_kg = ma;
 }
 
-/* The derivative in two parts whose sum is the whole: kinematics and
- * Coriolis (non-stiff), and drag with effective gravity (stiff for light
- * bodies: the drag relaxes velocity at up to ~20 1/s).  The second also
- * returns the drag rate k and the unit air-relative velocity u (when k_out
- * is not NULL), the Jacobian of the drag being -k (I + u u^T), for an
- * implicit treatment. */
-static inline void traj_deriv_explicit_inline(const traj_scenario_t *s, const double y[6],
-                                              double dy[6])
-{
-  dy[0] = y[3];
-  dy[1] = y[4];
-  dy[2] = y[5];
-  dy[3] = dy[4] = dy[5] = 0.0;
-  if (s->earth_rotation) {
-    const double *w = s->frame.omega_enu;
-    dy[3] = -2.0 * (w[1] * y[5] - w[2] * y[4]);
-    dy[4] = -2.0 * (w[2] * y[3] - w[0] * y[5]);
-    dy[5] = -2.0 * (w[0] * y[4] - w[1] * y[3]);
-  }
-}
-
-__attribute__((always_inline)) static inline void traj_deriv_implicit_inline(const traj_scenario_t *s, const traj_phase_t *ph,
-                                              const traj_sample_t *smp, double cw, double sw,
-                                              double t, const double y[6], double dy[6],
-                                              double *k_out, double u_out[3]);
-
-/* cw, sw: cos and sin of the sample's wind-direction rotation. */
-__attribute__((always_inline)) static inline void traj_deriv_implicit_inline(const traj_scenario_t *s, const traj_phase_t *ph,
-                                              const traj_sample_t *smp, double cw, double sw,
-                                              double t, const double y[6], double dy[6],
-                                              double *k_out, double u_out[3])
+/* The equations of motion for one sample (the scalar reference form; the
+ * batched right-hand side in descent.c is the same arithmetic across
+ * samples and is tested against this).  cw, sw: cos and sin of the sample's
+ * wind-direction rotation. */
+static inline void traj_deriv_inline(const traj_scenario_t *s, const traj_phase_t *ph,
+                                     const traj_sample_t *smp, double cw, double sw, double t,
+                                     const double y[6], double dy[6])
 {
   double h = geo_frame_height(&s->frame, y);
   double air[3];
@@ -75,8 +52,10 @@ __attribute__((always_inline)) static inline void traj_deriv_implicit_inline(con
   double wn = smp->wind_scale * (-sw * air[1] + cw * air[2]);
   /* The wind is horizontal along the body's own east and north, which turn
    * away from the origin's axes as the body drifts (meridian convergence:
-   * about 11 m of northing over 12 km of eastward drift at 42 deg); the axes
-   * come from the scenario's second-order model of them. */
+   * about 11 m of northing over 12 km of eastward drift at 42 deg).  Gravity
+   * (J2 plus centrifugal: the centrifugal part stays even with
+   * earth_rotation off, as it makes the plumb line the geodetic vertical)
+   * and the axes come from the scenario's second-order models. */
   double fl[TRAJ_FIELDS_W];
   traj_fields_eval(&s->fields, y, fl);
   const double *g = fl, *ea = fl + 3, *na = fl + 6;
@@ -87,45 +66,26 @@ __attribute__((always_inline)) static inline void traj_deriv_implicit_inline(con
   traj_phase_drag_inline(ph, t, rho, &cds, &ma);
   cds *= smp->cd_scale;
   double m = ph->mass_kg + smp->dmass_kg;
-
-  /* Gravity (J2) plus centrifugal acceleration at the body, in the frame's
-   * axes.  The centrifugal part stays even with earth_rotation off: it is
-   * what makes the plumb line the geodetic vertical of the ellipsoid. */
-
-  /* Drag force against the air-relative velocity, eq. (4): rho CdS V_rel^2 / 2. */
-  double q = 0.5 * rho * cds * vrel;
-  double inv_mt = 1.0 / (m + ma);
-  /* Eq. (4) as printed divides only the drag by (m + m_a).  The consistent
+  /* Drag force against the air-relative velocity, eq. (4): rho CdS V_rel^2 / 2.
+   * Eq. (4) as printed divides only the drag by (m + m_a).  The consistent
    * form, (m + m_a) a = D + m g, lets the added mass resist acceleration but
    * leaves the terminal speed sqrt(2 m g / (rho CdS)). */
-  double k_drag = q * inv_mt;
+  double inv_mt = 1.0 / (m + ma);
+  double k_drag = 0.5 * rho * cds * vrel * inv_mt;
   double k_grav = s->printed_added_mass ? 1.0 : m * inv_mt;
-  dy[0] = dy[1] = dy[2] = 0.0;
+  dy[0] = y[3];
+  dy[1] = y[4];
+  dy[2] = y[5];
   dy[3] = -k_drag * vr[0] + k_grav * g[0];
   dy[4] = -k_drag * vr[1] + k_grav * g[1];
   dy[5] = -k_drag * vr[2] + k_grav * g[2];
-  if (k_out) {
-    *k_out = k_drag;
-    double inv = vrel > 0.0 ? 1.0 / vrel : 0.0;
-    u_out[0] = vr[0] * inv;
-    u_out[1] = vr[1] * inv;
-    u_out[2] = vr[2] * inv;
+  if (s->earth_rotation) {
+    /* Coriolis: -2 omega x v */
+    const double *w = s->frame.omega_enu;
+    dy[3] -= 2.0 * (w[1] * y[5] - w[2] * y[4]);
+    dy[4] -= 2.0 * (w[2] * y[3] - w[0] * y[5]);
+    dy[5] -= 2.0 * (w[0] * y[4] - w[1] * y[3]);
   }
 }
-
-/* The full derivative: explicit (kinematics, Coriolis: -2 omega x v) plus
- * implicit (drag and effective gravity) parts. */
-__attribute__((always_inline)) static inline void traj_deriv_inline(const traj_scenario_t *s, const traj_phase_t *ph,
-                                     const traj_sample_t *smp, double cw, double sw, double t,
-                                     const double y[6], double dy[6])
-{
-  double de[6];
-  traj_deriv_explicit_inline(s, y, de);
-  traj_deriv_implicit_inline(s, ph, smp, cw, sw, t, y, dy, NULL, NULL);
-  for (int k = 0; k < 6; k++)
-    dy[k] += de[k];
-}
-
-
 
 #endif

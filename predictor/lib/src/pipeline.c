@@ -65,6 +65,7 @@ struct pipe {
   int first_body;                    /* the body whose initial states are y0 */
   double first_t0_s;                 /* its start time */
   double track_h0_m;                 /* height of the tracked state above the site */
+  double weight_sum[TRAJ_MAX_BODIES]; /* sum of the sampled weights, per body */
   unc_model_t unc_run;               /* the model of the current computation */
   traj_stats_t stats, body_stats[TRAJ_MAX_BODIES];
 };
@@ -410,10 +411,8 @@ static void level_stats(pipe_t *p, struct level_scratch *ls, int b, size_t ns, s
 {
   const body_store_t *st = &p->st[b];
   size_t L = p->n_levels;
-  double e[3], se[3], wsum, wall = 0.0;
+  double e[3], se[3], wsum, wall = p->weight_sum[b];
   expectation(p, st, ns, reps, j, e, se, &wsum);
-  for (size_t i = 0; i < ns; i++)
-    wall += st->weight[i];
   lv->h_agl_m = p->h[j];
   lv->east_m = e[0];
   lv->north_m = e[1];
@@ -505,6 +504,12 @@ static void *stats_worker(void *arg)
 
 static void run_stats(pipe_t *p, size_t ns, size_t ntot, int reps, double cover_p)
 {
+  for (int b = 0; b < p->result.n_bodies; b++) {
+    double w = 0.0;
+    for (size_t i = 0; p->run[b] && i < ns; i++)
+      w += p->st[b].weight[i];
+    p->weight_sum[b] = w;
+  }
   stats_job_t jobs[PIPE_MAX_THREADS];
   pthread_t tid[PIPE_MAX_THREADS];
   bool started[PIPE_MAX_THREADS] = { false };

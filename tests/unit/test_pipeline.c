@@ -392,6 +392,22 @@ TEST_CASE(tracking_narrows_the_pipeline_toward_the_truth)
          td->body[2].level[0].radius_m, dmiss);
   CHECK(dmiss < td->body[2].level[0].radius_m);
   CHECK(td->body[2].latest_landing_time_s < 1.5 * drogue_truth.t_land_s);
+  /* A capsule track exactly at the drogue's separation: the drogue has
+   * separated (it keeps its pipeline), the capsule is re-predicted. */
+  {
+    double t15 = mis.part[1].separation_s, y15[6];
+    traj_times_t tm15 = { 1, &t15, y15 };
+    traj_result_t tr15;
+    traj_integrator_t *it15 = traj_integrator_create(1, &err);
+    CHECK_OK(traj_integrate_ex(it15, &sc, 0, 0.0, 1, y0, &smp, &tr15, NULL, &tm15, &err));
+    traj_integrator_destroy(it15);
+    pipe_request_t rq15 = rq;
+    rq15.track_body = 0;
+    rq15.track_t_s = t15;
+    memcpy(rq15.track_y, y15, sizeof y15);
+    const pipe_result_t *r15 = run(&p, rq15);
+    CHECK(r15->body[0].computed && !r15->body[2].computed);
+  }
   pipe_destroy(p);
   traj_scenario_destroy(&sc);
 }

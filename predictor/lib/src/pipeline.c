@@ -579,7 +579,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     if (rq->track_body < 0)
       p->run[b] = !limit;
     else if (rq->track_body == 0)
-      p->run[b] = !limit && (b == 0 || s->body[b].t_first_s >= rq->track_t_s);
+      p->run[b] = !limit && (b == 0 || s->body[b].t_first_s > rq->track_t_s);
     else
       p->run[b] = b == rq->track_body;
   }

@@ -75,7 +75,8 @@ typedef struct pipe_request {
    * that state, normal with the given 3-sigma: east, north, up position in
    * the slots of longitude, latitude and altitude; east, north, up velocity
    * in those of speed, flight path and azimuth.  The model factors keep
-   * their spread.  A tracked capsule carries the parts not yet separated;
+   * their spread.  A tracked capsule carries the parts not yet separated
+   * (one separating at the track's instant has separated);
    * parts already separated, and the capsule when a part is tracked, are
    * not computed.  Levels above every trajectory's start are marked passed:
    * no trajectory, radius 0, safe time = track_t_s.

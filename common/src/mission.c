@@ -41,6 +41,7 @@ static const cfg_field_t top_fields[] = {
   F_GROUP("integrator", false),
   F_GROUP("uncertainty", false),
   F_GROUP("pipeline", false),
+  F_GROUP("route", false),
 };
 
 static const cfg_field_t site_fields[] = {
@@ -116,6 +117,13 @@ static const cfg_field_t pipeline_fields[] = {
   F_INT("threads", pipeline.threads, false, 1, 16),
 };
 
+static const cfg_field_t route_fields[] = {
+  F_DBL("working_h_agl_m", route.working_h_agl_m, false, 100.0, 20000.0, "m"),
+  F_DBL("speed_kmh", route.speed_kmh, false, 20.0, 600.0, "km/h"),
+  F_DBL("step_deg", route.step_deg, false, 0.01, 10.0, "deg"),
+  F_DBL("separation_m", route.separation_m, false, 10.0, 20000.0, "m"),
+};
+
 #define S_DBL(key, member, req, lo, hi, unit) \
   { key, CFG_DOUBLE, offsetof(mission_stage_t, member), req, lo, hi, unit, 0, NULL }
 static const cfg_field_t stage_fields[] = {
@@ -175,6 +183,10 @@ static void set_defaults(mission_t *m)
   m->pipeline.rqmc_replicates = 10;
   m->pipeline.coverage_probability = 0.99;
   m->pipeline.threads = 2;
+  m->route.working_h_agl_m = 2000.0;
+  m->route.speed_kmh = 260.0;
+  m->route.step_deg = 0.5;
+  m->route.separation_m = 1000.0;
 }
 
 static fp_status_t read_list(const config_setting_t *list, const char *name, int max,
@@ -259,6 +271,7 @@ static fp_status_t read_config(config_t *cfg, const char *dir, mission_t *m,
     { "integrator", integrator_fields, NFIELDS(integrator_fields) },
     { "uncertainty", uncertainty_fields, NFIELDS(uncertainty_fields) },
     { "pipeline", pipeline_fields, NFIELDS(pipeline_fields) },
+    { "route", route_fields, NFIELDS(route_fields) },
   };
   for (size_t i = 0; i < NFIELDS(groups); i++) {
     const config_setting_t *g = config_setting_get_member(root, groups[i].name);
@@ -380,6 +393,15 @@ static fp_status_t mission_validate_fields(const mission_t *m, fp_error_t *err)
                      "after integrator.max_descent_s = %g s", src, i, p->name,
                      p->separation_s, m->integrator.max_descent_s);
   }
+  double q = m->route.working_h_agl_m / m->pipeline.level_step_m;
+  if (fabs(q - round(q)) > 1e-9)
+    return fp_fail(err, FP_ERR_RANGE, "%s: route.working_h_agl_m = %g m is not a multiple of "
+                   "pipeline.level_step_m = %g m", src, m->route.working_h_agl_m,
+                   m->pipeline.level_step_m);
+  if (m->route.working_h_agl_m > m->deployment.altitude_m - m->site.altitude_m)
+    return fp_fail(err, FP_ERR_RANGE, "%s: route.working_h_agl_m = %g m is above the "
+                   "deployment altitude (%g m above the site)", src,
+                   m->route.working_h_agl_m, m->deployment.altitude_m - m->site.altitude_m);
   /* The site is the range's reference point; a deployment far from it is
    * almost certainly a typo in a coordinate. */
   double a[3], b[3];

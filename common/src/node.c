@@ -40,6 +40,8 @@ static const struct {
   [FPN_T_PIPELINE] = { FPN_TOPIC_PIPELINE, &fp_FlightPipeline_desc, FPN_QOS_STATE },
   [FPN_T_STATUS] = { FPN_TOPIC_STATUS, &fp_NodeStatus_desc, FPN_QOS_STATE },
   [FPN_T_ADVISORY] = { FPN_TOPIC_ADVISORY, &fp_SafetyAdvisory_desc, FPN_QOS_STATE },
+  [FPN_T_ROUTE] = { FPN_TOPIC_ROUTE, &fp_SearchRoute_desc, FPN_QOS_STATE },
+  [FPN_T_ROUTE_REQUEST] = { FPN_TOPIC_ROUTE_REQUEST, &fp_RouteRequest_desc, FPN_QOS_STREAM },
 };
 
 const char *fpn_topic_name(fpn_topic_id_t t)

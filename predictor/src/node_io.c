@@ -13,10 +13,9 @@ static void copy_str(char *dst, size_t n, const char *src)
   snprintf(dst, n, "%s", src);
 }
 
-void pio_pipeline_to_msg(const pipe_result_t *r, int b, const mission_t *m,
-                         const pio_meta_t *meta, uint64_t seq, fp_PipelineStatus status,
-                         const char *status_text, fp_FlightPipeline *msg,
-                         fp_PipelineLevel *buf)
+void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const mission_t *m, const pio_meta_t *meta, uint64_t seq,
+                         fp_PipelineStatus status, const char *status_text,
+                         fp_FlightPipeline *msg, fp_PipelineLevel *buf, fp_Crossing *cbuf)
 {
   const pipe_body_t *pb = &r->body[b];
   memset(msg, 0, sizeof *msg);
@@ -63,6 +62,14 @@ void pio_pipeline_to_msg(const pipe_result_t *r, int b, const mission_t *m,
   msg->levels._buffer = buf;
   msg->levels._length = msg->levels._maximum = (uint32_t)n;
   msg->levels._release = false;
+  msg->crossing_h_agl_m = m->route.working_h_agl_m;
+  msg->crossing_band_m = m->pipeline.level_step_m;
+  /* fp_Crossing and pipe_crossing_t are the same five doubles */
+  _Static_assert(sizeof(fp_Crossing) == sizeof(pipe_crossing_t), "crossing layout");
+  msg->crossings._buffer = cbuf;
+  msg->crossings._length = msg->crossings._maximum = (uint32_t)pipe_crossings(
+      p, b, m->route.working_h_agl_m, (pipe_crossing_t *)(void *)cbuf, fp_MAX_CROSSINGS);
+  msg->crossings._release = false;
 }
 
 fp_status_t pio_wind_from_msg(const fp_WindSounding *msg, wind_profile_t *w, fp_error_t *err)

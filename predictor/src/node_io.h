@@ -18,12 +18,13 @@ typedef struct pio_meta {
   char wind_station[33];
 } pio_meta_t;
 
-/* FlightPipeline sample for body b of a result.  msg->levels points into
- * `buf` (MAX_PIPELINE_LEVELS entries), owned by the caller. */
-void pio_pipeline_to_msg(const pipe_result_t *r, int b, const mission_t *m,
-                         const pio_meta_t *meta, uint64_t seq, fp_PipelineStatus status,
-                         const char *status_text, fp_FlightPipeline *msg,
-                         fp_PipelineLevel *buf);
+/* FlightPipeline sample for body b of p's result r, with its sampled
+ * trajectories' crossings of the mission's route working altitude.  msg->levels points into `buf`
+ * (MAX_PIPELINE_LEVELS entries) and msg->crossings into `cbuf`
+ * (MAX_CROSSINGS), both owned by the caller. */
+void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const mission_t *m, const pio_meta_t *meta, uint64_t seq,
+                         fp_PipelineStatus status, const char *status_text,
+                         fp_FlightPipeline *msg, fp_PipelineLevel *buf, fp_Crossing *cbuf);
 
 /* Validate a WindSounding and convert it; err says station, level, field,
  * value and limit.  *w is unchanged on error. */

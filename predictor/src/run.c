@@ -33,6 +33,7 @@ typedef struct run_state {
   int n_good;
   fp_FlightPipeline good[TRAJ_MAX_BODIES];
   fp_PipelineLevel good_levels[TRAJ_MAX_BODIES][fp_MAX_PIPELINE_LEVELS];
+  fp_Crossing good_cross[TRAJ_MAX_BODIES][fp_MAX_CROSSINGS];
   pio_meta_t meta;
   uint64_t seq;
   fpn_counters_t counters;
@@ -104,6 +105,9 @@ static void publish_failed(run_state_t *st, dds_entity_t wr_pipe, const char *wh
       g->expected_landing_north_m = g->latest_landing_time_s = NAN;
       g->track_t_utc_s = NAN;
       g->levels._buffer = st->good_levels[b];
+      g->crossings._buffer = st->good_cross[b];
+      g->crossing_h_agl_m = st->m.route.working_h_agl_m;
+      g->crossing_band_m = st->m.pipeline.level_step_m;
     }
     st->n_good = st->s.n_bodies;
     for (int b = 0; b < st->n_good; b++) {
@@ -152,8 +156,8 @@ static bool compute(run_state_t *st, int track_body, fp_error_t *err)
       meta.track_t_utc_s = st->track[track_body].t_utc_s;
       meta.valid_from_utc_s = fmax(meta.valid_from_utc_s, meta.track_t_utc_s);
     }
-    pio_pipeline_to_msg(r, b, &st->m, &meta, ++st->seq, fp_PIPELINE_OK, text, &st->good[b],
-                        st->good_levels[b]);
+    pio_pipeline_to_msg(st->p, r, b, &st->m, &meta, ++st->seq, fp_PIPELINE_OK, text,
+                        &st->good[b], st->good_levels[b], st->good_cross[b]);
   }
   if (st->n_good < r->n_bodies)
     st->n_good = r->n_bodies;

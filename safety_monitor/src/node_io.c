@@ -44,6 +44,33 @@ fp_status_t sio_pipeline_from_msg(const fp_FlightPipeline *msg, safety_pipeline_
     tmp.level[k] = (safety_level_t){ l->h_agl_m, l->radius_m, l->safe_time_s, l->east_m,
                                      l->north_m };
   }
+  tmp.exp_land_time_s = msg->expected_landing_time_s;
+  tmp.exp_land_east_m = msg->expected_landing_east_m;
+  tmp.exp_land_north_m = msg->expected_landing_north_m;
+  tmp.latest_land_time_s = msg->latest_landing_time_s;
+  if (msg->status == fp_PIPELINE_OK &&
+      !(fabs(tmp.exp_land_east_m) < 1e6 && fabs(tmp.exp_land_north_m) < 1e6 &&
+        fabs(tmp.exp_land_time_s) < 1e6 && fabs(tmp.latest_land_time_s) < 1e6))
+    return fp_fail(err, FP_ERR_RANGE, "%s: expected landing (%g m, %g m, %g s) or latest "
+                   "landing %g s not finite or out of range", src, tmp.exp_land_east_m,
+                   tmp.exp_land_north_m, tmp.exp_land_time_s, tmp.latest_land_time_s);
+  if (msg->crossings._length > SAFETY_MAX_CROSSINGS)
+    return fp_fail(err, FP_ERR_RANGE, "%s: %u crossings, at most %d", src,
+                   msg->crossings._length, SAFETY_MAX_CROSSINGS);
+  tmp.crossing_h_agl_m = msg->crossing_h_agl_m;
+  tmp.crossing_band_m = msg->crossing_band_m;
+  tmp.n_cross = msg->crossings._length;
+  for (uint32_t k = 0; k < msg->crossings._length; k++) {
+    const fp_Crossing *x = &msg->crossings._buffer[k];
+    if (!(x->time_in_s <= x->time_out_s && fabs(x->time_in_s) < 1e6 &&
+          fabs(x->time_out_s) < 1e6 && fabs(x->east_m) < 1e6 && fabs(x->north_m) < 1e6 &&
+          x->weight >= 0.0 && x->weight <= 1.0))
+      return fp_fail(err, FP_ERR_RANGE, "%s: crossing %u (%g s to %g s at %g, %g m, weight "
+                     "%g) not finite, out of range or leaving before entering", src, k,
+                     x->time_in_s, x->time_out_s, x->east_m, x->north_m, x->weight);
+    tmp.cross[k] = (safety_crossing_t){ x->time_in_s, x->time_out_s, x->east_m, x->north_m,
+                                        x->weight };
+  }
   *out = tmp;
   return FP_OK;
 }

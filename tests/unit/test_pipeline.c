@@ -292,6 +292,27 @@ TEST_CASE(pipeline_trends_and_schemes)
       }
     }
   }
+  /* The crossings of the working altitude reproduce that level's eq. (16)
+   * expectation and reach probability, and sit inside its pipeline. */
+  static pipe_crossing_t x[200];
+  for (int b = 0; b < r->n_bodies; b++) {
+    const pipe_level_t *l = &r->body[b].level[20];
+    CHECK_NEAR(l->h_agl_m, 2000.0, 1e-9, "level 20 of the 100 m grid");
+    size_t n = pipe_crossings(p, b, 2000.0, x, 200);
+    CHECK(n == 198 && pipe_crossings(p, b, 2050.0, x, 200) == 0);
+    n = pipe_crossings(p, b, 2000.0, x, 200);
+    double w = 0.0, we = 0.0, wn = 0.0;
+    for (size_t i = 0; i < n; i++) {
+      CHECK(x[i].t_in_s < x[i].t_out_s && x[i].t_out_s <= l->safe_time_s + 60.0);
+      CHECK(hypot(x[i].east_m - l->east_m, x[i].north_m - l->north_m) <= l->radius_m + 1e-9);
+      w += x[i].weight;
+      we += x[i].weight * x[i].east_m;
+      wn += x[i].weight * x[i].north_m;
+    }
+    CHECK_NEAR(w, l->fraction, 1e-9, "weights: the probability of reaching the level");
+    CHECK_NEAR(we / w, l->east_m, 1e-6, "weighted mean east: eq. (16)");
+    CHECK_NEAR(wn / w, l->north_m, 1e-6, "weighted mean north: eq. (16)");
+  }
   /* Bodies that fall slower or start later spread wider (Fig. 7). */
   CHECK(r->body[1].level[0].radius_m > r->body[0].level[0].radius_m);
   CHECK(r->body[2].level[0].radius_m > r->body[0].level[0].radius_m);

@@ -112,6 +112,15 @@ typedef struct mission {
     double coverage_probability;
     int threads;
   } pipeline;
+  /* The search-route study (Zou 2024 section 3) at the helicopters' working
+   * altitude; the predictor also publishes every part's sample crossings of
+   * that altitude for the route planner's sample-based risk. */
+  struct {
+    double working_h_agl_m;   /* a multiple of pipeline.level_step_m */
+    double speed_kmh;         /* helicopter ground speed */
+    double step_deg;          /* direction step of the candidate start points */
+    double separation_m;      /* "near": horizontal distance to a part */
+  } route;
   char wind_file[MISSION_PATH_LEN]; /* as resolved (path or builtin:NAME) */
   wind_profile_t wind;
 } mission_t;

@@ -21,6 +21,8 @@
 #define FPN_TOPIC_PIPELINE "FlightPipeline"
 #define FPN_TOPIC_STATUS "NodeStatus"
 #define FPN_TOPIC_ADVISORY "SafetyAdvisory"
+#define FPN_TOPIC_ROUTE "SearchRoute"
+#define FPN_TOPIC_ROUTE_REQUEST "RouteRequest"
 
 /* QoS profiles.  The caller deletes the returned dds_qos_t. */
 typedef enum fpn_qos_kind {
@@ -31,7 +33,7 @@ typedef enum fpn_qos_kind {
                        given lease, so readers learn a dead predictor */
   FPN_QOS_STREAM    /* reliable, volatile, keep-last 8 per instance:
                        telemetry streams where only fresh samples matter
-                       (BodyTrack, HelicopterState) */
+                       (BodyTrack, HelicopterState, RouteRequest) */
 } fpn_qos_kind_t;
 
 dds_qos_t *fpn_qos(fpn_qos_kind_t kind, double lease_s);
@@ -40,7 +42,7 @@ dds_qos_t *fpn_qos(fpn_qos_kind_t kind, double lease_s);
  * that every process creates them alike. */
 typedef enum fpn_topic_id {
   FPN_T_DEPLOYMENT, FPN_T_TRACK, FPN_T_WIND, FPN_T_HELICOPTER, FPN_T_PIPELINE,
-  FPN_T_STATUS, FPN_T_ADVISORY, FPN_T_COUNT
+  FPN_T_STATUS, FPN_T_ADVISORY, FPN_T_ROUTE, FPN_T_ROUTE_REQUEST, FPN_T_COUNT
 } fpn_topic_id_t;
 
 const char *fpn_topic_name(fpn_topic_id_t t);

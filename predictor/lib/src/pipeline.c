@@ -61,6 +61,7 @@ struct pipe {
   pipe_level_t *levels;              /* n_bodies * n_levels */
   pipe_result_t result;
   size_t n_total;                    /* samples in the last computation */
+  size_t n_sampled;                  /* of them from the sampler (not the OD schemes) */
   bool run[TRAJ_MAX_BODIES];         /* bodies of the current computation */
   int first_body;                    /* the body whose initial states are y0 */
   double first_t0_s;                 /* its start time */
@@ -713,6 +714,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
                 p->st[b].land_n[ns] - res->body[b].exp_land_north_m);
   }
   p->n_total = ntot;
+  p->n_sampled = ns;
 
   /* Step 3: per level. */
   size_t L = p->n_levels;
@@ -740,6 +742,33 @@ pipe_samples_t pipe_get_samples(const pipe_t *p, int b)
   pipe_samples_t s = { p->n_total, p->n_levels, st->weight, st->land_t, st->land_e,
                        st->land_n, st->lev_t, st->lev_e, st->lev_n };
   return s;
+}
+
+size_t pipe_crossings(const pipe_t *p, int b, double h_agl_m, pipe_crossing_t *out,
+                      size_t max)
+{
+  const body_store_t *st = &p->st[b];
+  size_t L = p->n_levels, j = SIZE_MAX;
+  if (b < 0 || b >= p->result.n_bodies || !p->run[b])
+    return 0;
+  for (size_t k = 0; k < L; k++)
+    if (fabs(p->result.body[b].level[k].h_agl_m - h_agl_m) < 1e-6)
+      j = k;
+  double wsum = p->weight_sum[b];
+  if (j == SIZE_MAX || !(wsum > 0.0))
+    return 0;
+  size_t n = 0;
+  for (size_t i = 0; i < p->n_sampled && n < max; i++) {
+    const double *t = st->lev_t + i * L;
+    if (isnan(t[j]))
+      continue;
+    /* a trajectory that starts inside the band enters it at its start */
+    double t_in = j + 1 < L && !isnan(t[j + 1]) ? t[j + 1] : t[j];
+    double t_out = j > 0 && !isnan(t[j - 1]) ? t[j - 1] : t[j];
+    out[n++] = (pipe_crossing_t){ t_in, t_out, st->lev_e[i * L + j], st->lev_n[i * L + j],
+                                  st->weight[i] / wsum };
+  }
+  return n;
 }
 
 traj_stats_t pipe_stats(const pipe_t *p, int body)

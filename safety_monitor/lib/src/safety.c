@@ -18,9 +18,7 @@ const char *safety_verdict_name(safety_verdict_t v)
   return "?";
 }
 
-/* The pipeline at height h, interpolated linearly between the levels around
- * it; below the site: the ground level; above the top level: the top. */
-static void at_height(const safety_pipeline_t *p, double h, safety_level_t *out)
+void safety_at_height(const safety_pipeline_t *p, double h, safety_level_t *out)
 {
   const safety_level_t *L = p->level;
   size_t n = p->n;
@@ -51,6 +49,21 @@ static void at_height(const safety_pipeline_t *p, double h, safety_level_t *out)
   out->north_m = a->north_m + w * (b->north_m - a->north_m);
 }
 
+const char *safety_distrust(const safety_pipeline_t *p, double t_utc_s, double max_age_s)
+{
+  if (!p)
+    return "no pipeline received for this body";
+  if (p->status == SAFETY_PIPE_FAILED)
+    return "the predictor reports its last computation failed";
+  if (p->status != SAFETY_PIPE_OK || p->n == 0)
+    return "the pipeline carries no data";
+  if (isnan(p->t_origin_utc_s))
+    return "the pipeline is a plan: no deployment time yet";
+  if (!(t_utc_s - p->valid_from_utc_s <= max_age_s))
+    return "the pipeline is stale";
+  return NULL;
+}
+
 static void no_data(safety_body_result_t *r, const char *why)
 {
   r->verdict = SAFETY_NO_DATA;
@@ -63,24 +76,9 @@ static void check_body(const safety_heli_t *heli, const safety_pipeline_t *p, do
                        safety_body_result_t *r)
 {
   r->h_agl_m = NAN;
-  if (!p) {
-    no_data(r, "no pipeline received for this body");
-    return;
-  }
-  if (p->status == SAFETY_PIPE_FAILED) {
-    no_data(r, "the predictor reports its last computation failed");
-    return;
-  }
-  if (p->status != SAFETY_PIPE_OK || p->n == 0) {
-    no_data(r, "the pipeline carries no data");
-    return;
-  }
-  if (isnan(p->t_origin_utc_s)) {
-    no_data(r, "the pipeline is a plan: no deployment time yet");
-    return;
-  }
-  if (!(heli->t_utc_s - p->valid_from_utc_s <= max_age_s)) {
-    no_data(r, "the pipeline is stale");
+  const char *why = safety_distrust(p, heli->t_utc_s, max_age_s);
+  if (why) {
+    no_data(r, why);
     return;
   }
   geo_frame_t f;
@@ -91,7 +89,7 @@ static void check_body(const safety_heli_t *heli, const safety_pipeline_t *p, do
   double h = geo_frame_height(&f, enu);
   r->h_agl_m = h;
   safety_level_t lv;
-  at_height(p, h, &lv);
+  safety_at_height(p, h, &lv);
   double t_rel = heli->t_utc_s - p->t_origin_utc_s;
   r->escape_heading_deg = NAN;
   if (isnan(lv.radius_m) || isnan(lv.safe_time_s) || t_rel > lv.safe_time_s) {

@@ -114,6 +114,21 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
 
 pipe_samples_t pipe_get_samples(const pipe_t *p, int body);
 
+/* One sampled trajectory (not an OD scheme) in the band of one level step
+ * either side of level h: when it enters and leaves the band (from the
+ * levels above and below; a trajectory starting inside the band enters it
+ * at its start), where it crosses h, and its Koopman weight normalised so
+ * that the body's sampled weights sum to 1. */
+typedef struct pipe_crossing {
+  double t_in_s, t_out_s, east_m, north_m, weight;
+} pipe_crossing_t;
+
+/* Body b's sampled trajectories that reach level h_agl_m (a level of the
+ * grid; otherwise none), at most max of them in sampler order.  Returns how
+ * many were written. */
+size_t pipe_crossings(const pipe_t *p, int body, double h_agl_m, pipe_crossing_t *out,
+                      size_t max);
+
 /* Integrator work of the last computation: one body's, or all (body < 0);
  * steps summed over the threads' batches. */
 traj_stats_t pipe_stats(const pipe_t *p, int body);

@@ -18,6 +18,7 @@
 
 #define SAFETY_MAX_LEVELS 512
 #define SAFETY_MAX_BODIES 5
+#define SAFETY_MAX_CROSSINGS 4096
 
 typedef struct safety_level {
   double h_agl_m;
@@ -32,15 +33,25 @@ typedef enum safety_pipe_status {
   SAFETY_PIPE_NO_DATA
 } safety_pipe_status_t;
 
-/* One body's pipeline as the monitor holds it (levels ascending in height). */
+/* One sampled trajectory in the band about the working altitude (the
+ * route planner's; the safety decision does not use them). */
+typedef struct safety_crossing {
+  double t_in_s, t_out_s, east_m, north_m, weight;
+} safety_crossing_t;
+
+/* One body's pipeline as received (levels ascending in height). */
 typedef struct safety_pipeline {
   char body[33];
   safety_pipe_status_t status;
   double t_origin_utc_s;     /* NAN: a plan, not anchored in time */
   double valid_from_utc_s;   /* newest input it used (message time) */
   double origin_lat_deg, origin_lon_deg, origin_alt_m; /* its frame; alt = site */
+  double exp_land_time_s, exp_land_east_m, exp_land_north_m, latest_land_time_s;
   size_t n;
   safety_level_t level[SAFETY_MAX_LEVELS];
+  double crossing_h_agl_m, crossing_band_m;
+  size_t n_cross;
+  safety_crossing_t cross[SAFETY_MAX_CROSSINGS];
 } safety_pipeline_t;
 
 typedef enum safety_verdict {
@@ -81,6 +92,16 @@ typedef struct safety_heli {
 void safety_check(const safety_heli_t *heli, const char *const *bodies, size_t n_bodies,
                   const safety_pipeline_t *const *pipes, double max_age_s,
                   safety_advisory_t *out);
+
+/* Why body pipeline p cannot be trusted for a decision at message time
+ * t_utc_s (missing, failed, no data, a plan, stale), or NULL when it can. */
+const char *safety_distrust(const safety_pipeline_t *p, double t_utc_s, double max_age_s);
+
+/* The pipeline at height h above the site, interpolated linearly between
+ * the levels around it (the later safe time of the two; a level no
+ * trajectory reaches takes its neighbour's values); below the site the
+ * ground level, above the top level the top.  p->n must be > 0. */
+void safety_at_height(const safety_pipeline_t *p, double h, safety_level_t *out);
 
 /* "safe by time", "safe by distance", "at risk", "no data". */
 const char *safety_verdict_name(safety_verdict_t v);

@@ -2,3 +2,9 @@
 add_library(route STATIC lib/src/route.c)
 target_include_directories(route PUBLIC lib/include)
 target_link_libraries(route PUBLIC ${MATH_LIBRARY})
+
+# The route planner process (the only code here touching DDS); it receives
+# pipelines and helicopter states through the safety monitor's validated
+# conversions.
+add_executable(route_planner src/main.c)
+target_link_libraries(route_planner PRIVATE route safety_io)

@@ -12,7 +12,13 @@ fp_add_unit_test(test_predictor_dds SOURCES integration/test_predictor_dds.c
 target_compile_definitions(test_predictor_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
   SIM_EXE="$<TARGET_FILE:telemetry_sim>")
 add_dependencies(test_predictor_dds predictor telemetry_sim)
-fp_add_unit_test(test_safety_dds SOURCES integration/test_safety_dds.c LIBS fp_node TIMEOUT 120)
+fp_add_unit_test(test_safety_dds SOURCES integration/test_safety_dds.c integration/itest.c
+  LIBS fp_node TIMEOUT 120)
 target_compile_definitions(test_safety_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
   SAFETY_EXE="$<TARGET_FILE:safety_monitor>")
 add_dependencies(test_safety_dds predictor safety_monitor)
+fp_add_unit_test(test_route_dds SOURCES integration/test_route_dds.c integration/itest.c
+  LIBS fp_node TIMEOUT 120)
+target_compile_definitions(test_route_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
+  ROUTE_EXE="$<TARGET_FILE:route_planner>" SIM_EXE="$<TARGET_FILE:telemetry_sim>")
+add_dependencies(test_route_dds predictor route_planner telemetry_sim)

@@ -9,49 +9,15 @@
 #include "harness.h"
 
 #include <dds/dds.h>
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
 #include <time.h>
 
 #include "flight_pipeline.h"
-#include "fp/geodesy.h"
 #include "fp/node.h"
-
-extern char **environ;
-
-static pid_t spawn(char *const argv[])
-{
-  pid_t pid = -1;
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-  if (posix_spawn(&pid, argv[0], &fa, NULL, argv, environ) != 0)
-    harness_fail(__FILE__, __LINE__, "cannot start %s", argv[0]);
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
-}
-
-/* Geodetic point at ENU (e, n) of a frame, h above its origin's height. */
-static void point(double olat, double olon, double oalt, double e, double n, double h,
-                  double *lat, double *lon, double *alt)
-{
-  geo_frame_t f;
-  geo_frame_init(&f, olat * GEO_DEG, olon * GEO_DEG, oalt);
-  double u = h;
-  for (int it = 0; it < 3; it++) {
-    double p[3] = { e, n, u };
-    u += h - geo_frame_height(&f, p);
-  }
-  double enu[3] = { e, n, u }, ecef[3];
-  geo_frame_to_ecef(&f, enu, ecef);
-  geo_ecef_to_lla(ecef, lat, lon, alt);
-  *lat /= GEO_DEG;
-  *lon /= GEO_DEG;
-}
+#include "itest.h"
 
 static bool advisory(dds_entity_t rd, uint64_t min_seq, fp_SafetyAdvisory *out,
                      fp_BodyAdvice *bodies, double timeout)
@@ -90,19 +56,14 @@ static const fp_BodyAdvice *body(const fp_SafetyAdvisory *a, const char *name)
 
 TEST_CASE(at_risk_then_safe_by_time_then_no_data)
 {
-  setenv("CYCLONEDDS_URI",
-         "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface "
-         "name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General>"
-         "<Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer "
-         "address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>",
-         1);
+  itest_loopback();
   static char p0[] = PREDICTOR_EXE, p1[] = "run", p2[] = "--domain", p3[] = "76",
               p4[] = "--lease", p5[] = "0.5", p6[] = "--samples", p7[] = "200";
   char *pargv[] = { p0, p1, p2, p3, p4, p5, p6, p7, NULL };
   static char s0[] = SAFETY_EXE, s1[] = "--domain", s2[] = "76", s3[] = "--max-age",
               s4[] = "3600";
   char *sargv[] = { s0, s1, s2, s3, s4, NULL };
-  pid_t pred = spawn(pargv), safe = spawn(sargv);
+  pid_t pred = itest_spawn(pargv, NULL), safe = itest_spawn(sargv, NULL);
   dds_entity_t pp = dds_create_participant(76, NULL, NULL);
   dds_qos_t *qs = fpn_qos(FPN_QOS_STATE, 0), *qt = fpn_qos(FPN_QOS_STREAM, 0);
   dds_entity_t rd_pipe = dds_create_reader(
@@ -145,7 +106,7 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   CHECK(!isnan(olat) && l2.radius_m > 500.0);
   /* 300 m east of the capsule's expected position at 2 km, 100 s after deployment. */
   fp_HelicopterState h = { "rescue-1", 1, origin + 100.0, 0, 0, 0, 0, 0, 0 };
-  point(olat, olon, oalt, l2.east_m + 300.0, l2.north_m, 2000.0, &h.latitude_deg,
+  itest_point(olat, olon, oalt, l2.east_m + 300.0, l2.north_m, 2000.0, &h.latitude_deg,
         &h.longitude_deg, &h.altitude_m);
   CHECK(dds_write(wr_heli, &h) == 0);
   fp_SafetyAdvisory a;
@@ -169,8 +130,7 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   cap = body(&a, "capsule");
   CHECK(cap && cap->verdict == fp_SAFE_BY_TIME);
   /* The predictor dies: once its lease ends, no data, never safe. */
-  kill(pred, SIGKILL);
-  waitpid(pred, NULL, 0);
+  itest_stop(pred, SIGKILL);
   dds_sleepfor(DDS_MSECS(900));
   h.seq = 3;
   h.t_utc_s += 1.0;
@@ -183,9 +143,7 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   CHECK(got);
   cap = body(&a, "capsule");
   CHECK(cap && cap->verdict == fp_NO_DATA);
-  kill(safe, SIGTERM);
-  int status = -1;
-  waitpid(safe, &status, 0);
+  int status = itest_stop(safe, SIGTERM);
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   dds_delete(pp);
 }

@@ -62,22 +62,49 @@ TEST_CASE(never_through_a_pipeline_before_its_safe_time)
   in.c[1] = (route_circle_t){ 0.0, 3000.0, 1500.0, 1e4 }; /* a part north, not safe for long */
   route_candidate_t c, best, east;
   route_candidate(&in, 0.0, &c); /* due north: starts on the part's far edge */
-  CHECK(!c.valid && strstr(c.why, "before its safe time"));
-  route_candidate(&in, 180.0, &c); /* due south: clear */
-  CHECK(c.valid);
+  CHECK(c.valid && c.held_by == 1);
+  CHECK_NEAR(c.distance_m, 4500.0, 1e-6, "the part's far edge");
+  CHECK_NEAR(c.depart_s, 1e4, 1e-9, "waits on the part's edge for its safe time");
+  in.c[1].safe_time_s = 500.0;
+  route_candidate(&in, 0.0, &c);
+  CHECK_NEAR(c.depart_s, 500.0, 1e-9, "the part's safe time, later than the capsule's");
+  in.c[1].safe_time_s = 1e4;
+  /* started elsewhere, the flight enters the part later: due north-east of a
+   * part due east, the entry is some way along */
+  in.c[1] = (route_circle_t){ 3000.0, 0.0, 1500.0, 1e4 };
+  route_candidate(&in, 45.0, &c);
+  double ex = 0.0;
+  {
+    /* entry point: where the segment from the start to (0, 0) meets the circle */
+    double se = c.start_east_m, sn = c.start_north_m, len = hypot(se, sn);
+    for (double t = 0.0; t <= len; t += 0.01)
+      if (hypot(se - se * t / len - 3000.0, sn - sn * t / len) <= 1500.0) {
+        ex = t;
+        break;
+      }
+  }
+  if (ex > 0.0)
+    CHECK_NEAR(c.depart_s + ex / in.speed_mps, 1e4, 1e-2, "enters exactly at the safe time");
+  else
+    CHECK_NEAR(c.depart_s, 400.0, 1e-9, "misses the part: the capsule's safe time");
+  in.c[1] = (route_circle_t){ 0.0, 3000.0, 1500.0, 1e4 };
+  route_candidate(&in, 180.0, &c); /* due south: clear, leaves at the capsule's safe time */
+  CHECK(c.valid && c.held_by == 0 && c.depart_s == 400.0);
   CHECK(route_plan(&in, &best, &east));
   CHECK(best.valid && east.valid);
   /* the chosen start is outside the part's circle and its flight misses it */
   double de = best.start_east_m - 0.0, dn = best.start_north_m - 3000.0;
   CHECK(hypot(de, dn) > 1500.0);
-  /* once the part is safe, north is allowed again */
-  in.c[1].safe_time_s = 100.0;
+  CHECK(best.depart_s == 400.0);
+  /* the paper's reading leaves at the capsule's safe time regardless */
+  in.paper_rule = true;
   route_candidate(&in, 0.0, &c);
-  CHECK(c.valid);
+  CHECK(c.valid && c.depart_s == 400.0);
+  in.paper_rule = false;
   /* a part over everything and never safe: no route */
-  in.c[1] = (route_circle_t){ 0.0, 0.0, 5000.0, 1e9 };
+  in.c[1] = (route_circle_t){ 0.0, 0.0, 5000.0, INFINITY };
   CHECK(!route_plan(&in, &best, &east));
-  CHECK(strlen(best.why) > 0);
+  CHECK(strstr(best.why, "never safe") != NULL);
 }
 
 static double F(double x, double b)
@@ -97,4 +124,121 @@ TEST_CASE(printed_risk_matches_closed_form)
   const double far[1][2] = { { 1000.0, 7000.0 } }, near[1][2] = { { 1000.0, 70.0 } };
   CHECK(route_risk_printed(0, 0, 4000, 0, far, 1, 400) >
         route_risk_printed(0, 0, 4000, 0, near, 1, 400));
+}
+
+/* Brute force: sample the flight finely and test the distance at every
+ * moment inside each crossing's band interval. */
+static double risk_brute(double se, double sn, double le, double ln, double t0, double v,
+                         const route_crossing_t *x, size_t n, double sep)
+{
+  double len = hypot(le - se, ln - sn), t1 = t0 + len / v, p = 0.0;
+  for (size_t j = 0; j < n; j++) {
+    bool near = false;
+    for (int i = 0; i <= 200000 && !near; i++) {
+      double t = t0 + (t1 - t0) * i / 200000.0;
+      if (t < x[j].t_in_s || t > x[j].t_out_s)
+        continue;
+      double f = (t - t0) / (t1 - t0);
+      near = hypot(se + f * (le - se) - x[j].east_m, sn + f * (ln - sn) - x[j].north_m) <= sep;
+    }
+    if (near)
+      p += x[j].weight;
+  }
+  return p;
+}
+
+TEST_CASE(sample_risk_known_cases_and_brute_force)
+{
+  /* flight from (-5000, 0) to (0, 0) at 50 m/s leaving at 100 s: at x = -2500
+   * at 150 s */
+  const route_crossing_t on_route = { 140.0, 160.0, -2500.0, 300.0, 0.25 };
+  const route_crossing_t too_far = { 140.0, 160.0, -2500.0, 1300.0, 0.25 };
+  const route_crossing_t too_late = { 300.0, 320.0, -2500.0, 0.0, 0.25 };
+  /* there, but only before the helicopter comes close: at 100-110 s the
+   * helicopter is 2000-2500 m from it */
+  const route_crossing_t too_early = { 80.0, 110.0, -2500.0, 0.0, 0.25 };
+  const route_crossing_t set[] = { on_route, too_far, too_late, too_early };
+  const route_crossing_t *sets[] = { set };
+  size_t n1 = 1, n4 = 4;
+  CHECK_NEAR(route_risk_samples(-5000, 0, 0, 0, 100, 50, sets, &n1, 1, 1000.0), 0.25, 0.0,
+             "one weighted crossing on the route at the right time");
+  CHECK_NEAR(route_risk_samples(-5000, 0, 0, 0, 100, 50, sets, &n4, 1, 1000.0), 0.25, 0.0,
+             "too far, too late and too early count nothing");
+  CHECK_NEAR(route_risk_samples(-5000, 0, 0, 0, 100, 50, sets, &n4, 1, 1900.0), 0.5, 0.0,
+             "a wider separation takes in the one 1300 m off the route");
+  /* many random crossings against the brute force */
+  route_crossing_t many[300];
+  unsigned s = 12345;
+  for (int j = 0; j < 300; j++) {
+    s = s * 1103515245u + 12345u;
+    double a = (s >> 8) / 16777216.0;
+    s = s * 1103515245u + 12345u;
+    double b = (s >> 8) / 16777216.0;
+    s = s * 1103515245u + 12345u;
+    double c = (s >> 8) / 16777216.0;
+    many[j] = (route_crossing_t){ 60.0 + 150.0 * a, 60.0 + 150.0 * a + 30.0 * c,
+                                  -6000.0 + 7000.0 * b, -2000.0 + 4000.0 * c, 1.0 / 300.0 };
+  }
+  const route_crossing_t *msets[] = { many };
+  size_t nm = 300;
+  double fast = route_risk_samples(-5000, 0, 0, 0, 100, 50, msets, &nm, 1, 800.0);
+  double slow = risk_brute(-5000, 0, 0, 0, 100, 50, many, 300, 800.0);
+  CHECK_NEAR(fast, slow, 1e-12, "closed-form closest approach against sampling the flight");
+  CHECK(fast > 0.02 && fast < 0.98);
+}
+
+TEST_CASE(candidates_carry_sample_risk_and_avoid_the_parts)
+{
+  route_input_t in = base();
+  in.n = 2;
+  /* a part whose pipeline (safe at 380 s, before the capsule's) lies west;
+   * after the capsule's safe time it has passed the altitude, so only the
+   * part's late samples (band until 430 s) threaten a westward route */
+  in.c[1] = (route_circle_t){ -3000.0, 0.0, 1500.0, 380.0 };
+  route_crossing_t x[2] = { { 370.0, 430.0, -3200.0, 0.0, 0.5 },
+                            { 300.0, 380.0, -3000.0, 500.0, 0.5 } };
+  in.cross[1] = x;
+  in.n_cross[1] = 2;
+  in.separation_m = 500.0;
+  route_candidate_t west, north;
+  route_candidate(&in, 270.0, &west);
+  route_candidate(&in, 0.0, &north);
+  CHECK(west.valid && north.valid);
+  CHECK_NEAR(west.distance_m, 4500.0, 1e-6, "the part's far edge due west");
+  CHECK_NEAR(west.risk_samples, 0.5, 0.0, "the late crossing lies on the westward route");
+  CHECK_NEAR(north.risk_samples, 0.0, 0.0, "nothing near the northward route");
+  route_candidate_t best, east;
+  CHECK(route_plan(&in, &best, &east));
+  CHECK(best.risk_samples == 0.0);
+}
+
+TEST_CASE(transit_from_the_helicopter)
+{
+  route_input_t in = base();
+  in.from_heli = true;
+  in.heli_east_m = 0.0;
+  in.heli_north_m = 6000.0;
+  in.now_s = 100.0;
+  route_candidate_t best, east, c;
+  CHECK(route_plan(&in, &best, &east));
+  /* the nearest start is due north: 5000 m of transit, 1000 m of route */
+  CHECK_NEAR(best.bearing_deg, 0.0, 1e-9, "start on the helicopter's side");
+  CHECK_NEAR(best.transit_distance_m, 5000.0, 1e-6, "to the circle's edge");
+  CHECK_NEAR(best.depart_s, 400.0, 1e-9, "holds until the capsule's safe time");
+  /* a start due south needs a transit straight through the capsule's
+   * pipeline: it leaves so as to enter it 5 km on at its safe time */
+  route_candidate(&in, 180.0, &c);
+  CHECK(c.valid);
+  CHECK_NEAR(c.transit_depart_s, 300.0, 1e-9, "400 s - 5000 m / 50 m/s");
+  CHECK_NEAR(c.depart_s, 440.0, 1e-9, "300 s + 7 km of transit at 50 m/s");
+  /* leaving late: the departure waits for the transit */
+  in.now_s = 390.0;
+  route_candidate(&in, 0.0, &c);
+  CHECK(c.valid);
+  CHECK_NEAR(c.depart_s, 490.0, 1e-9, "390 s + 5000 m / 50 m/s");
+  /* inside the capsule's pipeline before its safe time: no route */
+  in.heli_north_m = 500.0;
+  in.now_s = 100.0;
+  CHECK(!route_plan(&in, &best, &east));
+  CHECK(strstr(best.why, "inside") != NULL);
 }

@@ -25,6 +25,32 @@ double route_risk_printed(double ae, double an, double be, double bn, const doub
   return sum * h / 3.0;
 }
 
+double route_risk_samples(double se, double sn, double le, double ln, double t0, double v,
+                          const route_crossing_t *const *cross, const size_t *n_cross,
+                          size_t n_sets, double sep)
+{
+  double len = hypot(le - se, ln - sn), t1 = t0 + len / v;
+  double ue = len > 0.0 ? (le - se) / len : 0.0, un = len > 0.0 ? (ln - sn) / len : 0.0;
+  double risk = 0.0;
+  for (size_t k = 0; k < n_sets; k++) {
+    double p = 0.0;
+    for (size_t j = 0; j < n_cross[k]; j++) {
+      const route_crossing_t *x = &cross[k][j];
+      double a = fmax(x->t_in_s, t0), b = fmin(x->t_out_s, t1);
+      if (a > b)
+        continue;
+      /* the helicopter's closest moment to the crossing point within [a, b] */
+      double tc = t0 + ((x->east_m - se) * ue + (x->north_m - sn) * un) / v;
+      tc = fmin(fmax(tc, a), b);
+      double s = (tc - t0) * v;
+      if (hypot(se + s * ue - x->east_m, sn + s * un - x->north_m) <= sep)
+        p += x->weight;
+    }
+    risk += p;
+  }
+  return risk;
+}
+
 /* Far root s >= 0 of |L + s u - C| = R, or -1 when the ray misses. */
 static double exit_distance(double le, double ln, double ue, double un, const route_circle_t *c)
 {
@@ -37,24 +63,26 @@ static double exit_distance(double le, double ln, double ue, double un, const ro
   return s >= 0.0 ? s : -1.0;
 }
 
-/* Earliest time at which the flight from S (leaving at t0, speed v, toward
- * L) is inside circle c, or INFINITY if never. */
-static double first_entry(double se, double sn, double le, double ln, double t0, double v,
-                          const route_circle_t *c)
+/* Distance along the segment S -> L at which it first is inside circle c
+ * (0 when S is inside or on it), or -1 when it never is, ignoring a touch
+ * within end_tol_m of L.  *inside: S strictly inside. */
+static double entry_offset(double se, double sn, double le, double ln, const route_circle_t *c,
+                           double end_tol_m, bool *inside)
 {
   double len = hypot(le - se, ln - sn);
-  if (len == 0.0)
-    return hypot(se - c->east_m, sn - c->north_m) < c->radius_m ? t0 : (double)INFINITY;
-  double ue = (le - se) / len, un = (ln - sn) / len;
   double de = se - c->east_m, dn = sn - c->north_m;
+  *inside = hypot(de, dn) < c->radius_m - 1e-6;
+  if (len == 0.0)
+    return hypot(de, dn) <= c->radius_m ? 0.0 : -1.0;
+  double ue = (le - se) / len, un = (ln - sn) / len;
   double b = de * ue + dn * un, cc = de * de + dn * dn - c->radius_m * c->radius_m;
   double disc = b * b - cc;
   if (disc <= 0.0)
-    return INFINITY;
+    return -1.0;
   double s1 = -b - sqrt(disc), s2 = -b + sqrt(disc);
-  if (s2 <= 0.0 || s1 >= len)
-    return INFINITY;
-  return t0 + fmax(s1, 0.0) / v;
+  if (s2 <= 0.0 || s1 >= len - end_tol_m)
+    return -1.0;
+  return fmax(s1, 0.0);
 }
 
 void route_candidate(const route_input_t *in, double bearing_deg, route_candidate_t *out)
@@ -71,8 +99,56 @@ void route_candidate(const route_input_t *in, double bearing_deg, route_candidat
   out->distance_m = s;
   out->heading_deg = fmod(out->bearing_deg + 180.0, 360.0);
   out->flight_time_s = s / in->speed_mps;
-  /* leave when the capsule can no longer be at the working altitude */
+  /* The transit from the helicopter, leaving now or as soon as it enters no
+   * pipeline before that body's safe time (the capsule's too; touching the
+   * union's boundary at the start point is allowed). */
+  double at_start = -INFINITY;
+  out->held_by = 0;
+  if (in->from_heli) {
+    out->transit_distance_m = hypot(out->start_east_m - in->heli_east_m,
+                                    out->start_north_m - in->heli_north_m);
+    out->transit_time_s = out->transit_distance_m / in->speed_mps;
+    double t0 = in->now_s;
+    for (size_t k = 0; k < in->n; k++) {
+      bool inside;
+      double e = entry_offset(in->heli_east_m, in->heli_north_m, out->start_east_m,
+                              out->start_north_m, &in->c[k], 1.0, &inside);
+      if (e < 0.0 || in->c[k].safe_time_s <= in->now_s + e / in->speed_mps)
+        continue;
+      if (inside) {
+        snprintf(out->why, sizeof out->why, "the helicopter is inside body %zu's pipeline at "
+                 "the working altitude %.0f s before its safe time: follow the safety "
+                 "advisory", k, in->c[k].safe_time_s - in->now_s);
+        return;
+      }
+      t0 = fmax(t0, in->c[k].safe_time_s - e / in->speed_mps);
+    }
+    out->transit_depart_s = t0;
+    at_start = t0 + out->transit_time_s;
+  }
+  /* The route: not before the capsule can no longer be at the working
+   * altitude, nor before the helicopter is at the start point, nor (unless
+   * the paper's rule is asked for) so early that it enters a part's
+   * pipeline before that part's safe time. */
   out->depart_s = in->c[0].safe_time_s;
+  if (at_start > out->depart_s) {
+    out->depart_s = at_start;
+    out->held_by = -1;
+  }
+  for (size_t k = 1; !in->paper_rule && k < in->n; k++) {
+    bool inside;
+    double e = entry_offset(out->start_east_m, out->start_north_m, in->land_east_m,
+                            in->land_north_m, &in->c[k], 0.0, &inside);
+    if (e >= 0.0 && in->c[k].safe_time_s - e / in->speed_mps > out->depart_s) {
+      out->depart_s = in->c[k].safe_time_s - e / in->speed_mps;
+      out->held_by = (int)k;
+    }
+  }
+  if (!isfinite(out->depart_s)) {
+    snprintf(out->why, sizeof out->why, "body %d is never safe at the working altitude",
+             out->held_by);
+    return;
+  }
   out->arrive_s = out->depart_s + out->flight_time_s;
   out->margin_expected_s = in->expected_landing_s - out->arrive_s;
   double parts[ROUTE_MAX_BODIES][2];
@@ -84,19 +160,16 @@ void route_candidate(const route_input_t *in, double bearing_deg, route_candidat
   }
   out->risk_printed = route_risk_printed(out->start_east_m, out->start_north_m, in->land_east_m,
                                          in->land_north_m, (const double(*)[2])parts, np, 400);
+  out->risk_samples = NAN;
+  size_t ncr = 0;
+  for (size_t k = 1; k < in->n; k++)
+    ncr += in->n_cross[k];
+  if (ncr > 0)
+    out->risk_samples = route_risk_samples(out->start_east_m, out->start_north_m,
+                                           in->land_east_m, in->land_north_m, out->depart_s,
+                                           in->speed_mps, in->cross + 1, in->n_cross + 1,
+                                           in->n - 1, in->separation_m);
   out->valid = true;
-  for (size_t k = 1; k < in->n; k++) {
-    double t = first_entry(out->start_east_m, out->start_north_m, in->land_east_m,
-                           in->land_north_m, out->depart_s, in->speed_mps, &in->c[k]);
-    /* never inside a part's pipeline before that part's safe time */
-    if (t < in->c[k].safe_time_s) {
-      out->valid = false;
-      snprintf(out->why, sizeof out->why,
-               "enters body %zu's pipeline at %.0f s, before its safe time %.0f s", k, t,
-               in->c[k].safe_time_s);
-      return;
-    }
-  }
 }
 
 bool route_plan(const route_input_t *in, route_candidate_t *best, route_candidate_t *due_east)
@@ -113,9 +186,11 @@ bool route_plan(const route_input_t *in, route_candidate_t *best, route_candidat
         *best = c;
       continue;
     }
-    if (!found || c.flight_time_s < best->flight_time_s - 1e-9 ||
-        (fabs(c.flight_time_s - best->flight_time_s) <= 1e-9 &&
-         c.risk_printed < best->risk_printed)) {
+    double rs = isnan(c.risk_samples) ? 0.0 : c.risk_samples;
+    double brs = isnan(best->risk_samples) ? 0.0 : best->risk_samples;
+    if (!found || c.arrive_s < best->arrive_s - 1e-9 ||
+        (fabs(c.arrive_s - best->arrive_s) <= 1e-9 &&
+         (rs < brs || (rs == brs && c.risk_printed < best->risk_printed)))) {
       *best = c;
       found = true;
     }

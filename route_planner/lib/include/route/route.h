@@ -7,10 +7,20 @@
  * flight time and arrival against the capsule's expected and latest
  * landing; and the collision-risk index of eq. (17) exactly as printed.  A
  * candidate that would enter another body's circle before that body's safe
- * time there is invalid.  No DDS here.
+ * time there waits at the start point until it would not (the paper's own
+ * reading, leaving at the capsule's safe time, is an option).  No DDS here.
  *
- * Not yet here: the sample-based risk (it needs the parts' crossings of the
- * working altitude, which the FlightPipeline topic does not carry yet).
+ * Because eq. (17) as printed grows with the distance from the parts, a
+ * second risk is grounded in the samples: the Koopman-weighted probability
+ * that a part is in the working-altitude band within a separation distance
+ * of the helicopter while the helicopter flies the route, summed over the
+ * parts (docs/model.md, "Search route").
+ *
+ * From a helicopter's position, the route adds the transit leg to the start
+ * point: the helicopter leaves now (or later, so that the transit enters no
+ * body's pipeline before that body's safe time) and holds at the start
+ * point until the route may begin.  A helicopter already inside a pipeline
+ * before its safe time gets no route: the safety advisory comes first.
  */
 #ifndef ROUTE_ROUTE_H
 #define ROUTE_ROUTE_H
@@ -27,6 +37,13 @@ typedef struct route_circle {
   double safe_time_s;       /* after deployment */
 } route_circle_t;
 
+/* One sampled trajectory of a part in the working-altitude band. */
+typedef struct route_crossing {
+  double t_in_s, t_out_s;   /* enters and leaves the band, after deployment */
+  double east_m, north_m;   /* where it crosses the working altitude */
+  double weight;            /* Koopman weight; a body's sampled weights sum to 1 */
+} route_crossing_t;
+
 typedef struct route_input {
   size_t n;                 /* circles; [0] the capsule, the others the parts */
   route_circle_t c[ROUTE_MAX_BODIES];
@@ -34,6 +51,17 @@ typedef struct route_input {
   double expected_landing_s, latest_landing_s;
   double speed_mps;         /* 260 km/h = 72.2 m/s in the paper */
   double step_deg;          /* direction step of the candidates */
+  /* the parts' samples (index as c[]; [0] unused), n_cross 0: none */
+  const route_crossing_t *cross[ROUTE_MAX_BODIES];
+  size_t n_cross[ROUTE_MAX_BODIES];
+  double separation_m;      /* "near" */
+  /* false (the rule): the departure waits until the route enters no part's
+   * pipeline before that part's safe time.  true: the paper's reading, leave
+   * at the capsule's safe time and only score the parts by the risks. */
+  bool paper_rule;
+  /* a helicopter's position and the time now (after deployment) */
+  bool from_heli;
+  double heli_east_m, heli_north_m, now_s;
 } route_input_t;
 
 typedef struct route_candidate {
@@ -44,15 +72,22 @@ typedef struct route_candidate {
   double start_east_m, start_north_m;
   double distance_m, flight_time_s;
   double depart_s, arrive_s; /* after deployment */
+  int held_by;               /* what sets depart_s: 0 the capsule's safe time, k > 0
+                                part k's, -1 the helicopter reaching the start */
   double margin_expected_s;  /* expected landing - arrival (> 0: arrives first) */
   double risk_printed;       /* eq. (17) as printed, m^2 */
+  double risk_samples;       /* sum over parts of P(near); NAN without samples */
+  double transit_distance_m, transit_time_s; /* from the helicopter (from_heli) */
+  double transit_depart_s;   /* when to leave for the start point */
 } route_candidate_t;
 
 /* The candidate starting in direction bearing_deg from the landing point. */
 void route_candidate(const route_input_t *in, double bearing_deg, route_candidate_t *out);
 
-/* The best valid candidate over all directions (shortest flight, then the
- * lower printed risk), and the due-east one for comparison.  Returns false
+/* The best valid candidate over all directions (earliest arrival at the
+ * landing point, i.e. the shortest flight without a helicopter position;
+ * then the lower sample risk, then the lower printed risk), and the
+ * due-east one for comparison.  Returns false
  * when no direction gives a valid route (best->why says the last reason). */
 bool route_plan(const route_input_t *in, route_candidate_t *best, route_candidate_t *due_east);
 
@@ -61,5 +96,12 @@ bool route_plan(const route_input_t *in, route_candidate_t *best, route_candidat
  * positions), by composite Simpson's rule on n intervals. */
 double route_risk_printed(double ae, double an, double be, double bn, const double (*p)[2],
                           size_t np, int n);
+
+/* The sample risk of flying from S (at t0, speed v, toward L): sum over the
+ * sets of sum of weights of the crossings whose band interval meets the
+ * flight at a moment the helicopter is within sep of the crossing point. */
+double route_risk_samples(double se, double sn, double le, double ln, double t0, double v,
+                          const route_crossing_t *const *cross, const size_t *n_cross,
+                          size_t n_sets, double sep);
 
 #endif

@@ -1,0 +1,486 @@
+/*
+ * route_planner: the search route per helicopter over DDS.  Holds the latest
+ * FlightPipeline of every body and the latest HelicopterState of every
+ * helicopter, and publishes a SearchRoute for a helicopter when a pipeline
+ * changes, when the predictor's liveliness is lost, when the helicopter asks
+ * on RouteRequest, and on its state samples at most once per
+ * --replan-period of message time.  The route is route_plan()'s (Zou 2024
+ * section 3) from the helicopter's position: transit to a start point on the
+ * union of the pipelines at the working altitude, hold until the capsule's
+ * safe time there, fly straight to the expected landing point.  Inputs are
+ * validated; rejects are counted by reason on NodeStatus.  Without a current
+ * pipeline for every body the route says ROUTE_NO_DATA, never a route.
+ *   route_planner [--config FILE] [--domain N] [--max-age S] [--replan-period S]
+ *                 [--status-period S]
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fp/geodesy.h"
+#include "fp/mission.h"
+#include "fp/node.h"
+#include "node_io.h"
+#include "route/route.h"
+#include "safety/safety.h"
+
+#define NODE "route_planner"
+#define MAX_HELIS 256
+#define MAX_TAKE 64
+
+static const char *usage_text =
+    "usage: route_planner [--config FILE] [--domain N] [--max-age SECONDS]\n"
+    "                     [--replan-period SECONDS] [--status-period SECONDS]\n";
+
+typedef struct heli {
+  char id[33];
+  bool has_state;
+  safety_heli_t last;         /* newest accepted state */
+  double last_request_t;      /* newest accepted request time */
+  double last_plan_t;         /* message time of the last route published */
+  uint64_t seq;
+} heli_t;
+
+typedef struct state {
+  mission_t m;
+  size_t n_bodies;
+  const char *names[SAFETY_MAX_BODIES];
+  bool have[SAFETY_MAX_BODIES];
+  safety_pipeline_t pipe[SAFETY_MAX_BODIES];
+  route_crossing_t cross[SAFETY_MAX_BODIES][SAFETY_MAX_CROSSINGS];
+  size_t n_helis;
+  heli_t heli[MAX_HELIS];
+  double max_age_s, replan_s;
+  fpn_counters_t counters;
+  uint64_t routes, routes_ok;
+  bool predictor_alive;
+} state_t;
+
+static state_t st;
+
+static double parse_seconds(const char *opt, const char *arg, int *bad)
+{
+  char *end;
+  double v = strtod(arg, &end);
+  if (*arg == '\0' || *end || !(v >= 0.05 && v <= 86400.0)) {
+    fprintf(stderr, NODE ": %s %s: expected seconds from 0.05 to 86400\n", opt, arg);
+    *bad = 1;
+  }
+  return v;
+}
+
+static void leg_to_msg(const route_candidate_t *c, const geo_frame_t *f, double h_agl,
+                       fp_RouteLeg *o)
+{
+  memset(o, 0, sizeof *o);
+  o->valid = c->valid;
+  fpn_strcpy(o->why, sizeof o->why, c->why);
+  o->bearing_deg = c->bearing_deg;
+  o->heading_deg = c->heading_deg;
+  double enu[3] = { c->start_east_m, c->start_north_m, h_agl }, ecef[3], lat, lon, h;
+  geo_frame_to_ecef(f, enu, ecef);
+  geo_ecef_to_lla(ecef, &lat, &lon, &h);
+  o->start_latitude_deg = lat / GEO_DEG;
+  o->start_longitude_deg = lon / GEO_DEG;
+  o->start_east_m = c->start_east_m;
+  o->start_north_m = c->start_north_m;
+  o->distance_m = c->distance_m;
+  o->flight_time_s = c->flight_time_s;
+  o->depart_time_s = c->depart_s;
+  o->arrive_time_s = c->arrive_s;
+  o->risk_printed_m2 = c->risk_printed;
+  o->risk_samples = c->risk_samples;
+}
+
+/* A route for helicopter h at message time t (its state, or a request). */
+static void plan(dds_entity_t wr, heli_t *h, double t)
+{
+  fp_SearchRoute msg;
+  memset(&msg, 0, sizeof msg);
+  fpn_strcpy(msg.helicopter_id, sizeof msg.helicopter_id, h->id);
+  msg.seq = ++h->seq;
+  msg.t_utc_s = t;
+  msg.working_h_agl_m = st.m.route.working_h_agl_m;
+  msg.speed_mps = st.m.route.speed_kmh / 3.6;
+  msg.status = fp_ROUTE_NO_DATA;
+  /* every double NaN until known, so nothing reads as a figure */
+  double *nan_fields[] = { &msg.t_origin_utc_s, &msg.origin_latitude_deg,
+                           &msg.origin_longitude_deg, &msg.origin_altitude_m,
+                           &msg.landing_latitude_deg, &msg.landing_longitude_deg,
+                           &msg.landing_east_m, &msg.landing_north_m,
+                           &msg.expected_landing_time_s, &msg.latest_landing_time_s,
+                           &msg.transit_depart_time_s, &msg.transit_distance_m,
+                           &msg.transit_time_s,
+                           &msg.margin_expected_s, &msg.margin_latest_s };
+  for (size_t i = 0; i < sizeof nan_fields / sizeof nan_fields[0]; i++)
+    *nan_fields[i] = NAN;
+  route_candidate_t none;
+  memset(&none, 0, sizeof none);
+  none.why[0] = '\0';
+  geo_frame_t f0;
+  geo_frame_init(&f0, 0.0, 0.0, 0.0);
+  leg_to_msg(&none, &f0, 0.0, &msg.route);
+  leg_to_msg(&none, &f0, 0.0, &msg.due_east);
+
+  const char *why = st.predictor_alive ? NULL : "the predictor's liveliness is lost";
+  size_t bad = 0;
+  for (size_t k = 0; !why && k < st.n_bodies; k++) {
+    why = safety_distrust(st.have[k] ? &st.pipe[k] : NULL, t, st.max_age_s);
+    bad = k;
+  }
+  const safety_pipeline_t *cap = &st.pipe[0];
+  for (size_t k = 1; !why && k < st.n_bodies; k++)
+    if (st.pipe[k].origin_lat_deg != cap->origin_lat_deg ||
+        st.pipe[k].origin_lon_deg != cap->origin_lon_deg ||
+        st.pipe[k].t_origin_utc_s != cap->t_origin_utc_s) {
+      why = "the pipelines have different frames or time origins";
+      bad = k;
+    }
+  if (why) {
+    snprintf(msg.status_text, sizeof msg.status_text, "no route: %s: %s",
+             st.predictor_alive ? st.names[bad] : "all bodies", why);
+  } else {
+    double hw = st.m.route.working_h_agl_m;
+    route_input_t in;
+    memset(&in, 0, sizeof in);
+    in.n = st.n_bodies;
+    for (size_t k = 0; k < st.n_bodies; k++) {
+      safety_level_t lv;
+      safety_at_height(&st.pipe[k], hw, &lv);
+      /* no trajectory at this height: the body is past it */
+      bool past = isnan(lv.radius_m);
+      in.c[k] = (route_circle_t){ lv.east_m, lv.north_m, past ? 0.0 : lv.radius_m,
+                                  past ? -(double)INFINITY : lv.safe_time_s };
+      if (k > 0 && fabs(st.pipe[k].crossing_h_agl_m - hw) < 1e-6) {
+        for (size_t j = 0; j < st.pipe[k].n_cross; j++) {
+          const safety_crossing_t *x = &st.pipe[k].cross[j];
+          st.cross[k][j] = (route_crossing_t){ x->t_in_s, x->t_out_s, x->east_m, x->north_m,
+                                               x->weight };
+        }
+        in.cross[k] = st.cross[k];
+        in.n_cross[k] = st.pipe[k].n_cross;
+      }
+    }
+    in.land_east_m = cap->exp_land_east_m;
+    in.land_north_m = cap->exp_land_north_m;
+    in.expected_landing_s = cap->exp_land_time_s;
+    in.latest_landing_s = cap->latest_land_time_s;
+    in.speed_mps = msg.speed_mps;
+    in.step_deg = st.m.route.step_deg;
+    in.separation_m = st.m.route.separation_m;
+    in.now_s = t - cap->t_origin_utc_s;
+    geo_frame_t f;
+    geo_frame_init(&f, cap->origin_lat_deg * GEO_DEG, cap->origin_lon_deg * GEO_DEG,
+                   cap->origin_alt_m);
+    if (h->has_state) {
+      double ecef[3], enu[3];
+      geo_lla_to_ecef(h->last.lat_deg * GEO_DEG, h->last.lon_deg * GEO_DEG, h->last.alt_m,
+                      ecef);
+      geo_frame_from_ecef(&f, ecef, enu);
+      in.from_heli = true;
+      in.heli_east_m = enu[0];
+      in.heli_north_m = enu[1];
+    }
+    route_candidate_t best, east;
+    bool ok = route_plan(&in, &best, &east);
+    msg.t_origin_utc_s = cap->t_origin_utc_s;
+    msg.origin_latitude_deg = cap->origin_lat_deg;
+    msg.origin_longitude_deg = cap->origin_lon_deg;
+    msg.origin_altitude_m = cap->origin_alt_m;
+    double enu[3] = { in.land_east_m, in.land_north_m, 0.0 }, ecef[3], lat, lon, hh;
+    geo_frame_to_ecef(&f, enu, ecef);
+    geo_ecef_to_lla(ecef, &lat, &lon, &hh);
+    msg.landing_latitude_deg = lat / GEO_DEG;
+    msg.landing_longitude_deg = lon / GEO_DEG;
+    msg.landing_east_m = in.land_east_m;
+    msg.landing_north_m = in.land_north_m;
+    msg.expected_landing_time_s = in.expected_landing_s;
+    msg.latest_landing_time_s = in.latest_landing_s;
+    msg.from_helicopter = in.from_heli;
+    leg_to_msg(&best, &f, hw, &msg.route);
+    leg_to_msg(&east, &f, hw, &msg.due_east);
+    if (ok) {
+      msg.status = fp_ROUTE_OK;
+      if (in.from_heli) {
+        msg.transit_depart_time_s = best.transit_depart_s;
+        msg.transit_distance_m = best.transit_distance_m;
+        msg.transit_time_s = best.transit_time_s;
+      }
+      msg.margin_expected_s = in.expected_landing_s - best.arrive_s;
+      msg.margin_latest_s = in.latest_landing_s - best.arrive_s;
+      snprintf(msg.status_text, sizeof msg.status_text,
+               "start %.1f deg from the landing point, %.0f m, heading %.1f deg, "
+               "arrive %.0f s after deployment",
+               best.bearing_deg, best.distance_m, best.heading_deg, best.arrive_s);
+      st.routes_ok++;
+    } else {
+      msg.status = fp_ROUTE_NONE;
+      snprintf(msg.status_text, sizeof msg.status_text, "no direction keeps the rules: %s",
+               best.why);
+    }
+  }
+  dds_write(wr, &msg);
+  h->last_plan_t = t;
+  st.routes++;
+}
+
+static void plan_all(dds_entity_t wr)
+{
+  for (size_t i = 0; i < st.n_helis; i++) {
+    heli_t *h = &st.heli[i];
+    double t = h->has_state ? fmax(h->last.t_utc_s, h->last_request_t) : h->last_request_t;
+    plan(wr, h, t);
+  }
+}
+
+static bool on_pipeline(const fp_FlightPipeline *p)
+{
+  size_t k;
+  for (k = 0; k < st.n_bodies; k++)
+    if (strcmp(st.names[k], p->body) == 0)
+      break;
+  if (k == st.n_bodies) {
+    fpn_reject(&st.counters, NODE, "pipeline_unknown_body",
+               "FlightPipeline body %s is not a body of the mission", p->body);
+    return false;
+  }
+  fp_error_t err;
+  if (sio_pipeline_from_msg(p, &st.pipe[k], &err) != FP_OK) {
+    fpn_reject(&st.counters, NODE, "pipeline_invalid", "%s", err.msg);
+    return false;
+  }
+  fpn_accept(&st.counters);
+  st.have[k] = true;
+  return true;
+}
+
+static heli_t *find_heli(const char *id, const char *topic)
+{
+  for (size_t i = 0; i < st.n_helis; i++)
+    if (strcmp(st.heli[i].id, id) == 0)
+      return &st.heli[i];
+  if (st.n_helis == MAX_HELIS) {
+    fpn_reject(&st.counters, NODE, "helicopter_too_many", "%s %s: more than %d helicopters",
+               topic, id, MAX_HELIS);
+    return NULL;
+  }
+  heli_t *h = &st.heli[st.n_helis++];
+  memset(h, 0, sizeof *h);
+  fpn_strcpy(h->id, sizeof h->id, id);
+  h->last.t_utc_s = h->last_request_t = h->last_plan_t = -INFINITY;
+  return h;
+}
+
+/* A helicopter state: true when it calls for a new route now. */
+static heli_t *on_heli(const fp_HelicopterState *m, bool *replan)
+{
+  safety_heli_t s;
+  fp_error_t err;
+  *replan = false;
+  if (sio_heli_from_msg(m, &s, &err) != FP_OK) {
+    fpn_reject(&st.counters, NODE, "helicopter_invalid", "%s", err.msg);
+    return NULL;
+  }
+  heli_t *h = find_heli(m->helicopter_id, "HelicopterState");
+  if (!h)
+    return NULL;
+  if (h->has_state && s.t_utc_s <= h->last.t_utc_s) {
+    fpn_reject(&st.counters, NODE, "helicopter_stale",
+               "HelicopterState %s seq %u at %.3f s is not newer than %.3f s",
+               m->helicopter_id, m->seq, s.t_utc_s, h->last.t_utc_s);
+    return NULL;
+  }
+  fpn_accept(&st.counters);
+  bool first = !h->has_state;
+  h->last = s;
+  h->has_state = true;
+  *replan = first || !(s.t_utc_s - h->last_plan_t < st.replan_s);
+  return h;
+}
+
+static heli_t *on_request(const fp_RouteRequest *m)
+{
+  char src[80];
+  snprintf(src, sizeof src, "RouteRequest %.32s seq %u", m->helicopter_id, m->seq);
+  if (m->helicopter_id[0] == '\0' || !isfinite(m->t_utc_s) || m->t_utc_s <= 0.0) {
+    fpn_reject(&st.counters, NODE, "request_invalid", "%s: empty id or t_utc_s = %g", src,
+               m->t_utc_s);
+    return NULL;
+  }
+  heli_t *h = find_heli(m->helicopter_id, "RouteRequest");
+  if (!h)
+    return NULL;
+  if (m->t_utc_s <= h->last_request_t) {
+    fpn_reject(&st.counters, NODE, "request_stale", "%s at %.3f s is not newer than %.3f s",
+               src, m->t_utc_s, h->last_request_t);
+    return NULL;
+  }
+  fpn_accept(&st.counters);
+  h->last_request_t = m->t_utc_s;
+  return h;
+}
+
+static void publish_status(dds_entity_t wr)
+{
+  static fp_RejectCount buf[FPN_MAX_REASONS];
+  char detail[160];
+  snprintf(detail, sizeof detail, "%zu helicopters, %llu routes (%llu with a route), "
+           "predictor %s", st.n_helis, (unsigned long long)st.routes,
+           (unsigned long long)st.routes_ok, st.predictor_alive ? "alive" : "not alive");
+  fp_NodeStatus msg;
+  fpn_status_fill(&msg, NODE, st.predictor_alive ? "ok" : "degraded", "message times",
+                  &st.counters, 0.0, detail, buf);
+  dds_write(wr, &msg);
+}
+
+/* Take every valid sample of rd and hand it to fn. */
+static void drain(dds_entity_t rd, void (*fn)(const void *, dds_entity_t), dds_entity_t wr)
+{
+  void *ptrs[MAX_TAKE] = { NULL };
+  dds_sample_info_t info[MAX_TAKE];
+  int n;
+  while ((n = dds_take(rd, ptrs, info, MAX_TAKE, MAX_TAKE)) > 0) {
+    for (int i = 0; i < n; i++)
+      if (info[i].valid_data)
+        fn(ptrs[i], wr);
+    dds_return_loan(rd, ptrs, n);
+  }
+}
+
+static bool pipes_changed;
+
+static void take_pipeline(const void *s, dds_entity_t wr)
+{
+  (void)wr;
+  if (on_pipeline(s))
+    pipes_changed = true;
+}
+
+static void take_heli(const void *s, dds_entity_t wr)
+{
+  bool replan;
+  heli_t *h = on_heli(s, &replan);
+  if (h && replan)
+    plan(wr, h, h->last.t_utc_s);
+}
+
+static void take_request(const void *s, dds_entity_t wr)
+{
+  heli_t *h = on_request(s);
+  if (h)
+    plan(wr, h, h->last_request_t);
+}
+
+int main(int argc, char **argv)
+{
+  static const struct option opts[] = {
+    { "config", required_argument, NULL, 'c' },
+    { "domain", required_argument, NULL, 'd' },
+    { "max-age", required_argument, NULL, 'a' },
+    { "replan-period", required_argument, NULL, 'r' },
+    { "status-period", required_argument, NULL, 'p' },
+    { "help", no_argument, NULL, 'h' },
+    { NULL, 0, NULL, 0 },
+  };
+  const char *config = NULL;
+  long domain = -1;
+  double period = 1.0;
+  st.max_age_s = 60.0;
+  st.replan_s = 5.0;
+  int c, bad = 0;
+  while ((c = getopt_long(argc, argv, "c:d:a:r:p:h", opts, NULL)) != -1) {
+    char *end;
+    switch (c) {
+    case 'c': config = optarg; break;
+    case 'd':
+      domain = strtol(optarg, &end, 10);
+      if (*optarg == '\0' || *end || domain < 0 || domain > 232) {
+        fprintf(stderr, NODE ": --domain %s: expected 0 to 232\n", optarg);
+        return 2;
+      }
+      break;
+    case 'a': st.max_age_s = parse_seconds("--max-age", optarg, &bad); break;
+    case 'r': st.replan_s = parse_seconds("--replan-period", optarg, &bad); break;
+    case 'p': period = parse_seconds("--status-period", optarg, &bad); break;
+    case 'h': printf("%s", usage_text); return 0;
+    default: fprintf(stderr, "%s", usage_text); return 2;
+    }
+    if (bad)
+      return 2;
+  }
+  if (optind < argc) {
+    fprintf(stderr, NODE ": unexpected argument '%s'\n%s", argv[optind], usage_text);
+    return 2;
+  }
+  fp_error_t err;
+  if ((config ? mission_load_file(config, &st.m, &err) : mission_load_builtin(&st.m, &err)) !=
+      FP_OK) {
+    fprintf(stderr, NODE ": %s\n", err.msg);
+    return 1;
+  }
+  static char name_buf[SAFETY_MAX_BODIES][MISSION_NAME_LEN];
+  fpn_strcpy(name_buf[0], MISSION_NAME_LEN, st.m.capsule.name);
+  st.n_bodies = 1;
+  for (int i = 0; i < st.m.n_parts && st.n_bodies < SAFETY_MAX_BODIES; i++)
+    fpn_strcpy(name_buf[st.n_bodies++], MISSION_NAME_LEN, st.m.part[i].name);
+  for (size_t k = 0; k < st.n_bodies; k++)
+    st.names[k] = name_buf[k];
+
+  fpn_install_signals();
+  dds_entity_t pp = fpn_participant((int)domain);
+  if (pp < 0) {
+    fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
+    return 1;
+  }
+  dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
+  dds_entity_t rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
+  dds_entity_t rd_req = fpn_reader(pp, FPN_T_ROUTE_REQUEST, 0);
+  dds_entity_t wr_route = fpn_writer(pp, FPN_T_ROUTE, 0);
+  dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0);
+  if (rd_pipe < 0 || rd_heli < 0 || rd_req < 0 || wr_route < 0 || wr_stat < 0) {
+    fprintf(stderr, NODE ": creating readers or writers failed\n");
+    dds_delete(pp);
+    return 1;
+  }
+  dds_entity_t ws = dds_create_waitset(pp);
+  dds_waitset_attach(ws, dds_create_readcondition(rd_pipe, DDS_ANY_STATE), 0);
+  dds_waitset_attach(ws, dds_create_readcondition(rd_heli, DDS_ANY_STATE), 1);
+  dds_waitset_attach(ws, dds_create_readcondition(rd_req, DDS_ANY_STATE), 2);
+  printf(NODE ": domain %ld, %zu bodies, working altitude %.0f m, %.0f km/h, "
+         "max pipeline age %.0f s\n", domain, st.n_bodies, st.m.route.working_h_agl_m,
+         st.m.route.speed_kmh, st.max_age_s);
+  fflush(stdout);
+  double next_status = 0.0;
+  while (!fpn_stop_requested()) {
+    dds_attach_t trig[3];
+    dds_waitset_wait(ws, trig, 3, DDS_MSECS(50));
+    pipes_changed = false;
+    drain(rd_pipe, take_pipeline, wr_route);
+    dds_liveliness_changed_status_t lc;
+    if (dds_get_liveliness_changed_status(rd_pipe, &lc) == 0) {
+      bool alive = lc.alive_count > 0;
+      if (!alive && st.predictor_alive) {
+        memset(st.have, 0, sizeof st.have);
+        pipes_changed = true;
+        fprintf(stderr, NODE ": the predictor's liveliness was lost: no route until it "
+                        "returns\n");
+      }
+      st.predictor_alive = alive;
+    }
+    if (pipes_changed)
+      plan_all(wr_route);
+    drain(rd_heli, take_heli, wr_route);
+    drain(rd_req, take_request, wr_route);
+    double now = fpn_now_utc();
+    if (now >= next_status) {
+      publish_status(wr_stat);
+      next_status = now + period;
+    }
+  }
+  printf(NODE ": stopping\n");
+  dds_delete(pp);
+  return 0;
+}

@@ -1,0 +1,260 @@
+/*
+ * The route planner with the predictor and the telemetry simulator as real
+ * processes on a private DDS domain (loopback): after a simulated recovery,
+ * a helicopter outside every pipeline gets a route, and the route is checked
+ * here against the pipelines the test itself received, by sampling the
+ * flight: it starts on the outer boundary of the union at the working
+ * altitude, ends at the capsule's expected landing point, leaves no earlier
+ * than the capsule's safe time and is never inside a body's pipeline before
+ * that body's safe time (transit included).  A request without a helicopter
+ * state is answered; a bad request is rejected and counted; when the
+ * predictor dies, the answer is "no data", never a route.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "harness.h"
+
+#include <dds/dds.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+
+#include "flight_pipeline.h"
+#include "fp/node.h"
+#include "itest.h"
+
+#define DOMAIN "77"
+#define NB 3
+
+static const char *names[NB] = { "capsule", "cover", "drogue" };
+
+typedef struct circle {
+  double e, n, r, safe;
+} circle_t;
+
+static dds_entity_t pp, rd_pipe, rd_route, rd_stat, wr_heli, wr_req;
+
+/* The newest pipeline per body; true once all have one from a deployment. */
+static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512], uint64_t *n_new)
+{
+  void *ptrs[16] = { NULL };
+  dds_sample_info_t info[16];
+  int n;
+  while ((n = dds_take(rd_pipe, ptrs, info, 16, 16)) > 0) {
+    for (int i = 0; i < n; i++) {
+      const fp_FlightPipeline *p = ptrs[i];
+      for (int k = 0; info[i].valid_data && k < NB; k++)
+        if (strcmp(p->body, names[k]) == 0 && p->status == fp_PIPELINE_OK) {
+          keep[k] = *p;
+          memcpy(lv[k], p->levels._buffer, p->levels._length * sizeof lv[k][0]);
+          keep[k].levels._buffer = lv[k];
+          keep[k].crossings._buffer = NULL;
+          keep[k].crossings._length = 0;
+          (*n_new)++;
+        }
+    }
+    dds_return_loan(rd_pipe, ptrs, n);
+  }
+  for (int k = 0; k < NB; k++)
+    if (keep[k].deployment_seq == 0)
+      return false;
+  return true;
+}
+
+static bool route_for(const char *id, uint64_t min_seq, fp_SearchRoute *out, double timeout)
+{
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < timeout) {
+    void *ptrs[8] = { NULL };
+    dds_sample_info_t info[8];
+    int n = dds_take(rd_route, ptrs, info, 8, 8);
+    bool hit = false;
+    for (int i = 0; i < n; i++) {
+      const fp_SearchRoute *r = ptrs[i];
+      if (info[i].valid_data && strcmp(r->helicopter_id, id) == 0 && r->seq >= min_seq) {
+        *out = *r;
+        hit = true;
+      }
+    }
+    if (n > 0)
+      dds_return_loan(rd_route, ptrs, n);
+    if (hit)
+      return true;
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  return false;
+}
+
+static uint64_t rejected(const char *reason)
+{
+  void *ptrs[8] = { NULL };
+  dds_sample_info_t info[8];
+  uint64_t c = 0;
+  int n = dds_read(rd_stat, ptrs, info, 8, 8);
+  for (int i = 0; i < n; i++) {
+    const fp_NodeStatus *s = ptrs[i];
+    if (!info[i].valid_data || strcmp(s->node, "route_planner") != 0)
+      continue;
+    for (uint32_t k = 0; k < s->rejected._length; k++)
+      if (strcmp(s->rejected._buffer[k].reason, reason) == 0)
+        c = s->rejected._buffer[k].count;
+  }
+  if (n > 0)
+    dds_return_loan(rd_stat, ptrs, n);
+  return c;
+}
+
+/* Sample the straight leg a -> b flown from t0 at v: never inside circle k
+ * before its safe time (allowing `tol` m at the leg's end, where a start
+ * point lies on a boundary). */
+static void check_leg(const char *what, double ae, double an, double be, double bn, double t0,
+                      double v, const circle_t *c, int k0, double tol)
+{
+  double len = hypot(be - ae, bn - an);
+  for (double s = 0.0; s <= len; s += 5.0) {
+    double e = ae + (be - ae) * s / len, n = an + (bn - an) * s / len, t = t0 + s / v;
+    for (int k = k0; k < NB; k++) {
+      double d = hypot(e - c[k].e, n - c[k].n);
+      if (d < c[k].r - tol && t < c[k].safe - 1e-6) {
+        harness_fail(__FILE__, __LINE__, "%s: %.0f m along, at %.1f s, %.0f m inside %s's "
+                     "pipeline before its safe time %.1f s", what, s, t, c[k].r - d, names[k],
+                     c[k].safe);
+        return;
+      }
+    }
+  }
+}
+
+TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
+{
+  itest_loopback();
+  static char p0[] = PREDICTOR_EXE, p1[] = "run", p2[] = "--domain", p3[] = DOMAIN,
+              p4[] = "--lease", p5[] = "0.5", p6[] = "--samples", p7[] = "200";
+  char *pargv[] = { p0, p1, p2, p3, p4, p5, p6, p7, NULL };
+  static char r0[] = ROUTE_EXE, r1[] = "--domain", r2[] = DOMAIN, r3[] = "--max-age",
+              r4[] = "3600", r5[] = "--status-period", r6[] = "0.2";
+  char *rargv[] = { r0, r1, r2, r3, r4, r5, r6, NULL };
+  static char s0[] = SIM_EXE, s1[] = "--domain", s2[] = DOMAIN, s3[] = "--time-scale",
+              s4[] = "20", s5[] = "--duration", s6[] = "4", s7[] = "--quiet";
+  char *sargv[] = { s0, s1, s2, s3, s4, s5, s6, s7, NULL };
+  pid_t pred = itest_spawn(pargv, NULL), route = itest_spawn(rargv, NULL);
+  pp = dds_create_participant(77, NULL, NULL);
+  rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
+  rd_route = fpn_reader(pp, FPN_T_ROUTE, 0);
+  rd_stat = fpn_reader(pp, FPN_T_STATUS, 0);
+  wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0);
+  wr_req = fpn_writer(pp, FPN_T_ROUTE_REQUEST, 0);
+  CHECK(rd_pipe > 0 && rd_route > 0 && rd_stat > 0 && wr_heli > 0 && wr_req > 0);
+  dds_sleepfor(DDS_MSECS(500));
+  pid_t sim = itest_spawn(sargv, NULL);
+  int status = -1;
+  waitpid(sim, &status, 0);
+  CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+
+  /* The pipelines once they stop changing (the simulator has finished). */
+  static fp_FlightPipeline keep[NB];
+  static fp_PipelineLevel lv[NB][512];
+  uint64_t n_new = 0, last = 0;
+  double t0 = fpn_mono_s(), quiet_since = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 60.0) {
+    bool all = take_pipelines(keep, lv, &n_new);
+    if (n_new != last) {
+      last = n_new;
+      quiet_since = fpn_mono_s();
+    }
+    if (all && fpn_mono_s() - quiet_since > 2.0)
+      break;
+    dds_sleepfor(DDS_MSECS(50));
+  }
+  CHECK(keep[0].deployment_seq > 0 && keep[1].deployment_seq > 0 && keep[2].deployment_seq > 0);
+  circle_t c[NB];
+  for (int k = 0; k < NB; k++) {
+    c[k].r = NAN;
+    for (uint32_t j = 0; j < keep[k].levels._length; j++)
+      if (keep[k].levels._buffer[j].h_agl_m == 2000.0) {
+        const fp_PipelineLevel *l = &keep[k].levels._buffer[j];
+        c[k] = (circle_t){ l->east_m, l->north_m, l->radius_m, l->safe_time_s };
+      }
+    printf("%s at 2 km: (%.0f, %.0f) m, radius %.0f m, safe %.0f s\n", names[k], c[k].e,
+           c[k].n, c[k].r, c[k].safe);
+    CHECK(!isnan(c[k].r));
+  }
+  const fp_FlightPipeline *cap = &keep[0];
+  double origin = cap->t_origin_utc_s;
+  /* 40 km west of the landing point at 2 km, outside every pipeline, at the
+   * simulator's message time (x20 since the deployment) */
+  double now = origin + 20.0 * (fpn_now_utc() - origin);
+  double he = cap->expected_landing_east_m - 40000.0, hn = cap->expected_landing_north_m;
+  fp_HelicopterState h = { "far-west", 1, now, 0, 0, 0, 0, 0, 0 };
+  itest_point(cap->origin_latitude_deg, cap->origin_longitude_deg, cap->origin_altitude_m, he,
+              hn, 2000.0, &h.latitude_deg, &h.longitude_deg, &h.altitude_m);
+  CHECK(dds_write(wr_heli, &h) == 0);
+  fp_SearchRoute r;
+  CHECK(route_for("far-west", 1, &r, 10.0));
+  printf("far-west: status %d, %s\n", r.status, r.status_text);
+  CHECK(r.status == fp_ROUTE_OK && r.from_helicopter && r.route.valid);
+  if (r.status == fp_ROUTE_OK) {
+    double v = r.speed_mps;
+    CHECK_NEAR(v, 260.0 / 3.6, 1e-9, "the mission's 260 km/h");
+    CHECK_NEAR(r.landing_east_m, cap->expected_landing_east_m, 1e-6, "to the expected landing");
+    CHECK_NEAR(r.landing_north_m, cap->expected_landing_north_m, 1e-6, "to the expected landing");
+    double se = r.route.start_east_m, sn = r.route.start_north_m;
+    /* on the outer boundary of the union: outside or on every circle, on one */
+    double on = INFINITY;
+    for (int k = 0; k < NB; k++) {
+      double d = hypot(se - c[k].e, sn - c[k].n);
+      CHECK(d >= c[k].r - 1e-3);
+      on = fmin(on, fabs(d - c[k].r));
+    }
+    CHECK(on < 1e-3);
+    double dist = hypot(se - r.landing_east_m, sn - r.landing_north_m);
+    CHECK_NEAR(r.route.distance_m, dist, 1e-6, "distance of the straight leg");
+    CHECK_NEAR(r.route.arrive_time_s - r.route.depart_time_s, dist / v, 1e-6,
+               "flight time at the speed");
+    double brg = fmod(atan2(se - r.landing_east_m, sn - r.landing_north_m) * 57.29577951308232 + 360.0,
+                      360.0);
+    CHECK_NEAR(r.route.bearing_deg, brg, 1e-6, "bearing of the start from the landing point");
+    CHECK(r.route.depart_time_s >= c[0].safe - 1e-9);
+    CHECK(r.transit_depart_time_s >= now - origin - 1e-6);
+    CHECK_NEAR(r.transit_distance_m, hypot(se - he, sn - hn), 5.0, "transit from the helicopter");
+    CHECK(r.transit_depart_time_s + r.transit_time_s <= r.route.depart_time_s + 1e-6);
+    check_leg("route", se, sn, r.landing_east_m, r.landing_north_m, r.route.depart_time_s, v,
+              c, 1, 0.0);
+    check_leg("transit", he, hn, se, sn, r.transit_depart_time_s, v, c, 0, 1.0);
+    CHECK(r.due_east.bearing_deg == 90.0);
+    CHECK(r.due_east.arrive_time_s >= r.route.arrive_time_s - 1e-6);
+    CHECK(isfinite(r.route.risk_printed_m2) && r.route.risk_samples >= 0.0);
+    printf("route: start %.1f deg, %.0f m, leave %.0f s, arrive %.0f s; transit %.0f m "
+           "from %.0f s; due east arrives %.0f s\n", r.route.bearing_deg, r.route.distance_m,
+           r.route.depart_time_s, r.route.arrive_time_s, r.transit_distance_m,
+           r.transit_depart_time_s, r.due_east.arrive_time_s);
+  }
+  /* A request from a helicopter that has sent no state: the route alone. */
+  fp_RouteRequest q = { "asker", 1, now + 1.0 };
+  CHECK(dds_write(wr_req, &q) == 0);
+  CHECK(route_for("asker", 1, &r, 10.0));
+  CHECK(r.status == fp_ROUTE_OK && !r.from_helicopter && isnan(r.transit_distance_m));
+  /* A bad request is rejected and counted. */
+  fp_RouteRequest bad = { "", 1, now };
+  CHECK(dds_write(wr_req, &bad) == 0);
+  t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 5.0 && rejected("request_invalid") < 1)
+    dds_sleepfor(DDS_MSECS(50));
+  CHECK(rejected("request_invalid") == 1);
+  /* The predictor dies: after its lease, no data, never a route. */
+  itest_stop(pred, SIGKILL);
+  dds_sleepfor(DDS_MSECS(900));
+  q.seq = 2;
+  q.t_utc_s = now + 2.0;
+  CHECK(dds_write(wr_req, &q) == 0);
+  bool nodata = false;
+  t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 5.0 && !nodata)
+    if (route_for("asker", 2, &r, 1.0) && r.status == fp_ROUTE_NO_DATA)
+      nodata = true;
+  CHECK(nodata && !r.route.valid);
+  printf("after the predictor's death: %s\n", r.status_text);
+  status = itest_stop(route, SIGTERM);
+  CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  dds_delete(pp);
+}

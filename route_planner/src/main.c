@@ -147,6 +147,7 @@ static void plan(dds_entity_t wr, heli_t *h, double t)
     route_input_t in;
     memset(&in, 0, sizeof in);
     in.n = st.n_bodies;
+    memcpy(in.name, st.names, sizeof in.name);
     for (size_t k = 0; k < st.n_bodies; k++) {
       safety_level_t lv;
       safety_at_height(&st.pipe[k], hw, &lv);

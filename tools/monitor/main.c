@@ -22,7 +22,7 @@ static const char *usage_text =
     "  --list     print participants and endpoints (built-in topics), then continue\n"
     "  --topics   project topics to print (default all): DeploymentEvent, BodyTrack,\n"
     "             WindSounding, HelicopterState, FlightPipeline, NodeStatus,\n"
-    "             SafetyAdvisory\n";
+    "             SafetyAdvisory, SearchRoute, RouteRequest\n";
 
 /* A participant property into the caller's buffer ("?" when absent). */
 static const char *prop(const dds_qos_t *q, const char *name, char *buf, size_t len)
@@ -186,6 +186,31 @@ static void print_sample(const char *topic, const void *d)
     for (uint32_t k = 0; k < a->bodies._length; k++)
       printf(" | %s: %s", a->bodies._buffer[k].body, v[a->bodies._buffer[k].verdict % 4]);
     printf("\n");
+  } else if (strcmp(topic, FPN_TOPIC_ROUTE) == 0) {
+    const fp_SearchRoute *r = d;
+    static const char *st[] = { "ROUTE", "NO ROUTE", "NO DATA" };
+    printf("SearchRoute %s seq %llu t %.3f: %s", r->helicopter_id, (unsigned long long)r->seq,
+           r->t_utc_s, st[r->status % 3]);
+    if (r->status == fp_ROUTE_OK) {
+      const fp_RouteLeg *g = &r->route;
+      if (r->from_helicopter)
+        printf(" | leave at %.0f s for the start, %.1f km", r->transit_depart_time_s,
+               r->transit_distance_m / 1e3);
+      printf(" | start %.1f deg from the landing point (%.5f, %.5f), %.2f km; at %.0f s fly "
+             "%.1f deg for %.0f s, arrive %.0f s (%.0f s %s the expected landing); risk eq.17 "
+             "%.3g m^2, samples %.4f | due east: %.2f km, arrive %.0f s", g->bearing_deg,
+             g->start_latitude_deg, g->start_longitude_deg, g->distance_m / 1e3,
+             g->depart_time_s, g->heading_deg, g->flight_time_s, g->arrive_time_s,
+             fabs(r->margin_expected_s), r->margin_expected_s >= 0 ? "before" : "after",
+             g->risk_printed_m2, g->risk_samples, r->due_east.distance_m / 1e3,
+             r->due_east.arrive_time_s);
+    } else {
+      printf(" | %s", r->status_text);
+    }
+    printf("\n");
+  } else if (strcmp(topic, FPN_TOPIC_ROUTE_REQUEST) == 0) {
+    const fp_RouteRequest *q = d;
+    printf("RouteRequest %s seq %u t %.3f\n", q->helicopter_id, q->seq, q->t_utc_s);
   } else if (strcmp(topic, FPN_TOPIC_DEPLOYMENT) == 0) {
     const fp_DeploymentEvent *e = d;
     printf("DeploymentEvent %s seq %u t %.3f (%.5f, %.5f, %.0f m) %.1f m/s %.1f deg %.1f deg\n",

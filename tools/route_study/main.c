@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "fp/mission.h"
 #include "route/route.h"
@@ -38,16 +39,14 @@ static void quadrant(double b, char *out, size_t len)
     snprintf(out, len, "N %.1f deg W", 360.0 - b);
 }
 
-static void print_leg(const char *what, const route_candidate_t *c)
+static void print_leg(const char *what, const route_candidate_t *c, const route_input_t *in)
 {
-  static const char *held[] = { "the helicopter", "capsule", "cover", "drogue", "part 3",
-                                "part 4" };
   char q[32];
   quadrant(c->bearing_deg, q, sizeof q);
   printf("%-22s %-14s %6.2f km %5.1f s  leave %4.0f s (%s)  arrive %4.0f s (%3.0f s %s the "
          "expected landing)  eq.17 %.3e m^2  sample risk %.4f\n",
          what, q, c->distance_m / 1e3, c->flight_time_s, c->depart_s,
-         held[c->held_by + 1 < 6 ? c->held_by + 1 : 5], c->arrive_s, fabs(c->margin_expected_s),
+         c->held_by < 0 ? "the helicopter" : in->name[c->held_by], c->arrive_s, fabs(c->margin_expected_s),
          c->margin_expected_s >= 0.0 ? "before" : "after", c->risk_printed, c->risk_samples);
 }
 
@@ -111,6 +110,7 @@ int main(int argc, char **argv)
   for (size_t k = 0; k < in.n; k++) {
     const pipe_level_t *l = &r->body[k].level[j];
     in.c[k] = (route_circle_t){ l->east_m, l->north_m, l->radius_m, l->safe_time_s };
+    in.name[k] = r->body[k].name;
     printf("  %-8s centre (%7.0f, %7.0f) m  radius %6.0f m  safe time %5.0f s\n",
            r->body[k].name, l->east_m, l->north_m, l->radius_m, l->safe_time_s);
     if (k == 0)
@@ -169,15 +169,35 @@ int main(int argc, char **argv)
       rc = 1;
       continue;
     }
-    print_leg("  best (earliest)", &best);
-    print_leg("  lowest sample risk", &least);
-    print_leg("  due east", &east);
+    print_leg("  best (earliest)", &best, &in);
+    print_leg("  lowest sample risk", &least, &in);
+    print_leg("  due east", &east, &in);
     printf("  due east against the best: eq. (17) risk %+.0f %%, flight time x%.2f, arrival "
            "%+.0f s\n\n", 100.0 * (east.risk_printed / best.risk_printed - 1.0),
            east.flight_time_s / best.flight_time_s, east.arrive_s - best.arrive_s);
   }
   if (fc)
     fclose(fc);
+  /* the cost of one plan as the route planner makes it (the rule, N crossings) */
+  in.paper_rule = false;
+  double ms[31];
+  for (int i = 0; i < 31; i++) {
+    struct timespec a, b;
+    route_candidate_t best, east;
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    route_plan(&in, &best, &east);
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    ms[i] = (double)(b.tv_sec - a.tv_sec) * 1e3 + (double)(b.tv_nsec - a.tv_nsec) / 1e6;
+  }
+  for (int i = 1; i < 31; i++)
+    for (int k = i; k > 0 && ms[k] < ms[k - 1]; k--) {
+      double t = ms[k];
+      ms[k] = ms[k - 1];
+      ms[k - 1] = t;
+    }
+  printf("one route plan (%zu directions, %zu + %zu crossings): median %.2f ms over 31 runs "
+         "(min %.2f, max %.2f)\n\n", (size_t)(360.0 / in.step_deg + 0.5), in.n_cross[1],
+         in.n_cross[2], ms[15], ms[0], ms[30]);
   printf("paper (Zou 2024 section 3): best N 1.6 deg E, 4.2 km, 59 s, arriving 24 s before "
          "the nominal landing; due east risk +116 %%, time x2.4\n");
   pipe_destroy(p);

@@ -3,7 +3,8 @@
  * is drawn from the mission's uncertainty model (deterministic given
  * --seed) and every body is tracked at --track-rate with Gaussian noise and
  * dropouts; the sounding and the deployment event are published, and
- * helicopters fly circles at the working altitude.  --time-scale runs the
+ * helicopters fly circles at the working altitude while the search
+ * helicopter sar-1 holds 25 km west of them.  --time-scale runs the
  * recovery faster than real time: every message carries the simulated time
  * (UTC = start + scale * elapsed), which is what the other processes
  * reason on.  --bad-rate injects invalid samples of every kind the
@@ -270,14 +271,21 @@ int main(int argc, char **argv)
     }
     if (helis > 0 && tau >= next_heli) {
       next_heli = tau + 1.0;
-      for (int h = 0; h < (int)helis; h++) {
-        /* circles of 6 km radius at 2 km above the site, 260 km/h */
-        double w = 72.2 / 6000.0, ph = w * tau + 2.0 * GEO_PI * h / helis;
-        double yh[6] = { 8000.0 + 6000.0 * cos(ph), 6000.0 * sin(ph), 2000.0,
+      for (int h = 0; h <= (int)helis; h++) {
+        /* circles of 6 km radius at 2 km above the site, 260 km/h; and the
+         * search helicopter sar-1 holding on a 2 km circle 25 km west,
+         * outside every pipeline, waiting for its route */
+        bool sar = h == (int)helis;
+        double rad = sar ? 2000.0 : 6000.0, ce = sar ? -25000.0 : 8000.0;
+        double w = 72.2 / rad, ph = w * tau + (sar ? 0.0 : 2.0 * GEO_PI * h / helis);
+        double yh[6] = { ce + rad * cos(ph), rad * sin(ph), 2000.0,
                          -72.2 * sin(ph), 72.2 * cos(ph), 0.0 };
         fp_HelicopterState hs;
         memset(&hs, 0, sizeof hs);
-        snprintf(hs.helicopter_id, sizeof hs.helicopter_id, "heli-%d", h + 1);
+        if (sar)
+          snprintf(hs.helicopter_id, sizeof hs.helicopter_id, "sar-1");
+        else
+          snprintf(hs.helicopter_id, sizeof hs.helicopter_id, "heli-%d", h + 1);
         hs.seq = ++heli_seq;
         hs.t_utc_s = origin + tau;
         double v[3];

@@ -85,9 +85,44 @@ static double entry_offset(double se, double sn, double le, double ln, const rou
   return fmax(s1, 0.0);
 }
 
-void route_candidate(const route_input_t *in, double bearing_deg, route_candidate_t *out)
+static const char *body_name(const route_input_t *in, size_t k, char *buf, size_t len)
+{
+  if (k < ROUTE_MAX_BODIES && in->name[k])
+    snprintf(buf, len, "%s", in->name[k]);
+  else
+    snprintf(buf, len, "body %zu", k);
+  return buf;
+}
+
+/* Both risks of a timed candidate. */
+static void add_risks(const route_input_t *in, route_candidate_t *out)
+{
+  double parts[ROUTE_MAX_BODIES][2];
+  size_t np = 0;
+  for (size_t k = 1; k < in->n; k++) {
+    parts[np][0] = in->c[k].east_m;
+    parts[np][1] = in->c[k].north_m;
+    np++;
+  }
+  out->risk_printed = route_risk_printed(out->start_east_m, out->start_north_m, in->land_east_m,
+                                         in->land_north_m, (const double(*)[2])parts, np, 400);
+  out->risk_samples = NAN;
+  size_t ncr = 0;
+  for (size_t k = 1; k < in->n; k++)
+    ncr += in->n_cross[k];
+  if (ncr > 0)
+    out->risk_samples = route_risk_samples(out->start_east_m, out->start_north_m,
+                                           in->land_east_m, in->land_north_m, out->depart_s,
+                                           in->speed_mps, in->cross + 1, in->n_cross + 1,
+                                           in->n - 1, in->separation_m);
+}
+
+/* The candidate, with its risks only when asked (they cost most). */
+static void candidate(const route_input_t *in, double bearing_deg, route_candidate_t *out,
+                      bool risks)
 {
   memset(out, 0, sizeof *out);
+  out->risk_printed = out->risk_samples = NAN;
   out->bearing_deg = fmod(bearing_deg + 360.0, 360.0);
   double ue = sin(bearing_deg * deg), un = cos(bearing_deg * deg);
   /* the outer boundary of the union along this ray: the farthest exit */
@@ -116,9 +151,10 @@ void route_candidate(const route_input_t *in, double bearing_deg, route_candidat
       if (e < 0.0 || in->c[k].safe_time_s <= in->now_s + e / in->speed_mps)
         continue;
       if (inside) {
-        snprintf(out->why, sizeof out->why, "the helicopter is inside body %zu's pipeline at "
+        char nm[33];
+        snprintf(out->why, sizeof out->why, "the helicopter is inside the %s pipeline at "
                  "the working altitude %.0f s before its safe time: follow the safety "
-                 "advisory", k, in->c[k].safe_time_s - in->now_s);
+                 "advisory", body_name(in, k, nm, sizeof nm), in->c[k].safe_time_s - in->now_s);
         return;
       }
       t0 = fmax(t0, in->c[k].safe_time_s - e / in->speed_mps);
@@ -145,52 +181,52 @@ void route_candidate(const route_input_t *in, double bearing_deg, route_candidat
     }
   }
   if (!isfinite(out->depart_s)) {
-    snprintf(out->why, sizeof out->why, "body %d is never safe at the working altitude",
-             out->held_by);
+    char nm[33];
+    snprintf(out->why, sizeof out->why, "the %s is never safe at the working altitude",
+             body_name(in, (size_t)out->held_by, nm, sizeof nm));
     return;
   }
   out->arrive_s = out->depart_s + out->flight_time_s;
   out->margin_expected_s = in->expected_landing_s - out->arrive_s;
-  double parts[ROUTE_MAX_BODIES][2];
-  size_t np = 0;
-  for (size_t k = 1; k < in->n; k++) {
-    parts[np][0] = in->c[k].east_m;
-    parts[np][1] = in->c[k].north_m;
-    np++;
-  }
-  out->risk_printed = route_risk_printed(out->start_east_m, out->start_north_m, in->land_east_m,
-                                         in->land_north_m, (const double(*)[2])parts, np, 400);
-  out->risk_samples = NAN;
-  size_t ncr = 0;
-  for (size_t k = 1; k < in->n; k++)
-    ncr += in->n_cross[k];
-  if (ncr > 0)
-    out->risk_samples = route_risk_samples(out->start_east_m, out->start_north_m,
-                                           in->land_east_m, in->land_north_m, out->depart_s,
-                                           in->speed_mps, in->cross + 1, in->n_cross + 1,
-                                           in->n - 1, in->separation_m);
+  if (risks)
+    add_risks(in, out);
   out->valid = true;
+}
+
+void route_candidate(const route_input_t *in, double bearing_deg, route_candidate_t *out)
+{
+  candidate(in, bearing_deg, out, true);
 }
 
 bool route_plan(const route_input_t *in, route_candidate_t *best, route_candidate_t *due_east)
 {
   route_candidate(in, 90.0, due_east);
-  bool found = false;
   double step = in->step_deg > 0.0 ? in->step_deg : 0.5;
+  int n = (int)ceil(360.0 / step - 1e-9);
   route_candidate_t c;
   memset(best, 0, sizeof *best);
-  for (double b = 0.0; b < 360.0 - 1e-9; b += step) {
-    route_candidate(in, b, &c);
-    if (!c.valid) {
-      if (!found)
-        *best = c;
+  /* the earliest arrival first, without the risks ... */
+  double t_best = INFINITY;
+  for (int i = 0; i < n; i++) {
+    candidate(in, i * step, &c, false);
+    if (c.valid)
+      t_best = fmin(t_best, c.arrive_s);
+    else if (isinf(t_best))
+      *best = c; /* the last reason while nothing is valid */
+  }
+  if (isinf(t_best))
+    return false;
+  /* ... then among the equally early, the lower sample risk, then the lower
+   * printed risk */
+  bool found = false;
+  for (int i = 0; i < n; i++) {
+    candidate(in, i * step, &c, false);
+    if (!c.valid || c.arrive_s > t_best + 1e-9)
       continue;
-    }
+    add_risks(in, &c);
     double rs = isnan(c.risk_samples) ? 0.0 : c.risk_samples;
-    double brs = isnan(best->risk_samples) ? 0.0 : best->risk_samples;
-    if (!found || c.arrive_s < best->arrive_s - 1e-9 ||
-        (fabs(c.arrive_s - best->arrive_s) <= 1e-9 &&
-         (rs < brs || (rs == brs && c.risk_printed < best->risk_printed)))) {
+    double brs = found && !isnan(best->risk_samples) ? best->risk_samples : 0.0;
+    if (!found || rs < brs || (rs == brs && c.risk_printed < best->risk_printed)) {
       *best = c;
       found = true;
     }

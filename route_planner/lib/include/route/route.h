@@ -47,6 +47,7 @@ typedef struct route_crossing {
 typedef struct route_input {
   size_t n;                 /* circles; [0] the capsule, the others the parts */
   route_circle_t c[ROUTE_MAX_BODIES];
+  const char *name[ROUTE_MAX_BODIES];      /* for messages; NULL: "body k" */
   double land_east_m, land_north_m;        /* the capsule's expected landing */
   double expected_landing_s, latest_landing_s;
   double speed_mps;         /* 260 km/h = 72.2 m/s in the paper */
@@ -66,7 +67,7 @@ typedef struct route_input {
 
 typedef struct route_candidate {
   bool valid;
-  char why[128];            /* why invalid */
+  char why[192];            /* why invalid */
   double bearing_deg;       /* compass bearing of the start from the landing point */
   double heading_deg;       /* compass heading flown (start -> landing point) */
   double start_east_m, start_north_m;

@@ -12,9 +12,11 @@ dds_qos_t *fpn_qos(fpn_qos_kind_t kind, double lease_s)
 {
   dds_qos_t *q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  switch (kind) {
-  case FPN_QOS_PIPELINE:
+  if (lease_s > 0.0)
     dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS((int64_t)(lease_s * 1000.0)));
+  switch (kind) {
+  case FPN_QOS_OWNED:
+    dds_qset_ownership(q, DDS_OWNERSHIP_EXCLUSIVE);
     /* fall through */
   case FPN_QOS_STATE:
     dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
@@ -37,10 +39,10 @@ static const struct {
   [FPN_T_TRACK] = { FPN_TOPIC_TRACK, &fp_BodyTrack_desc, FPN_QOS_STREAM },
   [FPN_T_WIND] = { FPN_TOPIC_WIND, &fp_WindSounding_desc, FPN_QOS_STATE },
   [FPN_T_HELICOPTER] = { FPN_TOPIC_HELICOPTER, &fp_HelicopterState_desc, FPN_QOS_STREAM },
-  [FPN_T_PIPELINE] = { FPN_TOPIC_PIPELINE, &fp_FlightPipeline_desc, FPN_QOS_STATE },
+  [FPN_T_PIPELINE] = { FPN_TOPIC_PIPELINE, &fp_FlightPipeline_desc, FPN_QOS_OWNED },
   [FPN_T_STATUS] = { FPN_TOPIC_STATUS, &fp_NodeStatus_desc, FPN_QOS_STATE },
-  [FPN_T_ADVISORY] = { FPN_TOPIC_ADVISORY, &fp_SafetyAdvisory_desc, FPN_QOS_STATE },
-  [FPN_T_ROUTE] = { FPN_TOPIC_ROUTE, &fp_SearchRoute_desc, FPN_QOS_STATE },
+  [FPN_T_ADVISORY] = { FPN_TOPIC_ADVISORY, &fp_SafetyAdvisory_desc, FPN_QOS_OWNED },
+  [FPN_T_ROUTE] = { FPN_TOPIC_ROUTE, &fp_SearchRoute_desc, FPN_QOS_OWNED },
   [FPN_T_ROUTE_REQUEST] = { FPN_TOPIC_ROUTE_REQUEST, &fp_RouteRequest_desc, FPN_QOS_STREAM },
 };
 
@@ -50,14 +52,16 @@ const char *fpn_topic_name(fpn_topic_id_t t)
 }
 
 static dds_entity_t endpoint(dds_entity_t pp, fpn_topic_id_t t, int history, double lease_s,
-                             bool writer)
+                             int strength, bool writer)
 {
   if (t >= FPN_T_COUNT)
     return DDS_RETCODE_BAD_PARAMETER;
   dds_entity_t topic = dds_create_topic(pp, topics[t].desc, topics[t].name, NULL, NULL);
   if (topic < 0)
     return topic;
-  dds_qos_t *q = fpn_qos(lease_s > 0.0 ? FPN_QOS_PIPELINE : topics[t].kind, lease_s);
+  dds_qos_t *q = fpn_qos(topics[t].kind, writer ? lease_s : 0.0);
+  if (writer && topics[t].kind == FPN_QOS_OWNED)
+    dds_qset_ownership_strength(q, strength);
   if (history > 0)
     dds_qset_history(q, DDS_HISTORY_KEEP_LAST, history);
   else if (history < 0)
@@ -72,12 +76,12 @@ static dds_entity_t endpoint(dds_entity_t pp, fpn_topic_id_t t, int history, dou
 
 dds_entity_t fpn_reader(dds_entity_t pp, fpn_topic_id_t t, int history)
 {
-  return endpoint(pp, t, history, 0.0, false);
+  return endpoint(pp, t, history, 0.0, 0, false);
 }
 
-dds_entity_t fpn_writer(dds_entity_t pp, fpn_topic_id_t t, double lease_s)
+dds_entity_t fpn_writer(dds_entity_t pp, fpn_topic_id_t t, double lease_s, int strength)
 {
-  return endpoint(pp, t, 0, lease_s, true);
+  return endpoint(pp, t, 0, lease_s, strength, true);
 }
 
 dds_entity_t fpn_participant(int domain)

@@ -24,6 +24,8 @@
 #define NODE "predictor"
 #define MAX_TAKE 32
 
+static const char *node_name = NODE; /* NodeStatus key */
+
 typedef struct run_state {
   mission_t m;                 /* the mission as updated by inputs */
   traj_scenario_t s;
@@ -51,7 +53,11 @@ typedef struct run_state {
 
 static const char *usage_text =
     "usage: predictor run [--config FILE] [--domain N] [--lease SECONDS]\n"
-    "                     [--status-period SECONDS] [--samples N]\n";
+    "                     [--status-period SECONDS] [--samples N]\n"
+    "                     [--strength N] [--node-name NAME]\n"
+    "  --strength N     ownership strength of the pipelines (hot standby: the\n"
+    "                   primary runs stronger than the standby; default 0)\n"
+    "  --node-name NAME NodeStatus key (default predictor; give each copy its own)\n";
 
 static int build(run_state_t *st, fp_error_t *err)
 {
@@ -77,7 +83,7 @@ static void publish_status(run_state_t *st, dds_entity_t wr_status)
 {
   static fp_RejectCount buf[FPN_MAX_REASONS];
   fp_NodeStatus msg;
-  fpn_status_fill(&msg, NODE, st->failed ? "degraded" : "ok", "message times", &st->counters,
+  fpn_status_fill(&msg, node_name, st->failed ? "degraded" : "ok", "message times", &st->counters,
                   st->last_compute_ms, st->detail, buf);
   dds_write(wr_status, &msg);
 }
@@ -310,15 +316,16 @@ int cmd_run(int argc, char **argv)
   static const struct option opts[] = {
     { "config", required_argument, NULL, 'c' },  { "domain", required_argument, NULL, 'd' },
     { "lease", required_argument, NULL, 'l' },   { "status-period", required_argument, NULL, 'p' },
-    { "samples", required_argument, NULL, 'n' },
+    { "samples", required_argument, NULL, 'n' }, { "strength", required_argument, NULL, 's' },
+    { "node-name", required_argument, NULL, 'N' },
     { "help", no_argument, NULL, 'h' },          { NULL, 0, NULL, 0 },
   };
   const char *config = NULL;
-  long domain = -1, samples = -1;
+  long domain = -1, samples = -1, strength = 0;
   double lease = 1.0, period = 1.0;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:d:l:p:n:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:d:l:p:n:s:N:h", opts, NULL)) != -1) {
     char *end;
     switch (c) {
     case 'c': config = optarg; break;
@@ -329,6 +336,18 @@ int cmd_run(int argc, char **argv)
     case 'n':
       if (cli_parse_long("--samples", optarg, 3, 200000, &samples))
         return 2;
+      break;
+    case 's':
+      if (cli_parse_long("--strength", optarg, 0, 1000000, &strength))
+        return 2;
+      break;
+    case 'N':
+      if (!*optarg || strlen(optarg) > 32) {
+        fprintf(stderr, "predictor run: --node-name '%s': expected 1 to 32 characters\n",
+                optarg);
+        return 2;
+      }
+      node_name = optarg;
       break;
     case 'l':
     case 'p': {
@@ -384,8 +403,8 @@ int cmd_run(int argc, char **argv)
   dds_entity_t rd_dep = fpn_reader(pp, FPN_T_DEPLOYMENT, 8);
   dds_entity_t rd_wind = fpn_reader(pp, FPN_T_WIND, 8);
   dds_entity_t rd_track = fpn_reader(pp, FPN_T_TRACK, 0);
-  dds_entity_t wr_pipe = fpn_writer(pp, FPN_T_PIPELINE, lease);
-  dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0);
+  dds_entity_t wr_pipe = fpn_writer(pp, FPN_T_PIPELINE, lease, (int)strength);
+  dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
   if (rd_dep < 0 || rd_wind < 0 || rd_track < 0 || wr_pipe < 0 || wr_stat < 0) {
     fprintf(stderr, "predictor: creating readers or writers failed\n");
     dds_delete(pp);
@@ -399,7 +418,8 @@ int cmd_run(int argc, char **argv)
   dds_entity_t rc_track = dds_create_readcondition(rd_track, DDS_ANY_STATE);
   dds_waitset_attach(ws, rc_track, rd_track);
 
-  printf(NODE ": domain %ld, mission %s; publishing the plan\n", domain, st.m.source);
+  printf(NODE ": %s, domain %ld, ownership strength %ld, mission %s; publishing the plan\n",
+         node_name, domain, strength, st.m.source);
   fflush(stdout);
   compute_and_publish(&st, wr_pipe, true);
   publish_status(&st, wr_stat);

@@ -31,9 +31,16 @@
 #define MAX_HELIS 256
 #define MAX_TAKE 64
 
+static const char *node_name = NODE; /* NodeStatus key */
+
 static const char *usage_text =
     "usage: route_planner [--config FILE] [--domain N] [--max-age SECONDS]\n"
-    "                     [--replan-period SECONDS] [--status-period SECONDS]\n";
+    "                     [--replan-period SECONDS] [--status-period SECONDS]\n"
+    "                     [--lease SECONDS] [--strength N] [--node-name NAME]\n"
+    "  --lease S        liveliness lease of the routes (default 1 s)\n"
+    "  --strength N     their ownership strength (hot standby: the primary is\n"
+    "                   stronger; default 0)\n"
+    "  --node-name NAME NodeStatus key (default route_planner)\n";
 
 typedef struct heli {
   char id[33];
@@ -332,7 +339,7 @@ static void publish_status(dds_entity_t wr)
            "predictor %s", st.n_helis, (unsigned long long)st.routes,
            (unsigned long long)st.routes_ok, st.predictor_alive ? "alive" : "not alive");
   fp_NodeStatus msg;
-  fpn_status_fill(&msg, NODE, st.predictor_alive ? "ok" : "degraded", "message times",
+  fpn_status_fill(&msg, node_name, st.predictor_alive ? "ok" : "degraded", "message times",
                   &st.counters, 0.0, detail, buf);
   dds_write(wr, &msg);
 }
@@ -383,16 +390,20 @@ int main(int argc, char **argv)
     { "max-age", required_argument, NULL, 'a' },
     { "replan-period", required_argument, NULL, 'r' },
     { "status-period", required_argument, NULL, 'p' },
+    { "lease", required_argument, NULL, 'l' },
+    { "strength", required_argument, NULL, 's' },
+    { "node-name", required_argument, NULL, 'N' },
     { "help", no_argument, NULL, 'h' },
     { NULL, 0, NULL, 0 },
   };
   const char *config = NULL;
   long domain = -1;
-  double period = 1.0;
+  double period = 1.0, lease = 1.0;
+  long strength = 0;
   st.max_age_s = 60.0;
   st.replan_s = 5.0;
   int c, bad = 0;
-  while ((c = getopt_long(argc, argv, "c:d:a:r:p:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:d:a:r:p:l:s:N:h", opts, NULL)) != -1) {
     char *end;
     switch (c) {
     case 'c': config = optarg; break;
@@ -406,6 +417,21 @@ int main(int argc, char **argv)
     case 'a': st.max_age_s = parse_seconds("--max-age", optarg, &bad); break;
     case 'r': st.replan_s = parse_seconds("--replan-period", optarg, &bad); break;
     case 'p': period = parse_seconds("--status-period", optarg, &bad); break;
+    case 'l': lease = parse_seconds("--lease", optarg, &bad); break;
+    case 's':
+      strength = strtol(optarg, &end, 10);
+      if (*optarg == '\0' || *end || strength < 0 || strength > 1000000) {
+        fprintf(stderr, NODE ": --strength %s: expected 0 to 1000000\n", optarg);
+        return 2;
+      }
+      break;
+    case 'N':
+      if (!*optarg || strlen(optarg) > 32) {
+        fprintf(stderr, NODE ": --node-name '%s': expected 1 to 32 characters\n", optarg);
+        return 2;
+      }
+      node_name = optarg;
+      break;
     case 'h': printf("%s", usage_text); return 0;
     default: fprintf(stderr, "%s", usage_text); return 2;
     }
@@ -439,8 +465,8 @@ int main(int argc, char **argv)
   dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
   dds_entity_t rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
   dds_entity_t rd_req = fpn_reader(pp, FPN_T_ROUTE_REQUEST, 0);
-  dds_entity_t wr_route = fpn_writer(pp, FPN_T_ROUTE, 0);
-  dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0);
+  dds_entity_t wr_route = fpn_writer(pp, FPN_T_ROUTE, lease, (int)strength);
+  dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
   if (rd_pipe < 0 || rd_heli < 0 || rd_req < 0 || wr_route < 0 || wr_stat < 0) {
     fprintf(stderr, NODE ": creating readers or writers failed\n");
     dds_delete(pp);
@@ -450,9 +476,9 @@ int main(int argc, char **argv)
   dds_waitset_attach(ws, dds_create_readcondition(rd_pipe, DDS_ANY_STATE), 0);
   dds_waitset_attach(ws, dds_create_readcondition(rd_heli, DDS_ANY_STATE), 1);
   dds_waitset_attach(ws, dds_create_readcondition(rd_req, DDS_ANY_STATE), 2);
-  printf(NODE ": domain %ld, %zu bodies, working altitude %.0f m, %.0f km/h, "
-         "max pipeline age %.0f s\n", domain, st.n_bodies, st.m.route.working_h_agl_m,
-         st.m.route.speed_kmh, st.max_age_s);
+  printf(NODE ": %s, domain %ld, ownership strength %ld, %zu bodies, working altitude %.0f m, "
+         "%.0f km/h, max pipeline age %.0f s\n", node_name, domain, strength, st.n_bodies,
+         st.m.route.working_h_agl_m, st.m.route.speed_kmh, st.max_age_s);
   fflush(stdout);
   double next_status = 0.0;
   while (!fpn_stop_requested()) {
@@ -460,14 +486,15 @@ int main(int argc, char **argv)
     dds_waitset_wait(ws, trig, 3, DDS_MSECS(50));
     pipes_changed = false;
     drain(rd_pipe, take_pipeline, wr_route);
+    /* as the safety monitor: no live predictor, no route (plan() checks) */
     dds_liveliness_changed_status_t lc;
     if (dds_get_liveliness_changed_status(rd_pipe, &lc) == 0) {
       bool alive = lc.alive_count > 0;
-      if (!alive && st.predictor_alive) {
-        memset(st.have, 0, sizeof st.have);
+      if (alive != st.predictor_alive) {
         pipes_changed = true;
-        fprintf(stderr, NODE ": the predictor's liveliness was lost: no route until it "
-                        "returns\n");
+        fprintf(stderr, alive ? NODE ": a predictor is alive\n"
+                              : NODE ": the predictor's liveliness was lost: no route until "
+                                     "one returns\n");
       }
       st.predictor_alive = alive;
     }

@@ -23,9 +23,16 @@
 #define MAX_HELIS 256
 #define MAX_TAKE 64
 
+static const char *node_name = NODE; /* NodeStatus key */
+
 static const char *usage_text =
     "usage: safety_monitor [--config FILE] [--domain N] [--max-age SECONDS]\n"
-    "                      [--status-period SECONDS]\n";
+    "                      [--status-period SECONDS] [--lease SECONDS]\n"
+    "                      [--strength N] [--node-name NAME]\n"
+    "  --lease S        liveliness lease of the advisories (default 1 s)\n"
+    "  --strength N     their ownership strength (hot standby: the primary is\n"
+    "                   stronger; default 0)\n"
+    "  --node-name NAME NodeStatus key (default safety_monitor)\n";
 
 typedef struct heli {
   char id[33];
@@ -63,8 +70,9 @@ static double parse_seconds(const char *opt, const char *arg, int *bad)
 static void advise(dds_entity_t wr, heli_t *h)
 {
   const safety_pipeline_t *ps[SAFETY_MAX_BODIES];
+  /* without a live predictor, the pipelines held count as missing */
   for (size_t k = 0; k < st.n_bodies; k++)
-    ps[k] = st.have[k] ? &st.pipe[k] : NULL;
+    ps[k] = st.have[k] && st.predictor_alive ? &st.pipe[k] : NULL;
   safety_advisory_t a;
   safety_check(&h->last, st.names, st.n_bodies, ps, st.max_age_s, &a);
   fp_SafetyAdvisory msg;
@@ -141,7 +149,7 @@ static void publish_status(dds_entity_t wr)
   snprintf(detail, sizeof detail, "%zu helicopters, %llu advisories, predictor %s", st.n_helis,
            (unsigned long long)st.advisories, st.predictor_alive ? "alive" : "not alive");
   fp_NodeStatus msg;
-  fpn_status_fill(&msg, NODE, st.predictor_alive ? "ok" : "degraded", "message times",
+  fpn_status_fill(&msg, node_name, st.predictor_alive ? "ok" : "degraded", "message times",
                   &st.counters, 0.0, detail, buf);
   dds_write(wr, &msg);
 }
@@ -151,13 +159,17 @@ int main(int argc, char **argv)
   static const struct option opts[] = {
     { "config", required_argument, NULL, 'c' },  { "domain", required_argument, NULL, 'd' },
     { "max-age", required_argument, NULL, 'a' }, { "status-period", required_argument, NULL, 'p' },
+    { "lease", required_argument, NULL, 'l' },
+    { "strength", required_argument, NULL, 's' },
+    { "node-name", required_argument, NULL, 'N' },
     { "help", no_argument, NULL, 'h' },          { NULL, 0, NULL, 0 },
   };
   const char *config = NULL;
   long domain = -1;
-  double max_age = 60.0, period = 1.0;
+  double max_age = 60.0, period = 1.0, lease = 1.0;
+  long strength = 0;
   int c, bad = 0;
-  while ((c = getopt_long(argc, argv, "c:d:a:p:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:d:a:p:l:s:N:h", opts, NULL)) != -1) {
     char *end;
     switch (c) {
     case 'c': config = optarg; break;
@@ -170,6 +182,21 @@ int main(int argc, char **argv)
       break;
     case 'a': max_age = parse_seconds("--max-age", optarg, &bad); break;
     case 'p': period = parse_seconds("--status-period", optarg, &bad); break;
+    case 'l': lease = parse_seconds("--lease", optarg, &bad); break;
+    case 's':
+      strength = strtol(optarg, &end, 10);
+      if (*optarg == '\0' || *end || strength < 0 || strength > 1000000) {
+        fprintf(stderr, NODE ": --strength %s: expected 0 to 1000000\n", optarg);
+        return 2;
+      }
+      break;
+    case 'N':
+      if (!*optarg || strlen(optarg) > 32) {
+        fprintf(stderr, NODE ": --node-name '%s': expected 1 to 32 characters\n", optarg);
+        return 2;
+      }
+      node_name = optarg;
+      break;
     case 'h': printf("%s", usage_text); return 0;
     default: fprintf(stderr, "%s", usage_text); return 2;
     }
@@ -202,8 +229,8 @@ int main(int argc, char **argv)
   }
   dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
   dds_entity_t rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
-  dds_entity_t wr_adv = fpn_writer(pp, FPN_T_ADVISORY, 0);
-  dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0);
+  dds_entity_t wr_adv = fpn_writer(pp, FPN_T_ADVISORY, lease, (int)strength);
+  dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
   if (rd_pipe < 0 || rd_heli < 0 || wr_adv < 0 || wr_stat < 0) {
     fprintf(stderr, NODE ": creating readers or writers failed\n");
     dds_delete(pp);
@@ -212,8 +239,8 @@ int main(int argc, char **argv)
   dds_entity_t ws = dds_create_waitset(pp);
   dds_waitset_attach(ws, dds_create_readcondition(rd_pipe, DDS_ANY_STATE), 0);
   dds_waitset_attach(ws, dds_create_readcondition(rd_heli, DDS_ANY_STATE), 1);
-  printf(NODE ": domain %ld, %zu bodies, max pipeline age %.0f s\n", domain, st.n_bodies,
-         max_age);
+  printf(NODE ": %s, domain %ld, ownership strength %ld, %zu bodies, max pipeline age %.0f s\n",
+         node_name, domain, strength, st.n_bodies, max_age);
   fflush(stdout);
   double next_status = 0.0;
   while (!fpn_stop_requested()) {
@@ -229,14 +256,17 @@ int main(int argc, char **argv)
           changed = true;
       dds_return_loan(rd_pipe, ptrs, n);
     }
-    /* A predictor whose liveliness is lost publishes nothing to trust. */
+    /* Without a live predictor (every one of a hot-standby set gone) the
+     * pipelines held are not trusted; when one is back, they are again
+     * (their age still counts), and it republishes on its next input. */
     dds_liveliness_changed_status_t lc;
     if (dds_get_liveliness_changed_status(rd_pipe, &lc) == 0) {
       bool alive = lc.alive_count > 0;
-      if (!alive && st.predictor_alive) {
-        memset(st.have, 0, sizeof st.have);
+      if (alive != st.predictor_alive) {
         changed = true;
-        fprintf(stderr, NODE ": the predictor's liveliness was lost: no data until it returns\n");
+        fprintf(stderr, alive ? NODE ": a predictor is alive\n"
+                              : NODE ": the predictor's liveliness was lost: no data until "
+                                     "one returns\n");
       }
       st.predictor_alive = alive;
     }

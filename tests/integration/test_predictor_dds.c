@@ -68,7 +68,9 @@ static void start(int domain)
   dds_qos_t *qs = fpn_qos(FPN_QOS_STREAM, 0);
   wr_track = dds_create_writer(pp, tt, qs, NULL);
   dds_delete_qos(qs);
-  rd_pipe = dds_create_reader(pp, tp, q, NULL);
+  dds_qos_t *qo = fpn_qos(FPN_QOS_OWNED, 0); /* exclusive: FlightPipeline's profile */
+  rd_pipe = dds_create_reader(pp, tp, qo, NULL);
+  dds_delete_qos(qo);
   rd_stat = dds_create_reader(pp, ts, q, NULL);
   wr_wind = dds_create_writer(pp, tw, q, NULL);
   wr_dep = dds_create_writer(pp, td, q, NULL);

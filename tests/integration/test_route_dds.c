@@ -142,8 +142,8 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
   rd_route = fpn_reader(pp, FPN_T_ROUTE, 0);
   rd_stat = fpn_reader(pp, FPN_T_STATUS, 0);
-  wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0);
-  wr_req = fpn_writer(pp, FPN_T_ROUTE_REQUEST, 0);
+  wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
+  wr_req = fpn_writer(pp, FPN_T_ROUTE_REQUEST, 0, 0);
   CHECK(rd_pipe > 0 && rd_route > 0 && rd_stat > 0 && wr_heli > 0 && wr_req > 0);
   dds_sleepfor(DDS_MSECS(500));
   pid_t sim = itest_spawn(sargv, NULL);

@@ -66,16 +66,18 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   pid_t pred = itest_spawn(pargv, NULL), safe = itest_spawn(sargv, NULL);
   dds_entity_t pp = dds_create_participant(76, NULL, NULL);
   dds_qos_t *qs = fpn_qos(FPN_QOS_STATE, 0), *qt = fpn_qos(FPN_QOS_STREAM, 0);
+  dds_qos_t *qo = fpn_qos(FPN_QOS_OWNED, 0); /* exclusive: the outputs' profile */
   dds_entity_t rd_pipe = dds_create_reader(
-      pp, dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL, NULL), qs, NULL);
+      pp, dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL, NULL), qo, NULL);
   dds_entity_t rd_adv = dds_create_reader(
-      pp, dds_create_topic(pp, &fp_SafetyAdvisory_desc, FPN_TOPIC_ADVISORY, NULL, NULL), qs, NULL);
+      pp, dds_create_topic(pp, &fp_SafetyAdvisory_desc, FPN_TOPIC_ADVISORY, NULL, NULL), qo, NULL);
   dds_entity_t wr_dep = dds_create_writer(
       pp, dds_create_topic(pp, &fp_DeploymentEvent_desc, FPN_TOPIC_DEPLOYMENT, NULL, NULL), qs, NULL);
   dds_entity_t wr_heli = dds_create_writer(
       pp, dds_create_topic(pp, &fp_HelicopterState_desc, FPN_TOPIC_HELICOPTER, NULL, NULL), qt, NULL);
   dds_delete_qos(qs);
   dds_delete_qos(qt);
+  dds_delete_qos(qo);
   double origin = fpn_now_utc();
   fp_DeploymentEvent e = { "test", 1, origin, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
   dds_sleepfor(DDS_MSECS(500));

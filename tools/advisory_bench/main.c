@@ -76,8 +76,8 @@ int main(int argc, char **argv)
   }
   dds_entity_t pp = fpn_participant((int)domain);
   dds_entity_t rd = fpn_reader(pp, FPN_T_ADVISORY, -1); /* keep all: count every advisory */
-  dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0);
-  dds_entity_t wr = fpn_writer(pp, FPN_T_HELICOPTER, 0);
+  dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0, 0);
+  dds_entity_t wr = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
   if (pp < 0 || rd < 0 || wr < 0 || wr_dep < 0) {
     fprintf(stderr, "fp_advisory_bench: DDS set-up failed\n");
     return 1;

@@ -71,8 +71,8 @@ int main(int argc, char **argv)
     return 1;
   }
   dds_entity_t rd = fpn_reader(pp, FPN_T_PIPELINE, 0);
-  dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0);
-  dds_entity_t wr_tr = fpn_writer(pp, FPN_T_TRACK, 0);
+  dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0, 0);
+  dds_entity_t wr_tr = fpn_writer(pp, FPN_T_TRACK, 0, 0);
   if (rd < 0 || wr_dep < 0 || wr_tr < 0) {
     fprintf(stderr, "fp_latency: DDS set-up failed\n");
     dds_delete(pp);

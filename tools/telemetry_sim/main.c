@@ -180,10 +180,10 @@ int main(int argc, char **argv)
     fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
     return 1;
   }
-  dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0);
-  dds_entity_t wr_wind = fpn_writer(pp, FPN_T_WIND, 0);
-  dds_entity_t wr_track = fpn_writer(pp, FPN_T_TRACK, 0);
-  dds_entity_t wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0);
+  dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0, 0);
+  dds_entity_t wr_wind = fpn_writer(pp, FPN_T_WIND, 0, 0);
+  dds_entity_t wr_track = fpn_writer(pp, FPN_T_TRACK, 0, 0);
+  dds_entity_t wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
   if (wr_dep < 0 || wr_wind < 0 || wr_track < 0 || wr_heli < 0) {
     fprintf(stderr, NODE ": creating writers failed\n");
     return 1;

@@ -29,13 +29,17 @@ typedef enum fpn_qos_kind {
   FPN_QOS_STATE,    /* reliable, transient-local, keep-last 1 per instance:
                        latest-state topics a late joiner must get at once
                        (DeploymentEvent, WindSounding, NodeStatus) */
-  FPN_QOS_PIPELINE, /* FPN_QOS_STATE plus automatic liveliness with the
-                       given lease, so readers learn a dead predictor */
+  FPN_QOS_OWNED,    /* FPN_QOS_STATE with exclusive ownership: the outputs
+                       a range may run hot-standby copies of (FlightPipeline,
+                       SafetyAdvisory, SearchRoute); readers take the
+                       strongest live writer's samples */
   FPN_QOS_STREAM    /* reliable, volatile, keep-last 8 per instance:
                        telemetry streams where only fresh samples matter
                        (BodyTrack, HelicopterState, RouteRequest) */
 } fpn_qos_kind_t;
 
+/* lease_s > 0 adds automatic liveliness with that lease, so readers learn
+ * that a writer died. */
 dds_qos_t *fpn_qos(fpn_qos_kind_t kind, double lease_s);
 
 /* The project's topics, each with its one QoS profile (docs/topics.md), so
@@ -51,10 +55,13 @@ const char *fpn_topic_name(fpn_topic_id_t t);
  * A reader or writer of a project topic with that topic's QoS (creating the
  * topic on pp).  history: 0 keeps the profile's depth, n > 0 keeps the last
  * n per instance, n < 0 keeps all.  lease_s > 0 sets the writer's
- * liveliness lease (FlightPipeline).  Negative on failure (a DDS code).
+ * liveliness lease (and makes a dead writer's instances NO_WRITERS, not
+ * disposed); strength is its ownership strength on an owned topic (the
+ * primary of a hot-standby pair is the stronger).  Negative on failure (a
+ * DDS code).
  */
 dds_entity_t fpn_reader(dds_entity_t pp, fpn_topic_id_t t, int history);
-dds_entity_t fpn_writer(dds_entity_t pp, fpn_topic_id_t t, double lease_s);
+dds_entity_t fpn_writer(dds_entity_t pp, fpn_topic_id_t t, double lease_s, int strength);
 
 /* Domain id from --domain (negative: Cyclone's default, or CYCLONEDDS_URI). */
 dds_entity_t fpn_participant(int domain);

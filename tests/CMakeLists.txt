@@ -22,3 +22,15 @@ fp_add_unit_test(test_route_dds SOURCES integration/test_route_dds.c integration
 target_compile_definitions(test_route_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
   ROUTE_EXE="$<TARGET_FILE:route_planner>" SIM_EXE="$<TARGET_FILE:telemetry_sim>")
 add_dependencies(test_route_dds predictor route_planner telemetry_sim)
+
+# Fault and security tests on a simulated range in network namespaces (root).
+add_executable(fp_forge integration/fp_forge.c)
+target_link_libraries(fp_forge PRIVATE fp_node)
+fp_add_unit_test(test_range_netns SOURCES integration/test_range_netns.c integration/itest.c
+  integration/range.c LIBS fp_node TIMEOUT 120)
+target_compile_definitions(test_range_netns PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
+  SAFETY_EXE="$<TARGET_FILE:safety_monitor>" ROUTE_EXE="$<TARGET_FILE:route_planner>"
+  SIM_EXE="$<TARGET_FILE:telemetry_sim>" MONITOR_EXE="$<TARGET_FILE:fp_monitor>"
+  FORGE_EXE="$<TARGET_FILE:fp_forge>" FP_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_range_netns predictor safety_monitor route_planner telemetry_sim
+  fp_monitor fp_forge)

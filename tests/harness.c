@@ -2,6 +2,7 @@
 #include "harness.h"
 
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -31,6 +32,19 @@ void harness_fail(const char *file, int line, const char *fmt, ...)
   va_end(ap);
   fputc('\n', stderr);
   failures++;
+}
+
+void harness_skip(const char *fmt, ...)
+{
+  const char *req = getenv("FP_REQUIRE_ALL");
+  bool must = req && strcmp(req, "1") == 0;
+  va_list ap;
+  fprintf(stderr, must ? "FAIL (FP_REQUIRE_ALL=1, may not skip): " : "SKIP: ");
+  va_start(ap, fmt);
+  vfprintf(stderr, fmt, ap);
+  va_end(ap);
+  fputc('\n', stderr);
+  exit(must ? 1 : 77);
 }
 
 const char *harness_source_dir(void)

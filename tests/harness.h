@@ -13,6 +13,10 @@ typedef void (*harness_fn_t)(void);
 void harness_register(const char *name, harness_fn_t fn);
 void harness_fail(const char *file, int line, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
+/* End the case as skipped (exit 77, CTest's SKIP_RETURN_CODE) with a reason,
+ * or as failed when FP_REQUIRE_ALL=1 (tools/test sets it as root, where
+ * nothing may skip). */
+void harness_skip(const char *fmt, ...) __attribute__((format(printf, 1, 2), noreturn));
 /* Directory of the source tree's tests/ (for data files), set by CMake. */
 const char *harness_source_dir(void);
 

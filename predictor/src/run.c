@@ -54,10 +54,12 @@ typedef struct run_state {
 static const char *usage_text =
     "usage: predictor run [--config FILE] [--domain N] [--lease SECONDS]\n"
     "                     [--status-period SECONDS] [--samples N]\n"
-    "                     [--strength N] [--node-name NAME]\n"
+    "                     [--strength N] [--node-name NAME] [--republish-period S]\n"
     "  --strength N     ownership strength of the pipelines (hot standby: the\n"
     "                   primary runs stronger than the standby; default 0)\n"
-    "  --node-name NAME NodeStatus key (default predictor; give each copy its own)\n";
+    "  --node-name NAME NodeStatus key (default predictor; give each copy its own)\n"
+    "  --republish-period S  write the unchanged pipelines again every S seconds\n"
+    "                   (default 1; 0: only when they change)\n";
 
 static int build(run_state_t *st, fp_error_t *err)
 {
@@ -70,8 +72,11 @@ static int build(run_state_t *st, fp_error_t *err)
   return st->p ? 0 : 1;
 }
 
+static double last_write_mono; /* when the pipelines were last written */
+
 static void write_pipelines(run_state_t *st, dds_entity_t wr_pipe)
 {
+  last_write_mono = fpn_mono_s();
   for (int b = 0; b < st->n_good; b++) {
     dds_return_t rc = dds_write(wr_pipe, &st->good[b]);
     if (rc < 0)
@@ -318,14 +323,15 @@ int cmd_run(int argc, char **argv)
     { "lease", required_argument, NULL, 'l' },   { "status-period", required_argument, NULL, 'p' },
     { "samples", required_argument, NULL, 'n' }, { "strength", required_argument, NULL, 's' },
     { "node-name", required_argument, NULL, 'N' },
+    { "republish-period", required_argument, NULL, 'R' },
     { "help", no_argument, NULL, 'h' },          { NULL, 0, NULL, 0 },
   };
   const char *config = NULL;
   long domain = -1, samples = -1, strength = 0;
-  double lease = 1.0, period = 1.0;
+  double lease = 1.0, period = 1.0, republish = 1.0;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:d:l:p:n:s:N:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:d:l:p:n:s:N:R:h", opts, NULL)) != -1) {
     char *end;
     switch (c) {
     case 'c': config = optarg; break;
@@ -350,17 +356,21 @@ int cmd_run(int argc, char **argv)
       node_name = optarg;
       break;
     case 'l':
-    case 'p': {
+    case 'p':
+    case 'R': {
       double v = strtod(optarg, &end);
-      if (*optarg == '\0' || *end || !(v >= 0.05 && v <= 3600.0)) {
-        fprintf(stderr, "predictor run: %s %s: expected seconds from 0.05 to 3600\n",
-                c == 'l' ? "--lease" : "--status-period", optarg);
+      if (*optarg == '\0' || *end || !((v >= 0.05 && v <= 3600.0) || (c == 'R' && v == 0.0))) {
+        fprintf(stderr, "predictor run: %s %s: expected seconds from 0.05 to 3600%s\n",
+                c == 'l' ? "--lease" : c == 'p' ? "--status-period" : "--republish-period",
+                optarg, c == 'R' ? " (or 0: never)" : "");
         return 2;
       }
       if (c == 'l')
         lease = v;
-      else
+      else if (c == 'p')
         period = v;
+      else
+        republish = v;
       break;
     }
     case 'h': printf("%s", usage_text); return 0;
@@ -447,6 +457,12 @@ int cmd_run(int argc, char **argv)
       publish_status(&st, wr_stat);
       next_status = now + period;
     }
+    /* Unchanged pipelines again (same seq) every --republish-period: a
+     * reader that lost the predictor's liveliness while still matched (a
+     * link cut shorter than the participant lease) regains it only from
+     * the writer's own traffic, and a standby's readers get its samples. */
+    if (republish > 0.0 && st.n_good > 0 && fpn_mono_s() - last_write_mono >= republish)
+      write_pipelines(&st, wr_pipe);
   }
   printf(NODE ": stopping\n");
   dds_delete(pp);

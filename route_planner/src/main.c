@@ -255,6 +255,10 @@ static bool on_pipeline(const fp_FlightPipeline *p)
                "FlightPipeline body %s is not a body of the mission", p->body);
     return false;
   }
+  /* the predictor's periodic republication of what we hold: no change */
+  if (st.have[k] && p->seq == st.pipe[k].seq && p->status == fp_PIPELINE_OK &&
+      st.pipe[k].status == SAFETY_PIPE_OK && p->valid_from_utc_s == st.pipe[k].valid_from_utc_s)
+    return false;
   fp_error_t err;
   if (sio_pipeline_from_msg(p, &st.pipe[k], &err) != FP_OK) {
     fpn_reject(&st.counters, NODE, "pipeline_invalid", "%s", err.msg);

@@ -24,6 +24,7 @@ fp_status_t sio_pipeline_from_msg(const fp_FlightPipeline *msg, safety_pipeline_
   static safety_pipeline_t tmp; /* the monitor's single thread */
   memset(&tmp, 0, sizeof tmp);
   snprintf(tmp.body, sizeof tmp.body, "%s", msg->body);
+  tmp.seq = msg->seq;
   tmp.status = msg->status == fp_PIPELINE_OK       ? SAFETY_PIPE_OK
                : msg->status == fp_PIPELINE_FAILED ? SAFETY_PIPE_FAILED
                                                    : SAFETY_PIPE_NO_DATA;

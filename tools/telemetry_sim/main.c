@@ -31,7 +31,8 @@ static const char *usage_text =
     "usage: telemetry_sim [--config FILE] [--domain N] [--seed S] [--duration SECONDS]\n"
     "                     [--time-scale K] [--track-rate HZ] [--pos-noise M]\n"
     "                     [--vel-noise MPS] [--dropout P] [--bad-rate P]\n"
-    "                     [--helicopters N] [--quiet]\n";
+    "                     [--helicopters N] [--id-prefix P] [--quiet]\n"
+    "  --id-prefix P  prefix of the helicopter ids (default none: heli-1 ..., sar-1)\n";
 
 typedef struct truth_body {
   size_t n;           /* track times */
@@ -86,13 +87,14 @@ int main(int argc, char **argv)
     { "pos-noise", required_argument, NULL, 'p' },  { "vel-noise", required_argument, NULL, 'v' },
     { "dropout", required_argument, NULL, 'o' },    { "bad-rate", required_argument, NULL, 'b' },
     { "helicopters", required_argument, NULL, 'H' }, { "quiet", no_argument, NULL, 'q' },
+    { "id-prefix", required_argument, NULL, 'P' },
     { "help", no_argument, NULL, 'h' },             { NULL, 0, NULL, 0 },
   };
-  const char *config = NULL;
+  const char *config = NULL, *id_prefix = "";
   double domain = -1, seed = 1, duration = 1e9, scale = 1.0, rate = 1.0, pos_noise = 30.0,
          vel_noise = 0.5, dropout = 0.05, bad_rate = 0.0, helis = 2;
   int quiet = 0, bad = 0, c;
-  while ((c = getopt_long(argc, argv, "c:d:s:D:k:r:p:v:o:b:H:qh", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:d:s:D:k:r:p:v:o:b:H:P:qh", opts, NULL)) != -1) {
     switch (c) {
     case 'c': config = optarg; break;
     case 'd': domain = parse_double("--domain", optarg, 0, 232, &bad); break;
@@ -106,6 +108,13 @@ int main(int argc, char **argv)
     case 'b': bad_rate = parse_double("--bad-rate", optarg, 0, 1, &bad); break;
     case 'H': helis = parse_double("--helicopters", optarg, 0, 100, &bad); break;
     case 'q': quiet = 1; break;
+    case 'P':
+      if (strlen(optarg) > 20) {
+        fprintf(stderr, NODE ": --id-prefix '%s': at most 20 characters\n", optarg);
+        bad = 1;
+      }
+      id_prefix = optarg;
+      break;
     case 'h': printf("%s", usage_text); return 0;
     default: fprintf(stderr, "%s", usage_text); return 2;
     }
@@ -283,9 +292,9 @@ int main(int argc, char **argv)
         fp_HelicopterState hs;
         memset(&hs, 0, sizeof hs);
         if (sar)
-          snprintf(hs.helicopter_id, sizeof hs.helicopter_id, "sar-1");
+          snprintf(hs.helicopter_id, sizeof hs.helicopter_id, "%ssar-1", id_prefix);
         else
-          snprintf(hs.helicopter_id, sizeof hs.helicopter_id, "heli-%d", h + 1);
+          snprintf(hs.helicopter_id, sizeof hs.helicopter_id, "%sheli-%d", id_prefix, h + 1);
         hs.seq = ++heli_seq;
         hs.t_utc_s = origin + tau;
         double v[3];

@@ -42,6 +42,7 @@ typedef struct safety_crossing {
 /* One body's pipeline as received (levels ascending in height). */
 typedef struct safety_pipeline {
   char body[33];
+  unsigned long long seq;    /* the publication's */
   safety_pipe_status_t status;
   double t_origin_utc_s;     /* NAN: a plan, not anchored in time */
   double valid_from_utc_s;   /* newest input it used (message time) */

@@ -1,0 +1,600 @@
+/*
+ * Fault and security tests on a simulated range: every process on its own
+ * "range computer" (a network namespace, range.h), Cyclone unicast-only with
+ * a peer list, the test itself an observer on a host of its own.
+ *   - the whole scenario end to end across hosts;
+ *   - the predictor's link cut for longer than every lease, then restored:
+ *     "no data" (never "safe") while cut, then recovery by itself;
+ *   - hot standby: the primary predictor and then the primary safety monitor
+ *     killed with SIGKILL: the standbys take over within the lease and
+ *     advisories never stop or say "no data";
+ *   - a killed predictor restarted: it republishes and subscribers recover;
+ *   - DDS Security: authorised processes work; a participant without a
+ *     certificate sees and injects nothing; a participant with a valid
+ *     certificate but no permission cannot publish a forged pipeline.
+ * Each measured figure is printed as "FIGURE name value" for
+ * tools/bench-faults, which repeats the cases and prints medians.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "harness.h"
+
+#include <dds/dds.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+
+#include "flight_pipeline.h"
+#include "fp/node.h"
+#include "itest.h"
+#include "range.h"
+
+#define DOMAIN 7
+#define DOMAIN_S "7"
+#define LEASE 1.0
+
+/* The observer's endpoints. */
+static dds_entity_t pp, rd_pipe, rd_adv, rd_route, rd_stat, wr_dep, wr_heli, wr_track, wr_req;
+
+static void observer(bool writers)
+{
+  pp = dds_create_participant(DOMAIN, NULL, NULL);
+  CHECK(pp > 0);
+  rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
+  rd_adv = fpn_reader(pp, FPN_T_ADVISORY, 0);
+  rd_route = fpn_reader(pp, FPN_T_ROUTE, 0);
+  rd_stat = fpn_reader(pp, FPN_T_STATUS, 0);
+  if (writers) {
+    wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0, 0);
+    wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
+    wr_track = fpn_writer(pp, FPN_T_TRACK, 0, 0);
+    wr_req = fpn_writer(pp, FPN_T_ROUTE_REQUEST, 0, 0);
+    CHECK(wr_dep > 0 && wr_heli > 0 && wr_track > 0 && wr_req > 0);
+  }
+  CHECK(rd_pipe > 0 && rd_adv > 0 && rd_route > 0 && rd_stat > 0);
+}
+
+/* The newest pipeline per body seen so far, and who wrote it. */
+static const char *bodies[3] = { "capsule", "cover", "drogue" };
+static fp_FlightPipeline pipe_[3];
+static fp_PipelineLevel pipe_lv[3][512];
+static dds_instance_handle_t pipe_writer[3];
+static int forged_seen;
+
+static int take_pipelines(void)
+{
+  void *ptrs[16] = { NULL };
+  dds_sample_info_t info[16];
+  int n, got = 0;
+  while ((n = dds_take(rd_pipe, ptrs, info, 16, 16)) > 0) {
+    for (int i = 0; i < n; i++) {
+      const fp_FlightPipeline *p = ptrs[i];
+      if (!info[i].valid_data)
+        continue;
+      if (p->samples == 7)
+        forged_seen++;
+      for (int k = 0; k < 3; k++)
+        if (strcmp(p->body, bodies[k]) == 0 && p->status == fp_PIPELINE_OK) {
+          pipe_[k] = *p;
+          memcpy(pipe_lv[k], p->levels._buffer, p->levels._length * sizeof pipe_lv[k][0]);
+          pipe_[k].levels._buffer = pipe_lv[k];
+          pipe_[k].crossings._buffer = NULL;
+          pipe_[k].crossings._length = 0;
+          pipe_writer[k] = info[i].publication_handle;
+          got++;
+        }
+    }
+    dds_return_loan(rd_pipe, ptrs, n);
+  }
+  return got;
+}
+
+static bool wait_pipelines(uint32_t dep_seq, double timeout)
+{
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < timeout) {
+    take_pipelines();
+    int ok = 0;
+    for (int k = 0; k < 3; k++)
+      ok += pipe_[k].deployment_seq >= dep_seq && pipe_[k].levels._length > 0;
+    if (ok == 3)
+      return true;
+    dds_sleepfor(DDS_MSECS(20));
+  }
+  return false;
+}
+
+static double origin_utc;
+
+static void deploy(void)
+{
+  origin_utc = fpn_now_utc();
+  fp_DeploymentEvent e = { "test", 1, origin_utc, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
+  CHECK(dds_write(wr_dep, &e) == 0);
+}
+
+/* A helicopter 40 km west of the deployment point at 2 km above the site:
+ * outside every pipeline, so "safe by distance" whenever data is there. */
+static fp_HelicopterState far_heli(uint32_t seq)
+{
+  fp_HelicopterState h = { "far", seq, fpn_now_utc(), 0, 0, 0, 0, 0, 0 };
+  itest_point(42.03, 111.36, 1260.0, -40000.0, 0.0, 2000.0, &h.latitude_deg, &h.longitude_deg,
+              &h.altitude_m);
+  return h;
+}
+
+/* Advisories received: (receipt time, overall verdict) for one helicopter. */
+typedef struct adv_log {
+  int n;
+  double t[4096];
+  fp_SafetyVerdict v[4096];
+  dds_instance_handle_t writer[4096];
+} adv_log_t;
+
+static void take_advisories(const char *id, adv_log_t *log)
+{
+  void *ptrs[32] = { NULL };
+  dds_sample_info_t info[32];
+  int n;
+  while ((n = dds_take(rd_adv, ptrs, info, 32, 32)) > 0) {
+    double now = fpn_mono_s();
+    for (int i = 0; i < n; i++) {
+      const fp_SafetyAdvisory *a = ptrs[i];
+      if (info[i].valid_data && strcmp(a->helicopter_id, id) == 0 && log->n < 4096) {
+        log->t[log->n] = now;
+        log->v[log->n] = a->overall;
+        log->writer[log->n] = info[i].publication_handle;
+        log->n++;
+      }
+    }
+    dds_return_loan(rd_adv, ptrs, n);
+  }
+}
+
+/* Fly "far" at 10 Hz for `secs`, logging its advisories. */
+static uint32_t heli_seq;
+
+static void fly(double secs, adv_log_t *log)
+{
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < secs) {
+    fp_HelicopterState h = far_heli(++heli_seq);
+    dds_write(wr_heli, &h);
+    dds_sleepfor(DDS_MSECS(100));
+    take_advisories("far", log);
+    take_pipelines();
+  }
+}
+
+static bool is_safe(fp_SafetyVerdict v)
+{
+  return v == fp_SAFE_BY_TIME || v == fp_SAFE_BY_DISTANCE;
+}
+
+static char *mkarg(const char *s)
+{
+  return strdup(s);
+}
+
+#define ARGV(...) ((char *[]){ __VA_ARGS__, NULL })
+
+static pid_t start_predictor(range_t *r, int host, const char *strength, const char *name)
+{
+  return range_spawn(r, host, "predictor",
+                     ARGV(mkarg(PREDICTOR_EXE), mkarg("run"), mkarg("--domain"), mkarg(DOMAIN_S),
+                          mkarg("--samples"), mkarg("100"), mkarg("--lease"), mkarg("1"),
+                          mkarg("--strength"), mkarg(strength), mkarg("--node-name"),
+                          mkarg(name)),
+                     NULL);
+}
+
+static pid_t start_monitor(range_t *r, int host, const char *strength, const char *name)
+{
+  return range_spawn(r, host, "safety_monitor",
+                     ARGV(mkarg(SAFETY_EXE), mkarg("--domain"), mkarg(DOMAIN_S),
+                          mkarg("--max-age"), mkarg("3600"), mkarg("--lease"), mkarg("1"),
+                          mkarg("--strength"), mkarg(strength), mkarg("--node-name"),
+                          mkarg(name)),
+                     NULL);
+}
+
+TEST_CASE(separate_hosts_unicast_end_to_end)
+{
+  range_t r;
+  range_up(&r, "fpa", 1, 5, false);
+  start_predictor(&r, 1, "0", "predictor");
+  start_monitor(&r, 2, "0", "safety_monitor");
+  range_spawn(&r, 3, "route_planner",
+              ARGV(mkarg(ROUTE_EXE), mkarg("--domain"), mkarg(DOMAIN_S), mkarg("--replan-period"),
+                   mkarg("1")),
+              NULL);
+  range_enter(&r, 5, "monitor");
+  observer(false);
+  CHECK(wait_pipelines(0, 20.0)); /* the plan, across the bridge */
+  double t0 = fpn_mono_s();
+  range_spawn(&r, 4, "simulator",
+              ARGV(mkarg(SIM_EXE), mkarg("--domain"), mkarg(DOMAIN_S), mkarg("--time-scale"),
+                   mkarg("10"), mkarg("--duration"), mkarg("10"), mkarg("--quiet")),
+              NULL);
+  bool tracked = false, route_ok = false;
+  int adv_ok[3] = { 0 };
+  static const char *helis[3] = { "heli-1", "heli-2", "sar-1" };
+  while (fpn_mono_s() - t0 < 30.0 && !(tracked && route_ok && adv_ok[0] && adv_ok[1] &&
+                                       adv_ok[2])) {
+    take_pipelines();
+    tracked = pipe_[0].track_seq > 0 && pipe_[0].deployment_seq > 0;
+    void *ptrs[32] = { NULL };
+    dds_sample_info_t info[32];
+    int n;
+    while ((n = dds_take(rd_adv, ptrs, info, 32, 32)) > 0) {
+      for (int i = 0; i < n; i++) {
+        const fp_SafetyAdvisory *a = ptrs[i];
+        for (int k = 0; info[i].valid_data && k < 3; k++)
+          if (strcmp(a->helicopter_id, helis[k]) == 0 && a->overall != fp_NO_DATA)
+            adv_ok[k]++;
+      }
+      dds_return_loan(rd_adv, ptrs, n);
+    }
+    while ((n = dds_take(rd_route, ptrs, info, 32, 32)) > 0) {
+      for (int i = 0; i < n; i++) {
+        const fp_SearchRoute *q = ptrs[i];
+        if (info[i].valid_data && strcmp(q->helicopter_id, "sar-1") == 0 &&
+            q->status == fp_ROUTE_OK)
+          route_ok = true;
+      }
+      dds_return_loan(rd_route, ptrs, n);
+    }
+    dds_sleepfor(DDS_MSECS(50));
+  }
+  printf("across 5 hosts: tracked capsule pipeline %d (track seq %u), advisories with data "
+         "%d/%d/%d, sar-1 route %d, after %.1f s\n", tracked, pipe_[0].track_seq, adv_ok[0],
+         adv_ok[1], adv_ok[2], route_ok, fpn_mono_s() - t0);
+  CHECK(tracked);
+  CHECK(adv_ok[0] > 0 && adv_ok[1] > 0 && adv_ok[2] > 0);
+  CHECK(route_ok);
+  dds_delete(pp);
+  range_down(&r);
+}
+
+/* Cut the predictor's host off for cut_s, then restore it. */
+static void cut_and_restore(const char *prefix, int subnet, double cut_s, const char *figure)
+{
+  range_t r;
+  range_up(&r, prefix, subnet, 4, false);
+  start_predictor(&r, 1, "0", "predictor");
+  start_monitor(&r, 2, "0", "safety_monitor");
+  range_spawn(&r, 3, "route_planner",
+              ARGV(mkarg(ROUTE_EXE), mkarg("--domain"), mkarg(DOMAIN_S), mkarg("--max-age"),
+                   mkarg("3600"), mkarg("--replan-period"), mkarg("0.2")),
+              NULL);
+  range_enter(&r, 4, NULL);
+  observer(true);
+  dds_sleepfor(DDS_MSECS(1000));
+  deploy();
+  CHECK(wait_pipelines(1, 20.0));
+  static adv_log_t log;
+  fly(2.0, &log);
+  int before = log.n;
+  CHECK(before > 5 && is_safe(log.v[log.n - 1]));
+  double t_cut = fpn_mono_s();
+  range_link(&r, 1, false);
+  fly(cut_s, &log);
+  double t_up = fpn_mono_s();
+  range_link(&r, 1, true);
+  int cut_end = log.n;
+  fly(8.0, &log);
+  /* while cut: once the lease is over, only "no data", and plenty of it */
+  double first_nodata = NAN, recovered = NAN;
+  int in_window = 0, safe_in_window = 0;
+  for (int i = before; i < log.n; i++) {
+    if (isnan(first_nodata) && log.v[i] == fp_NO_DATA)
+      first_nodata = log.t[i];
+    if (i < cut_end && log.t[i] > t_cut + LEASE + 0.5) {
+      in_window++;
+      safe_in_window += log.v[i] != fp_NO_DATA;
+    }
+    if (i >= cut_end && isnan(recovered) && is_safe(log.v[i]))
+      recovered = log.t[i];
+  }
+  printf("%.0f s cut: no data %.2f s after the cut; %d advisories while cut, %d not \"no "
+         "data\"; safe again %.2f s after the link returned\n", cut_s, first_nodata - t_cut,
+         in_window, safe_in_window, recovered - t_up);
+  printf("FIGURE no_data_after_cut_s %.3f\nFIGURE %s %.3f\n", first_nodata - t_cut, figure,
+         recovered - t_up);
+  CHECK(in_window >= (int)(cut_s * 5.0) && safe_in_window == 0);
+  CHECK(first_nodata - t_cut < LEASE + 0.5);
+  CHECK(!isnan(recovered) && recovered - t_up < 6.0);
+  CHECK(is_safe(log.v[log.n - 1]));
+  /* the route planner said "no data" too while cut, and routes again now */
+  fp_RouteRequest q = { "far", 1, fpn_now_utc() };
+  CHECK(dds_write(wr_req, &q) == 0);
+  bool route_ok = false;
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 5.0 && !route_ok) {
+    void *ptrs[16] = { NULL };
+    dds_sample_info_t info[16];
+    int n = dds_take(rd_route, ptrs, info, 16, 16);
+    for (int i = 0; i < n; i++) {
+      const fp_SearchRoute *rt = ptrs[i];
+      if (info[i].valid_data && strcmp(rt->helicopter_id, "far") == 0 &&
+          rt->status == fp_ROUTE_OK && rt->t_utc_s >= q.t_utc_s)
+        route_ok = true;
+    }
+    if (n > 0)
+      dds_return_loan(rd_route, ptrs, n);
+    dds_sleepfor(DDS_MSECS(20));
+  }
+  CHECK(route_ok);
+  dds_delete(pp);
+  range_down(&r);
+}
+
+/* 3 s: past the 1 s liveliness lease, within the 5 s participant lease
+ * (still matched: the republished pipelines bring the liveliness back) */
+TEST_CASE(short_cut_says_no_data_then_recovers)
+{
+  cut_and_restore("fpb", 2, 3.0, "recovery_after_short_cut_s");
+}
+
+/* 8 s: past the participant lease too (unmatched, then rediscovered) */
+TEST_CASE(long_cut_says_no_data_then_recovers)
+{
+  cut_and_restore("fpf", 6, 8.0, "recovery_after_long_cut_s");
+}
+
+/* Tracks of the capsule at 5 Hz down its expected trajectory, from the
+ * plan's levels: every one makes both predictors recompute. */
+static int track_level = -1;
+static uint32_t track_seq;
+
+static void track_once(void)
+{
+  const fp_FlightPipeline *c = &pipe_[0];
+  if (track_level < 0)
+    track_level = (int)c->levels._length - 10;
+  if (track_level < 25)
+    return;
+  const fp_PipelineLevel *l = &c->levels._buffer[track_level];
+  const fp_PipelineLevel *b = &c->levels._buffer[track_level - 1];
+  fp_BodyTrack t;
+  memset(&t, 0, sizeof t);
+  snprintf(t.body, sizeof t.body, "capsule");
+  t.seq = ++track_seq;
+  t.t_utc_s = origin_utc + l->expected_time_s;
+  itest_point(c->origin_latitude_deg, c->origin_longitude_deg, c->origin_altitude_m, l->east_m,
+              l->north_m, l->h_agl_m, &t.latitude_deg, &t.longitude_deg, &t.altitude_m);
+  t.vel_up_mps = -(l->h_agl_m - b->h_agl_m) / (b->expected_time_s - l->expected_time_s);
+  t.pos_sigma_m = 30.0;
+  t.vel_sigma_mps = 1.0;
+  snprintf(t.source, sizeof t.source, "test");
+  dds_write(wr_track, &t);
+  track_level--;
+}
+
+TEST_CASE(killed_primaries_fail_over_within_the_lease)
+{
+  range_t r;
+  range_up(&r, "fpc", 3, 5, false);
+  pid_t pred_a = start_predictor(&r, 1, "20", "predictor-a");
+  start_predictor(&r, 2, "10", "predictor-b");
+  pid_t mon_a = start_monitor(&r, 3, "20", "safety_monitor-a");
+  start_monitor(&r, 4, "10", "safety_monitor-b");
+  range_enter(&r, 5, NULL);
+  observer(true);
+  dds_sleepfor(DDS_MSECS(1500));
+  deploy();
+  CHECK(wait_pipelines(1, 20.0));
+  static adv_log_t log;
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 2.0) {
+    track_once();
+    fly(0.2, &log);
+  }
+  /* the primary predictor's pipelines are the ones delivered */
+  dds_instance_handle_t primary = pipe_writer[0];
+  CHECK(pipe_[0].track_seq > 0);
+  int before = log.n;
+  double t_kill = fpn_mono_s();
+  itest_stop(pred_a, SIGKILL);
+  double t_fo = NAN;
+  while (fpn_mono_s() - t_kill < 5.0 && isnan(t_fo)) {
+    track_once();
+    double t1 = fpn_mono_s();
+    while (fpn_mono_s() - t1 < 0.2 && isnan(t_fo)) {
+      fly(0.02, &log);
+      if (pipe_writer[0] != primary)
+        t_fo = fpn_mono_s();
+    }
+  }
+  fly(1.0, &log);
+  /* advisories went on, never "no data", never a gap */
+  double gap = 0.0;
+  int nodata = 0;
+  for (int i = before; i < log.n; i++) {
+    nodata += log.v[i] == fp_NO_DATA;
+    if (i > before)
+      gap = fmax(gap, log.t[i] - log.t[i - 1]);
+  }
+  printf("predictor failover: the standby's pipelines arrive %.2f s after SIGKILL of the "
+         "primary; advisories %d, none \"no data\": %d, longest gap %.2f s\n", t_fo - t_kill,
+         log.n - before, nodata == 0, gap);
+  printf("FIGURE predictor_failover_s %.3f\n", t_fo - t_kill);
+  CHECK(!isnan(t_fo) && t_fo - t_kill < LEASE + 1.0);
+  CHECK(nodata == 0 && gap < 0.5);
+  /* then the primary safety monitor */
+  dds_instance_handle_t mon_primary = log.writer[log.n - 1];
+  before = log.n;
+  double t_kill2 = fpn_mono_s();
+  itest_stop(mon_a, SIGKILL);
+  fly(3.0, &log);
+  double first_b = NAN;
+  gap = 0.0;
+  nodata = 0;
+  for (int i = before; i < log.n; i++) {
+    nodata += log.v[i] == fp_NO_DATA;
+    if (isnan(first_b) && log.writer[i] != mon_primary)
+      first_b = log.t[i];
+    gap = fmax(gap, log.t[i] - (i > before ? log.t[i - 1] : t_kill2));
+  }
+  printf("safety monitor failover: the standby's advisories arrive %.2f s after SIGKILL; "
+         "longest gap %.2f s, \"no data\" %d\n", first_b - t_kill2, gap, nodata);
+  printf("FIGURE monitor_failover_s %.3f\n", first_b - t_kill2);
+  CHECK(!isnan(first_b) && first_b - t_kill2 < LEASE + 0.5);
+  CHECK(gap < LEASE + 0.5 && nodata == 0);
+  dds_delete(pp);
+  range_down(&r);
+}
+
+TEST_CASE(restarted_predictor_republishes)
+{
+  range_t r;
+  range_up(&r, "fpd", 4, 3, false);
+  pid_t pred = start_predictor(&r, 1, "0", "predictor");
+  start_monitor(&r, 2, "0", "safety_monitor");
+  range_enter(&r, 3, NULL);
+  observer(true);
+  dds_sleepfor(DDS_MSECS(1000));
+  deploy();
+  CHECK(wait_pipelines(1, 20.0));
+  static adv_log_t log;
+  fly(1.5, &log);
+  CHECK(log.n > 5 && is_safe(log.v[log.n - 1]));
+  itest_stop(pred, SIGKILL);
+  fly(2.5, &log);
+  CHECK(log.v[log.n - 1] == fp_NO_DATA);
+  memset(pipe_, 0, sizeof pipe_);
+  int mark = log.n;
+  double t_restart = fpn_mono_s();
+  start_predictor(&r, 1, "0", "predictor");
+  fly(6.0, &log);
+  double recovered = NAN;
+  for (int i = mark; i < log.n && isnan(recovered); i++)
+    if (is_safe(log.v[i]))
+      recovered = log.t[i];
+  printf("restart: safe again %.2f s after the predictor was restarted; its pipelines carry "
+         "deployment seq %u\n", recovered - t_restart, pipe_[0].deployment_seq);
+  printf("FIGURE restart_recovery_s %.3f\n", recovered - t_restart);
+  CHECK(!isnan(recovered) && recovered - t_restart < 8.0);
+  CHECK(pipe_[0].deployment_seq == 1); /* the event again, from transient-local history */
+  dds_delete(pp);
+  range_down(&r);
+}
+
+static uint64_t status_count(const char *node, const char *reason)
+{
+  void *ptrs[16] = { NULL };
+  dds_sample_info_t info[16];
+  uint64_t c = 0;
+  int n = dds_read(rd_stat, ptrs, info, 16, 16);
+  for (int i = 0; i < n; i++) {
+    const fp_NodeStatus *s = ptrs[i];
+    if (!info[i].valid_data || strcmp(s->node, node) != 0)
+      continue;
+    if (!reason)
+      c = s->accepted;
+    for (uint32_t k = 0; reason && k < s->rejected._length; k++)
+      if (strcmp(s->rejected._buffer[k].reason, reason) == 0)
+        c = s->rejected._buffer[k].count;
+  }
+  if (n > 0)
+    dds_return_loan(rd_stat, ptrs, n);
+  return c;
+}
+
+TEST_CASE(security_keeps_out_the_unauthorised)
+{
+  range_t r;
+  range_up(&r, "fpe", 5, 5, true);
+  start_predictor(&r, 1, "0", "predictor");
+  start_monitor(&r, 2, "0", "safety_monitor");
+  range_spawn(&r, 2, "route_planner",
+              ARGV(mkarg(ROUTE_EXE), mkarg("--domain"), mkarg(DOMAIN_S), mkarg("--replan-period"),
+                   mkarg("1")),
+              NULL);
+  range_enter(&r, 5, "monitor");
+  observer(false);
+  CHECK(wait_pipelines(0, 20.0));
+  range_spawn(&r, 3, "simulator",
+              ARGV(mkarg(SIM_EXE), mkarg("--domain"), mkarg(DOMAIN_S), mkarg("--time-scale"),
+                   mkarg("10"), mkarg("--duration"), mkarg("12"), mkarg("--quiet")),
+              NULL);
+  /* intruders on host 4: no certificate at all ... */
+  char mon_out[256], forge_out[256];
+  snprintf(mon_out, sizeof mon_out, "%s/intruder-monitor.log", r.dir);
+  snprintf(forge_out, sizeof forge_out, "%s/forge-valid-cert.log", r.dir);
+  pid_t spy = range_spawn(&r, 4, NULL,
+                          ARGV(mkarg(MONITOR_EXE), mkarg("--domain"), mkarg(DOMAIN_S),
+                               mkarg("--duration"), mkarg("8")),
+                          mon_out);
+  range_spawn(&r, 4, NULL,
+              ARGV(mkarg(SIM_EXE), mkarg("--domain"), mkarg(DOMAIN_S), mkarg("--time-scale"),
+                   mkarg("10"), mkarg("--duration"), mkarg("8"), mkarg("--id-prefix"),
+                   mkarg("intruder-"), mkarg("--quiet")),
+              NULL);
+  pid_t forge_plain = range_spawn(&r, 4, NULL,
+                                  ARGV(mkarg(FORGE_EXE), mkarg(DOMAIN_S), mkarg("6")), NULL);
+  /* ... and a valid certificate (the simulator's) without permission to
+   * publish pipelines */
+  pid_t forge_cert = range_spawn(&r, 4, "simulator",
+                                 ARGV(mkarg(FORGE_EXE), mkarg(DOMAIN_S), mkarg("6")), forge_out);
+  int st_cert = itest_stop(forge_cert, 0);
+  bool tracked = false;
+  int with_data = 0, intruder = 0, routes = 0;
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 12.0) {
+    take_pipelines();
+    tracked = tracked || pipe_[0].track_seq > 0;
+    void *ptrs[32] = { NULL };
+    dds_sample_info_t info[32];
+    int n;
+    while ((n = dds_take(rd_adv, ptrs, info, 32, 32)) > 0) {
+      for (int i = 0; i < n; i++) {
+        const fp_SafetyAdvisory *a = ptrs[i];
+        if (!info[i].valid_data)
+          continue;
+        if (strncmp(a->helicopter_id, "intruder-", 9) == 0)
+          intruder++;
+        else if (a->overall != fp_NO_DATA)
+          with_data++;
+      }
+      dds_return_loan(rd_adv, ptrs, n);
+    }
+    while ((n = dds_take(rd_route, ptrs, info, 32, 32)) > 0) {
+      for (int i = 0; i < n; i++) {
+        const fp_SearchRoute *q = ptrs[i];
+        routes += info[i].valid_data && q->status == fp_ROUTE_OK &&
+                  strncmp(q->helicopter_id, "intruder-", 9) != 0;
+        intruder += info[i].valid_data && strncmp(q->helicopter_id, "intruder-", 9) == 0;
+      }
+      dds_return_loan(rd_route, ptrs, n);
+    }
+    dds_sleepfor(DDS_MSECS(50));
+  }
+  int st_spy = itest_stop(spy, 0);
+  int st_plain = itest_stop(forge_plain, 0);
+  FILE *f = fopen(mon_out, "r");
+  int spied = 0;
+  char line[512];
+  /* what only the secured processes publish (the spy does see its fellow
+   * intruders: the uncertified simulator and forger) */
+  while (f && fgets(line, sizeof line, f))
+    spied += (strncmp(line, "FlightPipeline", 14) == 0 && strstr(line, " N=100 ")) ||
+             strncmp(line, "SafetyAdvisory", 14) == 0 || strncmp(line, "NodeStatus", 10) == 0;
+  if (f)
+    fclose(f);
+  uint64_t invalid = status_count("safety_monitor", "pipeline_invalid");
+  printf("security: tracked pipeline %d, advisories with data %d, routes %d; the uncertified monitor "
+         "printed %d samples, %d intruder advisories, forged pipelines seen %d; forger with a "
+         "valid certificate exited %d (3: refused), the uncertified one %d; monitor "
+         "pipeline_invalid %llu\n", tracked, with_data, routes, spied, intruder, forged_seen,
+         WIFEXITED(st_cert) ? WEXITSTATUS(st_cert) : -1,
+         WIFEXITED(st_plain) ? WEXITSTATUS(st_plain) : -1, (unsigned long long)invalid);
+  CHECK(tracked && with_data > 0 && routes > 0);      /* authorised processes work */
+  CHECK(WIFEXITED(st_spy) && spied == 0);             /* no certificate: sees nothing */
+  CHECK(intruder == 0);                               /* ... and injects nothing */
+  CHECK(WIFEXITED(st_plain) && WEXITSTATUS(st_plain) == 0 && forged_seen == 0);
+  CHECK(WIFEXITED(st_cert) && WEXITSTATUS(st_cert) == 3); /* no permission: refused */
+  CHECK(invalid == 0); /* nothing forged even reached the monitor's validation */
+  dds_delete(pp);
+  range_down(&r);
+}

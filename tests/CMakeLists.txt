@@ -34,3 +34,11 @@ target_compile_definitions(test_range_netns PRIVATE PREDICTOR_EXE="$<TARGET_FILE
   FORGE_EXE="$<TARGET_FILE:fp_forge>" FP_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_range_netns predictor safety_monitor route_planner telemetry_sim
   fp_monitor fp_forge)
+
+# Deployment: the install step into a staging root, and the shipped Cyclone
+# configurations against their generator.
+add_test(NAME deploy.install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_install.sh
+  ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(deploy.install PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+add_test(NAME deploy.configs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_configs.sh
+  ${PROJECT_SOURCE_DIR})

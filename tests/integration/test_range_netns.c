@@ -171,9 +171,19 @@ static bool is_safe(fp_SafetyVerdict v)
   return v == fp_SAFE_BY_TIME || v == fp_SAFE_BY_DISTANCE;
 }
 
+/* A writable copy of an argument for posix_spawn, from a static pool. */
 static char *mkarg(const char *s)
 {
-  return strdup(s);
+  static char pool[32768];
+  static size_t used;
+  size_t n = strlen(s) + 1;
+  if (used + n > sizeof pool) {
+    harness_fail(__FILE__, __LINE__, "argument pool exhausted");
+    used = 0;
+  }
+  char *p = memcpy(pool + used, s, n);
+  used += n;
+  return p;
 }
 
 #define ARGV(...) ((char *[]){ __VA_ARGS__, NULL })

@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -82,6 +83,57 @@ dds_entity_t fpn_reader(dds_entity_t pp, fpn_topic_id_t t, int history)
 dds_entity_t fpn_writer(dds_entity_t pp, fpn_topic_id_t t, double lease_s, int strength)
 {
   return endpoint(pp, t, 0, lease_s, strength, true);
+}
+
+fpn_node_opts_t fpn_node_opts_default(const char *node)
+{
+  fpn_node_opts_t o = { NULL, -1, 60.0, 1.0, 1.0, 0, node };
+  return o;
+}
+
+static int seconds(const char *node, const char *opt, const char *arg, double *out)
+{
+  char *end;
+  double v = strtod(arg, &end);
+  if (*arg == '\0' || *end || !(v >= 0.05 && v <= 86400.0)) {
+    fprintf(stderr, "%s: %s %s: expected seconds from 0.05 to 86400\n", node, opt, arg);
+    return -1;
+  }
+  *out = v;
+  return 1;
+}
+
+static int integer(const char *node, const char *opt, const char *arg, long lo, long hi,
+                   int *out)
+{
+  char *end;
+  long v = strtol(arg, &end, 10);
+  if (*arg == '\0' || *end || v < lo || v > hi) {
+    fprintf(stderr, "%s: %s %s: expected %ld to %ld\n", node, opt, arg, lo, hi);
+    return -1;
+  }
+  *out = (int)v;
+  return 1;
+}
+
+int fpn_node_option(int c, const char *arg, const char *node, fpn_node_opts_t *o)
+{
+  switch (c) {
+  case 'c': o->config = arg; return 1;
+  case 'd': return integer(node, "--domain", arg, 0, 232, &o->domain);
+  case 'a': return seconds(node, "--max-age", arg, &o->max_age_s);
+  case 'p': return seconds(node, "--status-period", arg, &o->status_period_s);
+  case 'l': return seconds(node, "--lease", arg, &o->lease_s);
+  case 's': return integer(node, "--strength", arg, 0, 1000000, &o->strength);
+  case 'N':
+    if (!*arg || strlen(arg) > 32) {
+      fprintf(stderr, "%s: --node-name '%s': expected 1 to 32 characters\n", node, arg);
+      return -1;
+    }
+    o->node_name = arg;
+    return 1;
+  default: return 0;
+  }
 }
 
 dds_entity_t fpn_participant(int domain)

@@ -31,16 +31,13 @@
 #define MAX_HELIS 256
 #define MAX_TAKE 64
 
-static const char *node_name = NODE; /* NodeStatus key */
 
 static const char *usage_text =
     "usage: route_planner [--config FILE] [--domain N] [--max-age SECONDS]\n"
     "                     [--replan-period SECONDS] [--status-period SECONDS]\n"
     "                     [--lease SECONDS] [--strength N] [--node-name NAME]\n"
-    "  --lease S        liveliness lease of the routes (default 1 s)\n"
-    "  --strength N     their ownership strength (hot standby: the primary is\n"
-    "                   stronger; default 0)\n"
-    "  --node-name NAME NodeStatus key (default route_planner)\n";
+    "  (the output: SearchRoute)\n" FPN_NODE_USAGE
+    "  --replan-period S  a new route on a helicopter's state at most this often (5)\n";
 
 typedef struct heli {
   char id[33];
@@ -53,17 +50,14 @@ typedef struct heli {
 
 typedef struct state {
   mission_t m;
-  size_t n_bodies;
-  const char *names[SAFETY_MAX_BODIES];
-  bool have[SAFETY_MAX_BODIES];
-  safety_pipeline_t pipe[SAFETY_MAX_BODIES];
+  sio_store_t pipes;
   route_crossing_t cross[SAFETY_MAX_BODIES][SAFETY_MAX_CROSSINGS];
   size_t n_helis;
   heli_t heli[MAX_HELIS];
-  double max_age_s, replan_s;
+  fpn_node_opts_t o;
+  double replan_s;
   fpn_counters_t counters;
   uint64_t routes, routes_ok;
-  bool predictor_alive;
 } state_t;
 
 static state_t st;
@@ -132,44 +126,46 @@ static void plan(dds_entity_t wr, heli_t *h, double t)
   leg_to_msg(&none, &f0, 0.0, &msg.route);
   leg_to_msg(&none, &f0, 0.0, &msg.due_east);
 
-  const char *why = st.predictor_alive ? NULL : "the predictor's liveliness is lost";
+  const sio_store_t *ps = &st.pipes;
+  const char *why = ps->predictor_alive ? NULL : "the predictor's liveliness is lost";
   size_t bad = 0;
-  for (size_t k = 0; !why && k < st.n_bodies; k++) {
-    why = safety_distrust(st.have[k] ? &st.pipe[k] : NULL, t, st.max_age_s);
+  for (size_t k = 0; !why && k < ps->n_bodies; k++) {
+    why = safety_distrust(sio_store_get(ps, k), t, st.o.max_age_s);
     bad = k;
   }
-  const safety_pipeline_t *cap = &st.pipe[0];
-  for (size_t k = 1; !why && k < st.n_bodies; k++)
-    if (st.pipe[k].origin_lat_deg != cap->origin_lat_deg ||
-        st.pipe[k].origin_lon_deg != cap->origin_lon_deg ||
-        st.pipe[k].t_origin_utc_s != cap->t_origin_utc_s) {
+  const safety_pipeline_t *cap = &ps->pipe[0];
+  for (size_t k = 1; !why && k < ps->n_bodies; k++)
+    if (ps->pipe[k].origin_lat_deg != cap->origin_lat_deg ||
+        ps->pipe[k].origin_lon_deg != cap->origin_lon_deg ||
+        ps->pipe[k].t_origin_utc_s != cap->t_origin_utc_s) {
       why = "the pipelines have different frames or time origins";
       bad = k;
     }
   if (why) {
     snprintf(msg.status_text, sizeof msg.status_text, "no route: %s: %s",
-             st.predictor_alive ? st.names[bad] : "all bodies", why);
+             ps->predictor_alive ? ps->names[bad] : "all bodies", why);
   } else {
     double hw = st.m.route.working_h_agl_m;
     route_input_t in;
     memset(&in, 0, sizeof in);
-    in.n = st.n_bodies;
-    memcpy(in.name, st.names, sizeof in.name);
-    for (size_t k = 0; k < st.n_bodies; k++) {
+    in.n = ps->n_bodies;
+    memcpy(in.name, ps->names, sizeof in.name);
+    for (size_t k = 0; k < ps->n_bodies; k++) {
+      const safety_pipeline_t *pk = &ps->pipe[k];
       safety_level_t lv;
-      safety_at_height(&st.pipe[k], hw, &lv);
+      safety_at_height(pk, hw, &lv);
       /* no trajectory at this height: the body is past it */
       bool past = isnan(lv.radius_m);
       in.c[k] = (route_circle_t){ lv.east_m, lv.north_m, past ? 0.0 : lv.radius_m,
                                   past ? -(double)INFINITY : lv.safe_time_s };
-      if (k > 0 && fabs(st.pipe[k].crossing_h_agl_m - hw) < 1e-6) {
-        for (size_t j = 0; j < st.pipe[k].n_cross; j++) {
-          const safety_crossing_t *x = &st.pipe[k].cross[j];
+      if (k > 0 && fabs(pk->crossing_h_agl_m - hw) < 1e-6) {
+        for (size_t j = 0; j < pk->n_cross; j++) {
+          const safety_crossing_t *x = &pk->cross[j];
           st.cross[k][j] = (route_crossing_t){ x->t_in_s, x->t_out_s, x->east_m, x->north_m,
                                                x->weight };
         }
         in.cross[k] = st.cross[k];
-        in.n_cross[k] = st.pipe[k].n_cross;
+        in.n_cross[k] = pk->n_cross;
       }
     }
     in.land_east_m = cap->exp_land_east_m;
@@ -244,31 +240,6 @@ static void plan_all(dds_entity_t wr)
   }
 }
 
-static bool on_pipeline(const fp_FlightPipeline *p)
-{
-  size_t k;
-  for (k = 0; k < st.n_bodies; k++)
-    if (strcmp(st.names[k], p->body) == 0)
-      break;
-  if (k == st.n_bodies) {
-    fpn_reject(&st.counters, NODE, "pipeline_unknown_body",
-               "FlightPipeline body %s is not a body of the mission", p->body);
-    return false;
-  }
-  /* the predictor's periodic republication of what we hold: no change */
-  if (st.have[k] && p->seq == st.pipe[k].seq && p->status == fp_PIPELINE_OK &&
-      st.pipe[k].status == SAFETY_PIPE_OK && p->valid_from_utc_s == st.pipe[k].valid_from_utc_s)
-    return false;
-  fp_error_t err;
-  if (sio_pipeline_from_msg(p, &st.pipe[k], &err) != FP_OK) {
-    fpn_reject(&st.counters, NODE, "pipeline_invalid", "%s", err.msg);
-    return false;
-  }
-  fpn_accept(&st.counters);
-  st.have[k] = true;
-  return true;
-}
-
 static heli_t *find_heli(const char *id, const char *topic)
 {
   for (size_t i = 0; i < st.n_helis; i++)
@@ -341,9 +312,10 @@ static void publish_status(dds_entity_t wr)
   char detail[160];
   snprintf(detail, sizeof detail, "%zu helicopters, %llu routes (%llu with a route), "
            "predictor %s", st.n_helis, (unsigned long long)st.routes,
-           (unsigned long long)st.routes_ok, st.predictor_alive ? "alive" : "not alive");
+           (unsigned long long)st.routes_ok, st.pipes.predictor_alive ? "alive" : "not alive");
   fp_NodeStatus msg;
-  fpn_status_fill(&msg, node_name, st.predictor_alive ? "ok" : "degraded", "message times",
+  fpn_status_fill(&msg, st.o.node_name, st.pipes.predictor_alive ? "ok" : "degraded",
+                  "message times",
                   &st.counters, 0.0, detail, buf);
   dds_write(wr, &msg);
 }
@@ -360,15 +332,6 @@ static void drain(dds_entity_t rd, void (*fn)(const void *, dds_entity_t), dds_e
         fn(ptrs[i], wr);
     dds_return_loan(rd, ptrs, n);
   }
-}
-
-static bool pipes_changed;
-
-static void take_pipeline(const void *s, dds_entity_t wr)
-{
-  (void)wr;
-  if (on_pipeline(s))
-    pipes_changed = true;
 }
 
 static void take_heli(const void *s, dds_entity_t wr)
@@ -389,53 +352,22 @@ static void take_request(const void *s, dds_entity_t wr)
 int main(int argc, char **argv)
 {
   static const struct option opts[] = {
-    { "config", required_argument, NULL, 'c' },
-    { "domain", required_argument, NULL, 'd' },
-    { "max-age", required_argument, NULL, 'a' },
+    FPN_NODE_LONGOPTS,
     { "replan-period", required_argument, NULL, 'r' },
-    { "status-period", required_argument, NULL, 'p' },
-    { "lease", required_argument, NULL, 'l' },
-    { "strength", required_argument, NULL, 's' },
-    { "node-name", required_argument, NULL, 'N' },
     { "help", no_argument, NULL, 'h' },
     { NULL, 0, NULL, 0 },
   };
-  const char *config = NULL;
-  long domain = -1;
-  double period = 1.0, lease = 1.0;
-  long strength = 0;
-  st.max_age_s = 60.0;
+  st.o = fpn_node_opts_default(NODE);
   st.replan_s = 5.0;
   int c, bad = 0;
-  while ((c = getopt_long(argc, argv, "c:d:a:r:p:l:s:N:h", opts, NULL)) != -1) {
-    char *end;
+  while ((c = getopt_long(argc, argv, FPN_NODE_SHORTOPTS "r:h", opts, NULL)) != -1) {
+    int r = fpn_node_option(c, optarg, NODE, &st.o);
+    if (r < 0)
+      return 2;
+    if (r > 0)
+      continue;
     switch (c) {
-    case 'c': config = optarg; break;
-    case 'd':
-      domain = strtol(optarg, &end, 10);
-      if (*optarg == '\0' || *end || domain < 0 || domain > 232) {
-        fprintf(stderr, NODE ": --domain %s: expected 0 to 232\n", optarg);
-        return 2;
-      }
-      break;
-    case 'a': st.max_age_s = parse_seconds("--max-age", optarg, &bad); break;
     case 'r': st.replan_s = parse_seconds("--replan-period", optarg, &bad); break;
-    case 'p': period = parse_seconds("--status-period", optarg, &bad); break;
-    case 'l': lease = parse_seconds("--lease", optarg, &bad); break;
-    case 's':
-      strength = strtol(optarg, &end, 10);
-      if (*optarg == '\0' || *end || strength < 0 || strength > 1000000) {
-        fprintf(stderr, NODE ": --strength %s: expected 0 to 1000000\n", optarg);
-        return 2;
-      }
-      break;
-    case 'N':
-      if (!*optarg || strlen(optarg) > 32) {
-        fprintf(stderr, NODE ": --node-name '%s': expected 1 to 32 characters\n", optarg);
-        return 2;
-      }
-      node_name = optarg;
-      break;
     case 'h': printf("%s", usage_text); return 0;
     default: fprintf(stderr, "%s", usage_text); return 2;
     }
@@ -447,21 +379,15 @@ int main(int argc, char **argv)
     return 2;
   }
   fp_error_t err;
-  if ((config ? mission_load_file(config, &st.m, &err) : mission_load_builtin(&st.m, &err)) !=
-      FP_OK) {
+  if ((st.o.config ? mission_load_file(st.o.config, &st.m, &err)
+                   : mission_load_builtin(&st.m, &err)) != FP_OK) {
     fprintf(stderr, NODE ": %s\n", err.msg);
     return 1;
   }
-  static char name_buf[SAFETY_MAX_BODIES][MISSION_NAME_LEN];
-  fpn_strcpy(name_buf[0], MISSION_NAME_LEN, st.m.capsule.name);
-  st.n_bodies = 1;
-  for (int i = 0; i < st.m.n_parts && st.n_bodies < SAFETY_MAX_BODIES; i++)
-    fpn_strcpy(name_buf[st.n_bodies++], MISSION_NAME_LEN, st.m.part[i].name);
-  for (size_t k = 0; k < st.n_bodies; k++)
-    st.names[k] = name_buf[k];
+  sio_store_init(&st.pipes, &st.m);
 
   fpn_install_signals();
-  dds_entity_t pp = fpn_participant((int)domain);
+  dds_entity_t pp = fpn_participant(st.o.domain);
   if (pp < 0) {
     fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
     return 1;
@@ -469,7 +395,7 @@ int main(int argc, char **argv)
   dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
   dds_entity_t rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
   dds_entity_t rd_req = fpn_reader(pp, FPN_T_ROUTE_REQUEST, 0);
-  dds_entity_t wr_route = fpn_writer(pp, FPN_T_ROUTE, lease, (int)strength);
+  dds_entity_t wr_route = fpn_writer(pp, FPN_T_ROUTE, st.o.lease_s, st.o.strength);
   dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
   if (rd_pipe < 0 || rd_heli < 0 || rd_req < 0 || wr_route < 0 || wr_stat < 0) {
     fprintf(stderr, NODE ": creating readers or writers failed\n");
@@ -480,36 +406,22 @@ int main(int argc, char **argv)
   dds_waitset_attach(ws, dds_create_readcondition(rd_pipe, DDS_ANY_STATE), 0);
   dds_waitset_attach(ws, dds_create_readcondition(rd_heli, DDS_ANY_STATE), 1);
   dds_waitset_attach(ws, dds_create_readcondition(rd_req, DDS_ANY_STATE), 2);
-  printf(NODE ": %s, domain %ld, ownership strength %ld, %zu bodies, working altitude %.0f m, "
-         "%.0f km/h, max pipeline age %.0f s\n", node_name, domain, strength, st.n_bodies,
-         st.m.route.working_h_agl_m, st.m.route.speed_kmh, st.max_age_s);
+  printf(NODE ": %s, domain %d, ownership strength %d, %zu bodies, working altitude %.0f m, "
+         "%.0f km/h, max pipeline age %.0f s\n", st.o.node_name, st.o.domain, st.o.strength,
+         st.pipes.n_bodies, st.m.route.working_h_agl_m, st.m.route.speed_kmh, st.o.max_age_s);
   fflush(stdout);
   double next_status = 0.0;
   while (!fpn_stop_requested()) {
     dds_attach_t trig[3];
     dds_waitset_wait(ws, trig, 3, DDS_MSECS(50));
-    pipes_changed = false;
-    drain(rd_pipe, take_pipeline, wr_route);
-    /* as the safety monitor: no live predictor, no route (plan() checks) */
-    dds_liveliness_changed_status_t lc;
-    if (dds_get_liveliness_changed_status(rd_pipe, &lc) == 0) {
-      bool alive = lc.alive_count > 0;
-      if (alive != st.predictor_alive) {
-        pipes_changed = true;
-        fprintf(stderr, alive ? NODE ": a predictor is alive\n"
-                              : NODE ": the predictor's liveliness was lost: no route until "
-                                     "one returns\n");
-      }
-      st.predictor_alive = alive;
-    }
-    if (pipes_changed)
+    if (sio_store_update(&st.pipes, rd_pipe, &st.counters, NODE))
       plan_all(wr_route);
     drain(rd_heli, take_heli, wr_route);
     drain(rd_req, take_request, wr_route);
     double now = fpn_now_utc();
     if (now >= next_status) {
       publish_status(wr_stat);
-      next_status = now + period;
+      next_status = now + st.o.status_period_s;
     }
   }
   printf(NODE ": stopping\n");

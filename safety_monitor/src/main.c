@@ -6,6 +6,7 @@
  * safety_check() (Zou 2024 Fig. 3).  Inputs are validated; rejects are
  * counted by reason on NodeStatus.
  *   safety_monitor [--config FILE] [--domain N] [--max-age S] [--status-period S]
+ *                  [--lease S] [--strength N] [--node-name NAME]
  */
 #define _POSIX_C_SOURCE 200809L
 #include <getopt.h>
@@ -23,16 +24,12 @@
 #define MAX_HELIS 256
 #define MAX_TAKE 64
 
-static const char *node_name = NODE; /* NodeStatus key */
 
 static const char *usage_text =
     "usage: safety_monitor [--config FILE] [--domain N] [--max-age SECONDS]\n"
     "                      [--status-period SECONDS] [--lease SECONDS]\n"
     "                      [--strength N] [--node-name NAME]\n"
-    "  --lease S        liveliness lease of the advisories (default 1 s)\n"
-    "  --strength N     their ownership strength (hot standby: the primary is\n"
-    "                   stronger; default 0)\n"
-    "  --node-name NAME NodeStatus key (default safety_monitor)\n";
+    "  (the output: SafetyAdvisory)\n" FPN_NODE_USAGE;
 
 typedef struct heli {
   char id[33];
@@ -41,40 +38,24 @@ typedef struct heli {
 } heli_t;
 
 typedef struct state {
-  size_t n_bodies;
-  const char *names[SAFETY_MAX_BODIES];
-  char name_buf[SAFETY_MAX_BODIES][MISSION_NAME_LEN];
-  bool have[SAFETY_MAX_BODIES];
-  safety_pipeline_t pipe[SAFETY_MAX_BODIES];
+  sio_store_t pipes;
   size_t n_helis;
   heli_t heli[MAX_HELIS];
-  double max_age_s;
+  fpn_node_opts_t o;
   fpn_counters_t counters;
   uint64_t advisories;
-  bool predictor_alive;
 } state_t;
 
 static state_t st;
-
-static double parse_seconds(const char *opt, const char *arg, int *bad)
-{
-  char *end;
-  double v = strtod(arg, &end);
-  if (*arg == '\0' || *end || !(v >= 0.05 && v <= 86400.0)) {
-    fprintf(stderr, NODE ": %s %s: expected seconds from 0.05 to 86400\n", opt, arg);
-    *bad = 1;
-  }
-  return v;
-}
 
 static void advise(dds_entity_t wr, heli_t *h)
 {
   const safety_pipeline_t *ps[SAFETY_MAX_BODIES];
   /* without a live predictor, the pipelines held count as missing */
-  for (size_t k = 0; k < st.n_bodies; k++)
-    ps[k] = st.have[k] && st.predictor_alive ? &st.pipe[k] : NULL;
+  for (size_t k = 0; k < st.pipes.n_bodies; k++)
+    ps[k] = sio_store_get(&st.pipes, k);
   safety_advisory_t a;
-  safety_check(&h->last, st.names, st.n_bodies, ps, st.max_age_s, &a);
+  safety_check(&h->last, st.pipes.names, st.pipes.n_bodies, ps, st.o.max_age_s, &a);
   fp_SafetyAdvisory msg;
   fp_BodyAdvice buf[8];
   sio_advisory_to_msg(&a, h->id, ++h->seq, h->last.t_utc_s, &msg, buf);
@@ -86,31 +67,6 @@ static void advise_all(dds_entity_t wr)
 {
   for (size_t i = 0; i < st.n_helis; i++)
     advise(wr, &st.heli[i]);
-}
-
-static bool on_pipeline(const fp_FlightPipeline *p)
-{
-  size_t k;
-  for (k = 0; k < st.n_bodies; k++)
-    if (strcmp(st.names[k], p->body) == 0)
-      break;
-  if (k == st.n_bodies) {
-    fpn_reject(&st.counters, NODE, "pipeline_unknown_body",
-               "FlightPipeline body %s is not a body of the mission", p->body);
-    return false;
-  }
-  /* the predictor's periodic republication of what we hold: no change */
-  if (st.have[k] && p->seq == st.pipe[k].seq && p->status == fp_PIPELINE_OK &&
-      st.pipe[k].status == SAFETY_PIPE_OK && p->valid_from_utc_s == st.pipe[k].valid_from_utc_s)
-    return false;
-  fp_error_t err;
-  if (sio_pipeline_from_msg(p, &st.pipe[k], &err) != FP_OK) {
-    fpn_reject(&st.counters, NODE, "pipeline_invalid", "%s", err.msg);
-    return false;
-  }
-  fpn_accept(&st.counters);
-  st.have[k] = true;
-  return true;
 }
 
 static heli_t *on_heli(const fp_HelicopterState *m)
@@ -151,9 +107,10 @@ static void publish_status(dds_entity_t wr)
   static fp_RejectCount buf[FPN_MAX_REASONS];
   char detail[128];
   snprintf(detail, sizeof detail, "%zu helicopters, %llu advisories, predictor %s", st.n_helis,
-           (unsigned long long)st.advisories, st.predictor_alive ? "alive" : "not alive");
+           (unsigned long long)st.advisories, st.pipes.predictor_alive ? "alive" : "not alive");
   fp_NodeStatus msg;
-  fpn_status_fill(&msg, node_name, st.predictor_alive ? "ok" : "degraded", "message times",
+  fpn_status_fill(&msg, st.o.node_name, st.pipes.predictor_alive ? "ok" : "degraded",
+                  "message times",
                   &st.counters, 0.0, detail, buf);
   dds_write(wr, &msg);
 }
@@ -161,51 +118,22 @@ static void publish_status(dds_entity_t wr)
 int main(int argc, char **argv)
 {
   static const struct option opts[] = {
-    { "config", required_argument, NULL, 'c' },  { "domain", required_argument, NULL, 'd' },
-    { "max-age", required_argument, NULL, 'a' }, { "status-period", required_argument, NULL, 'p' },
-    { "lease", required_argument, NULL, 'l' },
-    { "strength", required_argument, NULL, 's' },
-    { "node-name", required_argument, NULL, 'N' },
-    { "help", no_argument, NULL, 'h' },          { NULL, 0, NULL, 0 },
+    FPN_NODE_LONGOPTS, { "help", no_argument, NULL, 'h' }, { NULL, 0, NULL, 0 },
   };
-  const char *config = NULL;
-  long domain = -1;
-  double max_age = 60.0, period = 1.0, lease = 1.0;
-  long strength = 0;
-  int c, bad = 0;
-  while ((c = getopt_long(argc, argv, "c:d:a:p:l:s:N:h", opts, NULL)) != -1) {
-    char *end;
-    switch (c) {
-    case 'c': config = optarg; break;
-    case 'd':
-      domain = strtol(optarg, &end, 10);
-      if (*optarg == '\0' || *end || domain < 0 || domain > 232) {
-        fprintf(stderr, NODE ": --domain %s: expected 0 to 232\n", optarg);
-        return 2;
-      }
-      break;
-    case 'a': max_age = parse_seconds("--max-age", optarg, &bad); break;
-    case 'p': period = parse_seconds("--status-period", optarg, &bad); break;
-    case 'l': lease = parse_seconds("--lease", optarg, &bad); break;
-    case 's':
-      strength = strtol(optarg, &end, 10);
-      if (*optarg == '\0' || *end || strength < 0 || strength > 1000000) {
-        fprintf(stderr, NODE ": --strength %s: expected 0 to 1000000\n", optarg);
-        return 2;
-      }
-      break;
-    case 'N':
-      if (!*optarg || strlen(optarg) > 32) {
-        fprintf(stderr, NODE ": --node-name '%s': expected 1 to 32 characters\n", optarg);
-        return 2;
-      }
-      node_name = optarg;
-      break;
-    case 'h': printf("%s", usage_text); return 0;
-    default: fprintf(stderr, "%s", usage_text); return 2;
-    }
-    if (bad)
+  st.o = fpn_node_opts_default(NODE);
+  int c;
+  while ((c = getopt_long(argc, argv, FPN_NODE_SHORTOPTS "h", opts, NULL)) != -1) {
+    int r = fpn_node_option(c, optarg, NODE, &st.o);
+    if (r < 0)
       return 2;
+    if (r > 0)
+      continue;
+    if (c == 'h') {
+      printf("%s", usage_text);
+      return 0;
+    }
+    fprintf(stderr, "%s", usage_text);
+    return 2;
   }
   if (optind < argc) {
     fprintf(stderr, NODE ": unexpected argument '%s'\n%s", argv[optind], usage_text);
@@ -213,27 +141,22 @@ int main(int argc, char **argv)
   }
   static mission_t m;
   fp_error_t err;
-  if ((config ? mission_load_file(config, &m, &err) : mission_load_builtin(&m, &err)) != FP_OK) {
+  if ((st.o.config ? mission_load_file(st.o.config, &m, &err) : mission_load_builtin(&m, &err)) !=
+      FP_OK) {
     fprintf(stderr, NODE ": %s\n", err.msg);
     return 1;
   }
-  st.max_age_s = max_age;
-  fpn_strcpy(st.name_buf[0], MISSION_NAME_LEN, m.capsule.name);
-  st.n_bodies = 1;
-  for (int i = 0; i < m.n_parts && st.n_bodies < SAFETY_MAX_BODIES; i++)
-    fpn_strcpy(st.name_buf[st.n_bodies++], MISSION_NAME_LEN, m.part[i].name);
-  for (size_t k = 0; k < st.n_bodies; k++)
-    st.names[k] = st.name_buf[k];
+  sio_store_init(&st.pipes, &m);
 
   fpn_install_signals();
-  dds_entity_t pp = fpn_participant((int)domain);
+  dds_entity_t pp = fpn_participant(st.o.domain);
   if (pp < 0) {
     fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
     return 1;
   }
   dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
   dds_entity_t rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
-  dds_entity_t wr_adv = fpn_writer(pp, FPN_T_ADVISORY, lease, (int)strength);
+  dds_entity_t wr_adv = fpn_writer(pp, FPN_T_ADVISORY, st.o.lease_s, st.o.strength);
   dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
   if (rd_pipe < 0 || rd_heli < 0 || wr_adv < 0 || wr_stat < 0) {
     fprintf(stderr, NODE ": creating readers or writers failed\n");
@@ -243,39 +166,19 @@ int main(int argc, char **argv)
   dds_entity_t ws = dds_create_waitset(pp);
   dds_waitset_attach(ws, dds_create_readcondition(rd_pipe, DDS_ANY_STATE), 0);
   dds_waitset_attach(ws, dds_create_readcondition(rd_heli, DDS_ANY_STATE), 1);
-  printf(NODE ": %s, domain %ld, ownership strength %ld, %zu bodies, max pipeline age %.0f s\n",
-         node_name, domain, strength, st.n_bodies, max_age);
+  printf(NODE ": %s, domain %d, ownership strength %d, %zu bodies, max pipeline age %.0f s\n",
+         st.o.node_name, st.o.domain, st.o.strength, st.pipes.n_bodies, st.o.max_age_s);
   fflush(stdout);
   double next_status = 0.0;
   while (!fpn_stop_requested()) {
     dds_attach_t trig[2];
     dds_waitset_wait(ws, trig, 2, DDS_MSECS(50));
+    bool changed = sio_store_update(&st.pipes, rd_pipe, &st.counters, NODE);
+    if (changed)
+      advise_all(wr_adv);
     void *ptrs[MAX_TAKE] = { NULL };
     dds_sample_info_t info[MAX_TAKE];
     int n;
-    bool changed = false;
-    while ((n = dds_take(rd_pipe, ptrs, info, MAX_TAKE, MAX_TAKE)) > 0) {
-      for (int i = 0; i < n; i++)
-        if (info[i].valid_data && on_pipeline(ptrs[i]))
-          changed = true;
-      dds_return_loan(rd_pipe, ptrs, n);
-    }
-    /* Without a live predictor (every one of a hot-standby set gone) the
-     * pipelines held are not trusted; when one is back, they are again
-     * (their age still counts), and it republishes on its next input. */
-    dds_liveliness_changed_status_t lc;
-    if (dds_get_liveliness_changed_status(rd_pipe, &lc) == 0) {
-      bool alive = lc.alive_count > 0;
-      if (alive != st.predictor_alive) {
-        changed = true;
-        fprintf(stderr, alive ? NODE ": a predictor is alive\n"
-                              : NODE ": the predictor's liveliness was lost: no data until "
-                                     "one returns\n");
-      }
-      st.predictor_alive = alive;
-    }
-    if (changed)
-      advise_all(wr_adv);
     while ((n = dds_take(rd_heli, ptrs, info, MAX_TAKE, MAX_TAKE)) > 0) {
       for (int i = 0; i < n; i++) {
         if (!info[i].valid_data)
@@ -289,7 +192,7 @@ int main(int argc, char **argv)
     double now = fpn_now_utc();
     if (now >= next_status) {
       publish_status(wr_stat);
-      next_status = now + period;
+      next_status = now + st.o.status_period_s;
     }
   }
   printf(NODE ": stopping\n");

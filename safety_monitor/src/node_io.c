@@ -143,3 +143,74 @@ void sio_advisory_to_msg(const safety_advisory_t *a, const char *heli_id, uint64
   msg->bodies._length = msg->bodies._maximum = (uint32_t)n;
   msg->bodies._release = false;
 }
+
+void sio_store_init(sio_store_t *s, const mission_t *m)
+{
+  memset(s, 0, sizeof *s);
+  fpn_strcpy(s->name_buf[0], MISSION_NAME_LEN, m->capsule.name);
+  s->n_bodies = 1;
+  for (int i = 0; i < m->n_parts && s->n_bodies < SAFETY_MAX_BODIES; i++)
+    fpn_strcpy(s->name_buf[s->n_bodies++], MISSION_NAME_LEN, m->part[i].name);
+  for (size_t k = 0; k < s->n_bodies; k++)
+    s->names[k] = s->name_buf[k];
+}
+
+static bool store_one(sio_store_t *s, const fp_FlightPipeline *p, fpn_counters_t *c,
+                      const char *node)
+{
+  size_t k;
+  for (k = 0; k < s->n_bodies; k++)
+    if (strcmp(s->names[k], p->body) == 0)
+      break;
+  if (k == s->n_bodies) {
+    fpn_reject(c, node, "pipeline_unknown_body",
+               "FlightPipeline body %s is not a body of the mission", p->body);
+    return false;
+  }
+  /* the predictor's periodic republication of what is held: no change */
+  if (s->have[k] && p->seq == s->pipe[k].seq && p->status == fp_PIPELINE_OK &&
+      s->pipe[k].status == SAFETY_PIPE_OK && p->valid_from_utc_s == s->pipe[k].valid_from_utc_s)
+    return false;
+  fp_error_t err;
+  if (sio_pipeline_from_msg(p, &s->pipe[k], &err) != FP_OK) {
+    fpn_reject(c, node, "pipeline_invalid", "%s", err.msg);
+    return false;
+  }
+  fpn_accept(c);
+  s->have[k] = true;
+  return true;
+}
+
+bool sio_store_update(sio_store_t *s, dds_entity_t rd, fpn_counters_t *c, const char *node)
+{
+  void *ptrs[16] = { NULL };
+  dds_sample_info_t info[16];
+  int n;
+  bool changed = false;
+  while ((n = dds_take(rd, ptrs, info, 16, 16)) > 0) {
+    for (int i = 0; i < n; i++)
+      if (info[i].valid_data && store_one(s, ptrs[i], c, node))
+        changed = true;
+    dds_return_loan(rd, ptrs, n);
+  }
+  /* Without a live predictor (every one of a hot-standby set gone) the
+   * held pipelines are not trusted; when one is back they are again (their
+   * age still counts), and it republishes within its republish period. */
+  dds_liveliness_changed_status_t lc;
+  if (dds_get_liveliness_changed_status(rd, &lc) == 0) {
+    bool alive = lc.alive_count > 0;
+    if (alive != s->predictor_alive) {
+      changed = true;
+      fprintf(stderr, alive ? "%s: a predictor is alive\n"
+                            : "%s: the predictor's liveliness was lost: no data until one "
+                              "returns\n", node);
+    }
+    s->predictor_alive = alive;
+  }
+  return changed;
+}
+
+const safety_pipeline_t *sio_store_get(const sio_store_t *s, size_t k)
+{
+  return k < s->n_bodies && s->have[k] && s->predictor_alive ? &s->pipe[k] : NULL;
+}

@@ -63,6 +63,31 @@ const char *fpn_topic_name(fpn_topic_id_t t);
 dds_entity_t fpn_reader(dds_entity_t pp, fpn_topic_id_t t, int history);
 dds_entity_t fpn_writer(dds_entity_t pp, fpn_topic_id_t t, double lease_s, int strength);
 
+/* The options every monitoring process (safety monitor, route planner)
+ * takes; defaults from fpn_node_opts_default(). */
+typedef struct fpn_node_opts {
+  const char *config;       /* --config FILE; NULL: the embedded mission */
+  int domain;               /* --domain N; -1: Cyclone's default */
+  double max_age_s;         /* --max-age S: pipelines older than this are stale */
+  double status_period_s;   /* --status-period S */
+  double lease_s;           /* --lease S: liveliness lease of the output */
+  int strength;             /* --strength N: ownership strength of the output */
+  const char *node_name;    /* --node-name NAME: the NodeStatus key */
+} fpn_node_opts_t;
+
+fpn_node_opts_t fpn_node_opts_default(const char *node);
+
+/* getopt_long entries for those options ('c', 'd', 'a', 'p', 'l', 's', 'N'),
+ * to copy at the start of a process's table. */
+#define FPN_NODE_LONGOPTS                                                     { "config", required_argument, NULL, 'c' },                                 { "domain", required_argument, NULL, 'd' },                                 { "max-age", required_argument, NULL, 'a' },                                { "status-period", required_argument, NULL, 'p' },                          { "lease", required_argument, NULL, 'l' },                                  { "strength", required_argument, NULL, 's' },                               { "node-name", required_argument, NULL, 'N' }
+#define FPN_NODE_SHORTOPTS "c:d:a:p:l:s:N:"
+#define FPN_NODE_USAGE                                                          "  --config FILE    mission file (default: the embedded default mission)\n"   "  --domain N       DDS domain (default: Cyclone's, or CYCLONEDDS_URI's)\n"    "  --max-age S      a pipeline whose newest input is older is stale (60)\n"    "  --status-period S  NodeStatus period (1)\n"                                "  --lease S        liveliness lease of the output (1)\n"                      "  --strength N     ownership strength of the output (hot standby: the\n"      "                   primary is stronger; 0)\n"                                 "  --node-name NAME NodeStatus key (default: the process's name)\n"
+
+/* Handle getopt_long's c and optarg if c is one of those options: 1 when
+ * handled, 0 when not one of them, -1 when the value is bad (the message,
+ * naming node, option and allowed range, is printed). */
+int fpn_node_option(int c, const char *arg, const char *node, fpn_node_opts_t *o);
+
 /* Domain id from --domain (negative: Cyclone's default, or CYCLONEDDS_URI). */
 dds_entity_t fpn_participant(int domain);
 

@@ -8,7 +8,7 @@ add_dependencies(test_predictor_cli predictor telemetry_sim fp_monitor)
 
 # Integration: the real predictor process on a private DDS domain (loopback).
 fp_add_unit_test(test_predictor_dds SOURCES integration/test_predictor_dds.c
-  LIBS fp_node TIMEOUT 120)
+  integration/itest.c LIBS fp_node TIMEOUT 120)
 target_compile_definitions(test_predictor_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
   SIM_EXE="$<TARGET_FILE:telemetry_sim>")
 add_dependencies(test_predictor_dds predictor telemetry_sim)

@@ -21,28 +21,19 @@
 #include "flight_pipeline.h"
 #include "fp/geodesy.h"
 #include "fp/node.h"
+#include "itest.h"
 
 extern char **environ;
 
 static pid_t child = -1;
 static dds_entity_t pp, rd_pipe, rd_stat, wr_wind, wr_dep, wr_track;
 
-/* Loopback only, and a domain of our own per test case. */
-static void use_loopback(void)
-{
-  setenv("CYCLONEDDS_URI",
-         "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface "
-         "name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General>"
-         "<Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer "
-         "address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>",
-         1);
-}
 
 static const char *start_config; /* NULL: the embedded mission */
 
 static void start(int domain)
 {
-  use_loopback();
+  itest_loopback(); /* loopback only; a domain of our own per case */
   char dom[16];
   snprintf(dom, sizeof dom, "%d", domain);
   /* 200 samples: the sanitizer build computes several times slower */

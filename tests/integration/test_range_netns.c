@@ -208,16 +208,57 @@ static pid_t start_monitor(range_t *r, int host, const char *strength, const cha
                      NULL);
 }
 
+static pid_t start_route_as(range_t *r, int host, const char *replan, const char *strength,
+                            const char *name)
+{
+  return range_spawn(r, host, "route_planner",
+                     ARGV(mkarg(ROUTE_EXE), mkarg("--domain"), mkarg(DOMAIN_S),
+                          mkarg("--max-age"), mkarg("3600"), mkarg("--replan-period"),
+                          mkarg(replan), mkarg("--lease"), mkarg("1"), mkarg("--strength"),
+                          mkarg(strength), mkarg("--node-name"), mkarg(name)),
+                     NULL);
+}
+
+static pid_t start_route(range_t *r, int host, const char *replan)
+{
+  return start_route_as(r, host, replan, "0", "route_planner");
+}
+
+/* Routes for "far" received since the last call: receipt times and writers. */
+typedef struct route_log {
+  int n;
+  double t[4096];
+  dds_instance_handle_t writer[4096];
+  int no_data;
+} route_log_t;
+
+static void take_routes(route_log_t *log)
+{
+  void *ptrs[32] = { NULL };
+  dds_sample_info_t info[32];
+  int n;
+  while ((n = dds_take(rd_route, ptrs, info, 32, 32)) > 0) {
+    double now = fpn_mono_s();
+    for (int i = 0; i < n; i++) {
+      const fp_SearchRoute *q = ptrs[i];
+      if (!info[i].valid_data || strcmp(q->helicopter_id, "far") != 0 || log->n >= 4096)
+        continue;
+      log->t[log->n] = now;
+      log->writer[log->n] = info[i].publication_handle;
+      log->no_data += q->status == fp_ROUTE_NO_DATA;
+      log->n++;
+    }
+    dds_return_loan(rd_route, ptrs, n);
+  }
+}
+
 TEST_CASE(separate_hosts_unicast_end_to_end)
 {
   range_t r;
   range_up(&r, "fpa", 1, 5, false);
   start_predictor(&r, 1, "0", "predictor");
   start_monitor(&r, 2, "0", "safety_monitor");
-  range_spawn(&r, 3, "route_planner",
-              ARGV(mkarg(ROUTE_EXE), mkarg("--domain"), mkarg(DOMAIN_S), mkarg("--replan-period"),
-                   mkarg("1")),
-              NULL);
+  start_route(&r, 3, "1");
   range_enter(&r, 5, "monitor");
   observer(false);
   CHECK(wait_pipelines(0, 20.0)); /* the plan, across the bridge */
@@ -273,10 +314,7 @@ static void cut_and_restore(const char *prefix, int subnet, double cut_s, const 
   range_up(&r, prefix, subnet, 4, false);
   start_predictor(&r, 1, "0", "predictor");
   start_monitor(&r, 2, "0", "safety_monitor");
-  range_spawn(&r, 3, "route_planner",
-              ARGV(mkarg(ROUTE_EXE), mkarg("--domain"), mkarg(DOMAIN_S), mkarg("--max-age"),
-                   mkarg("3600"), mkarg("--replan-period"), mkarg("0.2")),
-              NULL);
+  start_route(&r, 3, "0.2");
   range_enter(&r, 4, NULL);
   observer(true);
   dds_sleepfor(DDS_MSECS(1000));
@@ -384,12 +422,14 @@ static void track_once(void)
 TEST_CASE(killed_primaries_fail_over_within_the_lease)
 {
   range_t r;
-  range_up(&r, "fpc", 3, 5, false);
+  range_up(&r, "fpc", 3, 7, false);
   pid_t pred_a = start_predictor(&r, 1, "20", "predictor-a");
   start_predictor(&r, 2, "10", "predictor-b");
   pid_t mon_a = start_monitor(&r, 3, "20", "safety_monitor-a");
   start_monitor(&r, 4, "10", "safety_monitor-b");
-  range_enter(&r, 5, NULL);
+  pid_t route_a = start_route_as(&r, 5, "0.2", "20", "route_planner-a");
+  start_route_as(&r, 6, "0.2", "10", "route_planner-b");
+  range_enter(&r, 7, NULL);
   observer(true);
   dds_sleepfor(DDS_MSECS(1500));
   deploy();
@@ -451,6 +491,33 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   printf("FIGURE monitor_failover_s %.3f\n", first_b - t_kill2);
   CHECK(!isnan(first_b) && first_b - t_kill2 < LEASE + 0.5);
   CHECK(gap < LEASE + 0.5 && nodata == 0);
+  /* and the primary route planner */
+  static route_log_t routes;
+  take_routes(&routes); /* everything since the start (plans: "no data") */
+  memset(&routes, 0, sizeof routes);
+  for (int i = 0; i < 10; i++) {
+    fly(0.1, &log);
+    take_routes(&routes);
+  }
+  CHECK(routes.n >= 3 && routes.no_data == 0);
+  dds_instance_handle_t route_primary = routes.writer[routes.n - 1];
+  int rbefore = routes.n;
+  double t_kill3 = fpn_mono_s();
+  itest_stop(route_a, SIGKILL);
+  double t_end = fpn_mono_s();
+  while (fpn_mono_s() - t_end < 3.0) {
+    fly(0.1, &log);
+    take_routes(&routes);
+  }
+  double first_rb = NAN;
+  for (int i = rbefore; i < routes.n && isnan(first_rb); i++)
+    if (routes.writer[i] != route_primary)
+      first_rb = routes.t[i];
+  printf("route planner failover: the standby's routes arrive %.2f s after SIGKILL; %d routes, "
+         "\"no data\" %d\n", first_rb - t_kill3, routes.n - rbefore, routes.no_data);
+  printf("FIGURE route_failover_s %.3f\n", first_rb - t_kill3);
+  CHECK(!isnan(first_rb) && first_rb - t_kill3 < LEASE + 0.5);
+  CHECK(routes.no_data == 0);
   dds_delete(pp);
   range_down(&r);
 }
@@ -517,10 +584,7 @@ TEST_CASE(security_keeps_out_the_unauthorised)
   range_up(&r, "fpe", 5, 5, true);
   start_predictor(&r, 1, "0", "predictor");
   start_monitor(&r, 2, "0", "safety_monitor");
-  range_spawn(&r, 2, "route_planner",
-              ARGV(mkarg(ROUTE_EXE), mkarg("--domain"), mkarg(DOMAIN_S), mkarg("--replan-period"),
-                   mkarg("1")),
-              NULL);
+  start_route(&r, 2, "1");
   range_enter(&r, 5, "monitor");
   observer(false);
   CHECK(wait_pipelines(0, 20.0));

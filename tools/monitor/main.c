@@ -196,14 +196,20 @@ static void print_sample(const char *topic, const void *d)
       if (r->from_helicopter)
         printf(" | leave at %.0f s for the start, %.1f km", r->transit_depart_time_s,
                r->transit_distance_m / 1e3);
-      printf(" | start %.1f deg from the landing point (%.5f, %.5f), %.2f km; at %.0f s fly "
-             "%.1f deg for %.0f s, arrive %.0f s (%.0f s %s the expected landing); risk eq.17 "
-             "%.3g m^2, samples %.4f | due east: %.2f km, arrive %.0f s", g->bearing_deg,
-             g->start_latitude_deg, g->start_longitude_deg, g->distance_m / 1e3,
-             g->depart_time_s, g->heading_deg, g->flight_time_s, g->arrive_time_s,
-             fabs(r->margin_expected_s), r->margin_expected_s >= 0 ? "before" : "after",
-             g->risk_printed_m2, g->risk_samples, r->due_east.distance_m / 1e3,
-             r->due_east.arrive_time_s);
+      if (g->distance_m < 1.0)
+        printf(" | no pipeline around the landing point (%.5f, %.5f) at the working altitude "
+               "any more: fly straight to it, arrive %.0f s (%.0f s %s the expected landing)",
+               r->landing_latitude_deg, r->landing_longitude_deg, g->arrive_time_s,
+               fabs(r->margin_expected_s), r->margin_expected_s >= 0 ? "before" : "after");
+      else
+        printf(" | start %.1f deg from the landing point (%.5f, %.5f), %.2f km; at %.0f s fly "
+               "%.1f deg for %.0f s, arrive %.0f s (%.0f s %s the expected landing); risk "
+               "eq.17 %.3g m^2, samples %.4f | due east: %.2f km, arrive %.0f s",
+               g->bearing_deg, g->start_latitude_deg, g->start_longitude_deg,
+               g->distance_m / 1e3, g->depart_time_s, g->heading_deg, g->flight_time_s,
+               g->arrive_time_s, fabs(r->margin_expected_s),
+               r->margin_expected_s >= 0 ? "before" : "after", g->risk_printed_m2,
+               g->risk_samples, r->due_east.distance_m / 1e3, r->due_east.arrive_time_s);
     } else {
       printf(" | %s", r->status_text);
     }

@@ -20,8 +20,9 @@ add_dependencies(test_safety_dds predictor safety_monitor)
 fp_add_unit_test(test_route_dds SOURCES integration/test_route_dds.c integration/itest.c
   LIBS fp_node TIMEOUT 120)
 target_compile_definitions(test_route_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
-  ROUTE_EXE="$<TARGET_FILE:route_planner>" SIM_EXE="$<TARGET_FILE:telemetry_sim>")
-add_dependencies(test_route_dds predictor route_planner telemetry_sim)
+  ROUTE_EXE="$<TARGET_FILE:route_planner>" SIM_EXE="$<TARGET_FILE:telemetry_sim>"
+  SAFETY_EXE="$<TARGET_FILE:safety_monitor>")
+add_dependencies(test_route_dds predictor route_planner telemetry_sim safety_monitor)
 
 # Fault and security tests on a simulated range in network namespaces (root).
 add_executable(fp_forge integration/fp_forge.c)

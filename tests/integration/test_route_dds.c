@@ -6,7 +6,10 @@
  * flight: it starts on the outer boundary of the union at the working
  * altitude, ends at the capsule's expected landing point, leaves no earlier
  * than the capsule's safe time and is never inside a body's pipeline before
- * that body's safe time (transit included).  A request without a helicopter
+ * that body's safe time (transit included).  The safety monitor on the same
+ * pipelines: a helicopter flown into the capsule's pipeline before its safe
+ * time is at risk with an escape heading away from it, after the safe time
+ * safe by time.  A request without a helicopter
  * state is answered; a bad request is rejected and counted; when the
  * predictor dies, the answer is "no data", never a route.
  */
@@ -32,7 +35,35 @@ typedef struct circle {
   double e, n, r, safe;
 } circle_t;
 
-static dds_entity_t pp, rd_pipe, rd_route, rd_stat, wr_heli, wr_req;
+static dds_entity_t pp, rd_pipe, rd_route, rd_stat, rd_adv, wr_heli, wr_req;
+
+/* The newest advisory for helicopter id with seq >= min_seq. */
+static bool advisory_for(const char *id, uint32_t min_seq, fp_SafetyAdvisory *out,
+                         fp_BodyAdvice *bodies, double timeout)
+{
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < timeout) {
+    void *ptrs[16] = { NULL };
+    dds_sample_info_t info[16];
+    int n = dds_take(rd_adv, ptrs, info, 16, 16);
+    bool hit = false;
+    for (int i = 0; i < n; i++) {
+      const fp_SafetyAdvisory *a = ptrs[i];
+      if (info[i].valid_data && strcmp(a->helicopter_id, id) == 0 && a->seq >= min_seq) {
+        *out = *a;
+        memcpy(bodies, a->bodies._buffer, a->bodies._length * sizeof *bodies);
+        out->bodies._buffer = bodies;
+        hit = true;
+      }
+    }
+    if (n > 0)
+      dds_return_loan(rd_adv, ptrs, n);
+    if (hit)
+      return true;
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  return false;
+}
 
 /* The newest pipeline per body; true once all have one from a deployment. */
 static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512], uint64_t *n_new)
@@ -137,11 +168,16 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   static char s0[] = SIM_EXE, s1[] = "--domain", s2[] = DOMAIN, s3[] = "--time-scale",
               s4[] = "20", s5[] = "--duration", s6[] = "4", s7[] = "--quiet";
   char *sargv[] = { s0, s1, s2, s3, s4, s5, s6, s7, NULL };
+  static char m0[] = SAFETY_EXE, m1[] = "--domain", m2[] = DOMAIN, m3[] = "--max-age",
+              m4[] = "3600";
+  char *margv[] = { m0, m1, m2, m3, m4, NULL };
   pid_t pred = itest_spawn(pargv, NULL), route = itest_spawn(rargv, NULL);
+  pid_t safe = itest_spawn(margv, NULL);
   pp = dds_create_participant(77, NULL, NULL);
   rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
   rd_route = fpn_reader(pp, FPN_T_ROUTE, 0);
   rd_stat = fpn_reader(pp, FPN_T_STATUS, 0);
+  rd_adv = fpn_reader(pp, FPN_T_ADVISORY, 0);
   wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
   wr_req = fpn_writer(pp, FPN_T_ROUTE_REQUEST, 0, 0);
   CHECK(rd_pipe > 0 && rd_route > 0 && rd_stat > 0 && wr_heli > 0 && wr_req > 0);
@@ -229,6 +265,34 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
            r.route.depart_time_s, r.route.arrive_time_s, r.transit_distance_m,
            r.transit_depart_time_s, r.due_east.arrive_time_s);
   }
+  /* The safety monitor on the simulated recovery's pipelines: a helicopter
+   * flown into the capsule's pipeline at 2 km before its safe time there is
+   * at risk and told to fly away (east of the capsule: heading east); after
+   * the safe time the capsule is safe by time for it. */
+  fp_HelicopterState in = { "into-capsule", 1, origin + 100.0, 0, 0, 0, 0, 0, 0 };
+  itest_point(cap->origin_latitude_deg, cap->origin_longitude_deg, cap->origin_altitude_m,
+              c[0].e + 0.3 * c[0].r, c[0].n, 2000.0, &in.latitude_deg, &in.longitude_deg,
+              &in.altitude_m);
+  CHECK(dds_write(wr_heli, &in) == 0);
+  fp_SafetyAdvisory adv;
+  fp_BodyAdvice advb[8];
+  CHECK(advisory_for("into-capsule", 1, &adv, advb, 10.0));
+  const fp_BodyAdvice *ca = adv.bodies._length ? &adv.bodies._buffer[0] : NULL;
+  CHECK(ca && strcmp(ca->body, "capsule") == 0);
+  if (ca) {
+    printf("into-capsule at 100 s: %s, escape %.1f deg (%s)\n",
+           ca->verdict == fp_AT_RISK ? "at risk" : "NOT at risk", ca->escape_heading_deg,
+           ca->reason);
+    CHECK(adv.overall == fp_AT_RISK && ca->verdict == fp_AT_RISK);
+    CHECK_NEAR(ca->escape_heading_deg, 90.0, 3.0, "away from the capsule, which is west");
+  }
+  in.seq = 2;
+  in.t_utc_s = origin + c[0].safe + 5.0;
+  CHECK(dds_write(wr_heli, &in) == 0);
+  CHECK(advisory_for("into-capsule", 2, &adv, advb, 10.0));
+  ca = adv.bodies._length ? &adv.bodies._buffer[0] : NULL;
+  CHECK(ca && ca->verdict == fp_SAFE_BY_TIME);
+
   /* A request from a helicopter that has sent no state: the route alone. */
   fp_RouteRequest q = { "asker", 1, now + 1.0 };
   CHECK(dds_write(wr_req, &q) == 0);
@@ -255,6 +319,8 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   CHECK(nodata && !r.route.valid);
   printf("after the predictor's death: %s\n", r.status_text);
   status = itest_stop(route, SIGTERM);
+  CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  status = itest_stop(safe, SIGTERM);
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   dds_delete(pp);
 }

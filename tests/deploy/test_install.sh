@@ -19,6 +19,11 @@ for b in predictor safety_monitor route_planner telemetry_sim fp_monitor fp_rout
   [ -x "$root/usr/local/bin/$b" ] || fail "$b not installed"
 done
 grep -qx "FP_DOMAIN=12" "$etc/flight-pipeline.env" || fail "domain not in the environment file"
+# the environment files read the same in a shell as in systemd (quoted values)
+for r in predictor safety_monitor route_planner; do
+  args=$(set -e; . "$etc/$r.env" 2>&1 && echo "$FP_ARGS") || fail "$r.env is not shell-safe"
+  [ "$args" = "--strength 0 --node-name $r" ] || fail "$r.env gives FP_ARGS '$args'"
+done
 # the units, with their paths moved into the staging tree
 mkdir "$root/units"
 for u in fp-predictor fp-safety-monitor fp-route-planner; do
@@ -39,7 +44,7 @@ fi
 grep -q "publishing the plan" "$root/run.log" || fail "installed predictor did not start: $(cat "$root/run.log")"
 grep -q "predictor: stopping" "$root/run.log" || fail "installed predictor did not stop cleanly"
 # a site's edit survives a second install; --force replaces it
-echo "FP_ARGS=--strength 20 --node-name predictor-a" >"$etc/predictor.env"
+echo "FP_ARGS=\"--strength 20 --node-name predictor-a\"" >"$etc/predictor.env"
 "$src/tools/install" --role predictor --root "$root" --build-dir "$build" >/dev/null
 grep -q "strength 20" "$etc/predictor.env" || fail "the site's predictor.env was overwritten"
 "$src/tools/install" --role predictor --root "$root" --build-dir "$build" --force >/dev/null

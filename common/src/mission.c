@@ -355,6 +355,11 @@ fp_status_t mission_load_builtin(mission_t *m, fp_error_t *err)
   return mission_load_text(text, MISSION_BUILTIN_NAME, "builtin:", m, err);
 }
 
+fp_status_t mission_load(const char *path, mission_t *m, fp_error_t *err)
+{
+  return path ? mission_load_file(path, m, err) : mission_load_builtin(m, err);
+}
+
 /* Checks that involve several fields of the file (before the wind is read). */
 static fp_status_t mission_validate_fields(const mission_t *m, fp_error_t *err)
 {

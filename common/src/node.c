@@ -91,7 +91,7 @@ fpn_node_opts_t fpn_node_opts_default(const char *node)
   return o;
 }
 
-static int seconds(const char *node, const char *opt, const char *arg, double *out)
+int fpn_parse_seconds(const char *node, const char *opt, const char *arg, double *out)
 {
   char *end;
   double v = strtod(arg, &end);
@@ -121,9 +121,9 @@ int fpn_node_option(int c, const char *arg, const char *node, fpn_node_opts_t *o
   switch (c) {
   case 'c': o->config = arg; return 1;
   case 'd': return integer(node, "--domain", arg, 0, 232, &o->domain);
-  case 'a': return seconds(node, "--max-age", arg, &o->max_age_s);
-  case 'p': return seconds(node, "--status-period", arg, &o->status_period_s);
-  case 'l': return seconds(node, "--lease", arg, &o->lease_s);
+  case 'a': return fpn_parse_seconds(node, "--max-age", arg, &o->max_age_s);
+  case 'p': return fpn_parse_seconds(node, "--status-period", arg, &o->status_period_s);
+  case 'l': return fpn_parse_seconds(node, "--lease", arg, &o->lease_s);
   case 's': return integer(node, "--strength", arg, 0, 1000000, &o->strength);
   case 'N':
     if (!*arg || strlen(arg) > 32) {
@@ -134,6 +134,21 @@ int fpn_node_option(int c, const char *arg, const char *node, fpn_node_opts_t *o
     return 1;
   default: return 0;
   }
+}
+
+bool fpn_take_each(dds_entity_t rd, bool (*fn)(void *ctx, const void *sample), void *ctx)
+{
+  void *ptrs[32] = { NULL };
+  dds_sample_info_t info[32];
+  bool changed = false;
+  int n;
+  while ((n = dds_take(rd, ptrs, info, 32, 32)) > 0) {
+    for (int i = 0; i < n; i++)
+      if (info[i].valid_data && fn(ctx, ptrs[i]))
+        changed = true;
+    dds_return_loan(rd, ptrs, n);
+  }
+  return changed;
 }
 
 dds_entity_t fpn_participant(int domain)
@@ -222,14 +237,6 @@ void fpn_reject(fpn_counters_t *c, const char *node, const char *reason, const c
     fprintf(stderr, "%s: rejected (%s): %s\n", node, reason, msg);
   c->r[k].suppressed = 0;
   c->r[k].last_log_s = now;
-}
-
-uint64_t fpn_rejected(const fpn_counters_t *c, const char *reason)
-{
-  for (int k = 0; k < c->n_reasons; k++)
-    if (strcmp(c->r[k].reason, reason) == 0)
-      return c->r[k].count;
-  return 0;
 }
 
 void fpn_status_fill(fp_NodeStatus *st, const char *node, const char *health,

@@ -39,7 +39,7 @@ static void usage(FILE *f)
 int cli_load(const char *config, mission_t *m, traj_scenario_t *s)
 {
   fp_error_t err;
-  fp_status_t rc = config ? mission_load_file(config, m, &err) : mission_load_builtin(m, &err);
+  fp_status_t rc = mission_load(config, m, &err);
   if (rc != FP_OK) {
     fprintf(stderr, "predictor: %s\n", err.msg);
     return 1;

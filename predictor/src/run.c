@@ -22,7 +22,6 @@
 #include "traj/pipeline.h"
 
 #define NODE "predictor"
-#define MAX_TAKE 32
 
 static const char *node_name = NODE; /* NodeStatus key */
 
@@ -38,6 +37,7 @@ typedef struct run_state {
   fp_Crossing good_cross[TRAJ_MAX_BODIES][fp_MAX_CROSSINGS];
   pio_meta_t meta;
   uint64_t seq;
+  double last_write_mono;      /* when the pipelines were last written */
   fpn_counters_t counters;
   double last_compute_ms;
   char detail[1200];
@@ -72,11 +72,9 @@ static int build(run_state_t *st, fp_error_t *err)
   return st->p ? 0 : 1;
 }
 
-static double last_write_mono; /* when the pipelines were last written */
-
 static void write_pipelines(run_state_t *st, dds_entity_t wr_pipe)
 {
-  last_write_mono = fpn_mono_s();
+  st->last_write_mono = fpn_mono_s();
   for (int b = 0; b < st->n_good; b++) {
     dds_return_t rc = dds_write(wr_pipe, &st->good[b]);
     if (rc < 0)
@@ -204,28 +202,10 @@ static void compute_and_publish(run_state_t *st, dds_entity_t wr_pipe, bool mode
   write_pipelines(st, wr_pipe);
 }
 
-/* Take every sample of a reader, handing each valid one to `fn`; true when
- * any of them changed the inputs. */
-typedef bool (*sample_fn_t)(run_state_t *st, const void *sample);
-
-static bool drain(run_state_t *st, dds_entity_t rd, sample_fn_t fn)
-{
-  void *ptrs[MAX_TAKE] = { NULL };
-  dds_sample_info_t info[MAX_TAKE];
-  bool changed = false;
-  int n;
-  while ((n = dds_take(rd, ptrs, info, MAX_TAKE, MAX_TAKE)) > 0) {
-    for (int i = 0; i < n; i++)
-      if (info[i].valid_data && fn(st, ptrs[i]))
-        changed = true;
-    dds_return_loan(rd, ptrs, n);
-  }
-  return changed;
-}
-
 /* A BodyTrack: validated, newer than the body's last, kept for its body. */
-static bool on_track(run_state_t *st, const void *sample)
+static bool on_track(void *ctx, const void *sample)
 {
+  run_state_t *st = ctx;
   const fp_BodyTrack *tr = sample;
   fp_error_t err;
   const char *reason = "track_invalid";
@@ -248,8 +228,9 @@ static bool on_track(run_state_t *st, const void *sample)
 }
 
 /* While the model cannot be built, tracks cannot be placed: count them. */
-static bool on_track_unplaceable(run_state_t *st, const void *sample)
+static bool on_track_unplaceable(void *ctx, const void *sample)
 {
+  run_state_t *st = ctx;
   const fp_BodyTrack *tr = sample;
   fpn_reject(&st->counters, NODE, "track_model_unavailable",
              "BodyTrack body %s seq %u: the model could not be rebuilt (%s)", tr->body, tr->seq,
@@ -258,8 +239,9 @@ static bool on_track_unplaceable(run_state_t *st, const void *sample)
 }
 
 /* A DeploymentEvent: validated, newer than the last; starts a new timeline. */
-static bool on_deployment(run_state_t *st, const void *sample)
+static bool on_deployment(void *ctx, const void *sample)
 {
+  run_state_t *st = ctx;
   const fp_DeploymentEvent *e = sample;
   fp_error_t err;
   if (st->dep_seq_seen && e->t_utc_s <= st->dep_t) {
@@ -292,8 +274,9 @@ static bool on_deployment(run_state_t *st, const void *sample)
 }
 
 /* A WindSounding: validated, newer than the last; replaces the profile. */
-static bool on_wind(run_state_t *st, const void *sample)
+static bool on_wind(void *ctx, const void *sample)
 {
+  run_state_t *st = ctx;
   const fp_WindSounding *w = sample;
   fp_error_t err;
   if (st->wind_seq_seen && w->t_utc_s <= st->wind_t) {
@@ -387,7 +370,7 @@ int cmd_run(int argc, char **argv)
   st.meta.track_t_utc_s = NAN;
   fpn_strcpy(st.meta.wind_station, sizeof st.meta.wind_station, "mission file");
   fp_error_t err;
-  fp_status_t lrc = config ? mission_load_file(config, &st.m, &err) : mission_load_builtin(&st.m, &err);
+  fp_status_t lrc = mission_load(config, &st.m, &err);
   if (lrc != FP_OK) {
     fprintf(stderr, "predictor: %s\n", err.msg);
     return 1;
@@ -437,8 +420,8 @@ int cmd_run(int argc, char **argv)
   while (!fpn_stop_requested()) {
     dds_attach_t trig[3];
     dds_waitset_wait(ws, trig, 3, DDS_MSECS(100));
-    bool dep = drain(&st, rd_dep, on_deployment);
-    bool wind = drain(&st, rd_wind, on_wind);
+    bool dep = fpn_take_each(rd_dep, on_deployment, &st);
+    bool wind = fpn_take_each(rd_wind, on_wind, &st);
     if (dep || wind) {
       st.model_ok = build(&st, &err) == 0;
       if (!st.model_ok)
@@ -447,7 +430,7 @@ int cmd_run(int argc, char **argv)
     bool model_ok = st.model_ok;
     /* tracks after the rebuild: they are placed in the new frame and time
      * (and drained even when it failed, so the loop never spins on them) */
-    bool track = drain(&st, rd_track, model_ok ? on_track : on_track_unplaceable);
+    bool track = fpn_take_each(rd_track, model_ok ? on_track : on_track_unplaceable, &st);
     if (model_ok && (dep || wind || track))
       compute_and_publish(&st, wr_pipe, dep || wind);
     if (dep || wind || track)
@@ -461,7 +444,7 @@ int cmd_run(int argc, char **argv)
      * reader that lost the predictor's liveliness while still matched (a
      * link cut shorter than the participant lease) regains it only from
      * the writer's own traffic, and a standby's readers get its samples. */
-    if (republish > 0.0 && st.n_good > 0 && fpn_mono_s() - last_write_mono >= republish)
+    if (republish > 0.0 && st.n_good > 0 && fpn_mono_s() - st.last_write_mono >= republish)
       write_pipelines(&st, wr_pipe);
   }
   printf(NODE ": stopping\n");

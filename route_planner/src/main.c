@@ -29,7 +29,6 @@
 
 #define NODE "route_planner"
 #define MAX_HELIS 256
-#define MAX_TAKE 64
 
 
 static const char *usage_text =
@@ -62,17 +61,6 @@ typedef struct state {
 
 static state_t st;
 
-static double parse_seconds(const char *opt, const char *arg, int *bad)
-{
-  char *end;
-  double v = strtod(arg, &end);
-  if (*arg == '\0' || *end || !(v >= 0.05 && v <= 86400.0)) {
-    fprintf(stderr, NODE ": %s %s: expected seconds from 0.05 to 86400\n", opt, arg);
-    *bad = 1;
-  }
-  return v;
-}
-
 static void leg_to_msg(const route_candidate_t *c, const geo_frame_t *f, double h_agl,
                        fp_RouteLeg *o)
 {
@@ -94,6 +82,85 @@ static void leg_to_msg(const route_candidate_t *c, const geo_frame_t *f, double 
   o->arrive_time_s = c->arrive_s;
   o->risk_printed_m2 = c->risk_printed;
   o->risk_samples = c->risk_samples;
+}
+
+/* A leg that says nothing: not valid, every figure NaN. */
+static void empty_leg(fp_RouteLeg *o)
+{
+  memset(o, 0, sizeof *o);
+  double *f[] = { &o->bearing_deg, &o->heading_deg, &o->start_latitude_deg,
+                  &o->start_longitude_deg, &o->start_east_m, &o->start_north_m,
+                  &o->distance_m, &o->flight_time_s, &o->depart_time_s, &o->arrive_time_s,
+                  &o->risk_printed_m2, &o->risk_samples };
+  for (size_t i = 0; i < sizeof f / sizeof f[0]; i++)
+    *f[i] = NAN;
+}
+
+/* The pipelines at the working altitude as route_plan() takes them, built
+ * once per change of the store (not per helicopter); the per-helicopter
+ * fields are filled in by plan(). */
+static struct {
+  bool dirty;
+  const char *why;          /* the pipelines cannot be combined, or NULL */
+  size_t bad;               /* the body that says why */
+  route_input_t in;
+  geo_frame_t f;
+  double land_lat_deg, land_lon_deg;
+} geo = { .dirty = true };
+
+static void build_geometry(void)
+{
+  const sio_store_t *ps = &st.pipes;
+  const safety_pipeline_t *cap = &ps->pipe[0];
+  geo.dirty = false;
+  geo.why = NULL;
+  for (size_t k = 1; k < ps->n_bodies; k++)
+    if (ps->pipe[k].origin_lat_deg != cap->origin_lat_deg ||
+        ps->pipe[k].origin_lon_deg != cap->origin_lon_deg ||
+        ps->pipe[k].t_origin_utc_s != cap->t_origin_utc_s) {
+      geo.why = "the pipelines have different frames or time origins";
+      geo.bad = k;
+      return;
+    }
+  double hw = st.m.route.working_h_agl_m;
+  route_input_t *in = &geo.in;
+  memset(in, 0, sizeof *in);
+  in->n = ps->n_bodies;
+  memcpy(in->name, ps->names, sizeof in->name);
+  for (size_t k = 0; k < ps->n_bodies; k++) {
+    const safety_pipeline_t *pk = &ps->pipe[k];
+    if (pk->n == 0)
+      continue; /* not received: plan() says no data before using it */
+    safety_level_t lv;
+    safety_at_height(pk, hw, &lv);
+    /* no trajectory at this height: the body is past it */
+    bool past = isnan(lv.radius_m);
+    in->c[k] = (route_circle_t){ lv.east_m, lv.north_m, past ? 0.0 : lv.radius_m,
+                                 past ? -(double)INFINITY : lv.safe_time_s };
+    if (k > 0 && fabs(pk->crossing_h_agl_m - hw) < 1e-6) {
+      for (size_t j = 0; j < pk->n_cross; j++) {
+        const safety_crossing_t *x = &pk->cross[j];
+        st.cross[k][j] = (route_crossing_t){ x->t_in_s, x->t_out_s, x->east_m, x->north_m,
+                                             x->weight };
+      }
+      in->cross[k] = st.cross[k];
+      in->n_cross[k] = pk->n_cross;
+    }
+  }
+  in->land_east_m = cap->exp_land_east_m;
+  in->land_north_m = cap->exp_land_north_m;
+  in->expected_landing_s = cap->exp_land_time_s;
+  in->latest_landing_s = cap->latest_land_time_s;
+  in->speed_mps = st.m.route.speed_kmh / 3.6;
+  in->step_deg = st.m.route.step_deg;
+  in->separation_m = st.m.route.separation_m;
+  geo_frame_init(&geo.f, cap->origin_lat_deg * GEO_DEG, cap->origin_lon_deg * GEO_DEG,
+                 cap->origin_alt_m);
+  double enu[3] = { in->land_east_m, in->land_north_m, 0.0 }, ecef[3], lat, lon, hh;
+  geo_frame_to_ecef(&geo.f, enu, ecef);
+  geo_ecef_to_lla(ecef, &lat, &lon, &hh);
+  geo.land_lat_deg = lat / GEO_DEG;
+  geo.land_lon_deg = lon / GEO_DEG;
 }
 
 /* A route for helicopter h at message time t (its state, or a request). */
@@ -118,13 +185,8 @@ static void plan(dds_entity_t wr, heli_t *h, double t)
                            &msg.margin_expected_s, &msg.margin_latest_s };
   for (size_t i = 0; i < sizeof nan_fields / sizeof nan_fields[0]; i++)
     *nan_fields[i] = NAN;
-  route_candidate_t none;
-  memset(&none, 0, sizeof none);
-  none.why[0] = '\0';
-  geo_frame_t f0;
-  geo_frame_init(&f0, 0.0, 0.0, 0.0);
-  leg_to_msg(&none, &f0, 0.0, &msg.route);
-  leg_to_msg(&none, &f0, 0.0, &msg.due_east);
+  empty_leg(&msg.route);
+  empty_leg(&msg.due_east);
 
   const sio_store_t *ps = &st.pipes;
   const char *why = ps->predictor_alive ? NULL : "the predictor's liveliness is lost";
@@ -133,57 +195,24 @@ static void plan(dds_entity_t wr, heli_t *h, double t)
     why = safety_distrust(sio_store_get(ps, k), t, st.o.max_age_s);
     bad = k;
   }
-  const safety_pipeline_t *cap = &ps->pipe[0];
-  for (size_t k = 1; !why && k < ps->n_bodies; k++)
-    if (ps->pipe[k].origin_lat_deg != cap->origin_lat_deg ||
-        ps->pipe[k].origin_lon_deg != cap->origin_lon_deg ||
-        ps->pipe[k].t_origin_utc_s != cap->t_origin_utc_s) {
-      why = "the pipelines have different frames or time origins";
-      bad = k;
-    }
+  if (!why && geo.dirty)
+    build_geometry();
+  if (!why && geo.why) {
+    why = geo.why;
+    bad = geo.bad;
+  }
   if (why) {
     snprintf(msg.status_text, sizeof msg.status_text, "no route: %s: %s",
              ps->predictor_alive ? ps->names[bad] : "all bodies", why);
   } else {
-    double hw = st.m.route.working_h_agl_m;
-    route_input_t in;
-    memset(&in, 0, sizeof in);
-    in.n = ps->n_bodies;
-    memcpy(in.name, ps->names, sizeof in.name);
-    for (size_t k = 0; k < ps->n_bodies; k++) {
-      const safety_pipeline_t *pk = &ps->pipe[k];
-      safety_level_t lv;
-      safety_at_height(pk, hw, &lv);
-      /* no trajectory at this height: the body is past it */
-      bool past = isnan(lv.radius_m);
-      in.c[k] = (route_circle_t){ lv.east_m, lv.north_m, past ? 0.0 : lv.radius_m,
-                                  past ? -(double)INFINITY : lv.safe_time_s };
-      if (k > 0 && fabs(pk->crossing_h_agl_m - hw) < 1e-6) {
-        for (size_t j = 0; j < pk->n_cross; j++) {
-          const safety_crossing_t *x = &pk->cross[j];
-          st.cross[k][j] = (route_crossing_t){ x->t_in_s, x->t_out_s, x->east_m, x->north_m,
-                                               x->weight };
-        }
-        in.cross[k] = st.cross[k];
-        in.n_cross[k] = pk->n_cross;
-      }
-    }
-    in.land_east_m = cap->exp_land_east_m;
-    in.land_north_m = cap->exp_land_north_m;
-    in.expected_landing_s = cap->exp_land_time_s;
-    in.latest_landing_s = cap->latest_land_time_s;
-    in.speed_mps = msg.speed_mps;
-    in.step_deg = st.m.route.step_deg;
-    in.separation_m = st.m.route.separation_m;
+    const safety_pipeline_t *cap = &ps->pipe[0];
+    route_input_t in = geo.in;
     in.now_s = t - cap->t_origin_utc_s;
-    geo_frame_t f;
-    geo_frame_init(&f, cap->origin_lat_deg * GEO_DEG, cap->origin_lon_deg * GEO_DEG,
-                   cap->origin_alt_m);
     if (h->has_state) {
       double ecef[3], enu[3];
       geo_lla_to_ecef(h->last.lat_deg * GEO_DEG, h->last.lon_deg * GEO_DEG, h->last.alt_m,
                       ecef);
-      geo_frame_from_ecef(&f, ecef, enu);
+      geo_frame_from_ecef(&geo.f, ecef, enu);
       in.from_heli = true;
       in.heli_east_m = enu[0];
       in.heli_north_m = enu[1];
@@ -194,18 +223,16 @@ static void plan(dds_entity_t wr, heli_t *h, double t)
     msg.origin_latitude_deg = cap->origin_lat_deg;
     msg.origin_longitude_deg = cap->origin_lon_deg;
     msg.origin_altitude_m = cap->origin_alt_m;
-    double enu[3] = { in.land_east_m, in.land_north_m, 0.0 }, ecef[3], lat, lon, hh;
-    geo_frame_to_ecef(&f, enu, ecef);
-    geo_ecef_to_lla(ecef, &lat, &lon, &hh);
-    msg.landing_latitude_deg = lat / GEO_DEG;
-    msg.landing_longitude_deg = lon / GEO_DEG;
+    msg.landing_latitude_deg = geo.land_lat_deg;
+    msg.landing_longitude_deg = geo.land_lon_deg;
     msg.landing_east_m = in.land_east_m;
     msg.landing_north_m = in.land_north_m;
     msg.expected_landing_time_s = in.expected_landing_s;
     msg.latest_landing_time_s = in.latest_landing_s;
     msg.from_helicopter = in.from_heli;
-    leg_to_msg(&best, &f, hw, &msg.route);
-    leg_to_msg(&east, &f, hw, &msg.due_east);
+    double hw = st.m.route.working_h_agl_m;
+    leg_to_msg(&best, &geo.f, hw, &msg.route);
+    leg_to_msg(&east, &geo.f, hw, &msg.due_east);
     if (ok) {
       msg.status = fp_ROUTE_OK;
       if (in.from_heli) {
@@ -213,7 +240,7 @@ static void plan(dds_entity_t wr, heli_t *h, double t)
         msg.transit_distance_m = best.transit_distance_m;
         msg.transit_time_s = best.transit_time_s;
       }
-      msg.margin_expected_s = in.expected_landing_s - best.arrive_s;
+      msg.margin_expected_s = best.margin_expected_s;
       msg.margin_latest_s = in.latest_landing_s - best.arrive_s;
       snprintf(msg.status_text, sizeof msg.status_text,
                "start %.1f deg from the landing point, %.0f m, heading %.1f deg, "
@@ -320,33 +347,21 @@ static void publish_status(dds_entity_t wr)
   dds_write(wr, &msg);
 }
 
-/* Take every valid sample of rd and hand it to fn. */
-static void drain(dds_entity_t rd, void (*fn)(const void *, dds_entity_t), dds_entity_t wr)
-{
-  void *ptrs[MAX_TAKE] = { NULL };
-  dds_sample_info_t info[MAX_TAKE];
-  int n;
-  while ((n = dds_take(rd, ptrs, info, MAX_TAKE, MAX_TAKE)) > 0) {
-    for (int i = 0; i < n; i++)
-      if (info[i].valid_data)
-        fn(ptrs[i], wr);
-    dds_return_loan(rd, ptrs, n);
-  }
-}
-
-static void take_heli(const void *s, dds_entity_t wr)
+static bool take_heli(void *wr, const void *s)
 {
   bool replan;
   heli_t *h = on_heli(s, &replan);
   if (h && replan)
-    plan(wr, h, h->last.t_utc_s);
+    plan(*(dds_entity_t *)wr, h, h->last.t_utc_s);
+  return false;
 }
 
-static void take_request(const void *s, dds_entity_t wr)
+static bool take_request(void *wr, const void *s)
 {
   heli_t *h = on_request(s);
   if (h)
-    plan(wr, h, h->last_request_t);
+    plan(*(dds_entity_t *)wr, h, h->last_request_t);
+  return false;
 }
 
 int main(int argc, char **argv)
@@ -367,7 +382,7 @@ int main(int argc, char **argv)
     if (r > 0)
       continue;
     switch (c) {
-    case 'r': st.replan_s = parse_seconds("--replan-period", optarg, &bad); break;
+    case 'r': bad = fpn_parse_seconds(NODE, "--replan-period", optarg, &st.replan_s) < 0; break;
     case 'h': printf("%s", usage_text); return 0;
     default: fprintf(stderr, "%s", usage_text); return 2;
     }
@@ -379,8 +394,7 @@ int main(int argc, char **argv)
     return 2;
   }
   fp_error_t err;
-  if ((st.o.config ? mission_load_file(st.o.config, &st.m, &err)
-                   : mission_load_builtin(&st.m, &err)) != FP_OK) {
+  if (mission_load(st.o.config, &st.m, &err) != FP_OK) {
     fprintf(stderr, NODE ": %s\n", err.msg);
     return 1;
   }
@@ -414,10 +428,12 @@ int main(int argc, char **argv)
   while (!fpn_stop_requested()) {
     dds_attach_t trig[3];
     dds_waitset_wait(ws, trig, 3, DDS_MSECS(50));
-    if (sio_store_update(&st.pipes, rd_pipe, &st.counters, NODE))
+    if (sio_store_update(&st.pipes, rd_pipe, &st.counters, NODE)) {
+      geo.dirty = true;
       plan_all(wr_route);
-    drain(rd_heli, take_heli, wr_route);
-    drain(rd_req, take_request, wr_route);
+    }
+    fpn_take_each(rd_heli, take_heli, &wr_route);
+    fpn_take_each(rd_req, take_request, &wr_route);
     double now = fpn_now_utc();
     if (now >= next_status) {
       publish_status(wr_stat);

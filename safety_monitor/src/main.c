@@ -22,7 +22,6 @@
 
 #define NODE "safety_monitor"
 #define MAX_HELIS 256
-#define MAX_TAKE 64
 
 
 static const char *usage_text =
@@ -102,6 +101,15 @@ static heli_t *on_heli(const fp_HelicopterState *m)
   return &st.heli[i];
 }
 
+/* Answer every valid helicopter sample at once. */
+static bool take_heli(void *wr, const void *sample)
+{
+  heli_t *h = on_heli(sample);
+  if (h)
+    advise(*(dds_entity_t *)wr, h);
+  return false;
+}
+
 static void publish_status(dds_entity_t wr)
 {
   static fp_RejectCount buf[FPN_MAX_REASONS];
@@ -141,8 +149,7 @@ int main(int argc, char **argv)
   }
   static mission_t m;
   fp_error_t err;
-  if ((st.o.config ? mission_load_file(st.o.config, &m, &err) : mission_load_builtin(&m, &err)) !=
-      FP_OK) {
+  if (mission_load(st.o.config, &m, &err) != FP_OK) {
     fprintf(stderr, NODE ": %s\n", err.msg);
     return 1;
   }
@@ -176,19 +183,7 @@ int main(int argc, char **argv)
     bool changed = sio_store_update(&st.pipes, rd_pipe, &st.counters, NODE);
     if (changed)
       advise_all(wr_adv);
-    void *ptrs[MAX_TAKE] = { NULL };
-    dds_sample_info_t info[MAX_TAKE];
-    int n;
-    while ((n = dds_take(rd_heli, ptrs, info, MAX_TAKE, MAX_TAKE)) > 0) {
-      for (int i = 0; i < n; i++) {
-        if (!info[i].valid_data)
-          continue;
-        heli_t *h = on_heli(ptrs[i]);
-        if (h)
-          advise(wr_adv, h);
-      }
-      dds_return_loan(rd_heli, ptrs, n);
-    }
+    fpn_take_each(rd_heli, take_heli, &wr_adv);
     double now = fpn_now_utc();
     if (now >= next_status) {
       publish_status(wr_stat);

@@ -155,9 +155,19 @@ void sio_store_init(sio_store_t *s, const mission_t *m)
     s->names[k] = s->name_buf[k];
 }
 
-static bool store_one(sio_store_t *s, const fp_FlightPipeline *p, fpn_counters_t *c,
-                      const char *node)
+typedef struct store_ctx {
+  sio_store_t *s;
+  fpn_counters_t *c;
+  const char *node;
+} store_ctx_t;
+
+static bool store_one(void *ctx, const void *sample)
 {
+  store_ctx_t *x = ctx;
+  sio_store_t *s = x->s;
+  fpn_counters_t *c = x->c;
+  const char *node = x->node;
+  const fp_FlightPipeline *p = sample;
   size_t k;
   for (k = 0; k < s->n_bodies; k++)
     if (strcmp(s->names[k], p->body) == 0)
@@ -183,16 +193,8 @@ static bool store_one(sio_store_t *s, const fp_FlightPipeline *p, fpn_counters_t
 
 bool sio_store_update(sio_store_t *s, dds_entity_t rd, fpn_counters_t *c, const char *node)
 {
-  void *ptrs[16] = { NULL };
-  dds_sample_info_t info[16];
-  int n;
-  bool changed = false;
-  while ((n = dds_take(rd, ptrs, info, 16, 16)) > 0) {
-    for (int i = 0; i < n; i++)
-      if (info[i].valid_data && store_one(s, ptrs[i], c, node))
-        changed = true;
-    dds_return_loan(rd, ptrs, n);
-  }
+  store_ctx_t ctx = { s, c, node };
+  bool changed = fpn_take_each(rd, store_one, &ctx);
   /* Without a live predictor (every one of a hot-standby set gone) the
    * held pipelines are not trusted; when one is back they are again (their
    * age still counts), and it republishes within its republish period. */

@@ -62,15 +62,3 @@ void itest_point(double olat, double olon, double oalt, double e, double n, doub
   *lat /= GEO_DEG;
   *lon /= GEO_DEG;
 }
-
-void itest_enu(double olat, double olon, double oalt, double lat, double lon, double alt,
-               double *e, double *n)
-{
-  geo_frame_t f;
-  geo_frame_init(&f, olat * GEO_DEG, olon * GEO_DEG, oalt);
-  double ecef[3], enu[3];
-  geo_lla_to_ecef(lat * GEO_DEG, lon * GEO_DEG, alt, ecef);
-  geo_frame_from_ecef(&f, ecef, enu);
-  *e = enu[0];
-  *n = enu[1];
-}

@@ -23,8 +23,4 @@ int itest_stop(pid_t pid, int sig);
 void itest_point(double olat, double olon, double oalt, double e, double n, double h,
                  double *lat, double *lon, double *alt);
 
-/* ENU (e, n) of a geodetic point in that frame. */
-void itest_enu(double olat, double olon, double oalt, double lat, double lon, double alt,
-               double *e, double *n);
-
 #endif

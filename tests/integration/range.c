@@ -49,12 +49,6 @@ static void remove_namespaces(const range_t *r)
     fprintf(stderr, "range: removing namespaces failed\n");
 }
 
-const char *range_addr(const range_t *r, int host, char *buf, size_t len)
-{
-  snprintf(buf, len, "10.77.%d.%d", r->subnet, host);
-  return buf;
-}
-
 const char *range_config(const range_t *r, const char *identity, char *buf, size_t len)
 {
   if (r->security && identity)

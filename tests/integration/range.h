@@ -52,7 +52,4 @@ void range_enter(range_t *r, int host, const char *identity);
 /* Cut (up = false) or restore host h's link at the bridge. */
 void range_link(range_t *r, int host, bool up);
 
-/* Host h's address. */
-const char *range_addr(const range_t *r, int host, char *buf, size_t len);
-
 #endif

@@ -252,6 +252,76 @@ static void take_routes(route_log_t *log)
   }
 }
 
+/* Advisories and routes seen per helicopter id. */
+typedef struct tally_h {
+  char id[33];
+  int adv, adv_data;        /* advisories; of them not "no data" */
+  int routes, routes_ok;    /* routes; of them with a route */
+} tally_h_t;
+
+typedef struct tally {
+  int n;
+  tally_h_t h[32];
+} tally_t;
+
+static void count_outputs(tally_t *t)
+{
+  void *ptrs[32] = { NULL };
+  dds_sample_info_t info[32];
+  for (int topic = 0; topic < 2; topic++) {
+    dds_entity_t rd = topic == 0 ? rd_adv : rd_route;
+    int n;
+    while ((n = dds_take(rd, ptrs, info, 32, 32)) > 0) {
+      for (int i = 0; i < n; i++) {
+        if (!info[i].valid_data)
+          continue;
+        const char *id = topic == 0 ? ((const fp_SafetyAdvisory *)ptrs[i])->helicopter_id
+                                    : ((const fp_SearchRoute *)ptrs[i])->helicopter_id;
+        int k = 0;
+        while (k < t->n && strcmp(t->h[k].id, id) != 0)
+          k++;
+        if (k == t->n) {
+          if (t->n == 32)
+            continue;
+          memset(&t->h[k], 0, sizeof t->h[k]);
+          snprintf(t->h[k].id, sizeof t->h[k].id, "%s", id);
+          t->n++;
+        }
+        if (topic == 0) {
+          t->h[k].adv++;
+          t->h[k].adv_data += ((const fp_SafetyAdvisory *)ptrs[i])->overall != fp_NO_DATA;
+        } else {
+          t->h[k].routes++;
+          t->h[k].routes_ok += ((const fp_SearchRoute *)ptrs[i])->status == fp_ROUTE_OK;
+        }
+      }
+      dds_return_loan(rd, ptrs, n);
+    }
+  }
+}
+
+/* Helicopter id's entry (all zero when none was seen). */
+static const tally_h_t *tally_of(const tally_t *t, const char *id)
+{
+  static const tally_h_t none;
+  for (int k = 0; k < t->n; k++)
+    if (strcmp(t->h[k].id, id) == 0)
+      return &t->h[k];
+  return &none;
+}
+
+/* The telemetry simulator at 10x real time on host h. */
+static pid_t start_sim(range_t *r, int host, const char *identity, const char *seconds,
+                       const char *id_prefix)
+{
+  return range_spawn(r, host, identity,
+                     ARGV(mkarg(SIM_EXE), mkarg("--domain"), mkarg(DOMAIN_S),
+                          mkarg("--time-scale"), mkarg("10"), mkarg("--duration"),
+                          mkarg(seconds), mkarg("--id-prefix"), mkarg(id_prefix),
+                          mkarg("--quiet")),
+                     NULL);
+}
+
 TEST_CASE(separate_hosts_unicast_end_to_end)
 {
   range_t r;
@@ -263,40 +333,20 @@ TEST_CASE(separate_hosts_unicast_end_to_end)
   observer(false);
   CHECK(wait_pipelines(0, 20.0)); /* the plan, across the bridge */
   double t0 = fpn_mono_s();
-  range_spawn(&r, 4, "simulator",
-              ARGV(mkarg(SIM_EXE), mkarg("--domain"), mkarg(DOMAIN_S), mkarg("--time-scale"),
-                   mkarg("10"), mkarg("--duration"), mkarg("10"), mkarg("--quiet")),
-              NULL);
-  bool tracked = false, route_ok = false;
-  int adv_ok[3] = { 0 };
-  static const char *helis[3] = { "heli-1", "heli-2", "sar-1" };
-  while (fpn_mono_s() - t0 < 30.0 && !(tracked && route_ok && adv_ok[0] && adv_ok[1] &&
-                                       adv_ok[2])) {
+  start_sim(&r, 4, "simulator", "10", "");
+  static tally_t seen;
+  bool tracked = false, all = false;
+  while (fpn_mono_s() - t0 < 30.0 && !all) {
     take_pipelines();
+    count_outputs(&seen);
     tracked = pipe_[0].track_seq > 0 && pipe_[0].deployment_seq > 0;
-    void *ptrs[32] = { NULL };
-    dds_sample_info_t info[32];
-    int n;
-    while ((n = dds_take(rd_adv, ptrs, info, 32, 32)) > 0) {
-      for (int i = 0; i < n; i++) {
-        const fp_SafetyAdvisory *a = ptrs[i];
-        for (int k = 0; info[i].valid_data && k < 3; k++)
-          if (strcmp(a->helicopter_id, helis[k]) == 0 && a->overall != fp_NO_DATA)
-            adv_ok[k]++;
-      }
-      dds_return_loan(rd_adv, ptrs, n);
-    }
-    while ((n = dds_take(rd_route, ptrs, info, 32, 32)) > 0) {
-      for (int i = 0; i < n; i++) {
-        const fp_SearchRoute *q = ptrs[i];
-        if (info[i].valid_data && strcmp(q->helicopter_id, "sar-1") == 0 &&
-            q->status == fp_ROUTE_OK)
-          route_ok = true;
-      }
-      dds_return_loan(rd_route, ptrs, n);
-    }
+    all = tracked && tally_of(&seen, "heli-1")->adv_data && tally_of(&seen, "heli-2")->adv_data &&
+          tally_of(&seen, "sar-1")->adv_data && tally_of(&seen, "sar-1")->routes_ok;
     dds_sleepfor(DDS_MSECS(50));
   }
+  int adv_ok[3] = { tally_of(&seen, "heli-1")->adv_data, tally_of(&seen, "heli-2")->adv_data,
+                    tally_of(&seen, "sar-1")->adv_data };
+  bool route_ok = tally_of(&seen, "sar-1")->routes_ok > 0;
   printf("across 5 hosts: tracked capsule pipeline %d (track seq %u), advisories with data "
          "%d/%d/%d, sar-1 route %d, after %.1f s\n", tracked, pipe_[0].track_seq, adv_ok[0],
          adv_ok[1], adv_ok[2], route_ok, fpn_mono_s() - t0);
@@ -588,10 +638,7 @@ TEST_CASE(security_keeps_out_the_unauthorised)
   range_enter(&r, 5, "monitor");
   observer(false);
   CHECK(wait_pipelines(0, 20.0));
-  range_spawn(&r, 3, "simulator",
-              ARGV(mkarg(SIM_EXE), mkarg("--domain"), mkarg(DOMAIN_S), mkarg("--time-scale"),
-                   mkarg("10"), mkarg("--duration"), mkarg("12"), mkarg("--quiet")),
-              NULL);
+  start_sim(&r, 3, "simulator", "12", "");
   /* intruders on host 4: no certificate at all ... */
   char mon_out[256], forge_out[256];
   snprintf(mon_out, sizeof mon_out, "%s/intruder-monitor.log", r.dir);
@@ -600,11 +647,7 @@ TEST_CASE(security_keeps_out_the_unauthorised)
                           ARGV(mkarg(MONITOR_EXE), mkarg("--domain"), mkarg(DOMAIN_S),
                                mkarg("--duration"), mkarg("8")),
                           mon_out);
-  range_spawn(&r, 4, NULL,
-              ARGV(mkarg(SIM_EXE), mkarg("--domain"), mkarg(DOMAIN_S), mkarg("--time-scale"),
-                   mkarg("10"), mkarg("--duration"), mkarg("8"), mkarg("--id-prefix"),
-                   mkarg("intruder-"), mkarg("--quiet")),
-              NULL);
+  start_sim(&r, 4, NULL, "8", "intruder-");
   pid_t forge_plain = range_spawn(&r, 4, NULL,
                                   ARGV(mkarg(FORGE_EXE), mkarg(DOMAIN_S), mkarg("6")), NULL);
   /* ... and a valid certificate (the simulator's) without permission to
@@ -612,37 +655,23 @@ TEST_CASE(security_keeps_out_the_unauthorised)
   pid_t forge_cert = range_spawn(&r, 4, "simulator",
                                  ARGV(mkarg(FORGE_EXE), mkarg(DOMAIN_S), mkarg("6")), forge_out);
   int st_cert = itest_stop(forge_cert, 0);
+  static tally_t seen;
   bool tracked = false;
-  int with_data = 0, intruder = 0, routes = 0;
   double t0 = fpn_mono_s();
   while (fpn_mono_s() - t0 < 12.0) {
     take_pipelines();
+    count_outputs(&seen);
     tracked = tracked || pipe_[0].track_seq > 0;
-    void *ptrs[32] = { NULL };
-    dds_sample_info_t info[32];
-    int n;
-    while ((n = dds_take(rd_adv, ptrs, info, 32, 32)) > 0) {
-      for (int i = 0; i < n; i++) {
-        const fp_SafetyAdvisory *a = ptrs[i];
-        if (!info[i].valid_data)
-          continue;
-        if (strncmp(a->helicopter_id, "intruder-", 9) == 0)
-          intruder++;
-        else if (a->overall != fp_NO_DATA)
-          with_data++;
-      }
-      dds_return_loan(rd_adv, ptrs, n);
-    }
-    while ((n = dds_take(rd_route, ptrs, info, 32, 32)) > 0) {
-      for (int i = 0; i < n; i++) {
-        const fp_SearchRoute *q = ptrs[i];
-        routes += info[i].valid_data && q->status == fp_ROUTE_OK &&
-                  strncmp(q->helicopter_id, "intruder-", 9) != 0;
-        intruder += info[i].valid_data && strncmp(q->helicopter_id, "intruder-", 9) == 0;
-      }
-      dds_return_loan(rd_route, ptrs, n);
-    }
     dds_sleepfor(DDS_MSECS(50));
+  }
+  int with_data = 0, intruder = 0, routes = 0;
+  for (int k = 0; k < seen.n; k++) {
+    if (strncmp(seen.h[k].id, "intruder-", 9) == 0) {
+      intruder += seen.h[k].adv + seen.h[k].routes;
+    } else {
+      with_data += seen.h[k].adv_data;
+      routes += seen.h[k].routes_ok;
+    }
   }
   int st_spy = itest_stop(spy, 0);
   int st_plain = itest_stop(forge_plain, 0);

@@ -69,24 +69,21 @@ TEST_CASE(never_through_a_pipeline_before_its_safe_time)
   route_candidate(&in, 0.0, &c);
   CHECK_NEAR(c.depart_s, 500.0, 1e-9, "the part's safe time, later than the capsule's");
   in.c[1].safe_time_s = 1e4;
-  /* started elsewhere, the flight enters the part later: due north-east of a
-   * part due east, the entry is some way along */
-  in.c[1] = (route_circle_t){ 3000.0, 0.0, 1500.0, 1e4 };
-  route_candidate(&in, 45.0, &c);
-  double ex = 0.0;
+  /* a part entered part-way along the flight: a late part A at (0, 2000),
+   * 300 m, on the way in from a start on an already safe part B's far edge
+   * at (0, 4500): the flight reaches A's edge 2200 m on and must do so at
+   * A's safe time */
   {
-    /* entry point: where the segment from the start to (0, 0) meets the circle */
-    double se = c.start_east_m, sn = c.start_north_m, len = hypot(se, sn);
-    for (double t = 0.0; t <= len; t += 0.01)
-      if (hypot(se - se * t / len - 3000.0, sn - sn * t / len) <= 1500.0) {
-        ex = t;
-        break;
-      }
+    route_input_t in3 = base();
+    in3.n = 3;
+    in3.c[1] = (route_circle_t){ 0.0, 2000.0, 300.0, 1e4 };
+    in3.c[2] = (route_circle_t){ 0.0, 4000.0, 500.0, 0.0 };
+    route_candidate(&in3, 0.0, &c);
+    CHECK(c.valid && c.held_by == 1);
+    CHECK_NEAR(c.distance_m, 4500.0, 1e-6, "part B's far edge");
+    CHECK_NEAR(c.depart_s + 2200.0 / in3.speed_mps, 1e4, 1e-6,
+               "enters part A exactly at its safe time");
   }
-  if (ex > 0.0)
-    CHECK_NEAR(c.depart_s + ex / in.speed_mps, 1e4, 1e-2, "enters exactly at the safe time");
-  else
-    CHECK_NEAR(c.depart_s, 400.0, 1e-9, "misses the part: the capsule's safe time");
   in.c[1] = (route_circle_t){ 0.0, 3000.0, 1500.0, 1e4 };
   route_candidate(&in, 180.0, &c); /* due south: clear, leaves at the capsule's safe time */
   CHECK(c.valid && c.held_by == 0 && c.depart_s == 400.0);

@@ -149,11 +149,12 @@ static void print_sample(const char *topic, const void *d)
     static const char *st[] = { "OK", "FAILED", "NO_DATA" };
     const fp_PipelineLevel *g = p->levels._length ? &p->levels._buffer[0] : NULL;
     printf("FlightPipeline %-8s seq %llu %s (%s) N=%u %s %.0f ms  landing %.1f s at "
-           "(%.0f, %.0f) m, latest %.1f s; ground R %.0f m; track seq %u, wind %s/%u\n",
+           "(%.0f, %.0f) m, latest %.1f s; ground R %.0f m; track seq %u, wind %s/%u; "
+           "%u levels, %u crossings\n",
            p->body, (unsigned long long)p->seq, st[p->status % 3], p->status_text, p->samples,
            p->sampler, p->compute_ms, p->expected_landing_time_s, p->expected_landing_east_m,
            p->expected_landing_north_m, p->latest_landing_time_s, g ? g->radius_m : (double)NAN,
-           p->track_seq, p->wind_station, p->wind_seq);
+           p->track_seq, p->wind_station, p->wind_seq, p->levels._length, p->crossings._length);
   } else if (strcmp(topic, FPN_TOPIC_STATUS) == 0) {
     const fp_NodeStatus *s = d;
     printf("NodeStatus %s %s clock=%s accepted %llu last compute %.1f ms", s->node, s->health,

@@ -78,7 +78,7 @@ int main(int argc, char **argv)
   }
   static mission_t m;
   fp_error_t err;
-  if ((config ? mission_load_file(config, &m, &err) : mission_load_builtin(&m, &err)) != FP_OK) {
+  if (mission_load(config, &m, &err) != FP_OK) {
     fprintf(stderr, "fp_route_study: %s\n", err.msg);
     return 1;
   }

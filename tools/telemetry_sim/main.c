@@ -128,7 +128,7 @@ int main(int argc, char **argv)
   static mission_t m;
   static traj_scenario_t s;
   fp_error_t err;
-  if ((config ? mission_load_file(config, &m, &err) : mission_load_builtin(&m, &err)) != FP_OK ||
+  if (mission_load(config, &m, &err) != FP_OK ||
       traj_scenario_create(&s, &m, &err) != FP_OK) {
     fprintf(stderr, NODE ": %s\n", err.msg);
     return 1;

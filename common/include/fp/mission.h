@@ -133,6 +133,10 @@ fp_status_t mission_load_file(const char *path, mission_t *m, fp_error_t *err);
  * deploy/missions/change5-default.cfg, with its wind file). */
 fp_status_t mission_load_builtin(mission_t *m, fp_error_t *err);
 
+/* The file at path, or the embedded mission when path is NULL (a process's
+ * --config). */
+fp_status_t mission_load(const char *path, mission_t *m, fp_error_t *err);
+
 /* Load from text already in memory; `source` names it in messages and
  * `dir` resolves relative wind paths ("builtin:" for the embedded files). */
 fp_status_t mission_load_text(const char *text, const char *source, const char *dir,

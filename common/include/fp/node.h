@@ -88,6 +88,15 @@ fpn_node_opts_t fpn_node_opts_default(const char *node);
  * naming node, option and allowed range, is printed). */
 int fpn_node_option(int c, const char *arg, const char *node, fpn_node_opts_t *o);
 
+/* Take every sample of reader rd and hand each valid one to fn with ctx;
+ * true when fn returned true for any of them (the samples changed
+ * something).  The loans are returned before it returns. */
+bool fpn_take_each(dds_entity_t rd, bool (*fn)(void *ctx, const void *sample), void *ctx);
+
+/* Seconds from 0.05 to 86400 for option opt of node; -1 (message printed
+ * naming node, option and range) when arg is not that. */
+int fpn_parse_seconds(const char *node, const char *opt, const char *arg, double *out);
+
 /* Domain id from --domain (negative: Cyclone's default, or CYCLONEDDS_URI). */
 dds_entity_t fpn_participant(int domain);
 
@@ -122,7 +131,6 @@ typedef struct fpn_counters {
 void fpn_accept(fpn_counters_t *c);
 void fpn_reject(fpn_counters_t *c, const char *node, const char *reason, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
-uint64_t fpn_rejected(const fpn_counters_t *c, const char *reason);
 
 /* Fill a NodeStatus sample from the counters (its rejected sequence points
  * into `buf`, which must have FPN_MAX_REASONS entries). */

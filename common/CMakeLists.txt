@@ -15,6 +15,7 @@ add_custom_command(
 
 add_library(fp_common STATIC
   src/status.c src/geodesy.c src/fileutil.c src/cfg.c src/wind.c src/mission.c
+  src/clock.c src/pipeview.c
   ${builtin_c})
 target_include_directories(fp_common PUBLIC include)
 target_link_libraries(fp_common PUBLIC PkgConfig::LIBCONFIG ${MATH_LIBRARY})
@@ -23,6 +24,6 @@ set_source_files_properties(${builtin_c} PROPERTIES COMPILE_OPTIONS "-Wno-overle
 
 # fp_node: node plumbing (participant, QoS profiles, signals, reject
 # counters).  DDS code: linked only by the process executables.
-add_library(fp_node STATIC src/node.c)
+add_library(fp_node STATIC src/node.c src/monitor_io.c)
 target_include_directories(fp_node PUBLIC include)
 target_link_libraries(fp_node PUBLIC fp_idl fp_common CycloneDDS::ddsc)

@@ -4,7 +4,7 @@ target_include_directories(route PUBLIC lib/include)
 target_link_libraries(route PUBLIC ${MATH_LIBRARY})
 
 # The route planner process (the only code here touching DDS); it receives
-# pipelines and helicopter states through the safety monitor's validated
-# conversions.
+# pipelines and helicopter states through fp_node's monitor_io (shared with
+# the safety monitor), and judges them with the safety decision's rules.
 add_executable(route_planner src/main.c)
-target_link_libraries(route_planner PRIVATE route safety_io)
+target_link_libraries(route_planner PRIVATE route safety fp_node)

@@ -407,6 +407,16 @@ static fp_status_t mission_validate_fields(const mission_t *m, fp_error_t *err)
     return fp_fail(err, FP_ERR_RANGE, "%s: route.working_h_agl_m = %g m is above the "
                    "deployment altitude (%g m above the site)", src,
                    m->route.working_h_agl_m, m->deployment.altitude_m - m->site.altitude_m);
+  /* Every level from the site to one step above the highest deployment
+   * point (the 1 % covers the local vertical against the ellipsoidal
+   * height), as pipe_create() lays them out. */
+  double span = m->deployment.altitude_m + m->three_sigma[MF_ALTITUDE] - m->site.altitude_m;
+  double levels = floor(span * 1.01 / m->pipeline.level_step_m) + 2.0;
+  if (levels > MISSION_MAX_LEVELS)
+    return fp_fail(err, FP_ERR_RANGE, "%s: pipeline.level_step_m = %g m over the %.0f m from "
+                   "the deployment point to the site needs %.0f levels, at most %d: use a "
+                   "step of at least %.1f m", src, m->pipeline.level_step_m, span, levels,
+                   MISSION_MAX_LEVELS, ceil(span * 1.01 / (MISSION_MAX_LEVELS - 2) * 10.0) / 10.0);
   /* The site is the range's reference point; a deployment far from it is
    * almost certainly a typo in a coordinate. */
   double a[3], b[3];

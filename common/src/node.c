@@ -87,7 +87,7 @@ dds_entity_t fpn_writer(dds_entity_t pp, fpn_topic_id_t t, double lease_s, int s
 
 fpn_node_opts_t fpn_node_opts_default(const char *node)
 {
-  fpn_node_opts_t o = { NULL, -1, 60.0, 1.0, 1.0, 0, node };
+  fpn_node_opts_t o = { NULL, -1, 60.0, 1.0, 1.0, 0, node, fp_clock_system(), 5.0 };
   return o;
 }
 
@@ -132,6 +132,15 @@ int fpn_node_option(int c, const char *arg, const char *node, fpn_node_opts_t *o
     }
     o->node_name = arg;
     return 1;
+  case 'C': {
+    fp_error_t err;
+    if (fp_clock_parse(arg, &o->clock, &err) != FP_OK) {
+      fprintf(stderr, "%s: --clock: %s\n", node, err.msg);
+      return -1;
+    }
+    return 1;
+  }
+  case 'K': return fpn_parse_seconds(node, "--max-skew", arg, &o->max_skew_s);
   default: return 0;
   }
 }
@@ -165,14 +174,31 @@ static void on_signal(int sig)
   stop_flag = 1;
 }
 
-void fpn_install_signals(void)
+int fpn_install_signals(void)
 {
   struct sigaction sa;
   memset(&sa, 0, sizeof sa);
   sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, NULL);
-  sigaction(SIGTERM, &sa, NULL);
+  if (sigemptyset(&sa.sa_mask) != 0 || sigaction(SIGINT, &sa, NULL) != 0 ||
+      sigaction(SIGTERM, &sa, NULL) != 0)
+    return -1;
+  return 0;
+}
+
+dds_entity_t fpn_waitset(dds_entity_t pp, const dds_entity_t *readers, int n)
+{
+  dds_entity_t ws = dds_create_waitset(pp);
+  if (ws < 0)
+    return ws;
+  for (int i = 0; i < n; i++) {
+    dds_entity_t rc = dds_create_readcondition(readers[i], DDS_ANY_STATE);
+    dds_return_t r = rc < 0 ? rc : dds_waitset_attach(ws, rc, (dds_attach_t)readers[i]);
+    if (r < 0) {
+      dds_delete(ws);
+      return r;
+    }
+  }
+  return ws;
 }
 
 bool fpn_stop_requested(void)
@@ -202,6 +228,28 @@ void fpn_strcpy(char *dst, size_t size, const char *src)
 void fpn_accept(fpn_counters_t *c)
 {
   c->accepted++;
+}
+
+bool fpn_write(dds_entity_t wr, const void *sample, fpn_counters_t *c, const char *node,
+               const char *what)
+{
+  dds_return_t rc = dds_write(wr, sample);
+  if (rc == DDS_RETCODE_OK) {
+    c->written++;
+    return true;
+  }
+  c->write_failed++;
+  /* at most one line per 10 s, like rejects */
+  double now = fpn_mono_s();
+  if (c->write_log_s > 0.0 && now - c->write_log_s < 10.0) {
+    c->write_suppressed++;
+    return false;
+  }
+  fprintf(stderr, "%s: writing %s failed: %s [%llu earlier failures not shown]\n", node, what,
+          dds_strretcode(rc), (unsigned long long)c->write_suppressed);
+  c->write_suppressed = 0;
+  c->write_log_s = now;
+  return false;
 }
 
 void fpn_reject(fpn_counters_t *c, const char *node, const char *reason, const char *fmt, ...)
@@ -249,6 +297,8 @@ void fpn_status_fill(fp_NodeStatus *st, const char *node, const char *health,
   fpn_strcpy(st->health, sizeof st->health, health);
   fpn_strcpy(st->clock, sizeof st->clock, clock);
   st->accepted = c->accepted;
+  st->written = c->written;
+  st->write_failed = c->write_failed;
   for (int k = 0; k < c->n_reasons; k++) {
     fpn_strcpy(buf[k].reason, sizeof buf[k].reason, c->r[k].reason);
     buf[k].count = c->r[k].count;

@@ -47,6 +47,10 @@ void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const m
     const pipe_level_t *l = &pb->level[j];
     fp_PipelineLevel *o = &buf[j];
     o->h_agl_m = l->h_agl_m;
+    o->state = l->state == PIPE_LEVEL_REACHED  ? fp_LEVEL_REACHED
+               : l->state == PIPE_LEVEL_PASSED ? fp_LEVEL_PASSED
+                                               : fp_LEVEL_NOT_REACHED;
+    o->passed_time_s = l->passed_time_s;
     o->radius_m = l->radius_m;
     o->safe_time_s = l->safe_time_s;
     o->earliest_time_s = l->earliest_time_s;

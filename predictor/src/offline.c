@@ -131,6 +131,11 @@ static int write_json(const char *path, const pipe_result_t *r)
       const pipe_level_t *l = &pb->level[j];
       json_object *o = json_object_new_object();
       json_object_object_add(o, "h_agl_m", json_num(l->h_agl_m));
+      json_object_object_add(o, "state", json_object_new_string(
+          l->state == PIPE_LEVEL_REACHED  ? "reached"
+          : l->state == PIPE_LEVEL_PASSED ? "passed"
+                                          : "not_reached"));
+      json_object_object_add(o, "passed_time_s", json_num(l->passed_time_s));
       json_object_object_add(o, "radius_m", json_num(l->radius_m));
       json_object_object_add(o, "safe_time_s", json_num(l->safe_time_s));
       json_object_object_add(o, "earliest_time_s", json_num(l->earliest_time_s));

@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "fp/clock.h"
 #include "fp/node.h"
 #include "node_io.h"
 #include "traj/pipeline.h"
@@ -49,17 +50,32 @@ typedef struct run_state {
   /* newest accepted track per body, and whether it awaits a computation */
   bool has_track[TRAJ_MAX_BODIES], track_new[TRAJ_MAX_BODIES];
   pio_track_t track[TRAJ_MAX_BODIES];
+  /* the track before it, and each track's height above the site: when a
+   * level was passed is interpolated between the last track above it and
+   * the first below */
+  bool has_prev[TRAJ_MAX_BODIES];
+  pio_track_t prev[TRAJ_MAX_BODIES];
+  double track_h[TRAJ_MAX_BODIES], prev_h[TRAJ_MAX_BODIES];
+  /* per body and level, when it was passed (NAN: not known to be) */
+  double passed_s[TRAJ_MAX_BODIES][fp_MAX_PIPELINE_LEVELS];
+  fp_clock_t clock;            /* --clock: every message time is judged on it */
+  double max_skew_s;
 } run_state_t;
 
 static const char *usage_text =
     "usage: predictor run [--config FILE] [--domain N] [--lease SECONDS]\n"
     "                     [--status-period SECONDS] [--samples N]\n"
     "                     [--strength N] [--node-name NAME] [--republish-period S]\n"
+    "                     [--clock SPEC] [--max-skew SECONDS]\n"
+    "  recomputes on every valid DeploymentEvent, WindSounding and BodyTrack\n"
     "  --strength N     ownership strength of the pipelines (hot standby: the\n"
     "                   primary runs stronger than the standby; default 0)\n"
     "  --node-name NAME NodeStatus key (default predictor; give each copy its own)\n"
     "  --republish-period S  write the unchanged pipelines again every S seconds\n"
-    "                   (default 1; 0: only when they change)\n";
+    "                   (default 1; 0: only when they change)\n"
+    "  --clock SPEC     the clock it reasons on: system (default), or\n"
+    "                   sim:ORIGIN_UTC_S:SCALE for a faster-than-real-time run\n"
+    "  --max-skew S     input times more than S ahead of the clock are rejected (5)\n";
 
 static int build(run_state_t *st, fp_error_t *err)
 {
@@ -75,20 +91,20 @@ static int build(run_state_t *st, fp_error_t *err)
 static void write_pipelines(run_state_t *st, dds_entity_t wr_pipe)
 {
   st->last_write_mono = fpn_mono_s();
-  for (int b = 0; b < st->n_good; b++) {
-    dds_return_t rc = dds_write(wr_pipe, &st->good[b]);
-    if (rc < 0)
-      fprintf(stderr, NODE ": writing FlightPipeline %s failed: %s\n", st->good[b].body,
-              dds_strretcode(rc));
-  }
+  for (int b = 0; b < st->n_good; b++)
+    fpn_write(wr_pipe, &st->good[b], &st->counters, NODE, "FlightPipeline");
 }
 static void publish_status(run_state_t *st, dds_entity_t wr_status)
 {
-  static fp_RejectCount buf[FPN_MAX_REASONS];
+  fp_RejectCount buf[FPN_MAX_REASONS];
+  char clock[40];
+  fp_clock_describe(&st->clock, clock, sizeof clock);
   fp_NodeStatus msg;
-  fpn_status_fill(&msg, node_name, st->failed ? "degraded" : "ok", "message times", &st->counters,
+  fpn_status_fill(&msg, node_name, st->failed ? "degraded" : "ok", clock, &st->counters,
                   st->last_compute_ms, st->detail, buf);
-  dds_write(wr_status, &msg);
+  dds_return_t rc = dds_write(wr_status, &msg);
+  if (rc < 0)
+    fprintf(stderr, NODE ": writing NodeStatus failed: %s\n", dds_strretcode(rc));
 }
 
 /* Mark every published pipeline failed and republish (the levels are the
@@ -109,7 +125,7 @@ static void publish_failed(run_state_t *st, dds_entity_t wr_pipe, const char *wh
       g->origin_latitude_deg = st->m.deployment.latitude_deg;
       g->origin_longitude_deg = st->m.deployment.longitude_deg;
       g->origin_altitude_m = st->m.site.altitude_m;
-      g->computed_utc_s = fpn_now_utc();
+      g->computed_utc_s = fp_clock_now(&st->clock);
       g->expected_landing_time_s = g->expected_landing_east_m = NAN;
       g->expected_landing_north_m = g->latest_landing_time_s = NAN;
       g->track_t_utc_s = NAN;
@@ -135,6 +151,34 @@ static void publish_failed(run_state_t *st, dds_entity_t wr_pipe, const char *wh
   write_pipelines(st, wr_pipe);
 }
 
+/* When body b passed each level its new pipeline marks passed: as known
+ * before, or interpolated between the tracked body's last track above the
+ * level and its first below it, or (no track above) the first track's
+ * time, the latest it can have been.  Once known it stays, so a passed
+ * level says when it was passed, not when the newest track came. */
+static void note_passages(run_state_t *st, int b, int track_body)
+{
+  fp_FlightPipeline *g = &st->good[b];
+  for (uint32_t j = 0; j < g->levels._length; j++) {
+    fp_PipelineLevel *l = &g->levels._buffer[j];
+    if (l->state != fp_LEVEL_PASSED)
+      continue; /* a plan between tracks (new wind): the passages stay known */
+    double t = st->passed_s[b][j];
+    if (isnan(t) && track_body >= 0) {
+      const pio_track_t *now = &st->track[track_body];
+      double h1 = st->track_h[track_body], h0 = st->prev_h[track_body];
+      t = now->t_rel_s;
+      if (st->has_prev[track_body] && h0 > l->h_agl_m && h0 > h1)
+        t = st->prev[track_body].t_rel_s +
+            (h0 - l->h_agl_m) / (h0 - h1) * (now->t_rel_s - st->prev[track_body].t_rel_s);
+    }
+    if (isnan(t))
+      t = l->passed_time_s;
+    st->passed_s[b][j] = t = fmin(t, l->passed_time_s);
+    l->passed_time_s = t;
+  }
+}
+
 /* One computation (the plan when track_body < 0); its bodies replace their
  * entries in st->good.  Returns false on failure (err filled). */
 static bool compute(run_state_t *st, int track_body, fp_error_t *err)
@@ -149,7 +193,7 @@ static bool compute(run_state_t *st, int track_body, fp_error_t *err)
     rq.track_vel_3sigma_mps = t->vel_3sigma_mps;
   }
   const pipe_result_t *r = NULL;
-  st->meta.computed_utc_s = fpn_now_utc();
+  st->meta.computed_utc_s = fp_clock_now(&st->clock);
   if (pipe_compute(st->p, &rq, &r, err) != FP_OK)
     return false;
   st->last_compute_ms = r->compute_ms;
@@ -167,6 +211,7 @@ static bool compute(run_state_t *st, int track_body, fp_error_t *err)
     }
     pio_pipeline_to_msg(st->p, r, b, &st->m, &meta, ++st->seq, fp_PIPELINE_OK, text,
                         &st->good[b], st->good_levels[b], st->good_cross[b]);
+    note_passages(st, b, track_body);
   }
   if (st->n_good < r->n_bodies)
     st->n_good = r->n_bodies;
@@ -215,6 +260,13 @@ static bool on_track(void *ctx, const void *sample)
     fpn_reject(&st->counters, NODE, reason, "%s", err.msg);
     return false;
   }
+  double now = fp_clock_now(&st->clock);
+  if (fp_clock_judge(tr->t_utc_s, now, st->max_skew_s) > 0) {
+    fpn_reject(&st->counters, NODE, "track_future",
+               "BodyTrack body %.32s seq %u at %.3f s is %.3f s ahead of the clock (at most "
+               "%g s)", tr->body, tr->seq, tr->t_utc_s, tr->t_utc_s - now, st->max_skew_s);
+    return false;
+  }
   if (st->has_track[t.body] && t.t_utc_s <= st->track[t.body].t_utc_s) {
     fpn_reject(&st->counters, NODE, "track_stale",
                "BodyTrack body %s seq %u at %.3f s is not newer than %.3f s", tr->body,
@@ -222,7 +274,11 @@ static bool on_track(void *ctx, const void *sample)
     return false;
   }
   fpn_accept(&st->counters);
+  st->has_prev[t.body] = st->has_track[t.body];
+  st->prev[t.body] = st->track[t.body];
+  st->prev_h[t.body] = st->track_h[t.body];
   st->track[t.body] = t;
+  st->track_h[t.body] = traj_height_agl(&st->s, t.y);
   st->has_track[t.body] = st->track_new[t.body] = true;
   return true;
 }
@@ -244,6 +300,14 @@ static bool on_deployment(void *ctx, const void *sample)
   run_state_t *st = ctx;
   const fp_DeploymentEvent *e = sample;
   fp_error_t err;
+  double now = fp_clock_now(&st->clock);
+  if (fp_clock_judge(e->t_utc_s, now, st->max_skew_s) > 0) {
+    fpn_reject(&st->counters, NODE, "deployment_future",
+               "DeploymentEvent mission %.32s seq %u at %.3f s is %.3f s ahead of the clock "
+               "(at most %g s)", e->mission, e->seq, e->t_utc_s, e->t_utc_s - now,
+               st->max_skew_s);
+    return false;
+  }
   if (st->dep_seq_seen && e->t_utc_s <= st->dep_t) {
     fpn_reject(&st->counters, NODE, "deployment_stale",
                "DeploymentEvent mission %s seq %u at %.3f s is not newer than %.3f s",
@@ -266,9 +330,13 @@ static bool on_deployment(void *ctx, const void *sample)
   st->dep_seq_seen = e->seq ? e->seq : 1;
   st->meta.t_origin_utc_s = e->t_utc_s;
   st->meta.deployment_seq = e->seq;
-  /* a new timeline: earlier tracks belong to the old one */
+  /* a new timeline: earlier tracks and passages belong to the old one */
   memset(st->has_track, 0, sizeof st->has_track);
   memset(st->track_new, 0, sizeof st->track_new);
+  memset(st->has_prev, 0, sizeof st->has_prev);
+  for (int b = 0; b < TRAJ_MAX_BODIES; b++)
+    for (int j = 0; j < fp_MAX_PIPELINE_LEVELS; j++)
+      st->passed_s[b][j] = NAN;
   st->meta.valid_from_utc_s = fmax(st->meta.valid_from_utc_s, e->t_utc_s);
   return true;
 }
@@ -279,6 +347,13 @@ static bool on_wind(void *ctx, const void *sample)
   run_state_t *st = ctx;
   const fp_WindSounding *w = sample;
   fp_error_t err;
+  double now = fp_clock_now(&st->clock);
+  if (fp_clock_judge(w->t_utc_s, now, st->max_skew_s) > 0) {
+    fpn_reject(&st->counters, NODE, "wind_future",
+               "WindSounding station %.32s seq %u at %.3f s is %.3f s ahead of the clock (at "
+               "most %g s)", w->station, w->seq, w->t_utc_s, w->t_utc_s - now, st->max_skew_s);
+    return false;
+  }
   if (st->wind_seq_seen && w->t_utc_s <= st->wind_t) {
     fpn_reject(&st->counters, NODE, "wind_stale",
                "WindSounding station %s seq %u at %.3f s is not newer than %.3f s",
@@ -307,16 +382,30 @@ int cmd_run(int argc, char **argv)
     { "samples", required_argument, NULL, 'n' }, { "strength", required_argument, NULL, 's' },
     { "node-name", required_argument, NULL, 'N' },
     { "republish-period", required_argument, NULL, 'R' },
+    { "clock", required_argument, NULL, 'C' },   { "max-skew", required_argument, NULL, 'K' },
     { "help", no_argument, NULL, 'h' },          { NULL, 0, NULL, 0 },
   };
   const char *config = NULL;
   long domain = -1, samples = -1, strength = 0;
-  double lease = 1.0, period = 1.0, republish = 1.0;
+  double lease = 1.0, period = 1.0, republish = 1.0, max_skew = 5.0;
+  fp_clock_t clock = fp_clock_system();
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:d:l:p:n:s:N:R:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:d:l:p:n:s:N:R:C:K:h", opts, NULL)) != -1) {
     char *end;
     switch (c) {
+    case 'C': {
+      fp_error_t cerr;
+      if (fp_clock_parse(optarg, &clock, &cerr) != FP_OK) {
+        fprintf(stderr, "predictor run: --clock: %s\n", cerr.msg);
+        return 2;
+      }
+      break;
+    }
+    case 'K':
+      if (fpn_parse_seconds("predictor run", "--max-skew", optarg, &max_skew) < 0)
+        return 2;
+      break;
     case 'c': config = optarg; break;
     case 'd':
       if (cli_parse_long("--domain", optarg, 0, 232, &domain))
@@ -368,6 +457,11 @@ int cmd_run(int argc, char **argv)
   memset(&st, 0, sizeof st);
   st.meta.t_origin_utc_s = NAN;
   st.meta.track_t_utc_s = NAN;
+  st.clock = clock;
+  st.max_skew_s = max_skew;
+  for (int b = 0; b < TRAJ_MAX_BODIES; b++)
+    for (int j = 0; j < fp_MAX_PIPELINE_LEVELS; j++)
+      st.passed_s[b][j] = NAN;
   fpn_strcpy(st.meta.wind_station, sizeof st.meta.wind_station, "mission file");
   fp_error_t err;
   fp_status_t lrc = mission_load(config, &st.m, &err);
@@ -382,7 +476,10 @@ int cmd_run(int argc, char **argv)
     return 1;
   }
   st.model_ok = true;
-  fpn_install_signals();
+  if (fpn_install_signals() != 0) {
+    perror("predictor: installing signal handlers");
+    return 1;
+  }
   dds_entity_t pp = fpn_participant((int)domain);
   if (pp < 0) {
     fprintf(stderr, "predictor: cannot create a DDS participant on domain %ld: %s\n", domain,
@@ -398,28 +495,27 @@ int cmd_run(int argc, char **argv)
   dds_entity_t rd_track = fpn_reader(pp, FPN_T_TRACK, 0);
   dds_entity_t wr_pipe = fpn_writer(pp, FPN_T_PIPELINE, lease, (int)strength);
   dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
-  if (rd_dep < 0 || rd_wind < 0 || rd_track < 0 || wr_pipe < 0 || wr_stat < 0) {
-    fprintf(stderr, "predictor: creating readers or writers failed\n");
+  dds_entity_t rds[3] = { rd_dep, rd_wind, rd_track };
+  dds_entity_t ws = rd_dep < 0 || rd_wind < 0 || rd_track < 0 ? -1 : fpn_waitset(pp, rds, 3);
+  if (rd_dep < 0 || rd_wind < 0 || rd_track < 0 || wr_pipe < 0 || wr_stat < 0 || ws < 0) {
+    fprintf(stderr, "predictor: creating readers, writers or the waitset failed\n");
     dds_delete(pp);
     return 1;
   }
-  dds_entity_t ws = dds_create_waitset(pp);
-  dds_entity_t rc_dep = dds_create_readcondition(rd_dep, DDS_ANY_STATE);
-  dds_entity_t rc_wind = dds_create_readcondition(rd_wind, DDS_ANY_STATE);
-  dds_waitset_attach(ws, rc_dep, rd_dep);
-  dds_waitset_attach(ws, rc_wind, rd_wind);
-  dds_entity_t rc_track = dds_create_readcondition(rd_track, DDS_ANY_STATE);
-  dds_waitset_attach(ws, rc_track, rd_track);
 
   printf(NODE ": %s, domain %ld, ownership strength %ld, mission %s; publishing the plan\n",
          node_name, domain, strength, st.m.source);
   fflush(stdout);
   compute_and_publish(&st, wr_pipe, true);
   publish_status(&st, wr_stat);
-  double next_status = fpn_now_utc() + period;
+  double next_status = fpn_mono_s() + period;
   while (!fpn_stop_requested()) {
     dds_attach_t trig[3];
-    dds_waitset_wait(ws, trig, 3, DDS_MSECS(100));
+    dds_return_t wrc = dds_waitset_wait(ws, trig, 3, DDS_MSECS(100));
+    if (wrc < 0) {
+      fprintf(stderr, NODE ": waiting on the waitset failed: %s\n", dds_strretcode(wrc));
+      dds_sleepfor(DDS_MSECS(100));
+    }
     bool dep = fpn_take_each(rd_dep, on_deployment, &st);
     bool wind = fpn_take_each(rd_wind, on_wind, &st);
     if (dep || wind) {
@@ -435,7 +531,7 @@ int cmd_run(int argc, char **argv)
       compute_and_publish(&st, wr_pipe, dep || wind);
     if (dep || wind || track)
       publish_status(&st, wr_stat);
-    double now = fpn_now_utc();
+    double now = fpn_mono_s();
     if (now >= next_status) {
       publish_status(&st, wr_stat);
       next_status = now + period;

@@ -11,7 +11,11 @@
  * validated; rejects are counted by reason on NodeStatus.  Without a current
  * pipeline for every body the route says ROUTE_NO_DATA, never a route.
  *   route_planner [--config FILE] [--domain N] [--max-age S] [--replan-period S]
- *                 [--status-period S]
+ *                 [--status-period S] [--lease S] [--strength N] [--node-name NAME]
+ *                 [--clock SPEC] [--max-skew S]
+ * A body's pipeline at the working altitude is read with the same look-up
+ * as the safety monitor's decision (pv_at_height), so that the two never
+ * disagree about where a body may be.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <getopt.h>
@@ -22,24 +26,23 @@
 
 #include "fp/geodesy.h"
 #include "fp/mission.h"
+#include "fp/monitor_io.h"
 #include "fp/node.h"
-#include "node_io.h"
 #include "route/route.h"
 #include "safety/safety.h"
 
 #define NODE "route_planner"
-#define MAX_HELIS 256
 
 
 static const char *usage_text =
     "usage: route_planner [--config FILE] [--domain N] [--max-age SECONDS]\n"
     "                     [--replan-period SECONDS] [--status-period SECONDS]\n"
     "                     [--lease SECONDS] [--strength N] [--node-name NAME]\n"
+    "                     [--clock SPEC] [--max-skew SECONDS]\n"
     "  (the output: SearchRoute)\n" FPN_NODE_USAGE
     "  --replan-period S  a new route on a helicopter's state at most this often (5)\n";
 
 typedef struct heli {
-  char id[33];
   bool has_state;
   safety_heli_t last;         /* newest accepted state */
   double last_request_t;      /* newest accepted request time */
@@ -49,10 +52,10 @@ typedef struct heli {
 
 typedef struct state {
   mission_t m;
-  sio_store_t pipes;
-  route_crossing_t cross[SAFETY_MAX_BODIES][SAFETY_MAX_CROSSINGS];
-  size_t n_helis;
-  heli_t heli[MAX_HELIS];
+  mio_store_t pipes;
+  route_crossing_t cross[PV_MAX_BODIES][PV_MAX_CROSSINGS];
+  mio_heli_table_t table;
+  heli_t heli[MIO_MAX_HELIS];
   fpn_node_opts_t o;
   double replan_s;
   fpn_counters_t counters;
@@ -110,8 +113,8 @@ static struct {
 
 static void build_geometry(void)
 {
-  const sio_store_t *ps = &st.pipes;
-  const safety_pipeline_t *cap = &ps->pipe[0];
+  const mio_store_t *ps = &st.pipes;
+  const pv_pipeline_t *cap = &ps->pipe[0];
   geo.dirty = false;
   geo.why = NULL;
   for (size_t k = 1; k < ps->n_bodies; k++)
@@ -128,18 +131,26 @@ static void build_geometry(void)
   in->n = ps->n_bodies;
   memcpy(in->name, ps->names, sizeof in->name);
   for (size_t k = 0; k < ps->n_bodies; k++) {
-    const safety_pipeline_t *pk = &ps->pipe[k];
+    const pv_pipeline_t *pk = &ps->pipe[k];
     if (pk->n == 0)
       continue; /* not received: plan() says no data before using it */
-    safety_level_t lv;
-    safety_at_height(pk, hw, &lv);
-    /* no trajectory at this height: the body is past it */
-    bool past = isnan(lv.radius_m);
-    in->c[k] = (route_circle_t){ lv.east_m, lv.north_m, past ? 0.0 : lv.radius_m,
-                                 past ? -(double)INFINITY : lv.safe_time_s };
-    if (k > 0 && fabs(pk->crossing_h_agl_m - hw) < 1e-6) {
+    pv_level_t lv;
+    const char *why = pv_at_height(pk, hw, &lv);
+    if (why) {
+      geo.why = why;
+      geo.bad = k;
+      return;
+    }
+    /* Passed or never reached at the working altitude: no circle to keep
+     * out of (radius 0 at the landing point, no safe time to wait for). */
+    if (lv.state == PV_LEVEL_REACHED)
+      in->c[k] = (route_circle_t){ lv.east_m, lv.north_m, lv.radius_m, lv.safe_time_s };
+    else
+      in->c[k] = (route_circle_t){ cap->exp_land_east_m, cap->exp_land_north_m, 0.0,
+                                   -(double)INFINITY };
+    if (k > 0 && lv.state == PV_LEVEL_REACHED && fabs(pk->crossing_h_agl_m - hw) < 1e-6) {
       for (size_t j = 0; j < pk->n_cross; j++) {
-        const safety_crossing_t *x = &pk->cross[j];
+        const pv_crossing_t *x = &pk->cross[j];
         st.cross[k][j] = (route_crossing_t){ x->t_in_s, x->t_out_s, x->east_m, x->north_m,
                                              x->weight };
       }
@@ -164,11 +175,12 @@ static void build_geometry(void)
 }
 
 /* A route for helicopter h at message time t (its state, or a request). */
-static void plan(dds_entity_t wr, heli_t *h, double t)
+static void plan(dds_entity_t wr, size_t i, double t)
 {
+  heli_t *h = &st.heli[i];
   fp_SearchRoute msg;
   memset(&msg, 0, sizeof msg);
-  fpn_strcpy(msg.helicopter_id, sizeof msg.helicopter_id, h->id);
+  fpn_strcpy(msg.helicopter_id, sizeof msg.helicopter_id, st.table.slot[i].id);
   msg.seq = ++h->seq;
   msg.t_utc_s = t;
   msg.working_h_agl_m = st.m.route.working_h_agl_m;
@@ -183,16 +195,17 @@ static void plan(dds_entity_t wr, heli_t *h, double t)
                            &msg.transit_depart_time_s, &msg.transit_distance_m,
                            &msg.transit_time_s,
                            &msg.margin_expected_s, &msg.margin_latest_s };
-  for (size_t i = 0; i < sizeof nan_fields / sizeof nan_fields[0]; i++)
-    *nan_fields[i] = NAN;
+  for (size_t f = 0; f < sizeof nan_fields / sizeof nan_fields[0]; f++)
+    *nan_fields[f] = NAN;
   empty_leg(&msg.route);
   empty_leg(&msg.due_east);
 
-  const sio_store_t *ps = &st.pipes;
+  const mio_store_t *ps = &st.pipes;
   const char *why = ps->predictor_alive ? NULL : "the predictor's liveliness is lost";
   size_t bad = 0;
+  double now = fp_clock_now(&st.o.clock);
   for (size_t k = 0; !why && k < ps->n_bodies; k++) {
-    why = safety_distrust(sio_store_get(ps, k), t, st.o.max_age_s);
+    why = pv_distrust(mio_store_get(ps, k), now, st.o.max_age_s, st.o.max_skew_s);
     bad = k;
   }
   if (!why && geo.dirty)
@@ -205,9 +218,9 @@ static void plan(dds_entity_t wr, heli_t *h, double t)
     snprintf(msg.status_text, sizeof msg.status_text, "no route: %s: %s",
              ps->predictor_alive ? ps->names[bad] : "all bodies", why);
   } else {
-    const safety_pipeline_t *cap = &ps->pipe[0];
+    const pv_pipeline_t *cap = &ps->pipe[0];
     route_input_t in = geo.in;
-    in.now_s = t - cap->t_origin_utc_s;
+    in.now_s = fmin(t, now) - cap->t_origin_utc_s;
     if (h->has_state) {
       double ecef[3], enu[3];
       geo_lla_to_ecef(h->last.lat_deg * GEO_DEG, h->last.lon_deg * GEO_DEG, h->last.alt_m,
@@ -253,114 +266,145 @@ static void plan(dds_entity_t wr, heli_t *h, double t)
                best.why);
     }
   }
-  dds_write(wr, &msg);
+  if (fpn_write(wr, &msg, &st.counters, NODE, "SearchRoute"))
+    st.routes++;
   h->last_plan_t = t;
-  st.routes++;
 }
 
 static void plan_all(dds_entity_t wr)
 {
-  for (size_t i = 0; i < st.n_helis; i++) {
+  for (size_t i = 0; i < MIO_MAX_HELIS; i++) {
+    if (!mio_heli_used(&st.table, i))
+      continue;
     heli_t *h = &st.heli[i];
     double t = h->has_state ? fmax(h->last.t_utc_s, h->last_request_t) : h->last_request_t;
-    plan(wr, h, t);
+    plan(wr, i, t);
   }
 }
 
-static heli_t *find_heli(const char *id, const char *topic)
+/* The slot of helicopter id heard now; -1 (counted) when every slot is held
+ * by a helicopter heard within --max-age. */
+static int find_heli(const char *id, const char *topic, double now)
 {
-  for (size_t i = 0; i < st.n_helis; i++)
-    if (strcmp(st.heli[i].id, id) == 0)
-      return &st.heli[i];
-  if (st.n_helis == MAX_HELIS) {
-    fpn_reject(&st.counters, NODE, "helicopter_too_many", "%s %s: more than %d helicopters",
-               topic, id, MAX_HELIS);
-    return NULL;
+  bool fresh;
+  int i = mio_heli_slot(&st.table, id, now, st.o.max_age_s, &fresh);
+  if (i < 0) {
+    fpn_reject(&st.counters, NODE, "helicopter_too_many",
+               "%s %.32s: %d helicopters heard within %g s", topic, id, MIO_MAX_HELIS,
+               st.o.max_age_s);
+    return -1;
   }
-  heli_t *h = &st.heli[st.n_helis++];
-  memset(h, 0, sizeof *h);
-  fpn_strcpy(h->id, sizeof h->id, id);
-  h->last.t_utc_s = h->last_request_t = h->last_plan_t = -INFINITY;
-  return h;
+  if (fresh) {
+    heli_t *h = &st.heli[i];
+    memset(h, 0, sizeof *h);
+    h->last.t_utc_s = h->last_request_t = h->last_plan_t = -INFINITY;
+  }
+  return i;
 }
 
-/* A helicopter state: true when it calls for a new route now. */
-static heli_t *on_heli(const fp_HelicopterState *m, bool *replan)
+/* The slot of id if held, else -1 (nothing taken). */
+static int held(const char *id)
+{
+  for (int i = 0; i < MIO_MAX_HELIS; i++)
+    if (mio_heli_used(&st.table, (size_t)i) && strcmp(st.table.slot[i].id, id) == 0)
+      return i;
+  return -1;
+}
+
+/* A helicopter state: its slot, *replan when it calls for a new route now;
+ * -1 when rejected. */
+static int on_heli(const fp_HelicopterState *m, bool *replan)
 {
   safety_heli_t s;
   fp_error_t err;
+  const char *reason;
   *replan = false;
-  if (sio_heli_from_msg(m, &s, &err) != FP_OK) {
-    fpn_reject(&st.counters, NODE, "helicopter_invalid", "%s", err.msg);
-    return NULL;
+  double now = fp_clock_now(&st.o.clock);
+  if (mio_heli_from_msg(m, now, st.o.max_skew_s, &s, &reason, &err) != FP_OK) {
+    fpn_reject(&st.counters, NODE, reason, "%s", err.msg);
+    return -1;
   }
-  heli_t *h = find_heli(m->helicopter_id, "HelicopterState");
-  if (!h)
-    return NULL;
-  if (h->has_state && s.t_utc_s <= h->last.t_utc_s) {
+  int j = held(m->helicopter_id);
+  if (j >= 0 && st.heli[j].has_state && s.t_utc_s <= st.heli[j].last.t_utc_s) {
     fpn_reject(&st.counters, NODE, "helicopter_stale",
-               "HelicopterState %s seq %u at %.3f s is not newer than %.3f s",
-               m->helicopter_id, m->seq, s.t_utc_s, h->last.t_utc_s);
-    return NULL;
+               "HelicopterState %.32s seq %u at %.3f s is not newer than %.3f s",
+               m->helicopter_id, m->seq, s.t_utc_s, st.heli[j].last.t_utc_s);
+    return -1;
   }
+  int i = find_heli(m->helicopter_id, "HelicopterState", now);
+  if (i < 0)
+    return -1;
+  heli_t *h = &st.heli[i];
   fpn_accept(&st.counters);
   bool first = !h->has_state;
   h->last = s;
   h->has_state = true;
   *replan = first || !(s.t_utc_s - h->last_plan_t < st.replan_s);
-  return h;
+  return i;
 }
 
-static heli_t *on_request(const fp_RouteRequest *m)
+static int on_request(const fp_RouteRequest *m)
 {
   char src[80];
   snprintf(src, sizeof src, "RouteRequest %.32s seq %u", m->helicopter_id, m->seq);
-  if (m->helicopter_id[0] == '\0' || !isfinite(m->t_utc_s) || m->t_utc_s <= 0.0) {
+  double now = fp_clock_now(&st.o.clock);
+  int judge = fp_clock_judge(m->t_utc_s, now, st.o.max_skew_s);
+  if (m->helicopter_id[0] == '\0' || judge < 0) {
     fpn_reject(&st.counters, NODE, "request_invalid", "%s: empty id or t_utc_s = %g", src,
                m->t_utc_s);
-    return NULL;
+    return -1;
   }
-  heli_t *h = find_heli(m->helicopter_id, "RouteRequest");
-  if (!h)
-    return NULL;
-  if (m->t_utc_s <= h->last_request_t) {
+  if (judge > 0) {
+    fpn_reject(&st.counters, NODE, "request_future", "%s: t_utc_s = %.3f s is %.3f s ahead "
+               "of the clock (at most %g s)", src, m->t_utc_s, m->t_utc_s - now,
+               st.o.max_skew_s);
+    return -1;
+  }
+  int j = held(m->helicopter_id);
+  if (j >= 0 && m->t_utc_s <= st.heli[j].last_request_t) {
     fpn_reject(&st.counters, NODE, "request_stale", "%s at %.3f s is not newer than %.3f s",
-               src, m->t_utc_s, h->last_request_t);
-    return NULL;
+               src, m->t_utc_s, st.heli[j].last_request_t);
+    return -1;
   }
+  int i = find_heli(m->helicopter_id, "RouteRequest", now);
+  if (i < 0)
+    return -1;
   fpn_accept(&st.counters);
-  h->last_request_t = m->t_utc_s;
-  return h;
+  st.heli[i].last_request_t = m->t_utc_s;
+  return i;
 }
 
 static void publish_status(dds_entity_t wr)
 {
-  static fp_RejectCount buf[FPN_MAX_REASONS];
-  char detail[160];
-  snprintf(detail, sizeof detail, "%zu helicopters, %llu routes (%llu with a route), "
-           "predictor %s", st.n_helis, (unsigned long long)st.routes,
-           (unsigned long long)st.routes_ok, st.pipes.predictor_alive ? "alive" : "not alive");
+  fp_RejectCount buf[FPN_MAX_REASONS];
+  char detail[200], clock[40];
+  snprintf(detail, sizeof detail, "%zu helicopters, %llu routes written (%llu with a route), "
+           "%llu failed, predictor %s", st.table.n, (unsigned long long)st.routes,
+           (unsigned long long)st.routes_ok, (unsigned long long)st.counters.write_failed,
+           st.pipes.predictor_alive ? "alive" : "not alive");
+  fp_clock_describe(&st.o.clock, clock, sizeof clock);
   fp_NodeStatus msg;
-  fpn_status_fill(&msg, st.o.node_name, st.pipes.predictor_alive ? "ok" : "degraded",
-                  "message times",
+  fpn_status_fill(&msg, st.o.node_name, st.pipes.predictor_alive ? "ok" : "degraded", clock,
                   &st.counters, 0.0, detail, buf);
-  dds_write(wr, &msg);
+  dds_return_t rc = dds_write(wr, &msg);
+  if (rc < 0)
+    fprintf(stderr, NODE ": writing NodeStatus failed: %s\n", dds_strretcode(rc));
 }
 
 static bool take_heli(void *wr, const void *s)
 {
   bool replan;
-  heli_t *h = on_heli(s, &replan);
-  if (h && replan)
-    plan(*(dds_entity_t *)wr, h, h->last.t_utc_s);
+  int i = on_heli(s, &replan);
+  if (i >= 0 && replan)
+    plan(*(dds_entity_t *)wr, (size_t)i, st.heli[i].last.t_utc_s);
   return false;
 }
 
 static bool take_request(void *wr, const void *s)
 {
-  heli_t *h = on_request(s);
-  if (h)
-    plan(*(dds_entity_t *)wr, h, h->last_request_t);
+  int i = on_request(s);
+  if (i >= 0)
+    plan(*(dds_entity_t *)wr, (size_t)i, st.heli[i].last_request_t);
   return false;
 }
 
@@ -398,9 +442,12 @@ int main(int argc, char **argv)
     fprintf(stderr, NODE ": %s\n", err.msg);
     return 1;
   }
-  sio_store_init(&st.pipes, &st.m);
+  mio_store_init(&st.pipes, &st.m, &st.o.clock, st.o.max_skew_s);
 
-  fpn_install_signals();
+  if (fpn_install_signals() != 0) {
+    perror(NODE ": installing signal handlers");
+    return 1;
+  }
   dds_entity_t pp = fpn_participant(st.o.domain);
   if (pp < 0) {
     fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
@@ -411,30 +458,36 @@ int main(int argc, char **argv)
   dds_entity_t rd_req = fpn_reader(pp, FPN_T_ROUTE_REQUEST, 0);
   dds_entity_t wr_route = fpn_writer(pp, FPN_T_ROUTE, st.o.lease_s, st.o.strength);
   dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
-  if (rd_pipe < 0 || rd_heli < 0 || rd_req < 0 || wr_route < 0 || wr_stat < 0) {
-    fprintf(stderr, NODE ": creating readers or writers failed\n");
+  dds_entity_t rds[3] = { rd_pipe, rd_heli, rd_req };
+  dds_entity_t ws = rd_pipe < 0 || rd_heli < 0 || rd_req < 0 ? -1 : fpn_waitset(pp, rds, 3);
+  if (rd_pipe < 0 || rd_heli < 0 || rd_req < 0 || wr_route < 0 || wr_stat < 0 || ws < 0) {
+    fprintf(stderr, NODE ": creating readers, writers or the waitset failed\n");
     dds_delete(pp);
     return 1;
   }
-  dds_entity_t ws = dds_create_waitset(pp);
-  dds_waitset_attach(ws, dds_create_readcondition(rd_pipe, DDS_ANY_STATE), 0);
-  dds_waitset_attach(ws, dds_create_readcondition(rd_heli, DDS_ANY_STATE), 1);
-  dds_waitset_attach(ws, dds_create_readcondition(rd_req, DDS_ANY_STATE), 2);
+  char clock[40];
+  fp_clock_describe(&st.o.clock, clock, sizeof clock);
   printf(NODE ": %s, domain %d, ownership strength %d, %zu bodies, working altitude %.0f m, "
-         "%.0f km/h, max pipeline age %.0f s\n", st.o.node_name, st.o.domain, st.o.strength,
-         st.pipes.n_bodies, st.m.route.working_h_agl_m, st.m.route.speed_kmh, st.o.max_age_s);
+         "%.0f km/h, max age %.0f s, clock %s\n", st.o.node_name, st.o.domain, st.o.strength,
+         st.pipes.n_bodies, st.m.route.working_h_agl_m, st.m.route.speed_kmh, st.o.max_age_s,
+         clock);
   fflush(stdout);
   double next_status = 0.0;
   while (!fpn_stop_requested()) {
     dds_attach_t trig[3];
-    dds_waitset_wait(ws, trig, 3, DDS_MSECS(50));
-    if (sio_store_update(&st.pipes, rd_pipe, &st.counters, NODE)) {
+    dds_return_t wrc = dds_waitset_wait(ws, trig, 3, DDS_MSECS(50));
+    if (wrc < 0) {
+      fprintf(stderr, NODE ": waiting on the waitset failed: %s\n", dds_strretcode(wrc));
+      dds_sleepfor(DDS_MSECS(50));
+    }
+    if (mio_store_update(&st.pipes, rd_pipe, &st.counters, NODE)) {
       geo.dirty = true;
       plan_all(wr_route);
     }
     fpn_take_each(rd_heli, take_heli, &wr_route);
     fpn_take_each(rd_req, take_request, &wr_route);
-    double now = fpn_now_utc();
+    mio_heli_expire(&st.table, fp_clock_now(&st.o.clock), st.o.max_age_s);
+    double now = fpn_mono_s();
     if (now >= next_status) {
       publish_status(wr_stat);
       next_status = now + st.o.status_period_s;

@@ -16,111 +16,119 @@
 #include <string.h>
 
 #include "fp/mission.h"
+#include "fp/monitor_io.h"
 #include "fp/node.h"
 #include "node_io.h"
 #include "safety/safety.h"
 
 #define NODE "safety_monitor"
-#define MAX_HELIS 256
-
 
 static const char *usage_text =
     "usage: safety_monitor [--config FILE] [--domain N] [--max-age SECONDS]\n"
     "                      [--status-period SECONDS] [--lease SECONDS]\n"
-    "                      [--strength N] [--node-name NAME]\n"
-    "  (the output: SafetyAdvisory)\n" FPN_NODE_USAGE;
+    "                      [--strength N] [--node-name NAME] [--clock SPEC]\n"
+    "                      [--max-skew SECONDS]\n"
+    "  (the output: SafetyAdvisory; a helicopter not heard for --max-age is\n"
+    "  forgotten)\n" FPN_NODE_USAGE;
 
 typedef struct heli {
-  char id[33];
   safety_heli_t last;
   uint64_t seq;
 } heli_t;
 
 typedef struct state {
-  sio_store_t pipes;
-  size_t n_helis;
-  heli_t heli[MAX_HELIS];
+  mio_store_t pipes;
+  mio_heli_table_t table;
+  heli_t heli[MIO_MAX_HELIS];
   fpn_node_opts_t o;
   fpn_counters_t counters;
-  uint64_t advisories;
 } state_t;
 
 static state_t st;
 
-static void advise(dds_entity_t wr, heli_t *h)
+static void advise(dds_entity_t wr, size_t i)
 {
-  const safety_pipeline_t *ps[SAFETY_MAX_BODIES];
+  heli_t *h = &st.heli[i];
+  const pv_pipeline_t *ps[SAFETY_MAX_BODIES];
   /* without a live predictor, the pipelines held count as missing */
   for (size_t k = 0; k < st.pipes.n_bodies; k++)
-    ps[k] = sio_store_get(&st.pipes, k);
+    ps[k] = mio_store_get(&st.pipes, k);
+  safety_clock_t clk = { fp_clock_now(&st.o.clock), st.o.max_age_s, st.o.max_skew_s };
   safety_advisory_t a;
-  safety_check(&h->last, st.pipes.names, st.pipes.n_bodies, ps, st.o.max_age_s, &a);
+  safety_check(&h->last, st.pipes.names, st.pipes.n_bodies, ps, &clk, &a);
   fp_SafetyAdvisory msg;
   fp_BodyAdvice buf[8];
-  sio_advisory_to_msg(&a, h->id, ++h->seq, h->last.t_utc_s, &msg, buf);
-  dds_write(wr, &msg);
-  st.advisories++;
+  sio_advisory_to_msg(&a, st.table.slot[i].id, ++h->seq, h->last.t_utc_s, &msg, buf);
+  fpn_write(wr, &msg, &st.counters, NODE, "SafetyAdvisory");
 }
 
 static void advise_all(dds_entity_t wr)
 {
-  for (size_t i = 0; i < st.n_helis; i++)
-    advise(wr, &st.heli[i]);
+  for (size_t i = 0; i < MIO_MAX_HELIS; i++)
+    if (mio_heli_used(&st.table, i))
+      advise(wr, i);
 }
 
-static heli_t *on_heli(const fp_HelicopterState *m)
+/* A valid, newer sample: its slot; -1 when rejected. */
+static int on_heli(const fp_HelicopterState *m)
 {
   safety_heli_t s;
   fp_error_t err;
-  if (sio_heli_from_msg(m, &s, &err) != FP_OK) {
-    fpn_reject(&st.counters, NODE, "helicopter_invalid", "%s", err.msg);
-    return NULL;
+  const char *reason;
+  double now = fp_clock_now(&st.o.clock);
+  if (mio_heli_from_msg(m, now, st.o.max_skew_s, &s, &reason, &err) != FP_OK) {
+    fpn_reject(&st.counters, NODE, reason, "%s", err.msg);
+    return -1;
   }
-  size_t i;
-  for (i = 0; i < st.n_helis; i++)
-    if (strcmp(st.heli[i].id, m->helicopter_id) == 0)
-      break;
-  if (i == st.n_helis) {
-    if (st.n_helis == MAX_HELIS) {
-      fpn_reject(&st.counters, NODE, "helicopter_too_many",
-                 "HelicopterState %s: more than %d helicopters", m->helicopter_id, MAX_HELIS);
-      return NULL;
+  /* not a fresh one: must be newer than the helicopter's last */
+  for (size_t i = 0; i < MIO_MAX_HELIS; i++)
+    if (mio_heli_used(&st.table, i) && strcmp(st.table.slot[i].id, m->helicopter_id) == 0 &&
+        s.t_utc_s <= st.heli[i].last.t_utc_s) {
+      fpn_reject(&st.counters, NODE, "helicopter_stale",
+                 "HelicopterState %.32s seq %u at %.3f s is not newer than %.3f s",
+                 m->helicopter_id, m->seq, s.t_utc_s, st.heli[i].last.t_utc_s);
+      return -1;
     }
-    memset(&st.heli[i], 0, sizeof st.heli[i]);
-    fpn_strcpy(st.heli[i].id, sizeof st.heli[i].id, m->helicopter_id);
-    st.heli[i].last.t_utc_s = -INFINITY;
-    st.n_helis++;
-  } else if (s.t_utc_s <= st.heli[i].last.t_utc_s) {
-    fpn_reject(&st.counters, NODE, "helicopter_stale",
-               "HelicopterState %s seq %u at %.3f s is not newer than %.3f s",
-               m->helicopter_id, m->seq, s.t_utc_s, st.heli[i].last.t_utc_s);
-    return NULL;
+  bool fresh;
+  int i = mio_heli_slot(&st.table, m->helicopter_id, now, st.o.max_age_s, &fresh);
+  if (i < 0) {
+    fpn_reject(&st.counters, NODE, "helicopter_too_many",
+               "HelicopterState %.32s: %d helicopters heard within %g s", m->helicopter_id,
+               MIO_MAX_HELIS, st.o.max_age_s);
+    return -1;
   }
+  if (fresh)
+    memset(&st.heli[i], 0, sizeof st.heli[i]);
   fpn_accept(&st.counters);
   st.heli[i].last = s;
-  return &st.heli[i];
+  return i;
 }
 
 /* Answer every valid helicopter sample at once. */
 static bool take_heli(void *wr, const void *sample)
 {
-  heli_t *h = on_heli(sample);
-  if (h)
-    advise(*(dds_entity_t *)wr, h);
+  int i = on_heli(sample);
+  if (i >= 0)
+    advise(*(dds_entity_t *)wr, (size_t)i);
   return false;
 }
 
 static void publish_status(dds_entity_t wr)
 {
-  static fp_RejectCount buf[FPN_MAX_REASONS];
-  char detail[128];
-  snprintf(detail, sizeof detail, "%zu helicopters, %llu advisories, predictor %s", st.n_helis,
-           (unsigned long long)st.advisories, st.pipes.predictor_alive ? "alive" : "not alive");
+  fp_RejectCount buf[FPN_MAX_REASONS];
+  char detail[160], clock[40];
+  snprintf(detail, sizeof detail, "%zu helicopters, %llu advisories written, %llu failed, "
+           "predictor %s", st.table.n, (unsigned long long)st.counters.written,
+           (unsigned long long)st.counters.write_failed,
+           st.pipes.predictor_alive ? "alive" : "not alive");
+  fp_clock_describe(&st.o.clock, clock, sizeof clock);
   fp_NodeStatus msg;
-  fpn_status_fill(&msg, st.o.node_name, st.pipes.predictor_alive ? "ok" : "degraded",
-                  "message times",
+  fpn_status_fill(&msg, st.o.node_name, st.pipes.predictor_alive ? "ok" : "degraded", clock,
                   &st.counters, 0.0, detail, buf);
-  dds_write(wr, &msg);
+  /* the status's own write is not an advisory: not counted with them */
+  dds_return_t rc = dds_write(wr, &msg);
+  if (rc < 0)
+    fprintf(stderr, NODE ": writing NodeStatus failed: %s\n", dds_strretcode(rc));
 }
 
 int main(int argc, char **argv)
@@ -153,9 +161,12 @@ int main(int argc, char **argv)
     fprintf(stderr, NODE ": %s\n", err.msg);
     return 1;
   }
-  sio_store_init(&st.pipes, &m);
+  mio_store_init(&st.pipes, &m, &st.o.clock, st.o.max_skew_s);
 
-  fpn_install_signals();
+  if (fpn_install_signals() != 0) {
+    perror(NODE ": installing signal handlers");
+    return 1;
+  }
   dds_entity_t pp = fpn_participant(st.o.domain);
   if (pp < 0) {
     fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
@@ -165,26 +176,32 @@ int main(int argc, char **argv)
   dds_entity_t rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
   dds_entity_t wr_adv = fpn_writer(pp, FPN_T_ADVISORY, st.o.lease_s, st.o.strength);
   dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
-  if (rd_pipe < 0 || rd_heli < 0 || wr_adv < 0 || wr_stat < 0) {
-    fprintf(stderr, NODE ": creating readers or writers failed\n");
+  dds_entity_t rds[2] = { rd_pipe, rd_heli };
+  dds_entity_t ws = rd_pipe < 0 || rd_heli < 0 ? -1 : fpn_waitset(pp, rds, 2);
+  if (rd_pipe < 0 || rd_heli < 0 || wr_adv < 0 || wr_stat < 0 || ws < 0) {
+    fprintf(stderr, NODE ": creating readers, writers or the waitset failed\n");
     dds_delete(pp);
     return 1;
   }
-  dds_entity_t ws = dds_create_waitset(pp);
-  dds_waitset_attach(ws, dds_create_readcondition(rd_pipe, DDS_ANY_STATE), 0);
-  dds_waitset_attach(ws, dds_create_readcondition(rd_heli, DDS_ANY_STATE), 1);
-  printf(NODE ": %s, domain %d, ownership strength %d, %zu bodies, max pipeline age %.0f s\n",
-         st.o.node_name, st.o.domain, st.o.strength, st.pipes.n_bodies, st.o.max_age_s);
+  char clock[40];
+  fp_clock_describe(&st.o.clock, clock, sizeof clock);
+  printf(NODE ": %s, domain %d, ownership strength %d, %zu bodies, max age %.0f s, clock %s\n",
+         st.o.node_name, st.o.domain, st.o.strength, st.pipes.n_bodies, st.o.max_age_s, clock);
   fflush(stdout);
   double next_status = 0.0;
   while (!fpn_stop_requested()) {
     dds_attach_t trig[2];
-    dds_waitset_wait(ws, trig, 2, DDS_MSECS(50));
-    bool changed = sio_store_update(&st.pipes, rd_pipe, &st.counters, NODE);
+    dds_return_t wrc = dds_waitset_wait(ws, trig, 2, DDS_MSECS(50));
+    if (wrc < 0) {
+      fprintf(stderr, NODE ": waiting on the waitset failed: %s\n", dds_strretcode(wrc));
+      dds_sleepfor(DDS_MSECS(50));
+    }
+    bool changed = mio_store_update(&st.pipes, rd_pipe, &st.counters, NODE);
     if (changed)
       advise_all(wr_adv);
     fpn_take_each(rd_heli, take_heli, &wr_adv);
-    double now = fpn_now_utc();
+    mio_heli_expire(&st.table, fp_clock_now(&st.o.clock), st.o.max_age_s);
+    double now = fpn_mono_s();
     if (now >= next_status) {
       publish_status(wr_stat);
       next_status = now + st.o.status_period_s;

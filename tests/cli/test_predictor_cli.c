@@ -219,7 +219,13 @@ TEST_CASE(offline_json_shape)
       CHECK(lv == 1 || lv == 2);
     }
     json_object *levels = get(jb, "levels");
-    CHECK(json_object_array_length(levels) == 98); /* 0, 100, ..., 9700 m */
+    /* 0, 100, ..., 10300 m: one step above the highest start, 9740 m above
+     * the site plus the 500 m 3-sigma altitude deviation */
+    CHECK(json_object_array_length(levels) == 104);
+    json_object *top = json_object_array_get_idx(levels, 103);
+    CHECK(strcmp(json_object_get_string(get(top, "state")), "not_reached") == 0);
+    CHECK(strcmp(json_object_get_string(get(json_object_array_get_idx(levels, 0), "state")),
+                 "reached") == 0);
     double prev = -1.0;
     for (size_t j = 0; j < json_object_array_length(levels); j++) {
       json_object *l = json_object_array_get_idx(levels, j);

@@ -265,10 +265,19 @@ TEST_CASE(pipeline_trends_and_schemes)
     CHECK_NEAR(pb->level[0].safe_time_s, pb->latest_landing_time_s, 1e-9,
                "safe time at the site is the latest landing");
     double prev_r = -1.0, prev_t = -1.0; /* -1: no level checked yet */
+    /* the top level is above every start: the pipeline covers every
+     * height the body can be at, and says so there */
+    CHECK(pb->level[pb->n_levels - 1].state == PIPE_LEVEL_NOT_REACHED);
     for (size_t j = 0; j < pb->n_levels; j++) {
       const pipe_level_t *l = &pb->level[j];
-      if (l->n_crossing == 0)
+      /* each state with its own representation: never NaN for "not reached" */
+      CHECK((l->n_crossing == 0) == (l->state == PIPE_LEVEL_NOT_REACHED));
+      if (l->n_crossing == 0) {
+        CHECK(isnan(l->radius_m) && isnan(l->passed_time_s) && l->fraction == 0.0);
         continue;
+      }
+      CHECK(isfinite(l->radius_m) && isfinite(l->safe_time_s) && isfinite(l->earliest_time_s) &&
+            isfinite(l->east_m) && isfinite(l->north_m));
       /* every trajectory inside the radius; MEC and coverage never larger */
       for (size_t i = 0; i < sm.n; i++) {
         double t = sm.lev_t[i * sm.n_levels + j];
@@ -382,10 +391,12 @@ TEST_CASE(tracking_narrows_the_pipeline_toward_the_truth)
   for (size_t j = 0; j < c->n_levels; j++) {
     const pipe_level_t *l = &c->level[j];
     if (l->h_agl_m > h_track + 200.0) { /* passed: above every start */
-      CHECK(l->n_crossing == 0 && l->radius_m == 0.0);
-      CHECK_NEAR(l->safe_time_s, t_track, 0.0, "passed at the latest when tracked");
+      CHECK(l->n_crossing == 0 && l->state == PIPE_LEVEL_PASSED);
+      CHECK(isnan(l->radius_m) && isnan(l->east_m) && isnan(l->safe_time_s));
+      CHECK_NEAR(l->passed_time_s, t_track, 0.0, "passed at the latest when tracked");
     } else if (l->h_agl_m < h_track - 200.0) {
-      CHECK(l->n_crossing == 200);
+      CHECK(l->n_crossing == 200 && l->state == PIPE_LEVEL_REACHED);
+      CHECK(isnan(l->passed_time_s));
       CHECK(l->earliest_time_s > t_track);
     }
   }

@@ -1,7 +1,10 @@
 /*
  * The safe-airspace decision flow (Zou 2024 Fig. 3) on hand-made pipelines
  * with known answers: every branch, the escape heading, interpolation,
- * heights above the top and below the site, and every kind of "no data".
+ * heights above the top and below the site, passed and unreached levels,
+ * and every kind of "no data": the broken inputs found in review (a NaN safe
+ * time, passed levels next to reached ones, samples from the future) among
+ * them.
  */
 #include "harness.h"
 
@@ -12,22 +15,43 @@
 
 static const double O_LAT = 42.0, O_LON = 111.0, SITE = 1000.0, T0 = 1.8e9;
 
+static pv_level_t reached(double h, double r, double safe, double e, double n)
+{
+  pv_level_t l = { h, PV_LEVEL_REACHED, r, safe, safe - 100.0, e, n, NAN };
+  return l;
+}
+
+static pv_level_t passed(double h, double t)
+{
+  pv_level_t l = { h, PV_LEVEL_PASSED, NAN, NAN, NAN, NAN, NAN, t };
+  return l;
+}
+
+static pv_level_t unreached(double h)
+{
+  pv_level_t l = { h, PV_LEVEL_NOT_REACHED, NAN, NAN, NAN, NAN, NAN, NAN };
+  return l;
+}
+
 /* Levels 0, 1, 2 km: radius 3, 2, 1 km; safe 600, 400, 200 s; expected
- * position 5, 3, 1 km east. */
-static void make(safety_pipeline_t *p, const char *body)
+ * position 5, 3, 1 km east; a 3 km level no trajectory reaches. */
+static void make(pv_pipeline_t *p, const char *body)
 {
   memset(p, 0, sizeof *p);
   snprintf(p->body, sizeof p->body, "%s", body);
-  p->status = SAFETY_PIPE_OK;
+  p->status = PV_PIPE_OK;
   p->t_origin_utc_s = T0;
   p->valid_from_utc_s = T0 + 50.0;
   p->origin_lat_deg = O_LAT;
   p->origin_lon_deg = O_LON;
   p->origin_alt_m = SITE;
-  p->n = 3;
+  p->exp_land_east_m = 5000.0;
+  p->exp_land_time_s = p->latest_land_time_s = 600.0;
+  p->n = 4;
   for (int k = 0; k < 3; k++)
-    p->level[k] = (safety_level_t){ 1000.0 * k, 3000.0 - 1000.0 * k, 600.0 - 200.0 * k,
-                                    5000.0 - 2000.0 * k, 0.0 };
+    p->level[k] = reached(1000.0 * k, 3000.0 - 1000.0 * k, 600.0 - 200.0 * k,
+                          5000.0 - 2000.0 * k, 0.0);
+  p->level[3] = unreached(3000.0);
 }
 
 /* A helicopter at ENU (e, n) of the pipeline frame, h above the site, at
@@ -51,17 +75,20 @@ static safety_heli_t heli(double e, double n, double h, double t)
 
 static const char *const one[] = { "capsule" };
 
-static safety_advisory_t check1(const safety_pipeline_t *p, safety_heli_t h)
+/* The decision on a process clock at the sample's time, or just after the
+ * pipeline's newest input when the sample is older. */
+static safety_advisory_t check1(const pv_pipeline_t *p, safety_heli_t h)
 {
-  const safety_pipeline_t *ps[1] = { p };
+  const pv_pipeline_t *ps[1] = { p };
+  safety_clock_t clk = { fmax(h.t_utc_s, T0 + 60.0), 1000.0, 5.0 }; /* staleness: own case */
   safety_advisory_t a;
-  safety_check(&h, one, 1, ps, 1000.0, &a); /* staleness: its own case */
+  safety_check(&h, one, 1, ps, &clk, &a);
   return a;
 }
 
 TEST_CASE(time_check_space_check_and_escape)
 {
-  static safety_pipeline_t p;
+  static pv_pipeline_t p;
   make(&p, "capsule");
   /* At 1.5 km: radius 1.5 km, expected 2 km east, safe time 400 s (the
    * later of the two levels around it). */
@@ -89,19 +116,30 @@ TEST_CASE(time_check_space_check_and_escape)
   CHECK(a.overall == SAFETY_SAFE_BY_TIME && a.body[0].time_until_safe_s == 0.0);
   /* Exactly on the expected position: at risk, a defined heading. */
   a = check1(&p, heli(2000.0, 0.0, 1500.0, 10.0));
-  CHECK(a.body[0].verdict == SAFETY_AT_RISK && a.body[0].escape_heading_deg >= 0.0);
+  if (!(a.body[0].verdict == SAFETY_AT_RISK && a.body[0].escape_heading_deg >= 0.0))
+    harness_fail(__FILE__, __LINE__, "%s: %s, heading %g", safety_verdict_name(a.overall),
+                 a.body[0].reason, a.body[0].escape_heading_deg);
 }
 
 TEST_CASE(above_the_top_and_below_the_site)
 {
-  static safety_pipeline_t p;
+  static pv_pipeline_t p;
   make(&p, "capsule");
-  /* 3 km: above the top level, its values (safe 200 s, radius 1 km at 1 km east). */
-  safety_advisory_t a = check1(&p, heli(1000.0, 500.0, 3000.0, 100.0));
+  /* Between the 2 km level and the unreached 3 km one: the 2 km level's
+   * values (safe 200 s, radius 1 km at 1 km east). */
+  safety_advisory_t a = check1(&p, heli(1000.0, 500.0, 2500.0, 100.0));
   CHECK(a.body[0].verdict == SAFETY_AT_RISK);
-  CHECK_NEAR(a.body[0].radius_m, 1000.0, 0.0, "top level");
-  a = check1(&p, heli(1000.0, 500.0, 3000.0, 201.0));
+  CHECK_NEAR(a.body[0].radius_m, 1000.0, 0.0, "the reached level's");
+  a = check1(&p, heli(1000.0, 500.0, 2500.0, 201.0));
   CHECK(a.body[0].verdict == SAFETY_SAFE_BY_TIME);
+  /* Above the unreached top: the body is never there. */
+  a = check1(&p, heli(1000.0, 500.0, 4000.0, 100.0));
+  CHECK(a.body[0].verdict == SAFETY_SAFE_BY_TIME && strstr(a.body[0].reason, "no trajectory"));
+  /* A pipeline that stops at a reached level says nothing above it
+   * (review item 10: judged with the top level's values before). */
+  p.n = 3;
+  a = check1(&p, heli(1000.0, 500.0, 2500.0, 100.0));
+  CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "stops below"));
   /* Below the site: the ground level (radius 3 km at 5 km east, safe 600 s). */
   a = check1(&p, heli(5000.0, 2900.0, -50.0, 500.0));
   CHECK(a.body[0].verdict == SAFETY_AT_RISK);
@@ -110,55 +148,135 @@ TEST_CASE(above_the_top_and_below_the_site)
 
 TEST_CASE(unreached_levels_are_safe_by_time)
 {
-  static safety_pipeline_t p;
+  static pv_pipeline_t p;
   make(&p, "drogue");
-  p.level[2].radius_m = NAN; /* no trajectory at 2 km (above its release) */
-  p.level[2].safe_time_s = NAN;
+  p.level[2] = unreached(2000.0); /* no trajectory at 2 km (above its release) */
   safety_advisory_t a = check1(&p, heli(1000.0, 0.0, 2100.0, 10.0));
   CHECK(a.body[0].verdict == SAFETY_SAFE_BY_TIME); /* the body is never up there */
   /* between a reached and an unreached level: the reached one's values */
   a = check1(&p, heli(3000.0, 0.0, 1500.0, 10.0));
-  CHECK(a.body[0].verdict == SAFETY_AT_RISK);
+  if (a.body[0].verdict != SAFETY_AT_RISK)
+    harness_fail(__FILE__, __LINE__, "%s", a.body[0].reason);
   CHECK_NEAR(a.body[0].radius_m, 2000.0, 0.0, "the 1 km level's radius, not a blend");
 }
 
-TEST_CASE(missing_stale_failed_unanchored_never_safe)
+/* Review item 2: a tracked capsule has passed the levels above it.  Next to
+ * a reached level the decision used to blend toward NaN positions and call
+ * everybody at risk with a NaN heading, 36 km away too. */
+TEST_CASE(passed_levels_say_when_and_never_poison_their_neighbours)
 {
-  static safety_pipeline_t p;
+  static pv_pipeline_t p;
+  make(&p, "capsule");
+  p.level[2] = passed(2000.0, 180.0);
+  p.level[3] = passed(3000.0, 120.0);
+  /* Far away between the reached 1 km and the passed 2 km level: safe by
+   * distance on the 1 km level's circle (2 km radius, 3 km east). */
+  safety_advisory_t a = check1(&p, heli(-33000.0, 0.0, 1900.0, 150.0));
+  CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE);
+  CHECK_NEAR(a.body[0].radius_m, 2000.0, 0.0, "the reached neighbour's");
+  CHECK(isfinite(a.body[0].distance_m));
+  /* On it: at risk, with a finite heading. */
+  a = check1(&p, heli(3500.0, 0.0, 1900.0, 150.0));
+  CHECK(a.overall == SAFETY_AT_RISK && isfinite(a.body[0].escape_heading_deg));
+  /* Between two passed levels: safe by time since the later passage, and
+   * the reason says when (review item 3). */
+  a = check1(&p, heli(1000.0, 0.0, 2500.0, 190.0));
+  CHECK(a.overall == SAFETY_SAFE_BY_TIME && strstr(a.body[0].reason, "at 180.0 s"));
+  /* A sample from before the passage: the pipeline cannot say where the
+   * body was then. */
+  a = check1(&p, heli(1000.0, 0.0, 2500.0, 170.0));
+  CHECK(a.overall == SAFETY_NO_DATA);
+}
+
+/* Review item 1: a level with a finite radius and a NaN safe time told a
+ * helicopter on the expected position "safe by time". */
+TEST_CASE(bad_values_at_the_height_are_no_data)
+{
+  static pv_pipeline_t p;
+  safety_heli_t on = heli(3000.0, 0.0, 1000.0, 60.0);
+  double *fields[] = { &p.level[1].safe_time_s, &p.level[1].earliest_time_s,
+                       &p.level[1].radius_m, &p.level[1].east_m, &p.level[1].north_m };
+  double bad[] = { NAN, INFINITY, -INFINITY, 1e300 };
+  for (size_t f = 0; f < sizeof fields / sizeof fields[0]; f++)
+    for (size_t b = 0; b < sizeof bad / sizeof bad[0]; b++) {
+      make(&p, "capsule");
+      *fields[f] = bad[b];
+      safety_advisory_t a = check1(&p, on);
+      if (a.overall != SAFETY_NO_DATA)
+        harness_fail(__FILE__, __LINE__, "field %zu = %g: %s (%s)", f, bad[b],
+                     safety_verdict_name(a.overall), a.body[0].reason);
+    }
+  /* safe before earliest, a negative radius, an unknown state */
+  make(&p, "capsule");
+  p.level[1].earliest_time_s = p.level[1].safe_time_s + 1.0;
+  CHECK(check1(&p, on).overall == SAFETY_NO_DATA);
+  make(&p, "capsule");
+  p.level[1].radius_m = -1.0;
+  CHECK(check1(&p, on).overall == SAFETY_NO_DATA);
+  make(&p, "capsule");
+  p.level[1].state = (pv_level_state_t)7;
+  CHECK(check1(&p, on).overall == SAFETY_NO_DATA);
+  /* a passed level without a finite time */
+  make(&p, "capsule");
+  p.level[1] = passed(1000.0, NAN);
+  CHECK(check1(&p, on).overall == SAFETY_NO_DATA);
+  /* heights out of order around the helicopter */
+  make(&p, "capsule");
+  p.level[1].h_agl_m = 2500.0;
+  CHECK(check1(&p, heli(3000.0, 0.0, 1800.0, 60.0)).overall == SAFETY_NO_DATA);
+}
+
+TEST_CASE(missing_stale_future_failed_unanchored_never_safe)
+{
+  static pv_pipeline_t p;
   make(&p, "capsule");
   safety_heli_t far = heli(50000.0, 50000.0, 1500.0, 60.0); /* would be safe by distance */
   CHECK(check1(&p, far).overall == SAFETY_SAFE_BY_DISTANCE);
   CHECK(check1(NULL, far).overall == SAFETY_NO_DATA);
-  p.status = SAFETY_PIPE_FAILED;
+  p.status = PV_PIPE_FAILED;
   CHECK(check1(&p, far).overall == SAFETY_NO_DATA);
-  p.status = SAFETY_PIPE_NO_DATA;
+  p.status = PV_PIPE_NO_DATA;
   CHECK(check1(&p, far).overall == SAFETY_NO_DATA);
   make(&p, "capsule");
   p.t_origin_utc_s = NAN;
   CHECK(check1(&p, far).overall == SAFETY_NO_DATA);
   make(&p, "capsule");
-  safety_heli_t late = far;
-  late.t_utc_s = p.valid_from_utc_s + 1000.5; /* max age 1000 s */
-  safety_advisory_t a = check1(&p, late);
+  /* stale on the process's clock, whatever the sample says */
+  const pv_pipeline_t *ps1[1] = { &p };
+  safety_clock_t late = { p.valid_from_utc_s + 1000.5, 1000.0, 5.0 };
+  safety_advisory_t a;
+  safety_check(&far, one, 1, ps1, &late, &a);
   CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "stale"));
+  /* a pipeline whose inputs are ahead of the clock */
+  safety_clock_t early = { p.valid_from_utc_s - 10.0, 1000.0, 5.0 };
+  safety_check(&far, one, 1, ps1, &early, &a);
+  CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "future"));
+  /* review item 4: a sample an hour ahead of the clock is not judged */
+  safety_heli_t ahead = far;
+  ahead.t_utc_s += 3600.0;
+  safety_clock_t now = { far.t_utc_s, 1000.0, 5.0 };
+  safety_check(&ahead, one, 1, ps1, &now, &a);
+  CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "future"));
   safety_heli_t bad = far;
   bad.alt_m = NAN;
   CHECK(check1(&p, bad).overall == SAFETY_NO_DATA);
   /* Overall: one body without data makes the whole advisory "no data";
    * at risk wins over it; every body safe by time gives safe by time. */
-  static safety_pipeline_t q;
+  static pv_pipeline_t q;
   make(&q, "cover");
   const char *const two[] = { "capsule", "cover" };
-  const safety_pipeline_t *ps[2] = { &p, NULL };
-  safety_check(&far, two, 2, ps, 1000.0, &a);
+  const pv_pipeline_t *ps[2] = { &p, NULL };
+  safety_clock_t clk = { far.t_utc_s, 1000.0, 5.0 };
+  safety_check(&far, two, 2, ps, &clk, &a);
   CHECK(a.overall == SAFETY_NO_DATA && a.body[0].verdict == SAFETY_SAFE_BY_DISTANCE);
   safety_heli_t near = heli(2500.0, 0.0, 1500.0, 60.0);
-  safety_check(&near, two, 2, ps, 1000.0, &a);
+  safety_check(&near, two, 2, ps, &clk, &a);
   CHECK(a.overall == SAFETY_AT_RISK);
   ps[1] = &q;
   safety_heli_t after = heli(2500.0, 0.0, 1500.0, 401.0);
-  safety_check(&after, two, 2, ps, 1000.0, &a);
+  clk.now_utc_s = after.t_utc_s;
+  safety_check(&after, two, 2, ps, &clk, &a);
   CHECK(a.overall == SAFETY_SAFE_BY_TIME);
-  safety_check(&far, two, 0, ps, 1000.0, &a);
+  safety_check(&far, two, 0, ps, &clk, &a);
   CHECK(a.overall == SAFETY_NO_DATA); /* nothing checked is nothing known */
 }

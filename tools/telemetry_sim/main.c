@@ -4,11 +4,11 @@
  * --seed) and every body is tracked at --track-rate with Gaussian noise and
  * dropouts; the sounding and the deployment event are published, and
  * helicopters fly circles at the working altitude while the search
- * helicopter sar-1 holds 25 km west of them.  --time-scale runs the
- * recovery faster than real time: every message carries the simulated time
- * (UTC = start + scale * elapsed), which is what the other processes
- * reason on.  --bad-rate injects invalid samples of every kind the
- * validators reject.
+ * helicopter sar-1 holds 25 km west of them.  --clock sim:T0:K (or
+ * --time-scale K) runs the recovery faster than real time: every message
+ * carries that clock's time, and the other processes, given the same
+ * --clock, judge it on theirs (docs/topics.md, "Time").  --bad-rate injects
+ * invalid samples of every kind the validators reject.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <getopt.h>
@@ -31,8 +31,12 @@ static const char *usage_text =
     "usage: telemetry_sim [--config FILE] [--domain N] [--seed S] [--duration SECONDS]\n"
     "                     [--time-scale K] [--track-rate HZ] [--pos-noise M]\n"
     "                     [--vel-noise MPS] [--dropout P] [--bad-rate P]\n"
-    "                     [--helicopters N] [--id-prefix P] [--quiet]\n"
-    "  --id-prefix P  prefix of the helicopter ids (default none: heli-1 ..., sar-1)\n";
+    "                     [--helicopters N] [--id-prefix P] [--clock SPEC] [--quiet]\n"
+    "  --id-prefix P  prefix of the helicopter ids (default none: heli-1 ..., sar-1)\n"
+    "  --clock SPEC   the run's clock, the same for every process: system, or\n"
+    "                 sim:ORIGIN_UTC_S:SCALE (faster than real time; the messages\n"
+    "                 carry its time).  --time-scale K alone means sim:NOW:K and\n"
+    "                 prints the spec to give the other processes.\n";
 
 typedef struct truth_body {
   size_t n;           /* track times */
@@ -87,20 +91,34 @@ int main(int argc, char **argv)
     { "pos-noise", required_argument, NULL, 'p' },  { "vel-noise", required_argument, NULL, 'v' },
     { "dropout", required_argument, NULL, 'o' },    { "bad-rate", required_argument, NULL, 'b' },
     { "helicopters", required_argument, NULL, 'H' }, { "quiet", no_argument, NULL, 'q' },
-    { "id-prefix", required_argument, NULL, 'P' },
+    { "id-prefix", required_argument, NULL, 'P' },  { "clock", required_argument, NULL, 'C' },
     { "help", no_argument, NULL, 'h' },             { NULL, 0, NULL, 0 },
   };
   const char *config = NULL, *id_prefix = "";
   double domain = -1, seed = 1, duration = 1e9, scale = 1.0, rate = 1.0, pos_noise = 30.0,
          vel_noise = 0.5, dropout = 0.05, bad_rate = 0.0, helis = 2;
   int quiet = 0, bad = 0, c;
-  while ((c = getopt_long(argc, argv, "c:d:s:D:k:r:p:v:o:b:H:P:qh", opts, NULL)) != -1) {
+  bool have_clock = false, have_scale = false;
+  fp_clock_t clock = fp_clock_system();
+  while ((c = getopt_long(argc, argv, "c:d:s:D:k:r:p:v:o:b:H:P:C:qh", opts, NULL)) != -1) {
     switch (c) {
+    case 'C': {
+      fp_error_t cerr;
+      if (fp_clock_parse(optarg, &clock, &cerr) != FP_OK) {
+        fprintf(stderr, NODE ": --clock: %s\n", cerr.msg);
+        return 2;
+      }
+      have_clock = true;
+      break;
+    }
     case 'c': config = optarg; break;
     case 'd': domain = parse_double("--domain", optarg, 0, 232, &bad); break;
     case 's': seed = parse_double("--seed", optarg, 0, 4e9, &bad); break;
     case 'D': duration = parse_double("--duration", optarg, 0.1, 1e7, &bad); break;
-    case 'k': scale = parse_double("--time-scale", optarg, 0.01, 1000, &bad); break;
+    case 'k':
+      scale = parse_double("--time-scale", optarg, 0.01, 1000, &bad);
+      have_scale = true;
+      break;
     case 'r': rate = parse_double("--track-rate", optarg, 0.01, 100, &bad); break;
     case 'p': pos_noise = parse_double("--pos-noise", optarg, 0.01, 10000, &bad); break;
     case 'v': vel_noise = parse_double("--vel-noise", optarg, 0.001, 100, &bad); break;
@@ -125,6 +143,14 @@ int main(int argc, char **argv)
     fprintf(stderr, NODE ": unexpected argument '%s'\n%s", argv[optind], usage_text);
     return 2;
   }
+  if (have_clock && have_scale && scale != (clock.simulated ? clock.scale : 1.0)) {
+    fprintf(stderr, NODE ": --time-scale %g disagrees with --clock's scale\n", scale);
+    return 2;
+  }
+  if (have_clock)
+    scale = clock.simulated ? clock.scale : 1.0;
+  else if (scale != 1.0)
+    clock = (fp_clock_t){ true, fpn_now_utc(), scale };
   static mission_t m;
   static traj_scenario_t s;
   fp_error_t err;
@@ -200,7 +226,14 @@ int main(int argc, char **argv)
   /* Let discovery finish so the first samples reach everyone. */
   dds_sleepfor(DDS_MSECS(300));
 
-  double origin = fpn_now_utc(), w0 = fpn_mono_s();
+  /* the deployment now on the run's clock; the messages carry that clock's
+   * time, which the other processes judge on the same clock */
+  double origin = fp_clock_now(&clock), w0 = fpn_mono_s();
+  if (!quiet && clock.simulated) {
+    char spec[80];
+    fp_clock_spec(&clock, spec, sizeof spec);
+    printf(NODE ": clock %s (give the other processes --clock %s)\n", spec, spec);
+  }
   static fp_WindLevel wl[WIND_MAX_LEVELS];
   fp_WindSounding ws = { "sim", 1, origin, m.wind.has_thermo, { 0, 0, wl, false } };
   for (size_t k = 0; k < m.wind.n; k++)
@@ -223,7 +256,7 @@ int main(int argc, char **argv)
   double next_heli = 0.0, next_print = 0.0, next_bad_state = 30.0;
   int rc = 0;
   while (!fpn_stop_requested()) {
-    double tau = (fpn_mono_s() - w0) * scale; /* simulated seconds after deployment */
+    double tau = fp_clock_now(&clock) - origin; /* seconds after deployment, run's clock */
     if (tau > t_end || fpn_mono_s() - w0 > duration)
       break;
     for (int b = 0; b < s.n_bodies; b++) {

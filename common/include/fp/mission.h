@@ -20,6 +20,9 @@
 #define MISSION_MAX_STAGES 8
 #define MISSION_MAX_PARTS 4
 #define MISSION_PATH_LEN 512
+/* Altitude levels of a pipeline (= fp::MAX_PIPELINE_LEVELS): a mission whose
+ * pipeline.level_step_m would need more is rejected, never cut. */
+#define MISSION_MAX_LEVELS 512
 
 /* One canopy stage on the capsule: its drag area grows from the previous
  * stage's (same canopy) or 0 (new canopy) at start_s to cds_m2 at

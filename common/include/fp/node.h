@@ -12,6 +12,7 @@
 #include <stdint.h>
 
 #include "flight_pipeline.h"
+#include "fp/clock.h"
 
 /* Topic names: the stable interface other range software subscribes to. */
 #define FPN_TOPIC_DEPLOYMENT "DeploymentEvent"
@@ -73,15 +74,17 @@ typedef struct fpn_node_opts {
   double lease_s;           /* --lease S: liveliness lease of the output */
   int strength;             /* --strength N: ownership strength of the output */
   const char *node_name;    /* --node-name NAME: the NodeStatus key */
+  fp_clock_t clock;         /* --clock SPEC: system (default) or sim:ORIGIN:SCALE */
+  double max_skew_s;        /* --max-skew S: message times further ahead are rejected */
 } fpn_node_opts_t;
 
 fpn_node_opts_t fpn_node_opts_default(const char *node);
 
-/* getopt_long entries for those options ('c', 'd', 'a', 'p', 'l', 's', 'N'),
- * to copy at the start of a process's table. */
-#define FPN_NODE_LONGOPTS                                                     { "config", required_argument, NULL, 'c' },                                 { "domain", required_argument, NULL, 'd' },                                 { "max-age", required_argument, NULL, 'a' },                                { "status-period", required_argument, NULL, 'p' },                          { "lease", required_argument, NULL, 'l' },                                  { "strength", required_argument, NULL, 's' },                               { "node-name", required_argument, NULL, 'N' }
-#define FPN_NODE_SHORTOPTS "c:d:a:p:l:s:N:"
-#define FPN_NODE_USAGE                                                          "  --config FILE    mission file (default: the embedded default mission)\n"   "  --domain N       DDS domain (default: Cyclone's, or CYCLONEDDS_URI's)\n"    "  --max-age S      a pipeline whose newest input is older is stale (60)\n"    "  --status-period S  NodeStatus period (1)\n"                                "  --lease S        liveliness lease of the output (1)\n"                      "  --strength N     ownership strength of the output (hot standby: the\n"      "                   primary is stronger; 0)\n"                                 "  --node-name NAME NodeStatus key (default: the process's name)\n"
+/* getopt_long entries for those options ('c', 'd', 'a', 'p', 'l', 's', 'N',
+ * 'C', 'K'), to copy at the start of a process's table. */
+#define FPN_NODE_LONGOPTS                                                     { "config", required_argument, NULL, 'c' },                                 { "domain", required_argument, NULL, 'd' },                                 { "max-age", required_argument, NULL, 'a' },                                { "status-period", required_argument, NULL, 'p' },                          { "lease", required_argument, NULL, 'l' },                                  { "strength", required_argument, NULL, 's' },                               { "node-name", required_argument, NULL, 'N' },                              { "clock", required_argument, NULL, 'C' },                                  { "max-skew", required_argument, NULL, 'K' }
+#define FPN_NODE_SHORTOPTS "c:d:a:p:l:s:N:C:K:"
+#define FPN_NODE_USAGE                                                          "  --config FILE    mission file (default: the embedded default mission)\n"   "  --domain N       DDS domain (default: Cyclone's, or CYCLONEDDS_URI's)\n"    "  --max-age S      a pipeline whose newest input is older is stale (60)\n"    "  --status-period S  NodeStatus period (1)\n"                                "  --lease S        liveliness lease of the output (1)\n"                      "  --strength N     ownership strength of the output (hot standby: the\n"      "                   primary is stronger; 0)\n"                                 "  --node-name NAME NodeStatus key (default: the process's name)\n"         "  --clock SPEC     the clock it reasons on: system (default), or\n"          "                   sim:ORIGIN_UTC_S:SCALE for a faster-than-real-time run\n" "  --max-skew S     message times more than S ahead of the clock are\n"       "                   rejected (5)\n"
 
 /* Handle getopt_long's c and optarg if c is one of those options: 1 when
  * handled, 0 when not one of them, -1 when the value is bad (the message,
@@ -100,8 +103,14 @@ int fpn_parse_seconds(const char *node, const char *opt, const char *arg, double
 /* Domain id from --domain (negative: Cyclone's default, or CYCLONEDDS_URI). */
 dds_entity_t fpn_participant(int domain);
 
-/* SIGINT / SIGTERM set a flag; fpn_stop_requested() reads it. */
-void fpn_install_signals(void);
+/* SIGINT / SIGTERM set a flag; fpn_stop_requested() reads it.  0, or -1
+ * when a handler cannot be installed (errno set). */
+int fpn_install_signals(void);
+
+/* A waitset on pp with a read condition on each of the n readers (any
+ * sample state), attached with the reader as its argument.  Negative (a
+ * DDS code) on failure, with nothing left behind. */
+dds_entity_t fpn_waitset(dds_entity_t pp, const dds_entity_t *readers, int n);
 bool fpn_stop_requested(void);
 
 /* UTC now, seconds since the Unix epoch. */
@@ -119,6 +128,9 @@ double fpn_mono_s(void);
 #define FPN_MAX_REASONS 32
 typedef struct fpn_counters {
   uint64_t accepted;
+  uint64_t written, write_failed;   /* output samples */
+  double write_log_s;               /* last failure logged (monotonic; 0: never) */
+  uint64_t write_suppressed;
   int n_reasons;
   struct {
     char reason[33];
@@ -129,6 +141,12 @@ typedef struct fpn_counters {
 } fpn_counters_t;
 
 void fpn_accept(fpn_counters_t *c);
+
+/* dds_write(wr, sample), counted on c as written or failed; a failure is
+ * logged (rate-limited like rejects) naming node and what.  True when
+ * written. */
+bool fpn_write(dds_entity_t wr, const void *sample, fpn_counters_t *c, const char *node,
+               const char *what);
 void fpn_reject(fpn_counters_t *c, const char *node, const char *reason, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
 

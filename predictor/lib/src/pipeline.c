@@ -140,8 +140,18 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
   p->max_samples = max_samples;
   p->threads = threads;
   p->chunk = (ms + (size_t)threads - 1) / (size_t)threads;
-  double top = traj_height_agl(s, s->y0);
-  p->n_levels = (size_t)floor(top / m->pipeline.level_step_m) + 1;
+  /* One level above the highest start (the deployment altitude's 3-sigma
+   * deviation above it), so that the top level is not reached and the
+   * pipeline covers every height a body can be at. */
+  double top = traj_height_agl(s, s->y0) + m->three_sigma[MF_ALTITUDE];
+  p->n_levels = (size_t)floor(top / m->pipeline.level_step_m) + 2;
+  if (!(top > 0.0) || p->n_levels > MISSION_MAX_LEVELS) {
+    fp_fail(err, FP_ERR_RANGE, "%s: %.0f m from the deployment point to the site in steps of "
+            "pipeline.level_step_m = %g m need %zu levels, at most %d", m->source, top,
+            m->pipeline.level_step_m, p->n_levels, MISSION_MAX_LEVELS);
+    free(p);
+    return NULL;
+  }
   bool ok = true;
   p->h = malloc(p->n_levels * sizeof *p->h);
   ok = ok && p->h;
@@ -450,25 +460,22 @@ static void level_stats(pipe_t *p, struct level_scratch *ls, int b, size_t ns, s
     for (size_t i = 0; i < k; i++)
       rmax = fmax(rmax, sqrt((ls->px[i] - e[0]) * (ls->px[i] - e[0]) + (ls->py[i] - e[1]) * (ls->py[i] - e[1])));
   }
-  if (k == 0 && p->unc_run.track && p->h[j] > p->track_h0_m) {
-    /* Above the tracked body: it has passed this level, at the latest when
-     * it was tracked below it. */
-    lv->radius_m = lv->mec_radius_m = lv->coverage_radius_m = 0.0;
-    lv->mec_east_m = lv->mec_north_m = (double)NAN;
-    lv->safe_time_s = p->first_t0_s;
-    lv->earliest_time_s = (double)NAN;
+  lv->passed_time_s = (double)NAN;
+  if (k == 0) {
+    /* No trajectory here: above the tracked body it has passed this level,
+     * at the latest when it was tracked below it; otherwise it never is
+     * here.  Each state says so itself; the figures say nothing. */
+    bool passed = p->unc_run.track && p->h[j] > p->track_h0_m;
+    lv->state = passed ? PIPE_LEVEL_PASSED : PIPE_LEVEL_NOT_REACHED;
+    if (passed)
+      lv->passed_time_s = p->first_t0_s;
+    lv->east_m = lv->north_m = lv->expected_time_s = (double)NAN;
+    lv->radius_m = lv->safe_time_s = lv->earliest_time_s = (double)NAN;
+    lv->mec_radius_m = lv->mec_east_m = lv->mec_north_m = lv->coverage_radius_m = (double)NAN;
     lv->fraction = 0.0;
     return;
   }
-  if (k == 0) {
-    lv->radius_m = lv->safe_time_s = lv->earliest_time_s = NAN;
-    lv->mec_radius_m = lv->mec_east_m = lv->mec_north_m = lv->coverage_radius_m = NAN;
-    if (k > 0) {
-      lv->safe_time_s = safe;
-      lv->earliest_time_s = early;
-    }
-    return;
-  }
+  lv->state = PIPE_LEVEL_REACHED;
   lv->radius_m = rmax;
   lv->safe_time_s = safe;
   lv->earliest_time_s = early;

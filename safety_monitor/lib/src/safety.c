@@ -18,52 +18,6 @@ const char *safety_verdict_name(safety_verdict_t v)
   return "?";
 }
 
-void safety_at_height(const safety_pipeline_t *p, double h, safety_level_t *out)
-{
-  const safety_level_t *L = p->level;
-  size_t n = p->n;
-  if (h <= L[0].h_agl_m) {
-    *out = L[0];
-    return;
-  }
-  if (h >= L[n - 1].h_agl_m) {
-    *out = L[n - 1];
-    return;
-  }
-  size_t k = 0;
-  while (k + 1 < n && L[k + 1].h_agl_m < h)
-    k++;
-  const safety_level_t *a = &L[k], *b = &L[k + 1];
-  double w = (h - a->h_agl_m) / (b->h_agl_m - a->h_agl_m);
-  out->h_agl_m = h;
-  /* A level nobody reaches on one side: the other side's values, so a
-   * radius never shrinks to nothing by interpolation toward a NAN. */
-  if (isnan(a->radius_m) || isnan(b->radius_m)) {
-    *out = isnan(a->radius_m) ? *b : *a;
-    out->h_agl_m = h;
-    return;
-  }
-  out->radius_m = a->radius_m + w * (b->radius_m - a->radius_m);
-  out->safe_time_s = fmax(a->safe_time_s, b->safe_time_s); /* conservative */
-  out->east_m = a->east_m + w * (b->east_m - a->east_m);
-  out->north_m = a->north_m + w * (b->north_m - a->north_m);
-}
-
-const char *safety_distrust(const safety_pipeline_t *p, double t_utc_s, double max_age_s)
-{
-  if (!p)
-    return "no pipeline received for this body";
-  if (p->status == SAFETY_PIPE_FAILED)
-    return "the predictor reports its last computation failed";
-  if (p->status != SAFETY_PIPE_OK || p->n == 0)
-    return "the pipeline carries no data";
-  if (isnan(p->t_origin_utc_s))
-    return "the pipeline is a plan: no deployment time yet";
-  if (!(t_utc_s - p->valid_from_utc_s <= max_age_s))
-    return "the pipeline is stale";
-  return NULL;
-}
-
 static void no_data(safety_body_result_t *r, const char *why)
 {
   r->verdict = SAFETY_NO_DATA;
@@ -72,13 +26,32 @@ static void no_data(safety_body_result_t *r, const char *why)
   r->escape_heading_deg = NAN;
 }
 
-static void check_body(const safety_heli_t *heli, const safety_pipeline_t *p, double max_age_s,
-                       safety_body_result_t *r)
+/* Safe by time; the caller writes the reason. */
+static void safe_by_time(safety_body_result_t *r)
+{
+  r->verdict = SAFETY_SAFE_BY_TIME;
+  r->time_until_safe_s = 0.0;
+  r->distance_m = r->radius_m = r->margin_m = r->escape_heading_deg = NAN;
+}
+
+static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
+                       const safety_clock_t *clk, safety_body_result_t *r)
 {
   r->h_agl_m = NAN;
-  const char *why = safety_distrust(p, heli->t_utc_s, max_age_s);
+  const char *why = pv_distrust(p, clk->now_utc_s, clk->max_age_s, clk->max_skew_s);
   if (why) {
     no_data(r, why);
+    return;
+  }
+  if (!(fabs(p->origin_lat_deg) <= 89.0 && fabs(p->origin_lon_deg) <= 180.0 &&
+        fabs(p->origin_alt_m) <= 10000.0)) {
+    no_data(r, "the pipeline's frame origin is out of range");
+    return;
+  }
+  /* every level, not only the two around the helicopter: heights out of
+   * order elsewhere would make the look-up pick the wrong pair */
+  if (pv_validate_levels(p, "", NULL) != FP_OK) {
+    no_data(r, "the pipeline's levels are invalid or out of order");
     return;
   }
   geo_frame_t f;
@@ -87,19 +60,39 @@ static void check_body(const safety_heli_t *heli, const safety_pipeline_t *p, do
   geo_lla_to_ecef(heli->lat_deg * GEO_DEG, heli->lon_deg * GEO_DEG, heli->alt_m, ecef);
   geo_frame_from_ecef(&f, ecef, enu);
   double h = geo_frame_height(&f, enu);
+  if (!isfinite(h) || !isfinite(enu[0]) || !isfinite(enu[1])) {
+    no_data(r, "the helicopter's position in the pipeline's frame is not finite");
+    return;
+  }
   r->h_agl_m = h;
-  safety_level_t lv;
-  safety_at_height(p, h, &lv);
-  double t_rel = heli->t_utc_s - p->t_origin_utc_s;
-  r->escape_heading_deg = NAN;
-  if (isnan(lv.radius_m) || isnan(lv.safe_time_s) || t_rel > lv.safe_time_s) {
+  pv_level_t lv;
+  if ((why = pv_at_height(p, h, &lv)) != NULL) {
+    no_data(r, why);
+    return;
+  }
+  double t_rel = fmin(heli->t_utc_s, clk->now_utc_s) - p->t_origin_utc_s;
+  switch (lv.state) {
+  case PV_LEVEL_NOT_REACHED:
+    /* Zou 2024 Fig. 3, time check: no trajectory is ever at this height. */
+    safe_by_time(r);
+    snprintf(r->reason, sizeof r->reason, "no trajectory reaches %.0f m", h);
+    return;
+  case PV_LEVEL_PASSED:
+    if (t_rel >= lv.passed_time_s) {
+      safe_by_time(r);
+      snprintf(r->reason, sizeof r->reason, "passed %.0f m at %.1f s", h, lv.passed_time_s);
+      return;
+    }
+    no_data(r, "the sample predates the body's passage of this height");
+    return;
+  case PV_LEVEL_REACHED: break;
+  }
+  if (t_rel > lv.safe_time_s) {
     /* Zou 2024 Fig. 3, time check: after the safe time the body cannot be
-     * at or above this altitude (or no trajectory ever is). */
-    r->verdict = SAFETY_SAFE_BY_TIME;
+     * at or above this altitude. */
+    safe_by_time(r);
     snprintf(r->reason, sizeof r->reason, "after the safe time %.1f s at %.0f m",
              lv.safe_time_s, h);
-    r->time_until_safe_s = 0.0;
-    r->distance_m = r->radius_m = r->margin_m = NAN;
     return;
   }
   /* Space check: the horizontal distance to the expected position. */
@@ -109,6 +102,7 @@ static void check_body(const safety_heli_t *heli, const safety_pipeline_t *p, do
   r->radius_m = lv.radius_m;
   r->margin_m = d - lv.radius_m;
   r->time_until_safe_s = lv.safe_time_s - t_rel;
+  r->escape_heading_deg = NAN;
   if (d > lv.radius_m) {
     r->verdict = SAFETY_SAFE_BY_DISTANCE;
     snprintf(r->reason, sizeof r->reason, "%.0f m outside the %.0f m pipeline at %.0f m",
@@ -119,13 +113,15 @@ static void check_body(const safety_heli_t *heli, const safety_pipeline_t *p, do
    * helicopter is exactly on it). */
   r->verdict = SAFETY_AT_RISK;
   r->escape_heading_deg = d > 0.0 ? fmod(atan2(de, dn) / GEO_DEG + 360.0, 360.0) : 0.0;
+  if (!(r->escape_heading_deg >= 0.0 && r->escape_heading_deg < 360.0))
+    r->escape_heading_deg = 0.0; /* fmod's 360.0 for -0 rounding */
   snprintf(r->reason, sizeof r->reason,
            "%.0f m inside the %.0f m pipeline at %.0f m, %.0f s before its safe time",
            -r->margin_m, lv.radius_m, h, r->time_until_safe_s);
 }
 
 void safety_check(const safety_heli_t *heli, const char *const *bodies, size_t n_bodies,
-                  const safety_pipeline_t *const *pipes, double max_age_s,
+                  const pv_pipeline_t *const *pipes, const safety_clock_t *clk,
                   safety_advisory_t *out)
 {
   memset(out, 0, sizeof *out);
@@ -134,11 +130,15 @@ void safety_check(const safety_heli_t *heli, const char *const *bodies, size_t n
   for (size_t k = 0; k < out->n; k++) {
     safety_body_result_t *r = &out->body[k];
     snprintf(r->body, sizeof r->body, "%s", bodies[k]);
+    r->h_agl_m = NAN;
     if (!isfinite(heli->t_utc_s) || !isfinite(heli->lat_deg) || !isfinite(heli->lon_deg) ||
-        !isfinite(heli->alt_m))
-      no_data(r, "the helicopter sample is not finite");
+        !isfinite(heli->alt_m) || !(fabs(heli->lat_deg) <= 90.0) ||
+        !(fabs(heli->lon_deg) <= 360.0) || !(fabs(heli->alt_m) <= 1e5))
+      no_data(r, "the helicopter sample is not finite or out of range");
+    else if (!isfinite(clk->now_utc_s) || !(heli->t_utc_s - clk->now_utc_s <= clk->max_skew_s))
+      no_data(r, "the helicopter sample is from the future");
     else
-      check_body(heli, pipes[k], max_age_s, r);
+      check_body(heli, pipes[k], clk, r);
     risk = risk || r->verdict == SAFETY_AT_RISK;
     unknown = unknown || r->verdict == SAFETY_NO_DATA;
   }

@@ -19,8 +19,18 @@
 #include "traj/descent.h"
 #include "traj/odesign.h"
 
+/* What a level says (docs/topics.md, "Data model"); the figures below are
+ * finite for PIPE_LEVEL_REACHED only, NAN otherwise. */
+typedef enum pipe_level_state {
+  PIPE_LEVEL_REACHED,        /* sampled trajectories cross it */
+  PIPE_LEVEL_PASSED,         /* above the tracked body: passed by passed_time_s */
+  PIPE_LEVEL_NOT_REACHED     /* no trajectory crosses it */
+} pipe_level_state_t;
+
 typedef struct pipe_level {
   double h_agl_m;
+  pipe_level_state_t state;
+  double passed_time_s;      /* PASSED: at the latest the track's time, else NAN */
   int n_crossing;            /* trajectories that reach this level */
   double fraction;           /* f_0-weighted probability of reaching it */
   double east_m, north_m;    /* expected position, eq. (16) */
@@ -47,7 +57,8 @@ typedef struct pipe_body {
   double od_run_distance_m[OD_RUNS];  /* each L12 run's landing from the expected one */
   double od_scheme_distance_m;        /* the max-deviation scheme's */
   size_t n_levels;
-  pipe_level_t *level;               /* ascending h_agl_m, level[0] at the ground */
+  pipe_level_t *level;               /* ascending h_agl_m, level[0] at the ground;
+                                        the top one above the deployment point */
 } pipe_body_t;
 
 typedef struct pipe_result {
@@ -78,8 +89,9 @@ typedef struct pipe_request {
    * their spread.  A tracked capsule carries the parts not yet separated
    * (one separating at the track's instant has separated);
    * parts already separated, and the capsule when a part is tracked, are
-   * not computed.  Levels above every trajectory's start are marked passed:
-   * no trajectory, radius 0, safe time = track_t_s.
+   * not computed.  Levels above every trajectory's start are marked
+   * PIPE_LEVEL_PASSED with passed_time_s = track_t_s (an upper bound: the
+   * caller may know the passage better from earlier tracks).
    */
   int track_body;                    /* -1: from the deployment state */
   double track_t_s;

@@ -1,0 +1,93 @@
+/*
+ * What the monitoring processes (safety monitor, route planner) receive,
+ * validated: the store of every body's latest FlightPipeline with the
+ * predictor's liveliness, and the conversions of FlightPipeline and
+ * HelicopterState samples into library structs.  One home for both
+ * processes (docs/topics.md, "Data model").  Node code: pulls in DDS.
+ *
+ * Time: every message time is judged against the process's own clock
+ * (fp/clock.h); a sample more than max_skew_s ahead of it is rejected with a
+ * *_future reason and never stored, so no input can move "now".
+ */
+#ifndef FP_MONITOR_IO_H
+#define FP_MONITOR_IO_H
+
+#include "flight_pipeline.h"
+#include "fp/clock.h"
+#include "fp/mission.h"
+#include "fp/node.h"
+#include "fp/pipeview.h"
+
+/* The latest valid pipeline of every body of the mission.  Held pipelines
+ * are kept when the predictor's liveliness is lost, but not handed out
+ * (mio_store_get) until one is alive again. */
+typedef struct mio_store {
+  size_t n_bodies;
+  const char *names[PV_MAX_BODIES];
+  char name_buf[PV_MAX_BODIES][MISSION_NAME_LEN];
+  bool have[PV_MAX_BODIES];
+  pv_pipeline_t pipe[PV_MAX_BODIES];
+  pv_pipeline_t work;               /* conversion workspace */
+  bool predictor_alive;
+  fp_clock_t clock;
+  double max_skew_s;
+} mio_store_t;
+
+/* The mission's bodies (the capsule first), nothing held; times judged on
+ * clock with max_skew_s. */
+void mio_store_init(mio_store_t *s, const mission_t *m, const fp_clock_t *clock,
+                    double max_skew_s);
+
+/* Take every FlightPipeline sample of rd, validated (rejects counted on c
+ * and logged under node's name: pipeline_unknown_body, pipeline_invalid,
+ * pipeline_future), and the readers' liveliness.  True when what
+ * mio_store_get() gives changed: a new pipeline (not a republication of the
+ * held seq) or a predictor lost or back. */
+bool mio_store_update(mio_store_t *s, dds_entity_t rd, fpn_counters_t *c, const char *node);
+
+/* Body k's pipeline when held and a predictor is alive, else NULL. */
+const pv_pipeline_t *mio_store_get(const mio_store_t *s, size_t k);
+
+/* Validate a FlightPipeline (every level, then pv_validate) and convert it
+ * into *work, a workspace the caller owns: on FP_OK it holds the pipeline,
+ * on error its contents mean nothing (the store converts into its
+ * workspace and copies only a valid result). */
+fp_status_t mio_pipeline_from_msg(const fp_FlightPipeline *msg, pv_pipeline_t *work,
+                                  fp_error_t *err);
+
+/* Validate a HelicopterState at now_utc_s (own clock): *reason becomes
+ * "helicopter_invalid" or "helicopter_future" on error; *out unchanged. */
+fp_status_t mio_heli_from_msg(const fp_HelicopterState *msg, double now_utc_s,
+                              double max_skew_s, pv_heli_t *out, const char **reason,
+                              fp_error_t *err);
+
+/*
+ * The helicopters a process answers (the safety monitor, the route
+ * planner), a fixed slot each (the caller keeps its own data in a parallel
+ * array).  A helicopter not heard for max_age_s on the process's clock is
+ * forgotten, so a new helicopter is never refused while a slot is held by a
+ * stale one.  A free slot has an empty id.
+ */
+#define MIO_MAX_HELIS 256
+typedef struct mio_heli_table {
+  size_t n;                       /* slots in use */
+  struct {
+    char id[33];
+    double heard_s;               /* own clock */
+  } slot[MIO_MAX_HELIS];
+} mio_heli_table_t;
+
+/* The slot of id, heard at now_s; a new id takes a free slot or the
+ * stalest one older than max_age_s (*fresh true: the caller resets its
+ * data).  -1 when every slot is held by a helicopter heard within
+ * max_age_s. */
+int mio_heli_slot(mio_heli_table_t *t, const char *id, double now_s, double max_age_s,
+                  bool *fresh);
+
+/* Free every slot not heard within max_age_s; returns how many. */
+size_t mio_heli_expire(mio_heli_table_t *t, double now_s, double max_age_s);
+
+/* Whether slot i is in use. */
+bool mio_heli_used(const mio_heli_table_t *t, size_t i);
+
+#endif

@@ -1,0 +1,132 @@
+/*
+ * A body's flight pipeline as a consumer holds it (the safety monitor, the
+ * route planner): the levels with an explicit state each, the landing, the
+ * sampled crossings of the working altitude; its validation; and the look-up
+ * of the pipeline at a height.  No DDS here (fp/monitor_io.h converts the
+ * FlightPipeline topic into it).
+ *
+ * Invariant: every special state has its own representation, never NaN.
+ * A level is REACHED (sampled trajectories cross it: radius, position, safe
+ * and earliest time are finite), PASSED (the tracked body is below it since
+ * passed_time_s) or NOT_REACHED (no trajectory crosses it: the body is
+ * never at that height).  "Unknown" is not a level state: a pipeline whose
+ * values cannot be trusted is not trusted at all (pv_distrust(),
+ * pv_validate()), and a height the pipeline does not cover is an error of
+ * pv_at_height(), never a guess.
+ */
+#ifndef FP_PIPEVIEW_H
+#define FP_PIPEVIEW_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "fp/status.h"
+
+#define PV_MAX_LEVELS 512      /* = fp::MAX_PIPELINE_LEVELS */
+#define PV_MAX_CROSSINGS 4096  /* = fp::MAX_CROSSINGS */
+#define PV_MAX_BODIES 5
+#define PV_NAME_LEN 33
+
+/* Bounds of every value a consumer accepts (docs/topics.md). */
+#define PV_MAX_ABS_M 1e6       /* positions and radii, local frame */
+#define PV_MAX_ABS_S 1e6       /* times after deployment */
+#define PV_MAX_H_M 1e5         /* level heights above the site */
+
+typedef enum pv_level_state {
+  PV_LEVEL_REACHED,          /* trajectories cross it: the figures are finite */
+  PV_LEVEL_PASSED,           /* the tracked body is below it since passed_time_s */
+  PV_LEVEL_NOT_REACHED       /* no trajectory ever crosses it */
+} pv_level_state_t;
+
+typedef struct pv_level {
+  double h_agl_m;
+  pv_level_state_t state;
+  /* REACHED only (NaN otherwise, and never read) */
+  double radius_m;           /* about the expected position, holding every trajectory */
+  double safe_time_s;        /* latest crossing, after the pipeline's time origin */
+  double earliest_time_s;    /* earliest crossing */
+  double east_m, north_m;    /* expected position, pipeline frame */
+  /* PASSED only */
+  double passed_time_s;      /* when the body passed this height (after the origin) */
+} pv_level_t;
+
+typedef enum pv_status {
+  PV_PIPE_OK,
+  PV_PIPE_FAILED,            /* the predictor says its last computation failed */
+  PV_PIPE_NO_DATA            /* nothing computed yet */
+} pv_status_t;
+
+/* One sampled trajectory in the band about the working altitude. */
+typedef struct pv_crossing {
+  double t_in_s, t_out_s, east_m, north_m, weight;
+} pv_crossing_t;
+
+typedef struct pv_pipeline {
+  char body[PV_NAME_LEN];
+  unsigned long long seq;    /* the publication's */
+  pv_status_t status;
+  double t_origin_utc_s;     /* NaN: a plan, not anchored in time */
+  double valid_from_utc_s;   /* newest input it used */
+  double origin_lat_deg, origin_lon_deg, origin_alt_m; /* its frame; alt = site */
+  double exp_land_time_s, exp_land_east_m, exp_land_north_m, latest_land_time_s;
+  size_t n;                  /* levels, ascending h_agl_m */
+  pv_level_t level[PV_MAX_LEVELS];
+  double crossing_h_agl_m, crossing_band_m;
+  size_t n_cross;
+  pv_crossing_t cross[PV_MAX_CROSSINGS];
+} pv_pipeline_t;
+
+/* A helicopter sample as the decisions take it (the safety monitor's and
+ * the route planner's). */
+typedef struct pv_heli {
+  double t_utc_s;
+  double lat_deg, lon_deg, alt_m;  /* alt above the WGS-84 ellipsoid */
+} pv_heli_t;
+
+/* Check one level's values against its state (heights, finiteness,
+ * earliest <= safe, bounds).  FP_OK or an error naming level k of src. */
+fp_status_t pv_level_validate(const pv_level_t *l, size_t k, const char *src, fp_error_t *err);
+
+/* The levels alone: each valid, heights strictly ascending, no PASSED
+ * level below a REACHED one (what a decision rests on; cheap enough to
+ * check on every decision). */
+fp_status_t pv_validate_levels(const pv_pipeline_t *p, const char *src, fp_error_t *err);
+
+/*
+ * Check a whole pipeline: header values (a trusted OK pipeline has a finite
+ * landing and at least one level), every level (pv_level_validate), heights
+ * strictly ascending, no PASSED level below a REACHED one, crossings
+ * finite with t_in <= t_out and weights in [0, 1].  src names the sample in
+ * the message.
+ */
+fp_status_t pv_validate(const pv_pipeline_t *p, const char *src, fp_error_t *err);
+
+/*
+ * Why pipeline p cannot be trusted for a decision at now_utc_s (the
+ * deciding process's own clock), or NULL when it can: not received (NULL),
+ * failed, no data, a plan without a time origin, its newest input older
+ * than max_age_s, or newer than now + max_skew_s.
+ */
+const char *pv_distrust(const pv_pipeline_t *p, double now_utc_s, double max_age_s,
+                        double max_skew_s);
+
+/*
+ * The pipeline at height h above the site, into *out; NULL, or why the
+ * pipeline cannot answer (out unchanged):
+ *   - between two REACHED levels: radius and position interpolated
+ *     linearly, the later safe time and the earlier earliest time;
+ *   - between a REACHED level and one that is not: the REACHED one's
+ *     values (trajectories start or end between them);
+ *   - between levels neither REACHED: PASSED at the later passage if
+ *     either is PASSED, else NOT_REACHED;
+ *   - below the lowest level: the lowest level's; above the highest, its
+ *     state if it is not REACHED, else an error (the pipeline stops below h);
+ *   - a level it reads that is invalid (pv_level_validate) or heights out
+ *     of order: an error.
+ */
+const char *pv_at_height(const pv_pipeline_t *p, double h, pv_level_t *out);
+
+/* "reached", "passed", "not reached". */
+const char *pv_level_state_name(pv_level_state_t s);
+
+#endif

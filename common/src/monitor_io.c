@@ -1,0 +1,247 @@
+/* What the monitoring processes receive, validated (see fp/monitor_io.h). */
+#include "fp/monitor_io.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+fp_status_t mio_pipeline_from_msg(const fp_FlightPipeline *msg, pv_pipeline_t *work,
+                                  fp_error_t *err)
+{
+  char src[96];
+  snprintf(src, sizeof src, "FlightPipeline body %.32s seq %llu", msg->body,
+           (unsigned long long)msg->seq);
+  if (msg->levels._length > PV_MAX_LEVELS || msg->crossings._length > PV_MAX_CROSSINGS)
+    return fp_fail(err, FP_ERR_RANGE, "%s: %u levels and %u crossings, at most %d and %d", src,
+                   msg->levels._length, msg->crossings._length, PV_MAX_LEVELS,
+                   PV_MAX_CROSSINGS);
+  if ((msg->levels._length && !msg->levels._buffer) ||
+      (msg->crossings._length && !msg->crossings._buffer))
+    return fp_fail(err, FP_ERR_MISSING, "%s: sequence without a buffer", src);
+  if (msg->body[0] == '\0')
+    return fp_fail(err, FP_ERR_MISSING, "%s: empty body name", src);
+  pv_pipeline_t *w = work;
+  switch (msg->status) {
+  case fp_PIPELINE_OK: w->status = PV_PIPE_OK; break;
+  case fp_PIPELINE_FAILED: w->status = PV_PIPE_FAILED; break;
+  case fp_PIPELINE_NO_DATA: w->status = PV_PIPE_NO_DATA; break;
+  default: return fp_fail(err, FP_ERR_RANGE, "%s: status %d unknown", src, (int)msg->status);
+  }
+  fpn_strcpy(w->body, sizeof w->body, msg->body);
+  w->seq = msg->seq;
+  w->t_origin_utc_s = msg->t_origin_utc_s;
+  w->valid_from_utc_s = msg->valid_from_utc_s;
+  w->origin_lat_deg = msg->origin_latitude_deg;
+  w->origin_lon_deg = msg->origin_longitude_deg;
+  w->origin_alt_m = msg->origin_altitude_m;
+  w->exp_land_time_s = msg->expected_landing_time_s;
+  w->exp_land_east_m = msg->expected_landing_east_m;
+  w->exp_land_north_m = msg->expected_landing_north_m;
+  w->latest_land_time_s = msg->latest_landing_time_s;
+  w->n = msg->levels._length;
+  for (uint32_t k = 0; k < msg->levels._length; k++) {
+    const fp_PipelineLevel *l = &msg->levels._buffer[k];
+    pv_level_t *v = &w->level[k];
+    *v = (pv_level_t){ l->h_agl_m, PV_LEVEL_NOT_REACHED, NAN, NAN, NAN, NAN, NAN, NAN };
+    switch (l->state) {
+    case fp_LEVEL_REACHED:
+      v->state = PV_LEVEL_REACHED;
+      v->radius_m = l->radius_m;
+      v->safe_time_s = l->safe_time_s;
+      v->earliest_time_s = l->earliest_time_s;
+      v->east_m = l->east_m;
+      v->north_m = l->north_m;
+      break;
+    case fp_LEVEL_PASSED:
+      v->state = PV_LEVEL_PASSED;
+      v->passed_time_s = l->passed_time_s;
+      break;
+    case fp_LEVEL_NOT_REACHED: break;
+    default:
+      return fp_fail(err, FP_ERR_RANGE, "%s: level %u state %d unknown", src, k,
+                     (int)l->state);
+    }
+  }
+  w->crossing_h_agl_m = msg->crossing_h_agl_m;
+  w->crossing_band_m = msg->crossing_band_m;
+  w->n_cross = msg->crossings._length;
+  for (uint32_t k = 0; k < msg->crossings._length; k++) {
+    const fp_Crossing *x = &msg->crossings._buffer[k];
+    w->cross[k] = (pv_crossing_t){ x->time_in_s, x->time_out_s, x->east_m, x->north_m,
+                                   x->weight };
+  }
+  return pv_validate(w, src, err);
+}
+
+fp_status_t mio_heli_from_msg(const fp_HelicopterState *msg, double now_utc_s,
+                              double max_skew_s, pv_heli_t *out, const char **reason,
+                              fp_error_t *err)
+{
+  char src[80];
+  snprintf(src, sizeof src, "HelicopterState %.32s seq %u", msg->helicopter_id, msg->seq);
+  *reason = "helicopter_invalid";
+  if (msg->helicopter_id[0] == '\0')
+    return fp_fail(err, FP_ERR_MISSING, "%s: empty helicopter_id", src);
+  int j = fp_clock_judge(msg->t_utc_s, now_utc_s, max_skew_s);
+  if (j < 0)
+    return fp_fail(err, FP_ERR_NONFINITE, "%s: t_utc_s = %g", src, msg->t_utc_s);
+  if (j > 0) {
+    *reason = "helicopter_future";
+    return fp_fail(err, FP_ERR_RANGE, "%s: t_utc_s = %.3f s is %.3f s ahead of the clock "
+                   "(at most %g s)", src, msg->t_utc_s, msg->t_utc_s - now_utc_s, max_skew_s);
+  }
+  if (!(fabs(msg->latitude_deg) <= 89.0) || !(fabs(msg->longitude_deg) <= 180.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: position (%g, %g) deg out of range", src,
+                   msg->latitude_deg, msg->longitude_deg);
+  if (!(msg->altitude_m >= -500.0 && msg->altitude_m <= 20000.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: altitude_m = %g out of range [-500, 20000]", src,
+                   msg->altitude_m);
+  out->t_utc_s = msg->t_utc_s;
+  out->lat_deg = msg->latitude_deg;
+  out->lon_deg = msg->longitude_deg;
+  out->alt_m = msg->altitude_m;
+  return FP_OK;
+}
+
+void mio_store_init(mio_store_t *s, const mission_t *m, const fp_clock_t *clock,
+                    double max_skew_s)
+{
+  memset(s, 0, sizeof *s);
+  fpn_strcpy(s->name_buf[0], MISSION_NAME_LEN, m->capsule.name);
+  s->n_bodies = 1;
+  for (int i = 0; i < m->n_parts && s->n_bodies < PV_MAX_BODIES; i++)
+    fpn_strcpy(s->name_buf[s->n_bodies++], MISSION_NAME_LEN, m->part[i].name);
+  for (size_t k = 0; k < s->n_bodies; k++)
+    s->names[k] = s->name_buf[k];
+  s->clock = *clock;
+  s->max_skew_s = max_skew_s;
+}
+
+typedef struct store_ctx {
+  mio_store_t *s;
+  fpn_counters_t *c;
+  const char *node;
+} store_ctx_t;
+
+static bool store_one(void *ctx, const void *sample)
+{
+  store_ctx_t *x = ctx;
+  mio_store_t *s = x->s;
+  const fp_FlightPipeline *p = sample;
+  size_t k;
+  for (k = 0; k < s->n_bodies; k++)
+    if (strcmp(s->names[k], p->body) == 0)
+      break;
+  if (k == s->n_bodies) {
+    fpn_reject(x->c, x->node, "pipeline_unknown_body",
+               "FlightPipeline body %.32s is not a body of the mission", p->body);
+    return false;
+  }
+  /* the predictor's periodic republication of what is held: no change */
+  if (s->have[k] && p->seq == s->pipe[k].seq && p->status == fp_PIPELINE_OK &&
+      s->pipe[k].status == PV_PIPE_OK && p->valid_from_utc_s == s->pipe[k].valid_from_utc_s)
+    return false;
+  fp_error_t err;
+  if (mio_pipeline_from_msg(p, &s->work, &err) != FP_OK) {
+    fpn_reject(x->c, x->node, "pipeline_invalid", "%s", err.msg);
+    return false;
+  }
+  double now = fp_clock_now(&s->clock);
+  double newest = s->work.valid_from_utc_s;
+  if (!isnan(s->work.t_origin_utc_s))
+    newest = fmax(newest, s->work.t_origin_utc_s);
+  if (isfinite(newest) && newest - now > s->max_skew_s) {
+    fpn_reject(x->c, x->node, "pipeline_future",
+               "FlightPipeline body %.32s seq %llu: its inputs (%.3f s) are %.3f s ahead of "
+               "the clock (at most %g s)", p->body, (unsigned long long)p->seq, newest,
+               newest - now, s->max_skew_s);
+    return false;
+  }
+  fpn_accept(x->c);
+  /* only the levels and crossings present: the struct is 200 kB */
+  pv_pipeline_t *d = &s->pipe[k];
+  memcpy(d, &s->work, offsetof(pv_pipeline_t, level));
+  memcpy(d->level, s->work.level, s->work.n * sizeof d->level[0]);
+  d->crossing_h_agl_m = s->work.crossing_h_agl_m;
+  d->crossing_band_m = s->work.crossing_band_m;
+  d->n_cross = s->work.n_cross;
+  memcpy(d->cross, s->work.cross, s->work.n_cross * sizeof d->cross[0]);
+  s->have[k] = true;
+  return true;
+}
+
+bool mio_store_update(mio_store_t *s, dds_entity_t rd, fpn_counters_t *c, const char *node)
+{
+  store_ctx_t ctx = { s, c, node };
+  bool changed = fpn_take_each(rd, store_one, &ctx);
+  /* Without a live predictor (every one of a hot-standby set gone) the
+   * held pipelines are not trusted; when one is back they are again (their
+   * age still counts), and it republishes within its republish period. */
+  dds_liveliness_changed_status_t lc;
+  dds_return_t rc = dds_get_liveliness_changed_status(rd, &lc);
+  bool alive = rc == DDS_RETCODE_OK && lc.alive_count > 0;
+  if (rc != DDS_RETCODE_OK)
+    fpn_reject(c, node, "liveliness_status",
+               "reading the FlightPipeline reader's liveliness failed: %s",
+               dds_strretcode(rc));
+  if (alive != s->predictor_alive) {
+    changed = true;
+    fprintf(stderr, alive ? "%s: a predictor is alive\n"
+                          : "%s: the predictor's liveliness was lost: no data until one "
+                            "returns\n", node);
+  }
+  s->predictor_alive = alive;
+  return changed;
+}
+
+const pv_pipeline_t *mio_store_get(const mio_store_t *s, size_t k)
+{
+  return k < s->n_bodies && s->have[k] && s->predictor_alive ? &s->pipe[k] : NULL;
+}
+
+bool mio_heli_used(const mio_heli_table_t *t, size_t i)
+{
+  return i < MIO_MAX_HELIS && t->slot[i].id[0] != '\0';
+}
+
+int mio_heli_slot(mio_heli_table_t *t, const char *id, double now_s, double max_age_s,
+                  bool *fresh)
+{
+  int free_slot = -1, stalest = -1;
+  *fresh = false;
+  for (int i = 0; i < MIO_MAX_HELIS; i++) {
+    if (t->slot[i].id[0] == '\0') {
+      if (free_slot < 0)
+        free_slot = i;
+      continue;
+    }
+    if (strcmp(t->slot[i].id, id) == 0) {
+      t->slot[i].heard_s = now_s;
+      return i;
+    }
+    if (!(now_s - t->slot[i].heard_s <= max_age_s) &&
+        (stalest < 0 || t->slot[i].heard_s < t->slot[stalest].heard_s))
+      stalest = i;
+  }
+  int i = free_slot >= 0 ? free_slot : stalest;
+  if (i < 0)
+    return -1;
+  if (free_slot >= 0)
+    t->n++;
+  fpn_strcpy(t->slot[i].id, sizeof t->slot[i].id, id);
+  t->slot[i].heard_s = now_s;
+  *fresh = true;
+  return i;
+}
+
+size_t mio_heli_expire(mio_heli_table_t *t, double now_s, double max_age_s)
+{
+  size_t gone = 0;
+  for (int i = 0; i < MIO_MAX_HELIS; i++)
+    if (t->slot[i].id[0] != '\0' && !(now_s - t->slot[i].heard_s <= max_age_s)) {
+      t->slot[i].id[0] = '\0';
+      t->n--;
+      gone++;
+    }
+  return gone;
+}

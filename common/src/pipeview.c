@@ -1,0 +1,208 @@
+/* A received flight pipeline: validation and look-up (see fp/pipeview.h). */
+#include "fp/pipeview.h"
+
+#include <math.h>
+#include <stdio.h>
+
+const char *pv_level_state_name(pv_level_state_t s)
+{
+  switch (s) {
+  case PV_LEVEL_REACHED: return "reached";
+  case PV_LEVEL_PASSED: return "passed";
+  case PV_LEVEL_NOT_REACHED: return "not reached";
+  }
+  return "?";
+}
+
+static bool within(double v, double lim)
+{
+  return fabs(v) <= lim; /* false for NaN */
+}
+
+fp_status_t pv_level_validate(const pv_level_t *l, size_t k, const char *src, fp_error_t *err)
+{
+  if (!within(l->h_agl_m, PV_MAX_H_M))
+    return fp_fail(err, FP_ERR_RANGE, "%s: level %zu height %g m not finite or beyond %g m",
+                   src, k, l->h_agl_m, PV_MAX_H_M);
+  switch (l->state) {
+  case PV_LEVEL_REACHED:
+    if (!(l->radius_m >= 0.0 && l->radius_m <= PV_MAX_ABS_M) ||
+        !within(l->east_m, PV_MAX_ABS_M) || !within(l->north_m, PV_MAX_ABS_M))
+      return fp_fail(err, FP_ERR_RANGE, "%s: level %zu (%g m, reached): radius %g m at "
+                     "(%g, %g) m not finite or out of range", src, k, l->h_agl_m,
+                     l->radius_m, l->east_m, l->north_m);
+    if (!within(l->safe_time_s, PV_MAX_ABS_S) || !within(l->earliest_time_s, PV_MAX_ABS_S) ||
+        !(l->earliest_time_s <= l->safe_time_s))
+      return fp_fail(err, FP_ERR_RANGE, "%s: level %zu (%g m, reached): earliest time %g s, "
+                     "safe time %g s not finite, out of range or safe before earliest", src,
+                     k, l->h_agl_m, l->earliest_time_s, l->safe_time_s);
+    return FP_OK;
+  case PV_LEVEL_PASSED:
+    if (!within(l->passed_time_s, PV_MAX_ABS_S))
+      return fp_fail(err, FP_ERR_RANGE, "%s: level %zu (%g m, passed): passed time %g s not "
+                     "finite or out of range", src, k, l->h_agl_m, l->passed_time_s);
+    return FP_OK;
+  case PV_LEVEL_NOT_REACHED:
+    return FP_OK;
+  }
+  return fp_fail(err, FP_ERR_RANGE, "%s: level %zu state %d unknown", src, k, (int)l->state);
+}
+
+fp_status_t pv_validate_levels(const pv_pipeline_t *p, const char *src, fp_error_t *err)
+{
+  if (p->n > PV_MAX_LEVELS)
+    return fp_fail(err, FP_ERR_RANGE, "%s: %zu levels, at most %d", src, p->n, PV_MAX_LEVELS);
+  bool reached_above = false;
+  for (size_t k = p->n; k-- > 0;) {
+    const pv_level_t *l = &p->level[k];
+    fp_status_t rc = pv_level_validate(l, k, src, err);
+    if (rc != FP_OK)
+      return rc;
+    if (k + 1 < p->n && !(l->h_agl_m < p->level[k + 1].h_agl_m))
+      return fp_fail(err, FP_ERR_ORDER, "%s: level %zu height %g m not below level %zu's %g m",
+                     src, k, l->h_agl_m, k + 1, p->level[k + 1].h_agl_m);
+    if (l->state == PV_LEVEL_PASSED && reached_above)
+      return fp_fail(err, FP_ERR_ORDER, "%s: level %zu (%g m) passed below a reached level",
+                     src, k, l->h_agl_m);
+    reached_above = reached_above || l->state == PV_LEVEL_REACHED;
+  }
+  return FP_OK;
+}
+
+fp_status_t pv_validate(const pv_pipeline_t *p, const char *src, fp_error_t *err)
+{
+  if (p->n > PV_MAX_LEVELS || p->n_cross > PV_MAX_CROSSINGS)
+    return fp_fail(err, FP_ERR_RANGE, "%s: %zu levels and %zu crossings, at most %d and %d",
+                   src, p->n, p->n_cross, PV_MAX_LEVELS, PV_MAX_CROSSINGS);
+  if (p->status != PV_PIPE_OK && p->status != PV_PIPE_FAILED && p->status != PV_PIPE_NO_DATA)
+    return fp_fail(err, FP_ERR_RANGE, "%s: status %d unknown", src, (int)p->status);
+  if (!within(p->origin_lat_deg, 89.0) || !within(p->origin_lon_deg, 180.0) ||
+      !within(p->origin_alt_m, 10000.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: frame origin (%g, %g, %g) out of range", src,
+                   p->origin_lat_deg, p->origin_lon_deg, p->origin_alt_m);
+  if (p->status == PV_PIPE_OK) {
+    if (p->n == 0)
+      return fp_fail(err, FP_ERR_MISSING, "%s: status OK with no levels", src);
+    if (!isfinite(p->valid_from_utc_s))
+      return fp_fail(err, FP_ERR_NONFINITE, "%s: valid_from_utc_s not finite", src);
+    if (!isnan(p->t_origin_utc_s) && !isfinite(p->t_origin_utc_s))
+      return fp_fail(err, FP_ERR_NONFINITE, "%s: t_origin_utc_s %g", src, p->t_origin_utc_s);
+    if (!within(p->exp_land_east_m, PV_MAX_ABS_M) || !within(p->exp_land_north_m, PV_MAX_ABS_M) ||
+        !within(p->exp_land_time_s, PV_MAX_ABS_S) || !within(p->latest_land_time_s, PV_MAX_ABS_S))
+      return fp_fail(err, FP_ERR_RANGE, "%s: expected landing (%g m, %g m, %g s) or latest "
+                     "landing %g s not finite or out of range", src, p->exp_land_east_m,
+                     p->exp_land_north_m, p->exp_land_time_s, p->latest_land_time_s);
+  }
+  fp_status_t rc = pv_validate_levels(p, src, err);
+  if (rc != FP_OK)
+    return rc;
+  for (size_t k = 0; k < p->n_cross; k++) {
+    const pv_crossing_t *x = &p->cross[k];
+    if (!(x->t_in_s <= x->t_out_s && within(x->t_in_s, PV_MAX_ABS_S) &&
+          within(x->t_out_s, PV_MAX_ABS_S) && within(x->east_m, PV_MAX_ABS_M) &&
+          within(x->north_m, PV_MAX_ABS_M) && x->weight >= 0.0 && x->weight <= 1.0))
+      return fp_fail(err, FP_ERR_RANGE, "%s: crossing %zu (%g s to %g s at %g, %g m, weight "
+                     "%g) not finite, out of range or leaving before entering", src, k,
+                     x->t_in_s, x->t_out_s, x->east_m, x->north_m, x->weight);
+  }
+  if (p->n_cross > 0 && !(within(p->crossing_h_agl_m, PV_MAX_H_M) &&
+                          p->crossing_band_m > 0.0 && p->crossing_band_m <= PV_MAX_H_M))
+    return fp_fail(err, FP_ERR_RANGE, "%s: crossings at %g m in a band of %g m", src,
+                   p->crossing_h_agl_m, p->crossing_band_m);
+  return FP_OK;
+}
+
+const char *pv_distrust(const pv_pipeline_t *p, double now_utc_s, double max_age_s,
+                        double max_skew_s)
+{
+  if (!p)
+    return "no pipeline received for this body";
+  if (p->status == PV_PIPE_FAILED)
+    return "the predictor reports its last computation failed";
+  if (p->status != PV_PIPE_OK || p->n == 0)
+    return "the pipeline carries no data";
+  if (isnan(p->t_origin_utc_s))
+    return "the pipeline is a plan: no deployment time yet";
+  if (!isfinite(p->t_origin_utc_s) || !isfinite(p->valid_from_utc_s))
+    return "the pipeline's times are not finite";
+  if (!(now_utc_s - p->valid_from_utc_s <= max_age_s))
+    return "the pipeline is stale";
+  if (!(p->valid_from_utc_s - now_utc_s <= max_skew_s))
+    return "the pipeline's inputs are from the future";
+  return NULL;
+}
+
+static bool level_ok(const pv_level_t *l)
+{
+  return pv_level_validate(l, 0, "", NULL) == FP_OK;
+}
+
+/* Between levels a (below) and b (above) at height h, a < h < b. */
+static void between(const pv_level_t *a, const pv_level_t *b, double h, pv_level_t *out)
+{
+  bool ra = a->state == PV_LEVEL_REACHED, rb = b->state == PV_LEVEL_REACHED;
+  if (ra && rb) {
+    double w = (h - a->h_agl_m) / (b->h_agl_m - a->h_agl_m);
+    *out = *a;
+    out->radius_m = a->radius_m + w * (b->radius_m - a->radius_m);
+    out->east_m = a->east_m + w * (b->east_m - a->east_m);
+    out->north_m = a->north_m + w * (b->north_m - a->north_m);
+    out->safe_time_s = fmax(a->safe_time_s, b->safe_time_s); /* conservative */
+    out->earliest_time_s = fmin(a->earliest_time_s, b->earliest_time_s);
+  } else if (ra || rb) {
+    *out = ra ? *a : *b;
+  } else if (a->state == PV_LEVEL_PASSED || b->state == PV_LEVEL_PASSED) {
+    *out = a->state == PV_LEVEL_PASSED ? *a : *b;
+    if (a->state == PV_LEVEL_PASSED && b->state == PV_LEVEL_PASSED)
+      out->passed_time_s = fmax(a->passed_time_s, b->passed_time_s);
+  } else {
+    *out = *a;
+  }
+  out->h_agl_m = h;
+}
+
+const char *pv_at_height(const pv_pipeline_t *p, double h, pv_level_t *out)
+{
+  const pv_level_t *L = p->level;
+  size_t n = p->n;
+  if (n == 0 || n > PV_MAX_LEVELS)
+    return "the pipeline has no levels";
+  if (!isfinite(h))
+    return "the height is not finite";
+  if (h <= L[0].h_agl_m) {
+    if (!level_ok(&L[0]))
+      return "the pipeline's lowest level is invalid";
+    *out = L[0];
+    out->h_agl_m = h;
+    return NULL;
+  }
+  if (h >= L[n - 1].h_agl_m) {
+    if (!level_ok(&L[n - 1]))
+      return "the pipeline's highest level is invalid";
+    if (L[n - 1].state == PV_LEVEL_REACHED && h > L[n - 1].h_agl_m)
+      return "the pipeline stops below this height";
+    *out = L[n - 1];
+    out->h_agl_m = h;
+    return NULL;
+  }
+  /* binary search: L[lo].h < h <= L[hi].h */
+  size_t lo = 0, hi = n - 1;
+  while (hi - lo > 1) {
+    size_t mid = lo + (hi - lo) / 2;
+    if (L[mid].h_agl_m < h)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  const pv_level_t *a = &L[lo], *b = &L[hi];
+  if (!(a->h_agl_m < h && h <= b->h_agl_m))
+    return "the pipeline's levels are out of order";
+  if (!level_ok(a) || !level_ok(b))
+    return "a pipeline level at this height is invalid";
+  if (h == b->h_agl_m) {
+    *out = *b;
+    return NULL;
+  }
+  between(a, b, h, out);
+  return NULL;
+}

@@ -1,14 +1,21 @@
 /* Helpers of the integration tests (see itest.h). */
-#define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700 /* nftw */
 #include "itest.h"
 
+#include <errno.h>
 #include <fcntl.h>
+#include <ftw.h>
 #include <signal.h>
 #include <spawn.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "fp/geodesy.h"
+#include "fp/node.h"
 #include "harness.h"
 
 extern char **environ;
@@ -21,6 +28,110 @@ void itest_loopback(void)
          "<Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer "
          "address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>",
          1);
+}
+
+static int domain_id = -1;
+static char domain_arg[16] = "-1";
+
+int itest_domain(void)
+{
+  if (domain_id >= 0)
+    return domain_id;
+  for (int d = ITEST_DOMAIN_FIRST; d <= ITEST_DOMAIN_LAST; d++) {
+    char path[64];
+    snprintf(path, sizeof path, "/tmp/fp-test-domain-%d.lock", d);
+    /* read-only: a lock file another user created is still lockable;
+     * no O_CLOEXEC: the children hold the lock too */
+    int fd = open(path, O_RDONLY | O_CREAT, 0666);
+    if (fd < 0)
+      continue;
+    if (flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      domain_id = d; /* fd stays open for the life of the process */
+      snprintf(domain_arg, sizeof domain_arg, "%d", d);
+      return d;
+    }
+    int e = errno;
+    if (close(fd) != 0 || e != EWOULDBLOCK)
+      fprintf(stderr, "itest: %s: %s\n", path, strerror(e));
+  }
+  harness_fail(__FILE__, __LINE__, "no free DDS domain in %d..%d (/tmp/fp-test-domain-*.lock)",
+               ITEST_DOMAIN_FIRST, ITEST_DOMAIN_LAST);
+  return -1;
+}
+
+char *itest_domain_arg(void)
+{
+  (void)itest_domain();
+  return domain_arg;
+}
+
+static char tmpdir[32];
+
+static int remove_entry(const char *path, const struct stat *st, int flag, struct FTW *ftw)
+{
+  (void)st;
+  (void)flag;
+  (void)ftw;
+  if (remove(path) != 0)
+    fprintf(stderr, "itest: cannot remove %s: %s\n", path, strerror(errno));
+  return 0;
+}
+
+static void remove_tmpdir(void)
+{
+  if (tmpdir[0] && !getenv("FP_ITEST_KEEP"))
+    nftw(tmpdir, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
+}
+
+const char *itest_tmpdir(void)
+{
+  if (!tmpdir[0]) {
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/fp-itest-XXXXXX");
+    if (!mkdtemp(tmpdir)) {
+      harness_fail(__FILE__, __LINE__, "mkdtemp %s: %s", tmpdir, strerror(errno));
+      tmpdir[0] = '\0';
+      return NULL;
+    }
+    if (atexit(remove_tmpdir) != 0)
+      harness_fail(__FILE__, __LINE__, "atexit failed");
+  }
+  return tmpdir;
+}
+
+void itest_settle_init(itest_settle_t *q)
+{
+  memset(q, 0, sizeof *q);
+  q->last_new_mono_s = fpn_mono_s();
+}
+
+void itest_settle_see(itest_settle_t *q, const char *body, uint64_t seq)
+{
+  int k;
+  for (k = 0; k < q->n; k++)
+    if (strcmp(q->body[k], body) == 0)
+      break;
+  if (k == q->n) {
+    if (q->n == ITEST_SETTLE_MAX_BODIES)
+      return;
+    snprintf(q->body[q->n++], sizeof q->body[0], "%s", body);
+  } else if (q->seq[k] == seq) {
+    q->republished[k] = true;
+    return;
+  }
+  q->seq[k] = seq; /* a computation: every body must be republished again */
+  q->last_new_mono_s = fpn_mono_s();
+  for (int j = 0; j < q->n; j++)
+    q->republished[j] = false;
+}
+
+bool itest_settled(const itest_settle_t *q, int n_bodies, double quiet_s)
+{
+  if (q->n < n_bodies || fpn_mono_s() - q->last_new_mono_s < quiet_s)
+    return false;
+  for (int k = 0; k < q->n; k++)
+    if (!q->republished[k])
+      return false;
+  return true;
 }
 
 pid_t itest_spawn(char *const argv[], const char *out_path)

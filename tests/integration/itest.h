@@ -6,11 +6,57 @@
 #define FP_ITEST_H
 
 #include <stdbool.h>
+#include <stdint.h>
 #include <sys/types.h>
+
+/* Domain ids itest_domain() chooses from (Cyclone's default port mapping
+ * ends at 232; the fixed-domain tools, demo 42 and benches 43/44, and the
+ * namespace test's 7 lie below). */
+#define ITEST_DOMAIN_FIRST 100
+#define ITEST_DOMAIN_LAST 230
 
 /* CYCLONEDDS_URI for this process and its children: interface lo, no
  * multicast, the peer 127.0.0.1, participant index auto. */
 void itest_loopback(void);
+
+/* A DDS domain id of this test process's own among every test run on the
+ * machine: the first id N in ITEST_DOMAIN_FIRST..LAST whose lock file
+ * /tmp/fp-test-domain-<N>.lock this process can flock exclusively.  The
+ * first call takes the lock, later calls return the same id.  The lock is
+ * released when this process and every child started after the first call
+ * have exited (they inherit the descriptor, so a child left running keeps
+ * its domain from the next run).  Fails the test (-1) when every id is
+ * taken.  tests/deploy/test_install.sh takes the same locks. */
+int itest_domain(void);
+
+/* itest_domain() in decimal, for an argv built at run time (static storage,
+ * never NULL: "-1" when no domain could be reserved). */
+char *itest_domain_arg(void);
+
+/* A folder of this process's own under /tmp (mkdtemp /tmp/fp-itest-XXXXXX),
+ * created on the first call and removed with its contents at exit; NULL
+ * (the test failed) when it cannot be created. */
+const char *itest_tmpdir(void);
+
+/* Quiescence of the predictor's pipelines, told from their content: every
+ * computation publishes a new seq, the 1 s republication of unchanged
+ * pipelines (predictor run --republish-period) repeats seq and
+ * valid_from_utc_s.  Settled means no new seq for quiet_s and, since the
+ * last new one, a republication of each of n bodies (so the predictor is
+ * alive and idle, not merely slow). */
+#define ITEST_SETTLE_MAX_BODIES 8
+typedef struct itest_settle {
+  int n;
+  char body[ITEST_SETTLE_MAX_BODIES][33];
+  uint64_t seq[ITEST_SETTLE_MAX_BODIES];
+  bool republished[ITEST_SETTLE_MAX_BODIES];
+  double last_new_mono_s;       /* fpn_mono_s() of the last new seq */
+} itest_settle_t;
+
+void itest_settle_init(itest_settle_t *q);
+/* One pipeline sample (valid data) of body with seq. */
+void itest_settle_see(itest_settle_t *q, const char *body, uint64_t seq);
+bool itest_settled(const itest_settle_t *q, int n_bodies, double quiet_s);
 
 /* Start argv[0] with argv; its stdout goes to out_path (NULL: /dev/null). */
 pid_t itest_spawn(char *const argv[], const char *out_path);

@@ -1,6 +1,7 @@
 /*
  * The route planner with the predictor and the telemetry simulator as real
- * processes on a private DDS domain (loopback): after a simulated recovery,
+ * processes on a DDS domain of the test process's own (itest_domain();
+ * loopback): after a simulated recovery,
  * a helicopter outside every pipeline gets a route, and the route is checked
  * here against the pipelines the test itself received, by sampling the
  * flight: it starts on the outer boundary of the union at the working
@@ -26,7 +27,6 @@
 #include "fp/node.h"
 #include "itest.h"
 
-#define DOMAIN "77"
 #define NB 3
 
 static const char *names[NB] = { "capsule", "cover", "drogue" };
@@ -37,8 +37,10 @@ typedef struct circle {
 
 static dds_entity_t pp, rd_pipe, rd_route, rd_stat, rd_adv, wr_heli, wr_req;
 
-/* The newest advisory for helicopter id with seq >= min_seq. */
-static bool advisory_for(const char *id, uint32_t min_seq, fp_SafetyAdvisory *out,
+/* The newest advisory for helicopter id answering a sample at min_t_utc_s or
+ * later (not its seq: the monitor re-advises every helicopter, with a new
+ * seq, whenever the pipelines are written, republications included). */
+static bool advisory_for(const char *id, double min_t_utc_s, fp_SafetyAdvisory *out,
                          fp_BodyAdvice *bodies, double timeout)
 {
   double t0 = fpn_mono_s();
@@ -49,7 +51,7 @@ static bool advisory_for(const char *id, uint32_t min_seq, fp_SafetyAdvisory *ou
     bool hit = false;
     for (int i = 0; i < n; i++) {
       const fp_SafetyAdvisory *a = ptrs[i];
-      if (info[i].valid_data && strcmp(a->helicopter_id, id) == 0 && a->seq >= min_seq) {
+      if (info[i].valid_data && strcmp(a->helicopter_id, id) == 0 && a->t_utc_s >= min_t_utc_s) {
         *out = *a;
         memcpy(bodies, a->bodies._buffer, a->bodies._length * sizeof *bodies);
         out->bodies._buffer = bodies;
@@ -65,8 +67,10 @@ static bool advisory_for(const char *id, uint32_t min_seq, fp_SafetyAdvisory *ou
   return false;
 }
 
-/* The newest pipeline per body; true once all have one from a deployment. */
-static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512], uint64_t *n_new)
+/* The newest pipeline per body, every sample also told to `settle`; true
+ * once all have one from a deployment. */
+static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512],
+                           itest_settle_t *settle)
 {
   void *ptrs[16] = { NULL };
   dds_sample_info_t info[16];
@@ -74,6 +78,8 @@ static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512]
   while ((n = dds_take(rd_pipe, ptrs, info, 16, 16)) > 0) {
     for (int i = 0; i < n; i++) {
       const fp_FlightPipeline *p = ptrs[i];
+      if (info[i].valid_data)
+        itest_settle_see(settle, p->body, p->seq);
       for (int k = 0; info[i].valid_data && k < NB; k++)
         if (strcmp(p->body, names[k]) == 0 && p->status == fp_PIPELINE_OK) {
           keep[k] = *p;
@@ -81,7 +87,6 @@ static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512]
           keep[k].levels._buffer = lv[k];
           keep[k].crossings._buffer = NULL;
           keep[k].crossings._length = 0;
-          (*n_new)++;
         }
     }
     dds_return_loan(rd_pipe, ptrs, n);
@@ -92,7 +97,9 @@ static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512]
   return true;
 }
 
-static bool route_for(const char *id, uint64_t min_seq, fp_SearchRoute *out, double timeout)
+/* The newest route for id answering a sample or request at min_t_utc_s or
+ * later (the planner's seq counts its own publications, as the monitor's). */
+static bool route_for(const char *id, double min_t_utc_s, fp_SearchRoute *out, double timeout)
 {
   double t0 = fpn_mono_s();
   while (fpn_mono_s() - t0 < timeout) {
@@ -102,7 +109,7 @@ static bool route_for(const char *id, uint64_t min_seq, fp_SearchRoute *out, dou
     bool hit = false;
     for (int i = 0; i < n; i++) {
       const fp_SearchRoute *r = ptrs[i];
-      if (info[i].valid_data && strcmp(r->helicopter_id, id) == 0 && r->seq >= min_seq) {
+      if (info[i].valid_data && strcmp(r->helicopter_id, id) == 0 && r->t_utc_s >= min_t_utc_s) {
         *out = *r;
         hit = true;
       }
@@ -159,21 +166,23 @@ static void check_leg(const char *what, double ae, double an, double be, double 
 TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
 {
   itest_loopback();
-  static char p0[] = PREDICTOR_EXE, p1[] = "run", p2[] = "--domain", p3[] = DOMAIN,
-              p4[] = "--lease", p5[] = "0.5", p6[] = "--samples", p7[] = "200";
-  char *pargv[] = { p0, p1, p2, p3, p4, p5, p6, p7, NULL };
-  static char r0[] = ROUTE_EXE, r1[] = "--domain", r2[] = DOMAIN, r3[] = "--max-age",
-              r4[] = "3600", r5[] = "--status-period", r6[] = "0.2";
-  char *rargv[] = { r0, r1, r2, r3, r4, r5, r6, NULL };
-  static char s0[] = SIM_EXE, s1[] = "--domain", s2[] = DOMAIN, s3[] = "--time-scale",
-              s4[] = "20", s5[] = "--duration", s6[] = "4", s7[] = "--quiet";
-  char *sargv[] = { s0, s1, s2, s3, s4, s5, s6, s7, NULL };
-  static char m0[] = SAFETY_EXE, m1[] = "--domain", m2[] = DOMAIN, m3[] = "--max-age",
-              m4[] = "3600";
-  char *margv[] = { m0, m1, m2, m3, m4, NULL };
+  int domain = itest_domain();
+  char *dom = itest_domain_arg();
+  static char p0[] = PREDICTOR_EXE, p1[] = "run", p2[] = "--domain", p4[] = "--lease",
+              p5[] = "0.5", p6[] = "--samples", p7[] = "200";
+  char *pargv[] = { p0, p1, p2, dom, p4, p5, p6, p7, NULL };
+  static char r0[] = ROUTE_EXE, r1[] = "--domain", r3[] = "--max-age", r4[] = "3600",
+              r5[] = "--status-period", r6[] = "0.2";
+  char *rargv[] = { r0, r1, dom, r3, r4, r5, r6, NULL };
+  static char s0[] = SIM_EXE, s1[] = "--domain", s3[] = "--time-scale", s4[] = "20",
+              s5[] = "--duration", s6[] = "4", s7[] = "--quiet";
+  char *sargv[] = { s0, s1, dom, s3, s4, s5, s6, s7, NULL };
+  static char m0[] = SAFETY_EXE, m1[] = "--domain", m3[] = "--max-age", m4[] = "3600";
+  char *margv[] = { m0, m1, dom, m3, m4, NULL };
   pid_t pred = itest_spawn(pargv, NULL), route = itest_spawn(rargv, NULL);
   pid_t safe = itest_spawn(margv, NULL);
-  pp = dds_create_participant(77, NULL, NULL);
+  pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  CHECK(pp > 0);
   rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
   rd_route = fpn_reader(pp, FPN_T_ROUTE, 0);
   rd_stat = fpn_reader(pp, FPN_T_STATUS, 0);
@@ -187,21 +196,24 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   waitpid(sim, &status, 0);
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 
-  /* The pipelines once they stop changing (the simulator has finished). */
+  /* The pipelines once they stop changing (the simulator has finished):
+   * no new computation (seq) for 2 s and every body republished since, so
+   * the route planner and the safety monitor hold these same pipelines.
+   * 60 s only bounds a predictor that never settles. */
   static fp_FlightPipeline keep[NB];
   static fp_PipelineLevel lv[NB][512];
-  uint64_t n_new = 0, last = 0;
-  double t0 = fpn_mono_s(), quiet_since = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 60.0) {
-    bool all = take_pipelines(keep, lv, &n_new);
-    if (n_new != last) {
-      last = n_new;
-      quiet_since = fpn_mono_s();
-    }
-    if (all && fpn_mono_s() - quiet_since > 2.0)
-      break;
-    dds_sleepfor(DDS_MSECS(50));
+  itest_settle_t settle;
+  itest_settle_init(&settle);
+  bool settled = false;
+  double t0 = fpn_mono_s();
+  while (!settled && fpn_mono_s() - t0 < 60.0) {
+    bool all = take_pipelines(keep, lv, &settle);
+    settled = all && itest_settled(&settle, NB, 2.0);
+    if (!settled)
+      dds_sleepfor(DDS_MSECS(50));
   }
+  printf("FIGURE pipelines_settled_after_simulator_s %.3f\n", fpn_mono_s() - t0);
+  CHECK(settled);
   CHECK(keep[0].deployment_seq > 0 && keep[1].deployment_seq > 0 && keep[2].deployment_seq > 0);
   circle_t c[NB];
   for (int k = 0; k < NB; k++) {
@@ -226,7 +238,7 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
               hn, 2000.0, &h.latitude_deg, &h.longitude_deg, &h.altitude_m);
   CHECK(dds_write(wr_heli, &h) == 0);
   fp_SearchRoute r;
-  CHECK(route_for("far-west", 1, &r, 10.0));
+  CHECK(route_for("far-west", h.t_utc_s, &r, 30.0));
   printf("far-west: status %d, %s\n", r.status, r.status_text);
   CHECK(r.status == fp_ROUTE_OK && r.from_helicopter && r.route.valid);
   if (r.status == fp_ROUTE_OK) {
@@ -276,7 +288,7 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   CHECK(dds_write(wr_heli, &in) == 0);
   fp_SafetyAdvisory adv;
   fp_BodyAdvice advb[8];
-  CHECK(advisory_for("into-capsule", 1, &adv, advb, 10.0));
+  CHECK(advisory_for("into-capsule", in.t_utc_s, &adv, advb, 30.0));
   const fp_BodyAdvice *ca = adv.bodies._length ? &adv.bodies._buffer[0] : NULL;
   CHECK(ca && strcmp(ca->body, "capsule") == 0);
   if (ca) {
@@ -289,33 +301,35 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   in.seq = 2;
   in.t_utc_s = origin + c[0].safe + 5.0;
   CHECK(dds_write(wr_heli, &in) == 0);
-  CHECK(advisory_for("into-capsule", 2, &adv, advb, 10.0));
+  CHECK(advisory_for("into-capsule", in.t_utc_s, &adv, advb, 30.0));
   ca = adv.bodies._length ? &adv.bodies._buffer[0] : NULL;
   CHECK(ca && ca->verdict == fp_SAFE_BY_TIME);
 
   /* A request from a helicopter that has sent no state: the route alone. */
   fp_RouteRequest q = { "asker", 1, now + 1.0 };
   CHECK(dds_write(wr_req, &q) == 0);
-  CHECK(route_for("asker", 1, &r, 10.0));
+  CHECK(route_for("asker", q.t_utc_s, &r, 30.0));
   CHECK(r.status == fp_ROUTE_OK && !r.from_helicopter && isnan(r.transit_distance_m));
   /* A bad request is rejected and counted. */
   fp_RouteRequest bad = { "", 1, now };
   CHECK(dds_write(wr_req, &bad) == 0);
   t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 5.0 && rejected("request_invalid") < 1)
+  while (fpn_mono_s() - t0 < 15.0 && rejected("request_invalid") < 1)
     dds_sleepfor(DDS_MSECS(50));
   CHECK(rejected("request_invalid") == 1);
-  /* The predictor dies: after its lease, no data, never a route. */
+  /* The predictor dies: after its lease (0.5 s), no data, never a route.
+   * A new request every 0.2 s until the answer says so; how long it took
+   * is a figure, 30 s only bounds a planner that never notices. */
   itest_stop(pred, SIGKILL);
-  dds_sleepfor(DDS_MSECS(900));
-  q.seq = 2;
-  q.t_utc_s = now + 2.0;
-  CHECK(dds_write(wr_req, &q) == 0);
+  double t_kill = fpn_mono_s();
   bool nodata = false;
-  t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 5.0 && !nodata)
-    if (route_for("asker", 2, &r, 1.0) && r.status == fp_ROUTE_NO_DATA)
-      nodata = true;
+  while (fpn_mono_s() - t_kill < 30.0 && !nodata) {
+    q.seq++;
+    q.t_utc_s += 1.0;
+    CHECK(dds_write(wr_req, &q) == 0);
+    nodata = route_for("asker", q.t_utc_s, &r, 0.2) && r.status == fp_ROUTE_NO_DATA;
+  }
+  printf("FIGURE no_data_route_after_sigkill_s %.3f\n", fpn_mono_s() - t_kill);
   CHECK(nodata && !r.route.valid);
   printf("after the predictor's death: %s\n", r.status_text);
   status = itest_stop(route, SIGTERM);

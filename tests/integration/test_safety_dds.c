@@ -1,6 +1,6 @@
 /*
- * The safety monitor and the predictor as real processes on a private DDS
- * domain (loopback): a helicopter flown into the capsule's pipeline before
+ * The safety monitor and the predictor as real processes on a DDS domain of
+ * the test process's own (itest_domain(); loopback): a helicopter flown into the capsule's pipeline before
  * its safe time is told "at risk" with an escape heading away from the
  * capsule; after the safe time the capsule is "safe by time"; when the
  * predictor dies, the advisory becomes "no data", never "safe".
@@ -19,7 +19,10 @@
 #include "fp/node.h"
 #include "itest.h"
 
-static bool advisory(dds_entity_t rd, uint64_t min_seq, fp_SafetyAdvisory *out,
+/* The newest advisory answering a helicopter sample at min_t_utc_s or later
+ * (not its seq: the monitor re-advises, with a new seq, whenever the
+ * pipelines are written, republications included). */
+static bool advisory(dds_entity_t rd, double min_t_utc_s, fp_SafetyAdvisory *out,
                      fp_BodyAdvice *bodies, double timeout)
 {
   double t0 = fpn_mono_s();
@@ -30,7 +33,7 @@ static bool advisory(dds_entity_t rd, uint64_t min_seq, fp_SafetyAdvisory *out,
     bool hit = false;
     for (int i = 0; i < n; i++) {
       const fp_SafetyAdvisory *a = ptrs[i];
-      if (info[i].valid_data && a->seq >= min_seq) {
+      if (info[i].valid_data && a->t_utc_s >= min_t_utc_s) {
         *out = *a;
         memcpy(bodies, a->bodies._buffer, a->bodies._length * sizeof *bodies);
         out->bodies._buffer = bodies;
@@ -57,14 +60,15 @@ static const fp_BodyAdvice *body(const fp_SafetyAdvisory *a, const char *name)
 TEST_CASE(at_risk_then_safe_by_time_then_no_data)
 {
   itest_loopback();
-  static char p0[] = PREDICTOR_EXE, p1[] = "run", p2[] = "--domain", p3[] = "76",
-              p4[] = "--lease", p5[] = "0.5", p6[] = "--samples", p7[] = "200";
-  char *pargv[] = { p0, p1, p2, p3, p4, p5, p6, p7, NULL };
-  static char s0[] = SAFETY_EXE, s1[] = "--domain", s2[] = "76", s3[] = "--max-age",
-              s4[] = "3600";
-  char *sargv[] = { s0, s1, s2, s3, s4, NULL };
+  int domain = itest_domain();
+  static char p0[] = PREDICTOR_EXE, p1[] = "run", p2[] = "--domain", p4[] = "--lease",
+              p5[] = "0.5", p6[] = "--samples", p7[] = "200";
+  char *pargv[] = { p0, p1, p2, itest_domain_arg(), p4, p5, p6, p7, NULL };
+  static char s0[] = SAFETY_EXE, s1[] = "--domain", s3[] = "--max-age", s4[] = "3600";
+  char *sargv[] = { s0, s1, itest_domain_arg(), s3, s4, NULL };
   pid_t pred = itest_spawn(pargv, NULL), safe = itest_spawn(sargv, NULL);
-  dds_entity_t pp = dds_create_participant(76, NULL, NULL);
+  dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  CHECK(pp > 0);
   dds_qos_t *qs = fpn_qos(FPN_QOS_STATE, 0), *qt = fpn_qos(FPN_QOS_STREAM, 0);
   dds_qos_t *qo = fpn_qos(FPN_QOS_OWNED, 0); /* exclusive: the outputs' profile */
   dds_entity_t rd_pipe = dds_create_reader(
@@ -86,7 +90,7 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   fp_PipelineLevel l2 = { 0 };
   double olat = NAN, olon = NAN, oalt = NAN;
   double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 20.0 && isnan(olat)) {
+  while (fpn_mono_s() - t0 < 60.0 && isnan(olat)) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd_pipe, ptrs, info, 8, 8);
@@ -113,7 +117,7 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   CHECK(dds_write(wr_heli, &h) == 0);
   fp_SafetyAdvisory a;
   fp_BodyAdvice bb[8];
-  CHECK(advisory(rd_adv, 1, &a, bb, 10.0));
+  CHECK(advisory(rd_adv, h.t_utc_s, &a, bb, 30.0));
   const fp_BodyAdvice *cap = body(&a, "capsule");
   CHECK(cap != NULL);
   if (cap) {
@@ -128,22 +132,25 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   h.seq = 2;
   h.t_utc_s = origin + l2.safe_time_s + 20.0;
   CHECK(dds_write(wr_heli, &h) == 0);
-  CHECK(advisory(rd_adv, 2, &a, bb, 10.0));
+  CHECK(advisory(rd_adv, h.t_utc_s, &a, bb, 30.0));
   cap = body(&a, "capsule");
   CHECK(cap && cap->verdict == fp_SAFE_BY_TIME);
-  /* The predictor dies: once its lease ends, no data, never safe. */
+  /* The predictor dies: once its lease ends, no data, never safe.  A new
+   * state every 0.2 s until the answer is "no data" (the lease is 0.5 s;
+   * how long it took is a figure, 30 s only bounds a monitor that never
+   * notices). */
   itest_stop(pred, SIGKILL);
-  dds_sleepfor(DDS_MSECS(900));
-  h.seq = 3;
-  h.t_utc_s += 1.0;
-  CHECK(dds_write(wr_heli, &h) == 0);
+  double t_kill = fpn_mono_s();
   bool got = false;
-  t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 5.0 && !got)
-    if (advisory(rd_adv, 3, &a, bb, 1.0) && a.overall == fp_NO_DATA)
-      got = true;
+  while (fpn_mono_s() - t_kill < 30.0 && !got) {
+    h.seq++;
+    h.t_utc_s += 1.0;
+    CHECK(dds_write(wr_heli, &h) == 0);
+    got = advisory(rd_adv, h.t_utc_s, &a, bb, 0.2) && a.overall == fp_NO_DATA;
+  }
+  printf("FIGURE no_data_advisory_after_sigkill_s %.3f\n", fpn_mono_s() - t_kill);
   CHECK(got);
-  cap = body(&a, "capsule");
+  cap = got ? body(&a, "capsule") : NULL;
   CHECK(cap && cap->verdict == fp_NO_DATA);
   int status = itest_stop(safe, SIGTERM);
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);

@@ -8,7 +8,19 @@ src=$1 build=$2
 root=$(mktemp -d /tmp/fp-install-test.XXXXXX)
 trap 'rm -rf "$root"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
-"$src/tools/install" --role all --root "$root" --build-dir "$build" --dds single --domain 12 \
+# A DDS domain of this run's own: the integration tests' lock files
+# (itest_domain() in tests/integration/itest.c), held until this script and
+# the predictor it starts have exited.
+domain=""
+for d in $(seq 100 230); do
+  lock=/tmp/fp-test-domain-$d.lock
+  [ -e "$lock" ] || : >>"$lock" || continue
+  exec 9<"$lock" || continue
+  if flock -n 9; then domain=$d; break; fi
+  exec 9<&-
+done
+[ -n "$domain" ] || fail "no free DDS domain in 100..230 (/tmp/fp-test-domain-*.lock)"
+"$src/tools/install" --role all --root "$root" --build-dir "$build" --dds single --domain "$domain" \
   >"$root/install.log"
 etc=$root/etc/flight-pipeline
 for f in mission.cfg siziwang-dec-synthetic.wind cyclonedds.xml flight-pipeline.env \
@@ -18,7 +30,7 @@ done
 for b in predictor safety_monitor route_planner telemetry_sim fp_monitor fp_route_study; do
   [ -x "$root/usr/local/bin/$b" ] || fail "$b not installed"
 done
-grep -qx "FP_DOMAIN=12" "$etc/flight-pipeline.env" || fail "domain not in the environment file"
+grep -qx "FP_DOMAIN=$domain" "$etc/flight-pipeline.env" || fail "domain not in the environment file"
 # the environment files read the same in a shell as in systemd (quoted values)
 for r in predictor safety_monitor route_planner; do
   args=$(set -e; . "$etc/$r.env" 2>&1 && echo "$FP_ARGS") || fail "$r.env is not shell-safe"

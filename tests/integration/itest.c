@@ -173,3 +173,32 @@ void itest_point(double olat, double olon, double oalt, double e, double n, doub
   *lat /= GEO_DEG;
   *lon /= GEO_DEG;
 }
+
+static fp_clock_t run_clock;
+static char clock_spec[80];
+
+static const fp_clock_t *the_clock(void)
+{
+  if (!run_clock.simulated) {
+    run_clock = (fp_clock_t){ true, fpn_now_utc(), ITEST_TIME_SCALE };
+    fp_clock_spec(&run_clock, clock_spec, sizeof clock_spec);
+  }
+  return &run_clock;
+}
+
+char *itest_clock_arg(void)
+{
+  the_clock();
+  return clock_spec;
+}
+
+double itest_clock_now(void)
+{
+  return fp_clock_now(the_clock());
+}
+
+void itest_clock_wait(double t_utc_s)
+{
+  while (itest_clock_now() < t_utc_s)
+    dds_sleepfor(DDS_MSECS(20));
+}

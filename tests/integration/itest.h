@@ -29,6 +29,17 @@ void itest_loopback(void);
  * taken.  tests/deploy/test_install.sh takes the same locks. */
 int itest_domain(void);
 
+/* The test process's simulated clock for runs with the telemetry
+ * simulator: ITEST_TIME_SCALE times real time, agreeing with the system
+ * clock when first asked.  itest_clock_arg() is its --clock spec (static
+ * storage) for every process the test starts; itest_clock_now() is now on
+ * it, for the samples the test writes itself; itest_clock_wait(t) sleeps
+ * until it reaches t. */
+#define ITEST_TIME_SCALE 20.0
+char *itest_clock_arg(void);
+double itest_clock_now(void);
+void itest_clock_wait(double t_utc_s);
+
 /* itest_domain() in decimal, for an argv built at run time (static storage,
  * never NULL: "-1" when no domain could be reserved). */
 char *itest_domain_arg(void);

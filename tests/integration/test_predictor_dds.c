@@ -37,9 +37,9 @@ static void start(void)
   /* 200 samples: the sanitizer build computes several times slower */
   static char a0[] = PREDICTOR_EXE, a1[] = "run", a2[] = "--domain", a4[] = "--lease",
               a5[] = "0.5", a6[] = "--status-period", a7[] = "0.2", a8[] = "--samples",
-              a9[] = "200";
+              a9[] = "200", a11[] = "--clock";
   static char a10[] = "--config";
-  char *argv[] = { a0, a1, a2, dom, a4, a5, a6, a7, a8, a9,
+  char *argv[] = { a0, a1, a2, dom, a4, a5, a6, a7, a8, a9, a11, itest_clock_arg(),
                    start_config ? a10 : NULL, (char *)start_config, NULL };
   child = itest_spawn(argv, NULL);
   pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
@@ -203,13 +203,15 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
   for (int k = 0; k < s.n; k++) {
     CHECK(s.status[k] == fp_PIPELINE_OK);
     CHECK(isnan(s.t_origin[k])); /* a plan until a deployment event */
-    CHECK(s.n_levels[k] == 98);
+    CHECK(s.n_levels[k] == 104); /* 0 to 10.3 km: one step above the highest start */
     CHECK(s.ground_radius[k] > 1000.0);
   }
   /* A new sounding: new pipelines computed from it. */
   fp_WindSounding w;
   fp_WindLevel lv[5];
-  double now = fpn_now_utc();
+  /* every stamp below lies in the clock's past: the predictor rejects
+   * inputs from the future (its own case) */
+  double now = itest_clock_now() - 1000.0;
   sounding(&w, lv, 7, now, 0.0);
   CHECK(dds_write(wr_wind, &w) == 0);
   CHECK(wait_for(&s, wind_applied, 30.0));
@@ -283,9 +285,10 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
 static pid_t spawn_sim(const char *bad_rate, const char *seconds)
 {
   char *dom = itest_domain_arg();
-  static char a0[] = SIM_EXE, a2[] = "--domain", a4[] = "--time-scale", a5[] = "20",
+  static char a0[] = SIM_EXE, a2[] = "--domain", a4[] = "--clock",
               a6[] = "--bad-rate", a8[] = "--duration", a10[] = "--quiet";
-  char *argv[] = { a0, a2, dom, a4, a5, a6, (char *)bad_rate, a8, (char *)seconds, a10, NULL };
+  char *argv[] = { a0, a2, dom, a4, itest_clock_arg(), a6, (char *)bad_rate, a8,
+                   (char *)seconds, a10, NULL };
   return itest_spawn(argv, NULL);
 }
 
@@ -420,9 +423,9 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
   CHECK(dir != NULL);
   char log[96];
   snprintf(log, sizeof log, "%s/sim.log", dir ? dir : "/nonexistent");
-  static char a0[] = SIM_EXE, a1[] = "--domain", a3[] = "--time-scale", a4[] = "20",
+  static char a0[] = SIM_EXE, a1[] = "--domain", a3[] = "--clock",
               a5[] = "--duration", a6[] = "12", a7[] = "--seed", a8[] = "2";
-  char *argv[] = { a0, a1, itest_domain_arg(), a3, a4, a5, a6, a7, a8, NULL };
+  char *argv[] = { a0, a1, itest_domain_arg(), a3, itest_clock_arg(), a5, a6, a7, a8, NULL };
   pid_t sim = itest_spawn(argv, log);
   fp_FlightPipeline last;
   memset(&last, 0, sizeof last);

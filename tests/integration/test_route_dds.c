@@ -168,17 +168,18 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   itest_loopback();
   int domain = itest_domain();
   char *dom = itest_domain_arg();
+  char *clk = itest_clock_arg();
   static char p0[] = PREDICTOR_EXE, p1[] = "run", p2[] = "--domain", p4[] = "--lease",
-              p5[] = "0.5", p6[] = "--samples", p7[] = "200";
-  char *pargv[] = { p0, p1, p2, dom, p4, p5, p6, p7, NULL };
+              p5[] = "0.5", p6[] = "--samples", p7[] = "200", c0[] = "--clock";
+  char *pargv[] = { p0, p1, p2, dom, p4, p5, p6, p7, c0, clk, NULL };
   static char r0[] = ROUTE_EXE, r1[] = "--domain", r3[] = "--max-age", r4[] = "3600",
               r5[] = "--status-period", r6[] = "0.2";
-  char *rargv[] = { r0, r1, dom, r3, r4, r5, r6, NULL };
-  static char s0[] = SIM_EXE, s1[] = "--domain", s3[] = "--time-scale", s4[] = "20",
-              s5[] = "--duration", s6[] = "4", s7[] = "--quiet";
-  char *sargv[] = { s0, s1, dom, s3, s4, s5, s6, s7, NULL };
+  char *rargv[] = { r0, r1, dom, r3, r4, r5, r6, c0, clk, NULL };
+  static char s0[] = SIM_EXE, s1[] = "--domain", s5[] = "--duration", s6[] = "4",
+              s7[] = "--quiet";
+  char *sargv[] = { s0, s1, dom, c0, clk, s5, s6, s7, NULL };
   static char m0[] = SAFETY_EXE, m1[] = "--domain", m3[] = "--max-age", m4[] = "3600";
-  char *margv[] = { m0, m1, dom, m3, m4, NULL };
+  char *margv[] = { m0, m1, dom, m3, m4, c0, clk, NULL };
   pid_t pred = itest_spawn(pargv, NULL), route = itest_spawn(rargv, NULL);
   pid_t safe = itest_spawn(margv, NULL);
   pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
@@ -231,7 +232,7 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   double origin = cap->t_origin_utc_s;
   /* 40 km west of the landing point at 2 km, outside every pipeline, at the
    * simulator's message time (x20 since the deployment) */
-  double now = origin + 20.0 * (fpn_now_utc() - origin);
+  double now = itest_clock_now();
   double he = cap->expected_landing_east_m - 40000.0, hn = cap->expected_landing_north_m;
   fp_HelicopterState h = { "far-west", 1, now, 0, 0, 0, 0, 0, 0 };
   itest_point(cap->origin_latitude_deg, cap->origin_longitude_deg, cap->origin_altitude_m, he,
@@ -300,6 +301,7 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   }
   in.seq = 2;
   in.t_utc_s = origin + c[0].safe + 5.0;
+  itest_clock_wait(in.t_utc_s); /* samples from the future are rejected */
   CHECK(dds_write(wr_heli, &in) == 0);
   CHECK(advisory_for("into-capsule", in.t_utc_s, &adv, advb, 30.0));
   ca = adv.bodies._length ? &adv.bodies._buffer[0] : NULL;

@@ -120,10 +120,9 @@ static void print_table(const fp_FlightPipeline *p)
     const fp_PipelineLevel *l = &p->levels._buffer[j];
     if (fmod(l->h_agl_m, 1000.0) != 0.0)
       continue;
-    if (isnan(l->east_m) && l->radius_m == 0.0)
-      printf("  %5.0f   passed (below this level since %.1f s)\n", l->h_agl_m / 1000.0,
-             l->safe_time_s);
-    else if (isnan(l->east_m))
+    if (l->state == fp_LEVEL_PASSED)
+      printf("  %5.0f   passed at %.1f s\n", l->h_agl_m / 1000.0, l->passed_time_s);
+    else if (l->state != fp_LEVEL_REACHED)
       printf("  %5.0f   not reached\n", l->h_agl_m / 1000.0);
     else
       printf("  %5.0f %8.2f %9.1f %9.2f %9.2f %9.3f\n", l->h_agl_m / 1000.0,
@@ -180,8 +179,11 @@ static void print_sample(const char *topic, const void *d)
   } else if (strcmp(topic, FPN_TOPIC_ADVISORY) == 0) {
     const fp_SafetyAdvisory *a = d;
     static const char *v[] = { "safe by time", "safe by distance", "AT RISK", "NO DATA" };
-    printf("SafetyAdvisory %s seq %llu t %.3f at %.0f m: %s", a->helicopter_id,
-           (unsigned long long)a->seq, a->t_utc_s, a->h_agl_m, v[a->overall % 4]);
+    char at[32] = "at an unknown height";
+    if (isfinite(a->h_agl_m))
+      snprintf(at, sizeof at, "at %.0f m", a->h_agl_m);
+    printf("SafetyAdvisory %s seq %llu t %.3f %s: %s", a->helicopter_id,
+           (unsigned long long)a->seq, a->t_utc_s, at, v[a->overall % 4]);
     if (a->overall == fp_AT_RISK)
       printf(", escape heading %.0f deg", a->escape_heading_deg);
     for (uint32_t k = 0; k < a->bodies._length; k++)

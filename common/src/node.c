@@ -31,20 +31,24 @@ dds_qos_t *fpn_qos(fpn_qos_kind_t kind, double lease_s)
   return q;
 }
 
+/* max_samples: what a keep-all reader of the topic holds at most (all
+ * instances together), sized to the sample: about 1.5 MB of BodyTrack,
+ * 0.7 MB of WindSounding at its 256 levels. */
 static const struct {
   const char *name;
   const dds_topic_descriptor_t *desc;
   fpn_qos_kind_t kind;
+  int32_t max_samples;
 } topics[FPN_T_COUNT] = {
-  [FPN_T_DEPLOYMENT] = { FPN_TOPIC_DEPLOYMENT, &fp_DeploymentEvent_desc, FPN_QOS_STATE },
-  [FPN_T_TRACK] = { FPN_TOPIC_TRACK, &fp_BodyTrack_desc, FPN_QOS_STREAM },
-  [FPN_T_WIND] = { FPN_TOPIC_WIND, &fp_WindSounding_desc, FPN_QOS_STATE },
-  [FPN_T_HELICOPTER] = { FPN_TOPIC_HELICOPTER, &fp_HelicopterState_desc, FPN_QOS_STREAM },
-  [FPN_T_PIPELINE] = { FPN_TOPIC_PIPELINE, &fp_FlightPipeline_desc, FPN_QOS_OWNED },
-  [FPN_T_STATUS] = { FPN_TOPIC_STATUS, &fp_NodeStatus_desc, FPN_QOS_STATE },
-  [FPN_T_ADVISORY] = { FPN_TOPIC_ADVISORY, &fp_SafetyAdvisory_desc, FPN_QOS_OWNED },
-  [FPN_T_ROUTE] = { FPN_TOPIC_ROUTE, &fp_SearchRoute_desc, FPN_QOS_OWNED },
-  [FPN_T_ROUTE_REQUEST] = { FPN_TOPIC_ROUTE_REQUEST, &fp_RouteRequest_desc, FPN_QOS_STREAM },
+  [FPN_T_DEPLOYMENT] = { FPN_TOPIC_DEPLOYMENT, &fp_DeploymentEvent_desc, FPN_QOS_STATE, 1024 },
+  [FPN_T_TRACK] = { FPN_TOPIC_TRACK, &fp_BodyTrack_desc, FPN_QOS_STREAM, 4096 },
+  [FPN_T_WIND] = { FPN_TOPIC_WIND, &fp_WindSounding_desc, FPN_QOS_STATE, 64 },
+  [FPN_T_HELICOPTER] = { FPN_TOPIC_HELICOPTER, &fp_HelicopterState_desc, FPN_QOS_STREAM, 4096 },
+  [FPN_T_PIPELINE] = { FPN_TOPIC_PIPELINE, &fp_FlightPipeline_desc, FPN_QOS_OWNED, 64 },
+  [FPN_T_STATUS] = { FPN_TOPIC_STATUS, &fp_NodeStatus_desc, FPN_QOS_STATE, 1024 },
+  [FPN_T_ADVISORY] = { FPN_TOPIC_ADVISORY, &fp_SafetyAdvisory_desc, FPN_QOS_OWNED, 4096 },
+  [FPN_T_ROUTE] = { FPN_TOPIC_ROUTE, &fp_SearchRoute_desc, FPN_QOS_OWNED, 1024 },
+  [FPN_T_ROUTE_REQUEST] = { FPN_TOPIC_ROUTE_REQUEST, &fp_RouteRequest_desc, FPN_QOS_STREAM, 4096 },
 };
 
 const char *fpn_topic_name(fpn_topic_id_t t)
@@ -63,10 +67,18 @@ static dds_entity_t endpoint(dds_entity_t pp, fpn_topic_id_t t, int history, dou
   dds_qos_t *q = fpn_qos(topics[t].kind, writer ? lease_s : 0.0);
   if (writer && topics[t].kind == FPN_QOS_OWNED)
     dds_qset_ownership_strength(q, strength);
+  /* A stream reader keeps all: a flood on a key then waits at its writer
+   * (reliable flow control) instead of overwriting the key's newest valid
+   * sample before the process takes it. */
+  if (!writer && history == 0 && topics[t].kind == FPN_QOS_STREAM)
+    history = -1;
   if (history > 0)
     dds_qset_history(q, DDS_HISTORY_KEEP_LAST, history);
   else if (history < 0)
     dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+  if (!writer) /* bounded memory whatever the writers do */
+    dds_qset_resource_limits(q, history < 0 ? topics[t].max_samples : DDS_LENGTH_UNLIMITED,
+                             FPN_READER_MAX_INSTANCES, DDS_LENGTH_UNLIMITED);
   if (writer && lease_s > 0.0) /* a dead writer shows as NO_WRITERS, not disposed */
     dds_qset_writer_data_lifecycle(q, false);
   dds_entity_t e = writer ? dds_create_writer(pp, topic, q, NULL)
@@ -136,19 +148,34 @@ int fpn_node_option(int c, const char *arg, const char *node, fpn_node_opts_t *o
   }
 }
 
-bool fpn_take_each(dds_entity_t rd, bool (*fn)(void *ctx, const void *sample), void *ctx)
+dds_return_t fpn_take_each(dds_entity_t rd, bool (*fn)(void *ctx, const void *sample), void *ctx,
+                           bool *changed)
 {
   void *ptrs[32] = { NULL };
   dds_sample_info_t info[32];
-  bool changed = false;
-  int n;
-  while ((n = dds_take(rd, ptrs, info, 32, 32)) > 0) {
+  bool any = false;
+  int total = 0;
+  dds_return_t n = 0;
+  while (total < FPN_TAKE_MAX && (n = dds_take(rd, ptrs, info, 32, 32)) > 0) {
     for (int i = 0; i < n; i++)
       if (info[i].valid_data && fn(ctx, ptrs[i]))
-        changed = true;
-    dds_return_loan(rd, ptrs, n);
+        any = true;
+    total += n;
+    dds_return_t rc = dds_return_loan(rd, ptrs, n);
+    if (rc < 0) {
+      n = rc;
+      break;
+    }
   }
-  return changed;
+  if (changed)
+    *changed = any;
+  return n < 0 ? n : DDS_RETCODE_OK;
+}
+
+void fpn_reject_take(struct fpn_counters *c, const char *node, const char *what, dds_return_t rc)
+{
+  if (rc < 0)
+    fpn_reject(c, node, "take_error", "taking %s failed: %s", what, dds_strretcode(rc));
 }
 
 dds_entity_t fpn_participant(int domain)

@@ -389,12 +389,11 @@ int cmd_run(int argc, char **argv)
             dds_strretcode(pp));
     return 1;
   }
-  /* Input readers keep the last 8 samples per instance: a valid event
-   * followed at once by an invalid one must not be lost while a
-   * computation runs (the writers still keep only the latest for late
-   * joiners). */
-  dds_entity_t rd_dep = fpn_reader(pp, FPN_T_DEPLOYMENT, 8);
-  dds_entity_t rd_wind = fpn_reader(pp, FPN_T_WIND, 8);
+  /* Input readers keep all (bounded, fp/node.h): a valid event followed by
+   * a flood of invalid ones must not be lost while a computation runs (the
+   * writers still keep only the latest for late joiners). */
+  dds_entity_t rd_dep = fpn_reader(pp, FPN_T_DEPLOYMENT, -1);
+  dds_entity_t rd_wind = fpn_reader(pp, FPN_T_WIND, -1);
   dds_entity_t rd_track = fpn_reader(pp, FPN_T_TRACK, 0);
   dds_entity_t wr_pipe = fpn_writer(pp, FPN_T_PIPELINE, lease, (int)strength);
   dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
@@ -420,8 +419,10 @@ int cmd_run(int argc, char **argv)
   while (!fpn_stop_requested()) {
     dds_attach_t trig[3];
     dds_waitset_wait(ws, trig, 3, DDS_MSECS(100));
-    bool dep = fpn_take_each(rd_dep, on_deployment, &st);
-    bool wind = fpn_take_each(rd_wind, on_wind, &st);
+    bool dep, wind, track;
+    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_DEPLOYMENT,
+                    fpn_take_each(rd_dep, on_deployment, &st, &dep));
+    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_WIND, fpn_take_each(rd_wind, on_wind, &st, &wind));
     if (dep || wind) {
       st.model_ok = build(&st, &err) == 0;
       if (!st.model_ok)
@@ -430,7 +431,9 @@ int cmd_run(int argc, char **argv)
     bool model_ok = st.model_ok;
     /* tracks after the rebuild: they are placed in the new frame and time
      * (and drained even when it failed, so the loop never spins on them) */
-    bool track = fpn_take_each(rd_track, model_ok ? on_track : on_track_unplaceable, &st);
+    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_TRACK,
+                    fpn_take_each(rd_track, model_ok ? on_track : on_track_unplaceable, &st,
+                                  &track));
     if (model_ok && (dep || wind || track))
       compute_and_publish(&st, wr_pipe, dep || wind);
     if (dep || wind || track)

@@ -406,7 +406,7 @@ int main(int argc, char **argv)
     fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
     return 1;
   }
-  dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
+  dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, -1); /* keep all, bounded */
   dds_entity_t rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
   dds_entity_t rd_req = fpn_reader(pp, FPN_T_ROUTE_REQUEST, 0);
   dds_entity_t wr_route = fpn_writer(pp, FPN_T_ROUTE, st.o.lease_s, st.o.strength);
@@ -432,8 +432,10 @@ int main(int argc, char **argv)
       geo.dirty = true;
       plan_all(wr_route);
     }
-    fpn_take_each(rd_heli, take_heli, &wr_route);
-    fpn_take_each(rd_req, take_request, &wr_route);
+    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_HELICOPTER,
+                    fpn_take_each(rd_heli, take_heli, &wr_route, NULL));
+    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_ROUTE_REQUEST,
+                    fpn_take_each(rd_req, take_request, &wr_route, NULL));
     double now = fpn_now_utc();
     if (now >= next_status) {
       publish_status(wr_stat);

@@ -161,7 +161,7 @@ int main(int argc, char **argv)
     fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
     return 1;
   }
-  dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
+  dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, -1); /* keep all, bounded */
   dds_entity_t rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
   dds_entity_t wr_adv = fpn_writer(pp, FPN_T_ADVISORY, st.o.lease_s, st.o.strength);
   dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
@@ -183,7 +183,8 @@ int main(int argc, char **argv)
     bool changed = sio_store_update(&st.pipes, rd_pipe, &st.counters, NODE);
     if (changed)
       advise_all(wr_adv);
-    fpn_take_each(rd_heli, take_heli, &wr_adv);
+    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_HELICOPTER,
+                    fpn_take_each(rd_heli, take_heli, &wr_adv, NULL));
     double now = fpn_now_utc();
     if (now >= next_status) {
       publish_status(wr_stat);

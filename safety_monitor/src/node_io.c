@@ -194,7 +194,8 @@ static bool store_one(void *ctx, const void *sample)
 bool sio_store_update(sio_store_t *s, dds_entity_t rd, fpn_counters_t *c, const char *node)
 {
   store_ctx_t ctx = { s, c, node };
-  bool changed = fpn_take_each(rd, store_one, &ctx);
+  bool changed;
+  fpn_reject_take(c, node, FPN_TOPIC_PIPELINE, fpn_take_each(rd, store_one, &ctx, &changed));
   /* Without a live predictor (every one of a hot-standby set gone) the
    * held pipelines are not trusted; when one is back they are again (their
    * age still counts), and it republishes within its republish period. */

@@ -13,6 +13,8 @@
 
 #include "flight_pipeline.h"
 
+struct fpn_counters;
+
 /* Topic names: the stable interface other range software subscribes to. */
 #define FPN_TOPIC_DEPLOYMENT "DeploymentEvent"
 #define FPN_TOPIC_TRACK "BodyTrack"
@@ -33,14 +35,21 @@ typedef enum fpn_qos_kind {
                        a range may run hot-standby copies of (FlightPipeline,
                        SafetyAdvisory, SearchRoute); readers take the
                        strongest live writer's samples */
-  FPN_QOS_STREAM    /* reliable, volatile, keep-last 8 per instance:
+  FPN_QOS_STREAM    /* reliable, volatile, keep-last 8 per instance for
+                       writers; fpn_reader() keeps all, bounded (below):
                        telemetry streams where only fresh samples matter
                        (BodyTrack, HelicopterState, RouteRequest) */
 } fpn_qos_kind_t;
 
 /* lease_s > 0 adds automatic liveliness with that lease, so readers learn
- * that a writer died. */
+ * that a writer died.  This is the writers' profile; fpn_reader() adjusts
+ * the history of stream readers (keep-all) and bounds every reader. */
 dds_qos_t *fpn_qos(fpn_qos_kind_t kind, double lease_s);
+
+/* Every reader fpn_reader() creates holds at most this many instances
+ * (keys): a writer inventing keys cannot grow a process's memory without
+ * bound (docs/topics.md: what happens past the limit). */
+#define FPN_READER_MAX_INSTANCES 256
 
 /* The project's topics, each with its one QoS profile (docs/topics.md), so
  * that every process creates them alike. */
@@ -53,8 +62,12 @@ const char *fpn_topic_name(fpn_topic_id_t t);
 
 /*
  * A reader or writer of a project topic with that topic's QoS (creating the
- * topic on pp).  history: 0 keeps the profile's depth, n > 0 keeps the last
- * n per instance, n < 0 keeps all.  lease_s > 0 sets the writer's
+ * topic on pp).  history: 0 keeps the profile's depth (for a reader of a
+ * stream topic: all), n > 0 keeps the last n per instance, n < 0 keeps all.
+ * A reader that keeps all holds at most the topic's sample limit
+ * (docs/topics.md); past it, a reliable writer's further samples wait
+ * (flow control) until the process takes, rather than overwrite older
+ * ones.  lease_s > 0 sets the writer's
  * liveliness lease (and makes a dead writer's instances NO_WRITERS, not
  * disposed); strength is its ownership strength on an owned topic (the
  * primary of a hot-standby pair is the stronger).  Negative on failure (a
@@ -88,10 +101,20 @@ fpn_node_opts_t fpn_node_opts_default(const char *node);
  * naming node, option and allowed range, is printed). */
 int fpn_node_option(int c, const char *arg, const char *node, fpn_node_opts_t *o);
 
-/* Take every sample of reader rd and hand each valid one to fn with ctx;
- * true when fn returned true for any of them (the samples changed
- * something).  The loans are returned before it returns. */
-bool fpn_take_each(dds_entity_t rd, bool (*fn)(void *ctx, const void *sample), void *ctx);
+/* Take the samples of reader rd and hand each valid one to fn with ctx;
+ * *changed (may be NULL) is set true when fn returned true for any of them
+ * (the samples changed something), else false.  Takes at most
+ * FPN_TAKE_MAX samples a call, so that a flood cannot keep it from
+ * returning (the rest wait in the reader for the next call).  The loans
+ * are returned before it returns.  DDS_RETCODE_OK, or dds_take's error
+ * (samples handed to fn before it still count in *changed). */
+#define FPN_TAKE_MAX 4096
+dds_return_t fpn_take_each(dds_entity_t rd, bool (*fn)(void *ctx, const void *sample), void *ctx,
+                           bool *changed);
+
+/* Count a failed fpn_take_each() (rc < 0) as a reject of reason
+ * "take_error" of topic `what`; nothing when rc >= 0. */
+void fpn_reject_take(struct fpn_counters *c, const char *node, const char *what, dds_return_t rc);
 
 /* Seconds from 0.05 to 86400 for option opt of node; -1 (message printed
  * naming node, option and range) when arg is not that. */

@@ -12,7 +12,13 @@ target_link_libraries(traj PUBLIC fp_common SUNDIALS::arkode_shared SUNDIALS::nv
   PkgConfig::GSL Threads::Threads
   ${MATH_LIBRARY})
 
-# The predictor executable (offline modes for now).
+# The predictor node's IDL conversions (node code: DDS types), a library of
+# their own so that tests and fuzz targets exercise the very same code.
+add_library(predictor_io STATIC src/node_io.c)
+target_include_directories(predictor_io PUBLIC src)
+target_link_libraries(predictor_io PUBLIC traj fp_node)
+
+# The predictor executable: offline commands and `run` on DDS.
 add_executable(predictor src/main.c src/nominal.c src/bench.c src/offline.c src/study.c
-  src/jsonout.c src/run.c src/node_io.c)
-target_link_libraries(predictor PRIVATE traj fp_node PkgConfig::JSONC)
+  src/jsonout.c src/run.c)
+target_link_libraries(predictor PRIVATE predictor_io PkgConfig::JSONC)

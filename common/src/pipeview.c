@@ -83,10 +83,13 @@ fp_status_t pv_validate(const pv_pipeline_t *p, const char *src, fp_error_t *err
   if (p->status == PV_PIPE_OK) {
     if (p->n == 0)
       return fp_fail(err, FP_ERR_MISSING, "%s: status OK with no levels", src);
-    if (!isfinite(p->valid_from_utc_s))
-      return fp_fail(err, FP_ERR_NONFINITE, "%s: valid_from_utc_s not finite", src);
-    if (!isnan(p->t_origin_utc_s) && !isfinite(p->t_origin_utc_s))
-      return fp_fail(err, FP_ERR_NONFINITE, "%s: t_origin_utc_s %g", src, p->t_origin_utc_s);
+    if (!(p->valid_from_utc_s > 0.0 && p->valid_from_utc_s < PV_MAX_UTC_S))
+      return fp_fail(err, FP_ERR_RANGE, "%s: valid_from_utc_s = %g not in (0, %g)", src,
+                     p->valid_from_utc_s, PV_MAX_UTC_S);
+    if (!isnan(p->t_origin_utc_s) &&
+        !(p->t_origin_utc_s > 0.0 && p->t_origin_utc_s < PV_MAX_UTC_S))
+      return fp_fail(err, FP_ERR_RANGE, "%s: t_origin_utc_s = %g not in (0, %g) nor NaN (a "
+                     "plan)", src, p->t_origin_utc_s, PV_MAX_UTC_S);
     if (!within(p->exp_land_east_m, PV_MAX_ABS_M) || !within(p->exp_land_north_m, PV_MAX_ABS_M) ||
         !within(p->exp_land_time_s, PV_MAX_ABS_S) || !within(p->latest_land_time_s, PV_MAX_ABS_S))
       return fp_fail(err, FP_ERR_RANGE, "%s: expected landing (%g m, %g m, %g s) or latest "

@@ -6,3 +6,5 @@ fp_add_unit_test(test_descent SOURCES test_descent.c LIBS traj PkgConfig::GSL TI
 fp_add_unit_test(test_pipeline SOURCES test_pipeline.c LIBS traj PkgConfig::GSL TIMEOUT 300)
 fp_add_unit_test(test_safety SOURCES test_safety.c LIBS safety)
 fp_add_unit_test(test_route SOURCES test_route.c LIBS route)
+# The IDL <-> struct conversions (generated types, no DDS traffic).
+fp_add_unit_test(test_topics SOURCES test_topics.c LIBS predictor_io fp_node)

@@ -31,6 +31,7 @@
 #define PV_MAX_ABS_M 1e6       /* positions and radii, local frame */
 #define PV_MAX_ABS_S 1e6       /* times after deployment */
 #define PV_MAX_H_M 1e5         /* level heights above the site */
+#define PV_MAX_UTC_S 1e11      /* message times (UTC s), beyond any range's clock */
 
 typedef enum pv_level_state {
   PV_LEVEL_REACHED,          /* trajectories cross it: the figures are finite */

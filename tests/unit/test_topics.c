@@ -1,0 +1,390 @@
+/*
+ * Every boundary where data changes form between the IDL and the library
+ * structs (the review found none tested, and a NaN safe time went through):
+ * the predictor's FlightPipeline out (pio_pipeline_to_msg) and the
+ * consumers' in (mio_pipeline_from_msg) round-trip a real pipeline, plan and
+ * tracked; every field a decision rests on is broken with NaN, infinities,
+ * huge values, wrong states, disorder, empty and over-long sequences, and
+ * each is refused with a message naming it; the maximal sizes pass; the
+ * helicopter and input conversions and the helicopter table under the
+ * values that break them.  No DDS traffic: the generated types only.
+ */
+#include "harness.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "flight_pipeline.h"
+#include "fp/clock.h"
+#include "fp/monitor_io.h"
+#include "node_io.h"
+#include "traj/pipeline.h"
+
+static mission_t mis;
+static traj_scenario_t sc;
+static pipe_t *pipe_;
+
+/* Messages and their buffers (large: static). */
+static fp_FlightPipeline msg;
+static fp_PipelineLevel lv[fp_MAX_PIPELINE_LEVELS];
+static fp_Crossing cx[fp_MAX_CROSSINGS];
+static pv_pipeline_t got;
+
+static const pipe_result_t *compute(int track_body, double t_track, const double *y)
+{
+  fp_error_t err;
+  if (!pipe_) {
+    CHECK_OK(mission_load(NULL, &mis, &err));
+    CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+    pipe_ = pipe_create(&sc, &mis, 60, 1, &err);
+    CHECK(pipe_ != NULL);
+  }
+  pipe_request_t rq = pipe_request_from_mission(&mis);
+  rq.samples = 60;
+  if (track_body >= 0) {
+    rq.track_body = track_body;
+    rq.track_t_s = t_track;
+    memcpy(rq.track_y, y, sizeof rq.track_y);
+    rq.track_pos_3sigma_m = 150.0;
+    rq.track_vel_3sigma_mps = 1.5;
+  }
+  const pipe_result_t *r = NULL;
+  if (pipe_compute(pipe_, &rq, &r, &err) != FP_OK)
+    harness_fail(__FILE__, __LINE__, "pipeline: %s", err.msg);
+  return r;
+}
+
+static void to_msg(const pipe_result_t *r, int b)
+{
+  pio_meta_t meta = { 1.8e9, 1.8e9 + 300.0, 1.8e9 + 250.0, 1, 2, 3, 1.8e9 + 250.0, "sim" };
+  pio_pipeline_to_msg(pipe_, r, b, &mis, &meta, 42, fp_PIPELINE_OK, "live", &msg, lv, cx);
+}
+
+/* The message converted: FP_OK, or the error's message in *why. */
+static fp_status_t from_msg(char *why, size_t n)
+{
+  fp_error_t err;
+  fp_status_t rc = mio_pipeline_from_msg(&msg, &got, &err);
+  if (rc != FP_OK && why)
+    snprintf(why, n, "%s", err.msg);
+  return rc;
+}
+
+static void round_trip_checks(const pipe_result_t *r, int b)
+{
+  const pipe_body_t *pb = &r->body[b];
+  char why[1024] = "";
+  if (from_msg(why, sizeof why) != FP_OK)
+    harness_fail(__FILE__, __LINE__, "round trip refused: %s", why);
+  CHECK(got.n == pb->n_levels && got.n == msg.levels._length);
+  CHECK(strcmp(got.body, pb->name) == 0 && got.seq == 42 && got.status == PV_PIPE_OK);
+  CHECK(got.t_origin_utc_s == 1.8e9 && got.valid_from_utc_s == 1.8e9 + 250.0);
+  CHECK(got.exp_land_east_m == pb->exp_land_east_m);
+  for (size_t j = 0; j < got.n; j++) {
+    const pipe_level_t *a = &pb->level[j];
+    const pv_level_t *g = &got.level[j];
+    CHECK(g->h_agl_m == a->h_agl_m);
+    CHECK((int)g->state == (int)a->state); /* the three states map one to one */
+    if (a->state == PIPE_LEVEL_REACHED) {
+      CHECK(g->radius_m == a->radius_m && g->safe_time_s == a->safe_time_s &&
+            g->earliest_time_s == a->earliest_time_s && g->east_m == a->east_m &&
+            g->north_m == a->north_m && isnan(g->passed_time_s));
+    } else if (a->state == PIPE_LEVEL_PASSED) {
+      CHECK(g->passed_time_s == a->passed_time_s && isnan(g->radius_m));
+    } else {
+      CHECK(isnan(g->radius_m) && isnan(g->passed_time_s) && isnan(g->east_m));
+    }
+  }
+  CHECK(got.n_cross == msg.crossings._length);
+  for (size_t j = 0; j < got.n_cross; j++)
+    CHECK(got.cross[j].t_in_s == cx[j].time_in_s && got.cross[j].weight == cx[j].weight);
+}
+
+TEST_CASE(pipelines_round_trip_plan_and_tracked)
+{
+  const pipe_result_t *r = compute(-1, 0.0, NULL);
+  for (int b = 0; b < r->n_bodies; b++) {
+    to_msg(r, b);
+    CHECK(msg.levels._length > 0 && msg.levels._buffer[msg.levels._length - 1].state ==
+                                        fp_LEVEL_NOT_REACHED);
+    round_trip_checks(r, b);
+  }
+  /* A capsule tracked 3 km above the site 300 s after deployment: the
+   * levels above it are passed. */
+  double y[6] = { 8000.0, -200.0, 3000.0, 5.0, 0.0, -9.0 };
+  traj_state_from_track(&sc, 42.2, 111.5, mis.site.altitude_m + 3000.0, 5.0, 0.0, -9.0, y);
+  r = compute(0, 300.0, y);
+  to_msg(r, 0);
+  int passed = 0, reached = 0;
+  for (uint32_t j = 0; j < msg.levels._length; j++) {
+    passed += msg.levels._buffer[j].state == fp_LEVEL_PASSED;
+    reached += msg.levels._buffer[j].state == fp_LEVEL_REACHED;
+  }
+  CHECK(passed > 50 && reached > 20);
+  round_trip_checks(r, 0);
+}
+
+/* Set field f of level k of the message to v. */
+typedef struct breaker {
+  const char *what;
+  void (*apply)(double v);
+} breaker_t;
+
+static uint32_t K; /* a reached level in the middle */
+static void b_radius(double v) { lv[K].radius_m = v; }
+static void b_safe(double v) { lv[K].safe_time_s = v; }
+static void b_early(double v) { lv[K].earliest_time_s = v; }
+static void b_east(double v) { lv[K].east_m = v; }
+static void b_north(double v) { lv[K].north_m = v; }
+static void b_height(double v) { lv[K].h_agl_m = v; }
+static void b_land_e(double v) { msg.expected_landing_east_m = v; }
+static void b_land_t(double v) { msg.latest_landing_time_s = v; }
+static void b_valid(double v) { msg.valid_from_utc_s = v; }
+static void b_olat(double v) { msg.origin_latitude_deg = v; }
+static void b_cross_w(double v) { cx[0].weight = v; }
+static void b_cross_t(double v) { cx[0].time_out_s = v; }
+
+TEST_CASE(every_bad_value_a_decision_rests_on_is_refused)
+{
+  const pipe_result_t *r = compute(-1, 0.0, NULL);
+  static const breaker_t br[] = {
+    { "radius_m", b_radius }, { "safe_time_s", b_safe }, { "earliest_time_s", b_early },
+    { "east_m", b_east }, { "north_m", b_north }, { "h_agl_m", b_height },
+    { "expected_landing_east_m", b_land_e }, { "latest_landing_time_s", b_land_t },
+    { "valid_from_utc_s", b_valid }, { "origin_latitude_deg", b_olat },
+    { "crossing weight", b_cross_w }, { "crossing time_out_s", b_cross_t },
+  };
+  const double bad[] = { NAN, INFINITY, -INFINITY, 1e300, -1e300 };
+  for (size_t f = 0; f < sizeof br / sizeof br[0]; f++)
+    for (size_t v = 0; v < sizeof bad / sizeof bad[0]; v++) {
+      to_msg(r, 1);
+      K = msg.levels._length / 3;
+      CHECK(lv[K].state == fp_LEVEL_REACHED && msg.crossings._length > 0);
+      br[f].apply(bad[v]);
+      char why[1024] = "";
+      if (from_msg(why, sizeof why) == FP_OK)
+        harness_fail(__FILE__, __LINE__, "%s = %g accepted", br[f].what, bad[v]);
+      CHECK(strstr(why, "FlightPipeline body cover seq 42") != NULL); /* where */
+    }
+  /* Review item 1: a finite radius with a NaN safe time. */
+  to_msg(r, 0);
+  K = 20;
+  lv[K].safe_time_s = NAN;
+  char why[1024] = "";
+  CHECK(from_msg(why, sizeof why) != FP_OK && strstr(why, "level 20") && strstr(why, "safe"));
+  /* Inconsistent: safe before earliest, a negative radius. */
+  to_msg(r, 0);
+  lv[K].earliest_time_s = lv[K].safe_time_s + 1.0;
+  CHECK(from_msg(NULL, 0) != FP_OK);
+  to_msg(r, 0);
+  lv[K].radius_m = -0.5;
+  CHECK(from_msg(NULL, 0) != FP_OK);
+  /* An unknown state or status. */
+  to_msg(r, 0);
+  lv[K].state = (fp_LevelState)3;
+  CHECK(from_msg(why, sizeof why) != FP_OK && strstr(why, "state 3 unknown"));
+  to_msg(r, 0);
+  msg.status = (fp_PipelineStatus)9;
+  CHECK(from_msg(NULL, 0) != FP_OK);
+  /* Heights duplicated or out of order. */
+  to_msg(r, 0);
+  lv[K].h_agl_m = lv[K - 1].h_agl_m;
+  CHECK(from_msg(why, sizeof why) != FP_OK && strstr(why, "not below"));
+  /* A passed level below a reached one; a passed level without its time. */
+  to_msg(r, 0);
+  lv[K].state = fp_LEVEL_PASSED;
+  lv[K].passed_time_s = 100.0;
+  CHECK(from_msg(why, sizeof why) != FP_OK && strstr(why, "passed below a reached"));
+  to_msg(r, 0);
+  lv[msg.levels._length - 1].state = fp_LEVEL_PASSED;
+  lv[msg.levels._length - 1].passed_time_s = NAN;
+  CHECK(from_msg(NULL, 0) != FP_OK);
+  /* A crossing that leaves before it enters. */
+  to_msg(r, 1);
+  cx[0].time_out_s = cx[0].time_in_s - 1.0;
+  CHECK(from_msg(NULL, 0) != FP_OK);
+  /* Empty: no body name; OK with no levels (FAILED and NO_DATA may be empty). */
+  to_msg(r, 0);
+  msg.body[0] = '\0';
+  CHECK(from_msg(NULL, 0) != FP_OK);
+  to_msg(r, 0);
+  msg.levels._length = 0;
+  CHECK(from_msg(NULL, 0) != FP_OK);
+  msg.status = fp_PIPELINE_NO_DATA;
+  CHECK(from_msg(NULL, 0) == FP_OK && got.status == PV_PIPE_NO_DATA && got.n == 0);
+  /* Over-long sequences (a foreign writer may send them) and a missing
+   * buffer. */
+  to_msg(r, 0);
+  msg.levels._length = fp_MAX_PIPELINE_LEVELS + 1;
+  CHECK(from_msg(NULL, 0) != FP_OK);
+  to_msg(r, 0);
+  msg.crossings._length = fp_MAX_CROSSINGS + 1;
+  CHECK(from_msg(NULL, 0) != FP_OK);
+  to_msg(r, 0);
+  msg.levels._buffer = NULL;
+  CHECK(from_msg(NULL, 0) != FP_OK);
+  /* Fields that do not apply to a state are not read: a passed or
+   * unreached level's NaN figures, a reached level's NaN passed time. */
+  to_msg(r, 0);
+  CHECK(lv[msg.levels._length - 1].state == fp_LEVEL_NOT_REACHED);
+  lv[msg.levels._length - 1].radius_m = 1e300;
+  CHECK(from_msg(NULL, 0) == FP_OK && isnan(got.level[got.n - 1].radius_m));
+}
+
+TEST_CASE(maximal_pipelines_pass)
+{
+  const pipe_result_t *r = compute(-1, 0.0, NULL);
+  to_msg(r, 1);
+  /* 512 reached levels 20 m apart and 4096 crossings */
+  fp_PipelineLevel base = lv[0];
+  for (uint32_t j = 0; j < fp_MAX_PIPELINE_LEVELS; j++) {
+    lv[j] = base;
+    lv[j].h_agl_m = 20.0 * j;
+  }
+  msg.levels._length = fp_MAX_PIPELINE_LEVELS;
+  for (uint32_t j = 0; j < fp_MAX_CROSSINGS; j++)
+    cx[j] = (fp_Crossing){ 100.0 + j * 0.01, 101.0 + j * 0.01, 2.385 * j, -1.5 * j,
+                           1.0 / fp_MAX_CROSSINGS };
+  msg.crossings._length = fp_MAX_CROSSINGS;
+  char why[1024] = "";
+  if (from_msg(why, sizeof why) != FP_OK)
+    harness_fail(__FILE__, __LINE__, "maximal pipeline refused: %s", why);
+  CHECK(got.n == fp_MAX_PIPELINE_LEVELS && got.n_cross == fp_MAX_CROSSINGS);
+  CHECK(got.cross[fp_MAX_CROSSINGS - 1].east_m == 2.385 * (fp_MAX_CROSSINGS - 1));
+}
+
+TEST_CASE(helicopter_samples_and_the_table)
+{
+  fp_HelicopterState h = { "heli-7", 3, 1.8e9, 42.1, 111.4, 3000.0, 0, 0, 0 };
+  pv_heli_t s = { 0 };
+  const char *reason = "";
+  fp_error_t err;
+  CHECK(mio_heli_from_msg(&h, 1.8e9 + 1.0, 5.0, &s, &reason, &err) == FP_OK);
+  CHECK(s.t_utc_s == 1.8e9 && s.alt_m == 3000.0);
+  /* a sample an hour ahead of the clock: its own reason, nothing changed */
+  pv_heli_t keep = s;
+  h.t_utc_s = 1.8e9 + 3600.0;
+  CHECK(mio_heli_from_msg(&h, 1.8e9, 5.0, &s, &reason, &err) != FP_OK);
+  CHECK(strcmp(reason, "helicopter_future") == 0 && strstr(err.msg, "heli-7"));
+  CHECK(memcmp(&keep, &s, sizeof s) == 0);
+  /* within the skew: taken */
+  h.t_utc_s = 1.8e9 + 4.0;
+  CHECK(mio_heli_from_msg(&h, 1.8e9, 5.0, &s, &reason, &err) == FP_OK);
+  const double bad_t[] = { NAN, INFINITY, -INFINITY, -1.0, 0.0 };
+  for (size_t i = 0; i < sizeof bad_t / sizeof bad_t[0]; i++) {
+    h.t_utc_s = bad_t[i];
+    CHECK(mio_heli_from_msg(&h, 1.8e9, 5.0, &s, &reason, &err) != FP_OK);
+    CHECK(strcmp(reason, "helicopter_invalid") == 0);
+  }
+  h.t_utc_s = 1.8e9;
+  h.latitude_deg = NAN;
+  CHECK(mio_heli_from_msg(&h, 1.8e9, 5.0, &s, &reason, &err) != FP_OK);
+  h.latitude_deg = 42.1;
+  h.altitude_m = 1e300;
+  CHECK(mio_heli_from_msg(&h, 1.8e9, 5.0, &s, &reason, &err) != FP_OK);
+  h.altitude_m = 3000.0;
+  h.helicopter_id[0] = '\0';
+  CHECK(mio_heli_from_msg(&h, 1.8e9, 5.0, &s, &reason, &err) != FP_OK);
+
+  /* Review item 5: 300 distinct ids filled the 256 slots for good.  Now a
+   * helicopter not heard for max_age gives its slot to a new one. */
+  static mio_heli_table_t t;
+  memset(&t, 0, sizeof t);
+  bool fresh;
+  char id[40];
+  for (int i = 0; i < MIO_MAX_HELIS; i++) {
+    snprintf(id, sizeof id, "h%d", i);
+    CHECK(mio_heli_slot(&t, id, 100.0 + i * 0.01, 60.0, &fresh) == i && fresh);
+  }
+  CHECK(t.n == MIO_MAX_HELIS);
+  /* all heard within 60 s: a newcomer is refused, a known one is not */
+  CHECK(mio_heli_slot(&t, "new", 110.0, 60.0, &fresh) == -1);
+  CHECK(mio_heli_slot(&t, "h5", 115.0, 60.0, &fresh) == 5 && !fresh);
+  /* 70 s later every slot but h5's is stale: the newcomer takes the
+   * stalest, h0's */
+  CHECK(mio_heli_slot(&t, "new", 170.5, 60.0, &fresh) == 0 && fresh);
+  CHECK(strcmp(t.slot[0].id, "new") == 0);
+  /* expiry frees the stale ones and keeps the heard */
+  CHECK(mio_heli_expire(&t, 171.0, 60.0) == MIO_MAX_HELIS - 2);
+  CHECK(t.n == 2 && mio_heli_used(&t, 0) && mio_heli_used(&t, 5) && !mio_heli_used(&t, 1));
+}
+
+TEST_CASE(inputs_from_the_wire_are_bounded)
+{
+  fp_error_t err;
+  mission_t m;
+  CHECK_OK(mission_load(NULL, &m, &err));
+  traj_scenario_t s;
+  CHECK_OK(traj_scenario_create(&s, &m, &err));
+  fp_DeploymentEvent e = { "m", 1, 1.8e9, 42.031, 111.361, 11050.0, 124.0, -79.5, 71.0 };
+  mission_t before = m;
+  CHECK(pio_deployment_from_msg(&e, &m, &err) == FP_OK);
+  double *fields[] = { &e.t_utc_s, &e.latitude_deg, &e.longitude_deg, &e.altitude_m,
+                       &e.speed_mps, &e.flight_path_deg, &e.azimuth_deg };
+  const double bad[] = { NAN, INFINITY, -INFINITY, 1e300 };
+  for (size_t f = 0; f < sizeof fields / sizeof fields[0]; f++)
+    for (size_t v = 0; v < sizeof bad / sizeof bad[0]; v++) {
+      fp_DeploymentEvent keep = e;
+      *fields[f] = bad[v];
+      before = m;
+      CHECK(pio_deployment_from_msg(&e, &m, &err) != FP_OK);
+      CHECK(memcmp(&before, &m, sizeof m) == 0); /* unchanged on error */
+      e = keep;
+    }
+  /* a deployment altitude whose levels would exceed the bound is refused,
+   * naming the key, never cut (review item 10) */
+  m.pipeline.level_step_m = 15.0;
+  CHECK(pio_deployment_from_msg(&e, &m, &err) != FP_OK && strstr(err.msg, "level_step_m"));
+  m.pipeline.level_step_m = 100.0;
+  fp_BodyTrack tr = { "capsule", 1, 1.8e9 + 250.0, 42.035, 111.50, 1260.0 + 3500.0,
+                      5.0, 0.0, -9.0, 50.0, 0.5, "radar" };
+  pio_track_t t;
+  const char *reason;
+  CHECK(pio_track_from_msg(&tr, &s, &m, 1.8e9, &t, &reason, &err) == FP_OK);
+  double *tf[] = { &tr.t_utc_s, &tr.latitude_deg, &tr.altitude_m, &tr.vel_up_mps,
+                   &tr.pos_sigma_m, &tr.vel_sigma_mps };
+  for (size_t f = 0; f < sizeof tf / sizeof tf[0]; f++)
+    for (size_t v = 0; v < sizeof bad / sizeof bad[0]; v++) {
+      fp_BodyTrack keep = tr;
+      *tf[f] = bad[v];
+      CHECK(pio_track_from_msg(&tr, &s, &m, 1.8e9, &t, &reason, &err) != FP_OK);
+      tr = keep;
+    }
+  /* unknown, empty and unterminated-looking names */
+  snprintf(tr.body, sizeof tr.body, "%s", "capsulex");
+  CHECK(pio_track_from_msg(&tr, &s, &m, 1.8e9, &t, &reason, &err) != FP_OK &&
+        strcmp(reason, "track_unknown_body") == 0);
+  tr.body[0] = '\0';
+  CHECK(pio_track_from_msg(&tr, &s, &m, 1.8e9, &t, &reason, &err) != FP_OK);
+  traj_scenario_destroy(&s);
+}
+
+TEST_CASE(the_clock_spec_and_judging_times)
+{
+  fp_clock_t c;
+  fp_error_t err;
+  CHECK(fp_clock_parse("system", &c, &err) == FP_OK && !c.simulated);
+  double now = fp_clock_now(&c);
+  char spec[80];
+  snprintf(spec, sizeof spec, "sim:%.3f:10", now);
+  CHECK(fp_clock_parse(spec, &c, &err) == FP_OK && c.simulated && c.scale == 10.0);
+  /* it runs ten times as fast from where both agree */
+  double a = fp_clock_now(&c);
+  CHECK(a >= now - 1e-3 && a - now < 60.0);
+  char back[80];
+  fp_clock_spec(&c, back, sizeof back);
+  fp_clock_t d;
+  CHECK(fp_clock_parse(back, &d, &err) == FP_OK && d.scale == c.scale &&
+        fabs(d.origin_utc_s - c.origin_utc_s) < 1e-3);
+  fp_clock_describe(&c, back, sizeof back);
+  CHECK(strncmp(back, "sim x10 from ", 13) == 0 && strlen(back) < 32);
+  const char *bad[] = { "", "sim", "sim:", "sim:abc:10", "sim:1797000000:0", "sim:1:10",
+                        "sim:1797000000:1e9", "sim:1797000000:10x", "wall", "sim:nan:10" };
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
+    if (fp_clock_parse(bad[i], &c, &err) == FP_OK)
+      harness_fail(__FILE__, __LINE__, "'%s' accepted", bad[i]);
+  CHECK(fp_clock_judge(100.0, 100.0, 5.0) == 0 && fp_clock_judge(104.9, 100.0, 5.0) == 0);
+  CHECK(fp_clock_judge(105.1, 100.0, 5.0) == 1 && fp_clock_judge(9.9e9, 100.0, 5.0) == 1);
+  CHECK(fp_clock_judge(NAN, 100.0, 5.0) == -1 && fp_clock_judge(INFINITY, 100.0, 5.0) == -1);
+  CHECK(fp_clock_judge(-3.0, 100.0, 5.0) == -1 && fp_clock_judge(1e300, 100.0, 5.0) == 1);
+}

@@ -2,6 +2,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fp/node.h"
 
+#include <errno.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -14,7 +15,8 @@ dds_qos_t *fpn_qos(fpn_qos_kind_t kind, double lease_s)
   dds_qos_t *q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
   if (lease_s > 0.0)
-    dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS((int64_t)(lease_s * 1000.0)));
+    dds_qset_liveliness(q, DDS_LIVELINESS_MANUAL_BY_TOPIC,
+                        DDS_MSECS((int64_t)(lease_s * 1000.0)));
   switch (kind) {
   case FPN_QOS_OWNED:
     dds_qset_ownership(q, DDS_OWNERSHIP_EXCLUSIVE);
@@ -52,11 +54,35 @@ const char *fpn_topic_name(fpn_topic_id_t t)
   return t < FPN_T_COUNT ? topics[t].name : "?";
 }
 
+/* The writers whose liveliness fpn_tick() asserts. */
+#define MAX_LIVE 8
+static struct live {
+  dds_entity_t wr;
+  double lease_s;
+  double asserted_s;  /* last successful assertion (monotonic) */
+  double logged_s;    /* last logged failure */
+} live[MAX_LIVE];
+static int n_live;
+
+/* A publisher or subscriber in one partition (NULL: pp itself). */
+static dds_entity_t in_partition(dds_entity_t pp, const char *part, bool writer)
+{
+  if (!part)
+    return pp;
+  dds_qos_t *q = dds_create_qos();
+  dds_qset_partition1(q, part);
+  dds_entity_t e = writer ? dds_create_publisher(pp, q, NULL) : dds_create_subscriber(pp, q, NULL);
+  dds_delete_qos(q);
+  return e;
+}
+
 static dds_entity_t endpoint(dds_entity_t pp, fpn_topic_id_t t, int history, double lease_s,
-                             int strength, bool writer)
+                             int strength, bool writer, const char *part)
 {
   if (t >= FPN_T_COUNT)
     return DDS_RETCODE_BAD_PARAMETER;
+  if (writer && lease_s > 0.0 && n_live == MAX_LIVE)
+    return DDS_RETCODE_OUT_OF_RESOURCES;
   dds_entity_t topic = dds_create_topic(pp, topics[t].desc, topics[t].name, NULL, NULL);
   if (topic < 0)
     return topic;
@@ -69,20 +95,129 @@ static dds_entity_t endpoint(dds_entity_t pp, fpn_topic_id_t t, int history, dou
     dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
   if (writer && lease_s > 0.0) /* a dead writer shows as NO_WRITERS, not disposed */
     dds_qset_writer_data_lifecycle(q, false);
-  dds_entity_t e = writer ? dds_create_writer(pp, topic, q, NULL)
-                          : dds_create_reader(pp, topic, q, NULL);
+  dds_entity_t parent = in_partition(pp, part, writer);
+  dds_entity_t e = parent < 0 ? parent
+                   : writer   ? dds_create_writer(parent, topic, q, NULL)
+                              : dds_create_reader(parent, topic, q, NULL);
   dds_delete_qos(q);
+  if (e < 0 && parent > 0 && parent != pp)
+    dds_delete(parent);
+  if (e > 0 && writer && lease_s > 0.0)
+    live[n_live++] = (struct live){ e, lease_s, fpn_mono_s(), -1e9 };
   return e;
 }
 
 dds_entity_t fpn_reader(dds_entity_t pp, fpn_topic_id_t t, int history)
 {
-  return endpoint(pp, t, history, 0.0, 0, false);
+  return endpoint(pp, t, history, 0.0, 0, false,
+                  t == FPN_T_STATUS ? FPN_STATUS_PARTITION_PREFIX "*" : NULL);
 }
 
 dds_entity_t fpn_writer(dds_entity_t pp, fpn_topic_id_t t, double lease_s, int strength)
 {
-  return endpoint(pp, t, 0, lease_s, strength, true);
+  if (t == FPN_T_STATUS)
+    return DDS_RETCODE_BAD_PARAMETER; /* fpn_status_writer: in the role's partition */
+  return endpoint(pp, t, 0, lease_s, strength, true, NULL);
+}
+
+const char *fpn_status_name_check(const char *part, const char *node, char *buf, size_t len)
+{
+  const size_t np = sizeof FPN_STATUS_PARTITION_PREFIX - 1;
+  if (!part || strncmp(part, FPN_STATUS_PARTITION_PREFIX, np) != 0 || part[np] == '\0') {
+    snprintf(buf, len, "written in partition '%s', not in " FPN_STATUS_PARTITION_PREFIX "ROLE",
+             part ? part : "");
+    return buf;
+  }
+  const char *role = part + np;
+  size_t n = strlen(role);
+  if (strncmp(node, role, n) == 0 && (node[n] == '\0' || (node[n] == '-' && node[n + 1])))
+    return NULL;
+  snprintf(buf, len, "node '%s' written in partition '%s': that role may report only as '%s' "
+           "or '%s-...'", node, part, role, role);
+  return buf;
+}
+
+dds_entity_t fpn_status_writer(dds_entity_t pp, const char *role, const char *node_name)
+{
+  char part[64], why[200];
+  snprintf(part, sizeof part, FPN_STATUS_PARTITION_PREFIX "%s", role);
+  if (fpn_status_name_check(part, node_name, why, sizeof why)) {
+    fprintf(stderr, "%s: --node-name %s: a %s reports its NodeStatus as '%s' or '%s-...' "
+            "(%s)\n", role, node_name, role, role, role, why);
+    return DDS_RETCODE_BAD_PARAMETER;
+  }
+  dds_entity_t wr = endpoint(pp, FPN_T_STATUS, 0, 0.0, 0, true, part);
+  if (wr < 0)
+    fprintf(stderr, "%s: cannot write NodeStatus in partition %s: %s\n", role, part,
+            dds_strretcode(wr));
+  return wr;
+}
+
+const char *fpn_status_forged(dds_entity_t rd, const dds_sample_info_t *info,
+                              const fp_NodeStatus *s, char *buf, size_t len)
+{
+  dds_builtintopic_endpoint_t *ep = dds_get_matched_publication_data(rd, info->publication_handle);
+  if (!ep) {
+    snprintf(buf, len, "node '%s': its writer is not (or no longer) known", s->node);
+    return buf;
+  }
+  uint32_t n = 0;
+  char **ps = NULL;
+  const char *why;
+  if (!dds_qget_partition(ep->qos, &n, &ps) || n != 1)
+    why = fpn_status_name_check(n > 1 ? "(several)" : "", s->node, buf, len);
+  else
+    why = fpn_status_name_check(ps[0], s->node, buf, len);
+  for (uint32_t k = 0; k < n; k++)
+    dds_free(ps[k]);
+  dds_free(ps);
+  dds_builtintopic_free_endpoint(ep);
+  return why;
+}
+
+/* Test-only hook (fp/node.h, fpn_tick): SIGUSR1 sets park_flag. */
+static volatile sig_atomic_t park_flag;
+static volatile sig_atomic_t stop_flag;
+
+static void park(void)
+{
+  fprintf(stderr, "test hook: SIGUSR1: the main loop is parked (DDS threads run on) until "
+          "SIGTERM\n");
+  while (!stop_flag) {
+    struct timespec ts = { 0, 20000000 };
+    nanosleep(&ts, NULL);
+  }
+}
+
+void fpn_tick(void)
+{
+  static double last_tick_s, warned_s = -1e9;
+  if (park_flag)
+    park();
+  double now = fpn_mono_s(), min_lease = 1e9;
+  for (int i = 0; i < n_live; i++) {
+    struct live *l = &live[i];
+    if (l->lease_s < min_lease)
+      min_lease = l->lease_s;
+    if (now - l->asserted_s < l->lease_s / 10.0)
+      continue;
+    dds_return_t rc = dds_assert_liveliness(l->wr);
+    if (rc == DDS_RETCODE_OK) {
+      l->asserted_s = now;
+    } else if (now - l->logged_s >= 10.0) {
+      fprintf(stderr, "asserting the liveliness of writer %d failed: %s (readers will count "
+              "it dead after its %.2f s lease)\n", (int)l->wr, dds_strretcode(rc), l->lease_s);
+      l->logged_s = now;
+    }
+  }
+  if (last_tick_s > 0.0 && n_live > 0 && now - last_tick_s > min_lease / 2.0 &&
+      now - warned_s >= 10.0) {
+    fprintf(stderr, "main loop: %.2f s between two rounds, more than half the %.2f s liveliness "
+            "lease (a longer round makes readers count this process dead)\n",
+            now - last_tick_s, min_lease);
+    warned_s = now;
+  }
+  last_tick_s = now;
 }
 
 fpn_node_opts_t fpn_node_opts_default(const char *node)
@@ -130,6 +265,13 @@ int fpn_node_option(int c, const char *arg, const char *node, fpn_node_opts_t *o
       fprintf(stderr, "%s: --node-name '%s': expected 1 to 32 characters\n", node, arg);
       return -1;
     }
+    char part[64], why[200];
+    snprintf(part, sizeof part, FPN_STATUS_PARTITION_PREFIX "%s", node);
+    if (fpn_status_name_check(part, arg, why, sizeof why)) {
+      fprintf(stderr, "%s: --node-name '%s': expected '%s' or '%s-...' (NodeStatus only as "
+              "oneself, docs/topics.md)\n", node, arg, node, node);
+      return -1;
+    }
     o->node_name = arg;
     return 1;
   default: return 0;
@@ -157,12 +299,12 @@ dds_entity_t fpn_participant(int domain)
                                 NULL);
 }
 
-static volatile sig_atomic_t stop_flag;
-
 static void on_signal(int sig)
 {
-  (void)sig;
-  stop_flag = 1;
+  if (sig == SIGUSR1)
+    park_flag = 1;
+  else
+    stop_flag = 1;
 }
 
 void fpn_install_signals(void)
@@ -171,8 +313,17 @@ void fpn_install_signals(void)
   memset(&sa, 0, sizeof sa);
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, NULL);
-  sigaction(SIGTERM, &sa, NULL);
+  sa.sa_flags = SA_RESTART;
+  if (sigaction(SIGINT, &sa, NULL) != 0 || sigaction(SIGTERM, &sa, NULL) != 0)
+    fprintf(stderr, "installing the SIGINT/SIGTERM handlers failed: %s\n", strerror(errno));
+  const char *hooks = getenv("FP_TEST_HOOKS");
+  if (hooks && strcmp(hooks, "1") == 0) {
+    if (sigaction(SIGUSR1, &sa, NULL) != 0)
+      fprintf(stderr, "installing the SIGUSR1 test hook failed: %s\n", strerror(errno));
+    else
+      fprintf(stderr, "FP_TEST_HOOKS=1: test hooks on (SIGUSR1 parks the main loop); never in "
+              "operation\n");
+  }
 }
 
 bool fpn_stop_requested(void)

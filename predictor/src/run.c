@@ -397,7 +397,7 @@ int cmd_run(int argc, char **argv)
   dds_entity_t rd_wind = fpn_reader(pp, FPN_T_WIND, 8);
   dds_entity_t rd_track = fpn_reader(pp, FPN_T_TRACK, 0);
   dds_entity_t wr_pipe = fpn_writer(pp, FPN_T_PIPELINE, lease, (int)strength);
-  dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
+  dds_entity_t wr_stat = fpn_status_writer(pp, NODE, node_name);
   if (rd_dep < 0 || rd_wind < 0 || rd_track < 0 || wr_pipe < 0 || wr_stat < 0) {
     fprintf(stderr, "predictor: creating readers or writers failed\n");
     dds_delete(pp);
@@ -418,6 +418,7 @@ int cmd_run(int argc, char **argv)
   publish_status(&st, wr_stat);
   double next_status = fpn_now_utc() + period;
   while (!fpn_stop_requested()) {
+    fpn_tick(); /* the outputs' liveliness: this loop is going round */
     dds_attach_t trig[3];
     dds_waitset_wait(ws, trig, 3, DDS_MSECS(100));
     bool dep = fpn_take_each(rd_dep, on_deployment, &st);

@@ -410,7 +410,7 @@ int main(int argc, char **argv)
   dds_entity_t rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
   dds_entity_t rd_req = fpn_reader(pp, FPN_T_ROUTE_REQUEST, 0);
   dds_entity_t wr_route = fpn_writer(pp, FPN_T_ROUTE, st.o.lease_s, st.o.strength);
-  dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
+  dds_entity_t wr_stat = fpn_status_writer(pp, NODE, st.o.node_name);
   if (rd_pipe < 0 || rd_heli < 0 || rd_req < 0 || wr_route < 0 || wr_stat < 0) {
     fprintf(stderr, NODE ": creating readers or writers failed\n");
     dds_delete(pp);
@@ -426,6 +426,7 @@ int main(int argc, char **argv)
   fflush(stdout);
   double next_status = 0.0;
   while (!fpn_stop_requested()) {
+    fpn_tick(); /* the outputs' liveliness: this loop is going round */
     dds_attach_t trig[3];
     dds_waitset_wait(ws, trig, 3, DDS_MSECS(50));
     if (sio_store_update(&st.pipes, rd_pipe, &st.counters, NODE)) {

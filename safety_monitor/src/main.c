@@ -164,7 +164,7 @@ int main(int argc, char **argv)
   dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
   dds_entity_t rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
   dds_entity_t wr_adv = fpn_writer(pp, FPN_T_ADVISORY, st.o.lease_s, st.o.strength);
-  dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
+  dds_entity_t wr_stat = fpn_status_writer(pp, NODE, st.o.node_name);
   if (rd_pipe < 0 || rd_heli < 0 || wr_adv < 0 || wr_stat < 0) {
     fprintf(stderr, NODE ": creating readers or writers failed\n");
     dds_delete(pp);
@@ -178,6 +178,7 @@ int main(int argc, char **argv)
   fflush(stdout);
   double next_status = 0.0;
   while (!fpn_stop_requested()) {
+    fpn_tick(); /* the outputs' liveliness: this loop is going round */
     dds_attach_t trig[2];
     dds_waitset_wait(ws, trig, 2, DDS_MSECS(50));
     bool changed = sio_store_update(&st.pipes, rd_pipe, &st.counters, NODE);

@@ -58,16 +58,23 @@ const char *range_config(const range_t *r, const char *identity, char *buf, size
   return buf;
 }
 
-void range_up(range_t *r, const char *prefix, int subnet, int n_hosts, bool security)
+void range_up(range_t *r, const char *tag, int n_hosts, bool security)
 {
   memset(r, 0, sizeof *r);
-  snprintf(r->prefix, sizeof r->prefix, "%s", prefix);
-  r->subnet = subnet;
+  /* the pid makes the names and the subnet this run's own: a simultaneous
+   * run is another process (and separate bridges keep even equal subnets
+   * apart) */
+  long pid = (long)getpid();
+  snprintf(r->prefix, sizeof r->prefix, "%.8s-%ld-", tag, pid);
+  const char *prefix = r->prefix;
+  r->subnet = 1 + (int)(pid % 250);
+  int subnet = r->subnet;
   r->n_hosts = n_hosts;
   r->security = security;
   if (geteuid() != 0)
     harness_skip("network-namespace fault tests need root (CI runs them as root)");
-  remove_namespaces(r); /* left over from a crashed run */
+  /* ours by name: only a crashed process of our pid can have left them */
+  remove_namespaces(r);
   if (sh("ip netns add %sbr", prefix) != 0)
     harness_skip("cannot create network namespaces here (ip netns add failed)");
   int bad = sh("ip -n %sbr link add br0 type bridge && ip -n %sbr link set br0 up && "
@@ -82,7 +89,7 @@ void range_up(range_t *r, const char *prefix, int subnet, int n_hosts, bool secu
     remove_namespaces(r);
     harness_skip("cannot build the namespace network (ip link / bridge failed)");
   }
-  snprintf(r->dir, sizeof r->dir, "/tmp/fp-range-%s-%d", prefix, (int)getpid());
+  snprintf(r->dir, sizeof r->dir, "/tmp/fp-range-%s", prefix);
   char peers[512] = "";
   int k = 0;
   for (int i = 1; i <= n_hosts; i++)
@@ -117,7 +124,7 @@ void range_down(range_t *r)
 pid_t range_spawn(range_t *r, int host, const char *identity, char *const argv[],
                   const char *out_path)
 {
-  char ns[32], cfg[256], uri[300];
+  char ns[48], cfg[256], uri[300];
   snprintf(ns, sizeof ns, "%sh%d", r->prefix, host);
   snprintf(uri, sizeof uri, "CYCLONEDDS_URI=file://%s", range_config(r, identity, cfg,
                                                                        sizeof cfg));
@@ -139,7 +146,7 @@ pid_t range_spawn(range_t *r, int host, const char *identity, char *const argv[]
   char logp[256];
   const char *logs = getenv("FP_RANGE_LOGS"), *base = strrchr(argv[0], '/');
   if (!out_path && logs) {
-    snprintf(logp, sizeof logp, "%s/%s-h%d-%s-%d.log", logs, r->prefix, host,
+    snprintf(logp, sizeof logp, "%s/%sh%d-%s-%d.log", logs, r->prefix, host,
              base ? base + 1 : argv[0], r->n_proc);
     out_path = logp;
   }
@@ -157,7 +164,7 @@ pid_t range_spawn(range_t *r, int host, const char *identity, char *const argv[]
 
 void range_enter(range_t *r, int host, const char *identity)
 {
-  char path[64], cfg[256], uri[300];
+  char path[80], cfg[256], uri[300];
   snprintf(path, sizeof path, "/var/run/netns/%sh%d", r->prefix, host);
   int fd = open(path, O_RDONLY | O_CLOEXEC);
   if (fd < 0 || setns(fd, CLONE_NEWNET) != 0)

@@ -6,6 +6,9 @@
  * development PKI (deploy/security/make-dev-pki).  Everything is created by
  * range_up() and removed by range_down(); no traffic leaves the namespaces.
  * Needs root; range_up() skips the case (harness_skip) where it cannot.
+ * Names and subnet are unique per test process (the pid is in them), so two
+ * test runs on one machine at once never share or remove each other's
+ * namespaces.
  * FP_RANGE_LOGS=DIR keeps every started process's output in DIR.
  */
 #ifndef FP_RANGE_H
@@ -18,8 +21,9 @@
 #define RANGE_MAX_PROCS 32
 
 typedef struct range {
-  char prefix[16];          /* namespace names: <prefix>br, <prefix>h1 ... */
-  int subnet;               /* 10.77.<subnet>.0/24 */
+  char prefix[32];          /* namespace names: <prefix>br, <prefix>h1 ...;
+                               <tag>-<pid>- */
+  int subnet;               /* 10.77.<subnet>.0/24, from the pid */
   int n_hosts;
   char dir[128];            /* configurations (and the PKI) */
   bool security;
@@ -27,10 +31,13 @@ typedef struct range {
   int n_proc;
 } range_t;
 
-/* Build the namespaces, the bridge and the configurations (with a PKI when
- * security is asked for).  Skips the case when not root or when network
- * namespaces cannot be made. */
-void range_up(range_t *r, const char *prefix, int subnet, int n_hosts, bool security);
+/* Build the namespaces (named after tag, at most 8 characters, and this
+ * process's pid), the bridge and the configurations (with a PKI when
+ * security is asked for).  Namespaces of this name left by a crashed
+ * process of the same pid are removed first; ones of other pids are never
+ * touched.  Skips the case when not root or when network namespaces cannot
+ * be made. */
+void range_up(range_t *r, const char *tag, int n_hosts, bool security);
 
 /* Kill every process started here and remove the namespaces and files. */
 void range_down(range_t *r);

@@ -52,7 +52,6 @@ static void start(int domain)
   pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
   dds_qos_t *q = fpn_qos(FPN_QOS_STATE, 0);
   dds_entity_t tp = dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL, NULL);
-  dds_entity_t ts = dds_create_topic(pp, &fp_NodeStatus_desc, FPN_TOPIC_STATUS, NULL, NULL);
   dds_entity_t tw = dds_create_topic(pp, &fp_WindSounding_desc, FPN_TOPIC_WIND, NULL, NULL);
   dds_entity_t td = dds_create_topic(pp, &fp_DeploymentEvent_desc, FPN_TOPIC_DEPLOYMENT, NULL, NULL);
   dds_entity_t tt = dds_create_topic(pp, &fp_BodyTrack_desc, FPN_TOPIC_TRACK, NULL, NULL);
@@ -62,7 +61,7 @@ static void start(int domain)
   dds_qos_t *qo = fpn_qos(FPN_QOS_OWNED, 0); /* exclusive: FlightPipeline's profile */
   rd_pipe = dds_create_reader(pp, tp, qo, NULL);
   dds_delete_qos(qo);
-  rd_stat = dds_create_reader(pp, ts, q, NULL);
+  rd_stat = fpn_reader(pp, FPN_T_STATUS, 0); /* every status partition */
   wr_wind = dds_create_writer(pp, tw, q, NULL);
   wr_dep = dds_create_writer(pp, td, q, NULL);
   dds_delete_qos(q);

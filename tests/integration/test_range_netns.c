@@ -8,10 +8,18 @@
  *   - hot standby: the primary predictor and then the primary safety monitor
  *     killed with SIGKILL: the standbys take over within the lease and
  *     advisories never stop or say "no data";
+ *   - hot standby again with primaries that stop working without dying:
+ *     SIGSTOP, and a main thread hung while Cyclone's threads run on (the
+ *     test-only hook FP_TEST_HOOKS=1 + SIGUSR1, fp/node.h fpn_tick): their
+ *     outputs' liveliness (manual, asserted by the main loop) ends within
+ *     the lease and the standbys take over, never "no data";
  *   - a killed predictor restarted: it republishes and subscribers recover;
  *   - DDS Security: authorised processes work; a participant without a
  *     certificate sees and injects nothing; a participant with a valid
- *     certificate but no permission cannot publish a forged pipeline.
+ *     certificate but no permission cannot publish a forged pipeline; the
+ *     route planner's identity cannot report NodeStatus as "predictor" (its
+ *     writer in the predictor's status partition is refused, and what it
+ *     writes in its own partition under that name is rejected by readers).
  * Each measured figure is printed as "FIGURE name value" for
  * tools/bench-faults, which repeats the cases and prints medians.
  */
@@ -325,7 +333,7 @@ static pid_t start_sim(range_t *r, int host, const char *identity, const char *s
 TEST_CASE(separate_hosts_unicast_end_to_end)
 {
   range_t r;
-  range_up(&r, "fpa", 1, 5, false);
+  range_up(&r, "fpa", 5, false);
   start_predictor(&r, 1, "0", "predictor");
   start_monitor(&r, 2, "0", "safety_monitor");
   start_route(&r, 3, "1");
@@ -358,10 +366,10 @@ TEST_CASE(separate_hosts_unicast_end_to_end)
 }
 
 /* Cut the predictor's host off for cut_s, then restore it. */
-static void cut_and_restore(const char *prefix, int subnet, double cut_s, const char *figure)
+static void cut_and_restore(const char *tag, double cut_s, const char *figure)
 {
   range_t r;
-  range_up(&r, prefix, subnet, 4, false);
+  range_up(&r, tag, 4, false);
   start_predictor(&r, 1, "0", "predictor");
   start_monitor(&r, 2, "0", "safety_monitor");
   start_route(&r, 3, "0.2");
@@ -431,13 +439,13 @@ static void cut_and_restore(const char *prefix, int subnet, double cut_s, const 
  * (still matched: the republished pipelines bring the liveliness back) */
 TEST_CASE(short_cut_says_no_data_then_recovers)
 {
-  cut_and_restore("fpb", 2, 3.0, "recovery_after_short_cut_s");
+  cut_and_restore("fpb", 3.0, "recovery_after_short_cut_s");
 }
 
 /* 8 s: past the participant lease too (unmatched, then rediscovered) */
 TEST_CASE(long_cut_says_no_data_then_recovers)
 {
-  cut_and_restore("fpf", 6, 8.0, "recovery_after_long_cut_s");
+  cut_and_restore("fpf", 8.0, "recovery_after_long_cut_s");
 }
 
 /* Tracks of the capsule at 5 Hz down its expected trajectory, from the
@@ -472,7 +480,7 @@ static void track_once(void)
 TEST_CASE(killed_primaries_fail_over_within_the_lease)
 {
   range_t r;
-  range_up(&r, "fpc", 3, 7, false);
+  range_up(&r, "fpc", 7, false);
   pid_t pred_a = start_predictor(&r, 1, "20", "predictor-a");
   start_predictor(&r, 2, "10", "predictor-b");
   pid_t mon_a = start_monitor(&r, 3, "20", "safety_monitor-a");
@@ -572,10 +580,115 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   range_down(&r);
 }
 
+/* Failover times must stay within this (lease 1 s): the lease, less the
+ * time since the last assertion, plus the standby's next sample (tracks and
+ * helicopter states at 5 to 10 Hz). */
+#define TAKEOVER_MAX_S 1.5
+
+/* Advisories from index `from` on: how many said "no data", the longest gap
+ * (from t_start), and when the first not from writer `old` arrived. */
+static void adv_since(const adv_log_t *log, int from, double t_start, dds_instance_handle_t old,
+                      int *nodata, double *gap, double *first_other)
+{
+  *nodata = 0;
+  *gap = 0.0;
+  *first_other = NAN;
+  for (int i = from; i < log->n; i++) {
+    *nodata += log->v[i] == fp_NO_DATA;
+    *gap = fmax(*gap, log->t[i] - (i > from ? log->t[i - 1] : t_start));
+    if (isnan(*first_other) && log->writer[i] != old)
+      *first_other = log->t[i];
+  }
+}
+
+/*
+ * The primary predictor, then the primary safety monitor, stop working
+ * without dying: SIGSTOP (hang = false), or the main thread parked by the
+ * test-only hook while the process's DDS threads run on (hang = true).
+ */
+static void stalled_primaries_fail_over(const char *tag, bool hang)
+{
+  const char *how = hang ? "hang" : "stop";
+  int sig = hang ? SIGUSR1 : SIGSTOP;
+  if (hang)
+    CHECK(setenv("FP_TEST_HOOKS", "1", 1) == 0); /* every process started from here */
+  range_t r;
+  range_up(&r, tag, 5, false);
+  pid_t pred_a = start_predictor(&r, 1, "20", "predictor-a");
+  start_predictor(&r, 2, "10", "predictor-b");
+  pid_t mon_a = start_monitor(&r, 3, "20", "safety_monitor-a");
+  start_monitor(&r, 4, "10", "safety_monitor-b");
+  range_enter(&r, 5, NULL);
+  observer(true);
+  dds_sleepfor(DDS_MSECS(1500));
+  deploy();
+  CHECK(wait_pipelines(1, 20.0));
+  static adv_log_t log;
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 2.0) {
+    track_once();
+    fly(0.2, &log);
+  }
+  dds_instance_handle_t primary = pipe_writer[0];
+  CHECK(pipe_[0].track_seq > 0 && log.n > 5);
+  /* the predictor */
+  int before = log.n;
+  double t_stall = fpn_mono_s();
+  CHECK(kill(pred_a, sig) == 0);
+  double t_fo = NAN;
+  while (fpn_mono_s() - t_stall < 5.0 && isnan(t_fo)) {
+    track_once();
+    double t1 = fpn_mono_s();
+    while (fpn_mono_s() - t1 < 0.2 && isnan(t_fo)) {
+      fly(0.02, &log);
+      if (pipe_writer[0] != primary)
+        t_fo = fpn_mono_s();
+    }
+  }
+  fly(1.0, &log);
+  int nodata;
+  double gap, unused;
+  adv_since(&log, before, t_stall, 0, &nodata, &gap, &unused);
+  printf("predictor %s: the standby's pipelines arrive %.2f s after the primary stopped "
+         "working (%s); advisories %d, \"no data\" %d, longest gap %.2f s\n", how,
+         t_fo - t_stall, hang ? "main thread parked, DDS threads running" : "SIGSTOP",
+         log.n - before, nodata, gap);
+  printf("FIGURE predictor_failover_%s_s %.3f\n", how, t_fo - t_stall);
+  CHECK(!isnan(t_fo) && t_fo - t_stall < TAKEOVER_MAX_S);
+  CHECK(nodata == 0 && gap < 0.5);
+  CHECK(kill(pred_a, 0) == 0); /* still there: stopped or hung, not dead */
+  /* the safety monitor */
+  dds_instance_handle_t mon_primary = log.writer[log.n - 1];
+  before = log.n;
+  double t_stall2 = fpn_mono_s();
+  CHECK(kill(mon_a, sig) == 0);
+  fly(3.0, &log);
+  double first_b;
+  adv_since(&log, before, t_stall2, mon_primary, &nodata, &gap, &first_b);
+  printf("safety monitor %s: the standby's advisories arrive %.2f s after the primary stopped "
+         "working; longest gap %.2f s, \"no data\" %d\n", how, first_b - t_stall2, gap, nodata);
+  printf("FIGURE monitor_failover_%s_s %.3f\n", how, first_b - t_stall2);
+  CHECK(!isnan(first_b) && first_b - t_stall2 < TAKEOVER_MAX_S);
+  CHECK(gap < TAKEOVER_MAX_S && nodata == 0);
+  CHECK(kill(mon_a, 0) == 0);
+  dds_delete(pp);
+  range_down(&r);
+}
+
+TEST_CASE(stopped_primaries_fail_over_within_the_lease)
+{
+  stalled_primaries_fail_over("fpg", false);
+}
+
+TEST_CASE(hung_primaries_fail_over_within_the_lease)
+{
+  stalled_primaries_fail_over("fph", true);
+}
+
 TEST_CASE(restarted_predictor_republishes)
 {
   range_t r;
-  range_up(&r, "fpd", 4, 3, false);
+  range_up(&r, "fpd", 3, false);
   pid_t pred = start_predictor(&r, 1, "0", "predictor");
   start_monitor(&r, 2, "0", "safety_monitor");
   range_enter(&r, 3, NULL);
@@ -615,7 +728,9 @@ static uint64_t status_count(const char *node, const char *reason)
   int n = dds_read(rd_stat, ptrs, info, 16, 16);
   for (int i = 0; i < n; i++) {
     const fp_NodeStatus *s = ptrs[i];
-    if (!info[i].valid_data || strcmp(s->node, node) != 0)
+    char why[200];
+    if (!info[i].valid_data || strcmp(s->node, node) != 0 ||
+        fpn_status_forged(rd_stat, &info[i], s, why, sizeof why))
       continue;
     if (!reason)
       c = s->accepted;
@@ -628,10 +743,33 @@ static uint64_t status_count(const char *node, const char *reason)
   return c;
 }
 
+/* Count the NodeStatus samples with health "FORGED-ok" not read before:
+ * accepted (their node name is their writer's) and rejected.  They are
+ * read, not taken: status_count reads the others later. */
+static void forged_statuses(int *accepted, int *rejected)
+{
+  void *ptrs[16] = { NULL };
+  dds_sample_info_t info[16];
+  int n;
+  while ((n = dds_read_mask(rd_stat, ptrs, info, 16, 16, DDS_NOT_READ_SAMPLE_STATE)) > 0) {
+    for (int i = 0; i < n; i++) {
+      const fp_NodeStatus *s = ptrs[i];
+      char why[200];
+      if (!info[i].valid_data || strcmp(s->health, "FORGED-ok") != 0)
+        continue;
+      if (fpn_status_forged(rd_stat, &info[i], s, why, sizeof why))
+        ++*rejected;
+      else
+        ++*accepted;
+    }
+    dds_return_loan(rd_stat, ptrs, n);
+  }
+}
+
 TEST_CASE(security_keeps_out_the_unauthorised)
 {
   range_t r;
-  range_up(&r, "fpe", 5, 5, true);
+  range_up(&r, "fpe", 5, true);
   start_predictor(&r, 1, "0", "predictor");
   start_monitor(&r, 2, "0", "safety_monitor");
   start_route(&r, 2, "1");
@@ -654,13 +792,30 @@ TEST_CASE(security_keeps_out_the_unauthorised)
    * publish pipelines */
   pid_t forge_cert = range_spawn(&r, 4, "simulator",
                                  ARGV(mkarg(FORGE_EXE), mkarg(DOMAIN_S), mkarg("6")), forge_out);
+  /* ... and an authorised identity (the route planner's) reporting as the
+   * predictor; an authorised monitor watching NodeStatus */
+  char forge_st_out[256], watch_out[256];
+  snprintf(forge_st_out, sizeof forge_st_out, "%s/forge-status.log", r.dir);
+  snprintf(watch_out, sizeof watch_out, "%s/status-monitor.log", r.dir);
+  pid_t watch = range_spawn(&r, 4, "monitor",
+                            ARGV(mkarg(MONITOR_EXE), mkarg("--domain"), mkarg(DOMAIN_S),
+                                 mkarg("--duration"), mkarg("9"), mkarg("--topics"),
+                                 mkarg("NodeStatus")),
+                            watch_out);
+  dds_sleepfor(DDS_MSECS(1500)); /* the monitor has matched before the forger writes */
+  pid_t forge_st = range_spawn(&r, 4, "route_planner",
+                               ARGV(mkarg(FORGE_EXE), mkarg(DOMAIN_S), mkarg("5"),
+                                    mkarg("status"), mkarg("route_planner")),
+                               forge_st_out);
   int st_cert = itest_stop(forge_cert, 0);
   static tally_t seen;
   bool tracked = false;
+  int forged_ok = 0, forged_rejected = 0;
   double t0 = fpn_mono_s();
   while (fpn_mono_s() - t0 < 12.0) {
     take_pipelines();
     count_outputs(&seen);
+    forged_statuses(&forged_ok, &forged_rejected);
     tracked = tracked || pipe_[0].track_seq > 0;
     dds_sleepfor(DDS_MSECS(50));
   }
@@ -675,6 +830,30 @@ TEST_CASE(security_keeps_out_the_unauthorised)
   }
   int st_spy = itest_stop(spy, 0);
   int st_plain = itest_stop(forge_plain, 0);
+  int st_fst = itest_stop(forge_st, 0);
+  int st_watch = itest_stop(watch, 0);
+  forged_statuses(&forged_ok, &forged_rejected);
+  /* the monitor printed real statuses, never a forged one as a status, and
+   * said REJECTED for those written under another's name */
+  int shown = 0, shown_forged = 0, shown_rejected = 0;
+  FILE *w = fopen(watch_out, "r");
+  char wl[512];
+  while (w && fgets(wl, sizeof wl, w)) {
+    bool status = strncmp(wl, "NodeStatus ", 11) == 0, rej = strstr(wl, "REJECTED") != NULL;
+    shown += status && !rej;
+    shown_forged += status && !rej && strstr(wl, "FORGED") != NULL;
+    shown_rejected += status && rej && strstr(wl, "FORGED-ok") != NULL;
+  }
+  if (w)
+    fclose(w);
+  printf("status as oneself: forger with the route planner's identity exited %d (3: refused in "
+         "the predictor's partition); in its own partition as 'predictor': %d rejected, %d "
+         "accepted by the observer; the monitor showed %d statuses, %d forged, %d marked "
+         "REJECTED\n", WIFEXITED(st_fst) ? WEXITSTATUS(st_fst) : -1, forged_rejected, forged_ok,
+         shown, shown_forged, shown_rejected);
+  CHECK(WIFEXITED(st_fst) && WEXITSTATUS(st_fst) == 3); /* refused as the predictor */
+  CHECK(forged_ok == 0 && forged_rejected > 0);        /* its own partition: rejected */
+  CHECK(WIFEXITED(st_watch) && shown > 0 && shown_forged == 0 && shown_rejected > 0);
   FILE *f = fopen(mon_out, "r");
   int spied = 0;
   char line[512];

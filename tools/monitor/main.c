@@ -2,7 +2,9 @@
  * fp_monitor: a topic monitor for the running system (Debian's Cyclone has
  * none).  Lists participants (host, process) and the endpoints of every
  * topic with type and QoS from the built-in topics, and prints the
- * project's topics as readable text as they arrive.
+ * project's topics as readable text as they arrive.  A NodeStatus whose
+ * node name is not its writer's (the writer's status partition,
+ * docs/topics.md) prints as "NodeStatus REJECTED", never as a status.
  *   fp_monitor [--domain N] [--duration S] [--list] [--table] [--topics a,b,...]
  */
 #define _POSIX_C_SOURCE 200809L
@@ -298,8 +300,13 @@ int main(int argc, char **argv)
       dds_sample_info_t info[16];
       int n;
       while ((n = dds_take(rd[k], ptrs, info, 16, 16)) > 0) {
+        char why[200];
         for (int i = 0; i < n; i++)
-          if (info[i].valid_data)
+          if (info[i].valid_data && k == FPN_T_STATUS &&
+              fpn_status_forged(rd[k], &info[i], ptrs[i], why, sizeof why))
+            printf("NodeStatus REJECTED (not as itself: %s): health %s\n", why,
+                   ((const fp_NodeStatus *)ptrs[i])->health);
+          else if (info[i].valid_data)
             print_sample(fpn_topic_name((fpn_topic_id_t)k), ptrs[i]);
           else
             printf("%s: an instance lost its writers\n", fpn_topic_name((fpn_topic_id_t)k));

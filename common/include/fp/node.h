@@ -38,8 +38,9 @@ typedef enum fpn_qos_kind {
                        (BodyTrack, HelicopterState, RouteRequest) */
 } fpn_qos_kind_t;
 
-/* lease_s > 0 adds automatic liveliness with that lease, so readers learn
- * that a writer died. */
+/* lease_s > 0 adds manual-by-topic liveliness with that lease: the writer
+ * counts as alive only while it writes or its process's main loop calls
+ * fpn_tick(), so readers learn that a writer died, stopped or hung. */
 dds_qos_t *fpn_qos(fpn_qos_kind_t kind, double lease_s);
 
 /* The project's topics, each with its one QoS profile (docs/topics.md), so
@@ -55,13 +56,66 @@ const char *fpn_topic_name(fpn_topic_id_t t);
  * A reader or writer of a project topic with that topic's QoS (creating the
  * topic on pp).  history: 0 keeps the profile's depth, n > 0 keeps the last
  * n per instance, n < 0 keeps all.  lease_s > 0 sets the writer's
- * liveliness lease (and makes a dead writer's instances NO_WRITERS, not
- * disposed); strength is its ownership strength on an owned topic (the
- * primary of a hot-standby pair is the stronger).  Negative on failure (a
- * DDS code).
+ * manual-by-topic liveliness lease (and makes a dead writer's instances
+ * NO_WRITERS, not disposed) and registers the writer with fpn_tick();
+ * strength is its ownership strength on an owned topic (the primary of a
+ * hot-standby pair is the stronger).  A NodeStatus reader reads every
+ * status partition ("fp.status.*"); NodeStatus writers come from
+ * fpn_status_writer() only (fpn_writer refuses them).  Negative on failure
+ * (a DDS code).
  */
 dds_entity_t fpn_reader(dds_entity_t pp, fpn_topic_id_t t, int history);
 dds_entity_t fpn_writer(dds_entity_t pp, fpn_topic_id_t t, double lease_s, int strength);
+
+/*
+ * Liveliness that means "working".  Call fpn_tick() once per iteration of
+ * the process's main loop: it asserts the liveliness of every writer
+ * fpn_writer() made with a lease (at most every tenth of its lease; each
+ * dds_write asserts it too), checks dds_assert_liveliness's result (a
+ * failure is logged, at most once per 10 s per writer), and warns when the
+ * loop went longer than half the shortest lease between two calls.  So a
+ * process whose main loop stops (SIGSTOP, or a main thread stuck while
+ * Cyclone's threads run on) loses its outputs' liveliness within the lease,
+ * and a hot standby's samples take over.  A computation inside one
+ * iteration (the predictor's ~0.1 s pipelines) must stay shorter than the
+ * lease, or readers count the writer dead while it computes.
+ * Test-only hook: with FP_TEST_HOOKS=1 in the environment,
+ * fpn_install_signals() makes SIGUSR1 park the main loop inside its next
+ * fpn_tick() (no more assertions; DDS's threads run on) until SIGINT or
+ * SIGTERM; without it SIGUSR1 keeps its default action.  Never set it in
+ * operation.
+ */
+void fpn_tick(void);
+
+/*
+ * NodeStatus only as oneself.  A process of role ROLE ("predictor",
+ * "safety_monitor", "route_planner") writes NodeStatus in partition
+ * "fp.status.ROLE" (FPN_STATUS_PARTITION_PREFIX ROLE), which the DDS
+ * Security permissions of identity ROLE alone may publish in
+ * (deploy/security/make-dev-pki), and its node name must be ROLE or start
+ * with "ROLE-" (hot standby: predictor-a, predictor-b).  Readers check each
+ * sample against the partition of the writer that wrote it
+ * (fpn_status_forged).  Without DDS Security, anyone may write in any
+ * partition: the rule then only catches mistakes.
+ */
+#define FPN_STATUS_PARTITION_PREFIX "fp.status."
+
+/* NULL when node may report its status in partition part, else why not
+ * (in buf, len bytes). */
+const char *fpn_status_name_check(const char *part, const char *node, char *buf, size_t len);
+
+/* The NodeStatus writer of a process of that role with that node name;
+ * DDS_RETCODE_BAD_PARAMETER (message printed) when node_name breaks the
+ * rule above, another negative DDS code (a refusal by DDS Security:
+ * DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) when the writer cannot be made. */
+dds_entity_t fpn_status_writer(dds_entity_t pp, const char *role, const char *node_name);
+
+/* NULL when NodeStatus sample s, read from rd with info, was written in the
+ * status partition of its own node name; else the reason (in buf): another
+ * role's partition, no status partition, or a writer no longer known.
+ * Readers reject (or mark) such samples. */
+const char *fpn_status_forged(dds_entity_t rd, const dds_sample_info_t *info,
+                              const fp_NodeStatus *s, char *buf, size_t len);
 
 /* The options every monitoring process (safety monitor, route planner)
  * takes; defaults from fpn_node_opts_default(). */
@@ -72,7 +126,8 @@ typedef struct fpn_node_opts {
   double status_period_s;   /* --status-period S */
   double lease_s;           /* --lease S: liveliness lease of the output */
   int strength;             /* --strength N: ownership strength of the output */
-  const char *node_name;    /* --node-name NAME: the NodeStatus key */
+  const char *node_name;    /* --node-name NAME: the NodeStatus key (the
+                               process's role or ROLE-..., see fpn_status_writer) */
 } fpn_node_opts_t;
 
 fpn_node_opts_t fpn_node_opts_default(const char *node);
@@ -81,7 +136,7 @@ fpn_node_opts_t fpn_node_opts_default(const char *node);
  * to copy at the start of a process's table. */
 #define FPN_NODE_LONGOPTS                                                     { "config", required_argument, NULL, 'c' },                                 { "domain", required_argument, NULL, 'd' },                                 { "max-age", required_argument, NULL, 'a' },                                { "status-period", required_argument, NULL, 'p' },                          { "lease", required_argument, NULL, 'l' },                                  { "strength", required_argument, NULL, 's' },                               { "node-name", required_argument, NULL, 'N' }
 #define FPN_NODE_SHORTOPTS "c:d:a:p:l:s:N:"
-#define FPN_NODE_USAGE                                                          "  --config FILE    mission file (default: the embedded default mission)\n"   "  --domain N       DDS domain (default: Cyclone's, or CYCLONEDDS_URI's)\n"    "  --max-age S      a pipeline whose newest input is older is stale (60)\n"    "  --status-period S  NodeStatus period (1)\n"                                "  --lease S        liveliness lease of the output (1)\n"                      "  --strength N     ownership strength of the output (hot standby: the\n"      "                   primary is stronger; 0)\n"                                 "  --node-name NAME NodeStatus key (default: the process's name)\n"
+#define FPN_NODE_USAGE                                                          "  --config FILE    mission file (default: the embedded default mission)\n"   "  --domain N       DDS domain (default: Cyclone's, or CYCLONEDDS_URI's)\n"    "  --max-age S      a pipeline whose newest input is older is stale (60)\n"    "  --status-period S  NodeStatus period (1)\n"                                "  --lease S        liveliness lease of the output (1): its main loop must\n"   "                   go round within it\n"                      "  --strength N     ownership strength of the output (hot standby: the\n"      "                   primary is stronger; 0)\n"                                 "  --node-name NAME NodeStatus key: the process's name, or it and \"-...\"\n"      "                   (default: the process's name)\n"
 
 /* Handle getopt_long's c and optarg if c is one of those options: 1 when
  * handled, 0 when not one of them, -1 when the value is bad (the message,
@@ -100,7 +155,8 @@ int fpn_parse_seconds(const char *node, const char *opt, const char *arg, double
 /* Domain id from --domain (negative: Cyclone's default, or CYCLONEDDS_URI). */
 dds_entity_t fpn_participant(int domain);
 
-/* SIGINT / SIGTERM set a flag; fpn_stop_requested() reads it. */
+/* SIGINT / SIGTERM set a flag; fpn_stop_requested() reads it.  With
+ * FP_TEST_HOOKS=1, also the test-only SIGUSR1 hook (fpn_tick). */
 void fpn_install_signals(void);
 bool fpn_stop_requested(void);
 

@@ -24,6 +24,8 @@ target_compile_definitions(test_route_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:p
   SAFETY_EXE="$<TARGET_FILE:safety_monitor>")
 add_dependencies(test_route_dds predictor route_planner telemetry_sim safety_monitor)
 
+fp_add_unit_test(test_node_status SOURCES integration/test_node_status.c LIBS fp_node)
+
 # Fault and security tests on a simulated range in network namespaces (root).
 add_executable(fp_forge integration/fp_forge.c)
 target_link_libraries(fp_forge PRIVATE fp_node)

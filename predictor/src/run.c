@@ -493,7 +493,7 @@ int cmd_run(int argc, char **argv)
   dds_entity_t rd_wind = fpn_reader(pp, FPN_T_WIND, -1);
   dds_entity_t rd_track = fpn_reader(pp, FPN_T_TRACK, 0);
   dds_entity_t wr_pipe = fpn_writer(pp, FPN_T_PIPELINE, lease, (int)strength);
-  dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
+  dds_entity_t wr_stat = fpn_status_writer(pp, NODE, node_name);
   dds_entity_t rds[3] = { rd_dep, rd_wind, rd_track };
   dds_entity_t ws = rd_dep < 0 || rd_wind < 0 || rd_track < 0 ? -1 : fpn_waitset(pp, rds, 3);
   if (rd_dep < 0 || rd_wind < 0 || rd_track < 0 || wr_pipe < 0 || wr_stat < 0 || ws < 0) {
@@ -509,6 +509,7 @@ int cmd_run(int argc, char **argv)
   publish_status(&st, wr_stat);
   double next_status = fpn_mono_s() + period;
   while (!fpn_stop_requested()) {
+    fpn_tick(); /* the outputs' liveliness: this loop is going round */
     dds_attach_t trig[3];
     dds_return_t wrc = dds_waitset_wait(ws, trig, 3, DDS_MSECS(100));
     if (wrc < 0) {

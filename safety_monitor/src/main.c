@@ -175,7 +175,7 @@ int main(int argc, char **argv)
   dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, -1); /* keep all, bounded */
   dds_entity_t rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
   dds_entity_t wr_adv = fpn_writer(pp, FPN_T_ADVISORY, st.o.lease_s, st.o.strength);
-  dds_entity_t wr_stat = fpn_writer(pp, FPN_T_STATUS, 0, 0);
+  dds_entity_t wr_stat = fpn_status_writer(pp, NODE, st.o.node_name);
   dds_entity_t rds[2] = { rd_pipe, rd_heli };
   dds_entity_t ws = rd_pipe < 0 || rd_heli < 0 ? -1 : fpn_waitset(pp, rds, 2);
   if (rd_pipe < 0 || rd_heli < 0 || wr_adv < 0 || wr_stat < 0 || ws < 0) {
@@ -190,6 +190,7 @@ int main(int argc, char **argv)
   fflush(stdout);
   double next_status = 0.0;
   while (!fpn_stop_requested()) {
+    fpn_tick(); /* the outputs' liveliness: this loop is going round */
     dds_attach_t trig[2];
     dds_return_t wrc = dds_waitset_wait(ws, trig, 2, DDS_MSECS(50));
     if (wrc < 0) {

@@ -116,7 +116,9 @@ static double origin_utc;
 
 static void deploy(void)
 {
-  origin_utc = fpn_now_utc();
+  /* on the run's clock, long enough ago that every track the test writes
+   * (at origin + a level's expected time) lies in the clock's past */
+  origin_utc = itest_clock_now() - 2000.0;
   fp_DeploymentEvent e = { "test", 1, origin_utc, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
   CHECK(dds_write(wr_dep, &e) == 0);
 }
@@ -125,7 +127,7 @@ static void deploy(void)
  * outside every pipeline, so "safe by distance" whenever data is there. */
 static fp_HelicopterState far_heli(uint32_t seq)
 {
-  fp_HelicopterState h = { "far", seq, fpn_now_utc(), 0, 0, 0, 0, 0, 0 };
+  fp_HelicopterState h = { "far", seq, itest_clock_now(), 0, 0, 0, 0, 0, 0 };
   itest_point(42.03, 111.36, 1260.0, -40000.0, 0.0, 2000.0, &h.latitude_deg, &h.longitude_deg,
               &h.altitude_m);
   return h;
@@ -202,7 +204,7 @@ static pid_t start_predictor(range_t *r, int host, const char *strength, const c
                      ARGV(mkarg(PREDICTOR_EXE), mkarg("run"), mkarg("--domain"), mkarg(DOMAIN_S),
                           mkarg("--samples"), mkarg("100"), mkarg("--lease"), mkarg("1"),
                           mkarg("--strength"), mkarg(strength), mkarg("--node-name"),
-                          mkarg(name)),
+                          mkarg(name), mkarg("--clock"), itest_clock_arg()),
                      NULL);
 }
 
@@ -212,7 +214,7 @@ static pid_t start_monitor(range_t *r, int host, const char *strength, const cha
                      ARGV(mkarg(SAFETY_EXE), mkarg("--domain"), mkarg(DOMAIN_S),
                           mkarg("--max-age"), mkarg("3600"), mkarg("--lease"), mkarg("1"),
                           mkarg("--strength"), mkarg(strength), mkarg("--node-name"),
-                          mkarg(name)),
+                          mkarg(name), mkarg("--clock"), itest_clock_arg()),
                      NULL);
 }
 
@@ -223,7 +225,8 @@ static pid_t start_route_as(range_t *r, int host, const char *replan, const char
                      ARGV(mkarg(ROUTE_EXE), mkarg("--domain"), mkarg(DOMAIN_S),
                           mkarg("--max-age"), mkarg("3600"), mkarg("--replan-period"),
                           mkarg(replan), mkarg("--lease"), mkarg("1"), mkarg("--strength"),
-                          mkarg(strength), mkarg("--node-name"), mkarg(name)),
+                          mkarg(strength), mkarg("--node-name"), mkarg(name),
+                          mkarg("--clock"), itest_clock_arg()),
                      NULL);
 }
 
@@ -318,13 +321,14 @@ static const tally_h_t *tally_of(const tally_t *t, const char *id)
   return &none;
 }
 
-/* The telemetry simulator at 10x real time on host h. */
+/* The telemetry simulator on host h, on the run's clock (ITEST_TIME_SCALE
+ * times real time). */
 static pid_t start_sim(range_t *r, int host, const char *identity, const char *seconds,
                        const char *id_prefix)
 {
   return range_spawn(r, host, identity,
                      ARGV(mkarg(SIM_EXE), mkarg("--domain"), mkarg(DOMAIN_S),
-                          mkarg("--time-scale"), mkarg("10"), mkarg("--duration"),
+                          mkarg("--clock"), itest_clock_arg(), mkarg("--duration"),
                           mkarg(seconds), mkarg("--id-prefix"), mkarg(id_prefix),
                           mkarg("--quiet")),
                      NULL);
@@ -412,7 +416,7 @@ static void cut_and_restore(const char *tag, double cut_s, const char *figure)
   CHECK(!isnan(recovered) && recovered - t_up < 6.0);
   CHECK(is_safe(log.v[log.n - 1]));
   /* the route planner said "no data" too while cut, and routes again now */
-  fp_RouteRequest q = { "far", 1, fpn_now_utc() };
+  fp_RouteRequest q = { "far", 1, itest_clock_now() };
   CHECK(dds_write(wr_req, &q) == 0);
   bool route_ok = false;
   double t0 = fpn_mono_s();

@@ -12,6 +12,7 @@ endif()
 
 option(WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 set(SANITIZER "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+option(FP_FUZZ "Build the libFuzzer targets of tests/fuzz (CC=clang; tools/fuzz)" OFF)
 
 # -O3 for optimised builds: the batched right-hand side and vector kernels
 # vectorise (about 40 % fewer instructions than -O2, docs/performance.md).
@@ -20,6 +21,7 @@ add_compile_options($<$<CONFIG:RelWithDebInfo,Release>:-O3>)
 
 include(cmake/Warnings.cmake)
 include(cmake/Testing.cmake)
+include(cmake/Fuzz.cmake)
 
 find_package(PkgConfig REQUIRED)
 find_package(SUNDIALS 6.4 REQUIRED)

@@ -1,0 +1,6 @@
+# libFuzzer targets (built with -DFP_FUZZ=ON; see docs/fuzzing.md).  One line
+# per target: tests/fuzz/NAME.c, plus the node sources it exercises.
+fp_add_fuzz_target(fuzz_mission LIBS fp_common)
+fp_add_fuzz_target(fuzz_wind LIBS fp_common)
+fp_add_fuzz_target(fuzz_pio SOURCES ${PROJECT_SOURCE_DIR}/predictor/src/node_io.c
+  LIBS traj fp_node)

@@ -1,0 +1,89 @@
+/*
+ * Helpers for the libFuzzer targets: read typed fields from the fuzz bytes
+ * front to back, and stop the process loudly when an invariant fails.
+ * A read past the end yields zeros (the input is simply shorter), never an
+ * out-of-bounds access.  Header-only: each target is one file.
+ */
+#ifndef FP_FUZZ_INPUT_H
+#define FP_FUZZ_INPUT_H
+
+#include <math.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct fz {
+  const uint8_t *p;
+  size_t n; /* bytes left */
+} fz_t;
+
+static inline void fz_bytes(fz_t *f, void *dst, size_t len)
+{
+  size_t k = len < f->n ? len : f->n;
+  if (k)
+    memcpy(dst, f->p, k);
+  memset((uint8_t *)dst + k, 0, len - k);
+  f->p += k;
+  f->n -= k;
+}
+
+static inline bool fz_empty(const fz_t *f) { return f->n == 0; }
+
+static inline uint8_t fz_u8(fz_t *f)
+{
+  uint8_t v;
+  fz_bytes(f, &v, sizeof v);
+  return v;
+}
+
+static inline uint16_t fz_u16(fz_t *f)
+{
+  uint16_t v;
+  fz_bytes(f, &v, sizeof v);
+  return v;
+}
+
+static inline uint32_t fz_u32(fz_t *f)
+{
+  uint32_t v;
+  fz_bytes(f, &v, sizeof v);
+  return v;
+}
+
+/* Eight raw bytes: every NaN, infinity, subnormal and huge value can occur. */
+static inline double fz_double(fz_t *f)
+{
+  double v;
+  fz_bytes(f, &v, sizeof v);
+  return v;
+}
+
+/* A string for a char[cap] field: a length byte (mod cap, so at most cap-1
+ * characters, the IDL bound), that many bytes, then NUL. */
+static inline void fz_str(fz_t *f, char *dst, size_t cap)
+{
+  size_t len = fz_u8(f) % cap;
+  fz_bytes(f, dst, len);
+  dst[len] = '\0';
+}
+
+/* Abort with a message: libFuzzer reports it as a crash and saves the input. */
+#define FZ_CHECK(cond)                                                        \
+  do {                                                                        \
+    if (!(cond)) {                                                            \
+      fprintf(stderr, "%s:%d: invariant failed: %s\n", __FILE__, __LINE__,    \
+              #cond);                                                         \
+      abort();                                                                \
+    }                                                                         \
+  } while (0)
+
+/* v finite and in [lo, hi]. */
+#define FZ_CHECK_IN(v, lo, hi) FZ_CHECK(isfinite(v) && (v) >= (lo) && (v) <= (hi))
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+int LLVMFuzzerInitialize(int *argc, char ***argv);
+
+#endif

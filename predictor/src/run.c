@@ -459,6 +459,8 @@ int cmd_run(int argc, char **argv)
   st.meta.track_t_utc_s = NAN;
   st.clock = clock;
   st.max_skew_s = max_skew;
+  /* the mission file is the first input: the plan is valid from now */
+  st.meta.valid_from_utc_s = fp_clock_now(&clock);
   for (int b = 0; b < TRAJ_MAX_BODIES; b++)
     for (int j = 0; j < fp_MAX_PIPELINE_LEVELS; j++)
       st.passed_s[b][j] = NAN;

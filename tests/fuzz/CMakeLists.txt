@@ -4,3 +4,5 @@ fp_add_fuzz_target(fuzz_mission LIBS fp_common)
 fp_add_fuzz_target(fuzz_wind LIBS fp_common)
 fp_add_fuzz_target(fuzz_pio SOURCES ${PROJECT_SOURCE_DIR}/predictor/src/node_io.c
   LIBS traj fp_node)
+fp_add_fuzz_target(fuzz_mio LIBS fp_node)
+fp_add_fuzz_target(fuzz_safety LIBS safety)

@@ -1,0 +1,134 @@
+/*
+ * Fuzz target: the consumers' conversions (common/src/monitor_io.c):
+ * mio_pipeline_from_msg (FlightPipeline -> pv_pipeline_t, with
+ * pv_validate) and mio_heli_from_msg, and the look-up pv_at_height on what
+ * they accept.
+ *
+ * Input: u8 status (mod 4: one beyond the enum), f64-ish times and frame,
+ * u16 levels (mod 600: beyond the 512 bound, backed by our buffer), per
+ * level u8 state (mod 4) and its figures on a 100 m grid with fuzzed
+ * offsets, u16 crossings (mod 40) with their figures, then a helicopter
+ * sample and heights to look up.
+ *
+ * Invariants: never a crash; on FP_OK the pipeline passes pv_validate again,
+ * every REACHED level's figures are finite, heights strictly ascend; a
+ * look-up that answers gives a valid state whose figures are finite where
+ * they apply; an accepted helicopter sample is finite and not beyond the
+ * skew.
+ */
+#include "fuzz_num.h"
+
+#include "fp/monitor_io.h"
+
+#define MAX_LV 600
+#define MAX_CX 40
+
+static fp_FlightPipeline msg;
+static fp_PipelineLevel lv[MAX_LV];
+static fp_Crossing cx[MAX_CX];
+static pv_pipeline_t work;
+
+int LLVMFuzzerInitialize(int *argc, char ***argv)
+{
+  (void)argc;
+  (void)argv;
+  return 0;
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+  fz_t f = { data, size };
+  memset(&msg, 0, sizeof msg);
+  fz_str(&f, msg.body, sizeof msg.body);
+  msg.seq = fz_u32(&f);
+  msg.status = (fp_PipelineStatus)(fz_u8(&f) % 4);
+  msg.t_origin_utc_s = 1.8e9 + fz_num(&f, 1.0);
+  msg.valid_from_utc_s = 1.8e9 + fz_num(&f, 1.0);
+  msg.origin_latitude_deg = fz_num(&f, 0.01);
+  msg.origin_longitude_deg = fz_num(&f, 0.01);
+  msg.origin_altitude_m = fz_num(&f, 1.0);
+  msg.expected_landing_time_s = fz_num(&f, 1.0);
+  msg.expected_landing_east_m = fz_num(&f, 1.0);
+  msg.expected_landing_north_m = fz_num(&f, 1.0);
+  msg.latest_landing_time_s = fz_num(&f, 1.0);
+  uint32_t n = fz_u16(&f) % MAX_LV;
+  for (uint32_t k = 0; k < n; k++) {
+    fp_PipelineLevel *l = &lv[k];
+    memset(l, 0, sizeof *l);
+    l->state = (fp_LevelState)(fz_u8(&f) % 4);
+    l->h_agl_m = 100.0 * k + (fz_u8(&f) < 16 ? fz_num(&f, 1.0) : 0.0);
+    l->radius_m = fz_num(&f, 1.0);
+    l->safe_time_s = fz_num(&f, 0.1);
+    l->earliest_time_s = l->safe_time_s - fz_num(&f, 0.1);
+    l->east_m = fz_num(&f, 1.0);
+    l->north_m = fz_num(&f, 1.0);
+    l->passed_time_s = fz_num(&f, 0.1);
+  }
+  msg.levels._buffer = lv;
+  msg.levels._length = msg.levels._maximum = n;
+  uint32_t nc = fz_u8(&f) % MAX_CX;
+  for (uint32_t k = 0; k < nc; k++) {
+    double t = fz_num(&f, 0.1);
+    cx[k] = (fp_Crossing){ t, t + fz_num(&f, 0.01), fz_num(&f, 1.0), fz_num(&f, 1.0),
+                           fz_num(&f, 1e-4) };
+  }
+  msg.crossings._buffer = cx;
+  msg.crossings._length = msg.crossings._maximum = nc;
+  msg.crossing_h_agl_m = fz_num(&f, 1.0);
+  msg.crossing_band_m = fz_num(&f, 1.0);
+
+  fp_error_t err;
+  fp_status_t rc = mio_pipeline_from_msg(&msg, &work, &err);
+  if (rc != FP_OK) {
+    FZ_CHECK(err.code == rc && err.msg[0] != '\0');
+  } else {
+    FZ_CHECK(pv_validate(&work, "again", &err) == FP_OK);
+    FZ_CHECK(work.n == n && work.n_cross == nc);
+    for (size_t k = 0; k < work.n; k++) {
+      const pv_level_t *l = &work.level[k];
+      FZ_CHECK(isfinite(l->h_agl_m));
+      FZ_CHECK(k == 0 || l->h_agl_m > work.level[k - 1].h_agl_m);
+      if (l->state == PV_LEVEL_REACHED)
+        FZ_CHECK(isfinite(l->radius_m) && l->radius_m >= 0.0 && isfinite(l->safe_time_s) &&
+                 isfinite(l->earliest_time_s) && isfinite(l->east_m) &&
+                 isfinite(l->north_m) && l->earliest_time_s <= l->safe_time_s);
+      if (l->state == PV_LEVEL_PASSED)
+        FZ_CHECK(isfinite(l->passed_time_s));
+    }
+    for (int q = 0; q < 4; q++) {
+      double h = fz_num(&f, 1.0);
+      pv_level_t out;
+      if (work.n > 0 && pv_at_height(&work, h, &out) == NULL) {
+        FZ_CHECK(out.state == PV_LEVEL_REACHED || out.state == PV_LEVEL_PASSED ||
+                 out.state == PV_LEVEL_NOT_REACHED);
+        if (out.state == PV_LEVEL_REACHED)
+          FZ_CHECK(isfinite(out.radius_m) && isfinite(out.east_m) && isfinite(out.north_m) &&
+                   isfinite(out.safe_time_s));
+        if (out.state == PV_LEVEL_PASSED)
+          FZ_CHECK(isfinite(out.passed_time_s));
+      }
+    }
+  }
+
+  fp_HelicopterState h;
+  memset(&h, 0, sizeof h);
+  fz_str(&f, h.helicopter_id, sizeof h.helicopter_id);
+  h.t_utc_s = 1.8e9 + fz_num(&f, 1.0);
+  h.latitude_deg = fz_num(&f, 0.01);
+  h.longitude_deg = fz_num(&f, 0.01);
+  h.altitude_m = fz_num(&f, 1.0);
+  pv_heli_t s, keep;
+  memset(&s, 0x5a, sizeof s);
+  keep = s;
+  const char *reason = NULL;
+  rc = mio_heli_from_msg(&h, 1.8e9, 5.0, &s, &reason, &err);
+  if (rc == FP_OK) {
+    FZ_CHECK(isfinite(s.t_utc_s) && s.t_utc_s <= 1.8e9 + 5.0 && isfinite(s.lat_deg) &&
+             isfinite(s.lon_deg) && isfinite(s.alt_m) && h.helicopter_id[0] != '\0');
+  } else {
+    FZ_CHECK(reason && (strcmp(reason, "helicopter_invalid") == 0 ||
+                        strcmp(reason, "helicopter_future") == 0));
+    FZ_CHECK(memcmp(&s, &keep, sizeof s) == 0);
+  }
+  return 0;
+}

@@ -1,0 +1,157 @@
+/*
+ * Fuzz target: the safety decision (safety_monitor/lib/src/safety.c,
+ * safety_check) on arbitrary pipelines, helicopter samples and clocks, built
+ * straight into the library structs (no validation in front of it: the
+ * decision must not trust what it is given).
+ *
+ * Input: u8 bodies (1..3), per body u8 present and the pipeline (status,
+ * times, frame, u16 levels mod 80 with state and figures on a 100 m grid),
+ * then the helicopter (ENU offsets from the first body's frame origin, or
+ * raw latitude/longitude) and the clock.
+ *
+ * Invariants (docs/topics.md, "The decision"):
+ *   - a body is safe only if its pipeline is trusted (pv_distrust NULL at
+ *     the clock), its levels valid (pv_validate_levels), the helicopter
+ *     sample finite and not from the future, and the pipeline answers at
+ *     its height (pv_at_height NULL);
+ *   - AT RISK comes with a finite escape heading in [0, 360), per body and
+ *     overall;
+ *   - a helicopter farther from the frame origin than every REACHED level's
+ *     |centre| + radius is never at risk;
+ *   - the overall verdict is at risk iff some body is; else no data iff
+ *     some body is; never safe with no bodies.
+ */
+#include "fuzz_num.h"
+
+#include "fp/geodesy.h"
+#include "safety/safety.h"
+
+#define NB 3
+#define MAX_LV 80
+
+static pv_pipeline_t pipes[NB];
+
+int LLVMFuzzerInitialize(int *argc, char ***argv)
+{
+  (void)argc;
+  (void)argv;
+  return 0;
+}
+
+static void build(fz_t *f, pv_pipeline_t *p)
+{
+  p->status = (pv_status_t)(fz_u8(f) % 4);
+  p->t_origin_utc_s = fz_u8(f) < 8 ? (double)NAN : 1.8e9 + fz_num(f, 1.0);
+  p->valid_from_utc_s = 1.8e9 + fz_num(f, 1.0);
+  p->origin_lat_deg = 42.0 + (fz_u8(f) < 16 ? fz_num(f, 0.01) : 0.0);
+  p->origin_lon_deg = 111.0;
+  p->origin_alt_m = 1000.0 + (fz_u8(f) < 16 ? fz_num(f, 1.0) : 0.0);
+  p->n = fz_u8(f) % MAX_LV;
+  for (size_t k = 0; k < p->n; k++) {
+    pv_level_t *l = &p->level[k];
+    l->state = (pv_level_state_t)(fz_u8(f) % 4);
+    l->h_agl_m = 100.0 * (double)k + (fz_u8(f) < 8 ? fz_num(f, 1.0) : 0.0);
+    l->radius_m = fz_num(f, 10.0);
+    l->safe_time_s = fz_num(f, 0.1);
+    l->earliest_time_s = l->safe_time_s - fz_num(f, 0.1);
+    l->east_m = fz_num(f, 10.0);
+    l->north_m = fz_num(f, 10.0);
+    l->passed_time_s = fz_num(f, 0.1);
+  }
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+  fz_t f = { data, size };
+  size_t nb = fz_u8(&f) % (NB + 1); /* 0 too: nothing checked is nothing known */
+  const pv_pipeline_t *ps[NB] = { NULL };
+  const char *names[NB] = { "capsule", "cover", "drogue" };
+  for (size_t k = 0; k < nb; k++) {
+    memset(&pipes[k], 0, offsetof(pv_pipeline_t, level));
+    if (fz_u8(&f) % 4 == 0)
+      continue; /* never received */
+    build(&f, &pipes[k]);
+    ps[k] = &pipes[k];
+  }
+  safety_heli_t h;
+  double e = fz_num(&f, 10.0), n = fz_num(&f, 10.0), up = fz_num(&f, 1.0);
+  if (fz_u8(&f) < 32) {
+    h.lat_deg = fz_num(&f, 0.01);
+    h.lon_deg = fz_num(&f, 0.01);
+    h.alt_m = fz_num(&f, 1.0);
+  } else {
+    /* ENU of the standard frame (42 N, 111 E, 1000 m) */
+    geo_frame_t fr;
+    geo_frame_init(&fr, 42.0 * GEO_DEG, 111.0 * GEO_DEG, 1000.0);
+    double enu[3] = { isfinite(e) ? fmod(e, 1e6) : e, isfinite(n) ? fmod(n, 1e6) : n,
+                      isfinite(up) ? fmod(up, 2e4) : up }, ecef[3];
+    geo_frame_to_ecef(&fr, enu, ecef);
+    geo_ecef_to_lla(ecef, &h.lat_deg, &h.lon_deg, &h.alt_m);
+    h.lat_deg /= GEO_DEG;
+    h.lon_deg /= GEO_DEG;
+  }
+  h.t_utc_s = 1.8e9 + fz_num(&f, 0.1);
+  safety_clock_t clk = { 1.8e9 + fz_num(&f, 0.1), fabs(fz_num(&f, 1.0)), fabs(fz_num(&f, 0.01)) };
+  safety_advisory_t a;
+  safety_check(&h, names, nb, ps, &clk, &a);
+
+  bool any_risk = false, any_unknown = nb == 0;
+  for (size_t k = 0; k < a.n; k++) {
+    const safety_body_result_t *r = &a.body[k];
+    FZ_CHECK(r->verdict >= SAFETY_SAFE_BY_TIME && r->verdict <= SAFETY_NO_DATA);
+    FZ_CHECK(memchr(r->reason, '\0', sizeof r->reason) && r->reason[0] != '\0');
+    any_risk = any_risk || r->verdict == SAFETY_AT_RISK;
+    any_unknown = any_unknown || r->verdict == SAFETY_NO_DATA;
+    if (r->verdict == SAFETY_AT_RISK)
+      FZ_CHECK(isfinite(r->escape_heading_deg) && r->escape_heading_deg >= 0.0 &&
+               r->escape_heading_deg < 360.0 && isfinite(r->distance_m) &&
+               isfinite(r->radius_m) && r->distance_m <= r->radius_m);
+    if (r->verdict == SAFETY_SAFE_BY_DISTANCE)
+      FZ_CHECK(isfinite(r->distance_m) && isfinite(r->radius_m) && r->distance_m > r->radius_m);
+    if (r->verdict == SAFETY_SAFE_BY_TIME || r->verdict == SAFETY_SAFE_BY_DISTANCE) {
+      /* never safe on a bad input it depends on */
+      const pv_pipeline_t *p = ps[k];
+      FZ_CHECK(p != NULL);
+      FZ_CHECK(pv_distrust(p, clk.now_utc_s, clk.max_age_s, clk.max_skew_s) == NULL);
+      FZ_CHECK(pv_validate_levels(p, "", NULL) == FP_OK);
+      FZ_CHECK(isfinite(h.t_utc_s) && isfinite(h.lat_deg) && isfinite(h.lon_deg) &&
+               isfinite(h.alt_m) && h.t_utc_s - clk.now_utc_s <= clk.max_skew_s);
+      pv_level_t lv;
+      FZ_CHECK(isfinite(r->h_agl_m) && pv_at_height(p, r->h_agl_m, &lv) == NULL);
+      /* and, independently of the validators, what it rests on is finite */
+      if (lv.state == PV_LEVEL_REACHED)
+        FZ_CHECK(isfinite(lv.safe_time_s) && isfinite(lv.radius_m) && isfinite(lv.east_m) &&
+                 isfinite(lv.north_m) && isfinite(p->t_origin_utc_s));
+      else
+        FZ_CHECK(lv.state == PV_LEVEL_NOT_REACHED ||
+                 (lv.state == PV_LEVEL_PASSED && isfinite(lv.passed_time_s)));
+    }
+    if (r->verdict == SAFETY_AT_RISK && ps[k]) {
+      /* a helicopter outside every reached level's reach is never at risk */
+      const pv_pipeline_t *p = ps[k];
+      geo_frame_t fr;
+      geo_frame_init(&fr, p->origin_lat_deg * GEO_DEG, p->origin_lon_deg * GEO_DEG,
+                     p->origin_alt_m);
+      double ecef[3], enu[3];
+      geo_lla_to_ecef(h.lat_deg * GEO_DEG, h.lon_deg * GEO_DEG, h.alt_m, ecef);
+      geo_frame_from_ecef(&fr, ecef, enu);
+      double reach = 0.0;
+      for (size_t j = 0; j < p->n; j++)
+        if (p->level[j].state == PV_LEVEL_REACHED)
+          reach = fmax(reach, hypot(p->level[j].east_m, p->level[j].north_m) +
+                                  p->level[j].radius_m);
+      FZ_CHECK(hypot(enu[0], enu[1]) <= reach * (1.0 + 1e-9) + 1e-6);
+    }
+  }
+  FZ_CHECK((a.overall == SAFETY_AT_RISK) == any_risk);
+  if (!any_risk)
+    FZ_CHECK((a.overall == SAFETY_NO_DATA) == any_unknown);
+  if (a.overall == SAFETY_AT_RISK) {
+    bool finite = false;
+    for (size_t k = 0; k < a.n; k++)
+      finite = finite || (a.body[k].verdict == SAFETY_AT_RISK &&
+                          isfinite(a.body[k].escape_heading_deg));
+    FZ_CHECK(finite);
+  }
+  return 0;
+}

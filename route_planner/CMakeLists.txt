@@ -1,7 +1,7 @@
 # route: the search-route study at the working altitude (no DDS).
 add_library(route STATIC lib/src/route.c)
 target_include_directories(route PUBLIC lib/include)
-target_link_libraries(route PUBLIC ${MATH_LIBRARY})
+target_link_libraries(route PUBLIC fp_common ${MATH_LIBRARY})
 
 # The route planner process (the only code here touching DDS); it receives
 # pipelines and helicopter states through fp_node's monitor_io (shared with

@@ -116,52 +116,14 @@ static void build_geometry(void)
   const mio_store_t *ps = &st.pipes;
   const pv_pipeline_t *cap = &ps->pipe[0];
   geo.dirty = false;
-  geo.why = NULL;
-  for (size_t k = 1; k < ps->n_bodies; k++)
-    if (ps->pipe[k].origin_lat_deg != cap->origin_lat_deg ||
-        ps->pipe[k].origin_lon_deg != cap->origin_lon_deg ||
-        ps->pipe[k].t_origin_utc_s != cap->t_origin_utc_s) {
-      geo.why = "the pipelines have different frames or time origins";
-      geo.bad = k;
-      return;
-    }
-  double hw = st.m.route.working_h_agl_m;
+  const pv_pipeline_t *pp[PV_MAX_BODIES];
+  for (size_t k = 0; k < ps->n_bodies; k++)
+    pp[k] = &ps->pipe[k]; /* plan() checks each is received and trusted first */
   route_input_t *in = &geo.in;
-  memset(in, 0, sizeof *in);
-  in->n = ps->n_bodies;
-  memcpy(in->name, ps->names, sizeof in->name);
-  for (size_t k = 0; k < ps->n_bodies; k++) {
-    const pv_pipeline_t *pk = &ps->pipe[k];
-    if (pk->n == 0)
-      continue; /* not received: plan() says no data before using it */
-    pv_level_t lv;
-    const char *why = pv_at_height(pk, hw, &lv);
-    if (why) {
-      geo.why = why;
-      geo.bad = k;
-      return;
-    }
-    /* Passed or never reached at the working altitude: no circle to keep
-     * out of (radius 0 at the landing point, no safe time to wait for). */
-    if (lv.state == PV_LEVEL_REACHED)
-      in->c[k] = (route_circle_t){ lv.east_m, lv.north_m, lv.radius_m, lv.safe_time_s };
-    else
-      in->c[k] = (route_circle_t){ cap->exp_land_east_m, cap->exp_land_north_m, 0.0,
-                                   -(double)INFINITY };
-    if (k > 0 && lv.state == PV_LEVEL_REACHED && fabs(pk->crossing_h_agl_m - hw) < 1e-6) {
-      for (size_t j = 0; j < pk->n_cross; j++) {
-        const pv_crossing_t *x = &pk->cross[j];
-        st.cross[k][j] = (route_crossing_t){ x->t_in_s, x->t_out_s, x->east_m, x->north_m,
-                                             x->weight };
-      }
-      in->cross[k] = st.cross[k];
-      in->n_cross[k] = pk->n_cross;
-    }
-  }
-  in->land_east_m = cap->exp_land_east_m;
-  in->land_north_m = cap->exp_land_north_m;
-  in->expected_landing_s = cap->exp_land_time_s;
-  in->latest_landing_s = cap->latest_land_time_s;
+  geo.why = route_input_from_pipelines(pp, ps->names, ps->n_bodies, st.m.route.working_h_agl_m,
+                                       st.cross, in, &geo.bad);
+  if (geo.why)
+    return;
   in->speed_mps = st.m.route.speed_kmh / 3.6;
   in->step_deg = st.m.route.step_deg;
   in->separation_m = st.m.route.separation_m;

@@ -8,3 +8,5 @@ fp_add_unit_test(test_safety SOURCES test_safety.c LIBS safety)
 fp_add_unit_test(test_route SOURCES test_route.c LIBS route)
 # The IDL <-> struct conversions (generated types, no DDS traffic).
 fp_add_unit_test(test_topics SOURCES test_topics.c LIBS predictor_io fp_node)
+# The route planner and the safety monitor agree (a property test over random pipelines).
+fp_add_unit_test(test_route_safety SOURCES test_route_safety.c LIBS route safety TIMEOUT 120)

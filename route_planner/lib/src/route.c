@@ -233,3 +233,72 @@ bool route_plan(const route_input_t *in, route_candidate_t *best, route_candidat
   }
   return found;
 }
+
+const char *route_input_from_pipelines(const pv_pipeline_t *const *p, const char *const *names,
+                                       size_t n, double h_work_m,
+                                       route_crossing_t (*store)[PV_MAX_CROSSINGS],
+                                       route_input_t *in, size_t *bad)
+{
+  memset(in, 0, sizeof *in);
+  *bad = 0;
+  if (n == 0 || n > ROUTE_MAX_BODIES)
+    return "no bodies, or more than the route planner holds";
+  const pv_pipeline_t *cap = p[0];
+  for (size_t k = 0; k < n; k++) {
+    *bad = k;
+    if (!p[k])
+      return "no pipeline";
+    if (p[k]->origin_lat_deg != cap->origin_lat_deg ||
+        p[k]->origin_lon_deg != cap->origin_lon_deg ||
+        p[k]->t_origin_utc_s != cap->t_origin_utc_s)
+      return "the pipelines have different frames or time origins";
+  }
+  *bad = 0;
+  if (!(fabs(cap->exp_land_east_m) <= PV_MAX_ABS_M && fabs(cap->exp_land_north_m) <= PV_MAX_ABS_M &&
+        fabs(cap->exp_land_time_s) <= PV_MAX_ABS_S && fabs(cap->latest_land_time_s) <= PV_MAX_ABS_S))
+    return "the capsule's expected landing is not finite or out of range";
+  in->n = n;
+  in->land_east_m = cap->exp_land_east_m;
+  in->land_north_m = cap->exp_land_north_m;
+  in->expected_landing_s = cap->exp_land_time_s;
+  in->latest_landing_s = cap->latest_land_time_s;
+  for (size_t k = 0; k < n; k++) {
+    *bad = k;
+    in->name[k] = names ? names[k] : NULL;
+    const double hs[3] = { h_work_m, h_work_m - ROUTE_BAND_M, h_work_m + ROUTE_BAND_M };
+    pv_level_t lv[3];
+    int nr = 0;
+    for (int i = 0; i < 3; i++) {
+      const char *why = pv_at_height(p[k], hs[i], &lv[i]);
+      if (why)
+        return why;
+      if (lv[i].state == PV_LEVEL_REACHED)
+        lv[nr++] = lv[i];
+    }
+    if (nr == 0) {
+      /* passed or never reached here: nothing to keep out of */
+      in->c[k] = (route_circle_t){ in->land_east_m, in->land_north_m, 0.0, -(double)INFINITY };
+      continue;
+    }
+    route_circle_t c = { lv[0].east_m, lv[0].north_m, 0.0, -(double)INFINITY };
+    for (int i = 0; i < nr; i++) {
+      c.radius_m = fmax(c.radius_m, hypot(lv[i].east_m - c.east_m, lv[i].north_m - c.north_m) +
+                                        lv[i].radius_m);
+      c.safe_time_s = fmax(c.safe_time_s, lv[i].safe_time_s);
+    }
+    c.radius_m += ROUTE_MARGIN_M;
+    c.safe_time_s += ROUTE_MARGIN_S;
+    in->c[k] = c;
+    if (k > 0 && store && fabs(p[k]->crossing_h_agl_m - h_work_m) < 1e-6) {
+      for (size_t j = 0; j < p[k]->n_cross && j < PV_MAX_CROSSINGS; j++) {
+        const pv_crossing_t *x = &p[k]->cross[j];
+        store[k][j] = (route_crossing_t){ x->t_in_s, x->t_out_s, x->east_m, x->north_m,
+                                          x->weight };
+      }
+      in->cross[k] = store[k];
+      in->n_cross[k] = p[k]->n_cross;
+    }
+  }
+  *bad = 0;
+  return NULL;
+}

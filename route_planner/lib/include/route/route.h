@@ -28,7 +28,20 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#define ROUTE_MAX_BODIES 5
+#include "fp/pipeview.h"
+
+#define ROUTE_MAX_BODIES PV_MAX_BODIES
+
+/* How the route keeps clear of what the safety monitor calls "at risk"
+ * (inside the radius or on it, not after the safe time, at the helicopter's
+ * height): every circle grown by ROUTE_MARGIN_M and its safe time put off
+ * by ROUTE_MARGIN_S, and each taken over the working altitude and
+ * ROUTE_BAND_M either side, so that a helicopter a little off the working
+ * altitude is judged by the monitor with no pipeline the route did not keep
+ * out of (test_route_safety). */
+#define ROUTE_MARGIN_M 5.0
+#define ROUTE_MARGIN_S 1.0
+#define ROUTE_BAND_M 1.0
 
 /* One body's pipeline at the working altitude. */
 typedef struct route_circle {
@@ -81,6 +94,25 @@ typedef struct route_candidate {
   double transit_distance_m, transit_time_s; /* from the helicopter (from_heli) */
   double transit_depart_s;   /* when to leave for the start point */
 } route_candidate_t;
+
+/*
+ * The pipelines at the working altitude h_work_m as route_plan() takes
+ * them, with the safety decision's own look-up (pv_at_height) at h_work_m
+ * and ROUTE_BAND_M either side: per body the circle holding every REACHED
+ * answer, grown by ROUTE_MARGIN_M, with their latest safe time plus
+ * ROUTE_MARGIN_S; a body passed or never at those heights keeps nothing out
+ * (radius 0 at the landing point, safe time -inf); a part's sampled
+ * crossings of the working altitude are copied to store[k] (when the
+ * pipeline's crossing altitude is h_work_m).  p[0] is the capsule; every
+ * p[k] non-NULL and trusted (pv_distrust) by the caller.  Fills in->n, c,
+ * name, cross, n_cross, the landing point and times; the caller sets speed,
+ * step, separation and the helicopter.  NULL, or why the pipelines cannot
+ * be combined (*bad: which body), with *in then meaningless.
+ */
+const char *route_input_from_pipelines(const pv_pipeline_t *const *p, const char *const *names,
+                                       size_t n, double h_work_m,
+                                       route_crossing_t (*store)[PV_MAX_CROSSINGS],
+                                       route_input_t *in, size_t *bad);
 
 /* The candidate starting in direction bearing_deg from the landing point. */
 void route_candidate(const route_input_t *in, double bearing_deg, route_candidate_t *out);

@@ -1,0 +1,194 @@
+/*
+ * One answer across processes: the route planner and the safety monitor
+ * judge the same pipelines by the same rules.  Over random pipelines
+ * (reached, passed and unreached levels, radii, centres and safe times
+ * drawn without any physical order), random helicopter positions and
+ * times, every route the planner would publish is flown in time (the wait
+ * where the helicopter is, the transit, the hold at the start, the straight
+ * leg), and at every sampled moment the safety decision, given the
+ * helicopter there and then, calls no body "at risk".  Review item 2: the
+ * demo showed "AT RISK" beside "fly straight to it".
+ */
+#include "harness.h"
+
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fp/geodesy.h"
+#include "route/route.h"
+#include "safety/safety.h"
+
+static const double O_LAT = 42.03, O_LON = 111.36, SITE = 1260.0, T0 = 1.8e9;
+static const double H_WORK = 2000.0, STEP = 100.0;
+#define NL 41 /* 0 .. 4000 m */
+
+static uint64_t rng = 0x2385u;
+
+static double uni(double lo, double hi)
+{
+  rng ^= rng << 13;
+  rng ^= rng >> 7;
+  rng ^= rng << 17;
+  return lo + (hi - lo) * (double)(rng >> 11) / 9007199254740992.0;
+}
+
+static pv_pipeline_t pipes[3];
+
+/* A random pipeline: reached from the ground to a random top (above or
+ * below the working altitude), then passed or unreached; every figure a
+ * random walk or drawn anew, so that no monotony is assumed. */
+static void random_pipeline(pv_pipeline_t *p, const char *name, double land_e, double land_n)
+{
+  memset(p, 0, offsetof(pv_pipeline_t, level));
+  snprintf(p->body, sizeof p->body, "%s", name);
+  p->status = PV_PIPE_OK;
+  p->t_origin_utc_s = T0;
+  p->valid_from_utc_s = T0 + 10.0;
+  p->origin_lat_deg = O_LAT;
+  p->origin_lon_deg = O_LON;
+  p->origin_alt_m = SITE;
+  p->exp_land_east_m = land_e;
+  p->exp_land_north_m = land_n;
+  p->exp_land_time_s = uni(400.0, 900.0);
+  p->latest_land_time_s = p->exp_land_time_s + uni(0.0, 200.0);
+  p->n = NL;
+  int top = (int)uni(12.0, (double)NL); /* highest reached level */
+  bool passed = uni(0.0, 1.0) < 0.4;
+  double e = land_e + uni(-3000.0, 3000.0), n = land_n + uni(-3000.0, 3000.0);
+  double r = uni(300.0, 9000.0), safe = uni(100.0, 1000.0);
+  bool wild = uni(0.0, 1.0) < 0.3; /* figures drawn anew per level */
+  double t_pass = uni(0.0, 600.0);
+  for (int k = 0; k < NL; k++) {
+    pv_level_t *l = &p->level[k];
+    l->h_agl_m = STEP * k;
+    if (k > top) {
+      *l = (pv_level_t){ l->h_agl_m, passed ? PV_LEVEL_PASSED : PV_LEVEL_NOT_REACHED, NAN,
+                         NAN, NAN, NAN, NAN, passed ? t_pass + uni(0.0, 5.0) : (double)NAN };
+      continue;
+    }
+    if (wild) {
+      e = land_e + uni(-15000.0, 15000.0);
+      n = land_n + uni(-15000.0, 15000.0);
+      r = uni(0.0, 9000.0);
+      safe = uni(50.0, 1200.0);
+    } else {
+      e += uni(-400.0, 400.0);
+      n += uni(-400.0, 400.0);
+      r = fmax(0.0, r + uni(-300.0, 300.0));
+      safe = fmax(10.0, safe + uni(-40.0, 30.0));
+    }
+    *l = (pv_level_t){ l->h_agl_m, PV_LEVEL_REACHED, r, safe, safe - uni(0.0, 200.0), e, n,
+                       NAN };
+  }
+}
+
+/* The helicopter at ENU (e, n) of the frame, H_WORK above the site, at t
+ * seconds after the time origin. */
+static safety_heli_t at(double e, double n, double t)
+{
+  geo_frame_t f;
+  geo_frame_init(&f, O_LAT * GEO_DEG, O_LON * GEO_DEG, SITE);
+  double u = H_WORK;
+  for (int it = 0; it < 3; it++) {
+    double q[3] = { e, n, u };
+    u += H_WORK - geo_frame_height(&f, q);
+  }
+  double enu[3] = { e, n, u }, ecef[3], lat, lon, alt;
+  geo_frame_to_ecef(&f, enu, ecef);
+  geo_ecef_to_lla(ecef, &lat, &lon, &alt);
+  safety_heli_t s = { T0 + t, lat / GEO_DEG, lon / GEO_DEG, alt };
+  return s;
+}
+
+/* Where the helicopter flying candidate c of input in is at t. */
+static void position(const route_input_t *in, const route_candidate_t *c, double t, double *e,
+                     double *n)
+{
+  double t_at_start = c->transit_depart_s + c->transit_time_s;
+  if (t <= c->transit_depart_s) {
+    *e = in->heli_east_m;
+    *n = in->heli_north_m;
+  } else if (t < t_at_start) {
+    double f = (t - c->transit_depart_s) / c->transit_time_s;
+    *e = in->heli_east_m + f * (c->start_east_m - in->heli_east_m);
+    *n = in->heli_north_m + f * (c->start_north_m - in->heli_north_m);
+  } else if (t <= c->depart_s || c->distance_m <= 0.0) {
+    *e = c->start_east_m;
+    *n = c->start_north_m;
+  } else {
+    double f = fmin((t - c->depart_s) * in->speed_mps / c->distance_m, 1.0);
+    *e = c->start_east_m + f * (in->land_east_m - c->start_east_m);
+    *n = c->start_north_m + f * (in->land_north_m - c->start_north_m);
+  }
+}
+
+TEST_CASE(no_route_passes_where_the_monitor_says_at_risk)
+{
+  static const char *const names[3] = { "capsule", "cover", "drogue" };
+  static route_crossing_t store[3][PV_MAX_CROSSINGS];
+  int cases = 0, routed = 0, none = 0, checked = 0, risky_now = 0, waited = 0;
+  int verdicts[4] = { 0 };
+  for (int trial = 0; trial < 1500; trial++) {
+    double le = uni(-5000.0, 20000.0), ln = uni(-5000.0, 5000.0);
+    for (int k = 0; k < 3; k++)
+      random_pipeline(&pipes[k], names[k], le, ln);
+    const pv_pipeline_t *ps[3] = { &pipes[0], &pipes[1], &pipes[2] };
+    route_input_t in;
+    size_t bad;
+    const char *why = route_input_from_pipelines(ps, names, 3, H_WORK, store, &in, &bad);
+    if (why)
+      harness_fail(__FILE__, __LINE__, "trial %d: %s (%s)", trial, why, names[bad]);
+    in.speed_mps = 260.0 / 3.6;
+    in.step_deg = 2.0;
+    in.separation_m = 1000.0;
+    in.from_heli = true;
+    in.paper_rule = getenv("MUTATE") != NULL;
+    in.heli_east_m = le + uni(-30000.0, 30000.0);
+    in.heli_north_m = ln + uni(-30000.0, 30000.0);
+    in.now_s = uni(0.0, 900.0);
+    cases++;
+    safety_clock_t clk = { T0 + in.now_s, 1e5, 5.0 };
+    safety_advisory_t a;
+    safety_heli_t h0 = at(in.heli_east_m, in.heli_north_m, in.now_s);
+    safety_check(&h0, names, 3, ps, &clk, &a);
+    risky_now += a.overall == SAFETY_AT_RISK;
+    route_candidate_t best, east;
+    if (!route_plan(&in, &best, &east)) {
+      none++;
+      continue;
+    }
+    routed++;
+    waited += best.transit_depart_s > in.now_s;
+    /* Fly it: 600 moments from now to the arrival, and every corner. */
+    double t_end = best.arrive_s;
+    double corners[4] = { best.transit_depart_s, best.transit_depart_s + best.transit_time_s,
+                          best.depart_s, best.arrive_s };
+    for (int i = 0; i <= 604; i++) {
+      double t = i <= 600 ? in.now_s + (t_end - in.now_s) * i / 600.0 : corners[i - 601];
+      double e, n;
+      position(&in, &best, t, &e, &n);
+      safety_heli_t h = at(e, n, t);
+      clk.now_utc_s = h.t_utc_s;
+      safety_check(&h, names, 3, ps, &clk, &a);
+      checked++;
+      for (size_t k = 0; k < a.n; k++)
+        verdicts[a.body[k].verdict]++;
+      for (size_t k = 0; k < a.n; k++)
+        if (a.body[k].verdict == SAFETY_AT_RISK)
+          harness_fail(__FILE__, __LINE__, "trial %d: the route (start %.0f deg, leave %.1f s, "
+                       "arrive %.1f s) is at (%.0f, %.0f) m at %.1f s, where the monitor says "
+                       "%s: %s", trial, best.bearing_deg, best.depart_s, best.arrive_s, e, n,
+                       t, a.body[k].body, a.body[k].reason);
+    }
+  }
+  printf("verdicts along the routes: %d safe by time, %d safe by distance, %d at risk, %d no "
+         "data\n", verdicts[0], verdicts[1], verdicts[2], verdicts[3]);
+  printf("%d random cases: %d routes flown (%d waited before leaving), %d without a route; "
+         "%d moments judged; %d helicopters at risk where they were\n", cases, routed, waited,
+         none, checked, risky_now);
+  CHECK(verdicts[SAFETY_AT_RISK] == 0);
+  /* the property is not empty: routes were flown, some had to wait, and
+   * some helicopters started at risk (they got no route) */
+  CHECK(routed > 500 && waited > 50 && none > 20);
+}

@@ -153,11 +153,13 @@ static bool deployment_applied(const seen_t *s)
   return s->n == 3;
 }
 
+static uint32_t want_track_seq = 11;
+
 static bool capsule_tracked(const seen_t *s)
 {
   for (int k = 0; k < s->n; k++)
     if (strcmp(s->body[k], "capsule") == 0)
-      return s->track_seq[k] == 11;
+      return s->track_seq[k] == want_track_seq;
   return false;
 }
 
@@ -277,6 +279,35 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
     dds_sleepfor(DDS_MSECS(50));
   CHECK(rejected("track_invalid") >= 1);
   CHECK(rejected("track_unknown_body") >= 1);
+  /* Review item 4: one sample stamped in the future locked its key out
+   * until a restart.  Now it is rejected on the predictor's clock and the
+   * real ones after it still count: a DeploymentEvent at 9.9e9 s, a
+   * sounding at 1e300 s, a capsule track re-stamped 843 s ahead. */
+  fp_DeploymentEvent fut = e;
+  fut.seq = 5;
+  fut.t_utc_s = 9.9e9;
+  CHECK(dds_write(wr_dep, &fut) == 0);
+  sounding(&w, lv, 10, 1e300, 0.0);
+  CHECK(dds_write(wr_wind, &w) == 0);
+  fp_BodyTrack ahead = tr;
+  ahead.seq = 14;
+  ahead.t_utc_s = itest_clock_now() + 843.0;
+  CHECK(dds_write(wr_track, &ahead) == 0);
+  t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 15.0 && (rejected("deployment_future") < 1 ||
+                                      rejected("wind_future") < 1 || rejected("track_future") < 1))
+    dds_sleepfor(DDS_MSECS(50));
+  CHECK(rejected("deployment_future") == 1 && rejected("wind_future") == 1 &&
+        rejected("track_future") == 1);
+  fp_BodyTrack later = tr;
+  later.seq = 15;
+  later.t_utc_s = tr.t_utc_s + 5.0;
+  later.altitude_m -= 70.0;
+  CHECK(dds_write(wr_track, &later) == 0);
+  want_track_seq = 15;
+  CHECK(wait_for(&s, capsule_tracked, 30.0)); /* the real track after them is used */
+  for (int k = 0; k < 3; k++)
+    CHECK_NEAR(s.t_origin[k], now + 2.0, 1e-6, "the real deployment still anchors it");
   int status = stop(SIGTERM);
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 }

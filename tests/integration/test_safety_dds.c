@@ -158,3 +158,77 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   dds_delete(pp);
 }
+
+/* Review item 5: 300 distinct helicopter ids filled the 256 slots for good,
+ * and a new helicopter got no advisory until a restart.  Now a helicopter
+ * not heard for --max-age gives up its slot. */
+TEST_CASE(stale_helicopters_give_their_slots_to_new_ones)
+{
+  itest_loopback();
+  int domain = itest_domain();
+  static char s0[] = SAFETY_EXE, s1[] = "--domain", s3[] = "--max-age", s4[] = "2";
+  char *sargv[] = { s0, s1, itest_domain_arg(), s3, s4, NULL };
+  pid_t safe = itest_spawn(sargv, NULL);
+  dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  CHECK(pp > 0);
+  dds_entity_t rd_adv = fpn_reader(pp, FPN_T_ADVISORY, -1);
+  dds_entity_t wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
+  CHECK(rd_adv > 0 && wr_heli > 0);
+  dds_sleepfor(DDS_MSECS(800));
+  double t = fpn_now_utc();
+  for (int i = 0; i < 300; i++) {
+    fp_HelicopterState h = { "", 1, t, 42.1, 111.4, 3000.0, 0, 0, 0 };
+    snprintf(h.helicopter_id, sizeof h.helicopter_id, "h%03d", i);
+    CHECK(dds_write(wr_heli, &h) == 0);
+  }
+  /* every one of the first 256 is answered, none of the rest */
+  int answered[300] = { 0 };
+  double t0 = fpn_mono_s();
+  int n_ans = 0;
+  while (fpn_mono_s() - t0 < 20.0 && n_ans < 256) {
+    void *ptrs[64] = { NULL };
+    dds_sample_info_t info[64];
+    int n = dds_take(rd_adv, ptrs, info, 64, 64);
+    for (int i = 0; i < n; i++) {
+      const fp_SafetyAdvisory *a = ptrs[i];
+      int k;
+      if (info[i].valid_data && sscanf(a->helicopter_id, "h%d", &k) == 1 && k >= 0 && k < 300 &&
+          !answered[k]++) {
+        n_ans++;
+        CHECK(a->overall == fp_NO_DATA); /* no predictor here: never safe */
+      }
+    }
+    if (n > 0)
+      dds_return_loan(rd_adv, ptrs, n);
+    else
+      dds_sleepfor(DDS_MSECS(20));
+  }
+  dds_sleepfor(DDS_MSECS(300));
+  int late = 0;
+  for (int k = 256; k < 300; k++)
+    late += answered[k] != 0;
+  printf("%d of 300 answered while all were fresh, %d beyond the 256 slots\n", n_ans, late);
+  CHECK(n_ans == 256 && late == 0);
+  /* 2 s later they are all stale: a newcomer is answered */
+  dds_sleepfor(DDS_MSECS(2500));
+  fp_HelicopterState nh = { "newcomer", 1, fpn_now_utc(), 42.1, 111.4, 3000.0, 0, 0, 0 };
+  CHECK(dds_write(wr_heli, &nh) == 0);
+  bool got = false;
+  t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 20.0 && !got) {
+    void *ptrs[16] = { NULL };
+    dds_sample_info_t info[16];
+    int n = dds_take(rd_adv, ptrs, info, 16, 16);
+    for (int i = 0; i < n; i++)
+      got = got || (info[i].valid_data &&
+                    strcmp(((const fp_SafetyAdvisory *)ptrs[i])->helicopter_id, "newcomer") == 0);
+    if (n > 0)
+      dds_return_loan(rd_adv, ptrs, n);
+    else
+      dds_sleepfor(DDS_MSECS(20));
+  }
+  CHECK(got);
+  int status = itest_stop(safe, SIGTERM);
+  CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  dds_delete(pp);
+}

@@ -144,6 +144,13 @@ TEST_CASE(cross_field_checks)
          "km from the site");
   expect("file = \"siziwang-dec-synthetic.wind\";", "file = \"nope.wind\";", FP_ERR_IO,
          "builtin:nope.wind");
+  /* review item 10: a step that needs more than 512 levels lost the upper
+   * ones silently; now refused, naming the key and the smallest step.
+   * (12.5 m divides the 2000 m working altitude; 10240 m from the highest
+   * start to the site need floor(10240 * 1.01 / 12.5) + 2 = 829 levels.) */
+  expect("level_step_m = 100.0;", "level_step_m = 12.5;", FP_ERR_RANGE,
+         "pipeline.level_step_m = 12.5 m over the 10240 m");
+  expect("level_step_m = 100.0;", "level_step_m = 12.5;", FP_ERR_RANGE, "needs 829 levels, at most 512");
   expect("wind = {\n  file = \"siziwang-dec-synthetic.wind\";   # relative to this file\n};",
          "wind = \"x.wind\";", FP_ERR_TYPE, "wind is a string; expected a group or list");
 }

@@ -39,9 +39,9 @@ enum kind { K_NAN, K_INF, K_HUGE, K_NEG, K_NAME, K_PAST, K_FUTURE, K_REPLAY, N_K
 static const char *kind_name[N_KIND] = { "nan", "inf", "huge", "negative",
                                          "name", "past", "future", "replay" };
 
-/* Whether the processes reject a (topic, kind) today: the future stamps
- * they accept until *_future rejects land, a
- * deployment or sounding under another key is a valid one, and the
+/* Whether the processes reject a (topic, kind): every kind, each future
+ * stamp as *_future (on their own clocks), but a deployment or sounding
+ * under another key is a valid one, and the
  * FlightPipeline samples on the predictor's keys never reach them (the
  * predictor is the stronger exclusive owner). */
 static bool applies(int t, int k)
@@ -56,8 +56,6 @@ static bool applies(int t, int k)
 }
 static bool rejected_today(int t, int k)
 {
-  if (k == K_FUTURE)
-    return t == T_TRACK; /* a track after the longest descent: track_time */
   if (t == T_PIPE)
     return k == K_NAME;
   return true;
@@ -340,7 +338,7 @@ static void usage(FILE *f)
           "  --rate R       invalid samples per second, all topics together (20000)\n"
           "  --duration S   seconds of flood (30)\n"
           "  --kinds LIST   comma-separated of nan,inf,huge,negative,name,past,future,\n"
-          "                 replay, or all (default: all but future)\n"
+          "                 replay, or all (default: all)\n"
           "  --valid-hz H   valid BodyTrack per body and HelicopterState per helicopter\n"
           "                 per second (10)\n"
           "  --helicopters N  valid helicopters (4, at most %d)\n"
@@ -500,7 +498,7 @@ int main(int argc, char **argv)
   const char *config = NULL;
   bool kinds[N_KIND], verify = false;
   for (int k = 0; k < N_KIND; k++)
-    kinds[k] = k != K_FUTURE;
+    kinds[k] = true;
   int c;
   while ((c = getopt_long(argc, argv, "d:r:t:k:v:H:s:c:VS:h", opts, NULL)) != -1) {
     bool ok = true;
@@ -682,8 +680,8 @@ int main(int argc, char **argv)
              (unsigned long long)S.valid_refused[t]);
     printf(" %13s\n", cell);
   }
-  printf("invalid sent %llu (%.0f/s over %.1f s), refused %llu; %llu of a kind accepted until "
-         "*_future rejects land; %llu FlightPipeline on the predictor's keys (withheld by "
+  printf("invalid sent %llu (%.0f/s over %.1f s), refused %llu; %llu of a kind not rejected "
+         "(should be 0); %llu FlightPipeline on the predictor's keys (withheld by "
          "ownership)\n", (unsigned long long)inv_total, (double)inv_total / flood_s, flood_s,
          (unsigned long long)inv_refused, (unsigned long long)accepted_today,
          (unsigned long long)withheld);

@@ -278,6 +278,11 @@ int main(int argc, char **argv)
   enum { NT = FPN_T_COUNT };
   dds_entity_t rd[NT];
   dds_entity_t ws = dds_create_waitset(pp);
+  if (ws < 0) {
+    fprintf(stderr, "fp_monitor: cannot create a waitset: %s\n", dds_strretcode(ws));
+    dds_delete(pp);
+    return 1;
+  }
   for (int k = 0; k < (int)NT; k++) {
     rd[k] = 0;
     if (!wanted(topics, fpn_topic_name((fpn_topic_id_t)k)))
@@ -289,7 +294,14 @@ int main(int argc, char **argv)
       rd[k] = 0;
       continue;
     }
-    dds_waitset_attach(ws, dds_create_readcondition(rd[k], DDS_ANY_STATE), k);
+    dds_entity_t cond = dds_create_readcondition(rd[k], DDS_ANY_STATE);
+    dds_return_t arc = cond < 0 ? cond : dds_waitset_attach(ws, cond, k);
+    if (arc < 0) {
+      fprintf(stderr, "fp_monitor: cannot wait on %s: %s\n", fpn_topic_name((fpn_topic_id_t)k),
+              dds_strretcode(arc));
+      dds_delete(pp);
+      return 1;
+    }
   }
   double t0 = fpn_mono_s();
   while (!fpn_stop_requested() && fpn_mono_s() - t0 < duration) {

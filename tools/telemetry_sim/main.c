@@ -153,6 +153,7 @@ int main(int argc, char **argv)
     clock = (fp_clock_t){ true, fpn_now_utc(), scale };
   static mission_t m;
   static traj_scenario_t s;
+  static fpn_counters_t wc; /* writes: counted, failures logged */
   fp_error_t err;
   if (mission_load(config, &m, &err) != FP_OK ||
       traj_scenario_create(&s, &m, &err) != FP_OK) {
@@ -241,13 +242,13 @@ int main(int argc, char **argv)
                             m.wind.level[k].dir_from_deg, m.wind.level[k].temp_k,
                             m.wind.level[k].pressure_pa };
   ws.levels._length = ws.levels._maximum = (uint32_t)m.wind.n;
-  dds_write(wr_wind, &ws);
+  fpn_write(wr_wind, &ws, &wc, NODE, "WindSounding");
   fp_DeploymentEvent de = { "", 1, origin, u.dep_lat_deg + dev[MF_LATITUDE],
                             u.dep_lon_deg + dev[MF_LONGITUDE], u.dep_alt_m + dev[MF_ALTITUDE],
                             u.dep_speed_mps + dev[MF_SPEED], u.dep_fpa_deg + dev[MF_FLIGHT_PATH],
                             fmod(u.dep_az_deg + dev[MF_AZIMUTH] + 360.0, 360.0) };
   fpn_strcpy(de.mission, sizeof de.mission, "sim");
-  dds_write(wr_dep, &de);
+  fpn_write(wr_dep, &de, &wc, NODE, "DeploymentEvent");
   if (!quiet)
     printf(NODE ": deployment event and sounding published; time scale %g\n", scale);
 
@@ -281,7 +282,7 @@ int main(int argc, char **argv)
         tr.pos_sigma_m = pos_noise;
         tr.vel_sigma_mps = vel_noise;
         fpn_strcpy(tr.source, sizeof tr.source, "sim radar");
-        dds_write(wr_track, &tr);
+        fpn_write(wr_track, &tr, &wc, NODE, "BodyTrack");
         if (bad_rate > 0.0 && gsl_rng_uniform(rng) < bad_rate) {
           /* one invalid sample of a kind the validators reject */
           fp_BodyTrack badt = tr;
@@ -292,7 +293,7 @@ int main(int argc, char **argv)
           case 2: badt.t_utc_s = origin - 100.0; break;
           default: badt.pos_sigma_m = -1.0; break;
           }
-          dds_write(wr_track, &badt);
+          fpn_write(wr_track, &badt, &wc, NODE, "BodyTrack");
         }
       }
     }
@@ -304,12 +305,12 @@ int main(int argc, char **argv)
       fp_WindLevel bl[3] = { { 1260.0, 5.0, 270.0, NAN, NAN }, { 900.0, 6.0, 270.0, NAN, NAN },
                              { 3000.0, 9.0, 270.0, NAN, NAN } };
       fp_WindSounding bw = { "sim", ++ws.seq, origin + tau, false, { 3, 3, bl, false } };
-      dds_write(wr_wind, &bw);
+      fpn_write(wr_wind, &bw, &wc, NODE, "WindSounding");
       fp_DeploymentEvent bd = de;
       bd.seq = ++de.seq;
       bd.t_utc_s = origin + tau;
       bd.speed_mps = NAN;
-      dds_write(wr_dep, &bd);
+      fpn_write(wr_dep, &bd, &wc, NODE, "DeploymentEvent");
     }
     if (helis > 0 && tau >= next_heli) {
       next_heli = tau + 1.0;
@@ -335,7 +336,7 @@ int main(int argc, char **argv)
         hs.vel_east_mps = v[0];
         hs.vel_north_mps = v[1];
         hs.vel_up_mps = v[2];
-        dds_write(wr_heli, &hs);
+        fpn_write(wr_heli, &hs, &wc, NODE, "HelicopterState");
       }
     }
     if (!quiet && tau >= next_print) {
@@ -346,7 +347,10 @@ int main(int argc, char **argv)
     dds_sleepfor(DDS_MSECS(5));
   }
   if (!quiet)
-    printf(NODE ": done\n");
+    printf(NODE ": done, %llu samples written, %llu writes failed\n",
+           (unsigned long long)wc.written, (unsigned long long)wc.write_failed);
+  if (wc.write_failed)
+    rc = 1; /* a simulation that lost samples is not the recovery it claims */
   dds_sleepfor(DDS_MSECS(200)); /* let reliable samples drain */
   dds_delete(pp);
   for (int b = 0; b < s.n_bodies; b++) {

@@ -52,7 +52,7 @@ dds_qos_t *fpn_qos(fpn_qos_kind_t kind, double lease_s);
 /* Every reader fpn_reader() creates holds at most this many instances
  * (keys): a writer inventing keys cannot grow a process's memory without
  * bound (docs/topics.md: what happens past the limit). */
-#define FPN_READER_MAX_INSTANCES 256
+#define FPN_READER_MAX_INSTANCES 4096
 
 /* The project's topics, each with its one QoS profile (docs/topics.md), so
  * that every process creates them alike. */

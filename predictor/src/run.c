@@ -473,6 +473,16 @@ int cmd_run(int argc, char **argv)
   }
   if (samples > 0)
     st.m.pipeline.samples = (int)samples;
+  /* Every sampled trajectory's crossing of the working altitude goes on
+   * FlightPipeline (the route planner's sample risk sums their weights):
+   * more samples than it holds would be cut, so they are refused. */
+  if (st.m.pipeline.samples - 2 > fp_MAX_CROSSINGS) {
+    fprintf(stderr, "predictor run: %s = %d: at most %d on DDS (FlightPipeline carries every "
+            "sampled trajectory's crossing of the working altitude, MAX_CROSSINGS = %d, plus "
+            "the two design schemes)\n", samples > 0 ? "--samples" : "pipeline.samples",
+            st.m.pipeline.samples, fp_MAX_CROSSINGS + 2, fp_MAX_CROSSINGS);
+    return samples > 0 ? 2 : 1;
+  }
   if (build(&st, &err)) {
     fprintf(stderr, "predictor: %s\n", err.msg);
     return 1;

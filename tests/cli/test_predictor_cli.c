@@ -248,6 +248,8 @@ TEST_CASE(node_commands_reject_bad_arguments)
   CHECK(run("run --domain 999") == 2 && strstr(out, "--domain 999"));
   CHECK(run("run --lease 0") == 2 && strstr(out, "--lease 0: expected seconds"));
   CHECK(run("run --bogus") == 2 && strstr(out, "usage: predictor run"));
+  /* more samples than FlightPipeline's crossings hold: refused, never cut */
+  CHECK(run("run --samples 5000") == 2 && strstr(out, "--samples = 5000: at most 4098"));
   CHECK(run("run --config /nonexistent/m.cfg") == 1 && strstr(out, "/nonexistent/m.cfg"));
   CHECK(run_exe(SIM_EXE, "--time-scale 0") == 2 && strstr(out, "--time-scale 0"));
   CHECK(run_exe(SIM_EXE, "--dropout 2") == 2 && strstr(out, "--dropout 2"));

@@ -56,7 +56,7 @@ static int forge_status(dds_entity_t pp, double secs, const char *role)
   int written = 0;
   while (fpn_mono_s() - t0 < secs) {
     fp_NodeStatus st;
-    fpn_status_fill(&st, "predictor", "FORGED-ok", "message times", &none, 0.0, "forged", buf);
+    fpn_status_fill(&st, "predictor", "FORGED-ok", "system", &none, 0.0, "forged", buf);
     if (dds_write(wr, &st) == 0)
       written++;
     dds_sleepfor(DDS_MSECS(100));

@@ -236,6 +236,10 @@ static void compute_and_publish(run_state_t *st, dds_entity_t wr_pipe, bool mode
     if (!st->track_new[b])
       continue;
     st->track_new[b] = false;
+    /* one computation ends, the next begins: the loop is working, so its
+     * liveliness holds across a round of several (a slow machine's round
+     * of three may take longer than the lease; each one alone does not) */
+    fpn_tick();
     if (!compute(st, b, &err)) {
       publish_failed(st, wr_pipe, "re-prediction from tracking", &err);
       return;

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "fp/geodesy.h"
+#include "geo_point.h"
 #include "fp/node.h"
 #include "harness.h"
 
@@ -160,18 +161,7 @@ int itest_stop(pid_t pid, int sig)
 void itest_point(double olat, double olon, double oalt, double e, double n, double h,
                  double *lat, double *lon, double *alt)
 {
-  geo_frame_t f;
-  geo_frame_init(&f, olat * GEO_DEG, olon * GEO_DEG, oalt);
-  double u = h;
-  for (int it = 0; it < 3; it++) {
-    double p[3] = { e, n, u };
-    u += h - geo_frame_height(&f, p);
-  }
-  double enu[3] = { e, n, u }, ecef[3];
-  geo_frame_to_ecef(&f, enu, ecef);
-  geo_ecef_to_lla(ecef, lat, lon, alt);
-  *lat /= GEO_DEG;
-  *lon /= GEO_DEG;
+  test_geo_point(olat, olon, oalt, e, n, h, lat, lon, alt);
 }
 
 static fp_clock_t run_clock;

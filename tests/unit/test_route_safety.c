@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "fp/geodesy.h"
+#include "geo_point.h"
 #include "route/route.h"
 #include "safety/safety.h"
 
@@ -87,17 +88,8 @@ static void random_pipeline(pv_pipeline_t *p, const char *name, double land_e, d
  * seconds after the time origin. */
 static safety_heli_t at(double e, double n, double t)
 {
-  geo_frame_t f;
-  geo_frame_init(&f, O_LAT * GEO_DEG, O_LON * GEO_DEG, SITE);
-  double u = H_WORK;
-  for (int it = 0; it < 3; it++) {
-    double q[3] = { e, n, u };
-    u += H_WORK - geo_frame_height(&f, q);
-  }
-  double enu[3] = { e, n, u }, ecef[3], lat, lon, alt;
-  geo_frame_to_ecef(&f, enu, ecef);
-  geo_ecef_to_lla(ecef, &lat, &lon, &alt);
-  safety_heli_t s = { T0 + t, lat / GEO_DEG, lon / GEO_DEG, alt };
+  safety_heli_t s = { T0 + t, 0, 0, 0 };
+  test_geo_point(O_LAT, O_LON, SITE, e, n, H_WORK, &s.lat_deg, &s.lon_deg, &s.alt_m);
   return s;
 }
 

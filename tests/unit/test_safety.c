@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "fp/geodesy.h"
+#include "geo_point.h"
 #include "safety/safety.h"
 
 static const double O_LAT = 42.0, O_LON = 111.0, SITE = 1000.0, T0 = 1.8e9;
@@ -58,18 +59,8 @@ static void make(pv_pipeline_t *p, const char *body)
  * t seconds after the time origin. */
 static safety_heli_t heli(double e, double n, double h, double t)
 {
-  geo_frame_t f;
-  geo_frame_init(&f, O_LAT * GEO_DEG, O_LON * GEO_DEG, SITE);
-  /* up so that the height above the site is h (curvature correction) */
-  double u = h;
-  for (int it = 0; it < 3; it++) {
-    double p[3] = { e, n, u };
-    u += h - geo_frame_height(&f, p);
-  }
-  double enu[3] = { e, n, u }, ecef[3], lat, lon, alt;
-  geo_frame_to_ecef(&f, enu, ecef);
-  geo_ecef_to_lla(ecef, &lat, &lon, &alt);
-  safety_heli_t s = { T0 + t, lat / GEO_DEG, lon / GEO_DEG, alt };
+  safety_heli_t s = { T0 + t, 0, 0, 0 };
+  test_geo_point(O_LAT, O_LON, SITE, e, n, h, &s.lat_deg, &s.lon_deg, &s.alt_m);
   return s;
 }
 

@@ -105,12 +105,16 @@ static const cfg_field_t uncertainty_fields[] = {
 };
 
 static const char *const sampler_choices[] = { "halton", "mc", "rqmc", NULL };
+static const char *const estimator_choices[] = { "f0", "paper", NULL };
+_Static_assert(sizeof(mission_estimator_t) == sizeof(int), "enum stored as int");
 _Static_assert(sizeof(mission_sampler_t) == sizeof(int), "enum stored as int");
 static const cfg_field_t pipeline_fields[] = {
   F_DBL("level_step_m", pipeline.level_step_m, false, 10.0, 5000.0, "m"),
   F_INT("samples", pipeline.samples, false, 3, 200000),
   { "sampler", CFG_ENUM, offsetof(mission_t, pipeline.sampler), false, 0, 0, NULL, 0,
     sampler_choices },
+  { "method", CFG_ENUM, offsetof(mission_t, pipeline.method), false, 0, 0, NULL, 0,
+    estimator_choices },
   F_INT("seed", pipeline.seed, false, 0, 2147483647),
   F_INT("rqmc_replicates", pipeline.rqmc_replicates, false, 2, 1000),
   F_DBL("coverage_probability", pipeline.coverage_probability, false, 0.5, 1.0, ""),
@@ -178,7 +182,8 @@ static void set_defaults(mission_t *m)
   memcpy(m->three_sigma, table2, sizeof table2);
   m->pipeline.level_step_m = 100.0;
   m->pipeline.samples = 500;
-  m->pipeline.sampler = MISSION_SAMPLER_HALTON;
+  m->pipeline.sampler = MISSION_SAMPLER_RQMC; /* the paper's Halton with method "paper" */
+  m->pipeline.method = MISSION_ESTIMATOR_F0;
   m->pipeline.seed = 1;
   m->pipeline.rqmc_replicates = 10;
   m->pipeline.coverage_probability = 0.99;
@@ -281,6 +286,10 @@ static fp_status_t read_config(config_t *cfg, const char *dir, mission_t *m,
     if (rc != FP_OK)
       return rc;
   }
+  /* The paper's estimator samples with the paper's Halton points unless
+   * the file names another sampler. */
+  if (m->pipeline.method == MISSION_ESTIMATOR_PAPER && !config_lookup(cfg, "pipeline.sampler"))
+    m->pipeline.sampler = MISSION_SAMPLER_HALTON;
   rc = read_list(config_setting_get_member(root, "stages"), "stages", MISSION_MAX_STAGES,
                  stage_fields, NFIELDS(stage_fields), m->stage, sizeof m->stage[0],
                  stage_defaults, &m->n_stages, err);

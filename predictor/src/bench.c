@@ -15,6 +15,8 @@
 #include "cli.h"
 #include "traj/nominal.h"
 #include "traj/pipeline.h"
+#include "traj/sampler.h"
+#include "traj/uncertainty.h"
 
 static double now_us(void)
 {
@@ -87,8 +89,8 @@ static int bench_pipeline(const mission_t *m, traj_scenario_t *s, long repeat, i
   }
   qsort(ms, (size_t)repeat, sizeof *ms, cmp_double);
   cli_print_mission(m, s);
-  printf("\nFull update: %d samples per body (%s) plus the orthogonal design, %d bodies, "
-         "%d threads\n", r->samples, rq.sampler == MISSION_SAMPLER_HALTON ? "halton" : "other",
+  printf("\nFull update: %d samples per body (%s, estimator %s) plus the orthogonal design, "
+         "%d bodies, %d threads\n", r->samples, samp_name(rq.sampler), unc_method_name(rq.method),
          r->n_bodies, threads);
   printf("  wall time: median %.1f ms over %ld updates (min %.1f, max %.1f)\n",
          ms[repeat / 2], repeat, ms[0], ms[repeat - 1]);
@@ -121,16 +123,24 @@ int cmd_bench(int argc, char **argv)
     { "repeat", required_argument, NULL, 'r' },
     { "body", required_argument, NULL, 'b' },
     { "pipeline", no_argument, NULL, 'p' },
+    { "method", required_argument, NULL, 'm' },
     { "help", no_argument, NULL, 'h' },
     { NULL, 0, NULL, 0 },
   };
   const char *config = NULL, *only = NULL;
   bool pipeline = false;
   long repeat = 200;
+  mission_estimator_t method = MISSION_ESTIMATOR_F0;
+  bool method_set = false;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:r:b:ph", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:r:b:pm:h", opts, NULL)) != -1) {
     switch (c) {
+    case 'm':
+      if (cli_parse_method(optarg, &method))
+        return 2;
+      method_set = true;
+      break;
     case 'c': config = optarg; break;
     case 'b': only = optarg; break;
     case 'p': pipeline = true; break;
@@ -144,10 +154,12 @@ int cmd_bench(int argc, char **argv)
       break;
     }
     case 'h':
-      printf("usage: predictor bench [--config FILE] [--repeat N] [--body NAME | --pipeline]\n");
+      printf("usage: predictor bench [--config FILE] [--repeat N] [--body NAME |\n"
+             "                       --pipeline [--method f0|paper]]\n");
       return 0;
     default:
-      fprintf(stderr, "usage: predictor bench [--config FILE] [--repeat N] [--body NAME | --pipeline]\n");
+      fprintf(stderr, "usage: predictor bench [--config FILE] [--repeat N] [--body NAME |\n"
+              "                       --pipeline [--method f0|paper]]\n");
       return 2;
     }
   }
@@ -164,6 +176,8 @@ int cmd_bench(int argc, char **argv)
     traj_scenario_destroy(&s);
     return 2;
   }
+  if (method_set)
+    cli_apply_method(&m, method);
   if (pipeline) {
     int prc = bench_pipeline(&m, &s, repeat > 50 ? 21 : repeat, m.pipeline.threads);
     traj_scenario_destroy(&s);

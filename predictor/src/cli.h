@@ -21,6 +21,11 @@ int json_write_atomic(const char *path, struct json_object *root);
 /* Option parsing shared by the modes; print the error and return non-zero. */
 int cli_parse_long(const char *opt, const char *arg, long lo, long hi, long *out);
 int cli_parse_sampler(const char *arg, mission_sampler_t *out);
+/* --method f0|paper (the estimator, docs/model.md) */
+int cli_parse_method(const char *arg, mission_estimator_t *out);
+/* Set the mission's estimator; "paper" also selects the paper's Halton
+ * points (a --sampler given after it still overrides). */
+void cli_apply_method(mission_t *m, mission_estimator_t method);
 
 /* Table-4-style tables of every body's pipeline. */
 struct pipe_result;

@@ -31,6 +31,7 @@ void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const m
   msg->valid_from_utc_s = meta->valid_from_utc_s;
   msg->compute_ms = r->compute_ms;
   msg->samples = (uint32_t)r->samples;
+  msg->effective_samples = pb->effective_samples;
   copy_str(msg->sampler, sizeof msg->sampler, samp_name(r->sampler));
   msg->coverage_probability = m->pipeline.coverage_probability;
   msg->deployment_seq = meta->deployment_seq;

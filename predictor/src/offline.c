@@ -17,7 +17,7 @@
 
 static const char *usage_text =
     "usage: predictor offline [--config FILE] [--samples N] [--sampler halton|mc|rqmc]\n"
-    "                         [--seed S] [--threads T] --out FILE.json\n";
+    "                         [--method f0|paper] [--seed S] [--threads T] --out FILE.json\n";
 
 /* Parse a whole number in [lo, hi]; prints the error. */
 int cli_parse_long(const char *opt, const char *arg, long lo, long hi, long *out)
@@ -44,6 +44,24 @@ int cli_parse_sampler(const char *arg, mission_sampler_t *out)
   return 1;
 }
 
+void cli_apply_method(mission_t *m, mission_estimator_t method)
+{
+  m->pipeline.method = method;
+  if (method == MISSION_ESTIMATOR_PAPER)
+    m->pipeline.sampler = MISSION_SAMPLER_HALTON;
+}
+
+int cli_parse_method(const char *arg, mission_estimator_t *out)
+{
+  for (int k = 0; k <= MISSION_ESTIMATOR_PAPER; k++)
+    if (strcmp(arg, unc_method_name((mission_estimator_t)k)) == 0) {
+      *out = (mission_estimator_t)k;
+      return 0;
+    }
+  fprintf(stderr, "predictor: --method %s: expected f0 or paper\n", arg);
+  return 1;
+}
+
 static void print_levels(const char *label, const int lv[OD_COLS])
 {
   printf("  %s:", label);
@@ -54,13 +72,16 @@ static void print_levels(const char *label, const int lv[OD_COLS])
 
 void cli_print_pipelines(const pipe_result_t *r, double cover_p)
 {
-  printf("\n%d samples (%s%s), computed in %.1f ms\n", r->samples, samp_name(r->sampler),
-         r->replicates > 1 ? ", replicated" : "", r->compute_ms);
+  printf("\n%d samples (%s%s, estimator %s), computed in %.1f ms\n", r->samples,
+         samp_name(r->sampler), r->replicates > 1 ? ", replicated" : "",
+         unc_method_name(r->method), r->compute_ms);
   for (int b = 0; b < r->n_bodies; b++) {
     const pipe_body_t *pb = &r->body[b];
     printf("\n== %s: expected landing %.1f s at east %.0f m, north %.0f m; latest landing "
            "%.1f s\n", pb->name, pb->exp_land_time_s, pb->exp_land_east_m,
            pb->exp_land_north_m, pb->latest_landing_time_s);
+    printf("  effective samples %.1f of %d sampled\n", pb->effective_samples,
+           r->samples - (pb->od_done ? 2 : 0));
     if (pb->od_done) {
       printf("  orthogonal design (levels 1 = -3 sigma, 2 = +3 sigma, Table 3 order)\n");
       print_levels("max deviation", pb->od_max_dev_levels);
@@ -102,6 +123,7 @@ static int write_json(const char *path, const pipe_result_t *r)
   json_object *root = json_object_new_object();
   json_object_object_add(root, "samples", json_object_new_int(r->samples));
   json_object_object_add(root, "sampler", json_object_new_string(samp_name(r->sampler)));
+  json_object_object_add(root, "method", json_object_new_string(unc_method_name(r->method)));
   json_object_object_add(root, "replicates", json_object_new_int(r->replicates));
   json_object_object_add(root, "compute_ms", json_num(r->compute_ms));
   json_object *factors = json_object_new_array();
@@ -122,6 +144,7 @@ static int write_json(const char *path, const pipe_result_t *r)
     json_object_object_add(el, "north_se_m", json_num(pb->exp_land_north_se_m));
     json_object_object_add(jb, "expected_landing", el);
     json_object_object_add(jb, "latest_landing_time_s", json_num(pb->latest_landing_time_s));
+    json_object_object_add(jb, "effective_samples", json_num(pb->effective_samples));
     if (pb->od_done) {
       json_object_object_add(jb, "od_max_deviation_levels", levels_json(pb->od_max_dev_levels));
       json_object_object_add(jb, "od_latest_landing_levels", levels_json(pb->od_latest_levels));
@@ -165,16 +188,23 @@ int cmd_offline(int argc, char **argv)
     { "config", required_argument, NULL, 'c' }, { "samples", required_argument, NULL, 'n' },
     { "sampler", required_argument, NULL, 's' }, { "seed", required_argument, NULL, 'S' },
     { "threads", required_argument, NULL, 't' }, { "out", required_argument, NULL, 'o' },
-    { "help", no_argument, NULL, 'h' },          { NULL, 0, NULL, 0 },
+    { "method", required_argument, NULL, 'm' },  { "help", no_argument, NULL, 'h' },
+    { NULL, 0, NULL, 0 },
   };
   const char *config = NULL, *out = NULL;
   long samples = -1, seed = -1, threads = -1;
   mission_sampler_t sampler = MISSION_SAMPLER_HALTON;
-  bool sampler_set = false;
+  bool sampler_set = false, method_set = false;
+  mission_estimator_t method = MISSION_ESTIMATOR_F0;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:n:s:S:t:o:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:n:s:S:t:o:m:h", opts, NULL)) != -1) {
     switch (c) {
+    case 'm':
+      if (cli_parse_method(optarg, &method))
+        return 2;
+      method_set = true;
+      break;
     case 'c': config = optarg; break;
     case 'o': out = optarg; break;
     case 'n':
@@ -210,6 +240,8 @@ int cmd_offline(int argc, char **argv)
   static traj_scenario_t s;
   if (cli_load(config, &m, &s) != 0)
     return 1;
+  if (method_set)
+    cli_apply_method(&m, method);
   pipe_request_t rq = pipe_request_from_mission(&m);
   if (samples > 0)
     rq.samples = (int)samples;

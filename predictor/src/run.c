@@ -64,7 +64,7 @@ typedef struct run_state {
 
 static const char *usage_text =
     "usage: predictor run [--config FILE] [--domain N] [--lease SECONDS]\n"
-    "                     [--status-period SECONDS] [--samples N]\n"
+    "                     [--status-period SECONDS] [--samples N] [--method f0|paper]\n"
     "                     [--strength N] [--node-name NAME] [--republish-period S]\n"
     "                     [--clock SPEC] [--max-skew SECONDS]\n"
     "  recomputes on every valid DeploymentEvent, WindSounding and BodyTrack\n"
@@ -383,17 +383,25 @@ int cmd_run(int argc, char **argv)
     { "node-name", required_argument, NULL, 'N' },
     { "republish-period", required_argument, NULL, 'R' },
     { "clock", required_argument, NULL, 'C' },   { "max-skew", required_argument, NULL, 'K' },
-    { "help", no_argument, NULL, 'h' },          { NULL, 0, NULL, 0 },
+    { "method", required_argument, NULL, 'm' },  { "help", no_argument, NULL, 'h' },
+    { NULL, 0, NULL, 0 },
   };
   const char *config = NULL;
   long domain = -1, samples = -1, strength = 0;
   double lease = 1.0, period = 1.0, republish = 1.0, max_skew = 5.0;
   fp_clock_t clock = fp_clock_system();
+  mission_estimator_t method = MISSION_ESTIMATOR_F0;
+  bool method_set = false;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:d:l:p:n:s:N:R:C:K:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:d:l:p:n:s:N:R:C:K:m:h", opts, NULL)) != -1) {
     char *end;
     switch (c) {
+    case 'm':
+      if (cli_parse_method(optarg, &method))
+        return 2;
+      method_set = true;
+      break;
     case 'C': {
       fp_error_t cerr;
       if (fp_clock_parse(optarg, &clock, &cerr) != FP_OK) {
@@ -473,6 +481,8 @@ int cmd_run(int argc, char **argv)
   }
   if (samples > 0)
     st.m.pipeline.samples = (int)samples;
+  if (method_set)
+    cli_apply_method(&st.m, method);
   /* Every sampled trajectory's crossing of the working altitude goes on
    * FlightPipeline (the route planner's sample risk sums their weights):
    * more samples than it holds would be cut, so they are refused. */

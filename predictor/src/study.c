@@ -13,11 +13,15 @@
 #include "cli.h"
 #include "traj/pipeline.h"
 #include "traj/sampler.h"
+#include "traj/uncertainty.h"
 
 static const char *usage_text =
     "usage: predictor study convergence [--config FILE] [--reference N] [--seeds K]\n"
-    "                                   [--out FILE.csv]\n"
-    "       predictor study radius [--config FILE] [--samples N] [--out FILE.csv]\n";
+    "                                   [--method f0|paper] [--out FILE.csv]\n"
+    "       predictor study radius [--config FILE] [--samples N] [--method f0|paper]\n"
+    "                              [--out FILE.csv]\n"
+    "  --method: the estimator of the studied runs (default: the mission's); the\n"
+    "  convergence reference is always f0 (the box's weights converge too slowly)\n";
 
 static const pipe_result_t *compute(pipe_t *p, pipe_request_t rq, fp_error_t *err)
 {
@@ -42,15 +46,18 @@ static int study_convergence(const mission_t *m, traj_scenario_t *s, long ref_n,
   rq.n_bodies = 1;
   rq.samples = (int)ref_n;
   rq.sampler = MISSION_SAMPLER_HALTON;
-  fprintf(stderr, "reference: Halton, %ld samples ...\n", ref_n);
+  rq.method = MISSION_ESTIMATOR_F0;
+  fprintf(stderr, "reference: Halton through the inverse CDFs (f0), %ld samples ...\n", ref_n);
   const pipe_result_t *r = compute(p, rq, &err);
   if (!r)
     goto fail;
   double ref = r->body[0].exp_land_east_m;
+  rq.method = m->pipeline.method;
   fprintf(csv, "sampler,seed,samples,east_m,error_m,se_m\n");
-  printf("\nExpected capsule landing, east coordinate (reference %.1f m, Halton N=%ld);\n"
-         "MC and RQMC over %ld seeds each (RQMC: %d scrambled replicates per run, and the\n"
-         "RMS of its quoted jackknife standard errors)\n", ref, ref_n, seeds, rq.replicates);
+  printf("\nExpected capsule landing, east coordinate (reference %.1f m, f0 Halton N=%ld);\n"
+         "estimator %s; MC and RQMC over %ld seeds each (RQMC: %d scrambled replicates per\n"
+         "run, and the RMS of its quoted jackknife standard errors)\n", ref, ref_n,
+         unc_method_name(rq.method), seeds, rq.replicates);
   printf("  %6s %12s %14s %14s %14s\n", "N", "Halton err m", "MC RMSE m", "RQMC RMSE m",
          "RQMC RMS se m");
   for (int k = 0; k < nn; k++) {
@@ -159,14 +166,21 @@ int cmd_study(int argc, char **argv)
     { "config", required_argument, NULL, 'c' }, { "reference", required_argument, NULL, 'r' },
     { "seeds", required_argument, NULL, 'k' },  { "samples", required_argument, NULL, 'n' },
     { "out", required_argument, NULL, 'o' },    { "help", no_argument, NULL, 'h' },
-    { NULL, 0, NULL, 0 },
+    { "method", required_argument, NULL, 'm' }, { NULL, 0, NULL, 0 },
   };
+  mission_estimator_t method = MISSION_ESTIMATOR_F0;
+  bool method_set = false;
   const char *config = NULL, *out = NULL;
   long ref_n = 20000, seeds = 20, n = 20000;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc - 1, argv + 1, "c:r:k:n:o:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc - 1, argv + 1, "c:r:k:n:o:m:h", opts, NULL)) != -1) {
     switch (c) {
+    case 'm':
+      if (cli_parse_method(optarg, &method))
+        return 2;
+      method_set = true;
+      break;
     case 'c': config = optarg; break;
     case 'o': out = optarg; break;
     case 'r':
@@ -193,6 +207,8 @@ int cmd_study(int argc, char **argv)
   static traj_scenario_t s;
   if (cli_load(config, &m, &s) != 0)
     return 1;
+  if (method_set)
+    cli_apply_method(&m, method);
   char tmp[4200] = "";
   FILE *csv = NULL;
   if (out) {

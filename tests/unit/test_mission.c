@@ -116,13 +116,33 @@ TEST_CASE(uncertainty_and_pipeline_keys)
   CHECK_NEAR(m.three_sigma[MF_SPEED], 20.0, 0.0, "Table 2");
   CHECK_NEAR(m.three_sigma[MF_MASS], 6.5, 0.0, "Table 2");
   CHECK_NEAR(m.three_sigma[MF_DENSITY], 0.20, 0.0, "Table 2");
-  CHECK(m.pipeline.samples == 500 && m.pipeline.sampler == MISSION_SAMPLER_HALTON);
+  /* issue 11: the default estimator samples f_0 itself, with RQMC */
+  CHECK(m.pipeline.samples == 500 && m.pipeline.sampler == MISSION_SAMPLER_RQMC);
+  CHECK(m.pipeline.method == MISSION_ESTIMATOR_F0);
   CHECK_NEAR(m.pipeline.level_step_m, 100.0, 0.0, "issue 3 default");
   expect("  mass_kg = 6.5;", "  mass_kg = -6.5;", FP_ERR_RANGE, "uncertainty.mass_kg = -6.5");
   expect("density_rel = 0.20;", "density_rel = 0.20; humidity_rel = 0.1;", FP_ERR_UNKNOWN_KEY,
          "uncertainty.humidity_rel");
-  expect("sampler = \"halton\";", "sampler = \"sobol\";", FP_ERR_RANGE,
+  expect("sampler = \"rqmc\";", "sampler = \"sobol\";", FP_ERR_RANGE,
          "pipeline.sampler = \"sobol\" is not one of \"halton\", \"mc\", \"rqmc\"");
+  expect("method = \"f0\";", "method = \"box\";", FP_ERR_RANGE,
+         "pipeline.method = \"box\" is not one of \"f0\", \"paper\"");
+  expect("method = \"f0\";", "method = 1;", FP_ERR_TYPE, "pipeline.method");
+  /* method = "paper" alone is the paper's scheme: its Halton points; a
+   * sampler the file names stays */
+  static mission_t mp;
+  char *t1 = variant("method = \"f0\";", "method = \"paper\";");
+  char *at = strstr(t1, "sampler = \"rqmc\";");
+  CHECK(at != NULL);
+  if (at)
+    memset(at, ' ', strlen("sampler = \"rqmc\";"));
+  CHECK_OK(mission_load_text(t1, "v.cfg", "builtin:", &mp, &err));
+  CHECK(mp.pipeline.method == MISSION_ESTIMATOR_PAPER && mp.pipeline.sampler == MISSION_SAMPLER_HALTON);
+  free(t1);
+  char *t2 = variant("method = \"f0\";", "method = \"paper\";");
+  CHECK_OK(mission_load_text(t2, "v.cfg", "builtin:", &mp, &err));
+  CHECK(mp.pipeline.method == MISSION_ESTIMATOR_PAPER && mp.pipeline.sampler == MISSION_SAMPLER_RQMC);
+  free(t2);
   expect("samples = 500;", "samples = 2;", FP_ERR_RANGE, "pipeline.samples = 2");
   expect("threads = 2;", "threads = 17;", FP_ERR_RANGE, "pipeline.threads = 17");
   expect("level_step_m = 100.0;", "level_step_m = 1.0;", FP_ERR_RANGE,

@@ -207,6 +207,9 @@ TEST_CASE(halton_beats_monte_carlo_rmse)
   pipe_request_t rq = pipe_request_from_mission(&mis);
   rq.orthogonal_design = false;
   rq.n_bodies = 1;
+  /* The paper's scheme (Fig. 6): box-uniform points weighted by f_0. */
+  rq.method = MISSION_ESTIMATOR_PAPER;
+  rq.sampler = MISSION_SAMPLER_HALTON;
   /* Reference: a large Halton run (the estimator converges to the same value
    * for every point set). */
   pipe_t *big = NULL, *p = NULL;
@@ -244,6 +247,210 @@ TEST_CASE(halton_beats_monte_carlo_rmse)
   printf("rqmc: RMSE %.1f m, RMS of quoted standard errors %.1f m (12 seeds)\n", rms_err,
          rms_se);
   CHECK(rms_se > 0.5 * rms_err && rms_se < 2.0 * rms_err);
+  pipe_destroy(p);
+  traj_scenario_destroy(&sc);
+}
+
+/* ---- issue 11: the f_0 estimator against known answers ---- */
+
+/* Coefficients of g = exp(sum c_k z_k) and h = (sum a_k z_k)^2, z_k the
+ * k-th factor in units of its sigma: smooth, all 11 factors, unequal. */
+static const double c11[11] = { 0.137, -0.221, 0.083, 0.305, -0.047, 0.192,
+                                -0.264, 0.118, 0.351, -0.173, 0.239 };
+static const double a11[11] = { 1.3, -0.7, 0.45, 2.385, -0.2, 0.9, -1.6, 1.1, 1.9, -0.35, 1.45 };
+
+static double z_of(const unc_model_t *u, const double dev[MF_COUNT], int k)
+{
+  int f = u->factor[k];
+  return dev[f] / (u->three_sigma[f] / 3.0);
+}
+
+/* E[exp(c z)] for z ~ N(0, 1) truncated to [-3, 3]: completing the square,
+ * exp(c^2 / 2) (Phi(3 - c) - Phi(-3 - c)) / (Phi(3) - Phi(-3)). */
+static double tn_mgf(double c)
+{
+  double m = gsl_cdf_ugaussian_P(3.0) - gsl_cdf_ugaussian_P(-3.0);
+  return exp(0.5 * c * c) * (gsl_cdf_ugaussian_P(3.0 - c) - gsl_cdf_ugaussian_P(-3.0 - c)) / m;
+}
+
+/* E[z^2] for the same: 1 - 6 phi(3) / (Phi(3) - Phi(-3)). */
+static double tn_var(void)
+{
+  double m = gsl_cdf_ugaussian_P(3.0) - gsl_cdf_ugaussian_P(-3.0);
+  return 1.0 - 6.0 * gsl_ran_ugaussian_pdf(3.0) / m;
+}
+
+/* Eq. (16) of g and h over n points of `kind` (rqmc: `reps` replicates of
+ * sizes as the pipeline makes them) through unc_sample(), the pipeline's
+ * path from the unit cube to weighted samples; and Kish's (sum w)^2 / sum
+ * w^2 of the weights. */
+static void estimate11(const unc_model_t *u, mission_estimator_t method, mission_sampler_t kind,
+                       unsigned long seed, int reps, size_t n, double *eg, double *eh,
+                       double *ess)
+{
+  samp_t *s = samp_create(kind, (unsigned)u->dim, seed, NULL);
+  CHECK(s != NULL);
+  double sw = 0.0, sw2 = 0.0, sg = 0.0, sh = 0.0, x[MF_COUNT], dev[MF_COUNT];
+  for (int r = 0; r < reps; r++) {
+    samp_next_replicate(s);
+    size_t m = n * (size_t)(r + 1) / (size_t)reps - n * (size_t)r / (size_t)reps;
+    for (size_t i = 0; i < m; i++) {
+      samp_points(s, 1, x);
+      double w = exp(unc_sample(u, method, x, dev)), lin = 0.0, ex = 0.0;
+      for (int k = 0; k < u->dim; k++) {
+        double z = z_of(u, dev, k);
+        CHECK(fabs(z) <= 3.0 + 1e-9);
+        ex += c11[k] * z;
+        lin += a11[k] * z;
+      }
+      sw += w;
+      sw2 += w * w;
+      sg += w * exp(ex);
+      sh += w * lin * lin;
+    }
+  }
+  samp_destroy(s);
+  *eg = sg / sw;
+  *eh = sh / sw;
+  *ess = sw * sw / sw2;
+}
+
+TEST_CASE(estimators_integrate_a_known_11_dimensional_function)
+{
+  load();
+  unc_model_t u;
+  unc_init(&u, &mis);
+  CHECK(u.dim == 11);
+  /* Exact answers from products of truncated-normal moments (independent
+   * factors): E g = prod E exp(c_k z), E g^2 = prod E exp(2 c_k z),
+   * E h = sum a_k^2 E z^2 (odd moments vanish by symmetry),
+   * E h^2 = sum_k a_k^4 E z^4 + 3 sum_{k != l} a_k^2 a_l^2 (E z^2)^2. */
+  double mgf = 1.0, mgf2 = 1.0, v = tn_var(), eh = 0.0, eh2 = 0.0;
+  double m = gsl_cdf_ugaussian_P(3.0) - gsl_cdf_ugaussian_P(-3.0);
+  double z4 = 3.0 * v - 2.0 * 27.0 * gsl_ran_ugaussian_pdf(3.0) / m; /* E z^4, by parts */
+  for (int k = 0; k < 11; k++) {
+    mgf *= tn_mgf(c11[k]);
+    mgf2 *= tn_mgf(2.0 * c11[k]);
+    eh += a11[k] * a11[k] * v;
+    eh2 += pow(a11[k], 4) * z4;
+    for (int l = 0; l < 11; l++)
+      if (l != k)
+        eh2 += 3.0 * a11[k] * a11[k] * a11[l] * a11[l] * v * v;
+  }
+  double sd_g = sqrt(mgf2 - mgf * mgf), sd_h = sqrt(eh2 - eh * eh);
+  const size_t n = 498; /* the sampled set of N = 500 */
+  double mc_se_g = sd_g / sqrt((double)n), mc_se_h = sd_h / sqrt((double)n);
+  double g, h, ess;
+  /* The default: scrambled Halton replicates through the inverse CDFs,
+   * equal weights.  Every point counts; its error must be within three of
+   * plain Monte Carlo's standard errors at the same N (each seed; QMC is
+   * expected to do better on a smooth integrand). */
+  double worst_g = 0.0, worst_h = 0.0;
+  for (unsigned long seed = 1; seed <= 5; seed++) {
+    estimate11(&u, MISSION_ESTIMATOR_F0, MISSION_SAMPLER_RQMC, seed, 10, n, &g, &h, &ess);
+    CHECK_NEAR(ess, (double)n, 1e-9, "equal weights: Kish's size is N");
+    CHECK_NEAR(g, mgf, 3.0 * mc_se_g, "f0, rqmc: 3 Monte Carlo standard errors at N = 498");
+    CHECK_NEAR(h, eh, 3.0 * mc_se_h, "f0, rqmc: 3 Monte Carlo standard errors at N = 498");
+    worst_g = fmax(worst_g, fabs(g - mgf) / mc_se_g);
+    worst_h = fmax(worst_h, fabs(h - eh) / mc_se_h);
+  }
+  printf("E exp(c.z) = %.6f, E (a.z)^2 = %.4f; MC se at N = 498: %.2e, %.3f\n", mgf, eh,
+         mc_se_g, mc_se_h);
+  printf("f0 rqmc, 5 seeds: worst error %.2f and %.2f MC standard errors\n", worst_g, worst_h);
+  estimate11(&u, MISSION_ESTIMATOR_F0, MISSION_SAMPLER_HALTON, 0, 1, n, &g, &h, &ess);
+  printf("f0 halton: errors %.2e (%.2f se), %.3f (%.2f se)\n", g - mgf, (g - mgf) / mc_se_g,
+         h - eh, (h - eh) / mc_se_h);
+  CHECK_NEAR(g, mgf, 3.0 * mc_se_g, "f0, halton: 3 Monte Carlo standard errors");
+  CHECK_NEAR(h, eh, 3.0 * mc_se_h, "f0, halton: 3 Monte Carlo standard errors");
+  /* A large f0 run converges: 50000 points, 3 MC standard errors there. */
+  estimate11(&u, MISSION_ESTIMATOR_F0, MISSION_SAMPLER_RQMC, 7, 10, 50000, &g, &h, &ess);
+  CHECK_NEAR(g, mgf, 3.0 * sd_g / sqrt(50000.0), "f0, N = 50000");
+  CHECK_NEAR(h, eh, 3.0 * sd_h / sqrt(50000.0), "f0, N = 50000");
+  /* The paper's box, weighted by f_0: Kish's size about 7 of 498 (issue
+   * 11), and its error judged by that size: within 3 sd / sqrt(ESS). */
+  estimate11(&u, MISSION_ESTIMATOR_PAPER, MISSION_SAMPLER_HALTON, 0, 1, n, &g, &h, &ess);
+  printf("paper (halton box): effective samples %.2f of %zu; errors %.2e (%.2f MC se), "
+         "%.3f (%.2f MC se)\n", ess, n, g - mgf, (g - mgf) / mc_se_g, h - eh,
+         (h - eh) / mc_se_h);
+  CHECK(ess > 3.0 && ess < 20.0);
+  CHECK_NEAR(g, mgf, 3.0 * sd_g / sqrt(ess), "paper: 3 sd at its effective size");
+  CHECK_NEAR(h, eh, 3.0 * sd_h / sqrt(ess), "paper: 3 sd at its effective size");
+}
+
+/* The issue's reference for the default mission's capsule under f_0:
+ * 65,536 scrambled Sobol points through the inverse CDFs with a separate
+ * integrator (its own standard error under 0.1 m). */
+static const double ref_east_m = 12420.9, ref_north_m = -297.7, ref_time_s = 535.39;
+
+TEST_CASE(default_estimator_is_accurate_and_uses_its_samples)
+{
+  load();
+  fp_error_t err;
+  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  pipe_request_t rq = pipe_request_from_mission(&mis);
+  CHECK(rq.method == MISSION_ESTIMATOR_F0 && rq.samples == 500);
+  pipe_t *p = NULL;
+  const pipe_result_t *r = run(&p, rq);
+  const pipe_body_t *c = &r->body[0];
+  double miss = hypot(c->exp_land_east_m - ref_east_m, c->exp_land_north_m - ref_north_m);
+  printf("default (f0, rqmc, N = 500): capsule landing %.1f m east, %.1f m north, %.2f s; "
+         "%.1f m and %.2f s from the reference; se %.1f m east, %.1f m north\n",
+         c->exp_land_east_m, c->exp_land_north_m, c->exp_land_time_s, miss,
+         c->exp_land_time_s - ref_time_s, c->exp_land_east_se_m, c->exp_land_north_se_m);
+  /* issue 11: within 0.6 % of the ground radius (~9 km: 55 m) */
+  CHECK(miss < 0.006 * c->level[0].radius_m);
+  CHECK_NEAR(c->exp_land_time_s, ref_time_s, 2.0, "a few standard errors (~0.3 s)");
+  for (int b = 0; b < r->n_bodies; b++) {
+    printf("  %s: effective samples %.1f\n", r->body[b].name, r->body[b].effective_samples);
+    CHECK(r->body[b].effective_samples >= 0.5 * rq.samples);
+  }
+  /* The paper's scheme stays as it was: about 7 effective samples, and
+   * hundreds of metres off at N = 500. */
+  pipe_request_t pq = rq;
+  pq.method = MISSION_ESTIMATOR_PAPER;
+  pq.sampler = MISSION_SAMPLER_HALTON;
+  r = run(&p, pq);
+  c = &r->body[0];
+  double pmiss = hypot(c->exp_land_east_m - ref_east_m, c->exp_land_north_m - ref_north_m);
+  printf("paper (box, halton, N = 500): %.1f m from the reference; effective samples %.2f\n",
+         pmiss, c->effective_samples);
+  CHECK(c->effective_samples > 3.0 && c->effective_samples < 20.0);
+  CHECK(pmiss > miss);
+  pipe_destroy(p);
+  traj_scenario_destroy(&sc);
+}
+
+TEST_CASE(rqmc_standard_errors_are_honest)
+{
+  /* Over 20 seeds the reference lies within two of the pipeline's quoted
+   * (jackknife, 10 replicates) standard errors in at least 90 % of them,
+   * for each coordinate of the capsule's expected landing. */
+  load();
+  fp_error_t err;
+  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  pipe_request_t rq = pipe_request_from_mission(&mis);
+  rq.orthogonal_design = false;
+  rq.n_bodies = 1;
+  rq.samples = 498;
+  CHECK(rq.sampler == MISSION_SAMPLER_RQMC && rq.replicates == 10);
+  pipe_t *p = NULL;
+  int in_e = 0, in_n = 0, in_t = 0;
+  double err2 = 0.0, se2 = 0.0;
+  for (unsigned long seed = 1; seed <= 20; seed++) {
+    rq.seed = seed;
+    const pipe_body_t *c = &run(&p, rq)->body[0];
+    double de = c->exp_land_east_m - ref_east_m, dn = c->exp_land_north_m - ref_north_m;
+    in_e += fabs(de) <= 2.0 * c->exp_land_east_se_m;
+    in_n += fabs(dn) <= 2.0 * c->exp_land_north_se_m;
+    in_t += fabs(c->exp_land_time_s - ref_time_s) <= 2.0 * c->exp_land_time_se_s;
+    err2 += de * de + dn * dn;
+    se2 += c->exp_land_east_se_m * c->exp_land_east_se_m +
+           c->exp_land_north_se_m * c->exp_land_north_se_m;
+  }
+  printf("rqmc f0 N = 498, 20 seeds: within 2 se east %d, north %d, time %d of 20; RMS "
+         "error %.1f m, RMS quoted se %.1f m\n", in_e, in_n, in_t, sqrt(err2 / 20.0),
+         sqrt(se2 / 20.0));
+  CHECK(in_e >= 18 && in_n >= 18 && in_t >= 18);
   pipe_destroy(p);
   traj_scenario_destroy(&sc);
 }

@@ -69,6 +69,13 @@ typedef enum mission_sampler {
   MISSION_SAMPLER_RQMC    /* replicates of Halton points with random digit scrambling */
 } mission_sampler_t;
 
+/* How the points of the unit cube become samples of f_0 (docs/model.md). */
+typedef enum mission_estimator {
+  MISSION_ESTIMATOR_F0,   /* each coordinate through its factor's inverse truncated-normal
+                             CDF: distributed as f_0, equal weights (the default) */
+  MISSION_ESTIMATOR_PAPER /* the paper's: uniform in the +-3 sigma box, weights f_0 */
+} mission_estimator_t;
+
 typedef struct mission {
   char name[128];
   char source[MISSION_PATH_LEN];     /* file it came from, or "builtin:NAME" */
@@ -110,6 +117,7 @@ typedef struct mission {
     double level_step_m;      /* altitude grid above the site */
     int samples;              /* N of the paper (N - 2 sampled + 2 OD schemes) */
     mission_sampler_t sampler;
+    mission_estimator_t method; /* "f0" (default) or "paper" */
     int seed;                 /* for mc and rqmc */
     int rqmc_replicates;      /* independent scramblings for the error estimate */
     double coverage_probability;

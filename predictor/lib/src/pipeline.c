@@ -23,9 +23,10 @@
 #include "traj/uncertainty.h"
 
 #define PIPE_MAX_THREADS 16
+#define PIPE_MAX_REPLICATES 1000 /* mission.c's bound of pipeline.rqmc_replicates */
 
 typedef struct body_store {
-  double *weight;                    /* f_0 up to a common factor; own OD schemes */
+  double *weight;                    /* f_0 / q up to a common factor; own OD schemes */
   double *land_t, *land_e, *land_n;
   double *lev_t, *lev_e, *lev_n;
   traj_result_t *res;
@@ -76,7 +77,7 @@ pipe_request_t pipe_request_from_mission(const mission_t *m)
   pipe_request_t r = { m->pipeline.samples, m->pipeline.sampler,
                        (unsigned long)m->pipeline.seed, m->pipeline.rqmc_replicates, true,
                        m->pipeline.coverage_probability, 0, -1, 0.0,
-                       { 0, 0, 0, 0, 0, 0 }, 0.0, 0.0 };
+                       { 0, 0, 0, 0, 0, 0 }, 0.0, 0.0, m->pipeline.method };
   return r;
 }
 
@@ -376,19 +377,25 @@ static void koopman_mean(const pipe_t *p, const body_store_t *st, size_t a, size
   *t = s[0] > 0 ? s[3] / s[0] : (double)NAN;
 }
 
-/* Eq. (16) over [0, ns).  With `reps` > 1 replicates (equal slices, each an
- * independent randomisation), the estimate pools them (one ratio of sums:
+/* Replicate r of `reps` over ns samples starts here: sizes differ by at
+ * most one, so that every one of the N - 2 samples is used. */
+static size_t rep_start(size_t ns, int reps, int r)
+{
+  return ns * (size_t)r / (size_t)reps;
+}
+
+/* Eq. (16) over [0, ns).  With `reps` > 1 replicates (slices of
+ * rep_start(), each an independent randomisation), the estimate pools them (one ratio of sums:
  * averaging the replicates' own ratios would keep each small replicate's
  * ratio bias) and its standard error is the jackknife over replicates. */
 static void expectation(const pipe_t *p, const body_store_t *st, size_t ns, int reps, size_t j,
                         double out[3], double se[3], double *wsum)
 {
-  enum { MAXR = 1000 };
+  enum { MAXR = PIPE_MAX_REPLICATES };
   double tot[4] = { 0, 0, 0, 0 }, part[MAXR][4];
-  size_t m = ns / (size_t)reps;
   int R = reps > MAXR ? MAXR : reps;
   for (int r = 0; r < R; r++) {
-    koopman_sums(p, st, (size_t)r * m, (size_t)(r + 1) * m, j, part[r]);
+    koopman_sums(p, st, rep_start(ns, R, r), rep_start(ns, R, r + 1), j, part[r]);
     for (int k = 0; k < 4; k++)
       tot[k] += part[r][k];
   }
@@ -513,10 +520,14 @@ static void *stats_worker(void *arg)
 static void run_stats(pipe_t *p, size_t ns, size_t ntot, int reps, double cover_p)
 {
   for (int b = 0; b < p->result.n_bodies; b++) {
-    double w = 0.0;
-    for (size_t i = 0; p->run[b] && i < ns; i++)
+    double w = 0.0, w2 = 0.0;
+    for (size_t i = 0; p->run[b] && i < ns; i++) {
       w += p->st[b].weight[i];
+      w2 += p->st[b].weight[i] * p->st[b].weight[i];
+    }
     p->weight_sum[b] = w;
+    /* Kish's effective sample size of the weighted sampled set */
+    p->result.body[b].effective_samples = w2 > 0.0 ? w * w / w2 : (double)NAN;
   }
   stats_job_t jobs[PIPE_MAX_THREADS];
   pthread_t tid[PIPE_MAX_THREADS];
@@ -543,11 +554,11 @@ static double now_ms(void)
   return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
 }
 
-/* Fill y0/smp[k] from deviations dev[k], and log-weights. */
-static void prepare(pipe_t *p, size_t k, const double dev[MF_COUNT])
+/* Fill y0/smp[k] from deviations dev[k], and its log-weight. */
+static void prepare(pipe_t *p, size_t k, const double dev[MF_COUNT], double logw)
 {
   unc_apply(&p->unc_run, p->s, dev, p->y0 + 6 * k, &p->smp[k]);
-  p->logw[k] = unc_log_density(&p->unc_run, dev);
+  p->logw[k] = logw;
 }
 
 fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_t **out,
@@ -558,9 +569,13 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
   int reps = rq->sampler == MISSION_SAMPLER_RQMC ? rq->replicates : 1;
   int n_od = rq->orthogonal_design ? 2 : 0;
   if (rq->samples < 3 || rq->samples > p->max_samples || reps < 1 ||
+      reps > PIPE_MAX_REPLICATES ||
       rq->samples - n_od < reps)
     return fp_fail(err, FP_ERR_ARG, "pipeline: %d samples (at most %d, with %d replicates)",
                    rq->samples, p->max_samples, reps);
+  if (rq->method != MISSION_ESTIMATOR_F0 && rq->method != MISSION_ESTIMATOR_PAPER)
+    return fp_fail(err, FP_ERR_ARG, "pipeline: estimator %d is neither f0 nor paper",
+                   (int)rq->method);
   if (!(rq->coverage_probability > 0.0 && rq->coverage_probability <= 1.0))
     return fp_fail(err, FP_ERR_ARG, "pipeline: coverage probability %g outside (0, 1]",
                    rq->coverage_probability);
@@ -591,26 +606,25 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     else
       p->run[b] = b == rq->track_body;
   }
-  /* Sampled set: rqmc uses `reps` equal replicates of Halton points, each
-   * with its own random scrambling. */
+  /* Sampled set: rqmc uses `reps` replicates of Halton points (sizes
+   * differing by at most one), each with its own random scrambling. */
   size_t ns = (size_t)(rq->samples - n_od);
-  size_t per_rep = ns / (size_t)reps;
-  ns = per_rep * (size_t)reps;
   int dim = p->unc_run.dim;
   if (dim > 0) {
     samp_t *sm = samp_create(rq->sampler, (unsigned)dim, rq->seed, err);
     if (!sm)
       return err ? err->code : FP_ERR_NOMEM;
     for (int r = 0; r < reps; r++) {
+      size_t a0 = rep_start(ns, reps, r);
       samp_next_replicate(sm);
-      samp_points(sm, per_rep, p->x + (size_t)r * per_rep * (size_t)dim);
+      samp_points(sm, rep_start(ns, reps, r + 1) - a0, p->x + a0 * (size_t)dim);
     }
     samp_destroy(sm);
   }
   for (size_t i = 0; i < ns; i++) {
     double dev[MF_COUNT];
-    unc_from_unit(&p->unc_run, p->x + i * (size_t)dim, dev);
-    prepare(p, i, dev);
+    double lw = unc_sample(&p->unc_run, rq->method, p->x + i * (size_t)dim, dev);
+    prepare(p, i, dev, lw);
   }
   double lmax = -INFINITY;
   for (size_t i = 0; i < ns; i++)
@@ -629,7 +643,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     for (int r = 0; r < OD_RUNS; r++) {
       double dev[MF_COUNT];
       unc_from_levels(&p->unc_run, a[r], dev);
-      prepare(p, ns + (size_t)r, dev);
+      prepare(p, ns + (size_t)r, dev, unc_log_density(&p->unc_run, dev));
     }
     n_batch += OD_RUNS;
   }
@@ -641,6 +655,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
   memset(res, 0, sizeof *res);
   res->n_bodies = nbod;
   res->sampler = rq->sampler;
+  res->method = rq->method;
   res->replicates = reps;
   res->track_body = rq->track_body;
   for (int b = 0; b < nbod; b++) {
@@ -689,22 +704,29 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     }
     size_t nsch = 2 * (size_t)nbod;
     for (size_t k = 0; k < nsch; k++)
-      prepare(p, ns + k, scheme_dev[k]);
+      prepare(p, ns + k, scheme_dev[k], unc_log_density(&p->unc_run, scheme_dev[k]));
     memmove(p->y0, p->y0 + 6 * ns, 6 * nsch * sizeof(double));
     memmove(p->smp, p->smp + ns, nsch * sizeof(traj_sample_t));
     rc = run_batch(p, nsch, ns, true, err);
     if (rc != FP_OK)
       return rc;
     /* Keep body b's own two schemes at ns, ns + 1 of its store, weighted
-     * by f_0 at their corners (tiny: they bound, they do not average). */
+     * by f_0 at their corners (tiny: they bound, they do not average):
+     * relative to the largest sampled f_0 for the box, whose weights are
+     * f_0; relative to f_0 at the centre for "f0", whose weights are 1. */
     size_t L = p->n_levels;
+    double lref = lmax;
+    if (rq->method != MISSION_ESTIMATOR_PAPER) {
+      double centre[MF_COUNT] = { 0 };
+      lref = unc_log_density(&p->unc_run, centre);
+    }
     for (int b = 0; b < nbod; b++) {
       body_store_t *st = &p->st[b];
       if (!p->run[b])
         continue;
       for (size_t k = 0; k < 2; k++) {
         size_t from = ns + 2 * (size_t)b + k, to = ns + k;
-        st->weight[to] = exp(p->logw[from] - lmax);
+        st->weight[to] = exp(p->logw[from] - lref);
         st->land_t[to] = st->land_t[from];
         st->land_e[to] = st->land_e[from];
         st->land_n[to] = st->land_n[from];

@@ -54,6 +54,45 @@ void unc_from_unit(const unc_model_t *u, const double *x, double dev[MF_COUNT])
   }
 }
 
+void unc_from_unit_f0(const unc_model_t *u, const double *x, double dev[MF_COUNT])
+{
+  double lo = gsl_cdf_ugaussian_P(-3.0), mass3 = 1.0 - 2.0 * lo;
+  for (int f = 0; f < MF_COUNT; f++)
+    dev[f] = 0.0;
+  for (int k = 0; k < u->dim; k++) {
+    int f = u->factor[k];
+    /* Inverse truncated-normal CDF; the upper half by symmetry through
+     * Phi^-1(lo + (1 - x) mass3), so that neither tail loses digits. */
+    double xk = x[k] < 0.5 ? x[k] : 1.0 - x[k];
+    double z = gsl_cdf_ugaussian_Pinv(lo + xk * mass3);
+    z = fmax(-3.0, z); /* Pinv at lo itself may round a hair below -3 */
+    dev[f] = (x[k] < 0.5 ? z : -z) * u->three_sigma[f] / 3.0;
+  }
+}
+
+const char *unc_method_name(mission_estimator_t method)
+{
+  switch (method) {
+  case MISSION_ESTIMATOR_F0: return "f0";
+  case MISSION_ESTIMATOR_PAPER: return "paper";
+  }
+  return "?";
+}
+
+double unc_sample(const unc_model_t *u, mission_estimator_t method, const double *x,
+                  double dev[MF_COUNT])
+{
+  if (method == MISSION_ESTIMATOR_PAPER) {
+    unc_from_unit(u, x, dev);
+    return unc_log_density(u, dev);
+  }
+  /* Zou 2024, eq. (16) after the change of variables dev = F^-1(x): the
+   * integral of g f_0 over the box is that of g(F^-1(x)) over the unit
+   * cube, so the points carry equal weights. */
+  unc_from_unit_f0(u, x, dev);
+  return 0.0;
+}
+
 void unc_from_levels(const unc_model_t *u, const int level[MF_COUNT], double dev[MF_COUNT])
 {
   for (int f = 0; f < MF_COUNT; f++)

@@ -1,7 +1,9 @@
 /*
  * Flight pipelines under uncertainty (Zou 2024 section 2): for every body,
  * the Koopman expectation (eq. 16) of its trajectory from N - 2 sampled
- * trajectories, the orthogonal design's max-deviation and latest-landing
+ * trajectories (by default the points sent through the factors' inverse
+ * truncated-normal CDFs, equal weights; or the paper's box with weights
+ * f_0: pipe_request_t.method), the orthogonal design's max-deviation and latest-landing
  * schemes (N in all), and per altitude level the pipeline radius, safe time,
  * earliest and expected time, with the free-centre enclosing circle and a
  * coverage radius beside them.
@@ -49,6 +51,7 @@ typedef struct pipe_body {
   bool computed;                     /* false: not part of this computation */
   double exp_land_time_s, exp_land_east_m, exp_land_north_m; /* eq. (16) */
   double exp_land_east_se_m, exp_land_north_se_m, exp_land_time_se_s;
+  double effective_samples;          /* (sum w)^2 / sum w^2 of the sampled weights */
   double latest_landing_time_s;
   bool od_done;
   int od_max_dev_levels[OD_COLS];    /* Table 3 order; 1 = -3 sigma, 2 = +3 sigma */
@@ -65,6 +68,7 @@ typedef struct pipe_result {
   int samples;                       /* N, including the two OD schemes */
   int track_body;                    /* as requested */
   mission_sampler_t sampler;
+  mission_estimator_t method;        /* how the points become samples of f_0 */
   int replicates;                    /* rqmc replicates, else 1 */
   double compute_ms;
   int n_bodies;
@@ -97,6 +101,7 @@ typedef struct pipe_request {
   double track_t_s;
   double track_y[6];
   double track_pos_3sigma_m, track_vel_3sigma_mps;
+  mission_estimator_t method;        /* 0 = MISSION_ESTIMATOR_F0, the default */
 } pipe_request_t;
 
 /* Per-sample data of one body after pipe_compute(), for studies and tests.
@@ -104,7 +109,8 @@ typedef struct pipe_request {
  * n - 2 and n - 1 are the OD schemes when the design ran. */
 typedef struct pipe_samples {
   size_t n, n_levels;
-  const double *weight;              /* f_0 up to a common factor */
+  const double *weight;              /* eq. (16) weight f_0 / q up to a common factor
+                                        (q: the samples' density; equal for "f0") */
   const double *land_t, *land_e, *land_n;
   const double *lev_t, *lev_e, *lev_n;
 } pipe_samples_t;

@@ -33,6 +33,21 @@ void unc_init(unc_model_t *u, const mission_t *m);
  * [-3 sigma, +3 sigma], as the paper samples it. */
 void unc_from_unit(const unc_model_t *u, const double *x, double dev[MF_COUNT]);
 
+/* Deviations of the point `x` of the unit cube sent through each factor's
+ * inverse truncated-normal CDF, F^-1(x) = sigma Phi^-1(Phi(-3) + x (Phi(3) -
+ * Phi(-3))): a uniform point becomes a draw of f_0 itself. */
+void unc_from_unit_f0(const unc_model_t *u, const double *x, double dev[MF_COUNT]);
+
+/* The sample of point `x` under estimator `method`: its deviations, and
+ * returned its log-weight in eq. (16) up to a common constant, log f_0 /
+ * q for the density q the points follow: log f_0 for the paper's box
+ * (q uniform), 0 for MISSION_ESTIMATOR_F0 (q = f_0, equal weights). */
+double unc_sample(const unc_model_t *u, mission_estimator_t method, const double *x,
+                  double dev[MF_COUNT]);
+
+/* The name of an estimator ("f0", "paper"; "?" otherwise). */
+const char *unc_method_name(mission_estimator_t method);
+
 /* Deviations of an orthogonal-design run: level 1 = -3 sigma, 2 = +3 sigma. */
 void unc_from_levels(const unc_model_t *u, const int level[MF_COUNT], double dev[MF_COUNT]);
 

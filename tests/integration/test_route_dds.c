@@ -304,7 +304,14 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
     CHECK_NEAR(ca->escape_heading_deg, 90.0, 3.0, "away from the capsule, which is west");
   }
   in.seq = 2;
-  in.t_utc_s = origin + c[0].safe + 5.0;
+  /* The decision looks the pipeline up over a band about 2 km and takes the
+   * later safe time of the levels either side (common/src/pipeview.c
+   * between()): after the level below's too. */
+  double safe_below = c[0].safe;
+  for (uint32_t j = 0; j < cap->levels._length; j++)
+    if (cap->levels._buffer[j].h_agl_m == 2000.0 - cap->crossing_band_m)
+      safe_below = fmax(safe_below, cap->levels._buffer[j].safe_time_s);
+  in.t_utc_s = origin + safe_below + 5.0;
   itest_clock_wait(in.t_utc_s); /* samples from the future are rejected */
   CHECK(dds_write(wr_heli, &in) == 0);
   CHECK(advisory_for("into-capsule", in.t_utc_s, &adv, advb, 30.0));

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 fp_status_t fp_read_text_file(const char *path, size_t max_bytes, char **text,
@@ -90,4 +91,23 @@ void fp_dirname(const char *path, char *dir, size_t dirlen)
     n = dirlen - 1;
   memcpy(dir, path, n);
   dir[n] = '\0';
+}
+
+fp_status_t fp_check_output_path(const char *path, fp_error_t *err)
+{
+  if (!*path)
+    return fp_fail(err, FP_ERR_ARG, "'': an empty file name");
+  char dir[4096];
+  fp_dirname(path, dir, sizeof dir);
+  struct stat st;
+  if (stat(dir, &st) != 0)
+    return fp_fail(err, FP_ERR_IO, "%s: directory %s: %s", path, dir, strerror(errno));
+  if (!S_ISDIR(st.st_mode))
+    return fp_fail(err, FP_ERR_IO, "%s: %s is not a directory", path, dir);
+  if (access(dir, W_OK | X_OK) != 0)
+    return fp_fail(err, FP_ERR_IO, "%s: directory %s is not writable: %s", path, dir,
+                   strerror(errno));
+  if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
+    return fp_fail(err, FP_ERR_IO, "%s: is a directory", path);
+  return FP_OK;
 }

@@ -1,4 +1,8 @@
-/* Shared pieces of the predictor's command-line modes. */
+/*
+ * The predictor's command-line helpers (cli.c), shared by the command
+ * modules; each command module's entry point is declared here too and
+ * called only by main.c.  Helpers print their error and return non-zero.
+ */
 #ifndef PREDICTOR_CLI_H
 #define PREDICTOR_CLI_H
 
@@ -12,20 +16,25 @@ int cli_load(const char *config, mission_t *m, traj_scenario_t *s);
 /* Print the mission summary a range officer reads first. */
 void cli_print_mission(const mission_t *m, const traj_scenario_t *s);
 
+/* Option values: a whole number in [lo, hi] for option opt, a sampler name.
+ * Print the error and return non-zero. */
+int cli_parse_long(const char *opt, const char *arg, long lo, long hi, long *out);
+int cli_parse_sampler(const char *arg, mission_sampler_t *out);
+
+/* An output file of option opt (--out) can be written: its directory exists
+ * and is writable, and it is not a directory itself.  Checked before any
+ * computation; prints the error (naming the directory) and returns 1. */
+int cli_check_out(const char *opt, const char *path);
+
 /* A JSON number, or NULL (serialised as null) when v is not finite. */
 struct json_object;
 struct json_object *json_num(double v);
 /* Serialise and write atomically; prints the error and returns non-zero. */
 int json_write_atomic(const char *path, struct json_object *root);
 
-/* Option parsing shared by the modes; print the error and return non-zero. */
-int cli_parse_long(const char *opt, const char *arg, long lo, long hi, long *out);
-int cli_parse_sampler(const char *arg, mission_sampler_t *out);
-
-/* Table-4-style tables of every body's pipeline. */
-struct pipe_result;
-void cli_print_pipelines(const struct pipe_result *r, double cover_p);
-
+/* The commands (nominal.c, offline.c, study.c, run.c, bench.c): argv[0] is
+ * the command's name; exit status 0, 1 (bad file, failure) or 2 (bad
+ * argument). */
 int cmd_nominal(int argc, char **argv);
 int cmd_offline(int argc, char **argv);
 int cmd_study(int argc, char **argv);

@@ -1,23 +1,25 @@
 /*
- * predictor: the flight-pipeline predictor.  Offline modes need no DDS:
- *   predictor nominal [--config FILE] [--out FILE.json]
- *   predictor bench   [--config FILE] [--repeat N]
+ * predictor: the flight-pipeline predictor.  This file only dispatches to
+ * the command modules (cli.h); `predictor COMMAND --help` gives each
+ * command's options.
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
-#include "fp/geodesy.h"
 
 static void usage(FILE *f)
 {
   fprintf(f,
-          "usage: predictor COMMAND [options]\n"
+          "usage: predictor COMMAND [options]   (predictor COMMAND --help: its options)\n"
           "commands:\n"
           "  run [--config FILE] [--domain N] [--lease S] [--status-period S] [--samples N]\n"
+          "      [--strength N] [--node-name NAME] [--republish-period S] [--clock SPEC]\n"
+          "      [--max-skew S]\n"
           "      the predictor as a DDS process: publishes FlightPipeline and NodeStatus,\n"
-          "      recomputes on DeploymentEvent and WindSounding (docs/topics.md)\n"
+          "      recomputes on every valid DeploymentEvent, WindSounding and BodyTrack\n"
+          "      (docs/topics.md)\n"
           "  nominal [--config FILE] [--out FILE.json]\n"
           "      integrate the nominal descent of every body; print landing points and\n"
           "      the crossing of each whole kilometre above the site\n"
@@ -29,46 +31,13 @@ static void usage(FILE *f)
           "      Fig. 6: expected landing against N for Halton, Monte Carlo and RQMC\n"
           "  study radius [--config FILE] [--samples N] [--out FILE.csv]\n"
           "      Fig. 5: ground radius for MC and Halton at large N and the design's\n"
-          "  bench [--config FILE] [--repeat N] [--body NAME]\n"
-          "      microseconds per trajectory for each body, and the landing error\n"
-          "      against a tight-tolerance reference run\n"
-          "Without --config the embedded default mission (%s) is used.\n",
+          "  bench [--config FILE] [--repeat N] [--body NAME | --pipeline]\n"
+          "      microseconds per trajectory for each body (or, with --pipeline, the wall\n"
+          "      time of full pipeline updates), and the landing error against a\n"
+          "      tight-tolerance reference run\n"
+          "Without --config the embedded default mission (%s) is used.\n"
+          "Exit status: 0 done, 1 a bad file or a failure, 2 a bad argument.\n",
           MISSION_BUILTIN_NAME);
-}
-
-int cli_load(const char *config, mission_t *m, traj_scenario_t *s)
-{
-  fp_error_t err;
-  fp_status_t rc = mission_load(config, m, &err);
-  if (rc != FP_OK) {
-    fprintf(stderr, "predictor: %s\n", err.msg);
-    return 1;
-  }
-  if (traj_scenario_create(s, m, &err) != FP_OK) {
-    fprintf(stderr, "predictor: %s\n", err.msg);
-    return 1;
-  }
-  return 0;
-}
-
-void cli_print_mission(const mission_t *m, const traj_scenario_t *s)
-{
-  printf("Mission    %s\n           (%s)\n", m->name, m->source);
-  printf("Deployment %.5f N %.5f E, %.0f m MSL (%.0f m above the site), %.1f m/s, "
-         "flight path %.1f deg, azimuth %.1f deg\n",
-         m->deployment.latitude_deg, m->deployment.longitude_deg, m->deployment.altitude_m,
-         traj_height_agl(s, s->y0), m->deployment.speed_mps, m->deployment.flight_path_deg,
-         m->deployment.azimuth_deg);
-  printf("Site       %s, %.5f N %.5f E, %.0f m MSL\n", m->site.name, m->site.latitude_deg,
-         m->site.longitude_deg, m->site.altitude_m);
-  printf("Wind       %s (%zu levels%s)\n", m->wind_file, m->wind.n,
-         m->wind.has_thermo ? ", with temperature and pressure" : "");
-  printf("Model      %s added mass, Earth rotation %s, rtol %g\n",
-         m->model.added_mass_form == MISSION_ADDED_MASS_PRINTED ? "eq. (4) as printed"
-                                                                 : "consistent",
-         m->model.earth_rotation ? "on" : "off", m->integrator.rtol);
-  printf("Frame      Up-East-North, origin on the ground below deployment "
-         "(east/north in metres)\n");
 }
 
 int main(int argc, char **argv)

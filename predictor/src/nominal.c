@@ -98,6 +98,8 @@ int cmd_nominal(int argc, char **argv)
     fprintf(stderr, "predictor nominal: unexpected argument '%s'\n", argv[optind]);
     return 2;
   }
+  if (out && cli_check_out("--out", out) != 0)
+    return 1;
   static mission_t m;
   static traj_scenario_t s;
   if (cli_load(config, &m, &s) != 0)

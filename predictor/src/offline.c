@@ -19,31 +19,6 @@ static const char *usage_text =
     "usage: predictor offline [--config FILE] [--samples N] [--sampler halton|mc|rqmc]\n"
     "                         [--seed S] [--threads T] --out FILE.json\n";
 
-/* Parse a whole number in [lo, hi]; prints the error. */
-int cli_parse_long(const char *opt, const char *arg, long lo, long hi, long *out)
-{
-  char *end;
-  long v = strtol(arg, &end, 10);
-  if (*arg == '\0' || *end != '\0' || v < lo || v > hi) {
-    fprintf(stderr, "predictor: %s %s: expected a whole number from %ld to %ld\n", opt, arg,
-            lo, hi);
-    return 1;
-  }
-  *out = v;
-  return 0;
-}
-
-int cli_parse_sampler(const char *arg, mission_sampler_t *out)
-{
-  for (int k = 0; k <= MISSION_SAMPLER_RQMC; k++)
-    if (strcmp(arg, samp_name((mission_sampler_t)k)) == 0) {
-      *out = (mission_sampler_t)k;
-      return 0;
-    }
-  fprintf(stderr, "predictor: --sampler %s: expected halton, mc or rqmc\n", arg);
-  return 1;
-}
-
 static void print_levels(const char *label, const int lv[OD_COLS])
 {
   printf("  %s:", label);
@@ -52,7 +27,8 @@ static void print_levels(const char *label, const int lv[OD_COLS])
   printf("\n");
 }
 
-void cli_print_pipelines(const pipe_result_t *r, double cover_p)
+/* Table-4-style tables of every body's pipeline. */
+static void print_pipelines(const pipe_result_t *r, double cover_p)
 {
   printf("\n%d samples (%s%s), computed in %.1f ms\n", r->samples, samp_name(r->sampler),
          r->replicates > 1 ? ", replicated" : "", r->compute_ms);
@@ -206,6 +182,8 @@ int cmd_offline(int argc, char **argv)
     fprintf(stderr, "predictor offline: --out FILE.json is required\n%s", usage_text);
     return 2;
   }
+  if (cli_check_out("--out", out) != 0)
+    return 1; /* before any computation: nothing printed, nothing written */
   static mission_t m;
   static traj_scenario_t s;
   if (cli_load(config, &m, &s) != 0)
@@ -227,7 +205,7 @@ int cmd_offline(int argc, char **argv)
     goto done;
   }
   cli_print_mission(&m, &s);
-  cli_print_pipelines(r, rq.coverage_probability);
+  print_pipelines(r, rq.coverage_probability);
   rc = write_json(out, r);
   if (rc == 0)
     printf("\nwrote %s\n", out);

@@ -67,15 +67,25 @@ static const char *usage_text =
     "                     [--status-period SECONDS] [--samples N]\n"
     "                     [--strength N] [--node-name NAME] [--republish-period S]\n"
     "                     [--clock SPEC] [--max-skew SECONDS]\n"
-    "  recomputes on every valid DeploymentEvent, WindSounding and BodyTrack\n"
+    "  publishes FlightPipeline and NodeStatus; recomputes on every valid\n"
+    "  DeploymentEvent, WindSounding and BodyTrack\n"
+    "  --config FILE    mission file (default: the embedded default mission)\n"
+    "  --domain N       DDS domain (default: Cyclone's, or CYCLONEDDS_URI's)\n"
+    "  --lease S        liveliness lease of the pipelines (1): the main loop must\n"
+    "                   go round within it\n"
+    "  --status-period S  NodeStatus period (1)\n"
+    "  --samples N      samples per pipeline (default: the mission's pipeline.samples;\n"
+    "                   at most what FlightPipeline's crossings hold)\n"
     "  --strength N     ownership strength of the pipelines (hot standby: the\n"
-    "                   primary runs stronger than the standby; default 0)\n"
-    "  --node-name NAME NodeStatus key (default predictor; give each copy its own)\n"
+    "                   primary runs stronger than the standby; 0)\n"
+    "  --node-name NAME NodeStatus key: predictor, or predictor-... (give each\n"
+    "                   copy its own; default predictor)\n"
     "  --republish-period S  write the unchanged pipelines again every S seconds\n"
-    "                   (default 1; 0: only when they change)\n"
+    "                   (1; 0: only when they change)\n"
     "  --clock SPEC     the clock it reasons on: system (default), or\n"
     "                   sim:ORIGIN_UTC_S:SCALE for a faster-than-real-time run\n"
-    "  --max-skew S     input times more than S ahead of the clock are rejected (5)\n";
+    "  --max-skew S     input times more than S ahead of the clock are rejected (5)\n"
+    "  seconds: from 0.05 to 86400\n";
 
 static int build(run_state_t *st, fp_error_t *err)
 {
@@ -376,73 +386,43 @@ static bool on_wind(void *ctx, const void *sample)
 
 int cmd_run(int argc, char **argv)
 {
+  /* the node options of every process (fp/node.h, one parser and one set of
+   * limits), without --max-age (the predictor judges no pipeline's age),
+   * and the predictor's own */
   static const struct option opts[] = {
     { "config", required_argument, NULL, 'c' },  { "domain", required_argument, NULL, 'd' },
     { "lease", required_argument, NULL, 'l' },   { "status-period", required_argument, NULL, 'p' },
-    { "samples", required_argument, NULL, 'n' }, { "strength", required_argument, NULL, 's' },
-    { "node-name", required_argument, NULL, 'N' },
-    { "republish-period", required_argument, NULL, 'R' },
+    { "strength", required_argument, NULL, 's' }, { "node-name", required_argument, NULL, 'N' },
     { "clock", required_argument, NULL, 'C' },   { "max-skew", required_argument, NULL, 'K' },
+    { "samples", required_argument, NULL, 'n' },
+    { "republish-period", required_argument, NULL, 'R' },
     { "help", no_argument, NULL, 'h' },          { NULL, 0, NULL, 0 },
   };
-  const char *config = NULL;
-  long domain = -1, samples = -1, strength = 0;
-  double lease = 1.0, period = 1.0, republish = 1.0, max_skew = 5.0;
-  fp_clock_t clock = fp_clock_system();
+  fpn_node_opts_t o = fpn_node_opts_default(NODE);
+  long samples = -1;
+  double republish = 1.0;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:d:l:p:n:s:N:R:C:K:h", opts, NULL)) != -1) {
-    char *end;
+  while ((c = getopt_long(argc, argv, "c:d:l:p:s:N:C:K:n:R:h", opts, NULL)) != -1) {
+    int handled = fpn_node_option(c, optarg, NODE, &o);
+    if (handled < 0)
+      return 2;
+    if (handled > 0)
+      continue;
     switch (c) {
-    case 'C': {
-      fp_error_t cerr;
-      if (fp_clock_parse(optarg, &clock, &cerr) != FP_OK) {
-        fprintf(stderr, "predictor run: --clock: %s\n", cerr.msg);
-        return 2;
-      }
-      break;
-    }
-    case 'K':
-      if (fpn_parse_seconds("predictor run", "--max-skew", optarg, &max_skew) < 0)
-        return 2;
-      break;
-    case 'c': config = optarg; break;
-    case 'd':
-      if (cli_parse_long("--domain", optarg, 0, 232, &domain))
-        return 2;
-      break;
     case 'n':
       if (cli_parse_long("--samples", optarg, 3, 200000, &samples))
         return 2;
       break;
-    case 's':
-      if (cli_parse_long("--strength", optarg, 0, 1000000, &strength))
-        return 2;
-      break;
-    case 'N':
-      if (!*optarg || strlen(optarg) > 32) {
-        fprintf(stderr, "predictor run: --node-name '%s': expected 1 to 32 characters\n",
-                optarg);
-        return 2;
-      }
-      node_name = optarg;
-      break;
-    case 'l':
-    case 'p':
     case 'R': {
-      double v = strtod(optarg, &end);
-      if (*optarg == '\0' || *end || !((v >= 0.05 && v <= 3600.0) || (c == 'R' && v == 0.0))) {
-        fprintf(stderr, "predictor run: %s %s: expected seconds from 0.05 to 3600%s\n",
-                c == 'l' ? "--lease" : c == 'p' ? "--status-period" : "--republish-period",
-                optarg, c == 'R' ? " (or 0: never)" : "");
+      /* 0: never; otherwise the shared range of seconds */
+      char *end;
+      if (*optarg && strtod(optarg, &end) == 0.0 && *end == '\0')
+        republish = 0.0;
+      else if (fpn_parse_seconds(NODE, "--republish-period", optarg, &republish) < 0) {
+        fprintf(stderr, NODE ": --republish-period 0 writes only when the pipelines change\n");
         return 2;
       }
-      if (c == 'l')
-        lease = v;
-      else if (c == 'p')
-        period = v;
-      else
-        republish = v;
       break;
     }
     case 'h': printf("%s", usage_text); return 0;
@@ -453,6 +433,12 @@ int cmd_run(int argc, char **argv)
     fprintf(stderr, "predictor run: unexpected argument '%s'\n", argv[optind]);
     return 2;
   }
+  const char *config = o.config;
+  long domain = o.domain, strength = o.strength;
+  double lease = o.lease_s, period = o.status_period_s;
+  fp_clock_t clock = o.clock;
+  double max_skew = o.max_skew_s;
+  node_name = o.node_name;
   static run_state_t st;
   memset(&st, 0, sizeof st);
   st.meta.t_origin_utc_s = NAN;

@@ -150,7 +150,13 @@ fail:
 
 int cmd_study(int argc, char **argv)
 {
+  if (argc >= 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
+    printf("%s", usage_text);
+    return 0;
+  }
   if (argc < 2 || (strcmp(argv[1], "convergence") != 0 && strcmp(argv[1], "radius") != 0)) {
+    if (argc >= 2)
+      fprintf(stderr, "predictor study: unknown study '%s' (convergence or radius)\n", argv[1]);
     fprintf(stderr, "%s", usage_text);
     return 2;
   }
@@ -166,6 +172,12 @@ int cmd_study(int argc, char **argv)
   int c;
   optind = 1;
   while ((c = getopt_long(argc - 1, argv + 1, "c:r:k:n:o:h", opts, NULL)) != -1) {
+    /* each study takes only its own options (usage_text) */
+    if ((c == 'r' || c == 'k' || c == 'n') && (c == 'n') == conv) {
+      fprintf(stderr, "predictor study %s: %s is not an option of this study\n%s", argv[1],
+              c == 'r' ? "--reference" : c == 'k' ? "--seeds" : "--samples", usage_text);
+      return 2;
+    }
     switch (c) {
     case 'c': config = optarg; break;
     case 'o': out = optarg; break;
@@ -189,6 +201,8 @@ int cmd_study(int argc, char **argv)
     fprintf(stderr, "predictor study: unexpected argument '%s'\n", argv[optind + 1]);
     return 2;
   }
+  if (out && cli_check_out("--out", out) != 0)
+    return 1;
   static mission_t m;
   static traj_scenario_t s;
   if (cli_load(config, &m, &s) != 0)

@@ -97,9 +97,11 @@ TEST_CASE(bad_files_write_nothing)
   CHECK(run(args) == 1);
   CHECK(strstr(out, "bad.cfg:22: deployment.speed_mps = 999 m/s is out of range [1, 400]"));
   CHECK(!exists(json));
-  /* An unwritable output path fails cleanly, leaving no temporary file. */
+  /* An unwritable output path fails before any computation, naming the
+   * directory, leaving no temporary file. */
   snprintf(args, sizeof args, "nominal --out %s/no/such/dir/out.json", tmpdir);
-  CHECK(run(args) == 1 && strstr(out, "cannot create"));
+  CHECK(run(args) == 1 && strstr(out, "/no/such/dir: No such file or directory"));
+  CHECK(!strstr(out, "Mission"));
   CHECK(dir_entries(tmpdir) == 2); /* bad.cfg and the wind file, nothing else */
   teardown();
 }

@@ -17,6 +17,12 @@ fp_status_t fp_read_text_file(const char *path, size_t max_bytes, char **text,
 fp_status_t fp_write_file_atomic(const char *path, const char *data, size_t len,
                                  fp_error_t *err);
 
+/* `path` can be created or replaced by fp_write_file_atomic(): its
+ * directory exists, is a directory and is writable, and path is not a
+ * directory.  FP_ERR_IO naming the directory (or the path) otherwise; for
+ * checking an output option before any computation. */
+fp_status_t fp_check_output_path(const char *path, fp_error_t *err);
+
 /* Directory part of a path into `dir` ("." when there is none). */
 void fp_dirname(const char *path, char *dir, size_t dirlen);
 

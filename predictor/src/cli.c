@@ -1,0 +1,104 @@
+/*
+ * The predictor's command-line helpers, shared by every command module
+ * (nominal.c, offline.c, study.c, bench.c, run.c): loading the mission,
+ * the mission summary, option values, the --out checks and JSON output.
+ * The command modules call only these and the libraries, never each other.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "cli.h"
+
+#include <json-c/json.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fp/fileutil.h"
+#include "traj/sampler.h"
+
+int cli_load(const char *config, mission_t *m, traj_scenario_t *s)
+{
+  fp_error_t err;
+  fp_status_t rc = mission_load(config, m, &err);
+  if (rc != FP_OK) {
+    fprintf(stderr, "predictor: %s\n", err.msg);
+    return 1;
+  }
+  if (traj_scenario_create(s, m, &err) != FP_OK) {
+    fprintf(stderr, "predictor: %s\n", err.msg);
+    return 1;
+  }
+  return 0;
+}
+
+void cli_print_mission(const mission_t *m, const traj_scenario_t *s)
+{
+  printf("Mission    %s\n           (%s)\n", m->name, m->source);
+  printf("Deployment %.5f N %.5f E, %.0f m MSL (%.0f m above the site), %.1f m/s, "
+         "flight path %.1f deg, azimuth %.1f deg\n",
+         m->deployment.latitude_deg, m->deployment.longitude_deg, m->deployment.altitude_m,
+         traj_height_agl(s, s->y0), m->deployment.speed_mps, m->deployment.flight_path_deg,
+         m->deployment.azimuth_deg);
+  printf("Site       %s, %.5f N %.5f E, %.0f m MSL\n", m->site.name, m->site.latitude_deg,
+         m->site.longitude_deg, m->site.altitude_m);
+  printf("Wind       %s (%zu levels%s)\n", m->wind_file, m->wind.n,
+         m->wind.has_thermo ? ", with temperature and pressure" : "");
+  printf("Model      %s added mass, Earth rotation %s, rtol %g\n",
+         m->model.added_mass_form == MISSION_ADDED_MASS_PRINTED ? "eq. (4) as printed"
+                                                                 : "consistent",
+         m->model.earth_rotation ? "on" : "off", m->integrator.rtol);
+  printf("Frame      Up-East-North, origin on the ground below deployment "
+         "(east/north in metres)\n");
+}
+
+int cli_parse_long(const char *opt, const char *arg, long lo, long hi, long *out)
+{
+  char *end;
+  long v = strtol(arg, &end, 10);
+  if (*arg == '\0' || *end != '\0' || v < lo || v > hi) {
+    fprintf(stderr, "predictor: %s %s: expected a whole number from %ld to %ld\n", opt, arg,
+            lo, hi);
+    return 1;
+  }
+  *out = v;
+  return 0;
+}
+
+int cli_parse_sampler(const char *arg, mission_sampler_t *out)
+{
+  for (int k = 0; k <= MISSION_SAMPLER_RQMC; k++)
+    if (strcmp(arg, samp_name((mission_sampler_t)k)) == 0) {
+      *out = (mission_sampler_t)k;
+      return 0;
+    }
+  fprintf(stderr, "predictor: --sampler %s: expected halton, mc or rqmc\n", arg);
+  return 1;
+}
+
+int cli_check_out(const char *opt, const char *path)
+{
+  fp_error_t err;
+  if (fp_check_output_path(path, &err) != FP_OK) {
+    fprintf(stderr, "predictor: %s %s\n", opt, err.msg);
+    return 1;
+  }
+  return 0;
+}
+
+json_object *json_num(double v)
+{
+  return isfinite(v) ? json_object_new_double(v) : NULL; /* NULL serialises as null */
+}
+
+int json_write_atomic(const char *path, json_object *root)
+{
+  json_c_set_serialization_double_format("%.10g", JSON_C_OPTION_THREAD);
+  const char *text = json_object_to_json_string_ext(root, JSON_C_TO_STRING_PRETTY |
+                                                              JSON_C_TO_STRING_NOSLASHESCAPE);
+  fp_error_t err;
+  if (fp_write_file_atomic(path, text, strlen(text), &err) != FP_OK) {
+    fprintf(stderr, "predictor: %s\n", err.msg);
+    return 1;
+  }
+  return 0;
+}

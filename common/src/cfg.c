@@ -1,9 +1,14 @@
-/* Table-driven libconfig reading (see fp/cfg.h). */
+/* Table-driven libconfig reading, and the diagnosis of its syntax errors
+ * (see fp/cfg.h). */
+#define _POSIX_C_SOURCE 200809L
 #include "fp/cfg.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 void cfg_where(const config_setting_t *s, char *buf, size_t len)
 {
@@ -169,4 +174,270 @@ fp_status_t cfg_read_group(const config_setting_t *group, const char *path,
       return rc;
   }
   return FP_OK;
+}
+
+/* ---- Syntax diagnosis: a small reader of libconfig's grammar ----
+ * setting := NAME ('=' | ':') value [';' | ',']
+ * value   := scalar | '{' setting* '}' | '[' scalars ']' | '(' values ')'
+ * scalar  := true | false | number | "string"... */
+
+typedef enum { TK_EOF, TK_NAME, TK_BOOL, TK_NUMBER, TK_STRING, TK_PUNCT, TK_BAD } tk_kind_t;
+
+typedef struct syn {
+  const char *p;      /* next character */
+  int line;           /* line of p */
+  int last_line;      /* line of the last token read */
+  tk_kind_t kind;     /* the current token */
+  char punct;
+  const char *start;  /* its text */
+  size_t len;
+  int tline;          /* its line */
+  const char *bad_why;
+  cfg_syntax_t *out;
+  int depth;
+} syn_t;
+
+static bool name_start(char c)
+{
+  return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '*';
+}
+
+static bool name_char(char c)
+{
+  return name_start(c) || (c >= '0' && c <= '9') || c == '-' || c == '_';
+}
+
+static bool number_text(const char *s, size_t n)
+{
+  char buf[64];
+  if (n == 0 || n >= sizeof buf)
+    return false;
+  memcpy(buf, s, n);
+  buf[n] = '\0';
+  while (n > 0 && (buf[n - 1] == 'L' || buf[n - 1] == 'l'))
+    buf[--n] = '\0'; /* 64-bit integer suffix */
+  if (n == 0)
+    return false;
+  char *end;
+  if (strpbrk(buf, "xX")) {
+    (void)strtoull(buf, &end, 16);
+  } else {
+    (void)strtod(buf, &end);
+    if (strpbrk(buf, "iInN")) /* inf, nan: not libconfig numbers */
+      return false;
+  }
+  return *end == '\0';
+}
+
+/* Read the next token into s (comments and white space skipped). */
+static void next(syn_t *s)
+{
+  for (;;) {
+    while (*s->p == ' ' || *s->p == '\t' || *s->p == '\r' || *s->p == '\n' || *s->p == '\f') {
+      if (*s->p == '\n')
+        s->line++;
+      s->p++;
+    }
+    if (*s->p == '#' || (s->p[0] == '/' && s->p[1] == '/') || *s->p == '@') {
+      const char *c0 = s->p;
+      while (*s->p && *s->p != '\n')
+        s->p++; /* comments, and @include (not used by the missions) */
+      if (*s->p == '\0' && *c0 != '@') {
+        /* libconfig refuses a line comment that the file ends in */
+        s->start = c0;
+        s->len = (size_t)(s->p - c0);
+        s->tline = s->last_line = s->line;
+        s->kind = TK_BAD;
+        s->bad_why = "the file ends in this comment, without a final newline (is it cut "
+                     "short?)";
+        return;
+      }
+      continue;
+    }
+    if (s->p[0] == '/' && s->p[1] == '*') {
+      const char *e = strstr(s->p + 2, "*/");
+      const char *stop = e ? e + 2 : s->p + strlen(s->p);
+      for (; s->p < stop; s->p++)
+        if (*s->p == '\n')
+          s->line++;
+      continue;
+    }
+    break;
+  }
+  s->start = s->p;
+  s->tline = s->line;
+  s->bad_why = NULL;
+  char c = *s->p;
+  if (c == '\0') {
+    s->kind = TK_EOF;
+    s->len = 0;
+    return;
+  }
+  s->last_line = s->line;
+  if (strchr("={}[](),;:", c)) {
+    s->kind = TK_PUNCT;
+    s->punct = c;
+    s->p++;
+  } else if (c == '"') {
+    s->p++;
+    while (*s->p && *s->p != '"' && *s->p != '\n') {
+      if (*s->p == '\\' && s->p[1] && s->p[1] != '\n')
+        s->p++;
+      s->p++;
+    }
+    if (*s->p == '"') {
+      s->kind = TK_STRING;
+      s->p++;
+    } else {
+      s->kind = TK_BAD;
+      s->bad_why = "a string not closed on its line (expected '\"')";
+    }
+  } else if (name_start(c)) {
+    while (name_char(*s->p))
+      s->p++;
+    size_t n = (size_t)(s->p - s->start);
+    s->kind = (n == 4 && strncasecmp(s->start, "true", 4) == 0) ||
+                      (n == 5 && strncasecmp(s->start, "false", 5) == 0)
+                  ? TK_BOOL
+                  : TK_NAME;
+  } else if ((c >= '0' && c <= '9') || c == '-' || c == '+' || c == '.') {
+    s->p++;
+    while ((*s->p >= '0' && *s->p <= '9') || name_start(*s->p) || *s->p == '.' ||
+           ((*s->p == '-' || *s->p == '+') && (s->p[-1] == 'e' || s->p[-1] == 'E')))
+      s->p++;
+    s->kind = number_text(s->start, (size_t)(s->p - s->start)) ? TK_NUMBER : TK_BAD;
+    if (s->kind == TK_BAD)
+      s->bad_why = "not a number";
+  } else {
+    s->kind = TK_BAD;
+    s->p++;
+    while (*s->p && !strchr(" \t\r\n;,", *s->p))
+      s->p++;
+  }
+  s->len = (size_t)(s->p - s->start);
+}
+
+/* Record the error at the current token; always returns false. */
+static bool fail_at(syn_t *s, const char *key, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static bool fail_at(syn_t *s, const char *key, const char *fmt, ...)
+{
+  cfg_syntax_t *o = s->out;
+  o->line = s->kind == TK_EOF ? (s->last_line > 0 ? s->last_line : 1) : s->tline;
+  size_t n = s->len < sizeof o->token - 1 ? s->len : sizeof o->token - 1;
+  memcpy(o->token, s->start, n);
+  o->token[n] = '\0';
+  snprintf(o->key, sizeof o->key, "%s", key ? key : "");
+  o->bare_word = s->kind == TK_NAME && key && *key;
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(o->expected, sizeof o->expected, fmt, ap);
+  va_end(ap);
+  return false;
+}
+
+static bool settings(syn_t *s, char close, const char *path, int open_line);
+
+static bool value(syn_t *s, const char *key)
+{
+  static const char any[] = "a number, a \"string\", true or false, { group }, [ array ] or "
+                            "( list )";
+  if (s->kind == TK_BOOL || s->kind == TK_NUMBER) {
+    next(s);
+    return true;
+  }
+  if (s->kind == TK_STRING) {
+    while (s->kind == TK_STRING) /* adjacent strings join */
+      next(s);
+    return true;
+  }
+  if (s->kind == TK_PUNCT && s->punct == '{') {
+    int open = s->tline;
+    next(s);
+    return settings(s, '}', key, open);
+  }
+  if (s->kind == TK_PUNCT && (s->punct == '[' || s->punct == '(')) {
+    char close = s->punct == '[' ? ']' : ')';
+    int open = s->tline;
+    if (++s->depth > 64)
+      return fail_at(s, NULL, "at most 64 nested groups and lists");
+    next(s);
+    for (int i = 0;; i++) {
+      if (s->kind == TK_PUNCT && s->punct == close) {
+        next(s);
+        s->depth--;
+        return true;
+      }
+      if (s->kind == TK_EOF)
+        return fail_at(s, NULL, "the file ends inside %s (opened with '%c' at line %d); "
+                       "expected '%c'", key, close == ']' ? '[' : '(', open, close);
+      char elem[160];
+      if (snprintf(elem, sizeof elem, "%.140s.[%d]", key, i) < 0)
+        elem[0] = '\0';
+      if (close == ']' && s->kind != TK_BOOL && s->kind != TK_NUMBER && s->kind != TK_STRING)
+        return fail_at(s, elem, "expected a value of array %s: a number, a \"string\" or true or false",
+                       key);
+      if (!value(s, elem))
+        return false;
+      if (s->kind == TK_PUNCT && s->punct == ',')
+        next(s);
+      else if (!(s->kind == TK_PUNCT && s->punct == close))
+        return fail_at(s, NULL, "expected ',' or '%c' after %s", close, elem);
+    }
+  }
+  if (s->kind == TK_EOF)
+    return fail_at(s, NULL, "the file ends where %s's value should be (expected %s)", key, any);
+  if (s->kind == TK_BAD && s->bad_why)
+    return fail_at(s, key, "%s (the value of %s)", s->bad_why, key);
+  return fail_at(s, key, "expected a value for %s: %s", key, any);
+}
+
+static bool settings(syn_t *s, char close, const char *path, int open_line)
+{
+  if (++s->depth > 64)
+    return fail_at(s, NULL, "at most 64 nested groups and lists");
+  for (;;) {
+    if (close && s->kind == TK_PUNCT && s->punct == close) {
+      next(s);
+      s->depth--;
+      return true;
+    }
+    if (s->kind == TK_EOF) {
+      if (!close) {
+        s->depth--;
+        return true;
+      }
+      return fail_at(s, NULL, "the file ends inside %s (opened with '{' at line %d); "
+                     "expected '}'", path, open_line);
+    }
+    if (s->kind == TK_BAD && s->bad_why)
+      return fail_at(s, NULL, "%s", s->bad_why);
+    if (s->kind != TK_NAME)
+      return close ? fail_at(s, NULL, "expected a setting (name = value;) or '}' closing %s", path)
+                   : fail_at(s, NULL, "expected a setting (name = value;)");
+    char key[160];
+    int klen = (int)(s->len < 100 ? s->len : 100);
+    if (path && *path)
+      snprintf(key, sizeof key, "%s.%.*s", path, klen, s->start);
+    else
+      snprintf(key, sizeof key, "%.*s", klen, s->start);
+    next(s);
+    if (!(s->kind == TK_PUNCT && (s->punct == '=' || s->punct == ':')))
+      return fail_at(s, NULL, "expected '=' or ':' after %s", key);
+    next(s);
+    if (!value(s, key))
+      return false;
+    if (s->kind == TK_PUNCT && (s->punct == ';' || s->punct == ','))
+      next(s);
+  }
+}
+
+bool cfg_syntax_find(const char *text, cfg_syntax_t *out)
+{
+  memset(out, 0, sizeof *out);
+  syn_t s = { .p = text, .line = 1, .out = out };
+  next(&s);
+  if (!settings(&s, '\0', "", 0))
+    return true;
+  return false;
 }

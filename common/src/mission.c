@@ -159,6 +159,85 @@ static const cfg_field_t wind_fields[] = {
 
 static fp_status_t mission_validate_fields(const mission_t *m, fp_error_t *err);
 
+/* The field a dotted setting path names ("deployment.speed_mps",
+ * "parts.[1].mass_kg", "name"), or NULL. */
+static const cfg_field_t *field_of(const char *path)
+{
+  static const struct { const char *group; const cfg_field_t *f; size_t n; } tables[] = {
+    { "site", site_fields, NFIELDS(site_fields) },
+    { "deployment", deployment_fields, NFIELDS(deployment_fields) },
+    { "capsule", capsule_fields, NFIELDS(capsule_fields) },
+    { "model", model_fields, NFIELDS(model_fields) },
+    { "integrator", integrator_fields, NFIELDS(integrator_fields) },
+    { "uncertainty", uncertainty_fields, NFIELDS(uncertainty_fields) },
+    { "pipeline", pipeline_fields, NFIELDS(pipeline_fields) },
+    { "route", route_fields, NFIELDS(route_fields) },
+    { "stages", stage_fields, NFIELDS(stage_fields) },
+    { "parts", part_fields, NFIELDS(part_fields) },
+    { "wind", wind_fields, NFIELDS(wind_fields) },
+  };
+  const char *dot = strchr(path, '.'), *leaf = strrchr(path, '.');
+  const cfg_field_t *f = top_fields;
+  size_t n = NFIELDS(top_fields);
+  if (dot) {
+    f = NULL;
+    for (size_t i = 0; i < NFIELDS(tables) && !f; i++)
+      if (strlen(tables[i].group) == (size_t)(dot - path) &&
+          strncmp(path, tables[i].group, (size_t)(dot - path)) == 0) {
+        f = tables[i].f;
+        n = tables[i].n;
+      }
+    if (!f)
+      return NULL;
+  }
+  leaf = leaf ? leaf + 1 : path;
+  for (size_t k = 0; k < n; k++)
+    if (strcmp(f[k].key, leaf) == 0)
+      return &f[k];
+  return NULL;
+}
+
+/* libconfig's refusal as a message naming the offending token, what was
+ * expected there and, for a bad value, the key and the kind it takes. */
+static fp_status_t syntax_error(const char *text, const char *source, config_t *cfg,
+                                fp_error_t *err)
+{
+  cfg_syntax_t syn;
+  if (!cfg_syntax_find(text, &syn)) {
+    /* libconfig saw what this reading does not: its words, its line
+     * (kept within the file) */
+    int lines = 1;
+    for (const char *p = text; *p; p++)
+      lines += *p == '\n' && p[1] != '\0';
+    int line = config_error_line(cfg);
+    return fp_fail(err, FP_ERR_SYNTAX, "%s:%d: %s", source, line < lines ? line : lines,
+                   config_error_text(cfg));
+  }
+  const cfg_field_t *f = syn.key[0] ? field_of(syn.key) : NULL;
+  if (f && f->kind != CFG_GROUP) {
+    const char *kind = f->kind == CFG_DOUBLE ? "a number"
+                       : f->kind == CFG_INT  ? "an integer"
+                       : f->kind == CFG_BOOL ? "true or false"
+                                             : "a \"quoted string\"";
+    bool why = strncmp(syn.expected, "expected", 8) != 0; /* e.g. an unclosed string */
+    return fp_fail(err, FP_ERR_SYNTAX, "%s:%d: syntax error at '%s': %s takes %s%s%s%s%s%s%s",
+                   source, syn.line, syn.token, syn.key, kind,
+                   f->unit && *f->unit ? " (" : "", f->unit && *f->unit ? f->unit : "",
+                   f->unit && *f->unit ? ")" : "",
+                   syn.bare_word && (f->kind == CFG_STRING || f->kind == CFG_ENUM)
+                       ? "; words are quoted" : "",
+                   why ? "; " : "", why ? syn.expected : "");
+  }
+  if (!syn.token[0] && strncmp(syn.expected, "expected", 8) == 0)
+    return fp_fail(err, FP_ERR_SYNTAX, "%s:%d: syntax error: the file ends here; %s", source,
+                   syn.line, syn.expected);
+  if (syn.token[0])
+    return fp_fail(err, FP_ERR_SYNTAX, "%s:%d: syntax error at '%s': %s", source,
+                   syn.line, syn.token, syn.expected);
+  return fp_fail(err, FP_ERR_SYNTAX, "%s:%d: syntax error: %s", source, syn.line,
+                 syn.expected);
+}
+
 static void set_defaults(mission_t *m)
 {
   memset(m, 0, sizeof *m);
@@ -304,7 +383,17 @@ static fp_status_t read_config(config_t *cfg, const char *dir, mission_t *m,
   rc = mission_validate_fields(m, err);
   if (rc != FP_OK)
     return rc;
-  return load_wind(m->wind_file, &m->wind, err);
+  fp_error_t werr;
+  rc = load_wind(m->wind_file, &m->wind, &werr);
+  if (rc != FP_OK) {
+    /* the wind file's own message first, then the key that named it */
+    char where[300];
+    cfg_where(config_setting_get_member(config_setting_get_member(root, "wind"), "file"),
+              where, sizeof where);
+    return fp_fail(err, rc, "%.700s (the wind file named by wind.file = \"%.200s\" at %s)",
+                   werr.msg, w.file, where);
+  }
+  return FP_OK;
 }
 
 fp_status_t mission_load_text(const char *text, const char *source, const char *dir,
@@ -319,8 +408,7 @@ fp_status_t mission_load_text(const char *text, const char *source, const char *
   config_init(&cfg);
   fp_status_t rc;
   if (!config_read_string(&cfg, text)) {
-    rc = fp_fail(err, FP_ERR_SYNTAX, "%s:%d: %s", source, config_error_line(&cfg),
-                 config_error_text(&cfg));
+    rc = syntax_error(text, source, &cfg, err);
   } else {
     config_setting_set_hook(config_root_setting(&cfg), (void *)(uintptr_t)tmp->source);
     rc = read_config(&cfg, dir, tmp, err);

@@ -182,6 +182,49 @@ TEST_CASE(offline_bad_arguments_write_nothing)
   CHECK(!exists(json));
   CHECK(run("study") == 2 && strstr(out, "usage: predictor study"));
   CHECK(run("study radius --samples 10") == 2);
+  CHECK(run("study --help") == 0 && strstr(out, "usage: predictor study"));
+  CHECK(run("study radius --reference 5000") == 2 && strstr(out, "not an option of this study"));
+  CHECK(run("study sideways") == 2 && strstr(out, "unknown study 'sideways'"));
+  teardown();
+}
+
+/* --out in a directory that does not exist: refused before any computation,
+ * naming the directory; nothing printed on stdout, nothing written. */
+TEST_CASE(offline_out_directory_checked_first)
+{
+  setup();
+  char args[4096], cmd[8192];
+  snprintf(args, sizeof args, "offline --out %s/no/such/dir/x.json", tmpdir);
+  snprintf(cmd, sizeof cmd, "%s %s 2>/dev/null", PREDICTOR_EXE, args);
+  FILE *p = popen(cmd, "r");
+  size_t n = fread(out, 1, sizeof out - 1, p);
+  int st = pclose(p);
+  CHECK(n == 0); /* no tables before the failure */
+  CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 1);
+  CHECK(run(args) == 1 && strstr(out, "--out ") &&
+        strstr(out, "/no/such/dir: No such file or directory"));
+  CHECK(!strstr(out, "samples") && !strstr(out, ".tmp."));
+  snprintf(args, sizeof args, "study radius --out %s/no/such/dir/r.csv", tmpdir);
+  CHECK(run(args) == 1 && strstr(out, "/no/such/dir: No such file or directory"));
+  snprintf(args, sizeof args, "offline --out %s", tmpdir); /* a directory */
+  CHECK(run(args) == 1 && strstr(out, "is a directory"));
+  CHECK(dir_entries(tmpdir) == 0);
+  teardown();
+}
+
+/* A word where a number belongs names the key and the kind it takes. */
+TEST_CASE(mission_syntax_error_names_key)
+{
+  setup();
+  char args[4096], cfg[512];
+  snprintf(cfg, sizeof cfg, "%s/fast.cfg", tmpdir);
+  snprintf(args, sizeof args,
+           "sed 's/speed_mps = 125.0;/speed_mps = fast;/' %s/../deploy/missions/"
+           "change5-default.cfg > %s", harness_source_dir(), cfg);
+  CHECK(system(args) == 0);
+  snprintf(args, sizeof args, "offline --config %s --out %s/p.json", cfg, tmpdir);
+  CHECK(run(args) == 1);
+  CHECK(strstr(out, "fast.cfg:22: syntax error at 'fast': deployment.speed_mps takes a number"));
   teardown();
 }
 

@@ -93,6 +93,66 @@ TEST_CASE(syntax_and_keys)
   expect("wind = {", "wind2 = {", FP_ERR_UNKNOWN_KEY, "wind2");
 }
 
+/* libconfig says only "syntax error": the message names the offending token
+ * and what was expected, at the token's own line. */
+TEST_CASE(syntax_errors_name_token_and_expectation)
+{
+  expect("speed_mps = 125.0;", "speed_mps = fast;", FP_ERR_SYNTAX,
+         "v.cfg:22: syntax error at 'fast': deployment.speed_mps takes a number (m/s)");
+  expect("speed_mps = 125.0;", "speed_mps = 1.2.3;", FP_ERR_SYNTAX,
+         "v.cfg:22: syntax error at '1.2.3': deployment.speed_mps takes a number");
+  expect("max_steps = 200000;", "max_steps = many;", FP_ERR_SYNTAX,
+         "syntax error at 'many': integrator.max_steps takes an integer");
+  expect("earth_rotation = true;", "earth_rotation = yes;", FP_ERR_SYNTAX,
+         "syntax error at 'yes': model.earth_rotation takes true or false");
+  expect("name = \"cover\";", "name = cover;", FP_ERR_SYNTAX,
+         "syntax error at 'cover': parts.[0].name takes a \"quoted string\"; words are quoted");
+  expect("speed_mps = 125.0;", "speed_mps = 125.0; ]", FP_ERR_SYNTAX,
+         "v.cfg:22: syntax error at ']': expected a setting (name = value;) or '}' closing "
+         "deployment");
+  /* one '}' too many closes deployment early: the stray is the group's own */
+  expect("speed_mps = 125.0;", "speed_mps = 125.0;}", FP_ERR_SYNTAX,
+         "v.cfg:25: syntax error at '}': expected a setting (name = value;)");
+  expect("speed_mps = 125.0;", "speed_mps 125.0;", FP_ERR_SYNTAX,
+         "v.cfg:22: syntax error at '125.0': expected '=' or ':' after deployment.speed_mps");
+  expect("speed_mps = 125.0;", "speed_mps = \"125;", FP_ERR_SYNTAX,
+         "v.cfg:22: syntax error at '\"125;': deployment.speed_mps takes a number (m/s); a "
+         "string not closed on its line");
+}
+
+/* A file cut short: the error is at its last line, never one past its end. */
+TEST_CASE(truncated_file_error_is_inside_the_file)
+{
+  const char *base = mission_builtin_file("change5-default.cfg");
+  const char *wind = strstr(base, "wind = {");
+  CHECK(wind != NULL);
+  const char *cut_at = strchr(wind, '\n') + 1; /* just after "wind = {\n" */
+  size_t n = (size_t)(cut_at - base);
+  char *text = strndup(base, n);
+  int lines = 0;
+  for (size_t i = 0; i < n; i++)
+    lines += text[i] == '\n';
+  static mission_t m;
+  fp_error_t err;
+  CHECK(mission_load_text(text, "t.cfg", "builtin:", &m, &err) == FP_ERR_SYNTAX);
+  char needle[200];
+  snprintf(needle, sizeof needle, "t.cfg:%d: syntax error: the file ends inside wind (opened "
+           "with '{' at line %d); expected '}'", lines, lines);
+  if (!strstr(err.msg, needle))
+    harness_fail(__FILE__, __LINE__, "message '%s' lacks '%s'", err.msg, needle);
+  free(text);
+  /* cut inside a comment: libconfig refuses a line comment the file ends in */
+  const char *comment = strstr(base, "\n#") + 1;
+  text = strndup(base, (size_t)(comment - base) + 5);
+  lines = 1;
+  for (const char *p = text; *p; p++)
+    lines += *p == '\n';
+  CHECK(mission_load_text(text, "t.cfg", "builtin:", &m, &err) == FP_ERR_SYNTAX);
+  snprintf(needle, sizeof needle, "t.cfg:%d: syntax error at '", lines);
+  CHECK(strstr(err.msg, needle) && strstr(err.msg, "the file ends in this comment"));
+  free(text);
+}
+
 TEST_CASE(ranges_with_line_numbers)
 {
   /* deployment.speed_mps is on line 22 of the default mission. */
@@ -172,6 +232,20 @@ TEST_CASE(bad_wind_file_is_reported_with_its_name)
   fp_error_t err;
   CHECK(mission_load_file(cfg, &m, &err) == FP_ERR_ORDER);
   CHECK(strstr(err.msg, "siziwang-dec-synthetic.wind:2") != NULL);
+  CHECK(strstr(err.msg, "wind.file = \"siziwang-dec-synthetic.wind\" at") != NULL);
+  /* a missing wind file: its path and the key that named it, at its line */
+  remove(wind);
+  CHECK(mission_load_file(cfg, &m, &err) == FP_ERR_IO);
+  CHECK(strstr(err.msg, "siziwang-dec-synthetic.wind: cannot open") != NULL);
+  const char *base = mission_builtin_file("change5-default.cfg");
+  int line = 1;
+  for (const char *p = base; p < strstr(base, "file = \""); p++)
+    line += *p == '\n';
+  char needle[1300];
+  snprintf(needle, sizeof needle, "(the wind file named by wind.file = "
+           "\"siziwang-dec-synthetic.wind\" at %s:%d)", cfg, line);
+  if (!strstr(err.msg, needle))
+    harness_fail(__FILE__, __LINE__, "message '%s' lacks '%s'", err.msg, needle);
   remove(cfg);
   remove(wind);
   rmdir(dir);

@@ -48,4 +48,23 @@ fp_status_t cfg_read_group(const config_setting_t *group, const char *path,
  * string, the root setting's hook may hold the source name (a const char *). */
 void cfg_where(const config_setting_t *s, char *buf, size_t len);
 
+/*
+ * Why libconfig refused `text` (it says only "syntax error" and, at the end
+ * of the file, a line past it): the first token its grammar does not allow,
+ * at its own line, and what was expected there.  Returns false when this
+ * reading finds nothing wrong (the caller then reports libconfig's text).
+ */
+typedef struct cfg_syntax {
+  int line;             /* 1-based line of the offending token (for the end of
+                           the file: its last line with text) */
+  char token[48];       /* the token as written, shortened; "" at the end of file */
+  char expected[200];   /* what is wrong: "expected ..." (what the grammar
+                           allows there), or why the token is not allowed */
+  char key[160];        /* dotted path of the setting whose value is bad
+                           ("deployment.speed_mps", "parts.[1].mass_kg"), or "" */
+  bool bare_word;       /* the bad value is an unquoted word (speed_mps = fast;) */
+} cfg_syntax_t;
+
+bool cfg_syntax_find(const char *text, cfg_syntax_t *out);
+
 #endif

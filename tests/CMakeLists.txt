@@ -27,6 +27,12 @@ target_compile_definitions(test_route_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:p
   SAFETY_EXE="$<TARGET_FILE:safety_monitor>")
 add_dependencies(test_route_dds predictor route_planner telemetry_sim safety_monitor)
 
+fp_add_unit_test(test_monitor_dds SOURCES integration/test_monitor_dds.c integration/itest.c
+  LIBS fp_node PkgConfig::JSONC TIMEOUT 60)
+target_compile_definitions(test_monitor_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
+  MONITOR_EXE="$<TARGET_FILE:fp_monitor>")
+add_dependencies(test_monitor_dds predictor fp_monitor)
+
 fp_add_unit_test(test_node_status SOURCES integration/test_node_status.c LIBS fp_node)
 
 # Fault and security tests on a simulated range in network namespaces (root).

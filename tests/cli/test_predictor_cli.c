@@ -304,4 +304,13 @@ TEST_CASE(node_commands_reject_bad_arguments)
   CHECK(run_exe(MONITOR_EXE, "--domain x") == 2);
   CHECK(run_exe(MONITOR_EXE, "--duration -1") == 2);
   CHECK(run_exe(MONITOR_EXE, "--help") == 0 && strstr(out, "usage: fp_monitor"));
+  /* an unknown topic is refused, naming it and the known ones (before DDS) */
+  CHECK(run_exe(MONITOR_EXE, "--topics NodeStatus,Foo") == 2 &&
+        strstr(out, "unknown topic 'Foo'") && strstr(out, "known topics: DeploymentEvent") &&
+        strstr(out, "RouteRequest"));
+  CHECK(run_exe(MONITOR_EXE, "--topics FlightPipelines") == 2 &&
+        strstr(out, "unknown topic 'FlightPipelines'"));
+  CHECK(run_exe(MONITOR_EXE, "--topics NodeStatus, --json") == 2 &&
+        strstr(out, "unknown topic ''"));
+  CHECK(run_exe(MONITOR_EXE, "extra") == 2 && strstr(out, "unexpected argument 'extra'"));
 }

@@ -5,7 +5,9 @@
  * project's topics as readable text as they arrive.  A NodeStatus whose
  * node name is not its writer's (the writer's status partition,
  * docs/topics.md) prints as "NodeStatus REJECTED", never as a status.
- *   fp_monitor [--domain N] [--duration S] [--list] [--table] [--topics a,b,...]
+ * --list prints what discovery found once it has settled and exits; --json
+ * prints one JSON object a line (json.c) for scripts.
+ *   fp_monitor [--domain N] [--duration S] [--list] [--table] [--json] [--topics a,b,...]
  */
 #define _POSIX_C_SOURCE 200809L
 #include <getopt.h>
@@ -16,15 +18,23 @@
 #include <time.h>
 
 #include "fp/node.h"
+#include "json.h"
 
 static const char *usage_text =
-    "usage: fp_monitor [--domain N] [--duration SECONDS] [--list] [--table]\n"
+    "usage: fp_monitor [--domain N] [--duration SECONDS] [--list] [--table] [--json]\n"
     "                  [--topics T1,T2,...]\n"
-    "  --table    print each FlightPipeline as a Table-4-style view (whole kilometres)\n"
-    "  --list     print participants and endpoints (built-in topics), then continue\n"
-    "  --topics   project topics to print (default all): DeploymentEvent, BodyTrack,\n"
-    "             WindSounding, HelicopterState, FlightPipeline, NodeStatus,\n"
-    "             SafetyAdvisory, SearchRoute, RouteRequest\n";
+    "  --domain N   DDS domain (default: Cyclone's, or CYCLONEDDS_URI's)\n"
+    "  --duration S stop after S seconds (default: run until SIGINT/SIGTERM)\n"
+    "  --list       print participants and endpoints (built-in topics) once discovery\n"
+    "               has settled (at least 1 s, then nothing new for 1 s; at most\n"
+    "               --duration, or 10 s) and exit\n"
+    "  --table      print each FlightPipeline as a Table-4-style view (whole kilometres)\n"
+    "  --json       one JSON object a line: {\"topic\": ..., \"sample\": {every field}}\n"
+    "               (with --list: {\"participant\": ...} and {\"writer\"|\"reader\": ...})\n"
+    "  --topics     project topics to print (default all): DeploymentEvent, BodyTrack,\n"
+    "               WindSounding, HelicopterState, FlightPipeline, NodeStatus,\n"
+    "               SafetyAdvisory, SearchRoute, RouteRequest\n"
+    "Exit status: 0 done, 1 a DDS failure, 2 a bad argument (an unknown topic).\n";
 
 /* A participant property into the caller's buffer ("?" when absent). */
 static const char *prop(const dds_qos_t *q, const char *name, char *buf, size_t len)
@@ -39,7 +49,8 @@ static const char *prop(const dds_qos_t *q, const char *name, char *buf, size_t 
   return buf;
 }
 
-static void print_qos(const dds_qos_t *q)
+/* The QoS that matter to a reader of the project's topics, as words. */
+static const char *qos_text(const dds_qos_t *q, char *buf, size_t len)
 {
   dds_reliability_kind_t rel;
   dds_durability_kind_t dur;
@@ -48,67 +59,196 @@ static void print_qos(const dds_qos_t *q)
   dds_liveliness_kind_t lk;
   dds_duration_t lease, dl;
   dds_ownership_kind_t own;
+  size_t n = 0;
+  buf[0] = '\0';
+#define ADD(...) (n += (size_t)snprintf(buf + n, n < len ? len - n : 0, __VA_ARGS__))
   if (dds_qget_reliability(q, &rel, NULL))
-    printf(" %s", rel == DDS_RELIABILITY_RELIABLE ? "reliable" : "best-effort");
+    ADD(" %s", rel == DDS_RELIABILITY_RELIABLE ? "reliable" : "best-effort");
   if (dds_qget_durability(q, &dur))
-    printf(" %s", dur == DDS_DURABILITY_VOLATILE ? "volatile"
-                  : dur == DDS_DURABILITY_TRANSIENT_LOCAL ? "transient-local" : "durable");
-  if (dds_qget_history(q, &hk, &depth))
-    printf(hk == DDS_HISTORY_KEEP_ALL ? " keep-all" : " keep-last %d", (int)depth);
+    ADD(" %s", dur == DDS_DURABILITY_VOLATILE ? "volatile"
+               : dur == DDS_DURABILITY_TRANSIENT_LOCAL ? "transient-local" : "durable");
+  if (dds_qget_history(q, &hk, &depth)) {
+    if (hk == DDS_HISTORY_KEEP_ALL)
+      ADD(" keep-all");
+    else
+      ADD(" keep-last %d", (int)depth);
+  }
   if (dds_qget_liveliness(q, &lk, &lease) && lease != DDS_INFINITY)
-    printf(" lease %.2fs", (double)lease * 1e-9);
+    ADD(" lease %.2fs", (double)lease * 1e-9);
   if (dds_qget_deadline(q, &dl) && dl != DDS_INFINITY)
-    printf(" deadline %.2fs", (double)dl * 1e-9);
+    ADD(" deadline %.2fs", (double)dl * 1e-9);
   if (dds_qget_ownership(q, &own) && own == DDS_OWNERSHIP_EXCLUSIVE)
-    printf(" exclusive");
+    ADD(" exclusive");
+#undef ADD
+  return buf[0] == ' ' ? buf + 1 : buf;
 }
 
-static void list_builtin(dds_entity_t pp)
+static bool json_mode;
+
+/* A JSON string literal of s (control characters and quotes escaped). */
+static void json_str(const char *s)
 {
-  dds_entity_t rp = dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, NULL, NULL);
-  dds_entity_t rpub = dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, NULL, NULL);
-  dds_entity_t rsub = dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, NULL, NULL);
-  dds_sleepfor(DDS_MSECS(800)); /* discovery */
+  putchar('"');
+  for (; *s; s++) {
+    unsigned char c = (unsigned char)*s;
+    if (c == '"' || c == '\\')
+      printf("\\%c", c);
+    else if (c < 0x20)
+      printf("\\u%04x", c);
+    else
+      putchar(c);
+  }
+  putchar('"');
+}
+
+/* Samples not read before on the built-in reader rd (and marks them read):
+ * how discovery is seen to go on. */
+static int unread(dds_entity_t rd)
+{
   void *ptrs[64] = { NULL };
   dds_sample_info_t info[64];
-  int n = dds_read(rp, ptrs, info, 64, 64);
-  printf("participants:\n");
+  int total = 0, n;
+  while ((n = dds_read_mask(rd, ptrs, info, 64, 64, DDS_NOT_READ_SAMPLE_STATE)) > 0) {
+    total += n;
+    dds_return_loan(rd, ptrs, n);
+  }
+  return total;
+}
+
+#define LIST_MIN_S 1.0   /* discovery runs at least this long */
+#define LIST_QUIET_S 1.0 /* then settles: nothing new for this long */
+#define LIST_MAX_S 10.0  /* without --duration, never longer */
+
+/* Participants and endpoints from the built-in topics, printed once
+ * discovery has settled (or at max_s).  0, or 1 when a built-in reader
+ * cannot be made. */
+static int list_builtin(dds_entity_t pp, double max_s)
+{
+  dds_entity_t rd[3] = {
+    dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, NULL, NULL),
+    dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, NULL, NULL),
+    dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, NULL, NULL),
+  };
+  for (int k = 0; k < 3; k++)
+    if (rd[k] < 0) {
+      fprintf(stderr, "fp_monitor: cannot read the built-in topics: %s\n",
+              dds_strretcode(rd[k]));
+      return 1;
+    }
+  double t0 = fpn_mono_s(), last_new = t0;
+  for (;;) {
+    double now = fpn_mono_s();
+    if (now - t0 >= max_s || fpn_stop_requested())
+      break;
+    if (now - t0 >= LIST_MIN_S && now - last_new >= LIST_QUIET_S)
+      break;
+    int n = 0;
+    for (int k = 0; k < 3; k++)
+      n += unread(rd[k]);
+    if (n > 0)
+      last_new = fpn_mono_s();
+    dds_sleepfor(DDS_MSECS(50));
+  }
+  static void *ptrs[1024];
+  static dds_sample_info_t info[1024];
+  int n = dds_read(rd[0], ptrs, info, 1024, 1024);
+  if (!json_mode)
+    printf("participants:\n");
   for (int i = 0; i < n; i++) {
-    if (!info[i].valid_data)
+    if (!info[i].valid_data || info[i].instance_state != DDS_IST_ALIVE)
       continue;
     const dds_builtintopic_participant_t *p = ptrs[i];
     char host[128], proc[128], pid[32];
-    printf("  host %-16s process %-18s pid %s\n", prop(p->qos, "__Hostname", host, sizeof host),
-           prop(p->qos, "__ProcessName", proc, sizeof proc), prop(p->qos, "__Pid", pid, sizeof pid));
+    prop(p->qos, "__Hostname", host, sizeof host);
+    prop(p->qos, "__ProcessName", proc, sizeof proc);
+    prop(p->qos, "__Pid", pid, sizeof pid);
+    if (json_mode) {
+      printf("{\"participant\": {\"host\": ");
+      json_str(host);
+      printf(", \"process\": ");
+      json_str(proc);
+      printf(", \"pid\": ");
+      json_str(pid);
+      printf("}}\n");
+    } else {
+      printf("  host %-16s process %-18s pid %s\n", host, proc, pid);
+    }
   }
   if (n > 0)
-    dds_return_loan(rp, ptrs, n);
-  dds_entity_t rds[2] = { rpub, rsub };
-  for (int k = 0; k < 2; k++) {
-    n = dds_read(rds[k], ptrs, info, 64, 64);
-    printf("%s:\n", k == 0 ? "writers" : "readers");
+    dds_return_loan(rd[0], ptrs, n);
+  for (int k = 1; k < 3; k++) {
+    n = dds_read(rd[k], ptrs, info, 1024, 1024);
+    const char *kind = k == 1 ? "writer" : "reader";
+    if (!json_mode)
+      printf("%ss:\n", kind);
     for (int i = 0; i < n; i++) {
-      if (!info[i].valid_data)
+      if (!info[i].valid_data || info[i].instance_state != DDS_IST_ALIVE)
         continue;
       const dds_builtintopic_endpoint_t *e = ptrs[i];
       if (strncmp(e->topic_name, "DCPS", 4) == 0)
         continue;
-      printf("  %-16s %-22s", e->topic_name, e->type_name);
-      print_qos(e->qos);
-      printf("\n");
+      char q[256];
+      qos_text(e->qos, q, sizeof q);
+      if (json_mode) {
+        printf("{\"%s\": {\"topic\": ", kind);
+        json_str(e->topic_name);
+        printf(", \"type\": ");
+        json_str(e->type_name);
+        printf(", \"qos\": ");
+        json_str(q);
+        printf("}}\n");
+      } else {
+        printf("  %-16s %-22s %s\n", e->topic_name, e->type_name, q);
+      }
     }
     if (n > 0)
-      dds_return_loan(rds[k], ptrs, n);
+      dds_return_loan(rd[k], ptrs, n);
   }
   fflush(stdout);
+  return 0;
 }
 
+/* Whether topic is in the comma-separated list (NULL: every topic). */
 static bool wanted(const char *list, const char *topic)
 {
   if (!list)
     return true;
-  const char *p = strstr(list, topic);
-  return p && (p == list || p[-1] == ',') && (p[strlen(topic)] == '\0' || p[strlen(topic)] == ',');
+  size_t n = strlen(topic);
+  for (const char *p = list; *p;) {
+    const char *e = strchr(p, ',');
+    size_t len = e ? (size_t)(e - p) : strlen(p);
+    if (len == n && strncmp(p, topic, n) == 0)
+      return true;
+    if (!e)
+      break;
+    p = e + 1;
+  }
+  return false;
+}
+
+/* Every name of --topics is a project topic: else the message names it and
+ * the known ones, and false. */
+static bool topics_known(const char *list)
+{
+  for (const char *p = list;;) {
+    const char *e = strchr(p, ',');
+    size_t len = e ? (size_t)(e - p) : strlen(p);
+    bool known = false;
+    for (int k = 0; k < FPN_T_COUNT && !known; k++) {
+      const char *name = fpn_topic_name((fpn_topic_id_t)k);
+      known = strlen(name) == len && strncmp(p, name, len) == 0;
+    }
+    if (!known) {
+      fprintf(stderr, "fp_monitor: --topics: unknown topic '%.*s'; known topics:", (int)len, p);
+      for (int k = 0; k < FPN_T_COUNT; k++)
+        fprintf(stderr, "%s %s", k ? "," : "", fpn_topic_name((fpn_topic_id_t)k));
+      fprintf(stderr, "\n");
+      return false;
+    }
+    if (!e)
+      return true;
+    p = e + 1;
+  }
 }
 
 static bool table_mode;
@@ -235,27 +375,27 @@ int main(int argc, char **argv)
   static const struct option opts[] = {
     { "domain", required_argument, NULL, 'd' }, { "duration", required_argument, NULL, 't' },
     { "list", no_argument, NULL, 'l' },         { "topics", required_argument, NULL, 'T' },
-    { "table", no_argument, NULL, 'b' },
+    { "table", no_argument, NULL, 'b' },         { "json", no_argument, NULL, 'j' },
     { "help", no_argument, NULL, 'h' },         { NULL, 0, NULL, 0 },
   };
   long domain = -1;
-  double duration = 1e12;
+  double duration = -1.0; /* not given */
   bool list = false;
   const char *topics = NULL;
   int c;
-  while ((c = getopt_long(argc, argv, "d:t:lT:bh", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "d:t:lT:bjh", opts, NULL)) != -1) {
     char *end;
     switch (c) {
     case 'd':
       domain = strtol(optarg, &end, 10);
-      if (*end || domain < 0 || domain > 232) {
+      if (!*optarg || *end || domain < 0 || domain > 232) {
         fprintf(stderr, "fp_monitor: --domain %s: expected 0 to 232\n", optarg);
         return 2;
       }
       break;
     case 't':
       duration = strtod(optarg, &end);
-      if (*end || !(duration > 0)) {
+      if (!*optarg || *end || !(duration > 0) || !isfinite(duration)) {
         fprintf(stderr, "fp_monitor: --duration %s: expected positive seconds\n", optarg);
         return 2;
       }
@@ -263,18 +403,33 @@ int main(int argc, char **argv)
     case 'l': list = true; break;
     case 'T': topics = optarg; break;
     case 'b': table_mode = true; break;
+    case 'j': json_mode = true; break;
     case 'h': printf("%s", usage_text); return 0;
     default: fprintf(stderr, "%s", usage_text); return 2;
     }
   }
-  fpn_install_signals();
+  if (optind < argc) {
+    fprintf(stderr, "fp_monitor: unexpected argument '%s'\n%s", argv[optind], usage_text);
+    return 2;
+  }
+  if (topics && !topics_known(topics))
+    return 2;
+  if (fpn_install_signals() != 0) {
+    perror("fp_monitor: installing signal handlers");
+    return 1;
+  }
   dds_entity_t pp = fpn_participant((int)domain);
   if (pp < 0) {
     fprintf(stderr, "fp_monitor: cannot create a participant: %s\n", dds_strretcode(pp));
     return 1;
   }
-  if (list)
-    list_builtin(pp);
+  if (list) {
+    int lrc = list_builtin(pp, duration > 0 ? duration : LIST_MAX_S);
+    dds_delete(pp);
+    return lrc;
+  }
+  if (duration <= 0)
+    duration = 1e12;
   enum { NT = FPN_T_COUNT };
   dds_entity_t rd[NT];
   dds_entity_t ws = dds_create_waitset(pp);
@@ -317,11 +472,21 @@ int main(int argc, char **argv)
         char why[200];
         for (int i = 0; i < n; i++)
           if (info[i].valid_data && k == FPN_T_STATUS &&
-              fpn_status_forged(rd[k], &info[i], ptrs[i], why, sizeof why))
+              fpn_status_forged(rd[k], &info[i], ptrs[i], why, sizeof why) && json_mode)
+            monitor_print_json((fpn_topic_id_t)k, ptrs[i], why);
+          else if (info[i].valid_data && k == FPN_T_STATUS &&
+                   fpn_status_forged(rd[k], &info[i], ptrs[i], why, sizeof why))
             printf("NodeStatus REJECTED (not as itself: %s): health %s\n", why,
                    ((const fp_NodeStatus *)ptrs[i])->health);
+          else if (info[i].valid_data && json_mode)
+            monitor_print_json((fpn_topic_id_t)k, ptrs[i], NULL);
           else if (info[i].valid_data)
             print_sample(fpn_topic_name((fpn_topic_id_t)k), ptrs[i]);
+          else if (json_mode)
+            printf("{\"topic\": \"%s\", \"instance\": \"%s\", \"sample\": null}\n",
+                   fpn_topic_name((fpn_topic_id_t)k),
+                   info[i].instance_state == DDS_IST_NOT_ALIVE_DISPOSED ? "disposed"
+                                                                        : "no_writers");
           else
             printf("%s: an instance lost its writers\n", fpn_topic_name((fpn_topic_id_t)k));
         dds_return_loan(rd[k], ptrs, n);

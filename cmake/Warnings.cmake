@@ -1,4 +1,4 @@
-# Project-wide warning and sanitizer flags (STYLE.md "Build").
+# Project-wide warning and sanitizer flags (the project style guide, "Build").
 set(FP_WARNINGS
   -Wall -Wextra -Wconversion -Wshadow -Wstrict-prototypes -Wmissing-prototypes
   -Wpointer-arith -Wcast-align -Wwrite-strings -Wundef -Wformat=2 -Wvla

@@ -54,3 +54,8 @@ add_test(NAME deploy.install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_ins
 set_tests_properties(deploy.install PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 add_test(NAME deploy.configs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_configs.sh
   ${PROJECT_SOURCE_DIR})
+
+# No reference to a file that does not exist (every docs/... path named).
+add_test(NAME docs.links COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_links.sh
+  ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.links PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)

@@ -2,7 +2,7 @@
  * Wind soundings: a vertical profile of horizontal wind (and optionally
  * temperature and pressure) measured at one station.
  *
- * Text format (docs/formats.md): one level per line, whitespace separated,
+ * Text format (docs/configuration.md, "Wind sounding format"): one level per line, whitespace separated,
  *   alt_msl_m  speed_mps  dir_from_deg  [temp_K  pressure_Pa]
  * '#' starts a comment; blank lines are ignored.  Direction is meteorological:
  * the direction the wind blows FROM, degrees clockwise from true north.

@@ -59,3 +59,29 @@ add_test(NAME deploy.configs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_con
 add_test(NAME docs.links COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_links.sh
   ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs.links PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
+
+# A CLI that tells the truth: each executable's (and tool's) --help exits 0
+# and lists exactly the long options of its synopsis in the README; an
+# unknown option exits 2 (cli/test_help.sh).
+function(fp_cli_help name key exe)
+  add_test(NAME cli.help.${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_help.sh
+    ${PROJECT_SOURCE_DIR}/README.md "${key}" ${exe} ${ARGN})
+  set_tests_properties(cli.help.${name} PROPERTIES TIMEOUT 30)
+endfunction()
+fp_cli_help(predictor "predictor" $<TARGET_FILE:predictor>)
+foreach(cmd nominal offline study bench run)
+  fp_cli_help(predictor_${cmd} "predictor ${cmd}" $<TARGET_FILE:predictor> ${cmd})
+endforeach()
+fp_cli_help(safety_monitor "safety_monitor" $<TARGET_FILE:safety_monitor>)
+fp_cli_help(route_planner "route_planner" $<TARGET_FILE:route_planner>)
+fp_cli_help(telemetry_sim "telemetry_sim" $<TARGET_FILE:telemetry_sim>)
+fp_cli_help(fp_monitor "fp_monitor" $<TARGET_FILE:fp_monitor>)
+fp_cli_help(fp_route_study "fp_route_study" $<TARGET_FILE:fp_route_study>)
+fp_cli_help(fp_barrage "fp_barrage" $<TARGET_FILE:fp_barrage>)
+foreach(tool install demo bench-latency bench-advisory bench-flood bench-faults)
+  fp_cli_help(tools_${tool} "tools/${tool}" ${PROJECT_SOURCE_DIR}/tools/${tool})
+endforeach()
+# tools without a synopsis in the README: --help and exit codes only
+foreach(tool test fuzz install-deps)
+  fp_cli_help(tools_${tool} "-" ${PROJECT_SOURCE_DIR}/tools/${tool})
+endforeach()

@@ -14,7 +14,7 @@
 #include "fp/node.h"
 #include "itest.h"
 
-static char out[1 << 20];
+static char out[8 << 20]; /* 6 s of pipelines as JSON: a few MB */
 
 /* Run the monitor with args on the test's domain; exit status, stdout in
  * out, wall seconds in *secs. */

@@ -29,6 +29,11 @@ add_dependencies(test_route_dds predictor route_planner telemetry_sim safety_mon
 
 fp_add_unit_test(test_node_status SOURCES integration/test_node_status.c LIBS fp_node)
 
+# Interoperability: a Fast DDS client among the real processes.
+if(NOT FP_FUZZ)
+  add_subdirectory(interop)
+endif()
+
 # Fault and security tests on a simulated range in network namespaces (root).
 add_executable(fp_forge integration/fp_forge.c)
 target_link_libraries(fp_forge PRIVATE fp_node)

@@ -237,6 +237,8 @@ int main(int argc, char **argv)
   DataReader *rd_adv = sub->create_datareader(tp_adv, rq);
   DataReader *rd_route = sub->create_datareader(tp_route, rq);
   DataReader *rd_stat = sub_stat ? sub_stat->create_datareader(tp_stat, rq_stat) : nullptr;
+  /* what a shared-ownership reader of an owned output gets: no match */
+  DataReader *rd_shared = sub->create_datareader(tp_pipe, rq_stat);
   /* Writers: DeploymentEvent is state (transient-local, the predictor asks
    * for it), BodyTrack and HelicopterState streams (volatile). */
   Publisher *pub = pp->create_publisher(PUBLISHER_QOS_DEFAULT);
@@ -251,7 +253,7 @@ int main(int argc, char **argv)
   DataWriter *wr_dep = pub ? pub->create_datawriter(tp_dep, wq) : nullptr;
   DataWriter *wr_track = pub ? pub->create_datawriter(tp_track, wq_stream) : nullptr;
   DataWriter *wr_heli = pub ? pub->create_datawriter(tp_heli, wq_stream) : nullptr;
-  if (!rd_pipe || !rd_adv || !rd_route || !rd_stat || !wr_dep || !wr_track || !wr_heli) {
+  if (!rd_pipe || !rd_adv || !rd_route || !rd_stat || !rd_shared || !wr_dep || !wr_track || !wr_heli) {
     std::fprintf(stderr, "FAIL: cannot create the readers and writers\n");
     return 1;
   }
@@ -295,6 +297,16 @@ int main(int argc, char **argv)
     if (pipe.count(b))
       check_pipeline(pipe[b], samples);
   }
+  SubscriptionMatchedStatus m_excl, m_shared;
+  RequestedIncompatibleQosStatus inc;
+  CHECK(rd_pipe->get_subscription_matched_status(m_excl) == ReturnCode_t::RETCODE_OK);
+  CHECK(rd_shared->get_subscription_matched_status(m_shared) == ReturnCode_t::RETCODE_OK);
+  CHECK(rd_shared->get_requested_incompatible_qos_status(inc) == ReturnCode_t::RETCODE_OK);
+  std::fprintf(stderr, "fastdds: FlightPipeline writers matched: exclusive reader %d, shared "
+               "reader %d (incompatible QoS %d, policy %u)\n", m_excl.current_count,
+               m_shared.current_count, inc.total_count, (unsigned)inc.last_policy_id);
+  CHECK(m_excl.current_count >= 1 && m_shared.total_count == 0 && inc.total_count >= 1);
+  CHECK(inc.last_policy_id == OWNERSHIP_QOS_POLICY_ID);
   if (failures)
     return 1;
 

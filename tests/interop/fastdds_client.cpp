@@ -162,6 +162,42 @@ static void check_pipeline(const fp::FlightPipeline &p, unsigned long samples)
   CHECK(p.crossings().size() <= samples && w <= 1.0 + 1e-9);
 }
 
+/* The point (east_m, north_m) of the pipeline's local frame (ENU, the
+ * tangent plane of the WGS-84 ellipsoid at its origin) that lies h_m above
+ * the origin's ellipsoidal height, as geodetic latitude, longitude and
+ * height: the up coordinate is corrected until the height is h_m (the
+ * surface drops by some metres a few km out).  ECEF to geodetic by
+ * Bowring's iteration (micrometres after 5 rounds at these heights). */
+static void enu_to_geodetic(const fp::FlightPipeline &p, double east_m, double north_m,
+                            double h_m, double *lat_deg, double *lon_deg, double *alt_m)
+{
+  const double a = 6378137.0, f = 1.0 / 298.257223563, e2 = f * (2.0 - f);
+  const double deg = M_PI / 180.0;
+  double phi = p.origin_latitude_deg() * deg, lam = p.origin_longitude_deg() * deg;
+  double h0 = p.origin_altitude_m();
+  double sp = std::sin(phi), cp = std::cos(phi), sl = std::sin(lam), cl = std::cos(lam);
+  double N0 = a / std::sqrt(1.0 - e2 * sp * sp);
+  double x0 = (N0 + h0) * cp * cl, y0 = (N0 + h0) * cp * sl, z0 = (N0 * (1.0 - e2) + h0) * sp;
+  double up = h_m, lat = 0.0, lon = 0.0, h = 0.0;
+  for (int round = 0; round < 4; round++) {
+    double x = x0 - sl * east_m - sp * cl * north_m + cp * cl * up;
+    double y = y0 + cl * east_m - sp * sl * north_m + cp * sl * up;
+    double z = z0 + cp * north_m + sp * up;
+    double r = std::hypot(x, y);
+    lat = std::atan2(z, r * (1.0 - e2));
+    for (int it = 0; it < 5; it++) {
+      double s = std::sin(lat), n = a / std::sqrt(1.0 - e2 * s * s);
+      h = r / std::cos(lat) - n;
+      lat = std::atan2(z, r * (1.0 - e2 * n / (n + h)));
+    }
+    lon = std::atan2(y, x);
+    up += h_m - (h - h0);
+  }
+  *lat_deg = lat / deg;
+  *lon_deg = lon / deg;
+  *alt_m = h;
+}
+
 int main(int argc, char **argv)
 {
   if (argc != 4 || std::sscanf(argv[2], "sim:%lf:%lf", &clock_origin, &clock_scale) != 2) {
@@ -389,26 +425,32 @@ int main(int argc, char **argv)
   CHECK(l500 && l500->state() == fp::LEVEL_REACHED);
   if (failures)
     return 1;
-  /* local east/north to geodetic: a spherical approximation is enough this
-   * close to the origin (well within the level's radius) */
-  const double R = 6371000.0, deg = M_PI / 180.0;
   fp::HelicopterState hs;
   hs.helicopter_id("fastdds-heli");
   hs.seq(1);
   hs.t_utc_s(sim_now() - 1.0);
-  hs.latitude_deg(cap.origin_latitude_deg() + l500->north_m() / R / deg);
-  hs.longitude_deg(cap.origin_longitude_deg() +
-                   l500->east_m() / (R * std::cos(cap.origin_latitude_deg() * deg)) / deg);
-  hs.altitude_m(cap.origin_altitude_m() + 500.0);
+  double lat, lon, alt;
+  enu_to_geodetic(cap, l500->east_m(), l500->north_m(), 500.0, &lat, &lon, &alt);
+  std::fprintf(stderr, "fastdds: fastdds-heli at (%.0f, %.0f) m, %.6f %.6f deg, %.2f m\n",
+               l500->east_m(), l500->north_m(), lat, lon, alt);
+  hs.latitude_deg(lat);
+  hs.longitude_deg(lon);
+  hs.altitude_m(alt);
   CHECK(wr_heli->write(&hs));
   double t_rel = hs.t_utc_s() - cap.t_origin_utc_s();
+  /* The newest advisory answering it, 1.5 s after the first: the monitor
+   * answers again on every pipeline (re)publication, so the last one is
+   * from the pipeline received here even if the first was not. */
   fp::SafetyAdvisory adv;
   bool got = false;
+  double t_got = 0.0;
   t0 = mono_s();
-  while (mono_s() - t0 < 30.0 && !got) {
+  while (mono_s() - t0 < 30.0 && !(got && mono_s() - t_got > 1.5)) {
     for (const fp::SafetyAdvisory &a : take_all<fp::SafetyAdvisory>(rd_adv))
       if (a.helicopter_id().to_string() == "fastdds-heli" && a.t_utc_s() == hs.t_utc_s()) {
         adv = a;
+        if (!got)
+          t_got = mono_s();
         got = true;
       }
     sleep_ms(20);
@@ -419,7 +461,7 @@ int main(int argc, char **argv)
                 "at 500 m after %.1f s, radius %.0f m): overall %u, %zu bodies\n", t_rel,
                 l500->safe_time_s(), l500->radius_m(), (unsigned)adv.overall(),
                 adv.bodies().size());
-    CHECK_NEAR(adv.h_agl_m(), 500.0, 1.0, "the spherical mapping moves the height by cm");
+    CHECK_NEAR(adv.h_agl_m(), 500.0, 0.01, "placed 500 m above the site's ellipsoidal height");
     CHECK(adv.bodies().size() == 3);
     CHECK(adv.overall() <= fp::NO_DATA);
     std::set<std::string> names;
@@ -428,6 +470,11 @@ int main(int argc, char **argv)
       CHECK(b.verdict() <= fp::NO_DATA);
       if (b.body().to_string() != "capsule")
         continue;
+      std::fprintf(stderr, "fastdds: capsule advice: verdict %u, distance %.1f m, radius %.1f m, "
+                   "%s\n", (unsigned)b.verdict(), b.distance_m(), b.radius_m(), b.reason().c_str());
+      /* placed at the level's expected point, at the level's height */
+      CHECK(b.distance_m() < 0.01);
+      CHECK_NEAR(b.radius_m(), l500->radius_m(), 0.01, "the 500 m level itself");
       if (t_rel < l500->safe_time_s() - 5.0) {
         CHECK(b.verdict() == fp::AT_RISK && std::isfinite(b.escape_heading_deg()));
         CHECK(adv.overall() == fp::AT_RISK);
@@ -438,21 +485,25 @@ int main(int argc, char **argv)
     CHECK(names == std::set<std::string>(bodies, bodies + 3));
   }
 
-  /* 5. The route planner answers a helicopter state from here too. */
+  /* 5. The route planner answers a helicopter state from here too (the
+   * newest answer, as above). */
   fp::HelicopterState far = hs;
   far.helicopter_id("fastdds-far");
   far.t_utc_s(sim_now() - 1.0);
-  far.longitude_deg(cap.origin_longitude_deg() -
-                    40000.0 / (R * std::cos(cap.origin_latitude_deg() * deg)) / deg);
-  far.altitude_m(cap.origin_altitude_m() + 2000.0);
+  enu_to_geodetic(cap, -40000.0, 0.0, 2000.0, &lat, &lon, &alt);
+  far.latitude_deg(lat);
+  far.longitude_deg(lon);
+  far.altitude_m(alt);
   CHECK(wr_heli->write(&far));
   fp::SearchRoute route;
   got = false;
   t0 = mono_s();
-  while (mono_s() - t0 < 30.0 && !got) {
+  while (mono_s() - t0 < 30.0 && !(got && mono_s() - t_got > 1.5)) {
     for (const fp::SearchRoute &r : take_all<fp::SearchRoute>(rd_route))
       if (r.helicopter_id().to_string() == "fastdds-far" && r.t_utc_s() == far.t_utc_s()) {
         route = r;
+        if (!got)
+          t_got = mono_s();
         got = true;
       }
     sleep_ms(20);

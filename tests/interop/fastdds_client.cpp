@@ -27,6 +27,8 @@
 #include <thread>
 #include <vector>
 
+#include <unistd.h>
+
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -198,6 +200,53 @@ static void enu_to_geodetic(const fp::FlightPipeline &p, double east_m, double n
   *alt_m = h;
 }
 
+/* The sockets of this process (all Fast DDS's) that are bound to an
+ * address other than 127.0.0.1, from /proc: -1 when /proc cannot be read.
+ * A socket bound to 127.0.0.1 sends and receives on loopback only (Linux
+ * refuses a loopback source on any other interface). */
+static int sockets_off_loopback(int *n_sockets)
+{
+  std::set<std::string> mine;
+  char link[64], target[64];
+  for (int fd = 0; fd < 1024; fd++) {
+    std::snprintf(link, sizeof link, "/proc/self/fd/%d", fd);
+    ssize_t n = readlink(link, target, sizeof target - 1);
+    if (n > 0) {
+      target[n] = '\0';
+      unsigned long inode;
+      if (std::sscanf(target, "socket:[%lu]", &inode) == 1)
+        mine.insert(std::to_string(inode));
+    }
+  }
+  int off = 0, seen = 0;
+  for (const char *table : { "/proc/self/net/udp", "/proc/self/net/udp6", "/proc/self/net/tcp",
+                             "/proc/self/net/tcp6" }) {
+    FILE *f = std::fopen(table, "r");
+    if (!f)
+      return -1;
+    char line[512], local[80], inode[32];
+    bool header = true;
+    while (std::fgets(line, sizeof line, f)) {
+      if (header) {
+        header = false;
+        continue;
+      }
+      /* sl local rem st tx:rx tr:when retrnsmt uid timeout inode */
+      if (std::sscanf(line, "%*s %79s %*s %*s %*s %*s %*s %*s %*s %31s", local, inode) != 2 ||
+          !mine.count(inode))
+        continue;
+      seen++;
+      if (std::strncmp(local, "0100007F:", 9) != 0) {
+        std::fprintf(stderr, "FAIL: a socket of Fast DDS bound to %s (%s)\n", local, table);
+        off++;
+      }
+    }
+    std::fclose(f);
+  }
+  *n_sockets = seen;
+  return off;
+}
+
 int main(int argc, char **argv)
 {
   if (argc != 4 || std::sscanf(argv[2], "sim:%lf:%lf", &clock_origin, &clock_scale) != 2) {
@@ -333,6 +382,9 @@ int main(int argc, char **argv)
     if (pipe.count(b))
       check_pipeline(pipe[b], samples);
   }
+  int n_sockets = 0, off = sockets_off_loopback(&n_sockets);
+  std::fprintf(stderr, "fastdds: %d sockets, %d not bound to 127.0.0.1\n", n_sockets, off);
+  CHECK(off == 0 && n_sockets > 0);
   SubscriptionMatchedStatus m_excl, m_shared;
   RequestedIncompatibleQosStatus inc;
   CHECK(rd_pipe->get_subscription_matched_status(m_excl) == ReturnCode_t::RETCODE_OK);

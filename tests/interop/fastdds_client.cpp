@@ -257,8 +257,9 @@ int main(int argc, char **argv)
   unsigned long samples = std::strtoul(argv[3], nullptr, 10);
 
   /* Loopback only: UDPv4 on 127.0.0.1 (no shared memory, no other
-   * interface), discovery by unicast to 127.0.0.1 (the Cyclone processes'
-   * participant indices 0..4 are probed), no multicast locator at all. */
+   * interface), discovery by unicast to 127.0.0.1 (Fast DDS probes the
+   * well-known ports of the first participant indices, where the Cyclone
+   * processes' automatic ones start), no multicast locator at all. */
   DomainParticipantQos pq;
   pq.name("fastdds_client");
   pq.transport().use_builtin_transports = false;
@@ -310,6 +311,10 @@ int main(int argc, char **argv)
   SubscriberQos sq;
   sq.partition().push_back("fp.status.*");
   Subscriber *sub_stat = pp->create_subscriber(sq);
+  if (!sub || !sub_stat) {
+    std::fprintf(stderr, "FAIL: cannot create the subscribers\n");
+    return 1;
+  }
   DataReaderQos rq;
   rq.reliability().kind = RELIABLE_RELIABILITY_QOS;
   rq.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
@@ -321,7 +326,7 @@ int main(int argc, char **argv)
   DataReader *rd_pipe = sub->create_datareader(tp_pipe, rq);
   DataReader *rd_adv = sub->create_datareader(tp_adv, rq);
   DataReader *rd_route = sub->create_datareader(tp_route, rq);
-  DataReader *rd_stat = sub_stat ? sub_stat->create_datareader(tp_stat, rq_stat) : nullptr;
+  DataReader *rd_stat = sub_stat->create_datareader(tp_stat, rq_stat);
   /* what a shared-ownership reader of an owned output gets: no match */
   DataReader *rd_shared = sub->create_datareader(tp_pipe, rq_stat);
   /* Writers: DeploymentEvent is state (transient-local, the predictor asks

@@ -370,7 +370,8 @@ TEST_CASE(the_clock_spec_and_judging_times)
   CHECK(fp_clock_parse(spec, &c, &err) == FP_OK && c.simulated && c.scale == 10.0);
   /* it runs ten times as fast from where both agree */
   double a = fp_clock_now(&c);
-  CHECK(a >= now - 1e-3 && a - now < 60.0);
+  /* the spec rounds the origin to 0.5 ms, which the clock runs ten times */
+  CHECK(a >= now - 1e-2 && a - now < 60.0);
   char back[80];
   fp_clock_spec(&c, back, sizeof back);
   fp_clock_t d;

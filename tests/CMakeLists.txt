@@ -35,6 +35,11 @@ add_dependencies(test_monitor_dds predictor fp_monitor)
 
 fp_add_unit_test(test_node_status SOURCES integration/test_node_status.c LIBS fp_node)
 
+# Interoperability: a Fast DDS client among the real processes.
+if(NOT FP_FUZZ)
+  add_subdirectory(interop)
+endif()
+
 # Fault and security tests on a simulated range in network namespaces (root).
 add_executable(fp_forge integration/fp_forge.c)
 target_link_libraries(fp_forge PRIVATE fp_node)

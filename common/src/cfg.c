@@ -47,6 +47,7 @@ static const char *kind_name(cfg_kind_t k)
   case CFG_STRING: return "string";
   case CFG_ENUM: return "string";
   case CFG_GROUP: return "group or list";
+  case CFG_ARRAY: return "array [ ... ]";
   }
   return "value";
 }
@@ -128,6 +129,11 @@ static fp_status_t read_field(const config_setting_t *s, const char *path,
   case CFG_GROUP:
     if (t != CONFIG_TYPE_GROUP && t != CONFIG_TYPE_LIST)
       return fp_fail(err, FP_ERR_TYPE, "%s: %s.%s is a %s; expected a group or list",
+                     where, path, f->key, type_name(t));
+    return FP_OK;
+  case CFG_ARRAY:
+    if (t != CONFIG_TYPE_ARRAY && t != CONFIG_TYPE_LIST)
+      return fp_fail(err, FP_ERR_TYPE, "%s: %s.%s is a %s; expected an array [ ... ]",
                      where, path, f->key, type_name(t));
     return FP_OK;
   }

@@ -118,6 +118,7 @@ static const cfg_field_t pipeline_fields[] = {
   F_INT("seed", pipeline.seed, false, 0, 2147483647),
   F_INT("rqmc_replicates", pipeline.rqmc_replicates, false, 2, 1000),
   F_DBL("coverage_probability", pipeline.coverage_probability, false, 0.5, 1.0, ""),
+  { "containment_probabilities", CFG_ARRAY, 0, false, 0, 0, NULL, 0, NULL },
   F_INT("threads", pipeline.threads, false, 1, 16),
 };
 
@@ -266,6 +267,9 @@ static void set_defaults(mission_t *m)
   m->pipeline.seed = 1;
   m->pipeline.rqmc_replicates = 10;
   m->pipeline.coverage_probability = 0.99;
+  static const double contain[] = { 0.5, 0.9, 0.97, 0.99, 0.9973 };
+  memcpy(m->pipeline.containment_p, contain, sizeof contain);
+  m->pipeline.n_containment = (int)NFIELDS(contain);
   m->pipeline.threads = 2;
   m->route.working_h_agl_m = 2000.0;
   m->route.speed_kmh = 260.0;
@@ -339,6 +343,52 @@ static fp_status_t load_wind(const char *path, wind_profile_t *w, fp_error_t *er
   return wind_load_file(path, w, err);
 }
 
+/* pipeline.containment_probabilities: 1 to MISSION_MAX_CONTAINMENT entries,
+ * each in (0, 1), strictly ascending; `where` leads the message. */
+static fp_status_t check_containment(const mission_t *m, const char *where, fp_error_t *err)
+{
+  int nc = m->pipeline.n_containment;
+  if (nc < 1 || nc > MISSION_MAX_CONTAINMENT)
+    return fp_fail(err, FP_ERR_RANGE, "%s: pipeline.containment_probabilities has %d entries; "
+                   "1 to %d allowed", where, nc, MISSION_MAX_CONTAINMENT);
+  for (int i = 0; i < nc; i++) {
+    double pc = m->pipeline.containment_p[i];
+    if (!(pc > 0.0 && pc < 1.0))
+      return fp_fail(err, FP_ERR_RANGE, "%s: pipeline.containment_probabilities[%d] = %g is "
+                     "outside (0, 1)", where, i, pc);
+    if (i > 0 && !(pc > m->pipeline.containment_p[i - 1]))
+      return fp_fail(err, FP_ERR_RANGE, "%s: pipeline.containment_probabilities[%d] = %g is "
+                     "not above the previous entry (%g): the list must be ascending", where,
+                     i, pc, m->pipeline.containment_p[i - 1]);
+  }
+  return FP_OK;
+}
+
+/* pipeline.containment_probabilities = [ p1, p2, ... ] */
+static fp_status_t read_containment(const config_setting_t *a, mission_t *m, fp_error_t *err)
+{
+  if (!a)
+    return FP_OK;
+  char where[300];
+  cfg_where(a, where, sizeof where);
+  int n = config_setting_length(a);
+  if (n < 1 || n > MISSION_MAX_CONTAINMENT)
+    return fp_fail(err, FP_ERR_RANGE, "%s: pipeline.containment_probabilities has %d entries; "
+                   "1 to %d allowed", where, n, MISSION_MAX_CONTAINMENT);
+  for (int i = 0; i < n; i++) {
+    const config_setting_t *e = config_setting_get_elem(a, (unsigned)i);
+    int t = e ? config_setting_type(e) : CONFIG_TYPE_NONE;
+    if (t != CONFIG_TYPE_FLOAT && t != CONFIG_TYPE_INT && t != CONFIG_TYPE_INT64)
+      return fp_fail(err, FP_ERR_TYPE, "%s: pipeline.containment_probabilities[%d] is not a "
+                     "number", where, i);
+    m->pipeline.containment_p[i] = t == CONFIG_TYPE_FLOAT ? config_setting_get_float(e)
+                                   : t == CONFIG_TYPE_INT ? (double)config_setting_get_int(e)
+                                                          : (double)config_setting_get_int64(e);
+  }
+  m->pipeline.n_containment = n;
+  return check_containment(m, where, err);
+}
+
 static fp_status_t read_config(config_t *cfg, const char *dir, mission_t *m,
                                fp_error_t *err)
 {
@@ -365,6 +415,9 @@ static fp_status_t read_config(config_t *cfg, const char *dir, mission_t *m,
     if (rc != FP_OK)
       return rc;
   }
+  rc = read_containment(config_lookup(cfg, "pipeline.containment_probabilities"), m, err);
+  if (rc != FP_OK)
+    return rc;
   /* The paper's estimator samples with the paper's Halton points unless
    * the file names another sampler. */
   if (m->pipeline.method == MISSION_ESTIMATOR_PAPER && !config_lookup(cfg, "pipeline.sampler"))
@@ -495,6 +548,9 @@ static fp_status_t mission_validate_fields(const mission_t *m, fp_error_t *err)
                      "after integrator.max_descent_s = %g s", src, i, p->name,
                      p->separation_s, m->integrator.max_descent_s);
   }
+  fp_status_t rc0 = check_containment(m, src, err);
+  if (rc0 != FP_OK)
+    return rc0;
   double q = m->route.working_h_agl_m / m->pipeline.level_step_m;
   if (fabs(q - round(q)) > 1e-9)
     return fp_fail(err, FP_ERR_RANGE, "%s: route.working_h_agl_m = %g m is not a multiple of "

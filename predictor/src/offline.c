@@ -76,6 +76,41 @@ static json_object *levels_json(const int lv[OD_COLS])
   return a;
 }
 
+/* levels[].containment: every radius with its interval; a bound that
+ * cannot be formed is null and `reason` says why (docs/model.md). */
+static json_object *containment_json(const pipe_level_t *l)
+{
+  json_object *a = json_object_new_array();
+  for (int c = 0; c < l->n_containment; c++) {
+    const pipe_containment_t *k = &l->containment[c];
+    json_object *o = json_object_new_object();
+    json_object_object_add(o, "probability", json_object_new_double(k->probability));
+    json_object_object_add(o, "radius_m", json_num(k->radius_m));
+    json_object_object_add(o, "radius_lo_m", k->no_lower ? NULL : json_num(k->radius_lo_m));
+    json_object_object_add(o, "radius_hi_m", k->no_upper ? NULL : json_num(k->radius_hi_m));
+    json_object_object_add(o, "confidence", json_object_new_double(PIPE_CONTAINMENT_CONFIDENCE));
+    json_object_object_add(o, "effective_samples", json_object_new_int64(k->n_eff));
+    if (k->no_lower || k->no_upper) {
+      /* the n at which a missing bound exists: q^n <= (1 - conf) / 2, with
+       * q = p for the upper bound, 1 - p for the lower */
+      double a2 = 0.5 * (1.0 - PIPE_CONTAINMENT_CONFIDENCE);
+      double nu = ceil(log(a2) / log(k->probability));
+      double nl = ceil(log(a2) / log1p(-k->probability));
+      char why[240];
+      if (k->no_lower && k->no_upper)
+        snprintf(why, sizeof why, "too few samples in the tail: the lower and upper bounds need "
+                 "at least %.0f and %.0f effective samples, the level has %ld", nl, nu, k->n_eff);
+      else
+        snprintf(why, sizeof why, "too few samples in the tail: the %s bound needs at least %.0f "
+                 "effective samples, the level has %ld", k->no_upper ? "upper" : "lower",
+                 k->no_upper ? nu : nl, k->n_eff);
+      json_object_object_add(o, "reason", json_object_new_string(why));
+    }
+    json_object_array_add(a, o);
+  }
+  return a;
+}
+
 static int write_json(const char *path, const pipe_result_t *r)
 {
   json_object *root = json_object_new_object();
@@ -129,6 +164,8 @@ static int write_json(const char *path, const pipe_result_t *r)
       json_object_object_add(o, "coverage_radius_m", json_num(l->coverage_radius_m));
       json_object_object_add(o, "reach_probability", json_num(l->fraction));
       json_object_object_add(o, "n_trajectories", json_object_new_int(l->n_crossing));
+      if (l->state == PIPE_LEVEL_REACHED)
+        json_object_object_add(o, "containment", containment_json(l));
       json_object_array_add(levels, o);
     }
     json_object_object_add(jb, "levels", levels);

@@ -281,6 +281,45 @@ TEST_CASE(offline_json_shape)
                                     "expected_time_s", "east_m", "north_m" };
       for (size_t k = 0; k < 6; k++)
         (void)get(l, keys[k]);
+      /* levels[].containment: reached levels only, the mission's default
+       * probabilities, every radius with its interval or a reason why not */
+      json_object *cn = NULL;
+      bool reached = strcmp(json_object_get_string(get(l, "state")), "reached") == 0;
+      CHECK(json_object_object_get_ex(l, "containment", &cn) == reached);
+      if (!reached)
+        continue;
+      static const double ps[] = { 0.5, 0.9, 0.97, 0.99, 0.9973 };
+      CHECK(json_object_array_length(cn) == 5);
+      for (size_t c = 0; c < 5 && c < json_object_array_length(cn); c++) {
+        json_object *e = json_object_array_get_idx(cn, c), *lo = NULL, *hi = NULL, *why = NULL;
+        CHECK(json_object_get_double(get(e, "probability")) == ps[c]);
+        double rad = json_object_get_double(get(e, "radius_m"));
+        CHECK(rad >= 0.0 && rad <= json_object_get_double(get(l, "radius_m")) + 1e-6);
+        CHECK(json_object_get_double(get(e, "confidence")) == 0.95);
+        long ne = (long)json_object_get_int64(get(e, "effective_samples"));
+        /* at most 60 less the two schemes (equal weights): at the site all */
+        CHECK(ne >= 1 && ne <= 58 && (j > 0 || ne == 58));
+        CHECK(json_object_object_get_ex(e, "radius_lo_m", &lo));
+        CHECK(json_object_object_get_ex(e, "radius_hi_m", &hi));
+        bool has_why = json_object_object_get_ex(e, "reason", &why);
+        /* the upper bound forms exactly when p^n <= 0.025 */
+        /* a bound forms exactly when its tail holds enough samples:
+         * upper p^n <= 0.025, lower (1 - p)^n <= 0.025 */
+        double pn = 1.0, qn = 1.0;
+        for (long i = 0; i < ne; i++) {
+          pn *= ps[c];
+          qn *= 1.0 - ps[c];
+        }
+        bool hi_ok = pn <= 0.025, lo_ok = qn <= 0.025;
+        CHECK((hi != NULL) == hi_ok && (lo != NULL) == lo_ok && has_why == !(hi_ok && lo_ok));
+        if (hi)
+          CHECK(json_object_get_double(hi) >= rad);
+        if (lo)
+          CHECK(json_object_get_double(lo) <= rad);
+        if (has_why)
+          CHECK(strstr(json_object_get_string(why), "too few samples in the tail: the ") &&
+                strstr(json_object_get_string(why), hi_ok ? "lower" : "upper"));
+      }
     }
   }
   json_object_put(root);

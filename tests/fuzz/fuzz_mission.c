@@ -91,6 +91,10 @@ static void check_mission(const mission_t *m)
   FZ_CHECK(m->pipeline.seed >= 0);
   FZ_CHECK(m->pipeline.rqmc_replicates >= 2 && m->pipeline.rqmc_replicates <= 1000);
   FZ_CHECK_IN(m->pipeline.coverage_probability, 0.5, 1.0);
+  FZ_CHECK(m->pipeline.n_containment >= 1 && m->pipeline.n_containment <= MISSION_MAX_CONTAINMENT);
+  for (int k = 0; k < m->pipeline.n_containment; k++)
+    FZ_CHECK(m->pipeline.containment_p[k] > 0.0 && m->pipeline.containment_p[k] < 1.0 &&
+             (k == 0 || m->pipeline.containment_p[k] > m->pipeline.containment_p[k - 1]));
   FZ_CHECK(m->pipeline.threads >= 1 && m->pipeline.threads <= 16);
   FZ_CHECK_IN(m->route.working_h_agl_m, 100.0,
               m->deployment.altitude_m - m->site.altitude_m);

@@ -209,6 +209,53 @@ TEST_CASE(uncertainty_and_pipeline_keys)
          "pipeline.level_step_m = 1 m is out of range [10, 5000]");
 }
 
+TEST_CASE(containment_probabilities_key)
+{
+  static mission_t m;
+  fp_error_t err;
+  CHECK_OK(mission_load_builtin(&m, &err));
+  static const double def[] = { 0.5, 0.9, 0.97, 0.99, 0.9973 };
+  CHECK(m.pipeline.n_containment == 5);
+  for (int i = 0; i < 5; i++)
+    CHECK_NEAR(m.pipeline.containment_p[i], def[i], 0.0, "issue 11 default");
+  /* the key absent: the same defaults */
+  char *t = variant("  containment_probabilities = [0.5, 0.9, 0.97, 0.99, 0.9973];", "");
+  static mission_t m2;
+  CHECK_OK(mission_load_text(t, "v.cfg", "builtin:", &m2, &err));
+  CHECK(m2.pipeline.n_containment == 5 && m2.pipeline.containment_p[4] == 0.9973);
+  free(t);
+  /* a list of the file's own (a list ( ) and integers are numbers too) */
+  t = variant("[0.5, 0.9, 0.97, 0.99, 0.9973]", "(0.25, 0.95)");
+  CHECK_OK(mission_load_text(t, "v.cfg", "builtin:", &m2, &err));
+  CHECK(m2.pipeline.n_containment == 2 && m2.pipeline.containment_p[0] == 0.25 &&
+        m2.pipeline.containment_p[1] == 0.95);
+  free(t);
+  const char *k = "[0.5, 0.9, 0.97, 0.99, 0.9973]";
+  expect(k, "[0.5, 1.0]", FP_ERR_RANGE,
+         "pipeline.containment_probabilities[1] = 1 is outside (0, 1)");
+  expect(k, "[0.0, 0.5]", FP_ERR_RANGE,
+         "pipeline.containment_probabilities[0] = 0 is outside (0, 1)");
+  expect(k, "[-0.5]", FP_ERR_RANGE, "pipeline.containment_probabilities[0] = -0.5");
+  expect(k, "[1.5]", FP_ERR_RANGE, "pipeline.containment_probabilities[0] = 1.5");
+  expect(k, "[0.9, 0.5]", FP_ERR_RANGE,
+         "pipeline.containment_probabilities[1] = 0.5 is not above the previous entry (0.9)");
+  expect(k, "[0.9, 0.9]", FP_ERR_RANGE, "must be ascending");
+  expect(k, "[0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9]", FP_ERR_RANGE,
+         "pipeline.containment_probabilities has 9 entries; 1 to 8 allowed");
+  expect(k, "[]", FP_ERR_RANGE, "pipeline.containment_probabilities has 0 entries");
+  expect(k, "(0.5, \"x\")", FP_ERR_TYPE,
+         "pipeline.containment_probabilities[1] is not a number");
+  expect(k, "0.5", FP_ERR_TYPE, "pipeline.containment_probabilities is a");
+  /* the message says where: file and line */
+  expect(k, "[0.9, 0.5]", FP_ERR_RANGE, "v.cfg:");
+  /* a mission built in code is validated too */
+  static mission_t m3;
+  CHECK_OK(mission_load_builtin(&m3, &err));
+  m3.pipeline.containment_p[2] = 0.5;
+  CHECK(mission_validate(&m3, &err) == FP_ERR_RANGE &&
+        strstr(err.msg, "pipeline.containment_probabilities[2] = 0.5"));
+}
+
 TEST_CASE(cross_field_checks)
 {
   expect("altitude_m = 11000.0;", "altitude_m = 1300.0;", FP_ERR_RANGE,

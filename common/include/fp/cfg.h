@@ -19,7 +19,8 @@ typedef enum cfg_kind {
   CFG_BOOL,    /* bool */
   CFG_STRING,  /* char[len]; `choices` may restrict the value */
   CFG_ENUM,    /* string from `choices`, stored as its index (an int-sized enum) */
-  CFG_GROUP    /* nested group or list: presence-checked only; read by the caller */
+  CFG_GROUP,   /* nested group or list: presence-checked only; read by the caller */
+  CFG_ARRAY    /* array [ ... ] or list ( ... ): type-checked only; read by the caller */
 } cfg_kind_t;
 
 typedef struct cfg_field {

@@ -23,6 +23,7 @@
 /* Altitude levels of a pipeline (= fp::MAX_PIPELINE_LEVELS): a mission whose
  * pipeline.level_step_m would need more is rejected, never cut. */
 #define MISSION_MAX_LEVELS 512
+#define MISSION_MAX_CONTAINMENT 8 /* pipeline.containment_probabilities entries */
 
 /* One canopy stage on the capsule: its drag area grows from the previous
  * stage's (same canopy) or 0 (new canopy) at start_s to cds_m2 at
@@ -121,6 +122,9 @@ typedef struct mission {
     int seed;                 /* for mc and rqmc */
     int rqmc_replicates;      /* independent scramblings for the error estimate */
     double coverage_probability;
+    /* containment radii per level: each in (0, 1), strictly ascending */
+    double containment_p[MISSION_MAX_CONTAINMENT];
+    int n_containment;
     int threads;
   } pipeline;
   /* The search-route study (Zou 2024 section 3) at the helicopters' working

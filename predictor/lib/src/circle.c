@@ -1,6 +1,7 @@
 /* Enclosing and coverage circles (see traj/circle.h). */
 #include "traj/circle.h"
 
+#include <gsl/gsl_cdf.h>
 #include <math.h>
 #include <stdlib.h>
 
@@ -87,23 +88,95 @@ static int cmp_pair(const void *a, const void *b)
   return (p[0] > q[0]) - (p[0] < q[0]);
 }
 
-double circle_coverage_radius(const double *x, const double *y, const double *w, size_t n,
-                              double cx, double cy, double p, double *scratch)
+double circle_sorted_distances(const double *x, const double *y, const double *w, size_t n,
+                               double cx, double cy, double *pairs)
 {
   double total = 0.0;
   for (size_t i = 0; i < n; i++) {
-    scratch[2 * i] = dist(x[i] - cx, y[i] - cy);
-    scratch[2 * i + 1] = w[i];
+    pairs[2 * i] = dist(x[i] - cx, y[i] - cy);
+    pairs[2 * i + 1] = w[i];
     total += w[i];
   }
+  if (n > 1)
+    qsort(pairs, n, 2 * sizeof *pairs, cmp_pair);
+  return total;
+}
+
+double circle_sorted_quantile(const double *pairs, size_t n, double total, double q)
+{
   if (n == 0 || !(total > 0.0))
     return NAN;
-  qsort(scratch, n, 2 * sizeof *scratch, cmp_pair);
   double acc = 0.0;
   for (size_t i = 0; i < n; i++) {
-    acc += scratch[2 * i + 1];
-    if (acc >= p * total * (1.0 - 1e-12))
-      return scratch[2 * i];
+    acc += pairs[2 * i + 1];
+    if (acc >= q * total * (1.0 - 1e-12))
+      return pairs[2 * i];
   }
-  return scratch[2 * (n - 1)];
+  return pairs[2 * (n - 1)];
+}
+
+void circle_sorted_quantiles(const double *pairs, size_t n, double total, const double *q,
+                             size_t m, size_t *order, double *out)
+{
+  /* insertion sort of the (few) targets, then one sweep */
+  for (size_t a = 0; a < m; a++) {
+    size_t b = a;
+    for (; b > 0 && q[order[b - 1]] > q[a]; b--)
+      order[b] = order[b - 1];
+    order[b] = a;
+  }
+  if (n == 0 || !(total > 0.0)) {
+    for (size_t a = 0; a < m; a++)
+      out[a] = NAN;
+    return;
+  }
+  double acc = 0.0;
+  size_t i = 0, a = 0;
+  for (; i < n && a < m; i++) {
+    acc += pairs[2 * i + 1];
+    while (a < m && acc >= q[order[a]] * total * (1.0 - 1e-12))
+      out[order[a++]] = pairs[2 * i];
+  }
+  for (; a < m; a++)
+    out[order[a]] = pairs[2 * (n - 1)];
+}
+
+double circle_coverage_radius(const double *x, const double *y, const double *w, size_t n,
+                              double cx, double cy, double p, double *scratch)
+{
+  double total = circle_sorted_distances(x, y, w, n, cx, cy, scratch);
+  return circle_sorted_quantile(scratch, n, total, p);
+}
+
+void circle_quantile_ranks(long n, double p, double conf, long *l, long *u)
+{
+  double a2 = 0.5 * (1.0 - conf);
+  *l = *u = 0;
+  if (n < 1)
+    return;
+  unsigned nn = (unsigned)n;
+  /* l - 1 = the largest k in [0, n - 1] with P(B <= k) <= a2 */
+  if (gsl_cdf_binomial_P(0, p, nn) <= a2) {
+    long lo = 0, hi = n - 1; /* P(B <= lo) <= a2 holds */
+    while (lo < hi) {
+      long mid = lo + (hi - lo + 1) / 2;
+      if (gsl_cdf_binomial_P((unsigned)mid, p, nn) <= a2)
+        lo = mid;
+      else
+        hi = mid - 1;
+    }
+    *l = lo + 1;
+  }
+  /* u - 1 = the smallest k in [0, n - 1] with P(B > k) <= a2 */
+  if (gsl_cdf_binomial_Q((unsigned)(n - 1), p, nn) <= a2) {
+    long lo = 0, hi = n - 1; /* P(B > hi) <= a2 holds */
+    while (lo < hi) {
+      long mid = lo + (hi - lo) / 2;
+      if (gsl_cdf_binomial_Q((unsigned)mid, p, nn) <= a2)
+        hi = mid;
+      else
+        lo = mid + 1;
+    }
+    *u = hi + 1;
+  }
 }

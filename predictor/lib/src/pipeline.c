@@ -58,6 +58,10 @@ struct pipe {
     double *scratch;                 /* 2 * ms doubles */
     size_t *iscratch;
     double *px, *py, *pw;            /* per-level gathers */
+    /* the last interval ranks per containment probability, by n */
+    long rank_n[MISSION_MAX_CONTAINMENT], rank_l[MISSION_MAX_CONTAINMENT],
+         rank_u[MISSION_MAX_CONTAINMENT];
+    double rank_p[MISSION_MAX_CONTAINMENT];
   } ls[PIPE_MAX_THREADS];
   pipe_level_t *levels;              /* n_bodies * n_levels */
   pipe_result_t result;
@@ -77,7 +81,10 @@ pipe_request_t pipe_request_from_mission(const mission_t *m)
   pipe_request_t r = { m->pipeline.samples, m->pipeline.sampler,
                        (unsigned long)m->pipeline.seed, m->pipeline.rqmc_replicates, true,
                        m->pipeline.coverage_probability, 0, -1, 0.0,
-                       { 0, 0, 0, 0, 0, 0 }, 0.0, 0.0, m->pipeline.method };
+                       { 0, 0, 0, 0, 0, 0 }, 0.0, 0.0, m->pipeline.method, 0, { 0 } };
+  int nc = m->pipeline.n_containment;
+  r.n_containment = nc < 0 ? 0 : nc > MISSION_MAX_CONTAINMENT ? MISSION_MAX_CONTAINMENT : nc;
+  memcpy(r.containment_p, m->pipeline.containment_p, (size_t)r.n_containment * sizeof(double));
   return r;
 }
 
@@ -424,8 +431,51 @@ static void expectation(const pipe_t *p, const body_store_t *st, size_t ns, int 
   }
 }
 
+/* Containment radii of a level from its crossings' sorted distances, and
+ * the coverage radius at cover_p beside them. */
+static void containment(struct level_scratch *ls, const pipe_request_t *rq, const double *pairs,
+                        size_t k, double total, double n_eff, pipe_level_t *lv)
+{
+  enum { MQ = 3 * MISSION_MAX_CONTAINMENT + 1 };
+  double q[MQ], r[MQ];
+  size_t order[MQ], m = 0;
+  /* n of the interval: Kish's effective size, = k for equal weights */
+  long n = (long)floor(n_eff * (1.0 + 1e-9));
+  int nc = rq->n_containment;
+  lv->n_containment = nc;
+  q[m++] = rq->coverage_probability;
+  for (int c = 0; c < nc; c++) {
+    double pc = rq->containment_p[c];
+    if (ls->rank_n[c] != n || ls->rank_p[c] != pc) {
+      circle_quantile_ranks(n, pc, PIPE_CONTAINMENT_CONFIDENCE, &ls->rank_l[c], &ls->rank_u[c]);
+      ls->rank_n[c] = n;
+      ls->rank_p[c] = pc;
+    }
+    long l = ls->rank_l[c], u = ls->rank_u[c];
+    pipe_containment_t *o = &lv->containment[c];
+    o->probability = pc;
+    o->n_eff = n;
+    o->no_lower = l < 1;
+    o->no_upper = u < 1;
+    /* the ranks as fractions of the n effective samples, on the weighted
+     * distribution, never past p: for equal weights exactly the order
+     * statistics X_(l), X_(u) (l <= ceil(n p) <= u there) */
+    q[m++] = pc;
+    q[m++] = o->no_lower ? 0.0 : fmin((double)l / (double)n, pc);
+    q[m++] = o->no_upper ? 0.0 : fmax((double)u / (double)n, pc);
+  }
+  circle_sorted_quantiles(pairs, k, total, q, m, order, r);
+  lv->coverage_radius_m = r[0];
+  for (int c = 0; c < nc; c++) {
+    pipe_containment_t *o = &lv->containment[c];
+    o->radius_m = r[1 + 3 * c];
+    o->radius_lo_m = o->no_lower ? (double)NAN : r[2 + 3 * c];
+    o->radius_hi_m = o->no_upper ? (double)NAN : r[3 + 3 * c];
+  }
+}
+
 static void level_stats(pipe_t *p, struct level_scratch *ls, int b, size_t ns, size_t ntot,
-                        int reps, double cover_p, pipe_level_t *lv, size_t j)
+                        int reps, const pipe_request_t *rq, pipe_level_t *lv, size_t j)
 {
   const body_store_t *st = &p->st[b];
   size_t L = p->n_levels;
@@ -468,6 +518,7 @@ static void level_stats(pipe_t *p, struct level_scratch *ls, int b, size_t ns, s
       rmax = fmax(rmax, sqrt((ls->px[i] - e[0]) * (ls->px[i] - e[0]) + (ls->py[i] - e[1]) * (ls->py[i] - e[1])));
   }
   lv->passed_time_s = (double)NAN;
+  lv->n_containment = 0;
   if (k == 0) {
     /* No trajectory here: above the tracked body it has passed this level,
      * at the latest when it was tracked below it; otherwise it never is
@@ -488,8 +539,12 @@ static void level_stats(pipe_t *p, struct level_scratch *ls, int b, size_t ns, s
   lv->earliest_time_s = early;
   circle_min_enclosing(ls->px, ls->py, k, ls->iscratch, &lv->mec_east_m, &lv->mec_north_m,
                        &lv->mec_radius_m);
-  lv->coverage_radius_m =
-      circle_coverage_radius(ls->px, ls->py, ls->pw, k, e[0], e[1], cover_p, ls->scratch);
+  /* one sort serves the coverage radius and the containment radii */
+  double total = circle_sorted_distances(ls->px, ls->py, ls->pw, k, e[0], e[1], ls->scratch);
+  double w2 = 0.0;
+  for (size_t i = 0; i < k; i++)
+    w2 += ls->pw[i] * ls->pw[i];
+  containment(ls, rq, ls->scratch, k, total, w2 > 0.0 ? total * total / w2 : 0.0, lv);
 }
 
 /* Step 3 for every (body, level), shared out over the threads. */
@@ -498,7 +553,7 @@ typedef struct stats_job {
   int thread, nthreads;
   size_t ns, ntot;
   int reps;
-  double cover_p;
+  const pipe_request_t *rq;
 } stats_job_t;
 
 static void *stats_worker(void *arg)
@@ -511,13 +566,13 @@ static void *stats_worker(void *arg)
     size_t lvl = q % L;
     if (!p->run[b])
       continue;
-    level_stats(p, &p->ls[j->thread], b, j->ns, j->ntot, j->reps, j->cover_p,
+    level_stats(p, &p->ls[j->thread], b, j->ns, j->ntot, j->reps, j->rq,
                 &p->result.body[b].level[lvl], lvl);
   }
   return NULL;
 }
 
-static void run_stats(pipe_t *p, size_t ns, size_t ntot, int reps, double cover_p)
+static void run_stats(pipe_t *p, size_t ns, size_t ntot, int reps, const pipe_request_t *rq)
 {
   for (int b = 0; b < p->result.n_bodies; b++) {
     double w = 0.0, w2 = 0.0;
@@ -534,7 +589,7 @@ static void run_stats(pipe_t *p, size_t ns, size_t ntot, int reps, double cover_
   bool started[PIPE_MAX_THREADS] = { false };
   int nt = p->threads;
   for (int t = 0; t < nt; t++) {
-    jobs[t] = (stats_job_t){ p, t, nt, ns, ntot, reps, cover_p };
+    jobs[t] = (stats_job_t){ p, t, nt, ns, ntot, reps, rq };
     if (t < nt - 1)
       started[t] = pthread_create(&tid[t], NULL, stats_worker, &jobs[t]) == 0;
   }
@@ -579,6 +634,14 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
   if (!(rq->coverage_probability > 0.0 && rq->coverage_probability <= 1.0))
     return fp_fail(err, FP_ERR_ARG, "pipeline: coverage probability %g outside (0, 1]",
                    rq->coverage_probability);
+  if (rq->n_containment < 0 || rq->n_containment > MISSION_MAX_CONTAINMENT)
+    return fp_fail(err, FP_ERR_ARG, "pipeline: %d containment probabilities, at most %d",
+                   rq->n_containment, MISSION_MAX_CONTAINMENT);
+  for (int c = 0; c < rq->n_containment; c++)
+    if (!(rq->containment_p[c] > 0.0 && rq->containment_p[c] < 1.0) ||
+        (c > 0 && !(rq->containment_p[c] > rq->containment_p[c - 1])))
+      return fp_fail(err, FP_ERR_ARG, "pipeline: containment probability %g (entry %d) is "
+                     "outside (0, 1) or not ascending", rq->containment_p[c], c);
   p->stats = (traj_stats_t){ 0, 0 };
   memset(p->body_stats, 0, sizeof p->body_stats);
   /* Which bodies, from where. */
@@ -758,7 +821,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
       latest = fmax(latest, p->st[b].land_t[i]);
     pb->latest_landing_time_s = latest;
   }
-  run_stats(p, ns, ntot, reps, rq->coverage_probability);
+  run_stats(p, ns, ntot, reps, rq);
   res->samples = (int)ntot;
   res->compute_ms = now_ms() - t_start;
   *out = res;

@@ -16,4 +16,30 @@ void circle_min_enclosing(const double *x, const double *y, size_t n, size_t *sc
 double circle_coverage_radius(const double *x, const double *y, const double *w, size_t n,
                               double cx, double cy, double p, double *scratch);
 
+/* The points' distances from (cx, cy) with their weights as pairs
+ * (pairs[2 i] distance, pairs[2 i + 1] weight), sorted by distance; `pairs`
+ * has room for 2 n doubles.  Returns the total weight. */
+double circle_sorted_distances(const double *x, const double *y, const double *w, size_t n,
+                               double cx, double cy, double *pairs);
+
+/* The weighted q-quantile of sorted pairs (total weight `total`): the
+ * smallest distance whose cumulative weight reaches q total; NAN for none. */
+double circle_sorted_quantile(const double *pairs, size_t n, double total, double q);
+
+/* circle_sorted_quantile() at each of q[0 .. m) (any order) into out[],
+ * in one pass over the pairs; `order` has room for m indices. */
+void circle_sorted_quantiles(const double *pairs, size_t n, double total, const double *q,
+                             size_t m, size_t *order, double *out);
+
+/*
+ * Distribution-free ranks of a two-sided confidence-`conf` interval for the
+ * p-quantile of n independent samples: with B ~ Binomial(n, p) the number of
+ * samples below the quantile, [X_(l), X_(u)] covers it with probability
+ * P(l <= B < u) >= conf, taking the largest l with P(B < l) <= (1 - conf) / 2
+ * and the smallest u with P(B >= u) <= (1 - conf) / 2.  *l = 0 when even
+ * X_(1) is too high ((1 - p)^n > (1 - conf) / 2), *u = 0 when even X_(n) is
+ * too low (p^n > (1 - conf) / 2): too few samples in that tail.
+ */
+void circle_quantile_ranks(long n, double p, double conf, long *l, long *u);
+
 #endif

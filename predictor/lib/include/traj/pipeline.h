@@ -29,6 +29,22 @@ typedef enum pipe_level_state {
   PIPE_LEVEL_NOT_REACHED     /* no trajectory crosses it */
 } pipe_level_state_t;
 
+/* Confidence of the containment radii's intervals. */
+#define PIPE_CONTAINMENT_CONFIDENCE 0.95
+
+/* The radius about a level's expected position holding probability p of the
+ * crossings (weighted quantile of the sampled distances), with the
+ * distribution-free order-statistic interval of circle_quantile_ranks() on
+ * n = floor of the crossing samples' effective size (docs/model.md,
+ * "Containment radii").  A bound that needs more samples in its tail than
+ * there are is NAN with its flag set; radius_m is then still the estimate. */
+typedef struct pipe_containment {
+  double probability;
+  double radius_m, radius_lo_m, radius_hi_m;
+  long n_eff;                /* the n of the interval */
+  bool no_lower, no_upper;   /* that bound cannot be formed: too few samples */
+} pipe_containment_t;
+
 typedef struct pipe_level {
   double h_agl_m;
   pipe_level_state_t state;
@@ -44,6 +60,8 @@ typedef struct pipe_level {
   double mec_radius_m, mec_east_m, mec_north_m; /* smallest circle, free centre */
   double coverage_radius_m;  /* about the expected position, weighted probability p */
   double east_se_m, north_se_m, time_se_s; /* rqmc: jackknife standard errors, else NAN */
+  int n_containment;         /* REACHED: the request's count, else 0 */
+  pipe_containment_t containment[MISSION_MAX_CONTAINMENT];
 } pipe_level_t;
 
 typedef struct pipe_body {
@@ -102,6 +120,9 @@ typedef struct pipe_request {
   double track_y[6];
   double track_pos_3sigma_m, track_vel_3sigma_mps;
   mission_estimator_t method;        /* 0 = MISSION_ESTIMATOR_F0, the default */
+  /* containment radii per level: each in (0, 1), ascending; 0 entries: none */
+  int n_containment;
+  double containment_p[MISSION_MAX_CONTAINMENT];
 } pipe_request_t;
 
 /* Per-sample data of one body after pipe_compute(), for studies and tests.

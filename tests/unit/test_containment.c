@@ -1,0 +1,298 @@
+/*
+ * Containment radii (issue 11): per body and level, the radius about the
+ * expected position holding probability p, with its 95 % order-statistic
+ * interval (docs/model.md, "Containment radii").  Checked against a
+ * computation of this file's own (its own sort, weighted quantile and
+ * binomial tail sums), and on 2-D Gaussians whose containment radius is
+ * analytic (Rayleigh: r_p = sigma sqrt(-2 ln(1 - p))), where the interval
+ * must cover the truth at its stated rate.
+ */
+#include "harness.h"
+
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "traj/circle.h"
+#include "traj/pipeline.h"
+
+#define CONF 0.95
+
+typedef struct dw { double d, w; } dw_t;
+
+static int cmp_dw(const void *a, const void *b)
+{
+  const dw_t *x = a, *y = b;
+  return (x->d > y->d) - (x->d < y->d);
+}
+
+/* Weighted q-quantile of sorted (d, w): the first d whose cumulative
+ * weight reaches q of the total. */
+static double wquantile(const dw_t *s, size_t n, double q)
+{
+  double tot = 0.0, acc = 0.0;
+  for (size_t i = 0; i < n; i++)
+    tot += s[i].w;
+  for (size_t i = 0; i < n; i++) {
+    acc += s[i].w;
+    if (acc >= q * tot * (1.0 - 1e-12))
+      return s[i].d;
+  }
+  return s[n - 1].d;
+}
+
+/* Ranks of the distribution-free interval by direct binomial sums:
+ * l = the largest l >= 1 with P(B <= l - 1) <= a/2, u = the smallest u <= n
+ * with P(B >= u) <= a/2, B ~ Bin(n, p); 0 when there is none. */
+static void ranks(long n, double p, long *l, long *u)
+{
+  double a2 = 0.5 * (1.0 - CONF);
+  double *pmf = malloc((size_t)(n + 1) * sizeof *pmf);
+  for (long k = 0; k <= n; k++)
+    pmf[k] = exp(lgamma((double)n + 1.0) - lgamma((double)k + 1.0) -
+                 lgamma((double)(n - k) + 1.0) + (double)k * log(p) +
+                 (double)(n - k) * log1p(-p));
+  *l = 0;
+  double cdf = 0.0; /* P(B <= l - 1) */
+  for (long lc = 1; lc <= n; lc++) {
+    cdf += pmf[lc - 1];
+    if (cdf <= a2)
+      *l = lc;
+    else
+      break;
+  }
+  *u = 0;
+  double tail = 0.0; /* P(B >= uc) */
+  for (long uc = n; uc >= 1; uc--) {
+    tail += pmf[uc];
+    if (tail <= a2)
+      *u = uc;
+    else
+      break;
+  }
+  free(pmf);
+}
+
+static mission_t mis;
+static traj_scenario_t sc;
+
+/* Every reached level of every body against the independent computation. */
+static void check_against_independent(mission_estimator_t method, mission_sampler_t sampler)
+{
+  fp_error_t err;
+  if (mission_load_builtin(&mis, &err) != FP_OK) {
+    harness_fail(__FILE__, __LINE__, "%s", err.msg);
+    return;
+  }
+  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  pipe_request_t rq = pipe_request_from_mission(&mis);
+  rq.method = method;
+  rq.sampler = sampler;
+  CHECK(rq.n_containment == 5 && rq.containment_p[2] == 0.97);
+  pipe_t *p = pipe_create(&sc, &mis, rq.samples, 2, &err);
+  CHECK(p != NULL);
+  const pipe_result_t *r = NULL;
+  if (!p || pipe_compute(p, &rq, &r, &err) != FP_OK) {
+    harness_fail(__FILE__, __LINE__, "pipeline: %s", err.msg);
+    pipe_destroy(p);
+    traj_scenario_destroy(&sc);
+    return;
+  }
+  int checked = 0, no_upper = 0;
+  dw_t *s = malloc((size_t)rq.samples * sizeof *s);
+  for (int b = 0; b < r->n_bodies; b++) {
+    const pipe_body_t *pb = &r->body[b];
+    pipe_samples_t sm = pipe_get_samples(p, b);
+    for (size_t j = 0; j < pb->n_levels; j++) {
+      const pipe_level_t *lv = &pb->level[j];
+      if (lv->state != PIPE_LEVEL_REACHED) {
+        CHECK(lv->n_containment == 0);
+        continue;
+      }
+      CHECK(lv->n_containment == 5);
+      /* the crossings' distances from the expected position, sorted here */
+      size_t k = 0;
+      double sw = 0.0, sw2 = 0.0;
+      for (size_t i = 0; i < sm.n; i++) {
+        if (isnan(sm.lev_t[i * sm.n_levels + j]))
+          continue;
+        s[k].d = hypot(sm.lev_e[i * sm.n_levels + j] - lv->east_m,
+                       sm.lev_n[i * sm.n_levels + j] - lv->north_m);
+        s[k].w = sm.weight[i];
+        sw += s[k].w;
+        sw2 += s[k].w * s[k].w;
+        k++;
+      }
+      CHECK(k == (size_t)lv->n_crossing);
+      qsort(s, k, sizeof *s, cmp_dw);
+      long n = (long)floor(sw * sw / sw2 + 1e-6); /* Kish's effective size */
+      for (int c = 0; c < lv->n_containment; c++) {
+        const pipe_containment_t *o = &lv->containment[c];
+        double pc = rq.containment_p[c];
+        CHECK(o->probability == pc && o->n_eff == n);
+        CHECK_NEAR(o->radius_m, wquantile(s, k, pc), 1e-9, "weighted quantile");
+        long l, u;
+        ranks(n, pc, &l, &u);
+        /* the ranks' fractions never past p (a weighted set's n can be so
+         * small that X_(n) is the lower bound); no change for equal weights */
+        double ql = fmin((double)l / (double)n, pc), qu = fmax((double)u / (double)n, pc);
+        CHECK(o->no_lower == (l == 0) && o->no_upper == (u == 0));
+        if (l > 0)
+          CHECK_NEAR(o->radius_lo_m, wquantile(s, k, ql), 1e-9, "lower");
+        else
+          CHECK(isnan(o->radius_lo_m));
+        if (u > 0)
+          CHECK_NEAR(o->radius_hi_m, wquantile(s, k, qu), 1e-9, "upper");
+        else
+          CHECK(isnan(o->radius_hi_m));
+        /* the upper bound exists exactly when p^n <= (1 - conf) / 2 */
+        CHECK(o->no_upper == (pow(pc, (double)n) > 0.5 * (1.0 - CONF)));
+        if (!o->no_lower)
+          CHECK(o->radius_lo_m <= o->radius_m);
+        if (!o->no_upper)
+          CHECK(o->radius_hi_m >= o->radius_m);
+        CHECK(o->radius_m <= lv->radius_m + 1e-9); /* never beyond the envelope */
+        if (c > 0)
+          CHECK(o->radius_m >= lv->containment[c - 1].radius_m);
+        no_upper += o->no_upper;
+        checked++;
+      }
+      /* the coverage radius is the same quantile at its own p */
+      CHECK_NEAR(lv->coverage_radius_m, wquantile(s, k, rq.coverage_probability), 1e-9,
+                 "coverage radius");
+    }
+  }
+  free(s);
+  CHECK(checked > 500);
+  if (method == MISSION_ESTIMATOR_F0) {
+    /* equal weights: n is the number of sampled crossings (498 at the
+     * site); 0.9973 needs 1365 of them for its upper bound */
+    CHECK(r->body[0].level[0].containment[0].n_eff == rq.samples - 2);
+    CHECK(r->body[0].level[0].containment[4].no_upper);
+    CHECK(!r->body[0].level[0].containment[3].no_upper);
+  }
+  CHECK(no_upper > 0);
+  pipe_destroy(p);
+  traj_scenario_destroy(&sc);
+}
+
+TEST_CASE(containment_matches_independent_quantiles_f0)
+{
+  check_against_independent(MISSION_ESTIMATOR_F0, MISSION_SAMPLER_RQMC);
+}
+
+TEST_CASE(containment_matches_independent_quantiles_paper)
+{
+  /* f_0-weighted: the interval's n is Kish's effective size, a handful */
+  check_against_independent(MISSION_ESTIMATOR_PAPER, MISSION_SAMPLER_HALTON);
+}
+
+/* The library's chain (sorted distances about the sample mean, ranks,
+ * quantiles at l/n, u/n) on n iid 2-D Gaussian points, `reps` times:
+ * how often the interval covers the Rayleigh radius, and the median
+ * relative error of the estimate. */
+static void rayleigh(size_t n, int reps, double pc, int *covered, int *formed, double *med_rel)
+{
+  const double sigma = 300.0, truth = sigma * sqrt(-2.0 * log1p(-pc));
+  gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(g, 20261215);
+  double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *w = malloc(n * sizeof *w);
+  double *pairs = malloc(2 * n * sizeof *pairs), *rel = malloc((size_t)reps * sizeof *rel);
+  long l, u;
+  circle_quantile_ranks((long)n, pc, CONF, &l, &u);
+  long l2, u2;
+  ranks((long)n, pc, &l2, &u2);
+  CHECK(l == l2 && u == u2); /* the library's ranks against direct sums */
+  *covered = *formed = 0;
+  for (int r = 0; r < reps; r++) {
+    double mx = 0.0, my = 0.0;
+    for (size_t i = 0; i < n; i++) {
+      x[i] = 5000.0 + gsl_ran_gaussian(g, sigma);
+      y[i] = -1200.0 + gsl_ran_gaussian(g, sigma);
+      w[i] = 1.0;
+      mx += x[i] / (double)n;
+      my += y[i] / (double)n;
+    }
+    double tot = circle_sorted_distances(x, y, w, n, mx, my, pairs);
+    double est = circle_sorted_quantile(pairs, n, tot, pc);
+    rel[r] = est / truth - 1.0;
+    if (l < 1 || u < 1)
+      continue;
+    (*formed)++;
+    double lo = circle_sorted_quantile(pairs, n, tot, (double)l / (double)n);
+    double hi = circle_sorted_quantile(pairs, n, tot, (double)u / (double)n);
+    CHECK(lo == pairs[2 * (l - 1)] && hi == pairs[2 * (u - 1)]); /* X_(l), X_(u) */
+    /* the same with the pipeline's clamp to p: unchanged for equal weights */
+    CHECK(lo == circle_sorted_quantile(pairs, n, tot, fmin((double)l / (double)n, pc)));
+    CHECK(hi == circle_sorted_quantile(pairs, n, tot, fmax((double)u / (double)n, pc)));
+    *covered += lo <= truth && truth <= hi;
+  }
+  /* median of the relative errors */
+  for (int a = 1; a < reps; a++)
+    for (int b = a; b > 0 && rel[b - 1] > rel[b]; b--) {
+      double t = rel[b];
+      rel[b] = rel[b - 1];
+      rel[b - 1] = t;
+    }
+  *med_rel = rel[reps / 2];
+  free(x);
+  free(y);
+  free(w);
+  free(pairs);
+  free(rel);
+  gsl_rng_free(g);
+}
+
+TEST_CASE(interval_covers_rayleigh_radius)
+{
+  static const double ps[] = { 0.5, 0.9, 0.97, 0.99, 0.9973 };
+  const int reps = 400;
+  for (int k = 0; k < 5; k++) {
+    int cov, formed;
+    double med;
+    /* at the default N (498 sampled): all but 0.9973's upper bound */
+    rayleigh(498, reps, ps[k], &cov, &formed, &med);
+    if (ps[k] < 0.99) {
+      CHECK(formed == reps);
+      /* 95 % nominal; 0.92 is 2.9 binomial standard deviations below */
+      if (!(cov >= 0.92 * reps))
+        harness_fail(__FILE__, __LINE__, "p = %g, n = 498: covered %d of %d", ps[k], cov,
+                     reps);
+    }
+    if (ps[k] == 0.9973)
+      CHECK(formed == 0);
+    printf("p = %-6g n =  498: covered %3d of %d formed, median error %+.2f %%\n", ps[k], cov,
+           formed, 100.0 * med);
+    CHECK(fabs(med) < 0.03);
+    /* with enough samples in the tail every bound forms and covers */
+    rayleigh(4000, reps, ps[k], &cov, &formed, &med);
+    CHECK(formed == reps);
+    printf("p = %-6g n = 4000: covered %3d of %d formed, median error %+.2f %%\n", ps[k], cov,
+           formed, 100.0 * med);
+    if (!(cov >= 0.92 * reps))
+      harness_fail(__FILE__, __LINE__, "p = %g, n = 4000: covered %d of %d", ps[k], cov, reps);
+    CHECK(fabs(med) < 0.01);
+  }
+}
+
+TEST_CASE(ranks_match_direct_binomial_sums)
+{
+  static const long ns[] = { 1, 7, 20, 100, 498, 1364, 1365, 5000 };
+  static const double ps[] = { 0.01, 0.5, 0.9, 0.97, 0.99, 0.9973 };
+  for (size_t a = 0; a < sizeof ns / sizeof ns[0]; a++)
+    for (size_t b = 0; b < sizeof ps / sizeof ps[0]; b++) {
+      long l, u, l2, u2;
+      circle_quantile_ranks(ns[a], ps[b], CONF, &l, &u);
+      ranks(ns[a], ps[b], &l2, &u2);
+      if (l != l2 || u != u2)
+        harness_fail(__FILE__, __LINE__, "n = %ld, p = %g: ranks %ld, %ld; direct %ld, %ld",
+                     ns[a], ps[b], l, u, l2, u2);
+    }
+  /* 0.9973's upper bound needs n >= ln(0.025) / ln(0.9973) = 1364.5 */
+  long l, u;
+  circle_quantile_ranks(1364, 0.9973, CONF, &l, &u);
+  CHECK(u == 0);
+  circle_quantile_ranks(1365, 0.9973, CONF, &l, &u);
+  CHECK(u == 1365);
+}

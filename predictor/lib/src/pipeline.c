@@ -24,6 +24,7 @@
 
 #define PIPE_MAX_THREADS 16
 #define PIPE_MAX_REPLICATES 1000 /* mission.c's bound of pipeline.rqmc_replicates */
+#define PIPE_RANK_CACHE 128      /* cached interval ranks per probability and thread */
 
 typedef struct body_store {
   double *weight;                    /* f_0 / q up to a common factor; own OD schemes */
@@ -58,10 +59,9 @@ struct pipe {
     double *scratch;                 /* 2 * ms doubles */
     size_t *iscratch;
     double *px, *py, *pw;            /* per-level gathers */
-    /* the last interval ranks per containment probability, by n */
-    long rank_n[MISSION_MAX_CONTAINMENT], rank_l[MISSION_MAX_CONTAINMENT],
-         rank_u[MISSION_MAX_CONTAINMENT];
-    double rank_p[MISSION_MAX_CONTAINMENT];
+    /* interval ranks per containment probability, direct-mapped by n:
+     * they depend on (n, p) only, so repeated updates find them here */
+    struct rank_entry { long n, l, u; double p; } rank[MISSION_MAX_CONTAINMENT][PIPE_RANK_CACHE];
   } ls[PIPE_MAX_THREADS];
   pipe_level_t *levels;              /* n_bodies * n_levels */
   pipe_result_t result;
@@ -446,12 +446,13 @@ static void containment(struct level_scratch *ls, const pipe_request_t *rq, cons
   q[m++] = rq->coverage_probability;
   for (int c = 0; c < nc; c++) {
     double pc = rq->containment_p[c];
-    if (ls->rank_n[c] != n || ls->rank_p[c] != pc) {
-      circle_quantile_ranks(n, pc, PIPE_CONTAINMENT_CONFIDENCE, &ls->rank_l[c], &ls->rank_u[c]);
-      ls->rank_n[c] = n;
-      ls->rank_p[c] = pc;
+    struct rank_entry *re = &ls->rank[c][(size_t)n % PIPE_RANK_CACHE];
+    if (re->n != n || re->p != pc) { /* calloc'd: p = 0 matches no probability */
+      circle_quantile_ranks(n, pc, PIPE_CONTAINMENT_CONFIDENCE, &re->l, &re->u);
+      re->n = n;
+      re->p = pc;
     }
-    long l = ls->rank_l[c], u = ls->rank_u[c];
+    long l = re->l, u = re->u;
     pipe_containment_t *o = &lv->containment[c];
     o->probability = pc;
     o->n_eff = n;

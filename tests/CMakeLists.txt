@@ -35,6 +35,18 @@ add_dependencies(test_monitor_dds predictor fp_monitor)
 
 fp_add_unit_test(test_node_status SOURCES integration/test_node_status.c LIBS fp_node)
 
+# Standard monitoring: tshark's RTPS dissector on a loopback capture of the
+# real processes (tools/rtps-summary), and ddsperf ping/pong as a health
+# probe; each on a domain of its own (integration/itest.sh).  Exit 77 skips
+# (no tshark, no capture rights) unless FP_REQUIRE_ALL=1.
+add_test(NAME monitoring.tshark COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_tshark.sh
+  ${PROJECT_SOURCE_DIR} $<TARGET_FILE:predictor> $<TARGET_FILE:safety_monitor>
+  $<TARGET_FILE:telemetry_sim> $<TARGET_FILE:fp_monitor>)
+set_tests_properties(monitoring.tshark PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+add_test(NAME monitoring.ddsperf COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_ddsperf.sh
+  ${PROJECT_SOURCE_DIR})
+set_tests_properties(monitoring.ddsperf PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
+
 # Interoperability: a Fast DDS client among the real processes.
 if(NOT FP_FUZZ)
   add_subdirectory(interop)
@@ -87,6 +99,6 @@ foreach(tool install demo bench-latency bench-advisory bench-flood bench-faults)
   fp_cli_help(tools_${tool} "tools/${tool}" ${PROJECT_SOURCE_DIR}/tools/${tool})
 endforeach()
 # tools without a synopsis in the README: --help and exit codes only
-foreach(tool test fuzz install-deps)
+foreach(tool test fuzz install-deps rtps-summary)
   fp_cli_help(tools_${tool} "-" ${PROJECT_SOURCE_DIR}/tools/${tool})
 endforeach()

@@ -164,23 +164,28 @@ static const cfg_field_t wind_fields[] = {
 
 static fp_status_t mission_validate_fields(const mission_t *m, fp_error_t *err);
 
+/* The mission's groups and their fields: the first N_PLAIN_GROUPS are plain
+ * groups read as they are; the rest are lists (stages, parts) or the wind
+ * group, read by their own code but named here for messages. */
+static const struct { const char *group; const cfg_field_t *f; size_t n; } tables[] = {
+  { "site", site_fields, NFIELDS(site_fields) },
+  { "deployment", deployment_fields, NFIELDS(deployment_fields) },
+  { "capsule", capsule_fields, NFIELDS(capsule_fields) },
+  { "model", model_fields, NFIELDS(model_fields) },
+  { "integrator", integrator_fields, NFIELDS(integrator_fields) },
+  { "uncertainty", uncertainty_fields, NFIELDS(uncertainty_fields) },
+  { "pipeline", pipeline_fields, NFIELDS(pipeline_fields) },
+  { "route", route_fields, NFIELDS(route_fields) },
+  { "stages", stage_fields, NFIELDS(stage_fields) },
+  { "parts", part_fields, NFIELDS(part_fields) },
+  { "wind", wind_fields, NFIELDS(wind_fields) },
+};
+#define N_PLAIN_GROUPS 8
+
 /* The field a dotted setting path names ("deployment.speed_mps",
  * "parts.[1].mass_kg", "name"), or NULL. */
 static const cfg_field_t *field_of(const char *path)
 {
-  static const struct { const char *group; const cfg_field_t *f; size_t n; } tables[] = {
-    { "site", site_fields, NFIELDS(site_fields) },
-    { "deployment", deployment_fields, NFIELDS(deployment_fields) },
-    { "capsule", capsule_fields, NFIELDS(capsule_fields) },
-    { "model", model_fields, NFIELDS(model_fields) },
-    { "integrator", integrator_fields, NFIELDS(integrator_fields) },
-    { "uncertainty", uncertainty_fields, NFIELDS(uncertainty_fields) },
-    { "pipeline", pipeline_fields, NFIELDS(pipeline_fields) },
-    { "route", route_fields, NFIELDS(route_fields) },
-    { "stages", stage_fields, NFIELDS(stage_fields) },
-    { "parts", part_fields, NFIELDS(part_fields) },
-    { "wind", wind_fields, NFIELDS(wind_fields) },
-  };
   const char *dot = strchr(path, '.'), *leaf = strrchr(path, '.');
   const cfg_field_t *f = top_fields;
   size_t n = NFIELDS(top_fields);
@@ -397,21 +402,11 @@ static fp_status_t read_config(config_t *cfg, const char *dir, mission_t *m,
                                   err);
   if (rc != FP_OK)
     return rc;
-  static const struct { const char *name; const cfg_field_t *f; size_t n; } groups[] = {
-    { "site", site_fields, NFIELDS(site_fields) },
-    { "deployment", deployment_fields, NFIELDS(deployment_fields) },
-    { "capsule", capsule_fields, NFIELDS(capsule_fields) },
-    { "model", model_fields, NFIELDS(model_fields) },
-    { "integrator", integrator_fields, NFIELDS(integrator_fields) },
-    { "uncertainty", uncertainty_fields, NFIELDS(uncertainty_fields) },
-    { "pipeline", pipeline_fields, NFIELDS(pipeline_fields) },
-    { "route", route_fields, NFIELDS(route_fields) },
-  };
-  for (size_t i = 0; i < NFIELDS(groups); i++) {
-    const config_setting_t *g = config_setting_get_member(root, groups[i].name);
+  for (size_t i = 0; i < N_PLAIN_GROUPS; i++) {
+    const config_setting_t *g = config_setting_get_member(root, tables[i].group);
     if (!g)
       continue; /* required groups were checked by the top-level table */
-    rc = cfg_read_group(g, groups[i].name, groups[i].f, groups[i].n, m, err);
+    rc = cfg_read_group(g, tables[i].group, tables[i].f, tables[i].n, m, err);
     if (rc != FP_OK)
       return rc;
   }

@@ -200,6 +200,14 @@ const pv_pipeline_t *mio_store_get(const mio_store_t *s, size_t k)
   return k < s->n_bodies && s->have[k] && s->predictor_alive ? &s->pipe[k] : NULL;
 }
 
+int mio_heli_find(const mio_heli_table_t *t, const char *id)
+{
+  for (int i = 0; i < MIO_MAX_HELIS; i++)
+    if (t->slot[i].id[0] != '\0' && strcmp(t->slot[i].id, id) == 0)
+      return i;
+  return -1;
+}
+
 bool mio_heli_used(const mio_heli_table_t *t, size_t i)
 {
   return i < MIO_MAX_HELIS && t->slot[i].id[0] != '\0';

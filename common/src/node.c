@@ -385,9 +385,8 @@ bool fpn_stop_requested(void)
 
 double fpn_now_utc(void)
 {
-  struct timespec ts;
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+  fp_clock_t sys = fp_clock_system();
+  return fp_clock_now(&sys);
 }
 
 double fpn_mono_s(void)
@@ -485,4 +484,19 @@ void fpn_status_fill(fp_NodeStatus *st, const char *node, const char *health,
   st->rejected._release = false;
   st->last_compute_ms = last_compute_ms;
   fpn_strcpy(st->detail, sizeof st->detail, detail);
+}
+
+bool fpn_status_publish(dds_entity_t wr, const char *node, const char *health,
+                        const fp_clock_t *clock, const fpn_counters_t *c,
+                        double last_compute_ms, const char *detail)
+{
+  fp_RejectCount buf[FPN_MAX_REASONS];
+  char clk[40];
+  fp_clock_describe(clock, clk, sizeof clk);
+  fp_NodeStatus msg;
+  fpn_status_fill(&msg, node, health, clk, c, last_compute_ms, detail, buf);
+  dds_return_t rc = dds_write(wr, &msg);
+  if (rc < 0)
+    fprintf(stderr, "%s: writing NodeStatus failed: %s\n", node, dds_strretcode(rc));
+  return rc == DDS_RETCODE_OK;
 }

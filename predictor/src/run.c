@@ -106,15 +106,8 @@ static void write_pipelines(run_state_t *st, dds_entity_t wr_pipe)
 }
 static void publish_status(run_state_t *st, dds_entity_t wr_status)
 {
-  fp_RejectCount buf[FPN_MAX_REASONS];
-  char clock[40];
-  fp_clock_describe(&st->clock, clock, sizeof clock);
-  fp_NodeStatus msg;
-  fpn_status_fill(&msg, node_name, st->failed ? "degraded" : "ok", clock, &st->counters,
-                  st->last_compute_ms, st->detail, buf);
-  dds_return_t rc = dds_write(wr_status, &msg);
-  if (rc < 0)
-    fprintf(stderr, NODE ": writing NodeStatus failed: %s\n", dds_strretcode(rc));
+  fpn_status_publish(wr_status, node_name, st->failed ? "degraded" : "ok", &st->clock,
+                     &st->counters, st->last_compute_ms, st->detail);
 }
 
 /* Mark every published pipeline failed and republish (the levels are the

@@ -121,7 +121,7 @@ static void build_geometry(void)
     pp[k] = &ps->pipe[k]; /* plan() checks each is received and trusted first */
   route_input_t *in = &geo.in;
   geo.why = route_input_from_pipelines(pp, ps->names, ps->n_bodies, st.m.route.working_h_agl_m,
-                                       st.cross, in, &geo.bad);
+                                       ROUTE_MARGIN_M, ROUTE_MARGIN_S, st.cross, in, &geo.bad);
   if (geo.why)
     return;
   in->speed_mps = st.m.route.speed_kmh / 3.6;
@@ -264,15 +264,6 @@ static int find_heli(const char *id, const char *topic, double now)
   return i;
 }
 
-/* The slot of id if held, else -1 (nothing taken). */
-static int held(const char *id)
-{
-  for (int i = 0; i < MIO_MAX_HELIS; i++)
-    if (mio_heli_used(&st.table, (size_t)i) && strcmp(st.table.slot[i].id, id) == 0)
-      return i;
-  return -1;
-}
-
 /* A helicopter state: its slot, *replan when it calls for a new route now;
  * -1 when rejected. */
 static int on_heli(const fp_HelicopterState *m, bool *replan)
@@ -286,7 +277,7 @@ static int on_heli(const fp_HelicopterState *m, bool *replan)
     fpn_reject(&st.counters, NODE, reason, "%s", err.msg);
     return -1;
   }
-  int j = held(m->helicopter_id);
+  int j = mio_heli_find(&st.table, m->helicopter_id);
   if (j >= 0 && st.heli[j].has_state && s.t_utc_s <= st.heli[j].last.t_utc_s) {
     fpn_reject(&st.counters, NODE, "helicopter_stale",
                "HelicopterState %.32s seq %u at %.3f s is not newer than %.3f s",
@@ -322,7 +313,7 @@ static int on_request(const fp_RouteRequest *m)
                st.o.max_skew_s);
     return -1;
   }
-  int j = held(m->helicopter_id);
+  int j = mio_heli_find(&st.table, m->helicopter_id);
   if (j >= 0 && m->t_utc_s <= st.heli[j].last_request_t) {
     fpn_reject(&st.counters, NODE, "request_stale", "%s at %.3f s is not newer than %.3f s",
                src, m->t_utc_s, st.heli[j].last_request_t);
@@ -338,19 +329,13 @@ static int on_request(const fp_RouteRequest *m)
 
 static void publish_status(dds_entity_t wr)
 {
-  fp_RejectCount buf[FPN_MAX_REASONS];
-  char detail[200], clock[40];
+  char detail[200];
   snprintf(detail, sizeof detail, "%zu helicopters, %llu routes written (%llu with a route), "
            "%llu failed, predictor %s", st.table.n, (unsigned long long)st.routes,
            (unsigned long long)st.routes_ok, (unsigned long long)st.counters.write_failed,
            st.pipes.predictor_alive ? "alive" : "not alive");
-  fp_clock_describe(&st.o.clock, clock, sizeof clock);
-  fp_NodeStatus msg;
-  fpn_status_fill(&msg, st.o.node_name, st.pipes.predictor_alive ? "ok" : "degraded", clock,
-                  &st.counters, 0.0, detail, buf);
-  dds_return_t rc = dds_write(wr, &msg);
-  if (rc < 0)
-    fprintf(stderr, NODE ": writing NodeStatus failed: %s\n", dds_strretcode(rc));
+  fpn_status_publish(wr, st.o.node_name, st.pipes.predictor_alive ? "ok" : "degraded",
+                     &st.o.clock, &st.counters, 0.0, detail);
 }
 
 static bool take_heli(void *wr, const void *s)

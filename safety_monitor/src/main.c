@@ -81,14 +81,13 @@ static int on_heli(const fp_HelicopterState *m)
     return -1;
   }
   /* not a fresh one: must be newer than the helicopter's last */
-  for (size_t i = 0; i < MIO_MAX_HELIS; i++)
-    if (mio_heli_used(&st.table, i) && strcmp(st.table.slot[i].id, m->helicopter_id) == 0 &&
-        s.t_utc_s <= st.heli[i].last.t_utc_s) {
-      fpn_reject(&st.counters, NODE, "helicopter_stale",
-                 "HelicopterState %.32s seq %u at %.3f s is not newer than %.3f s",
-                 m->helicopter_id, m->seq, s.t_utc_s, st.heli[i].last.t_utc_s);
-      return -1;
-    }
+  int j = mio_heli_find(&st.table, m->helicopter_id);
+  if (j >= 0 && s.t_utc_s <= st.heli[j].last.t_utc_s) {
+    fpn_reject(&st.counters, NODE, "helicopter_stale",
+               "HelicopterState %.32s seq %u at %.3f s is not newer than %.3f s",
+               m->helicopter_id, m->seq, s.t_utc_s, st.heli[j].last.t_utc_s);
+    return -1;
+  }
   bool fresh;
   int i = mio_heli_slot(&st.table, m->helicopter_id, now, st.o.max_age_s, &fresh);
   if (i < 0) {
@@ -115,20 +114,13 @@ static bool take_heli(void *wr, const void *sample)
 
 static void publish_status(dds_entity_t wr)
 {
-  fp_RejectCount buf[FPN_MAX_REASONS];
-  char detail[160], clock[40];
+  char detail[160];
   snprintf(detail, sizeof detail, "%zu helicopters, %llu advisories written, %llu failed, "
            "predictor %s", st.table.n, (unsigned long long)st.counters.written,
            (unsigned long long)st.counters.write_failed,
            st.pipes.predictor_alive ? "alive" : "not alive");
-  fp_clock_describe(&st.o.clock, clock, sizeof clock);
-  fp_NodeStatus msg;
-  fpn_status_fill(&msg, st.o.node_name, st.pipes.predictor_alive ? "ok" : "degraded", clock,
-                  &st.counters, 0.0, detail, buf);
-  /* the status's own write is not an advisory: not counted with them */
-  dds_return_t rc = dds_write(wr, &msg);
-  if (rc < 0)
-    fprintf(stderr, NODE ": writing NodeStatus failed: %s\n", dds_strretcode(rc));
+  fpn_status_publish(wr, st.o.node_name, st.pipes.predictor_alive ? "ok" : "degraded",
+                     &st.o.clock, &st.counters, 0.0, detail);
 }
 
 int main(int argc, char **argv)

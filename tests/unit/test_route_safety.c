@@ -12,7 +12,6 @@
 #include "harness.h"
 
 #include <stdint.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "fp/geodesy.h"
@@ -115,12 +114,23 @@ static void position(const route_input_t *in, const route_candidate_t *c, double
   }
 }
 
-TEST_CASE(no_route_passes_where_the_monitor_says_at_risk)
+/* What flying the routes of the random cases found. */
+typedef struct flown {
+  int cases, routed, none, checked, risky_now, waited, at_risk;
+  int verdicts[4];
+  char first[512]; /* the first at-risk moment, described */
+} flown_t;
+
+/* Plan and fly 1500 random cases (the same ones every call) with the
+ * route planner's circles grown by margin_m and margin_s, and under the
+ * paper's rule when asked; every moment judged by the safety decision. */
+static flown_t fly_random_cases(double margin_m, double margin_s, bool paper_rule)
 {
   static const char *const names[3] = { "capsule", "cover", "drogue" };
   static route_crossing_t store[3][PV_MAX_CROSSINGS];
-  int cases = 0, routed = 0, none = 0, checked = 0, risky_now = 0, waited = 0;
-  int verdicts[4] = { 0 };
+  flown_t r;
+  memset(&r, 0, sizeof r);
+  rng = 0x2385u;
   for (int trial = 0; trial < 1500; trial++) {
     double le = uni(-5000.0, 20000.0), ln = uni(-5000.0, 5000.0);
     for (int k = 0; k < 3; k++)
@@ -128,30 +138,31 @@ TEST_CASE(no_route_passes_where_the_monitor_says_at_risk)
     const pv_pipeline_t *ps[3] = { &pipes[0], &pipes[1], &pipes[2] };
     route_input_t in;
     size_t bad;
-    const char *why = route_input_from_pipelines(ps, names, 3, H_WORK, store, &in, &bad);
+    const char *why = route_input_from_pipelines(ps, names, 3, H_WORK, margin_m, margin_s,
+                                                 store, &in, &bad);
     if (why)
       harness_fail(__FILE__, __LINE__, "trial %d: %s (%s)", trial, why, names[bad]);
     in.speed_mps = 260.0 / 3.6;
     in.step_deg = 2.0;
     in.separation_m = 1000.0;
     in.from_heli = true;
-    in.paper_rule = getenv("MUTATE") != NULL;
+    in.paper_rule = paper_rule;
     in.heli_east_m = le + uni(-30000.0, 30000.0);
     in.heli_north_m = ln + uni(-30000.0, 30000.0);
     in.now_s = uni(0.0, 900.0);
-    cases++;
+    r.cases++;
     safety_clock_t clk = { T0 + in.now_s, 1e5, 5.0 };
     safety_advisory_t a;
     safety_heli_t h0 = at(in.heli_east_m, in.heli_north_m, in.now_s);
     safety_check(&h0, names, 3, ps, &clk, &a);
-    risky_now += a.overall == SAFETY_AT_RISK;
+    r.risky_now += a.overall == SAFETY_AT_RISK;
     route_candidate_t best, east;
     if (!route_plan(&in, &best, &east)) {
-      none++;
+      r.none++;
       continue;
     }
-    routed++;
-    waited += best.transit_depart_s > in.now_s;
+    r.routed++;
+    r.waited += best.transit_depart_s > in.now_s;
     /* Fly it: 600 moments from now to the arrival, and every corner. */
     double t_end = best.arrive_s;
     double corners[4] = { best.transit_depart_s, best.transit_depart_s + best.transit_time_s,
@@ -163,24 +174,50 @@ TEST_CASE(no_route_passes_where_the_monitor_says_at_risk)
       safety_heli_t h = at(e, n, t);
       clk.now_utc_s = h.t_utc_s;
       safety_check(&h, names, 3, ps, &clk, &a);
-      checked++;
-      for (size_t k = 0; k < a.n; k++)
-        verdicts[a.body[k].verdict]++;
-      for (size_t k = 0; k < a.n; k++)
-        if (a.body[k].verdict == SAFETY_AT_RISK)
-          harness_fail(__FILE__, __LINE__, "trial %d: the route (start %.0f deg, leave %.1f s, "
-                       "arrive %.1f s) is at (%.0f, %.0f) m at %.1f s, where the monitor says "
-                       "%s: %s", trial, best.bearing_deg, best.depart_s, best.arrive_s, e, n,
-                       t, a.body[k].body, a.body[k].reason);
+      r.checked++;
+      for (size_t k = 0; k < a.n; k++) {
+        r.verdicts[a.body[k].verdict]++;
+        if (a.body[k].verdict == SAFETY_AT_RISK && r.at_risk++ == 0)
+          snprintf(r.first, sizeof r.first, "trial %d: the route (start %.0f deg, leave %.1f "
+                   "s, arrive %.1f s) is at (%.0f, %.0f) m at %.1f s, where the monitor says "
+                   "%s: %s", trial, best.bearing_deg, best.depart_s, best.arrive_s, e, n, t,
+                   a.body[k].body, a.body[k].reason);
+      }
     }
   }
+  return r;
+}
+
+static bool routed_enough(const flown_t *r)
+{
+  return r->routed > 500 && r->waited > 50 && r->none > 20;
+}
+
+TEST_CASE(no_route_passes_where_the_monitor_says_at_risk)
+{
+  flown_t r = fly_random_cases(ROUTE_MARGIN_M, ROUTE_MARGIN_S, false);
   printf("verdicts along the routes: %d safe by time, %d safe by distance, %d at risk, %d no "
-         "data\n", verdicts[0], verdicts[1], verdicts[2], verdicts[3]);
+         "data\n", r.verdicts[0], r.verdicts[1], r.verdicts[2], r.verdicts[3]);
   printf("%d random cases: %d routes flown (%d waited before leaving), %d without a route; "
-         "%d moments judged; %d helicopters at risk where they were\n", cases, routed, waited,
-         none, checked, risky_now);
-  CHECK(verdicts[SAFETY_AT_RISK] == 0);
+         "%d moments judged; %d helicopters at risk where they were\n", r.cases, r.routed,
+         r.waited, r.none, r.checked, r.risky_now);
+  if (r.at_risk)
+    harness_fail(__FILE__, __LINE__, "%d body-moments at risk; the first: %s", r.at_risk,
+                 r.first);
   /* the property is not empty: routes were flown, some had to wait, and
    * some helicopters started at risk (they got no route) */
-  CHECK(routed > 500 && waited > 50 && none > 20);
+  CHECK(routed_enough(&r));
+}
+
+/* The property above can fail: the same cases flown without the margins
+ * (the route then holds and enters on the circle itself, which the monitor
+ * counts as inside) and under the paper's rule (leave at the capsule's safe
+ * time, through the parts' pipelines) are caught at risk. */
+TEST_CASE(the_flight_check_catches_routes_that_break_the_rule)
+{
+  flown_t bare = fly_random_cases(0.0, 0.0, false);
+  flown_t paper = fly_random_cases(ROUTE_MARGIN_M, ROUTE_MARGIN_S, true);
+  printf("at-risk body-moments: %d without the margins, %d under the paper's rule\n",
+         bare.at_risk, paper.at_risk);
+  CHECK(bare.at_risk > 0 && paper.at_risk > bare.at_risk);
 }

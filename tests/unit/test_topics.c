@@ -310,6 +310,8 @@ TEST_CASE(helicopter_samples_and_the_table)
   /* expiry frees the stale ones and keeps the heard */
   CHECK(mio_heli_expire(&t, 171.0, 60.0) == MIO_MAX_HELIS - 2);
   CHECK(t.n == 2 && mio_heli_used(&t, 0) && mio_heli_used(&t, 5) && !mio_heli_used(&t, 1));
+  CHECK(mio_heli_find(&t, "h5") == 5 && mio_heli_find(&t, "new") == 0 &&
+        mio_heli_find(&t, "h1") == -1);
 }
 
 TEST_CASE(inputs_from_the_wire_are_bounded)

@@ -87,6 +87,9 @@ int mio_heli_slot(mio_heli_table_t *t, const char *id, double now_s, double max_
 /* Free every slot not heard within max_age_s; returns how many. */
 size_t mio_heli_expire(mio_heli_table_t *t, double now_s, double max_age_s);
 
+/* The slot of id if held, else -1 (nothing taken or changed). */
+int mio_heli_find(const mio_heli_table_t *t, const char *id);
+
 /* Whether slot i is in use. */
 bool mio_heli_used(const mio_heli_table_t *t, size_t i);
 

@@ -259,6 +259,13 @@ void fpn_status_fill(fp_NodeStatus *st, const char *node, const char *health,
                      const char *clock, const fpn_counters_t *c, double last_compute_ms,
                      const char *detail, fp_RejectCount *buf);
 
+/* Fill a NodeStatus from the counters with the clock in force and write it
+ * on wr (a fpn_status_writer); a failed write is logged naming node (the
+ * status is not an output sample: not counted in c).  True when written. */
+bool fpn_status_publish(dds_entity_t wr, const char *node, const char *health,
+                        const fp_clock_t *clock, const fpn_counters_t *c,
+                        double last_compute_ms, const char *detail);
+
 /* Copy a C string into a bounded IDL string (truncating safely). */
 void fpn_strcpy(char *dst, size_t size, const char *src);
 

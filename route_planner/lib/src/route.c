@@ -235,7 +235,8 @@ bool route_plan(const route_input_t *in, route_candidate_t *best, route_candidat
 }
 
 const char *route_input_from_pipelines(const pv_pipeline_t *const *p, const char *const *names,
-                                       size_t n, double h_work_m,
+                                       size_t n, double h_work_m, double margin_m,
+                                       double margin_s,
                                        route_crossing_t (*store)[PV_MAX_CROSSINGS],
                                        route_input_t *in, size_t *bad)
 {
@@ -286,8 +287,8 @@ const char *route_input_from_pipelines(const pv_pipeline_t *const *p, const char
                                         lv[i].radius_m);
       c.safe_time_s = fmax(c.safe_time_s, lv[i].safe_time_s);
     }
-    c.radius_m += ROUTE_MARGIN_M;
-    c.safe_time_s += ROUTE_MARGIN_S;
+    c.radius_m += margin_m;
+    c.safe_time_s += margin_s;
     in->c[k] = c;
     if (k > 0 && store && fabs(p[k]->crossing_h_agl_m - h_work_m) < 1e-6) {
       for (size_t j = 0; j < p[k]->n_cross && j < PV_MAX_CROSSINGS; j++) {

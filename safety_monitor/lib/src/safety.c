@@ -113,8 +113,6 @@ static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
    * helicopter is exactly on it). */
   r->verdict = SAFETY_AT_RISK;
   r->escape_heading_deg = d > 0.0 ? fmod(atan2(de, dn) / GEO_DEG + 360.0, 360.0) : 0.0;
-  if (!(r->escape_heading_deg >= 0.0 && r->escape_heading_deg < 360.0))
-    r->escape_heading_deg = 0.0; /* fmod's 360.0 for -0 rounding */
   snprintf(r->reason, sizeof r->reason,
            "%.0f m inside the %.0f m pipeline at %.0f m, %.0f s before its safe time",
            -r->margin_m, lv.radius_m, h, r->time_until_safe_s);

@@ -99,8 +99,8 @@ typedef struct route_candidate {
  * The pipelines at the working altitude h_work_m as route_plan() takes
  * them, with the safety decision's own look-up (pv_at_height) at h_work_m
  * and ROUTE_BAND_M either side: per body the circle holding every REACHED
- * answer, grown by ROUTE_MARGIN_M, with their latest safe time plus
- * ROUTE_MARGIN_S; a body passed or never at those heights keeps nothing out
+ * answer, grown by margin_m, with their latest safe time plus margin_s (the
+ * route planner passes ROUTE_MARGIN_M and ROUTE_MARGIN_S); a body passed or never at those heights keeps nothing out
  * (radius 0 at the landing point, safe time -inf); a part's sampled
  * crossings of the working altitude are copied to store[k] (when the
  * pipeline's crossing altitude is h_work_m).  p[0] is the capsule; every
@@ -110,7 +110,8 @@ typedef struct route_candidate {
  * be combined (*bad: which body), with *in then meaningless.
  */
 const char *route_input_from_pipelines(const pv_pipeline_t *const *p, const char *const *names,
-                                       size_t n, double h_work_m,
+                                       size_t n, double h_work_m, double margin_m,
+                                       double margin_s,
                                        route_crossing_t (*store)[PV_MAX_CROSSINGS],
                                        route_input_t *in, size_t *bad);
 

@@ -110,10 +110,12 @@ static void publish_status(run_state_t *st, dds_entity_t wr_status)
                      &st->counters, st->last_compute_ms, st->detail);
 }
 
-/* Mark every published pipeline failed and republish (the levels are the
- * last good ones). */
-static void publish_failed(run_state_t *st, dds_entity_t wr_pipe, const char *what,
-                           const fp_error_t *err)
+/* Mark the published pipelines that a failed computation would have
+ * replaced failed (failed_body < 0: every one; else that body's, and for
+ * the capsule every part without its own track, which the capsule's
+ * computation carries) and republish (the levels are the last good ones). */
+static void publish_failed_body(run_state_t *st, dds_entity_t wr_pipe, const char *what,
+                                const fp_error_t *err, int failed_body)
 {
   st->failed = true;
   snprintf(st->detail, sizeof st->detail, "%s failed: %s", what, err->msg);
@@ -147,11 +149,19 @@ static void publish_failed(run_state_t *st, dds_entity_t wr_pipe, const char *wh
     return;
   }
   for (int b = 0; b < st->n_good; b++) {
+    if (failed_body >= 0 && b != failed_body && (failed_body != 0 || st->has_track[b]))
+      continue;
     st->good[b].seq = ++st->seq;
     st->good[b].status = fp_PIPELINE_FAILED;
     fpn_strcpy(st->good[b].status_text, sizeof st->good[b].status_text, st->detail);
   }
   write_pipelines(st, wr_pipe);
+}
+
+static void publish_failed(run_state_t *st, dds_entity_t wr_pipe, const char *what,
+                           const fp_error_t *err)
+{
+  publish_failed_body(st, wr_pipe, what, err, -1);
 }
 
 /* When body b passed each level its new pipeline marks passed: as known
@@ -223,10 +233,12 @@ static bool compute(run_state_t *st, int track_body, fp_error_t *err)
 
 /* Recompute what the new inputs call for and publish every pipeline:
  * the plan when the model changed, then each body with a new track (the
- * capsule's first: it also carries the parts not yet separated). */
+ * capsule's first: it also carries the parts not yet separated).  A body
+ * whose re-prediction fails is published failed; the others go on. */
 static void compute_and_publish(run_state_t *st, dds_entity_t wr_pipe, bool model_changed)
 {
   fp_error_t err;
+  bool any_failed = false;
   if (model_changed) {
     if (!compute(st, -1, &err)) {
       publish_failed(st, wr_pipe, "computation", &err);
@@ -244,9 +256,14 @@ static void compute_and_publish(run_state_t *st, dds_entity_t wr_pipe, bool mode
      * of three may take longer than the lease; each one alone does not) */
     fpn_tick();
     if (!compute(st, b, &err)) {
-      publish_failed(st, wr_pipe, "re-prediction from tracking", &err);
-      return;
+      /* that body's pipeline is failed; the others' own tracks still count */
+      publish_failed_body(st, wr_pipe, "re-prediction from tracking", &err, b);
+      any_failed = true;
     }
+  }
+  if (any_failed) {
+    write_pipelines(st, wr_pipe); /* the bodies computed after a failure */
+    return;
   }
   st->failed = false;
   snprintf(st->detail, sizeof st->detail, "pipelines up to seq %llu, last computed in %.1f ms",

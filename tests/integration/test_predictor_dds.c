@@ -308,6 +308,21 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
   CHECK(wait_for(&s, capsule_tracked, 30.0)); /* the real track after them is used */
   for (int k = 0; k < 3; k++)
     CHECK_NEAR(s.t_origin[k], now + 2.0, 1e-6, "the real deployment still anchors it");
+  /* A track 5 m above the site with 50 m of position error: the samples
+   * that start below the site have landed already.  The capsule's
+   * pipeline is published OK from it, never FAILED (the demo's end: every
+   * track near the ground failed the computation, and with it the other
+   * bodies' pipelines). */
+  fp_BodyTrack low = later;
+  low.seq = 16;
+  low.t_utc_s = later.t_utc_s + 250.0;
+  low.altitude_m = 1260.0 + 5.0;
+  low.vel_up_mps = -7.0;
+  CHECK(dds_write(wr_track, &low) == 0);
+  want_track_seq = 16;
+  CHECK(wait_for(&s, capsule_tracked, 30.0));
+  for (int k = 0; k < 3; k++)
+    CHECK(s.status[k] == fp_PIPELINE_OK);
   int status = stop(SIGTERM);
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 }

@@ -527,6 +527,35 @@ TEST_CASE(batch_matches_single_runs)
   CHECK(batch[1].land[0] > batch[0].land[0] && batch[0].land[0] > batch[2].land[0]);
 }
 
+/* A tracked body near the ground, sampled within its measurement error,
+ * has samples that start below the site: they have landed, where and when
+ * they start, and the rest of the batch is integrated as alone. */
+TEST_CASE(samples_starting_below_the_site_have_landed)
+{
+  load_default();
+  build();
+  double y0[18];
+  memcpy(y0, sc.y0, sizeof sc.y0);
+  double below[6] = { 100.0, -200.0, -5.0, 3.0, 1.0, -8.0 };
+  double at[6] = { -40.0, 30.0, -0.5, 0.0, 0.0, -7.0 }; /* just below */
+  memcpy(y0 + 6, below, sizeof below);
+  memcpy(y0 + 12, at, sizeof at);
+  double hl[2] = { 1000.0, 2000.0 }, tt[6], ee[6], nn[6];
+  traj_levels_t lv = { 2, hl, tt, ee, nn };
+  traj_result_t r[3], one;
+  fp_error_t err;
+  CHECK_OK(traj_integrate(integ, &sc, 0, 0.0, 3, y0, NULL, r, &lv, &err));
+  for (int i = 1; i < 3; i++) {
+    CHECK(r[i].t_land_s == 0.0);
+    CHECK(r[i].land[0] == y0[6 * i] && r[i].land[1] == y0[6 * i + 1]);
+    CHECK(r[i].vel_land[2] == y0[6 * i + 5]);
+    CHECK(isnan(tt[2 * i]) && isnan(tt[2 * i + 1])); /* crosses no level */
+  }
+  CHECK_OK(traj_integrate(integ, &sc, 0, 0.0, 1, y0, NULL, &one, NULL, &err));
+  CHECK_NEAR(r[0].t_land_s, one.t_land_s, 2e-3, "the falling sample as alone");
+  CHECK(isfinite(tt[0]) && isfinite(tt[1]) && tt[1] < tt[0]);
+}
+
 TEST_CASE(batched_rhs_matches_scalar_form)
 {
   /* The vectorised batch right-hand side against traj_deriv() (model_core.h),
@@ -604,8 +633,9 @@ TEST_CASE(bad_calls_are_rejected)
   CHECK(traj_integrate(integ, &sc, 0, 0.0, 1, sc.y0, NULL, &r, &bad, &err) == FP_ERR_ARG);
   CHECK(strstr(err.msg, "must ascend") != NULL);
   CHECK(traj_integrate(integ, &sc, 1, 0.0, 1, sc.y0, NULL, &r, NULL, &err) == FP_ERR_ARG);
-  double below[6] = { 0, 0, -5.0, 0, 0, -10 };
-  CHECK(traj_integrate(integ, &sc, 0, 0.0, 1, below, NULL, &r, NULL, &err) == FP_ERR_ARG);
+  double nowhere[6] = { 0, 0, NAN, 0, 0, -10 };
+  CHECK(traj_integrate(integ, &sc, 0, 0.0, 1, nowhere, NULL, &r, NULL, &err) == FP_ERR_ARG);
+  CHECK(strstr(err.msg, "no height") != NULL);
   sc.max_descent_s = 100.0;
   CHECK(traj_integrate(integ, &sc, 0, 0.0, 1, sc.y0, NULL, &r, NULL, &err) ==
         FP_ERR_NOT_LANDED);

@@ -518,12 +518,25 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
     for (int p = 0; p < MISSION_MAX_PARTS; p++)
       for (int c = 0; c < 6; c++)
         res[i].sep_state[p][c] = NAN;
-    if (!(it->h_prev[i] > 0.0)) {
+    if (isnan(it->h_prev[i])) {
       free(own);
-      return fp_fail(err, FP_ERR_ARG, "traj_integrate: %s sample %zu starts %.3f m above "
-                     "the site, not above it", b->name, i, it->h_prev[i]);
+      return fp_fail(err, FP_ERR_ARG, "traj_integrate: %s sample %zu starts at no height",
+                     b->name, i);
     }
   }
+  /* A sample that starts at or below the site has landed already (a
+   * tracked body near the ground, sampled within its measurement error):
+   * it lands where and when it starts, and crosses no level. */
+  size_t active = n;
+  for (size_t i = 0; i < n; i++)
+    if (!(it->h_prev[i] > 0.0)) {
+      res[i].t_land_s = t0_s;
+      memcpy(res[i].land, y0 + 6 * i, sizeof res[i].land);
+      memcpy(res[i].vel_land, y0 + 6 * i + 3, sizeof res[i].vel_land);
+      it->frozen[i] = true;
+      it->live[i] = 0.0;
+      active--;
+    }
   if (levels)
     for (size_t j = 1; j < levels->n; j++)
       if (!(levels->h_agl_m[j] > levels->h_agl_m[j - 1])) {
@@ -547,8 +560,7 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
 
   fp_status_t rc = FP_OK;
   double t = t0_s, t_end_all = t0_s + s->max_descent_s;
-  size_t active = n;
-  it->n_active = n;
+  it->n_active = active;
   bool restart = true;
   while (active > 0) {
     const traj_phase_t *ph = &b->phase[k];

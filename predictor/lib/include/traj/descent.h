@@ -69,6 +69,9 @@ void traj_integrator_destroy(traj_integrator_t *it);
  *   res:     n results (written)
  *   levels:  NULL, or the levels to report
  * Tolerances, step limit and maximum descent time come from the scenario.
+ * A sample that starts at or below the site altitude has landed already:
+ * its landing is its start (time t0_s, that position and velocity) and it
+ * crosses no level.
  * Returns FP_OK, FP_ERR_ARG, FP_ERR_INTEGRATOR (SUNDIALS failed; the message
  * has its flag) or FP_ERR_NOT_LANDED (some sample had not landed after
  * max_descent_s or max_steps).  On error res and levels are unspecified.

@@ -11,3 +11,7 @@ fp_add_unit_test(test_route SOURCES test_route.c LIBS route)
 fp_add_unit_test(test_topics SOURCES test_topics.c LIBS predictor_io fp_node)
 # The route planner and the safety monitor agree (a property test over random pipelines).
 fp_add_unit_test(test_route_safety SOURCES test_route_safety.c LIBS route safety TIMEOUT 120)
+# fp_monitor --timeline: what the demo's console shows and counts.
+fp_add_unit_test(test_timeline SOURCES test_timeline.c ${PROJECT_SOURCE_DIR}/tools/monitor/timeline.c
+                 LIBS fp_node)
+target_include_directories(test_timeline PRIVATE ${PROJECT_SOURCE_DIR}/tools/monitor)

@@ -7,11 +7,15 @@
  * docs/topics.md) prints as "NodeStatus REJECTED", never as a status.
  * --list prints what discovery found once it has settled and exits; --json
  * prints one JSON object a line (json.c) for scripts.
- *   fp_monitor [--domain N] [--duration S] [--list] [--table] [--json] [--topics a,b,...]
+ * --timeline prints one line per event a range officer follows and a
+ * closing summary per helicopter (timeline.c).
+ *   fp_monitor [--domain N] [--duration S] [--list] [--table] [--json] [--timeline]
+ *              [--topics a,b,...]
  */
 #define _POSIX_C_SOURCE 200809L
 #include <getopt.h>
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,10 +23,11 @@
 
 #include "fp/node.h"
 #include "json.h"
+#include "timeline.h"
 
 static const char *usage_text =
     "usage: fp_monitor [--domain N] [--duration SECONDS] [--list] [--table] [--json]\n"
-    "                  [--topics T1,T2,...]\n"
+    "                  [--timeline] [--topics T1,T2,...]\n"
     "  --domain N   DDS domain (default: Cyclone's, or CYCLONEDDS_URI's)\n"
     "  --duration S stop after S seconds (default: run until SIGINT/SIGTERM)\n"
     "  --list       print participants and endpoints (built-in topics) once discovery\n"
@@ -31,6 +36,10 @@ static const char *usage_text =
     "  --table      print each FlightPipeline as a Table-4-style view (whole kilometres)\n"
     "  --json       one JSON object a line: {\"topic\": ..., \"sample\": {every field}}\n"
     "               (with --list: {\"participant\": ...} and {\"writer\"|\"reader\": ...})\n"
+    "  --timeline   one line per event: each new pipeline (radius and safe time at the\n"
+    "               working altitude), each change of a helicopter's verdict or route;\n"
+    "               at the end per helicopter its verdict changes, AT-RISK and NO-DATA\n"
+    "               periods (default topics: FlightPipeline, SafetyAdvisory, SearchRoute)\n"
     "  --topics     project topics to print (default all): DeploymentEvent, BodyTrack,\n"
     "               WindSounding, HelicopterState, FlightPipeline, NodeStatus,\n"
     "               SafetyAdvisory, SearchRoute, RouteRequest\n"
@@ -251,7 +260,17 @@ static bool topics_known(const char *list)
   }
 }
 
-static bool table_mode;
+static bool table_mode, timeline_mode;
+
+static void timeline_sample(tl_state_t *tl, fpn_topic_id_t t, const void *d)
+{
+  if (t == FPN_T_PIPELINE)
+    tl_pipeline(tl, d);
+  else if (t == FPN_T_ADVISORY)
+    tl_advisory(tl, d);
+  else if (t == FPN_T_ROUTE)
+    tl_route(tl, d);
+}
 
 /* Table-4-style view of a pipeline: every whole kilometre above the site. */
 static void print_table(const fp_FlightPipeline *p)
@@ -376,6 +395,7 @@ int main(int argc, char **argv)
     { "domain", required_argument, NULL, 'd' }, { "duration", required_argument, NULL, 't' },
     { "list", no_argument, NULL, 'l' },         { "topics", required_argument, NULL, 'T' },
     { "table", no_argument, NULL, 'b' },         { "json", no_argument, NULL, 'j' },
+    { "timeline", no_argument, NULL, 'L' },
     { "help", no_argument, NULL, 'h' },         { NULL, 0, NULL, 0 },
   };
   long domain = -1;
@@ -383,7 +403,7 @@ int main(int argc, char **argv)
   bool list = false;
   const char *topics = NULL;
   int c;
-  while ((c = getopt_long(argc, argv, "d:t:lT:bjh", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "d:t:lT:bjLh", opts, NULL)) != -1) {
     char *end;
     switch (c) {
     case 'd':
@@ -404,6 +424,7 @@ int main(int argc, char **argv)
     case 'T': topics = optarg; break;
     case 'b': table_mode = true; break;
     case 'j': json_mode = true; break;
+    case 'L': timeline_mode = true; break;
     case 'h': printf("%s", usage_text); return 0;
     default: fprintf(stderr, "%s", usage_text); return 2;
     }
@@ -414,6 +435,14 @@ int main(int argc, char **argv)
   }
   if (topics && !topics_known(topics))
     return 2;
+  if (timeline_mode && (json_mode || table_mode || list)) {
+    fprintf(stderr, "fp_monitor: --timeline cannot be combined with --json, --table or --list\n");
+    return 2;
+  }
+  if (timeline_mode && !topics)
+    topics = "FlightPipeline,SafetyAdvisory,SearchRoute";
+  static tl_state_t tl;
+  tl_init(&tl, stdout);
   if (fpn_install_signals() != 0) {
     perror("fp_monitor: installing signal handlers");
     return 1;
@@ -478,6 +507,11 @@ int main(int argc, char **argv)
                    fpn_status_forged(rd[k], &info[i], ptrs[i], why, sizeof why))
             printf("NodeStatus REJECTED (not as itself: %s): health %s\n", why,
                    ((const fp_NodeStatus *)ptrs[i])->health);
+          else if (info[i].valid_data && timeline_mode)
+            timeline_sample(&tl, (fpn_topic_id_t)k, ptrs[i]);
+          else if (timeline_mode) {
+            /* an instance without writers: nothing for the timeline */
+          }
           else if (info[i].valid_data && json_mode)
             monitor_print_json((fpn_topic_id_t)k, ptrs[i], NULL);
           else if (info[i].valid_data)
@@ -493,6 +527,11 @@ int main(int argc, char **argv)
       }
     }
     fflush(stdout);
+  }
+  if (timeline_mode) {
+    printf("\n--- summary ---\n");
+    tl_body_summary(&tl);
+    tl_summary(&tl);
   }
   dds_delete(pp);
   return 0;

@@ -1,0 +1,117 @@
+/*
+ * fp_monitor --timeline (tools/monitor/timeline.c): what it shows and what
+ * its summary counts, from constructed samples with known histories.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "harness.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "timeline.h"
+
+static fp_SafetyAdvisory adv(const char *id, double t, fp_SafetyVerdict v)
+{
+  fp_SafetyAdvisory a;
+  memset(&a, 0, sizeof a);
+  snprintf(a.helicopter_id, sizeof a.helicopter_id, "%s", id);
+  a.t_utc_s = t;
+  a.h_agl_m = 2000.0;
+  a.overall = v;
+  a.escape_heading_deg = v == fp_AT_RISK ? 90.0 : (double)NAN;
+  return a;
+}
+
+static size_t count_lines(const char *buf, const char *needle)
+{
+  size_t n = 0;
+  for (const char *p = buf; (p = strstr(p, needle)) != NULL; p += strlen(needle))
+    n++;
+  return n;
+}
+
+/* A helicopter's history: safe, AT RISK 10 s, safe, NO DATA 5 s, AT RISK
+ * until its last sample 7 s later; repeated samples change nothing. */
+TEST_CASE(verdict_periods_are_counted_and_timed)
+{
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *out = open_memstream(&buf, &len);
+  static tl_state_t s;
+  tl_init(&s, out);
+  struct { double t; fp_SafetyVerdict v; } h[] = {
+    { 100, fp_SAFE_BY_DISTANCE }, { 101, fp_SAFE_BY_DISTANCE }, { 102, fp_AT_RISK },
+    { 105, fp_AT_RISK },          { 112, fp_SAFE_BY_TIME },     { 113, fp_SAFE_BY_TIME },
+    { 120, fp_NO_DATA },          { 125, fp_AT_RISK },          { 132, fp_AT_RISK },
+  };
+  for (size_t k = 0; k < sizeof h / sizeof h[0]; k++) {
+    fp_SafetyAdvisory a = adv("heli-9", h[k].t, h[k].v);
+    tl_advisory(&s, &a);
+  }
+  tl_summary(&s);
+  fclose(out);
+  printf("%s", buf);
+  CHECK(count_lines(buf, "  heli-9   ") == 5); /* the five verdicts, each once */
+  CHECK(count_lines(buf, "AT RISK at 2000 m: fly 90 deg") == 2);
+  /* changes 4, AT RISK 2 periods of 10 + 7 s, NO DATA 1 of 5 s */
+  CHECK(strstr(buf, "heli-9            4        2         17        1          5") != NULL);
+  free(buf);
+}
+
+static fp_FlightPipeline pipe_at(unsigned long long seq, double t, double radius, double safe)
+{
+  static fp_PipelineLevel lv[3];
+  fp_FlightPipeline p;
+  memset(&p, 0, sizeof p);
+  snprintf(p.body, sizeof p.body, "capsule");
+  p.seq = seq;
+  p.status = fp_PIPELINE_OK;
+  p.t_origin_utc_s = 1000.0;
+  p.valid_from_utc_s = 1000.0 + t;
+  p.crossing_h_agl_m = 2000.0;
+  for (int j = 0; j < 3; j++) {
+    memset(&lv[j], 0, sizeof lv[j]);
+    lv[j].h_agl_m = 1000.0 * (j + 1);
+    lv[j].state = fp_LEVEL_REACHED;
+    lv[j].radius_m = radius;
+    lv[j].safe_time_s = safe;
+  }
+  p.levels._buffer = lv;
+  p.levels._length = 3;
+  return p;
+}
+
+/* Pipeline updates are shown when they tell something: not the repeat of
+ * a seq, not a small change within the quiet time; a 10 % radius change,
+ * a 10 s safe-time change, a failure or 30 s of quiet are shown. */
+TEST_CASE(pipeline_updates_are_shown_when_they_tell_something)
+{
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *out = open_memstream(&buf, &len);
+  static tl_state_t s;
+  tl_init(&s, out);
+  fp_FlightPipeline p;
+  p = pipe_at(1, 0, 5000, 400);  tl_pipeline(&s, &p); /* first: shown */
+  p = pipe_at(1, 0, 5000, 400);  tl_pipeline(&s, &p); /* repeat: not */
+  p = pipe_at(2, 2, 4800, 398);  tl_pipeline(&s, &p); /* small: not */
+  p = pipe_at(3, 4, 4400, 397);  tl_pipeline(&s, &p); /* 12 % smaller: shown */
+  p = pipe_at(4, 6, 4300, 385);  tl_pipeline(&s, &p); /* safe 12 s earlier: shown */
+  p = pipe_at(5, 8, 4250, 384);  tl_pipeline(&s, &p); /* small: not */
+  p = pipe_at(6, 37, 4200, 383); tl_pipeline(&s, &p); /* 31 s quiet: shown */
+  p = pipe_at(7, 38, 4200, 383);
+  p.status = fp_PIPELINE_FAILED;
+  snprintf(p.status_text, sizeof p.status_text, "a test failure");
+  tl_pipeline(&s, &p);                                  /* failure: shown */
+  tl_body_summary(&s);
+  fclose(out);
+  printf("%s", buf);
+  CHECK(count_lines(buf, "capsule  pipeline #") == 5);
+  CHECK(strstr(buf, "pipeline #3 ") && strstr(buf, "pipeline #4 ") && strstr(buf, "pipeline #6 "));
+  CHECK(strstr(buf, "pipeline #7 FAILED: a test failure") != NULL);
+  CHECK(strstr(buf, "R 4.40 km, safe at T+397.0 s (in 393 s)") != NULL);
+  CHECK(strstr(buf, "capsule  7 pipeline updates, 5 shown above") != NULL);
+  free(buf);
+}

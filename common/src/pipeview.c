@@ -135,6 +135,18 @@ const char *pv_distrust(const pv_pipeline_t *p, double now_utc_s, double max_age
   return NULL;
 }
 
+const char *pv_distrust_at(const pv_pipeline_t *p, double now_utc_s, double max_age_s,
+                           double max_skew_s, double h)
+{
+  const char *why = pv_distrust(p, now_utc_s, max_age_s, max_skew_s);
+  if (!why || pv_distrust(p, now_utc_s, HUGE_VAL, max_skew_s))
+    return why; /* trusted, or distrusted for more than its age */
+  pv_level_t l;
+  if (pv_at_height(p, h, &l) == NULL && l.state == PV_LEVEL_PASSED)
+    return NULL;
+  return why;
+}
+
 static bool level_ok(const pv_level_t *l)
 {
   return pv_level_validate(l, 0, "", NULL) == FP_OK;

@@ -167,7 +167,10 @@ static void plan(dds_entity_t wr, size_t i, double t)
   size_t bad = 0;
   double now = fp_clock_now(&st.o.clock);
   for (size_t k = 0; !why && k < ps->n_bodies; k++) {
-    why = pv_distrust(mio_store_get(ps, k), now, st.o.max_age_s, st.o.max_skew_s);
+    /* a stale pipeline still counts when its body has passed the working
+     * altitude (a passage stays true: a landed body's last pipeline) */
+    why = pv_distrust_at(mio_store_get(ps, k), now, st.o.max_age_s, st.o.max_skew_s,
+                         st.m.route.working_h_agl_m);
     bad = k;
   }
   if (!why && geo.dirty)

@@ -179,6 +179,38 @@ TEST_CASE(passed_levels_say_when_and_never_poison_their_neighbours)
   CHECK(a.overall == SAFETY_NO_DATA);
 }
 
+/* The demo's end: the capsule landed, its tracks stopped, its last pipeline
+ * went stale and every helicopter got NO DATA for ever.  A passage stays
+ * true however old: a stale pipeline still says "passed" where the body
+ * has passed, and nothing else (no radius, no safe time from it). */
+TEST_CASE(a_stale_pipeline_still_says_passed_and_nothing_else)
+{
+  static pv_pipeline_t p;
+  make(&p, "capsule");
+  p.level[1] = passed(1000.0, 400.0);
+  p.level[2] = passed(2000.0, 300.0);
+  p.level[3] = passed(3000.0, 200.0);
+  const pv_pipeline_t *ps[1] = { &p };
+  safety_clock_t stale = { p.valid_from_utc_s + 5000.0, 1000.0, 5.0 };
+  safety_heli_t above = heli(5000.0, 0.0, 1500.0, 4000.0); /* between two passed levels */
+  safety_advisory_t a;
+  safety_check(&above, one, 1, ps, &stale, &a);
+  CHECK(a.overall == SAFETY_SAFE_BY_TIME && strstr(a.body[0].reason, "at 400.0 s"));
+  /* below the lowest passed level the 0 m level is REACHED: a prediction,
+   * which goes stale */
+  safety_heli_t low = heli(50000.0, 0.0, 500.0, 4000.0);
+  safety_check(&low, one, 1, ps, &stale, &a);
+  CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "stale"));
+  /* nor does age excuse anything else: a failed or unanchored pipeline */
+  p.status = PV_PIPE_FAILED;
+  safety_check(&above, one, 1, ps, &stale, &a);
+  CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "failed"));
+  p.status = PV_PIPE_OK;
+  p.t_origin_utc_s = NAN;
+  safety_check(&above, one, 1, ps, &stale, &a);
+  CHECK(a.overall == SAFETY_NO_DATA);
+}
+
 /* Review item 1: a level with a finite radius and a NaN safe time told a
  * helicopter on the expected position "safe by time". */
 TEST_CASE(bad_values_at_the_height_are_no_data)

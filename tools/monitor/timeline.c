@@ -203,20 +203,27 @@ void tl_route(tl_state_t *s, const fp_SearchRoute *r)
   if (!h)
     return;
   bool ok = r->status == fp_ROUTE_OK;
-  if (h->have_route && h->route_status == r->status &&
-      (!ok || (fabs(remainder(r->route.bearing_deg - h->route_bearing_deg, 360.0)) <
-                   TL_BEARING_DEG &&
+  int direct = ok && r->route.distance_m < 1.0; /* the bearing means nothing then */
+  if (h->have_route && h->route_status == r->status && h->route_direct == direct &&
+      (!ok || ((direct || fabs(remainder(r->route.bearing_deg - h->route_bearing_deg, 360.0)) <
+                              TL_BEARING_DEG) &&
                fabs(r->route.arrive_time_s - h->route_arrive_s) < TL_ARRIVE_S)))
     return;
   if (h->have_route)
     h->route_changes++;
   h->have_route = 1;
   h->route_status = r->status;
+  h->route_direct = direct;
   h->route_bearing_deg = r->route.bearing_deg;
   h->route_arrive_s = r->route.arrive_time_s;
   stamp(s, r->t_utc_s);
   fprintf(s->out, "%-8s route %s", r->helicopter_id, route_name(r->status));
-  if (ok)
+  if (direct)
+    fprintf(s->out, ": no pipeline left around the landing point: leave T+%.0f s, fly "
+            "straight to it, arrive T+%.0f s (%.0f s %s the expected landing)",
+            r->transit_depart_time_s, r->route.arrive_time_s, fabs(r->margin_expected_s),
+            r->margin_expected_s >= 0 ? "before" : "after");
+  else if (ok)
     fprintf(s->out, ": start %.0f deg from the landing point, depart T+%.0f s, fly %.0f deg, "
             "arrive T+%.0f s (%.0f s %s the expected landing)", r->route.bearing_deg,
             r->route.depart_time_s, r->route.heading_deg, r->route.arrive_time_s,

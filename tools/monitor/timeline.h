@@ -9,8 +9,9 @@
  *     and the expected landing;
  *   - every change of a helicopter's overall verdict (with its escape
  *     heading when AT RISK);
- *   - every change of a helicopter's search route (status, start bearing
- *     by at least 5 degrees, arrival by at least 15 s);
+ *   - every change of a helicopter's search route (status, straight to the
+ *     landing point or not, start bearing by at least 5 degrees, arrival by
+ *     at least 15 s);
  * and on tl_summary() per helicopter: its verdict changes, AT-RISK and
  * NO-DATA periods and the time spent in each (on the samples' own clock).
  * Times print as T+seconds after deployment once a pipeline has told the
@@ -53,6 +54,7 @@ typedef struct tl_heli {
   double last_utc_s;
   int have_route;
   fp_RouteStatus route_status;
+  int route_direct;             /* no pipeline left around the landing point */
   double route_bearing_deg, route_arrive_s;
   unsigned route_changes;
 } tl_heli_t;

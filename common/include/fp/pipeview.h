@@ -112,6 +112,16 @@ const char *pv_distrust(const pv_pipeline_t *p, double now_utc_s, double max_age
                         double max_skew_s);
 
 /*
+ * pv_distrust() for a decision at height h: a stale pipeline is still
+ * trusted there when the body has passed h (pv_at_height() says PASSED):
+ * a passage measured by tracking stays true however old it is (a body
+ * under parachute does not climb), so a landed body's last pipeline keeps
+ * answering "passed" at every height it passed, and nothing else.
+ */
+const char *pv_distrust_at(const pv_pipeline_t *p, double now_utc_s, double max_age_s,
+                           double max_skew_s, double h);
+
+/*
  * The pipeline at height h above the site, into *out; NULL, or why the
  * pipeline cannot answer (out unchanged):
  *   - between two REACHED levels: radius and position interpolated

@@ -38,7 +38,8 @@ static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
                        const safety_clock_t *clk, safety_body_result_t *r)
 {
   r->h_agl_m = NAN;
-  const char *why = pv_distrust(p, clk->now_utc_s, clk->max_age_s, clk->max_skew_s);
+  /* everything but its age first: the age depends on the height (below) */
+  const char *why = pv_distrust(p, clk->now_utc_s, HUGE_VAL, clk->max_skew_s);
   if (why) {
     no_data(r, why);
     return;
@@ -65,6 +66,12 @@ static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
     return;
   }
   r->h_agl_m = h;
+  /* a stale pipeline still answers where the body has passed (a passage
+   * stays true: a landed body's last pipeline), and nowhere else */
+  if ((why = pv_distrust_at(p, clk->now_utc_s, clk->max_age_s, clk->max_skew_s, h)) != NULL) {
+    no_data(r, why);
+    return;
+  }
   pv_level_t lv;
   if ((why = pv_at_height(p, h, &lv)) != NULL) {
     no_data(r, why);

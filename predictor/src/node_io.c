@@ -197,5 +197,6 @@ fp_status_t pio_track_from_msg(const fp_BodyTrack *msg, const traj_scenario_t *s
                    d / 1e3);
   }
   *out = t;
+  *reason = NULL; /* accepted: no reject reason */
   return FP_OK;
 }

@@ -45,7 +45,8 @@ typedef struct pio_track {
 } pio_track_t;
 
 /* Validate a BodyTrack against the scenario and the deployment time origin
- * and convert it.  *reason receives a short reject reason on error. */
+ * and convert it.  *reason receives a short reject reason on error, NULL on
+ * success. */
 fp_status_t pio_track_from_msg(const fp_BodyTrack *msg, const traj_scenario_t *s,
                                const mission_t *m, double t_origin_utc_s, pio_track_t *out,
                                const char **reason, fp_error_t *err);

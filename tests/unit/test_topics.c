@@ -345,7 +345,8 @@ TEST_CASE(inputs_from_the_wire_are_bounded)
                       5.0, 0.0, -9.0, 50.0, 0.5, "radar" };
   pio_track_t t;
   const char *reason;
-  CHECK(pio_track_from_msg(&tr, &s, &m, 1.8e9, &t, &reason, &err) == FP_OK);
+  reason = "unset";
+  CHECK(pio_track_from_msg(&tr, &s, &m, 1.8e9, &t, &reason, &err) == FP_OK && reason == NULL);
   double *tf[] = { &tr.t_utc_s, &tr.latitude_deg, &tr.altitude_m, &tr.vel_up_mps,
                    &tr.pos_sigma_m, &tr.vel_sigma_mps };
   for (size_t f = 0; f < sizeof tf / sizeof tf[0]; f++)

@@ -42,6 +42,7 @@ static const cfg_field_t top_fields[] = {
   F_GROUP("uncertainty", false),
   F_GROUP("pipeline", false),
   F_GROUP("route", false),
+  F_GROUP("decision", false),
 };
 
 static const cfg_field_t site_fields[] = {
@@ -129,6 +130,15 @@ static const cfg_field_t route_fields[] = {
   F_DBL("separation_m", route.separation_m, false, 10.0, 20000.0, "m"),
 };
 
+static const char *const decision_choices[] = { "envelope", "containment", NULL };
+_Static_assert(sizeof(mission_decision_pipeline_t) == sizeof(int), "enum stored as int");
+/* probability's range is checked with the pipeline's list (check_decision) */
+static const cfg_field_t decision_fields[] = {
+  { "pipeline", CFG_ENUM, offsetof(mission_t, decision.pipeline), false, 0, 0, NULL, 0,
+    decision_choices },
+  F_DBL("probability", decision.probability, false, -1e300, 1e300, ""),
+};
+
 #define S_DBL(key, member, req, lo, hi, unit) \
   { key, CFG_DOUBLE, offsetof(mission_stage_t, member), req, lo, hi, unit, 0, NULL }
 static const cfg_field_t stage_fields[] = {
@@ -176,11 +186,12 @@ static const struct { const char *group; const cfg_field_t *f; size_t n; } table
   { "uncertainty", uncertainty_fields, NFIELDS(uncertainty_fields) },
   { "pipeline", pipeline_fields, NFIELDS(pipeline_fields) },
   { "route", route_fields, NFIELDS(route_fields) },
+  { "decision", decision_fields, NFIELDS(decision_fields) },
   { "stages", stage_fields, NFIELDS(stage_fields) },
   { "parts", part_fields, NFIELDS(part_fields) },
   { "wind", wind_fields, NFIELDS(wind_fields) },
 };
-#define N_PLAIN_GROUPS 8
+#define N_PLAIN_GROUPS 9
 
 /* The field a dotted setting path names ("deployment.speed_mps",
  * "parts.[1].mass_kg", "name"), or NULL. */
@@ -280,6 +291,8 @@ static void set_defaults(mission_t *m)
   m->route.speed_kmh = 260.0;
   m->route.step_deg = 0.5;
   m->route.separation_m = 1000.0;
+  m->decision.pipeline = MISSION_DECISION_ENVELOPE;
+  m->decision.probability = 0.97; /* used only under "containment" */
 }
 
 static fp_status_t read_list(const config_setting_t *list, const char *name, int max,
@@ -369,6 +382,32 @@ static fp_status_t check_containment(const mission_t *m, const char *where, fp_e
   return FP_OK;
 }
 
+/* decision.probability: in (0, 1), and under decision.pipeline =
+ * "containment" one of pipeline.containment_probabilities (the pipelines
+ * carry no other); `where` leads the message. */
+static fp_status_t check_decision(const mission_t *m, const char *where, fp_error_t *err)
+{
+  double pd = m->decision.probability;
+  if (!(pd > 0.0 && pd < 1.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: decision.probability = %g is outside (0, 1)", where,
+                   pd);
+  if (m->decision.pipeline != MISSION_DECISION_CONTAINMENT)
+    return FP_OK;
+  char list[160] = "";
+  size_t used = 0;
+  for (int i = 0; i < m->pipeline.n_containment; i++) {
+    if (m->pipeline.containment_p[i] == pd)
+      return FP_OK;
+    int k = snprintf(list + used, sizeof list - used, "%s%g", i ? ", " : "",
+                     m->pipeline.containment_p[i]);
+    if (k > 0 && used + (size_t)k < sizeof list)
+      used += (size_t)k;
+  }
+  return fp_fail(err, FP_ERR_RANGE, "%s: decision.probability = %g is not one of "
+                 "pipeline.containment_probabilities [%s]: the pipelines carry no other",
+                 where, pd, list);
+}
+
 /* pipeline.containment_probabilities = [ p1, p2, ... ] */
 static fp_status_t read_containment(const config_setting_t *a, mission_t *m, fp_error_t *err)
 {
@@ -413,6 +452,15 @@ static fp_status_t read_config(config_t *cfg, const char *dir, mission_t *m,
   rc = read_containment(config_lookup(cfg, "pipeline.containment_probabilities"), m, err);
   if (rc != FP_OK)
     return rc;
+  const config_setting_t *dp = config_lookup(cfg, "decision.probability");
+  if (!dp)
+    dp = config_lookup(cfg, "decision.pipeline");
+  if (dp) {
+    char where[300];
+    cfg_where(dp, where, sizeof where);
+    if ((rc = check_decision(m, where, err)) != FP_OK)
+      return rc;
+  }
   /* The paper's estimator samples with the paper's Halton points unless
    * the file names another sampler. */
   if (m->pipeline.method == MISSION_ESTIMATOR_PAPER && !config_lookup(cfg, "pipeline.sampler"))
@@ -544,6 +592,8 @@ static fp_status_t mission_validate_fields(const mission_t *m, fp_error_t *err)
                      p->separation_s, m->integrator.max_descent_s);
   }
   fp_status_t rc0 = check_containment(m, src, err);
+  if (rc0 == FP_OK)
+    rc0 = check_decision(m, src, err);
   if (rc0 != FP_OK)
     return rc0;
   double q = m->route.working_h_agl_m / m->pipeline.level_step_m;

@@ -5,9 +5,46 @@
 #include <stdio.h>
 #include <string.h>
 
+static fp_status_t bound_from_msg(fp_BoundState b, pv_bound_t *out)
+{
+  switch (b) {
+  case fp_BOUND_FORMED: *out = PV_BOUND_FORMED; return FP_OK;
+  case fp_BOUND_TOO_FEW_SAMPLES: *out = PV_BOUND_TOO_FEW_SAMPLES; return FP_OK;
+  }
+  return FP_ERR_RANGE;
+}
+
+/* A reached level's containment radii; a bound not formed reads NaN (its
+ * figure on the wire is not read). */
+static fp_status_t containment_from_msg(const fp_PipelineLevel *l, uint32_t k, const char *src,
+                                        pv_level_t *v, fp_error_t *err)
+{
+  if (l->containment._length > PV_MAX_CONTAINMENT)
+    return fp_fail(err, FP_ERR_RANGE, "%s: level %u: %u containment radii, at most %d", src, k,
+                   l->containment._length, PV_MAX_CONTAINMENT);
+  if (l->containment._length && !l->containment._buffer)
+    return fp_fail(err, FP_ERR_MISSING, "%s: level %u: containment without a buffer", src, k);
+  for (uint32_t c = 0; c < l->containment._length; c++) {
+    const fp_ContainmentRadius *q = &l->containment._buffer[c];
+    pv_containment_t *o = &v->contain[c];
+    if (bound_from_msg(q->lo_state, &o->lo_state) != FP_OK ||
+        bound_from_msg(q->hi_state, &o->hi_state) != FP_OK)
+      return fp_fail(err, FP_ERR_RANGE, "%s: level %u: containment %u bound state %d/%d "
+                     "unknown", src, k, c, (int)q->lo_state, (int)q->hi_state);
+    o->probability = q->probability;
+    o->radius_m = q->radius_m;
+    o->radius_lo_m = o->lo_state == PV_BOUND_FORMED ? q->radius_lo_m : (double)NAN;
+    o->radius_hi_m = o->hi_state == PV_BOUND_FORMED ? q->radius_hi_m : (double)NAN;
+    o->n_eff = q->effective_samples;
+  }
+  v->n_contain = l->containment._length;
+  return FP_OK;
+}
+
 fp_status_t mio_pipeline_from_msg(const fp_FlightPipeline *msg, pv_pipeline_t *work,
                                   fp_error_t *err)
 {
+  fp_status_t rc;
   char src[96];
   snprintf(src, sizeof src, "FlightPipeline body %.32s seq %llu", msg->body,
            (unsigned long long)msg->seq);
@@ -42,7 +79,9 @@ fp_status_t mio_pipeline_from_msg(const fp_FlightPipeline *msg, pv_pipeline_t *w
   for (uint32_t k = 0; k < msg->levels._length; k++) {
     const fp_PipelineLevel *l = &msg->levels._buffer[k];
     pv_level_t *v = &w->level[k];
-    *v = (pv_level_t){ l->h_agl_m, PV_LEVEL_NOT_REACHED, NAN, NAN, NAN, NAN, NAN, NAN };
+    *v = (pv_level_t){ .h_agl_m = l->h_agl_m, .state = PV_LEVEL_NOT_REACHED, .radius_m = NAN,
+                       .safe_time_s = NAN, .earliest_time_s = NAN, .east_m = NAN,
+                       .north_m = NAN, .passed_time_s = NAN, .n_contain = 0 };
     switch (l->state) {
     case fp_LEVEL_REACHED:
       v->state = PV_LEVEL_REACHED;
@@ -51,6 +90,8 @@ fp_status_t mio_pipeline_from_msg(const fp_FlightPipeline *msg, pv_pipeline_t *w
       v->earliest_time_s = l->earliest_time_s;
       v->east_m = l->east_m;
       v->north_m = l->north_m;
+      if ((rc = containment_from_msg(l, k, src, v, err)) != FP_OK)
+        return rc;
       break;
     case fp_LEVEL_PASSED:
       v->state = PV_LEVEL_PASSED;
@@ -71,6 +112,21 @@ fp_status_t mio_pipeline_from_msg(const fp_FlightPipeline *msg, pv_pipeline_t *w
                                    x->weight };
   }
   return pv_validate(w, src, err);
+}
+
+pv_definition_t mio_definition(const mission_t *m)
+{
+  if (m->decision.pipeline == MISSION_DECISION_CONTAINMENT)
+    return (pv_definition_t){ PV_DEF_CONTAINMENT, m->decision.probability };
+  return (pv_definition_t){ PV_DEF_ENVELOPE, (double)NAN };
+}
+
+void mio_definition_to_msg(const pv_definition_t *d, fp_PipelineDefinition *kind,
+                           double *probability)
+{
+  bool c = d && d->kind == PV_DEF_CONTAINMENT;
+  *kind = c ? fp_DEF_CONTAINMENT : fp_DEF_ENVELOPE;
+  *probability = c ? d->probability : (double)NAN;
 }
 
 fp_status_t mio_heli_from_msg(const fp_HelicopterState *msg, double now_utc_s,

@@ -19,6 +19,50 @@ static bool within(double v, double lim)
   return fabs(v) <= lim; /* false for NaN */
 }
 
+/* The envelope holds every trajectory and a containment bound is a
+ * quantile of the same sampled distances, so a bound above it is an
+ * inconsistency; the millimetre covers the two computations' rounding. */
+#define PV_ENVELOPE_SLACK_M 1e-3
+
+/* A reached level's containment radii (see pv_level_validate). */
+static fp_status_t containment_validate(const pv_level_t *l, size_t k, const char *src,
+                                        fp_error_t *err)
+{
+  if (l->n_contain > PV_MAX_CONTAINMENT)
+    return fp_fail(err, FP_ERR_RANGE, "%s: level %zu (%g m): %zu containment radii, at most %d",
+                   src, k, l->h_agl_m, l->n_contain, PV_MAX_CONTAINMENT);
+  for (size_t c = 0; c < l->n_contain; c++) {
+    const pv_containment_t *q = &l->contain[c];
+    if (!(q->probability > 0.0 && q->probability < 1.0))
+      return fp_fail(err, FP_ERR_RANGE, "%s: level %zu (%g m): containment %zu probability %g "
+                     "not in (0, 1)", src, k, l->h_agl_m, c, q->probability);
+    if (c > 0 && !(q->probability > l->contain[c - 1].probability))
+      return fp_fail(err, FP_ERR_ORDER, "%s: level %zu (%g m): containment %zu probability %g "
+                     "not above the previous %g", src, k, l->h_agl_m, c, q->probability,
+                     l->contain[c - 1].probability);
+    if ((q->lo_state != PV_BOUND_FORMED && q->lo_state != PV_BOUND_TOO_FEW_SAMPLES) ||
+        (q->hi_state != PV_BOUND_FORMED && q->hi_state != PV_BOUND_TOO_FEW_SAMPLES))
+      return fp_fail(err, FP_ERR_RANGE, "%s: level %zu (%g m): containment %zu (p = %g) bound "
+                     "state %d/%d unknown", src, k, l->h_agl_m, c, q->probability,
+                     (int)q->lo_state, (int)q->hi_state);
+    bool lo = q->lo_state == PV_BOUND_FORMED, hi = q->hi_state == PV_BOUND_FORMED;
+    if (!(q->radius_m >= 0.0 && q->radius_m <= l->radius_m + PV_ENVELOPE_SLACK_M) ||
+        (lo && !(q->radius_lo_m >= 0.0 && q->radius_lo_m <= q->radius_m)) ||
+        (hi && !(q->radius_hi_m >= q->radius_m &&
+                 q->radius_hi_m <= l->radius_m + PV_ENVELOPE_SLACK_M)))
+      return fp_fail(err, FP_ERR_RANGE, "%s: level %zu (%g m): containment %zu (p = %g) radius "
+                     "%g m in [%g, %g] m not finite or not 0 <= lo <= radius <= hi <= the "
+                     "envelope %g m", src, k, l->h_agl_m, c, q->probability, q->radius_m,
+                     lo ? q->radius_lo_m : 0.0, hi ? q->radius_hi_m : l->radius_m,
+                     l->radius_m);
+    if (c > 0 && !(q->radius_m >= l->contain[c - 1].radius_m))
+      return fp_fail(err, FP_ERR_ORDER, "%s: level %zu (%g m): containment radius %g m at p = "
+                     "%g below %g m at p = %g", src, k, l->h_agl_m, q->radius_m, q->probability,
+                     l->contain[c - 1].radius_m, l->contain[c - 1].probability);
+  }
+  return FP_OK;
+}
+
 fp_status_t pv_level_validate(const pv_level_t *l, size_t k, const char *src, fp_error_t *err)
 {
   if (!within(l->h_agl_m, PV_MAX_H_M))
@@ -36,7 +80,7 @@ fp_status_t pv_level_validate(const pv_level_t *l, size_t k, const char *src, fp
       return fp_fail(err, FP_ERR_RANGE, "%s: level %zu (%g m, reached): earliest time %g s, "
                      "safe time %g s not finite, out of range or safe before earliest", src,
                      k, l->h_agl_m, l->earliest_time_s, l->safe_time_s);
-    return FP_OK;
+    return containment_validate(l, k, src, err);
   case PV_LEVEL_PASSED:
     if (!within(l->passed_time_s, PV_MAX_ABS_S))
       return fp_fail(err, FP_ERR_RANGE, "%s: level %zu (%g m, passed): passed time %g s not "
@@ -140,6 +184,47 @@ static bool level_ok(const pv_level_t *l)
   return pv_level_validate(l, 0, "", NULL) == FP_OK;
 }
 
+const char *pv_definition_name(const pv_definition_t *def, char *buf, size_t n)
+{
+  if (!def || def->kind == PV_DEF_ENVELOPE)
+    snprintf(buf, n, "envelope");
+  else
+    snprintf(buf, n, "containment p = %g (upper bound)", def->probability);
+  return buf;
+}
+
+const char *pv_level_radius(const pv_level_t *l, const pv_definition_t *def, double *radius_m)
+{
+  if (l->state != PV_LEVEL_REACHED)
+    return "the level is not reached: it has no radius";
+  if (!def || def->kind == PV_DEF_ENVELOPE) {
+    *radius_m = l->radius_m;
+    return NULL;
+  }
+  if (def->kind != PV_DEF_CONTAINMENT || !(def->probability > 0.0 && def->probability < 1.0))
+    return "the decision's pipeline definition is invalid";
+  for (size_t c = 0; c < l->n_contain && c < PV_MAX_CONTAINMENT; c++) {
+    const pv_containment_t *q = &l->contain[c];
+    if (q->probability != def->probability)
+      continue;
+    if (q->hi_state != PV_BOUND_FORMED)
+      return "the containment radius's upper bound at the decision's probability could not "
+             "be formed (too few samples in the tail)";
+    *radius_m = q->radius_hi_m;
+    return NULL;
+  }
+  return "the pipeline carries no containment radius at the decision's probability";
+}
+
+/* Level l with its radius replaced by def's, into *out (l REACHED). */
+static const char *with_radius(const pv_level_t *l, const pv_definition_t *def, pv_level_t *out)
+{
+  *out = *l;
+  if (l->state != PV_LEVEL_REACHED)
+    return NULL;
+  return pv_level_radius(l, def, &out->radius_m);
+}
+
 /* Between levels a (below) and b (above) at height h, a < h < b. */
 static void between(const pv_level_t *a, const pv_level_t *b, double h, pv_level_t *out)
 {
@@ -166,8 +251,15 @@ static void between(const pv_level_t *a, const pv_level_t *b, double h, pv_level
 
 const char *pv_at_height(const pv_pipeline_t *p, double h, pv_level_t *out)
 {
+  return pv_at_height_by(p, h, NULL, out);
+}
+
+const char *pv_at_height_by(const pv_pipeline_t *p, double h, const pv_definition_t *def,
+                            pv_level_t *out)
+{
   const pv_level_t *L = p->level;
   size_t n = p->n;
+  pv_level_t tmp;
   if (n == 0 || n > PV_MAX_LEVELS)
     return "the pipeline has no levels";
   if (!isfinite(h))
@@ -175,7 +267,10 @@ const char *pv_at_height(const pv_pipeline_t *p, double h, pv_level_t *out)
   if (h <= L[0].h_agl_m) {
     if (!level_ok(&L[0]))
       return "the pipeline's lowest level is invalid";
-    *out = L[0];
+    const char *why = with_radius(&L[0], def, &tmp);
+    if (why)
+      return why;
+    *out = tmp;
     out->h_agl_m = h;
     return NULL;
   }
@@ -184,7 +279,10 @@ const char *pv_at_height(const pv_pipeline_t *p, double h, pv_level_t *out)
       return "the pipeline's highest level is invalid";
     if (L[n - 1].state == PV_LEVEL_REACHED && h > L[n - 1].h_agl_m)
       return "the pipeline stops below this height";
-    *out = L[n - 1];
+    const char *why = with_radius(&L[n - 1], def, &tmp);
+    if (why)
+      return why;
+    *out = tmp;
     out->h_agl_m = h;
     return NULL;
   }
@@ -202,10 +300,18 @@ const char *pv_at_height(const pv_pipeline_t *p, double h, pv_level_t *out)
     return "the pipeline's levels are out of order";
   if (!level_ok(a) || !level_ok(b))
     return "a pipeline level at this height is invalid";
+  /* both levels read take the definition's radius; between() then
+   * interpolates it as it does the envelope */
+  pv_level_t a2, b2;
+  const char *why = with_radius(b, def, &b2);
+  if (!why && h < b->h_agl_m)
+    why = with_radius(a, def, &a2);
+  if (why)
+    return why;
   if (h == b->h_agl_m) {
-    *out = *b;
+    *out = b2;
     return NULL;
   }
-  between(a, b, h, out);
+  between(&a2, &b2, h, out);
   return NULL;
 }

@@ -15,7 +15,8 @@ static void copy_str(char *dst, size_t n, const char *src)
 
 void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const mission_t *m, const pio_meta_t *meta, uint64_t seq,
                          fp_PipelineStatus status, const char *status_text,
-                         fp_FlightPipeline *msg, fp_PipelineLevel *buf, fp_Crossing *cbuf)
+                         fp_FlightPipeline *msg, fp_PipelineLevel *buf,
+                         fp_ContainmentRadius *kbuf, fp_Crossing *cbuf)
 {
   const pipe_body_t *pb = &r->body[b];
   memset(msg, 0, sizeof *msg);
@@ -34,6 +35,7 @@ void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const m
   msg->effective_samples = pb->effective_samples;
   copy_str(msg->sampler, sizeof msg->sampler, samp_name(r->sampler));
   msg->coverage_probability = m->pipeline.coverage_probability;
+  msg->containment_confidence = PIPE_CONTAINMENT_CONFIDENCE;
   msg->deployment_seq = meta->deployment_seq;
   msg->track_seq = meta->track_seq;
   msg->track_t_utc_s = meta->track_t_utc_s;
@@ -63,6 +65,26 @@ void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const m
     o->mec_north_m = l->mec_north_m;
     o->coverage_radius_m = l->coverage_radius_m;
     o->reach_probability = l->fraction;
+    /* a bound that cannot be formed is its state; its figure NaN, not read */
+    fp_ContainmentRadius *k = &kbuf[j * fp_MAX_CONTAINMENT];
+    uint32_t nc = l->state != PIPE_LEVEL_REACHED || l->n_containment < 0 ? 0
+                  : l->n_containment > fp_MAX_CONTAINMENT ? fp_MAX_CONTAINMENT
+                                                          : (uint32_t)l->n_containment;
+    for (uint32_t c = 0; c < nc; c++) {
+      const pipe_containment_t *q = &l->containment[c];
+      k[c] = (fp_ContainmentRadius){
+        .probability = q->probability,
+        .radius_m = q->radius_m,
+        .lo_state = q->no_lower ? fp_BOUND_TOO_FEW_SAMPLES : fp_BOUND_FORMED,
+        .radius_lo_m = q->no_lower ? (double)NAN : q->radius_lo_m,
+        .hi_state = q->no_upper ? fp_BOUND_TOO_FEW_SAMPLES : fp_BOUND_FORMED,
+        .radius_hi_m = q->no_upper ? (double)NAN : q->radius_hi_m,
+        .effective_samples = q->n_eff < 0 ? 0u : (uint32_t)q->n_eff,
+      };
+    }
+    o->containment._buffer = k;
+    o->containment._length = o->containment._maximum = nc;
+    o->containment._release = false;
   }
   msg->levels._buffer = buf;
   msg->levels._length = msg->levels._maximum = (uint32_t)n;

@@ -20,11 +20,13 @@ typedef struct pio_meta {
 
 /* FlightPipeline sample for body b of p's result r, with its sampled
  * trajectories' crossings of the mission's route working altitude.  msg->levels points into `buf`
- * (MAX_PIPELINE_LEVELS entries) and msg->crossings into `cbuf`
- * (MAX_CROSSINGS), both owned by the caller. */
+ * (MAX_PIPELINE_LEVELS entries), level j's containment radii into
+ * kbuf[j * MAX_CONTAINMENT ...] and msg->crossings into `cbuf`
+ * (MAX_CROSSINGS), all owned by the caller. */
 void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const mission_t *m, const pio_meta_t *meta, uint64_t seq,
                          fp_PipelineStatus status, const char *status_text,
-                         fp_FlightPipeline *msg, fp_PipelineLevel *buf, fp_Crossing *cbuf);
+                         fp_FlightPipeline *msg, fp_PipelineLevel *buf,
+                         fp_ContainmentRadius *kbuf, fp_Crossing *cbuf);
 
 /* Validate a WindSounding and convert it; err says station, level, field,
  * value and limit.  *w is unchanged on error. */

@@ -35,6 +35,7 @@ typedef struct run_state {
   int n_good;
   fp_FlightPipeline good[TRAJ_MAX_BODIES];
   fp_PipelineLevel good_levels[TRAJ_MAX_BODIES][fp_MAX_PIPELINE_LEVELS];
+  fp_ContainmentRadius good_contain[TRAJ_MAX_BODIES][fp_MAX_PIPELINE_LEVELS * fp_MAX_CONTAINMENT];
   fp_Crossing good_cross[TRAJ_MAX_BODIES][fp_MAX_CROSSINGS];
   pio_meta_t meta;
   uint64_t seq;
@@ -213,7 +214,8 @@ static bool compute(run_state_t *st, int track_body, fp_error_t *err)
       meta.valid_from_utc_s = fmax(meta.valid_from_utc_s, meta.track_t_utc_s);
     }
     pio_pipeline_to_msg(st->p, r, b, &st->m, &meta, ++st->seq, fp_PIPELINE_OK, text,
-                        &st->good[b], st->good_levels[b], st->good_cross[b]);
+                        &st->good[b], st->good_levels[b], st->good_contain[b],
+                        st->good_cross[b]);
     note_passages(st, b, track_body);
   }
   if (st->n_good < r->n_bodies)

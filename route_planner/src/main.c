@@ -60,6 +60,7 @@ typedef struct state {
   double replan_s;
   fpn_counters_t counters;
   uint64_t routes, routes_ok;
+  pv_definition_t def;         /* the mission's decision definition */
 } state_t;
 
 static state_t st;
@@ -121,7 +122,8 @@ static void build_geometry(void)
     pp[k] = &ps->pipe[k]; /* plan() checks each is received and trusted first */
   route_input_t *in = &geo.in;
   geo.why = route_input_from_pipelines(pp, ps->names, ps->n_bodies, st.m.route.working_h_agl_m,
-                                       ROUTE_MARGIN_M, ROUTE_MARGIN_S, st.cross, in, &geo.bad);
+                                       ROUTE_MARGIN_M, ROUTE_MARGIN_S, &st.def, st.cross, in,
+                                       &geo.bad);
   if (geo.why)
     return;
   in->speed_mps = st.m.route.speed_kmh / 3.6;
@@ -148,6 +150,7 @@ static void plan(dds_entity_t wr, size_t i, double t)
   msg.working_h_agl_m = st.m.route.working_h_agl_m;
   msg.speed_mps = st.m.route.speed_kmh / 3.6;
   msg.status = fp_ROUTE_NO_DATA;
+  mio_definition_to_msg(&st.def, &msg.definition, &msg.definition_probability);
   /* every double NaN until known, so nothing reads as a figure */
   double *nan_fields[] = { &msg.t_origin_utc_s, &msg.origin_latitude_deg,
                            &msg.origin_longitude_deg, &msg.origin_altitude_m,
@@ -172,13 +175,17 @@ static void plan(dds_entity_t wr, size_t i, double t)
   }
   if (!why && geo.dirty)
     build_geometry();
+  const char *geo_why = NULL;
   if (!why && geo.why) {
-    why = geo.why;
+    why = geo_why = geo.why;
     bad = geo.bad;
   }
   if (why) {
-    snprintf(msg.status_text, sizeof msg.status_text, "no route: %s: %s",
-             ps->predictor_alive ? ps->names[bad] : "all bodies", why);
+    char d[64];
+    snprintf(msg.status_text, sizeof msg.status_text, "no route: %s: %s%s%s%s",
+             ps->predictor_alive ? ps->names[bad] : "all bodies", why,
+             geo_why ? " (decision: " : "", geo_why ? pv_definition_name(&st.def, d, sizeof d) : "",
+             geo_why ? ")" : "");
   } else {
     const pv_pipeline_t *cap = &ps->pipe[0];
     route_input_t in = geo.in;
@@ -390,6 +397,7 @@ int main(int argc, char **argv)
     return 1;
   }
   mio_store_init(&st.pipes, &st.m, &st.o.clock, st.o.max_skew_s);
+  st.def = mio_definition(&st.m);
 
   if (fpn_install_signals() != 0) {
     perror(NODE ": installing signal handlers");
@@ -414,10 +422,11 @@ int main(int argc, char **argv)
   }
   char clock[40];
   fp_clock_describe(&st.o.clock, clock, sizeof clock);
+  char defn[64];
   printf(NODE ": %s, domain %d, ownership strength %d, %zu bodies, working altitude %.0f m, "
-         "%.0f km/h, max age %.0f s, clock %s\n", st.o.node_name, st.o.domain, st.o.strength,
-         st.pipes.n_bodies, st.m.route.working_h_agl_m, st.m.route.speed_kmh, st.o.max_age_s,
-         clock);
+         "%.0f km/h, max age %.0f s, clock %s, pipeline %s\n", st.o.node_name, st.o.domain,
+         st.o.strength, st.pipes.n_bodies, st.m.route.working_h_agl_m, st.m.route.speed_kmh,
+         st.o.max_age_s, clock, pv_definition_name(&st.def, defn, sizeof defn));
   fflush(stdout);
   double next_status = 0.0;
   while (!fpn_stop_requested()) {

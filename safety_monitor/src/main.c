@@ -42,6 +42,7 @@ typedef struct state {
   heli_t heli[MIO_MAX_HELIS];
   fpn_node_opts_t o;
   fpn_counters_t counters;
+  pv_definition_t def;       /* the mission's decision definition */
 } state_t;
 
 static state_t st;
@@ -55,7 +56,7 @@ static void advise(dds_entity_t wr, size_t i)
     ps[k] = mio_store_get(&st.pipes, k);
   safety_clock_t clk = { fp_clock_now(&st.o.clock), st.o.max_age_s, st.o.max_skew_s };
   safety_advisory_t a;
-  safety_check(&h->last, st.pipes.names, st.pipes.n_bodies, ps, &clk, &a);
+  safety_check(&h->last, st.pipes.names, st.pipes.n_bodies, ps, &clk, &st.def, &a);
   fp_SafetyAdvisory msg;
   fp_BodyAdvice buf[8];
   sio_advisory_to_msg(&a, st.table.slot[i].id, ++h->seq, h->last.t_utc_s, &msg, buf);
@@ -154,6 +155,7 @@ int main(int argc, char **argv)
     return 1;
   }
   mio_store_init(&st.pipes, &m, &st.o.clock, st.o.max_skew_s);
+  st.def = mio_definition(&m);
 
   if (fpn_install_signals() != 0) {
     perror(NODE ": installing signal handlers");
@@ -177,8 +179,10 @@ int main(int argc, char **argv)
   }
   char clock[40];
   fp_clock_describe(&st.o.clock, clock, sizeof clock);
-  printf(NODE ": %s, domain %d, ownership strength %d, %zu bodies, max age %.0f s, clock %s\n",
-         st.o.node_name, st.o.domain, st.o.strength, st.pipes.n_bodies, st.o.max_age_s, clock);
+  char defn[64];
+  printf(NODE ": %s, domain %d, ownership strength %d, %zu bodies, max age %.0f s, clock %s, "
+         "pipeline %s\n", st.o.node_name, st.o.domain, st.o.strength, st.pipes.n_bodies,
+         st.o.max_age_s, clock, pv_definition_name(&st.def, defn, sizeof defn));
   fflush(stdout);
   double next_status = 0.0;
   while (!fpn_stop_requested()) {

@@ -5,6 +5,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "fp/monitor_io.h"
+
 static fp_SafetyVerdict verdict(safety_verdict_t v)
 {
   switch (v) {
@@ -26,6 +28,7 @@ void sio_advisory_to_msg(const safety_advisory_t *a, const char *heli_id, uint64
   msg->overall = verdict(a->overall);
   msg->h_agl_m = NAN;
   msg->escape_heading_deg = NAN;
+  mio_definition_to_msg(&a->def, &msg->definition, &msg->definition_probability);
   double nearest = INFINITY;
   size_t n = a->n < 8 ? a->n : 8;
   for (size_t k = 0; k < n; k++) {

@@ -93,7 +93,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   h.t_utc_s = 1.8e9 + fz_num(&f, 0.1);
   safety_clock_t clk = { 1.8e9 + fz_num(&f, 0.1), fabs(fz_num(&f, 1.0)), fabs(fz_num(&f, 0.01)) };
   safety_advisory_t a;
-  safety_check(&h, names, nb, ps, &clk, &a);
+  safety_check(&h, names, nb, ps, &clk, NULL, &a);
 
   bool any_risk = false, any_unknown = nb == 0;
   for (size_t k = 0; k < a.n; k++) {

@@ -63,8 +63,11 @@ static void random_pipeline(pv_pipeline_t *p, const char *name, double land_e, d
     pv_level_t *l = &p->level[k];
     l->h_agl_m = STEP * k;
     if (k > top) {
-      *l = (pv_level_t){ l->h_agl_m, passed ? PV_LEVEL_PASSED : PV_LEVEL_NOT_REACHED, NAN,
-                         NAN, NAN, NAN, NAN, passed ? t_pass + uni(0.0, 5.0) : (double)NAN };
+      *l = (pv_level_t){ .h_agl_m = l->h_agl_m,
+                         .state = passed ? PV_LEVEL_PASSED : PV_LEVEL_NOT_REACHED,
+                         .radius_m = NAN, .safe_time_s = NAN, .earliest_time_s = NAN,
+                         .east_m = NAN, .north_m = NAN,
+                         .passed_time_s = passed ? t_pass + uni(0.0, 5.0) : (double)NAN };
       continue;
     }
     if (wild) {
@@ -78,8 +81,9 @@ static void random_pipeline(pv_pipeline_t *p, const char *name, double land_e, d
       r = fmax(0.0, r + uni(-300.0, 300.0));
       safe = fmax(10.0, safe + uni(-40.0, 30.0));
     }
-    *l = (pv_level_t){ l->h_agl_m, PV_LEVEL_REACHED, r, safe, safe - uni(0.0, 200.0), e, n,
-                       NAN };
+    *l = (pv_level_t){ .h_agl_m = l->h_agl_m, .state = PV_LEVEL_REACHED, .radius_m = r,
+                       .safe_time_s = safe, .earliest_time_s = safe - uni(0.0, 200.0),
+                       .east_m = e, .north_m = n, .passed_time_s = NAN };
   }
 }
 
@@ -139,7 +143,7 @@ static flown_t fly_random_cases(double margin_m, double margin_s, bool paper_rul
     route_input_t in;
     size_t bad;
     const char *why = route_input_from_pipelines(ps, names, 3, H_WORK, margin_m, margin_s,
-                                                 store, &in, &bad);
+                                                 NULL, store, &in, &bad);
     if (why)
       harness_fail(__FILE__, __LINE__, "trial %d: %s (%s)", trial, why, names[bad]);
     in.speed_mps = 260.0 / 3.6;
@@ -154,7 +158,7 @@ static flown_t fly_random_cases(double margin_m, double margin_s, bool paper_rul
     safety_clock_t clk = { T0 + in.now_s, 1e5, 5.0 };
     safety_advisory_t a;
     safety_heli_t h0 = at(in.heli_east_m, in.heli_north_m, in.now_s);
-    safety_check(&h0, names, 3, ps, &clk, &a);
+    safety_check(&h0, names, 3, ps, &clk, NULL, &a);
     r.risky_now += a.overall == SAFETY_AT_RISK;
     route_candidate_t best, east;
     if (!route_plan(&in, &best, &east)) {
@@ -173,7 +177,7 @@ static flown_t fly_random_cases(double margin_m, double margin_s, bool paper_rul
       position(&in, &best, t, &e, &n);
       safety_heli_t h = at(e, n, t);
       clk.now_utc_s = h.t_utc_s;
-      safety_check(&h, names, 3, ps, &clk, &a);
+      safety_check(&h, names, 3, ps, &clk, NULL, &a);
       r.checked++;
       for (size_t k = 0; k < a.n; k++) {
         r.verdicts[a.body[k].verdict]++;

@@ -18,19 +18,25 @@ static const double O_LAT = 42.0, O_LON = 111.0, SITE = 1000.0, T0 = 1.8e9;
 
 static pv_level_t reached(double h, double r, double safe, double e, double n)
 {
-  pv_level_t l = { h, PV_LEVEL_REACHED, r, safe, safe - 100.0, e, n, NAN };
+  pv_level_t l = { .h_agl_m = h, .state = PV_LEVEL_REACHED, .radius_m = r, .safe_time_s = safe,
+                   .earliest_time_s = safe - 100.0, .east_m = e, .north_m = n,
+                   .passed_time_s = NAN };
   return l;
 }
 
 static pv_level_t passed(double h, double t)
 {
-  pv_level_t l = { h, PV_LEVEL_PASSED, NAN, NAN, NAN, NAN, NAN, t };
+  pv_level_t l = { .h_agl_m = h, .state = PV_LEVEL_PASSED, .radius_m = NAN,
+                   .safe_time_s = NAN, .earliest_time_s = NAN, .east_m = NAN, .north_m = NAN,
+                   .passed_time_s = t };
   return l;
 }
 
 static pv_level_t unreached(double h)
 {
-  pv_level_t l = { h, PV_LEVEL_NOT_REACHED, NAN, NAN, NAN, NAN, NAN, NAN };
+  pv_level_t l = { .h_agl_m = h, .state = PV_LEVEL_NOT_REACHED, .radius_m = NAN,
+                   .safe_time_s = NAN, .earliest_time_s = NAN, .east_m = NAN, .north_m = NAN,
+                   .passed_time_s = NAN };
   return l;
 }
 
@@ -73,7 +79,7 @@ static safety_advisory_t check1(const pv_pipeline_t *p, safety_heli_t h)
   const pv_pipeline_t *ps[1] = { p };
   safety_clock_t clk = { fmax(h.t_utc_s, T0 + 60.0), 1000.0, 5.0 }; /* staleness: own case */
   safety_advisory_t a;
-  safety_check(&h, one, 1, ps, &clk, &a);
+  safety_check(&h, one, 1, ps, &clk, NULL, &a);
   return a;
 }
 
@@ -236,17 +242,17 @@ TEST_CASE(missing_stale_future_failed_unanchored_never_safe)
   const pv_pipeline_t *ps1[1] = { &p };
   safety_clock_t late = { p.valid_from_utc_s + 1000.5, 1000.0, 5.0 };
   safety_advisory_t a;
-  safety_check(&far, one, 1, ps1, &late, &a);
+  safety_check(&far, one, 1, ps1, &late, NULL, &a);
   CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "stale"));
   /* a pipeline whose inputs are ahead of the clock */
   safety_clock_t early = { p.valid_from_utc_s - 10.0, 1000.0, 5.0 };
-  safety_check(&far, one, 1, ps1, &early, &a);
+  safety_check(&far, one, 1, ps1, &early, NULL, &a);
   CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "future"));
   /* review item 4: a sample an hour ahead of the clock is not judged */
   safety_heli_t ahead = far;
   ahead.t_utc_s += 3600.0;
   safety_clock_t now = { far.t_utc_s, 1000.0, 5.0 };
-  safety_check(&ahead, one, 1, ps1, &now, &a);
+  safety_check(&ahead, one, 1, ps1, &now, NULL, &a);
   CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "future"));
   safety_heli_t bad = far;
   bad.alt_m = NAN;
@@ -258,16 +264,16 @@ TEST_CASE(missing_stale_future_failed_unanchored_never_safe)
   const char *const two[] = { "capsule", "cover" };
   const pv_pipeline_t *ps[2] = { &p, NULL };
   safety_clock_t clk = { far.t_utc_s, 1000.0, 5.0 };
-  safety_check(&far, two, 2, ps, &clk, &a);
+  safety_check(&far, two, 2, ps, &clk, NULL, &a);
   CHECK(a.overall == SAFETY_NO_DATA && a.body[0].verdict == SAFETY_SAFE_BY_DISTANCE);
   safety_heli_t near = heli(2500.0, 0.0, 1500.0, 60.0);
-  safety_check(&near, two, 2, ps, &clk, &a);
+  safety_check(&near, two, 2, ps, &clk, NULL, &a);
   CHECK(a.overall == SAFETY_AT_RISK);
   ps[1] = &q;
   safety_heli_t after = heli(2500.0, 0.0, 1500.0, 401.0);
   clk.now_utc_s = after.t_utc_s;
-  safety_check(&after, two, 2, ps, &clk, &a);
+  safety_check(&after, two, 2, ps, &clk, NULL, &a);
   CHECK(a.overall == SAFETY_SAFE_BY_TIME);
-  safety_check(&far, two, 0, ps, &clk, &a);
+  safety_check(&far, two, 0, ps, &clk, NULL, &a);
   CHECK(a.overall == SAFETY_NO_DATA); /* nothing checked is nothing known */
 }

@@ -27,6 +27,7 @@ static pipe_t *pipe_;
 /* Messages and their buffers (large: static). */
 static fp_FlightPipeline msg;
 static fp_PipelineLevel lv[fp_MAX_PIPELINE_LEVELS];
+static fp_ContainmentRadius kr[fp_MAX_PIPELINE_LEVELS * fp_MAX_CONTAINMENT];
 static fp_Crossing cx[fp_MAX_CROSSINGS];
 static pv_pipeline_t got;
 
@@ -57,7 +58,7 @@ static const pipe_result_t *compute(int track_body, double t_track, const double
 static void to_msg(const pipe_result_t *r, int b)
 {
   pio_meta_t meta = { 1.8e9, 1.8e9 + 300.0, 1.8e9 + 250.0, 1, 2, 3, 1.8e9 + 250.0, "sim" };
-  pio_pipeline_to_msg(pipe_, r, b, &mis, &meta, 42, fp_PIPELINE_OK, "live", &msg, lv, cx);
+  pio_pipeline_to_msg(pipe_, r, b, &mis, &meta, 42, fp_PIPELINE_OK, "live", &msg, lv, kr, cx);
 }
 
 /* The message converted: FP_OK, or the error's message in *why. */

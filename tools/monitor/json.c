@@ -27,6 +27,8 @@ static const char *pipeline_status[] = { "PIPELINE_OK", "PIPELINE_FAILED", "PIPE
 static const char *level_state[] = { "LEVEL_REACHED", "LEVEL_PASSED", "LEVEL_NOT_REACHED" };
 static const char *verdict[] = { "SAFE_BY_TIME", "SAFE_BY_DISTANCE", "AT_RISK", "NO_DATA" };
 static const char *route_status[] = { "ROUTE_OK", "ROUTE_NONE", "ROUTE_NO_DATA" };
+static const char *bound_state[] = { "BOUND_FORMED", "BOUND_TOO_FEW_SAMPLES" };
+static const char *definition[] = { "DEF_ENVELOPE", "DEF_CONTAINMENT" };
 
 static json_object *pipeline(const fp_FlightPipeline *p)
 {
@@ -34,7 +36,8 @@ static json_object *pipeline(const fp_FlightPipeline *p)
   S(o, p, body); U(o, p, seq); E(o, p, status, pipeline_status, 3); S(o, p, status_text);
   D(o, p, t_origin_utc_s); D(o, p, origin_latitude_deg); D(o, p, origin_longitude_deg);
   D(o, p, origin_altitude_m); D(o, p, computed_utc_s); D(o, p, valid_from_utc_s);
-  D(o, p, compute_ms); U(o, p, samples); S(o, p, sampler); D(o, p, coverage_probability);
+  D(o, p, compute_ms); U(o, p, samples); D(o, p, effective_samples); S(o, p, sampler);
+  D(o, p, coverage_probability); D(o, p, containment_confidence);
   U(o, p, deployment_seq); U(o, p, track_seq); D(o, p, track_t_utc_s); S(o, p, wind_station);
   U(o, p, wind_seq); D(o, p, expected_landing_time_s); D(o, p, expected_landing_east_m);
   D(o, p, expected_landing_north_m); D(o, p, latest_landing_time_s);
@@ -47,6 +50,16 @@ static json_object *pipeline(const fp_FlightPipeline *p)
     D(x, l, expected_time_s); D(x, l, east_m); D(x, l, north_m); D(x, l, mec_radius_m);
     D(x, l, mec_east_m); D(x, l, mec_north_m); D(x, l, coverage_radius_m);
     D(x, l, reach_probability);
+    json_object *ca = json_object_new_array();
+    for (uint32_t c = 0; c < l->containment._length; c++) {
+      const fp_ContainmentRadius *q = &l->containment._buffer[c];
+      json_object *y = json_object_new_object();
+      D(y, q, probability); D(y, q, radius_m); E(y, q, lo_state, bound_state, 2);
+      D(y, q, radius_lo_m); E(y, q, hi_state, bound_state, 2); D(y, q, radius_hi_m);
+      U(y, q, effective_samples);
+      json_object_array_add(ca, y);
+    }
+    json_object_object_add(x, "containment", ca);
     json_object_array_add(lv, x);
   }
   json_object_object_add(o, "levels", lv);
@@ -133,6 +146,7 @@ static json_object *sample(fpn_topic_id_t t, const void *d)
     const fp_SafetyAdvisory *a = d;
     S(o, a, helicopter_id); U(o, a, seq); D(o, a, t_utc_s); D(o, a, h_agl_m);
     E(o, a, overall, verdict, 4); D(o, a, escape_heading_deg);
+    E(o, a, definition, definition, 2); D(o, a, definition_probability);
     json_object *arr = json_object_new_array();
     for (uint32_t k = 0; k < a->bodies._length; k++) {
       const fp_BodyAdvice *b = &a->bodies._buffer[k];
@@ -147,7 +161,8 @@ static json_object *sample(fpn_topic_id_t t, const void *d)
   case FPN_T_ROUTE: {
     const fp_SearchRoute *r = d;
     S(o, r, helicopter_id); U(o, r, seq); E(o, r, status, route_status, 3);
-    S(o, r, status_text); D(o, r, t_utc_s); D(o, r, t_origin_utc_s);
+    S(o, r, status_text); E(o, r, definition, definition, 2);
+    D(o, r, definition_probability); D(o, r, t_utc_s); D(o, r, t_origin_utc_s);
     D(o, r, origin_latitude_deg); D(o, r, origin_longitude_deg); D(o, r, origin_altitude_m);
     D(o, r, working_h_agl_m); D(o, r, speed_mps); D(o, r, landing_latitude_deg);
     D(o, r, landing_longitude_deg); D(o, r, landing_east_m); D(o, r, landing_north_m);

@@ -273,6 +273,17 @@ static void print_table(const fp_FlightPipeline *p)
   }
 }
 
+/* The pipeline definition an advisory or route used (docs/topics.md). */
+static void print_definition(fp_PipelineDefinition d, double p)
+{
+  if (d == fp_DEF_ENVELOPE)
+    printf(" | pipeline: envelope");
+  else if (d == fp_DEF_CONTAINMENT)
+    printf(" | pipeline: containment p = %g (upper bound)", p);
+  else
+    printf(" | pipeline: definition %d unknown", (int)d);
+}
+
 static void print_sample(const char *topic, const void *d)
 {
   if (strcmp(topic, FPN_TOPIC_PIPELINE) == 0 && table_mode) {
@@ -330,6 +341,7 @@ static void print_sample(const char *topic, const void *d)
       printf(", escape heading %.0f deg", a->escape_heading_deg);
     for (uint32_t k = 0; k < a->bodies._length; k++)
       printf(" | %s: %s", a->bodies._buffer[k].body, v[a->bodies._buffer[k].verdict % 4]);
+    print_definition(a->definition, a->definition_probability);
     printf("\n");
   } else if (strcmp(topic, FPN_TOPIC_ROUTE) == 0) {
     const fp_SearchRoute *r = d;
@@ -358,6 +370,7 @@ static void print_sample(const char *topic, const void *d)
     } else {
       printf(" | %s", r->status_text);
     }
+    print_definition(r->definition, r->definition_probability);
     printf("\n");
   } else if (strcmp(topic, FPN_TOPIC_ROUTE_REQUEST) == 0) {
     const fp_RouteRequest *q = d;

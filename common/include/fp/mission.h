@@ -77,6 +77,14 @@ typedef enum mission_estimator {
   MISSION_ESTIMATOR_PAPER /* the paper's: uniform in the +-3 sigma box, weights f_0 */
 } mission_estimator_t;
 
+/* Which pipeline radius the safety monitor and route planner decide on
+ * (docs/topics.md, "The decision"). */
+typedef enum mission_decision_pipeline {
+  MISSION_DECISION_ENVELOPE,    /* the paper's: holding every trajectory (the default) */
+  MISSION_DECISION_CONTAINMENT  /* the upper confidence bound of the containment radius at
+                                   decision.probability */
+} mission_decision_pipeline_t;
+
 typedef struct mission {
   char name[128];
   char source[MISSION_PATH_LEN];     /* file it came from, or "builtin:NAME" */
@@ -136,6 +144,10 @@ typedef struct mission {
     double step_deg;          /* direction step of the candidate start points */
     double separation_m;      /* "near": horizontal distance to a part */
   } route;
+  struct {
+    mission_decision_pipeline_t pipeline;
+    double probability;       /* CONTAINMENT: one of pipeline.containment_p */
+  } decision;
   char wind_file[MISSION_PATH_LEN]; /* as resolved (path or builtin:NAME) */
   wind_profile_t wind;
 } mission_t;

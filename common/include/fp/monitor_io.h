@@ -55,6 +55,14 @@ const pv_pipeline_t *mio_store_get(const mio_store_t *s, size_t k);
 fp_status_t mio_pipeline_from_msg(const fp_FlightPipeline *msg, pv_pipeline_t *work,
                                   fp_error_t *err);
 
+/* The pipeline definition the mission's decision section states. */
+pv_definition_t mio_definition(const mission_t *m);
+
+/* A definition as SafetyAdvisory and SearchRoute carry it (the probability
+ * NaN, not read, for the envelope). */
+void mio_definition_to_msg(const pv_definition_t *d, fp_PipelineDefinition *kind,
+                           double *probability);
+
 /* Validate a HelicopterState at now_utc_s (own clock): *reason becomes
  * "helicopter_invalid" or "helicopter_future" on error; *out unchanged. */
 fp_status_t mio_heli_from_msg(const fp_HelicopterState *msg, double now_utc_s,

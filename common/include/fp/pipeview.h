@@ -24,6 +24,7 @@
 
 #define PV_MAX_LEVELS 512      /* = fp::MAX_PIPELINE_LEVELS */
 #define PV_MAX_CROSSINGS 4096  /* = fp::MAX_CROSSINGS */
+#define PV_MAX_CONTAINMENT 8   /* = fp::MAX_CONTAINMENT = MISSION_MAX_CONTAINMENT */
 #define PV_MAX_BODIES 5
 #define PV_NAME_LEN 33
 
@@ -39,17 +40,49 @@ typedef enum pv_level_state {
   PV_LEVEL_NOT_REACHED       /* no trajectory ever crosses it */
 } pv_level_state_t;
 
+/* Whether a containment radius's confidence bound could be formed. */
+typedef enum pv_bound {
+  PV_BOUND_FORMED,           /* the figure is finite */
+  PV_BOUND_TOO_FEW_SAMPLES   /* too few effective samples in the tail: NaN, never read */
+} pv_bound_t;
+
+/* The radius about the expected position holding probability p, with its
+ * interval (fp::ContainmentRadius). */
+typedef struct pv_containment {
+  double probability;        /* in (0, 1) */
+  double radius_m;
+  pv_bound_t lo_state, hi_state;
+  double radius_lo_m, radius_hi_m; /* when FORMED */
+  unsigned long n_eff;       /* the n of the interval */
+} pv_containment_t;
+
 typedef struct pv_level {
   double h_agl_m;
   pv_level_state_t state;
   /* REACHED only (NaN otherwise, and never read) */
-  double radius_m;           /* about the expected position, holding every trajectory */
+  double radius_m;           /* about the expected position, holding every trajectory;
+                                from pv_at_height_by(): the definition's radius */
   double safe_time_s;        /* latest crossing, after the pipeline's time origin */
   double earliest_time_s;    /* earliest crossing */
   double east_m, north_m;    /* expected position, pipeline frame */
   /* PASSED only */
   double passed_time_s;      /* when the body passed this height (after the origin) */
+  /* REACHED only (0 otherwise, never read): ascending probability */
+  size_t n_contain;
+  pv_containment_t contain[PV_MAX_CONTAINMENT];
 } pv_level_t;
+
+/* Which radius a decision rests on (the mission's `decision` section,
+ * docs/topics.md, "The decision"). */
+typedef enum pv_def_kind {
+  PV_DEF_ENVELOPE,           /* the paper's: radius_m, holding every trajectory */
+  PV_DEF_CONTAINMENT         /* the containment radius's upper bound at probability */
+} pv_def_kind_t;
+
+typedef struct pv_definition {
+  pv_def_kind_t kind;
+  double probability;        /* CONTAINMENT: p in (0, 1); not read for ENVELOPE */
+} pv_definition_t;
 
 typedef enum pv_status {
   PV_PIPE_OK,
@@ -85,7 +118,11 @@ typedef struct pv_heli {
 } pv_heli_t;
 
 /* Check one level's values against its state (heights, finiteness,
- * earliest <= safe, bounds).  FP_OK or an error naming level k of src. */
+ * earliest <= safe, bounds; a reached level's containment radii: at most
+ * PV_MAX_CONTAINMENT, probabilities in (0, 1) strictly ascending, radii
+ * non-decreasing, 0 <= lo <= radius <= hi <= the envelope radius (+1 mm) for
+ * each bound formed, bound states known).  FP_OK or an error naming level k
+ * of src. */
 fp_status_t pv_level_validate(const pv_level_t *l, size_t k, const char *src, fp_error_t *err);
 
 /* The levels alone: each valid, heights strictly ascending, no PASSED
@@ -126,6 +163,25 @@ const char *pv_distrust(const pv_pipeline_t *p, double now_utc_s, double max_age
  *     of order: an error.
  */
 const char *pv_at_height(const pv_pipeline_t *p, double h, pv_level_t *out);
+
+/*
+ * As pv_at_height(), with out->radius_m the radius of definition def (NULL:
+ * the envelope) at every REACHED level it reads, under the same
+ * interpolation rules: for PV_DEF_CONTAINMENT the upper bound radius_hi_m
+ * of the level's containment radius at def->probability (the conservative
+ * end of its interval).  A REACHED level it reads with no radius at that
+ * probability, or whose upper bound could not be formed, is an error (a
+ * reason saying which), never a fall-back to a smaller radius.
+ */
+const char *pv_at_height_by(const pv_pipeline_t *p, double h, const pv_definition_t *def,
+                            pv_level_t *out);
+
+/* Level l's radius under def into *radius_m: NULL, or why there is none
+ * (l must be REACHED). */
+const char *pv_level_radius(const pv_level_t *l, const pv_definition_t *def, double *radius_m);
+
+/* "envelope" or "containment p = 0.97 (upper bound)" into buf. */
+const char *pv_definition_name(const pv_definition_t *def, char *buf, size_t n);
 
 /* "reached", "passed", "not reached". */
 const char *pv_level_state_name(pv_level_state_t s);

@@ -236,7 +236,7 @@ bool route_plan(const route_input_t *in, route_candidate_t *best, route_candidat
 
 const char *route_input_from_pipelines(const pv_pipeline_t *const *p, const char *const *names,
                                        size_t n, double h_work_m, double margin_m,
-                                       double margin_s,
+                                       double margin_s, const pv_definition_t *def,
                                        route_crossing_t (*store)[PV_MAX_CROSSINGS],
                                        route_input_t *in, size_t *bad)
 {
@@ -270,7 +270,7 @@ const char *route_input_from_pipelines(const pv_pipeline_t *const *p, const char
     pv_level_t lv[3];
     int nr = 0;
     for (int i = 0; i < 3; i++) {
-      const char *why = pv_at_height(p[k], hs[i], &lv[i]);
+      const char *why = pv_at_height_by(p[k], hs[i], def, &lv[i]);
       if (why)
         return why;
       if (lv[i].state == PV_LEVEL_REACHED)

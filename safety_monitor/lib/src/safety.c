@@ -35,7 +35,8 @@ static void safe_by_time(safety_body_result_t *r)
 }
 
 static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
-                       const safety_clock_t *clk, safety_body_result_t *r)
+                       const safety_clock_t *clk, const pv_definition_t *def,
+                       safety_body_result_t *r)
 {
   r->h_agl_m = NAN;
   const char *why = pv_distrust(p, clk->now_utc_s, clk->max_age_s, clk->max_skew_s);
@@ -66,8 +67,10 @@ static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
   }
   r->h_agl_m = h;
   pv_level_t lv;
-  if ((why = pv_at_height(p, h, &lv)) != NULL) {
-    no_data(r, why);
+  if ((why = pv_at_height_by(p, h, def, &lv)) != NULL) {
+    char d[64], text[sizeof r->reason];
+    snprintf(text, sizeof text, "%s (decision: %s)", why, pv_definition_name(def, d, sizeof d));
+    no_data(r, text);
     return;
   }
   double t_rel = fmin(heli->t_utc_s, clk->now_utc_s) - p->t_origin_utc_s;
@@ -120,9 +123,10 @@ static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
 
 void safety_check(const safety_heli_t *heli, const char *const *bodies, size_t n_bodies,
                   const pv_pipeline_t *const *pipes, const safety_clock_t *clk,
-                  safety_advisory_t *out)
+                  const pv_definition_t *def, safety_advisory_t *out)
 {
   memset(out, 0, sizeof *out);
+  out->def = def ? *def : (pv_definition_t){ PV_DEF_ENVELOPE, (double)NAN };
   out->n = n_bodies < SAFETY_MAX_BODIES ? n_bodies : SAFETY_MAX_BODIES;
   bool risk = false, unknown = out->n == 0;
   for (size_t k = 0; k < out->n; k++) {
@@ -136,7 +140,7 @@ void safety_check(const safety_heli_t *heli, const char *const *bodies, size_t n
     else if (!isfinite(clk->now_utc_s) || !(heli->t_utc_s - clk->now_utc_s <= clk->max_skew_s))
       no_data(r, "the helicopter sample is from the future");
     else
-      check_body(heli, pipes[k], clk, r);
+      check_body(heli, pipes[k], clk, def, r);
     risk = risk || r->verdict == SAFETY_AT_RISK;
     unknown = unknown || r->verdict == SAFETY_NO_DATA;
   }

@@ -97,7 +97,8 @@ typedef struct route_candidate {
 
 /*
  * The pipelines at the working altitude h_work_m as route_plan() takes
- * them, with the safety decision's own look-up (pv_at_height) at h_work_m
+ * them, with the safety decision's own look-up under the same definition
+ * def (pv_at_height_by; NULL: the envelope) at h_work_m
  * and ROUTE_BAND_M either side: per body the circle holding every REACHED
  * answer, grown by margin_m, with their latest safe time plus margin_s (the
  * route planner passes ROUTE_MARGIN_M and ROUTE_MARGIN_S); a body passed or never at those heights keeps nothing out
@@ -107,11 +108,12 @@ typedef struct route_candidate {
  * p[k] non-NULL and trusted (pv_distrust) by the caller.  Fills in->n, c,
  * name, cross, n_cross, the landing point and times; the caller sets speed,
  * step, separation and the helicopter.  NULL, or why the pipelines cannot
- * be combined (*bad: which body), with *in then meaningless.
+ * be combined or a body has no radius under def there (*bad: which body),
+ * with *in then meaningless.
  */
 const char *route_input_from_pipelines(const pv_pipeline_t *const *p, const char *const *names,
                                        size_t n, double h_work_m, double margin_m,
-                                       double margin_s,
+                                       double margin_s, const pv_definition_t *def,
                                        route_crossing_t (*store)[PV_MAX_CROSSINGS],
                                        route_input_t *in, size_t *bad);
 

@@ -35,17 +35,19 @@ typedef enum safety_verdict {
 typedef struct safety_body_result {
   char body[PV_NAME_LEN];
   safety_verdict_t verdict;
-  char reason[160];
+  char reason[224];
   double h_agl_m;            /* helicopter height above the site; NAN without data */
   double time_until_safe_s;  /* 0 when safe by time; NAN without data */
   double distance_m;         /* to the expected position at this height; NAN if none */
-  double radius_m;           /* pipeline radius at this height; NAN if none */
+  double radius_m;           /* pipeline radius at this height under the definition;
+                                NAN if none */
   double margin_m;           /* distance - radius (negative: inside); NAN if none */
   double escape_heading_deg; /* compass, away from the expected position (at risk) */
 } safety_body_result_t;
 
 typedef struct safety_advisory {
   safety_verdict_t overall;  /* at risk > no data > safe */
+  pv_definition_t def;       /* the pipeline radius every verdict used */
   size_t n;
   safety_body_result_t body[SAFETY_MAX_BODIES];
 } safety_advisory_t;
@@ -61,11 +63,15 @@ typedef struct safety_clock {
  * Decide for one helicopter sample against the pipelines of the required
  * bodies.  pipes[k] may be NULL (never received, or no live predictor).
  * The time check is made at the earlier of the sample's time and now; a
- * sample further ahead of now than max_skew_s is no data.
+ * sample further ahead of now than max_skew_s is no data.  The space check
+ * uses the radius of definition def (NULL: the envelope, as the paper;
+ * pv_at_height_by): under a containment definition a body whose pipeline
+ * has no upper bound at that probability where the helicopter is, is no
+ * data, never judged on a smaller radius.
  */
 void safety_check(const safety_heli_t *heli, const char *const *bodies, size_t n_bodies,
                   const pv_pipeline_t *const *pipes, const safety_clock_t *clk,
-                  safety_advisory_t *out);
+                  const pv_definition_t *def, safety_advisory_t *out);
 
 /* "safe by time", "safe by distance", "at risk", "no data". */
 const char *safety_verdict_name(safety_verdict_t v);

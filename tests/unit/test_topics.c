@@ -71,6 +71,10 @@ static fp_status_t from_msg(char *why, size_t n)
   return rc;
 }
 
+/* upper bounds seen formed and not formed over the round trips (at N = 60
+ * the 0.9 bound exists and the 0.97 one cannot: 121 effective samples) */
+static int formed, unformed;
+
 static void round_trip_checks(const pipe_result_t *r, int b)
 {
   const pipe_body_t *pb = &r->body[b];
@@ -93,12 +97,30 @@ static void round_trip_checks(const pipe_result_t *r, int b)
       CHECK(g->radius_m == a->radius_m && g->safe_time_s == a->safe_time_s &&
             g->earliest_time_s == a->earliest_time_s && g->east_m == a->east_m &&
             g->north_m == a->north_m && isnan(g->passed_time_s));
+      /* the containment radii: every figure, a bound not formed its own state */
+      CHECK(a->n_containment == mis.pipeline.n_containment &&
+            g->n_contain == (size_t)a->n_containment &&
+            msg.levels._buffer[j].containment._length == (uint32_t)a->n_containment);
+      for (size_t c = 0; c < g->n_contain; c++) {
+        const pipe_containment_t *q = &a->containment[c];
+        const pv_containment_t *o = &g->contain[c];
+        CHECK(o->probability == mis.pipeline.containment_p[c] && o->radius_m == q->radius_m);
+        CHECK(o->n_eff == (unsigned long)q->n_eff);
+        CHECK((o->lo_state == PV_BOUND_TOO_FEW_SAMPLES) == q->no_lower &&
+              (o->hi_state == PV_BOUND_TOO_FEW_SAMPLES) == q->no_upper);
+        CHECK(q->no_lower ? isnan(o->radius_lo_m) : o->radius_lo_m == q->radius_lo_m);
+        CHECK(q->no_upper ? isnan(o->radius_hi_m) : o->radius_hi_m == q->radius_hi_m);
+        formed += !q->no_upper;
+        unformed += q->no_upper;
+      }
     } else if (a->state == PIPE_LEVEL_PASSED) {
-      CHECK(g->passed_time_s == a->passed_time_s && isnan(g->radius_m));
+      CHECK(g->passed_time_s == a->passed_time_s && isnan(g->radius_m) && g->n_contain == 0);
     } else {
-      CHECK(isnan(g->radius_m) && isnan(g->passed_time_s) && isnan(g->east_m));
+      CHECK(isnan(g->radius_m) && isnan(g->passed_time_s) && isnan(g->east_m) &&
+            g->n_contain == 0);
     }
   }
+  CHECK(msg.containment_confidence == PIPE_CONTAINMENT_CONFIDENCE);
   CHECK(got.n_cross == msg.crossings._length);
   for (size_t j = 0; j < got.n_cross; j++)
     CHECK(got.cross[j].t_in_s == cx[j].time_in_s && got.cross[j].weight == cx[j].weight);
@@ -126,6 +148,7 @@ TEST_CASE(pipelines_round_trip_plan_and_tracked)
   }
   CHECK(passed > 50 && reached > 20);
   round_trip_checks(r, 0);
+  CHECK(formed > 0 && unformed > 0);
 }
 
 /* Set field f of level k of the message to v. */
@@ -233,6 +256,138 @@ TEST_CASE(every_bad_value_a_decision_rests_on_is_refused)
   CHECK(lv[msg.levels._length - 1].state == fp_LEVEL_NOT_REACHED);
   lv[msg.levels._length - 1].radius_m = 1e300;
   CHECK(from_msg(NULL, 0) == FP_OK && isnan(got.level[got.n - 1].radius_m));
+}
+
+/* Level K's containment entry C of the message. */
+static uint32_t C;
+static fp_ContainmentRadius *kq(uint32_t c) { return &lv[K].containment._buffer[c]; }
+static void c_prob(double v) { kq(C)->probability = v; }
+static void c_radius(double v) { kq(C)->radius_m = v; }
+static void c_lo(double v) { kq(C)->radius_lo_m = v; }
+static void c_hi(double v) { kq(C)->radius_hi_m = v; }
+
+/* The first entry of level K whose lower and upper bounds are formed. */
+static uint32_t both_formed(void)
+{
+  for (uint32_t c = 0; c < lv[K].containment._length; c++)
+    if (kq(c)->lo_state == fp_BOUND_FORMED && kq(c)->hi_state == fp_BOUND_FORMED)
+      return c;
+  harness_fail(__FILE__, __LINE__, "level %u: no containment entry with both bounds", K);
+  return 0;
+}
+
+static void expect_refused(const char *what, double v, const char *needle)
+{
+  char why[1024] = "";
+  if (from_msg(why, sizeof why) == FP_OK)
+    harness_fail(__FILE__, __LINE__, "%s = %g accepted", what, v);
+  if (!strstr(why, "FlightPipeline body cover seq 42") || (needle && !strstr(why, needle)))
+    harness_fail(__FILE__, __LINE__, "%s = %g: message '%s' lacks '%s'", what, v, why,
+                 needle ? needle : "the source");
+}
+
+TEST_CASE(every_bad_containment_radius_is_refused)
+{
+  const pipe_result_t *r = compute(-1, 0.0, NULL);
+  static const breaker_t br[] = {
+    { "containment probability", c_prob }, { "containment radius_m", c_radius },
+    { "containment radius_lo_m", c_lo }, { "containment radius_hi_m", c_hi },
+  };
+  const double bad[] = { NAN, INFINITY, -INFINITY, 1e300, -1e300, -1.0 };
+  for (size_t f = 0; f < sizeof br / sizeof br[0]; f++)
+    for (size_t v = 0; v < sizeof bad / sizeof bad[0]; v++) {
+      to_msg(r, 1);
+      K = msg.levels._length / 3;
+      CHECK(lv[K].state == fp_LEVEL_REACHED && lv[K].containment._length == 5);
+      C = both_formed();
+      br[f].apply(bad[v]);
+      expect_refused(br[f].what, bad[v], "containment");
+    }
+  /* probabilities at the ends of (0, 1) */
+  const double edge[] = { 0.0, 1.0 };
+  for (size_t v = 0; v < 2; v++) {
+    to_msg(r, 1);
+    K = msg.levels._length / 3;
+    C = v == 0 ? 0 : lv[K].containment._length - 1;
+    kq(C)->probability = edge[v];
+    expect_refused("probability", edge[v], "not in (0, 1)");
+  }
+  /* disorder and duplicates */
+  to_msg(r, 1);
+  K = msg.levels._length / 3;
+  fp_ContainmentRadius t = *kq(1);
+  *kq(1) = *kq(2);
+  *kq(2) = t;
+  expect_refused("swapped entries", 1, "not above the previous");
+  to_msg(r, 1);
+  *kq(1) = *kq(0);
+  expect_refused("duplicated entry", 0, "not above the previous");
+  /* inconsistent: lo above the radius, hi below it, hi beyond the envelope,
+   * radii falling with p */
+  to_msg(r, 1);
+  C = both_formed();
+  kq(C)->radius_lo_m = kq(C)->radius_m + 1.0;
+  expect_refused("lo > radius", kq(C)->radius_lo_m, "lo <= radius <= hi");
+  to_msg(r, 1);
+  kq(C)->radius_hi_m = kq(C)->radius_m - 1.0;
+  expect_refused("hi < radius", kq(C)->radius_hi_m, "lo <= radius <= hi");
+  to_msg(r, 1);
+  kq(C)->radius_hi_m = lv[K].radius_m + 0.01;
+  expect_refused("hi > envelope", kq(C)->radius_hi_m, "envelope");
+  to_msg(r, 1);
+  kq(C)->radius_hi_m = lv[K].radius_m + 0.0005; /* within the 1 mm of rounding */
+  CHECK(from_msg(NULL, 0) == FP_OK);
+  to_msg(r, 1);
+  kq(C + 1)->radius_m = kq(C)->radius_m - 1.0;
+  kq(C + 1)->lo_state = fp_BOUND_TOO_FEW_SAMPLES;
+  expect_refused("radius falling with p", kq(C + 1)->radius_m, "below");
+  /* unknown bound states */
+  to_msg(r, 1);
+  kq(0)->lo_state = (fp_BoundState)2;
+  expect_refused("lo_state", 2, "bound state 2");
+  to_msg(r, 1);
+  kq(0)->hi_state = (fp_BoundState)7;
+  expect_refused("hi_state", 7, "bound state");
+  /* over-long, and a length without a buffer */
+  to_msg(r, 1);
+  lv[K].containment._length = fp_MAX_CONTAINMENT + 1;
+  expect_refused("containment length", fp_MAX_CONTAINMENT + 1, "at most 8");
+  to_msg(r, 1);
+  lv[K].containment._buffer = NULL;
+  expect_refused("containment buffer", 0, "without a buffer");
+  /* empty: a level may carry none (a containment decision is then no data) */
+  to_msg(r, 1);
+  lv[K].containment._length = 0;
+  CHECK(from_msg(NULL, 0) == FP_OK && got.level[K].n_contain == 0);
+  /* a bound not formed is its state: its figure is not read */
+  to_msg(r, 1);
+  uint32_t last = lv[K].containment._length - 1;
+  CHECK(kq(last)->hi_state == fp_BOUND_TOO_FEW_SAMPLES); /* 0.9973 at N = 60 */
+  kq(last)->radius_hi_m = 1e300;
+  CHECK(from_msg(NULL, 0) == FP_OK && isnan(got.level[K].contain[last].radius_hi_m) &&
+        got.level[K].contain[last].hi_state == PV_BOUND_TOO_FEW_SAMPLES);
+  /* nor are a level's radii when it is not reached */
+  to_msg(r, 1);
+  uint32_t top = msg.levels._length - 1;
+  CHECK(lv[top].state == fp_LEVEL_NOT_REACHED);
+  lv[top].containment = lv[K].containment;
+  lv[top].containment._length = fp_MAX_CONTAINMENT + 3;
+  CHECK(from_msg(NULL, 0) == FP_OK && got.level[top].n_contain == 0);
+  /* maximal: eight ascending entries, every bound formed */
+  to_msg(r, 1);
+  static fp_ContainmentRadius eight[fp_MAX_CONTAINMENT];
+  double env = lv[K].radius_m;
+  for (uint32_t c = 0; c < fp_MAX_CONTAINMENT; c++)
+    eight[c] = (fp_ContainmentRadius){ 0.1 + 0.11 * c, env * (0.3 + 0.08 * c), fp_BOUND_FORMED,
+                                       env * (0.25 + 0.08 * c), fp_BOUND_FORMED,
+                                       env * (0.35 + 0.08 * c), 498 };
+  lv[K].containment._buffer = eight;
+  lv[K].containment._length = fp_MAX_CONTAINMENT;
+  char why[1024] = "";
+  if (from_msg(why, sizeof why) != FP_OK)
+    harness_fail(__FILE__, __LINE__, "eight containment radii refused: %s", why);
+  CHECK(got.level[K].n_contain == fp_MAX_CONTAINMENT &&
+        got.level[K].contain[7].radius_hi_m == env * (0.35 + 0.08 * 7));
 }
 
 TEST_CASE(maximal_pipelines_pass)

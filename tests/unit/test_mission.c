@@ -256,6 +256,74 @@ TEST_CASE(containment_probabilities_key)
         strstr(err.msg, "pipeline.containment_probabilities[2] = 0.5"));
 }
 
+TEST_CASE(decision_definition_key)
+{
+  static mission_t m;
+  fp_error_t err;
+  CHECK_OK(mission_load_builtin(&m, &err));
+  /* the paper's envelope by default */
+  CHECK(m.decision.pipeline == MISSION_DECISION_ENVELOPE);
+  CHECK_NEAR(m.decision.probability, 0.97, 0.0, "the default file's");
+  /* the section absent (the file cut before it): the same */
+  static mission_t m2;
+  const char *base = mission_builtin_file("change5-default.cfg");
+  const char *at = strstr(base, "\n# Which pipeline the safety monitor");
+  CHECK(at != NULL);
+  char *t = strndup(base, (size_t)(at - base) + 1);
+  CHECK_OK(mission_load_text(t, "v.cfg", "builtin:", &m2, &err));
+  CHECK(m2.decision.pipeline == MISSION_DECISION_ENVELOPE && m2.decision.probability == 0.97);
+  free(t);
+  /* containment at one of the listed probabilities */
+  const char *pe = "pipeline = \"envelope\";";
+  t = variant(pe, "pipeline = \"containment\";");
+  CHECK_OK(mission_load_text(t, "v.cfg", "builtin:", &m2, &err));
+  CHECK(m2.decision.pipeline == MISSION_DECISION_CONTAINMENT && m2.decision.probability == 0.97);
+  free(t);
+  char *t2 = variant("probability = 0.97;", "probability = 0.9973;");
+  CHECK_OK(mission_load_text(t2, "v.cfg", "builtin:", &m2, &err));
+  CHECK(m2.decision.probability == 0.9973);
+  free(t2);
+  /* refused, naming the key and the file's line */
+  const char *pk = "probability = 0.97;";
+  expect(pk, "probability = 1.0;", FP_ERR_RANGE, "decision.probability = 1 is outside (0, 1)");
+  expect(pk, "probability = 0.0;", FP_ERR_RANGE, "decision.probability = 0 is outside (0, 1)");
+  expect(pk, "probability = -0.5;", FP_ERR_RANGE, "decision.probability = -0.5 is outside");
+  expect(pk, "probability = 1.5;", FP_ERR_RANGE, "decision.probability = 1.5 is outside");
+  expect(pk, "probability = 1e300;", FP_ERR_RANGE, "decision.probability = 1e+300 is outside");
+  expect(pk, "probability = 0.5e-400;", FP_ERR_RANGE, "decision.probability = 0 is outside");
+  expect(pk, "probability = 1.5;", FP_ERR_RANGE, "v.cfg:");
+  expect(pk, "probability = \"high\";", FP_ERR_TYPE, "decision.probability");
+  expect(pe, "pipeline = \"median\";", FP_ERR_RANGE, "decision.pipeline");
+  /* under containment the probability must be one the pipelines carry */
+  t = variant(pe, "pipeline = \"containment\";");
+  const char *k2 = strstr(t, "probability = 0.97;");
+  CHECK(k2 != NULL);
+  size_t pre = (size_t)(k2 - t);
+  char *t3 = malloc(strlen(t) + 8);
+  memcpy(t3, t, pre);
+  strcpy(t3 + pre, "probability = 0.95;");
+  strcat(t3, k2 + strlen("probability = 0.97;"));
+  fp_status_t rc = mission_load_text(t3, "v.cfg", "builtin:", &m2, &err);
+  if (rc != FP_ERR_RANGE || !strstr(err.msg, "decision.probability = 0.95 is not one of "
+                                    "pipeline.containment_probabilities [0.5, 0.9, 0.97, "
+                                    "0.99, 0.9973]") || !strstr(err.msg, "v.cfg:"))
+    harness_fail(__FILE__, __LINE__, "0.95 under containment: %d %s", rc, err.msg);
+  free(t3);
+  free(t);
+  /* under the envelope a probability not listed is not read */
+  t = variant(pk, "probability = 0.95;");
+  CHECK_OK(mission_load_text(t, "v.cfg", "builtin:", &m2, &err));
+  free(t);
+  /* a mission built in code is validated too */
+  static mission_t m3;
+  CHECK_OK(mission_load_builtin(&m3, &err));
+  m3.decision.pipeline = MISSION_DECISION_CONTAINMENT;
+  m3.decision.probability = 0.8;
+  CHECK(mission_validate(&m3, &err) == FP_ERR_RANGE && strstr(err.msg, "decision.probability = 0.8"));
+  m3.decision.probability = NAN;
+  CHECK(mission_validate(&m3, &err) == FP_ERR_RANGE && strstr(err.msg, "outside (0, 1)"));
+}
+
 TEST_CASE(cross_field_checks)
 {
   expect("altitude_m = 11000.0;", "altitude_m = 1300.0;", FP_ERR_RANGE,

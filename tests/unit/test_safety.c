@@ -277,3 +277,116 @@ TEST_CASE(missing_stale_future_failed_unanchored_never_safe)
   safety_check(&far, two, 0, ps, &clk, NULL, &a);
   CHECK(a.overall == SAFETY_NO_DATA); /* nothing checked is nothing known */
 }
+
+/* The make() pipeline with containment radii on its reached levels, as
+ * fractions of the level's envelope r: p = 0.9 at 0.5 r (upper bound
+ * 0.6 r), p = 0.97 at 0.6 r in [0.55 r, 0.7 r], p = 0.99 at 0.8 r with no
+ * upper bound (too few samples). */
+static void make_contained(pv_pipeline_t *p)
+{
+  make(p, "capsule");
+  for (int k = 0; k < 3; k++) {
+    pv_level_t *l = &p->level[k];
+    double r = l->radius_m;
+    l->n_contain = 3;
+    l->contain[0] = (pv_containment_t){ 0.9, 0.5 * r, PV_BOUND_FORMED, PV_BOUND_FORMED,
+                                        0.45 * r, 0.6 * r, 498 };
+    l->contain[1] = (pv_containment_t){ 0.97, 0.6 * r, PV_BOUND_FORMED, PV_BOUND_FORMED,
+                                        0.55 * r, 0.7 * r, 498 };
+    l->contain[2] = (pv_containment_t){ 0.99, 0.8 * r, PV_BOUND_FORMED,
+                                        PV_BOUND_TOO_FEW_SAMPLES, 0.75 * r, NAN, 498 };
+  }
+}
+
+static safety_advisory_t check_def(const pv_pipeline_t *p, safety_heli_t h,
+                                   const pv_definition_t *def)
+{
+  const pv_pipeline_t *ps[1] = { p };
+  safety_clock_t clk = { fmax(h.t_utc_s, T0 + 60.0), 1000.0, 5.0 };
+  safety_advisory_t a;
+  safety_check(&h, one, 1, ps, &clk, def, &a);
+  return a;
+}
+
+/* Issue 11: the decision uses a stated definition.  At 1.5 km the envelope
+ * is 1.5 km about 2 km east; the 0.97 upper bound interpolates as the
+ * envelope does, 0.7 x 1.5 km = 1050 m.  A helicopter 1200 m from the
+ * expected position lies between the two. */
+TEST_CASE(the_definition_moves_the_verdict_the_expected_way)
+{
+  static pv_pipeline_t p;
+  make_contained(&p);
+  const pv_definition_t env = { PV_DEF_ENVELOPE, NAN }, c97 = { PV_DEF_CONTAINMENT, 0.97 },
+                        c90 = { PV_DEF_CONTAINMENT, 0.9 }, c99 = { PV_DEF_CONTAINMENT, 0.99 },
+                        c50 = { PV_DEF_CONTAINMENT, 0.5 };
+  safety_heli_t between = heli(2000.0 + 1200.0, 0.0, 1500.0, 60.0);
+  safety_advisory_t a = check_def(&p, between, &env);
+  CHECK(a.overall == SAFETY_AT_RISK && a.def.kind == PV_DEF_ENVELOPE);
+  CHECK_NEAR(a.body[0].radius_m, 1500.0, 1e-9, "envelope, linear between 2 and 1 km");
+  /* NULL is the envelope too (the paper's) */
+  CHECK(check_def(&p, between, NULL).overall == SAFETY_AT_RISK);
+  a = check_def(&p, between, &c97);
+  CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE && a.def.kind == PV_DEF_CONTAINMENT &&
+        a.def.probability == 0.97);
+  CHECK_NEAR(a.body[0].radius_m, 1050.0, 1e-9, "0.7 x (2000 + 1000) / 2: the upper bound, "
+             "interpolated as the envelope");
+  CHECK_NEAR(a.body[0].margin_m, 150.0, 1e-3, "1200 m - 1050 m");
+  /* the conservative end: not the estimate (900 m) nor the lower bound */
+  CHECK(a.body[0].radius_m > 0.6 * 1500.0);
+  /* a smaller p, a smaller circle: 0.6 x 1.5 km = 900 m */
+  a = check_def(&p, heli(2000.0 + 1000.0, 0.0, 1500.0, 60.0), &c90);
+  CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE);
+  CHECK_NEAR(a.body[0].radius_m, 900.0, 1e-9, "0.6 x 1.5 km");
+  CHECK(check_def(&p, heli(2000.0 + 1000.0, 0.0, 1500.0, 60.0), &c97).overall == SAFETY_AT_RISK);
+  /* inside the upper bound: at risk under both, the same heading */
+  safety_heli_t inside = heli(2000.0 + 800.0, 0.0, 1500.0, 60.0);
+  safety_advisory_t ae = check_def(&p, inside, &env), ac = check_def(&p, inside, &c97);
+  CHECK(ae.overall == SAFETY_AT_RISK && ac.overall == SAFETY_AT_RISK);
+  CHECK_NEAR(ac.body[0].escape_heading_deg, ae.body[0].escape_heading_deg, 0.0, "same centre");
+  /* at a level's own height: that level's bound, 0.7 x 2 km */
+  a = check_def(&p, heli(3000.0 + 1500.0, 0.0, 1000.0, 60.0), &c97);
+  CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE);
+  CHECK_NEAR(a.body[0].radius_m, 1400.0, 1e-6, "0.7 x 2 km at 1 km");
+  /* the time check is the same under every definition */
+  CHECK(check_def(&p, heli(2000.0, 0.0, 1500.0, 401.0), &c97).overall == SAFETY_SAFE_BY_TIME);
+  /* between the 2 km level and the unreached 3 km one: the reached one's */
+  a = check_def(&p, heli(1000.0 + 600.0, 0.0, 2500.0, 100.0), &c97);
+  CHECK(a.overall == SAFETY_AT_RISK);
+  CHECK_NEAR(a.body[0].radius_m, 700.0, 0.0, "0.7 x 1 km of the reached level");
+
+  /* No upper bound at 0.99: no data, saying so and naming p, never the
+   * estimate or the envelope in its place. */
+  a = check_def(&p, between, &c99);
+  CHECK(a.overall == SAFETY_NO_DATA && isnan(a.body[0].radius_m));
+  if (!strstr(a.body[0].reason, "upper bound") || !strstr(a.body[0].reason, "p = 0.99"))
+    harness_fail(__FILE__, __LINE__, "reason: %s", a.body[0].reason);
+  /* even far away, and even where the bound is missing on one level only */
+  CHECK(check_def(&p, heli(50000.0, 50000.0, 1500.0, 60.0), &c99).overall == SAFETY_NO_DATA);
+  make_contained(&p);
+  p.level[2].contain[1].hi_state = PV_BOUND_TOO_FEW_SAMPLES;
+  p.level[2].contain[1].radius_hi_m = NAN;
+  a = check_def(&p, between, &c97);
+  CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "upper bound"));
+  /* below that level, where only formed bounds are read: decided */
+  CHECK(check_def(&p, heli(3000.0 + 1500.0, 0.0, 1000.0, 60.0), &c97).overall ==
+        SAFETY_SAFE_BY_DISTANCE);
+  /* a probability the pipeline does not carry, or no radii at all */
+  make_contained(&p);
+  a = check_def(&p, between, &c50);
+  CHECK(a.overall == SAFETY_NO_DATA);
+  if (!strstr(a.body[0].reason, "no containment radius") || !strstr(a.body[0].reason, "p = 0.5"))
+    harness_fail(__FILE__, __LINE__, "reason: %s", a.body[0].reason);
+  make(&p, "capsule");
+  CHECK(check_def(&p, between, &c97).overall == SAFETY_NO_DATA);
+  CHECK(check_def(&p, between, &env).overall == SAFETY_AT_RISK);
+  /* a definition that is not one */
+  make_contained(&p);
+  const pv_definition_t badp = { PV_DEF_CONTAINMENT, 1.5 }, badk = { (pv_def_kind_t)5, 0.97 };
+  CHECK(check_def(&p, between, &badp).overall == SAFETY_NO_DATA);
+  CHECK(check_def(&p, between, &badk).overall == SAFETY_NO_DATA);
+  /* an invalid radius anywhere (upper bound beyond the envelope) is no
+   * data under every definition, as any invalid level */
+  p.level[0].contain[1].radius_hi_m = p.level[0].radius_m + 10.0;
+  CHECK(check_def(&p, between, &env).overall == SAFETY_NO_DATA);
+  CHECK(check_def(&p, between, &c97).overall == SAFETY_NO_DATA);
+}

@@ -84,6 +84,15 @@ static void random_pipeline(pv_pipeline_t *p, const char *name, double land_e, d
     *l = (pv_level_t){ .h_agl_m = l->h_agl_m, .state = PV_LEVEL_REACHED, .radius_m = r,
                        .safe_time_s = safe, .earliest_time_s = safe - uni(0.0, 200.0),
                        .east_m = e, .north_m = n, .passed_time_s = NAN };
+    /* containment radii at 0.9 and 0.97 from r alone (the random stream,
+     * and so the envelope cases' figures, stay as they were): the 0.97
+     * upper bound somewhere in [0.5 r, r] */
+    double f = 0.5 + 0.5 * fmod(0.618034 * (k + 1) + r * 1e-3, 1.0);
+    l->n_contain = 2;
+    l->contain[0] = (pv_containment_t){ 0.9, 0.4 * r, PV_BOUND_FORMED, PV_BOUND_FORMED,
+                                        0.3 * r, 0.45 * r, 498 };
+    l->contain[1] = (pv_containment_t){ 0.97, 0.45 * r, PV_BOUND_FORMED, PV_BOUND_FORMED,
+                                        0.4 * r, f * r, 498 };
   }
 }
 
@@ -128,7 +137,8 @@ typedef struct flown {
 /* Plan and fly 1500 random cases (the same ones every call) with the
  * route planner's circles grown by margin_m and margin_s, and under the
  * paper's rule when asked; every moment judged by the safety decision. */
-static flown_t fly_random_cases(double margin_m, double margin_s, bool paper_rule)
+static flown_t fly_random_cases(double margin_m, double margin_s, bool paper_rule,
+                                const pv_definition_t *plan_def, const pv_definition_t *fly_def)
 {
   static const char *const names[3] = { "capsule", "cover", "drogue" };
   static route_crossing_t store[3][PV_MAX_CROSSINGS];
@@ -143,7 +153,7 @@ static flown_t fly_random_cases(double margin_m, double margin_s, bool paper_rul
     route_input_t in;
     size_t bad;
     const char *why = route_input_from_pipelines(ps, names, 3, H_WORK, margin_m, margin_s,
-                                                 NULL, store, &in, &bad);
+                                                 plan_def, store, &in, &bad);
     if (why)
       harness_fail(__FILE__, __LINE__, "trial %d: %s (%s)", trial, why, names[bad]);
     in.speed_mps = 260.0 / 3.6;
@@ -158,7 +168,7 @@ static flown_t fly_random_cases(double margin_m, double margin_s, bool paper_rul
     safety_clock_t clk = { T0 + in.now_s, 1e5, 5.0 };
     safety_advisory_t a;
     safety_heli_t h0 = at(in.heli_east_m, in.heli_north_m, in.now_s);
-    safety_check(&h0, names, 3, ps, &clk, NULL, &a);
+    safety_check(&h0, names, 3, ps, &clk, fly_def, &a);
     r.risky_now += a.overall == SAFETY_AT_RISK;
     route_candidate_t best, east;
     if (!route_plan(&in, &best, &east)) {
@@ -177,7 +187,7 @@ static flown_t fly_random_cases(double margin_m, double margin_s, bool paper_rul
       position(&in, &best, t, &e, &n);
       safety_heli_t h = at(e, n, t);
       clk.now_utc_s = h.t_utc_s;
-      safety_check(&h, names, 3, ps, &clk, NULL, &a);
+      safety_check(&h, names, 3, ps, &clk, fly_def, &a);
       r.checked++;
       for (size_t k = 0; k < a.n; k++) {
         r.verdicts[a.body[k].verdict]++;
@@ -199,7 +209,7 @@ static bool routed_enough(const flown_t *r)
 
 TEST_CASE(no_route_passes_where_the_monitor_says_at_risk)
 {
-  flown_t r = fly_random_cases(ROUTE_MARGIN_M, ROUTE_MARGIN_S, false);
+  flown_t r = fly_random_cases(ROUTE_MARGIN_M, ROUTE_MARGIN_S, false, NULL, NULL);
   printf("verdicts along the routes: %d safe by time, %d safe by distance, %d at risk, %d no "
          "data\n", r.verdicts[0], r.verdicts[1], r.verdicts[2], r.verdicts[3]);
   printf("%d random cases: %d routes flown (%d waited before leaving), %d without a route; "
@@ -219,9 +229,59 @@ TEST_CASE(no_route_passes_where_the_monitor_says_at_risk)
  * time, through the parts' pipelines) are caught at risk. */
 TEST_CASE(the_flight_check_catches_routes_that_break_the_rule)
 {
-  flown_t bare = fly_random_cases(0.0, 0.0, false);
-  flown_t paper = fly_random_cases(ROUTE_MARGIN_M, ROUTE_MARGIN_S, true);
+  flown_t bare = fly_random_cases(0.0, 0.0, false, NULL, NULL);
+  flown_t paper = fly_random_cases(ROUTE_MARGIN_M, ROUTE_MARGIN_S, true, NULL, NULL);
   printf("at-risk body-moments: %d without the margins, %d under the paper's rule\n",
          bare.at_risk, paper.at_risk);
   CHECK(bare.at_risk > 0 && paper.at_risk > bare.at_risk);
+}
+
+/* Issue 11: the route planner and the monitor decide on the mission's
+ * stated definition.  Under containment p = 0.97 (the upper bound, smaller
+ * than the envelope) the routes keep out of what the monitor, under the same
+ * definition, calls at risk; the same routes judged under the envelope are
+ * caught at risk, so the definition changed the routes (they pass closer),
+ * and a definition the pipelines cannot answer gives no route at all. */
+TEST_CASE(routes_keep_the_rule_under_the_containment_definition)
+{
+  const pv_definition_t c97 = { PV_DEF_CONTAINMENT, 0.97 }, env = { PV_DEF_ENVELOPE, NAN };
+  flown_t r = fly_random_cases(ROUTE_MARGIN_M, ROUTE_MARGIN_S, false, &c97, &c97);
+  flown_t cross = fly_random_cases(ROUTE_MARGIN_M, ROUTE_MARGIN_S, false, &c97, &env);
+  printf("containment 0.97: %d routes flown, %d without; at-risk body-moments %d, judged "
+         "under the envelope %d\n", r.routed, r.none, r.at_risk, cross.at_risk);
+  if (r.at_risk)
+    harness_fail(__FILE__, __LINE__, "%d body-moments at risk; the first: %s", r.at_risk,
+                 r.first);
+  CHECK(routed_enough(&r));
+  CHECK(cross.at_risk > 0);
+  /* no radius at the decision's probability: no route, saying why, for
+   * the first body reached about the working altitude */
+  static const char *const names[3] = { "capsule", "cover", "drogue" };
+  const pv_pipeline_t *ps[3] = { &pipes[0], &pipes[1], &pipes[2] };
+  int jw = (int)(H_WORK / STEP), first = -1;
+  rng = 0x2385u;
+  for (int trial = 0; trial < 50 && first < 0; trial++)
+    for (int k = 0; k < 3; k++) {
+      random_pipeline(&pipes[k], names[k], 1000.0, 0.0);
+      if (first < 0 && pipes[k].level[jw - 1].state == PV_LEVEL_REACHED)
+        first = k;
+    }
+  CHECK(first >= 0);
+  route_input_t in;
+  size_t bad = 9;
+  const pv_definition_t c99 = { PV_DEF_CONTAINMENT, 0.99 };
+  const char *why = route_input_from_pipelines(ps, names, 3, H_WORK, ROUTE_MARGIN_M,
+                                               ROUTE_MARGIN_S, &c99, NULL, &in, &bad);
+  CHECK(why && strstr(why, "no containment radius") && bad == (size_t)first);
+  /* an upper bound not formed at the working altitude */
+  for (int k = 0; k < NL; k++) {
+    pipes[first].level[k].contain[1].hi_state = PV_BOUND_TOO_FEW_SAMPLES;
+    pipes[first].level[k].contain[1].radius_hi_m = NAN;
+  }
+  why = route_input_from_pipelines(ps, names, 3, H_WORK, ROUTE_MARGIN_M, ROUTE_MARGIN_S, &c97,
+                                   NULL, &in, &bad);
+  CHECK(why && strstr(why, "upper bound") && bad == (size_t)first);
+  /* the envelope still answers */
+  CHECK(route_input_from_pipelines(ps, names, 3, H_WORK, ROUTE_MARGIN_M, ROUTE_MARGIN_S, &env,
+                                   NULL, &in, &bad) == NULL);
 }

@@ -351,3 +351,132 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   dds_delete(pp);
 }
+
+/* Issue 11: the mission states the pipeline definition, and every
+ * SafetyAdvisory and SearchRoute says which one it used.  A mission file
+ * with decision.pipeline = "containment" (p = 0.97) for all three
+ * processes; a helicopter between the capsule's 0.97 upper bound and its
+ * envelope at 2 km is safe by distance under it, judged on the upper bound
+ * (the envelope would call it at risk: test_safety has that case). */
+TEST_CASE(advisory_and_route_carry_the_missions_definition)
+{
+  itest_loopback();
+  const char *dir = itest_tmpdir();
+  CHECK(dir != NULL);
+  if (!dir)
+    return;
+  static char cfg[160];
+  char cmd[768];
+  snprintf(cfg, sizeof cfg, "%s/containment.cfg", dir);
+  snprintf(cmd, sizeof cmd,
+           "sed 's/pipeline = \"envelope\";/pipeline = \"containment\";/' %s/../deploy/missions/"
+           "change5-default.cfg > %s && grep -q 'pipeline = \"containment\";' %s && "
+           "cp %s/../deploy/missions/*.wind %s/", harness_source_dir(), cfg, cfg,
+           harness_source_dir(), dir);
+  CHECK(system(cmd) == 0);
+  int domain = itest_domain();
+  char *dom = itest_domain_arg();
+  char *clk = itest_clock_arg();
+  static char p0[] = PREDICTOR_EXE, p1[] = "run", p2[] = "--domain", p4[] = "--samples",
+              p5[] = "200", c0[] = "--clock", k0[] = "--config";
+  char *pargv[] = { p0, p1, p2, dom, p4, p5, c0, clk, k0, cfg, NULL };
+  static char r0[] = ROUTE_EXE, r1[] = "--domain", r3[] = "--max-age", r4[] = "3600";
+  char *rargv[] = { r0, r1, dom, r3, r4, c0, clk, k0, cfg, NULL };
+  static char m0[] = SAFETY_EXE;
+  char *margv[] = { m0, r1, dom, r3, r4, c0, clk, k0, cfg, NULL };
+  char route_log[200];
+  snprintf(route_log, sizeof route_log, "%s/route.out", dir);
+  pid_t pred = itest_spawn(pargv, NULL), route = itest_spawn(rargv, route_log);
+  pid_t safe = itest_spawn(margv, NULL);
+  pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  CHECK(pp > 0);
+  rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
+  rd_route = fpn_reader(pp, FPN_T_ROUTE, 0);
+  rd_adv = fpn_reader(pp, FPN_T_ADVISORY, 0);
+  wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
+  dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0, 0);
+  CHECK(rd_pipe > 0 && rd_route > 0 && rd_adv > 0 && wr_heli > 0 && wr_dep > 0);
+  dds_sleepfor(DDS_MSECS(500));
+  double origin = itest_clock_now() - 100.0;
+  fp_DeploymentEvent e = { "test", 1, origin, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
+  CHECK(dds_write(wr_dep, &e) == 0);
+  /* the capsule at 2 km: envelope, expected position, the 0.97 entry */
+  double env = NAN, hi = NAN, ce = NAN, cn = NAN, safe_s = NAN, olat = NAN, olon = NAN,
+         oalt = NAN;
+  fp_BoundState hi_state = fp_BOUND_TOO_FEW_SAMPLES;
+  double t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 60.0 && isnan(env)) {
+    void *ptrs[8] = { NULL };
+    dds_sample_info_t info[8];
+    int n = dds_take(rd_pipe, ptrs, info, 8, 8);
+    for (int i = 0; i < n; i++) {
+      const fp_FlightPipeline *p = ptrs[i];
+      if (!info[i].valid_data || strcmp(p->body, "capsule") != 0 || p->deployment_seq != 1)
+        continue;
+      for (uint32_t k = 0; k < p->levels._length; k++) {
+        const fp_PipelineLevel *l = &p->levels._buffer[k];
+        if (l->h_agl_m != 2000.0 || l->state != fp_LEVEL_REACHED)
+          continue;
+        for (uint32_t c = 0; c < l->containment._length; c++)
+          if (l->containment._buffer[c].probability == 0.97) {
+            hi = l->containment._buffer[c].radius_hi_m;
+            hi_state = l->containment._buffer[c].hi_state;
+          }
+        env = l->radius_m;
+        ce = l->east_m;
+        cn = l->north_m;
+        safe_s = l->safe_time_s;
+        olat = p->origin_latitude_deg;
+        olon = p->origin_longitude_deg;
+        oalt = p->origin_altitude_m;
+      }
+    }
+    if (n > 0)
+      dds_return_loan(rd_pipe, ptrs, n);
+    dds_sleepfor(DDS_MSECS(20));
+  }
+  printf("capsule at 2 km: envelope %.0f m, 0.97 upper bound %.0f m, safe %.0f s\n", env, hi,
+         safe_s);
+  CHECK(!isnan(env) && hi_state == fp_BOUND_FORMED && hi > 100.0 && env - hi > 50.0);
+  CHECK(safe_s > 150.0);
+  /* halfway between the upper bound and the envelope, 100 s after deployment */
+  double d = 0.5 * (hi + env);
+  fp_HelicopterState h = { "rescue-c", 1, origin + 100.0, 0, 0, 0, 0, 0, 0 };
+  itest_point(olat, olon, oalt, ce + d, cn, 2000.0, &h.latitude_deg, &h.longitude_deg,
+              &h.altitude_m);
+  CHECK(dds_write(wr_heli, &h) == 0);
+  fp_SafetyAdvisory a;
+  fp_BodyAdvice bb[8];
+  CHECK(advisory_for("rescue-c", h.t_utc_s, &a, bb, 30.0));
+  CHECK(a.definition == fp_DEF_CONTAINMENT && a.definition_probability == 0.97);
+  const fp_BodyAdvice *capb = NULL;
+  for (uint32_t k = 0; k < a.bodies._length; k++)
+    if (strcmp(a.bodies._buffer[k].body, "capsule") == 0)
+      capb = &a.bodies._buffer[k];
+  CHECK(capb != NULL);
+  if (capb) {
+    printf("capsule: %d, %s\n", capb->verdict, capb->reason);
+    CHECK(capb->verdict == fp_SAFE_BY_DISTANCE);
+    CHECK_NEAR(capb->radius_m, hi, 1.0, "the upper bound at 2 km (the height within mm)");
+    CHECK_NEAR(capb->distance_m, d, 5.0, "placed halfway");
+  }
+  fp_SearchRoute r;
+  CHECK(route_for("rescue-c", h.t_utc_s, &r, 30.0));
+  CHECK(r.definition == fp_DEF_CONTAINMENT && r.definition_probability == 0.97);
+  printf("route: status %d, %s\n", r.status, r.status_text);
+  int status = itest_stop(route, SIGTERM);
+  CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  /* it says so when it starts, too */
+  FILE *f = fopen(route_log, "r");
+  char line[512];
+  bool said = false;
+  while (f && fgets(line, sizeof line, f))
+    said = said || strstr(line, "pipeline containment p = 0.97 (upper bound)");
+  if (f)
+    fclose(f);
+  CHECK(said);
+  status = itest_stop(safe, SIGTERM);
+  CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  itest_stop(pred, SIGTERM);
+  dds_delete(pp);
+}

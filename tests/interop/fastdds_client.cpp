@@ -121,7 +121,7 @@ static void check_pipeline(const fp::FlightPipeline &p, unsigned long samples)
   if (lv.empty())
     return;
   CHECK(lv[0].h_agl_m() == 0.0);
-  int reached = 0;
+  int reached = 0, hi_formed = 0, hi_missing = 0;
   for (size_t j = 0; j < lv.size(); j++) {
     const fp::PipelineLevel &l = lv[j];
     if (j > 0 && !(l.h_agl_m() > lv[j - 1].h_agl_m())) {
@@ -140,14 +140,31 @@ static void check_pipeline(const fp::FlightPipeline &p, unsigned long samples)
                      p.body().c_str(), j, l.h_agl_m(), l.reach_probability());
         failures++;
       }
+      /* the mission's five containment radii, ascending p, each bound
+       * formed with its figure or not formed with NaN */
+      CHECK(l.containment().size() == 5);
+      for (size_t c = 0; c < l.containment().size(); c++) {
+        const fp::ContainmentRadius &q = l.containment()[c];
+        CHECK(q.probability() > 0.0 && q.probability() < 1.0);
+        CHECK(c == 0 || q.probability() > l.containment()[c - 1].probability());
+        CHECK(std::isfinite(q.radius_m()) && q.radius_m() <= l.radius_m() + 1e-3);
+        CHECK(q.lo_state() == fp::BOUND_FORMED ? q.radius_lo_m() <= q.radius_m()
+                                               : std::isnan(q.radius_lo_m()));
+        CHECK(q.hi_state() == fp::BOUND_FORMED ? q.radius_hi_m() >= q.radius_m()
+                                               : std::isnan(q.radius_hi_m()));
+        hi_formed += q.hi_state() == fp::BOUND_FORMED;
+        hi_missing += q.hi_state() == fp::BOUND_TOO_FEW_SAMPLES;
+      }
       break;
-    case fp::LEVEL_PASSED: /* figures NaN, probability 0 */
+    case fp::LEVEL_PASSED: /* figures NaN, probability 0, no radii */
       CHECK(std::isfinite(l.passed_time_s()) && std::isnan(l.east_m()));
+      CHECK(l.containment().empty());
       CHECK(l.reach_probability() == 0.0);
       break;
     case fp::LEVEL_NOT_REACHED:
       CHECK(std::isnan(l.radius_m()) && std::isnan(l.safe_time_s()));
       CHECK(std::isnan(l.passed_time_s()) && l.reach_probability() == 0.0);
+      CHECK(l.containment().empty());
       break;
     default:
       std::fprintf(stderr, "FAIL %s: level %zu state %u\n", p.body().c_str(), j,
@@ -156,6 +173,10 @@ static void check_pipeline(const fp::FlightPipeline &p, unsigned long samples)
     }
   }
   CHECK(reached > 0);
+  /* at the test's sample count the 0.5 upper bound exists and the 0.9973
+   * one cannot (2,000 effective samples needed) */
+  CHECK(hi_formed > 0 && hi_missing > 0);
+  CHECK(p.containment_confidence() == 0.95);
   double w = 0.0;
   for (const fp::Crossing &c : p.crossings()) {
     CHECK(c.weight() >= 0.0 && c.time_out_s() >= c.time_in_s());
@@ -521,6 +542,8 @@ int main(int argc, char **argv)
     CHECK_NEAR(adv.h_agl_m(), 500.0, 0.01, "placed 500 m above the site's ellipsoidal height");
     CHECK(adv.bodies().size() == 3);
     CHECK(adv.overall() <= fp::NO_DATA);
+    /* the default mission's definition: the envelope, as the paper */
+    CHECK(adv.definition() == fp::DEF_ENVELOPE && std::isnan(adv.definition_probability()));
     std::set<std::string> names;
     for (const fp::BodyAdvice &b : adv.bodies()) {
       names.insert(b.body().to_string());
@@ -571,6 +594,7 @@ int main(int argc, char **argv)
                 route.status_text().c_str());
     CHECK(route.status() == fp::ROUTE_OK || route.status() == fp::ROUTE_NONE);
     CHECK(route.from_helicopter());
+    CHECK(route.definition() == fp::DEF_ENVELOPE);
     CHECK_NEAR(route.t_origin_utc_s(), e.t_utc_s(), 1e-6, "our deployment anchors it");
     CHECK_NEAR(route.speed_mps(), 260.0 / 3.6, 1e-9, "the mission's 260 km/h");
     poll();

@@ -7,13 +7,17 @@
  * Input: u8 status (mod 4: one beyond the enum), f64-ish times and frame,
  * u16 levels (mod 600: beyond the 512 bound, backed by our buffer), per
  * level u8 state (mod 4) and its figures on a 100 m grid with fuzzed
- * offsets, u16 crossings (mod 40) with their figures, then a helicopter
- * sample and heights to look up.
+ * offsets, then u8 containment radii (mod 10: beyond the 8 bound) with
+ * u8 bound states (mod 3) and figures, u16 crossings (mod 40) with their
+ * figures, then (when accepted) a decision definition (u8 kind mod 3,
+ * probability) and heights to look up with it, and a helicopter sample.
  *
  * Invariants: never a crash; on FP_OK the pipeline passes pv_validate again,
- * every REACHED level's figures are finite, heights strictly ascend; a
- * look-up that answers gives a valid state whose figures are finite where
- * they apply; an accepted helicopter sample is finite and not beyond the
+ * every REACHED level's figures are finite, heights strictly ascend, its
+ * containment radii ascend in p within (0, 1) with 0 <= lo <= r <= hi <=
+ * the envelope (+1 mm) where formed; a look-up that answers, under any
+ * definition, gives a valid state whose figures are finite where they
+ * apply; an accepted helicopter sample is finite and not beyond the
  * skew.
  */
 #include "fuzz_num.h"
@@ -25,6 +29,8 @@
 
 static fp_FlightPipeline msg;
 static fp_PipelineLevel lv[MAX_LV];
+#define MAX_KQ (fp_MAX_CONTAINMENT + 2)
+static fp_ContainmentRadius kq[MAX_LV][MAX_KQ];
 static fp_Crossing cx[MAX_CX];
 static pv_pipeline_t work;
 
@@ -63,6 +69,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     l->east_m = fz_num(&f, 1.0);
     l->north_m = fz_num(&f, 1.0);
     l->passed_time_s = fz_num(&f, 0.1);
+    uint32_t nq = fz_u8(&f) % MAX_KQ;
+    for (uint32_t c = 0; c < nq; c++) {
+      fp_ContainmentRadius *q = &kq[k][c];
+      q->probability = fz_num(&f, 1e-4);
+      q->radius_m = fz_num(&f, 1.0);
+      q->lo_state = (fp_BoundState)(fz_u8(&f) % 3);
+      q->radius_lo_m = fz_num(&f, 1.0);
+      q->hi_state = (fp_BoundState)(fz_u8(&f) % 3);
+      q->radius_hi_m = fz_num(&f, 1.0);
+      q->effective_samples = fz_u16(&f);
+    }
+    l->containment._buffer = kq[k];
+    l->containment._length = l->containment._maximum = nq;
   }
   msg.levels._buffer = lv;
   msg.levels._length = msg.levels._maximum = n;
@@ -94,11 +113,27 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                  isfinite(l->north_m) && l->earliest_time_s <= l->safe_time_s);
       if (l->state == PV_LEVEL_PASSED)
         FZ_CHECK(isfinite(l->passed_time_s));
+      FZ_CHECK(l->n_contain <= PV_MAX_CONTAINMENT);
+      FZ_CHECK(l->state == PV_LEVEL_REACHED || l->n_contain == 0);
+      for (size_t c = 0; c < l->n_contain; c++) {
+        const pv_containment_t *q = &l->contain[c];
+        FZ_CHECK(q->probability > 0.0 && q->probability < 1.0);
+        FZ_CHECK(c == 0 || q->probability > l->contain[c - 1].probability);
+        FZ_CHECK(q->radius_m >= 0.0 && q->radius_m <= l->radius_m + 1e-3);
+        FZ_CHECK(q->lo_state == PV_BOUND_FORMED ? q->radius_lo_m >= 0.0 && q->radius_lo_m <= q->radius_m
+                                                : isnan(q->radius_lo_m));
+        FZ_CHECK(q->hi_state == PV_BOUND_FORMED
+                     ? q->radius_hi_m >= q->radius_m && q->radius_hi_m <= l->radius_m + 1e-3
+                     : isnan(q->radius_hi_m));
+      }
     }
+    pv_definition_t def = { (pv_def_kind_t)(fz_u8(&f) % 3), fz_num(&f, 1e-4) };
     for (int q = 0; q < 4; q++) {
       double h = fz_num(&f, 1.0);
       pv_level_t out;
-      if (work.n > 0 && pv_at_height(&work, h, &out) == NULL) {
+      if (work.n > 0 && pv_at_height_by(&work, h, &def, &out) == NULL) {
+        if (out.state == PV_LEVEL_REACHED)
+          FZ_CHECK(out.radius_m >= 0.0 && out.radius_m <= PV_MAX_ABS_M + 1e-3);
         FZ_CHECK(out.state == PV_LEVEL_REACHED || out.state == PV_LEVEL_PASSED ||
                  out.state == PV_LEVEL_NOT_REACHED);
         if (out.state == PV_LEVEL_REACHED)

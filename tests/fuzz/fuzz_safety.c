@@ -5,19 +5,23 @@
  * decision must not trust what it is given).
  *
  * Input: u8 bodies (1..3), per body u8 present and the pipeline (status,
- * times, frame, u16 levels mod 80 with state and figures on a 100 m grid),
- * then the helicopter (ENU offsets from the first body's frame origin, or
- * raw latitude/longitude) and the clock.
+ * times, frame, u16 levels mod 80 with state and figures on a 100 m grid,
+ * each with u8 containment radii mod 10 and their bound states and
+ * figures), then the helicopter (ENU offsets from the first body's frame
+ * origin, or raw latitude/longitude), the clock and the decision's
+ * definition (u8 kind mod 3, probability).
  *
  * Invariants (docs/topics.md, "The decision"):
  *   - a body is safe only if its pipeline is trusted (pv_distrust NULL at
  *     the clock), its levels valid (pv_validate_levels), the helicopter
  *     sample finite and not from the future, and the pipeline answers at
- *     its height (pv_at_height NULL);
+ *     its height under the definition (pv_at_height_by NULL);
  *   - AT RISK comes with a finite escape heading in [0, 360), per body and
  *     overall;
  *   - a helicopter farther from the frame origin than every REACHED level's
- *     |centre| + radius is never at risk;
+ *     |centre| + radius (the envelope, +1 mm under a containment definition)
+ *     is never at risk;
+ *   - the advisory states the definition it was given;
  *   - the overall verdict is at risk iff some body is; else no data iff
  *     some body is; never safe with no bodies.
  */
@@ -57,6 +61,16 @@ static void build(fz_t *f, pv_pipeline_t *p)
     l->east_m = fz_num(f, 10.0);
     l->north_m = fz_num(f, 10.0);
     l->passed_time_s = fz_num(f, 0.1);
+    l->n_contain = fz_u8(f) % (PV_MAX_CONTAINMENT + 2);
+    for (size_t c = 0; c < l->n_contain && c < PV_MAX_CONTAINMENT; c++) {
+      pv_containment_t *q = &l->contain[c];
+      q->probability = fz_num(f, 1e-4);
+      q->radius_m = fz_num(f, 10.0);
+      q->lo_state = (pv_bound_t)(fz_u8(f) % 3);
+      q->radius_lo_m = fz_num(f, 10.0);
+      q->hi_state = (pv_bound_t)(fz_u8(f) % 3);
+      q->radius_hi_m = fz_num(f, 10.0);
+    }
   }
 }
 
@@ -92,8 +106,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   }
   h.t_utc_s = 1.8e9 + fz_num(&f, 0.1);
   safety_clock_t clk = { 1.8e9 + fz_num(&f, 0.1), fabs(fz_num(&f, 1.0)), fabs(fz_num(&f, 0.01)) };
+  pv_definition_t def = { (pv_def_kind_t)(fz_u8(&f) % 3), fz_num(&f, 1e-4) };
   safety_advisory_t a;
-  safety_check(&h, names, nb, ps, &clk, NULL, &a);
+  safety_check(&h, names, nb, ps, &clk, &def, &a);
+  FZ_CHECK(a.def.kind == def.kind && (a.def.probability == def.probability ||
+                                      (isnan(a.def.probability) && isnan(def.probability))));
 
   bool any_risk = false, any_unknown = nb == 0;
   for (size_t k = 0; k < a.n; k++) {
@@ -117,7 +134,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
       FZ_CHECK(isfinite(h.t_utc_s) && isfinite(h.lat_deg) && isfinite(h.lon_deg) &&
                isfinite(h.alt_m) && h.t_utc_s - clk.now_utc_s <= clk.max_skew_s);
       pv_level_t lv;
-      FZ_CHECK(isfinite(r->h_agl_m) && pv_at_height(p, r->h_agl_m, &lv) == NULL);
+      FZ_CHECK(isfinite(r->h_agl_m) && pv_at_height_by(p, r->h_agl_m, &def, &lv) == NULL);
       /* and, independently of the validators, what it rests on is finite */
       if (lv.state == PV_LEVEL_REACHED)
         FZ_CHECK(isfinite(lv.safe_time_s) && isfinite(lv.radius_m) && isfinite(lv.east_m) &&
@@ -140,7 +157,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (p->level[j].state == PV_LEVEL_REACHED)
           reach = fmax(reach, hypot(p->level[j].east_m, p->level[j].north_m) +
                                   p->level[j].radius_m);
-      FZ_CHECK(hypot(enu[0], enu[1]) <= reach * (1.0 + 1e-9) + 1e-6);
+      FZ_CHECK(hypot(enu[0], enu[1]) <= reach * (1.0 + 1e-9) + 1e-6 +
+                                            (def.kind == PV_DEF_ENVELOPE ? 0.0 : 1e-3));
     }
   }
   FZ_CHECK((a.overall == SAFETY_AT_RISK) == any_risk);

@@ -214,7 +214,7 @@ static bool store_one(void *ctx, const void *sample)
     return false;
   }
   fpn_accept(x->c);
-  /* only the levels and crossings present: the struct is 200 kB */
+  /* only the levels and crossings present: the struct is 400 kB */
   pv_pipeline_t *d = &s->pipe[k];
   memcpy(d, &s->work, offsetof(pv_pipeline_t, level));
   memcpy(d->level, s->work.level, s->work.n * sizeof d->level[0]);

@@ -117,6 +117,14 @@ TEST_CASE(json_one_object_per_sample)
       json_object *l0 = json_object_array_get_idx(v, 0), *st;
       CHECK(l0 && json_object_object_get_ex(l0, "state", &st) &&
             strncmp(json_object_get_string(st), "LEVEL_", 6) == 0);
+      /* the ground level is reached: the mission's five containment radii,
+       * each bound's state by name */
+      json_object *cn, *c0, *hs;
+      CHECK(l0 && json_object_object_get_ex(l0, "containment", &cn) &&
+            json_object_array_length(cn) == 5);
+      c0 = cn ? json_object_array_get_idx(cn, 0) : NULL;
+      CHECK(c0 && json_object_object_get_ex(c0, "hi_state", &hs) &&
+            strncmp(json_object_get_string(hs), "BOUND_", 6) == 0);
       CHECK(json_object_object_get_ex(s, "crossings", &v) &&
             json_object_is_type(v, json_type_array));
     } else if (strcmp(t, "NodeStatus") == 0) {

@@ -460,6 +460,17 @@ TEST_CASE(advisory_and_route_carry_the_missions_definition)
     CHECK_NEAR(capb->radius_m, hi, 1.0, "the upper bound at 2 km (the height within mm)");
     CHECK_NEAR(capb->distance_m, d, 5.0, "placed halfway");
   }
+  /* fp_monitor prints it on the advisory's line (the writer is
+   * transient-local: the latest advisory reaches it at once) */
+  char mcmd[512], mline[4096];
+  snprintf(mcmd, sizeof mcmd, "%s --domain %s --topics SafetyAdvisory --duration 3", MONITOR_EXE,
+           dom);
+  FILE *mp = popen(mcmd, "r");
+  bool printed = false;
+  while (mp && fgets(mline, sizeof mline, mp))
+    printed = printed || (strstr(mline, "SafetyAdvisory rescue-c") &&
+                          strstr(mline, "| pipeline: containment p = 0.97 (upper bound)"));
+  CHECK(mp && pclose(mp) == 0 && printed);
   fp_SearchRoute r;
   CHECK(route_for("rescue-c", h.t_utc_s, &r, 30.0));
   CHECK(r.definition == fp_DEF_CONTAINMENT && r.definition_probability == 0.97);

@@ -101,6 +101,15 @@ static void check_mission(const mission_t *m)
   FZ_CHECK_IN(m->route.speed_kmh, 20.0, 600.0);
   FZ_CHECK_IN(m->route.step_deg, 0.01, 10.0);
   FZ_CHECK_IN(m->route.separation_m, 10.0, 20000.0);
+  /* the decision's definition: p in (0, 1), and one the pipelines carry
+   * when it is read */
+  FZ_CHECK(m->decision.pipeline == MISSION_DECISION_ENVELOPE ||
+           m->decision.pipeline == MISSION_DECISION_CONTAINMENT);
+  FZ_CHECK(m->decision.probability > 0.0 && m->decision.probability < 1.0);
+  bool listed = false;
+  for (int k = 0; k < m->pipeline.n_containment; k++)
+    listed = listed || m->pipeline.containment_p[k] == m->decision.probability;
+  FZ_CHECK(m->decision.pipeline == MISSION_DECISION_ENVELOPE || listed);
   check_wind(&m->wind);
 }
 

@@ -200,20 +200,20 @@ TEST_CASE(a_stale_pipeline_still_says_passed_and_nothing_else)
   safety_clock_t stale = { p.valid_from_utc_s + 5000.0, 1000.0, 5.0 };
   safety_heli_t above = heli(5000.0, 0.0, 1500.0, 4000.0); /* between two passed levels */
   safety_advisory_t a;
-  safety_check(&above, one, 1, ps, &stale, &a);
+  safety_check(&above, one, 1, ps, &stale, NULL, &a);
   CHECK(a.overall == SAFETY_SAFE_BY_TIME && strstr(a.body[0].reason, "at 400.0 s"));
   /* below the lowest passed level the 0 m level is REACHED: a prediction,
    * which goes stale */
   safety_heli_t low = heli(50000.0, 0.0, 500.0, 4000.0);
-  safety_check(&low, one, 1, ps, &stale, &a);
+  safety_check(&low, one, 1, ps, &stale, NULL, &a);
   CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "stale"));
   /* nor does age excuse anything else: a failed or unanchored pipeline */
   p.status = PV_PIPE_FAILED;
-  safety_check(&above, one, 1, ps, &stale, &a);
+  safety_check(&above, one, 1, ps, &stale, NULL, &a);
   CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "failed"));
   p.status = PV_PIPE_OK;
   p.t_origin_utc_s = NAN;
-  safety_check(&above, one, 1, ps, &stale, &a);
+  safety_check(&above, one, 1, ps, &stale, NULL, &a);
   CHECK(a.overall == SAFETY_NO_DATA);
 }
 

@@ -9,15 +9,31 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "cli.h"
+#include "exports.h"
+#include "fp/export.h"
 #include "traj/pipeline.h"
 #include "traj/sampler.h"
 #include "traj/uncertainty.h"
 
 static const char *usage_text =
     "usage: predictor offline [--config FILE] [--samples N] [--sampler halton|mc|rqmc]\n"
-    "                         [--method f0|paper] [--seed S] [--threads T] --out FILE.json\n";
+    "                         [--method f0|paper] [--seed S] [--threads T] [--out FILE.json]\n"
+    "                         [--geojson FILE] [--kml FILE] [--airspace FILE] [--plot FILE.svg]\n"
+    "                         [--deployment-utc TIME] [--airspace-block M]\n"
+    "  at least one of --out, --geojson, --kml, --airspace, --plot; TIME: the deployment\n"
+    "  instant (UTC, 2026-12-15T03:00:00Z or seconds since 1970) that anchors the exports\n"
+    "  in time (default: none, a plan with times after deployment); M: the airspace\n"
+    "  summary's block height in metres (default 1000); docs/exports.md\n";
+
+static double now_s(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static void print_levels(const char *label, const int lv[OD_COLS])
 {
@@ -184,8 +200,14 @@ int cmd_offline(int argc, char **argv)
     { "sampler", required_argument, NULL, 's' }, { "seed", required_argument, NULL, 'S' },
     { "threads", required_argument, NULL, 't' }, { "out", required_argument, NULL, 'o' },
     { "method", required_argument, NULL, 'm' },  { "help", no_argument, NULL, 'h' },
+    { "geojson", required_argument, NULL, 'G' }, { "kml", required_argument, NULL, 'K' },
+    { "airspace", required_argument, NULL, 'A' }, { "plot", required_argument, NULL, 'P' },
+    { "deployment-utc", required_argument, NULL, 'U' },
+    { "airspace-block", required_argument, NULL, 'B' },
     { NULL, 0, NULL, 0 },
   };
+  cli_exports_t ex = { NULL, NULL, NULL, NULL, NAN, EXP_DEFAULT_BLOCK_M };
+  long block = -1;
   const char *config = NULL, *out = NULL;
   long samples = -1, seed = -1, threads = -1;
   mission_sampler_t sampler = MISSION_SAMPLER_HALTON;
@@ -193,7 +215,7 @@ int cmd_offline(int argc, char **argv)
   mission_estimator_t method = MISSION_ESTIMATOR_F0;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:n:s:S:t:o:m:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:n:s:S:t:o:m:hG:K:A:P:U:B:", opts, NULL)) != -1) {
     switch (c) {
     case 'm':
       if (cli_parse_method(optarg, &method))
@@ -202,6 +224,22 @@ int cmd_offline(int argc, char **argv)
       break;
     case 'c': config = optarg; break;
     case 'o': out = optarg; break;
+    case 'G': ex.geojson = optarg; break;
+    case 'K': ex.kml = optarg; break;
+    case 'A': ex.airspace = optarg; break;
+    case 'P': ex.plot = optarg; break;
+    case 'U':
+      if (exp_parse_utc(optarg, &ex.t_origin_utc_s, NULL) != FP_OK) {
+        fprintf(stderr, "predictor: --deployment-utc %s: expected UTC as "
+                "YYYY-MM-DDTHH:MM:SS[.sss]Z or seconds since 1970, from 1970 to 2999\n", optarg);
+        return 2;
+      }
+      break;
+    case 'B':
+      if (cli_parse_long("--airspace-block", optarg, 10, 100000, &block))
+        return 2;
+      ex.block_m = (double)block;
+      break;
     case 'n':
       if (cli_parse_long("--samples", optarg, 3, 200000, &samples))
         return 2;
@@ -227,12 +265,14 @@ int cmd_offline(int argc, char **argv)
     fprintf(stderr, "predictor offline: unexpected argument '%s'\n", argv[optind]);
     return 2;
   }
-  if (!out) {
-    fprintf(stderr, "predictor offline: --out FILE.json is required\n%s", usage_text);
+  if (!out && !cli_exports_any(&ex)) {
+    fprintf(stderr, "predictor offline: --out FILE.json or an export is required\n%s",
+            usage_text);
     return 2;
   }
-  if (cli_check_out("--out", out) != 0)
-    return 1; /* before any computation: nothing printed, nothing written */
+  /* before any computation: nothing printed, nothing written */
+  if ((out && cli_check_out("--out", out) != 0) || cli_exports_check(&ex) != 0)
+    return 1;
   static mission_t m;
   static traj_scenario_t s;
   if (cli_load(config, &m, &s) != 0)
@@ -257,9 +297,16 @@ int cmd_offline(int argc, char **argv)
   }
   cli_print_mission(&m, &s);
   print_pipelines(r, rq.coverage_probability);
-  rc = write_json(out, r);
-  if (rc == 0)
-    printf("\nwrote %s\n", out);
+  printf("\n");
+  rc = out ? write_json(out, r) : 0;
+  if (rc == 0 && out)
+    printf("wrote %s\n", out);
+  if (rc == 0) {
+    double t0 = now_s();
+    rc = cli_exports_write(&ex, p, r, &m);
+    if (rc == 0 && cli_exports_any(&ex))
+      printf("exports written in %.1f ms\n", (now_s() - t0) * 1e3);
+  }
 done:
   pipe_destroy(p);
   traj_scenario_destroy(&s);

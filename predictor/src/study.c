@@ -11,15 +11,17 @@
 #include <string.h>
 
 #include "cli.h"
+#include "exports.h"
 #include "traj/pipeline.h"
 #include "traj/sampler.h"
 #include "traj/uncertainty.h"
 
 static const char *usage_text =
     "usage: predictor study convergence [--config FILE] [--reference N] [--seeds K]\n"
-    "                                   [--method f0|paper] [--out FILE.csv]\n"
+    "                                   [--method f0|paper] [--out FILE.csv] [--plot FILE.svg]\n"
     "       predictor study radius [--config FILE] [--samples N] [--method f0|paper]\n"
-    "                              [--out FILE.csv]\n"
+    "                              [--out FILE.csv] [--plot FILE.svg]\n"
+    "  --plot: the CSV as a figure through gnuplot (Fig. 6 convergence, Fig. 5 radius)\n"
     "  --method: the estimator of the studied runs (default: the mission's); the\n"
     "  convergence reference is always f0 (the box's weights converge too slowly)\n";
 
@@ -172,15 +174,16 @@ int cmd_study(int argc, char **argv)
     { "config", required_argument, NULL, 'c' }, { "reference", required_argument, NULL, 'r' },
     { "seeds", required_argument, NULL, 'k' },  { "samples", required_argument, NULL, 'n' },
     { "out", required_argument, NULL, 'o' },    { "help", no_argument, NULL, 'h' },
-    { "method", required_argument, NULL, 'm' }, { NULL, 0, NULL, 0 },
+    { "method", required_argument, NULL, 'm' }, { "plot", required_argument, NULL, 'p' },
+    { NULL, 0, NULL, 0 },
   };
   mission_estimator_t method = MISSION_ESTIMATOR_F0;
   bool method_set = false;
-  const char *config = NULL, *out = NULL;
+  const char *config = NULL, *out = NULL, *plot = NULL;
   long ref_n = 20000, seeds = 20, n = 20000;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc - 1, argv + 1, "c:r:k:n:o:m:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc - 1, argv + 1, "c:r:k:n:o:m:hp:", opts, NULL)) != -1) {
     /* each study takes only its own options (usage_text) */
     if ((c == 'r' || c == 'k' || c == 'n') && (c == 'n') == conv) {
       fprintf(stderr, "predictor study %s: %s is not an option of this study\n%s", argv[1],
@@ -195,6 +198,7 @@ int cmd_study(int argc, char **argv)
       break;
     case 'c': config = optarg; break;
     case 'o': out = optarg; break;
+    case 'p': plot = optarg; break;
     case 'r':
       if (cli_parse_long("--reference", optarg, 1000, 1000000, &ref_n))
         return 2;
@@ -215,7 +219,7 @@ int cmd_study(int argc, char **argv)
     fprintf(stderr, "predictor study: unexpected argument '%s'\n", argv[optind + 1]);
     return 2;
   }
-  if (out && cli_check_out("--out", out) != 0)
+  if ((out && cli_check_out("--out", out) != 0) || (plot && plot_check("--plot", plot) != 0))
     return 1;
   static mission_t m;
   static traj_scenario_t s;
@@ -223,8 +227,13 @@ int cmd_study(int argc, char **argv)
     return 1;
   if (method_set)
     cli_apply_method(&m, method);
-  char tmp[4200] = "";
+  char tmp[4200] = "", plot_csv[4200] = "";
   FILE *csv = NULL;
+  if (!out && plot) {
+    /* the figure needs the CSV: a temporary one next to it */
+    snprintf(plot_csv, sizeof plot_csv, "%s.csv.tmp", plot);
+    out = plot_csv;
+  }
   if (out) {
     snprintf(tmp, sizeof tmp, "%s.tmp", out);
     csv = fopen(tmp, "w");
@@ -240,11 +249,20 @@ int cmd_study(int argc, char **argv)
   if (fclose(csv) != 0)
     rc = 1;
   if (out) {
-    if (rc == 0 && rename(tmp, out) == 0)
-      printf("\nwrote %s\n", out);
-    else
+    if (rc == 0 && rename(tmp, out) == 0) {
+      if (out != plot_csv)
+        printf("\nwrote %s\n", out);
+    } else {
       remove(tmp);
+      rc = 1;
+    }
   }
+  if (rc == 0 && plot)
+    rc = plot_run(conv ? "convergence" : "radius", out, plot,
+                  conv ? "Convergence of the expected landing (Zou 2024 Fig. 6)"
+                       : "Ground-level radius (Zou 2024 Fig. 5)", NULL);
+  if (out == plot_csv)
+    remove(plot_csv);
   traj_scenario_destroy(&s);
   return rc;
 }

@@ -49,6 +49,8 @@ typedef struct pv_level {
   double east_m, north_m;    /* expected position, pipeline frame */
   /* PASSED only */
   double passed_time_s;      /* when the body passed this height (after the origin) */
+  /* REACHED only, for display and export (no decision reads it) */
+  double expected_time_s;    /* expected crossing */
 } pv_level_t;
 
 typedef enum pv_status {

@@ -1,0 +1,136 @@
+/*
+ * The situation picture as documents other tools read: GeoJSON (RFC 7946),
+ * KML 2.2 and an airspace summary in the style of a NOTAM, written from the
+ * pipelines a consumer holds (fp/pipeview.h), plus optional search-route
+ * polylines.  Pure: no DDS, no files (the caller writes the text).
+ *
+ * Invariants: every position is WGS-84 longitude/latitude in degrees (7
+ * decimals, about 1 cm); a level polygon is the pipeline circle at that
+ * level, its vertices at the circle's radius along the ellipsoid from the
+ * circle's centre, the ring counter-clockwise and closed; only REACHED
+ * levels of an OK pipeline are drawn (PASSED and NOT_REACHED levels draw
+ * nothing, a pipeline that is not OK is listed as "no data", never drawn);
+ * a time is ISO 8601 UTC only when the pipeline has a time origin (a plan
+ * has none: the UTC fields are null and `plan` is true), and always as
+ * seconds after deployment.  Heights: the system's altitudes are metres
+ * above mean sea level (MSL; the site's altitude is the frame's origin),
+ * given also above the site (AGL).  docs/exports.md describes every field.
+ */
+#ifndef FP_EXPORT_H
+#define FP_EXPORT_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "fp/geodesy.h"
+#include "fp/pipeview.h"
+#include "fp/status.h"
+
+#define EXP_DEFAULT_VERTICES 72   /* per ring, before closing: every 5 degrees */
+#define EXP_MAX_VERTICES 3600
+#define EXP_DEFAULT_BLOCK_M 1000.0 /* airspace blocks */
+
+/* A text that grows as it is written; `failed` once an allocation failed
+ * (everything after it is dropped, and the writers return FP_ERR_NOMEM).
+ * The buffer owns s; exp_buf_free() releases it (NULL-safe, idempotent). */
+typedef struct exp_buf {
+  char *s;
+  size_t len, cap;
+  bool failed;
+} exp_buf_t;
+
+void exp_buf_init(exp_buf_t *b);
+void exp_buf_free(exp_buf_t *b);
+
+typedef struct exp_point {
+  double lat_deg, lon_deg, alt_msl_m;
+} exp_point_t;
+
+/* A polyline, e.g. a helicopter's search route (start, then the landing
+ * point) at the working altitude.  pt is the caller's. */
+typedef struct exp_route {
+  const char *name;
+  size_t n;
+  const exp_point_t *pt;
+} exp_route_t;
+
+/* A further circle about one level of one body, drawn as its own feature
+ * with that level's limits and times: e.g. the containment circle holding
+ * probability p (definition "containment"), where a pipeline carries one.
+ * Centre and radius in the pipeline's frame, like the level's own. */
+typedef struct exp_circle {
+  size_t body;              /* index into exp_input_t.pipe */
+  size_t level;             /* index into that pipeline's levels (REACHED) */
+  const char *definition;   /* e.g. "containment" */
+  double probability;       /* NaN: none */
+  double east_m, north_m, radius_m;
+} exp_circle_t;
+
+/* What to export; every pointer is the caller's, read only during the call. */
+typedef struct exp_input {
+  const char *title;        /* the document's name, e.g. the mission's */
+  size_t n_bodies;
+  const pv_pipeline_t *const *pipe;   /* [n_bodies]; NULL: nothing received */
+  const char *const *names;           /* [n_bodies] body names */
+  size_t n_routes;
+  const exp_route_t *route;
+  size_t n_circles;
+  const exp_circle_t *circle;
+  unsigned vertices;        /* per ring; 0: EXP_DEFAULT_VERTICES */
+} exp_input_t;
+
+/* Whether body k of in is drawn: a pipeline received, OK and valid
+ * (pv_validate); otherwise the documents list it as no data. */
+bool exp_body_drawn(const exp_input_t *in, size_t k);
+
+/* Append the GeoJSON FeatureCollection of in to out.  FP_OK, FP_ERR_ARG
+ * (bad input: vertices out of range, a circle naming a level that is not
+ * REACHED) or FP_ERR_NOMEM; on error out's added text means nothing. */
+fp_status_t exp_geojson(const exp_input_t *in, exp_buf_t *out, fp_error_t *err);
+
+/* Append the KML 2.2 document of in to out (codes as exp_geojson). */
+fp_status_t exp_kml(const exp_input_t *in, exp_buf_t *out, fp_error_t *err);
+
+/* Append the airspace summary of in to out: per body, blocks of block_m
+ * metres MSL (multiples of block_m) with the circle covering the pipeline
+ * at every height of the block and the block's time window (codes as
+ * exp_geojson; block_m must be in [10, 100000]). */
+fp_status_t exp_airspace(const exp_input_t *in, double block_m, exp_buf_t *out,
+                         fp_error_t *err);
+
+/*
+ * The building blocks, public for the tests and the display.
+ */
+
+/* The WGS-84 position of the point east_m, north_m of frame f's origin at
+ * h_agl_m above the origin's height (the pipeline frame's own point, so
+ * that its normal's tilt away from the origin is accounted for). */
+void exp_frame_point(const geo_frame_t *f, double east_m, double north_m, double h_agl_m,
+                     double *lat_deg, double *lon_deg);
+
+/* Ring of nv + 1 points (the last equal to the first) counter-clockwise
+ * about (lat_deg, lon_deg), each at radius_m along the ellipsoid from the
+ * centre (to better than 1 mm for radii below 50 km): the direction's
+ * normal-section radius R (Euler) gives the tangent-plane distance
+ * R tan(radius / R), which the normal projection maps back to radius. */
+void exp_circle_ring(double lat_deg, double lon_deg, double radius_m, unsigned nv,
+                     double (*lonlat)[2]);
+
+/* ISO 8601 UTC with milliseconds ("2026-12-15T03:12:45.125Z") of t_utc_s,
+ * rounded by mode: -1 down, 0 to nearest, +1 up (a safe time is rounded up,
+ * an earliest time down).  FP_ERR_RANGE when t is not finite or outside
+ * years 1970..9999. */
+fp_status_t exp_iso8601(double t_utc_s, int mode, char *buf, size_t n, fp_error_t *err);
+
+/* UTC from "YYYY-MM-DDTHH:MM:SS[.fff]Z" or a number of seconds since 1970,
+ * years 1970..2999.  FP_ERR_SYNTAX or FP_ERR_RANGE; *t_utc_s unchanged on
+ * error. */
+fp_status_t exp_parse_utc(const char *text, double *t_utc_s, fp_error_t *err);
+
+/* A circle covering every circle (x, y, r) given: an upper bound of the
+ * smallest, by the Badoiu-Clarkson iteration on the circles' farthest
+ * points; the radius returned is always max |c - c_i| + r_i for the centre
+ * returned, so the cover holds whatever the iteration's accuracy.  n >= 1. */
+void exp_cover_circles(const double (*c)[3], size_t n, double *x, double *y, double *r);
+
+#endif

@@ -1,0 +1,208 @@
+/*
+ * `predictor offline --geojson/--kml/--airspace/--plot`: the pipelines
+ * converted as the live system converts them (FlightPipeline out of the
+ * predictor, into a consumer's pv_pipeline_t), then written by the shared
+ * export module (fp/export.h), so offline and live documents agree.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "exports.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "fp/export.h"
+#include "fp/fileutil.h"
+#include "fp/monitor_io.h"
+#include "node_io.h"
+#include "route/route.h"
+
+bool cli_exports_any(const cli_exports_t *e)
+{
+  return e->geojson || e->kml || e->airspace || e->plot;
+}
+
+int cli_exports_check(const cli_exports_t *e)
+{
+  if ((e->geojson && cli_check_out("--geojson", e->geojson)) ||
+      (e->kml && cli_check_out("--kml", e->kml)) ||
+      (e->airspace && cli_check_out("--airspace", e->airspace)) ||
+      (e->plot && plot_check("--plot", e->plot)))
+    return 1;
+  return 0;
+}
+
+static int write_buf(const char *path, const exp_buf_t *b)
+{
+  fp_error_t err;
+  if (fp_write_file_atomic(path, b->s, b->len, &err) != FP_OK) {
+    fprintf(stderr, "predictor: %s\n", err.msg);
+    return 1;
+  }
+  printf("wrote %s (%zu bytes)\n", path, b->len);
+  return 0;
+}
+
+static bool plan_route(const pv_pipeline_t *const *pp, const char *const *names, size_t n,
+                       const mission_t *m, route_crossing_t (*store)[PV_MAX_CROSSINGS],
+                       exp_point_t pt[2])
+{
+  route_input_t in;
+  size_t bad;
+  const char *why = route_input_from_pipelines(pp, names, n, m->route.working_h_agl_m,
+                                               ROUTE_MARGIN_M, ROUTE_MARGIN_S, store, &in, &bad);
+  if (why) {
+    fprintf(stderr, "predictor: no search route in the exports: %s: %s\n", names[bad], why);
+    return false;
+  }
+  in.speed_mps = m->route.speed_kmh / 3.6;
+  in.step_deg = m->route.step_deg;
+  in.separation_m = m->route.separation_m;
+  route_candidate_t best, east;
+  if (!route_plan(&in, &best, &east)) {
+    fprintf(stderr, "predictor: no search route in the exports: %s\n", best.why);
+    return false;
+  }
+  const pv_pipeline_t *cap = pp[0];
+  geo_frame_t f;
+  geo_frame_init(&f, cap->origin_lat_deg * GEO_DEG, cap->origin_lon_deg * GEO_DEG,
+                 cap->origin_alt_m);
+  double h = m->route.working_h_agl_m, alt = cap->origin_alt_m + h;
+  exp_frame_point(&f, best.start_east_m, best.start_north_m, h, &pt[0].lat_deg, &pt[0].lon_deg);
+  exp_frame_point(&f, in.land_east_m, in.land_north_m, h, &pt[1].lat_deg, &pt[1].lon_deg);
+  pt[0].alt_msl_m = pt[1].alt_msl_m = alt;
+  return true;
+}
+
+/* The search route without a helicopter (the route planner's own rule and
+ * margins, the mission's speed and step): start point, then the capsule's
+ * expected landing point, at the working altitude.  false: no route (why
+ * printed). */
+static bool offline_route(const pv_pipeline_t *const *pp, const char *const *names, size_t n,
+                          const mission_t *m, exp_point_t pt[2])
+{
+  route_crossing_t(*store)[PV_MAX_CROSSINGS] = calloc(PV_MAX_BODIES, sizeof *store);
+  if (!store) {
+    fprintf(stderr, "predictor: no memory for the search route\n");
+    return false;
+  }
+  bool ok = plan_route(pp, names, n, m, store, pt);
+  free(store);
+  return ok;
+}
+
+int cli_exports_write(const cli_exports_t *e, const pipe_t *p, const pipe_result_t *r,
+                      const mission_t *m)
+{
+  if (!cli_exports_any(e))
+    return 0;
+  size_t nb = (size_t)r->n_bodies < PV_MAX_BODIES ? (size_t)r->n_bodies : PV_MAX_BODIES;
+  pv_pipeline_t *pv = calloc(nb, sizeof *pv);
+  fp_PipelineLevel *lbuf = calloc(fp_MAX_PIPELINE_LEVELS, sizeof *lbuf);
+  fp_Crossing *cbuf = calloc(fp_MAX_CROSSINGS, sizeof *cbuf);
+  int rc = 1;
+  exp_buf_t b;
+  exp_buf_init(&b);
+  if (!pv || !lbuf || !cbuf) {
+    fprintf(stderr, "predictor: no memory for the exports\n");
+    goto done;
+  }
+  const pv_pipeline_t *pp[PV_MAX_BODIES];
+  const char *names[PV_MAX_BODIES];
+  pio_meta_t meta;
+  memset(&meta, 0, sizeof meta);
+  meta.t_origin_utc_s = e->t_origin_utc_s;
+  meta.computed_utc_s = fpn_now_utc();
+  meta.valid_from_utc_s = isfinite(e->t_origin_utc_s) ? e->t_origin_utc_s : meta.computed_utc_s;
+  meta.track_t_utc_s = NAN;
+  snprintf(meta.wind_station, sizeof meta.wind_station, "mission file");
+  for (size_t k = 0; k < nb; k++) {
+    fp_FlightPipeline msg;
+    pio_pipeline_to_msg(p, r, (int)k, m, &meta, 1, fp_PIPELINE_OK, "offline", &msg, lbuf, cbuf);
+    fp_error_t err;
+    if (mio_pipeline_from_msg(&msg, &pv[k], &err) != FP_OK) {
+      fprintf(stderr, "predictor: exports: %s\n", err.msg);
+      goto done;
+    }
+    pp[k] = &pv[k];
+    names[k] = pv[k].body;
+  }
+  exp_point_t route_pt[2];
+  exp_route_t route = { "search route (no helicopter position)", 2, route_pt };
+  bool have_route = false;
+  if (e->geojson || e->kml) {
+    /* route_input_from_pipelines compares the bodies' time origins, which
+     * a plan does not have (NaN): give the copies a common one meanwhile;
+     * the route's times are after deployment either way */
+    double t0 = pv[0].t_origin_utc_s;
+    if (isnan(t0))
+      for (size_t k = 0; k < nb; k++)
+        pv[k].t_origin_utc_s = 1.0;
+    have_route = offline_route(pp, names, nb, m, route_pt);
+    for (size_t k = 0; k < nb; k++)
+      pv[k].t_origin_utc_s = t0;
+  }
+  exp_input_t in = { .title = m->name, .n_bodies = nb, .pipe = pp, .names = names,
+                     .n_routes = have_route ? 1 : 0, .route = &route };
+  fp_error_t err = { FP_OK, "" };
+  if (e->geojson) {
+    b.len = 0;
+    if (exp_geojson(&in, &b, &err) != FP_OK || write_buf(e->geojson, &b))
+      goto fail;
+  }
+  if (e->kml) {
+    b.len = 0;
+    if (exp_kml(&in, &b, &err) != FP_OK || write_buf(e->kml, &b))
+      goto fail;
+  }
+  if (e->airspace) {
+    b.len = 0;
+    if (exp_airspace(&in, e->block_m, &b, &err) != FP_OK || write_buf(e->airspace, &b))
+      goto fail;
+  }
+  if (e->plot) {
+    /* radius and safe time against altitude per body, via a CSV */
+    char csv[4200];
+    snprintf(csv, sizeof csv, "%s.csv.tmp", e->plot);
+    FILE *fcsv = fopen(csv, "w");
+    if (!fcsv) {
+      fprintf(stderr, "predictor: %s: cannot create\n", csv);
+      goto done;
+    }
+    fprintf(fcsv, "# body,h_agl_m,radius_m,safe_time_s,earliest_time_s\n");
+    char names_list[PV_MAX_BODIES * PV_NAME_LEN + 8] = "";
+    for (size_t k = 0; k < nb; k++) {
+      size_t used = strlen(names_list);
+      snprintf(names_list + used, sizeof names_list - used, "%s%s", k ? " " : "", pv[k].body);
+      for (size_t j = 0; j < pv[k].n; j++) {
+        const pv_level_t *l = &pv[k].level[j];
+        if (l->state == PV_LEVEL_REACHED)
+          fprintf(fcsv, "%s,%.1f,%.1f,%.3f,%.3f\n", pv[k].body, l->h_agl_m, l->radius_m,
+                  l->safe_time_s, l->earliest_time_s);
+      }
+      fprintf(fcsv, "\n\n"); /* a gnuplot data block per body */
+    }
+    if (fclose(fcsv) != 0) {
+      fprintf(stderr, "predictor: %s: cannot write\n", csv);
+      remove(csv);
+      goto done;
+    }
+    int prc = plot_run("altitude", csv, e->plot, m->name, names_list);
+    remove(csv);
+    if (prc != 0)
+      goto done;
+  }
+  rc = 0;
+  goto done;
+fail:
+  if (err.code != FP_OK) /* write_buf printed its own */
+    fprintf(stderr, "predictor: %s\n", err.msg);
+done:
+  exp_buf_free(&b);
+  free(pv);
+  free(lbuf);
+  free(cbuf);
+  return rc;
+}

@@ -102,3 +102,11 @@ endforeach()
 foreach(tool test fuzz install-deps rtps-summary)
   fp_cli_help(tools_${tool} "-" ${PROJECT_SOURCE_DIR}/tools/${tool})
 endforeach()
+
+# The exports and plots of the default mission, read by independent readers
+# (python3's json and xml.etree, GDAL's ogrinfo, xmllint): cli/test_exports.sh.
+foreach(case geojson kml airspace plots errors)
+  add_test(NAME cli.exports.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_exports.sh
+    $<TARGET_FILE:predictor> ${case})
+  set_tests_properties(cli.exports.${case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endforeach()

@@ -266,8 +266,8 @@ int cmd_offline(int argc, char **argv)
     return 2;
   }
   if (!out && !cli_exports_any(&ex)) {
-    fprintf(stderr, "predictor offline: --out FILE.json or an export is required\n%s",
-            usage_text);
+    fprintf(stderr, "predictor offline: --out FILE.json is required, or an export (--geojson, "
+            "--kml, --airspace, --plot)\n%s", usage_text);
     return 2;
   }
   /* before any computation: nothing printed, nothing written */

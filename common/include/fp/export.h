@@ -110,7 +110,7 @@ void exp_frame_point(const geo_frame_t *f, double east_m, double north_m, double
 
 /* Ring of nv + 1 points (the last equal to the first) counter-clockwise
  * about (lat_deg, lon_deg), each at radius_m along the ellipsoid from the
- * centre (to better than 1 mm for radii below 50 km): the direction's
+ * centre (to 0.1 mm below 50 km, 1 mm at 100 km): the direction's
  * normal-section radius R (Euler) gives the tangent-plane distance
  * R tan(radius / R), which the normal projection maps back to radius. */
 void exp_circle_ring(double lat_deg, double lon_deg, double radius_m, unsigned nv,

@@ -408,7 +408,7 @@ static void gj_level(const exp_input_t *in, size_t body, const level_geom_t *g, 
   put_num(b, g->probability, 4);
   put(b, ", \"radius_m\": %.1f, \"centre\": [%.7f, %.7f]", g->radius_m, g->lon_deg, g->lat_deg);
   gj_time(b, "earliest_time", p, g->l->earliest_time_s, -1);
-  gj_time(b, "expected_time", p, g->l->expected_time_s, 0);
+  gj_time(b, "expected_time", p, p->expected_time_s[g->k], 0);
   gj_time(b, "safe_time", p, g->l->safe_time_s, +1);
   put(b, ", \"plan\": %s, \"seq\": %llu}}", g->plan ? "true" : "false", p->seq);
 }

@@ -42,14 +42,15 @@ fp_status_t mio_pipeline_from_msg(const fp_FlightPipeline *msg, pv_pipeline_t *w
   for (uint32_t k = 0; k < msg->levels._length; k++) {
     const fp_PipelineLevel *l = &msg->levels._buffer[k];
     pv_level_t *v = &w->level[k];
-    *v = (pv_level_t){ l->h_agl_m, PV_LEVEL_NOT_REACHED, NAN, NAN, NAN, NAN, NAN, NAN, NAN };
+    *v = (pv_level_t){ l->h_agl_m, PV_LEVEL_NOT_REACHED, NAN, NAN, NAN, NAN, NAN, NAN };
+    w->expected_time_s[k] = NAN;
     switch (l->state) {
     case fp_LEVEL_REACHED:
       v->state = PV_LEVEL_REACHED;
       v->radius_m = l->radius_m;
       v->safe_time_s = l->safe_time_s;
       v->earliest_time_s = l->earliest_time_s;
-      v->expected_time_s = l->expected_time_s;
+      w->expected_time_s[k] = l->expected_time_s;
       v->east_m = l->east_m;
       v->north_m = l->north_m;
       break;

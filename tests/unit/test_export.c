@@ -88,7 +88,8 @@ static void make_pipe(pv_pipeline_t *p, const char *name, double t_origin)
   for (size_t k = 0; k < p->n; k++) {
     pv_level_t *l = &p->level[k];
     double h = 100.0 * (double)k;
-    *l = (pv_level_t){ h, PV_LEVEL_NOT_REACHED, NAN, NAN, NAN, NAN, NAN, NAN, NAN };
+    *l = (pv_level_t){ h, PV_LEVEL_NOT_REACHED, NAN, NAN, NAN, NAN, NAN, NAN };
+    p->expected_time_s[k] = NAN;
     if (k <= 50) {
       l->state = PV_LEVEL_REACHED;
       l->radius_m = 2000.0 + 0.5 * h;
@@ -96,7 +97,7 @@ static void make_pipe(pv_pipeline_t *p, const char *name, double t_origin)
       l->north_m = -234.5;
       l->earliest_time_s = (5000.0 - h) / 10.0;
       l->safe_time_s = l->earliest_time_s + 60.25;
-      l->expected_time_s = l->earliest_time_s + 30.0;
+      p->expected_time_s[k] = l->earliest_time_s + 30.0;
     } else if (k > 55) {
       l->state = PV_LEVEL_PASSED;
       l->passed_time_s = 10.0;

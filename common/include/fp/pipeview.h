@@ -49,8 +49,6 @@ typedef struct pv_level {
   double east_m, north_m;    /* expected position, pipeline frame */
   /* PASSED only */
   double passed_time_s;      /* when the body passed this height (after the origin) */
-  /* REACHED only, for display and export (no decision reads it) */
-  double expected_time_s;    /* expected crossing */
 } pv_level_t;
 
 typedef enum pv_status {
@@ -74,6 +72,9 @@ typedef struct pv_pipeline {
   double exp_land_time_s, exp_land_east_m, exp_land_north_m, latest_land_time_s;
   size_t n;                  /* levels, ascending h_agl_m */
   pv_level_t level[PV_MAX_LEVELS];
+  /* level k's expected crossing time, REACHED only (NaN otherwise): for
+   * display and export, no decision reads it */
+  double expected_time_s[PV_MAX_LEVELS];
   double crossing_h_agl_m, crossing_band_m;
   size_t n_cross;
   pv_crossing_t cross[PV_MAX_CROSSINGS];

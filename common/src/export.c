@@ -59,12 +59,51 @@ __attribute__((format(printf, 2, 3))) static void put(exp_buf_t *b, const char *
   }
 }
 
+/* The length of the well-formed UTF-8 sequence at s (RFC 3629: no
+ * overlong forms, no surrogates, at most U+10FFFF), 0 if there is none:
+ * names arrive from the network and the documents must stay valid. */
+static size_t utf8_len(const unsigned char *s)
+{
+  if (s[0] < 0x80)
+    return 1;
+  size_t n = s[0] >= 0xc2 && s[0] <= 0xdf ? 2 : s[0] >= 0xe0 && s[0] <= 0xef ? 3
+           : s[0] >= 0xf0 && s[0] <= 0xf4 ? 4 : 0;
+  for (size_t i = 1; i < n; i++)
+    if ((s[i] & 0xc0) != 0x80)
+      return 0;
+  if ((s[0] == 0xe0 && s[1] < 0xa0) || (s[0] == 0xed && s[1] >= 0xa0) ||
+      (s[0] == 0xf0 && s[1] < 0x90) || (s[0] == 0xf4 && s[1] >= 0x90))
+    return 0;
+  return n;
+}
+
+/* One character of s (advanced past it) into b, unchanged when it is
+ * well-formed UTF-8, else U+FFFD; returns false for a character the caller
+ * escapes itself (ASCII). */
+static bool put_utf8(exp_buf_t *b, const char **s)
+{
+  const unsigned char *u = (const unsigned char *)*s;
+  if (u[0] < 0x80)
+    return false;
+  size_t n = utf8_len(u);
+  if (n == 0) {
+    put(b, "\xef\xbf\xbd");
+    n = 1;
+  } else {
+    put(b, "%.*s", (int)n, *s);
+  }
+  *s += n - 1;
+  return true;
+}
+
 /* JSON string (quotes included): escapes '"', '\\' and control characters. */
 static void put_json_str(exp_buf_t *b, const char *s)
 {
   put(b, "\"");
   for (; *s; s++) {
     unsigned char c = (unsigned char)*s;
+    if (put_utf8(b, &s))
+      continue;
     if (c == '"' || c == '\\')
       put(b, "\\%c", c);
     else if (c < 0x20)
@@ -79,6 +118,8 @@ static void put_json_str(exp_buf_t *b, const char *s)
 static void put_xml_str(exp_buf_t *b, const char *s)
 {
   for (; *s; s++) {
+    if (put_utf8(b, &s))
+      continue;
     switch (*s) {
     case '&': put(b, "&amp;"); break;
     case '<': put(b, "&lt;"); break;
@@ -87,7 +128,7 @@ static void put_xml_str(exp_buf_t *b, const char *s)
     case '\'': put(b, "&apos;"); break;
     default:
       if ((unsigned char)*s >= 0x20 || *s == '\t' || *s == '\n')
-        put(b, "%c", *s);
+        put(b, "%c", *s); /* other control characters are not XML 1.0 */
     }
   }
 }

@@ -330,11 +330,21 @@ TEST_CASE(kml_document)
   static pv_pipeline_t a;
   make_pipe(&a, "cap<&>", 1797000000.0);
   const pv_pipeline_t *pp[1] = { &a };
-  exp_input_t in = { "a & b", 1, pp, NULL, 0, NULL, 0, NULL, 0 };
+  /* a well-formed e-acute stays, a stray byte becomes U+FFFD */
+  const char *names[1] = { "cap<&>\xc3\xa9\xff\x01" };
+  exp_input_t in = { "a & b", 1, pp, names, 0, NULL, 0, NULL, 0 };
   exp_buf_t out;
   exp_buf_init(&out);
   CHECK(exp_kml(&in, &out, NULL) == FP_OK);
   CHECK(strstr(out.s, "xmlns=\"http://www.opengis.net/kml/2.2\"") != NULL);
+  CHECK(strstr(out.s, "<name>cap&lt;&amp;&gt;\xc3\xa9\xef\xbf\xbd</name>") != NULL);
+  CHECK(strstr(out.s, "cap<&>") == NULL);
+  out.len = 0;
+  CHECK(exp_geojson(&in, &out, NULL) == FP_OK);
+  CHECK(strstr(out.s, "\"body\": \"cap<&>\xc3\xa9\xef\xbf\xbd\\u0001\"") != NULL);
+  out.len = 0;
+  in.names = NULL;
+  CHECK(exp_kml(&in, &out, NULL) == FP_OK);
   CHECK(strstr(out.s, "cap&lt;&amp;&gt;") != NULL && strstr(out.s, "cap<&>") == NULL);
   CHECK(strstr(out.s, "<name>a &amp; b</name>") != NULL);
   /* level 0 at the site: from earliest 500 s to safe 560.25 s, rounded out */

@@ -227,7 +227,7 @@ int cmd_study(int argc, char **argv)
     return 1;
   if (method_set)
     cli_apply_method(&m, method);
-  char tmp[4200] = "", plot_csv[4200] = "";
+  char tmp[4200] = "", plot_csv[4096] = "";
   FILE *csv = NULL;
   if (!out && plot) {
     /* the figure needs the CSV: a temporary one next to it */

@@ -82,12 +82,14 @@ fp_status_t mio_pipeline_from_msg(const fp_FlightPipeline *msg, pv_pipeline_t *w
     *v = (pv_level_t){ .h_agl_m = l->h_agl_m, .state = PV_LEVEL_NOT_REACHED, .radius_m = NAN,
                        .safe_time_s = NAN, .earliest_time_s = NAN, .east_m = NAN,
                        .north_m = NAN, .passed_time_s = NAN, .n_contain = 0 };
+    w->expected_time_s[k] = NAN;
     switch (l->state) {
     case fp_LEVEL_REACHED:
       v->state = PV_LEVEL_REACHED;
       v->radius_m = l->radius_m;
       v->safe_time_s = l->safe_time_s;
       v->earliest_time_s = l->earliest_time_s;
+      w->expected_time_s[k] = l->expected_time_s;
       v->east_m = l->east_m;
       v->north_m = l->north_m;
       if ((rc = containment_from_msg(l, k, src, v, err)) != FP_OK)

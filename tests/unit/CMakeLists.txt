@@ -15,3 +15,5 @@ fp_add_unit_test(test_route_safety SOURCES test_route_safety.c LIBS route safety
 fp_add_unit_test(test_timeline SOURCES test_timeline.c ${PROJECT_SOURCE_DIR}/tools/monitor/timeline.c
                  LIBS fp_node)
 target_include_directories(test_timeline PRIVATE ${PROJECT_SOURCE_DIR}/tools/monitor)
+# The GeoJSON, KML and airspace exports (common/src/export.c).
+fp_add_unit_test(test_export SOURCES test_export.c LIBS fp_common PkgConfig::JSONC)

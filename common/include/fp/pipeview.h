@@ -105,6 +105,9 @@ typedef struct pv_pipeline {
   double exp_land_time_s, exp_land_east_m, exp_land_north_m, latest_land_time_s;
   size_t n;                  /* levels, ascending h_agl_m */
   pv_level_t level[PV_MAX_LEVELS];
+  /* level k's expected crossing time, REACHED only (NaN otherwise): for
+   * display and export, no decision reads it */
+  double expected_time_s[PV_MAX_LEVELS];
   double crossing_h_agl_m, crossing_band_m;
   size_t n_cross;
   pv_crossing_t cross[PV_MAX_CROSSINGS];

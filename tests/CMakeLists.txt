@@ -102,3 +102,20 @@ endforeach()
 foreach(tool test fuzz install-deps rtps-summary)
   fp_cli_help(tools_${tool} "-" ${PROJECT_SOURCE_DIR}/tools/${tool})
 endforeach()
+
+# The situation display: HTTP paths, NO DATA for a bad pipeline, a stalled
+# browser, and the page in headless Chromium among the real processes
+# (integration/display_browser.py over the DevTools protocol); the
+# screenshots go to display-output/ of this build folder.
+fp_add_unit_test(test_display SOURCES integration/test_display.c integration/itest.c
+  LIBS fp_node PkgConfig::JSONC TIMEOUT 180)
+target_compile_definitions(test_display PRIVATE DISPLAY_EXE="$<TARGET_FILE:situation_display>"
+  PREDICTOR_EXE="$<TARGET_FILE:predictor>" SAFETY_EXE="$<TARGET_FILE:safety_monitor>"
+  ROUTE_EXE="$<TARGET_FILE:route_planner>" SIM_EXE="$<TARGET_FILE:telemetry_sim>"
+  DISPLAY_WWW="${PROJECT_SOURCE_DIR}/situation_display/www"
+  DISPLAY_BROWSER_PY="${CMAKE_CURRENT_SOURCE_DIR}/integration/display_browser.py"
+  DISPLAY_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/display-output")
+add_dependencies(test_display situation_display predictor safety_monitor route_planner
+  telemetry_sim)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/display-output)
+fp_cli_help(situation_display "situation_display" $<TARGET_FILE:situation_display>)

@@ -1,0 +1,21 @@
+# display_scene: the situation picture and its JSON snapshot (no DDS).
+add_library(display_scene STATIC lib/src/scene.c)
+target_include_directories(display_scene PUBLIC lib/include)
+target_link_libraries(display_scene PUBLIC fp_common PkgConfig::JSONC ${MATH_LIBRARY})
+
+# The display process: the DDS node (main.c, node_io.c) and its HTTP side
+# (http.c, libmicrohttpd).  The page's files install under
+# share/flight-pipeline/www; from a build tree it serves the source tree's.
+include(GNUInstallDirs)
+find_package(Threads REQUIRED)
+add_executable(situation_display src/main.c src/node_io.c src/http.c)
+target_include_directories(situation_display PRIVATE src)
+target_link_libraries(situation_display PRIVATE display_scene fp_node PkgConfig::MHD
+  Threads::Threads)
+file(RELATIVE_PATH www_rel ${CMAKE_INSTALL_FULL_BINDIR}
+  ${CMAKE_INSTALL_FULL_DATADIR}/flight-pipeline/www)
+target_compile_definitions(situation_display PRIVATE DISPLAY_WWW_INSTALLED="${www_rel}"
+  DISPLAY_WWW_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/www")
+install(TARGETS situation_display RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES www/index.html www/style.css www/app.js
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/flight-pipeline/www)

@@ -1,0 +1,634 @@
+/* The situation picture and its JSON snapshot (see display/scene.h). */
+#define _POSIX_C_SOURCE 200809L /* strnlen */
+#include "display/scene.h"
+
+#include <json-c/json.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fp/geodesy.h"
+
+/* A node not heard for this long (real seconds) is shown as lost; the
+ * processes' status period defaults to 1 s. */
+#define SCENE_NODE_LOST_S 5.0
+
+/* src into dst[size], truncated, always terminated */
+static void copy(char *dst, size_t size, const char *src)
+{
+  size_t n = src ? strnlen(src, size - 1) : 0;
+  memcpy(dst, src ? src : "", n);
+  dst[n] = '\0';
+}
+
+scene_t *scene_create(const mission_t *m, double max_age_s, double max_skew_s)
+{
+  scene_t *s = calloc(1, sizeof *s);
+  if (!s)
+    return NULL;
+  copy(s->mission, sizeof s->mission, m->name);
+  copy(s->site_name, sizeof s->site_name, m->site.name);
+  s->site_lat_deg = m->site.latitude_deg;
+  s->site_lon_deg = m->site.longitude_deg;
+  s->site_alt_m = m->site.altitude_m;
+  s->working_h_agl_m = m->route.working_h_agl_m;
+  s->level_step_m = m->pipeline.level_step_m;
+  s->max_age_s = max_age_s;
+  s->max_skew_s = max_skew_s;
+  copy(s->body[0].name, SCENE_NAME_LEN, m->capsule.name);
+  s->n_bodies = 1;
+  for (int i = 0; i < m->n_parts && s->n_bodies < PV_MAX_BODIES; i++)
+    copy(s->body[s->n_bodies++].name, SCENE_NAME_LEN, m->part[i].name);
+  return s;
+}
+
+void scene_destroy(scene_t *s)
+{
+  free(s);
+}
+
+int scene_body_index(const scene_t *s, const char *name)
+{
+  for (size_t k = 0; k < s->n_bodies; k++)
+    if (strcmp(s->body[k].name, name) == 0)
+      return (int)k;
+  return -1;
+}
+
+void scene_set_pipeline(scene_t *s, size_t k, const pv_pipeline_t *p)
+{
+  scene_body_t *b = &s->body[k];
+  /* only the levels and crossings present: the struct is 200 kB */
+  memcpy(&b->pipe, p, offsetof(pv_pipeline_t, level));
+  memcpy(b->pipe.level, p->level, p->n * sizeof p->level[0]);
+  b->pipe.crossing_h_agl_m = p->crossing_h_agl_m;
+  b->pipe.crossing_band_m = p->crossing_band_m;
+  b->pipe.n_cross = 0; /* not shown */
+  b->pipe_in = SCENE_USABLE;
+  b->pipe_why[0] = '\0';
+}
+
+void scene_reject_pipeline(scene_t *s, size_t k, const char *why)
+{
+  s->body[k].pipe_in = SCENE_REJECTED;
+  copy(s->body[k].pipe_why, SCENE_WHY_LEN, why);
+}
+
+fp_status_t scene_track_validate(const scene_t *s, const scene_track_t *t, double now_utc_s,
+                                 const char *src, fp_error_t *err)
+{
+  if (!(isfinite(t->t_utc_s) && t->t_utc_s > 0.0))
+    return fp_fail(err, FP_ERR_NONFINITE, "%s: t_utc_s = %g", src, t->t_utc_s);
+  if (t->t_utc_s - now_utc_s > s->max_skew_s)
+    return fp_fail(err, FP_ERR_RANGE, "%s: t_utc_s = %.3f s is %.3f s ahead of the clock "
+                   "(at most %g s)", src, t->t_utc_s, t->t_utc_s - now_utc_s, s->max_skew_s);
+  if (!(fabs(t->lat_deg) <= 89.0) || !(fabs(t->lon_deg) <= 180.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: position (%g, %g) deg out of range", src,
+                   t->lat_deg, t->lon_deg);
+  if (!(t->alt_m >= -500.0 && t->alt_m <= 200000.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: altitude_m = %g out of range [-500, 200000]", src,
+                   t->alt_m);
+  double v[3] = { t->vel_east_mps, t->vel_north_mps, t->vel_up_mps };
+  for (int i = 0; i < 3; i++)
+    if (!(fabs(v[i]) <= 1e4))
+      return fp_fail(err, FP_ERR_RANGE, "%s: velocity component %d = %g m/s out of range "
+                     "(at most 1e4)", src, i, v[i]);
+  if (!(t->pos_sigma_m >= 0.0 && t->pos_sigma_m <= PV_MAX_ABS_M))
+    return fp_fail(err, FP_ERR_RANGE, "%s: pos_sigma_m = %g out of range [0, %g]", src,
+                   t->pos_sigma_m, PV_MAX_ABS_M);
+  return FP_OK;
+}
+
+void scene_set_track(scene_t *s, size_t k, const scene_track_t *t)
+{
+  s->body[k].track = *t;
+  s->body[k].track_in = SCENE_USABLE;
+  s->body[k].track_why[0] = '\0';
+}
+
+void scene_reject_track(scene_t *s, size_t k, const char *why)
+{
+  s->body[k].track_in = SCENE_REJECTED;
+  copy(s->body[k].track_why, SCENE_WHY_LEN, why);
+}
+
+scene_heli_t *scene_heli(scene_t *s, const char *id, double now_s)
+{
+  int free_slot = -1, stalest = -1;
+  for (int i = 0; i < SCENE_MAX_HELIS; i++) {
+    scene_heli_t *h = &s->heli[i];
+    if (h->id[0] == '\0') {
+      if (free_slot < 0)
+        free_slot = i;
+    } else if (strcmp(h->id, id) == 0) {
+      h->heard_s = now_s;
+      return h;
+    } else if (!(now_s - h->heard_s <= s->max_age_s) &&
+               (stalest < 0 || h->heard_s < s->heli[stalest].heard_s)) {
+      stalest = i;
+    }
+  }
+  int i = free_slot >= 0 ? free_slot : stalest;
+  if (i < 0)
+    return NULL;
+  scene_heli_t *h = &s->heli[i];
+  memset(h, 0, sizeof *h);
+  copy(h->id, sizeof h->id, id);
+  h->heard_s = now_s;
+  return h;
+}
+
+static bool verdict_ok(scene_verdict_t v)
+{
+  return v == SCENE_SAFE_BY_TIME || v == SCENE_SAFE_BY_DISTANCE || v == SCENE_AT_RISK ||
+         v == SCENE_NO_DATA;
+}
+
+fp_status_t scene_advisory_validate(const scene_advisory_t *a, const char *src,
+                                    fp_error_t *err)
+{
+  if (!verdict_ok(a->overall))
+    return fp_fail(err, FP_ERR_RANGE, "%s: overall verdict %d unknown", src, (int)a->overall);
+  if (!(isfinite(a->t_utc_s) && a->t_utc_s > 0.0 && a->t_utc_s < PV_MAX_UTC_S))
+    return fp_fail(err, FP_ERR_RANGE, "%s: t_utc_s = %g", src, a->t_utc_s);
+  if (a->n > SCENE_MAX_ADVICE)
+    return fp_fail(err, FP_ERR_RANGE, "%s: %zu bodies, at most %d", src, a->n,
+                   SCENE_MAX_ADVICE);
+  bool at_risk = false;
+  for (size_t k = 0; k < a->n; k++) {
+    const scene_advice_t *b = &a->body[k];
+    if (!verdict_ok(b->verdict))
+      return fp_fail(err, FP_ERR_RANGE, "%s: body %zu verdict %d unknown", src, k,
+                     (int)b->verdict);
+    if (b->verdict == SCENE_AT_RISK) {
+      at_risk = true;
+      if (!(fabs(b->escape_heading_deg) <= 360.0))
+        return fp_fail(err, FP_ERR_RANGE, "%s: body %.32s AT_RISK with escape heading %g deg",
+                       src, b->body, b->escape_heading_deg);
+    }
+  }
+  /* the overall verdict is the worst: AT_RISK > NO_DATA > safe */
+  if (a->overall == SCENE_AT_RISK) {
+    if (!at_risk)
+      return fp_fail(err, FP_ERR_RANGE, "%s: overall AT_RISK without an at-risk body", src);
+    if (!(fabs(a->escape_heading_deg) <= 360.0))
+      return fp_fail(err, FP_ERR_RANGE, "%s: AT_RISK with escape heading %g deg", src,
+                     a->escape_heading_deg);
+  } else if (at_risk) {
+    return fp_fail(err, FP_ERR_RANGE, "%s: a body AT_RISK but overall %s", src,
+                   scene_verdict_name(a->overall));
+  }
+  return FP_OK;
+}
+
+fp_status_t scene_route_validate(const scene_route_t *r, const char *src, fp_error_t *err)
+{
+  if (r->status != SCENE_ROUTE_OK && r->status != SCENE_ROUTE_NONE &&
+      r->status != SCENE_ROUTE_NO_DATA)
+    return fp_fail(err, FP_ERR_RANGE, "%s: status %d unknown", src, (int)r->status);
+  if (r->status != SCENE_ROUTE_OK)
+    return FP_OK;
+  const double ll[4] = { r->start_lat_deg, r->start_lon_deg, r->landing_lat_deg,
+                         r->landing_lon_deg };
+  for (int i = 0; i < 4; i++)
+    if (!(fabs(ll[i]) <= (i % 2 ? 180.0 : 89.0)))
+      return fp_fail(err, FP_ERR_RANGE, "%s: route point coordinate %d = %g deg out of range",
+                     src, i, ll[i]);
+  if (!(fabs(r->heading_deg) <= 360.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: heading %g deg", src, r->heading_deg);
+  if (!(fabs(r->depart_time_s) <= PV_MAX_ABS_S) || !(fabs(r->arrive_time_s) <= PV_MAX_ABS_S))
+    return fp_fail(err, FP_ERR_RANGE, "%s: depart %g s, arrive %g s out of range", src,
+                   r->depart_time_s, r->arrive_time_s);
+  return FP_OK;
+}
+
+bool scene_set_node(scene_t *s, const scene_node_t *n)
+{
+  for (size_t i = 0; i < s->n_nodes; i++)
+    if (strcmp(s->node[i].node, n->node) == 0) {
+      s->node[i] = *n;
+      return true;
+    }
+  if (s->n_nodes == SCENE_MAX_NODES)
+    return false;
+  s->node[s->n_nodes++] = *n;
+  return true;
+}
+
+size_t scene_expire(scene_t *s, double now_s)
+{
+  size_t gone = 0;
+  for (int i = 0; i < SCENE_MAX_HELIS; i++)
+    if (s->heli[i].id[0] != '\0' && !(now_s - s->heli[i].heard_s <= s->max_age_s)) {
+      s->heli[i].id[0] = '\0';
+      gone++;
+    }
+  return gone;
+}
+
+const char *scene_verdict_name(scene_verdict_t v)
+{
+  switch (v) {
+  case SCENE_SAFE_BY_TIME: return "SAFE_BY_TIME";
+  case SCENE_SAFE_BY_DISTANCE: return "SAFE_BY_DISTANCE";
+  case SCENE_AT_RISK: return "AT_RISK";
+  case SCENE_NO_DATA: return "NO_DATA";
+  }
+  return "NO_DATA";
+}
+
+void scene_enu_to_ll(double olat_deg, double olon_deg, double oalt_m, double east_m,
+                     double north_m, double h_m, double *lat_deg, double *lon_deg)
+{
+  geo_frame_t f;
+  geo_frame_init(&f, olat_deg * GEO_DEG, olon_deg * GEO_DEG, oalt_m);
+  /* the up coordinate that puts the point h above the origin's height
+   * along its own vertical: three fixed-point steps of the curvature drop
+   * (geo_frame_height), as tests/geo_point.h does */
+  double u = h_m;
+  for (int it = 0; it < 3; it++) {
+    double p[3] = { east_m, north_m, u };
+    u += h_m - geo_frame_height(&f, p);
+  }
+  double enu[3] = { east_m, north_m, u }, ecef[3], lat, lon, h;
+  geo_frame_to_ecef(&f, enu, ecef);
+  geo_ecef_to_lla(ecef, &lat, &lon, &h);
+  *lat_deg = lat / GEO_DEG;
+  *lon_deg = lon / GEO_DEG;
+}
+
+/* ---- JSON ---- */
+
+/* Every json_object_object_add goes through here: a failure marks the
+ * render failed (checked once at the end). */
+typedef struct jctx {
+  bool failed;
+} jctx_t;
+
+static json_object *jadd(jctx_t *x, json_object *o, const char *key, json_object *v)
+{
+  if (!o || json_object_object_add(o, key, v) != 0) {
+    x->failed = true;
+    json_object_put(v);
+    return NULL;
+  }
+  return v;
+}
+
+/* NaN and infinities are not JSON: null, the "not known" of the schema. */
+static void jnum(jctx_t *x, json_object *o, const char *key, double v)
+{
+  json_object *n = isfinite(v) ? json_object_new_double(v) : NULL;
+  if (isfinite(v) && !n)
+    x->failed = true;
+  jadd(x, o, key, n);
+}
+
+static void jstr(jctx_t *x, json_object *o, const char *key, const char *v)
+{
+  json_object *n = json_object_new_string(v);
+  if (!n)
+    x->failed = true;
+  jadd(x, o, key, n);
+}
+
+static void jbool(jctx_t *x, json_object *o, const char *key, bool v)
+{
+  jadd(x, o, key, json_object_new_boolean(v));
+}
+
+static void jint(jctx_t *x, json_object *o, const char *key, uint64_t v)
+{
+  json_object *n = json_object_new_uint64(v);
+  if (!n)
+    x->failed = true;
+  jadd(x, o, key, n);
+}
+
+static json_object *jobj(jctx_t *x, json_object *parent, const char *key)
+{
+  json_object *o = json_object_new_object();
+  if (!o)
+    x->failed = true;
+  return o && parent ? jadd(x, parent, key, o) : o;
+}
+
+static json_object *jarr(jctx_t *x, json_object *parent, const char *key)
+{
+  json_object *a = json_object_new_array();
+  if (!a)
+    x->failed = true;
+  return a ? jadd(x, parent, key, a) : NULL;
+}
+
+static void jpush(jctx_t *x, json_object *a, json_object *v)
+{
+  if (!a || !v || json_object_array_add(a, v) != 0) {
+    x->failed = true;
+    json_object_put(v);
+  }
+}
+
+static const char *input_name(scene_input_t in)
+{
+  switch (in) {
+  case SCENE_NEVER: return "never received";
+  case SCENE_USABLE: return "usable";
+  case SCENE_REJECTED: return "rejected";
+  }
+  return "?";
+}
+
+/* Why body b is no data at now, or NULL when its pipeline can be drawn. */
+static const char *body_no_data(const scene_t *s, const scene_body_t *b, double now,
+                                char *buf, size_t len)
+{
+  if (b->pipe_in == SCENE_NEVER)
+    return "no pipeline received";
+  if (b->pipe_in == SCENE_REJECTED) {
+    snprintf(buf, len, "latest pipeline rejected: %s", b->pipe_why);
+    return buf;
+  }
+  if (!s->predictor_alive)
+    return "the predictor's liveliness is lost";
+  const char *why = pv_distrust(&b->pipe, now, s->max_age_s, s->max_skew_s);
+  if (why) {
+    snprintf(buf, len, "pipeline not usable: %s", why);
+    return buf;
+  }
+  return NULL;
+}
+
+static void render_levels(jctx_t *x, json_object *o, const pv_pipeline_t *p)
+{
+  json_object *a = jarr(x, o, "levels");
+  for (size_t k = 0; k < p->n; k++) {
+    const pv_level_t *l = &p->level[k];
+    json_object *j = json_object_new_object();
+    jnum(x, j, "h_agl_m", l->h_agl_m);
+    jstr(x, j, "state", l->state == PV_LEVEL_REACHED  ? "reached"
+                        : l->state == PV_LEVEL_PASSED ? "passed"
+                                                      : "not_reached");
+    if (l->state == PV_LEVEL_REACHED) {
+      double lat, lon;
+      scene_enu_to_ll(p->origin_lat_deg, p->origin_lon_deg, p->origin_alt_m, l->east_m,
+                      l->north_m, l->h_agl_m, &lat, &lon);
+      jnum(x, j, "lat", lat);
+      jnum(x, j, "lon", lon);
+      jnum(x, j, "radius_m", l->radius_m);
+      jnum(x, j, "safe_time_s", l->safe_time_s);
+      jnum(x, j, "earliest_time_s", l->earliest_time_s);
+    } else if (l->state == PV_LEVEL_PASSED) {
+      jnum(x, j, "passed_time_s", l->passed_time_s);
+    }
+    jpush(x, a, j);
+  }
+}
+
+static void render_body(jctx_t *x, json_object *a, const scene_t *s, const scene_body_t *b,
+                        double now)
+{
+  json_object *o = json_object_new_object();
+  jstr(x, o, "name", b->name);
+  char buf[SCENE_WHY_LEN + 64];
+  const char *why = body_no_data(s, b, now, buf, sizeof buf);
+  jstr(x, o, "state", why ? "no_data" : "ok");
+  jadd(x, o, "reason", why ? json_object_new_string(why) : NULL);
+  jstr(x, o, "pipeline_input", input_name(b->pipe_in));
+  if (!why) {
+    const pv_pipeline_t *p = &b->pipe;
+    jint(x, o, "seq", p->seq);
+    jnum(x, o, "t_origin_utc_s", p->t_origin_utc_s);
+    jnum(x, o, "valid_from_utc_s", p->valid_from_utc_s);
+    jnum(x, o, "age_s", now - p->valid_from_utc_s);
+    json_object *org = jobj(x, o, "origin");
+    jnum(x, org, "lat", p->origin_lat_deg);
+    jnum(x, org, "lon", p->origin_lon_deg);
+    jnum(x, org, "alt_m", p->origin_alt_m);
+    json_object *land = jobj(x, o, "expected_landing");
+    double lat, lon;
+    scene_enu_to_ll(p->origin_lat_deg, p->origin_lon_deg, p->origin_alt_m, p->exp_land_east_m,
+                    p->exp_land_north_m, 0.0, &lat, &lon);
+    jnum(x, land, "lat", lat);
+    jnum(x, land, "lon", lon);
+    jnum(x, land, "time_s", p->exp_land_time_s);
+    jnum(x, o, "latest_landing_time_s", p->latest_land_time_s);
+    render_levels(x, o, p);
+  } else {
+    jadd(x, o, "levels", NULL);
+  }
+  if (b->track_in == SCENE_USABLE) {
+    json_object *t = jobj(x, o, "track");
+    jnum(x, t, "t_utc_s", b->track.t_utc_s);
+    jnum(x, t, "age_s", now - b->track.t_utc_s);
+    jnum(x, t, "lat", b->track.lat_deg);
+    jnum(x, t, "lon", b->track.lon_deg);
+    jnum(x, t, "alt_m", b->track.alt_m);
+    jnum(x, t, "h_agl_m", b->track.alt_m - s->site_alt_m);
+    jnum(x, t, "vel_east_mps", b->track.vel_east_mps);
+    jnum(x, t, "vel_north_mps", b->track.vel_north_mps);
+    jnum(x, t, "vel_up_mps", b->track.vel_up_mps);
+  } else {
+    jadd(x, o, "track", NULL);
+  }
+  jadd(x, o, "track_reason",
+       b->track_in == SCENE_REJECTED ? json_object_new_string(b->track_why) : NULL);
+  jpush(x, a, o);
+}
+
+/* Why helicopter h's verdict cannot be shown, or NULL. */
+static const char *heli_no_data(const scene_t *s, const scene_heli_t *h, double now,
+                                char *buf, size_t len)
+{
+  if (h->state_in == SCENE_REJECTED) {
+    snprintf(buf, len, "latest state rejected: %s", h->state_why);
+    return buf;
+  }
+  if (h->adv_in == SCENE_NEVER)
+    return "no advisory received";
+  if (h->adv_in == SCENE_REJECTED) {
+    snprintf(buf, len, "latest advisory rejected: %s", h->adv_why);
+    return buf;
+  }
+  if (!s->monitor_alive)
+    return "the safety monitor's liveliness is lost";
+  if (!(now - h->adv.t_utc_s <= s->max_age_s)) {
+    snprintf(buf, len, "advisory %.0f s old (at most %g s)", now - h->adv.t_utc_s,
+             s->max_age_s);
+    return buf;
+  }
+  if (h->adv.overall == SCENE_NO_DATA)
+    return "the safety monitor says NO_DATA";
+  return NULL;
+}
+
+static void render_route(jctx_t *x, json_object *o, const scene_heli_t *h)
+{
+  if (h->route_in != SCENE_USABLE) {
+    jadd(x, o, "route", NULL);
+    jadd(x, o, "route_reason", h->route_in == SCENE_REJECTED
+                                   ? json_object_new_string(h->route_why) : NULL);
+    return;
+  }
+  const scene_route_t *r = &h->route;
+  json_object *j = jobj(x, o, "route");
+  jstr(x, j, "status", r->status == SCENE_ROUTE_OK     ? "ok"
+                       : r->status == SCENE_ROUTE_NONE ? "none"
+                                                       : "no_data");
+  jstr(x, j, "text", r->text);
+  jint(x, j, "seq", r->seq);
+  if (r->status == SCENE_ROUTE_OK) {
+    jbool(x, j, "from_helicopter", r->from_helicopter);
+    json_object *st = jobj(x, j, "start"), *ld = jobj(x, j, "landing");
+    jnum(x, st, "lat", r->start_lat_deg);
+    jnum(x, st, "lon", r->start_lon_deg);
+    jnum(x, ld, "lat", r->landing_lat_deg);
+    jnum(x, ld, "lon", r->landing_lon_deg);
+    jnum(x, j, "heading_deg", r->heading_deg);
+    jnum(x, j, "depart_time_s", r->depart_time_s);
+    jnum(x, j, "arrive_time_s", r->arrive_time_s);
+    jnum(x, j, "margin_expected_s", r->margin_expected_s);
+  }
+  jadd(x, o, "route_reason", NULL);
+}
+
+static void render_heli(jctx_t *x, json_object *a, const scene_t *s, const scene_heli_t *h,
+                        double now)
+{
+  json_object *o = json_object_new_object();
+  jstr(x, o, "id", h->id);
+  char buf[SCENE_WHY_LEN + 64];
+  const char *why = heli_no_data(s, h, now, buf, sizeof buf);
+  jstr(x, o, "verdict", why ? "NO_DATA" : scene_verdict_name(h->adv.overall));
+  jadd(x, o, "reason", why ? json_object_new_string(why) : NULL);
+  if (h->state_in == SCENE_USABLE) {
+    json_object *p = jobj(x, o, "position");
+    jnum(x, p, "lat", h->state.lat_deg);
+    jnum(x, p, "lon", h->state.lon_deg);
+    jnum(x, p, "alt_m", h->state.alt_m);
+    jnum(x, p, "h_agl_m", h->state.alt_m - s->site_alt_m);
+    jnum(x, p, "t_utc_s", h->state.t_utc_s);
+    jnum(x, p, "age_s", now - h->state.t_utc_s);
+  } else {
+    jadd(x, o, "position", NULL);
+  }
+  jnum(x, o, "escape_heading_deg", why ? (double)NAN : h->adv.escape_heading_deg);
+  json_object *bs = jarr(x, o, "bodies");
+  if (!why)
+    for (size_t k = 0; k < h->adv.n; k++) {
+      const scene_advice_t *b = &h->adv.body[k];
+      json_object *j = json_object_new_object();
+      jstr(x, j, "body", b->body);
+      jstr(x, j, "verdict", scene_verdict_name(b->verdict));
+      jstr(x, j, "reason", b->reason);
+      jnum(x, j, "time_until_safe_s", b->time_until_safe_s);
+      jnum(x, j, "distance_m", b->distance_m);
+      jnum(x, j, "radius_m", b->radius_m);
+      jnum(x, j, "margin_m", b->margin_m);
+      jnum(x, j, "escape_heading_deg", b->escape_heading_deg);
+      jpush(x, bs, j);
+    }
+  if (h->adv_in == SCENE_USABLE) {
+    jint(x, o, "advisory_seq", h->adv.seq);
+    jnum(x, o, "advisory_age_s", now - h->adv.t_utc_s);
+  }
+  render_route(x, o, h);
+  jpush(x, a, o);
+}
+
+static void render_node(jctx_t *x, json_object *a, const scene_node_t *n, double mono_s)
+{
+  json_object *o = json_object_new_object();
+  jstr(x, o, "node", n->node);
+  double age = mono_s - n->heard_mono_s;
+  jnum(x, o, "heard_s_ago", age);
+  jbool(x, o, "lost", !(age <= SCENE_NODE_LOST_S));
+  jstr(x, o, "health", n->health);
+  jstr(x, o, "clock", n->clock);
+  jnum(x, o, "t_utc_s", n->t_utc_s);
+  jint(x, o, "accepted", n->accepted);
+  jint(x, o, "written", n->written);
+  jint(x, o, "write_failed", n->write_failed);
+  json_object *r = jarr(x, o, "rejected");
+  uint64_t total = 0;
+  for (size_t i = 0; i < n->n_rejects; i++) {
+    json_object *j = json_object_new_object();
+    jstr(x, j, "reason", n->reject[i].reason);
+    jint(x, j, "count", n->reject[i].count);
+    total += n->reject[i].count;
+    jpush(x, r, j);
+  }
+  jint(x, o, "rejected_total", total);
+  jstr(x, o, "detail", n->detail);
+  jpush(x, a, o);
+}
+
+fp_status_t scene_render(const scene_t *s, const scene_clock_t *c, uint64_t seq, char **out,
+                         size_t *len, fp_error_t *err)
+{
+  jctx_t x = { false };
+  double now = c->now_utc_s;
+  json_object *root = json_object_new_object();
+  if (!root)
+    return fp_fail(err, FP_ERR_NOMEM, "situation snapshot: out of memory");
+  jstr(&x, root, "schema", "fp.situation/1");
+  jint(&x, root, "seq", seq);
+  json_object *clk = jobj(&x, root, "clock");
+  jnum(&x, clk, "now_utc_s", now);
+  jnum(&x, clk, "scale", c->scale);
+  jstr(&x, clk, "desc", c->desc);
+  json_object *mi = jobj(&x, root, "mission");
+  jstr(&x, mi, "name", s->mission);
+  jnum(&x, mi, "working_h_agl_m", s->working_h_agl_m);
+  jnum(&x, mi, "level_step_m", s->level_step_m);
+  jnum(&x, mi, "max_age_s", s->max_age_s);
+  json_object *site = jobj(&x, mi, "site");
+  jstr(&x, site, "name", s->site_name);
+  jnum(&x, site, "lat", s->site_lat_deg);
+  jnum(&x, site, "lon", s->site_lon_deg);
+  jnum(&x, site, "alt_m", s->site_alt_m);
+
+  json_object *alive = jobj(&x, root, "alive");
+  jbool(&x, alive, "predictor", s->predictor_alive);
+  jbool(&x, alive, "safety_monitor", s->monitor_alive);
+  jbool(&x, alive, "route_planner", s->planner_alive);
+  json_object *nd = jarr(&x, root, "no_data_reasons");
+  if (!s->predictor_alive)
+    jpush(&x, nd, json_object_new_string("predictor lost (FlightPipeline liveliness)"));
+  if (!s->monitor_alive)
+    jpush(&x, nd, json_object_new_string("safety monitor lost (SafetyAdvisory liveliness)"));
+  jbool(&x, root, "no_data", !s->predictor_alive || !s->monitor_alive);
+
+  /* the age of the newest pipeline the display holds */
+  double newest = NAN;
+  for (size_t k = 0; k < s->n_bodies; k++)
+    if (s->body[k].pipe_in == SCENE_USABLE &&
+        (isnan(newest) || s->body[k].pipe.valid_from_utc_s > newest))
+      newest = s->body[k].pipe.valid_from_utc_s;
+  jnum(&x, root, "data_age_s", now - newest);
+
+  json_object *bodies = jarr(&x, root, "bodies");
+  for (size_t k = 0; k < s->n_bodies; k++)
+    render_body(&x, bodies, s, &s->body[k], now);
+  json_object *helis = jarr(&x, root, "helicopters");
+  for (int i = 0; i < SCENE_MAX_HELIS; i++)
+    if (s->heli[i].id[0] != '\0')
+      render_heli(&x, helis, s, &s->heli[i], now);
+  json_object *nodes = jarr(&x, root, "nodes");
+  for (size_t i = 0; i < s->n_nodes; i++)
+    render_node(&x, nodes, &s->node[i], c->mono_s);
+
+  size_t n = 0;
+  const char *text = x.failed ? NULL
+                     : json_object_to_json_string_length(root, JSON_C_TO_STRING_PLAIN, &n);
+  char *copy_text = text ? malloc(n + 1) : NULL;
+  if (copy_text)
+    memcpy(copy_text, text, n + 1);
+  json_object_put(root);
+  if (!copy_text)
+    return fp_fail(err, FP_ERR_NOMEM, "situation snapshot: out of memory");
+  *out = copy_text;
+  *len = n;
+  return FP_OK;
+}

@@ -11,3 +11,5 @@ fp_add_unit_test(test_route SOURCES test_route.c LIBS route)
 fp_add_unit_test(test_topics SOURCES test_topics.c LIBS predictor_io fp_node)
 # The route planner and the safety monitor agree (a property test over random pipelines).
 fp_add_unit_test(test_route_safety SOURCES test_route_safety.c LIBS route safety TIMEOUT 120)
+# The situation display's scene and snapshot (no DDS).
+fp_add_unit_test(test_scene SOURCES test_scene.c LIBS display_scene)

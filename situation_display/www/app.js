@@ -64,7 +64,14 @@ function safeIn(body, l) {
   if (!l) return '–';
   if (l.state === 'passed') return 'safe: below it';
   if (l.state === 'not_reached') return 'never at this height';
-  return fmtS(body.t_origin_utc_s + l.safe_time_s - nowUtc());
+  const left = body.t_origin_utc_s + l.safe_time_s - nowUtc();
+  return left > 0 ? fmtS(left) : 'safe time passed ' + fmtS(-left) + ' ago';
+}
+
+// When the body is expected on the ground, from now.
+function landingIn(body) {
+  const left = body.t_origin_utc_s + body.expected_landing.time_s - nowUtc();
+  return left > 0 ? 'in ' + fmtS(left) : 'expected ' + fmtS(-left) + ' ago';
 }
 
 // ---- map ----
@@ -273,7 +280,7 @@ function drawTables() {
       tr.appendChild(td(safeIn(b, l)));
       tr.appendChild(td(l && l.state === 'reached' ? fmtKm(l.radius_m) : '–'));
       tr.appendChild(td(b.expected_landing ? fmtLL(b.expected_landing.lat, b.expected_landing.lon) +
-                        ' in ' + fmtS(b.t_origin_utc_s + b.expected_landing.time_s - nowUtc()) : '–'));
+                        ' ' + landingIn(b) : '–'));
     }
     tr.appendChild(td(b.track ? (b.track.h_agl_m / 1000).toFixed(2) + ' km, ' + fmtS(b.track.age_s) + ' old'
                       : b.track_reason ? 'rejected: ' + b.track_reason : 'none'));

@@ -283,6 +283,87 @@ TEST_CASE(bad_pipeline_shows_no_data)
   CHECK(WIFEXITED(ds) && WEXITSTATUS(ds) == 0);
 }
 
+static json_object *heli_of(json_object *s, const char *id)
+{
+  return find(get(s, "helicopters"), "id", id);
+}
+
+/* Poll /state.json until helicopter id's verdict is v and its reason (when
+ * want_reason) contains it; the last snapshot (the caller puts it). */
+static json_object *wait_heli(int port, const char *id, const char *v, const char *want_reason)
+{
+  json_object *s = NULL;
+  for (int i = 0; i < 100; i++) {
+    json_object_put(s);
+    s = state(port);
+    json_object *h = heli_of(s, id);
+    const char *r = h && get(h, "reason") ? json_object_get_string(get(h, "reason")) : "";
+    if (h && strcmp(json_object_get_string(get(h, "verdict")), v) == 0 &&
+        (!want_reason || strstr(r, want_reason)))
+      return s;
+    dds_sleepfor(DDS_MSECS(100));
+  }
+  return s;
+}
+
+TEST_CASE(bad_advisory_or_state_shows_no_data)
+{
+  itest_loopback();
+  int domain = itest_domain();
+  CHECK(domain >= 0);
+  int port;
+  pid_t d = display(&port, NULL);
+  CHECK(port > 0);
+  dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  dds_entity_t wr_adv = fpn_writer(pp, FPN_T_ADVISORY, 0, 0);
+  dds_entity_t wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
+  CHECK(pp > 0 && wr_adv > 0 && wr_heli > 0);
+  dds_sleepfor(DDS_MSECS(800)); /* discovery: HelicopterState is volatile */
+  fp_HelicopterState h = { "probe", 1, itest_clock_now(), 41.7, 111.3, 3100.0, 0, 0, 0 };
+  CHECK(dds_write(wr_heli, &h) == 0);
+  fp_BodyAdvice ba = { "capsule", fp_SAFE_BY_DISTANCE, "outside", 0.0, 9000.0, 3000.0, 6000.0,
+                       NAN };
+  fp_SafetyAdvisory a = { "probe", 1, itest_clock_now(), 2000.0, fp_SAFE_BY_DISTANCE, NAN,
+                          { 1, 1, &ba, false } };
+  CHECK(dds_write(wr_adv, &a) == 0);
+  json_object *s = wait_heli(port, "probe", "SAFE_BY_DISTANCE", NULL);
+  json_object *hj = heli_of(s, "probe");
+  CHECK(hj && strcmp(json_object_get_string(get(hj, "verdict")), "SAFE_BY_DISTANCE") == 0);
+  CHECK(get(hj, "position") != NULL);
+  json_object_put(s);
+  /* AT_RISK with no escape heading to fly: not usable, so NO DATA */
+  ba.verdict = fp_AT_RISK;
+  a.overall = fp_AT_RISK;
+  a.seq = 2;
+  a.t_utc_s = itest_clock_now();
+  CHECK(dds_write(wr_adv, &a) == 0);
+  s = wait_heli(port, "probe", "NO_DATA", "advisory rejected");
+  hj = heli_of(s, "probe");
+  printf("probe: %s\n", hj && get(hj, "reason") ? json_object_get_string(get(hj, "reason")) : "?");
+  CHECK(hj && strcmp(json_object_get_string(get(hj, "verdict")), "NO_DATA") == 0);
+  CHECK(hj && get(hj, "escape_heading_deg") == NULL);
+  json_object_put(s);
+  /* a good advisory again, then a state out of range: NO DATA, no position */
+  ba.verdict = fp_SAFE_BY_DISTANCE;
+  a.overall = fp_SAFE_BY_DISTANCE;
+  a.seq = 3;
+  a.t_utc_s = itest_clock_now();
+  CHECK(dds_write(wr_adv, &a) == 0);
+  json_object_put(wait_heli(port, "probe", "SAFE_BY_DISTANCE", NULL));
+  h.seq = 2;
+  h.t_utc_s = itest_clock_now();
+  h.latitude_deg = 95.0;
+  CHECK(dds_write(wr_heli, &h) == 0);
+  s = wait_heli(port, "probe", "NO_DATA", "state rejected");
+  hj = heli_of(s, "probe");
+  CHECK(hj && strcmp(json_object_get_string(get(hj, "verdict")), "NO_DATA") == 0);
+  CHECK(hj && get(hj, "position") == NULL);
+  json_object_put(s);
+  dds_delete(pp);
+  int ds = itest_stop(d, SIGTERM);
+  CHECK(WIFEXITED(ds) && WEXITSTATUS(ds) == 0);
+}
+
 /* Bytes the display has queued, unsent, towards local port client_port
  * (/proc/net/tcp tx_queue of the server side), or -1. */
 static long queued_to(int server_port, int client_port)

@@ -652,8 +652,7 @@ TEST_CASE(browser_shows_the_range)
   static char cmd[4096];
   const char *all_ok = "\"capsule\":\"ok\",\"cover\":\"ok\",\"drogue\":\"ok\"";
   expect_cmd(cmd, sizeof cmd, all_ok, "");
-  json_object *view = NULL;
-  CHECK(expect(cmd, &view));
+  CHECK(expect(cmd, NULL));
   screenshot("situation_display.png");
 
   /* new samples: a helicopter of the test's own, far west, then over the
@@ -671,6 +670,7 @@ TEST_CASE(browser_shows_the_range)
   for (int i = 0; i < 50 && !take_advisories(rd_adv); i++)
     dds_sleepfor(DDS_MSECS(100));
   expect_cmd(cmd, sizeof cmd, all_ok, "");
+  json_object *view = NULL;
   CHECK(expect(cmd, &view));
   /* where the page shows it now */
   const char *pos_before = "";

@@ -45,7 +45,7 @@ static const char *usage_text =
     "  --http ADDR:PORT the page's address (default 127.0.0.1:8080; port 0: any\n"
     "                   free port, printed at start)\n"
     "  --www DIR        the page's files (default: " DISPLAY_WWW_INSTALLED "\n"
-    "                   beside the executable, else the source tree's)\n"
+    "                   beside the executable; from the build tree, the sources')\n"
     "  --config FILE    mission file (default: the embedded default mission)\n"
     "  --domain N       DDS domain (default: Cyclone's, or CYCLONEDDS_URI's)\n"
     "  --max-age S      a pipeline whose newest input is older, or a helicopter\n"
@@ -325,31 +325,24 @@ static bool parse_http(const char *arg, char *addr, size_t len, int *port)
   return true;
 }
 
-/* The page's files: --www, else the installed ones beside the executable,
- * else the source tree's (a build tree). */
+/* The page's files: --www; else, for the executable of the build tree,
+ * the source tree's; else the installed ones beside the executable. */
 static const char *www_dir(const char *opt, char *buf, size_t len)
 {
   if (opt)
     return opt;
   char exe[PATH_MAX];
   ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
-  if (n > 0) {
-    exe[n] = '\0';
-    char *slash = strrchr(exe, '/');
-    if (slash) {
-      *slash = '\0';
-      snprintf(buf, len, "%s/%s", exe, DISPLAY_WWW_INSTALLED);
-      char probe[PATH_MAX + 128];
-      snprintf(probe, sizeof probe, "%s/index.html", buf);
-      if (access(probe, R_OK) == 0)
-        return buf;
-    }
-  }
-#ifdef DISPLAY_WWW_SOURCE
-  return DISPLAY_WWW_SOURCE;
-#else
-  return buf;
+  exe[n > 0 ? n : 0] = '\0';
+  char *slash = strrchr(exe, '/');
+  if (slash)
+    *slash = '\0';
+#if defined(DISPLAY_BUILD_DIR) && defined(DISPLAY_WWW_SOURCE)
+  if (strcmp(exe, DISPLAY_BUILD_DIR) == 0)
+    return DISPLAY_WWW_SOURCE;
 #endif
+  snprintf(buf, len, "%s/%s", exe, DISPLAY_WWW_INSTALLED);
+  return buf;
 }
 
 int main(int argc, char **argv)

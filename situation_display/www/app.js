@@ -85,15 +85,17 @@ function projection(canvas, pts) {
     x0 = Math.min(x0, x - r); x1 = Math.max(x1, x + r);
     y0 = Math.min(y0, y - r); y1 = Math.max(y1, y + r);
   }
-  const pad = 40, w = canvas.width - 2 * pad, h = canvas.height - 2 * pad;
+  // room on the right for the helicopters' labels
+  const padL = 40, padR = 170, pad = 40;
+  const w = canvas.width - padL - padR, h = canvas.height - 2 * pad;
   const s = Math.min(w / (x1 - x0), h / (y1 - y0)); // pixels per metre
-  const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
+  const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2, X0 = padL + w / 2;
   return {
     s, kx, ky,
-    px: (lat, lon) => [canvas.width / 2 + ((lon - site.lon) * kx - cx) * s,
+    px: (lat, lon) => [X0 + ((lon - site.lon) * kx - cx) * s,
                        canvas.height / 2 - ((lat - site.lat) * ky - cy) * s],
     ll: (X, Y) => [site.lat + (cy + (canvas.height / 2 - Y) / s) / ky,
-                   site.lon + (cx + (X - canvas.width / 2) / s) / kx],
+                   site.lon + (cx + (X - X0) / s) / kx],
   };
 }
 

@@ -317,10 +317,22 @@ TEST_CASE(bad_advisory_or_state_shows_no_data)
   dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
   dds_entity_t wr_adv = fpn_writer(pp, FPN_T_ADVISORY, 0, 0);
   dds_entity_t wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
-  CHECK(pp > 0 && wr_adv > 0 && wr_heli > 0);
-  dds_sleepfor(DDS_MSECS(800)); /* discovery: HelicopterState is volatile */
-  fp_HelicopterState h = { "probe", 1, itest_clock_now(), 41.7, 111.3, 3100.0, 0, 0, 0 };
-  CHECK(dds_write(wr_heli, &h) == 0);
+  /* a pipeline writer: a predictor alive (verdicts are shown only then) */
+  dds_entity_t wr_pipe = fpn_writer(pp, FPN_T_PIPELINE, 0, 0);
+  CHECK(pp > 0 && wr_adv > 0 && wr_heli > 0 && wr_pipe > 0);
+  /* HelicopterState is volatile: written until the display has one (discovery) */
+  fp_HelicopterState h = { "probe", 0, 0, 41.7, 111.3, 3100.0, 0, 0, 0 };
+  bool heard = false;
+  for (int i = 0; i < 50 && !heard; i++) {
+    h.seq++;
+    h.t_utc_s = itest_clock_now();
+    CHECK(dds_write(wr_heli, &h) == 0);
+    dds_sleepfor(DDS_MSECS(100));
+    json_object *s0 = state(port);
+    heard = heli_of(s0, "probe") && get(heli_of(s0, "probe"), "position");
+    json_object_put(s0);
+  }
+  CHECK(heard);
   fp_BodyAdvice ba = { "capsule", fp_SAFE_BY_DISTANCE, "outside", 0.0, 9000.0, 3000.0, 6000.0,
                        NAN };
   fp_SafetyAdvisory a = { "probe", 1, itest_clock_now(), 2000.0, fp_SAFE_BY_DISTANCE, NAN,
@@ -350,7 +362,7 @@ TEST_CASE(bad_advisory_or_state_shows_no_data)
   a.t_utc_s = itest_clock_now();
   CHECK(dds_write(wr_adv, &a) == 0);
   json_object_put(wait_heli(port, "probe", "SAFE_BY_DISTANCE", NULL));
-  h.seq = 2;
+  h.seq++;
   h.t_utc_s = itest_clock_now();
   h.latitude_deg = 95.0;
   CHECK(dds_write(wr_heli, &h) == 0);
@@ -712,7 +724,8 @@ TEST_CASE(browser_shows_the_range)
   CHECK(dds_delete(wr_pipe) == 0);
   CHECK(WIFSIGNALED(itest_stop(pred, SIGKILL)));
   CHECK(expect("{\"cmd\":\"expect\",\"timeout\":20,\"banner\":true,\"bodies\":{\"capsule\":"
-               "\"NO DATA\"}}", NULL));
+               "\"NO DATA\"},\"helis\":{\"disp-probe\":\"NO DATA\",\"heli-1\":\"NO DATA\"}}",
+               NULL));
   screenshot("situation_display_no_predictor.png");
   int code;
   json_object_put(browser("{\"cmd\":\"quit\"}", &code));

@@ -453,6 +453,10 @@ static const char *heli_no_data(const scene_t *s, const scene_heli_t *h, double 
   }
   if (!s->monitor_alive)
     return "the safety monitor's liveliness is lost";
+  /* the monitor answers a predictor's loss with NO_DATA: until it has,
+   * its last verdict is not shown as if it still held */
+  if (!s->predictor_alive)
+    return "the predictor's liveliness is lost";
   if (!(now - h->adv.t_utc_s <= s->max_age_s)) {
     snprintf(buf, len, "advisory %.0f s old (at most %g s)", now - h->adv.t_utc_s,
              s->max_age_s);

@@ -17,3 +17,5 @@ fp_add_unit_test(test_timeline SOURCES test_timeline.c ${PROJECT_SOURCE_DIR}/too
 target_include_directories(test_timeline PRIVATE ${PROJECT_SOURCE_DIR}/tools/monitor)
 # The GeoJSON, KML and airspace exports (common/src/export.c).
 fp_add_unit_test(test_export SOURCES test_export.c LIBS fp_common PkgConfig::JSONC)
+# The situation display's scene and snapshot (no DDS).
+fp_add_unit_test(test_scene SOURCES test_scene.c LIBS display_scene)

@@ -1,22 +1,49 @@
-# Installation for a range computer (tools/install drives this): binaries,
-# systemd units, the default mission, Cyclone configurations, the PKI and
-# configuration scripts, and the documentation.  Site configuration lives in
-# FP_ETCDIR, written by tools/install, never by cmake --install.
+# Installation for a range computer: binaries, systemd units, the default
+# mission, Cyclone configurations, the PKI and configuration scripts, and the
+# documentation.  Two routes (docs/operations.md): tools/install runs
+# `cmake --install` on a build, and tools/package makes Debian packages of
+# the same install rules (Packaging.cmake, CPack).  Every rule names the
+# package (CPack component) it belongs to.  Site configuration lives in
+# FP_ETCDIR: tools/install writes it on the build route; the packages ship
+# its defaults as conffiles (rules marked EXCLUDE_FROM_ALL, so a plain
+# `cmake --install` never writes /etc).
 include(GNUInstallDirs)
 set(FP_ETCDIR "/etc/flight-pipeline" CACHE PATH "Site configuration directory")
-set(FP_BINDIR "${CMAKE_INSTALL_FULL_BINDIR}")
-set(FP_DOCDIR "${CMAKE_INSTALL_FULL_DATADIR}/doc/flight-pipeline")
 set(FP_DATADIR "${CMAKE_INSTALL_DATADIR}/flight-pipeline")
 
-install(TARGETS predictor safety_monitor route_planner telemetry_sim fp_monitor fp_route_study
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-foreach(unit fp-predictor fp-safety-monitor fp-route-planner)
-  configure_file(systemd/${unit}.service.in ${CMAKE_CURRENT_BINARY_DIR}/${unit}.service @ONLY)
-  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/${unit}.service
-    DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/systemd/system)
+# component: the programs in it
+set(FP_PKG_PROGRAMS_common fp_monitor)
+set(FP_PKG_PROGRAMS_predictor predictor)
+set(FP_PKG_PROGRAMS_safety_monitor safety_monitor)
+set(FP_PKG_PROGRAMS_route_planner route_planner)
+set(FP_PKG_PROGRAMS_tools telemetry_sim fp_route_study fp_latency fp_advisory_bench fp_barrage)
+foreach(comp common predictor safety_monitor route_planner tools)
+  install(TARGETS ${FP_PKG_PROGRAMS_${comp}} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+    COMPONENT ${comp})
 endforeach()
-install(DIRECTORY missions/ DESTINATION ${FP_DATADIR}/missions)
-install(DIRECTORY cyclonedds/ DESTINATION ${FP_DATADIR}/cyclonedds)
-install(PROGRAMS dds-config security/make-dev-pki DESTINATION ${FP_DATADIR})
-install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${FP_DOCDIR})
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${FP_DOCDIR})
+
+# The units name the binaries and documentation where they are installed:
+# written at install time from the prefix of that install (`cmake --install
+# --prefix P`, or /usr inside a package), not the configured one.
+foreach(role predictor safety_monitor route_planner)
+  string(REPLACE "_" "-" unit "fp-${role}")
+  install(CODE "
+    set(FP_ETCDIR \"${FP_ETCDIR}\")
+    set(FP_BINDIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}\")
+    set(FP_DOCDIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/doc/flight-pipeline\")
+    set(dest \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/lib/systemd/system/${unit}.service\")
+    message(STATUS \"Installing: \${dest}\")
+    configure_file(\"${CMAKE_CURRENT_SOURCE_DIR}/systemd/${unit}.service.in\" \"\${dest}\" @ONLY)
+    list(APPEND CMAKE_INSTALL_MANIFEST_FILES \"\${dest}\")"
+    COMPONENT ${role})
+endforeach()
+
+install(DIRECTORY missions/ DESTINATION ${FP_DATADIR}/missions COMPONENT common)
+install(DIRECTORY cyclonedds/ DESTINATION ${FP_DATADIR}/cyclonedds COMPONENT common)
+install(PROGRAMS dds-config security/make-dev-pki DESTINATION ${FP_DATADIR} COMPONENT common)
+install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/flight-pipeline
+  COMPONENT common)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/flight-pipeline
+  COMPONENT common)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/Packaging.cmake)

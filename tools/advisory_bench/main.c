@@ -58,16 +58,25 @@ int main(int argc, char **argv)
 {
   long domain = -1, helis = 100;
   double rate = 10.0, seconds = 10.0;
+  static const struct option longopts[] = {
+    { "domain", required_argument, NULL, 'd' },
+    { "helicopters", required_argument, NULL, 'n' },
+    { "rate", required_argument, NULL, 'r' },
+    { "seconds", required_argument, NULL, 't' },
+    { "help", no_argument, NULL, 'h' },
+    { NULL, 0, NULL, 0 },
+  };
+  const char *usage = "usage: fp_advisory_bench [-d|--domain DOMAIN] [-n|--helicopters N] "
+                      "[-r|--rate HZ] [-t|--seconds SECONDS]\n";
   int c;
-  while ((c = getopt(argc, argv, "d:n:r:t:h")) != -1) {
+  while ((c = getopt_long(argc, argv, "d:n:r:t:h", longopts, NULL)) != -1) {
     switch (c) {
     case 'd': domain = strtol(optarg, NULL, 10); break;
     case 'n': helis = strtol(optarg, NULL, 10); break;
     case 'r': rate = strtod(optarg, NULL); break;
     case 't': seconds = strtod(optarg, NULL); break;
-    default:
-      printf("usage: fp_advisory_bench [-d DOMAIN] [-n HELICOPTERS] [-r HZ] [-t SECONDS]\n");
-      return c == 'h' ? 0 : 2;
+    case 'h': fputs(usage, stdout); return 0;
+    default: fputs(usage, stderr); return 2;
     }
   }
   if (helis < 1 || helis > MAXH || !(rate > 0 && rate <= 100) || !(seconds > 0 && seconds < 3600)) {

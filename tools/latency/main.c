@@ -50,15 +50,25 @@ static bool wait_pipeline(dds_entity_t rd, uint32_t dep_seq, uint32_t track_seq,
 int main(int argc, char **argv)
 {
   long domain = -1, count = 30;
+  static const struct option longopts[] = {
+    { "domain", required_argument, NULL, 'd' },
+    { "count", required_argument, NULL, 'n' },
+    { "help", no_argument, NULL, 'h' },
+    { NULL, 0, NULL, 0 },
+  };
+  const char *usage = "usage: fp_latency [-d|--domain DOMAIN] [-n|--count COUNT]\n";
   int c;
-  while ((c = getopt(argc, argv, "d:n:h")) != -1) {
+  while ((c = getopt_long(argc, argv, "d:n:h", longopts, NULL)) != -1) {
     if (c == 'd')
       domain = strtol(optarg, NULL, 10);
     else if (c == 'n')
       count = strtol(optarg, NULL, 10);
-    else {
-      printf("usage: fp_latency [-d DOMAIN] [-n COUNT]\n");
-      return c == 'h' ? 0 : 2;
+    else if (c == 'h') {
+      fputs(usage, stdout);
+      return 0;
+    } else {
+      fputs(usage, stderr);
+      return 2;
     }
   }
   if (count < 1 || count > 10000) {

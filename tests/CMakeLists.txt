@@ -69,6 +69,19 @@ add_dependencies(test_range_netns predictor safety_monitor route_planner telemet
 add_test(NAME deploy.install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_install.sh
   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(deploy.install PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+# The Debian packages (deploy/Packaging.cmake) of a plain build: runtime
+# dependencies only, and the simulated range from the installed packages
+# (root; installs and purges them system-wide: one at a time, alone).
+if(NOT SANITIZER)
+  add_test(NAME deploy.package_deps COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_package_deps.sh
+    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(deploy.package_deps PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77
+    RESOURCE_LOCK fp_cpack)
+  add_test(NAME deploy.package_range COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_package_range.sh
+    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(deploy.package_range PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77
+    RESOURCE_LOCK fp_cpack RUN_SERIAL TRUE)
+endif()
 add_test(NAME deploy.configs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_configs.sh
   ${PROJECT_SOURCE_DIR})
 

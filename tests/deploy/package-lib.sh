@@ -1,8 +1,12 @@
 # Shell helpers of the package tests (sourced; test_package_*.sh).
-# pkg_build BUILD_DIR OUT_DIR: the Debian packages of BUILD_DIR's install
-# rules (as tools/package makes them, without its Release build) in OUT_DIR.
+# pkg_build BUILD_DIR OUT_DIR [RELEASE]: the Debian packages of BUILD_DIR's
+# install rules (as tools/package makes them, without its Release build) in
+# OUT_DIR, of Debian revision RELEASE if given.
 pkg_build() {
-  cpack --config "$1/CPackConfig.cmake" -B "$2" >"$2/cpack.log" 2>&1 ||
+  local rel=()
+  [ -z "${3:-}" ] || rel=(-D CPACK_DEBIAN_PACKAGE_RELEASE="$3")
+  mkdir -p "$2"
+  cpack --config "$1/CPackConfig.cmake" "${rel[@]}" -B "$2" >"$2/cpack.log" 2>&1 ||
     { cat "$2/cpack.log" >&2; echo "FAIL: cpack" >&2; exit 1; }
   rm -rf "$2/_CPack_Packages"
 }

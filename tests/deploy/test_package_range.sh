@@ -8,8 +8,9 @@
 # /etc/flight-pipeline (the domain a private one, written by tools/install;
 # the site's <role>.env adds the run's simulated clock), the installed
 # telemetry_sim flies its helicopters and the installed fp_monitor must
-# receive FlightPipeline, SafetyAdvisory and SearchRoute from them.  Then
-# every package is purged and the machine is as before: the same installed
+# receive FlightPipeline, SafetyAdvisory and SearchRoute from them.  An
+# upgrade to a rebuild (revision 99) and the roll back keep the site's edited
+# conffiles.  Then every package is purged and the machine is as before: the same installed
 # packages, no /etc/flight-pipeline, no user flightpipe if there was none.
 # Skips (77) when not root, or when this machine has the packages, their
 # files or /etc/flight-pipeline already (nothing of a site is touched).
@@ -188,4 +189,25 @@ for p in "${pids[@]}"; do
   [ "$p" = "$monitor_pid" ] && continue
   alive "$p" || fail "an installed process exited early: see the logs above"
 done
+
+# upgrade and roll back (docs/operations.md): a rebuild as revision 99 over
+# this one keeps the site's edited conffiles, and so does going back
+v1=$(dpkg-query -W -f='${Version}' flight-pipeline-common)
+pkg_build "$build" "$tmp/upgrade" 99
+v2=$(dpkg-deb -f "$tmp/upgrade"/flight-pipeline-common_*.deb Version)
+edited=$(cat "$etc/predictor.env")
+"$src/tools/install" --deb "$tmp/upgrade" --role all --no-start >"$tmp/upgrade.log" 2>&1 ||
+  fail "upgrade: tools/install --deb: $(cat "$tmp/upgrade.log")"
+for p in "${pkg_names[@]}"; do
+  [ "$(dpkg-query -W -f='${Version}' "$p")" = "$v2" ] || fail "$p is not at $v2 after the upgrade"
+done
+[ "$(cat "$etc/predictor.env")" = "$edited" ] || fail "the upgrade replaced the site's predictor.env"
+grep -qx "FP_DOMAIN=$domain" "$etc/flight-pipeline.env" || fail "the upgrade replaced flight-pipeline.env"
+"$src/tools/install" --deb "$tmp" --role all --no-start >"$tmp/rollback.log" 2>&1 ||
+  fail "roll back: tools/install --deb: $(cat "$tmp/rollback.log")"
+for p in "${pkg_names[@]}"; do
+  [ "$(dpkg-query -W -f='${Version}' "$p")" = "$v1" ] || fail "$p is not back at $v1"
+done
+[ "$(cat "$etc/predictor.env")" = "$edited" ] || fail "the roll back replaced the site's predictor.env"
+echo "upgrade $v1 -> $v2 and back: the site's conffiles kept"
 echo "package range test: ok"

@@ -69,6 +69,19 @@ add_dependencies(test_range_netns predictor safety_monitor route_planner telemet
 add_test(NAME deploy.install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_install.sh
   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(deploy.install PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+# The Debian packages (deploy/Packaging.cmake) of a plain build: runtime
+# dependencies only, and the simulated range from the installed packages
+# (root; installs and purges them system-wide: one at a time, alone).
+if(NOT SANITIZER)
+  add_test(NAME deploy.package_deps COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_package_deps.sh
+    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(deploy.package_deps PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77
+    RESOURCE_LOCK fp_cpack)
+  add_test(NAME deploy.package_range COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_package_range.sh
+    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(deploy.package_range PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77
+    RESOURCE_LOCK fp_cpack RUN_SERIAL TRUE)
+endif()
 add_test(NAME deploy.configs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_configs.sh
   ${PROJECT_SOURCE_DIR})
 
@@ -95,7 +108,7 @@ fp_cli_help(telemetry_sim "telemetry_sim" $<TARGET_FILE:telemetry_sim>)
 fp_cli_help(fp_monitor "fp_monitor" $<TARGET_FILE:fp_monitor>)
 fp_cli_help(fp_route_study "fp_route_study" $<TARGET_FILE:fp_route_study>)
 fp_cli_help(fp_barrage "fp_barrage" $<TARGET_FILE:fp_barrage>)
-foreach(tool install demo bench-latency bench-advisory bench-flood bench-faults)
+foreach(tool install package demo bench-latency bench-advisory bench-flood bench-faults)
   fp_cli_help(tools_${tool} "tools/${tool}" ${PROJECT_SOURCE_DIR}/tools/${tool})
 endforeach()
 # tools without a synopsis in the README: --help and exit codes only
@@ -126,3 +139,7 @@ add_dependencies(test_display situation_display predictor safety_monitor route_p
   telemetry_sim)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/display-output)
 fp_cli_help(situation_display "situation_display" $<TARGET_FILE:situation_display>)
+fp_cli_help(fp_latency "-" $<TARGET_FILE:fp_latency>)
+fp_cli_help(fp_advisory_bench "-" $<TARGET_FILE:fp_advisory_bench>)
+fp_cli_help(dds_config "-" ${PROJECT_SOURCE_DIR}/deploy/dds-config)
+fp_cli_help(make_dev_pki "-" ${PROJECT_SOURCE_DIR}/deploy/security/make-dev-pki)

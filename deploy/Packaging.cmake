@@ -10,6 +10,7 @@
 #   flight-pipeline-safety-monitor  safety_monitor, its unit and .env
 #   flight-pipeline-route-planner   route_planner, its unit and .env
 #   flight-pipeline-tools           telemetry_sim and the measuring tools
+#   flight-pipeline-display         situation_display and its web page
 # A range computer installs common and the packages of its roles.  Depends:
 # the shared libraries the binaries link (dpkg-shlibdeps: SUNDIALS, Cyclone
 # DDS with its security plugins, GSL, libconfig, json-c, libc), and
@@ -40,7 +41,7 @@ set(CPACK_PACKAGE_CONTACT "Flight-pipeline maintainers <flight-pipeline@localhos
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_STRIP_FILES ON)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
-set(CPACK_COMPONENTS_ALL common predictor safety_monitor route_planner tools)
+set(CPACK_COMPONENTS_ALL common predictor safety_monitor route_planner tools display)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_RELEASE ${FP_PACKAGE_RELEASE})
 set(CPACK_DEBIAN_PACKAGE_SECTION misc)
@@ -61,6 +62,12 @@ set(CPACK_COMPONENT_TOOLS_DESCRIPTION "Flight pipeline: telemetry simulator and 
  telemetry_sim (simulated range telemetry), fp_route_study, fp_latency,
  fp_advisory_bench and fp_barrage.")
 set(CPACK_COMPONENT_TOOLS_DEPENDS common)
+set(CPACK_DEBIAN_DISPLAY_PACKAGE_NAME flight-pipeline-display)
+set(CPACK_COMPONENT_DISPLAY_DESCRIPTION "Flight pipeline: situation display (a web page of the range)
+ situation_display subscribes to the pipelines, advisories, routes, tracks,
+ helicopters and node status and serves one page with live updates
+ (libmicrohttpd; http://127.0.0.1:8080/ by default; no internet needed).")
+set(CPACK_COMPONENT_DISPLAY_DEPENDS common)
 
 set(FP_ROLE_TEXT_predictor "flight pipelines of every body")
 set(FP_ROLE_TEXT_safety_monitor "per-helicopter safety advisories")

@@ -17,6 +17,7 @@ file(RELATIVE_PATH www_rel ${CMAKE_INSTALL_FULL_BINDIR}
 target_compile_definitions(situation_display PRIVATE DISPLAY_WWW_INSTALLED="${www_rel}"
   DISPLAY_WWW_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/www"
   DISPLAY_BUILD_DIR="${CMAKE_CURRENT_BINARY_DIR}")
-install(TARGETS situation_display RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS situation_display RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  COMPONENT display)
 install(FILES www/index.html www/style.css www/app.js
-  DESTINATION ${CMAKE_INSTALL_DATADIR}/flight-pipeline/www)
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/flight-pipeline/www COMPONENT display)

@@ -12,7 +12,7 @@ pkg_build() {
 }
 # The packages tools/package makes, one per component of deploy/Packaging.cmake.
 pkg_names=(flight-pipeline-common flight-pipeline-predictor flight-pipeline-safety-monitor
-           flight-pipeline-route-planner flight-pipeline-tools)
+           flight-pipeline-route-planner flight-pipeline-tools flight-pipeline-display)
 # pkg_bad NAME: true for a development package or a compiler (and what
 # only a build needs): -dev, -dbg, gcc, g++, cpp, clang, llvm, binutils,
 # make, cmake, pkg-config, build-essential, dpkg-dev, gfortran

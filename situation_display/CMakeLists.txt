@@ -8,7 +8,7 @@ target_link_libraries(display_scene PUBLIC fp_common PkgConfig::JSONC ${MATH_LIB
 # share/flight-pipeline/www; from a build tree it serves the source tree's.
 include(GNUInstallDirs)
 find_package(Threads REQUIRED)
-add_executable(situation_display src/main.c src/node_io.c src/http.c)
+add_executable(situation_display src/main.c src/node_io.c src/http.c src/live_export.c)
 target_include_directories(situation_display PRIVATE src)
 target_link_libraries(situation_display PRIVATE display_scene fp_node PkgConfig::MHD
   Threads::Threads)

@@ -275,6 +275,8 @@ void exp_cover_circles(const double (*c)[3], size_t n, double *x, double *y, dou
 bool exp_body_drawn(const exp_input_t *in, size_t k)
 {
   const pv_pipeline_t *p = in->pipe[k];
+  if (in->no_data && in->no_data[k])
+    return false;
   return p && p->status == PV_PIPE_OK && pv_validate(p, "export", NULL) == FP_OK;
 }
 
@@ -309,8 +311,11 @@ static const char *body_name(const exp_input_t *in, size_t k)
   return in->pipe[k] ? in->pipe[k]->body : "?";
 }
 
-static const char *no_data_reason(const pv_pipeline_t *p)
+static const char *no_data_reason(const exp_input_t *in, size_t k)
 {
+  const pv_pipeline_t *p = in->pipe[k];
+  if (in->no_data && in->no_data[k])
+    return in->no_data[k];
   if (!p)
     return "no pipeline received";
   if (p->status == PV_PIPE_FAILED)
@@ -501,7 +506,7 @@ fp_status_t exp_geojson(const exp_input_t *in, exp_buf_t *out, fp_error_t *err)
           "\"no_data\", \"body\": ");
       put_json_str(out, body_name(in, k));
       put(out, ", \"reason\": ");
-      put_json_str(out, no_data_reason(p));
+      put_json_str(out, no_data_reason(in, k));
       put(out, "}}");
       continue;
     }
@@ -635,7 +640,7 @@ fp_status_t exp_kml(const exp_input_t *in, exp_buf_t *out, fp_error_t *err)
     put(out, "</name>");
     if (!exp_body_drawn(in, k)) {
       put(out, "<description>no data: ");
-      put_xml_str(out, no_data_reason(p));
+      put_xml_str(out, no_data_reason(in, k));
       put(out, "</description></Folder>\n");
       continue;
     }
@@ -803,7 +808,7 @@ fp_status_t exp_airspace(const exp_input_t *in, double block_m, exp_buf_t *out,
       "block, open from the earliest crossing to the safe time (docs/exports.md).\n");
   for (size_t k = 0; k < in->n_bodies; k++) {
     if (!exp_body_drawn(in, k)) {
-      put(out, "%s: NO DATA (%s)\n", body_name(in, k), no_data_reason(in->pipe[k]));
+      put(out, "%s: NO DATA (%s)\n", body_name(in, k), no_data_reason(in, k));
       continue;
     }
     air_body(in, k, block_m, out, circ);

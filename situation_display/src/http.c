@@ -39,6 +39,7 @@ struct http_server {
   pthread_mutex_t lock;
   pthread_cond_t changed;    /* a new snapshot, or stopping */
   snap_t *cur;               /* NULL until the first */
+  snap_t *doc[HTTP_N_DOCS];  /* the exports, NULL until the first */
   uint64_t version;
   bool stopping;
   struct { char *data; size_t len; } file[N_FILES];
@@ -62,6 +63,40 @@ static void snap_unref(http_server_t *h, snap_t *s)
     free(s->text);
     free(s);
   }
+}
+
+static const struct {
+  const char *path, *type;
+} docs[HTTP_N_DOCS] = {
+  { "/export/pipelines.geojson", "application/geo+json" },
+  { "/export/pipelines.kml", "application/vnd.google-earth.kml+xml" },
+  { "/export/airspace.txt", "text/plain; charset=utf-8" },
+};
+
+/* A reference to *slot (the snapshot or a document), or NULL. */
+static snap_t *slot_ref(http_server_t *h, snap_t *const *slot)
+{
+  pthread_mutex_lock(&h->lock);
+  snap_t *s = *slot;
+  if (s)
+    s->refs++;
+  pthread_mutex_unlock(&h->lock);
+  return s;
+}
+
+void http_publish_doc(http_server_t *h, http_doc_t d, char *text, size_t len)
+{
+  snap_t *s = d < HTTP_N_DOCS ? malloc(sizeof *s) : NULL;
+  if (!s) {
+    free(text);
+    return;
+  }
+  *s = (snap_t){ text, len, 0, 1 };
+  pthread_mutex_lock(&h->lock);
+  snap_t *old = h->doc[d];
+  h->doc[d] = s;
+  pthread_mutex_unlock(&h->lock);
+  snap_unref(h, old);
 }
 
 static snap_t *snap_ref(http_server_t *h)
@@ -231,8 +266,12 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *con, const c
     *state = &seen; /* the headers: answer on the next call */
     return MHD_YES;
   }
+  int doc = -1;
+  for (int i = 0; i < HTTP_N_DOCS; i++)
+    if (strcmp(url, docs[i].path) == 0)
+      doc = i;
   bool known = strcmp(url, "/") == 0 || strcmp(url, "/state.json") == 0 ||
-               strcmp(url, "/events") == 0;
+               strcmp(url, "/events") == 0 || doc >= 0;
   int f = -1;
   for (int i = 0; i < N_FILES; i++)
     if (strcmp(url, files[i].path) == 0)
@@ -254,6 +293,15 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *con, const c
                  MHD_create_response_from_buffer(h->file[f].len, h->file[f].data,
                                                  MHD_RESPMEM_PERSISTENT),
                  files[f].type);
+  if (doc >= 0) {
+    snap_t *s = slot_ref(h, &h->doc[doc]);
+    if (!s)
+      return text(con, MHD_HTTP_SERVICE_UNAVAILABLE, "no export yet\n");
+    struct MHD_Response *r =
+        MHD_create_response_from_buffer(s->len, s->text, MHD_RESPMEM_MUST_COPY);
+    snap_unref(h, s);
+    return queue(con, MHD_HTTP_OK, r, docs[doc].type);
+  }
   if (strcmp(url, "/state.json") == 0) {
     snap_t *s = snap_ref(h);
     if (!s)
@@ -410,6 +458,9 @@ void http_stop(http_server_t *h)
     close(h->fd);
   if (h->cur)
     snap_unref(h, h->cur);
+  for (int i = 0; i < HTTP_N_DOCS; i++)
+    if (h->doc[i])
+      snap_unref(h, h->doc[i]);
   for (int i = 0; i < N_FILES; i++)
     free(h->file[i].data);
   pthread_cond_destroy(&h->changed);

@@ -27,12 +27,16 @@
 #include "fp/mission.h"
 #include "fp/monitor_io.h"
 #include "fp/node.h"
+#include "fp/export.h"
 #include "http.h"
+#include "live_export.h"
 #include "node_io.h"
 
 #define NODE "situation_display"
 #define RENDER_MIN_S 0.2    /* a changed scene is rendered at most this often */
 #define RENDER_MAX_S 1.0    /* and at least this often (the ages move on) */
+#define EXPORT_MIN_S 2.0    /* the exports: a changed scene at most this often */
+#define EXPORT_MAX_S 10.0   /* and at least this often (ages: stale bodies) */
 
 #ifndef DISPLAY_WWW_INSTALLED
 #define DISPLAY_WWW_INSTALLED "../share/flight-pipeline/www"
@@ -450,9 +454,12 @@ int main(int argc, char **argv)
   printf(NODE ": http://%s:%d/\n", addr, bound);
   fflush(stdout);
 
+  live_export_t *lx = lx_start(http, m.name, m.decision.probability, EXP_DEFAULT_BLOCK_M);
+  if (!lx)
+    fprintf(stderr, NODE ": the export thread did not start: /export/ answers 503\n");
   uint64_t seq = 0;
-  double next_status = 0.0, last_render = -1e9;
-  bool dirty = true;
+  double next_status = 0.0, last_render = -1e9, last_export = -1e9;
+  bool dirty = true, export_dirty = true;
   while (!fpn_stop_requested()) {
     fpn_tick();
     dds_attach_t trig[N_RD];
@@ -465,6 +472,7 @@ int main(int argc, char **argv)
     fpn_reject_take(&st.counters, NODE, FPN_TOPIC_PIPELINE,
                     fpn_take_each(rd[R_PIPE], take_pipeline, NULL, &ch));
     dirty |= ch;
+    export_dirty |= ch;
     fpn_reject_take(&st.counters, NODE, FPN_TOPIC_TRACK,
                     fpn_take_each(rd[R_TRACK], take_track, NULL, &ch));
     dirty |= ch;
@@ -477,12 +485,13 @@ int main(int argc, char **argv)
     fpn_reject_take(&st.counters, NODE, FPN_TOPIC_ROUTE,
                     fpn_take_each(rd[R_ROUTE], take_route, NULL, &ch));
     dirty |= ch;
+    export_dirty |= ch;
     dirty |= take_status(rd[R_STAT]);
     bool pa = alive(rd[R_PIPE], FPN_TOPIC_PIPELINE), ma = alive(rd[R_ADV], FPN_TOPIC_ADVISORY),
          ra = alive(rd[R_ROUTE], FPN_TOPIC_ROUTE);
     if (pa != st.scene->predictor_alive || ma != st.scene->monitor_alive ||
         ra != st.scene->planner_alive)
-      dirty = true;
+      dirty = export_dirty = true;
     st.scene->predictor_alive = pa;
     st.scene->monitor_alive = ma;
     st.scene->planner_alive = ra;
@@ -493,6 +502,12 @@ int main(int argc, char **argv)
       render(http, ++seq);
       last_render = mono;
       dirty = false;
+    }
+    if ((export_dirty && mono - last_export >= EXPORT_MIN_S) ||
+        mono - last_export >= EXPORT_MAX_S) {
+      lx_offer(lx, st.scene, now_utc()); /* a copy; rendered on the export thread */
+      last_export = mono;
+      export_dirty = false;
     }
     if (mono >= next_status) {
       char detail[160];
@@ -505,6 +520,7 @@ int main(int argc, char **argv)
     }
   }
   printf(NODE ": stopping\n");
+  lx_stop(lx);
   http_stop(http);
   dds_delete(pp);
   scene_destroy(st.scene);

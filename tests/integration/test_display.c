@@ -255,6 +255,41 @@ TEST_CASE(bad_pipeline_shows_no_data)
   CHECK(strstr(why, "rejected") && strstr(why, "radius"));
   CHECK(get(cover, "levels") == NULL || json_object_get_type(get(cover, "levels")) == json_type_null);
   json_object_put(s);
+  /* the live exports say the same: the capsule's 100 circles, the cover
+   * and the drogue no data with their reasons (docs/exports.md) */
+  static char doc[4 << 20];
+  bool exported = false;
+  size_t polygons = 0;
+  for (int i = 0; i < 100 && !exported; i++) {
+    json_object *g = request(port, "GET", "/export/pipelines.geojson", doc, sizeof doc) == 200
+                         ? json_tokener_parse(doc) : NULL;
+    json_object *feats = g ? get(g, "features") : NULL;
+    polygons = 0;
+    bool cover_no_data = false, drogue_no_data = false;
+    for (size_t f = 0; feats && f < json_object_array_length(feats); f++) {
+      json_object *ft = json_object_array_get_idx(feats, f), *pr = get(ft, "properties");
+      const char *body = json_object_get_string(get(pr, "body"));
+      json_object *geom = get(ft, "geometry");
+      if (geom && strcmp(json_object_get_string(get(geom, "type")), "Polygon") == 0)
+        polygons += strcmp(body, "capsule") == 0;
+      const char *reason = get(pr, "reason") ? json_object_get_string(get(pr, "reason")) : "";
+      if (!geom && strcmp(body, "cover") == 0 && strstr(reason, "rejected"))
+        cover_no_data = true;
+      if (!geom && strcmp(body, "drogue") == 0 && strstr(reason, "no pipeline received"))
+        drogue_no_data = true;
+    }
+    json_object_put(g);
+    exported = polygons == 100 && cover_no_data && drogue_no_data;
+    if (!exported)
+      dds_sleepfor(DDS_MSECS(100));
+  }
+  printf("live GeoJSON: %zu capsule polygons\n", polygons);
+  CHECK(exported);
+  CHECK(request(port, "GET", "/export/pipelines.kml", doc, sizeof doc) == 200 &&
+        strstr(doc, "<kml") && strstr(doc, "cover</name><description>no data"));
+  CHECK(request(port, "GET", "/export/airspace.txt", doc, sizeof doc) == 200 &&
+        strstr(doc, "WITHIN AN AREA DEFINED AS") && strstr(doc, "cover: NO DATA"));
+  CHECK(request(port, "GET", "/export/other.json", doc, sizeof doc) == 404);
   /* the reject is counted on the display's own NodeStatus */
   bool counted = false;
   for (int i = 0; i < 50 && !counted; i++) {

@@ -251,7 +251,7 @@ TEST_CASE(geojson_document)
   exp_point_t rpt[2] = { { 42.01, 111.40, 3260.0 }, { 42.02, 111.59, 3260.0 } };
   exp_route_t route = { "heli-1", 2, rpt };
   exp_circle_t extra = { 0, 20, "containment", 0.99, 7000.0, -200.0, 2500.0 };
-  exp_input_t in = { "test <mission>", 3, pp, names, 1, &route, 1, &extra, 0 };
+  exp_input_t in = { "test <mission>", 3, pp, names, NULL, 1, &route, 1, &extra, 0 };
   exp_buf_t out;
   exp_buf_init(&out);
   CHECK(exp_geojson(&in, &out, NULL) == FP_OK);
@@ -315,7 +315,7 @@ TEST_CASE(plan_has_no_utc)
   static pv_pipeline_t a;
   make_pipe(&a, "capsule", NAN);
   const pv_pipeline_t *pp[1] = { &a };
-  exp_input_t in = { NULL, 1, pp, NULL, 0, NULL, 0, NULL, 0 };
+  exp_input_t in = { NULL, 1, pp, NULL, NULL, 0, NULL, 0, NULL, 0 };
   exp_buf_t out;
   exp_buf_init(&out);
   CHECK(exp_geojson(&in, &out, NULL) == FP_OK);
@@ -334,7 +334,7 @@ TEST_CASE(kml_document)
   const pv_pipeline_t *pp[1] = { &a };
   /* a well-formed e-acute stays, a stray byte becomes U+FFFD */
   const char *names[1] = { "cap<&>\xc3\xa9\xff\x01" };
-  exp_input_t in = { "a & b", 1, pp, names, 0, NULL, 0, NULL, 0 };
+  exp_input_t in = { "a & b", 1, pp, names, NULL, 0, NULL, 0, NULL, 0 };
   exp_buf_t out;
   exp_buf_init(&out);
   CHECK(exp_kml(&in, &out, NULL) == FP_OK);
@@ -368,7 +368,7 @@ TEST_CASE(airspace_blocks)
   make_pipe(&a, "capsule", 1797000000.0);
   const pv_pipeline_t *pp[2] = { &a, NULL };
   const char *names[2] = { "capsule", "drogue" };
-  exp_input_t in = { "t", 2, pp, names, 0, NULL, 0, NULL, 0 };
+  exp_input_t in = { "t", 2, pp, names, NULL, 0, NULL, 0, NULL, 0 };
   exp_buf_t out;
   exp_buf_init(&out);
   CHECK(exp_airspace(&in, 1000.0, &out, NULL) == FP_OK);
@@ -400,7 +400,7 @@ TEST_CASE(bad_input)
   make_pipe(&a, "capsule", 1797000000.0);
   const pv_pipeline_t *pp[1] = { &a };
   exp_circle_t passed = { 0, 58, "containment", 0.9, 0.0, 0.0, 100.0 };
-  exp_input_t in = { "t", 1, pp, NULL, 0, NULL, 1, &passed, 0 };
+  exp_input_t in = { "t", 1, pp, NULL, NULL, 0, NULL, 1, &passed, 0 };
   exp_buf_t out;
   exp_buf_init(&out);
   fp_error_t err;
@@ -449,7 +449,7 @@ TEST_CASE(containment_circles_take_the_upper_bound_where_formed)
   b.status = PV_PIPE_FAILED;
   const pv_pipeline_t *pp[2] = { &a, &b };
   const char *names[2] = { "capsule", "cover" };
-  exp_input_t in = { "t", 2, pp, names, 0, NULL, 0, NULL, 0 };
+  exp_input_t in = { "t", 2, pp, names, NULL, 0, NULL, 0, NULL, 0 };
   static exp_circle_t c[200];
   size_t n = exp_containment_circles(&in, 0.97, c, 200);
   CHECK(n == 51 - 5); /* levels 3, 13, 23, 33, 43: no upper bound */

@@ -72,6 +72,8 @@ typedef struct exp_input {
   size_t n_bodies;
   const pv_pipeline_t *const *pipe;   /* [n_bodies]; NULL: nothing received */
   const char *const *names;           /* [n_bodies] body names */
+  const char *const *no_data;         /* NULL, or [n_bodies]: non-NULL: the body is no
+                                         data for this reason (e.g. stale; not drawn) */
   size_t n_routes;
   const exp_route_t *route;
   size_t n_circles;
@@ -79,8 +81,9 @@ typedef struct exp_input {
   unsigned vertices;        /* per ring; 0: EXP_DEFAULT_VERTICES */
 } exp_input_t;
 
-/* Whether body k of in is drawn: a pipeline received, OK and valid
- * (pv_validate); otherwise the documents list it as no data. */
+/* Whether body k of in is drawn: not no data by the caller's word
+ * (no_data[k]), a pipeline received, OK and valid (pv_validate); otherwise
+ * the documents list it as no data, with the reason. */
 bool exp_body_drawn(const exp_input_t *in, size_t k);
 
 /* The containment circles of every drawn body (exp_body_drawn) at

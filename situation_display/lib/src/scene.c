@@ -362,6 +362,13 @@ static const char *body_no_data(const scene_t *s, const scene_body_t *b, double 
   return NULL;
 }
 
+const char *scene_body_no_data(const scene_t *s, size_t k, double now_s, char *buf, size_t len)
+{
+  if (k >= s->n_bodies)
+    return "no such body";
+  return body_no_data(s, &s->body[k], now_s, buf, len);
+}
+
 static void render_levels(jctx_t *x, json_object *o, const pv_pipeline_t *p)
 {
   json_object *a = jarr(x, o, "levels");

@@ -165,6 +165,11 @@ fp_status_t scene_route_validate(const scene_route_t *r, const char *src, fp_err
  * taken). */
 bool scene_set_node(scene_t *s, const scene_node_t *n);
 
+/* Why body k is no data at now_s (never received, its latest sample
+ * rejected, the predictor lost, the pipeline not usable: failed, a plan,
+ * stale, from the future), in buf or a constant text; NULL when usable. */
+const char *scene_body_no_data(const scene_t *s, size_t k, double now_s, char *buf, size_t len);
+
 /* Forget helicopters not heard within max_age_s; how many. */
 size_t scene_expire(scene_t *s, double now_s);
 

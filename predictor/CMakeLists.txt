@@ -7,6 +7,10 @@ target_include_directories(traj PUBLIC lib/include PRIVATE lib/src)
 # Let the batched right-hand side vectorise: `#pragma omp simd` without the
 # OpenMP runtime, and sqrt without errno (nothing here reads errno after it).
 target_compile_options(traj PRIVATE -fopenmp-simd -fno-math-errno)
+# ISO C mode turns off floating-point contraction; the integrator's hot loops
+# allow it, so their x86-64-v3 clones use FMA (docs/performance.md).
+set_source_files_properties(lib/src/descent.c lib/src/nvec_fast.c PROPERTIES
+  COMPILE_OPTIONS -ffp-contract=fast)
 find_package(Threads REQUIRED)
 target_link_libraries(traj PUBLIC fp_common SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
   PkgConfig::GSL Threads::Threads

@@ -160,7 +160,7 @@ TEST_CASE(ranges_with_line_numbers)
          "v.cfg:22: deployment.speed_mps = 1250 m/s is out of range [1, 400]");
   expect("mass_kg = 327.5;", "mass_kg = -1;", FP_ERR_RANGE, "capsule.mass_kg = -1 kg");
   expect("latitude_deg = 42.05;", "latitude_deg = 95;", FP_ERR_RANGE, "site.latitude_deg");
-  expect("rtol = 1.0e-4;", "rtol = 0.5;", FP_ERR_RANGE, "integrator.rtol = 0.5");
+  expect("rtol = 3.0e-4;", "rtol = 0.5;", FP_ERR_RANGE, "integrator.rtol = 0.5");
   expect("added_mass_form = \"consistent\";", "added_mass_form = \"other\";", FP_ERR_RANGE,
          "is not one of \"consistent\", \"printed\"");
   expect("method = \"bogacki_shampine\";", "method = \"rk4\";", FP_ERR_RANGE,

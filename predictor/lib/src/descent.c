@@ -5,6 +5,11 @@
  * state at the start of the step just taken and h_prev each sample's height
  * there, so every level crossing and the landing lie inside [t_prev, t] and
  * are found on the Hermite interpolant of that step.
+ *
+ * Layout: the batch state is stored component-major (structure of arrays):
+ * component c (east, north, up, v_east, v_north, v_up) of sample i is at
+ * c * max_samples + i, so the vectorised right-hand side reads and writes it
+ * in place; the interfaces take and return samples as 6-blocks.
  */
 #include "traj/descent.h"
 
@@ -34,9 +39,8 @@ struct traj_integrator {
   double *cw, *sw;     /* cos/sin of each sample's wind rotation */
   /* the samples' factors as arrays, and 1/0 for falling/frozen (rhs_fn) */
   double *rho_s, *wind_s, *dmass, *cd_s, *live;
-  double *soa;         /* 9 * max_samples scratch of rhs_fn */
   size_t n_active;
-  double *y_prev;      /* 6 * max_samples */
+  double *y_prev;      /* 6 * max_samples, component-major like y */
   double *h_prev;      /* max_samples */
   traj_stats_t stats;
   int table;           /* ARKODE table in use */
@@ -48,42 +52,56 @@ static int table_of(mission_method_t m)
                                               : ARKODE_DORMAND_PRINCE_7_4_5;
 }
 
+/* Sample i's 6-block from a component-major batch of m samples. */
+static inline void gather6(const double *soa, size_t m, size_t i, double out[6])
+{
+  for (int c = 0; c < 6; c++)
+    out[c] = soa[(size_t)c * m + i];
+}
+
+static inline void scatter6(double *soa, size_t m, size_t i, const double in[6])
+{
+  for (int c = 0; c < 6; c++)
+    soa[(size_t)c * m + i] = in[c];
+}
+
 /* Error norm: the largest over samples of each sample's RMS weighted norm.
  * Installed in the vector's operations table, so ARKODE's clones use it. */
 TRAJ_SIMD static sunrealtype norm_max_over_samples(N_Vector x, N_Vector w)
 {
-  const sunrealtype *xd = NV_DATA_S(x), *wd = NV_DATA_S(w);
-  sunindextype len = NV_LENGTH_S(x);
+  const sunrealtype *restrict xd = NV_DATA_S(x), *restrict wd = NV_DATA_S(w);
+  size_t m = (size_t)NV_LENGTH_S(x) / 6;
   double worst = 0.0;
-  for (sunindextype i = 0; i + 5 < len; i += 6) {
+#pragma omp simd reduction(max : worst)
+  for (size_t i = 0; i < m; i++) {
     double sum = 0.0;
-    for (int k = 0; k < 6; k++) {
-      double v = xd[i + k] * wd[i + k];
+    for (size_t k = 0; k < 6; k++) {
+      double v = xd[k * m + i] * wd[k * m + i];
       sum += v * v;
     }
-    if (sum > worst)
-      worst = sum;
+    worst = sum > worst ? sum : worst;
   }
   return sqrt(worst / 6.0);
 }
 
+/* Weights 1/(rtol |y| + atol); 0 for landed samples and unused slots
+ * (live[] is 0 there), so they never limit the step. */
 TRAJ_SIMD static int ewt_fn(N_Vector y, N_Vector ewt, void *ud)
 {
   traj_integrator_t *it = ud;
-  const double *yd = NV_DATA_S(y);
-  double *w = NV_DATA_S(ewt);
+  const double *restrict yd = NV_DATA_S(y);
+  double *restrict w = NV_DATA_S(ewt);
+  const double *restrict live = it->live;
   const traj_scenario_t *s = it->s;
-  for (size_t i = 0; i < it->max_samples; i++) {
-    double *wi = w + 6 * i;
-    if (i >= it->n || it->frozen[i]) {
-      for (int k = 0; k < 6; k++)
-        wi[k] = 0.0;
-      continue;
-    }
-    for (int k = 0; k < 6; k++) {
-      double atol = k < 3 ? s->atol_pos_m : s->atol_vel_mps;
-      wi[k] = 1.0 / (s->rtol * fabs(yd[6 * i + (size_t)k]) + atol);
-    }
+  const size_t m = it->max_samples;
+  const double rtol = s->rtol;
+  for (size_t k = 0; k < 6; k++) {
+    const double atol = k < 3 ? s->atol_pos_m : s->atol_vel_mps;
+    const double *restrict yk = yd + k * m;
+    double *restrict wk = w + k * m;
+#pragma omp simd
+    for (size_t i = 0; i < m; i++)
+      wk[i] = live[i] / (rtol * fabs(yk[i]) + atol);
   }
   return 0;
 }
@@ -117,21 +135,13 @@ TRAJ_SIMD static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
   const double om0 = f->omega_enu[0], om1 = f->omega_enu[1], om2 = f->omega_enu[2];
   const double cor = s->earth_rotation ? 2.0 : 0.0;
   const double printed = s->printed_added_mass ? 1.0 : 0.0;
-  double *restrict pe = it->soa, *restrict pn = pe + M, *restrict pu = pn + M;
-  double *restrict qe = pu + M, *restrict qn = qe + M, *restrict qu = qn + M;
-  double *restrict oe = qu + M, *restrict on = oe + M, *restrict ou = on + M;
+  const double *restrict pe = yd, *restrict pn = pe + M, *restrict pu = pn + M;
+  const double *restrict qe = pu + M, *restrict qn = qe + M, *restrict qu = qn + M;
+  double *restrict de = d, *restrict dn = de + M, *restrict du = dn + M;
+  double *restrict oe = du + M, *restrict on = oe + M, *restrict ou = on + M;
   const double *restrict live = it->live, *restrict rs = it->rho_s, *restrict ws = it->wind_s,
                          *restrict dm = it->dmass, *restrict cs = it->cd_s,
                          *restrict cw = it->cw, *restrict sw = it->sw;
-  for (size_t i = 0; i < n; i++) {
-    const double *p = yd + 6 * i;
-    pe[i] = p[0];
-    pn[i] = p[1];
-    pu[i] = p[2];
-    qe[i] = p[3];
-    qn[i] = p[4];
-    qu[i] = p[5];
-  }
 #pragma omp simd
   for (size_t i = 0; i < n; i++) {
     const double e = pe[i], no = pn[i], u = pu[i], ve = qe[i], vn = qn[i], vu = qu[i];
@@ -174,18 +184,13 @@ TRAJ_SIMD static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
     oe[i] = live[i] * (-k_drag * vre + k_grav * g0 - cor * (om1 * vu - om2 * vn));
     on[i] = live[i] * (-k_drag * vrn + k_grav * g1 - cor * (om2 * ve - om0 * vu));
     ou[i] = live[i] * (-k_drag * vru + k_grav * g2 - cor * (om0 * vn - om1 * ve));
+    de[i] = live[i] * ve;
+    dn[i] = live[i] * vn;
+    du[i] = live[i] * vu;
   }
-  for (size_t i = 0; i < n; i++) {
-    double *di = d + 6 * i;
-    di[0] = live[i] * qe[i];
-    di[1] = live[i] * qn[i];
-    di[2] = live[i] * qu[i];
-    di[3] = oe[i];
-    di[4] = on[i];
-    di[5] = ou[i];
-  }
-  for (size_t i = 6 * n; i < 6 * M; i++)
-    d[i] = 0.0;
+  for (size_t c = 0; c < 6; c++)
+    for (size_t i = n; i < M; i++)
+      d[c * M + i] = 0.0;
   it->stats.rhs_evals += (long)it->n_active;
   return 0;
 }
@@ -234,9 +239,8 @@ traj_integrator_t *traj_integrator_create(size_t max_samples, fp_error_t *err)
   it->dmass = calloc(max_samples, sizeof(double));
   it->cd_s = calloc(max_samples, sizeof(double));
   it->live = calloc(max_samples, sizeof(double));
-  it->soa = calloc(9 * max_samples, sizeof(double));
   if (!it->frozen || !it->cw || !it->sw || !it->y_prev || !it->h_prev || !it->rho_s ||
-      !it->wind_s || !it->dmass || !it->cd_s || !it->live || !it->soa) {
+      !it->wind_s || !it->dmass || !it->cd_s || !it->live) {
     fp_fail(err, FP_ERR_NOMEM, "traj_integrator_create: out of memory");
     traj_integrator_destroy(it);
     return NULL;
@@ -285,7 +289,6 @@ void traj_integrator_destroy(traj_integrator_t *it)
   free(it->dmass);
   free(it->cd_s);
   free(it->live);
-  free(it->soa);
   free(it);
 }
 
@@ -304,6 +307,10 @@ static void load_samples(traj_integrator_t *it, size_t n)
     it->cd_s[i] = it->samples[i].cd_scale;
     it->live[i] = 1.0;
     it->frozen[i] = false;
+  }
+  for (size_t i = n; i < it->max_samples; i++) {
+    it->live[i] = 0.0;
+    it->frozen[i] = true;
   }
 }
 
@@ -327,12 +334,14 @@ fp_status_t traj_integrator_eval_rhs(traj_integrator_t *it, const traj_scenario_
   load_samples(it, n);
   double *yd = N_VGetArrayPointer(it->y);
   memset(yd, 0, 6 * it->max_samples * sizeof *yd);
-  memcpy(yd, y, 6 * n * sizeof *yd);
+  for (size_t i = 0; i < n; i++)
+    scatter6(yd, it->max_samples, i, y + 6 * i);
   N_Vector out = N_VClone(it->y);
   if (!out)
     return fp_fail(err, FP_ERR_NOMEM, "traj_integrator_eval_rhs: out of memory");
   rhs_fn(t, it->y, out, it);
-  memcpy(dy, N_VGetArrayPointer(out), 6 * n * sizeof *dy);
+  for (size_t i = 0; i < n; i++)
+    gather6(N_VGetArrayPointer(out), it->max_samples, i, dy + 6 * i);
   N_VDestroy(out);
   return FP_OK;
 }
@@ -407,11 +416,15 @@ static size_t after_step(traj_integrator_t *it, double t_prev, double t, const d
                          traj_result_t *res, const traj_levels_t *lv, const traj_times_t *tm)
 {
   const traj_scenario_t *s = it->s;
+  const size_t m = it->max_samples;
   double dt = t - t_prev;
   size_t active = 0;
   for (size_t i = 0; i < it->n; i++) {
     if (it->frozen[i])
       continue;
+    double a[6], b[6];
+    gather6(it->y_prev, m, i, a);
+    gather6(y, m, i, b);
     if (tm) {
       /* requested times inside this step (before any landing in it: the
        * landing check below marks later ones NAN by never reaching them) */
@@ -421,10 +434,9 @@ static size_t after_step(traj_integrator_t *it, double t_prev, double t, const d
         if (!(tk > t_prev && tk <= t_land_cap))
           continue;
         double *o = tm->y + (i * tm->n + k) * 6;
-        hermite(it->y_prev + 6 * i, y + 6 * i, dt, (tk - t_prev) / dt, o, o + 3);
+        hermite(a, b, dt, (tk - t_prev) / dt, o, o + 3);
       }
     }
-    const double *a = it->y_prev + 6 * i, *b = y + 6 * i;
     double ha = it->h_prev[i], hb = traj_height_agl(s, b);
     if (lv && lv->n > 0) {
       /* Levels crossed in this step: hb <= L < ha, found by bisection. */
@@ -510,7 +522,8 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
   }
   double *yd = N_VGetArrayPointer(it->y);
   memset(yd, 0, 6 * it->max_samples * sizeof *yd);
-  memcpy(yd, y0, 6 * n * sizeof *yd);
+  for (size_t i = 0; i < n; i++)
+    scatter6(yd, it->max_samples, i, y0 + 6 * i);
   load_samples(it, n);
   for (size_t i = 0; i < n; i++) {
     it->h_prev[i] = traj_height_agl(s, y0 + 6 * i);
@@ -543,7 +556,7 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
   if (levels)
     for (size_t j = 0; j < n * levels->n; j++)
       levels->t_s[j] = levels->east_m[j] = levels->north_m[j] = NAN;
-  memcpy(it->y_prev, yd, 6 * n * sizeof *yd);
+  memcpy(it->y_prev, yd, 6 * it->max_samples * sizeof *yd);
 
   fp_status_t rc = FP_OK;
   double t = t0_s, t_end_all = t0_s + s->max_descent_s;
@@ -568,14 +581,18 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
     double t_prev = t;
     int flag = ERKStepEvolve(it->mem, tstop, it->y, &t, ARK_ONE_STEP);
     if (flag < 0) {
+      /* SUNDIALS 6.4 returns the name in memory of its own malloc */
+      char *name = ERKStepGetReturnFlagName(flag);
       rc = fp_fail(err, FP_ERR_INTEGRATOR, "%s: ERKStepEvolve failed at t = %g s (flag "
-                   "%d: %s)", b->name, t, flag, ERKStepGetReturnFlagName(flag));
+                   "%d: %s)", b->name, t, flag, name ? name : "?");
+      free(name);
       break;
     }
     it->stats.steps++;
     active = after_step(it, t_prev, t, yd, res, levels, times);
     it->n_active = active;
-    memcpy(it->y_prev, yd, 6 * n * sizeof *yd);
+    for (size_t c = 0; c < 6; c++)
+      memcpy(it->y_prev + c * it->max_samples, yd + c * it->max_samples, n * sizeof *yd);
     if (active == 0)
       break;
     if (it->stats.steps >= s->max_steps) {
@@ -599,8 +616,7 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
             continue;
           for (size_t i = 0; i < n; i++)
             if (!it->frozen[i])
-              memcpy(res[i].sep_state[s->body[1 + p].part_index], yd + 6 * i,
-                     6 * sizeof *yd);
+              gather6(yd, it->max_samples, i, res[i].sep_state[s->body[1 + p].part_index]);
         }
       }
       k++;

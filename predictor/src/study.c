@@ -20,8 +20,13 @@ static const char *usage_text =
     "                                   [--method f0|paper] [--out FILE.csv]\n"
     "       predictor study radius [--config FILE] [--samples N] [--method f0|paper]\n"
     "                              [--out FILE.csv]\n"
-    "  --method: the estimator of the studied runs (default: the mission's); the\n"
-    "  convergence reference is always f0 (the box's weights converge too slowly)\n";
+    "  convergence: every body's expected landing against N (50 ... 5000) for both\n"
+    "  estimators (or --method's) with Halton, MC and RQMC (K seeds, default 20),\n"
+    "  against a reference: f0 RQMC at --reference N (default 50000) with its\n"
+    "  standard error; for the built-in mission's capsule the independent figure\n"
+    "  of docs/model.md.  radius: the ground radii (envelope, containment with 95 %\n"
+    "  intervals) against N up to --samples (default 20000), and Fig. 5's MC, Halton\n"
+    "  and orthogonal-design radii at that N.  CSV columns: docs/model.md\n";
 
 static const pipe_result_t *compute(pipe_t *p, pipe_request_t rq, fp_error_t *err)
 {
@@ -29,69 +34,121 @@ static const pipe_result_t *compute(pipe_t *p, pipe_request_t rq, fp_error_t *er
   return pipe_compute(p, &rq, &r, err) == FP_OK ? r : NULL;
 }
 
-static int study_convergence(const mission_t *m, traj_scenario_t *s, long ref_n, long seeds,
-                             FILE *csv)
+/* The capsule's expected landing under f_0 on the built-in mission,
+ * computed independently of this code (issue 11: 65,536 scrambled Sobol
+ * points through the inverse truncated-normal CDFs, a separate integrator;
+ * standard error under 0.1 m). */
+static const double builtin_capsule_ref[3] = { 12420.9, -297.7, 535.39 };
+
+typedef struct conv_ref {
+  double east_m, north_m, time_s, east_se_m, north_se_m;
+  const char *source;
+} conv_ref_t;
+
+static int study_convergence(const mission_t *m, traj_scenario_t *s, bool builtin,
+                             long ref_n, long seeds, bool both, FILE *csv)
 {
-  static const int ns[] = { 50, 100, 200, 300, 500, 700, 1000 };
+  static const int ns[] = { 50, 100, 200, 500, 1000, 2000, 5000 };
   const int nn = (int)(sizeof ns / sizeof ns[0]);
+  static const mission_sampler_t kinds[3] = { MISSION_SAMPLER_HALTON, MISSION_SAMPLER_MC,
+                                              MISSION_SAMPLER_RQMC };
   fp_error_t err;
   int rc = 1;
-  pipe_t *p = pipe_create(s, m, (int)ref_n, m->pipeline.threads, &err);
+  long cap = ref_n > ns[nn - 1] ? ref_n : ns[nn - 1];
+  pipe_t *p = pipe_create(s, m, (int)cap, m->pipeline.threads, &err);
   if (!p) {
     fprintf(stderr, "predictor: %s\n", err.msg);
     return 1;
   }
   pipe_request_t rq = pipe_request_from_mission(m);
   rq.orthogonal_design = false;
-  rq.n_bodies = 1;
   rq.samples = (int)ref_n;
-  rq.sampler = MISSION_SAMPLER_HALTON;
+  rq.sampler = MISSION_SAMPLER_RQMC;
   rq.method = MISSION_ESTIMATOR_F0;
-  fprintf(stderr, "reference: Halton through the inverse CDFs (f0), %ld samples ...\n", ref_n);
+  rq.seed = 1000003; /* not one of the studied seeds */
+  fprintf(stderr, "reference: f0 rqmc, %ld samples ...\n", ref_n);
   const pipe_result_t *r = compute(p, rq, &err);
   if (!r)
     goto fail;
-  double ref = r->body[0].exp_land_east_m;
-  rq.method = m->pipeline.method;
-  fprintf(csv, "sampler,seed,samples,east_m,error_m,se_m\n");
-  printf("\nExpected capsule landing, east coordinate (reference %.1f m, f0 Halton N=%ld);\n"
-         "estimator %s; MC and RQMC over %ld seeds each (RQMC: %d scrambled replicates per\n"
-         "run, and the RMS of its quoted jackknife standard errors)\n", ref, ref_n,
-         unc_method_name(rq.method), seeds, rq.replicates);
-  printf("  %6s %12s %14s %14s %14s\n", "N", "Halton err m", "MC RMSE m", "RQMC RMSE m",
-         "RQMC RMS se m");
-  for (int k = 0; k < nn; k++) {
-    rq.samples = ns[k];
-    rq.sampler = MISSION_SAMPLER_HALTON;
-    if (!(r = compute(p, rq, &err)))
-      goto fail;
-    double h = r->body[0].exp_land_east_m - ref;
-    fprintf(csv, "halton,0,%d,%.3f,%.3f,\n", ns[k], r->body[0].exp_land_east_m, h);
-    double se2 = 0.0;
-    rq.sampler = MISSION_SAMPLER_MC;
-    for (long sd = 1; sd <= seeds; sd++) {
-      rq.seed = (unsigned long)sd;
-      if (!(r = compute(p, rq, &err)))
-        goto fail;
-      double e = r->body[0].exp_land_east_m - ref;
-      se2 += e * e;
-      fprintf(csv, "mc,%ld,%d,%.3f,%.3f,\n", sd, ns[k], r->body[0].exp_land_east_m, e);
+  const int nb = r->n_bodies;
+  conv_ref_t ref[TRAJ_MAX_BODIES];
+  char names[TRAJ_MAX_BODIES][MISSION_NAME_LEN];
+  printf("\nReference expected landings (f0 rqmc, N = %ld, standard errors in brackets):\n",
+         ref_n);
+  for (int b = 0; b < nb; b++) {
+    const pipe_body_t *pb = &r->body[b];
+    snprintf(names[b], sizeof names[b], "%s", pb->name);
+    ref[b] = (conv_ref_t){ pb->exp_land_east_m, pb->exp_land_north_m, pb->exp_land_time_s,
+                           pb->exp_land_east_se_m, pb->exp_land_north_se_m, "f0-rqmc" };
+    printf("  %-10s %10.1f m east [%.1f], %8.1f m north [%.1f], %8.2f s\n", pb->name,
+           pb->exp_land_east_m, pb->exp_land_east_se_m, pb->exp_land_north_m,
+           pb->exp_land_north_se_m, pb->exp_land_time_s);
+  }
+  if (builtin) {
+    printf("  capsule: the independent figure %.1f m east, %.1f m north, %.2f s (se < 0.1 m)\n"
+           "  is the capsule's reference; the estimate above is %.1f m from it\n",
+           builtin_capsule_ref[0], builtin_capsule_ref[1], builtin_capsule_ref[2],
+           hypot(ref[0].east_m - builtin_capsule_ref[0], ref[0].north_m - builtin_capsule_ref[1]));
+    ref[0] = (conv_ref_t){ builtin_capsule_ref[0], builtin_capsule_ref[1],
+                           builtin_capsule_ref[2], 0.1, 0.1, "independent" };
+  }
+  fprintf(csv, "estimator,sampler,seed,samples,body,east_m,north_m,time_s,error_m,"
+               "east_se_m,north_se_m,ref_east_m,ref_north_m,ref_se_m,ref_source\n");
+  static const mission_estimator_t methods[2] = { MISSION_ESTIMATOR_F0, MISSION_ESTIMATOR_PAPER };
+  for (int e = 0; e < 2; e++) {
+    if (!both && methods[e] != m->pipeline.method)
+      continue;
+    rq.method = methods[e];
+    printf("\nEstimator %s: horizontal distance of each body's expected landing from its\n"
+           "reference; Halton one run, MC and RQMC the RMS over %ld seeds (RQMC: %d scrambled\n"
+           "replicates per run; 'se' the RMS of its quoted standard errors, 'in 2se' the\n"
+           "share of seeds whose east and north errors are both within two of them)\n",
+           unc_method_name(rq.method), seeds, rq.replicates);
+    printf("  %-8s %6s %10s %10s %10s %10s %7s\n", "body", "N", "Halton m", "MC m", "RQMC m",
+           "RQMC se m", "in 2se");
+    for (int k = 0; k < nn; k++) {
+      double sq[3][TRAJ_MAX_BODIES] = { { 0 } }, se2[TRAJ_MAX_BODIES] = { 0 };
+      int in2[TRAJ_MAX_BODIES] = { 0 };
+      rq.samples = ns[k];
+      for (int q = 0; q < 3; q++) {
+        rq.sampler = kinds[q];
+        long runs = kinds[q] == MISSION_SAMPLER_HALTON ? 1 : seeds;
+        for (long sd = 1; sd <= runs; sd++) {
+          rq.seed = (unsigned long)sd;
+          if (!(r = compute(p, rq, &err)))
+            goto fail;
+          for (int b = 0; b < nb; b++) {
+            const pipe_body_t *pb = &r->body[b];
+            double de = pb->exp_land_east_m - ref[b].east_m,
+                   dn = pb->exp_land_north_m - ref[b].north_m, d = hypot(de, dn);
+            sq[q][b] += d * d / (double)runs;
+            if (kinds[q] == MISSION_SAMPLER_RQMC) {
+              double se = hypot(pb->exp_land_east_se_m, pb->exp_land_north_se_m);
+              se2[b] += isnan(se) ? 0.0 : se * se / (double)runs;
+              /* the reference's own error counts in the comparison */
+              double te = 2.0 * hypot(pb->exp_land_east_se_m, ref[b].east_se_m),
+                     tn = 2.0 * hypot(pb->exp_land_north_se_m, ref[b].north_se_m);
+              in2[b] += fabs(de) <= te && fabs(dn) <= tn;
+            }
+            fprintf(csv, "%s,%s,%ld,%d,%s,%.3f,%.3f,%.4f,%.3f,", unc_method_name(rq.method),
+                    samp_name(kinds[q]), kinds[q] == MISSION_SAMPLER_HALTON ? 0L : sd, ns[k],
+                    pb->name, pb->exp_land_east_m, pb->exp_land_north_m, pb->exp_land_time_s,
+                    d);
+            if (isnan(pb->exp_land_east_se_m))
+              fprintf(csv, ",,");
+            else
+              fprintf(csv, "%.3f,%.3f,", pb->exp_land_east_se_m, pb->exp_land_north_se_m);
+            fprintf(csv, "%.3f,%.3f,%.3f,%s\n", ref[b].east_m, ref[b].north_m,
+                    hypot(ref[b].east_se_m, ref[b].north_se_m), ref[b].source);
+          }
+        }
+      }
+      for (int b = 0; b < nb; b++)
+        printf("  %-8s %6d %10.1f %10.1f %10.1f %10.1f %3d/%-3ld\n", names[b], ns[k],
+               sqrt(sq[0][b]), sqrt(sq[1][b]), sqrt(sq[2][b]), sqrt(se2[b]), in2[b], seeds);
+      fprintf(stderr, "  %s N = %d done (%d of %d)\n", unc_method_name(rq.method), ns[k], k + 1,
+              nn);
     }
-    double q2 = 0.0, qse2 = 0.0;
-    rq.sampler = MISSION_SAMPLER_RQMC;
-    for (long sd = 1; sd <= seeds; sd++) {
-      rq.seed = (unsigned long)sd;
-      if (!(r = compute(p, rq, &err)))
-        goto fail;
-      double q = r->body[0].exp_land_east_m - ref, qse = r->body[0].exp_land_east_se_m;
-      q2 += q * q;
-      qse2 += isnan(qse) ? 0.0 : qse * qse;
-      fprintf(csv, "rqmc,%ld,%d,%.3f,%.3f,%.3f\n", sd, ns[k], r->body[0].exp_land_east_m, q,
-              qse);
-    }
-    printf("  %6d %12.1f %14.1f %14.1f %14.1f\n", ns[k], h, sqrt(se2 / (double)seeds),
-           sqrt(q2 / (double)seeds), sqrt(qse2 / (double)seeds));
-    fprintf(stderr, "  N = %d done (%d of %d)\n", ns[k], k + 1, nn);
   }
   rc = 0;
   goto done;
@@ -102,8 +159,30 @@ done:
   return rc;
 }
 
+/* One CSV row of the radius study; lo/hi NAN are written empty. */
+static void radius_row(FILE *csv, int n, const char *body, const char *sampler,
+                       const char *quantity, double prob, double r, double lo, double hi)
+{
+  fprintf(csv, "%d,%s,%s,%s,", n, body, sampler, quantity);
+  if (isnan(prob))
+    fprintf(csv, ",");
+  else
+    fprintf(csv, "%.4f,", prob);
+  fprintf(csv, "%.1f,", r);
+  if (isnan(lo))
+    fprintf(csv, ",");
+  else
+    fprintf(csv, "%.1f,", lo);
+  if (isnan(hi))
+    fprintf(csv, "\n");
+  else
+    fprintf(csv, "%.1f\n", hi);
+}
+
 static int study_radius(const mission_t *m, traj_scenario_t *s, long n, FILE *csv)
 {
+  static const int ns[] = { 500, 1000, 2000, 5000, 10000, 20000, 50000, 100000 };
+  const int nn = (int)(sizeof ns / sizeof ns[0]);
   fp_error_t err;
   pipe_t *p = pipe_create(s, m, (int)n, m->pipeline.threads, &err);
   if (!p) {
@@ -111,21 +190,48 @@ static int study_radius(const mission_t *m, traj_scenario_t *s, long n, FILE *cs
     return 1;
   }
   pipe_request_t rq = pipe_request_from_mission(m);
-  rq.samples = (int)n;
   rq.orthogonal_design = false;
-  double r_mc[TRAJ_MAX_BODIES], r_h[TRAJ_MAX_BODIES], od_max[TRAJ_MAX_BODIES],
-      od_plan[TRAJ_MAX_BODIES];
-  int nb = 0;
   const pipe_result_t *r;
+  fprintf(csv, "samples,body,sampler,quantity,probability,radius_m,radius_lo_m,radius_hi_m\n");
+  printf("\nGround-level radii against N (estimator %s, sampler %s, no orthogonal design):\n"
+         "the envelope (farthest sample) and the containment radii [95 %% interval]\n",
+         unc_method_name(rq.method), samp_name(rq.sampler));
+  for (int k = 0; k < nn && ns[k] <= n; k++) {
+    rq.samples = ns[k];
+    fprintf(stderr, "N = %d ...\n", ns[k]);
+    if (!(r = compute(p, rq, &err)))
+      goto fail;
+    for (int b = 0; b < r->n_bodies; b++) {
+      const pipe_level_t *lv = &r->body[b].level[0];
+      printf("  %6d %-8s envelope %7.0f", ns[k], r->body[b].name, lv->radius_m);
+      radius_row(csv, ns[k], r->body[b].name, samp_name(rq.sampler), "envelope", NAN,
+                 lv->radius_m, NAN, NAN);
+      for (int c = 0; c < lv->n_containment; c++) {
+        const pipe_containment_t *ct = &lv->containment[c];
+        printf("  R%g %.0f [%.0f, %.0f]", 100.0 * ct->probability, ct->radius_m,
+               ct->radius_lo_m, ct->radius_hi_m);
+        radius_row(csv, ns[k], r->body[b].name, samp_name(rq.sampler), "containment",
+                   ct->probability, ct->radius_m, ct->radius_lo_m, ct->radius_hi_m);
+      }
+      printf("\n");
+    }
+  }
+  /* Fig. 5: MC and Halton at N, then the orthogonal design (N = 500). */
+  double r_mc[TRAJ_MAX_BODIES], r_h[TRAJ_MAX_BODIES];
+  int nb = 0;
   static const mission_sampler_t kinds[2] = { MISSION_SAMPLER_MC, MISSION_SAMPLER_HALTON };
+  rq.samples = (int)n;
   for (int k = 0; k < 2; k++) {
     rq.sampler = kinds[k];
     fprintf(stderr, "%s, %ld samples ...\n", samp_name(kinds[k]), n);
     if (!(r = compute(p, rq, &err)))
       goto fail;
     nb = r->n_bodies;
-    for (int b = 0; b < nb; b++)
+    for (int b = 0; b < nb; b++) {
       (k == 0 ? r_mc : r_h)[b] = r->body[b].level[0].radius_m;
+      radius_row(csv, (int)n, r->body[b].name, samp_name(kinds[k]), "envelope", NAN,
+                 r->body[b].level[0].radius_m, NAN, NAN);
+    }
   }
   rq.sampler = MISSION_SAMPLER_HALTON;
   rq.samples = 500;
@@ -133,19 +239,18 @@ static int study_radius(const mission_t *m, traj_scenario_t *s, long n, FILE *cs
   fprintf(stderr, "orthogonal design ...\n");
   if (!(r = compute(p, rq, &err)))
     goto fail;
-  fprintf(csv, "body,mc_radius_m,halton_radius_m,od_max_run_m,od_scheme_m\n");
-  printf("\nGround-level radius (Fig. 5): MC and Halton at N = %ld; the largest L12 run's\n"
-         "landing distance; the max-deviation scheme's (N = 500 expectation)\n", n);
+  printf("\nGround-level radius (Fig. 5): MC and Halton envelopes at N = %ld; the largest\n"
+         "L12 run's landing distance; the max-deviation scheme's (N = 500 expectation)\n", n);
   printf("  %-10s %10s %10s %10s %10s\n", "body", "MC m", "Halton m", "OD max m", "OD plan m");
   for (int b = 0; b < nb; b++) {
-    od_max[b] = 0.0;
+    double od_max = 0.0;
     for (int k = 0; k < OD_RUNS; k++)
-      od_max[b] = fmax(od_max[b], r->body[b].od_run_distance_m[k]);
-    od_plan[b] = r->body[b].od_scheme_distance_m;
-    printf("  %-10s %10.0f %10.0f %10.0f %10.0f\n", r->body[b].name, r_mc[b], r_h[b],
-           od_max[b], od_plan[b]);
-    fprintf(csv, "%s,%.1f,%.1f,%.1f,%.1f\n", r->body[b].name, r_mc[b], r_h[b], od_max[b],
-            od_plan[b]);
+      od_max = fmax(od_max, r->body[b].od_run_distance_m[k]);
+    double od_plan = r->body[b].od_scheme_distance_m;
+    printf("  %-10s %10.0f %10.0f %10.0f %10.0f\n", r->body[b].name, r_mc[b], r_h[b], od_max,
+           od_plan);
+    radius_row(csv, 500, r->body[b].name, "od", "od_max_run", NAN, od_max, NAN, NAN);
+    radius_row(csv, 500, r->body[b].name, "od", "od_scheme", NAN, od_plan, NAN, NAN);
   }
   pipe_destroy(p);
   return 0;
@@ -177,7 +282,7 @@ int cmd_study(int argc, char **argv)
   mission_estimator_t method = MISSION_ESTIMATOR_F0;
   bool method_set = false;
   const char *config = NULL, *out = NULL;
-  long ref_n = 20000, seeds = 20, n = 20000;
+  long ref_n = 50000, seeds = 20, n = 20000;
   int c;
   optind = 1;
   while ((c = getopt_long(argc - 1, argv + 1, "c:r:k:n:o:m:h", opts, NULL)) != -1) {
@@ -236,7 +341,8 @@ int cmd_study(int argc, char **argv)
   } else {
     csv = fopen("/dev/null", "w");
   }
-  int rc = conv ? study_convergence(&m, &s, ref_n, seeds, csv) : study_radius(&m, &s, n, csv);
+  int rc = conv ? study_convergence(&m, &s, config == NULL, ref_n, seeds, !method_set, csv)
+                 : study_radius(&m, &s, n, csv);
   if (fclose(csv) != 0)
     rc = 1;
   if (out) {

@@ -8,8 +8,13 @@
  *
  * Layout: the batch state is stored component-major (structure of arrays):
  * component c (east, north, up, v_east, v_north, v_up) of sample i is at
- * c * max_samples + i, so the vectorised right-hand side reads and writes it
+ * c * cap + i, so the vectorised right-hand side reads and writes it
  * in place; the interfaces take and return samples as 6-blocks.
+ *
+ * Chunks: a call integrates its samples TRAJ_CHUNK at a time (one system of
+ * at most 6 TRAJ_CHUNK states), so the vectors stay in cache and the step
+ * size, set by the worst sample of the system (the max norm below), is that
+ * of a fixed-size batch: the cost per sample does not grow with n.
  */
 #include "traj/descent.h"
 
@@ -25,8 +30,11 @@
 #include "nvec_fast.h"
 #include "simd.h"
 
+enum { TRAJ_CHUNK = 256 };
+
 struct traj_integrator {
-  size_t max_samples;
+  size_t max_samples;  /* largest n of a call */
+  size_t cap;          /* samples per chunk: min(max_samples, TRAJ_CHUNK) */
   SUNContext ctx;
   N_Vector y;
   void *mem;
@@ -35,13 +43,13 @@ struct traj_integrator {
   const traj_phase_t *phase;
   const traj_sample_t *samples;
   size_t n;
-  bool *frozen;        /* max_samples */
+  bool *frozen;        /* cap */
   double *cw, *sw;     /* cos/sin of each sample's wind rotation */
   /* the samples' factors as arrays, and 1/0 for falling/frozen (rhs_fn) */
   double *rho_s, *wind_s, *dmass, *cd_s, *live;
   size_t n_active;
-  double *y_prev;      /* 6 * max_samples, component-major like y */
-  double *h_prev;      /* max_samples */
+  double *y_prev;      /* 6 * cap, component-major like y */
+  double *h_prev;      /* cap */
   traj_stats_t stats;
   int table;           /* ARKODE table in use */
 };
@@ -93,7 +101,7 @@ TRAJ_SIMD static int ewt_fn(N_Vector y, N_Vector ewt, void *ud)
   double *restrict w = NV_DATA_S(ewt);
   const double *restrict live = it->live;
   const traj_scenario_t *s = it->s;
-  const size_t m = it->max_samples;
+  const size_t m = it->cap;
   const double rtol = s->rtol;
   for (size_t k = 0; k < 6; k++) {
     const double atol = k < 3 ? s->atol_pos_m : s->atol_vel_mps;
@@ -120,7 +128,7 @@ TRAJ_SIMD static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
   const traj_scenario_t *s = it->s;
   const double *yd = NV_DATA_S(y);
   double *d = NV_DATA_S(ydot);
-  const size_t n = it->n, M = it->max_samples;
+  const size_t n = it->n, M = it->cap;
   double cds_phase, ma_per_rho;
   traj_phase_drag_inline(it->phase, t, 1.0, &cds_phase, &ma_per_rho); /* m_a is linear in rho */
   const double mass_phase = it->phase->mass_kg;
@@ -229,16 +237,18 @@ traj_integrator_t *traj_integrator_create(size_t max_samples, fp_error_t *err)
     return NULL;
   }
   it->max_samples = max_samples;
-  it->frozen = calloc(max_samples, sizeof *it->frozen);
-  it->cw = calloc(max_samples, sizeof *it->cw);
-  it->sw = calloc(max_samples, sizeof *it->sw);
-  it->y_prev = calloc(6 * max_samples, sizeof *it->y_prev);
-  it->h_prev = calloc(max_samples, sizeof *it->h_prev);
-  it->rho_s = calloc(max_samples, sizeof(double));
-  it->wind_s = calloc(max_samples, sizeof(double));
-  it->dmass = calloc(max_samples, sizeof(double));
-  it->cd_s = calloc(max_samples, sizeof(double));
-  it->live = calloc(max_samples, sizeof(double));
+  const size_t cap = max_samples < TRAJ_CHUNK ? max_samples : TRAJ_CHUNK;
+  it->cap = cap;
+  it->frozen = calloc(cap, sizeof *it->frozen);
+  it->cw = calloc(cap, sizeof *it->cw);
+  it->sw = calloc(cap, sizeof *it->sw);
+  it->y_prev = calloc(6 * cap, sizeof *it->y_prev);
+  it->h_prev = calloc(cap, sizeof *it->h_prev);
+  it->rho_s = calloc(cap, sizeof(double));
+  it->wind_s = calloc(cap, sizeof(double));
+  it->dmass = calloc(cap, sizeof(double));
+  it->cd_s = calloc(cap, sizeof(double));
+  it->live = calloc(cap, sizeof(double));
   if (!it->frozen || !it->cw || !it->sw || !it->y_prev || !it->h_prev || !it->rho_s ||
       !it->wind_s || !it->dmass || !it->cd_s || !it->live) {
     fp_fail(err, FP_ERR_NOMEM, "traj_integrator_create: out of memory");
@@ -250,9 +260,9 @@ traj_integrator_t *traj_integrator_create(size_t max_samples, fp_error_t *err)
     traj_integrator_destroy(it);
     return NULL;
   }
-  it->y = N_VNew_Serial((sunindextype)(6 * max_samples), it->ctx);
+  it->y = N_VNew_Serial((sunindextype)(6 * cap), it->ctx);
   if (!it->y) {
-    fp_fail(err, FP_ERR_NOMEM, "N_VNew_Serial(%zu) failed", 6 * max_samples);
+    fp_fail(err, FP_ERR_NOMEM, "N_VNew_Serial(%zu) failed", 6 * cap);
     traj_integrator_destroy(it);
     return NULL;
   }
@@ -308,7 +318,7 @@ static void load_samples(traj_integrator_t *it, size_t n)
     it->live[i] = 1.0;
     it->frozen[i] = false;
   }
-  for (size_t i = n; i < it->max_samples; i++) {
+  for (size_t i = n; i < it->cap; i++) {
     it->live[i] = 0.0;
     it->frozen[i] = true;
   }
@@ -326,22 +336,25 @@ fp_status_t traj_integrator_eval_rhs(traj_integrator_t *it, const traj_scenario_
   if (k < 0)
     return fp_fail(err, FP_ERR_ARG, "traj_integrator_eval_rhs: %s has no phase at %g s",
                    b->name, t);
-  it->s = s;
-  it->n = n;
-  it->n_active = n;
-  it->samples = samples;
-  it->phase = &b->phase[k];
-  load_samples(it, n);
-  double *yd = N_VGetArrayPointer(it->y);
-  memset(yd, 0, 6 * it->max_samples * sizeof *yd);
-  for (size_t i = 0; i < n; i++)
-    scatter6(yd, it->max_samples, i, y + 6 * i);
   N_Vector out = N_VClone(it->y);
   if (!out)
     return fp_fail(err, FP_ERR_NOMEM, "traj_integrator_eval_rhs: out of memory");
-  rhs_fn(t, it->y, out, it);
-  for (size_t i = 0; i < n; i++)
-    gather6(N_VGetArrayPointer(out), it->max_samples, i, dy + 6 * i);
+  it->s = s;
+  it->phase = &b->phase[k];
+  for (size_t off = 0; off < n; off += it->cap) {
+    size_t nc = n - off < it->cap ? n - off : it->cap;
+    it->n = nc;
+    it->n_active = nc;
+    it->samples = samples + off;
+    load_samples(it, nc);
+    double *yd = N_VGetArrayPointer(it->y);
+    memset(yd, 0, 6 * it->cap * sizeof *yd);
+    for (size_t i = 0; i < nc; i++)
+      scatter6(yd, it->cap, i, y + 6 * (off + i));
+    rhs_fn(t, it->y, out, it);
+    for (size_t i = 0; i < nc; i++)
+      gather6(N_VGetArrayPointer(out), it->cap, i, dy + 6 * (off + i));
+  }
   N_VDestroy(out);
   return FP_OK;
 }
@@ -416,7 +429,7 @@ static size_t after_step(traj_integrator_t *it, double t_prev, double t, const d
                          traj_result_t *res, const traj_levels_t *lv, const traj_times_t *tm)
 {
   const traj_scenario_t *s = it->s;
-  const size_t m = it->max_samples;
+  const size_t m = it->cap;
   double dt = t - t_prev;
   size_t active = 0;
   for (size_t i = 0; i < it->n; i++) {
@@ -484,6 +497,12 @@ fp_status_t traj_integrate(traj_integrator_t *it, const traj_scenario_t *s, int 
   return traj_integrate_ex(it, s, body, t0_s, n, y0, samples, res, levels, NULL, err);
 }
 
+static fp_status_t integrate_chunk(traj_integrator_t *it, const traj_body_t *b, int body, int k,
+                                   double t0_s, size_t n, const double *y0,
+                                   const traj_sample_t *samples, traj_result_t *res,
+                                   const traj_levels_t *levels, const traj_times_t *times,
+                                   fp_error_t *err);
+
 fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, int body,
                               double t0_s, size_t n, const double *y0,
                               const traj_sample_t *samples, traj_result_t *res,
@@ -501,8 +520,6 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
     return fp_fail(err, FP_ERR_ARG, "traj_integrate: %s starts at %g s, not %g s", b->name,
                    b->t_first_s, t0_s);
   it->s = s;
-  it->n = n;
-  it->samples = samples;
   it->stats = (traj_stats_t){ 0, 0 };
   traj_sample_t *own = NULL;
   if (!samples) {
@@ -520,21 +537,17 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
       return fp_fail(err, FP_ERR_INTEGRATOR, "ERKStep set-up failed (flag %d)", flag);
     }
   }
-  double *yd = N_VGetArrayPointer(it->y);
-  memset(yd, 0, 6 * it->max_samples * sizeof *yd);
-  for (size_t i = 0; i < n; i++)
-    scatter6(yd, it->max_samples, i, y0 + 6 * i);
-  load_samples(it, n);
+  const traj_sample_t *all = own ? own : samples;
   for (size_t i = 0; i < n; i++) {
-    it->h_prev[i] = traj_height_agl(s, y0 + 6 * i);
+    double h = traj_height_agl(s, y0 + 6 * i);
     res[i].t_land_s = NAN;
     for (int p = 0; p < MISSION_MAX_PARTS; p++)
       for (int c = 0; c < 6; c++)
         res[i].sep_state[p][c] = NAN;
-    if (!(it->h_prev[i] > 0.0)) {
+    if (!(h > 0.0)) {
       free(own);
       return fp_fail(err, FP_ERR_ARG, "traj_integrate: %s sample %zu starts %.3f m above "
-                     "the site, not above it", b->name, i, it->h_prev[i]);
+                     "the site, not above it", b->name, i, h);
     }
   }
   if (levels)
@@ -556,7 +569,43 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
   if (levels)
     for (size_t j = 0; j < n * levels->n; j++)
       levels->t_s[j] = levels->east_m[j] = levels->north_m[j] = NAN;
-  memcpy(it->y_prev, yd, 6 * it->max_samples * sizeof *yd);
+  fp_status_t rc = FP_OK;
+  for (size_t off = 0; off < n && rc == FP_OK; off += it->cap) {
+    size_t nc = n - off < it->cap ? n - off : it->cap;
+    traj_levels_t lv;
+    traj_times_t tm;
+    if (levels)
+      lv = (traj_levels_t){ levels->n, levels->h_agl_m, levels->t_s + off * levels->n,
+                            levels->east_m + off * levels->n, levels->north_m + off * levels->n };
+    if (times)
+      tm = (traj_times_t){ times->n, times->t_s, times->y + off * times->n * 6 };
+    rc = integrate_chunk(it, b, body, k, t0_s, nc, y0 + 6 * off, all + off, res + off,
+                         levels ? &lv : NULL, times ? &tm : NULL, err);
+  }
+  free(own);
+  return rc;
+}
+
+/* One chunk of at most it->cap samples (traj_integrate_ex has checked the
+ * arguments and initialised the outputs). */
+static fp_status_t integrate_chunk(traj_integrator_t *it, const traj_body_t *b, int body, int k,
+                                   double t0_s, size_t n, const double *y0,
+                                   const traj_sample_t *samples, traj_result_t *res,
+                                   const traj_levels_t *levels, const traj_times_t *times,
+                                   fp_error_t *err)
+{
+  const traj_scenario_t *s = it->s;
+  it->n = n;
+  it->samples = samples;
+  double *yd = N_VGetArrayPointer(it->y);
+  memset(yd, 0, 6 * it->cap * sizeof *yd);
+  for (size_t i = 0; i < n; i++) {
+    scatter6(yd, it->cap, i, y0 + 6 * i);
+    it->h_prev[i] = traj_height_agl(s, y0 + 6 * i);
+  }
+  load_samples(it, n);
+  memcpy(it->y_prev, yd, 6 * it->cap * sizeof *yd);
+  const long steps0 = it->stats.steps; /* integrator.max_steps is per chunk */
 
   fp_status_t rc = FP_OK;
   double t = t0_s, t_end_all = t0_s + s->max_descent_s;
@@ -592,10 +641,10 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
     active = after_step(it, t_prev, t, yd, res, levels, times);
     it->n_active = active;
     for (size_t c = 0; c < 6; c++)
-      memcpy(it->y_prev + c * it->max_samples, yd + c * it->max_samples, n * sizeof *yd);
+      memcpy(it->y_prev + c * it->cap, yd + c * it->cap, n * sizeof *yd);
     if (active == 0)
       break;
-    if (it->stats.steps >= s->max_steps) {
+    if (it->stats.steps - steps0 >= s->max_steps) {
       rc = fp_fail(err, FP_ERR_NOT_LANDED, "%s: %zu of %zu samples still falling after "
                    "integrator.max_steps = %d steps (t = %.1f s)", b->name, active, n,
                    s->max_steps, t);
@@ -616,13 +665,12 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
             continue;
           for (size_t i = 0; i < n; i++)
             if (!it->frozen[i])
-              gather6(yd, it->max_samples, i, res[i].sep_state[s->body[1 + p].part_index]);
+              gather6(yd, it->cap, i, res[i].sep_state[s->body[1 + p].part_index]);
         }
       }
       k++;
       restart = true;
     }
   }
-  free(own);
   return rc;
 }

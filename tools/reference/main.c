@@ -1,0 +1,203 @@
+/*
+ * fp_reference: every body's expected landing under f_0, computed without the
+ * project's sampler or estimator code, to cross-check them (docs/model.md,
+ * "Convergence against a correct reference").
+ *
+ * Points: GSL's Sobol sequence (gsl_qrng_sobol), R replicates each shifted by
+ * its own uniform random vector modulo 1 (Cranley-Patterson), so the
+ * replicate means are independent and unbiased and their spread gives the
+ * standard error.  Each coordinate goes through the inverse CDF of the normal
+ * truncated at +-3 sigma, built here from gsl_cdf_gaussian_P/Pinv:
+ *   dev = Pinv(P(-3 sigma) + u (P(3 sigma) - P(-3 sigma)), sigma),
+ * so the points are distributed as f_0 and weigh equally.  The deviations are
+ * applied to the deployment state and the model factors as docs/model.md
+ * defines them, and each body is integrated with Dormand-Prince at rtol 1e-6
+ * (not the mission's integrator settings).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <gsl/gsl_cdf.h>
+#include <gsl/gsl_qrng.h>
+#include <gsl/gsl_rng.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fp/mission.h"
+#include "traj/descent.h"
+#include "traj/model.h"
+
+enum { BATCH = 512 };
+
+static const char *usage_text =
+    "usage: fp_reference [--config FILE] [--points M] [--replicates R] [--seed S]\n"
+    "  every body's expected landing (east, north, time) under f_0 with its standard\n"
+    "  error: R randomly shifted Sobol sets of M points (default 8192 x 8), inverse\n"
+    "  truncated-normal CDFs from GSL, Dormand-Prince at rtol 1e-6\n";
+
+/* One factor's deviation: inverse CDF of N(0, sigma) truncated at +-3 sigma. */
+static double trunc_normal_inv(double u, double three_sigma)
+{
+  double sigma = three_sigma / 3.0;
+  double lo = gsl_cdf_gaussian_P(-three_sigma, sigma), hi = gsl_cdf_gaussian_P(three_sigma, sigma);
+  double z = gsl_cdf_gaussian_Pinv(lo + u * (hi - lo), sigma);
+  return fmin(three_sigma, fmax(-three_sigma, z));
+}
+
+static int parse_long(const char *opt, const char *v, long lo, long hi, long *out)
+{
+  char *end;
+  long x = strtol(v, &end, 10);
+  if (*v == '\0' || *end != '\0' || x < lo || x > hi) {
+    fprintf(stderr, "fp_reference: %s must be an integer in [%ld, %ld], not '%s'\n", opt, lo,
+            hi, v);
+    return 2;
+  }
+  *out = x;
+  return 0;
+}
+
+int main(int argc, char **argv)
+{
+  const char *config = NULL;
+  long points = 8192, reps = 8, seed = 1;
+  for (int i = 1; i < argc; i++) {
+    if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+      printf("%s", usage_text);
+      return 0;
+    }
+    if (i + 1 >= argc) {
+      fprintf(stderr, "fp_reference: unknown or incomplete option '%s'\n%s", argv[i], usage_text);
+      return 2;
+    }
+    const char *v = argv[++i];
+    int rc = 0;
+    if (strcmp(argv[i - 1], "--config") == 0)
+      config = v;
+    else if (strcmp(argv[i - 1], "--points") == 0)
+      rc = parse_long("--points", v, 16, 1 << 24, &points);
+    else if (strcmp(argv[i - 1], "--replicates") == 0)
+      rc = parse_long("--replicates", v, 2, 1000, &reps);
+    else if (strcmp(argv[i - 1], "--seed") == 0)
+      rc = parse_long("--seed", v, 0, 1L << 30, &seed);
+    else {
+      fprintf(stderr, "fp_reference: unknown option '%s'\n%s", argv[i - 1], usage_text);
+      return 2;
+    }
+    if (rc)
+      return rc;
+  }
+  static mission_t m;
+  static traj_scenario_t s;
+  fp_error_t err;
+  if (mission_load(config, &m, &err) != FP_OK || traj_scenario_create(&s, &m, &err) != FP_OK) {
+    fprintf(stderr, "fp_reference: %s\n", err.msg);
+    return 1;
+  }
+  s.method = MISSION_METHOD_DORMAND_PRINCE;
+  s.rtol = 1e-6;
+  s.max_steps = 10000000;
+  int dims[MF_COUNT], nd = 0;
+  for (int f = 0; f < MF_COUNT; f++)
+    if (m.three_sigma[f] > 0.0)
+      dims[nd++] = f;
+  const int nb = s.n_bodies;
+  traj_integrator_t *it = traj_integrator_create(BATCH, &err);
+  gsl_qrng *q = nd > 0 ? gsl_qrng_alloc(gsl_qrng_sobol, (unsigned)nd) : NULL;
+  gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+  double *y0 = malloc(6 * BATCH * sizeof *y0), *yp = malloc(6 * BATCH * sizeof *yp);
+  traj_sample_t *smp = malloc(BATCH * sizeof *smp);
+  traj_result_t *res = malloc(BATCH * sizeof *res), *rp = malloc(BATCH * sizeof *rp);
+  double (*sum)[TRAJ_MAX_BODIES][3] = calloc((size_t)reps, sizeof *sum);
+  if (!it || (nd > 0 && !q) || !rng || !y0 || !yp || !smp || !res || !rp || !sum) {
+    fprintf(stderr, "fp_reference: set-up failed (%s)\n", it ? "out of memory" : err.msg);
+    return 1;
+  }
+  gsl_rng_set(rng, (unsigned long)seed);
+  for (long r = 0; r < reps; r++) {
+    double shift[MF_COUNT];
+    for (int k = 0; k < nd; k++)
+      shift[k] = gsl_rng_uniform(rng);
+    gsl_qrng_init(q);
+    for (long done = 0; done < points;) {
+      size_t n = (size_t)(points - done < BATCH ? points - done : BATCH);
+      for (size_t i = 0; i < n; i++) {
+        double u[MF_COUNT], dev[MF_COUNT] = { 0 };
+        if (nd > 0)
+          gsl_qrng_get(q, u);
+        for (int k = 0; k < nd; k++) {
+          double x = u[k] + shift[k];
+          x -= floor(x);
+          dev[dims[k]] = trunc_normal_inv(x, m.three_sigma[dims[k]]);
+        }
+        traj_state_from_geodetic(
+            &s, m.deployment.latitude_deg + dev[MF_LATITUDE],
+            m.deployment.longitude_deg + dev[MF_LONGITUDE],
+            m.deployment.altitude_m + dev[MF_ALTITUDE], m.deployment.speed_mps + dev[MF_SPEED],
+            fmin(90.0, fmax(-90.0, m.deployment.flight_path_deg + dev[MF_FLIGHT_PATH])),
+            m.deployment.azimuth_deg + dev[MF_AZIMUTH], y0 + 6 * i);
+        smp[i] = (traj_sample_t){ .dmass_kg = dev[MF_MASS],
+                                  .cd_scale = 1.0 + dev[MF_DRAG_COEFF],
+                                  .rho_scale = 1.0 + dev[MF_DENSITY],
+                                  .wind_dir_deg = dev[MF_WIND_DIR],
+                                  .wind_scale = 1.0 + dev[MF_WIND_SPEED] };
+      }
+      if (traj_integrate(it, &s, 0, 0.0, n, y0, smp, res, NULL, &err) != FP_OK) {
+        fprintf(stderr, "fp_reference: capsule: %s\n", err.msg);
+        return 1;
+      }
+      for (size_t i = 0; i < n; i++) {
+        sum[r][0][0] += res[i].land[0];
+        sum[r][0][1] += res[i].land[1];
+        sum[r][0][2] += res[i].t_land_s;
+      }
+      for (int b = 1; b < nb; b++) {
+        const traj_body_t *body = &s.body[b];
+        for (size_t i = 0; i < n; i++) {
+          memcpy(yp + 6 * i, res[i].sep_state[body->part_index], 6 * sizeof *yp);
+          smp[i].dmass_kg = 0.0; /* the mass factor is the capsule's (docs/model.md) */
+        }
+        if (traj_integrate(it, &s, b, body->t_first_s, n, yp, smp, rp, NULL, &err) != FP_OK) {
+          fprintf(stderr, "fp_reference: %s: %s\n", body->name, err.msg);
+          return 1;
+        }
+        for (size_t i = 0; i < n; i++) {
+          sum[r][b][0] += rp[i].land[0];
+          sum[r][b][1] += rp[i].land[1];
+          sum[r][b][2] += rp[i].t_land_s;
+        }
+      }
+      done += (long)n;
+    }
+    fprintf(stderr, "replicate %ld of %ld done\n", r + 1, reps);
+  }
+  printf("Expected landing under f0: %ld shifted Sobol sets of %ld points (GSL), inverse\n"
+         "truncated-normal CDFs (gsl_cdf_gaussian_Pinv), Dormand-Prince rtol 1e-6;\n"
+         "standard errors from the spread of the replicate means\n", reps, points);
+  printf("body,east_m,north_m,time_s,east_se_m,north_se_m,time_se_s,samples\n");
+  for (int b = 0; b < nb; b++) {
+    double mean[3] = { 0 }, var[3] = { 0 };
+    for (long r = 0; r < reps; r++)
+      for (int c = 0; c < 3; c++)
+        mean[c] += sum[r][b][c] / (double)points / (double)reps;
+    for (long r = 0; r < reps; r++)
+      for (int c = 0; c < 3; c++) {
+        double d = sum[r][b][c] / (double)points - mean[c];
+        var[c] += d * d / (double)(reps - 1);
+      }
+    printf("%s,%.2f,%.2f,%.3f,%.2f,%.2f,%.3f,%ld\n", s.body[b].name, mean[0], mean[1], mean[2],
+           sqrt(var[0] / (double)reps), sqrt(var[1] / (double)reps),
+           sqrt(var[2] / (double)reps), points * reps);
+  }
+  free(sum);
+  free(rp);
+  free(res);
+  free(smp);
+  free(yp);
+  free(y0);
+  gsl_rng_free(rng);
+  gsl_qrng_free(q);
+  traj_integrator_destroy(it);
+  traj_scenario_destroy(&s);
+  return 0;
+}

@@ -30,7 +30,7 @@
 #include "nvec_fast.h"
 #include "simd.h"
 
-enum { TRAJ_CHUNK = 256 };
+enum { TRAJ_CHUNK = 128 };
 
 struct traj_integrator {
   size_t max_samples;  /* largest n of a call */
@@ -50,6 +50,7 @@ struct traj_integrator {
   size_t n_active;
   double *y_prev;      /* 6 * cap, component-major like y */
   double *h_prev;      /* cap */
+  size_t *lcur;        /* cap: first level at or above h_prev (levels only) */
   traj_stats_t stats;
   int table;           /* ARKODE table in use */
 };
@@ -249,8 +250,9 @@ traj_integrator_t *traj_integrator_create(size_t max_samples, fp_error_t *err)
   it->dmass = calloc(cap, sizeof(double));
   it->cd_s = calloc(cap, sizeof(double));
   it->live = calloc(cap, sizeof(double));
+  it->lcur = calloc(cap, sizeof *it->lcur);
   if (!it->frozen || !it->cw || !it->sw || !it->y_prev || !it->h_prev || !it->rho_s ||
-      !it->wind_s || !it->dmass || !it->cd_s || !it->live) {
+      !it->wind_s || !it->dmass || !it->cd_s || !it->live || !it->lcur) {
     fp_fail(err, FP_ERR_NOMEM, "traj_integrator_create: out of memory");
     traj_integrator_destroy(it);
     return NULL;
@@ -299,6 +301,7 @@ void traj_integrator_destroy(traj_integrator_t *it)
   free(it->dmass);
   free(it->cd_s);
   free(it->live);
+  free(it->lcur);
   free(it);
 }
 
@@ -452,15 +455,15 @@ static size_t after_step(traj_integrator_t *it, double t_prev, double t, const d
     }
     double ha = it->h_prev[i], hb = traj_height_agl(s, b);
     if (lv && lv->n > 0) {
-      /* Levels crossed in this step: hb <= L < ha, found by bisection. */
-      size_t lo = 0, hi = lv->n;
-      while (lo < hi) {
-        size_t mid = (lo + hi) / 2;
-        if (lv->h_agl_m[mid] < hb)
-          lo = mid + 1;
-        else
-          hi = mid;
-      }
+      /* Levels crossed in this step: hb <= L < ha.  lo = the first level
+       * at or above hb, walked from the previous step's (a step crosses
+       * few levels, so this is a step or two, not a bisection). */
+      size_t lo = it->lcur[i];
+      while (lo > 0 && lv->h_agl_m[lo - 1] >= hb)
+        lo--;
+      while (lo < lv->n && lv->h_agl_m[lo] < hb)
+        lo++;
+      it->lcur[i] = lo;
       for (size_t j = lo; j < lv->n && lv->h_agl_m[j] < ha; j++) {
         double L = lv->h_agl_m[j];
         double x = find_crossing(s, a, b, dt, L, ha, hb), p[3];
@@ -602,6 +605,10 @@ static fp_status_t integrate_chunk(traj_integrator_t *it, const traj_body_t *b, 
   for (size_t i = 0; i < n; i++) {
     scatter6(yd, it->cap, i, y0 + 6 * i);
     it->h_prev[i] = traj_height_agl(s, y0 + 6 * i);
+    size_t lo = 0;
+    while (levels && lo < levels->n && levels->h_agl_m[lo] < it->h_prev[i])
+      lo++;
+    it->lcur[i] = lo;
   }
   load_samples(it, n);
   memcpy(it->y_prev, yd, 6 * it->cap * sizeof *yd);

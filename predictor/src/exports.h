@@ -39,5 +39,10 @@ int cli_exports_write(const cli_exports_t *e, const pipe_t *p, const pipe_result
 int plot_check(const char *opt, const char *svg_path);
 int plot_run(const char *script, const char *csv_path, const char *svg_path, const char *title,
              const char *names);
+/* plot_study: a study's CSV (docs/model.md's columns) reduced to its
+ * figure's series for the first body (the capsule) and plotted: Fig. 6 the
+ * RMS error over the seeds against N per estimator and sampler, Fig. 5 the
+ * envelope and the containment radii with their intervals against N. */
+int plot_study(const char *script, const char *csv_path, const char *svg_path, const char *title);
 
 #endif

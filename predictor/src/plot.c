@@ -12,58 +12,39 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <math.h>
+#include <stdbool.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include "cli.h"
 
-/* Zou 2024 Fig. 6: the error of the expected landing against N. */
+/* Zou 2024 Fig. 6: the capsule's expected-landing error against N, one
+ * series per estimator and sampler (plot_study's blocks: N, RMS error over
+ * the seeds). */
 static const char convergence_gp[] =
     "set title ttl noenhanced\n"
-    "set datafile separator ','\n"
-    "set datafile columnheaders\n"
-    "set table $halton\n"
-    "plot csv using (strcol('sampler') eq 'halton' ? column('samples') : NaN):(abs(column('error_m'))) smooth unique\n"
-    /* smooth unique averages the squared errors of every seed at each N */
-    "set table $mc\n"
-    "plot csv using (strcol('sampler') eq 'mc' ? column('samples') : NaN):(column('error_m')**2) smooth unique\n"
-    "set table $rqmc\n"
-    "plot csv using (strcol('sampler') eq 'rqmc' ? column('samples') : NaN):(column('error_m')**2) smooth unique\n"
-    "unset table\n"
-    /* the tables break the line at every skipped row: keep the points only */
-    "set print $h\n"
-    "do for [i=1:|$halton|] { if (strlen($halton[i]) > 1 && $halton[i][1:1] ne '#') { print $halton[i] } }\n"
-    "set print $m\n"
-    "do for [i=1:|$mc|] { if (strlen($mc[i]) > 1 && $mc[i][1:1] ne '#') { print $mc[i] } }\n"
-    "set print $q\n"
-    "do for [i=1:|$rqmc|] { if (strlen($rqmc[i]) > 1 && $rqmc[i][1:1] ne '#') { print $rqmc[i] } }\n"
-    "unset print\n"
-    /* the tables are whitespace-separated, without a header */
-    "set datafile separator whitespace\n"
-    "unset datafile columnheaders\n"
     "set logscale xy\n"
     "set xlabel 'samples N'\n"
-    "set ylabel 'error of the expected landing, east (m)'\n"
-    "set key top right\n"
+    "set ylabel 'capsule expected landing: RMS error over the seeds (m)'\n"
+    "set key outside right\n"
     "set grid\n"
-    "plot $h using 1:2 with linespoints lw 2 pt 7 title 'Halton |error|', \\\n"
-    "     $m using 1:(sqrt($2)) with linespoints lw 2 pt 5 title 'MC RMSE', \\\n"
-    "     $q using 1:(sqrt($2)) with linespoints lw 2 pt 9 title 'RQMC RMSE'\n";
+    "plot for [i=1:words(names)] csv index (i-1) using 1:2 with linespoints lw 2 pt (4+i) "
+    "title word(names, i)\n";
 
-/* Zou 2024 Fig. 5: the ground-level radius per body and method. */
+/* Zou 2024 Fig. 5: the capsule's ground radius against N: the envelope,
+ * the containment radii with their 95 % intervals (plot_study's blocks:
+ * N, radius, low, high; the envelope's bounds are its radius). */
 static const char radius_gp[] =
     "set title ttl noenhanced\n"
-    "set datafile separator ','\n"
-    "set datafile columnheaders\n"
-    "set ylabel 'ground-level radius (km)'\n"
+    "set logscale x\n"
+    "set xlabel 'samples N'\n"
+    "set ylabel 'capsule ground-level radius (km)'\n"
     "set yrange [0:*]\n"
-    "set offsets 0.5, 0.5, 0, 0\n"
-    "set key top left\n"
-    "set grid ytics\n"
-    "plot csv using 0:(column('mc_radius_m')/1000):xtic(1) with points pt 7 ps 1.5 title 'MC', \\\n"
-    "     csv using 0:(column('halton_radius_m')/1000) with points pt 5 ps 1.5 title 'Halton', \\\n"
-    "     csv using 0:(column('od_max_run_m')/1000) with points pt 9 ps 1.5 title 'OD largest run', \\\n"
-    "     csv using 0:(column('od_scheme_m')/1000) with points pt 11 ps 1.5 title 'OD scheme'\n";
+    "set key outside right\n"
+    "set grid\n"
+    "plot for [i=1:words(names)] csv index (i-1) using 1:($2/1000):($3/1000):($4/1000) "
+    "with yerrorlines lw 2 pt (4+i) title word(names, i)\n";
 
 /* Radius and safe time against altitude per body (Table 4 as a chart);
  * the CSV holds a block per body, in the order of `names`. */
@@ -169,4 +150,158 @@ int plot_run(const char *script, const char *csv_path, const char *svg_path, con
   }
   printf("wrote %s\n", svg_path);
   return 0;
+}
+
+/* The CSV's fields of one line (commas; no quoting in the studies' CSV),
+ * in place; how many. */
+static size_t split(char *line, char **f, size_t max)
+{
+  size_t n = 0;
+  line[strcspn(line, "\r\n")] = '\0';
+  for (char *p = line; n < max;) {
+    f[n++] = p;
+    char *c = strchr(p, ',');
+    if (!c)
+      break;
+    *c = '\0';
+    p = c + 1;
+  }
+  return n;
+}
+
+static int column_of(char **hdr, size_t n, const char *name)
+{
+  for (size_t i = 0; i < n; i++)
+    if (strcmp(hdr[i], name) == 0)
+      return (int)i;
+  return -1;
+}
+
+#define PS_MAX_SERIES 16
+#define PS_MAX_POINTS 64
+
+/* The study's CSV at csv_path, reduced to the figure's series for the
+ * capsule (the first body), plotted by script convergence or radius. */
+int plot_study(const char *script, const char *csv_path, const char *svg_path, const char *title)
+{
+  bool conv = strcmp(script, "convergence") == 0;
+  FILE *in = fopen(csv_path, "r");
+  if (!in) {
+    fprintf(stderr, "predictor: %s: cannot read\n", csv_path);
+    return 1;
+  }
+  static char line[4096];
+  char *hdr[32], *f[32];
+  size_t nh = fgets(line, sizeof line, in) ? split(line, hdr, 32) : 0;
+  static char hbuf[4096];
+  /* the header's names stay in hbuf (line is reused) */
+  size_t off = 0;
+  for (size_t i = 0; i < nh; i++) {
+    size_t l = strlen(hdr[i]);
+    memcpy(hbuf + off, hdr[i], l + 1);
+    hdr[i] = hbuf + off;
+    off += l + 1;
+  }
+  int c_n = column_of(hdr, nh, "samples"), c_body = column_of(hdr, nh, "body");
+  int c_a = column_of(hdr, nh, conv ? "estimator" : "quantity");
+  int c_b = column_of(hdr, nh, conv ? "sampler" : "probability");
+  int c_v = column_of(hdr, nh, conv ? "error_m" : "radius_m");
+  int c_lo = column_of(hdr, nh, "radius_lo_m"), c_hi = column_of(hdr, nh, "radius_hi_m");
+  int c_s = column_of(hdr, nh, "sampler");
+  if (c_n < 0 || c_body < 0 || c_a < 0 || c_b < 0 || c_v < 0 || (!conv && (c_lo < 0 || c_hi < 0))) {
+    fprintf(stderr, "predictor: %s: not the %s study's columns\n", csv_path, script);
+    fclose(in);
+    return 1;
+  }
+  struct {
+    char name[48];
+    size_t n;
+    double x[PS_MAX_POINTS], sum[PS_MAX_POINTS], lo[PS_MAX_POINTS], hi[PS_MAX_POINTS];
+    unsigned cnt[PS_MAX_POINTS];
+  } *ser = calloc(PS_MAX_SERIES, sizeof *ser);
+  size_t ns = 0;
+  char first_body[64] = "";
+  while (ser && fgets(line, sizeof line, in)) {
+    size_t nf = split(line, f, 32);
+    if ((int)nf <= c_v || (int)nf <= c_n || (int)nf <= c_body || (int)nf <= c_a ||
+        (int)nf <= c_b)
+      continue;
+    if (!first_body[0])
+      snprintf(first_body, sizeof first_body, "%s", f[c_body]);
+    if (strcmp(f[c_body], first_body) != 0 || !*f[c_v])
+      continue;
+    char name[48];
+    if (conv)
+      snprintf(name, sizeof name, "%s %s", f[c_a], f[c_b]);
+    else if (c_s >= 0 && (int)nf > c_s && strcmp(f[c_s], "rqmc") != 0)
+      continue; /* Halton's, MC's and the design's radii: at the largest N only */
+    else if (strcmp(f[c_a], "envelope") == 0)
+      snprintf(name, sizeof name, "envelope");
+    else if (strcmp(f[c_a], "containment") == 0)
+      snprintf(name, sizeof name, "p=%s", f[c_b]);
+    else
+      continue;
+    size_t k = 0;
+    while (k < ns && strcmp(ser[k].name, name) != 0)
+      k++;
+    if (k == ns) {
+      if (ns == PS_MAX_SERIES)
+        continue;
+      snprintf(ser[ns++].name, sizeof ser[0].name, "%s", name);
+    }
+    double x = strtod(f[c_n], NULL), v = strtod(f[c_v], NULL);
+    size_t j = 0;
+    while (j < ser[k].n && ser[k].x[j] != x)
+      j++;
+    if (j == ser[k].n) {
+      if (j == PS_MAX_POINTS)
+        continue;
+      ser[k].n++;
+      ser[k].x[j] = x;
+    }
+    /* convergence: the mean square over the seeds; radius: one value */
+    ser[k].sum[j] += conv ? v * v : v;
+    ser[k].cnt[j]++;
+    ser[k].lo[j] = !conv && (int)nf > c_lo && *f[c_lo] ? strtod(f[c_lo], NULL) : v;
+    ser[k].hi[j] = !conv && (int)nf > c_hi && *f[c_hi] ? strtod(f[c_hi], NULL) : v;
+  }
+  fclose(in);
+  if (!ser || ns == 0) {
+    fprintf(stderr, "predictor: %s: nothing to plot\n", csv_path);
+    free(ser);
+    return 1;
+  }
+  char dat[4200], names[PS_MAX_SERIES * 49 + 1] = "";
+  snprintf(dat, sizeof dat, "%s.dat.tmp", svg_path);
+  FILE *o = fopen(dat, "w");
+  if (!o) {
+    fprintf(stderr, "predictor: %s: cannot create\n", dat);
+    free(ser);
+    return 1;
+  }
+  for (size_t k = 0; k < ns; k++) {
+    for (char *c = ser[k].name; *c; c++)
+      if (*c == ' ')
+        *c = '-'; /* gnuplot's word() splits at spaces */
+    size_t used = strlen(names);
+    snprintf(names + used, sizeof names - used, "%s%s", k ? " " : "", ser[k].name);
+    fprintf(o, "# %s\n", ser[k].name);
+    for (size_t j = 0; j < ser[k].n; j++) {
+      double y = conv ? sqrt(ser[k].sum[j] / ser[k].cnt[j]) : ser[k].sum[j] / ser[k].cnt[j];
+      fprintf(o, "%g %.3f %.3f %.3f\n", ser[k].x[j], y, conv ? y : ser[k].lo[j],
+              conv ? y : ser[k].hi[j]);
+    }
+    fprintf(o, "\n\n");
+  }
+  free(ser);
+  if (fclose(o) != 0) {
+    fprintf(stderr, "predictor: %s: cannot write\n", dat);
+    remove(dat);
+    return 1;
+  }
+  char ttl[256];
+  snprintf(ttl, sizeof ttl, "%s: %s", title, first_body);
+  int rc = plot_run(script, dat, svg_path, ttl, names);
+  remove(dat);
+  return rc;
 }

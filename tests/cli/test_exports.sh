@@ -78,10 +78,10 @@ plots)
   "$exe" offline --plot "$tmp/alt.svg" > /dev/null
   $check svg "$tmp/alt.svg" capsule "capsule safe" cover drogue "drogue safe"
   "$exe" study radius --samples 500 --plot "$tmp/r.svg" > /dev/null 2>&1
-  $check svg "$tmp/r.svg" MC Halton "OD largest run" "OD scheme"
+  $check svg "$tmp/r.svg" envelope p=0.5000 p=0.9700 p=0.9973
   "$exe" study convergence --reference 1000 --seeds 2 --plot "$tmp/c.svg" --out "$tmp/c.csv" \
     > /dev/null 2>&1
-  $check svg "$tmp/c.svg" "Halton |error|" "MC RMSE" "RQMC RMSE"
+  $check svg "$tmp/c.svg" f0-halton f0-mc f0-rqmc paper-halton paper-mc paper-rqmc
   [ -s "$tmp/c.csv" ]
   if ls "$tmp"/*.tmp 2>/dev/null; then echo "FAIL: temporary files left"; exit 1; fi
   ;;

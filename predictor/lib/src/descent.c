@@ -5,6 +5,16 @@
  * state at the start of the step just taken and h_prev each sample's height
  * there, so every level crossing and the landing lie inside [t_prev, t] and
  * are found on the Hermite interpolant of that step.
+ *
+ * Layout: the batch state is stored component-major (structure of arrays):
+ * component c (east, north, up, v_east, v_north, v_up) of sample i is at
+ * c * cap + i, so the vectorised right-hand side reads and writes it
+ * in place; the interfaces take and return samples as 6-blocks.
+ *
+ * Chunks: a call integrates its samples TRAJ_CHUNK at a time (one system of
+ * at most 6 TRAJ_CHUNK states), so the vectors stay in cache and the step
+ * size, set by the worst sample of the system (the max norm below), is that
+ * of a fixed-size batch: the cost per sample does not grow with n.
  */
 #include "traj/descent.h"
 
@@ -20,8 +30,11 @@
 #include "nvec_fast.h"
 #include "simd.h"
 
+enum { TRAJ_CHUNK = 128 };
+
 struct traj_integrator {
-  size_t max_samples;
+  size_t max_samples;  /* largest n of a call */
+  size_t cap;          /* samples per chunk: min(max_samples, TRAJ_CHUNK) */
   SUNContext ctx;
   N_Vector y;
   void *mem;
@@ -30,14 +43,14 @@ struct traj_integrator {
   const traj_phase_t *phase;
   const traj_sample_t *samples;
   size_t n;
-  bool *frozen;        /* max_samples */
+  bool *frozen;        /* cap */
   double *cw, *sw;     /* cos/sin of each sample's wind rotation */
   /* the samples' factors as arrays, and 1/0 for falling/frozen (rhs_fn) */
   double *rho_s, *wind_s, *dmass, *cd_s, *live;
-  double *soa;         /* 9 * max_samples scratch of rhs_fn */
   size_t n_active;
-  double *y_prev;      /* 6 * max_samples */
-  double *h_prev;      /* max_samples */
+  double *y_prev;      /* 6 * cap, component-major like y */
+  double *h_prev;      /* cap */
+  size_t *lcur;        /* cap: first level at or above h_prev (levels only) */
   traj_stats_t stats;
   int table;           /* ARKODE table in use */
 };
@@ -48,42 +61,56 @@ static int table_of(mission_method_t m)
                                               : ARKODE_DORMAND_PRINCE_7_4_5;
 }
 
+/* Sample i's 6-block from a component-major batch of m samples. */
+static inline void gather6(const double *soa, size_t m, size_t i, double out[6])
+{
+  for (int c = 0; c < 6; c++)
+    out[c] = soa[(size_t)c * m + i];
+}
+
+static inline void scatter6(double *soa, size_t m, size_t i, const double in[6])
+{
+  for (int c = 0; c < 6; c++)
+    soa[(size_t)c * m + i] = in[c];
+}
+
 /* Error norm: the largest over samples of each sample's RMS weighted norm.
  * Installed in the vector's operations table, so ARKODE's clones use it. */
 TRAJ_SIMD static sunrealtype norm_max_over_samples(N_Vector x, N_Vector w)
 {
-  const sunrealtype *xd = NV_DATA_S(x), *wd = NV_DATA_S(w);
-  sunindextype len = NV_LENGTH_S(x);
+  const sunrealtype *restrict xd = NV_DATA_S(x), *restrict wd = NV_DATA_S(w);
+  size_t m = (size_t)NV_LENGTH_S(x) / 6;
   double worst = 0.0;
-  for (sunindextype i = 0; i + 5 < len; i += 6) {
+#pragma omp simd reduction(max : worst)
+  for (size_t i = 0; i < m; i++) {
     double sum = 0.0;
-    for (int k = 0; k < 6; k++) {
-      double v = xd[i + k] * wd[i + k];
+    for (size_t k = 0; k < 6; k++) {
+      double v = xd[k * m + i] * wd[k * m + i];
       sum += v * v;
     }
-    if (sum > worst)
-      worst = sum;
+    worst = sum > worst ? sum : worst;
   }
   return sqrt(worst / 6.0);
 }
 
+/* Weights 1/(rtol |y| + atol); 0 for landed samples and unused slots
+ * (live[] is 0 there), so they never limit the step. */
 TRAJ_SIMD static int ewt_fn(N_Vector y, N_Vector ewt, void *ud)
 {
   traj_integrator_t *it = ud;
-  const double *yd = NV_DATA_S(y);
-  double *w = NV_DATA_S(ewt);
+  const double *restrict yd = NV_DATA_S(y);
+  double *restrict w = NV_DATA_S(ewt);
+  const double *restrict live = it->live;
   const traj_scenario_t *s = it->s;
-  for (size_t i = 0; i < it->max_samples; i++) {
-    double *wi = w + 6 * i;
-    if (i >= it->n || it->frozen[i]) {
-      for (int k = 0; k < 6; k++)
-        wi[k] = 0.0;
-      continue;
-    }
-    for (int k = 0; k < 6; k++) {
-      double atol = k < 3 ? s->atol_pos_m : s->atol_vel_mps;
-      wi[k] = 1.0 / (s->rtol * fabs(yd[6 * i + (size_t)k]) + atol);
-    }
+  const size_t m = it->cap;
+  const double rtol = s->rtol;
+  for (size_t k = 0; k < 6; k++) {
+    const double atol = k < 3 ? s->atol_pos_m : s->atol_vel_mps;
+    const double *restrict yk = yd + k * m;
+    double *restrict wk = w + k * m;
+#pragma omp simd
+    for (size_t i = 0; i < m; i++)
+      wk[i] = live[i] / (rtol * fabs(yk[i]) + atol);
   }
   return 0;
 }
@@ -102,7 +129,7 @@ TRAJ_SIMD static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
   const traj_scenario_t *s = it->s;
   const double *yd = NV_DATA_S(y);
   double *d = NV_DATA_S(ydot);
-  const size_t n = it->n, M = it->max_samples;
+  const size_t n = it->n, M = it->cap;
   double cds_phase, ma_per_rho;
   traj_phase_drag_inline(it->phase, t, 1.0, &cds_phase, &ma_per_rho); /* m_a is linear in rho */
   const double mass_phase = it->phase->mass_kg;
@@ -117,21 +144,13 @@ TRAJ_SIMD static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
   const double om0 = f->omega_enu[0], om1 = f->omega_enu[1], om2 = f->omega_enu[2];
   const double cor = s->earth_rotation ? 2.0 : 0.0;
   const double printed = s->printed_added_mass ? 1.0 : 0.0;
-  double *restrict pe = it->soa, *restrict pn = pe + M, *restrict pu = pn + M;
-  double *restrict qe = pu + M, *restrict qn = qe + M, *restrict qu = qn + M;
-  double *restrict oe = qu + M, *restrict on = oe + M, *restrict ou = on + M;
+  const double *restrict pe = yd, *restrict pn = pe + M, *restrict pu = pn + M;
+  const double *restrict qe = pu + M, *restrict qn = qe + M, *restrict qu = qn + M;
+  double *restrict de = d, *restrict dn = de + M, *restrict du = dn + M;
+  double *restrict oe = du + M, *restrict on = oe + M, *restrict ou = on + M;
   const double *restrict live = it->live, *restrict rs = it->rho_s, *restrict ws = it->wind_s,
                          *restrict dm = it->dmass, *restrict cs = it->cd_s,
                          *restrict cw = it->cw, *restrict sw = it->sw;
-  for (size_t i = 0; i < n; i++) {
-    const double *p = yd + 6 * i;
-    pe[i] = p[0];
-    pn[i] = p[1];
-    pu[i] = p[2];
-    qe[i] = p[3];
-    qn[i] = p[4];
-    qu[i] = p[5];
-  }
 #pragma omp simd
   for (size_t i = 0; i < n; i++) {
     const double e = pe[i], no = pn[i], u = pu[i], ve = qe[i], vn = qn[i], vu = qu[i];
@@ -174,18 +193,13 @@ TRAJ_SIMD static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
     oe[i] = live[i] * (-k_drag * vre + k_grav * g0 - cor * (om1 * vu - om2 * vn));
     on[i] = live[i] * (-k_drag * vrn + k_grav * g1 - cor * (om2 * ve - om0 * vu));
     ou[i] = live[i] * (-k_drag * vru + k_grav * g2 - cor * (om0 * vn - om1 * ve));
+    de[i] = live[i] * ve;
+    dn[i] = live[i] * vn;
+    du[i] = live[i] * vu;
   }
-  for (size_t i = 0; i < n; i++) {
-    double *di = d + 6 * i;
-    di[0] = live[i] * qe[i];
-    di[1] = live[i] * qn[i];
-    di[2] = live[i] * qu[i];
-    di[3] = oe[i];
-    di[4] = on[i];
-    di[5] = ou[i];
-  }
-  for (size_t i = 6 * n; i < 6 * M; i++)
-    d[i] = 0.0;
+  for (size_t c = 0; c < 6; c++)
+    for (size_t i = n; i < M; i++)
+      d[c * M + i] = 0.0;
   it->stats.rhs_evals += (long)it->n_active;
   return 0;
 }
@@ -224,19 +238,21 @@ traj_integrator_t *traj_integrator_create(size_t max_samples, fp_error_t *err)
     return NULL;
   }
   it->max_samples = max_samples;
-  it->frozen = calloc(max_samples, sizeof *it->frozen);
-  it->cw = calloc(max_samples, sizeof *it->cw);
-  it->sw = calloc(max_samples, sizeof *it->sw);
-  it->y_prev = calloc(6 * max_samples, sizeof *it->y_prev);
-  it->h_prev = calloc(max_samples, sizeof *it->h_prev);
-  it->rho_s = calloc(max_samples, sizeof(double));
-  it->wind_s = calloc(max_samples, sizeof(double));
-  it->dmass = calloc(max_samples, sizeof(double));
-  it->cd_s = calloc(max_samples, sizeof(double));
-  it->live = calloc(max_samples, sizeof(double));
-  it->soa = calloc(9 * max_samples, sizeof(double));
+  const size_t cap = max_samples < TRAJ_CHUNK ? max_samples : TRAJ_CHUNK;
+  it->cap = cap;
+  it->frozen = calloc(cap, sizeof *it->frozen);
+  it->cw = calloc(cap, sizeof *it->cw);
+  it->sw = calloc(cap, sizeof *it->sw);
+  it->y_prev = calloc(6 * cap, sizeof *it->y_prev);
+  it->h_prev = calloc(cap, sizeof *it->h_prev);
+  it->rho_s = calloc(cap, sizeof(double));
+  it->wind_s = calloc(cap, sizeof(double));
+  it->dmass = calloc(cap, sizeof(double));
+  it->cd_s = calloc(cap, sizeof(double));
+  it->live = calloc(cap, sizeof(double));
+  it->lcur = calloc(cap, sizeof *it->lcur);
   if (!it->frozen || !it->cw || !it->sw || !it->y_prev || !it->h_prev || !it->rho_s ||
-      !it->wind_s || !it->dmass || !it->cd_s || !it->live || !it->soa) {
+      !it->wind_s || !it->dmass || !it->cd_s || !it->live || !it->lcur) {
     fp_fail(err, FP_ERR_NOMEM, "traj_integrator_create: out of memory");
     traj_integrator_destroy(it);
     return NULL;
@@ -246,9 +262,9 @@ traj_integrator_t *traj_integrator_create(size_t max_samples, fp_error_t *err)
     traj_integrator_destroy(it);
     return NULL;
   }
-  it->y = N_VNew_Serial((sunindextype)(6 * max_samples), it->ctx);
+  it->y = N_VNew_Serial((sunindextype)(6 * cap), it->ctx);
   if (!it->y) {
-    fp_fail(err, FP_ERR_NOMEM, "N_VNew_Serial(%zu) failed", 6 * max_samples);
+    fp_fail(err, FP_ERR_NOMEM, "N_VNew_Serial(%zu) failed", 6 * cap);
     traj_integrator_destroy(it);
     return NULL;
   }
@@ -285,7 +301,7 @@ void traj_integrator_destroy(traj_integrator_t *it)
   free(it->dmass);
   free(it->cd_s);
   free(it->live);
-  free(it->soa);
+  free(it->lcur);
   free(it);
 }
 
@@ -305,6 +321,10 @@ static void load_samples(traj_integrator_t *it, size_t n)
     it->live[i] = 1.0;
     it->frozen[i] = false;
   }
+  for (size_t i = n; i < it->cap; i++) {
+    it->live[i] = 0.0;
+    it->frozen[i] = true;
+  }
 }
 
 fp_status_t traj_integrator_eval_rhs(traj_integrator_t *it, const traj_scenario_t *s, int body,
@@ -319,20 +339,25 @@ fp_status_t traj_integrator_eval_rhs(traj_integrator_t *it, const traj_scenario_
   if (k < 0)
     return fp_fail(err, FP_ERR_ARG, "traj_integrator_eval_rhs: %s has no phase at %g s",
                    b->name, t);
-  it->s = s;
-  it->n = n;
-  it->n_active = n;
-  it->samples = samples;
-  it->phase = &b->phase[k];
-  load_samples(it, n);
-  double *yd = N_VGetArrayPointer(it->y);
-  memset(yd, 0, 6 * it->max_samples * sizeof *yd);
-  memcpy(yd, y, 6 * n * sizeof *yd);
   N_Vector out = N_VClone(it->y);
   if (!out)
     return fp_fail(err, FP_ERR_NOMEM, "traj_integrator_eval_rhs: out of memory");
-  rhs_fn(t, it->y, out, it);
-  memcpy(dy, N_VGetArrayPointer(out), 6 * n * sizeof *dy);
+  it->s = s;
+  it->phase = &b->phase[k];
+  for (size_t off = 0; off < n; off += it->cap) {
+    size_t nc = n - off < it->cap ? n - off : it->cap;
+    it->n = nc;
+    it->n_active = nc;
+    it->samples = samples + off;
+    load_samples(it, nc);
+    double *yd = N_VGetArrayPointer(it->y);
+    memset(yd, 0, 6 * it->cap * sizeof *yd);
+    for (size_t i = 0; i < nc; i++)
+      scatter6(yd, it->cap, i, y + 6 * (off + i));
+    rhs_fn(t, it->y, out, it);
+    for (size_t i = 0; i < nc; i++)
+      gather6(N_VGetArrayPointer(out), it->cap, i, dy + 6 * (off + i));
+  }
   N_VDestroy(out);
   return FP_OK;
 }
@@ -407,11 +432,15 @@ static size_t after_step(traj_integrator_t *it, double t_prev, double t, const d
                          traj_result_t *res, const traj_levels_t *lv, const traj_times_t *tm)
 {
   const traj_scenario_t *s = it->s;
+  const size_t m = it->cap;
   double dt = t - t_prev;
   size_t active = 0;
   for (size_t i = 0; i < it->n; i++) {
     if (it->frozen[i])
       continue;
+    double a[6], b[6];
+    gather6(it->y_prev, m, i, a);
+    gather6(y, m, i, b);
     if (tm) {
       /* requested times inside this step (before any landing in it: the
        * landing check below marks later ones NAN by never reaching them) */
@@ -421,21 +450,20 @@ static size_t after_step(traj_integrator_t *it, double t_prev, double t, const d
         if (!(tk > t_prev && tk <= t_land_cap))
           continue;
         double *o = tm->y + (i * tm->n + k) * 6;
-        hermite(it->y_prev + 6 * i, y + 6 * i, dt, (tk - t_prev) / dt, o, o + 3);
+        hermite(a, b, dt, (tk - t_prev) / dt, o, o + 3);
       }
     }
-    const double *a = it->y_prev + 6 * i, *b = y + 6 * i;
     double ha = it->h_prev[i], hb = traj_height_agl(s, b);
     if (lv && lv->n > 0) {
-      /* Levels crossed in this step: hb <= L < ha, found by bisection. */
-      size_t lo = 0, hi = lv->n;
-      while (lo < hi) {
-        size_t mid = (lo + hi) / 2;
-        if (lv->h_agl_m[mid] < hb)
-          lo = mid + 1;
-        else
-          hi = mid;
-      }
+      /* Levels crossed in this step: hb <= L < ha.  lo = the first level
+       * at or above hb, walked from the previous step's (a step crosses
+       * few levels, so this is a step or two, not a bisection). */
+      size_t lo = it->lcur[i];
+      while (lo > 0 && lv->h_agl_m[lo - 1] >= hb)
+        lo--;
+      while (lo < lv->n && lv->h_agl_m[lo] < hb)
+        lo++;
+      it->lcur[i] = lo;
       for (size_t j = lo; j < lv->n && lv->h_agl_m[j] < ha; j++) {
         double L = lv->h_agl_m[j];
         double x = find_crossing(s, a, b, dt, L, ha, hb), p[3];
@@ -472,6 +500,12 @@ fp_status_t traj_integrate(traj_integrator_t *it, const traj_scenario_t *s, int 
   return traj_integrate_ex(it, s, body, t0_s, n, y0, samples, res, levels, NULL, err);
 }
 
+static fp_status_t integrate_chunk(traj_integrator_t *it, const traj_body_t *b, int body, int k,
+                                   double t0_s, size_t n, const double *y0,
+                                   const traj_sample_t *samples, traj_result_t *res,
+                                   const traj_levels_t *levels, const traj_times_t *times,
+                                   fp_error_t *err);
+
 fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, int body,
                               double t0_s, size_t n, const double *y0,
                               const traj_sample_t *samples, traj_result_t *res,
@@ -489,8 +523,6 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
     return fp_fail(err, FP_ERR_ARG, "traj_integrate: %s starts at %g s, not %g s", b->name,
                    b->t_first_s, t0_s);
   it->s = s;
-  it->n = n;
-  it->samples = samples;
   it->stats = (traj_stats_t){ 0, 0 };
   traj_sample_t *own = NULL;
   if (!samples) {
@@ -508,35 +540,19 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
       return fp_fail(err, FP_ERR_INTEGRATOR, "ERKStep set-up failed (flag %d)", flag);
     }
   }
-  double *yd = N_VGetArrayPointer(it->y);
-  memset(yd, 0, 6 * it->max_samples * sizeof *yd);
-  memcpy(yd, y0, 6 * n * sizeof *yd);
-  load_samples(it, n);
+  const traj_sample_t *all = own ? own : samples;
   for (size_t i = 0; i < n; i++) {
-    it->h_prev[i] = traj_height_agl(s, y0 + 6 * i);
+    double h = traj_height_agl(s, y0 + 6 * i);
     res[i].t_land_s = NAN;
     for (int p = 0; p < MISSION_MAX_PARTS; p++)
       for (int c = 0; c < 6; c++)
         res[i].sep_state[p][c] = NAN;
-    if (isnan(it->h_prev[i])) {
+    if (isnan(h)) {
       free(own);
       return fp_fail(err, FP_ERR_ARG, "traj_integrate: %s sample %zu starts at no height",
                      b->name, i);
     }
   }
-  /* A sample that starts at or below the site has landed already (a
-   * tracked body near the ground, sampled within its measurement error):
-   * it lands where and when it starts, and crosses no level. */
-  size_t active = n;
-  for (size_t i = 0; i < n; i++)
-    if (!(it->h_prev[i] > 0.0)) {
-      res[i].t_land_s = t0_s;
-      memcpy(res[i].land, y0 + 6 * i, sizeof res[i].land);
-      memcpy(res[i].vel_land, y0 + 6 * i + 3, sizeof res[i].vel_land);
-      it->frozen[i] = true;
-      it->live[i] = 0.0;
-      active--;
-    }
   if (levels)
     for (size_t j = 1; j < levels->n; j++)
       if (!(levels->h_agl_m[j] > levels->h_agl_m[j - 1])) {
@@ -556,7 +572,60 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
   if (levels)
     for (size_t j = 0; j < n * levels->n; j++)
       levels->t_s[j] = levels->east_m[j] = levels->north_m[j] = NAN;
-  memcpy(it->y_prev, yd, 6 * n * sizeof *yd);
+  fp_status_t rc = FP_OK;
+  for (size_t off = 0; off < n && rc == FP_OK; off += it->cap) {
+    size_t nc = n - off < it->cap ? n - off : it->cap;
+    traj_levels_t lv;
+    traj_times_t tm;
+    if (levels)
+      lv = (traj_levels_t){ levels->n, levels->h_agl_m, levels->t_s + off * levels->n,
+                            levels->east_m + off * levels->n, levels->north_m + off * levels->n };
+    if (times)
+      tm = (traj_times_t){ times->n, times->t_s, times->y + off * times->n * 6 };
+    rc = integrate_chunk(it, b, body, k, t0_s, nc, y0 + 6 * off, all + off, res + off,
+                         levels ? &lv : NULL, times ? &tm : NULL, err);
+  }
+  free(own);
+  return rc;
+}
+
+/* One chunk of at most it->cap samples (traj_integrate_ex has checked the
+ * arguments and initialised the outputs). */
+static fp_status_t integrate_chunk(traj_integrator_t *it, const traj_body_t *b, int body, int k,
+                                   double t0_s, size_t n, const double *y0,
+                                   const traj_sample_t *samples, traj_result_t *res,
+                                   const traj_levels_t *levels, const traj_times_t *times,
+                                   fp_error_t *err)
+{
+  const traj_scenario_t *s = it->s;
+  it->n = n;
+  it->samples = samples;
+  double *yd = N_VGetArrayPointer(it->y);
+  memset(yd, 0, 6 * it->cap * sizeof *yd);
+  for (size_t i = 0; i < n; i++) {
+    scatter6(yd, it->cap, i, y0 + 6 * i);
+    it->h_prev[i] = traj_height_agl(s, y0 + 6 * i);
+    size_t lo = 0;
+    while (levels && lo < levels->n && levels->h_agl_m[lo] < it->h_prev[i])
+      lo++;
+    it->lcur[i] = lo;
+  }
+  load_samples(it, n);
+  /* A sample that starts at or below the site has landed already (a
+   * tracked body near the ground, sampled within its measurement error):
+   * it lands where and when it starts, and crosses no level. */
+  size_t active = n;
+  for (size_t i = 0; i < n; i++)
+    if (!(it->h_prev[i] > 0.0)) {
+      res[i].t_land_s = t0_s;
+      memcpy(res[i].land, y0 + 6 * i, sizeof res[i].land);
+      memcpy(res[i].vel_land, y0 + 6 * i + 3, sizeof res[i].vel_land);
+      it->frozen[i] = true;
+      it->live[i] = 0.0;
+      active--;
+    }
+  memcpy(it->y_prev, yd, 6 * it->cap * sizeof *yd);
+  const long steps0 = it->stats.steps; /* integrator.max_steps is per chunk */
 
   fp_status_t rc = FP_OK;
   double t = t0_s, t_end_all = t0_s + s->max_descent_s;
@@ -580,17 +649,21 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
     double t_prev = t;
     int flag = ERKStepEvolve(it->mem, tstop, it->y, &t, ARK_ONE_STEP);
     if (flag < 0) {
+      /* SUNDIALS 6.4 returns the name in memory of its own malloc */
+      char *name = ERKStepGetReturnFlagName(flag);
       rc = fp_fail(err, FP_ERR_INTEGRATOR, "%s: ERKStepEvolve failed at t = %g s (flag "
-                   "%d: %s)", b->name, t, flag, ERKStepGetReturnFlagName(flag));
+                   "%d: %s)", b->name, t, flag, name ? name : "?");
+      free(name);
       break;
     }
     it->stats.steps++;
     active = after_step(it, t_prev, t, yd, res, levels, times);
     it->n_active = active;
-    memcpy(it->y_prev, yd, 6 * n * sizeof *yd);
+    for (size_t c = 0; c < 6; c++)
+      memcpy(it->y_prev + c * it->cap, yd + c * it->cap, n * sizeof *yd);
     if (active == 0)
       break;
-    if (it->stats.steps >= s->max_steps) {
+    if (it->stats.steps - steps0 >= s->max_steps) {
       rc = fp_fail(err, FP_ERR_NOT_LANDED, "%s: %zu of %zu samples still falling after "
                    "integrator.max_steps = %d steps (t = %.1f s)", b->name, active, n,
                    s->max_steps, t);
@@ -611,14 +684,12 @@ fp_status_t traj_integrate_ex(traj_integrator_t *it, const traj_scenario_t *s, i
             continue;
           for (size_t i = 0; i < n; i++)
             if (!it->frozen[i])
-              memcpy(res[i].sep_state[s->body[1 + p].part_index], yd + 6 * i,
-                     6 * sizeof *yd);
+              gather6(yd, it->cap, i, res[i].sep_state[s->body[1 + p].part_index]);
         }
       }
       k++;
       restart = true;
     }
   }
-  free(own);
   return rc;
 }

@@ -141,7 +141,11 @@ typedef struct pipe pipe_t;
 /* The request the mission's pipeline section describes. */
 pipe_request_t pipe_request_from_mission(const mission_t *m);
 
-/* For scenario s (borrowed: must outlive the pipe_t) and mission m. */
+/* For scenario s (borrowed: must outlive the pipe_t) and mission m.
+ *
+ * Errors, here and in every function below taking one: err may be NULL and
+ * need not be initialised; it is written when the call fails (NULL or a
+ * status other than FP_OK returned) and never read. */
 pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_samples, int threads,
                     fp_error_t *err);
 void pipe_destroy(pipe_t *p);

@@ -1,0 +1,158 @@
+/*
+ * Flight pipelines (traj/pipeline.h), Zou 2024 section 2 step 3 per
+ * altitude level: every trajectory's crossing of the level, the pipeline
+ * radius (the circle about the eq. (16) expected position holding every
+ * crossing) and safe time (the latest crossing), and beside them the
+ * containment radii at stated probabilities with their distribution-free
+ * intervals (docs/model.md, "Containment radii"; not the paper's); and
+ * pipe_crossings(), a level's crossings for the callers.
+ */
+#include <math.h>
+#include <stdint.h>
+
+#include "pipe_internal.h"
+#include "traj/circle.h"
+
+/* Containment radii of a level from its crossings' sorted distances, and
+ * the coverage radius at cover_p beside them. */
+static void containment(pipe_level_scratch_t *ls, const pipe_request_t *rq, const double *pairs,
+                        size_t k, double total, double n_eff, pipe_level_t *lv)
+{
+  enum { MQ = 3 * MISSION_MAX_CONTAINMENT + 1 };
+  double q[MQ], r[MQ];
+  size_t order[MQ], m = 0;
+  /* n of the interval: Kish's effective size, = k for equal weights */
+  long n = (long)floor(n_eff * (1.0 + 1e-9)); /* (not the paper's: docs/model.md) */
+  int nc = rq->n_containment;
+  lv->n_containment = nc;
+  q[m++] = rq->coverage_probability;
+  for (int c = 0; c < nc; c++) {
+    double pc = rq->containment_p[c];
+    struct rank_entry *re = &ls->rank[c][(size_t)n % PIPE_RANK_CACHE];
+    if (re->n != n || re->p != pc) { /* calloc'd: p = 0 matches no probability */
+      circle_quantile_ranks(n, pc, PIPE_CONTAINMENT_CONFIDENCE, &re->l, &re->u);
+      re->n = n;
+      re->p = pc;
+    }
+    long l = re->l, u = re->u;
+    pipe_containment_t *o = &lv->containment[c];
+    o->probability = pc;
+    o->n_eff = n;
+    o->no_lower = l < 1;
+    o->no_upper = u < 1;
+    /* the ranks as fractions of the n effective samples, on the weighted
+     * distribution, never past p: for equal weights exactly the order
+     * statistics X_(l), X_(u) (l <= ceil(n p) <= u there) */
+    q[m++] = pc;
+    q[m++] = o->no_lower ? 0.0 : fmin((double)l / (double)n, pc);
+    q[m++] = o->no_upper ? 0.0 : fmax((double)u / (double)n, pc);
+  }
+  circle_sorted_quantiles(pairs, k, total, q, m, order, r);
+  lv->coverage_radius_m = r[0];
+  for (int c = 0; c < nc; c++) {
+    pipe_containment_t *o = &lv->containment[c];
+    o->radius_m = r[1 + 3 * c];
+    o->radius_lo_m = o->no_lower ? (double)NAN : r[2 + 3 * c];
+    o->radius_hi_m = o->no_upper ? (double)NAN : r[3 + 3 * c];
+  }
+}
+
+void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ns, size_t ntot,
+                      int reps, const pipe_request_t *rq, pipe_level_t *lv, size_t j)
+{
+  const body_store_t *st = &p->st[b];
+  size_t L = p->n_levels;
+  double e[3], se[3], wsum, wall = p->weight_sum[b];
+  pipe_expectation(p, st, ns, reps, j, e, se, &wsum); /* eq. (16) at level j */
+  lv->h_agl_m = p->h[j];
+  lv->east_m = e[0];
+  lv->north_m = e[1];
+  lv->expected_time_s = e[2];
+  lv->east_se_m = se[0];
+  lv->north_se_m = se[1];
+  lv->time_se_s = se[2];
+  lv->fraction = wall > 0 ? wsum / wall : (double)NAN; /* eq. (16) of g = 1[reaches j] */
+  size_t k = 0;
+  double safe = -INFINITY, early = INFINITY, rmax = 0.0;
+  for (size_t i = 0; i < ntot; i++) {
+    double t = st->lev_t[i * L + j];
+    if (isnan(t))
+      continue;
+    double x = st->lev_e[i * L + j], y = st->lev_n[i * L + j];
+    ls->px[k] = x;
+    ls->py[k] = y;
+    ls->pw[k] = st->weight[i];
+    k++;
+    safe = fmax(safe, t); /* section 2 step 3: safe time t_h = latest crossing */
+    early = fmin(early, t);
+    if (!isnan(e[0])) /* step 3: pipeline radius about the eq. (16) position */
+      rmax = fmax(rmax, sqrt((x - e[0]) * (x - e[0]) + (y - e[1]) * (y - e[1])));
+  }
+  lv->n_crossing = (int)k;
+  if (k > 0 && isnan(e[0])) {
+    /* Only the design's extreme schemes reach this level: centre on their
+     * own eq. (16) mean so that the level still has a radius. */
+    pipe_koopman_mean(p, st, 0, ntot, j, &e[0], &e[1], &e[2], &wsum);
+    lv->east_m = e[0];
+    lv->north_m = e[1];
+    lv->expected_time_s = e[2];
+    rmax = 0.0;
+    for (size_t i = 0; i < k; i++)
+      rmax = fmax(rmax, sqrt((ls->px[i] - e[0]) * (ls->px[i] - e[0]) + (ls->py[i] - e[1]) * (ls->py[i] - e[1])));
+  }
+  lv->passed_time_s = (double)NAN;
+  lv->n_containment = 0;
+  if (k == 0) {
+    /* No trajectory here: above the tracked body it has passed this level,
+     * at the latest when it was tracked below it; otherwise it never is
+     * here.  Each state says so itself; the figures say nothing. */
+    bool passed = p->unc_run.track && p->h[j] > p->track_h0_m;
+    lv->state = passed ? PIPE_LEVEL_PASSED : PIPE_LEVEL_NOT_REACHED;
+    if (passed)
+      lv->passed_time_s = p->first_t0_s;
+    lv->east_m = lv->north_m = lv->expected_time_s = (double)NAN;
+    lv->radius_m = lv->safe_time_s = lv->earliest_time_s = (double)NAN;
+    lv->mec_radius_m = lv->mec_east_m = lv->mec_north_m = lv->coverage_radius_m = (double)NAN;
+    lv->fraction = 0.0;
+    return;
+  }
+  lv->state = PIPE_LEVEL_REACHED;
+  lv->radius_m = rmax;
+  lv->safe_time_s = safe;
+  lv->earliest_time_s = early;
+  circle_min_enclosing(ls->px, ls->py, k, ls->iscratch, &lv->mec_east_m, &lv->mec_north_m,
+                       &lv->mec_radius_m);
+  /* one sort serves the coverage radius and the containment radii */
+  double total = circle_sorted_distances(ls->px, ls->py, ls->pw, k, e[0], e[1], ls->scratch);
+  double w2 = 0.0;
+  for (size_t i = 0; i < k; i++)
+    w2 += ls->pw[i] * ls->pw[i];
+  containment(ls, rq, ls->scratch, k, total, w2 > 0.0 ? total * total / w2 : 0.0, lv);
+}
+
+size_t pipe_crossings(const pipe_t *p, int b, double h_agl_m, pipe_crossing_t *out,
+                      size_t max)
+{
+  const body_store_t *st = &p->st[b];
+  size_t L = p->n_levels, j = SIZE_MAX;
+  if (b < 0 || b >= p->result.n_bodies || !p->run[b])
+    return 0;
+  for (size_t k = 0; k < L; k++)
+    if (fabs(p->result.body[b].level[k].h_agl_m - h_agl_m) < 1e-6)
+      j = k;
+  double wsum = p->weight_sum[b];
+  if (j == SIZE_MAX || !(wsum > 0.0))
+    return 0;
+  size_t n = 0;
+  for (size_t i = 0; i < p->n_sampled && n < max; i++) {
+    const double *t = st->lev_t + i * L;
+    if (isnan(t[j]))
+      continue;
+    /* a trajectory that starts inside the band enters it at its start */
+    double t_in = j + 1 < L && !isnan(t[j + 1]) ? t[j + 1] : t[j];
+    double t_out = j > 0 && !isnan(t[j - 1]) ? t[j - 1] : t[j];
+    out[n++] = (pipe_crossing_t){ t_in, t_out, st->lev_e[i * L + j], st->lev_n[i * L + j],
+                                  st->weight[i] / wsum };
+  }
+  return n;
+}

@@ -1,0 +1,114 @@
+/*
+ * Private to the flight-pipeline computation (traj/pipeline.h): the pipe_t
+ * every file of it shares, and the functions one file offers the others.
+ *
+ *   pipeline.c        set-up, pipe_compute()'s sequence of the paper's steps
+ *   pipe_batch.c      batches of trajectories and the per-level statistics
+ *                     shared out over the threads
+ *   pipe_stats.c      eq. (16) expectations, replicates' jackknife, Kish's
+ *                     effective sample size
+ *   pipe_design.c     step 2: L12(2^11) runs, range analysis, the two schemes
+ *   pipe_crossings.c  step 3 per level: crossings, envelope radius, safe
+ *                     time, containment radii with their intervals
+ *
+ * Data layout: for body b, sample i, level j the crossing lies at
+ * lev_*[b][i * L + j]; samples [0, n_sampled) come from the sampler, then
+ * (with the orthogonal design) the max-deviation and latest-landing schemes
+ * of that body.
+ */
+#ifndef TRAJ_PIPE_INTERNAL_H
+#define TRAJ_PIPE_INTERNAL_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "traj/pipeline.h"
+#include "traj/uncertainty.h"
+
+#define PIPE_MAX_THREADS 16
+#define PIPE_MAX_REPLICATES 1000 /* mission.c's bound of pipeline.rqmc_replicates */
+#define PIPE_RANK_CACHE 128      /* cached interval ranks per probability and thread */
+
+typedef struct body_store {
+  double *weight;                    /* f_0 / q up to a common factor; own OD schemes */
+  double *land_t, *land_e, *land_n;
+  double *lev_t, *lev_e, *lev_n;
+  traj_result_t *res;
+} body_store_t;
+
+struct pipe {
+  const traj_scenario_t *s;
+  unc_model_t unc;
+  int max_samples, threads;
+  size_t chunk;                      /* max samples per thread */
+  size_t n_levels;
+  double *h;                         /* level heights */
+  traj_integrator_t *integ[PIPE_MAX_THREADS];
+  /* For the small scheme batch: vector operations cost the full vector
+   * length whatever the number of samples, so small batches get their own. */
+  traj_integrator_t *integ_small[PIPE_MAX_THREADS];
+  /* Per-thread gather/scatter buffers (chunk samples): a thread integrates
+   * every T-th sample of a batch, so extreme samples (the design's corners)
+   * are shared out and no thread waits on the stiffest ones alone. */
+  double *ysep[PIPE_MAX_THREADS];    /* 6 * chunk */
+  traj_sample_t *smp_part[PIPE_MAX_THREADS];
+  traj_result_t *res_buf[PIPE_MAX_THREADS];
+  double *lev_buf[PIPE_MAX_THREADS]; /* 3 * chunk * n_levels */
+  double *y0;                        /* 6 * max_samples */
+  traj_sample_t *smp;
+  double *logw, *weight, *x, *dev;   /* per sample; x: points, dev: MF_COUNT each */
+  body_store_t st[TRAJ_MAX_BODIES];
+  struct pipe_level_scratch {        /* one per thread, for pipe_level_stats() */
+    double *scratch;                 /* 2 * ms doubles */
+    size_t *iscratch;
+    double *px, *py, *pw;            /* per-level gathers */
+    /* interval ranks per containment probability, direct-mapped by n:
+     * they depend on (n, p) only, so repeated updates find them here */
+    struct rank_entry { long n, l, u; double p; } rank[MISSION_MAX_CONTAINMENT][PIPE_RANK_CACHE];
+  } ls[PIPE_MAX_THREADS];
+  pipe_level_t *levels;              /* n_bodies * n_levels */
+  pipe_result_t result;
+  size_t n_total;                    /* samples in the last computation */
+  size_t n_sampled;                  /* of them from the sampler (not the OD schemes) */
+  bool run[TRAJ_MAX_BODIES];         /* bodies of the current computation */
+  int first_body;                    /* the body whose initial states are y0 */
+  double first_t0_s;                 /* its start time */
+  double track_h0_m;                 /* height of the tracked state above the site */
+  double weight_sum[TRAJ_MAX_BODIES]; /* sum of the sampled weights, per body */
+  unc_model_t unc_run;               /* the model of the current computation */
+  traj_stats_t stats, body_stats[TRAJ_MAX_BODIES];
+};
+
+typedef struct pipe_level_scratch pipe_level_scratch_t;
+
+/* pipeline.c: fill y0/smp[k] from deviations dev, with log-weight logw. */
+void pipe_prepare(pipe_t *p, size_t k, const double dev[MF_COUNT], double logw);
+
+/* pipe_batch.c: integrate samples [0, n) of p->y0 / p->smp for every body of
+ * the computation, storing results from position `off` of the body stores. */
+fp_status_t pipe_run_batch(pipe_t *p, size_t n, size_t off, bool levels, fp_error_t *err);
+/* pipe_batch.c: effective samples, then pipe_level_stats() for every
+ * (body, level), over the threads. */
+void pipe_run_stats(pipe_t *p, size_t ns, size_t ntot, int reps, const pipe_request_t *rq);
+
+/* pipe_stats.c */
+size_t pipe_rep_start(size_t ns, int reps, int r);
+void pipe_koopman_mean(const pipe_t *p, const body_store_t *st, size_t a, size_t b, size_t j,
+                       double *e, double *n, double *t, double *wsum);
+void pipe_expectation(const pipe_t *p, const body_store_t *st, size_t ns, int reps, size_t j,
+                      double out[3], double se[3], double *wsum);
+void pipe_effective_samples(pipe_t *p, size_t ns);
+
+/* pipe_design.c: step 2.  pipe_design_runs() stores the 12 runs of
+ * L12(2^11) after the ns sampled points (a: the array); pipe_design_schemes()
+ * analyses them, integrates each body's two schemes and keeps them at ns,
+ * ns + 1 of its store.  lmax: the largest sampled log-weight. */
+void pipe_design_runs(pipe_t *p, size_t ns, int a[OD_RUNS][OD_COLS]);
+fp_status_t pipe_design_schemes(pipe_t *p, const pipe_request_t *rq, size_t ns, double lmax,
+                                int a[OD_RUNS][OD_COLS], fp_error_t *err);
+
+/* pipe_crossings.c: step 3 at level j of body b. */
+void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ns, size_t ntot,
+                      int reps, const pipe_request_t *rq, pipe_level_t *lv, size_t j);
+
+#endif

@@ -120,6 +120,11 @@ static const cfg_field_t pipeline_fields[] = {
   F_DBL("coverage_probability", pipeline.coverage_probability, false, 0.5, 1.0, ""),
   { "containment_probabilities", CFG_ARRAY, 0, false, 0, 0, NULL, 0, NULL },
   F_INT("threads", pipeline.threads, false, 1, 16),
+  /* the adaptive keys' ranges are open: mission_validate_fields() checks them */
+  F_DBL("target_rel_ci", pipeline.target_rel_ci, false, -1e300, 1e300, ""),
+  F_DBL("target_probability", pipeline.target_probability, false, -1e300, 1e300, ""),
+  F_DBL("time_budget_s", pipeline.time_budget_s, false, -1e300, 1e300, "s"),
+  F_INT("max_samples", pipeline.max_samples, false, 3, 200000),
 };
 
 static const cfg_field_t route_fields[] = {
@@ -276,6 +281,10 @@ static void set_defaults(mission_t *m)
   memcpy(m->pipeline.containment_p, contain, sizeof contain);
   m->pipeline.n_containment = (int)NFIELDS(contain);
   m->pipeline.threads = 2;
+  m->pipeline.target_rel_ci = NAN; /* fixed N */
+  m->pipeline.target_probability = 0.97;
+  m->pipeline.time_budget_s = NAN;
+  m->pipeline.max_samples = 0; /* automatic: the predictor's command chooses */
   m->route.working_h_agl_m = 2000.0;
   m->route.speed_kmh = 260.0;
   m->route.step_deg = 0.5;
@@ -366,6 +375,38 @@ static fp_status_t check_containment(const mission_t *m, const char *where, fp_e
                      "not above the previous entry (%g): the list must be ascending", where,
                      i, pc, m->pipeline.containment_p[i - 1]);
   }
+  return FP_OK;
+}
+
+/* The adaptive sample size's keys (see mission.h); `where` leads the message. */
+static fp_status_t mission_check_adaptive(const mission_t *m, const char *where, fp_error_t *err)
+{
+  double x = m->pipeline.target_rel_ci, b = m->pipeline.time_budget_s;
+  double pr = m->pipeline.target_probability;
+  if (!isnan(x) && !(x > 0.0 && x <= 1.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: pipeline.target_rel_ci = %g must be in (0, 1] "
+                   "(a relative half-width)", where, x);
+  if (!isnan(b) && !(b > 0.0 && b <= 86400.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: pipeline.time_budget_s = %g s must be in "
+                   "(0, 86400]", where, b);
+  if (!(pr > 0.0 && pr < 1.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: pipeline.target_probability = %g is outside (0, 1)",
+                   where, pr);
+  if (!isnan(x)) {
+    int nc = m->pipeline.n_containment;
+    bool listed = false;
+    for (int i = 0; i < nc; i++)
+      listed = listed || m->pipeline.containment_p[i] == pr;
+    if (!listed && nc >= MISSION_MAX_CONTAINMENT)
+      return fp_fail(err, FP_ERR_RANGE, "%s: pipeline.target_probability = %g is not one of "
+                     "the %d pipeline.containment_probabilities, and no more fit", where, pr,
+                     nc);
+  }
+  if (!isnan(x) && m->pipeline.max_samples > 0 &&
+      m->pipeline.max_samples < m->pipeline.samples)
+    return fp_fail(err, FP_ERR_RANGE, "%s: pipeline.max_samples = %d is below "
+                   "pipeline.samples = %d", where, m->pipeline.max_samples,
+                   m->pipeline.samples);
   return FP_OK;
 }
 
@@ -544,6 +585,9 @@ static fp_status_t mission_validate_fields(const mission_t *m, fp_error_t *err)
                      p->separation_s, m->integrator.max_descent_s);
   }
   fp_status_t rc0 = check_containment(m, src, err);
+  if (rc0 != FP_OK)
+    return rc0;
+  rc0 = mission_check_adaptive(m, src, err);
   if (rc0 != FP_OK)
     return rc0;
   double q = m->route.working_h_agl_m / m->pipeline.level_step_m;

@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "fp/fileutil.h"
+#include "traj/pipeline.h"
 #include "traj/sampler.h"
 
 int cli_load(const char *config, mission_t *m, traj_scenario_t *s)
@@ -121,4 +122,67 @@ int cli_parse_method(const char *arg, mission_estimator_t *out)
     }
   fprintf(stderr, "predictor: --method %s: expected f0 or paper\n", arg);
   return 1;
+}
+
+/* A number in (0, hi] for option opt. */
+static int parse_positive(const char *opt, const char *arg, double hi, const char *unit,
+                          double *out)
+{
+  char *end;
+  double v = strtod(arg, &end);
+  if (*arg == '\0' || *end != '\0' || !(v > 0.0 && v <= hi)) {
+    fprintf(stderr, "predictor: %s %s: expected a number above 0 and at most %g%s\n", opt, arg,
+            hi, unit);
+    return 1;
+  }
+  *out = v;
+  return 0;
+}
+
+int cli_adaptive_option(int c, const char *arg, cli_adaptive_t *a)
+{
+  switch (c) {
+  case 'X': return parse_positive("--target-rel-ci", arg, 1.0, "", &a->target_rel_ci) ? -1 : 1;
+  case 'B': return parse_positive("--budget", arg, 86400.0, " s", &a->budget_s) ? -1 : 1;
+  case 'M': return cli_parse_long("--max-samples", arg, 3, 200000, &a->max_samples) ? -1 : 1;
+  case 'P': {
+    char *end;
+    double v = strtod(arg, &end);
+    if (*arg == '\0' || *end != '\0' || !(v > 0.0 && v < 1.0)) {
+      fprintf(stderr, "predictor: --target-probability %s: expected a probability strictly "
+              "between 0 and 1\n", arg);
+      return -1;
+    }
+    a->probability = v;
+    return 1;
+  }
+  default: return 0;
+  }
+}
+
+void cli_apply_adaptive(mission_t *m, const cli_adaptive_t *a)
+{
+  if (!isnan(a->target_rel_ci))
+    m->pipeline.target_rel_ci = a->target_rel_ci;
+  if (!isnan(a->probability))
+    m->pipeline.target_probability = a->probability;
+  if (!isnan(a->budget_s))
+    m->pipeline.time_budget_s = a->budget_s;
+  if (a->max_samples > 0)
+    m->pipeline.max_samples = (int)a->max_samples;
+}
+
+void cli_print_adaptive(const struct pipe_result *r)
+{
+  const pipe_adaptive_t *ad = &r->adaptive;
+  if (!ad->on)
+    return;
+  char where[160] = "no reached level";
+  if (ad->body >= 0)
+    snprintf(where, sizeof where, "%s at %.0f m", r->body[ad->body].name, ad->h_agl_m);
+  printf("\nadaptive sample size: %d samples in %d batch%s; the %g containment radius's "
+         "relative half-width %.4f (worst: %s) against the target %.4f: %s (stopped: %s)\n",
+         r->samples, ad->rounds, ad->rounds == 1 ? "" : "es", ad->probability,
+         ad->rel_half_width, where, ad->target_rel_ci, ad->met ? "met" : "NOT met",
+         pipe_stop_name(ad->stop));
 }

@@ -6,6 +6,8 @@
 #ifndef PREDICTOR_CLI_H
 #define PREDICTOR_CLI_H
 
+#include <math.h>
+
 #include "fp/mission.h"
 #include "traj/model.h"
 
@@ -37,6 +39,27 @@ int cli_parse_method(const char *arg, mission_estimator_t *out);
 /* Set the mission's estimator; "paper" also selects the paper's Halton
  * points (a --sampler given after it still overrides). */
 void cli_apply_method(mission_t *m, mission_estimator_t method);
+
+/* The adaptive sample size's options (offline, run; docs/model.md,
+ * "Adaptive sample size"): --target-rel-ci X (0 < X <= 1), --target-probability
+ * P (0 < P < 1), --budget S (0 < S <= 86400 s), --max-samples N.  Unset: NAN,
+ * -1.  cli_adaptive_option() handles option character c ('X', 'P', 'B', 'M'):
+ * 1 handled, 0 not one of them, -1 bad value (printed: exit 2). */
+typedef struct cli_adaptive {
+  double target_rel_ci, probability, budget_s;
+  long max_samples;
+} cli_adaptive_t;
+#define CLI_ADAPTIVE_UNSET { NAN, NAN, NAN, -1 }
+#define CLI_ADAPTIVE_OPTIONS                                                                  \
+  { "target-rel-ci", required_argument, NULL, 'X' },                                         \
+  { "target-probability", required_argument, NULL, 'P' },                                    \
+  { "budget", required_argument, NULL, 'B' }, { "max-samples", required_argument, NULL, 'M' }
+int cli_adaptive_option(int c, const char *arg, cli_adaptive_t *a);
+/* Set them on the mission (after it is loaded). */
+void cli_apply_adaptive(mission_t *m, const cli_adaptive_t *a);
+/* The printed summary of an adaptive computation (nothing for a fixed N). */
+struct pipe_result;
+void cli_print_adaptive(const struct pipe_result *r);
 
 /* The commands (nominal.c, offline.c, study.c, run.c, bench.c): argv[0] is
  * the command's name; exit status 0, 1 (bad file, failure) or 2 (bad

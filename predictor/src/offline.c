@@ -17,7 +17,14 @@
 
 static const char *usage_text =
     "usage: predictor offline [--config FILE] [--samples N] [--sampler halton|mc|rqmc]\n"
-    "                         [--method f0|paper] [--seed S] [--threads T] --out FILE.json\n";
+    "                         [--method f0|paper] [--seed S] [--threads T]\n"
+    "                         [--target-rel-ci X [--target-probability P] [--budget S]\n"
+    "                          [--max-samples N]] --out FILE.json\n"
+    "  --target-rel-ci X  sample in batches until the P containment radius (default\n"
+    "                   0.97) at the ground and the working altitude has a relative\n"
+    "                   half-width (hi - lo) / 2 / radius of at most X, the budget of S\n"
+    "                   seconds runs out or N samples (default 20000) are reached;\n"
+    "                   --samples is the first batch (docs/model.md)\n";
 
 static void print_levels(const char *label, const int lv[OD_COLS])
 {
@@ -172,6 +179,24 @@ static int write_json(const char *path, const pipe_result_t *r)
     json_object_array_add(bodies, jb);
   }
   json_object_object_add(root, "bodies", bodies);
+  const pipe_adaptive_t *ad = &r->adaptive;
+  if (ad->on) {
+    json_object *a = json_object_new_object();
+    json_object_object_add(a, "target_rel_ci", json_object_new_double(ad->target_rel_ci));
+    json_object_object_add(a, "probability", json_object_new_double(ad->probability));
+    json_object_object_add(a, "time_budget_s", json_num(ad->time_budget_s));
+    json_object_object_add(a, "max_samples", json_object_new_int(ad->max_samples));
+    json_object_object_add(a, "samples_used", json_object_new_int(r->samples));
+    json_object_object_add(a, "batches", json_object_new_int(ad->rounds));
+    /* null: a bound of the worst radius cannot be formed (too few samples) */
+    json_object_object_add(a, "rel_half_width", json_num(ad->rel_half_width));
+    json_object_object_add(a, "worst_body", ad->body >= 0
+                           ? json_object_new_string(r->body[ad->body].name) : NULL);
+    json_object_object_add(a, "worst_h_agl_m", json_num(ad->h_agl_m));
+    json_object_object_add(a, "target_met", json_object_new_boolean(ad->met));
+    json_object_object_add(a, "stop_reason", json_object_new_string(pipe_stop_name(ad->stop)));
+    json_object_object_add(root, "adaptive", a);
+  }
   int rc = json_write_atomic(path, root);
   json_object_put(root);
   return rc;
@@ -184,16 +209,22 @@ int cmd_offline(int argc, char **argv)
     { "sampler", required_argument, NULL, 's' }, { "seed", required_argument, NULL, 'S' },
     { "threads", required_argument, NULL, 't' }, { "out", required_argument, NULL, 'o' },
     { "method", required_argument, NULL, 'm' },  { "help", no_argument, NULL, 'h' },
-    { NULL, 0, NULL, 0 },
+    CLI_ADAPTIVE_OPTIONS,                        { NULL, 0, NULL, 0 },
   };
   const char *config = NULL, *out = NULL;
   long samples = -1, seed = -1, threads = -1;
   mission_sampler_t sampler = MISSION_SAMPLER_HALTON;
   bool sampler_set = false, method_set = false;
   mission_estimator_t method = MISSION_ESTIMATOR_F0;
+  cli_adaptive_t adapt = CLI_ADAPTIVE_UNSET;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:n:s:S:t:o:m:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:n:s:S:t:o:m:hX:P:B:M:", opts, NULL)) != -1) {
+    int handled = cli_adaptive_option(c, optarg, &adapt);
+    if (handled < 0)
+      return 2;
+    if (handled > 0)
+      continue;
     switch (c) {
     case 'm':
       if (cli_parse_method(optarg, &method))
@@ -239,6 +270,16 @@ int cmd_offline(int argc, char **argv)
     return 1;
   if (method_set)
     cli_apply_method(&m, method);
+  cli_apply_adaptive(&m, &adapt);
+  int rc = 1;
+  fp_error_t err;
+  pipe_t *p = NULL;
+  /* the options' adaptive settings against the mission's */
+  if (mission_validate(&m, &err) != FP_OK) {
+    fprintf(stderr, "predictor: %s\n", err.msg);
+    rc = 2;
+    goto done;
+  }
   pipe_request_t rq = pipe_request_from_mission(&m);
   if (samples > 0)
     rq.samples = (int)samples;
@@ -246,10 +287,21 @@ int cmd_offline(int argc, char **argv)
     rq.sampler = sampler;
   if (seed >= 0)
     rq.seed = (unsigned long)seed;
+  int cap = rq.samples;
+  if (rq.target_rel_ci > 0.0) {
+    if (rq.max_samples == 0)
+      rq.max_samples = rq.samples > 20000 ? rq.samples : 20000;
+    if (rq.max_samples < rq.samples) {
+      fprintf(stderr, "predictor offline: %s = %d is below %s = %d\n",
+              adapt.max_samples > 0 ? "--max-samples" : "pipeline.max_samples", rq.max_samples,
+              samples > 0 ? "--samples" : "pipeline.samples", rq.samples);
+      rc = adapt.max_samples > 0 || samples > 0 ? 2 : 1;
+      goto done;
+    }
+    cap = rq.max_samples;
+  }
   int nthreads = threads > 0 ? (int)threads : m.pipeline.threads;
-  int rc = 1;
-  fp_error_t err;
-  pipe_t *p = pipe_create(&s, &m, rq.samples, nthreads, &err);
+  p = pipe_create(&s, &m, cap, nthreads, &err);
   const pipe_result_t *r = NULL;
   if (!p || pipe_compute(p, &rq, &r, &err) != FP_OK) {
     fprintf(stderr, "predictor: %s\n", err.msg);
@@ -257,6 +309,7 @@ int cmd_offline(int argc, char **argv)
   }
   cli_print_mission(&m, &s);
   print_pipelines(r, rq.coverage_probability);
+  cli_print_adaptive(r);
   rc = write_json(out, r);
   if (rc == 0)
     printf("\nwrote %s\n", out);

@@ -66,7 +66,7 @@ static const char *usage_text =
     "usage: predictor run [--config FILE] [--domain N] [--lease SECONDS]\n"
     "                     [--status-period SECONDS] [--samples N] [--method f0|paper]\n"
     "                     [--strength N] [--node-name NAME] [--republish-period S]\n"
-    "                     [--clock SPEC] [--max-skew SECONDS]\n"
+    "                     [--clock SPEC] [--max-skew SECONDS] [--target-rel-ci X ...]\n"
     "  publishes FlightPipeline and NodeStatus; recomputes on every valid\n"
     "  DeploymentEvent, WindSounding and BodyTrack\n"
     "  --config FILE    mission file (default: the embedded default mission)\n"
@@ -76,6 +76,9 @@ static const char *usage_text =
     "  --status-period S  NodeStatus period (1)\n"
     "  --samples N      samples per pipeline (default: the mission's pipeline.samples;\n"
     "                   at most what FlightPipeline's crossings hold)\n"
+    "  --target-rel-ci X [--target-probability P] [--budget S] [--max-samples N]\n"
+    "                   adaptive sample size, as for predictor offline; N at most\n"
+    "                   what FlightPipeline's crossings hold (its default)\n"
     "  --strength N     ownership strength of the pipelines (hot standby: the\n"
     "                   primary runs stronger than the standby; 0)\n"
     "  --node-name NAME NodeStatus key: predictor, or predictor-... (give each\n"
@@ -87,6 +90,16 @@ static const char *usage_text =
     "  --max-skew S     input times more than S ahead of the clock are rejected (5)\n"
     "  seconds: from 0.05 to 86400\n";
 
+/* The samples a pipe_t must hold: the adaptive ceiling (by default what
+ * FlightPipeline's crossings hold), else pipeline.samples. */
+static int capacity(const mission_t *m)
+{
+  if (!(m->pipeline.target_rel_ci > 0.0))
+    return m->pipeline.samples;
+  int cap = m->pipeline.max_samples > 0 ? m->pipeline.max_samples : fp_MAX_CROSSINGS + 2;
+  return cap > m->pipeline.samples ? cap : m->pipeline.samples;
+}
+
 static int build(run_state_t *st, fp_error_t *err)
 {
   traj_scenario_destroy(&st->s);
@@ -94,7 +107,7 @@ static int build(run_state_t *st, fp_error_t *err)
   st->p = NULL;
   if (traj_scenario_create(&st->s, &st->m, err) != FP_OK)
     return 1;
-  st->p = pipe_create(&st->s, &st->m, st->m.pipeline.samples, st->m.pipeline.threads, err);
+  st->p = pipe_create(&st->s, &st->m, capacity(&st->m), st->m.pipeline.threads, err);
   return st->p ? 0 : 1;
 }
 
@@ -187,6 +200,7 @@ static void note_passages(run_state_t *st, int b, int track_body)
 static bool compute(run_state_t *st, int track_body, fp_error_t *err)
 {
   pipe_request_t rq = pipe_request_from_mission(&st->m);
+  rq.max_samples = capacity(&st->m);
   if (track_body >= 0) {
     const pio_track_t *t = &st->track[track_body];
     rq.track_body = track_body;
@@ -200,9 +214,18 @@ static bool compute(run_state_t *st, int track_body, fp_error_t *err)
   if (pipe_compute(st->p, &rq, &r, err) != FP_OK)
     return false;
   st->last_compute_ms = r->compute_ms;
-  const char *text = isnan(st->meta.t_origin_utc_s) ? "plan: no deployment event yet"
+  const char *what = isnan(st->meta.t_origin_utc_s) ? "plan: no deployment event yet"
                      : track_body >= 0              ? "live: from tracking"
                                                     : "live: from the deployment event";
+  /* FlightPipeline has no field for the adaptive outcome: the text says it */
+  char text[256];
+  const pipe_adaptive_t *ad = &r->adaptive;
+  if (ad->on)
+    snprintf(text, sizeof text, "%s; adaptive N %d: %g radius half-width %.3f, target %.3f %s "
+             "(%s)", what, r->samples, ad->probability, ad->rel_half_width, ad->target_rel_ci,
+             ad->met ? "met" : "not met", pipe_stop_name(ad->stop));
+  else
+    snprintf(text, sizeof text, "%s", what);
   for (int b = 0; b < r->n_bodies; b++) {
     if (!r->body[b].computed)
       continue;
@@ -394,7 +417,8 @@ int cmd_run(int argc, char **argv)
     { "samples", required_argument, NULL, 'n' },
     { "republish-period", required_argument, NULL, 'R' },
     { "method", required_argument, NULL, 'm' },
-    { "help", no_argument, NULL, 'h' },          { NULL, 0, NULL, 0 },
+    { "help", no_argument, NULL, 'h' },          CLI_ADAPTIVE_OPTIONS,
+    { NULL, 0, NULL, 0 },
   };
   fpn_node_opts_t o = fpn_node_opts_default(NODE);
   long samples = -1;
@@ -403,8 +427,11 @@ int cmd_run(int argc, char **argv)
   bool method_set = false;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:d:l:p:s:N:C:K:n:R:m:h", opts, NULL)) != -1) {
+  cli_adaptive_t adapt = CLI_ADAPTIVE_UNSET;
+  while ((c = getopt_long(argc, argv, "c:d:l:p:s:N:C:K:n:R:m:hX:P:B:M:", opts, NULL)) != -1) {
     int handled = fpn_node_option(c, optarg, NODE, &o);
+    if (handled == 0)
+      handled = cli_adaptive_option(c, optarg, &adapt);
     if (handled < 0)
       return 2;
     if (handled > 0)
@@ -466,15 +493,27 @@ int cmd_run(int argc, char **argv)
     st.m.pipeline.samples = (int)samples;
   if (method_set)
     cli_apply_method(&st.m, method);
+  cli_apply_adaptive(&st.m, &adapt);
+  if (mission_validate(&st.m, &err) != FP_OK) { /* the options against the mission */
+    fprintf(stderr, "predictor: %s\n", err.msg);
+    return 2;
+  }
   /* Every sampled trajectory's crossing of the working altitude goes on
    * FlightPipeline (the route planner's sample risk sums their weights):
-   * more samples than it holds would be cut, so they are refused. */
-  if (st.m.pipeline.samples - 2 > fp_MAX_CROSSINGS) {
+   * more samples than it holds would be cut, so they are refused; with an
+   * adaptive target, the most it may reach (pipeline.max_samples). */
+  bool adaptive = st.m.pipeline.target_rel_ci > 0.0;
+  bool by_option = adaptive && st.m.pipeline.max_samples > 0 ? adapt.max_samples > 0
+                                                             : samples > 0;
+  if (capacity(&st.m) - 2 > fp_MAX_CROSSINGS) {
     fprintf(stderr, "predictor run: %s = %d: at most %d on DDS (FlightPipeline carries every "
             "sampled trajectory's crossing of the working altitude, MAX_CROSSINGS = %d, plus "
-            "the two design schemes)\n", samples > 0 ? "--samples" : "pipeline.samples",
-            st.m.pipeline.samples, fp_MAX_CROSSINGS + 2, fp_MAX_CROSSINGS);
-    return samples > 0 ? 2 : 1;
+            "the two design schemes)\n",
+            adaptive && st.m.pipeline.max_samples > 0
+              ? (by_option ? "--max-samples" : "pipeline.max_samples")
+              : (by_option ? "--samples" : "pipeline.samples"),
+            capacity(&st.m), fp_MAX_CROSSINGS + 2, fp_MAX_CROSSINGS);
+    return by_option ? 2 : 1;
   }
   if (build(&st, &err)) {
     fprintf(stderr, "predictor: %s\n", err.msg);

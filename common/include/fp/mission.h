@@ -126,6 +126,18 @@ typedef struct mission {
     double containment_p[MISSION_MAX_CONTAINMENT];
     int n_containment;
     int threads;
+    /* Adaptive sample size (docs/model.md, "Adaptive sample size"): with
+     * target_rel_ci set (finite), sampling goes on in randomised batches
+     * until the target_probability containment radius's relative
+     * half-width at the ground and the working altitude is at most
+     * target_rel_ci, time_budget_s (NAN: none) runs out, or max_samples is
+     * reached.  NAN: unset; set values are checked: rel_ci in (0, 1],
+     * budget in (0, 86400], probability in (0, 1). */
+    double target_rel_ci;
+    double target_probability;
+    double time_budget_s;
+    int max_samples;          /* the adaptive N's ceiling, >= samples; 0: automatic
+                                 (offline 20000, run what FlightPipeline holds) */
   } pipeline;
   /* The search-route study (Zou 2024 section 3) at the helicopters' working
    * altitude; the predictor also publishes every part's sample crossings of

@@ -141,8 +141,7 @@ fp_status_t pipe_run_batch(pipe_t *p, size_t n, size_t off, bool levels, fp_erro
 typedef struct stats_job {
   pipe_t *p;
   int thread, nthreads;
-  size_t ns, ntot;
-  int reps;
+  size_t ntot;
   const pipe_request_t *rq;
 } stats_job_t;
 
@@ -156,13 +155,13 @@ static void *stats_worker(void *arg)
     size_t lvl = q % L;
     if (!p->run[b])
       continue;
-    pipe_level_stats(p, &p->ls[j->thread], b, j->ns, j->ntot, j->reps, j->rq,
+    pipe_level_stats(p, &p->ls[j->thread], b, j->ntot, j->rq,
                 &p->result.body[b].level[lvl], lvl);
   }
   return NULL;
 }
 
-void pipe_run_stats(pipe_t *p, size_t ns, size_t ntot, int reps, const pipe_request_t *rq)
+void pipe_run_stats(pipe_t *p, size_t ns, size_t ntot, const pipe_request_t *rq)
 {
   pipe_effective_samples(p, ns);
   stats_job_t jobs[PIPE_MAX_THREADS];
@@ -170,7 +169,7 @@ void pipe_run_stats(pipe_t *p, size_t ns, size_t ntot, int reps, const pipe_requ
   bool started[PIPE_MAX_THREADS] = { false };
   int nt = p->threads;
   for (int t = 0; t < nt; t++) {
-    jobs[t] = (stats_job_t){ p, t, nt, ns, ntot, reps, rq };
+    jobs[t] = (stats_job_t){ p, t, nt, ntot, rq };
     if (t < nt - 1)
       started[t] = pthread_create(&tid[t], NULL, stats_worker, &jobs[t]) == 0;
   }

@@ -57,13 +57,13 @@ static void containment(pipe_level_scratch_t *ls, const pipe_request_t *rq, cons
   }
 }
 
-void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ns, size_t ntot,
-                      int reps, const pipe_request_t *rq, pipe_level_t *lv, size_t j)
+void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ntot,
+                      const pipe_request_t *rq, pipe_level_t *lv, size_t j)
 {
   const body_store_t *st = &p->st[b];
   size_t L = p->n_levels;
   double e[3], se[3], wsum, wall = p->weight_sum[b];
-  pipe_expectation(p, st, ns, reps, j, e, se, &wsum); /* eq. (16) at level j */
+  pipe_expectation(p, st, j, e, se, &wsum); /* eq. (16) at level j */
   lv->h_agl_m = p->h[j];
   lv->east_m = e[0];
   lv->north_m = e[1];

@@ -23,6 +23,17 @@ void pipe_design_runs(pipe_t *p, size_t ns, int a[OD_RUNS][OD_COLS])
   }
 }
 
+void pipe_design_keep_runs(pipe_t *p, size_t ns)
+{
+  for (int b = 0; b < p->result.n_bodies; b++)
+    for (int r = 0; p->run[b] && r < OD_RUNS; r++) {
+      const body_store_t *st = &p->st[b];
+      p->od_land[b][r][0] = st->land_t[ns + (size_t)r];
+      p->od_land[b][r][1] = st->land_e[ns + (size_t)r];
+      p->od_land[b][r][2] = st->land_n[ns + (size_t)r];
+    }
+}
+
 fp_status_t pipe_design_schemes(pipe_t *p, const pipe_request_t *rq, size_t ns, double lmax,
                                 int a[OD_RUNS][OD_COLS], fp_error_t *err)
 {
@@ -38,14 +49,13 @@ fp_status_t pipe_design_schemes(pipe_t *p, const pipe_request_t *rq, size_t ns, 
       memset(scheme_dev[2 * b + 1], 0, sizeof scheme_dev[2 * b + 1]);
       continue;
     }
-    const body_store_t *st = &p->st[b];
     double dist[OD_RUNS], tl[OD_RUNS], mean[OD_COLS][2];
     for (int r = 0; r < OD_RUNS; r++) {
       /* step 2's indicators: landing distance from the eq. (16) expected
        * landing point, and landing time */
-      dist[r] = hypot(st->land_e[ns + (size_t)r] - pb->exp_land_east_m,
-                      st->land_n[ns + (size_t)r] - pb->exp_land_north_m);
-      tl[r] = st->land_t[ns + (size_t)r];
+      dist[r] = hypot(p->od_land[b][r][1] - pb->exp_land_east_m,
+                      p->od_land[b][r][2] - pb->exp_land_north_m);
+      tl[r] = p->od_land[b][r][0];
       pb->od_run_distance_m[r] = dist[r];
     }
     od_range_analysis((const int(*)[OD_COLS])a, dist, mean, pb->od_range_dev_m,

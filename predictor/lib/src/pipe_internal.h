@@ -76,6 +76,10 @@ struct pipe {
   double track_h0_m;                 /* height of the tracked state above the site */
   double weight_sum[TRAJ_MAX_BODIES]; /* sum of the sampled weights, per body */
   unc_model_t unc_run;               /* the model of the current computation */
+  /* replicate r of the sampled set is [rep_off[r], rep_off[r + 1]), r < n_reps */
+  int n_reps;
+  size_t rep_off[PIPE_MAX_REPLICATES + 1];
+  double od_land[TRAJ_MAX_BODIES][OD_RUNS][3]; /* the L12 runs' landing t, east, north */
   traj_stats_t stats, body_stats[TRAJ_MAX_BODIES];
 };
 
@@ -89,14 +93,16 @@ void pipe_prepare(pipe_t *p, size_t k, const double dev[MF_COUNT], double logw);
 fp_status_t pipe_run_batch(pipe_t *p, size_t n, size_t off, bool levels, fp_error_t *err);
 /* pipe_batch.c: effective samples, then pipe_level_stats() for every
  * (body, level), over the threads. */
-void pipe_run_stats(pipe_t *p, size_t ns, size_t ntot, int reps, const pipe_request_t *rq);
+void pipe_run_stats(pipe_t *p, size_t ns, size_t ntot, const pipe_request_t *rq);
 
 /* pipe_stats.c */
 size_t pipe_rep_start(size_t ns, int reps, int r);
 void pipe_koopman_mean(const pipe_t *p, const body_store_t *st, size_t a, size_t b, size_t j,
                        double *e, double *n, double *t, double *wsum);
-void pipe_expectation(const pipe_t *p, const body_store_t *st, size_t ns, int reps, size_t j,
-                      double out[3], double se[3], double *wsum);
+/* eq. (16) over the replicates rep_off[] of the sampled set, at level j
+ * (SIZE_MAX: landing), with the jackknife over replicates as standard error */
+void pipe_expectation(const pipe_t *p, const body_store_t *st, size_t j, double out[3],
+                      double se[3], double *wsum);
 void pipe_effective_samples(pipe_t *p, size_t ns);
 
 /* pipe_design.c: step 2.  pipe_design_runs() stores the 12 runs of
@@ -104,11 +110,14 @@ void pipe_effective_samples(pipe_t *p, size_t ns);
  * analyses them, integrates each body's two schemes and keeps them at ns,
  * ns + 1 of its store.  lmax: the largest sampled log-weight. */
 void pipe_design_runs(pipe_t *p, size_t ns, int a[OD_RUNS][OD_COLS]);
+/* After the runs' batch: keep their landings for pipe_design_schemes(),
+ * whose store slots later batches reuse. */
+void pipe_design_keep_runs(pipe_t *p, size_t ns);
 fp_status_t pipe_design_schemes(pipe_t *p, const pipe_request_t *rq, size_t ns, double lmax,
                                 int a[OD_RUNS][OD_COLS], fp_error_t *err);
 
 /* pipe_crossings.c: step 3 at level j of body b. */
-void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ns, size_t ntot,
-                      int reps, const pipe_request_t *rq, pipe_level_t *lv, size_t j);
+void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ntot,
+                      const pipe_request_t *rq, pipe_level_t *lv, size_t j);
 
 #endif

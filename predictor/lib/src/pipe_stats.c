@@ -54,18 +54,18 @@ size_t pipe_rep_start(size_t ns, int reps, int r)
   return ns * (size_t)r / (size_t)reps;
 }
 
-/* Eq. (16) over [0, ns).  With `reps` > 1 replicates (slices of
- * pipe_rep_start(), each an independent randomisation), the estimate pools them (one ratio of sums:
+/* Eq. (16) over the sampled set.  With p->n_reps > 1 replicates (p->rep_off[],
+ * each an independent randomisation), the estimate pools them (one ratio of sums:
  * averaging the replicates' own ratios would keep each small replicate's
  * ratio bias) and its standard error is the jackknife over replicates. */
-void pipe_expectation(const pipe_t *p, const body_store_t *st, size_t ns, int reps, size_t j,
-                        double out[3], double se[3], double *wsum)
+void pipe_expectation(const pipe_t *p, const body_store_t *st, size_t j, double out[3],
+                      double se[3], double *wsum)
 {
   enum { MAXR = PIPE_MAX_REPLICATES };
   double tot[4] = { 0, 0, 0, 0 }, part[MAXR][4];
-  int R = reps > MAXR ? MAXR : reps;
+  int R = p->n_reps > MAXR ? MAXR : p->n_reps;
   for (int r = 0; r < R; r++) {
-    koopman_sums(p, st, pipe_rep_start(ns, R, r), pipe_rep_start(ns, R, r + 1), j, part[r]);
+    koopman_sums(p, st, p->rep_off[r], p->rep_off[r + 1], j, part[r]);
     for (int k = 0; k < 4; k++)
       tot[k] += part[r][k];
   }

@@ -24,11 +24,56 @@ pipe_request_t pipe_request_from_mission(const mission_t *m)
   pipe_request_t r = { m->pipeline.samples, m->pipeline.sampler,
                        (unsigned long)m->pipeline.seed, m->pipeline.rqmc_replicates, true,
                        m->pipeline.coverage_probability, 0, -1, 0.0,
-                       { 0, 0, 0, 0, 0, 0 }, 0.0, 0.0, m->pipeline.method, 0, { 0 } };
+                       { 0, 0, 0, 0, 0, 0 }, 0.0, 0.0, m->pipeline.method, 0, { 0 },
+                       0.0, 0.0, 0.0, 0.0, 0 };
   int nc = m->pipeline.n_containment;
   r.n_containment = nc < 0 ? 0 : nc > MISSION_MAX_CONTAINMENT ? MISSION_MAX_CONTAINMENT : nc;
   memcpy(r.containment_p, m->pipeline.containment_p, (size_t)r.n_containment * sizeof(double));
+  r.target_probability = m->pipeline.target_probability;
+  r.target_h_agl_m = m->route.working_h_agl_m;
+  r.time_budget_s = m->pipeline.time_budget_s > 0.0 ? m->pipeline.time_budget_s : 0.0;
+  r.max_samples = m->pipeline.max_samples; /* 0: the pipe_t's capacity */
+  if (m->pipeline.target_rel_ci > 0.0) {
+    pipe_request_t t = r;
+    /* a mission_t is valid (mission.h): only a full containment list can refuse */
+    if (pipe_request_set_target(&t, m->pipeline.target_rel_ci, m->pipeline.target_probability,
+                                NULL) == FP_OK)
+      r = t;
+  }
   return r;
+}
+
+fp_status_t pipe_request_set_target(pipe_request_t *rq, double x, double p, fp_error_t *err)
+{
+  if (!(x > 0.0))
+    return fp_fail(err, FP_ERR_ARG, "target relative half-width %g is not positive", x);
+  if (!(p > 0.0 && p < 1.0))
+    return fp_fail(err, FP_ERR_ARG, "target probability %g is outside (0, 1)", p);
+  int n = rq->n_containment, k = 0;
+  while (k < n && rq->containment_p[k] < p)
+    k++;
+  if (k == n || rq->containment_p[k] != p) {
+    if (n >= MISSION_MAX_CONTAINMENT)
+      return fp_fail(err, FP_ERR_ARG, "target probability %g: the %d containment "
+                     "probabilities are already the most there can be", p, n);
+    memmove(rq->containment_p + k + 1, rq->containment_p + k, (size_t)(n - k) * sizeof(double));
+    rq->containment_p[k] = p;
+    rq->n_containment = n + 1;
+  }
+  rq->target_rel_ci = x;
+  rq->target_probability = p;
+  return FP_OK;
+}
+
+const char *pipe_stop_name(pipe_stop_t s)
+{
+  switch (s) {
+  case PIPE_STOP_FIXED: return "fixed";
+  case PIPE_STOP_TARGET_MET: return "target_met";
+  case PIPE_STOP_TIME_BUDGET: return "time_budget";
+  case PIPE_STOP_CAPACITY: return "capacity";
+  }
+  return "?";
 }
 
 void pipe_destroy(pipe_t *p)
@@ -179,6 +224,187 @@ void pipe_prepare(pipe_t *p, size_t k, const double dev[MF_COUNT], double logw)
   p->logw[k] = logw;
 }
 
+/* Points [a0, a0 + n) of the sampled set (in p->x) through the factors'
+ * distributions: initial states at batch positions [0, n), log-weights at
+ * store positions a0 + i. */
+static void prepare_points(pipe_t *p, const pipe_request_t *rq, size_t a0, size_t n)
+{
+  int dim = p->unc_run.dim;
+  for (size_t i = 0; i < n; i++) {
+    double dev[MF_COUNT];
+    double lw = unc_sample(&p->unc_run, rq->method, p->x + (a0 + i) * (size_t)dim, dev);
+    unc_apply(&p->unc_run, p->s, dev, p->y0 + 6 * i, &p->smp[i]);
+    p->logw[a0 + i] = lw;
+  }
+}
+
+/* Steps 1-3 on the ns sampled trajectories integrated so far (and the
+ * design's runs, kept by pipe_design_keep_runs()). */
+static fp_status_t summarise(pipe_t *p, const pipe_request_t *rq, size_t ns, double lmax,
+                             int a[OD_RUNS][OD_COLS], fp_error_t *err)
+{
+  pipe_result_t *res = &p->result;
+  int nbod = res->n_bodies;
+  for (int b = 0; b < nbod; b++) {
+    pipe_body_t *pb = &res->body[b];
+    if (!p->run[b])
+      continue;
+    double e[3], se[3], w;
+    pipe_expectation(p, &p->st[b], SIZE_MAX, e, se, &w); /* step 1, eq. (16) */
+    pb->exp_land_east_m = e[0];
+    pb->exp_land_north_m = e[1];
+    pb->exp_land_time_s = e[2];
+    pb->exp_land_east_se_m = se[0];
+    pb->exp_land_north_se_m = se[1];
+    pb->exp_land_time_se_s = se[2];
+  }
+
+  size_t ntot = ns;
+  if (rq->orthogonal_design) {
+    fp_status_t rc = pipe_design_schemes(p, rq, ns, lmax, a, err);
+    if (rc != FP_OK)
+      return rc;
+    ntot = ns + 2;
+  }
+  p->n_total = ntot;
+  p->n_sampled = ns;
+
+  /* Step 3: per level. */
+  size_t L = p->n_levels;
+  for (int b = 0; b < nbod; b++) {
+    pipe_body_t *pb = &res->body[b];
+    if (!p->run[b])
+      continue;
+    pb->n_levels = L;
+    pb->level = p->levels + (size_t)b * L;
+    double latest = -INFINITY;
+    for (size_t i = 0; i < ntot; i++)
+      latest = fmax(latest, p->st[b].land_t[i]);
+    pb->latest_landing_time_s = latest;
+  }
+  pipe_run_stats(p, ns, ntot, rq);
+  res->samples = (int)ntot;
+  return FP_OK;
+}
+
+/* The adaptive criterion (pipe_adaptive_t): the worst relative half-width
+ * of the containment radius c at the ground and at the level nearest
+ * rq->target_h_agl_m, over the computed bodies; NAN if no such level is
+ * reached. */
+static double criterion(const pipe_t *p, const pipe_request_t *rq, int c, int *wb, double *wh)
+{
+  size_t L = p->n_levels, jw = 0;
+  double step = L > 1 ? p->h[1] - p->h[0] : 1.0;
+  if (rq->target_h_agl_m > 0.0) {
+    double q = round(rq->target_h_agl_m / step);
+    jw = q >= (double)(L - 1) ? L - 1 : (size_t)q;
+  }
+  double worst = NAN;
+  for (int b = 0; b < p->result.n_bodies; b++) {
+    if (!p->run[b])
+      continue;
+    size_t js[2] = { 0, jw };
+    for (int k = 0; k < (jw > 0 ? 2 : 1); k++) {
+      const pipe_level_t *lv = &p->result.body[b].level[js[k]];
+      if (lv->state != PIPE_LEVEL_REACHED || lv->n_containment <= c)
+        continue;
+      const pipe_containment_t *o = &lv->containment[c];
+      double hw = o->no_lower || o->no_upper ? (double)INFINITY
+                  : o->radius_m > 0.0        ? 0.5 * (o->radius_hi_m - o->radius_lo_m) / o->radius_m
+                  : o->radius_hi_m > o->radius_lo_m ? (double)INFINITY
+                                                    : 0.0;
+      if (isnan(worst) || hw > worst) {
+        worst = hw;
+        *wb = b;
+        *wh = lv->h_agl_m;
+      }
+    }
+  }
+  return worst;
+}
+
+/* Further batches until the criterion holds, the budget or the capacity
+ * runs out (docs/model.md, "Adaptive sample size").  *ns grows. */
+static fp_status_t adapt(pipe_t *p, const pipe_request_t *rq, samp_t *sm, int c, size_t cap,
+                         double t_start, size_t *ns, double lmax, int a[OD_RUNS][OD_COLS],
+                         fp_error_t *err)
+{
+  pipe_adaptive_t *ad = &p->result.adaptive;
+  int n_od = rq->orthogonal_design ? 2 : 0;
+  int dim = p->unc_run.dim;
+  bool rqmc = rq->sampler == MISSION_SAMPLER_RQMC;
+  size_t base = *ns;
+  /* rqmc grows by whole replicates of the first batch's largest size */
+  size_t unit = rqmc ? (base + (size_t)p->n_reps - 1) / (size_t)p->n_reps : 1;
+  double budget_ms = rq->time_budget_s > 0.0 ? rq->time_budget_s * 1e3 : (double)INFINITY;
+  *ad = (pipe_adaptive_t){ true, rq->target_rel_ci, rq->target_probability,
+                           rq->time_budget_s > 0.0 ? rq->time_budget_s : (double)NAN,
+                           (int)cap, NAN, -1, NAN, false, PIPE_STOP_CAPACITY, 1 };
+  double t_stats = now_ms();
+  for (;;) {
+    double hw = criterion(p, rq, c, &ad->body, &ad->h_agl_m);
+    ad->rel_half_width = hw;
+    ad->met = hw <= rq->target_rel_ci; /* false for NAN */
+    if (ad->met) {
+      ad->stop = PIPE_STOP_TARGET_MET;
+      return FP_OK;
+    }
+    /* the half-width falls as 1 / sqrt(n): aim 20 % past the predicted
+     * need, at least half the first batch, at most doubling */
+    size_t n = *ns, add = n;
+    if (isfinite(hw)) {
+      double need = (double)n * (hw / rq->target_rel_ci) * (hw / rq->target_rel_ci) * 1.2;
+      add = need - (double)n > (double)n ? n : (size_t)(need - (double)n);
+    }
+    if (add < base / 2)
+      add = base / 2;
+    size_t room = cap - (size_t)n_od > n ? cap - (size_t)n_od - n : 0;
+    if (rqmc) {
+      size_t rep_room = (size_t)(PIPE_MAX_REPLICATES - p->n_reps) * unit;
+      room = room < rep_room ? room : rep_room;
+    }
+    ad->stop = PIPE_STOP_CAPACITY;
+    if (add > room)
+      add = room;
+    /* the time budget: the cost so far per sample (integration and
+     * statistics), for the batch and its statistics */
+    double t_now = now_ms(), per = (t_now - t_start) / (double)n;
+    double left = budget_ms - (t_now - t_start) - 1.2 * (t_now - t_stats);
+    if (isfinite(budget_ms) && (double)add * per * 1.2 > left) {
+      ad->stop = PIPE_STOP_TIME_BUDGET;
+      add = left > 0.0 ? (size_t)(left / (per * 1.2)) : 0;
+    }
+    add -= add % unit;
+    if (add == 0 || dim == 0)
+      return FP_OK; /* ad->stop says which limit */
+    /* the batch's points: whole new replicates, or the sequence continued */
+    if (rqmc) {
+      for (size_t k = 0; k < add / unit; k++) {
+        size_t a0 = p->rep_off[p->n_reps];
+        samp_next_replicate(sm);
+        samp_points(sm, unit, p->x + a0 * (size_t)dim);
+        p->rep_off[++p->n_reps] = a0 + unit;
+      }
+    } else {
+      samp_points(sm, add, p->x + n * (size_t)dim);
+      p->rep_off[p->n_reps] = n + add;
+    }
+    prepare_points(p, rq, n, add);
+    for (int b = 0; b < p->result.n_bodies; b++)
+      for (size_t i = 0; p->run[b] && i < add; i++)
+        p->st[b].weight[n + i] = exp(p->logw[n + i] - lmax);
+    fp_status_t rc = pipe_run_batch(p, add, n, true, err);
+    if (rc != FP_OK)
+      return rc;
+    *ns = n + add;
+    t_stats = now_ms();
+    rc = summarise(p, rq, *ns, lmax, a, err);
+    if (rc != FP_OK)
+      return rc;
+    ad->rounds++;
+  }
+}
+
 fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_t **out,
                          fp_error_t *err)
 {
@@ -205,6 +431,30 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
         (c > 0 && !(rq->containment_p[c] > rq->containment_p[c - 1])))
       return fp_fail(err, FP_ERR_ARG, "pipeline: containment probability %g (entry %d) is "
                      "outside (0, 1) or not ascending", rq->containment_p[c], c);
+  /* adaptive: a positive target; NAN or 0 is a fixed N */
+  bool adaptive = rq->target_rel_ci > 0.0;
+  int c_target = -1;
+  size_t cap = (size_t)p->max_samples;
+  if (rq->target_rel_ci < 0.0)
+    return fp_fail(err, FP_ERR_ARG, "pipeline: target relative half-width %g is negative",
+                   rq->target_rel_ci);
+  if (adaptive) {
+    for (int c = 0; c < rq->n_containment; c++)
+      if (rq->containment_p[c] == rq->target_probability)
+        c_target = c;
+    if (c_target < 0)
+      return fp_fail(err, FP_ERR_ARG, "pipeline: target probability %g is not one of the "
+                     "containment probabilities", rq->target_probability);
+    if (rq->time_budget_s < 0.0)
+      return fp_fail(err, FP_ERR_ARG, "pipeline: time budget %g s is negative",
+                     rq->time_budget_s);
+    if (rq->max_samples < 0 || rq->max_samples > p->max_samples ||
+        (rq->max_samples > 0 && rq->max_samples < rq->samples))
+      return fp_fail(err, FP_ERR_ARG, "pipeline: adaptive max_samples %d outside [%d, %d]",
+                     rq->max_samples, rq->samples, p->max_samples);
+    if (rq->max_samples > 0)
+      cap = (size_t)rq->max_samples;
+  }
   p->stats = (traj_stats_t){ 0, 0 };
   memset(p->body_stats, 0, sizeof p->body_stats);
   /* Which bodies, from where. */
@@ -236,26 +486,25 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
    * differing by at most one), each with its own random scrambling. */
   size_t ns = (size_t)(rq->samples - n_od);
   int dim = p->unc_run.dim;
+  samp_t *sm = NULL;
   if (dim > 0) {
     fp_error_t serr; /* samp_create() fills it whenever it fails */
-    samp_t *sm = samp_create(rq->sampler, (unsigned)dim, rq->seed, &serr);
+    sm = samp_create(rq->sampler, (unsigned)dim, rq->seed, &serr);
     if (!sm) {
       if (err)
         *err = serr;
       return serr.code;
     }
-    for (int r = 0; r < reps; r++) {
-      size_t a0 = pipe_rep_start(ns, reps, r);
-      samp_next_replicate(sm);
-      samp_points(sm, pipe_rep_start(ns, reps, r + 1) - a0, p->x + a0 * (size_t)dim);
-    }
-    samp_destroy(sm);
   }
-  for (size_t i = 0; i < ns; i++) {
-    double dev[MF_COUNT];
-    double lw = unc_sample(&p->unc_run, rq->method, p->x + i * (size_t)dim, dev);
-    pipe_prepare(p, i, dev, lw);
+  p->n_reps = reps;
+  for (int r = 0; r <= reps; r++)
+    p->rep_off[r] = pipe_rep_start(ns, reps, r);
+  for (int r = 0; sm && r < reps; r++) {
+    size_t a0 = p->rep_off[r];
+    samp_next_replicate(sm);
+    samp_points(sm, p->rep_off[r + 1] - a0, p->x + a0 * (size_t)dim);
   }
+  prepare_points(p, rq, 0, ns);
   double lmax = -INFINITY;
   for (size_t i = 0; i < ns; i++)
     lmax = fmax(lmax, p->logw[i]);
@@ -274,59 +523,33 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
   }
   fp_status_t rc = pipe_run_batch(p, n_batch, 0, true, err);
   if (rc != FP_OK)
-    return rc;
+    goto done;
 
   pipe_result_t *res = &p->result;
   memset(res, 0, sizeof *res);
   res->n_bodies = nbod;
   res->sampler = rq->sampler;
   res->method = rq->method;
-  res->replicates = reps;
   res->track_body = rq->track_body;
   for (int b = 0; b < nbod; b++) {
-    pipe_body_t *pb = &res->body[b];
-    snprintf(pb->name, sizeof pb->name, "%s", s->body[b].name);
-    pb->computed = p->run[b];
-    if (!p->run[b])
-      continue;
-    double e[3], se[3], w;
-    pipe_expectation(p, &p->st[b], ns, reps, SIZE_MAX, e, se, &w); /* step 1, eq. (16) */
-    pb->exp_land_east_m = e[0];
-    pb->exp_land_north_m = e[1];
-    pb->exp_land_time_s = e[2];
-    pb->exp_land_east_se_m = se[0];
-    pb->exp_land_north_se_m = se[1];
-    pb->exp_land_time_se_s = se[2];
+    snprintf(res->body[b].name, sizeof res->body[b].name, "%s", s->body[b].name);
+    res->body[b].computed = p->run[b];
   }
-
-  size_t ntot = ns;
-  if (rq->orthogonal_design) {
-    rc = pipe_design_schemes(p, rq, ns, lmax, a, err);
-    if (rc != FP_OK)
-      return rc;
-    ntot = ns + 2;
-  }
-  p->n_total = ntot;
-  p->n_sampled = ns;
-
-  /* Step 3: per level. */
-  size_t L = p->n_levels;
-  for (int b = 0; b < nbod; b++) {
-    pipe_body_t *pb = &res->body[b];
-    if (!p->run[b])
-      continue;
-    pb->n_levels = L;
-    pb->level = p->levels + (size_t)b * L;
-    double latest = -INFINITY;
-    for (size_t i = 0; i < ntot; i++)
-      latest = fmax(latest, p->st[b].land_t[i]);
-    pb->latest_landing_time_s = latest;
-  }
-  pipe_run_stats(p, ns, ntot, reps, rq);
-  res->samples = (int)ntot;
+  if (rq->orthogonal_design)
+    pipe_design_keep_runs(p, ns);
+  rc = summarise(p, rq, ns, lmax, a, err);
+  if (rc != FP_OK)
+    goto done;
+  if (adaptive)
+    rc = adapt(p, rq, sm, c_target, cap, t_start, &ns, lmax, a, err);
+  if (rc != FP_OK)
+    goto done;
+  res->replicates = p->n_reps;
   res->compute_ms = now_ms() - t_start;
   *out = res;
-  return FP_OK;
+done:
+  samp_destroy(sm);
+  return rc;
 }
 
 pipe_samples_t pipe_get_samples(const pipe_t *p, int b)

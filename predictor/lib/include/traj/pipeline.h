@@ -82,6 +82,34 @@ typedef struct pipe_body {
                                         the top one above the deployment point */
 } pipe_body_t;
 
+/* Why an adaptive computation stopped (docs/model.md, "Adaptive sample size"). */
+typedef enum pipe_stop {
+  PIPE_STOP_FIXED,        /* not adaptive: the request's N */
+  PIPE_STOP_TARGET_MET,   /* the relative half-width reached the target */
+  PIPE_STOP_TIME_BUDGET,  /* the next batch would not fit the time budget */
+  PIPE_STOP_CAPACITY      /* max_samples (or the replicates' bound) reached */
+} pipe_stop_t;
+
+/* What an adaptive computation reached.  The criterion: over every
+ * computed body, at the ground level and the level nearest target_h_agl_m
+ * (each where it is reached), the containment radius at `probability`
+ * with its interval [lo, hi]; its relative half-width (hi - lo) / 2 / radius,
+ * INFINITY where a bound cannot be formed.  The worst of them is
+ * rel_half_width, at body `body`, height h_agl_m. */
+typedef struct pipe_adaptive {
+  bool on;
+  double target_rel_ci, probability, time_budget_s;
+  int max_samples;
+  double rel_half_width;
+  int body;
+  double h_agl_m;
+  bool met;                          /* rel_half_width <= target_rel_ci */
+  pipe_stop_t stop;
+  int rounds;                        /* batches sampled, the first included */
+} pipe_adaptive_t;
+
+const char *pipe_stop_name(pipe_stop_t s); /* "fixed", "target_met", "time_budget", "capacity" */
+
 typedef struct pipe_result {
   int samples;                       /* N, including the two OD schemes */
   int track_body;                    /* as requested */
@@ -91,6 +119,7 @@ typedef struct pipe_result {
   double compute_ms;
   int n_bodies;
   pipe_body_t body[TRAJ_MAX_BODIES];
+  pipe_adaptive_t adaptive;          /* on = false: a fixed-N computation */
 } pipe_result_t;
 
 typedef struct pipe_request {
@@ -123,6 +152,21 @@ typedef struct pipe_request {
   /* containment radii per level: each in (0, 1), ascending; 0 entries: none */
   int n_containment;
   double containment_p[MISSION_MAX_CONTAINMENT];
+  /*
+   * Adaptive sample size (target_rel_ci > 0; 0 or NAN: fixed N): `samples`
+   * is the first batch; further batches (for rqmc whole replicates of the
+   * first batch's replicate size, else the sequence continued) follow until
+   * pipe_adaptive_t's criterion holds, the next batch would not fit
+   * time_budget_s (0 or NAN: none; measured from the call, the first batch
+   * always runs), or max_samples (N with the design's two schemes; 0: the
+   * pipe_t's capacity; at most it) is reached.  target_probability must be
+   * one of containment_p (pipe_request_set_target() makes it one).
+   */
+  double target_rel_ci;
+  double target_probability;
+  double target_h_agl_m;             /* the second level of the criterion */
+  double time_budget_s;
+  int max_samples;
 } pipe_request_t;
 
 /* Per-sample data of one body after pipe_compute(), for studies and tests.
@@ -138,8 +182,14 @@ typedef struct pipe_samples {
 
 typedef struct pipe pipe_t;
 
-/* The request the mission's pipeline section describes. */
+/* The request the mission's pipeline section describes (with its adaptive
+ * target, if any, and the route's working altitude as target_h_agl_m). */
 pipe_request_t pipe_request_from_mission(const mission_t *m);
+
+/* Make rq adaptive: target relative half-width x at probability p, which
+ * joins containment_p if not there.  FP_ERR_ARG (nothing changed) when x is
+ * not > 0, p is outside (0, 1), or containment_p is full without p. */
+fp_status_t pipe_request_set_target(pipe_request_t *rq, double x, double p, fp_error_t *err);
 
 /* For scenario s (borrowed: must outlive the pipe_t) and mission m.
  *

@@ -186,3 +186,16 @@ void cli_print_adaptive(const struct pipe_result *r)
          ad->rel_half_width, where, ad->target_rel_ci, ad->met ? "met" : "NOT met",
          pipe_stop_name(ad->stop));
 }
+
+int cli_check_adaptive(const mission_t *m, const cli_adaptive_t *a, long samples)
+{
+  int n = samples > 0 ? (int)samples : m->pipeline.samples;
+  if (m->pipeline.target_rel_ci > 0.0 && m->pipeline.max_samples > 0 &&
+      m->pipeline.max_samples < n) {
+    fprintf(stderr, "predictor: %s = %d is below %s = %d\n",
+            a->max_samples > 0 ? "--max-samples" : "pipeline.max_samples",
+            m->pipeline.max_samples, samples > 0 ? "--samples" : "pipeline.samples", n);
+    return 1;
+  }
+  return 0;
+}

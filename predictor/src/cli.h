@@ -57,6 +57,9 @@ typedef struct cli_adaptive {
 int cli_adaptive_option(int c, const char *arg, cli_adaptive_t *a);
 /* Set them on the mission (after it is loaded). */
 void cli_apply_adaptive(mission_t *m, const cli_adaptive_t *a);
+/* After cli_apply_adaptive(): the adaptive ceiling is not below the first
+ * batch (--samples, or pipeline.samples); prints naming the options. */
+int cli_check_adaptive(const mission_t *m, const cli_adaptive_t *a, long samples);
 /* The printed summary of an adaptive computation (nothing for a fixed N). */
 struct pipe_result;
 void cli_print_adaptive(const struct pipe_result *r);

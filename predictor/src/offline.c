@@ -275,6 +275,10 @@ int cmd_offline(int argc, char **argv)
   fp_error_t err;
   pipe_t *p = NULL;
   /* the options' adaptive settings against the mission's */
+  if (cli_check_adaptive(&m, &adapt, samples) != 0) {
+    rc = 2;
+    goto done;
+  }
   if (mission_validate(&m, &err) != FP_OK) {
     fprintf(stderr, "predictor: %s\n", err.msg);
     rc = 2;
@@ -291,13 +295,6 @@ int cmd_offline(int argc, char **argv)
   if (rq.target_rel_ci > 0.0) {
     if (rq.max_samples == 0)
       rq.max_samples = rq.samples > 20000 ? rq.samples : 20000;
-    if (rq.max_samples < rq.samples) {
-      fprintf(stderr, "predictor offline: %s = %d is below %s = %d\n",
-              adapt.max_samples > 0 ? "--max-samples" : "pipeline.max_samples", rq.max_samples,
-              samples > 0 ? "--samples" : "pipeline.samples", rq.samples);
-      rc = adapt.max_samples > 0 || samples > 0 ? 2 : 1;
-      goto done;
-    }
     cap = rq.max_samples;
   }
   int nthreads = threads > 0 ? (int)threads : m.pipeline.threads;

@@ -494,6 +494,8 @@ int cmd_run(int argc, char **argv)
   if (method_set)
     cli_apply_method(&st.m, method);
   cli_apply_adaptive(&st.m, &adapt);
+  if (cli_check_adaptive(&st.m, &adapt, samples) != 0)
+    return 2;
   if (mission_validate(&st.m, &err) != FP_OK) { /* the options against the mission */
     fprintf(stderr, "predictor: %s\n", err.msg);
     return 2;

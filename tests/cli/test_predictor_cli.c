@@ -4,6 +4,7 @@
 #include "harness.h"
 
 #include <json-c/json.h>
+#include <math.h>
 #include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
@@ -334,6 +335,13 @@ TEST_CASE(node_commands_reject_bad_arguments)
   CHECK(run("run --bogus") == 2 && strstr(out, "usage: predictor run"));
   /* more samples than FlightPipeline's crossings hold: refused, never cut */
   CHECK(run("run --samples 5000") == 2 && strstr(out, "--samples = 5000: at most 4098"));
+  /* adaptive: the most it may reach is what is refused */
+  CHECK(run("run --target-rel-ci 0.05 --max-samples 5000") == 2 &&
+        strstr(out, "--max-samples = 5000: at most 4098"));
+  CHECK(run("run --target-rel-ci 0") == 2 && strstr(out, "--target-rel-ci 0: expected a number"));
+  CHECK(run("run --target-rel-ci 0.05 --budget 0") == 2 && strstr(out, "--budget 0"));
+  CHECK(run("run --target-rel-ci 0.05 --target-probability 1") == 2 &&
+        strstr(out, "--target-probability 1: expected a probability strictly between 0 and 1"));
   CHECK(run("run --config /nonexistent/m.cfg") == 1 && strstr(out, "/nonexistent/m.cfg"));
   CHECK(run_exe(SIM_EXE, "--time-scale 0") == 2 && strstr(out, "--time-scale 0"));
   CHECK(run_exe(SIM_EXE, "--dropout 2") == 2 && strstr(out, "--dropout 2"));
@@ -352,4 +360,138 @@ TEST_CASE(node_commands_reject_bad_arguments)
   CHECK(run_exe(MONITOR_EXE, "--topics NodeStatus, --json") == 2 &&
         strstr(out, "unknown topic ''"));
   CHECK(run_exe(MONITOR_EXE, "extra") == 2 && strstr(out, "unexpected argument 'extra'"));
+}
+
+/* Adaptive sample size (issue 11): batches until the target probability's
+ * containment radius has the relative half-width asked for, at the ground
+ * and the working altitude, every body; or the capacity or budget stops it
+ * and the JSON says so.  The half-width is recomputed here from the
+ * levels' own radii and bounds. */
+static double worst_rel_half_width(json_object *root, double p)
+{
+  double worst = -1.0;
+  json_object *bodies = get(root, "bodies");
+  for (size_t b = 0; bodies && b < json_object_array_length(bodies); b++) {
+    json_object *levels = get(json_object_array_get_idx(bodies, b), "levels");
+    for (size_t j = 0; levels && j < json_object_array_length(levels); j++) {
+      json_object *l = json_object_array_get_idx(levels, j);
+      double h = json_object_get_double(get(l, "h_agl_m"));
+      if (h != 0.0 && h != 2000.0)
+        continue;
+      json_object *c = get(l, "containment");
+      for (size_t k = 0; c && k < json_object_array_length(c); k++) {
+        json_object *o = json_object_array_get_idx(c, k);
+        if (json_object_get_double(get(o, "probability")) != p)
+          continue;
+        json_object *lo = get(o, "radius_lo_m"), *hi = get(o, "radius_hi_m");
+        if (!lo || !hi)
+          return INFINITY; /* never a radius without its interval */
+        double hw = 0.5 * (json_object_get_double(hi) - json_object_get_double(lo)) /
+                    json_object_get_double(get(o, "radius_m"));
+        worst = hw > worst ? hw : worst;
+      }
+    }
+  }
+  return worst;
+}
+
+TEST_CASE(offline_adaptive_sample_size)
+{
+  setup();
+  char args[4096], json[512];
+  snprintf(json, sizeof json, "%s/a.json", tmpdir);
+  /* 0.06 needs about 1200 samples where 500 give 0.086 */
+  snprintf(args, sizeof args, "offline --target-rel-ci 0.06 --out %s", json);
+  CHECK(run(args) == 0 && strstr(out, "adaptive sample size:") && strstr(out, ": met"));
+  json_object *root = json_object_from_file(json);
+  CHECK(root != NULL);
+  json_object *a = root ? get(root, "adaptive") : NULL;
+  CHECK(a != NULL);
+  if (a) {
+    int n = json_object_get_int(get(a, "samples_used"));
+    double hw = json_object_get_double(get(a, "rel_half_width"));
+    CHECK(n > 500 && n <= 20000 && n == json_object_get_int(get(root, "samples")));
+    CHECK(json_object_get_boolean(get(a, "target_met")));
+    CHECK(strcmp(json_object_get_string(get(a, "stop_reason")), "target_met") == 0);
+    CHECK(json_object_get_int(get(a, "batches")) >= 2);
+    CHECK(hw <= 0.06 && hw > 0.0);
+    CHECK_NEAR(worst_rel_half_width(root, 0.97), hw, 1e-9, "the worst level's, from the JSON");
+    /* the 0.97 radius is published with its interval at every reached level */
+    CHECK(json_object_get_double(get(a, "probability")) == 0.97);
+  }
+  json_object_put(root);
+  /* capacity: 1000 samples cannot reach 1 %; the JSON says what they reached */
+  snprintf(args, sizeof args, "offline --target-rel-ci 0.01 --max-samples 1000 --out %s", json);
+  CHECK(run(args) == 0 && strstr(out, "NOT met (stopped: capacity)"));
+  root = json_object_from_file(json);
+  a = root ? get(root, "adaptive") : NULL;
+  CHECK(a != NULL);
+  if (a) {
+    int n = json_object_get_int(get(a, "samples_used"));
+    CHECK(n > 500 && n <= 1000);
+    CHECK(!json_object_get_boolean(get(a, "target_met")));
+    CHECK(strcmp(json_object_get_string(get(a, "stop_reason")), "capacity") == 0);
+    CHECK(json_object_get_double(get(a, "rel_half_width")) > 0.01);
+    CHECK_NEAR(worst_rel_half_width(root, 0.97), json_object_get_double(get(a, "rel_half_width")),
+               1e-9, "reached, from the JSON");
+  }
+  json_object_put(root);
+  /* a budget smaller than the first batch: the first batch, and said so */
+  snprintf(args, sizeof args, "offline --target-rel-ci 0.01 --budget 0.001 --out %s", json);
+  CHECK(run(args) == 0 && strstr(out, "(stopped: time_budget)"));
+  root = json_object_from_file(json);
+  a = root ? get(root, "adaptive") : NULL;
+  CHECK(a && json_object_get_int(get(a, "samples_used")) == 500 &&
+        strcmp(json_object_get_string(get(a, "stop_reason")), "time_budget") == 0);
+  json_object_put(root);
+  /* a probability not among the containment ones joins them */
+  snprintf(args, sizeof args, "offline --target-rel-ci 0.5 --target-probability 0.95 --out %s",
+           json);
+  CHECK(run(args) == 0);
+  root = json_object_from_file(json);
+  CHECK(root && worst_rel_half_width(root, 0.95) > 0.0);
+  json_object_put(root);
+  teardown();
+}
+
+TEST_CASE(offline_adaptive_bad_input_writes_nothing)
+{
+  setup();
+  char args[4096], json[512], cfg[512];
+  snprintf(json, sizeof json, "%s/a.json", tmpdir);
+  static const char *const bad[][2] = {
+    { "--target-rel-ci 0", "--target-rel-ci 0: expected a number above 0" },
+    { "--target-rel-ci -0.1", "--target-rel-ci -0.1: expected a number above 0" },
+    { "--target-rel-ci 2", "--target-rel-ci 2: expected a number above 0 and at most 1" },
+    { "--target-rel-ci x", "--target-rel-ci x" },
+    { "--target-rel-ci 0.05 --target-probability 0", "--target-probability 0: expected a "
+      "probability strictly between 0 and 1" },
+    { "--target-rel-ci 0.05 --target-probability 1.5", "--target-probability 1.5" },
+    { "--target-rel-ci 0.05 --budget 0", "--budget 0: expected a number above 0" },
+    { "--target-rel-ci 0.05 --budget -3", "--budget -3" },
+    { "--target-rel-ci 0.05 --max-samples 100", "--max-samples = 100 is below pipeline.samples = 500" },
+  };
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    snprintf(args, sizeof args, "offline %s --out %s", bad[i][0], json);
+    int rc = run(args);
+    if (rc != 2 || !strstr(out, bad[i][1]))
+      harness_fail(__FILE__, __LINE__, "'%s': exit %d, output '%s'", bad[i][0], rc, out);
+    CHECK(!exists(json));
+  }
+  /* in the file: exit 1, naming the key */
+  snprintf(cfg, sizeof cfg, "%s/t.cfg", tmpdir);
+  snprintf(args, sizeof args,
+           "sed 's/  threads = 2;/  threads = 2; target_rel_ci = 0.0;/' %s/../deploy/missions/"
+           "change5-default.cfg > %s", harness_source_dir(), cfg);
+  CHECK(system(args) == 0);
+  snprintf(args, sizeof args, "offline --config %s --out %s", cfg, json);
+  CHECK(run(args) == 1 && strstr(out, "pipeline.target_rel_ci = 0 must be in (0, 1]"));
+  snprintf(args, sizeof args,
+           "sed 's/  threads = 2;/  threads = 2; target_rel_ci = 0.1; time_budget_s = -1;/' "
+           "%s/../deploy/missions/change5-default.cfg > %s", harness_source_dir(), cfg);
+  CHECK(system(args) == 0);
+  snprintf(args, sizeof args, "offline --config %s --out %s", cfg, json);
+  CHECK(run(args) == 1 && strstr(out, "pipeline.time_budget_s = -1 s must be in (0, 86400]"));
+  CHECK(!exists(json));
+  teardown();
 }

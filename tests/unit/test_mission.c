@@ -3,6 +3,7 @@
  * rejection with file, line, key, value and range (mission left unchanged). */
 #include "harness.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -316,4 +317,43 @@ TEST_CASE(bad_wind_file_is_reported_with_its_name)
   remove(cfg);
   remove(wind);
   rmdir(dir);
+}
+
+/* The adaptive sample size's keys (issue 11): unset by default; set values
+ * checked, each error naming its key. */
+TEST_CASE(adaptive_sample_size_keys)
+{
+  static mission_t m;
+  fp_error_t err;
+  CHECK_OK(mission_load_builtin(&m, &err));
+  CHECK(isnan(m.pipeline.target_rel_ci) && isnan(m.pipeline.time_budget_s));
+  CHECK_NEAR(m.pipeline.target_probability, 0.97, 0.0, "issue 11 default");
+  CHECK(m.pipeline.max_samples == 0); /* automatic */
+  char *t = variant("  threads = 2;", "  threads = 2; target_rel_ci = 0.03; time_budget_s = 0.5;"
+                    " target_probability = 0.99; max_samples = 4000;");
+  static mission_t m2;
+  CHECK_OK(mission_load_text(t, "v.cfg", "builtin:", &m2, &err));
+  CHECK(m2.pipeline.target_rel_ci == 0.03 && m2.pipeline.time_budget_s == 0.5 &&
+        m2.pipeline.target_probability == 0.99 && m2.pipeline.max_samples == 4000);
+  free(t);
+  const char *k = "  threads = 2;";
+  expect(k, "threads = 2; target_rel_ci = 0;", FP_ERR_RANGE,
+         "pipeline.target_rel_ci = 0 must be in (0, 1]");
+  expect(k, "threads = 2; target_rel_ci = -0.1;", FP_ERR_RANGE, "pipeline.target_rel_ci = -0.1");
+  expect(k, "threads = 2; target_rel_ci = 1.5;", FP_ERR_RANGE, "pipeline.target_rel_ci = 1.5");
+  expect(k, "threads = 2; time_budget_s = 0;", FP_ERR_RANGE,
+         "pipeline.time_budget_s = 0 s must be in (0, 86400]");
+  expect(k, "threads = 2; time_budget_s = -2.0;", FP_ERR_RANGE, "pipeline.time_budget_s = -2");
+  expect(k, "threads = 2; target_probability = 1;", FP_ERR_RANGE,
+         "pipeline.target_probability = 1 is outside (0, 1)");
+  expect(k, "threads = 2; target_probability = 0.0;", FP_ERR_RANGE,
+         "pipeline.target_probability = 0 is outside (0, 1)");
+  expect(k, "threads = 2; target_rel_ci = \"tight\";", FP_ERR_TYPE, "pipeline.target_rel_ci");
+  expect(k, "threads = 2; target_rel_ci = 0.05; max_samples = 100;", FP_ERR_RANGE,
+         "pipeline.max_samples = 100 is below pipeline.samples = 500");
+  expect(k, "threads = 2; max_samples = 2;", FP_ERR_RANGE, "pipeline.max_samples = 2");
+  /* a target probability that is not listed joins the list, if it fits */
+  expect("[0.5, 0.9, 0.97, 0.99, 0.9973]", "[0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8];"
+         " target_rel_ci = 0.05; target_probability = 0.95", FP_ERR_RANGE,
+         "pipeline.target_probability = 0.95 is not one of the 8");
 }

@@ -125,6 +125,8 @@ static const cfg_field_t pipeline_fields[] = {
   F_DBL("target_probability", pipeline.target_probability, false, -1e300, 1e300, ""),
   F_DBL("time_budget_s", pipeline.time_budget_s, false, -1e300, 1e300, "s"),
   F_INT("max_samples", pipeline.max_samples, false, 3, 200000),
+  F_DBL("tail_fraction", pipeline.tail_fraction, false, 0.0, 0.9, ""),
+  F_DBL("tail_widen", pipeline.tail_widen, false, 1.0, 10.0, ""),
 };
 
 static const cfg_field_t route_fields[] = {
@@ -285,6 +287,8 @@ static void set_defaults(mission_t *m)
   m->pipeline.target_probability = 0.97;
   m->pipeline.time_budget_s = NAN;
   m->pipeline.max_samples = 0; /* automatic: the predictor's command chooses */
+  m->pipeline.tail_fraction = 0.5; /* docs/model.md, "Tails" */
+  m->pipeline.tail_widen = 2.0;
   m->route.working_h_agl_m = 2000.0;
   m->route.speed_kmh = 260.0;
   m->route.step_deg = 0.5;

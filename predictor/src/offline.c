@@ -37,9 +37,12 @@ static void print_levels(const char *label, const int lv[OD_COLS])
 /* Table-4-style tables of every body's pipeline. */
 static void print_pipelines(const pipe_result_t *r, double cover_p)
 {
-  printf("\n%d samples (%s%s, estimator %s), computed in %.1f ms\n", r->samples,
-         samp_name(r->sampler), r->replicates > 1 ? ", replicated" : "",
-         unc_method_name(r->method), r->compute_ms);
+  printf("\n%d samples (%s%s, estimator %s", r->samples, samp_name(r->sampler),
+         r->replicates > 1 ? ", replicated" : "", unc_method_name(r->method));
+  if (r->tail_fraction > 0.0)
+    printf(", %.0f %% of them from the wind widened %g times", 100.0 * r->tail_fraction,
+           r->tail_widen);
+  printf("), computed in %.1f ms\n", r->compute_ms);
   for (int b = 0; b < r->n_bodies; b++) {
     const pipe_body_t *pb = &r->body[b];
     printf("\n== %s: expected landing %.1f s at east %.0f m, north %.0f m; latest landing "
@@ -85,7 +88,7 @@ static json_object *levels_json(const int lv[OD_COLS])
 
 /* levels[].containment: every radius with its interval; a bound that
  * cannot be formed is null and `reason` says why (docs/model.md). */
-static json_object *containment_json(const pipe_level_t *l)
+static json_object *containment_json(const pipe_level_t *l, bool mixture)
 {
   json_object *a = json_object_new_array();
   for (int c = 0; c < l->n_containment; c++) {
@@ -97,7 +100,11 @@ static json_object *containment_json(const pipe_level_t *l)
     json_object_object_add(o, "radius_hi_m", k->no_upper ? NULL : json_num(k->radius_hi_m));
     json_object_object_add(o, "confidence", json_object_new_double(PIPE_CONTAINMENT_CONFIDENCE));
     json_object_object_add(o, "effective_samples", json_object_new_int64(k->n_eff));
-    if (k->no_lower || k->no_upper) {
+    if (mixture && (k->no_lower || k->no_upper)) {
+      json_object_object_add(o, "reason", json_object_new_string(
+          "too few samples in the tail: the weighted distribution never passes the bound's "
+          "probability before the farthest crossing (docs/model.md, \"Tails\")"));
+    } else if (k->no_lower || k->no_upper) {
       /* the n at which a missing bound exists: q^n <= (1 - conf) / 2, with
        * q = p for the upper bound, 1 - p for the lower */
       double a2 = 0.5 * (1.0 - PIPE_CONTAINMENT_CONFIDENCE);
@@ -124,6 +131,8 @@ static int write_json(const char *path, const pipe_result_t *r)
   json_object_object_add(root, "samples", json_object_new_int(r->samples));
   json_object_object_add(root, "sampler", json_object_new_string(samp_name(r->sampler)));
   json_object_object_add(root, "method", json_object_new_string(unc_method_name(r->method)));
+  json_object_object_add(root, "tail_fraction", json_object_new_double(r->tail_fraction));
+  json_object_object_add(root, "tail_widen", json_num(r->tail_fraction > 0.0 ? r->tail_widen : (double)NAN));
   json_object_object_add(root, "replicates", json_object_new_int(r->replicates));
   json_object_object_add(root, "compute_ms", json_num(r->compute_ms));
   json_object *factors = json_object_new_array();
@@ -172,7 +181,7 @@ static int write_json(const char *path, const pipe_result_t *r)
       json_object_object_add(o, "reach_probability", json_num(l->fraction));
       json_object_object_add(o, "n_trajectories", json_object_new_int(l->n_crossing));
       if (l->state == PIPE_LEVEL_REACHED)
-        json_object_object_add(o, "containment", containment_json(l));
+        json_object_object_add(o, "containment", containment_json(l, r->tail_fraction > 0.0));
       json_object_array_add(levels, o);
     }
     json_object_object_add(jb, "levels", levels);

@@ -234,7 +234,16 @@ TEST_CASE(offline_json_shape)
   setup();
   char args[4096], json[512];
   snprintf(json, sizeof json, "%s/p.json", tmpdir);
-  snprintf(args, sizeof args, "offline --samples 60 --sampler mc --seed 3 --out %s", json);
+  /* equal weights (no tail mixture), so the order-statistic intervals */
+  char cfg[512];
+  snprintf(cfg, sizeof cfg, "%s/eq.cfg", tmpdir);
+  snprintf(args, sizeof args,
+           "sed 's/  threads = 2;/  threads = 2; tail_fraction = 0.0;/' %s/../deploy/missions/"
+           "change5-default.cfg > %s && cp %s/../deploy/missions/*.wind %s/",
+           harness_source_dir(), cfg, harness_source_dir(), tmpdir);
+  CHECK(system(args) == 0);
+  snprintf(args, sizeof args, "offline --config %s --samples 60 --sampler mc --seed 3 --out %s",
+           cfg, json);
   CHECK(run(args) == 0);
   CHECK(strstr(out, "== capsule") && strstr(out, "R km") && strstr(out, "max deviation"));
   json_object *root = json_object_from_file(json);
@@ -400,8 +409,8 @@ TEST_CASE(offline_adaptive_sample_size)
   setup();
   char args[4096], json[512];
   snprintf(json, sizeof json, "%s/a.json", tmpdir);
-  /* 0.06 needs about 1200 samples where 500 give 0.086 */
-  snprintf(args, sizeof args, "offline --target-rel-ci 0.06 --out %s", json);
+  /* 0.035 needs about 1100 samples where 500 give 0.048 */
+  snprintf(args, sizeof args, "offline --target-rel-ci 0.035 --out %s", json);
   CHECK(run(args) == 0 && strstr(out, "adaptive sample size:") && strstr(out, ": met"));
   json_object *root = json_object_from_file(json);
   CHECK(root != NULL);
@@ -414,7 +423,7 @@ TEST_CASE(offline_adaptive_sample_size)
     CHECK(json_object_get_boolean(get(a, "target_met")));
     CHECK(strcmp(json_object_get_string(get(a, "stop_reason")), "target_met") == 0);
     CHECK(json_object_get_int(get(a, "batches")) >= 2);
-    CHECK(hw <= 0.06 && hw > 0.0);
+    CHECK(hw <= 0.035 && hw > 0.0);
     CHECK_NEAR(worst_rel_half_width(root, 0.97), hw, 1e-9, "the worst level's, from the JSON");
     /* the 0.97 radius is published with its interval at every reached level */
     CHECK(json_object_get_double(get(a, "probability")) == 0.97);

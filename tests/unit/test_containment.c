@@ -78,7 +78,38 @@ static mission_t mis;
 static traj_scenario_t sc;
 
 /* Every reached level of every body against the independent computation. */
-static void check_against_independent(mission_estimator_t method, mission_sampler_t sampler)
+/* The tail mixture's interval (docs/model.md, "Tails") from the test's own
+ * sort: the distances at which |F(r) - p| <= z se_p(r) first holds and
+ * first fails above, se_p(r)^2 = sum w^2 (1[d <= r] - p)^2 / (sum w)^2. */
+static void inversion(const dw_t *s, size_t k, double pc, double *lo, double *hi)
+{
+  const double z = 1.959963984540054;
+  double sw = 0.0, w2 = 0.0, cw = 0.0, cw2 = 0.0;
+  for (size_t i = 0; i < k; i++) {
+    sw += s[i].w;
+    w2 += s[i].w * s[i].w;
+  }
+  *lo = *hi = NAN;
+  for (size_t i = 0; i < k; i++) {
+    cw += s[i].w;
+    cw2 += s[i].w * s[i].w;
+    if (i + 1 < k && s[i + 1].d == s[i].d)
+      continue;
+    double f = cw / sw, v = 0.0;
+    /* the variance term by term, as written: below r the indicator is 1 */
+    v = (1.0 - pc) * (1.0 - pc) * cw2 + pc * pc * (w2 - cw2);
+    double se = sqrt(v) / sw;
+    if (isnan(*lo) && f >= pc - z * se)
+      *lo = s[i].d;
+    if (f > pc + z * se) {
+      *hi = s[i].d;
+      return;
+    }
+  }
+}
+
+static void check_against_independent(mission_estimator_t method, mission_sampler_t sampler,
+                                      bool mixture)
 {
   fp_error_t err;
   if (mission_load_builtin(&mis, &err) != FP_OK) {
@@ -89,6 +120,10 @@ static void check_against_independent(mission_estimator_t method, mission_sample
   pipe_request_t rq = pipe_request_from_mission(&mis);
   rq.method = method;
   rq.sampler = sampler;
+  if (!mixture)
+    rq.tail_fraction = 0.0;
+  bool mix = mixture && method == MISSION_ESTIMATOR_F0;
+  CHECK(!mix || rq.tail_fraction > 0.0); /* the default */
   CHECK(rq.n_containment == 5 && rq.containment_p[2] == 0.97);
   pipe_t *p = pipe_create(&sc, &mis, rq.samples, 2, &err);
   CHECK(p != NULL);
@@ -132,6 +167,18 @@ static void check_against_independent(mission_estimator_t method, mission_sample
         double pc = rq.containment_p[c];
         CHECK(o->probability == pc && o->n_eff == n);
         CHECK_NEAR(o->radius_m, wquantile(s, k, pc), 1e-9, "weighted quantile");
+        if (mix) {
+          double lo, hi;
+          inversion(s, k, pc, &lo, &hi);
+          CHECK(o->no_lower == (isnan(lo) || lo <= s[0].d) && o->no_upper == isnan(hi));
+          if (!o->no_lower)
+            CHECK_NEAR(o->radius_lo_m, fmin(lo, o->radius_m), 1e-9, "lower, inversion");
+          if (!o->no_upper)
+            CHECK_NEAR(o->radius_hi_m, fmax(hi, o->radius_m), 1e-9, "upper, inversion");
+          no_upper += o->no_upper;
+          checked++;
+          continue;
+        }
         long l, u;
         ranks(n, pc, &l, &u);
         /* the ranks' fractions never past p (a weighted set's n can be so
@@ -165,27 +212,43 @@ static void check_against_independent(mission_estimator_t method, mission_sample
   }
   free(s);
   CHECK(checked > 500);
-  if (method == MISSION_ESTIMATOR_F0) {
+  if (mix) {
+    /* the tails sampled densely: every body's 0.9973 radius at the site has
+     * both bounds at N = 500, from at least N / 2 effective samples */
+    for (int b = 0; b < r->n_bodies; b++) {
+      const pipe_containment_t *o = &r->body[b].level[0].containment[4];
+      CHECK(!o->no_lower && !o->no_upper);
+      CHECK(o->radius_lo_m < o->radius_m && o->radius_m < o->radius_hi_m);
+      CHECK(r->body[b].effective_samples >= 0.5 * (rq.samples - 2));
+    }
+  } else if (method == MISSION_ESTIMATOR_F0) {
     /* equal weights: n is the number of sampled crossings (498 at the
      * site); 0.9973 needs 1365 of them for its upper bound */
     CHECK(r->body[0].level[0].containment[0].n_eff == rq.samples - 2);
     CHECK(r->body[0].level[0].containment[4].no_upper);
     CHECK(!r->body[0].level[0].containment[3].no_upper);
   }
-  CHECK(no_upper > 0);
+  CHECK(mix || no_upper > 0);
   pipe_destroy(p);
   traj_scenario_destroy(&sc);
 }
 
 TEST_CASE(containment_matches_independent_quantiles_f0)
 {
-  check_against_independent(MISSION_ESTIMATOR_F0, MISSION_SAMPLER_RQMC);
+  /* the default: the tails' mixture and its interval */
+  check_against_independent(MISSION_ESTIMATOR_F0, MISSION_SAMPLER_RQMC, true);
+}
+
+TEST_CASE(containment_matches_independent_quantiles_f0_equal_weights)
+{
+  /* tail_fraction = 0: equal weights, the order-statistic interval */
+  check_against_independent(MISSION_ESTIMATOR_F0, MISSION_SAMPLER_RQMC, false);
 }
 
 TEST_CASE(containment_matches_independent_quantiles_paper)
 {
   /* f_0-weighted: the interval's n is Kish's effective size, a handful */
-  check_against_independent(MISSION_ESTIMATOR_PAPER, MISSION_SAMPLER_HALTON);
+  check_against_independent(MISSION_ESTIMATOR_PAPER, MISSION_SAMPLER_HALTON, true);
 }
 
 /* The library's chain (sorted distances about the sample mean, ranks,

@@ -136,6 +136,10 @@ typedef struct mission {
     double target_rel_ci;
     double target_probability;
     double time_budget_s;
+    /* the tails' defensive mixture (docs/model.md, "Tails"): a fraction of
+     * the points from f_0 widened tail_widen times; 0: none */
+    double tail_fraction;
+    double tail_widen;
     int max_samples;          /* the adaptive N's ceiling, >= samples; 0: automatic
                                  (offline 20000, run what FlightPipeline holds) */
   } pipeline;

@@ -48,6 +48,45 @@ static void containment(pipe_level_scratch_t *ls, const pipe_request_t *rq, cons
     q[m++] = o->no_upper ? 0.0 : fmax((double)u / (double)n, pc);
   }
   circle_sorted_quantiles(pairs, k, total, q, m, order, r);
+  if (rq->method == MISSION_ESTIMATOR_F0 && rq->tail_fraction > 0.0) {
+    /* The tail mixture's unequal weights: the importance-sampling interval
+     * by test inversion (docs/model.md, "Tails"): the radii r at which
+     * F(r) = p is not rejected, |F^(r) - p| <= z se_p(r), with F^ the
+     * weighted CDF and se_p(r)^2 = sum_i w_i^2 (1[d_i <= r] - p)^2 / (sum w)^2
+     * (Glynn 1996; p (1 - p) / n for equal weights).  One pass over the
+     * sorted distances; a bound the crossings never reach cannot be formed. */
+    static const double z = 1.959963984540054; /* Phi^-1(0.975): PIPE_CONTAINMENT_CONFIDENCE */
+    double w2all = 0.0;
+    for (size_t i = 0; i < k; i++)
+      w2all += pairs[2 * i + 1] * pairs[2 * i + 1];
+    lv->coverage_radius_m = r[0];
+    for (int c = 0; c < nc; c++) {
+      double pc = rq->containment_p[c], cw = 0.0, cw2 = 0.0;
+      double lo = (double)NAN, hi = (double)NAN;
+      for (size_t i = 0; i < k && isnan(hi); i++) {
+        double w = pairs[2 * i + 1];
+        cw += w;
+        cw2 += w * w;
+        /* ties: judge a distance after its last sample */
+        if (i + 1 < k && pairs[2 * (i + 1)] == pairs[2 * i])
+          continue;
+        double f = cw / total;
+        double se = sqrt((1.0 - pc) * (1.0 - pc) * cw2 + pc * pc * (w2all - cw2)) / total;
+        if (isnan(lo) && f >= pc - z * se)
+          lo = pairs[2 * i];
+        if (f > pc + z * se)
+          hi = pairs[2 * i];
+      }
+      pipe_containment_t *o = &lv->containment[c];
+      o->radius_m = r[1 + 3 * c];
+      /* a lower bound at the smallest distance is no bound */
+      o->no_lower = isnan(lo) || lo <= pairs[0];
+      o->no_upper = isnan(hi);
+      o->radius_lo_m = o->no_lower ? (double)NAN : fmin(lo, o->radius_m);
+      o->radius_hi_m = o->no_upper ? (double)NAN : fmax(hi, o->radius_m);
+    }
+    return;
+  }
   lv->coverage_radius_m = r[0];
   for (int c = 0; c < nc; c++) {
     pipe_containment_t *o = &lv->containment[c];

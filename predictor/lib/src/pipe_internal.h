@@ -57,6 +57,8 @@ struct pipe {
   double *y0;                        /* 6 * max_samples */
   traj_sample_t *smp;
   double *logw, *weight, *x, *dev;   /* per sample; x: points, dev: MF_COUNT each */
+  double *lratio;                    /* per sample: log(g / f_0) of the tail mixture */
+  unsigned char *tail;               /* per sample: drawn from g */
   body_store_t st[TRAJ_MAX_BODIES];
   struct pipe_level_scratch {        /* one per thread, for pipe_level_stats() */
     double *scratch;                 /* 2 * ms doubles */

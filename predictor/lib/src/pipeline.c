@@ -25,7 +25,7 @@ pipe_request_t pipe_request_from_mission(const mission_t *m)
                        (unsigned long)m->pipeline.seed, m->pipeline.rqmc_replicates, true,
                        m->pipeline.coverage_probability, 0, -1, 0.0,
                        { 0, 0, 0, 0, 0, 0 }, 0.0, 0.0, m->pipeline.method, 0, { 0 },
-                       0.0, 0.0, 0.0, 0.0, 0 };
+                       0.0, 0.0, 0.0, 0.0, 0, 0.0, 0.0, 0u };
   int nc = m->pipeline.n_containment;
   r.n_containment = nc < 0 ? 0 : nc > MISSION_MAX_CONTAINMENT ? MISSION_MAX_CONTAINMENT : nc;
   memcpy(r.containment_p, m->pipeline.containment_p, (size_t)r.n_containment * sizeof(double));
@@ -33,6 +33,9 @@ pipe_request_t pipe_request_from_mission(const mission_t *m)
   r.target_h_agl_m = m->route.working_h_agl_m;
   r.time_budget_s = m->pipeline.time_budget_s > 0.0 ? m->pipeline.time_budget_s : 0.0;
   r.max_samples = m->pipeline.max_samples; /* 0: the pipe_t's capacity */
+  r.tail_fraction = m->pipeline.tail_fraction;
+  r.tail_widen = m->pipeline.tail_widen;
+  r.tail_factors = PIPE_TAIL_FACTORS;
   if (m->pipeline.target_rel_ci > 0.0) {
     pipe_request_t t = r;
     /* a mission_t is valid (mission.h): only a full containment list can refuse */
@@ -104,6 +107,8 @@ void pipe_destroy(pipe_t *p)
   free(p->smp);
   free(p->logw);
   free(p->weight);
+  free(p->lratio);
+  free(p->tail);
   free(p->x);
   free(p->dev);
   for (int t = 0; t < PIPE_MAX_THREADS; t++) {
@@ -187,6 +192,8 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
     p->smp = malloc(ms * sizeof(traj_sample_t));
     p->logw = malloc(ms * sizeof(double));
     p->weight = malloc(ms * sizeof(double));
+    p->lratio = malloc(ms * sizeof(double));
+    p->tail = malloc(ms);
     p->x = malloc(ms * MF_COUNT * sizeof(double));
     p->dev = malloc(ms * MF_COUNT * sizeof(double));
     for (int t = 0; ok && t < threads; t++) {
@@ -199,7 +206,8 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
       ok = l->scratch && l->iscratch && l->px && l->py && l->pw;
     }
     p->levels = malloc((size_t)s->n_bodies * L * sizeof(pipe_level_t));
-    ok = ok && p->y0 && p->smp && p->logw && p->weight && p->x && p->dev && p->levels;
+    ok = ok && p->y0 && p->smp && p->logw && p->weight && p->lratio && p->tail && p->x &&
+         p->dev && p->levels;
   }
   if (!ok) {
     if (!err_set)
@@ -224,18 +232,53 @@ void pipe_prepare(pipe_t *p, size_t k, const double dev[MF_COUNT], double logw)
   p->logw[k] = logw;
 }
 
-/* Points [a0, a0 + n) of the sampled set (in p->x) through the factors'
- * distributions: initial states at batch positions [0, n), log-weights at
- * store positions a0 + i. */
-static void prepare_points(pipe_t *p, const pipe_request_t *rq, size_t a0, size_t n)
+static bool mixture(const pipe_request_t *rq)
+{
+  return rq->method == MISSION_ESTIMATOR_F0 && rq->tail_fraction > 0.0;
+}
+
+/* Points [a0, a0 + n) of the sampled set (in p->x), one replicate or batch,
+ * through the factors' distributions: initial states at batch positions
+ * [i0 + i], log-weights at store positions a0 + i.  With the tail mixture
+ * the last round(alpha n) of them follow g (docs/model.md, "Tails"). */
+static void prepare_points(pipe_t *p, const pipe_request_t *rq, size_t a0, size_t n, size_t i0)
 {
   int dim = p->unc_run.dim;
+  bool mix = mixture(rq);
+  size_t ng = mix ? (size_t)llround(rq->tail_fraction * (double)n) : 0;
   for (size_t i = 0; i < n; i++) {
-    double dev[MF_COUNT];
-    double lw = unc_sample(&p->unc_run, rq->method, p->x + (a0 + i) * (size_t)dim, dev);
-    unc_apply(&p->unc_run, p->s, dev, p->y0 + 6 * i, &p->smp[i]);
+    double dev[MF_COUNT], lw = 0.0;
+    const double *x = p->x + (a0 + i) * (size_t)dim;
+    p->tail[a0 + i] = i >= n - ng;
+    if (p->tail[a0 + i])
+      p->lratio[a0 + i] = unc_sample_widened(&p->unc_run, rq->tail_widen, rq->tail_factors, x, dev);
+    else {
+      lw = unc_sample(&p->unc_run, rq->method, x, dev);
+      p->lratio[a0 + i] = mix ? unc_log_widened_ratio(&p->unc_run, rq->tail_widen, rq->tail_factors,
+                                                     dev)
+                                 : 0.0;
+    }
+    unc_apply(&p->unc_run, p->s, dev, p->y0 + 6 * (i0 + i), &p->smp[i0 + i]);
     p->logw[a0 + i] = lw;
   }
+}
+
+/* Every run body's weights of samples [0, ns): f_0 / q up to a common
+ * factor, q the samples' density: f_0 / ((1 - alpha) f_0 + alpha g), the
+ * balance heuristic with alpha the realised fraction from g, for the tail
+ * mixture (recomputed whenever ns grows); exp(logw - lmax) otherwise. */
+static void set_weights(pipe_t *p, const pipe_request_t *rq, size_t ns, double lmax)
+{
+  size_t ng = 0;
+  for (size_t i = 0; i < ns; i++)
+    ng += p->tail[i];
+  double al = (double)ng / (double)ns;
+  for (size_t i = 0; i < ns; i++)
+    p->weight[i] = mixture(rq) ? 1.0 / ((1.0 - al) + al * exp(p->lratio[i]))
+                               : exp(p->logw[i] - lmax);
+  for (int b = 0; b < p->s->n_bodies; b++)
+    if (p->run[b])
+      memcpy(p->st[b].weight, p->weight, ns * sizeof(double));
 }
 
 /* Steps 1-3 on the ns sampled trajectories integrated so far (and the
@@ -389,10 +432,12 @@ static fp_status_t adapt(pipe_t *p, const pipe_request_t *rq, samp_t *sm, int c,
       samp_points(sm, add, p->x + n * (size_t)dim);
       p->rep_off[p->n_reps] = n + add;
     }
-    prepare_points(p, rq, n, add);
-    for (int b = 0; b < p->result.n_bodies; b++)
-      for (size_t i = 0; p->run[b] && i < add; i++)
-        p->st[b].weight[n + i] = exp(p->logw[n + i] - lmax);
+    if (rqmc)
+      for (size_t k = 0; k < add / unit; k++)
+        prepare_points(p, rq, n + k * unit, unit, k * unit);
+    else
+      prepare_points(p, rq, n, add, 0);
+    set_weights(p, rq, n + add, lmax);
     fp_status_t rc = pipe_run_batch(p, add, n, true, err);
     if (rc != FP_OK)
       return rc;
@@ -431,6 +476,10 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
         (c > 0 && !(rq->containment_p[c] > rq->containment_p[c - 1])))
       return fp_fail(err, FP_ERR_ARG, "pipeline: containment probability %g (entry %d) is "
                      "outside (0, 1) or not ascending", rq->containment_p[c], c);
+  if (!(rq->tail_fraction >= 0.0 && rq->tail_fraction < 1.0) ||
+      (rq->tail_fraction > 0.0 && !(rq->tail_widen >= 1.0 && rq->tail_widen <= 10.0)))
+    return fp_fail(err, FP_ERR_ARG, "pipeline: tail fraction %g outside [0, 1) or widening %g "
+                   "outside [1, 10]", rq->tail_fraction, rq->tail_widen);
   /* adaptive: a positive target; NAN or 0 is a fixed N */
   bool adaptive = rq->target_rel_ci > 0.0;
   int c_target = -1;
@@ -504,15 +553,12 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     samp_next_replicate(sm);
     samp_points(sm, p->rep_off[r + 1] - a0, p->x + a0 * (size_t)dim);
   }
-  prepare_points(p, rq, 0, ns);
+  for (int r = 0; r < reps; r++)
+    prepare_points(p, rq, p->rep_off[r], p->rep_off[r + 1] - p->rep_off[r], p->rep_off[r]);
   double lmax = -INFINITY;
   for (size_t i = 0; i < ns; i++)
     lmax = fmax(lmax, p->logw[i]);
-  for (size_t i = 0; i < ns; i++)
-    p->weight[i] = exp(p->logw[i] - lmax);
-  for (int b = 0; b < nbod; b++)
-    if (p->run[b])
-      memcpy(p->st[b].weight, p->weight, ns * sizeof(double));
+  set_weights(p, rq, ns, lmax);
   /* Step 2's 12 runs of L12(2^11) need no expectation to be integrated:
    * they ride in the same batch, stored after the sampled set. */
   int a[OD_RUNS][OD_COLS];
@@ -531,6 +577,8 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
   res->sampler = rq->sampler;
   res->method = rq->method;
   res->track_body = rq->track_body;
+  res->tail_fraction = mixture(rq) ? rq->tail_fraction : 0.0;
+  res->tail_widen = mixture(rq) ? rq->tail_widen : 0.0;
   for (int b = 0; b < nbod; b++) {
     snprintf(res->body[b].name, sizeof res->body[b].name, "%s", s->body[b].name);
     res->body[b].computed = p->run[b];

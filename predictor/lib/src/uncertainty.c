@@ -70,6 +70,40 @@ void unc_from_unit_f0(const unc_model_t *u, const double *x, double dev[MF_COUNT
   }
 }
 
+double unc_log_widened_ratio(const unc_model_t *u, double lambda, unsigned mask,
+                             const double dev[MF_COUNT])
+{
+  /* per factor, z = dev / sigma: g / f_0 = [phi(z / lambda) / (lambda M(lambda))]
+   * / [phi(z) / M(1)], M(l) = Phi(3 / l) - Phi(-3 / l) the truncation's mass */
+  double m1 = 1.0 - 2.0 * gsl_cdf_ugaussian_P(-3.0);
+  double ml = 1.0 - 2.0 * gsl_cdf_ugaussian_P(-3.0 / lambda);
+  double c = log(m1 / (lambda * ml)), a = 0.5 * (1.0 - 1.0 / (lambda * lambda)), lr = 0.0;
+  for (int k = 0; k < u->dim; k++) {
+    int f = u->factor[k];
+    if (!(mask >> f & 1u))
+      continue;
+    double z = 3.0 * dev[f] / u->three_sigma[f];
+    lr += c + a * z * z;
+  }
+  return lr;
+}
+
+double unc_sample_widened(const unc_model_t *u, double lambda, unsigned mask, const double *x,
+                          double dev[MF_COUNT])
+{
+  double lo = gsl_cdf_ugaussian_P(-3.0 / lambda), mass = 1.0 - 2.0 * lo;
+  unc_from_unit_f0(u, x, dev);
+  for (int k = 0; k < u->dim; k++) {
+    int f = u->factor[k];
+    if (!(mask >> f & 1u))
+      continue;
+    double xk = x[k] < 0.5 ? x[k] : 1.0 - x[k];
+    double z = fmax(-3.0 / lambda, gsl_cdf_ugaussian_Pinv(lo + xk * mass)) * lambda;
+    dev[f] = (x[k] < 0.5 ? z : -z) * u->three_sigma[f] / 3.0;
+  }
+  return unc_log_widened_ratio(u, lambda, mask, dev);
+}
+
 const char *unc_method_name(mission_estimator_t method)
 {
   switch (method) {

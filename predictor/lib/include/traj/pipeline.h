@@ -120,6 +120,7 @@ typedef struct pipe_result {
   int n_bodies;
   pipe_body_t body[TRAJ_MAX_BODIES];
   pipe_adaptive_t adaptive;          /* on = false: a fixed-N computation */
+  double tail_fraction, tail_widen;  /* the tail mixture's, 0: none (f0 only) */
 } pipe_result_t;
 
 typedef struct pipe_request {
@@ -167,7 +168,23 @@ typedef struct pipe_request {
   double target_h_agl_m;             /* the second level of the criterion */
   double time_budget_s;
   int max_samples;
+  /*
+   * Tails (method f0 only; docs/model.md, "Tails"): with tail_fraction
+   * alpha > 0, the last round(alpha n) points of every replicate (or batch)
+   * follow g, each factor's f_0 widened tail_widen times (truncated as
+   * f_0), the others f_0; every sample then weighs f_0 / ((1 - alpha) f_0 +
+   * alpha g) (the balance heuristic; alpha the realised fraction), and the
+   * containment intervals are the importance-sampling (Woodruff) ones.
+   * 0: equal weights, the order-statistic intervals.
+   */
+  double tail_fraction;
+  double tail_widen;
+  unsigned tail_factors;             /* bit f: factor f widened; PIPE_TAIL_FACTORS */
 } pipe_request_t;
+
+/* The factors g widens: the wind's direction and speed, which drive the
+ * ground spread (docs/model.md, "Tails"). */
+#define PIPE_TAIL_FACTORS ((1u << MF_WIND_DIR) | (1u << MF_WIND_SPEED))
 
 /* Per-sample data of one body after pipe_compute(), for studies and tests.
  * Arrays have n entries (levels: n * n_levels, sample-major); samples

@@ -45,6 +45,17 @@ void unc_from_unit_f0(const unc_model_t *u, const double *x, double dev[MF_COUNT
 double unc_sample(const unc_model_t *u, mission_estimator_t method, const double *x,
                   double dev[MF_COUNT]);
 
+/* The defensive mixture's tail component g (docs/model.md, "Tails"): the
+ * factors in `mask` (bit f: factor f) N(0, (lambda sigma)^2) truncated to
+ * the same [-3 sigma, 3 sigma] as f_0, by their inverse CDF (as
+ * unc_from_unit_f0() with sigma widened), the others f_0; returns
+ * log(g / f_0) at the deviations, for the mixture's weights. */
+double unc_sample_widened(const unc_model_t *u, double lambda, unsigned mask, const double *x,
+                          double dev[MF_COUNT]);
+/* log(g / f_0) of unc_sample_widened()'s g at deviations dev. */
+double unc_log_widened_ratio(const unc_model_t *u, double lambda, unsigned mask,
+                             const double dev[MF_COUNT]);
+
 /* The name of an estimator ("f0", "paper"; "?" otherwise). */
 const char *unc_method_name(mission_estimator_t method);
 

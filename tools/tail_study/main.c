@@ -1,0 +1,123 @@
+/*
+ * fp_tail_study: the containment radii at the ground over seeds, against a
+ * reference JSON of `predictor offline` (docs/model.md, "Tails").
+ *
+ *   fp_tail_study REF.json [N] [TAIL_FRACTION] [TAIL_WIDEN] [SEEDS]
+ *
+ * Per body and probability: RMS and mean relative error of the radius,
+ * how many of the seeds' intervals cover the reference radius and how many
+ * form both bounds; the capsule's expected-landing RMS error; the least
+ * effective sample size.  The default mission, f0 rqmc.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <json-c/json.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "traj/pipeline.h"
+
+static double jd(json_object *o, const char *k)
+{
+  json_object *v = NULL;
+  return json_object_object_get_ex(o, k, &v) && v ? json_object_get_double(v) : (double)NAN;
+}
+
+int main(int argc, char **argv)
+{
+  if (argc < 2) {
+    fprintf(stderr, "usage: fp_tail_study REF.json [N] [TAIL_FRACTION] [TAIL_WIDEN] [SEEDS]\n");
+    return 2;
+  }
+  json_object *ref = json_object_from_file(argv[1]);
+  if (!ref) {
+    fprintf(stderr, "fp_tail_study: cannot read %s\n", argv[1]);
+    return 1;
+  }
+  int n = argc > 2 ? atoi(argv[2]) : 500;
+  double alpha = argc > 3 ? atof(argv[3]) : -1.0, lambda = argc > 4 ? atof(argv[4]) : -1.0;
+  int seeds = argc > 5 ? atoi(argv[5]) : 20;
+  static mission_t m;
+  static traj_scenario_t s;
+  fp_error_t err;
+  if (mission_load(NULL, &m, &err) != FP_OK || traj_scenario_create(&s, &m, &err) != FP_OK) {
+    fprintf(stderr, "fp_tail_study: %s\n", err.msg);
+    return 1;
+  }
+  pipe_request_t rq = pipe_request_from_mission(&m);
+  rq.samples = n;
+  if (alpha >= 0.0)
+    rq.tail_fraction = alpha;
+  if (lambda >= 1.0)
+    rq.tail_widen = lambda;
+  int nc = rq.n_containment;
+  /* reference: radii at the ground level, expected landing */
+  double rref[TRAJ_MAX_BODIES][MISSION_MAX_CONTAINMENT], lref[TRAJ_MAX_BODIES][2];
+  json_object *bodies = NULL;
+  json_object_object_get_ex(ref, "bodies", &bodies);
+  int nb = bodies ? (int)json_object_array_length(bodies) : 0;
+  for (int b = 0; b < nb && b < TRAJ_MAX_BODIES; b++) {
+    json_object *jb = json_object_array_get_idx(bodies, (size_t)b), *el, *lv, *c;
+    json_object_object_get_ex(jb, "expected_landing", &el);
+    lref[b][0] = jd(el, "east_m");
+    lref[b][1] = jd(el, "north_m");
+    json_object_object_get_ex(jb, "levels", &lv);
+    json_object_object_get_ex(json_object_array_get_idx(lv, 0), "containment", &c);
+    for (int k = 0; k < nc; k++) {
+      rref[b][k] = NAN;
+      for (size_t i = 0; i < json_object_array_length(c); i++)
+        if (jd(json_object_array_get_idx(c, i), "probability") == rq.containment_p[k])
+          rref[b][k] = jd(json_object_array_get_idx(c, i), "radius_m");
+    }
+  }
+  pipe_t *p = pipe_create(&s, &m, n, m.pipeline.threads, &err);
+  if (!p) {
+    fprintf(stderr, "fp_tail_study: %s\n", err.msg);
+    return 1;
+  }
+  double se2[TRAJ_MAX_BODIES][MISSION_MAX_CONTAINMENT] = { { 0 } };
+  double sum[TRAJ_MAX_BODIES][MISSION_MAX_CONTAINMENT] = { { 0 } };
+  int cover[TRAJ_MAX_BODIES][MISSION_MAX_CONTAINMENT] = { { 0 } };
+  int formed[TRAJ_MAX_BODIES][MISSION_MAX_CONTAINMENT] = { { 0 } };
+  double land2[TRAJ_MAX_BODIES] = { 0 }, ess_min = INFINITY, relw = 0.0;
+  for (int seed = 1; seed <= seeds; seed++) {
+    rq.seed = (unsigned long)seed;
+    const pipe_result_t *r;
+    if (pipe_compute(p, &rq, &r, &err) != FP_OK) {
+      fprintf(stderr, "fp_tail_study: %s\n", err.msg);
+      return 1;
+    }
+    for (int b = 0; b < r->n_bodies && b < nb; b++) {
+      const pipe_body_t *pb = &r->body[b];
+      double de = pb->exp_land_east_m - lref[b][0], dn = pb->exp_land_north_m - lref[b][1];
+      land2[b] += de * de + dn * dn;
+      ess_min = fmin(ess_min, pb->effective_samples);
+      relw = fmax(relw, pb->effective_samples / (double)(r->samples - 2));
+      const pipe_level_t *l = &pb->level[0];
+      for (int k = 0; k < nc; k++) {
+        const pipe_containment_t *o = &l->containment[k];
+        double e = o->radius_m / rref[b][k] - 1.0;
+        se2[b][k] += e * e;
+        sum[b][k] += e;
+        bool f = !o->no_lower && !o->no_upper;
+        formed[b][k] += f;
+        cover[b][k] += f && o->radius_lo_m <= rref[b][k] && rref[b][k] <= o->radius_hi_m;
+      }
+    }
+  }
+  printf("N = %d, tail_fraction %g, tail_widen %g, %d seeds; least effective samples %.1f\n",
+         n, rq.tail_fraction, rq.tail_widen, seeds, ess_min);
+  printf("%-8s %7s %9s %9s %8s %7s %9s\n", "body", "p", "ref m", "RMS %", "mean %", "formed",
+         "covered");
+  for (int b = 0; b < nb; b++) {
+    for (int k = 0; k < nc; k++)
+      printf("%-8s %7g %9.1f %9.2f %8.2f %4d/%d %6d/%d\n", s.body[b].name, rq.containment_p[k],
+             rref[b][k], 100.0 * sqrt(se2[b][k] / seeds), 100.0 * sum[b][k] / seeds,
+             formed[b][k], seeds, cover[b][k], seeds);
+    printf("%-8s expected landing RMS error %.1f m\n", s.body[b].name, sqrt(land2[b] / seeds));
+  }
+  pipe_destroy(p);
+  traj_scenario_destroy(&s);
+  json_object_put(ref);
+  return 0;
+}

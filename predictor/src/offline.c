@@ -132,7 +132,8 @@ static int write_json(const char *path, const pipe_result_t *r)
   json_object_object_add(root, "sampler", json_object_new_string(samp_name(r->sampler)));
   json_object_object_add(root, "method", json_object_new_string(unc_method_name(r->method)));
   json_object_object_add(root, "tail_fraction", json_object_new_double(r->tail_fraction));
-  json_object_object_add(root, "tail_widen", json_num(r->tail_fraction > 0.0 ? r->tail_widen : (double)NAN));
+  json_object_object_add(root, "tail_widen",
+                         json_num(r->tail_fraction > 0.0 ? r->tail_widen : (double)NAN));
   json_object_object_add(root, "replicates", json_object_new_int(r->replicates));
   json_object_object_add(root, "compute_ms", json_num(r->compute_ms));
   json_object *factors = json_object_new_array();

@@ -80,9 +80,10 @@ static void round_trip_checks(const pipe_result_t *r, int b)
   CHECK(strcmp(got.body, pb->name) == 0 && got.seq == 42 && got.status == PV_PIPE_OK);
   CHECK(got.t_origin_utc_s == 1.8e9 && got.valid_from_utc_s == 1.8e9 + 250.0);
   CHECK(got.exp_land_east_m == pb->exp_land_east_m);
-  /* the default estimator's equal weights: every sampled trajectory counts */
+  /* the default estimator (its tail mixture's weights): at least half of
+   * the sampled trajectories count (docs/model.md, "Tails") */
   CHECK(msg.effective_samples == pb->effective_samples && isfinite(msg.effective_samples));
-  CHECK(r->method != MISSION_ESTIMATOR_F0 || fabs(msg.effective_samples - (r->samples - 2)) < 1e-9);
+  CHECK(r->method != MISSION_ESTIMATOR_F0 || msg.effective_samples >= 0.5 * (r->samples - 2));
   for (size_t j = 0; j < got.n; j++) {
     const pipe_level_t *a = &pb->level[j];
     const pv_level_t *g = &got.level[j];

@@ -2,7 +2,9 @@
  * Private to the flight-pipeline computation (traj/pipeline.h): the pipe_t
  * every file of it shares, and the functions one file offers the others.
  *
- *   pipeline.c        set-up, pipe_compute()'s sequence of the paper's steps
+ *   pipeline.c        set-up, pipe_compute()'s sequence of the paper's steps,
+ *                     the points and their weights (the tails' mixture), the
+ *                     adaptive sample size's batches
  *   pipe_batch.c      batches of trajectories and the per-level statistics
  *                     shared out over the threads
  *   pipe_stats.c      eq. (16) expectations, replicates' jackknife, Kish's

@@ -274,6 +274,8 @@ static void set_weights(pipe_t *p, const pipe_request_t *rq, size_t ns, double l
     ng += p->tail[i];
   double al = (double)ng / (double)ns;
   for (size_t i = 0; i < ns; i++)
+    /* eq. (16)'s f_0^(i) as f_0 / q, q = (1 - al) f_0 + al g:
+     * f_0 / q = 1 / ((1 - al) + al g / f_0) */
     p->weight[i] = mixture(rq) ? 1.0 / ((1.0 - al) + al * exp(p->lratio[i]))
                                : exp(p->logw[i] - lmax);
   for (int b = 0; b < p->s->n_bodies; b++)

@@ -2,7 +2,8 @@
  * Flight pipelines under uncertainty (Zou 2024 section 2): for every body,
  * the Koopman expectation (eq. 16) of its trajectory from N - 2 sampled
  * trajectories (by default the points sent through the factors' inverse
- * truncated-normal CDFs, equal weights; or the paper's box with weights
+ * truncated-normal CDFs, half of them with the wind widened for the tails,
+ * balance-heuristic weights; or the paper's box with weights
  * f_0: pipe_request_t.method), the orthogonal design's max-deviation and latest-landing
  * schemes (N in all), and per altitude level the pipeline radius, safe time,
  * earliest and expected time, with the free-centre enclosing circle and a
@@ -192,7 +193,8 @@ typedef struct pipe_request {
 typedef struct pipe_samples {
   size_t n, n_levels;
   const double *weight;              /* eq. (16) weight f_0 / q up to a common factor
-                                        (q: the samples' density; equal for "f0") */
+                                        (q: the samples' density; for "f0" equal,
+                                        or the tail mixture's f_0 / q) */
   const double *land_t, *land_e, *land_n;
   const double *lev_t, *lev_e, *lev_n;
 } pipe_samples_t;

@@ -281,6 +281,8 @@ int cmd_offline(int argc, char **argv)
   if (method_set)
     cli_apply_method(&m, method);
   cli_apply_adaptive(&m, &adapt);
+  if (samples > 0)
+    m.pipeline.samples = (int)samples; /* so that the mission's checks see it */
   int rc = 1;
   fp_error_t err;
   pipe_t *p = NULL;

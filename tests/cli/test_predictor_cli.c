@@ -409,8 +409,8 @@ TEST_CASE(offline_adaptive_sample_size)
   setup();
   char args[4096], json[512];
   snprintf(json, sizeof json, "%s/a.json", tmpdir);
-  /* 0.035 needs about 1100 samples where 500 give 0.048 */
-  snprintf(args, sizeof args, "offline --target-rel-ci 0.035 --out %s", json);
+  /* a first batch of 200 gives 0.07; 0.05 needs about 500 */
+  snprintf(args, sizeof args, "offline --samples 200 --target-rel-ci 0.05 --out %s", json);
   CHECK(run(args) == 0 && strstr(out, "adaptive sample size:") && strstr(out, ": met"));
   json_object *root = json_object_from_file(json);
   CHECK(root != NULL);
@@ -419,25 +419,26 @@ TEST_CASE(offline_adaptive_sample_size)
   if (a) {
     int n = json_object_get_int(get(a, "samples_used"));
     double hw = json_object_get_double(get(a, "rel_half_width"));
-    CHECK(n > 500 && n <= 20000 && n == json_object_get_int(get(root, "samples")));
+    CHECK(n > 200 && n <= 20000 && n == json_object_get_int(get(root, "samples")));
     CHECK(json_object_get_boolean(get(a, "target_met")));
     CHECK(strcmp(json_object_get_string(get(a, "stop_reason")), "target_met") == 0);
     CHECK(json_object_get_int(get(a, "batches")) >= 2);
-    CHECK(hw <= 0.035 && hw > 0.0);
+    CHECK(hw <= 0.05 && hw > 0.0);
     CHECK_NEAR(worst_rel_half_width(root, 0.97), hw, 1e-9, "the worst level's, from the JSON");
     /* the 0.97 radius is published with its interval at every reached level */
     CHECK(json_object_get_double(get(a, "probability")) == 0.97);
   }
   json_object_put(root);
-  /* capacity: 1000 samples cannot reach 1 %; the JSON says what they reached */
-  snprintf(args, sizeof args, "offline --target-rel-ci 0.01 --max-samples 1000 --out %s", json);
+  /* capacity: 400 samples cannot reach 1 %; the JSON says what they reached */
+  snprintf(args, sizeof args, "offline --samples 200 --target-rel-ci 0.01 --max-samples 400 "
+           "--out %s", json);
   CHECK(run(args) == 0 && strstr(out, "NOT met (stopped: capacity)"));
   root = json_object_from_file(json);
   a = root ? get(root, "adaptive") : NULL;
   CHECK(a != NULL);
   if (a) {
     int n = json_object_get_int(get(a, "samples_used"));
-    CHECK(n > 500 && n <= 1000);
+    CHECK(n > 200 && n <= 400);
     CHECK(!json_object_get_boolean(get(a, "target_met")));
     CHECK(strcmp(json_object_get_string(get(a, "stop_reason")), "capacity") == 0);
     CHECK(json_object_get_double(get(a, "rel_half_width")) > 0.01);
@@ -446,16 +447,17 @@ TEST_CASE(offline_adaptive_sample_size)
   }
   json_object_put(root);
   /* a budget smaller than the first batch: the first batch, and said so */
-  snprintf(args, sizeof args, "offline --target-rel-ci 0.01 --budget 0.001 --out %s", json);
+  snprintf(args, sizeof args, "offline --samples 200 --target-rel-ci 0.01 --budget 0.001 "
+           "--out %s", json);
   CHECK(run(args) == 0 && strstr(out, "(stopped: time_budget)"));
   root = json_object_from_file(json);
   a = root ? get(root, "adaptive") : NULL;
-  CHECK(a && json_object_get_int(get(a, "samples_used")) == 500 &&
+  CHECK(a && json_object_get_int(get(a, "samples_used")) == 200 &&
         strcmp(json_object_get_string(get(a, "stop_reason")), "time_budget") == 0);
   json_object_put(root);
   /* a probability not among the containment ones joins them */
-  snprintf(args, sizeof args, "offline --target-rel-ci 0.5 --target-probability 0.95 --out %s",
-           json);
+  snprintf(args, sizeof args, "offline --samples 200 --target-rel-ci 0.5 --target-probability "
+           "0.95 --out %s", json);
   CHECK(run(args) == 0);
   root = json_object_from_file(json);
   CHECK(root && worst_rel_half_width(root, 0.95) > 0.0);

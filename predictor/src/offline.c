@@ -18,11 +18,21 @@
 #include "traj/sampler.h"
 #include "traj/uncertainty.h"
 
+/* long-only options (their short letters belong to CLI_ADAPTIVE_OPTIONS) */
+enum { OPT_PLOT = 256, OPT_BLOCK };
+
 static const char *usage_text =
     "usage: predictor offline [--config FILE] [--samples N] [--sampler halton|mc|rqmc]\n"
-    "                         [--method f0|paper] [--seed S] [--threads T] [--out FILE.json]\n"
+    "                         [--method f0|paper] [--seed S] [--threads T]\n"
+    "                         [--target-rel-ci X [--target-probability P] [--budget S]\n"
+    "                          [--max-samples N]] [--out FILE.json]\n"
     "                         [--geojson FILE] [--kml FILE] [--airspace FILE] [--plot FILE.svg]\n"
     "                         [--deployment-utc TIME] [--airspace-block M]\n"
+    "  --target-rel-ci X  sample in batches until the P containment radius (default\n"
+    "                   0.97) at the ground and the working altitude has a relative\n"
+    "                   half-width (hi - lo) / 2 / radius of at most X, the budget of S\n"
+    "                   seconds runs out or N samples (default 20000) are reached;\n"
+    "                   --samples is the first batch (docs/model.md)\n"
     "  at least one of --out, --geojson, --kml, --airspace, --plot; TIME: the deployment\n"
     "  instant (UTC, 2026-12-15T03:00:00Z or seconds since 1970) that anchors the exports\n"
     "  in time (default: none, a plan with times after deployment); M: the airspace\n"
@@ -46,9 +56,12 @@ static void print_levels(const char *label, const int lv[OD_COLS])
 /* Table-4-style tables of every body's pipeline. */
 static void print_pipelines(const pipe_result_t *r, double cover_p)
 {
-  printf("\n%d samples (%s%s, estimator %s), computed in %.1f ms\n", r->samples,
-         samp_name(r->sampler), r->replicates > 1 ? ", replicated" : "",
-         unc_method_name(r->method), r->compute_ms);
+  printf("\n%d samples (%s%s, estimator %s", r->samples, samp_name(r->sampler),
+         r->replicates > 1 ? ", replicated" : "", unc_method_name(r->method));
+  if (r->tail_fraction > 0.0)
+    printf(", %.0f %% of them from the wind widened %g times", 100.0 * r->tail_fraction,
+           r->tail_widen);
+  printf("), computed in %.1f ms\n", r->compute_ms);
   for (int b = 0; b < r->n_bodies; b++) {
     const pipe_body_t *pb = &r->body[b];
     printf("\n== %s: expected landing %.1f s at east %.0f m, north %.0f m; latest landing "
@@ -94,7 +107,7 @@ static json_object *levels_json(const int lv[OD_COLS])
 
 /* levels[].containment: every radius with its interval; a bound that
  * cannot be formed is null and `reason` says why (docs/model.md). */
-static json_object *containment_json(const pipe_level_t *l)
+static json_object *containment_json(const pipe_level_t *l, bool mixture)
 {
   json_object *a = json_object_new_array();
   for (int c = 0; c < l->n_containment; c++) {
@@ -106,7 +119,11 @@ static json_object *containment_json(const pipe_level_t *l)
     json_object_object_add(o, "radius_hi_m", k->no_upper ? NULL : json_num(k->radius_hi_m));
     json_object_object_add(o, "confidence", json_object_new_double(PIPE_CONTAINMENT_CONFIDENCE));
     json_object_object_add(o, "effective_samples", json_object_new_int64(k->n_eff));
-    if (k->no_lower || k->no_upper) {
+    if (mixture && (k->no_lower || k->no_upper)) {
+      json_object_object_add(o, "reason", json_object_new_string(
+          "too few samples in the tail: the weighted distribution never passes the bound's "
+          "probability before the farthest crossing (docs/model.md, \"Tails\")"));
+    } else if (k->no_lower || k->no_upper) {
       /* the n at which a missing bound exists: q^n <= (1 - conf) / 2, with
        * q = p for the upper bound, 1 - p for the lower */
       double a2 = 0.5 * (1.0 - PIPE_CONTAINMENT_CONFIDENCE);
@@ -133,6 +150,9 @@ static int write_json(const char *path, const pipe_result_t *r)
   json_object_object_add(root, "samples", json_object_new_int(r->samples));
   json_object_object_add(root, "sampler", json_object_new_string(samp_name(r->sampler)));
   json_object_object_add(root, "method", json_object_new_string(unc_method_name(r->method)));
+  json_object_object_add(root, "tail_fraction", json_object_new_double(r->tail_fraction));
+  json_object_object_add(root, "tail_widen",
+                         json_num(r->tail_fraction > 0.0 ? r->tail_widen : (double)NAN));
   json_object_object_add(root, "replicates", json_object_new_int(r->replicates));
   json_object_object_add(root, "compute_ms", json_num(r->compute_ms));
   json_object *factors = json_object_new_array();
@@ -181,13 +201,31 @@ static int write_json(const char *path, const pipe_result_t *r)
       json_object_object_add(o, "reach_probability", json_num(l->fraction));
       json_object_object_add(o, "n_trajectories", json_object_new_int(l->n_crossing));
       if (l->state == PIPE_LEVEL_REACHED)
-        json_object_object_add(o, "containment", containment_json(l));
+        json_object_object_add(o, "containment", containment_json(l, r->tail_fraction > 0.0));
       json_object_array_add(levels, o);
     }
     json_object_object_add(jb, "levels", levels);
     json_object_array_add(bodies, jb);
   }
   json_object_object_add(root, "bodies", bodies);
+  const pipe_adaptive_t *ad = &r->adaptive;
+  if (ad->on) {
+    json_object *a = json_object_new_object();
+    json_object_object_add(a, "target_rel_ci", json_object_new_double(ad->target_rel_ci));
+    json_object_object_add(a, "probability", json_object_new_double(ad->probability));
+    json_object_object_add(a, "time_budget_s", json_num(ad->time_budget_s));
+    json_object_object_add(a, "max_samples", json_object_new_int(ad->max_samples));
+    json_object_object_add(a, "samples_used", json_object_new_int(r->samples));
+    json_object_object_add(a, "batches", json_object_new_int(ad->rounds));
+    /* null: a bound of the worst radius cannot be formed (too few samples) */
+    json_object_object_add(a, "rel_half_width", json_num(ad->rel_half_width));
+    json_object_object_add(a, "worst_body", ad->body >= 0
+                           ? json_object_new_string(r->body[ad->body].name) : NULL);
+    json_object_object_add(a, "worst_h_agl_m", json_num(ad->h_agl_m));
+    json_object_object_add(a, "target_met", json_object_new_boolean(ad->met));
+    json_object_object_add(a, "stop_reason", json_object_new_string(pipe_stop_name(ad->stop)));
+    json_object_object_add(root, "adaptive", a);
+  }
   int rc = json_write_atomic(path, root);
   json_object_put(root);
   return rc;
@@ -201,10 +239,10 @@ int cmd_offline(int argc, char **argv)
     { "threads", required_argument, NULL, 't' }, { "out", required_argument, NULL, 'o' },
     { "method", required_argument, NULL, 'm' },  { "help", no_argument, NULL, 'h' },
     { "geojson", required_argument, NULL, 'G' }, { "kml", required_argument, NULL, 'K' },
-    { "airspace", required_argument, NULL, 'A' }, { "plot", required_argument, NULL, 'P' },
+    { "airspace", required_argument, NULL, 'A' }, { "plot", required_argument, NULL, OPT_PLOT },
     { "deployment-utc", required_argument, NULL, 'U' },
-    { "airspace-block", required_argument, NULL, 'B' },
-    { NULL, 0, NULL, 0 },
+    { "airspace-block", required_argument, NULL, OPT_BLOCK },
+    CLI_ADAPTIVE_OPTIONS,                        { NULL, 0, NULL, 0 },
   };
   cli_exports_t ex = { NULL, NULL, NULL, NULL, NAN, EXP_DEFAULT_BLOCK_M };
   long block = -1;
@@ -213,9 +251,15 @@ int cmd_offline(int argc, char **argv)
   mission_sampler_t sampler = MISSION_SAMPLER_HALTON;
   bool sampler_set = false, method_set = false;
   mission_estimator_t method = MISSION_ESTIMATOR_F0;
+  cli_adaptive_t adapt = CLI_ADAPTIVE_UNSET;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:n:s:S:t:o:m:hG:K:A:P:U:B:", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:n:s:S:t:o:m:hG:K:A:U:X:P:B:M:", opts, NULL)) != -1) {
+    int handled = cli_adaptive_option(c, optarg, &adapt);
+    if (handled < 0)
+      return 2;
+    if (handled > 0)
+      continue;
     switch (c) {
     case 'm':
       if (cli_parse_method(optarg, &method))
@@ -227,7 +271,7 @@ int cmd_offline(int argc, char **argv)
     case 'G': ex.geojson = optarg; break;
     case 'K': ex.kml = optarg; break;
     case 'A': ex.airspace = optarg; break;
-    case 'P': ex.plot = optarg; break;
+    case OPT_PLOT: ex.plot = optarg; break;
     case 'U':
       if (exp_parse_utc(optarg, &ex.t_origin_utc_s, NULL) != FP_OK) {
         fprintf(stderr, "predictor: --deployment-utc %s: expected UTC as "
@@ -235,7 +279,7 @@ int cmd_offline(int argc, char **argv)
         return 2;
       }
       break;
-    case 'B':
+    case OPT_BLOCK:
       if (cli_parse_long("--airspace-block", optarg, 10, 100000, &block))
         return 2;
       ex.block_m = (double)block;
@@ -279,6 +323,22 @@ int cmd_offline(int argc, char **argv)
     return 1;
   if (method_set)
     cli_apply_method(&m, method);
+  cli_apply_adaptive(&m, &adapt);
+  if (samples > 0)
+    m.pipeline.samples = (int)samples; /* so that the mission's checks see it */
+  int rc = 1;
+  fp_error_t err;
+  pipe_t *p = NULL;
+  /* the options' adaptive settings against the mission's */
+  if (cli_check_adaptive(&m, &adapt, samples) != 0) {
+    rc = 2;
+    goto done;
+  }
+  if (mission_validate(&m, &err) != FP_OK) {
+    fprintf(stderr, "predictor: %s\n", err.msg);
+    rc = 2;
+    goto done;
+  }
   pipe_request_t rq = pipe_request_from_mission(&m);
   if (samples > 0)
     rq.samples = (int)samples;
@@ -286,10 +346,14 @@ int cmd_offline(int argc, char **argv)
     rq.sampler = sampler;
   if (seed >= 0)
     rq.seed = (unsigned long)seed;
+  int cap = rq.samples;
+  if (rq.target_rel_ci > 0.0) {
+    if (rq.max_samples == 0)
+      rq.max_samples = rq.samples > 20000 ? rq.samples : 20000;
+    cap = rq.max_samples;
+  }
   int nthreads = threads > 0 ? (int)threads : m.pipeline.threads;
-  int rc = 1;
-  fp_error_t err;
-  pipe_t *p = pipe_create(&s, &m, rq.samples, nthreads, &err);
+  p = pipe_create(&s, &m, cap, nthreads, &err);
   const pipe_result_t *r = NULL;
   if (!p || pipe_compute(p, &rq, &r, &err) != FP_OK) {
     fprintf(stderr, "predictor: %s\n", err.msg);
@@ -297,6 +361,7 @@ int cmd_offline(int argc, char **argv)
   }
   cli_print_mission(&m, &s);
   print_pipelines(r, rq.coverage_probability);
+  cli_print_adaptive(r);
   printf("\n");
   rc = out ? write_json(out, r) : 0;
   if (rc == 0 && out)

@@ -124,6 +124,9 @@ foreach(case geojson kml airspace plots errors)
     $<TARGET_FILE:predictor> ${case})
   set_tests_properties(cli.exports.${case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 endforeach()
+# plots runs both studies (convergence: 2 estimators x 3 samplers x 7 N x 2
+# seeds): 15 s plain, about 150 s under ASan
+set_tests_properties(cli.exports.plots PROPERTIES TIMEOUT 600)
 # The situation display: HTTP paths, NO DATA for a bad pipeline, a stalled
 # browser, and the page in headless Chromium among the real processes
 # (integration/display_browser.py over the DevTools protocol); the

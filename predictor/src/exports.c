@@ -137,18 +137,8 @@ int cli_exports_write(const cli_exports_t *e, const pipe_t *p, const pipe_result
   exp_point_t route_pt[2];
   exp_route_t route = { "search route (no helicopter position)", 2, route_pt };
   bool have_route = false;
-  if (e->geojson || e->kml) {
-    /* route_input_from_pipelines compares the bodies' time origins, which
-     * a plan does not have (NaN): give the copies a common one meanwhile;
-     * the route's times are after deployment either way */
-    double t0 = pv[0].t_origin_utc_s;
-    if (isnan(t0))
-      for (size_t k = 0; k < nb; k++)
-        pv[k].t_origin_utc_s = 1.0;
-    have_route = offline_route(pp, names, nb, m, route_pt);
-    for (size_t k = 0; k < nb; k++)
-      pv[k].t_origin_utc_s = t0;
-  }
+  if (e->geojson || e->kml)
+    have_route = offline_route(pp, names, nb, m, route_pt); /* times after deployment */
   exp_input_t in = { .title = m->name, .n_bodies = nb, .pipe = pp, .names = names,
                      .n_routes = have_route ? 1 : 0, .route = &route };
   /* the containment circles at the decision's probability, where formed */

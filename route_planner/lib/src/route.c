@@ -2,6 +2,7 @@
 #include "route/route.h"
 
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -249,9 +250,11 @@ const char *route_input_from_pipelines(const pv_pipeline_t *const *p, const char
     *bad = k;
     if (!p[k])
       return "no pipeline";
+    /* plans have no time origin (NaN): the same "none" for every body */
+    bool same_t0 = p[k]->t_origin_utc_s == cap->t_origin_utc_s ||
+                   (isnan(p[k]->t_origin_utc_s) && isnan(cap->t_origin_utc_s));
     if (p[k]->origin_lat_deg != cap->origin_lat_deg ||
-        p[k]->origin_lon_deg != cap->origin_lon_deg ||
-        p[k]->t_origin_utc_s != cap->t_origin_utc_s)
+        p[k]->origin_lon_deg != cap->origin_lon_deg || !same_t0)
       return "the pipelines have different frames or time origins";
   }
   *bad = 0;

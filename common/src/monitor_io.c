@@ -131,6 +131,20 @@ void mio_definition_to_msg(const pv_definition_t *d, fp_PipelineDefinition *kind
   *probability = c ? d->probability : (double)NAN;
 }
 
+fp_status_t mio_definition_from_msg(fp_PipelineDefinition kind, double probability,
+                                    pv_definition_t *out)
+{
+  if (kind == fp_DEF_ENVELOPE) {
+    *out = (pv_definition_t){ PV_DEF_ENVELOPE, (double)NAN };
+    return FP_OK;
+  }
+  if (kind == fp_DEF_CONTAINMENT && probability > 0.0 && probability < 1.0) {
+    *out = (pv_definition_t){ PV_DEF_CONTAINMENT, probability };
+    return FP_OK;
+  }
+  return FP_ERR_RANGE;
+}
+
 fp_status_t mio_heli_from_msg(const fp_HelicopterState *msg, double now_utc_s,
                               double max_skew_s, pv_heli_t *out, const char **reason,
                               fp_error_t *err)

@@ -5,6 +5,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "fp/monitor_io.h"
+
 void dio_track_from_msg(const fp_BodyTrack *msg, scene_track_t *out)
 {
   *out = (scene_track_t){ msg->t_utc_s,       msg->latitude_deg,  msg->longitude_deg,
@@ -41,12 +43,8 @@ fp_status_t dio_advisory_from_msg(const fp_SafetyAdvisory *msg, scene_advisory_t
   a.h_agl_m = msg->h_agl_m;
   a.overall = verdict(msg->overall);
   a.escape_heading_deg = msg->escape_heading_deg;
-  if (msg->definition == fp_DEF_ENVELOPE)
-    a.definition = (pv_definition_t){ PV_DEF_ENVELOPE, NAN };
-  else if (msg->definition == fp_DEF_CONTAINMENT && msg->definition_probability > 0.0 &&
-           msg->definition_probability < 1.0)
-    a.definition = (pv_definition_t){ PV_DEF_CONTAINMENT, msg->definition_probability };
-  else
+  if (mio_definition_from_msg(msg->definition, msg->definition_probability, &a.definition) !=
+      FP_OK)
     return fp_fail(err, FP_ERR_RANGE, "%s: definition %d with probability %g", src,
                    (int)msg->definition, msg->definition_probability);
   a.n = msg->bodies._length;

@@ -552,3 +552,24 @@ TEST_CASE(the_clock_spec_and_judging_times)
   CHECK(fp_clock_judge(NAN, 100.0, 5.0) == -1 && fp_clock_judge(INFINITY, 100.0, 5.0) == -1);
   CHECK(fp_clock_judge(-3.0, 100.0, 5.0) == -1 && fp_clock_judge(1e300, 100.0, 5.0) == 1);
 }
+
+/* The definition an advisory or route carries: to the wire and back, and
+ * an unknown kind or a probability outside (0, 1) refused. */
+TEST_CASE(the_definition_round_trips_and_bad_ones_are_refused)
+{
+  pv_definition_t defs[2] = { { PV_DEF_ENVELOPE, (double)NAN }, { PV_DEF_CONTAINMENT, 0.97 } };
+  for (int i = 0; i < 2; i++) {
+    fp_PipelineDefinition kind;
+    double p;
+    mio_definition_to_msg(&defs[i], &kind, &p);
+    pv_definition_t back;
+    CHECK(mio_definition_from_msg(kind, p, &back) == FP_OK && back.kind == defs[i].kind);
+    CHECK(i == 0 ? isnan(back.probability) : back.probability == 0.97);
+  }
+  pv_definition_t out = { PV_DEF_ENVELOPE, 0.5 };
+  double bad_p[] = { 0.0, 1.0, -0.1, NAN, INFINITY, 1e300 };
+  for (size_t k = 0; k < sizeof bad_p / sizeof bad_p[0]; k++)
+    CHECK(mio_definition_from_msg(fp_DEF_CONTAINMENT, bad_p[k], &out) == FP_ERR_RANGE);
+  CHECK(mio_definition_from_msg((fp_PipelineDefinition)2, 0.5, &out) == FP_ERR_RANGE);
+  CHECK(out.kind == PV_DEF_ENVELOPE && out.probability == 0.5); /* untouched */
+}

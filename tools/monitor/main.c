@@ -21,6 +21,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "fp/monitor_io.h"
 #include "fp/node.h"
 #include "json.h"
 #include "timeline.h"
@@ -295,12 +296,12 @@ static void print_table(const fp_FlightPipeline *p)
 /* The pipeline definition an advisory or route used (docs/topics.md). */
 static void print_definition(fp_PipelineDefinition d, double p)
 {
-  if (d == fp_DEF_ENVELOPE)
-    printf(" | pipeline: envelope");
-  else if (d == fp_DEF_CONTAINMENT)
-    printf(" | pipeline: containment p = %g (upper bound)", p);
+  pv_definition_t def;
+  char name[64];
+  if (mio_definition_from_msg(d, p, &def) == FP_OK)
+    printf(" | pipeline: %s", pv_definition_name(&def, name, sizeof name));
   else
-    printf(" | pipeline: definition %d unknown", (int)d);
+    printf(" | pipeline: definition %d with probability %g unknown", (int)d, p);
 }
 
 static void print_sample(const char *topic, const void *d)

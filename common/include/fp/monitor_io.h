@@ -63,6 +63,11 @@ pv_definition_t mio_definition(const mission_t *m);
 void mio_definition_to_msg(const pv_definition_t *d, fp_PipelineDefinition *kind,
                            double *probability);
 
+/* The definition an advisory or route carries, back: FP_ERR_RANGE for an
+ * unknown kind or a containment probability outside (0, 1). */
+fp_status_t mio_definition_from_msg(fp_PipelineDefinition kind, double probability,
+                                    pv_definition_t *out);
+
 /* Validate a HelicopterState at now_utc_s (own clock): *reason becomes
  * "helicopter_invalid" or "helicopter_future" on error; *out unchanged. */
 fp_status_t mio_heli_from_msg(const fp_HelicopterState *msg, double now_utc_s,

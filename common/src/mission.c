@@ -128,6 +128,7 @@ static const cfg_field_t pipeline_fields[] = {
   F_INT("max_samples", pipeline.max_samples, false, 3, 200000),
   F_DBL("tail_fraction", pipeline.tail_fraction, false, 0.0, 0.9, ""),
   F_DBL("tail_widen", pipeline.tail_widen, false, 1.0, 10.0, ""),
+  F_BOOL("containment_control", pipeline.containment_control, false),
 };
 
 static const cfg_field_t route_fields[] = {
@@ -300,6 +301,7 @@ static void set_defaults(mission_t *m)
   m->pipeline.max_samples = 0; /* automatic: the predictor's command chooses */
   m->pipeline.tail_fraction = 0.5; /* docs/model.md, "Tails" */
   m->pipeline.tail_widen = 2.0;
+  m->pipeline.containment_control = true; /* docs/model.md, "Tails: a control variate" */
   m->route.working_h_agl_m = 2000.0;
   m->route.speed_kmh = 260.0;
   m->route.step_deg = 0.5;

@@ -119,7 +119,12 @@ static json_object *containment_json(const pipe_level_t *l, bool mixture)
     json_object_object_add(o, "radius_hi_m", k->no_upper ? NULL : json_num(k->radius_hi_m));
     json_object_object_add(o, "confidence", json_object_new_double(PIPE_CONTAINMENT_CONFIDENCE));
     json_object_object_add(o, "effective_samples", json_object_new_int64(k->n_eff));
-    if (mixture && (k->no_lower || k->no_upper)) {
+    if (l->containment_control && (k->no_lower || k->no_upper)) {
+      json_object_object_add(o, "reason", json_object_new_string(
+          k->no_upper ? "too few trajectories beyond the upper bound to check the control "
+                        "variate's fit there (docs/model.md, \"Tails: a control variate\")"
+                      : "the lower bound would lie at zero"));
+    } else if (mixture && (k->no_lower || k->no_upper)) {
       json_object_object_add(o, "reason", json_object_new_string(
           "too few samples in the tail: the weighted distribution never passes the bound's "
           "probability before the farthest crossing (docs/model.md, \"Tails\")"));
@@ -198,6 +203,10 @@ static int write_json(const char *path, const pipe_result_t *r)
       json_object_object_add(o, "mec_east_m", json_num(l->mec_east_m));
       json_object_object_add(o, "mec_north_m", json_num(l->mec_north_m));
       json_object_object_add(o, "coverage_radius_m", json_num(l->coverage_radius_m));
+      if (l->state == PIPE_LEVEL_REACHED)
+        json_object_object_add(o, "containment_estimator", json_object_new_string(
+            l->containment_control ? "control_variate"
+            : r->tail_fraction > 0.0 ? "weighted_quantile" : "order_statistic"));
       json_object_object_add(o, "reach_probability", json_num(l->fraction));
       json_object_object_add(o, "n_trajectories", json_object_new_int(l->n_crossing));
       if (l->state == PIPE_LEVEL_REACHED)

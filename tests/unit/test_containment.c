@@ -129,6 +129,9 @@ static void check_against_independent(mission_estimator_t method, mission_sample
   pipe_request_t rq = pipe_request_from_mission(&mis);
   rq.method = method;
   rq.sampler = sampler;
+  /* the weighted quantiles themselves (the control variate's fallback;
+   * its own tests follow) */
+  rq.containment_control = false;
   if (!mixture)
     rq.tail_fraction = 0.0;
   bool mix = mixture && method == MISSION_ESTIMATOR_F0;
@@ -347,6 +350,115 @@ TEST_CASE(interval_covers_rayleigh_radius)
     if (!(cov >= 0.92 * reps))
       harness_fail(__FILE__, __LINE__, "p = %g, n = 4000: covered %d of %d", ps[k], cov, reps);
     CHECK(fabs(med) < 0.01);
+  }
+}
+
+/* The control variate (circle_control_quantiles) on n 2-D Gaussian
+ * points Y_i (sigma each axis) seen through a residual: d_i = |Y_i + e_i|,
+ * e_i ~ N(0, tau^2) per axis, so D is Rayleigh with sigma' = sqrt(sigma^2
+ * + tau^2), while the surrogate s_i = scale |Y_i| and the m cheap points
+ * scale |Y_j| know only Y.  As in the pipeline, half of the points (and of
+ * the cheap ones) come from Y widened twice, and all weigh f / ((1 - a) f
+ * + a g) (the balance heuristic).  `reps` draws: coverage of the analytic
+ * radius, bounds formed, RMS relative error; and the plain weighted
+ * quantile's RMS error on the same d for comparison. */
+static double mixture_draw(gsl_rng *g, double sigma, bool widened, double *a, double *b)
+{
+  const double lambda = 2.0, alpha = 0.5;
+  double sd = widened ? lambda * sigma : sigma;
+  *a = gsl_ran_gaussian(g, sd);
+  *b = gsl_ran_gaussian(g, sd);
+  double r2 = (*a * *a + *b * *b) / (sigma * sigma);
+  double g_over_f = exp(-0.5 * r2 * (1.0 / (lambda * lambda) - 1.0)) / (lambda * lambda);
+  return 1.0 / ((1.0 - alpha) + alpha * g_over_f);
+}
+static void control_rayleigh(size_t n, size_t m, int reps, double tau, double scale, double pc,
+                             int *covered, int *formed, double *rms, double *rms_plain)
+{
+  const double sigma = 300.0, sp = sqrt(sigma * sigma + tau * tau);
+  const double truth = sp * sqrt(-2.0 * log1p(-pc));
+  gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(g, 20261218);
+  double *d = malloc(n * sizeof *d), *s = malloc(n * sizeof *s), *w = malloc(n * sizeof *w);
+  double *sm = malloc(m * sizeof *sm), *vm = malloc(m * sizeof *vm);
+  double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *pairs = malloc(2 * n * sizeof *pairs);
+  double *scratch = malloc(CIRCLE_CONTROL_SCRATCH(512) * sizeof *scratch);
+  *covered = *formed = 0;
+  double e2 = 0.0, e2p = 0.0;
+  for (int r = 0; r < reps; r++) {
+    for (size_t i = 0; i < n; i++) {
+      double a, b;
+      w[i] = mixture_draw(g, sigma, i >= n / 2, &a, &b);
+      x[i] = a + gsl_ran_gaussian(g, tau);
+      y[i] = b + gsl_ran_gaussian(g, tau);
+      d[i] = hypot(x[i], y[i]);
+      s[i] = scale * hypot(a, b);
+    }
+    for (size_t j = 0; j < m; j++) {
+      double a, b;
+      vm[j] = mixture_draw(g, sigma, j >= m / 2, &a, &b);
+      sm[j] = scale * hypot(a, b);
+    }
+    double q = pc, est, lo, hi;
+    CHECK(circle_control_quantiles(d, s, w, n, sm, vm, m, &q, 1, 1.959963984540054, 512, n, 3,
+                                   scratch, &est, &lo, &hi));
+    e2 += (est / truth - 1.0) * (est / truth - 1.0);
+    double tot = circle_sorted_distances(x, y, w, n, 0.0, 0.0, pairs);
+    double plain = circle_sorted_quantile(pairs, n, tot, pc);
+    e2p += (plain / truth - 1.0) * (plain / truth - 1.0);
+    if (isnan(lo) || isnan(hi))
+      continue;
+    CHECK(lo <= est && est <= hi);
+    (*formed)++;
+    *covered += lo <= truth && truth <= hi;
+  }
+  *rms = sqrt(e2 / reps);
+  *rms_plain = sqrt(e2p / reps);
+  free(d);
+  free(s);
+  free(w);
+  free(sm);
+  free(vm);
+  free(x);
+  free(y);
+  free(pairs);
+  free(scratch);
+  gsl_rng_free(g);
+}
+
+TEST_CASE(control_variate_covers_rayleigh_radius)
+{
+  /* the pipeline's sizes: 498 trajectories, 2048 cheap points; a fit
+   * 5 % of sigma off (the default mission's is 25 m in about 1.4 km) */
+  static const double ps[] = { 0.5, 0.9, 0.97, 0.99, 0.9973 };
+  const int reps = 400;
+  for (int k = 0; k < 5; k++) {
+    int cov, formed;
+    double rms, rms_plain;
+    control_rayleigh(498, 2048, reps, 15.0, 1.0, ps[k], &cov, &formed, &rms, &rms_plain);
+    printf("control, p = %-6g: covered %3d of %d formed of %d, RMS error %.2f %% (the "
+           "quantile alone %.2f %%)\n", ps[k], cov, formed, reps, 100.0 * rms, 100.0 * rms_plain);
+    CHECK(formed >= 0.95 * reps);
+    /* 95 % nominal; 0.92 is 2.9 binomial standard deviations below */
+    if (!(cov >= 0.92 * formed))
+      harness_fail(__FILE__, __LINE__, "p = %g: covered %d of %d", ps[k], cov, formed);
+    /* the cheap points carry the distribution: more accurate than the
+     * weighted quantile of the same draws (1.5 to 1.7 times here) */
+    CHECK(rms < 0.8 * rms_plain);
+    CHECK(rms < 0.025);
+  }
+  /* a surrogate 30 % too large and a poor fit (tau = sigma / 3): the
+   * correction keeps the interval honest, only wider (and the estimate
+   * worse than the quantile alone: a control must fit to help) */
+  for (int k = 0; k < 5; k++) {
+    int cov, formed;
+    double rms, rms_plain;
+    control_rayleigh(498, 2048, reps, 100.0, 1.3, ps[k], &cov, &formed, &rms, &rms_plain);
+    printf("poor fit, p = %-6g: covered %3d of %d formed of %d, RMS error %.2f %% (the "
+           "quantile alone %.2f %%)\n", ps[k], cov, formed, reps, 100.0 * rms, 100.0 * rms_plain);
+    if (!(cov >= 0.92 * formed))
+      harness_fail(__FILE__, __LINE__, "poor fit, p = %g: covered %d of %d", ps[k], cov, formed);
+    CHECK(formed >= 0.95 * reps);
   }
 }
 

@@ -2,7 +2,11 @@
  * fp_tail_study: the containment radii at the ground over seeds, against a
  * reference JSON of `predictor offline` (docs/model.md, "Tails").
  *
- *   fp_tail_study REF.json [N] [TAIL_FRACTION] [TAIL_WIDEN] [SEEDS]
+ *   fp_tail_study REF.json [N] [TAIL_FRACTION] [TAIL_WIDEN] [SEEDS] [H] [CONTROL]
+ *
+ * H: the level's height above the site (default 0, the ground); CONTROL:
+ * 1 (default, the mission's) or 0: the containment's control variate on or
+ * off (docs/model.md, "Tails: a control variate").
  *
  * Per body and probability: RMS and mean relative error of the radius,
  * how many of the seeds' intervals cover the reference radius and how many
@@ -26,7 +30,8 @@ static double jd(json_object *o, const char *k)
 int main(int argc, char **argv)
 {
   if (argc < 2) {
-    fprintf(stderr, "usage: fp_tail_study REF.json [N] [TAIL_FRACTION] [TAIL_WIDEN] [SEEDS]\n");
+    fprintf(stderr, "usage: fp_tail_study REF.json [N] [TAIL_FRACTION] [TAIL_WIDEN] [SEEDS] [H] "
+            "[CONTROL]\n");
     return 2;
   }
   json_object *ref = json_object_from_file(argv[1]);
@@ -37,6 +42,7 @@ int main(int argc, char **argv)
   int n = argc > 2 ? atoi(argv[2]) : 500;
   double alpha = argc > 3 ? atof(argv[3]) : -1.0, lambda = argc > 4 ? atof(argv[4]) : -1.0;
   int seeds = argc > 5 ? atoi(argv[5]) : 20;
+  double h_level = argc > 6 ? atof(argv[6]) : 0.0;
   static mission_t m;
   static traj_scenario_t s;
   fp_error_t err;
@@ -50,6 +56,8 @@ int main(int argc, char **argv)
     rq.tail_fraction = alpha;
   if (lambda >= 1.0)
     rq.tail_widen = lambda;
+  if (argc > 7)
+    rq.containment_control = atoi(argv[7]) != 0;
   int nc = rq.n_containment;
   /* reference: radii at the ground level, expected landing */
   double rref[TRAJ_MAX_BODIES][MISSION_MAX_CONTAINMENT], lref[TRAJ_MAX_BODIES][2];
@@ -62,7 +70,15 @@ int main(int argc, char **argv)
     lref[b][0] = jd(el, "east_m");
     lref[b][1] = jd(el, "north_m");
     json_object_object_get_ex(jb, "levels", &lv);
-    json_object_object_get_ex(json_object_array_get_idx(lv, 0), "containment", &c);
+    json_object *lj = NULL;
+    for (size_t i = 0; i < json_object_array_length(lv); i++)
+      if (fabs(jd(json_object_array_get_idx(lv, i), "h_agl_m") - h_level) < 1e-6)
+        lj = json_object_array_get_idx(lv, i);
+    if (!lj || !json_object_object_get_ex(lj, "containment", &c)) {
+      fprintf(stderr, "fp_tail_study: %s has no reached level at %g m for body %d\n", argv[1],
+              h_level, b);
+      return 1;
+    }
     for (int k = 0; k < nc; k++) {
       rref[b][k] = NAN;
       for (size_t i = 0; i < json_object_array_length(c); i++)
@@ -94,6 +110,9 @@ int main(int argc, char **argv)
       ess_min = fmin(ess_min, pb->effective_samples);
       relw = fmax(relw, pb->effective_samples / (double)(r->samples - 2));
       const pipe_level_t *l = &pb->level[0];
+      for (size_t i = 0; i < pb->n_levels; i++)
+        if (fabs(pb->level[i].h_agl_m - h_level) < 1e-6)
+          l = &pb->level[i];
       for (int k = 0; k < nc; k++) {
         const pipe_containment_t *o = &l->containment[k];
         double e = o->radius_m / rref[b][k] - 1.0;
@@ -105,8 +124,9 @@ int main(int argc, char **argv)
       }
     }
   }
-  printf("N = %d, tail_fraction %g, tail_widen %g, %d seeds; least effective samples %.1f\n",
-         n, rq.tail_fraction, rq.tail_widen, seeds, ess_min);
+  printf("N = %d, tail_fraction %g, tail_widen %g, %d seeds, level %g m, control variate %s; "
+         "least effective samples %.1f\n", n, rq.tail_fraction, rq.tail_widen, seeds, h_level,
+         rq.containment_control ? "on" : "off", ess_min);
   printf("%-8s %7s %9s %9s %8s %7s %9s\n", "body", "p", "ref m", "RMS %", "mean %", "formed",
          "covered");
   for (int b = 0; b < nb; b++) {

@@ -148,6 +148,9 @@ typedef struct mission {
      * the points from f_0 widened tail_widen times; 0: none */
     double tail_fraction;
     double tail_widen;
+    /* containment radii with a control variate (method f0), else the
+     * weighted quantiles alone */
+    bool containment_control;
     int max_samples;          /* the adaptive N's ceiling, >= samples; 0: automatic
                                  (offline 20000, run what FlightPipeline holds) */
   } pipeline;

@@ -4,6 +4,7 @@
 #include <gsl/gsl_cdf.h>
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 typedef struct { double x, y, r; } circ_t;
 
@@ -179,4 +180,109 @@ void circle_quantile_ranks(long n, double p, double conf, long *l, long *u)
     }
     *u = hi + 1;
   }
+}
+
+/* The first r at which g(r) = F^(r) - (p + k se(r)) turns positive (>= 0
+ * when `ge`), interpolated inside its bin from g(0) = -p (F^(0) = se(0) =
+ * 0); NAN when it never does. */
+static double first_crossing(const double *f, const double *se, size_t nb, double h, double p,
+                             double k, bool ge)
+{
+  double g0 = -p;
+  for (size_t b = 0; b < nb; b++) {
+    double g = f[b] - (p + k * se[b]);
+    if (ge ? g >= 0.0 : g > 0.0) {
+      double t = g > g0 ? -g0 / (g - g0) : 1.0;
+      t = t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t;
+      return h * ((double)b + t);
+    }
+    g0 = g;
+  }
+  return (double)NAN;
+}
+
+static size_t bin_of(double x, double ih, size_t nb)
+{
+  size_t b = (size_t)(x * ih);
+  return b < nb ? b : nb - 1;
+}
+
+/* (circle.h) */
+bool circle_control_quantiles(const double *d, const double *s, const double *w, size_t k,
+                              const double *sm, const double *vm, size_t m, const double *q,
+                              size_t nq, double z, size_t nb, size_t k_fit, size_t min_beyond,
+                              double *scratch,
+                              double *r, double *lo, double *hi)
+{
+  double rmax = 0.0, v = 0.0, v2 = 0.0, wt = 0.0, w2t = 0.0;
+  for (size_t i = 0; i < k; i++) {
+    rmax = d[i] > rmax ? d[i] : rmax;
+    rmax = s[i] > rmax ? s[i] : rmax;
+    wt += w[i];
+    w2t += w[i] * w[i];
+  }
+  for (size_t j = 0; j < m; j++) {
+    rmax = sm[j] > rmax ? sm[j] : rmax;
+    v += vm[j];
+    v2 += vm[j] * vm[j];
+  }
+  if (!(rmax > 0.0 && isfinite(rmax)) || !(wt > 0.0) || !(v > 0.0) || nb < 1)
+    return false;
+  double h = rmax * (1.0 + 1e-9) / (double)nb, ih = 1.0 / h;
+  double *gv = scratch, *gv2 = gv + nb, *f = gv2 + nb, *se = f + nb;
+  double *c1 = se + nb, *c2 = c1 + nb + 1, *c3 = c2 + nb + 1;
+  memset(gv, 0, 2 * nb * sizeof(double));
+  memset(c1, 0, 3 * (nb + 1) * sizeof(double));
+  for (size_t j = 0; j < m; j++) {
+    size_t b = bin_of(sm[j], ih, nb);
+    gv[b] += vm[j];
+    gv2[b] += vm[j] * vm[j];
+  }
+  /* delta_i(r) = 1[d_i <= r] - 1[s_i <= r]: +1 on [bin d, bin s), -1 on
+   * [bin s, bin d); difference arrays of w delta, w^2 delta, w^2 delta^2 */
+  for (size_t i = 0; i < k; i++) {
+    size_t bd = bin_of(d[i], ih, nb), bs = bin_of(s[i], ih, nb);
+    if (bd == bs)
+      continue;
+    double sg = bd < bs ? 1.0 : -1.0, ww = w[i] * w[i];
+    size_t a = bd < bs ? bd : bs, b = bd < bs ? bs : bd;
+    c1[a] += sg * w[i];
+    c1[b] -= sg * w[i];
+    c2[a] += sg * ww;
+    c2[b] -= sg * ww;
+    c3[a] += ww;
+    c3[b] -= ww;
+  }
+  /* F^ and se at the bins' upper edges */
+  double g1 = 0.0, g2 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  for (size_t b = 0; b < nb; b++) {
+    g1 += gv[b];
+    g2 += gv2[b];
+    s1 += c1[b];
+    s2 += c2[b];
+    s3 += c3[b];
+    double g = g1 / v, dbar = s1 / wt;
+    /* self-normalised variances: sum v^2 (1[s <= r] - G)^2 / V^2 and
+     * sum w^2 (delta - dbar)^2 / W^2 */
+    double var_m = ((1.0 - g) * (1.0 - g) * g2 + g * g * (v2 - g2)) / (v * v);
+    double var_n = (s3 - 2.0 * dbar * s2 + dbar * dbar * w2t) / (wt * wt);
+    f[b] = g + dbar;
+    se[b] = sqrt((var_m > 0.0 ? var_m : 0.0) + (var_n > 0.0 ? var_n : 0.0));
+  }
+  f[nb - 1] = 1.0; /* every distance lies below the last edge */
+  for (size_t j = 0; j < nq; j++) {
+    r[j] = first_crossing(f, se, nb, h, q[j], 0.0, true);
+    lo[j] = first_crossing(f, se, nb, h, q[j], -z, true);
+    hi[j] = first_crossing(f, se, nb, h, q[j], z, false);
+    /* a lower bound at zero is no bound; an upper bound needs trajectories
+     * beyond it, which check the surrogate there */
+    if (!(lo[j] > 0.0))
+      lo[j] = (double)NAN;
+    size_t beyond = 0;
+    for (size_t i = 0; i < k_fit && i < k && !isnan(hi[j]); i++)
+      beyond += d[i] > hi[j];
+    if (beyond < min_beyond)
+      hi[j] = (double)NAN;
+  }
+  return true;
 }

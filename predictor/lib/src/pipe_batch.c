@@ -164,6 +164,7 @@ static void *stats_worker(void *arg)
 void pipe_run_stats(pipe_t *p, size_t ns, size_t ntot, const pipe_request_t *rq)
 {
   pipe_effective_samples(p, ns);
+  pipe_control_prepare(p, rq, ns);
   stats_job_t jobs[PIPE_MAX_THREADS];
   pthread_t tid[PIPE_MAX_THREADS];
   bool started[PIPE_MAX_THREADS] = { false };

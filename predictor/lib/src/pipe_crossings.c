@@ -120,7 +120,7 @@ void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ntot,
   lv->north_se_m = se[1];
   lv->time_se_s = se[2];
   lv->fraction = wall > 0 ? wsum / wall : (double)NAN; /* eq. (16) of g = 1[reaches j] */
-  size_t k = 0;
+  size_t k = 0, k_sampled = 0;
   double safe = -INFINITY, early = INFINITY, rmax = 0.0;
   for (size_t i = 0; i < ntot; i++) {
     double t = st->lev_t[i * L + j];
@@ -131,6 +131,7 @@ void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ntot,
     ls->py[k] = y;
     ls->pw[k] = st->weight[i];
     k++;
+    k_sampled += i < p->n_sampled;
     safe = fmax(safe, t); /* section 2 step 3: safe time t_h = latest crossing */
     early = fmin(early, t);
     if (!isnan(e[0])) /* step 3: pipeline radius about the eq. (16) position */
@@ -150,6 +151,7 @@ void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ntot,
   }
   lv->passed_time_s = (double)NAN;
   lv->n_containment = 0;
+  lv->containment_control = false;
   if (k == 0) {
     /* No trajectory here: above the tracked body it has passed this level,
      * at the latest when it was tracked below it; otherwise it never is
@@ -170,12 +172,19 @@ void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ntot,
   lv->earliest_time_s = early;
   circle_min_enclosing(ls->px, ls->py, k, ls->iscratch, &lv->mec_east_m, &lv->mec_north_m,
                        &lv->mec_radius_m);
-  /* one sort serves the coverage radius and the containment radii */
-  double total = circle_sorted_distances(ls->px, ls->py, ls->pw, k, e[0], e[1], ls->scratch);
-  double w2 = 0.0;
-  for (size_t i = 0; i < k; i++)
+  double total = 0.0, w2 = 0.0;
+  for (size_t i = 0; i < k; i++) {
+    total += ls->pw[i];
     w2 += ls->pw[i] * ls->pw[i];
-  containment(ls, rq, ls->scratch, k, total, w2 > 0.0 ? total * total / w2 : 0.0, lv);
+  }
+  double n_eff = w2 > 0.0 ? total * total / w2 : 0.0;
+  /* the control variate where every sampled trajectory reaches the level
+   * (pipe_control.c), else the weighted quantiles alone, for which one
+   * sort serves the coverage radius and the containment radii */
+  if (k_sampled == p->n_sampled && pipe_control_containment(p, ls, rq, k, e[0], e[1], n_eff, lv))
+    return;
+  total = circle_sorted_distances(ls->px, ls->py, ls->pw, k, e[0], e[1], ls->scratch);
+  containment(ls, rq, ls->scratch, k, total, n_eff, lv);
 }
 
 size_t pipe_crossings(const pipe_t *p, int b, double h_agl_m, pipe_crossing_t *out,

@@ -34,6 +34,33 @@
 #define PIPE_MAX_THREADS 16
 #define PIPE_MAX_REPLICATES 1000 /* mission.c's bound of pipeline.rqmc_replicates */
 #define PIPE_RANK_CACHE 128      /* cached interval ranks per probability and thread */
+/* The containment's control variate (pipe_control.c): the cheap points
+ * that estimate the fit's distribution, and the distance bins. */
+#define PIPE_CONTROL_POINTS 2048
+#define PIPE_CONTROL_BINS 512
+#define PIPE_CONTROL_BLOCK 256
+/* an upper bound needs this many trajectories beyond it (docs/model.md) */
+#define PIPE_CONTROL_MIN_BEYOND 3
+/* the fit's regressors: the factors, and the products of the widened
+ * (wind) factors with every factor */
+#define PIPE_CONTROL_MAX_FEATURES (3 * MF_COUNT)
+
+typedef struct pipe_control {
+  bool ready;                        /* this computation's fit is set up */
+  size_t ns;                         /* the sampled set it was fitted on */
+  int nf;                            /* regressors (features) */
+  int fa[PIPE_CONTROL_MAX_FEATURES], fb[PIPE_CONTROL_MAX_FEATURES]; /* feature: z_fa z_fb, fb < 0: z_fa */
+  double *zs;                        /* nf x max_samples: the sampled set's features */
+  double *proj;                      /* (nf + 1) x max_samples: (Z'Z)^-1 Z' */
+  /* the cheap points' features (nf x PIPE_CONTROL_POINTS), their weights
+   * f_0 / q and the weights' sum and sum of squares */
+  double *zm, *vm, v, v2;
+  bool m_valid;                      /* for this seed and mixture: */
+  unsigned long m_seed;
+  int m_dim, m_nf, m_factor[MF_COUNT];
+  double m_alpha, m_lambda;
+  unsigned m_mask;
+} pipe_control_t;
 
 typedef struct body_store {
   double *weight;                    /* f_0 / q up to a common factor; own OD schemes */
@@ -73,6 +100,12 @@ struct pipe {
     /* interval ranks per containment probability, direct-mapped by n:
      * they depend on (n, p) only, so repeated updates find them here */
     struct rank_entry { long n, l, u; double p; } rank[MISSION_MAX_CONTAINMENT][PIPE_RANK_CACHE];
+    struct pipe_control_scratch {    /* pipe_control_containment()'s */
+      double *d, *s;                 /* max_samples each */
+      double *ue, *un;               /* CONTROL_BLOCK each (pipe_control.c) */
+      double *me;                    /* PIPE_CONTROL_POINTS */
+      double *bins;                  /* CIRCLE_CONTROL_SCRATCH(PIPE_CONTROL_BINS) */
+    } cv;
   } ls[PIPE_MAX_THREADS];
   pipe_level_t *levels;              /* n_bodies * n_levels */
   pipe_result_t result;
@@ -89,6 +122,7 @@ struct pipe {
   size_t rep_off[PIPE_MAX_REPLICATES + 1];
   double od_land[TRAJ_MAX_BODIES][OD_RUNS][3]; /* the L12 runs' landing t, east, north */
   traj_stats_t stats, body_stats[TRAJ_MAX_BODIES];
+  pipe_control_t cv;
 };
 
 typedef struct pipe_level_scratch pipe_level_scratch_t;
@@ -127,5 +161,16 @@ fp_status_t pipe_design_schemes(pipe_t *p, const pipe_request_t *rq, size_t ns, 
 /* pipe_crossings.c: step 3 at level j of body b. */
 void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ntot,
                       const pipe_request_t *rq, pipe_level_t *lv, size_t j);
+
+/* pipe_control.c: the containment radii with a control variate.
+ * pipe_control_prepare() fits the sampled set [0, ns) once per summary
+ * (before the levels' statistics); pipe_control_containment() fills lv's
+ * containment and coverage radii from the k crossings in ls->px, py, pw
+ * (the first ns the sampled set in order) about (ce, cn), and returns false
+ * when the control does not apply, leaving lv alone. */
+bool pipe_control_wanted(const pipe_request_t *rq);
+void pipe_control_prepare(pipe_t *p, const pipe_request_t *rq, size_t ns);
+bool pipe_control_containment(pipe_t *p, pipe_level_scratch_t *ls, const pipe_request_t *rq,
+                              size_t k, double ce, double cn, double n_eff, pipe_level_t *lv);
 
 #endif

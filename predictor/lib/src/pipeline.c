@@ -16,6 +16,7 @@
 #include <time.h>
 
 #include "pipe_internal.h"
+#include "traj/circle.h"
 #include "traj/sampler.h"
 #include "traj/uncertainty.h"
 
@@ -25,7 +26,8 @@ pipe_request_t pipe_request_from_mission(const mission_t *m)
                        (unsigned long)m->pipeline.seed, m->pipeline.rqmc_replicates, true,
                        m->pipeline.coverage_probability, 0, -1, 0.0,
                        { 0, 0, 0, 0, 0, 0 }, 0.0, 0.0, m->pipeline.method, 0, { 0 },
-                       0.0, 0.0, 0.0, 0.0, 0, 0.0, 0.0, 0u };
+                       0.0, 0.0, 0.0, 0.0, 0, 0.0, 0.0, 0u,
+                       m->pipeline.containment_control };
   int nc = m->pipeline.n_containment;
   r.n_containment = nc < 0 ? 0 : nc > MISSION_MAX_CONTAINMENT ? MISSION_MAX_CONTAINMENT : nc;
   memcpy(r.containment_p, m->pipeline.containment_p, (size_t)r.n_containment * sizeof(double));
@@ -111,12 +113,20 @@ void pipe_destroy(pipe_t *p)
   free(p->tail);
   free(p->x);
   free(p->dev);
+  free(p->cv.zs);
+  free(p->cv.proj);
+  free(p->cv.zm);
+  free(p->cv.vm);
   for (int t = 0; t < PIPE_MAX_THREADS; t++) {
     free(p->ls[t].scratch);
     free(p->ls[t].iscratch);
     free(p->ls[t].px);
     free(p->ls[t].py);
     free(p->ls[t].pw);
+    struct pipe_control_scratch *c = &p->ls[t].cv;
+    double *cv[] = { c->d, c->s, c->ue, c->un, c->me, c->bins };
+    for (size_t k = 0; k < sizeof cv / sizeof cv[0]; k++)
+      free(cv[k]);
   }
   free(p->levels);
   free(p);
@@ -203,9 +213,22 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
       l->px = malloc(ms * sizeof(double));
       l->py = malloc(ms * sizeof(double));
       l->pw = malloc(ms * sizeof(double));
-      ok = l->scratch && l->iscratch && l->px && l->py && l->pw;
+      struct pipe_control_scratch *c = &l->cv;
+      c->d = malloc(ms * sizeof(double));
+      c->s = malloc(ms * sizeof(double));
+      c->ue = malloc(PIPE_CONTROL_BLOCK * sizeof(double));
+      c->un = malloc(PIPE_CONTROL_BLOCK * sizeof(double));
+      c->me = malloc(PIPE_CONTROL_POINTS * sizeof(double));
+      c->bins = malloc(CIRCLE_CONTROL_SCRATCH(PIPE_CONTROL_BINS) * sizeof(double));
+      ok = l->scratch && l->iscratch && l->px && l->py && l->pw && c->d && c->s && c->ue &&
+           c->un && c->me && c->bins;
     }
     p->levels = malloc((size_t)s->n_bodies * L * sizeof(pipe_level_t));
+    p->cv.zs = malloc(ms * PIPE_CONTROL_MAX_FEATURES * sizeof(double));
+    p->cv.proj = malloc(ms * (PIPE_CONTROL_MAX_FEATURES + 1) * sizeof(double));
+    p->cv.zm = malloc((size_t)PIPE_CONTROL_POINTS * PIPE_CONTROL_MAX_FEATURES * sizeof(double));
+    p->cv.vm = malloc(PIPE_CONTROL_POINTS * sizeof(double));
+    ok = ok && p->cv.zs && p->cv.proj && p->cv.zm && p->cv.vm;
     ok = ok && p->y0 && p->smp && p->logw && p->weight && p->lratio && p->tail && p->x &&
          p->dev && p->levels;
   }
@@ -259,6 +282,7 @@ static void prepare_points(pipe_t *p, const pipe_request_t *rq, size_t a0, size_
                                  : 0.0;
     }
     unc_apply(&p->unc_run, p->s, dev, p->y0 + 6 * (i0 + i), &p->smp[i0 + i]);
+    memcpy(p->dev + (a0 + i) * MF_COUNT, dev, sizeof dev); /* for the control variate */
     p->logw[a0 + i] = lw;
   }
 }

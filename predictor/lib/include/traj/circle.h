@@ -3,6 +3,7 @@
 #ifndef TRAJ_CIRCLE_H
 #define TRAJ_CIRCLE_H
 
+#include <stdbool.h>
 #include <stddef.h>
 
 /* Smallest circle holding every point (x[i], y[i]), i < n; exact (Welzl,
@@ -41,5 +42,29 @@ void circle_sorted_quantiles(const double *pairs, size_t n, double total, const 
  * too low (p^n > (1 - conf) / 2): too few samples in that tail.
  */
 void circle_quantile_ranks(long n, double p, double conf, long *l, long *u);
+
+/*
+ * Containment radii with a control variate (docs/model.md, "Tails: a
+ * control variate").  k samples: d[i] the distance, s[i] a surrogate's
+ * distance of the same sample, w[i] its weight; m cheap points: sm[j] the
+ * surrogate's distance, vm[j] its weight, estimating G(r) = P(S <= r).
+ * The CDF of D is estimated as
+ *   F^(r) = G^(r) + sum_i w_i (1[d_i <= r] - 1[s_i <= r]) / sum_i w_i,
+ * with se(r)^2 the sum of the two terms' self-normalised variances, on nb
+ * bins over the largest distance (interpolated linearly inside a bin).  For
+ * each probability q[j]: r[j] = the first r with F^(r) >= q; the interval by
+ * test inversion, lo[j] the first r with F^(r) >= q - z se(r), hi[j] the
+ * first r with F^(r) > q + z se(r).  A bound is NAN when it is not formed:
+ * lo at zero, hi never reached or with fewer than min_beyond of the first
+ * k_fit samples (those whose s is the surrogate's own) beyond it.  scratch: CIRCLE_CONTROL_SCRATCH(nb) doubles.  False (outputs
+ * untouched) when the distances are not finite and positive or the
+ * weights sum to nothing.
+ */
+#define CIRCLE_CONTROL_SCRATCH(nb) (7 * (size_t)(nb) + 3)
+bool circle_control_quantiles(const double *d, const double *s, const double *w, size_t k,
+                              const double *sm, const double *vm, size_t m, const double *q,
+                              size_t nq, double z, size_t nb, size_t k_fit, size_t min_beyond,
+                              double *scratch,
+                              double *r, double *lo, double *hi);
 
 #endif

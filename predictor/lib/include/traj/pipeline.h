@@ -60,6 +60,8 @@ typedef struct pipe_level {
   double earliest_time_s;
   double mec_radius_m, mec_east_m, mec_north_m; /* smallest circle, free centre */
   double coverage_radius_m;  /* about the expected position, weighted probability p */
+  bool containment_control;  /* the containment (and coverage) radii came with the
+                                control variate, else the weighted quantiles alone */
   double east_se_m, north_se_m, time_se_s; /* rqmc: jackknife standard errors, else NAN */
   int n_containment;         /* REACHED: the request's count, else 0 */
   pipe_containment_t containment[MISSION_MAX_CONTAINMENT];
@@ -181,6 +183,14 @@ typedef struct pipe_request {
   double tail_fraction;
   double tail_widen;
   unsigned tail_factors;             /* bit f: factor f widened; PIPE_TAIL_FACTORS */
+  /*
+   * Containment radii with a control variate (method f0; docs/model.md,
+   * "Tails: a control variate"): at every level all sampled trajectories
+   * reach, a linear fit of the crossings in the factors carries the
+   * distribution, the trajectories correct its error.  false: the weighted
+   * quantiles alone.
+   */
+  bool containment_control;
 } pipe_request_t;
 
 /* The factors g widens: the wind's direction and speed, which drive the

@@ -5,7 +5,8 @@
  * linear in the standardised factors z (x ~ a + B z); the fit's distance
  * from the level's expected position c, s(z) = |a + B z - c|, is known for
  * any z without integrating, so its distribution G(r) = P_f0(s <= r) is
- * estimated from PIPE_CONTROL_POINTS cheap points of the same mixture, and
+ * estimated from PIPE_CONTROL_PER_SAMPLE cheap points per trajectory (at
+ * least PIPE_CONTROL_MIN_POINTS) of the same mixture, and
  * only the fit's error is left to the N trajectories:
  *
  *   F^(r) = G^(r) + sum_i w_i (1[d_i <= r] - 1[s_i <= r]) / sum_i w_i
@@ -89,15 +90,17 @@ static void features_of(const pipe_control_t *c, const double *z, double *out, s
     out[(size_t)f * stride] = c->fb[f] < 0 ? z[c->fa[f]] : z[c->fa[f]] * z[c->fb[f]];
 }
 
-/* The cheap points: PIPE_CONTROL_POINTS of the samples' own mixture, one
+/* The cheap points: PIPE_CONTROL_POINTS(ns) of the samples' own mixture, one
  * scrambled-Halton replicate seeded from the request's seed, standardised,
  * with their weights f_0 / q.  Kept while the seed and the mixture stay. */
-static bool control_points(pipe_t *p, const pipe_request_t *rq)
+static bool control_points(pipe_t *p, const pipe_request_t *rq, size_t ns)
 {
   pipe_control_t *c = &p->cv;
   int dim = p->unc_run.dim;
   bool mix = rq->tail_fraction > 0.0;
-  if (c->m_valid && c->m_seed == rq->seed && c->m_dim == dim && c->m_nf == c->nf && c->m_alpha == rq->tail_fraction &&
+  size_t M = PIPE_CONTROL_POINTS(ns);
+  if (c->m_valid && c->m_count == M && c->m_seed == rq->seed && c->m_dim == dim &&
+      c->m_nf == c->nf && c->m_alpha == rq->tail_fraction &&
       c->m_lambda == (mix ? rq->tail_widen : 0.0) && c->m_mask == (mix ? rq->tail_factors : 0u) &&
       memcmp(c->m_factor, p->unc_run.factor, sizeof c->m_factor) == 0)
     return true;
@@ -109,7 +112,7 @@ static bool control_points(pipe_t *p, const pipe_request_t *rq)
   if (!sm)
     return false;
   samp_next_replicate(sm);
-  size_t M = PIPE_CONTROL_POINTS, ng = mix ? (size_t)llround(rq->tail_fraction * (double)M) : 0;
+  size_t ng = mix ? (size_t)llround(rq->tail_fraction * (double)M) : 0;
   double al = (double)ng / (double)M, x[MF_COUNT];
   for (size_t m = 0; m < M; m++) {
     double dev[MF_COUNT], lr = 0.0;
@@ -130,11 +133,7 @@ static bool control_points(pipe_t *p, const pipe_request_t *rq)
     c->vm[m] = mix ? 1.0 / ((1.0 - al) + al * exp(lr)) : 1.0;
   }
   samp_destroy(sm);
-  c->v = c->v2 = 0.0;
-  for (size_t m = 0; m < M; m++) {
-    c->v += c->vm[m];
-    c->v2 += c->vm[m] * c->vm[m];
-  }
+  c->m = c->m_count = M;
   c->m_valid = true;
   c->m_seed = rq->seed;
   c->m_dim = dim;
@@ -155,7 +154,7 @@ void pipe_control_prepare(pipe_t *p, const pipe_request_t *rq, size_t ns)
     return;
   features_set(c, &p->unc_run, rq->tail_factors);
   int q = c->nf + 1;
-  if (ns < (size_t)(8 * q) || !control_points(p, rq))
+  if (ns < (size_t)(8 * q) || !control_points(p, rq, ns))
     return;
   /* the sampled set's features, component-major */
   for (size_t i = 0; i < ns; i++) {
@@ -250,7 +249,7 @@ bool pipe_control_containment(pipe_t *p, pipe_level_scratch_t *ls, const pipe_re
                               size_t k, double ce, double cn, double n_eff, pipe_level_t *lv)
 {
   const pipe_control_t *c = &p->cv;
-  size_t ns = c->ns, M = PIPE_CONTROL_POINTS;
+  size_t ns = c->ns, M = c->m;
   int dim = c->nf;
   if (!c->ready || k < ns)
     return false;

@@ -36,7 +36,14 @@
 #define PIPE_RANK_CACHE 128      /* cached interval ranks per probability and thread */
 /* The containment's control variate (pipe_control.c): the cheap points
  * that estimate the fit's distribution, and the distance bins. */
-#define PIPE_CONTROL_POINTS 2048
+#define PIPE_CONTROL_PER_SAMPLE 8     /* cheap points per sampled trajectory, */
+#define PIPE_CONTROL_MIN_POINTS 2048  /* at least, */
+#define PIPE_CONTROL_MAX_POINTS 262144 /* at most */
+/* the cheap points for ns sampled trajectories */
+#define PIPE_CONTROL_POINTS(ns) \
+  ((ns) * PIPE_CONTROL_PER_SAMPLE < PIPE_CONTROL_MIN_POINTS   ? (size_t)PIPE_CONTROL_MIN_POINTS \
+   : (ns) * PIPE_CONTROL_PER_SAMPLE > PIPE_CONTROL_MAX_POINTS ? (size_t)PIPE_CONTROL_MAX_POINTS \
+                                                               : (size_t)(ns) * PIPE_CONTROL_PER_SAMPLE)
 #define PIPE_CONTROL_BINS 512
 #define PIPE_CONTROL_BLOCK 256
 /* an upper bound needs this many trajectories beyond it (docs/model.md) */
@@ -52,12 +59,13 @@ typedef struct pipe_control {
   int fa[PIPE_CONTROL_MAX_FEATURES], fb[PIPE_CONTROL_MAX_FEATURES]; /* feature: z_fa z_fb, fb < 0: z_fa */
   double *zs;                        /* nf x max_samples: the sampled set's features */
   double *proj;                      /* (nf + 1) x max_samples: (Z'Z)^-1 Z' */
-  /* the cheap points' features (nf x PIPE_CONTROL_POINTS), their weights
-   * f_0 / q and the weights' sum and sum of squares */
-  double *zm, *vm, v, v2;
+  /* the cheap points' features (nf x m), their weights f_0 / q */
+  size_t m;
+  double *zm, *vm;
   bool m_valid;                      /* for this seed and mixture: */
   unsigned long m_seed;
   int m_dim, m_nf, m_factor[MF_COUNT];
+  size_t m_count;
   double m_alpha, m_lambda;
   unsigned m_mask;
 } pipe_control_t;
@@ -103,7 +111,7 @@ struct pipe {
     struct pipe_control_scratch {    /* pipe_control_containment()'s */
       double *d, *s;                 /* max_samples each */
       double *ue, *un;               /* CONTROL_BLOCK each (pipe_control.c) */
-      double *me;                    /* PIPE_CONTROL_POINTS */
+      double *me;                    /* PIPE_CONTROL_POINTS(max_samples) */
       double *bins;                  /* CIRCLE_CONTROL_SCRATCH(PIPE_CONTROL_BINS) */
     } cv;
   } ls[PIPE_MAX_THREADS];

@@ -218,7 +218,7 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
       c->s = malloc(ms * sizeof(double));
       c->ue = malloc(PIPE_CONTROL_BLOCK * sizeof(double));
       c->un = malloc(PIPE_CONTROL_BLOCK * sizeof(double));
-      c->me = malloc(PIPE_CONTROL_POINTS * sizeof(double));
+      c->me = malloc(PIPE_CONTROL_POINTS(ms) * sizeof(double));
       c->bins = malloc(CIRCLE_CONTROL_SCRATCH(PIPE_CONTROL_BINS) * sizeof(double));
       ok = l->scratch && l->iscratch && l->px && l->py && l->pw && c->d && c->s && c->ue &&
            c->un && c->me && c->bins;
@@ -226,8 +226,8 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
     p->levels = malloc((size_t)s->n_bodies * L * sizeof(pipe_level_t));
     p->cv.zs = malloc(ms * PIPE_CONTROL_MAX_FEATURES * sizeof(double));
     p->cv.proj = malloc(ms * (PIPE_CONTROL_MAX_FEATURES + 1) * sizeof(double));
-    p->cv.zm = malloc((size_t)PIPE_CONTROL_POINTS * PIPE_CONTROL_MAX_FEATURES * sizeof(double));
-    p->cv.vm = malloc(PIPE_CONTROL_POINTS * sizeof(double));
+    p->cv.zm = malloc(PIPE_CONTROL_POINTS(ms) * PIPE_CONTROL_MAX_FEATURES * sizeof(double));
+    p->cv.vm = malloc(PIPE_CONTROL_POINTS(ms) * sizeof(double));
     ok = ok && p->cv.zs && p->cv.proj && p->cv.zm && p->cv.vm;
     ok = ok && p->y0 && p->smp && p->logw && p->weight && p->lratio && p->tail && p->x &&
          p->dev && p->levels;

@@ -41,6 +41,57 @@ static fp_status_t containment_from_msg(const fp_PipelineLevel *l, uint32_t k, c
   return FP_OK;
 }
 
+/* The sample-size outcome: unknown enum values refused here, the rest by
+ * pv_sample_size_validate (pv_validate).  Fields a state does not use are
+ * not read: NaN, false, 0 or empty. */
+static fp_status_t sample_size_from_msg(const fp_FlightPipeline *msg, const char *src,
+                                        pv_sample_size_t *o, fp_error_t *err)
+{
+  const fp_SampleSize *z = &msg->sample_size;
+  *o = (pv_sample_size_t){ .samples = msg->samples, .target_rel_ci = NAN,
+                           .target_probability = NAN, .time_budget_s = NAN,
+                           .reached_rel_ci = NAN, .worst_h_agl_m = NAN };
+  switch (z->mode) {
+  case fp_SAMPLES_FIXED: o->mode = PV_SAMPLES_FIXED; break;
+  case fp_SAMPLES_ADAPTIVE: o->mode = PV_SAMPLES_ADAPTIVE; break;
+  default:
+    return fp_fail(err, FP_ERR_RANGE, "%s: sample_size.mode %d unknown", src, (int)z->mode);
+  }
+  switch (z->stop) {
+  case fp_STOP_FIXED: o->stop = PV_STOP_FIXED; break;
+  case fp_STOP_TARGET_MET: o->stop = PV_STOP_TARGET_MET; break;
+  case fp_STOP_TIME_BUDGET: o->stop = PV_STOP_TIME_BUDGET; break;
+  case fp_STOP_MAX_SAMPLES: o->stop = PV_STOP_MAX_SAMPLES; break;
+  default:
+    return fp_fail(err, FP_ERR_RANGE, "%s: sample_size.stop %d unknown", src, (int)z->stop);
+  }
+  switch (z->reached_state) {
+  case fp_WIDTH_NOT_JUDGED: o->reached_state = PV_WIDTH_NOT_JUDGED; break;
+  case fp_WIDTH_FINITE: o->reached_state = PV_WIDTH_FINITE; break;
+  case fp_WIDTH_INFINITE: o->reached_state = PV_WIDTH_INFINITE; break;
+  case fp_WIDTH_NO_LEVEL: o->reached_state = PV_WIDTH_NO_LEVEL; break;
+  default:
+    return fp_fail(err, FP_ERR_RANGE, "%s: sample_size.reached_state %d unknown", src,
+                   (int)z->reached_state);
+  }
+  if (o->mode == PV_SAMPLES_FIXED)
+    return FP_OK;
+  o->batches = z->batches;
+  o->target_rel_ci = z->target_rel_ci;
+  o->target_probability = z->target_probability;
+  o->has_time_budget = z->has_time_budget;
+  if (z->has_time_budget)
+    o->time_budget_s = z->time_budget_s;
+  o->max_samples = z->max_samples;
+  if (o->reached_state == PV_WIDTH_FINITE)
+    o->reached_rel_ci = z->reached_rel_ci;
+  if (o->reached_state == PV_WIDTH_FINITE || o->reached_state == PV_WIDTH_INFINITE) {
+    fpn_strcpy(o->worst_body, sizeof o->worst_body, z->worst_body);
+    o->worst_h_agl_m = z->worst_h_agl_m;
+  }
+  return FP_OK;
+}
+
 fp_status_t mio_pipeline_from_msg(const fp_FlightPipeline *msg, pv_pipeline_t *work,
                                   fp_error_t *err)
 {
@@ -75,6 +126,8 @@ fp_status_t mio_pipeline_from_msg(const fp_FlightPipeline *msg, pv_pipeline_t *w
   w->exp_land_east_m = msg->expected_landing_east_m;
   w->exp_land_north_m = msg->expected_landing_north_m;
   w->latest_land_time_s = msg->latest_landing_time_s;
+  if ((rc = sample_size_from_msg(msg, src, &w->sample_size, err)) != FP_OK)
+    return rc;
   w->n = msg->levels._length;
   for (uint32_t k = 0; k < msg->levels._length; k++) {
     const fp_PipelineLevel *l = &msg->levels._buffer[k];

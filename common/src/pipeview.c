@@ -113,6 +113,60 @@ fp_status_t pv_validate_levels(const pv_pipeline_t *p, const char *src, fp_error
   return FP_OK;
 }
 
+fp_status_t pv_sample_size_validate(const pv_sample_size_t *z, const char *src,
+                                    fp_error_t *err)
+{
+  const char *w = "sample_size";
+  if (z->mode != PV_SAMPLES_FIXED && z->mode != PV_SAMPLES_ADAPTIVE)
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s.mode %d unknown", src, w, (int)z->mode);
+  if ((unsigned)z->stop > PV_STOP_MAX_SAMPLES)
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s.stop %d unknown", src, w, (int)z->stop);
+  if ((unsigned)z->reached_state > PV_WIDTH_NO_LEVEL)
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s.reached_state %d unknown", src, w,
+                   (int)z->reached_state);
+  bool fixed = z->mode == PV_SAMPLES_FIXED;
+  if (fixed != (z->stop == PV_STOP_FIXED) || fixed != (z->reached_state == PV_WIDTH_NOT_JUDGED))
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s.mode %s with stop %d and reached_state %d "
+                   "(STOP_FIXED and WIDTH_NOT_JUDGED exactly when SAMPLES_FIXED)", src, w,
+                   fixed ? "SAMPLES_FIXED" : "SAMPLES_ADAPTIVE", (int)z->stop,
+                   (int)z->reached_state);
+  if (fixed)
+    return FP_OK; /* nothing else applies */
+  if (z->batches < 1)
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s.batches = %lu, at least 1", src, w, z->batches);
+  if (!(z->target_rel_ci > 0.0 && z->target_rel_ci <= 1.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s.target_rel_ci = %g not in (0, 1]", src, w,
+                   z->target_rel_ci);
+  if (!(z->target_probability > 0.0 && z->target_probability < 1.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s.target_probability = %g not in (0, 1)", src, w,
+                   z->target_probability);
+  if (z->has_time_budget && !(z->time_budget_s > 0.0 && z->time_budget_s <= 86400.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s.time_budget_s = %g s not in (0, 86400]", src, w,
+                   z->time_budget_s);
+  if (z->max_samples < z->samples)
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s.max_samples = %lu below the %lu samples used",
+                   src, w, z->max_samples, z->samples);
+  bool located = z->reached_state == PV_WIDTH_FINITE || z->reached_state == PV_WIDTH_INFINITE;
+  if (z->reached_state == PV_WIDTH_FINITE &&
+      !(z->reached_rel_ci >= 0.0 && isfinite(z->reached_rel_ci)))
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s.reached_rel_ci = %g not finite and >= 0 "
+                   "(WIDTH_FINITE)", src, w, z->reached_rel_ci);
+  if (located && z->worst_body[0] == '\0')
+    return fp_fail(err, FP_ERR_MISSING, "%s: %s.worst_body empty with a width judged", src, w);
+  if (located && !(z->worst_h_agl_m >= 0.0 && z->worst_h_agl_m <= PV_MAX_H_M))
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s.worst_h_agl_m = %g m not in [0, %g]", src, w,
+                   z->worst_h_agl_m, PV_MAX_H_M);
+  bool met = z->reached_state == PV_WIDTH_FINITE && z->reached_rel_ci <= z->target_rel_ci;
+  if (met != (z->stop == PV_STOP_TARGET_MET))
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s.stop %d with the target %s (STOP_TARGET_MET "
+                   "exactly when a finite reached_rel_ci %g <= target_rel_ci %g)", src, w,
+                   (int)z->stop, met ? "met" : "not met", z->reached_rel_ci, z->target_rel_ci);
+  if (z->stop == PV_STOP_TIME_BUDGET && !z->has_time_budget)
+    return fp_fail(err, FP_ERR_RANGE, "%s: %s.stop STOP_TIME_BUDGET without a time budget", src,
+                   w);
+  return FP_OK;
+}
+
 fp_status_t pv_validate(const pv_pipeline_t *p, const char *src, fp_error_t *err)
 {
   if (p->n > PV_MAX_LEVELS || p->n_cross > PV_MAX_CROSSINGS)
@@ -156,7 +210,7 @@ fp_status_t pv_validate(const pv_pipeline_t *p, const char *src, fp_error_t *err
                           p->crossing_band_m > 0.0 && p->crossing_band_m <= PV_MAX_H_M))
     return fp_fail(err, FP_ERR_RANGE, "%s: crossings at %g m in a band of %g m", src,
                    p->crossing_h_agl_m, p->crossing_band_m);
-  return FP_OK;
+  return pv_sample_size_validate(&p->sample_size, src, err);
 }
 
 const char *pv_distrust(const pv_pipeline_t *p, double now_utc_s, double max_age_s,

@@ -13,6 +13,41 @@ static void copy_str(char *dst, size_t n, const char *src)
   snprintf(dst, n, "%s", src);
 }
 
+/* The computation's sample-size outcome (fp::SampleSize): fixed, or what
+ * the adaptive sampling reached; every state its own enum value, the
+ * fields a state does not use NaN, false, 0 or empty. */
+static void sample_size_to_msg(const pipe_result_t *r, fp_SampleSize *z)
+{
+  const pipe_adaptive_t *ad = &r->adaptive;
+  *z = (fp_SampleSize){ .mode = fp_SAMPLES_FIXED, .stop = fp_STOP_FIXED,
+                        .reached_state = fp_WIDTH_NOT_JUDGED, .batches = 1,
+                        .target_rel_ci = NAN, .target_probability = NAN,
+                        .time_budget_s = NAN, .reached_rel_ci = NAN, .worst_h_agl_m = NAN };
+  if (!ad->on)
+    return;
+  z->mode = fp_SAMPLES_ADAPTIVE;
+  z->stop = ad->stop == PIPE_STOP_TARGET_MET    ? fp_STOP_TARGET_MET
+            : ad->stop == PIPE_STOP_TIME_BUDGET ? fp_STOP_TIME_BUDGET
+                                                : fp_STOP_MAX_SAMPLES;
+  z->batches = ad->rounds < 1 ? 1u : (uint32_t)ad->rounds;
+  z->target_rel_ci = ad->target_rel_ci;
+  z->target_probability = ad->probability;
+  z->has_time_budget = ad->time_budget_s > 0.0; /* the library's NaN: none */
+  z->time_budget_s = z->has_time_budget ? ad->time_budget_s : (double)NAN;
+  z->max_samples = ad->max_samples < 0 ? 0u : (uint32_t)ad->max_samples;
+  /* the library's half-width: NaN when no level is judged, infinite when a
+   * bound is missing */
+  if (isnan(ad->rel_half_width) || ad->body < 0 || ad->body >= r->n_bodies) {
+    z->reached_state = fp_WIDTH_NO_LEVEL;
+    return;
+  }
+  z->reached_state = isfinite(ad->rel_half_width) ? fp_WIDTH_FINITE : fp_WIDTH_INFINITE;
+  if (z->reached_state == fp_WIDTH_FINITE)
+    z->reached_rel_ci = ad->rel_half_width;
+  copy_str(z->worst_body, sizeof z->worst_body, r->body[ad->body].name);
+  z->worst_h_agl_m = ad->h_agl_m;
+}
+
 void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const mission_t *m, const pio_meta_t *meta, uint64_t seq,
                          fp_PipelineStatus status, const char *status_text,
                          fp_FlightPipeline *msg, fp_PipelineLevel *buf,
@@ -34,6 +69,7 @@ void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const m
   msg->samples = (uint32_t)r->samples;
   msg->effective_samples = pb->effective_samples;
   copy_str(msg->sampler, sizeof msg->sampler, samp_name(r->sampler));
+  sample_size_to_msg(r, &msg->sample_size);
   msg->coverage_probability = m->pipeline.coverage_probability;
   msg->containment_confidence = PIPE_CONTAINMENT_CONFIDENCE;
   msg->deployment_seq = meta->deployment_seq;

@@ -228,7 +228,8 @@ static bool compute(run_state_t *st, int track_body, fp_error_t *err)
   const char *what = isnan(st->meta.t_origin_utc_s) ? "plan: no deployment event yet"
                      : track_body >= 0              ? "live: from tracking"
                                                     : "live: from the deployment event";
-  /* FlightPipeline has no field for the adaptive outcome: the text says it */
+  /* the outcome's field is FlightPipeline.sample_size (pio_pipeline_to_msg);
+   * the text says it too, for a human reading the status */
   char text[256];
   const pipe_adaptive_t *ad = &r->adaptive;
   if (ad->on)

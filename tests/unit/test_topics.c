@@ -3,7 +3,9 @@
  * structs (the review found none tested, and a NaN safe time went through):
  * the predictor's FlightPipeline out (pio_pipeline_to_msg) and the
  * consumers' in (mio_pipeline_from_msg) round-trip a real pipeline, plan and
- * tracked; every field a decision rests on is broken with NaN, infinities,
+ * tracked, with a fixed N and with each adaptive outcome (the sample size's
+ * states against the criterion recomputed from the levels); every field a
+ * decision rests on, and the sample size's, is broken with NaN, infinities,
  * huge values, wrong states, disorder, empty and over-long sequences, and
  * each is refused with a message naming it; the maximal sizes pass; the
  * helicopter and input conversions and the helicopter table under the
@@ -122,6 +124,15 @@ static void round_trip_checks(const pipe_result_t *r, int b)
     }
   }
   CHECK(msg.containment_confidence == PIPE_CONTAINMENT_CONFIDENCE);
+  /* a fixed N: its own mode, stop and width state; nothing else applies */
+  const fp_SampleSize *z = &msg.sample_size;
+  CHECK(!r->adaptive.on && z->mode == fp_SAMPLES_FIXED && z->stop == fp_STOP_FIXED &&
+        z->reached_state == fp_WIDTH_NOT_JUDGED && z->batches == 1);
+  CHECK(isnan(z->target_rel_ci) && isnan(z->target_probability) && !z->has_time_budget &&
+        isnan(z->reached_rel_ci) && z->worst_body[0] == '\0' && isnan(z->worst_h_agl_m));
+  CHECK(got.sample_size.mode == PV_SAMPLES_FIXED && got.sample_size.stop == PV_STOP_FIXED &&
+        got.sample_size.reached_state == PV_WIDTH_NOT_JUDGED &&
+        got.sample_size.samples == (unsigned long)r->samples && msg.samples == 60);
   CHECK(got.n_cross == msg.crossings._length);
   for (size_t j = 0; j < got.n_cross; j++)
     CHECK(got.cross[j].t_in_s == cx[j].time_in_s && got.cross[j].weight == cx[j].weight);
@@ -389,6 +400,251 @@ TEST_CASE(every_bad_containment_radius_is_refused)
     harness_fail(__FILE__, __LINE__, "eight containment radii refused: %s", why);
   CHECK(got.level[K].n_contain == fp_MAX_CONTAINMENT &&
         got.level[K].contain[7].radius_hi_m == env * (0.35 + 0.08 * 7));
+}
+
+/* Adaptive computations on a pipe of their own (room for the batches). */
+static pipe_t *pipe_ad;
+
+static const pipe_result_t *compute_adaptive(double x, double p, double budget_s, int max_n)
+{
+  fp_error_t err;
+  compute(-1, 0.0, NULL); /* the mission and scenario */
+  if (!pipe_ad) {
+    pipe_ad = pipe_create(&sc, &mis, 400, 1, &err);
+    CHECK(pipe_ad != NULL);
+  }
+  pipe_request_t rq = pipe_request_from_mission(&mis);
+  rq.samples = 60;
+  CHECK_OK(pipe_request_set_target(&rq, x, p, &err));
+  rq.time_budget_s = budget_s;
+  rq.max_samples = max_n;
+  const pipe_result_t *r = NULL;
+  if (pipe_compute(pipe_ad, &rq, &r, &err) != FP_OK)
+    harness_fail(__FILE__, __LINE__, "adaptive pipeline: %s", err.msg);
+  return r;
+}
+
+static void to_msg_ad(const pipe_result_t *r, int b)
+{
+  pio_meta_t meta = { 1.8e9, 1.8e9 + 300.0, 1.8e9 + 250.0, 1, 2, 3, 1.8e9 + 250.0, "sim" };
+  pio_pipeline_to_msg(pipe_ad, r, b, &mis, &meta, 42, fp_PIPELINE_OK, "live", &msg, lv, kr, cx);
+}
+
+/* The criterion recomputed from the levels' own radii and bounds
+ * (docs/model.md, "Adaptive sample size"): the worst (hi - lo) / 2 / r of
+ * the radius at p over every body at the ground and at the level nearest
+ * the working altitude, infinite where a bound is missing; NaN if none. */
+static double worst_width(const pipe_result_t *r, double p, int *wb, double *wh)
+{
+  double worst = NAN;
+  for (int b = 0; b < r->n_bodies; b++) {
+    const pipe_body_t *pb = &r->body[b];
+    if (!pb->computed)
+      continue;
+    size_t near = 0;
+    for (size_t j = 0; j < pb->n_levels; j++)
+      if (fabs(pb->level[j].h_agl_m - mis.route.working_h_agl_m) <
+          fabs(pb->level[near].h_agl_m - mis.route.working_h_agl_m))
+        near = j;
+    size_t js[2] = { 0, near };
+    for (int k = 0; k < 2; k++) {
+      const pipe_level_t *l = &pb->level[js[k]];
+      if (l->state != PIPE_LEVEL_REACHED)
+        continue;
+      for (int c = 0; c < l->n_containment; c++) {
+        const pipe_containment_t *q = &l->containment[c];
+        if (q->probability != p)
+          continue;
+        double w = q->no_lower || q->no_upper
+                       ? (double)INFINITY
+                       : (q->radius_hi_m - q->radius_lo_m) / 2.0 / q->radius_m;
+        if (isnan(worst) || w > worst) {
+          worst = w;
+          *wb = b;
+          *wh = l->h_agl_m;
+        }
+      }
+    }
+  }
+  return worst;
+}
+
+/* One adaptive outcome, to the wire and back: the states and figures the
+ * criterion recomputed from the levels says. */
+static void check_adaptive(const pipe_result_t *r, double x, double p, bool budget, int max_n,
+                           fp_SampleStop stop)
+{
+  int wb = -1;
+  double wh = NAN;
+  double w = worst_width(r, p, &wb, &wh);
+  for (int b = 0; b < r->n_bodies; b++) {
+    if (!r->body[b].computed)
+      continue;
+    to_msg_ad(r, b);
+    const fp_SampleSize *z = &msg.sample_size;
+    CHECK(z->mode == fp_SAMPLES_ADAPTIVE && z->stop == stop);
+    CHECK(z->target_rel_ci == x && z->target_probability == p && z->has_time_budget == budget);
+    CHECK(budget ? z->time_budget_s > 0.0 : isnan(z->time_budget_s));
+    CHECK(z->max_samples == (uint32_t)max_n && msg.samples <= z->max_samples);
+    CHECK(z->batches >= 1 && (z->batches > 1) == (msg.samples > 60));
+    CHECK(z->reached_state == (isfinite(w) ? fp_WIDTH_FINITE : fp_WIDTH_INFINITE));
+    if (isfinite(w))
+      CHECK(fabs(z->reached_rel_ci - w) <= 1e-12 * w);
+    else
+      CHECK(isnan(z->reached_rel_ci));
+    CHECK(strcmp(z->worst_body, r->body[wb].name) == 0 && z->worst_h_agl_m == wh);
+    CHECK((stop == fp_STOP_TARGET_MET) == (isfinite(w) && w <= x));
+    char why[1024] = "";
+    if (from_msg(why, sizeof why) != FP_OK)
+      harness_fail(__FILE__, __LINE__, "adaptive round trip refused: %s", why);
+    const pv_sample_size_t *g = &got.sample_size;
+    CHECK(g->mode == PV_SAMPLES_ADAPTIVE && (int)g->stop == (int)stop && g->samples == msg.samples);
+    CHECK(g->batches == z->batches && g->target_rel_ci == x && g->target_probability == p);
+    CHECK(g->has_time_budget == budget && g->max_samples == z->max_samples);
+    CHECK((int)g->reached_state == (int)z->reached_state &&
+          strcmp(g->worst_body, z->worst_body) == 0);
+    CHECK(isfinite(w) ? g->reached_rel_ci == z->reached_rel_ci : isnan(g->reached_rel_ci));
+  }
+}
+
+TEST_CASE(the_sample_size_round_trips_fixed_and_adaptive)
+{
+  /* the 0.5 radius, formed at N = 60: a loose target is met, possibly after
+   * more batches; a tight one stops at max_samples, saying what it reached */
+  const pipe_result_t *r = compute_adaptive(0.2, 0.5, NAN, 400);
+  check_adaptive(r, 0.2, 0.5, false, 400, fp_STOP_TARGET_MET);
+  r = compute_adaptive(0.01, 0.5, NAN, 150);
+  check_adaptive(r, 0.01, 0.5, false, 150, fp_STOP_MAX_SAMPLES);
+  CHECK(r->samples > 60 && r->adaptive.rounds > 1);
+  /* a budget no batch fits: after the first, at the 0.9973 radius whose
+   * upper bound N = 60 cannot form (an infinite width, where it is) */
+  r = compute_adaptive(0.05, 0.9973, 1e-6, 400);
+  check_adaptive(r, 0.05, 0.9973, true, 400, fp_STOP_TIME_BUDGET);
+  CHECK(r->samples == 60 && msg.sample_size.reached_state == fp_WIDTH_INFINITE);
+  /* no level judged (the library's NaN): its own state, no body or height */
+  static pipe_result_t none;
+  none = *r;
+  none.adaptive.rel_half_width = NAN;
+  none.adaptive.body = -1;
+  none.adaptive.h_agl_m = NAN;
+  none.adaptive.stop = PIPE_STOP_CAPACITY;
+  to_msg_ad(&none, 0);
+  CHECK(msg.sample_size.reached_state == fp_WIDTH_NO_LEVEL &&
+        msg.sample_size.stop == fp_STOP_MAX_SAMPLES && msg.sample_size.worst_body[0] == '\0' &&
+        isnan(msg.sample_size.worst_h_agl_m) && isnan(msg.sample_size.reached_rel_ci));
+  CHECK(from_msg(NULL, 0) == FP_OK && got.sample_size.reached_state == PV_WIDTH_NO_LEVEL);
+  /* a fixed N after an adaptive one on the same pipe: fixed again */
+  to_msg(compute(-1, 0.0, NULL), 0);
+  CHECK(msg.sample_size.mode == fp_SAMPLES_FIXED && from_msg(NULL, 0) == FP_OK &&
+        got.sample_size.mode == PV_SAMPLES_FIXED);
+}
+
+/* A field of the message's sample size broken. */
+static fp_SampleSize *zz(void) { return &msg.sample_size; }
+static void z_target(double v) { zz()->target_rel_ci = v; }
+static void z_prob(double v) { zz()->target_probability = v; }
+static void z_budget(double v) { zz()->has_time_budget = true; zz()->time_budget_s = v; }
+static void z_reached(double v) { zz()->reached_rel_ci = v; }
+static void z_height(double v) { zz()->worst_h_agl_m = v; }
+
+TEST_CASE(every_bad_sample_size_is_refused)
+{
+  /* target met at a finite width (the 0.5 radius), then broken */
+  const pipe_result_t *r = compute_adaptive(0.2, 0.5, NAN, 400);
+  static const breaker_t br[] = {
+    { "target_rel_ci", z_target }, { "target_probability", z_prob },
+    { "time_budget_s", z_budget }, { "reached_rel_ci", z_reached },
+    { "worst_h_agl_m", z_height },
+  };
+  const double bad[] = { NAN, INFINITY, -INFINITY, 1e300, -1e300, -0.5, 0.0 };
+  for (size_t f = 0; f < sizeof br / sizeof br[0]; f++)
+    for (size_t v = 0; v < sizeof bad / sizeof bad[0]; v++) {
+      to_msg_ad(r, 1);
+      CHECK(zz()->stop == fp_STOP_TARGET_MET && zz()->reached_state == fp_WIDTH_FINITE);
+      /* 0 is a valid reached width and worst height: the met target stays met */
+      if (bad[v] == 0.0 && (br[f].apply == z_reached || br[f].apply == z_height))
+        continue;
+      br[f].apply(bad[v]);
+      /* named (a huge reached width is finite: the met target is what breaks) */
+      expect_refused(br[f].what, bad[v], "sample_size.");
+      char why[1024] = "";
+      CHECK(from_msg(why, sizeof why) != FP_OK && strstr(why, br[f].what));
+    }
+  /* beyond their ranges: a target above 1, a probability of 1, a budget
+   * over a day */
+  to_msg_ad(r, 1);
+  z_target(1.5);
+  expect_refused("target_rel_ci", 1.5, "target_rel_ci = 1.5 not in (0, 1]");
+  to_msg_ad(r, 1);
+  z_prob(1.0);
+  expect_refused("target_probability", 1.0, "target_probability");
+  to_msg_ad(r, 1);
+  z_budget(86401.0);
+  expect_refused("time_budget_s", 86401.0, "time_budget_s");
+  /* unknown enum values */
+  to_msg_ad(r, 1);
+  zz()->mode = (fp_SampleSizeMode)2;
+  expect_refused("mode", 2, "sample_size.mode 2 unknown");
+  to_msg_ad(r, 1);
+  zz()->stop = (fp_SampleStop)4;
+  expect_refused("stop", 4, "sample_size.stop 4 unknown");
+  to_msg_ad(r, 1);
+  zz()->reached_state = (fp_WidthState)9;
+  expect_refused("reached_state", 9, "sample_size.reached_state 9 unknown");
+  /* states that contradict each other */
+  to_msg_ad(r, 1);
+  zz()->stop = fp_STOP_FIXED;
+  expect_refused("adaptive with STOP_FIXED", 0, "exactly when SAMPLES_FIXED");
+  to_msg_ad(r, 1);
+  zz()->reached_state = fp_WIDTH_NOT_JUDGED;
+  expect_refused("adaptive, not judged", 0, "exactly when SAMPLES_FIXED");
+  to_msg_ad(r, 1);
+  zz()->mode = fp_SAMPLES_FIXED;
+  expect_refused("fixed with a stop", 1, "exactly when SAMPLES_FIXED");
+  to_msg_ad(r, 1);
+  zz()->reached_rel_ci = zz()->target_rel_ci * 1.01;
+  expect_refused("met above the target", zz()->reached_rel_ci, "target not met");
+  to_msg_ad(r, 1);
+  zz()->stop = fp_STOP_MAX_SAMPLES;
+  expect_refused("max samples with the target met", 3, "target met");
+  to_msg_ad(r, 1);
+  zz()->reached_state = fp_WIDTH_INFINITE;
+  expect_refused("met at an infinite width", 2, "target not met");
+  to_msg_ad(r, 1);
+  zz()->reached_state = fp_WIDTH_NO_LEVEL;
+  expect_refused("met with no level", 3, "target not met");
+  to_msg_ad(r, 1);
+  zz()->stop = fp_STOP_TIME_BUDGET;
+  zz()->reached_rel_ci = 0.5;
+  expect_refused("time budget without one", 2, "without a time budget");
+  to_msg_ad(r, 1);
+  zz()->batches = 0;
+  expect_refused("batches", 0, "sample_size.batches = 0");
+  to_msg_ad(r, 1);
+  zz()->max_samples = msg.samples - 1;
+  expect_refused("max_samples", msg.samples - 1, "sample_size.max_samples");
+  to_msg_ad(r, 1);
+  zz()->worst_body[0] = '\0';
+  expect_refused("worst_body", 0, "sample_size.worst_body empty");
+  /* fields a state does not use are not read: a fixed N's, an infinite
+   * width's figure, no budget's figure */
+  to_msg(compute(-1, 0.0, NULL), 1);
+  zz()->target_rel_ci = zz()->reached_rel_ci = 1e300;
+  zz()->batches = 0;
+  CHECK(from_msg(NULL, 0) == FP_OK && isnan(got.sample_size.target_rel_ci));
+  to_msg_ad(r, 1);
+  zz()->time_budget_s = -1e300;
+  CHECK(from_msg(NULL, 0) == FP_OK && isnan(got.sample_size.time_budget_s));
+  r = compute_adaptive(0.05, 0.9973, 1e-6, 400);
+  to_msg_ad(r, 1);
+  CHECK(zz()->reached_state == fp_WIDTH_INFINITE);
+  zz()->reached_rel_ci = -1e300;
+  CHECK(from_msg(NULL, 0) == FP_OK && isnan(got.sample_size.reached_rel_ci));
+  /* a forged pipeline all zero in its sample size (other writers) reads as
+   * a fixed N */
+  to_msg(compute(-1, 0.0, NULL), 1);
+  memset(zz(), 0, sizeof *zz());
+  CHECK(from_msg(NULL, 0) == FP_OK && got.sample_size.mode == PV_SAMPLES_FIXED);
 }
 
 TEST_CASE(maximal_pipelines_pass)

@@ -90,6 +90,45 @@ typedef enum pv_status {
   PV_PIPE_NO_DATA            /* nothing computed yet */
 } pv_status_t;
 
+/* How a pipeline's sample size was chosen (fp::SampleSize): every state
+ * its own value, never NaN. */
+typedef enum pv_samples_mode {
+  PV_SAMPLES_FIXED,          /* the mission's N: nothing below but samples is read */
+  PV_SAMPLES_ADAPTIVE        /* batches until the target, the time budget or max_samples */
+} pv_samples_mode_t;
+
+typedef enum pv_stop {
+  PV_STOP_FIXED,             /* exactly when FIXED */
+  PV_STOP_TARGET_MET,        /* exactly when the width is FINITE and at most the target */
+  PV_STOP_TIME_BUDGET,       /* target not met: the next batch would not fit the budget */
+  PV_STOP_MAX_SAMPLES        /* target not met: max_samples (or the replicates' bound) */
+} pv_stop_t;
+
+typedef enum pv_width {
+  PV_WIDTH_NOT_JUDGED,       /* exactly when FIXED */
+  PV_WIDTH_FINITE,           /* reached_rel_ci finite, at worst_body, worst_h_agl_m */
+  PV_WIDTH_INFINITE,         /* a bound of the worst radius not formed (or radius 0):
+                                reached_rel_ci NaN, never read; worst_* say where */
+  PV_WIDTH_NO_LEVEL          /* no computed body reaches the criterion's levels */
+} pv_width_t;
+
+typedef struct pv_sample_size {
+  pv_samples_mode_t mode;
+  pv_stop_t stop;
+  pv_width_t reached_state;
+  unsigned long samples;     /* used (FlightPipeline.samples), both modes */
+  /* ADAPTIVE only (FIXED: 0, NaN, false, empty; never read) */
+  unsigned long batches;     /* >= 1 */
+  double target_rel_ci;      /* (0, 1] */
+  double target_probability; /* (0, 1) */
+  bool has_time_budget;
+  double time_budget_s;      /* has_time_budget: (0, 86400] */
+  unsigned long max_samples; /* >= samples */
+  double reached_rel_ci;     /* FINITE: >= 0 */
+  char worst_body[PV_NAME_LEN]; /* FINITE, INFINITE: not empty */
+  double worst_h_agl_m;      /* FINITE, INFINITE: [0, PV_MAX_H_M] */
+} pv_sample_size_t;
+
 /* One sampled trajectory in the band about the working altitude. */
 typedef struct pv_crossing {
   double t_in_s, t_out_s, east_m, north_m, weight;
@@ -103,6 +142,7 @@ typedef struct pv_pipeline {
   double valid_from_utc_s;   /* newest input it used */
   double origin_lat_deg, origin_lon_deg, origin_alt_m; /* its frame; alt = site */
   double exp_land_time_s, exp_land_east_m, exp_land_north_m, latest_land_time_s;
+  pv_sample_size_t sample_size; /* for display and export: no decision reads it */
   size_t n;                  /* levels, ascending h_agl_m */
   pv_level_t level[PV_MAX_LEVELS];
   /* level k's expected crossing time, REACHED only (NaN otherwise): for
@@ -133,12 +173,18 @@ fp_status_t pv_level_validate(const pv_level_t *l, size_t k, const char *src, fp
  * check on every decision). */
 fp_status_t pv_validate_levels(const pv_pipeline_t *p, const char *src, fp_error_t *err);
 
+/* Check a sample-size outcome against its states (the rules of
+ * pv_sample_size_t; STOP_TIME_BUDGET only with a budget).  FP_OK or an
+ * error naming the field of src. */
+fp_status_t pv_sample_size_validate(const pv_sample_size_t *z, const char *src,
+                                    fp_error_t *err);
+
 /*
  * Check a whole pipeline: header values (a trusted OK pipeline has a finite
  * landing and at least one level), every level (pv_level_validate), heights
  * strictly ascending, no PASSED level below a REACHED one, crossings
- * finite with t_in <= t_out and weights in [0, 1].  src names the sample in
- * the message.
+ * finite with t_in <= t_out and weights in [0, 1], and the sample size
+ * (pv_sample_size_validate).  src names the sample in the message.
  */
 fp_status_t pv_validate(const pv_pipeline_t *p, const char *src, fp_error_t *err);
 

@@ -112,6 +112,13 @@ TEST_CASE(json_one_object_per_sample)
       CHECK(json_object_object_get_ex(s, "status", &v) &&
             strcmp(json_object_get_string(v), "PIPELINE_OK") == 0);
       CHECK(json_object_object_get_ex(s, "samples", &v) && json_object_get_int(v) == 50);
+      /* a fixed N: the sample size's mode and stop by name */
+      json_object *z, *zm, *zs;
+      CHECK(json_object_object_get_ex(s, "sample_size", &z) &&
+            json_object_object_get_ex(z, "mode", &zm) &&
+            strcmp(json_object_get_string(zm), "SAMPLES_FIXED") == 0 &&
+            json_object_object_get_ex(z, "stop", &zs) &&
+            strcmp(json_object_get_string(zs), "STOP_FIXED") == 0);
       CHECK(json_object_object_get_ex(s, "levels", &v) &&
             json_object_array_length(v) > 10);
       json_object *l0 = json_object_array_get_idx(v, 0), *st;

@@ -1,7 +1,8 @@
 /*
  * The predictor as a real process on a DDS domain of the test process's own
  * (itest_domain(); loopback only):
- * a late joiner gets every body's pipeline; a new sounding or deployment
+ * a late joiner gets every body's pipeline (a fixed N, or an adaptive
+ * sample size with what it reached); a new sounding or deployment
  * event produces new pipelines that say so; bad samples are rejected,
  * counted and change nothing; SIGTERM stops it cleanly; after SIGKILL the
  * readers learn it (how soon, about the liveliness lease, is printed as a
@@ -20,6 +21,7 @@
 
 #include "flight_pipeline.h"
 #include "fp/geodesy.h"
+#include "fp/monitor_io.h"
 #include "fp/node.h"
 #include "itest.h"
 
@@ -28,6 +30,7 @@ static dds_entity_t pp, rd_pipe, rd_stat, wr_wind, wr_dep, wr_track;
 
 
 static const char *start_config; /* NULL: the embedded mission */
+static char **start_extra;       /* NULL-terminated further options, or NULL */
 
 static void start(void)
 {
@@ -39,8 +42,15 @@ static void start(void)
               a5[] = "0.5", a6[] = "--status-period", a7[] = "0.2", a8[] = "--samples",
               a9[] = "200", a11[] = "--clock";
   static char a10[] = "--config";
-  char *argv[] = { a0, a1, a2, dom, a4, a5, a6, a7, a8, a9, a11, itest_clock_arg(),
-                   start_config ? a10 : NULL, (char *)start_config, NULL };
+  char *argv[24] = { a0, a1, a2, dom, a4, a5, a6, a7, a8, a9, a11, itest_clock_arg() };
+  int n = 12;
+  if (start_config) {
+    argv[n++] = a10;
+    argv[n++] = (char *)start_config;
+  }
+  for (int k = 0; start_extra && start_extra[k] && n < 23; k++)
+    argv[n++] = start_extra[k];
+  argv[n] = NULL;
   child = itest_spawn(argv, NULL);
   pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
   dds_qos_t *q = fpn_qos(FPN_QOS_STATE, 0);
@@ -85,6 +95,11 @@ typedef struct seen {
   uint32_t n_levels[3];
   double ground_radius[3];
   uint32_t track_seq[3];
+  uint32_t samples[3];
+  fp_SampleSize size[3];
+  char status_text[3][257];
+  bool accepted[3];            /* by the consumers' validation (mio_pipeline_from_msg) */
+  char refused[3][1024];
   itest_settle_t settle;       /* zeroed: last_new_mono_s 0, i.e. long ago */
 } seen_t;
 
@@ -115,6 +130,13 @@ static void poll_pipelines(seen_t *s)
     s->n_levels[k] = p->levels._length;
     s->ground_radius[k] = p->levels._length ? p->levels._buffer[0].radius_m : (double)NAN;
     s->track_seq[k] = p->track_seq;
+    s->samples[k] = p->samples;
+    s->size[k] = p->sample_size;
+    snprintf(s->status_text[k], sizeof s->status_text[k], "%s", p->status_text);
+    static pv_pipeline_t view; /* 400 kB */
+    fp_error_t err;
+    s->accepted[k] = mio_pipeline_from_msg(p, &view, &err) == FP_OK;
+    fpn_strcpy(s->refused[k], sizeof s->refused[k], s->accepted[k] ? "" : err.msg);
   }
   if (n > 0)
     dds_return_loan(rd_pipe, ptrs, n);
@@ -206,6 +228,11 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
     CHECK(isnan(s.t_origin[k])); /* a plan until a deployment event */
     CHECK(s.n_levels[k] == 104); /* 0 to 10.3 km: one step above the highest start */
     CHECK(s.ground_radius[k] > 1000.0);
+    /* --samples 200: a fixed N, said by its own states */
+    CHECK(s.samples[k] == 200 && s.size[k].mode == fp_SAMPLES_FIXED &&
+          s.size[k].stop == fp_STOP_FIXED && s.size[k].reached_state == fp_WIDTH_NOT_JUDGED);
+    if (!s.accepted[k])
+      harness_fail(__FILE__, __LINE__, "%s refused: %s", s.body[k], s.refused[k]);
   }
   /* A new sounding: new pipelines computed from it. */
   fp_WindSounding w;
@@ -537,6 +564,44 @@ static bool all_no_data(const seen_t *s)
     if (s->status[k] != fp_PIPELINE_NO_DATA || s->n_levels[k] != 0)
       return false;
   return s->n == 3;
+}
+
+/* A target the capacity cannot reach: every body's pipeline is published
+ * with what the sampling reached (the 0.5 radius's half-width, finite, above
+ * the target) and says so (stop at max samples); the consumers' validation
+ * takes it. */
+TEST_CASE(an_adaptive_sample_size_publishes_what_it_reached)
+{
+  static char x0[] = "--target-rel-ci", x1[] = "0.01", x2[] = "--target-probability",
+              x3[] = "0.5", x4[] = "--max-samples", x5[] = "400";
+  static char *extra[] = { x0, x1, x2, x3, x4, x5, NULL };
+  start_extra = extra;
+  start();
+  start_extra = NULL;
+  seen_t s = { 0 };
+  CHECK(wait_for(&s, all_three, 90.0));
+  for (int k = 0; k < s.n; k++) {
+    const fp_SampleSize *z = &s.size[k];
+    CHECK(s.status[k] == fp_PIPELINE_OK);
+    CHECK(z->mode == fp_SAMPLES_ADAPTIVE && z->stop == fp_STOP_MAX_SAMPLES);
+    CHECK(z->target_rel_ci == 0.01 && z->target_probability == 0.5 && !z->has_time_budget);
+    CHECK(z->max_samples == 400 && s.samples[k] > 200 && s.samples[k] <= 400 && z->batches > 1);
+    CHECK(z->reached_state == fp_WIDTH_FINITE && z->reached_rel_ci > 0.01 &&
+          z->reached_rel_ci < 1.0);
+    CHECK(z->worst_h_agl_m >= 0.0 && z->worst_body[0] != '\0');
+    /* one computation: the same outcome on every body */
+    CHECK(strcmp(z->worst_body, s.size[0].worst_body) == 0 &&
+          z->reached_rel_ci == s.size[0].reached_rel_ci);
+    CHECK(strstr(s.status_text[k], "adaptive N") && strstr(s.status_text[k], "not met"));
+    printf("%s: N %u in %u batches, 0.5 radius half-width %.4f at %s %.0f m (target 0.01), "
+           "stop max samples\n", s.body[k], s.samples[k], z->batches, z->reached_rel_ci,
+           z->worst_body, z->worst_h_agl_m);
+    /* the consumers take it as published */
+    if (!s.accepted[k])
+      harness_fail(__FILE__, __LINE__, "%s refused: %s", s.body[k], s.refused[k]);
+  }
+  int status = stop(SIGTERM);
+  CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 }
 
 TEST_CASE(a_failing_computation_is_published_never_silent)

@@ -29,6 +29,21 @@ static const char *verdict[] = { "SAFE_BY_TIME", "SAFE_BY_DISTANCE", "AT_RISK", 
 static const char *route_status[] = { "ROUTE_OK", "ROUTE_NONE", "ROUTE_NO_DATA" };
 static const char *bound_state[] = { "BOUND_FORMED", "BOUND_TOO_FEW_SAMPLES" };
 static const char *definition[] = { "DEF_ENVELOPE", "DEF_CONTAINMENT" };
+static const char *sample_mode[] = { "SAMPLES_FIXED", "SAMPLES_ADAPTIVE" };
+static const char *sample_stop[] = { "STOP_FIXED", "STOP_TARGET_MET", "STOP_TIME_BUDGET",
+                                     "STOP_MAX_SAMPLES" };
+static const char *width_state[] = { "WIDTH_NOT_JUDGED", "WIDTH_FINITE", "WIDTH_INFINITE",
+                                     "WIDTH_NO_LEVEL" };
+
+static json_object *sample_size(const fp_SampleSize *z)
+{
+  json_object *o = json_object_new_object();
+  E(o, z, mode, sample_mode, 2); E(o, z, stop, sample_stop, 4);
+  E(o, z, reached_state, width_state, 4); U(o, z, batches); D(o, z, target_rel_ci);
+  D(o, z, target_probability); B(o, z, has_time_budget); D(o, z, time_budget_s);
+  U(o, z, max_samples); D(o, z, reached_rel_ci); S(o, z, worst_body); D(o, z, worst_h_agl_m);
+  return o;
+}
 
 static json_object *pipeline(const fp_FlightPipeline *p)
 {
@@ -37,6 +52,7 @@ static json_object *pipeline(const fp_FlightPipeline *p)
   D(o, p, t_origin_utc_s); D(o, p, origin_latitude_deg); D(o, p, origin_longitude_deg);
   D(o, p, origin_altitude_m); D(o, p, computed_utc_s); D(o, p, valid_from_utc_s);
   D(o, p, compute_ms); U(o, p, samples); D(o, p, effective_samples); S(o, p, sampler);
+  json_object_object_add(o, "sample_size", sample_size(&p->sample_size));
   D(o, p, coverage_probability); D(o, p, containment_confidence);
   U(o, p, deployment_seq); U(o, p, track_seq); D(o, p, track_t_utc_s); S(o, p, wind_station);
   U(o, p, wind_seq); D(o, p, expected_landing_time_s); D(o, p, expected_landing_east_m);

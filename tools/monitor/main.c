@@ -304,6 +304,28 @@ static void print_definition(fp_PipelineDefinition d, double p)
     printf(" | pipeline: definition %d with probability %g unknown", (int)d, p);
 }
 
+/* An adaptive sample size's outcome, " adaptive ...", into buf; "" for a
+ * fixed N. */
+static const char *sample_size_text(const fp_SampleSize *z, char *buf, size_t n)
+{
+  static const char *stop[] = { "fixed", "target met", "time budget: target NOT met",
+                                "max samples: target NOT met" };
+  buf[0] = '\0';
+  if (z->mode != fp_SAMPLES_ADAPTIVE)
+    return buf;
+  char w[64];
+  if (z->reached_state == fp_WIDTH_FINITE)
+    snprintf(w, sizeof w, "%.3f", z->reached_rel_ci);
+  else
+    snprintf(w, sizeof w, "%s", z->reached_state == fp_WIDTH_INFINITE
+                                    ? "infinite (a bound not formed)"
+                                    : "not judged (no level reached)");
+  snprintf(buf, n, " adaptive: %u batches, %g radius half-width %s (target %.3f), %s",
+           z->batches, z->target_probability, w, z->target_rel_ci,
+           (unsigned)z->stop < 4 ? stop[z->stop] : "?");
+  return buf;
+}
+
 static void print_sample(const char *topic, const void *d)
 {
   if (strcmp(topic, FPN_TOPIC_PIPELINE) == 0 && table_mode) {
@@ -320,11 +342,13 @@ static void print_sample(const char *topic, const void *d)
     const fp_FlightPipeline *p = d;
     static const char *st[] = { "OK", "FAILED", "NO_DATA" };
     const fp_PipelineLevel *g = p->levels._length ? &p->levels._buffer[0] : NULL;
-    printf("FlightPipeline %-8s seq %llu %s (%s) N=%u %s %.0f ms  landing %.1f s at "
+    char ss[160];
+    printf("FlightPipeline %-8s seq %llu %s (%s) N=%u %s%s %.0f ms  landing %.1f s at "
            "(%.0f, %.0f) m, latest %.1f s; ground R %.0f m; track seq %u, wind %s/%u; "
            "%u levels, %u crossings\n",
            p->body, (unsigned long long)p->seq, st[p->status % 3], p->status_text, p->samples,
-           p->sampler, p->compute_ms, p->expected_landing_time_s, p->expected_landing_east_m,
+           p->sampler, sample_size_text(&p->sample_size, ss, sizeof ss), p->compute_ms,
+           p->expected_landing_time_s, p->expected_landing_east_m,
            p->expected_landing_north_m, p->latest_landing_time_s, g ? g->radius_m : (double)NAN,
            p->track_seq, p->wind_station, p->wind_seq, p->levels._length, p->crossings._length);
   } else if (strcmp(topic, FPN_TOPIC_STATUS) == 0) {

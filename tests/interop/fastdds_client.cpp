@@ -116,6 +116,12 @@ static void check_pipeline(const fp::FlightPipeline &p, unsigned long samples)
   CHECK(p.status() == fp::PIPELINE_OK);
   CHECK(p.samples() == samples);
   CHECK(!p.sampler().to_string().empty());
+  /* a fixed N (--samples): its own states, the adaptive figures NaN */
+  const fp::SampleSize &z = p.sample_size();
+  CHECK(z.mode() == fp::SAMPLES_FIXED && z.stop() == fp::STOP_FIXED);
+  CHECK(z.reached_state() == fp::WIDTH_NOT_JUDGED && z.batches() == 1);
+  CHECK(std::isnan(z.target_rel_ci()) && std::isnan(z.reached_rel_ci()) && !z.has_time_budget());
+  CHECK(z.worst_body().to_string().empty() && std::isnan(z.worst_h_agl_m()));
   const std::vector<fp::PipelineLevel> &lv = p.levels();
   CHECK(lv.size() > 1 && lv.size() <= (size_t)fp::MAX_PIPELINE_LEVELS);
   if (lv.empty())

@@ -32,12 +32,23 @@ def levels_mio(n, passed_above=None):
         out += raw(5000.0 - 40.0 * k) + raw(-300.0) + raw(300.0) + contain(state, r, u16(498))
     return out
 
-def mio(n, passed_above=None, definition=0):
+def sample_size(adaptive=False):
+    """FlightPipeline.samples and the sample size: a fixed N of 500, or an
+    adaptive run that stopped at max_samples (the 0.97 radius's width 0.041
+    at the capsule's 2000 m, target 0.03) in 3 batches."""
+    b = u16(1250 if adaptive else 500)
+    if not adaptive:
+        return b + u8(0) + u8(0) + u8(0) + u16(1) + raw(float('nan')) * 2 + u8(0) \
+            + raw(float('nan')) + u16(0) + raw(float('nan')) + s('') + raw(float('nan'))
+    return b + u8(1) + u8(3) + u8(1) + u16(3) + raw(0.03) + raw(0.97) + u8(1) + raw(2.0) \
+        + u16(1250) + raw(0.041) + s('capsule') + raw(2000.0)
+
+def mio(n, passed_above=None, definition=0, adaptive=False):
     b = s('capsule') + u32(7) + u8(0) + raw(0.0) + raw(50.0) + raw(42.0) + raw(111.0) + raw(1260.0)
     b += raw(535.0) + raw(12420.0) + raw(-297.0) + raw(610.0) + u16(n) + levels_mio(n, passed_above)
     b += u8(2) + raw(300.0) + raw(20.0) + raw(1000.0) + raw(2000.0) + raw(0.01)
     b += raw(310.0) + raw(25.0) + raw(900.0) + raw(2100.0) + raw(0.02)
-    b += raw(2000.0) + raw(100.0)
+    b += raw(2000.0) + raw(100.0) + sample_size(adaptive)
     b += u8(definition) + raw(0.97)
     b += s('heli-1') + raw(-10.0) + raw(42.1) + raw(111.4) + raw(3200.0)
     b += raw(2000.0) + raw(50.0) + raw(-3.0) + raw(1e9)
@@ -60,7 +71,7 @@ def safety(nb, e, n, up, t, passed_above=None, definition=0, p=0.97):
 
 seeds = {
     'fuzz_mio': {'plan': mio(30), 'tracked': mio(30, passed_above=12), 'empty': mio(0),
-                 'containment': mio(30, definition=1)},
+                 'containment': mio(30, definition=1), 'adaptive': mio(30, adaptive=True)},
     'fuzz_safety': {
         'at_risk': safety(1, 2500.0, 0.0, 1500.0, 60.0),
         'safe_by_distance': safety(3, 40000.0, 0.0, 1500.0, 60.0),

@@ -9,16 +9,24 @@
  * level u8 state (mod 4) and its figures on a 100 m grid with fuzzed
  * offsets, then u8 containment radii (mod 10: beyond the 8 bound) with
  * u8 bound states (mod 3) and figures, u16 crossings (mod 40) with their
- * figures, then (when accepted) a decision definition (u8 kind mod 3,
- * probability) and heights to look up with it, and a helicopter sample.
+ * figures, the sample size (u16 samples; u8 mode mod 3, stop mod 5, width
+ * state mod 5: one beyond each enum; u16 batches mod 8, target, probability,
+ * u8 has_time_budget bit 0, budget, u16 max_samples, reached width, str
+ * worst body, its height), then (when accepted) a decision definition (u8
+ * kind mod 3, probability) and heights to look up with it, and a helicopter
+ * sample.
  *
  * Invariants: never a crash; on FP_OK the pipeline passes pv_validate again,
  * every REACHED level's figures are finite, heights strictly ascend, its
  * containment radii ascend in p within (0, 1) with 0 <= lo <= r <= hi <=
- * the envelope (+1 mm) where formed; a look-up that answers, under any
- * definition, gives a valid state whose figures are finite where they
- * apply; an accepted helicopter sample is finite and not beyond the
- * skew.
+ * the envelope (+1 mm) where formed; its sample size's states agree (fixed
+ * exactly with STOP_FIXED and WIDTH_NOT_JUDGED, its figures NaN; adaptive:
+ * target in (0, 1], p in (0, 1), at least one batch, max_samples >= the
+ * samples, a finite width where stated and NaN otherwise, STOP_TARGET_MET
+ * exactly when a finite width is at most the target); a look-up that
+ * answers, under any definition, gives a valid state whose figures are
+ * finite where they apply; an accepted helicopter sample is finite and not
+ * beyond the skew.
  */
 #include "fuzz_num.h"
 
@@ -33,11 +41,13 @@ static fp_PipelineLevel lv[MAX_LV];
 static fp_ContainmentRadius kq[MAX_LV][MAX_KQ];
 static fp_Crossing cx[MAX_CX];
 static pv_pipeline_t work;
+static bool verbose;          /* FP_FUZZ_VERBOSE set: print each result (seed checks) */
 
 int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
   (void)argc;
   (void)argv;
+  verbose = getenv("FP_FUZZ_VERBOSE") != NULL;
   return 0;
 }
 
@@ -95,14 +105,59 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   msg.crossings._length = msg.crossings._maximum = nc;
   msg.crossing_h_agl_m = fz_num(&f, 1.0);
   msg.crossing_band_m = fz_num(&f, 1.0);
+  msg.samples = fz_u16(&f);
+  fp_SampleSize *z = &msg.sample_size;
+  z->mode = (fp_SampleSizeMode)(fz_u8(&f) % 3);
+  z->stop = (fp_SampleStop)(fz_u8(&f) % 5);
+  z->reached_state = (fp_WidthState)(fz_u8(&f) % 5);
+  z->batches = fz_u16(&f) % 8;
+  z->target_rel_ci = fz_num(&f, 1e-3);
+  z->target_probability = fz_num(&f, 1e-4);
+  z->has_time_budget = fz_u8(&f) & 1;
+  z->time_budget_s = fz_num(&f, 0.1);
+  z->max_samples = fz_u16(&f);
+  z->reached_rel_ci = fz_num(&f, 1e-3);
+  fz_str(&f, z->worst_body, sizeof z->worst_body);
+  z->worst_h_agl_m = fz_num(&f, 1.0);
 
   fp_error_t err;
   fp_status_t rc = mio_pipeline_from_msg(&msg, &work, &err);
+  if (verbose)
+    fprintf(stderr, "FlightPipeline: %s%s%s (sample size mode %d stop %d width %d)\n",
+            fp_strerror(rc), rc ? ": " : "", rc ? err.msg : "", (int)work.sample_size.mode,
+            (int)work.sample_size.stop, (int)work.sample_size.reached_state);
   if (rc != FP_OK) {
     FZ_CHECK(err.code == rc && err.msg[0] != '\0');
   } else {
     FZ_CHECK(pv_validate(&work, "again", &err) == FP_OK);
     FZ_CHECK(work.n == n && work.n_cross == nc);
+    const pv_sample_size_t *g = &work.sample_size;
+    bool fixed = g->mode == PV_SAMPLES_FIXED;
+    FZ_CHECK(fixed || g->mode == PV_SAMPLES_ADAPTIVE);
+    FZ_CHECK(fixed == (g->stop == PV_STOP_FIXED) &&
+             fixed == (g->reached_state == PV_WIDTH_NOT_JUDGED));
+    FZ_CHECK(g->samples == msg.samples);
+    if (fixed) {
+      FZ_CHECK(isnan(g->target_rel_ci) && isnan(g->reached_rel_ci) && isnan(g->worst_h_agl_m) &&
+               g->worst_body[0] == '\0');
+    } else {
+      FZ_CHECK(g->target_rel_ci > 0.0 && g->target_rel_ci <= 1.0);
+      FZ_CHECK(g->target_probability > 0.0 && g->target_probability < 1.0);
+      FZ_CHECK(g->batches >= 1 && g->max_samples >= g->samples);
+      FZ_CHECK(g->has_time_budget ? g->time_budget_s > 0.0 && g->time_budget_s <= 86400.0
+                                  : isnan(g->time_budget_s));
+      bool finite = g->reached_state == PV_WIDTH_FINITE;
+      FZ_CHECK(finite ? isfinite(g->reached_rel_ci) && g->reached_rel_ci >= 0.0
+                      : isnan(g->reached_rel_ci));
+      if (finite || g->reached_state == PV_WIDTH_INFINITE)
+        FZ_CHECK(g->worst_body[0] != '\0' && g->worst_h_agl_m >= 0.0 &&
+                 g->worst_h_agl_m <= PV_MAX_H_M);
+      else
+        FZ_CHECK(g->worst_body[0] == '\0' && isnan(g->worst_h_agl_m));
+      FZ_CHECK((g->stop == PV_STOP_TARGET_MET) ==
+               (finite && g->reached_rel_ci <= g->target_rel_ci));
+      FZ_CHECK(g->stop != PV_STOP_TIME_BUDGET || g->has_time_budget);
+    }
     for (size_t k = 0; k < work.n; k++) {
       const pv_level_t *l = &work.level[k];
       FZ_CHECK(isfinite(l->h_agl_m));

@@ -320,7 +320,7 @@ static const char *sample_size_text(const fp_SampleSize *z, char *buf, size_t n)
     snprintf(w, sizeof w, "%s", z->reached_state == fp_WIDTH_INFINITE
                                     ? "infinite (a bound not formed)"
                                     : "not judged (no level reached)");
-  snprintf(buf, n, " adaptive: %u batches, %g radius half-width %s (target %.3f), %s",
+  snprintf(buf, n, " adaptive: %u batches, %g radius half-width %s (target %.3f), %s;",
            z->batches, z->target_probability, w, z->target_rel_ci,
            (unsigned)z->stop < 4 ? stop[z->stop] : "?");
   return buf;

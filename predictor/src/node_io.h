@@ -19,7 +19,8 @@ typedef struct pio_meta {
 } pio_meta_t;
 
 /* FlightPipeline sample for body b of p's result r, with its sampled
- * trajectories' crossings of the mission's route working altitude.  msg->levels points into `buf`
+ * trajectories' crossings of the mission's route working altitude and r's
+ * sample-size outcome (sample_size: fixed, or r->adaptive's).  msg->levels points into `buf`
  * (MAX_PIPELINE_LEVELS entries), level j's containment radii into
  * kbuf[j * MAX_CONTAINMENT ...] and msg->crossings into `cbuf`
  * (MAX_CROSSINGS), all owned by the caller. */

@@ -462,6 +462,88 @@ TEST_CASE(control_variate_covers_rayleigh_radius)
   }
 }
 
+/* tests/data/reference_containment.txt (fp_reference, independent of the
+ * pipeline's sampler, estimator and integrator settings): per body name
+ * and probability the ground containment radius.  Returns how many read. */
+static int read_reference(char names[][32], double *pr, double *rr, int max)
+{
+  FILE *f = fopen(FP_TEST_SOURCE_DIR "/data/reference_containment.txt", "r");
+  CHECK(f != NULL);
+  if (!f)
+    return 0;
+  char line[256];
+  int n = 0;
+  while (n < max && fgets(line, sizeof line, f)) {
+    double lo, hi;
+    if (line[0] == '#' ||
+        sscanf(line, "%31s %lf %lf %lf %lf", names[n], &pr[n], &rr[n], &lo, &hi) != 5)
+      continue;
+    n++;
+  }
+  fclose(f);
+  return n;
+}
+
+TEST_CASE(control_variate_matches_the_independent_reference)
+{
+  /* The default pipeline (N = 500, the mixture and the control variate)
+   * over seeds 1-10 against fp_reference's radii at the site: every body
+   * and probability within 3 % RMS, the 0.97 and 0.9973 intervals formed
+   * and covering the reference in at least 8 of 10. */
+  enum { SEEDS = 10, MAXREF = 64 };
+  char names[MAXREF][32];
+  double pr[MAXREF], rr[MAXREF];
+  int nref = read_reference(names, pr, rr, MAXREF);
+  CHECK(nref >= 15);
+  fp_error_t err;
+  CHECK_OK(mission_load_builtin(&mis, &err));
+  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  pipe_request_t rq = pipe_request_from_mission(&mis);
+  CHECK(rq.containment_control && rq.tail_fraction > 0.0 && rq.samples == 500);
+  pipe_t *p = pipe_create(&sc, &mis, rq.samples, 2, &err);
+  CHECK(p != NULL);
+  double e2[MAXREF] = { 0 };
+  int formed[MAXREF] = { 0 }, covered[MAXREF] = { 0 }, used[MAXREF] = { 0 };
+  for (unsigned long seed = 1; p && seed <= SEEDS; seed++) {
+    rq.seed = seed;
+    const pipe_result_t *r = NULL;
+    CHECK_OK(pipe_compute(p, &rq, &r, &err));
+    if (!r)
+      break;
+    for (int b = 0; b < r->n_bodies; b++) {
+      const pipe_level_t *l = &r->body[b].level[0];
+      CHECK(l->h_agl_m == 0.0 && l->containment_control);
+      for (int c = 0; c < l->n_containment; c++)
+        for (int k = 0; k < nref; k++) {
+          if (strcmp(names[k], r->body[b].name) != 0 || pr[k] != l->containment[c].probability)
+            continue;
+          const pipe_containment_t *o = &l->containment[c];
+          double e = o->radius_m / rr[k] - 1.0;
+          e2[k] += e * e;
+          used[k]++;
+          bool f = !o->no_lower && !o->no_upper;
+          formed[k] += f;
+          covered[k] += f && o->radius_lo_m <= rr[k] && rr[k] <= o->radius_hi_m;
+        }
+    }
+  }
+  for (int k = 0; k < nref; k++) {
+    if (!used[k])
+      continue;
+    double rms = sqrt(e2[k] / used[k]);
+    printf("%-8s p = %-6g reference %7.1f m: RMS error %.2f %%, formed %d, covering %d of %d\n",
+           names[k], pr[k], rr[k], 100.0 * rms, formed[k], covered[k], used[k]);
+    CHECK(used[k] == SEEDS);
+    CHECK(rms <= 0.03);
+    if (pr[k] == 0.97 || pr[k] == 0.9973) {
+      CHECK(formed[k] >= 8);
+      CHECK(covered[k] >= 8);
+    }
+  }
+  pipe_destroy(p);
+  traj_scenario_destroy(&sc);
+}
+
 TEST_CASE(ranks_match_direct_binomial_sums)
 {
   static const long ns[] = { 1, 7, 20, 100, 498, 1364, 1365, 5000 };

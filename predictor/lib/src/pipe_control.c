@@ -2,9 +2,11 @@
  * Containment radii with a control variate (docs/model.md, "Tails: a
  * control variate"; not the paper's).  At a level every sampled trajectory
  * reaches, the crossings' horizontal position is fitted by least squares as
- * linear in the standardised factors z (x ~ a + B z); the fit's distance
- * from the level's expected position c, s(z) = |a + B z - c|, is known for
- * any z without integrating, so its distribution G(r) = P_f0(s <= r) is
+ * linear in features of the standardised factors z: the factors, and the
+ * wind's two factors times every factor (x ~ a + B phi(z)); the fit's
+ * distance from the level's expected position c, s(z) = |a + B phi(z) - c|,
+ * is known for any z without integrating, so its distribution G(r) =
+ * P_f0(s <= r) is
  * estimated from PIPE_CONTROL_PER_SAMPLE cheap points per trajectory (at
  * least PIPE_CONTROL_MIN_POINTS) of the same mixture, and
  * only the fit's error is left to the N trajectories:
@@ -74,7 +76,7 @@ static void features_set(pipe_control_t *c, const unc_model_t *u, unsigned mask)
       continue;
     for (int j = 0; j < dim; j++) {
       /* a product of two widened factors once */
-      if ((mask >> u->factor[j] & 1u) && j < k)
+      if (((mask >> u->factor[j] & 1u) && j < k) || n >= PIPE_CONTROL_MAX_FEATURES)
         continue;
       c->fa[n] = k;
       c->fb[n++] = j;
@@ -101,7 +103,7 @@ static bool control_points(pipe_t *p, const pipe_request_t *rq, size_t ns)
   size_t M = PIPE_CONTROL_POINTS(ns);
   if (c->m_valid && c->m_count == M && c->m_seed == rq->seed && c->m_dim == dim &&
       c->m_nf == c->nf && c->m_alpha == rq->tail_fraction &&
-      c->m_lambda == (mix ? rq->tail_widen : 0.0) && c->m_mask == (mix ? rq->tail_factors : 0u) &&
+      c->m_lambda == (mix ? rq->tail_widen : 0.0) && c->m_mask == rq->tail_factors &&
       memcmp(c->m_factor, p->unc_run.factor, sizeof c->m_factor) == 0)
     return true;
   c->m_valid = false;
@@ -140,7 +142,7 @@ static bool control_points(pipe_t *p, const pipe_request_t *rq, size_t ns)
   c->m_nf = c->nf;
   c->m_alpha = rq->tail_fraction;
   c->m_lambda = mix ? rq->tail_widen : 0.0;
-  c->m_mask = mix ? rq->tail_factors : 0u;
+  c->m_mask = rq->tail_factors; /* the features' and the mixture's */
   memcpy(c->m_factor, p->unc_run.factor, sizeof c->m_factor);
   return true;
 }

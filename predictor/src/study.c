@@ -24,10 +24,12 @@ static const char *usage_text =
     "  convergence: every body's expected landing against N (50 ... 5000) for both\n"
     "  estimators (or --method's) with Halton, MC and RQMC (K seeds, default 20),\n"
     "  against a reference: f0 RQMC at --reference N (default 50000) with its\n"
-    "  standard error; for the built-in mission's capsule the independent figure\n"
-    "  of docs/model.md.  radius: the ground radii (envelope, containment with 95 %\n"
-    "  intervals) against N up to --samples (default 20000), and Fig. 5's MC, Halton\n"
-    "  and orthogonal-design radii at that N.  CSV columns: docs/model.md\n"
+    "  standard error; for the built-in mission every body's independent figure\n"
+    "  (tools/reference, docs/model.md); then how many RQMC seeds are within two\n"
+    "  standard errors per body, coordinate and jointly, bias and error/se.\n"
+    "  radius: the ground radii (envelope, containment with 95 % intervals) against\n"
+    "  N up to --samples (default 20000), and Fig. 5's MC, Halton and\n"
+    "  orthogonal-design radii at that N.  CSV columns: docs/model.md\n"
     "  --plot: the CSV as a figure through gnuplot (Fig. 6 convergence, Fig. 5 radius)\n";
 
 static const pipe_result_t *compute(pipe_t *p, pipe_request_t rq, fp_error_t *err)
@@ -36,22 +38,58 @@ static const pipe_result_t *compute(pipe_t *p, pipe_request_t rq, fp_error_t *er
   return pipe_compute(p, &rq, &r, err) == FP_OK ? r : NULL;
 }
 
-/* The capsule's expected landing under f_0 on the built-in mission,
- * computed independently of this code (issue 11: 65,536 scrambled Sobol
- * points through the inverse truncated-normal CDFs, a separate integrator;
- * standard error under 0.1 m). */
-static const double builtin_capsule_ref[3] = { 12420.9, -297.7, 535.39 };
-
+/* Every body's expected landing under f_0 on the built-in mission, computed
+ * independently of this code: `build/tools/fp_reference --points 16384
+ * --replicates 8` (tools/reference/main.c: GSL Sobol, 8 random shifts,
+ * inverse truncated-normal CDFs from GSL, Dormand-Prince at rtol 1e-6), with
+ * the standard errors of its replicate means (docs/model.md, "Convergence
+ * against a correct reference"). */
 typedef struct conv_ref {
-  double east_m, north_m, time_s, east_se_m, north_se_m;
+  double east_m, north_m, time_s, east_se_m, north_se_m, time_se_s;
   const char *source;
 } conv_ref_t;
+
+static const conv_ref_t builtin_ref[3] = {
+  { 12421.00, -297.68, 535.392, 0.05, 0.07, 0.001, "fp_reference" },
+  { 15827.24, -48.52, 593.744, 0.07, 0.10, 0.001, "fp_reference" },
+  { 26248.33, -577.59, 1104.251, 0.11, 0.15, 0.002, "fp_reference" },
+};
+static const char *const builtin_ref_body[3] = { "capsule", "cover", "drogue" };
+
+/* Two-sided P(|t_nu| <= x) for integer nu >= 1, by the closed forms of the
+ * Student t distribution function (Abramowitz & Stegun 26.7.3/26.7.4). */
+static double t_within(double x, int nu)
+{
+  double th = atan(x / sqrt((double)nu)), c = cos(th), s = sin(th), term, sum;
+  if (nu % 2 == 1) {
+    term = c, sum = nu > 1 ? c : 0.0;
+    for (int k = 3; k <= nu - 2; k += 2)
+      term *= c * c * (double)(k - 1) / (double)k, sum += term;
+    return 2.0 / 3.14159265358979323846 * (th + s * sum);
+  }
+  term = 1.0, sum = 1.0;
+  for (int k = 2; k <= nu - 2; k += 2)
+    term *= c * c * (double)(k - 1) / (double)k, sum += term;
+  return s * sum;
+}
+
+/* P(X <= k) for X binomial(n, p): how likely an interval that covers with
+ * probability p is to cover only k of n seeds. */
+static double binom_at_most(long k, long n, double p)
+{
+  double sum = 0.0;
+  for (long i = 0; i <= k && i <= n; i++)
+    sum += exp(lgamma((double)n + 1) - lgamma((double)i + 1) - lgamma((double)(n - i) + 1) +
+               (double)i * log(p) + (double)(n - i) * log1p(-p));
+  return sum;
+}
 
 static int study_convergence(const mission_t *m, traj_scenario_t *s, bool builtin,
                              long ref_n, long seeds, bool both, FILE *csv)
 {
-  static const int ns[] = { 50, 100, 200, 500, 1000, 2000, 5000 };
-  const int nn = (int)(sizeof ns / sizeof ns[0]);
+  enum { NN = 7 };
+  static const int ns[NN] = { 50, 100, 200, 500, 1000, 2000, 5000 };
+  const int nn = NN;
   static const mission_sampler_t kinds[3] = { MISSION_SAMPLER_HALTON, MISSION_SAMPLER_MC,
                                               MISSION_SAMPLER_RQMC };
   fp_error_t err;
@@ -80,22 +118,29 @@ static int study_convergence(const mission_t *m, traj_scenario_t *s, bool builti
   for (int b = 0; b < nb; b++) {
     const pipe_body_t *pb = &r->body[b];
     snprintf(names[b], sizeof names[b], "%s", pb->name);
-    ref[b] = (conv_ref_t){ pb->exp_land_east_m, pb->exp_land_north_m, pb->exp_land_time_s,
-                           pb->exp_land_east_se_m, pb->exp_land_north_se_m, "f0-rqmc" };
-    printf("  %-10s %10.1f m east [%.1f], %8.1f m north [%.1f], %8.2f s\n", pb->name,
+    ref[b] = (conv_ref_t){ pb->exp_land_east_m,    pb->exp_land_north_m,    pb->exp_land_time_s,
+                           pb->exp_land_east_se_m, pb->exp_land_north_se_m, pb->exp_land_time_se_s,
+                           "f0-rqmc" };
+    printf("  %-10s %10.1f m east [%.1f], %8.1f m north [%.1f], %8.2f s [%.2f]\n", pb->name,
            pb->exp_land_east_m, pb->exp_land_east_se_m, pb->exp_land_north_m,
-           pb->exp_land_north_se_m, pb->exp_land_time_s);
+           pb->exp_land_north_se_m, pb->exp_land_time_s, pb->exp_land_time_se_s);
   }
   if (builtin) {
-    printf("  capsule: the independent figure %.1f m east, %.1f m north, %.2f s (se < 0.1 m)\n"
-           "  is the capsule's reference; the estimate above is %.1f m from it\n",
-           builtin_capsule_ref[0], builtin_capsule_ref[1], builtin_capsule_ref[2],
-           hypot(ref[0].east_m - builtin_capsule_ref[0], ref[0].north_m - builtin_capsule_ref[1]));
-    ref[0] = (conv_ref_t){ builtin_capsule_ref[0], builtin_capsule_ref[1],
-                           builtin_capsule_ref[2], 0.1, 0.1, "independent" };
+    printf("The built-in mission's references are fp_reference's (independent of this code):\n");
+    for (int b = 0; b < nb && b < 3; b++) {
+      if (strcmp(names[b], builtin_ref_body[b]) != 0)
+        continue; /* not the body fp_reference computed: keep the f0 rqmc reference */
+      const conv_ref_t *f = &builtin_ref[b];
+      printf("  %-10s %10.2f m east [%.2f], %8.2f m north [%.2f], %8.3f s [%.3f]; the estimate "
+             "above is %.1f m from it\n",
+             names[b], f->east_m, f->east_se_m, f->north_m, f->north_se_m, f->time_s,
+             f->time_se_s, hypot(ref[b].east_m - f->east_m, ref[b].north_m - f->north_m));
+      ref[b] = *f;
+    }
   }
   fprintf(csv, "estimator,sampler,seed,samples,body,east_m,north_m,time_s,error_m,"
-               "east_se_m,north_se_m,ref_east_m,ref_north_m,ref_se_m,ref_source\n");
+               "east_se_m,north_se_m,ref_east_m,ref_north_m,ref_se_m,ref_source,"
+               "time_se_s,ref_time_s,ref_east_se_m,ref_north_se_m,ref_time_se_s\n");
   static const mission_estimator_t methods[2] = { MISSION_ESTIMATOR_F0, MISSION_ESTIMATOR_PAPER };
   for (int e = 0; e < 2; e++) {
     if (!both && methods[e] != m->pipeline.method)
@@ -108,9 +153,13 @@ static int study_convergence(const mission_t *m, traj_scenario_t *s, bool builti
            unc_method_name(rq.method), seeds, rq.replicates);
     printf("  %-8s %6s %10s %10s %10s %10s %7s\n", "body", "N", "Halton m", "MC m", "RQMC m",
            "RQMC se m", "in 2se");
+    /* RQMC per N and body: seeds within two combined standard errors in east,
+     * north, time and east and north jointly; the mean error (east, north,
+     * time) and the RMS of error / combined standard error per coordinate */
+    int in2[NN][TRAJ_MAX_BODIES][4] = { { { 0 } } };
+    double bias[NN][TRAJ_MAX_BODIES][3] = { { { 0 } } }, z2[NN][TRAJ_MAX_BODIES][3] = { { { 0 } } };
     for (int k = 0; k < nn; k++) {
       double sq[3][TRAJ_MAX_BODIES] = { { 0 } }, se2[TRAJ_MAX_BODIES] = { 0 };
-      int in2[TRAJ_MAX_BODIES] = { 0 };
       rq.samples = ns[k];
       for (int q = 0; q < 3; q++) {
         rq.sampler = kinds[q];
@@ -122,15 +171,26 @@ static int study_convergence(const mission_t *m, traj_scenario_t *s, bool builti
           for (int b = 0; b < nb; b++) {
             const pipe_body_t *pb = &r->body[b];
             double de = pb->exp_land_east_m - ref[b].east_m,
-                   dn = pb->exp_land_north_m - ref[b].north_m, d = hypot(de, dn);
+                   dn = pb->exp_land_north_m - ref[b].north_m, d = hypot(de, dn),
+                   dt = pb->exp_land_time_s - ref[b].time_s;
             sq[q][b] += d * d / (double)runs;
             if (kinds[q] == MISSION_SAMPLER_RQMC) {
               double se = hypot(pb->exp_land_east_se_m, pb->exp_land_north_se_m);
               se2[b] += isnan(se) ? 0.0 : se * se / (double)runs;
-              /* the reference's own error counts in the comparison */
-              double te = 2.0 * hypot(pb->exp_land_east_se_m, ref[b].east_se_m),
-                     tn = 2.0 * hypot(pb->exp_land_north_se_m, ref[b].north_se_m);
-              in2[b] += fabs(de) <= te && fabs(dn) <= tn;
+              /* the reference's own error counts in the comparison (a NaN
+               * standard error never covers) */
+              double dev[3] = { de, dn, dt },
+                     cse[3] = { hypot(pb->exp_land_east_se_m, ref[b].east_se_m),
+                                hypot(pb->exp_land_north_se_m, ref[b].north_se_m),
+                                hypot(pb->exp_land_time_se_s, ref[b].time_se_s) };
+              bool in[3];
+              for (int c = 0; c < 3; c++) {
+                in[c] = fabs(dev[c]) <= 2.0 * cse[c];
+                in2[k][b][c] += in[c];
+                bias[k][b][c] += dev[c] / (double)runs;
+                z2[k][b][c] += dev[c] * dev[c] / (cse[c] * cse[c]) / (double)runs;
+              }
+              in2[k][b][3] += in[0] && in[1];
             }
             fprintf(csv, "%s,%s,%ld,%d,%s,%.3f,%.3f,%.4f,%.3f,", unc_method_name(rq.method),
                     samp_name(kinds[q]), kinds[q] == MISSION_SAMPLER_HALTON ? 0L : sd, ns[k],
@@ -140,17 +200,52 @@ static int study_convergence(const mission_t *m, traj_scenario_t *s, bool builti
               fprintf(csv, ",,");
             else
               fprintf(csv, "%.3f,%.3f,", pb->exp_land_east_se_m, pb->exp_land_north_se_m);
-            fprintf(csv, "%.3f,%.3f,%.3f,%s\n", ref[b].east_m, ref[b].north_m,
+            fprintf(csv, "%.3f,%.3f,%.3f,%s,", ref[b].east_m, ref[b].north_m,
                     hypot(ref[b].east_se_m, ref[b].north_se_m), ref[b].source);
+            if (isnan(pb->exp_land_time_se_s))
+              fprintf(csv, ",");
+            else
+              fprintf(csv, "%.4f,", pb->exp_land_time_se_s);
+            fprintf(csv, "%.4f,%.3f,%.3f,%.4f\n", ref[b].time_s, ref[b].east_se_m,
+                    ref[b].north_se_m, ref[b].time_se_s);
           }
         }
       }
       for (int b = 0; b < nb; b++)
         printf("  %-8s %6d %10.1f %10.1f %10.1f %10.1f %3d/%-3ld\n", names[b], ns[k],
-               sqrt(sq[0][b]), sqrt(sq[1][b]), sqrt(sq[2][b]), sqrt(se2[b]), in2[b], seeds);
+               sqrt(sq[0][b]), sqrt(sq[1][b]), sqrt(sq[2][b]), sqrt(se2[b]), in2[k][b][3],
+               seeds);
       fprintf(stderr, "  %s N = %d done (%d of %d)\n", unc_method_name(rq.method), ns[k], k + 1,
               nn);
     }
+    /* The jackknife over R replicates is a t with R - 1 degrees of freedom:
+     * the share of seeds to expect within 2 se, per coordinate and (east and
+     * north taken as independent) jointly. */
+    int dof = rq.replicates - 1;
+    double pt = dof >= 1 ? t_within(2.0, dof) : (double)NAN;
+    printf("\nEstimator %s, RQMC: seeds of %ld whose error from the reference is within two\n"
+           "combined standard errors (the run's jackknife and the reference's), per coordinate\n"
+           "and jointly (east and north); expected with %d replicates (t, %d degrees of\n"
+           "freedom): %.1f %% per coordinate, %.1f %% jointly (east and north independent);\n"
+           "'!' marks a count that such an interval gives with probability under 1 %% (too\n"
+           "few: the standard error is too small).  Mean error (bias; its own standard error\n"
+           "is about the RMS error / sqrt(seeds)) and the RMS of error/se (expected\n"
+           "sqrt(%d/%d) = %.2f):\n",
+           unc_method_name(rq.method), seeds, rq.replicates, dof, 100.0 * pt, 100.0 * pt * pt,
+           dof, dof - 2, dof > 2 ? sqrt((double)dof / (dof - 2)) : (double)NAN);
+    printf("  %-8s %6s %6s %6s %6s %6s %9s %9s %9s %6s %6s %6s\n", "body", "N", "east", "north",
+           "time", "joint", "bias E m", "bias N m", "bias t s", "z E", "z N", "z t");
+    for (int k = 0; k < nn; k++)
+      for (int b = 0; b < nb; b++) {
+        printf("  %-8s %6d", names[b], ns[k]);
+        for (int c = 0; c < 4; c++) {
+          double pc = c < 3 ? pt : pt * pt;
+          bool low = !isnan(pc) && binom_at_most(in2[k][b][c], seeds, pc) < 0.01;
+          printf(" %5d%c", in2[k][b][c], low ? '!' : ' ');
+        }
+        printf(" %9.2f %9.2f %9.3f %6.2f %6.2f %6.2f\n", bias[k][b][0], bias[k][b][1],
+               bias[k][b][2], sqrt(z2[k][b][0]), sqrt(z2[k][b][1]), sqrt(z2[k][b][2]));
+      }
   }
   rc = 0;
   goto done;

@@ -420,37 +420,63 @@ TEST_CASE(default_estimator_is_accurate_and_uses_its_samples)
   traj_scenario_destroy(&sc);
 }
 
+/* Every body's expected landing under f_0 on the default mission, from the
+ * independent `build/tools/fp_reference --points 16384 --replicates 8`
+ * (tools/reference/main.c: GSL Sobol with 8 random shifts, GSL's inverse
+ * CDFs, its own Dormand-Prince integrator; none of this code's sampler or
+ * estimator), with the standard errors of its replicate means. */
+static const struct {
+  const char *body;
+  double east_m, north_m, time_s, east_se_m, north_se_m, time_se_s;
+} indep_ref[3] = {
+  { "capsule", 12421.00, -297.68, 535.392, 0.05, 0.07, 0.001 },
+  { "cover", 15827.24, -48.52, 593.744, 0.07, 0.10, 0.001 },
+  { "drogue", 26248.33, -577.59, 1104.251, 0.11, 0.15, 0.002 },
+};
+
 TEST_CASE(rqmc_standard_errors_are_honest)
 {
-  /* Over 20 seeds the reference lies within two of the pipeline's quoted
-   * (jackknife, 10 replicates) standard errors in at least 90 % of them,
-   * for each coordinate of the capsule's expected landing. */
+  /* Over seeds 1-20 the independent reference lies within two combined
+   * standard errors (the pipeline's jackknife over 10 replicates and the
+   * reference's own) in at least 18 of 20 (90 %), for each body and each
+   * coordinate of its expected landing.  The jackknife is a t with 9
+   * degrees of freedom: P(|t9| <= 2) = 0.923 per coordinate, so an honest
+   * error meets 18 of 20 with probability 0.80 in any one coordinate; these
+   * fixed seeds are measured in docs/model.md. */
   load();
   fp_error_t err;
   CHECK_OK(traj_scenario_create(&sc, &mis, &err));
   pipe_request_t rq = pipe_request_from_mission(&mis);
   rq.orthogonal_design = false;
-  rq.n_bodies = 1;
   rq.samples = 498;
   CHECK(rq.sampler == MISSION_SAMPLER_RQMC && rq.replicates == 10);
   pipe_t *p = NULL;
-  int in_e = 0, in_n = 0, in_t = 0;
-  double err2 = 0.0, se2 = 0.0;
+  int in[3][3] = { { 0 } };
+  double err2[3] = { 0 }, se2[3] = { 0 };
   for (unsigned long seed = 1; seed <= 20; seed++) {
     rq.seed = seed;
-    const pipe_body_t *c = &run(&p, rq)->body[0];
-    double de = c->exp_land_east_m - ref_east_m, dn = c->exp_land_north_m - ref_north_m;
-    in_e += fabs(de) <= 2.0 * c->exp_land_east_se_m;
-    in_n += fabs(dn) <= 2.0 * c->exp_land_north_se_m;
-    in_t += fabs(c->exp_land_time_s - ref_time_s) <= 2.0 * c->exp_land_time_se_s;
-    err2 += de * de + dn * dn;
-    se2 += c->exp_land_east_se_m * c->exp_land_east_se_m +
-           c->exp_land_north_se_m * c->exp_land_north_se_m;
+    const pipe_result_t *r = run(&p, rq);
+    CHECK(r->n_bodies == 3);
+    for (int b = 0; b < 3; b++) {
+      const pipe_body_t *c = &r->body[b];
+      CHECK(strcmp(c->name, indep_ref[b].body) == 0);
+      double de = c->exp_land_east_m - indep_ref[b].east_m,
+             dn = c->exp_land_north_m - indep_ref[b].north_m,
+             dt = c->exp_land_time_s - indep_ref[b].time_s;
+      in[b][0] += fabs(de) <= 2.0 * hypot(c->exp_land_east_se_m, indep_ref[b].east_se_m);
+      in[b][1] += fabs(dn) <= 2.0 * hypot(c->exp_land_north_se_m, indep_ref[b].north_se_m);
+      in[b][2] += fabs(dt) <= 2.0 * hypot(c->exp_land_time_se_s, indep_ref[b].time_se_s);
+      err2[b] += de * de + dn * dn;
+      se2[b] += c->exp_land_east_se_m * c->exp_land_east_se_m +
+                c->exp_land_north_se_m * c->exp_land_north_se_m;
+    }
   }
-  printf("rqmc f0 N = 498, 20 seeds: within 2 se east %d, north %d, time %d of 20; RMS "
-         "error %.1f m, RMS quoted se %.1f m\n", in_e, in_n, in_t, sqrt(err2 / 20.0),
-         sqrt(se2 / 20.0));
-  CHECK(in_e >= 18 && in_n >= 18 && in_t >= 18);
+  for (int b = 0; b < 3; b++) {
+    printf("rqmc f0 N = 498, 20 seeds, %s: within 2 se east %d, north %d, time %d of 20; RMS "
+           "error %.1f m, RMS quoted se %.1f m\n", indep_ref[b].body, in[b][0], in[b][1],
+           in[b][2], sqrt(err2[b] / 20.0), sqrt(se2[b] / 20.0));
+    CHECK(in[b][0] >= 18 && in[b][1] >= 18 && in[b][2] >= 18);
+  }
   pipe_destroy(p);
   traj_scenario_destroy(&sc);
 }

@@ -73,6 +73,22 @@ static double t_within(double x, int nu)
   return s * sum;
 }
 
+/* The x with P(|t_nu| <= x) = p, by bisection (p in (0, 1)). */
+static double t_quantile(double p, int nu)
+{
+  double lo = 0.0, hi = 1.0;
+  while (t_within(hi, nu) < p)
+    hi *= 2.0;
+  for (int i = 0; i < 100; i++) {
+    double mid = 0.5 * (lo + hi);
+    if (t_within(mid, nu) < p)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 /* P(X <= k) for X binomial(n, p): how likely an interval that covers with
  * probability p is to cover only k of n seeds. */
 static double binom_at_most(long k, long n, double p)
@@ -156,7 +172,13 @@ static int study_convergence(const mission_t *m, traj_scenario_t *s, bool builti
     /* RQMC per N and body: seeds within two combined standard errors in east,
      * north, time and east and north jointly; the mean error (east, north,
      * time) and the RMS of error / combined standard error per coordinate */
-    int in2[NN][TRAJ_MAX_BODIES][4] = { { { 0 } } };
+    int in2[NN][TRAJ_MAX_BODIES][4] = { { { 0 } } }, in95[NN][TRAJ_MAX_BODIES][3] = { { { 0 } } };
+    /* The jackknife over R replicates is a t with R - 1 degrees of freedom:
+     * the share of seeds to expect within 2 se, per coordinate and (east and
+     * north taken as independent) jointly; and its 95 % interval, +-tq se. */
+    int dof = rq.replicates - 1;
+    double pt = dof >= 1 ? t_within(2.0, dof) : (double)NAN,
+           tq = dof >= 1 ? t_quantile(0.95, dof) : (double)NAN;
     double bias[NN][TRAJ_MAX_BODIES][3] = { { { 0 } } }, z2[NN][TRAJ_MAX_BODIES][3] = { { { 0 } } };
     for (int k = 0; k < nn; k++) {
       double sq[3][TRAJ_MAX_BODIES] = { { 0 } }, se2[TRAJ_MAX_BODIES] = { 0 };
@@ -187,6 +209,7 @@ static int study_convergence(const mission_t *m, traj_scenario_t *s, bool builti
               for (int c = 0; c < 3; c++) {
                 in[c] = fabs(dev[c]) <= 2.0 * cse[c];
                 in2[k][b][c] += in[c];
+                in95[k][b][c] += fabs(dev[c]) <= tq * cse[c];
                 bias[k][b][c] += dev[c] / (double)runs;
                 z2[k][b][c] += dev[c] * dev[c] / (cse[c] * cse[c]) / (double)runs;
               }
@@ -218,23 +241,20 @@ static int study_convergence(const mission_t *m, traj_scenario_t *s, bool builti
       fprintf(stderr, "  %s N = %d done (%d of %d)\n", unc_method_name(rq.method), ns[k], k + 1,
               nn);
     }
-    /* The jackknife over R replicates is a t with R - 1 degrees of freedom:
-     * the share of seeds to expect within 2 se, per coordinate and (east and
-     * north taken as independent) jointly. */
-    int dof = rq.replicates - 1;
-    double pt = dof >= 1 ? t_within(2.0, dof) : (double)NAN;
     printf("\nEstimator %s, RQMC: seeds of %ld whose error from the reference is within two\n"
            "combined standard errors (the run's jackknife and the reference's), per coordinate\n"
            "and jointly (east and north); expected with %d replicates (t, %d degrees of\n"
            "freedom): %.1f %% per coordinate, %.1f %% jointly (east and north independent);\n"
            "'!' marks a count that such an interval gives with probability under 1 %% (too\n"
-           "few: the standard error is too small).  Mean error (bias; its own standard error\n"
-           "is about the RMS error / sqrt(seeds)) and the RMS of error/se (expected\n"
+           "few: the standard error is too small); 't95' the seeds within the t 95 %% interval\n"
+           "+-%.3f se per coordinate (east, north, time).  Mean error (bias; its own standard\n"
+           "error is about the RMS error / sqrt(seeds)) and the RMS of error/se (expected\n"
            "sqrt(%d/%d) = %.2f):\n",
            unc_method_name(rq.method), seeds, rq.replicates, dof, 100.0 * pt, 100.0 * pt * pt,
-           dof, dof - 2, dof > 2 ? sqrt((double)dof / (dof - 2)) : (double)NAN);
-    printf("  %-8s %6s %6s %6s %6s %6s %9s %9s %9s %6s %6s %6s\n", "body", "N", "east", "north",
-           "time", "joint", "bias E m", "bias N m", "bias t s", "z E", "z N", "z t");
+           tq, dof, dof - 2, dof > 2 ? sqrt((double)dof / (dof - 2)) : (double)NAN);
+    printf("  %-8s %6s %6s %6s %6s %6s %14s %9s %9s %9s %6s %6s %6s\n", "body", "N", "east",
+           "north", "time", "joint", "t95 E/N/t", "bias E m", "bias N m", "bias t s", "z E", "z N",
+           "z t");
     for (int k = 0; k < nn; k++)
       for (int b = 0; b < nb; b++) {
         printf("  %-8s %6d", names[b], ns[k]);
@@ -243,6 +263,9 @@ static int study_convergence(const mission_t *m, traj_scenario_t *s, bool builti
           bool low = !isnan(pc) && binom_at_most(in2[k][b][c], seeds, pc) < 0.01;
           printf(" %5d%c", in2[k][b][c], low ? '!' : ' ');
         }
+        char t95[40];
+        snprintf(t95, sizeof t95, "%d/%d/%d", in95[k][b][0], in95[k][b][1], in95[k][b][2]);
+        printf(" %14s", t95);
         printf(" %9.2f %9.2f %9.3f %6.2f %6.2f %6.2f\n", bias[k][b][0], bias[k][b][1],
                bias[k][b][2], sqrt(z2[k][b][0]), sqrt(z2[k][b][1]), sqrt(z2[k][b][2]));
       }

@@ -441,7 +441,7 @@ TEST_CASE(rqmc_standard_errors_are_honest)
    * reference's own) in at least 18 of 20 (90 %), for each body and each
    * coordinate of its expected landing.  The jackknife is a t with 9
    * degrees of freedom: P(|t9| <= 2) = 0.923 per coordinate, so an honest
-   * error meets 18 of 20 with probability 0.80 in any one coordinate; these
+   * error meets 18 of 20 with probability 0.81 in any one coordinate; these
    * fixed seeds are measured in docs/model.md. */
   load();
   fp_error_t err;

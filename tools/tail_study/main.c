@@ -4,6 +4,8 @@
  *
  *   fp_tail_study REF.json [N] [TAIL_FRACTION] [TAIL_WIDEN] [SEEDS] [H] [CONTROL]
  *
+ * REF.json: a `predictor offline` JSON, or a .txt of fp_reference's radii
+ * at the site (tests/data/reference_containment.txt).
  * H: the level's height above the site (default 0, the ground); CONTROL:
  * 1 (default, the mission's) or 0: the containment's control variate on or
  * off (docs/model.md, "Tails: a control variate").
@@ -18,6 +20,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "traj/pipeline.h"
 
@@ -34,8 +37,13 @@ int main(int argc, char **argv)
             "[CONTROL]\n");
     return 2;
   }
-  json_object *ref = json_object_from_file(argv[1]);
-  if (!ref) {
+  /* REF: a `predictor offline` JSON, or fp_reference's radii at the site
+   * (a .txt as tests/data/reference_containment.txt: body p radius lo hi) */
+  size_t la = strlen(argv[1]);
+  bool txt = la > 4 && strcmp(argv[1] + la - 4, ".txt") == 0;
+  json_object *ref = txt ? NULL : json_object_from_file(argv[1]);
+  FILE *rf = txt ? fopen(argv[1], "r") : NULL;
+  if (txt ? !rf : !ref) {
     fprintf(stderr, "fp_tail_study: cannot read %s\n", argv[1]);
     return 1;
   }
@@ -62,9 +70,30 @@ int main(int argc, char **argv)
   /* reference: radii at the ground level, expected landing */
   double rref[TRAJ_MAX_BODIES][MISSION_MAX_CONTAINMENT], lref[TRAJ_MAX_BODIES][2];
   json_object *bodies = NULL;
-  json_object_object_get_ex(ref, "bodies", &bodies);
-  int nb = bodies ? (int)json_object_array_length(bodies) : 0;
-  for (int b = 0; b < nb && b < TRAJ_MAX_BODIES; b++) {
+  if (ref)
+    json_object_object_get_ex(ref, "bodies", &bodies);
+  int nb = bodies ? (int)json_object_array_length(bodies) : txt ? s.n_bodies : 0;
+  if (txt) {
+    if (h_level != 0.0) {
+      fprintf(stderr, "fp_tail_study: %s holds radii at the site only\n", argv[1]);
+      return 2;
+    }
+    for (int b = 0; b < nb; b++) {
+      lref[b][0] = lref[b][1] = NAN; /* the landing is not in the file */
+      for (int k = 0; k < nc; k++)
+        rref[b][k] = NAN;
+    }
+    char line[256], name[64];
+    double pr, rr, lo, hi;
+    while (fgets(line, sizeof line, rf))
+      if (line[0] != '#' && sscanf(line, "%63s %lf %lf %lf %lf", name, &pr, &rr, &lo, &hi) == 5)
+        for (int b = 0; b < nb; b++)
+          for (int k = 0; k < nc; k++)
+            if (strcmp(name, s.body[b].name) == 0 && pr == rq.containment_p[k])
+              rref[b][k] = rr;
+    fclose(rf);
+  }
+  for (int b = 0; !txt && b < nb && b < TRAJ_MAX_BODIES; b++) {
     json_object *jb = json_object_array_get_idx(bodies, (size_t)b), *el, *lv, *c;
     json_object_object_get_ex(jb, "expected_landing", &el);
     lref[b][0] = jd(el, "east_m");
@@ -138,6 +167,7 @@ int main(int argc, char **argv)
   }
   pipe_destroy(p);
   traj_scenario_destroy(&s);
-  json_object_put(ref);
+  if (ref)
+    json_object_put(ref);
   return 0;
 }

@@ -182,23 +182,31 @@ void circle_quantile_ranks(long n, double p, double conf, long *l, long *u)
   }
 }
 
-/* The first r at which g(r) = F^(r) - (p + k se(r)) turns positive (>= 0
- * when `ge`), interpolated inside its bin from g(0) = -p (F^(0) = se(0) =
- * 0); NAN when it never does. */
-static double first_crossing(const double *f, const double *se, size_t nb, double h, double p,
-                             double k, bool ge)
+/* The measure of {r in [0, nb h] : g(r) < 0} (<= 0 when `le`), g(r) =
+ * F^(r) - (p + k se(r)) known at the bins' upper edges and interpolated
+ * linearly from g(0) = -p (F^(0) = se(0) = 0): the radius at which the
+ * monotone rearrangement of F^ + ... crosses p (Chernozhukov, Fernandez-Val
+ * and Galichon 2010).  F^ need not be monotone (the correction term rises
+ * and falls again between a sample's two distances), and its first crossing
+ * would then be biased low; the rearrangement is not. */
+static double below_measure(const double *f, const double *se, size_t nb, double h, double p,
+                            double k, bool le)
 {
-  double g0 = -p;
+  double g0 = -p, m = 0.0;
   for (size_t b = 0; b < nb; b++) {
     double g = f[b] - (p + k * se[b]);
-    if (ge ? g >= 0.0 : g > 0.0) {
-      double t = g > g0 ? -g0 / (g - g0) : 1.0;
+    bool in0 = le ? g0 <= 0.0 : g0 < 0.0, in1 = le ? g <= 0.0 : g < 0.0;
+    if (in0 && in1)
+      m += h;
+    else if (in0 != in1) {
+      /* the share of the bin on g's negative side */
+      double t = g != g0 ? -g0 / (g - g0) : 0.5;
       t = t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t;
-      return h * ((double)b + t);
+      m += h * (in0 ? t : 1.0 - t);
     }
     g0 = g;
   }
-  return (double)NAN;
+  return m;
 }
 
 static size_t bin_of(double x, double ih, size_t nb)
@@ -271,13 +279,16 @@ bool circle_control_quantiles(const double *d, const double *s, const double *w,
   }
   f[nb - 1] = 1.0; /* every distance lies below the last edge */
   for (size_t j = 0; j < nq; j++) {
-    r[j] = first_crossing(f, se, nb, h, q[j], 0.0, true);
-    lo[j] = first_crossing(f, se, nb, h, q[j], -z, true);
-    hi[j] = first_crossing(f, se, nb, h, q[j], z, false);
-    /* a lower bound at zero is no bound; an upper bound needs trajectories
-     * beyond it, which check the surrogate there */
+    r[j] = below_measure(f, se, nb, h, q[j], 0.0, false);
+    lo[j] = below_measure(f, se, nb, h, q[j], -z, false);
+    hi[j] = below_measure(f, se, nb, h, q[j], z, true);
+    /* a lower bound at zero is no bound, nor an upper bound the band never
+     * passes; an upper bound needs trajectories beyond it, which check the
+     * surrogate there */
     if (!(lo[j] > 0.0))
       lo[j] = (double)NAN;
+    if (f[nb - 1] - z * se[nb - 1] <= q[j])
+      hi[j] = (double)NAN;
     size_t beyond = 0;
     for (size_t i = 0; i < k_fit && i < k && !isnan(hi[j]); i++)
       beyond += d[i] > hi[j];

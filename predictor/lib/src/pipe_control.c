@@ -147,6 +147,14 @@ static bool control_points(pipe_t *p, const pipe_request_t *rq, size_t ns)
   return true;
 }
 
+void pipe_control_warm(pipe_t *p, const pipe_request_t *rq, size_t ns)
+{
+  if (!pipe_control_wanted(rq) || p->unc_run.dim < 1)
+    return;
+  features_set(&p->cv, &p->unc_run, rq->tail_factors);
+  (void)control_points(p, rq, ns);
+}
+
 void pipe_control_prepare(pipe_t *p, const pipe_request_t *rq, size_t ns)
 {
   pipe_control_t *c = &p->cv;

@@ -177,6 +177,10 @@ void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ntot,
  * (the first ns the sampled set in order) about (ce, cn), and returns false
  * when the control does not apply, leaving lv alone. */
 bool pipe_control_wanted(const pipe_request_t *rq);
+/* pipe_create(): draw the cheap points of request rq for ns sampled
+ * trajectories ahead (with p->unc_run set), kept for later computations
+ * with the same seed and mixture. */
+void pipe_control_warm(pipe_t *p, const pipe_request_t *rq, size_t ns);
 void pipe_control_prepare(pipe_t *p, const pipe_request_t *rq, size_t ns);
 bool pipe_control_containment(pipe_t *p, pipe_level_scratch_t *ls, const pipe_request_t *rq,
                               size_t k, double ce, double cn, double n_eff, pipe_level_t *lv);

@@ -121,6 +121,7 @@ int main(int argc, char **argv)
     return 1;
   }
   double se2[TRAJ_MAX_BODIES][MISSION_MAX_CONTAINMENT] = { { 0 } };
+  double emax[TRAJ_MAX_BODIES][MISSION_MAX_CONTAINMENT] = { { 0 } };
   double sum[TRAJ_MAX_BODIES][MISSION_MAX_CONTAINMENT] = { { 0 } };
   int cover[TRAJ_MAX_BODIES][MISSION_MAX_CONTAINMENT] = { { 0 } };
   int formed[TRAJ_MAX_BODIES][MISSION_MAX_CONTAINMENT] = { { 0 } };
@@ -146,6 +147,7 @@ int main(int argc, char **argv)
         const pipe_containment_t *o = &l->containment[k];
         double e = o->radius_m / rref[b][k] - 1.0;
         se2[b][k] += e * e;
+        emax[b][k] = fabs(e) > emax[b][k] ? fabs(e) : emax[b][k];
         sum[b][k] += e;
         bool f = !o->no_lower && !o->no_upper;
         formed[b][k] += f;
@@ -156,13 +158,13 @@ int main(int argc, char **argv)
   printf("N = %d, tail_fraction %g, tail_widen %g, %d seeds, level %g m, control variate %s; "
          "least effective samples %.1f\n", n, rq.tail_fraction, rq.tail_widen, seeds, h_level,
          rq.containment_control ? "on" : "off", ess_min);
-  printf("%-8s %7s %9s %9s %8s %7s %9s\n", "body", "p", "ref m", "RMS %", "mean %", "formed",
-         "covered");
+  printf("%-8s %7s %9s %9s %8s %8s %7s %9s\n", "body", "p", "ref m", "RMS %", "mean %", "max %",
+         "formed", "covered");
   for (int b = 0; b < nb; b++) {
     for (int k = 0; k < nc; k++)
-      printf("%-8s %7g %9.1f %9.2f %8.2f %4d/%d %6d/%d\n", s.body[b].name, rq.containment_p[k],
-             rref[b][k], 100.0 * sqrt(se2[b][k] / seeds), 100.0 * sum[b][k] / seeds,
-             formed[b][k], seeds, cover[b][k], seeds);
+      printf("%-8s %7g %9.1f %9.2f %8.2f %8.2f %4d/%d %6d/%d\n", s.body[b].name,
+             rq.containment_p[k], rref[b][k], 100.0 * sqrt(se2[b][k] / seeds),
+             100.0 * sum[b][k] / seeds, 100.0 * emax[b][k], formed[b][k], seeds, cover[b][k], seeds);
     printf("%-8s expected landing RMS error %.1f m\n", s.body[b].name, sqrt(land2[b] / seeds));
   }
   pipe_destroy(p);

@@ -511,6 +511,19 @@ TEST_CASE(control_variate_matches_the_independent_reference)
     if (!r)
       break;
     for (int b = 0; b < r->n_bodies; b++) {
+      /* at every level, whichever estimator served it, what the consumers
+       * accept (pv_validate): 0 <= lo <= r <= hi <= the envelope, radii
+       * rising with p */
+      for (size_t j = 0; j < r->body[b].n_levels; j++) {
+        const pipe_level_t *lj = &r->body[b].level[j];
+        for (int c = 0; lj->state == PIPE_LEVEL_REACHED && c < lj->n_containment; c++) {
+          const pipe_containment_t *o = &lj->containment[c];
+          CHECK(o->radius_m >= 0.0 && o->radius_m <= lj->radius_m);
+          CHECK(o->no_lower || (o->radius_lo_m >= 0.0 && o->radius_lo_m <= o->radius_m));
+          CHECK(o->no_upper || (o->radius_hi_m >= o->radius_m && o->radius_hi_m <= lj->radius_m));
+          CHECK(c == 0 || o->radius_m >= lj->containment[c - 1].radius_m);
+        }
+      }
       const pipe_level_t *l = &r->body[b].level[0];
       CHECK(l->h_agl_m == 0.0 && l->containment_control);
       for (int c = 0; c < l->n_containment; c++)

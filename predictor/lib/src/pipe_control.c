@@ -293,6 +293,12 @@ bool pipe_control_containment(pipe_t *p, pipe_level_scratch_t *ls, const pipe_re
   if (!circle_control_quantiles(cs->d, cs->s, ls->pw, k, me, c->vm, M, q, (size_t)nc + 1, z95,
                                 PIPE_CONTROL_BINS, ns, PIPE_CONTROL_MIN_BEYOND, cs->bins, r, lo, hi))
     return false;
+  /* a radius beyond every trajectory and the design's corners (the
+   * envelope) would rest on the fit's extrapolation alone: the weighted
+   * quantile serves that level instead */
+  for (int j = 0; j <= nc; j++)
+    if (!(r[j] <= lv->radius_m))
+      return false;
   lv->coverage_radius_m = r[0];
   lv->n_containment = nc;
   for (int j = 0; j < nc; j++) {

@@ -30,12 +30,43 @@ static double jd(json_object *o, const char *k)
   return json_object_object_get_ex(o, k, &v) && v ? json_object_get_double(v) : (double)NAN;
 }
 
+static const char *usage_text =
+    "usage: fp_tail_study REF [N] [TAIL_FRACTION] [TAIL_WIDEN] [SEEDS] [H] [CONTROL]\n"
+    "  the containment radii at level H (m above the site, default 0) of the default\n"
+    "  mission over seeds 1..SEEDS (default 20) at N samples (default 500), against REF:\n"
+    "  a `predictor offline` JSON or fp_reference's radii at the site (.txt); CONTROL 0:\n"
+    "  the control variate off (docs/model.md, \"Tails\")\n";
+
+/* A positional number, or exit 2 naming it. */
+static double number(const char *arg, const char *what, double lo, double hi)
+{
+  char *end = NULL;
+  double v = strtod(arg, &end);
+  if (end == arg || *end || !(v >= lo && v <= hi)) {
+    fprintf(stderr, "fp_tail_study: %s '%s' is not a number in [%g, %g]\n%s", what, arg, lo, hi,
+            usage_text);
+    exit(2);
+  }
+  return v;
+}
+
 int main(int argc, char **argv)
 {
-  if (argc < 2) {
-    fprintf(stderr, "usage: fp_tail_study REF.json [N] [TAIL_FRACTION] [TAIL_WIDEN] [SEEDS] [H] "
-            "[CONTROL]\n");
+  if (argc >= 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
+    fputs(usage_text, stdout);
+    return 0;
+  }
+  if (argc < 2 || argc > 8 || argv[1][0] == '-') {
+    if (argc >= 2 && argv[1][0] == '-')
+      fprintf(stderr, "fp_tail_study: unknown option '%s'\n", argv[1]);
+    fputs(usage_text, stderr);
     return 2;
+  }
+  for (int i = 2; i < argc; i++) {
+    static const char *what[] = { "", "", "N", "TAIL_FRACTION", "TAIL_WIDEN", "SEEDS", "H",
+                                  "CONTROL" };
+    static const double lo[] = { 0, 0, 3, 0, 1, 1, 0, 0 }, hi[] = { 0, 0, 1e6, 0.9, 10, 1e4, 1e5, 1 };
+    number(argv[i], what[i], lo[i], hi[i]);
   }
   /* REF: a `predictor offline` JSON, or fp_reference's radii at the site
    * (a .txt as tests/data/reference_containment.txt: body p radius lo hi) */

@@ -484,6 +484,30 @@ static int read_reference(char names[][32], double *pr, double *rr, int max)
   return n;
 }
 
+TEST_CASE(control_variate_refuses_values_it_cannot_bin)
+{
+  /* a NaN, infinite or negative distance or weight anywhere: false, the
+   * outputs untouched (the caller then keeps the weighted quantile) */
+  double d[4] = { 1, 2, 3, 4 }, s[4] = { 1, 2, 3, 4 }, w[4] = { 1, 1, 1, 1 };
+  double sm[4] = { 1, 2, 3, 4 }, vm[4] = { 1, 1, 1, 1 }, q = 0.5, r = -7, lo = -7, hi = -7;
+  double scratch[CIRCLE_CONTROL_SCRATCH(16)];
+  CHECK(circle_control_quantiles(d, s, w, 4, sm, vm, 4, &q, 1, 1.96, 16, 4, 0, scratch, &r, &lo,
+                                 &hi));
+  CHECK(r > 1.0 && r < 4.0);
+  static const double bad[] = { NAN, INFINITY, -INFINITY, -1.0 };
+  double *arrays[] = { d, s, w, sm, vm };
+  for (size_t a = 0; a < 5; a++)
+    for (size_t b = 0; b < 4; b++) {
+      double keep = arrays[a][2];
+      arrays[a][2] = bad[b];
+      r = lo = hi = -7;
+      CHECK(!circle_control_quantiles(d, s, w, 4, sm, vm, 4, &q, 1, 1.96, 16, 4, 0, scratch, &r,
+                                      &lo, &hi));
+      CHECK(r == -7 && lo == -7 && hi == -7);
+      arrays[a][2] = keep;
+    }
+}
+
 TEST_CASE(control_variate_matches_the_independent_reference)
 {
   /* The default pipeline (N = 500, the mixture and the control variate)

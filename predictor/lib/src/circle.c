@@ -223,13 +223,19 @@ bool circle_control_quantiles(const double *d, const double *s, const double *w,
                               double *r, double *lo, double *hi)
 {
   double rmax = 0.0, v = 0.0, v2 = 0.0, wt = 0.0, w2t = 0.0;
+  /* every distance finite and >= 0, every weight too (the binning needs
+   * them; NaN fails the tests) */
   for (size_t i = 0; i < k; i++) {
+    if (!(d[i] >= 0.0 && s[i] >= 0.0 && w[i] >= 0.0 && d[i] + s[i] + w[i] < (double)INFINITY))
+      return false;
     rmax = d[i] > rmax ? d[i] : rmax;
     rmax = s[i] > rmax ? s[i] : rmax;
     wt += w[i];
     w2t += w[i] * w[i];
   }
   for (size_t j = 0; j < m; j++) {
+    if (!(sm[j] >= 0.0 && vm[j] >= 0.0 && sm[j] + vm[j] < (double)INFINITY))
+      return false;
     rmax = sm[j] > rmax ? sm[j] : rmax;
     v += vm[j];
     v2 += vm[j] * vm[j];

@@ -176,7 +176,7 @@ void pipe_control_prepare(pipe_t *p, const pipe_request_t *rq, size_t ns)
     features_of(c, z, c->zs + i, ns);
   }
   /* least squares with an intercept: P = (Z'Z)^-1 Z' (q x ns), so that a
-   * level's coefficients are P x.  Z = [1 z]. */
+   * level's coefficients are P x.  Z = [1 phi(z)]. */
   double a[(PIPE_CONTROL_MAX_FEATURES + 1) * (PIPE_CONTROL_MAX_FEATURES + 1)] = { 0 };
   for (int r = 0; r < q; r++)
     for (int s = 0; s <= r; s++) {
@@ -263,7 +263,7 @@ bool pipe_control_containment(pipe_t *p, pipe_level_scratch_t *ls, const pipe_re
   int dim = c->nf;
   if (!c->ready || k < ns)
     return false;
-  /* the fit x ~ a + B z of this level (samples [0, ns) are the sampled set,
+  /* the fit x ~ a + B phi(z) of this level (samples [0, ns) are the sampled set,
    * in order: the caller checked that every one crosses) */
   double ae[PIPE_CONTROL_MAX_FEATURES + 1], an[PIPE_CONTROL_MAX_FEATURES + 1];
   fit_coefficients(c->proj, ns, dim + 1, ls->px, ls->py, ae, an);

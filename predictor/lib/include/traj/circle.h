@@ -57,8 +57,8 @@ void circle_quantile_ranks(long n, double p, double conf, long *l, long *u);
  * first r with F^(r) > q + z se(r).  A bound is NAN when it is not formed:
  * lo at zero, hi never reached or with fewer than min_beyond of the first
  * k_fit samples (those whose s is the surrogate's own) beyond it.  scratch: CIRCLE_CONTROL_SCRATCH(nb) doubles.  False (outputs
- * untouched) when the distances are not finite and positive or the
- * weights sum to nothing.
+ * untouched) when a distance or weight is negative, NaN or infinite, or
+ * the weights sum to nothing.
  */
 #define CIRCLE_CONTROL_SCRATCH(nb) (7 * (size_t)(nb) + 3)
 bool circle_control_quantiles(const double *d, const double *s, const double *w, size_t k,

@@ -25,7 +25,12 @@ endforeach()
 # The units name the binaries and documentation where they are installed:
 # written at install time from the prefix of that install (`cmake --install
 # --prefix P`, or /usr inside a package), not the configured one.
-foreach(role predictor safety_monitor route_planner)
+# the situation display's unit belongs to its package (component display)
+set(FP_UNIT_COMPONENT_predictor predictor)
+set(FP_UNIT_COMPONENT_safety_monitor safety_monitor)
+set(FP_UNIT_COMPONENT_route_planner route_planner)
+set(FP_UNIT_COMPONENT_situation_display display)
+foreach(role predictor safety_monitor route_planner situation_display)
   string(REPLACE "_" "-" unit "fp-${role}")
   install(CODE "
     set(FP_ETCDIR \"${FP_ETCDIR}\")
@@ -35,7 +40,7 @@ foreach(role predictor safety_monitor route_planner)
     message(STATUS \"Installing: \${dest}\")
     configure_file(\"${CMAKE_CURRENT_SOURCE_DIR}/systemd/${unit}.service.in\" \"\${dest}\" @ONLY)
     list(APPEND CMAKE_INSTALL_MANIFEST_FILES \"\${dest}\")"
-    COMPONENT ${role})
+    COMPONENT ${FP_UNIT_COMPONENT_${role}})
 endforeach()
 
 install(DIRECTORY missions/ DESTINATION ${FP_DATADIR}/missions COMPONENT common)

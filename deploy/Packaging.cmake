@@ -10,7 +10,8 @@
 #   flight-pipeline-safety-monitor  safety_monitor, its unit and .env
 #   flight-pipeline-route-planner   route_planner, its unit and .env
 #   flight-pipeline-tools           telemetry_sim and the measuring tools
-#   flight-pipeline-display         situation_display and its web page
+#   flight-pipeline-display         situation_display, its web page,
+#                                   fp-situation-display.service and its .env
 # A range computer installs common and the packages of its roles.  Depends:
 # the shared libraries the binaries link (dpkg-shlibdeps: SUNDIALS, Cyclone
 # DDS with its security plugins, GSL, libconfig, json-c, libc), and
@@ -66,8 +67,29 @@ set(CPACK_DEBIAN_DISPLAY_PACKAGE_NAME flight-pipeline-display)
 set(CPACK_COMPONENT_DISPLAY_DESCRIPTION "Flight pipeline: situation display (a web page of the range)
  situation_display subscribes to the pipelines, advisories, routes, tracks,
  helicopters and node status and serves one page with live updates
- (libmicrohttpd; http://127.0.0.1:8080/ by default; no internet needed).")
+ (libmicrohttpd; http://127.0.0.1:8080/ by default; no internet needed),
+ and its systemd unit fp-situation-display.service (not enabled on install:
+ systemctl enable --now fp-situation-display.service).")
 set(CPACK_COMPONENT_DISPLAY_DEPENDS common)
+# its unit, options file and maintainer scripts (as the roles' below, with
+# the component display)
+file(WRITE ${etc}/situation_display.env
+  "# Options of situation_display on this computer (see 'situation_display --help').\n"
+  "# --http ADDR:PORT: where the page is served (127.0.0.1: this computer only;\n"
+  "# a range LAN address to show it on the officers' screens).\n"
+  "FP_ARGS=\"--http 127.0.0.1:8080 --node-name situation_display\"\n")
+install(FILES ${etc}/situation_display.env DESTINATION ${FP_ETCDIR} COMPONENT display
+  EXCLUDE_FROM_ALL)
+set(conffiles_display situation_display.env)
+set(UNIT fp-situation-display.service)
+set(ctl ${CMAKE_CURRENT_BINARY_DIR}/debian/display)
+foreach(script postinst prerm postrm)
+  configure_file(debian/role.${script}.in ${ctl}/${script} @ONLY
+    FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
+                     WORLD_READ WORLD_EXECUTE)
+endforeach()
+set(CPACK_DEBIAN_DISPLAY_PACKAGE_CONTROL_EXTRA ${ctl}/conffiles ${ctl}/postinst ${ctl}/prerm
+  ${ctl}/postrm)
 
 set(FP_ROLE_TEXT_predictor "flight pipelines of every body")
 set(FP_ROLE_TEXT_safety_monitor "per-helicopter safety advisories")
@@ -103,7 +125,7 @@ configure_file(debian/common.postinst.in ${ctl}/postinst @ONLY
   FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
                    WORLD_READ WORLD_EXECUTE)
 set(CPACK_DEBIAN_COMMON_PACKAGE_CONTROL_EXTRA ${ctl}/conffiles ${ctl}/postinst)
-foreach(comp common predictor safety_monitor route_planner)
+foreach(comp common predictor safety_monitor route_planner display)
   list(TRANSFORM conffiles_${comp} PREPEND "${FP_ETCDIR}/")
   list(JOIN conffiles_${comp} "\n" text)
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/debian/${comp}/conffiles "${text}\n")

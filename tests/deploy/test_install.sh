@@ -36,9 +36,21 @@ for r in predictor safety_monitor route_planner; do
   args=$(set -e; . "$etc/$r.env" 2>&1 && echo "$FP_ARGS") || fail "$r.env is not shell-safe"
   [ "$args" = "--strength 0 --node-name $r" ] || fail "$r.env gives FP_ARGS '$args'"
 done
+# the situation display (built where libmicrohttpd is): its options and unit
+units=(fp-predictor fp-safety-monitor fp-route-planner)
+if [ -x "$root/usr/local/bin/situation_display" ]; then
+  args=$(set -e; . "$etc/situation_display.env" 2>&1 && echo "$FP_ARGS") ||
+    fail "situation_display.env missing or not shell-safe"
+  [ "$args" = "--http 127.0.0.1:8080 --node-name situation_display" ] ||
+    fail "situation_display.env gives FP_ARGS '$args'"
+  grep -q "fp-situation-display.service (not started" "$root/install.log" ||
+    grep -q "enable --now fp-situation-display.service" "$root/install.log" ||
+    fail "tools/install did not say how to start the display"
+  units+=(fp-situation-display)
+fi
 # the units, with their paths moved into the staging tree
 mkdir "$root/units"
-for u in fp-predictor fp-safety-monitor fp-route-planner; do
+for u in "${units[@]}"; do
   f=$root/usr/local/lib/systemd/system/$u.service
   [ -f "$f" ] || fail "$u.service missing"
   grep -q "^Restart=always" "$f" || fail "$u: no restart policy"

@@ -60,7 +60,8 @@ cleanup() {
     fi
     gone=$(comm -23 "$tmp/before.txt" "$tmp/after.txt" | tr '\n' ' ')
     [ -z "${gone// }" ] || { echo "FAIL: no longer installed after the test: $gone" >&2; rc=1; }
-    for f in /etc/flight-pipeline /usr/bin/predictor /usr/lib/systemd/system/fp-predictor.service; do
+    for f in /etc/flight-pipeline /usr/bin/predictor /usr/lib/systemd/system/fp-predictor.service \
+             /usr/lib/systemd/system/fp-situation-display.service; do
       [ ! -e "$f" ] || { echo "FAIL: $f is left after the purge" >&2; rc=1; }
     done
     if ! $had_user && getent passwd flightpipe >/dev/null; then
@@ -104,6 +105,15 @@ for r in predictor safety_monitor route_planner; do
   [ "$(dpkg -S "$u" | cut -d: -f1)" = "flight-pipeline-${r//_/-}" ] || fail "$u is not its package's"
   units+=("$u")
 done
+# the display's unit is its package's too, installed but not enabled
+du=/usr/lib/systemd/system/fp-situation-display.service
+[ -f "$du" ] || fail "$du is not installed"
+[ "$(dpkg -S "$du" | cut -d: -f1)" = flight-pipeline-display ] || fail "$du is not its package's"
+dpkg-query -W -f='${Conffiles}\n' flight-pipeline-display | grep -q "$etc/situation_display.env" ||
+  fail "situation_display.env is not a conffile"
+[ ! -e /etc/systemd/system/multi-user.target.wants/fp-situation-display.service ] ||
+  fail "the display's unit was enabled on install"
+units+=("$du")
 systemd-analyze verify "${units[@]}" || fail "systemd-analyze verify"
 
 # the run's clock (20 times real time) through the site's options files
@@ -111,6 +121,8 @@ clk="sim:$(date +%s.%3N):20"
 echo "FP_ARGS=\"--strength 0 --node-name predictor --samples 200 --clock $clk\"" >"$etc/predictor.env"
 echo "FP_ARGS=\"--strength 0 --node-name safety_monitor --max-age 3600 --clock $clk\"" >"$etc/safety_monitor.env"
 echo "FP_ARGS=\"--strength 0 --node-name route_planner --max-age 3600 --clock $clk\"" >"$etc/route_planner.env"
+# the display on any free port (its log names it)
+echo "FP_ARGS=\"--http 127.0.0.1:0 --node-name situation_display --clock $clk\"" >"$etc/situation_display.env"
 
 # unit_start UNIT LOG: its ExecStart with its EnvironmentFiles, as its User
 unit_start() {
@@ -183,6 +195,19 @@ for t in FlightPipeline SafetyAdvisory SearchRoute; do
   echo "$t: $n samples"
   [ "$n" -gt 0 ] || fail "no $t from the installed processes"
 done
+# the installed display serves the installed page and its state
+port=$(grep -oE 'http://127\.0\.0\.1:[0-9]+/' "$tmp/fp-situation-display.log" | head -1 |
+       grep -oE '[0-9]+/$' | tr -d /)
+[ -n "$port" ] || fail "the display named no address: $(cat "$tmp/fp-situation-display.log")"
+python3 - "$port" <<'EOF' || fail "the installed display does not serve its page and state"
+import json, sys, urllib.request
+base = "http://127.0.0.1:%s" % sys.argv[1]
+page = urllib.request.urlopen(base + "/", timeout=5).read().decode()
+assert "<html" in page.lower(), page[:200]
+state = json.load(urllib.request.urlopen(base + "/state.json", timeout=5))
+assert isinstance(state, dict) and state, state
+print("display: page %d bytes, state keys %s" % (len(page), sorted(state)[:6]))
+EOF
 # every process ran all the while (none exited on its configuration)
 alive() { local st; st=$(awk '{ print $3 }' "/proc/$1/stat" 2>/dev/null) && [ -n "$st" ] && [ "$st" != Z ]; }
 for p in "${pids[@]}"; do

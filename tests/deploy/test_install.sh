@@ -43,8 +43,7 @@ if [ -x "$root/usr/local/bin/situation_display" ]; then
     fail "situation_display.env missing or not shell-safe"
   [ "$args" = "--http 127.0.0.1:8080 --node-name situation_display" ] ||
     fail "situation_display.env gives FP_ARGS '$args'"
-  grep -q "fp-situation-display.service (not started" "$root/install.log" ||
-    grep -q "enable --now fp-situation-display.service" "$root/install.log" ||
+  grep -q "enable --now fp-situation-display.service" "$root/install.log" ||
     fail "tools/install did not say how to start the display"
   units+=(fp-situation-display)
 fi

@@ -4,6 +4,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include <getopt.h>
+#include <gsl/gsl_cdf.h>
 #include <stdbool.h>
 #include <math.h>
 #include <stdio.h>
@@ -56,48 +57,22 @@ static const conv_ref_t builtin_ref[3] = {
 };
 static const char *const builtin_ref_body[3] = { "capsule", "cover", "drogue" };
 
-/* Two-sided P(|t_nu| <= x) for integer nu >= 1, by the closed forms of the
- * Student t distribution function (Abramowitz & Stegun 26.7.3/26.7.4). */
+/* Two-sided P(|t_nu| <= x), and the x at which it is p (GSL's t CDF). */
 static double t_within(double x, int nu)
 {
-  double th = atan(x / sqrt((double)nu)), c = cos(th), s = sin(th), term, sum;
-  if (nu % 2 == 1) {
-    term = c, sum = nu > 1 ? c : 0.0;
-    for (int k = 3; k <= nu - 2; k += 2)
-      term *= c * c * (double)(k - 1) / (double)k, sum += term;
-    return 2.0 / 3.14159265358979323846 * (th + s * sum);
-  }
-  term = 1.0, sum = 1.0;
-  for (int k = 2; k <= nu - 2; k += 2)
-    term *= c * c * (double)(k - 1) / (double)k, sum += term;
-  return s * sum;
+  return 1.0 - 2.0 * gsl_cdf_tdist_Q(x, (double)nu);
 }
 
-/* The x with P(|t_nu| <= x) = p, by bisection (p in (0, 1)). */
 static double t_quantile(double p, int nu)
 {
-  double lo = 0.0, hi = 1.0;
-  while (t_within(hi, nu) < p)
-    hi *= 2.0;
-  for (int i = 0; i < 100; i++) {
-    double mid = 0.5 * (lo + hi);
-    if (t_within(mid, nu) < p)
-      lo = mid;
-    else
-      hi = mid;
-  }
-  return 0.5 * (lo + hi);
+  return gsl_cdf_tdist_Qinv(0.5 * (1.0 - p), (double)nu);
 }
 
 /* P(X <= k) for X binomial(n, p): how likely an interval that covers with
  * probability p is to cover only k of n seeds. */
 static double binom_at_most(long k, long n, double p)
 {
-  double sum = 0.0;
-  for (long i = 0; i <= k && i <= n; i++)
-    sum += exp(lgamma((double)n + 1) - lgamma((double)i + 1) - lgamma((double)(n - i) + 1) +
-               (double)i * log(p) + (double)(n - i) * log1p(-p));
-  return sum;
+  return k < 0 ? 0.0 : k >= n ? 1.0 : gsl_cdf_binomial_P((unsigned)k, p, (unsigned)n);
 }
 
 static int study_convergence(const mission_t *m, traj_scenario_t *s, bool builtin,

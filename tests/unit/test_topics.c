@@ -57,10 +57,16 @@ static const pipe_result_t *compute(int track_body, double t_track, const double
   return r;
 }
 
-static void to_msg(const pipe_result_t *r, int b)
+/* Body b of r, computed on pipe pp, into msg. */
+static void to_msg_of(pipe_t *pp, const pipe_result_t *r, int b)
 {
   pio_meta_t meta = { 1.8e9, 1.8e9 + 300.0, 1.8e9 + 250.0, 1, 2, 3, 1.8e9 + 250.0, "sim" };
-  pio_pipeline_to_msg(pipe_, r, b, &mis, &meta, 42, fp_PIPELINE_OK, "live", &msg, lv, kr, cx);
+  pio_pipeline_to_msg(pp, r, b, &mis, &meta, 42, fp_PIPELINE_OK, "live", &msg, lv, kr, cx);
+}
+
+static void to_msg(const pipe_result_t *r, int b)
+{
+  to_msg_of(pipe_, r, b);
 }
 
 /* The message converted: FP_OK, or the error's message in *why. */
@@ -424,12 +430,6 @@ static const pipe_result_t *compute_adaptive(double x, double p, double budget_s
   return r;
 }
 
-static void to_msg_ad(const pipe_result_t *r, int b)
-{
-  pio_meta_t meta = { 1.8e9, 1.8e9 + 300.0, 1.8e9 + 250.0, 1, 2, 3, 1.8e9 + 250.0, "sim" };
-  pio_pipeline_to_msg(pipe_ad, r, b, &mis, &meta, 42, fp_PIPELINE_OK, "live", &msg, lv, kr, cx);
-}
-
 /* The criterion recomputed from the levels' own radii and bounds
  * (docs/model.md, "Adaptive sample size"): the worst (hi - lo) / 2 / r of
  * the radius at p over every body at the ground and at the level nearest
@@ -480,7 +480,7 @@ static void check_adaptive(const pipe_result_t *r, double x, double p, bool budg
   for (int b = 0; b < r->n_bodies; b++) {
     if (!r->body[b].computed)
       continue;
-    to_msg_ad(r, b);
+    to_msg_of(pipe_ad, r, b);
     const fp_SampleSize *z = &msg.sample_size;
     CHECK(z->mode == fp_SAMPLES_ADAPTIVE && z->stop == stop);
     CHECK(z->target_rel_ci == x && z->target_probability == p && z->has_time_budget == budget);
@@ -528,7 +528,7 @@ TEST_CASE(the_sample_size_round_trips_fixed_and_adaptive)
   none.adaptive.body = -1;
   none.adaptive.h_agl_m = NAN;
   none.adaptive.stop = PIPE_STOP_CAPACITY;
-  to_msg_ad(&none, 0);
+  to_msg_of(pipe_ad, &none, 0);
   CHECK(msg.sample_size.reached_state == fp_WIDTH_NO_LEVEL &&
         msg.sample_size.stop == fp_STOP_MAX_SAMPLES && msg.sample_size.worst_body[0] == '\0' &&
         isnan(msg.sample_size.worst_h_agl_m) && isnan(msg.sample_size.reached_rel_ci));
@@ -559,7 +559,7 @@ TEST_CASE(every_bad_sample_size_is_refused)
   const double bad[] = { NAN, INFINITY, -INFINITY, 1e300, -1e300, -0.5, 0.0 };
   for (size_t f = 0; f < sizeof br / sizeof br[0]; f++)
     for (size_t v = 0; v < sizeof bad / sizeof bad[0]; v++) {
-      to_msg_ad(r, 1);
+      to_msg_of(pipe_ad, r, 1);
       CHECK(zz()->stop == fp_STOP_TARGET_MET && zz()->reached_state == fp_WIDTH_FINITE);
       /* 0 is a valid reached width and worst height: the met target stays met */
       if (bad[v] == 0.0 && (br[f].apply == z_reached || br[f].apply == z_height))
@@ -572,58 +572,58 @@ TEST_CASE(every_bad_sample_size_is_refused)
     }
   /* beyond their ranges: a target above 1, a probability of 1, a budget
    * over a day */
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   z_target(1.5);
   expect_refused("target_rel_ci", 1.5, "target_rel_ci = 1.5 not in (0, 1]");
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   z_prob(1.0);
   expect_refused("target_probability", 1.0, "target_probability");
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   z_budget(86401.0);
   expect_refused("time_budget_s", 86401.0, "time_budget_s");
   /* unknown enum values */
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->mode = (fp_SampleSizeMode)2;
   expect_refused("mode", 2, "sample_size.mode 2 unknown");
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->stop = (fp_SampleStop)4;
   expect_refused("stop", 4, "sample_size.stop 4 unknown");
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->reached_state = (fp_WidthState)9;
   expect_refused("reached_state", 9, "sample_size.reached_state 9 unknown");
   /* states that contradict each other */
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->stop = fp_STOP_FIXED;
   expect_refused("adaptive with STOP_FIXED", 0, "exactly when SAMPLES_FIXED");
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->reached_state = fp_WIDTH_NOT_JUDGED;
   expect_refused("adaptive, not judged", 0, "exactly when SAMPLES_FIXED");
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->mode = fp_SAMPLES_FIXED;
   expect_refused("fixed with a stop", 1, "exactly when SAMPLES_FIXED");
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->reached_rel_ci = zz()->target_rel_ci * 1.01;
   expect_refused("met above the target", zz()->reached_rel_ci, "target not met");
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->stop = fp_STOP_MAX_SAMPLES;
   expect_refused("max samples with the target met", 3, "target met");
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->reached_state = fp_WIDTH_INFINITE;
   expect_refused("met at an infinite width", 2, "target not met");
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->reached_state = fp_WIDTH_NO_LEVEL;
   expect_refused("met with no level", 3, "target not met");
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->stop = fp_STOP_TIME_BUDGET;
   zz()->reached_rel_ci = 0.5;
   expect_refused("time budget without one", 2, "without a time budget");
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->batches = 0;
   expect_refused("batches", 0, "sample_size.batches = 0");
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->max_samples = msg.samples - 1;
   expect_refused("max_samples", msg.samples - 1, "sample_size.max_samples");
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->worst_body[0] = '\0';
   expect_refused("worst_body", 0, "sample_size.worst_body empty");
   /* fields a state does not use are not read: a fixed N's, an infinite
@@ -632,11 +632,11 @@ TEST_CASE(every_bad_sample_size_is_refused)
   zz()->target_rel_ci = zz()->reached_rel_ci = 1e300;
   zz()->batches = 0;
   CHECK(from_msg(NULL, 0) == FP_OK && isnan(got.sample_size.target_rel_ci));
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   zz()->time_budget_s = -1e300;
   CHECK(from_msg(NULL, 0) == FP_OK && isnan(got.sample_size.time_budget_s));
   r = compute_adaptive(0.05, 0.9973, 1e-6, 400);
-  to_msg_ad(r, 1);
+  to_msg_of(pipe_ad, r, 1);
   CHECK(zz()->reached_state == fp_WIDTH_INFINITE);
   zz()->reached_rel_ci = -1e300;
   CHECK(from_msg(NULL, 0) == FP_OK && isnan(got.sample_size.reached_rel_ci));

@@ -17,9 +17,10 @@
  * independent estimate, so the two variances add).  d_i is the sample's
  * distance from c, w_i its eq. (16) weight.  F^ is unbiased whatever the
  * fit; a good fit makes the bracket rarely non-zero, so the tails rest on
- * the cheap points.  The radius is the first r with F^(r) >= p; the
- * interval is the test inversion |F^(r) - p| <= z se(r), as for the weighted
- * quantile (pipe_crossings.c), with se(r)^2 the sum of the two parts.
+ * the cheap points.  The radius is where the monotone rearrangement of F^
+ * reaches p; the interval is the test inversion |F^(r) - p| <= z se(r), as
+ * for the weighted quantile (pipe_crossings.c), on the rearranged bands,
+ * with se(r)^2 the sum of the two parts (circle_control_quantiles).
  * Distances are binned (PIPE_CONTROL_BINS over the largest distance) and
  * F^ interpolated linearly inside a bin.
  */
@@ -92,19 +93,44 @@ static void features_of(const pipe_control_t *c, const double *z, double *out, s
     out[(size_t)f * stride] = c->fb[f] < 0 ? z[c->fa[f]] : z[c->fa[f]] * z[c->fb[f]];
 }
 
+/* The standardised factors z = dev / sigma of a sample's deviations. */
+static void standardise(const unc_model_t *u, const double dev[MF_COUNT], double z[MF_COUNT])
+{
+  for (int k = 0; k < u->dim; k++) {
+    int f = u->factor[k];
+    z[k] = 3.0 * dev[f] / u->three_sigma[f];
+  }
+}
+
+/* What the cheap points depend on: the seed, their number, the factors and
+ * features, the mixture (zeroed first, so that keys compare bytewise). */
+static void control_key(const pipe_t *p, const pipe_request_t *rq, size_t m,
+                        struct pipe_control_key *k)
+{
+  bool mix = rq->tail_fraction > 0.0;
+  memset(k, 0, sizeof *k);
+  k->seed = rq->seed;
+  k->m = m;
+  k->dim = p->unc_run.dim;
+  k->nf = p->cv.nf;
+  memcpy(k->factor, p->unc_run.factor, sizeof k->factor);
+  k->alpha = rq->tail_fraction;
+  k->lambda = mix ? rq->tail_widen : 0.0;
+  k->mask = rq->tail_factors; /* the features' and the mixture's */
+}
+
 /* The cheap points: PIPE_CONTROL_POINTS(ns) of the samples' own mixture, one
  * scrambled-Halton replicate seeded from the request's seed, standardised,
- * with their weights f_0 / q.  Kept while the seed and the mixture stay. */
+ * with their weights f_0 / q.  Kept while their key stays. */
 static bool control_points(pipe_t *p, const pipe_request_t *rq, size_t ns)
 {
   pipe_control_t *c = &p->cv;
   int dim = p->unc_run.dim;
   bool mix = rq->tail_fraction > 0.0;
   size_t M = PIPE_CONTROL_POINTS(ns);
-  if (c->m_valid && c->m_count == M && c->m_seed == rq->seed && c->m_dim == dim &&
-      c->m_nf == c->nf && c->m_alpha == rq->tail_fraction &&
-      c->m_lambda == (mix ? rq->tail_widen : 0.0) && c->m_mask == rq->tail_factors &&
-      memcmp(c->m_factor, p->unc_run.factor, sizeof c->m_factor) == 0)
+  struct pipe_control_key key;
+  control_key(p, rq, M, &key);
+  if (c->m_valid && memcmp(&key, &c->key, sizeof key) == 0)
     return true;
   c->m_valid = false;
   fp_error_t err;
@@ -127,23 +153,14 @@ static bool control_points(pipe_t *p, const pipe_request_t *rq, size_t ns)
         lr = unc_log_widened_ratio(&p->unc_run, rq->tail_widen, rq->tail_factors, dev);
     }
     double z[MF_COUNT];
-    for (int k = 0; k < dim; k++) {
-      int f = p->unc_run.factor[k];
-      z[k] = 3.0 * dev[f] / p->unc_run.three_sigma[f];
-    }
+    standardise(&p->unc_run, dev, z);
     features_of(c, z, c->zm + m, M);
     c->vm[m] = mix ? 1.0 / ((1.0 - al) + al * exp(lr)) : 1.0;
   }
   samp_destroy(sm);
-  c->m = c->m_count = M;
+  c->m = M;
+  c->key = key;
   c->m_valid = true;
-  c->m_seed = rq->seed;
-  c->m_dim = dim;
-  c->m_nf = c->nf;
-  c->m_alpha = rq->tail_fraction;
-  c->m_lambda = mix ? rq->tail_widen : 0.0;
-  c->m_mask = rq->tail_factors; /* the features' and the mixture's */
-  memcpy(c->m_factor, p->unc_run.factor, sizeof c->m_factor);
   return true;
 }
 
@@ -169,10 +186,7 @@ void pipe_control_prepare(pipe_t *p, const pipe_request_t *rq, size_t ns)
   /* the sampled set's features, component-major */
   for (size_t i = 0; i < ns; i++) {
     double z[MF_COUNT];
-    for (int k = 0; k < dim; k++) {
-      int f = p->unc_run.factor[k];
-      z[k] = 3.0 * p->dev[i * MF_COUNT + (size_t)f] / p->unc_run.three_sigma[f];
-    }
+    standardise(&p->unc_run, p->dev + i * MF_COUNT, z);
     features_of(c, z, c->zs + i, ns);
   }
   /* least squares with an intercept: P = (Z'Z)^-1 Z' (q x ns), so that a

@@ -59,15 +59,18 @@ typedef struct pipe_control {
   int fa[PIPE_CONTROL_MAX_FEATURES], fb[PIPE_CONTROL_MAX_FEATURES]; /* feature: z_fa z_fb, fb < 0: z_fa */
   double *zs;                        /* nf x max_samples: the sampled set's features */
   double *proj;                      /* (nf + 1) x max_samples: (Z'Z)^-1 Z' */
-  /* the cheap points' features (nf x m), their weights f_0 / q */
+  /* the cheap points' features (nf x m), their weights f_0 / q, and what
+   * they were drawn for (pipe_control.c: control_key) */
   size_t m;
   double *zm, *vm;
-  bool m_valid;                      /* for this seed and mixture: */
-  unsigned long m_seed;
-  int m_dim, m_nf, m_factor[MF_COUNT];
-  size_t m_count;
-  double m_alpha, m_lambda;
-  unsigned m_mask;
+  bool m_valid;
+  struct pipe_control_key {
+    unsigned long seed;
+    size_t m;
+    int dim, nf, factor[MF_COUNT];
+    double alpha, lambda;
+    unsigned mask;
+  } key;
 } pipe_control_t;
 
 typedef struct body_store {

@@ -242,7 +242,8 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
    * own request, so that the first computation after the deployment event
    * finds them (a request with another seed or mixture draws them anew). */
   pipe_request_t rq0 = pipe_request_from_mission(m);
-  int ns0 = (rq0.samples < max_samples ? rq0.samples : max_samples) - 2;
+  int ns0 = (rq0.samples < max_samples ? rq0.samples : max_samples) -
+            (rq0.orthogonal_design ? 2 : 0);
   p->unc_run = p->unc;
   if (ns0 > 0)
     pipe_control_warm(p, &rq0, (size_t)ns0);

@@ -52,9 +52,11 @@ void circle_quantile_ranks(long n, double p, double conf, long *l, long *u);
  *   F^(r) = G^(r) + sum_i w_i (1[d_i <= r] - 1[s_i <= r]) / sum_i w_i,
  * with se(r)^2 the sum of the two terms' self-normalised variances, on nb
  * bins over the largest distance (interpolated linearly inside a bin).  For
- * each probability q[j]: r[j] = the first r with F^(r) >= q; the interval by
- * test inversion, lo[j] the first r with F^(r) >= q - z se(r), hi[j] the
- * first r with F^(r) > q + z se(r).  A bound is NAN when it is not formed:
+ * each probability q[j], on the monotone rearrangement of F^ (F^ need not
+ * be monotone): r[j] = the length of {r : F^(r) < q}; the interval by test
+ * inversion on the rearranged bands, lo[j] = the length of {r : F^(r) +
+ * z se(r) < q}, hi[j] = that of {r : F^(r) - z se(r) <= q}.  A bound is NAN
+ * when it is not formed:
  * lo at zero, hi never reached or with fewer than min_beyond of the first
  * k_fit samples (those whose s is the surrogate's own) beyond it.  scratch: CIRCLE_CONTROL_SCRATCH(nb) doubles.  False (outputs
  * untouched) when a distance or weight is negative, NaN or infinite, or

@@ -13,7 +13,9 @@
  *
  * Invariants (docs/topics.md, "The decision"):
  *   - a body is safe only if its pipeline is trusted (pv_distrust NULL at
- *     the clock), its levels valid (pv_validate_levels), the helicopter
+ *     the clock; or stale and nothing else, the body having passed the
+ *     helicopter's height before the sample: then safe by time, passed),
+ *     its levels valid (pv_validate_levels), the helicopter
  *     sample finite and not from the future, and the pipeline answers at
  *     its height under the definition (pv_at_height_by NULL);
  *   - AT RISK comes with a finite escape heading in [0, 360), per body and
@@ -129,12 +131,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
       /* never safe on a bad input it depends on */
       const pv_pipeline_t *p = ps[k];
       FZ_CHECK(p != NULL);
-      FZ_CHECK(pv_distrust(p, clk.now_utc_s, clk.max_age_s, clk.max_skew_s) == NULL);
       FZ_CHECK(pv_validate_levels(p, "", NULL) == FP_OK);
       FZ_CHECK(isfinite(h.t_utc_s) && isfinite(h.lat_deg) && isfinite(h.lon_deg) &&
                isfinite(h.alt_m) && h.t_utc_s - clk.now_utc_s <= clk.max_skew_s);
       pv_level_t lv;
       FZ_CHECK(isfinite(r->h_agl_m) && pv_at_height_by(p, r->h_agl_m, &def, &lv) == NULL);
+      /* trusted, or stale (and nothing else) where the body has passed the
+       * height, at or after the passage: docs/topics.md, "A stale
+       * pipeline's passage" */
+      FZ_CHECK(pv_distrust(p, clk.now_utc_s, HUGE_VAL, clk.max_skew_s) == NULL);
+      if (pv_distrust(p, clk.now_utc_s, clk.max_age_s, clk.max_skew_s) != NULL)
+        FZ_CHECK(r->verdict == SAFETY_SAFE_BY_TIME && lv.state == PV_LEVEL_PASSED &&
+                 fmin(h.t_utc_s, clk.now_utc_s) - p->t_origin_utc_s >= lv.passed_time_s);
       /* and, independently of the validators, what it rests on is finite */
       if (lv.state == PV_LEVEL_REACHED)
         FZ_CHECK(isfinite(lv.safe_time_s) && isfinite(lv.radius_m) && isfinite(lv.east_m) &&

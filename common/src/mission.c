@@ -31,6 +31,7 @@
 
 static const cfg_field_t top_fields[] = {
   F_STR("name", name, true, NULL),
+  F_STR("key", key, false, NULL),
   F_GROUP("site", true),
   F_GROUP("deployment", true),
   F_GROUP("capsule", true),
@@ -145,6 +146,8 @@ static const cfg_field_t decision_fields[] = {
   { "pipeline", CFG_ENUM, offsetof(mission_t, decision.pipeline), false, 0, 0, NULL, 0,
     decision_choices },
   F_DBL("probability", decision.probability, false, -1e300, 1e300, ""),
+  F_DBL("release_margin_fraction", decision.release_margin_fraction, false, 0.0, 1.0, ""),
+  F_DBL("release_margin_min_m", decision.release_margin_min_m, false, 0.0, 10000.0, "m"),
 };
 
 #define S_DBL(key, member, req, lo, hi, unit) \
@@ -271,6 +274,7 @@ static void set_defaults(mission_t *m)
 {
   memset(m, 0, sizeof *m);
   snprintf(m->site.name, sizeof m->site.name, "site");
+  snprintf(m->key, sizeof m->key, "default"); /* DeploymentEvent.mission accepted */
   snprintf(m->capsule.name, sizeof m->capsule.name, "capsule");
   m->model.earth_rotation = true;
   m->model.added_mass_form = MISSION_ADDED_MASS_CONSISTENT;
@@ -308,6 +312,8 @@ static void set_defaults(mission_t *m)
   m->route.separation_m = 1000.0;
   m->decision.pipeline = MISSION_DECISION_ENVELOPE;
   m->decision.probability = 0.97; /* used only under "containment" */
+  m->decision.release_margin_fraction = 0.02; /* docs/topics.md, "Calm verdicts" */
+  m->decision.release_margin_min_m = 100.0;
 }
 
 static fp_status_t read_list(const config_setting_t *list, const char *name, int max,
@@ -403,6 +409,12 @@ static fp_status_t check_containment(const mission_t *m, const char *where, fp_e
 static fp_status_t check_decision(const mission_t *m, const char *where, fp_error_t *err)
 {
   double pd = m->decision.probability;
+  if (!(m->decision.release_margin_fraction >= 0.0 && m->decision.release_margin_fraction <= 1.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: decision.release_margin_fraction = %g is out of "
+                   "range [0, 1]", where, m->decision.release_margin_fraction);
+  if (!(m->decision.release_margin_min_m >= 0.0 && m->decision.release_margin_min_m <= 10000.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: decision.release_margin_min_m = %g m is out of "
+                   "range [0, 10000]", where, m->decision.release_margin_min_m);
   if (!(pd > 0.0 && pd < 1.0))
     return fp_fail(err, FP_ERR_RANGE, "%s: decision.probability = %g is outside (0, 1)", where,
                    pd);

@@ -325,6 +325,48 @@ TEST_CASE(decision_definition_key)
   CHECK(mission_validate(&m3, &err) == FP_ERR_RANGE && strstr(err.msg, "outside (0, 1)"));
 }
 
+/* The mission's key on the bus and the calm verdicts' release margin
+ * (issue 19): defaults, the file's values, and the ranges refused. */
+TEST_CASE(mission_key_and_release_margin)
+{
+  static mission_t m;
+  fp_error_t err;
+  CHECK_OK(mission_load_builtin(&m, &err));
+  CHECK(strcmp(m.key, "change5") == 0);
+  CHECK(m.decision.release_margin_fraction == 0.02 && m.decision.release_margin_min_m == 100.0);
+  /* without the keys: "default", and the same margin */
+  char *t = variant("key = \"change5\";", "");
+  char *t2 = strdup(t);
+  char *rf = strstr(t2, "release_margin_fraction = 0.02;"), *rm = strstr(t2, "release_margin_min_m = 100.0;");
+  CHECK(rf && rm);
+  memset(rf, ' ', strlen("release_margin_fraction = 0.02;"));
+  memset(rm, ' ', strlen("release_margin_min_m = 100.0;"));
+  CHECK_OK(mission_load_text(t2, "v.cfg", "builtin:", &m, &err));
+  CHECK(strcmp(m.key, "default") == 0);
+  CHECK(m.decision.release_margin_fraction == 0.02 && m.decision.release_margin_min_m == 100.0);
+  free(t2);
+  free(t);
+  t = variant("release_margin_min_m = 100.0;", "release_margin_min_m = 250.0;");
+  CHECK_OK(mission_load_text(t, "v.cfg", "builtin:", &m, &err));
+  CHECK(m.decision.release_margin_min_m == 250.0);
+  free(t);
+  const char *kk = "key = \"change5\";";
+  expect(kk, "key = \"\";", FP_ERR_RANGE, "key");
+  expect(kk, "key = \"a-key-longer-than-the-32-characters\";", FP_ERR_RANGE, "key");
+  expect(kk, "key = 5;", FP_ERR_TYPE, "key");
+  const char *fk = "release_margin_fraction = 0.02;";
+  expect(fk, "release_margin_fraction = -0.1;", FP_ERR_RANGE, "release_margin_fraction");
+  expect(fk, "release_margin_fraction = 1.5;", FP_ERR_RANGE, "release_margin_fraction");
+  const char *mk = "release_margin_min_m = 100.0;";
+  expect(mk, "release_margin_min_m = -1.0;", FP_ERR_RANGE, "release_margin_min_m");
+  expect(mk, "release_margin_min_m = 1e6;", FP_ERR_RANGE, "release_margin_min_m");
+  /* a mission built in code is validated too */
+  CHECK_OK(mission_load_builtin(&m, &err));
+  m.decision.release_margin_fraction = NAN;
+  CHECK(mission_validate(&m, &err) == FP_ERR_RANGE &&
+        strstr(err.msg, "decision.release_margin_fraction"));
+}
+
 TEST_CASE(cross_field_checks)
 {
   expect("altitude_m = 11000.0;", "altitude_m = 1300.0;", FP_ERR_RANGE,

@@ -85,8 +85,12 @@ typedef enum mission_decision_pipeline {
                                    decision.probability */
 } mission_decision_pipeline_t;
 
+/* The mission's key on the bus (DeploymentEvent.mission): fits fp::NAME_LEN. */
+#define MISSION_KEY_LEN 33
+
 typedef struct mission {
   char name[128];
+  char key[MISSION_KEY_LEN];         /* DeploymentEvent.mission it accepts ("key") */
   char source[MISSION_PATH_LEN];     /* file it came from, or "builtin:NAME" */
   struct {
     char name[MISSION_NAME_LEN];
@@ -166,6 +170,10 @@ typedef struct mission {
   struct {
     mission_decision_pipeline_t pipeline;
     double probability;       /* CONTAINMENT: one of pipeline.containment_p */
+    /* an AT RISK verdict is released (safe by distance) only beyond
+     * max(release_margin_fraction * radius, release_margin_min_m) outside */
+    double release_margin_fraction;
+    double release_margin_min_m;
   } decision;
   char wind_file[MISSION_PATH_LEN]; /* as resolved (path or builtin:NAME) */
   wind_profile_t wind;

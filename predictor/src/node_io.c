@@ -174,12 +174,24 @@ static fp_status_t check(double v, double lo, double hi, const char *what, const
   return FP_OK;
 }
 
+fp_status_t pio_deployment_mission(const fp_DeploymentEvent *msg, const mission_t *m,
+                                   fp_error_t *err)
+{
+  if (strncmp(msg->mission, m->key, sizeof msg->mission) == 0 &&
+      strlen(m->key) < sizeof msg->mission)
+    return FP_OK;
+  return fp_fail(err, FP_ERR_ARG, "DeploymentEvent mission %.32s seq %u: not this mission's "
+                 "key \"%s\" (%s)", msg->mission, msg->seq, m->key, m->source);
+}
+
 fp_status_t pio_deployment_from_msg(const fp_DeploymentEvent *msg, mission_t *m,
                                     fp_error_t *err)
 {
   char src[96];
   snprintf(src, sizeof src, "DeploymentEvent mission %.32s", msg->mission);
   fp_status_t rc;
+  if ((rc = pio_deployment_mission(msg, m, err)) != FP_OK)
+    return rc;
   if ((rc = check(msg->t_utc_s, 0.0, 1e10, "t_utc_s", "s", src, err)) ||
       (rc = check(msg->latitude_deg, -89.0, 89.0, "latitude_deg", "deg", src, err)) ||
       (rc = check(msg->longitude_deg, -180.0, 180.0, "longitude_deg", "deg", src, err)) ||

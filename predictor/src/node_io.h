@@ -33,8 +33,14 @@ void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const m
  * value and limit.  *w is unchanged on error. */
 fp_status_t pio_wind_from_msg(const fp_WindSounding *msg, wind_profile_t *w, fp_error_t *err);
 
-/* Validate a DeploymentEvent against the mission's ranges and write its
- * state into m->deployment.  *m is unchanged on error. */
+/* Whether a DeploymentEvent is this mission's: its key `mission` equals the
+ * mission's `key` (docs/configuration.md); else an error naming both. */
+fp_status_t pio_deployment_mission(const fp_DeploymentEvent *msg, const mission_t *m,
+                                   fp_error_t *err);
+
+/* Validate a DeploymentEvent (this mission's, pio_deployment_mission, and
+ * within the mission's ranges) and write its state into m->deployment.  *m
+ * is unchanged on error. */
 fp_status_t pio_deployment_from_msg(const fp_DeploymentEvent *msg, mission_t *m,
                                     fp_error_t *err);
 

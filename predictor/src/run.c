@@ -350,6 +350,11 @@ static bool on_deployment(void *ctx, const void *sample)
   run_state_t *st = ctx;
   const fp_DeploymentEvent *e = sample;
   fp_error_t err;
+  if (pio_deployment_mission(e, &st->m, &err) != FP_OK) {
+    /* another mission's event never touches this timeline */
+    fpn_reject(&st->counters, NODE, "deployment_other_mission", "%s", err.msg);
+    return false;
+  }
   double now = fp_clock_now(&st->clock);
   if (fp_clock_judge(e->t_utc_s, now, st->max_skew_s) > 0) {
     fpn_reject(&st->counters, NODE, "deployment_future",

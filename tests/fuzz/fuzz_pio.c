@@ -146,6 +146,7 @@ static void fuzz_deployment(fz_t *f)
     FZ_CHECK(memcmp(&m, &mission, sizeof m) == 0);
     return;
   }
+  FZ_CHECK(strcmp(msg.mission, mission.key) == 0); /* only this mission's event */
   FZ_CHECK_IN(msg.t_utc_s, 0.0, 1e10);
   FZ_CHECK(mission_validate(&m, &err) == FP_OK);
   FZ_CHECK_IN(m.deployment.latitude_deg, -89.0, 89.0);

@@ -119,7 +119,8 @@ static void deploy(void)
   /* on the run's clock, long enough ago that every track the test writes
    * (at origin + a level's expected time) lies in the clock's past */
   origin_utc = itest_clock_now() - 2000.0;
-  fp_DeploymentEvent e = { "test", 1, origin_utc, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
+  fp_DeploymentEvent e = { "change5", 1, /* the built-in mission's key */
+                           origin_utc, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
   CHECK(dds_write(wr_dep, &e) == 0);
 }
 

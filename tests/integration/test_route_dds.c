@@ -398,7 +398,8 @@ TEST_CASE(advisory_and_route_carry_the_missions_definition)
   CHECK(rd_pipe > 0 && rd_route > 0 && rd_adv > 0 && wr_heli > 0 && wr_dep > 0);
   dds_sleepfor(DDS_MSECS(500));
   double origin = itest_clock_now() - 100.0;
-  fp_DeploymentEvent e = { "test", 1, origin, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
+  fp_DeploymentEvent e = { "change5", 1, /* the built-in mission's key */
+                           origin, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
   CHECK(dds_write(wr_dep, &e) == 0);
   /* the capsule at 2 km: envelope, expected position, the 0.97 entry */
   double env = NAN, hi = NAN, ce = NAN, cn = NAN, safe_s = NAN, olat = NAN, olon = NAN,

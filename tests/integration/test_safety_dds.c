@@ -85,7 +85,8 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   /* deployment long enough ago that every sample below lies in the
    * clock's past (samples from the future are rejected: their own case) */
   double origin = fpn_now_utc() - 2000.0;
-  fp_DeploymentEvent e = { "test", 1, origin, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
+  fp_DeploymentEvent e = { "change5", 1, /* the built-in mission's key */
+                           origin, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
   dds_sleepfor(DDS_MSECS(500));
   CHECK(dds_write(wr_dep, &e) == 0);
   /* The capsule pipeline anchored by that event: its 2 km level. */

@@ -727,6 +727,36 @@ TEST_CASE(helicopter_samples_and_the_table)
         mio_heli_find(&t, "h1") == -1);
 }
 
+/* Issue 19 finding 5: a DeploymentEvent is this mission's only when its key
+ * is the mission's `key`; another mission's (or a key that only starts
+ * like it, or an empty one) is refused, naming both, and changes nothing. */
+TEST_CASE(another_missions_deployment_is_refused)
+{
+  fp_error_t err;
+  mission_t m;
+  CHECK_OK(mission_load(NULL, &m, &err));
+  CHECK(strcmp(m.key, "change5") == 0); /* deploy/missions/change5-default.cfg */
+  fp_DeploymentEvent e = { "change5", 1, 1.8e9, 42.031, 111.361, 11050.0, 124.0, -79.5, 71.0 };
+  CHECK(pio_deployment_mission(&e, &m, &err) == FP_OK);
+  mission_t ok = m;
+  CHECK(pio_deployment_from_msg(&e, &ok, &err) == FP_OK && ok.deployment.altitude_m == 11050.0);
+  const char *other[] = { "change6", "change", "change5-b", "CHANGE5", "" };
+  for (size_t k = 0; k < sizeof other / sizeof other[0]; k++) {
+    fp_DeploymentEvent o = e;
+    snprintf(o.mission, sizeof o.mission, "%s", other[k]);
+    mission_t before = m, after = m;
+    CHECK(pio_deployment_mission(&o, &m, &err) != FP_OK);
+    CHECK(strstr(err.msg, "not this mission's key \"change5\"") != NULL);
+    CHECK(pio_deployment_from_msg(&o, &after, &err) != FP_OK);
+    CHECK(memcmp(&before, &after, sizeof after) == 0);
+  }
+  /* a mission file's own key is the one compared */
+  snprintf(m.key, sizeof m.key, "range-b");
+  CHECK(pio_deployment_mission(&e, &m, &err) != FP_OK);
+  snprintf(e.mission, sizeof e.mission, "range-b");
+  CHECK(pio_deployment_mission(&e, &m, &err) == FP_OK);
+}
+
 TEST_CASE(inputs_from_the_wire_are_bounded)
 {
   fp_error_t err;
@@ -734,7 +764,7 @@ TEST_CASE(inputs_from_the_wire_are_bounded)
   CHECK_OK(mission_load(NULL, &m, &err));
   traj_scenario_t s;
   CHECK_OK(traj_scenario_create(&s, &m, &err));
-  fp_DeploymentEvent e = { "m", 1, 1.8e9, 42.031, 111.361, 11050.0, 124.0, -79.5, 71.0 };
+  fp_DeploymentEvent e = { "change5", 1, 1.8e9, 42.031, 111.361, 11050.0, 124.0, -79.5, 71.0 };
   mission_t before = m;
   CHECK(pio_deployment_from_msg(&e, &m, &err) == FP_OK);
   double *fields[] = { &e.t_utc_s, &e.latitude_deg, &e.longitude_deg, &e.altitude_m,

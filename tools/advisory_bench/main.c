@@ -92,7 +92,8 @@ int main(int argc, char **argv)
     return 1;
   }
   dds_sleepfor(DDS_MSECS(800));
-  fp_DeploymentEvent e = { "bench", 1, 1e9 - 100.0, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
+  /* the built-in mission's key (deploy/missions/change5-default.cfg) */
+  fp_DeploymentEvent e = { "change5", 1, 1e9 - 100.0, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
   dds_write(wr_dep, &e);
   dds_sleepfor(DDS_MSECS(1500)); /* pipelines computed and delivered */
   size_t total = (size_t)((double)helis * rate * seconds) + (size_t)helis + 16;

@@ -144,10 +144,11 @@ static fp_WindSounding valid_wind(double now)
 
 static fp_DeploymentEvent valid_deployment(void)
 {
-  fp_DeploymentEvent e = { "barrage", 1, origin_utc_s, M.deployment.latitude_deg,
+  fp_DeploymentEvent e = { "", 1, origin_utc_s, M.deployment.latitude_deg,
                            M.deployment.longitude_deg, M.deployment.altitude_m,
                            M.deployment.speed_mps, M.deployment.flight_path_deg,
                            M.deployment.azimuth_deg };
+  fpn_strcpy(e.mission, sizeof e.mission, M.key); /* the mission's key */
   return e;
 }
 

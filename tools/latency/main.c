@@ -90,7 +90,8 @@ int main(int argc, char **argv)
   }
   dds_sleepfor(DDS_MSECS(500));
   double origin = fpn_now_utc();
-  fp_DeploymentEvent e = { "latency", 1, origin, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
+  /* the built-in mission's key (deploy/missions/change5-default.cfg) */
+  fp_DeploymentEvent e = { "change5", 1, origin, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
   dds_write(wr_dep, &e);
   if (!wait_pipeline(rd, 1, 0, 20.0)) {
     fprintf(stderr, "fp_latency: no pipeline from the deployment event (is the predictor "

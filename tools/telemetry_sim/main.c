@@ -247,7 +247,7 @@ int main(int argc, char **argv)
                             u.dep_lon_deg + dev[MF_LONGITUDE], u.dep_alt_m + dev[MF_ALTITUDE],
                             u.dep_speed_mps + dev[MF_SPEED], u.dep_fpa_deg + dev[MF_FLIGHT_PATH],
                             fmod(u.dep_az_deg + dev[MF_AZIMUTH] + 360.0, 360.0) };
-  fpn_strcpy(de.mission, sizeof de.mission, "sim");
+  fpn_strcpy(de.mission, sizeof de.mission, m.key); /* the mission's key */
   fpn_write(wr_dep, &de, &wc, NODE, "DeploymentEvent");
   if (!quiet)
     printf(NODE ": deployment event and sounding published; time scale %g\n", scale);

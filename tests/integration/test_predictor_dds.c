@@ -276,6 +276,24 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
   while (fpn_mono_s() - t0 < 15.0 && rejected("deployment_invalid") < 1)
     dds_sleepfor(DDS_MSECS(50));
   CHECK(rejected("deployment_invalid") >= 1);
+  /* Issue 19 finding 5: another mission's event, newer and valid, used to
+   * restart the timeline.  Now it is refused, counted, and the pipelines
+   * keep this mission's deployment (checked again after the tracks below). */
+  fp_DeploymentEvent other = e;
+  snprintf(other.mission, sizeof other.mission, "another-range");
+  other.seq = 1;
+  other.t_utc_s = now + 40.0;
+  other.altitude_m = 10500.0;
+  uint64_t seq_before_other = s.seq[0];
+  CHECK(dds_write(wr_dep, &other) == 0);
+  t0 = fpn_mono_s();
+  while (fpn_mono_s() - t0 < 15.0 && rejected("deployment_other_mission") < 1)
+    dds_sleepfor(DDS_MSECS(50));
+  CHECK(rejected("deployment_other_mission") == 1);
+  poll_pipelines(&s);
+  CHECK(s.seq[0] == seq_before_other); /* nothing recomputed */
+  for (int k = 0; k < 3; k++)
+    CHECK_NEAR(s.t_origin[k], now + 2.0, 1e-6, "this mission's deployment, not the other's");
   /* A capsule track 250 s after deployment, 3.5 km above the site: the
    * capsule's pipeline is re-predicted from it and narrows. */
   double plan_radius = s.ground_radius[0];

@@ -285,6 +285,12 @@ static bool store_one(void *ctx, const void *sample)
   fpn_accept(x->c);
   /* only the levels and crossings present: the struct is 400 kB */
   pv_pipeline_t *d = &s->pipe[k];
+  s->have_prev[k] = s->have[k];
+  if (s->have[k]) {
+    memcpy(&s->prev[k], d, offsetof(pv_pipeline_t, level));
+    memcpy(s->prev[k].level, d->level, d->n * sizeof d->level[0]);
+    s->prev[k].n_cross = 0;
+  }
   memcpy(d, &s->work, offsetof(pv_pipeline_t, level));
   memcpy(d->level, s->work.level, s->work.n * sizeof d->level[0]);
   d->crossing_h_agl_m = s->work.crossing_h_agl_m;
@@ -323,6 +329,11 @@ bool mio_store_update(mio_store_t *s, dds_entity_t rd, fpn_counters_t *c, const 
 const pv_pipeline_t *mio_store_get(const mio_store_t *s, size_t k)
 {
   return k < s->n_bodies && s->have[k] && s->predictor_alive ? &s->pipe[k] : NULL;
+}
+
+const pv_pipeline_t *mio_store_get_prev(const mio_store_t *s, size_t k)
+{
+  return mio_store_get(s, k) && s->have_prev[k] ? &s->prev[k] : NULL;
 }
 
 int mio_heli_find(const mio_heli_table_t *t, const char *id)

@@ -3,7 +3,9 @@
  * latest FlightPipeline of every body of the mission and answers every
  * HelicopterState sample, and every helicopter again whenever a pipeline
  * changes or the predictor's liveliness is lost, with the decision of
- * safety_check() (Zou 2024 Fig. 3).  Inputs are validated; rejects are
+ * safety_check_hist() (Zou 2024 Fig. 3; a sample older than a passage
+ * judged against the pipeline current then) made calm by safety_calm() (an
+ * AT RISK released only beyond the mission's margin).  Inputs are validated; rejects are
  * counted by reason on NodeStatus.
  *   safety_monitor [--config FILE] [--domain N] [--max-age S] [--status-period S]
  *                  [--lease S] [--strength N] [--node-name NAME]
@@ -34,6 +36,7 @@ static const char *usage_text =
 typedef struct heli {
   safety_heli_t last;
   uint64_t seq;
+  safety_hold_t hold;        /* calm verdicts: the bodies it is held AT RISK for */
 } heli_t;
 
 typedef struct state {
@@ -43,6 +46,7 @@ typedef struct state {
   fpn_node_opts_t o;
   fpn_counters_t counters;
   pv_definition_t def;       /* the mission's decision definition */
+  safety_release_t release;  /* the mission's release margin (calm verdicts) */
 } state_t;
 
 static state_t st;
@@ -50,13 +54,16 @@ static state_t st;
 static void advise(dds_entity_t wr, size_t i)
 {
   heli_t *h = &st.heli[i];
-  const pv_pipeline_t *ps[SAFETY_MAX_BODIES];
+  const pv_pipeline_t *ps[SAFETY_MAX_BODIES], *prev[SAFETY_MAX_BODIES];
   /* without a live predictor, the pipelines held count as missing */
-  for (size_t k = 0; k < st.pipes.n_bodies; k++)
+  for (size_t k = 0; k < st.pipes.n_bodies; k++) {
     ps[k] = mio_store_get(&st.pipes, k);
+    prev[k] = mio_store_get_prev(&st.pipes, k);
+  }
   safety_clock_t clk = { fp_clock_now(&st.o.clock), st.o.max_age_s, st.o.max_skew_s };
   safety_advisory_t a;
-  safety_check(&h->last, st.pipes.names, st.pipes.n_bodies, ps, &clk, &st.def, &a);
+  safety_check_hist(&h->last, st.pipes.names, st.pipes.n_bodies, ps, prev, &clk, &st.def, &a);
+  safety_calm(&h->hold, &st.release, ps, &a);
   fp_SafetyAdvisory msg;
   fp_BodyAdvice buf[8];
   sio_advisory_to_msg(&a, st.table.slot[i].id, ++h->seq, h->last.t_utc_s, &msg, buf);
@@ -97,8 +104,11 @@ static int on_heli(const fp_HelicopterState *m)
                MIO_MAX_HELIS, st.o.max_age_s);
     return -1;
   }
-  if (fresh)
+  if (fresh) {
+    /* a new helicopter (or a forgotten one back): nothing held */
     memset(&st.heli[i], 0, sizeof st.heli[i]);
+    safety_hold_reset(&st.heli[i].hold);
+  }
   fpn_accept(&st.counters);
   st.heli[i].last = s;
   return i;
@@ -156,6 +166,8 @@ int main(int argc, char **argv)
   }
   mio_store_init(&st.pipes, &m, &st.o.clock, st.o.max_skew_s);
   st.def = mio_definition(&m);
+  st.release = (safety_release_t){ m.decision.release_margin_fraction,
+                                   m.decision.release_margin_min_m };
 
   if (fpn_install_signals() != 0) {
     perror(NODE ": installing signal handlers");

@@ -8,6 +8,8 @@
  */
 #include "harness.h"
 
+#include <stddef.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "fp/geodesy.h"
@@ -421,4 +423,282 @@ TEST_CASE(the_definition_moves_the_verdict_the_expected_way)
   p.level[0].contain[1].radius_hi_m = p.level[0].radius_m + 10.0;
   CHECK(check_def(&p, between, &env).overall == SAFETY_NO_DATA);
   CHECK(check_def(&p, between, &c97).overall == SAFETY_NO_DATA);
+}
+
+/* ---- Calm verdicts (issue 19 finding 2: heli-2 AT RISK "inside by 8 m",
+ * safe by distance, AT RISK "inside by 54 m" within 1.1 s) ---- */
+
+static const safety_release_t REL = { 0.02, 100.0 }; /* the mission's defaults */
+
+/* One sample through the decision and the calm rule. */
+static safety_advisory_t calm1(safety_hold_t *h, const pv_pipeline_t *p, safety_heli_t s)
+{
+  const pv_pipeline_t *ps[1] = { p };
+  safety_advisory_t a = check1(p, s);
+  safety_calm(h, &REL, ps, &a);
+  return a;
+}
+
+TEST_CASE(calm_verdicts_hold_until_the_margin_then_release_there)
+{
+  static pv_pipeline_t p;
+  make(&p, "capsule");
+  /* at 1000 m: radius 2000 m about (3000, 0), safe time 400 s; the release
+   * margin max(0.02 * 2000, 100) = 100 m */
+  CHECK_NEAR(safety_release_margin(&REL, 2000.0), 100.0, 0.0, "the floor");
+  CHECK_NEAR(safety_release_margin(&REL, 10000.0), 200.0, 1e-9, "2 % of the radius");
+  safety_hold_t h;
+  safety_hold_reset(&h);
+  /* outside, never held: safe by distance as today */
+  safety_advisory_t a = calm1(&h, &p, heli(3000.0, 2010.0, 1000.0, 60.0));
+  CHECK(a.body[0].verdict == SAFETY_SAFE_BY_DISTANCE && !a.body[0].held);
+  /* inside: at risk; then 10 m and 99 m outside: held at risk, away from
+   * the expected position (north), the reason saying so */
+  a = calm1(&h, &p, heli(3000.0, 1990.0, 1000.0, 61.0));
+  CHECK(a.overall == SAFETY_AT_RISK && !a.body[0].held);
+  a = calm1(&h, &p, heli(3000.0, 2010.0, 1000.0, 62.0));
+  CHECK(a.overall == SAFETY_AT_RISK && a.body[0].held);
+  double hd = a.body[0].escape_heading_deg;
+  CHECK_NEAR(fmin(hd, 360.0 - hd), 0.0, 1e-6, "due north of the expected position");
+  CHECK(strstr(a.body[0].reason, "held at risk: 10 m outside") &&
+        strstr(a.body[0].reason, "released beyond 100 m"));
+  CHECK_NEAR(a.body[0].margin_m, 10.0, 0.05, "the distance as measured");
+  a = calm1(&h, &p, heli(3000.0, 2099.0, 1000.0, 63.0));
+  CHECK(a.overall == SAFETY_AT_RISK && a.body[0].held);
+  /* 101 m outside: released; 50 m outside afterwards is safe as today */
+  a = calm1(&h, &p, heli(3000.0, 2101.0, 1000.0, 64.0));
+  CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE && !a.body[0].held);
+  a = calm1(&h, &p, heli(3000.0, 2050.0, 1000.0, 65.0));
+  CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE);
+  /* held, then NO DATA (a sample from the future) keeps it held */
+  a = calm1(&h, &p, heli(3000.0, 1000.0, 1000.0, 66.0));
+  CHECK(a.overall == SAFETY_AT_RISK);
+  {
+    const pv_pipeline_t *ps[1] = { &p };
+    safety_clock_t clk = { T0 + 60.0, 1000.0, 5.0 };
+    safety_heli_t fut = heli(3000.0, 2050.0, 1000.0, 90.0);
+    safety_check(&fut, one, 1, ps, &clk, NULL, &a);
+    safety_calm(&h, &REL, ps, &a);
+    CHECK(a.overall == SAFETY_NO_DATA);
+  }
+  a = calm1(&h, &p, heli(3000.0, 2050.0, 1000.0, 67.0));
+  CHECK(a.overall == SAFETY_AT_RISK && a.body[0].held);
+  /* the safe time comes: released at once */
+  a = calm1(&h, &p, heli(3000.0, 2050.0, 1000.0, 401.0));
+  CHECK(a.overall == SAFETY_SAFE_BY_TIME);
+  CHECK(!h.held[0]);
+  /* a new deployment (another time origin) clears what was held */
+  a = calm1(&h, &p, heli(3000.0, 1000.0, 1000.0, 70.0));
+  CHECK(a.overall == SAFETY_AT_RISK && h.held[0]);
+  p.t_origin_utc_s = T0 + 1.0;
+  a = calm1(&h, &p, heli(3000.0, 2050.0, 1000.0, 72.0));
+  CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE && !h.held[0]);
+  /* margins 0 and 0: today's rule exactly */
+  p.t_origin_utc_s = T0;
+  safety_release_t off = { 0.0, 0.0 };
+  const pv_pipeline_t *ps[1] = { &p };
+  a = check1(&p, heli(3000.0, 1000.0, 1000.0, 73.0));
+  safety_calm(&h, &off, ps, &a);
+  CHECK(a.overall == SAFETY_AT_RISK);
+  a = check1(&p, heli(3000.0, 2000.5, 1000.0, 74.0));
+  safety_calm(&h, &off, ps, &a);
+  CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE);
+}
+
+static uint64_t rng_state;
+static double urand(void) /* splitmix64 in [0, 1) */
+{
+  uint64_t z = (rng_state += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  z ^= z >> 31;
+  return (double)(z >> 11) / 9007199254740992.0;
+}
+
+/* A random pipeline: reached levels every 500 m up to a random top, random
+ * radii, centres and safe times, the top ones passed sometimes. */
+static void random_pipe(pv_pipeline_t *p, const char *name, double origin)
+{
+  memset(p, 0, offsetof(pv_pipeline_t, level));
+  snprintf(p->body, sizeof p->body, "%s", name);
+  p->status = PV_PIPE_OK;
+  p->t_origin_utc_s = origin;
+  p->valid_from_utc_s = origin + 10.0;
+  p->origin_lat_deg = O_LAT;
+  p->origin_lon_deg = O_LON;
+  p->origin_alt_m = SITE;
+  p->exp_land_time_s = p->latest_land_time_s = 600.0;
+  size_t top = 3 + (size_t)(urand() * 6);
+  size_t n_passed = urand() < 0.3 ? (size_t)(urand() * 3) : 0;
+  p->n = top;
+  for (size_t k = 0; k < top; k++) {
+    if (k + n_passed >= top && k > 0)
+      p->level[k] = passed(500.0 * (double)k, 100.0 + 50.0 * urand());
+    else
+      p->level[k] = reached(500.0 * (double)k, 300.0 + 3000.0 * urand(), 100.0 + 500.0 * urand(),
+                            2000.0 * (urand() - 0.5), 2000.0 * (urand() - 0.5));
+  }
+}
+
+/* Over random pipelines and helicopter tracks (seeded, so every run is the
+ * same): no sample judged safe that the decision alone calls AT RISK, AT
+ * RISK added only by holding (the decision safe by distance within the
+ * margin, the body AT RISK before), release exactly when the decision says
+ * safe by time or safe by distance beyond the margin; so never more at-risk
+ * episodes than the decision alone, and fewer verdict changes. */
+TEST_CASE(calm_verdicts_never_safe_where_at_risk_and_release_exactly_by_the_rule)
+{
+  enum { NB = 3, TRACKS = 400, STEPS = 300 };
+  static pv_pipeline_t pipes[NB];
+  const char *names[NB] = { "capsule", "cover", "drogue" };
+  const pv_pipeline_t *ps[NB] = { &pipes[0], &pipes[1], &pipes[2] };
+  long held = 0, rel_margin = 0, rel_time = 0, runs0 = 0, runs1 = 0, changes0 = 0,
+       changes1 = 0, new_deployments = 0;
+  rng_state = 19;
+  for (int tr = 0; tr < TRACKS; tr++) {
+    double origin = T0;
+    for (int b = 0; b < NB; b++)
+      random_pipe(&pipes[b], names[b], origin);
+    safety_hold_t hold;
+    safety_hold_reset(&hold);
+    bool model[NB] = { false }, prev0[NB] = { false }, prev1[NB] = { false };
+    safety_verdict_t last0 = SAFETY_NO_DATA, last1 = SAFETY_NO_DATA;
+    double model_origin[NB] = { NAN, NAN, NAN };
+    /* a track that wanders about a body's expected position at a random
+     * height, in steps of up to 60 m, so it crosses the radius often */
+    int b0 = (int)(urand() * NB);
+    double h = 50.0 + 3000.0 * urand(), t = 20.0 + 300.0 * urand();
+    pv_level_t lv;
+    double e = 0.0, n = 0.0;
+    if (pv_at_height(&pipes[b0], h, &lv) == NULL && lv.state == PV_LEVEL_REACHED) {
+      double az = 360.0 * GEO_DEG * urand();
+      e = lv.east_m + lv.radius_m * sin(az);
+      n = lv.north_m + lv.radius_m * cos(az);
+    }
+    for (int k = 0; k < STEPS; k++) {
+      e += 120.0 * (urand() - 0.5);
+      n += 120.0 * (urand() - 0.5);
+      h = fmax(10.0, h + 20.0 * (urand() - 0.5));
+      t += 0.5 + urand();
+      if (urand() < 0.01) { /* a new pipeline of the same deployment */
+        int b = (int)(urand() * NB);
+        random_pipe(&pipes[b], names[b], origin);
+      }
+      if (urand() < 0.003) { /* a new deployment */
+        origin += 1.0;
+        new_deployments++;
+        for (int b = 0; b < NB; b++)
+          random_pipe(&pipes[b], names[b], origin);
+      }
+      safety_heli_t s = heli(e, n, h, t);
+      safety_clock_t clk = { T0 + t + 0.2, 1e6, 5.0 };
+      safety_advisory_t a0, a1;
+      safety_check(&s, names, NB, ps, &clk, NULL, &a0);
+      a1 = a0;
+      safety_calm(&hold, &REL, ps, &a1);
+      bool any1 = false;
+      for (int b = 0; b < NB; b++) {
+        const safety_body_result_t *r0 = &a0.body[b], *r1 = &a1.body[b];
+        bool risk0 = r0->verdict == SAFETY_AT_RISK, risk1 = r1->verdict == SAFETY_AT_RISK;
+        /* the independent statement of the rule */
+        if (model[b] && !(ps[b]->t_origin_utc_s == model_origin[b]))
+          model[b] = false;
+        bool within = r0->verdict == SAFETY_SAFE_BY_DISTANCE &&
+                      !(r0->margin_m > fmax(0.02 * r0->radius_m, 100.0));
+        bool expect = risk0 || (model[b] && within);
+        if (risk0)
+          CHECK(risk1); /* never later than today's rule */
+        if (!risk1)
+          CHECK(r1->verdict == r0->verdict);
+        CHECK(risk1 == expect);
+        if (risk1 && !risk0) {
+          held++;
+          CHECK(r1->held && isfinite(r1->escape_heading_deg) && r1->escape_heading_deg >= 0.0 &&
+                r1->escape_heading_deg < 360.0 && prev1[b]);
+        }
+        if (prev1[b] && !risk1 && r0->verdict == SAFETY_SAFE_BY_DISTANCE)
+          rel_margin++;
+        if (prev1[b] && !risk1 && r0->verdict == SAFETY_SAFE_BY_TIME)
+          rel_time++;
+        if (risk0)
+          model[b] = true, model_origin[b] = ps[b]->t_origin_utc_s;
+        else if (r0->verdict == SAFETY_SAFE_BY_TIME ||
+                 (r0->verdict == SAFETY_SAFE_BY_DISTANCE && !within))
+          model[b] = false;
+        runs0 += risk0 && !prev0[b];
+        runs1 += risk1 && !prev1[b];
+        if (r1->verdict != SAFETY_NO_DATA)
+          prev1[b] = risk1;
+        if (r0->verdict != SAFETY_NO_DATA)
+          prev0[b] = risk0;
+        any1 = any1 || risk1;
+      }
+      CHECK((a1.overall == SAFETY_AT_RISK) == any1);
+      changes0 += k > 0 && a0.overall != last0;
+      changes1 += k > 0 && a1.overall != last1;
+      last0 = a0.overall;
+      last1 = a1.overall;
+    }
+  }
+  printf("%ld samples held at risk, %ld releases beyond the margin, %ld by time; at-risk "
+         "episodes %ld -> %ld, overall verdict changes %ld -> %ld; %ld new deployments\n",
+         held, rel_margin, rel_time, runs0, runs1, changes0, changes1, new_deployments);
+  /* the cases exercise every branch */
+  CHECK(held > 1000 && rel_margin > 100 && rel_time > 10 && new_deployments > 50);
+  CHECK(runs1 <= runs0 && changes1 < changes0);
+}
+
+/* Issue 19 finding 4: every helicopter got NO DATA for a second when the
+ * capsule passed its height ("the sample predates the body's passage of
+ * this height"): its last sample, taken before the passage, re-judged
+ * against the new pipeline.  Now it is judged against the pipeline that
+ * was current when it was taken, and only that one. */
+TEST_CASE(a_sample_before_a_passage_is_judged_on_the_pipeline_of_its_time)
+{
+  static pv_pipeline_t before, after;
+  make(&before, "capsule"); /* 1500 m: radius 1500 m about (2000, 0), safe 400 s */
+  after = before;
+  after.seq = before.seq + 1;
+  before.seq = 7;
+  after.valid_from_utc_s = T0 + 300.0;
+  after.level[1] = passed(1000.0, 290.0);
+  after.level[2] = passed(2000.0, 250.0);
+  after.level[3] = passed(3000.0, 200.0);
+  before.valid_from_utc_s = T0 + 280.0;
+  const pv_pipeline_t *ps[1] = { &after }, *pr[1] = { &before };
+  safety_clock_t clk = { T0 + 300.5, 1000.0, 5.0 };
+  /* between two passed levels: passed at 290 s (the later passage) */
+  safety_heli_t inside = heli(2000.0, 500.0, 1500.0, 285.0);   /* before the passage */
+  safety_heli_t outside = heli(2000.0, 2000.0, 1500.0, 285.0);
+  safety_advisory_t a;
+  /* today's rule: no data */
+  safety_check(&inside, one, 1, ps, &clk, NULL, &a);
+  CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "predates"));
+  /* against the pipeline of its time: at risk inside, safe outside */
+  safety_check_hist(&inside, one, 1, ps, pr, &clk, NULL, &a);
+  CHECK(a.overall == SAFETY_AT_RISK && isfinite(a.body[0].escape_heading_deg));
+  CHECK(strstr(a.body[0].reason, "the pipeline current at the sample's time, seq 7"));
+  CHECK_NEAR(a.body[0].time_until_safe_s, 400.0 - 285.0, 1e-6, "the old pipeline's safe time");
+  safety_check_hist(&outside, one, 1, ps, pr, &clk, NULL, &a);
+  CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE);
+  /* a sample after the passage is the new pipeline's: passed */
+  safety_heli_t later = heli(2000.0, 500.0, 1500.0, 295.0);
+  safety_check_hist(&later, one, 1, ps, pr, &clk, NULL, &a);
+  CHECK(a.overall == SAFETY_SAFE_BY_TIME && strstr(a.body[0].reason, "passed"));
+  /* not the pipeline of its time: another deployment, inputs after the
+   * sample, or already stale then: no data as before */
+  before.t_origin_utc_s = T0 - 1.0;
+  safety_check_hist(&inside, one, 1, ps, pr, &clk, NULL, &a);
+  CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "predates"));
+  before.t_origin_utc_s = T0;
+  before.valid_from_utc_s = T0 + 291.0;
+  safety_check_hist(&inside, one, 1, ps, pr, &clk, NULL, &a);
+  CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "predates"));
+  before.valid_from_utc_s = T0 + 280.0;
+  safety_clock_t strict = { T0 + 300.5, 4.0, 5.0 }; /* 5 s old at the sample */
+  safety_check_hist(&inside, one, 1, ps, pr, &strict, NULL, &a);
+  CHECK(a.overall == SAFETY_NO_DATA);
+  pr[0] = NULL;
+  safety_check_hist(&inside, one, 1, ps, pr, &clk, NULL, &a);
+  CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "predates"));
 }

@@ -27,6 +27,8 @@ typedef struct mio_store {
   char name_buf[PV_MAX_BODIES][MISSION_NAME_LEN];
   bool have[PV_MAX_BODIES];
   pv_pipeline_t pipe[PV_MAX_BODIES];
+  bool have_prev[PV_MAX_BODIES];    /* the pipeline each replaced (its levels) */
+  pv_pipeline_t prev[PV_MAX_BODIES];
   pv_pipeline_t work;               /* conversion workspace */
   bool predictor_alive;
   fp_clock_t clock;
@@ -47,6 +49,11 @@ bool mio_store_update(mio_store_t *s, dds_entity_t rd, fpn_counters_t *c, const 
 
 /* Body k's pipeline when held and a predictor is alive, else NULL. */
 const pv_pipeline_t *mio_store_get(const mio_store_t *s, size_t k);
+
+/* The pipeline body k's current one replaced (its header and levels, no
+ * crossings), under the same condition; NULL when none (safety_check_hist
+ * judges a sample that predates a passage against it). */
+const pv_pipeline_t *mio_store_get_prev(const mio_store_t *s, size_t k);
 
 /* Validate a FlightPipeline (every level, then pv_validate) and convert it
  * into *work, a workspace the caller owns: on FP_OK it holds the pipeline,

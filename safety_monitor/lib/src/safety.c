@@ -23,7 +23,7 @@ static void no_data(safety_body_result_t *r, const char *why)
   r->verdict = SAFETY_NO_DATA;
   snprintf(r->reason, sizeof r->reason, "%s", why);
   r->time_until_safe_s = r->distance_m = r->radius_m = r->margin_m = NAN;
-  r->escape_heading_deg = NAN;
+  r->escape_heading_deg = r->away_heading_deg = NAN;
 }
 
 /* Safe by time; the caller writes the reason. */
@@ -32,9 +32,14 @@ static void safe_by_time(safety_body_result_t *r)
   r->verdict = SAFETY_SAFE_BY_TIME;
   r->time_until_safe_s = 0.0;
   r->distance_m = r->radius_m = r->margin_m = r->escape_heading_deg = NAN;
+  r->away_heading_deg = NAN;
 }
 
-static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
+static const char *const PREDATES = "the sample predates the body's passage of this height";
+
+/* The decision for one body into *r; true when the sample predates the
+ * body's passage of its height (r then says NO DATA). */
+static bool check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
                        const safety_clock_t *clk, const pv_definition_t *def,
                        safety_body_result_t *r)
 {
@@ -43,18 +48,18 @@ static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
   const char *why = pv_distrust(p, clk->now_utc_s, HUGE_VAL, clk->max_skew_s);
   if (why) {
     no_data(r, why);
-    return;
+    return false;
   }
   if (!(fabs(p->origin_lat_deg) <= 89.0 && fabs(p->origin_lon_deg) <= 180.0 &&
         fabs(p->origin_alt_m) <= 10000.0)) {
     no_data(r, "the pipeline's frame origin is out of range");
-    return;
+    return false;
   }
   /* every level, not only the two around the helicopter: heights out of
    * order elsewhere would make the look-up pick the wrong pair */
   if (pv_validate_levels(p, "", NULL) != FP_OK) {
     no_data(r, "the pipeline's levels are invalid or out of order");
-    return;
+    return false;
   }
   geo_frame_t f;
   geo_frame_init(&f, p->origin_lat_deg * GEO_DEG, p->origin_lon_deg * GEO_DEG, p->origin_alt_m);
@@ -64,21 +69,21 @@ static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
   double h = geo_frame_height(&f, enu);
   if (!isfinite(h) || !isfinite(enu[0]) || !isfinite(enu[1])) {
     no_data(r, "the helicopter's position in the pipeline's frame is not finite");
-    return;
+    return false;
   }
   r->h_agl_m = h;
   /* a stale pipeline still answers where the body has passed (a passage
    * stays true: a landed body's last pipeline), and nowhere else */
   if ((why = pv_distrust_at(p, clk->now_utc_s, clk->max_age_s, clk->max_skew_s, h)) != NULL) {
     no_data(r, why);
-    return;
+    return false;
   }
   pv_level_t lv;
   if ((why = pv_at_height_by(p, h, def, &lv)) != NULL) {
     char d[64], text[sizeof r->reason];
     snprintf(text, sizeof text, "%s (decision: %s)", why, pv_definition_name(def, d, sizeof d));
     no_data(r, text);
-    return;
+    return false;
   }
   double t_rel = fmin(heli->t_utc_s, clk->now_utc_s) - p->t_origin_utc_s;
   switch (lv.state) {
@@ -86,15 +91,15 @@ static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
     /* Zou 2024 Fig. 3, time check: no trajectory is ever at this height. */
     safe_by_time(r);
     snprintf(r->reason, sizeof r->reason, "no trajectory reaches %.0f m", h);
-    return;
+    return false;
   case PV_LEVEL_PASSED:
     if (t_rel >= lv.passed_time_s) {
       safe_by_time(r);
       snprintf(r->reason, sizeof r->reason, "passed %.0f m at %.1f s", h, lv.passed_time_s);
-      return;
+      return false;
     }
-    no_data(r, "the sample predates the body's passage of this height");
-    return;
+    no_data(r, PREDATES);
+    return true;
   case PV_LEVEL_REACHED: break;
   }
   if (t_rel > lv.safe_time_s) {
@@ -103,7 +108,7 @@ static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
     safe_by_time(r);
     snprintf(r->reason, sizeof r->reason, "after the safe time %.1f s at %.0f m",
              lv.safe_time_s, h);
-    return;
+    return false;
   }
   /* Space check: the horizontal distance to the expected position. */
   double de = enu[0] - lv.east_m, dn = enu[1] - lv.north_m;
@@ -113,29 +118,58 @@ static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
   r->margin_m = d - lv.radius_m;
   r->time_until_safe_s = lv.safe_time_s - t_rel;
   r->escape_heading_deg = NAN;
+  /* away from the expected position (north if exactly on it) */
+  r->away_heading_deg = d > 0.0 ? fmod(atan2(de, dn) / GEO_DEG + 360.0, 360.0) : 0.0;
   if (d > lv.radius_m) {
     r->verdict = SAFETY_SAFE_BY_DISTANCE;
     snprintf(r->reason, sizeof r->reason, "%.0f m outside the %.0f m pipeline at %.0f m",
              r->margin_m, lv.radius_m, h);
-    return;
+    return false;
   }
   /* At risk: fly directly away from the expected position (north if the
    * helicopter is exactly on it). */
   r->verdict = SAFETY_AT_RISK;
-  r->escape_heading_deg = d > 0.0 ? fmod(atan2(de, dn) / GEO_DEG + 360.0, 360.0) : 0.0;
+  r->escape_heading_deg = r->away_heading_deg;
   snprintf(r->reason, sizeof r->reason,
            "%.0f m inside the %.0f m pipeline at %.0f m, %.0f s before its safe time",
            -r->margin_m, lv.radius_m, h, r->time_until_safe_s);
+  return false;
 }
 
-void safety_check(const safety_heli_t *heli, const char *const *bodies, size_t n_bodies,
-                  const pv_pipeline_t *const *pipes, const safety_clock_t *clk,
-                  const pv_definition_t *def, safety_advisory_t *out)
+/* The overall verdict from the bodies': at risk > no data > safe (by time
+ * only if every body is safe by time); never safe with no bodies. */
+static void form_overall(safety_advisory_t *out)
+{
+  bool risk = false, unknown = out->n == 0, all_time = true;
+  for (size_t k = 0; k < out->n; k++) {
+    risk = risk || out->body[k].verdict == SAFETY_AT_RISK;
+    unknown = unknown || out->body[k].verdict == SAFETY_NO_DATA;
+    all_time = all_time && out->body[k].verdict == SAFETY_SAFE_BY_TIME;
+  }
+  out->overall = risk      ? SAFETY_AT_RISK
+                 : unknown ? SAFETY_NO_DATA
+                 : all_time ? SAFETY_SAFE_BY_TIME
+                            : SAFETY_SAFE_BY_DISTANCE;
+}
+
+/* Whether prev was the body's pipeline current at the sample's time (see
+ * safety_check_hist), given the current one p. */
+static bool current_then(const pv_pipeline_t *prev, const pv_pipeline_t *p,
+                         const safety_heli_t *heli, const safety_clock_t *clk)
+{
+  return prev && p && prev->t_origin_utc_s == p->t_origin_utc_s &&
+         !(prev->valid_from_utc_s > p->valid_from_utc_s) &&
+         prev->valid_from_utc_s - heli->t_utc_s <= clk->max_skew_s;
+}
+
+void safety_check_hist(const safety_heli_t *heli, const char *const *bodies, size_t n_bodies,
+                       const pv_pipeline_t *const *pipes, const pv_pipeline_t *const *prev,
+                       const safety_clock_t *clk, const pv_definition_t *def,
+                       safety_advisory_t *out)
 {
   memset(out, 0, sizeof *out);
   out->def = def ? *def : (pv_definition_t){ PV_DEF_ENVELOPE, (double)NAN };
   out->n = n_bodies < SAFETY_MAX_BODIES ? n_bodies : SAFETY_MAX_BODIES;
-  bool risk = false, unknown = out->n == 0;
   for (size_t k = 0; k < out->n; k++) {
     safety_body_result_t *r = &out->body[k];
     snprintf(r->body, sizeof r->body, "%s", bodies[k]);
@@ -146,18 +180,81 @@ void safety_check(const safety_heli_t *heli, const char *const *bodies, size_t n
       no_data(r, "the helicopter sample is not finite or out of range");
     else if (!isfinite(clk->now_utc_s) || !(heli->t_utc_s - clk->now_utc_s <= clk->max_skew_s))
       no_data(r, "the helicopter sample is from the future");
-    else
-      check_body(heli, pipes[k], clk, def, r);
-    risk = risk || r->verdict == SAFETY_AT_RISK;
-    unknown = unknown || r->verdict == SAFETY_NO_DATA;
+    else if (check_body(heli, pipes[k], clk, def, r) && prev &&
+             current_then(prev[k], pipes[k], heli, clk)) {
+      /* judged as when it was taken: the pipeline then, its age then */
+      safety_clock_t then = { fmin(heli->t_utc_s, clk->now_utc_s), clk->max_age_s,
+                              clk->max_skew_s };
+      safety_body_result_t r2 = *r;
+      if (!check_body(heli, prev[k], &then, def, &r2)) {
+        *r = r2;
+        size_t len = strlen(r->reason);
+        snprintf(r->reason + len, sizeof r->reason - len,
+                 " (the pipeline current at the sample's time, seq %llu)",
+                 (unsigned long long)prev[k]->seq);
+      }
+    }
   }
-  out->overall = risk ? SAFETY_AT_RISK : unknown ? SAFETY_NO_DATA : SAFETY_SAFE_BY_DISTANCE;
-  /* Overall "safe": by time only if every body is safe by time. */
-  if (!risk && !unknown) {
-    bool all_time = true;
-    for (size_t k = 0; k < out->n; k++)
-      all_time = all_time && out->body[k].verdict == SAFETY_SAFE_BY_TIME;
-    if (all_time)
-      out->overall = SAFETY_SAFE_BY_TIME;
+  form_overall(out);
+}
+
+void safety_check(const safety_heli_t *heli, const char *const *bodies, size_t n_bodies,
+                  const pv_pipeline_t *const *pipes, const safety_clock_t *clk,
+                  const pv_definition_t *def, safety_advisory_t *out)
+{
+  safety_check_hist(heli, bodies, n_bodies, pipes, NULL, clk, def, out);
+}
+
+void safety_hold_reset(safety_hold_t *h)
+{
+  for (size_t k = 0; k < SAFETY_MAX_BODIES; k++) {
+    h->held[k] = false;
+    h->t_origin_utc_s[k] = NAN;
   }
+}
+
+double safety_release_margin(const safety_release_t *rel, double radius_m)
+{
+  return fmax(rel->fraction * radius_m, rel->min_m);
+}
+
+void safety_calm(safety_hold_t *h, const safety_release_t *rel,
+                 const pv_pipeline_t *const *pipes, safety_advisory_t *a)
+{
+  for (size_t k = 0; k < a->n; k++) {
+    safety_body_result_t *r = &a->body[k];
+    const pv_pipeline_t *p = pipes[k];
+    /* another deployment's pipeline: a new timeline, nothing held */
+    if (h->held[k] && p && !(p->t_origin_utc_s == h->t_origin_utc_s[k]))
+      h->held[k] = false;
+    switch (r->verdict) {
+    case SAFETY_AT_RISK:
+      h->held[k] = true;
+      h->t_origin_utc_s[k] = p ? p->t_origin_utc_s : (double)NAN;
+      break;
+    case SAFETY_SAFE_BY_TIME:
+      h->held[k] = false; /* passed, never reached, or after the safe time */
+      break;
+    case SAFETY_NO_DATA:
+      break; /* not safe either way: what was held stays held */
+    case SAFETY_SAFE_BY_DISTANCE: {
+      if (!h->held[k])
+        break;
+      double release = safety_release_margin(rel, r->radius_m);
+      if (r->margin_m > release) {
+        h->held[k] = false;
+        break;
+      }
+      r->verdict = SAFETY_AT_RISK;
+      r->held = true;
+      r->escape_heading_deg = r->away_heading_deg;
+      snprintf(r->reason, sizeof r->reason,
+               "held at risk: %.0f m outside the %.0f m pipeline at %.0f m, released beyond "
+               "%.0f m, %.0f s before its safe time", r->margin_m, r->radius_m, r->h_agl_m,
+               release, r->time_until_safe_s);
+      break;
+    }
+    }
+  }
+  form_overall(a);
 }

@@ -43,6 +43,9 @@ typedef struct safety_body_result {
                                 NAN if none */
   double margin_m;           /* distance - radius (negative: inside); NAN if none */
   double escape_heading_deg; /* compass, away from the expected position (at risk) */
+  double away_heading_deg;   /* compass, away from the expected position, whenever
+                                distance_m is finite (NAN otherwise) */
+  bool held;                 /* AT RISK by the calm rule alone (safety_calm) */
 } safety_body_result_t;
 
 typedef struct safety_advisory {
@@ -72,6 +75,55 @@ typedef struct safety_clock {
 void safety_check(const safety_heli_t *heli, const char *const *bodies, size_t n_bodies,
                   const pv_pipeline_t *const *pipes, const safety_clock_t *clk,
                   const pv_definition_t *def, safety_advisory_t *out);
+
+/*
+ * As safety_check(), and a sample that predates the body's passage of its
+ * height (NO DATA there) is judged against prev[k], the body's pipeline
+ * before the current one, when that one was current at the sample's time:
+ * the same deployment (t_origin_utc_s), its inputs not after the sample
+ * (+ max_skew_s) and not older than max_age_s at it.  prev or prev[k] may
+ * be NULL (then NO DATA, as safety_check).  The reason says which pipeline.
+ */
+void safety_check_hist(const safety_heli_t *heli, const char *const *bodies, size_t n_bodies,
+                       const pv_pipeline_t *const *pipes, const pv_pipeline_t *const *prev,
+                       const safety_clock_t *clk, const pv_definition_t *def,
+                       safety_advisory_t *out);
+
+/*
+ * Calm verdicts (docs/topics.md, "Calm verdicts"): hysteresis on the safe
+ * side only.  A helicopter AT RISK for a body stays AT RISK for it until
+ * the decision says safe by time (the body passed, or never reaches, its
+ * height, or the safe time came) or safe by distance with the margin
+ * beyond safety_release_margin(); never AT RISK where the decision alone
+ * would not have been AT RISK before.  The state is per helicopter
+ * (safety_hold_t) and per body; a body's pipeline of another deployment
+ * (t_origin_utc_s) clears it, and the caller resets it when it forgets the
+ * helicopter.
+ */
+typedef struct safety_release {
+  double fraction;           /* of the radius at the height: [0, 1] */
+  double min_m;              /* at least this, m: [0, 10000] */
+} safety_release_t;
+
+typedef struct safety_hold {
+  bool held[SAFETY_MAX_BODIES];               /* AT RISK, not yet released */
+  double t_origin_utc_s[SAFETY_MAX_BODIES];   /* of the pipeline it was AT RISK under */
+} safety_hold_t;
+
+/* Nothing held (a new helicopter). */
+void safety_hold_reset(safety_hold_t *h);
+
+/* The margin outside the radius beyond which AT RISK is released:
+ * max(fraction * radius_m, min_m). */
+double safety_release_margin(const safety_release_t *rel, double radius_m);
+
+/* Apply the calm rule to a (from safety_check for the same bodies, pipes
+ * as it was given) and update h: a held body that the decision calls safe
+ * by distance within the margin stays AT RISK (held, escape heading away
+ * from the expected position, the reason saying so); the overall verdict
+ * is formed again. */
+void safety_calm(safety_hold_t *h, const safety_release_t *rel,
+                 const pv_pipeline_t *const *pipes, safety_advisory_t *a);
 
 /* "safe by time", "safe by distance", "at risk", "no data". */
 const char *safety_verdict_name(safety_verdict_t v);

@@ -270,3 +270,55 @@ fp_status_t pio_track_from_msg(const fp_BodyTrack *msg, const traj_scenario_t *s
   *reason = NULL; /* accepted: no reject reason */
   return FP_OK;
 }
+
+void pio_passages_reset(pio_passages_t *ps)
+{
+  ps->certain_below_h_m = HUGE_VAL;
+  for (int j = 0; j < fp_MAX_PIPELINE_LEVELS; j++)
+    ps->passed_s[j] = NAN;
+}
+
+/* Level l as pio_pipeline_to_msg writes a passed one: passed at t, no
+ * figures, no containment. */
+static void level_passed(fp_PipelineLevel *l, double t)
+{
+  l->state = fp_LEVEL_PASSED;
+  l->passed_time_s = t;
+  l->radius_m = l->safe_time_s = l->earliest_time_s = l->expected_time_s = NAN;
+  l->east_m = l->north_m = l->mec_radius_m = l->mec_east_m = l->mec_north_m = NAN;
+  l->coverage_radius_m = NAN;
+  l->reach_probability = 0.0;
+  l->containment._length = 0;
+}
+
+void pio_passages_apply(pio_passages_t *ps, fp_FlightPipeline *g, const pio_track_t *tr,
+                        double h_tr, const pio_track_t *prev, double h_prev, bool own)
+{
+  if (tr && own && isfinite(h_tr) && tr->pos_3sigma_m >= 0.0)
+    ps->certain_below_h_m = fmin(ps->certain_below_h_m, h_tr + tr->pos_3sigma_m);
+  uint32_t n = g->levels._length < fp_MAX_PIPELINE_LEVELS ? g->levels._length
+                                                          : fp_MAX_PIPELINE_LEVELS;
+  for (uint32_t j = 0; j < n; j++) {
+    fp_PipelineLevel *l = &g->levels._buffer[j];
+    bool certain = l->h_agl_m > ps->certain_below_h_m;
+    if (l->state != fp_LEVEL_PASSED && !certain)
+      continue; /* reached or not by this computation: nothing known holds it */
+    double t = ps->passed_s[j];
+    if (isnan(t) && tr) {
+      t = tr->t_rel_s;
+      if (prev && h_prev > l->h_agl_m && h_prev > h_tr)
+        t = prev->t_rel_s + (h_prev - l->h_agl_m) / (h_prev - h_tr) * (tr->t_rel_s - prev->t_rel_s);
+    }
+    if (l->state == fp_LEVEL_PASSED) {
+      if (isnan(t))
+        t = l->passed_time_s;
+      t = fmin(t, l->passed_time_s);
+    } else if (isnan(t)) {
+      continue; /* certain, but no time for it (cannot happen: a track made it certain) */
+    } else {
+      level_passed(l, t); /* a noisier track since: the passage holds */
+    }
+    ps->passed_s[j] = t;
+    l->passed_time_s = t;
+  }
+}

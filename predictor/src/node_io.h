@@ -60,4 +60,31 @@ fp_status_t pio_track_from_msg(const fp_BodyTrack *msg, const traj_scenario_t *s
                                const mission_t *m, double t_origin_utc_s, pio_track_t *out,
                                const char **reason, fp_error_t *err);
 
+/*
+ * A body's passages for one deployment (docs/topics.md, "A passage that
+ * holds").  A level the newest pipeline marks passed says when it was
+ * passed: as known before, or interpolated between the body's last track
+ * above it and its first below, or (no track above) the track's time, the
+ * latest it can have been; once known the time stays.  Once a track of the
+ * body itself is below a level by more than its 3-sigma position error,
+ * the passage is certain and the level (and every level above it) stays
+ * passed for the deployment, whatever later computations from noisier
+ * tracks say.
+ */
+typedef struct pio_passages {
+  double certain_below_h_m;              /* certainly below since a track (HUGE_VAL: no) */
+  double passed_s[fp_MAX_PIPELINE_LEVELS]; /* per level: when passed (NAN: not known) */
+} pio_passages_t;
+
+/* Nothing known (a new deployment). */
+void pio_passages_reset(pio_passages_t *ps);
+
+/* Apply them to g, a pipeline just converted for the body (levels ascending
+ * from the ground, as pio_pipeline_to_msg writes them), and learn from it.
+ * tr is the track the computation started from (NULL: a plan), h_tr its
+ * height above the site, prev / h_prev the track before it (NULL: none);
+ * own: tr is this body's own track (only it makes a passage certain). */
+void pio_passages_apply(pio_passages_t *ps, fp_FlightPipeline *g, const pio_track_t *tr,
+                        double h_tr, const pio_track_t *prev, double h_prev, bool own);
+
 #endif

@@ -57,8 +57,8 @@ typedef struct run_state {
   bool has_prev[TRAJ_MAX_BODIES];
   pio_track_t prev[TRAJ_MAX_BODIES];
   double track_h[TRAJ_MAX_BODIES], prev_h[TRAJ_MAX_BODIES];
-  /* per body and level, when it was passed (NAN: not known to be) */
-  double passed_s[TRAJ_MAX_BODIES][fp_MAX_PIPELINE_LEVELS];
+  /* per body: its passages of this deployment (pio_passages_apply) */
+  pio_passages_t passages[TRAJ_MAX_BODIES];
   fp_clock_t clock;            /* --clock: every message time is judged on it */
   double max_skew_s;
 } run_state_t;
@@ -178,32 +178,16 @@ static void publish_failed(run_state_t *st, dds_entity_t wr_pipe, const char *wh
   publish_failed_body(st, wr_pipe, what, err, -1);
 }
 
-/* When body b passed each level its new pipeline marks passed: as known
- * before, or interpolated between the tracked body's last track above the
- * level and its first below it, or (no track above) the first track's
- * time, the latest it can have been.  Once known it stays, so a passed
- * level says when it was passed, not when the newest track came. */
+/* Body b's passages into its new pipeline, and learnt from it (see
+ * pio_passages_apply: known passage times stay; a passage made certain by
+ * the body's own track holds for the deployment). */
 static void note_passages(run_state_t *st, int b, int track_body)
 {
-  fp_FlightPipeline *g = &st->good[b];
-  for (uint32_t j = 0; j < g->levels._length; j++) {
-    fp_PipelineLevel *l = &g->levels._buffer[j];
-    if (l->state != fp_LEVEL_PASSED)
-      continue; /* a plan between tracks (new wind): the passages stay known */
-    double t = st->passed_s[b][j];
-    if (isnan(t) && track_body >= 0) {
-      const pio_track_t *now = &st->track[track_body];
-      double h1 = st->track_h[track_body], h0 = st->prev_h[track_body];
-      t = now->t_rel_s;
-      if (st->has_prev[track_body] && h0 > l->h_agl_m && h0 > h1)
-        t = st->prev[track_body].t_rel_s +
-            (h0 - l->h_agl_m) / (h0 - h1) * (now->t_rel_s - st->prev[track_body].t_rel_s);
-    }
-    if (isnan(t))
-      t = l->passed_time_s;
-    st->passed_s[b][j] = t = fmin(t, l->passed_time_s);
-    l->passed_time_s = t;
-  }
+  const pio_track_t *tr = track_body >= 0 ? &st->track[track_body] : NULL;
+  const pio_track_t *prev = tr && st->has_prev[track_body] ? &st->prev[track_body] : NULL;
+  pio_passages_apply(&st->passages[b], &st->good[b], tr,
+                     tr ? st->track_h[track_body] : (double)NAN, prev,
+                     prev ? st->prev_h[track_body] : (double)NAN, b == track_body);
 }
 
 /* One computation (the plan when track_body < 0); its bodies replace their
@@ -390,8 +374,7 @@ static bool on_deployment(void *ctx, const void *sample)
   memset(st->track_new, 0, sizeof st->track_new);
   memset(st->has_prev, 0, sizeof st->has_prev);
   for (int b = 0; b < TRAJ_MAX_BODIES; b++)
-    for (int j = 0; j < fp_MAX_PIPELINE_LEVELS; j++)
-      st->passed_s[b][j] = NAN;
+    pio_passages_reset(&st->passages[b]);
   st->meta.valid_from_utc_s = fmax(st->meta.valid_from_utc_s, e->t_utc_s);
   return true;
 }
@@ -505,8 +488,7 @@ int cmd_run(int argc, char **argv)
   /* the mission file is the first input: the plan is valid from now */
   st.meta.valid_from_utc_s = fp_clock_now(&clock);
   for (int b = 0; b < TRAJ_MAX_BODIES; b++)
-    for (int j = 0; j < fp_MAX_PIPELINE_LEVELS; j++)
-      st.passed_s[b][j] = NAN;
+    pio_passages_reset(&st.passages[b]);
   fpn_strcpy(st.meta.wind_station, sizeof st.meta.wind_station, "mission file");
   fp_error_t err;
   fp_status_t lrc = mission_load(config, &st.m, &err);

@@ -859,3 +859,77 @@ TEST_CASE(the_definition_round_trips_and_bad_ones_are_refused)
   CHECK(mio_definition_from_msg((fp_PipelineDefinition)2, 0.5, &out) == FP_ERR_RANGE);
   CHECK(out.kind == PV_DEF_ENVELOPE && out.probability == 0.5); /* untouched */
 }
+
+/* Issue 19 finding 4: a noisy track above and below a level flipped it
+ * passed, reached ("R 0.13 km, safe in 2 s"), passed.  Through the real
+ * computation and conversion: while the tracks stay within their 3-sigma
+ * of the level it follows each computation; once a track is below it by
+ * more than its 3-sigma, it (and every level above) stays passed, at the
+ * time first known, against a later computation from a track above it;
+ * the consumer's validation takes every result; a new deployment forgets. */
+TEST_CASE(a_passage_made_certain_by_the_track_holds)
+{
+  const double H = 3000.0, S3 = 150.0; /* the level; compute()'s 3-sigma */
+  const double hs[] = { 3100.0, 2950.0, 3080.0, 2800.0, 3050.0 };
+  static pio_passages_t ps;
+  pio_passages_reset(&ps);
+  (void)compute(-1, 0.0, NULL); /* the mission and scenario */
+  pio_track_t tr[5];
+  double h[5];
+  uint32_t jH = 0;
+  for (int k = 0; k < 5; k++) {
+    tr[k] = (pio_track_t){ 0, 300.0 + k, 1.8e9 + 300.0 + k, { 0 }, S3, 1.5, (uint32_t)k + 1 };
+    traj_state_from_track(&sc, 42.2, 111.5, mis.site.altitude_m + hs[k], 5.0, 0.0, -9.0,
+                          tr[k].y);
+    h[k] = traj_height_agl(&sc, tr[k].y);
+    const pipe_result_t *r = compute(0, tr[k].t_rel_s, tr[k].y);
+    to_msg(r, 0);
+    for (uint32_t j = 0; j < msg.levels._length; j++)
+      if (msg.levels._buffer[j].h_agl_m == H)
+        jH = j;
+    CHECK(msg.levels._buffer[jH].h_agl_m == H);
+    fp_LevelState computed = msg.levels._buffer[jH].state;
+    pio_passages_apply(&ps, &msg, &tr[k], h[k], k ? &tr[k - 1] : NULL, k ? h[k - 1] : (double)NAN,
+                       true);
+    char why[1100] = "";
+    if (from_msg(why, sizeof why) != FP_OK)
+      harness_fail(__FILE__, __LINE__, "track %d: %s", k, why);
+    fp_LevelState held = msg.levels._buffer[jH].state;
+    printf("track %d at %.0f m: level %.0f m computed %d, published %d\n", k, h[k], H,
+           (int)computed, (int)held);
+    if (k < 3) {
+      /* not yet certain: as computed (reached from a start above it) */
+      CHECK(held == computed);
+      CHECK(isinf(ps.certain_below_h_m) || ps.certain_below_h_m >= H);
+    }
+    if (k == 3) {
+      CHECK_NEAR(ps.certain_below_h_m, h[3] + S3, 1e-6, "the track plus its 3-sigma");
+      CHECK(computed == fp_LEVEL_PASSED && held == fp_LEVEL_PASSED);
+      /* between the last track above (3080 m at 302 s) and this one */
+      CHECK_NEAR(msg.levels._buffer[jH].passed_time_s,
+                 302.0 + (h[2] - H) / (h[2] - h[3]) * 1.0, 1e-9, "linear in height");
+    }
+    if (k == 4) {
+      /* the noisy track above: the computation reaches the level again,
+       * the published pipeline keeps it passed, at the same time */
+      CHECK(computed == fp_LEVEL_REACHED && held == fp_LEVEL_PASSED);
+      CHECK_NEAR(msg.levels._buffer[jH].passed_time_s,
+                 302.0 + (h[2] - H) / (h[2] - h[3]) * 1.0, 1e-9, "the time first known");
+      for (uint32_t j = 0; j < msg.levels._length; j++)
+        if (msg.levels._buffer[j].h_agl_m > ps.certain_below_h_m)
+          CHECK(msg.levels._buffer[j].state == fp_LEVEL_PASSED &&
+                msg.levels._buffer[j].containment._length == 0 &&
+                isnan(msg.levels._buffer[j].radius_m));
+    }
+  }
+  /* a new deployment: nothing held, the computation's state again */
+  pio_passages_reset(&ps);
+  const pipe_result_t *r = compute(0, tr[4].t_rel_s, tr[4].y);
+  to_msg(r, 0);
+  pio_passages_apply(&ps, &msg, &tr[4], h[4], NULL, (double)NAN, true);
+  CHECK(msg.levels._buffer[jH].state == fp_LEVEL_REACHED);
+  /* a track of another body (the capsule's for a part it carries) makes
+   * nothing certain for this one */
+  pio_passages_apply(&ps, &msg, &tr[3], h[3], NULL, (double)NAN, false);
+  CHECK_NEAR(ps.certain_below_h_m, h[4] + S3, 1e-6, "its own track's, not the other's");
+}

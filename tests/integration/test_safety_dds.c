@@ -233,3 +233,94 @@ TEST_CASE(stale_helicopters_give_their_slots_to_new_ones)
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   dds_delete(pp);
 }
+
+/* The capsule's newest pipeline from track seq `want` or later; its level
+ * at height h into *lv.  False on timeout. */
+static bool capsule_from_track(dds_entity_t rd, uint32_t want, double h, fp_PipelineLevel *lv,
+                               double timeout)
+{
+  double t0 = fpn_mono_s();
+  bool got = false;
+  while (fpn_mono_s() - t0 < timeout && !got) {
+    void *ptrs[8] = { NULL };
+    dds_sample_info_t info[8];
+    int n = dds_take(rd, ptrs, info, 8, 8);
+    for (int i = 0; i < n; i++) {
+      const fp_FlightPipeline *p = ptrs[i];
+      if (info[i].valid_data && strcmp(p->body, "capsule") == 0 && p->track_seq >= want &&
+          p->status == fp_PIPELINE_OK)
+        for (uint32_t k = 0; k < p->levels._length; k++)
+          if (p->levels._buffer[k].h_agl_m == h) {
+            *lv = p->levels._buffer[k];
+            lv->containment._buffer = NULL;
+            got = true;
+          }
+    }
+    if (n > 0)
+      dds_return_loan(rd, ptrs, n);
+    if (!got)
+      dds_sleepfor(DDS_MSECS(20));
+  }
+  return got;
+}
+
+/* Issue 19 finding 4 through the real predictor and monitor: a capsule
+ * tracked above, within 3-sigma below, above, clearly below and above
+ * again a helicopter at 2050 m.  Once the track is below by more than its
+ * 3-sigma (30 m) the 2000 and 2100 m levels stay passed, and the monitor
+ * keeps saying "safe by time" for the capsule at 2050 m, though the last
+ * track is above it (before: reached again, the helicopter at risk). */
+TEST_CASE(a_passage_made_certain_holds_in_the_advice)
+{
+  itest_loopback();
+  int domain = itest_domain();
+  static char p0[] = PREDICTOR_EXE, p1[] = "run", p2[] = "--domain", p6[] = "--samples",
+              p7[] = "200";
+  char *pargv[] = { p0, p1, p2, itest_domain_arg(), p6, p7, NULL };
+  static char s0[] = SAFETY_EXE, s1[] = "--domain", s3[] = "--max-age", s4[] = "3600";
+  char *sargv[] = { s0, s1, itest_domain_arg(), s3, s4, NULL };
+  pid_t pred = itest_spawn(pargv, NULL), safe = itest_spawn(sargv, NULL);
+  dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  CHECK(pp > 0);
+  dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
+  dds_entity_t rd_adv = fpn_reader(pp, FPN_T_ADVISORY, 0);
+  dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0, 0);
+  dds_entity_t wr_track = fpn_writer(pp, FPN_T_TRACK, 0, 0);
+  dds_entity_t wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
+  CHECK(rd_pipe > 0 && rd_adv > 0 && wr_dep > 0 && wr_track > 0 && wr_heli > 0);
+  double origin = fpn_now_utc() - 2000.0;
+  fp_DeploymentEvent e = { "change5", 1, origin, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
+  dds_sleepfor(DDS_MSECS(500));
+  CHECK(dds_write(wr_dep, &e) == 0);
+  const double site = 1260.0; /* the built-in mission's */
+  const double hs[] = { 2100.0, 1990.0, 2080.0, 1800.0, 2040.0 };
+  fp_PipelineLevel lv = { 0 };
+  for (uint32_t k = 0; k < 5; k++) {
+    fp_BodyTrack tr = { "capsule", k + 1, origin + 300.0 + k, 42.035, 111.50, site + hs[k],
+                        5.0, 0.0, -14.0, 10.0, 0.5, "test" };
+    CHECK(dds_write(wr_track, &tr) == 0);
+    CHECK(capsule_from_track(rd_pipe, k + 1, 2000.0, &lv, 60.0));
+    /* a helicopter right over the track's point at 2050 m, just after it */
+    fp_HelicopterState h = { "rescue-1", k + 1, tr.t_utc_s + 0.5, 42.035, 111.50,
+                             site + 2050.0, 0, 0, 0 };
+    CHECK(dds_write(wr_heli, &h) == 0);
+    fp_SafetyAdvisory a;
+    fp_BodyAdvice bb[8];
+    CHECK(advisory(rd_adv, h.t_utc_s, &a, bb, 30.0));
+    const fp_BodyAdvice *cap = body(&a, "capsule");
+    CHECK(cap != NULL);
+    if (!cap)
+      break;
+    printf("track at %.0f m: the 2000 m level %s; capsule %d (%s)\n", hs[k],
+           lv.state == fp_LEVEL_PASSED ? "passed" : "not passed", cap->verdict, cap->reason);
+    if (k >= 3) {
+      CHECK(lv.state == fp_LEVEL_PASSED);
+      CHECK_NEAR(lv.passed_time_s, 302.0 + 80.0 / 280.0, 0.05,
+                 "between the 2080 m and 1800 m tracks, and kept");
+      CHECK(cap->verdict == fp_SAFE_BY_TIME && strstr(cap->reason, "passed"));
+    }
+  }
+  CHECK(WIFEXITED(itest_stop(safe, SIGTERM)));
+  CHECK(WIFEXITED(itest_stop(pred, SIGTERM)));
+  dds_delete(pp);
+}

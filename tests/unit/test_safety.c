@@ -8,7 +8,6 @@
  */
 #include "harness.h"
 
-#include <stddef.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -519,15 +518,9 @@ static double urand(void) /* splitmix64 in [0, 1) */
  * radii, centres and safe times, the top ones passed sometimes. */
 static void random_pipe(pv_pipeline_t *p, const char *name, double origin)
 {
-  memset(p, 0, offsetof(pv_pipeline_t, level));
-  snprintf(p->body, sizeof p->body, "%s", name);
-  p->status = PV_PIPE_OK;
+  make(p, name); /* the header; the levels drawn anew below */
   p->t_origin_utc_s = origin;
   p->valid_from_utc_s = origin + 10.0;
-  p->origin_lat_deg = O_LAT;
-  p->origin_lon_deg = O_LON;
-  p->origin_alt_m = SITE;
-  p->exp_land_time_s = p->latest_land_time_s = 600.0;
   size_t top = 3 + (size_t)(urand() * 6);
   size_t n_passed = urand() < 0.3 ? (size_t)(urand() * 3) : 0;
   p->n = top;

@@ -25,7 +25,11 @@
  *     is never at risk;
  *   - the advisory states the definition it was given;
  *   - the overall verdict is at risk iff some body is; else no data iff
- *     some body is; never safe with no bodies.
+ *     some body is; never safe with no bodies;
+ *   - the calm rule (safety_calm, from a held state and release margin
+ *     read after the rest) keeps every AT RISK, makes nothing safe, and
+ *     holds only a body safe by distance within the margin, with a finite
+ *     heading.
  */
 #include "fuzz_num.h"
 
@@ -179,5 +183,34 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                           isfinite(a.body[k].escape_heading_deg));
     FZ_CHECK(finite);
   }
+  /* The calm rule (safety_calm) from an arbitrary held state and margin:
+   * it only keeps an AT RISK, never makes anything safe, holds only a body
+   * safe by distance within the margin, with a finite heading. */
+  safety_hold_t hold;
+  safety_hold_reset(&hold);
+  uint8_t bits = fz_u8(&f);
+  for (size_t k = 0; k < nb; k++) {
+    hold.held[k] = (bits >> k) & 1u;
+    hold.t_origin_utc_s[k] = ps[k] && ((bits >> (k + 4)) & 1u) ? ps[k]->t_origin_utc_s
+                                                               : 1.8e9 + fz_num(&f, 1.0);
+  }
+  safety_release_t rel = { fabs(fz_num(&f, 0.01)), fabs(fz_num(&f, 1.0)) };
+  safety_advisory_t c = a;
+  safety_calm(&hold, &rel, ps, &c);
+  bool c_risk = false;
+  for (size_t k = 0; k < c.n; k++) {
+    const safety_body_result_t *r0 = &a.body[k], *r = &c.body[k];
+    c_risk = c_risk || r->verdict == SAFETY_AT_RISK;
+    if (r0->verdict == SAFETY_AT_RISK)
+      FZ_CHECK(r->verdict == SAFETY_AT_RISK && !r->held);
+    if (r->verdict != SAFETY_AT_RISK)
+      FZ_CHECK(r->verdict == r0->verdict);
+    if (r->held)
+      FZ_CHECK(r0->verdict == SAFETY_SAFE_BY_DISTANCE && r->verdict == SAFETY_AT_RISK &&
+               !(r0->margin_m > safety_release_margin(&rel, r0->radius_m)) &&
+               isfinite(r->escape_heading_deg) && r->escape_heading_deg >= 0.0 &&
+               r->escape_heading_deg < 360.0);
+  }
+  FZ_CHECK((c.overall == SAFETY_AT_RISK) == c_risk);
   return 0;
 }

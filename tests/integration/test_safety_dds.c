@@ -308,6 +308,12 @@ TEST_CASE(a_passage_made_certain_holds_in_the_advice)
     fp_BodyAdvice bb[8];
     CHECK(advisory(rd_adv, h.t_utc_s, &a, bb, 30.0));
     const fp_BodyAdvice *cap = body(&a, "capsule");
+    /* the monitor may answer on the pipeline before ours and re-advise
+     * when this one reaches it: from the passage on, wait for "safe" */
+    double w0 = fpn_mono_s();
+    while (k >= 3 && cap && cap->verdict != fp_SAFE_BY_TIME && fpn_mono_s() - w0 < 30.0 &&
+           advisory(rd_adv, h.t_utc_s, &a, bb, 1.0))
+      cap = body(&a, "capsule");
     CHECK(cap != NULL);
     if (!cap)
       break;

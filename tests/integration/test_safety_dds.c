@@ -234,8 +234,9 @@ TEST_CASE(stale_helicopters_give_their_slots_to_new_ones)
   dds_delete(pp);
 }
 
-/* The capsule's newest pipeline from track seq `want` or later; its level
- * at height h into *lv.  False on timeout. */
+/* The capsule's newest pipeline of deployment seq 1 from track seq `want`
+ * or later (0: the deployment's own); its level at height h into *lv.
+ * False on timeout. */
 static bool capsule_from_track(dds_entity_t rd, uint32_t want, double h, fp_PipelineLevel *lv,
                                double timeout)
 {
@@ -248,7 +249,7 @@ static bool capsule_from_track(dds_entity_t rd, uint32_t want, double h, fp_Pipe
     for (int i = 0; i < n; i++) {
       const fp_FlightPipeline *p = ptrs[i];
       if (info[i].valid_data && strcmp(p->body, "capsule") == 0 && p->track_seq >= want &&
-          p->status == fp_PIPELINE_OK)
+          p->deployment_seq == 1 && p->status == fp_PIPELINE_OK)
         for (uint32_t k = 0; k < p->levels._length; k++)
           if (p->levels._buffer[k].h_agl_m == h) {
             *lv = p->levels._buffer[k];
@@ -295,6 +296,8 @@ TEST_CASE(a_passage_made_certain_holds_in_the_advice)
   const double site = 1260.0; /* the built-in mission's */
   const double hs[] = { 2100.0, 1990.0, 2080.0, 1800.0, 2040.0 };
   fp_PipelineLevel lv = { 0 };
+  /* the deployment applied first: a track before it has no time origin */
+  CHECK(capsule_from_track(rd_pipe, 0, 2000.0, &lv, 60.0));
   for (uint32_t k = 0; k < 5; k++) {
     fp_BodyTrack tr = { "capsule", k + 1, origin + 300.0 + k, 42.035, 111.50, site + hs[k],
                         5.0, 0.0, -14.0, 10.0, 0.5, "test" };

@@ -435,7 +435,7 @@ int main(int argc, char **argv)
   double now = sim_now() - 400.0;
   uint64_t accepted0 = stat["predictor"].accepted();
   fp::DeploymentEvent e;
-  e.mission("fastdds");
+  e.mission("change5"); // the built-in mission's key (another mission's is refused)
   e.seq(7);
   e.t_utc_s(now);
   e.latitude_deg(42.031);

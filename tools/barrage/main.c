@@ -40,15 +40,16 @@ static const char *kind_name[N_KIND] = { "nan", "inf", "huge", "negative",
                                          "name", "past", "future", "replay" };
 
 /* Whether the processes reject a (topic, kind): every kind, each future
- * stamp as *_future (on their own clocks), but a deployment or sounding
- * under another key is a valid one, and the
+ * stamp as *_future (on their own clocks), a deployment under another
+ * mission's key as deployment_other_mission, but a sounding under another
+ * station's key is a valid one, and the
  * FlightPipeline samples on the predictor's keys never reach them (the
  * predictor is the stronger exclusive owner). */
 static bool applies(int t, int k)
 {
   if (t == T_PIPE)
     return k != K_REPLAY;
-  if ((t == T_DEP || t == T_WIND) && k == K_NAME)
+  if (t == T_WIND && k == K_NAME)
     return false;
   if (t == T_REQ && k == K_HUGE) /* its only number is the time: that is "future" */
     return false;
@@ -228,6 +229,7 @@ static void send_invalid(int t, int k, uint64_t i, double now)
     case K_FUTURE: e.t_utc_s = now + 1e6; break;
     case K_REPLAY: e.seq = 1; break;
     case K_NEG: e.speed_mps = -50.0; break;
+    case K_NAME: fpn_strcpy(e.mission, sizeof e.mission, bad_name(i)); break;
     default: *fld[f] = bad_value(k, i); break;
     }
     rc = dds_write(wr_flood[t], &e);

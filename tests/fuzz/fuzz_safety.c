@@ -26,6 +26,9 @@
  *   - the advisory states the definition it was given;
  *   - the overall verdict is at risk iff some body is; else no data iff
  *     some body is; never safe with no bodies;
+ *   - with a previous pipeline per body (safety_check_hist) a body differs
+ *     only where the sample predates its passage and that pipeline was
+ *     current at the sample's time, and then it is that pipeline's verdict;
  *   - the calm rule (safety_calm, from a held state and release margin
  *     read after the rest) keeps every AT RISK, makes nothing safe, and
  *     holds only a body safe by distance within the margin, with a finite
@@ -182,6 +185,48 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
       finite = finite || (a.body[k].verdict == SAFETY_AT_RISK &&
                           isfinite(a.body[k].escape_heading_deg));
     FZ_CHECK(finite);
+  }
+  /* The sample judged with a previous pipeline per body (another body's,
+   * as arbitrary as any): a body differs from safety_check only where that
+   * said the sample predates the passage and the previous one was current
+   * at the sample's time, and then it is that pipeline's decision at the
+   * sample's time. */
+  static pv_pipeline_t prevbuf[NB];
+  const pv_pipeline_t *prev[NB] = { NULL };
+  uint8_t pbits = fz_u8(&f);
+  for (size_t k = 0; k < nb; k++) {
+    const pv_pipeline_t *o = ps[(k + 1) % nb];
+    if (!o || !ps[k])
+      continue;
+    /* another body's levels, as of this body's deployment when the input
+     * says so (else the times as they are) */
+    memcpy(&prevbuf[k], o, offsetof(pv_pipeline_t, level));
+    memcpy(prevbuf[k].level, o->level, o->n * sizeof o->level[0]);
+    if ((pbits >> k) & 1u) {
+      prevbuf[k].t_origin_utc_s = ps[k]->t_origin_utc_s;
+      prevbuf[k].valid_from_utc_s = fmin(o->valid_from_utc_s, ps[k]->valid_from_utc_s);
+    }
+    prev[k] = &prevbuf[k];
+  }
+  safety_advisory_t hh;
+  safety_check_hist(&h, names, nb, ps, prev, &clk, &def, &hh);
+  for (size_t k = 0; k < hh.n; k++) {
+    const pv_pipeline_t *p = ps[k], *q = prev[k];
+    bool predates = a.body[k].verdict == SAFETY_NO_DATA &&
+                    strstr(a.body[k].reason, "predates the body's passage") != NULL;
+    bool then = predates && q && p && q->t_origin_utc_s == p->t_origin_utc_s &&
+                !(q->valid_from_utc_s > p->valid_from_utc_s) &&
+                q->valid_from_utc_s - h.t_utc_s <= clk.max_skew_s;
+    safety_advisory_t one;
+    safety_clock_t at = { fmin(h.t_utc_s, clk.now_utc_s), clk.max_age_s, clk.max_skew_s };
+    if (then)
+      safety_check(&h, &names[k], 1, &prev[k], &at, &def, &one);
+    if (then && !(one.body[0].verdict == SAFETY_NO_DATA &&
+                  strstr(one.body[0].reason, "predates the body's passage")))
+      FZ_CHECK(hh.body[k].verdict == one.body[0].verdict &&
+               strstr(hh.body[k].reason, "current at the sample's time") != NULL);
+    else
+      FZ_CHECK(hh.body[k].verdict == a.body[k].verdict);
   }
   /* The calm rule (safety_calm) from an arbitrary held state and margin:
    * it only keeps an AT RISK, never makes anything safe, holds only a body

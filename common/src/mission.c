@@ -140,14 +140,20 @@ static const cfg_field_t route_fields[] = {
 };
 
 static const char *const decision_choices[] = { "envelope", "containment", NULL };
+/* the calm verdicts' release margin: the file's ranges, and check_decision's
+ * for a mission built in code */
+#define RELEASE_FRACTION_MAX 1.0
+#define RELEASE_MIN_M_MAX 10000.0
 _Static_assert(sizeof(mission_decision_pipeline_t) == sizeof(int), "enum stored as int");
 /* probability's range is checked with the pipeline's list (check_decision) */
 static const cfg_field_t decision_fields[] = {
   { "pipeline", CFG_ENUM, offsetof(mission_t, decision.pipeline), false, 0, 0, NULL, 0,
     decision_choices },
   F_DBL("probability", decision.probability, false, -1e300, 1e300, ""),
-  F_DBL("release_margin_fraction", decision.release_margin_fraction, false, 0.0, 1.0, ""),
-  F_DBL("release_margin_min_m", decision.release_margin_min_m, false, 0.0, 10000.0, "m"),
+  F_DBL("release_margin_fraction", decision.release_margin_fraction, false, 0.0,
+        RELEASE_FRACTION_MAX, ""),
+  F_DBL("release_margin_min_m", decision.release_margin_min_m, false, 0.0, RELEASE_MIN_M_MAX,
+        "m"),
 };
 
 #define S_DBL(key, member, req, lo, hi, unit) \
@@ -409,12 +415,15 @@ static fp_status_t check_containment(const mission_t *m, const char *where, fp_e
 static fp_status_t check_decision(const mission_t *m, const char *where, fp_error_t *err)
 {
   double pd = m->decision.probability;
-  if (!(m->decision.release_margin_fraction >= 0.0 && m->decision.release_margin_fraction <= 1.0))
+  if (!(m->decision.release_margin_fraction >= 0.0 &&
+        m->decision.release_margin_fraction <= RELEASE_FRACTION_MAX))
     return fp_fail(err, FP_ERR_RANGE, "%s: decision.release_margin_fraction = %g is out of "
-                   "range [0, 1]", where, m->decision.release_margin_fraction);
-  if (!(m->decision.release_margin_min_m >= 0.0 && m->decision.release_margin_min_m <= 10000.0))
+                   "range [0, %g]", where, m->decision.release_margin_fraction,
+                   RELEASE_FRACTION_MAX);
+  if (!(m->decision.release_margin_min_m >= 0.0 &&
+        m->decision.release_margin_min_m <= RELEASE_MIN_M_MAX))
     return fp_fail(err, FP_ERR_RANGE, "%s: decision.release_margin_min_m = %g m is out of "
-                   "range [0, 10000]", where, m->decision.release_margin_min_m);
+                   "range [0, %g]", where, m->decision.release_margin_min_m, RELEASE_MIN_M_MAX);
   if (!(pd > 0.0 && pd < 1.0))
     return fp_fail(err, FP_ERR_RANGE, "%s: decision.probability = %g is outside (0, 1)", where,
                    pd);

@@ -136,6 +136,7 @@ static const cfg_field_t route_fields[] = {
   F_DBL("speed_kmh", route.speed_kmh, false, 20.0, 600.0, "km/h"),
   F_DBL("step_deg", route.step_deg, false, 0.01, 10.0, "deg"),
   F_DBL("separation_m", route.separation_m, false, 10.0, 20000.0, "m"),
+  F_DBL("keep_margin_s", route.keep_margin_s, false, 0.0, 600.0, "s"),
 };
 
 static const char *const decision_choices[] = { "envelope", "containment", NULL };
@@ -306,6 +307,7 @@ static void set_defaults(mission_t *m)
   m->route.speed_kmh = 260.0;
   m->route.step_deg = 0.5;
   m->route.separation_m = 1000.0;
+  m->route.keep_margin_s = 20.0;
   m->decision.pipeline = MISSION_DECISION_ENVELOPE;
   m->decision.probability = 0.97; /* used only under "containment" */
 }

@@ -1,15 +1,21 @@
 /*
  * route_planner: the search route per helicopter over DDS.  Holds the latest
  * FlightPipeline of every body and the latest HelicopterState of every
- * helicopter, and publishes a SearchRoute for a helicopter when a pipeline
- * changes, when the predictor's liveliness is lost, when the helicopter asks
- * on RouteRequest, and on its state samples at most once per
- * --replan-period of message time.  The route is route_plan()'s (Zou 2024
- * section 3) from the helicopter's position: transit to a start point on the
- * union of the pipelines at the working altitude, hold until the capsule's
- * safe time there, fly straight to the expected landing point.  Inputs are
- * validated; rejects are counted by reason on NodeStatus.  Without a current
- * pipeline for every body the route says ROUTE_NO_DATA, never a route.
+ * helicopter, and answers each helicopter sample at most once: on its state
+ * samples at most once per --replan-period of message time, and on the
+ * first one after the pipelines changed; on every RouteRequest; and with
+ * ROUTE_NO_DATA at once when the predictor's liveliness is lost.  A pipeline
+ * change re-answers no sample (each body's pipeline arrives on its own, so
+ * re-answering gave one sample a route and "no route" from two different
+ * sets of pipelines).  The route is route_choose()'s (Zou 2024 section 3)
+ * from the helicopter's position: transit to a start point on the union of
+ * the pipelines at the working altitude, hold until the capsule's safe time
+ * there, fly straight to the expected landing point; the route published
+ * before is kept while it keeps the rules and no other arrives
+ * route.keep_margin_s earlier.  Inputs are validated (node_io.c,
+ * fp/monitor_io.h); rejects are counted by reason on NodeStatus.  Without a
+ * current pipeline for every body the route says ROUTE_NO_DATA, never a
+ * route.
  *   route_planner [--config FILE] [--domain N] [--max-age S] [--replan-period S]
  *                 [--status-period S] [--lease S] [--strength N] [--node-name NAME]
  *                 [--clock SPEC] [--max-skew S]
@@ -28,8 +34,8 @@
 #include "fp/mission.h"
 #include "fp/monitor_io.h"
 #include "fp/node.h"
+#include "node_io.h"
 #include "route/route.h"
-#include "safety/safety.h"
 
 #define NODE "route_planner"
 
@@ -44,9 +50,11 @@ static const char *usage_text =
 
 typedef struct heli {
   bool has_state;
-  safety_heli_t last;         /* newest accepted state */
+  pv_heli_t last;             /* newest accepted state */
   double last_request_t;      /* newest accepted request time */
   double last_plan_t;         /* message time of the last route published */
+  bool due;                   /* the pipelines changed since the last route published */
+  double kept_bearing_deg;    /* start bearing of the route published, NaN: none */
   uint64_t seq;
 } heli_t;
 
@@ -59,46 +67,11 @@ typedef struct state {
   fpn_node_opts_t o;
   double replan_s;
   fpn_counters_t counters;
-  uint64_t routes, routes_ok;
+  uint64_t routes, routes_ok, routes_kept;
   pv_definition_t def;         /* the mission's decision definition */
 } state_t;
 
 static state_t st;
-
-static void leg_to_msg(const route_candidate_t *c, const geo_frame_t *f, double h_agl,
-                       fp_RouteLeg *o)
-{
-  memset(o, 0, sizeof *o);
-  o->valid = c->valid;
-  fpn_strcpy(o->why, sizeof o->why, c->why);
-  o->bearing_deg = c->bearing_deg;
-  o->heading_deg = c->heading_deg;
-  double enu[3] = { c->start_east_m, c->start_north_m, h_agl }, ecef[3], lat, lon, h;
-  geo_frame_to_ecef(f, enu, ecef);
-  geo_ecef_to_lla(ecef, &lat, &lon, &h);
-  o->start_latitude_deg = lat / GEO_DEG;
-  o->start_longitude_deg = lon / GEO_DEG;
-  o->start_east_m = c->start_east_m;
-  o->start_north_m = c->start_north_m;
-  o->distance_m = c->distance_m;
-  o->flight_time_s = c->flight_time_s;
-  o->depart_time_s = c->depart_s;
-  o->arrive_time_s = c->arrive_s;
-  o->risk_printed_m2 = c->risk_printed;
-  o->risk_samples = c->risk_samples;
-}
-
-/* A leg that says nothing: not valid, every figure NaN. */
-static void empty_leg(fp_RouteLeg *o)
-{
-  memset(o, 0, sizeof *o);
-  double *f[] = { &o->bearing_deg, &o->heading_deg, &o->start_latitude_deg,
-                  &o->start_longitude_deg, &o->start_east_m, &o->start_north_m,
-                  &o->distance_m, &o->flight_time_s, &o->depart_time_s, &o->arrive_time_s,
-                  &o->risk_printed_m2, &o->risk_samples };
-  for (size_t i = 0; i < sizeof f / sizeof f[0]; i++)
-    *f[i] = NAN;
-}
 
 /* The pipelines at the working altitude as route_plan() takes them, built
  * once per change of the store (not per helicopter); the per-helicopter
@@ -109,7 +82,6 @@ static struct {
   size_t bad;               /* the body that says why */
   route_input_t in;
   geo_frame_t f;
-  double land_lat_deg, land_lon_deg;
 } geo = { .dirty = true };
 
 static void build_geometry(void)
@@ -131,40 +103,18 @@ static void build_geometry(void)
   in->separation_m = st.m.route.separation_m;
   geo_frame_init(&geo.f, cap->origin_lat_deg * GEO_DEG, cap->origin_lon_deg * GEO_DEG,
                  cap->origin_alt_m);
-  double enu[3] = { in->land_east_m, in->land_north_m, 0.0 }, ecef[3], lat, lon, hh;
-  geo_frame_to_ecef(&geo.f, enu, ecef);
-  geo_ecef_to_lla(ecef, &lat, &lon, &hh);
-  geo.land_lat_deg = lat / GEO_DEG;
-  geo.land_lon_deg = lon / GEO_DEG;
 }
 
-/* A route for helicopter h at message time t (its state, or a request). */
+/* A route for helicopter i answering message time t (its state, or a
+ * request): the route kept from before while it keeps the rules and the
+ * best is not route.keep_margin_s earlier (route_choose()). */
 static void plan(dds_entity_t wr, size_t i, double t)
 {
   heli_t *h = &st.heli[i];
-  fp_SearchRoute msg;
-  memset(&msg, 0, sizeof msg);
-  fpn_strcpy(msg.helicopter_id, sizeof msg.helicopter_id, st.table.slot[i].id);
-  msg.seq = ++h->seq;
-  msg.t_utc_s = t;
-  msg.working_h_agl_m = st.m.route.working_h_agl_m;
-  msg.speed_mps = st.m.route.speed_kmh / 3.6;
-  msg.status = fp_ROUTE_NO_DATA;
-  mio_definition_to_msg(&st.def, &msg.definition, &msg.definition_probability);
-  /* every double NaN until known, so nothing reads as a figure */
-  double *nan_fields[] = { &msg.t_origin_utc_s, &msg.origin_latitude_deg,
-                           &msg.origin_longitude_deg, &msg.origin_altitude_m,
-                           &msg.landing_latitude_deg, &msg.landing_longitude_deg,
-                           &msg.landing_east_m, &msg.landing_north_m,
-                           &msg.expected_landing_time_s, &msg.latest_landing_time_s,
-                           &msg.transit_depart_time_s, &msg.transit_distance_m,
-                           &msg.transit_time_s,
-                           &msg.margin_expected_s, &msg.margin_latest_s };
-  for (size_t f = 0; f < sizeof nan_fields / sizeof nan_fields[0]; f++)
-    *nan_fields[f] = NAN;
-  empty_leg(&msg.route);
-  empty_leg(&msg.due_east);
-
+  rio_route_t r = { .helicopter_id = st.table.slot[i].id, .seq = ++h->seq, .t_utc_s = t,
+                    .working_h_agl_m = st.m.route.working_h_agl_m,
+                    .speed_mps = st.m.route.speed_kmh / 3.6,
+                    .keep_margin_s = st.m.route.keep_margin_s, .def = st.def };
   const mio_store_t *ps = &st.pipes;
   const char *why = ps->predictor_alive ? NULL : "the predictor's liveliness is lost";
   size_t bad = 0;
@@ -183,15 +133,19 @@ static void plan(dds_entity_t wr, size_t i, double t)
     why = geo_why = geo.why;
     bad = geo.bad;
   }
+  char no_data[256];
+  route_input_t in;
+  route_candidate_t route, best, east;
   if (why) {
     char d[64];
-    snprintf(msg.status_text, sizeof msg.status_text, "no route: %s: %s%s%s%s",
+    snprintf(no_data, sizeof no_data, "no route: %s: %s%s%s%s",
              ps->predictor_alive ? ps->names[bad] : "all bodies", why,
              geo_why ? " (decision: " : "", geo_why ? pv_definition_name(&st.def, d, sizeof d) : "",
              geo_why ? ")" : "");
+    r.no_data = no_data;
   } else {
     const pv_pipeline_t *cap = &ps->pipe[0];
-    route_input_t in = geo.in;
+    in = geo.in;
     in.now_s = fmin(t, now) - cap->t_origin_utc_s;
     if (h->has_state) {
       double ecef[3], enu[3];
@@ -202,55 +156,44 @@ static void plan(dds_entity_t wr, size_t i, double t)
       in.heli_east_m = enu[0];
       in.heli_north_m = enu[1];
     }
-    route_candidate_t best, east;
-    bool ok = route_plan(&in, &best, &east);
-    msg.t_origin_utc_s = cap->t_origin_utc_s;
-    msg.origin_latitude_deg = cap->origin_lat_deg;
-    msg.origin_longitude_deg = cap->origin_lon_deg;
-    msg.origin_altitude_m = cap->origin_alt_m;
-    msg.landing_latitude_deg = geo.land_lat_deg;
-    msg.landing_longitude_deg = geo.land_lon_deg;
-    msg.landing_east_m = in.land_east_m;
-    msg.landing_north_m = in.land_north_m;
-    msg.expected_landing_time_s = in.expected_landing_s;
-    msg.latest_landing_time_s = in.latest_landing_s;
-    msg.from_helicopter = in.from_heli;
-    double hw = st.m.route.working_h_agl_m;
-    leg_to_msg(&best, &geo.f, hw, &msg.route);
-    leg_to_msg(&east, &geo.f, hw, &msg.due_east);
-    if (ok) {
-      msg.status = fp_ROUTE_OK;
-      if (in.from_heli) {
-        msg.transit_depart_time_s = best.transit_depart_s;
-        msg.transit_distance_m = best.transit_distance_m;
-        msg.transit_time_s = best.transit_time_s;
-      }
-      msg.margin_expected_s = best.margin_expected_s;
-      msg.margin_latest_s = in.latest_landing_s - best.arrive_s;
-      snprintf(msg.status_text, sizeof msg.status_text,
-               "start %.1f deg from the landing point, %.0f m, heading %.1f deg, "
-               "arrive %.0f s after deployment",
-               best.bearing_deg, best.distance_m, best.heading_deg, best.arrive_s);
-      st.routes_ok++;
-    } else {
-      msg.status = fp_ROUTE_NONE;
-      snprintf(msg.status_text, sizeof msg.status_text, "no direction keeps the rules: %s",
-               best.why);
-    }
+    r.choice = route_choose(&in, h->kept_bearing_deg, st.m.route.keep_margin_s, &route, &best,
+                            &east);
+    r.capsule = cap;
+    r.frame = &geo.f;
+    r.in = &in;
+    r.route = &route;
+    r.best = &best;
+    r.due_east = &east;
   }
+  fp_SearchRoute msg;
+  fp_error_t err;
+  if (rio_route_to_msg(&r, &msg, &err) != FP_OK)
+    fpn_reject(&st.counters, NODE, "route_unfit", "%s", err.msg);
+  if (msg.status == fp_ROUTE_OK) {
+    h->kept_bearing_deg = msg.route.bearing_deg;
+    st.routes_ok++;
+    st.routes_kept += r.choice == ROUTE_CHOICE_KEPT;
+  } else if (msg.status == fp_ROUTE_NONE) {
+    h->kept_bearing_deg = NAN; /* no longer keeps the rules */
+  } /* NO_DATA: not known either way; the kept one is judged when data is back */
   if (fpn_write(wr, &msg, &st.counters, NODE, "SearchRoute"))
     st.routes++;
   h->last_plan_t = t;
+  h->due = false;
 }
 
-static void plan_all(dds_entity_t wr)
+/* The pipelines changed: every helicopter's next sample or request is
+ * answered at once (not only after --replan-period), each sample once; the
+ * predictor lost: every helicopter is told at once, "no data". */
+static void pipelines_changed(dds_entity_t wr, bool predictor_lost)
 {
   for (size_t i = 0; i < MIO_MAX_HELIS; i++) {
     if (!mio_heli_used(&st.table, i))
       continue;
     heli_t *h = &st.heli[i];
-    double t = h->has_state ? fmax(h->last.t_utc_s, h->last_request_t) : h->last_request_t;
-    plan(wr, i, t);
+    h->due = true;
+    if (predictor_lost && isfinite(h->last_plan_t))
+      plan(wr, i, h->last_plan_t); /* withdraws the route: the one sample answered twice */
   }
 }
 
@@ -270,6 +213,7 @@ static int find_heli(const char *id, const char *topic, double now)
     heli_t *h = &st.heli[i];
     memset(h, 0, sizeof *h);
     h->last.t_utc_s = h->last_request_t = h->last_plan_t = -INFINITY;
+    h->kept_bearing_deg = NAN;
   }
   return i;
 }
@@ -278,7 +222,7 @@ static int find_heli(const char *id, const char *topic, double now)
  * -1 when rejected. */
 static int on_heli(const fp_HelicopterState *m, bool *replan)
 {
-  safety_heli_t s;
+  pv_heli_t s;
   fp_error_t err;
   const char *reason;
   *replan = false;
@@ -302,47 +246,42 @@ static int on_heli(const fp_HelicopterState *m, bool *replan)
   bool first = !h->has_state;
   h->last = s;
   h->has_state = true;
-  *replan = first || !(s.t_utc_s - h->last_plan_t < st.replan_s);
+  *replan = first || h->due || !(s.t_utc_s - h->last_plan_t < st.replan_s);
   return i;
 }
 
 static int on_request(const fp_RouteRequest *m)
 {
-  char src[80];
-  snprintf(src, sizeof src, "RouteRequest %.32s seq %u", m->helicopter_id, m->seq);
   double now = fp_clock_now(&st.o.clock);
-  int judge = fp_clock_judge(m->t_utc_s, now, st.o.max_skew_s);
-  if (m->helicopter_id[0] == '\0' || judge < 0) {
-    fpn_reject(&st.counters, NODE, "request_invalid", "%s: empty id or t_utc_s = %g", src,
-               m->t_utc_s);
+  rio_request_t q;
+  const char *reason;
+  fp_error_t err;
+  if (rio_request_from_msg(m, now, st.o.max_skew_s, &q, &reason, &err) != FP_OK) {
+    fpn_reject(&st.counters, NODE, reason, "%s", err.msg);
     return -1;
   }
-  if (judge > 0) {
-    fpn_reject(&st.counters, NODE, "request_future", "%s: t_utc_s = %.3f s is %.3f s ahead "
-               "of the clock (at most %g s)", src, m->t_utc_s, m->t_utc_s - now,
-               st.o.max_skew_s);
+  int j = mio_heli_find(&st.table, q.helicopter_id);
+  if (j >= 0 && q.t_utc_s <= st.heli[j].last_request_t) {
+    fpn_reject(&st.counters, NODE, "request_stale", "RouteRequest %.32s seq %u at %.3f s is "
+               "not newer than %.3f s", q.helicopter_id, q.seq, q.t_utc_s,
+               st.heli[j].last_request_t);
     return -1;
   }
-  int j = mio_heli_find(&st.table, m->helicopter_id);
-  if (j >= 0 && m->t_utc_s <= st.heli[j].last_request_t) {
-    fpn_reject(&st.counters, NODE, "request_stale", "%s at %.3f s is not newer than %.3f s",
-               src, m->t_utc_s, st.heli[j].last_request_t);
-    return -1;
-  }
-  int i = find_heli(m->helicopter_id, "RouteRequest", now);
+  int i = find_heli(q.helicopter_id, "RouteRequest", now);
   if (i < 0)
     return -1;
   fpn_accept(&st.counters);
-  st.heli[i].last_request_t = m->t_utc_s;
+  st.heli[i].last_request_t = q.t_utc_s;
   return i;
 }
 
 static void publish_status(dds_entity_t wr)
 {
   char detail[200];
-  snprintf(detail, sizeof detail, "%zu helicopters, %llu routes written (%llu with a route), "
-           "%llu failed, predictor %s", st.table.n, (unsigned long long)st.routes,
-           (unsigned long long)st.routes_ok, (unsigned long long)st.counters.write_failed,
+  snprintf(detail, sizeof detail, "%zu helicopters, %llu routes written (%llu with a route, "
+           "%llu of them kept), %llu failed, predictor %s", st.table.n,
+           (unsigned long long)st.routes, (unsigned long long)st.routes_ok,
+           (unsigned long long)st.routes_kept, (unsigned long long)st.counters.write_failed,
            st.pipes.predictor_alive ? "alive" : "not alive");
   fpn_status_publish(wr, st.o.node_name, st.pipes.predictor_alive ? "ok" : "degraded",
                      &st.o.clock, &st.counters, 0.0, detail);
@@ -440,9 +379,10 @@ int main(int argc, char **argv)
       fprintf(stderr, NODE ": waiting on the waitset failed: %s\n", dds_strretcode(wrc));
       dds_sleepfor(DDS_MSECS(50));
     }
+    bool was_alive = st.pipes.predictor_alive;
     if (mio_store_update(&st.pipes, rd_pipe, &st.counters, NODE)) {
       geo.dirty = true;
-      plan_all(wr_route);
+      pipelines_changed(wr_route, was_alive && !st.pipes.predictor_alive);
     }
     fpn_reject_take(&st.counters, NODE, FPN_TOPIC_HELICOPTER,
                     fpn_take_each(rd_heli, take_heli, &wr_route, NULL));

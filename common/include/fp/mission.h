@@ -162,6 +162,7 @@ typedef struct mission {
     double speed_kmh;         /* helicopter ground speed */
     double step_deg;          /* direction step of the candidate start points */
     double separation_m;      /* "near": horizontal distance to a part */
+    double keep_margin_s;     /* a published route is replaced by one arriving this much earlier */
   } route;
   struct {
     mission_decision_pipeline_t pipeline;

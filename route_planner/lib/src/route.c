@@ -235,6 +235,40 @@ bool route_plan(const route_input_t *in, route_candidate_t *best, route_candidat
   return found;
 }
 
+const char *route_choice_name(route_choice_t c)
+{
+  switch (c) {
+  case ROUTE_CHOICE_FIRST: return "first";
+  case ROUTE_CHOICE_KEPT: return "kept";
+  case ROUTE_CHOICE_INVALID: return "replaced, the kept one no longer keeps the rules";
+  case ROUTE_CHOICE_BETTER: return "replaced by one arriving earlier by the margin";
+  case ROUTE_CHOICE_NONE: return "none";
+  }
+  return "unknown";
+}
+
+route_choice_t route_choose(const route_input_t *in, double kept_bearing_deg,
+                            double keep_margin_s, route_candidate_t *out,
+                            route_candidate_t *best, route_candidate_t *due_east)
+{
+  route_choice_t choice;
+  if (!route_plan(in, best, due_east))
+    choice = ROUTE_CHOICE_NONE;
+  else if (isnan(kept_bearing_deg))
+    choice = ROUTE_CHOICE_FIRST;
+  else {
+    route_candidate(in, kept_bearing_deg, out);
+    if (!out->valid)
+      choice = ROUTE_CHOICE_INVALID;
+    else if (best->arrive_s <= out->arrive_s - keep_margin_s)
+      choice = ROUTE_CHOICE_BETTER;
+    else
+      return ROUTE_CHOICE_KEPT;
+  }
+  *out = *best;
+  return choice;
+}
+
 const char *route_input_from_pipelines(const pv_pipeline_t *const *p, const char *const *names,
                                        size_t n, double h_work_m, double margin_m,
                                        double margin_s, const pv_definition_t *def,

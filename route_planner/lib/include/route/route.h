@@ -127,6 +127,38 @@ void route_candidate(const route_input_t *in, double bearing_deg, route_candidat
  * when no direction gives a valid route (best->why says the last reason). */
 bool route_plan(const route_input_t *in, route_candidate_t *best, route_candidate_t *due_east);
 
+/*
+ * Calm routes: what a route planner publishes for a helicopter that was
+ * given a route before.  The published route is named by its start bearing
+ * (the direction the helicopter comes in from); kept, it is that bearing's
+ * candidate under the current input (the start on the current union's
+ * boundary, the departure re-timed by the same rules as every candidate),
+ * so a kept route keeps the rules for the current pipelines as surely as
+ * the best does.  It is kept while it is valid and the best does not arrive
+ * keep_margin_s or more earlier; replaced at once when it is not valid.
+ */
+typedef enum route_choice {
+  ROUTE_CHOICE_FIRST,   /* no route was kept: the best */
+  ROUTE_CHOICE_KEPT,    /* the kept bearing, re-timed: valid, the best not margin earlier */
+  ROUTE_CHOICE_INVALID, /* the kept bearing keeps the rules no more: the best */
+  ROUTE_CHOICE_BETTER,  /* the best arrives at least keep_margin_s earlier: the best */
+  ROUTE_CHOICE_NONE     /* no direction keeps the rules (route_plan() false) */
+} route_choice_t;
+
+/* A short name for each choice ("first", "kept", ...), for messages. */
+const char *route_choice_name(route_choice_t c);
+
+/*
+ * The route to publish (*out, with its risks), route_plan()'s best and the
+ * due-east one for comparison: with kept_bearing_deg NaN (no route kept)
+ * the best; else as above.  keep_margin_s >= 0 (0: the best whenever it
+ * arrives no later than the kept one).  Deterministic: the same inputs give
+ * the same answer.  On ROUTE_CHOICE_NONE, out->why says the last reason.
+ */
+route_choice_t route_choose(const route_input_t *in, double kept_bearing_deg,
+                            double keep_margin_s, route_candidate_t *out,
+                            route_candidate_t *best, route_candidate_t *due_east);
+
 /* Zou 2024, eq. (17) as printed: the integral along the straight segment
  * from a to b of the distances to the points p[k] (the parts' expected
  * positions), by composite Simpson's rule on n intervals. */

@@ -239,3 +239,96 @@ TEST_CASE(transit_from_the_helicopter)
   CHECK(!route_plan(&in, &best, &east));
   CHECK(strstr(best.why, "inside") != NULL);
 }
+
+/* Calm routes (route_choose): a helicopter 6 km north of a 1 km capsule
+ * circle (safe at 400 s), leaving at 390 s at 50 m/s, so that the transit
+ * sets the arrival: a start at bearing b on the circle is
+ * d(b) = sqrt(1000^2 + 6000^2 - 2 1000 6000 cos b) from it, and the route
+ * arrives at 390 + d(b)/50 + 1000/50 s.  The best is due north (510 s). */
+static route_input_t calm_base(void)
+{
+  route_input_t in = base();
+  in.from_heli = true;
+  in.heli_east_m = 0.0;
+  in.heli_north_m = 6000.0;
+  in.now_s = 390.0;
+  return in;
+}
+
+static double calm_arrival(double bearing_deg)
+{
+  double b = bearing_deg * 3.14159265358979323846 / 180.0;
+  return 390.0 + sqrt(1e6 + 36e6 - 12e6 * cos(b)) / 50.0 + 20.0;
+}
+
+TEST_CASE(a_route_is_kept_unless_one_arrives_the_margin_earlier)
+{
+  route_input_t in = calm_base();
+  route_candidate_t out, best, east;
+  /* nothing kept: the best */
+  CHECK(route_choose(&in, NAN, 20.0, &out, &best, &east) == ROUTE_CHOICE_FIRST);
+  CHECK_NEAR(out.bearing_deg, 0.0, 0.0, "due north, toward the helicopter");
+  CHECK_NEAR(out.arrive_s, 510.0, 1e-9, "390 + 5000/50 + 1000/50");
+  /* kept at 30 deg, 3.17 s later than the best: kept, re-timed */
+  CHECK(route_choose(&in, 30.0, 20.0, &out, &best, &east) == ROUTE_CHOICE_KEPT);
+  CHECK(out.valid);
+  CHECK_NEAR(out.bearing_deg, 30.0, 0.0, "the kept start");
+  CHECK_NEAR(out.arrive_s, calm_arrival(30.0), 1e-6, "its arrival, re-timed from here");
+  CHECK_NEAR(best.arrive_s, 510.0, 1e-9, "the best is still told");
+  CHECK(out.arrive_s - best.arrive_s > 3.0 && out.arrive_s - best.arrive_s < 3.5);
+  /* the same kept route under a margin of 3 s: the best is better by it */
+  CHECK(route_choose(&in, 30.0, 3.0, &out, &best, &east) == ROUTE_CHOICE_BETTER);
+  CHECK_NEAR(out.bearing_deg, 0.0, 0.0, "replaced by the best");
+  /* kept at 90 deg, 21.66 s later: replaced under 20 s, kept under 25 s */
+  CHECK_NEAR(calm_arrival(90.0) - 510.0, 21.66, 0.01, "sqrt(37e6)/50 - 100");
+  CHECK(route_choose(&in, 90.0, 20.0, &out, &best, &east) == ROUTE_CHOICE_BETTER);
+  CHECK_NEAR(out.arrive_s, 510.0, 1e-9, "the best");
+  CHECK(route_choose(&in, 90.0, 25.0, &out, &best, &east) == ROUTE_CHOICE_KEPT);
+  CHECK_NEAR(out.arrive_s, calm_arrival(90.0), 1e-6, "the kept one, re-timed");
+  /* margin 0: the best whenever it is no later */
+  CHECK(route_choose(&in, 0.0, 0.0, &out, &best, &east) == ROUTE_CHOICE_BETTER);
+  CHECK_NEAR(out.bearing_deg, 0.0, 0.0, "the best itself");
+}
+
+TEST_CASE(a_kept_route_that_breaks_the_rules_is_replaced_at_once)
+{
+  route_input_t in = calm_base();
+  route_candidate_t out, best, east;
+  CHECK(route_choose(&in, 30.0, 600.0, &out, &best, &east) == ROUTE_CHOICE_KEPT);
+  /* a part 3 km out at 30 deg, never safe: every start within
+   * asin(300/3000) = 5.7 deg of 30 deg flies through it; due north does not */
+  in.n = 2;
+  in.c[1] = (route_circle_t){ 1500.0, 2598.0762, 300.0, INFINITY };
+  route_candidate(&in, 30.0, &out);
+  CHECK(!out.valid && strstr(out.why, "never safe") != NULL);
+  CHECK(route_choose(&in, 30.0, 600.0, &out, &best, &east) == ROUTE_CHOICE_INVALID);
+  CHECK(out.valid);
+  CHECK_NEAR(out.bearing_deg, 0.0, 0.0, "the best, whatever the margin");
+  CHECK_NEAR(out.arrive_s, 510.0, 1e-9, "unchanged by the part off its way");
+  /* the helicopter inside the capsule's pipeline before its safe time: no
+   * route at all, the kept one neither */
+  in = calm_base();
+  in.heli_north_m = 500.0;
+  CHECK(route_choose(&in, 30.0, 20.0, &out, &best, &east) == ROUTE_CHOICE_NONE);
+  CHECK(!out.valid && strstr(out.why, "inside") != NULL);
+}
+
+TEST_CASE(the_choice_is_deterministic)
+{
+  route_input_t in = calm_base();
+  in.n = 2;
+  in.c[1] = (route_circle_t){ -2500.0, 1500.0, 800.0, 450.0 };
+  const double kept[] = { NAN, 0.0, 30.0, 90.0, 211.5, 300.0 };
+  for (size_t i = 0; i < sizeof kept / sizeof kept[0]; i++) {
+    route_candidate_t a, ab, ae, b, bb, be;
+    memset(&a, 0x5a, sizeof a);
+    memset(&b, 0xa5, sizeof b);
+    route_choice_t ca = route_choose(&in, kept[i], 20.0, &a, &ab, &ae);
+    route_input_t copy = in;
+    route_choice_t cb = route_choose(&copy, kept[i], 20.0, &b, &bb, &be);
+    CHECK(ca == cb);
+    CHECK(memcmp(&a, &b, sizeof a) == 0 && memcmp(&ab, &bb, sizeof ab) == 0 &&
+          memcmp(&ae, &be, sizeof ae) == 0);
+    CHECK(strcmp(route_choice_name(ca), "unknown") != 0);
+  }
+}

@@ -129,16 +129,20 @@ static void position(const route_input_t *in, const route_candidate_t *c, double
 
 /* What flying the routes of the random cases found. */
 typedef struct flown {
-  int cases, routed, none, checked, risky_now, waited, at_risk;
+  int cases, routed, none, checked, risky_now, waited, at_risk, kept;
   int verdicts[4];
   char first[512]; /* the first at-risk moment, described */
 } flown_t;
 
 /* Plan and fly 1500 random cases (the same ones every call) with the
  * route planner's circles grown by margin_m and margin_s, and under the
- * paper's rule when asked; every moment judged by the safety decision. */
-static flown_t fly_random_cases(double margin_m, double margin_s, bool paper_rule,
-                                const pv_definition_t *plan_def, const pv_definition_t *fly_def)
+ * paper's rule when asked; every moment judged by the safety decision.
+ * kept: fly route_choose()'s answer for a route kept from before at a
+ * random bearing (any margin: the kept one whenever it is valid) rather
+ * than the best. */
+static flown_t fly_random_cases_kept(double margin_m, double margin_s, bool paper_rule,
+                                     const pv_definition_t *plan_def,
+                                     const pv_definition_t *fly_def, bool kept)
 {
   static const char *const names[3] = { "capsule", "cover", "drogue" };
   static route_crossing_t store[3][PV_MAX_CROSSINGS];
@@ -171,7 +175,16 @@ static flown_t fly_random_cases(double margin_m, double margin_s, bool paper_rul
     safety_check(&h0, names, 3, ps, &clk, fly_def, &a);
     r.risky_now += a.overall == SAFETY_AT_RISK;
     route_candidate_t best, east;
-    if (!route_plan(&in, &best, &east)) {
+    if (kept) {
+      route_candidate_t b;
+      double kb = 2.0 * floor(uni(0.0, 180.0)); /* on the 2 deg grid */
+      route_choice_t ch = route_choose(&in, kb, 1e9, &best, &b, &east);
+      if (ch == ROUTE_CHOICE_NONE) {
+        r.none++;
+        continue;
+      }
+      r.kept += ch == ROUTE_CHOICE_KEPT;
+    } else if (!route_plan(&in, &best, &east)) {
       r.none++;
       continue;
     }
@@ -202,6 +215,12 @@ static flown_t fly_random_cases(double margin_m, double margin_s, bool paper_rul
   return r;
 }
 
+static flown_t fly_random_cases(double margin_m, double margin_s, bool paper_rule,
+                                const pv_definition_t *plan_def, const pv_definition_t *fly_def)
+{
+  return fly_random_cases_kept(margin_m, margin_s, paper_rule, plan_def, fly_def, false);
+}
+
 static bool routed_enough(const flown_t *r)
 {
   return r->routed > 500 && r->waited > 50 && r->none > 20;
@@ -221,6 +240,20 @@ TEST_CASE(no_route_passes_where_the_monitor_says_at_risk)
   /* the property is not empty: routes were flown, some had to wait, and
    * some helicopters started at risk (they got no route) */
   CHECK(routed_enough(&r));
+}
+
+/* A route kept from before (route_choose() with a random start bearing,
+ * re-timed for the current pipelines) keeps the same rule: the keep-or-
+ * replace decision never publishes what the monitor calls at risk. */
+TEST_CASE(kept_routes_pass_nowhere_the_monitor_says_at_risk)
+{
+  flown_t r = fly_random_cases_kept(ROUTE_MARGIN_M, ROUTE_MARGIN_S, false, NULL, NULL, true);
+  printf("%d random cases: %d routes flown, %d of them kept at a random bearing, %d without a "
+         "route; %d moments judged\n", r.cases, r.routed, r.kept, r.none, r.checked);
+  if (r.at_risk)
+    harness_fail(__FILE__, __LINE__, "%d body-moments at risk; the first: %s", r.at_risk,
+                 r.first);
+  CHECK(routed_enough(&r) && r.kept > 500);
 }
 
 /* The property above can fail: the same cases flown without the margins

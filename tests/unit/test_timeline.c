@@ -115,3 +115,57 @@ TEST_CASE(pipeline_updates_are_shown_when_they_tell_something)
   CHECK(strstr(buf, "capsule  7 pipeline updates, 5 shown above") != NULL);
   free(buf);
 }
+
+static fp_SearchRoute route_at(double t, fp_RouteStatus st, double bearing, double dist,
+                               double arrive)
+{
+  fp_SearchRoute r;
+  memset(&r, 0, sizeof r);
+  snprintf(r.helicopter_id, sizeof r.helicopter_id, "heli-7");
+  r.t_utc_s = t;
+  r.status = st;
+  r.route.bearing_deg = bearing;
+  r.route.distance_m = dist;
+  r.route.arrive_time_s = arrive;
+  r.margin_expected_s = 500.0 - arrive;
+  snprintf(r.status_text, sizeof r.status_text, "test %d", (int)st);
+  return r;
+}
+
+/* A helicopter's routes: a reroute is a change of status or of the path
+ * (straight or not, the start bearing by 5 deg or more); the same path with
+ * the arrival moved by 15 s or more is re-timed; smaller moves are not
+ * shown.  Every change shown once. */
+TEST_CASE(reroutes_and_retimings_are_counted_apart)
+{
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *out = open_memstream(&buf, &len);
+  static tl_state_t s;
+  tl_init(&s, out);
+  fp_SearchRoute h[] = {
+    route_at(100, fp_ROUTE_NO_DATA, NAN, NAN, NAN), /* first: shown, no reroute */
+    route_at(101, fp_ROUTE_OK, 268.0, 9000.0, 420.0), /* status: reroute 1 */
+    route_at(102, fp_ROUTE_OK, 270.5, 9000.0, 431.0), /* 2.5 deg, 11 s: nothing */
+    route_at(103, fp_ROUTE_OK, 266.0, 9000.0, 440.0), /* 20 s later: re-timed 1 */
+    route_at(104, fp_ROUTE_OK, 252.0, 9000.0, 441.0), /* 14 deg: reroute 2 */
+    route_at(105, fp_ROUTE_NONE, NAN, NAN, NAN),      /* status: reroute 3 */
+    route_at(106, fp_ROUTE_NONE, NAN, NAN, NAN),      /* the same: nothing */
+    route_at(107, fp_ROUTE_OK, 252.0, 0.0, 300.0),    /* straight: reroute 4 */
+    route_at(108, fp_ROUTE_OK, 11.0, 0.0, 310.0),     /* straight, any bearing: nothing */
+    route_at(109, fp_ROUTE_OK, 99.0, 0.0, 330.0),     /* 30 s later: re-timed 2 */
+  };
+  for (size_t k = 0; k < sizeof h / sizeof h[0]; k++)
+    tl_route(&s, &h[k]);
+  tl_summary(&s);
+  fclose(out);
+  printf("%s", buf);
+  CHECK(count_lines(buf, "heli-7   route ") == 7);
+  char *sum = strstr(buf, "heli-7     ");
+  CHECK(sum != NULL);
+  unsigned ch, ar, nd, rr, rt;
+  double ars, nds;
+  CHECK(sum && sscanf(sum, "heli-7 %u %u %lf %u %lf %u %u", &ch, &ar, &ars, &nd, &nds, &rr, &rt) == 7);
+  CHECK(sum && rr == 4 && rt == 2);
+  free(buf);
+}

@@ -204,12 +204,16 @@ void tl_route(tl_state_t *s, const fp_SearchRoute *r)
     return;
   bool ok = r->status == fp_ROUTE_OK;
   int direct = ok && r->route.distance_m < 1.0; /* the bearing means nothing then */
-  if (h->have_route && h->route_status == r->status && h->route_direct == direct &&
-      (!ok || ((direct || fabs(remainder(r->route.bearing_deg - h->route_bearing_deg, 360.0)) <
-                              TL_BEARING_DEG) &&
-               fabs(r->route.arrive_time_s - h->route_arrive_s) < TL_ARRIVE_S)))
+  bool same_path = h->have_route && h->route_status == r->status && h->route_direct == direct &&
+                   (!ok || direct ||
+                    fabs(remainder(r->route.bearing_deg - h->route_bearing_deg, 360.0)) <
+                        TL_BEARING_DEG);
+  bool retimed = ok && fabs(r->route.arrive_time_s - h->route_arrive_s) >= TL_ARRIVE_S;
+  if (same_path && !retimed)
     return;
-  if (h->have_route)
+  if (same_path)
+    h->route_retimes++;
+  else if (h->have_route)
     h->route_changes++;
   h->have_route = 1;
   h->route_status = r->status;
@@ -235,15 +239,15 @@ void tl_route(tl_state_t *s, const fp_SearchRoute *r)
 
 void tl_summary(const tl_state_t *s)
 {
-  fprintf(s->out, "%-10s %8s %8s %10s %8s %10s %8s  %s\n", "helicopter", "changes", "AT RISK",
-          "at risk s", "NO DATA", "no data s", "reroutes", "last verdict");
+  fprintf(s->out, "%-10s %8s %8s %10s %8s %10s %8s %8s  %s\n", "helicopter", "changes",
+          "AT RISK", "at risk s", "NO DATA", "no data s", "reroutes", "re-timed", "last verdict");
   for (size_t k = 0; k < s->n_helis; k++) {
     tl_heli_t h = s->heli[k];
     if (h.have_verdict)
       close_period(&h, h.last_utc_s);
-    fprintf(s->out, "%-10s %8u %8u %10.0f %8u %10.0f %8u  %s\n", h.id, h.changes,
+    fprintf(s->out, "%-10s %8u %8u %10.0f %8u %10.0f %8u %8u  %s\n", h.id, h.changes,
             h.at_risk_periods, h.at_risk_s, h.no_data_periods, h.no_data_s,
-            h.route_changes,
+            h.route_changes, h.route_retimes,
             h.have_verdict ? verdict_name(h.verdict) : "(no advisory)");
   }
   if (s->dropped)

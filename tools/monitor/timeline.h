@@ -13,7 +13,9 @@
  *     landing point or not, start bearing by at least 5 degrees, arrival by
  *     at least 15 s);
  * and on tl_summary() per helicopter: its verdict changes, AT-RISK and
- * NO-DATA periods and the time spent in each (on the samples' own clock).
+ * NO-DATA periods and the time spent in each (on the samples' own clock),
+ * its reroutes (a change of the route's status or path: straight or not,
+ * the start bearing) and re-timings (the same path, the arrival moved).
  * Times print as T+seconds after deployment once a pipeline has told the
  * deployment instant, else as UTC seconds.
  */
@@ -56,7 +58,8 @@ typedef struct tl_heli {
   fp_RouteStatus route_status;
   int route_direct;             /* no pipeline left around the landing point */
   double route_bearing_deg, route_arrive_s;
-  unsigned route_changes;
+  unsigned route_changes;        /* reroutes: status or path */
+  unsigned route_retimes;        /* the same path, the arrival moved */
 } tl_heli_t;
 
 typedef struct tl_state {

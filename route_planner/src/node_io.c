@@ -185,19 +185,20 @@ fp_status_t rio_route_to_msg(const rio_route_t *r, fp_SearchRoute *msg, fp_error
   msg->expected_landing_time_s = in->expected_landing_s;
   msg->latest_landing_time_s = in->latest_landing_s;
   msg->from_helicopter = in->from_heli;
-  leg_to_msg(r->route, r->frame, r->working_h_agl_m, &msg->route);
   if (r->due_east->valid && !leg_unfit(r->due_east))
     leg_to_msg(r->due_east, r->frame, r->working_h_agl_m, &msg->due_east);
   else
     fpn_strcpy(msg->due_east.why, sizeof msg->due_east.why,
                r->due_east->valid ? "not finite or out of range" : r->due_east->why);
   if (r->choice == ROUTE_CHOICE_NONE) {
+    fpn_strcpy(msg->route.why, sizeof msg->route.why, r->route->why); /* no figure */
     msg->status = fp_ROUTE_NONE;
     snprintf(msg->status_text, sizeof msg->status_text, "no direction keeps the rules: %s",
              r->route->why);
     return FP_OK;
   }
   const route_candidate_t *c = r->route;
+  leg_to_msg(c, r->frame, r->working_h_agl_m, &msg->route);
   msg->status = fp_ROUTE_OK;
   if (in->from_heli) {
     msg->transit_depart_time_s = c->transit_depart_s;

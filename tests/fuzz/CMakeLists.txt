@@ -6,3 +6,4 @@ fp_add_fuzz_target(fuzz_pio SOURCES ${PROJECT_SOURCE_DIR}/predictor/src/node_io.
   LIBS traj fp_node)
 fp_add_fuzz_target(fuzz_mio LIBS fp_node)
 fp_add_fuzz_target(fuzz_safety LIBS safety)
+fp_add_fuzz_target(fuzz_rio LIBS route_io)

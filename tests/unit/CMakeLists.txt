@@ -7,6 +7,8 @@ fp_add_unit_test(test_pipeline SOURCES test_pipeline.c LIBS traj PkgConfig::GSL 
 fp_add_unit_test(test_containment SOURCES test_containment.c LIBS traj PkgConfig::GSL TIMEOUT 120)
 fp_add_unit_test(test_safety SOURCES test_safety.c LIBS safety)
 fp_add_unit_test(test_route SOURCES test_route.c LIBS route)
+# The route planner's RouteRequest and SearchRoute conversions (node_io.c).
+fp_add_unit_test(test_route_io SOURCES test_route_io.c LIBS route_io)
 # The IDL <-> struct conversions (generated types, no DDS traffic).
 fp_add_unit_test(test_topics SOURCES test_topics.c LIBS predictor_io fp_node)
 # The route planner and the safety monitor agree (a property test over random pipelines).

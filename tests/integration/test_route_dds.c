@@ -124,6 +124,35 @@ static bool route_for(const char *id, double min_t_utc_s, fp_SearchRoute *out, d
   return false;
 }
 
+/* Every route seen while the pipelines change: which helicopter sample it
+ * answers, and its status. */
+typedef struct answer {
+  char id[33];
+  double t;
+  fp_RouteStatus status;
+} answer_t;
+static answer_t answers[8192];
+static size_t n_answers;
+
+static void take_answers(dds_entity_t rd)
+{
+  void *ptrs[64] = { NULL };
+  dds_sample_info_t info[64];
+  int n;
+  while ((n = dds_take(rd, ptrs, info, 64, 64)) > 0) {
+    for (int i = 0; i < n; i++) {
+      const fp_SearchRoute *r = ptrs[i];
+      if (!info[i].valid_data || n_answers == sizeof answers / sizeof answers[0])
+        continue;
+      answer_t *a = &answers[n_answers++];
+      snprintf(a->id, sizeof a->id, "%s", r->helicopter_id);
+      a->t = r->t_utc_s;
+      a->status = r->status;
+    }
+    dds_return_loan(rd, ptrs, n);
+  }
+}
+
 static uint64_t rejected(const char *reason)
 {
   void *ptrs[8] = { NULL };
@@ -191,12 +220,38 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   rd_adv = fpn_reader(pp, FPN_T_ADVISORY, 0);
   wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
   wr_req = fpn_writer(pp, FPN_T_ROUTE_REQUEST, 0, 0);
-  CHECK(rd_pipe > 0 && rd_route > 0 && rd_stat > 0 && wr_heli > 0 && wr_req > 0);
+  /* every route while the simulator runs (keep-all: none overwritten) */
+  dds_entity_t rd_every = fpn_reader(pp, FPN_T_ROUTE, -1);
+  CHECK(rd_pipe > 0 && rd_route > 0 && rd_stat > 0 && wr_heli > 0 && wr_req > 0 &&
+        rd_every > 0);
   dds_sleepfor(DDS_MSECS(500));
   pid_t sim = itest_spawn(sargv, NULL);
   int status = -1;
-  waitpid(sim, &status, 0);
+  n_answers = 0;
+  while (waitpid(sim, &status, WNOHANG) == 0) {
+    take_answers(rd_every);
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  take_answers(rd_every);
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  /* Issue 19: each helicopter sample is answered once, while the pipelines
+   * of the three bodies arrive one after another (the planner used to
+   * re-answer the last sample on each: ROUTE and NO ROUTE for one sample). */
+  size_t twice = 0, both = 0, routed = 0;
+  for (size_t i = 0; i < n_answers; i++) {
+    routed += answers[i].status == fp_ROUTE_OK;
+    for (size_t j = i + 1; j < n_answers; j++)
+      if (answers[j].t == answers[i].t && strcmp(answers[j].id, answers[i].id) == 0) {
+        twice++;
+        both += (answers[i].status == fp_ROUTE_OK && answers[j].status == fp_ROUTE_NONE) ||
+                (answers[i].status == fp_ROUTE_NONE && answers[j].status == fp_ROUTE_OK);
+      }
+  }
+  printf("FIGURE routes_during_the_recovery %zu (%zu with a route), samples answered twice "
+         "%zu, ROUTE and NO ROUTE for one sample %zu\n", n_answers, routed, twice, both);
+  CHECK(n_answers > 20 && routed > 0);
+  CHECK(twice == 0 && both == 0);
+  dds_delete(rd_every);
 
   /* The pipelines once they stop changing (the simulator has finished):
    * no new computation (seq) for 2 s and every body republished since, so

@@ -45,6 +45,17 @@ static void empty_leg(fp_RouteLeg *o)
     *f[i] = NAN;
 }
 
+/* The geodetic latitude and longitude (deg) of local point (e, n, up). */
+static void to_deg(const geo_frame_t *f, double e, double n, double up, double *lat_deg,
+                   double *lon_deg)
+{
+  double enu[3] = { e, n, up }, ecef[3], lat, lon, h;
+  geo_frame_to_ecef(f, enu, ecef);
+  geo_ecef_to_lla(ecef, &lat, &lon, &h);
+  *lat_deg = lat / GEO_DEG;
+  *lon_deg = lon / GEO_DEG;
+}
+
 static bool in_range(double v, double lo, double hi) { return v >= lo && v <= hi; }
 
 /* NULL, or which figure of a valid candidate is not finite or in range. */
@@ -76,11 +87,8 @@ static void leg_to_msg(const route_candidate_t *c, const geo_frame_t *f, double 
     return;
   o->bearing_deg = c->bearing_deg;
   o->heading_deg = c->heading_deg;
-  double enu[3] = { c->start_east_m, c->start_north_m, h_agl }, ecef[3], lat, lon, h;
-  geo_frame_to_ecef(f, enu, ecef);
-  geo_ecef_to_lla(ecef, &lat, &lon, &h);
-  o->start_latitude_deg = lat / GEO_DEG;
-  o->start_longitude_deg = lon / GEO_DEG;
+  to_deg(f, c->start_east_m, c->start_north_m, h_agl, &o->start_latitude_deg,
+         &o->start_longitude_deg);
   o->start_east_m = c->start_east_m;
   o->start_north_m = c->start_north_m;
   o->distance_m = c->distance_m;
@@ -175,11 +183,8 @@ fp_status_t rio_route_to_msg(const rio_route_t *r, fp_SearchRoute *msg, fp_error
   msg->origin_latitude_deg = cap->origin_lat_deg;
   msg->origin_longitude_deg = cap->origin_lon_deg;
   msg->origin_altitude_m = cap->origin_alt_m;
-  double enu[3] = { in->land_east_m, in->land_north_m, 0.0 }, ecef[3], lat, lon, h;
-  geo_frame_to_ecef(r->frame, enu, ecef);
-  geo_ecef_to_lla(ecef, &lat, &lon, &h);
-  msg->landing_latitude_deg = lat / GEO_DEG;
-  msg->landing_longitude_deg = lon / GEO_DEG;
+  to_deg(r->frame, in->land_east_m, in->land_north_m, 0.0, &msg->landing_latitude_deg,
+         &msg->landing_longitude_deg);
   msg->landing_east_m = in->land_east_m;
   msg->landing_north_m = in->land_north_m;
   msg->expected_landing_time_s = in->expected_landing_s;

@@ -167,7 +167,7 @@ static rio_route_t header(void)
 {
   rio_route_t r = { .helicopter_id = "heli-f", .seq = 9, .t_utc_s = T0 + 100.0,
                     .working_h_agl_m = 2000.0, .speed_mps = 72.2, .keep_margin_s = 20.0,
-                    .def = { PV_DEF_ENVELOPE, NAN }, .capsule = &cap, .frame = &frame };
+                    .def = { PV_DEF_ENVELOPE, (double)NAN }, .capsule = &cap, .frame = &frame };
   return r;
 }
 

@@ -90,7 +90,7 @@ static rio_route_t answer(const route_input_t *in, route_choice_t choice,
   geo_frame_init(&frame, O_LAT * GEO_DEG, O_LON * GEO_DEG, O_ALT);
   rio_route_t r = { .helicopter_id = "heli-3", .seq = 42, .t_utc_s = T0 + 390.0,
                     .working_h_agl_m = 2000.0, .speed_mps = 260.0 / 3.6,
-                    .keep_margin_s = 20.0, .def = { PV_DEF_ENVELOPE, NAN },
+                    .keep_margin_s = 20.0, .def = { PV_DEF_ENVELOPE, (double)NAN },
                     .capsule = &cap, .frame = &frame, .in = in, .choice = choice,
                     .route = route, .best = best, .due_east = east };
   return r;

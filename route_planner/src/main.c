@@ -174,7 +174,7 @@ static void plan(dds_entity_t wr, size_t i, double t)
     st.routes_ok++;
     st.routes_kept += r.choice == ROUTE_CHOICE_KEPT;
   } else if (msg.status == fp_ROUTE_NONE) {
-    h->kept_bearing_deg = NAN; /* no longer keeps the rules */
+    h->kept_bearing_deg = (double)NAN; /* no longer keeps the rules */
   } /* NO_DATA: not known either way; the kept one is judged when data is back */
   if (fpn_write(wr, &msg, &st.counters, NODE, "SearchRoute"))
     st.routes++;
@@ -213,7 +213,7 @@ static int find_heli(const char *id, const char *topic, double now)
     heli_t *h = &st.heli[i];
     memset(h, 0, sizeof *h);
     h->last.t_utc_s = h->last_request_t = h->last_plan_t = -INFINITY;
-    h->kept_bearing_deg = NAN;
+    h->kept_bearing_deg = (double)NAN;
   }
   return i;
 }

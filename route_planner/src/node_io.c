@@ -42,7 +42,7 @@ static void empty_leg(fp_RouteLeg *o)
                   &o->distance_m, &o->flight_time_s, &o->depart_time_s, &o->arrive_time_s,
                   &o->risk_printed_m2, &o->risk_samples };
   for (size_t i = 0; i < sizeof f / sizeof f[0]; i++)
-    *f[i] = NAN;
+    *f[i] = (double)NAN;
 }
 
 /* The geodetic latitude and longitude (deg) of local point (e, n, up). */
@@ -119,7 +119,7 @@ static void header(const rio_route_t *r, fp_SearchRoute *msg)
                            &msg->transit_time_s, &msg->margin_expected_s,
                            &msg->margin_latest_s };
   for (size_t f = 0; f < sizeof nan_fields / sizeof nan_fields[0]; f++)
-    *nan_fields[f] = NAN;
+    *nan_fields[f] = (double)NAN;
   empty_leg(&msg->route);
   empty_leg(&msg->due_east);
 }

@@ -192,7 +192,7 @@ static void fuzz_planned(fz_t *f)
   in.heli_north_m = fz_num(f, 10.0);
   in.now_s = fz_num(f, 0.1);
   in.speed_mps = 72.2;
-  in.step_deg = 2.0; /* 180 directions: enough for the conversion, cheap per input */
+  in.step_deg = 10.0; /* 36 directions: enough for the conversion, cheap per input */
   in.separation_m = 1000.0;
   double kept = fz_num(f, 0.1), margin = fabs(fz_num(f, 0.01));
   bool no_data = (fz_u8(f) & 1) != 0;

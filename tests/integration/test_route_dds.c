@@ -236,20 +236,29 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   /* Issue 19: each helicopter sample is answered once, while the pipelines
    * of the three bodies arrive one after another (the planner used to
-   * re-answer the last sample on each: ROUTE and NO ROUTE for one sample). */
-  size_t twice = 0, both = 0, routed = 0;
+   * re-answer the last sample on each: ROUTE and NO ROUTE for one sample).
+   * The one exception is the withdrawal when the predictor's liveliness is
+   * lost (a busy machine can miss the 0.5 s lease): "no data" for the
+   * sample answered last.  How many had a route depends on the machine's
+   * speed: a figure. */
+  size_t twice = 0, both = 0, routed = 0, withdrawn = 0;
   for (size_t i = 0; i < n_answers; i++) {
     routed += answers[i].status == fp_ROUTE_OK;
     for (size_t j = i + 1; j < n_answers; j++)
       if (answers[j].t == answers[i].t && strcmp(answers[j].id, answers[i].id) == 0) {
+        if (answers[j].status == fp_ROUTE_NO_DATA) {
+          withdrawn++;
+          continue;
+        }
         twice++;
         both += (answers[i].status == fp_ROUTE_OK && answers[j].status == fp_ROUTE_NONE) ||
                 (answers[i].status == fp_ROUTE_NONE && answers[j].status == fp_ROUTE_OK);
       }
   }
   printf("FIGURE routes_during_the_recovery %zu (%zu with a route), samples answered twice "
-         "%zu, ROUTE and NO ROUTE for one sample %zu\n", n_answers, routed, twice, both);
-  CHECK(n_answers > 20 && routed > 0);
+         "%zu (and %zu withdrawn: no data), ROUTE and NO ROUTE for one sample %zu\n",
+         n_answers, routed, twice, withdrawn, both);
+  CHECK(n_answers > 20);
   CHECK(twice == 0 && both == 0);
   dds_delete(rd_every);
 

@@ -46,7 +46,8 @@ static const char *usage_text =
     "                     [--lease SECONDS] [--strength N] [--node-name NAME]\n"
     "                     [--clock SPEC] [--max-skew SECONDS]\n"
     "  (the output: SearchRoute)\n" FPN_NODE_USAGE
-    "  --replan-period S  a new route on a helicopter's state at most this often (5)\n";
+    "  --replan-period S  a new route on a helicopter's state at most this often (5),\n"
+    "                     and on its first state after a pipeline change\n";
 
 typedef struct heli {
   bool has_state;

@@ -12,8 +12,7 @@ fp_add_unit_test(test_route_io SOURCES test_route_io.c LIBS route_io)
 # The IDL <-> struct conversions (generated types, no DDS traffic).
 fp_add_unit_test(test_topics SOURCES test_topics.c LIBS predictor_io fp_node)
 # The route planner and the safety monitor agree (a property test over random pipelines).
-# (up to 86 s a case under ASan on the busy 2-core machine: a timeout of 3.5x that)
-fp_add_unit_test(test_route_safety SOURCES test_route_safety.c LIBS route safety TIMEOUT 300)
+fp_add_unit_test(test_route_safety SOURCES test_route_safety.c LIBS route safety TIMEOUT 120)
 # fp_monitor --timeline: what the demo's console shows and counts.
 fp_add_unit_test(test_timeline SOURCES test_timeline.c ${PROJECT_SOURCE_DIR}/tools/monitor/timeline.c
                  LIBS fp_node)

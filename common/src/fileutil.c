@@ -41,6 +41,61 @@ fp_status_t fp_read_text_file(const char *path, size_t max_bytes, char **text,
   return FP_OK;
 }
 
+/* fsync the directory holding `path`, so that a rename into it survives a
+ * power loss (rename(2) alone is only atomic, not durable). */
+static fp_status_t sync_dir(const char *path, fp_error_t *err)
+{
+  char dir[4096];
+  fp_dirname(path, dir, sizeof dir);
+  int dfd = open(dir, O_RDONLY | O_DIRECTORY);
+  if (dfd < 0)
+    return fp_fail(err, FP_ERR_IO, "%s: cannot open directory %s: %s", path, dir,
+                   strerror(errno));
+  int bad = fsync(dfd) != 0 ? errno : 0;
+  int cbad = close(dfd) != 0 ? errno : 0;
+  if (bad || cbad)
+    return fp_fail(err, FP_ERR_IO, "%s: cannot sync directory %s: %s", path, dir,
+                   strerror(bad ? bad : cbad));
+  return FP_OK;
+}
+
+/* fsync and close fd (always closed, whatever fsync says); the first
+ * error's errno, 0 when both succeeded. */
+static int sync_close(int fd)
+{
+  int e = fsync(fd) != 0 ? errno : 0;
+  if (close(fd) != 0 && !e)
+    e = errno;
+  return e;
+}
+
+/* rename tmp to path (tmp removed on failure), then sync the directory */
+static fp_status_t place(const char *tmp, const char *path, fp_error_t *err)
+{
+  if (rename(tmp, path) != 0) {
+    int e = errno;
+    unlink(tmp);
+    return fp_fail(err, FP_ERR_IO, "%s: cannot rename into place: %s", path, strerror(e));
+  }
+  return sync_dir(path, err);
+}
+
+fp_status_t fp_commit_file(const char *tmp, const char *path, fp_error_t *err)
+{
+  int fd = open(tmp, O_RDONLY);
+  if (fd < 0) {
+    int e = errno;
+    unlink(tmp);
+    return fp_fail(err, FP_ERR_IO, "%s: cannot open to sync: %s", tmp, strerror(e));
+  }
+  int e = sync_close(fd);
+  if (e) {
+    unlink(tmp);
+    return fp_fail(err, FP_ERR_IO, "%s: cannot flush: %s", tmp, strerror(e));
+  }
+  return place(tmp, path, err);
+}
+
 fp_status_t fp_write_file_atomic(const char *path, const char *data, size_t len,
                                  fp_error_t *err)
 {
@@ -64,17 +119,12 @@ fp_status_t fp_write_file_atomic(const char *path, const char *data, size_t len,
     }
     off += (size_t)w;
   }
-  if (fsync(fd) != 0 || close(fd) != 0) {
-    int e = errno;
+  int e = sync_close(fd);
+  if (e) {
     unlink(tmp);
     return fp_fail(err, FP_ERR_IO, "%s: cannot flush: %s", tmp, strerror(e));
   }
-  if (rename(tmp, path) != 0) {
-    int e = errno;
-    unlink(tmp);
-    return fp_fail(err, FP_ERR_IO, "%s: cannot rename into place: %s", path, strerror(e));
-  }
-  return FP_OK;
+  return place(tmp, path, err);
 }
 
 void fp_dirname(const char *path, char *dir, size_t dirlen)

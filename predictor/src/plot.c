@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "fp/fileutil.h"
 
 /* Zou 2024 Fig. 6: the capsule's expected-landing error against N, one
  * series per estimator and sampler (plot_study's blocks: N, RMS error over
@@ -143,9 +144,9 @@ int plot_run(const char *script, const char *csv_path, const char *svg_path, con
     remove(tmp);
     return 1;
   }
-  if (rename(tmp, svg_path) != 0) {
-    fprintf(stderr, "predictor: %s: cannot rename into place\n", svg_path);
-    remove(tmp);
+  fp_error_t err;
+  if (fp_commit_file(tmp, svg_path, &err) != FP_OK) {
+    fprintf(stderr, "predictor: %s\n", err.msg);
     return 1;
   }
   printf("wrote %s\n", svg_path);

@@ -28,6 +28,9 @@ static const char *node_name = NODE; /* NodeStatus key */
 
 typedef struct run_state {
   mission_t m;                 /* the mission as updated by inputs */
+  mission_t dep_scratch;       /* a DeploymentEvent's candidate mission: held here, not
+                                * allocated per sample, so that no event is dropped
+                                * for want of memory */
   traj_scenario_t s;
   pipe_t *p;
   /* the last good pipelines as published, republished marked failed when a
@@ -364,18 +367,14 @@ static bool on_deployment(void *ctx, const void *sample)
                e->mission, e->seq, e->t_utc_s, st->dep_t);
     return false;
   }
-  mission_t *tmp = malloc(sizeof *tmp);
-  if (!tmp)
-    return false;
+  mission_t *tmp = &st->dep_scratch;
   *tmp = st->m;
   if (pio_deployment_from_msg(e, tmp, &err) != FP_OK) {
     fpn_reject(&st->counters, NODE, "deployment_invalid", "%s", err.msg);
-    free(tmp);
     return false;
   }
   fpn_accept(&st->counters);
   st->m = *tmp;
-  free(tmp);
   st->dep_t = e->t_utc_s;
   st->dep_seq_seen = e->seq ? e->seq : 1;
   st->meta.t_origin_utc_s = e->t_utc_s;

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "fp/fileutil.h"
 #include "exports.h"
 #include "traj/pipeline.h"
 #include "traj/sampler.h"
@@ -448,10 +449,13 @@ int cmd_study(int argc, char **argv)
   if (fclose(csv) != 0)
     rc = 1;
   if (out) {
-    if (rc == 0 && rename(tmp, out) == 0) {
+    fp_error_t err;
+    if (rc == 0 && fp_commit_file(tmp, out, &err) == FP_OK) {
       if (out != plot_csv)
         printf("\nwrote %s\n", out);
     } else {
+      if (rc == 0)
+        fprintf(stderr, "predictor: %s\n", err.msg);
       remove(tmp);
       rc = 1;
     }

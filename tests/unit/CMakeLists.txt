@@ -19,3 +19,11 @@ target_include_directories(test_timeline PRIVATE ${PROJECT_SOURCE_DIR}/tools/mon
 fp_add_unit_test(test_export SOURCES test_export.c LIBS fp_common PkgConfig::JSONC)
 # The situation display's scene and snapshot (no DDS).
 fp_add_unit_test(test_scene SOURCES test_scene.c LIBS display_scene)
+# Atomic, durable writes (common/src/fileutil.c): fsync, close and rename
+# fail on request through link-time wrappers.
+fp_add_unit_test(test_fileutil SOURCES test_fileutil.c LIBS fp_common)
+target_link_options(test_fileutil PRIVATE -Wl,--wrap=fsync -Wl,--wrap=close -Wl,--wrap=rename)
+# pipe_compute() keeps its previous result on error; the integrator fails on
+# request through a link-time wrapper.
+fp_add_unit_test(test_pipeline_keep SOURCES test_pipeline_keep.c LIBS traj)
+target_link_options(test_pipeline_keep PRIVATE -Wl,--wrap=traj_integrate)

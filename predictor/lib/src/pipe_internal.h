@@ -119,7 +119,12 @@ struct pipe {
     } cv;
   } ls[PIPE_MAX_THREADS];
   pipe_level_t *levels;              /* n_bodies * n_levels */
-  pipe_result_t result;
+  pipe_result_t result;              /* the computation in progress */
+  /* the last successful result, what pipe_compute() hands out: copied from
+   * `result` only when a computation succeeds, so a failed one leaves it
+   * (and the caller's pointer) as it was */
+  pipe_level_t *kept_levels;         /* n_bodies * n_levels */
+  pipe_result_t kept;
   size_t n_total;                    /* samples in the last computation */
   size_t n_sampled;                  /* of them from the sampler (not the OD schemes) */
   bool run[TRAJ_MAX_BODIES];         /* bodies of the current computation */

@@ -129,6 +129,7 @@ void pipe_destroy(pipe_t *p)
       free(cv[k]);
   }
   free(p->levels);
+  free(p->kept_levels);
   free(p);
 }
 
@@ -224,13 +225,14 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
            c->un && c->me && c->bins;
     }
     p->levels = malloc((size_t)s->n_bodies * L * sizeof(pipe_level_t));
+    p->kept_levels = malloc((size_t)s->n_bodies * L * sizeof(pipe_level_t));
     p->cv.zs = malloc(ms * PIPE_CONTROL_MAX_FEATURES * sizeof(double));
     p->cv.proj = malloc(ms * (PIPE_CONTROL_MAX_FEATURES + 1) * sizeof(double));
     p->cv.zm = malloc(PIPE_CONTROL_POINTS(ms) * PIPE_CONTROL_MAX_FEATURES * sizeof(double));
     p->cv.vm = malloc(PIPE_CONTROL_POINTS(ms) * sizeof(double));
     ok = ok && p->cv.zs && p->cv.proj && p->cv.zm && p->cv.vm;
     ok = ok && p->y0 && p->smp && p->logw && p->weight && p->lratio && p->tail && p->x &&
-         p->dev && p->levels;
+         p->dev && p->levels && p->kept_levels;
   }
   if (!ok) {
     if (!err_set)
@@ -485,6 +487,18 @@ static fp_status_t adapt(pipe_t *p, const pipe_request_t *rq, samp_t *sm, int c,
   }
 }
 
+/* A successful computation becomes the kept result (its levels copied, the
+ * body's pointers into the kept copy). */
+static void keep(pipe_t *p)
+{
+  size_t L = p->n_levels;
+  p->kept = p->result;
+  memcpy(p->kept_levels, p->levels, (size_t)p->s->n_bodies * L * sizeof *p->levels);
+  for (int b = 0; b < p->kept.n_bodies; b++)
+    if (p->kept.body[b].level)
+      p->kept.body[b].level = p->kept_levels + (size_t)b * L;
+}
+
 fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_t **out,
                          fp_error_t *err)
 {
@@ -629,7 +643,8 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     goto done;
   res->replicates = p->n_reps;
   res->compute_ms = now_ms() - t_start;
-  *out = res;
+  keep(p);
+  *out = &p->kept;
 done:
   samp_destroy(sm);
   return rc;

@@ -11,7 +11,8 @@
  *
  * A pipe_t owns all memory for up to max_samples samples, created once;
  * pipe_compute() allocates nothing.  The result it returns points into the
- * pipe_t and stays valid until the next pipe_compute() or pipe_destroy().
+ * pipe_t and stays valid until the next successful pipe_compute() or
+ * pipe_destroy().
  */
 #ifndef TRAJ_PIPELINE_H
 #define TRAJ_PIPELINE_H
@@ -229,8 +230,11 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
                     fp_error_t *err);
 void pipe_destroy(pipe_t *p);
 
-/* Compute every body's pipeline.  On error the previous result is gone;
- * *out is set only on success. */
+/* Compute every body's pipeline.  *out is set only on success.  On error
+ * the previous result (what an earlier successful call set *out to) is
+ * left as it was, and stays valid; the per-sample data of
+ * pipe_get_samples() and pipe_crossings() are those of the last call,
+ * failed or not. */
 fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_t **out,
                          fp_error_t *err);
 

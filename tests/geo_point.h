@@ -1,8 +1,8 @@
 /*
  * Test helper: the geodetic point at ENU (e, n) of the frame with origin
  * (olat, olon, oalt) in degrees and metres, h above the origin's height
- * along the local vertical (the up coordinate corrected for the Earth's
- * curvature, three fixed-point steps).  Header-only: unit tests (no DDS)
+ * along the local vertical: geo_frame_point() (fp/geodesy.h) with the
+ * origin given in degrees.  Header-only: unit tests (no DDS)
  * and integration tests share it.
  */
 #ifndef FP_TEST_GEO_POINT_H
@@ -15,16 +15,7 @@ static inline void test_geo_point(double olat, double olon, double oalt, double 
 {
   geo_frame_t f;
   geo_frame_init(&f, olat * GEO_DEG, olon * GEO_DEG, oalt);
-  double u = h;
-  for (int it = 0; it < 3; it++) {
-    double p[3] = { e, n, u };
-    u += h - geo_frame_height(&f, p);
-  }
-  double enu[3] = { e, n, u }, ecef[3];
-  geo_frame_to_ecef(&f, enu, ecef);
-  geo_ecef_to_lla(ecef, lat, lon, alt);
-  *lat /= GEO_DEG;
-  *lon /= GEO_DEG;
+  geo_frame_point(&f, e, n, h, lat, lon, alt);
 }
 
 #endif

@@ -76,3 +76,35 @@ void geo_frame_init(geo_frame_t *f, double lat, double lon, double h)
 
 
 
+
+void geo_enu_to_lla_deg(const geo_frame_t *f, const double enu[3], double *lat_deg,
+                        double *lon_deg, double *alt_m)
+{
+  double ecef[3], lat, lon, h;
+  geo_frame_to_ecef(f, enu, ecef);
+  geo_ecef_to_lla(ecef, &lat, &lon, &h);
+  *lat_deg = lat / GEO_DEG;
+  *lon_deg = lon / GEO_DEG;
+  if (alt_m)
+    *alt_m = h;
+}
+
+void geo_lla_deg_to_enu(const geo_frame_t *f, double lat_deg, double lon_deg, double alt_m,
+                        double enu[3])
+{
+  double ecef[3];
+  geo_lla_to_ecef(lat_deg * GEO_DEG, lon_deg * GEO_DEG, alt_m, ecef);
+  geo_frame_from_ecef(f, ecef, enu);
+}
+
+void geo_frame_point(const geo_frame_t *f, double east_m, double north_m, double h_m,
+                     double *lat_deg, double *lon_deg, double *alt_m)
+{
+  /* the frame's up coordinate u at which the height above the origin is
+   * h_m: geo_frame_height(u) = u + O(d^2 / R), so a fixed-point step per
+   * iteration gains a factor d / R; three are plenty within 300 km */
+  double enu[3] = { east_m, north_m, h_m };
+  for (int i = 0; i < 3; i++)
+    enu[2] += h_m - geo_frame_height(f, enu);
+  geo_enu_to_lla_deg(f, enu, lat_deg, lon_deg, alt_m);
+}

@@ -72,8 +72,10 @@ static bool plan_route(const pv_pipeline_t *const *pp, const char *const *names,
   geo_frame_init(&f, cap->origin_lat_deg * GEO_DEG, cap->origin_lon_deg * GEO_DEG,
                  cap->origin_alt_m);
   double h = m->route.working_h_agl_m, alt = cap->origin_alt_m + h;
-  exp_frame_point(&f, best.start_east_m, best.start_north_m, h, &pt[0].lat_deg, &pt[0].lon_deg);
-  exp_frame_point(&f, in.land_east_m, in.land_north_m, h, &pt[1].lat_deg, &pt[1].lon_deg);
+  geo_frame_point(&f, best.start_east_m, best.start_north_m, h, &pt[0].lat_deg,
+                  &pt[0].lon_deg, NULL);
+  geo_frame_point(&f, in.land_east_m, in.land_north_m, h, &pt[1].lat_deg, &pt[1].lon_deg,
+                  NULL);
   pt[0].alt_msl_m = pt[1].alt_msl_m = alt;
   return true;
 }

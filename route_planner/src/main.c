@@ -73,11 +73,8 @@ static void leg_to_msg(const route_candidate_t *c, const geo_frame_t *f, double 
   fpn_strcpy(o->why, sizeof o->why, c->why);
   o->bearing_deg = c->bearing_deg;
   o->heading_deg = c->heading_deg;
-  double enu[3] = { c->start_east_m, c->start_north_m, h_agl }, ecef[3], lat, lon, h;
-  geo_frame_to_ecef(f, enu, ecef);
-  geo_ecef_to_lla(ecef, &lat, &lon, &h);
-  o->start_latitude_deg = lat / GEO_DEG;
-  o->start_longitude_deg = lon / GEO_DEG;
+  double enu[3] = { c->start_east_m, c->start_north_m, h_agl };
+  geo_enu_to_lla_deg(f, enu, &o->start_latitude_deg, &o->start_longitude_deg, NULL);
   o->start_east_m = c->start_east_m;
   o->start_north_m = c->start_north_m;
   o->distance_m = c->distance_m;
@@ -131,11 +128,8 @@ static void build_geometry(void)
   in->separation_m = st.m.route.separation_m;
   geo_frame_init(&geo.f, cap->origin_lat_deg * GEO_DEG, cap->origin_lon_deg * GEO_DEG,
                  cap->origin_alt_m);
-  double enu[3] = { in->land_east_m, in->land_north_m, 0.0 }, ecef[3], lat, lon, hh;
-  geo_frame_to_ecef(&geo.f, enu, ecef);
-  geo_ecef_to_lla(ecef, &lat, &lon, &hh);
-  geo.land_lat_deg = lat / GEO_DEG;
-  geo.land_lon_deg = lon / GEO_DEG;
+  double enu[3] = { in->land_east_m, in->land_north_m, 0.0 };
+  geo_enu_to_lla_deg(&geo.f, enu, &geo.land_lat_deg, &geo.land_lon_deg, NULL);
 }
 
 /* A route for helicopter h at message time t (its state, or a request). */
@@ -194,10 +188,8 @@ static void plan(dds_entity_t wr, size_t i, double t)
     route_input_t in = geo.in;
     in.now_s = fmin(t, now) - cap->t_origin_utc_s;
     if (h->has_state) {
-      double ecef[3], enu[3];
-      geo_lla_to_ecef(h->last.lat_deg * GEO_DEG, h->last.lon_deg * GEO_DEG, h->last.alt_m,
-                      ecef);
-      geo_frame_from_ecef(&geo.f, ecef, enu);
+      double enu[3];
+      geo_lla_deg_to_enu(&geo.f, h->last.lat_deg, h->last.lon_deg, h->last.alt_m, enu);
       in.from_heli = true;
       in.heli_east_m = enu[0];
       in.heli_north_m = enu[1];

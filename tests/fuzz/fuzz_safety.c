@@ -98,11 +98,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     geo_frame_t fr;
     geo_frame_init(&fr, 42.0 * GEO_DEG, 111.0 * GEO_DEG, 1000.0);
     double enu[3] = { isfinite(e) ? fmod(e, 1e6) : e, isfinite(n) ? fmod(n, 1e6) : n,
-                      isfinite(up) ? fmod(up, 2e4) : up }, ecef[3];
-    geo_frame_to_ecef(&fr, enu, ecef);
-    geo_ecef_to_lla(ecef, &h.lat_deg, &h.lon_deg, &h.alt_m);
-    h.lat_deg /= GEO_DEG;
-    h.lon_deg /= GEO_DEG;
+                      isfinite(up) ? fmod(up, 2e4) : up };
+    geo_enu_to_lla_deg(&fr, enu, &h.lat_deg, &h.lon_deg, &h.alt_m);
   }
   h.t_utc_s = 1.8e9 + fz_num(&f, 0.1);
   safety_clock_t clk = { 1.8e9 + fz_num(&f, 0.1), fabs(fz_num(&f, 1.0)), fabs(fz_num(&f, 0.01)) };
@@ -149,9 +146,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
       geo_frame_t fr;
       geo_frame_init(&fr, p->origin_lat_deg * GEO_DEG, p->origin_lon_deg * GEO_DEG,
                      p->origin_alt_m);
-      double ecef[3], enu[3];
-      geo_lla_to_ecef(h.lat_deg * GEO_DEG, h.lon_deg * GEO_DEG, h.alt_m, ecef);
-      geo_frame_from_ecef(&fr, ecef, enu);
+      double enu[3];
+      geo_lla_deg_to_enu(&fr, h.lat_deg, h.lon_deg, h.alt_m, enu);
       double reach = 0.0;
       for (size_t j = 0; j < p->n; j++)
         if (p->level[j].state == PV_LEVEL_REACHED)

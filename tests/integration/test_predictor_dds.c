@@ -456,9 +456,8 @@ static double miss_m(double olat, double olon, double oalt, double east, double 
 {
   geo_frame_t f;
   geo_frame_init(&f, olat * GEO_DEG, olon * GEO_DEG, oalt);
-  double ecef[3], enu[3];
-  geo_lla_to_ecef(lat * GEO_DEG, lon * GEO_DEG, oalt, ecef);
-  geo_frame_from_ecef(&f, ecef, enu);
+  double enu[3];
+  geo_lla_deg_to_enu(&f, lat, lon, oalt, enu);
   return hypot(enu[0] - east, enu[1] - north);
 }
 

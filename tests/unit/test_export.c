@@ -133,7 +133,7 @@ TEST_CASE(frame_point_east)
   geo_frame_t f;
   geo_frame_init(&f, 42.0 * GEO_DEG, 111.5 * GEO_DEG, 1260.0);
   double lat, lon, az = NAN;
-  exp_frame_point(&f, 5000.0, 0.0, 0.0, &lat, &lon);
+  geo_frame_point(&f, 5000.0, 0.0, 0.0, &lat, &lon, NULL);
   CHECK(lon > 111.5);
   /* the frame's origin is 1260 m above the ellipsoid: 5000 m there is
    * 5000 R / (R + 1260) on the ellipsoid (R: the radius of curvature,
@@ -144,7 +144,7 @@ TEST_CASE(frame_point_east)
   CHECK_NEAR(az, 90.0, 0.01, "east along the frame's axis");
   /* 10 km above the site, the same 5000 m east lie over a point nearer:
    * R / (R + 11260) of it on the ellipsoid */
-  exp_frame_point(&f, 5000.0, 0.0, 10000.0, &lat, &lon);
+  geo_frame_point(&f, 5000.0, 0.0, 10000.0, &lat, &lon, NULL);
   d = vincenty(42.0, 111.5, lat, lon, NULL);
   CHECK_NEAR(d, 5000.0 * 6371000.0 / (6371000.0 + 11260.0), 0.1,
              "R uncertain by 0.5 %: 4 cm; the frame's up axis tilts by d/R from the point's");

@@ -15,6 +15,11 @@
  * seconds after deployment.  Heights: the system's altitudes are metres
  * above mean sea level (MSL; the site's altitude is the frame's origin),
  * given also above the site (AGL).  docs/exports.md describes every field.
+ *
+ * The writers are one file each (common/src/export_geojson.c, export_kml.c,
+ * export_airspace.c) over one level walk (export_levels.c); their building
+ * blocks have headers of their own: the text buffer (fp/export_text.h),
+ * UTC times (fp/export_time.h), circles on the ellipsoid (fp/export_geo.h).
  */
 #ifndef FP_EXPORT_H
 #define FP_EXPORT_H
@@ -22,6 +27,9 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "fp/export_geo.h"
+#include "fp/export_text.h"
+#include "fp/export_time.h"
 #include "fp/geodesy.h"
 #include "fp/pipeview.h"
 #include "fp/status.h"
@@ -29,18 +37,6 @@
 #define EXP_DEFAULT_VERTICES 72   /* per ring, before closing: every 5 degrees */
 #define EXP_MAX_VERTICES 3600
 #define EXP_DEFAULT_BLOCK_M 1000.0 /* airspace blocks */
-
-/* A text that grows as it is written; `failed` once an allocation failed
- * (everything after it is dropped, and the writers return FP_ERR_NOMEM).
- * The buffer owns s; exp_buf_free() releases it (NULL-safe, idempotent). */
-typedef struct exp_buf {
-  char *s;
-  size_t len, cap;
-  bool failed;
-} exp_buf_t;
-
-void exp_buf_init(exp_buf_t *b);
-void exp_buf_free(exp_buf_t *b);
 
 typedef struct exp_point {
   double lat_deg, lon_deg, alt_msl_m;
@@ -109,39 +105,8 @@ fp_status_t exp_kml(const exp_input_t *in, exp_buf_t *out, fp_error_t *err);
 fp_status_t exp_airspace(const exp_input_t *in, double block_m, exp_buf_t *out,
                          fp_error_t *err);
 
-/*
- * The building blocks, public for the tests and the display.
- */
 
-/* The WGS-84 position of the point east_m, north_m of frame f's origin at
- * h_agl_m above the origin's height (the pipeline frame's own point, so
- * that its normal's tilt away from the origin is accounted for). */
-void exp_frame_point(const geo_frame_t *f, double east_m, double north_m, double h_agl_m,
-                     double *lat_deg, double *lon_deg);
 
-/* Ring of nv + 1 points (the last equal to the first) counter-clockwise
- * about (lat_deg, lon_deg), each at radius_m along the ellipsoid from the
- * centre (to 0.1 mm below 50 km, 1 mm at 100 km): the direction's
- * normal-section radius R (Euler) gives the tangent-plane distance
- * R tan(radius / R), which the normal projection maps back to radius. */
-void exp_circle_ring(double lat_deg, double lon_deg, double radius_m, unsigned nv,
-                     double (*lonlat)[2]);
 
-/* ISO 8601 UTC with milliseconds ("2026-12-15T03:12:45.125Z") of t_utc_s,
- * rounded by mode: -1 down, 0 to nearest, +1 up (a safe time is rounded up,
- * an earliest time down).  FP_ERR_RANGE when t is not finite or outside
- * years 1970..9999. */
-fp_status_t exp_iso8601(double t_utc_s, int mode, char *buf, size_t n, fp_error_t *err);
-
-/* UTC from "YYYY-MM-DDTHH:MM:SS[.fff]Z" or a number of seconds since 1970,
- * years 1970..2999.  FP_ERR_SYNTAX or FP_ERR_RANGE; *t_utc_s unchanged on
- * error. */
-fp_status_t exp_parse_utc(const char *text, double *t_utc_s, fp_error_t *err);
-
-/* A circle covering every circle (x, y, r) given: an upper bound of the
- * smallest, by the Badoiu-Clarkson iteration on the circles' farthest
- * points; the radius returned is always max |c - c_i| + r_i for the centre
- * returned, so the cover holds whatever the iteration's accuracy.  n >= 1. */
-void exp_cover_circles(const double (*c)[3], size_t n, double *x, double *y, double *r);
 
 #endif

@@ -101,6 +101,29 @@ static inline double geo_frame_height(const geo_frame_t *f, const double enu[3])
 }
 
 /*
+ * The one conversion between a frame's ENU offsets and geodetic degrees
+ * (every process and tool uses these, none writes its own).
+ */
+
+/* ENU offset `enu` of frame f (as given: no height correction) to geodetic
+ * latitude and longitude in degrees and the height above the ellipsoid
+ * (alt_m may be NULL). */
+void geo_enu_to_lla_deg(const geo_frame_t *f, const double enu[3], double *lat_deg,
+                        double *lon_deg, double *alt_m);
+
+/* Geodetic degrees and height above the ellipsoid to frame f's ENU offset. */
+void geo_lla_deg_to_enu(const geo_frame_t *f, double lat_deg, double lon_deg, double alt_m,
+                        double enu[3]);
+
+/* The geodetic position of the point east_m, north_m of frame f's origin at
+ * h_m above the origin's height along the point's own vertical (the up
+ * coordinate corrected for the Earth's curvature by geo_frame_height(), so
+ * that the normal's tilt away from the origin is accounted for).  alt_m
+ * (may be NULL): its height above the ellipsoid. */
+void geo_frame_point(const geo_frame_t *f, double east_m, double north_m, double h_m,
+                     double *lat_deg, double *lon_deg, double *alt_m);
+
+/*
  * Gravity at an ECEF point: WGS-84 GM with the J2 zonal term, plus the
  * centrifugal acceleration when `centrifugal` is true.  Output in ECEF, m/s^2.
  * With both, the magnitude on the ellipsoid matches WGS-84 normal gravity

@@ -191,9 +191,8 @@ void traj_state_from_geodetic(const traj_scenario_t *s, double lat_deg, double l
                               double alt_msl_m, double speed_mps, double flight_path_deg,
                               double azimuth_deg, double y[6])
 {
-  double ecef[3], enu[3];
-  geo_lla_to_ecef(lat_deg * GEO_DEG, lon_deg * GEO_DEG, alt_msl_m, ecef);
-  geo_frame_from_ecef(&s->frame, ecef, enu);
+  double enu[3];
+  geo_lla_deg_to_enu(&s->frame, lat_deg, lon_deg, alt_msl_m, enu);
   /* Velocity in the local ENU axes of the point itself, then rotated into
    * the frame's axes (they differ by the small angle between the normals). */
   geo_frame_t here;
@@ -214,9 +213,8 @@ void traj_state_from_track(const traj_scenario_t *s, double lat_deg, double lon_
                            double alt_m, double ve_mps, double vn_mps, double vu_mps,
                            double y[6])
 {
-  double ecef[3], enu[3], v_ecef[3], v[3];
-  geo_lla_to_ecef(lat_deg * GEO_DEG, lon_deg * GEO_DEG, alt_m, ecef);
-  geo_frame_from_ecef(&s->frame, ecef, enu);
+  double enu[3], v_ecef[3], v[3];
+  geo_lla_deg_to_enu(&s->frame, lat_deg, lon_deg, alt_m, enu);
   geo_frame_t here;
   geo_frame_init(&here, lat_deg * GEO_DEG, lon_deg * GEO_DEG, alt_m);
   double v_local[3] = { ve_mps, vn_mps, vu_mps };

@@ -58,9 +58,8 @@ static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
   }
   geo_frame_t f;
   geo_frame_init(&f, p->origin_lat_deg * GEO_DEG, p->origin_lon_deg * GEO_DEG, p->origin_alt_m);
-  double ecef[3], enu[3];
-  geo_lla_to_ecef(heli->lat_deg * GEO_DEG, heli->lon_deg * GEO_DEG, heli->alt_m, ecef);
-  geo_frame_from_ecef(&f, ecef, enu);
+  double enu[3];
+  geo_lla_deg_to_enu(&f, heli->lat_deg, heli->lon_deg, heli->alt_m, enu);
   double h = geo_frame_height(&f, enu);
   if (!isfinite(h) || !isfinite(enu[0]) || !isfinite(enu[1])) {
     no_data(r, "the helicopter's position in the pipeline's frame is not finite");

@@ -245,19 +245,7 @@ void scene_enu_to_ll(double olat_deg, double olon_deg, double oalt_m, double eas
 {
   geo_frame_t f;
   geo_frame_init(&f, olat_deg * GEO_DEG, olon_deg * GEO_DEG, oalt_m);
-  /* the up coordinate that puts the point h above the origin's height
-   * along its own vertical: three fixed-point steps of the curvature drop
-   * (geo_frame_height), as tests/geo_point.h does */
-  double u = h_m;
-  for (int it = 0; it < 3; it++) {
-    double p[3] = { east_m, north_m, u };
-    u += h_m - geo_frame_height(&f, p);
-  }
-  double enu[3] = { east_m, north_m, u }, ecef[3], lat, lon, h;
-  geo_frame_to_ecef(&f, enu, ecef);
-  geo_ecef_to_lla(ecef, &lat, &lon, &h);
-  *lat_deg = lat / GEO_DEG;
-  *lon_deg = lon / GEO_DEG;
+  geo_frame_point(&f, east_m, north_m, h_m, lat_deg, lon_deg, NULL);
 }
 
 /* ---- JSON ---- */

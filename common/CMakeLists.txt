@@ -15,7 +15,7 @@ add_custom_command(
 
 add_library(fp_common STATIC
   src/status.c src/geodesy.c src/fileutil.c src/cfg.c src/wind.c src/mission.c
-  src/clock.c src/pipeview.c
+  src/clock.c src/text.c src/pipeview.c
   src/export_text.c src/export_time.c src/export_geo.c src/export_levels.c
   src/export_geojson.c src/export_kml.c src/export_airspace.c
   ${builtin_c})

@@ -79,3 +79,10 @@ int fp_clock_judge(double t_utc_s, double now_utc_s, double max_skew_s)
     return -1;
   return t_utc_s - now_utc_s > max_skew_s ? 1 : 0;
 }
+
+double fp_mono_s(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}

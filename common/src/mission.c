@@ -16,6 +16,7 @@
 #include "fp/cfg.h"
 #include "fp/fileutil.h"
 #include "fp/geodesy.h"
+#include "fp/limits.h"
 
 #define NFIELDS(a) (sizeof(a) / sizeof((a)[0]))
 #define F_DBL(key, member, req, lo, hi, unit) \
@@ -47,16 +48,17 @@ static const cfg_field_t top_fields[] = {
 
 static const cfg_field_t site_fields[] = {
   F_STR("name", site.name, false, NULL),
-  F_DBL("latitude_deg", site.latitude_deg, true, -89.0, 89.0, "deg"),
-  F_DBL("longitude_deg", site.longitude_deg, true, -180.0, 180.0, "deg"),
-  F_DBL("altitude_m", site.altitude_m, true, -400.0, 5000.0, "m"),
+  F_DBL("latitude_deg", site.latitude_deg, true, -FP_LAT_MAX_DEG, FP_LAT_MAX_DEG, "deg"),
+  F_DBL("longitude_deg", site.longitude_deg, true, -FP_LON_MAX_DEG, FP_LON_MAX_DEG, "deg"),
+  F_DBL("altitude_m", site.altitude_m, true, FP_SITE_ALT_MIN_M, FP_SITE_ALT_MAX_M, "m"),
 };
 
 static const cfg_field_t deployment_fields[] = {
-  F_DBL("latitude_deg", deployment.latitude_deg, true, -89.0, 89.0, "deg"),
-  F_DBL("longitude_deg", deployment.longitude_deg, true, -180.0, 180.0, "deg"),
-  F_DBL("altitude_m", deployment.altitude_m, true, 0.0, 30000.0, "m"),
-  F_DBL("speed_mps", deployment.speed_mps, true, 1.0, 400.0, "m/s"),
+  F_DBL("latitude_deg", deployment.latitude_deg, true, -FP_LAT_MAX_DEG, FP_LAT_MAX_DEG, "deg"),
+  F_DBL("longitude_deg", deployment.longitude_deg, true, -FP_LON_MAX_DEG, FP_LON_MAX_DEG,
+        "deg"),
+  F_DBL("altitude_m", deployment.altitude_m, true, 0.0, FP_DEPLOY_ALT_MAX_M, "m"),
+  F_DBL("speed_mps", deployment.speed_mps, true, 1.0, FP_SPEED_MAX_MPS, "m/s"),
   F_DBL("flight_path_deg", deployment.flight_path_deg, true, -90.0, 30.0, "deg"),
   F_DBL("azimuth_deg", deployment.azimuth_deg, true, 0.0, 360.0, "deg"),
 };
@@ -111,7 +113,7 @@ _Static_assert(sizeof(mission_estimator_t) == sizeof(int), "enum stored as int")
 _Static_assert(sizeof(mission_sampler_t) == sizeof(int), "enum stored as int");
 static const cfg_field_t pipeline_fields[] = {
   F_DBL("level_step_m", pipeline.level_step_m, false, 10.0, 5000.0, "m"),
-  F_INT("samples", pipeline.samples, false, 3, 200000),
+  F_INT("samples", pipeline.samples, false, FP_SAMPLES_MIN, FP_SAMPLES_MAX),
   { "sampler", CFG_ENUM, offsetof(mission_t, pipeline.sampler), false, 0, 0, NULL, 0,
     sampler_choices },
   { "method", CFG_ENUM, offsetof(mission_t, pipeline.method), false, 0, 0, NULL, 0,
@@ -125,7 +127,7 @@ static const cfg_field_t pipeline_fields[] = {
   F_DBL("target_rel_ci", pipeline.target_rel_ci, false, -1e300, 1e300, ""),
   F_DBL("target_probability", pipeline.target_probability, false, -1e300, 1e300, ""),
   F_DBL("time_budget_s", pipeline.time_budget_s, false, -1e300, 1e300, "s"),
-  F_INT("max_samples", pipeline.max_samples, false, 3, 200000),
+  F_INT("max_samples", pipeline.max_samples, false, FP_SAMPLES_MIN, FP_SAMPLES_MAX),
   F_DBL("tail_fraction", pipeline.tail_fraction, false, 0.0, 0.9, ""),
   F_DBL("tail_widen", pipeline.tail_widen, false, 1.0, 10.0, ""),
   F_BOOL("containment_control", pipeline.containment_control, false),

@@ -5,6 +5,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "fp/limits.h"
+
 static fp_status_t bound_from_msg(fp_BoundState b, pv_bound_t *out)
 {
   switch (b) {
@@ -86,7 +88,7 @@ static fp_status_t sample_size_from_msg(const fp_FlightPipeline *msg, const char
   if (o->reached_state == PV_WIDTH_FINITE)
     o->reached_rel_ci = z->reached_rel_ci;
   if (o->reached_state == PV_WIDTH_FINITE || o->reached_state == PV_WIDTH_INFINITE) {
-    fpn_strcpy(o->worst_body, sizeof o->worst_body, z->worst_body);
+    fp_strcpy(o->worst_body, sizeof o->worst_body, z->worst_body);
     o->worst_h_agl_m = z->worst_h_agl_m;
   }
   return FP_OK;
@@ -115,7 +117,7 @@ fp_status_t mio_pipeline_from_msg(const fp_FlightPipeline *msg, pv_pipeline_t *w
   case fp_PIPELINE_NO_DATA: w->status = PV_PIPE_NO_DATA; break;
   default: return fp_fail(err, FP_ERR_RANGE, "%s: status %d unknown", src, (int)msg->status);
   }
-  fpn_strcpy(w->body, sizeof w->body, msg->body);
+  fp_strcpy(w->body, sizeof w->body, msg->body);
   w->seq = msg->seq;
   w->t_origin_utc_s = msg->t_origin_utc_s;
   w->valid_from_utc_s = msg->valid_from_utc_s;
@@ -215,12 +217,13 @@ fp_status_t mio_heli_from_msg(const fp_HelicopterState *msg, double now_utc_s,
     return fp_fail(err, FP_ERR_RANGE, "%s: t_utc_s = %.3f s is %.3f s ahead of the clock "
                    "(at most %g s)", src, msg->t_utc_s, msg->t_utc_s - now_utc_s, max_skew_s);
   }
-  if (!(fabs(msg->latitude_deg) <= 89.0) || !(fabs(msg->longitude_deg) <= 180.0))
+  if (!(fabs(msg->latitude_deg) <= FP_LAT_MAX_DEG) ||
+      !(fabs(msg->longitude_deg) <= FP_LON_MAX_DEG))
     return fp_fail(err, FP_ERR_RANGE, "%s: position (%g, %g) deg out of range", src,
                    msg->latitude_deg, msg->longitude_deg);
-  if (!(msg->altitude_m >= -500.0 && msg->altitude_m <= 20000.0))
-    return fp_fail(err, FP_ERR_RANGE, "%s: altitude_m = %g out of range [-500, 20000]", src,
-                   msg->altitude_m);
+  if (!(msg->altitude_m >= FP_HELI_ALT_MIN_M && msg->altitude_m <= FP_HELI_ALT_MAX_M))
+    return fp_fail(err, FP_ERR_RANGE, "%s: altitude_m = %g out of range [%g, %g]", src,
+                   msg->altitude_m, FP_HELI_ALT_MIN_M, FP_HELI_ALT_MAX_M);
   out->t_utc_s = msg->t_utc_s;
   out->lat_deg = msg->latitude_deg;
   out->lon_deg = msg->longitude_deg;
@@ -232,10 +235,10 @@ void mio_store_init(mio_store_t *s, const mission_t *m, const fp_clock_t *clock,
                     double max_skew_s)
 {
   memset(s, 0, sizeof *s);
-  fpn_strcpy(s->name_buf[0], MISSION_NAME_LEN, m->capsule.name);
+  fp_strcpy(s->name_buf[0], MISSION_NAME_LEN, m->capsule.name);
   s->n_bodies = 1;
   for (int i = 0; i < m->n_parts && s->n_bodies < PV_MAX_BODIES; i++)
-    fpn_strcpy(s->name_buf[s->n_bodies++], MISSION_NAME_LEN, m->part[i].name);
+    fp_strcpy(s->name_buf[s->n_bodies++], MISSION_NAME_LEN, m->part[i].name);
   for (size_t k = 0; k < s->n_bodies; k++)
     s->names[k] = s->name_buf[k];
   s->clock = *clock;
@@ -362,7 +365,7 @@ int mio_heli_slot(mio_heli_table_t *t, const char *id, double now_s, double max_
     return -1;
   if (free_slot >= 0)
     t->n++;
-  fpn_strcpy(t->slot[i].id, sizeof t->slot[i].id, id);
+  fp_strcpy(t->slot[i].id, sizeof t->slot[i].id, id);
   t->slot[i].heard_s = now_s;
   *fresh = true;
   return i;

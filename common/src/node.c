@@ -115,7 +115,7 @@ static dds_entity_t endpoint(dds_entity_t pp, fpn_topic_id_t t, int history, dou
   if (e < 0 && parent > 0 && parent != pp)
     dds_delete(parent);
   if (e > 0 && writer && lease_s > 0.0)
-    live[n_live++] = (struct live){ e, lease_s, fpn_mono_s(), -1e9 };
+    live[n_live++] = (struct live){ e, lease_s, fp_mono_s(), -1e9 };
   return e;
 }
 
@@ -206,7 +206,7 @@ void fpn_tick(void)
   static double last_tick_s, warned_s = -1e9;
   if (park_flag)
     park();
-  double now = fpn_mono_s(), min_lease = 1e9;
+  double now = fp_mono_s(), min_lease = 1e9;
   for (int i = 0; i < n_live; i++) {
     struct live *l = &live[i];
     if (l->lease_s < min_lease)
@@ -389,18 +389,6 @@ double fpn_now_utc(void)
   return fp_clock_now(&sys);
 }
 
-double fpn_mono_s(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
-void fpn_strcpy(char *dst, size_t size, const char *src)
-{
-  snprintf(dst, size, "%s", src ? src : "");
-}
-
 void fpn_accept(fpn_counters_t *c)
 {
   c->accepted++;
@@ -416,7 +404,7 @@ bool fpn_write(dds_entity_t wr, const void *sample, fpn_counters_t *c, const cha
   }
   c->write_failed++;
   /* at most one line per 10 s, like rejects */
-  double now = fpn_mono_s();
+  double now = fp_mono_s();
   if (c->write_log_s > 0.0 && now - c->write_log_s < 10.0) {
     c->write_suppressed++;
     return false;
@@ -439,12 +427,12 @@ void fpn_reject(fpn_counters_t *c, const char *node, const char *reason, const c
       k = FPN_MAX_REASONS - 1; /* the last slot collects the overflow */
     else {
       c->n_reasons++;
-      fpn_strcpy(c->r[k].reason, sizeof c->r[k].reason, reason);
+      fp_strcpy(c->r[k].reason, sizeof c->r[k].reason, reason);
       c->r[k].last_log_s = -1e9;
     }
   }
   c->r[k].count++;
-  double now = fpn_mono_s();
+  double now = fp_mono_s();
   if (now - c->r[k].last_log_s < 10.0) {
     c->r[k].suppressed++;
     return;
@@ -468,22 +456,22 @@ void fpn_status_fill(fp_NodeStatus *st, const char *node, const char *health,
                      const char *detail, fp_RejectCount *buf)
 {
   memset(st, 0, sizeof *st);
-  fpn_strcpy(st->node, sizeof st->node, node);
+  fp_strcpy(st->node, sizeof st->node, node);
   st->t_utc_s = fpn_now_utc();
-  fpn_strcpy(st->health, sizeof st->health, health);
-  fpn_strcpy(st->clock, sizeof st->clock, clock);
+  fp_strcpy(st->health, sizeof st->health, health);
+  fp_strcpy(st->clock, sizeof st->clock, clock);
   st->accepted = c->accepted;
   st->written = c->written;
   st->write_failed = c->write_failed;
   for (int k = 0; k < c->n_reasons; k++) {
-    fpn_strcpy(buf[k].reason, sizeof buf[k].reason, c->r[k].reason);
+    fp_strcpy(buf[k].reason, sizeof buf[k].reason, c->r[k].reason);
     buf[k].count = c->r[k].count;
   }
   st->rejected._buffer = buf;
   st->rejected._length = st->rejected._maximum = (uint32_t)c->n_reasons;
   st->rejected._release = false;
   st->last_compute_ms = last_compute_ms;
-  fpn_strcpy(st->detail, sizeof st->detail, detail);
+  fp_strcpy(st->detail, sizeof st->detail, detail);
 }
 
 bool fpn_status_publish(dds_entity_t wr, const char *node, const char *health,

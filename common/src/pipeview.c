@@ -4,6 +4,8 @@
 #include <math.h>
 #include <stdio.h>
 
+#include "fp/limits.h"
+
 const char *pv_level_state_name(pv_level_state_t s)
 {
   switch (s) {
@@ -174,8 +176,8 @@ fp_status_t pv_validate(const pv_pipeline_t *p, const char *src, fp_error_t *err
                    src, p->n, p->n_cross, PV_MAX_LEVELS, PV_MAX_CROSSINGS);
   if (p->status != PV_PIPE_OK && p->status != PV_PIPE_FAILED && p->status != PV_PIPE_NO_DATA)
     return fp_fail(err, FP_ERR_RANGE, "%s: status %d unknown", src, (int)p->status);
-  if (!within(p->origin_lat_deg, 89.0) || !within(p->origin_lon_deg, 180.0) ||
-      !within(p->origin_alt_m, 10000.0))
+  if (!within(p->origin_lat_deg, FP_LAT_MAX_DEG) || !within(p->origin_lon_deg, FP_LON_MAX_DEG) ||
+      !(p->origin_alt_m >= FP_SITE_ALT_MIN_M && p->origin_alt_m <= FP_SITE_ALT_MAX_M))
     return fp_fail(err, FP_ERR_RANGE, "%s: frame origin (%g, %g, %g) out of range", src,
                    p->origin_lat_deg, p->origin_lon_deg, p->origin_alt_m);
   if (p->status == PV_PIPE_OK) {

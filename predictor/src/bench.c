@@ -13,6 +13,7 @@
 #include <time.h>
 
 #include "cli.h"
+#include "fp/clock.h"
 #include "traj/nominal.h"
 #include "traj/pipeline.h"
 #include "traj/sampler.h"
@@ -20,9 +21,7 @@
 
 static double now_us(void)
 {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
+  return fp_mono_s() * 1e6;
 }
 
 static int cmp_double(const void *a, const void *b)

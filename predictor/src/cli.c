@@ -144,7 +144,9 @@ int cli_adaptive_option(int c, const char *arg, cli_adaptive_t *a)
   switch (c) {
   case 'X': return parse_positive("--target-rel-ci", arg, 1.0, "", &a->target_rel_ci) ? -1 : 1;
   case 'B': return parse_positive("--budget", arg, 86400.0, " s", &a->budget_s) ? -1 : 1;
-  case 'M': return cli_parse_long("--max-samples", arg, 3, 200000, &a->max_samples) ? -1 : 1;
+  case 'M':
+    return cli_parse_long("--max-samples", arg, FP_SAMPLES_MIN, FP_SAMPLES_MAX, &a->max_samples)
+               ? -1 : 1;
   case 'P': {
     char *end;
     double v = strtod(arg, &end);

@@ -8,6 +8,7 @@
 
 #include <math.h>
 
+#include "fp/limits.h"
 #include "fp/mission.h"
 #include "traj/model.h"
 

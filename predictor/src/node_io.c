@@ -6,12 +6,10 @@
 #include <string.h>
 
 #include "fp/geodesy.h"
+#include "fp/limits.h"
+#include "fp/text.h"
 #include "traj/sampler.h"
 
-static void copy_str(char *dst, size_t n, const char *src)
-{
-  snprintf(dst, n, "%s", src);
-}
 
 /* The computation's sample-size outcome (fp::SampleSize): fixed, or what
  * the adaptive sampling reached; every state its own enum value, the
@@ -44,7 +42,7 @@ static void sample_size_to_msg(const pipe_result_t *r, fp_SampleSize *z)
   z->reached_state = isfinite(ad->rel_half_width) ? fp_WIDTH_FINITE : fp_WIDTH_INFINITE;
   if (z->reached_state == fp_WIDTH_FINITE)
     z->reached_rel_ci = ad->rel_half_width;
-  copy_str(z->worst_body, sizeof z->worst_body, r->body[ad->body].name);
+  fp_strcpy(z->worst_body, sizeof z->worst_body, r->body[ad->body].name);
   z->worst_h_agl_m = ad->h_agl_m;
 }
 
@@ -55,10 +53,10 @@ void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const m
 {
   const pipe_body_t *pb = &r->body[b];
   memset(msg, 0, sizeof *msg);
-  copy_str(msg->body, sizeof msg->body, pb->name);
+  fp_strcpy(msg->body, sizeof msg->body, pb->name);
   msg->seq = seq;
   msg->status = status;
-  copy_str(msg->status_text, sizeof msg->status_text, status_text);
+  fp_strcpy(msg->status_text, sizeof msg->status_text, status_text);
   msg->t_origin_utc_s = meta->t_origin_utc_s;
   msg->origin_latitude_deg = m->deployment.latitude_deg;
   msg->origin_longitude_deg = m->deployment.longitude_deg;
@@ -68,14 +66,14 @@ void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const m
   msg->compute_ms = r->compute_ms;
   msg->samples = (uint32_t)r->samples;
   msg->effective_samples = pb->effective_samples;
-  copy_str(msg->sampler, sizeof msg->sampler, samp_name(r->sampler));
+  fp_strcpy(msg->sampler, sizeof msg->sampler, samp_name(r->sampler));
   sample_size_to_msg(r, &msg->sample_size);
   msg->coverage_probability = m->pipeline.coverage_probability;
   msg->containment_confidence = PIPE_CONTAINMENT_CONFIDENCE;
   msg->deployment_seq = meta->deployment_seq;
   msg->track_seq = meta->track_seq;
   msg->track_t_utc_s = meta->track_t_utc_s;
-  copy_str(msg->wind_station, sizeof msg->wind_station, meta->wind_station);
+  fp_strcpy(msg->wind_station, sizeof msg->wind_station, meta->wind_station);
   msg->wind_seq = meta->wind_seq;
   msg->expected_landing_time_s = pb->exp_land_time_s;
   msg->expected_landing_east_m = pb->exp_land_east_m;
@@ -181,11 +179,11 @@ fp_status_t pio_deployment_from_msg(const fp_DeploymentEvent *msg, mission_t *m,
   snprintf(src, sizeof src, "DeploymentEvent mission %.32s", msg->mission);
   fp_status_t rc;
   if ((rc = check(msg->t_utc_s, 0.0, 1e10, "t_utc_s", "s", src, err)) ||
-      (rc = check(msg->latitude_deg, -89.0, 89.0, "latitude_deg", "deg", src, err)) ||
-      (rc = check(msg->longitude_deg, -180.0, 180.0, "longitude_deg", "deg", src, err)) ||
-      (rc = check(msg->altitude_m, m->site.altitude_m + 200.0, 30000.0, "altitude_m", "m", src,
-                  err)) ||
-      (rc = check(msg->speed_mps, 1.0, 400.0, "speed_mps", "m/s", src, err)) ||
+      (rc = check(msg->latitude_deg, -FP_LAT_MAX_DEG, FP_LAT_MAX_DEG, "latitude_deg", "deg", src, err)) ||
+      (rc = check(msg->longitude_deg, -FP_LON_MAX_DEG, FP_LON_MAX_DEG, "longitude_deg", "deg", src, err)) ||
+      (rc = check(msg->altitude_m, m->site.altitude_m + 200.0, FP_DEPLOY_ALT_MAX_M, "altitude_m",
+                  "m", src, err)) ||
+      (rc = check(msg->speed_mps, 1.0, FP_SPEED_MAX_MPS, "speed_mps", "m/s", src, err)) ||
       (rc = check(msg->flight_path_deg, -90.0, 30.0, "flight_path_deg", "deg", src, err)) ||
       (rc = check(msg->azimuth_deg, 0.0, 360.0, "azimuth_deg", "deg", src, err)))
     return rc;
@@ -216,14 +214,18 @@ fp_status_t pio_track_from_msg(const fp_BodyTrack *msg, const traj_scenario_t *s
   fp_status_t rc;
   *reason = "track_invalid";
   if ((rc = check(msg->t_utc_s, 0.0, 1e10, "t_utc_s", "s", src, err)) ||
-      (rc = check(msg->latitude_deg, -89.0, 89.0, "latitude_deg", "deg", src, err)) ||
-      (rc = check(msg->longitude_deg, -180.0, 180.0, "longitude_deg", "deg", src, err)) ||
-      (rc = check(msg->altitude_m, m->site.altitude_m - 200.0, 40000.0, "altitude_m", "m", src,
+      (rc = check(msg->latitude_deg, -FP_LAT_MAX_DEG, FP_LAT_MAX_DEG, "latitude_deg", "deg", src, err)) ||
+      (rc = check(msg->longitude_deg, -FP_LON_MAX_DEG, FP_LON_MAX_DEG, "longitude_deg", "deg", src, err)) ||
+      (rc = check(msg->altitude_m, m->site.altitude_m - FP_TRACK_BELOW_SITE_M,
+                  FP_TRACK_ALT_MAX_M, "altitude_m", "m", src, err)) ||
+      (rc = check(msg->vel_east_mps, -FP_SPEED_MAX_MPS, FP_SPEED_MAX_MPS, "vel_east_mps", "m/s",
+                  src, err)) ||
+      (rc = check(msg->vel_north_mps, -FP_SPEED_MAX_MPS, FP_SPEED_MAX_MPS, "vel_north_mps",
+                  "m/s", src, err)) ||
+      (rc = check(msg->vel_up_mps, -FP_SPEED_MAX_MPS, FP_SPEED_MAX_MPS, "vel_up_mps", "m/s", src,
                   err)) ||
-      (rc = check(msg->vel_east_mps, -400.0, 400.0, "vel_east_mps", "m/s", src, err)) ||
-      (rc = check(msg->vel_north_mps, -400.0, 400.0, "vel_north_mps", "m/s", src, err)) ||
-      (rc = check(msg->vel_up_mps, -400.0, 400.0, "vel_up_mps", "m/s", src, err)) ||
-      (rc = check(msg->pos_sigma_m, 0.01, 10000.0, "pos_sigma_m", "m", src, err)) ||
+      (rc = check(msg->pos_sigma_m, FP_TRACK_POS_SIGMA_MIN_M, FP_TRACK_POS_SIGMA_MAX_M,
+                  "pos_sigma_m", "m", src, err)) ||
       (rc = check(msg->vel_sigma_mps, 0.001, 100.0, "vel_sigma_mps", "m/s", src, err)))
     return rc;
   if (isnan(t_origin_utc_s)) {

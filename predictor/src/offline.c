@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include "cli.h"
+#include "fp/clock.h"
 #include "exports.h"
 #include "fp/export.h"
 #include "traj/pipeline.h"
@@ -40,9 +41,7 @@ static const char *usage_text =
 
 static double now_s(void)
 {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+  return fp_mono_s();
 }
 
 static void print_levels(const char *label, const int lv[OD_COLS])
@@ -294,7 +293,7 @@ int cmd_offline(int argc, char **argv)
       ex.block_m = (double)block;
       break;
     case 'n':
-      if (cli_parse_long("--samples", optarg, 3, 200000, &samples))
+      if (cli_parse_long("--samples", optarg, FP_SAMPLES_MIN, FP_SAMPLES_MAX, &samples))
         return 2;
       break;
     case 'S':

@@ -117,7 +117,7 @@ static int build(run_state_t *st, fp_error_t *err)
 
 static void write_pipelines(run_state_t *st, dds_entity_t wr_pipe)
 {
-  st->last_write_mono = fpn_mono_s();
+  st->last_write_mono = fp_mono_s();
   for (int b = 0; b < st->n_good; b++)
     fpn_write(wr_pipe, &st->good[b], &st->counters, NODE, "FlightPipeline");
 }
@@ -142,7 +142,7 @@ static void publish_failed_body(run_state_t *st, dds_entity_t wr_pipe, const cha
     for (int b = 0; b < st->s.n_bodies; b++) {
       fp_FlightPipeline *g = &st->good[b];
       memset(g, 0, sizeof *g);
-      fpn_strcpy(g->body, sizeof g->body, st->s.body[b].name);
+      fp_strcpy(g->body, sizeof g->body, st->s.body[b].name);
       g->t_origin_utc_s = st->meta.t_origin_utc_s;
       g->origin_latitude_deg = st->m.deployment.latitude_deg;
       g->origin_longitude_deg = st->m.deployment.longitude_deg;
@@ -160,7 +160,7 @@ static void publish_failed_body(run_state_t *st, dds_entity_t wr_pipe, const cha
     for (int b = 0; b < st->n_good; b++) {
       st->good[b].seq = ++st->seq;
       st->good[b].status = fp_PIPELINE_NO_DATA;
-      fpn_strcpy(st->good[b].status_text, sizeof st->good[b].status_text, st->detail);
+      fp_strcpy(st->good[b].status_text, sizeof st->good[b].status_text, st->detail);
     }
     write_pipelines(st, wr_pipe);
     return;
@@ -170,7 +170,7 @@ static void publish_failed_body(run_state_t *st, dds_entity_t wr_pipe, const cha
       continue;
     st->good[b].seq = ++st->seq;
     st->good[b].status = fp_PIPELINE_FAILED;
-    fpn_strcpy(st->good[b].status_text, sizeof st->good[b].status_text, st->detail);
+    fp_strcpy(st->good[b].status_text, sizeof st->good[b].status_text, st->detail);
   }
   write_pipelines(st, wr_pipe);
 }
@@ -417,7 +417,7 @@ static bool on_wind(void *ctx, const void *sample)
   st->wind_t = w->t_utc_s;
   st->wind_seq_seen = w->seq ? w->seq : 1;
   snprintf(st->m.wind_file, sizeof st->m.wind_file, "WindSounding %.32s", w->station);
-  fpn_strcpy(st->meta.wind_station, sizeof st->meta.wind_station, w->station);
+  fp_strcpy(st->meta.wind_station, sizeof st->meta.wind_station, w->station);
   st->meta.wind_seq = w->seq;
   st->meta.valid_from_utc_s = fmax(st->meta.valid_from_utc_s, w->t_utc_s);
   return true;
@@ -462,7 +462,7 @@ int cmd_run(int argc, char **argv)
       method_set = true;
       break;
     case 'n':
-      if (cli_parse_long("--samples", optarg, 3, 200000, &samples))
+      if (cli_parse_long("--samples", optarg, FP_SAMPLES_MIN, FP_SAMPLES_MAX, &samples))
         return 2;
       break;
     case 'R': {
@@ -501,7 +501,7 @@ int cmd_run(int argc, char **argv)
   for (int b = 0; b < TRAJ_MAX_BODIES; b++)
     for (int j = 0; j < fp_MAX_PIPELINE_LEVELS; j++)
       st.passed_s[b][j] = NAN;
-  fpn_strcpy(st.meta.wind_station, sizeof st.meta.wind_station, "mission file");
+  fp_strcpy(st.meta.wind_station, sizeof st.meta.wind_station, "mission file");
   fp_error_t err;
   fp_status_t lrc = mission_load(config, &st.m, &err);
   if (lrc != FP_OK) {
@@ -572,7 +572,7 @@ int cmd_run(int argc, char **argv)
   fflush(stdout);
   compute_and_publish(&st, wr_pipe, true);
   publish_status(&st, wr_stat);
-  double next_status = fpn_mono_s() + period;
+  double next_status = fp_mono_s() + period;
   while (!fpn_stop_requested()) {
     fpn_tick(); /* the outputs' liveliness: this loop is going round */
     dds_attach_t trig[3];
@@ -600,7 +600,7 @@ int cmd_run(int argc, char **argv)
       compute_and_publish(&st, wr_pipe, dep || wind);
     if (dep || wind || track)
       publish_status(&st, wr_stat);
-    double now = fpn_mono_s();
+    double now = fp_mono_s();
     if (now >= next_status) {
       publish_status(&st, wr_stat);
       next_status = now + period;
@@ -609,7 +609,7 @@ int cmd_run(int argc, char **argv)
      * reader that lost the predictor's liveliness while still matched (a
      * link cut shorter than the participant lease) regains it only from
      * the writer's own traffic, and a standby's readers get its samples. */
-    if (republish > 0.0 && st.n_good > 0 && fpn_mono_s() - st.last_write_mono >= republish)
+    if (republish > 0.0 && st.n_good > 0 && fp_mono_s() - st.last_write_mono >= republish)
       write_pipelines(&st, wr_pipe);
   }
   printf(NODE ": stopping\n");

@@ -70,7 +70,7 @@ static void leg_to_msg(const route_candidate_t *c, const geo_frame_t *f, double 
 {
   memset(o, 0, sizeof *o);
   o->valid = c->valid;
-  fpn_strcpy(o->why, sizeof o->why, c->why);
+  fp_strcpy(o->why, sizeof o->why, c->why);
   o->bearing_deg = c->bearing_deg;
   o->heading_deg = c->heading_deg;
   double enu[3] = { c->start_east_m, c->start_north_m, h_agl };
@@ -138,7 +138,7 @@ static void plan(dds_entity_t wr, size_t i, double t)
   heli_t *h = &st.heli[i];
   fp_SearchRoute msg;
   memset(&msg, 0, sizeof msg);
-  fpn_strcpy(msg.helicopter_id, sizeof msg.helicopter_id, st.table.slot[i].id);
+  fp_strcpy(msg.helicopter_id, sizeof msg.helicopter_id, st.table.slot[i].id);
   msg.seq = ++h->seq;
   msg.t_utc_s = t;
   msg.working_h_agl_m = st.m.route.working_h_agl_m;
@@ -441,7 +441,7 @@ int main(int argc, char **argv)
     fpn_reject_take(&st.counters, NODE, FPN_TOPIC_ROUTE_REQUEST,
                     fpn_take_each(rd_req, take_request, &wr_route, NULL));
     mio_heli_expire(&st.table, fp_clock_now(&st.o.clock), st.o.max_age_s);
-    double now = fpn_mono_s();
+    double now = fp_mono_s();
     if (now >= next_status) {
       publish_status(wr_stat);
       next_status = now + st.o.status_period_s;

@@ -199,7 +199,7 @@ int main(int argc, char **argv)
     fpn_reject_take(&st.counters, NODE, FPN_TOPIC_HELICOPTER,
                     fpn_take_each(rd_heli, take_heli, &wr_adv, NULL));
     mio_heli_expire(&st.table, fp_clock_now(&st.o.clock), st.o.max_age_s);
-    double now = fpn_mono_s();
+    double now = fp_mono_s();
     if (now >= next_status) {
       publish_status(wr_stat);
       next_status = now + st.o.status_period_s;

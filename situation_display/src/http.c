@@ -16,6 +16,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "fp/clock.h"
+
 /* One snapshot, shared by reference among the clients that send it. */
 typedef struct snap {
   char *text;
@@ -44,13 +46,6 @@ struct http_server {
   bool stopping;
   struct { char *data; size_t len; } file[N_FILES];
 };
-
-static double mono_s(void)
-{
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 static void snap_unref(http_server_t *h, snap_t *s)
 {
@@ -160,7 +155,7 @@ static bool next_event(sse_t *c)
       pthread_mutex_unlock(&h->lock);
       return false;
     }
-    double now = mono_s();
+    double now = fp_mono_s();
     bool newer = h->cur && h->cur->version != c->sent_version;
     if (newer && now - c->last_event_s >= HTTP_MIN_EVENT_S)
       break;
@@ -201,7 +196,7 @@ static bool next_event(sse_t *c)
     c->len = sizeof pre - 1 + s->len + sizeof post - 1;
     c->off = 0;
     c->sent_version = s->version;
-    c->last_event_s = c->last_any_s = mono_s();
+    c->last_event_s = c->last_any_s = fp_mono_s();
   }
   snap_unref(h, s);
   return ok;

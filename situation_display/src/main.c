@@ -75,13 +75,6 @@ static double now_utc(void)
   return fp_clock_now(&st.o.clock);
 }
 
-/* why into dst[size], truncated */
-static void set_why(char *dst, size_t size, const char *why)
-{
-  size_t n = strnlen(why, size - 1);
-  memcpy(dst, why, n);
-  dst[n] = '\0';
-}
 
 static bool take_pipeline(void *ctx, const void *sample)
 {
@@ -178,7 +171,7 @@ static bool take_heli(void *ctx, const void *sample)
   if (rc != FP_OK) {
     fpn_reject(&st.counters, NODE, reason, "%s", err.msg);
     h->state_in = SCENE_REJECTED;
-    set_why(h->state_why, sizeof h->state_why, err.msg);
+    fp_strcpy(h->state_why, sizeof h->state_why, err.msg);
     return true;
   }
   if (h->state_in == SCENE_USABLE && s.t_utc_s <= h->state.t_utc_s) {
@@ -213,7 +206,7 @@ static bool take_advisory(void *ctx, const void *sample)
   if (rc != FP_OK) {
     fpn_reject(&st.counters, NODE, reason, "%s", err.msg);
     h->adv_in = SCENE_REJECTED;
-    set_why(h->adv_why, sizeof h->adv_why, err.msg);
+    fp_strcpy(h->adv_why, sizeof h->adv_why, err.msg);
     return true;
   }
   fpn_accept(&st.counters);
@@ -233,7 +226,7 @@ static bool take_route(void *ctx, const void *sample)
   if (dio_route_from_msg(m, &h->route, &err) != FP_OK) {
     fpn_reject(&st.counters, NODE, "route_invalid", "%s", err.msg);
     h->route_in = SCENE_REJECTED;
-    set_why(h->route_why, sizeof h->route_why, err.msg);
+    fp_strcpy(h->route_why, sizeof h->route_why, err.msg);
     return true;
   }
   fpn_accept(&st.counters);
@@ -261,7 +254,7 @@ static bool take_status(dds_entity_t rd)
         continue;
       }
       scene_node_t node;
-      dio_node_from_msg(m, fpn_mono_s(), &node);
+      dio_node_from_msg(m, fp_mono_s(), &node);
       if (!scene_set_node(st.scene, &node)) {
         fpn_reject(&st.counters, NODE, "status_too_many", "NodeStatus %.32s: %d nodes known",
                    m->node, SCENE_MAX_NODES);
@@ -300,7 +293,7 @@ static void render(http_server_t *http, uint64_t seq)
   char desc[40];
   fp_clock_describe(&st.o.clock, desc, sizeof desc);
   scene_clock_t c = { now_utc(), st.o.clock.simulated ? st.o.clock.scale : 1.0, desc,
-                      fpn_mono_s() };
+                      fp_mono_s() };
   char *text;
   size_t len;
   fp_error_t err;
@@ -497,7 +490,7 @@ int main(int argc, char **argv)
     st.scene->planner_alive = ra;
     if (scene_expire(st.scene, now_utc()) > 0)
       dirty = true;
-    double mono = fpn_mono_s();
+    double mono = fp_mono_s();
     if ((dirty && mono - last_render >= RENDER_MIN_S) || mono - last_render >= RENDER_MAX_S) {
       render(http, ++seq);
       last_render = mono;

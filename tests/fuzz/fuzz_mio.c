@@ -30,6 +30,7 @@
  */
 #include "fuzz_num.h"
 
+#include "fp/limits.h"
 #include "fp/monitor_io.h"
 
 #define MAX_LV 600
@@ -215,6 +216,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   if (rc == FP_OK) {
     FZ_CHECK(isfinite(s.t_utc_s) && s.t_utc_s <= 1.8e9 + 5.0 && isfinite(s.lat_deg) &&
              isfinite(s.lon_deg) && isfinite(s.alt_m) && h.helicopter_id[0] != '\0');
+    /* within the one rule the safety decision applies too (fp/limits.h) */
+    FZ_CHECK(fabs(s.lat_deg) <= FP_LAT_MAX_DEG && fabs(s.lon_deg) <= FP_LON_MAX_DEG &&
+             s.alt_m >= FP_HELI_ALT_MIN_M && s.alt_m <= FP_HELI_ALT_MAX_M);
   } else {
     FZ_CHECK(reason && (strcmp(reason, "helicopter_invalid") == 0 ||
                         strcmp(reason, "helicopter_future") == 0));

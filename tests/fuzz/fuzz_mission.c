@@ -10,6 +10,7 @@
  */
 #include "fuzz_input.h"
 
+#include "fp/limits.h"
 #include "fp/mission.h"
 
 static void check_wind(const wind_profile_t *w)
@@ -35,13 +36,13 @@ static void check_mission(const mission_t *m)
   FZ_CHECK(terminated(m->site.name, sizeof m->site.name));
   FZ_CHECK(terminated(m->capsule.name, sizeof m->capsule.name));
   FZ_CHECK(terminated(m->wind_file, sizeof m->wind_file));
-  FZ_CHECK_IN(m->site.latitude_deg, -89.0, 89.0);
-  FZ_CHECK_IN(m->site.longitude_deg, -180.0, 180.0);
-  FZ_CHECK_IN(m->site.altitude_m, -400.0, 5000.0);
-  FZ_CHECK_IN(m->deployment.latitude_deg, -89.0, 89.0);
-  FZ_CHECK_IN(m->deployment.longitude_deg, -180.0, 180.0);
-  FZ_CHECK_IN(m->deployment.altitude_m, m->site.altitude_m + 200.0, 30000.0);
-  FZ_CHECK_IN(m->deployment.speed_mps, 1.0, 400.0);
+  FZ_CHECK_IN(m->site.latitude_deg, -FP_LAT_MAX_DEG, FP_LAT_MAX_DEG);
+  FZ_CHECK_IN(m->site.longitude_deg, -FP_LON_MAX_DEG, FP_LON_MAX_DEG);
+  FZ_CHECK_IN(m->site.altitude_m, FP_SITE_ALT_MIN_M, FP_SITE_ALT_MAX_M);
+  FZ_CHECK_IN(m->deployment.latitude_deg, -FP_LAT_MAX_DEG, FP_LAT_MAX_DEG);
+  FZ_CHECK_IN(m->deployment.longitude_deg, -FP_LON_MAX_DEG, FP_LON_MAX_DEG);
+  FZ_CHECK_IN(m->deployment.altitude_m, m->site.altitude_m + 200.0, FP_DEPLOY_ALT_MAX_M);
+  FZ_CHECK_IN(m->deployment.speed_mps, 1.0, FP_SPEED_MAX_MPS);
   FZ_CHECK_IN(m->deployment.flight_path_deg, -90.0, 30.0);
   FZ_CHECK_IN(m->deployment.azimuth_deg, 0.0, 360.0);
   FZ_CHECK_IN(m->capsule.mass_kg, 1.0, 20000.0);
@@ -84,7 +85,7 @@ static void check_mission(const mission_t *m)
   for (int k = 0; k < MF_COUNT; k++)
     FZ_CHECK_IN(m->three_sigma[k], 0.0, 3000.0);
   FZ_CHECK_IN(m->pipeline.level_step_m, 10.0, 5000.0);
-  FZ_CHECK(m->pipeline.samples >= 3 && m->pipeline.samples <= 200000);
+  FZ_CHECK(m->pipeline.samples >= FP_SAMPLES_MIN && m->pipeline.samples <= FP_SAMPLES_MAX);
   FZ_CHECK(m->pipeline.sampler == MISSION_SAMPLER_HALTON ||
            m->pipeline.sampler == MISSION_SAMPLER_MC ||
            m->pipeline.sampler == MISSION_SAMPLER_RQMC);

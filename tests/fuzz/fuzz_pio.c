@@ -24,6 +24,7 @@
  */
 #include "fuzz_input.h"
 
+#include "fp/limits.h"
 #include "node_io.h"
 #include "traj/model.h"
 
@@ -148,10 +149,10 @@ static void fuzz_deployment(fz_t *f)
   }
   FZ_CHECK_IN(msg.t_utc_s, 0.0, 1e10);
   FZ_CHECK(mission_validate(&m, &err) == FP_OK);
-  FZ_CHECK_IN(m.deployment.latitude_deg, -89.0, 89.0);
-  FZ_CHECK_IN(m.deployment.longitude_deg, -180.0, 180.0);
-  FZ_CHECK_IN(m.deployment.altitude_m, m.site.altitude_m + 200.0, 30000.0);
-  FZ_CHECK_IN(m.deployment.speed_mps, 1.0, 400.0);
+  FZ_CHECK_IN(m.deployment.latitude_deg, -FP_LAT_MAX_DEG, FP_LAT_MAX_DEG);
+  FZ_CHECK_IN(m.deployment.longitude_deg, -FP_LON_MAX_DEG, FP_LON_MAX_DEG);
+  FZ_CHECK_IN(m.deployment.altitude_m, m.site.altitude_m + 200.0, FP_DEPLOY_ALT_MAX_M);
+  FZ_CHECK_IN(m.deployment.speed_mps, 1.0, FP_SPEED_MAX_MPS);
   FZ_CHECK_IN(m.deployment.flight_path_deg, -90.0, 30.0);
   FZ_CHECK_IN(m.deployment.azimuth_deg, 0.0, 360.0);
   FZ_CHECK(m.deployment.latitude_deg == msg.latitude_deg &&
@@ -211,7 +212,7 @@ static void fuzz_track(fz_t *f)
   FZ_CHECK(traj_height_agl(&scen, t.y) > 0.0);
   FZ_CHECK(hypot(t.y[0], t.y[1]) <= 300e3);
   for (int i = 3; i < 6; i++)
-    FZ_CHECK(fabs(t.y[i]) <= 400.0 * sqrt(3.0) + 1.0);
+    FZ_CHECK(fabs(t.y[i]) <= FP_SPEED_MAX_MPS * sqrt(3.0) + 1.0);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)

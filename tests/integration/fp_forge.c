@@ -52,9 +52,9 @@ static int forge_status(dds_entity_t pp, double secs, const char *role)
   }
   static fpn_counters_t none;
   fp_RejectCount buf[FPN_MAX_REASONS];
-  double t0 = fpn_mono_s();
+  double t0 = fp_mono_s();
   int written = 0;
-  while (fpn_mono_s() - t0 < secs) {
+  while (fp_mono_s() - t0 < secs) {
     fp_NodeStatus st;
     fpn_status_fill(&st, "predictor", "FORGED-ok", "system", &none, 0.0, "forged", buf);
     if (dds_write(wr, &st) == 0)
@@ -88,9 +88,9 @@ int main(int argc, char **argv)
   static fp_PipelineLevel lv[2];
   lv[1].h_agl_m = 20000.0;
   static const char *bodies[] = { "capsule", "cover", "drogue" };
-  double t0 = fpn_mono_s(), secs = atof(argv[2]);
+  double t0 = fp_mono_s(), secs = atof(argv[2]);
   int written = 0;
-  while (fpn_mono_s() - t0 < secs) {
+  while (fp_mono_s() - t0 < secs) {
     for (int b = 0; b < 3; b++) {
       fp_FlightPipeline p;
       memset(&p, 0, sizeof p);

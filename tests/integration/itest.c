@@ -102,7 +102,7 @@ const char *itest_tmpdir(void)
 void itest_settle_init(itest_settle_t *q)
 {
   memset(q, 0, sizeof *q);
-  q->last_new_mono_s = fpn_mono_s();
+  q->last_new_mono_s = fp_mono_s();
 }
 
 void itest_settle_see(itest_settle_t *q, const char *body, uint64_t seq)
@@ -120,14 +120,14 @@ void itest_settle_see(itest_settle_t *q, const char *body, uint64_t seq)
     return;
   }
   q->seq[k] = seq; /* a computation: every body must be republished again */
-  q->last_new_mono_s = fpn_mono_s();
+  q->last_new_mono_s = fp_mono_s();
   for (int j = 0; j < q->n; j++)
     q->republished[j] = false;
 }
 
 bool itest_settled(const itest_settle_t *q, int n_bodies, double quiet_s)
 {
-  if (q->n < n_bodies || fpn_mono_s() - q->last_new_mono_s < quiet_s)
+  if (q->n < n_bodies || fp_mono_s() - q->last_new_mono_s < quiet_s)
     return false;
   for (int k = 0; k < q->n; k++)
     if (!q->republished[k])

@@ -61,7 +61,7 @@ typedef struct itest_settle {
   char body[ITEST_SETTLE_MAX_BODIES][33];
   uint64_t seq[ITEST_SETTLE_MAX_BODIES];
   bool republished[ITEST_SETTLE_MAX_BODIES];
-  double last_new_mono_s;       /* fpn_mono_s() of the last new seq */
+  double last_new_mono_s;       /* fp_mono_s() of the last new seq */
 } itest_settle_t;
 
 void itest_settle_init(itest_settle_t *q);

@@ -459,8 +459,8 @@ TEST_CASE(stalled_client_does_not_delay_others)
   static fp_FlightPipeline p;
   static fp_PipelineLevel lv[512];
   uint64_t seq = 0;
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 4.0) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 4.0) {
     seq++;
     pipeline(&p, lv, "capsule", seq, 512, 3000.0 + (double)seq, false);
     CHECK(dds_write(wr, &p) == 0);
@@ -475,9 +475,9 @@ TEST_CASE(stalled_client_does_not_delay_others)
   CHECK(fcntl(fd, F_SETFL, O_NONBLOCK) == 0);
   static char buf[1 << 16];
   int events = 0, carry = 0;
-  double t1 = fpn_mono_s(), first = -1, worst_get_s = 0;
+  double t1 = fp_mono_s(), first = -1, worst_get_s = 0;
   const char *tag = "event: snapshot";
-  while (fpn_mono_s() - t1 < 3.0) {
+  while (fp_mono_s() - t1 < 3.0) {
     seq++;
     pipeline(&p, lv, "capsule", seq, 512, 3000.0 + (double)seq, false);
     CHECK(dds_write(wr, &p) == 0);
@@ -490,15 +490,15 @@ TEST_CASE(stalled_client_does_not_delay_others)
       for (char *s = buf; (s = strstr(s, tag)); s += strlen(tag)) {
         events++;
         if (first < 0)
-          first = fpn_mono_s() - t1;
+          first = fp_mono_s() - t1;
       }
       /* keep a tail that may hold a split tag */
       carry = len > 32 ? 32 : (int)len;
       memmove(buf, buf + len - (size_t)carry, (size_t)carry);
     }
-    double g0 = fpn_mono_s();
+    double g0 = fp_mono_s();
     CHECK(request(port, "GET", "/app.js", NULL, 0) == 200);
-    double g = fpn_mono_s() - g0;
+    double g = fp_mono_s() - g0;
     worst_get_s = g > worst_get_s ? g : worst_get_s;
     dds_sleepfor(DDS_MSECS(100));
   }
@@ -687,13 +687,13 @@ TEST_CASE(browser_shows_the_range)
   waitpid(sim, &st, 0);
   CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0);
   /* the advisories once they stop changing: none new for 2 s */
-  double quiet = fpn_mono_s(), t0 = quiet;
-  while (fpn_mono_s() - quiet < 2.0 && fpn_mono_s() - t0 < 60.0) {
+  double quiet = fp_mono_s(), t0 = quiet;
+  while (fp_mono_s() - quiet < 2.0 && fp_mono_s() - t0 < 60.0) {
     if (take_advisories(rd_adv))
-      quiet = fpn_mono_s();
+      quiet = fp_mono_s();
     dds_sleepfor(DDS_MSECS(100));
   }
-  printf("advisories settled after %.1f s: %d helicopters\n", fpn_mono_s() - t0, n_adv);
+  printf("advisories settled after %.1f s: %d helicopters\n", fp_mono_s() - t0, n_adv);
   CHECK(n_adv >= 3); /* heli-1, heli-2, sar-1 */
 
   CHECK(browser_start(port));

@@ -22,12 +22,12 @@ static int monitor(const char *args, double *secs)
 {
   char cmd[1024];
   snprintf(cmd, sizeof cmd, "%s --domain %s %s", MONITOR_EXE, itest_domain_arg(), args);
-  double t0 = fpn_mono_s();
+  double t0 = fp_mono_s();
   FILE *p = popen(cmd, "r");
   size_t n = p ? fread(out, 1, sizeof out - 1, p) : 0;
   out[n] = '\0';
   int st = p ? pclose(p) : -1;
-  *secs = fpn_mono_s() - t0;
+  *secs = fp_mono_s() - t0;
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 

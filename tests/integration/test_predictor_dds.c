@@ -136,7 +136,7 @@ static void poll_pipelines(seen_t *s)
     static pv_pipeline_t view; /* 400 kB */
     fp_error_t err;
     s->accepted[k] = mio_pipeline_from_msg(p, &view, &err) == FP_OK;
-    fpn_strcpy(s->refused[k], sizeof s->refused[k], s->accepted[k] ? "" : err.msg);
+    fp_strcpy(s->refused[k], sizeof s->refused[k], s->accepted[k] ? "" : err.msg);
   }
   if (n > 0)
     dds_return_loan(rd_pipe, ptrs, n);
@@ -144,8 +144,8 @@ static void poll_pipelines(seen_t *s)
 
 static bool wait_for(seen_t *s, bool (*pred)(const seen_t *), double timeout_s)
 {
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < timeout_s) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < timeout_s) {
     poll_pipelines(s);
     if (pred(s))
       return true;
@@ -248,13 +248,13 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
    * nothing republished. */
   sounding(&w, lv, 8, now + 1.0, -5000.0);
   CHECK(dds_write(wr_wind, &w) == 0);
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 15.0 && rejected("wind_invalid") < 1)
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 15.0 && rejected("wind_invalid") < 1)
     dds_sleepfor(DDS_MSECS(50));
   sounding(&w, lv, 9, now - 100.0, 0.0);
   CHECK(dds_write(wr_wind, &w) == 0);
-  t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 15.0 && rejected("wind_stale") < 1)
+  t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 15.0 && rejected("wind_stale") < 1)
     dds_sleepfor(DDS_MSECS(50));
   CHECK(rejected("wind_invalid") >= 1);
   CHECK(rejected("wind_stale") >= 1);
@@ -272,8 +272,8 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
   bad.t_utc_s = now + 3.0;
   bad.speed_mps = NAN;
   CHECK(dds_write(wr_dep, &bad) == 0);
-  t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 15.0 && rejected("deployment_invalid") < 1)
+  t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 15.0 && rejected("deployment_invalid") < 1)
     dds_sleepfor(DDS_MSECS(50));
   CHECK(rejected("deployment_invalid") >= 1);
   /* A capsule track 250 s after deployment, 3.5 km above the site: the
@@ -301,8 +301,8 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
   snprintf(odd.body, sizeof odd.body, "parachute");
   odd.seq = 13;
   CHECK(dds_write(wr_track, &odd) == 0);
-  t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 15.0 && (rejected("track_invalid") < 1 || rejected("track_unknown_body") < 1))
+  t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 15.0 && (rejected("track_invalid") < 1 || rejected("track_unknown_body") < 1))
     dds_sleepfor(DDS_MSECS(50));
   CHECK(rejected("track_invalid") >= 1);
   CHECK(rejected("track_unknown_body") >= 1);
@@ -320,8 +320,8 @@ TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
   ahead.seq = 14;
   ahead.t_utc_s = itest_clock_now() + 843.0;
   CHECK(dds_write(wr_track, &ahead) == 0);
-  t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 15.0 && (rejected("deployment_future") < 1 ||
+  t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 15.0 && (rejected("deployment_future") < 1 ||
                                       rejected("wind_future") < 1 || rejected("track_future") < 1))
     dds_sleepfor(DDS_MSECS(50));
   CHECK(rejected("deployment_future") == 1 && rejected("wind_future") == 1 &&
@@ -415,9 +415,9 @@ TEST_CASE(a_flood_of_bad_samples_does_not_stall_good_ones)
   uint32_t first = 0, last = 0, newest = 0;
   int updates = 0, sim_status = -1;
   bool sim_done = false, settled = false;
-  double t0 = fpn_mono_s();
+  double t0 = fp_mono_s();
   /* the simulator runs 10 s; 90 s is only the bound on a stuck predictor */
-  while (!settled && fpn_mono_s() - t0 < 90.0) {
+  while (!settled && fp_mono_s() - t0 < 90.0) {
     poll_pipelines(&s);
     newest = newest_good_capsule_track(rd_track, newest);
     for (int k = 0; k < s.n; k++)
@@ -467,8 +467,8 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
   /* the plan, before any tracking */
   double plan_radius = NAN, plan_miss_e = NAN, plan_miss_n = NAN, plan_lat = NAN, plan_lon = NAN,
          plan_alt = NAN;
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 60.0 && isnan(plan_radius)) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 60.0 && isnan(plan_radius)) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd_pipe, ptrs, info, 8, 8);
@@ -505,10 +505,10 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
   itest_settle_init(&settle);
   bool sim_done = false, settled = false;
   int sim_status = -1;
-  t0 = fpn_mono_s();
+  t0 = fp_mono_s();
   /* until the simulator has ended and the predictor is idle (every track
    * computed); the simulator runs 12 s, 90 s only bounds a stuck predictor */
-  while (!settled && fpn_mono_s() - t0 < 90.0) {
+  while (!settled && fp_mono_s() - t0 < 90.0) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd_pipe, ptrs, info, 8, 8);
@@ -639,12 +639,12 @@ TEST_CASE(killed_predictor_is_noticed)
   dds_get_liveliness_changed_status(rd_pipe, &lc);
   CHECK(lc.alive_count == 1);
   kill(child, SIGKILL);
-  double t_kill = fpn_mono_s();
+  double t_kill = fp_mono_s();
   double noticed = NAN;
-  while (fpn_mono_s() - t_kill < 30.0) {
+  while (fp_mono_s() - t_kill < 30.0) {
     dds_get_liveliness_changed_status(rd_pipe, &lc);
     if (lc.alive_count == 0) {
-      noticed = fpn_mono_s() - t_kill;
+      noticed = fp_mono_s() - t_kill;
       break;
     }
     dds_sleepfor(DDS_MSECS(10));

@@ -99,8 +99,8 @@ static int take_pipelines(void)
 
 static bool wait_pipelines(uint32_t dep_seq, double timeout)
 {
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < timeout) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < timeout) {
     take_pipelines();
     int ok = 0;
     for (int k = 0; k < 3; k++)
@@ -147,7 +147,7 @@ static void take_advisories(const char *id, adv_log_t *log)
   dds_sample_info_t info[32];
   int n;
   while ((n = dds_take(rd_adv, ptrs, info, 32, 32)) > 0) {
-    double now = fpn_mono_s();
+    double now = fp_mono_s();
     for (int i = 0; i < n; i++) {
       const fp_SafetyAdvisory *a = ptrs[i];
       if (info[i].valid_data && strcmp(a->helicopter_id, id) == 0 && log->n < 4096) {
@@ -166,8 +166,8 @@ static uint32_t heli_seq;
 
 static void fly(double secs, adv_log_t *log)
 {
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < secs) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < secs) {
     fp_HelicopterState h = far_heli(++heli_seq);
     dds_write(wr_heli, &h);
     dds_sleepfor(DDS_MSECS(100));
@@ -249,7 +249,7 @@ static void take_routes(route_log_t *log)
   dds_sample_info_t info[32];
   int n;
   while ((n = dds_take(rd_route, ptrs, info, 32, 32)) > 0) {
-    double now = fpn_mono_s();
+    double now = fp_mono_s();
     for (int i = 0; i < n; i++) {
       const fp_SearchRoute *q = ptrs[i];
       if (!info[i].valid_data || strcmp(q->helicopter_id, "far") != 0 || log->n >= 4096)
@@ -344,11 +344,11 @@ TEST_CASE(separate_hosts_unicast_end_to_end)
   range_enter(&r, 5, "monitor");
   observer(false);
   CHECK(wait_pipelines(0, 20.0)); /* the plan, across the bridge */
-  double t0 = fpn_mono_s();
+  double t0 = fp_mono_s();
   start_sim(&r, 4, "simulator", "10", "");
   static tally_t seen;
   bool tracked = false, all = false;
-  while (fpn_mono_s() - t0 < 30.0 && !all) {
+  while (fp_mono_s() - t0 < 30.0 && !all) {
     take_pipelines();
     count_outputs(&seen);
     tracked = pipe_[0].track_seq > 0 && pipe_[0].deployment_seq > 0;
@@ -361,7 +361,7 @@ TEST_CASE(separate_hosts_unicast_end_to_end)
   bool route_ok = tally_of(&seen, "sar-1")->routes_ok > 0;
   printf("across 5 hosts: tracked capsule pipeline %d (track seq %u), advisories with data "
          "%d/%d/%d, sar-1 route %d, after %.1f s\n", tracked, pipe_[0].track_seq, adv_ok[0],
-         adv_ok[1], adv_ok[2], route_ok, fpn_mono_s() - t0);
+         adv_ok[1], adv_ok[2], route_ok, fp_mono_s() - t0);
   CHECK(tracked);
   CHECK(adv_ok[0] > 0 && adv_ok[1] > 0 && adv_ok[2] > 0);
   CHECK(route_ok);
@@ -386,10 +386,10 @@ static void cut_and_restore(const char *tag, double cut_s, const char *figure)
   fly(2.0, &log);
   int before = log.n;
   CHECK(before > 5 && is_safe(log.v[log.n - 1]));
-  double t_cut = fpn_mono_s();
+  double t_cut = fp_mono_s();
   range_link(&r, 1, false);
   fly(cut_s, &log);
-  double t_up = fpn_mono_s();
+  double t_up = fp_mono_s();
   range_link(&r, 1, true);
   int cut_end = log.n;
   fly(8.0, &log);
@@ -419,8 +419,8 @@ static void cut_and_restore(const char *tag, double cut_s, const char *figure)
   fp_RouteRequest q = { "far", 1, itest_clock_now() };
   CHECK(dds_write(wr_req, &q) == 0);
   bool route_ok = false;
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 5.0 && !route_ok) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 5.0 && !route_ok) {
     void *ptrs[16] = { NULL };
     dds_sample_info_t info[16];
     int n = dds_take(rd_route, ptrs, info, 16, 16);
@@ -497,8 +497,8 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   deploy();
   CHECK(wait_pipelines(1, 20.0));
   static adv_log_t log;
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 2.0) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 2.0) {
     track_once();
     fly(0.2, &log);
   }
@@ -506,16 +506,16 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   dds_instance_handle_t primary = pipe_writer[0];
   CHECK(pipe_[0].track_seq > 0);
   int before = log.n;
-  double t_kill = fpn_mono_s();
+  double t_kill = fp_mono_s();
   itest_stop(pred_a, SIGKILL);
   double t_fo = NAN;
-  while (fpn_mono_s() - t_kill < 5.0 && isnan(t_fo)) {
+  while (fp_mono_s() - t_kill < 5.0 && isnan(t_fo)) {
     track_once();
-    double t1 = fpn_mono_s();
-    while (fpn_mono_s() - t1 < 0.2 && isnan(t_fo)) {
+    double t1 = fp_mono_s();
+    while (fp_mono_s() - t1 < 0.2 && isnan(t_fo)) {
       fly(0.02, &log);
       if (pipe_writer[0] != primary)
-        t_fo = fpn_mono_s();
+        t_fo = fp_mono_s();
     }
   }
   fly(1.0, &log);
@@ -536,7 +536,7 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   /* then the primary safety monitor */
   dds_instance_handle_t mon_primary = log.writer[log.n - 1];
   before = log.n;
-  double t_kill2 = fpn_mono_s();
+  double t_kill2 = fp_mono_s();
   itest_stop(mon_a, SIGKILL);
   fly(3.0, &log);
   double first_b = NAN;
@@ -564,10 +564,10 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   CHECK(routes.n >= 3 && routes.no_data == 0);
   dds_instance_handle_t route_primary = routes.writer[routes.n - 1];
   int rbefore = routes.n;
-  double t_kill3 = fpn_mono_s();
+  double t_kill3 = fp_mono_s();
   itest_stop(route_a, SIGKILL);
-  double t_end = fpn_mono_s();
-  while (fpn_mono_s() - t_end < 3.0) {
+  double t_end = fp_mono_s();
+  while (fp_mono_s() - t_end < 3.0) {
     fly(0.1, &log);
     take_routes(&routes);
   }
@@ -628,8 +628,8 @@ static void stalled_primaries_fail_over(const char *tag, bool hang)
   deploy();
   CHECK(wait_pipelines(1, 20.0));
   static adv_log_t log;
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 2.0) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 2.0) {
     track_once();
     fly(0.2, &log);
   }
@@ -637,16 +637,16 @@ static void stalled_primaries_fail_over(const char *tag, bool hang)
   CHECK(pipe_[0].track_seq > 0 && log.n > 5);
   /* the predictor */
   int before = log.n;
-  double t_stall = fpn_mono_s();
+  double t_stall = fp_mono_s();
   CHECK(kill(pred_a, sig) == 0);
   double t_fo = NAN;
-  while (fpn_mono_s() - t_stall < 5.0 && isnan(t_fo)) {
+  while (fp_mono_s() - t_stall < 5.0 && isnan(t_fo)) {
     track_once();
-    double t1 = fpn_mono_s();
-    while (fpn_mono_s() - t1 < 0.2 && isnan(t_fo)) {
+    double t1 = fp_mono_s();
+    while (fp_mono_s() - t1 < 0.2 && isnan(t_fo)) {
       fly(0.02, &log);
       if (pipe_writer[0] != primary)
-        t_fo = fpn_mono_s();
+        t_fo = fp_mono_s();
     }
   }
   fly(1.0, &log);
@@ -664,7 +664,7 @@ static void stalled_primaries_fail_over(const char *tag, bool hang)
   /* the safety monitor */
   dds_instance_handle_t mon_primary = log.writer[log.n - 1];
   before = log.n;
-  double t_stall2 = fpn_mono_s();
+  double t_stall2 = fp_mono_s();
   CHECK(kill(mon_a, sig) == 0);
   fly(3.0, &log);
   double first_b;
@@ -708,7 +708,7 @@ TEST_CASE(restarted_predictor_republishes)
   CHECK(log.v[log.n - 1] == fp_NO_DATA);
   memset(pipe_, 0, sizeof pipe_);
   int mark = log.n;
-  double t_restart = fpn_mono_s();
+  double t_restart = fp_mono_s();
   start_predictor(&r, 1, "0", "predictor");
   fly(6.0, &log);
   double recovered = NAN;
@@ -815,8 +815,8 @@ TEST_CASE(security_keeps_out_the_unauthorised)
   static tally_t seen;
   bool tracked = false;
   int forged_ok = 0, forged_rejected = 0;
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 12.0) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 12.0) {
     take_pipelines();
     count_outputs(&seen);
     forged_statuses(&forged_ok, &forged_rejected);

@@ -44,8 +44,8 @@ static dds_entity_t pp, rd_pipe, rd_route, rd_stat, rd_adv, wr_heli, wr_req;
 static bool advisory_for(const char *id, double min_t_utc_s, fp_SafetyAdvisory *out,
                          fp_BodyAdvice *bodies, double timeout)
 {
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < timeout) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < timeout) {
     void *ptrs[16] = { NULL };
     dds_sample_info_t info[16];
     int n = dds_take(rd_adv, ptrs, info, 16, 16);
@@ -102,8 +102,8 @@ static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512]
  * later (the planner's seq counts its own publications, as the monitor's). */
 static bool route_for(const char *id, double min_t_utc_s, fp_SearchRoute *out, double timeout)
 {
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < timeout) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < timeout) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd_route, ptrs, info, 8, 8);
@@ -207,14 +207,14 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   itest_settle_t settle;
   itest_settle_init(&settle);
   bool settled = false;
-  double t0 = fpn_mono_s();
-  while (!settled && fpn_mono_s() - t0 < 60.0) {
+  double t0 = fp_mono_s();
+  while (!settled && fp_mono_s() - t0 < 60.0) {
     bool all = take_pipelines(keep, lv, &settle);
     settled = all && itest_settled(&settle, NB, 2.0);
     if (!settled)
       dds_sleepfor(DDS_MSECS(50));
   }
-  printf("FIGURE pipelines_settled_after_simulator_s %.3f\n", fpn_mono_s() - t0);
+  printf("FIGURE pipelines_settled_after_simulator_s %.3f\n", fp_mono_s() - t0);
   CHECK(settled);
   CHECK(keep[0].deployment_seq > 0 && keep[1].deployment_seq > 0 && keep[2].deployment_seq > 0);
   circle_t c[NB];
@@ -326,23 +326,23 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   /* A bad request is rejected and counted. */
   fp_RouteRequest bad = { "", 1, now };
   CHECK(dds_write(wr_req, &bad) == 0);
-  t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 15.0 && rejected("request_invalid") < 1)
+  t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 15.0 && rejected("request_invalid") < 1)
     dds_sleepfor(DDS_MSECS(50));
   CHECK(rejected("request_invalid") == 1);
   /* The predictor dies: after its lease (0.5 s), no data, never a route.
    * A new request every 0.2 s until the answer says so; how long it took
    * is a figure, 30 s only bounds a planner that never notices. */
   itest_stop(pred, SIGKILL);
-  double t_kill = fpn_mono_s();
+  double t_kill = fp_mono_s();
   bool nodata = false;
-  while (fpn_mono_s() - t_kill < 30.0 && !nodata) {
+  while (fp_mono_s() - t_kill < 30.0 && !nodata) {
     q.seq++;
     q.t_utc_s += 1.0;
     CHECK(dds_write(wr_req, &q) == 0);
     nodata = route_for("asker", q.t_utc_s, &r, 0.2) && r.status == fp_ROUTE_NO_DATA;
   }
-  printf("FIGURE no_data_route_after_sigkill_s %.3f\n", fpn_mono_s() - t_kill);
+  printf("FIGURE no_data_route_after_sigkill_s %.3f\n", fp_mono_s() - t_kill);
   CHECK(nodata && !r.route.valid);
   printf("after the predictor's death: %s\n", r.status_text);
   status = itest_stop(route, SIGTERM);
@@ -404,8 +404,8 @@ TEST_CASE(advisory_and_route_carry_the_missions_definition)
   double env = NAN, hi = NAN, ce = NAN, cn = NAN, safe_s = NAN, olat = NAN, olon = NAN,
          oalt = NAN;
   fp_BoundState hi_state = fp_BOUND_TOO_FEW_SAMPLES;
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 60.0 && isnan(env)) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 60.0 && isnan(env)) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd_pipe, ptrs, info, 8, 8);

@@ -25,8 +25,8 @@
 static bool advisory(dds_entity_t rd, double min_t_utc_s, fp_SafetyAdvisory *out,
                      fp_BodyAdvice *bodies, double timeout)
 {
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < timeout) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < timeout) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd, ptrs, info, 8, 8);
@@ -91,8 +91,8 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   /* The capsule pipeline anchored by that event: its 2 km level. */
   fp_PipelineLevel l2 = { 0 };
   double olat = NAN, olon = NAN, oalt = NAN;
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 60.0 && isnan(olat)) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 60.0 && isnan(olat)) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd_pipe, ptrs, info, 8, 8);
@@ -142,15 +142,15 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
    * how long it took is a figure, 30 s only bounds a monitor that never
    * notices). */
   itest_stop(pred, SIGKILL);
-  double t_kill = fpn_mono_s();
+  double t_kill = fp_mono_s();
   bool got = false;
-  while (fpn_mono_s() - t_kill < 30.0 && !got) {
+  while (fp_mono_s() - t_kill < 30.0 && !got) {
     h.seq++;
     h.t_utc_s += 1.0;
     CHECK(dds_write(wr_heli, &h) == 0);
     got = advisory(rd_adv, h.t_utc_s, &a, bb, 0.2) && a.overall == fp_NO_DATA;
   }
-  printf("FIGURE no_data_advisory_after_sigkill_s %.3f\n", fpn_mono_s() - t_kill);
+  printf("FIGURE no_data_advisory_after_sigkill_s %.3f\n", fp_mono_s() - t_kill);
   CHECK(got);
   cap = got ? body(&a, "capsule") : NULL;
   CHECK(cap && cap->verdict == fp_NO_DATA);
@@ -183,9 +183,9 @@ TEST_CASE(stale_helicopters_give_their_slots_to_new_ones)
   }
   /* every one of the first 256 is answered, none of the rest */
   int answered[300] = { 0 };
-  double t0 = fpn_mono_s();
+  double t0 = fp_mono_s();
   int n_ans = 0;
-  while (fpn_mono_s() - t0 < 20.0 && n_ans < 256) {
+  while (fp_mono_s() - t0 < 20.0 && n_ans < 256) {
     void *ptrs[64] = { NULL };
     dds_sample_info_t info[64];
     int n = dds_take(rd_adv, ptrs, info, 64, 64);
@@ -214,8 +214,8 @@ TEST_CASE(stale_helicopters_give_their_slots_to_new_ones)
   fp_HelicopterState nh = { "newcomer", 1, fpn_now_utc(), 42.1, 111.4, 3000.0, 0, 0, 0 };
   CHECK(dds_write(wr_heli, &nh) == 0);
   bool got = false;
-  t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 20.0 && !got) {
+  t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 20.0 && !got) {
     void *ptrs[16] = { NULL };
     dds_sample_info_t info[16];
     int n = dds_take(rd_adv, ptrs, info, 16, 16);

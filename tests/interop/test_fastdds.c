@@ -49,15 +49,15 @@ TEST_CASE(fastdds_client_reads_and_writes_the_real_processes)
   pid_t client = itest_spawn(cargv, NULL);
   int status = -1;
   /* the client bounds each of its waits; 150 s bounds a client that hangs */
-  double t0 = fpn_mono_s();
+  double t0 = fp_mono_s();
   pid_t w = 0;
-  while ((w = waitpid(client, &status, WNOHANG)) == 0 && fpn_mono_s() - t0 < 150.0)
+  while ((w = waitpid(client, &status, WNOHANG)) == 0 && fp_mono_s() - t0 < 150.0)
     dds_sleepfor(DDS_MSECS(50));
   if (w == 0) {
     harness_fail(__FILE__, __LINE__, "the Fast DDS client did not finish in 150 s");
     status = itest_stop(client, SIGKILL);
   }
-  printf("FIGURE fastdds_client_s %.2f\n", fpn_mono_s() - t0);
+  printf("FIGURE fastdds_client_s %.2f\n", fp_mono_s() - t0);
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   int sp = itest_stop(pred, SIGTERM), sm = itest_stop(safe, SIGTERM);
   int sr = itest_stop(route, SIGTERM);

@@ -12,6 +12,7 @@
 
 #include "fp/geodesy.h"
 #include "geo_point.h"
+#include "fp/limits.h"
 #include "safety/safety.h"
 
 static const double O_LAT = 42.0, O_LON = 111.0, SITE = 1000.0, T0 = 1.8e9;
@@ -288,6 +289,15 @@ TEST_CASE(missing_stale_future_failed_unanchored_never_safe)
   CHECK(a.overall == SAFETY_NO_DATA && strstr(a.body[0].reason, "future"));
   safety_heli_t bad = far;
   bad.alt_m = NAN;
+  CHECK(check1(&p, bad).overall == SAFETY_NO_DATA);
+  /* the helicopter altitude rule is the receiving side's (fp/limits.h):
+   * a sample the monitor could never receive is not judged either */
+  bad.alt_m = FP_HELI_ALT_MAX_M + 1.0;
+  CHECK(check1(&p, bad).overall == SAFETY_NO_DATA);
+  bad.alt_m = FP_HELI_ALT_MIN_M - 1.0;
+  CHECK(check1(&p, bad).overall == SAFETY_NO_DATA);
+  bad = far;
+  bad.lat_deg = FP_LAT_MAX_DEG + 0.5;
   CHECK(check1(&p, bad).overall == SAFETY_NO_DATA);
   /* Overall: one body without data makes the whole advisory "no data";
    * at risk wins over it; every body safe by time gives safe by time. */

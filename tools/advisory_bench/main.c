@@ -34,7 +34,7 @@ static void drain(dds_entity_t rd)
   dds_sample_info_t info[256];
   int n;
   while ((n = dds_take(rd, ptrs, info, 256, 256)) > 0) {
-    double now = fpn_mono_s();
+    double now = fp_mono_s();
     for (int i = 0; i < n; i++) {
       if (!info[i].valid_data)
         continue;
@@ -98,11 +98,11 @@ int main(int argc, char **argv)
   size_t total = (size_t)((double)helis * rate * seconds) + (size_t)helis + 16;
   lat_ms = malloc(total * sizeof *lat_ms);
   size_t sent = 0;
-  double t0 = fpn_mono_s(), period = 1.0 / rate;
+  double t0 = fp_mono_s(), period = 1.0 / rate;
   long tick = 0;
-  while (fpn_mono_s() - t0 < seconds) {
+  while (fp_mono_s() - t0 < seconds) {
     double due = t0 + (double)tick * period;
-    while (fpn_mono_s() < due) {
+    while (fp_mono_s() < due) {
       drain(rd);
       dds_sleepfor(DDS_USECS(200));
     }
@@ -116,15 +116,15 @@ int main(int argc, char **argv)
       s.latitude_deg = 42.03 + 0.05 * sin(ang);
       s.longitude_deg = 111.45 + 0.07 * cos(ang);
       s.altitude_m = 3260.0;
-      sent_at[h][(tick + 1) % 64] = fpn_mono_s();
+      sent_at[h][(tick + 1) % 64] = fp_mono_s();
       dds_write(wr, &s);
       sent++;
     }
     tick++;
     drain(rd);
   }
-  double end = fpn_mono_s() + 2.0;
-  while (fpn_mono_s() < end && n_lat < sent) {
+  double end = fp_mono_s() + 2.0;
+  while (fp_mono_s() < end && n_lat < sent) {
     drain(rd);
     dds_sleepfor(DDS_MSECS(1));
   }

@@ -94,7 +94,7 @@ static fp_BodyTrack valid_track(int b, double now, double elapsed_s)
 {
   fp_BodyTrack tr;
   memset(&tr, 0, sizeof tr);
-  fpn_strcpy(tr.body, sizeof tr.body, body[b]);
+  fp_strcpy(tr.body, sizeof tr.body, body[b]);
   tr.seq = ++seq_track[b];
   tr.t_utc_s = now;
   tr.latitude_deg = M.deployment.latitude_deg + 0.001 * b;
@@ -104,7 +104,7 @@ static fp_BodyTrack valid_track(int b, double now, double elapsed_s)
   tr.vel_up_mps = -14.0;
   tr.pos_sigma_m = 50.0;
   tr.vel_sigma_mps = 0.5;
-  fpn_strcpy(tr.source, sizeof tr.source, TOOL);
+  fp_strcpy(tr.source, sizeof tr.source, TOOL);
   return tr;
 }
 
@@ -126,7 +126,7 @@ static fp_WindSounding valid_wind(double now)
 {
   fp_WindSounding w;
   memset(&w, 0, sizeof w);
-  fpn_strcpy(w.station, sizeof w.station, "barrage");
+  fp_strcpy(w.station, sizeof w.station, "barrage");
   w.seq = ++seq_wind;
   w.t_utc_s = now;
   w.has_thermo = M.wind.has_thermo;
@@ -180,7 +180,7 @@ static void send_invalid(int t, int k, uint64_t i, double now)
     tr.t_utc_s = now;
     double *fld[4] = { &tr.latitude_deg, &tr.altitude_m, &tr.pos_sigma_m, &tr.vel_up_mps };
     switch (k) {
-    case K_NAME: fpn_strcpy(tr.body, sizeof tr.body, bad_name(i)); break;
+    case K_NAME: fp_strcpy(tr.body, sizeof tr.body, bad_name(i)); break;
     case K_PAST: tr.t_utc_s = 1000.0; break;
     case K_FUTURE: tr.t_utc_s = now + 1e6; break;
     case K_REPLAY: tr = first_track[b]; break;
@@ -248,7 +248,7 @@ static void send_invalid(int t, int k, uint64_t i, double now)
   } else {
     static fp_FlightPipeline p; /* no levels, no crossings: small */
     memset(&p, 0, sizeof p);
-    fpn_strcpy(p.body, sizeof p.body, body[i % (uint64_t)n_bodies]);
+    fp_strcpy(p.body, sizeof p.body, body[i % (uint64_t)n_bodies]);
     p.seq = i + 1;
     p.status = fp_PIPELINE_OK;
     p.t_origin_utc_s = origin_utc_s;
@@ -257,7 +257,7 @@ static void send_invalid(int t, int k, uint64_t i, double now)
     p.origin_altitude_m = M.site.altitude_m;
     p.computed_utc_s = p.valid_from_utc_s = now;
     switch (k) {
-    case K_NAME: fpn_strcpy(p.body, sizeof p.body, bad_name(i)); break;
+    case K_NAME: fp_strcpy(p.body, sizeof p.body, bad_name(i)); break;
     case K_PAST: p.valid_from_utc_s = 1000.0; break;
     case K_FUTURE: p.valid_from_utc_s = now + 1e6; break;
     case K_NEG: p.origin_altitude_m = -1e7; break;
@@ -358,7 +358,7 @@ static bool parse_kinds(const char *arg, bool *on)
     return true;
   }
   char buf[256];
-  fpn_strcpy(buf, sizeof buf, arg);
+  fp_strcpy(buf, sizeof buf, arg);
   for (int k = 0; k < N_KIND; k++)
     on[k] = false;
   for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
@@ -525,9 +525,9 @@ int main(int argc, char **argv)
     fprintf(stderr, TOOL ": %s\n", err.msg);
     return 1;
   }
-  fpn_strcpy(body[n_bodies++], sizeof body[0], M.capsule.name);
+  fp_strcpy(body[n_bodies++], sizeof body[0], M.capsule.name);
   for (int i = 0; i < M.n_parts && n_bodies < MAX_BODIES; i++)
-    fpn_strcpy(body[n_bodies++], sizeof body[0], M.part[i].name);
+    fp_strcpy(body[n_bodies++], sizeof body[0], M.part[i].name);
 
   dds_entity_t pp = fpn_participant((int)domain);
   if (pp < 0) {
@@ -557,14 +557,14 @@ int main(int argc, char **argv)
 
   /* The valid state first: deployment 100 s ago (so every part has
    * separated), a sounding, helicopters and a request each. */
-  double now = fpn_now_utc(), t_start = fpn_mono_s();
+  double now = fpn_now_utc(), t_start = fp_mono_s();
   origin_utc_s = now - 100.0;
   fp_DeploymentEvent dep = valid_deployment();
   tally(T_DEP, -1, dds_write(wr_valid[T_DEP], &dep));
   send_valid(T_WIND, 0, now, 0, wr_valid[T_WIND]);
   if (verify) {
-    double t0 = fpn_mono_s();
-    while (!anchored() && fpn_mono_s() - t0 < 30.0)
+    double t0 = fp_mono_s();
+    while (!anchored() && fp_mono_s() - t0 < 30.0)
       dds_sleepfor(DDS_MSECS(50));
     if (!anchored())
       fprintf(stderr, TOOL ": no anchored pipelines after 30 s (is the predictor running?)\n");
@@ -585,8 +585,8 @@ int main(int argc, char **argv)
         pair_k[n_pair++] = k;
       }
   if (verify) {
-    double t0 = fpn_mono_s();
-    while (fpn_mono_s() - t0 < 2.0) { /* the first advisories, before arming */
+    double t0 = fp_mono_s();
+    while (fp_mono_s() - t0 < 2.0) { /* the first advisories, before arming */
       watch();
       dds_sleepfor(DDS_MSECS(20));
     }
@@ -595,13 +595,13 @@ int main(int argc, char **argv)
   printf(TOOL ": %d bodies, %d helicopters, %d topic-kind pairs, %.0f invalid/s for %.0f s\n",
          n_bodies, n_heli, n_pair, rate, duration);
   fflush(stdout);
-  t_start = fpn_mono_s();
+  t_start = fp_mono_s();
   double period = 1.0 / valid_hz, next_valid = t_start + period;
   double next_req = t_start + 5.0, next_wind = t_start + 10.0, next_watch = t_start;
   uint64_t attempts = 0;
   int p = 0;
   for (;;) {
-    double mono = fpn_mono_s(), elapsed = mono - t_start;
+    double mono = fp_mono_s(), elapsed = mono - t_start;
     if (elapsed >= duration)
       break;
     now = fpn_now_utc();
@@ -639,14 +639,14 @@ int main(int argc, char **argv)
     if (n_pair == 0 || attempts >= due)
       dds_sleepfor(DDS_USECS(100));
   }
-  double flood_s = fpn_mono_s() - t_start;
+  double flood_s = fp_mono_s() - t_start;
   for (int t = 0; t < N_TOPIC; t++) {
     dds_return_t rc = dds_wait_for_acks(wr_flood[t], DDS_SECS(20));
     if (rc < 0)
       fprintf(stderr, TOOL ": %s: not all acknowledged: %s\n", topic_name[t], dds_strretcode(rc));
   }
-  double t_end = fpn_mono_s();
-  while (verify && fpn_mono_s() - t_end < settle) {
+  double t_end = fp_mono_s();
+  while (verify && fp_mono_s() - t_end < settle) {
     watch();
     dds_sleepfor(DDS_MSECS(20));
   }

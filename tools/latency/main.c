@@ -26,8 +26,8 @@ static int cmp(const void *a, const void *b)
 /* Wait for a capsule pipeline satisfying the given sequence numbers. */
 static bool wait_pipeline(dds_entity_t rd, uint32_t dep_seq, uint32_t track_seq, double timeout)
 {
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < timeout) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < timeout) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd, ptrs, info, 8, 8);
@@ -106,13 +106,13 @@ int main(int argc, char **argv)
                         42.03, 111.36 + east / (6.38e6 * cos(42.03 * GEO_DEG)) / GEO_DEG,
                         1260.0 + 7000.0 - 70.0 * (double)i, 20.0, 0.0, -14.0, 50.0, 0.5,
                         "latency" };
-    double t0 = fpn_mono_s();
+    double t0 = fp_mono_s();
     dds_write(wr_tr, &tr);
     if (!wait_pipeline(rd, 1, (uint32_t)(i + 1), 10.0)) {
       fprintf(stderr, "fp_latency: no pipeline for track %ld\n", i + 1);
       continue;
     }
-    lat[got++] = (fpn_mono_s() - t0) * 1e3;
+    lat[got++] = (fp_mono_s() - t0) * 1e3;
   }
   qsort(lat, (size_t)got, sizeof *lat, cmp);
   if (got > 0)

@@ -145,9 +145,9 @@ static int list_builtin(dds_entity_t pp, double max_s)
               dds_strretcode(rd[k]));
       return 1;
     }
-  double t0 = fpn_mono_s(), last_new = t0;
+  double t0 = fp_mono_s(), last_new = t0;
   for (;;) {
-    double now = fpn_mono_s();
+    double now = fp_mono_s();
     if (now - t0 >= max_s || fpn_stop_requested())
       break;
     if (now - t0 >= LIST_MIN_S && now - last_new >= LIST_QUIET_S)
@@ -156,7 +156,7 @@ static int list_builtin(dds_entity_t pp, double max_s)
     for (int k = 0; k < 3; k++)
       n += unread(rd[k]);
     if (n > 0)
-      last_new = fpn_mono_s();
+      last_new = fp_mono_s();
     dds_sleepfor(DDS_MSECS(50));
   }
   static void *ptrs[1024];
@@ -525,8 +525,8 @@ int main(int argc, char **argv)
       return 1;
     }
   }
-  double t0 = fpn_mono_s();
-  while (!fpn_stop_requested() && fpn_mono_s() - t0 < duration) {
+  double t0 = fp_mono_s();
+  while (!fpn_stop_requested() && fp_mono_s() - t0 < duration) {
     dds_attach_t trig[NT];
     dds_waitset_wait(ws, trig, NT, DDS_MSECS(100));
     for (int k = 0; k < (int)NT; k++) {

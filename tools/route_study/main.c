@@ -16,6 +16,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "fp/clock.h"
+#include "fp/limits.h"
 #include "fp/mission.h"
 #include "route/route.h"
 #include "traj/pipeline.h"
@@ -67,8 +69,9 @@ int main(int argc, char **argv)
     case 'o': csv = optarg; break;
     case 'n':
       samples = strtol(optarg, &end, 10);
-      if (*optarg == '\0' || *end || samples < 3 || samples > 200000) {
-        fprintf(stderr, "fp_route_study: --samples %s: expected 3 to 200000\n", optarg);
+      if (*optarg == '\0' || *end || samples < FP_SAMPLES_MIN || samples > FP_SAMPLES_MAX) {
+        fprintf(stderr, "fp_route_study: --samples %s: expected %d to %d\n", optarg,
+                FP_SAMPLES_MIN, FP_SAMPLES_MAX);
         return 2;
       }
       break;
@@ -102,8 +105,8 @@ int main(int argc, char **argv)
   route_input_t in;
   memset(&in, 0, sizeof in);
   in.n = (size_t)(r->n_bodies < ROUTE_MAX_BODIES ? r->n_bodies : ROUTE_MAX_BODIES);
-  static route_crossing_t cross[ROUTE_MAX_BODIES][200000];
-  static pipe_crossing_t pc[200000];
+  static route_crossing_t cross[ROUTE_MAX_BODIES][FP_SAMPLES_MAX];
+  static pipe_crossing_t pc[FP_SAMPLES_MAX];
   printf("%s, N = %d, working altitude %.0f m above the site, %.0f km/h\n\n", m.name,
          r->samples, hw, m.route.speed_kmh);
   printf("pipelines at the working altitude (after deployment):\n");
@@ -115,7 +118,7 @@ int main(int argc, char **argv)
            r->body[k].name, l->east_m, l->north_m, l->radius_m, l->safe_time_s);
     if (k == 0)
       continue;
-    size_t n = pipe_crossings(p, (int)k, hw, pc, 200000);
+    size_t n = pipe_crossings(p, (int)k, hw, pc, FP_SAMPLES_MAX);
     for (size_t i = 0; i < n; i++)
       cross[k][i] = (route_crossing_t){ pc[i].t_in_s, pc[i].t_out_s, pc[i].east_m,
                                         pc[i].north_m, pc[i].weight };
@@ -182,12 +185,10 @@ int main(int argc, char **argv)
   in.paper_rule = false;
   double ms[31];
   for (int i = 0; i < 31; i++) {
-    struct timespec a, b;
     route_candidate_t best, east;
-    clock_gettime(CLOCK_MONOTONIC, &a);
+    double a = fp_mono_s();
     route_plan(&in, &best, &east);
-    clock_gettime(CLOCK_MONOTONIC, &b);
-    ms[i] = (double)(b.tv_sec - a.tv_sec) * 1e3 + (double)(b.tv_nsec - a.tv_nsec) / 1e6;
+    ms[i] = (fp_mono_s() - a) * 1e3;
   }
   for (int i = 1; i < 31; i++)
     for (int k = i; k > 0 && ms[k] < ms[k - 1]; k--) {

@@ -229,7 +229,7 @@ int main(int argc, char **argv)
 
   /* the deployment now on the run's clock; the messages carry that clock's
    * time, which the other processes judge on the same clock */
-  double origin = fp_clock_now(&clock), w0 = fpn_mono_s();
+  double origin = fp_clock_now(&clock), w0 = fp_mono_s();
   if (!quiet && clock.simulated) {
     char spec[80];
     fp_clock_spec(&clock, spec, sizeof spec);
@@ -247,7 +247,7 @@ int main(int argc, char **argv)
                             u.dep_lon_deg + dev[MF_LONGITUDE], u.dep_alt_m + dev[MF_ALTITUDE],
                             u.dep_speed_mps + dev[MF_SPEED], u.dep_fpa_deg + dev[MF_FLIGHT_PATH],
                             fmod(u.dep_az_deg + dev[MF_AZIMUTH] + 360.0, 360.0) };
-  fpn_strcpy(de.mission, sizeof de.mission, "sim");
+  fp_strcpy(de.mission, sizeof de.mission, "sim");
   fpn_write(wr_dep, &de, &wc, NODE, "DeploymentEvent");
   if (!quiet)
     printf(NODE ": deployment event and sounding published; time scale %g\n", scale);
@@ -258,7 +258,7 @@ int main(int argc, char **argv)
   int rc = 0;
   while (!fpn_stop_requested()) {
     double tau = fp_clock_now(&clock) - origin; /* seconds after deployment, run's clock */
-    if (tau > t_end || fpn_mono_s() - w0 > duration)
+    if (tau > t_end || fp_mono_s() - w0 > duration)
       break;
     for (int b = 0; b < s.n_bodies; b++) {
       while (next[b] < tb[b].n && tb[b].t[next[b]] <= tau) {
@@ -271,7 +271,7 @@ int main(int argc, char **argv)
           noisy[q] = y[q] + gsl_ran_gaussian(rng, q < 3 ? pos_noise : vel_noise);
         fp_BodyTrack tr;
         memset(&tr, 0, sizeof tr);
-        fpn_strcpy(tr.body, sizeof tr.body, s.body[b].name);
+        fp_strcpy(tr.body, sizeof tr.body, s.body[b].name);
         tr.seq = ++seq[b];
         tr.t_utc_s = origin + tb[b].t[k];
         double v[3];
@@ -281,7 +281,7 @@ int main(int argc, char **argv)
         tr.vel_up_mps = v[2];
         tr.pos_sigma_m = pos_noise;
         tr.vel_sigma_mps = vel_noise;
-        fpn_strcpy(tr.source, sizeof tr.source, "sim radar");
+        fp_strcpy(tr.source, sizeof tr.source, "sim radar");
         fpn_write(wr_track, &tr, &wc, NODE, "BodyTrack");
         if (bad_rate > 0.0 && gsl_rng_uniform(rng) < bad_rate) {
           /* one invalid sample of a kind the validators reject */
@@ -289,7 +289,7 @@ int main(int argc, char **argv)
           badt.seq = ++bad_seq;
           switch (gsl_rng_uniform_int(rng, 4)) {
           case 0: badt.vel_up_mps = NAN; break;
-          case 1: fpn_strcpy(badt.body, sizeof badt.body, "meteorite"); break;
+          case 1: fp_strcpy(badt.body, sizeof badt.body, "meteorite"); break;
           case 2: badt.t_utc_s = origin - 100.0; break;
           default: badt.pos_sigma_m = -1.0; break;
           }

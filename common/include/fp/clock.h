@@ -28,6 +28,11 @@ fp_clock_t fp_clock_system(void);
  * within 10 years of now).  *out unchanged on error; err names the spec. */
 fp_status_t fp_clock_parse(const char *spec, fp_clock_t *out, fp_error_t *err);
 
+/* Seconds on the monotonic clock (CLOCK_MONOTONIC, arbitrary origin): for
+ * intervals, periods and timeouts, never for message times.  The one
+ * monotonic clock of the code (processes, libraries, tools and tests). */
+double fp_mono_s(void);
+
 /* Now on clock c, UTC seconds since the Unix epoch. */
 double fp_clock_now(const fp_clock_t *c);
 

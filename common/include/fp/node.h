@@ -13,6 +13,7 @@
 
 #include "flight_pipeline.h"
 #include "fp/clock.h"
+#include "fp/text.h"
 
 struct fpn_counters;
 
@@ -219,8 +220,6 @@ bool fpn_stop_requested(void);
 /* UTC now, seconds since the Unix epoch. */
 double fpn_now_utc(void);
 
-/* A monotonic clock in seconds, for timeouts and latency measurements. */
-double fpn_mono_s(void);
 
 /*
  * Input accounting for NodeStatus: accepted samples and rejects by reason.
@@ -266,7 +265,5 @@ bool fpn_status_publish(dds_entity_t wr, const char *node, const char *health,
                         const fp_clock_t *clock, const fpn_counters_t *c,
                         double last_compute_ms, const char *detail);
 
-/* Copy a C string into a bounded IDL string (truncating safely). */
-void fpn_strcpy(char *dst, size_t size, const char *src);
 
 #endif

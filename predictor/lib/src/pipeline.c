@@ -15,6 +15,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "fp/clock.h"
 #include "pipe_internal.h"
 #include "traj/circle.h"
 #include "traj/sampler.h"
@@ -254,9 +255,7 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
 
 static double now_ms(void)
 {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
+  return fp_mono_s() * 1e3;
 }
 
 /* (pipe_internal.h) */

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "fp/geodesy.h"
+#include "fp/limits.h"
 
 const char *safety_verdict_name(safety_verdict_t v)
 {
@@ -45,8 +46,8 @@ static void check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
     no_data(r, why);
     return;
   }
-  if (!(fabs(p->origin_lat_deg) <= 89.0 && fabs(p->origin_lon_deg) <= 180.0 &&
-        fabs(p->origin_alt_m) <= 10000.0)) {
+  if (!(fabs(p->origin_lat_deg) <= FP_LAT_MAX_DEG && fabs(p->origin_lon_deg) <= FP_LON_MAX_DEG &&
+        p->origin_alt_m >= FP_SITE_ALT_MIN_M && p->origin_alt_m <= FP_SITE_ALT_MAX_M)) {
     no_data(r, "the pipeline's frame origin is out of range");
     return;
   }
@@ -140,8 +141,9 @@ void safety_check(const safety_heli_t *heli, const char *const *bodies, size_t n
     snprintf(r->body, sizeof r->body, "%s", bodies[k]);
     r->h_agl_m = NAN;
     if (!isfinite(heli->t_utc_s) || !isfinite(heli->lat_deg) || !isfinite(heli->lon_deg) ||
-        !isfinite(heli->alt_m) || !(fabs(heli->lat_deg) <= 90.0) ||
-        !(fabs(heli->lon_deg) <= 360.0) || !(fabs(heli->alt_m) <= 1e5))
+        !isfinite(heli->alt_m) || !(fabs(heli->lat_deg) <= FP_LAT_MAX_DEG) ||
+        !(fabs(heli->lon_deg) <= FP_LON_MAX_DEG) ||
+        !(heli->alt_m >= FP_HELI_ALT_MIN_M && heli->alt_m <= FP_HELI_ALT_MAX_M))
       no_data(r, "the helicopter sample is not finite or out of range");
     else if (!isfinite(clk->now_utc_s) || !(heli->t_utc_s - clk->now_utc_s <= clk->max_skew_s))
       no_data(r, "the helicopter sample is from the future");

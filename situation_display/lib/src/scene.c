@@ -1,5 +1,4 @@
 /* The situation picture and its JSON snapshot (see display/scene.h). */
-#define _POSIX_C_SOURCE 200809L /* strnlen */
 #include "display/scene.h"
 
 #include <json-c/json.h>
@@ -9,26 +8,21 @@
 #include <string.h>
 
 #include "fp/geodesy.h"
+#include "fp/limits.h"
+#include "fp/text.h"
 
 /* A node not heard for this long (real seconds) is shown as lost; the
  * processes' status period defaults to 1 s. */
 #define SCENE_NODE_LOST_S 5.0
 
-/* src into dst[size], truncated, always terminated */
-static void copy(char *dst, size_t size, const char *src)
-{
-  size_t n = src ? strnlen(src, size - 1) : 0;
-  memcpy(dst, src ? src : "", n);
-  dst[n] = '\0';
-}
 
 scene_t *scene_create(const mission_t *m, double max_age_s, double max_skew_s)
 {
   scene_t *s = calloc(1, sizeof *s);
   if (!s)
     return NULL;
-  copy(s->mission, sizeof s->mission, m->name);
-  copy(s->site_name, sizeof s->site_name, m->site.name);
+  fp_strcpy(s->mission, sizeof s->mission, m->name);
+  fp_strcpy(s->site_name, sizeof s->site_name, m->site.name);
   s->site_lat_deg = m->site.latitude_deg;
   s->site_lon_deg = m->site.longitude_deg;
   s->site_alt_m = m->site.altitude_m;
@@ -38,10 +32,10 @@ scene_t *scene_create(const mission_t *m, double max_age_s, double max_skew_s)
   s->decision_probability = m->decision.probability;
   s->max_age_s = max_age_s;
   s->max_skew_s = max_skew_s;
-  copy(s->body[0].name, SCENE_NAME_LEN, m->capsule.name);
+  fp_strcpy(s->body[0].name, SCENE_NAME_LEN, m->capsule.name);
   s->n_bodies = 1;
   for (int i = 0; i < m->n_parts && s->n_bodies < PV_MAX_BODIES; i++)
-    copy(s->body[s->n_bodies++].name, SCENE_NAME_LEN, m->part[i].name);
+    fp_strcpy(s->body[s->n_bodies++].name, SCENE_NAME_LEN, m->part[i].name);
   return s;
 }
 
@@ -74,7 +68,7 @@ void scene_set_pipeline(scene_t *s, size_t k, const pv_pipeline_t *p)
 void scene_reject_pipeline(scene_t *s, size_t k, const char *why)
 {
   s->body[k].pipe_in = SCENE_REJECTED;
-  copy(s->body[k].pipe_why, SCENE_WHY_LEN, why);
+  fp_strcpy(s->body[k].pipe_why, SCENE_WHY_LEN, why);
 }
 
 fp_status_t scene_track_validate(const scene_t *s, const scene_track_t *t, double now_utc_s,
@@ -85,20 +79,22 @@ fp_status_t scene_track_validate(const scene_t *s, const scene_track_t *t, doubl
   if (t->t_utc_s - now_utc_s > s->max_skew_s)
     return fp_fail(err, FP_ERR_RANGE, "%s: t_utc_s = %.3f s is %.3f s ahead of the clock "
                    "(at most %g s)", src, t->t_utc_s, t->t_utc_s - now_utc_s, s->max_skew_s);
-  if (!(fabs(t->lat_deg) <= 89.0) || !(fabs(t->lon_deg) <= 180.0))
+  if (!(fabs(t->lat_deg) <= FP_LAT_MAX_DEG) || !(fabs(t->lon_deg) <= FP_LON_MAX_DEG))
     return fp_fail(err, FP_ERR_RANGE, "%s: position (%g, %g) deg out of range", src,
                    t->lat_deg, t->lon_deg);
-  if (!(t->alt_m >= -500.0 && t->alt_m <= 200000.0))
-    return fp_fail(err, FP_ERR_RANGE, "%s: altitude_m = %g out of range [-500, 200000]", src,
-                   t->alt_m);
+  /* the predictor's rule (fp/limits.h): the same tracks are taken by both */
+  double alt_lo = s->site_alt_m - FP_TRACK_BELOW_SITE_M;
+  if (!(t->alt_m >= alt_lo && t->alt_m <= FP_TRACK_ALT_MAX_M))
+    return fp_fail(err, FP_ERR_RANGE, "%s: altitude_m = %g out of range [%g, %g]", src,
+                   t->alt_m, alt_lo, FP_TRACK_ALT_MAX_M);
   double v[3] = { t->vel_east_mps, t->vel_north_mps, t->vel_up_mps };
   for (int i = 0; i < 3; i++)
-    if (!(fabs(v[i]) <= 1e4))
+    if (!(fabs(v[i]) <= FP_SPEED_MAX_MPS))
       return fp_fail(err, FP_ERR_RANGE, "%s: velocity component %d = %g m/s out of range "
-                     "(at most 1e4)", src, i, v[i]);
-  if (!(t->pos_sigma_m >= 0.0 && t->pos_sigma_m <= PV_MAX_ABS_M))
-    return fp_fail(err, FP_ERR_RANGE, "%s: pos_sigma_m = %g out of range [0, %g]", src,
-                   t->pos_sigma_m, PV_MAX_ABS_M);
+                     "(at most %g)", src, i, v[i], FP_SPEED_MAX_MPS);
+  if (!(t->pos_sigma_m >= FP_TRACK_POS_SIGMA_MIN_M && t->pos_sigma_m <= FP_TRACK_POS_SIGMA_MAX_M))
+    return fp_fail(err, FP_ERR_RANGE, "%s: pos_sigma_m = %g out of range [%g, %g]", src,
+                   t->pos_sigma_m, FP_TRACK_POS_SIGMA_MIN_M, FP_TRACK_POS_SIGMA_MAX_M);
   return FP_OK;
 }
 
@@ -112,7 +108,7 @@ void scene_set_track(scene_t *s, size_t k, const scene_track_t *t)
 void scene_reject_track(scene_t *s, size_t k, const char *why)
 {
   s->body[k].track_in = SCENE_REJECTED;
-  copy(s->body[k].track_why, SCENE_WHY_LEN, why);
+  fp_strcpy(s->body[k].track_why, SCENE_WHY_LEN, why);
 }
 
 scene_heli_t *scene_heli(scene_t *s, const char *id, double now_s)
@@ -136,7 +132,7 @@ scene_heli_t *scene_heli(scene_t *s, const char *id, double now_s)
     return NULL;
   scene_heli_t *h = &s->heli[i];
   memset(h, 0, sizeof *h);
-  copy(h->id, sizeof h->id, id);
+  fp_strcpy(h->id, sizeof h->id, id);
   h->heard_s = now_s;
   return h;
 }
@@ -194,7 +190,7 @@ fp_status_t scene_route_validate(const scene_route_t *r, const char *src, fp_err
   const double ll[4] = { r->start_lat_deg, r->start_lon_deg, r->landing_lat_deg,
                          r->landing_lon_deg };
   for (int i = 0; i < 4; i++)
-    if (!(fabs(ll[i]) <= (i % 2 ? 180.0 : 89.0)))
+    if (!(fabs(ll[i]) <= (i % 2 ? FP_LON_MAX_DEG : FP_LAT_MAX_DEG)))
       return fp_fail(err, FP_ERR_RANGE, "%s: route point coordinate %d = %g deg out of range",
                      src, i, ll[i]);
   if (!(fabs(r->heading_deg) <= 360.0))

@@ -27,3 +27,9 @@ target_link_options(test_fileutil PRIVATE -Wl,--wrap=fsync -Wl,--wrap=close -Wl,
 # request through a link-time wrapper.
 fp_add_unit_test(test_pipeline_keep SOURCES test_pipeline_keep.c LIBS traj)
 target_link_options(test_pipeline_keep PRIVATE -Wl,--wrap=traj_integrate)
+# The consumers' conversions: the safety monitor's advisory out, the
+# display's inputs in, and the one track rule shared with the predictor.
+fp_add_unit_test(test_consumer_io SOURCES test_consumer_io.c
+                 ${PROJECT_SOURCE_DIR}/safety_monitor/src/node_io.c
+                 ${PROJECT_SOURCE_DIR}/situation_display/src/node_io.c
+                 LIBS predictor_io safety display_scene fp_node)

@@ -1,5 +1,7 @@
 # fp_common: what two or more processes need (geodesy, status codes, files,
-# configuration and mission loading, wind soundings).  No DDS here.
+# configuration and mission loading, wind soundings, the received pipeline,
+# its exports, and the search-route study the route planner and the
+# predictor's offline exports share, route/route.h).  No DDS here.
 set(FP_BUILTIN_FILES
   ${PROJECT_SOURCE_DIR}/deploy/missions/change5-default.cfg
   ${PROJECT_SOURCE_DIR}/deploy/missions/siziwang-dec-synthetic.wind)
@@ -18,6 +20,7 @@ add_library(fp_common STATIC
   src/clock.c src/text.c src/pipeview.c
   src/export_text.c src/export_time.c src/export_geo.c src/export_levels.c
   src/export_geojson.c src/export_kml.c src/export_airspace.c
+  src/route.c
   ${builtin_c})
 target_include_directories(fp_common PUBLIC include)
 target_link_libraries(fp_common PUBLIC PkgConfig::LIBCONFIG ${MATH_LIBRARY})

@@ -27,5 +27,4 @@ target_link_libraries(predictor_io PUBLIC traj fp_node)
 # The predictor executable: offline commands and `run` on DDS.
 add_executable(predictor src/main.c src/nominal.c src/bench.c src/offline.c src/study.c
   src/cli.c src/run.c src/exports.c src/plot.c)
-# route: the search route of the offline exports (the route planner's pure library)
-target_link_libraries(predictor PRIVATE predictor_io route PkgConfig::JSONC)
+target_link_libraries(predictor PRIVATE predictor_io PkgConfig::JSONC)

@@ -21,7 +21,7 @@ target_compile_definitions(test_safety_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:
   SAFETY_EXE="$<TARGET_FILE:safety_monitor>")
 add_dependencies(test_safety_dds predictor safety_monitor)
 fp_add_unit_test(test_route_dds SOURCES integration/test_route_dds.c integration/itest.c
-  LIBS fp_node route TIMEOUT 120)
+  LIBS fp_node TIMEOUT 120)
 target_compile_definitions(test_route_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
   ROUTE_EXE="$<TARGET_FILE:route_planner>" SIM_EXE="$<TARGET_FILE:telemetry_sim>"
   SAFETY_EXE="$<TARGET_FILE:safety_monitor>" MONITOR_EXE="$<TARGET_FILE:fp_monitor>")

@@ -52,16 +52,11 @@ static bool plan_route(const pv_pipeline_t *const *pp, const char *const *names,
   route_input_t in;
   size_t bad;
   pv_definition_t def = mio_definition(m); /* the mission's, as the route planner's */
-  const char *why = route_input_from_pipelines(pp, names, n, m->route.working_h_agl_m,
-                                               ROUTE_MARGIN_M, ROUTE_MARGIN_S, &def, store, &in,
-                                               &bad);
+  const char *why = route_input_from_mission(pp, names, n, m, &def, store, &in, &bad);
   if (why) {
     fprintf(stderr, "predictor: no search route in the exports: %s: %s\n", names[bad], why);
     return false;
   }
-  in.speed_mps = m->route.speed_kmh / 3.6;
-  in.step_deg = m->route.step_deg;
-  in.separation_m = m->route.separation_m;
   route_candidate_t best, east;
   if (!route_plan(&in, &best, &east)) {
     fprintf(stderr, "predictor: no search route in the exports: %s\n", best.why);

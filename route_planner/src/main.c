@@ -118,14 +118,10 @@ static void build_geometry(void)
   for (size_t k = 0; k < ps->n_bodies; k++)
     pp[k] = &ps->pipe[k]; /* plan() checks each is received and trusted first */
   route_input_t *in = &geo.in;
-  geo.why = route_input_from_pipelines(pp, ps->names, ps->n_bodies, st.m.route.working_h_agl_m,
-                                       ROUTE_MARGIN_M, ROUTE_MARGIN_S, &st.def, st.cross, in,
-                                       &geo.bad);
+  geo.why = route_input_from_mission(pp, ps->names, ps->n_bodies, &st.m, &st.def, st.cross, in,
+                                     &geo.bad);
   if (geo.why)
     return;
-  in->speed_mps = st.m.route.speed_kmh / 3.6;
-  in->step_deg = st.m.route.step_deg;
-  in->separation_m = st.m.route.separation_m;
   geo_frame_init(&geo.f, cap->origin_lat_deg * GEO_DEG, cap->origin_lon_deg * GEO_DEG,
                  cap->origin_alt_m);
   double enu[3] = { in->land_east_m, in->land_north_m, 0.0 };

@@ -30,7 +30,10 @@ void sio_advisory_to_msg(const safety_advisory_t *a, const char *heli_id, uint64
   msg->escape_heading_deg = NAN;
   mio_definition_to_msg(&a->def, &msg->definition, &msg->definition_probability);
   double nearest = INFINITY;
-  size_t n = a->n < 8 ? a->n : 8;
+  /* at most the advisory's bodies (a->n beyond is a caller's error, never
+   * read past the array) and the IDL sequence's 8 */
+  size_t n = a->n < SAFETY_MAX_BODIES ? a->n : SAFETY_MAX_BODIES;
+  n = n < 8 ? n : 8;
   for (size_t k = 0; k < n; k++) {
     const safety_body_result_t *r = &a->body[k];
     fp_BodyAdvice *b = &buf[k];

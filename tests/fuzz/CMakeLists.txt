@@ -6,3 +6,7 @@ fp_add_fuzz_target(fuzz_pio SOURCES ${PROJECT_SOURCE_DIR}/predictor/src/node_io.
   LIBS traj fp_node)
 fp_add_fuzz_target(fuzz_mio LIBS fp_node)
 fp_add_fuzz_target(fuzz_safety LIBS safety)
+fp_add_fuzz_target(fuzz_sio SOURCES ${PROJECT_SOURCE_DIR}/safety_monitor/src/node_io.c
+  ${PROJECT_SOURCE_DIR}/situation_display/src/node_io.c LIBS safety display_scene fp_node)
+fp_add_fuzz_target(fuzz_dio SOURCES ${PROJECT_SOURCE_DIR}/situation_display/src/node_io.c
+  LIBS display_scene fp_node)

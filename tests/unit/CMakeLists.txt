@@ -6,11 +6,11 @@ fp_add_unit_test(test_descent SOURCES test_descent.c LIBS traj PkgConfig::GSL TI
 fp_add_unit_test(test_pipeline SOURCES test_pipeline.c LIBS traj PkgConfig::GSL TIMEOUT 300)
 fp_add_unit_test(test_containment SOURCES test_containment.c LIBS traj PkgConfig::GSL TIMEOUT 120)
 fp_add_unit_test(test_safety SOURCES test_safety.c LIBS safety)
-fp_add_unit_test(test_route SOURCES test_route.c LIBS route)
+fp_add_unit_test(test_route SOURCES test_route.c LIBS fp_common)
 # The IDL <-> struct conversions (generated types, no DDS traffic).
 fp_add_unit_test(test_topics SOURCES test_topics.c LIBS predictor_io fp_node)
 # The route planner and the safety monitor agree (a property test over random pipelines).
-fp_add_unit_test(test_route_safety SOURCES test_route_safety.c LIBS route safety TIMEOUT 120)
+fp_add_unit_test(test_route_safety SOURCES test_route_safety.c LIBS safety TIMEOUT 120)
 # fp_monitor --timeline: what the demo's console shows and counts.
 fp_add_unit_test(test_timeline SOURCES test_timeline.c ${PROJECT_SOURCE_DIR}/tools/monitor/timeline.c
                  LIBS fp_node)

@@ -28,6 +28,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "fp/mission.h"
 #include "fp/pipeview.h"
 
 #define ROUTE_MAX_BODIES PV_MAX_BODIES
@@ -116,6 +117,16 @@ const char *route_input_from_pipelines(const pv_pipeline_t *const *p, const char
                                        double margin_s, const pv_definition_t *def,
                                        route_crossing_t (*store)[PV_MAX_CROSSINGS],
                                        route_input_t *in, size_t *bad);
+
+/* route_input_from_pipelines() as the mission sets it up: the one way the
+ * route planner and the predictor's offline exports plan.  At the mission's
+ * working altitude with the route planner's margins (ROUTE_MARGIN_M,
+ * ROUTE_MARGIN_S), then the mission's speed, bearing step and separation;
+ * the caller adds the helicopter, if any.  Returns as above. */
+const char *route_input_from_mission(const pv_pipeline_t *const *p, const char *const *names,
+                                     size_t n, const mission_t *m, const pv_definition_t *def,
+                                     route_crossing_t (*store)[PV_MAX_CROSSINGS],
+                                     route_input_t *in, size_t *bad);
 
 /* The candidate starting in direction bearing_deg from the landing point. */
 void route_candidate(const route_input_t *in, double bearing_deg, route_candidate_t *out);

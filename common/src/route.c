@@ -306,3 +306,19 @@ const char *route_input_from_pipelines(const pv_pipeline_t *const *p, const char
   *bad = 0;
   return NULL;
 }
+
+const char *route_input_from_mission(const pv_pipeline_t *const *p, const char *const *names,
+                                     size_t n, const mission_t *m, const pv_definition_t *def,
+                                     route_crossing_t (*store)[PV_MAX_CROSSINGS],
+                                     route_input_t *in, size_t *bad)
+{
+  const char *why = route_input_from_pipelines(p, names, n, m->route.working_h_agl_m,
+                                               ROUTE_MARGIN_M, ROUTE_MARGIN_S, def, store, in,
+                                               bad);
+  if (why)
+    return why;
+  in->speed_mps = m->route.speed_kmh / 3.6;
+  in->step_deg = m->route.step_deg;
+  in->separation_m = m->route.separation_m;
+  return NULL;
+}

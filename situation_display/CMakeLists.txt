@@ -1,6 +1,7 @@
 # display_scene: the situation picture and its JSON snapshot (no DDS).
-add_library(display_scene STATIC lib/src/scene.c)
-target_include_directories(display_scene PUBLIC lib/include)
+add_library(display_scene STATIC lib/src/scene.c lib/src/scene_validate.c
+  lib/src/scene_nodata.c lib/src/scene_render.c)
+target_include_directories(display_scene PUBLIC lib/include PRIVATE lib/src)
 target_link_libraries(display_scene PUBLIC fp_common PkgConfig::JSONC ${MATH_LIBRARY})
 
 # The display process: the DDS node (main.c, node_io.c) and its HTTP side

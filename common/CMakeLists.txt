@@ -20,6 +20,7 @@ add_library(fp_common STATIC
   src/clock.c src/text.c src/pipeview.c
   src/export_text.c src/export_time.c src/export_geo.c src/export_levels.c
   src/export_geojson.c src/export_kml.c src/export_airspace.c
+  src/export_document.c
   src/route.c
   ${builtin_c})
 target_include_directories(fp_common PUBLIC include)

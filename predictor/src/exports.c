@@ -144,23 +144,14 @@ int cli_exports_write(const cli_exports_t *e, const pipe_t *p, const pipe_result
     fprintf(stderr, "predictor: exports: out of memory\n");
     goto done;
   }
-  in.circle = circles;
-  in.n_circles = exp_containment_circles(&in, m->decision.probability, circles,
-                                         PV_MAX_BODIES * PV_MAX_LEVELS);
+  exp_add_containment(&in, m->decision.probability, circles, PV_MAX_BODIES * PV_MAX_LEVELS);
   fp_error_t err = { FP_OK, "" };
-  if (e->geojson) {
+  const char *path[EXP_N_DOCS] = { e->geojson, e->kml, e->airspace };
+  for (int d = 0; d < EXP_N_DOCS; d++) {
+    if (!path[d])
+      continue;
     b.len = 0;
-    if (exp_geojson(&in, &b, &err) != FP_OK || write_buf(e->geojson, &b))
-      goto fail;
-  }
-  if (e->kml) {
-    b.len = 0;
-    if (exp_kml(&in, &b, &err) != FP_OK || write_buf(e->kml, &b))
-      goto fail;
-  }
-  if (e->airspace) {
-    b.len = 0;
-    if (exp_airspace(&in, e->block_m, &b, &err) != FP_OK || write_buf(e->airspace, &b))
+    if (exp_document(&in, (exp_doc_t)d, e->block_m, &b, &err) != FP_OK || write_buf(path[d], &b))
       goto fail;
   }
   if (e->plot) {

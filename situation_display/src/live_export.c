@@ -85,16 +85,15 @@ static void render(live_export_t *x)
     routes[i] = (exp_route_t){ j->route_name[i], 2, j->route_pt[i] };
   exp_input_t in = { .title = x->title, .n_bodies = j->n_bodies, .pipe = pp, .names = names,
                      .no_data = no_data, .n_routes = j->n_routes, .route = routes };
-  in.circle = x->circle;
-  in.n_circles = exp_containment_circles(&in, x->p, x->circle,
-                                         sizeof x->circle / sizeof x->circle[0]);
+  exp_add_containment(&in, x->p, x->circle, sizeof x->circle / sizeof x->circle[0]);
+  static const exp_doc_t doc[HTTP_N_DOCS] = { [HTTP_DOC_GEOJSON] = EXP_DOC_GEOJSON,
+                                              [HTTP_DOC_KML] = EXP_DOC_KML,
+                                              [HTTP_DOC_AIRSPACE] = EXP_DOC_AIRSPACE };
   for (int d = 0; d < HTTP_N_DOCS; d++) {
     exp_buf_t b;
     exp_buf_init(&b);
     fp_error_t err = { FP_OK, "" };
-    fp_status_t rc = d == HTTP_DOC_GEOJSON ? exp_geojson(&in, &b, &err)
-                     : d == HTTP_DOC_KML   ? exp_kml(&in, &b, &err)
-                                           : exp_airspace(&in, x->block_m, &b, &err);
+    fp_status_t rc = exp_document(&in, doc[d], x->block_m, &b, &err);
     if (rc != FP_OK) {
       fprintf(stderr, "situation_display: export %d: %s\n", d, err.msg);
       exp_buf_free(&b);

@@ -90,6 +90,22 @@ bool exp_body_drawn(const exp_input_t *in, size_t k);
  * into out; returns how many. */
 size_t exp_containment_circles(const exp_input_t *in, double p, exp_circle_t *out, size_t max);
 
+/* The documents, for exp_document(). */
+typedef enum exp_doc { EXP_DOC_GEOJSON, EXP_DOC_KML, EXP_DOC_AIRSPACE, EXP_N_DOCS } exp_doc_t;
+
+/* The composition both the predictor's offline exports and the display's
+ * live ones use: in->circle and in->n_circles become the containment
+ * circles of every drawn body at probability p (exp_containment_circles,
+ * into circles[cap]: the decision's conservative radius beside the
+ * envelope). */
+void exp_add_containment(exp_input_t *in, double p, exp_circle_t *circles, size_t cap);
+
+/* Append document `doc` of in to out: exp_geojson, exp_kml or
+ * exp_airspace (with blocks of block_m), with their codes; FP_ERR_ARG for
+ * a doc outside the enum. */
+fp_status_t exp_document(const exp_input_t *in, exp_doc_t doc, double block_m, exp_buf_t *out,
+                         fp_error_t *err);
+
 /* Append the GeoJSON FeatureCollection of in to out.  FP_OK, FP_ERR_ARG
  * (bad input: vertices out of range, a circle naming a level that is not
  * REACHED) or FP_ERR_NOMEM; on error out's added text means nothing. */

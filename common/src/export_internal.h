@@ -37,6 +37,10 @@ const char *exp_body_name(const exp_input_t *in, size_t k);
 const char *exp_no_data_reason(const exp_input_t *in, size_t k);
 /* The input every writer accepts: vertices, bodies, circles, routes. */
 fp_status_t exp_check_input(const exp_input_t *in, fp_error_t *err);
+/* What the polygon writers begin with: exp_check_input(), then a ring of
+ * *nv + 1 points for in's vertices (*ring, the caller frees). */
+fp_status_t exp_begin_rings(const exp_input_t *in, double (**ring)[2], unsigned *nv,
+                            fp_error_t *err);
 
 /* Calls fn for every drawn circle: each REACHED level's envelope, then the
  * further circles, body by body. */

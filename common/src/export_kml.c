@@ -76,13 +76,11 @@ static void kml_level(const exp_input_t *in, size_t body, const level_geom_t *g,
 
 fp_status_t exp_kml(const exp_input_t *in, exp_buf_t *out, fp_error_t *err)
 {
-  fp_status_t rc = exp_check_input(in, err);
+  unsigned nv;
+  double(*ring)[2];
+  fp_status_t rc = exp_begin_rings(in, &ring, &nv, err);
   if (rc != FP_OK)
     return rc;
-  unsigned nv = in->vertices ? in->vertices : EXP_DEFAULT_VERTICES;
-  double(*ring)[2] = malloc((nv + 1) * sizeof *ring);
-  if (!ring)
-    return fp_fail(err, FP_ERR_NOMEM, "export: no memory for a ring of %u vertices", nv);
   kml_ctx_t c = { out, ring, nv };
   exp_put(out, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       "<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document><name>");

@@ -8,6 +8,7 @@
 #include "export_internal.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 
@@ -119,6 +120,19 @@ fp_status_t exp_check_input(const exp_input_t *in, fp_error_t *err)
         return fp_fail(err, FP_ERR_RANGE, "export: route %zu point %zu (%g, %g, %g) out of "
                        "range", i, j, q->lat_deg, q->lon_deg, q->alt_msl_m);
     }
+  return FP_OK;
+}
+
+fp_status_t exp_begin_rings(const exp_input_t *in, double (**ring)[2], unsigned *nv,
+                            fp_error_t *err)
+{
+  fp_status_t rc = exp_check_input(in, err);
+  if (rc != FP_OK)
+    return rc;
+  *nv = in->vertices ? in->vertices : EXP_DEFAULT_VERTICES;
+  *ring = malloc((*nv + 1) * sizeof **ring);
+  if (!*ring)
+    return fp_fail(err, FP_ERR_NOMEM, "export: no memory for a ring of %u vertices", *nv);
   return FP_OK;
 }
 

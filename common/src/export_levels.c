@@ -11,6 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fp/limits.h"
+
 
 bool exp_body_drawn(const exp_input_t *in, size_t k)
 {
@@ -116,7 +118,8 @@ fp_status_t exp_check_input(const exp_input_t *in, fp_error_t *err)
   for (size_t i = 0; i < in->n_routes; i++)
     for (size_t j = 0; j < in->route[i].n; j++) {
       const exp_point_t *q = &in->route[i].pt[j];
-      if (!(fabs(q->lat_deg) <= 90.0 && fabs(q->lon_deg) <= 180.0 && isfinite(q->alt_msl_m)))
+      if (!(fabs(q->lat_deg) <= FP_LAT_MAX_DEG && fabs(q->lon_deg) <= FP_LON_MAX_DEG &&
+            isfinite(q->alt_msl_m)))
         return fp_fail(err, FP_ERR_RANGE, "export: route %zu point %zu (%g, %g, %g) out of "
                        "range", i, j, q->lat_deg, q->lon_deg, q->alt_msl_m);
     }

@@ -27,6 +27,7 @@
 static mission_t mission;
 static scene_t *scene;
 static fp_RejectCount rej[40];
+static bool verbose; /* FP_FUZZ_VERBOSE set: print each result (seed checks) */
 
 int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
@@ -35,6 +36,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
   fp_error_t err;
   if (mission_load_builtin(&mission, &err) != FP_OK)
     abort();
+  verbose = getenv("FP_FUZZ_VERBOSE") != NULL;
   scene = scene_create(&mission, 60.0, 5.0);
   if (!scene)
     abort();
@@ -71,7 +73,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   scene_route_t ro, keep;
   memset(&ro, 0x5a, sizeof ro);
   keep = ro;
-  if (dio_route_from_msg(&r, &ro, &err) != FP_OK) {
+  fp_status_t rrc = dio_route_from_msg(&r, &ro, &err);
+  if (verbose)
+    fprintf(stderr, "route: %s\n", rrc == FP_OK ? "taken" : err.msg);
+  if (rrc != FP_OK) {
     FZ_CHECK(memcmp(&ro, &keep, sizeof ro) == 0);
   } else {
     FZ_CHECK(scene_route_validate(&ro, "again", &err) == FP_OK);
@@ -123,7 +128,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   tr.vel_sigma_mps = fz_num(&f, 0.001);
   scene_track_t st;
   dio_track_from_msg(&tr, &st);
-  if (scene_track_validate(scene, &st, 1.8e9, "t", &err) == FP_OK) {
+  fp_status_t trc = scene_track_validate(scene, &st, 1.8e9, "t", &err);
+  if (verbose)
+    fprintf(stderr, "node: %zu rejects; track: %s\n", no.n_rejects,
+            trc == FP_OK ? "taken" : err.msg);
+  if (trc == FP_OK) {
     FZ_CHECK(fabs(st.lat_deg) <= FP_LAT_MAX_DEG && fabs(st.lon_deg) <= FP_LON_MAX_DEG);
     FZ_CHECK(st.alt_m >= mission.site.altitude_m - FP_TRACK_BELOW_SITE_M &&
              st.alt_m <= FP_TRACK_ALT_MAX_M);

@@ -25,6 +25,15 @@
 static safety_advisory_t a;
 static fp_SafetyAdvisory msg;
 static fp_BodyAdvice buf[8];
+static bool verbose; /* FP_FUZZ_VERBOSE set: print each result (seed checks) */
+
+int LLVMFuzzerInitialize(int *argc, char ***argv)
+{
+  (void)argc;
+  (void)argv;
+  verbose = getenv("FP_FUZZ_VERBOSE") != NULL;
+  return 0;
+}
 
 static bool terminated(const char *s, size_t cap)
 {
@@ -73,7 +82,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   FZ_CHECK(terminated(msg.helicopter_id, sizeof msg.helicopter_id));
   FZ_CHECK(strncmp(msg.helicopter_id, id, sizeof msg.helicopter_id - 1) == 0);
   FZ_CHECK(msg.seq == seq && same(msg.t_utc_s, t) && verdict_ok(msg.overall));
-  double nearest = INFINITY;
+  double nearest = (double)INFINITY;
   for (size_t k = 0; k < want; k++)
     if (a.body[k].verdict == SAFETY_AT_RISK && a.body[k].distance_m < nearest)
       nearest = a.body[k].distance_m;
@@ -93,7 +102,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   memset(&out, 0x5a, sizeof out);
   keep = out;
   fp_error_t err;
-  if (dio_advisory_from_msg(&msg, &out, &err) != FP_OK) {
+  fp_status_t rc = dio_advisory_from_msg(&msg, &out, &err);
+  if (verbose)
+    fprintf(stderr, "%u bodies, overall %d: %s\n", msg.bodies._length, (int)msg.overall,
+            rc == FP_OK ? "taken by the display" : err.msg);
+  if (rc != FP_OK) {
     FZ_CHECK(memcmp(&out, &keep, sizeof out) == 0);
     FZ_CHECK(terminated(err.msg, sizeof err.msg));
     return 0;

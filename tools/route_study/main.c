@@ -17,6 +17,7 @@
 #include <time.h>
 
 #include "fp/clock.h"
+#include "fp/fileutil.h"
 #include "fp/limits.h"
 #include "fp/mission.h"
 #include "route/route.h"
@@ -135,9 +136,13 @@ int main(int argc, char **argv)
   printf("  capsule expected landing (%.0f, %.0f) m at %.0f s, latest %.0f s\n\n",
          in.land_east_m, in.land_north_m, in.expected_landing_s, in.latest_landing_s);
 
-  FILE *fc = csv ? fopen(csv, "w") : NULL;
+  /* written to a temporary name, put in place when complete (fp_commit_file) */
+  char csv_tmp[4200] = "";
+  if (csv)
+    snprintf(csv_tmp, sizeof csv_tmp, "%s.tmp", csv);
+  FILE *fc = csv ? fopen(csv_tmp, "w") : NULL;
   if (csv && !fc) {
-    perror(csv);
+    perror(csv_tmp);
     return 1;
   }
   if (fc)
@@ -179,8 +184,18 @@ int main(int argc, char **argv)
            "%+.0f s\n\n", 100.0 * (east.risk_printed / best.risk_printed - 1.0),
            east.flight_time_s / best.flight_time_s, east.arrive_s - best.arrive_s);
   }
-  if (fc)
-    fclose(fc);
+  if (fc) {
+    fp_error_t err;
+    if (fclose(fc) != 0) {
+      fprintf(stderr, "fp_route_study: %s: cannot write\n", csv_tmp);
+      remove(csv_tmp);
+      return 1;
+    }
+    if (fp_commit_file(csv_tmp, csv, &err) != FP_OK) {
+      fprintf(stderr, "fp_route_study: %s\n", err.msg);
+      return 1;
+    }
+  }
   /* the cost of one plan as the route planner makes it (the rule, N crossings) */
   in.paper_rule = false;
   double ms[31];

@@ -185,7 +185,6 @@ int main(int argc, char **argv)
            east.flight_time_s / best.flight_time_s, east.arrive_s - best.arrive_s);
   }
   if (fc) {
-    fp_error_t err;
     if (fclose(fc) != 0) {
       fprintf(stderr, "fp_route_study: %s: cannot write\n", csv_tmp);
       remove(csv_tmp);

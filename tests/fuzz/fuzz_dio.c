@@ -27,7 +27,6 @@
 static mission_t mission;
 static scene_t *scene;
 static fp_RejectCount rej[40];
-static bool verbose; /* FP_FUZZ_VERBOSE set: print each result (seed checks) */
 
 int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
@@ -36,7 +35,6 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
   fp_error_t err;
   if (mission_load_builtin(&mission, &err) != FP_OK)
     abort();
-  verbose = getenv("FP_FUZZ_VERBOSE") != NULL;
   scene = scene_create(&mission, 60.0, 5.0);
   if (!scene)
     abort();
@@ -74,7 +72,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   memset(&ro, 0x5a, sizeof ro);
   keep = ro;
   fp_status_t rrc = dio_route_from_msg(&r, &ro, &err);
-  if (verbose)
+  if (fz_verbose())
     fprintf(stderr, "route: %s\n", rrc == FP_OK ? "taken" : err.msg);
   if (rrc != FP_OK) {
     FZ_CHECK(memcmp(&ro, &keep, sizeof ro) == 0);
@@ -129,7 +127,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   scene_track_t st;
   dio_track_from_msg(&tr, &st);
   fp_status_t trc = scene_track_validate(scene, &st, 1.8e9, "t", &err);
-  if (verbose)
+  if (fz_verbose())
     fprintf(stderr, "node: %zu rejects; track: %s\n", no.n_rejects,
             trc == FP_OK ? "taken" : err.msg);
   if (trc == FP_OK) {

@@ -70,6 +70,15 @@ static inline void fz_str(fz_t *f, char *dst, size_t cap)
   dst[len] = '\0';
 }
 
+/* FP_FUZZ_VERBOSE is set: print each result (how seeds are checked). */
+static inline bool fz_verbose(void)
+{
+  static int v = -1;
+  if (v < 0)
+    v = getenv("FP_FUZZ_VERBOSE") != NULL;
+  return v != 0;
+}
+
 /* Abort with a message: libFuzzer reports it as a crash and saves the input. */
 #define FZ_CHECK(cond)                                                        \
   do {                                                                        \

@@ -25,15 +25,6 @@
 static safety_advisory_t a;
 static fp_SafetyAdvisory msg;
 static fp_BodyAdvice buf[8];
-static bool verbose; /* FP_FUZZ_VERBOSE set: print each result (seed checks) */
-
-int LLVMFuzzerInitialize(int *argc, char ***argv)
-{
-  (void)argc;
-  (void)argv;
-  verbose = getenv("FP_FUZZ_VERBOSE") != NULL;
-  return 0;
-}
 
 static bool terminated(const char *s, size_t cap)
 {
@@ -103,7 +94,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   keep = out;
   fp_error_t err;
   fp_status_t rc = dio_advisory_from_msg(&msg, &out, &err);
-  if (verbose)
+  if (fz_verbose())
     fprintf(stderr, "%u bodies, overall %d: %s\n", msg.bodies._length, (int)msg.overall,
             rc == FP_OK ? "taken by the display" : err.msg);
   if (rc != FP_OK) {

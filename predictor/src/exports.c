@@ -52,16 +52,11 @@ static bool plan_route(const pv_pipeline_t *const *pp, const char *const *names,
   route_input_t in;
   size_t bad;
   pv_definition_t def = mio_definition(m); /* the mission's, as the route planner's */
-  const char *why = route_input_from_pipelines(pp, names, n, m->route.working_h_agl_m,
-                                               ROUTE_MARGIN_M, ROUTE_MARGIN_S, &def, store, &in,
-                                               &bad);
+  const char *why = route_input_from_mission(pp, names, n, m, &def, store, &in, &bad);
   if (why) {
     fprintf(stderr, "predictor: no search route in the exports: %s: %s\n", names[bad], why);
     return false;
   }
-  in.speed_mps = m->route.speed_kmh / 3.6;
-  in.step_deg = m->route.step_deg;
-  in.separation_m = m->route.separation_m;
   route_candidate_t best, east;
   if (!route_plan(&in, &best, &east)) {
     fprintf(stderr, "predictor: no search route in the exports: %s\n", best.why);
@@ -72,8 +67,10 @@ static bool plan_route(const pv_pipeline_t *const *pp, const char *const *names,
   geo_frame_init(&f, cap->origin_lat_deg * GEO_DEG, cap->origin_lon_deg * GEO_DEG,
                  cap->origin_alt_m);
   double h = m->route.working_h_agl_m, alt = cap->origin_alt_m + h;
-  exp_frame_point(&f, best.start_east_m, best.start_north_m, h, &pt[0].lat_deg, &pt[0].lon_deg);
-  exp_frame_point(&f, in.land_east_m, in.land_north_m, h, &pt[1].lat_deg, &pt[1].lon_deg);
+  geo_frame_point(&f, best.start_east_m, best.start_north_m, h, &pt[0].lat_deg,
+                  &pt[0].lon_deg, NULL);
+  geo_frame_point(&f, in.land_east_m, in.land_north_m, h, &pt[1].lat_deg, &pt[1].lon_deg,
+                  NULL);
   pt[0].alt_msl_m = pt[1].alt_msl_m = alt;
   return true;
 }
@@ -147,23 +144,14 @@ int cli_exports_write(const cli_exports_t *e, const pipe_t *p, const pipe_result
     fprintf(stderr, "predictor: exports: out of memory\n");
     goto done;
   }
-  in.circle = circles;
-  in.n_circles = exp_containment_circles(&in, m->decision.probability, circles,
-                                         PV_MAX_BODIES * PV_MAX_LEVELS);
+  exp_add_containment(&in, m->decision.probability, circles, PV_MAX_BODIES * PV_MAX_LEVELS);
   fp_error_t err = { FP_OK, "" };
-  if (e->geojson) {
+  const char *path[EXP_N_DOCS] = { e->geojson, e->kml, e->airspace };
+  for (int d = 0; d < EXP_N_DOCS; d++) {
+    if (!path[d])
+      continue;
     b.len = 0;
-    if (exp_geojson(&in, &b, &err) != FP_OK || write_buf(e->geojson, &b))
-      goto fail;
-  }
-  if (e->kml) {
-    b.len = 0;
-    if (exp_kml(&in, &b, &err) != FP_OK || write_buf(e->kml, &b))
-      goto fail;
-  }
-  if (e->airspace) {
-    b.len = 0;
-    if (exp_airspace(&in, e->block_m, &b, &err) != FP_OK || write_buf(e->airspace, &b))
+    if (exp_document(&in, (exp_doc_t)d, e->block_m, &b, &err) != FP_OK || write_buf(path[d], &b))
       goto fail;
   }
   if (e->plot) {

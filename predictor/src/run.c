@@ -28,6 +28,9 @@ static const char *node_name = NODE; /* NodeStatus key */
 
 typedef struct run_state {
   mission_t m;                 /* the mission as updated by inputs */
+  mission_t dep_scratch;       /* a DeploymentEvent's candidate mission: held here, not
+                                * allocated per sample, so that no event is dropped
+                                * for want of memory */
   traj_scenario_t s;
   pipe_t *p;
   /* the last good pipelines as published, republished marked failed when a
@@ -114,7 +117,7 @@ static int build(run_state_t *st, fp_error_t *err)
 
 static void write_pipelines(run_state_t *st, dds_entity_t wr_pipe)
 {
-  st->last_write_mono = fpn_mono_s();
+  st->last_write_mono = fp_mono_s();
   for (int b = 0; b < st->n_good; b++)
     fpn_write(wr_pipe, &st->good[b], &st->counters, NODE, "FlightPipeline");
 }
@@ -139,7 +142,7 @@ static void publish_failed_body(run_state_t *st, dds_entity_t wr_pipe, const cha
     for (int b = 0; b < st->s.n_bodies; b++) {
       fp_FlightPipeline *g = &st->good[b];
       memset(g, 0, sizeof *g);
-      fpn_strcpy(g->body, sizeof g->body, st->s.body[b].name);
+      fp_strcpy(g->body, sizeof g->body, st->s.body[b].name);
       g->t_origin_utc_s = st->meta.t_origin_utc_s;
       g->origin_latitude_deg = st->m.deployment.latitude_deg;
       g->origin_longitude_deg = st->m.deployment.longitude_deg;
@@ -157,7 +160,7 @@ static void publish_failed_body(run_state_t *st, dds_entity_t wr_pipe, const cha
     for (int b = 0; b < st->n_good; b++) {
       st->good[b].seq = ++st->seq;
       st->good[b].status = fp_PIPELINE_NO_DATA;
-      fpn_strcpy(st->good[b].status_text, sizeof st->good[b].status_text, st->detail);
+      fp_strcpy(st->good[b].status_text, sizeof st->good[b].status_text, st->detail);
     }
     write_pipelines(st, wr_pipe);
     return;
@@ -167,7 +170,7 @@ static void publish_failed_body(run_state_t *st, dds_entity_t wr_pipe, const cha
       continue;
     st->good[b].seq = ++st->seq;
     st->good[b].status = fp_PIPELINE_FAILED;
-    fpn_strcpy(st->good[b].status_text, sizeof st->good[b].status_text, st->detail);
+    fp_strcpy(st->good[b].status_text, sizeof st->good[b].status_text, st->detail);
   }
   write_pipelines(st, wr_pipe);
 }
@@ -353,18 +356,14 @@ static bool on_deployment(void *ctx, const void *sample)
                e->mission, e->seq, e->t_utc_s, st->dep_t);
     return false;
   }
-  mission_t *tmp = malloc(sizeof *tmp);
-  if (!tmp)
-    return false;
+  mission_t *tmp = &st->dep_scratch;
   *tmp = st->m;
   if (pio_deployment_from_msg(e, tmp, &err) != FP_OK) {
     fpn_reject(&st->counters, NODE, "deployment_invalid", "%s", err.msg);
-    free(tmp);
     return false;
   }
   fpn_accept(&st->counters);
   st->m = *tmp;
-  free(tmp);
   st->dep_t = e->t_utc_s;
   st->dep_seq_seen = e->seq ? e->seq : 1;
   st->meta.t_origin_utc_s = e->t_utc_s;
@@ -406,7 +405,7 @@ static bool on_wind(void *ctx, const void *sample)
   st->wind_t = w->t_utc_s;
   st->wind_seq_seen = w->seq ? w->seq : 1;
   snprintf(st->m.wind_file, sizeof st->m.wind_file, "WindSounding %.32s", w->station);
-  fpn_strcpy(st->meta.wind_station, sizeof st->meta.wind_station, w->station);
+  fp_strcpy(st->meta.wind_station, sizeof st->meta.wind_station, w->station);
   st->meta.wind_seq = w->seq;
   st->meta.valid_from_utc_s = fmax(st->meta.valid_from_utc_s, w->t_utc_s);
   return true;
@@ -451,7 +450,7 @@ int cmd_run(int argc, char **argv)
       method_set = true;
       break;
     case 'n':
-      if (cli_parse_long("--samples", optarg, 3, 200000, &samples))
+      if (cli_parse_long("--samples", optarg, FP_SAMPLES_MIN, FP_SAMPLES_MAX, &samples))
         return 2;
       break;
     case 'R': {
@@ -489,7 +488,7 @@ int cmd_run(int argc, char **argv)
   st.meta.valid_from_utc_s = fp_clock_now(&clock);
   for (int b = 0; b < TRAJ_MAX_BODIES; b++)
     pio_passages_reset(&st.passages[b]);
-  fpn_strcpy(st.meta.wind_station, sizeof st.meta.wind_station, "mission file");
+  fp_strcpy(st.meta.wind_station, sizeof st.meta.wind_station, "mission file");
   fp_error_t err;
   fp_status_t lrc = mission_load(config, &st.m, &err);
   if (lrc != FP_OK) {
@@ -560,7 +559,7 @@ int cmd_run(int argc, char **argv)
   fflush(stdout);
   compute_and_publish(&st, wr_pipe, true);
   publish_status(&st, wr_stat);
-  double next_status = fpn_mono_s() + period;
+  double next_status = fp_mono_s() + period;
   while (!fpn_stop_requested()) {
     fpn_tick(); /* the outputs' liveliness: this loop is going round */
     dds_attach_t trig[3];
@@ -588,7 +587,7 @@ int cmd_run(int argc, char **argv)
       compute_and_publish(&st, wr_pipe, dep || wind);
     if (dep || wind || track)
       publish_status(&st, wr_stat);
-    double now = fpn_mono_s();
+    double now = fp_mono_s();
     if (now >= next_status) {
       publish_status(&st, wr_stat);
       next_status = now + period;
@@ -597,7 +596,7 @@ int cmd_run(int argc, char **argv)
      * reader that lost the predictor's liveliness while still matched (a
      * link cut shorter than the participant lease) regains it only from
      * the writer's own traffic, and a standby's readers get its samples. */
-    if (republish > 0.0 && st.n_good > 0 && fpn_mono_s() - st.last_write_mono >= republish)
+    if (republish > 0.0 && st.n_good > 0 && fp_mono_s() - st.last_write_mono >= republish)
       write_pipelines(&st, wr_pipe);
   }
   printf(NODE ": stopping\n");

@@ -94,14 +94,10 @@ static void build_geometry(void)
   for (size_t k = 0; k < ps->n_bodies; k++)
     pp[k] = &ps->pipe[k]; /* plan() checks each is received and trusted first */
   route_input_t *in = &geo.in;
-  geo.why = route_input_from_pipelines(pp, ps->names, ps->n_bodies, st.m.route.working_h_agl_m,
-                                       ROUTE_MARGIN_M, ROUTE_MARGIN_S, &st.def, st.cross, in,
-                                       &geo.bad);
+  geo.why = route_input_from_mission(pp, ps->names, ps->n_bodies, &st.m, &st.def, st.cross, in,
+                                     &geo.bad);
   if (geo.why)
     return;
-  in->speed_mps = st.m.route.speed_kmh / 3.6;
-  in->step_deg = st.m.route.step_deg;
-  in->separation_m = st.m.route.separation_m;
   geo_frame_init(&geo.f, cap->origin_lat_deg * GEO_DEG, cap->origin_lon_deg * GEO_DEG,
                  cap->origin_alt_m);
 }
@@ -149,10 +145,8 @@ static void plan(dds_entity_t wr, size_t i, double t)
     in = geo.in;
     in.now_s = fmin(t, now) - cap->t_origin_utc_s;
     if (h->has_state) {
-      double ecef[3], enu[3];
-      geo_lla_to_ecef(h->last.lat_deg * GEO_DEG, h->last.lon_deg * GEO_DEG, h->last.alt_m,
-                      ecef);
-      geo_frame_from_ecef(&geo.f, ecef, enu);
+      double enu[3];
+      geo_lla_deg_to_enu(&geo.f, h->last.lat_deg, h->last.lon_deg, h->last.alt_m, enu);
       in.from_heli = true;
       in.heli_east_m = enu[0];
       in.heli_north_m = enu[1];
@@ -390,7 +384,7 @@ int main(int argc, char **argv)
     fpn_reject_take(&st.counters, NODE, FPN_TOPIC_ROUTE_REQUEST,
                     fpn_take_each(rd_req, take_request, &wr_route, NULL));
     mio_heli_expire(&st.table, fp_clock_now(&st.o.clock), st.o.max_age_s);
-    double now = fpn_mono_s();
+    double now = fp_mono_s();
     if (now >= next_status) {
       publish_status(wr_stat);
       next_status = now + st.o.status_period_s;

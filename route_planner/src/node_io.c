@@ -6,8 +6,10 @@
 #include <string.h>
 
 #include "fp/clock.h"
+#include "fp/geodesy.h"
 #include "fp/monitor_io.h"
 #include "fp/node.h"
+#include "fp/text.h"
 
 fp_status_t rio_request_from_msg(const fp_RouteRequest *msg, double now_utc_s,
                                  double max_skew_s, rio_request_t *out, const char **reason,
@@ -27,7 +29,7 @@ fp_status_t rio_request_from_msg(const fp_RouteRequest *msg, double now_utc_s,
     return fp_fail(err, FP_ERR_RANGE, "%s: t_utc_s = %.3f s is %.3f s ahead of the clock "
                    "(at most %g s)", src, msg->t_utc_s, msg->t_utc_s - now_utc_s, max_skew_s);
   }
-  fpn_strcpy(out->helicopter_id, sizeof out->helicopter_id, msg->helicopter_id);
+  fp_strcpy(out->helicopter_id, sizeof out->helicopter_id, msg->helicopter_id);
   out->seq = msg->seq;
   out->t_utc_s = msg->t_utc_s;
   return FP_OK;
@@ -43,17 +45,6 @@ static void empty_leg(fp_RouteLeg *o)
                   &o->risk_printed_m2, &o->risk_samples };
   for (size_t i = 0; i < sizeof f / sizeof f[0]; i++)
     *f[i] = (double)NAN;
-}
-
-/* The geodetic latitude and longitude (deg) of local point (e, n, up). */
-static void to_deg(const geo_frame_t *f, double e, double n, double up, double *lat_deg,
-                   double *lon_deg)
-{
-  double enu[3] = { e, n, up }, ecef[3], lat, lon, h;
-  geo_frame_to_ecef(f, enu, ecef);
-  geo_ecef_to_lla(ecef, &lat, &lon, &h);
-  *lat_deg = lat / GEO_DEG;
-  *lon_deg = lon / GEO_DEG;
 }
 
 static bool in_range(double v, double lo, double hi) { return v >= lo && v <= hi; }
@@ -82,13 +73,15 @@ static void leg_to_msg(const route_candidate_t *c, const geo_frame_t *f, double 
 {
   empty_leg(o);
   o->valid = c->valid;
-  fpn_strcpy(o->why, sizeof o->why, c->why);
+  fp_strcpy(o->why, sizeof o->why, c->why);
   if (!c->valid)
     return;
   o->bearing_deg = c->bearing_deg;
   o->heading_deg = c->heading_deg;
-  to_deg(f, c->start_east_m, c->start_north_m, h_agl, &o->start_latitude_deg,
-         &o->start_longitude_deg);
+  {
+    double enu[3] = { c->start_east_m, c->start_north_m, h_agl };
+    geo_enu_to_lla_deg(f, enu, &o->start_latitude_deg, &o->start_longitude_deg, NULL);
+  }
   o->start_east_m = c->start_east_m;
   o->start_north_m = c->start_north_m;
   o->distance_m = c->distance_m;
@@ -103,7 +96,7 @@ static void leg_to_msg(const route_candidate_t *c, const geo_frame_t *f, double 
 static void header(const rio_route_t *r, fp_SearchRoute *msg)
 {
   memset(msg, 0, sizeof *msg);
-  fpn_strcpy(msg->helicopter_id, sizeof msg->helicopter_id, r->helicopter_id);
+  fp_strcpy(msg->helicopter_id, sizeof msg->helicopter_id, r->helicopter_id);
   msg->seq = r->seq;
   msg->t_utc_s = r->t_utc_s;
   msg->working_h_agl_m = r->working_h_agl_m;
@@ -167,7 +160,7 @@ fp_status_t rio_route_to_msg(const rio_route_t *r, fp_SearchRoute *msg, fp_error
 {
   header(r, msg);
   if (r->no_data) {
-    fpn_strcpy(msg->status_text, sizeof msg->status_text, r->no_data);
+    fp_strcpy(msg->status_text, sizeof msg->status_text, r->no_data);
     return FP_OK;
   }
   const route_input_t *in = r->in;
@@ -183,8 +176,10 @@ fp_status_t rio_route_to_msg(const rio_route_t *r, fp_SearchRoute *msg, fp_error
   msg->origin_latitude_deg = cap->origin_lat_deg;
   msg->origin_longitude_deg = cap->origin_lon_deg;
   msg->origin_altitude_m = cap->origin_alt_m;
-  to_deg(r->frame, in->land_east_m, in->land_north_m, 0.0, &msg->landing_latitude_deg,
-         &msg->landing_longitude_deg);
+  {
+    double enu[3] = { in->land_east_m, in->land_north_m, 0.0 };
+    geo_enu_to_lla_deg(r->frame, enu, &msg->landing_latitude_deg, &msg->landing_longitude_deg, NULL);
+  }
   msg->landing_east_m = in->land_east_m;
   msg->landing_north_m = in->land_north_m;
   msg->expected_landing_time_s = in->expected_landing_s;
@@ -193,10 +188,10 @@ fp_status_t rio_route_to_msg(const rio_route_t *r, fp_SearchRoute *msg, fp_error
   if (r->due_east->valid && !leg_unfit(r->due_east))
     leg_to_msg(r->due_east, r->frame, r->working_h_agl_m, &msg->due_east);
   else
-    fpn_strcpy(msg->due_east.why, sizeof msg->due_east.why,
+    fp_strcpy(msg->due_east.why, sizeof msg->due_east.why,
                r->due_east->valid ? "not finite or out of range" : r->due_east->why);
   if (r->choice == ROUTE_CHOICE_NONE) {
-    fpn_strcpy(msg->route.why, sizeof msg->route.why, r->route->why); /* no figure */
+    fp_strcpy(msg->route.why, sizeof msg->route.why, r->route->why); /* no figure */
     msg->status = fp_ROUTE_NONE;
     snprintf(msg->status_text, sizeof msg->status_text, "no direction keeps the rules: %s",
              r->route->why);

@@ -25,8 +25,8 @@
 static bool advisory(dds_entity_t rd, double min_t_utc_s, fp_SafetyAdvisory *out,
                      fp_BodyAdvice *bodies, double timeout)
 {
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < timeout) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < timeout) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd, ptrs, info, 8, 8);
@@ -92,8 +92,8 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   /* The capsule pipeline anchored by that event: its 2 km level. */
   fp_PipelineLevel l2 = { 0 };
   double olat = NAN, olon = NAN, oalt = NAN;
-  double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 60.0 && isnan(olat)) {
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 60.0 && isnan(olat)) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd_pipe, ptrs, info, 8, 8);
@@ -143,15 +143,15 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
    * how long it took is a figure, 30 s only bounds a monitor that never
    * notices). */
   itest_stop(pred, SIGKILL);
-  double t_kill = fpn_mono_s();
+  double t_kill = fp_mono_s();
   bool got = false;
-  while (fpn_mono_s() - t_kill < 30.0 && !got) {
+  while (fp_mono_s() - t_kill < 30.0 && !got) {
     h.seq++;
     h.t_utc_s += 1.0;
     CHECK(dds_write(wr_heli, &h) == 0);
     got = advisory(rd_adv, h.t_utc_s, &a, bb, 0.2) && a.overall == fp_NO_DATA;
   }
-  printf("FIGURE no_data_advisory_after_sigkill_s %.3f\n", fpn_mono_s() - t_kill);
+  printf("FIGURE no_data_advisory_after_sigkill_s %.3f\n", fp_mono_s() - t_kill);
   CHECK(got);
   cap = got ? body(&a, "capsule") : NULL;
   CHECK(cap && cap->verdict == fp_NO_DATA);
@@ -184,9 +184,9 @@ TEST_CASE(stale_helicopters_give_their_slots_to_new_ones)
   }
   /* every one of the first 256 is answered, none of the rest */
   int answered[300] = { 0 };
-  double t0 = fpn_mono_s();
+  double t0 = fp_mono_s();
   int n_ans = 0;
-  while (fpn_mono_s() - t0 < 20.0 && n_ans < 256) {
+  while (fp_mono_s() - t0 < 20.0 && n_ans < 256) {
     void *ptrs[64] = { NULL };
     dds_sample_info_t info[64];
     int n = dds_take(rd_adv, ptrs, info, 64, 64);
@@ -215,8 +215,8 @@ TEST_CASE(stale_helicopters_give_their_slots_to_new_ones)
   fp_HelicopterState nh = { "newcomer", 1, fpn_now_utc(), 42.1, 111.4, 3000.0, 0, 0, 0 };
   CHECK(dds_write(wr_heli, &nh) == 0);
   bool got = false;
-  t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 20.0 && !got) {
+  t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 20.0 && !got) {
     void *ptrs[16] = { NULL };
     dds_sample_info_t info[16];
     int n = dds_take(rd_adv, ptrs, info, 16, 16);
@@ -240,9 +240,9 @@ TEST_CASE(stale_helicopters_give_their_slots_to_new_ones)
 static bool capsule_from_track(dds_entity_t rd, uint32_t want, double h, fp_PipelineLevel *lv,
                                double timeout)
 {
-  double t0 = fpn_mono_s();
+  double t0 = fp_mono_s();
   bool got = false;
-  while (fpn_mono_s() - t0 < timeout && !got) {
+  while (fp_mono_s() - t0 < timeout && !got) {
     void *ptrs[8] = { NULL };
     dds_sample_info_t info[8];
     int n = dds_take(rd, ptrs, info, 8, 8);
@@ -313,8 +313,8 @@ TEST_CASE(a_passage_made_certain_holds_in_the_advice)
     const fp_BodyAdvice *cap = body(&a, "capsule");
     /* the monitor may answer on the pipeline before ours and re-advise
      * when this one reaches it: from the passage on, wait for "safe" */
-    double w0 = fpn_mono_s();
-    while (k >= 3 && cap && cap->verdict != fp_SAFE_BY_TIME && fpn_mono_s() - w0 < 30.0 &&
+    double w0 = fp_mono_s();
+    while (k >= 3 && cap && cap->verdict != fp_SAFE_BY_TIME && fp_mono_s() - w0 < 30.0 &&
            advisory(rd_adv, h.t_utc_s, &a, bb, 1.0))
       cap = body(&a, "capsule");
     CHECK(cap != NULL);

@@ -6,13 +6,13 @@ fp_add_unit_test(test_descent SOURCES test_descent.c LIBS traj PkgConfig::GSL TI
 fp_add_unit_test(test_pipeline SOURCES test_pipeline.c LIBS traj PkgConfig::GSL TIMEOUT 300)
 fp_add_unit_test(test_containment SOURCES test_containment.c LIBS traj PkgConfig::GSL TIMEOUT 120)
 fp_add_unit_test(test_safety SOURCES test_safety.c LIBS safety)
-fp_add_unit_test(test_route SOURCES test_route.c LIBS route)
+fp_add_unit_test(test_route SOURCES test_route.c LIBS fp_common)
 # The route planner's RouteRequest and SearchRoute conversions (node_io.c).
 fp_add_unit_test(test_route_io SOURCES test_route_io.c LIBS route_io)
 # The IDL <-> struct conversions (generated types, no DDS traffic).
 fp_add_unit_test(test_topics SOURCES test_topics.c LIBS predictor_io fp_node)
 # The route planner and the safety monitor agree (a property test over random pipelines).
-fp_add_unit_test(test_route_safety SOURCES test_route_safety.c LIBS route safety TIMEOUT 120)
+fp_add_unit_test(test_route_safety SOURCES test_route_safety.c LIBS safety TIMEOUT 120)
 # fp_monitor --timeline: what the demo's console shows and counts.
 fp_add_unit_test(test_timeline SOURCES test_timeline.c ${PROJECT_SOURCE_DIR}/tools/monitor/timeline.c
                  LIBS fp_node)
@@ -21,3 +21,17 @@ target_include_directories(test_timeline PRIVATE ${PROJECT_SOURCE_DIR}/tools/mon
 fp_add_unit_test(test_export SOURCES test_export.c LIBS fp_common PkgConfig::JSONC)
 # The situation display's scene and snapshot (no DDS).
 fp_add_unit_test(test_scene SOURCES test_scene.c LIBS display_scene)
+# Atomic, durable writes (common/src/fileutil.c): fsync, close and rename
+# fail on request through link-time wrappers.
+fp_add_unit_test(test_fileutil SOURCES test_fileutil.c LIBS fp_common)
+target_link_options(test_fileutil PRIVATE -Wl,--wrap=fsync -Wl,--wrap=close -Wl,--wrap=rename)
+# pipe_compute() keeps its previous result on error; the integrator fails on
+# request through a link-time wrapper.
+fp_add_unit_test(test_pipeline_keep SOURCES test_pipeline_keep.c LIBS traj)
+target_link_options(test_pipeline_keep PRIVATE -Wl,--wrap=traj_integrate)
+# The consumers' conversions: the safety monitor's advisory out, the
+# display's inputs in, and the one track rule shared with the predictor.
+fp_add_unit_test(test_consumer_io SOURCES test_consumer_io.c
+                 ${PROJECT_SOURCE_DIR}/safety_monitor/src/node_io.c
+                 ${PROJECT_SOURCE_DIR}/situation_display/src/node_io.c
+                 LIBS predictor_io safety display_scene fp_node)

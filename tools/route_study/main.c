@@ -16,6 +16,9 @@
 #include <string.h>
 #include <time.h>
 
+#include "fp/clock.h"
+#include "fp/fileutil.h"
+#include "fp/limits.h"
 #include "fp/mission.h"
 #include "route/route.h"
 #include "traj/pipeline.h"
@@ -67,8 +70,9 @@ int main(int argc, char **argv)
     case 'o': csv = optarg; break;
     case 'n':
       samples = strtol(optarg, &end, 10);
-      if (*optarg == '\0' || *end || samples < 3 || samples > 200000) {
-        fprintf(stderr, "fp_route_study: --samples %s: expected 3 to 200000\n", optarg);
+      if (*optarg == '\0' || *end || samples < FP_SAMPLES_MIN || samples > FP_SAMPLES_MAX) {
+        fprintf(stderr, "fp_route_study: --samples %s: expected %d to %d\n", optarg,
+                FP_SAMPLES_MIN, FP_SAMPLES_MAX);
         return 2;
       }
       break;
@@ -102,8 +106,8 @@ int main(int argc, char **argv)
   route_input_t in;
   memset(&in, 0, sizeof in);
   in.n = (size_t)(r->n_bodies < ROUTE_MAX_BODIES ? r->n_bodies : ROUTE_MAX_BODIES);
-  static route_crossing_t cross[ROUTE_MAX_BODIES][200000];
-  static pipe_crossing_t pc[200000];
+  static route_crossing_t cross[ROUTE_MAX_BODIES][FP_SAMPLES_MAX];
+  static pipe_crossing_t pc[FP_SAMPLES_MAX];
   printf("%s, N = %d, working altitude %.0f m above the site, %.0f km/h\n\n", m.name,
          r->samples, hw, m.route.speed_kmh);
   printf("pipelines at the working altitude (after deployment):\n");
@@ -115,7 +119,7 @@ int main(int argc, char **argv)
            r->body[k].name, l->east_m, l->north_m, l->radius_m, l->safe_time_s);
     if (k == 0)
       continue;
-    size_t n = pipe_crossings(p, (int)k, hw, pc, 200000);
+    size_t n = pipe_crossings(p, (int)k, hw, pc, FP_SAMPLES_MAX);
     for (size_t i = 0; i < n; i++)
       cross[k][i] = (route_crossing_t){ pc[i].t_in_s, pc[i].t_out_s, pc[i].east_m,
                                         pc[i].north_m, pc[i].weight };
@@ -132,9 +136,13 @@ int main(int argc, char **argv)
   printf("  capsule expected landing (%.0f, %.0f) m at %.0f s, latest %.0f s\n\n",
          in.land_east_m, in.land_north_m, in.expected_landing_s, in.latest_landing_s);
 
-  FILE *fc = csv ? fopen(csv, "w") : NULL;
+  /* written to a temporary name, put in place when complete (fp_commit_file) */
+  char csv_tmp[4200] = "";
+  if (csv)
+    snprintf(csv_tmp, sizeof csv_tmp, "%s.tmp", csv);
+  FILE *fc = csv ? fopen(csv_tmp, "w") : NULL;
   if (csv && !fc) {
-    perror(csv);
+    perror(csv_tmp);
     return 1;
   }
   if (fc)
@@ -176,18 +184,25 @@ int main(int argc, char **argv)
            "%+.0f s\n\n", 100.0 * (east.risk_printed / best.risk_printed - 1.0),
            east.flight_time_s / best.flight_time_s, east.arrive_s - best.arrive_s);
   }
-  if (fc)
-    fclose(fc);
+  if (fc) {
+    if (fclose(fc) != 0) {
+      fprintf(stderr, "fp_route_study: %s: cannot write\n", csv_tmp);
+      remove(csv_tmp);
+      return 1;
+    }
+    if (fp_commit_file(csv_tmp, csv, &err) != FP_OK) {
+      fprintf(stderr, "fp_route_study: %s\n", err.msg);
+      return 1;
+    }
+  }
   /* the cost of one plan as the route planner makes it (the rule, N crossings) */
   in.paper_rule = false;
   double ms[31];
   for (int i = 0; i < 31; i++) {
-    struct timespec a, b;
     route_candidate_t best, east;
-    clock_gettime(CLOCK_MONOTONIC, &a);
+    double a = fp_mono_s();
     route_plan(&in, &best, &east);
-    clock_gettime(CLOCK_MONOTONIC, &b);
-    ms[i] = (double)(b.tv_sec - a.tv_sec) * 1e3 + (double)(b.tv_nsec - a.tv_nsec) / 1e6;
+    ms[i] = (fp_mono_s() - a) * 1e3;
   }
   for (int i = 1; i < 31; i++)
     for (int k = i; k > 0 && ms[k] < ms[k - 1]; k--) {

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "fp/geodesy.h"
+#include "fp/limits.h"
 
 const char *safety_verdict_name(safety_verdict_t v)
 {
@@ -50,8 +51,8 @@ static bool check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
     no_data(r, why);
     return false;
   }
-  if (!(fabs(p->origin_lat_deg) <= 89.0 && fabs(p->origin_lon_deg) <= 180.0 &&
-        fabs(p->origin_alt_m) <= 10000.0)) {
+  if (!(fabs(p->origin_lat_deg) <= FP_LAT_MAX_DEG && fabs(p->origin_lon_deg) <= FP_LON_MAX_DEG &&
+        p->origin_alt_m >= FP_SITE_ALT_MIN_M && p->origin_alt_m <= FP_SITE_ALT_MAX_M)) {
     no_data(r, "the pipeline's frame origin is out of range");
     return false;
   }
@@ -63,9 +64,8 @@ static bool check_body(const safety_heli_t *heli, const pv_pipeline_t *p,
   }
   geo_frame_t f;
   geo_frame_init(&f, p->origin_lat_deg * GEO_DEG, p->origin_lon_deg * GEO_DEG, p->origin_alt_m);
-  double ecef[3], enu[3];
-  geo_lla_to_ecef(heli->lat_deg * GEO_DEG, heli->lon_deg * GEO_DEG, heli->alt_m, ecef);
-  geo_frame_from_ecef(&f, ecef, enu);
+  double enu[3];
+  geo_lla_deg_to_enu(&f, heli->lat_deg, heli->lon_deg, heli->alt_m, enu);
   double h = geo_frame_height(&f, enu);
   if (!isfinite(h) || !isfinite(enu[0]) || !isfinite(enu[1])) {
     no_data(r, "the helicopter's position in the pipeline's frame is not finite");
@@ -175,8 +175,9 @@ void safety_check_hist(const safety_heli_t *heli, const char *const *bodies, siz
     snprintf(r->body, sizeof r->body, "%s", bodies[k]);
     r->h_agl_m = NAN;
     if (!isfinite(heli->t_utc_s) || !isfinite(heli->lat_deg) || !isfinite(heli->lon_deg) ||
-        !isfinite(heli->alt_m) || !(fabs(heli->lat_deg) <= 90.0) ||
-        !(fabs(heli->lon_deg) <= 360.0) || !(fabs(heli->alt_m) <= 1e5))
+        !isfinite(heli->alt_m) || !(fabs(heli->lat_deg) <= FP_LAT_MAX_DEG) ||
+        !(fabs(heli->lon_deg) <= FP_LON_MAX_DEG) ||
+        !(heli->alt_m >= FP_HELI_ALT_MIN_M && heli->alt_m <= FP_HELI_ALT_MAX_M))
       no_data(r, "the helicopter sample is not finite or out of range");
     else if (!isfinite(clk->now_utc_s) || !(heli->t_utc_s - clk->now_utc_s <= clk->max_skew_s))
       no_data(r, "the helicopter sample is from the future");

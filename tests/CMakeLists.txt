@@ -1,9 +1,9 @@
 # Tests: unit/ mirrors the libraries (no DDS), cli/ drives the executables.
 add_compile_definitions(FP_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_subdirectory(unit)
-if(FP_FUZZ)
-  add_subdirectory(fuzz)
-endif()
+# the fuzz targets: libFuzzer executables with FP_FUZZ, else their replay of
+# the committed corpus and regression inputs as CTest entries fuzz.replay.*
+add_subdirectory(fuzz)
 fp_add_unit_test(test_predictor_cli SOURCES cli/test_predictor_cli.c LIBS PkgConfig::JSONC TIMEOUT 300)
 target_compile_definitions(test_predictor_cli PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
   SIM_EXE="$<TARGET_FILE:telemetry_sim>" MONITOR_EXE="$<TARGET_FILE:fp_monitor>")

@@ -122,6 +122,18 @@ foreach(tool test fuzz install-deps rtps-summary)
   fp_cli_help(tools_${tool} "-" ${PROJECT_SOURCE_DIR}/tools/${tool})
 endforeach()
 
+# Tools that cannot rot: each benchmark and study of the README in a short
+# form that fails when it measures nothing (cli/test_tools.sh; bench-latency
+# and bench-advisory also in docs/performance.md, bench-faults as root).
+# The predictor's own benchmark: test_predictor_cli.bench_prints_figures;
+# fp_reference: cli.reference.containment; rtps-summary: monitoring.tshark.
+foreach(case bench_latency bench_advisory bench_flood bench_faults route_study tail_study)
+  add_test(NAME tools.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_tools.sh
+    ${case} ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(tools.${case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endforeach()
+set_tests_properties(tools.bench_faults PROPERTIES TIMEOUT 600)
+
 # The exports and plots of the default mission, read by independent readers
 # (python3's json and xml.etree, GDAL's ogrinfo, xmllint): cli/test_exports.sh.
 foreach(case geojson kml airspace plots errors)

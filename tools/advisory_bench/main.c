@@ -4,7 +4,10 @@
  * waits for advice, then flies -n helicopters at -r Hz for -t seconds and
  * times every sample from its write to the SafetyAdvisory answering it
  * (same helicopter, same sample time).  Prints median, p99 and max latency
- * and how many samples got no answer.  tools/bench-advisory runs it.
+ * and how many samples got no answer, and the answers' verdicts.  Exits 1
+ * if a sample got no answer or every answer was "no data" (the decision
+ * was never made: a run that measures nothing fails).
+ * tools/bench-advisory runs it.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <getopt.h>
@@ -25,7 +28,7 @@ static int cmp(const void *a, const void *b)
 }
 
 static double *lat_ms;
-static size_t n_lat;
+static size_t n_lat, n_no_data, n_at_risk;
 static double sent_at[MAXH][64]; /* ring of write times per helicopter, by seq */
 
 static void drain(dds_entity_t rd)
@@ -48,6 +51,8 @@ static void drain(dds_entity_t rd)
       if (*slot > 0.0) {
         lat_ms[n_lat++] = (now - *slot) * 1e3;
         *slot = 0.0;
+        n_no_data += a->overall == fp_NO_DATA;
+        n_at_risk += a->overall == fp_AT_RISK;
       }
     }
     dds_return_loan(rd, ptrs, n);
@@ -133,9 +138,12 @@ int main(int argc, char **argv)
     printf("%ld helicopters at %g Hz for %g s: %zu samples, %zu answered, %zu missing; latency "
            "median %.2f ms, p99 %.2f ms, max %.2f ms\n", helis, rate, seconds, sent, n_lat,
            sent - n_lat, lat_ms[n_lat / 2], lat_ms[(n_lat * 99) / 100], lat_ms[n_lat - 1]);
+  if (n_lat)
+    printf("verdicts: %zu at risk, %zu safe, %zu no data\n", n_at_risk,
+           n_lat - n_at_risk - n_no_data, n_no_data);
   else
     printf("no advisories received (is the safety monitor running on domain %ld?)\n", domain);
   free(lat_ms);
   dds_delete(pp);
-  return n_lat == sent ? 0 : 1;
+  return n_lat == sent && n_no_data < n_lat ? 0 : 1;
 }

@@ -5,6 +5,12 @@
  * FlightPipeline computed from that very track (track_seq) arrives.
  * Prints the median, 90th percentile and maximum.  Run it against a
  * predictor on a private domain: tools/bench-latency does that.
+ * Every message is stamped on the predictor's own clock (--clock SPEC, the
+ * spec the predictor runs with; default system), which rejects a stamp
+ * more than --max-skew ahead of it (docs/topics.md, "Time"): the deployment
+ * is put far enough in the past that the last track's stamp (100 + 5 (N-1)
+ * s after it, the same descent as ever) is not in the future.  Exits 1
+ * unless every track's pipeline arrived: a run that measures nothing fails.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <getopt.h>
@@ -14,6 +20,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "fp/clock.h"
 #include "fp/geodesy.h"
 #include "fp/node.h"
 
@@ -23,7 +30,8 @@ static int cmp(const void *a, const void *b)
   return (x > y) - (x < y);
 }
 
-/* Wait for a capsule pipeline satisfying the given sequence numbers. */
+/* Wait for a capsule pipeline satisfying the given sequence numbers, computed
+ * (status OK: a failed computation is not a measurement). */
 static bool wait_pipeline(dds_entity_t rd, uint32_t dep_seq, uint32_t track_seq, double timeout)
 {
   double t0 = fpn_mono_s();
@@ -35,7 +43,8 @@ static bool wait_pipeline(dds_entity_t rd, uint32_t dep_seq, uint32_t track_seq,
     for (int i = 0; i < n; i++) {
       const fp_FlightPipeline *p = ptrs[i];
       if (info[i].valid_data && strcmp(p->body, "capsule") == 0 &&
-          p->deployment_seq == dep_seq && p->track_seq == track_seq)
+          p->deployment_seq == dep_seq && p->track_seq == track_seq &&
+          p->status == fp_PIPELINE_OK)
         hit = true;
     }
     if (n > 0)
@@ -53,17 +62,28 @@ int main(int argc, char **argv)
   static const struct option longopts[] = {
     { "domain", required_argument, NULL, 'd' },
     { "count", required_argument, NULL, 'n' },
+    { "clock", required_argument, NULL, 'C' },
     { "help", no_argument, NULL, 'h' },
     { NULL, 0, NULL, 0 },
   };
-  const char *usage = "usage: fp_latency [-d|--domain DOMAIN] [-n|--count COUNT]\n";
+  const char *usage = "usage: fp_latency [-d|--domain DOMAIN] [-n|--count COUNT] "
+                      "[--clock SPEC]\n"
+                      "  --clock SPEC  the predictor's clock (system, the default, or\n"
+                      "                sim:ORIGIN_UTC_S:SCALE): every stamp is on it\n";
+  fp_clock_t clock = fp_clock_system();
   int c;
   while ((c = getopt_long(argc, argv, "d:n:h", longopts, NULL)) != -1) {
     if (c == 'd')
       domain = strtol(optarg, NULL, 10);
     else if (c == 'n')
       count = strtol(optarg, NULL, 10);
-    else if (c == 'h') {
+    else if (c == 'C') {
+      fp_error_t err;
+      if (fp_clock_parse(optarg, &clock, &err) != FP_OK) {
+        fprintf(stderr, "fp_latency: --clock: %s\n", err.msg);
+        return 2;
+      }
+    } else if (c == 'h') {
       fputs(usage, stdout);
       return 0;
     } else {
@@ -89,7 +109,8 @@ int main(int argc, char **argv)
     return 1;
   }
   dds_sleepfor(DDS_MSECS(500));
-  double origin = fpn_now_utc();
+  /* the last track 100 + 5 (count - 1) s after the deployment, 5 s before now */
+  double origin = fp_clock_now(&clock) - (100.0 + 5.0 * (double)count);
   fp_DeploymentEvent e = { "latency", 1, origin, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
   dds_write(wr_dep, &e);
   if (!wait_pipeline(rd, 1, 0, 20.0)) {

@@ -196,7 +196,11 @@ int main(int argc, char **argv)
       printf("%-8s %7g %9.1f %9.2f %8.2f %8.2f %4d/%d %6d/%d\n", s.body[b].name,
              rq.containment_p[k], rref[b][k], 100.0 * sqrt(se2[b][k] / seeds),
              100.0 * sum[b][k] / seeds, 100.0 * emax[b][k], formed[b][k], seeds, cover[b][k], seeds);
-    printf("%-8s expected landing RMS error %.1f m\n", s.body[b].name, sqrt(land2[b] / seeds));
+    if (isnan(lref[b][0]))
+      printf("%-8s expected landing: not in the reference\n", s.body[b].name);
+    else
+      printf("%-8s expected landing RMS error %.1f m\n", s.body[b].name,
+             sqrt(land2[b] / seeds));
   }
   pipe_destroy(p);
   traj_scenario_destroy(&s);

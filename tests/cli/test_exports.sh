@@ -20,7 +20,7 @@ trap 'rm -rf "$tmp"' EXIT
 need() {
   command -v "$1" >/dev/null && return 0
   if [ "${FP_REQUIRE_ALL:-0}" = 1 ]; then echo "FAIL: $1 not installed ($2)"; exit 1; fi
-  echo "SKIP: $1 not installed ($2; tools/install-deps)"; exit 77
+  echo "SKIP: $1 not installed ($2; tools/install-deps --test)"; exit 77
 }
 ogr() { # GDAL reads it, every one of the $2 features
   local out n

@@ -14,7 +14,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 . "$src/tests/integration/itest.sh"
 . "$src/tests/deploy/package-lib.sh"
 for c in cpack dpkg-deb dpkg-shlibdeps apt-get apt-cache readelf; do
-  command -v "$c" >/dev/null || itest_skip "$c not installed (tools/install-deps)"
+  command -v "$c" >/dev/null || itest_skip "$c not installed (tools/install-deps --test)"
 done
 policy=$(apt-cache policy libddsc0debian 2>/dev/null || true)
 [[ $policy == *"Candidate: "[0-9]* ]] ||

@@ -23,7 +23,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 . "$src/tests/deploy/package-lib.sh"
 [ "$(id -u)" -eq 0 ] || itest_skip "installs packages: needs root (CI runs it as root)"
 for c in cpack dpkg-deb apt-get systemd-analyze setpriv flock; do
-  command -v "$c" >/dev/null || itest_skip "$c not installed (tools/install-deps)"
+  command -v "$c" >/dev/null || itest_skip "$c not installed (tools/install-deps --test)"
 done
 exec 8>>/tmp/fp-test-packages.lock
 flock -w 900 8 || fail "another run holds /tmp/fp-test-packages.lock"

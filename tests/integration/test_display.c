@@ -655,7 +655,7 @@ static void screenshot(const char *name)
 TEST_CASE(browser_shows_the_range)
 {
   if (access("/usr/bin/chromium", X_OK) != 0)
-    harness_skip("no /usr/bin/chromium (tools/install-deps installs it)");
+    harness_skip("no /usr/bin/chromium (tools/install-deps --test installs it)");
   itest_loopback();
   int domain = itest_domain();
   CHECK(domain >= 0);

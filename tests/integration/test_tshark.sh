@@ -14,7 +14,7 @@ set -euo pipefail
 src=$1 predictor=$2 safety=$3 sim=$4 monitor=$5
 fail() { echo "FAIL: $*" >&2; exit 1; }
 . "$src/tests/integration/itest.sh"
-command -v tshark >/dev/null || itest_skip "tshark not installed (tools/install-deps installs it)"
+command -v tshark >/dev/null || itest_skip "tshark not installed (tools/install-deps --test installs it)"
 tmp=$(mktemp -d /tmp/fp-tshark-test.XXXXXX)
 pids=()
 cleanup() {

@@ -1,7 +1,7 @@
 # Interoperability with another DDS implementation: a Fast DDS 2.9 client
 # (C++, this test alone) whose types fastddsgen generates at build time from
 # the same idl/flight_pipeline.idl, run by test_fastdds among the real
-# processes.  Without Fast DDS (tools/install-deps installs fastddsgen,
+# processes.  Without Fast DDS (tools/install-deps --test installs fastddsgen,
 # libfastrtps-dev, libfastcdr-dev) the test case is still
 # registered and skips, or fails under FP_REQUIRE_ALL=1.
 include(CheckLanguage)
@@ -36,7 +36,7 @@ if(fastcdr_FOUND AND fastrtps_FOUND)
   set(FP_FASTDDS_CLIENT $<TARGET_FILE:fastdds_client>)
 else()
   message(STATUS "Fast DDS 2.9 or fastddsgen not found: test_fastdds will skip "
-          "(tools/install-deps installs them)")
+          "(tools/install-deps --test installs them)")
 endif()
 
 fp_add_unit_test(test_fastdds SOURCES test_fastdds.c ../integration/itest.c LIBS fp_node

@@ -27,7 +27,7 @@
 TEST_CASE(fastdds_client_reads_and_writes_the_real_processes)
 {
   if (FASTDDS_CLIENT[0] == '\0')
-    harness_skip("Fast DDS 2.9 was not found when configuring (tools/install-deps installs "
+    harness_skip("Fast DDS 2.9 was not found when configuring (tools/install-deps --test installs "
                  "fastddsgen, libfastrtps-dev, libfastcdr-dev)");
   itest_loopback();
   char *dom = itest_domain_arg();

@@ -114,11 +114,12 @@ add_test(NAME cli.reference.containment COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/
   $<TARGET_FILE:fp_reference> ${CMAKE_CURRENT_SOURCE_DIR}/data/reference_containment.txt)
 set_tests_properties(cli.reference.containment PROPERTIES TIMEOUT 120)
 fp_cli_help(fp_barrage "fp_barrage" $<TARGET_FILE:fp_barrage>)
-foreach(tool install package demo bench-latency bench-advisory bench-flood bench-faults)
+foreach(tool install package demo bench-latency bench-advisory bench-flood bench-faults
+    fuzz fuzz-campaign install-deps)
   fp_cli_help(tools_${tool} "tools/${tool}" ${PROJECT_SOURCE_DIR}/tools/${tool})
 endforeach()
 # tools without a synopsis in the README: --help and exit codes only
-foreach(tool test fuzz install-deps rtps-summary)
+foreach(tool test rtps-summary)
   fp_cli_help(tools_${tool} "-" ${PROJECT_SOURCE_DIR}/tools/${tool})
 endforeach()
 
@@ -136,14 +137,15 @@ set_tests_properties(tools.bench_faults PROPERTIES TIMEOUT 600)
 
 # The exports and plots of the default mission, read by independent readers
 # (python3's json and xml.etree, GDAL's ogrinfo, xmllint): cli/test_exports.sh.
-foreach(case geojson kml airspace plots errors)
+foreach(case geojson kml airspace plots convergence errors)
   add_test(NAME cli.exports.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_exports.sh
     $<TARGET_FILE:predictor> ${case})
   set_tests_properties(cli.exports.${case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 endforeach()
-# plots runs both studies (convergence: 2 estimators x 3 samplers x 7 N x 2
-# seeds): 15 s plain, about 150 s under ASan
-set_tests_properties(cli.exports.plots PROPERTIES TIMEOUT 600)
+# convergence: 2 estimators x 3 samplers x 7 N x 2 seeds, on a 4000 m
+# deployment (the default's 11000 m took 597 s of its 600 under ASan on a
+# busy machine, issue 19)
+set_tests_properties(cli.exports.convergence PROPERTIES TIMEOUT 900)
 # The situation display: HTTP paths, NO DATA for a bad pipeline, a stalled
 # browser, and the page in headless Chromium among the real processes
 # (integration/display_browser.py over the DevTools protocol); the

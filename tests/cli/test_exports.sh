@@ -7,7 +7,10 @@
 #   kml       predictor offline --kml --deployment-utc; KML namespace, every
 #             Placemark a geometry, TimeSpans (check_exports.py), GDAL's KML driver
 #   airspace  predictor offline --airspace: one NOTAM-style line per block
-#   plots     offline/study --plot: well-formed SVG with the series titles
+#   plots     offline and study radius --plot: well-formed SVG with the series titles
+#   convergence  study convergence --plot: the same, on the default mission
+#             deployed at 4000 m instead of 11000 m (a third of the descent,
+#             about 2.5 times less work; the plot's series do not depend on it)
 #   errors    an export into a missing directory and gnuplot missing: exit 1
 #             before any computation, nothing written
 # ogrinfo (gdal-bin) or gnuplot missing: exit 77 (skip) unless FP_REQUIRE_ALL=1.
@@ -79,10 +82,22 @@ plots)
   $check svg "$tmp/alt.svg" capsule "capsule safe" cover drogue "drogue safe"
   "$exe" study radius --samples 500 --plot "$tmp/r.svg" > /dev/null 2>&1
   $check svg "$tmp/r.svg" envelope p=0.5000 p=0.9700 p=0.9973
-  "$exe" study convergence --reference 1000 --seeds 2 --plot "$tmp/c.svg" --out "$tmp/c.csv" \
-    > /dev/null 2>&1
+  if ls "$tmp"/*.tmp 2>/dev/null; then echo "FAIL: temporary files left"; exit 1; fi
+  ;;
+convergence)
+  need gnuplot "gnuplot-nox"
+  missions=$here/../../deploy/missions
+  sed -e 's/^  altitude_m = 11000.0;/  altitude_m = 4000.0;/' \
+      -e "s|file = \"siziwang-dec-synthetic.wind\"|file = \"$missions/siziwang-dec-synthetic.wind\"|" \
+      "$missions/change5-default.cfg" > "$tmp/low.cfg"
+  grep -q '^  altitude_m = 4000.0;' "$tmp/low.cfg" && grep -q "file = \"$missions/" "$tmp/low.cfg" ||
+    { echo "FAIL: the default mission's deployment altitude or wind file moved"; exit 1; }
+  "$exe" study convergence --config "$tmp/low.cfg" --reference 1000 --seeds 2 \
+    --plot "$tmp/c.svg" --out "$tmp/c.csv" > /dev/null 2>&1
   $check svg "$tmp/c.svg" f0-halton f0-mc f0-rqmc paper-halton paper-mc paper-rqmc
-  [ -s "$tmp/c.csv" ]
+  # every estimator, sampler and N of the study in the CSV
+  n=$(cut -d, -f1,2,4 "$tmp/c.csv" | tail -n +2 | sort -u | wc -l)
+  [ "$n" -eq 42 ] || { echo "FAIL: $n estimator/sampler/N rows in the CSV, not 2 x 3 x 7"; exit 1; }
   if ls "$tmp"/*.tmp 2>/dev/null; then echo "FAIL: temporary files left"; exit 1; fi
   ;;
 errors)

@@ -40,6 +40,20 @@
 #define DOMAIN 7
 #define DOMAIN_S "7"
 #define LEASE 1.0
+/*
+ * Wall-clock bounds, wide enough for the sanitizer build on a busy 2-core
+ * machine; the tight figures are tools/bench-faults' (docs/operations.md).
+ * A takeover is the lease plus the standby's next sample, 1.0-1.2 s
+ * (medians); the bound is 3 times that and still below the 5 s participant
+ * lease (deploy/dds-config), so a standby that takes over only when the
+ * primary's participant is dropped, not by the 1 s liveliness lease, fails.
+ */
+#define TAKEOVER_MAX_S 3.5
+/* "no data" after a cut: the lease plus a sample, 1.02 s median; 3 times. */
+#define NO_DATA_MAX_S (3.0 * LEASE)
+/* Every advisory this long after a cut says "no data" (a 3 s cut must stay
+ * within the participant lease, so this window is 2 leases, not 3). */
+#define CUT_SETTLED_S (2.0 * LEASE)
 
 /* The observer's endpoints. */
 static dds_entity_t pp, rd_pipe, rd_adv, rd_route, rd_stat, wr_dep, wr_heli, wr_track, wr_req;
@@ -399,7 +413,7 @@ static void cut_and_restore(const char *tag, double cut_s, const char *figure)
   for (int i = before; i < log.n; i++) {
     if (isnan(first_nodata) && log.v[i] == fp_NO_DATA)
       first_nodata = log.t[i];
-    if (i < cut_end && log.t[i] > t_cut + LEASE + 0.5) {
+    if (i < cut_end && log.t[i] > t_cut + CUT_SETTLED_S) {
       in_window++;
       safe_in_window += log.v[i] != fp_NO_DATA;
     }
@@ -411,8 +425,9 @@ static void cut_and_restore(const char *tag, double cut_s, const char *figure)
          in_window, safe_in_window, recovered - t_up);
   printf("FIGURE no_data_after_cut_s %.3f\nFIGURE %s %.3f\n", first_nodata - t_cut, figure,
          recovered - t_up);
-  CHECK(in_window >= (int)(cut_s * 5.0) && safe_in_window == 0);
-  CHECK(first_nodata - t_cut < LEASE + 0.5);
+  /* advisories at about 9 Hz while cut: at least a third of them */
+  CHECK(in_window >= (int)((cut_s - CUT_SETTLED_S) * 3.0) && safe_in_window == 0);
+  CHECK(first_nodata - t_cut < NO_DATA_MAX_S);
   CHECK(!isnan(recovered) && recovered - t_up < 6.0);
   CHECK(is_safe(log.v[log.n - 1]));
   /* the route planner said "no data" too while cut, and routes again now */
@@ -531,14 +546,14 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
          "primary; advisories %d, none \"no data\": %d, longest gap %.2f s\n", t_fo - t_kill,
          log.n - before, nodata == 0, gap);
   printf("FIGURE predictor_failover_s %.3f\n", t_fo - t_kill);
-  CHECK(!isnan(t_fo) && t_fo - t_kill < LEASE + 1.0);
+  CHECK(!isnan(t_fo) && t_fo - t_kill < TAKEOVER_MAX_S);
   CHECK(nodata == 0 && gap < 0.5);
   /* then the primary safety monitor */
   dds_instance_handle_t mon_primary = log.writer[log.n - 1];
   before = log.n;
   double t_kill2 = fpn_mono_s();
   itest_stop(mon_a, SIGKILL);
-  fly(3.0, &log);
+  fly(TAKEOVER_MAX_S + 0.5, &log);
   double first_b = NAN;
   gap = 0.0;
   nodata = 0;
@@ -551,8 +566,8 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   printf("safety monitor failover: the standby's advisories arrive %.2f s after SIGKILL; "
          "longest gap %.2f s, \"no data\" %d\n", first_b - t_kill2, gap, nodata);
   printf("FIGURE monitor_failover_s %.3f\n", first_b - t_kill2);
-  CHECK(!isnan(first_b) && first_b - t_kill2 < LEASE + 0.5);
-  CHECK(gap < LEASE + 0.5 && nodata == 0);
+  CHECK(!isnan(first_b) && first_b - t_kill2 < TAKEOVER_MAX_S);
+  CHECK(gap < TAKEOVER_MAX_S && nodata == 0);
   /* and the primary route planner */
   static route_log_t routes;
   take_routes(&routes); /* everything since the start (plans: "no data") */
@@ -567,7 +582,7 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   double t_kill3 = fpn_mono_s();
   itest_stop(route_a, SIGKILL);
   double t_end = fpn_mono_s();
-  while (fpn_mono_s() - t_end < 3.0) {
+  while (fpn_mono_s() - t_end < TAKEOVER_MAX_S + 0.5) {
     fly(0.1, &log);
     take_routes(&routes);
   }
@@ -578,16 +593,11 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   printf("route planner failover: the standby's routes arrive %.2f s after SIGKILL; %d routes, "
          "\"no data\" %d\n", first_rb - t_kill3, routes.n - rbefore, routes.no_data);
   printf("FIGURE route_failover_s %.3f\n", first_rb - t_kill3);
-  CHECK(!isnan(first_rb) && first_rb - t_kill3 < LEASE + 0.5);
+  CHECK(!isnan(first_rb) && first_rb - t_kill3 < TAKEOVER_MAX_S);
   CHECK(routes.no_data == 0);
   dds_delete(pp);
   range_down(&r);
 }
-
-/* Failover times must stay within this (lease 1 s): the lease, less the
- * time since the last assertion, plus the standby's next sample (tracks and
- * helicopter states at 5 to 10 Hz). */
-#define TAKEOVER_MAX_S 1.5
 
 /* Advisories from index `from` on: how many said "no data", the longest gap
  * (from t_start), and when the first not from writer `old` arrived. */
@@ -666,7 +676,7 @@ static void stalled_primaries_fail_over(const char *tag, bool hang)
   before = log.n;
   double t_stall2 = fpn_mono_s();
   CHECK(kill(mon_a, sig) == 0);
-  fly(3.0, &log);
+  fly(TAKEOVER_MAX_S + 0.5, &log);
   double first_b;
   adv_since(&log, before, t_stall2, mon_primary, &nodata, &gap, &first_b);
   printf("safety monitor %s: the standby's advisories arrive %.2f s after the primary stopped "

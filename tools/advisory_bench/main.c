@@ -1,7 +1,7 @@
 /*
  * fp_advisory_bench: latency and throughput of a running safety monitor.
  * Publishes a DeploymentEvent (so the predictor anchors its pipelines),
- * waits for advice, then flies -n helicopters at -r Hz for -t seconds and
+ * waits until the monitor decides (a helicopter "warmup", not timed), then flies -n helicopters at -r Hz for -t seconds and
  * times every sample from its write to the SafetyAdvisory answering it
  * (same helicopter, same sample time).  Prints median, p99 and max latency
  * and how many samples got no answer, and the answers' verdicts.  Exits 1
@@ -42,6 +42,8 @@ static void drain(dds_entity_t rd)
       if (!info[i].valid_data)
         continue;
       const fp_SafetyAdvisory *a = ptrs[i];
+      if (strncmp(a->helicopter_id, "h-", 2) != 0)
+        continue; /* the warm-up's */
       int h = atoi(a->helicopter_id + 2);
       if (h < 0 || h >= MAXH)
         continue;
@@ -57,6 +59,41 @@ static void drain(dds_entity_t rd)
     }
     dds_return_loan(rd, ptrs, n);
   }
+}
+
+/* Until the monitor decides (a verdict other than "no data") for a
+ * helicopter "warmup" where h-0 flies: the pipelines are computed and
+ * delivered.  False after timeout seconds. */
+static bool warm_up(dds_entity_t rd, dds_entity_t wr, double timeout)
+{
+  double t0 = fpn_mono_s();
+  for (uint32_t seq = 1; fpn_mono_s() - t0 < timeout; seq++) {
+    fp_HelicopterState s;
+    memset(&s, 0, sizeof s);
+    snprintf(s.helicopter_id, sizeof s.helicopter_id, "warmup");
+    s.seq = seq;
+    s.t_utc_s = 1e9 - 50.0 + 0.01 * (double)seq;
+    s.latitude_deg = 42.03;
+    s.longitude_deg = 111.52;
+    s.altitude_m = 3260.0;
+    dds_write(wr, &s);
+    dds_sleepfor(DDS_MSECS(200));
+    void *ptrs[64] = { NULL };
+    dds_sample_info_t info[64];
+    int n;
+    bool decided = false;
+    while ((n = dds_take(rd, ptrs, info, 64, 64)) > 0) {
+      for (int i = 0; i < n; i++) {
+        const fp_SafetyAdvisory *a = ptrs[i];
+        decided |= info[i].valid_data && strcmp(a->helicopter_id, "warmup") == 0 &&
+                   a->overall != fp_NO_DATA;
+      }
+      dds_return_loan(rd, ptrs, n);
+    }
+    if (decided)
+      return true;
+  }
+  return false;
 }
 
 int main(int argc, char **argv)
@@ -99,7 +136,12 @@ int main(int argc, char **argv)
   dds_sleepfor(DDS_MSECS(800));
   fp_DeploymentEvent e = { "bench", 1, 1e9 - 100.0, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
   dds_write(wr_dep, &e);
-  dds_sleepfor(DDS_MSECS(1500)); /* pipelines computed and delivered */
+  if (!warm_up(rd, wr, 60.0)) { /* pipelines computed and delivered */
+    fprintf(stderr, "fp_advisory_bench: no advice but \"no data\" within 60 s (are the "
+            "predictor and the safety monitor running on domain %ld?)\n", domain);
+    dds_delete(pp);
+    return 1;
+  }
   size_t total = (size_t)((double)helis * rate * seconds) + (size_t)helis + 16;
   lat_ms = malloc(total * sizeof *lat_ms);
   size_t sent = 0;

@@ -68,14 +68,17 @@ add_dependencies(test_range_netns predictor safety_monitor route_planner telemet
 # configurations against their generator.
 add_test(NAME deploy.install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_install.sh
   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-set_tests_properties(deploy.install PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+# builds and installs into a staging root: 155 s on a busy 2-core machine
+# (issue 19), so twice that is not enough margin
+set_tests_properties(deploy.install PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 # The Debian packages (deploy/Packaging.cmake) of a plain build: runtime
 # dependencies only, and the simulated range from the installed packages
 # (root; installs and purges them system-wide: one at a time, alone).
 if(NOT SANITIZER)
   add_test(NAME deploy.package_deps COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_package_deps.sh
     ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-  set_tests_properties(deploy.package_deps PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77
+  # builds the packages: 437 s on a busy 2-core machine (issue 19)
+  set_tests_properties(deploy.package_deps PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE 77
     RESOURCE_LOCK fp_cpack)
   add_test(NAME deploy.package_range COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_package_range.sh
     ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})

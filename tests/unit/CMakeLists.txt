@@ -10,7 +10,8 @@ fp_add_unit_test(test_route SOURCES test_route.c LIBS route)
 # The IDL <-> struct conversions (generated types, no DDS traffic).
 fp_add_unit_test(test_topics SOURCES test_topics.c LIBS predictor_io fp_node)
 # The route planner and the safety monitor agree (a property test over random pipelines).
-fp_add_unit_test(test_route_safety SOURCES test_route_safety.c LIBS route safety TIMEOUT 120)
+# 82-90 s per case plain on a busy 2-core machine (issue 19): more than half of 120
+fp_add_unit_test(test_route_safety SOURCES test_route_safety.c LIBS route safety TIMEOUT 600)
 # fp_monitor --timeline: what the demo's console shows and counts.
 fp_add_unit_test(test_timeline SOURCES test_timeline.c ${PROJECT_SOURCE_DIR}/tools/monitor/timeline.c
                  LIBS fp_node)

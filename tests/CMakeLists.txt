@@ -131,12 +131,23 @@ endforeach()
 # and bench-advisory also in docs/performance.md, bench-faults as root).
 # The predictor's own benchmark: test_predictor_cli.bench_prints_figures;
 # fp_reference: cli.reference.containment; rtps-summary: monitoring.tshark.
-foreach(case bench_latency bench_advisory bench_flood bench_faults route_study tail_study)
+# The flood and the fault figures are the optimised build's: under the
+# sanitizers a recomputation can outlast the predictor's 1 s liveliness lease,
+# and their verdicts would measure the sanitizers (the fault cases themselves
+# run there as test_range_netns.*).
+set(fp_tool_cases bench_latency bench_advisory route_study tail_study)
+if(NOT SANITIZER)
+  list(APPEND fp_tool_cases bench_flood bench_faults)
+endif()
+foreach(case ${fp_tool_cases})
   add_test(NAME tools.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_tools.sh
     ${case} ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
   set_tests_properties(tools.${case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 endforeach()
-set_tests_properties(tools.bench_faults PROPERTIES TIMEOUT 600)
+if(NOT SANITIZER)
+  # the six fault cases once: about 90 s plain on a busy machine
+  set_tests_properties(tools.bench_faults PROPERTIES TIMEOUT 600)
+endif()
 
 # The exports and plots of the default mission, read by independent readers
 # (python3's json and xml.etree, GDAL's ogrinfo, xmllint): cli/test_exports.sh.

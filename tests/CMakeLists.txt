@@ -158,8 +158,9 @@ foreach(case geojson kml airspace plots convergence errors)
 endforeach()
 # convergence: 2 estimators x 3 samplers x 7 N x 2 seeds, on a 4000 m
 # deployment (the default's 11000 m took 597 s of its 600 under ASan on a
-# busy machine, issue 19)
-set_tests_properties(cli.exports.convergence PROPERTIES TIMEOUT 900)
+# busy machine, issue 19); now 7 s of CPU plain, 467 s wall under ASan
+# with the machine's load at 16 on 2 cores: the work is the study's
+set_tests_properties(cli.exports.convergence PROPERTIES TIMEOUT 1500)
 # The situation display: HTTP paths, NO DATA for a bad pipeline, a stalled
 # browser, and the page in headless Chromium among the real processes
 # (integration/display_browser.py over the DevTools protocol); the

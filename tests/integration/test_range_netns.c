@@ -54,6 +54,9 @@
 /* Every advisory this long after a cut says "no data" (a 3 s cut must stay
  * within the participant lease, so this window is 2 leases, not 3). */
 #define CUT_SETTLED_S (2.0 * LEASE)
+/* The first tracked pipeline: well under a second plain (one recomputation,
+ * docs/performance.md); the bound is a deadline, not a figure. */
+#define TRACKED_MAX_S 20.0
 
 /* The observer's endpoints. */
 static dds_entity_t pp, rd_pipe, rd_adv, rd_route, rd_stat, wr_dep, wr_heli, wr_track, wr_req;
@@ -513,7 +516,10 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   CHECK(wait_pipelines(1, 20.0));
   static adv_log_t log;
   double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 2.0) {
+  /* 2 s of tracking, longer until a tracked pipeline arrived (a busy
+   * sanitizer build computes slower), at most TRACKED_MAX_S */
+  while (fpn_mono_s() - t0 < 2.0 ||
+         (pipe_[0].track_seq == 0 && fpn_mono_s() - t0 < TRACKED_MAX_S)) {
     track_once();
     fly(0.2, &log);
   }
@@ -639,7 +645,10 @@ static void stalled_primaries_fail_over(const char *tag, bool hang)
   CHECK(wait_pipelines(1, 20.0));
   static adv_log_t log;
   double t0 = fpn_mono_s();
-  while (fpn_mono_s() - t0 < 2.0) {
+  /* 2 s of tracking, longer until a tracked pipeline arrived (a busy
+   * sanitizer build computes slower), at most TRACKED_MAX_S */
+  while (fpn_mono_s() - t0 < 2.0 ||
+         (pipe_[0].track_seq == 0 && fpn_mono_s() - t0 < TRACKED_MAX_S)) {
     track_once();
     fly(0.2, &log);
   }

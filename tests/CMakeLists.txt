@@ -91,7 +91,8 @@ add_test(NAME deploy.configs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_con
 # No reference to a file that does not exist (every docs/... path named).
 add_test(NAME docs.links COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_links.sh
   ${PROJECT_SOURCE_DIR})
-set_tests_properties(docs.links PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
+# 37 s (4 s of CPU) on a busy machine, issue 19
+set_tests_properties(docs.links PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 
 # A CLI that tells the truth: each executable's (and tool's) --help exits 0
 # and lists exactly the long options of its synopsis in the README; an

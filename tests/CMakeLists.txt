@@ -82,7 +82,8 @@ if(NOT SANITIZER)
     RESOURCE_LOCK fp_cpack)
   add_test(NAME deploy.package_range COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_package_range.sh
     ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-  set_tests_properties(deploy.package_range PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77
+  # 176-497 s on a busy 2-core machine (issue 19)
+  set_tests_properties(deploy.package_range PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE 77
     RESOURCE_LOCK fp_cpack RUN_SERIAL TRUE)
 endif()
 add_test(NAME deploy.configs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_configs.sh

@@ -1,9 +1,9 @@
 # Tests: unit/ mirrors the libraries (no DDS), cli/ drives the executables.
 add_compile_definitions(FP_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_subdirectory(unit)
-if(FP_FUZZ)
-  add_subdirectory(fuzz)
-endif()
+# the fuzz targets: libFuzzer executables with FP_FUZZ, else their replay of
+# the committed corpus and regression inputs as CTest entries fuzz.replay.*
+add_subdirectory(fuzz)
 fp_add_unit_test(test_predictor_cli SOURCES cli/test_predictor_cli.c LIBS PkgConfig::JSONC TIMEOUT 300)
 target_compile_definitions(test_predictor_cli PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
   SIM_EXE="$<TARGET_FILE:telemetry_sim>" MONITOR_EXE="$<TARGET_FILE:fp_monitor>")
@@ -68,18 +68,22 @@ add_dependencies(test_range_netns predictor safety_monitor route_planner telemet
 # configurations against their generator.
 add_test(NAME deploy.install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_install.sh
   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-set_tests_properties(deploy.install PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+# builds and installs into a staging root: 155 s on a busy 2-core machine
+# (issue 19), so twice that is not enough margin
+set_tests_properties(deploy.install PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 # The Debian packages (deploy/Packaging.cmake) of a plain build: runtime
 # dependencies only, and the simulated range from the installed packages
 # (root; installs and purges them system-wide: one at a time, alone).
 if(NOT SANITIZER)
   add_test(NAME deploy.package_deps COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_package_deps.sh
     ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-  set_tests_properties(deploy.package_deps PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77
+  # builds the packages: 437 s on a busy 2-core machine (issue 19)
+  set_tests_properties(deploy.package_deps PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE 77
     RESOURCE_LOCK fp_cpack)
   add_test(NAME deploy.package_range COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_package_range.sh
     ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-  set_tests_properties(deploy.package_range PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77
+  # 176-497 s on a busy 2-core machine (issue 19)
+  set_tests_properties(deploy.package_range PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE 77
     RESOURCE_LOCK fp_cpack RUN_SERIAL TRUE)
 endif()
 add_test(NAME deploy.configs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_configs.sh
@@ -88,7 +92,8 @@ add_test(NAME deploy.configs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/test_con
 # No reference to a file that does not exist (every docs/... path named).
 add_test(NAME docs.links COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_links.sh
   ${PROJECT_SOURCE_DIR})
-set_tests_properties(docs.links PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
+# 37 s (4 s of CPU) on a busy machine, issue 19
+set_tests_properties(docs.links PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 
 # A CLI that tells the truth: each executable's (and tool's) --help exits 0
 # and lists exactly the long options of its synopsis in the README; an
@@ -114,24 +119,50 @@ add_test(NAME cli.reference.containment COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/
   $<TARGET_FILE:fp_reference> ${CMAKE_CURRENT_SOURCE_DIR}/data/reference_containment.txt)
 set_tests_properties(cli.reference.containment PROPERTIES TIMEOUT 120)
 fp_cli_help(fp_barrage "fp_barrage" $<TARGET_FILE:fp_barrage>)
-foreach(tool install package demo bench-latency bench-advisory bench-flood bench-faults)
+foreach(tool install package demo bench-latency bench-advisory bench-flood bench-faults
+    fuzz fuzz-campaign install-deps)
   fp_cli_help(tools_${tool} "tools/${tool}" ${PROJECT_SOURCE_DIR}/tools/${tool})
 endforeach()
 # tools without a synopsis in the README: --help and exit codes only
-foreach(tool test fuzz install-deps rtps-summary)
+foreach(tool test rtps-summary)
   fp_cli_help(tools_${tool} "-" ${PROJECT_SOURCE_DIR}/tools/${tool})
 endforeach()
 
+# Tools that cannot rot: each benchmark and study of the README in a short
+# form that fails when it measures nothing (cli/test_tools.sh; bench-latency
+# and bench-advisory also in docs/performance.md, bench-faults as root).
+# The predictor's own benchmark: test_predictor_cli.bench_prints_figures;
+# fp_reference: cli.reference.containment; rtps-summary: monitoring.tshark.
+# The flood and the fault figures are the optimised build's: under the
+# sanitizers a recomputation can outlast the predictor's 1 s liveliness lease,
+# and their verdicts would measure the sanitizers (the fault cases themselves
+# run there as test_range_netns.*).
+set(fp_tool_cases bench_latency bench_advisory route_study tail_study)
+if(NOT SANITIZER)
+  list(APPEND fp_tool_cases bench_flood bench_faults)
+endif()
+foreach(case ${fp_tool_cases})
+  add_test(NAME tools.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_tools.sh
+    ${case} ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(tools.${case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endforeach()
+if(NOT SANITIZER)
+  # the six fault cases once: about 90 s plain on a busy machine
+  set_tests_properties(tools.bench_faults PROPERTIES TIMEOUT 600)
+endif()
+
 # The exports and plots of the default mission, read by independent readers
 # (python3's json and xml.etree, GDAL's ogrinfo, xmllint): cli/test_exports.sh.
-foreach(case geojson kml airspace plots errors)
+foreach(case geojson kml airspace plots convergence errors)
   add_test(NAME cli.exports.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_exports.sh
     $<TARGET_FILE:predictor> ${case})
   set_tests_properties(cli.exports.${case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 endforeach()
-# plots runs both studies (convergence: 2 estimators x 3 samplers x 7 N x 2
-# seeds): 15 s plain, about 150 s under ASan
-set_tests_properties(cli.exports.plots PROPERTIES TIMEOUT 600)
+# convergence: 2 estimators x 3 samplers x 7 N x 2 seeds, on a 4000 m
+# deployment (the default's 11000 m took 597 s of its 600 under ASan on a
+# busy machine, issue 19); now 7 s of CPU plain, 467 s wall under ASan
+# with the machine's load at 16 on 2 cores: the work is the study's
+set_tests_properties(cli.exports.convergence PROPERTIES TIMEOUT 1500)
 # The situation display: HTTP paths, NO DATA for a bad pipeline, a stalled
 # browser, and the page in headless Chromium among the real processes
 # (integration/display_browser.py over the DevTools protocol); the

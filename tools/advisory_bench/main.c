@@ -1,10 +1,13 @@
 /*
  * fp_advisory_bench: latency and throughput of a running safety monitor.
  * Publishes a DeploymentEvent (so the predictor anchors its pipelines),
- * waits for advice, then flies -n helicopters at -r Hz for -t seconds and
+ * waits until the monitor decides (a helicopter "warmup", not timed), then flies -n helicopters at -r Hz for -t seconds and
  * times every sample from its write to the SafetyAdvisory answering it
  * (same helicopter, same sample time).  Prints median, p99 and max latency
- * and how many samples got no answer.  tools/bench-advisory runs it.
+ * and how many samples got no answer, and the answers' verdicts.  Exits 1
+ * if a sample got no answer or every answer was "no data" (the decision
+ * was never made: a run that measures nothing fails).
+ * tools/bench-advisory runs it.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <getopt.h>
@@ -25,7 +28,7 @@ static int cmp(const void *a, const void *b)
 }
 
 static double *lat_ms;
-static size_t n_lat;
+static size_t n_lat, n_no_data, n_at_risk;
 static double sent_at[MAXH][64]; /* ring of write times per helicopter, by seq */
 
 static void drain(dds_entity_t rd)
@@ -39,6 +42,8 @@ static void drain(dds_entity_t rd)
       if (!info[i].valid_data)
         continue;
       const fp_SafetyAdvisory *a = ptrs[i];
+      if (strncmp(a->helicopter_id, "h-", 2) != 0)
+        continue; /* the warm-up's */
       int h = atoi(a->helicopter_id + 2);
       if (h < 0 || h >= MAXH)
         continue;
@@ -48,10 +53,47 @@ static void drain(dds_entity_t rd)
       if (*slot > 0.0) {
         lat_ms[n_lat++] = (now - *slot) * 1e3;
         *slot = 0.0;
+        n_no_data += a->overall == fp_NO_DATA;
+        n_at_risk += a->overall == fp_AT_RISK;
       }
     }
     dds_return_loan(rd, ptrs, n);
   }
+}
+
+/* Until the monitor decides (a verdict other than "no data") for a
+ * helicopter "warmup" where h-0 flies: the pipelines are computed and
+ * delivered.  False after timeout seconds. */
+static bool warm_up(dds_entity_t rd, dds_entity_t wr, double timeout)
+{
+  double t0 = fp_mono_s();
+  for (uint32_t seq = 1; fp_mono_s() - t0 < timeout; seq++) {
+    fp_HelicopterState s;
+    memset(&s, 0, sizeof s);
+    snprintf(s.helicopter_id, sizeof s.helicopter_id, "warmup");
+    s.seq = seq;
+    s.t_utc_s = 1e9 - 50.0 + 0.01 * (double)seq;
+    s.latitude_deg = 42.03;
+    s.longitude_deg = 111.52;
+    s.altitude_m = 3260.0;
+    dds_write(wr, &s);
+    dds_sleepfor(DDS_MSECS(200));
+    void *ptrs[64] = { NULL };
+    dds_sample_info_t info[64];
+    int n;
+    bool decided = false;
+    while ((n = dds_take(rd, ptrs, info, 64, 64)) > 0) {
+      for (int i = 0; i < n; i++) {
+        const fp_SafetyAdvisory *a = ptrs[i];
+        decided |= info[i].valid_data && strcmp(a->helicopter_id, "warmup") == 0 &&
+                   a->overall != fp_NO_DATA;
+      }
+      dds_return_loan(rd, ptrs, n);
+    }
+    if (decided)
+      return true;
+  }
+  return false;
 }
 
 int main(int argc, char **argv)
@@ -95,7 +137,12 @@ int main(int argc, char **argv)
   /* the built-in mission's key (deploy/missions/change5-default.cfg) */
   fp_DeploymentEvent e = { "change5", 1, 1e9 - 100.0, 42.03, 111.36, 11000.0, 125.0, -80.0, 70.0 };
   dds_write(wr_dep, &e);
-  dds_sleepfor(DDS_MSECS(1500)); /* pipelines computed and delivered */
+  if (!warm_up(rd, wr, 60.0)) { /* pipelines computed and delivered */
+    fprintf(stderr, "fp_advisory_bench: no advice but \"no data\" within 60 s (are the "
+            "predictor and the safety monitor running on domain %ld?)\n", domain);
+    dds_delete(pp);
+    return 1;
+  }
   size_t total = (size_t)((double)helis * rate * seconds) + (size_t)helis + 16;
   lat_ms = malloc(total * sizeof *lat_ms);
   size_t sent = 0;
@@ -134,9 +181,12 @@ int main(int argc, char **argv)
     printf("%ld helicopters at %g Hz for %g s: %zu samples, %zu answered, %zu missing; latency "
            "median %.2f ms, p99 %.2f ms, max %.2f ms\n", helis, rate, seconds, sent, n_lat,
            sent - n_lat, lat_ms[n_lat / 2], lat_ms[(n_lat * 99) / 100], lat_ms[n_lat - 1]);
+  if (n_lat)
+    printf("verdicts: %zu at risk, %zu safe, %zu no data\n", n_at_risk,
+           n_lat - n_at_risk - n_no_data, n_no_data);
   else
     printf("no advisories received (is the safety monitor running on domain %ld?)\n", domain);
   free(lat_ms);
   dds_delete(pp);
-  return n_lat == sent ? 0 : 1;
+  return n_lat == sent && n_no_data < n_lat ? 0 : 1;
 }

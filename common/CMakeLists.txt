@@ -14,7 +14,8 @@ add_custom_command(
   VERBATIM)
 
 add_library(fp_common STATIC
-  src/status.c src/geodesy.c src/fileutil.c src/cfg.c src/wind.c src/mission.c
+  src/status.c src/geodesy.c src/fileutil.c src/cfg.c src/wind.c src/wind_error.c
+  src/wind_error_default.c src/mission.c
   src/clock.c src/pipeview.c src/export.c
   ${builtin_c})
 target_include_directories(fp_common PUBLIC include)

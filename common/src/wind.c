@@ -75,8 +75,45 @@ static fp_status_t validate_level(const wind_profile_t *p, size_t k, const char 
   return FP_OK;
 }
 
+bool wind_has_time(const wind_profile_t *p)
+{
+  return isfinite(p->t_utc_s);
+}
+
+bool wind_has_place(const wind_profile_t *p)
+{
+  return isfinite(p->lat_deg) && isfinite(p->lon_deg);
+}
+
+void wind_clear_time_place(wind_profile_t *p)
+{
+  p->t_utc_s = p->lat_deg = p->lon_deg = NAN;
+}
+
+/* The sounding's time and place: each NAN (unknown) or in range. */
+static fp_status_t validate_time_place(const wind_profile_t *p, const char *where,
+                                       fp_error_t *err)
+{
+  fp_status_t rc;
+  if (!isnan(p->t_utc_s) &&
+      (rc = check_value(p->t_utc_s, WIND_TIME_MIN_UTC_S, WIND_TIME_MAX_UTC_S, "time_utc_s",
+                        "s", where, err)) != FP_OK)
+    return rc;
+  if (isnan(p->lat_deg) != isnan(p->lon_deg))
+    return fp_fail(err, FP_ERR_MISSING, "%s: the sounding's place needs both lat_deg and "
+                   "lon_deg (only %s given)", where, isnan(p->lat_deg) ? "lon_deg" : "lat_deg");
+  if (!isnan(p->lat_deg) &&
+      ((rc = check_value(p->lat_deg, -90.0, 90.0, "lat_deg", "deg", where, err)) != FP_OK ||
+       (rc = check_value(p->lon_deg, -180.0, 360.0, "lon_deg", "deg", where, err)) != FP_OK))
+    return rc;
+  return FP_OK;
+}
+
 fp_status_t wind_validate(const wind_profile_t *p, const char *source, fp_error_t *err)
 {
+  fp_status_t trc = validate_time_place(p, source, err);
+  if (trc != FP_OK)
+    return trc;
   if (p->n == 0)
     return fp_fail(err, FP_ERR_MISSING, "%s: the sounding has no levels", source);
   if (p->n > WIND_MAX_LEVELS)
@@ -108,6 +145,7 @@ fp_status_t wind_parse(const char *text, const char *source, wind_profile_t *out
   wind_profile_t tmp; /* about 10 kB: fine on the stack, and reentrant */
   wind_profile_t *p = &tmp;
   memset(p, 0, sizeof *p);
+  wind_clear_time_place(p);
   int ncols_expected = 0;
   size_t lineno = 0;
   const char *s = text;
@@ -134,6 +172,37 @@ fp_status_t wind_parse(const char *text, const char *source, wind_profile_t *out
     }
     if (nt == 0)
       continue;
+    /* Header keys: the sounding's time and place, before the first level. */
+    static const char *const keys[3] = { "time_utc_s", "lat_deg", "lon_deg" };
+    int key = -1;
+    for (int i = 0; i < 3; i++)
+      if (strcmp(tok[0], keys[i]) == 0)
+        key = i;
+    if (key >= 0) {
+      double *slot = key == 0 ? &p->t_utc_s : key == 1 ? &p->lat_deg : &p->lon_deg;
+      double v;
+      if (nt != 2)
+        return fp_fail(err, FP_ERR_SYNTAX, "%s:%zu: %s takes one value (%d given)", source,
+                       lineno, keys[key], nt - 1);
+      if (p->n > 0)
+        return fp_fail(err, FP_ERR_ORDER, "%s:%zu: %s after the first level (header keys "
+                       "come first)", source, lineno, keys[key]);
+      if (!isnan(*slot))
+        return fp_fail(err, FP_ERR_DUPLICATE, "%s:%zu: %s given twice", source, lineno,
+                       keys[key]);
+      if (!parse_number(tok[1], &v))
+        return fp_fail(err, FP_ERR_SYNTAX, "%s:%zu: %s: '%s' is not a number", source, lineno,
+                       keys[key], tok[1]);
+      char where[300];
+      snprintf(where, sizeof where, "%s:%zu", source, lineno);
+      fp_status_t rc = check_value(v, key == 0 ? WIND_TIME_MIN_UTC_S : key == 1 ? -90.0 : -180.0,
+                                   key == 0 ? WIND_TIME_MAX_UTC_S : key == 1 ? 90.0 : 360.0,
+                                   keys[key], key == 0 ? "s" : "deg", where, err);
+      if (rc != FP_OK)
+        return rc;
+      *slot = v;
+      continue;
+    }
     if (nt != 3 && nt != 5)
       return fp_fail(err, FP_ERR_SYNTAX,
                      "%s:%zu: %d columns; expected 3 (alt_msl_m speed_mps dir_from_deg) "
@@ -171,6 +240,9 @@ fp_status_t wind_parse(const char *text, const char *source, wind_profile_t *out
   if (p->n == 0)
     return fp_fail(err, FP_ERR_MISSING, "%s: no data rows (expected alt_msl_m speed_mps "
                    "dir_from_deg per line)", source);
+  fp_status_t trc = validate_time_place(p, source, err);
+  if (trc != FP_OK)
+    return trc;
   *out = *p;
   return FP_OK;
 }

@@ -19,3 +19,4 @@ target_include_directories(test_timeline PRIVATE ${PROJECT_SOURCE_DIR}/tools/mon
 fp_add_unit_test(test_export SOURCES test_export.c LIBS fp_common PkgConfig::JSONC)
 # The situation display's scene and snapshot (no DDS).
 fp_add_unit_test(test_scene SOURCES test_scene.c LIBS display_scene)
+fp_add_unit_test(test_descent_file SOURCES test_descent_file.c LIBS fp_common)

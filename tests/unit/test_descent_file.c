@@ -1,0 +1,158 @@
+/* Recorded descent files (common/src/descent_file.c): reading, every
+ * rejection named by file, line and column, and the binned sounding
+ * checked against descents built with a known wind. */
+#include "harness.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "fp/descent_file.h"
+#include "fp/geodesy.h"
+
+#define HEADER "t_utc_s,latitude_deg,longitude_deg,height_m,pressure_pa,temperature_k," \
+               "relative_humidity_pct,wind_speed_mps,wind_from_deg\n"
+
+static const char *good = "# a comment\n# another\n" HEADER
+                          "1000.0,14.1,-58.2,5000.5,54000,260.1,50,,\n"
+                          "1001.0,14.1001,-58.2,4990.5,,,,8.5,90\n"
+                          "1002.0,14.1002,-58.2,150.0,100000,299.0,,,\n";
+
+TEST_CASE(parse_good)
+{
+  fp_descent_t d;
+  fp_error_t err;
+  CHECK_OK(fp_descent_parse(good, "dir/HALO_20200122_151815.csv", &d, &err));
+  CHECK(d.n == 3);
+  CHECK(strcmp(d.name, "HALO_20200122_151815") == 0);
+  CHECK(strcmp(d.platform, "HALO") == 0);
+  CHECK_NEAR(d.fix[0].height_m, 5000.5, 0.0, "parsed exactly");
+  CHECK(isnan(d.fix[0].wind_speed_mps) && isnan(d.fix[1].pressure_pa));
+  CHECK_NEAR(d.fix[1].wind_from_deg, 90.0, 0.0, "parsed exactly");
+  CHECK(fp_descent_index_at(&d, 1001.5) == 1 && fp_descent_index_at(&d, 0.0) == 0 &&
+        fp_descent_index_at(&d, 5000.0) == 2);
+  fp_descent_free(&d);
+  fp_descent_free(&d); /* a no-op the second time */
+}
+
+static void expect_error(const char *text, fp_status_t code, const char *needle)
+{
+  fp_descent_t d = { .n = 12345 };
+  fp_error_t err;
+  fp_status_t rc = fp_descent_parse(text, "x.csv", &d, &err);
+  if (rc != code || !strstr(err.msg, needle))
+    harness_fail(__FILE__, __LINE__, "got %d '%s', expected %d with '%s'", rc,
+                 rc ? err.msg : "", code, needle);
+  CHECK(d.n == 12345); /* untouched */
+}
+
+TEST_CASE(bad_input_named)
+{
+  expect_error(HEADER "1,14,-58,5000,,,,,\n2,14,-58,100,,,,\n", FP_ERR_SYNTAX,
+               "x.csv:3: column 9: only 8 columns");
+  expect_error(HEADER "1,14,-58,5000,,,,,\n2,14,-58,100,,,,,,\n", FP_ERR_SYNTAX,
+               "x.csv:3: column 10: more than 9 columns");
+  expect_error(HEADER "1,14,-58,5000,,,,,\n2,14,abc,100,,,,,\n", FP_ERR_SYNTAX,
+               "x.csv:3: column 3 (longitude_deg): 'abc' is not a number");
+  expect_error(HEADER "1,14,-58,5000,,,,,\n2,14,-58,100,,,,,x\n", FP_ERR_SYNTAX,
+               "x.csv:3: column 9 (wind_from_deg): 'x' is not a number");
+  expect_error(HEADER "1,14,-58,5000,,,,,\n1,14,-58,100,,,,,\n", FP_ERR_ORDER,
+               "x.csv:3: column 1 (t_utc_s): 1.000 does not increase (line 2");
+  expect_error(HEADER "1,14,-58,5000,,,,,\n2,14,-58,250,,,,,\n", FP_ERR_RANGE,
+               "x.csv:3: column 4 (height_m): the lowest fix is at 250.0 m");
+  expect_error(HEADER "1,14,-58,,,,,,\n2,14,-58,100,,,,,\n", FP_ERR_MISSING,
+               "x.csv:2: column 4 (height_m): empty");
+  expect_error(HEADER "1,95,-58,5000,,,,,\n2,14,-58,100,,,,,\n", FP_ERR_RANGE,
+               "x.csv:2: column 2 (latitude_deg): 95 is out of range");
+  expect_error(HEADER "1,14,-58,5000,,,,,\n2,14,-58,100,,,,nan,\n", FP_ERR_NONFINITE,
+               "x.csv:3: column 8 (wind_speed_mps)");
+  expect_error("t_utc_s,lat,longitude_deg,height_m,pressure_pa,temperature_k,"
+               "relative_humidity_pct,wind_speed_mps,wind_from_deg\n1,14,-58,100,,,,,\n",
+               FP_ERR_SYNTAX, "x.csv:1: column 2: header 'lat'");
+  expect_error(HEADER "1,14,-58,100,,,,,\n", FP_ERR_MISSING, "1 fixes");
+  expect_error("# nothing\n", FP_ERR_MISSING, "no header");
+  fp_descent_t d;
+  fp_error_t err;
+  CHECK(fp_descent_load("/nonexistent/x.csv", &d, &err) == FP_ERR_IO);
+}
+
+TEST_CASE(offsets_invert)
+{
+  double e, n, lat, lon;
+  fp_descent_offset_m(14.1, -58.2, 14.2, -58.05, &e, &n);
+  /* 0.1 deg of latitude is about 11.0 km, 0.15 deg of longitude at 14 deg
+   * about 16.2 km: a coarse independent check of the frame. */
+  CHECK_NEAR(n, 11062.0, 30.0, "meridian arc of 0.1 deg at 14 deg N");
+  CHECK_NEAR(e, 0.15 * GEO_DEG * 6378137.0 * cos(14.15 * GEO_DEG), 60.0, "parallel arc");
+  fp_descent_offset_position(14.1, -58.2, e, n, &lat, &lon);
+  CHECK_NEAR(lat, 14.2, 1e-6, "inverse to 0.1 m");
+  CHECK_NEAR(lon, -58.05, 1e-6, "inverse to 0.1 m");
+  CHECK_NEAR(fp_descent_distance_m(14.1, -58.2, 14.2, -58.05), hypot(e, n), 1e-9, "same");
+}
+
+/* A synthetic descent at 1 Hz from 3000 m at 10 m/s drifting with a wind
+ * that turns with height: east 5 + h/1000, north -2 (m/s). */
+static fp_descent_t synthetic(bool wind_columns)
+{
+  fp_descent_t d = { .name = "SYN_1", .platform = "SYN" };
+  d.n = 300;
+  d.fix = calloc(d.n, sizeof *d.fix);
+  double e = 0.0, n = 0.0;
+  for (size_t i = 0; i < d.n; i++) {
+    fp_descent_fix_t *x = &d.fix[i];
+    x->t_utc_s = 1000.0 + (double)i;
+    x->height_m = 3000.0 - 10.0 * (double)i;
+    fp_descent_offset_position(14.0, -58.0, e, n, &x->lat_deg, &x->lon_deg);
+    double we = 5.0 + (x->height_m - 5.0) / 1000.0, wn = -2.0;
+    e += we;  /* the drift over the next second, at the mid-step height */
+    n += wn;
+    x->temperature_k = 288.15 - 0.0065 * x->height_m;
+    x->pressure_pa = 101325.0 * exp(-x->height_m / 8400.0);
+    x->rh_pct = NAN;
+    double wce = 5.0 + x->height_m / 1000.0;
+    x->wind_speed_mps = wind_columns ? hypot(wce, wn) : (double)NAN;
+    x->wind_from_deg = wind_columns ? fmod(atan2(-wce, -wn) / GEO_DEG + 360.0, 360.0) : (double)NAN;
+  }
+  return d;
+}
+
+TEST_CASE(sounding_from_drift_and_columns)
+{
+  for (int cols = 0; cols < 2; cols++) {
+    fp_descent_t d = synthetic(cols);
+    wind_profile_t w;
+    fp_descent_place_t pl;
+    fp_error_t err;
+    CHECK_OK(fp_descent_sounding(&d, 100.0, &w, &pl, &err));
+    CHECK(w.has_thermo);
+    CHECK(w.n == 30);
+    for (size_t k = 0; k < w.n; k++) {
+      double e, n;
+      wind_at(&w, w.level[k].alt_msl_m, &e, &n);
+      /* The bin mean of a wind linear in height is the wind at the bin's
+       * mean height, within the 5 m half-step of the fixes. */
+      CHECK_NEAR(e, 5.0 + w.level[k].alt_msl_m / 1000.0, 0.02, "linear wind, bin mean");
+      CHECK_NEAR(n, -2.0, 0.01, "constant wind");
+      CHECK_NEAR(w.level[k].temp_k, 288.15 - 0.0065 * w.level[k].alt_msl_m, 0.05,
+                 "linear temperature, bin mean");
+    }
+    CHECK_NEAR(pl.t_utc_s, 1000.0, 0.0, "the first fix's time");
+    CHECK(fabs(pl.lat_deg - 14.0) < 0.05 && fabs(pl.lon_deg - (-58.0)) < 0.1);
+    fp_descent_free(&d);
+  }
+}
+
+TEST_CASE(sounding_of_shared_descent)
+{
+  char path[1024];
+  snprintf(path, sizeof path, "%s/data/dropsondes/HALO_20200202_134343.csv",
+           harness_source_dir());
+  fp_descent_t d;
+  fp_error_t err;
+  CHECK_OK(fp_descent_load(path, &d, &err));
+  wind_profile_t w;
+  CHECK_OK(fp_descent_sounding(&d, 50.0, &w, NULL, &err));
+  CHECK(w.n > 150 && w.has_thermo);
+  CHECK(w.level[w.n - 1].alt_msl_m > 9000.0);
+  CHECK(w.level[0].pressure_pa > 99000.0 && w.level[0].pressure_pa < 102500.0);
+  fp_descent_free(&d);
+}

@@ -149,6 +149,7 @@ fp_status_t pio_wind_from_msg(const fp_WindSounding *msg, wind_profile_t *w, fp_
                    msg->t_utc_s);
   wind_profile_t tmp;
   memset(&tmp, 0, sizeof tmp);
+  wind_clear_time_place(&tmp);
   tmp.n = msg->levels._length;
   tmp.has_thermo = msg->has_thermo;
   for (uint32_t k = 0; k < msg->levels._length; k++) {

@@ -1,0 +1,549 @@
+/*
+ * The wind-error fit (see wind_fit.h): pairing, maximum likelihood with
+ * analytic gradient (GSL BFGS), sandwich standard errors with pairs as
+ * clusters, the correlation length from the residuals' autocorrelation, and
+ * the spread of the standardised errors.
+ */
+#include "wind_fit.h"
+
+#include <gsl/gsl_linalg.h>
+#include <gsl/gsl_multimin.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fp/wind.h"
+
+#define WF_MAX_PARAMS (3 + WIND_ERROR_MAX_NODES)
+
+static int cmp_double(const void *a, const void *b)
+{
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+void wf_deploy_position(const fp_descent_t *d, double *lat_deg, double *lon_deg)
+{
+  double la[9], lo[9];
+  size_t n = d->n < 9 ? d->n : 9;
+  for (size_t i = 0; i < n; i++) {
+    la[i] = d->fix[i].lat_deg;
+    lo[i] = d->fix[i].lon_deg;
+  }
+  qsort(la, n, sizeof *la, cmp_double);
+  qsort(lo, n, sizeof *lo, cmp_double);
+  *lat_deg = la[n / 2];
+  *lon_deg = lo[n / 2];
+}
+
+/* "HALO_20200122" from "HALO_20200122_151815": platform and day. */
+static void flight_of(const char *name, char out[32])
+{
+  snprintf(out, 32, "%s", name);
+  char *u = strchr(out, '_');
+  if (u && (u = strchr(u + 1, '_')))
+    *u = '\0';
+}
+
+void wf_data_free(wf_data_t *w)
+{
+  if (!w)
+    return;
+  free(w->obs);
+  free(w->pair);
+  w->obs = NULL;
+  w->pair = NULL;
+  w->n_obs = w->n_pairs = 0;
+}
+
+fp_status_t wf_pairs(const fp_descent_t *d, size_t n, double bin_m, wf_data_t *out,
+                     fp_error_t *err)
+{
+  wf_data_t w;
+  memset(&w, 0, sizeof w);
+  w.bin_m = bin_m;
+  wind_profile_t *prof = malloc((n ? n : 1) * sizeof *prof);
+  int *flight = malloc((n ? n : 1) * sizeof *flight);
+  bool *ok = malloc((n ? n : 1) * sizeof *ok);
+  if (!prof || !flight || !ok) {
+    free(prof);
+    free(flight);
+    free(ok);
+    return fp_fail(err, FP_ERR_NOMEM, "wind fit: out of memory for %zu descents", n);
+  }
+  for (size_t i = 0; i < n; i++) {
+    fp_error_t e2;
+    ok[i] = fp_descent_sounding(&d[i], bin_m, &prof[i], NULL, &e2) == FP_OK;
+    if (!ok[i])
+      fprintf(stderr, "wind fit: %s left out: %s\n", d[i].name, e2.msg);
+    char f[32];
+    flight_of(d[i].name, f);
+    int k = 0;
+    while (k < w.n_flights && strcmp(w.flight_name[k], f) != 0)
+      k++;
+    if (k == w.n_flights) {
+      if (w.n_flights == WF_MAX_FLIGHTS) {
+        free(prof);
+        free(flight);
+        free(ok);
+        return fp_fail(err, FP_ERR_RANGE, "wind fit: more than %d flights", WF_MAX_FLIGHTS);
+      }
+      memcpy(w.flight_name[w.n_flights++], f, 32);
+    }
+    flight[i] = k;
+  }
+  size_t cap_p = 64, cap_o = 1024;
+  w.pair = malloc(cap_p * sizeof *w.pair);
+  w.obs = malloc(cap_o * sizeof *w.obs);
+  fp_status_t rc = FP_OK;
+  if (!w.pair || !w.obs)
+    rc = fp_fail(err, FP_ERR_NOMEM, "wind fit: out of memory");
+  for (size_t i = 0; rc == FP_OK && i < n; i++) {
+    if (!ok[i])
+      continue;
+    double lat, lon;
+    wf_deploy_position(&d[i], &lat, &lon);
+    for (size_t j = 0; rc == FP_OK && j < n; j++) {
+      if (!ok[j] || flight[j] != flight[i])
+        continue;
+      double age = d[i].fix[0].t_utc_s - d[j].fix[0].t_utc_s;
+      if (age < WF_AGE_MIN_S || age > WF_AGE_MAX_S)
+        continue;
+      const wind_profile_t *a = &prof[i], *b = &prof[j];
+      double dist = fp_descent_distance_m(lat, lon, b->lat_deg, b->lon_deg);
+      wf_pair_t p = { flight[i], i, j, w.n_obs, 0, age, dist };
+      size_t kb = 0;
+      for (size_t ka = 0; ka < a->n; ka++) {
+        while (kb < b->n && b->level[kb].alt_msl_m < a->level[ka].alt_msl_m)
+          kb++;
+        if (kb == b->n || b->level[kb].alt_msl_m != a->level[ka].alt_msl_m)
+          continue;
+        double ea, na, eb, nb;
+        wind_components(a->level[ka].speed_mps, a->level[ka].dir_from_deg, &ea, &na);
+        wind_components(b->level[kb].speed_mps, b->level[kb].dir_from_deg, &eb, &nb);
+        if (w.n_obs == cap_o) {
+          wf_obs_t *o = realloc(w.obs, 2 * cap_o * sizeof *o);
+          if (!o) {
+            rc = fp_fail(err, FP_ERR_NOMEM, "wind fit: out of memory");
+            break;
+          }
+          w.obs = o;
+          cap_o *= 2;
+        }
+        w.obs[w.n_obs++] = (wf_obs_t){ age, dist, a->level[ka].alt_msl_m, ea - eb, na - nb };
+        p.n++;
+      }
+      if (rc != FP_OK || p.n == 0)
+        continue;
+      if (w.n_pairs == cap_p) {
+        wf_pair_t *q = realloc(w.pair, 2 * cap_p * sizeof *q);
+        if (!q) {
+          rc = fp_fail(err, FP_ERR_NOMEM, "wind fit: out of memory");
+          break;
+        }
+        w.pair = q;
+        cap_p *= 2;
+      }
+      w.pair[w.n_pairs++] = p;
+    }
+  }
+  free(prof);
+  free(flight);
+  free(ok);
+  if (rc != FP_OK) {
+    wf_data_free(&w);
+    return rc;
+  }
+  if (w.n_pairs == 0) {
+    wf_data_free(&w);
+    return fp_fail(err, FP_ERR_MISSING, "wind fit: no pairs (no descent has a predecessor "
+                   "of the same platform and day %g-%g min older)", WF_AGE_MIN_S / 60.0,
+                   WF_AGE_MAX_S / 60.0);
+  }
+  *out = w;
+  return FP_OK;
+}
+
+/* ---- the likelihood ---- */
+
+typedef struct fit_ctx {
+  const wf_data_t *w;
+  int skip;
+  int n_nodes;
+  const double *nodes;
+  int np;
+} fit_ctx_t;
+
+/* Piecewise-linear weights of the nodes at height h (constant beyond). */
+static void node_weights(const double *nodes, int nn, double h, double *wt)
+{
+  for (int k = 0; k < nn; k++)
+    wt[k] = 0.0;
+  if (nn == 1 || h <= nodes[0]) {
+    wt[0] = 1.0;
+    return;
+  }
+  if (h >= nodes[nn - 1]) {
+    wt[nn - 1] = 1.0;
+    return;
+  }
+  int k = 0;
+  while (k + 2 < nn && nodes[k + 1] <= h)
+    k++;
+  double f = (h - nodes[k]) / (nodes[k + 1] - nodes[k]);
+  wt[k] = 1.0 - f;
+  wt[k + 1] = f;
+}
+
+/* sigma^2 of obs o and its derivatives J[np] in the log-parameters
+ * theta = (ln s0, ln a, ln b, ln g_1 .. ln g_{K-1}), g_0 = 1. */
+static double obs_var(const fit_ctx_t *c, const double *th, const wf_obs_t *o, double *J)
+{
+  double s02 = exp(2 * th[0]), a2 = exp(2 * th[1]) * o->age_s * o->age_s,
+         b2 = exp(2 * th[2]) * o->dist_m * o->dist_m;
+  double v = s02 + a2 + b2;
+  double wt[WIND_ERROR_MAX_NODES], gk[WIND_ERROR_MAX_NODES];
+  node_weights(c->nodes, c->n_nodes, o->h_m, wt);
+  double g = 0.0;
+  for (int k = 0; k < c->n_nodes; k++) {
+    gk[k] = k == 0 ? 1.0 : exp(th[2 + k]);
+    g += wt[k] * gk[k];
+  }
+  double g2 = g * g;
+  if (J) {
+    J[0] = 2 * s02 * g2;
+    J[1] = 2 * a2 * g2;
+    J[2] = 2 * b2 * g2;
+    for (int k = 1; k < c->n_nodes; k++)
+      J[2 + k] = 2 * v * g * wt[k] * gk[k];
+  }
+  return v * g2;
+}
+
+static bool pair_used(const fit_ctx_t *c, const wf_pair_t *p)
+{
+  return c->skip < 0 || p->flight != c->skip;
+}
+
+static void nll_fdf(const gsl_vector *x, void *params, double *f, gsl_vector *df)
+{
+  const fit_ctx_t *c = params;
+  double th[WF_MAX_PARAMS], J[WF_MAX_PARAMS], g[WF_MAX_PARAMS] = { 0 };
+  for (int j = 0; j < c->np; j++)
+    th[j] = gsl_vector_get(x, (size_t)j);
+  double s = 0.0;
+  for (size_t p = 0; p < c->w->n_pairs; p++) {
+    const wf_pair_t *pp = &c->w->pair[p];
+    if (!pair_used(c, pp))
+      continue;
+    for (size_t i = pp->first; i < pp->first + pp->n; i++) {
+      const wf_obs_t *o = &c->w->obs[i];
+      double v = obs_var(c, th, o, df ? J : NULL);
+      double e2 = o->de_mps * o->de_mps + o->dn_mps * o->dn_mps;
+      s += log(v) + 0.5 * e2 / v; /* two components: 2 * 0.5 ln v */
+      if (df) {
+        double dl = 1.0 / v - 0.5 * e2 / (v * v);
+        for (int j = 0; j < c->np; j++)
+          g[j] += dl * J[j];
+      }
+    }
+  }
+  if (f)
+    *f = s;
+  if (df)
+    for (int j = 0; j < c->np; j++)
+      gsl_vector_set(df, (size_t)j, g[j]);
+}
+
+static double nll_f(const gsl_vector *x, void *params)
+{
+  double f;
+  nll_fdf(x, params, &f, NULL);
+  return f;
+}
+
+static void nll_df(const gsl_vector *x, void *params, gsl_vector *df)
+{
+  nll_fdf(x, params, NULL, df);
+}
+
+static void model_from_theta(const fit_ctx_t *c, const double *th, wind_error_model_t *m)
+{
+  memset(m, 0, sizeof *m);
+  m->s0_mps = exp(th[0]);
+  m->a_mps_per_s = exp(th[1]);
+  m->b_mps_per_m = exp(th[2]);
+  m->n_nodes = c->n_nodes;
+  for (int k = 0; k < c->n_nodes; k++) {
+    m->node_h_m[k] = c->nodes[k];
+    m->node_g[k] = k == 0 ? 1.0 : exp(th[2 + k]);
+  }
+  m->corr_length_m = 1000.0;
+}
+
+/* Autocorrelation of the standardised residuals at lag k bins (k >= 1),
+ * both components, over the pairs used; fills r[1..nlag]. */
+static void residual_acf(const fit_ctx_t *c, const wind_error_model_t *m, int nlag, double *r)
+{
+  const wf_data_t *w = c->w;
+  for (int k = 1; k <= nlag; k++) {
+    double sxy = 0.0, sxx = 0.0, syy = 0.0;
+    for (size_t p = 0; p < w->n_pairs; p++) {
+      const wf_pair_t *pp = &w->pair[p];
+      if (!pair_used(c, pp))
+        continue;
+      for (size_t i = pp->first; i < pp->first + pp->n; i++) {
+        const wf_obs_t *a = &w->obs[i];
+        double target = a->h_m + k * w->bin_m;
+        for (size_t j = i + 1; j < pp->first + pp->n; j++) {
+          const wf_obs_t *b = &w->obs[j];
+          if (b->h_m > target + 0.5 * w->bin_m)
+            break;
+          if (fabs(b->h_m - target) > 0.5 * w->bin_m)
+            continue;
+          double sa = wind_error_sigma_mps(m, a->age_s, a->dist_m, a->h_m);
+          double sb = wind_error_sigma_mps(m, b->age_s, b->dist_m, b->h_m);
+          double xe = a->de_mps / sa, ye = b->de_mps / sb;
+          double xn = a->dn_mps / sa, yn = b->dn_mps / sb;
+          sxy += xe * ye + xn * yn;
+          sxx += xe * xe + xn * xn;
+          syy += ye * ye + yn * yn;
+        }
+      }
+    }
+    r[k] = sxx > 0 && syy > 0 ? sxy / sqrt(sxx * syy) : 0.0;
+  }
+}
+
+fp_status_t wf_fit(const wf_data_t *w, int skip_flight, const double *nodes_h_m, int n_nodes,
+                   wind_error_model_t *out, fp_error_t *err)
+{
+  if (n_nodes < 1 || n_nodes > WIND_ERROR_MAX_NODES)
+    return fp_fail(err, FP_ERR_RANGE, "wind fit: %d height nodes, expected 1..%d", n_nodes,
+                   WIND_ERROR_MAX_NODES);
+  fit_ctx_t c = { w, skip_flight, n_nodes, nodes_h_m, 2 + n_nodes };
+  size_t used = 0;
+  for (size_t p = 0; p < w->n_pairs; p++)
+    used += pair_used(&c, &w->pair[p]);
+  if (used < (size_t)c.np)
+    return fp_fail(err, FP_ERR_MISSING, "wind fit: %zu pairs for %d parameters", used, c.np);
+  gsl_multimin_function_fdf fn = { nll_f, nll_df, nll_fdf, (size_t)c.np, &c };
+  gsl_vector *x = gsl_vector_alloc((size_t)c.np);
+  gsl_multimin_fdfminimizer *mz =
+      gsl_multimin_fdfminimizer_alloc(gsl_multimin_fdfminimizer_vector_bfgs2, (size_t)c.np);
+  if (!x || !mz) {
+    gsl_vector_free(x);
+    gsl_multimin_fdfminimizer_free(mz);
+    return fp_fail(err, FP_ERR_NOMEM, "wind fit: out of memory");
+  }
+  /* Start: 1 m/s, 1 m/s per 20 min, 1 m/s per 20 km, flat in height. */
+  gsl_vector_set_zero(x);
+  gsl_vector_set(x, 0, log(1.0));
+  gsl_vector_set(x, 1, log(1.0 / 1200.0));
+  gsl_vector_set(x, 2, log(1.0 / 20000.0));
+  gsl_multimin_fdfminimizer_set(mz, &fn, x, 0.1, 0.1);
+  int status = GSL_CONTINUE;
+  for (int it = 0; it < 2000 && status == GSL_CONTINUE; it++) {
+    if (gsl_multimin_fdfminimizer_iterate(mz))
+      break;
+    status = gsl_multimin_test_gradient(mz->gradient, 1e-6 * (double)used);
+  }
+  double th[WF_MAX_PARAMS];
+  for (int j = 0; j < c.np; j++)
+    th[j] = gsl_vector_get(mz->x, (size_t)j);
+  gsl_multimin_fdfminimizer_free(mz);
+  gsl_vector_free(x);
+
+  /* Sandwich covariance: I^-1 B I^-1, I the expected information, B the
+   * outer product of the pairs' summed scores. */
+  int np = c.np;
+  gsl_matrix *I = gsl_matrix_calloc((size_t)np, (size_t)np);
+  gsl_matrix *B = gsl_matrix_calloc((size_t)np, (size_t)np);
+  gsl_matrix *T = gsl_matrix_calloc((size_t)np, (size_t)np);
+  gsl_matrix *V = gsl_matrix_calloc((size_t)np, (size_t)np);
+  gsl_permutation *perm = gsl_permutation_alloc((size_t)np);
+  gsl_matrix *Iinv = gsl_matrix_calloc((size_t)np, (size_t)np);
+  if (!I || !B || !T || !V || !perm || !Iinv) {
+    gsl_matrix_free(I), gsl_matrix_free(B), gsl_matrix_free(T), gsl_matrix_free(V);
+    gsl_matrix_free(Iinv);
+    gsl_permutation_free(perm);
+    return fp_fail(err, FP_ERR_NOMEM, "wind fit: out of memory");
+  }
+  size_t nobs = 0;
+  for (size_t p = 0; p < w->n_pairs; p++) {
+    const wf_pair_t *pp = &w->pair[p];
+    if (!pair_used(&c, pp))
+      continue;
+    double sc[WF_MAX_PARAMS] = { 0 }, J[WF_MAX_PARAMS];
+    for (size_t i = pp->first; i < pp->first + pp->n; i++) {
+      const wf_obs_t *o = &w->obs[i];
+      double v = obs_var(&c, th, o, J);
+      double e2 = o->de_mps * o->de_mps + o->dn_mps * o->dn_mps;
+      double dl = 1.0 / v - 0.5 * e2 / (v * v);
+      for (int a = 0; a < np; a++) {
+        sc[a] += dl * J[a];
+        for (int b = 0; b < np; b++)
+          *gsl_matrix_ptr(I, (size_t)a, (size_t)b) += J[a] * J[b] / (v * v);
+      }
+      nobs++;
+    }
+    for (int a = 0; a < np; a++)
+      for (int b = 0; b < np; b++)
+        *gsl_matrix_ptr(B, (size_t)a, (size_t)b) += sc[a] * sc[b];
+  }
+  int sig;
+  gsl_linalg_LU_decomp(I, perm, &sig);
+  gsl_linalg_LU_invert(I, perm, Iinv);
+  gsl_matrix_set_zero(T);
+  for (int a = 0; a < np; a++)
+    for (int b = 0; b < np; b++) {
+      double s = 0.0;
+      for (int k = 0; k < np; k++)
+        s += gsl_matrix_get(Iinv, (size_t)a, (size_t)k) * gsl_matrix_get(B, (size_t)k, (size_t)b);
+      gsl_matrix_set(T, (size_t)a, (size_t)b, s);
+    }
+  for (int a = 0; a < np; a++)
+    for (int b = 0; b < np; b++) {
+      double s = 0.0;
+      for (int k = 0; k < np; k++)
+        s += gsl_matrix_get(T, (size_t)a, (size_t)k) * gsl_matrix_get(Iinv, (size_t)k, (size_t)b);
+      gsl_matrix_set(V, (size_t)a, (size_t)b, s);
+    }
+  double se_log[3];
+  for (int a = 0; a < 3; a++)
+    se_log[a] = sqrt(fmax(gsl_matrix_get(V, (size_t)a, (size_t)a), 0.0));
+  gsl_matrix_free(I), gsl_matrix_free(B), gsl_matrix_free(T), gsl_matrix_free(V);
+  gsl_matrix_free(Iinv);
+  gsl_permutation_free(perm);
+
+  wind_error_model_t m;
+  model_from_theta(&c, th, &m);
+  m.s0_se_mps = m.s0_mps * se_log[0];
+  m.a_se_mps_per_s = m.a_mps_per_s * se_log[1];
+  m.b_se_mps_per_m = m.b_mps_per_m * se_log[2];
+  m.n_pairs = (int)used;
+
+  /* Correlation length: exp(-lag / L) fitted to the residuals'
+   * autocorrelation at lags up to 3 km, by a grid search in ln L. */
+  int nlag = (int)floor(3000.0 / w->bin_m);
+  if (nlag < 1)
+    nlag = 1;
+  if (nlag > 64)
+    nlag = 64;
+  double r[65];
+  residual_acf(&c, &m, nlag, r);
+  double best = INFINITY, best_l = 1000.0;
+  for (int i = 0; i <= 400; i++) {
+    double l = 50.0 * exp(i * log(20000.0 / 50.0) / 400.0), s = 0.0;
+    for (int k = 1; k <= nlag; k++) {
+      double d = r[k] - exp(-k * w->bin_m / l);
+      s += d * d;
+    }
+    if (s < best) {
+      best = s;
+      best_l = l;
+    }
+  }
+  m.corr_length_m = best_l;
+  (void)nobs;
+  fp_status_t rc = wind_error_validate(&m, "wind fit", err);
+  if (rc != FP_OK)
+    return rc;
+  *out = m;
+  return FP_OK;
+}
+
+static bool select_flight(int sel, int flight)
+{
+  if (sel == -1)
+    return true;
+  if (sel >= 0)
+    return flight == sel;
+  return flight != -2 - sel;
+}
+
+void wf_spread(const wf_data_t *w, const wind_error_model_t *m, int flight, double age_lo,
+               double age_hi, double dist_lo, double dist_hi, wf_spread_t *out)
+{
+  double sz = 0.0, sp_c = 0.0, sp_f = 0.0;
+  size_t nz = 0, in = 0, npair = 0;
+  for (size_t p = 0; p < w->n_pairs; p++) {
+    const wf_pair_t *pp = &w->pair[p];
+    if (!select_flight(flight, pp->flight))
+      continue;
+    if (isfinite(age_lo) && (pp->age_s < age_lo || pp->age_s >= age_hi))
+      continue;
+    if (isfinite(dist_lo) && (pp->dist_m < dist_lo || pp->dist_m >= dist_hi))
+      continue;
+    double me = 0.0, mn = 0.0, msig = 0.0, vc = 0.0;
+    for (size_t i = pp->first; i < pp->first + pp->n; i++) {
+      const wf_obs_t *o = &w->obs[i];
+      double s = wind_error_sigma_mps(m, o->age_s, o->dist_m, o->h_m);
+      double ze = o->de_mps / s, zn = o->dn_mps / s;
+      sz += ze * ze + zn * zn;
+      nz += 2;
+      in += (size_t)(fabs(ze) < 1.645) + (size_t)(fabs(zn) < 1.645);
+      me += o->de_mps;
+      mn += o->dn_mps;
+      msig += s;
+      for (size_t j = pp->first; j < pp->first + pp->n; j++) {
+        const wf_obs_t *q = &w->obs[j];
+        vc += s * wind_error_sigma_mps(m, q->age_s, q->dist_m, q->h_m) *
+              wind_error_corr(m, o->h_m, q->h_m);
+      }
+    }
+    double nn = (double)pp->n;
+    me /= nn;
+    mn /= nn;
+    msig /= nn;
+    vc /= nn * nn;
+    sp_c += (me * me + mn * mn) / vc;
+    sp_f += (me * me + mn * mn) / (msig * msig);
+    npair++;
+  }
+  out->n_obs = nz / 2;
+  out->n_pairs = npair;
+  out->rms_z = nz ? sqrt(sz / (double)nz) : (double)NAN;
+  out->in90 = nz ? (double)in / (double)nz : (double)NAN;
+  out->rms_pair_corr = npair ? sqrt(sp_c / (2.0 * (double)npair)) : (double)NAN;
+  out->rms_pair_full = npair ? sqrt(sp_f / (2.0 * (double)npair)) : (double)NAN;
+}
+
+fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char *command,
+                       fp_error_t *err)
+{
+  char tmp[1100];
+  snprintf(tmp, sizeof tmp, "%s.tmp", path);
+  FILE *f = fopen(tmp, "w");
+  if (!f)
+    return fp_fail(err, FP_ERR_IO, "%s: cannot write", tmp);
+  fprintf(f, "/* Generated by fp_wind_fit; do not edit.  Regenerate with:\n"
+             " *   %s\n"
+             " * (docs/model.md, \"Wind error from data\"). */\n"
+             "#include \"fp/wind_error.h\"\n\n"
+             "const wind_error_model_t wind_error_default = {\n",
+          command);
+  fprintf(f, "  .s0_mps = %.6g, .a_mps_per_s = %.6g, .b_mps_per_m = %.6g,\n", m->s0_mps,
+          m->a_mps_per_s, m->b_mps_per_m);
+  fprintf(f, "  .n_nodes = %d,\n  .node_h_m = {", m->n_nodes);
+  for (int k = 0; k < m->n_nodes; k++)
+    fprintf(f, "%s %.6g", k ? "," : "", m->node_h_m[k]);
+  fprintf(f, " },\n  .node_g = {");
+  for (int k = 0; k < m->n_nodes; k++)
+    fprintf(f, "%s %.6g", k ? "," : "", m->node_g[k]);
+  fprintf(f, " },\n  .corr_length_m = %.6g,\n", m->corr_length_m);
+  fprintf(f, "  .s0_se_mps = %.3g, .a_se_mps_per_s = %.3g, .b_se_mps_per_m = %.3g,\n",
+          m->s0_se_mps, m->a_se_mps_per_s, m->b_se_mps_per_m);
+  fprintf(f, "  .corr_length_se_m = %.3g, .n_pairs = %d,\n};\n", m->corr_length_se_m,
+          m->n_pairs);
+  if (fclose(f) != 0) {
+    remove(tmp);
+    return fp_fail(err, FP_ERR_IO, "%s: write failed", tmp);
+  }
+  if (rename(tmp, path) != 0) {
+    remove(tmp);
+    return fp_fail(err, FP_ERR_IO, "%s: cannot rename into place", path);
+  }
+  return FP_OK;
+}

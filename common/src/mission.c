@@ -59,6 +59,7 @@ static const cfg_field_t deployment_fields[] = {
   F_DBL("speed_mps", deployment.speed_mps, true, 1.0, 400.0, "m/s"),
   F_DBL("flight_path_deg", deployment.flight_path_deg, true, -90.0, 30.0, "deg"),
   F_DBL("azimuth_deg", deployment.azimuth_deg, true, 0.0, 360.0, "deg"),
+  F_DBL("t_utc_s", deployment.t_utc_s, false, WIND_TIME_MIN_UTC_S, WIND_TIME_MAX_UTC_S, "s"),
 };
 
 static const cfg_field_t capsule_fields[] = {
@@ -91,7 +92,11 @@ static const cfg_field_t integrator_fields[] = {
 #define U_DBL(key, f, hi, unit) \
   { key, CFG_DOUBLE, offsetof(mission_t, three_sigma) + (f) * sizeof(double), false, 0.0, hi, \
     unit, 0, NULL }
+static const char *const wind_model_choices[] = { "paper", "sounding", NULL };
+_Static_assert(sizeof(mission_wind_model_t) == sizeof(int), "enum stored as int");
 static const cfg_field_t uncertainty_fields[] = {
+  { "wind_model", CFG_ENUM, offsetof(mission_t, wind_model), false, 0, 0, NULL, 0,
+    wind_model_choices },
   U_DBL("altitude_m", MF_ALTITUDE, 3000.0, "m"),
   U_DBL("longitude_deg", MF_LONGITUDE, 0.5, "deg"),
   U_DBL("latitude_deg", MF_LATITUDE, 0.5, "deg"),
@@ -279,6 +284,8 @@ static void set_defaults(mission_t *m)
   m->integrator.atol_vel_mps = 1e-4;
   m->integrator.max_steps = 200000;
   m->integrator.max_descent_s = 7200.0;
+  m->deployment.t_utc_s = NAN;
+  m->wind_model = MISSION_WIND_PAPER;
   /* Table 2, and the choices of docs/model.md for latitude, longitude and
    * wind direction. */
   static const double table2[MF_COUNT] = { 500.0, 0.004, 0.003, 20.0, 2.0, 20.0,
@@ -680,10 +687,32 @@ static fp_status_t mission_validate_fields(const mission_t *m, fp_error_t *err)
   return FP_OK;
 }
 
+/* The sounding wind model needs to know how old and how far away the
+ * sounding is: an error naming what is missing (no silent fallback). */
+static fp_status_t check_wind_model(const mission_t *m, fp_error_t *err)
+{
+  if (m->wind_model != MISSION_WIND_SOUNDING)
+    return FP_OK;
+  if (!wind_has_time(&m->wind) || !wind_has_place(&m->wind))
+    return fp_fail(err, FP_ERR_MISSING,
+                   "%s: uncertainty.wind_model = \"sounding\" needs the sounding's time and "
+                   "place, and %s states no %s (wind file header keys time_utc_s, lat_deg, "
+                   "lon_deg); use wind_model = \"paper\" for a sounding without them",
+                   m->source, m->wind_file,
+                   !wind_has_time(&m->wind) ? "time" : "place");
+  if (!isfinite(m->deployment.t_utc_s))
+    return fp_fail(err, FP_ERR_MISSING,
+                   "%s: uncertainty.wind_model = \"sounding\" needs deployment.t_utc_s (the "
+                   "sounding's age is the deployment's time minus the sounding's)", m->source);
+  return FP_OK;
+}
+
 fp_status_t mission_validate(const mission_t *m, fp_error_t *err)
 {
   fp_status_t rc = mission_validate_fields(m, err);
   if (rc != FP_OK)
     return rc;
-  return wind_validate(&m->wind, m->wind_file, err);
+  if ((rc = wind_validate(&m->wind, m->wind_file, err)) != FP_OK)
+    return rc;
+  return check_wind_model(m, err);
 }

@@ -149,7 +149,9 @@ fp_status_t pio_wind_from_msg(const fp_WindSounding *msg, wind_profile_t *w, fp_
                    msg->t_utc_s);
   wind_profile_t tmp;
   memset(&tmp, 0, sizeof tmp);
-  wind_clear_time_place(&tmp);
+  tmp.t_utc_s = msg->sounding_t_utc_s;
+  tmp.lat_deg = msg->latitude_deg;
+  tmp.lon_deg = msg->longitude_deg;
   tmp.n = msg->levels._length;
   tmp.has_thermo = msg->has_thermo;
   for (uint32_t k = 0; k < msg->levels._length; k++) {
@@ -197,6 +199,7 @@ fp_status_t pio_deployment_from_msg(const fp_DeploymentEvent *msg, mission_t *m,
   tmp.deployment.speed_mps = msg->speed_mps;
   tmp.deployment.flight_path_deg = msg->flight_path_deg;
   tmp.deployment.azimuth_deg = msg->azimuth_deg;
+  tmp.deployment.t_utc_s = msg->t_utc_s;
   if ((rc = mission_validate(&tmp, err)) != FP_OK)
     return rc;
   *m = tmp;

@@ -410,10 +410,25 @@ static bool on_wind(void *ctx, const void *sample)
                w->station, w->seq, w->t_utc_s, st->wind_t);
     return false;
   }
-  if (pio_wind_from_msg(w, &st->m.wind, &err) != FP_OK) {
+  wind_profile_t *prof = malloc(sizeof *prof);
+  if (!prof)
+    return false;
+  if (pio_wind_from_msg(w, prof, &err) != FP_OK) {
     fpn_reject(&st->counters, NODE, "wind_invalid", "%s", err.msg);
+    free(prof);
     return false;
   }
+  /* The sounding wind model needs its age and distance (fp/mission.h). */
+  if (st->m.wind_model == MISSION_WIND_SOUNDING && (!wind_has_time(prof) || !wind_has_place(prof))) {
+    fpn_reject(&st->counters, NODE, "wind_no_time_place",
+               "WindSounding station %.32s seq %u states no %s; uncertainty.wind_model = "
+               "\"sounding\" needs sounding_t_utc_s, latitude_deg and longitude_deg",
+               w->station, w->seq, wind_has_time(prof) ? "place" : "time");
+    free(prof);
+    return false;
+  }
+  st->m.wind = *prof;
+  free(prof);
   fpn_accept(&st->counters);
   st->wind_t = w->t_utc_s;
   st->wind_seq_seen = w->seq ? w->seq : 1;

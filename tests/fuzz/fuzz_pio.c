@@ -69,6 +69,9 @@ static void fuzz_wind(fz_t *f)
   msg.seq = fz_u32(f);
   msg.t_utc_s = fz_double(f);
   msg.has_thermo = (fz_u8(f) & 1) != 0;
+  msg.sounding_t_utc_s = fz_double(f);
+  msg.latitude_deg = fz_double(f);
+  msg.longitude_deg = fz_double(f);
   uint32_t len = fz_u16(f) % (fp_MAX_WIND_LEVELS + EXTRA_LEVELS + 1);
   for (uint32_t k = 0; k < len; k++) {
     fp_WindLevel *l = &buf[k];

@@ -192,6 +192,7 @@ static void sounding(fp_WindSounding *w, fp_WindLevel *lv, uint32_t seq, double 
   w->seq = seq;
   w->t_utc_s = t;
   w->has_thermo = false;
+  w->sounding_t_utc_s = w->latitude_deg = w->longitude_deg = NAN;
   for (int k = 0; k < 5; k++)
     lv[k] = (fp_WindLevel){ 1260.0 + 3000.0 * k, 5.0 + 8.0 * k, 270.0, NAN, NAN };
   lv[2].alt_msl_m += shift; /* shift < -3000 makes the levels unsorted */

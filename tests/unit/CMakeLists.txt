@@ -20,3 +20,4 @@ fp_add_unit_test(test_export SOURCES test_export.c LIBS fp_common PkgConfig::JSO
 # The situation display's scene and snapshot (no DDS).
 fp_add_unit_test(test_scene SOURCES test_scene.c LIBS display_scene)
 fp_add_unit_test(test_descent_file SOURCES test_descent_file.c LIBS fp_common)
+fp_add_unit_test(test_wind_error SOURCES test_wind_error.c LIBS traj wind_fit PkgConfig::GSL TIMEOUT 120)

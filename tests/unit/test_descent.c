@@ -501,10 +501,12 @@ TEST_CASE(batch_matches_single_runs)
   mis.integrator.method = MISSION_METHOD_DORMAND_PRINCE;
   mis.integrator.rtol = 1e-6;
   build();
+  /* the additive wind error too (sounding wind model's column) */
+  traj_air_set_wind_sigma(&sc.air, &wind_error_default, 1200.0, 30000.0, 0.8);
   traj_sample_t smp[3] = {
-    { 0.0, 1.0, 1.0, 1.0, 0.0 },
-    { -6.5, 1.1, 1.2, 1.2, 23.85 },
-    { 6.5, 0.9, 0.8, 0.8, -17.0 },
+    { 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0 },
+    { -6.5, 1.1, 1.2, 1.2, 23.85, 0.0, 0.0 },
+    { 6.5, 0.9, 0.8, 0.8, -17.0, -1.3, 2.1 },
   };
   double y0[18];
   for (int i = 0; i < 3; i++)
@@ -565,11 +567,13 @@ TEST_CASE(batched_rhs_matches_scalar_form)
   for (int form = 0; form < 2; form++) {
     mis.model.added_mass_form = form ? MISSION_ADDED_MASS_PRINTED : MISSION_ADDED_MASS_CONSISTENT;
     build();
+    traj_air_set_wind_sigma(&sc.air, &wind_error_default, 1200.0, 30000.0, 0.8);
     traj_sample_t smp[N];
     double y[6 * N], dy[6 * N];
     for (int i = 0; i < N; i++) {
       smp[i] = (traj_sample_t){ -6.5 + 2.1 * i, 0.9 + 0.03 * i, 0.8 + 0.06 * i,
-                                0.8 + 0.05 * i, -18.0 + 6.0 * i };
+                                0.8 + 0.05 * i, -18.0 + 6.0 * i, 0.4 * i - 1.1,
+                                0.9 - 0.3 * i };
       double st[6] = { -3000.0 + 2385.0 * i, 1170.0 * i - 4000.0, 300.0 + 1400.0 * i,
                        3.0 + i, -2.0 + 0.5 * i, -60.0 + 7.0 * i };
       memcpy(y + 6 * i, st, sizeof st);

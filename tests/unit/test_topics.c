@@ -727,6 +727,24 @@ TEST_CASE(helicopter_samples_and_the_table)
         mio_heli_find(&t, "h1") == -1);
 }
 
+TEST_CASE(wind_sounding_states_its_time_and_place)
+{
+  fp_WindLevel wl[2] = { { 1260.0, 6.0, 270.0, NAN, NAN }, { 5000.0, 20.0, 280.0, NAN, NAN } };
+  fp_WindSounding w = { "st", 1, 1.8e9, false, { 2, 2, wl, false }, 1.8e9 - 600.0, 42.1, 111.2 };
+  wind_profile_t p;
+  fp_error_t err;
+  CHECK_OK(pio_wind_from_msg(&w, &p, &err));
+  CHECK(p.t_utc_s == 1.8e9 - 600.0 && p.lat_deg == 42.1 && p.lon_deg == 111.2);
+  w.sounding_t_utc_s = w.latitude_deg = w.longitude_deg = NAN;
+  CHECK_OK(pio_wind_from_msg(&w, &p, &err));
+  CHECK(!wind_has_time(&p) && !wind_has_place(&p));
+  w.latitude_deg = 95.0;
+  w.longitude_deg = 0.0;
+  p.n = 777;
+  CHECK(pio_wind_from_msg(&w, &p, &err) == FP_ERR_RANGE && strstr(err.msg, "lat_deg"));
+  CHECK(p.n == 777);
+}
+
 TEST_CASE(inputs_from_the_wire_are_bounded)
 {
   fp_error_t err;

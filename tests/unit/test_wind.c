@@ -110,3 +110,36 @@ TEST_CASE(validate_struct_and_file)
   CHECK_OK(wind_load_file(path, &w, &err));
   CHECK(w.n >= 10);
 }
+
+TEST_CASE(time_and_place_header)
+{
+  wind_profile_t w;
+  fp_error_t err;
+  CHECK_OK(wind_parse(good, "x.wind", &w, &err));
+  CHECK(!wind_has_time(&w) && !wind_has_place(&w) && isnan(w.lat_deg));
+  const char *stated = "time_utc_s 1579706302.5  # first fix\n"
+                       "lat_deg 13.4125\nlon_deg -57.93\n"
+                       "1260  6.0 270\n5000  20.0 280\n";
+  CHECK_OK(wind_parse(stated, "x.wind", &w, &err));
+  CHECK(wind_has_time(&w) && wind_has_place(&w) && w.n == 2);
+  CHECK(w.t_utc_s == 1579706302.5 && w.lat_deg == 13.4125 && w.lon_deg == -57.93);
+  CHECK_OK(wind_validate(&w, "s", &err));
+  expect_error("time_utc_s 1e11\n1000 5 270\n", FP_ERR_RANGE, "bad.wind:1: time_utc_s");
+  expect_error("lat_deg 91\nlon_deg 0\n1000 5 270\n", FP_ERR_RANGE, "lat_deg = 91");
+  expect_error("lat_deg 13\nlon_deg -400\n1000 5 270\n", FP_ERR_RANGE, "lon_deg");
+  expect_error("lat_deg 13\n1000 5 270\n", FP_ERR_MISSING, "only lat_deg");
+  expect_error("1000 5 270\ntime_utc_s 1.5e9\n", FP_ERR_ORDER, "bad.wind:2: time_utc_s after");
+  expect_error("time_utc_s 1.5e9\ntime_utc_s 1.6e9\n1000 5 270\n", FP_ERR_DUPLICATE,
+               "bad.wind:2: time_utc_s given twice");
+  expect_error("time_utc_s soon\n1000 5 270\n", FP_ERR_SYNTAX, "'soon' is not a number");
+  expect_error("time_utc_s 1 2\n1000 5 270\n", FP_ERR_SYNTAX, "takes one value");
+  /* a struct built by hand: each stated or NAN, lat and lon together */
+  CHECK_OK(wind_parse(stated, "x.wind", &w, &err));
+  w.lon_deg = NAN;
+  CHECK(wind_validate(&w, "WindSounding X", &err) == FP_ERR_MISSING &&
+        strstr(err.msg, "WindSounding X"));
+  w.lon_deg = -57.9, w.t_utc_s = INFINITY;
+  CHECK(wind_validate(&w, "s", &err) == FP_ERR_NONFINITE);
+  wind_clear_time_place(&w);
+  CHECK_OK(wind_validate(&w, "s", &err));
+}

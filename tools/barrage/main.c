@@ -130,6 +130,9 @@ static fp_WindSounding valid_wind(double now)
   w.seq = ++seq_wind;
   w.t_utc_s = now;
   w.has_thermo = M.wind.has_thermo;
+  w.sounding_t_utc_s = M.wind.t_utc_s;
+  w.latitude_deg = M.wind.lat_deg;
+  w.longitude_deg = M.wind.lon_deg;
   size_t n = M.wind.n < 256 ? M.wind.n : 256;
   for (size_t k = 0; k < n; k++) {
     const wind_level_t *l = &M.wind.level[k];

@@ -123,6 +123,7 @@ static json_object *sample(fpn_topic_id_t t, const void *d)
   case FPN_T_WIND: {
     const fp_WindSounding *w = d;
     S(o, w, station); U(o, w, seq); D(o, w, t_utc_s); B(o, w, has_thermo);
+    D(o, w, sounding_t_utc_s); D(o, w, latitude_deg); D(o, w, longitude_deg);
     json_object *a = json_object_new_array();
     for (uint32_t j = 0; j < w->levels._length; j++) {
       const fp_WindLevel *l = &w->levels._buffer[j];

@@ -236,7 +236,8 @@ int main(int argc, char **argv)
     printf(NODE ": clock %s (give the other processes --clock %s)\n", spec, spec);
   }
   static fp_WindLevel wl[WIND_MAX_LEVELS];
-  fp_WindSounding ws = { "sim", 1, origin, m.wind.has_thermo, { 0, 0, wl, false } };
+  fp_WindSounding ws = { "sim", 1, origin, m.wind.has_thermo, { 0, 0, wl, false },
+                         m.wind.t_utc_s, m.wind.lat_deg, m.wind.lon_deg };
   for (size_t k = 0; k < m.wind.n; k++)
     wl[k] = (fp_WindLevel){ m.wind.level[k].alt_msl_m, m.wind.level[k].speed_mps,
                             m.wind.level[k].dir_from_deg, m.wind.level[k].temp_k,
@@ -304,7 +305,8 @@ int main(int argc, char **argv)
       next_bad_state = tau + 60.0;
       fp_WindLevel bl[3] = { { 1260.0, 5.0, 270.0, NAN, NAN }, { 900.0, 6.0, 270.0, NAN, NAN },
                              { 3000.0, 9.0, 270.0, NAN, NAN } };
-      fp_WindSounding bw = { "sim", ++ws.seq, origin + tau, false, { 3, 3, bl, false } };
+      fp_WindSounding bw = { "sim", ++ws.seq, origin + tau, false, { 3, 3, bl, false },
+                             NAN, NAN, NAN };
       fpn_write(wr_wind, &bw, &wc, NODE, "WindSounding");
       fp_DeploymentEvent bd = de;
       bd.seq = ++de.seq;

@@ -85,6 +85,13 @@ typedef enum mission_decision_pipeline {
                                    decision.probability */
 } mission_decision_pipeline_t;
 
+/* What the two wind factors mean (docs/configuration.md, uncertainty.wind_model). */
+typedef enum mission_wind_model {
+  MISSION_WIND_PAPER,   /* the paper's: the profile rotated (psi_w) and scaled (V_w) */
+  MISSION_WIND_SOUNDING /* additive east and north errors, sigma from the sounding's age,
+                           distance and height (fp/wind_error.h) */
+} mission_wind_model_t;
+
 typedef struct mission {
   char name[128];
   char source[MISSION_PATH_LEN];     /* file it came from, or "builtin:NAME" */
@@ -97,6 +104,7 @@ typedef struct mission {
     double speed_mps;        /* Earth-relative */
     double flight_path_deg;  /* gamma, positive above the horizontal */
     double azimuth_deg;      /* compass: clockwise from north; paper psi = 90 - azimuth */
+    double t_utc_s;          /* when (UTC s since 1970); NAN: not stated */
   } deployment;
   struct {
     char name[MISSION_NAME_LEN];
@@ -122,6 +130,11 @@ typedef struct mission {
    * makes a factor certain.  Units: m, deg, deg, m/s, deg, deg, kg, relative,
    * relative, deg (rotation of the whole wind profile), relative. */
   double three_sigma[MF_COUNT];
+  /* sounding: the two wind factors become standard-normal east and north
+   * wind errors (truncated at 3), scaled by the wind-error model's sigma;
+   * their three_sigma keys are then unused.  Needs the deployment's time and
+   * the sounding's time and place. */
+  mission_wind_model_t wind_model;
   struct {
     double level_step_m;      /* altitude grid above the site */
     int samples;              /* N of the paper (N - 2 sampled + 2 OD schemes) */

@@ -49,13 +49,14 @@ fp_status_t traj_air_create(traj_air_t *air, const wind_profile_t *w, double alt
     return fp_fail(err, FP_ERR_ARG, "air table: bad range [%g, %g] step %g", alt_min_m,
                    alt_max_m, step_m);
   size_t n = (size_t)ceil((alt_max_m - alt_min_m) / step_m) + 1;
-  double (*node)[3] = malloc(n * sizeof *node);
+  double (*node)[TRAJ_AIR_COLS] = malloc(n * sizeof *node);
   if (!node)
     return fp_fail(err, FP_ERR_NOMEM, "air table: out of memory for %zu nodes", n);
   for (size_t k = 0; k < n; k++) {
     double alt = alt_min_m + (double)k * step_m;
     node[k][0] = traj_air_density_exact(w, alt);
     wind_at(w, alt, &node[k][1], &node[k][2]);
+    node[k][3] = 0.0;
   }
   air->alt0_m = alt_min_m;
   air->step_m = step_m;
@@ -63,6 +64,33 @@ fp_status_t traj_air_create(traj_air_t *air, const wind_profile_t *w, double alt
   air->n = n;
   air->node = node;
   return FP_OK;
+}
+
+void traj_air_set_wind_sigma(traj_air_t *air, const wind_error_model_t *m, double age_s,
+                             double dist_m, double k_eff)
+{
+  for (size_t k = 0; k < air->n; k++)
+    air->node[k][3] =
+        k_eff * wind_error_sigma_mps(m, age_s, dist_m, air->alt0_m + (double)k * air->step_m);
+}
+
+double traj_wind_error_k_eff(const wind_error_model_t *m, double age_s, double dist_m,
+                             double h_lo_m, double h_hi_m)
+{
+  enum { N = 200 };
+  if (!(h_hi_m > h_lo_m))
+    return 1.0;
+  double s[N], h[N], sum = 0.0, var = 0.0;
+  for (int i = 0; i < N; i++) {
+    h[i] = h_lo_m + (h_hi_m - h_lo_m) * (i + 0.5) / N;
+    s[i] = wind_error_sigma_mps(m, age_s, dist_m, h[i]);
+    sum += s[i];
+  }
+  for (int i = 0; i < N; i++)
+    for (int j = 0; j < N; j++)
+      var += s[i] * s[j] * wind_error_corr(m, h[i], h[j]);
+  /* var / N^2 against (sum / N)^2 */
+  return sum > 0.0 ? sqrt(var) / sum : 1.0;
 }
 
 void traj_air_destroy(traj_air_t *air)

@@ -47,6 +47,7 @@ struct traj_integrator {
   double *cw, *sw;     /* cos/sin of each sample's wind rotation */
   /* the samples' factors as arrays, and 1/0 for falling/frozen (rhs_fn) */
   double *rho_s, *wind_s, *dmass, *cd_s, *live;
+  double *werr_e, *werr_n; /* additive wind error deviates (traj_sample_t) */
   size_t n_active;
   double *y_prev;      /* 6 * cap, component-major like y */
   double *h_prev;      /* cap */
@@ -150,7 +151,8 @@ TRAJ_SIMD static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
   double *restrict oe = du + M, *restrict on = oe + M, *restrict ou = on + M;
   const double *restrict live = it->live, *restrict rs = it->rho_s, *restrict ws = it->wind_s,
                          *restrict dm = it->dmass, *restrict cs = it->cd_s,
-                         *restrict cw = it->cw, *restrict sw = it->sw;
+                         *restrict cw = it->cw, *restrict sw = it->sw,
+                         *restrict xe = it->werr_e, *restrict xn = it->werr_n;
 #pragma omp simd
   for (size_t i = 0; i < n; i++) {
     const double e = pe[i], no = pn[i], u = pu[i], ve = qe[i], vn = qn[i], vu = qu[i];
@@ -165,13 +167,17 @@ TRAJ_SIMD static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *ud)
     ku = ku > kmaxu ? kmaxu : ku;
     double wt = x - (double)ku;
     wt = 0.5 * (wt + 1.0 - fabs(wt - 1.0));
-    int k = 3 * (int)ku; /* indexed, not as a pointer: the gather then vectorises */
-    double rho = (nodef[k] + wt * (nodef[k + 3] - nodef[k])) * rs[i];
-    double ae = nodef[k + 1] + wt * (nodef[k + 4] - nodef[k + 1]);
-    double an = nodef[k + 2] + wt * (nodef[k + 5] - nodef[k + 2]);
-    /* rotating the from-direction clockwise rotates the wind vector clockwise */
-    double we = ws[i] * (cw[i] * ae + sw[i] * an);
-    double wn = ws[i] * (-sw[i] * ae + cw[i] * an);
+    /* indexed, not as a pointer: the gather then vectorises */
+    int k = TRAJ_AIR_COLS * (int)ku;
+    const int k1 = TRAJ_AIR_COLS;
+    double rho = (nodef[k] + wt * (nodef[k + k1] - nodef[k])) * rs[i];
+    double ae = nodef[k + 1] + wt * (nodef[k + k1 + 1] - nodef[k + 1]);
+    double an = nodef[k + 2] + wt * (nodef[k + k1 + 2] - nodef[k + 2]);
+    double asg = nodef[k + 3] + wt * (nodef[k + k1 + 3] - nodef[k + 3]);
+    /* rotating the from-direction clockwise rotates the wind vector
+     * clockwise; the additive error (sounding wind model) is 0 x 0 otherwise */
+    double we = ws[i] * (cw[i] * ae + sw[i] * an) + xe[i] * asg;
+    double wn = ws[i] * (-sw[i] * ae + cw[i] * an) + xn[i] * asg;
     /* gravity and the body's local east and north (traj_fields_eval) */
     const double ee = e * e, nn = no * no, uu = u * u, en = e * no, eu = e * u, nu = no * u;
 #define TRAJ_FIELD(j)                                                                      \
@@ -247,12 +253,14 @@ traj_integrator_t *traj_integrator_create(size_t max_samples, fp_error_t *err)
   it->h_prev = calloc(cap, sizeof *it->h_prev);
   it->rho_s = calloc(cap, sizeof(double));
   it->wind_s = calloc(cap, sizeof(double));
+  it->werr_e = calloc(cap, sizeof(double));
+  it->werr_n = calloc(cap, sizeof(double));
   it->dmass = calloc(cap, sizeof(double));
   it->cd_s = calloc(cap, sizeof(double));
   it->live = calloc(cap, sizeof(double));
   it->lcur = calloc(cap, sizeof *it->lcur);
   if (!it->frozen || !it->cw || !it->sw || !it->y_prev || !it->h_prev || !it->rho_s ||
-      !it->wind_s || !it->dmass || !it->cd_s || !it->live || !it->lcur) {
+      !it->wind_s || !it->werr_e || !it->werr_n || !it->dmass || !it->cd_s || !it->live || !it->lcur) {
     fp_fail(err, FP_ERR_NOMEM, "traj_integrator_create: out of memory");
     traj_integrator_destroy(it);
     return NULL;
@@ -298,6 +306,8 @@ void traj_integrator_destroy(traj_integrator_t *it)
   free(it->h_prev);
   free(it->rho_s);
   free(it->wind_s);
+  free(it->werr_e);
+  free(it->werr_n);
   free(it->dmass);
   free(it->cd_s);
   free(it->live);
@@ -316,6 +326,8 @@ static void load_samples(traj_integrator_t *it, size_t n)
     it->sw[i] = sin(a);
     it->rho_s[i] = it->samples[i].rho_scale;
     it->wind_s[i] = it->samples[i].wind_scale;
+    it->werr_e[i] = it->samples[i].wind_err_e;
+    it->werr_n[i] = it->samples[i].wind_err_n;
     it->dmass[i] = it->samples[i].dmass_kg;
     it->cd_s[i] = it->samples[i].cd_scale;
     it->live[i] = 1.0;

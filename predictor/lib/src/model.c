@@ -8,9 +8,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fp/descent_file.h"
+#include "fp/wind_error.h"
 #include "model_core.h"
 
-const traj_sample_t traj_sample_nominal = { 0.0, 1.0, 1.0, 1.0, 0.0 };
+const traj_sample_t traj_sample_nominal = { 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0 };
 
 static int cmp_double(const void *a, const void *b)
 {
@@ -270,6 +272,15 @@ fp_status_t traj_scenario_create(traj_scenario_t *s, const mission_t *m, fp_erro
   rc = traj_air_create(&s->air, &m->wind, m->site.altitude_m - 1000.0, top, 5.0, err);
   if (rc != FP_OK)
     return rc;
+  if (m->wind_model == MISSION_WIND_SOUNDING) {
+    /* mission_validate() made sure both times and the place are known */
+    double age = m->deployment.t_utc_s - m->wind.t_utc_s;
+    double dist = fp_descent_distance_m(m->deployment.latitude_deg, m->deployment.longitude_deg,
+                                        m->wind.lat_deg, m->wind.lon_deg);
+    double k = traj_wind_error_k_eff(&wind_error_default, age, dist, m->site.altitude_m,
+                                     m->deployment.altitude_m);
+    traj_air_set_wind_sigma(&s->air, &wind_error_default, age, dist, k);
+  }
   return FP_OK;
 }
 

@@ -44,12 +44,13 @@ static inline void traj_deriv_inline(const traj_scenario_t *s, const traj_phase_
                                      const double y[6], double dy[6])
 {
   double h = geo_frame_height(&s->frame, y);
-  double air[3];
+  double air[TRAJ_AIR_COLS];
   traj_air_at(&s->air, s->site_alt_msl_m + h, air);
   double rho = air[0] * smp->rho_scale;
-  /* Rotating the from-direction clockwise rotates the wind vector clockwise. */
-  double we = smp->wind_scale * (cw * air[1] + sw * air[2]);
-  double wn = smp->wind_scale * (-sw * air[1] + cw * air[2]);
+  /* Rotating the from-direction clockwise rotates the wind vector clockwise;
+   * the additive error (sounding wind model) is 0 x 0 otherwise. */
+  double we = smp->wind_scale * (cw * air[1] + sw * air[2]) + smp->wind_err_e * air[3];
+  double wn = smp->wind_scale * (-sw * air[1] + cw * air[2]) + smp->wind_err_n * air[3];
   /* The wind is horizontal along the body's own east and north, which turn
    * away from the origin's axes as the body drifts (meridian convergence:
    * about 11 m of northing over 12 km of eastward drift at 42 deg).  Gravity

@@ -36,6 +36,13 @@ void unc_init(unc_model_t *u, const mission_t *m)
     if (m->three_sigma[f] > 0.0)
       u->factor[u->dim++] = f;
   }
+  /* Sounding wind model: the two wind factors are the additive east and
+   * north errors in units of sigma(h), standard normals truncated at 3. */
+  u->wind_additive = m->wind_model == MISSION_WIND_SOUNDING;
+  if (u->wind_additive) {
+    u->three_sigma[MF_WIND_DIR] = u->three_sigma[MF_WIND_SPEED] = 3.0;
+    set_dims(u);
+  }
   u->dep_lat_deg = m->deployment.latitude_deg;
   u->dep_lon_deg = m->deployment.longitude_deg;
   u->dep_alt_m = m->deployment.altitude_m;
@@ -167,6 +174,14 @@ void unc_apply(const unc_model_t *u, const traj_scenario_t *s, const double dev[
   smp->dmass_kg = dev[MF_MASS];
   smp->cd_scale = 1.0 + dev[MF_DRAG_COEFF];
   smp->rho_scale = 1.0 + dev[MF_DENSITY];
-  smp->wind_dir_deg = dev[MF_WIND_DIR];
-  smp->wind_scale = 1.0 + dev[MF_WIND_SPEED];
+  if (u->wind_additive) {
+    smp->wind_dir_deg = 0.0;
+    smp->wind_scale = 1.0;
+    smp->wind_err_e = dev[MF_WIND_DIR];
+    smp->wind_err_n = dev[MF_WIND_SPEED];
+  } else {
+    smp->wind_dir_deg = dev[MF_WIND_DIR];
+    smp->wind_scale = 1.0 + dev[MF_WIND_SPEED];
+    smp->wind_err_e = smp->wind_err_n = 0.0;
+  }
 }

@@ -2,7 +2,8 @@
  * The air a body falls through: density and horizontal wind tabulated on a
  * uniform altitude grid, so the right-hand side looks them up in O(1).
  * Built once per sounding from US76 (or the sounding's own temperature and
- * pressure, where it has them) and the sounding's winds.
+ * pressure, where it has them) and the sounding's winds, with the sigma of
+ * the additive wind error (0 unless traj_air_set_wind_sigma() set it).
  * Invariant: node k holds the values at alt0_m + k * step_m, k < n.
  */
 #ifndef TRAJ_AIR_H
@@ -12,11 +13,16 @@
 
 #include "fp/status.h"
 #include "fp/wind.h"
+#include "fp/wind_error.h"
+
+#define TRAJ_AIR_COLS 4
 
 typedef struct traj_air {
   double alt0_m, step_m, inv_step;
   size_t n;
-  double (*node)[3]; /* rho kg/m^3, wind toward east m/s, toward north m/s; owned */
+  /* rho kg/m^3, wind toward east m/s, toward north m/s, sigma of the additive
+   * wind error m/s (each component; 0: none); owned */
+  double (*node)[TRAJ_AIR_COLS];
 } traj_air_t;
 
 /* Tabulate from alt_min_m to alt_max_m (MSL) every step_m.  Within the
@@ -26,11 +32,24 @@ typedef struct traj_air {
 fp_status_t traj_air_create(traj_air_t *air, const wind_profile_t *w, double alt_min_m,
                             double alt_max_m, double step_m, fp_error_t *err);
 
+/* Fill the additive wind error's sigma column: k_eff * sigma(age_s, dist_m,
+ * h) of model m at every node (fp/wind_error.h). */
+void traj_air_set_wind_sigma(traj_air_t *air, const wind_error_model_t *m, double age_s,
+                             double dist_m, double k_eff);
+
+/* The factor k_eff that makes one standard-normal deviate scaled by
+ * k_eff * sigma(h) (fully correlated in height) give the same variance of
+ * the height-mean wind error over [h_lo_m, h_hi_m] as the model's
+ * correlated error: the drift variance of a body falling at constant speed
+ * through that layer (docs/model.md, "Wind error from data"). */
+double traj_wind_error_k_eff(const wind_error_model_t *m, double age_s, double dist_m,
+                             double h_lo_m, double h_hi_m);
+
 /* Frees the table; safe on a zeroed or already destroyed table. */
 void traj_air_destroy(traj_air_t *air);
 
 /* Linear interpolation in the table; clamps beyond its ends. */
-static inline void traj_air_at(const traj_air_t *a, double alt_msl_m, double out[3])
+static inline void traj_air_at(const traj_air_t *a, double alt_msl_m, double out[TRAJ_AIR_COLS])
 {
   double x = (alt_msl_m - a->alt0_m) * a->inv_step;
   size_t k;
@@ -49,6 +68,7 @@ static inline void traj_air_at(const traj_air_t *a, double alt_msl_m, double out
   out[0] = p[0] + w * (q[0] - p[0]);
   out[1] = p[1] + w * (q[1] - p[1]);
   out[2] = p[2] + w * (q[2] - p[2]);
+  out[3] = p[3] + w * (q[3] - p[3]);
 }
 
 /* Density from the sounding / US76 rule above, without the table. */

@@ -51,6 +51,10 @@ typedef struct traj_sample {
   double rho_scale;    /* multiplies the density profile */
   double wind_scale;   /* multiplies the wind speed profile */
   double wind_dir_deg; /* rotates the wind profile clockwise (meteorological sense) */
+  /* additive wind error toward east and north, in units of the air table's
+   * sigma(h) (standard-normal deviates with uncertainty.wind_model =
+   * "sounding", 0 otherwise): wind += (wind_err_e, wind_err_n) sigma(h) */
+  double wind_err_e, wind_err_n;
 } traj_sample_t;
 
 /* The unperturbed sample: no change to the model. */

@@ -23,6 +23,8 @@ typedef struct unc_model {
   double three_sigma[MF_COUNT];
   double dep_lat_deg, dep_lon_deg, dep_alt_m, dep_speed_mps, dep_fpa_deg, dep_az_deg;
   bool track;                  /* initial state = track_y + ENU offsets */
+  bool wind_additive;          /* sounding wind model: psi_w, V_w slots are the east and
+                                  north wind errors in units of sigma(h) */
   double track_y[6];
 } unc_model_t;
 

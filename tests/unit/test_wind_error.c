@@ -1,0 +1,342 @@
+/* The sounding's wind-error model (fp/wind_error.h), its use by the sampler
+ * (uncertainty.wind_model = "sounding") and its fit (tools/wind_fit):
+ * the formula against hand values, the additive mode's landing spread
+ * against sigma x fall time, paper mode untouched, the mission's checks,
+ * the fit recovering known coefficients from synthetic pairs, and the
+ * pairing of real descents against their binned soundings. */
+#include "harness.h"
+
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+#include <string.h>
+
+#include "fp/mission.h"
+#include "fp/wind_error.h"
+#include "traj/descent.h"
+#include "traj/pipeline.h"
+#include "traj/uncertainty.h"
+#include "wind_fit.h"
+
+static wind_error_model_t constant_model(double s0, double corr_m)
+{
+  wind_error_model_t m;
+  memset(&m, 0, sizeof m);
+  m.s0_mps = s0;
+  m.n_nodes = 1;
+  m.node_g[0] = 1.0;
+  m.corr_length_m = corr_m;
+  return m;
+}
+
+TEST_CASE(sigma_and_correlation_formula)
+{
+  wind_error_model_t m = constant_model(0.85, 700.0);
+  m.a_mps_per_s = 1.5 / 3600.0;
+  m.b_mps_per_m = 0.009e-3;
+  m.n_nodes = 3;
+  m.node_h_m[0] = 0.0, m.node_h_m[1] = 2000.0, m.node_h_m[2] = 8000.0;
+  m.node_g[0] = 1.0, m.node_g[1] = 2.0, m.node_g[2] = 1.25;
+  fp_error_t err;
+  CHECK_OK(wind_error_validate(&m, "t", &err));
+  /* 30 min, 60 km, 5 km: g = 2 + (1.25 - 2) * 0.5 */
+  double v = 0.85 * 0.85 + 0.75 * 0.75 + 0.54 * 0.54;
+  CHECK_NEAR(wind_error_sigma_mps(&m, 1800.0, 60e3, 5000.0), sqrt(v) * 1.625, 1e-12, "hand");
+  CHECK_NEAR(wind_error_sigma_mps(&m, -1800.0, 60e3, 5000.0), sqrt(v) * 1.625, 1e-12,
+             "age sign");
+  CHECK_NEAR(wind_error_height_factor(&m, -50.0), 1.0, 0, "held below");
+  CHECK_NEAR(wind_error_height_factor(&m, 12000.0), 1.25, 0, "held above");
+  CHECK_NEAR(wind_error_corr(&m, 1200.0, 500.0), exp(-1.0), 1e-15, "one length apart");
+  CHECK_NEAR(wind_error_corr(&m, 500.0, 500.0), 1.0, 0, "same height");
+  /* every rejection */
+  wind_error_model_t b = m;
+  b.s0_mps = NAN;
+  CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_NONFINITE && strstr(err.msg, "s0_mps"));
+  b = m, b.b_mps_per_m = -1e-6;
+  CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_RANGE && strstr(err.msg, "b_mps_per_m"));
+  b = m, b.corr_length_m = 0.0;
+  CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_RANGE && strstr(err.msg, "corr_length"));
+  b = m, b.n_nodes = 0;
+  CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_RANGE);
+  b = m, b.node_h_m[2] = 2000.0;
+  CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_ORDER && strstr(err.msg, "node 2"));
+  b = m, b.node_h_m[1] = INFINITY;
+  CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_NONFINITE);
+  CHECK_OK(wind_error_validate(&wind_error_default, "builtin", &err));
+}
+
+TEST_CASE(k_eff_limits)
+{
+  /* fully correlated: one deviate is exact; short correlation: the
+   * height-mean of a constant sigma over H with exp(-d/L) has variance
+   * ~ 2 L / H sigma^2 (H >> L) */
+  wind_error_model_t m = constant_model(1.3, 1e9);
+  CHECK_NEAR(traj_wind_error_k_eff(&m, 600, 3e4, 0, 8000), 1.0, 1e-5, "L >> H: 1 - H / 3L");
+  m.corr_length_m = 100.0;
+  double k = traj_wind_error_k_eff(&m, 600, 3e4, 0, 10000);
+  CHECK_NEAR(k, sqrt(2 * 100.0 / 10000.0), 0.05 * k, "2 L / H; grid of 50 m: 5 %");
+  double kd = traj_wind_error_k_eff(&wind_error_default, 1200, 5e4, 0, 10000);
+  CHECK(kd > 0.0 && kd < 1.0);
+}
+
+/* A light body under a canopy, deployed at its terminal speed straight down
+ * (a sonde): no other factor uncertain. */
+static const char *sonde_cfg =
+    "name = \"sonde\";\n"
+    "site = { latitude_deg = 13.5; longitude_deg = -57.5; altitude_m = 0.0; };\n"
+    "deployment = { latitude_deg = 13.5; longitude_deg = -57.5; altitude_m = 4000.0;\n"
+    "  speed_mps = 12.8; flight_path_deg = -90.0; azimuth_deg = 0.0; t_utc_s = 1579706302.0; };\n"
+    "capsule = { mass_kg = 1.0; cds_m2 = 0.0; };\n"
+    "stages = ( { canopy = \"chute\"; start_s = 0.0; inflated_s = 0.0; cds_m2 = 0.145; } );\n"
+    "wind = { file = \"siziwang-dec-synthetic.wind\"; };\n"
+    "model = { earth_rotation = false; };\n"
+    "integrator = { method = \"dormand_prince\"; rtol = 1.0e-7; };\n"
+    "uncertainty = { altitude_m = 0.0; longitude_deg = 0.0; latitude_deg = 0.0; speed_mps = 0.0;\n"
+    "  flight_path_deg = 0.0; azimuth_deg = 0.0; mass_kg = 0.0; drag_coeff_rel = 0.0;\n"
+    "  density_rel = 0.0; wind_model = \"";
+static const char *sonde_tail =
+    "\"; };\n"
+    "pipeline = { samples = 1000; sampler = \"rqmc\"; method = \"f0\"; threads = 1; };\n";
+
+static fp_status_t load_sonde(const char *model, mission_t *m, fp_error_t *err)
+{
+  char text[4096];
+  snprintf(text, sizeof text, "%s%s%s", sonde_cfg, model, sonde_tail);
+  return mission_load_text(text, "sonde.cfg", "builtin:", m, err);
+}
+
+TEST_CASE(mission_sounding_needs_time_and_place)
+{
+  mission_t *m = malloc(sizeof *m);
+  fp_error_t err;
+  CHECK(load_sonde("sounding", m, &err) == FP_ERR_MISSING);
+  CHECK(strstr(err.msg, "wind_model") && strstr(err.msg, "time_utc_s"));
+  CHECK_OK(load_sonde("paper", m, &err));
+  CHECK(m->wind_model == MISSION_WIND_PAPER && !wind_has_time(&m->wind));
+  m->wind_model = MISSION_WIND_SOUNDING;
+  m->wind.t_utc_s = 1579705800.0;
+  CHECK(mission_validate(m, &err) == FP_ERR_MISSING && strstr(err.msg, "place"));
+  m->wind.lat_deg = 13.4, m->wind.lon_deg = -57.9;
+  CHECK_OK(mission_validate(m, &err));
+  m->deployment.t_utc_s = NAN;
+  CHECK(mission_validate(m, &err) == FP_ERR_MISSING && strstr(err.msg, "deployment.t_utc_s"));
+  char text[4096];
+  snprintf(text, sizeof text, "%s%s%s", sonde_cfg, "gusty", sonde_tail);
+  CHECK(mission_load_text(text, "sonde.cfg", "builtin:", m, &err) != FP_OK &&
+        strstr(err.msg, "wind_model"));
+  free(m);
+}
+
+TEST_CASE(paper_mode_maps_factors_as_before)
+{
+  mission_t *m = malloc(sizeof *m);
+  fp_error_t err;
+  CHECK_OK(mission_load_builtin(m, &err));
+  unc_model_t u;
+  unc_init(&u, m);
+  CHECK(u.dim == 11 && !u.wind_additive);
+  traj_scenario_t s;
+  CHECK_OK(traj_scenario_create(&s, m, &err));
+  double dev[MF_COUNT] = { 0 }, y0[6];
+  dev[MF_WIND_DIR] = 7.5, dev[MF_WIND_SPEED] = -0.12;
+  traj_sample_t smp;
+  unc_apply(&u, &s, dev, y0, &smp);
+  CHECK(smp.wind_dir_deg == 7.5 && smp.wind_scale == 1.0 - 0.12);
+  CHECK(smp.wind_err_e == 0.0 && smp.wind_err_n == 0.0);
+  for (size_t k = 0; k < s.air.n; k++)
+    CHECK(s.air.node[k][3] == 0.0);
+  /* sounding mode: the same 11 factors, the wind pair as east/north deviates */
+  m->wind_model = MISSION_WIND_SOUNDING;
+  unc_init(&u, m);
+  CHECK(u.dim == 11 && u.wind_additive && u.three_sigma[MF_WIND_DIR] == 3.0);
+  unc_apply(&u, &s, dev, y0, &smp);
+  CHECK(smp.wind_dir_deg == 0.0 && smp.wind_scale == 1.0);
+  CHECK(smp.wind_err_e == 7.5 && smp.wind_err_n == -0.12);
+  traj_scenario_destroy(&s);
+  free(m);
+}
+
+TEST_CASE(sounding_mode_spread_is_sigma_times_fall_time)
+{
+  mission_t *m = malloc(sizeof *m);
+  fp_error_t err;
+  CHECK_OK(load_sonde("paper", m, &err));
+  m->wind_model = MISSION_WIND_SOUNDING;
+  m->wind.t_utc_s = 1579705800.0;
+  m->wind.lat_deg = 13.4, m->wind.lon_deg = -57.9;
+  CHECK_OK(mission_validate(m, &err));
+  traj_scenario_t s;
+  CHECK_OK(traj_scenario_create(&s, m, &err));
+  /* the built-in model's column, as the scenario filled it */
+  double age = 502.0, dist = fp_descent_distance_m(13.5, -57.5, 13.4, -57.9);
+  double k = traj_wind_error_k_eff(&wind_error_default, age, dist, 0.0, 4000.0);
+  double h = 2385.0;
+  size_t j = (size_t)((h - s.air.alt0_m) / s.air.step_m);
+  CHECK_NEAR(s.air.node[j][3],
+             k * wind_error_sigma_mps(&wind_error_default, age, dist,
+                                      s.air.alt0_m + (double)j * s.air.step_m),
+             1e-12, "table = k_eff sigma(h)");
+  /* Now a constant sigma, fully correlated (k = 1): the drift per unit
+   * deviate is sigma x the fall time, less the canopy's lag tau = v / g
+   * (about 1.3 s of some 330 s: 0.4 %). */
+  const double sigma = 1.7;
+  wind_error_model_t c = constant_model(sigma, 1e9);
+  traj_air_set_wind_sigma(&s.air, &c, age, dist, 1.0);
+  traj_integrator_t *it = traj_integrator_create(8, &err);
+  CHECK(it != NULL);
+  traj_sample_t smp[2] = { traj_sample_nominal, traj_sample_nominal };
+  smp[1].wind_err_e = 1.0;
+  smp[1].wind_err_n = -1.0;
+  double y0[12];
+  memcpy(y0, s.y0, sizeof s.y0);
+  memcpy(y0 + 6, s.y0, sizeof s.y0);
+  traj_result_t r[2];
+  CHECK_OK(traj_integrate(it, &s, 0, 0.0, 2, y0, smp, r, NULL, &err));
+  double shift_e = r[1].land[0] - r[0].land[0], shift_n = r[1].land[1] - r[0].land[1];
+  double T = r[0].t_land_s;
+  CHECK_NEAR(shift_e, sigma * T, 0.01 * sigma * T, "east: sigma x fall time, 1 %");
+  CHECK_NEAR(shift_n, -sigma * T, 0.01 * sigma * T, "north: sigma x fall time, 1 %");
+  printf("fall %.1f s: shift per unit deviate %.1f m east, %.1f m north; sigma T = %.1f m\n", T,
+         shift_e, shift_n, sigma * T);
+  /* The sampler: the landing spread of the pipeline's samples is the
+   * deviates' spread (N(0,1) truncated at 3: sd 0.98657) times the shift. */
+  pipe_t *p = pipe_create(&s, m, 1000, 1, &err);
+  CHECK(p != NULL);
+  pipe_request_t rq = pipe_request_from_mission(m);
+  const pipe_result_t *res;
+  CHECK_OK(pipe_compute(p, &rq, &res, &err));
+  pipe_samples_t ps = pipe_get_samples(p, 0);
+  size_t n = ps.n - 2; /* without the two OD schemes */
+  /* weighted (eq. 16): the tails' mixture draws some points widened */
+  double sw = 0, se = 0, sn = 0, me = 0, mn = 0;
+  for (size_t i = 0; i < n; i++)
+    sw += ps.weight[i], me += ps.weight[i] * ps.land_e[i], mn += ps.weight[i] * ps.land_n[i];
+  me /= sw, mn /= sw;
+  for (size_t i = 0; i < n; i++) {
+    se += ps.weight[i] * (ps.land_e[i] - me) * (ps.land_e[i] - me);
+    sn += ps.weight[i] * (ps.land_n[i] - mn) * (ps.land_n[i] - mn);
+  }
+  se = sqrt(se / sw), sn = sqrt(sn / sw);
+  double expect = 0.98657 * shift_e;
+  printf("landing spread of %zu samples: %.1f m east, %.1f m north; expected %.1f m\n", n, se,
+         sn, expect);
+  /* sd of a sample sd from 1000 points: 1/sqrt(2000) = 2.2 %; 3 sigma */
+  CHECK_NEAR(se, expect, 0.07 * expect, "east spread");
+  CHECK_NEAR(sn, expect, 0.07 * expect, "north spread");
+  pipe_destroy(p);
+  traj_integrator_destroy(it);
+  traj_scenario_destroy(&s);
+  free(m);
+}
+
+/* Synthetic pairs drawn from a known model: per pair an AR(1) error in
+ * height (correlation exp(-bin / L) between neighbouring bins). */
+static void synth(const wind_error_model_t *truth, size_t n_pairs, unsigned long seed,
+                  wf_data_t *w)
+{
+  gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(r, seed);
+  memset(w, 0, sizeof *w);
+  w->bin_m = 250.0;
+  w->n_flights = 5;
+  const size_t nb = 40;
+  w->obs = malloc(n_pairs * nb * sizeof *w->obs);
+  w->pair = malloc(n_pairs * sizeof *w->pair);
+  double rho = exp(-w->bin_m / truth->corr_length_m);
+  for (size_t p = 0; p < n_pairs; p++) {
+    double age = 120.0 + 3480.0 * gsl_rng_uniform(r), dist = 150e3 * gsl_rng_uniform(r);
+    w->pair[p] = (wf_pair_t){ (int)(p % 5), p, p, p * nb, nb, age, dist };
+    double ze = gsl_ran_ugaussian(r), zn = gsl_ran_ugaussian(r);
+    for (size_t k = 0; k < nb; k++) {
+      if (k > 0) {
+        ze = rho * ze + sqrt(1 - rho * rho) * gsl_ran_ugaussian(r);
+        zn = rho * zn + sqrt(1 - rho * rho) * gsl_ran_ugaussian(r);
+      }
+      double h = ((double)k + 0.5) * w->bin_m, s = wind_error_sigma_mps(truth, age, dist, h);
+      w->obs[w->n_obs++] = (wf_obs_t){ age, dist, h, s * ze, s * zn };
+    }
+  }
+  w->n_pairs = n_pairs;
+  gsl_rng_free(r);
+}
+
+TEST_CASE(fit_recovers_known_coefficients)
+{
+  wind_error_model_t truth = constant_model(0.9, 600.0);
+  truth.a_mps_per_s = 2.4 / 3600.0;
+  truth.b_mps_per_m = 0.012e-3;
+  truth.n_nodes = 3;
+  truth.node_h_m[0] = 0, truth.node_h_m[1] = 5000, truth.node_h_m[2] = 10000;
+  truth.node_g[0] = 1.0, truth.node_g[1] = 1.6, truth.node_g[2] = 1.3;
+  wf_data_t w;
+  synth(&truth, 1500, 2385, &w);
+  wind_error_model_t fit;
+  fp_error_t err;
+  CHECK_OK(wf_fit(&w, -1, truth.node_h_m, 3, &fit, &err));
+  printf("s0 %.3f +- %.3f (0.9), a %.3f +- %.3f (2.4)/h, b %.4f +- %.4f (0.012)/km, "
+         "g %.3f %.3f, L %.0f (600)\n", fit.s0_mps, fit.s0_se_mps, fit.a_mps_per_s * 3600,
+         fit.a_se_mps_per_s * 3600, fit.b_mps_per_m * 1e3, fit.b_se_mps_per_m * 1e3,
+         fit.node_g[1], fit.node_g[2], fit.corr_length_m);
+  /* within 3 of their stated (sandwich) standard errors */
+  CHECK_NEAR(fit.s0_mps, truth.s0_mps, 3 * fit.s0_se_mps, "s0");
+  CHECK_NEAR(fit.a_mps_per_s, truth.a_mps_per_s, 3 * fit.a_se_mps_per_s, "a");
+  CHECK_NEAR(fit.b_mps_per_m, truth.b_mps_per_m, 3 * fit.b_se_mps_per_m, "b");
+  CHECK(fit.s0_se_mps < 0.2 * truth.s0_mps && fit.b_se_mps_per_m < 0.2 * truth.b_mps_per_m);
+  CHECK_NEAR(fit.node_g[1], 1.6, 0.05, "height factor; 1500 pairs x 40 bins");
+  CHECK_NEAR(fit.node_g[2], 1.3, 0.05, "height factor");
+  /* the AR(1)'s exp(-d / L): from the residuals' autocorrelation, 10 % */
+  CHECK_NEAR(fit.corr_length_m, 600.0, 60.0, "correlation length");
+  /* honest model: unit spread, also for the height means under the
+   * correlation; fully correlated overstates their sigma */
+  wf_spread_t sp;
+  wf_spread(&w, &fit, -1, NAN, NAN, NAN, NAN, &sp);
+  CHECK_NEAR(sp.rms_z, 1.0, 0.03, "rms z");
+  CHECK_NEAR(sp.in90, 0.90, 0.01, "|z| < 1.645");
+  CHECK_NEAR(sp.rms_pair_corr, 1.0, 0.08, "pair means with the correlation");
+  CHECK(sp.rms_pair_full < 0.7);
+  wf_data_free(&w);
+}
+
+TEST_CASE(pairs_of_real_descents)
+{
+  static const char *names[] = { "HALO_20200202_133858", "HALO_20200202_134343",
+                                 "HALO_20200202_135908", "HALO_20200202_140706",
+                                 "HALO_20200202_141205", "HALO_20200202_142141" };
+  enum { N = 6 };
+  fp_descent_t d[N];
+  fp_error_t err;
+  for (int i = 0; i < N; i++) {
+    char path[1024];
+    snprintf(path, sizeof path, "%s/data/dropsondes/%s.csv", harness_source_dir(), names[i]);
+    CHECK_OK(fp_descent_load(path, &d[i], &err));
+  }
+  wf_data_t w;
+  CHECK_OK(wf_pairs(d, N, 250.0, &w, &err));
+  /* the pairs by the release times: every later one 2-60 min after */
+  size_t expect = 0;
+  for (int i = 0; i < N; i++)
+    for (int j = 0; j < N; j++) {
+      double age = d[i].fix[0].t_utc_s - d[j].fix[0].t_utc_s;
+      expect += age >= 120.0 && age <= 3600.0;
+    }
+  CHECK(w.n_pairs == expect && expect >= 10);
+  CHECK(w.n_flights == 1 && strcmp(w.flight_name[0], "HALO_20200202") == 0);
+  /* each obs is the difference of the two binned soundings' winds */
+  for (size_t p = 0; p < w.n_pairs; p++) {
+    const wf_pair_t *pp = &w.pair[p];
+    wind_profile_t a, b;
+    CHECK_OK(fp_descent_sounding(&d[pp->later], 250.0, &a, NULL, &err));
+    CHECK_OK(fp_descent_sounding(&d[pp->earlier], 250.0, &b, NULL, &err));
+    CHECK(pp->age_s == d[pp->later].fix[0].t_utc_s - d[pp->earlier].fix[0].t_utc_s);
+    CHECK(pp->n > 20);
+    for (size_t i = pp->first; i < pp->first + pp->n; i += 7) {
+      double ea, na, eb, nb;
+      wind_at(&a, w.obs[i].h_m, &ea, &na);
+      wind_at(&b, w.obs[i].h_m, &eb, &nb);
+      CHECK_NEAR(w.obs[i].de_mps, ea - eb, 1e-9, "east difference at a common bin");
+      CHECK_NEAR(w.obs[i].dn_mps, na - nb, 1e-9, "north difference");
+    }
+  }
+  wf_data_free(&w);
+  for (int i = 0; i < N; i++)
+    fp_descent_free(&d[i]);
+}

@@ -109,6 +109,7 @@ fp_cli_help(fp_monitor "fp_monitor" $<TARGET_FILE:fp_monitor>)
 fp_cli_help(fp_route_study "fp_route_study" $<TARGET_FILE:fp_route_study>)
 fp_cli_help(fp_reference "fp_reference" $<TARGET_FILE:fp_reference>)
 fp_cli_help(fp_tail_study "fp_tail_study" $<TARGET_FILE:fp_tail_study>)
+fp_cli_help(fp_wind_fit "fp_wind_fit" $<TARGET_FILE:fp_wind_fit>)
 # fp_reference's containment radii against the recorded large run (cli/test_reference.sh)
 add_test(NAME cli.reference.containment COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_reference.sh
   $<TARGET_FILE:fp_reference> ${CMAKE_CURRENT_SOURCE_DIR}/data/reference_containment.txt)

@@ -175,6 +175,21 @@ TEST_CASE(sounding_mode_spread_is_sigma_times_fall_time)
              k * wind_error_sigma_mps(&wind_error_default, age, dist,
                                       s.air.alt0_m + (double)j * s.air.step_m),
              1e-12, "table = k_eff sigma(h)");
+  CHECK(s.wind_err_k == k && s.wind_err_model == &wind_error_default);
+  /* a start lower down (re-prediction from a track): fewer independent
+   * layers left, a larger k_eff, the deviates scaled by the ratio */
+  unc_model_t u;
+  unc_init(&u, m);
+  CHECK(u.wind_err_gain == 1.0);
+  unc_set_wind_layer(&u, &s, 1500.0);
+  double k15 = traj_wind_error_k_eff(&wind_error_default, age, dist, 0.0, 1500.0);
+  CHECK_NEAR(u.wind_err_gain, k15 / k, 1e-12, "k_eff(1.5 km) / k_eff(4 km)");
+  CHECK(u.wind_err_gain > 1.1);
+  double dv[MF_COUNT] = { 0 }, yy[6];
+  dv[MF_WIND_DIR] = 1.25;
+  traj_sample_t one;
+  unc_apply(&u, &s, dv, yy, &one);
+  CHECK_NEAR(one.wind_err_e, 1.25 * k15 / k, 1e-12, "scaled deviate");
   /* Now a constant sigma, fully correlated (k = 1): the drift per unit
    * deviate is sigma x the fall time, less the canopy's lag tau = v / g
    * (about 1.3 s of some 330 s: 0.4 %). */

@@ -556,6 +556,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     p->first_t0_s = rq->track_t_s;
     p->track_h0_m = traj_height_agl(s, rq->track_y);
     unc_set_track(&p->unc_run, rq->track_y, rq->track_pos_3sigma_m, rq->track_vel_3sigma_mps);
+    unc_set_wind_layer(&p->unc_run, s, p->track_h0_m);
   }
   for (int b = 0; b < nbod; b++) {
     bool limit = rq->n_bodies > 0 && b >= rq->n_bodies;

@@ -39,6 +39,7 @@ void unc_init(unc_model_t *u, const mission_t *m)
   /* Sounding wind model: the two wind factors are the additive east and
    * north errors in units of sigma(h), standard normals truncated at 3. */
   u->wind_additive = m->wind_model == MISSION_WIND_SOUNDING;
+  u->wind_err_gain = 1.0;
   if (u->wind_additive) {
     u->three_sigma[MF_WIND_DIR] = u->three_sigma[MF_WIND_SPEED] = 3.0;
     set_dims(u);
@@ -157,6 +158,15 @@ double unc_log_density(const unc_model_t *u, const double dev[MF_COUNT])
   return lp;
 }
 
+void unc_set_wind_layer(unc_model_t *u, const traj_scenario_t *s, double h_start_agl_m)
+{
+  if (!u->wind_additive || !s->wind_err_model || !(s->wind_err_k > 0.0))
+    return;
+  double k = traj_wind_error_k_eff(s->wind_err_model, s->wind_err_age_s, s->wind_err_dist_m,
+                                   s->site_alt_msl_m, s->site_alt_msl_m + h_start_agl_m);
+  u->wind_err_gain = k / s->wind_err_k;
+}
+
 void unc_apply(const unc_model_t *u, const traj_scenario_t *s, const double dev[MF_COUNT],
                double y0[6], traj_sample_t *smp)
 {
@@ -177,8 +187,8 @@ void unc_apply(const unc_model_t *u, const traj_scenario_t *s, const double dev[
   if (u->wind_additive) {
     smp->wind_dir_deg = 0.0;
     smp->wind_scale = 1.0;
-    smp->wind_err_e = dev[MF_WIND_DIR];
-    smp->wind_err_n = dev[MF_WIND_SPEED];
+    smp->wind_err_e = u->wind_err_gain * dev[MF_WIND_DIR];
+    smp->wind_err_n = u->wind_err_gain * dev[MF_WIND_SPEED];
   } else {
     smp->wind_dir_deg = dev[MF_WIND_DIR];
     smp->wind_scale = 1.0 + dev[MF_WIND_SPEED];

@@ -19,6 +19,7 @@
 #include "fp/geodesy.h"
 #include "fp/mission.h"
 #include "fp/status.h"
+#include "fp/wind_error.h"
 #include "traj/air.h"
 
 #define TRAJ_MAX_PHASES 32
@@ -121,6 +122,11 @@ typedef struct traj_scenario {
   double rtol, atol_pos_m, atol_vel_mps;
   int max_steps;
   double max_descent_s;
+  /* uncertainty.wind_model = "sounding": the wind-error model behind the air
+   * table's sigma column, the sounding's age and distance, and the k_eff
+   * the column holds (over the deployment's layer); NULL in paper mode */
+  const wind_error_model_t *wind_err_model;
+  double wind_err_age_s, wind_err_dist_m, wind_err_k;
 } traj_scenario_t;
 
 /* Build the scenario from a validated mission.  Allocates the air table;

@@ -25,6 +25,8 @@ typedef struct unc_model {
   bool track;                  /* initial state = track_y + ENU offsets */
   bool wind_additive;          /* sounding wind model: psi_w, V_w slots are the east and
                                   north wind errors in units of sigma(h) */
+  double wind_err_gain;        /* their scale: k_eff of the layer below the start over
+                                  the table's (1 from the deployment) */
   double track_y[6];
 } unc_model_t;
 
@@ -73,6 +75,12 @@ double unc_log_density(const unc_model_t *u, const double dev[MF_COUNT]);
  * longitude, latitude, altitude; velocity vel_3s_mps on ve, vn, vu in those
  * of speed, flight path, azimuth), and unc_apply() adds them to track_y. */
 void unc_set_track(unc_model_t *u, const double track_y[6], double pos_3s_m, double vel_3s_mps);
+
+/* Sounding wind model, a start below the deployment (re-prediction from a
+ * track at h_start_agl_m): the fully correlated deviate's scale k_eff for the
+ * layer left to fall (traj_wind_error_k_eff()), so that the drift variance
+ * of the remaining fall stays the correlated model's.  No-op in paper mode. */
+void unc_set_wind_layer(unc_model_t *u, const traj_scenario_t *s, double h_start_agl_m);
 
 /* Initial state and model perturbation of a sample with deviations `dev`. */
 void unc_apply(const unc_model_t *u, const traj_scenario_t *s, const double dev[MF_COUNT],

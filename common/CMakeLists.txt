@@ -15,7 +15,7 @@ add_custom_command(
 
 add_library(fp_common STATIC
   src/status.c src/geodesy.c src/fileutil.c src/cfg.c src/wind.c src/mission.c
-  src/clock.c src/pipeview.c src/export.c src/descent_file.c
+  src/clock.c src/pipeview.c src/export.c src/descent_file.c src/descent_mission.c
   ${builtin_c})
 target_include_directories(fp_common PUBLIC include)
 target_link_libraries(fp_common PUBLIC PkgConfig::LIBCONFIG ${MATH_LIBRARY})

@@ -26,6 +26,10 @@ target_link_libraries(predictor_io PUBLIC traj fp_node)
 
 # The predictor executable: offline commands and `run` on DDS.
 add_executable(predictor src/main.c src/nominal.c src/bench.c src/offline.c src/study.c
-  src/cli.c src/run.c src/exports.c src/plot.c)
+  src/cli.c src/run.c src/exports.c src/plot.c src/hindcast.c)
+# The hindcast's core (no DDS), a library of its own for its tests.
+add_library(hindcast_core STATIC src/hindcast_core.c)
+target_include_directories(hindcast_core PUBLIC src)
+target_link_libraries(hindcast_core PUBLIC traj)
 # route: the search route of the offline exports (the route planner's pure library)
-target_link_libraries(predictor PRIVATE predictor_io route PkgConfig::JSONC)
+target_link_libraries(predictor PRIVATE predictor_io route hindcast_core PkgConfig::JSONC)

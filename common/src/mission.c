@@ -63,7 +63,7 @@ static const cfg_field_t deployment_fields[] = {
 
 static const cfg_field_t capsule_fields[] = {
   F_STR("name", capsule.name, false, NULL),
-  F_DBL("mass_kg", capsule.mass_kg, true, 1.0, 20000.0, "kg"),
+  F_DBL("mass_kg", capsule.mass_kg, true, 0.05, 20000.0, "kg"),
   F_DBL("cds_m2", capsule.cds_m2, true, 0.0, 100.0, "m^2"),
 };
 
@@ -612,6 +612,12 @@ static fp_status_t mission_validate_fields(const mission_t *m, fp_error_t *err)
   if (m->n_stages < 1)
     return fp_fail(err, FP_ERR_MISSING, "%s: stages must list at least one canopy stage",
                    src);
+  /* The sampled mass m + dm (dm within +-3 sigma) must stay positive: a
+   * light body (a 0.4 kg sonde) with the default 6.5 kg would fall through. */
+  if (m->three_sigma[MF_MASS] >= 0.5 * m->capsule.mass_kg)
+    return fp_fail(err, FP_ERR_RANGE,
+                   "%s: uncertainty.mass_kg = %g kg must be below half of capsule.mass_kg "
+                   "= %g kg", src, m->three_sigma[MF_MASS], m->capsule.mass_kg);
   for (int i = 0; i < m->n_stages; i++) {
     const mission_stage_t *s = &m->stage[i];
     if (s->inflated_s < s->start_s)

@@ -64,7 +64,7 @@ int cli_check_adaptive(const mission_t *m, const cli_adaptive_t *a, long samples
 struct pipe_result;
 void cli_print_adaptive(const struct pipe_result *r);
 
-/* The commands (nominal.c, offline.c, study.c, run.c, bench.c): argv[0] is
+/* The commands (nominal.c, offline.c, study.c, run.c, bench.c, hindcast.c): argv[0] is
  * the command's name; exit status 0, 1 (bad file, failure) or 2 (bad
  * argument). */
 int cmd_nominal(int argc, char **argv);
@@ -72,5 +72,8 @@ int cmd_offline(int argc, char **argv);
 int cmd_study(int argc, char **argv);
 int cmd_run(int argc, char **argv);
 int cmd_bench(int argc, char **argv);
+/* hindcast.c: recorded descents (docs/model.md, "Real descents") */
+int cmd_hindcast(int argc, char **argv);
+int cmd_mission_from_descent(int argc, char **argv);
 
 #endif

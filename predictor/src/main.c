@@ -42,6 +42,14 @@ static void usage(FILE *f)
           "      microseconds per trajectory for each body (or, with --pipeline, the wall\n"
           "      time of full pipeline updates), and the landing error against a\n"
           "      tight-tolerance reference run\n"
+          "  hindcast DIR|FILE.csv... [--sounding FILE.csv] [--out-csv FILE]\n"
+          "           [--summary-csv FILE] [--plot-dir DIR] [--samples N] [--step S]\n"
+          "      recorded descents predicted every S s from their tracks through the\n"
+          "      re-prediction of `run`, scored against their real splash points beside\n"
+          "      the SondeHub method and velocity extrapolation (docs/model.md)\n"
+          "  mission-from-descent DESCENT.csv --sounding OTHER.csv --out M.cfg\n"
+          "      the mission of a recorded descent, OTHER's profile as its sounding\n"
+          "      (docs/configuration.md)\n"
           "Without --config the embedded default mission (%s) is used.\n"
           "Exit status: 0 done, 1 a bad file or a failure, 2 a bad argument.\n",
           MISSION_BUILTIN_NAME);
@@ -68,6 +76,10 @@ int main(int argc, char **argv)
     return cmd_study(argc - 1, argv + 1);
   if (strcmp(cmd, "bench") == 0)
     return cmd_bench(argc - 1, argv + 1);
+  if (strcmp(cmd, "hindcast") == 0)
+    return cmd_hindcast(argc - 1, argv + 1);
+  if (strcmp(cmd, "mission-from-descent") == 0)
+    return cmd_mission_from_descent(argc - 1, argv + 1);
   fprintf(stderr, "predictor: unknown command '%s'\n", cmd);
   usage(stderr);
   return 2;

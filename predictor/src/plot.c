@@ -63,8 +63,37 @@ static const char altitude_gp[] =
     "title word(names, i).' safe'\n"
     "unset multiplot\n";
 
+/* The hindcast (docs/model.md, "Real descents"): the median landing error
+ * of the model and the two peers against time to go; stated probability
+ * against observed coverage with 95 % intervals, a block per reported time. */
+static const char hindcast_error_gp[] =
+    "set title ttl noenhanced\n"
+    "set xlabel 'time before the splash (s)'\n"
+    "set ylabel 'median landing error (m)'\n"
+    "set logscale y\n"
+    "set xrange [*:*] reverse\n"
+    "set key top right\n"
+    "set grid\n"
+    "plot csv using 1:3 with lines lw 2 title 'model', '' using 1:4 with lines lw 2 "
+    "title 'SondeHub method', '' using 1:5 with lines lw 2 title 'velocity extrapolation'\n";
+
+static const char hindcast_coverage_gp[] =
+    "set title ttl noenhanced\n"
+    "set xlabel 'stated probability of the containment circle'\n"
+    "set ylabel 'share of descents whose circle held the splash point'\n"
+    "set xrange [0.4:1]\n"
+    "set yrange [0:1]\n"
+    "set key top left\n"
+    "set grid\n"
+    "plot x with lines dt 2 lc 'black' title 'as stated', for [i=1:words(names)] csv "
+    "index (i-1) using 1:2:3:4 with yerrorlines lw 2 pt (4+i) title word(names, i)\n";
+
 static const char *script_text(const char *name)
 {
+  if (strcmp(name, "hindcast_error") == 0)
+    return hindcast_error_gp;
+  if (strcmp(name, "hindcast_coverage") == 0)
+    return hindcast_coverage_gp;
   if (strcmp(name, "convergence") == 0)
     return convergence_gp;
   if (strcmp(name, "radius") == 0)

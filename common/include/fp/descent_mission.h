@@ -1,0 +1,85 @@
+/*
+ * A recorded descent as a mission: a robust state fit over a window of
+ * fixes (the deployment from the first ones, a track's velocity from the
+ * last few), and the mission and sounding files for one light body falling
+ * from the deployment to the surface below (docs/configuration.md,
+ * "A recorded descent as a mission").  Pure: no DDS, no trajectory code.
+ */
+#ifndef FP_DESCENT_MISSION_H
+#define FP_DESCENT_MISSION_H
+
+#include <stddef.h>
+
+#include "fp/descent_file.h"
+#include "fp/wind.h"
+
+/* A step between consecutive fixes faster than this (m/s, any component)
+ * is no motion of a body under a canopy: it is left out of a fit. */
+#define FP_DESCENT_MAX_STEP_MPS 150.0
+
+/* A body's state fitted over a window of fixes. */
+typedef struct fp_descent_state {
+  double t_utc_s;                /* the reference time of the fit */
+  double lat_deg, lon_deg, height_m;
+  double ve_mps, vn_mps, vu_mps; /* east, north, up */
+  int n_steps;                   /* steps in the window */
+  int n_rejected;                /* of them, left out as outliers */
+} fp_descent_state_t;
+
+/* Fit position and velocity at t_ref_utc_s from the fixes with times in
+ * [t_from, t_to]: each step between consecutive fixes gives a velocity;
+ * steps faster than FP_DESCENT_MAX_STEP_MPS, and those further than
+ * max(2 m/s, 4 MAD-sigmas) from the componentwise median, are rejected;
+ * the velocity is the mean of the rest, and the position the median of
+ * the fixes carried to t_ref along it (so a wild first fix moves neither).
+ * FP_ERR_MISSING (naming the descent and window) when fewer than two steps
+ * remain. */
+fp_status_t fp_descent_fit_state(const fp_descent_t *d, double t_from, double t_to,
+                                 double t_ref_utc_s, fp_descent_state_t *out,
+                                 fp_error_t *err);
+
+/* What the mission of a recorded descent assumes; defaults from
+ * fp_descent_mission_defaults() (docs/configuration.md). */
+typedef struct fp_descent_mission_opts {
+  double mass_kg;          /* 0.39: a Vaisala RD41 dropsonde */
+  double cds_m2;           /* drag area; 0.064: 10 m/s at sea level */
+  double fit_window_s;     /* 15: deployment fitted over the first 15 s */
+  double bin_m;            /* 50: the sounding's height bins */
+  /* 3-sigma half-widths (mission file's `uncertainty`) */
+  double position_m;       /* 30: horizontal and vertical */
+  double speed_mps;        /* 3 */
+  double flight_path_deg;  /* 10 */
+  double azimuth_deg;      /* 20 */
+  double drag_rel;         /* 0.30 */
+  double density_rel;      /* 0.05 */
+  double wind_speed_rel;   /* 0.20 */
+  double wind_dir_deg;     /* 18 */
+  int samples;             /* 500 */
+} fp_descent_mission_opts_t;
+
+fp_descent_mission_opts_t fp_descent_mission_defaults(void);
+
+/* The mission file text for descent d with the sounding file `wind_file`
+ * (written into the mission as it is: relative paths resolve against the
+ * mission's directory), the deployment `dep` (from fp_descent_fit_state())
+ * and the site at sea level below it.  *text is malloc'd (caller frees).
+ * FP_ERR_RANGE when the fitted state is outside what a mission accepts
+ * (speed 1..400 m/s, flight path -90..30 deg). */
+fp_status_t fp_descent_mission_text(const fp_descent_t *d, const fp_descent_state_t *dep,
+                                    const char *sounding_name, const char *wind_file,
+                                    const fp_descent_mission_opts_t *o, char **text,
+                                    fp_error_t *err);
+
+/* Sounding file text (docs/configuration.md, "Wind sounding format"), five
+ * columns when the profile has thermodynamics, with comment lines naming
+ * the source and its time and place.  *text is malloc'd (caller frees). */
+fp_status_t fp_descent_wind_text(const wind_profile_t *w, const char *source,
+                                 const fp_descent_place_t *place, char **text,
+                                 fp_error_t *err);
+
+/* The latest descent in list[0..n) of d's platform and UTC day released
+ * min_age_s..max_age_s before d (release: the first fix): its index, or -1. */
+long fp_descent_predecessor(const fp_descent_t *d, const fp_descent_t *list, size_t n,
+                            double min_age_s, double max_age_s);
+
+#endif

@@ -1,0 +1,304 @@
+/*
+ * A recorded descent as a mission (see fp/descent_mission.h): the robust
+ * state fit, the mission and sounding texts, the predecessor rule.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "fp/descent_mission.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fp/geodesy.h"
+
+static int cmp_double(const void *a, const void *b)
+{
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* Median of v[0..n) (reorders v). */
+static double median(double *v, size_t n)
+{
+  qsort(v, n, sizeof *v, cmp_double);
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+fp_status_t fp_descent_fit_state(const fp_descent_t *d, double t_from, double t_to,
+                                 double t_ref_utc_s, fp_descent_state_t *out,
+                                 fp_error_t *err)
+{
+  size_t i0 = fp_descent_index_at(d, t_from);
+  if (d->fix[i0].t_utc_s < t_from)
+    i0++;
+  size_t i1 = fp_descent_index_at(d, t_to);
+  size_t nf = i1 >= i0 ? i1 - i0 + 1 : 0;
+  if (nf < 3)
+    return fp_fail(err, FP_ERR_MISSING, "%s: %zu fixes between %.1f and %.1f s; a state "
+                   "fit needs at least 3", d->name, nf, t_from, t_to);
+  size_t ns = nf - 1;
+  double *buf = malloc(sizeof(double) * (7 * ns + 3 * nf));
+  if (!buf)
+    return fp_fail(err, FP_ERR_NOMEM, "%s: out of memory", d->name);
+  double *v[3] = { buf, buf + ns, buf + 2 * ns };  /* step velocities e, n, u */
+  double *tmp = buf + 3 * ns;                       /* 4 ns scratch */
+  bool *keep = calloc(ns, sizeof *keep);
+  if (!keep) {
+    free(buf);
+    return fp_fail(err, FP_ERR_NOMEM, "%s: out of memory", d->name);
+  }
+  const fp_descent_fix_t *f0 = &d->fix[i0];
+  for (size_t k = 0; k < ns; k++) {
+    const fp_descent_fix_t *a = &d->fix[i0 + k], *b = &d->fix[i0 + k + 1];
+    double dt = b->t_utc_s - a->t_utc_s, e, n;
+    fp_descent_offset_m(a->lat_deg, a->lon_deg, b->lat_deg, b->lon_deg, &e, &n);
+    v[0][k] = e / dt;
+    v[1][k] = n / dt;
+    v[2][k] = (b->height_m - a->height_m) / dt;
+    keep[k] = fabs(v[0][k]) <= FP_DESCENT_MAX_STEP_MPS &&
+              fabs(v[1][k]) <= FP_DESCENT_MAX_STEP_MPS &&
+              fabs(v[2][k]) <= FP_DESCENT_MAX_STEP_MPS;
+  }
+  /* Componentwise median and MAD of the plausible steps, then a cut. */
+  double med[3], cut[3];
+  for (int c = 0; c < 3; c++) {
+    size_t m = 0;
+    for (size_t k = 0; k < ns; k++)
+      if (keep[k])
+        tmp[m++] = v[c][k];
+    if (m == 0) {
+      med[c] = 0.0;
+      cut[c] = 0.0;
+      continue;
+    }
+    med[c] = median(tmp, m);
+    for (size_t k = 0; k < m; k++)
+      tmp[k] = fabs(tmp[k] - med[c]);
+    cut[c] = fmax(2.0, 4.0 * 1.4826 * median(tmp, m));
+  }
+  double sum[3] = { 0, 0, 0 };
+  int used = 0;
+  for (size_t k = 0; k < ns; k++) {
+    if (!keep[k])
+      continue;
+    for (int c = 0; c < 3; c++)
+      if (fabs(v[c][k] - med[c]) > cut[c])
+        keep[k] = false;
+    if (keep[k]) {
+      for (int c = 0; c < 3; c++)
+        sum[c] += v[c][k];
+      used++;
+    }
+  }
+  free(keep);
+  if (used < 2) {
+    free(buf);
+    return fp_fail(err, FP_ERR_MISSING, "%s: %d of %zu steps between %.1f and %.1f s are "
+                   "plausible; a state fit needs at least 2", d->name, used, ns, t_from,
+                   t_to);
+  }
+  fp_descent_state_t s;
+  s.ve_mps = sum[0] / used;
+  s.vn_mps = sum[1] / used;
+  s.vu_mps = sum[2] / used;
+  s.n_steps = (int)ns;
+  s.n_rejected = (int)ns - used;
+  s.t_utc_s = t_ref_utc_s;
+  /* Each fix carried to t_ref along the fitted velocity; the median of
+   * those positions ignores the few fixes that are off. */
+  double *pe = tmp, *pn = tmp + nf, *ph = tmp + 2 * nf;
+  for (size_t k = 0; k < nf; k++) {
+    const fp_descent_fix_t *x = &d->fix[i0 + k];
+    double e, n, dt = t_ref_utc_s - x->t_utc_s;
+    fp_descent_offset_m(f0->lat_deg, f0->lon_deg, x->lat_deg, x->lon_deg, &e, &n);
+    pe[k] = e + s.ve_mps * dt;
+    pn[k] = n + s.vn_mps * dt;
+    ph[k] = x->height_m + s.vu_mps * dt;
+  }
+  double e = median(pe, nf), n = median(pn, nf);
+  s.height_m = median(ph, nf);
+  fp_descent_offset_position(f0->lat_deg, f0->lon_deg, e, n, &s.lat_deg, &s.lon_deg);
+  free(buf);
+  *out = s;
+  return FP_OK;
+}
+
+fp_descent_mission_opts_t fp_descent_mission_defaults(void)
+{
+  fp_descent_mission_opts_t o = {
+    .mass_kg = 0.39,
+    .cds_m2 = 0.064,
+    .fit_window_s = 15.0,
+    .bin_m = 50.0,
+    .position_m = 30.0,
+    .speed_mps = 3.0,
+    .flight_path_deg = 10.0,
+    .azimuth_deg = 20.0,
+    .drag_rel = 0.30,
+    .density_rel = 0.05,
+    .wind_speed_rel = 0.20,
+    .wind_dir_deg = 18.0,
+    .samples = 500,
+  };
+  return o;
+}
+
+/* A growing text buffer for the writers. */
+typedef struct sbuf {
+  char *s;
+  size_t len, cap;
+  bool oom;
+} sbuf_t;
+
+static void sb_printf(sbuf_t *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void sb_printf(sbuf_t *b, const char *fmt, ...)
+{
+  if (b->oom)
+    return;
+  for (;;) {
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(b->s ? b->s + b->len : NULL, b->s ? b->cap - b->len : 0, fmt, ap);
+    va_end(ap);
+    if (n < 0) {
+      b->oom = true;
+      return;
+    }
+    if (b->s && b->len + (size_t)n < b->cap) {
+      b->len += (size_t)n;
+      return;
+    }
+    size_t nc = (b->cap ? 2 * b->cap : 4096) + (size_t)n;
+    char *ns = realloc(b->s, nc);
+    if (!ns) {
+      b->oom = true;
+      return;
+    }
+    b->s = ns;
+    b->cap = nc;
+  }
+}
+
+static fp_status_t sb_finish(sbuf_t *b, char **text, fp_error_t *err)
+{
+  if (b->oom) {
+    free(b->s);
+    return fp_fail(err, FP_ERR_NOMEM, "out of memory writing a mission");
+  }
+  *text = b->s;
+  return FP_OK;
+}
+
+static void utc_string(double t, char *buf, size_t len)
+{
+  time_t tt = (time_t)floor(t);
+  struct tm tm;
+  gmtime_r(&tt, &tm);
+  strftime(buf, len, "%Y-%m-%dT%H:%M:%SZ", &tm);
+}
+
+fp_status_t fp_descent_mission_text(const fp_descent_t *d, const fp_descent_state_t *dep,
+                                    const char *sounding_name, const char *wind_file,
+                                    const fp_descent_mission_opts_t *o, char **text,
+                                    fp_error_t *err)
+{
+  double hs = hypot(dep->ve_mps, dep->vn_mps);
+  double speed = sqrt(hs * hs + dep->vu_mps * dep->vu_mps);
+  double fpa = atan2(dep->vu_mps, hs) / GEO_DEG;
+  double az = atan2(dep->ve_mps, dep->vn_mps) / GEO_DEG;
+  if (az < 0.0)
+    az += 360.0;
+  if (!(speed >= 1.0 && speed <= 400.0) || !(fpa <= 30.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: the fitted deployment (speed %.1f m/s, flight "
+                   "path %.1f deg) is outside a mission's range (1..400 m/s, -90..30 deg)",
+                   d->name, speed, fpa);
+  /* 30 m in degrees of latitude and of longitude at the deployment. */
+  double m_per_deg_lat = GEO_WGS84_A * GEO_DEG;
+  double m_per_deg_lon = m_per_deg_lat * cos(dep->lat_deg * GEO_DEG);
+  char when[32];
+  utc_string(dep->t_utc_s, when, sizeof when);
+  sbuf_t b = { 0 };
+  sb_printf(&b, "# The recorded descent %s as a mission (written by predictor "
+                "mission-from-descent;\n# docs/configuration.md, \"A recorded descent as a "
+                "mission\").  Deployment: fitted over\n# its first %.0f s (%d steps, %d "
+                "rejected as outliers), at its first fix %s.\n",
+            d->name, o->fit_window_s, dep->n_steps, dep->n_rejected, when);
+  sb_printf(&b, "name = \"%s\";\n\n", d->name);
+  sb_printf(&b, "# The surface below the deployment, at sea level.\n"
+                "site = {\n  name = \"sea surface below %s\";\n  latitude_deg = %.6f;\n"
+                "  longitude_deg = %.6f;\n  altitude_m = 0.0;\n};\n\n",
+            d->name, dep->lat_deg, dep->lon_deg);
+  sb_printf(&b, "deployment = {\n  latitude_deg = %.6f;\n  longitude_deg = %.6f;\n"
+                "  altitude_m = %.1f;\n  speed_mps = %.3f;\n  flight_path_deg = %.3f;\n"
+                "  azimuth_deg = %.3f;\n};\n\n",
+            dep->lat_deg, dep->lon_deg, dep->height_m, speed, fpa, az);
+  sb_printf(&b, "# One light body under its canopy, no parts.\n"
+                "capsule = {\n  name = \"capsule\";\n  mass_kg = %g;\n  cds_m2 = 0.0;\n};\n"
+                "stages = (\n  { canopy = \"parachute\"; start_s = 0.0; inflated_s = 0.0; "
+                "cds_m2 = %g; }\n);\n\n",
+            o->mass_kg, o->cds_m2);
+  sb_printf(&b, "# The sounding: %s's profile, binned every %g m.\nwind = {\n  file = \"%s\";\n"
+                "};\n\n",
+            sounding_name, o->bin_m, wind_file);
+  sb_printf(&b, "integrator = {\n  method = \"bogacki_shampine\";\n  rtol = 3.0e-4;\n  max_descent_s = 7200.0;\n"
+                "};\n\n");
+  sb_printf(&b, "uncertainty = {\n  altitude_m = %g;\n  longitude_deg = %.7f;\n"
+                "  latitude_deg = %.7f;\n  speed_mps = %g;\n  flight_path_deg = %g;\n"
+                "  azimuth_deg = %g;\n  mass_kg = 0.0;          # known; the drag carries "
+                "the spread\n  drag_coeff_rel = %g;\n  density_rel = %g;\n"
+                "  wind_direction_deg = %g;\n  wind_speed_rel = %g;\n};\n\n",
+            o->position_m, o->position_m / m_per_deg_lon, o->position_m / m_per_deg_lat,
+            o->speed_mps, o->flight_path_deg, o->azimuth_deg, o->drag_rel, o->density_rel,
+            o->wind_dir_deg, o->wind_speed_rel);
+  /* The working altitude: 2 km, or the highest 100 m multiple below the
+   * deployment for a low release. */
+  double work = fmin(2000.0, floor((dep->height_m - 100.0) / 100.0) * 100.0);
+  sb_printf(&b, "pipeline = {\n  level_step_m = 100.0;\n  samples = %d;\n};\n\n"
+                "route = {\n  working_h_agl_m = %.0f;\n};\n",
+            o->samples, fmax(100.0, work));
+  return sb_finish(&b, text, err);
+}
+
+fp_status_t fp_descent_wind_text(const wind_profile_t *w, const char *source,
+                                 const fp_descent_place_t *place, char **text,
+                                 fp_error_t *err)
+{
+  char when[32];
+  utc_string(place->t_utc_s, when, sizeof when);
+  sbuf_t b = { 0 };
+  sb_printf(&b, "# Sounding from the descent %s, binned in height\n"
+                "# time %.1f UTC s (%s), place %.6f %.6f (mean of its fixes)\n"
+                "# alt_msl_m speed_mps dir_from_deg%s\n",
+            source, place->t_utc_s, when, place->lat_deg, place->lon_deg,
+            w->has_thermo ? " temp_K pressure_Pa" : "");
+  for (size_t k = 0; k < w->n; k++) {
+    const wind_level_t *l = &w->level[k];
+    if (w->has_thermo)
+      sb_printf(&b, "%.1f %.3f %.2f %.2f %.1f\n", l->alt_msl_m, l->speed_mps,
+                l->dir_from_deg, l->temp_k, l->pressure_pa);
+    else
+      sb_printf(&b, "%.1f %.3f %.2f\n", l->alt_msl_m, l->speed_mps, l->dir_from_deg);
+  }
+  return sb_finish(&b, text, err);
+}
+
+long fp_descent_predecessor(const fp_descent_t *d, const fp_descent_t *list, size_t n,
+                            double min_age_s, double max_age_s)
+{
+  double t = d->fix[0].t_utc_s;
+  long day = (long)floor(t / 86400.0), best = -1;
+  for (size_t i = 0; i < n; i++) {
+    const fp_descent_t *c = &list[i];
+    double age = t - c->fix[0].t_utc_s;
+    if (strcmp(c->platform, d->platform) != 0 ||
+        (long)floor(c->fix[0].t_utc_s / 86400.0) != day || age < min_age_s ||
+        age > max_age_s)
+      continue;
+    if (best < 0 || c->fix[0].t_utc_s > list[best].fix[0].t_utc_s)
+      best = (long)i;
+  }
+  return best;
+}

@@ -99,7 +99,11 @@ function(fp_cli_help name key exe)
   set_tests_properties(cli.help.${name} PROPERTIES TIMEOUT 30)
 endfunction()
 fp_cli_help(predictor "predictor" $<TARGET_FILE:predictor>)
-foreach(cmd nominal offline study bench run)
+# The hindcast of the shared descents in tests/data/dropsondes (docs/model.md, "Real descents").
+add_test(NAME cli.hindcast COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_hindcast.sh
+  $<TARGET_FILE:predictor> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.hindcast PROPERTIES TIMEOUT 300)
+foreach(cmd nominal offline study bench run hindcast mission-from-descent)
   fp_cli_help(predictor_${cmd} "predictor ${cmd}" $<TARGET_FILE:predictor> ${cmd})
 endforeach()
 fp_cli_help(safety_monitor "safety_monitor" $<TARGET_FILE:safety_monitor>)

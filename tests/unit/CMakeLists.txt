@@ -20,3 +20,5 @@ fp_add_unit_test(test_export SOURCES test_export.c LIBS fp_common PkgConfig::JSO
 # The situation display's scene and snapshot (no DDS).
 fp_add_unit_test(test_scene SOURCES test_scene.c LIBS display_scene)
 fp_add_unit_test(test_descent_file SOURCES test_descent_file.c LIBS fp_common)
+# The hindcast's core on shared real descents (predictor/src/hindcast_core.c).
+fp_add_unit_test(test_hindcast SOURCES test_hindcast.c LIBS hindcast_core TIMEOUT 120)

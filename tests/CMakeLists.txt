@@ -27,6 +27,13 @@ target_compile_definitions(test_route_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:p
   SAFETY_EXE="$<TARGET_FILE:safety_monitor>" MONITOR_EXE="$<TARGET_FILE:fp_monitor>")
 add_dependencies(test_route_dds predictor route_planner telemetry_sim safety_monitor fp_monitor)
 
+# A recorded descent replayed through the live predictor (tools/replay).
+fp_add_unit_test(test_replay_dds SOURCES integration/test_replay_dds.c integration/itest.c
+  LIBS fp_node TIMEOUT 180)
+target_compile_definitions(test_replay_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
+  REPLAY_EXE="$<TARGET_FILE:fp_replay>")
+add_dependencies(test_replay_dds predictor fp_replay)
+
 fp_add_unit_test(test_monitor_dds SOURCES integration/test_monitor_dds.c integration/itest.c
   LIBS fp_node PkgConfig::JSONC TIMEOUT 60)
 target_compile_definitions(test_monitor_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
@@ -110,6 +117,7 @@ fp_cli_help(safety_monitor "safety_monitor" $<TARGET_FILE:safety_monitor>)
 fp_cli_help(route_planner "route_planner" $<TARGET_FILE:route_planner>)
 fp_cli_help(telemetry_sim "telemetry_sim" $<TARGET_FILE:telemetry_sim>)
 fp_cli_help(fp_monitor "fp_monitor" $<TARGET_FILE:fp_monitor>)
+fp_cli_help(fp_replay "fp_replay" $<TARGET_FILE:fp_replay>)
 fp_cli_help(fp_route_study "fp_route_study" $<TARGET_FILE:fp_route_study>)
 fp_cli_help(fp_reference "fp_reference" $<TARGET_FILE:fp_reference>)
 fp_cli_help(fp_tail_study "fp_tail_study" $<TARGET_FILE:fp_tail_study>)

@@ -1,6 +1,9 @@
 # Tools around the processes: the telemetry simulator and the topic monitor.
 add_executable(telemetry_sim telemetry_sim/main.c)
 target_link_libraries(telemetry_sim PRIVATE traj fp_node PkgConfig::GSL)
+# fp_replay: a recorded descent published as the range would receive it.
+add_executable(fp_replay replay/main.c)
+target_link_libraries(fp_replay PRIVATE fp_node)
 add_executable(fp_monitor monitor/main.c monitor/json.c monitor/timeline.c)
 target_link_libraries(fp_monitor PRIVATE fp_node PkgConfig::JSONC)
 add_executable(fp_latency latency/main.c)

@@ -126,6 +126,23 @@ fp_status_t fp_descent_fit_state(const fp_descent_t *d, double t_from, double t_
   return FP_OK;
 }
 
+fp_status_t fp_descent_track_at(const fp_descent_t *d, size_t i, double window_s,
+                                fp_descent_state_t *out, fp_error_t *err)
+{
+  double t = d->fix[i].t_utc_s;
+  return fp_descent_fit_state(d, t - window_s, t, t, out, err);
+}
+
+void fp_descent_state_motion(const fp_descent_state_t *s, double *speed_mps,
+                             double *flight_path_deg, double *azimuth_deg)
+{
+  double hs = hypot(s->ve_mps, s->vn_mps);
+  *speed_mps = sqrt(hs * hs + s->vu_mps * s->vu_mps);
+  *flight_path_deg = atan2(s->vu_mps, hs) / GEO_DEG;
+  double az = atan2(s->ve_mps, s->vn_mps) / GEO_DEG;
+  *azimuth_deg = az < 0.0 ? az + 360.0 : az;
+}
+
 fp_descent_mission_opts_t fp_descent_mission_defaults(void)
 {
   fp_descent_mission_opts_t o = {
@@ -205,12 +222,8 @@ fp_status_t fp_descent_mission_text(const fp_descent_t *d, const fp_descent_stat
                                     const fp_descent_mission_opts_t *o, char **text,
                                     fp_error_t *err)
 {
-  double hs = hypot(dep->ve_mps, dep->vn_mps);
-  double speed = sqrt(hs * hs + dep->vu_mps * dep->vu_mps);
-  double fpa = atan2(dep->vu_mps, hs) / GEO_DEG;
-  double az = atan2(dep->ve_mps, dep->vn_mps) / GEO_DEG;
-  if (az < 0.0)
-    az += 360.0;
+  double speed, fpa, az;
+  fp_descent_state_motion(dep, &speed, &fpa, &az);
   if (!(speed >= 1.0 && speed <= 400.0) || !(fpa <= 30.0))
     return fp_fail(err, FP_ERR_RANGE, "%s: the fitted deployment (speed %.1f m/s, flight "
                    "path %.1f deg) is outside a mission's range (1..400 m/s, -90..30 deg)",

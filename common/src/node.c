@@ -1,6 +1,7 @@
 /* Node plumbing (see fp/node.h). */
 #define _POSIX_C_SOURCE 200809L
 #include "fp/node.h"
+#include "fp/wind.h"
 
 #include <errno.h>
 #include <signal.h>
@@ -399,6 +400,23 @@ double fpn_mono_s(void)
 void fpn_strcpy(char *dst, size_t size, const char *src)
 {
   snprintf(dst, size, "%s", src ? src : "");
+}
+
+void fpn_wind_to_msg(const wind_profile_t *w, const char *station, uint32_t seq,
+                     double t_utc_s, fp_WindSounding *msg, fp_WindLevel *buf)
+{
+  memset(msg, 0, sizeof *msg);
+  fpn_strcpy(msg->station, sizeof msg->station, station);
+  msg->seq = seq;
+  msg->t_utc_s = t_utc_s;
+  msg->has_thermo = w->has_thermo;
+  for (size_t k = 0; k < w->n; k++)
+    buf[k] = (fp_WindLevel){ w->level[k].alt_msl_m, w->level[k].speed_mps,
+                             w->level[k].dir_from_deg, w->level[k].temp_k,
+                             w->level[k].pressure_pa };
+  msg->levels._buffer = buf;
+  msg->levels._length = msg->levels._maximum = (uint32_t)w->n;
+  msg->levels._release = false;
 }
 
 void fpn_accept(fpn_counters_t *c)

@@ -27,9 +27,9 @@ hc_opts_t hc_defaults(void)
   hc_opts_t o = {
     .mission = fp_descent_mission_defaults(),
     .step_s = 10.0,
-    .track_window_s = 5.0,
-    .pos_sigma_m = 5.0,
-    .vel_sigma_mps = 1.0,
+    .track_window_s = FP_DESCENT_TRACK_WINDOW_S,
+    .pos_sigma_m = FP_DESCENT_TRACK_POS_SIGMA_M,
+    .vel_sigma_mps = FP_DESCENT_TRACK_VEL_SIGMA_MPS,
     .threads = 2,
   };
   return o;
@@ -73,8 +73,7 @@ fp_status_t hc_mission(const fp_descent_t *d, const wind_profile_t *w,
 fp_status_t hc_track_at(const fp_descent_t *d, size_t i, const hc_opts_t *o,
                         fp_descent_state_t *st, fp_error_t *err)
 {
-  double t = d->fix[i].t_utc_s;
-  return fp_descent_fit_state(d, t - o->track_window_s, t, t, st, err);
+  return fp_descent_track_at(d, i, o->track_window_s, st, err);
 }
 
 /* The fix at or before t_utc_s - PEER_WINDOW_S; false when there is none. */

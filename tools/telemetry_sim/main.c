@@ -236,12 +236,8 @@ int main(int argc, char **argv)
     printf(NODE ": clock %s (give the other processes --clock %s)\n", spec, spec);
   }
   static fp_WindLevel wl[WIND_MAX_LEVELS];
-  fp_WindSounding ws = { "sim", 1, origin, m.wind.has_thermo, { 0, 0, wl, false } };
-  for (size_t k = 0; k < m.wind.n; k++)
-    wl[k] = (fp_WindLevel){ m.wind.level[k].alt_msl_m, m.wind.level[k].speed_mps,
-                            m.wind.level[k].dir_from_deg, m.wind.level[k].temp_k,
-                            m.wind.level[k].pressure_pa };
-  ws.levels._length = ws.levels._maximum = (uint32_t)m.wind.n;
+  fp_WindSounding ws;
+  fpn_wind_to_msg(&m.wind, "sim", 1, origin, &ws, wl);
   fpn_write(wr_wind, &ws, &wc, NODE, "WindSounding");
   fp_DeploymentEvent de = { "", 1, origin, u.dep_lat_deg + dev[MF_LATITUDE],
                             u.dep_lon_deg + dev[MF_LONGITUDE], u.dep_alt_m + dev[MF_ALTITUDE],

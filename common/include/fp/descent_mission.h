@@ -38,6 +38,23 @@ fp_status_t fp_descent_fit_state(const fp_descent_t *d, double t_from, double t_
                                  double t_ref_utc_s, fp_descent_state_t *out,
                                  fp_error_t *err);
 
+/* A recorded descent's track as a tracker would state it (fp_replay and
+ * the hindcast use the same): the state at each fix fitted over the
+ * FP_DESCENT_TRACK_WINDOW_S before it, with these 1-sigma per axis (GPS
+ * position; velocity: the sonde's swing under its canopy). */
+#define FP_DESCENT_TRACK_WINDOW_S 5.0
+#define FP_DESCENT_TRACK_POS_SIGMA_M 5.0
+#define FP_DESCENT_TRACK_VEL_SIGMA_MPS 1.0
+
+/* The state at fix i over the track window (fp_descent_fit_state()). */
+fp_status_t fp_descent_track_at(const fp_descent_t *d, size_t i, double window_s,
+                                fp_descent_state_t *out, fp_error_t *err);
+
+/* A state's velocity as speed, flight-path angle (above the horizontal)
+ * and compass azimuth, the DeploymentEvent's and mission's terms. */
+void fp_descent_state_motion(const fp_descent_state_t *s, double *speed_mps,
+                             double *flight_path_deg, double *azimuth_deg);
+
 /* What the mission of a recorded descent assumes; defaults from
  * fp_descent_mission_defaults() (docs/configuration.md). */
 typedef struct fp_descent_mission_opts {

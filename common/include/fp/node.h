@@ -269,4 +269,12 @@ bool fpn_status_publish(dds_entity_t wr, const char *node, const char *health,
 /* Copy a C string into a bounded IDL string (truncating safely). */
 void fpn_strcpy(char *dst, size_t size, const char *src);
 
+/* A wind profile as a WindSounding from `station` (seq, t_utc_s); its
+ * levels go into buf (WIND_MAX_LEVELS entries, owned by the caller, which
+ * must outlive msg).  Fields not named here are zero.  Used by every
+ * publisher of soundings (telemetry_sim, fp_replay). */
+struct wind_profile;
+void fpn_wind_to_msg(const struct wind_profile *w, const char *station, uint32_t seq,
+                     double t_utc_s, fp_WindSounding *msg, fp_WindLevel *buf);
+
 #endif

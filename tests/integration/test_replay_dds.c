@@ -1,0 +1,168 @@
+/*
+ * A real descent through the live predictor: `predictor mission-from-descent`
+ * writes the mission of the shared descent HALO_20200202_140706 (its
+ * predecessor HALO_20200202_135908 the sounding), `predictor run` starts on
+ * it, and fp_replay publishes the descent on a simulated clock (20 times
+ * real time) on a DDS domain of the test's own (loopback).  The pipelines
+ * must come from the replay's deployment, sounding and tracks, and narrow
+ * toward the real splash point (the descent's last fix): the expected
+ * landing of the last tracked pipelines far closer than the deployment's,
+ * their ground radius smaller, and the splash point inside it.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "harness.h"
+
+#include <dds/dds.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+
+#include "flight_pipeline.h"
+#include "fp/descent_file.h"
+#include "fp/node.h"
+#include "itest.h"
+
+#define DESCENT "HALO_20200202_140706"
+#define SOUNDING "HALO_20200202_135908"
+
+static int run_wait(char *const argv[])
+{
+  pid_t pid = itest_spawn(argv, NULL);
+  int status = -1;
+  if (pid > 0)
+    waitpid(pid, &status, 0);
+  return status;
+}
+
+TEST_CASE(replay_narrows_toward_splash)
+{
+  itest_loopback();
+  int domain = itest_domain();
+  const char *tmp = itest_tmpdir();
+  CHECK(domain > 0 && tmp);
+  char dpath[1024], spath[1024], mpath[1024];
+  snprintf(dpath, sizeof dpath, "%s/data/dropsondes/%s.csv", harness_source_dir(), DESCENT);
+  snprintf(spath, sizeof spath, "%s/data/dropsondes/%s.csv", harness_source_dir(), SOUNDING);
+  snprintf(mpath, sizeof mpath, "%s/m.cfg", tmp);
+  fp_descent_t d;
+  fp_error_t err;
+  CHECK_OK(fp_descent_load(dpath, &d, &err));
+  const fp_descent_fix_t *last = &d.fix[d.n - 1];
+  double fall_s = last->t_utc_s - d.fix[0].t_utc_s;
+
+  char *mk[] = { (char[]){ PREDICTOR_EXE }, (char[]){ "mission-from-descent" }, dpath, (char[]){ "--sounding" }, spath, (char[]){ "--out" },
+                 mpath, (char[]){ "--samples" }, (char[]){ "100" }, NULL };
+  int st = run_wait(mk);
+  CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+
+  char *dom = itest_domain_arg(), *clk = itest_clock_arg();
+  char *pr[] = { (char[]){ PREDICTOR_EXE }, (char[]){ "run" }, (char[]){ "--config" }, mpath, (char[]){ "--domain" }, dom, (char[]){ "--clock" }, clk,
+                 (char[]){ "--status-period" }, (char[]){ "0.5" }, NULL };
+  pid_t pred = itest_spawn(pr, NULL);
+
+  dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  dds_entity_t tp = dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL,
+                                     NULL);
+  dds_qos_t *qo = fpn_qos(FPN_QOS_OWNED, 0);
+  dds_entity_t rd = dds_create_reader(pp, tp, qo, NULL);
+  dds_delete_qos(qo);
+  CHECK(pp > 0 && rd > 0);
+  dds_sleepfor(DDS_MSECS(1500)); /* the predictor's plan first, then the replay */
+
+  char *rp[] = { (char[]){ REPLAY_EXE }, dpath, (char[]){ "--sounding" }, spath, (char[]){ "--domain" }, dom, (char[]){ "--clock" }, clk,
+                 (char[]){ "--quiet" }, NULL };
+  double t_start = itest_clock_now();
+  pid_t rep = itest_spawn(rp, NULL);
+
+  /* Early: the first pipeline of the replay's timeline; late: the tracked
+   * ones whose track is in the last 90 s before the splash. */
+  double first_err = NAN, first_r = NAN, late_err = NAN, late_r = NAN, late_ttg = NAN;
+  int n_tracked = 0;
+  bool wind_ok = false;
+  double deadline = fpn_mono_s() + fall_s / ITEST_TIME_SCALE + 60.0;
+  while (fpn_mono_s() < deadline) {
+    void *ptrs[8] = { NULL };
+    dds_sample_info_t info[8];
+    int n = dds_take(rd, ptrs, info, 8, 8);
+    for (int i = 0; i < n; i++) {
+      const fp_FlightPipeline *p = ptrs[i];
+      if (!info[i].valid_data || p->status != fp_PIPELINE_OK || p->deployment_seq != 1 ||
+          p->levels._length == 0)
+        continue;
+      double e, nn;
+      fp_descent_offset_m(p->origin_latitude_deg, p->origin_longitude_deg, last->lat_deg,
+                          last->lon_deg, &e, &nn);
+      const fp_PipelineLevel *g = &p->levels._buffer[0];
+      double err_m = hypot(p->expected_landing_east_m - e, p->expected_landing_north_m - nn);
+      double dc = hypot(g->east_m - e, g->north_m - nn);
+      if (strcmp(p->wind_station, SOUNDING) == 0)
+        wind_ok = true;
+      /* the earliest of the replay's timeline: from the deployment, or
+       * (when the predictor drained the first track with it) the first
+       * track's, a few seconds after it */
+      if (isnan(first_err)) {
+        first_err = err_m;
+        first_r = g->radius_m;
+      }
+      if (p->track_seq > 0) {
+        n_tracked++;
+        double ttg = fall_s - (p->track_t_utc_s - p->t_origin_utc_s);
+        if (ttg < 90.0) {
+          late_err = err_m;
+          late_r = g->radius_m;
+          late_ttg = ttg;
+          CHECK(dc <= g->radius_m); /* the envelope holds the splash point */
+        }
+      }
+    }
+    if (n > 0)
+      dds_return_loan(rd, ptrs, n);
+    int ws;
+    if (waitpid(rep, &ws, WNOHANG) == rep) {
+      CHECK(WIFEXITED(ws) && WEXITSTATUS(ws) == 0);
+      rep = -1;
+      dds_sleepfor(DDS_MSECS(1500)); /* the last computations */
+      break;
+    }
+    dds_sleepfor(DDS_MSECS(20));
+  }
+  if (rep > 0) {
+    harness_fail(__FILE__, __LINE__, "the replay did not finish in time");
+    itest_stop(rep, SIGTERM);
+  }
+  /* drain what came after the replay ended */
+  void *ptrs[8] = { NULL };
+  dds_sample_info_t info[8];
+  int n;
+  while ((n = dds_take(rd, ptrs, info, 8, 8)) > 0) {
+    for (int i = 0; i < n; i++) {
+      const fp_FlightPipeline *p = ptrs[i];
+      if (!info[i].valid_data || p->status != fp_PIPELINE_OK || p->track_seq == 0 ||
+          p->levels._length == 0)
+        continue;
+      double e, nn;
+      fp_descent_offset_m(p->origin_latitude_deg, p->origin_longitude_deg, last->lat_deg,
+                          last->lon_deg, &e, &nn);
+      n_tracked++;
+      late_err = hypot(p->expected_landing_east_m - e, p->expected_landing_north_m - nn);
+      late_r = p->levels._buffer[0].radius_m;
+      late_ttg = fall_s - (p->track_t_utc_s - p->t_origin_utc_s);
+    }
+    dds_return_loan(rd, ptrs, n);
+  }
+  printf("FIGURE replay %s: the first pipeline %.0f m off (radius %.0f m); %d tracked "
+         "pipelines, the last %.0f s before the splash %.0f m off (radius %.0f m); %.1f s "
+         "simulated\n", DESCENT, first_err, first_r, n_tracked, late_ttg, late_err, late_r,
+         itest_clock_now() - t_start);
+  CHECK(wind_ok);
+  CHECK(isfinite(first_err) && isfinite(late_err));
+  CHECK(n_tracked >= 10);
+  CHECK(late_ttg < 90.0);
+  CHECK(late_err < 0.5 * first_err);
+  CHECK(late_r < 0.5 * first_r);
+  int ps = itest_stop(pred, SIGTERM);
+  CHECK(WIFEXITED(ps) && WEXITSTATUS(ps) == 0);
+  dds_delete(pp);
+  fp_descent_free(&d);
+}

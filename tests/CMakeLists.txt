@@ -31,8 +31,9 @@ add_dependencies(test_route_dds predictor route_planner telemetry_sim safety_mon
 fp_add_unit_test(test_replay_dds SOURCES integration/test_replay_dds.c integration/itest.c
   LIBS fp_node TIMEOUT 180)
 target_compile_definitions(test_replay_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
-  REPLAY_EXE="$<TARGET_FILE:fp_replay>")
-add_dependencies(test_replay_dds predictor fp_replay)
+  REPLAY_EXE="$<TARGET_FILE:fp_replay>" SAFETY_EXE="$<TARGET_FILE:safety_monitor>"
+  ROUTE_EXE="$<TARGET_FILE:route_planner>" DISPLAY_EXE="$<TARGET_FILE:situation_display>")
+add_dependencies(test_replay_dds predictor fp_replay safety_monitor route_planner situation_display)
 
 fp_add_unit_test(test_monitor_dds SOURCES integration/test_monitor_dds.c integration/itest.c
   LIBS fp_node PkgConfig::JSONC TIMEOUT 60)

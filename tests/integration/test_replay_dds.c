@@ -7,7 +7,9 @@
  * must come from the replay's deployment, sounding and tracks, and narrow
  * toward the real splash point (the descent's last fix): the expected
  * landing of the last tracked pipelines far closer than the deployment's,
- * their ground radius smaller, and the splash point inside it.
+ * their ground radius smaller, and the splash point inside it.  The safety
+ * monitor, route planner and display run on the same one-body mission
+ * through the whole replay and stop cleanly.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "harness.h"
@@ -60,6 +62,15 @@ TEST_CASE(replay_narrows_toward_splash)
   char *pr[] = { (char[]){ PREDICTOR_EXE }, (char[]){ "run" }, (char[]){ "--config" }, mpath, (char[]){ "--domain" }, dom, (char[]){ "--clock" }, clk,
                  (char[]){ "--status-period" }, (char[]){ "0.5" }, NULL };
   pid_t pred = itest_spawn(pr, NULL);
+  /* the consumers on the same one-body mission at sea level: they must run
+   * through the whole descent and stop cleanly */
+  char *sm[] = { (char[]){ SAFETY_EXE }, (char[]){ "--config" }, mpath, (char[]){ "--domain" }, dom,
+                 (char[]){ "--clock" }, clk, NULL };
+  char *rt[] = { (char[]){ ROUTE_EXE }, (char[]){ "--config" }, mpath, (char[]){ "--domain" }, dom,
+                 (char[]){ "--clock" }, clk, NULL };
+  char *sd[] = { (char[]){ DISPLAY_EXE }, (char[]){ "--config" }, mpath, (char[]){ "--domain" }, dom,
+                 (char[]){ "--clock" }, clk, (char[]){ "--http" }, (char[]){ "127.0.0.1:0" }, NULL };
+  pid_t consumer[3] = { itest_spawn(sm, NULL), itest_spawn(rt, NULL), itest_spawn(sd, NULL) };
 
   dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
   dds_entity_t tp = dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL,
@@ -163,6 +174,12 @@ TEST_CASE(replay_narrows_toward_splash)
   CHECK(late_r < 0.5 * first_r);
   int ps = itest_stop(pred, SIGTERM);
   CHECK(WIFEXITED(ps) && WEXITSTATUS(ps) == 0);
+  for (int k = 0; k < 3; k++) {
+    int cs = itest_stop(consumer[k], SIGTERM);
+    if (!(WIFEXITED(cs) && WEXITSTATUS(cs) == 0))
+      harness_fail(__FILE__, __LINE__, "%s: wait status %d, not a clean exit",
+                   k == 0 ? "safety_monitor" : k == 1 ? "route_planner" : "situation_display", cs);
+  }
   dds_delete(pp);
   fp_descent_free(&d);
 }

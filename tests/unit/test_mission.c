@@ -425,3 +425,47 @@ TEST_CASE(adaptive_sample_size_keys)
          " target_rel_ci = 0.05; target_probability = 0.95", FP_ERR_RANGE,
          "pipeline.target_probability = 0.95 is not one of the 8");
 }
+
+/* A light body without parts over the sea (issue 18): the mission a
+ * recorded descent gives (fp/descent_mission.h) loads; 0.05 kg is the
+ * lightest body; the mass's spread must leave the sampled mass positive. */
+#include "fp/descent_mission.h"
+
+TEST_CASE(light_body_without_parts_at_sea_level)
+{
+  char path[1024];
+  snprintf(path, sizeof path, "%s/data/dropsondes/HALO_20200202_140706.csv",
+           harness_source_dir());
+  fp_descent_t d;
+  fp_error_t err;
+  CHECK_OK(fp_descent_load(path, &d, &err));
+  fp_descent_state_t dep;
+  CHECK_OK(fp_descent_fit_state(&d, d.fix[0].t_utc_s, d.fix[0].t_utc_s + 15.0,
+                                d.fix[0].t_utc_s, &dep, &err));
+  fp_descent_mission_opts_t o = fp_descent_mission_defaults();
+  char *text = NULL;
+  CHECK_OK(fp_descent_mission_text(&d, &dep, "X", "siziwang-dec-synthetic.wind", &o, &text,
+                                   &err));
+  static mission_t m;
+  CHECK_OK(mission_load_text(text, "light.cfg", "builtin:", &m, &err));
+  CHECK(m.n_parts == 0 && m.n_stages == 1);
+  CHECK_NEAR(m.capsule.mass_kg, 0.39, 0.0, "RD41");
+  CHECK_NEAR(m.site.altitude_m, 0.0, 0.0, "sea level");
+  CHECK_NEAR(m.deployment.altitude_m, dep.height_m, 0.05, "written to 0.1 m");
+  free(text);
+  o.mass_kg = 0.05;
+  CHECK_OK(fp_descent_mission_text(&d, &dep, "X", "siziwang-dec-synthetic.wind", &o, &text,
+                                   &err));
+  CHECK_OK(mission_load_text(text, "light.cfg", "builtin:", &m, &err));
+  free(text);
+  o.mass_kg = 0.049;
+  CHECK_OK(fp_descent_mission_text(&d, &dep, "X", "siziwang-dec-synthetic.wind", &o, &text,
+                                   &err));
+  CHECK(mission_load_text(text, "light.cfg", "builtin:", &m, &err) == FP_ERR_RANGE);
+  CHECK(strstr(err.msg, "capsule.mass_kg = 0.049 kg is out of range [0.05, 20000]") != NULL);
+  free(text);
+  fp_descent_free(&d);
+  /* the default mission's 6.5 kg spread on a 12 kg capsule: refused */
+  expect("mass_kg = 327.5;", "mass_kg = 12.0;", FP_ERR_RANGE,
+         "uncertainty.mass_kg = 6.5 kg must be below half of capsule.mass_kg = 12 kg");
+}

@@ -21,6 +21,7 @@
 #include "fp/node.h"
 #include "node_io.h"
 #include "traj/pipeline.h"
+#include "traj/tracking.h"
 
 #define NODE "predictor"
 
@@ -30,6 +31,7 @@ typedef struct run_state {
   mission_t m;                 /* the mission as updated by inputs */
   traj_scenario_t s;
   pipe_t *p;
+  tracking_t *tr;              /* every body's accepted fixes (traj/tracking.h) */
   /* the last good pipelines as published, republished marked failed when a
    * computation fails (the pipe's own result may be half overwritten) */
   int n_good;
@@ -212,14 +214,9 @@ static bool compute(run_state_t *st, int track_body, fp_error_t *err)
 {
   pipe_request_t rq = pipe_request_from_mission(&st->m);
   rq.max_samples = capacity(&st->m);
-  if (track_body >= 0) {
-    const pio_track_t *t = &st->track[track_body];
-    rq.track_body = track_body;
-    rq.track_t_s = t->t_rel_s;
-    memcpy(rq.track_y, t->y, sizeof rq.track_y);
-    rq.track_pos_3sigma_m = t->pos_3sigma_m;
-    rq.track_vel_3sigma_mps = t->vel_3sigma_mps;
-  }
+  if (track_body >= 0 &&
+      tracking_fill_request(st->tr, &st->s, &st->m, track_body, &rq, err) != FP_OK)
+    return false;
   const pipe_result_t *r = NULL;
   st->meta.computed_utc_s = fp_clock_now(&st->clock);
   if (pipe_compute(st->p, &rq, &r, err) != FP_OK)
@@ -317,10 +314,15 @@ static bool on_track(void *ctx, const void *sample)
                "%g s)", tr->body, tr->seq, tr->t_utc_s, tr->t_utc_s - now, st->max_skew_s);
     return false;
   }
-  if (st->has_track[t.body] && t.t_utc_s <= st->track[t.body].t_utc_s) {
-    fpn_reject(&st->counters, NODE, "track_stale",
-               "BodyTrack body %s seq %u at %.3f s is not newer than %.3f s", tr->body,
-               tr->seq, tr->t_utc_s, st->track[t.body].t_utc_s);
+  /* against the body's history: order, impossible motion, the gate */
+  tracking_fix_t f = { .t_s = t.t_rel_s, .pos_sigma_m = t.pos_3sigma_m / 3.0,
+                       .vel_sigma_mps = t.vel_3sigma_mps / 3.0, .t_utc_s = t.t_utc_s,
+                       .seq = t.seq };
+  memcpy(f.y, t.y, sizeof f.y);
+  tracking_verdict_t v = tracking_add_fix(st->tr, &st->s, t.body, &f, &err);
+  if (v != TRACKING_ACCEPTED) {
+    fpn_reject(&st->counters, NODE, tracking_reason(v), "BodyTrack body %.32s seq %u: %s",
+               tr->body, tr->seq, err.msg);
     return false;
   }
   fpn_accept(&st->counters);
@@ -380,7 +382,9 @@ static bool on_deployment(void *ctx, const void *sample)
   st->dep_seq_seen = e->seq ? e->seq : 1;
   st->meta.t_origin_utc_s = e->t_utc_s;
   st->meta.deployment_seq = e->seq;
-  /* a new timeline: earlier tracks and passages belong to the old one */
+  /* a new timeline: earlier tracks, what they taught and passages belong
+   * to the old one */
+  tracking_reset(st->tr);
   memset(st->has_track, 0, sizeof st->has_track);
   memset(st->track_new, 0, sizeof st->track_new);
   memset(st->has_prev, 0, sizeof st->has_prev);
@@ -542,6 +546,10 @@ int cmd_run(int argc, char **argv)
     return 1;
   }
   st.model_ok = true;
+  if (!(st.tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err))) {
+    fprintf(stderr, "predictor: %s\n", err.msg);
+    return 1;
+  }
   if (fpn_install_signals() != 0) {
     perror("predictor: installing signal handlers");
     return 1;
@@ -616,6 +624,7 @@ int cmd_run(int argc, char **argv)
   printf(NODE ": stopping\n");
   dds_delete(pp);
   pipe_destroy(st.p);
+  tracking_destroy(st.tr);
   traj_scenario_destroy(&st.s);
   return 0;
 }

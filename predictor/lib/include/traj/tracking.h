@@ -1,0 +1,101 @@
+/*
+ * Re-prediction from tracking: the one library path from a body's track to
+ * the pipe request that re-predicts it, shared by `predictor run` (live,
+ * one fix per BodyTrack) and `predictor hindcast` (offline, a recorded
+ * descent fix by fix).  No DDS: fixes come in as plain ENU states.
+ *
+ *   tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+ *   per fix:   v = tracking_add_fix(tr, s, body, &fix, &err);   (accepted or why not)
+ *   predict:   rq = pipe_request_from_mission(m);
+ *              tracking_fill_request(tr, s, m, body, &rq, &err);
+ *              pipe_compute(p, &rq, &r, &err);
+ *   new model (DeploymentEvent): tracking_reset(tr): every body back to the prior.
+ *
+ * Per body it keeps the accepted fixes in a ring buffer (allocated at
+ * create; the oldest dropped when full) and validates each new fix against
+ * them: out of order, an impossible speed, a falling body climbing beyond
+ * the fixes' sigma, or an innovation outside the gate of the track's own
+ * prediction (an outlier) is rejected with its reason, counted, and changes
+ * nothing else.  From the accepted fixes it learns what the fall reveals
+ * (docs/model.md, "Learning from the track"): the descent-rate factor and
+ * the wind's error, which tracking_fill_request() hands to the pipeline as
+ * a posterior the sampled factors are mapped through.
+ *
+ * Ownership: the tracking_t owns its history; the scenario and mission are
+ * borrowed per call (they may be rebuilt between calls: the history is in
+ * the scenario's ENU frame, so a new frame, i.e. a new deployment, calls for
+ * tracking_reset()).  A request filled by tracking_fill_request() points
+ * into the tracking_t (its learned wind profile) and stays valid until the
+ * next call on that body, tracking_reset() or tracking_destroy().
+ */
+#ifndef TRAJ_TRACKING_H
+#define TRAJ_TRACKING_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fp/mission.h"
+#include "fp/status.h"
+#include "traj/model.h"
+#include "traj/pipeline.h"
+
+/* Fixes kept per body: 1 Hz for 68 minutes, longer than any descent. */
+#define TRACKING_DEFAULT_CAPACITY 4096
+
+/* An impossible motion: faster than this between two fixes, beyond both
+ * fixes' 3 sigma (a body under canopy falls at tens of m/s; the capsule
+ * at parachute deployment at a few hundred at most; BodyTrack's velocity
+ * fields are bounded at 400 m/s the same way, node_io.c). */
+#define TRACKING_MAX_SPEED_MPS 400.0
+
+/* One fix: time after deployment, ENU state in the scenario's frame, and
+ * its 1-sigma position and velocity errors. */
+typedef struct tracking_fix {
+  double t_s;
+  double y[6];
+  double pos_sigma_m, vel_sigma_mps;
+  double t_utc_s;             /* for the caller's records */
+  uint32_t seq;
+} tracking_fix_t;
+
+typedef enum tracking_verdict {
+  TRACKING_ACCEPTED = 0,
+  TRACKING_STALE,             /* not newer than the body's last accepted fix */
+  TRACKING_SPEED,             /* implies more than TRACKING_MAX_SPEED_MPS */
+  TRACKING_CLIMB,             /* higher than the last fix beyond 3 sigma */
+  TRACKING_OUTLIER,           /* outside the innovation gate */
+  TRACKING_BAD_ARG            /* body out of range, NaN, sigma not > 0 */
+} tracking_verdict_t;
+
+/* The reject reason counted on NodeStatus: "track_stale", "track_speed",
+ * "track_climb", "track_outlier", "track_invalid"; NULL for ACCEPTED. */
+const char *tracking_reason(tracking_verdict_t v);
+
+typedef struct tracking tracking_t;
+
+/* capacity: fixes per body (>= 2).  NULL on failure (err filled). */
+tracking_t *tracking_create(int capacity, fp_error_t *err);
+void tracking_destroy(tracking_t *tr); /* NULL: no-op */
+
+/* Forget every body's fixes, counts and what was learned. */
+void tracking_reset(tracking_t *tr);
+
+/* Validate fix f of body `body` of scenario s against the body's history
+ * and keep it if it passes.  On a reject, err says what and by how much
+ * and nothing but the body's reject count changes. */
+tracking_verdict_t tracking_add_fix(tracking_t *tr, const traj_scenario_t *s, int body,
+                                    const tracking_fix_t *f, fp_error_t *err);
+
+/* The body's newest accepted fix, or NULL. */
+const tracking_fix_t *tracking_last(const tracking_t *tr, int body);
+int tracking_count(const tracking_t *tr, int body);    /* accepted fixes kept */
+long tracking_rejected(const tracking_t *tr, int body); /* rejected since the reset */
+
+/* Make rq a re-prediction of body `body` from its newest accepted fix:
+ * track_body, track_t_s, track_y and the 3-sigma of the fix.  FP_ERR_ARG
+ * when the body has no fix (rq unchanged). */
+fp_status_t tracking_fill_request(tracking_t *tr, const traj_scenario_t *s, const mission_t *m,
+                                  int body, pipe_request_t *rq, fp_error_t *err);
+
+#endif

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "traj/air.h"
+#include "traj/tracking.h"
 
 const double hc_report_ttg_s[HC_N_REPORTS] = { NAN, 600.0, 300.0, 120.0, 60.0 };
 
@@ -68,12 +69,6 @@ fp_status_t hc_mission(const fp_descent_t *d, const wind_profile_t *w,
     *m = *tmp;
   free(tmp);
   return rc;
-}
-
-fp_status_t hc_track_at(const fp_descent_t *d, size_t i, const hc_opts_t *o,
-                        fp_descent_state_t *st, fp_error_t *err)
-{
-  return fp_descent_track_at(d, i, o->track_window_s, st, err);
 }
 
 /* The fix at or before t_utc_s - PEER_WINDOW_S; false when there is none. */
@@ -135,23 +130,29 @@ fp_status_t hc_peer_drift(const fp_descent_t *d, size_t i, double *lat_deg, doub
   return FP_OK;
 }
 
-/* One re-prediction, built as `predictor run` builds it from a BodyTrack
- * (run.c compute()): the mission's request, and for a track the tracked
- * body's time, ENU state and 3-sigma. */
-static fp_status_t repredict(pipe_t *p, const mission_t *m, const traj_scenario_t *s,
-                             double t_dep_utc_s, const fp_descent_state_t *tr,
-                             const hc_opts_t *o, const pipe_result_t **r, fp_error_t *err)
+/* The evaluation schedule: the first fix (report 0), every step_s after
+ * it, and the reported times before the splash, in time order. */
+typedef struct hc_when {
+  double t_utc_s;
+  int report;
+} hc_when_t;
+
+static size_t schedule(double t0, double ts, double step_s, hc_when_t *w, size_t cap)
 {
-  pipe_request_t rq = pipe_request_from_mission(m);
-  if (tr) {
-    rq.track_body = 0;
-    rq.track_t_s = tr->t_utc_s - t_dep_utc_s;
-    traj_state_from_track(s, tr->lat_deg, tr->lon_deg, tr->height_m, tr->ve_mps,
-                          tr->vn_mps, tr->vu_mps, rq.track_y);
-    rq.track_pos_3sigma_m = 3.0 * o->pos_sigma_m;
-    rq.track_vel_3sigma_mps = 3.0 * o->vel_sigma_mps;
+  size_t n = 0;
+  w[n++] = (hc_when_t){ t0, 0 };
+  int r = 1;
+  for (double t = t0 + step_s;; t += step_s) {
+    for (; r < HC_N_REPORTS && ts - hc_report_ttg_s[r] <= t; r++)
+      if (ts - hc_report_ttg_s[r] > t0 && n < cap)
+        w[n++] = (hc_when_t){ ts - hc_report_ttg_s[r], r };
+    if (t >= ts || n >= cap)
+      break;
+    if (n > 0 && w[n - 1].t_utc_s == t)
+      continue; /* a reported time on the step: once */
+    w[n++] = (hc_when_t){ t, -1 };
   }
-  return pipe_compute(p, &rq, r, err);
+  return n;
 }
 
 /* Score one result against the splash point (ENU in the scenario frame). */
@@ -197,6 +198,8 @@ fp_status_t hc_evaluate(const fp_descent_t *d, const fp_descent_t *snd, const hc
   traj_scenario_t s;
   memset(&s, 0, sizeof s);
   pipe_t *p = NULL;
+  tracking_t *tr = NULL;
+  hc_when_t *when = NULL;
   hc_descent_t h;
   memset(&h, 0, sizeof h);
   fp_status_t rc = FP_OK;
@@ -211,7 +214,7 @@ fp_status_t hc_evaluate(const fp_descent_t *d, const fp_descent_t *snd, const hc
     goto done;
   m->pipeline.threads = o->threads;
   p = pipe_create(&s, m, m->pipeline.samples, o->threads, err);
-  if (!p) {
+  if (!p || !(tr = tracking_create(TRACKING_DEFAULT_CAPACITY, err))) {
     rc = err ? err->code : FP_ERR_NOMEM;
     goto done;
   }
@@ -226,64 +229,57 @@ fp_status_t hc_evaluate(const fp_descent_t *d, const fp_descent_t *snd, const hc
   memcpy(h.containment_p, m->pipeline.containment_p, sizeof h.containment_p);
   double ytruth[6];
   traj_state_from_track(&s, last->lat_deg, last->lon_deg, m->site.altitude_m, 0, 0, 0, ytruth);
-  /* The evaluation times: the first fix, every step_s, and the reported
-   * times before the splash, merged in time order. */
   size_t cap = (size_t)((ts - t0) / o->step_s) + HC_N_REPORTS + 2;
+  when = malloc(cap * sizeof *when);
   h.pt = calloc(cap, sizeof *h.pt);
-  if (!h.pt) {
+  if (!when || !h.pt) {
     rc = fp_fail(err, FP_ERR_NOMEM, "%s: out of memory", d->name);
     goto done;
   }
-  int next_report = 1;
-  double t_step = t0;
-  bool first = true;
-  for (;;) {
-    double t;
-    int report = -1;
-    while (next_report < HC_N_REPORTS && ts - hc_report_ttg_s[next_report] <= t0)
-      next_report++; /* that time is before the first fix */
-    double tr = next_report < HC_N_REPORTS ? ts - hc_report_ttg_s[next_report] : (double)INFINITY;
-    if (first) {
-      t = t0;
-      report = 0;
-    } else if (tr <= t_step) {
-      t = tr;
-      report = next_report++;
-      if (tr == t_step)
-        t_step += o->step_s;
-    } else {
-      t = t_step;
-      t_step += o->step_s;
+  size_t nw = schedule(t0, ts, o->step_s, when, cap), next_fix = 1;
+  for (size_t k = 0; k < nw; k++) {
+    size_t i = fp_descent_index_at(d, when[k].t_utc_s);
+    /* every fix up to this time into the track, as BodyTracks into
+     * `predictor run` (fp_replay sends the same states): validated
+     * against the history, rejects counted there */
+    for (; next_fix <= i; next_fix++) {
+      fp_descent_state_t st;
+      if (fp_descent_track_at(d, next_fix, o->track_window_s, &st, NULL) != FP_OK)
+        continue; /* a gap: no velocity, no track, as a tracker */
+      tracking_fix_t f = { .t_s = st.t_utc_s - t0, .pos_sigma_m = o->pos_sigma_m,
+                           .vel_sigma_mps = o->vel_sigma_mps, .t_utc_s = st.t_utc_s,
+                           .seq = (uint32_t)next_fix };
+      traj_state_from_track(&s, st.lat_deg, st.lon_deg, st.height_m, st.ve_mps, st.vn_mps,
+                            st.vu_mps, f.y);
+      if (traj_height_agl(&s, f.y) > 0.0) /* as pio_track_from_msg(): above the site */
+        (void)tracking_add_fix(tr, &s, 0, &f, NULL);
     }
-    if (t >= ts || h.n >= cap)
-      break;
-    size_t i = fp_descent_index_at(d, t);
-    hc_point_t *pt = &h.pt[h.n];
-    pt->report = report;
+    /* the re-prediction `predictor run` makes (run.c compute()): the
+     * mission's request, from the newest accepted fix when there is one */
+    pipe_request_t rq = pipe_request_from_mission(m);
+    if (when[k].report != 0) {
+      if (!tracking_last(tr, 0))
+        continue; /* no track yet: nothing new to predict from */
+      if ((rc = tracking_fill_request(tr, &s, m, 0, &rq, err)) != FP_OK)
+        goto done;
+    }
+    const pipe_result_t *r;
+    if ((rc = pipe_compute(p, &rq, &r, err)) != FP_OK)
+      goto done;
+    hc_point_t *pt = &h.pt[h.n++];
+    pt->report = when[k].report;
     pt->t_utc_s = d->fix[i].t_utc_s;
     pt->time_to_go_s = ts - pt->t_utc_s;
     pt->height_m = d->fix[i].height_m;
-    const pipe_result_t *r;
-    fp_descent_state_t st;
-    if (first) {
-      rc = repredict(p, m, &s, t0, NULL, o, &r, err);
-      first = false;
-      t_step = t0 + o->step_s;
-    } else {
-      if (hc_track_at(d, i, o, &st, NULL) != FP_OK || !(st.height_m > 0.0))
-        continue; /* no track here (a gap): no prediction, as live */
-      rc = repredict(p, m, &s, t0, &st, o, &r, err);
-    }
-    if (rc != FP_OK)
-      goto done;
     score_model(r, t0, ytruth, ts, pt);
     score_peers(d, i, w, pt);
-    h.n++;
   }
   *out = h;
   h.pt = NULL;
 done:
   free(h.pt);
+  free(when);
+  tracking_destroy(tr);
   pipe_destroy(p);
   traj_scenario_destroy(&s);
   free(m);

@@ -73,11 +73,6 @@ fp_status_t hc_mission(const fp_descent_t *d, const wind_profile_t *w,
                        const char *sounding_name, const hc_opts_t *o, mission_t *m,
                        fp_descent_state_t *dep, fp_error_t *err);
 
-/* The track of descent d at fix i, as a BodyTrack would carry it: the
- * state fitted over the track window ending at the fix, sigmas from o. */
-fp_status_t hc_track_at(const fp_descent_t *d, size_t i, const hc_opts_t *o,
-                        fp_descent_state_t *st, fp_error_t *err);
-
 /* The peers at fix i of d with sounding w (issue 18): the landing point and
  * time.  SondeHub/Tawhiri: the descent rate over the last 10 s reduced to
  * sea level, v0 = |v_z| sqrt(rho(h) / 1.225), then v(h') = v0 sqrt(1.225 /
@@ -91,8 +86,11 @@ fp_status_t hc_peer_sondehub(const fp_descent_t *d, size_t i, const wind_profile
 fp_status_t hc_peer_drift(const fp_descent_t *d, size_t i, double *lat_deg, double *lon_deg,
                           double *t_land_utc_s, fp_error_t *err);
 
-/* Evaluate descent d with sounding `snd` (another descent): every prediction
- * through the predictor's re-prediction path, with the peers.  On success
+/* Evaluate descent d with sounding `snd` (another descent): every fix after
+ * the first goes into a traj/tracking.h history as `predictor run` takes a
+ * BodyTrack (the state fp_replay would send: fp_descent_track_at() with
+ * o's sigmas), and each prediction is the request tracking_fill_request()
+ * makes of it, the first fix's from the deployment; with the peers.  On success
  * out->pt is owned by the caller (hc_descent_free()). */
 fp_status_t hc_evaluate(const fp_descent_t *d, const fp_descent_t *snd, const hc_opts_t *o,
                         hc_descent_t *out, fp_error_t *err);

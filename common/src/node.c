@@ -402,6 +402,38 @@ void fpn_strcpy(char *dst, size_t size, const char *src)
   snprintf(dst, size, "%s", src ? src : "");
 }
 
+double fpn_parse_double(const char *node, const char *opt, const char *arg, double lo,
+                        double hi, int *bad)
+{
+  char *end;
+  double v = strtod(arg, &end);
+  if (*arg == '\0' || *end || !(v >= lo && v <= hi)) {
+    fprintf(stderr, "%s: %s %s: expected a number from %g to %g\n", node, opt, arg, lo, hi);
+    *bad = 1;
+  }
+  return v;
+}
+
+int fpn_publisher_clock(const char *node, const char *clock_arg, bool have_scale, double scale,
+                        fp_clock_t *clock)
+{
+  *clock = fp_clock_system();
+  if (clock_arg) {
+    fp_error_t err;
+    if (fp_clock_parse(clock_arg, clock, &err) != FP_OK) {
+      fprintf(stderr, "%s: --clock: %s\n", node, err.msg);
+      return 2;
+    }
+    if (have_scale && scale != (clock->simulated ? clock->scale : 1.0)) {
+      fprintf(stderr, "%s: --time-scale %g disagrees with --clock's scale\n", node, scale);
+      return 2;
+    }
+  } else if (scale != 1.0) {
+    *clock = (fp_clock_t){ true, fpn_now_utc(), scale };
+  }
+  return 0;
+}
+
 void fpn_wind_to_msg(const wind_profile_t *w, const char *station, uint32_t seq,
                      double t_utc_s, fp_WindSounding *msg, fp_WindLevel *buf)
 {

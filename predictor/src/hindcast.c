@@ -374,17 +374,20 @@ static int write_plots(const char *dir, const hc_descent_t *h, size_t n, const h
   return rc;
 }
 
+/* The mission of a descent, for both commands (common_option()). */
+#define MISSION_OPTIONS                                                              \
+  { "samples", required_argument, NULL, OPT_SAMPLES },                               \
+  { "mass", required_argument, NULL, OPT_MASS },                                     \
+  { "cds", required_argument, NULL, OPT_CDS }, { "bin", required_argument, NULL, OPT_BIN }
+
 static const struct option hindcast_opts[] = {
   { "sounding", required_argument, NULL, OPT_SOUNDING },
   { "out-csv", required_argument, NULL, OPT_OUT_CSV },
   { "summary-csv", required_argument, NULL, OPT_SUMMARY_CSV },
   { "plot-dir", required_argument, NULL, OPT_PLOT_DIR },
-  { "samples", required_argument, NULL, OPT_SAMPLES },
+  MISSION_OPTIONS,
   { "step", required_argument, NULL, OPT_STEP },
   { "threads", required_argument, NULL, OPT_THREADS },
-  { "mass", required_argument, NULL, OPT_MASS },
-  { "cds", required_argument, NULL, OPT_CDS },
-  { "bin", required_argument, NULL, OPT_BIN },
   { "pos-sigma", required_argument, NULL, OPT_POS_SIGMA },
   { "vel-sigma", required_argument, NULL, OPT_VEL_SIGMA },
   { "quiet", no_argument, NULL, OPT_QUIET },
@@ -534,10 +537,7 @@ static const struct option mission_opts[] = {
   { "sounding", required_argument, NULL, OPT_SOUNDING },
   { "out", required_argument, NULL, OPT_OUT },
   { "wind-out", required_argument, NULL, OPT_WIND_OUT },
-  { "samples", required_argument, NULL, OPT_SAMPLES },
-  { "mass", required_argument, NULL, OPT_MASS },
-  { "cds", required_argument, NULL, OPT_CDS },
-  { "bin", required_argument, NULL, OPT_BIN },
+  MISSION_OPTIONS,
   { "help", no_argument, NULL, 'h' },
   { NULL, 0, NULL, 0 }
 };

@@ -35,16 +35,7 @@ static const char *usage_text =
     "                 sim:ORIGIN_UTC_S:SCALE; --time-scale K alone means sim:NOW:K\n"
     "                 and prints the spec to give the other processes\n";
 
-static double parse_double(const char *opt, const char *arg, double lo, double hi, int *bad)
-{
-  char *end;
-  double v = strtod(arg, &end);
-  if (end == arg || *end != '\0' || !(v >= lo && v <= hi)) {
-    fprintf(stderr, NODE ": %s '%s': expected a number in [%g, %g]\n", opt, arg, lo, hi);
-    *bad = 1;
-  }
-  return v;
-}
+#define parse_double(opt, arg, lo, hi, bad) fpn_parse_double(NODE, opt, arg, lo, hi, bad)
 
 int main(int argc, char **argv)
 {
@@ -61,19 +52,12 @@ int main(int argc, char **argv)
   double domain = -1, scale = 1.0, pos_sigma = FP_DESCENT_TRACK_POS_SIGMA_M,
          vel_sigma = FP_DESCENT_TRACK_VEL_SIGMA_MPS;
   int quiet = 0, bad = 0, c;
-  bool have_clock = false, have_scale = false;
-  fp_clock_t clock = fp_clock_system();
+  bool have_scale = false;
+  const char *clock_arg = NULL;
+  fp_clock_t clock;
   while ((c = getopt_long(argc, argv, "S:d:C:k:B:M:b:p:v:qh", opts, NULL)) != -1) {
     switch (c) {
-    case 'C': {
-      fp_error_t cerr;
-      if (fp_clock_parse(optarg, &clock, &cerr) != FP_OK) {
-        fprintf(stderr, NODE ": --clock: %s\n", cerr.msg);
-        return 2;
-      }
-      have_clock = true;
-      break;
-    }
+    case 'C': clock_arg = optarg; break;
     case 'S': sounding = optarg; break;
     case 'd': domain = parse_double("--domain", optarg, 0, 232, &bad); break;
     case 'k':
@@ -96,12 +80,8 @@ int main(int argc, char **argv)
     fprintf(stderr, NODE ": one descent file and --sounding are required\n%s", usage_text);
     return 2;
   }
-  if (have_clock && have_scale && scale != (clock.simulated ? clock.scale : 1.0)) {
-    fprintf(stderr, NODE ": --time-scale %g disagrees with --clock's scale\n", scale);
+  if (fpn_publisher_clock(NODE, clock_arg, have_scale, scale, &clock) != 0)
     return 2;
-  }
-  if (!have_clock && scale != 1.0)
-    clock = (fp_clock_t){ true, fpn_now_utc(), scale };
 
   fp_descent_t d, s;
   fp_error_t err;

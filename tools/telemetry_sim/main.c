@@ -45,16 +45,7 @@ typedef struct truth_body {
   double t_land;
 } truth_body_t;
 
-static double parse_double(const char *opt, const char *arg, double lo, double hi, int *bad)
-{
-  char *end;
-  double v = strtod(arg, &end);
-  if (*arg == '\0' || *end || !(v >= lo && v <= hi)) {
-    fprintf(stderr, NODE ": %s %s: expected a number from %g to %g\n", opt, arg, lo, hi);
-    *bad = 1;
-  }
-  return v;
-}
+#define parse_double(opt, arg, lo, hi, bad) fpn_parse_double(NODE, opt, arg, lo, hi, bad)
 
 static double truncated_normal(gsl_rng *r, double three_sigma)
 {
@@ -98,19 +89,12 @@ int main(int argc, char **argv)
   double domain = -1, seed = 1, duration = 1e9, scale = 1.0, rate = 1.0, pos_noise = 30.0,
          vel_noise = 0.5, dropout = 0.05, bad_rate = 0.0, helis = 2;
   int quiet = 0, bad = 0, c;
-  bool have_clock = false, have_scale = false;
-  fp_clock_t clock = fp_clock_system();
+  bool have_scale = false;
+  const char *clock_arg = NULL;
+  fp_clock_t clock;
   while ((c = getopt_long(argc, argv, "c:d:s:D:k:r:p:v:o:b:H:P:C:qh", opts, NULL)) != -1) {
     switch (c) {
-    case 'C': {
-      fp_error_t cerr;
-      if (fp_clock_parse(optarg, &clock, &cerr) != FP_OK) {
-        fprintf(stderr, NODE ": --clock: %s\n", cerr.msg);
-        return 2;
-      }
-      have_clock = true;
-      break;
-    }
+    case 'C': clock_arg = optarg; break;
     case 'c': config = optarg; break;
     case 'd': domain = parse_double("--domain", optarg, 0, 232, &bad); break;
     case 's': seed = parse_double("--seed", optarg, 0, 4e9, &bad); break;
@@ -143,14 +127,10 @@ int main(int argc, char **argv)
     fprintf(stderr, NODE ": unexpected argument '%s'\n%s", argv[optind], usage_text);
     return 2;
   }
-  if (have_clock && have_scale && scale != (clock.simulated ? clock.scale : 1.0)) {
-    fprintf(stderr, NODE ": --time-scale %g disagrees with --clock's scale\n", scale);
+  if (fpn_publisher_clock(NODE, clock_arg, have_scale, scale, &clock) != 0)
     return 2;
-  }
-  if (have_clock)
+  if (clock_arg)
     scale = clock.simulated ? clock.scale : 1.0;
-  else if (scale != 1.0)
-    clock = (fp_clock_t){ true, fpn_now_utc(), scale };
   static mission_t m;
   static traj_scenario_t s;
   static fpn_counters_t wc; /* writes: counted, failures logged */

@@ -269,6 +269,18 @@ bool fpn_status_publish(dds_entity_t wr, const char *node, const char *health,
 /* Copy a C string into a bounded IDL string (truncating safely). */
 void fpn_strcpy(char *dst, size_t size, const char *src);
 
+/* A number option of a tool in [lo, hi]: its value; on a bad one prints
+ * "NODE: OPT ARG: expected a number from LO to HI" and sets *bad. */
+double fpn_parse_double(const char *node, const char *opt, const char *arg, double lo,
+                        double hi, int *bad);
+
+/* A publisher's clock from its --clock SPEC (clock_arg, NULL: not given)
+ * and --time-scale K (have_scale): they must agree; K alone means sim:NOW:K,
+ * neither the system clock.  Returns 0, or prints naming the option and
+ * returns 2 (the exit status of a bad argument). */
+int fpn_publisher_clock(const char *node, const char *clock_arg, bool have_scale, double scale,
+                        fp_clock_t *clock);
+
 /* A wind profile as a WindSounding from `station` (seq, t_utc_s); its
  * levels go into buf (WIND_MAX_LEVELS entries, owned by the caller, which
  * must outlive msg).  Fields not named here are zero.  Used by every

@@ -406,6 +406,10 @@ fp_status_t fp_descent_sounding(const fp_descent_t *d, double bin_m, wind_profil
 #undef BIN_OF
   wind_profile_t p;
   memset(&p, 0, sizeof p);
+  /* The sounding states its time and place (fp/wind.h). */
+  p.t_utc_s = d->fix[0].t_utc_s;
+  p.lat_deg = slat / (double)d->n;
+  p.lon_deg = slon / (double)d->n;
   double alt[WIND_MAX_LEVELS], tk[WIND_MAX_LEVELS], lnp[WIND_MAX_LEVELS];
   bool has_t[WIND_MAX_LEVELS], has_p[WIND_MAX_LEVELS];
   size_t nt = 0, np = 0;

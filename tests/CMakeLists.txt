@@ -27,6 +27,14 @@ target_compile_definitions(test_route_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:p
   SAFETY_EXE="$<TARGET_FILE:safety_monitor>" MONITOR_EXE="$<TARGET_FILE:fp_monitor>")
 add_dependencies(test_route_dds predictor route_planner telemetry_sim safety_monitor fp_monitor)
 
+# A recorded descent replayed through the live predictor (tools/replay).
+fp_add_unit_test(test_replay_dds SOURCES integration/test_replay_dds.c integration/itest.c
+  LIBS fp_node TIMEOUT 180)
+target_compile_definitions(test_replay_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
+  REPLAY_EXE="$<TARGET_FILE:fp_replay>" SAFETY_EXE="$<TARGET_FILE:safety_monitor>"
+  ROUTE_EXE="$<TARGET_FILE:route_planner>" DISPLAY_EXE="$<TARGET_FILE:situation_display>")
+add_dependencies(test_replay_dds predictor fp_replay safety_monitor route_planner situation_display)
+
 fp_add_unit_test(test_monitor_dds SOURCES integration/test_monitor_dds.c integration/itest.c
   LIBS fp_node PkgConfig::JSONC TIMEOUT 60)
 target_compile_definitions(test_monitor_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
@@ -99,13 +107,18 @@ function(fp_cli_help name key exe)
   set_tests_properties(cli.help.${name} PROPERTIES TIMEOUT 30)
 endfunction()
 fp_cli_help(predictor "predictor" $<TARGET_FILE:predictor>)
-foreach(cmd nominal offline study bench run)
+# The hindcast of the shared descents in tests/data/dropsondes (docs/model.md, "Real descents").
+add_test(NAME cli.hindcast COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_hindcast.sh
+  $<TARGET_FILE:predictor> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.hindcast PROPERTIES TIMEOUT 300)
+foreach(cmd nominal offline study bench run hindcast mission-from-descent)
   fp_cli_help(predictor_${cmd} "predictor ${cmd}" $<TARGET_FILE:predictor> ${cmd})
 endforeach()
 fp_cli_help(safety_monitor "safety_monitor" $<TARGET_FILE:safety_monitor>)
 fp_cli_help(route_planner "route_planner" $<TARGET_FILE:route_planner>)
 fp_cli_help(telemetry_sim "telemetry_sim" $<TARGET_FILE:telemetry_sim>)
 fp_cli_help(fp_monitor "fp_monitor" $<TARGET_FILE:fp_monitor>)
+fp_cli_help(fp_replay "fp_replay" $<TARGET_FILE:fp_replay>)
 fp_cli_help(fp_route_study "fp_route_study" $<TARGET_FILE:fp_route_study>)
 fp_cli_help(fp_reference "fp_reference" $<TARGET_FILE:fp_reference>)
 fp_cli_help(fp_tail_study "fp_tail_study" $<TARGET_FILE:fp_tail_study>)

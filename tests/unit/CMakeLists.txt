@@ -21,3 +21,5 @@ fp_add_unit_test(test_export SOURCES test_export.c LIBS fp_common PkgConfig::JSO
 fp_add_unit_test(test_scene SOURCES test_scene.c LIBS display_scene)
 fp_add_unit_test(test_descent_file SOURCES test_descent_file.c LIBS fp_common)
 fp_add_unit_test(test_wind_error SOURCES test_wind_error.c LIBS traj wind_fit PkgConfig::GSL TIMEOUT 120)
+# The hindcast's core on shared real descents (predictor/src/hindcast_core.c).
+fp_add_unit_test(test_hindcast SOURCES test_hindcast.c LIBS hindcast_core TIMEOUT 120)

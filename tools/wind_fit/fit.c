@@ -13,28 +13,24 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fp/descent_mission.h"
 #include "fp/wind.h"
 
 #define WF_MAX_PARAMS (3 + WIND_ERROR_MAX_NODES)
 
-static int cmp_double(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
 void wf_deploy_position(const fp_descent_t *d, double *lat_deg, double *lon_deg)
 {
-  double la[9], lo[9];
-  size_t n = d->n < 9 ? d->n : 9;
-  for (size_t i = 0; i < n; i++) {
-    la[i] = d->fix[i].lat_deg;
-    lo[i] = d->fix[i].lon_deg;
+  /* the deployment as the hindcast and mission-from-descent fit it */
+  fp_descent_mission_opts_t o = fp_descent_mission_defaults();
+  fp_descent_state_t st;
+  double t0 = d->fix[0].t_utc_s;
+  if (fp_descent_fit_state(d, t0, t0 + o.fit_window_s, t0, &st, NULL) == FP_OK) {
+    *lat_deg = st.lat_deg;
+    *lon_deg = st.lon_deg;
+  } else {
+    *lat_deg = d->fix[0].lat_deg;
+    *lon_deg = d->fix[0].lon_deg;
   }
-  qsort(la, n, sizeof *la, cmp_double);
-  qsort(lo, n, sizeof *lo, cmp_double);
-  *lat_deg = la[n / 2];
-  *lon_deg = lo[n / 2];
 }
 
 /* "HALO_20200122" from "HALO_20200122_151815": platform and day. */

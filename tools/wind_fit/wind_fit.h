@@ -51,9 +51,9 @@ fp_status_t wf_pairs(const fp_descent_t *d, size_t n, double bin_m, wf_data_t *o
                      fp_error_t *err);
 void wf_data_free(wf_data_t *w);
 
-/* The deployment position the fit and the hindcast use for a descent: the
- * median of its first fixes' latitudes and longitudes (robust to a wild
- * first fix). */
+/* The deployment position of a descent, as the hindcast fits it
+ * (fp_descent_fit_state() over the first fit_window_s; the first fix if
+ * that fails). */
 void wf_deploy_position(const fp_descent_t *d, double *lat_deg, double *lon_deg);
 
 /* Fit the model on the obs of the pairs whose flight is not `skip_flight`

@@ -4,11 +4,11 @@
 #include "fp/wind_error.h"
 
 const wind_error_model_t wind_error_default = {
-  .s0_mps = 0.866771, .a_mps_per_s = 4.25518e-07, .b_mps_per_m = 8.6817e-06,
+  .s0_mps = 0.866721, .a_mps_per_s = 5.28073e-07, .b_mps_per_m = 8.68205e-06,
   .n_nodes = 11,
   .node_h_m = { 0, 1000, 2000, 3000, 4000, 5000, 6000, 7000, 8000, 9000, 10000 },
-  .node_g = { 1, 1.1562, 2.04915, 1.90129, 1.67801, 1.65692, 1.10994, 1.50283, 1.50578, 1.41461, 4.3405 },
+  .node_g = { 1, 1.15622, 2.04917, 1.90139, 1.678, 1.65697, 1.10995, 1.50283, 1.50575, 1.4146, 4.34073 },
   .corr_length_m = 708.568,
-  .s0_se_mps = 0.0393, .a_se_mps_per_s = 0.00664, .b_se_mps_per_m = 2.34e-07,
+  .s0_se_mps = 0.0393, .a_se_mps_per_s = 0.00535, .b_se_mps_per_m = 2.34e-07,
   .corr_length_se_m = 44.8, .n_pairs = 1977,
 };

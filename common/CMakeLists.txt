@@ -16,12 +16,13 @@ add_custom_command(
   VERBATIM)
 
 add_library(fp_common STATIC
-  src/status.c src/geodesy.c src/fileutil.c src/cfg.c src/wind.c src/mission.c
+  src/status.c src/geodesy.c src/fileutil.c src/cfg.c src/wind.c src/wind_error.c
+  src/wind_error_default.c src/mission.c
   src/clock.c src/text.c src/pipeview.c
   src/export_text.c src/export_time.c src/export_geo.c src/export_levels.c
   src/export_geojson.c src/export_kml.c src/export_airspace.c
   src/export_document.c
-  src/route.c
+  src/route.c src/descent_file.c src/descent_mission.c
   ${builtin_c})
 target_include_directories(fp_common PUBLIC include)
 target_link_libraries(fp_common PUBLIC PkgConfig::LIBCONFIG ${MATH_LIBRARY})

@@ -2,7 +2,7 @@
 add_library(traj STATIC
   lib/src/atmosphere.c lib/src/air.c lib/src/model.c lib/src/descent.c
   lib/src/nominal.c lib/src/nvec_fast.c lib/src/uncertainty.c lib/src/sampler.c
-  lib/src/odesign.c lib/src/circle.c lib/src/pipeline.c lib/src/pipe_batch.c
+  lib/src/odesign.c lib/src/circle.c lib/src/pipeline.c lib/src/pipe_batch.c lib/src/tracking.c
   lib/src/pipe_stats.c lib/src/pipe_design.c lib/src/pipe_crossings.c
   lib/src/pipe_control.c)
 target_include_directories(traj PUBLIC lib/include PRIVATE lib/src)
@@ -26,5 +26,9 @@ target_link_libraries(predictor_io PUBLIC traj fp_node)
 
 # The predictor executable: offline commands and `run` on DDS.
 add_executable(predictor src/main.c src/nominal.c src/bench.c src/offline.c src/study.c
-  src/cli.c src/run.c src/exports.c src/plot.c)
-target_link_libraries(predictor PRIVATE predictor_io PkgConfig::JSONC)
+  src/cli.c src/run.c src/exports.c src/plot.c src/hindcast.c)
+# The hindcast's core (no DDS), a library of its own for its tests.
+add_library(hindcast_core STATIC src/hindcast_core.c)
+target_include_directories(hindcast_core PUBLIC src)
+target_link_libraries(hindcast_core PUBLIC traj)
+target_link_libraries(predictor PRIVATE predictor_io hindcast_core PkgConfig::JSONC)

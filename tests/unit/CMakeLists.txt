@@ -36,3 +36,7 @@ fp_add_unit_test(test_consumer_io SOURCES test_consumer_io.c
                  ${PROJECT_SOURCE_DIR}/safety_monitor/src/node_io.c
                  ${PROJECT_SOURCE_DIR}/situation_display/src/node_io.c
                  LIBS predictor_io safety display_scene fp_node)
+fp_add_unit_test(test_descent_file SOURCES test_descent_file.c LIBS fp_common)
+fp_add_unit_test(test_wind_error SOURCES test_wind_error.c LIBS traj wind_fit PkgConfig::GSL TIMEOUT 120)
+# The hindcast's core on shared real descents (predictor/src/hindcast_core.c).
+fp_add_unit_test(test_hindcast SOURCES test_hindcast.c LIBS hindcast_core TIMEOUT 120)

@@ -19,6 +19,7 @@
 #include "fp/geodesy.h"
 #include "fp/mission.h"
 #include "fp/status.h"
+#include "fp/wind_error.h"
 #include "traj/air.h"
 
 #define TRAJ_MAX_PHASES 32
@@ -51,6 +52,10 @@ typedef struct traj_sample {
   double rho_scale;    /* multiplies the density profile */
   double wind_scale;   /* multiplies the wind speed profile */
   double wind_dir_deg; /* rotates the wind profile clockwise (meteorological sense) */
+  /* additive wind error toward east and north, in units of the air table's
+   * sigma(h) (standard-normal deviates with uncertainty.wind_model =
+   * "sounding", 0 otherwise): wind += (wind_err_e, wind_err_n) sigma(h) */
+  double wind_err_e, wind_err_n;
 } traj_sample_t;
 
 /* The unperturbed sample: no change to the model. */
@@ -117,6 +122,11 @@ typedef struct traj_scenario {
   double rtol, atol_pos_m, atol_vel_mps;
   int max_steps;
   double max_descent_s;
+  /* uncertainty.wind_model = "sounding": the wind-error model behind the air
+   * table's sigma column, the sounding's age and distance, and the k_eff
+   * the column holds (over the deployment's layer); NULL in paper mode */
+  const wind_error_model_t *wind_err_model;
+  double wind_err_age_s, wind_err_dist_m, wind_err_k;
 } traj_scenario_t;
 
 /* Build the scenario from a validated mission.  Allocates the air table;

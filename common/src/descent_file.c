@@ -459,10 +459,10 @@ fp_status_t fp_descent_sounding(const fp_descent_t *d, double bin_m, wind_profil
   if (rc != FP_OK)
     return rc;
   *out = p;
-  if (place) {
-    place->t_utc_s = d->fix[0].t_utc_s;
-    place->lat_deg = slat / (double)d->n;
-    place->lon_deg = slon / (double)d->n;
+  if (place) { /* the profile's own, as a struct for the callers that keep it apart */
+    place->t_utc_s = p.t_utc_s;
+    place->lat_deg = p.lat_deg;
+    place->lon_deg = p.lon_deg;
   }
   return FP_OK;
 }

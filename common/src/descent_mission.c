@@ -282,10 +282,11 @@ fp_status_t fp_descent_wind_text(const wind_profile_t *w, const char *source,
   char when[32];
   utc_string(place->t_utc_s, when, sizeof when);
   sbuf_t b = { 0 };
-  sb_printf(&b, "# Sounding from the descent %s, binned in height\n"
-                "# time %.1f UTC s (%s), place %.6f %.6f (mean of its fixes)\n"
+  sb_printf(&b, "# Sounding from the descent %s, binned in height; taken %s (its first\n"
+                "# fix), at the mean position of its fixes\n"
+                "time_utc_s %.1f\nlat_deg %.6f\nlon_deg %.6f\n"
                 "# alt_msl_m speed_mps dir_from_deg%s\n",
-            source, place->t_utc_s, when, place->lat_deg, place->lon_deg,
+            source, when, place->t_utc_s, place->lat_deg, place->lon_deg,
             w->has_thermo ? " temp_K pressure_Pa" : "");
   for (size_t k = 0; k < w->n; k++) {
     const wind_level_t *l = &w->level[k];

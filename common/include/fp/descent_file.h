@@ -87,8 +87,9 @@ typedef struct fp_descent_place {
  * (log-mean); bins with no wind are left out.  Temperature and pressure are
  * interpolated (ln p linear) into bins that lack them; when no bin has both
  * the profile has no thermodynamics.  Levels at most WIND_MAX_LEVELS (wider
- * bins are used if needed).  The result passes wind_validate().  `place`
- * (may be NULL) gets the descent's time and place.  FP_ERR_MISSING when fewer
+ * bins are used if needed).  The result passes wind_validate() and states
+ * its time (the first fix) and place (the mean position of the fixes);
+ * `place` (may be NULL) gets the same.  FP_ERR_MISSING when fewer
  * than two bins have wind. */
 fp_status_t fp_descent_sounding(const fp_descent_t *d, double bin_m, wind_profile_t *out,
                                 fp_descent_place_t *place, fp_error_t *err);

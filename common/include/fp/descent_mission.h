@@ -88,8 +88,8 @@ fp_status_t fp_descent_mission_text(const fp_descent_t *d, const fp_descent_stat
                                     fp_error_t *err);
 
 /* Sounding file text (docs/configuration.md, "Wind sounding format"), five
- * columns when the profile has thermodynamics, with comment lines naming
- * the source and its time and place.  *text is malloc'd (caller frees). */
+ * columns when the profile has thermodynamics, a comment naming the source
+ * and the header keys of its time and place (time_utc_s, lat_deg, lon_deg).  *text is malloc'd (caller frees). */
 fp_status_t fp_descent_wind_text(const wind_profile_t *w, const char *source,
                                  const fp_descent_place_t *place, char **text,
                                  fp_error_t *err);

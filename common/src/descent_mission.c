@@ -159,6 +159,7 @@ fp_descent_mission_opts_t fp_descent_mission_defaults(void)
     .wind_speed_rel = 0.20,
     .wind_dir_deg = 18.0,
     .samples = 500,
+    .wind_model = MISSION_WIND_PAPER,
   };
   return o;
 }
@@ -246,8 +247,8 @@ fp_status_t fp_descent_mission_text(const fp_descent_t *d, const fp_descent_stat
             d->name, dep->lat_deg, dep->lon_deg);
   sb_printf(&b, "deployment = {\n  latitude_deg = %.6f;\n  longitude_deg = %.6f;\n"
                 "  altitude_m = %.1f;\n  speed_mps = %.3f;\n  flight_path_deg = %.3f;\n"
-                "  azimuth_deg = %.3f;\n};\n\n",
-            dep->lat_deg, dep->lon_deg, dep->height_m, speed, fpa, az);
+                "  azimuth_deg = %.3f;\n  t_utc_s = %.3f;\n};\n\n",
+            dep->lat_deg, dep->lon_deg, dep->height_m, speed, fpa, az, dep->t_utc_s);
   sb_printf(&b, "# One light body under its canopy, no parts.\n"
                 "capsule = {\n  name = \"capsule\";\n  mass_kg = %g;\n  cds_m2 = 0.0;\n};\n"
                 "stages = (\n  { canopy = \"parachute\"; start_s = 0.0; inflated_s = 0.0; "
@@ -262,10 +263,12 @@ fp_status_t fp_descent_mission_text(const fp_descent_t *d, const fp_descent_stat
                 "  latitude_deg = %.7f;\n  speed_mps = %g;\n  flight_path_deg = %g;\n"
                 "  azimuth_deg = %g;\n  mass_kg = 0.0;          # known; the drag carries "
                 "the spread\n  drag_coeff_rel = %g;\n  density_rel = %g;\n"
-                "  wind_direction_deg = %g;\n  wind_speed_rel = %g;\n};\n\n",
+                "  wind_direction_deg = %g;\n  wind_speed_rel = %g;\n"
+                "  wind_model = \"%s\";\n};\n\n",
             o->position_m, o->position_m / m_per_deg_lon, o->position_m / m_per_deg_lat,
             o->speed_mps, o->flight_path_deg, o->azimuth_deg, o->drag_rel, o->density_rel,
-            o->wind_dir_deg, o->wind_speed_rel);
+            o->wind_dir_deg, o->wind_speed_rel,
+            o->wind_model == MISSION_WIND_SOUNDING ? "sounding" : "paper");
   /* The working altitude: 2 km, or the highest 100 m multiple below the
    * deployment for a low release. */
   double work = fmin(2000.0, floor((dep->height_m - 100.0) / 100.0) * 100.0);
@@ -283,10 +286,11 @@ fp_status_t fp_descent_wind_text(const wind_profile_t *w, const char *source,
   utc_string(place->t_utc_s, when, sizeof when);
   sbuf_t b = { 0 };
   sb_printf(&b, "# Sounding from the descent %s, binned in height; taken %s (its first\n"
-                "# fix), at the mean position of its fixes\n"
-                "time_utc_s %.1f\nlat_deg %.6f\nlon_deg %.6f\n"
-                "# alt_msl_m speed_mps dir_from_deg%s\n",
-            source, when, place->t_utc_s, place->lat_deg, place->lon_deg,
+                "# fix), at the mean position of its fixes (header keys, fp/wind.h)\n",
+            source, when);
+  sb_printf(&b, "time_utc_s %.3f\nlat_deg %.6f\nlon_deg %.6f\n", place->t_utc_s,
+            place->lat_deg, place->lon_deg);
+  sb_printf(&b, "# alt_msl_m speed_mps dir_from_deg%s\n",
             w->has_thermo ? " temp_K pressure_Pa" : "");
   for (size_t k = 0; k < w->n; k++) {
     const wind_level_t *l = &w->level[k];

@@ -442,6 +442,9 @@ void fpn_wind_to_msg(const wind_profile_t *w, const char *station, uint32_t seq,
   msg->seq = seq;
   msg->t_utc_s = t_utc_s;
   msg->has_thermo = w->has_thermo;
+  msg->sounding_t_utc_s = w->t_utc_s; /* NAN when unknown */
+  msg->latitude_deg = w->lat_deg;
+  msg->longitude_deg = w->lon_deg;
   for (size_t k = 0; k < w->n; k++)
     buf[k] = (fp_WindLevel){ w->level[k].alt_msl_m, w->level[k].speed_mps,
                              w->level[k].dir_from_deg, w->level[k].temp_k,

@@ -26,14 +26,15 @@
 enum {
   OPT_SOUNDING = 256, OPT_OUT_CSV, OPT_SUMMARY_CSV, OPT_PLOT_DIR, OPT_STEP, OPT_MASS,
   OPT_CDS, OPT_BIN, OPT_OUT, OPT_WIND_OUT, OPT_SAMPLES, OPT_THREADS, OPT_POS_SIGMA,
-  OPT_VEL_SIGMA, OPT_QUIET
+  OPT_VEL_SIGMA, OPT_QUIET, OPT_WIND_MODEL
 };
 
 static const char *hindcast_usage =
     "usage: predictor hindcast DIR|FILE.csv... [--sounding FILE.csv] [--out-csv FILE]\n"
     "                          [--summary-csv FILE] [--plot-dir DIR] [--samples N]\n"
     "                          [--step S] [--threads T] [--mass KG] [--cds M2] [--bin M]\n"
-    "                          [--pos-sigma M] [--vel-sigma MPS] [--quiet]\n"
+    "                          [--pos-sigma M] [--vel-sigma MPS]\n"
+    "                          [--wind-model paper|sounding] [--quiet]\n"
     "  every recorded descent (a DIR's *.csv but index.csv) predicted from its first fix\n"
     "  and then every S seconds (10) from its track so far, through the re-prediction of\n"
     "  `predictor run`; its sounding the latest descent of the same platform and day\n"
@@ -47,12 +48,14 @@ static const char *hindcast_usage =
     "  --samples N         samples per prediction (500)\n"
     "  --mass KG, --cds M2, --bin M  the mission of each descent (0.39, 0.064, 50),\n"
     "                      as mission-from-descent\n"
-    "  --pos-sigma M, --vel-sigma MPS  a track's 1-sigma (5, 1)\n";
+    "  --pos-sigma M, --vel-sigma MPS  a track's 1-sigma (5, 1)\n"
+    "  --wind-model paper|sounding  uncertainty.wind_model of each descent's mission\n"
+    "                      (paper; sounding: the wind error fitted by fp_wind_fit)\n";
 
 static const char *mission_usage =
     "usage: predictor mission-from-descent DESCENT.csv --sounding OTHER.csv --out M.cfg\n"
     "                          [--wind-out FILE.wind] [--mass KG] [--cds M2] [--bin M]\n"
-    "                          [--samples N]\n"
+    "                          [--samples N] [--wind-model paper|sounding]\n"
     "  writes the mission of a recorded descent: the deployment fitted robustly over\n"
     "  its first 15 s, the site at sea level below it, one body of --mass (0.39 kg)\n"
     "  and drag area --cds (0.064 m^2) under its canopy, and as its sounding OTHER's\n"
@@ -81,6 +84,17 @@ static bool common_option(int c, const char *arg, hc_opts_t *o, bool *handled)
     o->mission.samples = (int)n;
     return true;
   }
+  case OPT_WIND_MODEL:
+    if (arg && strcmp(arg, "paper") == 0)
+      o->mission.wind_model = MISSION_WIND_PAPER;
+    else if (arg && strcmp(arg, "sounding") == 0)
+      o->mission.wind_model = MISSION_WIND_SOUNDING;
+    else {
+      fprintf(stderr, "predictor: --wind-model '%s': expected paper or sounding\n",
+              arg ? arg : "");
+      return false;
+    }
+    return true;
   case OPT_THREADS: {
     long n;
     if (cli_parse_long("--threads", arg, 1, 16, &n) != 0)
@@ -378,7 +392,8 @@ static int write_plots(const char *dir, const hc_descent_t *h, size_t n, const h
 #define MISSION_OPTIONS                                                              \
   { "samples", required_argument, NULL, OPT_SAMPLES },                               \
   { "mass", required_argument, NULL, OPT_MASS },                                     \
-  { "cds", required_argument, NULL, OPT_CDS }, { "bin", required_argument, NULL, OPT_BIN }
+  { "cds", required_argument, NULL, OPT_CDS }, { "bin", required_argument, NULL, OPT_BIN }, \
+  { "wind-model", required_argument, NULL, OPT_WIND_MODEL }
 
 static const struct option hindcast_opts[] = {
   { "sounding", required_argument, NULL, OPT_SOUNDING },

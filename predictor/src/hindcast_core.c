@@ -49,8 +49,12 @@ fp_status_t hc_mission(const fp_descent_t *d, const wind_profile_t *w,
    * memory: the text is loaded with an embedded one, which is then
    * replaced by w and the whole mission validated again. */
   char *text = NULL;
-  rc = fp_descent_mission_text(d, dep, sounding_name, "siziwang-dec-synthetic.wind",
-                               &o->mission, &text, err);
+  /* the embedded sounding states no time or place: the text in paper mode,
+   * the wind model set once w (which states them) is in */
+  fp_descent_mission_opts_t mo = o->mission;
+  mo.wind_model = MISSION_WIND_PAPER;
+  rc = fp_descent_mission_text(d, dep, sounding_name, "siziwang-dec-synthetic.wind", &mo,
+                               &text, err);
   if (rc != FP_OK)
     return rc;
   mission_t *tmp = malloc(sizeof *tmp);
@@ -62,6 +66,7 @@ fp_status_t hc_mission(const fp_descent_t *d, const wind_profile_t *w,
   free(text);
   if (rc == FP_OK) {
     tmp->wind = *w;
+    tmp->wind_model = o->mission.wind_model;
     snprintf(tmp->wind_file, sizeof tmp->wind_file, "descent:%s", sounding_name);
     rc = mission_validate(tmp, err);
   }

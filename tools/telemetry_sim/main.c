@@ -280,7 +280,8 @@ int main(int argc, char **argv)
       next_bad_state = tau + 60.0;
       fp_WindLevel bl[3] = { { 1260.0, 5.0, 270.0, NAN, NAN }, { 900.0, 6.0, 270.0, NAN, NAN },
                              { 3000.0, 9.0, 270.0, NAN, NAN } };
-      fp_WindSounding bw = { "sim", ++ws.seq, origin + tau, false, { 3, 3, bl, false } };
+      fp_WindSounding bw = { "sim", ++ws.seq, origin + tau, false, { 3, 3, bl, false },
+                             NAN, NAN, NAN };
       fpn_write(wr_wind, &bw, &wc, NODE, "WindSounding");
       fp_DeploymentEvent bd = de;
       bd.seq = ++de.seq;

@@ -11,6 +11,7 @@
 #include <stddef.h>
 
 #include "fp/descent_file.h"
+#include "fp/mission.h"
 #include "fp/wind.h"
 
 /* A step between consecutive fixes faster than this (m/s, any component)
@@ -72,6 +73,7 @@ typedef struct fp_descent_mission_opts {
   double wind_speed_rel;   /* 0.20 */
   double wind_dir_deg;     /* 18 */
   int samples;             /* 500 */
+  mission_wind_model_t wind_model; /* paper; sounding: the fitted wind error */
 } fp_descent_mission_opts_t;
 
 fp_descent_mission_opts_t fp_descent_mission_defaults(void);

@@ -156,3 +156,29 @@ TEST_CASE(sounding_of_shared_descent)
   CHECK(w.level[0].pressure_pa > 99000.0 && w.level[0].pressure_pa < 102500.0);
   fp_descent_free(&d);
 }
+
+/* The sounding file a descent's mission names reads back as the same
+ * profile, with its time and place (fp_descent_wind_text, wind_parse). */
+#include "fp/descent_mission.h"
+
+TEST_CASE(sounding_text_round_trips)
+{
+  fp_descent_t d = synthetic(false);
+  wind_profile_t w, back;
+  fp_descent_place_t pl;
+  fp_error_t err;
+  CHECK_OK(fp_descent_sounding(&d, 100.0, &w, &pl, &err));
+  char *text = NULL;
+  CHECK_OK(fp_descent_wind_text(&w, d.name, &pl, &text, &err));
+  CHECK_OK(wind_parse(text, "syn.wind", &back, &err));
+  CHECK(back.n == w.n && back.has_thermo);
+  CHECK_NEAR(back.t_utc_s, 1000.0, 1e-3, "written to 1 ms");
+  CHECK_NEAR(back.lat_deg, pl.lat_deg, 1e-6, "written to 1e-6 deg");
+  CHECK_NEAR(back.lon_deg, pl.lon_deg, 1e-6, "written to 1e-6 deg");
+  for (size_t k = 0; k < w.n; k++) {
+    CHECK_NEAR(back.level[k].speed_mps, w.level[k].speed_mps, 5e-4, "written to 1 mm/s");
+    CHECK_NEAR(back.level[k].pressure_pa, w.level[k].pressure_pa, 0.05, "written to 0.1 Pa");
+  }
+  free(text);
+  fp_descent_free(&d);
+}

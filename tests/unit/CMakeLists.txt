@@ -5,6 +5,7 @@ fp_add_unit_test(test_atmosphere SOURCES test_atmosphere.c LIBS traj)
 fp_add_unit_test(test_descent SOURCES test_descent.c LIBS traj PkgConfig::GSL TIMEOUT 120)
 fp_add_unit_test(test_pipeline SOURCES test_pipeline.c LIBS traj PkgConfig::GSL TIMEOUT 300)
 fp_add_unit_test(test_containment SOURCES test_containment.c LIBS traj PkgConfig::GSL TIMEOUT 120)
+fp_add_unit_test(test_tracking SOURCES test_tracking.c LIBS traj PkgConfig::GSL TIMEOUT 300)
 fp_add_unit_test(test_safety SOURCES test_safety.c LIBS safety)
 fp_add_unit_test(test_route SOURCES test_route.c LIBS route)
 # The IDL <-> struct conversions (generated types, no DDS traffic).

@@ -81,7 +81,10 @@ typedef struct body_store {
 } body_store_t;
 
 struct pipe {
-  const traj_scenario_t *s;
+  const traj_scenario_t *s;          /* the computation's: s_base, or s_learn */
+  const traj_scenario_t *s_base;     /* pipe_create()'s */
+  traj_scenario_t s_learn;           /* s_base with the learned mean wind in its air */
+  double (*learn_air)[3];            /* s_learn's air nodes, s_base's count */
   unc_model_t unc;
   int max_samples, threads;
   size_t chunk;                      /* max samples per thread */

@@ -27,7 +27,7 @@ pipe_request_t pipe_request_from_mission(const mission_t *m)
                        m->pipeline.coverage_probability, 0, -1, 0.0,
                        { 0, 0, 0, 0, 0, 0 }, 0.0, 0.0, m->pipeline.method, 0, { 0 },
                        0.0, 0.0, 0.0, 0.0, 0, 0.0, 0.0, 0u,
-                       m->pipeline.containment_control };
+                       m->pipeline.containment_control, { 0 } };
   int nc = m->pipeline.n_containment;
   r.n_containment = nc < 0 ? 0 : nc > MISSION_MAX_CONTAINMENT ? MISSION_MAX_CONTAINMENT : nc;
   memcpy(r.containment_p, m->pipeline.containment_p, (size_t)r.n_containment * sizeof(double));
@@ -85,6 +85,7 @@ void pipe_destroy(pipe_t *p)
 {
   if (!p)
     return;
+  free(p->learn_air);
   for (int t = 0; t < PIPE_MAX_THREADS; t++) {
     traj_integrator_destroy(p->integ[t]);
     traj_integrator_destroy(p->integ_small[t]);
@@ -144,8 +145,14 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
     fp_fail(err, FP_ERR_NOMEM, "pipe_create: out of memory");
     return NULL;
   }
-  p->s = s;
+  p->s = p->s_base = s;
   unc_init(&p->unc, m);
+  p->learn_air = malloc((s->air.n ? s->air.n : 1) * sizeof *p->learn_air);
+  if (!p->learn_air) {
+    free(p);
+    fp_fail(err, FP_ERR_NOMEM, "pipe_create: out of memory");
+    return NULL;
+  }
   /* Room for the sampled set plus the 12 design runs and 2 schemes per body. */
   size_t ms = (size_t)max_samples + OD_RUNS + 2 * TRAJ_MAX_BODIES;
   p->max_samples = max_samples;
@@ -160,6 +167,7 @@ pipe_t *pipe_create(const traj_scenario_t *s, const mission_t *m, int max_sample
     fp_fail(err, FP_ERR_RANGE, "%s: %.0f m from the deployment point to the site in steps of "
             "pipeline.level_step_m = %g m need %zu levels, at most %d", m->source, top,
             m->pipeline.level_step_m, p->n_levels, MISSION_MAX_LEVELS);
+    free(p->learn_air);
     free(p);
     return NULL;
   }
@@ -489,6 +497,22 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
                          fp_error_t *err)
 {
   double t_start = now_ms();
+  /* the learned mean wind error joins the sounding's wind in a copy of
+   * the air (the scenario is borrowed and shared) */
+  p->s = p->s_base;
+  if (rq->learn.on && rq->learn.n_wind >= 2) {
+    const traj_scenario_t *b = p->s_base;
+    p->s_learn = *b;
+    p->s_learn.air.node = p->learn_air;
+    for (size_t k = 0; k < b->air.n; k++) {
+      double alt = b->air.alt0_m + (double)k * b->air.step_m, de, dn;
+      unc_learn_wind(&rq->learn, alt - b->site_alt_msl_m, &de, &dn);
+      p->learn_air[k][0] = b->air.node[k][0];
+      p->learn_air[k][1] = b->air.node[k][1] + de;
+      p->learn_air[k][2] = b->air.node[k][2] + dn;
+    }
+    p->s = &p->s_learn;
+  }
   const traj_scenario_t *s = p->s;
   int reps = rq->sampler == MISSION_SAMPLER_RQMC ? rq->replicates : 1;
   int n_od = rq->orthogonal_design ? 2 : 0;
@@ -557,6 +581,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     p->track_h0_m = traj_height_agl(s, rq->track_y);
     unc_set_track(&p->unc_run, rq->track_y, rq->track_pos_3sigma_m, rq->track_vel_3sigma_mps);
   }
+  p->unc_run.learn = rq->learn;
   for (int b = 0; b < nbod; b++) {
     bool limit = rq->n_bodies > 0 && b >= rq->n_bodies;
     if (rq->track_body < 0)

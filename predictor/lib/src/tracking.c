@@ -28,11 +28,30 @@ typedef struct body_track {
   int head, count;
   long rejected;
   int outliers_in_row;
+  tracking_learned_t learned;
+  /* the posterior mean wind error over the remaining fall, rq->learn's */
+  double grid_h[TRACKING_GRID], grid_e[TRACKING_GRID], grid_n[TRACKING_GRID];
 } body_track_t;
+
+/* One velocity window of a body's steady fall. */
+typedef struct window {
+  double h_m;               /* mean height above the site */
+  double v_down_mps;        /* descent rate */
+  double v_e_mps, v_n_mps;  /* horizontal velocity along local east and north */
+  double sigma_v_mps;       /* from the fixes' stated position errors */
+  double lnk, sig_lnk;      /* ln of the descent-rate factor it implies */
+  double wind_e_mps, wind_n_mps; /* the sounding's wind there */
+  double sig_w_mps;         /* the wind error's prior sigma there */
+  int phase, fixes;
+} window_t;
 
 struct tracking {
   int capacity;
   body_track_t body[TRAJ_MAX_BODIES];
+  /* workspace of the learning, one body at a time */
+  window_t *win;            /* TRACKING_MAX_WINDOWS */
+  double *mat, *kmat;       /* TRACKING_MAX_WINDOWS^2: lambda K + R factored, K */
+  double *hh, *ss, *ya, *yb, *one, *alpha, *alpha2, *kv, *noise; /* TRACKING_MAX_WINDOWS each */
 };
 
 const char *tracking_reason(tracking_verdict_t v)
@@ -60,6 +79,20 @@ tracking_t *tracking_create(int capacity, fp_error_t *err)
     return NULL;
   }
   tr->capacity = capacity;
+  size_t nw = TRACKING_MAX_WINDOWS;
+  tr->win = calloc(nw, sizeof *tr->win);
+  tr->mat = calloc(nw * nw, sizeof *tr->mat);
+  tr->kmat = calloc(nw * nw, sizeof *tr->kmat);
+  double **vec[] = { &tr->hh, &tr->ss,     &tr->ya, &tr->yb,   &tr->one,
+                     &tr->alpha, &tr->alpha2, &tr->kv, &tr->noise };
+  bool ok = tr->win && tr->mat && tr->kmat;
+  for (size_t k = 0; k < sizeof vec / sizeof vec[0]; k++)
+    ok = (*vec[k] = calloc(nw, sizeof(double))) && ok;
+  if (!ok) {
+    tracking_destroy(tr);
+    fp_fail(err, FP_ERR_NOMEM, "tracking: out of memory");
+    return NULL;
+  }
   for (int b = 0; b < TRAJ_MAX_BODIES; b++) {
     tr->body[b].fix = calloc((size_t)capacity, sizeof *tr->body[b].fix);
     if (!tr->body[b].fix) {
@@ -77,6 +110,18 @@ void tracking_destroy(tracking_t *tr)
     return;
   for (int b = 0; b < TRAJ_MAX_BODIES; b++)
     free(tr->body[b].fix);
+  free(tr->win);
+  free(tr->mat);
+  free(tr->kmat);
+  free(tr->hh);
+  free(tr->ss);
+  free(tr->ya);
+  free(tr->yb);
+  free(tr->one);
+  free(tr->alpha);
+  free(tr->alpha2);
+  free(tr->kv);
+  free(tr->noise);
   free(tr);
 }
 
@@ -85,6 +130,13 @@ static void body_reset(body_track_t *bt)
   bt->head = bt->count = 0;
   bt->rejected = 0;
   bt->outliers_in_row = 0;
+  memset(&bt->learned, 0, sizeof bt->learned);
+}
+
+const tracking_learned_t *tracking_learned(const tracking_t *tr, int body)
+{
+  static const tracking_learned_t none;
+  return tr && body >= 0 && body < TRAJ_MAX_BODIES ? &tr->body[body].learned : &none;
 }
 
 void tracking_reset(tracking_t *tr)
@@ -211,12 +263,456 @@ tracking_verdict_t tracking_add_fix(tracking_t *tr, const traj_scenario_t *s, in
   return TRACKING_ACCEPTED;
 }
 
+
+/* ---- Learning (docs/model.md, "Learning from the track") ---- */
+
+static int phase_at(const traj_body_t *b, double t)
+{
+  for (int k = 0; k < b->n_phases; k++)
+    if (t >= b->phase[k].t_start_s && t < b->phase[k].t_end_s)
+      return k;
+  return -1;
+}
+
+static double gravity_at(const traj_scenario_t *s, const double p[3])
+{
+  double g[3];
+  traj_field2_eval(&s->gravity, p, g);
+  return sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+}
+
+/* The air at height h above the site: density, wind east, north. */
+static void air_at(const traj_scenario_t *s, double h_m, double air[3])
+{
+  traj_air_at(&s->air, h_m + s->site_alt_msl_m, air);
+}
+
+/* The model's steady descent rate of phase ph at time t at p: drag equals
+ * weight, 1/2 rho v^2 C_d S = m g (Zou 2024, eq. (3) at equilibrium), so
+ * v^2 = 2 m g / (rho C_d S) and a factor k on C_d rho / m makes it
+ * v / sqrt(k).  NAN where there is no drag. */
+static double terminal_speed(const traj_scenario_t *s, const traj_phase_t *ph, double t,
+                             const double p[3])
+{
+  double air[3], cds, ma;
+  air_at(s, traj_height_agl(s, p), air);
+  traj_phase_drag(ph, t, air[0], &cds, &ma);
+  if (!(cds > 0.0) || !(air[0] > 0.0) || !(ph->mass_kg > 0.0))
+    return NAN;
+  return sqrt(2.0 * ph->mass_kg * gravity_at(s, p) / (air[0] * cds));
+}
+
+/* The wind error's prior sigma per horizontal component under the paper's
+ * relative factors: the error W ((1 + dV) e^{i dpsi} - 1) ~ W (dV + i dpsi)
+ * has variance |W|^2 (sigma_V^2 + sigma_psi^2), half per component. */
+static double wind_prior_sigma(const mission_t *m, const double air[3])
+{
+  double sv = m->three_sigma[MF_WIND_SPEED] / 3.0;
+  double sd = m->three_sigma[MF_WIND_DIR] / 3.0 * GEO_DEG;
+  return fmax(TRACKING_WIND_SIGMA_FLOOR_MPS,
+              hypot(air[1], air[2]) * sqrt(0.5 * (sv * sv + sd * sd)));
+}
+
+static void reverse(window_t *w, int a, int b)
+{
+  for (b--; a < b; a++, b--) {
+    window_t t = w[a];
+    w[a] = w[b];
+    w[b] = t;
+  }
+}
+
+/* The body's velocity windows into tr->win (the newest TRACKING_MAX_WINDOWS,
+ * in no particular order); returns how many, *fixes the fixes they span. */
+static int make_windows(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, int body,
+                        int *fixes)
+{
+  const body_track_t *bt = &tr->body[body];
+  const traj_body_t *tb = &s->body[body];
+  int nw = 0, used = 0, i = 0;
+  while (i < bt->count - 1) {
+    const tracking_fix_t *a = fix_at(tr, bt, i);
+    int j = i + 1;
+    while (j < bt->count && fix_at(tr, bt, j)->t_s - a->t_s < TRACKING_WINDOW_S)
+      j++;
+    if (j >= bt->count)
+      break;
+    const tracking_fix_t *b = fix_at(tr, bt, j);
+    int from = i;
+    i = j; /* the next window starts where this one ends */
+    double T = b->t_s - a->t_s;
+    if (T > TRACKING_WINDOW_MAX_S)
+      continue; /* a gap: no window over fixes that are not there */
+    int ka = phase_at(tb, a->t_s), kb = phase_at(tb, b->t_s);
+    if (ka < 0 || ka != kb)
+      continue;
+    const traj_phase_t *ph = &tb->phase[ka];
+    double pm[3], tm = 0.5 * (a->t_s + b->t_s);
+    for (int k = 0; k < 3; k++)
+      pm[k] = 0.5 * (a->y[k] + b->y[k]);
+    double vt = terminal_speed(s, ph, tm, pm);
+    if (!isfinite(vt))
+      continue;
+    /* steady: TRACKING_SETTLE_TAU time constants v_t / g after the phase
+     * began or its canopy filled */
+    double settle = TRACKING_SETTLE_TAU * vt / gravity_at(s, pm);
+    if (a->t_s < fmax(ph->t_start_s, ph->t_b_s) + settle)
+      continue;
+    double ha = traj_height_agl(s, a->y), hb = traj_height_agl(s, b->y);
+    double vdown = (ha - hb) / T;
+    if (!(vdown > 0.2 * vt))
+      continue; /* not a steady fall: a factor of 25 lies beyond any prior */
+    double v[3], ea[3], na[3], air[3];
+    for (int k = 0; k < 3; k++)
+      v[k] = (b->y[k] - a->y[k]) / T;
+    traj_field2_eval(&s->east_axis, pm, ea);
+    traj_field2_eval(&s->north_axis, pm, na);
+    window_t *w = &tr->win[nw % TRACKING_MAX_WINDOWS];
+    w->h_m = 0.5 * (ha + hb);
+    air_at(s, w->h_m, air);
+    w->v_down_mps = vdown;
+    w->v_e_mps = v[0] * ea[0] + v[1] * ea[1] + v[2] * ea[2];
+    w->v_n_mps = v[0] * na[0] + v[1] * na[1] + v[2] * na[2];
+    w->sigma_v_mps = sqrt(a->pos_sigma_m * a->pos_sigma_m + b->pos_sigma_m * b->pos_sigma_m) / T;
+    w->lnk = 2.0 * log(vt / vdown);
+    w->sig_lnk = 2.0 * w->sigma_v_mps / vdown;
+    w->wind_e_mps = air[1];
+    w->wind_n_mps = air[2];
+    w->sig_w_mps = wind_prior_sigma(m, air);
+    w->phase = ka;
+    w->fixes = j - from;
+    nw++;
+  }
+  int n = nw < TRACKING_MAX_WINDOWS ? nw : TRACKING_MAX_WINDOWS;
+  for (int k = 0; k < n; k++)
+    used += tr->win[k].fixes;
+  *fixes = n > 0 ? used + 1 : 0;
+  /* back in time order (the ring of windows may have wrapped; order
+   * matters to the noise estimate only): rotate by three reversals */
+  if (nw > TRACKING_MAX_WINDOWS) {
+    int start = nw % TRACKING_MAX_WINDOWS;
+    reverse(tr->win, 0, start);
+    reverse(tr->win, start, n);
+    reverse(tr->win, 0, n);
+  }
+  return n;
+}
+
+/* Cholesky of the n x n a (row-major, lower triangle) in place. */
+static bool cholesky(double *a, int n)
+{
+  for (int j = 0; j < n; j++) {
+    double d = a[j * n + j];
+    for (int k = 0; k < j; k++)
+      d -= a[j * n + k] * a[j * n + k];
+    if (!(d > 0.0))
+      return false;
+    d = sqrt(d);
+    a[j * n + j] = d;
+    for (int i = j + 1; i < n; i++) {
+      double v = a[i * n + j];
+      for (int k = 0; k < j; k++)
+        v -= a[i * n + k] * a[j * n + k];
+      a[i * n + j] = v / d;
+    }
+  }
+  return true;
+}
+
+/* x = L^-1 b (forward), in place. */
+static void forward(const double *l, int n, double *x)
+{
+  for (int i = 0; i < n; i++) {
+    double v = x[i];
+    for (int k = 0; k < i; k++)
+      v -= l[i * n + k] * x[k];
+    x[i] = v / l[i * n + i];
+  }
+}
+
+/* x = L^-T b (backward), in place. */
+static void backward(const double *l, int n, double *x)
+{
+  for (int i = n - 1; i >= 0; i--) {
+    double v = x[i];
+    for (int k = i + 1; k < n; k++)
+      v -= l[k * n + i] * x[k];
+    x[i] = v / l[i * n + i];
+  }
+}
+
+/* The prior covariance in height: c0 + c1 rho(|h1 - h2|), rho the Matern
+ * 3/2 correlation (1 + x) e^-x, x = sqrt 3 d / L (smooth in height: an
+ * exponential's roughness would let the value at a height rest on its
+ * nearest window alone), times s1 s2 when scaled (the wind error's sigma
+ * varies with height). */
+typedef struct kern {
+  double c0, c1, len_m;
+  bool scaled;
+} kern_t;
+
+static double kern(const kern_t *k, double h1, double s1, double h2, double s2)
+{
+  double x = 1.7320508075688772 * fabs(h1 - h2) / k->len_m; /* sqrt 3 d / L */
+  double r = k->c0 + k->c1 * (1.0 + x) * exp(-x);
+  return k->scaled ? s1 * s2 * r : r;
+}
+
+/* Maximum inflation of a prior's variance by the consistency check. */
+#define MAX_INFLATION 1000.0
+
+/*
+ * Gaussian regression in height of one or two columns of observations y1,
+ * y2 (n, at heights h with prior sigmas sg, for a scaled kernel) with
+ * noise variances nv, prior covariance K (kernel *k).  The prior is made
+ * consistent with the innovations, only ever inflated (a track
+ * contradicting the prior widens it, never narrows it): first its part
+ * the same at every height (c0), from the sum of the innovations, (sum
+ * y)^2 = 1^T (K + R) 1 solved for c0's factor (a bias every window shares
+ * is one degree of freedom among n, which the normalised innovation
+ * squared alone would dilute); then the whole prior by lambda, the fixed
+ * point lambda <- lambda q of the normalised innovation squared q = y^T
+ * (lambda K + R)^-1 y / (columns n) until q <= 1.  *k leaves with c0
+ * inflated; *lambda the factor of the whole (gp_at() takes both), *infl
+ * the largest factor of any part.  Leaves lambda K + R factored in tr->mat
+ * and (lambda K + R)^-1 y in tr->alpha (tr->alpha2).  false when the
+ * matrix is not positive definite.
+ */
+static bool gp_fit(tracking_t *tr, int n, const double *h, const double *sg, const double *nv,
+                   const double *y1, const double *y2, kern_t *k, double *lambda, double *infl)
+{
+  kern_t kc = *k, kl = *k;
+  kc.c1 = 0.0;
+  kl.c0 = 0.0;
+  double kc1 = 0.0, kl1 = 0.0, r1 = 0.0;
+  for (int i = 0; i < n; i++) {
+    for (int j = 0; j <= i; j++) {
+      double f = i == j ? 1.0 : 2.0;
+      kc1 += f * kern(&kc, h[i], sg[i], h[j], sg[j]);
+      kl1 += f * kern(&kl, h[i], sg[i], h[j], sg[j]);
+    }
+    r1 += nv[i];
+  }
+  int cols = y2 ? 2 : 1;
+  double lc = 0.0;
+  for (int c = 0; c < cols; c++) {
+    const double *y = c ? y2 : y1;
+    double sy = 0.0;
+    for (int i = 0; i < n; i++)
+      sy += y[i];
+    lc += kc1 > 0.0 ? (sy * sy - kl1 - r1) / kc1 / cols : 0.0;
+  }
+  /* a contradiction in the part every height shares says the prior's
+   * scale is wrong: we cannot tell a bias at every height from a prior too
+   * narrow at every height, so all of it is inflated */
+  lc = fmin(MAX_INFLATION, fmax(1.0, lc));
+  k->c0 *= lc;
+  k->c1 *= lc;
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j <= i; j++)
+      tr->kmat[i * n + j] = kern(k, h[i], sg[i], h[j], sg[j]);
+  double lam = 1.0;
+  for (int it = 0; it < 12; it++) {
+    for (int i = 0; i < n; i++) {
+      for (int j = 0; j <= i; j++)
+        tr->mat[i * n + j] = lam * tr->kmat[i * n + j];
+      tr->mat[i * n + i] += nv[i];
+    }
+    if (!cholesky(tr->mat, n))
+      return false;
+    double q = 0.0;
+    for (int c = 0; c < cols; c++) {
+      double *al = c ? tr->alpha2 : tr->alpha;
+      memcpy(al, c ? y2 : y1, (size_t)n * sizeof *al);
+      forward(tr->mat, n, al);
+      for (int i = 0; i < n; i++)
+        q += al[i] * al[i];
+      backward(tr->mat, n, al);
+    }
+    q /= (double)(cols * n);
+    double next = fmin(MAX_INFLATION, lam * q);
+    if (next <= lam * (1.0 + 1e-3) || it == 11)
+      break; /* consistent (only ever inflated, never deflated) */
+    lam = next;
+  }
+  *lambda = lam;
+  *infl = lc * lam;
+  return true;
+}
+
+/* Posterior mean(s) and variance at height hs (prior sigma ss) after gp_fit. */
+static void gp_at(tracking_t *tr, int n, const double *h, const double *sg, const kern_t *k,
+                  double lam, double hs, double ss, bool two, double *m1, double *m2,
+                  double *var)
+{
+  double *kv = tr->kv;
+  *m1 = *m2 = 0.0;
+  for (int i = 0; i < n; i++) {
+    kv[i] = lam * kern(k, hs, ss, h[i], sg[i]);
+    *m1 += kv[i] * tr->alpha[i];
+    if (two)
+      *m2 += kv[i] * tr->alpha2[i];
+  }
+  forward(tr->mat, n, kv);
+  double v = lam * kern(k, hs, ss, hs, ss);
+  for (int i = 0; i < n; i++)
+    v -= kv[i] * kv[i];
+  *var = fmax(v, 0.0);
+}
+
+/* The empirical noise of a series of window values x (in time order):
+ * half the mean squared difference of neighbours, the Allan variance,
+ * which holds the fixes' correlated errors (a swing under the canopy)
+ * whatever their law; 0 with fewer than two. */
+static double allan_var(const window_t *w, int n, int which)
+{
+  double s2 = 0.0;
+  int c = 0;
+  for (int i = 1; i < n; i++) {
+    if (w[i].phase != w[i - 1].phase)
+      continue;
+    double d = which == 0   ? w[i].lnk - w[i - 1].lnk
+               : which == 1 ? (w[i].v_e_mps - w[i].wind_e_mps) -
+                                  (w[i - 1].v_e_mps - w[i - 1].wind_e_mps)
+                            : (w[i].v_n_mps - w[i].wind_n_mps) -
+                                  (w[i - 1].v_n_mps - w[i - 1].wind_n_mps);
+    s2 += d * d;
+    c++;
+  }
+  return c ? 0.5 * s2 / c : 0.0;
+}
+
+/* Learn body b's factors from its windows into bt->learned and rq->learn. */
+static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, int body,
+                  pipe_request_t *rq)
+{
+  body_track_t *bt = &tr->body[body];
+  tracking_learned_t *L = &bt->learned;
+  memset(L, 0, sizeof *L);
+  memset(&rq->learn, 0, sizeof rq->learn);
+  L->fixes_rejected = bt->rejected;
+  L->rate_factor = 1.0;
+  L->wind_ratio = 1.0;
+  L->rate_inflation = L->wind_inflation = 1.0;
+  int fixes = 0, n = make_windows(tr, s, m, body, &fixes);
+  const tracking_fix_t *last = fix_at(tr, bt, bt->count - 1);
+  const traj_body_t *tb = &s->body[body];
+  int kp = phase_at(tb, last->t_s);
+  double mass = kp >= 0 ? tb->phase[kp].mass_kg : 0.0;
+  double scd = m->three_sigma[MF_DRAG_COEFF] / 3.0, srho = m->three_sigma[MF_DENSITY] / 3.0;
+  double sm = mass > 0.0 ? m->three_sigma[MF_MASS] / 3.0 / mass : 0.0;
+  /* ln k = ln cd + ln rho - ln m: drag and mass the same at every height,
+   * half of density's error too (the model's factor scales the whole
+   * profile), half correlated over TRACKING_RHO_CORR_M */
+  kern_t kr = { scd * scd + sm * sm + 0.5 * srho * srho, 0.5 * srho * srho, TRACKING_RHO_CORR_M,
+                false };
+  /* the wind error: half of its variance the same at every height (the
+   * paper's factors apply to the whole profile), half correlated over
+   * TRACKING_WIND_CORR_M */
+  kern_t kw = { 0.5, 0.5, TRACKING_WIND_CORR_M, true };
+  L->rate_prior_sigma = L->rate_sigma = sqrt(kr.c0 + kr.c1);
+  double h_now = traj_height_agl(s, last->y);
+  /* the remaining fall's heights and the time spent at each (~ sqrt rho) */
+  double gh[TRACKING_GRID], gw[TRACKING_GRID], gs[TRACKING_GRID], wsum = 0.0;
+  for (int g = 0; g < TRACKING_GRID; g++) {
+    double air[3];
+    gh[g] = fmax(h_now, 1.0) * g / (TRACKING_GRID - 1);
+    air_at(s, gh[g], air);
+    gw[g] = sqrt(air[0]);
+    gs[g] = wind_prior_sigma(m, air);
+    wsum += gw[g];
+  }
+  double wp2 = 0.0;
+  for (int g = 0; g < TRACKING_GRID; g++)
+    wp2 += gw[g] * gs[g] * gs[g];
+  L->wind_prior_sigma_mps = sqrt(wp2 / wsum);
+  L->wind_sigma_mps = L->wind_prior_sigma_mps;
+  if (n == 0)
+    return;
+  window_t *w = tr->win;
+  double *hh = tr->hh, *ss = tr->ss, *ya = tr->ya, *yb = tr->yb, *one = tr->one;
+  double av_r = allan_var(w, n, 0), av_w = 0.5 * (allan_var(w, n, 1) + allan_var(w, n, 2));
+  for (int i = 0; i < n; i++) {
+    hh[i] = w[i].h_m;
+    ss[i] = w[i].sig_w_mps;
+    one[i] = 1.0;
+  }
+  /* the descent-rate factor */
+  double rmean = 0.0, rvar = L->rate_prior_sigma * L->rate_prior_sigma, lam = 1.0;
+  if (L->rate_prior_sigma > 0.0) {
+    for (int i = 0; i < n; i++) {
+      ya[i] = w[i].lnk;
+      tr->noise[i] = fmax(w[i].sig_lnk * w[i].sig_lnk, av_r);
+    }
+    double infl;
+    if (gp_fit(tr, n, hh, one, tr->noise, ya, NULL, &kr, &lam, &infl)) {
+      double sm1 = 0.0, sm2 = 0.0, sv = 0.0;
+      for (int g = 0; g < TRACKING_GRID; g++) {
+        double m1, m2, var;
+        gp_at(tr, n, hh, one, &kr, lam, gh[g], 1.0, false, &m1, &m2, &var);
+        sm1 += gw[g] * m1;
+        sm2 += gw[g] * m1 * m1;
+        sv += gw[g] * var;
+      }
+      rmean = sm1 / wsum;
+      /* the mixture's variance over the remaining fall: never below the
+       * spread of the posterior means */
+      rvar = sv / wsum + fmax(0.0, sm2 / wsum - rmean * rmean);
+      L->rate_inflation = infl;
+      double m1, m2, var;
+      gp_at(tr, n, hh, one, &kr, lam, h_now, 1.0, false, &m1, &m2, &var);
+      L->rate_factor = exp(m1);
+      L->rate_sigma = sqrt(var);
+    }
+  }
+  /* the wind's error: track minus sounding, both components */
+  for (int i = 0; i < n; i++) {
+    ya[i] = w[i].v_e_mps - w[i].wind_e_mps;
+    yb[i] = w[i].v_n_mps - w[i].wind_n_mps;
+    tr->noise[i] = fmax(w[i].sigma_v_mps * w[i].sigma_v_mps, av_w);
+  }
+  double ratio = 1.0;
+  lam = 1.0;
+  double infl;
+  if (gp_fit(tr, n, hh, ss, tr->noise, ya, yb, &kw, &lam, &infl)) {
+    double sv = 0.0;
+    for (int g = 0; g < TRACKING_GRID; g++) {
+      double var;
+      gp_at(tr, n, hh, ss, &kw, lam, gh[g], gs[g], true, &bt->grid_e[g], &bt->grid_n[g], &var);
+      bt->grid_h[g] = gh[g];
+      sv += gw[g] * var;
+    }
+    ratio = sqrt(sv / wp2);
+    double air[3], var;
+    air_at(s, h_now, air);
+    double s_now = wind_prior_sigma(m, air);
+    gp_at(tr, n, hh, ss, &kw, lam, h_now, s_now, true, &L->wind_east_mps, &L->wind_north_mps,
+          &var);
+    L->wind_sigma_mps = sqrt(var);
+    L->wind_prior_sigma_mps = s_now;
+    L->wind_inflation = infl;
+    rq->learn.n_wind = TRACKING_GRID;
+    rq->learn.wind_h_agl_m = bt->grid_h;
+    rq->learn.wind_east_mps = bt->grid_e;
+    rq->learn.wind_north_mps = bt->grid_n;
+  }
+  L->wind_ratio = ratio;
+  L->on = true;
+  L->windows = n;
+  L->fixes_used = fixes;
+  rq->learn.on = true;
+  rq->learn.rate_mean = rmean;
+  rq->learn.rate_sigma = sqrt(rvar);
+  rq->learn.rate_prior_sigma = L->rate_prior_sigma;
+  rq->learn.mass_kg = mass;
+  rq->learn.wind_ratio = ratio;
+}
+
 fp_status_t tracking_fill_request(tracking_t *tr, const traj_scenario_t *s, const mission_t *m,
                                   int body, pipe_request_t *rq, fp_error_t *err)
 {
-  (void)m;
   const tracking_fix_t *l = tracking_last(tr, body);
-  if (!l || !s || body >= s->n_bodies)
+  if (!l || !s || !m || body >= s->n_bodies)
     return fp_fail(err, FP_ERR_ARG, "tracking: body %d has no accepted fix to re-predict from",
                    body);
   rq->track_body = body;
@@ -224,5 +720,6 @@ fp_status_t tracking_fill_request(tracking_t *tr, const traj_scenario_t *s, cons
   memcpy(rq->track_y, l->y, sizeof rq->track_y);
   rq->track_pos_3sigma_m = 3.0 * l->pos_sigma_m;
   rq->track_vel_3sigma_mps = 3.0 * l->vel_sigma_mps;
+  learn(tr, s, m, body, rq);
   return FP_OK;
 }

@@ -169,4 +169,46 @@ void unc_apply(const unc_model_t *u, const traj_scenario_t *s, const double dev[
   smp->rho_scale = 1.0 + dev[MF_DENSITY];
   smp->wind_dir_deg = dev[MF_WIND_DIR];
   smp->wind_scale = 1.0 + dev[MF_WIND_SPEED];
+  if (u->learn.on)
+    unc_learn_apply(&u->learn, smp);
+}
+
+void unc_learn_apply(const unc_learn_t *l, traj_sample_t *smp)
+{
+  /* the descent-rate factor: the sample's standardised deviate, posterior */
+  double lk = log(smp->cd_scale) + log(smp->rho_scale) +
+              (l->mass_kg > 0.0 ? -log1p(smp->dmass_kg / l->mass_kg) : 0.0);
+  double post = l->rate_mean + (l->rate_prior_sigma > 0.0 ? l->rate_sigma * lk /
+                                                              l->rate_prior_sigma : 0.0);
+  smp->cd_scale *= exp(post - lk);
+  /* the wind's deviation (1 + dV) e^{i dpsi} - 1 scaled by the ratio: the
+   * new factor is 1 + r ((1 + dV) e^{i dpsi} - 1), exactly */
+  double a = smp->wind_dir_deg * GEO_DEG, r = l->wind_ratio;
+  double re = 1.0 + r * (smp->wind_scale * cos(a) - 1.0), im = r * smp->wind_scale * sin(a);
+  smp->wind_scale = hypot(re, im);
+  smp->wind_dir_deg = atan2(im, re) / GEO_DEG;
+}
+
+void unc_learn_wind(const unc_learn_t *l, double h, double *e, double *n)
+{
+  *e = *n = 0.0;
+  if (!l->on || l->n_wind < 2)
+    return;
+  const double *hs = l->wind_h_agl_m;
+  size_t k = 0, last = l->n_wind - 1;
+  if (h <= hs[0]) {
+    *e = l->wind_east_mps[0];
+    *n = l->wind_north_mps[0];
+    return;
+  }
+  if (h >= hs[last]) {
+    *e = l->wind_east_mps[last];
+    *n = l->wind_north_mps[last];
+    return;
+  }
+  while (k + 1 < last && hs[k + 1] < h)
+    k++;
+  double w = (h - hs[k]) / (hs[k + 1] - hs[k]);
+  *e = l->wind_east_mps[k] + w * (l->wind_east_mps[k + 1] - l->wind_east_mps[k]);
+  *n = l->wind_north_mps[k] + w * (l->wind_north_mps[k + 1] - l->wind_north_mps[k]);
 }

@@ -21,6 +21,7 @@
 #include "fp/mission.h"
 #include "traj/descent.h"
 #include "traj/odesign.h"
+#include "traj/uncertainty.h"
 
 /* What a level says (docs/topics.md, "Data model"); the figures below are
  * finite for PIPE_LEVEL_REACHED only, NAN otherwise. */
@@ -191,6 +192,14 @@ typedef struct pipe_request {
    * quantiles alone.
    */
   bool containment_control;
+  /*
+   * What the tracked body's history taught (traj/tracking.h fills it; on =
+   * false: the prior): the samples' factors are mapped through it
+   * (unc_learn_t) and its mean wind error is added to the sounding's wind
+   * for every body of the computation.  Its wind arrays are borrowed for
+   * the call.
+   */
+  unc_learn_t learn;
 } pipe_request_t;
 
 /* The factors g widens: the wind's direction and speed, which drive the

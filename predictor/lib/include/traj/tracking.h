@@ -92,9 +92,55 @@ const tracking_fix_t *tracking_last(const tracking_t *tr, int body);
 int tracking_count(const tracking_t *tr, int body);    /* accepted fixes kept */
 long tracking_rejected(const tracking_t *tr, int body); /* rejected since the reset */
 
+/* Learning (docs/model.md, "Learning from the track"): velocities over
+ * windows of at least TRACKING_WINDOW_S between fixes present (a window
+ * never spans more than TRACKING_WINDOW_MAX_S: a gap ends it), of the
+ * body's steady fall only (not within TRACKING_SETTLE_TAU time constants
+ * v_t / g of a phase's start or inside an inflation); at most
+ * TRACKING_MAX_WINDOWS, the newest.  The height correlation of the
+ * descent-rate factor's density part, and the wind error's (until the
+ * fitted model of common/ is used): Matern 3/2 with these lengths. */
+#define TRACKING_WINDOW_S 10.0
+#define TRACKING_WINDOW_MAX_S 30.0
+#define TRACKING_SETTLE_TAU 5.0
+#define TRACKING_MAX_WINDOWS 256
+#define TRACKING_RHO_CORR_M 8000.0
+#define TRACKING_WIND_CORR_M 2000.0
+/* The wind error's prior sigma per component is never below this (the
+ * paper's relative factors give none where the sounding is calm). */
+#define TRACKING_WIND_SIGMA_FLOOR_MPS 0.5
+/* Heights of the remaining fall the posterior is evaluated at. */
+#define TRACKING_GRID 32
+
+/* What a body's track has taught, as the last tracking_fill_request()
+ * computed it: the posterior at the body's height (what the heights flown
+ * show).  What the samples are mapped through (pipe_request_t.learn) is
+ * the posterior over the remaining fall, weighted by the time spent at
+ * each height (sqrt of the density): its mean wind error per height, and
+ * for the descent-rate factor and the wind's sigma ratio the averages. */
+typedef struct tracking_learned {
+  bool on;                    /* at least one window learned from */
+  int windows;                /* velocity windows learned from */
+  int fixes_used;             /* accepted fixes those windows span */
+  long fixes_rejected;        /* rejected since the reset, by any reason */
+  double rate_factor;         /* exp(mean ln k): 1 = the model's descent rate factor */
+  double rate_sigma;          /* sigma of ln k (relative sigma of k) */
+  double rate_prior_sigma;
+  double rate_inflation;      /* the prior's variance scaled by it (>= 1): consistency */
+  double wind_east_mps, wind_north_mps; /* mean wind error (track minus sounding) */
+  double wind_sigma_mps, wind_prior_sigma_mps; /* per component */
+  double wind_ratio;          /* posterior / prior sigma over the remaining fall (RMS),
+                                 applied to the samples */
+  double wind_inflation;      /* as rate_inflation, for the wind error */
+} tracking_learned_t;
+
+/* The body's learned state (all zero, on = false, before any). */
+const tracking_learned_t *tracking_learned(const tracking_t *tr, int body);
+
 /* Make rq a re-prediction of body `body` from its newest accepted fix:
- * track_body, track_t_s, track_y and the 3-sigma of the fix.  FP_ERR_ARG
- * when the body has no fix (rq unchanged). */
+ * track_body, track_t_s, track_y and the 3-sigma of the fix, and rq->learn
+ * from what the body's history teaches (rq->learn.on false when it teaches
+ * nothing yet).  FP_ERR_ARG when the body has no fix (rq unchanged). */
 fp_status_t tracking_fill_request(tracking_t *tr, const traj_scenario_t *s, const mission_t *m,
                                   int body, pipe_request_t *rq, fp_error_t *err);
 

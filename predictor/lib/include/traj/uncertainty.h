@@ -17,6 +17,32 @@
  * psi_w, V_w). */
 extern const char *const unc_factor_names[MF_COUNT];
 
+/*
+ * What a body's track has taught (traj/tracking.h; docs/model.md, "Learning
+ * from the track"), as a posterior the samples' factors are mapped through:
+ * each sample keeps its standardised prior deviate and takes the
+ * posterior's mean and sigma, so the sampler, the weights and the
+ * orthogonal design are unchanged.
+ *   descent-rate factor k = drag x density / mass relative to the model's
+ *   (only their product is identifiable from a fall): a sample's
+ *   ln k_s = ln cd_scale + ln rho_scale - ln(1 + dmass / mass_kg) becomes
+ *   rate_mean + rate_sigma ln k_s / rate_prior_sigma, carried by cd_scale;
+ *   the wind's error: each sample's deviation from the sounding's wind,
+ *   W ((1 + dV) R(dpsi) - 1), is scaled by wind_ratio (the posterior's
+ *   sigma over the prior's; > 1 when the track contradicts the prior), and
+ *   the posterior mean (wind_east_mps, wind_north_mps at heights
+ *   wind_h_agl_m, ascending, linear between, the ends held beyond; n_wind
+ *   0: none; borrowed) is added to the sounding's wind.
+ */
+typedef struct unc_learn {
+  bool on;
+  double rate_mean, rate_sigma, rate_prior_sigma;
+  double mass_kg;
+  double wind_ratio;
+  size_t n_wind;
+  const double *wind_h_agl_m, *wind_east_mps, *wind_north_mps;
+} unc_learn_t;
+
 typedef struct unc_model {
   int dim;                     /* number of uncertain factors */
   int factor[MF_COUNT];        /* dimension k -> factor */
@@ -24,6 +50,7 @@ typedef struct unc_model {
   double dep_lat_deg, dep_lon_deg, dep_alt_m, dep_speed_mps, dep_fpa_deg, dep_az_deg;
   bool track;                  /* initial state = track_y + ENU offsets */
   double track_y[6];
+  unc_learn_t learn;           /* on: the samples' factors mapped through it */
 } unc_model_t;
 
 void unc_init(unc_model_t *u, const mission_t *m);
@@ -72,8 +99,17 @@ double unc_log_density(const unc_model_t *u, const double dev[MF_COUNT]);
  * of speed, flight path, azimuth), and unc_apply() adds them to track_y. */
 void unc_set_track(unc_model_t *u, const double track_y[6], double pos_3s_m, double vel_3s_mps);
 
-/* Initial state and model perturbation of a sample with deviations `dev`. */
+/* Initial state and model perturbation of a sample with deviations `dev`
+ * (through u->learn when it is on). */
 void unc_apply(const unc_model_t *u, const traj_scenario_t *s, const double dev[MF_COUNT],
                double y0[6], traj_sample_t *smp);
+
+/* A sample's drag and wind factors mapped through what was learned (the
+ * mean wind is the scenario's, pipe_compute() adds it to the air). */
+void unc_learn_apply(const unc_learn_t *l, traj_sample_t *smp);
+
+/* The learned mean wind error (east, north m/s) at height h_agl_m: 0, 0
+ * when there is none. */
+void unc_learn_wind(const unc_learn_t *l, double h_agl_m, double *e_mps, double *n_mps);
 
 #endif

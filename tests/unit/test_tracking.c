@@ -1,0 +1,344 @@
+/*
+ * Re-prediction from tracking (traj/tracking.h) against independent
+ * expectations: a track simulated with the project's own integrator from
+ * a known truth (drag 1.2 times the model's, the sounding's wind off by
+ * (3, -2) m/s), its fixes at 1 Hz with white noise and a pendulum's swing
+ * under the canopy, must teach that truth within the stated sigma, with
+ * the sigma shrinking as fixes accumulate; a track contradicting the
+ * sounding must widen the pipeline, not narrow it onto a wrong point;
+ * every reject reason is provoked and rejected fixes change nothing.
+ */
+#include "harness.h"
+
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fp/geodesy.h"
+#include "traj/descent.h"
+#include "traj/pipeline.h"
+#include "traj/tracking.h"
+#include "traj/uncertainty.h"
+
+static mission_t mis, mis_truth;
+static traj_scenario_t sc, sc_truth;
+
+#define MAX_T 2000
+
+/* The truth: states at 1 Hz (NAN after the landing), its landing. */
+static double truth_y[MAX_T][6];
+static int truth_n;
+static traj_result_t truth_land;
+
+/* The predictor's mission (the built-in Chang'e-5 one, capsule only) and
+ * the truth's: its wind the sounding's plus (de, dn) m/s at every level. */
+static void setup(double de, double dn, double cd_scale)
+{
+  fp_error_t err;
+  if (mission_load_builtin(&mis, &err) != FP_OK)
+    harness_fail(__FILE__, __LINE__, "%s", err.msg);
+  mis_truth = mis;
+  for (size_t k = 0; k < mis_truth.wind.n; k++) {
+    wind_level_t *l = &mis_truth.wind.level[k];
+    double a = l->dir_from_deg * GEO_DEG;
+    double e = -l->speed_mps * sin(a) + de, n = -l->speed_mps * cos(a) + dn;
+    l->speed_mps = hypot(e, n);
+    l->dir_from_deg = fmod(atan2(-e, -n) / GEO_DEG + 360.0, 360.0);
+  }
+  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  CHECK_OK(traj_scenario_create(&sc_truth, &mis_truth, &err));
+  traj_integrator_t *it = traj_integrator_create(1, &err);
+  CHECK(it != NULL);
+  static double times[MAX_T];
+  for (int k = 0; k < MAX_T; k++)
+    times[k] = (double)k;
+  traj_sample_t smp = traj_sample_nominal;
+  smp.cd_scale = cd_scale;
+  traj_times_t tm = { MAX_T, times, &truth_y[0][0] };
+  CHECK_OK(traj_integrate_ex(it, &sc_truth, 0, 0.0, 1, sc_truth.y0, &smp, &truth_land, NULL, &tm,
+                             &err));
+  traj_integrator_destroy(it);
+  truth_n = (int)floor(truth_land.t_land_s);
+  if (truth_n > MAX_T)
+    truth_n = MAX_T;
+}
+
+static void teardown(void)
+{
+  traj_scenario_destroy(&sc);
+  traj_scenario_destroy(&sc_truth);
+}
+
+/* Fix k of the truth as a tracker reports it: white noise of 3 m per
+ * axis and a swing of 4 m amplitude, period 6.3 s, in a random
+ * horizontal direction (the canopy's pendulum: errors correlated over
+ * seconds); stated sigma 5 m and 0.8 m/s. */
+static tracking_fix_t fix_of(gsl_rng *r, int k, double swing_dir, double swing_phase)
+{
+  tracking_fix_t f = { .t_s = (double)k, .pos_sigma_m = 5.0, .vel_sigma_mps = 0.8 };
+  double sw = 4.0 * sin(2.0 * GEO_PI * k / 6.3 + swing_phase);
+  double sv = 4.0 * 2.0 * GEO_PI / 6.3 * cos(2.0 * GEO_PI * k / 6.3 + swing_phase);
+  for (int j = 0; j < 3; j++)
+    f.y[j] = truth_y[k][j] + gsl_ran_gaussian(r, 3.0);
+  f.y[0] += sw * cos(swing_dir);
+  f.y[1] += sw * sin(swing_dir);
+  for (int j = 3; j < 6; j++)
+    f.y[j] = truth_y[k][j] + gsl_ran_gaussian(r, 0.5);
+  f.y[3] += sv * cos(swing_dir);
+  f.y[4] += sv * sin(swing_dir);
+  f.seq = (uint32_t)k;
+  return f;
+}
+
+/* Feed fixes [k0, k1) of one seeded track; returns the accepted count. */
+static int feed(tracking_t *tr, gsl_rng *r, int k0, int k1, double dir, double phase)
+{
+  int acc = 0;
+  fp_error_t err;
+  for (int k = k0; k < k1 && k < truth_n; k++) {
+    tracking_fix_t f = fix_of(r, k, dir, phase);
+    acc += tracking_add_fix(tr, &sc, 0, &f, &err) == TRACKING_ACCEPTED;
+  }
+  return acc;
+}
+
+TEST_CASE(learning_recovers_a_known_drag_factor_and_wind_bias)
+{
+  setup(3.0, -2.0, 1.2);
+  fp_error_t err;
+  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+  CHECK(tr != NULL);
+  int stops[3] = { truth_n / 4, truth_n / 2, 3 * truth_n / 4 };
+  for (unsigned long seed = 1; seed <= 5; seed++) {
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, seed);
+    double dir = gsl_rng_uniform(r) * 2.0 * GEO_PI, phase = gsl_rng_uniform(r) * 2.0 * GEO_PI;
+    tracking_reset(tr);
+    double prev_rs = INFINITY, prev_ws = INFINITY;
+    int k = 0;
+    for (int si = 0; si < 3; si++) {
+      CHECK(feed(tr, r, k, stops[si], dir, phase) == stops[si] - k); /* none rejected */
+      k = stops[si];
+      pipe_request_t rq = pipe_request_from_mission(&mis);
+      CHECK_OK(tracking_fill_request(tr, &sc, &mis, 0, &rq, &err));
+      const tracking_learned_t *L = tracking_learned(tr, 0);
+      printf("seed %lu, %4d s: %3d windows, rate %.3f (sigma %.3f, prior %.3f, x%.1f), wind "
+             "error %+.2f %+.2f m/s (sigma %.2f, prior %.2f, x%.1f), ratio %.2f\n",
+             seed, k, L->windows, L->rate_factor, L->rate_sigma, L->rate_prior_sigma,
+             L->rate_inflation, L->wind_east_mps, L->wind_north_mps, L->wind_sigma_mps,
+             L->wind_prior_sigma_mps, L->wind_inflation, L->wind_ratio);
+      CHECK(L->on && rq.learn.on && L->windows > 3 && L->fixes_rejected == 0);
+      /* within 3 of its stated sigma: the truth's ln 1.2 and (3, -2) */
+      CHECK(fabs(log(L->rate_factor) - log(1.2)) <= 3.0 * L->rate_sigma);
+      CHECK(fabs(L->wind_east_mps - 3.0) <= 3.0 * L->wind_sigma_mps);
+      CHECK(fabs(L->wind_north_mps + 2.0) <= 3.0 * L->wind_sigma_mps);
+      /* and it has learned: sharper than the prior, the wind sharper with
+       * more fixes; the factor (6 sigma of the prior's drag off: the prior
+       * inflated by the consistency check) levels off where the inflated
+       * prior's trend in height limits it at the newest height, never wider */
+      CHECK(L->rate_sigma < 0.6 * L->rate_prior_sigma && L->rate_sigma < 1.05 * prev_rs);
+      CHECK(L->wind_sigma_mps < prev_ws && L->wind_sigma_mps < 0.4 * L->wind_prior_sigma_mps);
+      CHECK(L->rate_inflation > 1.0); /* 1.2 lies 6 of the prior's drag sigma off */
+      prev_rs = L->rate_sigma;
+      prev_ws = L->wind_sigma_mps;
+    }
+    gsl_rng_free(r);
+  }
+  tracking_destroy(tr);
+  teardown();
+}
+
+/* Ground level's containment radius at probability p of body 0. */
+static double radius_at(const pipe_result_t *r, double p)
+{
+  const pipe_level_t *l = &r->body[0].level[0];
+  for (int c = 0; c < l->n_containment; c++)
+    if (fabs(l->containment[c].probability - p) < 1e-9)
+      return l->containment[c].radius_m;
+  return NAN;
+}
+
+TEST_CASE(a_track_contradicting_the_sounding_widens_the_pipeline)
+{
+  /* the truth's wind 12.8 m/s off the sounding, ~5 of the prior's sigma */
+  setup(-10.0, 8.0, 1.0);
+  fp_error_t err;
+  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+  gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(r, 7);
+  int stop = truth_n / 3;
+  CHECK(feed(tr, r, 0, stop, 0.4, 1.1) == stop);
+  pipe_request_t rq = pipe_request_from_mission(&mis);
+  rq.samples = 200;
+  rq.n_bodies = 1;
+  CHECK_OK(tracking_fill_request(tr, &sc, &mis, 0, &rq, &err));
+  const tracking_learned_t *L = tracking_learned(tr, 0);
+  printf("wind error %+.2f %+.2f m/s (sigma %.2f, prior %.2f), inflation %.1f, ratio %.2f\n",
+         L->wind_east_mps, L->wind_north_mps, L->wind_sigma_mps, L->wind_prior_sigma_mps,
+         L->wind_inflation, L->wind_ratio);
+  CHECK(L->wind_inflation > 4.0 && L->wind_ratio > 1.0);
+  pipe_t *p = pipe_create(&sc, &mis, rq.samples, 2, &err);
+  CHECK(p != NULL);
+  const pipe_result_t *res;
+  pipe_request_t prior = rq;
+  prior.learn.on = false;
+  CHECK_OK(pipe_compute(p, &prior, &res, &err));
+  double r_prior = radius_at(res, 0.9), env_prior = res->body[0].level[0].radius_m;
+  double miss_prior = hypot(res->body[0].exp_land_east_m - truth_land.land[0],
+                            res->body[0].exp_land_north_m - truth_land.land[1]);
+  CHECK_OK(pipe_compute(p, &rq, &res, &err));
+  double r_learn = radius_at(res, 0.9), env_learn = res->body[0].level[0].radius_m;
+  double miss_learn = hypot(res->body[0].exp_land_east_m - truth_land.land[0],
+                            res->body[0].exp_land_north_m - truth_land.land[1]);
+  printf("0.9 radius %.0f -> %.0f m, envelope %.0f -> %.0f m, miss %.0f -> %.0f m\n", r_prior,
+         r_learn, env_prior, env_learn, miss_prior, miss_learn);
+  CHECK(r_learn > r_prior && env_learn > env_prior);
+  /* the truth, outside the prior's envelope, is inside the learned one */
+  CHECK(miss_learn < env_learn);
+  CHECK(miss_learn < miss_prior);
+  pipe_destroy(p);
+  gsl_rng_free(r);
+  tracking_destroy(tr);
+  teardown();
+}
+
+TEST_CASE(every_reject_reason_and_rejects_change_nothing)
+{
+  setup(3.0, -2.0, 1.2);
+  fp_error_t err;
+  tracking_t *a = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+  tracking_t *b = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+  gsl_rng *ra = gsl_rng_alloc(gsl_rng_mt19937), *rb = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(ra, 3);
+  gsl_rng_set(rb, 3);
+  int stop = truth_n / 2;
+  /* the same fixes into both; into a, every kind of bad fix among them */
+  for (int k = 0; k < stop; k++) {
+    tracking_fix_t f = fix_of(ra, k, 1.0, 0.5);
+    tracking_fix_t g = fix_of(rb, k, 1.0, 0.5);
+    CHECK(tracking_add_fix(b, &sc, 0, &g, &err) == TRACKING_ACCEPTED);
+    CHECK(tracking_add_fix(a, &sc, 0, &f, &err) == TRACKING_ACCEPTED);
+    if (k == 100) {
+      tracking_fix_t x = f; /* the same instant again */
+      CHECK(tracking_add_fix(a, &sc, 0, &x, &err) == TRACKING_STALE);
+      x.t_s -= 0.5; /* older */
+      CHECK(tracking_add_fix(a, &sc, 0, &x, &err) == TRACKING_STALE);
+      x = f;
+      x.t_s += 0.5;
+      x.y[0] += 1000.0; /* 2 km/s */
+      CHECK(tracking_add_fix(a, &sc, 0, &x, &err) == TRACKING_SPEED);
+      printf("%s\n", err.msg);
+      x.y[0] = f.y[0] + 150.0; /* 300 m/s: possible, but far outside the gate */
+      CHECK(tracking_add_fix(a, &sc, 0, &x, &err) == TRACKING_OUTLIER);
+      printf("%s\n", err.msg);
+      x.y[0] = f.y[0];
+      x.y[2] = f.y[2] + 60.0; /* a falling body 60 m higher half a second later */
+      CHECK(tracking_add_fix(a, &sc, 0, &x, &err) == TRACKING_CLIMB);
+      printf("%s\n", err.msg);
+      x.y[2] = NAN;
+      CHECK(tracking_add_fix(a, &sc, 0, &x, &err) == TRACKING_BAD_ARG);
+      x = f;
+      x.t_s += 0.5;
+      x.pos_sigma_m = 0.0;
+      CHECK(tracking_add_fix(a, &sc, 0, &x, &err) == TRACKING_BAD_ARG);
+      CHECK(tracking_add_fix(a, &sc, 9, &x, &err) == TRACKING_BAD_ARG); /* no such body */
+    }
+  }
+  CHECK(tracking_rejected(a, 0) == 7 && tracking_rejected(b, 0) == 0);
+  CHECK(tracking_count(a, 0) == tracking_count(b, 0));
+  CHECK(strcmp(tracking_reason(TRACKING_OUTLIER), "track_outlier") == 0);
+  CHECK(tracking_reason(TRACKING_ACCEPTED) == NULL);
+  pipe_request_t qa = pipe_request_from_mission(&mis), qb = qa;
+  CHECK_OK(tracking_fill_request(a, &sc, &mis, 0, &qa, &err));
+  CHECK_OK(tracking_fill_request(b, &sc, &mis, 0, &qb, &err));
+  const tracking_learned_t *la = tracking_learned(a, 0), *lb = tracking_learned(b, 0);
+  /* never learned from: what was learned is the same to the bit */
+  CHECK(la->windows == lb->windows && la->rate_factor == lb->rate_factor &&
+        la->wind_east_mps == lb->wind_east_mps && la->wind_ratio == lb->wind_ratio);
+  CHECK(la->fixes_rejected == 7 && lb->fixes_rejected == 0);
+  /* a track that has moved (5 outliers in a row, the same offset): the
+   * sixth restarts the history from itself */
+  tracking_fix_t base = *tracking_last(a, 0);
+  for (int i = 0; i < 6; i++) {
+    tracking_fix_t f = base;
+    double dt = 0.2 * (i + 1); /* 100 m off: possible speeds, beyond the gate */
+    for (int j = 0; j < 3; j++)
+      f.y[j] += base.y[3 + j] * dt;
+    f.y[1] += 100.0;
+    f.t_s += dt;
+    tracking_verdict_t v = tracking_add_fix(a, &sc, 0, &f, &err);
+    CHECK(v == (i < 5 ? TRACKING_OUTLIER : TRACKING_ACCEPTED));
+  }
+  CHECK(tracking_count(a, 0) == 1);
+  /* a new deployment: back to the prior */
+  tracking_reset(a);
+  CHECK(tracking_last(a, 0) == NULL && !tracking_learned(a, 0)->on);
+  CHECK(tracking_fill_request(a, &sc, &mis, 0, &qa, &err) == FP_ERR_ARG);
+  gsl_rng_free(ra);
+  gsl_rng_free(rb);
+  tracking_destroy(a);
+  tracking_destroy(b);
+  teardown();
+}
+
+TEST_CASE(a_gap_is_never_spanned_and_the_learning_holds)
+{
+  setup(3.0, -2.0, 1.2);
+  fp_error_t err;
+  tracking_t *full = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+  tracking_t *gap = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+  gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(r, 11);
+  int stop = truth_n / 2, g0 = stop / 2, g1 = g0 + 90; /* 90 s without fixes */
+  for (int k = 0; k < stop; k++) {
+    tracking_fix_t f = fix_of(r, k, 2.0, 0.3);
+    CHECK(tracking_add_fix(full, &sc, 0, &f, &err) == TRACKING_ACCEPTED);
+    if (k < g0 || k >= g1)
+      CHECK(tracking_add_fix(gap, &sc, 0, &f, &err) == TRACKING_ACCEPTED);
+  }
+  pipe_request_t q = pipe_request_from_mission(&mis);
+  CHECK_OK(tracking_fill_request(full, &sc, &mis, 0, &q, &err));
+  tracking_learned_t lf = *tracking_learned(full, 0);
+  CHECK_OK(tracking_fill_request(gap, &sc, &mis, 0, &q, &err));
+  const tracking_learned_t *lg = tracking_learned(gap, 0);
+  printf("windows %d full, %d with the gap; rate %.3f / %.3f\n", lf.windows, lg->windows,
+         lf.rate_factor, lg->rate_factor);
+  /* 9 windows of 10 s fall into the gap, the one across it is not formed */
+  CHECK(lg->windows == lf.windows - 9 || lg->windows == lf.windows - 10);
+  CHECK(lg->fixes_used < lf.fixes_used);
+  CHECK(fabs(log(lg->rate_factor) - log(1.2)) <= 3.0 * lg->rate_sigma);
+  CHECK(fabs(lg->wind_east_mps - 3.0) <= 3.0 * lg->wind_sigma_mps);
+  gsl_rng_free(r);
+  tracking_destroy(full);
+  tracking_destroy(gap);
+  teardown();
+}
+
+TEST_CASE(the_prior_posterior_maps_every_sample_to_itself)
+{
+  unc_learn_t l = { .on = true, .rate_mean = 0.0, .rate_sigma = 0.075,
+                    .rate_prior_sigma = 0.075, .mass_kg = 310.0, .wind_ratio = 1.0 };
+  traj_sample_t s = { 2.385, 1.07, 0.93, 1.15, -7.5 }, t = s;
+  unc_learn_apply(&l, &t);
+  CHECK_NEAR(t.cd_scale, s.cd_scale, 1e-12, "the prior through itself");
+  CHECK_NEAR(t.wind_scale, s.wind_scale, 1e-12, "ratio 1");
+  CHECK_NEAR(t.wind_dir_deg, s.wind_dir_deg, 1e-10, "ratio 1");
+  /* certain posterior: every sample the posterior's factor, the wind its mean */
+  l.rate_mean = log(1.2);
+  l.rate_sigma = 0.0;
+  l.wind_ratio = 0.0;
+  t = s;
+  unc_learn_apply(&l, &t);
+  double k = t.cd_scale * t.rho_scale / (1.0 + t.dmass_kg / l.mass_kg);
+  CHECK_NEAR(k, 1.2, 1e-12, "the factor's product");
+  CHECK_NEAR(t.wind_scale, 1.0, 1e-12, "no deviation left");
+  CHECK_NEAR(t.wind_dir_deg, 0.0, 1e-12, "no deviation left");
+  /* ratio 2: the deviation vector doubled */
+  l.wind_ratio = 2.0;
+  t = s;
+  unc_learn_apply(&l, &t);
+  double a = s.wind_dir_deg * GEO_DEG, b = t.wind_dir_deg * GEO_DEG;
+  CHECK_NEAR(t.wind_scale * cos(b) - 1.0, 2.0 * (s.wind_scale * cos(a) - 1.0), 1e-12, "re");
+  CHECK_NEAR(t.wind_scale * sin(b), 2.0 * s.wind_scale * sin(a), 1e-12, "im");
+}

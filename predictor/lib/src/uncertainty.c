@@ -3,6 +3,7 @@
 
 #include <gsl/gsl_cdf.h>
 #include <math.h>
+#include <string.h>
 
 const char *const unc_factor_names[MF_COUNT] = { "r", "theta", "phi", "V", "gamma", "psi",
                                                  "m", "C_d", "rho", "psi_w", "V_w" };
@@ -30,6 +31,7 @@ void unc_set_track(unc_model_t *u, const double track_y[6], double pos_3s_m, dou
 void unc_init(unc_model_t *u, const mission_t *m)
 {
   u->track = false;
+  memset(&u->learn, 0, sizeof u->learn);
   u->dim = 0;
   for (int f = 0; f < MF_COUNT; f++) {
     u->three_sigma[f] = m->three_sigma[f];

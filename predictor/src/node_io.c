@@ -70,6 +70,7 @@ void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const m
   msg->effective_samples = pb->effective_samples;
   copy_str(msg->sampler, sizeof msg->sampler, samp_name(r->sampler));
   sample_size_to_msg(r, &msg->sample_size);
+  pio_learned_to_msg(NULL, &msg->learned);
   msg->coverage_probability = m->pipeline.coverage_probability;
   msg->containment_confidence = PIPE_CONTAINMENT_CONFIDENCE;
   msg->deployment_seq = meta->deployment_seq;
@@ -200,6 +201,29 @@ fp_status_t pio_deployment_from_msg(const fp_DeploymentEvent *msg, mission_t *m,
     return rc;
   *m = tmp;
   return FP_OK;
+}
+
+void pio_learned_to_msg(const tracking_learned_t *l, fp_LearnedFactors *o)
+{
+  if (!l) {
+    *o = (fp_LearnedFactors){ .rate_factor = 1.0, .rate_sigma = NAN, .rate_prior_sigma = NAN,
+                       .wind_sigma_mps = NAN, .wind_prior_sigma_mps = NAN,
+                       .wind_ratio = 1.0, .inflation = 1.0 };
+    return;
+  }
+  *o = (fp_LearnedFactors){ .learning = l->on,
+                     .windows = (uint32_t)l->windows,
+                     .fixes_used = (uint32_t)l->fixes_used,
+                     .fixes_rejected = (uint64_t)l->fixes_rejected,
+                     .rate_factor = l->rate_factor,
+                     .rate_sigma = l->rate_sigma,
+                     .rate_prior_sigma = l->rate_prior_sigma,
+                     .wind_bias_east_mps = l->wind_east_mps,
+                     .wind_bias_north_mps = l->wind_north_mps,
+                     .wind_sigma_mps = l->wind_sigma_mps,
+                     .wind_prior_sigma_mps = l->wind_prior_sigma_mps,
+                     .wind_ratio = l->wind_ratio,
+                     .inflation = fmax(l->rate_inflation, l->wind_inflation) };
 }
 
 fp_status_t pio_track_from_msg(const fp_BodyTrack *msg, const traj_scenario_t *s,

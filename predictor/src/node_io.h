@@ -8,6 +8,7 @@
 #include "flight_pipeline.h"
 #include "fp/mission.h"
 #include "traj/pipeline.h"
+#include "traj/tracking.h"
 
 /* What a pipeline was computed from, for the FlightPipeline sample. */
 typedef struct pio_meta {
@@ -28,6 +29,10 @@ void pio_pipeline_to_msg(const pipe_t *p, const pipe_result_t *r, int b, const m
                          fp_PipelineStatus status, const char *status_text,
                          fp_FlightPipeline *msg, fp_PipelineLevel *buf,
                          fp_ContainmentRadius *kbuf, fp_Crossing *cbuf);
+
+/* What a body's track taught (NULL: nothing, the prior) as FlightPipeline's
+ * LearnedFactors; pio_pipeline_to_msg() writes it for NULL. */
+void pio_learned_to_msg(const tracking_learned_t *l, fp_LearnedFactors *out);
 
 /* Validate a WindSounding and convert it; err says station, level, field,
  * value and limit.  *w is unchanged on error. */

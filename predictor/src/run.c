@@ -247,6 +247,8 @@ static bool compute(run_state_t *st, int track_body, fp_error_t *err)
     pio_pipeline_to_msg(st->p, r, b, &st->m, &meta, ++st->seq, fp_PIPELINE_OK, text,
                         &st->good[b], st->good_levels[b], st->good_contain[b],
                         st->good_cross[b]);
+    if (track_body >= 0) /* what the track taught this computation */
+      pio_learned_to_msg(tracking_learned(st->tr, track_body), &st->good[b].learned);
     note_passages(st, b, track_body);
   }
   if (st->n_good < r->n_bodies)

@@ -554,6 +554,43 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
   CHECK(ground.radius_m < 0.7 * plan_radius);
   CHECK(miss_track < miss_plan);
   CHECK(miss_track < ground.radius_m);
+  /* what the capsule's track taught, on its pipeline (docs/model.md,
+   * "Learning from the track"): steady windows, a posterior sharper than
+   * the prior, the sigma ratio it widened or narrowed the samples by */
+  const fp_LearnedFactors *L = &last.learned;
+  printf("capsule learned: %u windows of %u fixes (%llu rejected), rate factor %.3f (sigma "
+         "%.3f, prior %.3f), wind error %+.2f %+.2f m/s (sigma %.2f, prior %.2f), ratio %.2f, "
+         "inflation %.1f\n", L->windows, L->fixes_used, (unsigned long long)L->fixes_rejected,
+         L->rate_factor, L->rate_sigma, L->rate_prior_sigma, L->wind_bias_east_mps,
+         L->wind_bias_north_mps, L->wind_sigma_mps, L->wind_prior_sigma_mps, L->wind_ratio,
+         L->inflation);
+  CHECK(L->learning && L->windows >= 5 && L->fixes_used > 10 * L->windows / 2);
+  CHECK(L->rate_factor > 0.5 && L->rate_factor < 2.0 && L->rate_sigma < L->rate_prior_sigma);
+  CHECK(L->wind_sigma_mps < L->wind_prior_sigma_mps && L->wind_ratio > 0.0);
+  CHECK(L->inflation >= 1.0);
+  /* a new deployment event: the model changed, back to the prior */
+  fp_DeploymentEvent e = { "change5", 99, itest_clock_now() - 1.0, 42.031, 111.361, 11050.0,
+                           124.0, -79.5, 71.0 };
+  CHECK(dds_write(wr_dep, &e) == 0);
+  bool reverted = false;
+  t0 = fpn_mono_s();
+  while (!reverted && fpn_mono_s() - t0 < 60.0) {
+    void *ptrs[8] = { NULL };
+    dds_sample_info_t info[8];
+    int n = dds_take(rd_pipe, ptrs, info, 8, 8);
+    for (int i = 0; i < n; i++) {
+      const fp_FlightPipeline *p = ptrs[i];
+      if (info[i].valid_data && strcmp(p->body, "capsule") == 0 && p->deployment_seq == 99) {
+        reverted = true;
+        CHECK(!p->learned.learning && p->learned.windows == 0 && p->track_seq == 0);
+        CHECK(p->learned.rate_factor == 1.0 && p->learned.wind_ratio == 1.0);
+      }
+    }
+    if (n > 0)
+      dds_return_loan(rd_pipe, ptrs, n);
+    dds_sleepfor(DDS_MSECS(20));
+  }
+  CHECK(reverted);
   int status = stop(SIGTERM);
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 }

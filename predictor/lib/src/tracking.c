@@ -359,21 +359,38 @@ static int make_windows(tracking_t *tr, const traj_scenario_t *s, const mission_
     if (a->t_s < fmax(ph->t_start_s, ph->t_b_s) + settle)
       continue;
     double ha = traj_height_agl(s, a->y), hb = traj_height_agl(s, b->y);
-    double vdown = (ha - hb) / T;
-    if (!(vdown > 0.2 * vt))
-      continue; /* not a steady fall: a factor of 25 lies beyond any prior */
-    double v[3], ea[3], na[3], air[3];
+    /* the window's mean velocity: from the positions at its ends, or the
+     * mean of the fixes' own velocities, whichever states the smaller
+     * error (a tracker's Doppler velocity beats noisy positions; the
+     * swing averages out of both over the window) */
+    double v[3], ea[3], na[3], air[3], vm[3] = { 0, 0, 0 }, svm2 = 0.0;
+    for (int q = from; q <= j; q++) {
+      const tracking_fix_t *f = fix_at(tr, bt, q);
+      for (int k = 0; k < 3; k++)
+        vm[k] += f->y[3 + k];
+      svm2 += f->vel_sigma_mps * f->vel_sigma_mps;
+    }
+    double m_fix = (double)(j - from + 1);
+    double svm = sqrt(svm2) / m_fix; /* the mean's, errors independent */
+    double spd = sqrt(a->pos_sigma_m * a->pos_sigma_m + b->pos_sigma_m * b->pos_sigma_m) / T;
+    bool by_vel = svm < spd;
     for (int k = 0; k < 3; k++)
-      v[k] = (b->y[k] - a->y[k]) / T;
+      v[k] = by_vel ? vm[k] / m_fix : (b->y[k] - a->y[k]) / T;
     traj_field2_eval(&s->east_axis, pm, ea);
     traj_field2_eval(&s->north_axis, pm, na);
+    /* down along the local vertical (the frame's up tilts by d / R) */
+    double up[3] = { ea[1] * na[2] - ea[2] * na[1], ea[2] * na[0] - ea[0] * na[2],
+                     ea[0] * na[1] - ea[1] * na[0] };
+    double vdown = -(v[0] * up[0] + v[1] * up[1] + v[2] * up[2]);
+    if (!(vdown > 0.2 * vt))
+      continue; /* not a steady fall: a factor of 25 lies beyond any prior */
     window_t *w = &tr->win[nw % TRACKING_MAX_WINDOWS];
     w->h_m = 0.5 * (ha + hb);
     air_at(s, w->h_m, air);
     w->v_down_mps = vdown;
     w->v_e_mps = v[0] * ea[0] + v[1] * ea[1] + v[2] * ea[2];
     w->v_n_mps = v[0] * na[0] + v[1] * na[1] + v[2] * na[2];
-    w->sigma_v_mps = sqrt(a->pos_sigma_m * a->pos_sigma_m + b->pos_sigma_m * b->pos_sigma_m) / T;
+    w->sigma_v_mps = by_vel ? svm : spd;
     w->lnk = 2.0 * log(vt / vdown);
     w->sig_lnk = 2.0 * w->sigma_v_mps / vdown;
     w->wind_e_mps = air[1];

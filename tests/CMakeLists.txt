@@ -114,7 +114,8 @@ add_test(NAME cli.reference.containment COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/
   $<TARGET_FILE:fp_reference> ${CMAKE_CURRENT_SOURCE_DIR}/data/reference_containment.txt)
 set_tests_properties(cli.reference.containment PROPERTIES TIMEOUT 120)
 fp_cli_help(fp_barrage "fp_barrage" $<TARGET_FILE:fp_barrage>)
-foreach(tool install package demo bench-latency bench-advisory bench-flood bench-faults)
+foreach(tool install package demo bench-latency bench-advisory bench-flood bench-faults
+    pipeline-moves)
   fp_cli_help(tools_${tool} "tools/${tool}" ${PROJECT_SOURCE_DIR}/tools/${tool})
 endforeach()
 # tools without a synopsis in the README: --help and exit codes only

@@ -16,7 +16,10 @@
 #include "traj/nominal.h"
 #include "traj/pipeline.h"
 #include "traj/sampler.h"
+#include "traj/tracking.h"
 #include "traj/uncertainty.h"
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
 
 static double now_us(void)
 {
@@ -116,6 +119,98 @@ done:
   return rc;
 }
 
+/* The live update that learns from a new track: the request from the
+ * body's history (traj/tracking.h) and the re-prediction, a function of its
+ * own so that `valgrind --tool=callgrind --toggle-collect=bench_learn_update`
+ * counts only it. */
+__attribute__((noinline)) fp_status_t bench_learn_update(tracking_t *tr,
+                                                         const traj_scenario_t *s,
+                                                         const mission_t *m, pipe_t *p,
+                                                         pipe_request_t *rq,
+                                                         const pipe_result_t **r,
+                                                         fp_error_t *err);
+fp_status_t bench_learn_update(tracking_t *tr, const traj_scenario_t *s, const mission_t *m,
+                               pipe_t *p, pipe_request_t *rq, const pipe_result_t **r,
+                               fp_error_t *err)
+{
+  fp_status_t rc = tracking_fill_request(tr, s, m, 0, rq, err);
+  return rc != FP_OK ? rc : pipe_compute(p, rq, r, err);
+}
+
+/* One live learning update of the capsule, on one thread, from a track of
+ * 1 Hz fixes (10 m, 0.5 m/s noise, seeded) of a truth drawn off the model
+ * (drag +6 %, wind +15 % and 6 deg) up to t_track s after deployment. */
+static int bench_learn(const mission_t *m, traj_scenario_t *s, double t_track)
+{
+  fp_error_t err;
+  int rc = 1, nt = (int)floor(t_track) + 1;
+  unc_model_t u;
+  unc_init(&u, m);
+  double dev[MF_COUNT] = { 0 }, y0[6];
+  dev[MF_DRAG_COEFF] = 0.06;
+  dev[MF_WIND_SPEED] = 0.15;
+  dev[MF_WIND_DIR] = 6.0;
+  traj_sample_t smp;
+  unc_apply(&u, s, dev, y0, &smp);
+  double *tt = malloc((size_t)nt * sizeof *tt), *yy = malloc((size_t)nt * 6 * sizeof *yy);
+  traj_integrator_t *it = traj_integrator_create(1, &err);
+  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+  pipe_request_t rq = pipe_request_from_mission(m);
+  pipe_t *p = pipe_create(s, m, rq.samples, 1, &err);
+  gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+  if (!tt || !yy || !it || !tr || !p || !g) {
+    fprintf(stderr, "predictor bench: %s\n", (!tt || !yy || !g) ? "out of memory" : err.msg);
+    goto done;
+  }
+  gsl_rng_set(g, 1);
+  for (int k = 0; k < nt; k++)
+    tt[k] = (double)k;
+  traj_result_t res;
+  traj_times_t tm = { (size_t)nt, tt, yy };
+  if (traj_integrate_ex(it, s, 0, 0.0, 1, y0, &smp, &res, NULL, &tm, &err) != FP_OK) {
+    fprintf(stderr, "predictor bench: %s\n", err.msg);
+    goto done;
+  }
+  int fed = 0;
+  for (int k = 1; k < nt && !isnan(yy[6 * k]); k++) {
+    tracking_fix_t f = { .t_s = tt[k], .pos_sigma_m = 10.0, .vel_sigma_mps = 0.5 };
+    for (int j = 0; j < 6; j++)
+      f.y[j] = yy[6 * k + j] + gsl_ran_gaussian(g, j < 3 ? 10.0 : 0.5);
+    fed += tracking_add_fix(tr, s, 0, &f, &err) == TRACKING_ACCEPTED;
+  }
+  const pipe_result_t *r;
+  double t0 = now_us();
+  if (bench_learn_update(tr, s, m, p, &rq, &r, &err) != FP_OK) {
+    fprintf(stderr, "predictor bench: %s\n", err.msg);
+    goto done;
+  }
+  double t_learn = (now_us() - t0) / 1e3;
+  const tracking_learned_t *L = tracking_learned(tr, 0);
+  pipe_request_t prior = rq;
+  prior.learn.on = false;
+  t0 = now_us();
+  if (pipe_compute(p, &prior, &r, &err) != FP_OK) {
+    fprintf(stderr, "predictor bench: %s\n", err.msg);
+    goto done;
+  }
+  double t_prior = (now_us() - t0) / 1e3;
+  printf("learning update of %s from a track at %.0f s (%d fixes, %d windows): rate factor "
+         "%.3f (sigma %.3f), wind error %+.2f %+.2f m/s (sigma %.2f), ratio %.2f; %.1f ms, "
+         "the same re-prediction without learning %.1f ms (%d samples, 1 thread)\n",
+         s->body[0].name, t_track, fed, L->windows, L->rate_factor, L->rate_sigma,
+         L->wind_east_mps, L->wind_north_mps, L->wind_sigma_mps, L->wind_ratio, t_learn,
+         t_prior, rq.samples);
+  rc = 0;
+done:
+  gsl_rng_free(g);
+  pipe_destroy(p);
+  tracking_destroy(tr);
+  traj_integrator_destroy(it);
+  free(tt);
+  free(yy);
+  return rc;
+}
+
 int cmd_bench(int argc, char **argv)
 {
   static const struct option opts[] = {
@@ -124,17 +219,19 @@ int cmd_bench(int argc, char **argv)
     { "body", required_argument, NULL, 'b' },
     { "pipeline", no_argument, NULL, 'p' },
     { "method", required_argument, NULL, 'm' },
+    { "learn", required_argument, NULL, 'L' },
     { "help", no_argument, NULL, 'h' },
     { NULL, 0, NULL, 0 },
   };
   const char *config = NULL, *only = NULL;
   bool pipeline = false;
+  double learn_t = NAN;
   long repeat = 200;
   mission_estimator_t method = MISSION_ESTIMATOR_F0;
   bool method_set = false;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:r:b:pm:h", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "c:r:b:pm:L:h", opts, NULL)) != -1) {
     switch (c) {
     case 'm':
       if (cli_parse_method(optarg, &method))
@@ -144,6 +241,15 @@ int cmd_bench(int argc, char **argv)
     case 'c': config = optarg; break;
     case 'b': only = optarg; break;
     case 'p': pipeline = true; break;
+    case 'L': {
+      char *end;
+      learn_t = strtod(optarg, &end);
+      if (*end || !(learn_t >= 20.0 && learn_t <= 3600.0)) {
+        fprintf(stderr, "predictor bench: --learn %s: expected 20 to 3600 seconds\n", optarg);
+        return 2;
+      }
+      break;
+    }
     case 'r': {
       char *end;
       repeat = strtol(optarg, &end, 10);
@@ -155,11 +261,11 @@ int cmd_bench(int argc, char **argv)
     }
     case 'h':
       printf("usage: predictor bench [--config FILE] [--repeat N] [--body NAME |\n"
-             "                       --pipeline [--method f0|paper]]\n");
+             "                       --pipeline [--method f0|paper] | --learn SECONDS]\n");
       return 0;
     default:
       fprintf(stderr, "usage: predictor bench [--config FILE] [--repeat N] [--body NAME |\n"
-              "                       --pipeline [--method f0|paper]]\n");
+              "                       --pipeline [--method f0|paper] | --learn SECONDS]\n");
       return 2;
     }
   }
@@ -178,6 +284,11 @@ int cmd_bench(int argc, char **argv)
   }
   if (method_set)
     cli_apply_method(&m, method);
+  if (!isnan(learn_t)) {
+    int lrc = bench_learn(&m, &s, learn_t);
+    traj_scenario_destroy(&s);
+    return lrc;
+  }
   if (pipeline) {
     int prc = bench_pipeline(&m, &s, repeat > 50 ? 21 : repeat, m.pipeline.threads);
     traj_scenario_destroy(&s);

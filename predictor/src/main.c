@@ -38,10 +38,12 @@ static void usage(FILE *f)
           "  study radius [--config FILE] [--samples N] [--method M] [--out FILE.csv]\n"
           "               [--plot FILE.svg]\n"
           "      Fig. 5: ground radius for MC and Halton at large N and the design's\n"
-          "  bench [--config FILE] [--repeat N] [--body NAME | --pipeline [--method M]]\n"
+          "  bench [--config FILE] [--repeat N] [--body NAME | --pipeline [--method M] |\n"
+          "        --learn SECONDS]\n"
           "      microseconds per trajectory for each body (or, with --pipeline, the wall\n"
           "      time of full pipeline updates), and the landing error against a\n"
-          "      tight-tolerance reference run\n"
+          "      tight-tolerance reference run (--learn: one live update that learns\n"
+          "      from a simulated track up to SECONDS after deployment)\n"
           "Without --config the embedded default mission (%s) is used.\n"
           "Exit status: 0 done, 1 a bad file or a failure, 2 a bad argument.\n",
           MISSION_BUILTIN_NAME);

@@ -342,3 +342,52 @@ TEST_CASE(the_prior_posterior_maps_every_sample_to_itself)
   CHECK_NEAR(t.wind_scale * cos(b) - 1.0, 2.0 * (s.wind_scale * cos(a) - 1.0), 1e-12, "re");
   CHECK_NEAR(t.wind_scale * sin(b), 2.0 * s.wind_scale * sin(a), 1e-12, "im");
 }
+
+TEST_CASE(a_tracked_part_learns_without_the_capsule_mass_factor)
+{
+  setup(3.0, -2.0, 1.0);
+  fp_error_t err;
+  /* the drogue (body 2) from its separation in the truth */
+  traj_integrator_t *it = traj_integrator_create(1, &err);
+  traj_result_t cap;
+  CHECK_OK(traj_integrate(it, &sc_truth, 0, 0.0, 1, sc_truth.y0, NULL, &cap, NULL, &err));
+  static double tt[400], yy[400][6];
+  double t0 = sc_truth.body[2].t_first_s;
+  for (int k = 0; k < 400; k++)
+    tt[k] = t0 + 1.0 + k;
+  traj_times_t tm = { 400, tt, &yy[0][0] };
+  traj_result_t dr;
+  CHECK_OK(traj_integrate_ex(it, &sc_truth, 2, t0, 1, cap.sep_state[1], NULL, &dr, NULL, &tm,
+                             &err));
+  traj_integrator_destroy(it);
+  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+  gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(r, 5);
+  for (int k = 0; k < 400 && !isnan(yy[k][0]); k++) {
+    tracking_fix_t f = { .t_s = tt[k], .pos_sigma_m = 5.0, .vel_sigma_mps = 0.5 };
+    for (int j = 0; j < 6; j++)
+      f.y[j] = yy[k][j] + gsl_ran_gaussian(r, j < 3 ? 5.0 : 0.5);
+    CHECK(tracking_add_fix(tr, &sc, 2, &f, &err) == TRACKING_ACCEPTED);
+  }
+  pipe_request_t rq = pipe_request_from_mission(&mis);
+  rq.samples = 100;
+  CHECK_OK(tracking_fill_request(tr, &sc, &mis, 2, &rq, &err));
+  const tracking_learned_t *L = tracking_learned(tr, 2);
+  printf("drogue: %d windows, rate %.3f (sigma %.3f, prior %.3f)\n", L->windows,
+         L->rate_factor, L->rate_sigma, L->rate_prior_sigma);
+  /* the prior: drag and density only (the mass factor is the capsule's) */
+  double sd = mis.three_sigma[MF_DRAG_COEFF] / 3.0, sr = mis.three_sigma[MF_DENSITY] / 3.0;
+  CHECK_NEAR(L->rate_prior_sigma, sqrt(sd * sd + sr * sr), 1e-12, "no mass term");
+  CHECK(rq.learn.on && rq.learn.mass_kg == 0.0 && L->windows > 5);
+  CHECK(fabs(log(L->rate_factor)) <= 3.0 * L->rate_sigma); /* the truth's drag is the model's */
+  /* and the part's pipeline computes: every sample lands */
+  pipe_t *p = pipe_create(&sc, &mis, rq.samples, 2, &err);
+  const pipe_result_t *res;
+  CHECK(p != NULL);
+  CHECK_OK(pipe_compute(p, &rq, &res, &err));
+  CHECK(res->body[2].computed && isfinite(res->body[2].exp_land_east_m));
+  pipe_destroy(p);
+  gsl_rng_free(r);
+  tracking_destroy(tr);
+  teardown();
+}

@@ -615,7 +615,8 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
   const tracking_fix_t *last = fix_at(tr, bt, bt->count - 1);
   const traj_body_t *tb = &s->body[body];
   int kp = phase_at(tb, last->t_s);
-  double mass = kp >= 0 ? tb->phase[kp].mass_kg : 0.0;
+  /* the mass factor is the capsule's; a part's mass is known (pipe_batch.c) */
+  double mass = kp >= 0 && tb->part_index < 0 ? tb->phase[kp].mass_kg : 0.0;
   double scd = m->three_sigma[MF_DRAG_COEFF] / 3.0, srho = m->three_sigma[MF_DENSITY] / 3.0;
   double sm = mass > 0.0 ? m->three_sigma[MF_MASS] / 3.0 / mass : 0.0;
   /* ln k = ln cd + ln rho - ln m: drag and mass the same at every height,

@@ -178,11 +178,13 @@ void unc_apply(const unc_model_t *u, const traj_scenario_t *s, const double dev[
 void unc_learn_apply(const unc_learn_t *l, traj_sample_t *smp)
 {
   /* the descent-rate factor: the sample's standardised deviate, posterior */
-  double lk = log(smp->cd_scale) + log(smp->rho_scale) +
-              (l->mass_kg > 0.0 ? -log1p(smp->dmass_kg / l->mass_kg) : 0.0);
+  double rel_m = l->mass_kg > 0.0 ? smp->dmass_kg / l->mass_kg : 0.0;
+  double lk = log(smp->cd_scale) + log(smp->rho_scale) - (rel_m > -1.0 ? log1p(rel_m) : 0.0);
   double post = l->rate_mean + (l->rate_prior_sigma > 0.0 ? l->rate_sigma * lk /
                                                               l->rate_prior_sigma : 0.0);
-  smp->cd_scale *= exp(post - lk);
+  double f = exp(post - lk);
+  if (isfinite(f) && f > 0.0) /* a factor out of any range keeps the prior's */
+    smp->cd_scale *= f;
   /* the wind's deviation (1 + dV) e^{i dpsi} - 1 scaled by the ratio: the
    * new factor is 1 + r ((1 + dV) e^{i dpsi} - 1), exactly */
   double a = smp->wind_dir_deg * GEO_DEG, r = l->wind_ratio;

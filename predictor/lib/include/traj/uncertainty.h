@@ -26,7 +26,8 @@ extern const char *const unc_factor_names[MF_COUNT];
  *   descent-rate factor k = drag x density / mass relative to the model's
  *   (only their product is identifiable from a fall): a sample's
  *   ln k_s = ln cd_scale + ln rho_scale - ln(1 + dmass / mass_kg) becomes
- *   rate_mean + rate_sigma ln k_s / rate_prior_sigma, carried by cd_scale;
+ *   rate_mean + rate_sigma ln k_s / rate_prior_sigma, carried by cd_scale
+ *   (mass_kg 0: a part's, whose mass is known: no mass term);
  *   the wind's error: each sample's deviation from the sounding's wind,
  *   W ((1 + dV) R(dpsi) - 1), is scaled by wind_ratio (the posterior's
  *   sigma over the prior's; > 1 when the track contradicts the prior), and

@@ -40,9 +40,8 @@ bool pipe_control_wanted(const pipe_request_t *rq)
   return rq->containment_control && rq->method == MISSION_ESTIMATOR_F0;
 }
 
-/* Cholesky of the symmetric positive definite n x n a (row-major, lower
- * triangle used) in place; false when it is not positive definite. */
-static bool cholesky(double *a, int n)
+/* (pipe_internal.h) */
+bool pipe_cholesky(double *a, int n)
 {
   for (int j = 0; j < n; j++) {
     double d = a[j * n + j];
@@ -201,7 +200,7 @@ void pipe_control_prepare(pipe_t *p, const pipe_request_t *rq, size_t ns)
         acc += (zr ? zr[i] : 1.0) * (zc ? zc[i] : 1.0);
       a[r * q + s] = a[s * q + r] = acc;
     }
-  if (!cholesky(a, q))
+  if (!pipe_cholesky(a, q))
     return;
   for (size_t i = 0; i < ns; i++) {
     double y[PIPE_CONTROL_MAX_FEATURES + 1];

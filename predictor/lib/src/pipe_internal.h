@@ -191,4 +191,10 @@ void pipe_control_prepare(pipe_t *p, const pipe_request_t *rq, size_t ns);
 bool pipe_control_containment(pipe_t *p, pipe_level_scratch_t *ls, const pipe_request_t *rq,
                               size_t k, double ce, double cn, double n_eff, pipe_level_t *lv);
 
+/* Cholesky of the symmetric positive definite n x n a (row-major, lower
+ * triangle used) in place; false when it is not positive definite (a
+ * pivot not above 1e-12 of its diagonal).  The control variate's fit and
+ * the track's regressions (tracking.c). */
+bool pipe_cholesky(double *a, int n);
+
 #endif

@@ -6,6 +6,8 @@
  */
 #include "traj/tracking.h"
 
+#include "pipe_internal.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -415,27 +417,6 @@ static int make_windows(tracking_t *tr, const traj_scenario_t *s, const mission_
   return n;
 }
 
-/* Cholesky of the n x n a (row-major, lower triangle) in place. */
-static bool cholesky(double *a, int n)
-{
-  for (int j = 0; j < n; j++) {
-    double d = a[j * n + j];
-    for (int k = 0; k < j; k++)
-      d -= a[j * n + k] * a[j * n + k];
-    if (!(d > 0.0))
-      return false;
-    d = sqrt(d);
-    a[j * n + j] = d;
-    for (int i = j + 1; i < n; i++) {
-      double v = a[i * n + j];
-      for (int k = 0; k < j; k++)
-        v -= a[i * n + k] * a[j * n + k];
-      a[i * n + j] = v / d;
-    }
-  }
-  return true;
-}
-
 /* x = L^-1 b (forward), in place. */
 static void forward(const double *l, int n, double *x)
 {
@@ -535,7 +516,7 @@ static bool gp_fit(tracking_t *tr, int n, const double *h, const double *sg, con
         tr->mat[i * n + j] = lam * tr->kmat[i * n + j];
       tr->mat[i * n + i] += nv[i];
     }
-    if (!cholesky(tr->mat, n))
+    if (!pipe_cholesky(tr->mat, n))
       return false;
     double q = 0.0;
     for (int c = 0; c < cols; c++) {

@@ -707,6 +707,57 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
   rq->learn.wind_ratio = ratio;
 }
 
+/* The state the re-prediction starts from: in a steady fall, the fixes of
+ * the last TRACKING_WINDOW_S carried to the newest fix's time at their
+ * mean velocity and averaged, rather than the newest fix alone (whose
+ * error would move every pipeline's expected landing by as much).  Its
+ * sigma: the fixes' over sqrt(m), doubled in variance for their errors'
+ * correlation over the window (a swing), and never below what the
+ * velocity's error adds over the window's mean lag. */
+static void smooth_state(tracking_t *tr, const traj_scenario_t *s, int body, pipe_request_t *rq)
+{
+  const body_track_t *bt = &tr->body[body];
+  const traj_body_t *tb = &s->body[body];
+  const tracking_fix_t *l = fix_at(tr, bt, bt->count - 1);
+  int i0 = bt->count - 1;
+  while (i0 > 0 && l->t_s - fix_at(tr, bt, i0 - 1)->t_s <= TRACKING_WINDOW_S)
+    i0--;
+  int m = bt->count - i0;
+  const tracking_fix_t *a = fix_at(tr, bt, i0);
+  int ka = phase_at(tb, a->t_s);
+  if (m < 3 || ka < 0 || ka != phase_at(tb, l->t_s))
+    return;
+  const traj_phase_t *ph = &tb->phase[ka];
+  double vt = terminal_speed(s, ph, l->t_s, l->y);
+  if (!isfinite(vt) || a->t_s < fmax(ph->t_start_s, ph->t_b_s) + TRACKING_SETTLE_TAU * vt /
+                                    gravity_at(s, l->y))
+    return;
+  double v[3] = { 0, 0, 0 }, p[3] = { 0, 0, 0 }, sv2 = 0.0, sp2 = 0.0, lag = 0.0;
+  for (int i = i0; i < bt->count; i++) {
+    const tracking_fix_t *f = fix_at(tr, bt, i);
+    for (int k = 0; k < 3; k++)
+      v[k] += f->y[3 + k] / m;
+    sv2 += f->vel_sigma_mps * f->vel_sigma_mps;
+    sp2 += f->pos_sigma_m * f->pos_sigma_m;
+  }
+  for (int i = i0; i < bt->count; i++) {
+    const tracking_fix_t *f = fix_at(tr, bt, i);
+    for (int k = 0; k < 3; k++)
+      p[k] += (f->y[k] + v[k] * (l->t_s - f->t_s)) / m;
+    lag += (l->t_s - f->t_s) / m;
+  }
+  double sv = sqrt(2.0 * sv2) / m, sp = sqrt(2.0 * sp2) / m;
+  sp = sqrt(sp * sp + sv * lag * sv * lag);
+  if (!(sp < l->pos_sigma_m))
+    return;
+  for (int k = 0; k < 3; k++) {
+    rq->track_y[k] = p[k];
+    rq->track_y[3 + k] = v[k];
+  }
+  rq->track_pos_3sigma_m = 3.0 * sp;
+  rq->track_vel_3sigma_mps = 3.0 * fmin(sv, l->vel_sigma_mps);
+}
+
 fp_status_t tracking_fill_request(tracking_t *tr, const traj_scenario_t *s, const mission_t *m,
                                   int body, pipe_request_t *rq, fp_error_t *err)
 {
@@ -719,6 +770,7 @@ fp_status_t tracking_fill_request(tracking_t *tr, const traj_scenario_t *s, cons
   memcpy(rq->track_y, l->y, sizeof rq->track_y);
   rq->track_pos_3sigma_m = 3.0 * l->pos_sigma_m;
   rq->track_vel_3sigma_mps = 3.0 * l->vel_sigma_mps;
+  smooth_state(tr, s, body, rq);
   learn(tr, s, m, body, rq);
   return FP_OK;
 }

@@ -1,6 +1,9 @@
 # Tools around the processes: the telemetry simulator and the topic monitor.
 add_executable(telemetry_sim telemetry_sim/main.c)
 target_link_libraries(telemetry_sim PRIVATE traj fp_node PkgConfig::GSL)
+# fp_replay: a recorded descent published as the range would receive it.
+add_executable(fp_replay replay/main.c)
+target_link_libraries(fp_replay PRIVATE fp_node)
 add_executable(fp_monitor monitor/main.c monitor/json.c monitor/timeline.c)
 target_link_libraries(fp_monitor PRIVATE fp_node PkgConfig::JSONC)
 add_executable(fp_latency latency/main.c)
@@ -15,3 +18,8 @@ add_executable(fp_reference reference/main.c)
 target_link_libraries(fp_reference PRIVATE traj PkgConfig::GSL)
 add_executable(fp_tail_study tail_study/main.c)
 target_link_libraries(fp_tail_study PRIVATE traj PkgConfig::JSONC)
+add_library(wind_fit STATIC wind_fit/fit.c)
+target_include_directories(wind_fit PUBLIC wind_fit)
+target_link_libraries(wind_fit PUBLIC fp_common PkgConfig::GSL ${MATH_LIBRARY})
+add_executable(fp_wind_fit wind_fit/main.c)
+target_link_libraries(fp_wind_fit PRIVATE wind_fit)

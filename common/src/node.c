@@ -1,6 +1,7 @@
 /* Node plumbing (see fp/node.h). */
 #define _POSIX_C_SOURCE 200809L
 #include "fp/node.h"
+#include "fp/wind.h"
 
 #include <errno.h>
 #include <signal.h>
@@ -399,6 +400,58 @@ double fpn_mono_s(void)
 void fpn_strcpy(char *dst, size_t size, const char *src)
 {
   snprintf(dst, size, "%s", src ? src : "");
+}
+
+double fpn_parse_double(const char *node, const char *opt, const char *arg, double lo,
+                        double hi, int *bad)
+{
+  char *end;
+  double v = strtod(arg, &end);
+  if (*arg == '\0' || *end || !(v >= lo && v <= hi)) {
+    fprintf(stderr, "%s: %s %s: expected a number from %g to %g\n", node, opt, arg, lo, hi);
+    *bad = 1;
+  }
+  return v;
+}
+
+int fpn_publisher_clock(const char *node, const char *clock_arg, bool have_scale, double scale,
+                        fp_clock_t *clock)
+{
+  *clock = fp_clock_system();
+  if (clock_arg) {
+    fp_error_t err;
+    if (fp_clock_parse(clock_arg, clock, &err) != FP_OK) {
+      fprintf(stderr, "%s: --clock: %s\n", node, err.msg);
+      return 2;
+    }
+    if (have_scale && scale != (clock->simulated ? clock->scale : 1.0)) {
+      fprintf(stderr, "%s: --time-scale %g disagrees with --clock's scale\n", node, scale);
+      return 2;
+    }
+  } else if (scale != 1.0) {
+    *clock = (fp_clock_t){ true, fpn_now_utc(), scale };
+  }
+  return 0;
+}
+
+void fpn_wind_to_msg(const wind_profile_t *w, const char *station, uint32_t seq,
+                     double t_utc_s, fp_WindSounding *msg, fp_WindLevel *buf)
+{
+  memset(msg, 0, sizeof *msg);
+  fpn_strcpy(msg->station, sizeof msg->station, station);
+  msg->seq = seq;
+  msg->t_utc_s = t_utc_s;
+  msg->has_thermo = w->has_thermo;
+  msg->sounding_t_utc_s = w->t_utc_s; /* NAN when unknown */
+  msg->latitude_deg = w->lat_deg;
+  msg->longitude_deg = w->lon_deg;
+  for (size_t k = 0; k < w->n; k++)
+    buf[k] = (fp_WindLevel){ w->level[k].alt_msl_m, w->level[k].speed_mps,
+                             w->level[k].dir_from_deg, w->level[k].temp_k,
+                             w->level[k].pressure_pa };
+  msg->levels._buffer = buf;
+  msg->levels._length = msg->levels._maximum = (uint32_t)w->n;
+  msg->levels._release = false;
 }
 
 void fpn_accept(fpn_counters_t *c)

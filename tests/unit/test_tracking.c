@@ -319,7 +319,7 @@ TEST_CASE(the_prior_posterior_maps_every_sample_to_itself)
 {
   unc_learn_t l = { .on = true, .rate_mean = 0.0, .rate_sigma = 0.075,
                     .rate_prior_sigma = 0.075, .mass_kg = 310.0, .wind_ratio = 1.0 };
-  traj_sample_t s = { 2.385, 1.07, 0.93, 1.15, -7.5 }, t = s;
+  traj_sample_t s = { 2.385, 1.07, 0.93, 1.15, -7.5, 0.4, -0.3 }, t = s;
   unc_learn_apply(&l, &t);
   CHECK_NEAR(t.cd_scale, s.cd_scale, 1e-12, "the prior through itself");
   CHECK_NEAR(t.wind_scale, s.wind_scale, 1e-12, "ratio 1");
@@ -341,6 +341,9 @@ TEST_CASE(the_prior_posterior_maps_every_sample_to_itself)
   double a = s.wind_dir_deg * GEO_DEG, b = t.wind_dir_deg * GEO_DEG;
   CHECK_NEAR(t.wind_scale * cos(b) - 1.0, 2.0 * (s.wind_scale * cos(a) - 1.0), 1e-12, "re");
   CHECK_NEAR(t.wind_scale * sin(b), 2.0 * s.wind_scale * sin(a), 1e-12, "im");
+  /* and the sounding model's additive error doubled */
+  CHECK_NEAR(t.wind_err_e, 0.8, 1e-12, "ratio 2");
+  CHECK_NEAR(t.wind_err_n, -0.6, 1e-12, "ratio 2");
 }
 
 TEST_CASE(a_tracked_part_learns_without_the_capsule_mass_factor)

@@ -507,9 +507,9 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     for (size_t k = 0; k < b->air.n; k++) {
       double alt = b->air.alt0_m + (double)k * b->air.step_m, de, dn;
       unc_learn_wind(&rq->learn, alt - b->site_alt_msl_m, &de, &dn);
-      p->learn_air[k][0] = b->air.node[k][0];
-      p->learn_air[k][1] = b->air.node[k][1] + de;
-      p->learn_air[k][2] = b->air.node[k][2] + dn;
+      memcpy(p->learn_air[k], b->air.node[k], sizeof p->learn_air[k]);
+      p->learn_air[k][1] += de;
+      p->learn_air[k][2] += dn;
     }
     p->s = &p->s_learn;
   }
@@ -580,6 +580,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
     p->first_t0_s = rq->track_t_s;
     p->track_h0_m = traj_height_agl(s, rq->track_y);
     unc_set_track(&p->unc_run, rq->track_y, rq->track_pos_3sigma_m, rq->track_vel_3sigma_mps);
+    unc_set_wind_layer(&p->unc_run, s, p->track_h0_m);
   }
   p->unc_run.learn = rq->learn;
   for (int b = 0; b < nbod; b++) {

@@ -284,7 +284,7 @@ static double gravity_at(const traj_scenario_t *s, const double p[3])
 }
 
 /* The air at height h above the site: density, wind east, north. */
-static void air_at(const traj_scenario_t *s, double h_m, double air[3])
+static void air_at(const traj_scenario_t *s, double h_m, double air[TRAJ_AIR_COLS])
 {
   traj_air_at(&s->air, h_m + s->site_alt_msl_m, air);
 }
@@ -296,7 +296,7 @@ static void air_at(const traj_scenario_t *s, double h_m, double air[3])
 static double terminal_speed(const traj_scenario_t *s, const traj_phase_t *ph, double t,
                              const double p[3])
 {
-  double air[3], cds, ma;
+  double air[TRAJ_AIR_COLS], cds, ma;
   air_at(s, traj_height_agl(s, p), air);
   traj_phase_drag(ph, t, air[0], &cds, &ma);
   if (!(cds > 0.0) || !(air[0] > 0.0) || !(ph->mass_kg > 0.0))
@@ -304,11 +304,16 @@ static double terminal_speed(const traj_scenario_t *s, const traj_phase_t *ph, d
   return sqrt(2.0 * ph->mass_kg * gravity_at(s, p) / (air[0] * cds));
 }
 
-/* The wind error's prior sigma per horizontal component under the paper's
- * relative factors: the error W ((1 + dV) e^{i dpsi} - 1) ~ W (dV + i dpsi)
- * has variance |W|^2 (sigma_V^2 + sigma_psi^2), half per component. */
-static double wind_prior_sigma(const mission_t *m, const double air[3])
+/* The wind error's prior sigma per horizontal component: under the
+ * sounding model the air table's sigma column (k_eff sigma(age, dist, h),
+ * fp/wind_error.h); under the paper's relative factors the error W ((1 +
+ * dV) e^{i dpsi} - 1) ~ W (dV + i dpsi) has variance |W|^2 (sigma_V^2 +
+ * sigma_psi^2), half per component. */
+static double wind_prior_sigma(const traj_scenario_t *s, const mission_t *m,
+                               const double air[TRAJ_AIR_COLS])
 {
+  if (s->wind_err_model)
+    return fmax(TRACKING_WIND_SIGMA_FLOOR_MPS, air[3]);
   double sv = m->three_sigma[MF_WIND_SPEED] / 3.0;
   double sd = m->three_sigma[MF_WIND_DIR] / 3.0 * GEO_DEG;
   return fmax(TRACKING_WIND_SIGMA_FLOOR_MPS,
@@ -365,7 +370,7 @@ static int make_windows(tracking_t *tr, const traj_scenario_t *s, const mission_
      * mean of the fixes' own velocities, whichever states the smaller
      * error (a tracker's Doppler velocity beats noisy positions; the
      * swing averages out of both over the window) */
-    double v[3], ea[3], na[3], air[3], vm[3] = { 0, 0, 0 }, svm2 = 0.0;
+    double v[3], ea[3], na[3], air[TRAJ_AIR_COLS], vm[3] = { 0, 0, 0 }, svm2 = 0.0;
     for (int q = from; q <= j; q++) {
       const tracking_fix_t *f = fix_at(tr, bt, q);
       for (int k = 0; k < 3; k++)
@@ -397,7 +402,7 @@ static int make_windows(tracking_t *tr, const traj_scenario_t *s, const mission_
     w->sig_lnk = 2.0 * w->sigma_v_mps / vdown;
     w->wind_e_mps = air[1];
     w->wind_n_mps = air[2];
-    w->sig_w_mps = wind_prior_sigma(m, air);
+    w->sig_w_mps = wind_prior_sigma(s, m, air);
     w->phase = ka;
     w->fixes = j - from;
     nw++;
@@ -614,11 +619,11 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
   /* the remaining fall's heights and the time spent at each (~ sqrt rho) */
   double gh[TRACKING_GRID], gw[TRACKING_GRID], gs[TRACKING_GRID], wsum = 0.0;
   for (int g = 0; g < TRACKING_GRID; g++) {
-    double air[3];
+    double air[TRAJ_AIR_COLS];
     gh[g] = fmax(h_now, 1.0) * g / (TRACKING_GRID - 1);
     air_at(s, gh[g], air);
     gw[g] = sqrt(air[0]);
-    gs[g] = wind_prior_sigma(m, air);
+    gs[g] = wind_prior_sigma(s, m, air);
     wsum += gw[g];
   }
   double wp2 = 0.0;
@@ -682,9 +687,9 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
       sv += gw[g] * var;
     }
     ratio = sqrt(sv / wp2);
-    double air[3], var;
+    double air[TRAJ_AIR_COLS], var;
     air_at(s, h_now, air);
-    double s_now = wind_prior_sigma(m, air);
+    double s_now = wind_prior_sigma(s, m, air);
     gp_at(tr, n, hh, ss, &kw, lam, h_now, s_now, true, &L->wind_east_mps, &L->wind_north_mps,
           &var);
     L->wind_sigma_mps = sqrt(var);

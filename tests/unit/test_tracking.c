@@ -138,7 +138,10 @@ TEST_CASE(learning_recovers_a_known_drag_factor_and_wind_bias)
        * inflated by the consistency check) levels off where the inflated
        * prior's trend in height limits it at the newest height, never wider */
       CHECK(L->rate_sigma < 0.6 * L->rate_prior_sigma && L->rate_sigma < 1.05 * prev_rs);
-      CHECK(L->wind_sigma_mps < prev_ws && L->wind_sigma_mps < 0.4 * L->wind_prior_sigma_mps);
+      /* (the bias is the same at every height, which the prior's
+       * correlation in height does not expect: inflated, sharper than that) */
+      CHECK(L->wind_sigma_mps < prev_ws &&
+            L->wind_sigma_mps < 0.6 * L->wind_prior_sigma_mps * sqrt(L->wind_inflation));
       CHECK(L->rate_inflation > 1.0); /* 1.2 lies 6 of the prior's drag sigma off */
       prev_rs = L->rate_sigma;
       prev_ws = L->wind_sigma_mps;

@@ -6,6 +6,7 @@
  */
 #include "traj/tracking.h"
 
+#include "fp/wind_error.h"
 #include "pipe_internal.h"
 
 #include <math.h>
@@ -469,14 +470,13 @@ static double kern(const kern_t *k, double h1, double s1, double h2, double s2)
  * y2 (n, at heights h with prior sigmas sg, for a scaled kernel) with
  * noise variances nv, prior covariance K (kernel *k).  The prior is made
  * consistent with the innovations, only ever inflated (a track
- * contradicting the prior widens it, never narrows it): first its part
- * the same at every height (c0), from the sum of the innovations, (sum
- * y)^2 = 1^T (K + R) 1 solved for c0's factor (a bias every window shares
- * is one degree of freedom among n, which the normalised innovation
- * squared alone would dilute); then the whole prior by lambda, the fixed
+ * contradicting the prior widens it, never narrows it): first by the
+ * sum of the innovations, (sum y)^2 = 1^T (lc K + R) 1 solved for lc (a
+ * bias every window shares is one degree of freedom among n, which the
+ * normalised innovation squared alone would dilute); then by lambda, the fixed
  * point lambda <- lambda q of the normalised innovation squared q = y^T
- * (lambda K + R)^-1 y / (columns n) until q <= 1.  *k leaves with c0
- * inflated; *lambda the factor of the whole (gp_at() takes both), *infl
+ * (lambda K + R)^-1 y / (columns n) until q <= 1.  *k leaves inflated
+ * by lc; *lambda the factor of the whole (gp_at() takes both), *infl
  * the largest factor of any part.  Leaves lambda K + R factored in tr->mat
  * and (lambda K + R)^-1 y in tr->alpha (tr->alpha2).  false when the
  * matrix is not positive definite.
@@ -503,7 +503,7 @@ static bool gp_fit(tracking_t *tr, int n, const double *h, const double *sg, con
     double sy = 0.0;
     for (int i = 0; i < n; i++)
       sy += y[i];
-    lc += kc1 > 0.0 ? (sy * sy - kl1 - r1) / kc1 / cols : 0.0;
+    lc += kc1 + kl1 > 0.0 ? (sy * sy - r1) / (kc1 + kl1) / cols : 0.0;
   }
   /* a contradiction in the part every height shares says the prior's
    * scale is wrong: we cannot tell a bias at every height from a prior too
@@ -610,10 +610,11 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
    * profile), half correlated over TRACKING_RHO_CORR_M */
   kern_t kr = { scd * scd + sm * sm + 0.5 * srho * srho, 0.5 * srho * srho, TRACKING_RHO_CORR_M,
                 false };
-  /* the wind error: half of its variance the same at every height (the
-   * paper's factors apply to the whole profile), half correlated over
-   * TRACKING_WIND_CORR_M */
-  kern_t kw = { 0.5, 0.5, TRACKING_WIND_CORR_M, true };
+  /* the wind error: correlated in height over the length fitted on real
+   * descents (fp/wind_error.h; the paper's factors would make it the same
+   * at every height, which real soundings' errors are not: carried to the
+   * ground from the heights flown it misled the hindcast) */
+  kern_t kw = { 0.0, 1.0, wind_error_default.corr_length_m, true };
   L->rate_prior_sigma = L->rate_sigma = sqrt(kr.c0 + kr.c1);
   double h_now = traj_height_agl(s, last->y);
   /* the remaining fall's heights and the time spent at each (~ sqrt rho) */

@@ -98,14 +98,14 @@ long tracking_rejected(const tracking_t *tr, int body); /* rejected since the re
  * body's steady fall only (not within TRACKING_SETTLE_TAU time constants
  * v_t / g of a phase's start or inside an inflation); at most
  * TRACKING_MAX_WINDOWS, the newest.  The height correlation of the
- * descent-rate factor's density part, and the wind error's (until the
- * fitted model of common/ is used): Matern 3/2 with these lengths. */
+ * descent-rate factor's density part: Matern 3/2 over TRACKING_RHO_CORR_M;
+ * the wind error's: Matern 3/2 over the correlation length fitted on real
+ * descents (wind_error_default.corr_length_m, fp/wind_error.h). */
 #define TRACKING_WINDOW_S 10.0
 #define TRACKING_WINDOW_MAX_S 30.0
 #define TRACKING_SETTLE_TAU 5.0
 #define TRACKING_MAX_WINDOWS 256
 #define TRACKING_RHO_CORR_M 8000.0
-#define TRACKING_WIND_CORR_M 2000.0
 /* The wind error's prior sigma per component is never below this (the
  * paper's relative factors give none where the sounding is calm). */
 #define TRACKING_WIND_SIGMA_FLOOR_MPS 0.5

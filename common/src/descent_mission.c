@@ -240,7 +240,8 @@ fp_status_t fp_descent_mission_text(const fp_descent_t *d, const fp_descent_stat
                 "mission\").  Deployment: fitted over\n# its first %.0f s (%d steps, %d "
                 "rejected as outliers), at its first fix %s.\n",
             d->name, o->fit_window_s, dep->n_steps, dep->n_rejected, when);
-  sb_printf(&b, "name = \"%s\";\n\n", d->name);
+  /* the key on the bus: fp_replay's DeploymentEvent says "replay" (its --mission) */
+  sb_printf(&b, "name = \"%s\";\nkey = \"replay\";\n\n", d->name);
   sb_printf(&b, "# The surface below the deployment, at sea level.\n"
                 "site = {\n  name = \"sea surface below %s\";\n  latitude_deg = %.6f;\n"
                 "  longitude_deg = %.6f;\n  altitude_m = 0.0;\n};\n\n",

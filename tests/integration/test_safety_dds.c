@@ -268,9 +268,12 @@ static bool capsule_from_track(dds_entity_t rd, uint32_t want, double h, fp_Pipe
 /* Issue 19 finding 4 through the real predictor and monitor: a capsule
  * tracked above, within 3-sigma below, above, clearly below and above
  * again a helicopter at 2050 m.  Once the track is below by more than its
- * 3-sigma (30 m) the 2000 and 2100 m levels stay passed, and the monitor
+ * 3-sigma (150 m) the 2000 and 2100 m levels stay passed, and the monitor
  * keeps saying "safe by time" for the capsule at 2050 m, though the last
- * track is above it (before: reached again, the helicopter at risk). */
+ * track is above it (before: reached again, the helicopter at risk).  The
+ * noise is one a tracker states (3-sigma 150 m), so no fix is an outlier
+ * or an impossible climb to the tracking's gates (traj/tracking.h): each
+ * step lies within them. */
 TEST_CASE(a_passage_made_certain_holds_in_the_advice)
 {
   itest_loopback();
@@ -294,13 +297,13 @@ TEST_CASE(a_passage_made_certain_holds_in_the_advice)
   dds_sleepfor(DDS_MSECS(500));
   CHECK(dds_write(wr_dep, &e) == 0);
   const double site = 1260.0; /* the built-in mission's */
-  const double hs[] = { 2100.0, 1990.0, 2080.0, 1800.0, 2040.0 };
+  const double hs[] = { 2100.0, 1990.0, 2080.0, 1840.0, 2030.0 };
   fp_PipelineLevel lv = { 0 };
   /* the deployment applied first: a track before it has no time origin */
   CHECK(capsule_from_track(rd_pipe, 0, 2000.0, &lv, 60.0));
   for (uint32_t k = 0; k < 5; k++) {
     fp_BodyTrack tr = { "capsule", k + 1, origin + 300.0 + k, 42.035, 111.50, site + hs[k],
-                        5.0, 0.0, -14.0, 10.0, 0.5, "test" };
+                        5.0, 0.0, -14.0, 150.0, 0.5, "test" };
     CHECK(dds_write(wr_track, &tr) == 0);
     CHECK(capsule_from_track(rd_pipe, k + 1, 2000.0, &lv, 60.0));
     /* a helicopter right over the track's point at 2050 m, just after it */
@@ -324,8 +327,8 @@ TEST_CASE(a_passage_made_certain_holds_in_the_advice)
            lv.state == fp_LEVEL_PASSED ? "passed" : "not passed", cap->verdict, cap->reason);
     if (k >= 3) {
       CHECK(lv.state == fp_LEVEL_PASSED);
-      CHECK_NEAR(lv.passed_time_s, 302.0 + 80.0 / 280.0, 0.05,
-                 "between the 2080 m and 1800 m tracks, and kept");
+      CHECK_NEAR(lv.passed_time_s, 302.0 + 80.0 / 240.0, 0.05,
+                 "between the 2080 m and 1840 m tracks, and kept");
       CHECK(cap->verdict == fp_SAFE_BY_TIME && strstr(cap->reason, "passed"));
     }
   }

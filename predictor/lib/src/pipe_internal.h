@@ -81,7 +81,10 @@ typedef struct body_store {
 } body_store_t;
 
 struct pipe {
-  const traj_scenario_t *s;
+  const traj_scenario_t *s;          /* the computation's: s_base, or s_learn */
+  const traj_scenario_t *s_base;     /* pipe_create()'s */
+  traj_scenario_t s_learn;           /* s_base with the learned mean wind in its air */
+  double (*learn_air)[TRAJ_AIR_COLS]; /* s_learn's air nodes, s_base's count */
   unc_model_t unc;
   int max_samples, threads;
   size_t chunk;                      /* max samples per thread */
@@ -192,5 +195,11 @@ void pipe_control_warm(pipe_t *p, const pipe_request_t *rq, size_t ns);
 void pipe_control_prepare(pipe_t *p, const pipe_request_t *rq, size_t ns);
 bool pipe_control_containment(pipe_t *p, pipe_level_scratch_t *ls, const pipe_request_t *rq,
                               size_t k, double ce, double cn, double n_eff, pipe_level_t *lv);
+
+/* Cholesky of the symmetric positive definite n x n a (row-major, lower
+ * triangle used) in place; false when it is not positive definite (a
+ * pivot not above 1e-12 of its diagonal).  The control variate's fit and
+ * the track's regressions (tracking.c). */
+bool pipe_cholesky(double *a, int n);
 
 #endif

@@ -17,6 +17,33 @@
  * psi_w, V_w). */
 extern const char *const unc_factor_names[MF_COUNT];
 
+/*
+ * What a body's track has taught (traj/tracking.h; docs/model.md, "Learning
+ * from the track"), as a posterior the samples' factors are mapped through:
+ * each sample keeps its standardised prior deviate and takes the
+ * posterior's mean and sigma, so the sampler, the weights and the
+ * orthogonal design are unchanged.
+ *   descent-rate factor k = drag x density / mass relative to the model's
+ *   (only their product is identifiable from a fall): a sample's
+ *   ln k_s = ln cd_scale + ln rho_scale - ln(1 + dmass / mass_kg) becomes
+ *   rate_mean + rate_sigma ln k_s / rate_prior_sigma, carried by cd_scale
+ *   (mass_kg 0: a part's, whose mass is known: no mass term);
+ *   the wind's error: each sample's deviation from the sounding's wind,
+ *   W ((1 + dV) R(dpsi) - 1), is scaled by wind_ratio (the posterior's
+ *   sigma over the prior's; > 1 when the track contradicts the prior), and
+ *   the posterior mean (wind_east_mps, wind_north_mps at heights
+ *   wind_h_agl_m, ascending, linear between, the ends held beyond; n_wind
+ *   0: none; borrowed) is added to the sounding's wind.
+ */
+typedef struct unc_learn {
+  bool on;
+  double rate_mean, rate_sigma, rate_prior_sigma;
+  double mass_kg;
+  double wind_ratio;
+  size_t n_wind;
+  const double *wind_h_agl_m, *wind_east_mps, *wind_north_mps;
+} unc_learn_t;
+
 typedef struct unc_model {
   int dim;                     /* number of uncertain factors */
   int factor[MF_COUNT];        /* dimension k -> factor */
@@ -28,6 +55,7 @@ typedef struct unc_model {
   double wind_err_gain;        /* their scale: k_eff of the layer below the start over
                                   the table's (1 from the deployment) */
   double track_y[6];
+  unc_learn_t learn;           /* on: the samples' factors mapped through it */
 } unc_model_t;
 
 void unc_init(unc_model_t *u, const mission_t *m);
@@ -82,8 +110,17 @@ void unc_set_track(unc_model_t *u, const double track_y[6], double pos_3s_m, dou
  * of the remaining fall stays the correlated model's.  No-op in paper mode. */
 void unc_set_wind_layer(unc_model_t *u, const traj_scenario_t *s, double h_start_agl_m);
 
-/* Initial state and model perturbation of a sample with deviations `dev`. */
+/* Initial state and model perturbation of a sample with deviations `dev`
+ * (through u->learn when it is on). */
 void unc_apply(const unc_model_t *u, const traj_scenario_t *s, const double dev[MF_COUNT],
                double y0[6], traj_sample_t *smp);
+
+/* A sample's drag and wind factors mapped through what was learned (the
+ * mean wind is the scenario's, pipe_compute() adds it to the air). */
+void unc_learn_apply(const unc_learn_t *l, traj_sample_t *smp);
+
+/* The learned mean wind error (east, north m/s) at height h_agl_m: 0, 0
+ * when there is none. */
+void unc_learn_wind(const unc_learn_t *l, double h_agl_m, double *e_mps, double *n_mps);
 
 #endif

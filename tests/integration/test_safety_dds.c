@@ -271,7 +271,7 @@ static bool capsule_from_track(dds_entity_t rd, uint32_t want, double h, fp_Pipe
  * 3-sigma (150 m) the 2000 and 2100 m levels stay passed, and the monitor
  * keeps saying "safe by time" for the capsule at 2050 m, though the last
  * track is above it (before: reached again, the helicopter at risk).  The
- * noise is one a tracker states (3-sigma 150 m), so no fix is an outlier
+ * noise is one a tracker states (sigma 50 m, 3-sigma 150 m), so no fix is an outlier
  * or an impossible climb to the tracking's gates (traj/tracking.h): each
  * step lies within them. */
 TEST_CASE(a_passage_made_certain_holds_in_the_advice)
@@ -303,7 +303,7 @@ TEST_CASE(a_passage_made_certain_holds_in_the_advice)
   CHECK(capsule_from_track(rd_pipe, 0, 2000.0, &lv, 60.0));
   for (uint32_t k = 0; k < 5; k++) {
     fp_BodyTrack tr = { "capsule", k + 1, origin + 300.0 + k, 42.035, 111.50, site + hs[k],
-                        5.0, 0.0, -14.0, 150.0, 0.5, "test" };
+                        5.0, 0.0, -14.0, 50.0, 0.5, "test" };
     CHECK(dds_write(wr_track, &tr) == 0);
     CHECK(capsule_from_track(rd_pipe, k + 1, 2000.0, &lv, 60.0));
     /* a helicopter right over the track's point at 2050 m, just after it */

@@ -10,7 +10,6 @@
  * PIPELINE_FAILED, never silence.
  */
 #define _POSIX_C_SOURCE 200809L
-#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -19,6 +18,7 @@
 #include "cli.h"
 #include "fp/clock.h"
 #include "fp/node.h"
+#include "fp/node_loop.h"
 #include "node_io.h"
 #include "traj/pipeline.h"
 #include "traj/tracking.h"
@@ -430,75 +430,118 @@ static bool on_wind(void *ctx, const void *sample)
   return true;
 }
 
+/* The predictor's own options, beside the node options of every process
+ * (fp/node_loop.h: one parser and one set of limits; without --max-age,
+ * the predictor judges no pipeline's age). */
+typedef struct run_opts {
+  long samples;
+  double republish;
+  mission_estimator_t method;
+  bool method_set;
+  cli_adaptive_t adapt;
+} run_opts_t;
+
+static int run_option(void *ctx, int c, const char *arg)
+{
+  run_opts_t *ro = ctx;
+  int handled = cli_adaptive_option(c, arg, &ro->adapt);
+  if (handled != 0)
+    return handled;
+  switch (c) {
+  case 'm':
+    if (cli_parse_method(arg, &ro->method))
+      return -1;
+    ro->method_set = true;
+    return 1;
+  case 'n':
+    return cli_parse_long("--samples", arg, FP_SAMPLES_MIN, FP_SAMPLES_MAX, &ro->samples) ? -1
+                                                                                          : 1;
+  case 'R': {
+    /* 0: never; otherwise the shared range of seconds */
+    char *end;
+    if (*arg && strtod(arg, &end) == 0.0 && *end == '\0')
+      ro->republish = 0.0;
+    else if (fpn_parse_seconds(NODE, "--republish-period", arg, &ro->republish) < 0) {
+      fprintf(stderr, NODE ": --republish-period 0 writes only when the pipelines change\n");
+      return -1;
+    }
+    return 1;
+  }
+  default: return 0;
+  }
+}
+
+/* The main loop's readers, writers and state (fpn_node_run's context). */
+typedef struct run_loop {
+  run_state_t *st;
+  fpn_node_t node;
+  dds_entity_t rd_dep, rd_wind, rd_track, wr_pipe, wr_stat;
+  double republish;
+} run_loop_t;
+
+static void loop_status(void *ctx)
+{
+  run_loop_t *l = ctx;
+  publish_status(l->st, l->wr_stat);
+}
+
+/* One round of the loop: inputs drained, then one computation. */
+static void loop_step(void *ctx)
+{
+  run_loop_t *l = ctx;
+  run_state_t *st = l->st;
+  fp_error_t err;
+  bool dep = fpn_node_take(&l->node, l->rd_dep, FPN_TOPIC_DEPLOYMENT, on_deployment, st);
+  bool wind = fpn_node_take(&l->node, l->rd_wind, FPN_TOPIC_WIND, on_wind, st);
+  if (dep || wind) {
+    st->model_ok = build(st, &err) == 0;
+    if (!st->model_ok)
+      publish_failed(st, l->wr_pipe, "rebuilding the model", &err);
+  }
+  bool model_ok = st->model_ok;
+  /* tracks after the rebuild: they are placed in the new frame and time
+   * (and drained even when it failed, so the loop never spins on them) */
+  bool track = fpn_node_take(&l->node, l->rd_track, FPN_TOPIC_TRACK,
+                             model_ok ? on_track : on_track_unplaceable, st);
+  if (model_ok && (dep || wind || track))
+    compute_and_publish(st, l->wr_pipe, dep || wind);
+  if (dep || wind || track)
+    publish_status(st, l->wr_stat);
+  /* Unchanged pipelines again (same seq) every --republish-period: a
+   * reader that lost the predictor's liveliness while still matched (a
+   * link cut shorter than the participant lease) regains it only from
+   * the writer's own traffic, and a standby's readers get its samples. */
+  if (l->republish > 0.0 && st->n_good > 0 && fp_mono_s() - st->last_write_mono >= l->republish)
+    write_pipelines(st, l->wr_pipe);
+}
+
 int cmd_run(int argc, char **argv)
 {
-  /* the node options of every process (fp/node.h, one parser and one set of
-   * limits), without --max-age (the predictor judges no pipeline's age),
-   * and the predictor's own */
-  static const struct option opts[] = {
-    { "config", required_argument, NULL, 'c' },  { "domain", required_argument, NULL, 'd' },
-    { "lease", required_argument, NULL, 'l' },   { "status-period", required_argument, NULL, 'p' },
-    { "strength", required_argument, NULL, 's' }, { "node-name", required_argument, NULL, 'N' },
-    { "clock", required_argument, NULL, 'C' },   { "max-skew", required_argument, NULL, 'K' },
+  static const struct option own[] = {
     { "samples", required_argument, NULL, 'n' },
     { "republish-period", required_argument, NULL, 'R' },
     { "method", required_argument, NULL, 'm' },
-    { "help", no_argument, NULL, 'h' },          CLI_ADAPTIVE_OPTIONS,
+    CLI_ADAPTIVE_OPTIONS,
     { NULL, 0, NULL, 0 },
   };
-  fpn_node_opts_t o = fpn_node_opts_default(NODE);
-  long samples = -1;
-  double republish = 1.0;
-  mission_estimator_t method = MISSION_ESTIMATOR_F0;
-  bool method_set = false;
-  int c;
-  optind = 1;
-  cli_adaptive_t adapt = CLI_ADAPTIVE_UNSET;
-  while ((c = getopt_long(argc, argv, "c:d:l:p:s:N:C:K:n:R:m:hX:P:B:M:", opts, NULL)) != -1) {
-    int handled = fpn_node_option(c, optarg, NODE, &o);
-    if (handled == 0)
-      handled = cli_adaptive_option(c, optarg, &adapt);
-    if (handled < 0)
-      return 2;
-    if (handled > 0)
-      continue;
-    switch (c) {
-    case 'm':
-      if (cli_parse_method(optarg, &method))
-        return 2;
-      method_set = true;
-      break;
-    case 'n':
-      if (cli_parse_long("--samples", optarg, FP_SAMPLES_MIN, FP_SAMPLES_MAX, &samples))
-        return 2;
-      break;
-    case 'R': {
-      /* 0: never; otherwise the shared range of seconds */
-      char *end;
-      if (*optarg && strtod(optarg, &end) == 0.0 && *end == '\0')
-        republish = 0.0;
-      else if (fpn_parse_seconds(NODE, "--republish-period", optarg, &republish) < 0) {
-        fprintf(stderr, NODE ": --republish-period 0 writes only when the pipelines change\n");
-        return 2;
-      }
-      break;
-    }
-    case 'h': printf("%s", usage_text); return 0;
-    default: fprintf(stderr, "%s", usage_text); return 2;
-    }
-  }
-  if (optind < argc) {
-    fprintf(stderr, "predictor run: unexpected argument '%s'\n", argv[optind]);
-    return 2;
-  }
-  const char *config = o.config;
+  static run_loop_t loop;
+  static run_state_t st;
+  memset(&st, 0, sizeof st);
+  fpn_node_opts_t o;
+  fpn_node_init(&loop.node, NODE, &o, &st.counters);
+  run_opts_t ro = { .samples = -1, .republish = 1.0, .method = MISSION_ESTIMATOR_F0,
+                    .adapt = CLI_ADAPTIVE_UNSET };
+  int prc = fpn_node_parse(&loop.node, argc, argv, FPN_OPT_LEASE | FPN_OPT_STRENGTH, own,
+                           "n:R:m:X:P:B:M:", usage_text, run_option, &ro);
+  if (prc >= 0)
+    return prc;
+  long samples = ro.samples;
+  cli_adaptive_t adapt = ro.adapt;
   long domain = o.domain, strength = o.strength;
   double lease = o.lease_s, period = o.status_period_s;
   fp_clock_t clock = o.clock;
   double max_skew = o.max_skew_s;
   node_name = o.node_name;
-  static run_state_t st;
-  memset(&st, 0, sizeof st);
   st.meta.t_origin_utc_s = NAN;
   st.meta.track_t_utc_s = NAN;
   st.clock = clock;
@@ -508,16 +551,13 @@ int cmd_run(int argc, char **argv)
   for (int b = 0; b < TRAJ_MAX_BODIES; b++)
     pio_passages_reset(&st.passages[b]);
   fp_strcpy(st.meta.wind_station, sizeof st.meta.wind_station, "mission file");
-  fp_error_t err;
-  fp_status_t lrc = mission_load(config, &st.m, &err);
-  if (lrc != FP_OK) {
-    fprintf(stderr, "predictor: %s\n", err.msg);
+  if (fpn_node_mission(&loop.node, &st.m) != 0)
     return 1;
-  }
+  fp_error_t err;
   if (samples > 0)
     st.m.pipeline.samples = (int)samples;
-  if (method_set)
-    cli_apply_method(&st.m, method);
+  if (ro.method_set)
+    cli_apply_method(&st.m, ro.method);
   cli_apply_adaptive(&st.m, &adapt);
   if (cli_check_adaptive(&st.m, &adapt, samples) != 0)
     return 2;
@@ -551,79 +591,31 @@ int cmd_run(int argc, char **argv)
     fprintf(stderr, "predictor: %s\n", err.msg);
     return 1;
   }
-  if (fpn_install_signals() != 0) {
-    perror("predictor: installing signal handlers");
+  if (fpn_node_open(&loop.node) != 0)
     return 1;
-  }
-  dds_entity_t pp = fpn_participant((int)domain);
-  if (pp < 0) {
-    fprintf(stderr, "predictor: cannot create a DDS participant on domain %ld: %s\n", domain,
-            dds_strretcode(pp));
-    return 1;
-  }
+  dds_entity_t pp = loop.node.pp;
   /* Input readers keep all (bounded, fp/node.h): a valid event followed by
    * a flood of invalid ones must not be lost while a computation runs (the
    * writers still keep only the latest for late joiners). */
-  dds_entity_t rd_dep = fpn_reader(pp, FPN_T_DEPLOYMENT, -1);
-  dds_entity_t rd_wind = fpn_reader(pp, FPN_T_WIND, -1);
-  dds_entity_t rd_track = fpn_reader(pp, FPN_T_TRACK, 0);
-  dds_entity_t wr_pipe = fpn_writer(pp, FPN_T_PIPELINE, lease, (int)strength);
-  dds_entity_t wr_stat = fpn_status_writer(pp, NODE, node_name);
-  dds_entity_t rds[3] = { rd_dep, rd_wind, rd_track };
-  dds_entity_t ws = rd_dep < 0 || rd_wind < 0 || rd_track < 0 ? -1 : fpn_waitset(pp, rds, 3);
-  if (rd_dep < 0 || rd_wind < 0 || rd_track < 0 || wr_pipe < 0 || wr_stat < 0 || ws < 0) {
-    fprintf(stderr, "predictor: creating readers, writers or the waitset failed\n");
-    dds_delete(pp);
+  loop.rd_dep = fpn_reader(pp, FPN_T_DEPLOYMENT, -1);
+  loop.rd_wind = fpn_reader(pp, FPN_T_WIND, -1);
+  loop.rd_track = fpn_reader(pp, FPN_T_TRACK, 0);
+  loop.wr_pipe = fpn_writer(pp, FPN_T_PIPELINE, lease, (int)strength);
+  dds_entity_t rds[3] = { loop.rd_dep, loop.rd_wind, loop.rd_track };
+  if (fpn_node_ready(&loop.node, rds, 3, loop.wr_pipe >= 0) != 0)
     return 1;
-  }
+  loop.st = &st;
+  loop.wr_stat = loop.node.wr_status;
+  loop.republish = ro.republish;
 
   printf(NODE ": %s, domain %ld, ownership strength %ld, mission %s; publishing the plan\n",
          node_name, domain, strength, st.m.source);
   fflush(stdout);
-  compute_and_publish(&st, wr_pipe, true);
-  publish_status(&st, wr_stat);
-  double next_status = fp_mono_s() + period;
-  while (!fpn_stop_requested()) {
-    fpn_tick(); /* the outputs' liveliness: this loop is going round */
-    dds_attach_t trig[3];
-    dds_return_t wrc = dds_waitset_wait(ws, trig, 3, DDS_MSECS(100));
-    if (wrc < 0) {
-      fprintf(stderr, NODE ": waiting on the waitset failed: %s\n", dds_strretcode(wrc));
-      dds_sleepfor(DDS_MSECS(100));
-    }
-    bool dep, wind, track;
-    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_DEPLOYMENT,
-                    fpn_take_each(rd_dep, on_deployment, &st, &dep));
-    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_WIND, fpn_take_each(rd_wind, on_wind, &st, &wind));
-    if (dep || wind) {
-      st.model_ok = build(&st, &err) == 0;
-      if (!st.model_ok)
-        publish_failed(&st, wr_pipe, "rebuilding the model", &err);
-    }
-    bool model_ok = st.model_ok;
-    /* tracks after the rebuild: they are placed in the new frame and time
-     * (and drained even when it failed, so the loop never spins on them) */
-    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_TRACK,
-                    fpn_take_each(rd_track, model_ok ? on_track : on_track_unplaceable, &st,
-                                  &track));
-    if (model_ok && (dep || wind || track))
-      compute_and_publish(&st, wr_pipe, dep || wind);
-    if (dep || wind || track)
-      publish_status(&st, wr_stat);
-    double now = fp_mono_s();
-    if (now >= next_status) {
-      publish_status(&st, wr_stat);
-      next_status = now + period;
-    }
-    /* Unchanged pipelines again (same seq) every --republish-period: a
-     * reader that lost the predictor's liveliness while still matched (a
-     * link cut shorter than the participant lease) regains it only from
-     * the writer's own traffic, and a standby's readers get its samples. */
-    if (republish > 0.0 && st.n_good > 0 && fp_mono_s() - st.last_write_mono >= republish)
-      write_pipelines(&st, wr_pipe);
-  }
-  printf(NODE ": stopping\n");
-  dds_delete(pp);
+  compute_and_publish(&st, loop.wr_pipe, true);
+  publish_status(&st, loop.wr_stat);
+  loop.node.next_status_s = fp_mono_s() + period;
+  fpn_node_run(&loop.node, 0.1, loop_step, loop_status, &loop);
+  fpn_node_close(&loop.node);
   pipe_destroy(st.p);
   tracking_destroy(st.tr);
   traj_scenario_destroy(&st.s);

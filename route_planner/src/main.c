@@ -24,7 +24,6 @@
  * disagree about where a body may be.
  */
 #define _POSIX_C_SOURCE 200809L
-#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -34,6 +33,7 @@
 #include "fp/mission.h"
 #include "fp/monitor_io.h"
 #include "fp/node.h"
+#include "fp/node_loop.h"
 #include "node_io.h"
 #include "route/route.h"
 
@@ -68,6 +68,8 @@ typedef struct state {
   fpn_node_opts_t o;
   double replan_s;
   fpn_counters_t counters;
+  fpn_node_t node;             /* the node skeleton (fp/node_loop.h) */
+  dds_entity_t rd_pipe, rd_heli, rd_req, wr_route;
   uint64_t routes, routes_ok, routes_kept;
   pv_definition_t def;         /* the mission's decision definition */
 } state_t;
@@ -270,16 +272,16 @@ static int on_request(const fp_RouteRequest *m)
   return i;
 }
 
-static void publish_status(dds_entity_t wr)
+static void publish_status(void *ctx)
 {
+  (void)ctx;
   char detail[200];
   snprintf(detail, sizeof detail, "%zu helicopters, %llu routes written (%llu with a route, "
            "%llu of them kept), %llu failed, predictor %s", st.table.n,
            (unsigned long long)st.routes, (unsigned long long)st.routes_ok,
            (unsigned long long)st.routes_kept, (unsigned long long)st.counters.write_failed,
            st.pipes.predictor_alive ? "alive" : "not alive");
-  fpn_status_publish(wr, st.o.node_name, st.pipes.predictor_alive ? "ok" : "degraded",
-                     &st.o.clock, &st.counters, 0.0, detail);
+  fpn_node_status(&st.node, st.pipes.predictor_alive ? "ok" : "degraded", 0.0, detail);
 }
 
 static bool take_heli(void *wr, const void *s)
@@ -299,64 +301,57 @@ static bool take_request(void *wr, const void *s)
   return false;
 }
 
+/* One round of the loop: pipelines, then the helicopters' states and
+ * requests. */
+static void step(void *ctx)
+{
+  (void)ctx;
+  bool was_alive = st.pipes.predictor_alive;
+  if (mio_store_update(&st.pipes, st.rd_pipe, &st.counters, NODE)) {
+    geo.dirty = true;
+    pipelines_changed(st.wr_route, was_alive && !st.pipes.predictor_alive);
+  }
+  fpn_node_take(&st.node, st.rd_heli, FPN_TOPIC_HELICOPTER, take_heli, &st.wr_route);
+  fpn_node_take(&st.node, st.rd_req, FPN_TOPIC_ROUTE_REQUEST, take_request, &st.wr_route);
+  mio_heli_expire(&st.table, fp_clock_now(&st.o.clock), st.o.max_age_s);
+}
+
+/* --replan-period */
+static int own_option(void *ctx, int c, const char *arg)
+{
+  (void)ctx;
+  if (c != 'r')
+    return 0;
+  return fpn_parse_seconds(NODE, "--replan-period", arg, &st.replan_s);
+}
+
 int main(int argc, char **argv)
 {
-  static const struct option opts[] = {
-    FPN_NODE_LONGOPTS,
+  static const struct option own[] = {
     { "replan-period", required_argument, NULL, 'r' },
-    { "help", no_argument, NULL, 'h' },
     { NULL, 0, NULL, 0 },
   };
-  st.o = fpn_node_opts_default(NODE);
+  fpn_node_init(&st.node, NODE, &st.o, &st.counters);
   st.replan_s = 5.0;
-  int c, bad = 0;
-  while ((c = getopt_long(argc, argv, FPN_NODE_SHORTOPTS "r:h", opts, NULL)) != -1) {
-    int r = fpn_node_option(c, optarg, NODE, &st.o);
-    if (r < 0)
-      return 2;
-    if (r > 0)
-      continue;
-    switch (c) {
-    case 'r': bad = fpn_parse_seconds(NODE, "--replan-period", optarg, &st.replan_s) < 0; break;
-    case 'h': printf("%s", usage_text); return 0;
-    default: fprintf(stderr, "%s", usage_text); return 2;
-    }
-    if (bad)
-      return 2;
-  }
-  if (optind < argc) {
-    fprintf(stderr, NODE ": unexpected argument '%s'\n%s", argv[optind], usage_text);
-    return 2;
-  }
-  fp_error_t err;
-  if (mission_load(st.o.config, &st.m, &err) != FP_OK) {
-    fprintf(stderr, NODE ": %s\n", err.msg);
+  int rc = fpn_node_parse(&st.node, argc, argv, FPN_OPT_ALL, own, "r:", usage_text, own_option,
+                          NULL);
+  if (rc >= 0)
+    return rc;
+  if (fpn_node_mission(&st.node, &st.m) != 0)
     return 1;
-  }
   mio_store_init(&st.pipes, &st.m, &st.o.clock, st.o.max_skew_s);
   st.def = mio_definition(&st.m);
 
-  if (fpn_install_signals() != 0) {
-    perror(NODE ": installing signal handlers");
+  if (fpn_node_open(&st.node) != 0)
     return 1;
-  }
-  dds_entity_t pp = fpn_participant(st.o.domain);
-  if (pp < 0) {
-    fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
+  dds_entity_t pp = st.node.pp;
+  st.rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, -1); /* keep all, bounded */
+  st.rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
+  st.rd_req = fpn_reader(pp, FPN_T_ROUTE_REQUEST, 0);
+  st.wr_route = fpn_writer(pp, FPN_T_ROUTE, st.o.lease_s, st.o.strength);
+  dds_entity_t rds[3] = { st.rd_pipe, st.rd_heli, st.rd_req };
+  if (fpn_node_ready(&st.node, rds, 3, st.wr_route >= 0) != 0)
     return 1;
-  }
-  dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, -1); /* keep all, bounded */
-  dds_entity_t rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
-  dds_entity_t rd_req = fpn_reader(pp, FPN_T_ROUTE_REQUEST, 0);
-  dds_entity_t wr_route = fpn_writer(pp, FPN_T_ROUTE, st.o.lease_s, st.o.strength);
-  dds_entity_t wr_stat = fpn_status_writer(pp, NODE, st.o.node_name);
-  dds_entity_t rds[3] = { rd_pipe, rd_heli, rd_req };
-  dds_entity_t ws = rd_pipe < 0 || rd_heli < 0 || rd_req < 0 ? -1 : fpn_waitset(pp, rds, 3);
-  if (rd_pipe < 0 || rd_heli < 0 || rd_req < 0 || wr_route < 0 || wr_stat < 0 || ws < 0) {
-    fprintf(stderr, NODE ": creating readers, writers or the waitset failed\n");
-    dds_delete(pp);
-    return 1;
-  }
   char clock[40];
   fp_clock_describe(&st.o.clock, clock, sizeof clock);
   char defn[64];
@@ -365,32 +360,7 @@ int main(int argc, char **argv)
          st.o.strength, st.pipes.n_bodies, st.m.route.working_h_agl_m, st.m.route.speed_kmh,
          st.o.max_age_s, clock, pv_definition_name(&st.def, defn, sizeof defn));
   fflush(stdout);
-  double next_status = 0.0;
-  while (!fpn_stop_requested()) {
-    fpn_tick(); /* the outputs' liveliness: this loop is going round */
-    dds_attach_t trig[3];
-    dds_return_t wrc = dds_waitset_wait(ws, trig, 3, DDS_MSECS(50));
-    if (wrc < 0) {
-      fprintf(stderr, NODE ": waiting on the waitset failed: %s\n", dds_strretcode(wrc));
-      dds_sleepfor(DDS_MSECS(50));
-    }
-    bool was_alive = st.pipes.predictor_alive;
-    if (mio_store_update(&st.pipes, rd_pipe, &st.counters, NODE)) {
-      geo.dirty = true;
-      pipelines_changed(wr_route, was_alive && !st.pipes.predictor_alive);
-    }
-    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_HELICOPTER,
-                    fpn_take_each(rd_heli, take_heli, &wr_route, NULL));
-    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_ROUTE_REQUEST,
-                    fpn_take_each(rd_req, take_request, &wr_route, NULL));
-    mio_heli_expire(&st.table, fp_clock_now(&st.o.clock), st.o.max_age_s);
-    double now = fp_mono_s();
-    if (now >= next_status) {
-      publish_status(wr_stat);
-      next_status = now + st.o.status_period_s;
-    }
-  }
-  printf(NODE ": stopping\n");
-  dds_delete(pp);
+  fpn_node_run(&st.node, 0.05, step, publish_status, NULL);
+  fpn_node_close(&st.node);
   return 0;
 }

@@ -11,7 +11,6 @@
  *                  [--lease S] [--strength N] [--node-name NAME]
  */
 #define _POSIX_C_SOURCE 200809L
-#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,6 +19,7 @@
 #include "fp/mission.h"
 #include "fp/monitor_io.h"
 #include "fp/node.h"
+#include "fp/node_loop.h"
 #include "node_io.h"
 #include "safety/safety.h"
 
@@ -45,6 +45,8 @@ typedef struct state {
   heli_t heli[MIO_MAX_HELIS];
   fpn_node_opts_t o;
   fpn_counters_t counters;
+  fpn_node_t node;           /* the node skeleton (fp/node_loop.h) */
+  dds_entity_t rd_pipe, rd_heli, wr_adv;
   pv_definition_t def;       /* the mission's decision definition */
   safety_release_t release;  /* the mission's release margin (calm verdicts) */
 } state_t;
@@ -123,72 +125,50 @@ static bool take_heli(void *wr, const void *sample)
   return false;
 }
 
-static void publish_status(dds_entity_t wr)
+static void publish_status(void *ctx)
 {
+  (void)ctx;
   char detail[160];
   snprintf(detail, sizeof detail, "%zu helicopters, %llu advisories written, %llu failed, "
            "predictor %s", st.table.n, (unsigned long long)st.counters.written,
            (unsigned long long)st.counters.write_failed,
            st.pipes.predictor_alive ? "alive" : "not alive");
-  fpn_status_publish(wr, st.o.node_name, st.pipes.predictor_alive ? "ok" : "degraded",
-                     &st.o.clock, &st.counters, 0.0, detail);
+  fpn_node_status(&st.node, st.pipes.predictor_alive ? "ok" : "degraded", 0.0, detail);
+}
+
+/* One round of the loop: pipelines, then the helicopters' samples. */
+static void step(void *ctx)
+{
+  (void)ctx;
+  if (mio_store_update(&st.pipes, st.rd_pipe, &st.counters, NODE))
+    advise_all(st.wr_adv);
+  fpn_node_take(&st.node, st.rd_heli, FPN_TOPIC_HELICOPTER, take_heli, &st.wr_adv);
+  mio_heli_expire(&st.table, fp_clock_now(&st.o.clock), st.o.max_age_s);
 }
 
 int main(int argc, char **argv)
 {
-  static const struct option opts[] = {
-    FPN_NODE_LONGOPTS, { "help", no_argument, NULL, 'h' }, { NULL, 0, NULL, 0 },
-  };
-  st.o = fpn_node_opts_default(NODE);
-  int c;
-  while ((c = getopt_long(argc, argv, FPN_NODE_SHORTOPTS "h", opts, NULL)) != -1) {
-    int r = fpn_node_option(c, optarg, NODE, &st.o);
-    if (r < 0)
-      return 2;
-    if (r > 0)
-      continue;
-    if (c == 'h') {
-      printf("%s", usage_text);
-      return 0;
-    }
-    fprintf(stderr, "%s", usage_text);
-    return 2;
-  }
-  if (optind < argc) {
-    fprintf(stderr, NODE ": unexpected argument '%s'\n%s", argv[optind], usage_text);
-    return 2;
-  }
+  fpn_node_init(&st.node, NODE, &st.o, &st.counters);
+  int rc = fpn_node_parse(&st.node, argc, argv, FPN_OPT_ALL, NULL, NULL, usage_text, NULL, NULL);
+  if (rc >= 0)
+    return rc;
   static mission_t m;
-  fp_error_t err;
-  if (mission_load(st.o.config, &m, &err) != FP_OK) {
-    fprintf(stderr, NODE ": %s\n", err.msg);
+  if (fpn_node_mission(&st.node, &m) != 0)
     return 1;
-  }
   mio_store_init(&st.pipes, &m, &st.o.clock, st.o.max_skew_s);
   st.def = mio_definition(&m);
   st.release = (safety_release_t){ m.decision.release_margin_fraction,
                                    m.decision.release_margin_min_m };
 
-  if (fpn_install_signals() != 0) {
-    perror(NODE ": installing signal handlers");
+  if (fpn_node_open(&st.node) != 0)
     return 1;
-  }
-  dds_entity_t pp = fpn_participant(st.o.domain);
-  if (pp < 0) {
-    fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
+  dds_entity_t pp = st.node.pp;
+  st.rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, -1); /* keep all, bounded */
+  st.rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
+  st.wr_adv = fpn_writer(pp, FPN_T_ADVISORY, st.o.lease_s, st.o.strength);
+  dds_entity_t rds[2] = { st.rd_pipe, st.rd_heli };
+  if (fpn_node_ready(&st.node, rds, 2, st.wr_adv >= 0) != 0)
     return 1;
-  }
-  dds_entity_t rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, -1); /* keep all, bounded */
-  dds_entity_t rd_heli = fpn_reader(pp, FPN_T_HELICOPTER, 0);
-  dds_entity_t wr_adv = fpn_writer(pp, FPN_T_ADVISORY, st.o.lease_s, st.o.strength);
-  dds_entity_t wr_stat = fpn_status_writer(pp, NODE, st.o.node_name);
-  dds_entity_t rds[2] = { rd_pipe, rd_heli };
-  dds_entity_t ws = rd_pipe < 0 || rd_heli < 0 ? -1 : fpn_waitset(pp, rds, 2);
-  if (rd_pipe < 0 || rd_heli < 0 || wr_adv < 0 || wr_stat < 0 || ws < 0) {
-    fprintf(stderr, NODE ": creating readers, writers or the waitset failed\n");
-    dds_delete(pp);
-    return 1;
-  }
   char clock[40];
   fp_clock_describe(&st.o.clock, clock, sizeof clock);
   char defn[64];
@@ -196,28 +176,7 @@ int main(int argc, char **argv)
          "pipeline %s\n", st.o.node_name, st.o.domain, st.o.strength, st.pipes.n_bodies,
          st.o.max_age_s, clock, pv_definition_name(&st.def, defn, sizeof defn));
   fflush(stdout);
-  double next_status = 0.0;
-  while (!fpn_stop_requested()) {
-    fpn_tick(); /* the outputs' liveliness: this loop is going round */
-    dds_attach_t trig[2];
-    dds_return_t wrc = dds_waitset_wait(ws, trig, 2, DDS_MSECS(50));
-    if (wrc < 0) {
-      fprintf(stderr, NODE ": waiting on the waitset failed: %s\n", dds_strretcode(wrc));
-      dds_sleepfor(DDS_MSECS(50));
-    }
-    bool changed = mio_store_update(&st.pipes, rd_pipe, &st.counters, NODE);
-    if (changed)
-      advise_all(wr_adv);
-    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_HELICOPTER,
-                    fpn_take_each(rd_heli, take_heli, &wr_adv, NULL));
-    mio_heli_expire(&st.table, fp_clock_now(&st.o.clock), st.o.max_age_s);
-    double now = fp_mono_s();
-    if (now >= next_status) {
-      publish_status(wr_stat);
-      next_status = now + st.o.status_period_s;
-    }
-  }
-  printf(NODE ": stopping\n");
-  dds_delete(pp);
+  fpn_node_run(&st.node, 0.05, step, publish_status, NULL);
+  fpn_node_close(&st.node);
   return 0;
 }

@@ -15,7 +15,6 @@
  *          NodeStatus                                    out (fp.status.situation_display)
  */
 #define _POSIX_C_SOURCE 200809L
-#include <getopt.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
@@ -27,6 +26,7 @@
 #include "fp/mission.h"
 #include "fp/monitor_io.h"
 #include "fp/node.h"
+#include "fp/node_loop.h"
 #include "fp/export.h"
 #include "http.h"
 #include "live_export.h"
@@ -64,6 +64,7 @@ static const char *usage_text =
 typedef struct state {
   fpn_node_opts_t o;
   fpn_counters_t counters;
+  fpn_node_t node;           /* the node skeleton (fp/node_loop.h) */
   scene_t *scene;
   pv_pipeline_t work;        /* conversion workspace (200 kB) */
 } state_t;
@@ -342,58 +343,102 @@ static const char *www_dir(const char *opt, char *buf, size_t len)
   return buf;
 }
 
-int main(int argc, char **argv)
+enum { R_PIPE, R_TRACK, R_HELI, R_ADV, R_ROUTE, R_STAT, N_RD };
+
+/* The loop's own state: the readers, the page, what is due. */
+static struct {
+  dds_entity_t rd[N_RD];
+  http_server_t *http;
+  live_export_t *lx;
+  char addr[64];
+  int port, bound;
+  const char *www_opt;
+  uint64_t seq;
+  double last_render, last_export;
+  bool dirty, export_dirty;
+  bool pa, ma;               /* predictor, monitor alive (for NodeStatus) */
+} loop = { .addr = "127.0.0.1", .port = 8080, .bound = -1, .last_render = -1e9,
+           .last_export = -1e9, .dirty = true, .export_dirty = true };
+
+/* --http, --www */
+static int own_option(void *ctx, int c, const char *arg)
 {
-  static const struct option opts[] = {
-    { "config", required_argument, NULL, 'c' },
-    { "domain", required_argument, NULL, 'd' },
-    { "max-age", required_argument, NULL, 'a' },
-    { "status-period", required_argument, NULL, 'p' },
-    { "node-name", required_argument, NULL, 'N' },
-    { "clock", required_argument, NULL, 'C' },
-    { "max-skew", required_argument, NULL, 'K' },
-    { "http", required_argument, NULL, 'H' },
-    { "www", required_argument, NULL, 'W' },
-    { "help", no_argument, NULL, 'h' },
-    { NULL, 0, NULL, 0 },
-  };
-  st.o = fpn_node_opts_default(NODE);
-  char addr[64] = "127.0.0.1";
-  int port = 8080;
-  const char *www_opt = NULL;
-  int c;
-  while ((c = getopt_long(argc, argv, "c:d:a:p:N:C:K:H:W:h", opts, NULL)) != -1) {
-    if (c == 'H') {
-      if (!parse_http(optarg, addr, sizeof addr, &port))
-        return 2;
-      continue;
-    }
-    if (c == 'W') {
-      www_opt = optarg;
-      continue;
-    }
-    if (c == 'h') {
-      printf("%s", usage_text);
-      return 0;
-    }
-    int r = c == '?' ? 0 : fpn_node_option(c, optarg, NODE, &st.o);
-    if (r < 0)
-      return 2;
-    if (r > 0)
-      continue;
-    fprintf(stderr, "%s", usage_text);
-    return 2;
-  }
-  if (optind < argc) {
-    fprintf(stderr, NODE ": unexpected argument '%s'\n%s", argv[optind], usage_text);
-    return 2;
-  }
-  static mission_t m;
-  fp_error_t err;
-  if (mission_load(st.o.config, &m, &err) != FP_OK) {
-    fprintf(stderr, NODE ": %s\n", err.msg);
+  (void)ctx;
+  if (c == 'H')
+    return parse_http(arg, loop.addr, sizeof loop.addr, &loop.port) ? 1 : -1;
+  if (c == 'W') {
+    loop.www_opt = arg;
     return 1;
   }
+  return 0;
+}
+
+/* One round of the loop: every input, the liveliness of the outputs
+ * shown, then the page and the exports when due. */
+static void step(void *ctx)
+{
+  (void)ctx;
+  fpn_node_t *n = &st.node;
+  bool ch = fpn_node_take(n, loop.rd[R_PIPE], FPN_TOPIC_PIPELINE, take_pipeline, NULL);
+  loop.dirty |= ch;
+  loop.export_dirty |= ch;
+  loop.dirty |= fpn_node_take(n, loop.rd[R_TRACK], FPN_TOPIC_TRACK, take_track, NULL);
+  loop.dirty |= fpn_node_take(n, loop.rd[R_HELI], FPN_TOPIC_HELICOPTER, take_heli, NULL);
+  loop.dirty |= fpn_node_take(n, loop.rd[R_ADV], FPN_TOPIC_ADVISORY, take_advisory, NULL);
+  ch = fpn_node_take(n, loop.rd[R_ROUTE], FPN_TOPIC_ROUTE, take_route, NULL);
+  loop.dirty |= ch;
+  loop.export_dirty |= ch;
+  loop.dirty |= take_status(loop.rd[R_STAT]);
+  bool pa = alive(loop.rd[R_PIPE], FPN_TOPIC_PIPELINE),
+       ma = alive(loop.rd[R_ADV], FPN_TOPIC_ADVISORY), ra = alive(loop.rd[R_ROUTE], FPN_TOPIC_ROUTE);
+  if (pa != st.scene->predictor_alive || ma != st.scene->monitor_alive ||
+      ra != st.scene->planner_alive)
+    loop.dirty = loop.export_dirty = true;
+  st.scene->predictor_alive = loop.pa = pa;
+  st.scene->monitor_alive = loop.ma = ma;
+  st.scene->planner_alive = ra;
+  if (scene_expire(st.scene, now_utc()) > 0)
+    loop.dirty = true;
+  double mono = fp_mono_s();
+  if ((loop.dirty && mono - loop.last_render >= RENDER_MIN_S) ||
+      mono - loop.last_render >= RENDER_MAX_S) {
+    render(loop.http, ++loop.seq);
+    loop.last_render = mono;
+    loop.dirty = false;
+  }
+  if ((loop.export_dirty && mono - loop.last_export >= EXPORT_MIN_S) ||
+      mono - loop.last_export >= EXPORT_MAX_S) {
+    lx_offer(loop.lx, st.scene, now_utc()); /* a copy; rendered on the export thread */
+    loop.last_export = mono;
+    loop.export_dirty = false;
+  }
+}
+
+static void publish_status(void *ctx)
+{
+  (void)ctx;
+  char detail[160];
+  snprintf(detail, sizeof detail, "http://%s:%d/, snapshot %llu, predictor %s, monitor %s",
+           loop.addr, loop.bound, (unsigned long long)loop.seq,
+           loop.pa ? "alive" : "not alive", loop.ma ? "alive" : "not alive");
+  fpn_node_status(&st.node, loop.pa && loop.ma ? "ok" : "degraded", 0.0, detail);
+}
+
+int main(int argc, char **argv)
+{
+  static const struct option own[] = {
+    { "http", required_argument, NULL, 'H' },
+    { "www", required_argument, NULL, 'W' },
+    { NULL, 0, NULL, 0 },
+  };
+  fpn_node_init(&st.node, NODE, &st.o, &st.counters);
+  int rc = fpn_node_parse(&st.node, argc, argv, FPN_OPT_MAX_AGE, own, "H:W:", usage_text,
+                          own_option, NULL);
+  if (rc >= 0)
+    return rc;
+  static mission_t m;
+  if (fpn_node_mission(&st.node, &m) != 0)
+    return 1;
   st.scene = scene_create(&m, st.o.max_age_s, st.o.max_skew_s);
   if (!st.scene) {
     fprintf(stderr, NODE ": out of memory\n");
@@ -401,42 +446,27 @@ int main(int argc, char **argv)
   }
   /* the port first: a port in use ends it before DDS is touched */
   char wbuf[PATH_MAX + 64], why[512];
-  int bound = -1;
-  http_server_t *http = http_start(addr, port, www_dir(www_opt, wbuf, sizeof wbuf), &bound, why,
-                                   sizeof why);
-  if (!http) {
+  loop.http = http_start(loop.addr, loop.port, www_dir(loop.www_opt, wbuf, sizeof wbuf),
+                         &loop.bound, why, sizeof why);
+  if (!loop.http) {
     fprintf(stderr, NODE ": %s\n", why);
     scene_destroy(st.scene);
     return 1;
   }
-  if (fpn_install_signals() != 0) {
-    perror(NODE ": installing signal handlers");
-    http_stop(http);
+  if (fpn_node_open(&st.node) != 0) {
+    http_stop(loop.http);
     scene_destroy(st.scene);
     return 1;
   }
-  dds_entity_t pp = fpn_participant(st.o.domain);
-  if (pp < 0) {
-    fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
-    http_stop(http);
-    scene_destroy(st.scene);
-    return 1;
-  }
-  enum { R_PIPE, R_TRACK, R_HELI, R_ADV, R_ROUTE, R_STAT, N_RD };
-  dds_entity_t rd[N_RD] = {
-    fpn_reader(pp, FPN_T_PIPELINE, -1), fpn_reader(pp, FPN_T_TRACK, 0),
-    fpn_reader(pp, FPN_T_HELICOPTER, 0), fpn_reader(pp, FPN_T_ADVISORY, -1),
-    fpn_reader(pp, FPN_T_ROUTE, -1),    fpn_reader(pp, FPN_T_STATUS, -1),
-  };
-  bool ok = true;
-  for (int i = 0; i < N_RD; i++)
-    ok = ok && rd[i] > 0;
-  dds_entity_t wr_stat = fpn_status_writer(pp, NODE, st.o.node_name);
-  dds_entity_t ws = ok ? fpn_waitset(pp, rd, N_RD) : -1;
-  if (!ok || wr_stat < 0 || ws < 0) {
-    fprintf(stderr, NODE ": creating readers, the status writer or the waitset failed\n");
-    dds_delete(pp);
-    http_stop(http);
+  dds_entity_t pp = st.node.pp;
+  loop.rd[R_PIPE] = fpn_reader(pp, FPN_T_PIPELINE, -1);
+  loop.rd[R_TRACK] = fpn_reader(pp, FPN_T_TRACK, 0);
+  loop.rd[R_HELI] = fpn_reader(pp, FPN_T_HELICOPTER, 0);
+  loop.rd[R_ADV] = fpn_reader(pp, FPN_T_ADVISORY, -1);
+  loop.rd[R_ROUTE] = fpn_reader(pp, FPN_T_ROUTE, -1);
+  loop.rd[R_STAT] = fpn_reader(pp, FPN_T_STATUS, -1);
+  if (fpn_node_ready(&st.node, loop.rd, N_RD, true) != 0) {
+    http_stop(loop.http);
     scene_destroy(st.scene);
     return 1;
   }
@@ -444,78 +474,16 @@ int main(int argc, char **argv)
   fp_clock_describe(&st.o.clock, clock, sizeof clock);
   printf(NODE ": %s, domain %d, %zu bodies, max age %.0f s, clock %s\n", st.o.node_name,
          st.o.domain, st.scene->n_bodies, st.o.max_age_s, clock);
-  printf(NODE ": http://%s:%d/\n", addr, bound);
+  printf(NODE ": http://%s:%d/\n", loop.addr, loop.bound);
   fflush(stdout);
 
-  live_export_t *lx = lx_start(http, m.name, m.decision.probability, EXP_DEFAULT_BLOCK_M);
-  if (!lx)
+  loop.lx = lx_start(loop.http, m.name, m.decision.probability, EXP_DEFAULT_BLOCK_M);
+  if (!loop.lx)
     fprintf(stderr, NODE ": the export thread did not start: /export/ answers 503\n");
-  uint64_t seq = 0;
-  double next_status = 0.0, last_render = -1e9, last_export = -1e9;
-  bool dirty = true, export_dirty = true;
-  while (!fpn_stop_requested()) {
-    fpn_tick();
-    dds_attach_t trig[N_RD];
-    dds_return_t wrc = dds_waitset_wait(ws, trig, N_RD, DDS_MSECS(100));
-    if (wrc < 0) {
-      fprintf(stderr, NODE ": waiting on the waitset failed: %s\n", dds_strretcode(wrc));
-      dds_sleepfor(DDS_MSECS(50));
-    }
-    bool ch;
-    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_PIPELINE,
-                    fpn_take_each(rd[R_PIPE], take_pipeline, NULL, &ch));
-    dirty |= ch;
-    export_dirty |= ch;
-    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_TRACK,
-                    fpn_take_each(rd[R_TRACK], take_track, NULL, &ch));
-    dirty |= ch;
-    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_HELICOPTER,
-                    fpn_take_each(rd[R_HELI], take_heli, NULL, &ch));
-    dirty |= ch;
-    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_ADVISORY,
-                    fpn_take_each(rd[R_ADV], take_advisory, NULL, &ch));
-    dirty |= ch;
-    fpn_reject_take(&st.counters, NODE, FPN_TOPIC_ROUTE,
-                    fpn_take_each(rd[R_ROUTE], take_route, NULL, &ch));
-    dirty |= ch;
-    export_dirty |= ch;
-    dirty |= take_status(rd[R_STAT]);
-    bool pa = alive(rd[R_PIPE], FPN_TOPIC_PIPELINE), ma = alive(rd[R_ADV], FPN_TOPIC_ADVISORY),
-         ra = alive(rd[R_ROUTE], FPN_TOPIC_ROUTE);
-    if (pa != st.scene->predictor_alive || ma != st.scene->monitor_alive ||
-        ra != st.scene->planner_alive)
-      dirty = export_dirty = true;
-    st.scene->predictor_alive = pa;
-    st.scene->monitor_alive = ma;
-    st.scene->planner_alive = ra;
-    if (scene_expire(st.scene, now_utc()) > 0)
-      dirty = true;
-    double mono = fp_mono_s();
-    if ((dirty && mono - last_render >= RENDER_MIN_S) || mono - last_render >= RENDER_MAX_S) {
-      render(http, ++seq);
-      last_render = mono;
-      dirty = false;
-    }
-    if ((export_dirty && mono - last_export >= EXPORT_MIN_S) ||
-        mono - last_export >= EXPORT_MAX_S) {
-      lx_offer(lx, st.scene, now_utc()); /* a copy; rendered on the export thread */
-      last_export = mono;
-      export_dirty = false;
-    }
-    if (mono >= next_status) {
-      char detail[160];
-      snprintf(detail, sizeof detail, "http://%s:%d/, snapshot %llu, predictor %s, monitor %s",
-               addr, bound, (unsigned long long)seq, pa ? "alive" : "not alive",
-               ma ? "alive" : "not alive");
-      fpn_status_publish(wr_stat, st.o.node_name, pa && ma ? "ok" : "degraded", &st.o.clock,
-                         &st.counters, 0.0, detail);
-      next_status = mono + st.o.status_period_s;
-    }
-  }
-  printf(NODE ": stopping\n");
-  lx_stop(lx);
-  http_stop(http);
-  dds_delete(pp);
+  fpn_node_run(&st.node, 0.1, step, publish_status, NULL);
+  lx_stop(loop.lx);
+  http_stop(loop.http);
+  fpn_node_close(&st.node);
   scene_destroy(st.scene);
   return 0;
 }

@@ -11,6 +11,8 @@ fp_add_unit_test(test_route SOURCES test_route.c LIBS fp_common)
 fp_add_unit_test(test_route_io SOURCES test_route_io.c LIBS route_io)
 # The IDL <-> struct conversions (generated types, no DDS traffic).
 fp_add_unit_test(test_topics SOURCES test_topics.c LIBS predictor_io fp_node)
+# The node skeleton's options and exit statuses (common/src/node_loop.c).
+fp_add_unit_test(test_node_loop SOURCES test_node_loop.c LIBS fp_node)
 # The route planner and the safety monitor agree (a property test over random pipelines).
 # 82-90 s per case plain on a busy 2-core machine (issue 19): more than half of 120
 fp_add_unit_test(test_route_safety SOURCES test_route_safety.c LIBS safety TIMEOUT 600)

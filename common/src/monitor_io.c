@@ -200,6 +200,17 @@ fp_status_t mio_definition_from_msg(fp_PipelineDefinition kind, double probabili
   return FP_ERR_RANGE;
 }
 
+bool mio_heli_newer(fpn_counters_t *c, const char *node, const fp_HelicopterState *msg,
+                    double t_utc_s, double last_utc_s)
+{
+  if (t_utc_s > last_utc_s)
+    return true;
+  fpn_reject(c, node, "helicopter_stale",
+             "HelicopterState %.32s seq %u at %.3f s is not newer than %.3f s",
+             msg->helicopter_id, msg->seq, t_utc_s, last_utc_s);
+  return false;
+}
+
 fp_status_t mio_heli_from_msg(const fp_HelicopterState *msg, double now_utc_s,
                               double max_skew_s, pv_heli_t *out, const char **reason,
                               fp_error_t *err)

@@ -229,12 +229,9 @@ static int on_heli(const fp_HelicopterState *m, bool *replan)
     return -1;
   }
   int j = mio_heli_find(&st.table, m->helicopter_id);
-  if (j >= 0 && st.heli[j].has_state && s.t_utc_s <= st.heli[j].last.t_utc_s) {
-    fpn_reject(&st.counters, NODE, "helicopter_stale",
-               "HelicopterState %.32s seq %u at %.3f s is not newer than %.3f s",
-               m->helicopter_id, m->seq, s.t_utc_s, st.heli[j].last.t_utc_s);
+  if (j >= 0 && st.heli[j].has_state &&
+      !mio_heli_newer(&st.counters, NODE, m, s.t_utc_s, st.heli[j].last.t_utc_s))
     return -1;
-  }
   int i = find_heli(m->helicopter_id, "HelicopterState", now);
   if (i < 0)
     return -1;

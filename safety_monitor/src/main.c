@@ -92,12 +92,8 @@ static int on_heli(const fp_HelicopterState *m)
   }
   /* not a fresh one: must be newer than the helicopter's last */
   int j = mio_heli_find(&st.table, m->helicopter_id);
-  if (j >= 0 && s.t_utc_s <= st.heli[j].last.t_utc_s) {
-    fpn_reject(&st.counters, NODE, "helicopter_stale",
-               "HelicopterState %.32s seq %u at %.3f s is not newer than %.3f s",
-               m->helicopter_id, m->seq, s.t_utc_s, st.heli[j].last.t_utc_s);
+  if (j >= 0 && !mio_heli_newer(&st.counters, NODE, m, s.t_utc_s, st.heli[j].last.t_utc_s))
     return -1;
-  }
   bool fresh;
   int i = mio_heli_slot(&st.table, m->helicopter_id, now, st.o.max_age_s, &fresh);
   if (i < 0) {

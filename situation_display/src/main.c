@@ -175,12 +175,9 @@ static bool take_heli(void *ctx, const void *sample)
     fp_strcpy(h->state_why, sizeof h->state_why, err.msg);
     return true;
   }
-  if (h->state_in == SCENE_USABLE && s.t_utc_s <= h->state.t_utc_s) {
-    fpn_reject(&st.counters, NODE, "helicopter_stale",
-               "HelicopterState %.32s seq %u at %.3f s is not newer than %.3f s",
-               m->helicopter_id, m->seq, s.t_utc_s, h->state.t_utc_s);
+  if (h->state_in == SCENE_USABLE &&
+      !mio_heli_newer(&st.counters, NODE, m, s.t_utc_s, h->state.t_utc_s))
     return false;
-  }
   fpn_accept(&st.counters);
   h->state = s;
   h->state_in = SCENE_USABLE;

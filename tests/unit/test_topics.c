@@ -951,3 +951,22 @@ TEST_CASE(a_passage_made_certain_by_the_track_holds)
   pio_passages_apply(&ps, &msg, &tr[3], h[3], NULL, (double)NAN, false);
   CHECK_NEAR(ps.certain_below_h_m, h[4] + S3, 1e-6, "its own track's, not the other's");
 }
+
+/* One staleness rule for every taker of HelicopterState (mio_heli_newer):
+ * only a strictly newer sample passes; an equal or older one is counted as
+ * helicopter_stale and nothing else. */
+TEST_CASE(a_helicopter_sample_not_newer_is_stale)
+{
+  fpn_counters_t c;
+  memset(&c, 0, sizeof c);
+  fp_HelicopterState m;
+  memset(&m, 0, sizeof m);
+  fp_strcpy(m.helicopter_id, sizeof m.helicopter_id, "heli-1");
+  m.seq = 7;
+  CHECK(mio_heli_newer(&c, "test", &m, 100.5, 100.0));
+  CHECK(c.n_reasons == 0 && c.accepted == 0);
+  CHECK(!mio_heli_newer(&c, "test", &m, 100.0, 100.0));
+  CHECK(!mio_heli_newer(&c, "test", &m, 99.0, 100.0));
+  CHECK(c.n_reasons == 1 && strcmp(c.r[0].reason, "helicopter_stale") == 0 && c.r[0].count == 2);
+  CHECK(c.accepted == 0);
+}

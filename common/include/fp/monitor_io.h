@@ -81,6 +81,13 @@ fp_status_t mio_heli_from_msg(const fp_HelicopterState *msg, double now_utc_s,
                               double max_skew_s, pv_heli_t *out, const char **reason,
                               fp_error_t *err);
 
+/* A helicopter's sample at t_utc_s against its last accepted one at
+ * last_utc_s: true when newer; else false, counted on c as a reject of
+ * reason "helicopter_stale" (logged naming node, the helicopter and seq).
+ * One rule for every process that takes HelicopterState. */
+bool mio_heli_newer(fpn_counters_t *c, const char *node, const fp_HelicopterState *msg,
+                    double t_utc_s, double last_utc_s);
+
 /*
  * The helicopters a process answers (the safety monitor, the route
  * planner), a fixed slot each (the caller keeps its own data in a parallel

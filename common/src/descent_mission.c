@@ -159,7 +159,11 @@ fp_descent_mission_opts_t fp_descent_mission_defaults(void)
     .wind_speed_rel = 0.20,
     .wind_dir_deg = 18.0,
     .samples = 500,
-    .wind_model = MISSION_WIND_PAPER,
+    /* the fitted wind error: on the shared descents its circles hold the
+     * splash point far nearer their probability than the paper's fixed
+     * factors (docs/model.md, "Real descents"); the written .wind file
+     * always states the sounding's time and place */
+    .wind_model = MISSION_WIND_SOUNDING,
   };
   return o;
 }

@@ -50,7 +50,8 @@ static const char *hindcast_usage =
     "                      as mission-from-descent\n"
     "  --pos-sigma M, --vel-sigma MPS  a track's 1-sigma (5, 1)\n"
     "  --wind-model paper|sounding  uncertainty.wind_model of each descent's mission\n"
-    "                      (paper; sounding: the wind error fitted by fp_wind_fit)\n";
+    "                      (sounding: the wind error fitted by fp_wind_fit; paper:\n"
+    "                      the fixed wind factors +-20 %, +-18 deg)\n";
 
 static const char *mission_usage =
     "usage: predictor mission-from-descent DESCENT.csv --sounding OTHER.csv --out M.cfg\n"
@@ -59,7 +60,8 @@ static const char *mission_usage =
     "  writes the mission of a recorded descent: the deployment fitted robustly over\n"
     "  its first 15 s, the site at sea level below it, one body of --mass (0.39 kg)\n"
     "  and drag area --cds (0.064 m^2) under its canopy, and as its sounding OTHER's\n"
-    "  profile binned every --bin m (50) into --wind-out (default M.cfg with .wind)\n";
+    "  profile binned every --bin m (50) into --wind-out (default M.cfg with .wind);\n"
+    "  --wind-model its uncertainty.wind_model (sounding)\n";
 
 /* Options both commands share; false on a bad value (printed). */
 static bool common_option(int c, const char *arg, hc_opts_t *o, bool *handled)

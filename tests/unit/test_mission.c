@@ -485,6 +485,10 @@ TEST_CASE(light_body_without_parts_at_sea_level)
   CHECK_OK(fp_descent_fit_state(&d, d.fix[0].t_utc_s, d.fix[0].t_utc_s + 15.0,
                                 d.fix[0].t_utc_s, &dep, &err));
   fp_descent_mission_opts_t o = fp_descent_mission_defaults();
+  CHECK(o.wind_model == MISSION_WIND_SOUNDING); /* the descents' default */
+  /* the embedded synthetic sounding states no time or place, which the
+   * sounding wind model needs (test_wind_error): the paper's factors here */
+  o.wind_model = MISSION_WIND_PAPER;
   char *text = NULL;
   CHECK_OK(fp_descent_mission_text(&d, &dep, "X", "siziwang-dec-synthetic.wind", &o, &text,
                                    &err));

@@ -306,15 +306,23 @@ static double terminal_speed(const traj_scenario_t *s, const traj_phase_t *ph, d
 }
 
 /* The wind error's prior sigma per horizontal component: under the
- * sounding model the air table's sigma column (k_eff sigma(age, dist, h),
- * fp/wind_error.h); under the paper's relative factors the error W ((1 +
+ * sounding model the fitted pointwise sigma(age, dist, h) (fp/wind_error.h):
+ * the air table's column over the k_eff it holds.  Not the column itself:
+ * k_eff (about 0.4 for a 10 km fall) scales one deviate shared by every
+ * height to the variance of the height-averaged error, which the
+ * regression's own correlation in height already accounts for; taken as
+ * the pointwise sigma it made every real track look 2-3 sigma off, and the
+ * consistency check inflated the prior 2-11 times in variance, widening
+ * the circles of the rest of the fall (docs/model.md, "Real descents").
+ * Under the paper's relative factors the error W ((1 +
  * dV) e^{i dpsi} - 1) ~ W (dV + i dpsi) has variance |W|^2 (sigma_V^2 +
  * sigma_psi^2), half per component. */
 static double wind_prior_sigma(const traj_scenario_t *s, const mission_t *m,
                                const double air[TRAJ_AIR_COLS])
 {
   if (s->wind_err_model)
-    return fmax(TRACKING_WIND_SIGMA_FLOOR_MPS, air[3]);
+    return fmax(TRACKING_WIND_SIGMA_FLOOR_MPS,
+                s->wind_err_k > 0.0 ? air[3] / s->wind_err_k : air[3]);
   double sv = m->three_sigma[MF_WIND_SPEED] / 3.0;
   double sd = m->three_sigma[MF_WIND_DIR] / 3.0 * GEO_DEG;
   return fmax(TRACKING_WIND_SIGMA_FLOOR_MPS,

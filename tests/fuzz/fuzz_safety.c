@@ -198,7 +198,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
      * says so (else the times as they are) */
     memcpy(&prevbuf[k], o, offsetof(pv_pipeline_t, level));
     memcpy(prevbuf[k].level, o->level, o->n * sizeof o->level[0]);
-    if ((pbits >> k) & 1u) {
+    if (((unsigned)pbits >> k) & 1u) {
       prevbuf[k].t_origin_utc_s = ps[k]->t_origin_utc_s;
       prevbuf[k].valid_from_utc_s = fmin(o->valid_from_utc_s, ps[k]->valid_from_utc_s);
     }
@@ -231,8 +231,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   safety_hold_reset(&hold);
   uint8_t bits = fz_u8(&f);
   for (size_t k = 0; k < nb; k++) {
-    hold.held[k] = (bits >> k) & 1u;
-    hold.t_origin_utc_s[k] = ps[k] && ((bits >> (k + 4)) & 1u) ? ps[k]->t_origin_utc_s
+    hold.held[k] = ((unsigned)bits >> k) & 1u;
+    hold.t_origin_utc_s[k] = ps[k] && (((unsigned)bits >> (k + 4)) & 1u) ? ps[k]->t_origin_utc_s
                                                                : 1.8e9 + fz_num(&f, 1.0);
   }
   safety_release_t rel = { fabs(fz_num(&f, 0.01)), fabs(fz_num(&f, 1.0)) };

@@ -200,6 +200,17 @@ fp_status_t mio_definition_from_msg(fp_PipelineDefinition kind, double probabili
   return FP_ERR_RANGE;
 }
 
+bool mio_heli_take(fpn_counters_t *c, const char *node, const fp_HelicopterState *msg,
+                   double now_utc_s, double max_skew_s, pv_heli_t *out)
+{
+  fp_error_t err;
+  const char *reason;
+  if (mio_heli_from_msg(msg, now_utc_s, max_skew_s, out, &reason, &err) == FP_OK)
+    return true;
+  fpn_reject(c, node, reason, "%s", err.msg);
+  return false;
+}
+
 bool mio_heli_newer(fpn_counters_t *c, const char *node, const fp_HelicopterState *msg,
                     double t_utc_s, double last_utc_s)
 {

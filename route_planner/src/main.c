@@ -220,14 +220,10 @@ static int find_heli(const char *id, const char *topic, double now)
 static int on_heli(const fp_HelicopterState *m, bool *replan)
 {
   pv_heli_t s;
-  fp_error_t err;
-  const char *reason;
   *replan = false;
   double now = fp_clock_now(&st.o.clock);
-  if (mio_heli_from_msg(m, now, st.o.max_skew_s, &s, &reason, &err) != FP_OK) {
-    fpn_reject(&st.counters, NODE, reason, "%s", err.msg);
+  if (!mio_heli_take(&st.counters, NODE, m, now, st.o.max_skew_s, &s))
     return -1;
-  }
   int j = mio_heli_find(&st.table, m->helicopter_id);
   if (j >= 0 && st.heli[j].has_state &&
       !mio_heli_newer(&st.counters, NODE, m, s.t_utc_s, st.heli[j].last.t_utc_s))

@@ -83,13 +83,9 @@ static void advise_all(dds_entity_t wr)
 static int on_heli(const fp_HelicopterState *m)
 {
   safety_heli_t s;
-  fp_error_t err;
-  const char *reason;
   double now = fp_clock_now(&st.o.clock);
-  if (mio_heli_from_msg(m, now, st.o.max_skew_s, &s, &reason, &err) != FP_OK) {
-    fpn_reject(&st.counters, NODE, reason, "%s", err.msg);
+  if (!mio_heli_take(&st.counters, NODE, m, now, st.o.max_skew_s, &s))
     return -1;
-  }
   /* not a fresh one: must be newer than the helicopter's last */
   int j = mio_heli_find(&st.table, m->helicopter_id);
   if (j >= 0 && !mio_heli_newer(&st.counters, NODE, m, s.t_utc_s, st.heli[j].last.t_utc_s))

@@ -81,6 +81,11 @@ fp_status_t mio_heli_from_msg(const fp_HelicopterState *msg, double now_utc_s,
                               double max_skew_s, pv_heli_t *out, const char **reason,
                               fp_error_t *err);
 
+/* mio_heli_from_msg, a failure counted on c as a reject of its reason
+ * (logged naming node): true when *out holds the valid sample. */
+bool mio_heli_take(fpn_counters_t *c, const char *node, const fp_HelicopterState *msg,
+                   double now_utc_s, double max_skew_s, pv_heli_t *out);
+
 /* A helicopter's sample at t_utc_s against its last accepted one at
  * last_utc_s: true when newer; else false, counted on c as a reject of
  * reason "helicopter_stale" (logged naming node, the helicopter and seq).

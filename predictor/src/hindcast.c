@@ -410,6 +410,22 @@ static const struct option hindcast_opts[] = {
   { NULL, 0, NULL, 0 }
 };
 
+/* The next option neither command's common_option() takes: its getopt
+ * code, -1 after the last, HC_OPT_BAD when a common one was bad (said). */
+#define HC_OPT_BAD (-2)
+static int next_option(int argc, char **argv, const struct option *opts, hc_opts_t *o)
+{
+  int c;
+  while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+    bool handled;
+    if (!common_option(c, optarg, o, &handled))
+      return HC_OPT_BAD;
+    if (!handled)
+      break;
+  }
+  return c;
+}
+
 int cmd_hindcast(int argc, char **argv)
 {
   hc_opts_t o = hc_defaults();
@@ -417,12 +433,9 @@ int cmd_hindcast(int argc, char **argv)
   bool quiet = false;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "h", hindcast_opts, NULL)) != -1) {
-    bool handled;
-    if (!common_option(c, optarg, &o, &handled))
+  while ((c = next_option(argc, argv, hindcast_opts, &o)) != -1) {
+    if (c == HC_OPT_BAD)
       return 2;
-    if (handled)
-      continue;
     switch (c) {
     case OPT_SOUNDING: sounding = optarg; break;
     case OPT_OUT_CSV: out_csv = optarg; break;
@@ -563,12 +576,9 @@ int cmd_mission_from_descent(int argc, char **argv)
   const char *sounding = NULL, *out = NULL, *wind_out = NULL;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "h", mission_opts, NULL)) != -1) {
-    bool handled;
-    if (!common_option(c, optarg, &o, &handled))
+  while ((c = next_option(argc, argv, mission_opts, &o)) != -1) {
+    if (c == HC_OPT_BAD)
       return 2;
-    if (handled)
-      continue;
     switch (c) {
     case OPT_SOUNDING: sounding = optarg; break;
     case OPT_OUT: out = optarg; break;

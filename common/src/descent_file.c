@@ -262,9 +262,8 @@ void fp_descent_offset_m(double lat0_deg, double lon0_deg, double lat_deg, doubl
 {
   geo_frame_t f;
   geo_frame_init(&f, lat0_deg * GEO_DEG, lon0_deg * GEO_DEG, 0.0);
-  double ecef[3], enu[3];
-  geo_lla_to_ecef(lat_deg * GEO_DEG, lon_deg * GEO_DEG, 0.0, ecef);
-  geo_frame_from_ecef(&f, ecef, enu);
+  double enu[3];
+  geo_lla_deg_to_enu(&f, lat_deg, lon_deg, 0.0, enu);
   *east_m = enu[0];
   *north_m = enu[1];
 }
@@ -277,11 +276,8 @@ void fp_descent_offset_position(double lat0_deg, double lon0_deg, double east_m,
   /* On the tangent plane at the origin; the drop below the plane over tens
    * of km (r^2 / 2R) is put back so the point lies on the ellipsoid. */
   double up = -(east_m * east_m + north_m * north_m) / (2.0 * f.r_mean_m);
-  double enu[3] = { east_m, north_m, up }, ecef[3], h;
-  geo_frame_to_ecef(&f, enu, ecef);
-  geo_ecef_to_lla(ecef, lat_deg, lon_deg, &h);
-  *lat_deg /= GEO_DEG;
-  *lon_deg /= GEO_DEG;
+  double enu[3] = { east_m, north_m, up };
+  geo_enu_to_lla_deg(&f, enu, lat_deg, lon_deg, NULL);
 }
 
 double fp_descent_distance_m(double lat1_deg, double lon1_deg, double lat2_deg,

@@ -62,15 +62,12 @@ static double truncated_normal(gsl_rng *r, double three_sigma)
 static void to_geodetic(const traj_scenario_t *s, const double y[6], double *lat, double *lon,
                         double *alt, double v[3])
 {
-  double ecef[3], ve[3];
-  geo_frame_to_ecef(&s->frame, y, ecef);
-  geo_ecef_to_lla(ecef, lat, lon, alt);
+  double ve[3];
+  geo_enu_to_lla_deg(&s->frame, y, lat, lon, alt);
   geo_frame_vec_to_ecef(&s->frame, y + 3, ve);
   geo_frame_t here;
-  geo_frame_init(&here, *lat, *lon, *alt);
+  geo_frame_init(&here, *lat * GEO_DEG, *lon * GEO_DEG, *alt);
   geo_frame_vec_from_ecef(&here, ve, v);
-  *lat /= GEO_DEG;
-  *lon /= GEO_DEG;
 }
 
 int main(int argc, char **argv)

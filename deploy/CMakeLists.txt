@@ -16,7 +16,7 @@ set(FP_PKG_PROGRAMS_common fp_monitor)
 set(FP_PKG_PROGRAMS_predictor predictor)
 set(FP_PKG_PROGRAMS_safety_monitor safety_monitor)
 set(FP_PKG_PROGRAMS_route_planner route_planner)
-set(FP_PKG_PROGRAMS_tools telemetry_sim fp_route_study fp_latency fp_advisory_bench fp_barrage)
+set(FP_PKG_PROGRAMS_tools telemetry_sim fp_replay fp_route_study fp_latency fp_advisory_bench fp_barrage)
 foreach(comp common predictor safety_monitor route_planner tools)
   install(TARGETS ${FP_PKG_PROGRAMS_${comp}} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
     COMPONENT ${comp})

@@ -60,8 +60,9 @@ set(CPACK_COMPONENT_COMMON_DESCRIPTION "Flight pipeline: monitor, configuration 
 set(CPACK_DEBIAN_COMMON_PACKAGE_RECOMMENDS openssl)
 set(CPACK_DEBIAN_TOOLS_PACKAGE_NAME flight-pipeline-tools)
 set(CPACK_COMPONENT_TOOLS_DESCRIPTION "Flight pipeline: telemetry simulator and measuring tools
- telemetry_sim (simulated range telemetry), fp_route_study, fp_latency,
- fp_advisory_bench and fp_barrage.")
+ telemetry_sim (simulated range telemetry), fp_replay (a recorded descent
+ replayed as range telemetry), fp_route_study, fp_latency, fp_advisory_bench
+ and fp_barrage.")
 set(CPACK_COMPONENT_TOOLS_DEPENDS common)
 set(CPACK_DEBIAN_DISPLAY_PACKAGE_NAME flight-pipeline-display)
 set(CPACK_COMPONENT_DISPLAY_DESCRIPTION "Flight pipeline: situation display (a web page of the range)

@@ -27,7 +27,7 @@ for f in mission.cfg siziwang-dec-synthetic.wind cyclonedds.xml flight-pipeline.
          predictor.env safety_monitor.env route_planner.env; do
   [ -s "$etc/$f" ] || fail "$etc/$f missing"
 done
-for b in predictor safety_monitor route_planner telemetry_sim fp_monitor fp_route_study; do
+for b in predictor safety_monitor route_planner telemetry_sim fp_replay fp_monitor fp_route_study; do
   [ -x "$root/usr/local/bin/$b" ] || fail "$b not installed"
 done
 grep -qx "FP_DOMAIN=$domain" "$etc/flight-pipeline.env" || fail "domain not in the environment file"

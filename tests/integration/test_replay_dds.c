@@ -10,6 +10,11 @@
  * their ground radius smaller, and the splash point inside it.  The safety
  * monitor, route planner and display run on the same one-body mission
  * through the whole replay and stop cleanly.
+ *
+ * A descent mission judges its sounding by age and distance
+ * (uncertainty.wind_model = "sounding"): a live WindSounding that states no
+ * place is refused and counted as wind_no_time_place, and changes no
+ * pipeline; the same sounding with its place is taken.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "harness.h"
@@ -24,6 +29,7 @@
 #include "fp/descent_file.h"
 #include "fp/node.h"
 #include "itest.h"
+#include "fp/wind.h"
 
 #define DESCENT "HALO_20200202_140706"
 #define SOUNDING "HALO_20200202_135908"
@@ -182,4 +188,115 @@ TEST_CASE(replay_narrows_toward_splash)
   }
   dds_delete(pp);
   fp_descent_free(&d);
+}
+
+/* The predictor's count of rejects for reason, from its NodeStatus. */
+static uint64_t rejected(dds_entity_t rd_stat, const char *reason)
+{
+  void *ptrs[4] = { NULL };
+  dds_sample_info_t info[4];
+  uint64_t count = 0;
+  int n = dds_read(rd_stat, ptrs, info, 4, 4);
+  for (int i = 0; i < n; i++) {
+    if (!info[i].valid_data)
+      continue;
+    const fp_NodeStatus *st = ptrs[i];
+    for (uint32_t k = 0; k < st->rejected._length; k++)
+      if (strcmp(st->rejected._buffer[k].reason, reason) == 0)
+        count = st->rejected._buffer[k].count;
+  }
+  if (n > 0)
+    dds_return_loan(rd_stat, ptrs, n);
+  return count;
+}
+
+/* Pipelines taken from rd so far, counted by their sounding: on "no-place"
+ * into *no, on "with-place" into *with (any body). */
+static void count_by_station(dds_entity_t rd, int *no, int *with)
+{
+  void *ptrs[8] = { NULL };
+  dds_sample_info_t info[8];
+  int n;
+  while ((n = dds_take(rd, ptrs, info, 8, 8)) > 0) {
+    for (int i = 0; i < n; i++) {
+      const fp_FlightPipeline *p = ptrs[i];
+      if (!info[i].valid_data)
+        continue;
+      *no += strcmp(p->wind_station, "no-place") == 0;
+      *with += strcmp(p->wind_station, "with-place") == 0;
+    }
+    dds_return_loan(rd, ptrs, n);
+  }
+}
+
+TEST_CASE(a_sounding_without_its_place_is_refused_live)
+{
+  itest_loopback();
+  int domain = itest_domain();
+  const char *tmp = itest_tmpdir();
+  CHECK(domain > 0 && tmp);
+  if (domain <= 0 || !tmp)
+    return;
+  char dpath[1024], spath[1024], mpath[1024];
+  snprintf(dpath, sizeof dpath, "%s/data/dropsondes/%s.csv", harness_source_dir(), DESCENT);
+  snprintf(spath, sizeof spath, "%s/data/dropsondes/%s.csv", harness_source_dir(), SOUNDING);
+  snprintf(mpath, sizeof mpath, "%s/m2.cfg", tmp);
+  char *mk[] = { (char[]){ PREDICTOR_EXE }, (char[]){ "mission-from-descent" }, dpath, (char[]){ "--sounding" }, spath, (char[]){ "--out" },
+                 mpath, (char[]){ "--samples" }, (char[]){ "100" }, NULL };
+  int st = run_wait(mk);
+  CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+
+  /* the sounding as fp_replay sends it, with its time and place */
+  fp_descent_t s;
+  fp_error_t err;
+  CHECK_OK(fp_descent_load(spath, &s, &err));
+  static wind_profile_t w;
+  fp_descent_place_t place;
+  CHECK_OK(fp_descent_sounding(&s, 50.0, &w, &place, &err));
+
+  char *dom = itest_domain_arg(), *clk = itest_clock_arg();
+  char *pr[] = { (char[]){ PREDICTOR_EXE }, (char[]){ "run" }, (char[]){ "--config" }, mpath, (char[]){ "--domain" }, dom, (char[]){ "--clock" }, clk,
+                 (char[]){ "--status-period" }, (char[]){ "0.5" }, NULL };
+  pid_t pred = itest_spawn(pr, NULL);
+  dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  dds_entity_t tp = dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL,
+                                     NULL);
+  dds_qos_t *qo = fpn_qos(FPN_QOS_OWNED, 0);
+  dds_entity_t rd = dds_create_reader(pp, tp, qo, NULL);
+  dds_delete_qos(qo);
+  dds_entity_t rd_stat = fpn_reader(pp, FPN_T_STATUS, 0);
+  dds_entity_t wr_wind = fpn_writer(pp, FPN_T_WIND, 0, 0);
+  CHECK(pp > 0 && rd > 0 && rd_stat > 0 && wr_wind > 0);
+  dds_sleepfor(DDS_MSECS(1500)); /* discovery and the predictor's plan */
+
+  static fp_WindLevel wl[WIND_MAX_LEVELS];
+  fp_WindSounding ws;
+  fpn_wind_to_msg(&w, "no-place", 1, itest_clock_now(), &ws, wl);
+  CHECK(isfinite(ws.sounding_t_utc_s) && isfinite(ws.latitude_deg));
+  ws.latitude_deg = ws.longitude_deg = NAN;
+  CHECK(dds_write(wr_wind, &ws) == 0);
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 30.0 && rejected(rd_stat, "wind_no_time_place") < 1)
+    dds_sleepfor(DDS_MSECS(50));
+  CHECK(rejected(rd_stat, "wind_no_time_place") == 1);
+
+  /* the same sounding with its place is taken and recomputes the pipeline */
+  fpn_wind_to_msg(&w, "with-place", 2, itest_clock_now(), &ws, wl);
+  CHECK(dds_write(wr_wind, &ws) == 0);
+  int no_place = 0, with_place = 0;
+  t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < 60.0 && with_place == 0) {
+    dds_sleepfor(DDS_MSECS(50));
+    count_by_station(rd, &no_place, &with_place);
+  }
+  printf("FIGURE wind_no_time_place: %llu refused, %d pipelines on it, then %d on the sounding "
+         "with its place\n", (unsigned long long)rejected(rd_stat, "wind_no_time_place"),
+         no_place, with_place);
+  CHECK(no_place == 0);
+  CHECK(with_place > 0);
+  CHECK(rejected(rd_stat, "wind_no_time_place") == 1);
+  int ps = itest_stop(pred, SIGTERM);
+  CHECK(WIFEXITED(ps) && WEXITSTATUS(ps) == 0);
+  dds_delete(pp);
+  fp_descent_free(&s);
 }

@@ -7,20 +7,40 @@
 
 #include <math.h>
 
-double wind_error_height_factor(const wind_error_model_t *m, double height_m)
+/* v piecewise linear between the model's nodes, held beyond the ends. */
+static double at_nodes(const wind_error_model_t *m, const double *v, double height_m)
 {
   int n = m->n_nodes;
   if (n <= 0)
     return 1.0;
   if (height_m <= m->node_h_m[0])
-    return m->node_g[0];
+    return v[0];
   if (height_m >= m->node_h_m[n - 1])
-    return m->node_g[n - 1];
+    return v[n - 1];
   int k = 0;
   while (k + 2 < n && m->node_h_m[k + 1] <= height_m)
     k++;
   double w = (height_m - m->node_h_m[k]) / (m->node_h_m[k + 1] - m->node_h_m[k]);
-  return m->node_g[k] + w * (m->node_g[k + 1] - m->node_g[k]);
+  return v[k] + w * (v[k + 1] - v[k]);
+}
+
+double wind_error_height_factor(const wind_error_model_t *m, double height_m)
+{
+  return at_nodes(m, m->node_g, height_m);
+}
+
+double wind_error_m32_length(const wind_error_model_t *m, double height_m)
+{
+  double l = m->n_nodes > 0 ? at_nodes(m, m->node_len_m, height_m) : 0.0;
+  return l > 0.0 ? l : m->corr_length_m;
+}
+
+double wind_error_corr_m32(const wind_error_model_t *m, double h1_m, double h2_m)
+{
+  double l1 = wind_error_m32_length(m, h1_m), l2 = wind_error_m32_length(m, h2_m);
+  double lm2 = 0.5 * (l1 * l1 + l2 * l2);
+  double x = 1.7320508075688772 * fabs(h1_m - h2_m) / sqrt(lm2); /* sqrt 3 d / l */
+  return sqrt(l1 * l2 / lm2) * (1.0 + x) * exp(-x);
 }
 
 double wind_error_sigma_mps(const wind_error_model_t *m, double age_s, double dist_m,
@@ -62,7 +82,8 @@ fp_status_t wind_error_validate(const wind_error_model_t *m, const char *source,
     return fp_fail(err, FP_ERR_RANGE, "%s: wind error model: %d height nodes, expected 1..%d",
                    source, m->n_nodes, WIND_ERROR_MAX_NODES);
   for (int k = 0; k < m->n_nodes; k++) {
-    if ((rc = check(m->node_g[k], "height factor", source, err)) != FP_OK)
+    if ((rc = check(m->node_g[k], "height factor", source, err)) != FP_OK ||
+        (rc = check(m->node_len_m[k], "node_len_m", source, err)) != FP_OK)
       return rc;
     if (!isfinite(m->node_h_m[k]))
       return fp_fail(err, FP_ERR_NONFINITE, "%s: wind error model: node %d height not finite",
@@ -72,5 +93,11 @@ fp_status_t wind_error_validate(const wind_error_model_t *m, const char *source,
                      "%s: wind error model: node %d height %g m not above node %d's %g m",
                      source, k, m->node_h_m[k], k - 1, m->node_h_m[k - 1]);
   }
+  int fitted = 0;
+  for (int k = 0; k < m->n_nodes; k++)
+    fitted += m->node_len_m[k] > 0.0;
+  if (fitted != 0 && fitted != m->n_nodes)
+    return fp_fail(err, FP_ERR_RANGE, "%s: wind error model: node_len_m given at %d of %d "
+                   "nodes (all or none)", source, fitted, m->n_nodes);
   return FP_OK;
 }

@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "fp/geodesy.h"
+#include "fp/wind_error.h"
 #include "traj/descent.h"
 #include "traj/pipeline.h"
 #include "traj/tracking.h"
@@ -33,7 +34,19 @@ static traj_result_t truth_land;
 
 /* The predictor's mission (the built-in Chang'e-5 one, capsule only) and
  * the truth's: its wind the sounding's plus (de, dn) m/s at every level. */
-static void setup(double de, double dn, double cd_scale)
+/* The learner's prior sigma of each wind-error component under the paper's
+ * factors at a sounding wind (e, n) (docs/model.md, "Learning from the
+ * track"): |W| sqrt((sigma_V^2 + sigma_psi^2) / 2), at least the floor. */
+static double paper_wind_sigma(const mission_t *m, double e, double n)
+{
+  double sv = m->three_sigma[MF_WIND_SPEED] / 3.0;
+  double sd = m->three_sigma[MF_WIND_DIR] / 3.0 * GEO_DEG;
+  return fmax(TRACKING_WIND_SIGMA_FLOOR_MPS, hypot(e, n) * sqrt(0.5 * (sv * sv + sd * sd)));
+}
+
+/* As setup() below, the truth's wind error (de, dn) plus kappa times the
+ * prior's sigma at each level along (cos phi, sin phi). */
+static void setup_ex(double de, double dn, double kappa, double phi, double cd_scale)
 {
   fp_error_t err;
   if (mission_load_builtin(&mis, &err) != FP_OK)
@@ -42,7 +55,9 @@ static void setup(double de, double dn, double cd_scale)
   for (size_t k = 0; k < mis_truth.wind.n; k++) {
     wind_level_t *l = &mis_truth.wind.level[k];
     double a = l->dir_from_deg * GEO_DEG;
-    double e = -l->speed_mps * sin(a) + de, n = -l->speed_mps * cos(a) + dn;
+    double e0 = -l->speed_mps * sin(a), n0 = -l->speed_mps * cos(a);
+    double ks = kappa * paper_wind_sigma(&mis, e0, n0);
+    double e = e0 + de + ks * cos(phi), n = n0 + dn + ks * sin(phi);
     l->speed_mps = hypot(e, n);
     l->dir_from_deg = fmod(atan2(-e, -n) / GEO_DEG + 360.0, 360.0);
   }
@@ -62,6 +77,11 @@ static void setup(double de, double dn, double cd_scale)
   truth_n = (int)floor(truth_land.t_land_s);
   if (truth_n > MAX_T)
     truth_n = MAX_T;
+}
+
+static void setup(double de, double dn, double cd_scale)
+{
+  setup_ex(de, dn, 0.0, 0.0, cd_scale);
 }
 
 static void teardown(void)
@@ -115,7 +135,7 @@ TEST_CASE(learning_recovers_a_known_drag_factor_and_wind_bias)
     gsl_rng_set(r, seed);
     double dir = gsl_rng_uniform(r) * 2.0 * GEO_PI, phase = gsl_rng_uniform(r) * 2.0 * GEO_PI;
     tracking_reset(tr);
-    double prev_rs = INFINITY, prev_ws = INFINITY;
+    double prev_rs = INFINITY;
     int k = 0;
     for (int si = 0; si < 3; si++) {
       CHECK(feed(tr, r, k, stops[si], dir, phase) == stops[si] - k); /* none rejected */
@@ -139,15 +159,87 @@ TEST_CASE(learning_recovers_a_known_drag_factor_and_wind_bias)
        * prior's trend in height limits it at the newest height, never wider */
       CHECK(L->rate_sigma < 0.6 * L->rate_prior_sigma && L->rate_sigma < 1.05 * prev_rs);
       /* (the bias is the same at every height, which the prior's
-       * correlation in height does not expect: inflated, sharper than that) */
-      CHECK(L->wind_sigma_mps < prev_ws &&
-            L->wind_sigma_mps < 0.6 * L->wind_prior_sigma_mps * sqrt(L->wind_inflation));
+       * correlation in height does not expect: inflated, sharper than that;
+       * with the fitted correlation lengths, a few hundred metres, the
+       * value at the newest height rests on the windows of the last few
+       * hundred metres, so its sigma levels off rather than shrinking with
+       * every fix, and follows the prior's inflation and its sigma there) */
+      CHECK(L->wind_sigma_mps < 0.5 * L->wind_prior_sigma_mps * sqrt(L->wind_inflation));
       CHECK(L->rate_inflation > 1.0); /* 1.2 lies 6 of the prior's drag sigma off */
       prev_rs = L->rate_sigma;
-      prev_ws = L->wind_sigma_mps;
     }
     gsl_rng_free(r);
   }
+  tracking_destroy(tr);
+  teardown();
+}
+
+/*
+ * The learned mean wind error below the body against the analytic
+ * conditional of its Gaussian-process prior.  The truth's wind error is
+ * kappa times the prior's sigma at every height, so the standardised error
+ * the windows see is the constant kappa, and the fixes are exact (stated
+ * sigma 0.05 m and 0.01 m/s): the posterior is the noise-free conditional,
+ * whatever the consistency check inflates.  A Matern 3/2 process is Markov
+ * in (value, slope); dense exact values over the heights flown fix the
+ * value kappa and slope 0 at the lowest window h0, so below it the mean is
+ * kappa sigma(h) rho(h0, h), rho the model's correlation
+ * (wind_error_corr_m32(): the fitted length per height; with a length that
+ * varies in height this holds to the length's change over the distance).
+ * h0, the newest window's middle, lies between the heights the body had 5
+ * and 14 s before its newest fix (a window spans 10 s and a new one starts
+ * once 10 s more are in), and rho
+ * falls with distance, so the learned mean lies between the two
+ * conditionals; the old kernel (Matern 3/2 over the exponential's 709 m)
+ * lies outside that band a length below the body.
+ */
+TEST_CASE(the_learned_mean_below_the_body_is_the_prior_conditional)
+{
+  const double kappa = 1.5, phi = 0.7;
+  setup_ex(0.0, 0.0, kappa, phi, 1.0);
+  fp_error_t err;
+  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+  CHECK(tr != NULL);
+  int stop = 3 * truth_n / 4;
+  for (int k = 0; k < stop; k++) {
+    tracking_fix_t f = { .t_s = (double)k, .pos_sigma_m = 0.05, .vel_sigma_mps = 0.01 };
+    memcpy(f.y, truth_y[k], sizeof f.y);
+    CHECK(tracking_add_fix(tr, &sc, 0, &f, &err) == TRACKING_ACCEPTED);
+  }
+  pipe_request_t rq = pipe_request_from_mission(&mis);
+  CHECK_OK(tracking_fill_request(tr, &sc, &mis, 0, &rq, &err));
+  CHECK(rq.learn.on && rq.learn.n_wind == TRACKING_GRID);
+  const tracking_fix_t *l = tracking_last(tr, 0);
+  double site = sc.site_alt_msl_m, h_now = traj_height_agl(&sc, l->y);
+  /* the newest window's middle: 5 to 14 s before the newest fix */
+  double h_near = traj_height_agl(&sc, truth_y[stop - 1 - 5]);
+  double h_far = traj_height_agl(&sc, truth_y[stop - 1 - 14]);
+  const wind_error_model_t *wm = &wind_error_default;
+  int checked = 0, old_outside = 0;
+  for (int g = 0; g < TRACKING_GRID; g++) {
+    double h = rq.learn.wind_h_agl_m[g], we, wn;
+    if (h > h_now - 200.0)
+      continue; /* at the body the value itself: shown by the cases above */
+    wind_at(&mis.wind, h + site, &we, &wn);
+    double ks = kappa * paper_wind_sigma(&mis, we, wn);
+    double hi = ks * wind_error_corr_m32(wm, h_near + site, h + site);
+    double lo = ks * wind_error_corr_m32(wm, h_far + site, h + site);
+    double got = hypot(rq.learn.wind_east_mps[g], rq.learn.wind_north_mps[g]);
+    double dir = atan2(rq.learn.wind_north_mps[g], rq.learn.wind_east_mps[g]);
+    double slack = 0.03 * ks + 0.02;
+    printf("%6.0f m (%5.0f below): learned %.3f m/s, conditional %.3f-%.3f, dir %.3f\n", h,
+           h_now - h, got, lo, hi, dir);
+    CHECK(got >= lo - slack && got <= hi + slack);
+    if (got > 0.05 * ks)
+      CHECK(fabs(dir - phi) < 0.05);
+    double d = h_near - h, x = 1.7320508075688772 * d / wm->corr_length_m;
+    double old = ks * (1.0 + x) * exp(-x);
+    old_outside += old > hi + slack;
+    checked++;
+  }
+  printf("%d heights checked, the old kernel outside at %d\n", checked, old_outside);
+  CHECK(checked >= 8);
+  CHECK(old_outside >= 3);
   tracking_destroy(tr);
   teardown();
 }

@@ -6,6 +6,8 @@
  * pairing of real descents against their binned soundings. */
 #include "harness.h"
 
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_linalg.h>
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 #include <string.h>
@@ -62,6 +64,51 @@ TEST_CASE(sigma_and_correlation_formula)
   b = m, b.node_h_m[1] = INFINITY;
   CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_NONFINITE);
   CHECK_OK(wind_error_validate(&wind_error_default, "builtin", &err));
+}
+
+/* The learning's correlation: the Matern 3/2 of the hand formula for one
+ * length, the fallback to corr_length_m, and for a length varying in
+ * height (the fitted default's) a correlation matrix that is symmetric,
+ * 1 on its diagonal and positive definite (Cholesky) on a 50 m grid. */
+TEST_CASE(matern_correlation_with_length_per_height)
+{
+  wind_error_model_t m = constant_model(0.85, 700.0);
+  m.n_nodes = 2;
+  m.node_h_m[0] = 0.0, m.node_h_m[1] = 5000.0;
+  m.node_g[1] = 1.0;
+  double x = sqrt(3.0) * 300.0 / 700.0;
+  CHECK_NEAR(wind_error_corr_m32(&m, 1000.0, 1300.0), (1.0 + x) * exp(-x), 1e-15,
+             "not fitted: over corr_length_m");
+  m.node_len_m[0] = m.node_len_m[1] = 450.0;
+  fp_error_t err;
+  CHECK_OK(wind_error_validate(&m, "t", &err));
+  x = sqrt(3.0) * 300.0 / 450.0;
+  CHECK_NEAR(wind_error_corr_m32(&m, 1000.0, 1300.0), (1.0 + x) * exp(-x), 1e-15, "one length");
+  CHECK_NEAR(wind_error_m32_length(&m, 9000.0), 450.0, 0, "held above");
+  wind_error_model_t b = m;
+  b.node_len_m[1] = 0.0;
+  CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_RANGE && strstr(err.msg, "all or none"));
+  b.node_len_m[1] = -5.0;
+  CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_RANGE && strstr(err.msg, "node_len_m"));
+  /* the fitted default: lengths at every node, a valid correlation */
+  const wind_error_model_t *d = &wind_error_default;
+  for (int k = 0; k < d->n_nodes; k++)
+    CHECK(d->node_len_m[k] > 0.0);
+  enum { N = 200 };
+  static double c[N * N];
+  for (int i = 0; i < N; i++)
+    for (int j = 0; j < N; j++)
+      c[i * N + j] = wind_error_corr_m32(d, 50.0 * i, 50.0 * j);
+  for (int i = 0; i < N; i++) {
+    CHECK_NEAR(c[i * N + i], 1.0, 1e-15, "diagonal");
+    for (int j = 0; j < i; j++)
+      CHECK(c[i * N + j] == c[j * N + i] && c[i * N + j] > 0.0 && c[i * N + j] < 1.0);
+  }
+  gsl_matrix_view v = gsl_matrix_view_array(c, N, N);
+  for (int i = 0; i < N; i++)
+    c[i * N + i] += 1e-9; /* a smooth kernel's round-off on a dense grid */
+  gsl_set_error_handler_off();
+  CHECK(gsl_linalg_cholesky_decomp1(&v.matrix) == GSL_SUCCESS);
 }
 
 TEST_CASE(k_eff_limits)

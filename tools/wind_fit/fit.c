@@ -280,7 +280,8 @@ static void model_from_theta(const fit_ctx_t *c, const double *th, wind_error_mo
 
 /* Autocorrelation of the standardised residuals at lag k bins (k >= 1),
  * both components, over the pairs used; fills r[1..nlag]. */
-static void residual_acf(const fit_ctx_t *c, const wind_error_model_t *m, int nlag, double *r)
+static void residual_acf_band(const fit_ctx_t *c, const wind_error_model_t *m, int nlag,
+                              double mid_lo, double mid_hi, double *r, double *cnt)
 {
   const wf_data_t *w = c->w;
   for (int k = 1; k <= nlag; k++) {
@@ -298,6 +299,10 @@ static void residual_acf(const fit_ctx_t *c, const wind_error_model_t *m, int nl
             break;
           if (fabs(b->h_m - target) > 0.5 * w->bin_m)
             continue;
+          double mid = 0.5 * (a->h_m + b->h_m);
+          if (!(mid >= mid_lo && mid < mid_hi))
+            continue;
+          cnt[k] += 1.0;
           double sa = wind_error_sigma_mps(m, a->age_s, a->dist_m, a->h_m);
           double sb = wind_error_sigma_mps(m, b->age_s, b->dist_m, b->h_m);
           double xe = a->de_mps / sa, ye = b->de_mps / sb;
@@ -310,6 +315,48 @@ static void residual_acf(const fit_ctx_t *c, const wind_error_model_t *m, int nl
     }
     r[k] = sxx > 0 && syy > 0 ? sxy / sqrt(sxx * syy) : 0.0;
   }
+}
+
+/* Over all heights. */
+static void residual_acf(const fit_ctx_t *c, const wind_error_model_t *m, int nlag, double *r)
+{
+  double cnt[65] = { 0 };
+  residual_acf_band(c, m, nlag, -(double)INFINITY, (double)INFINITY, r, cnt);
+}
+
+/* The Matern 3/2 correlation (1 + x) e^-x, x = sqrt 3 d / l. */
+static double matern32(double d, double l)
+{
+  double x = 1.7320508075688772 * d / l;
+  return (1.0 + x) * exp(-x);
+}
+
+/* The Matern 3/2 length whose correlation is nearest (least squares over
+ * the lags with at least WF_MIN_LAG_PRODUCTS products) to r[1..nlag]; 0
+ * when fewer than two lags qualify. */
+#define WF_MIN_LAG_PRODUCTS 200.0
+static double fit_m32_length(const double *r, const double *cnt, int nlag, double bin_m)
+{
+  int used = 0;
+  for (int k = 1; k <= nlag; k++)
+    used += cnt[k] >= WF_MIN_LAG_PRODUCTS;
+  if (used < 2)
+    return 0.0;
+  double best = INFINITY, best_l = 0.0;
+  for (int i = 0; i <= 400; i++) {
+    double l = 50.0 * exp(i * log(20000.0 / 50.0) / 400.0), s = 0.0;
+    for (int k = 1; k <= nlag; k++) {
+      if (cnt[k] < WF_MIN_LAG_PRODUCTS)
+        continue;
+      double d = r[k] - matern32(k * bin_m, l);
+      s += d * d;
+    }
+    if (s < best) {
+      best = s;
+      best_l = l;
+    }
+  }
+  return best_l;
 }
 
 fp_status_t wf_fit(const wf_data_t *w, int skip_flight, const double *nodes_h_m, int n_nodes,
@@ -442,6 +489,26 @@ fp_status_t wf_fit(const wf_data_t *w, int skip_flight, const double *nodes_h_m,
     }
   }
   m.corr_length_m = best_l;
+  /* The learning's correlation (docs/model.md, "Learning from the track"):
+   * Matern 3/2, its length fitted per height node to the autocorrelation
+   * of the pairs of bins whose midpoint lies nearer that node than any
+   * other (lags up to 3 km); a node without data takes its neighbour's. */
+  for (int k = 0; k < m.n_nodes; k++) {
+    double lo = k > 0 ? 0.5 * (m.node_h_m[k - 1] + m.node_h_m[k]) : -(double)INFINITY;
+    double hi = k + 1 < m.n_nodes ? 0.5 * (m.node_h_m[k] + m.node_h_m[k + 1]) : (double)INFINITY;
+    double rb[65], cnt[65] = { 0 };
+    residual_acf_band(&c, &m, nlag, lo, hi, rb, cnt);
+    m.node_len_m[k] = fit_m32_length(rb, cnt, nlag, w->bin_m);
+  }
+  for (int k = 1; k < m.n_nodes; k++)
+    if (!(m.node_len_m[k] > 0.0))
+      m.node_len_m[k] = m.node_len_m[k - 1];
+  for (int k = m.n_nodes - 2; k >= 0; k--)
+    if (!(m.node_len_m[k] > 0.0))
+      m.node_len_m[k] = m.node_len_m[k + 1];
+  if (!(m.node_len_m[0] > 0.0))
+    for (int k = 0; k < m.n_nodes; k++)
+      m.node_len_m[k] = 0.0; /* none fitted: the exponential's length */
   (void)nobs;
   fp_status_t rc = wind_error_validate(&m, "wind fit", err);
   if (rc != FP_OK)
@@ -506,6 +573,45 @@ void wf_spread(const wf_data_t *w, const wind_error_model_t *m, int flight, doub
   out->rms_pair_full = npair ? sqrt(sp_f / (2.0 * (double)npair)) : (double)NAN;
 }
 
+void wf_cond_skill(const wf_data_t *w, const wind_error_model_t *m, int flight, double h0_lo,
+                   double h0_hi, double rms[WF_COND_KINDS], size_t *n_cases)
+{
+  double s2[WF_COND_KINDS] = { 0 };
+  size_t nc = 0;
+  for (size_t p = 0; p < w->n_pairs; p++) {
+    const wf_pair_t *pp = &w->pair[p];
+    if (flight >= 0 && pp->flight != flight)
+      continue;
+    for (size_t i = pp->first + 1; i < pp->first + pp->n; i++) {
+      const wf_obs_t *o = &w->obs[i];
+      if (!(o->h_m >= h0_lo && o->h_m < h0_hi))
+        continue;
+      double s0 = wind_error_sigma_mps(m, o->age_s, o->dist_m, o->h_m);
+      double me = 0.0, mn = 0.0, beta[WF_COND_KINDS] = { 0 };
+      size_t nb = i - pp->first;
+      for (size_t j = pp->first; j < i; j++) {
+        const wf_obs_t *b = &w->obs[j];
+        double r = wind_error_sigma_mps(m, b->age_s, b->dist_m, b->h_m) / s0;
+        double d = o->h_m - b->h_m;
+        me += b->de_mps / (double)nb;
+        mn += b->dn_mps / (double)nb;
+        beta[1] += r * wind_error_corr(m, o->h_m, b->h_m) / (double)nb;
+        beta[2] += r * (1.0 + 1.7320508075688772 * d / m->corr_length_m) *
+                   exp(-1.7320508075688772 * d / m->corr_length_m) / (double)nb;
+        beta[3] += r * wind_error_corr_m32(m, o->h_m, b->h_m) / (double)nb;
+      }
+      for (int k = 0; k < WF_COND_KINDS; k++) {
+        double ee = me - beta[k] * o->de_mps, en = mn - beta[k] * o->dn_mps;
+        s2[k] += ee * ee + en * en;
+      }
+      nc++;
+    }
+  }
+  for (int k = 0; k < WF_COND_KINDS; k++)
+    rms[k] = nc ? sqrt(s2[k] / (2.0 * (double)nc)) : (double)NAN;
+  *n_cases = nc;
+}
+
 fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char *command,
                        fp_error_t *err)
 {
@@ -528,7 +634,10 @@ fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char
   fprintf(f, " },\n  .node_g = {");
   for (int k = 0; k < m->n_nodes; k++)
     fprintf(f, "%s %.6g", k ? "," : "", m->node_g[k]);
-  fprintf(f, " },\n  .corr_length_m = %.6g,\n", m->corr_length_m);
+  fprintf(f, " },\n  .corr_length_m = %.6g,\n  .node_len_m = {", m->corr_length_m);
+  for (int k = 0; k < m->n_nodes; k++)
+    fprintf(f, "%s %.6g", k ? "," : "", m->node_len_m[k]);
+  fprintf(f, " },\n");
   fprintf(f, "  .s0_se_mps = %.3g, .a_se_mps_per_s = %.3g, .b_se_mps_per_m = %.3g,\n",
           m->s0_se_mps, m->a_se_mps_per_s, m->b_se_mps_per_m);
   fprintf(f, "  .corr_length_se_m = %.3g, .n_pairs = %d,\n};\n", m->corr_length_se_m,

@@ -208,6 +208,34 @@ int main(int argc, char **argv)
              lofo[f].b_mps_per_m * 1000, lofo[f].corr_length_m);
     }
   }
+  /* what the learning carries below the body: the conditional mean's
+   * skill, each flight with the model fitted without it */
+  printf("\nthe mean error below a height predicted from the error there (rms per component, "
+         "m/s;\nnone: the sounding alone; exp and m32: over corr_length_m; m32(h): the fitted "
+         "length per height;\nleave one flight out when several):\n");
+  printf("  Matern 3/2 length by node:");
+  for (int k = 0; k < m.n_nodes; k++)
+    printf(" %.0f", m.node_len_m[k]);
+  printf(" m\n  %-22s %-11s %6s %7s %7s %7s %7s\n", "flight", "h0 (km)", "cases", "none",
+         "exp", "m32", "m32(h)");
+  static const double h0_b[] = { 500, 1500, 4000, 8000 };
+  for (int b = 0; b < 3; b++) {
+    double tot[WF_COND_KINDS] = { 0 };
+    size_t ntot = 0;
+    for (int f = 0; f < w.n_flights; f++) {
+      double rms[WF_COND_KINDS];
+      size_t nc;
+      wf_cond_skill(&w, nl > 1 ? &lofo[f] : &m, f, h0_b[b], h0_b[b + 1], rms, &nc);
+      printf("  %-22s %4.1f-%4.1f  %6zu %7.3f %7.3f %7.3f %7.3f\n", w.flight_name[f],
+             h0_b[b] / 1000, h0_b[b + 1] / 1000, nc, rms[0], rms[1], rms[2], rms[3]);
+      for (int k = 0; k < WF_COND_KINDS && nc > 0; k++)
+        tot[k] += rms[k] * rms[k] * (double)nc;
+      ntot += nc;
+    }
+    printf("  %-22s %4.1f-%4.1f  %6zu %7.3f %7.3f %7.3f %7.3f\n", "all", h0_b[b] / 1000,
+           h0_b[b + 1] / 1000, ntot, sqrt(tot[0] / (double)ntot), sqrt(tot[1] / (double)ntot),
+           sqrt(tot[2] / (double)ntot), sqrt(tot[3] / (double)ntot));
+  }
   if (out) {
     char cmd[4400];
     snprintf(cmd, sizeof cmd, "fp_wind_fit DIR --out %s --bin %g  (DIR: the shared "

@@ -84,4 +84,17 @@ void wf_spread(const wf_data_t *w, const wind_error_model_t *m, int flight, doub
 fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char *command,
                        fp_error_t *err);
 
+/* The skill of the error's conditional mean below a height (what the
+ * learning from the track carries down the remaining fall): for every bin of
+ * the pairs of `flight` (-1: all) at h0 in [h0_lo, h0_hi), the mean error over
+ * the pair's bins below h0 predicted from the error at h0 alone, as the
+ * model's conditional mean beta e(h0), beta = mean over the bins below of
+ * rho(h0, h) sigma(h) / sigma(h0); rms per component of the prediction's
+ * error, for rho: [0] none (beta = 0, the sounding alone), [1] exp(-d / L),
+ * [2] Matern 3/2 over corr_length_m, [3] Matern 3/2 with the fitted length
+ * per height (wind_error_corr_m32()). */
+#define WF_COND_KINDS 4
+void wf_cond_skill(const wf_data_t *w, const wind_error_model_t *m, int flight, double h0_lo,
+                   double h0_hi, double rms[WF_COND_KINDS], size_t *n_cases);
+
 #endif

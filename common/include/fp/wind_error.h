@@ -7,7 +7,10 @@
  *   sigma(age, dist, h) = sqrt(s0^2 + (a age)^2 + (b dist)^2) * g(h),
  * g piecewise linear in height between nodes (held constant beyond the ends),
  * the two components independent and equally distributed, and the error at
- * two heights correlated as exp(-|h1 - h2| / corr_length_m).
+ * two heights correlated as exp(-|h1 - h2| / corr_length_m) (the sampler's
+ * k_eff).  The learning from the track conditions the error below the body
+ * on what it has flown through with a Matern 3/2 correlation whose length
+ * varies with height (node_len_m, fitted per height band; wind_error_corr_m32()).
  *
  * age: the time of use (deployment) minus the sounding's time (its first
  * fix); dist: the horizontal distance between the place of use (deployment)
@@ -32,6 +35,10 @@ typedef struct wind_error_model {
   double node_h_m[WIND_ERROR_MAX_NODES];  /* altitude MSL, strictly increasing */
   double node_g[WIND_ERROR_MAX_NODES];    /* height factor g at each node */
   double corr_length_m;      /* of the error in height */
+  /* Matern 3/2 length of the error's correlation in height at each node
+   * (piecewise linear, held beyond the ends); all 0: not fitted, the
+   * Matern 3/2 over corr_length_m instead. */
+  double node_len_m[WIND_ERROR_MAX_NODES];
   /* Standard errors of the fit (0 when not fitted), for reports and tests. */
   double s0_se_mps, a_se_mps_per_s, b_se_mps_per_m, corr_length_se_m;
   int n_pairs;               /* descent pairs the fit used */
@@ -53,6 +60,16 @@ double wind_error_height_factor(const wind_error_model_t *m, double height_m);
 
 /* Correlation of the error (each component) between two altitudes. */
 double wind_error_corr(const wind_error_model_t *m, double h1_m, double h2_m);
+
+/* The Matern 3/2 correlation (1 + x) e^-x of the error between two
+ * altitudes, x = sqrt 3 d / l, the length varying in height as node_len_m
+ * says; for two lengths l1, l2 the Paciorek-Schervish form (positive
+ * definite for any positive length profile): sqrt(l1 l2 / lm2) times the
+ * correlation at x = sqrt 3 d / sqrt(lm2), lm2 = (l1^2 + l2^2) / 2. */
+double wind_error_corr_m32(const wind_error_model_t *m, double h1_m, double h2_m);
+
+/* The Matern 3/2 length at altitude h (corr_length_m when not fitted). */
+double wind_error_m32_length(const wind_error_model_t *m, double height_m);
 
 /* Check a model however it was built; `source` names it in messages. */
 fp_status_t wind_error_validate(const wind_error_model_t *m, const char *source,

@@ -461,12 +461,18 @@ static void backward(const double *l, int n, double *x)
 typedef struct kern {
   double c0, c1, len_m;
   bool scaled;
+  /* when set, rho is the wind error model's Matern 3/2 with its fitted
+   * length per height (wind_error_corr_m32(); heights MSL: + site_msl_m) */
+  const wind_error_model_t *wm;
+  double site_msl_m;
 } kern_t;
 
 static double kern(const kern_t *k, double h1, double s1, double h2, double s2)
 {
   double x = 1.7320508075688772 * fabs(h1 - h2) / k->len_m; /* sqrt 3 d / L */
-  double r = k->c0 + k->c1 * (1.0 + x) * exp(-x);
+  double r = k->wm ? k->c0 + k->c1 * wind_error_corr_m32(k->wm, h1 + k->site_msl_m,
+                                                        h2 + k->site_msl_m)
+                    : k->c0 + k->c1 * (1.0 + x) * exp(-x);
   return k->scaled ? s1 * s2 * r : r;
 }
 
@@ -617,12 +623,16 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
    * half of density's error too (the model's factor scales the whole
    * profile), half correlated over TRACKING_RHO_CORR_M */
   kern_t kr = { scd * scd + sm * sm + 0.5 * srho * srho, 0.5 * srho * srho, TRACKING_RHO_CORR_M,
-                false };
-  /* the wind error: correlated in height over the length fitted on real
-   * descents (fp/wind_error.h; the paper's factors would make it the same
-   * at every height, which real soundings' errors are not: carried to the
-   * ground from the heights flown it misled the hindcast) */
-  kern_t kw = { 0.0, 1.0, wind_error_default.corr_length_m, true };
+                false, NULL, 0.0 };
+  /* the wind error: correlated in height as fitted on real descents, the
+   * Matern 3/2 with its length per height (fp/wind_error.h,
+   * wind_error_corr_m32(); the paper's factors would make it the same at
+   * every height, which real soundings' errors are not; the Matern over the
+   * exponential's 709 m carried the error seen too far down: 0.65 at 500 m
+   * where the data show 0.2-0.4 below 1.5 km, docs/model.md "Real
+   * descents") */
+  const wind_error_model_t *wm = s->wind_err_model ? s->wind_err_model : &wind_error_default;
+  kern_t kw = { 0.0, 1.0, wm->corr_length_m, true, wm, s->site_alt_msl_m };
   L->rate_prior_sigma = L->rate_sigma = sqrt(kr.c0 + kr.c1);
   double h_now = traj_height_agl(s, last->y);
   /* the remaining fall's heights and the time spent at each (~ sqrt rho) */

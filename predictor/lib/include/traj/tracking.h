@@ -99,8 +99,9 @@ long tracking_rejected(const tracking_t *tr, int body); /* rejected since the re
  * v_t / g of a phase's start or inside an inflation); at most
  * TRACKING_MAX_WINDOWS, the newest.  The height correlation of the
  * descent-rate factor's density part: Matern 3/2 over TRACKING_RHO_CORR_M;
- * the wind error's: Matern 3/2 over the correlation length fitted on real
- * descents (wind_error_default.corr_length_m, fp/wind_error.h). */
+ * the wind error's: Matern 3/2 with the length per height fitted on real
+ * descents (wind_error_corr_m32() of the scenario's wind error model, or of
+ * wind_error_default under the paper's factors; fp/wind_error.h). */
 #define TRACKING_WINDOW_S 10.0
 #define TRACKING_WINDOW_MAX_S 30.0
 #define TRACKING_SETTLE_TAU 5.0

@@ -35,12 +35,17 @@ double wind_error_m32_length(const wind_error_model_t *m, double height_m)
   return l > 0.0 ? l : m->corr_length_m;
 }
 
+double wind_error_matern32(double dist_m, double len_m)
+{
+  double x = 1.7320508075688772 * fabs(dist_m) / len_m; /* sqrt 3 d / l */
+  return (1.0 + x) * exp(-x);
+}
+
 double wind_error_corr_m32(const wind_error_model_t *m, double h1_m, double h2_m)
 {
   double l1 = wind_error_m32_length(m, h1_m), l2 = wind_error_m32_length(m, h2_m);
   double lm2 = 0.5 * (l1 * l1 + l2 * l2);
-  double x = 1.7320508075688772 * fabs(h1_m - h2_m) / sqrt(lm2); /* sqrt 3 d / l */
-  return sqrt(l1 * l2 / lm2) * (1.0 + x) * exp(-x);
+  return sqrt(l1 * l2 / lm2) * wind_error_matern32(h1_m - h2_m, sqrt(lm2));
 }
 
 double wind_error_sigma_mps(const wind_error_model_t *m, double age_s, double dist_m,

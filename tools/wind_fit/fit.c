@@ -324,13 +324,6 @@ static void residual_acf(const fit_ctx_t *c, const wind_error_model_t *m, int nl
   residual_acf_band(c, m, nlag, -(double)INFINITY, (double)INFINITY, r, cnt);
 }
 
-/* The Matern 3/2 correlation (1 + x) e^-x, x = sqrt 3 d / l. */
-static double matern32(double d, double l)
-{
-  double x = 1.7320508075688772 * d / l;
-  return (1.0 + x) * exp(-x);
-}
-
 /* The Matern 3/2 length whose correlation is nearest (least squares over
  * the lags with at least WF_MIN_LAG_PRODUCTS products) to r[1..nlag]; 0
  * when fewer than two lags qualify. */
@@ -348,7 +341,7 @@ static double fit_m32_length(const double *r, const double *cnt, int nlag, doubl
     for (int k = 1; k <= nlag; k++) {
       if (cnt[k] < WF_MIN_LAG_PRODUCTS)
         continue;
-      double d = r[k] - matern32(k * bin_m, l);
+      double d = r[k] - wind_error_matern32(k * bin_m, l);
       s += d * d;
     }
     if (s < best) {
@@ -592,12 +585,10 @@ void wf_cond_skill(const wf_data_t *w, const wind_error_model_t *m, int flight, 
       for (size_t j = pp->first; j < i; j++) {
         const wf_obs_t *b = &w->obs[j];
         double r = wind_error_sigma_mps(m, b->age_s, b->dist_m, b->h_m) / s0;
-        double d = o->h_m - b->h_m;
         me += b->de_mps / (double)nb;
         mn += b->dn_mps / (double)nb;
         beta[1] += r * wind_error_corr(m, o->h_m, b->h_m) / (double)nb;
-        beta[2] += r * (1.0 + 1.7320508075688772 * d / m->corr_length_m) *
-                   exp(-1.7320508075688772 * d / m->corr_length_m) / (double)nb;
+        beta[2] += r * wind_error_matern32(o->h_m - b->h_m, m->corr_length_m) / (double)nb;
         beta[3] += r * wind_error_corr_m32(m, o->h_m, b->h_m) / (double)nb;
       }
       for (int k = 0; k < WF_COND_KINDS; k++) {

@@ -61,6 +61,10 @@ double wind_error_height_factor(const wind_error_model_t *m, double height_m);
 /* Correlation of the error (each component) between two altitudes. */
 double wind_error_corr(const wind_error_model_t *m, double h1_m, double h2_m);
 
+/* The Matern 3/2 correlation (1 + x) e^-x, x = sqrt 3 d / l, at distance d
+ * (m, either sign) for length l. */
+double wind_error_matern32(double dist_m, double len_m);
+
 /* The Matern 3/2 correlation (1 + x) e^-x of the error between two
  * altitudes, x = sqrt 3 d / l, the length varying in height as node_len_m
  * says; for two lengths l1, l2 the Paciorek-Schervish form (positive

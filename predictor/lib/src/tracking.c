@@ -469,10 +469,9 @@ typedef struct kern {
 
 static double kern(const kern_t *k, double h1, double s1, double h2, double s2)
 {
-  double x = 1.7320508075688772 * fabs(h1 - h2) / k->len_m; /* sqrt 3 d / L */
   double r = k->wm ? k->c0 + k->c1 * wind_error_corr_m32(k->wm, h1 + k->site_msl_m,
                                                         h2 + k->site_msl_m)
-                    : k->c0 + k->c1 * (1.0 + x) * exp(-x);
+                    : k->c0 + k->c1 * wind_error_matern32(h1 - h2, k->len_m);
   return k->scaled ? s1 * s2 * r : r;
 }
 

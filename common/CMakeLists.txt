@@ -25,7 +25,7 @@ add_library(fp_common STATIC
   src/route.c src/descent_file.c src/descent_mission.c
   ${builtin_c})
 target_include_directories(fp_common PUBLIC include)
-target_link_libraries(fp_common PUBLIC PkgConfig::LIBCONFIG ${MATH_LIBRARY})
+target_link_libraries(fp_common PUBLIC PkgConfig::LIBCONFIG PkgConfig::GSL ${MATH_LIBRARY})
 # The generated table's byte lists are not worth warning about.
 set_source_files_properties(${builtin_c} PROPERTIES COMPILE_OPTIONS "-Wno-overlength-strings")
 

@@ -5,6 +5,7 @@
  */
 #include "fp/wind_error.h"
 
+#include <gsl/gsl_cdf.h>
 #include <math.h>
 
 double wind_error_height_factor(const wind_error_model_t *m, double height_m)
@@ -35,6 +36,23 @@ double wind_error_corr(const wind_error_model_t *m, double h1_m, double h2_m)
   return exp(-fabs(h1_m - h2_m) / m->corr_length_m);
 }
 
+double wind_error_t_quantile(double p, double nu)
+{
+  if (nu == 0.0)
+    return gsl_cdf_ugaussian_Pinv(p);
+  return gsl_cdf_tdist_Pinv(p, nu) * sqrt((nu - 2.0) / nu);
+}
+
+double wind_error_deviate(const wind_error_model_t *m, double z)
+{
+  if (m->nu == 0.0)
+    return z;
+  /* the lower tail's probability for both signs: Phi(z) near 1 would lose
+   * the digits the tail lives in */
+  double q = wind_error_t_quantile(gsl_cdf_ugaussian_P(-fabs(z)), m->nu);
+  return z < 0.0 ? q : -q;
+}
+
 static fp_status_t check(double v, const char *what, const char *source, fp_error_t *err)
 {
   if (!isfinite(v))
@@ -58,6 +76,10 @@ fp_status_t wind_error_validate(const wind_error_model_t *m, const char *source,
   if (!(m->corr_length_m > 0.0))
     return fp_fail(err, FP_ERR_RANGE, "%s: wind error model: corr_length_m = %g must be > 0",
                    source, m->corr_length_m);
+  if (!(m->nu == 0.0 || (isfinite(m->nu) && m->nu > 2.0)))
+    return fp_fail(err, FP_ERR_RANGE,
+                   "%s: wind error model: nu = %g must be 0 (normal) or finite and > 2 "
+                   "(a t of finite variance)", source, m->nu);
   if (m->n_nodes < 1 || m->n_nodes > WIND_ERROR_MAX_NODES)
     return fp_fail(err, FP_ERR_RANGE, "%s: wind error model: %d height nodes, expected 1..%d",
                    source, m->n_nodes, WIND_ERROR_MAX_NODES);

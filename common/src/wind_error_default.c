@@ -8,7 +8,7 @@ const wind_error_model_t wind_error_default = {
   .n_nodes = 11,
   .node_h_m = { 0, 1000, 2000, 3000, 4000, 5000, 6000, 7000, 8000, 9000, 10000 },
   .node_g = { 1, 1.15622, 2.04917, 1.90139, 1.678, 1.65697, 1.10995, 1.50283, 1.50575, 1.4146, 4.34073 },
-  .corr_length_m = 708.568,
+  .corr_length_m = 708.568, .nu = 4.25997,
   .s0_se_mps = 0.0393, .a_se_mps_per_s = 0.00535, .b_se_mps_per_m = 2.34e-07,
-  .corr_length_se_m = 44.8, .n_pairs = 1977,
+  .corr_length_se_m = 44.8, .nu_se = 1.3, .n_pairs = 1977,
 };

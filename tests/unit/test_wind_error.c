@@ -1,11 +1,15 @@
 /* The sounding's wind-error model (fp/wind_error.h), its use by the sampler
  * (uncertainty.wind_model = "sounding") and its fit (tools/wind_fit):
- * the formula against hand values, the additive mode's landing spread
- * against sigma x fall time, paper mode untouched, the mission's checks,
- * the fit recovering known coefficients from synthetic pairs, and the
- * pairing of real descents against their binned soundings. */
+ * the formula against hand values, the t deviate against the closed-form
+ * t_4 quantile and quadrature moments, the additive mode's landing spread
+ * and shape against sigma x fall time and the t, paper mode untouched, the
+ * mission's checks, the fit recovering known coefficients and a known nu
+ * from synthetic pairs, and the pairing of real descents against their
+ * binned soundings. */
 #include "harness.h"
 
+#include <gsl/gsl_cdf.h>
+#include <gsl/gsl_integration.h>
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 #include <string.h>
@@ -62,6 +66,104 @@ TEST_CASE(sigma_and_correlation_formula)
   b = m, b.node_h_m[1] = INFINITY;
   CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_NONFINITE);
   CHECK_OK(wind_error_validate(&wind_error_default, "builtin", &err));
+}
+
+/* The t_4 quantile in closed form (Hill 1970; the one even nu > 2 with
+ * one): alpha = 4 p (1 - p), q = cos(acos(sqrt alpha) / 3) / sqrt alpha,
+ * t = sign(p - 1/2) 2 sqrt(q - 1); variance nu / (nu - 2) = 2. */
+static double t4_quantile(double p)
+{
+  double a = 4.0 * p * (1.0 - p), q = cos(acos(sqrt(a)) / 3.0) / sqrt(a);
+  return (p < 0.5 ? -2.0 : 2.0) * sqrt(q - 1.0);
+}
+
+typedef struct { double nu, s; int k; } tmom_t;
+static double tmom_f(double x, void *p)
+{
+  const tmom_t *a = p;
+  return pow(x, a->k) * gsl_ran_tdist_pdf(x / a->s, a->nu) / a->s;
+}
+
+/* E[x^k] of the unit-variance t truncated at the probability the normal's
+ * +-3 leaves outside (where the sampler's truncated normal maps it), by
+ * quadrature of the t's density (GSL), not through its quantile */
+static double truncated_t_moment(double nu, int k)
+{
+  tmom_t a = { nu, sqrt((nu - 2.0) / nu), k };
+  double c = gsl_cdf_tdist_Qinv(gsl_cdf_ugaussian_Q(3.0), nu) * a.s;
+  gsl_integration_workspace *ws = gsl_integration_workspace_alloc(200);
+  gsl_function f = { tmom_f, &a };
+  double r, e, mass;
+  gsl_integration_qags(&f, -c, c, 0, 1e-11, 200, ws, &r, &e);
+  a.k = 0;
+  gsl_integration_qags(&f, -c, c, 0, 1e-11, 200, ws, &mass, &e);
+  gsl_integration_workspace_free(ws);
+  return r / mass;
+}
+
+TEST_CASE(t_deviate_quantiles_and_moments)
+{
+  /* the unit-variance t's quantile against the closed form of t_4 / sqrt 2 */
+  static const double ps[] = { 0.0123, 0.3, 0.6, 0.9, 0.99, 0.99865 };
+  for (size_t i = 0; i < sizeof ps / sizeof ps[0]; i++)
+    CHECK_NEAR(wind_error_t_quantile(ps[i], 4.0), t4_quantile(ps[i]) / sqrt(2.0),
+               1e-9 * fabs(t4_quantile(ps[i])), "t_4: GSL's inversion to ~1e-10");
+  CHECK(wind_error_t_quantile(0.9, 0.0) == gsl_cdf_ugaussian_Pinv(0.9));
+  wind_error_model_t m = wind_error_default;
+  m.nu = 0.0;
+  CHECK(wind_error_deviate(&m, 2.385) == 2.385 && wind_error_deviate(&m, -0.7) == -0.7);
+  /* heavier than the normal beyond ~1.5 sigma, lighter in between (same
+   * variance): the signature the fit measures */
+  m.nu = 4.0;
+  CHECK(wind_error_deviate(&m, 0.0) == 0.0);
+  CHECK(wind_error_deviate(&m, 3.0) > 3.6 && wind_error_deviate(&m, 0.6745) < 0.6745);
+  double prev = -INFINITY;
+  for (double z = -3.0; z <= 3.0; z += 0.0625) {
+    double d = wind_error_deviate(&m, z);
+    CHECK(d > prev && d == -wind_error_deviate(&m, -z)); /* monotone and odd */
+    prev = d;
+  }
+  m.nu = 1e7;
+  CHECK_NEAR(wind_error_deviate(&m, 1.7), 1.7, 1e-5, "nu -> infinity: the normal");
+  /* a normal sample truncated at +-3 (the sampler's) mapped through nu =
+   * 4.5: the truncated t's variance and kurtosis by quadrature, and its
+   * CDF at a few points */
+  m.nu = 4.5;
+  gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(r, 2385);
+  enum { N = 200000 };
+  double s2 = 0.0, s4 = 0.0;
+  static const double xs[] = { -2.5, -1.0, 0.3, 1.8, 3.1 };
+  size_t below[5] = { 0 };
+  for (int i = 0; i < N; i++) {
+    double z;
+    do
+      z = gsl_ran_ugaussian(r);
+    while (fabs(z) > 3.0);
+    double d = wind_error_deviate(&m, z);
+    s2 += d * d, s4 += d * d * d * d;
+    for (int k = 0; k < 5; k++)
+      below[k] += d < xs[k];
+  }
+  gsl_rng_free(r);
+  double v = s2 / N, kurt = s4 / N / (v * v);
+  double ev = truncated_t_moment(4.5, 2), ek = truncated_t_moment(4.5, 4) / (ev * ev);
+  printf("nu 4.5 truncated at Phi(+-3): variance %.4f (quadrature %.4f), kurtosis %.3f "
+         "(%.3f)\n", v, ev, kurt, ek);
+  /* sd of a sample variance: sqrt((kurt - 1) / N) ~ 0.5 %; 4 sd */
+  CHECK_NEAR(v, ev, 0.02 * ev, "variance");
+  /* the same 0.27 % cut off as the normal's +-3, but of a t it carries
+   * more of the unit variance than the normal's 2.7 % */
+  CHECK(ev > 0.85 && ev < 0.9733);
+  /* the fourth moment's sd is larger (moments to 8): 10 % */
+  CHECK_NEAR(kurt, ek, 0.1 * ek, "kurtosis");
+  CHECK(ek > 4.0);
+  double sc = sqrt(2.5 / 4.5), lo = gsl_cdf_ugaussian_P(-3.0);
+  for (int k = 0; k < 5; k++) {
+    double F = (gsl_cdf_tdist_P(xs[k] / sc, 4.5) - lo) / (1.0 - 2.0 * lo);
+    double sd = sqrt(F * (1.0 - F) / N);
+    CHECK_NEAR((double)below[k] / N, F, 4.0 * sd, "CDF, 4 binomial sd");
+  }
 }
 
 TEST_CASE(k_eff_limits)
@@ -150,7 +252,8 @@ TEST_CASE(paper_mode_maps_factors_as_before)
   CHECK(u.dim == 11 && u.wind_additive && u.three_sigma[MF_WIND_DIR] == 3.0);
   unc_apply(&u, &s, dev, y0, &smp);
   CHECK(smp.wind_dir_deg == 0.0 && smp.wind_scale == 1.0);
-  CHECK(smp.wind_err_e == 7.5 && smp.wind_err_n == -0.12);
+  /* (a scenario without a fitted model: the deviates as they are) */
+  CHECK(s.wind_err_model == NULL && smp.wind_err_e == 7.5 && smp.wind_err_n == -0.12);
   traj_scenario_destroy(&s);
   free(m);
 }
@@ -189,7 +292,8 @@ TEST_CASE(sounding_mode_spread_is_sigma_times_fall_time)
   dv[MF_WIND_DIR] = 1.25;
   traj_sample_t one;
   unc_apply(&u, &s, dv, yy, &one);
-  CHECK_NEAR(one.wind_err_e, 1.25 * k15 / k, 1e-12, "scaled deviate");
+  CHECK_NEAR(one.wind_err_e, wind_error_deviate(&wind_error_default, 1.25) * k15 / k, 1e-12,
+             "scaled deviate");
   /* Now a constant sigma, fully correlated (k = 1): the drift per unit
    * deviate is sigma x the fall time, less the canopy's lag tau = v / g
    * (about 1.3 s of some 330 s: 0.4 %). */
@@ -213,7 +317,9 @@ TEST_CASE(sounding_mode_spread_is_sigma_times_fall_time)
   printf("fall %.1f s: shift per unit deviate %.1f m east, %.1f m north; sigma T = %.1f m\n", T,
          shift_e, shift_n, sigma * T);
   /* The sampler: the landing spread of the pipeline's samples is the
-   * deviates' spread (N(0,1) truncated at 3: sd 0.98657) times the shift. */
+   * deviates' spread times the shift: N(0,1) truncated at 3 (sd 0.98657)
+   * through the built-in model's t (fp/wind_error.h): the truncated t's
+   * sd by quadrature. */
   pipe_t *p = pipe_create(&s, m, 1000, 1, &err);
   CHECK(p != NULL);
   pipe_request_t rq = pipe_request_from_mission(m);
@@ -231,12 +337,29 @@ TEST_CASE(sounding_mode_spread_is_sigma_times_fall_time)
     sn += ps.weight[i] * (ps.land_n[i] - mn) * (ps.land_n[i] - mn);
   }
   se = sqrt(se / sw), sn = sqrt(sn / sw);
-  double expect = 0.98657 * shift_e;
+  double sd_dev = wind_error_default.nu > 0.0 ? sqrt(truncated_t_moment(wind_error_default.nu, 2))
+                                               : 0.98657;
+  double expect = sd_dev * shift_e;
   printf("landing spread of %zu samples: %.1f m east, %.1f m north; expected %.1f m\n", n, se,
          sn, expect);
   /* sd of a sample sd from 1000 points: 1/sqrt(2000) = 2.2 %; 3 sigma */
   CHECK_NEAR(se, expect, 0.07 * expect, "east spread");
   CHECK_NEAR(sn, expect, 0.07 * expect, "north spread");
+  /* and the shape: the landings' kurtosis is the deviates' (the drift is
+   * linear in them), the truncated t's by quadrature */
+  double k4 = 0.0;
+  for (size_t i = 0; i < n; i++) {
+    double de = (ps.land_e[i] - me) / se, dn = (ps.land_n[i] - mn) / sn;
+    k4 += ps.weight[i] * 0.5 * (de * de * de * de + dn * dn * dn * dn);
+  }
+  k4 /= sw;
+  double ek4 = wind_error_default.nu > 0.0 ? truncated_t_moment(wind_error_default.nu, 4) /
+                                                 (sd_dev * sd_dev * sd_dev * sd_dev)
+                                           : 2.8409; /* N(0, 1) truncated at 3 */
+  printf("landing kurtosis %.2f, expected %.2f\n", k4, ek4);
+  /* 2 x 1000 values of the fourth moment: its sd some 8 % for a t of ~5
+   * truncated (moments to 8 finite); 3 sd */
+  CHECK_NEAR(k4, ek4, 0.25 * ek4, "kurtosis of the landings");
   pipe_destroy(p);
   traj_integrator_destroy(it);
   traj_scenario_destroy(&s);
@@ -244,7 +367,9 @@ TEST_CASE(sounding_mode_spread_is_sigma_times_fall_time)
 }
 
 /* Synthetic pairs drawn from a known model: per pair an AR(1) error in
- * height (correlation exp(-bin / L) between neighbouring bins). */
+ * height (correlation exp(-bin / L) between neighbouring bins); truth->nu
+ * > 0: each pair's component scaled by sqrt((nu - 2) / chi2_nu), a normal
+ * scale mixture whose every height and height mean is a unit-variance t. */
 static void synth(const wind_error_model_t *truth, size_t n_pairs, unsigned long seed,
                   wf_data_t *w)
 {
@@ -259,15 +384,19 @@ static void synth(const wind_error_model_t *truth, size_t n_pairs, unsigned long
   double rho = exp(-w->bin_m / truth->corr_length_m);
   for (size_t p = 0; p < n_pairs; p++) {
     double age = 120.0 + 3480.0 * gsl_rng_uniform(r), dist = 150e3 * gsl_rng_uniform(r);
-    w->pair[p] = (wf_pair_t){ (int)(p % 5), p, p, p * nb, nb, age, dist };
-    double ze = gsl_ran_ugaussian(r), zn = gsl_ran_ugaussian(r);
+    w->pair[p] = (wf_pair_t){ (int)(p % 5), p, p, p * nb, nb, age, dist, true };
+    double ze = gsl_ran_ugaussian(r), zn = gsl_ran_ugaussian(r), ke = 1.0, kn = 1.0;
+    if (truth->nu > 0.0) {
+      ke = sqrt((truth->nu - 2.0) / gsl_ran_chisq(r, truth->nu));
+      kn = sqrt((truth->nu - 2.0) / gsl_ran_chisq(r, truth->nu));
+    }
     for (size_t k = 0; k < nb; k++) {
       if (k > 0) {
         ze = rho * ze + sqrt(1 - rho * rho) * gsl_ran_ugaussian(r);
         zn = rho * zn + sqrt(1 - rho * rho) * gsl_ran_ugaussian(r);
       }
       double h = ((double)k + 0.5) * w->bin_m, s = wind_error_sigma_mps(truth, age, dist, h);
-      w->obs[w->n_obs++] = (wf_obs_t){ age, dist, h, s * ze, s * zn };
+      w->obs[w->n_obs++] = (wf_obs_t){ age, dist, h, s * ke * ze, s * kn * zn };
     }
   }
   w->n_pairs = n_pairs;
@@ -308,6 +437,45 @@ TEST_CASE(fit_recovers_known_coefficients)
   CHECK_NEAR(sp.in90, 0.90, 0.01, "|z| < 1.645");
   CHECK_NEAR(sp.rms_pair_corr, 1.0, 0.08, "pair means with the correlation");
   CHECK(sp.rms_pair_full < 0.7);
+  /* normal errors: no tail to fit (a t of nu <= 15 has kurtosis >= 3.55,
+   * some 6 sd of a 3,000-value sample's kurtosis above the normal's) */
+  wf_tail_fit_t tf;
+  CHECK(wf_fit_model_nu(&w, &fit, -1, &tf) == 2 * 1500 * WF_N_TAIL_LAYERS);
+  printf("normal errors: nu %.1f\n", tf.nu);
+  CHECK(tf.nu > 15.0);
+  wf_data_free(&w);
+}
+
+TEST_CASE(fit_recovers_a_known_nu)
+{
+  /* errors a unit-variance t of 4.6: the Gaussian fit still gets sigma
+   * (its likelihood estimates the variance whatever the law), the tail fit
+   * the nu of each layer's height means */
+  wind_error_model_t truth = constant_model(1.1, 600.0);
+  truth.b_mps_per_m = 0.01e-3;
+  truth.nu = 4.6;
+  wf_data_t w;
+  synth(&truth, 1500, 1789, &w);
+  wind_error_model_t fit;
+  fp_error_t err;
+  CHECK_OK(wf_fit(&w, -1, truth.node_h_m, 1, &fit, &err));
+  CHECK_NEAR(fit.s0_mps, truth.s0_mps, 3 * fit.s0_se_mps, "s0 under t errors");
+  double *u = malloc(2 * w.n_pairs * sizeof *u);
+  size_t n = wf_layer_deviates(&w, &fit, -1, false, INFINITY, u);
+  CHECK(n == 2 * w.n_pairs);
+  wf_tail_fit_t one, pooled;
+  wf_fit_nu(u, n, &one);
+  free(u);
+  wf_fit_model_nu(&w, &fit, -1, &pooled);
+  printf("nu %.2f +- %.2f (whole profile), %.2f pooled over the layers (4.6); rms %.3f, "
+         "kurtosis %.2f\n", one.nu, one.nu_se, pooled.nu, one.rms, one.kurtosis);
+  /* 3000 independent values: within 3 of the likelihood's se; the pooled
+   * layers are nested, no sharper than one layer: the same bound */
+  CHECK_NEAR(one.nu, 4.6, 3 * one.nu_se, "nu, whole profile");
+  CHECK_NEAR(pooled.nu, 4.6, 3 * one.nu_se, "nu, layers pooled");
+  CHECK(one.nu_se < 1.5 && one.ll_t > one.ll_normal);
+  /* the free scale agrees with the fixed unit variance: the sigma is right */
+  CHECK_NEAR(one.scale_free, 1.0, 0.05, "scale: 3000 values of a t, sd of the sd ~2 %");
   wf_data_free(&w);
 }
 

@@ -8,6 +8,7 @@
 
 #include <gsl/gsl_linalg.h>
 #include <gsl/gsl_multimin.h>
+#include <gsl/gsl_sf_gamma.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -108,7 +109,7 @@ fp_status_t wf_pairs(const fp_descent_t *d, size_t n, double bin_m, wf_data_t *o
         continue;
       const wind_profile_t *a = &prof[i], *b = &prof[j];
       double dist = fp_descent_distance_m(lat, lon, b->lat_deg, b->lon_deg);
-      wf_pair_t p = { flight[i], i, j, w.n_obs, 0, age, dist };
+      wf_pair_t p = { flight[i], i, j, w.n_obs, 0, age, dist, false };
       size_t kb = 0;
       for (size_t ka = 0; ka < a->n; ka++) {
         while (kb < b->n && b->level[kb].alt_msl_m < a->level[ka].alt_msl_m)
@@ -150,6 +151,15 @@ fp_status_t wf_pairs(const fp_descent_t *d, size_t n, double bin_m, wf_data_t *o
   if (rc != FP_OK) {
     wf_data_free(&w);
     return rc;
+  }
+  /* each descent's pairs are contiguous: mark its youngest predecessor */
+  for (size_t a = 0; a < w.n_pairs;) {
+    size_t b = a, best = a;
+    for (; b < w.n_pairs && w.pair[b].later == w.pair[a].later; b++)
+      if (w.pair[b].age_s < w.pair[best].age_s)
+        best = b;
+    w.pair[best].latest = true;
+    a = b;
   }
   if (w.n_pairs == 0) {
     wf_data_free(&w);
@@ -506,6 +516,158 @@ void wf_spread(const wf_data_t *w, const wind_error_model_t *m, int flight, doub
   out->rms_pair_full = npair ? sqrt(sp_f / (2.0 * (double)npair)) : (double)NAN;
 }
 
+size_t wf_layer_deviates(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                         bool latest_only, double top_m, double *u)
+{
+  size_t nu = 0;
+  for (size_t p = 0; p < w->n_pairs; p++) {
+    const wf_pair_t *pp = &w->pair[p];
+    if (!select_flight(flight, pp->flight) || (latest_only && !pp->latest))
+      continue;
+    double me = 0.0, mn = 0.0, vc = 0.0;
+    size_t k = 0;
+    for (size_t i = pp->first; i < pp->first + pp->n; i++) {
+      const wf_obs_t *o = &w->obs[i];
+      if (o->h_m > top_m)
+        break; /* bins ascend */
+      double s = wind_error_sigma_mps(m, o->age_s, o->dist_m, o->h_m);
+      me += o->de_mps;
+      mn += o->dn_mps;
+      for (size_t j = pp->first; j < pp->first + pp->n && w->obs[j].h_m <= top_m; j++) {
+        const wf_obs_t *q = &w->obs[j];
+        vc += s * wind_error_sigma_mps(m, q->age_s, q->dist_m, q->h_m) *
+              wind_error_corr(m, o->h_m, q->h_m);
+      }
+      k++;
+    }
+    if (k < 2 || !(vc > 0.0))
+      continue;
+    /* mean / sqrt(var of the mean): the 1/k of both cancel */
+    u[nu++] = me / sqrt(vc);
+    u[nu++] = mn / sqrt(vc);
+  }
+  return nu;
+}
+
+double wf_t_unit_logpdf(double x, double nu)
+{
+  static const double log_sqrt_2pi = 0.91893853320467274178;
+  if (!(nu < WF_NU_MAX))
+    return -0.5 * x * x - log_sqrt_2pi;
+  /* t_nu(x / s) / s, s^2 = (nu - 2) / nu: variance 1 */
+  double s2 = (nu - 2.0) / nu;
+  return gsl_sf_lngamma(0.5 * (nu + 1.0)) - gsl_sf_lngamma(0.5 * nu) -
+         0.5 * log(nu * M_PI * s2) - 0.5 * (nu + 1.0) * log1p(x * x / (s2 * nu));
+}
+
+/* log-likelihood of u under a t of nu scaled by `scale` (per unit variance) */
+static double t_ll(const double *u, size_t n, double nu, double scale)
+{
+  double s = 0.0;
+  for (size_t i = 0; i < n; i++)
+    s += wf_t_unit_logpdf(u[i] / scale, nu) - log(scale);
+  return s;
+}
+
+/* The t's unit-variance scale maximising the likelihood at a given nu: the
+ * EM fixed point s^2 = mean((nu + 1) u^2 / (nu s2 + u^2 / s^2)) s^2 / ... in
+ * the raw scale c = s sqrt(s2): c^2 = mean(w u^2), w = (nu + 1) / (nu + u^2 / c^2). */
+static double t_scale_ml(const double *u, size_t n, double nu)
+{
+  double s2 = nu < WF_NU_MAX ? (nu - 2.0) / nu : 1.0, c2 = s2;
+  for (int it = 0; it < 200 && nu < WF_NU_MAX; it++) {
+    double acc = 0.0;
+    for (size_t i = 0; i < n; i++)
+      acc += (nu + 1.0) * u[i] * u[i] / (nu + u[i] * u[i] / c2);
+    double c2n = acc / (double)n;
+    if (fabs(c2n - c2) < 1e-12 * c2)
+      break;
+    c2 = c2n;
+  }
+  if (!(nu < WF_NU_MAX)) {
+    double acc = 0.0;
+    for (size_t i = 0; i < n; i++)
+      acc += u[i] * u[i];
+    return sqrt(acc / (double)n);
+  }
+  return sqrt(c2 / s2);
+}
+
+void wf_fit_nu(const double *u, size_t n, wf_tail_fit_t *out)
+{
+  memset(out, 0, sizeof *out);
+  out->n = n;
+  double m2 = 0.0, m4 = 0.0;
+  for (size_t i = 0; i < n; i++) {
+    m2 += u[i] * u[i];
+    m4 += u[i] * u[i] * u[i] * u[i];
+  }
+  m2 /= (double)(n ? n : 1);
+  m4 /= (double)(n ? n : 1);
+  out->rms = sqrt(m2);
+  out->kurtosis = m2 > 0.0 ? m4 / (m2 * m2) : (double)NAN;
+  out->ll_normal = t_ll(u, n, INFINITY, 1.0);
+  /* a grid in ln(nu - 2) (the likelihood is smooth and one-dimensional; a
+   * grid cannot stop in a local optimum), refined once around the best */
+  double best = out->ll_normal, best_nu = WF_NU_MAX, bestf = -INFINITY, bestf_nu = WF_NU_MAX,
+         bestf_s = out->rms;
+  double lo = log(0.05), hi = log(WF_NU_MAX - 2.0);
+  for (int pass = 0; pass < 2; pass++) {
+    for (int i = 0; i <= 200; i++) {
+      double nu = 2.0 + exp(lo + (hi - lo) * i / 200.0);
+      double ll = t_ll(u, n, nu, 1.0);
+      if (ll > best) {
+        best = ll;
+        best_nu = nu;
+      }
+      double sc = t_scale_ml(u, n, nu), llf = t_ll(u, n, nu, sc);
+      if (llf > bestf) {
+        bestf = llf;
+        bestf_nu = nu;
+        bestf_s = sc;
+      }
+    }
+    double c = log(best_nu - 2.0), step = (hi - lo) / 200.0;
+    lo = c - 2.0 * step;
+    hi = fmin(c + 2.0 * step, log(WF_NU_MAX - 2.0));
+  }
+  double scn = out->rms, lln = t_ll(u, n, INFINITY, scn);
+  if (lln > bestf) {
+    bestf_nu = WF_NU_MAX;
+    bestf_s = scn;
+  }
+  out->nu = best_nu;
+  out->ll_t = best;
+  out->nu_se = INFINITY;
+  if (best_nu < WF_NU_MAX) {
+    double h = 0.01 * (best_nu - 2.0);
+    double d2 = (t_ll(u, n, best_nu + h, 1.0) - 2.0 * best + t_ll(u, n, best_nu - h, 1.0)) /
+                (h * h);
+    if (d2 < 0.0)
+      out->nu_se = 1.0 / sqrt(-d2);
+  }
+  out->nu_free = bestf_nu;
+  out->scale_free = bestf_s;
+}
+
+const double wf_tail_layer_top_m[WF_N_TAIL_LAYERS] = { INFINITY, 7000.0, 3500.0, 1500.0 };
+
+size_t wf_fit_model_nu(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                       wf_tail_fit_t *out)
+{
+  memset(out, 0, sizeof *out);
+  size_t per = 2 * w->n_pairs, n = 0;
+  double *u = malloc((per ? per : 1) * WF_N_TAIL_LAYERS * sizeof *u);
+  if (!u)
+    return 0;
+  for (int l = 0; l < WF_N_TAIL_LAYERS; l++)
+    n += wf_layer_deviates(w, m, flight, true, wf_tail_layer_top_m[l], u + n);
+  if (n > 0)
+    wf_fit_nu(u, n, out);
+  free(u);
+  return n;
+}
+
 fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char *command,
                        fp_error_t *err)
 {
@@ -528,11 +690,11 @@ fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char
   fprintf(f, " },\n  .node_g = {");
   for (int k = 0; k < m->n_nodes; k++)
     fprintf(f, "%s %.6g", k ? "," : "", m->node_g[k]);
-  fprintf(f, " },\n  .corr_length_m = %.6g,\n", m->corr_length_m);
+  fprintf(f, " },\n  .corr_length_m = %.6g, .nu = %.6g,\n", m->corr_length_m, m->nu);
   fprintf(f, "  .s0_se_mps = %.3g, .a_se_mps_per_s = %.3g, .b_se_mps_per_m = %.3g,\n",
           m->s0_se_mps, m->a_se_mps_per_s, m->b_se_mps_per_m);
-  fprintf(f, "  .corr_length_se_m = %.3g, .n_pairs = %d,\n};\n", m->corr_length_se_m,
-          m->n_pairs);
+  fprintf(f, "  .corr_length_se_m = %.3g, .nu_se = %.3g, .n_pairs = %d,\n};\n",
+          m->corr_length_se_m, m->nu_se, m->n_pairs);
   if (fclose(f) != 0) {
     remove(tmp);
     return fp_fail(err, FP_ERR_IO, "%s: write failed", tmp);

@@ -7,6 +7,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include <dirent.h>
+#include <stdbool.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -52,6 +53,187 @@ static void print_model(const wind_error_model_t *m)
     printf(" %.0f km %.2f%s", m->node_h_m[k] / 1000, m->node_g[k], k + 1 < m->n_nodes ? "," : "");
   printf("\n  correlation length in height %.0f +- %.0f m\n", m->corr_length_m,
          m->corr_length_se_m);
+}
+
+/* The unit-variance t's two-sided p quantile (the normal's for nu >= WF_NU_MAX). */
+static double t_unit_q(double p, double nu)
+{
+  return wind_error_t_quantile(0.5 + 0.5 * p, nu < WF_NU_MAX ? nu : 0.0);
+}
+
+static double share_inside(const double *u, size_t n, double q)
+{
+  size_t k = 0;
+  for (size_t i = 0; i < n; i++)
+    k += fabs(u[i]) < q;
+  return n ? (double)k / (double)n : (double)NAN;
+}
+
+static int cmp_abs(const void *a, const void *b)
+{
+  double x = fabs(*(const double *)a), y = fabs(*(const double *)b);
+  return (x > y) - (x < y);
+}
+
+/* The tails of the standardised errors: per bin (kurtosis) and per pair's
+ * layer mean (what a fall integrates): the fitted Student-t nu, a QQ table
+ * against the normal and the t, and leave one flight out. */
+static int print_tails(const wf_data_t *w, const wind_error_model_t *m,
+                       const wind_error_model_t *lofo, bool latest)
+{
+  const double *top_m = wf_tail_layer_top_m;
+  static const char *const top_name[WF_N_TAIL_LAYERS] = { "whole profile", "0-7 km",
+                                                          "0-3.5 km", "0-1.5 km" };
+  static const double ps[] = { 0.5, 0.9, 0.97, 0.99 };
+  size_t cap = 2 * w->n_pairs + 2;
+  double *u = malloc(cap * sizeof *u), *v = malloc(cap * sizeof *v);
+  if (!u || !v) {
+    free(u);
+    free(v);
+    fprintf(stderr, "fp_wind_fit: out of memory\n");
+    return 1;
+  }
+  double z2 = 0.0, z4 = 0.0;
+  for (size_t i = 0; i < w->n_obs; i++) {
+    const wf_obs_t *o = &w->obs[i];
+    double s = wind_error_sigma_mps(m, o->age_s, o->dist_m, o->h_m);
+    double a = o->de_mps / s, b = o->dn_mps / s;
+    z2 += a * a + b * b;
+    z4 += a * a * a * a + b * b * b * b;
+  }
+  double nz = 2.0 * (double)w->n_obs;
+  if (!latest)
+    printf("\ntails: per bin, z = e / sigma: kurtosis %.2f (normal 3) over %zu bins x 2\n",
+           (z4 / nz) / ((z2 / nz) * (z2 / nz)), w->n_obs);
+  printf("\n%s", latest ? "the youngest predecessor of each descent only (the hindcast's "
+                          "sounding):\n" : "");
+  printf("per pair, u = the layer's height-mean error over its sigma (east and north), "
+         "Student t of unit variance\nfitted by maximum likelihood (dLL: per value, "
+         "against the normal); free: nu and scale fitted jointly:\n");
+  printf("  %-14s %5s  %5s %5s  %13s %8s  %6s %5s  %s\n", "layer", "n", "rms", "kurt", "nu",
+         "dLL", "nu_fr", "scale", "|u| quantiles p = 0.5/0.9/0.97/0.99: data | normal | t");
+  for (int l = 0; l < WF_N_TAIL_LAYERS; l++) {
+    size_t n = wf_layer_deviates(w, m, -1, latest, top_m[l], u);
+    wf_tail_fit_t tf;
+    wf_fit_nu(u, n, &tf);
+    /* e and n squared together: a scale shared by both components */
+    double se = 0.0, sn = 0.0, sen = 0.0, ee = 0.0, nn2 = 0.0;
+    size_t np = n / 2;
+    for (size_t i = 0; i < np; i++) {
+      double a = u[2 * i] * u[2 * i], b = u[2 * i + 1] * u[2 * i + 1];
+      se += a, sn += b, sen += a * b, ee += a * a, nn2 += b * b;
+    }
+    double dn = (double)(np ? np : 1);
+    double cov = sen / dn - se * sn / (dn * dn);
+    double r = cov / sqrt((ee / dn - se * se / (dn * dn)) * (nn2 / dn - sn * sn / (dn * dn)));
+    memcpy(v, u, n * sizeof *u);
+    qsort(v, n, sizeof *v, cmp_abs);
+    printf("  %-14s %5zu  %5.3f %5.2f  %6.2f+-%5.2f %8.4f  %6.2f %5.3f ", top_name[l], n, tf.rms,
+           tf.kurtosis, tf.nu, tf.nu_se, (tf.ll_t - tf.ll_normal) / (double)n, tf.nu_free, tf.scale_free);
+    for (int k = 0; k < 4; k++)
+      printf(" %.2f|%.2f|%.2f", fabs(v[(size_t)(ps[k] * (double)(n - 1))]),
+             t_unit_q(ps[k], INFINITY), t_unit_q(ps[k], tf.nu));
+    printf("  corr(ue^2, un^2) %.2f\n", r);
+  }
+  if (lofo) {
+    printf("\nleave one flight out, tails (nu fitted on the other flights with their fit; "
+           "on the held-out flight:\nshare of |u| inside the two-sided p quantile, normal | "
+           "t; dLL per value of the t against the normal):\n");
+    for (int l = 0; l < WF_N_TAIL_LAYERS; l++) {
+      printf("  layer %s\n  %-22s %5s %6s %8s   p=0.5        0.9          0.97         0.99\n",
+             top_name[l], "held out", "n", "nu", "dLL");
+      double sum_nu = 0.0, sum_nu2 = 0.0, dll = 0.0;
+      size_t n_all = 0;
+      for (int f = 0; f < w->n_flights; f++) {
+        size_t n = wf_layer_deviates(w, &lofo[f], -2 - f, latest, top_m[l], u);
+        wf_tail_fit_t tf;
+        wf_fit_nu(u, n, &tf);
+        size_t nh = wf_layer_deviates(w, &lofo[f], f, latest, top_m[l], v);
+        double llt = 0.0, lln = 0.0;
+        for (size_t i = 0; i < nh; i++) {
+          llt += wf_t_unit_logpdf(v[i], tf.nu);
+          lln += wf_t_unit_logpdf(v[i], INFINITY);
+        }
+        printf("  %-22s %5zu %6.2f %8.4f ", w->flight_name[f], nh, tf.nu,
+               nh ? (llt - lln) / (double)nh : (double)NAN);
+        for (int k = 0; k < 4; k++)
+          printf("  %.3f|%.3f", share_inside(v, nh, t_unit_q(ps[k], INFINITY)),
+                 share_inside(v, nh, t_unit_q(ps[k], tf.nu)));
+        printf("\n");
+        sum_nu += tf.nu;
+        sum_nu2 += tf.nu * tf.nu;
+        dll += llt - lln;
+        n_all += nh;
+      }
+      double k = (double)w->n_flights, mean = sum_nu / k;
+      printf("  nu: jackknife %.2f +- %.2f; held out, all flights: dLL per value %.4f\n", mean,
+             sqrt((k - 1.0) / k * fmax(sum_nu2 - k * mean * mean, 0.0)),
+             n_all ? dll / (double)n_all : (double)NAN);
+    }
+  }
+  free(u);
+  free(v);
+  return 0;
+}
+
+/* The model's nu (wf_fit_model_nu()) on all flights into m->nu, its
+ * jackknife over flights into m->nu_se, and the held-out check: each
+ * flight's layer deviates (youngest predecessors, the layers pooled)
+ * under the nu and the sigma fitted without it. */
+static void fit_model_nu(const wf_data_t *w, wind_error_model_t *m,
+                         const wind_error_model_t *lofo)
+{
+  static const double ps[] = { 0.5, 0.9, 0.97, 0.99 };
+  wf_tail_fit_t tf;
+  wf_fit_model_nu(w, m, -1, &tf);
+  m->nu = tf.nu < WF_NU_MAX ? tf.nu : 0.0;
+  printf("\nthe model's nu: youngest predecessors, the %d layers pooled: nu = %.2f (+- %.2f "
+         "as if independent), %zu values, dLL per value %.4f\n", WF_N_TAIL_LAYERS, tf.nu,
+         tf.nu_se, tf.n, (tf.ll_t - tf.ll_normal) / (double)(tf.n ? tf.n : 1));
+  if (!lofo)
+    return;
+  printf("held out (nu and sigma fitted on the other flights; the held-out flight's values "
+         "inside the two-sided p quantile, normal | t):\n");
+  printf("  %-22s %5s %6s %8s   p=0.5        0.9          0.97         0.99\n", "held out",
+         "n", "nu", "dLL");
+  size_t cap = 2 * w->n_pairs * WF_N_TAIL_LAYERS + 1, n_all = 0;
+  double *v = malloc(cap * sizeof *v), sum = 0.0, sum2 = 0.0, dll = 0.0;
+  size_t in_n[4] = { 0 }, in_t[4] = { 0 };
+  for (int f = 0; v && f < w->n_flights; f++) {
+    wf_tail_fit_t lf;
+    wf_fit_model_nu(w, &lofo[f], -2 - f, &lf);
+    size_t nh = 0;
+    for (int l = 0; l < WF_N_TAIL_LAYERS; l++)
+      nh += wf_layer_deviates(w, &lofo[f], f, true, wf_tail_layer_top_m[l], v + nh);
+    double llt = 0.0, lln = 0.0;
+    for (size_t i = 0; i < nh; i++) {
+      llt += wf_t_unit_logpdf(v[i], lf.nu);
+      lln += wf_t_unit_logpdf(v[i], INFINITY);
+    }
+    printf("  %-22s %5zu %6.2f %8.4f ", w->flight_name[f], nh, lf.nu,
+           nh ? (llt - lln) / (double)nh : (double)NAN);
+    for (int k = 0; k < 4; k++) {
+      double qn = wind_error_t_quantile(0.5 + 0.5 * ps[k], 0.0);
+      double qt = wind_error_t_quantile(0.5 + 0.5 * ps[k], lf.nu < WF_NU_MAX ? lf.nu : 0.0);
+      size_t a = 0, b = 0;
+      for (size_t i = 0; i < nh; i++)
+        a += fabs(v[i]) < qn, b += fabs(v[i]) < qt;
+      in_n[k] += a, in_t[k] += b;
+      printf("  %.3f|%.3f", nh ? (double)a / (double)nh : (double)NAN,
+             nh ? (double)b / (double)nh : (double)NAN);
+    }
+    printf("\n");
+    sum += lf.nu, sum2 += lf.nu * lf.nu, dll += llt - lln, n_all += nh;
+  }
+  free(v);
+  double k = (double)w->n_flights, mean = sum / k;
+  m->nu_se = sqrt((k - 1.0) / k * fmax(sum2 - k * mean * mean, 0.0));
+  printf("  %-22s %5zu %6.2f %8.4f ", "all held out", n_all, mean,
+         n_all ? dll / (double)n_all : (double)NAN);
+  for (int j = 0; j < 4; j++)
+    printf("  %.3f|%.3f", n_all ? (double)in_n[j] / (double)n_all : (double)NAN,
+           n_all ? (double)in_t[j] / (double)n_all : (double)NAN);
+  printf("\n  nu = %.2f +- %.2f (jackknife over flights)\n", m->nu, m->nu_se);
 }
 
 int main(int argc, char **argv)
@@ -208,6 +390,12 @@ int main(int argc, char **argv)
              lofo[f].b_mps_per_m * 1000, lofo[f].corr_length_m);
     }
   }
+  if (print_tails(&w, &m, nl > 1 ? lofo : NULL, false) != 0 ||
+      print_tails(&w, &m, nl > 1 ? lofo : NULL, true) != 0) {
+    wf_data_free(&w);
+    return 1;
+  }
+  fit_model_nu(&w, &m, nl > 1 ? lofo : NULL);
   if (out) {
     char cmd[4400];
     snprintf(cmd, sizeof cmd, "fp_wind_fit DIR --out %s --bin %g  (DIR: the shared "

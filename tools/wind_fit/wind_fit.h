@@ -12,6 +12,7 @@
 #ifndef WIND_FIT_H
 #define WIND_FIT_H
 
+#include <stdbool.h>
 #include <stddef.h>
 
 #include "fp/descent_file.h"
@@ -28,6 +29,8 @@ typedef struct wf_pair {
   size_t later, earlier;     /* descent indices */
   size_t first, n;           /* its obs */
   double age_s, dist_m;
+  bool latest;               /* the youngest predecessor of `later`: the pair
+                                the hindcast uses as the sounding */
 } wf_pair_t;
 
 typedef struct wf_data {
@@ -79,6 +82,54 @@ typedef struct wf_spread {
  * the pairs with age in [age_lo, age_hi) and distance in [dist_lo, dist_hi). */
 void wf_spread(const wf_data_t *w, const wind_error_model_t *m, int flight, double age_lo,
                double age_hi, double dist_lo, double dist_hi, wf_spread_t *out);
+
+/* The standardised height-mean errors of the layer at or below top_m
+ * (INFINITY: the whole common profile), two per pair (east, north): the
+ * mean error over the pair's bins in the layer over its model sigma under
+ * the correlation in height, the quantity a fall through the layer
+ * integrates (the landing's drift).  Pairs of the selection (as
+ * wf_spread(); latest_only: only each descent's youngest predecessor)
+ * with at least 2 bins in the layer; u holds 2 n_pairs; returns how many
+ * it wrote. */
+size_t wf_layer_deviates(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                         bool latest_only, double top_m, double *u);
+
+/* The shape of a sample u[0..n) against a Student t of nu degrees of
+ * freedom scaled to unit variance (the Gaussian fit's: same variance), by
+ * maximum likelihood over nu in (2, WF_NU_MAX] (WF_NU_MAX: indistinguishable
+ * from the normal).  ll_t and ll_normal are the log-likelihoods at the
+ * fitted nu and under N(0, 1); nu_free and scale_free the joint fit of nu
+ * and the t's scale (a check of the fixed variance); kurtosis the sample's
+ * (3 for a normal). */
+#define WF_NU_MAX 1000.0
+typedef struct wf_tail_fit {
+  size_t n;
+  double nu, nu_se, ll_t, ll_normal;  /* nu_se: from the likelihood's curvature,
+                                         the values taken as independent */
+  double nu_free, scale_free;
+  double rms, kurtosis;
+} wf_tail_fit_t;
+void wf_fit_nu(const double *u, size_t n, wf_tail_fit_t *out);
+
+/* The layers whose height-mean errors the tail fit pools: falls from
+ * every height (INFINITY: the whole common profile), about the first fix
+ * and 600, 300 and 120 s before a sonde's splash. */
+#define WF_N_TAIL_LAYERS 4
+extern const double wf_tail_layer_top_m[WF_N_TAIL_LAYERS];
+
+/* The model's nu: the unit-variance t fitted (wf_fit_nu()) to the layer
+ * deviates of every layer of wf_tail_layer_top_m pooled (a composite
+ * likelihood: the layers of one pair are nested, so nu_se understates),
+ * for each descent's youngest predecessor only: the sounding a range (and
+ * the hindcast) uses, whose errors are heavier-tailed than those of the
+ * older and farther pairs the sigma is fitted on.  Selection `flight` as
+ * wf_spread().  Returns the values used (0: none, *out zeroed). */
+size_t wf_fit_model_nu(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                       wf_tail_fit_t *out);
+
+/* Log-density of the unit-variance Student t with nu > 2 at x (nu >=
+ * WF_NU_MAX or infinite: the standard normal's). */
+double wf_t_unit_logpdf(double x, double nu);
 
 /* Write the model as a C file defining wind_error_default. */
 fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char *command,

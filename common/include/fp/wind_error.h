@@ -9,13 +9,20 @@
  * the two components independent and equally distributed, and the error at
  * two heights correlated as exp(-|h1 - h2| / corr_length_m).
  *
+ * The sampler's deviate of the height-mean error (one per component for a
+ * whole fall, scaled by k_eff: predictor/lib/src/air.c) is a Student t of
+ * nu degrees of freedom scaled to unit variance (nu 0: the normal), fitted
+ * on the same descents: the errors of a pair of soundings are a normal
+ * scale mixture, heavier-tailed than the normal with the same variance
+ * (docs/model.md, "Tails of the wind error").
+ *
  * age: the time of use (deployment) minus the sounding's time (its first
  * fix); dist: the horizontal distance between the place of use (deployment)
  * and the sounding's place (its first fix); h: altitude MSL.
  *
  * Invariant of a model that passed wind_error_validate(): every coefficient
  * is finite and >= 0, s0 > 0 or some g > 0, the nodes strictly increase and
- * corr_length_m > 0.
+ * corr_length_m > 0, nu is 0 or finite and > 2.
  */
 #ifndef FP_WIND_ERROR_H
 #define FP_WIND_ERROR_H
@@ -32,8 +39,9 @@ typedef struct wind_error_model {
   double node_h_m[WIND_ERROR_MAX_NODES];  /* altitude MSL, strictly increasing */
   double node_g[WIND_ERROR_MAX_NODES];    /* height factor g at each node */
   double corr_length_m;      /* of the error in height */
+  double nu;                 /* Student t of the height-mean deviate; 0: normal */
   /* Standard errors of the fit (0 when not fitted), for reports and tests. */
-  double s0_se_mps, a_se_mps_per_s, b_se_mps_per_m, corr_length_se_m;
+  double s0_se_mps, a_se_mps_per_s, b_se_mps_per_m, corr_length_se_m, nu_se;
   int n_pairs;               /* descent pairs the fit used */
 } wind_error_model_t;
 
@@ -53,6 +61,16 @@ double wind_error_height_factor(const wind_error_model_t *m, double height_m);
 
 /* Correlation of the error (each component) between two altitudes. */
 double wind_error_corr(const wind_error_model_t *m, double h1_m, double h2_m);
+
+/* The p quantile (0 < p < 1) of the Student t of nu > 2 degrees of freedom
+ * scaled to unit variance; nu 0: the standard normal's. */
+double wind_error_t_quantile(double p, double nu);
+
+/* The model's unit-variance deviate at the probability of the standard
+ * normal deviate z: F_nu^-1(Phi(z)), monotone and odd in z (z itself when
+ * nu is 0), so a normal sample mapped through it is a t sample, truncated
+ * where the normal was (docs/model.md, "Tails of the wind error"). */
+double wind_error_deviate(const wind_error_model_t *m, double z);
 
 /* Check a model however it was built; `source` names it in messages. */
 fp_status_t wind_error_validate(const wind_error_model_t *m, const char *source,

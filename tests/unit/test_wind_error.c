@@ -65,6 +65,12 @@ TEST_CASE(sigma_and_correlation_formula)
   CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_ORDER && strstr(err.msg, "node 2"));
   b = m, b.node_h_m[1] = INFINITY;
   CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_NONFINITE);
+  b = m, b.nu = 1.9; /* a t of infinite variance */
+  CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_RANGE && strstr(err.msg, "nu"));
+  b = m, b.nu = INFINITY;
+  CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_RANGE && strstr(err.msg, "nu"));
+  b = m, b.nu = 4.26;
+  CHECK_OK(wind_error_validate(&b, "t", &err));
   CHECK_OK(wind_error_validate(&wind_error_default, "builtin", &err));
 }
 
@@ -125,6 +131,20 @@ TEST_CASE(t_deviate_quantiles_and_moments)
   }
   m.nu = 1e7;
   CHECK_NEAR(wind_error_deviate(&m, 1.7), 1.7, 1e-5, "nu -> infinity: the normal");
+  /* the sampler's table against the exact map, off its nodes, for the
+   * built-in nu and a heavier 3: linear interpolation, h^2 / 8 |q''| */
+  static const double nus[] = { 3.0, -1.0 };
+  for (int j = 0; j < 2; j++) {
+    m.nu = nus[j] > 0.0 ? nus[j] : wind_error_default.nu;
+    double tab[TRAJ_WIND_DEV_N], worst = 0.0;
+    traj_wind_deviate_table(&m, tab);
+    for (double z = -2.99931; z < 3.0; z += 0.00737)
+      worst = fmax(worst, fabs(traj_wind_deviate(&m, tab, z) - wind_error_deviate(&m, z)));
+    printf("nu %.2f: table error at most %.2g\n", m.nu, worst);
+    CHECK(worst < 3e-5); /* 1.2e-5 at the fitted nu, 2.5e-5 at 3 */
+    CHECK(traj_wind_deviate(&m, tab, -3.25) == wind_error_deviate(&m, -3.25)); /* exact beyond */
+    CHECK(traj_wind_deviate(&m, tab, 3.0) == wind_error_deviate(&m, 3.0));
+  }
   /* a normal sample truncated at +-3 (the sampler's) mapped through nu =
    * 4.5: the truncated t's variance and kurtosis by quadrature, and its
    * CDF at a few points */

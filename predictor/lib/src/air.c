@@ -74,6 +74,23 @@ void traj_air_set_wind_sigma(traj_air_t *air, const wind_error_model_t *m, doubl
         k_eff * wind_error_sigma_mps(m, age_s, dist_m, air->alt0_m + (double)k * air->step_m);
 }
 
+void traj_wind_deviate_table(const wind_error_model_t *m, double tab[TRAJ_WIND_DEV_N])
+{
+  for (int k = 0; k < TRAJ_WIND_DEV_N; k++)
+    tab[k] = wind_error_deviate(m, k * TRAJ_WIND_DEV_STEP);
+}
+
+double traj_wind_deviate(const wind_error_model_t *m, const double tab[TRAJ_WIND_DEV_N],
+                         double z)
+{
+  double a = fabs(z) / TRAJ_WIND_DEV_STEP;
+  if (!(a < TRAJ_WIND_DEV_N - 1))
+    return wind_error_deviate(m, z);
+  int k = (int)a;
+  double f = a - k, q = tab[k] + f * (tab[k + 1] - tab[k]);
+  return z < 0.0 ? -q : q;
+}
+
 double traj_wind_error_k_eff(const wind_error_model_t *m, double age_s, double dist_m,
                              double h_lo_m, double h_hi_m)
 {

@@ -282,6 +282,7 @@ fp_status_t traj_scenario_create(traj_scenario_t *s, const mission_t *m, fp_erro
     s->wind_err_age_s = age;
     s->wind_err_dist_m = dist;
     s->wind_err_k = k;
+    traj_wind_deviate_table(&wind_error_default, s->wind_dev_tab);
   }
   return FP_OK;
 }

@@ -191,8 +191,9 @@ void unc_apply(const unc_model_t *u, const traj_scenario_t *s, const double dev[
     smp->wind_scale = 1.0;
     /* the normal deviates through the fitted t's quantile (fp/wind_error.h) */
     const wind_error_model_t *we = s->wind_err_model;
-    double ze = we ? wind_error_deviate(we, dev[MF_WIND_DIR]) : dev[MF_WIND_DIR];
-    double zn = we ? wind_error_deviate(we, dev[MF_WIND_SPEED]) : dev[MF_WIND_SPEED];
+    double ze = we ? traj_wind_deviate(we, s->wind_dev_tab, dev[MF_WIND_DIR]) : dev[MF_WIND_DIR];
+    double zn =
+        we ? traj_wind_deviate(we, s->wind_dev_tab, dev[MF_WIND_SPEED]) : dev[MF_WIND_SPEED];
     smp->wind_err_e = u->wind_err_gain * ze;
     smp->wind_err_n = u->wind_err_gain * zn;
   } else {

@@ -37,6 +37,19 @@ fp_status_t traj_air_create(traj_air_t *air, const wind_profile_t *w, double alt
 void traj_air_set_wind_sigma(traj_air_t *air, const wind_error_model_t *m, double age_s,
                              double dist_m, double k_eff);
 
+/* The sampler's wind deviate wind_error_deviate() (the fitted t's
+ * quantile at the normal deviate's probability; fp/wind_error.h) in a
+ * table of TRAJ_WIND_DEV_N nodes on [0, 3] (the truncated normal's range;
+ * odd in z), linear between: GSL's t quantile costs ~4 us, two per sample;
+ * the table's error is h^2 / 8 max|q''|: 1.2e-5 of a sigma at the fitted
+ * nu, 2.5e-5 at nu 3 (test_wind_error). */
+#define TRAJ_WIND_DEV_N 601
+#define TRAJ_WIND_DEV_STEP (3.0 / (TRAJ_WIND_DEV_N - 1))
+void traj_wind_deviate_table(const wind_error_model_t *m, double tab[TRAJ_WIND_DEV_N]);
+/* The tabulated deviate at z (exact beyond +-3). */
+double traj_wind_deviate(const wind_error_model_t *m, const double tab[TRAJ_WIND_DEV_N],
+                         double z);
+
 /* The factor k_eff that makes one standard-normal deviate scaled by
  * k_eff * sigma(h) (fully correlated in height) give the same variance of
  * the height-mean wind error over [h_lo_m, h_hi_m] as the model's

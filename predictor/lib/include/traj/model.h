@@ -127,6 +127,8 @@ typedef struct traj_scenario {
    * the column holds (over the deployment's layer); NULL in paper mode */
   const wind_error_model_t *wind_err_model;
   double wind_err_age_s, wind_err_dist_m, wind_err_k;
+  /* its deviate wind_error_deviate() tabulated on [0, 3] (traj/air.h) */
+  double wind_dev_tab[TRAJ_WIND_DEV_N];
 } traj_scenario_t;
 
 /* Build the scenario from a validated mission.  Allocates the air table;

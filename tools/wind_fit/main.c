@@ -22,7 +22,8 @@ static const char *usage_text =
     "  correlation in height) on the descents DIR/*.csv (descent file format; index.csv\n"
     "  skipped): each descent against every predecessor of the same platform and day\n"
     "  released 2-60 min before it; prints the fit, the standardised errors' spread by\n"
-    "  age and distance, and the leave-one-flight-out check\n"
+    "  age and distance, their tails (kurtosis, QQ against the normal and the t) and\n"
+    "  the Student-t nu of the sampler's deviate, each with its leave-one-flight-out check\n"
     "  --out FILE  write the coefficients as C (common/src/wind_error_default.c)\n"
     "  --bin M     height bin of both profiles, m (default 250)\n";
 
@@ -61,18 +62,37 @@ static double t_unit_q(double p, double nu)
   return wind_error_t_quantile(0.5 + 0.5 * p, nu < WF_NU_MAX ? nu : 0.0);
 }
 
-static double share_inside(const double *u, size_t n, double q)
-{
-  size_t k = 0;
-  for (size_t i = 0; i < n; i++)
-    k += fabs(u[i]) < q;
-  return n ? (double)k / (double)n : (double)NAN;
-}
-
 static int cmp_abs(const void *a, const void *b)
 {
   double x = fabs(*(const double *)a), y = fabs(*(const double *)b);
   return (x > y) - (x < y);
+}
+
+/* One held-out flight's row: its values v[0..n) under the t of nu fitted
+ * without it: the log-likelihood against the normal per value and the
+ * shares inside the two-sided quantiles of ps[0..4), normal | t (added to
+ * in_n, in_t when not NULL); returns the summed log-likelihood difference. */
+static double held_out_row(const char *name, const double *v, size_t n, double nu,
+                           const double ps[4], size_t in_n[4], size_t in_t[4])
+{
+  double llt = 0.0, lln = 0.0;
+  for (size_t i = 0; i < n; i++) {
+    llt += wf_t_unit_logpdf(v[i], nu);
+    lln += wf_t_unit_logpdf(v[i], INFINITY);
+  }
+  printf("  %-22s %5zu %6.2f %8.4f ", name, n, nu, n ? (llt - lln) / (double)n : (double)NAN);
+  for (int k = 0; k < 4; k++) {
+    double qn = t_unit_q(ps[k], INFINITY), qt = t_unit_q(ps[k], nu);
+    size_t a = 0, b = 0;
+    for (size_t i = 0; i < n; i++)
+      a += fabs(v[i]) < qn, b += fabs(v[i]) < qt;
+    if (in_n)
+      in_n[k] += a, in_t[k] += b;
+    printf("  %.3f|%.3f", n ? (double)a / (double)n : (double)NAN,
+           n ? (double)b / (double)n : (double)NAN);
+  }
+  printf("\n");
+  return llt - lln;
 }
 
 /* The tails of the standardised errors: per bin (kurtosis) and per pair's
@@ -149,20 +169,9 @@ static int print_tails(const wf_data_t *w, const wind_error_model_t *m,
         wf_tail_fit_t tf;
         wf_fit_nu(u, n, &tf);
         size_t nh = wf_layer_deviates(w, &lofo[f], f, latest, top_m[l], v);
-        double llt = 0.0, lln = 0.0;
-        for (size_t i = 0; i < nh; i++) {
-          llt += wf_t_unit_logpdf(v[i], tf.nu);
-          lln += wf_t_unit_logpdf(v[i], INFINITY);
-        }
-        printf("  %-22s %5zu %6.2f %8.4f ", w->flight_name[f], nh, tf.nu,
-               nh ? (llt - lln) / (double)nh : (double)NAN);
-        for (int k = 0; k < 4; k++)
-          printf("  %.3f|%.3f", share_inside(v, nh, t_unit_q(ps[k], INFINITY)),
-                 share_inside(v, nh, t_unit_q(ps[k], tf.nu)));
-        printf("\n");
+        dll += held_out_row(w->flight_name[f], v, nh, tf.nu, ps, NULL, NULL);
         sum_nu += tf.nu;
         sum_nu2 += tf.nu * tf.nu;
-        dll += llt - lln;
         n_all += nh;
       }
       double k = (double)w->n_flights, mean = sum_nu / k;
@@ -205,25 +214,8 @@ static void fit_model_nu(const wf_data_t *w, wind_error_model_t *m,
     size_t nh = 0;
     for (int l = 0; l < WF_N_TAIL_LAYERS; l++)
       nh += wf_layer_deviates(w, &lofo[f], f, true, wf_tail_layer_top_m[l], v + nh);
-    double llt = 0.0, lln = 0.0;
-    for (size_t i = 0; i < nh; i++) {
-      llt += wf_t_unit_logpdf(v[i], lf.nu);
-      lln += wf_t_unit_logpdf(v[i], INFINITY);
-    }
-    printf("  %-22s %5zu %6.2f %8.4f ", w->flight_name[f], nh, lf.nu,
-           nh ? (llt - lln) / (double)nh : (double)NAN);
-    for (int k = 0; k < 4; k++) {
-      double qn = wind_error_t_quantile(0.5 + 0.5 * ps[k], 0.0);
-      double qt = wind_error_t_quantile(0.5 + 0.5 * ps[k], lf.nu < WF_NU_MAX ? lf.nu : 0.0);
-      size_t a = 0, b = 0;
-      for (size_t i = 0; i < nh; i++)
-        a += fabs(v[i]) < qn, b += fabs(v[i]) < qt;
-      in_n[k] += a, in_t[k] += b;
-      printf("  %.3f|%.3f", nh ? (double)a / (double)nh : (double)NAN,
-             nh ? (double)b / (double)nh : (double)NAN);
-    }
-    printf("\n");
-    sum += lf.nu, sum2 += lf.nu * lf.nu, dll += llt - lln, n_all += nh;
+    dll += held_out_row(w->flight_name[f], v, nh, lf.nu, ps, in_n, in_t);
+    sum += lf.nu, sum2 += lf.nu * lf.nu, n_all += nh;
   }
   free(v);
   double k = (double)w->n_flights, mean = sum / k;

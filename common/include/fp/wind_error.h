@@ -12,8 +12,9 @@
  * The sampler's deviate of the height-mean error (one per component for a
  * whole fall, scaled by k_eff: predictor/lib/src/air.c) is a Student t of
  * nu degrees of freedom scaled to unit variance (nu 0: the normal), fitted
- * on the same descents: the errors of a pair of soundings are a normal
- * scale mixture, heavier-tailed than the normal with the same variance
+ * on the same descents against each one's youngest predecessor (the
+ * sounding a range uses), whose height-mean errors are a normal scale
+ * mixture, heavier-tailed than the normal of the same variance
  * (docs/model.md, "Tails of the wind error").
  *
  * age: the time of use (deployment) minus the sounding's time (its first

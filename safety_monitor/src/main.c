@@ -20,6 +20,7 @@
 #include "fp/monitor_io.h"
 #include "fp/node.h"
 #include "fp/node_loop.h"
+#include "fp/text.h"
 #include "node_io.h"
 #include "safety/safety.h"
 
@@ -49,9 +50,51 @@ typedef struct state {
   dds_entity_t rd_pipe, rd_heli, wr_adv;
   pv_definition_t def;       /* the mission's decision definition */
   safety_release_t release;  /* the mission's release margin (calm verdicts) */
+  /* verdict changes by the plain and the calm rule per helicopter id, over
+   * the whole run (kept when a helicopter is forgotten): printed on exit */
+  struct {
+    char id[33];
+    safety_tally_t t;
+  } tally[MIO_MAX_HELIS];
+  size_t n_tally;
+  unsigned long long untallied; /* advisories of helicopters beyond the table */
 } state_t;
 
 static state_t st;
+
+/* Count a written advisory of helicopter id under both rules. */
+static void tally(const char *id, safety_verdict_t plain, safety_verdict_t calm)
+{
+  size_t k = 0;
+  while (k < st.n_tally && strcmp(st.tally[k].id, id) != 0)
+    k++;
+  if (k == st.n_tally) {
+    if (st.n_tally == MIO_MAX_HELIS) {
+      st.untallied++;
+      return;
+    }
+    fp_strcpy(st.tally[k].id, sizeof st.tally[k].id, id);
+    st.n_tally++;
+  }
+  safety_tally_add(&st.tally[k].t, plain, calm);
+}
+
+/* On exit: the verdict changes per helicopter by the plain rule (the
+ * decision alone) and by the calm rule published, over the same advisories
+ * (tools/demo's summary prints these lines). */
+static void print_tally(void)
+{
+  printf(NODE ": verdict changes, plain rule -> calm rule (release beyond %.0f %% of the "
+         "radius, at least %.0f m), over the same advisories:\n", 100.0 * st.release.fraction,
+         st.release.min_m);
+  for (size_t k = 0; k < st.n_tally; k++)
+    printf(NODE ":   %-10s %u -> %u  (%llu advisories)\n", st.tally[k].id,
+           st.tally[k].t.plain_changes, st.tally[k].t.calm_changes, st.tally[k].t.advisories);
+  if (st.untallied)
+    printf(NODE ":   (%llu advisories of helicopters beyond the first %d not counted)\n",
+           st.untallied, MIO_MAX_HELIS);
+  fflush(stdout);
+}
 
 static void advise(dds_entity_t wr, size_t i)
 {
@@ -65,11 +108,13 @@ static void advise(dds_entity_t wr, size_t i)
   safety_clock_t clk = { fp_clock_now(&st.o.clock), st.o.max_age_s, st.o.max_skew_s };
   safety_advisory_t a;
   safety_check_hist(&h->last, st.pipes.names, st.pipes.n_bodies, ps, prev, &clk, &st.def, &a);
+  safety_verdict_t plain = a.overall;
   safety_calm(&h->hold, &st.release, ps, &a);
   fp_SafetyAdvisory msg;
   fp_BodyAdvice buf[8];
   sio_advisory_to_msg(&a, st.table.slot[i].id, ++h->seq, h->last.t_utc_s, &msg, buf);
-  fpn_write(wr, &msg, &st.counters, NODE, "SafetyAdvisory");
+  if (fpn_write(wr, &msg, &st.counters, NODE, "SafetyAdvisory"))
+    tally(st.table.slot[i].id, plain, a.overall);
 }
 
 static void advise_all(dds_entity_t wr)
@@ -169,6 +214,7 @@ int main(int argc, char **argv)
          st.o.max_age_s, clock, pv_definition_name(&st.def, defn, sizeof defn));
   fflush(stdout);
   fpn_node_run(&st.node, 0.05, step, publish_status, NULL);
+  print_tally();
   fpn_node_close(&st.node);
   return 0;
 }

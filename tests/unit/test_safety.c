@@ -514,6 +514,41 @@ TEST_CASE(calm_verdicts_hold_until_the_margin_then_release_there)
   CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE);
 }
 
+/* The two rules side by side on the same samples (safety_tally_add, the
+ * safety monitor's closing lines): a helicopter flying along the circle of
+ * radius 2000 m, 10 m inside, 10 out, 5 in, 20 out, then 150 and 50 m out.
+ * The plain rule: AT RISK, safe, AT RISK, safe, safe, safe: 3 changes; the
+ * calm one (release beyond 100 m): AT RISK until 150 m out: 1 change. */
+TEST_CASE(the_tally_counts_each_rules_changes_over_the_same_samples)
+{
+  static pv_pipeline_t p;
+  make(&p, "capsule");
+  safety_hold_t h;
+  safety_hold_reset(&h);
+  safety_tally_t t = { 0 };
+  const double north[] = { 1990.0, 2010.0, 1995.0, 2020.0, 2150.0, 2050.0 };
+  const safety_verdict_t want_calm[] = { SAFETY_AT_RISK, SAFETY_AT_RISK, SAFETY_AT_RISK,
+                                         SAFETY_AT_RISK, SAFETY_SAFE_BY_DISTANCE,
+                                         SAFETY_SAFE_BY_DISTANCE };
+  for (size_t k = 0; k < 6; k++) {
+    safety_heli_t s = heli(3000.0, north[k], 1000.0, 60.0 + (double)k);
+    safety_verdict_t plain = check1(&p, s).overall;
+    CHECK(plain == (north[k] < 2000.0 ? SAFETY_AT_RISK : SAFETY_SAFE_BY_DISTANCE));
+    safety_verdict_t calm = calm1(&h, &p, s).overall;
+    CHECK(calm == want_calm[k]);
+    safety_tally_add(&t, plain, calm);
+  }
+  CHECK(t.advisories == 6 && t.plain_changes == 3 && t.calm_changes == 1);
+  CHECK(t.plain == SAFETY_SAFE_BY_DISTANCE && t.calm == SAFETY_SAFE_BY_DISTANCE);
+  /* the first advisory is no change; the same verdict again is none */
+  safety_tally_t u = { 0 };
+  safety_tally_add(&u, SAFETY_NO_DATA, SAFETY_NO_DATA);
+  safety_tally_add(&u, SAFETY_NO_DATA, SAFETY_NO_DATA);
+  CHECK(u.advisories == 2 && u.plain_changes == 0 && u.calm_changes == 0);
+  safety_tally_add(&u, SAFETY_SAFE_BY_TIME, SAFETY_SAFE_BY_DISTANCE);
+  CHECK(u.plain_changes == 1 && u.calm_changes == 1);
+}
+
 static uint64_t rng_state;
 static double urand(void) /* splitmix64 in [0, 1) */
 {

@@ -169,3 +169,42 @@ TEST_CASE(reroutes_and_retimings_are_counted_apart)
   CHECK(sum && rr == 4 && rt == 2);
   free(buf);
 }
+
+/* The answers per helicopter sample (docs/topics.md, "Calm routes"): a
+ * sample answered more than once counts once however many answers it got,
+ * and ROUTE and NO ROUTE for one sample is counted in whichever order;
+ * NO DATA after ROUTE (the predictor lost) is an answer again, not both. */
+TEST_CASE(samples_answered_more_than_once_and_route_and_no_route_are_counted)
+{
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *out = open_memstream(&buf, &len);
+  static tl_state_t s;
+  tl_init(&s, out);
+  fp_SearchRoute h[] = {
+    route_at(100, fp_ROUTE_OK, 268.0, 9000.0, 420.0),   /* sample 1 */
+    route_at(101, fp_ROUTE_OK, 268.0, 9000.0, 421.0),   /* sample 2 */
+    route_at(101, fp_ROUTE_OK, 268.0, 9000.0, 421.0),   /* 2 again */
+    route_at(101, fp_ROUTE_NONE, NAN, NAN, NAN),        /* 2 a third time, and both */
+    route_at(102, fp_ROUTE_NONE, NAN, NAN, NAN),        /* sample 3 */
+    route_at(102, fp_ROUTE_OK, 250.0, 9000.0, 430.0),   /* 3 again, both */
+    route_at(103, fp_ROUTE_OK, 250.0, 9000.0, 431.0),   /* sample 4 */
+    route_at(103, fp_ROUTE_NO_DATA, NAN, NAN, NAN),     /* 4 again: the predictor lost */
+    route_at(104, fp_ROUTE_NO_DATA, NAN, NAN, NAN),     /* sample 5 */
+  };
+  for (size_t k = 0; k < sizeof h / sizeof h[0]; k++)
+    tl_route(&s, &h[k]);
+  tl_summary(&s);
+  fclose(out);
+  printf("%s", buf);
+  const char *head = strstr(buf, "route samples");
+  CHECK(head != NULL);
+  unsigned n, multi, both;
+  const char *row = head ? strstr(head, "\nheli-7 ") : NULL;
+  CHECK(row && sscanf(row, " heli-7 %u %u %u", &n, &multi, &both) == 3);
+  CHECK(row && n == 5 && multi == 3 && both == 2);
+  const char *all = head ? strstr(head, "\nall ") : NULL;
+  CHECK(all && sscanf(all, " all %u %u %u", &n, &multi, &both) == 3 && n == 5 && multi == 3 &&
+        both == 2);
+  free(buf);
+}

@@ -509,7 +509,10 @@ int main(int argc, char **argv)
     rd[k] = 0;
     if (!wanted(topics, fpn_topic_name((fpn_topic_id_t)k)))
       continue;
-    rd[k] = fpn_reader(pp, (fpn_topic_id_t)k, 0);
+    /* the timeline counts every advisory and route (keep-all, bounded): a
+     * keep-last reader could merge two answers to one sample */
+    bool every = timeline_mode && (k == FPN_T_ADVISORY || k == FPN_T_ROUTE);
+    rd[k] = fpn_reader(pp, (fpn_topic_id_t)k, every ? -1 : 0);
     if (rd[k] < 0) {
       fprintf(stderr, "fp_monitor: cannot read %s: %s\n", fpn_topic_name((fpn_topic_id_t)k),
               dds_strretcode(rd[k]));

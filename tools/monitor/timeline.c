@@ -197,11 +197,34 @@ void tl_advisory(tl_state_t *s, const fp_SafetyAdvisory *a)
   fputc('\n', s->out);
 }
 
+/* The answers per sample: every route counts, before its change is judged
+ * (a sample's answers are consecutive: the planner answers samples in
+ * their order, and re-answers only the last one). */
+static void count_answer(tl_heli_t *h, const fp_SearchRoute *r)
+{
+  const unsigned both = (1u << fp_ROUTE_OK) | (1u << fp_ROUTE_NONE);
+  unsigned bit = 1u << ((unsigned)r->status & 7u);
+  if (h->route_samples == 0 || r->t_utc_s != h->route_sample_utc_s) {
+    h->route_samples++;
+    h->route_sample_utc_s = r->t_utc_s;
+    h->route_seen = bit;
+    h->route_again = 0;
+    return;
+  }
+  if (!h->route_again)
+    h->route_multi++;
+  h->route_again = 1;
+  if ((h->route_seen & both) != both && ((h->route_seen | bit) & both) == both)
+    h->route_both++;
+  h->route_seen |= bit;
+}
+
 void tl_route(tl_state_t *s, const fp_SearchRoute *r)
 {
   tl_heli_t *h = heli_slot(s, r->helicopter_id);
   if (!h)
     return;
+  count_answer(h, r);
   bool ok = r->status == fp_ROUTE_OK;
   int direct = ok && r->route.distance_m < 1.0; /* the bearing means nothing then */
   bool same_path = h->have_route && h->route_status == r->status && h->route_direct == direct &&
@@ -249,6 +272,22 @@ void tl_summary(const tl_state_t *s)
             h.at_risk_periods, h.at_risk_s, h.no_data_periods, h.no_data_s,
             h.route_changes, h.route_retimes,
             h.have_verdict ? verdict_name(h.verdict) : "(no advisory)");
+  }
+  unsigned n = 0, multi = 0, both = 0;
+  for (size_t k = 0; k < s->n_helis; k++) {
+    n += s->heli[k].route_samples;
+    multi += s->heli[k].route_multi;
+    both += s->heli[k].route_both;
+  }
+  if (n) {
+    /* the answers per sample (docs/topics.md, "Calm routes") */
+    fprintf(s->out, "%-10s %14s %18s %19s\n", "helicopter", "route samples",
+            "answered > once", "ROUTE and NO ROUTE");
+    for (size_t k = 0; k < s->n_helis; k++)
+      if (s->heli[k].route_samples)
+        fprintf(s->out, "%-10s %14u %18u %19u\n", s->heli[k].id, s->heli[k].route_samples,
+                s->heli[k].route_multi, s->heli[k].route_both);
+    fprintf(s->out, "%-10s %14u %18u %19u\n", "all", n, multi, both);
   }
   if (s->dropped)
     fprintf(s->out, "(%llu samples of helicopters beyond the first %d not followed)\n",

@@ -15,7 +15,10 @@
  * and on tl_summary() per helicopter: its verdict changes, AT-RISK and
  * NO-DATA periods and the time spent in each (on the samples' own clock),
  * its reroutes (a change of the route's status or path: straight or not,
- * the start bearing) and re-timings (the same path, the arrival moved).
+ * the start bearing) and re-timings (the same path, the arrival moved),
+ * and how many helicopter samples its routes answered, how many of them
+ * more than once (the same sample time in consecutive routes) and how many
+ * got both ROUTE and NO ROUTE (docs/topics.md, "Calm routes").
  * Times print as T+seconds after deployment once a pipeline has told the
  * deployment instant, else as UTC seconds.
  */
@@ -60,6 +63,12 @@ typedef struct tl_heli {
   double route_bearing_deg, route_arrive_s;
   unsigned route_changes;        /* reroutes: status or path */
   unsigned route_retimes;        /* the same path, the arrival moved */
+  double route_sample_utc_s;     /* the sample time the last route answered */
+  unsigned route_seen;           /* statuses among its answers: bit per fp_RouteStatus */
+  int route_again;               /* it was answered more than once */
+  unsigned route_samples;        /* samples answered */
+  unsigned route_multi;          /* of them answered more than once */
+  unsigned route_both;           /* of them answered ROUTE and NO ROUTE */
 } tl_heli_t;
 
 typedef struct tl_state {

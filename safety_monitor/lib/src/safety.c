@@ -259,3 +259,15 @@ void safety_calm(safety_hold_t *h, const safety_release_t *rel,
   }
   form_overall(a);
 }
+
+void safety_tally_add(safety_tally_t *t, safety_verdict_t plain, safety_verdict_t calm)
+{
+  if (t->have) {
+    t->plain_changes += plain != t->plain;
+    t->calm_changes += calm != t->calm;
+  }
+  t->have = true;
+  t->plain = plain;
+  t->calm = calm;
+  t->advisories++;
+}

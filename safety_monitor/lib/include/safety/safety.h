@@ -125,6 +125,24 @@ double safety_release_margin(const safety_release_t *rel, double radius_m);
 void safety_calm(safety_hold_t *h, const safety_release_t *rel,
                  const pv_pipeline_t *const *pipes, safety_advisory_t *a);
 
+/*
+ * The two rules side by side on the same advisories (the safety monitor's
+ * closing lines, tools/demo's summary): the overall verdict of the plain
+ * decision (safety_check_hist) and of the calm one (safety_calm on it), and
+ * how often each changed from one advisory of the helicopter to the next,
+ * counted as fp_monitor --timeline counts them (any of the four verdicts to
+ * another).
+ */
+typedef struct safety_tally {
+  bool have;                 /* an advisory counted */
+  safety_verdict_t plain, calm;    /* the last advisory's, by each rule */
+  unsigned plain_changes, calm_changes;
+  unsigned long long advisories;
+} safety_tally_t;
+
+/* Count one advisory: its overall verdict by the plain and the calm rule. */
+void safety_tally_add(safety_tally_t *t, safety_verdict_t plain, safety_verdict_t calm);
+
 /* "safe by time", "safe by distance", "at risk", "no data". */
 const char *safety_verdict_name(safety_verdict_t v);
 

@@ -146,12 +146,15 @@ endforeach()
 # form that fails when it measures nothing (cli/test_tools.sh; bench-latency
 # and bench-advisory also in docs/performance.md, bench-faults as root).
 # The predictor's own benchmark: test_predictor_cli.bench_prints_figures;
-# fp_reference: cli.reference.containment; rtps-summary: monitoring.tshark.
+# fp_reference: cli.reference.containment; rtps-summary: monitoring.tshark;
+# fp_replay: test_replay_dds; fp_monitor: test_monitor_dds and tools.demo
+# (its timeline), which also runs tools/pipeline-moves on the demo's logs;
+# the fuzzers: fuzz.replay.* (tools/fuzz-campaign is random: not in ctest).
 # The flood and the fault figures are the optimised build's: under the
 # sanitizers a recomputation can outlast the predictor's 1 s liveliness lease,
 # and their verdicts would measure the sanitizers (the fault cases themselves
 # run there as test_range_netns.*).
-set(fp_tool_cases bench_latency bench_advisory route_study tail_study)
+set(fp_tool_cases bench_latency bench_advisory route_study tail_study wind_fit demo)
 if(NOT SANITIZER)
   list(APPEND fp_tool_cases bench_flood bench_faults)
 endif()
@@ -164,6 +167,8 @@ if(NOT SANITIZER)
   # the six fault cases once: about 90 s plain on a busy machine
   set_tests_properties(tools.bench_faults PROPERTIES TIMEOUT 600)
 endif()
+# tools/demo's short form: about 16 s plain (12 s live)
+set_tests_properties(tools.demo PROPERTIES TIMEOUT 300)
 
 # The exports and plots of the default mission, read by independent readers
 # (python3's json and xml.etree, GDAL's ogrinfo, xmllint): cli/test_exports.sh.

@@ -6,7 +6,8 @@
 #   test_tools.sh CASE SOURCE_DIR BUILD_DIR
 # CASE: bench_latency, bench_advisory, bench_flood, bench_faults (root:
 # network namespaces; skips otherwise, fails under FP_REQUIRE_ALL=1),
-# route_study, tail_study.  The DDS cases run on a domain of their own
+# route_study, tail_study, wind_fit, demo (tools/demo's live part in 12 s
+# at 50x, its summary and tools/pipeline-moves on its logs).  The DDS cases run on a domain of their own
 # (integration/itest.sh) on loopback.
 set -u
 usage="usage: test_tools.sh CASE SOURCE_DIR BUILD_DIR"
@@ -88,6 +89,71 @@ case $case in
     want=$(grep -cvE '^#|^$' "$src/tests/data/reference_containment.txt")
     [ "$rows" -eq "$want" ] || fail "$rows rows of finite figures, $want in the reference"
     grep -qi 'nan\|inf' <<<"$out" && fail "a figure is not finite"
+    ;;
+  wind_fit)
+    # the six real descents of tests/data/dropsondes (15 pairs of one flight)
+    run "$build/tools/fp_wind_fit" "$src/tests/data/dropsondes"
+    re='6 descents, 1 flights, ([0-9]+) pairs, ([0-9]+) height bins'
+    [[ $out =~ $re ]] || fail "no line '6 descents, 1 flights, N pairs, N height bins'"
+    positive "${BASH_REMATCH[1]}" "${BASH_REMATCH[2]}"
+    for c in s0 a b; do
+      re="  $c += ([0-9.]+) \+- ([0-9.]+) m/s"
+      [[ $out =~ $re ]] || fail "no fitted $c"
+      positive "${BASH_REMATCH[1]}" "${BASH_REMATCH[2]}"
+    done
+    # the maximum-likelihood scale: the standardised errors' rms over all is 1
+    re='  all +[0-9]+ +[0-9]+ +([0-9.]+) '
+    [[ $out =~ $re ]] || fail "no row 'all' of standardised errors"
+    awk -v z="${BASH_REMATCH[1]}" 'BEGIN { exit !(z > 0.9 && z < 1.1) }' ||
+      fail "rms z over all pairs ${BASH_REMATCH[1]}, not within 10 % of 1"
+    ;;
+  demo)
+    dds
+    out_dir=$(mktemp -d)
+    trap 'rm -rf "$out_dir"' EXIT
+    echo "+ tools/demo (FP_BUILD_DIR=$build DEMO_OUT=$out_dir DEMO_SECONDS=12 DEMO_TIME_SCALE=50)"
+    FP_BUILD_DIR=$build DEMO_OUT=$out_dir DEMO_DOMAIN=$domain DEMO_HTTP_PORT=0 DEMO_SECONDS=12 \
+      DEMO_TIME_SCALE=50 "$src/tools/demo" >"$out_dir/console.txt" 2>&1 ||
+      { cat "$out_dir/console.txt"; fail "tools/demo exits $?"; }
+    sed -n '/=== Summary/,$p' "$out_dir/console.txt"
+    sum=$(sed '1,/^--- summary/d' "$out_dir/timeline.log")
+    lost=$(grep -c "liveliness was lost" "$out_dir/route_planner.log")
+    for h in heli-1 heli-2 sar-1; do
+      # the timeline's verdict changes, never more than the safety monitor's
+      # own count of what it published (a reader can only miss advisories)
+      re="^$h +([0-9]+) +[0-9]+ +[0-9]+ +[0-9]+ +[0-9]+ +[0-9]+ +[0-9]+  (safe|AT|NO)"
+      [[ $(grep "^$h " <<<"$sum" | sed -n 1p) =~ $re ]] ||
+        fail "$h: no verdict in the timeline's summary"
+      seen=${BASH_REMATCH[1]}
+      re="safety_monitor:   $h +([0-9]+) -> ([0-9]+)  \(([0-9]+) advisories\)"
+      [[ $(cat "$out_dir/safety_monitor.log") =~ $re ]] ||
+        fail "$h: no 'plain -> calm' line from the safety monitor"
+      positive "${BASH_REMATCH[3]}"
+      [ "$seen" -le "${BASH_REMATCH[2]}" ] ||
+        fail "$h: the timeline saw $seen verdict changes, the monitor published ${BASH_REMATCH[2]}"
+      # every sample answered by one route, ROUTE and NO ROUTE never both;
+      # a sample answered again only on the predictor's loss (NO DATA)
+      re="^$h +([0-9]+) +([0-9]+) +([0-9]+)$"
+      [[ $(grep "^$h " <<<"$sum" | sed -n 2p) =~ $re ]] ||
+        fail "$h: no route answers in the timeline's summary"
+      positive "${BASH_REMATCH[1]}"
+      [ "${BASH_REMATCH[3]}" -eq 0 ] || fail "$h: ${BASH_REMATCH[3]} samples got ROUTE and NO ROUTE"
+      [ "${BASH_REMATCH[2]}" -le "$lost" ] ||
+        fail "$h: ${BASH_REMATCH[2]} samples answered more than once, $lost losses of the predictor"
+    done
+    # tools/pipeline-moves on the demo's logs: every body, its pipelines
+    # counted as the log's distinct sequence numbers, finite moves
+    run "$src/tools/pipeline-moves" --truth "$out_dir/telemetry_sim.log" "$out_dir/pipelines.log"
+    for b in capsule cover drogue; do
+      re="^$b +([0-9]+) +([0-9.]+)m +([0-9.]+)m +([0-9.]+)m   east -?[0-9]+ m, north -?[0-9]+ m; the truth [0-9]+ m from it"
+      [[ $(grep "^$b " <<<"$out") =~ $re ]] || fail "$b: no row of finite moves with the truth"
+      n=${BASH_REMATCH[1]} med=${BASH_REMATCH[2]} p90=${BASH_REMATCH[3]} max=${BASH_REMATCH[4]}
+      want=$(grep -E "^== $b \(seq [0-9]+, ok; " "$out_dir/pipelines.log" | awk '{print $4}' | sort -u | wc -l)
+      [ "$n" -eq "$want" ] || fail "$b: $n pipelines, the log has $want distinct ok ones"
+      [ "$want" -ge 2 ] || fail "$b: $want pipelines: nothing moved"
+      awk -v a="$med" -v b="$p90" -v c="$max" \
+        'BEGIN { exit !(a <= b && b <= c) }' || fail "$b: median, p90, max not in order"
+    done
     ;;
   *) echo "$usage" >&2; exit 2 ;;
 esac

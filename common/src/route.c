@@ -235,6 +235,22 @@ bool route_plan(const route_input_t *in, route_candidate_t *best, route_candidat
   return found;
 }
 
+route_change_t route_change(route_shown_t *ref, int status, bool ok, double distance_m,
+                            double bearing_deg, double arrive_s)
+{
+  bool direct = ok && distance_m < 1.0;
+  bool same_path = ref->have && ref->status == status && ref->direct == direct &&
+                   (!ok || direct ||
+                    fabs(remainder(bearing_deg - ref->bearing_deg, 360.0)) < ROUTE_REROUTE_DEG);
+  bool retimed = ok && fabs(arrive_s - ref->arrive_s) >= ROUTE_RETIME_S;
+  if (same_path && !retimed)
+    return ROUTE_CHANGE_NONE;
+  route_change_t c = same_path ? ROUTE_CHANGE_RETIMED
+                     : ref->have ? ROUTE_CHANGE_REROUTED : ROUTE_CHANGE_FIRST;
+  *ref = (route_shown_t){ true, status, direct, bearing_deg, arrive_s };
+  return c;
+}
+
 const char *route_choice_name(route_choice_t c)
 {
   switch (c) {

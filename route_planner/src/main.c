@@ -34,6 +34,7 @@
 #include "fp/monitor_io.h"
 #include "fp/node.h"
 #include "fp/node_loop.h"
+#include "fp/text.h"
 #include "node_io.h"
 #include "route/route.h"
 
@@ -56,6 +57,7 @@ typedef struct heli {
   double last_plan_t;         /* message time of the last route published */
   bool due;                   /* the pipelines changed since the last route published */
   double kept_bearing_deg;    /* start bearing of the route published, NaN: none */
+  double plain_bearing_deg;   /* the same under keep margin 0 (the closing count) */
   uint64_t seq;
 } heli_t;
 
@@ -72,6 +74,17 @@ typedef struct state {
   dds_entity_t rd_pipe, rd_heli, rd_req, wr_route;
   uint64_t routes, routes_ok, routes_kept;
   pv_definition_t def;         /* the mission's decision definition */
+  /* reroutes per helicopter id over the whole run, of the routes published
+   * (route.keep_margin_s) and of the ones keep margin 0 would have
+   * published on the same answers: printed on exit */
+  struct {
+    char id[33];
+    route_shown_t shown[2];    /* margin 0, the mission's */
+    unsigned reroutes[2];
+    unsigned long long answers;
+  } tally[MIO_MAX_HELIS];
+  size_t n_tally;
+  unsigned long long untallied;
 } state_t;
 
 static state_t st;
@@ -104,6 +117,48 @@ static void build_geometry(void)
                  cap->origin_alt_m);
 }
 
+/* Count an answer of helicopter id under keep margin 0 (plain) and the
+ * mission's (published), by route_change() as fp_monitor --timeline does. */
+static void tally(const char *id, fp_RouteStatus plain, const route_candidate_t *pr,
+                  const fp_SearchRoute *msg)
+{
+  size_t k = 0;
+  while (k < st.n_tally && strcmp(st.tally[k].id, id) != 0)
+    k++;
+  if (k == st.n_tally) {
+    if (st.n_tally == MIO_MAX_HELIS) {
+      st.untallied++;
+      return;
+    }
+    fp_strcpy(st.tally[k].id, sizeof st.tally[k].id, id);
+    st.n_tally++;
+  }
+  bool ok = plain == fp_ROUTE_OK;
+  st.tally[k].reroutes[0] +=
+      route_change(&st.tally[k].shown[0], (int)plain, ok, ok ? pr->distance_m : (double)NAN,
+                   ok ? pr->bearing_deg : (double)NAN, ok ? pr->arrive_s : (double)NAN) == ROUTE_CHANGE_REROUTED;
+  st.tally[k].reroutes[1] +=
+      route_change(&st.tally[k].shown[1], (int)msg->status, msg->status == fp_ROUTE_OK,
+                   msg->route.distance_m, msg->route.bearing_deg,
+                   msg->route.arrive_time_s) == ROUTE_CHANGE_REROUTED;
+  st.tally[k].answers++;
+}
+
+/* On exit: the reroutes per helicopter under keep margin 0 and under the
+ * mission's, over the same answers (tools/demo's summary prints these). */
+static void print_tally(void)
+{
+  printf(NODE ": reroutes, keep margin 0 s -> %.0f s, over the same answers:\n",
+         st.m.route.keep_margin_s);
+  for (size_t k = 0; k < st.n_tally; k++)
+    printf(NODE ":   %-10s %u -> %u  (%llu answers)\n", st.tally[k].id,
+           st.tally[k].reroutes[0], st.tally[k].reroutes[1], st.tally[k].answers);
+  if (st.untallied)
+    printf(NODE ":   (%llu answers of helicopters beyond the first %d not counted)\n",
+           st.untallied, MIO_MAX_HELIS);
+  fflush(stdout);
+}
+
 /* A route for helicopter i answering message time t (its state, or a
  * request): the route kept from before while it keeps the rules and the
  * best is not route.keep_margin_s earlier (route_choose()). */
@@ -134,7 +189,8 @@ static void plan(dds_entity_t wr, size_t i, double t)
   }
   char no_data[256];
   route_input_t in;
-  route_candidate_t route, best, east;
+  route_candidate_t route, best, east, plain;
+  fp_RouteStatus plain_status = fp_ROUTE_NO_DATA; /* under keep margin 0 */
   if (why) {
     char d[64];
     snprintf(no_data, sizeof no_data, "no route: %s: %s%s%s%s",
@@ -155,6 +211,13 @@ static void plan(dds_entity_t wr, size_t i, double t)
     }
     r.choice = route_choose(&in, h->kept_bearing_deg, st.m.route.keep_margin_s, &route, &best,
                             &east);
+    /* the same answer under keep margin 0, for the closing count only */
+    route_candidate_t pb, pe;
+    plain_status = route_choose(&in, h->plain_bearing_deg, 0.0, &plain, &pb, &pe) ==
+                           ROUTE_CHOICE_NONE
+                       ? fp_ROUTE_NONE
+                       : fp_ROUTE_OK;
+    h->plain_bearing_deg = plain_status == fp_ROUTE_OK ? plain.bearing_deg : (double)NAN;
     r.capsule = cap;
     r.frame = &geo.f;
     r.in = &in;
@@ -173,8 +236,10 @@ static void plan(dds_entity_t wr, size_t i, double t)
   } else if (msg.status == fp_ROUTE_NONE) {
     h->kept_bearing_deg = (double)NAN; /* no longer keeps the rules */
   } /* NO_DATA: not known either way; the kept one is judged when data is back */
-  if (fpn_write(wr, &msg, &st.counters, NODE, "SearchRoute"))
+  if (fpn_write(wr, &msg, &st.counters, NODE, "SearchRoute")) {
     st.routes++;
+    tally(st.table.slot[i].id, plain_status, &plain, &msg);
+  }
   h->last_plan_t = t;
   h->due = false;
 }
@@ -210,7 +275,7 @@ static int find_heli(const char *id, const char *topic, double now)
     heli_t *h = &st.heli[i];
     memset(h, 0, sizeof *h);
     h->last.t_utc_s = h->last_request_t = h->last_plan_t = -INFINITY;
-    h->kept_bearing_deg = (double)NAN;
+    h->kept_bearing_deg = h->plain_bearing_deg = (double)NAN;
   }
   return i;
 }
@@ -354,6 +419,7 @@ int main(int argc, char **argv)
          st.o.max_age_s, clock, pv_definition_name(&st.def, defn, sizeof defn));
   fflush(stdout);
   fpn_node_run(&st.node, 0.05, step, publish_status, NULL);
+  print_tally();
   fpn_node_close(&st.node);
   return 0;
 }

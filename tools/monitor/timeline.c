@@ -226,23 +226,13 @@ void tl_route(tl_state_t *s, const fp_SearchRoute *r)
     return;
   count_answer(h, r);
   bool ok = r->status == fp_ROUTE_OK;
-  int direct = ok && r->route.distance_m < 1.0; /* the bearing means nothing then */
-  bool same_path = h->have_route && h->route_status == r->status && h->route_direct == direct &&
-                   (!ok || direct ||
-                    fabs(remainder(r->route.bearing_deg - h->route_bearing_deg, 360.0)) <
-                        TL_BEARING_DEG);
-  bool retimed = ok && fabs(r->route.arrive_time_s - h->route_arrive_s) >= TL_ARRIVE_S;
-  if (same_path && !retimed)
+  route_change_t c = route_change(&h->route, (int)r->status, ok, r->route.distance_m,
+                                  r->route.bearing_deg, r->route.arrive_time_s);
+  if (c == ROUTE_CHANGE_NONE)
     return;
-  if (same_path)
-    h->route_retimes++;
-  else if (h->have_route)
-    h->route_changes++;
-  h->have_route = 1;
-  h->route_status = r->status;
-  h->route_direct = direct;
-  h->route_bearing_deg = r->route.bearing_deg;
-  h->route_arrive_s = r->route.arrive_time_s;
+  h->route_changes += c == ROUTE_CHANGE_REROUTED;
+  h->route_retimes += c == ROUTE_CHANGE_RETIMED;
+  bool direct = h->route.direct; /* the bearing means nothing then */
   stamp(s, r->t_utc_s);
   fprintf(s->out, "%-8s route %s", r->helicopter_id, route_name(r->status));
   if (direct)

@@ -9,9 +9,9 @@
  *     and the expected landing;
  *   - every change of a helicopter's overall verdict (with its escape
  *     heading when AT RISK);
- *   - every change of a helicopter's search route (status, straight to the
- *     landing point or not, start bearing by at least 5 degrees, arrival by
- *     at least 15 s);
+ *   - every change of a helicopter's search route (route_change(): status,
+ *     straight to the landing point or not, start bearing by at least 5
+ *     degrees, arrival by at least 15 s);
  * and on tl_summary() per helicopter: its verdict changes, AT-RISK and
  * NO-DATA periods and the time spent in each (on the samples' own clock),
  * its reroutes (a change of the route's status or path: straight or not,
@@ -28,12 +28,11 @@
 #include <stdio.h>
 
 #include "flight_pipeline.h"
+#include "route/route.h"
 
 #define TL_RADIUS_REL 0.10    /* a pipeline update is shown when its radius moved this much */
 #define TL_SAFE_S 10.0        /* or its safe time this much */
 #define TL_QUIET_S 30.0       /* or this long passed since the last one shown */
-#define TL_BEARING_DEG 5.0    /* a route change is shown when its start moved this much */
-#define TL_ARRIVE_S 15.0      /* or its arrival */
 #define TL_MAX_BODIES 8
 #define TL_MAX_HELIS 64
 
@@ -57,10 +56,7 @@ typedef struct tl_heli {
   unsigned changes, at_risk_periods, no_data_periods;
   double at_risk_s, no_data_s; /* closed periods' total */
   double last_utc_s;
-  int have_route;
-  fp_RouteStatus route_status;
-  int route_direct;             /* no pipeline left around the landing point */
-  double route_bearing_deg, route_arrive_s;
+  route_shown_t route;           /* the last route shown (route_change) */
   unsigned route_changes;        /* reroutes: status or path */
   unsigned route_retimes;        /* the same path, the arrival moved */
   double route_sample_utc_s;     /* the sample time the last route answered */

@@ -183,4 +183,35 @@ double route_risk_samples(double se, double sn, double le, double ln, double t0,
                           const route_crossing_t *const *cross, const size_t *n_cross,
                           size_t n_sets, double sep);
 
+/*
+ * A change of a published route as a crew sees it (fp_monitor --timeline,
+ * the route planner's closing count): a reroute is another status, a route
+ * straight to the landing point or not (distance_m < 1 m: no pipeline left
+ * around it, the bearing means nothing), or the start bearing moved by
+ * ROUTE_REROUTE_DEG or more; a re-timing the same path with the arrival
+ * moved by ROUTE_RETIME_S or more.  Each is judged against the last route
+ * that counted (the first, a reroute or a re-timing), so a slow drift counts
+ * once it adds up.  status is the caller's (fp_RouteStatus), ok whether it
+ * is a route; the figures are read only when ok.
+ */
+#define ROUTE_REROUTE_DEG 5.0
+#define ROUTE_RETIME_S 15.0
+typedef struct route_shown {
+  bool have;
+  int status;
+  bool direct;
+  double bearing_deg, arrive_s;
+} route_shown_t;
+
+typedef enum route_change {
+  ROUTE_CHANGE_NONE,      /* the same path and arrival: not counted */
+  ROUTE_CHANGE_FIRST,     /* the first route: counted, no change */
+  ROUTE_CHANGE_REROUTED,
+  ROUTE_CHANGE_RETIMED
+} route_change_t;
+
+/* Judge a route against *ref and make it the reference when it counts. */
+route_change_t route_change(route_shown_t *ref, int status, bool ok, double distance_m,
+                            double bearing_deg, double arrive_s);
+
 #endif

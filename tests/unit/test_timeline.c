@@ -208,3 +208,34 @@ TEST_CASE(samples_answered_more_than_once_and_route_and_no_route_are_counted)
         both == 2);
   free(buf);
 }
+
+/* A body AT RISK outside its pipeline is held by the calm rule: the line
+ * says so ("held: outside by 10 m"), never "inside by -10 m". */
+TEST_CASE(a_held_body_reads_as_held_outside)
+{
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *out = open_memstream(&buf, &len);
+  static tl_state_t s;
+  tl_init(&s, out);
+  fp_BodyAdvice b[2];
+  memset(b, 0, sizeof b);
+  snprintf(b[0].body, sizeof b[0].body, "cover");
+  b[0].verdict = fp_AT_RISK;
+  b[0].margin_m = 10.0;
+  b[0].time_until_safe_s = 150.0;
+  snprintf(b[1].body, sizeof b[1].body, "capsule");
+  b[1].verdict = fp_AT_RISK;
+  b[1].margin_m = -54.0;
+  b[1].time_until_safe_s = 90.0;
+  fp_SafetyAdvisory a = adv("heli-2", 100.0, fp_AT_RISK);
+  a.bodies._buffer = b;
+  a.bodies._length = a.bodies._maximum = 2;
+  tl_advisory(&s, &a);
+  fclose(out);
+  printf("%s", buf);
+  CHECK(strstr(buf, "| cover held: outside by 10 m, safe in 150 s") != NULL);
+  CHECK(strstr(buf, "| capsule inside by 54 m, safe in 90 s") != NULL);
+  CHECK(strstr(buf, "by -") == NULL);
+  free(buf);
+}

@@ -383,8 +383,14 @@ static void print_sample(const char *topic, const void *d)
            (unsigned long long)a->seq, a->t_utc_s, at, v[a->overall % 4]);
     if (a->overall == fp_AT_RISK)
       printf(", escape heading %.0f deg", a->escape_heading_deg);
-    for (uint32_t k = 0; k < a->bodies._length; k++)
-      printf(" | %s: %s", a->bodies._buffer[k].body, v[a->bodies._buffer[k].verdict % 4]);
+    for (uint32_t k = 0; k < a->bodies._length; k++) {
+      const fp_BodyAdvice *b = &a->bodies._buffer[k];
+      printf(" | %s: %s", b->body, v[b->verdict % 4]);
+      /* the margin the verdict was judged on (AT RISK outside: held by the
+       * calm rule, docs/topics.md "Calm verdicts") */
+      if ((b->verdict == fp_AT_RISK || b->verdict == fp_SAFE_BY_DISTANCE) && isfinite(b->margin_m))
+        printf(" (%s by %.0f m)", b->margin_m > 0 ? "outside" : "inside", fabs(b->margin_m));
+    }
     print_definition(a->definition, a->definition_probability);
     printf("\n");
   } else if (strcmp(topic, FPN_TOPIC_ROUTE) == 0) {

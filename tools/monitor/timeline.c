@@ -188,7 +188,10 @@ void tl_advisory(tl_state_t *s, const fp_SafetyAdvisory *a)
     fprintf(s->out, ": fly %.0f deg", a->escape_heading_deg);
   for (uint32_t k = 0; k < a->bodies._length; k++) {
     const fp_BodyAdvice *b = &a->bodies._buffer[k];
-    if (b->verdict == fp_AT_RISK)
+    if (b->verdict == fp_AT_RISK && b->margin_m > 0) /* held by the calm rule */
+      fprintf(s->out, " | %s held: outside by %.0f m, safe in %.0f s", b->body, b->margin_m,
+              b->time_until_safe_s);
+    else if (b->verdict == fp_AT_RISK)
       fprintf(s->out, " | %s inside by %.0f m, safe in %.0f s", b->body, -b->margin_m,
               b->time_until_safe_s);
     else if (b->verdict == fp_NO_DATA)

@@ -374,6 +374,17 @@ bool mio_heli_used(const mio_heli_table_t *t, size_t i)
   return i < MIO_MAX_HELIS && t->slot[i].id[0] != '\0';
 }
 
+int mio_id_index(char (*ids)[33], size_t *n, const char *id)
+{
+  for (size_t k = 0; k < *n; k++)
+    if (strcmp(ids[k], id) == 0)
+      return (int)k;
+  if (*n >= MIO_MAX_HELIS)
+    return -1;
+  fp_strcpy(ids[*n], sizeof ids[*n], id);
+  return (int)(*n)++;
+}
+
 int mio_heli_slot(mio_heli_table_t *t, const char *id, double now_s, double max_age_s,
                   bool *fresh)
 {

@@ -34,7 +34,6 @@
 #include "fp/monitor_io.h"
 #include "fp/node.h"
 #include "fp/node_loop.h"
-#include "fp/text.h"
 #include "node_io.h"
 #include "route/route.h"
 
@@ -77,8 +76,8 @@ typedef struct state {
   /* reroutes per helicopter id over the whole run, of the routes published
    * (route.keep_margin_s) and of the ones keep margin 0 would have
    * published on the same answers: printed on exit */
+  char tally_id[MIO_MAX_HELIS][33]; /* mio_id_index */
   struct {
-    char id[33];
     route_shown_t shown[2];    /* margin 0, the mission's */
     unsigned reroutes[2];
     unsigned long long answers;
@@ -122,16 +121,10 @@ static void build_geometry(void)
 static void tally(const char *id, fp_RouteStatus plain, const route_candidate_t *pr,
                   const fp_SearchRoute *msg)
 {
-  size_t k = 0;
-  while (k < st.n_tally && strcmp(st.tally[k].id, id) != 0)
-    k++;
-  if (k == st.n_tally) {
-    if (st.n_tally == MIO_MAX_HELIS) {
-      st.untallied++;
-      return;
-    }
-    fp_strcpy(st.tally[k].id, sizeof st.tally[k].id, id);
-    st.n_tally++;
+  int k = mio_id_index(st.tally_id, &st.n_tally, id);
+  if (k < 0) {
+    st.untallied++;
+    return;
   }
   bool ok = plain == fp_ROUTE_OK;
   st.tally[k].reroutes[0] +=
@@ -151,7 +144,7 @@ static void print_tally(void)
   printf(NODE ": reroutes, keep margin 0 s -> %.0f s, over the same answers:\n",
          st.m.route.keep_margin_s);
   for (size_t k = 0; k < st.n_tally; k++)
-    printf(NODE ":   %-10s %u -> %u  (%llu answers)\n", st.tally[k].id,
+    printf(NODE ":   %-10s %u -> %u  (%llu answers)\n", st.tally_id[k],
            st.tally[k].reroutes[0], st.tally[k].reroutes[1], st.tally[k].answers);
   if (st.untallied)
     printf(NODE ":   (%llu answers of helicopters beyond the first %d not counted)\n",

@@ -20,7 +20,6 @@
 #include "fp/monitor_io.h"
 #include "fp/node.h"
 #include "fp/node_loop.h"
-#include "fp/text.h"
 #include "node_io.h"
 #include "safety/safety.h"
 
@@ -52,10 +51,8 @@ typedef struct state {
   safety_release_t release;  /* the mission's release margin (calm verdicts) */
   /* verdict changes by the plain and the calm rule per helicopter id, over
    * the whole run (kept when a helicopter is forgotten): printed on exit */
-  struct {
-    char id[33];
-    safety_tally_t t;
-  } tally[MIO_MAX_HELIS];
+  char tally_id[MIO_MAX_HELIS][33]; /* mio_id_index */
+  safety_tally_t tally[MIO_MAX_HELIS];
   size_t n_tally;
   unsigned long long untallied; /* advisories of helicopters beyond the table */
 } state_t;
@@ -65,18 +62,11 @@ static state_t st;
 /* Count a written advisory of helicopter id under both rules. */
 static void tally(const char *id, safety_verdict_t plain, safety_verdict_t calm)
 {
-  size_t k = 0;
-  while (k < st.n_tally && strcmp(st.tally[k].id, id) != 0)
-    k++;
-  if (k == st.n_tally) {
-    if (st.n_tally == MIO_MAX_HELIS) {
-      st.untallied++;
-      return;
-    }
-    fp_strcpy(st.tally[k].id, sizeof st.tally[k].id, id);
-    st.n_tally++;
-  }
-  safety_tally_add(&st.tally[k].t, plain, calm);
+  int k = mio_id_index(st.tally_id, &st.n_tally, id);
+  if (k < 0)
+    st.untallied++;
+  else
+    safety_tally_add(&st.tally[k], plain, calm);
 }
 
 /* On exit: the verdict changes per helicopter by the plain rule (the
@@ -88,8 +78,8 @@ static void print_tally(void)
          "radius, at least %.0f m), over the same advisories:\n", 100.0 * st.release.fraction,
          st.release.min_m);
   for (size_t k = 0; k < st.n_tally; k++)
-    printf(NODE ":   %-10s %u -> %u  (%llu advisories)\n", st.tally[k].id,
-           st.tally[k].t.plain_changes, st.tally[k].t.calm_changes, st.tally[k].t.advisories);
+    printf(NODE ":   %-10s %u -> %u  (%llu advisories)\n", st.tally_id[k],
+           st.tally[k].plain_changes, st.tally[k].calm_changes, st.tally[k].advisories);
   if (st.untallied)
     printf(NODE ":   (%llu advisories of helicopters beyond the first %d not counted)\n",
            st.untallied, MIO_MAX_HELIS);

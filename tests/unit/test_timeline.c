@@ -132,17 +132,27 @@ static fp_SearchRoute route_at(double t, fp_RouteStatus st, double bearing, doub
   return r;
 }
 
+/* The timeline's output for routes h[0..n) and its summary into *buf (the
+ * caller frees it). */
+static void routes_output(const fp_SearchRoute *h, size_t n, char **buf)
+{
+  size_t len = 0;
+  FILE *out = open_memstream(buf, &len);
+  static tl_state_t s;
+  tl_init(&s, out);
+  for (size_t k = 0; k < n; k++)
+    tl_route(&s, &h[k]);
+  tl_summary(&s);
+  fclose(out);
+  printf("%s", *buf);
+}
+
 /* A helicopter's routes: a reroute is a change of status or of the path
  * (straight or not, the start bearing by 5 deg or more); the same path with
  * the arrival moved by 15 s or more is re-timed; smaller moves are not
  * shown.  Every change shown once. */
 TEST_CASE(reroutes_and_retimings_are_counted_apart)
 {
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *out = open_memstream(&buf, &len);
-  static tl_state_t s;
-  tl_init(&s, out);
   fp_SearchRoute h[] = {
     route_at(100, fp_ROUTE_NO_DATA, NAN, NAN, NAN), /* first: shown, no reroute */
     route_at(101, fp_ROUTE_OK, 268.0, 9000.0, 420.0), /* status: reroute 1 */
@@ -155,11 +165,8 @@ TEST_CASE(reroutes_and_retimings_are_counted_apart)
     route_at(108, fp_ROUTE_OK, 11.0, 0.0, 310.0),     /* straight, any bearing: nothing */
     route_at(109, fp_ROUTE_OK, 99.0, 0.0, 330.0),     /* 30 s later: re-timed 2 */
   };
-  for (size_t k = 0; k < sizeof h / sizeof h[0]; k++)
-    tl_route(&s, &h[k]);
-  tl_summary(&s);
-  fclose(out);
-  printf("%s", buf);
+  char *buf = NULL;
+  routes_output(h, sizeof h / sizeof h[0], &buf);
   CHECK(count_lines(buf, "heli-7   route ") == 7);
   char *sum = strstr(buf, "heli-7     ");
   CHECK(sum != NULL);
@@ -176,11 +183,6 @@ TEST_CASE(reroutes_and_retimings_are_counted_apart)
  * NO DATA after ROUTE (the predictor lost) is an answer again, not both. */
 TEST_CASE(samples_answered_more_than_once_and_route_and_no_route_are_counted)
 {
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *out = open_memstream(&buf, &len);
-  static tl_state_t s;
-  tl_init(&s, out);
   fp_SearchRoute h[] = {
     route_at(100, fp_ROUTE_OK, 268.0, 9000.0, 420.0),   /* sample 1 */
     route_at(101, fp_ROUTE_OK, 268.0, 9000.0, 421.0),   /* sample 2 */
@@ -192,11 +194,8 @@ TEST_CASE(samples_answered_more_than_once_and_route_and_no_route_are_counted)
     route_at(103, fp_ROUTE_NO_DATA, NAN, NAN, NAN),     /* 4 again: the predictor lost */
     route_at(104, fp_ROUTE_NO_DATA, NAN, NAN, NAN),     /* sample 5 */
   };
-  for (size_t k = 0; k < sizeof h / sizeof h[0]; k++)
-    tl_route(&s, &h[k]);
-  tl_summary(&s);
-  fclose(out);
-  printf("%s", buf);
+  char *buf = NULL;
+  routes_output(h, sizeof h / sizeof h[0], &buf);
   const char *head = strstr(buf, "route samples");
   CHECK(head != NULL);
   unsigned n, multi, both;

@@ -970,3 +970,25 @@ TEST_CASE(a_helicopter_sample_not_newer_is_stale)
   CHECK(c.n_reasons == 1 && strcmp(c.r[0].reason, "helicopter_stale") == 0 && c.r[0].count == 2);
   CHECK(c.accepted == 0);
 }
+
+/* The run-long id list of the closing counts: each id once, in the order
+ * first seen, found again; full at MIO_MAX_HELIS, and a full list still
+ * finds the ids it holds. */
+TEST_CASE(the_closing_counts_list_each_helicopter_once)
+{
+  static char ids[MIO_MAX_HELIS][33];
+  size_t n = 0;
+  CHECK(mio_id_index(ids, &n, "heli-1") == 0 && n == 1);
+  CHECK(mio_id_index(ids, &n, "heli-2") == 1 && n == 2);
+  CHECK(mio_id_index(ids, &n, "heli-1") == 0 && n == 2);
+  char id[33];
+  for (int k = 2; k < MIO_MAX_HELIS; k++) {
+    snprintf(id, sizeof id, "h%d", k);
+    CHECK(mio_id_index(ids, &n, id) == k);
+  }
+  CHECK(n == MIO_MAX_HELIS);
+  CHECK(mio_id_index(ids, &n, "one-too-many") == -1 && n == MIO_MAX_HELIS);
+  CHECK(mio_id_index(ids, &n, "heli-2") == 1);
+  snprintf(id, sizeof id, "h%d", MIO_MAX_HELIS - 1);
+  CHECK(mio_id_index(ids, &n, id) == MIO_MAX_HELIS - 1);
+}

@@ -125,4 +125,9 @@ int mio_heli_find(const mio_heli_table_t *t, const char *id);
 /* Whether slot i is in use. */
 bool mio_heli_used(const mio_heli_table_t *t, size_t i);
 
+/* A run-long list of helicopter ids, never expired (a process's closing
+ * counts per helicopter): the index of id in ids[0..*n), appended when
+ * absent and *n < MIO_MAX_HELIS; -1 when the list is full. */
+int mio_id_index(char (*ids)[33], size_t *n, const char *id);
+
 #endif

@@ -132,17 +132,27 @@ static fp_SearchRoute route_at(double t, fp_RouteStatus st, double bearing, doub
   return r;
 }
 
+/* The timeline's output for routes h[0..n) and its summary into *buf (the
+ * caller frees it). */
+static void routes_output(const fp_SearchRoute *h, size_t n, char **buf)
+{
+  size_t len = 0;
+  FILE *out = open_memstream(buf, &len);
+  static tl_state_t s;
+  tl_init(&s, out);
+  for (size_t k = 0; k < n; k++)
+    tl_route(&s, &h[k]);
+  tl_summary(&s);
+  fclose(out);
+  printf("%s", *buf);
+}
+
 /* A helicopter's routes: a reroute is a change of status or of the path
  * (straight or not, the start bearing by 5 deg or more); the same path with
  * the arrival moved by 15 s or more is re-timed; smaller moves are not
  * shown.  Every change shown once. */
 TEST_CASE(reroutes_and_retimings_are_counted_apart)
 {
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *out = open_memstream(&buf, &len);
-  static tl_state_t s;
-  tl_init(&s, out);
   fp_SearchRoute h[] = {
     route_at(100, fp_ROUTE_NO_DATA, NAN, NAN, NAN), /* first: shown, no reroute */
     route_at(101, fp_ROUTE_OK, 268.0, 9000.0, 420.0), /* status: reroute 1 */
@@ -155,11 +165,8 @@ TEST_CASE(reroutes_and_retimings_are_counted_apart)
     route_at(108, fp_ROUTE_OK, 11.0, 0.0, 310.0),     /* straight, any bearing: nothing */
     route_at(109, fp_ROUTE_OK, 99.0, 0.0, 330.0),     /* 30 s later: re-timed 2 */
   };
-  for (size_t k = 0; k < sizeof h / sizeof h[0]; k++)
-    tl_route(&s, &h[k]);
-  tl_summary(&s);
-  fclose(out);
-  printf("%s", buf);
+  char *buf = NULL;
+  routes_output(h, sizeof h / sizeof h[0], &buf);
   CHECK(count_lines(buf, "heli-7   route ") == 7);
   char *sum = strstr(buf, "heli-7     ");
   CHECK(sum != NULL);
@@ -167,5 +174,67 @@ TEST_CASE(reroutes_and_retimings_are_counted_apart)
   double ars, nds;
   CHECK(sum && sscanf(sum, "heli-7 %u %u %lf %u %lf %u %u", &ch, &ar, &ars, &nd, &nds, &rr, &rt) == 7);
   CHECK(sum && rr == 4 && rt == 2);
+  free(buf);
+}
+
+/* The answers per helicopter sample (docs/topics.md, "Calm routes"): a
+ * sample answered more than once counts once however many answers it got,
+ * and ROUTE and NO ROUTE for one sample is counted in whichever order;
+ * NO DATA after ROUTE (the predictor lost) is an answer again, not both. */
+TEST_CASE(samples_answered_more_than_once_and_route_and_no_route_are_counted)
+{
+  fp_SearchRoute h[] = {
+    route_at(100, fp_ROUTE_OK, 268.0, 9000.0, 420.0),   /* sample 1 */
+    route_at(101, fp_ROUTE_OK, 268.0, 9000.0, 421.0),   /* sample 2 */
+    route_at(101, fp_ROUTE_OK, 268.0, 9000.0, 421.0),   /* 2 again */
+    route_at(101, fp_ROUTE_NONE, NAN, NAN, NAN),        /* 2 a third time, and both */
+    route_at(102, fp_ROUTE_NONE, NAN, NAN, NAN),        /* sample 3 */
+    route_at(102, fp_ROUTE_OK, 250.0, 9000.0, 430.0),   /* 3 again, both */
+    route_at(103, fp_ROUTE_OK, 250.0, 9000.0, 431.0),   /* sample 4 */
+    route_at(103, fp_ROUTE_NO_DATA, NAN, NAN, NAN),     /* 4 again: the predictor lost */
+    route_at(104, fp_ROUTE_NO_DATA, NAN, NAN, NAN),     /* sample 5 */
+  };
+  char *buf = NULL;
+  routes_output(h, sizeof h / sizeof h[0], &buf);
+  const char *head = strstr(buf, "route samples");
+  CHECK(head != NULL);
+  unsigned n, multi, both;
+  const char *row = head ? strstr(head, "\nheli-7 ") : NULL;
+  CHECK(row && sscanf(row, " heli-7 %u %u %u", &n, &multi, &both) == 3);
+  CHECK(row && n == 5 && multi == 3 && both == 2);
+  const char *all = head ? strstr(head, "\nall ") : NULL;
+  CHECK(all && sscanf(all, " all %u %u %u", &n, &multi, &both) == 3 && n == 5 && multi == 3 &&
+        both == 2);
+  free(buf);
+}
+
+/* A body AT RISK outside its pipeline is held by the calm rule: the line
+ * says so ("held: outside by 10 m"), never "inside by -10 m". */
+TEST_CASE(a_held_body_reads_as_held_outside)
+{
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *out = open_memstream(&buf, &len);
+  static tl_state_t s;
+  tl_init(&s, out);
+  fp_BodyAdvice b[2];
+  memset(b, 0, sizeof b);
+  snprintf(b[0].body, sizeof b[0].body, "cover");
+  b[0].verdict = fp_AT_RISK;
+  b[0].margin_m = 10.0;
+  b[0].time_until_safe_s = 150.0;
+  snprintf(b[1].body, sizeof b[1].body, "capsule");
+  b[1].verdict = fp_AT_RISK;
+  b[1].margin_m = -54.0;
+  b[1].time_until_safe_s = 90.0;
+  fp_SafetyAdvisory a = adv("heli-2", 100.0, fp_AT_RISK);
+  a.bodies._buffer = b;
+  a.bodies._length = a.bodies._maximum = 2;
+  tl_advisory(&s, &a);
+  fclose(out);
+  printf("%s", buf);
+  CHECK(strstr(buf, "| cover held: outside by 10 m, safe in 150 s") != NULL);
+  CHECK(strstr(buf, "| capsule inside by 54 m, safe in 90 s") != NULL);
+  CHECK(strstr(buf, "by -") == NULL);
   free(buf);
 }

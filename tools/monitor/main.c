@@ -40,7 +40,9 @@ static const char *usage_text =
     "  --timeline   one line per event: each new pipeline (radius and safe time at the\n"
     "               working altitude), each change of a helicopter's verdict or route;\n"
     "               at the end per helicopter its verdict changes, AT-RISK and NO-DATA\n"
-    "               periods (default topics: FlightPipeline, SafetyAdvisory, SearchRoute)\n"
+    "               periods, reroutes, re-timings and the samples answered by more\n"
+    "               than one route (default topics: FlightPipeline, SafetyAdvisory,\n"
+    "               SearchRoute)\n"
     "  --topics     project topics to print (default all): DeploymentEvent, BodyTrack,\n"
     "               WindSounding, HelicopterState, FlightPipeline, NodeStatus,\n"
     "               SafetyAdvisory, SearchRoute, RouteRequest\n"
@@ -383,8 +385,14 @@ static void print_sample(const char *topic, const void *d)
            (unsigned long long)a->seq, a->t_utc_s, at, v[a->overall % 4]);
     if (a->overall == fp_AT_RISK)
       printf(", escape heading %.0f deg", a->escape_heading_deg);
-    for (uint32_t k = 0; k < a->bodies._length; k++)
-      printf(" | %s: %s", a->bodies._buffer[k].body, v[a->bodies._buffer[k].verdict % 4]);
+    for (uint32_t k = 0; k < a->bodies._length; k++) {
+      const fp_BodyAdvice *b = &a->bodies._buffer[k];
+      printf(" | %s: %s", b->body, v[b->verdict % 4]);
+      /* the margin the verdict was judged on (AT RISK outside: held by the
+       * calm rule, docs/topics.md "Calm verdicts") */
+      if ((b->verdict == fp_AT_RISK || b->verdict == fp_SAFE_BY_DISTANCE) && isfinite(b->margin_m))
+        printf(" (%s by %.0f m)", b->margin_m > 0 ? "outside" : "inside", fabs(b->margin_m));
+    }
     print_definition(a->definition, a->definition_probability);
     printf("\n");
   } else if (strcmp(topic, FPN_TOPIC_ROUTE) == 0) {
@@ -509,7 +517,10 @@ int main(int argc, char **argv)
     rd[k] = 0;
     if (!wanted(topics, fpn_topic_name((fpn_topic_id_t)k)))
       continue;
-    rd[k] = fpn_reader(pp, (fpn_topic_id_t)k, 0);
+    /* the timeline counts every advisory and route (keep-all, bounded): a
+     * keep-last reader could merge two answers to one sample */
+    bool every = timeline_mode && (k == FPN_T_ADVISORY || k == FPN_T_ROUTE);
+    rd[k] = fpn_reader(pp, (fpn_topic_id_t)k, every ? -1 : 0);
     if (rd[k] < 0) {
       fprintf(stderr, "fp_monitor: cannot read %s: %s\n", fpn_topic_name((fpn_topic_id_t)k),
               dds_strretcode(rd[k]));

@@ -188,7 +188,10 @@ void tl_advisory(tl_state_t *s, const fp_SafetyAdvisory *a)
     fprintf(s->out, ": fly %.0f deg", a->escape_heading_deg);
   for (uint32_t k = 0; k < a->bodies._length; k++) {
     const fp_BodyAdvice *b = &a->bodies._buffer[k];
-    if (b->verdict == fp_AT_RISK)
+    if (b->verdict == fp_AT_RISK && b->margin_m > 0) /* held by the calm rule */
+      fprintf(s->out, " | %s held: outside by %.0f m, safe in %.0f s", b->body, b->margin_m,
+              b->time_until_safe_s);
+    else if (b->verdict == fp_AT_RISK)
       fprintf(s->out, " | %s inside by %.0f m, safe in %.0f s", b->body, -b->margin_m,
               b->time_until_safe_s);
     else if (b->verdict == fp_NO_DATA)
@@ -197,29 +200,42 @@ void tl_advisory(tl_state_t *s, const fp_SafetyAdvisory *a)
   fputc('\n', s->out);
 }
 
+/* The answers per sample: every route counts, before its change is judged
+ * (a sample's answers are consecutive: the planner answers samples in
+ * their order, and re-answers only the last one). */
+static void count_answer(tl_heli_t *h, const fp_SearchRoute *r)
+{
+  const unsigned both = (1u << fp_ROUTE_OK) | (1u << fp_ROUTE_NONE);
+  unsigned bit = 1u << ((unsigned)r->status & 7u);
+  if (h->route_samples == 0 || r->t_utc_s != h->route_sample_utc_s) {
+    h->route_samples++;
+    h->route_sample_utc_s = r->t_utc_s;
+    h->route_seen = bit;
+    h->route_again = 0;
+    return;
+  }
+  if (!h->route_again)
+    h->route_multi++;
+  h->route_again = 1;
+  if ((h->route_seen & both) != both && ((h->route_seen | bit) & both) == both)
+    h->route_both++;
+  h->route_seen |= bit;
+}
+
 void tl_route(tl_state_t *s, const fp_SearchRoute *r)
 {
   tl_heli_t *h = heli_slot(s, r->helicopter_id);
   if (!h)
     return;
+  count_answer(h, r);
   bool ok = r->status == fp_ROUTE_OK;
-  int direct = ok && r->route.distance_m < 1.0; /* the bearing means nothing then */
-  bool same_path = h->have_route && h->route_status == r->status && h->route_direct == direct &&
-                   (!ok || direct ||
-                    fabs(remainder(r->route.bearing_deg - h->route_bearing_deg, 360.0)) <
-                        TL_BEARING_DEG);
-  bool retimed = ok && fabs(r->route.arrive_time_s - h->route_arrive_s) >= TL_ARRIVE_S;
-  if (same_path && !retimed)
+  route_change_t c = route_change(&h->route, (int)r->status, ok, r->route.distance_m,
+                                  r->route.bearing_deg, r->route.arrive_time_s);
+  if (c == ROUTE_CHANGE_NONE)
     return;
-  if (same_path)
-    h->route_retimes++;
-  else if (h->have_route)
-    h->route_changes++;
-  h->have_route = 1;
-  h->route_status = r->status;
-  h->route_direct = direct;
-  h->route_bearing_deg = r->route.bearing_deg;
-  h->route_arrive_s = r->route.arrive_time_s;
+  h->route_changes += c == ROUTE_CHANGE_REROUTED;
+  h->route_retimes += c == ROUTE_CHANGE_RETIMED;
+  bool direct = h->route.direct; /* the bearing means nothing then */
   stamp(s, r->t_utc_s);
   fprintf(s->out, "%-8s route %s", r->helicopter_id, route_name(r->status));
   if (direct)
@@ -249,6 +265,22 @@ void tl_summary(const tl_state_t *s)
             h.at_risk_periods, h.at_risk_s, h.no_data_periods, h.no_data_s,
             h.route_changes, h.route_retimes,
             h.have_verdict ? verdict_name(h.verdict) : "(no advisory)");
+  }
+  unsigned n = 0, multi = 0, both = 0;
+  for (size_t k = 0; k < s->n_helis; k++) {
+    n += s->heli[k].route_samples;
+    multi += s->heli[k].route_multi;
+    both += s->heli[k].route_both;
+  }
+  if (n) {
+    /* the answers per sample (docs/topics.md, "Calm routes") */
+    fprintf(s->out, "%-10s %14s %18s %19s\n", "helicopter", "route samples",
+            "answered > once", "ROUTE and NO ROUTE");
+    for (size_t k = 0; k < s->n_helis; k++)
+      if (s->heli[k].route_samples)
+        fprintf(s->out, "%-10s %14u %18u %19u\n", s->heli[k].id, s->heli[k].route_samples,
+                s->heli[k].route_multi, s->heli[k].route_both);
+    fprintf(s->out, "%-10s %14u %18u %19u\n", "all", n, multi, both);
   }
   if (s->dropped)
     fprintf(s->out, "(%llu samples of helicopters beyond the first %d not followed)\n",

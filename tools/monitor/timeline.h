@@ -9,13 +9,16 @@
  *     and the expected landing;
  *   - every change of a helicopter's overall verdict (with its escape
  *     heading when AT RISK);
- *   - every change of a helicopter's search route (status, straight to the
- *     landing point or not, start bearing by at least 5 degrees, arrival by
- *     at least 15 s);
+ *   - every change of a helicopter's search route (route_change(): status,
+ *     straight to the landing point or not, start bearing by at least 5
+ *     degrees, arrival by at least 15 s);
  * and on tl_summary() per helicopter: its verdict changes, AT-RISK and
  * NO-DATA periods and the time spent in each (on the samples' own clock),
  * its reroutes (a change of the route's status or path: straight or not,
- * the start bearing) and re-timings (the same path, the arrival moved).
+ * the start bearing) and re-timings (the same path, the arrival moved),
+ * and how many helicopter samples its routes answered, how many of them
+ * more than once (the same sample time in consecutive routes) and how many
+ * got both ROUTE and NO ROUTE (docs/topics.md, "Calm routes").
  * Times print as T+seconds after deployment once a pipeline has told the
  * deployment instant, else as UTC seconds.
  */
@@ -25,12 +28,11 @@
 #include <stdio.h>
 
 #include "flight_pipeline.h"
+#include "route/route.h"
 
 #define TL_RADIUS_REL 0.10    /* a pipeline update is shown when its radius moved this much */
 #define TL_SAFE_S 10.0        /* or its safe time this much */
 #define TL_QUIET_S 30.0       /* or this long passed since the last one shown */
-#define TL_BEARING_DEG 5.0    /* a route change is shown when its start moved this much */
-#define TL_ARRIVE_S 15.0      /* or its arrival */
 #define TL_MAX_BODIES 8
 #define TL_MAX_HELIS 64
 
@@ -54,12 +56,15 @@ typedef struct tl_heli {
   unsigned changes, at_risk_periods, no_data_periods;
   double at_risk_s, no_data_s; /* closed periods' total */
   double last_utc_s;
-  int have_route;
-  fp_RouteStatus route_status;
-  int route_direct;             /* no pipeline left around the landing point */
-  double route_bearing_deg, route_arrive_s;
+  route_shown_t route;           /* the last route shown (route_change) */
   unsigned route_changes;        /* reroutes: status or path */
   unsigned route_retimes;        /* the same path, the arrival moved */
+  double route_sample_utc_s;     /* the sample time the last route answered */
+  unsigned route_seen;           /* statuses among its answers: bit per fp_RouteStatus */
+  int route_again;               /* it was answered more than once */
+  unsigned route_samples;        /* samples answered */
+  unsigned route_multi;          /* of them answered more than once */
+  unsigned route_both;           /* of them answered ROUTE and NO ROUTE */
 } tl_heli_t;
 
 typedef struct tl_state {

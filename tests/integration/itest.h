@@ -9,6 +9,10 @@
 #include <stdint.h>
 #include <sys/types.h>
 
+#include <dds/dds.h>
+
+#include "flight_pipeline.h"
+
 /* Domain ids itest_domain() chooses from (Cyclone's default port mapping
  * ends at 232; the fixed-domain tools, demo 42 and benches 43/44, and the
  * namespace test's 7 lie below). */
@@ -79,5 +83,14 @@ int itest_stop(pid_t pid, int sig);
  * h above the origin's height along the local vertical. */
 void itest_point(double olat, double olon, double oalt, double e, double n, double h,
                  double *lat, double *lon, double *alt);
+
+/* The newest advisory on reader rd for helicopter id (NULL: any) answering a
+ * sample at min_t_utc_s or later (not its seq: the monitor re-advises, with
+ * a new seq, whenever the pipelines are written, republications included),
+ * taking every sample until one came or timeout_s passed.  *out is a copy
+ * whose bodies point into bodies[] (room for 8, the IDL bound); false when
+ * none came. */
+bool itest_advisory(dds_entity_t rd, const char *id, double min_t_utc_s, fp_SafetyAdvisory *out,
+                    fp_BodyAdvice *bodies, double timeout_s);
 
 #endif

@@ -38,36 +38,6 @@ typedef struct circle {
 
 static dds_entity_t pp, rd_pipe, rd_route, rd_stat, rd_adv, wr_heli, wr_req;
 
-/* The newest advisory for helicopter id answering a sample at min_t_utc_s or
- * later (not its seq: the monitor re-advises every helicopter, with a new
- * seq, whenever the pipelines are written, republications included). */
-static bool advisory_for(const char *id, double min_t_utc_s, fp_SafetyAdvisory *out,
-                         fp_BodyAdvice *bodies, double timeout)
-{
-  double t0 = fp_mono_s();
-  while (fp_mono_s() - t0 < timeout) {
-    void *ptrs[16] = { NULL };
-    dds_sample_info_t info[16];
-    int n = dds_take(rd_adv, ptrs, info, 16, 16);
-    bool hit = false;
-    for (int i = 0; i < n; i++) {
-      const fp_SafetyAdvisory *a = ptrs[i];
-      if (info[i].valid_data && strcmp(a->helicopter_id, id) == 0 && a->t_utc_s >= min_t_utc_s) {
-        *out = *a;
-        memcpy(bodies, a->bodies._buffer, a->bodies._length * sizeof *bodies);
-        out->bodies._buffer = bodies;
-        hit = true;
-      }
-    }
-    if (n > 0)
-      dds_return_loan(rd_adv, ptrs, n);
-    if (hit)
-      return true;
-    dds_sleepfor(DDS_MSECS(10));
-  }
-  return false;
-}
-
 /* The newest pipeline per body, every sample also told to `settle`; true
  * once all have one from a deployment. */
 static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512],
@@ -357,7 +327,7 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   CHECK(dds_write(wr_heli, &in) == 0);
   fp_SafetyAdvisory adv;
   fp_BodyAdvice advb[8];
-  CHECK(advisory_for("into-capsule", in.t_utc_s, &adv, advb, 30.0));
+  CHECK(itest_advisory(rd_adv, "into-capsule", in.t_utc_s, &adv, advb, 30.0));
   const fp_BodyAdvice *ca = adv.bodies._length ? &adv.bodies._buffer[0] : NULL;
   CHECK(ca && strcmp(ca->body, "capsule") == 0);
   if (ca) {
@@ -378,7 +348,7 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   in.t_utc_s = origin + safe_below + 5.0;
   itest_clock_wait(in.t_utc_s); /* samples from the future are rejected */
   CHECK(dds_write(wr_heli, &in) == 0);
-  CHECK(advisory_for("into-capsule", in.t_utc_s, &adv, advb, 30.0));
+  CHECK(itest_advisory(rd_adv, "into-capsule", in.t_utc_s, &adv, advb, 30.0));
   ca = adv.bodies._length ? &adv.bodies._buffer[0] : NULL;
   CHECK(ca && ca->verdict == fp_SAFE_BY_TIME);
 
@@ -512,7 +482,7 @@ TEST_CASE(advisory_and_route_carry_the_missions_definition)
   CHECK(dds_write(wr_heli, &h) == 0);
   fp_SafetyAdvisory a;
   fp_BodyAdvice bb[8];
-  CHECK(advisory_for("rescue-c", h.t_utc_s, &a, bb, 30.0));
+  CHECK(itest_advisory(rd_adv, "rescue-c", h.t_utc_s, &a, bb, 30.0));
   CHECK(a.definition == fp_DEF_CONTAINMENT && a.definition_probability == 0.97);
   const fp_BodyAdvice *capb = NULL;
   for (uint32_t k = 0; k < a.bodies._length; k++)

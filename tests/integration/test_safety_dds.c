@@ -19,36 +19,6 @@
 #include "fp/node.h"
 #include "itest.h"
 
-/* The newest advisory answering a helicopter sample at min_t_utc_s or later
- * (not its seq: the monitor re-advises, with a new seq, whenever the
- * pipelines are written, republications included). */
-static bool advisory(dds_entity_t rd, double min_t_utc_s, fp_SafetyAdvisory *out,
-                     fp_BodyAdvice *bodies, double timeout)
-{
-  double t0 = fp_mono_s();
-  while (fp_mono_s() - t0 < timeout) {
-    void *ptrs[8] = { NULL };
-    dds_sample_info_t info[8];
-    int n = dds_take(rd, ptrs, info, 8, 8);
-    bool hit = false;
-    for (int i = 0; i < n; i++) {
-      const fp_SafetyAdvisory *a = ptrs[i];
-      if (info[i].valid_data && a->t_utc_s >= min_t_utc_s) {
-        *out = *a;
-        memcpy(bodies, a->bodies._buffer, a->bodies._length * sizeof *bodies);
-        out->bodies._buffer = bodies;
-        hit = true;
-      }
-    }
-    if (n > 0)
-      dds_return_loan(rd, ptrs, n);
-    if (hit)
-      return true;
-    dds_sleepfor(DDS_MSECS(10));
-  }
-  return false;
-}
-
 static const fp_BodyAdvice *body(const fp_SafetyAdvisory *a, const char *name)
 {
   for (uint32_t k = 0; k < a->bodies._length; k++)
@@ -120,7 +90,7 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   CHECK(dds_write(wr_heli, &h) == 0);
   fp_SafetyAdvisory a;
   fp_BodyAdvice bb[8];
-  CHECK(advisory(rd_adv, h.t_utc_s, &a, bb, 30.0));
+  CHECK(itest_advisory(rd_adv, NULL, h.t_utc_s, &a, bb, 30.0));
   const fp_BodyAdvice *cap = body(&a, "capsule");
   CHECK(cap != NULL);
   if (cap) {
@@ -135,7 +105,7 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   h.seq = 2;
   h.t_utc_s = origin + l2.safe_time_s + 20.0;
   CHECK(dds_write(wr_heli, &h) == 0);
-  CHECK(advisory(rd_adv, h.t_utc_s, &a, bb, 30.0));
+  CHECK(itest_advisory(rd_adv, NULL, h.t_utc_s, &a, bb, 30.0));
   cap = body(&a, "capsule");
   CHECK(cap && cap->verdict == fp_SAFE_BY_TIME);
   /* The predictor dies: once its lease ends, no data, never safe.  A new
@@ -149,7 +119,7 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
     h.seq++;
     h.t_utc_s += 1.0;
     CHECK(dds_write(wr_heli, &h) == 0);
-    got = advisory(rd_adv, h.t_utc_s, &a, bb, 0.2) && a.overall == fp_NO_DATA;
+    got = itest_advisory(rd_adv, NULL, h.t_utc_s, &a, bb, 0.2) && a.overall == fp_NO_DATA;
   }
   printf("FIGURE no_data_advisory_after_sigkill_s %.3f\n", fp_mono_s() - t_kill);
   CHECK(got);
@@ -312,13 +282,13 @@ TEST_CASE(a_passage_made_certain_holds_in_the_advice)
     CHECK(dds_write(wr_heli, &h) == 0);
     fp_SafetyAdvisory a;
     fp_BodyAdvice bb[8];
-    CHECK(advisory(rd_adv, h.t_utc_s, &a, bb, 30.0));
+    CHECK(itest_advisory(rd_adv, NULL, h.t_utc_s, &a, bb, 30.0));
     const fp_BodyAdvice *cap = body(&a, "capsule");
     /* the monitor may answer on the pipeline before ours and re-advise
      * when this one reaches it: from the passage on, wait for "safe" */
     double w0 = fp_mono_s();
     while (k >= 3 && cap && cap->verdict != fp_SAFE_BY_TIME && fp_mono_s() - w0 < 30.0 &&
-           advisory(rd_adv, h.t_utc_s, &a, bb, 1.0))
+           itest_advisory(rd_adv, NULL, h.t_utc_s, &a, bb, 1.0))
       cap = body(&a, "capsule");
     CHECK(cap != NULL);
     if (!cap)

@@ -220,3 +220,13 @@ bool itest_advisory(dds_entity_t rd, const char *id, double min_t_utc_s, fp_Safe
   }
   return false;
 }
+
+void itest_keep_pipeline(fp_FlightPipeline *keep, fp_PipelineLevel *lv,
+                         const fp_FlightPipeline *p)
+{
+  *keep = *p;
+  memcpy(lv, p->levels._buffer, p->levels._length * sizeof *lv);
+  keep->levels._buffer = lv;
+  keep->crossings._buffer = NULL;
+  keep->crossings._length = 0;
+}

@@ -93,4 +93,9 @@ void itest_point(double olat, double olon, double oalt, double e, double n, doub
 bool itest_advisory(dds_entity_t rd, const char *id, double min_t_utc_s, fp_SafetyAdvisory *out,
                     fp_BodyAdvice *bodies, double timeout_s);
 
+/* *keep = *p with its levels copied into lv (room for p's levels) and no
+ * crossings: a pipeline the test keeps after the loan is returned. */
+void itest_keep_pipeline(fp_FlightPipeline *keep, fp_PipelineLevel *lv,
+                         const fp_FlightPipeline *p);
+
 #endif

@@ -100,11 +100,7 @@ static int take_pipelines(void)
         forged_seen++;
       for (int k = 0; k < 3; k++)
         if (strcmp(p->body, bodies[k]) == 0 && p->status == fp_PIPELINE_OK) {
-          pipe_[k] = *p;
-          memcpy(pipe_lv[k], p->levels._buffer, p->levels._length * sizeof pipe_lv[k][0]);
-          pipe_[k].levels._buffer = pipe_lv[k];
-          pipe_[k].crossings._buffer = NULL;
-          pipe_[k].crossings._length = 0;
+          itest_keep_pipeline(&pipe_[k], pipe_lv[k], p);
           pipe_writer[k] = info[i].publication_handle;
           got++;
         }

@@ -52,13 +52,8 @@ static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512]
       if (info[i].valid_data)
         itest_settle_see(settle, p->body, p->seq);
       for (int k = 0; info[i].valid_data && k < NB; k++)
-        if (strcmp(p->body, names[k]) == 0 && p->status == fp_PIPELINE_OK) {
-          keep[k] = *p;
-          memcpy(lv[k], p->levels._buffer, p->levels._length * sizeof lv[k][0]);
-          keep[k].levels._buffer = lv[k];
-          keep[k].crossings._buffer = NULL;
-          keep[k].crossings._length = 0;
-        }
+        if (strcmp(p->body, names[k]) == 0 && p->status == fp_PIPELINE_OK)
+          itest_keep_pipeline(&keep[k], lv[k], p);
     }
     dds_return_loan(rd_pipe, ptrs, n);
   }

@@ -95,6 +95,27 @@ static int request(int port, const char *method, const char *path, char *body, s
   return code;
 }
 
+/* The display with no extra options on this test's domain (loopback), its
+ * HTTP port in *port, and the test's participant on that domain in *pp. */
+static pid_t display_up(int *port, dds_entity_t *pp)
+{
+  itest_loopback();
+  int domain = itest_domain();
+  CHECK(domain >= 0);
+  pid_t d = display(port, NULL);
+  CHECK(*port > 0);
+  *pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  return d;
+}
+
+/* The participant deleted; the display stopped by SIGTERM exits 0. */
+static void display_down(pid_t d, dds_entity_t pp)
+{
+  dds_delete(pp);
+  int ds = itest_stop(d, SIGTERM);
+  CHECK(WIFEXITED(ds) && WEXITSTATUS(ds) == 0);
+}
+
 /* /state.json parsed (the caller puts it), or NULL. */
 static json_object *state(int port)
 {
@@ -221,13 +242,9 @@ static const char *body_state(json_object *s, const char *name)
 
 TEST_CASE(bad_pipeline_shows_no_data)
 {
-  itest_loopback();
-  int domain = itest_domain();
-  CHECK(domain >= 0);
   int port;
-  pid_t d = display(&port, NULL);
-  CHECK(port > 0);
-  dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  dds_entity_t pp;
+  pid_t d = display_up(&port, &pp);
   dds_entity_t wr = fpn_writer(pp, FPN_T_PIPELINE, 0, 0);
   CHECK(pp > 0 && wr > 0);
   static fp_FlightPipeline p;
@@ -314,9 +331,7 @@ TEST_CASE(bad_pipeline_shows_no_data)
       dds_sleepfor(DDS_MSECS(100));
   }
   CHECK(seen);
-  dds_delete(pp);
-  int ds = itest_stop(d, SIGTERM);
-  CHECK(WIFEXITED(ds) && WEXITSTATUS(ds) == 0);
+  display_down(d, pp);
 }
 
 static json_object *heli_of(json_object *s, const char *id)
@@ -344,13 +359,9 @@ static json_object *wait_heli(int port, const char *id, const char *v, const cha
 
 TEST_CASE(bad_advisory_or_state_shows_no_data)
 {
-  itest_loopback();
-  int domain = itest_domain();
-  CHECK(domain >= 0);
   int port;
-  pid_t d = display(&port, NULL);
-  CHECK(port > 0);
-  dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  dds_entity_t pp;
+  pid_t d = display_up(&port, &pp);
   dds_entity_t wr_adv = fpn_writer(pp, FPN_T_ADVISORY, 0, 0);
   dds_entity_t wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
   /* a pipeline writer: a predictor alive (verdicts are shown only then) */
@@ -407,9 +418,7 @@ TEST_CASE(bad_advisory_or_state_shows_no_data)
   CHECK(hj && strcmp(json_object_get_string(get(hj, "verdict")), "NO_DATA") == 0);
   CHECK(hj && get(hj, "position") == NULL);
   json_object_put(s);
-  dds_delete(pp);
-  int ds = itest_stop(d, SIGTERM);
-  CHECK(WIFEXITED(ds) && WEXITSTATUS(ds) == 0);
+  display_down(d, pp);
 }
 
 /* Bytes the display has queued, unsent, towards local port client_port
@@ -433,13 +442,9 @@ static long queued_to(int server_port, int client_port)
 
 TEST_CASE(stalled_client_does_not_delay_others)
 {
-  itest_loopback();
-  int domain = itest_domain();
-  CHECK(domain >= 0);
   int port;
-  pid_t d = display(&port, NULL);
-  CHECK(port > 0);
-  dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  dds_entity_t pp;
+  pid_t d = display_up(&port, &pp);
   dds_entity_t wr = fpn_writer(pp, FPN_T_PIPELINE, 0, 0);
   CHECK(pp > 0 && wr > 0);
   /* the stalled browser: asks for /events with a tiny receive window and
@@ -513,9 +518,7 @@ TEST_CASE(stalled_client_does_not_delay_others)
   CHECK(worst_get_s < 0.5);
   close(fd);
   close(stalled);
-  dds_delete(pp);
-  int ds = itest_stop(d, SIGTERM);
-  CHECK(WIFEXITED(ds) && WEXITSTATUS(ds) == 0);
+  display_down(d, pp);
 }
 
 /* ---- the page in Chromium among the real processes ---- */

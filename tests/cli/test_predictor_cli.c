@@ -5,6 +5,7 @@
 
 #include <json-c/json.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
@@ -30,6 +31,20 @@ static int run_exe(const char *exe, const char *args)
 static int run(const char *args)
 {
   return run_exe(PREDICTOR_EXE, args);
+}
+
+/* run() with the arguments printf would write for fmt. */
+static int runf(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static int runf(const char *fmt, ...)
+{
+  char args[4096];
+  va_list ap;
+  va_start(ap, fmt);
+  int n = vsnprintf(args, sizeof args, fmt, ap);
+  va_end(ap);
+  if (n < 0 || (size_t)n >= sizeof args)
+    harness_fail(__FILE__, __LINE__, "arguments longer than %zu bytes", sizeof args - 1);
+  return run(args);
 }
 
 static bool exists(const char *path)
@@ -84,8 +99,8 @@ TEST_CASE(bad_files_write_nothing)
   setup();
   char args[4096], json[512], cfg[512];
   snprintf(json, sizeof json, "%s/out.json", tmpdir);
-  snprintf(args, sizeof args, "nominal --config /nonexistent/m.cfg --out %s", json);
-  CHECK(run(args) == 1 && strstr(out, "/nonexistent/m.cfg: cannot open"));
+  CHECK(runf("nominal --config /nonexistent/m.cfg --out %s", json) == 1 &&
+        strstr(out, "/nonexistent/m.cfg: cannot open"));
   CHECK(!exists(json));
   /* A mission with one bad value: the message names file, line, key, range. */
   snprintf(cfg, sizeof cfg, "%s/bad.cfg", tmpdir);
@@ -94,14 +109,13 @@ TEST_CASE(bad_files_write_nothing)
            "change5-default.cfg > %s && cp %s/../deploy/missions/*.wind %s/",
            harness_source_dir(), cfg, harness_source_dir(), tmpdir);
   CHECK(system(args) == 0);
-  snprintf(args, sizeof args, "nominal --config %s --out %s", cfg, json);
-  CHECK(run(args) == 1);
+  CHECK(runf("nominal --config %s --out %s", cfg, json) == 1);
   CHECK(strstr(out, "bad.cfg:22: deployment.speed_mps = 999 m/s is out of range [1, 400]"));
   CHECK(!exists(json));
   /* An unwritable output path fails before any computation, naming the
    * directory, leaving no temporary file. */
-  snprintf(args, sizeof args, "nominal --out %s/no/such/dir/out.json", tmpdir);
-  CHECK(run(args) == 1 && strstr(out, "/no/such/dir: No such file or directory"));
+  CHECK(runf("nominal --out %s/no/such/dir/out.json", tmpdir) == 1 &&
+        strstr(out, "/no/such/dir: No such file or directory"));
   CHECK(!strstr(out, "Mission"));
   CHECK(dir_entries(tmpdir) == 2); /* bad.cfg and the wind file, nothing else */
   teardown();
@@ -118,10 +132,9 @@ static json_object *get(json_object *o, const char *key)
 TEST_CASE(nominal_json_shape)
 {
   setup();
-  char args[4096], json[512];
+  char json[512];
   snprintf(json, sizeof json, "%s/nominal.json", tmpdir);
-  snprintf(args, sizeof args, "nominal --out %s", json);
-  CHECK(run(args) == 0);
+  CHECK(runf("nominal --out %s", json) == 0);
   CHECK(strstr(out, "Landing (nominal)") && strstr(out, "capsule"));
   json_object *root = json_object_from_file(json);
   CHECK(root != NULL);
@@ -167,19 +180,18 @@ TEST_CASE(bench_prints_figures)
 TEST_CASE(offline_bad_arguments_write_nothing)
 {
   setup();
-  char args[4096], json[512];
+  char json[512];
   snprintf(json, sizeof json, "%s/p.json", tmpdir);
   CHECK(run("offline") == 2 && strstr(out, "--out FILE.json is required"));
-  snprintf(args, sizeof args, "offline --samples 2 --out %s", json);
-  CHECK(run(args) == 2 && strstr(out, "--samples 2: expected a whole number from 3"));
-  snprintf(args, sizeof args, "offline --sampler sobol --out %s", json);
-  CHECK(run(args) == 2 && strstr(out, "--sampler sobol: expected halton, mc or rqmc"));
-  snprintf(args, sizeof args, "offline --seed -4 --out %s", json);
-  CHECK(run(args) == 2);
-  snprintf(args, sizeof args, "offline --sampler rqmc --samples 9 --out %s", json);
-  CHECK(run(args) == 1 && strstr(out, "replicates"));
-  snprintf(args, sizeof args, "offline --config /nonexistent.cfg --out %s", json);
-  CHECK(run(args) == 1 && strstr(out, "/nonexistent.cfg"));
+  CHECK(runf("offline --samples 2 --out %s", json) == 2 &&
+        strstr(out, "--samples 2: expected a whole number from 3"));
+  CHECK(runf("offline --sampler sobol --out %s", json) == 2 &&
+        strstr(out, "--sampler sobol: expected halton, mc or rqmc"));
+  CHECK(runf("offline --seed -4 --out %s", json) == 2);
+  CHECK(runf("offline --sampler rqmc --samples 9 --out %s", json) == 1 &&
+        strstr(out, "replicates"));
+  CHECK(runf("offline --config /nonexistent.cfg --out %s", json) == 1 &&
+        strstr(out, "/nonexistent.cfg"));
   CHECK(!exists(json));
   CHECK(run("study") == 2 && strstr(out, "usage: predictor study"));
   CHECK(run("study radius --samples 10") == 2);
@@ -205,8 +217,8 @@ TEST_CASE(offline_out_directory_checked_first)
   CHECK(run(args) == 1 && strstr(out, "--out ") &&
         strstr(out, "/no/such/dir: No such file or directory"));
   CHECK(!strstr(out, "samples") && !strstr(out, ".tmp."));
-  snprintf(args, sizeof args, "study radius --out %s/no/such/dir/r.csv", tmpdir);
-  CHECK(run(args) == 1 && strstr(out, "/no/such/dir: No such file or directory"));
+  CHECK(runf("study radius --out %s/no/such/dir/r.csv", tmpdir) == 1 &&
+        strstr(out, "/no/such/dir: No such file or directory"));
   snprintf(args, sizeof args, "offline --out %s", tmpdir); /* a directory */
   CHECK(run(args) == 1 && strstr(out, "is a directory"));
   CHECK(dir_entries(tmpdir) == 0);
@@ -223,8 +235,7 @@ TEST_CASE(mission_syntax_error_names_key)
            "sed 's/speed_mps = 125.0;/speed_mps = fast;/' %s/../deploy/missions/"
            "change5-default.cfg > %s", harness_source_dir(), cfg);
   CHECK(system(args) == 0);
-  snprintf(args, sizeof args, "offline --config %s --out %s/p.json", cfg, tmpdir);
-  CHECK(run(args) == 1);
+  CHECK(runf("offline --config %s --out %s/p.json", cfg, tmpdir) == 1);
   CHECK(strstr(out, "fast.cfg:22: syntax error at 'fast': deployment.speed_mps takes a number"));
   teardown();
 }
@@ -242,9 +253,8 @@ TEST_CASE(offline_json_shape)
            "change5-default.cfg > %s && cp %s/../deploy/missions/*.wind %s/",
            harness_source_dir(), cfg, harness_source_dir(), tmpdir);
   CHECK(system(args) == 0);
-  snprintf(args, sizeof args, "offline --config %s --samples 60 --sampler mc --seed 3 --out %s",
-           cfg, json);
-  CHECK(run(args) == 0);
+  CHECK(runf("offline --config %s --samples 60 --sampler mc --seed 3 --out %s", cfg, json) ==
+        0);
   CHECK(strstr(out, "== capsule") && strstr(out, "R km") && strstr(out, "max deviation"));
   json_object *root = json_object_from_file(json);
   CHECK(root != NULL);
@@ -407,11 +417,11 @@ static double worst_rel_half_width(json_object *root, double p)
 TEST_CASE(offline_adaptive_sample_size)
 {
   setup();
-  char args[4096], json[512];
+  char json[512];
   snprintf(json, sizeof json, "%s/a.json", tmpdir);
   /* a first batch of 200 gives 0.07; 0.05 needs about 500 */
-  snprintf(args, sizeof args, "offline --samples 200 --target-rel-ci 0.05 --out %s", json);
-  CHECK(run(args) == 0 && strstr(out, "adaptive sample size:") && strstr(out, ": met"));
+  CHECK(runf("offline --samples 200 --target-rel-ci 0.05 --out %s", json) == 0 &&
+        strstr(out, "adaptive sample size:") && strstr(out, ": met"));
   json_object *root = json_object_from_file(json);
   CHECK(root != NULL);
   json_object *a = root ? get(root, "adaptive") : NULL;
@@ -430,9 +440,8 @@ TEST_CASE(offline_adaptive_sample_size)
   }
   json_object_put(root);
   /* capacity: 400 samples cannot reach 1 %; the JSON says what they reached */
-  snprintf(args, sizeof args, "offline --samples 200 --target-rel-ci 0.01 --max-samples 400 "
-           "--out %s", json);
-  CHECK(run(args) == 0 && strstr(out, "NOT met (stopped: capacity)"));
+  CHECK(runf("offline --samples 200 --target-rel-ci 0.01 --max-samples 400 "
+             "--out %s", json) == 0 && strstr(out, "NOT met (stopped: capacity)"));
   root = json_object_from_file(json);
   a = root ? get(root, "adaptive") : NULL;
   CHECK(a != NULL);
@@ -447,18 +456,16 @@ TEST_CASE(offline_adaptive_sample_size)
   }
   json_object_put(root);
   /* a budget smaller than the first batch: the first batch, and said so */
-  snprintf(args, sizeof args, "offline --samples 200 --target-rel-ci 0.01 --budget 0.001 "
-           "--out %s", json);
-  CHECK(run(args) == 0 && strstr(out, "(stopped: time_budget)"));
+  CHECK(runf("offline --samples 200 --target-rel-ci 0.01 --budget 0.001 "
+             "--out %s", json) == 0 && strstr(out, "(stopped: time_budget)"));
   root = json_object_from_file(json);
   a = root ? get(root, "adaptive") : NULL;
   CHECK(a && json_object_get_int(get(a, "samples_used")) == 200 &&
         strcmp(json_object_get_string(get(a, "stop_reason")), "time_budget") == 0);
   json_object_put(root);
   /* a probability not among the containment ones joins them */
-  snprintf(args, sizeof args, "offline --samples 200 --target-rel-ci 0.5 --target-probability "
-           "0.95 --out %s", json);
-  CHECK(run(args) == 0);
+  CHECK(runf("offline --samples 200 --target-rel-ci 0.5 --target-probability "
+             "0.95 --out %s", json) == 0);
   root = json_object_from_file(json);
   CHECK(root && worst_rel_half_width(root, 0.95) > 0.0);
   json_object_put(root);
@@ -483,8 +490,7 @@ TEST_CASE(offline_adaptive_bad_input_writes_nothing)
     { "--target-rel-ci 0.05 --max-samples 100", "--max-samples = 100 is below pipeline.samples = 500" },
   };
   for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-    snprintf(args, sizeof args, "offline %s --out %s", bad[i][0], json);
-    int rc = run(args);
+    int rc = runf("offline %s --out %s", bad[i][0], json);
     if (rc != 2 || !strstr(out, bad[i][1]))
       harness_fail(__FILE__, __LINE__, "'%s': exit %d, output '%s'", bad[i][0], rc, out);
     CHECK(!exists(json));
@@ -495,14 +501,14 @@ TEST_CASE(offline_adaptive_bad_input_writes_nothing)
            "sed 's/  threads = 2;/  threads = 2; target_rel_ci = 0.0;/' %s/../deploy/missions/"
            "change5-default.cfg > %s", harness_source_dir(), cfg);
   CHECK(system(args) == 0);
-  snprintf(args, sizeof args, "offline --config %s --out %s", cfg, json);
-  CHECK(run(args) == 1 && strstr(out, "pipeline.target_rel_ci = 0 must be in (0, 1]"));
+  CHECK(runf("offline --config %s --out %s", cfg, json) == 1 &&
+        strstr(out, "pipeline.target_rel_ci = 0 must be in (0, 1]"));
   snprintf(args, sizeof args,
            "sed 's/  threads = 2;/  threads = 2; target_rel_ci = 0.1; time_budget_s = -1;/' "
            "%s/../deploy/missions/change5-default.cfg > %s", harness_source_dir(), cfg);
   CHECK(system(args) == 0);
-  snprintf(args, sizeof args, "offline --config %s --out %s", cfg, json);
-  CHECK(run(args) == 1 && strstr(out, "pipeline.time_budget_s = -1 s must be in (0, 86400]"));
+  CHECK(runf("offline --config %s --out %s", cfg, json) == 1 &&
+        strstr(out, "pipeline.time_budget_s = -1 s must be in (0, 86400]"));
   CHECK(!exists(json));
   teardown();
 }

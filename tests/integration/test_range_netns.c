@@ -496,55 +496,94 @@ static void track_once(void)
   track_level--;
 }
 
-TEST_CASE(killed_primaries_fail_over_within_the_lease)
+/* Advisories from index `from` on: how many said "no data", the longest gap
+ * (from t_start), and when the first not from writer `old` arrived. */
+static void adv_since(const adv_log_t *log, int from, double t_start, dds_instance_handle_t old,
+                      int *nodata, double *gap, double *first_other)
 {
-  range_t r;
-  range_up(&r, "fpc", 7, false);
-  pid_t pred_a = start_predictor(&r, 1, "20", "predictor-a");
-  start_predictor(&r, 2, "10", "predictor-b");
-  pid_t mon_a = start_monitor(&r, 3, "20", "safety_monitor-a");
-  start_monitor(&r, 4, "10", "safety_monitor-b");
-  pid_t route_a = start_route_as(&r, 5, "0.2", "20", "route_planner-a");
-  start_route_as(&r, 6, "0.2", "10", "route_planner-b");
-  range_enter(&r, 7, NULL);
+  *nodata = 0;
+  *gap = 0.0;
+  *first_other = NAN;
+  for (int i = from; i < log->n; i++) {
+    *nodata += log->v[i] == fp_NO_DATA;
+    *gap = fmax(*gap, log->t[i] - (i > from ? log->t[i - 1] : t_start));
+    if (isnan(*first_other) && log->writer[i] != old)
+      *first_other = log->t[i];
+  }
+}
+
+/* Primaries (ownership strength 20) and standbys (10) on hosts of their own:
+ * the predictor on 1 and 2, the safety monitor on 3 and 4, with `routes` the
+ * route planner on 5 and 6; the test on the next host, deployed and
+ * tracking until a tracked pipeline arrived (2 s at least, longer on a busy
+ * sanitizer build, at most TRACKED_MAX_S).  The primaries' pids (route 0
+ * without `routes`). */
+typedef struct primaries {
+  pid_t pred, mon, route;
+} primaries_t;
+
+static primaries_t failover_range_up(range_t *r, const char *tag, bool routes, adv_log_t *log)
+{
+  int test_host = routes ? 7 : 5;
+  range_up(r, tag, test_host, false);
+  primaries_t a = { 0, 0, 0 };
+  a.pred = start_predictor(r, 1, "20", "predictor-a");
+  start_predictor(r, 2, "10", "predictor-b");
+  a.mon = start_monitor(r, 3, "20", "safety_monitor-a");
+  start_monitor(r, 4, "10", "safety_monitor-b");
+  if (routes) {
+    a.route = start_route_as(r, 5, "0.2", "20", "route_planner-a");
+    start_route_as(r, 6, "0.2", "10", "route_planner-b");
+  }
+  range_enter(r, test_host, NULL);
   observer(true);
   dds_sleepfor(DDS_MSECS(1500));
   deploy();
   CHECK(wait_pipelines(1, 20.0));
-  static adv_log_t log;
   double t0 = fp_mono_s();
-  /* 2 s of tracking, longer until a tracked pipeline arrived (a busy
-   * sanitizer build computes slower), at most TRACKED_MAX_S */
   while (fp_mono_s() - t0 < 2.0 ||
          (pipe_[0].track_seq == 0 && fp_mono_s() - t0 < TRACKED_MAX_S)) {
     track_once();
-    fly(0.2, &log);
+    fly(0.2, log);
   }
-  /* the primary predictor's pipelines are the ones delivered */
-  dds_instance_handle_t primary = pipe_writer[0];
   CHECK(pipe_[0].track_seq > 0);
-  int before = log.n;
-  double t_kill = fp_mono_s();
-  itest_stop(pred_a, SIGKILL);
+  return a;
+}
+
+/* After the primary predictor stopped working at t_stop: tracks at 5 Hz,
+ * flying, until the pipelines come from another writer than `primary` (at
+ * most 5 s), then 1 s more.  When they first did (fp_mono_s()), or NaN. */
+static double standby_pipelines_at(dds_instance_handle_t primary, double t_stop, adv_log_t *log)
+{
   double t_fo = NAN;
-  while (fp_mono_s() - t_kill < 5.0 && isnan(t_fo)) {
+  while (fp_mono_s() - t_stop < 5.0 && isnan(t_fo)) {
     track_once();
     double t1 = fp_mono_s();
     while (fp_mono_s() - t1 < 0.2 && isnan(t_fo)) {
-      fly(0.02, &log);
+      fly(0.02, log);
       if (pipe_writer[0] != primary)
         t_fo = fp_mono_s();
     }
   }
-  fly(1.0, &log);
+  fly(1.0, log);
+  return t_fo;
+}
+
+TEST_CASE(killed_primaries_fail_over_within_the_lease)
+{
+  range_t r;
+  static adv_log_t log;
+  primaries_t a = failover_range_up(&r, "fpc", true, &log);
+  /* the primary predictor's pipelines are the ones delivered */
+  dds_instance_handle_t primary = pipe_writer[0];
+  int before = log.n;
+  double t_kill = fp_mono_s();
+  itest_stop(a.pred, SIGKILL);
+  double t_fo = standby_pipelines_at(primary, t_kill, &log);
   /* advisories went on, never "no data", never a gap */
-  double gap = 0.0;
-  int nodata = 0;
-  for (int i = before; i < log.n; i++) {
-    nodata += log.v[i] == fp_NO_DATA;
-    if (i > before)
-      gap = fmax(gap, log.t[i] - log.t[i - 1]);
-  }
+  int nodata;
+  double gap, unused;
+  adv_since(&log, before, t_kill, 0, &nodata, &gap, &unused);
   printf("predictor failover: the standby's pipelines arrive %.2f s after SIGKILL of the "
          "primary; advisories %d, none \"no data\": %d, longest gap %.2f s\n", t_fo - t_kill,
          log.n - before, nodata == 0, gap);
@@ -555,17 +594,10 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   dds_instance_handle_t mon_primary = log.writer[log.n - 1];
   before = log.n;
   double t_kill2 = fp_mono_s();
-  itest_stop(mon_a, SIGKILL);
+  itest_stop(a.mon, SIGKILL);
   fly(TAKEOVER_MAX_S + 0.5, &log);
-  double first_b = NAN;
-  gap = 0.0;
-  nodata = 0;
-  for (int i = before; i < log.n; i++) {
-    nodata += log.v[i] == fp_NO_DATA;
-    if (isnan(first_b) && log.writer[i] != mon_primary)
-      first_b = log.t[i];
-    gap = fmax(gap, log.t[i] - (i > before ? log.t[i - 1] : t_kill2));
-  }
+  double first_b;
+  adv_since(&log, before, t_kill2, mon_primary, &nodata, &gap, &first_b);
   printf("safety monitor failover: the standby's advisories arrive %.2f s after SIGKILL; "
          "longest gap %.2f s, \"no data\" %d\n", first_b - t_kill2, gap, nodata);
   printf("FIGURE monitor_failover_s %.3f\n", first_b - t_kill2);
@@ -583,7 +615,7 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   dds_instance_handle_t route_primary = routes.writer[routes.n - 1];
   int rbefore = routes.n;
   double t_kill3 = fp_mono_s();
-  itest_stop(route_a, SIGKILL);
+  itest_stop(a.route, SIGKILL);
   double t_end = fp_mono_s();
   while (fp_mono_s() - t_end < TAKEOVER_MAX_S + 0.5) {
     fly(0.1, &log);
@@ -602,22 +634,6 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   range_down(&r);
 }
 
-/* Advisories from index `from` on: how many said "no data", the longest gap
- * (from t_start), and when the first not from writer `old` arrived. */
-static void adv_since(const adv_log_t *log, int from, double t_start, dds_instance_handle_t old,
-                      int *nodata, double *gap, double *first_other)
-{
-  *nodata = 0;
-  *gap = 0.0;
-  *first_other = NAN;
-  for (int i = from; i < log->n; i++) {
-    *nodata += log->v[i] == fp_NO_DATA;
-    *gap = fmax(*gap, log->t[i] - (i > from ? log->t[i - 1] : t_start));
-    if (isnan(*first_other) && log->writer[i] != old)
-      *first_other = log->t[i];
-  }
-}
-
 /*
  * The primary predictor, then the primary safety monitor, stop working
  * without dying: SIGSTOP (hang = false), or the main thread parked by the
@@ -630,42 +646,15 @@ static void stalled_primaries_fail_over(const char *tag, bool hang)
   if (hang)
     CHECK(setenv("FP_TEST_HOOKS", "1", 1) == 0); /* every process started from here */
   range_t r;
-  range_up(&r, tag, 5, false);
-  pid_t pred_a = start_predictor(&r, 1, "20", "predictor-a");
-  start_predictor(&r, 2, "10", "predictor-b");
-  pid_t mon_a = start_monitor(&r, 3, "20", "safety_monitor-a");
-  start_monitor(&r, 4, "10", "safety_monitor-b");
-  range_enter(&r, 5, NULL);
-  observer(true);
-  dds_sleepfor(DDS_MSECS(1500));
-  deploy();
-  CHECK(wait_pipelines(1, 20.0));
   static adv_log_t log;
-  double t0 = fp_mono_s();
-  /* 2 s of tracking, longer until a tracked pipeline arrived (a busy
-   * sanitizer build computes slower), at most TRACKED_MAX_S */
-  while (fp_mono_s() - t0 < 2.0 ||
-         (pipe_[0].track_seq == 0 && fp_mono_s() - t0 < TRACKED_MAX_S)) {
-    track_once();
-    fly(0.2, &log);
-  }
+  primaries_t a = failover_range_up(&r, tag, false, &log);
   dds_instance_handle_t primary = pipe_writer[0];
-  CHECK(pipe_[0].track_seq > 0 && log.n > 5);
+  CHECK(log.n > 5);
   /* the predictor */
   int before = log.n;
   double t_stall = fp_mono_s();
-  CHECK(kill(pred_a, sig) == 0);
-  double t_fo = NAN;
-  while (fp_mono_s() - t_stall < 5.0 && isnan(t_fo)) {
-    track_once();
-    double t1 = fp_mono_s();
-    while (fp_mono_s() - t1 < 0.2 && isnan(t_fo)) {
-      fly(0.02, &log);
-      if (pipe_writer[0] != primary)
-        t_fo = fp_mono_s();
-    }
-  }
-  fly(1.0, &log);
+  CHECK(kill(a.pred, sig) == 0);
+  double t_fo = standby_pipelines_at(primary, t_stall, &log);
   int nodata;
   double gap, unused;
   adv_since(&log, before, t_stall, 0, &nodata, &gap, &unused);
@@ -676,12 +665,12 @@ static void stalled_primaries_fail_over(const char *tag, bool hang)
   printf("FIGURE predictor_failover_%s_s %.3f\n", how, t_fo - t_stall);
   CHECK(!isnan(t_fo) && t_fo - t_stall < TAKEOVER_MAX_S);
   CHECK(nodata == 0 && gap < 0.5);
-  CHECK(kill(pred_a, 0) == 0); /* still there: stopped or hung, not dead */
+  CHECK(kill(a.pred, 0) == 0); /* still there: stopped or hung, not dead */
   /* the safety monitor */
   dds_instance_handle_t mon_primary = log.writer[log.n - 1];
   before = log.n;
   double t_stall2 = fp_mono_s();
-  CHECK(kill(mon_a, sig) == 0);
+  CHECK(kill(a.mon, sig) == 0);
   fly(TAKEOVER_MAX_S + 0.5, &log);
   double first_b;
   adv_since(&log, before, t_stall2, mon_primary, &nodata, &gap, &first_b);
@@ -690,7 +679,7 @@ static void stalled_primaries_fail_over(const char *tag, bool hang)
   printf("FIGURE monitor_failover_%s_s %.3f\n", how, first_b - t_stall2);
   CHECK(!isnan(first_b) && first_b - t_stall2 < TAKEOVER_MAX_S);
   CHECK(gap < TAKEOVER_MAX_S && nodata == 0);
-  CHECK(kill(mon_a, 0) == 0);
+  CHECK(kill(a.mon, 0) == 0);
   dds_delete(pp);
   range_down(&r);
 }

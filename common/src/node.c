@@ -324,6 +324,20 @@ dds_return_t fpn_take_each(dds_entity_t rd, bool (*fn)(void *ctx, const void *sa
   return n < 0 ? n : DDS_RETCODE_OK;
 }
 
+bool fpn_take_until(dds_entity_t rd, bool (*fn)(void *ctx, const void *sample), void *ctx,
+                    double timeout_s, double poll_s)
+{
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < timeout_s) {
+    bool hit = false;
+    fpn_take_each(rd, fn, ctx, &hit);
+    if (hit)
+      return true;
+    dds_sleepfor((dds_duration_t)(poll_s * 1e9));
+  }
+  return false;
+}
+
 void fpn_reject_take(struct fpn_counters *c, const char *node, const char *what, dds_return_t rc)
 {
   if (rc < 0)

@@ -193,32 +193,30 @@ void itest_clock_wait(double t_utc_s)
     dds_sleepfor(DDS_MSECS(20));
 }
 
+typedef struct advisory_wait {
+  const char *id;
+  double min_t_utc_s;
+  fp_SafetyAdvisory *out;
+  fp_BodyAdvice *bodies;
+} advisory_wait_t;
+
+static bool advisory_answers(void *ctx, const void *sample)
+{
+  const advisory_wait_t *w = ctx;
+  const fp_SafetyAdvisory *a = sample;
+  if ((w->id && strcmp(a->helicopter_id, w->id) != 0) || a->t_utc_s < w->min_t_utc_s)
+    return false;
+  *w->out = *a;
+  memcpy(w->bodies, a->bodies._buffer, a->bodies._length * sizeof *w->bodies);
+  w->out->bodies._buffer = w->bodies;
+  return true;
+}
+
 bool itest_advisory(dds_entity_t rd, const char *id, double min_t_utc_s, fp_SafetyAdvisory *out,
                     fp_BodyAdvice *bodies, double timeout_s)
 {
-  double t0 = fp_mono_s();
-  while (fp_mono_s() - t0 < timeout_s) {
-    void *ptrs[16] = { NULL };
-    dds_sample_info_t info[16];
-    int n = dds_take(rd, ptrs, info, 16, 16);
-    bool hit = false;
-    for (int i = 0; i < n; i++) {
-      const fp_SafetyAdvisory *a = ptrs[i];
-      if (info[i].valid_data && (!id || strcmp(a->helicopter_id, id) == 0) &&
-          a->t_utc_s >= min_t_utc_s) {
-        *out = *a;
-        memcpy(bodies, a->bodies._buffer, a->bodies._length * sizeof *bodies);
-        out->bodies._buffer = bodies;
-        hit = true;
-      }
-    }
-    if (n > 0)
-      dds_return_loan(rd, ptrs, n);
-    if (hit)
-      return true;
-    dds_sleepfor(DDS_MSECS(10));
-  }
-  return false;
+  advisory_wait_t w = { id, min_t_utc_s, out, bodies };
+  return fpn_take_until(rd, advisory_answers, &w, timeout_s, 0.01);
 }
 
 void itest_keep_pipeline(fp_FlightPipeline *keep, fp_PipelineLevel *lv,

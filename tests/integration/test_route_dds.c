@@ -65,28 +65,26 @@ static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512]
 
 /* The newest route for id answering a sample or request at min_t_utc_s or
  * later (the planner's seq counts its own publications, as the monitor's). */
+typedef struct route_wait {
+  const char *id;
+  double min_t_utc_s;
+  fp_SearchRoute *out;
+} route_wait_t;
+
+static bool route_answers(void *ctx, const void *sample)
+{
+  const route_wait_t *w = ctx;
+  const fp_SearchRoute *r = sample;
+  if (strcmp(r->helicopter_id, w->id) != 0 || r->t_utc_s < w->min_t_utc_s)
+    return false;
+  *w->out = *r;
+  return true;
+}
+
 static bool route_for(const char *id, double min_t_utc_s, fp_SearchRoute *out, double timeout)
 {
-  double t0 = fp_mono_s();
-  while (fp_mono_s() - t0 < timeout) {
-    void *ptrs[8] = { NULL };
-    dds_sample_info_t info[8];
-    int n = dds_take(rd_route, ptrs, info, 8, 8);
-    bool hit = false;
-    for (int i = 0; i < n; i++) {
-      const fp_SearchRoute *r = ptrs[i];
-      if (info[i].valid_data && strcmp(r->helicopter_id, id) == 0 && r->t_utc_s >= min_t_utc_s) {
-        *out = *r;
-        hit = true;
-      }
-    }
-    if (n > 0)
-      dds_return_loan(rd_route, ptrs, n);
-    if (hit)
-      return true;
-    dds_sleepfor(DDS_MSECS(10));
-  }
-  return false;
+  route_wait_t w = { id, min_t_utc_s, out };
+  return fpn_take_until(rd_route, route_answers, &w, timeout, 0.01);
 }
 
 /* Every route seen while the pipelines change: which helicopter sample it

@@ -30,30 +30,24 @@ static int cmp(const void *a, const void *b)
   return (x > y) - (x < y);
 }
 
-/* Wait for a capsule pipeline satisfying the given sequence numbers, computed
- * (status OK: a failed computation is not a measurement). */
+/* A capsule pipeline with the given sequence numbers, computed (status OK:
+ * a failed computation is not a measurement). */
+typedef struct pipeline_wait {
+  uint32_t dep_seq, track_seq;
+} pipeline_wait_t;
+
+static bool pipeline_answers(void *ctx, const void *sample)
+{
+  const pipeline_wait_t *w = ctx;
+  const fp_FlightPipeline *p = sample;
+  return strcmp(p->body, "capsule") == 0 && p->deployment_seq == w->dep_seq &&
+         p->track_seq == w->track_seq && p->status == fp_PIPELINE_OK;
+}
+
 static bool wait_pipeline(dds_entity_t rd, uint32_t dep_seq, uint32_t track_seq, double timeout)
 {
-  double t0 = fp_mono_s();
-  while (fp_mono_s() - t0 < timeout) {
-    void *ptrs[8] = { NULL };
-    dds_sample_info_t info[8];
-    int n = dds_take(rd, ptrs, info, 8, 8);
-    bool hit = false;
-    for (int i = 0; i < n; i++) {
-      const fp_FlightPipeline *p = ptrs[i];
-      if (info[i].valid_data && strcmp(p->body, "capsule") == 0 &&
-          p->deployment_seq == dep_seq && p->track_seq == track_seq &&
-          p->status == fp_PIPELINE_OK)
-        hit = true;
-    }
-    if (n > 0)
-      dds_return_loan(rd, ptrs, n);
-    if (hit)
-      return true;
-    dds_sleepfor(DDS_USECS(200));
-  }
-  return false;
+  pipeline_wait_t w = { dep_seq, track_seq };
+  return fpn_take_until(rd, pipeline_answers, &w, timeout, 200e-6);
 }
 
 int main(int argc, char **argv)

@@ -195,6 +195,13 @@ int fpn_node_option(int c, const char *arg, const char *node, fpn_node_opts_t *o
 dds_return_t fpn_take_each(dds_entity_t rd, bool (*fn)(void *ctx, const void *sample), void *ctx,
                            bool *changed);
 
+/* fpn_take_each() again every poll_s until fn returned true for a sample
+ * (that call's samples all handed to fn first) or timeout_s passed: true
+ * when one did.  For tools and tests that wait for an answer; a process's
+ * loop waits on its waitset instead. */
+bool fpn_take_until(dds_entity_t rd, bool (*fn)(void *ctx, const void *sample), void *ctx,
+                    double timeout_s, double poll_s);
+
 /* Count a failed fpn_take_each() (rc < 0) as a reject of reason
  * "take_error" of topic `what`; nothing when rc >= 0. */
 void fpn_reject_take(struct fpn_counters *c, const char *node, const char *what, dds_return_t rc);

@@ -42,16 +42,6 @@ static fp_PipelineLevel lv[MAX_LV];
 static fp_ContainmentRadius kq[MAX_LV][MAX_KQ];
 static fp_Crossing cx[MAX_CX];
 static pv_pipeline_t work;
-static bool verbose;          /* FP_FUZZ_VERBOSE set: print each result (seed checks) */
-
-int LLVMFuzzerInitialize(int *argc, char ***argv)
-{
-  (void)argc;
-  (void)argv;
-  verbose = getenv("FP_FUZZ_VERBOSE") != NULL;
-  return 0;
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
   fz_t f = { data, size };
@@ -123,7 +113,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
   fp_error_t err;
   fp_status_t rc = mio_pipeline_from_msg(&msg, &work, &err);
-  if (verbose)
+  if (fz_verbose())
     fprintf(stderr, "FlightPipeline: %s%s%s (sample size mode %d stop %d width %d)\n",
             fp_strerror(rc), rc ? ": " : "", rc ? err.msg : "", (int)work.sample_size.mode,
             (int)work.sample_size.stop, (int)work.sample_size.reached_state);

@@ -32,7 +32,6 @@
 
 static mission_t mission;     /* the embedded default, read once */
 static traj_scenario_t scen;  /* built from it once */
-static bool verbose;          /* FP_FUZZ_VERBOSE set: print each result (seed checks) */
 
 int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
@@ -44,13 +43,12 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     fprintf(stderr, "fuzz_pio: %s\n", err.msg);
     abort();
   }
-  verbose = getenv("FP_FUZZ_VERBOSE") != NULL;
   return 0;
 }
 
 static void report(const char *topic, fp_status_t rc, const fp_error_t *err)
 {
-  if (verbose)
+  if (fz_verbose())
     fprintf(stderr, "%s: %s%s%s\n", topic, fp_strerror(rc), rc ? ": " : "",
             rc ? err->msg : "");
 }

@@ -38,16 +38,6 @@
 
 #include "node_io.h"
 
-static bool verbose; /* FP_FUZZ_VERBOSE set: print each result (seed checks) */
-
-int LLVMFuzzerInitialize(int *argc, char ***argv)
-{
-  (void)argc;
-  (void)argv;
-  verbose = getenv("FP_FUZZ_VERBOSE") != NULL;
-  return 0;
-}
-
 static const double T0 = 1.8e9;
 
 static void fuzz_request(fz_t *f)
@@ -67,7 +57,7 @@ static void fuzz_request(fz_t *f)
   const char *reason = NULL;
   fp_error_t err = { FP_OK, "" };
   fp_status_t rc = rio_request_from_msg(&m, now, skew, &q, &reason, &err);
-  if (verbose)
+  if (fz_verbose())
     fprintf(stderr, "RouteRequest: %s%s%s\n", fp_strerror(rc), rc ? ": " : "", rc ? err.msg : "");
   if (rc != FP_OK) {
     FZ_CHECK(rc > FP_OK && rc < FP_STATUS_COUNT && err.code == rc && err.msg[0] != '\0');
@@ -113,7 +103,7 @@ static void check_leg(const fp_RouteLeg *l)
 static void check_msg(const rio_route_t *r, fp_status_t rc, const fp_error_t *err,
                       const fp_SearchRoute *m)
 {
-  if (verbose)
+  if (fz_verbose())
     fprintf(stderr, "SearchRoute: %s, status %d: %s\n", fp_strerror(rc), (int)m->status,
             m->status_text);
   FZ_CHECK(memchr(m->helicopter_id, '\0', sizeof m->helicopter_id));

@@ -41,11 +41,6 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
   return 0;
 }
 
-static bool terminated(const char *s, size_t cap)
-{
-  return memchr(s, '\0', cap) != NULL;
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
   fz_t f = { data, size };
@@ -78,7 +73,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     FZ_CHECK(memcmp(&ro, &keep, sizeof ro) == 0);
   } else {
     FZ_CHECK(scene_route_validate(&ro, "again", &err) == FP_OK);
-    FZ_CHECK(terminated(ro.text, sizeof ro.text));
+    FZ_CHECK(fz_terminated(ro.text, sizeof ro.text));
     if (ro.status == SCENE_ROUTE_OK)
       FZ_CHECK(fabs(ro.start_lat_deg) <= FP_LAT_MAX_DEG &&
                fabs(ro.landing_lat_deg) <= FP_LAT_MAX_DEG &&
@@ -106,10 +101,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   scene_node_t no;
   dio_node_from_msg(&ns, 1.0, &no);
   FZ_CHECK(no.n_rejects <= SCENE_MAX_REJECTS && no.n_rejects <= nr);
-  FZ_CHECK(terminated(no.node, sizeof no.node) && terminated(no.health, sizeof no.health) &&
-           terminated(no.clock, sizeof no.clock) && terminated(no.detail, sizeof no.detail));
+  FZ_CHECK(fz_terminated(no.node, sizeof no.node) && fz_terminated(no.health, sizeof no.health) &&
+           fz_terminated(no.clock, sizeof no.clock) && fz_terminated(no.detail, sizeof no.detail));
   for (size_t i = 0; i < no.n_rejects; i++)
-    FZ_CHECK(terminated(no.reject[i].reason, sizeof no.reject[i].reason) &&
+    FZ_CHECK(fz_terminated(no.reject[i].reason, sizeof no.reject[i].reason) &&
              no.reject[i].count == rej[i].count);
 
   fp_BodyTrack tr;
@@ -141,7 +136,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
              st.pos_sigma_m <= FP_TRACK_POS_SIGMA_MAX_M);
     FZ_CHECK(st.t_utc_s <= 1.8e9 + 5.0);
   } else {
-    FZ_CHECK(terminated(err.msg, sizeof err.msg));
+    FZ_CHECK(fz_terminated(err.msg, sizeof err.msg));
   }
   return 0;
 }

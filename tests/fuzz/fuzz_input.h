@@ -70,6 +70,22 @@ static inline void fz_str(fz_t *f, char *dst, size_t cap)
   dst[len] = '\0';
 }
 
+/* The input as NUL-terminated text, as fp_read_text_file() gives (the
+ * caller frees it). */
+static inline char *fz_text(const uint8_t *data, size_t size)
+{
+  char *text = malloc(size + 1);
+  if (!text)
+    abort();
+  if (size)
+    memcpy(text, data, size);
+  text[size] = '\0';
+  return text;
+}
+
+/* A char[cap] field holds a NUL. */
+static inline bool fz_terminated(const char *s, size_t cap) { return memchr(s, '\0', cap) != NULL; }
+
 /* FP_FUZZ_VERBOSE is set: print each result (how seeds are checked). */
 static inline bool fz_verbose(void)
 {

@@ -26,16 +26,15 @@ static void check_wind(const wind_profile_t *w)
   }
 }
 
-static bool terminated(const char *s, size_t cap) { return memchr(s, '\0', cap) != NULL; }
 
 static void check_mission(const mission_t *m)
 {
   fp_error_t err;
   FZ_CHECK(mission_validate(m, &err) == FP_OK);
-  FZ_CHECK(terminated(m->name, sizeof m->name) && terminated(m->source, sizeof m->source));
-  FZ_CHECK(terminated(m->site.name, sizeof m->site.name));
-  FZ_CHECK(terminated(m->capsule.name, sizeof m->capsule.name));
-  FZ_CHECK(terminated(m->wind_file, sizeof m->wind_file));
+  FZ_CHECK(fz_terminated(m->name, sizeof m->name) && fz_terminated(m->source, sizeof m->source));
+  FZ_CHECK(fz_terminated(m->site.name, sizeof m->site.name));
+  FZ_CHECK(fz_terminated(m->capsule.name, sizeof m->capsule.name));
+  FZ_CHECK(fz_terminated(m->wind_file, sizeof m->wind_file));
   FZ_CHECK_IN(m->site.latitude_deg, -FP_LAT_MAX_DEG, FP_LAT_MAX_DEG);
   FZ_CHECK_IN(m->site.longitude_deg, -FP_LON_MAX_DEG, FP_LON_MAX_DEG);
   FZ_CHECK_IN(m->site.altitude_m, FP_SITE_ALT_MIN_M, FP_SITE_ALT_MAX_M);
@@ -50,7 +49,7 @@ static void check_mission(const mission_t *m)
   FZ_CHECK(m->n_stages >= 1 && m->n_stages <= MISSION_MAX_STAGES);
   for (int i = 0; i < m->n_stages; i++) {
     const mission_stage_t *s = &m->stage[i];
-    FZ_CHECK(terminated(s->canopy, sizeof s->canopy));
+    FZ_CHECK(fz_terminated(s->canopy, sizeof s->canopy));
     FZ_CHECK_IN(s->start_s, 0.0, 3600.0);
     FZ_CHECK_IN(s->inflated_s, s->start_s, 3600.0);
     if (i > 0)
@@ -63,7 +62,7 @@ static void check_mission(const mission_t *m)
   FZ_CHECK(m->n_parts >= 0 && m->n_parts <= MISSION_MAX_PARTS);
   for (int i = 0; i < m->n_parts; i++) {
     const mission_part_t *p = &m->part[i];
-    FZ_CHECK(terminated(p->name, sizeof p->name));
+    FZ_CHECK(fz_terminated(p->name, sizeof p->name));
     FZ_CHECK(strcmp(p->name, m->capsule.name) != 0);
     for (int j = 0; j < i; j++)
       FZ_CHECK(strcmp(p->name, m->part[j].name) != 0);
@@ -116,12 +115,7 @@ static void check_mission(const mission_t *m)
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-  /* The loaders take NUL-terminated text, as fp_read_text_file() gives. */
-  char *text = malloc(size + 1);
-  FZ_CHECK(text != NULL);
-  if (size)
-    memcpy(text, data, size);
-  text[size] = '\0';
+  char *text = fz_text(data, size);
   static mission_t m, before;
   memset(&m, 0xa5, sizeof m);
   before = m;
@@ -131,7 +125,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     check_mission(&m);
   } else {
     FZ_CHECK(rc > FP_OK && rc < FP_STATUS_COUNT);
-    FZ_CHECK(err.code == rc && err.msg[0] != '\0' && terminated(err.msg, sizeof err.msg));
+    FZ_CHECK(err.code == rc && err.msg[0] != '\0' && fz_terminated(err.msg, sizeof err.msg));
     FZ_CHECK(memcmp(&m, &before, sizeof m) == 0);
   }
   free(text);

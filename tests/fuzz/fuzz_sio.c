@@ -26,11 +26,6 @@ static safety_advisory_t a;
 static fp_SafetyAdvisory msg;
 static fp_BodyAdvice buf[8];
 
-static bool terminated(const char *s, size_t cap)
-{
-  return memchr(s, '\0', cap) != NULL;
-}
-
 static bool verdict_ok(fp_SafetyVerdict v)
 {
   return v == fp_SAFE_BY_TIME || v == fp_SAFE_BY_DISTANCE || v == fp_AT_RISK || v == fp_NO_DATA;
@@ -70,7 +65,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   sio_advisory_to_msg(&a, id, seq, t, &msg, buf);
   size_t want = n < SAFETY_MAX_BODIES ? n : SAFETY_MAX_BODIES;
   FZ_CHECK(msg.bodies._length == want && msg.bodies._buffer == buf);
-  FZ_CHECK(terminated(msg.helicopter_id, sizeof msg.helicopter_id));
+  FZ_CHECK(fz_terminated(msg.helicopter_id, sizeof msg.helicopter_id));
   FZ_CHECK(strncmp(msg.helicopter_id, id, sizeof msg.helicopter_id - 1) == 0);
   FZ_CHECK(msg.seq == seq && same(msg.t_utc_s, t) && verdict_ok(msg.overall));
   double nearest = (double)INFINITY;
@@ -80,7 +75,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   bool heading_found = isnan(msg.escape_heading_deg);
   for (size_t k = 0; k < want; k++) {
     const fp_BodyAdvice *b = &buf[k];
-    FZ_CHECK(terminated(b->body, sizeof b->body) && terminated(b->reason, sizeof b->reason));
+    FZ_CHECK(fz_terminated(b->body, sizeof b->body) && fz_terminated(b->reason, sizeof b->reason));
     FZ_CHECK(verdict_ok(b->verdict));
     FZ_CHECK(same(b->distance_m, a.body[k].distance_m) && same(b->margin_m, a.body[k].margin_m));
     if (a.body[k].verdict == SAFETY_AT_RISK && a.body[k].distance_m == nearest &&
@@ -99,7 +94,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             rc == FP_OK ? "taken by the display" : err.msg);
   if (rc != FP_OK) {
     FZ_CHECK(memcmp(&out, &keep, sizeof out) == 0);
-    FZ_CHECK(terminated(err.msg, sizeof err.msg));
+    FZ_CHECK(fz_terminated(err.msg, sizeof err.msg));
     return 0;
   }
   FZ_CHECK(scene_advisory_validate(&out, "again", &err) == FP_OK);

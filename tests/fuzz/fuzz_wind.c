@@ -44,11 +44,7 @@ static void check_profile(const wind_profile_t *w)
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-  char *text = malloc(size + 1);
-  FZ_CHECK(text != NULL);
-  if (size)
-    memcpy(text, data, size);
-  text[size] = '\0';
+  char *text = fz_text(data, size);
   static wind_profile_t w, before;
   memset(&w, 0xa5, sizeof w);
   before = w;
@@ -58,7 +54,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     check_profile(&w);
   } else {
     FZ_CHECK(rc > FP_OK && rc < FP_STATUS_COUNT);
-    FZ_CHECK(err.code == rc && err.msg[0] != '\0' && memchr(err.msg, '\0', sizeof err.msg));
+    FZ_CHECK(err.code == rc && err.msg[0] != '\0' && fz_terminated(err.msg, sizeof err.msg));
     FZ_CHECK(memcmp(&w, &before, sizeof w) == 0);
   }
   free(text);

@@ -228,3 +228,26 @@ void itest_keep_pipeline(fp_FlightPipeline *keep, fp_PipelineLevel *lv,
   keep->crossings._buffer = NULL;
   keep->crossings._length = 0;
 }
+
+uint64_t itest_status_count(dds_entity_t rd, const char *node, const char *reason)
+{
+  void *ptrs[16] = { NULL };
+  dds_sample_info_t info[16];
+  uint64_t c = 0;
+  int n = dds_read(rd, ptrs, info, 16, 16);
+  for (int i = 0; i < n; i++) {
+    const fp_NodeStatus *s = ptrs[i];
+    char why[200];
+    if (!info[i].valid_data || (node && strcmp(s->node, node) != 0) ||
+        fpn_status_forged(rd, &info[i], s, why, sizeof why))
+      continue;
+    if (!reason)
+      c = s->accepted;
+    for (uint32_t k = 0; reason && k < s->rejected._length; k++)
+      if (strcmp(s->rejected._buffer[k].reason, reason) == 0)
+        c = s->rejected._buffer[k].count;
+  }
+  if (n > 0)
+    dds_return_loan(rd, ptrs, n);
+  return c;
+}

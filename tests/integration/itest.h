@@ -98,4 +98,10 @@ bool itest_advisory(dds_entity_t rd, const char *id, double min_t_utc_s, fp_Safe
 void itest_keep_pipeline(fp_FlightPipeline *keep, fp_PipelineLevel *lv,
                          const fp_FlightPipeline *p);
 
+/* The count of reject `reason` (NULL: the accepted count) in the newest
+ * NodeStatus of node `node` (NULL: any node) on reader rd, read (not taken,
+ * so that a later call sees it again); 0 when there is none.  A status
+ * whose node name is not its writer's (fpn_status_forged) is passed over. */
+uint64_t itest_status_count(dds_entity_t rd, const char *node, const char *reason);
+
 #endif

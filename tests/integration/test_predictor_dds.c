@@ -200,23 +200,10 @@ static void sounding(fp_WindSounding *w, fp_WindLevel *lv, uint32_t seq, double 
   w->levels._length = w->levels._maximum = 5;
 }
 
+/* The predictor's count of reject `reason`. */
 static uint64_t rejected(const char *reason)
 {
-  void *ptrs[4] = { NULL };
-  dds_sample_info_t info[4];
-  uint64_t count = 0;
-  int n = dds_read(rd_stat, ptrs, info, 4, 4);
-  for (int i = 0; i < n; i++) {
-    if (!info[i].valid_data)
-      continue;
-    const fp_NodeStatus *st = ptrs[i];
-    for (uint32_t k = 0; k < st->rejected._length; k++)
-      if (strcmp(st->rejected._buffer[k].reason, reason) == 0)
-        count = st->rejected._buffer[k].count;
-  }
-  if (n > 0)
-    dds_return_loan(rd_stat, ptrs, n);
-  return count;
+  return itest_status_count(rd_stat, NULL, reason);
 }
 
 TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)

@@ -729,32 +729,9 @@ TEST_CASE(restarted_predictor_republishes)
   range_down(&r);
 }
 
-static uint64_t status_count(const char *node, const char *reason)
-{
-  void *ptrs[16] = { NULL };
-  dds_sample_info_t info[16];
-  uint64_t c = 0;
-  int n = dds_read(rd_stat, ptrs, info, 16, 16);
-  for (int i = 0; i < n; i++) {
-    const fp_NodeStatus *s = ptrs[i];
-    char why[200];
-    if (!info[i].valid_data || strcmp(s->node, node) != 0 ||
-        fpn_status_forged(rd_stat, &info[i], s, why, sizeof why))
-      continue;
-    if (!reason)
-      c = s->accepted;
-    for (uint32_t k = 0; reason && k < s->rejected._length; k++)
-      if (strcmp(s->rejected._buffer[k].reason, reason) == 0)
-        c = s->rejected._buffer[k].count;
-  }
-  if (n > 0)
-    dds_return_loan(rd_stat, ptrs, n);
-  return c;
-}
-
 /* Count the NodeStatus samples with health "FORGED-ok" not read before:
  * accepted (their node name is their writer's) and rejected.  They are
- * read, not taken: status_count reads the others later. */
+ * read, not taken: itest_status_count reads the others later. */
 static void forged_statuses(int *accepted, int *rejected)
 {
   void *ptrs[16] = { NULL };
@@ -873,7 +850,7 @@ TEST_CASE(security_keeps_out_the_unauthorised)
              strncmp(line, "SafetyAdvisory", 14) == 0 || strncmp(line, "NodeStatus", 10) == 0;
   if (f)
     fclose(f);
-  uint64_t invalid = status_count("safety_monitor", "pipeline_invalid");
+  uint64_t invalid = itest_status_count(rd_stat, "safety_monitor", "pipeline_invalid");
   printf("security: tracked pipeline %d, advisories with data %d, routes %d; the uncertified monitor "
          "printed %d samples, %d intruder advisories, forged pipelines seen %d; forger with a "
          "valid certificate exited %d (3: refused), the uncertified one %d; monitor "

@@ -116,23 +116,10 @@ static void take_answers(dds_entity_t rd)
   }
 }
 
+/* The route planner's count of reject `reason`. */
 static uint64_t rejected(const char *reason)
 {
-  void *ptrs[8] = { NULL };
-  dds_sample_info_t info[8];
-  uint64_t c = 0;
-  int n = dds_read(rd_stat, ptrs, info, 8, 8);
-  for (int i = 0; i < n; i++) {
-    const fp_NodeStatus *s = ptrs[i];
-    if (!info[i].valid_data || strcmp(s->node, "route_planner") != 0)
-      continue;
-    for (uint32_t k = 0; k < s->rejected._length; k++)
-      if (strcmp(s->rejected._buffer[k].reason, reason) == 0)
-        c = s->rejected._buffer[k].count;
-  }
-  if (n > 0)
-    dds_return_loan(rd_stat, ptrs, n);
-  return c;
+  return itest_status_count(rd_stat, "route_planner", reason);
 }
 
 /* Sample the straight leg a -> b flown from t0 at v: never inside circle k

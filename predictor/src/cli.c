@@ -22,12 +22,7 @@
 int cli_load(const char *config, mission_t *m, traj_scenario_t *s)
 {
   fp_error_t err;
-  fp_status_t rc = mission_load(config, m, &err);
-  if (rc != FP_OK) {
-    fprintf(stderr, "predictor: %s\n", err.msg);
-    return 1;
-  }
-  if (traj_scenario_create(s, m, &err) != FP_OK) {
+  if (traj_scenario_load(config, m, s, &err) != FP_OK) {
     fprintf(stderr, "predictor: %s\n", err.msg);
     return 1;
   }

@@ -85,7 +85,7 @@ int main(int argc, char **argv)
   static mission_t m;
   static traj_scenario_t s;
   fp_error_t err;
-  if (mission_load(NULL, &m, &err) != FP_OK || traj_scenario_create(&s, &m, &err) != FP_OK) {
+  if (traj_scenario_load(NULL, &m, &s, &err) != FP_OK) {
     fprintf(stderr, "fp_tail_study: %s\n", err.msg);
     return 1;
   }

@@ -132,8 +132,7 @@ int main(int argc, char **argv)
   static traj_scenario_t s;
   static fpn_counters_t wc; /* writes: counted, failures logged */
   fp_error_t err;
-  if (mission_load(config, &m, &err) != FP_OK ||
-      traj_scenario_create(&s, &m, &err) != FP_OK) {
+  if (traj_scenario_load(config, &m, &s, &err) != FP_OK) {
     fprintf(stderr, NODE ": %s\n", err.msg);
     return 1;
   }

@@ -228,6 +228,13 @@ void traj_state_from_track(const traj_scenario_t *s, double lat_deg, double lon_
   }
 }
 
+fp_status_t traj_scenario_load(const char *config, mission_t *m, traj_scenario_t *s,
+                               fp_error_t *err)
+{
+  fp_status_t rc = mission_load(config, m, err);
+  return rc != FP_OK ? rc : traj_scenario_create(s, m, err);
+}
+
 fp_status_t traj_scenario_create(traj_scenario_t *s, const mission_t *m, fp_error_t *err)
 {
   memset(s, 0, sizeof *s);

@@ -134,6 +134,12 @@ typedef struct traj_scenario {
 fp_status_t traj_scenario_create(traj_scenario_t *s, const mission_t *m, fp_error_t *err);
 void traj_scenario_destroy(traj_scenario_t *s);
 
+/* The mission of file `config` (NULL: the embedded default; mission_load())
+ * into *m and its scenario into *s: FP_OK, or the first failure's code with
+ * err set. */
+fp_status_t traj_scenario_load(const char *config, mission_t *m, traj_scenario_t *s,
+                               fp_error_t *err);
+
 /* Index of the body with this name, or -1. */
 int traj_scenario_find_body(const traj_scenario_t *s, const char *name);
 

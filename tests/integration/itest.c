@@ -5,6 +5,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <ftw.h>
+#include <math.h>
 #include <signal.h>
 #include <spawn.h>
 #include <stdio.h>
@@ -225,8 +226,43 @@ void itest_keep_pipeline(fp_FlightPipeline *keep, fp_PipelineLevel *lv,
   *keep = *p;
   memcpy(lv, p->levels._buffer, p->levels._length * sizeof *lv);
   keep->levels._buffer = lv;
+  for (uint32_t k = 0; k < p->levels._length; k++) {
+    lv[k].containment._buffer = NULL; /* the loan's, returned after the call */
+    lv[k].containment._length = 0;
+  }
   keep->crossings._buffer = NULL;
   keep->crossings._length = 0;
+}
+
+typedef struct level_wait {
+  uint32_t dep_seq;
+  double h_agl_m;
+  fp_FlightPipeline *keep;
+  fp_PipelineLevel *lv, *level;
+} level_wait_t;
+
+static bool capsule_level_answers(void *ctx, const void *sample)
+{
+  const level_wait_t *w = ctx;
+  const fp_FlightPipeline *p = sample;
+  if (strcmp(p->body, "capsule") != 0 || (w->dep_seq && p->deployment_seq != w->dep_seq))
+    return false;
+  for (uint32_t k = 0; k < p->levels._length; k++) {
+    const fp_PipelineLevel *l = &p->levels._buffer[k];
+    if (isnan(w->h_agl_m) || (l->h_agl_m == w->h_agl_m && l->state == fp_LEVEL_REACHED)) {
+      itest_keep_pipeline(w->keep, w->lv, p);
+      *w->level = *l;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool itest_capsule_level(dds_entity_t rd, uint32_t dep_seq, double h_agl_m, double timeout_s,
+                         fp_FlightPipeline *keep, fp_PipelineLevel *lv, fp_PipelineLevel *level)
+{
+  level_wait_t w = { dep_seq, h_agl_m, keep, lv, level };
+  return fpn_take_until(rd, capsule_level_answers, &w, timeout_s, 0.02);
 }
 
 uint64_t itest_status_count(dds_entity_t rd, const char *node, const char *reason)

@@ -93,10 +93,20 @@ void itest_point(double olat, double olon, double oalt, double e, double n, doub
 bool itest_advisory(dds_entity_t rd, const char *id, double min_t_utc_s, fp_SafetyAdvisory *out,
                     fp_BodyAdvice *bodies, double timeout_s);
 
-/* *keep = *p with its levels copied into lv (room for p's levels) and no
- * crossings: a pipeline the test keeps after the loan is returned. */
+/* *keep = *p with its levels copied into lv (room for p's levels), no
+ * crossings and no levels' containment radii (they point into the loan): a
+ * pipeline the test keeps after the loan is returned. */
 void itest_keep_pipeline(fp_FlightPipeline *keep, fp_PipelineLevel *lv,
                          const fp_FlightPipeline *p);
+
+/* The newest capsule pipeline on reader rd, taking every sample until one
+ * came or timeout_s passed, from deployment dep_seq (0: any) with a level
+ * at h_agl_m that the trajectories reached (NAN: any with a level): kept
+ * in *keep with its levels in lv (room for fp_MAX_PIPELINE_LEVELS), that
+ * level (the first with NAN) copied to *level; false (nothing changed)
+ * when none came. */
+bool itest_capsule_level(dds_entity_t rd, uint32_t dep_seq, double h_agl_m, double timeout_s,
+                         fp_FlightPipeline *keep, fp_PipelineLevel *lv, fp_PipelineLevel *level);
 
 /* The count of reject `reason` (NULL: the accepted count) in the newest
  * NodeStatus of node `node` (NULL: any node) on reader rd, read (not taken,

@@ -471,29 +471,11 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
 {
   start();
   /* the plan, before any tracking */
-  double plan_radius = NAN, plan_miss_e = NAN, plan_miss_n = NAN, plan_lat = NAN, plan_lon = NAN,
-         plan_alt = NAN;
-  double t0 = fp_mono_s();
-  while (fp_mono_s() - t0 < 60.0 && isnan(plan_radius)) {
-    void *ptrs[8] = { NULL };
-    dds_sample_info_t info[8];
-    int n = dds_take(rd_pipe, ptrs, info, 8, 8);
-    for (int i = 0; i < n; i++) {
-      const fp_FlightPipeline *p = ptrs[i];
-      if (info[i].valid_data && strcmp(p->body, "capsule") == 0 && p->levels._length) {
-        plan_radius = p->levels._buffer[0].radius_m;
-        plan_miss_e = p->expected_landing_east_m;
-        plan_miss_n = p->expected_landing_north_m;
-        plan_lat = p->origin_latitude_deg;
-        plan_lon = p->origin_longitude_deg;
-        plan_alt = p->origin_altitude_m;
-      }
-    }
-    if (n > 0)
-      dds_return_loan(rd_pipe, ptrs, n);
-    dds_sleepfor(DDS_MSECS(20));
-  }
-  CHECK(!isnan(plan_radius));
+  static fp_FlightPipeline plan;
+  static fp_PipelineLevel plan_lv[fp_MAX_PIPELINE_LEVELS];
+  fp_PipelineLevel plan_ground = { .radius_m = NAN };
+  CHECK(itest_capsule_level(rd_pipe, 0, NAN, 60.0, &plan, plan_lv, &plan_ground));
+  double plan_radius = plan_ground.radius_m;
   /* the simulator: 20x real time for 12 s, i.e. tracking to 240 s after deployment;
    * seed 2 draws a truth landing about 3 km from the plan's expectation */
   const char *dir = itest_tmpdir();
@@ -511,7 +493,7 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
   itest_settle_init(&settle);
   bool sim_done = false, settled = false;
   int sim_status = -1;
-  t0 = fp_mono_s();
+  double t0 = fp_mono_s();
   /* until the simulator has ended and the predictor is idle (every track
    * computed); the simulator runs 12 s, 90 s only bounds a stuck predictor */
   while (!settled && fp_mono_s() - t0 < 90.0) {
@@ -549,7 +531,9 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
   if (f)
     fclose(f);
   CHECK(!isnan(tlat) && last.track_seq > 0);
-  double miss_plan = miss_m(plan_lat, plan_lon, plan_alt, plan_miss_e, plan_miss_n, tlat, tlon);
+  double miss_plan = miss_m(plan.origin_latitude_deg, plan.origin_longitude_deg,
+                           plan.origin_altitude_m, plan.expected_landing_east_m,
+                           plan.expected_landing_north_m, tlat, tlon);
   double miss_track = miss_m(last.origin_latitude_deg, last.origin_longitude_deg,
                              last.origin_altitude_m, last.expected_landing_east_m,
                              last.expected_landing_north_m, tlat, tlon);

@@ -60,33 +60,16 @@ TEST_CASE(at_risk_then_safe_by_time_then_no_data)
   dds_sleepfor(DDS_MSECS(500));
   CHECK(dds_write(wr_dep, &e) == 0);
   /* The capsule pipeline anchored by that event: its 2 km level. */
+  static fp_FlightPipeline capsule;
+  static fp_PipelineLevel cap_lv[fp_MAX_PIPELINE_LEVELS];
   fp_PipelineLevel l2 = { 0 };
-  double olat = NAN, olon = NAN, oalt = NAN;
-  double t0 = fp_mono_s();
-  while (fp_mono_s() - t0 < 60.0 && isnan(olat)) {
-    void *ptrs[8] = { NULL };
-    dds_sample_info_t info[8];
-    int n = dds_take(rd_pipe, ptrs, info, 8, 8);
-    for (int i = 0; i < n; i++) {
-      const fp_FlightPipeline *p = ptrs[i];
-      if (info[i].valid_data && strcmp(p->body, "capsule") == 0 && p->deployment_seq == 1)
-        for (uint32_t k = 0; k < p->levels._length; k++)
-          if (p->levels._buffer[k].h_agl_m == 2000.0) {
-            l2 = p->levels._buffer[k];
-            olat = p->origin_latitude_deg;
-            olon = p->origin_longitude_deg;
-            oalt = p->origin_altitude_m;
-          }
-    }
-    if (n > 0)
-      dds_return_loan(rd_pipe, ptrs, n);
-    dds_sleepfor(DDS_MSECS(20));
-  }
-  CHECK(!isnan(olat) && l2.radius_m > 500.0);
+  CHECK(itest_capsule_level(rd_pipe, 1, 2000.0, 60.0, &capsule, cap_lv, &l2) &&
+        l2.radius_m > 500.0);
   /* 300 m east of the capsule's expected position at 2 km, 100 s after deployment. */
   fp_HelicopterState h = { "rescue-1", 1, origin + 100.0, 0, 0, 0, 0, 0, 0 };
-  itest_point(olat, olon, oalt, l2.east_m + 300.0, l2.north_m, 2000.0, &h.latitude_deg,
-        &h.longitude_deg, &h.altitude_m);
+  itest_point(capsule.origin_latitude_deg, capsule.origin_longitude_deg,
+              capsule.origin_altitude_m, l2.east_m + 300.0, l2.north_m, 2000.0, &h.latitude_deg,
+              &h.longitude_deg, &h.altitude_m);
   CHECK(dds_write(wr_heli, &h) == 0);
   fp_SafetyAdvisory a;
   fp_BodyAdvice bb[8];

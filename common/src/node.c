@@ -4,6 +4,7 @@
 #include "fp/wind.h"
 
 #include <errno.h>
+#include <math.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -241,22 +242,18 @@ fpn_node_opts_t fpn_node_opts_default(const char *node)
 
 int fpn_parse_seconds(const char *node, const char *opt, const char *arg, double *out)
 {
-  char *end;
-  double v = strtod(arg, &end);
-  if (*arg == '\0' || *end || !(v >= 0.05 && v <= 86400.0)) {
+  if (!fp_parse_double(arg, 0.05, 86400.0, out)) {
     fprintf(stderr, "%s: %s %s: expected seconds from 0.05 to 86400\n", node, opt, arg);
     return -1;
   }
-  *out = v;
   return 1;
 }
 
 static int integer(const char *node, const char *opt, const char *arg, long lo, long hi,
                    int *out)
 {
-  char *end;
-  long v = strtol(arg, &end, 10);
-  if (*arg == '\0' || *end || v < lo || v > hi) {
+  long v;
+  if (!fp_parse_long(arg, lo, hi, &v)) {
     fprintf(stderr, "%s: %s %s: expected %ld to %ld\n", node, opt, arg, lo, hi);
     return -1;
   }
@@ -407,9 +404,8 @@ double fpn_now_utc(void)
 double fpn_parse_double(const char *node, const char *opt, const char *arg, double lo,
                         double hi, int *bad)
 {
-  char *end;
-  double v = strtod(arg, &end);
-  if (*arg == '\0' || *end || !(v >= lo && v <= hi)) {
+  double v = NAN;
+  if (!fp_parse_double(arg, lo, hi, &v)) {
     fprintf(stderr, "%s: %s %s: expected a number from %g to %g\n", node, opt, arg, lo, hi);
     *bad = 1;
   }

@@ -14,6 +14,7 @@
 
 #include "cli.h"
 #include "fp/clock.h"
+#include "fp/text.h"
 #include "traj/nominal.h"
 #include "traj/pipeline.h"
 #include "traj/sampler.h"
@@ -240,24 +241,18 @@ int cmd_bench(int argc, char **argv)
     case 'c': config = optarg; break;
     case 'b': only = optarg; break;
     case 'p': pipeline = true; break;
-    case 'L': {
-      char *end;
-      learn_t = strtod(optarg, &end);
-      if (*end || !(learn_t >= 20.0 && learn_t <= 3600.0)) {
+    case 'L':
+      if (!fp_parse_double(optarg, 20.0, 3600.0, &learn_t)) {
         fprintf(stderr, "predictor bench: --learn %s: expected 20 to 3600 seconds\n", optarg);
         return 2;
       }
       break;
-    }
-    case 'r': {
-      char *end;
-      repeat = strtol(optarg, &end, 10);
-      if (*end || repeat < 1 || repeat > 1000000) {
+    case 'r':
+      if (!fp_parse_long(optarg, 1, 1000000, &repeat)) {
         fprintf(stderr, "predictor bench: --repeat %s: expected 1 to 1000000\n", optarg);
         return 2;
       }
       break;
-    }
     case 'h':
       printf("usage: predictor bench [--config FILE] [--repeat N] [--body NAME |\n"
              "                       --pipeline [--method f0|paper] | --learn SECONDS]\n");

@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "fp/fileutil.h"
+#include "fp/text.h"
 #include "traj/pipeline.h"
 #include "traj/sampler.h"
 
@@ -51,14 +52,11 @@ void cli_print_mission(const mission_t *m, const traj_scenario_t *s)
 
 int cli_parse_long(const char *opt, const char *arg, long lo, long hi, long *out)
 {
-  char *end;
-  long v = strtol(arg, &end, 10);
-  if (*arg == '\0' || *end != '\0' || v < lo || v > hi) {
+  if (!fp_parse_long(arg, lo, hi, out)) {
     fprintf(stderr, "predictor: %s %s: expected a whole number from %ld to %ld\n", opt, arg,
             lo, hi);
     return 1;
   }
-  *out = v;
   return 0;
 }
 

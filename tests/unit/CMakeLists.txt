@@ -1,6 +1,7 @@
 fp_add_unit_test(test_geodesy SOURCES test_geodesy.c LIBS fp_common)
 fp_add_unit_test(test_wind SOURCES test_wind.c LIBS fp_common)
 fp_add_unit_test(test_mission SOURCES test_mission.c LIBS fp_common)
+fp_add_unit_test(test_text SOURCES test_text.c LIBS fp_common)
 fp_add_unit_test(test_atmosphere SOURCES test_atmosphere.c LIBS traj)
 fp_add_unit_test(test_descent SOURCES test_descent.c LIBS traj PkgConfig::GSL TIMEOUT 120)
 fp_add_unit_test(test_pipeline SOURCES test_pipeline.c LIBS traj PkgConfig::GSL TIMEOUT 300)

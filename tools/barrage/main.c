@@ -382,13 +382,10 @@ static bool parse_kinds(const char *arg, bool *on)
 
 static bool parse_num(const char *opt, const char *arg, double lo, double hi, double *out)
 {
-  char *end;
-  double v = strtod(arg, &end);
-  if (*arg == '\0' || *end || !(v >= lo && v <= hi)) {
+  if (!fp_parse_double(arg, lo, hi, out)) {
     fprintf(stderr, TOOL ": %s %s: expected %g to %g\n", opt, arg, lo, hi);
     return false;
   }
-  *out = v;
   return true;
 }
 

@@ -445,8 +445,7 @@ int main(int argc, char **argv)
     char *end;
     switch (c) {
     case 'd':
-      domain = strtol(optarg, &end, 10);
-      if (!*optarg || *end || domain < 0 || domain > 232) {
+      if (!fp_parse_long(optarg, 0, 232, &domain)) {
         fprintf(stderr, "fp_monitor: --domain %s: expected 0 to 232\n", optarg);
         return 2;
       }

@@ -38,6 +38,7 @@
 #include <string.h>
 
 #include "fp/mission.h"
+#include "fp/text.h"
 #include "traj/descent.h"
 #include "traj/model.h"
 
@@ -66,14 +67,11 @@ static double trunc_normal_inv(double u, double three_sigma)
 
 static int parse_long(const char *opt, const char *v, long lo, long hi, long *out)
 {
-  char *end;
-  long x = strtol(v, &end, 10);
-  if (*v == '\0' || *end != '\0' || x < lo || x > hi) {
+  if (!fp_parse_long(v, lo, hi, out)) {
     fprintf(stderr, "fp_reference: %s must be an integer in [%ld, %ld], not '%s'\n", opt, lo,
             hi, v);
     return 2;
   }
-  *out = x;
   return 0;
 }
 

@@ -20,6 +20,7 @@
 #include "fp/fileutil.h"
 #include "fp/limits.h"
 #include "fp/mission.h"
+#include "fp/text.h"
 #include "route/route.h"
 #include "traj/pipeline.h"
 
@@ -64,13 +65,11 @@ int main(int argc, char **argv)
   long samples = 0;
   int c;
   while ((c = getopt_long(argc, argv, "c:n:o:h", opts, NULL)) != -1) {
-    char *end;
     switch (c) {
     case 'c': config = optarg; break;
     case 'o': csv = optarg; break;
     case 'n':
-      samples = strtol(optarg, &end, 10);
-      if (*optarg == '\0' || *end || samples < FP_SAMPLES_MIN || samples > FP_SAMPLES_MAX) {
+      if (!fp_parse_long(optarg, FP_SAMPLES_MIN, FP_SAMPLES_MAX, &samples)) {
         fprintf(stderr, "fp_route_study: --samples %s: expected %d to %d\n", optarg,
                 FP_SAMPLES_MIN, FP_SAMPLES_MAX);
         return 2;

@@ -22,6 +22,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fp/text.h"
 #include "traj/pipeline.h"
 
 static double jd(json_object *o, const char *k)
@@ -40,9 +41,8 @@ static const char *usage_text =
 /* A positional number, or exit 2 naming it. */
 static double number(const char *arg, const char *what, double lo, double hi)
 {
-  char *end = NULL;
-  double v = strtod(arg, &end);
-  if (end == arg || *end || !(v >= lo && v <= hi)) {
+  double v;
+  if (!fp_parse_double(arg, lo, hi, &v)) {
     fprintf(stderr, "fp_tail_study: %s '%s' is not a number in [%g, %g]\n%s", what, arg, lo, hi,
             usage_text);
     exit(2);

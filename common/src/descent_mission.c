@@ -6,12 +6,12 @@
 #include "fp/descent_mission.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
+#include "fp/export_text.h"
 #include "fp/geodesy.h"
 
 static int cmp_double(const void *a, const void *b)
@@ -168,45 +168,10 @@ fp_descent_mission_opts_t fp_descent_mission_defaults(void)
   return o;
 }
 
-/* A growing text buffer for the writers. */
-typedef struct sbuf {
-  char *s;
-  size_t len, cap;
-  bool oom;
-} sbuf_t;
-
-static void sb_printf(sbuf_t *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void sb_printf(sbuf_t *b, const char *fmt, ...)
+/* The text written into b, now the caller's, or NOMEM (b freed). */
+static fp_status_t finish_text(exp_buf_t *b, char **text, fp_error_t *err)
 {
-  if (b->oom)
-    return;
-  for (;;) {
-    va_list ap;
-    va_start(ap, fmt);
-    int n = vsnprintf(b->s ? b->s + b->len : NULL, b->s ? b->cap - b->len : 0, fmt, ap);
-    va_end(ap);
-    if (n < 0) {
-      b->oom = true;
-      return;
-    }
-    if (b->s && b->len + (size_t)n < b->cap) {
-      b->len += (size_t)n;
-      return;
-    }
-    size_t nc = (b->cap ? 2 * b->cap : 4096) + (size_t)n;
-    char *ns = realloc(b->s, nc);
-    if (!ns) {
-      b->oom = true;
-      return;
-    }
-    b->s = ns;
-    b->cap = nc;
-  }
-}
-
-static fp_status_t sb_finish(sbuf_t *b, char **text, fp_error_t *err)
-{
-  if (b->oom) {
+  if (b->failed) {
     free(b->s);
     return fp_fail(err, FP_ERR_NOMEM, "out of memory writing a mission");
   }
@@ -238,33 +203,34 @@ fp_status_t fp_descent_mission_text(const fp_descent_t *d, const fp_descent_stat
   double m_per_deg_lon = m_per_deg_lat * cos(dep->lat_deg * GEO_DEG);
   char when[32];
   utc_string(dep->t_utc_s, when, sizeof when);
-  sbuf_t b = { 0 };
-  sb_printf(&b, "# The recorded descent %s as a mission (written by predictor "
+  exp_buf_t b;
+  exp_buf_init(&b);
+  exp_put(&b, "# The recorded descent %s as a mission (written by predictor "
                 "mission-from-descent;\n# docs/configuration.md, \"A recorded descent as a "
                 "mission\").  Deployment: fitted over\n# its first %.0f s (%d steps, %d "
                 "rejected as outliers), at its first fix %s.\n",
             d->name, o->fit_window_s, dep->n_steps, dep->n_rejected, when);
   /* the key on the bus: fp_replay's DeploymentEvent says "replay" (its --mission) */
-  sb_printf(&b, "name = \"%s\";\nkey = \"replay\";\n\n", d->name);
-  sb_printf(&b, "# The surface below the deployment, at sea level.\n"
+  exp_put(&b, "name = \"%s\";\nkey = \"replay\";\n\n", d->name);
+  exp_put(&b, "# The surface below the deployment, at sea level.\n"
                 "site = {\n  name = \"sea surface below %s\";\n  latitude_deg = %.6f;\n"
                 "  longitude_deg = %.6f;\n  altitude_m = 0.0;\n};\n\n",
             d->name, dep->lat_deg, dep->lon_deg);
-  sb_printf(&b, "deployment = {\n  latitude_deg = %.6f;\n  longitude_deg = %.6f;\n"
+  exp_put(&b, "deployment = {\n  latitude_deg = %.6f;\n  longitude_deg = %.6f;\n"
                 "  altitude_m = %.1f;\n  speed_mps = %.3f;\n  flight_path_deg = %.3f;\n"
                 "  azimuth_deg = %.3f;\n  t_utc_s = %.3f;\n};\n\n",
             dep->lat_deg, dep->lon_deg, dep->height_m, speed, fpa, az, dep->t_utc_s);
-  sb_printf(&b, "# One light body under its canopy, no parts.\n"
+  exp_put(&b, "# One light body under its canopy, no parts.\n"
                 "capsule = {\n  name = \"capsule\";\n  mass_kg = %g;\n  cds_m2 = 0.0;\n};\n"
                 "stages = (\n  { canopy = \"parachute\"; start_s = 0.0; inflated_s = 0.0; "
                 "cds_m2 = %g; }\n);\n\n",
             o->mass_kg, o->cds_m2);
-  sb_printf(&b, "# The sounding: %s's profile, binned every %g m.\nwind = {\n  file = \"%s\";\n"
+  exp_put(&b, "# The sounding: %s's profile, binned every %g m.\nwind = {\n  file = \"%s\";\n"
                 "};\n\n",
             sounding_name, o->bin_m, wind_file);
-  sb_printf(&b, "integrator = {\n  method = \"bogacki_shampine\";\n  rtol = 3.0e-4;\n  max_descent_s = 7200.0;\n"
+  exp_put(&b, "integrator = {\n  method = \"bogacki_shampine\";\n  rtol = 3.0e-4;\n  max_descent_s = 7200.0;\n"
                 "};\n\n");
-  sb_printf(&b, "uncertainty = {\n  altitude_m = %g;\n  longitude_deg = %.7f;\n"
+  exp_put(&b, "uncertainty = {\n  altitude_m = %g;\n  longitude_deg = %.7f;\n"
                 "  latitude_deg = %.7f;\n  speed_mps = %g;\n  flight_path_deg = %g;\n"
                 "  azimuth_deg = %g;\n  mass_kg = 0.0;          # known; the drag carries "
                 "the spread\n  drag_coeff_rel = %g;\n  density_rel = %g;\n"
@@ -277,10 +243,10 @@ fp_status_t fp_descent_mission_text(const fp_descent_t *d, const fp_descent_stat
   /* The working altitude: 2 km, or the highest 100 m multiple below the
    * deployment for a low release. */
   double work = fmin(2000.0, floor((dep->height_m - 100.0) / 100.0) * 100.0);
-  sb_printf(&b, "pipeline = {\n  level_step_m = 100.0;\n  samples = %d;\n};\n\n"
+  exp_put(&b, "pipeline = {\n  level_step_m = 100.0;\n  samples = %d;\n};\n\n"
                 "route = {\n  working_h_agl_m = %.0f;\n};\n",
             o->samples, fmax(100.0, work));
-  return sb_finish(&b, text, err);
+  return finish_text(&b, text, err);
 }
 
 fp_status_t fp_descent_wind_text(const wind_profile_t *w, const char *source,
@@ -289,23 +255,24 @@ fp_status_t fp_descent_wind_text(const wind_profile_t *w, const char *source,
 {
   char when[32];
   utc_string(place->t_utc_s, when, sizeof when);
-  sbuf_t b = { 0 };
-  sb_printf(&b, "# Sounding from the descent %s, binned in height; taken %s (its first\n"
+  exp_buf_t b;
+  exp_buf_init(&b);
+  exp_put(&b, "# Sounding from the descent %s, binned in height; taken %s (its first\n"
                 "# fix), at the mean position of its fixes (header keys, fp/wind.h)\n",
             source, when);
-  sb_printf(&b, "time_utc_s %.3f\nlat_deg %.6f\nlon_deg %.6f\n", place->t_utc_s,
+  exp_put(&b, "time_utc_s %.3f\nlat_deg %.6f\nlon_deg %.6f\n", place->t_utc_s,
             place->lat_deg, place->lon_deg);
-  sb_printf(&b, "# alt_msl_m speed_mps dir_from_deg%s\n",
+  exp_put(&b, "# alt_msl_m speed_mps dir_from_deg%s\n",
             w->has_thermo ? " temp_K pressure_Pa" : "");
   for (size_t k = 0; k < w->n; k++) {
     const wind_level_t *l = &w->level[k];
     if (w->has_thermo)
-      sb_printf(&b, "%.1f %.3f %.2f %.2f %.1f\n", l->alt_msl_m, l->speed_mps,
+      exp_put(&b, "%.1f %.3f %.2f %.2f %.1f\n", l->alt_msl_m, l->speed_mps,
                 l->dir_from_deg, l->temp_k, l->pressure_pa);
     else
-      sb_printf(&b, "%.1f %.3f %.2f\n", l->alt_msl_m, l->speed_mps, l->dir_from_deg);
+      exp_put(&b, "%.1f %.3f %.2f\n", l->alt_msl_m, l->speed_mps, l->dir_from_deg);
   }
-  return sb_finish(&b, text, err);
+  return finish_text(&b, text, err);
 }
 
 long fp_descent_predecessor(const fp_descent_t *d, const fp_descent_t *list, size_t n,

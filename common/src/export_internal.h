@@ -1,6 +1,6 @@
 /*
  * Internal to the export writers (common/src/export_*.c): the text
- * buffer's append and escaping (export_text.c) and the level walk every
+ * buffer's escaping (export_text.c) and the level walk every
  * writer shares (export_levels.c).  Not installed, not for other modules.
  */
 #ifndef FP_EXPORT_INTERNAL_H
@@ -8,9 +8,6 @@
 
 #include "fp/export.h"
 
-/* printf into b, growing it; after an allocation failure b->failed and
- * nothing more is added. */
-__attribute__((format(printf, 2, 3))) void exp_put(exp_buf_t *b, const char *fmt, ...);
 /* JSON string (quotes included): escapes '"', '\\' and control characters. */
 void exp_put_json_str(exp_buf_t *b, const char *s);
 /* XML character data or attribute text. */

@@ -1,6 +1,7 @@
 /*
- * The exports' text buffer: a string that grows as the writers append to it
- * (common/src/export_text.c, which also escapes JSON and XML text).
+ * The growing text buffer: a string that grows as the writers append to it
+ * (common/src/export_text.c, which also escapes JSON and XML text for the
+ * exports); the exports and the descent's mission writer use it.
  */
 #ifndef FP_EXPORT_TEXT_H
 #define FP_EXPORT_TEXT_H
@@ -19,5 +20,9 @@ typedef struct exp_buf {
 
 void exp_buf_init(exp_buf_t *b);
 void exp_buf_free(exp_buf_t *b);
+
+/* printf into b, growing it; after an allocation failure b->failed and
+ * nothing more is added. */
+__attribute__((format(printf, 2, 3))) void exp_put(exp_buf_t *b, const char *fmt, ...);
 
 #endif

@@ -52,6 +52,30 @@ const char *harness_source_dir(void)
   return FP_TEST_SOURCE_DIR;
 }
 
+int harness_mission_variant(const char *sed_script, const char *path)
+{
+  char dir[1024];
+  snprintf(dir, sizeof dir, "%s", path);
+  char *slash = strrchr(dir, '/');
+  if (slash)
+    *slash = '\0';
+  else
+    snprintf(dir, sizeof dir, ".");
+  const char *src = harness_source_dir();
+  char cmd[8192];
+  int n = snprintf(cmd, sizeof cmd,
+                   "sed '%s' %s/../deploy/missions/change5-default.cfg > %s && "
+                   "! cmp -s %s/../deploy/missions/change5-default.cfg %s && "
+                   "cp %s/../deploy/missions/*.wind %s/",
+                   sed_script, src, path, src, path, src, dir);
+  if (n < 0 || (size_t)n >= sizeof cmd || system(cmd) != 0) {
+    harness_fail(__FILE__, __LINE__, "cannot write the mission variant %s (sed '%s')", path,
+                 sed_script);
+    return -1;
+  }
+  return 0;
+}
+
 int main(int argc, char **argv)
 {
   int ran = 0, failed = 0;

@@ -19,6 +19,11 @@ void harness_fail(const char *file, int line, const char *fmt, ...)
 void harness_skip(const char *fmt, ...) __attribute__((format(printf, 1, 2), noreturn));
 /* Directory of the source tree's tests/ (for data files), set by CMake. */
 const char *harness_source_dir(void);
+/* The default mission (deploy/missions/change5-default.cfg) edited by the
+ * sed script `sed_script` (quoted for the shell in '...'), written to path
+ * with the mission's wind files copied beside it: 0, or -1 and the test
+ * failed (the command failed, or the script changed nothing). */
+int harness_mission_variant(const char *sed_script, const char *path);
 
 #define TEST_CASE(name)                                                     \
   static void test_##name(void);                                            \

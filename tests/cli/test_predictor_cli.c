@@ -97,18 +97,14 @@ TEST_CASE(bad_arguments)
 TEST_CASE(bad_files_write_nothing)
 {
   setup();
-  char args[4096], json[512], cfg[512];
+  char json[512], cfg[512];
   snprintf(json, sizeof json, "%s/out.json", tmpdir);
   CHECK(runf("nominal --config /nonexistent/m.cfg --out %s", json) == 1 &&
         strstr(out, "/nonexistent/m.cfg: cannot open"));
   CHECK(!exists(json));
   /* A mission with one bad value: the message names file, line, key, range. */
   snprintf(cfg, sizeof cfg, "%s/bad.cfg", tmpdir);
-  snprintf(args, sizeof args,
-           "sed 's/speed_mps = 125.0;/speed_mps = 999.0;/' %s/../deploy/missions/"
-           "change5-default.cfg > %s && cp %s/../deploy/missions/*.wind %s/",
-           harness_source_dir(), cfg, harness_source_dir(), tmpdir);
-  CHECK(system(args) == 0);
+  CHECK(harness_mission_variant("s/speed_mps = 125.0;/speed_mps = 999.0;/", cfg) == 0);
   CHECK(runf("nominal --config %s --out %s", cfg, json) == 1);
   CHECK(strstr(out, "bad.cfg:22: deployment.speed_mps = 999 m/s is out of range [1, 400]"));
   CHECK(!exists(json));
@@ -229,12 +225,9 @@ TEST_CASE(offline_out_directory_checked_first)
 TEST_CASE(mission_syntax_error_names_key)
 {
   setup();
-  char args[4096], cfg[512];
+  char cfg[512];
   snprintf(cfg, sizeof cfg, "%s/fast.cfg", tmpdir);
-  snprintf(args, sizeof args,
-           "sed 's/speed_mps = 125.0;/speed_mps = fast;/' %s/../deploy/missions/"
-           "change5-default.cfg > %s", harness_source_dir(), cfg);
-  CHECK(system(args) == 0);
+  CHECK(harness_mission_variant("s/speed_mps = 125.0;/speed_mps = fast;/", cfg) == 0);
   CHECK(runf("offline --config %s --out %s/p.json", cfg, tmpdir) == 1);
   CHECK(strstr(out, "fast.cfg:22: syntax error at 'fast': deployment.speed_mps takes a number"));
   teardown();
@@ -243,16 +236,13 @@ TEST_CASE(mission_syntax_error_names_key)
 TEST_CASE(offline_json_shape)
 {
   setup();
-  char args[4096], json[512];
+  char json[512];
   snprintf(json, sizeof json, "%s/p.json", tmpdir);
   /* equal weights (no tail mixture), so the order-statistic intervals */
   char cfg[512];
   snprintf(cfg, sizeof cfg, "%s/eq.cfg", tmpdir);
-  snprintf(args, sizeof args,
-           "sed 's/  threads = 2;/  threads = 2; tail_fraction = 0.0;/' %s/../deploy/missions/"
-           "change5-default.cfg > %s && cp %s/../deploy/missions/*.wind %s/",
-           harness_source_dir(), cfg, harness_source_dir(), tmpdir);
-  CHECK(system(args) == 0);
+  CHECK(harness_mission_variant("s/  threads = 2;/  threads = 2; tail_fraction = 0.0;/", cfg) ==
+        0);
   CHECK(runf("offline --config %s --samples 60 --sampler mc --seed 3 --out %s", cfg, json) ==
         0);
   CHECK(strstr(out, "== capsule") && strstr(out, "R km") && strstr(out, "max deviation"));
@@ -475,7 +465,7 @@ TEST_CASE(offline_adaptive_sample_size)
 TEST_CASE(offline_adaptive_bad_input_writes_nothing)
 {
   setup();
-  char args[4096], json[512], cfg[512];
+  char json[512], cfg[512];
   snprintf(json, sizeof json, "%s/a.json", tmpdir);
   static const char *const bad[][2] = {
     { "--target-rel-ci 0", "--target-rel-ci 0: expected a number above 0" },
@@ -497,16 +487,12 @@ TEST_CASE(offline_adaptive_bad_input_writes_nothing)
   }
   /* in the file: exit 1, naming the key */
   snprintf(cfg, sizeof cfg, "%s/t.cfg", tmpdir);
-  snprintf(args, sizeof args,
-           "sed 's/  threads = 2;/  threads = 2; target_rel_ci = 0.0;/' %s/../deploy/missions/"
-           "change5-default.cfg > %s", harness_source_dir(), cfg);
-  CHECK(system(args) == 0);
+  CHECK(harness_mission_variant("s/  threads = 2;/  threads = 2; target_rel_ci = 0.0;/", cfg) ==
+        0);
   CHECK(runf("offline --config %s --out %s", cfg, json) == 1 &&
         strstr(out, "pipeline.target_rel_ci = 0 must be in (0, 1]"));
-  snprintf(args, sizeof args,
-           "sed 's/  threads = 2;/  threads = 2; target_rel_ci = 0.1; time_budget_s = -1;/' "
-           "%s/../deploy/missions/change5-default.cfg > %s", harness_source_dir(), cfg);
-  CHECK(system(args) == 0);
+  CHECK(harness_mission_variant(
+            "s/  threads = 2;/  threads = 2; target_rel_ci = 0.1; time_budget_s = -1;/", cfg) == 0);
   CHECK(runf("offline --config %s --out %s", cfg, json) == 1 &&
         strstr(out, "pipeline.time_budget_s = -1 s must be in (0, 86400]"));
   CHECK(!exists(json));

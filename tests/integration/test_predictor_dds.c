@@ -638,13 +638,9 @@ TEST_CASE(a_failing_computation_is_published_never_silent)
   CHECK(dir != NULL);
   if (!dir)
     return;
-  char cfg[128], cmd[512];
+  char cfg[128];
   snprintf(cfg, sizeof cfg, "%s/m.cfg", dir);
-  snprintf(cmd, sizeof cmd,
-           "sed 's/max_steps = 200000;/max_steps = 100;/' %s/../deploy/missions/"
-           "change5-default.cfg > %s && cp %s/../deploy/missions/*.wind %s/",
-           harness_source_dir(), cfg, harness_source_dir(), dir);
-  CHECK(system(cmd) == 0);
+  CHECK(harness_mission_variant("s/max_steps = 200000;/max_steps = 100;/", cfg) == 0);
   start_config = cfg;
   start();
   start_config = NULL;

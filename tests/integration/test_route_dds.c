@@ -380,14 +380,9 @@ TEST_CASE(advisory_and_route_carry_the_missions_definition)
   if (!dir)
     return;
   static char cfg[160];
-  char cmd[768];
   snprintf(cfg, sizeof cfg, "%s/containment.cfg", dir);
-  snprintf(cmd, sizeof cmd,
-           "sed 's/pipeline = \"envelope\";/pipeline = \"containment\";/' %s/../deploy/missions/"
-           "change5-default.cfg > %s && grep -q 'pipeline = \"containment\";' %s && "
-           "cp %s/../deploy/missions/*.wind %s/", harness_source_dir(), cfg, cfg,
-           harness_source_dir(), dir);
-  CHECK(system(cmd) == 0);
+  CHECK(harness_mission_variant("s/pipeline = \"envelope\";/pipeline = \"containment\";/", cfg) ==
+        0);
   int domain = itest_domain();
   char *dom = itest_domain_arg();
   char *clk = itest_clock_arg();

@@ -125,6 +125,19 @@ static json_object *get(json_object *o, const char *key)
   return v;
 }
 
+/* root's "bodies": the default mission's three, in its order (checked). */
+static json_object *default_bodies(json_object *root)
+{
+  json_object *bodies = get(root, "bodies");
+  CHECK(json_object_array_length(bodies) == 3);
+  static const char *names[3] = { "capsule", "cover", "drogue" };
+  for (size_t b = 0; b < 3 && b < json_object_array_length(bodies); b++) {
+    json_object *jb = json_object_array_get_idx(bodies, b);
+    CHECK(strcmp(json_object_get_string(get(jb, "name")), names[b]) == 0);
+  }
+  return bodies;
+}
+
 TEST_CASE(nominal_json_shape)
 {
   setup();
@@ -138,12 +151,9 @@ TEST_CASE(nominal_json_shape)
     teardown();
     return;
   }
-  json_object *bodies = get(root, "bodies");
-  CHECK(json_object_array_length(bodies) == 3);
-  static const char *names[3] = { "capsule", "cover", "drogue" };
-  for (size_t b = 0; b < 3 && b < json_object_array_length(bodies); b++) {
+  json_object *bodies = default_bodies(root);
+  for (size_t b = 0; b < json_object_array_length(bodies); b++) {
     json_object *jb = json_object_array_get_idx(bodies, b);
-    CHECK(strcmp(json_object_get_string(get(jb, "name")), names[b]) == 0);
     json_object *land = get(jb, "landing");
     double t = json_object_get_double(get(land, "time_s"));
     CHECK(t > 400.0 && t < 1500.0);
@@ -255,12 +265,9 @@ TEST_CASE(offline_json_shape)
   CHECK(json_object_get_int(get(root, "samples")) == 60);
   CHECK(strcmp(json_object_get_string(get(root, "sampler")), "mc") == 0);
   CHECK(json_object_get_double(get(root, "compute_ms")) > 0.0);
-  json_object *bodies = get(root, "bodies");
-  CHECK(json_object_array_length(bodies) == 3);
-  static const char *names[3] = { "capsule", "cover", "drogue" };
-  for (size_t b = 0; b < 3 && b < json_object_array_length(bodies); b++) {
+  json_object *bodies = default_bodies(root);
+  for (size_t b = 0; b < json_object_array_length(bodies); b++) {
     json_object *jb = json_object_array_get_idx(bodies, b);
-    CHECK(strcmp(json_object_get_string(get(jb, "name")), names[b]) == 0);
     json_object *el = get(jb, "expected_landing");
     CHECK(json_object_get_double(get(el, "time_s")) > 400.0);
     (void)get(el, "east_m");

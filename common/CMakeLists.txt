@@ -31,6 +31,6 @@ set_source_files_properties(${builtin_c} PROPERTIES COMPILE_OPTIONS "-Wno-overle
 
 # fp_node: node plumbing (participant, QoS profiles, signals, reject
 # counters).  DDS code: linked only by the process executables.
-add_library(fp_node STATIC src/node.c src/node_loop.c src/monitor_io.c)
+add_library(fp_node STATIC src/node.c src/node_loop.c src/node_publisher.c src/monitor_io.c)
 target_include_directories(fp_node PUBLIC include)
 target_link_libraries(fp_node PUBLIC fp_idl fp_common CycloneDDS::ddsc)

@@ -432,6 +432,21 @@ int fpn_publisher_clock(const char *node, const char *clock_arg, bool have_scale
   return 0;
 }
 
+int fpn_publisher_option(const char *node, int c, const char *arg, fpn_publisher_opts_t *o)
+{
+  int bad = 0;
+  switch (c) {
+  case 'd': o->domain = (int)fpn_parse_double(node, "--domain", arg, 0, 232, &bad); break;
+  case 'C': o->clock_arg = arg; break;
+  case 'k':
+    o->scale = fpn_parse_double(node, "--time-scale", arg, 0.01, 1000, &bad);
+    o->have_scale = true;
+    break;
+  default: return 0;
+  }
+  return bad ? -1 : 1;
+}
+
 void fpn_wind_to_msg(const wind_profile_t *w, const char *station, uint32_t seq,
                      double t_utc_s, fp_WindSounding *msg, fp_WindLevel *buf)
 {

@@ -40,30 +40,27 @@ static const char *usage_text =
 int main(int argc, char **argv)
 {
   static const struct option opts[] = {
-    { "sounding", required_argument, NULL, 'S' },  { "domain", required_argument, NULL, 'd' },
-    { "clock", required_argument, NULL, 'C' },     { "time-scale", required_argument, NULL, 'k' },
-    { "body", required_argument, NULL, 'B' },      { "mission", required_argument, NULL, 'M' },
+    FPN_PUBLISHER_LONGOPTS,
+    { "sounding", required_argument, NULL, 'S' },  { "body", required_argument, NULL, 'B' },
+    { "mission", required_argument, NULL, 'M' },
     { "bin", required_argument, NULL, 'b' },       { "pos-sigma", required_argument, NULL, 'p' },
     { "vel-sigma", required_argument, NULL, 'v' }, { "quiet", no_argument, NULL, 'q' },
     { "help", no_argument, NULL, 'h' },            { NULL, 0, NULL, 0 },
   };
   const char *sounding = NULL, *body = "capsule", *mission = "replay";
   fp_descent_mission_opts_t mo = fp_descent_mission_defaults();
-  double domain = -1, scale = 1.0, pos_sigma = FP_DESCENT_TRACK_POS_SIGMA_M,
-         vel_sigma = FP_DESCENT_TRACK_VEL_SIGMA_MPS;
+  double pos_sigma = FP_DESCENT_TRACK_POS_SIGMA_M, vel_sigma = FP_DESCENT_TRACK_VEL_SIGMA_MPS;
   int quiet = 0, bad = 0, c;
-  bool have_scale = false;
-  const char *clock_arg = NULL;
+  fpn_publisher_opts_t po = FPN_PUBLISHER_OPTS_UNSET;
   fp_clock_t clock;
   while ((c = getopt_long(argc, argv, "S:d:C:k:B:M:b:p:v:qh", opts, NULL)) != -1) {
+    int handled = fpn_publisher_option(NODE, c, optarg, &po);
+    if (handled < 0)
+      return 2;
+    if (handled > 0)
+      continue;
     switch (c) {
-    case 'C': clock_arg = optarg; break;
     case 'S': sounding = optarg; break;
-    case 'd': domain = parse_double("--domain", optarg, 0, 232, &bad); break;
-    case 'k':
-      scale = parse_double("--time-scale", optarg, 0.01, 1000, &bad);
-      have_scale = true;
-      break;
     case 'B': body = optarg; break;
     case 'M': mission = optarg; break;
     case 'b': mo.bin_m = parse_double("--bin", optarg, 1, 2000, &bad); break;
@@ -80,7 +77,7 @@ int main(int argc, char **argv)
     fprintf(stderr, NODE ": one descent file and --sounding are required\n%s", usage_text);
     return 2;
   }
-  if (fpn_publisher_clock(NODE, clock_arg, have_scale, scale, &clock) != 0)
+  if (fpn_publisher_clock(NODE, po.clock_arg, po.have_scale, po.scale, &clock) != 0)
     return 2;
 
   fp_descent_t d, s;
@@ -106,33 +103,16 @@ int main(int argc, char **argv)
     return 1;
   }
 
-  fpn_install_signals();
-  dds_entity_t pp = fpn_participant((int)domain);
-  if (pp < 0) {
-    fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
+  fpn_publisher_t pub;
+  if (fpn_publisher_open(NODE, &po, false, &pub) != 0)
     return 1;
-  }
-  dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0, 0);
-  dds_entity_t wr_wind = fpn_writer(pp, FPN_T_WIND, 0, 0);
-  dds_entity_t wr_track = fpn_writer(pp, FPN_T_TRACK, 0, 0);
-  if (wr_dep < 0 || wr_wind < 0 || wr_track < 0) {
-    fprintf(stderr, NODE ": creating writers failed\n");
-    return 1;
-  }
   static fpn_counters_t wc;
-  dds_sleepfor(DDS_MSECS(300)); /* let discovery finish */
-
-  double origin = fp_clock_now(&clock);
-  if (!quiet && clock.simulated) {
-    char spec[80];
-    fp_clock_spec(&clock, spec, sizeof spec);
-    printf(NODE ": clock %s (give the other processes --clock %s)\n", spec, spec);
-  }
+  double origin = fpn_publisher_origin(NODE, &clock, quiet);
   static fp_WindLevel wl[WIND_MAX_LEVELS];
   fp_WindSounding ws;
   /* the sounding's own time, its recorded age before the first fix */
   fpn_wind_to_msg(&w, s.name, 1, origin + (place.t_utc_s - t0), &ws, wl);
-  fpn_write(wr_wind, &ws, &wc, NODE, "WindSounding");
+  fpn_write(pub.wr_wind, &ws, &wc, NODE, "WindSounding");
   fp_DeploymentEvent de;
   memset(&de, 0, sizeof de);
   fp_strcpy(de.mission, sizeof de.mission, mission);
@@ -142,7 +122,7 @@ int main(int argc, char **argv)
   de.longitude_deg = dep.lon_deg;
   de.altitude_m = dep.height_m;
   fp_descent_state_motion(&dep, &de.speed_mps, &de.flight_path_deg, &de.azimuth_deg);
-  fpn_write(wr_dep, &de, &wc, NODE, "DeploymentEvent");
+  fpn_write(pub.wr_dep, &de, &wc, NODE, "DeploymentEvent");
   if (!quiet) {
     printf(NODE ": %s: deployment at %.6f %.6f %.0f m and sounding %s published; %zu fixes "
            "over %.0f s follow\n", d.name, dep.lat_deg, dep.lon_deg, dep.height_m, s.name,
@@ -176,7 +156,7 @@ int main(int argc, char **argv)
       tr.pos_sigma_m = pos_sigma;
       tr.vel_sigma_mps = vel_sigma;
       fp_strcpy(tr.source, sizeof tr.source, "replay GPS");
-      fpn_write(wr_track, &tr, &wc, NODE, "BodyTrack");
+      fpn_write(pub.wr_track, &tr, &wc, NODE, "BodyTrack");
     }
     if (!quiet && tau >= next_print) {
       next_print = tau + 30.0;
@@ -193,7 +173,7 @@ int main(int argc, char **argv)
            last->lat_deg, last->lon_deg, last->t_utc_s - t0);
   int rc = wc.write_failed ? 1 : 0;
   dds_sleepfor(DDS_MSECS(200)); /* let reliable samples drain */
-  dds_delete(pp);
+  dds_delete(pub.pp);
   fp_descent_free(&d);
   fp_descent_free(&s);
   return rc;

@@ -73,33 +73,31 @@ static void to_geodetic(const traj_scenario_t *s, const double y[6], double *lat
 int main(int argc, char **argv)
 {
   static const struct option opts[] = {
-    { "config", required_argument, NULL, 'c' },     { "domain", required_argument, NULL, 'd' },
-    { "seed", required_argument, NULL, 's' },       { "duration", required_argument, NULL, 'D' },
-    { "time-scale", required_argument, NULL, 'k' }, { "track-rate", required_argument, NULL, 'r' },
+    FPN_PUBLISHER_LONGOPTS,
+    { "config", required_argument, NULL, 'c' },     { "seed", required_argument, NULL, 's' },
+    { "duration", required_argument, NULL, 'D' },   { "track-rate", required_argument, NULL, 'r' },
     { "pos-noise", required_argument, NULL, 'p' },  { "vel-noise", required_argument, NULL, 'v' },
     { "dropout", required_argument, NULL, 'o' },    { "bad-rate", required_argument, NULL, 'b' },
     { "helicopters", required_argument, NULL, 'H' }, { "quiet", no_argument, NULL, 'q' },
-    { "id-prefix", required_argument, NULL, 'P' },  { "clock", required_argument, NULL, 'C' },
-    { "help", no_argument, NULL, 'h' },             { NULL, 0, NULL, 0 },
+    { "id-prefix", required_argument, NULL, 'P' },  { "help", no_argument, NULL, 'h' },
+    { NULL, 0, NULL, 0 },
   };
   const char *config = NULL, *id_prefix = "";
-  double domain = -1, seed = 1, duration = 1e9, scale = 1.0, rate = 1.0, pos_noise = 30.0,
+  double seed = 1, duration = 1e9, rate = 1.0, pos_noise = 30.0,
          vel_noise = 0.5, dropout = 0.05, bad_rate = 0.0, helis = 2;
   int quiet = 0, bad = 0, c;
-  bool have_scale = false;
-  const char *clock_arg = NULL;
+  fpn_publisher_opts_t po = FPN_PUBLISHER_OPTS_UNSET;
   fp_clock_t clock;
   while ((c = getopt_long(argc, argv, "c:d:s:D:k:r:p:v:o:b:H:P:C:qh", opts, NULL)) != -1) {
+    int handled = fpn_publisher_option(NODE, c, optarg, &po);
+    if (handled < 0)
+      return 2;
+    if (handled > 0)
+      continue;
     switch (c) {
-    case 'C': clock_arg = optarg; break;
     case 'c': config = optarg; break;
-    case 'd': domain = parse_double("--domain", optarg, 0, 232, &bad); break;
     case 's': seed = parse_double("--seed", optarg, 0, 4e9, &bad); break;
     case 'D': duration = parse_double("--duration", optarg, 0.1, 1e7, &bad); break;
-    case 'k':
-      scale = parse_double("--time-scale", optarg, 0.01, 1000, &bad);
-      have_scale = true;
-      break;
     case 'r': rate = parse_double("--track-rate", optarg, 0.01, 100, &bad); break;
     case 'p': pos_noise = parse_double("--pos-noise", optarg, 0.01, 10000, &bad); break;
     case 'v': vel_noise = parse_double("--vel-noise", optarg, 0.001, 100, &bad); break;
@@ -124,10 +122,9 @@ int main(int argc, char **argv)
     fprintf(stderr, NODE ": unexpected argument '%s'\n%s", argv[optind], usage_text);
     return 2;
   }
-  if (fpn_publisher_clock(NODE, clock_arg, have_scale, scale, &clock) != 0)
+  if (fpn_publisher_clock(NODE, po.clock_arg, po.have_scale, po.scale, &clock) != 0)
     return 2;
-  if (clock_arg)
-    scale = clock.simulated ? clock.scale : 1.0;
+  double scale = clock.simulated ? clock.scale : 1.0;
   static mission_t m;
   static traj_scenario_t s;
   static fpn_counters_t wc; /* writes: counted, failures logged */
@@ -186,41 +183,22 @@ int main(int argc, char **argv)
   for (int b = 0; b < s.n_bodies; b++)
     t_end = fmax(t_end, tb[b].t_land + 5.0);
 
-  fpn_install_signals();
-  dds_entity_t pp = fpn_participant((int)domain);
-  if (pp < 0) {
-    fprintf(stderr, NODE ": cannot create a DDS participant: %s\n", dds_strretcode(pp));
+  fpn_publisher_t pub;
+  if (fpn_publisher_open(NODE, &po, true, &pub) != 0)
     return 1;
-  }
-  dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0, 0);
-  dds_entity_t wr_wind = fpn_writer(pp, FPN_T_WIND, 0, 0);
-  dds_entity_t wr_track = fpn_writer(pp, FPN_T_TRACK, 0, 0);
-  dds_entity_t wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
-  if (wr_dep < 0 || wr_wind < 0 || wr_track < 0 || wr_heli < 0) {
-    fprintf(stderr, NODE ": creating writers failed\n");
-    return 1;
-  }
-  /* Let discovery finish so the first samples reach everyone. */
-  dds_sleepfor(DDS_MSECS(300));
-
   /* the deployment now on the run's clock; the messages carry that clock's
    * time, which the other processes judge on the same clock */
-  double origin = fp_clock_now(&clock), w0 = fp_mono_s();
-  if (!quiet && clock.simulated) {
-    char spec[80];
-    fp_clock_spec(&clock, spec, sizeof spec);
-    printf(NODE ": clock %s (give the other processes --clock %s)\n", spec, spec);
-  }
+  double origin = fpn_publisher_origin(NODE, &clock, quiet), w0 = fp_mono_s();
   static fp_WindLevel wl[WIND_MAX_LEVELS];
   fp_WindSounding ws;
   fpn_wind_to_msg(&m.wind, "sim", 1, origin, &ws, wl);
-  fpn_write(wr_wind, &ws, &wc, NODE, "WindSounding");
+  fpn_write(pub.wr_wind, &ws, &wc, NODE, "WindSounding");
   fp_DeploymentEvent de = { "", 1, origin, u.dep_lat_deg + dev[MF_LATITUDE],
                             u.dep_lon_deg + dev[MF_LONGITUDE], u.dep_alt_m + dev[MF_ALTITUDE],
                             u.dep_speed_mps + dev[MF_SPEED], u.dep_fpa_deg + dev[MF_FLIGHT_PATH],
                             fmod(u.dep_az_deg + dev[MF_AZIMUTH] + 360.0, 360.0) };
   fp_strcpy(de.mission, sizeof de.mission, m.key); /* the mission's key */
-  fpn_write(wr_dep, &de, &wc, NODE, "DeploymentEvent");
+  fpn_write(pub.wr_dep, &de, &wc, NODE, "DeploymentEvent");
   if (!quiet)
     printf(NODE ": deployment event and sounding published; time scale %g\n", scale);
 
@@ -254,7 +232,7 @@ int main(int argc, char **argv)
         tr.pos_sigma_m = pos_noise;
         tr.vel_sigma_mps = vel_noise;
         fp_strcpy(tr.source, sizeof tr.source, "sim radar");
-        fpn_write(wr_track, &tr, &wc, NODE, "BodyTrack");
+        fpn_write(pub.wr_track, &tr, &wc, NODE, "BodyTrack");
         if (bad_rate > 0.0 && gsl_rng_uniform(rng) < bad_rate) {
           /* one invalid sample of a kind the validators reject */
           fp_BodyTrack badt = tr;
@@ -265,7 +243,7 @@ int main(int argc, char **argv)
           case 2: badt.t_utc_s = origin - 100.0; break;
           default: badt.pos_sigma_m = -1.0; break;
           }
-          fpn_write(wr_track, &badt, &wc, NODE, "BodyTrack");
+          fpn_write(pub.wr_track, &badt, &wc, NODE, "BodyTrack");
         }
       }
     }
@@ -278,12 +256,12 @@ int main(int argc, char **argv)
                              { 3000.0, 9.0, 270.0, NAN, NAN } };
       fp_WindSounding bw = { "sim", ++ws.seq, origin + tau, false, { 3, 3, bl, false },
                              NAN, NAN, NAN };
-      fpn_write(wr_wind, &bw, &wc, NODE, "WindSounding");
+      fpn_write(pub.wr_wind, &bw, &wc, NODE, "WindSounding");
       fp_DeploymentEvent bd = de;
       bd.seq = ++de.seq;
       bd.t_utc_s = origin + tau;
       bd.speed_mps = NAN;
-      fpn_write(wr_dep, &bd, &wc, NODE, "DeploymentEvent");
+      fpn_write(pub.wr_dep, &bd, &wc, NODE, "DeploymentEvent");
     }
     if (helis > 0 && tau >= next_heli) {
       next_heli = tau + 1.0;
@@ -309,7 +287,7 @@ int main(int argc, char **argv)
         hs.vel_east_mps = v[0];
         hs.vel_north_mps = v[1];
         hs.vel_up_mps = v[2];
-        fpn_write(wr_heli, &hs, &wc, NODE, "HelicopterState");
+        fpn_write(pub.wr_heli, &hs, &wc, NODE, "HelicopterState");
       }
     }
     if (!quiet && tau >= next_print) {
@@ -325,7 +303,7 @@ int main(int argc, char **argv)
   if (wc.write_failed)
     rc = 1; /* a simulation that lost samples is not the recovery it claims */
   dds_sleepfor(DDS_MSECS(200)); /* let reliable samples drain */
-  dds_delete(pp);
+  dds_delete(pub.pp);
   for (int b = 0; b < s.n_bodies; b++) {
     free(tb[b].t);
     free(tb[b].y);

@@ -285,6 +285,41 @@ double fpn_parse_double(const char *node, const char *opt, const char *arg, doub
 int fpn_publisher_clock(const char *node, const char *clock_arg, bool have_scale, double scale,
                         fp_clock_t *clock);
 
+/* The options every publisher of inputs takes (telemetry_sim, fp_replay):
+ * --domain N (0 to 232; -1, not given: Cyclone's default), --clock SPEC
+ * and --time-scale K, for fpn_publisher_clock(). */
+typedef struct fpn_publisher_opts {
+  int domain;
+  const char *clock_arg; /* NULL: not given */
+  double scale;
+  bool have_scale;
+} fpn_publisher_opts_t;
+#define FPN_PUBLISHER_OPTS_UNSET { -1, NULL, 1.0, false }
+/* getopt_long entries for them ('d', 'C', 'k'). */
+#define FPN_PUBLISHER_LONGOPTS                                                \
+  { "domain", required_argument, NULL, 'd' },                                 \
+  { "clock", required_argument, NULL, 'C' },                                  \
+  { "time-scale", required_argument, NULL, 'k' }
+/* Handle getopt_long's c and optarg if c is one of them: 1 handled, 0 not
+ * one of them, -1 a bad value (printed as fpn_parse_double() does). */
+int fpn_publisher_option(const char *node, int c, const char *arg, fpn_publisher_opts_t *o);
+
+/* A publisher's participant and writers: deployment, wind, track, and with
+ * helicopters the helicopter states. */
+typedef struct fpn_publisher {
+  dds_entity_t pp, wr_dep, wr_wind, wr_track, wr_heli;
+} fpn_publisher_t;
+
+/* Start a publisher: signal handlers, the participant on o->domain, the
+ * writers, then 300 ms for discovery so that the first samples reach
+ * everyone.  0, or 1 (the exit status; "NODE: why" printed). */
+int fpn_publisher_open(const char *node, const fpn_publisher_opts_t *o, bool helicopters,
+                       fpn_publisher_t *p);
+
+/* Now on the publisher's clock (the deployment's time); a simulated clock's
+ * spec printed, unless quiet, for the --clock of the other processes. */
+double fpn_publisher_origin(const char *node, const fp_clock_t *clock, bool quiet);
+
 /* A wind profile as a WindSounding from `station` (seq, t_utc_s); its
  * levels go into buf (WIND_MAX_LEVELS entries, owned by the caller, which
  * must outlive msg).  Fields not named here are zero.  Used by every

@@ -4,6 +4,7 @@
 #include "fp/wind.h"
 
 #include <errno.h>
+#include <math.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -241,22 +242,18 @@ fpn_node_opts_t fpn_node_opts_default(const char *node)
 
 int fpn_parse_seconds(const char *node, const char *opt, const char *arg, double *out)
 {
-  char *end;
-  double v = strtod(arg, &end);
-  if (*arg == '\0' || *end || !(v >= 0.05 && v <= 86400.0)) {
+  if (!fp_parse_double(arg, 0.05, 86400.0, out)) {
     fprintf(stderr, "%s: %s %s: expected seconds from 0.05 to 86400\n", node, opt, arg);
     return -1;
   }
-  *out = v;
   return 1;
 }
 
 static int integer(const char *node, const char *opt, const char *arg, long lo, long hi,
                    int *out)
 {
-  char *end;
-  long v = strtol(arg, &end, 10);
-  if (*arg == '\0' || *end || v < lo || v > hi) {
+  long v;
+  if (!fp_parse_long(arg, lo, hi, &v)) {
     fprintf(stderr, "%s: %s %s: expected %ld to %ld\n", node, opt, arg, lo, hi);
     return -1;
   }
@@ -322,6 +319,20 @@ dds_return_t fpn_take_each(dds_entity_t rd, bool (*fn)(void *ctx, const void *sa
   if (changed)
     *changed = any;
   return n < 0 ? n : DDS_RETCODE_OK;
+}
+
+bool fpn_take_until(dds_entity_t rd, bool (*fn)(void *ctx, const void *sample), void *ctx,
+                    double timeout_s, double poll_s)
+{
+  double t0 = fp_mono_s();
+  while (fp_mono_s() - t0 < timeout_s) {
+    bool hit = false;
+    fpn_take_each(rd, fn, ctx, &hit);
+    if (hit)
+      return true;
+    dds_sleepfor((dds_duration_t)(poll_s * 1e9));
+  }
+  return false;
 }
 
 void fpn_reject_take(struct fpn_counters *c, const char *node, const char *what, dds_return_t rc)
@@ -393,9 +404,8 @@ double fpn_now_utc(void)
 double fpn_parse_double(const char *node, const char *opt, const char *arg, double lo,
                         double hi, int *bad)
 {
-  char *end;
-  double v = strtod(arg, &end);
-  if (*arg == '\0' || *end || !(v >= lo && v <= hi)) {
+  double v = NAN;
+  if (!fp_parse_double(arg, lo, hi, &v)) {
     fprintf(stderr, "%s: %s %s: expected a number from %g to %g\n", node, opt, arg, lo, hi);
     *bad = 1;
   }
@@ -420,6 +430,21 @@ int fpn_publisher_clock(const char *node, const char *clock_arg, bool have_scale
     *clock = (fp_clock_t){ true, fpn_now_utc(), scale };
   }
   return 0;
+}
+
+int fpn_publisher_option(const char *node, int c, const char *arg, fpn_publisher_opts_t *o)
+{
+  int bad = 0;
+  switch (c) {
+  case 'd': o->domain = (int)fpn_parse_double(node, "--domain", arg, 0, 232, &bad); break;
+  case 'C': o->clock_arg = arg; break;
+  case 'k':
+    o->scale = fpn_parse_double(node, "--time-scale", arg, 0.01, 1000, &bad);
+    o->have_scale = true;
+    break;
+  default: return 0;
+  }
+  return bad ? -1 : 1;
 }
 
 void fpn_wind_to_msg(const wind_profile_t *w, const char *station, uint32_t seq,

@@ -16,18 +16,14 @@
 #include <string.h>
 
 #include "fp/fileutil.h"
+#include "fp/text.h"
 #include "traj/pipeline.h"
 #include "traj/sampler.h"
 
 int cli_load(const char *config, mission_t *m, traj_scenario_t *s)
 {
   fp_error_t err;
-  fp_status_t rc = mission_load(config, m, &err);
-  if (rc != FP_OK) {
-    fprintf(stderr, "predictor: %s\n", err.msg);
-    return 1;
-  }
-  if (traj_scenario_create(s, m, &err) != FP_OK) {
+  if (traj_scenario_load(config, m, s, &err) != FP_OK) {
     fprintf(stderr, "predictor: %s\n", err.msg);
     return 1;
   }
@@ -56,14 +52,11 @@ void cli_print_mission(const mission_t *m, const traj_scenario_t *s)
 
 int cli_parse_long(const char *opt, const char *arg, long lo, long hi, long *out)
 {
-  char *end;
-  long v = strtol(arg, &end, 10);
-  if (*arg == '\0' || *end != '\0' || v < lo || v > hi) {
+  if (!fp_parse_long(arg, lo, hi, out)) {
     fprintf(stderr, "predictor: %s %s: expected a whole number from %ld to %ld\n", opt, arg,
             lo, hi);
     return 1;
   }
-  *out = v;
   return 0;
 }
 

@@ -5,6 +5,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <ftw.h>
+#include <math.h>
 #include <signal.h>
 #include <spawn.h>
 #include <stdio.h>
@@ -191,4 +192,98 @@ void itest_clock_wait(double t_utc_s)
 {
   while (itest_clock_now() < t_utc_s)
     dds_sleepfor(DDS_MSECS(20));
+}
+
+typedef struct advisory_wait {
+  const char *id;
+  double min_t_utc_s;
+  fp_SafetyAdvisory *out;
+  fp_BodyAdvice *bodies;
+} advisory_wait_t;
+
+static bool advisory_answers(void *ctx, const void *sample)
+{
+  const advisory_wait_t *w = ctx;
+  const fp_SafetyAdvisory *a = sample;
+  if ((w->id && strcmp(a->helicopter_id, w->id) != 0) || a->t_utc_s < w->min_t_utc_s)
+    return false;
+  *w->out = *a;
+  memcpy(w->bodies, a->bodies._buffer, a->bodies._length * sizeof *w->bodies);
+  w->out->bodies._buffer = w->bodies;
+  return true;
+}
+
+bool itest_advisory(dds_entity_t rd, const char *id, double min_t_utc_s, fp_SafetyAdvisory *out,
+                    fp_BodyAdvice *bodies, double timeout_s)
+{
+  advisory_wait_t w = { id, min_t_utc_s, out, bodies };
+  return fpn_take_until(rd, advisory_answers, &w, timeout_s, 0.01);
+}
+
+void itest_keep_pipeline(fp_FlightPipeline *keep, fp_PipelineLevel *lv,
+                         const fp_FlightPipeline *p)
+{
+  *keep = *p;
+  memcpy(lv, p->levels._buffer, p->levels._length * sizeof *lv);
+  keep->levels._buffer = lv;
+  for (uint32_t k = 0; k < p->levels._length; k++) {
+    lv[k].containment._buffer = NULL; /* the loan's, returned after the call */
+    lv[k].containment._length = 0;
+  }
+  keep->crossings._buffer = NULL;
+  keep->crossings._length = 0;
+}
+
+typedef struct level_wait {
+  uint32_t dep_seq;
+  double h_agl_m;
+  fp_FlightPipeline *keep;
+  fp_PipelineLevel *lv, *level;
+} level_wait_t;
+
+static bool capsule_level_answers(void *ctx, const void *sample)
+{
+  const level_wait_t *w = ctx;
+  const fp_FlightPipeline *p = sample;
+  if (strcmp(p->body, "capsule") != 0 || (w->dep_seq && p->deployment_seq != w->dep_seq))
+    return false;
+  for (uint32_t k = 0; k < p->levels._length; k++) {
+    const fp_PipelineLevel *l = &p->levels._buffer[k];
+    if (isnan(w->h_agl_m) || (l->h_agl_m == w->h_agl_m && l->state == fp_LEVEL_REACHED)) {
+      itest_keep_pipeline(w->keep, w->lv, p);
+      *w->level = *l;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool itest_capsule_level(dds_entity_t rd, uint32_t dep_seq, double h_agl_m, double timeout_s,
+                         fp_FlightPipeline *keep, fp_PipelineLevel *lv, fp_PipelineLevel *level)
+{
+  level_wait_t w = { dep_seq, h_agl_m, keep, lv, level };
+  return fpn_take_until(rd, capsule_level_answers, &w, timeout_s, 0.02);
+}
+
+uint64_t itest_status_count(dds_entity_t rd, const char *node, const char *reason)
+{
+  void *ptrs[16] = { NULL };
+  dds_sample_info_t info[16];
+  uint64_t c = 0;
+  int n = dds_read(rd, ptrs, info, 16, 16);
+  for (int i = 0; i < n; i++) {
+    const fp_NodeStatus *s = ptrs[i];
+    char why[200];
+    if (!info[i].valid_data || (node && strcmp(s->node, node) != 0) ||
+        fpn_status_forged(rd, &info[i], s, why, sizeof why))
+      continue;
+    if (!reason)
+      c = s->accepted;
+    for (uint32_t k = 0; reason && k < s->rejected._length; k++)
+      if (strcmp(s->rejected._buffer[k].reason, reason) == 0)
+        c = s->rejected._buffer[k].count;
+  }
+  if (n > 0)
+    dds_return_loan(rd, ptrs, n);
+  return c;
 }

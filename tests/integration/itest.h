@@ -9,6 +9,10 @@
 #include <stdint.h>
 #include <sys/types.h>
 
+#include <dds/dds.h>
+
+#include "flight_pipeline.h"
+
 /* Domain ids itest_domain() chooses from (Cyclone's default port mapping
  * ends at 232; the fixed-domain tools, demo 42 and benches 43/44, and the
  * namespace test's 7 lie below). */
@@ -79,5 +83,35 @@ int itest_stop(pid_t pid, int sig);
  * h above the origin's height along the local vertical. */
 void itest_point(double olat, double olon, double oalt, double e, double n, double h,
                  double *lat, double *lon, double *alt);
+
+/* The newest advisory on reader rd for helicopter id (NULL: any) answering a
+ * sample at min_t_utc_s or later (not its seq: the monitor re-advises, with
+ * a new seq, whenever the pipelines are written, republications included),
+ * taking every sample until one came or timeout_s passed.  *out is a copy
+ * whose bodies point into bodies[] (room for 8, the IDL bound); false when
+ * none came. */
+bool itest_advisory(dds_entity_t rd, const char *id, double min_t_utc_s, fp_SafetyAdvisory *out,
+                    fp_BodyAdvice *bodies, double timeout_s);
+
+/* *keep = *p with its levels copied into lv (room for p's levels), no
+ * crossings and no levels' containment radii (they point into the loan): a
+ * pipeline the test keeps after the loan is returned. */
+void itest_keep_pipeline(fp_FlightPipeline *keep, fp_PipelineLevel *lv,
+                         const fp_FlightPipeline *p);
+
+/* The newest capsule pipeline on reader rd, taking every sample until one
+ * came or timeout_s passed, from deployment dep_seq (0: any) with a level
+ * at h_agl_m that the trajectories reached (NAN: any with a level): kept
+ * in *keep with its levels in lv (room for fp_MAX_PIPELINE_LEVELS), that
+ * level (the first with NAN) copied to *level; false (nothing changed)
+ * when none came. */
+bool itest_capsule_level(dds_entity_t rd, uint32_t dep_seq, double h_agl_m, double timeout_s,
+                         fp_FlightPipeline *keep, fp_PipelineLevel *lv, fp_PipelineLevel *level);
+
+/* The count of reject `reason` (NULL: the accepted count) in the newest
+ * NodeStatus of node `node` (NULL: any node) on reader rd, read (not taken,
+ * so that a later call sees it again); 0 when there is none.  A status
+ * whose node name is not its writer's (fpn_status_forged) is passed over. */
+uint64_t itest_status_count(dds_entity_t rd, const char *node, const char *reason);
 
 #endif

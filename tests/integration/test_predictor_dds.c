@@ -200,23 +200,10 @@ static void sounding(fp_WindSounding *w, fp_WindLevel *lv, uint32_t seq, double 
   w->levels._length = w->levels._maximum = 5;
 }
 
+/* The predictor's count of reject `reason`. */
 static uint64_t rejected(const char *reason)
 {
-  void *ptrs[4] = { NULL };
-  dds_sample_info_t info[4];
-  uint64_t count = 0;
-  int n = dds_read(rd_stat, ptrs, info, 4, 4);
-  for (int i = 0; i < n; i++) {
-    if (!info[i].valid_data)
-      continue;
-    const fp_NodeStatus *st = ptrs[i];
-    for (uint32_t k = 0; k < st->rejected._length; k++)
-      if (strcmp(st->rejected._buffer[k].reason, reason) == 0)
-        count = st->rejected._buffer[k].count;
-  }
-  if (n > 0)
-    dds_return_loan(rd_stat, ptrs, n);
-  return count;
+  return itest_status_count(rd_stat, NULL, reason);
 }
 
 TEST_CASE(late_joiner_gets_pipelines_and_inputs_update_them)
@@ -484,29 +471,11 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
 {
   start();
   /* the plan, before any tracking */
-  double plan_radius = NAN, plan_miss_e = NAN, plan_miss_n = NAN, plan_lat = NAN, plan_lon = NAN,
-         plan_alt = NAN;
-  double t0 = fp_mono_s();
-  while (fp_mono_s() - t0 < 60.0 && isnan(plan_radius)) {
-    void *ptrs[8] = { NULL };
-    dds_sample_info_t info[8];
-    int n = dds_take(rd_pipe, ptrs, info, 8, 8);
-    for (int i = 0; i < n; i++) {
-      const fp_FlightPipeline *p = ptrs[i];
-      if (info[i].valid_data && strcmp(p->body, "capsule") == 0 && p->levels._length) {
-        plan_radius = p->levels._buffer[0].radius_m;
-        plan_miss_e = p->expected_landing_east_m;
-        plan_miss_n = p->expected_landing_north_m;
-        plan_lat = p->origin_latitude_deg;
-        plan_lon = p->origin_longitude_deg;
-        plan_alt = p->origin_altitude_m;
-      }
-    }
-    if (n > 0)
-      dds_return_loan(rd_pipe, ptrs, n);
-    dds_sleepfor(DDS_MSECS(20));
-  }
-  CHECK(!isnan(plan_radius));
+  static fp_FlightPipeline plan;
+  static fp_PipelineLevel plan_lv[fp_MAX_PIPELINE_LEVELS];
+  fp_PipelineLevel plan_ground = { .radius_m = NAN };
+  CHECK(itest_capsule_level(rd_pipe, 0, NAN, 60.0, &plan, plan_lv, &plan_ground));
+  double plan_radius = plan_ground.radius_m;
   /* the simulator: 20x real time for 12 s, i.e. tracking to 240 s after deployment;
    * seed 2 draws a truth landing about 3 km from the plan's expectation */
   const char *dir = itest_tmpdir();
@@ -524,7 +493,7 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
   itest_settle_init(&settle);
   bool sim_done = false, settled = false;
   int sim_status = -1;
-  t0 = fp_mono_s();
+  double t0 = fp_mono_s();
   /* until the simulator has ended and the predictor is idle (every track
    * computed); the simulator runs 12 s, 90 s only bounds a stuck predictor */
   while (!settled && fp_mono_s() - t0 < 90.0) {
@@ -562,7 +531,9 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
   if (f)
     fclose(f);
   CHECK(!isnan(tlat) && last.track_seq > 0);
-  double miss_plan = miss_m(plan_lat, plan_lon, plan_alt, plan_miss_e, plan_miss_n, tlat, tlon);
+  double miss_plan = miss_m(plan.origin_latitude_deg, plan.origin_longitude_deg,
+                           plan.origin_altitude_m, plan.expected_landing_east_m,
+                           plan.expected_landing_north_m, tlat, tlon);
   double miss_track = miss_m(last.origin_latitude_deg, last.origin_longitude_deg,
                              last.origin_altitude_m, last.expected_landing_east_m,
                              last.expected_landing_north_m, tlat, tlon);
@@ -667,13 +638,9 @@ TEST_CASE(a_failing_computation_is_published_never_silent)
   CHECK(dir != NULL);
   if (!dir)
     return;
-  char cfg[128], cmd[512];
+  char cfg[128];
   snprintf(cfg, sizeof cfg, "%s/m.cfg", dir);
-  snprintf(cmd, sizeof cmd,
-           "sed 's/max_steps = 200000;/max_steps = 100;/' %s/../deploy/missions/"
-           "change5-default.cfg > %s && cp %s/../deploy/missions/*.wind %s/",
-           harness_source_dir(), cfg, harness_source_dir(), dir);
-  CHECK(system(cmd) == 0);
+  CHECK(harness_mission_variant("s/max_steps = 200000;/max_steps = 100;/", cfg) == 0);
   start_config = cfg;
   start();
   start_config = NULL;

@@ -100,11 +100,7 @@ static int take_pipelines(void)
         forged_seen++;
       for (int k = 0; k < 3; k++)
         if (strcmp(p->body, bodies[k]) == 0 && p->status == fp_PIPELINE_OK) {
-          pipe_[k] = *p;
-          memcpy(pipe_lv[k], p->levels._buffer, p->levels._length * sizeof pipe_lv[k][0]);
-          pipe_[k].levels._buffer = pipe_lv[k];
-          pipe_[k].crossings._buffer = NULL;
-          pipe_[k].crossings._length = 0;
+          itest_keep_pipeline(&pipe_[k], pipe_lv[k], p);
           pipe_writer[k] = info[i].publication_handle;
           got++;
         }
@@ -500,55 +496,94 @@ static void track_once(void)
   track_level--;
 }
 
-TEST_CASE(killed_primaries_fail_over_within_the_lease)
+/* Advisories from index `from` on: how many said "no data", the longest gap
+ * (from t_start), and when the first not from writer `old` arrived. */
+static void adv_since(const adv_log_t *log, int from, double t_start, dds_instance_handle_t old,
+                      int *nodata, double *gap, double *first_other)
 {
-  range_t r;
-  range_up(&r, "fpc", 7, false);
-  pid_t pred_a = start_predictor(&r, 1, "20", "predictor-a");
-  start_predictor(&r, 2, "10", "predictor-b");
-  pid_t mon_a = start_monitor(&r, 3, "20", "safety_monitor-a");
-  start_monitor(&r, 4, "10", "safety_monitor-b");
-  pid_t route_a = start_route_as(&r, 5, "0.2", "20", "route_planner-a");
-  start_route_as(&r, 6, "0.2", "10", "route_planner-b");
-  range_enter(&r, 7, NULL);
+  *nodata = 0;
+  *gap = 0.0;
+  *first_other = NAN;
+  for (int i = from; i < log->n; i++) {
+    *nodata += log->v[i] == fp_NO_DATA;
+    *gap = fmax(*gap, log->t[i] - (i > from ? log->t[i - 1] : t_start));
+    if (isnan(*first_other) && log->writer[i] != old)
+      *first_other = log->t[i];
+  }
+}
+
+/* Primaries (ownership strength 20) and standbys (10) on hosts of their own:
+ * the predictor on 1 and 2, the safety monitor on 3 and 4, with `routes` the
+ * route planner on 5 and 6; the test on the next host, deployed and
+ * tracking until a tracked pipeline arrived (2 s at least, longer on a busy
+ * sanitizer build, at most TRACKED_MAX_S).  The primaries' pids (route 0
+ * without `routes`). */
+typedef struct primaries {
+  pid_t pred, mon, route;
+} primaries_t;
+
+static primaries_t failover_range_up(range_t *r, const char *tag, bool routes, adv_log_t *log)
+{
+  int test_host = routes ? 7 : 5;
+  range_up(r, tag, test_host, false);
+  primaries_t a = { 0, 0, 0 };
+  a.pred = start_predictor(r, 1, "20", "predictor-a");
+  start_predictor(r, 2, "10", "predictor-b");
+  a.mon = start_monitor(r, 3, "20", "safety_monitor-a");
+  start_monitor(r, 4, "10", "safety_monitor-b");
+  if (routes) {
+    a.route = start_route_as(r, 5, "0.2", "20", "route_planner-a");
+    start_route_as(r, 6, "0.2", "10", "route_planner-b");
+  }
+  range_enter(r, test_host, NULL);
   observer(true);
   dds_sleepfor(DDS_MSECS(1500));
   deploy();
   CHECK(wait_pipelines(1, 20.0));
-  static adv_log_t log;
   double t0 = fp_mono_s();
-  /* 2 s of tracking, longer until a tracked pipeline arrived (a busy
-   * sanitizer build computes slower), at most TRACKED_MAX_S */
   while (fp_mono_s() - t0 < 2.0 ||
          (pipe_[0].track_seq == 0 && fp_mono_s() - t0 < TRACKED_MAX_S)) {
     track_once();
-    fly(0.2, &log);
+    fly(0.2, log);
   }
-  /* the primary predictor's pipelines are the ones delivered */
-  dds_instance_handle_t primary = pipe_writer[0];
   CHECK(pipe_[0].track_seq > 0);
-  int before = log.n;
-  double t_kill = fp_mono_s();
-  itest_stop(pred_a, SIGKILL);
+  return a;
+}
+
+/* After the primary predictor stopped working at t_stop: tracks at 5 Hz,
+ * flying, until the pipelines come from another writer than `primary` (at
+ * most 5 s), then 1 s more.  When they first did (fp_mono_s()), or NaN. */
+static double standby_pipelines_at(dds_instance_handle_t primary, double t_stop, adv_log_t *log)
+{
   double t_fo = NAN;
-  while (fp_mono_s() - t_kill < 5.0 && isnan(t_fo)) {
+  while (fp_mono_s() - t_stop < 5.0 && isnan(t_fo)) {
     track_once();
     double t1 = fp_mono_s();
     while (fp_mono_s() - t1 < 0.2 && isnan(t_fo)) {
-      fly(0.02, &log);
+      fly(0.02, log);
       if (pipe_writer[0] != primary)
         t_fo = fp_mono_s();
     }
   }
-  fly(1.0, &log);
+  fly(1.0, log);
+  return t_fo;
+}
+
+TEST_CASE(killed_primaries_fail_over_within_the_lease)
+{
+  range_t r;
+  static adv_log_t log;
+  primaries_t a = failover_range_up(&r, "fpc", true, &log);
+  /* the primary predictor's pipelines are the ones delivered */
+  dds_instance_handle_t primary = pipe_writer[0];
+  int before = log.n;
+  double t_kill = fp_mono_s();
+  itest_stop(a.pred, SIGKILL);
+  double t_fo = standby_pipelines_at(primary, t_kill, &log);
   /* advisories went on, never "no data", never a gap */
-  double gap = 0.0;
-  int nodata = 0;
-  for (int i = before; i < log.n; i++) {
-    nodata += log.v[i] == fp_NO_DATA;
-    if (i > before)
-      gap = fmax(gap, log.t[i] - log.t[i - 1]);
-  }
+  int nodata;
+  double gap, unused;
+  adv_since(&log, before, t_kill, 0, &nodata, &gap, &unused);
   printf("predictor failover: the standby's pipelines arrive %.2f s after SIGKILL of the "
          "primary; advisories %d, none \"no data\": %d, longest gap %.2f s\n", t_fo - t_kill,
          log.n - before, nodata == 0, gap);
@@ -559,17 +594,10 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   dds_instance_handle_t mon_primary = log.writer[log.n - 1];
   before = log.n;
   double t_kill2 = fp_mono_s();
-  itest_stop(mon_a, SIGKILL);
+  itest_stop(a.mon, SIGKILL);
   fly(TAKEOVER_MAX_S + 0.5, &log);
-  double first_b = NAN;
-  gap = 0.0;
-  nodata = 0;
-  for (int i = before; i < log.n; i++) {
-    nodata += log.v[i] == fp_NO_DATA;
-    if (isnan(first_b) && log.writer[i] != mon_primary)
-      first_b = log.t[i];
-    gap = fmax(gap, log.t[i] - (i > before ? log.t[i - 1] : t_kill2));
-  }
+  double first_b;
+  adv_since(&log, before, t_kill2, mon_primary, &nodata, &gap, &first_b);
   printf("safety monitor failover: the standby's advisories arrive %.2f s after SIGKILL; "
          "longest gap %.2f s, \"no data\" %d\n", first_b - t_kill2, gap, nodata);
   printf("FIGURE monitor_failover_s %.3f\n", first_b - t_kill2);
@@ -587,7 +615,7 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   dds_instance_handle_t route_primary = routes.writer[routes.n - 1];
   int rbefore = routes.n;
   double t_kill3 = fp_mono_s();
-  itest_stop(route_a, SIGKILL);
+  itest_stop(a.route, SIGKILL);
   double t_end = fp_mono_s();
   while (fp_mono_s() - t_end < TAKEOVER_MAX_S + 0.5) {
     fly(0.1, &log);
@@ -606,22 +634,6 @@ TEST_CASE(killed_primaries_fail_over_within_the_lease)
   range_down(&r);
 }
 
-/* Advisories from index `from` on: how many said "no data", the longest gap
- * (from t_start), and when the first not from writer `old` arrived. */
-static void adv_since(const adv_log_t *log, int from, double t_start, dds_instance_handle_t old,
-                      int *nodata, double *gap, double *first_other)
-{
-  *nodata = 0;
-  *gap = 0.0;
-  *first_other = NAN;
-  for (int i = from; i < log->n; i++) {
-    *nodata += log->v[i] == fp_NO_DATA;
-    *gap = fmax(*gap, log->t[i] - (i > from ? log->t[i - 1] : t_start));
-    if (isnan(*first_other) && log->writer[i] != old)
-      *first_other = log->t[i];
-  }
-}
-
 /*
  * The primary predictor, then the primary safety monitor, stop working
  * without dying: SIGSTOP (hang = false), or the main thread parked by the
@@ -634,42 +646,15 @@ static void stalled_primaries_fail_over(const char *tag, bool hang)
   if (hang)
     CHECK(setenv("FP_TEST_HOOKS", "1", 1) == 0); /* every process started from here */
   range_t r;
-  range_up(&r, tag, 5, false);
-  pid_t pred_a = start_predictor(&r, 1, "20", "predictor-a");
-  start_predictor(&r, 2, "10", "predictor-b");
-  pid_t mon_a = start_monitor(&r, 3, "20", "safety_monitor-a");
-  start_monitor(&r, 4, "10", "safety_monitor-b");
-  range_enter(&r, 5, NULL);
-  observer(true);
-  dds_sleepfor(DDS_MSECS(1500));
-  deploy();
-  CHECK(wait_pipelines(1, 20.0));
   static adv_log_t log;
-  double t0 = fp_mono_s();
-  /* 2 s of tracking, longer until a tracked pipeline arrived (a busy
-   * sanitizer build computes slower), at most TRACKED_MAX_S */
-  while (fp_mono_s() - t0 < 2.0 ||
-         (pipe_[0].track_seq == 0 && fp_mono_s() - t0 < TRACKED_MAX_S)) {
-    track_once();
-    fly(0.2, &log);
-  }
+  primaries_t a = failover_range_up(&r, tag, false, &log);
   dds_instance_handle_t primary = pipe_writer[0];
-  CHECK(pipe_[0].track_seq > 0 && log.n > 5);
+  CHECK(log.n > 5);
   /* the predictor */
   int before = log.n;
   double t_stall = fp_mono_s();
-  CHECK(kill(pred_a, sig) == 0);
-  double t_fo = NAN;
-  while (fp_mono_s() - t_stall < 5.0 && isnan(t_fo)) {
-    track_once();
-    double t1 = fp_mono_s();
-    while (fp_mono_s() - t1 < 0.2 && isnan(t_fo)) {
-      fly(0.02, &log);
-      if (pipe_writer[0] != primary)
-        t_fo = fp_mono_s();
-    }
-  }
-  fly(1.0, &log);
+  CHECK(kill(a.pred, sig) == 0);
+  double t_fo = standby_pipelines_at(primary, t_stall, &log);
   int nodata;
   double gap, unused;
   adv_since(&log, before, t_stall, 0, &nodata, &gap, &unused);
@@ -680,12 +665,12 @@ static void stalled_primaries_fail_over(const char *tag, bool hang)
   printf("FIGURE predictor_failover_%s_s %.3f\n", how, t_fo - t_stall);
   CHECK(!isnan(t_fo) && t_fo - t_stall < TAKEOVER_MAX_S);
   CHECK(nodata == 0 && gap < 0.5);
-  CHECK(kill(pred_a, 0) == 0); /* still there: stopped or hung, not dead */
+  CHECK(kill(a.pred, 0) == 0); /* still there: stopped or hung, not dead */
   /* the safety monitor */
   dds_instance_handle_t mon_primary = log.writer[log.n - 1];
   before = log.n;
   double t_stall2 = fp_mono_s();
-  CHECK(kill(mon_a, sig) == 0);
+  CHECK(kill(a.mon, sig) == 0);
   fly(TAKEOVER_MAX_S + 0.5, &log);
   double first_b;
   adv_since(&log, before, t_stall2, mon_primary, &nodata, &gap, &first_b);
@@ -694,7 +679,7 @@ static void stalled_primaries_fail_over(const char *tag, bool hang)
   printf("FIGURE monitor_failover_%s_s %.3f\n", how, first_b - t_stall2);
   CHECK(!isnan(first_b) && first_b - t_stall2 < TAKEOVER_MAX_S);
   CHECK(gap < TAKEOVER_MAX_S && nodata == 0);
-  CHECK(kill(mon_a, 0) == 0);
+  CHECK(kill(a.mon, 0) == 0);
   dds_delete(pp);
   range_down(&r);
 }
@@ -744,32 +729,9 @@ TEST_CASE(restarted_predictor_republishes)
   range_down(&r);
 }
 
-static uint64_t status_count(const char *node, const char *reason)
-{
-  void *ptrs[16] = { NULL };
-  dds_sample_info_t info[16];
-  uint64_t c = 0;
-  int n = dds_read(rd_stat, ptrs, info, 16, 16);
-  for (int i = 0; i < n; i++) {
-    const fp_NodeStatus *s = ptrs[i];
-    char why[200];
-    if (!info[i].valid_data || strcmp(s->node, node) != 0 ||
-        fpn_status_forged(rd_stat, &info[i], s, why, sizeof why))
-      continue;
-    if (!reason)
-      c = s->accepted;
-    for (uint32_t k = 0; reason && k < s->rejected._length; k++)
-      if (strcmp(s->rejected._buffer[k].reason, reason) == 0)
-        c = s->rejected._buffer[k].count;
-  }
-  if (n > 0)
-    dds_return_loan(rd_stat, ptrs, n);
-  return c;
-}
-
 /* Count the NodeStatus samples with health "FORGED-ok" not read before:
  * accepted (their node name is their writer's) and rejected.  They are
- * read, not taken: status_count reads the others later. */
+ * read, not taken: itest_status_count reads the others later. */
 static void forged_statuses(int *accepted, int *rejected)
 {
   void *ptrs[16] = { NULL };
@@ -888,7 +850,7 @@ TEST_CASE(security_keeps_out_the_unauthorised)
              strncmp(line, "SafetyAdvisory", 14) == 0 || strncmp(line, "NodeStatus", 10) == 0;
   if (f)
     fclose(f);
-  uint64_t invalid = status_count("safety_monitor", "pipeline_invalid");
+  uint64_t invalid = itest_status_count(rd_stat, "safety_monitor", "pipeline_invalid");
   printf("security: tracked pipeline %d, advisories with data %d, routes %d; the uncertified monitor "
          "printed %d samples, %d intruder advisories, forged pipelines seen %d; forger with a "
          "valid certificate exited %d (3: refused), the uncertified one %d; monitor "

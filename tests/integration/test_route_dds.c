@@ -38,36 +38,6 @@ typedef struct circle {
 
 static dds_entity_t pp, rd_pipe, rd_route, rd_stat, rd_adv, wr_heli, wr_req;
 
-/* The newest advisory for helicopter id answering a sample at min_t_utc_s or
- * later (not its seq: the monitor re-advises every helicopter, with a new
- * seq, whenever the pipelines are written, republications included). */
-static bool advisory_for(const char *id, double min_t_utc_s, fp_SafetyAdvisory *out,
-                         fp_BodyAdvice *bodies, double timeout)
-{
-  double t0 = fp_mono_s();
-  while (fp_mono_s() - t0 < timeout) {
-    void *ptrs[16] = { NULL };
-    dds_sample_info_t info[16];
-    int n = dds_take(rd_adv, ptrs, info, 16, 16);
-    bool hit = false;
-    for (int i = 0; i < n; i++) {
-      const fp_SafetyAdvisory *a = ptrs[i];
-      if (info[i].valid_data && strcmp(a->helicopter_id, id) == 0 && a->t_utc_s >= min_t_utc_s) {
-        *out = *a;
-        memcpy(bodies, a->bodies._buffer, a->bodies._length * sizeof *bodies);
-        out->bodies._buffer = bodies;
-        hit = true;
-      }
-    }
-    if (n > 0)
-      dds_return_loan(rd_adv, ptrs, n);
-    if (hit)
-      return true;
-    dds_sleepfor(DDS_MSECS(10));
-  }
-  return false;
-}
-
 /* The newest pipeline per body, every sample also told to `settle`; true
  * once all have one from a deployment. */
 static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512],
@@ -82,13 +52,8 @@ static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512]
       if (info[i].valid_data)
         itest_settle_see(settle, p->body, p->seq);
       for (int k = 0; info[i].valid_data && k < NB; k++)
-        if (strcmp(p->body, names[k]) == 0 && p->status == fp_PIPELINE_OK) {
-          keep[k] = *p;
-          memcpy(lv[k], p->levels._buffer, p->levels._length * sizeof lv[k][0]);
-          keep[k].levels._buffer = lv[k];
-          keep[k].crossings._buffer = NULL;
-          keep[k].crossings._length = 0;
-        }
+        if (strcmp(p->body, names[k]) == 0 && p->status == fp_PIPELINE_OK)
+          itest_keep_pipeline(&keep[k], lv[k], p);
     }
     dds_return_loan(rd_pipe, ptrs, n);
   }
@@ -100,28 +65,26 @@ static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512]
 
 /* The newest route for id answering a sample or request at min_t_utc_s or
  * later (the planner's seq counts its own publications, as the monitor's). */
+typedef struct route_wait {
+  const char *id;
+  double min_t_utc_s;
+  fp_SearchRoute *out;
+} route_wait_t;
+
+static bool route_answers(void *ctx, const void *sample)
+{
+  const route_wait_t *w = ctx;
+  const fp_SearchRoute *r = sample;
+  if (strcmp(r->helicopter_id, w->id) != 0 || r->t_utc_s < w->min_t_utc_s)
+    return false;
+  *w->out = *r;
+  return true;
+}
+
 static bool route_for(const char *id, double min_t_utc_s, fp_SearchRoute *out, double timeout)
 {
-  double t0 = fp_mono_s();
-  while (fp_mono_s() - t0 < timeout) {
-    void *ptrs[8] = { NULL };
-    dds_sample_info_t info[8];
-    int n = dds_take(rd_route, ptrs, info, 8, 8);
-    bool hit = false;
-    for (int i = 0; i < n; i++) {
-      const fp_SearchRoute *r = ptrs[i];
-      if (info[i].valid_data && strcmp(r->helicopter_id, id) == 0 && r->t_utc_s >= min_t_utc_s) {
-        *out = *r;
-        hit = true;
-      }
-    }
-    if (n > 0)
-      dds_return_loan(rd_route, ptrs, n);
-    if (hit)
-      return true;
-    dds_sleepfor(DDS_MSECS(10));
-  }
-  return false;
+  route_wait_t w = { id, min_t_utc_s, out };
+  return fpn_take_until(rd_route, route_answers, &w, timeout, 0.01);
 }
 
 /* Every route seen while the pipelines change: which helicopter sample it
@@ -153,23 +116,10 @@ static void take_answers(dds_entity_t rd)
   }
 }
 
+/* The route planner's count of reject `reason`. */
 static uint64_t rejected(const char *reason)
 {
-  void *ptrs[8] = { NULL };
-  dds_sample_info_t info[8];
-  uint64_t c = 0;
-  int n = dds_read(rd_stat, ptrs, info, 8, 8);
-  for (int i = 0; i < n; i++) {
-    const fp_NodeStatus *s = ptrs[i];
-    if (!info[i].valid_data || strcmp(s->node, "route_planner") != 0)
-      continue;
-    for (uint32_t k = 0; k < s->rejected._length; k++)
-      if (strcmp(s->rejected._buffer[k].reason, reason) == 0)
-        c = s->rejected._buffer[k].count;
-  }
-  if (n > 0)
-    dds_return_loan(rd_stat, ptrs, n);
-  return c;
+  return itest_status_count(rd_stat, "route_planner", reason);
 }
 
 /* Sample the straight leg a -> b flown from t0 at v: never inside circle k
@@ -357,7 +307,7 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   CHECK(dds_write(wr_heli, &in) == 0);
   fp_SafetyAdvisory adv;
   fp_BodyAdvice advb[8];
-  CHECK(advisory_for("into-capsule", in.t_utc_s, &adv, advb, 30.0));
+  CHECK(itest_advisory(rd_adv, "into-capsule", in.t_utc_s, &adv, advb, 30.0));
   const fp_BodyAdvice *ca = adv.bodies._length ? &adv.bodies._buffer[0] : NULL;
   CHECK(ca && strcmp(ca->body, "capsule") == 0);
   if (ca) {
@@ -378,7 +328,7 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   in.t_utc_s = origin + safe_below + 5.0;
   itest_clock_wait(in.t_utc_s); /* samples from the future are rejected */
   CHECK(dds_write(wr_heli, &in) == 0);
-  CHECK(advisory_for("into-capsule", in.t_utc_s, &adv, advb, 30.0));
+  CHECK(itest_advisory(rd_adv, "into-capsule", in.t_utc_s, &adv, advb, 30.0));
   ca = adv.bodies._length ? &adv.bodies._buffer[0] : NULL;
   CHECK(ca && ca->verdict == fp_SAFE_BY_TIME);
 
@@ -430,14 +380,9 @@ TEST_CASE(advisory_and_route_carry_the_missions_definition)
   if (!dir)
     return;
   static char cfg[160];
-  char cmd[768];
   snprintf(cfg, sizeof cfg, "%s/containment.cfg", dir);
-  snprintf(cmd, sizeof cmd,
-           "sed 's/pipeline = \"envelope\";/pipeline = \"containment\";/' %s/../deploy/missions/"
-           "change5-default.cfg > %s && grep -q 'pipeline = \"containment\";' %s && "
-           "cp %s/../deploy/missions/*.wind %s/", harness_source_dir(), cfg, cfg,
-           harness_source_dir(), dir);
-  CHECK(system(cmd) == 0);
+  CHECK(harness_mission_variant("s/pipeline = \"envelope\";/pipeline = \"containment\";/", cfg) ==
+        0);
   int domain = itest_domain();
   char *dom = itest_domain_arg();
   char *clk = itest_clock_arg();
@@ -512,7 +457,7 @@ TEST_CASE(advisory_and_route_carry_the_missions_definition)
   CHECK(dds_write(wr_heli, &h) == 0);
   fp_SafetyAdvisory a;
   fp_BodyAdvice bb[8];
-  CHECK(advisory_for("rescue-c", h.t_utc_s, &a, bb, 30.0));
+  CHECK(itest_advisory(rd_adv, "rescue-c", h.t_utc_s, &a, bb, 30.0));
   CHECK(a.definition == fp_DEF_CONTAINMENT && a.definition_probability == 0.97);
   const fp_BodyAdvice *capb = NULL;
   for (uint32_t k = 0; k < a.bodies._length; k++)

@@ -195,6 +195,13 @@ int fpn_node_option(int c, const char *arg, const char *node, fpn_node_opts_t *o
 dds_return_t fpn_take_each(dds_entity_t rd, bool (*fn)(void *ctx, const void *sample), void *ctx,
                            bool *changed);
 
+/* fpn_take_each() again every poll_s until fn returned true for a sample
+ * (that call's samples all handed to fn first) or timeout_s passed: true
+ * when one did.  For tools and tests that wait for an answer; a process's
+ * loop waits on its waitset instead. */
+bool fpn_take_until(dds_entity_t rd, bool (*fn)(void *ctx, const void *sample), void *ctx,
+                    double timeout_s, double poll_s);
+
 /* Count a failed fpn_take_each() (rc < 0) as a reject of reason
  * "take_error" of topic `what`; nothing when rc >= 0. */
 void fpn_reject_take(struct fpn_counters *c, const char *node, const char *what, dds_return_t rc);
@@ -277,6 +284,41 @@ double fpn_parse_double(const char *node, const char *opt, const char *arg, doub
  * returns 2 (the exit status of a bad argument). */
 int fpn_publisher_clock(const char *node, const char *clock_arg, bool have_scale, double scale,
                         fp_clock_t *clock);
+
+/* The options every publisher of inputs takes (telemetry_sim, fp_replay):
+ * --domain N (0 to 232; -1, not given: Cyclone's default), --clock SPEC
+ * and --time-scale K, for fpn_publisher_clock(). */
+typedef struct fpn_publisher_opts {
+  int domain;
+  const char *clock_arg; /* NULL: not given */
+  double scale;
+  bool have_scale;
+} fpn_publisher_opts_t;
+#define FPN_PUBLISHER_OPTS_UNSET { -1, NULL, 1.0, false }
+/* getopt_long entries for them ('d', 'C', 'k'). */
+#define FPN_PUBLISHER_LONGOPTS                                                \
+  { "domain", required_argument, NULL, 'd' },                                 \
+  { "clock", required_argument, NULL, 'C' },                                  \
+  { "time-scale", required_argument, NULL, 'k' }
+/* Handle getopt_long's c and optarg if c is one of them: 1 handled, 0 not
+ * one of them, -1 a bad value (printed as fpn_parse_double() does). */
+int fpn_publisher_option(const char *node, int c, const char *arg, fpn_publisher_opts_t *o);
+
+/* A publisher's participant and writers: deployment, wind, track, and with
+ * helicopters the helicopter states. */
+typedef struct fpn_publisher {
+  dds_entity_t pp, wr_dep, wr_wind, wr_track, wr_heli;
+} fpn_publisher_t;
+
+/* Start a publisher: signal handlers, the participant on o->domain, the
+ * writers, then 300 ms for discovery so that the first samples reach
+ * everyone.  0, or 1 (the exit status; "NODE: why" printed). */
+int fpn_publisher_open(const char *node, const fpn_publisher_opts_t *o, bool helicopters,
+                       fpn_publisher_t *p);
+
+/* Now on the publisher's clock (the deployment's time); a simulated clock's
+ * spec printed, unless quiet, for the --clock of the other processes. */
+double fpn_publisher_origin(const char *node, const fp_clock_t *clock, bool quiet);
 
 /* A wind profile as a WindSounding from `station` (seq, t_utc_s); its
  * levels go into buf (WIND_MAX_LEVELS entries, owned by the caller, which

@@ -99,7 +99,15 @@ static void advise(dds_entity_t wr, size_t i)
   safety_advisory_t a;
   safety_check_hist(&h->last, st.pipes.names, st.pipes.n_bodies, ps, prev, &clk, &st.def, &a);
   safety_verdict_t plain = a.overall;
-  safety_calm(&h->hold, &st.release, ps, &a);
+  /* the same sample on each body's pipeline before, of the same deployment
+   * (the calm rule releases on two pipelines in a row) */
+  const pv_pipeline_t *pb[SAFETY_MAX_BODIES];
+  for (size_t k = 0; k < st.pipes.n_bodies; k++)
+    pb[k] = ps[k] && prev[k] && prev[k]->t_origin_utc_s == ps[k]->t_origin_utc_s ? prev[k]
+                                                                               : NULL;
+  safety_advisory_t before;
+  safety_check(&h->last, st.pipes.names, st.pipes.n_bodies, pb, &clk, &st.def, &before);
+  safety_calm(&h->hold, &st.release, ps, &before, &a);
   fp_SafetyAdvisory msg;
   fp_BodyAdvice buf[8];
   sio_advisory_to_msg(&a, st.table.slot[i].id, ++h->seq, h->last.t_utc_s, &msg, buf);

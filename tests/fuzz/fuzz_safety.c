@@ -29,7 +29,8 @@
  *   - with a previous pipeline per body (safety_check_hist) a body differs
  *     only where the sample predates its passage and that pipeline was
  *     current at the sample's time, and then it is that pipeline's verdict;
- *   - the calm rule (safety_calm, from a held state and release margin
+ *   - the calm rule (safety_calm, from a held state and release margin,
+ *     the release on the current and the previous pipelines
  *     read after the rest) keeps every AT RISK, makes nothing safe, and
  *     holds only a body safe by distance within the margin, with a finite
  *     heading.
@@ -236,8 +237,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                                                                : 1.8e9 + fz_num(&f, 1.0);
   }
   safety_release_t rel = { fabs(fz_num(&f, 0.01)), fabs(fz_num(&f, 1.0)) };
+  /* the same sample on the previous pipelines (the second of the two in a
+   * row the release needs) */
+  safety_advisory_t before;
+  safety_check(&h, names, nb, prev, &clk, &def, &before);
   safety_advisory_t c = a;
-  safety_calm(&hold, &rel, ps, &c);
+  safety_calm(&hold, &rel, ps, &before, &c);
   bool c_risk = false;
   for (size_t k = 0; k < c.n; k++) {
     const safety_body_result_t *r0 = &a.body[k], *r = &c.body[k];
@@ -248,7 +253,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
       FZ_CHECK(r->verdict == r0->verdict);
     if (r->held)
       FZ_CHECK(r0->verdict == SAFETY_SAFE_BY_DISTANCE && r->verdict == SAFETY_AT_RISK &&
-               !(r0->margin_m > safety_release_margin(&rel, r0->radius_m)) &&
+               (!(r0->margin_m > safety_release_margin(&rel, r0->radius_m)) ||
+                safety_within_release(&rel, &before.body[k])) &&
                isfinite(r->escape_heading_deg) && r->escape_heading_deg >= 0.0 &&
                r->escape_heading_deg < 360.0);
   }

@@ -444,7 +444,7 @@ static safety_advisory_t calm1(safety_hold_t *h, const pv_pipeline_t *p, safety_
 {
   const pv_pipeline_t *ps[1] = { p };
   safety_advisory_t a = check1(p, s);
-  safety_calm(h, &REL, ps, &a);
+  safety_calm(h, &REL, ps, NULL, &a);
   return a;
 }
 
@@ -487,7 +487,7 @@ TEST_CASE(calm_verdicts_hold_until_the_margin_then_release_there)
     safety_clock_t clk = { T0 + 60.0, 1000.0, 5.0 };
     safety_heli_t fut = heli(3000.0, 2050.0, 1000.0, 90.0);
     safety_check(&fut, one, 1, ps, &clk, NULL, &a);
-    safety_calm(&h, &REL, ps, &a);
+    safety_calm(&h, &REL, ps, NULL, &a);
     CHECK(a.overall == SAFETY_NO_DATA);
   }
   a = calm1(&h, &p, heli(3000.0, 2050.0, 1000.0, 67.0));
@@ -507,10 +507,69 @@ TEST_CASE(calm_verdicts_hold_until_the_margin_then_release_there)
   safety_release_t off = { 0.0, 0.0 };
   const pv_pipeline_t *ps[1] = { &p };
   a = check1(&p, heli(3000.0, 1000.0, 1000.0, 73.0));
-  safety_calm(&h, &off, ps, &a);
+  safety_calm(&h, &off, ps, NULL, &a);
   CHECK(a.overall == SAFETY_AT_RISK);
   a = check1(&p, heli(3000.0, 2000.5, 1000.0, 74.0));
-  safety_calm(&h, &off, ps, &a);
+  safety_calm(&h, &off, ps, NULL, &a);
+  CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE);
+}
+
+/* A boundary that jitters by more than the margin (issue 19's demo: the
+ * cover's pipeline at heli-2's height moved 147 m between two consecutive
+ * pipelines, released heli-2 and caught it again at once): the release
+ * needs the margin on the body's current pipeline and on the one before. */
+TEST_CASE(calm_release_needs_the_margin_on_two_pipelines_in_a_row)
+{
+  static pv_pipeline_t p1, p2, p3;
+  make(&p1, "capsule"); /* at 1000 m: radius 2000 m about (3000, 0) */
+  p2 = p1;
+  p2.seq = p1.seq + 1;
+  p2.level[1].radius_m = 1850.0; /* the boundary 150 m in */
+  p3 = p2;
+  p3.seq = p2.seq + 1;
+  const pv_pipeline_t *ps[1];
+  safety_hold_t h;
+  safety_hold_reset(&h);
+  safety_heli_t s = heli(3000.0, 1990.0, 1000.0, 61.0); /* 10 m inside p1 */
+  safety_advisory_t a = check1(&p1, s);
+  ps[0] = &p1;
+  safety_calm(&h, &REL, ps, NULL, &a);
+  CHECK(a.overall == SAFETY_AT_RISK && !a.body[0].held);
+  /* p2 arrives: 140 m outside it, but 10 m inside p1, the one before: held */
+  s = heli(3000.0, 1990.0, 1000.0, 62.0);
+  a = check1(&p2, s);
+  safety_advisory_t before = check1(&p1, s);
+  CHECK(a.body[0].verdict == SAFETY_SAFE_BY_DISTANCE && a.body[0].margin_m > 100.0);
+  ps[0] = &p2;
+  safety_calm(&h, &REL, ps, &before, &a);
+  CHECK(a.overall == SAFETY_AT_RISK && a.body[0].held);
+  CHECK(strstr(a.body[0].reason, "on the one before") != NULL);
+  /* without the one before (the caller gives none) the margin alone rules */
+  safety_hold_t h2;
+  safety_hold_reset(&h2);
+  h2.held[0] = true;
+  h2.t_origin_utc_s[0] = T0;
+  safety_advisory_t a2 = check1(&p2, s);
+  safety_calm(&h2, &REL, ps, NULL, &a2);
+  CHECK(a2.overall == SAFETY_SAFE_BY_DISTANCE);
+  /* p3 as p2: beyond the margin on both: released */
+  s = heli(3000.0, 1990.0, 1000.0, 63.0);
+  a = check1(&p3, s);
+  before = check1(&p2, s);
+  ps[0] = &p3;
+  safety_calm(&h, &REL, ps, &before, &a);
+  CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE && !h.held[0]);
+  /* before that says safe by time or no data does not hold */
+  s = heli(3000.0, 1990.0, 1000.0, 64.0);
+  a = check1(&p1, s);
+  ps[0] = &p1;
+  safety_calm(&h, &REL, ps, NULL, &a);
+  CHECK(a.overall == SAFETY_AT_RISK);
+  a = check1(&p2, s);
+  before = check1(&p1, heli(3000.0, 1990.0, 1000.0, 700.0)); /* after p1's safe time */
+  CHECK(before.body[0].verdict == SAFETY_SAFE_BY_TIME);
+  ps[0] = &p2;
+  safety_calm(&h, &REL, ps, &before, &a);
   CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE);
 }
 
@@ -587,16 +646,19 @@ static void random_pipe(pv_pipeline_t *p, const char *name, double origin)
 TEST_CASE(calm_verdicts_never_safe_where_at_risk_and_release_exactly_by_the_rule)
 {
   enum { NB = 3, TRACKS = 400, STEPS = 300 };
-  static pv_pipeline_t pipes[NB];
+  static pv_pipeline_t pipes[NB], olds[NB];
   const char *names[NB] = { "capsule", "cover", "drogue" };
   const pv_pipeline_t *ps[NB] = { &pipes[0], &pipes[1], &pipes[2] };
+  const pv_pipeline_t *pb[NB] = { NULL, NULL, NULL }; /* the one before, same deployment */
   long held = 0, rel_margin = 0, rel_time = 0, runs0 = 0, runs1 = 0, changes0 = 0,
-       changes1 = 0, new_deployments = 0;
+       changes1 = 0, new_deployments = 0, held_by_before = 0;
   rng_state = 19;
   for (int tr = 0; tr < TRACKS; tr++) {
     double origin = T0;
-    for (int b = 0; b < NB; b++)
+    for (int b = 0; b < NB; b++) {
       random_pipe(&pipes[b], names[b], origin);
+      pb[b] = NULL;
+    }
     safety_hold_t hold;
     safety_hold_reset(&hold);
     bool model[NB] = { false }, prev0[NB] = { false }, prev1[NB] = { false };
@@ -620,20 +682,25 @@ TEST_CASE(calm_verdicts_never_safe_where_at_risk_and_release_exactly_by_the_rule
       t += 0.5 + urand();
       if (urand() < 0.01) { /* a new pipeline of the same deployment */
         int b = (int)(urand() * NB);
+        olds[b] = pipes[b];
+        pb[b] = &olds[b];
         random_pipe(&pipes[b], names[b], origin);
       }
       if (urand() < 0.003) { /* a new deployment */
         origin += 1.0;
         new_deployments++;
-        for (int b = 0; b < NB; b++)
+        for (int b = 0; b < NB; b++) {
           random_pipe(&pipes[b], names[b], origin);
+          pb[b] = NULL;
+        }
       }
       safety_heli_t s = heli(e, n, h, t);
       safety_clock_t clk = { T0 + t + 0.2, 1e6, 5.0 };
-      safety_advisory_t a0, a1;
+      safety_advisory_t a0, a1, ab;
       safety_check(&s, names, NB, ps, &clk, NULL, &a0);
+      safety_check(&s, names, NB, pb, &clk, NULL, &ab);
       a1 = a0;
-      safety_calm(&hold, &REL, ps, &a1);
+      safety_calm(&hold, &REL, ps, &ab, &a1);
       bool any1 = false;
       for (int b = 0; b < NB; b++) {
         const safety_body_result_t *r0 = &a0.body[b], *r1 = &a1.body[b];
@@ -641,8 +708,14 @@ TEST_CASE(calm_verdicts_never_safe_where_at_risk_and_release_exactly_by_the_rule
         /* the independent statement of the rule */
         if (model[b] && !(ps[b]->t_origin_utc_s == model_origin[b]))
           model[b] = false;
+        const safety_body_result_t *rb = &ab.body[b];
+        bool before_within = rb->verdict == SAFETY_AT_RISK ||
+                             (rb->verdict == SAFETY_SAFE_BY_DISTANCE &&
+                              !(rb->margin_m > fmax(0.02 * rb->radius_m, 100.0)));
         bool within = r0->verdict == SAFETY_SAFE_BY_DISTANCE &&
-                      !(r0->margin_m > fmax(0.02 * r0->radius_m, 100.0));
+                      (!(r0->margin_m > fmax(0.02 * r0->radius_m, 100.0)) || before_within);
+        held_by_before += model[b] && r0->verdict == SAFETY_SAFE_BY_DISTANCE &&
+                          r0->margin_m > fmax(0.02 * r0->radius_m, 100.0) && before_within;
         bool expect = risk0 || (model[b] && within);
         if (risk0)
           CHECK(risk1); /* never later than today's rule */
@@ -678,11 +751,14 @@ TEST_CASE(calm_verdicts_never_safe_where_at_risk_and_release_exactly_by_the_rule
       last1 = a1.overall;
     }
   }
-  printf("%ld samples held at risk, %ld releases beyond the margin, %ld by time; at-risk "
-         "episodes %ld -> %ld, overall verdict changes %ld -> %ld; %ld new deployments\n",
-         held, rel_margin, rel_time, runs0, runs1, changes0, changes1, new_deployments);
+  printf("%ld samples held at risk (%ld beyond the margin held by the pipeline before), %ld "
+         "releases beyond the margin, %ld by time; at-risk episodes %ld -> %ld, overall "
+         "verdict changes %ld -> %ld; %ld new deployments\n",
+         held, held_by_before, rel_margin, rel_time, runs0, runs1, changes0, changes1,
+         new_deployments);
   /* the cases exercise every branch */
-  CHECK(held > 1000 && rel_margin > 100 && rel_time > 10 && new_deployments > 50);
+  CHECK(held > 1000 && rel_margin > 100 && rel_time > 10 && new_deployments > 50 &&
+        held_by_before > 10);
   CHECK(runs1 <= runs0 && changes1 < changes0);
 }
 

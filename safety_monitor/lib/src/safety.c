@@ -219,8 +219,17 @@ double safety_release_margin(const safety_release_t *rel, double radius_m)
   return fmax(rel->fraction * radius_m, rel->min_m);
 }
 
+bool safety_within_release(const safety_release_t *rel, const safety_body_result_t *r)
+{
+  if (r->verdict == SAFETY_AT_RISK)
+    return true;
+  return r->verdict == SAFETY_SAFE_BY_DISTANCE &&
+         !(r->margin_m > safety_release_margin(rel, r->radius_m));
+}
+
 void safety_calm(safety_hold_t *h, const safety_release_t *rel,
-                 const pv_pipeline_t *const *pipes, safety_advisory_t *a)
+                 const pv_pipeline_t *const *pipes, const safety_advisory_t *before,
+                 safety_advisory_t *a)
 {
   for (size_t k = 0; k < a->n; k++) {
     safety_body_result_t *r = &a->body[k];
@@ -242,17 +251,26 @@ void safety_calm(safety_hold_t *h, const safety_release_t *rel,
       if (!h->held[k])
         break;
       double release = safety_release_margin(rel, r->radius_m);
-      if (r->margin_m > release) {
+      const safety_body_result_t *b = before && k < before->n ? &before->body[k] : NULL;
+      bool held_before = b && safety_within_release(rel, b);
+      if (r->margin_m > release && !held_before) {
         h->held[k] = false;
         break;
       }
       r->verdict = SAFETY_AT_RISK;
       r->held = true;
       r->escape_heading_deg = r->away_heading_deg;
-      snprintf(r->reason, sizeof r->reason,
-               "held at risk: %.0f m outside the %.0f m pipeline at %.0f m, released beyond "
-               "%.0f m, %.0f s before its safe time", r->margin_m, r->radius_m, r->h_agl_m,
-               release, r->time_until_safe_s);
+      if (r->margin_m > release)
+        snprintf(r->reason, sizeof r->reason,
+                 "held at risk: %.0f m outside the %.0f m pipeline at %.0f m but %.0f m on the "
+                 "one before, released beyond %.0f m on both, %.0f s before its safe time",
+                 r->margin_m, r->radius_m, r->h_agl_m, b->margin_m, release,
+                 r->time_until_safe_s);
+      else
+        snprintf(r->reason, sizeof r->reason,
+                 "held at risk: %.0f m outside the %.0f m pipeline at %.0f m, released beyond "
+                 "%.0f m, %.0f s before its safe time", r->margin_m, r->radius_m, r->h_agl_m,
+                 release, r->time_until_safe_s);
       break;
     }
     }

@@ -94,8 +94,11 @@ void safety_check_hist(const safety_heli_t *heli, const char *const *bodies, siz
  * side only.  A helicopter AT RISK for a body stays AT RISK for it until
  * the decision says safe by time (the body passed, or never reaches, its
  * height, or the safe time came) or safe by distance with the margin
- * beyond safety_release_margin(); never AT RISK where the decision alone
- * would not have been AT RISK before.  The state is per helicopter
+ * beyond safety_release_margin(), on the body's current pipeline and, when
+ * the caller gives it, on the one before (two pipelines in a row: a
+ * boundary that jitters by more than the margin between consecutive
+ * pipelines does not release and catch the helicopter again); never AT RISK
+ * where the decision alone would not have been AT RISK before.  The state is per helicopter
  * (safety_hold_t) and per body; a body's pipeline of another deployment
  * (t_origin_utc_s) clears it, and the caller resets it when it forgets the
  * helicopter.
@@ -120,10 +123,20 @@ double safety_release_margin(const safety_release_t *rel, double radius_m);
 /* Apply the calm rule to a (from safety_check for the same bodies, pipes
  * as it was given) and update h: a held body that the decision calls safe
  * by distance within the margin stays AT RISK (held, escape heading away
- * from the expected position, the reason saying so); the overall verdict
- * is formed again. */
+ * from the expected position, the reason saying so); so does one beyond
+ * the margin on its current pipeline that before (the same sample judged
+ * by safety_check against each body's previous pipeline of the same
+ * deployment, or NULL; a body there NO DATA or safe by time does not
+ * count) calls AT RISK or safe by distance within that pipeline's margin.
+ * The overall verdict is formed again. */
 void safety_calm(safety_hold_t *h, const safety_release_t *rel,
-                 const pv_pipeline_t *const *pipes, safety_advisory_t *a);
+                 const pv_pipeline_t *const *pipes, const safety_advisory_t *before,
+                 safety_advisory_t *a);
+
+/* Whether result r (safe by distance or AT RISK) lies within the release
+ * margin: AT RISK, or safe by distance not beyond safety_release_margin()
+ * of its radius. */
+bool safety_within_release(const safety_release_t *rel, const safety_body_result_t *r);
 
 /*
  * The two rules side by side on the same advisories (the safety monitor's

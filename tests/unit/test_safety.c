@@ -571,6 +571,16 @@ TEST_CASE(calm_release_needs_the_margin_on_two_pipelines_in_a_row)
   ps[0] = &p2;
   safety_calm(&h, &REL, ps, &before, &a);
   CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE);
+  /* margins 0 and 0 turn the rule off, the one before included */
+  const safety_release_t off = { 0.0, 0.0 };
+  safety_hold_reset(&h);
+  h.held[0] = true;
+  h.t_origin_utc_s[0] = T0;
+  a = check1(&p2, s);
+  before = check1(&p1, s);
+  CHECK(before.body[0].verdict == SAFETY_AT_RISK);
+  safety_calm(&h, &off, ps, &before, &a);
+  CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE && !h.held[0]);
 }
 
 /* The two rules side by side on the same samples (safety_tally_add, the

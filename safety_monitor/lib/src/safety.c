@@ -252,7 +252,8 @@ void safety_calm(safety_hold_t *h, const safety_release_t *rel,
         break;
       double release = safety_release_margin(rel, r->radius_m);
       const safety_body_result_t *b = before && k < before->n ? &before->body[k] : NULL;
-      bool held_before = b && safety_within_release(rel, b);
+      /* margins 0 and 0: the calm rule off, the one before as well */
+      bool held_before = release > 0.0 && b && safety_within_release(rel, b);
       if (r->margin_m > release && !held_before) {
         h->held[k] = false;
         break;

@@ -127,7 +127,8 @@ double safety_release_margin(const safety_release_t *rel, double radius_m);
  * the margin on its current pipeline that before (the same sample judged
  * by safety_check against each body's previous pipeline of the same
  * deployment, or NULL; a body there NO DATA or safe by time does not
- * count) calls AT RISK or safe by distance within that pipeline's margin.
+ * count; nor with a release margin of 0: the rule off) calls AT RISK or
+ * safe by distance within that pipeline's margin.
  * The overall verdict is formed again. */
 void safety_calm(safety_hold_t *h, const safety_release_t *rel,
                  const pv_pipeline_t *const *pipes, const safety_advisory_t *before,

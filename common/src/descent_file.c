@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fp/descent_mission.h"
 #include "fp/fileutil.h"
 #include "fp/geodesy.h"
 
@@ -201,6 +202,7 @@ fp_status_t fp_descent_parse(const char *text, const char *source, fp_descent_t 
     x->rh_pct = v[6];
     x->wind_speed_mps = v[7];
     x->wind_from_deg = v[8];
+    x->line = lineno;
     line_of[d.n] = lineno;
     if (v[3] < lowest_m) {
       lowest_m = v[3];
@@ -366,6 +368,14 @@ fp_status_t fp_descent_sounding(const fp_descent_t *d, double bin_m, wind_profil
   bin_acc_t *acc = calloc(nb, sizeof *acc);
   if (!acc)
     return fp_fail(err, FP_ERR_NOMEM, "%s: out of memory", d->name);
+  /* GPS drift from the deployment fix on (fp_descent_fit_deployment(), over
+   * the mission's default window): the fixes before it are no wind; with
+   * no deployment at all, none are. */
+  fp_descent_state_t dep;
+  size_t drift_from = fp_descent_fit_deployment(d, fp_descent_mission_defaults().fit_window_s,
+                                                &dep, NULL) == FP_OK
+                          ? dep.i_start
+                          : d->n;
 #define BIN_OF(h) ((h) <= 0.0 ? 0 : ((size_t)((h) / bin_m) >= nb ? nb - 1 : (size_t)((h) / bin_m)))
   for (size_t i = 0; i < d->n; i++) {
     const fp_descent_fix_t *x = &d->fix[i];
@@ -385,7 +395,7 @@ fp_status_t fp_descent_sounding(const fp_descent_t *d, double bin_m, wind_profil
       b->lnp += log(x->pressure_pa);
       b->np++;
     }
-    if (i + 1 < d->n) {
+    if (i >= drift_from && i + 1 < d->n) {
       const fp_descent_fix_t *y = &d->fix[i + 1];
       double dt = y->t_utc_s - x->t_utc_s, e, n;
       fp_descent_offset_m(x->lat_deg, x->lon_deg, y->lat_deg, y->lon_deg, &e, &n);

@@ -27,14 +27,35 @@ static double median(double *v, size_t n)
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-fp_status_t fp_descent_fit_state(const fp_descent_t *d, double t_from, double t_to,
-                                 double t_ref_utc_s, fp_descent_state_t *out,
-                                 fp_error_t *err)
+/* The receiver repeating a position: b's horizontal position is a's
+ * exactly while the height has changed. */
+static bool repeats(const fp_descent_fix_t *a, const fp_descent_fix_t *b)
 {
-  size_t i0 = fp_descent_index_at(d, t_from);
-  if (d->fix[i0].t_utc_s < t_from)
-    i0++;
-  size_t i1 = fp_descent_index_at(d, t_to);
+  return a->lat_deg == b->lat_deg && a->lon_deg == b->lon_deg && a->height_m != b->height_m;
+}
+
+/* The step a -> b as east, north, up velocities. */
+static void step_velocity(const fp_descent_fix_t *a, const fp_descent_fix_t *b, double v[3])
+{
+  double dt = b->t_utc_s - a->t_utc_s, e, n;
+  fp_descent_offset_m(a->lat_deg, a->lon_deg, b->lat_deg, b->lon_deg, &e, &n);
+  v[0] = e / dt;
+  v[1] = n / dt;
+  v[2] = (b->height_m - a->height_m) / dt;
+}
+
+static bool step_possible(const double v[3])
+{
+  return fabs(v[0]) <= FP_DESCENT_MAX_STEP_MPS && fabs(v[1]) <= FP_DESCENT_MAX_STEP_MPS &&
+         fabs(v[2]) <= FP_DESCENT_MAX_STEP_MPS;
+}
+
+/* fp_descent_fit_state() over the fixes i0..i1; *first_h_kept (may be
+ * NULL) says whether the step out of fix i0 passed the cuts horizontally. */
+static fp_status_t fit_window(const fp_descent_t *d, size_t i0, size_t i1, double t_from,
+                              double t_to, double t_ref_utc_s, fp_descent_state_t *out,
+                              bool *first_h_kept, fp_error_t *err)
+{
   size_t nf = i1 >= i0 ? i1 - i0 + 1 : 0;
   if (nf < 3)
     return fp_fail(err, FP_ERR_MISSING, "%s: %zu fixes between %.1f and %.1f s; a state "
@@ -53,14 +74,11 @@ fp_status_t fp_descent_fit_state(const fp_descent_t *d, double t_from, double t_
   const fp_descent_fix_t *f0 = &d->fix[i0];
   for (size_t k = 0; k < ns; k++) {
     const fp_descent_fix_t *a = &d->fix[i0 + k], *b = &d->fix[i0 + k + 1];
-    double dt = b->t_utc_s - a->t_utc_s, e, n;
-    fp_descent_offset_m(a->lat_deg, a->lon_deg, b->lat_deg, b->lon_deg, &e, &n);
-    v[0][k] = e / dt;
-    v[1][k] = n / dt;
-    v[2][k] = (b->height_m - a->height_m) / dt;
-    keep[k] = fabs(v[0][k]) <= FP_DESCENT_MAX_STEP_MPS &&
-              fabs(v[1][k]) <= FP_DESCENT_MAX_STEP_MPS &&
-              fabs(v[2][k]) <= FP_DESCENT_MAX_STEP_MPS;
+    double vk[3];
+    step_velocity(a, b, vk);
+    for (int c = 0; c < 3; c++)
+      v[c][k] = vk[c];
+    keep[k] = step_possible(vk) && !repeats(a, b);
   }
   /* Componentwise median and MAD of the plausible steps, then a cut. */
   double med[3], cut[3];
@@ -79,6 +97,9 @@ fp_status_t fp_descent_fit_state(const fp_descent_t *d, double t_from, double t_
       tmp[k] = fabs(tmp[k] - med[c]);
     cut[c] = fmax(2.0, 4.0 * 1.4826 * median(tmp, m));
   }
+  if (first_h_kept)
+    *first_h_kept = keep[0] && fabs(v[0][0] - med[0]) <= cut[0] &&
+                    fabs(v[1][0] - med[1]) <= cut[1];
   double sum[3] = { 0, 0, 0 };
   int used = 0;
   for (size_t k = 0; k < ns; k++) {
@@ -107,23 +128,128 @@ fp_status_t fp_descent_fit_state(const fp_descent_t *d, double t_from, double t_
   s.n_steps = (int)ns;
   s.n_rejected = (int)ns - used;
   s.t_utc_s = t_ref_utc_s;
+  s.i_start = i0;
   /* Each fix carried to t_ref along the fitted velocity; the median of
-   * those positions ignores the few fixes that are off. */
+   * those positions ignores the few fixes that are off; a repeated
+   * position is none. */
   double *pe = tmp, *pn = tmp + nf, *ph = tmp + 2 * nf;
+  size_t np = 0;
   for (size_t k = 0; k < nf; k++) {
     const fp_descent_fix_t *x = &d->fix[i0 + k];
+    if (i0 + k > 0 && repeats(&d->fix[i0 + k - 1], x))
+      continue;
     double e, n, dt = t_ref_utc_s - x->t_utc_s;
     fp_descent_offset_m(f0->lat_deg, f0->lon_deg, x->lat_deg, x->lon_deg, &e, &n);
-    pe[k] = e + s.ve_mps * dt;
-    pn[k] = n + s.vn_mps * dt;
-    ph[k] = x->height_m + s.vu_mps * dt;
+    pe[np] = e + s.ve_mps * dt;
+    pn[np] = n + s.vn_mps * dt;
+    ph[np] = x->height_m + s.vu_mps * dt;
+    np++;
   }
-  double e = median(pe, nf), n = median(pn, nf);
-  s.height_m = median(ph, nf);
+  /* used >= 2 steps kept, so at least the fix ending one is no repeat */
+  double e = median(pe, np), n = median(pn, np);
+  s.height_m = median(ph, np);
   fp_descent_offset_position(f0->lat_deg, f0->lon_deg, e, n, &s.lat_deg, &s.lon_deg);
   free(buf);
   *out = s;
   return FP_OK;
+}
+
+fp_status_t fp_descent_fit_state(const fp_descent_t *d, double t_from, double t_to,
+                                 double t_ref_utc_s, fp_descent_state_t *out,
+                                 fp_error_t *err)
+{
+  size_t i0 = fp_descent_index_at(d, t_from);
+  if (d->fix[i0].t_utc_s < t_from)
+    i0++;
+  size_t i1 = fp_descent_index_at(d, t_to);
+  return fit_window(d, i0, i1, t_from, t_to, t_ref_utc_s, out, NULL, err);
+}
+
+/* Whether fix i agrees with the track after it: at least half of the fixes
+ * within FP_DESCENT_DEPLOY_HORIZON_S after it lie within
+ * FP_DESCENT_AGREE_M + FP_DESCENT_AGREE_MPS * dt of where the track's
+ * median step velocity over that horizon carries fix i. */
+static bool agrees_with_track(const fp_descent_t *d, size_t i)
+{
+  const fp_descent_fix_t *x = &d->fix[i];
+  size_t j1 = i;
+  while (j1 + 1 < d->n && d->fix[j1 + 1].t_utc_s - x->t_utc_s <= FP_DESCENT_DEPLOY_HORIZON_S)
+    j1++;
+  size_t ns = j1 - i;
+  if (ns < 2)
+    return false;
+  double *ve = malloc(sizeof(double) * 2 * ns);
+  if (!ve)
+    return false;
+  double *vn = ve + ns;
+  size_t m = 0;
+  for (size_t k = i; k < j1; k++) {
+    double v[3];
+    step_velocity(&d->fix[k], &d->fix[k + 1], v);
+    if (step_possible(v) && !repeats(&d->fix[k], &d->fix[k + 1])) {
+      ve[m] = v[0];
+      vn[m] = v[1];
+      m++;
+    }
+  }
+  bool ok = false;
+  if (m > 0) {
+    double me = median(ve, m), mn = median(vn, m);
+    size_t agree = 0;
+    for (size_t j = i + 1; j <= j1; j++) {
+      double dt = d->fix[j].t_utc_s - x->t_utc_s, e, n;
+      fp_descent_offset_m(x->lat_deg, x->lon_deg, d->fix[j].lat_deg, d->fix[j].lon_deg, &e,
+                          &n);
+      agree += hypot(e - me * dt, n - mn * dt) <= FP_DESCENT_AGREE_M + FP_DESCENT_AGREE_MPS * dt;
+    }
+    ok = 2 * agree >= ns;
+  }
+  free(ve);
+  return ok;
+}
+
+fp_status_t fp_descent_fit_deployment(const fp_descent_t *d, double window_s,
+                                      fp_descent_state_t *out, fp_error_t *err)
+{
+  double t_first = d->fix[0].t_utc_s;
+  size_t n_stale = 0, n_jump = 0, n_apart = 0, n_unsettled = 0, n_nofit = 0;
+  for (size_t i = 0; i + 1 < d->n && d->fix[i].t_utc_s - t_first <= FP_DESCENT_DEPLOY_SEARCH_S;
+       i++) {
+    const fp_descent_fix_t *x = &d->fix[i], *y = &d->fix[i + 1];
+    if ((i > 0 && repeats(&d->fix[i - 1], x)) || repeats(x, y)) {
+      n_stale++;
+      continue;
+    }
+    double v[3];
+    step_velocity(x, y, v);
+    if (!step_possible(v)) {
+      n_jump++;
+      continue;
+    }
+    if (!agrees_with_track(d, i)) {
+      n_apart++;
+      continue;
+    }
+    bool settled;
+    fp_descent_state_t s;
+    size_t i1 = fp_descent_index_at(d, x->t_utc_s + window_s);
+    if (fit_window(d, i, i1, x->t_utc_s, x->t_utc_s + window_s, x->t_utc_s, &s, &settled,
+                   NULL) != FP_OK) {
+      n_nofit++;
+      continue;
+    }
+    if (!settled) {
+      n_unsettled++;
+      continue;
+    }
+    *out = s;
+    return FP_OK;
+  }
+  return fp_fail(err, FP_ERR_MISSING, "%s: line %zu: no fix within %.0f s of the first gives "
+                 "a deployment (%zu stale, %zu with an impossible step, %zu apart from the "
+                 "track after them, %zu still carrying the release's speed, %zu without %.0f s "
+                 "of fixes to fit)", d->name, d->fix[0].line, FP_DESCENT_DEPLOY_SEARCH_S,
+                 n_stale, n_jump, n_apart, n_unsettled, n_nofit, window_s);
 }
 
 fp_status_t fp_descent_track_at(const fp_descent_t *d, size_t i, double window_s,
@@ -241,9 +367,10 @@ fp_status_t fp_descent_mission_text(const fp_descent_t *d, const fp_descent_stat
   sbuf_t b = { 0 };
   sb_printf(&b, "# The recorded descent %s as a mission (written by predictor "
                 "mission-from-descent;\n# docs/configuration.md, \"A recorded descent as a "
-                "mission\").  Deployment: fitted over\n# its first %.0f s (%d steps, %d "
-                "rejected as outliers), at its first fix %s.\n",
-            d->name, o->fit_window_s, dep->n_steps, dep->n_rejected, when);
+                "mission\").  Deployment: fitted over\n# the %.0f s from its fix %zu (%d "
+                "steps, %d rejected as outliers; fixes before it fail the deployment's "
+                "rule), at %s.\n",
+            d->name, o->fit_window_s, dep->i_start, dep->n_steps, dep->n_rejected, when);
   /* the key on the bus: fp_replay's DeploymentEvent says "replay" (its --mission) */
   sb_printf(&b, "name = \"%s\";\nkey = \"replay\";\n\n", d->name);
   sb_printf(&b, "# The surface below the deployment, at sea level.\n"

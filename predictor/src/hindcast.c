@@ -58,7 +58,7 @@ static const char *mission_usage =
     "                          [--wind-out FILE.wind] [--mass KG] [--cds M2] [--bin M]\n"
     "                          [--samples N] [--wind-model paper|sounding]\n"
     "  writes the mission of a recorded descent: the deployment fitted robustly over\n"
-    "  its first 15 s, the site at sea level below it, one body of --mass (0.39 kg)\n"
+    "  15 s from its first fix that passes, the site at sea level below it, one body of --mass (0.39 kg)\n"
     "  and drag area --cds (0.064 m^2) under its canopy, and as its sounding OTHER's\n"
     "  profile binned every --bin m (50) into --wind-out (default M.cfg with .wind);\n"
     "  --wind-model its uncertainty.wind_model (sounding)\n";
@@ -641,8 +641,9 @@ int cmd_mission_from_descent(int argc, char **argv)
   else if (write_text(wpath, wtext, strlen(wtext)) == 0 &&
            write_text(out, mtext, strlen(mtext)) == 0) {
     printf("%s: deployment at %.6f %.6f, %.1f m, velocity east %.2f north %.2f up %.2f m/s "
-           "(%d of %d steps rejected)\n", d.name, dep.lat_deg, dep.lon_deg, dep.height_m,
-           dep.ve_mps, dep.vn_mps, dep.vu_mps, dep.n_rejected, dep.n_steps);
+           "(%d of %d steps rejected; from fix %zu, line %zu)\n", d.name, dep.lat_deg,
+           dep.lon_deg, dep.height_m, dep.ve_mps, dep.vn_mps, dep.vu_mps, dep.n_rejected,
+           dep.n_steps, dep.i_start, d.fix[dep.i_start].line);
     rc = 0;
   }
   free(mtext);

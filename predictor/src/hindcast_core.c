@@ -40,9 +40,7 @@ fp_status_t hc_mission(const fp_descent_t *d, const wind_profile_t *w,
                        const char *sounding_name, const hc_opts_t *o, mission_t *m,
                        fp_descent_state_t *dep, fp_error_t *err)
 {
-  fp_status_t rc = fp_descent_fit_state(d, d->fix[0].t_utc_s,
-                                        d->fix[0].t_utc_s + o->mission.fit_window_s,
-                                        d->fix[0].t_utc_s, dep, err);
+  fp_status_t rc = fp_descent_fit_deployment(d, o->mission.fit_window_s, dep, err);
   if (rc != FP_OK)
     return rc;
   /* The mission text names a sounding file; here the sounding is in
@@ -224,7 +222,9 @@ fp_status_t hc_evaluate(const fp_descent_t *d, const fp_descent_t *snd, const hc
     goto done;
   }
   const fp_descent_fix_t *last = &d->fix[d->n - 1];
-  double t0 = d->fix[0].t_utc_s, ts = last->t_utc_s;
+  /* the descent starts at its deployment fix: the fixes before it (stale,
+   * relocated, still at the aircraft's speed) are no track either */
+  double t0 = dep.t_utc_s, ts = last->t_utc_s;
   snprintf(h.name, sizeof h.name, "%s", d->name);
   snprintf(h.sounding, sizeof h.sounding, "%s", snd->name);
   h.splash_t_utc_s = ts;
@@ -241,7 +241,7 @@ fp_status_t hc_evaluate(const fp_descent_t *d, const fp_descent_t *snd, const hc
     rc = fp_fail(err, FP_ERR_NOMEM, "%s: out of memory", d->name);
     goto done;
   }
-  size_t nw = schedule(t0, ts, o->step_s, when, cap), next_fix = 1;
+  size_t nw = schedule(t0, ts, o->step_s, when, cap), next_fix = dep.i_start + 1;
   for (size_t k = 0; k < nw; k++) {
     size_t i = fp_descent_index_at(d, when[k].t_utc_s);
     /* every fix up to this time into the track, as BodyTracks into

@@ -27,6 +27,7 @@ TEST_CASE(parse_good)
   CHECK(strcmp(d.platform, "HALO") == 0);
   CHECK_NEAR(d.fix[0].height_m, 5000.5, 0.0, "parsed exactly");
   CHECK(isnan(d.fix[0].wind_speed_mps) && isnan(d.fix[1].pressure_pa));
+  CHECK(d.fix[0].line == 4 && d.fix[2].line == 6); /* its line in the text */
   CHECK_NEAR(d.fix[1].wind_from_deg, 90.0, 0.0, "parsed exactly");
   CHECK(fp_descent_index_at(&d, 1001.5) == 1 && fp_descent_index_at(&d, 0.0) == 0 &&
         fp_descent_index_at(&d, 5000.0) == 2);
@@ -180,5 +181,168 @@ TEST_CASE(sounding_text_round_trips)
     CHECK_NEAR(back.level[k].pressure_pa, w.level[k].pressure_pa, 0.05, "written to 0.1 Pa");
   }
   free(text);
+  fp_descent_free(&d);
+}
+
+/* The deployment of a recorded descent (fp_descent_fit_deployment()): a
+ * body at 8 m/s east, -3 north, falling at 18 m/s from 10 km, at 1 Hz;
+ * its first fixes spoiled as real receivers spoil them.  The fit recovers
+ * the state at the first good fix exactly (a linear track: within the
+ * local frame's round trip, 1e-4 m/s and 1 mm) whatever came before. */
+#include "fp/descent_mission.h"
+
+#define TRUE_VE 8.0
+#define TRUE_VN (-3.0)
+#define TRUE_VU (-18.0)
+
+static fp_descent_t true_track(void)
+{
+  fp_descent_t d = { .name = "SYN_2", .platform = "SYN", .n = 400 };
+  d.fix = calloc(d.n, sizeof *d.fix);
+  for (size_t i = 0; i < d.n; i++) {
+    fp_descent_fix_t *x = &d.fix[i];
+    double t = (double)i;
+    x->t_utc_s = 2000.0 + t;
+    x->height_m = 10000.0 + TRUE_VU * t;
+    x->line = i + 4; /* two comments and a header before */
+    fp_descent_offset_position(13.5, -57.5, TRUE_VE * t, TRUE_VN * t, &x->lat_deg,
+                               &x->lon_deg);
+    x->pressure_pa = x->temperature_k = x->rh_pct = NAN;
+    x->wind_speed_mps = x->wind_from_deg = NAN;
+  }
+  return d;
+}
+
+/* The fit is the true state at fix i. */
+static void expect_true_state(const fp_descent_t *d, const fp_descent_state_t *s, size_t i)
+{
+  CHECK(s->i_start == i);
+  CHECK_NEAR(s->t_utc_s, d->fix[i].t_utc_s, 0.0, "the start fix's time");
+  CHECK_NEAR(s->ve_mps, TRUE_VE, 1e-4, "true velocity");
+  CHECK_NEAR(s->vn_mps, TRUE_VN, 1e-4, "true velocity");
+  CHECK_NEAR(s->vu_mps, TRUE_VU, 1e-6, "true velocity");
+  double e, n;
+  fp_descent_offset_m(13.5, -57.5, s->lat_deg, s->lon_deg, &e, &n);
+  CHECK_NEAR(e, TRUE_VE * (double)i, 1e-3, "true position");
+  CHECK_NEAR(n, TRUE_VN * (double)i, 1e-3, "true position");
+  CHECK_NEAR(s->height_m, 10000.0 + TRUE_VU * (double)i, 1e-6, "true height");
+}
+
+TEST_CASE(deployment_clean_start_is_the_window_fit)
+{
+  fp_descent_t d = true_track();
+  fp_descent_state_t a, b;
+  fp_error_t err;
+  CHECK_OK(fp_descent_fit_deployment(&d, 15.0, &a, &err));
+  CHECK_OK(fp_descent_fit_state(&d, 2000.0, 2015.0, 2000.0, &b, &err));
+  expect_true_state(&d, &a, 0);
+  /* bit for bit the fit of the first 15 s, as before the rule */
+  CHECK(memcmp(&a, &b, sizeof a) == 0);
+  CHECK(a.n_rejected == 0 && a.n_steps == 15);
+  fp_descent_free(&d);
+}
+
+TEST_CASE(deployment_skips_stale_repeats_and_jump)
+{
+  /* The first 30 fixes repeat a position 40 km away while the height
+   * falls (a GPS not yet locked), then the true track. */
+  fp_descent_t d = true_track();
+  double lat, lon;
+  fp_descent_offset_position(13.5, -57.5, -30000.0, 26000.0, &lat, &lon);
+  for (size_t i = 0; i < 30; i++) {
+    d.fix[i].lat_deg = lat;
+    d.fix[i].lon_deg = lon;
+  }
+  fp_descent_state_t s;
+  fp_error_t err;
+  CHECK_OK(fp_descent_fit_deployment(&d, 15.0, &s, &err));
+  expect_true_state(&d, &s, 30);
+  /* the window of the first 15 s alone has no step that is not stale */
+  CHECK(fp_descent_fit_state(&d, 2000.0, 2015.0, 2000.0, &s, &err) == FP_ERR_MISSING);
+  fp_descent_free(&d);
+}
+
+TEST_CASE(deployment_skips_extrapolated_run_then_jump)
+{
+  /* A receiver extrapolating an old velocity (-40, 35) m/s from a point
+   * 5 km off for 8 fixes, holding it for 2, then locking on the track. */
+  fp_descent_t d = true_track();
+  for (size_t i = 0; i < 10; i++) {
+    double t = (double)(i < 8 ? i : 7);
+    fp_descent_offset_position(13.5, -57.5, 4000.0 - 40.0 * t, -3000.0 + 35.0 * t,
+                               &d.fix[i].lat_deg, &d.fix[i].lon_deg);
+  }
+  fp_descent_state_t s;
+  fp_error_t err;
+  CHECK_OK(fp_descent_fit_deployment(&d, 15.0, &s, &err));
+  expect_true_state(&d, &s, 10);
+  fp_descent_free(&d);
+}
+
+TEST_CASE(deployment_after_release_transient_and_wild_fix)
+{
+  /* The sonde leaves the aircraft at 120 m/s east and sheds it over 5 s
+   * (its fixes real, ahead of a settled track), and one wild fix 2 km off
+   * 20 s later, which the rest of the track outvotes. */
+  fp_descent_t d = true_track();
+  const double extra[6] = { 120.0, 60.0, 30.0, 15.0, 7.0, 0.0 }; /* m/s, step k */
+  double ahead = 0.0;
+  for (size_t k = 0; k < 6; k++)
+    ahead += extra[k];
+  /* fix i is the true track shifted back by what the transient has still
+   * to add after it, so from fix 6 on it is the true track */
+  for (size_t i = 0; i < 6; i++) {
+    double rest = 0.0;
+    for (size_t k = i; k < 6; k++)
+      rest += extra[k];
+    double t = (double)i;
+    fp_descent_offset_position(13.5, -57.5, TRUE_VE * t - rest, TRUE_VN * t,
+                               &d.fix[i].lat_deg, &d.fix[i].lon_deg);
+  }
+  CHECK(ahead > 200.0);
+  fp_descent_offset_position(13.5, -57.5, 2000.0, 0.0, &d.fix[26].lat_deg, &d.fix[26].lon_deg);
+  fp_descent_state_t s;
+  fp_error_t err;
+  CHECK_OK(fp_descent_fit_deployment(&d, 15.0, &s, &err));
+  /* the step out of fix 4 is 7 m/s too fast, beyond the window's 2 m/s
+   * cut: the first settled step is fix 5's */
+  expect_true_state(&d, &s, 5);
+  fp_descent_free(&d);
+}
+
+TEST_CASE(deployment_refused_when_nothing_passes)
+{
+  /* Stale for the whole search: no deployment, an error naming the
+   * descent and the first fix's line. */
+  fp_descent_t d = true_track();
+  for (size_t i = 0; i < 150; i++) {
+    d.fix[i].lat_deg = 13.0;
+    d.fix[i].lon_deg = -57.0;
+  }
+  fp_descent_state_t s = { .i_start = 777 };
+  fp_error_t err;
+  CHECK(fp_descent_fit_deployment(&d, 15.0, &s, &err) == FP_ERR_MISSING);
+  CHECK(strstr(err.msg, "SYN_2: line 4: no fix within 120 s") != NULL);
+  CHECK(strstr(err.msg, "stale") != NULL);
+  CHECK(s.i_start == 777); /* untouched */
+  fp_descent_free(&d);
+}
+
+TEST_CASE(sounding_drift_skips_release_transient)
+{
+  /* The transient's 100+ m/s are the aircraft's, not the wind: the top
+   * bin of a sounding from drift alone holds the track's 8.5 m/s. */
+  fp_descent_t d = true_track();
+  for (size_t i = 0; i < 4; i++) {
+    double t = (double)i;
+    fp_descent_offset_position(13.5, -57.5, TRUE_VE * t - 100.0 * (double)(4 - i),
+                               TRUE_VN * t, &d.fix[i].lat_deg, &d.fix[i].lon_deg);
+  }
+  wind_profile_t w;
+  fp_error_t err;
+  CHECK_OK(fp_descent_sounding(&d, 50.0, &w, NULL, &err));
+  for (size_t k = 0; k < w.n; k++)
+    CHECK_NEAR(w.level[k].speed_mps, hypot(TRUE_VE, TRUE_VN), 1e-3, "the drift");
+  CHECK(w.level[w.n - 1].alt_msl_m < 10000.0 + TRUE_VU * 4.0 + 50.0);
   fp_descent_free(&d);
 }

@@ -1,12 +1,14 @@
 /*
  * fp_replay: publishes a recorded descent (docs/configuration.md, "Descent
  * file format") over DDS as the range would have received it: the
- * DeploymentEvent at its first fix (the state fitted robustly over its first
- * seconds, as `predictor mission-from-descent` writes it), the sounding of
+ * DeploymentEvent at its deployment fix (the first that passes, the state
+ * fitted robustly over the seconds after it, as `predictor
+ * mission-from-descent` writes it: fp_descent_fit_deployment()), the sounding of
  * another descent as a WindSounding (binned, stamped with that descent's
  * own time), and a BodyTrack for every fix at its recorded rate (the state
- * over the last seconds, with its sigma), all on the run's clock: the first
- * fix is the clock's now, every later one its recorded offset after it.
+ * over the last seconds, with its sigma) after it, all on the run's clock: the
+ * deployment fix is the clock's now, every later one its recorded offset
+ * after it.
  * The live predictor, safety monitor, route planner and display, started
  * with the mission `predictor mission-from-descent` wrote for the same
  * descent and the same --clock, then run on a real descent.
@@ -97,14 +99,15 @@ int main(int argc, char **argv)
   static wind_profile_t w;
   fp_descent_place_t place;
   fp_descent_state_t dep;
-  double t0 = d.fix[0].t_utc_s;
+  double t0 = 0.0; /* the deployment fix's time: the replay starts there */
   if (fp_descent_sounding(&s, mo.bin_m, &w, &place, &err) != FP_OK ||
-      fp_descent_fit_state(&d, t0, t0 + mo.fit_window_s, t0, &dep, &err) != FP_OK) {
+      fp_descent_fit_deployment(&d, mo.fit_window_s, &dep, &err) != FP_OK) {
     fprintf(stderr, NODE ": %s\n", err.msg);
     fp_descent_free(&d);
     fp_descent_free(&s);
     return 1;
   }
+  t0 = dep.t_utc_s;
 
   fpn_install_signals();
   dds_entity_t pp = fpn_participant((int)domain);
@@ -151,7 +154,7 @@ int main(int argc, char **argv)
   }
 
   uint32_t seq = 0;
-  size_t next = 1, skipped = 0;
+  size_t next = dep.i_start + 1, skipped = 0;
   double next_print = 0.0;
   while (!fpn_stop_requested() && next < d.n) {
     double tau = fp_clock_now(&clock) - origin;

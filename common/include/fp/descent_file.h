@@ -36,6 +36,7 @@ typedef struct fp_descent_fix {
   double rh_pct;          /* NAN where empty */
   double wind_speed_mps;  /* NAN where empty */
   double wind_from_deg;   /* NAN where empty */
+  size_t line;            /* its line in the file (messages); 0 when not read */
 } fp_descent_fix_t;
 
 typedef struct fp_descent {
@@ -83,7 +84,9 @@ typedef struct fp_descent_place {
 /* A sounding from a descent's profile, binned in height: bins of bin_m
  * (> 0) from the surface up to the highest fix; per bin the mean wind
  * (from the sonde's wind columns where it has them, else from its GPS drift
- * between consecutive fixes), the mean temperature and the pressure
+ * between consecutive fixes from its deployment fix on: fixes before it,
+ * stale, relocated or still carrying the aircraft's speed, are no wind;
+ * fp_descent_fit_deployment()), the mean temperature and the pressure
  * (log-mean); bins with no wind are left out.  Temperature and pressure are
  * interpolated (ln p linear) into bins that lack them; when no bin has both
  * the profile has no thermodynamics.  Levels at most WIND_MAX_LEVELS (wider

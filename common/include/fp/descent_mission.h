@@ -25,19 +25,58 @@ typedef struct fp_descent_state {
   double ve_mps, vn_mps, vu_mps; /* east, north, up */
   int n_steps;                   /* steps in the window */
   int n_rejected;                /* of them, left out as outliers */
+  size_t i_start;                /* the window's first fix */
 } fp_descent_state_t;
+
+/* The deployment's search (fp_descent_fit_deployment()): a fix is tried as
+ * the first of the deployment only within this long after the descent's
+ * first fix, and checked against the fixes this long after it. */
+#define FP_DESCENT_DEPLOY_SEARCH_S 120.0
+#define FP_DESCENT_DEPLOY_HORIZON_S 60.0
+/* A later fix agrees with fix i when it lies within this of where the
+ * track's median velocity carries fix i (m, plus m/s times the time
+ * between: the swing, the GPS and the wind's change with height). */
+#define FP_DESCENT_AGREE_M 100.0
+#define FP_DESCENT_AGREE_MPS 5.0
 
 /* Fit position and velocity at t_ref_utc_s from the fixes with times in
  * [t_from, t_to]: each step between consecutive fixes gives a velocity;
  * steps faster than FP_DESCENT_MAX_STEP_MPS, and those further than
  * max(2 m/s, 4 MAD-sigmas) from the componentwise median, are rejected;
+ * so are stale steps (the horizontal position repeated exactly while the
+ * height changes: a receiver holding its last position);
  * the velocity is the mean of the rest, and the position the median of
- * the fixes carried to t_ref along it (so a wild first fix moves neither).
+ * the fixes carried to t_ref along it, the repeated fixes left out (so a
+ * wild first fix moves neither).
  * FP_ERR_MISSING (naming the descent and window) when fewer than two steps
  * remain. */
 fp_status_t fp_descent_fit_state(const fp_descent_t *d, double t_from, double t_to,
                                  double t_ref_utc_s, fp_descent_state_t *out,
                                  fp_error_t *err);
+
+/* A recorded descent's deployment: the state at its first fix that passes,
+ * fitted (fp_descent_fit_state()) over the window_s after that fix.  A fix
+ * i within FP_DESCENT_DEPLOY_SEARCH_S of the first passes when
+ *  - it is not stale: its position is not the one of the fix before, and
+ *    the fix after it has moved (a GPS not yet locked repeats its last
+ *    position while the height falls);
+ *  - the step to the next fix is a possible motion (no component faster
+ *    than FP_DESCENT_MAX_STEP_MPS);
+ *  - it agrees with the track after it: at least half of the fixes within
+ *    FP_DESCENT_DEPLOY_HORIZON_S after it lie within FP_DESCENT_AGREE_M +
+ *    FP_DESCENT_AGREE_MPS * dt of fix i carried along the median step
+ *    velocity of that horizon (a track that relocates when the GPS locks, or
+ *    a receiver extrapolating an old velocity, leaves the fixes before the
+ *    jump behind; one wild later fix does not);
+ *  - its step's horizontal velocity is one the window's fit keeps (within
+ *    max(2 m/s, 4 MAD-sigmas) of the window's median: a sonde still
+ *    carrying the aircraft's speed has not settled under its canopy).
+ * A descent whose first fix passes gets exactly fp_descent_fit_state() over
+ * its first window_s.  out->t_utc_s and out->i_start are the fix's time and
+ * index.  FP_ERR_MISSING naming the descent, the first fix's line and what
+ * failed when no fix within the search passes. */
+fp_status_t fp_descent_fit_deployment(const fp_descent_t *d, double window_s,
+                                      fp_descent_state_t *out, fp_error_t *err);
 
 /* A recorded descent's track as a tracker would state it (fp_replay and
  * the hindcast use the same): the state at each fix fitted over the

@@ -277,7 +277,12 @@ fp_status_t hc_evaluate(const fp_descent_t *d, const fp_descent_t *snd, const hc
     pt->time_to_go_s = ts - pt->t_utc_s;
     pt->height_m = d->fix[i].height_m;
     score_model(r, t0, ytruth, ts, pt);
-    score_peers(d, i, w, pt);
+    if (pt->report == 0) { /* the peers start from a track, not a deployment */
+      pt->sondehub_err_m = pt->sondehub_time_err_s = NAN;
+      pt->drift_err_m = pt->drift_time_err_s = NAN;
+    } else {
+      score_peers(d, i, w, pt);
+    }
   }
   *out = h;
   h.pt = NULL;

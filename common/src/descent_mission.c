@@ -368,7 +368,7 @@ fp_status_t fp_descent_mission_text(const fp_descent_t *d, const fp_descent_stat
   sb_printf(&b, "# The recorded descent %s as a mission (written by predictor "
                 "mission-from-descent;\n# docs/configuration.md, \"A recorded descent as a "
                 "mission\").  Deployment: fitted over\n# the %.0f s from its fix %zu (%d "
-                "steps, %d rejected as outliers; fixes before it fail the deployment's "
+                "steps, %d rejected as outliers;\n# fixes before it fail the deployment's "
                 "rule), at %s.\n",
             d->name, o->fit_window_s, dep->i_start, dep->n_steps, dep->n_rejected, when);
   /* the key on the bus: fp_replay's DeploymentEvent says "replay" (its --mission) */

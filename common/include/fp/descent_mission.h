@@ -100,7 +100,7 @@ void fp_descent_state_motion(const fp_descent_state_t *s, double *speed_mps,
 typedef struct fp_descent_mission_opts {
   double mass_kg;          /* 0.39: a Vaisala RD41 dropsonde */
   double cds_m2;           /* drag area; 0.064: 10 m/s at sea level */
-  double fit_window_s;     /* 15: deployment fitted over the first 15 s */
+  double fit_window_s;     /* 15: deployment fitted over 15 s from its start fix */
   double bin_m;            /* 50: the sounding's height bins */
   /* 3-sigma half-widths (mission file's `uncertainty`) */
   double position_m;       /* 30: horizontal and vertical */

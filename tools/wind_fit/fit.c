@@ -21,11 +21,11 @@
 
 void wf_deploy_position(const fp_descent_t *d, double *lat_deg, double *lon_deg)
 {
-  /* the deployment as the hindcast and mission-from-descent fit it */
+  /* the deployment as the hindcast and mission-from-descent fit it (its
+   * first fix that passes the rule, fp_descent_fit_deployment()) */
   fp_descent_mission_opts_t o = fp_descent_mission_defaults();
   fp_descent_state_t st;
-  double t0 = d->fix[0].t_utc_s;
-  if (fp_descent_fit_state(d, t0, t0 + o.fit_window_s, t0, &st, NULL) == FP_OK) {
+  if (fp_descent_fit_deployment(d, o.fit_window_s, &st, NULL) == FP_OK) {
     *lat_deg = st.lat_deg;
     *lon_deg = st.lon_deg;
   } else {

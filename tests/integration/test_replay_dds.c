@@ -43,6 +43,27 @@ static int run_wait(char *const argv[])
   return status;
 }
 
+/* `predictor mission-from-descent` writes the mission of descent dpath
+ * (sounding spath) to mpath; true when it exits with 0 */
+static bool mission_from_descent(char *dpath, char *spath, char *mpath)
+{
+  char *mk[] = { (char[]){ PREDICTOR_EXE }, (char[]){ "mission-from-descent" }, dpath, (char[]){ "--sounding" }, spath, (char[]){ "--out" },
+                 mpath, (char[]){ "--samples" }, (char[]){ "100" }, NULL };
+  int st = run_wait(mk);
+  return WIFEXITED(st) && WEXITSTATUS(st) == 0;
+}
+
+/* a reader of the FlightPipeline topic with the owned QoS the predictor writes */
+static dds_entity_t pipeline_reader(dds_entity_t pp)
+{
+  dds_entity_t tp = dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL,
+                                     NULL);
+  dds_qos_t *qo = fpn_qos(FPN_QOS_OWNED, 0);
+  dds_entity_t rd = dds_create_reader(pp, tp, qo, NULL);
+  dds_delete_qos(qo);
+  return rd;
+}
+
 TEST_CASE(replay_narrows_toward_splash)
 {
   itest_loopback();
@@ -59,10 +80,7 @@ TEST_CASE(replay_narrows_toward_splash)
   const fp_descent_fix_t *last = &d.fix[d.n - 1];
   double fall_s = last->t_utc_s - d.fix[0].t_utc_s;
 
-  char *mk[] = { (char[]){ PREDICTOR_EXE }, (char[]){ "mission-from-descent" }, dpath, (char[]){ "--sounding" }, spath, (char[]){ "--out" },
-                 mpath, (char[]){ "--samples" }, (char[]){ "100" }, NULL };
-  int st = run_wait(mk);
-  CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+  CHECK(mission_from_descent(dpath, spath, mpath));
 
   char *dom = itest_domain_arg(), *clk = itest_clock_arg();
   char *pr[] = { (char[]){ PREDICTOR_EXE }, (char[]){ "run" }, (char[]){ "--config" }, mpath, (char[]){ "--domain" }, dom, (char[]){ "--clock" }, clk,
@@ -79,11 +97,7 @@ TEST_CASE(replay_narrows_toward_splash)
   pid_t consumer[3] = { itest_spawn(sm, NULL), itest_spawn(rt, NULL), itest_spawn(sd, NULL) };
 
   dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
-  dds_entity_t tp = dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL,
-                                     NULL);
-  dds_qos_t *qo = fpn_qos(FPN_QOS_OWNED, 0);
-  dds_entity_t rd = dds_create_reader(pp, tp, qo, NULL);
-  dds_delete_qos(qo);
+  dds_entity_t rd = pipeline_reader(pp);
   CHECK(pp > 0 && rd > 0);
   dds_sleepfor(DDS_MSECS(1500)); /* the predictor's plan first, then the replay */
 
@@ -241,10 +255,7 @@ TEST_CASE(a_sounding_without_its_place_is_refused_live)
   snprintf(dpath, sizeof dpath, "%s/data/dropsondes/%s.csv", harness_source_dir(), DESCENT);
   snprintf(spath, sizeof spath, "%s/data/dropsondes/%s.csv", harness_source_dir(), SOUNDING);
   snprintf(mpath, sizeof mpath, "%s/m2.cfg", tmp);
-  char *mk[] = { (char[]){ PREDICTOR_EXE }, (char[]){ "mission-from-descent" }, dpath, (char[]){ "--sounding" }, spath, (char[]){ "--out" },
-                 mpath, (char[]){ "--samples" }, (char[]){ "100" }, NULL };
-  int st = run_wait(mk);
-  CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+  CHECK(mission_from_descent(dpath, spath, mpath));
 
   /* the sounding as fp_replay sends it, with its time and place */
   fp_descent_t s;
@@ -259,11 +270,7 @@ TEST_CASE(a_sounding_without_its_place_is_refused_live)
                  (char[]){ "--status-period" }, (char[]){ "0.5" }, NULL };
   pid_t pred = itest_spawn(pr, NULL);
   dds_entity_t pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
-  dds_entity_t tp = dds_create_topic(pp, &fp_FlightPipeline_desc, FPN_TOPIC_PIPELINE, NULL,
-                                     NULL);
-  dds_qos_t *qo = fpn_qos(FPN_QOS_OWNED, 0);
-  dds_entity_t rd = dds_create_reader(pp, tp, qo, NULL);
-  dds_delete_qos(qo);
+  dds_entity_t rd = pipeline_reader(pp);
   dds_entity_t rd_stat = fpn_reader(pp, FPN_T_STATUS, 0);
   dds_entity_t wr_wind = fpn_writer(pp, FPN_T_WIND, 0, 0);
   CHECK(pp > 0 && rd > 0 && rd_stat > 0 && wr_wind > 0);

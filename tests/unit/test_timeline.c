@@ -24,6 +24,31 @@ static fp_SafetyAdvisory adv(const char *id, double t, fp_SafetyVerdict v)
   return a;
 }
 
+/* A timeline writing into memory: capture_open starts it, capture_close
+ * ends it, prints its output and returns it (the caller frees it). */
+typedef struct {
+  char *buf;
+  size_t len;
+  FILE *out;
+  tl_state_t s;
+} capture_t;
+
+static tl_state_t *capture_open(capture_t *c)
+{
+  c->buf = NULL;
+  c->len = 0;
+  c->out = open_memstream(&c->buf, &c->len);
+  tl_init(&c->s, c->out);
+  return &c->s;
+}
+
+static char *capture_close(capture_t *c)
+{
+  fclose(c->out);
+  printf("%s", c->buf);
+  return c->buf;
+}
+
 static size_t count_lines(const char *buf, const char *needle)
 {
   size_t n = 0;
@@ -36,11 +61,8 @@ static size_t count_lines(const char *buf, const char *needle)
  * until its last sample 7 s later; repeated samples change nothing. */
 TEST_CASE(verdict_periods_are_counted_and_timed)
 {
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *out = open_memstream(&buf, &len);
-  static tl_state_t s;
-  tl_init(&s, out);
+  static capture_t c;
+  tl_state_t *s = capture_open(&c);
   struct { double t; fp_SafetyVerdict v; } h[] = {
     { 100, fp_SAFE_BY_DISTANCE }, { 101, fp_SAFE_BY_DISTANCE }, { 102, fp_AT_RISK },
     { 105, fp_AT_RISK },          { 112, fp_SAFE_BY_TIME },     { 113, fp_SAFE_BY_TIME },
@@ -48,11 +70,10 @@ TEST_CASE(verdict_periods_are_counted_and_timed)
   };
   for (size_t k = 0; k < sizeof h / sizeof h[0]; k++) {
     fp_SafetyAdvisory a = adv("heli-9", h[k].t, h[k].v);
-    tl_advisory(&s, &a);
+    tl_advisory(s, &a);
   }
-  tl_summary(&s);
-  fclose(out);
-  printf("%s", buf);
+  tl_summary(s);
+  char *buf = capture_close(&c);
   CHECK(count_lines(buf, "  heli-9   ") == 5); /* the five verdicts, each once */
   CHECK(count_lines(buf, "AT RISK at 2000 m: fly 90 deg") == 2);
   /* changes 4, AT RISK 2 periods of 10 + 7 s, NO DATA 1 of 5 s */
@@ -88,26 +109,22 @@ static fp_FlightPipeline pipe_at(unsigned long long seq, double t, double radius
  * a 10 s safe-time change, a failure or 30 s of quiet are shown. */
 TEST_CASE(pipeline_updates_are_shown_when_they_tell_something)
 {
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *out = open_memstream(&buf, &len);
-  static tl_state_t s;
-  tl_init(&s, out);
+  static capture_t c;
+  tl_state_t *s = capture_open(&c);
   fp_FlightPipeline p;
-  p = pipe_at(1, 0, 5000, 400);  tl_pipeline(&s, &p); /* first: shown */
-  p = pipe_at(1, 0, 5000, 400);  tl_pipeline(&s, &p); /* repeat: not */
-  p = pipe_at(2, 2, 4800, 398);  tl_pipeline(&s, &p); /* small: not */
-  p = pipe_at(3, 4, 4400, 397);  tl_pipeline(&s, &p); /* 12 % smaller: shown */
-  p = pipe_at(4, 6, 4300, 385);  tl_pipeline(&s, &p); /* safe 12 s earlier: shown */
-  p = pipe_at(5, 8, 4250, 384);  tl_pipeline(&s, &p); /* small: not */
-  p = pipe_at(6, 37, 4200, 383); tl_pipeline(&s, &p); /* 31 s quiet: shown */
+  p = pipe_at(1, 0, 5000, 400);  tl_pipeline(s, &p); /* first: shown */
+  p = pipe_at(1, 0, 5000, 400);  tl_pipeline(s, &p); /* repeat: not */
+  p = pipe_at(2, 2, 4800, 398);  tl_pipeline(s, &p); /* small: not */
+  p = pipe_at(3, 4, 4400, 397);  tl_pipeline(s, &p); /* 12 % smaller: shown */
+  p = pipe_at(4, 6, 4300, 385);  tl_pipeline(s, &p); /* safe 12 s earlier: shown */
+  p = pipe_at(5, 8, 4250, 384);  tl_pipeline(s, &p); /* small: not */
+  p = pipe_at(6, 37, 4200, 383); tl_pipeline(s, &p); /* 31 s quiet: shown */
   p = pipe_at(7, 38, 4200, 383);
   p.status = fp_PIPELINE_FAILED;
   snprintf(p.status_text, sizeof p.status_text, "a test failure");
-  tl_pipeline(&s, &p);                                  /* failure: shown */
-  tl_body_summary(&s);
-  fclose(out);
-  printf("%s", buf);
+  tl_pipeline(s, &p);                                  /* failure: shown */
+  tl_body_summary(s);
+  char *buf = capture_close(&c);
   CHECK(count_lines(buf, "capsule  pipeline #") == 5);
   CHECK(strstr(buf, "pipeline #3 ") && strstr(buf, "pipeline #4 ") && strstr(buf, "pipeline #6 "));
   CHECK(strstr(buf, "pipeline #7 FAILED: a test failure") != NULL);
@@ -136,15 +153,12 @@ static fp_SearchRoute route_at(double t, fp_RouteStatus st, double bearing, doub
  * caller frees it). */
 static void routes_output(const fp_SearchRoute *h, size_t n, char **buf)
 {
-  size_t len = 0;
-  FILE *out = open_memstream(buf, &len);
-  static tl_state_t s;
-  tl_init(&s, out);
+  static capture_t c;
+  tl_state_t *s = capture_open(&c);
   for (size_t k = 0; k < n; k++)
-    tl_route(&s, &h[k]);
-  tl_summary(&s);
-  fclose(out);
-  printf("%s", *buf);
+    tl_route(s, &h[k]);
+  tl_summary(s);
+  *buf = capture_close(&c);
 }
 
 /* A helicopter's routes: a reroute is a change of status or of the path
@@ -212,11 +226,8 @@ TEST_CASE(samples_answered_more_than_once_and_route_and_no_route_are_counted)
  * says so ("held: outside by 10 m"), never "inside by -10 m". */
 TEST_CASE(a_held_body_reads_as_held_outside)
 {
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *out = open_memstream(&buf, &len);
-  static tl_state_t s;
-  tl_init(&s, out);
+  static capture_t c;
+  tl_state_t *s = capture_open(&c);
   fp_BodyAdvice b[2];
   memset(b, 0, sizeof b);
   snprintf(b[0].body, sizeof b[0].body, "cover");
@@ -230,9 +241,8 @@ TEST_CASE(a_held_body_reads_as_held_outside)
   fp_SafetyAdvisory a = adv("heli-2", 100.0, fp_AT_RISK);
   a.bodies._buffer = b;
   a.bodies._length = a.bodies._maximum = 2;
-  tl_advisory(&s, &a);
-  fclose(out);
-  printf("%s", buf);
+  tl_advisory(s, &a);
+  char *buf = capture_close(&c);
   CHECK(strstr(buf, "| cover held: outside by 10 m, safe in 150 s") != NULL);
   CHECK(strstr(buf, "| capsule inside by 54 m, safe in 90 s") != NULL);
   CHECK(strstr(buf, "by -") == NULL);

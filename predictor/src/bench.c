@@ -223,22 +223,16 @@ int cmd_bench(int argc, char **argv)
     { "help", no_argument, NULL, 'h' },
     { NULL, 0, NULL, 0 },
   };
-  const char *config = NULL, *only = NULL;
+  cli_mission_opts_t mo = CLI_MISSION_UNSET;
+  const char *only = NULL;
   bool pipeline = false;
   double learn_t = NAN;
   long repeat = 200;
-  mission_estimator_t method = MISSION_ESTIMATOR_F0;
-  bool method_set = false;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:r:b:pm:L:h", opts, NULL)) != -1) {
+  while ((c = cli_next_option(argc, argv, "c:r:b:pm:L:h", opts, &mo)) != -1) {
     switch (c) {
-    case 'm':
-      if (cli_parse_method(optarg, &method))
-        return 2;
-      method_set = true;
-      break;
-    case 'c': config = optarg; break;
+    case CLI_BAD_VALUE: return 2;
     case 'b': only = optarg; break;
     case 'p': pipeline = true; break;
     case 'L':
@@ -269,15 +263,13 @@ int cmd_bench(int argc, char **argv)
   }
   static mission_t m;
   static traj_scenario_t s, ref;
-  if (cli_load(config, &m, &s) != 0)
+  if (cli_mission_load(&mo, &m, &s) != 0)
     return 1;
   if (only && traj_scenario_find_body(&s, only) < 0) {
     fprintf(stderr, "predictor bench: --body %s: no such body in %s\n", only, m.source);
     traj_scenario_destroy(&s);
     return 2;
   }
-  if (method_set)
-    cli_apply_method(&m, method);
   if (!isnan(learn_t)) {
     int lrc = bench_learn(&m, &s, learn_t);
     traj_scenario_destroy(&s);

@@ -9,6 +9,7 @@
 
 #include "traj/uncertainty.h"
 
+#include <getopt.h>
 #include <json-c/json.h>
 #include <math.h>
 #include <stdio.h>
@@ -115,6 +116,30 @@ int cli_parse_method(const char *arg, mission_estimator_t *out)
     }
   fprintf(stderr, "predictor: --method %s: expected f0 or paper\n", arg);
   return 1;
+}
+
+int cli_next_option(int argc, char **argv, const char *shortopts, const struct option *opts,
+                    cli_mission_opts_t *o)
+{
+  int c;
+  while ((c = getopt_long(argc, argv, shortopts, opts, NULL)) == 'c' || c == 'm') {
+    if (c == 'c')
+      o->config = optarg;
+    else if (cli_parse_method(optarg, &o->method))
+      return CLI_BAD_VALUE;
+    else
+      o->method_set = true;
+  }
+  return c;
+}
+
+int cli_mission_load(const cli_mission_opts_t *o, mission_t *m, traj_scenario_t *s)
+{
+  if (cli_load(o->config, m, s) != 0)
+    return 1;
+  if (o->method_set)
+    cli_apply_method(m, o->method);
+  return 0;
 }
 
 /* A number in (0, hi] for option opt. */

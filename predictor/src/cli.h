@@ -41,6 +41,24 @@ int cli_parse_method(const char *arg, mission_estimator_t *out);
  * points (a --sampler given after it still overrides). */
 void cli_apply_method(mission_t *m, mission_estimator_t method);
 
+/* The mission's options of the computing commands (offline, study, bench):
+ * --config FILE ('c') and --method f0|paper ('m').  cli_next_option() is
+ * getopt_long() that takes these two into *o itself: it returns the next
+ * other option character, -1 at the end, or CLI_BAD_VALUE for a bad
+ * --method (printed: exit 2).  cli_mission_load() loads the mission
+ * (cli_load()) and applies --method when it was given. */
+typedef struct cli_mission_opts {
+  const char *config; /* NULL: the built-in mission */
+  mission_estimator_t method;
+  bool method_set;
+} cli_mission_opts_t;
+#define CLI_MISSION_UNSET { NULL, MISSION_ESTIMATOR_F0, false }
+#define CLI_BAD_VALUE (-2)
+struct option;
+int cli_next_option(int argc, char **argv, const char *shortopts, const struct option *opts,
+                    cli_mission_opts_t *o);
+int cli_mission_load(const cli_mission_opts_t *o, mission_t *m, traj_scenario_t *s);
+
 /* The adaptive sample size's options (offline, run; docs/model.md,
  * "Adaptive sample size"): --target-rel-ci X (0 < X <= 1), --target-probability
  * P (0 < P < 1), --budget S (0 < S <= 86400 s), --max-samples N.  Unset: NAN,

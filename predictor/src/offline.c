@@ -254,27 +254,22 @@ int cmd_offline(int argc, char **argv)
   };
   cli_exports_t ex = { NULL, NULL, NULL, NULL, NAN, EXP_DEFAULT_BLOCK_M };
   long block = -1;
-  const char *config = NULL, *out = NULL;
+  cli_mission_opts_t mo = CLI_MISSION_UNSET;
+  const char *out = NULL;
   long samples = -1, seed = -1, threads = -1;
   mission_sampler_t sampler = MISSION_SAMPLER_HALTON;
-  bool sampler_set = false, method_set = false;
-  mission_estimator_t method = MISSION_ESTIMATOR_F0;
+  bool sampler_set = false;
   cli_adaptive_t adapt = CLI_ADAPTIVE_UNSET;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "c:n:s:S:t:o:m:hG:K:A:U:X:P:B:M:", opts, NULL)) != -1) {
+  while ((c = cli_next_option(argc, argv, "c:n:s:S:t:o:m:hG:K:A:U:X:P:B:M:", opts, &mo)) != -1) {
     int handled = cli_adaptive_option(c, optarg, &adapt);
     if (handled < 0)
       return 2;
     if (handled > 0)
       continue;
     switch (c) {
-    case 'm':
-      if (cli_parse_method(optarg, &method))
-        return 2;
-      method_set = true;
-      break;
-    case 'c': config = optarg; break;
+    case CLI_BAD_VALUE: return 2;
     case 'o': out = optarg; break;
     case 'G': ex.geojson = optarg; break;
     case 'K': ex.kml = optarg; break;
@@ -327,10 +322,8 @@ int cmd_offline(int argc, char **argv)
     return 1;
   static mission_t m;
   static traj_scenario_t s;
-  if (cli_load(config, &m, &s) != 0)
+  if (cli_mission_load(&mo, &m, &s) != 0)
     return 1;
-  if (method_set)
-    cli_apply_method(&m, method);
   cli_apply_adaptive(&m, &adapt);
   if (samples > 0)
     m.pipeline.samples = (int)samples; /* so that the mission's checks see it */

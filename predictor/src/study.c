@@ -376,13 +376,12 @@ int cmd_study(int argc, char **argv)
     { "method", required_argument, NULL, 'm' }, { "plot", required_argument, NULL, 'p' },
     { NULL, 0, NULL, 0 },
   };
-  mission_estimator_t method = MISSION_ESTIMATOR_F0;
-  bool method_set = false;
-  const char *config = NULL, *out = NULL, *plot = NULL;
+  cli_mission_opts_t mo = CLI_MISSION_UNSET;
+  const char *out = NULL, *plot = NULL;
   long ref_n = 50000, seeds = 20, n = 20000;
   int c;
   optind = 1;
-  while ((c = getopt_long(argc - 1, argv + 1, "c:r:k:n:o:m:hp:", opts, NULL)) != -1) {
+  while ((c = cli_next_option(argc - 1, argv + 1, "c:r:k:n:o:m:hp:", opts, &mo)) != -1) {
     /* each study takes only its own options (usage_text) */
     if ((c == 'r' || c == 'k' || c == 'n') && (c == 'n') == conv) {
       fprintf(stderr, "predictor study %s: %s is not an option of this study\n%s", argv[1],
@@ -390,12 +389,7 @@ int cmd_study(int argc, char **argv)
       return 2;
     }
     switch (c) {
-    case 'm':
-      if (cli_parse_method(optarg, &method))
-        return 2;
-      method_set = true;
-      break;
-    case 'c': config = optarg; break;
+    case CLI_BAD_VALUE: return 2;
     case 'o': out = optarg; break;
     case 'p': plot = optarg; break;
     case 'r':
@@ -422,10 +416,8 @@ int cmd_study(int argc, char **argv)
     return 1;
   static mission_t m;
   static traj_scenario_t s;
-  if (cli_load(config, &m, &s) != 0)
+  if (cli_mission_load(&mo, &m, &s) != 0)
     return 1;
-  if (method_set)
-    cli_apply_method(&m, method);
   char tmp[4200] = "", plot_csv[4096] = "";
   FILE *csv = NULL;
   if (!out && plot) {
@@ -444,7 +436,7 @@ int cmd_study(int argc, char **argv)
   } else {
     csv = fopen("/dev/null", "w");
   }
-  int rc = conv ? study_convergence(&m, &s, config == NULL, ref_n, seeds, !method_set, csv)
+  int rc = conv ? study_convergence(&m, &s, mo.config == NULL, ref_n, seeds, !mo.method_set, csv)
                  : study_radius(&m, &s, n, csv);
   if (fclose(csv) != 0)
     rc = 1;

@@ -15,6 +15,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fp/status.h"
+
 typedef struct fz {
   const uint8_t *p;
   size_t n; /* bytes left */
@@ -104,6 +106,38 @@ static inline bool fz_verbose(void)
       abort();                                                                \
     }                                                                         \
   } while (0)
+
+/* A refusal as status.h promises it: rc a failure of the table, and err
+ * saying so (code rc, a message, NUL-terminated). */
+static inline void fz_check_error(fp_status_t rc, const fp_error_t *err)
+{
+  FZ_CHECK(rc > FP_OK && rc < FP_STATUS_COUNT);
+  FZ_CHECK(err->code == rc && err->msg[0] != '\0' && fz_terminated(err->msg, sizeof err->msg));
+}
+
+/* A target of a text parser: parse the input as text into out (out_size
+ * bytes, first filled with 0xa5; before the same size, a copy); on FP_OK
+ * check(out), else the refusal as status.h promises it and out unchanged. */
+static inline int fz_text_target(const uint8_t *data, size_t size,
+                                 fp_status_t (*parse)(const char *text, void *out,
+                                                      fp_error_t *err),
+                                 void (*check)(const void *out), void *out, void *before,
+                                 size_t out_size)
+{
+  char *text = fz_text(data, size);
+  memset(out, 0xa5, out_size);
+  memcpy(before, out, out_size);
+  fp_error_t err = { FP_OK, "" };
+  fp_status_t rc = parse(text, out, &err);
+  if (rc == FP_OK) {
+    check(out);
+  } else {
+    fz_check_error(rc, &err);
+    FZ_CHECK(memcmp(out, before, out_size) == 0);
+  }
+  free(text);
+  return 0;
+}
 
 /* v finite and in [lo, hi]. */
 #define FZ_CHECK_IN(v, lo, hi) FZ_CHECK(isfinite(v) && (v) >= (lo) && (v) <= (hi))

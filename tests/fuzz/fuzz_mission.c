@@ -9,22 +9,10 @@
  * unchanged and the message is filled.
  */
 #include "fuzz_input.h"
+#include "fuzz_wind_check.h"
 
 #include "fp/limits.h"
 #include "fp/mission.h"
-
-static void check_wind(const wind_profile_t *w)
-{
-  FZ_CHECK(w->n >= 1 && w->n <= WIND_MAX_LEVELS);
-  for (size_t k = 0; k < w->n; k++) {
-    const wind_level_t *l = &w->level[k];
-    FZ_CHECK_IN(l->alt_msl_m, WIND_ALT_MIN_M, WIND_ALT_MAX_M);
-    FZ_CHECK_IN(l->speed_mps, 0.0, WIND_SPEED_MAX_MPS);
-    FZ_CHECK_IN(l->dir_from_deg, 0.0, 360.0);
-    if (k > 0)
-      FZ_CHECK(l->alt_msl_m > w->level[k - 1].alt_msl_m);
-  }
-}
 
 
 static void check_mission(const mission_t *m)
@@ -110,24 +98,18 @@ static void check_mission(const mission_t *m)
   for (int k = 0; k < m->pipeline.n_containment; k++)
     listed = listed || m->pipeline.containment_p[k] == m->decision.probability;
   FZ_CHECK(m->decision.pipeline == MISSION_DECISION_ENVELOPE || listed);
-  check_wind(&m->wind);
+  fz_check_wind_levels(&m->wind);
 }
+
+static fp_status_t parse(const char *text, void *out, fp_error_t *err)
+{
+  return mission_load_text(text, "fuzz.cfg", "builtin:", out, err);
+}
+
+static void check(const void *out) { check_mission(out); }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-  char *text = fz_text(data, size);
   static mission_t m, before;
-  memset(&m, 0xa5, sizeof m);
-  before = m;
-  fp_error_t err = { FP_OK, "" };
-  fp_status_t rc = mission_load_text(text, "fuzz.cfg", "builtin:", &m, &err);
-  if (rc == FP_OK) {
-    check_mission(&m);
-  } else {
-    FZ_CHECK(rc > FP_OK && rc < FP_STATUS_COUNT);
-    FZ_CHECK(err.code == rc && err.msg[0] != '\0' && fz_terminated(err.msg, sizeof err.msg));
-    FZ_CHECK(memcmp(&m, &before, sizeof m) == 0);
-  }
-  free(text);
-  return 0;
+  return fz_text_target(data, size, parse, check, &m, &before, sizeof m);
 }

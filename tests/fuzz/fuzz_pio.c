@@ -53,12 +53,6 @@ static void report(const char *topic, fp_status_t rc, const fp_error_t *err)
             rc ? err->msg : "");
 }
 
-static void check_error(fp_status_t rc, const fp_error_t *err)
-{
-  FZ_CHECK(rc > FP_OK && rc < FP_STATUS_COUNT);
-  FZ_CHECK(err->code == rc && err->msg[0] != '\0' && memchr(err->msg, '\0', sizeof err->msg));
-}
-
 static void fuzz_wind(fz_t *f)
 {
   static fp_WindLevel buf[fp_MAX_WIND_LEVELS + EXTRA_LEVELS];
@@ -97,7 +91,7 @@ static void fuzz_wind(fz_t *f)
   fp_status_t rc = pio_wind_from_msg(&msg, &w, &err);
   report("WindSounding", rc, &err);
   if (rc != FP_OK) {
-    check_error(rc, &err);
+    fz_check_error(rc, &err);
     FZ_CHECK(memcmp(&w, &before, sizeof w) == 0);
     return;
   }
@@ -144,7 +138,7 @@ static void fuzz_deployment(fz_t *f)
   fp_status_t rc = pio_deployment_from_msg(&msg, &m, &err);
   report("DeploymentEvent", rc, &err);
   if (rc != FP_OK) {
-    check_error(rc, &err);
+    fz_check_error(rc, &err);
     FZ_CHECK(memcmp(&m, &mission, sizeof m) == 0);
     return;
   }
@@ -197,7 +191,7 @@ static void fuzz_track(fz_t *f)
                                       &err);
   report("BodyTrack", rc, &err);
   if (rc != FP_OK) {
-    check_error(rc, &err);
+    fz_check_error(rc, &err);
     FZ_CHECK(reason != NULL && reason[0] != '\0');
     FZ_CHECK(memcmp(&t, &before, sizeof t) == 0);
     return;

@@ -4,6 +4,7 @@
 #include "fp/wind.h"
 
 #include <errno.h>
+#include <getopt.h>
 #include <math.h>
 #include <signal.h>
 #include <stdarg.h>
@@ -432,7 +433,9 @@ int fpn_publisher_clock(const char *node, const char *clock_arg, bool have_scale
   return 0;
 }
 
-int fpn_publisher_option(const char *node, int c, const char *arg, fpn_publisher_opts_t *o)
+/* One of the publisher's options c with its argument: 1 handled, 0 not one
+ * of them, -1 a bad value (printed). */
+static int publisher_option(const char *node, int c, const char *arg, fpn_publisher_opts_t *o)
 {
   int bad = 0;
   switch (c) {
@@ -445,6 +448,20 @@ int fpn_publisher_option(const char *node, int c, const char *arg, fpn_publisher
   default: return 0;
   }
   return bad ? -1 : 1;
+}
+
+int fpn_publisher_getopt(const char *node, int argc, char **argv, const char *shortopts,
+                         const struct option *opts, fpn_publisher_opts_t *o)
+{
+  int c;
+  while ((c = getopt_long(argc, argv, shortopts, opts, NULL)) != -1) {
+    int handled = publisher_option(node, c, optarg, o);
+    if (handled == 0)
+      return c;
+    if (handled < 0)
+      return FPN_BAD_VALUE;
+  }
+  return -1;
 }
 
 void fpn_wind_to_msg(const wind_profile_t *w, const char *station, uint32_t seq,

@@ -38,3 +38,13 @@ double fpn_publisher_origin(const char *node, const fp_clock_t *clock, bool quie
   }
   return origin;
 }
+
+void fpn_publisher_progress(const char *node, bool quiet, double tau, const char *since,
+                            double *next_print)
+{
+  if (quiet || tau < *next_print)
+    return;
+  *next_print = tau + 30.0;
+  printf("%s: t = %6.1f s after %s\n", node, tau, since);
+  fflush(stdout);
+}

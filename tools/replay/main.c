@@ -52,13 +52,7 @@ int main(int argc, char **argv)
   double pos_sigma = FP_DESCENT_TRACK_POS_SIGMA_M, vel_sigma = FP_DESCENT_TRACK_VEL_SIGMA_MPS;
   int quiet = 0, bad = 0, c;
   fpn_publisher_opts_t po = FPN_PUBLISHER_OPTS_UNSET;
-  fp_clock_t clock;
-  while ((c = getopt_long(argc, argv, "S:d:C:k:B:M:b:p:v:qh", opts, NULL)) != -1) {
-    int handled = fpn_publisher_option(NODE, c, optarg, &po);
-    if (handled < 0)
-      return 2;
-    if (handled > 0)
-      continue;
+  while ((c = fpn_publisher_getopt(NODE, argc, argv, "S:d:C:k:B:M:b:p:v:qh", opts, &po)) != -1) {
     switch (c) {
     case 'S': sounding = optarg; break;
     case 'B': body = optarg; break;
@@ -68,6 +62,7 @@ int main(int argc, char **argv)
     case 'v': vel_sigma = parse_double("--vel-sigma", optarg, 0.001, 100, &bad); break;
     case 'q': quiet = 1; break;
     case 'h': printf("%s", usage_text); return 0;
+    case FPN_BAD_VALUE: return 2;
     default: fprintf(stderr, "%s", usage_text); return 2;
     }
     if (bad)
@@ -77,6 +72,7 @@ int main(int argc, char **argv)
     fprintf(stderr, NODE ": one descent file and --sounding are required\n%s", usage_text);
     return 2;
   }
+  fp_clock_t clock;
   if (fpn_publisher_clock(NODE, po.clock_arg, po.have_scale, po.scale, &clock) != 0)
     return 2;
 
@@ -158,11 +154,7 @@ int main(int argc, char **argv)
       fp_strcpy(tr.source, sizeof tr.source, "replay GPS");
       fpn_write(pub.wr_track, &tr, &wc, NODE, "BodyTrack");
     }
-    if (!quiet && tau >= next_print) {
-      next_print = tau + 30.0;
-      printf(NODE ": t = %6.1f s after the first fix\n", tau);
-      fflush(stdout);
-    }
+    fpn_publisher_progress(NODE, quiet, tau, "the first fix", &next_print);
     dds_sleepfor(DDS_MSECS(5));
   }
   const fp_descent_fix_t *last = &d.fix[d.n - 1];

@@ -87,13 +87,7 @@ int main(int argc, char **argv)
          vel_noise = 0.5, dropout = 0.05, bad_rate = 0.0, helis = 2;
   int quiet = 0, bad = 0, c;
   fpn_publisher_opts_t po = FPN_PUBLISHER_OPTS_UNSET;
-  fp_clock_t clock;
-  while ((c = getopt_long(argc, argv, "c:d:s:D:k:r:p:v:o:b:H:P:C:qh", opts, NULL)) != -1) {
-    int handled = fpn_publisher_option(NODE, c, optarg, &po);
-    if (handled < 0)
-      return 2;
-    if (handled > 0)
-      continue;
+  while ((c = fpn_publisher_getopt(NODE, argc, argv, "c:d:s:D:k:r:p:v:o:b:H:P:C:qh", opts, &po)) != -1) {
     switch (c) {
     case 'c': config = optarg; break;
     case 's': seed = parse_double("--seed", optarg, 0, 4e9, &bad); break;
@@ -113,6 +107,7 @@ int main(int argc, char **argv)
       id_prefix = optarg;
       break;
     case 'h': printf("%s", usage_text); return 0;
+    case FPN_BAD_VALUE: return 2;
     default: fprintf(stderr, "%s", usage_text); return 2;
     }
     if (bad)
@@ -122,6 +117,7 @@ int main(int argc, char **argv)
     fprintf(stderr, NODE ": unexpected argument '%s'\n%s", argv[optind], usage_text);
     return 2;
   }
+  fp_clock_t clock;
   if (fpn_publisher_clock(NODE, po.clock_arg, po.have_scale, po.scale, &clock) != 0)
     return 2;
   double scale = clock.simulated ? clock.scale : 1.0;
@@ -290,11 +286,7 @@ int main(int argc, char **argv)
         fpn_write(pub.wr_heli, &hs, &wc, NODE, "HelicopterState");
       }
     }
-    if (!quiet && tau >= next_print) {
-      next_print = tau + 30.0;
-      printf(NODE ": t = %6.1f s after deployment\n", tau);
-      fflush(stdout);
-    }
+    fpn_publisher_progress(NODE, quiet, tau, "deployment", &next_print);
     dds_sleepfor(DDS_MSECS(5));
   }
   if (!quiet)

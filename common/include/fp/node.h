@@ -300,9 +300,13 @@ typedef struct fpn_publisher_opts {
   { "domain", required_argument, NULL, 'd' },                                 \
   { "clock", required_argument, NULL, 'C' },                                  \
   { "time-scale", required_argument, NULL, 'k' }
-/* Handle getopt_long's c and optarg if c is one of them: 1 handled, 0 not
- * one of them, -1 a bad value (printed as fpn_parse_double() does). */
-int fpn_publisher_option(const char *node, int c, const char *arg, fpn_publisher_opts_t *o);
+/* getopt_long() that takes them into *o itself: returns the next other
+ * option character, -1 at the end, or FPN_BAD_VALUE after a bad value
+ * (printed as fpn_parse_double() does: exit 2). */
+#define FPN_BAD_VALUE (-2)
+struct option;
+int fpn_publisher_getopt(const char *node, int argc, char **argv, const char *shortopts,
+                         const struct option *opts, fpn_publisher_opts_t *o);
 
 /* A publisher's participant and writers: deployment, wind, track, and with
  * helicopters the helicopter states. */
@@ -319,6 +323,10 @@ int fpn_publisher_open(const char *node, const fpn_publisher_opts_t *o, bool hel
 /* Now on the publisher's clock (the deployment's time); a simulated clock's
  * spec printed, unless quiet, for the --clock of the other processes. */
 double fpn_publisher_origin(const char *node, const fp_clock_t *clock, bool quiet);
+/* Unless quiet, a progress line "NODE: t = TAU s after SINCE" when the
+ * publisher's time tau has reached *next_print, the next 30 s later. */
+void fpn_publisher_progress(const char *node, bool quiet, double tau, const char *since,
+                            double *next_print);
 
 /* A wind profile as a WindSounding from `station` (seq, t_utc_s); its
  * levels go into buf (WIND_MAX_LEVELS entries, owned by the caller, which

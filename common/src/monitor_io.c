@@ -385,6 +385,17 @@ int mio_id_index(char (*ids)[33], size_t *n, const char *id)
   return (int)(*n)++;
 }
 
+void mio_print_start(const char *node, const fpn_node_opts_t *o, size_t n_bodies,
+                     const pv_definition_t *def, const char *extra)
+{
+  char clock[40], defn[64];
+  fp_clock_describe(&o->clock, clock, sizeof clock);
+  printf("%s: %s, domain %d, ownership strength %d, %zu bodies, %smax age %.0f s, clock %s, "
+         "pipeline %s\n", node, o->node_name, o->domain, o->strength, n_bodies, extra,
+         o->max_age_s, clock, pv_definition_name(def, defn, sizeof defn));
+  fflush(stdout);
+}
+
 int mio_heli_slot(mio_heli_table_t *t, const char *id, double now_s, double max_age_s,
                   bool *fresh)
 {

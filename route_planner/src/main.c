@@ -403,14 +403,10 @@ int main(int argc, char **argv)
   dds_entity_t rds[3] = { st.rd_pipe, st.rd_heli, st.rd_req };
   if (fpn_node_ready(&st.node, rds, 3, st.wr_route >= 0) != 0)
     return 1;
-  char clock[40];
-  fp_clock_describe(&st.o.clock, clock, sizeof clock);
-  char defn[64];
-  printf(NODE ": %s, domain %d, ownership strength %d, %zu bodies, working altitude %.0f m, "
-         "%.0f km/h, max age %.0f s, clock %s, pipeline %s\n", st.o.node_name, st.o.domain,
-         st.o.strength, st.pipes.n_bodies, st.m.route.working_h_agl_m, st.m.route.speed_kmh,
-         st.o.max_age_s, clock, pv_definition_name(&st.def, defn, sizeof defn));
-  fflush(stdout);
+  char route[64];
+  snprintf(route, sizeof route, "working altitude %.0f m, %.0f km/h, ",
+           st.m.route.working_h_agl_m, st.m.route.speed_kmh);
+  mio_print_start(NODE, &st.o, st.pipes.n_bodies, &st.def, route);
   fpn_node_run(&st.node, 0.05, step, publish_status, NULL);
   print_tally();
   fpn_node_close(&st.node);

@@ -196,13 +196,7 @@ int main(int argc, char **argv)
   dds_entity_t rds[2] = { st.rd_pipe, st.rd_heli };
   if (fpn_node_ready(&st.node, rds, 2, st.wr_adv >= 0) != 0)
     return 1;
-  char clock[40];
-  fp_clock_describe(&st.o.clock, clock, sizeof clock);
-  char defn[64];
-  printf(NODE ": %s, domain %d, ownership strength %d, %zu bodies, max age %.0f s, clock %s, "
-         "pipeline %s\n", st.o.node_name, st.o.domain, st.o.strength, st.pipes.n_bodies,
-         st.o.max_age_s, clock, pv_definition_name(&st.def, defn, sizeof defn));
-  fflush(stdout);
+  mio_print_start(NODE, &st.o, st.pipes.n_bodies, &st.def, "");
   fpn_node_run(&st.node, 0.05, step, publish_status, NULL);
   print_tally();
   fpn_node_close(&st.node);

@@ -130,4 +130,10 @@ bool mio_heli_used(const mio_heli_table_t *t, size_t i);
  * absent and *n < MIO_MAX_HELIS; -1 when the list is full. */
 int mio_id_index(char (*ids)[33], size_t *n, const char *id);
 
+/* A monitoring process's start line on stdout: "NODE: NAME, domain D,
+ * ownership strength S, N bodies, EXTRAmax age A s, clock C, pipeline P"
+ * (extra: the process's own figures, each ending in ", "; or ""). */
+void mio_print_start(const char *node, const fpn_node_opts_t *o, size_t n_bodies,
+                     const pv_definition_t *def, const char *extra);
+
 #endif

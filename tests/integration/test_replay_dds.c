@@ -204,26 +204,6 @@ TEST_CASE(replay_narrows_toward_splash)
   fp_descent_free(&d);
 }
 
-/* The predictor's count of rejects for reason, from its NodeStatus. */
-static uint64_t rejected(dds_entity_t rd_stat, const char *reason)
-{
-  void *ptrs[4] = { NULL };
-  dds_sample_info_t info[4];
-  uint64_t count = 0;
-  int n = dds_read(rd_stat, ptrs, info, 4, 4);
-  for (int i = 0; i < n; i++) {
-    if (!info[i].valid_data)
-      continue;
-    const fp_NodeStatus *st = ptrs[i];
-    for (uint32_t k = 0; k < st->rejected._length; k++)
-      if (strcmp(st->rejected._buffer[k].reason, reason) == 0)
-        count = st->rejected._buffer[k].count;
-  }
-  if (n > 0)
-    dds_return_loan(rd_stat, ptrs, n);
-  return count;
-}
-
 /* Pipelines taken from rd so far, counted by their sounding: on "no-place"
  * into *no, on "with-place" into *with (any body). */
 static void count_by_station(dds_entity_t rd, int *no, int *with)
@@ -283,9 +263,9 @@ TEST_CASE(a_sounding_without_its_place_is_refused_live)
   ws.latitude_deg = ws.longitude_deg = NAN;
   CHECK(dds_write(wr_wind, &ws) == 0);
   double t0 = fp_mono_s();
-  while (fp_mono_s() - t0 < 30.0 && rejected(rd_stat, "wind_no_time_place") < 1)
+  while (fp_mono_s() - t0 < 30.0 && itest_status_count(rd_stat, NULL, "wind_no_time_place") < 1)
     dds_sleepfor(DDS_MSECS(50));
-  CHECK(rejected(rd_stat, "wind_no_time_place") == 1);
+  CHECK(itest_status_count(rd_stat, NULL, "wind_no_time_place") == 1);
 
   /* the same sounding with its place is taken and recomputes the pipeline */
   fpn_wind_to_msg(&w, "with-place", 2, itest_clock_now(), &ws, wl);
@@ -297,11 +277,11 @@ TEST_CASE(a_sounding_without_its_place_is_refused_live)
     count_by_station(rd, &no_place, &with_place);
   }
   printf("FIGURE wind_no_time_place: %llu refused, %d pipelines on it, then %d on the sounding "
-         "with its place\n", (unsigned long long)rejected(rd_stat, "wind_no_time_place"),
+         "with its place\n", (unsigned long long)itest_status_count(rd_stat, NULL, "wind_no_time_place"),
          no_place, with_place);
   CHECK(no_place == 0);
   CHECK(with_place > 0);
-  CHECK(rejected(rd_stat, "wind_no_time_place") == 1);
+  CHECK(itest_status_count(rd_stat, NULL, "wind_no_time_place") == 1);
   int ps = itest_stop(pred, SIGTERM);
   CHECK(WIFEXITED(ps) && WEXITSTATUS(ps) == 0);
   dds_delete(pp);

@@ -154,7 +154,8 @@ endforeach()
 # sanitizers a recomputation can outlast the predictor's 1 s liveliness lease,
 # and their verdicts would measure the sanitizers (the fault cases themselves
 # run there as test_range_netns.*).
-set(fp_tool_cases bench_latency bench_advisory route_study tail_study wind_fit demo)
+set(fp_tool_cases bench_latency bench_advisory route_study tail_study wind_fit
+  wind_fit_hindcast demo)
 if(NOT SANITIZER)
   list(APPEND fp_tool_cases bench_flood bench_faults)
 endif()

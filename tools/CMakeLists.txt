@@ -20,6 +20,7 @@ add_executable(fp_tail_study tail_study/main.c)
 target_link_libraries(fp_tail_study PRIVATE traj PkgConfig::JSONC)
 add_library(wind_fit STATIC wind_fit/fit.c)
 target_include_directories(wind_fit PUBLIC wind_fit)
-target_link_libraries(wind_fit PUBLIC fp_common PkgConfig::GSL ${MATH_LIBRARY})
+# the hindcast's rules (its sounding ages and reported times) and traj's k_eff
+target_link_libraries(wind_fit PUBLIC hindcast_core fp_common PkgConfig::GSL ${MATH_LIBRARY})
 add_executable(fp_wind_fit wind_fit/main.c)
 target_link_libraries(fp_wind_fit PRIVATE wind_fit)

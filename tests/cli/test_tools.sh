@@ -6,7 +6,8 @@
 #   test_tools.sh CASE SOURCE_DIR BUILD_DIR
 # CASE: bench_latency, bench_advisory, bench_flood, bench_faults (root:
 # network namespaces; skips otherwise, fails under FP_REQUIRE_ALL=1),
-# route_study, tail_study, wind_fit, demo (tools/demo's live part in 12 s
+# route_study, tail_study, wind_fit, wind_fit_hindcast (its --hindcast-pairs
+# report), demo (tools/demo's live part in 12 s
 # at 50x, its summary and tools/pipeline-moves on its logs).  The DDS cases run on a domain of their own
 # (integration/itest.sh) on loopback.
 set -u
@@ -106,6 +107,42 @@ case $case in
     [[ $out =~ $re ]] || fail "no row 'all' of standardised errors"
     awk -v z="${BASH_REMATCH[1]}" 'BEGIN { exit !(z > 0.9 && z < 1.1) }' ||
       fail "rms z over all pairs ${BASH_REMATCH[1]}, not within 10 % of 1"
+    ;;
+  wind_fit_hindcast)
+    # the six test descents, five with the hindcast's sounding: k_eff, the
+    # error's correlation in height, the wind part of the landing error
+    run "$build/tools/fp_wind_fit" "$src/tests/data/dropsondes" --hindcast-pairs
+    re='6 descents, 5 with the hindcast.s sounding .*, ([0-9]+) height bins of 50 m'
+    [[ $out =~ $re ]] || fail "no line '6 descents, 5 with the hindcast's sounding, N height bins of 50 m'"
+    positive "${BASH_REMATCH[1]}"
+    # a shorter fall keeps a larger share of the correlated error, at most all
+    k10=$(sed -n 's/^  k_eff 0-10 km \([0-9.]*\)$/\1/p' <<<"$out")
+    k3=$(sed -n 's/^  k_eff 0-3 km \([0-9.]*\)$/\1/p' <<<"$out")
+    positive "$k10" "$k3"
+    awk -v a="$k10" -v b="$k3" 'BEGIN { exit !(a < b && b <= 1) }' ||
+      fail "k_eff 0-10 km $k10, 0-3 km $k3: not 0 < k10 < k3 <= 1"
+    # 20 lags of 50 m; neighbouring bins correlated, less so 1 km apart
+    n=$(grep -cE '^  lag +[0-9]+ +(-?[0-9.]+ +){3}[0-9]+ +(-?[0-9.]+ +){3}[0-9]+$' <<<"$out")
+    [ "$n" -eq 20 ] || fail "$n of the 20 lag rows with finite figures"
+    re='lag   50 +[-0-9.]+ +[-0-9.]+ +([-0-9.]+) +([0-9]+) +[-0-9.]+ +[-0-9.]+ +([-0-9.]+) +([0-9]+)'
+    [[ $out =~ $re ]] || fail "no row at lag 50 m"
+    positive "${BASH_REMATCH[@]:1}"
+    r50=${BASH_REMATCH[1]}
+    re='lag 1000 +[-0-9.]+ +[-0-9.]+ +([-0-9.]+) '
+    [[ $out =~ $re ]] || fail "no row at lag 1000 m"
+    awk -v a="$r50" -v b="${BASH_REMATCH[1]}" 'BEGIN { exit !(a > b) }' ||
+      fail "correlation at 50 m $r50 not above that at 1 km ${BASH_REMATCH[1]}"
+    # the wind part at the four times: beta 1 and shear scale 1 are one
+    # prediction by two sums; a best beta no worse than beta 0
+    for t in 600 300 120 60; do
+      re=" $t s +([0-9]+) +([0-9.]+) +([0-9.]+) +([0-9.]+) \( *([0-9.]+)\) +([0-9.]+) +([0-9.]+) +([0-9.]+) +([0-9.]+) +([0-9.]+) \( *([0-9.]+)\)"
+      [[ $out =~ $re ]] || fail "no wind part at $t s"
+      positive "${BASH_REMATCH[1]}" "${BASH_REMATCH[2]}" "${BASH_REMATCH[3]}" "${BASH_REMATCH[5]}"
+      [ "${BASH_REMATCH[3]}" = "${BASH_REMATCH[6]}" ] ||
+        fail "$t s: beta 1 ${BASH_REMATCH[3]} m, shear scale 1 ${BASH_REMATCH[6]} m"
+      awk -v a="${BASH_REMATCH[5]}" -v b="${BASH_REMATCH[2]}" 'BEGIN { exit !(a <= b) }' ||
+        fail "$t s: best beta ${BASH_REMATCH[5]} m above beta 0 ${BASH_REMATCH[2]} m"
+    done
     ;;
   demo)
     dds

@@ -5,7 +5,9 @@
  * and shape against sigma x fall time and the t, paper mode untouched, the
  * mission's checks, the fit recovering known coefficients and a known nu
  * from synthetic pairs, and the pairing of real descents against their
- * binned soundings. */
+ * binned soundings (all predecessors, and the hindcast's alone); the lag
+ * correlation against an AR(1)'s, the wind part of a landing error against
+ * closed forms (a constant error, a scaled shear). */
 #include "harness.h"
 
 #include <gsl/gsl_errno.h>
@@ -560,7 +562,7 @@ TEST_CASE(pairs_of_real_descents)
     CHECK_OK(fp_descent_load(path, &d[i], &err));
   }
   wf_data_t w;
-  CHECK_OK(wf_pairs(d, N, 250.0, &w, &err));
+  CHECK_OK(wf_pairs(d, N, 250.0, false, &w, &err));
   /* the pairs by the release times: every later one 2-60 min after */
   size_t expect = 0;
   for (int i = 0; i < N; i++)
@@ -587,6 +589,140 @@ TEST_CASE(pairs_of_real_descents)
     }
   }
   wf_data_free(&w);
+  for (int i = 0; i < N; i++)
+    fp_descent_free(&d[i]);
+}
+
+TEST_CASE(lag_correlation_of_an_ar1_error)
+{
+  /* the synthetic pairs' AR(1) in height: r at k bins is exp(-k bin / L);
+   * 1500 pairs x ~39 products per lag, each pair's products correlated
+   * along its profile: 0.03 is some 4 of their sd */
+  wind_error_model_t truth = constant_model(1.3, 600.0);
+  wf_data_t w;
+  synth(&truth, 1500, 4711, &w);
+  double r[WF_MAX_LAG + 1][3], cnt[WF_MAX_LAG + 1] = { 0 };
+  wf_lag_corr(&w, &truth, -1, true, -INFINITY, INFINITY, 3, r, cnt);
+  for (int k = 1; k <= 3; k++) {
+    double want = exp(-k * w.bin_m / 600.0);
+    printf("lag %d: east %.3f north %.3f both %.3f (%.3f), %.0f products\n", k, r[k][0],
+           r[k][1], r[k][2], want, cnt[k]);
+    for (int c = 0; c < 3; c++)
+      CHECK_NEAR(r[k][c], want, 0.03, "AR(1) correlation at k bins");
+    CHECK(cnt[k] == (double)(1500 * (40 - k)));
+  }
+  /* the selections: the hindcast's pairs only, one flight, a band of midpoints */
+  for (size_t p = 0; p < w.n_pairs; p += 2)
+    w.pair[p].latest = false;
+  double c2[WF_MAX_LAG + 1] = { 0 }, c3[WF_MAX_LAG + 1] = { 0 }, c4[WF_MAX_LAG + 1] = { 0 };
+  wf_lag_corr(&w, &truth, -1, true, -INFINITY, INFINITY, 1, r, c2);
+  CHECK(c2[1] == (double)(750 * 39));
+  wf_lag_corr(&w, &truth, 2, false, -INFINITY, INFINITY, 1, r, c3);
+  CHECK(c3[1] == (double)(300 * 39));
+  /* bins at 125, 375, ... m: lag-1 midpoints 250 j (j = 1..39); [0, 5000 m) the first 19 */
+  wf_lag_corr(&w, &truth, -1, false, 0.0, 5000.0, 1, r, c4);
+  CHECK(c4[1] == (double)(1500 * 19));
+  wf_data_free(&w);
+}
+
+/* A sounding of east, north = e0 + ge h, n0 + gn h, a level every 50 m
+ * from 0 to 3000 m (wind_at() is exact for it). */
+static void linear_profile(double e0, double ge, double n0, double gn, wind_profile_t *p)
+{
+  memset(p, 0, sizeof *p);
+  wind_clear_time_place(p);
+  for (size_t k = 0; k <= 60; k++) {
+    double h = 50.0 * (double)k, e = e0 + ge * h, n = n0 + gn * h;
+    double dir = atan2(-e, -n) * 180.0 / M_PI;
+    p->level[k] = (wind_level_t){ h, hypot(e, n), dir < 0.0 ? dir + 360.0 : dir, NAN, NAN };
+  }
+  p->n = 61;
+}
+
+TEST_CASE(wind_part_against_closed_forms)
+{
+  /* a body falling at 10 m/s from 3000 m, a fix every second; from the
+   * fix at 1500 m (i = 150) 150 s of fall */
+  fp_descent_t d;
+  memset(&d, 0, sizeof d);
+  snprintf(d.name, sizeof d.name, "synthetic");
+  d.n = 301;
+  d.fix = calloc(d.n, sizeof *d.fix);
+  for (size_t k = 0; k < d.n; k++)
+    d.fix[k] = (fp_descent_fix_t){ .t_utc_s = 1.58e9 + (double)k,
+                                   .height_m = 3000.0 - 10.0 * (double)k };
+  wind_profile_t *snd = malloc(sizeof *snd), *truth = malloc(sizeof *truth);
+  fp_error_t err;
+  linear_profile(2.385, 0.004, -1.1, 0.0013, snd);
+  CHECK_OK(wind_validate(snd, "test", &err));
+  /* the truth the sounding plus a constant error: beta = 1 removes it all */
+  linear_profile(2.385 + 1.3, 0.004, -1.1 - 0.7, 0.0013, truth);
+  wf_wind_part_t p[2];
+  CHECK_OK(wf_wind_part(&d, 150, truth, snd, 150.0, &p[0], &err));
+  CHECK(p[0].h0_m == 1500.0 && p[0].fall_s == 150.0);
+  CHECK_NEAR(p[0].err_snd[0], 1.3 * 150.0, 1e-9, "constant error x fall time, east");
+  CHECK_NEAR(p[0].err_snd[1], -0.7 * 150.0, 1e-9, "north");
+  CHECK_NEAR(p[0].err_above[0], 1.3 * 150.0, 1e-9, "the layer above carries the same");
+  double work[2];
+  CHECK_NEAR(wf_wind_part_median(p, 1, 0.0, false, work), hypot(195.0, 105.0), 1e-9,
+             "beta 0: the sounding's error");
+  CHECK_NEAR(wf_wind_part_median(p, 1, 1.0, false, work), 0.0, 1e-9, "beta 1: none left");
+  /* the sounding's shear integrated: int g (h - (h0 + 75)) dt over a
+   * linear fall from h0 = -g (h0 / 2 + 75) T, the midpoint rule exact */
+  CHECK_NEAR(p[0].shear_snd[0], -0.004 * (750.0 + 75.0) * 150.0, 1e-6, "the sounding's shear, east");
+  CHECK_NEAR(p[0].shear_snd[1], -0.0013 * (750.0 + 75.0) * 150.0, 1e-6, "north");
+  /* beta 1 and shear scale 1 are one prediction, by two sums */
+  CHECK_NEAR(wf_wind_part_median(p, 1, 1.0, true, work), 0.0, 1e-9, "scale 1 = beta 1");
+  /* a truth with a quarter of the sounding's shear: scale 0.25 removes it */
+  linear_profile(-3.0, 0.001, 4.0, 0.0013 / 4.0, truth);
+  CHECK_OK(wf_wind_part(&d, 150, truth, snd, 150.0, &p[1], &err));
+  CHECK_NEAR(wf_wind_part_median(&p[1], 1, 0.25, true, work), 0.0, 1e-6, "scale 0.25");
+  CHECK(wf_wind_part_median(&p[1], 1, 1.0, true, work) > 50.0);
+  /* two values: the median their mean */
+  double a = wf_wind_part_median(p, 1, 0.0, false, work),
+         b = wf_wind_part_median(&p[1], 1, 0.0, false, work);
+  CHECK_NEAR(wf_wind_part_median(p, 2, 0.0, false, work), 0.5 * (a + b), 1e-9, "median of two");
+  /* no fall left, a bad layer: refused, the output untouched */
+  wf_wind_part_t keep = p[0];
+  CHECK(wf_wind_part(&d, d.n - 1, truth, snd, 150.0, &p[0], &err) == FP_ERR_RANGE);
+  CHECK(wf_wind_part(&d, 150, truth, snd, 0.0, &p[0], &err) == FP_ERR_RANGE);
+  CHECK(memcmp(&keep, &p[0], sizeof keep) == 0);
+  CHECK(isnan(wf_wind_part_median(p, 0, 0.0, false, work)));
+  free(snd);
+  free(truth);
+  fp_descent_free(&d);
+}
+
+TEST_CASE(pairs_with_the_hindcasts_sounding)
+{
+  /* latest_only: each descent with exactly fp_descent_predecessor()'s pick */
+  static const char *names[] = { "HALO_20200202_133858", "HALO_20200202_134343",
+                                 "HALO_20200202_135908", "HALO_20200202_140706",
+                                 "HALO_20200202_141205", "HALO_20200202_142141" };
+  enum { N = 6 };
+  fp_descent_t d[N];
+  fp_error_t err;
+  for (int i = 0; i < N; i++) {
+    char path[1024];
+    snprintf(path, sizeof path, "%s/data/dropsondes/%s.csv", harness_source_dir(), names[i]);
+    CHECK_OK(fp_descent_load(path, &d[i], &err));
+  }
+  wf_data_t all, hc;
+  CHECK_OK(wf_pairs(d, N, 50.0, false, &all, &err));
+  CHECK_OK(wf_pairs(d, N, 50.0, true, &hc, &err));
+  size_t with = 0, latest = 0;
+  for (int i = 0; i < N; i++)
+    with += fp_descent_predecessor(&d[i], d, N, 120.0, 3600.0) >= 0;
+  for (size_t p = 0; p < all.n_pairs; p++)
+    latest += all.pair[p].latest;
+  CHECK(hc.n_pairs == with && latest == with && with == 5);
+  for (size_t p = 0; p < hc.n_pairs; p++) {
+    CHECK(hc.pair[p].latest);
+    CHECK((long)hc.pair[p].earlier ==
+          fp_descent_predecessor(&d[hc.pair[p].later], d, N, 120.0, 3600.0));
+  }
+  wf_data_free(&all);
+  wf_data_free(&hc);
   for (int i = 0; i < N; i++)
     fp_descent_free(&d[i]);
 }

@@ -1,14 +1,17 @@
 /*
  * The wind-error fit (see wind_fit.h): pairing, maximum likelihood with
  * analytic gradient (GSL BFGS), sandwich standard errors with pairs as
- * clusters, the correlation length from the residuals' autocorrelation, and
- * the spread of the standardised errors.
+ * clusters, the correlation length from the residuals' autocorrelation, the
+ * spread of the standardised errors, and the wind part of a landing error
+ * with the hindcast's sounding.
  */
 #include "wind_fit.h"
 
 #include <gsl/gsl_linalg.h>
 #include <gsl/gsl_multimin.h>
 #include <gsl/gsl_sf_gamma.h>
+#include <gsl/gsl_sort.h>
+#include <gsl/gsl_statistics_double.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -54,8 +57,8 @@ void wf_data_free(wf_data_t *w)
   w->n_obs = w->n_pairs = 0;
 }
 
-fp_status_t wf_pairs(const fp_descent_t *d, size_t n, double bin_m, wf_data_t *out,
-                     fp_error_t *err)
+fp_status_t wf_pairs(const fp_descent_t *d, size_t n, double bin_m, bool latest_only,
+                     wf_data_t *out, fp_error_t *err)
 {
   wf_data_t w;
   memset(&w, 0, sizeof w);
@@ -101,15 +104,17 @@ fp_status_t wf_pairs(const fp_descent_t *d, size_t n, double bin_m, wf_data_t *o
       continue;
     double lat, lon;
     wf_deploy_position(&d[i], &lat, &lon);
+    /* the hindcast's sounding of d[i] (its rule, not a copy of it) */
+    long snd = fp_descent_predecessor(&d[i], d, n, WF_AGE_MIN_S, WF_AGE_MAX_S);
     for (size_t j = 0; rc == FP_OK && j < n; j++) {
-      if (!ok[j] || flight[j] != flight[i])
+      if (!ok[j] || flight[j] != flight[i] || (latest_only && (long)j != snd))
         continue;
       double age = d[i].fix[0].t_utc_s - d[j].fix[0].t_utc_s;
       if (age < WF_AGE_MIN_S || age > WF_AGE_MAX_S)
         continue;
       const wind_profile_t *a = &prof[i], *b = &prof[j];
       double dist = fp_descent_distance_m(lat, lon, b->lat_deg, b->lon_deg);
-      wf_pair_t p = { flight[i], i, j, w.n_obs, 0, age, dist, false };
+      wf_pair_t p = { flight[i], i, j, w.n_obs, 0, age, dist, (long)j == snd };
       size_t kb = 0;
       for (size_t ka = 0; ka < a->n; ka++) {
         while (kb < b->n && b->level[kb].alt_msl_m < a->level[ka].alt_msl_m)
@@ -151,15 +156,6 @@ fp_status_t wf_pairs(const fp_descent_t *d, size_t n, double bin_m, wf_data_t *o
   if (rc != FP_OK) {
     wf_data_free(&w);
     return rc;
-  }
-  /* each descent's pairs are contiguous: mark its youngest predecessor */
-  for (size_t a = 0; a < w.n_pairs;) {
-    size_t b = a, best = a;
-    for (; b < w.n_pairs && w.pair[b].later == w.pair[a].later; b++)
-      if (w.pair[b].age_s < w.pair[best].age_s)
-        best = b;
-    w.pair[best].latest = true;
-    a = b;
   }
   if (w.n_pairs == 0) {
     wf_data_free(&w);
@@ -288,17 +284,19 @@ static void model_from_theta(const fit_ctx_t *c, const double *th, wind_error_mo
   m->corr_length_m = 1000.0;
 }
 
-/* Autocorrelation of the standardised residuals at lag k bins (k >= 1),
- * both components, over the pairs used; fills r[1..nlag]. */
-static void residual_acf_band(const fit_ctx_t *c, const wind_error_model_t *m, int nlag,
-                              double mid_lo, double mid_hi, double *r, double *cnt)
+static bool select_flight(int sel, int flight);
+
+void wf_lag_corr(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                 bool latest_only, double mid_lo, double mid_hi, int nlag,
+                 double r[][3], double *cnt)
 {
-  const wf_data_t *w = c->w;
-  for (int k = 1; k <= nlag; k++) {
-    double sxy = 0.0, sxx = 0.0, syy = 0.0;
+  for (int k = 1; k <= nlag && k <= WF_MAX_LAG; k++) {
+    /* [0], [1]: east, north; [2] both, summed in the order of the fit's
+     * own autocorrelation (its length is fitted to r[k][2]) */
+    double sxy[3] = { 0 }, sxx[3] = { 0 }, syy[3] = { 0 };
     for (size_t p = 0; p < w->n_pairs; p++) {
       const wf_pair_t *pp = &w->pair[p];
-      if (!pair_used(c, pp))
+      if (!select_flight(flight, pp->flight) || (latest_only && !pp->latest))
         continue;
       for (size_t i = pp->first; i < pp->first + pp->n; i++) {
         const wf_obs_t *a = &w->obs[i];
@@ -317,20 +315,34 @@ static void residual_acf_band(const fit_ctx_t *c, const wind_error_model_t *m, i
           double sb = wind_error_sigma_mps(m, b->age_s, b->dist_m, b->h_m);
           double xe = a->de_mps / sa, ye = b->de_mps / sb;
           double xn = a->dn_mps / sa, yn = b->dn_mps / sb;
-          sxy += xe * ye + xn * yn;
-          sxx += xe * xe + xn * xn;
-          syy += ye * ye + yn * yn;
+          sxy[2] += xe * ye + xn * yn;
+          sxx[2] += xe * xe + xn * xn;
+          syy[2] += ye * ye + yn * yn;
+          sxy[0] += xe * ye, sxx[0] += xe * xe, syy[0] += ye * ye;
+          sxy[1] += xn * yn, sxx[1] += xn * xn, syy[1] += yn * yn;
         }
       }
     }
-    r[k] = sxx > 0 && syy > 0 ? sxy / sqrt(sxx * syy) : 0.0;
+    for (int c = 0; c < 3; c++)
+      r[k][c] = sxx[c] > 0 && syy[c] > 0 ? sxy[c] / sqrt(sxx[c] * syy[c]) : 0.0;
   }
+}
+
+/* Autocorrelation of the standardised residuals at lag k bins (k >= 1),
+ * both components, over the pairs the fit uses; fills r[1..nlag]. */
+static void residual_acf_band(const fit_ctx_t *c, const wind_error_model_t *m, int nlag,
+                              double mid_lo, double mid_hi, double *r, double *cnt)
+{
+  double rk[WF_MAX_LAG + 1][3];
+  wf_lag_corr(c->w, m, c->skip < 0 ? -1 : -2 - c->skip, false, mid_lo, mid_hi, nlag, rk, cnt);
+  for (int k = 1; k <= nlag; k++)
+    r[k] = rk[k][2];
 }
 
 /* Over all heights. */
 static void residual_acf(const fit_ctx_t *c, const wind_error_model_t *m, int nlag, double *r)
 {
-  double cnt[65] = { 0 };
+  double cnt[WF_MAX_LAG + 1] = { 0 };
   residual_acf_band(c, m, nlag, -(double)INFINITY, (double)INFINITY, r, cnt);
 }
 
@@ -475,9 +487,9 @@ fp_status_t wf_fit(const wf_data_t *w, int skip_flight, const double *nodes_h_m,
   int nlag = (int)floor(3000.0 / w->bin_m);
   if (nlag < 1)
     nlag = 1;
-  if (nlag > 64)
-    nlag = 64;
-  double r[65];
+  if (nlag > WF_MAX_LAG)
+    nlag = WF_MAX_LAG;
+  double r[WF_MAX_LAG + 1];
   residual_acf(&c, &m, nlag, r);
   double best = INFINITY, best_l = 1000.0;
   for (int i = 0; i <= 400; i++) {
@@ -499,7 +511,7 @@ fp_status_t wf_fit(const wf_data_t *w, int skip_flight, const double *nodes_h_m,
   for (int k = 0; k < m.n_nodes; k++) {
     double lo = k > 0 ? 0.5 * (m.node_h_m[k - 1] + m.node_h_m[k]) : -(double)INFINITY;
     double hi = k + 1 < m.n_nodes ? 0.5 * (m.node_h_m[k] + m.node_h_m[k + 1]) : (double)INFINITY;
-    double rb[65], cnt[65] = { 0 };
+    double rb[WF_MAX_LAG + 1], cnt[WF_MAX_LAG + 1] = { 0 };
     residual_acf_band(&c, &m, nlag, lo, hi, rb, cnt);
     m.node_len_m[k] = fit_m32_length(rb, cnt, nlag, w->bin_m);
   }
@@ -805,4 +817,65 @@ fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char
     return fp_fail(err, FP_ERR_IO, "%s: cannot rename into place", path);
   }
   return FP_OK;
+}
+
+/* The mean of truth and sounding over [h0, h0 + above_m], midpoint rule
+ * over slices of at most 10 m. */
+static void layer_mean(const wind_profile_t *p, double h0, double above_m, double v[2])
+{
+  int n = (int)ceil(above_m / 10.0);
+  v[0] = v[1] = 0.0;
+  for (int k = 0; k < n; k++) {
+    double e, nn;
+    wind_at(p, h0 + above_m * ((double)k + 0.5) / n, &e, &nn);
+    v[0] += e / n;
+    v[1] += nn / n;
+  }
+}
+
+fp_status_t wf_wind_part(const fp_descent_t *d, size_t i, const wind_profile_t *truth,
+                         const wind_profile_t *snd, double above_m, wf_wind_part_t *out,
+                         fp_error_t *err)
+{
+  if (i + 1 >= d->n)
+    return fp_fail(err, FP_ERR_RANGE, "%s: fix %zu of %zu: no fall left", d->name, i, d->n);
+  if (!(above_m > 0.0 && above_m <= 2000.0))
+    return fp_fail(err, FP_ERR_RANGE, "wind part: layer above %g m, expected (0, 2000]",
+                   above_m);
+  wf_wind_part_t o;
+  memset(&o, 0, sizeof o);
+  o.h0_m = d->fix[i].height_m;
+  double ta[2], sa[2];
+  layer_mean(truth, o.h0_m, above_m, ta);
+  layer_mean(snd, o.h0_m, above_m, sa);
+  for (size_t k = i; k + 1 < d->n; k++) {
+    double dt = d->fix[k + 1].t_utc_s - d->fix[k].t_utc_s;
+    double h = 0.5 * (d->fix[k].height_m + d->fix[k + 1].height_m), t[2], s[2];
+    wind_at(truth, h, &t[0], &t[1]);
+    wind_at(snd, h, &s[0], &s[1]);
+    for (int c = 0; c < 2; c++) {
+      o.err_snd[c] += (t[c] - s[c]) * dt;
+      o.dev_truth[c] += (t[c] - ta[c]) * dt;
+      o.shear_snd[c] += (s[c] - sa[c]) * dt;
+    }
+    o.fall_s += dt;
+  }
+  for (int c = 0; c < 2; c++)
+    o.err_above[c] = (ta[c] - sa[c]) * o.fall_s;
+  *out = o;
+  return FP_OK;
+}
+
+double wf_wind_part_median(const wf_wind_part_t *p, size_t n, double x, bool shear,
+                           double *work)
+{
+  if (n == 0)
+    return NAN;
+  for (size_t k = 0; k < n; k++)
+    work[k] = shear ? hypot(p[k].dev_truth[0] - x * p[k].shear_snd[0],
+                            p[k].dev_truth[1] - x * p[k].shear_snd[1])
+                    : hypot(p[k].err_snd[0] - x * p[k].err_above[0],
+                            p[k].err_snd[1] - x * p[k].err_above[1]);
+  gsl_sort(work, 1, n);
+  return gsl_stats_median_from_sorted_data(work, 1, n);
 }

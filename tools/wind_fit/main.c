@@ -3,7 +3,9 @@
  * directory of recorded descents, print the fit and its goodness figures
  * (in-sample and leave-one-flight-out), and optionally write the
  * coefficients as the built-in default (docs/model.md, "Wind error from
- * data").
+ * data"); with --hindcast-pairs, the built-in model's k_eff, the error's
+ * correlation in height and the wind part of the landing error on the
+ * hindcast's own soundings (docs/model.md, "The ceiling").
  */
 #define _POSIX_C_SOURCE 200809L
 #include <dirent.h>
@@ -14,10 +16,12 @@
 #include <string.h>
 
 #include "fp/descent_file.h"
+#include "fp/descent_mission.h"
+#include "traj/air.h"
 #include "wind_fit.h"
 
 static const char *usage_text =
-    "usage: fp_wind_fit DIR [--out FILE] [--bin M]\n"
+    "usage: fp_wind_fit DIR [--out FILE] [--bin M] [--hindcast-pairs]\n"
     "  fit the sounding's wind error (sigma by age, distance and height, and its\n"
     "  correlation in height) on the descents DIR/*.csv (descent file format; index.csv\n"
     "  skipped): each descent against every predecessor of the same platform and day\n"
@@ -25,7 +29,14 @@ static const char *usage_text =
     "  age and distance, their tails (kurtosis, QQ against the normal and the t) and\n"
     "  the Student-t nu of the sampler's deviate, each with its leave-one-flight-out check\n"
     "  --out FILE  write the coefficients as C (common/src/wind_error_default.c)\n"
-    "  --bin M     height bin of both profiles, m (default 250)\n";
+    "  --bin M     height bin of both profiles, m (default 250; 50 with --hindcast-pairs)\n"
+    "  --hindcast-pairs  no fit: each descent against the hindcast's sounding alone (the\n"
+    "              latest predecessor), binned as the hindcast's (50 m); prints the built-in\n"
+    "              model's k_eff, the product correlation of the standardised error at\n"
+    "              lags to 1 km below and above 1.5 km, and the wind part of the landing\n"
+    "              error at 600, 300, 120, 60 s before the splash with the mean error below\n"
+    "              the body predicted as beta times the error over the 150 m above it,\n"
+    "              and with the sounding's shear below the body scaled\n";
 
 /* The height factor's nodes: every km to 10 km. */
 static const double nodes_h_m[] = { 0, 1000, 2000, 3000, 4000, 5000,
@@ -228,10 +239,158 @@ static void fit_model_nu(const wf_data_t *w, wind_error_model_t *m,
   printf("\n  nu = %.2f +- %.2f (jackknife over flights)\n", m->nu, m->nu_se);
 }
 
+/* The layer above the body whose mean error the ceiling carries down. */
+#define CEILING_ABOVE_M 150.0
+
+/* The ceiling's wind parts of the pairs of w (the hindcast's soundings):
+ * per reported time r (1..HC_N_REPORTS-1) into part[r], n[r] of them. */
+static int ceiling_parts(const fp_descent_t *d, const wf_data_t *w,
+                         wf_wind_part_t *part[HC_N_REPORTS], size_t n[HC_N_REPORTS],
+                         size_t *no_deploy)
+{
+  wind_profile_t *truth = malloc(sizeof *truth), *snd = malloc(sizeof *snd);
+  int rc = truth && snd ? 0 : 1;
+  double window_s = fp_descent_mission_defaults().fit_window_s;
+  for (size_t p = 0; rc == 0 && p < w->n_pairs; p++) {
+    const fp_descent_t *a = &d[w->pair[p].later], *b = &d[w->pair[p].earlier];
+    fp_error_t err;
+    fp_descent_state_t dep;
+    /* the hindcast evaluates a descent from its deployment fix on */
+    if (fp_descent_fit_deployment(a, window_s, &dep, &err) != FP_OK) {
+      fprintf(stderr, "fp_wind_fit: %s left out: %s\n", a->name, err.msg);
+      ++*no_deploy;
+      continue;
+    }
+    if (fp_descent_sounding(a, w->bin_m, truth, NULL, &err) != FP_OK ||
+        fp_descent_sounding(b, w->bin_m, snd, NULL, &err) != FP_OK) {
+      fprintf(stderr, "fp_wind_fit: %s\n", err.msg); /* wf_pairs() binned them */
+      rc = 1;
+      break;
+    }
+    double ts = a->fix[a->n - 1].t_utc_s;
+    for (int r = 1; r < HC_N_REPORTS; r++) {
+      double t = ts - hc_report_ttg_s[r];
+      if (!(t > dep.t_utc_s))
+        continue; /* as the hindcast: no report before the deployment */
+      size_t i = fp_descent_index_at(a, t);
+      if (wf_wind_part(a, i, truth, snd, CEILING_ABOVE_M, &part[r][n[r]], &err) == FP_OK)
+        n[r]++;
+    }
+  }
+  free(truth);
+  free(snd);
+  if (!truth || !snd)
+    fprintf(stderr, "fp_wind_fit: out of memory\n");
+  return rc;
+}
+
+/* The x of the grid 0, step, ..., hi whose median wind part is least. */
+static double best_x(const wf_wind_part_t *p, size_t n, double hi, bool shear, double *work,
+                     double *med)
+{
+  double bx = 0.0;
+  *med = INFINITY;
+  for (int k = 0; k * 0.01 <= hi + 1e-9; k++) {
+    double v = wf_wind_part_median(p, n, k * 0.01, shear, work);
+    if (v < *med) {
+      *med = v;
+      bx = k * 0.01;
+    }
+  }
+  return bx;
+}
+
+/* --hindcast-pairs: the built-in model against each descent and the
+ * hindcast's sounding of it (no fit). */
+static int report_hindcast_pairs(const char *dir, const fp_descent_t *d, size_t nd,
+                                 double bin_m)
+{
+  wf_data_t w;
+  fp_error_t err;
+  if (wf_pairs(d, nd, bin_m, true, &w, &err) != FP_OK) {
+    fprintf(stderr, "fp_wind_fit: %s\n", err.msg);
+    return 1;
+  }
+  const wind_error_model_t *m = &wind_error_default;
+  printf("fp_wind_fit %s --hindcast-pairs: %zu descents, %zu with the hindcast's sounding "
+         "(the latest of the same platform and day released %g-%g min before), %zu height "
+         "bins of %g m; the built-in model (common/src/wind_error_default.c)\n", dir, nd,
+         w.n_pairs, WF_AGE_MIN_S / 60.0, WF_AGE_MAX_S / 60.0, w.n_obs, bin_m);
+
+  printf("\nk_eff of the sampler's one deviate for the layer from the surface "
+         "(traj_wind_error_k_eff(); the same\nfor any age and distance, whose factor "
+         "cancels):\n");
+  static const double top_m[] = { 10000.0, 7000.0, 3000.0, 1500.0 };
+  for (size_t k = 0; k < sizeof top_m / sizeof top_m[0]; k++)
+    printf("  k_eff 0-%g km %.3f\n", top_m[k] / 1000.0,
+           traj_wind_error_k_eff(m, 1800.0, 100e3, 0.0, top_m[k]));
+
+  /* lags to 1 km, below and above 1.5 km (the pair of bins' midpoint) */
+  static const double band[2][2] = { { 0.0, 1500.0 }, { 1500.0, 9000.0 } };
+  int nlag = (int)floor(1000.0 / bin_m + 1e-9);
+  if (nlag > WF_MAX_LAG)
+    nlag = WF_MAX_LAG;
+  double r[2][WF_MAX_LAG + 1][3], cnt[2][WF_MAX_LAG + 1];
+  memset(cnt, 0, sizeof cnt);
+  for (int b = 0; b < 2; b++)
+    wf_lag_corr(&w, m, -1, true, band[b][0], band[b][1], nlag, r[b], cnt[b]);
+  printf("\nproduct correlation of z = (track - sounding) / sigma at a lag, the pair of "
+         "bins' midpoint\n0-1.5 km and 1.5-9 km (east, north, both; n products per "
+         "component):\n");
+  printf("  %6s   %6s %6s %6s %6s   %6s %6s %6s %6s\n", "lag m", "east", "north", "both",
+         "n", "east", "north", "both", "n");
+  for (int k = 1; k <= nlag; k++)
+    printf("  lag %4.0f   %6.3f %6.3f %6.3f %6.0f   %6.3f %6.3f %6.3f %6.0f\n", k * bin_m,
+           r[0][k][0], r[0][k][1], r[0][k][2], cnt[0][k], r[1][k][0], r[1][k][1], r[1][k][2],
+           cnt[1][k]);
+
+  wf_wind_part_t *part[HC_N_REPORTS] = { 0 };
+  size_t n[HC_N_REPORTS] = { 0 }, no_deploy = 0;
+  double *work = malloc((w.n_pairs ? w.n_pairs : 1) * sizeof *work);
+  int rc = work ? 0 : 1;
+  for (int k = 1; rc == 0 && k < HC_N_REPORTS; k++)
+    if (!(part[k] = malloc((w.n_pairs ? w.n_pairs : 1) * sizeof *part[k])))
+      rc = 1;
+  if (rc != 0)
+    fprintf(stderr, "fp_wind_fit: out of memory\n");
+  else
+    rc = ceiling_parts(d, &w, part, n, &no_deploy);
+  if (rc == 0) {
+    printf("\nthe wind part of the landing error (m; median over descents): each step of the "
+           "fall below the\nbody at its true duration; the mean error below predicted as "
+           "beta times the error over the\n%g m above the body (beta 0: the sounding, as "
+           "SondeHub), or the wind there carried down\nwith the sounding's shear scaled by "
+           "x (x 1: beta 1); best: of a 0.01 grid, on these descents\n",
+           CEILING_ABOVE_M);
+    if (no_deploy)
+      printf("(%zu descents without a deployment fit left out, as the hindcast)\n", no_deploy);
+    printf("  %7s %5s %8s %8s %15s   %7s %7s %7s %7s %15s\n", "before", "n", "beta 0",
+           "beta 1", "best beta", "x 1", "x 0.5", "x 0.25", "x 0", "best x");
+    for (int k = 1; k < HC_N_REPORTS; k++) {
+      const wf_wind_part_t *p = part[k];
+      double mb, mx, bb = best_x(p, n[k], 2.0, false, work, &mb);
+      double bx = best_x(p, n[k], 1.5, true, work, &mx);
+      printf("  %5.0f s %5zu %8.1f %8.1f %6.2f (%6.1f)   %7.1f %7.1f %7.1f %7.1f %6.2f (%6.1f)\n",
+             hc_report_ttg_s[k], n[k], wf_wind_part_median(p, n[k], 0.0, false, work),
+             wf_wind_part_median(p, n[k], 1.0, false, work), bb, mb,
+             wf_wind_part_median(p, n[k], 1.0, true, work),
+             wf_wind_part_median(p, n[k], 0.5, true, work),
+             wf_wind_part_median(p, n[k], 0.25, true, work),
+             wf_wind_part_median(p, n[k], 0.0, true, work), bx, mx);
+    }
+  }
+  for (int k = 0; k < HC_N_REPORTS; k++)
+    free(part[k]);
+  free(work);
+  wf_data_free(&w);
+  return rc;
+}
+
 int main(int argc, char **argv)
 {
   const char *dir = NULL, *out = NULL;
-  double bin_m = 250.0;
+  double bin_m = NAN;
+  bool hindcast_pairs = false;
   for (int i = 1; i < argc; i++) {
     if (strcmp(argv[i], "--help") == 0) {
       fputs(usage_text, stdout);
@@ -246,6 +405,8 @@ int main(int argc, char **argv)
                 argv[i]);
         return 2;
       }
+    } else if (strcmp(argv[i], "--hindcast-pairs") == 0) {
+      hindcast_pairs = true;
     } else if (argv[i][0] == '-') {
       fprintf(stderr, "fp_wind_fit: unknown option '%s'\n%s", argv[i], usage_text);
       return 2;
@@ -260,6 +421,12 @@ int main(int argc, char **argv)
     fputs(usage_text, stderr);
     return 2;
   }
+  if (hindcast_pairs && out) {
+    fprintf(stderr, "fp_wind_fit: --out writes a fit; --hindcast-pairs fits nothing\n");
+    return 2;
+  }
+  if (isnan(bin_m))
+    bin_m = hindcast_pairs ? fp_descent_mission_defaults().bin_m : 250.0;
   DIR *dp = opendir(dir);
   if (!dp) {
     fprintf(stderr, "fp_wind_fit: %s: cannot open the directory\n", dir);
@@ -304,10 +471,21 @@ int main(int argc, char **argv)
   for (size_t i = 0; i < nn; i++)
     free(names[i]);
   free(names);
+  if (rc == 0 && !d) {
+    fprintf(stderr, "fp_wind_fit: out of memory\n");
+    rc = 1;
+  }
+  if (rc == 0 && hindcast_pairs) {
+    rc = report_hindcast_pairs(dir, d, nd, bin_m);
+    for (size_t i = 0; i < nd; i++)
+      fp_descent_free(&d[i]);
+    free(d);
+    return rc;
+  }
   wf_data_t w;
   fp_error_t err;
-  if (rc == 0 && (!d || wf_pairs(d, nd, bin_m, &w, &err) != FP_OK)) {
-    fprintf(stderr, "fp_wind_fit: %s\n", d ? err.msg : "out of memory");
+  if (rc == 0 && wf_pairs(d, nd, bin_m, false, &w, &err) != FP_OK) {
+    fprintf(stderr, "fp_wind_fit: %s\n", err.msg);
     rc = 1;
   }
   for (size_t i = 0; i < nd; i++)

@@ -3,7 +3,9 @@
  * descents: each descent paired with its predecessors of the same platform
  * and day, both binned in height, and the difference of their winds at the
  * same height fitted by maximum likelihood as a function of the pair's age,
- * distance and the height (docs/model.md, "Wind error from data").
+ * distance and the height (docs/model.md, "Wind error from data"); and the
+ * checks of the model on the hindcast's own pairs (its correlation in height,
+ * the wind part of the landing error: docs/model.md, "The ceiling").
  *
  * Invariant of a wf_data_t from wf_pairs(): obs[] are grouped by pair
  * (obs of pair p are contiguous, in increasing height, on the common grid of
@@ -18,6 +20,7 @@
 #include "fp/descent_file.h"
 #include "fp/status.h"
 #include "fp/wind_error.h"
+#include "hindcast_core.h"
 
 typedef struct wf_obs {
   double age_s, dist_m, h_m;
@@ -29,8 +32,8 @@ typedef struct wf_pair {
   size_t later, earlier;     /* descent indices */
   size_t first, n;           /* its obs */
   double age_s, dist_m;
-  bool latest;               /* the youngest predecessor of `later`: the pair
-                                the hindcast uses as the sounding */
+  bool latest;               /* `earlier` is the sounding the hindcast gives
+                                `later` (fp_descent_predecessor()) */
 } wf_pair_t;
 
 typedef struct wf_data {
@@ -43,15 +46,17 @@ typedef struct wf_data {
 } wf_data_t;
 
 #define WF_MAX_FLIGHTS 32
-#define WF_AGE_MIN_S 120.0
-#define WF_AGE_MAX_S 3600.0
+/* The hindcast's sounding ages: a predecessor 2 to 60 min older. */
+#define WF_AGE_MIN_S HC_SOUNDING_MIN_AGE_S
+#define WF_AGE_MAX_S HC_SOUNDING_MAX_AGE_S
 
 /* Pair descents d[0..n) (each with every predecessor of the same platform and
- * day released WF_AGE_MIN_S..WF_AGE_MAX_S before it), binning both in bins of
- * bin_m; descents whose profile cannot be binned are left out with a line on
- * stderr.  Allocates; free with wf_data_free(). */
-fp_status_t wf_pairs(const fp_descent_t *d, size_t n, double bin_m, wf_data_t *out,
-                     fp_error_t *err);
+ * day released WF_AGE_MIN_S..WF_AGE_MAX_S before it; latest_only: with the
+ * hindcast's sounding alone, fp_descent_predecessor()), binning both in bins
+ * of bin_m; descents whose profile cannot be binned are left out with a line
+ * on stderr.  Allocates; free with wf_data_free(). */
+fp_status_t wf_pairs(const fp_descent_t *d, size_t n, double bin_m, bool latest_only,
+                     wf_data_t *out, fp_error_t *err);
 void wf_data_free(wf_data_t *w);
 
 /* The deployment position of a descent, as the hindcast fits it
@@ -147,5 +152,47 @@ fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char
 #define WF_COND_KINDS 4
 void wf_cond_skill(const wf_data_t *w, const wind_error_model_t *m, int flight, double h0_lo,
                    double h0_hi, double rms[WF_COND_KINDS], size_t *n_cases);
+
+/* The product correlation of the standardised errors z = e / sigma(m) at
+ * lags of k bins (k = 1..nlag <= WF_MAX_LAG), over the pairs of the
+ * selection (as wf_spread(); latest_only: the hindcast's soundings only)
+ * and the pairs of bins whose midpoint lies in [mid_lo, mid_hi):
+ * r = sum x y / sqrt(sum x^2 sum y^2), east (r[k][0]), north ([1]) and both
+ * pooled ([2]); cnt[k] the products (per component).  Zero where none. */
+#define WF_MAX_LAG 64
+void wf_lag_corr(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                 bool latest_only, double mid_lo, double mid_hi, int nlag,
+                 double r[][3], double *cnt);
+
+/* The wind part of one prediction's landing error (docs/model.md, "The
+ * ceiling"): descent d from its fix i to its last, each step between
+ * consecutive fixes taking its true duration dt at its mid-height h, with
+ * `truth` the descent's own binned wind and `snd` the sounding (wind_at()).
+ * Vectors (east, north; m):
+ *   err_snd   = sum (truth(h) - snd(h)) dt            the sounding's (SondeHub's
+ *                                                     winds: beta = 0)
+ *   err_above = mean(truth - snd over [h0, h0 + above_m]) x fall time
+ *               (h0 the height of fix i): what a mean error below predicted
+ *               as beta times the error over the layer above removes, so the
+ *               wind part is err_snd - beta err_above;
+ *   dev_truth = sum (truth(h) - mean truth over the layer above) dt
+ *   shear_snd = sum (snd(h) - mean snd over the layer above) dt: the wind
+ *               carried down from the layer above with the sounding's shear
+ *               scaled by k leaves dev_truth - k shear_snd (k = 1: beta = 1).
+ * The layer's mean is the midpoint rule over 10 m slices.  FP_ERR_RANGE when
+ * i is the last fix or above_m is not in (0, 2000]. */
+typedef struct wf_wind_part {
+  double h0_m, fall_s;
+  double err_snd[2], err_above[2], dev_truth[2], shear_snd[2];
+} wf_wind_part_t;
+fp_status_t wf_wind_part(const fp_descent_t *d, size_t i, const wind_profile_t *truth,
+                         const wind_profile_t *snd, double above_m, wf_wind_part_t *out,
+                         fp_error_t *err);
+
+/* The median over p[0..n) of |err_snd - beta err_above| (shear false) or
+ * |dev_truth - x shear_snd| (shear true), m; work holds n values.  NAN when
+ * n is 0. */
+double wf_wind_part_median(const wf_wind_part_t *p, size_t n, double x, bool shear,
+                           double *work);
 
 #endif

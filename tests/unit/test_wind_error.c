@@ -548,19 +548,35 @@ TEST_CASE(fit_recovers_a_known_nu)
   wf_data_free(&w);
 }
 
-TEST_CASE(pairs_of_real_descents)
+/* The six real descents of tests/data/dropsondes (one flight); false (a
+ * failure counted) when one does not load. */
+enum { N_TEST_DESCENTS = 6 };
+static bool load_test_descents(fp_descent_t d[N_TEST_DESCENTS])
 {
   static const char *names[] = { "HALO_20200202_133858", "HALO_20200202_134343",
                                  "HALO_20200202_135908", "HALO_20200202_140706",
                                  "HALO_20200202_141205", "HALO_20200202_142141" };
-  enum { N = 6 };
+  for (int i = 0; i < N_TEST_DESCENTS; i++) {
+    char path[1024];
+    fp_error_t err;
+    snprintf(path, sizeof path, "%s/data/dropsondes/%s.csv", harness_source_dir(), names[i]);
+    if (fp_descent_load(path, &d[i], &err) != FP_OK) {
+      harness_fail(__FILE__, __LINE__, "%s", err.msg);
+      while (i-- > 0)
+        fp_descent_free(&d[i]);
+      return false;
+    }
+  }
+  return true;
+}
+
+TEST_CASE(pairs_of_real_descents)
+{
+  enum { N = N_TEST_DESCENTS };
   fp_descent_t d[N];
   fp_error_t err;
-  for (int i = 0; i < N; i++) {
-    char path[1024];
-    snprintf(path, sizeof path, "%s/data/dropsondes/%s.csv", harness_source_dir(), names[i]);
-    CHECK_OK(fp_descent_load(path, &d[i], &err));
-  }
+  if (!load_test_descents(d))
+    return;
   wf_data_t w;
   CHECK_OK(wf_pairs(d, N, 250.0, false, &w, &err));
   /* the pairs by the release times: every later one 2-60 min after */
@@ -696,17 +712,11 @@ TEST_CASE(wind_part_against_closed_forms)
 TEST_CASE(pairs_with_the_hindcasts_sounding)
 {
   /* latest_only: each descent with exactly fp_descent_predecessor()'s pick */
-  static const char *names[] = { "HALO_20200202_133858", "HALO_20200202_134343",
-                                 "HALO_20200202_135908", "HALO_20200202_140706",
-                                 "HALO_20200202_141205", "HALO_20200202_142141" };
-  enum { N = 6 };
+  enum { N = N_TEST_DESCENTS };
   fp_descent_t d[N];
   fp_error_t err;
-  for (int i = 0; i < N; i++) {
-    char path[1024];
-    snprintf(path, sizeof path, "%s/data/dropsondes/%s.csv", harness_source_dir(), names[i]);
-    CHECK_OK(fp_descent_load(path, &d[i], &err));
-  }
+  if (!load_test_descents(d))
+    return;
   wf_data_t all, hc;
   CHECK_OK(wf_pairs(d, N, 50.0, false, &all, &err));
   CHECK_OK(wf_pairs(d, N, 50.0, true, &hc, &err));

@@ -250,6 +250,8 @@ static int ceiling_parts(const fp_descent_t *d, const wf_data_t *w,
 {
   wind_profile_t *truth = malloc(sizeof *truth), *snd = malloc(sizeof *snd);
   int rc = truth && snd ? 0 : 1;
+  if (rc != 0)
+    fprintf(stderr, "fp_wind_fit: out of memory\n");
   double window_s = fp_descent_mission_defaults().fit_window_s;
   for (size_t p = 0; rc == 0 && p < w->n_pairs; p++) {
     const fp_descent_t *a = &d[w->pair[p].later], *b = &d[w->pair[p].earlier];
@@ -279,8 +281,6 @@ static int ceiling_parts(const fp_descent_t *d, const wf_data_t *w,
   }
   free(truth);
   free(snd);
-  if (!truth || !snd)
-    fprintf(stderr, "fp_wind_fit: out of memory\n");
   return rc;
 }
 

@@ -22,7 +22,7 @@ add_library(fp_common STATIC
   src/export_text.c src/export_time.c src/export_geo.c src/export_levels.c
   src/export_geojson.c src/export_kml.c src/export_airspace.c
   src/export_document.c
-  src/route.c src/descent_file.c src/descent_mission.c
+  src/calm.c src/route.c src/descent_file.c src/descent_mission.c
   ${builtin_c})
 target_include_directories(fp_common PUBLIC include)
 target_link_libraries(fp_common PUBLIC PkgConfig::LIBCONFIG PkgConfig::GSL ${MATH_LIBRARY})

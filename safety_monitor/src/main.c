@@ -144,7 +144,7 @@ static int on_heli(const fp_HelicopterState *m)
   if (fresh) {
     /* a new helicopter (or a forgotten one back): nothing held */
     memset(&st.heli[i], 0, sizeof st.heli[i]);
-    safety_hold_reset(&st.heli[i].hold);
+    calm_hold_reset(&st.heli[i].hold);
   }
   fpn_accept(&st.counters);
   st.heli[i].last = s;
@@ -192,8 +192,7 @@ int main(int argc, char **argv)
     return 1;
   mio_store_init(&st.pipes, &m, &st.o.clock, st.o.max_skew_s);
   st.def = mio_definition(&m);
-  st.release = (safety_release_t){ m.decision.release_margin_fraction,
-                                   m.decision.release_margin_min_m };
+  st.release = calm_release_of(&m);
 
   if (fpn_node_open(&st.node) != 0)
     return 1;

@@ -229,7 +229,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
    * it only keeps an AT RISK, never makes anything safe, holds only a body
    * safe by distance within the margin, with a finite heading. */
   safety_hold_t hold;
-  safety_hold_reset(&hold);
+  calm_hold_reset(&hold);
   uint8_t bits = fz_u8(&f);
   for (size_t k = 0; k < nb; k++) {
     hold.held[k] = ((unsigned)bits >> k) & 1u;
@@ -253,7 +253,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
       FZ_CHECK(r->verdict == r0->verdict);
     if (r->held)
       FZ_CHECK(r0->verdict == SAFETY_SAFE_BY_DISTANCE && r->verdict == SAFETY_AT_RISK &&
-               (!(r0->margin_m > safety_release_margin(&rel, r0->radius_m)) ||
+               (!(r0->margin_m > calm_release_margin(&rel, r0->radius_m)) ||
                 safety_within_release(&rel, &before.body[k])) &&
                isfinite(r->escape_heading_deg) && r->escape_heading_deg >= 0.0 &&
                r->escape_heading_deg < 360.0);

@@ -454,10 +454,10 @@ TEST_CASE(calm_verdicts_hold_until_the_margin_then_release_there)
   make(&p, "capsule");
   /* at 1000 m: radius 2000 m about (3000, 0), safe time 400 s; the release
    * margin max(0.02 * 2000, 100) = 100 m */
-  CHECK_NEAR(safety_release_margin(&REL, 2000.0), 100.0, 0.0, "the floor");
-  CHECK_NEAR(safety_release_margin(&REL, 10000.0), 200.0, 1e-9, "2 % of the radius");
+  CHECK_NEAR(calm_release_margin(&REL, 2000.0), 100.0, 0.0, "the floor");
+  CHECK_NEAR(calm_release_margin(&REL, 10000.0), 200.0, 1e-9, "2 % of the radius");
   safety_hold_t h;
-  safety_hold_reset(&h);
+  calm_hold_reset(&h);
   /* outside, never held: safe by distance as today */
   safety_advisory_t a = calm1(&h, &p, heli(3000.0, 2010.0, 1000.0, 60.0));
   CHECK(a.body[0].verdict == SAFETY_SAFE_BY_DISTANCE && !a.body[0].held);
@@ -529,7 +529,7 @@ TEST_CASE(calm_release_needs_the_margin_on_two_pipelines_in_a_row)
   p3.seq = p2.seq + 1;
   const pv_pipeline_t *ps[1];
   safety_hold_t h;
-  safety_hold_reset(&h);
+  calm_hold_reset(&h);
   safety_heli_t s = heli(3000.0, 1990.0, 1000.0, 61.0); /* 10 m inside p1 */
   safety_advisory_t a = check1(&p1, s);
   ps[0] = &p1;
@@ -546,7 +546,7 @@ TEST_CASE(calm_release_needs_the_margin_on_two_pipelines_in_a_row)
   CHECK(strstr(a.body[0].reason, "on the one before") != NULL);
   /* without the one before (the caller gives none) the margin alone rules */
   safety_hold_t h2;
-  safety_hold_reset(&h2);
+  calm_hold_reset(&h2);
   h2.held[0] = true;
   h2.t_origin_utc_s[0] = T0;
   safety_advisory_t a2 = check1(&p2, s);
@@ -573,7 +573,7 @@ TEST_CASE(calm_release_needs_the_margin_on_two_pipelines_in_a_row)
   CHECK(a.overall == SAFETY_SAFE_BY_DISTANCE);
   /* margins 0 and 0 turn the rule off, the one before included */
   const safety_release_t off = { 0.0, 0.0 };
-  safety_hold_reset(&h);
+  calm_hold_reset(&h);
   h.held[0] = true;
   h.t_origin_utc_s[0] = T0;
   a = check1(&p2, s);
@@ -593,7 +593,7 @@ TEST_CASE(the_tally_counts_each_rules_changes_over_the_same_samples)
   static pv_pipeline_t p;
   make(&p, "capsule");
   safety_hold_t h;
-  safety_hold_reset(&h);
+  calm_hold_reset(&h);
   safety_tally_t t = { 0 };
   const double north[] = { 1990.0, 2010.0, 1995.0, 2020.0, 2150.0, 2050.0 };
   const safety_verdict_t want_calm[] = { SAFETY_AT_RISK, SAFETY_AT_RISK, SAFETY_AT_RISK,
@@ -670,7 +670,7 @@ TEST_CASE(calm_verdicts_never_safe_where_at_risk_and_release_exactly_by_the_rule
       pb[b] = NULL;
     }
     safety_hold_t hold;
-    safety_hold_reset(&hold);
+    calm_hold_reset(&hold);
     bool model[NB] = { false }, prev0[NB] = { false }, prev1[NB] = { false };
     safety_verdict_t last0 = SAFETY_NO_DATA, last1 = SAFETY_NO_DATA;
     double model_origin[NB] = { NAN, NAN, NAN };

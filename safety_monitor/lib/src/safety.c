@@ -206,25 +206,22 @@ void safety_check(const safety_heli_t *heli, const char *const *bodies, size_t n
   safety_check_hist(heli, bodies, n_bodies, pipes, NULL, clk, def, out);
 }
 
-void safety_hold_reset(safety_hold_t *h)
+/* A body's verdict as the calm hold reads it. */
+static calm_obs_t calm_obs_of(const safety_body_result_t *r)
 {
-  for (size_t k = 0; k < SAFETY_MAX_BODIES; k++) {
-    h->held[k] = false;
-    h->t_origin_utc_s[k] = NAN;
+  switch (r->verdict) {
+  case SAFETY_AT_RISK: return (calm_obs_t){ CALM_INSIDE, r->margin_m, r->radius_m };
+  case SAFETY_SAFE_BY_DISTANCE: return (calm_obs_t){ CALM_OUTSIDE, r->margin_m, r->radius_m };
+  case SAFETY_SAFE_BY_TIME: return (calm_obs_t){ CALM_CLEAR, (double)NAN, (double)NAN };
+  case SAFETY_NO_DATA: break;
   }
-}
-
-double safety_release_margin(const safety_release_t *rel, double radius_m)
-{
-  return fmax(rel->fraction * radius_m, rel->min_m);
+  return (calm_obs_t){ CALM_UNKNOWN, (double)NAN, (double)NAN };
 }
 
 bool safety_within_release(const safety_release_t *rel, const safety_body_result_t *r)
 {
-  if (r->verdict == SAFETY_AT_RISK)
-    return true;
-  return r->verdict == SAFETY_SAFE_BY_DISTANCE &&
-         !(r->margin_m > safety_release_margin(rel, r->radius_m));
+  calm_obs_t o = calm_obs_of(r);
+  return calm_within_release(rel, &o);
 }
 
 void safety_calm(safety_hold_t *h, const safety_release_t *rel,
@@ -234,47 +231,27 @@ void safety_calm(safety_hold_t *h, const safety_release_t *rel,
   for (size_t k = 0; k < a->n; k++) {
     safety_body_result_t *r = &a->body[k];
     const pv_pipeline_t *p = pipes[k];
-    /* another deployment's pipeline: a new timeline, nothing held */
-    if (h->held[k] && p && !(p->t_origin_utc_s == h->t_origin_utc_s[k]))
-      h->held[k] = false;
-    switch (r->verdict) {
-    case SAFETY_AT_RISK:
-      h->held[k] = true;
-      h->t_origin_utc_s[k] = p ? p->t_origin_utc_s : (double)NAN;
-      break;
-    case SAFETY_SAFE_BY_TIME:
-      h->held[k] = false; /* passed, never reached, or after the safe time */
-      break;
-    case SAFETY_NO_DATA:
-      break; /* not safe either way: what was held stays held */
-    case SAFETY_SAFE_BY_DISTANCE: {
-      if (!h->held[k])
-        break;
-      double release = safety_release_margin(rel, r->radius_m);
-      const safety_body_result_t *b = before && k < before->n ? &before->body[k] : NULL;
-      /* margins 0 and 0: the calm rule off, the one before as well */
-      bool held_before = release > 0.0 && b && safety_within_release(rel, b);
-      if (r->margin_m > release && !held_before) {
-        h->held[k] = false;
-        break;
-      }
-      r->verdict = SAFETY_AT_RISK;
-      r->held = true;
-      r->escape_heading_deg = r->away_heading_deg;
-      if (r->margin_m > release)
-        snprintf(r->reason, sizeof r->reason,
-                 "held at risk: %.0f m outside the %.0f m pipeline at %.0f m but %.0f m on the "
-                 "one before, released beyond %.0f m on both, %.0f s before its safe time",
-                 r->margin_m, r->radius_m, r->h_agl_m, b->margin_m, release,
-                 r->time_until_safe_s);
-      else
-        snprintf(r->reason, sizeof r->reason,
-                 "held at risk: %.0f m outside the %.0f m pipeline at %.0f m, released beyond "
-                 "%.0f m, %.0f s before its safe time", r->margin_m, r->radius_m, r->h_agl_m,
-                 release, r->time_until_safe_s);
-      break;
-    }
-    }
+    const safety_body_result_t *b = before && k < before->n ? &before->body[k] : NULL;
+    calm_obs_t now = calm_obs_of(r), then = b ? calm_obs_of(b) : now;
+    calm_hold_by_t by = calm_step(h, k, rel, p ? &p->t_origin_utc_s : NULL, &now,
+                                  b ? &then : NULL);
+    if (by == CALM_AS_SEEN)
+      continue;
+    double release = calm_release_margin(rel, r->radius_m);
+    r->verdict = SAFETY_AT_RISK;
+    r->held = true;
+    r->escape_heading_deg = r->away_heading_deg;
+    if (by == CALM_HELD_BEFORE)
+      snprintf(r->reason, sizeof r->reason,
+               "held at risk: %.0f m outside the %.0f m pipeline at %.0f m but %.0f m on the "
+               "one before, released beyond %.0f m on both, %.0f s before its safe time",
+               r->margin_m, r->radius_m, r->h_agl_m, b->margin_m, release,
+               r->time_until_safe_s);
+    else
+      snprintf(r->reason, sizeof r->reason,
+               "held at risk: %.0f m outside the %.0f m pipeline at %.0f m, released beyond "
+               "%.0f m, %.0f s before its safe time", r->margin_m, r->radius_m, r->h_agl_m,
+               release, r->time_until_safe_s);
   }
   form_overall(a);
 }

@@ -19,6 +19,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "fp/calm.h"
 #include "fp/pipeview.h"
 
 #define SAFETY_MAX_BODIES PV_MAX_BODIES
@@ -90,39 +91,22 @@ void safety_check_hist(const safety_heli_t *heli, const char *const *bodies, siz
                        safety_advisory_t *out);
 
 /*
- * Calm verdicts (docs/topics.md, "Calm verdicts"): hysteresis on the safe
- * side only.  A helicopter AT RISK for a body stays AT RISK for it until
- * the decision says safe by time (the body passed, or never reaches, its
- * height, or the safe time came) or safe by distance with the margin
- * beyond safety_release_margin(), on the body's current pipeline and, when
- * the caller gives it, on the one before (two pipelines in a row: a
- * boundary that jitters by more than the margin between consecutive
- * pipelines does not release and catch the helicopter again); never AT RISK
- * where the decision alone would not have been AT RISK before.  The state is per helicopter
- * (safety_hold_t) and per body; a body's pipeline of another deployment
- * (t_origin_utc_s) clears it, and the caller resets it when it forgets the
- * helicopter.
+ * Calm verdicts (docs/topics.md, "Calm verdicts"): the calm hold of
+ * fp/calm.h (the route planner's too) on the decision: a helicopter AT RISK
+ * for a body stays AT RISK for it until the decision says safe by time or
+ * safe by distance beyond the release margin on the body's current pipeline
+ * and, when the caller gives it, on the one before.  The state is per
+ * helicopter (safety_hold_t) and per body; the caller resets it
+ * (calm_hold_reset) when it forgets the helicopter.
  */
-typedef struct safety_release {
-  double fraction;           /* of the radius at the height: [0, 1] */
-  double min_m;              /* at least this, m: [0, 10000] */
-} safety_release_t;
-
-typedef struct safety_hold {
-  bool held[SAFETY_MAX_BODIES];               /* AT RISK, not yet released */
-  double t_origin_utc_s[SAFETY_MAX_BODIES];   /* of the pipeline it was AT RISK under */
-} safety_hold_t;
-
-/* Nothing held (a new helicopter). */
-void safety_hold_reset(safety_hold_t *h);
-
-/* The margin outside the radius beyond which AT RISK is released:
- * max(fraction * radius_m, min_m). */
-double safety_release_margin(const safety_release_t *rel, double radius_m);
+typedef calm_release_t safety_release_t;
+typedef calm_hold_t safety_hold_t;
 
 /* Apply the calm rule to a (from safety_check for the same bodies, pipes
- * as it was given) and update h: a held body that the decision calls safe
- * by distance within the margin stays AT RISK (held, escape heading away
+ * as it was given) and update h (calm_step() per body, the verdicts read
+ * as AT RISK: inside, safe by distance: outside by margin_m, safe by time:
+ * clear, no data: unknown): a held body that the decision calls safe by
+ * distance within the margin stays AT RISK (held, escape heading away
  * from the expected position, the reason saying so); so does one beyond
  * the margin on its current pipeline that before (the same sample judged
  * by safety_check against each body's previous pipeline of the same
@@ -134,9 +118,9 @@ void safety_calm(safety_hold_t *h, const safety_release_t *rel,
                  const pv_pipeline_t *const *pipes, const safety_advisory_t *before,
                  safety_advisory_t *a);
 
-/* Whether result r (safe by distance or AT RISK) lies within the release
- * margin: AT RISK, or safe by distance not beyond safety_release_margin()
- * of its radius. */
+/* Whether result r lies within the release margin (calm_within_release()
+ * on it): AT RISK, or safe by distance not beyond calm_release_margin() of
+ * its radius. */
 bool safety_within_release(const safety_release_t *rel, const safety_body_result_t *r);
 
 /*

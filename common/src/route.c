@@ -118,6 +118,35 @@ static void add_risks(const route_input_t *in, route_candidate_t *out)
                                            in->n - 1, in->separation_m);
 }
 
+calm_obs_t route_circle_obs(const route_circle_t *c, double east_m, double north_m,
+                            double now_s)
+{
+  if (!(c->safe_time_s > now_s))
+    return (calm_obs_t){ CALM_CLEAR, (double)NAN, (double)NAN };
+  double d = hypot(east_m - c->east_m, north_m - c->north_m);
+  /* strictly inside: on the circle the transit may start (entry_offset) */
+  if (d < c->radius_m - 1e-6)
+    return (calm_obs_t){ CALM_INSIDE, d - c->radius_m, c->radius_m };
+  return (calm_obs_t){ CALM_OUTSIDE, d - c->radius_m, c->radius_m };
+}
+
+void route_hold(calm_hold_t *h, const calm_release_t *rel, double t_origin_utc_s,
+                const route_circle_t *const *before, route_input_t *in)
+{
+  for (size_t k = 0; k < in->n && k < ROUTE_MAX_BODIES; k++) {
+    in->held[k] = false;
+    in->release_m[k] = calm_release_margin(rel, in->c[k].radius_m);
+    if (!in->from_heli)
+      continue;
+    calm_obs_t now = route_circle_obs(&in->c[k], in->heli_east_m, in->heli_north_m, in->now_s);
+    calm_obs_t then;
+    const route_circle_t *b = before ? before[k] : NULL;
+    if (b)
+      then = route_circle_obs(b, in->heli_east_m, in->heli_north_m, in->now_s);
+    in->held[k] = calm_step(h, k, rel, &t_origin_utc_s, &now, b ? &then : NULL) != CALM_AS_SEEN;
+  }
+}
+
 /* The candidate, with its risks only when asked (they cost most). */
 static void candidate(const route_input_t *in, double bearing_deg, route_candidate_t *out,
                       bool risks)
@@ -146,18 +175,27 @@ static void candidate(const route_input_t *in, double bearing_deg, route_candida
     out->transit_time_s = out->transit_distance_m / in->speed_mps;
     double t0 = in->now_s;
     for (size_t k = 0; k < in->n; k++) {
+      calm_obs_t o = route_circle_obs(&in->c[k], in->heli_east_m, in->heli_north_m, in->now_s);
+      if (o.seen == CALM_INSIDE || (in->held[k] && o.seen == CALM_OUTSIDE)) {
+        char nm[33], held[96] = "";
+        if (o.seen == CALM_OUTSIDE)
+          snprintf(held, sizeof held, "held ");
+        snprintf(out->why, sizeof out->why, "the helicopter is %sinside the %s pipeline at "
+                 "the working altitude %.0f s before its safe time: follow the safety "
+                 "advisory", held, body_name(in, k, nm, sizeof nm),
+                 in->c[k].safe_time_s - in->now_s);
+        if (o.seen == CALM_OUTSIDE) {
+          size_t len = strlen(out->why);
+          snprintf(out->why + len, sizeof out->why - len, " (%.0f m outside it, released "
+                   "beyond %.0f m)", o.margin_m, in->release_m[k]);
+        }
+        return;
+      }
       bool inside;
       double e = entry_offset(in->heli_east_m, in->heli_north_m, out->start_east_m,
                               out->start_north_m, &in->c[k], 1.0, &inside);
       if (e < 0.0 || in->c[k].safe_time_s <= in->now_s + e / in->speed_mps)
         continue;
-      if (inside) {
-        char nm[33];
-        snprintf(out->why, sizeof out->why, "the helicopter is inside the %s pipeline at "
-                 "the working altitude %.0f s before its safe time: follow the safety "
-                 "advisory", body_name(in, k, nm, sizeof nm), in->c[k].safe_time_s - in->now_s);
-        return;
-      }
       t0 = fmax(t0, in->c[k].safe_time_s - e / in->speed_mps);
     }
     out->transit_depart_s = t0;

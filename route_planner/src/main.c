@@ -12,7 +12,10 @@
  * the pipelines at the working altitude, hold until the capsule's safe time
  * there, fly straight to the expected landing point; the route published
  * before is kept while it keeps the rules and no other arrives
- * route.keep_margin_s earlier.  Inputs are validated (node_io.c,
+ * route.keep_margin_s earlier, and a helicopter found inside a pipeline (no
+ * route: the safety advisory first) is held inside it by the safety
+ * monitor's calm rule (route_hold(), fp/calm.h) until it is outside by the
+ * release margin on the body's current and previous pipeline.  Inputs are validated (node_io.c,
  * fp/monitor_io.h); rejects are counted by reason on NodeStatus.  Without a
  * current pipeline for every body the route says ROUTE_NO_DATA, never a
  * route.
@@ -56,7 +59,8 @@ typedef struct heli {
   double last_plan_t;         /* message time of the last route published */
   bool due;                   /* the pipelines changed since the last route published */
   double kept_bearing_deg;    /* start bearing of the route published, NaN: none */
-  double plain_bearing_deg;   /* the same under keep margin 0 (the closing count) */
+  double plain_bearing_deg;   /* the same by the plain rule (the closing count) */
+  calm_hold_t hold;           /* the bodies it is held inside (route_hold) */
   uint64_t seq;
 } heli_t;
 
@@ -73,12 +77,14 @@ typedef struct state {
   dds_entity_t rd_pipe, rd_heli, rd_req, wr_route;
   uint64_t routes, routes_ok, routes_kept;
   pv_definition_t def;         /* the mission's decision definition */
+  calm_release_t release;      /* the mission's release margin (the calm hold) */
   /* reroutes per helicopter id over the whole run, of the routes published
-   * (route.keep_margin_s) and of the ones keep margin 0 would have
-   * published on the same answers: printed on exit */
+   * (route.keep_margin_s and the hold) and of the ones the plain rule (keep
+   * margin 0, no hold) would have published on the same answers: printed
+   * on exit */
   char tally_id[MIO_MAX_HELIS][33]; /* mio_id_index */
   struct {
-    route_shown_t shown[2];    /* margin 0, the mission's */
+    route_shown_t shown[2];    /* the plain rule, the mission's */
     unsigned reroutes[2];
     unsigned long long answers;
   } tally[MIO_MAX_HELIS];
@@ -97,6 +103,11 @@ static struct {
   size_t bad;               /* the body that says why */
   route_input_t in;
   geo_frame_t f;
+  /* each body's circle on its previous pipeline of the same deployment
+   * (the hold's release needs the margin on both); have_before[k] false:
+   * none */
+  route_input_t before;
+  bool have_before[PV_MAX_BODIES];
 } geo = { .dirty = true };
 
 static void build_geometry(void)
@@ -114,10 +125,28 @@ static void build_geometry(void)
     return;
   geo_frame_init(&geo.f, cap->origin_lat_deg * GEO_DEG, cap->origin_lon_deg * GEO_DEG,
                  cap->origin_alt_m);
+  /* the previous pipelines, the current one standing in for a body without
+   * one (its circle then unused) */
+  const pv_pipeline_t *pb[PV_MAX_BODIES];
+  bool any = false;
+  for (size_t k = 0; k < ps->n_bodies; k++) {
+    const pv_pipeline_t *q = mio_store_get_prev(ps, k);
+    geo.have_before[k] = q && q->t_origin_utc_s == pp[k]->t_origin_utc_s &&
+                         q->origin_lat_deg == cap->origin_lat_deg &&
+                         q->origin_lon_deg == cap->origin_lon_deg;
+    pb[k] = geo.have_before[k] ? q : pp[k];
+    any = any || geo.have_before[k];
+  }
+  size_t bad;
+  if (!any || route_input_from_mission(pb, ps->names, ps->n_bodies, &st.m, &st.def, NULL,
+                                       &geo.before, &bad) != NULL)
+    for (size_t k = 0; k < ps->n_bodies; k++)
+      geo.have_before[k] = false; /* nothing before to hold on */
 }
 
-/* Count an answer of helicopter id under keep margin 0 (plain) and the
- * mission's (published), by route_change() as fp_monitor --timeline does. */
+/* Count an answer of helicopter id by the plain rule (keep margin 0, no
+ * hold) and the mission's (published), by route_change() as fp_monitor
+ * --timeline does. */
 static void tally(const char *id, fp_RouteStatus plain, const route_candidate_t *pr,
                   const fp_SearchRoute *msg)
 {
@@ -137,12 +166,14 @@ static void tally(const char *id, fp_RouteStatus plain, const route_candidate_t 
   st.tally[k].answers++;
 }
 
-/* On exit: the reroutes per helicopter under keep margin 0 and under the
+/* On exit: the reroutes per helicopter by the plain rule and by the
  * mission's, over the same answers (tools/demo's summary prints these). */
 static void print_tally(void)
 {
-  printf(NODE ": reroutes, keep margin 0 s -> %.0f s, over the same answers:\n",
-         st.m.route.keep_margin_s);
+  printf(NODE ": reroutes, plain rule (keep margin 0 s, no hold) -> calm rule (keep margin "
+         "%.0f s, held inside until %.0f %% of the radius, at least %.0f m, out), over the "
+         "same answers:\n", st.m.route.keep_margin_s, 100.0 * st.release.fraction,
+         st.release.min_m);
   for (size_t k = 0; k < st.n_tally; k++)
     printf(NODE ":   %-10s %u -> %u  (%llu answers)\n", st.tally_id[k],
            st.tally[k].reroutes[0], st.tally[k].reroutes[1], st.tally[k].answers);
@@ -154,7 +185,8 @@ static void print_tally(void)
 
 /* A route for helicopter i answering message time t (its state, or a
  * request): the route kept from before while it keeps the rules and the
- * best is not route.keep_margin_s earlier (route_choose()). */
+ * best is not route.keep_margin_s earlier (route_choose()), none while the
+ * helicopter is held inside a pipeline (route_hold()). */
 static void plan(dds_entity_t wr, size_t i, double t)
 {
   heli_t *h = &st.heli[i];
@@ -202,11 +234,21 @@ static void plan(dds_entity_t wr, size_t i, double t)
       in.heli_east_m = enu[0];
       in.heli_north_m = enu[1];
     }
+    /* the plain rule's input: the same, nothing held */
+    route_input_t plain_in = in;
+    /* the hold, released on the previous pipelines too (those trusted now) */
+    const route_circle_t *before[PV_MAX_BODIES] = { NULL };
+    for (size_t k = 0; k < ps->n_bodies; k++)
+      if (geo.have_before[k] &&
+          !pv_distrust_at(mio_store_get_prev(ps, k), now, st.o.max_age_s, st.o.max_skew_s,
+                          st.m.route.working_h_agl_m))
+        before[k] = &geo.before.c[k];
+    route_hold(&h->hold, &st.release, cap->t_origin_utc_s, before, &in);
     r.choice = route_choose(&in, h->kept_bearing_deg, st.m.route.keep_margin_s, &route, &best,
                             &east);
-    /* the same answer under keep margin 0, for the closing count only */
+    /* the same answer by the plain rule, for the closing count only */
     route_candidate_t pb, pe;
-    plain_status = route_choose(&in, h->plain_bearing_deg, 0.0, &plain, &pb, &pe) ==
+    plain_status = route_choose(&plain_in, h->plain_bearing_deg, 0.0, &plain, &pb, &pe) ==
                            ROUTE_CHOICE_NONE
                        ? fp_ROUTE_NONE
                        : fp_ROUTE_OK;
@@ -269,6 +311,7 @@ static int find_heli(const char *id, const char *topic, double now)
     memset(h, 0, sizeof *h);
     h->last.t_utc_s = h->last_request_t = h->last_plan_t = -INFINITY;
     h->kept_bearing_deg = h->plain_bearing_deg = (double)NAN;
+    calm_hold_reset(&h->hold);
   }
   return i;
 }
@@ -392,6 +435,7 @@ int main(int argc, char **argv)
     return 1;
   mio_store_init(&st.pipes, &st.m, &st.o.clock, st.o.max_skew_s);
   st.def = mio_definition(&st.m);
+  st.release = calm_release_of(&st.m);
 
   if (fpn_node_open(&st.node) != 0)
     return 1;

@@ -2,6 +2,7 @@
  * as printed against its closed-form integral. */
 #include "harness.h"
 
+#include <stdint.h>
 #include <string.h>
 
 #include "route/route.h"
@@ -331,4 +332,283 @@ TEST_CASE(the_choice_is_deterministic)
           memcmp(&ae, &be, sizeof ae) == 0);
     CHECK(strcmp(route_choice_name(ca), "unknown") != 0);
   }
+}
+
+/* Calm routes, the hold (route_hold, the calm rule of fp/calm.h): a
+ * helicopter due north of the capsule's 1 km circle (safe at 400 s), the
+ * release margin max(2 % of 1000 m, 100 m) = 100 m.  Every route there
+ * starts due north and arrives at 400 + 1000/50 = 420 s, so a route change
+ * (route_change, as fp_monitor --timeline counts) is a change of status:
+ * ROUTE or NO ROUTE. */
+static const calm_release_t HOLD_REL = { 0.02, 100.0 };
+static const double HOLD_T0 = 1.8e9; /* the pipelines' time origin */
+
+typedef struct hold_run {
+  calm_hold_t h;
+  route_shown_t shown;
+  double kept;
+  unsigned reroutes;
+  route_choice_t last;
+  route_input_t in;     /* the last input, held[] as route_hold set it */
+  route_candidate_t out;
+} hold_run_t;
+
+static void hold_run_init(hold_run_t *r)
+{
+  memset(r, 0, sizeof *r);
+  calm_hold_reset(&r->h);
+  r->kept = NAN;
+}
+
+/* One answer of the helicopter at (east_m, north_m), now_s: with the hold
+ * when hold is true (before: the circles of the pipelines before, or NULL),
+ * by the rule alone when not; keep margin 0 for both, so only the hold
+ * differs. */
+static route_choice_t hold_answer_at(hold_run_t *r, const route_input_t *base_in, double east_m,
+                                     double north_m, double now_s, bool hold,
+                                     const route_circle_t *const *before, double t0,
+                                     const calm_release_t *rel)
+{
+  r->in = *base_in;
+  r->in.from_heli = true;
+  r->in.heli_east_m = east_m;
+  r->in.heli_north_m = north_m;
+  r->in.now_s = now_s;
+  if (hold)
+    route_hold(&r->h, rel, t0, before, &r->in);
+  route_candidate_t best, east;
+  r->last = route_choose(&r->in, r->kept, 0.0, &r->out, &best, &east);
+  bool ok = r->last != ROUTE_CHOICE_NONE;
+  r->kept = ok ? r->out.bearing_deg : (double)NAN;
+  r->reroutes += route_change(&r->shown, ok ? 0 : 1, ok, ok ? r->out.distance_m : (double)NAN,
+                              ok ? r->out.bearing_deg : (double)NAN,
+                              ok ? r->out.arrive_s : (double)NAN) == ROUTE_CHANGE_REROUTED;
+  return r->last;
+}
+
+/* The same due north of the landing point. */
+static route_choice_t hold_answer(hold_run_t *r, const route_input_t *base_in, double north_m,
+                                  double now_s, bool hold, const route_circle_t *const *before,
+                                  double t0, const calm_release_t *rel)
+{
+  return hold_answer_at(r, base_in, 0.0, north_m, now_s, hold, before, t0, rel);
+}
+
+TEST_CASE(the_hold_gives_one_route_change_where_the_rule_gives_many)
+{
+  route_input_t in = base();
+  in.name[0] = "capsule";
+  /* outside; entering (10 m in); back and forth across the boundary by
+   * less than the 100 m margin; out by 150 m and 160 m */
+  const double y[] = { 1500.0, 990.0, 1050.0, 995.0, 1080.0, 990.0, 1060.0, 999.0, 1150.0, 1160.0 };
+  const size_t n = sizeof y / sizeof y[0];
+  hold_run_t plain, calm;
+  hold_run_init(&plain);
+  hold_run_init(&calm);
+  unsigned toggles = 0;
+  for (size_t i = 0; i < n; i++) {
+    double now = 100.0 + (double)i;
+    route_choice_t cp = hold_answer(&plain, &in, y[i], now, false, NULL, HOLD_T0, &HOLD_REL);
+    route_choice_t cc = hold_answer(&calm, &in, y[i], now, true, NULL, HOLD_T0, &HOLD_REL);
+    bool inside = y[i] < 1000.0;
+    toggles += i > 0 && inside != (y[i - 1] < 1000.0);
+    /* the rule alone: a route exactly when outside */
+    CHECK((cp == ROUTE_CHOICE_NONE) == inside);
+    if (inside) {
+      /* entering (and every sample inside): no route at once, as by the rule */
+      CHECK(cc == ROUTE_CHOICE_NONE);
+      CHECK(!calm.in.held[0]); /* inside by the rule: no hold needed to say so */
+      CHECK(strstr(calm.out.why, "is inside the capsule pipeline") != NULL);
+    } else if (i >= 2 && y[i] - 1000.0 <= 100.0) {
+      /* outside within the margin after being inside: held, no route */
+      CHECK(cc == ROUTE_CHOICE_NONE);
+      CHECK(calm.in.held[0]);
+      CHECK_NEAR(calm.in.release_m[0], 100.0, 0.0, "max(0.02 * 1000 m, 100 m)");
+      CHECK(strstr(calm.out.why, "held inside the capsule pipeline") != NULL &&
+            strstr(calm.out.why, "released beyond 100 m") != NULL);
+    } else {
+      CHECK(cc != ROUTE_CHOICE_NONE && !calm.in.held[0]);
+      CHECK_NEAR(calm.out.arrive_s, 420.0, 1e-9, "400 s + 1000 m / 50 m/s");
+    }
+  }
+  CHECK(toggles == 8);
+  CHECK(plain.reroutes == toggles); /* ROUTE, NO ROUTE, ROUTE, ... */
+  CHECK(calm.reroutes == 2);        /* NO ROUTE on entering, ROUTE 150 m out */
+}
+
+TEST_CASE(the_hold_releases_on_two_pipelines_in_a_row)
+{
+  route_input_t in = base();
+  /* the capsule's pipeline before reached 100 m further out */
+  route_circle_t prev = { 0.0, 0.0, 1100.0, 400.0 };
+  const route_circle_t *before[ROUTE_MAX_BODIES] = { &prev };
+  hold_run_t r;
+  hold_run_init(&r);
+  CHECK(hold_answer(&r, &in, 990.0, 100.0, true, before, HOLD_T0, &HOLD_REL) ==
+        ROUTE_CHOICE_NONE);
+  /* 150 m out on the current circle, 50 m on the one before: held */
+  CHECK(hold_answer(&r, &in, 1150.0, 101.0, true, before, HOLD_T0, &HOLD_REL) ==
+        ROUTE_CHOICE_NONE);
+  CHECK(r.in.held[0]);
+  /* the same without the one before: released */
+  hold_run_t r2;
+  hold_run_init(&r2);
+  hold_answer(&r2, &in, 990.0, 100.0, true, NULL, HOLD_T0, &HOLD_REL);
+  CHECK(hold_answer(&r2, &in, 1150.0, 101.0, true, NULL, HOLD_T0, &HOLD_REL) !=
+        ROUTE_CHOICE_NONE);
+  /* 250 m and 150 m out: beyond the margin on both, released */
+  CHECK(hold_answer(&r, &in, 1250.0, 102.0, true, before, HOLD_T0, &HOLD_REL) !=
+        ROUTE_CHOICE_NONE);
+  CHECK(!r.in.held[0]);
+  /* a pipeline before that is past its safe time holds nothing */
+  route_circle_t gone = { 0.0, 0.0, 1100.0, 50.0 };
+  const route_circle_t *before_gone[ROUTE_MAX_BODIES] = { &gone };
+  hold_run_init(&r);
+  hold_answer(&r, &in, 990.0, 100.0, true, before_gone, HOLD_T0, &HOLD_REL);
+  CHECK(hold_answer(&r, &in, 1150.0, 101.0, true, before_gone, HOLD_T0, &HOLD_REL) !=
+        ROUTE_CHOICE_NONE);
+}
+
+TEST_CASE(the_hold_ends_with_the_safe_time_a_new_deployment_or_margin_0)
+{
+  route_input_t in = base();
+  hold_run_t r;
+  /* held 50 m out until the capsule's safe time (400 s): then clear */
+  hold_run_init(&r);
+  hold_answer(&r, &in, 990.0, 100.0, true, NULL, HOLD_T0, &HOLD_REL);
+  CHECK(hold_answer(&r, &in, 1050.0, 399.0, true, NULL, HOLD_T0, &HOLD_REL) ==
+        ROUTE_CHOICE_NONE);
+  CHECK(hold_answer(&r, &in, 1050.0, 400.0, true, NULL, HOLD_T0, &HOLD_REL) !=
+        ROUTE_CHOICE_NONE);
+  CHECK(!r.h.held[0]);
+  /* ... and when the pipelines are of another deployment */
+  hold_run_init(&r);
+  hold_answer(&r, &in, 990.0, 100.0, true, NULL, HOLD_T0, &HOLD_REL);
+  CHECK(hold_answer(&r, &in, 1050.0, 101.0, true, NULL, HOLD_T0 + 3600.0, &HOLD_REL) !=
+        ROUTE_CHOICE_NONE);
+  /* margins 0 and 0: the rule off, the circle before too */
+  const calm_release_t off = { 0.0, 0.0 };
+  route_circle_t prev = { 0.0, 0.0, 1100.0, 400.0 };
+  const route_circle_t *before[ROUTE_MAX_BODIES] = { &prev };
+  hold_run_init(&r);
+  hold_answer(&r, &in, 990.0, 100.0, true, before, HOLD_T0, &off);
+  CHECK(hold_answer(&r, &in, 1000.5, 101.0, true, before, HOLD_T0, &off) != ROUTE_CHOICE_NONE);
+  /* without a helicopter position nothing is held or changed */
+  hold_run_init(&r);
+  hold_answer(&r, &in, 990.0, 100.0, true, NULL, HOLD_T0, &HOLD_REL);
+  route_input_t none = in;
+  route_hold(&r.h, &HOLD_REL, HOLD_T0, NULL, &none);
+  CHECK(!none.held[0] && r.h.held[0]);
+}
+
+static uint64_t hold_rng = 0x19u;
+
+static double hold_uni(double lo, double hi)
+{
+  hold_rng ^= hold_rng << 13;
+  hold_rng ^= hold_rng >> 7;
+  hold_rng ^= hold_rng << 17;
+  return lo + (hi - lo) * (double)(hold_rng >> 11) / 9007199254740992.0;
+}
+
+/*
+ * Property, over random circles (their boundary jittering from one answer
+ * to the next, the circle before as the one before) and helicopters
+ * wandering across them: the hold never gives a route where the rule alone
+ * gives none, every route it gives is the rule's own for the same kept
+ * route, and a body is held only where the rule had the helicopter inside
+ * it since its last release (clear by time, out by more than the margin on
+ * the circle and on the one before, or a new deployment).  The reroutes
+ * fall.
+ */
+TEST_CASE(the_hold_only_removes_routes_and_only_after_an_inside)
+{
+  unsigned plain_reroutes = 0, calm_reroutes = 0, held_answers = 0, answers = 0;
+  for (int c = 0; c < 150; c++) {
+    route_input_t in = base();
+    in.step_deg = 3.0; /* 120 directions: the property, not the optimum, is tested */
+    in.n = 1 + (size_t)hold_uni(0.0, 2.999);
+    double r0[ROUTE_MAX_BODIES];
+    for (size_t k = 0; k < in.n; k++) {
+      double rr = hold_uni(300.0, 3000.0), d = k == 0 ? 0.0 : hold_uni(0.0, 4000.0);
+      double b = hold_uni(0.0, 6.2832);
+      in.c[k] = (route_circle_t){ d * sin(b), d * cos(b), rr, hold_uni(150.0, 500.0) };
+      r0[k] = rr;
+    }
+    calm_release_t rel = { hold_uni(0.0, 0.05), hold_uni(0.0, 200.0) };
+    double t0 = HOLD_T0;
+    bool redeploy = hold_uni(0.0, 1.0) < 0.2; /* a new deployment half-way */
+    hold_run_t plain, calm;
+    hold_run_init(&plain);
+    hold_run_init(&calm);
+    bool ref_held[ROUTE_MAX_BODIES] = { false };
+    route_circle_t prev[ROUTE_MAX_BODIES];
+    /* the helicopter: a walk around the boundary of the last circle */
+    size_t aim = in.n - 1;
+    double ang = hold_uni(0.0, 6.2832), dist = in.c[aim].radius_m + hold_uni(-300.0, 300.0);
+    for (int i = 0; i < 80; i++) {
+      double now = 100.0 + 3.0 * i;
+      if (redeploy && i == 40) {
+        t0 += 3600.0;
+        memset(ref_held, 0, sizeof ref_held); /* another timeline: nothing held */
+      }
+      /* each answer on a new pipeline: the boundary moves by up to 150 m */
+      for (size_t k = 0; k < in.n; k++) {
+        prev[k] = in.c[k];
+        in.c[k].radius_m = r0[k] + hold_uni(-150.0, 150.0);
+      }
+      dist += hold_uni(-60.0, 60.0);
+      ang += hold_uni(-0.02, 0.02);
+      double he = in.c[aim].east_m + dist * sin(ang), hn = in.c[aim].north_m + dist * cos(ang);
+      const route_circle_t *before[ROUTE_MAX_BODIES] = { NULL };
+      for (size_t k = 0; k < in.n; k++)
+        before[k] = i > 0 && hold_uni(0.0, 1.0) < 0.8 ? &prev[k] : NULL;
+      double kept_before = calm.kept;
+      route_choice_t cp = hold_answer_at(&plain, &in, he, hn, now, false, NULL, t0, &rel);
+      route_choice_t cc = hold_answer_at(&calm, &in, he, hn, now, true, before, t0, &rel);
+      answers++;
+      /* the reference: the rule's own view, and the hold by its definition */
+      bool any_held = false;
+      for (size_t k = 0; k < in.n; k++) {
+        calm_obs_t o = route_circle_obs(&in.c[k], he, hn, now);
+        bool within_before = false;
+        if (before[k]) {
+          calm_obs_t ob = route_circle_obs(before[k], he, hn, now);
+          within_before = ob.seen == CALM_INSIDE ||
+                          (ob.seen == CALM_OUTSIDE &&
+                           ob.margin_m <= fmax(rel.fraction * ob.radius_m, rel.min_m));
+        }
+        double release = fmax(rel.fraction * in.c[k].radius_m, rel.min_m);
+        if (o.seen == CALM_INSIDE)
+          ref_held[k] = true;
+        else if (o.seen == CALM_CLEAR)
+          ref_held[k] = false;
+        else if (o.margin_m > release && !(release > 0.0 && within_before))
+          ref_held[k] = false;
+        bool expect = ref_held[k] && o.seen == CALM_OUTSIDE;
+        CHECK(calm.in.held[k] == expect);
+        any_held = any_held || calm.in.held[k];
+      }
+      held_answers += any_held;
+      /* never a route where the rule gives none */
+      if (cp == ROUTE_CHOICE_NONE)
+        CHECK(cc == ROUTE_CHOICE_NONE);
+      /* a route given with the hold is the rule's own for the same kept route */
+      if (cc != ROUTE_CHOICE_NONE) {
+        route_input_t rule = calm.in;
+        memset(rule.held, 0, sizeof rule.held);
+        route_candidate_t o2, b2, e2;
+        CHECK(route_choose(&rule, kept_before, 0.0, &o2, &b2, &e2) == cc);
+        CHECK(memcmp(&o2, &calm.out, sizeof o2) == 0);
+      } else {
+        CHECK(cp == ROUTE_CHOICE_NONE || any_held);
+      }
+    }
+    plain_reroutes += plain.reroutes;
+    calm_reroutes += calm.reroutes;
+  }
+  printf("hold: %u answers, %u held (no route where the rule alone gives one); reroutes "
+         "%u -> %u\n", answers, held_answers, plain_reroutes, calm_reroutes);
+  CHECK(held_answers > 0);
+  CHECK(calm_reroutes < plain_reroutes);
 }

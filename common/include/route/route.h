@@ -20,7 +20,8 @@
  * point: the helicopter leaves now (or later, so that the transit enters no
  * body's pipeline before that body's safe time) and holds at the start
  * point until the route may begin.  A helicopter already inside a pipeline
- * before its safe time gets no route: the safety advisory comes first.
+ * before its safe time gets no route: the safety advisory comes first; so
+ * does one held inside it by the calm hold (route_hold()).
  */
 #ifndef ROUTE_ROUTE_H
 #define ROUTE_ROUTE_H
@@ -28,6 +29,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "fp/calm.h"
 #include "fp/mission.h"
 #include "fp/pipeview.h"
 
@@ -77,6 +79,11 @@ typedef struct route_input {
   /* a helicopter's position and the time now (after deployment) */
   bool from_heli;
   double heli_east_m, heli_north_m, now_s;
+  /* the calm hold (route_hold()): the helicopter taken as inside circle k
+   * although the rule finds it outside, by less than release_m[k] here or
+   * on the body's pipeline before; all false: the rule alone */
+  bool held[ROUTE_MAX_BODIES];
+  double release_m[ROUTE_MAX_BODIES];
 } route_input_t;
 
 typedef struct route_candidate {
@@ -127,6 +134,32 @@ const char *route_input_from_mission(const pv_pipeline_t *const *p, const char *
                                      size_t n, const mission_t *m, const pv_definition_t *def,
                                      route_crossing_t (*store)[PV_MAX_CROSSINGS],
                                      route_input_t *in, size_t *bad);
+
+/*
+ * Where a helicopter at (east_m, north_m) is, now_s after deployment,
+ * against circle c by the route's own rule, the one every candidate keeps:
+ * CALM_CLEAR at or after the circle's safe time, CALM_INSIDE strictly
+ * inside it before (no route from there: follow the safety advisory), else
+ * CALM_OUTSIDE by its distance beyond the radius.
+ */
+calm_obs_t route_circle_obs(const route_circle_t *c, double east_m, double north_m,
+                            double now_s);
+
+/*
+ * Calm routes, the hold: the calm rule of fp/calm.h (the safety monitor's)
+ * on route_circle_obs() of the helicopter of in (in->from_heli; without it
+ * nothing changes) for each body k: held inside circle k (in->held[k],
+ * in->release_m[k] the margin) while h holds it there, released only
+ * beyond calm_release_margin() of the circle on in->c[k] and, when
+ * before[k] is given (before NULL or before[k] NULL: none), on that circle
+ * of the body's previous pipeline of the same deployment.  t_origin_utc_s
+ * is the pipelines' time origin.  A held body makes every candidate
+ * invalid, as inside does: only routes that the rule alone would also give
+ * are given, and none later than under the rule (no hold starts but where
+ * the rule finds the helicopter inside).
+ */
+void route_hold(calm_hold_t *h, const calm_release_t *rel, double t_origin_utc_s,
+                const route_circle_t *const *before, route_input_t *in);
 
 /* The candidate starting in direction bearing_deg from the landing point. */
 void route_candidate(const route_input_t *in, double bearing_deg, route_candidate_t *out);

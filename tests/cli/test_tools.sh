@@ -140,10 +140,10 @@ case $case in
       [ "${BASH_REMATCH[3]}" -eq 0 ] || fail "$h: ${BASH_REMATCH[3]} samples got ROUTE and NO ROUTE"
       [ "${BASH_REMATCH[2]}" -le "$lost" ] ||
         fail "$h: ${BASH_REMATCH[2]} samples answered more than once, $lost losses of the predictor"
-      # the route planner's reroutes under keep margin 0 and the mission's
+      # the route planner's reroutes by the plain rule and the calm one
       re="route_planner:   $h +([0-9]+) -> ([0-9]+)  \(([0-9]+) answers\)"
       [[ $(cat "$out_dir/route_planner.log") =~ $re ]] ||
-        fail "$h: no 'margin 0 -> margin' line from the route planner"
+        fail "$h: no 'plain -> calm' line from the route planner"
       positive "${BASH_REMATCH[3]}"
     done
     # tools/pipeline-moves on the demo's logs: every body, its pipelines

@@ -177,9 +177,8 @@ static void candidate(const route_input_t *in, double bearing_deg, route_candida
     for (size_t k = 0; k < in->n; k++) {
       calm_obs_t o = route_circle_obs(&in->c[k], in->heli_east_m, in->heli_north_m, in->now_s);
       if (o.seen == CALM_INSIDE || (in->held[k] && o.seen == CALM_OUTSIDE)) {
-        char nm[33], held[96] = "";
-        if (o.seen == CALM_OUTSIDE)
-          snprintf(held, sizeof held, "held ");
+        char nm[33];
+        const char *held = o.seen == CALM_OUTSIDE ? "held " : "";
         snprintf(out->why, sizeof out->why, "the helicopter is %sinside the %s pipeline at "
                  "the working altitude %.0f s before its safe time: follow the safety "
                  "advisory", held, body_name(in, k, nm, sizeof nm),

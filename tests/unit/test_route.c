@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "route/route.h"
+#include "test_rng.h"
 
 static route_input_t base(void)
 {
@@ -505,10 +506,7 @@ static uint64_t hold_rng = 0x19u;
 
 static double hold_uni(double lo, double hi)
 {
-  hold_rng ^= hold_rng << 13;
-  hold_rng ^= hold_rng >> 7;
-  hold_rng ^= hold_rng << 17;
-  return lo + (hi - lo) * (double)(hold_rng >> 11) / 9007199254740992.0;
+  return test_uni(&hold_rng, lo, hi);
 }
 
 /*

@@ -18,6 +18,7 @@
 #include "geo_point.h"
 #include "route/route.h"
 #include "safety/safety.h"
+#include "test_rng.h"
 
 static const double O_LAT = 42.03, O_LON = 111.36, SITE = 1260.0, T0 = 1.8e9;
 static const double H_WORK = 2000.0, STEP = 100.0;
@@ -27,10 +28,7 @@ static uint64_t rng = 0x2385u;
 
 static double uni(double lo, double hi)
 {
-  rng ^= rng << 13;
-  rng ^= rng >> 7;
-  rng ^= rng << 17;
-  return lo + (hi - lo) * (double)(rng >> 11) / 9007199254740992.0;
+  return test_uni(&rng, lo, hi);
 }
 
 static pv_pipeline_t pipes[3];

@@ -284,6 +284,12 @@ fp_descent_mission_opts_t fp_descent_mission_defaults(void)
     .density_rel = 0.05,
     .wind_speed_rel = 0.20,
     .wind_dir_deg = 18.0,
+    /* the descent-rate factor's trend in ln rho, fitted by fp_wind_fit on
+     * the shared descents: mean slope 0.099 over 248 descents, 3 x 0.068,
+     * the rms of a descent's slope about the other flights' mean
+     * (docs/model.md, "The descent-rate factor's trend") */
+    .rate_trend = 0.099,
+    .rate_trend_3sigma = 0.205,
     .samples = 500,
     /* the fitted wind error: on the shared descents its circles hold the
      * splash point far nearer their probability than the paper's fixed
@@ -362,11 +368,14 @@ fp_status_t fp_descent_mission_text(const fp_descent_t *d, const fp_descent_stat
                 "  azimuth_deg = %g;\n  mass_kg = 0.0;          # known; the drag carries "
                 "the spread\n  drag_coeff_rel = %g;\n  density_rel = %g;\n"
                 "  wind_direction_deg = %g;\n  wind_speed_rel = %g;\n"
-                "  wind_model = \"%s\";\n};\n\n",
+                "  wind_model = \"%s\";\n"
+                "  rate_trend = %g;       # d ln k / d ln rho, a prior of the learning\n"
+                "  rate_trend_3sigma = %g;\n};\n\n",
             o->position_m, o->position_m / m_per_deg_lon, o->position_m / m_per_deg_lat,
             o->speed_mps, o->flight_path_deg, o->azimuth_deg, o->drag_rel, o->density_rel,
             o->wind_dir_deg, o->wind_speed_rel,
-            o->wind_model == MISSION_WIND_SOUNDING ? "sounding" : "paper");
+            o->wind_model == MISSION_WIND_SOUNDING ? "sounding" : "paper", o->rate_trend,
+            o->rate_trend_3sigma);
   /* The working altitude: 2 km, or the highest 100 m multiple below the
    * deployment for a low release. */
   double work = fmin(2000.0, floor((dep->height_m - 100.0) / 100.0) * 100.0);

@@ -111,6 +111,8 @@ static const cfg_field_t uncertainty_fields[] = {
   U_DBL("density_rel", MF_DENSITY, 0.5, ""),
   U_DBL("wind_direction_deg", MF_WIND_DIR, 90.0, "deg"),
   U_DBL("wind_speed_rel", MF_WIND_SPEED, 0.9, ""),
+  F_DBL("rate_trend", rate_trend, false, -2.0, 2.0, ""),
+  F_DBL("rate_trend_3sigma", rate_trend_3sigma, false, 0.0, 3.0, ""),
 };
 
 static const char *const sampler_choices[] = { "halton", "mc", "rqmc", NULL };

@@ -26,7 +26,7 @@
 enum {
   OPT_SOUNDING = 256, OPT_OUT_CSV, OPT_SUMMARY_CSV, OPT_PLOT_DIR, OPT_STEP, OPT_MASS,
   OPT_CDS, OPT_BIN, OPT_OUT, OPT_WIND_OUT, OPT_SAMPLES, OPT_THREADS, OPT_POS_SIGMA,
-  OPT_VEL_SIGMA, OPT_QUIET, OPT_WIND_MODEL
+  OPT_VEL_SIGMA, OPT_QUIET, OPT_WIND_MODEL, OPT_RATE_TREND, OPT_RATE_TREND_3S
 };
 
 static const char *hindcast_usage =
@@ -51,17 +51,22 @@ static const char *hindcast_usage =
     "  --pos-sigma M, --vel-sigma MPS  a track's 1-sigma (5, 1)\n"
     "  --wind-model paper|sounding  uncertainty.wind_model of each descent's mission\n"
     "                      (sounding: the wind error fitted by fp_wind_fit; paper:\n"
-    "                      the fixed wind factors +-20 %, +-18 deg)\n";
+    "                      the fixed wind factors +-20 %, +-18 deg)\n"
+    "  --rate-trend B, --rate-trend-3sigma S  the descent-rate factor's trend prior,\n"
+    "                      d ln k / d ln rho (uncertainty.rate_trend: 0.099, 0.205,\n"
+    "                      fitted by fp_wind_fit; 0 0: none)\n";
 
 static const char *mission_usage =
     "usage: predictor mission-from-descent DESCENT.csv --sounding OTHER.csv --out M.cfg\n"
     "                          [--wind-out FILE.wind] [--mass KG] [--cds M2] [--bin M]\n"
     "                          [--samples N] [--wind-model paper|sounding]\n"
+    "                          [--rate-trend B] [--rate-trend-3sigma S]\n"
     "  writes the mission of a recorded descent: the deployment fitted robustly over\n"
     "  15 s from its first fix that passes, the site at sea level below it, one body of --mass (0.39 kg)\n"
     "  and drag area --cds (0.064 m^2) under its canopy, and as its sounding OTHER's\n"
     "  profile binned every --bin m (50) into --wind-out (default M.cfg with .wind);\n"
-    "  --wind-model its uncertainty.wind_model (sounding)\n";
+    "  --wind-model its uncertainty.wind_model (sounding); --rate-trend,\n"
+    "  --rate-trend-3sigma its uncertainty.rate_trend, rate_trend_3sigma (0.099, 0.205)\n";
 
 /* Options both commands share; false on a bad value (printed). */
 static bool common_option(int c, const char *arg, hc_opts_t *o, bool *handled)
@@ -79,6 +84,9 @@ static bool common_option(int c, const char *arg, hc_opts_t *o, bool *handled)
   case OPT_STEP: name = "--step"; lo = 1.0; hi = 3600.0; dst = &o->step_s; break;
   case OPT_POS_SIGMA: name = "--pos-sigma"; lo = 0.01; hi = 10000.0; dst = &o->pos_sigma_m; break;
   case OPT_VEL_SIGMA: name = "--vel-sigma"; lo = 0.001; hi = 100.0; dst = &o->vel_sigma_mps; break;
+  case OPT_RATE_TREND: name = "--rate-trend"; lo = -2.0; hi = 2.0; dst = &o->mission.rate_trend; break;
+  case OPT_RATE_TREND_3S:
+    name = "--rate-trend-3sigma"; lo = 0.0; hi = 3.0; dst = &o->mission.rate_trend_3sigma; break;
   case OPT_SAMPLES: {
     long n;
     if (cli_parse_long("--samples", arg, 12, 200000, &n) != 0)
@@ -395,7 +403,9 @@ static int write_plots(const char *dir, const hc_descent_t *h, size_t n, const h
   { "samples", required_argument, NULL, OPT_SAMPLES },                               \
   { "mass", required_argument, NULL, OPT_MASS },                                     \
   { "cds", required_argument, NULL, OPT_CDS }, { "bin", required_argument, NULL, OPT_BIN }, \
-  { "wind-model", required_argument, NULL, OPT_WIND_MODEL }
+  { "wind-model", required_argument, NULL, OPT_WIND_MODEL },                         \
+  { "rate-trend", required_argument, NULL, OPT_RATE_TREND },                         \
+  { "rate-trend-3sigma", required_argument, NULL, OPT_RATE_TREND_3S }
 
 static const struct option hindcast_opts[] = {
   { "sounding", required_argument, NULL, OPT_SOUNDING },

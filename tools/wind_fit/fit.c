@@ -35,7 +35,7 @@ void wf_deploy_position(const fp_descent_t *d, double *lat_deg, double *lon_deg)
 }
 
 /* "HALO_20200122" from "HALO_20200122_151815": platform and day. */
-static void flight_of(const char *name, char out[32])
+void wf_flight_of(const char *name, char out[32])
 {
   snprintf(out, 32, "%s", name);
   char *u = strchr(out, '_');
@@ -75,7 +75,7 @@ fp_status_t wf_pairs(const fp_descent_t *d, size_t n, double bin_m, wf_data_t *o
     if (!ok[i])
       fprintf(stderr, "wind fit: %s left out: %s\n", d[i].name, e2.msg);
     char f[32];
-    flight_of(d[i].name, f);
+    wf_flight_of(d[i].name, f);
     int k = 0;
     while (k < w.n_flights && strcmp(w.flight_name[k], f) != 0)
       k++;

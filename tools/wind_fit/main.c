@@ -228,6 +228,30 @@ static void fit_model_nu(const wf_data_t *w, wind_error_model_t *m,
   printf("\n  nu = %.2f +- %.2f (jackknife over flights)\n", m->nu, m->nu_se);
 }
 
+/* The descent-rate factor's trend (wf_rate_fit()): the prior that
+ * mission-from-descent writes (uncertainty.rate_trend, rate_trend_3sigma). */
+static void print_rate_trend(const wf_rate_fit_t *r)
+{
+  printf("\nthe descent-rate factor's trend: b = d ln k / d ln rho per descent (ln k = -2 ln v "
+         "- ln rho + const,\nrho ~ p / T from the sonde's own p and T, %g s windows from %g s "
+         "after the deployment):\n", WF_RATE_WINDOW_S, WF_RATE_SETTLE_S);
+  printf("  %zu descents: mean %.4f, sd %.4f; left out one flight at a time, rms of b about "
+         "the others' mean %.4f\n", r->n_descents, r->slope_mean, r->slope_sd, r->heldout_rms);
+  printf("  %-22s %5s %8s %10s %10s\n", "flight", "n", "mean b", "others' b", "rms about");
+  for (int k = 0; k < r->n_flights; k++)
+    printf("  %-22s %5zu %8.4f %10.4f %10.4f\n", r->flight_name[k], r->flight_n[k],
+           r->flight_mean[k], r->flight_heldout_mean[k], r->flight_heldout_rms[k]);
+  printf("  the mean profile: per 1 km of height, ln k and ln rho over their own values below "
+         "500 m\n  (descents' means; a trend b: d ln k = b d ln rho):\n");
+  printf("  %-9s %5s %9s %9s %9s %10s\n", "km", "n", "d ln k", "sd", "d ln rho", "b d ln rho");
+  for (int q = 0; q < WF_RATE_BINS; q++)
+    if (r->bin_n[q] > 0)
+      printf("  %2d-%-6d %5zu %9.4f %9.4f %9.4f %10.4f\n", q, q + 1, r->bin_n[q],
+             r->bin_dy[q], r->bin_sd[q], r->bin_dx[q], r->slope_mean * r->bin_dx[q]);
+  printf("  prior (uncertainty.rate_trend, rate_trend_3sigma): %.3f, %.3f\n", r->slope_mean,
+         3.0 * r->heldout_rms);
+}
+
 int main(int argc, char **argv)
 {
   const char *dir = NULL, *out = NULL;
@@ -310,6 +334,9 @@ int main(int argc, char **argv)
     fprintf(stderr, "fp_wind_fit: %s\n", d ? err.msg : "out of memory");
     rc = 1;
   }
+  static wf_rate_fit_t rf;
+  if (rc == 0)
+    wf_rate_fit(d, nd, &rf);
   for (size_t i = 0; i < nd; i++)
     fp_descent_free(&d[i]);
   free(d);
@@ -416,6 +443,7 @@ int main(int argc, char **argv)
     return 1;
   }
   fit_model_nu(&w, &m, nl > 1 ? lofo : NULL);
+  print_rate_trend(&rf);
   if (out) {
     char cmd[4400];
     snprintf(cmd, sizeof cmd, "fp_wind_fit DIR --out %s --bin %g  (DIR: the shared "

@@ -148,4 +148,42 @@ fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char
 void wf_cond_skill(const wf_data_t *w, const wind_error_model_t *m, int flight, double h0_lo,
                    double h0_hi, double rms[WF_COND_KINDS], size_t *n_cases);
 
+/* "HALO_20200122" from "HALO_20200122_151815": platform and day. */
+void wf_flight_of(const char *name, char out[32]);
+
+/*
+ * The descent-rate factor's trend in height (docs/model.md, "The
+ * descent-rate factor's trend"): per descent, over its steady fall (from
+ * WF_RATE_SETTLE_S after its deployment, fp_descent_fit_deployment(), to
+ * the surface), windows of WF_RATE_WINDOW_S between fixes with the sonde's
+ * own pressure and temperature at both ends give y = ln k + const =
+ * -2 ln v - ln rho (rho ~ p / T: the gas constant cancels) at x = ln rho;
+ * the descent's slope b = dy / dx by least squares (at least
+ * WF_RATE_MIN_WINDOWS windows spanning WF_RATE_MIN_SPAN in x).  The prior:
+ * the mean slope over the descents, and its sigma the rms of each descent's
+ * slope about the mean of the other flights' (left out one flight at a
+ * time: the spread a new flight's descent shows, not the fit's).
+ */
+#define WF_RATE_SETTLE_S 30.0
+#define WF_RATE_WINDOW_S 10.0
+#define WF_RATE_MIN_WINDOWS 20
+#define WF_RATE_MIN_SPAN 0.3
+#define WF_RATE_BINS 10            /* the profile's height bins, 1 km each */
+typedef struct wf_rate_fit {
+  size_t n_descents;               /* with a slope */
+  double slope_mean, slope_sd;     /* over all descents */
+  double heldout_rms;              /* each about the other flights' mean */
+  int n_flights;
+  char flight_name[WF_MAX_FLIGHTS][32];
+  size_t flight_n[WF_MAX_FLIGHTS];
+  double flight_mean[WF_MAX_FLIGHTS], flight_heldout_mean[WF_MAX_FLIGHTS];
+  double flight_heldout_rms[WF_MAX_FLIGHTS];
+  /* the mean profile: per 1 km bin, the descents' mean of y minus their
+   * own y below 500 m, and of x likewise (the trend's check: bin_dy ~
+   * slope_mean bin_dx) */
+  size_t bin_n[WF_RATE_BINS];
+  double bin_dy[WF_RATE_BINS], bin_dx[WF_RATE_BINS], bin_sd[WF_RATE_BINS];
+} wf_rate_fit_t;
+void wf_rate_fit(const fp_descent_t *d, size_t n, wf_rate_fit_t *out);
+
 #endif

@@ -139,6 +139,11 @@ typedef struct mission {
    * their three_sigma keys are then unused.  Needs the deployment's time and
    * the sounding's time and place. */
   mission_wind_model_t wind_model;
+  /* The descent-rate factor's trend in height, a prior of the learning from
+   * the track only (docs/model.md, "The descent-rate factor's trend"):
+   * ln k(h) = level + b ln(rho(h) / rho(site)), b normal with this mean and
+   * 3 sigma; 0 and 0 (the default): no trend, the factor one level. */
+  double rate_trend, rate_trend_3sigma;
   struct {
     double level_step_m;      /* altitude grid above the site */
     int samples;              /* N of the paper (N - 2 sampled + 2 OD schemes) */

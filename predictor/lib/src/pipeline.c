@@ -513,7 +513,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
   /* the learned mean wind error joins the sounding's wind in a copy of
    * the air (the scenario is borrowed and shared) */
   p->s = p->s_base;
-  if (rq->learn.on && rq->learn.n_wind >= 2) {
+  if (rq->learn.on && (rq->learn.n_wind >= 2 || rq->learn.n_rate >= 2)) {
     const traj_scenario_t *b = p->s_base;
     p->s_learn = *b;
     p->s_learn.air.node = p->learn_air;
@@ -523,6 +523,10 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
       memcpy(p->learn_air[k], b->air.node[k], sizeof p->learn_air[k]);
       p->learn_air[k][1] += de;
       p->learn_air[k][2] += dn;
+      /* the descent-rate factor's height profile, carried by the density
+       * (docs/model.md, "The descent-rate factor's trend") */
+      if (rq->learn.n_rate >= 2)
+        p->learn_air[k][0] *= exp(unc_learn_rate(&rq->learn, alt - b->site_alt_msl_m));
     }
     p->s = &p->s_learn;
   }

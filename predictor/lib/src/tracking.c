@@ -34,6 +34,8 @@ typedef struct body_track {
   tracking_learned_t learned;
   /* the posterior mean wind error over the remaining fall, rq->learn's */
   double grid_h[TRACKING_GRID], grid_e[TRACKING_GRID], grid_n[TRACKING_GRID];
+  /* with a trend prior: ln k over the remaining fall minus its mean */
+  double grid_r[TRACKING_GRID];
 } body_track_t;
 
 /* One velocity window of a body's steady fall. */
@@ -54,7 +56,7 @@ struct tracking {
   /* workspace of the learning, one body at a time */
   window_t *win;            /* TRACKING_MAX_WINDOWS */
   double *mat, *kmat;       /* TRACKING_MAX_WINDOWS^2: lambda K + R factored, K */
-  double *hh, *ss, *ya, *yb, *one, *alpha, *alpha2, *kv, *noise; /* TRACKING_MAX_WINDOWS each */
+  double *hh, *ss, *ya, *yb, *one, *alpha, *alpha2, *kv, *noise, *xr; /* TRACKING_MAX_WINDOWS each */
 };
 
 const char *tracking_reason(tracking_verdict_t v)
@@ -87,7 +89,7 @@ tracking_t *tracking_create(int capacity, fp_error_t *err)
   tr->mat = calloc(nw * nw, sizeof *tr->mat);
   tr->kmat = calloc(nw * nw, sizeof *tr->kmat);
   double **vec[] = { &tr->hh, &tr->ss,     &tr->ya, &tr->yb,   &tr->one,
-                     &tr->alpha, &tr->alpha2, &tr->kv, &tr->noise };
+                     &tr->alpha, &tr->alpha2, &tr->kv, &tr->noise, &tr->xr };
   bool ok = tr->win && tr->mat && tr->kmat;
   for (size_t k = 0; k < sizeof vec / sizeof vec[0]; k++)
     ok = (*vec[k] = calloc(nw, sizeof(double))) && ok;
@@ -125,6 +127,7 @@ void tracking_destroy(tracking_t *tr)
   free(tr->alpha2);
   free(tr->kv);
   free(tr->noise);
+  free(tr->xr);
   free(tr);
 }
 
@@ -457,9 +460,10 @@ static void backward(const double *l, int n, double *x)
  * 3/2 correlation (1 + x) e^-x, x = sqrt 3 d / L (smooth in height: an
  * exponential's roughness would let the value at a height rest on its
  * nearest window alone), times s1 s2 when scaled (the wind error's sigma
- * varies with height). */
+ * varies with height); unscaled, plus c2 s1 s2: a linear trend in the
+ * covariate s (the descent-rate factor's in ln rho; c2 = 0: none). */
 typedef struct kern {
-  double c0, c1, len_m;
+  double c0, c1, c2, len_m;
   bool scaled;
   /* when set, rho is the wind error model's Matern 3/2 with its fitted
    * length per height (wind_error_corr_m32(); heights MSL: + site_msl_m) */
@@ -472,7 +476,7 @@ static double kern(const kern_t *k, double h1, double s1, double h2, double s2)
   double r = k->wm ? k->c0 + k->c1 * wind_error_corr_m32(k->wm, h1 + k->site_msl_m,
                                                         h2 + k->site_msl_m)
                     : k->c0 + k->c1 * wind_error_matern32(h1 - h2, k->len_m);
-  return k->scaled ? s1 * s2 * r : r;
+  return k->scaled ? s1 * s2 * r : r + k->c2 * s1 * s2;
 }
 
 /* Maximum inflation of a prior's variance by the consistency check. */
@@ -498,8 +502,8 @@ static bool gp_fit(tracking_t *tr, int n, const double *h, const double *sg, con
                    const double *y1, const double *y2, kern_t *k, double *lambda, double *infl)
 {
   kern_t kc = *k, kl = *k;
-  kc.c1 = 0.0;
-  kl.c0 = 0.0;
+  kc.c1 = 0.0; /* the part every height shares: the level and the trend */
+  kl.c0 = kl.c2 = 0.0;
   double kc1 = 0.0, kl1 = 0.0, r1 = 0.0;
   for (int i = 0; i < n; i++) {
     for (int j = 0; j <= i; j++) {
@@ -524,6 +528,7 @@ static bool gp_fit(tracking_t *tr, int n, const double *h, const double *sg, con
   lc = fmin(MAX_INFLATION, fmax(1.0, lc));
   k->c0 *= lc;
   k->c1 *= lc;
+  k->c2 *= lc;
   for (int i = 0; i < n; i++)
     for (int j = 0; j <= i; j++)
       tr->kmat[i * n + j] = kern(k, h[i], sg[i], h[j], sg[j]);
@@ -621,8 +626,16 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
   /* ln k = ln cd + ln rho - ln m: drag and mass the same at every height,
    * half of density's error too (the model's factor scales the whole
    * profile), half correlated over TRACKING_RHO_CORR_M */
-  kern_t kr = { scd * scd + sm * sm + 0.5 * srho * srho, 0.5 * srho * srho, TRACKING_RHO_CORR_M,
-                false, NULL, 0.0 };
+  /* the trend in ln rho (docs/model.md, "The descent-rate factor's
+   * trend"): a drag coefficient that follows the Reynolds number; its
+   * prior mean b0 is the prior's mean of ln k, its variance the kernel's c2
+   * over the covariate x(h) = ln(rho(h) / rho(site)) */
+  double b0 = m->rate_trend, sb = m->rate_trend_3sigma / 3.0;
+  bool trend = b0 != 0.0 || sb > 0.0;
+  double air0[TRAJ_AIR_COLS];
+  air_at(s, 0.0, air0);
+  kern_t kr = { scd * scd + sm * sm + 0.5 * srho * srho, 0.5 * srho * srho, sb * sb,
+                TRACKING_RHO_CORR_M, false, NULL, 0.0 };
   /* the wind error: correlated in height as fitted on real descents, the
    * Matern 3/2 with its length per height (fp/wind_error.h,
    * wind_error_corr_m32(); the paper's factors would make it the same at
@@ -631,16 +644,19 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
    * where the data show 0.2-0.4 below 1.5 km, docs/model.md "Real
    * descents") */
   const wind_error_model_t *wm = s->wind_err_model ? s->wind_err_model : &wind_error_default;
-  kern_t kw = { 0.0, 1.0, wm->corr_length_m, true, wm, s->site_alt_msl_m };
+  kern_t kw = { 0.0, 1.0, 0.0, wm->corr_length_m, true, wm, s->site_alt_msl_m };
   L->rate_prior_sigma = L->rate_sigma = sqrt(kr.c0 + kr.c1);
+  L->rate_trend = b0;
+  L->rate_trend_sigma = L->rate_trend_prior_sigma = sb;
   double h_now = traj_height_agl(s, last->y);
   /* the remaining fall's heights and the time spent at each (~ sqrt rho) */
-  double gh[TRACKING_GRID], gw[TRACKING_GRID], gs[TRACKING_GRID], wsum = 0.0;
+  double gh[TRACKING_GRID], gw[TRACKING_GRID], gs[TRACKING_GRID], gx[TRACKING_GRID], wsum = 0.0;
   for (int g = 0; g < TRACKING_GRID; g++) {
     double air[TRAJ_AIR_COLS];
     gh[g] = fmax(h_now, 1.0) * g / (TRACKING_GRID - 1);
     air_at(s, gh[g], air);
     gw[g] = sqrt(air[0]);
+    gx[g] = trend ? log(air[0] / air0[0]) : 1.0;
     gs[g] = wind_prior_sigma(s, m, air);
     wsum += gw[g];
   }
@@ -654,37 +670,68 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
   window_t *w = tr->win;
   double *hh = tr->hh, *ss = tr->ss, *ya = tr->ya, *yb = tr->yb, *one = tr->one;
   double av_r = allan_var(w, n, 0), av_w = 0.5 * (allan_var(w, n, 1) + allan_var(w, n, 2));
+  double *xr = trend ? tr->xr : one; /* the rate kernel's covariate */
   for (int i = 0; i < n; i++) {
+    double air[TRAJ_AIR_COLS];
     hh[i] = w[i].h_m;
     ss[i] = w[i].sig_w_mps;
     one[i] = 1.0;
+    if (trend) {
+      air_at(s, w[i].h_m, air);
+      xr[i] = log(air[0] / air0[0]);
+    }
   }
   /* the descent-rate factor */
   double rmean = 0.0, rvar = L->rate_prior_sigma * L->rate_prior_sigma, lam = 1.0;
-  if (L->rate_prior_sigma > 0.0) {
+  if (L->rate_prior_sigma > 0.0 || trend) {
     for (int i = 0; i < n; i++) {
-      ya[i] = w[i].lnk;
+      ya[i] = w[i].lnk - b0 * (trend ? xr[i] : 0.0); /* less the prior's mean */
       tr->noise[i] = fmax(w[i].sig_lnk * w[i].sig_lnk, av_r);
     }
     double infl;
-    if (gp_fit(tr, n, hh, one, tr->noise, ya, NULL, &kr, &lam, &infl)) {
-      double sm1 = 0.0, sm2 = 0.0, sv = 0.0;
+    if (gp_fit(tr, n, hh, xr, tr->noise, ya, NULL, &kr, &lam, &infl)) {
+      double sm1 = 0.0, sm2 = 0.0, sv = 0.0, gm[TRACKING_GRID];
       for (int g = 0; g < TRACKING_GRID; g++) {
         double m1, m2, var;
-        gp_at(tr, n, hh, one, &kr, lam, gh[g], 1.0, false, &m1, &m2, &var);
-        sm1 += gw[g] * m1;
-        sm2 += gw[g] * m1 * m1;
+        gp_at(tr, n, hh, xr, &kr, lam, gh[g], gx[g], false, &m1, &m2, &var);
+        gm[g] = m1 + (trend ? b0 * gx[g] : 0.0);
+        sm1 += gw[g] * gm[g];
+        sm2 += gw[g] * gm[g] * gm[g];
         sv += gw[g] * var;
       }
       rmean = sm1 / wsum;
       /* the mixture's variance over the remaining fall: never below the
-       * spread of the posterior means */
-      rvar = sv / wsum + fmax(0.0, sm2 / wsum - rmean * rmean);
+       * spread of the posterior means -- unless a trend is modelled: then
+       * the profile of the means is carried height by height
+       * (rq->learn.rate_dlnk) and is no spread */
+      rvar = sv / wsum + (trend ? 0.0 : fmax(0.0, sm2 / wsum - rmean * rmean));
       L->rate_inflation = infl;
-      double m1, m2, var;
-      gp_at(tr, n, hh, one, &kr, lam, h_now, 1.0, false, &m1, &m2, &var);
-      L->rate_factor = exp(m1);
+      double m1, m2, var, air[TRAJ_AIR_COLS];
+      air_at(s, h_now, air);
+      double x_now = trend ? log(air[0] / air0[0]) : 1.0;
+      gp_at(tr, n, hh, xr, &kr, lam, h_now, x_now, false, &m1, &m2, &var);
+      L->rate_factor = exp(m1 + (trend ? b0 * x_now : 0.0));
       L->rate_sigma = sqrt(var);
+      if (trend) {
+        for (int g = 0; g < TRACKING_GRID; g++) {
+          bt->grid_h[g] = gh[g];
+          bt->grid_r[g] = gm[g] - rmean;
+        }
+        rq->learn.n_rate = TRACKING_GRID;
+        rq->learn.rate_h_agl_m = bt->grid_h;
+        rq->learn.rate_dlnk = bt->grid_r;
+        /* the trend's posterior: cov(b, y_i) = lam c2 x_i, c2 inflated */
+        double cb = lam * kr.c2, mb = 0.0, vb = cb;
+        for (int i = 0; i < n; i++) {
+          tr->kv[i] = cb * xr[i];
+          mb += tr->kv[i] * tr->alpha[i];
+        }
+        forward(tr->mat, n, tr->kv);
+        for (int i = 0; i < n; i++)
+          vb -= tr->kv[i] * tr->kv[i];
+        L->rate_trend = b0 + mb;
+        L->rate_trend_sigma = sqrt(fmax(vb, 0.0));
+      }
     }
   }
   /* the wind's error: track minus sounding, both components */

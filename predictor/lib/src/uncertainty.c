@@ -226,26 +226,41 @@ void unc_learn_apply(const unc_learn_t *l, traj_sample_t *smp)
   smp->wind_err_n *= r;
 }
 
+/* Linear in h between ascending heights hs[0..n), the ends held beyond:
+ * the weight w of node k + 1 (node k's 1 - w). */
+static size_t grid_at(const double *hs, size_t n, double h, double *w)
+{
+  size_t k = 0, last = n - 1;
+  if (h <= hs[0]) {
+    *w = 0.0;
+    return 0;
+  }
+  if (h >= hs[last]) {
+    *w = 1.0;
+    return last - 1;
+  }
+  while (k + 1 < last && hs[k + 1] < h)
+    k++;
+  *w = (h - hs[k]) / (hs[k + 1] - hs[k]);
+  return k;
+}
+
 void unc_learn_wind(const unc_learn_t *l, double h, double *e, double *n)
 {
   *e = *n = 0.0;
   if (!l->on || l->n_wind < 2)
     return;
-  const double *hs = l->wind_h_agl_m;
-  size_t k = 0, last = l->n_wind - 1;
-  if (h <= hs[0]) {
-    *e = l->wind_east_mps[0];
-    *n = l->wind_north_mps[0];
-    return;
-  }
-  if (h >= hs[last]) {
-    *e = l->wind_east_mps[last];
-    *n = l->wind_north_mps[last];
-    return;
-  }
-  while (k + 1 < last && hs[k + 1] < h)
-    k++;
-  double w = (h - hs[k]) / (hs[k + 1] - hs[k]);
+  double w;
+  size_t k = grid_at(l->wind_h_agl_m, l->n_wind, h, &w);
   *e = l->wind_east_mps[k] + w * (l->wind_east_mps[k + 1] - l->wind_east_mps[k]);
   *n = l->wind_north_mps[k] + w * (l->wind_north_mps[k + 1] - l->wind_north_mps[k]);
+}
+
+double unc_learn_rate(const unc_learn_t *l, double h)
+{
+  if (!l->on || l->n_rate < 2)
+    return 0.0;
+  double w;
+  size_t k = grid_at(l->rate_h_agl_m, l->n_rate, h, &w);
+  return l->rate_dlnk[k] + w * (l->rate_dlnk[k + 1] - l->rate_dlnk[k]);
 }

@@ -118,7 +118,9 @@ long tracking_rejected(const tracking_t *tr, int body); /* rejected since the re
  * show).  What the samples are mapped through (pipe_request_t.learn) is
  * the posterior over the remaining fall, weighted by the time spent at
  * each height (sqrt of the density): its mean wind error per height, and
- * for the descent-rate factor and the wind's sigma ratio the averages. */
+ * for the descent-rate factor and the wind's sigma ratio the averages; with
+ * a trend prior of the descent-rate factor (mission_t.rate_trend,
+ * rate_trend_3sigma), its posterior mean per height too. */
 typedef struct tracking_learned {
   bool on;                    /* at least one window learned from */
   int windows;                /* velocity windows learned from */
@@ -128,6 +130,9 @@ typedef struct tracking_learned {
   double rate_sigma;          /* sigma of ln k (relative sigma of k) */
   double rate_prior_sigma;
   double rate_inflation;      /* the prior's variance scaled by it (>= 1): consistency */
+  double rate_trend;          /* d ln k / d ln rho, posterior mean (mission_t.rate_trend:
+                                 the prior's; no trend prior: its 0) */
+  double rate_trend_sigma, rate_trend_prior_sigma;
   double wind_east_mps, wind_north_mps; /* mean wind error (track minus sounding) */
   double wind_sigma_mps, wind_prior_sigma_mps; /* per component */
   double wind_ratio;          /* posterior / prior sigma over the remaining fall (RMS),

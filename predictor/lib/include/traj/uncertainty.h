@@ -33,7 +33,12 @@ extern const char *const unc_factor_names[MF_COUNT];
  *   sigma over the prior's; > 1 when the track contradicts the prior), and
  *   the posterior mean (wind_east_mps, wind_north_mps at heights
  *   wind_h_agl_m, ascending, linear between, the ends held beyond; n_wind
- *   0: none; borrowed) is added to the sounding's wind.
+ *   0: none; borrowed) is added to the sounding's wind;
+ *   the descent-rate factor's height profile (n_rate 0: none, the factor
+ *   the same at every height): ln k at heights rate_h_agl_m (ascending,
+ *   linear between, the ends held beyond; borrowed) is rate_mean +
+ *   rate_dlnk, which pipe_compute() carries by the density of its copy of
+ *   the air (k is drag x density / mass: only the product acts).
  */
 typedef struct unc_learn {
   bool on;
@@ -42,6 +47,8 @@ typedef struct unc_learn {
   double wind_ratio;
   size_t n_wind;
   const double *wind_h_agl_m, *wind_east_mps, *wind_north_mps;
+  size_t n_rate;
+  const double *rate_h_agl_m, *rate_dlnk;
 } unc_learn_t;
 
 typedef struct unc_model {
@@ -122,5 +129,9 @@ void unc_learn_apply(const unc_learn_t *l, traj_sample_t *smp);
 /* The learned mean wind error (east, north m/s) at height h_agl_m: 0, 0
  * when there is none. */
 void unc_learn_wind(const unc_learn_t *l, double h_agl_m, double *e_mps, double *n_mps);
+
+/* The learned departure of ln k at height h_agl_m from rate_mean: 0 when
+ * there is no profile. */
+double unc_learn_rate(const unc_learn_t *l, double h_agl_m);
 
 #endif

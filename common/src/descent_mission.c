@@ -284,12 +284,12 @@ fp_descent_mission_opts_t fp_descent_mission_defaults(void)
     .density_rel = 0.05,
     .wind_speed_rel = 0.20,
     .wind_dir_deg = 18.0,
-    /* the descent-rate factor's trend in ln rho, fitted by fp_wind_fit on
-     * the shared descents: mean slope 0.099 over 248 descents, 3 x 0.068,
-     * the rms of a descent's slope about the other flights' mean
+    /* no trend of the descent-rate factor: fitted by fp_wind_fit on the
+     * shared descents (0.099, 3 sigma 0.205) it cures the landing time but
+     * not the landing point, and moves the 600 s 0.5 circle above its band
      * (docs/model.md, "The descent-rate factor's trend") */
-    .rate_trend = 0.099,
-    .rate_trend_3sigma = 0.205,
+    .rate_trend = 0.0,
+    .rate_trend_3sigma = 0.0,
     .samples = 500,
     /* the fitted wind error: on the shared descents its circles hold the
      * splash point far nearer their probability than the paper's fixed

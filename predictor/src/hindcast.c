@@ -53,8 +53,8 @@ static const char *hindcast_usage =
     "                      (sounding: the wind error fitted by fp_wind_fit; paper:\n"
     "                      the fixed wind factors +-20 %, +-18 deg)\n"
     "  --rate-trend B, --rate-trend-3sigma S  the descent-rate factor's trend prior,\n"
-    "                      d ln k / d ln rho (uncertainty.rate_trend: 0.099, 0.205,\n"
-    "                      fitted by fp_wind_fit; 0 0: none)\n";
+    "                      d ln k / d ln rho, and its 3 sigma (uncertainty.rate_trend;\n"
+    "                      0 0: none, the default; fp_wind_fit's fit: 0.099 0.205)\n";
 
 static const char *mission_usage =
     "usage: predictor mission-from-descent DESCENT.csv --sounding OTHER.csv --out M.cfg\n"
@@ -66,7 +66,7 @@ static const char *mission_usage =
     "  and drag area --cds (0.064 m^2) under its canopy, and as its sounding OTHER's\n"
     "  profile binned every --bin m (50) into --wind-out (default M.cfg with .wind);\n"
     "  --wind-model its uncertainty.wind_model (sounding); --rate-trend,\n"
-    "  --rate-trend-3sigma its uncertainty.rate_trend, rate_trend_3sigma (0.099, 0.205)\n";
+    "  --rate-trend-3sigma its uncertainty.rate_trend, rate_trend_3sigma (0, 0)\n";
 
 /* Options both commands share; false on a bad value (printed). */
 static bool common_option(int c, const char *arg, hc_opts_t *o, bool *handled)

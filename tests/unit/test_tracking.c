@@ -44,6 +44,20 @@ static double paper_wind_sigma(const mission_t *m, double e, double n)
   return fmax(TRACKING_WIND_SIGMA_FLOOR_MPS, hypot(e, n) * sqrt(0.5 * (sv * sv + sd * sd)));
 }
 
+/* The truth's descent-rate factor trend: k(h) = cd_scale (rho(h) /
+ * rho(site))^truth_trend, made by raising the truth's density column (k
+ * is drag x density / mass: only the product acts); 0 for every case but
+ * the trend's. */
+static double truth_trend;
+
+static void apply_trend(traj_scenario_t *s, double b)
+{
+  double air[TRAJ_AIR_COLS];
+  traj_air_at(&s->air, s->site_alt_msl_m, air);
+  for (size_t k = 0; k < s->air.n; k++)
+    s->air.node[k][0] *= pow(s->air.node[k][0] / air[0], b);
+}
+
 /* As setup() below, the truth's wind error (de, dn) plus kappa times the
  * prior's sigma at each level along (cos phi, sin phi). */
 static void setup_ex(double de, double dn, double kappa, double phi, double cd_scale)
@@ -63,6 +77,8 @@ static void setup_ex(double de, double dn, double kappa, double phi, double cd_s
   }
   CHECK_OK(traj_scenario_create(&sc, &mis, &err));
   CHECK_OK(traj_scenario_create(&sc_truth, &mis_truth, &err));
+  if (truth_trend != 0.0)
+    apply_trend(&sc_truth, truth_trend);
   traj_integrator_t *it = traj_integrator_create(1, &err);
   CHECK(it != NULL);
   static double times[MAX_T];
@@ -167,6 +183,93 @@ TEST_CASE(learning_recovers_a_known_drag_factor_and_wind_bias)
       CHECK(L->wind_sigma_mps < 0.5 * L->wind_prior_sigma_mps * sqrt(L->wind_inflation));
       CHECK(L->rate_inflation > 1.0); /* 1.2 lies 6 of the prior's drag sigma off */
       prev_rs = L->rate_sigma;
+    }
+    gsl_rng_free(r);
+  }
+  tracking_destroy(tr);
+  teardown();
+}
+
+/*
+ * The descent-rate factor's trend in ln rho (docs/model.md, "The
+ * descent-rate factor's trend"): the truth's factor 1.1 (rho /
+ * rho_site)^0.3, the prior's trend 0.1 with sigma 0.15 (the truth 1.33
+ * sigma off it), the same noisy, swinging fixes as above.  The learned
+ * trend and the factor at the body's height lie within 3 of their stated
+ * sigma of the truth's, the trend's sigma below the prior's; and the
+ * pipeline re-predicted from the half-way fix through the learned profile
+ * lands nearer the truth's landing time than the same learner without a
+ * trend (a factor constant in height, learned over heights where it was
+ * lower).
+ */
+TEST_CASE(learning_recovers_a_known_trend_of_the_descent_rate_factor)
+{
+  const double b_true = 0.3, level = 1.1;
+  truth_trend = b_true;
+  setup(0.0, 0.0, level);
+  truth_trend = 0.0;
+  mission_t mt = mis;
+  mt.rate_trend = 0.1;
+  mt.rate_trend_3sigma = 0.45;
+  fp_error_t err;
+  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+  CHECK(tr != NULL);
+  double air0[TRAJ_AIR_COLS];
+  traj_air_at(&sc.air, sc.site_alt_msl_m, air0);
+  int stops[3] = { truth_n / 4, truth_n / 2, 3 * truth_n / 4 };
+  for (unsigned long seed = 1; seed <= 5; seed++) {
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, seed);
+    double dir = gsl_rng_uniform(r) * 2.0 * GEO_PI, phase = gsl_rng_uniform(r) * 2.0 * GEO_PI;
+    tracking_reset(tr);
+    int k = 0;
+    for (int si = 0; si < 3; si++) {
+      CHECK(feed(tr, r, k, stops[si], dir, phase) == stops[si] - k);
+      k = stops[si];
+      pipe_request_t rq = pipe_request_from_mission(&mt);
+      CHECK_OK(tracking_fill_request(tr, &sc, &mt, 0, &rq, &err));
+      const tracking_learned_t *L = tracking_learned(tr, 0);
+      double air[TRAJ_AIR_COLS], h = traj_height_agl(&sc, tracking_last(tr, 0)->y);
+      traj_air_at(&sc.air, h + sc.site_alt_msl_m, air);
+      double x = log(air[0] / air0[0]), lnk_true = log(level) + b_true * x;
+      printf("seed %lu, %4d s, %5.0f m (ln rho/rho0 %.2f): %3d windows, trend %.3f (sigma "
+             "%.3f, prior %.3f), rate %.3f (truth %.3f, sigma %.3f), x%.1f\n", seed, k, h, x,
+             L->windows, L->rate_trend, L->rate_trend_sigma, L->rate_trend_prior_sigma,
+             L->rate_factor, exp(lnk_true), L->rate_sigma, L->rate_inflation);
+      CHECK(L->on && rq.learn.on && rq.learn.n_rate == TRACKING_GRID);
+      CHECK_NEAR(L->rate_trend_prior_sigma, 0.15, 1e-12, "the mission's 3 sigma / 3");
+      CHECK(fabs(L->rate_trend - b_true) <= 3.0 * L->rate_trend_sigma);
+      CHECK(L->rate_trend_sigma < L->rate_trend_prior_sigma);
+      CHECK(fabs(log(L->rate_factor) - lnk_true) <= 3.0 * L->rate_sigma);
+      /* the profile handed to the pipeline: ln k rises toward the ground
+       * (rho grows) by the learned trend over ln rho */
+      double gx0 = 0.0, gxt = log(air[0] / air0[0]);
+      double d_prof = rq.learn.rate_dlnk[0] - rq.learn.rate_dlnk[TRACKING_GRID - 1];
+      CHECK(d_prof > 0.0);
+      CHECK(fabs(d_prof - L->rate_trend * (gx0 - gxt)) <= 0.5 * fabs(d_prof) + 0.01);
+      if (seed == 1 && si == 1) {
+        /* against the integrator: the landing time of the learned profile
+         * and of the same learner without a trend */
+        mission_t m0 = mis;
+        pipe_request_t r0 = pipe_request_from_mission(&m0);
+        CHECK_OK(tracking_fill_request(tr, &sc, &m0, 0, &r0, &err));
+        CHECK(r0.learn.n_rate == 0);
+        CHECK_OK(tracking_fill_request(tr, &sc, &mt, 0, &rq, &err));
+        rq.samples = r0.samples = 100;
+        rq.n_bodies = r0.n_bodies = 1;
+        pipe_t *p = pipe_create(&sc, &mt, rq.samples, 2, &err);
+        CHECK(p != NULL);
+        const pipe_result_t *res;
+        CHECK_OK(pipe_compute(p, &r0, &res, &err));
+        double dt0 = res->body[0].exp_land_time_s - truth_land.t_land_s;
+        CHECK_OK(pipe_compute(p, &rq, &res, &err));
+        double dt1 = res->body[0].exp_land_time_s - truth_land.t_land_s;
+        printf("landing time from %d s: without the trend %+.1f s, with it %+.1f s (se %.1f)\n",
+               k, dt0, dt1, res->body[0].exp_land_time_se_s);
+        CHECK(fabs(dt1) < fabs(dt0));
+        CHECK(dt0 < 0.0); /* without: the factor of the heights flown, too low: early */
+        pipe_destroy(p);
+      }
     }
     gsl_rng_free(r);
   }

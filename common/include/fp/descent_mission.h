@@ -112,7 +112,8 @@ typedef struct fp_descent_mission_opts {
   double wind_speed_rel;   /* 0.20 */
   double wind_dir_deg;     /* 18 */
   /* the descent-rate factor's trend prior, d ln k / d ln rho (learning
-   * only; fp_wind_fit on the shared descents: 0.099, 3 sigma 0.205) */
+   * only): 0, 0 (none; fp_wind_fit on the shared descents: 0.099, 3 sigma
+   * 0.205) */
   double rate_trend, rate_trend_3sigma;
   int samples;             /* 500 */
   mission_wind_model_t wind_model; /* paper; sounding: the fitted wind error */

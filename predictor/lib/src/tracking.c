@@ -581,6 +581,28 @@ static void gp_at(tracking_t *tr, int n, const double *h, const double *sg, cons
   *var = fmax(v, 0.0);
 }
 
+/* After gp_fit: the posterior variance of sum_g w_g f(h_g) over the grid
+ * (heights gh, covariates gx, weights gw), f the regressed function:
+ * w^T K_gg w - |L^-1 K_dg w|^2, both lam-scaled. */
+static double weighted_mean_var(tracking_t *tr, int n, const double *h, const double *sg,
+                                const kern_t *k, double lam, const double *gh,
+                                const double *gx, const double *gw)
+{
+  double *u = tr->kv, prior = 0.0;
+  for (int i = 0; i < n; i++) {
+    u[i] = 0.0;
+    for (int g = 0; g < TRACKING_GRID; g++)
+      u[i] += gw[g] * lam * kern(k, gh[g], gx[g], h[i], sg[i]);
+  }
+  for (int g = 0; g < TRACKING_GRID; g++)
+    for (int q = 0; q < TRACKING_GRID; q++)
+      prior += gw[g] * gw[q] * lam * kern(k, gh[g], gx[g], gh[q], gx[q]);
+  forward(tr->mat, n, u);
+  for (int i = 0; i < n; i++)
+    prior -= u[i] * u[i];
+  return fmax(prior, 0.0);
+}
+
 /* The empirical noise of a series of window values x (in time order):
  * half the mean squared difference of neighbours, the Allan variance,
  * which holds the fixes' correlated errors (a swing under the canopy)
@@ -703,8 +725,14 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
       /* the mixture's variance over the remaining fall: never below the
        * spread of the posterior means -- unless a trend is modelled: then
        * the profile of the means is carried height by height
-       * (rq->learn.rate_dlnk) and is no spread */
-      rvar = sv / wsum + (trend ? 0.0 : fmax(0.0, sm2 / wsum - rmean * rmean));
+       * (rq->learn.rate_dlnk), and the sample's one deviate moves ln k at
+       * every height at once, so its sigma is that of the time-weighted
+       * mean of ln k over the remaining fall (what the landing time
+       * integrates), not the mean of the variances: a trend's error grows
+       * away from the heights flown like a ramp, whose mean variance
+       * overstates the mean's by 4/3 */
+      rvar = trend ? weighted_mean_var(tr, n, hh, xr, &kr, lam, gh, gx, gw) / (wsum * wsum)
+                   : sv / wsum + fmax(0.0, sm2 / wsum - rmean * rmean);
       L->rate_inflation = infl;
       double m1, m2, var, air[TRAJ_AIR_COLS];
       air_at(s, h_now, air);

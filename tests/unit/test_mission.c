@@ -208,6 +208,18 @@ TEST_CASE(uncertainty_and_pipeline_keys)
   expect("threads = 2;", "threads = 17;", FP_ERR_RANGE, "pipeline.threads = 17");
   expect("level_step_m = 100.0;", "level_step_m = 1.0;", FP_ERR_RANGE,
          "pipeline.level_step_m = 1 m is out of range [10, 5000]");
+  /* the descent-rate factor's trend prior: none unless set, in range */
+  CHECK(m.rate_trend == 0.0 && m.rate_trend_3sigma == 0.0);
+  char *t3 = variant("density_rel = 0.20;",
+                     "density_rel = 0.20; rate_trend = 0.099; rate_trend_3sigma = 0.205;");
+  CHECK_OK(mission_load_text(t3, "v.cfg", "builtin:", &mp, &err));
+  CHECK_NEAR(mp.rate_trend, 0.099, 0.0, "as written");
+  CHECK_NEAR(mp.rate_trend_3sigma, 0.205, 0.0, "as written");
+  free(t3);
+  expect("density_rel = 0.20;", "density_rel = 0.20; rate_trend = 2.5;", FP_ERR_RANGE,
+         "uncertainty.rate_trend = 2.5");
+  expect("density_rel = 0.20;", "density_rel = 0.20; rate_trend_3sigma = -0.1;", FP_ERR_RANGE,
+         "uncertainty.rate_trend_3sigma = -0.1");
 }
 
 TEST_CASE(containment_probabilities_key)
@@ -498,7 +510,17 @@ TEST_CASE(light_body_without_parts_at_sea_level)
   CHECK_NEAR(m.capsule.mass_kg, 0.39, 0.0, "RD41");
   CHECK_NEAR(m.site.altitude_m, 0.0, 0.0, "sea level");
   CHECK_NEAR(m.deployment.altitude_m, dep.height_m, 0.05, "written to 0.1 m");
+  CHECK(m.rate_trend == 0.0 && m.rate_trend_3sigma == 0.0); /* no trend by default */
   free(text);
+  o.rate_trend = 0.099;
+  o.rate_trend_3sigma = 0.205;
+  CHECK_OK(fp_descent_mission_text(&d, &dep, "X", "siziwang-dec-synthetic.wind", &o, &text,
+                                   &err));
+  CHECK_OK(mission_load_text(text, "light.cfg", "builtin:", &m, &err));
+  CHECK_NEAR(m.rate_trend, 0.099, 0.0, "written");
+  CHECK_NEAR(m.rate_trend_3sigma, 0.205, 0.0, "written");
+  free(text);
+  o.rate_trend = o.rate_trend_3sigma = 0.0;
   o.mass_kg = 0.05;
   CHECK_OK(fp_descent_mission_text(&d, &dep, "X", "siziwang-dec-synthetic.wind", &o, &text,
                                    &err));

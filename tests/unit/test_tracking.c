@@ -139,6 +139,18 @@ static int feed(tracking_t *tr, gsl_rng *r, int k0, int k1, double dir, double p
   return acc;
 }
 
+/* A new seeded track: tr reset, the generator seeded, the swing's
+ * direction and phase drawn from it (caller frees the generator). */
+static gsl_rng *seeded_track(tracking_t *tr, unsigned long seed, double *dir, double *phase)
+{
+  gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(r, seed);
+  *dir = gsl_rng_uniform(r) * 2.0 * GEO_PI;
+  *phase = gsl_rng_uniform(r) * 2.0 * GEO_PI;
+  tracking_reset(tr);
+  return r;
+}
+
 TEST_CASE(learning_recovers_a_known_drag_factor_and_wind_bias)
 {
   setup(3.0, -2.0, 1.2);
@@ -147,10 +159,8 @@ TEST_CASE(learning_recovers_a_known_drag_factor_and_wind_bias)
   CHECK(tr != NULL);
   int stops[3] = { truth_n / 4, truth_n / 2, 3 * truth_n / 4 };
   for (unsigned long seed = 1; seed <= 5; seed++) {
-    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(r, seed);
-    double dir = gsl_rng_uniform(r) * 2.0 * GEO_PI, phase = gsl_rng_uniform(r) * 2.0 * GEO_PI;
-    tracking_reset(tr);
+    double dir, phase;
+    gsl_rng *r = seeded_track(tr, seed, &dir, &phase);
     double prev_rs = INFINITY;
     int k = 0;
     for (int si = 0; si < 3; si++) {
@@ -218,10 +228,8 @@ TEST_CASE(learning_recovers_a_known_trend_of_the_descent_rate_factor)
   traj_air_at(&sc.air, sc.site_alt_msl_m, air0);
   int stops[3] = { truth_n / 4, truth_n / 2, 3 * truth_n / 4 };
   for (unsigned long seed = 1; seed <= 5; seed++) {
-    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(r, seed);
-    double dir = gsl_rng_uniform(r) * 2.0 * GEO_PI, phase = gsl_rng_uniform(r) * 2.0 * GEO_PI;
-    tracking_reset(tr);
+    double dir, phase;
+    gsl_rng *r = seeded_track(tr, seed, &dir, &phase);
     int k = 0;
     for (int si = 0; si < 3; si++) {
       CHECK(feed(tr, r, k, stops[si], dir, phase) == stops[si] - k);

@@ -18,6 +18,7 @@
 
 #include "fp/mission.h"
 #include "fp/wind_error.h"
+#include "traj/atmosphere.h"
 #include "traj/descent.h"
 #include "traj/pipeline.h"
 #include "traj/uncertainty.h"
@@ -589,4 +590,65 @@ TEST_CASE(pairs_of_real_descents)
   wf_data_free(&w);
   for (int i = 0; i < N; i++)
     fp_descent_free(&d[i]);
+}
+
+/*
+ * The descent-rate factor's trend fit (wf_rate_fit()) against synthetic
+ * descents whose trend is known: a troposphere of 6.5 K/km (p from the
+ * barometric law), the fall speed v = 10 (rho / rho0)^-(1 + b) / 2 m/s, so
+ * that ln k = -2 ln v - ln rho = b ln rho + const exactly; each second one
+ * fix, drifting 5 m/s east.  Two flights, three descents each, b = 0.05
+ * and 0.15: the mean slope 0.1, the sd between descents sqrt(6 / 5) 0.05,
+ * and left out one flight at a time every descent lies 0.1 from the other
+ * flight's mean.
+ */
+static void synth_descent(fp_descent_t *d, const char *name, double b)
+{
+  memset(d, 0, sizeof *d);
+  snprintf(d->name, sizeof d->name, "%s", name);
+  snprintf(d->platform, sizeof d->platform, "%.3s", name);
+  d->fix = calloc(4000, sizeof *d->fix);
+  CHECK(d->fix != NULL);
+  const double T0 = 300.0, L = 0.0065, p0 = 101325.0, ex = ATMO_G0 / (ATMO_R_AIR * L);
+  double h = 10000.0, t = 1.58e9, rho0 = p0 / T0;
+  size_t n = 0;
+  while (h > 5.0 && n < 4000) {
+    fp_descent_fix_t *f = &d->fix[n++];
+    double T = T0 - L * h, p = p0 * pow(T / T0, ex);
+    *f = (fp_descent_fix_t){ .t_utc_s = t, .lat_deg = 13.0,
+                             .lon_deg = -58.0 + 5.0 * (t - 1.58e9) / (111e3 * cos(13.0 * GEO_DEG)),
+                             .height_m = h, .pressure_pa = p, .temperature_k = T,
+                             .rh_pct = NAN, .wind_speed_mps = NAN, .wind_from_deg = NAN };
+    /* one second at the speed of the middle of the step (second order) */
+    double hm = h - 0.5 * 10.0 * pow(p / T / rho0, -0.5 * (1.0 + b));
+    double Tm = T0 - L * hm, pm = p0 * pow(Tm / T0, ex);
+    h -= 10.0 * pow(pm / Tm / rho0, -0.5 * (1.0 + b));
+    t += 1.0;
+  }
+  d->n = n;
+}
+
+TEST_CASE(rate_fit_recovers_a_known_trend)
+{
+  static const char *names[] = { "AAA_20200101_100000", "AAA_20200101_101000",
+                                 "AAA_20200101_102000", "BBB_20200101_100000",
+                                 "BBB_20200101_101000", "BBB_20200101_102000" };
+  fp_descent_t d[6];
+  for (int i = 0; i < 6; i++)
+    synth_descent(&d[i], names[i], i < 3 ? 0.05 : 0.15);
+  static wf_rate_fit_t r;
+  wf_rate_fit(d, 6, &r);
+  printf("%zu descents, mean %.5f, sd %.5f, held out %.5f\n", r.n_descents, r.slope_mean,
+         r.slope_sd, r.heldout_rms);
+  CHECK(r.n_descents == 6 && r.n_flights == 2);
+  CHECK_NEAR(r.slope_mean, 0.10, 2e-3, "the two flights' mean");
+  CHECK_NEAR(r.slope_sd, 0.05 * sqrt(6.0 / 5.0), 2e-3, "between descents");
+  CHECK_NEAR(r.heldout_rms, 0.10, 2e-3, "each 0.1 from the other flight's mean");
+  CHECK_NEAR(r.flight_mean[0], 0.05, 2e-3, "flight AAA");
+  CHECK_NEAR(r.flight_heldout_mean[0], 0.15, 2e-3, "AAA left out: BBB's");
+  /* the mean profile follows the mean slope: d ln k = b d ln rho */
+  for (int q = 1; q < 9; q++)
+    CHECK_NEAR(r.bin_dy[q], r.slope_mean * r.bin_dx[q], 2e-3, "linear in ln rho");
+  for (int i = 0; i < 6; i++)
+    free(d[i].fix);
 }

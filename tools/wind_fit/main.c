@@ -236,7 +236,8 @@ static void print_rate_trend(const wf_rate_fit_t *r)
          "- ln rho + const,\nrho ~ p / T from the sonde's own p and T, %g s windows from %g s "
          "after the deployment):\n", WF_RATE_WINDOW_S, WF_RATE_SETTLE_S);
   printf("  %zu descents: mean %.4f, sd %.4f; left out one flight at a time, rms of b about "
-         "the others' mean %.4f\n", r->n_descents, r->slope_mean, r->slope_sd, r->heldout_rms);
+         "the others' mean %.4f%s\n", r->n_descents, r->slope_mean, r->slope_sd, r->heldout_rms,
+         r->n_flights < 2 ? " (one flight: none to leave out, about its own)" : "");
   printf("  %-22s %5s %8s %10s %10s\n", "flight", "n", "mean b", "others' b", "rms about");
   for (int k = 0; k < r->n_flights; k++)
     printf("  %-22s %5zu %8.4f %10.4f %10.4f\n", r->flight_name[k], r->flight_n[k],

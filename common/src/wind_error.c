@@ -7,6 +7,7 @@
 
 #include <gsl/gsl_cdf.h>
 #include <math.h>
+#include <stdbool.h>
 
 /* v piecewise linear between the model's nodes, held beyond the ends. */
 static double at_nodes(const wind_error_model_t *m, const double *v, double height_m)
@@ -47,6 +48,32 @@ double wind_error_corr_m32(const wind_error_model_t *m, double h1_m, double h2_m
   double l1 = wind_error_m32_length(m, h1_m), l2 = wind_error_m32_length(m, h2_m);
   double lm2 = 0.5 * (l1 * l1 + l2 * l2);
   return sqrt(l1 * l2 / lm2) * wind_error_matern32(h1_m - h2_m, sqrt(lm2));
+}
+
+double wind_error_ml_height(const wind_error_model_t *m, double h_agl_m)
+{
+  return m->ml_depth_m > 0.0 ? fmax(h_agl_m, m->ml_depth_m) : h_agl_m;
+}
+
+double wind_error_ml_corr(const wind_error_model_t *m, double h1_agl_m, double h2_agl_m,
+                          double site_msl_m)
+{
+  double d = m->ml_depth_m;
+  bool in1 = d > 0.0 && h1_agl_m < d, in2 = d > 0.0 && h2_agl_m < d;
+  if (in1 && in2)
+    return m->ml_common + (1.0 - m->ml_common) *
+                              wind_error_corr_m32(m, h1_agl_m + site_msl_m, h2_agl_m + site_msl_m);
+  double r = wind_error_corr_m32(m, wind_error_ml_height(m, h1_agl_m) + site_msl_m,
+                                 wind_error_ml_height(m, h2_agl_m) + site_msl_m);
+  return in1 != in2 ? m->ml_coupling * r : r;
+}
+
+double wind_error_ml_mean(const wind_error_model_t *m, double h_agl_m, double w_h,
+                          double w_mean)
+{
+  return m->ml_depth_m > 0.0 && h_agl_m < m->ml_depth_m
+             ? (m->ml_shear_factor - 1.0) * (w_h - w_mean)
+             : 0.0;
 }
 
 double wind_error_sigma_mps(const wind_error_model_t *m, double age_s, double dist_m,
@@ -105,6 +132,19 @@ fp_status_t wind_error_validate(const wind_error_model_t *m, const char *source,
     return fp_fail(err, FP_ERR_RANGE,
                    "%s: wind error model: nu = %g must be 0 (normal) or finite and > 2 "
                    "(a t of finite variance)", source, m->nu);
+  if ((rc = check(m->ml_depth_m, "ml_depth_m", source, err)) != FP_OK ||
+      (rc = check(m->ml_shear_factor, "ml_shear_factor", source, err)) != FP_OK)
+    return rc;
+  if ((rc = check(m->ml_coupling, "ml_coupling", source, err)) != FP_OK ||
+      (rc = check(m->ml_common, "ml_common", source, err)) != FP_OK)
+    return rc;
+  if (m->ml_depth_m > 0.0 &&
+      !(m->ml_shear_factor <= 1.0 && m->ml_common <= 1.0 &&
+        m->ml_coupling <= sqrt(m->ml_common) + 1e-12))
+    return fp_fail(err, FP_ERR_RANGE,
+                   "%s: wind error model: mixed layer ml_shear_factor = %g and ml_common = %g "
+                   "must be in [0, 1], ml_coupling = %g in [0, sqrt(ml_common)]", source,
+                   m->ml_shear_factor, m->ml_common, m->ml_coupling);
   if (m->n_nodes < 1 || m->n_nodes > WIND_ERROR_MAX_NODES)
     return fp_fail(err, FP_ERR_RANGE, "%s: wind error model: %d height nodes, expected 1..%d",
                    source, m->n_nodes, WIND_ERROR_MAX_NODES);

@@ -489,3 +489,129 @@ TEST_CASE(a_tracked_part_learns_without_the_capsule_mass_factor)
   tracking_destroy(tr);
   teardown();
 }
+
+/* Level k of a profile set to the wind (e, n) m/s at alt_msl_m (no thermo). */
+static void set_level(wind_profile_t *p, size_t k, double alt_msl_m, double e, double n)
+{
+  p->level[k].alt_msl_m = alt_msl_m;
+  p->level[k].speed_mps = hypot(e, n);
+  p->level[k].dir_from_deg = fmod(atan2(-e, -n) / GEO_DEG + 360.0, 360.0);
+  p->level[k].temp_k = NAN;
+  p->level[k].pressure_pa = NAN;
+}
+
+/* A well-mixed layer (docs/model.md, "The mixed layer"): the sounding
+ * sheared linearly in the lowest D = 1,000 m (by (-6, +3) m/s from its
+ * value at D to the surface), the truth uniform there at the sounding's
+ * layer mean (its value at D / 2, the profile being linear) plus (3, -1.5)
+ * m/s (the value at D: the truth well mixed, the wind at the layer's top
+ * carried to the surface), the same as the sounding above.  With a layer of that depth, no
+ * shear kept (f = 0), one error for the layer (w = 1) and none shared with
+ * the error above (k = 0), exact fixes to half the layer's depth teach the
+ * error below the body as the truth minus the sounding at every height;
+ * without the layer (the fitted Matern alone) the learned error near the
+ * surface stays far from it. */
+TEST_CASE(the_mixed_layer_carries_the_wind_seen_in_it_to_the_surface)
+{
+  fp_error_t err;
+  if (mission_load_builtin(&mis, &err) != FP_OK)
+    harness_fail(__FILE__, __LINE__, "%s", err.msg);
+  /* the truth's layer wind continuous with the wind above (a jump would
+   * leave the body's velocity lagging the wind over the first window) */
+  const double D = 1000.0, off_e = 3.0, off_n = -1.5;
+  double site = mis.site.altitude_m, top_e, top_n;
+  wind_at(&mis.wind, site + D, &top_e, &top_n);
+  /* the sounding: below D every 50 m, then the built-in levels above */
+  wind_profile_t snd = mis.wind, tru = mis.wind;
+  size_t n = 0;
+  for (int i = 0; i * 50.0 < D; i++, n++) {
+    double h = i * 50.0, u = 1.0 - h / D;
+    set_level(&snd, n, site + h, top_e - 6.0 * u, top_n + 3.0 * u);
+    set_level(&tru, n, site + h, top_e - 3.0 + off_e, top_n + 1.5 + off_n);
+  }
+  set_level(&snd, n, site + D - 1.0, top_e - 6.0 / D, top_n + 3.0 / D);
+  set_level(&tru, n, site + D - 1.0, top_e - 3.0 + off_e, top_n + 1.5 + off_n);
+  n++;
+  set_level(&snd, n, site + D, top_e, top_n);
+  set_level(&tru, n, site + D, top_e, top_n);
+  n++;
+  for (size_t k = 0; k < mis.wind.n; k++)
+    if (mis.wind.level[k].alt_msl_m > site + D && n < WIND_MAX_LEVELS) {
+      snd.level[n] = tru.level[n] = mis.wind.level[k];
+      n++;
+    }
+  snd.n = tru.n = n;
+  snd.has_thermo = tru.has_thermo = false;
+  mis.wind = snd;
+  mis_truth = mis;
+  mis_truth.wind = tru;
+  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  CHECK_OK(traj_scenario_create(&sc_truth, &mis_truth, &err));
+  traj_integrator_t *it = traj_integrator_create(1, &err);
+  CHECK(it != NULL);
+  static double times[MAX_T];
+  for (int k = 0; k < MAX_T; k++)
+    times[k] = (double)k;
+  traj_times_t tm = { MAX_T, times, &truth_y[0][0] };
+  CHECK_OK(traj_integrate_ex(it, &sc_truth, 0, 0.0, 1, sc_truth.y0, &traj_sample_nominal,
+                             &truth_land, NULL, &tm, &err));
+  traj_integrator_destroy(it);
+  truth_n = (int)fmin(MAX_T, floor(truth_land.t_land_s));
+  int stop = 0;
+  while (stop < truth_n && traj_height_agl(&sc, truth_y[stop]) > 0.5 * D)
+    stop++;
+  CHECK(stop > 0 && stop < truth_n);
+  wind_error_model_t layer = wind_error_default, none = wind_error_default;
+  layer.ml_depth_m = D;
+  layer.ml_shear_factor = 0.0;
+  layer.ml_common = 1.0;
+  layer.ml_coupling = 0.0;
+  none.ml_depth_m = 0.0;
+  CHECK_OK(wind_error_validate(&layer, "test", &err));
+  double worst_layer = 0.0, worst_none = INFINITY;
+  for (int pass = 0; pass < 2; pass++) {
+    /* the sounding model's learner (s->wind_err_model): the scenario's air
+     * table holds no error column here, so the prior sigma is the floor */
+    sc.wind_err_model = pass == 0 ? &layer : &none;
+    sc.wind_err_k = 1.0;
+    tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+    CHECK(tr != NULL);
+    for (int k = 0; k < stop; k++) {
+      tracking_fix_t f = { .t_s = (double)k, .pos_sigma_m = 0.05, .vel_sigma_mps = 0.01 };
+      memcpy(f.y, truth_y[k], sizeof f.y);
+      CHECK(tracking_add_fix(tr, &sc, 0, &f, &err) == TRACKING_ACCEPTED);
+    }
+    pipe_request_t rq = pipe_request_from_mission(&mis);
+    CHECK_OK(tracking_fill_request(tr, &sc, &mis, 0, &rq, &err));
+    CHECK(rq.learn.on && rq.learn.n_wind == TRACKING_GRID);
+    double h_now = traj_height_agl(&sc, tracking_last(tr, 0)->y);
+    int checked = 0;
+    for (int g = 0; g < TRACKING_GRID; g++) {
+      double h = rq.learn.wind_h_agl_m[g], se, sn;
+      if (h > h_now - 100.0)
+        continue;
+      wind_at(&snd, site + h, &se, &sn);
+      /* the truth minus the sounding: independent of the model */
+      double xe = top_e - 3.0 + off_e - se, xn = top_n + 1.5 + off_n - sn;
+      double d = hypot(rq.learn.wind_east_mps[g] - xe, rq.learn.wind_north_mps[g] - xn);
+      printf("%s: %5.0f m: learned (%6.3f, %6.3f), truth - sounding (%6.3f, %6.3f)\n",
+             pass == 0 ? "layer" : "none ", h, rq.learn.wind_east_mps[g],
+             rq.learn.wind_north_mps[g], xe, xn);
+      if (pass == 0) {
+        CHECK(d < 0.1 + 0.05 * hypot(xe, xn));
+        worst_layer = fmax(worst_layer, d);
+      } else if (h < 0.25 * D) {
+        worst_none = fmin(worst_none, d);
+      }
+      checked++;
+    }
+    CHECK(checked >= 8);
+    tracking_destroy(tr);
+  }
+  printf("worst miss with the layer %.3f m/s; nearest without it below %.0f m: %.3f m/s\n",
+         worst_layer, 0.25 * D, worst_none);
+  /* without the layer the error near the surface is far off (the
+   * sounding's shear there not taken out) */
+  CHECK(worst_none > 1.0);
+  teardown();
+}

@@ -463,7 +463,7 @@ static void synth(const wind_error_model_t *truth, size_t n_pairs, unsigned long
         zn = rho * zn + sqrt(1 - rho * rho) * gsl_ran_ugaussian(r);
       }
       double h = ((double)k + 0.5) * w->bin_m, s = wind_error_sigma_mps(truth, age, dist, h);
-      w->obs[w->n_obs++] = (wf_obs_t){ age, dist, h, s * ke * ze, s * kn * zn };
+      w->obs[w->n_obs++] = (wf_obs_t){ age, dist, h, s * ke * ze, s * kn * zn, 0.0, 0.0 };
     }
   }
   w->n_pairs = n_pairs;

@@ -128,7 +128,8 @@ fp_status_t wf_pairs(const fp_descent_t *d, size_t n, double bin_m, wf_data_t *o
           w.obs = o;
           cap_o *= 2;
         }
-        w.obs[w.n_obs++] = (wf_obs_t){ age, dist, a->level[ka].alt_msl_m, ea - eb, na - nb };
+        w.obs[w.n_obs++] = (wf_obs_t){ age, dist, a->level[ka].alt_msl_m, ea - eb, na - nb,
+                                              eb, nb };
         p.n++;
       }
       if (rc != FP_OK || p.n == 0)
@@ -791,7 +792,9 @@ fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char
           m->nu);
   for (int k = 0; k < m->n_nodes; k++)
     fprintf(f, "%s %.6g", k ? "," : "", m->node_len_m[k]);
-  fprintf(f, " },\n");
+  fprintf(f, " },\n  .ml_depth_m = %.6g, .ml_shear_factor = %.6g, .ml_coupling = %.6g, "
+             ".ml_common = %.6g,\n", m->ml_depth_m, m->ml_shear_factor, m->ml_coupling,
+          m->ml_common);
   fprintf(f, "  .s0_se_mps = %.3g, .a_se_mps_per_s = %.3g, .b_se_mps_per_m = %.3g,\n",
           m->s0_se_mps, m->a_se_mps_per_s, m->b_se_mps_per_m);
   fprintf(f, "  .corr_length_se_m = %.3g, .nu_se = %.3g, .n_pairs = %d,\n};\n",
@@ -805,4 +808,310 @@ fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char
     return fp_fail(err, FP_ERR_IO, "%s: cannot rename into place", path);
   }
   return FP_OK;
+}
+
+/* ---- the mixed layer ---- */
+
+/* The sounding's wind (east, north) of pair pp at height h (linear between
+ * its bins, held beyond them). */
+static void pair_sounding_at(const wf_data_t *w, const wf_pair_t *pp, double h, double *e,
+                             double *n)
+{
+  const wf_obs_t *o = &w->obs[pp->first];
+  size_t k = 0;
+  while (k + 2 < pp->n && o[k + 1].h_m <= h)
+    k++;
+  if (pp->n == 1 || h <= o[0].h_m) {
+    *e = o[0].se_mps, *n = o[0].sn_mps;
+    return;
+  }
+  if (h >= o[pp->n - 1].h_m) {
+    *e = o[pp->n - 1].se_mps, *n = o[pp->n - 1].sn_mps;
+    return;
+  }
+  double t = (h - o[k].h_m) / (o[k + 1].h_m - o[k].h_m);
+  *e = o[k].se_mps + t * (o[k + 1].se_mps - o[k].se_mps);
+  *n = o[k].sn_mps + t * (o[k + 1].sn_mps - o[k].sn_mps);
+}
+
+/* The sounding's mean wind of pair pp over the mixed layer [0, depth): the
+ * mean of the profile linear between its bins, held beyond them, at
+ * WIND_ERROR_ML_MEAN_STEP_M steps (the learner's rule: tracking.c, layer_ref()). */
+static void pair_layer_mean(const wf_data_t *w, const wf_pair_t *pp, double depth, double *e,
+                            double *n)
+{
+  int k = (int)ceil(depth / WIND_ERROR_ML_MEAN_STEP_M);
+  *e = *n = 0.0;
+  for (int i = 0; i < k; i++) {
+    double ve, vn;
+    pair_sounding_at(w, pp, (i + 0.5) * depth / k, &ve, &vn);
+    *e += ve / k;
+    *n += vn / k;
+  }
+}
+
+/* One case of the mixed layer's prediction (wind_fit.h): the target T (the
+ * mean error below h0), the prediction's parts linear in c and f - 1:
+ * T ~ a_up + c a_ml + (f - 1) cf, per component (east [0], north [1]). */
+typedef struct ml_case {
+  double t[2], a_up[2], a_x[2], a_r[2], a_1r[2], cf[2];
+} ml_case_t;
+
+/* The parts of case (pair pp, bin i) for layer depth D in model m (its own
+ * layer ignored): T ~ a_up + a_r + k a_x + w a_1r + (f - 1) cf, a_up the
+ * bins above the layer, a_x the layer's bins below a seen error above it
+ * (times the coupling k), a_r and a_1r those below a seen error inside it
+ * (the Matern's part and one minus it, times the common share w; cf's
+ * carry taken at w0).  false when the case has no bin below. */
+static bool ml_case(const wf_data_t *w, const wind_error_model_t *m, const wf_pair_t *pp,
+                    size_t i, double depth, double w0, ml_case_t *c)
+{
+  const wf_obs_t *o = &w->obs[pp->first];
+  double h0 = o[i].h_m;
+  if (i == 0)
+    return false;
+  /* f = 0: wind_error_ml_mean() gives minus the sounding's wind relative to
+   * its layer mean, the part that f - 1 multiplies */
+  wind_error_model_t ml = *m;
+  ml.ml_depth_m = depth;
+  ml.ml_shear_factor = 0.0;
+  ml.ml_common = w0;
+  ml.ml_coupling = 1.0;
+  double ste = 0.0, stn = 0.0;
+  if (depth > 0.0)
+    pair_layer_mean(w, pp, depth, &ste, &stn);
+  /* the error seen, and the layer's part over it */
+  double se[2] = { 0, 0 }, sx[2] = { 0, 0 };
+  size_t ns = 0;
+  for (size_t j = i; j < pp->n && o[j].h_m < h0 + WF_ML_SEEN_M; j++, ns++) {
+    se[0] += o[j].de_mps, se[1] += o[j].dn_mps;
+    sx[0] -= wind_error_ml_mean(&ml, o[j].h_m, o[j].se_mps, ste);
+    sx[1] -= wind_error_ml_mean(&ml, o[j].h_m, o[j].sn_mps, stn);
+  }
+  for (int q = 0; q < 2; q++)
+    se[q] /= (double)ns, sx[q] /= (double)ns;
+  double s0 = wind_error_sigma_mps(m, o[i].age_s, o[i].dist_m, h0);
+  bool inside = depth > 0.0 && h0 < depth;
+  memset(c, 0, sizeof *c);
+  for (size_t j = 0; j < i; j++) {
+    double sr = wind_error_sigma_mps(m, o[j].age_s, o[j].dist_m, o[j].h_m) / s0;
+    bool in = depth > 0.0 && o[j].h_m < depth;
+    double rho = wind_error_corr_m32(m, o[j].h_m, h0);
+    double beta = sr * wind_error_ml_corr(&ml, o[j].h_m, h0, 0.0); /* at w0, k = 1 */
+    /* f - 1 times: the layer's part at h, less what the seen error's
+     * residual (seen minus the layer's part there) carries down */
+    double x[2] = { -wind_error_ml_mean(&ml, o[j].h_m, o[j].se_mps, ste),
+                    -wind_error_ml_mean(&ml, o[j].h_m, o[j].sn_mps, stn) };
+    for (int q = 0; q < 2; q++) {
+      c->t[q] += q ? o[j].dn_mps : o[j].de_mps;
+      if (!in)
+        c->a_up[q] += sr * rho * se[q];
+      else if (!inside)
+        c->a_x[q] += beta * se[q];
+      else {
+        c->a_r[q] += sr * rho * se[q];
+        c->a_1r[q] += sr * (1.0 - rho) * se[q];
+      }
+      c->cf[q] += x[q] - beta * sx[q];
+    }
+  }
+  double inv = 1.0 / (double)i;
+  for (int q = 0; q < 2; q++) {
+    c->t[q] *= inv, c->a_up[q] *= inv, c->a_x[q] *= inv;
+    c->a_r[q] *= inv, c->a_1r[q] *= inv, c->cf[q] *= inv;
+  }
+  return true;
+}
+
+static bool pair_selected(const wf_pair_t *pp, int flight, bool latest_only)
+{
+  return select_flight(flight, pp->flight) && (!latest_only || pp->latest);
+}
+
+/* Least squares A x = r over the unknowns not fixed (fix[u]: x[u] given);
+ * by Gaussian elimination of the free block.  false when singular. */
+static bool ls_solve3(double A[3][3], const double r[3], const bool fix[3], double x[3])
+{
+  int idx[3], nf = 0;
+  for (int u = 0; u < 3; u++)
+    if (!fix[u])
+      idx[nf++] = u;
+  double M[3][4];
+  for (int a = 0; a < nf; a++) {
+    double rr = r[idx[a]];
+    for (int u = 0; u < 3; u++)
+      if (fix[u])
+        rr -= A[idx[a]][u] * x[u];
+    for (int b = 0; b < nf; b++)
+      M[a][b] = A[idx[a]][idx[b]];
+    M[a][nf] = rr;
+  }
+  for (int a = 0; a < nf; a++) {
+    int piv = a;
+    for (int b = a + 1; b < nf; b++)
+      if (fabs(M[b][a]) > fabs(M[piv][a]))
+        piv = b;
+    if (!(fabs(M[piv][a]) > 1e-300))
+      return false;
+    for (int b = 0; b <= nf; b++) {
+      double t = M[a][b];
+      M[a][b] = M[piv][b];
+      M[piv][b] = t;
+    }
+    for (int b = 0; b < nf; b++) {
+      if (b == a)
+        continue;
+      double f = M[b][a] / M[a][a];
+      for (int k = a; k <= nf; k++)
+        M[b][k] -= f * M[a][k];
+    }
+  }
+  for (int a = 0; a < nf; a++)
+    x[idx[a]] = M[a][nf] / M[a][a];
+  return true;
+}
+
+/* The least squares over the cases of the selection with h0 in [lo, hi) for
+ * depth D (the parts of ml_case()): unknowns b = f - 1 in [-1, 0], the
+ * coupling k in [0, sqrt w] and the common share w in [0, 1], linear but
+ * for cf's carry, taken at the previous w (a fixed point, 3 rounds).
+ * *rss at the fit. */
+static void ml_fit_depth(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                         bool latest_only, double lo, double hi, double depth, double *fm1,
+                         double *kappa, double *common, double *rss, size_t *n)
+{
+  double x[3] = { 0.0, 0.0, 1.0 };
+  *n = 0;
+  *rss = 0.0;
+  for (int round = 0; round < (depth > 0.0 ? 3 : 1); round++) {
+    double A[3][3] = { { 0 } }, r[3] = { 0 }, yy = 0.0;
+    size_t nc = 0;
+    for (size_t p = 0; p < w->n_pairs; p++) {
+      const wf_pair_t *pp = &w->pair[p];
+      if (!pair_selected(pp, flight, latest_only))
+        continue;
+      for (size_t i = 1; i < pp->n; i++) {
+        double h0 = w->obs[pp->first + i].h_m;
+        ml_case_t c;
+        if (!(h0 >= lo && h0 < hi) || !ml_case(w, m, pp, i, depth, x[2], &c))
+          continue;
+        for (int q = 0; q < 2; q++) {
+          double v[3] = { c.cf[q], c.a_x[q], c.a_1r[q] };
+          double y = c.t[q] - c.a_up[q] - c.a_r[q];
+          for (int u = 0; u < 3; u++) {
+            for (int k = 0; k < 3; k++)
+              A[u][k] += v[u] * v[k];
+            r[u] += v[u] * y;
+          }
+          yy += y * y;
+        }
+        nc++;
+      }
+    }
+    *n = nc;
+    bool fix[3] = { false, false, false };
+    double xn[3] = { 0.0, 0.0, 1.0 };
+    if (depth > 0.0) {
+      for (int it = 0; it < 4; it++) {
+        if (!ls_solve3(A, r, fix, xn))
+          break;
+        bool moved = false;
+        double lo_b[3] = { -1.0, 0.0, 0.0 }, hi_b[3] = { 0.0, 1.0, 1.0 };
+        hi_b[1] = sqrt(fmax(0.0, fmin(1.0, xn[2])));
+        for (int u = 0; u < 3; u++)
+          if (!fix[u] && (xn[u] < lo_b[u] || xn[u] > hi_b[u])) {
+            xn[u] = fmin(hi_b[u], fmax(lo_b[u], xn[u]));
+            fix[u] = moved = true;
+          }
+        if (!moved)
+          break;
+      }
+    }
+    memcpy(x, xn, sizeof x);
+    double q = yy;
+    for (int u = 0; u < 3; u++) {
+      q -= 2.0 * x[u] * r[u];
+      for (int k = 0; k < 3; k++)
+        q += x[u] * A[u][k] * x[k];
+    }
+    *rss = q;
+  }
+  *fm1 = x[0];
+  *kappa = x[1];
+  *common = x[2];
+}
+
+void wf_fit_mixed_layer(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                        bool latest_only, wf_mixed_layer_t *out)
+{
+  memset(out, 0, sizeof *out);
+  double best = INFINITY;
+  for (double d = 0.0; d <= WF_ML_DEPTH_MAX_M + 1e-9; d += WF_ML_DEPTH_STEP_M) {
+    double fm1, kappa, common, rss;
+    size_t n;
+    ml_fit_depth(w, m, flight, latest_only, WF_ML_H0_LO_M, WF_ML_H0_HI_M, d, &fm1, &kappa,
+                 &common, &rss, &n);
+    if (n == 0)
+      return;
+    if (d == 0.0)
+      out->rms_none_layer = sqrt(rss / (2.0 * (double)n));
+    if (rss < best) {
+      best = rss;
+      out->depth_m = d;
+      out->shear_factor = d > 0.0 ? 1.0 + fm1 : 1.0;
+      out->coupling = d > 0.0 ? kappa : 1.0;
+      out->common = d > 0.0 ? common : 1.0;
+      out->rms = sqrt(rss / (2.0 * (double)n));
+      out->n_cases = n;
+    }
+  }
+}
+
+void wf_ml_profile(const wf_data_t *w, const wind_error_model_t *m, bool latest_only,
+                   double depth, double lo, double hi, wf_mixed_layer_t *out)
+{
+  memset(out, 0, sizeof *out);
+  double fm1, kappa, common, rss;
+  size_t n;
+  ml_fit_depth(w, m, -1, latest_only, lo, hi, depth, &fm1, &kappa, &common, &rss, &n);
+  out->depth_m = depth;
+  out->shear_factor = depth > 0.0 ? 1.0 + fm1 : 1.0;
+  out->coupling = depth > 0.0 ? kappa : 1.0;
+  out->common = depth > 0.0 ? common : 1.0;
+  out->n_cases = n;
+  out->rms = n ? sqrt(rss / (2.0 * (double)n)) : (double)NAN;
+}
+
+void wf_ml_skill(const wf_data_t *w, const wind_error_model_t *m, int flight, bool latest_only,
+                 double h0_lo, double h0_hi, double rms[WF_ML_KINDS], size_t *n_cases)
+{
+  double s2[WF_ML_KINDS] = { 0 };
+  size_t nc = 0;
+  bool on = m->ml_depth_m > 0.0;
+  for (size_t p = 0; p < w->n_pairs; p++) {
+    const wf_pair_t *pp = &w->pair[p];
+    if (!pair_selected(pp, flight, latest_only))
+      continue;
+    for (size_t i = 1; i < pp->n; i++) {
+      double h0 = w->obs[pp->first + i].h_m;
+      ml_case_t c0, c1;
+      if (!(h0 >= h0_lo && h0 < h0_hi) || !ml_case(w, m, pp, i, 0.0, 1.0, &c0) ||
+          !ml_case(w, m, pp, i, m->ml_depth_m, on ? m->ml_common : 1.0, &c1))
+        continue;
+      double fm1 = on ? m->ml_shear_factor - 1.0 : 0.0;
+      for (int q = 0; q < 2; q++) {
+        double e0 = c0.t[q], e1 = c0.t[q] - c0.a_up[q] - c0.a_r[q];
+        double e2 = c1.t[q] - c1.a_up[q] - c1.a_r[q] - fm1 * c1.cf[q];
+        if (on)
+          e2 -= m->ml_coupling * c1.a_x[q] + m->ml_common * c1.a_1r[q];
+        s2[0] += e0 * e0;
+        s2[1] += e1 * e1;
+        s2[2] += e2 * e2;
+      }
+      nc++;
+    }
+  }
+  for (int k = 0; k < WF_ML_KINDS; k++)
+    rms[k] = nc ? sqrt(s2[k] / (2.0 * (double)nc)) : (double)NAN;
+  *n_cases = nc;
 }

@@ -23,7 +23,8 @@ static const char *usage_text =
     "  skipped): each descent against every predecessor of the same platform and day\n"
     "  released 2-60 min before it; prints the fit, the standardised errors' spread by\n"
     "  age and distance, their tails (kurtosis, QQ against the normal and the t) and\n"
-    "  the Student-t nu of the sampler's deviate, each with its leave-one-flight-out check\n"
+    "  the Student-t nu of the sampler's deviate and the mixed layer (depth, shear kept,\n"
+    "  coupling; in bins of 50 m), each with its leave-one-flight-out check\n"
     "  --out FILE  write the coefficients as C (common/src/wind_error_default.c)\n"
     "  --bin M     height bin of both profiles, m (default 250)\n";
 
@@ -31,6 +32,9 @@ static const char *usage_text =
 static const double nodes_h_m[] = { 0, 1000, 2000, 3000, 4000, 5000,
                                     6000, 7000, 8000, 9000, 10000 };
 #define N_NODES ((int)(sizeof nodes_h_m / sizeof nodes_h_m[0]))
+
+/* The height bin of the mixed layer's fit, m. */
+#define ML_BIN_M 50.0
 
 static int cmp_name(const void *a, const void *b)
 {
@@ -228,6 +232,91 @@ static void fit_model_nu(const wf_data_t *w, wind_error_model_t *m,
   printf("\n  nu = %.2f +- %.2f (jackknife over flights)\n", m->nu, m->nu_se);
 }
 
+/* The mixed layer (wind_fit.h): fitted on each descent's youngest
+ * predecessor (the sounding a range uses), on all flights into m and
+ * without each flight (lofo, when given) for the held-out skill. */
+static void fit_mixed_layer(const wf_data_t *w, wind_error_model_t *m,
+                            wind_error_model_t *lofo)
+{
+  printf("\nthe mixed layer (bins of %g m; D its depth, f the sounding's shear kept in it, "
+         "k the coupling\nto the error above, w the share of its error common to the layer; "
+         "rms per component\nof the mean error below h0 for h0 in %.1f-%.1f km, "
+         "m/s, with the layer and without):\n", w->bin_m, WF_ML_H0_LO_M / 1000,
+         WF_ML_H0_HI_M / 1000);
+  printf("  %-22s %-9s %6s %6s %5s %5s %5s %7s %7s\n", "fitted on", "pairs", "cases", "D m",
+         "f", "k", "w", "rms", "no layer");
+  static const char *sel_name[2] = { "all", "youngest" };
+  wf_mixed_layer_t fit[2];
+  for (int y = 0; y < 2; y++) {
+    wf_fit_mixed_layer(w, m, -1, y == 1, &fit[y]);
+    printf("  %-22s %-9s %6zu %6.0f %5.2f %5.2f %5.2f %7.3f %7.3f\n", "all flights",
+           sel_name[y], fit[y].n_cases, fit[y].depth_m, fit[y].shear_factor, fit[y].coupling,
+           fit[y].common, fit[y].rms, fit[y].rms_none_layer);
+  }
+  m->ml_depth_m = fit[1].depth_m;
+  m->ml_shear_factor = fit[1].shear_factor;
+  m->ml_coupling = fit[1].coupling;
+  m->ml_common = fit[1].common;
+  /* the criterion's profile in depth, by the height of the error seen */
+  static const double pd[] = { 0, 200, 300, 400, 500, 650, 800, 1000 };
+  static const double pb[] = { 100, 400, 700, 1000, 1500 };
+  printf("\n  the fit at a given depth, all flights' youngest pairs, by h0 (rms, m/s; f, k, w):"
+         "\n  %6s", "D m");
+  for (int b = 0; b < 4; b++)
+    printf("   %3.1f-%3.1f km            ", pb[b] / 1000, pb[b + 1] / 1000);
+  printf("\n");
+  for (size_t k = 0; k < sizeof pd / sizeof pd[0]; k++) {
+    printf("  %6.0f", pd[k]);
+    for (int b = 0; b < 4; b++) {
+      wf_mixed_layer_t pr;
+      wf_ml_profile(w, m, true, pd[k], pb[b], pb[b + 1], &pr);
+      printf("   %5.3f %4.2f %4.2f %4.2f", pr.rms, pr.shear_factor, pr.coupling, pr.common);
+    }
+    printf("\n");
+  }
+  if (!lofo)
+    return;
+  static const double hb[] = { 100, 700, 1500, 4000 };
+  for (int y = 0; y < 2; y++) {
+    printf("\n  held out one flight at a time, the layer fitted on the others' %s pairs, "
+           "skill on the held-out's\n  youngest pairs (none: the sounding alone; m32(h): the "
+           "learning without a layer):\n", sel_name[y]);
+    printf("  %-22s %6s %5s %5s %5s  %-9s %6s %7s %7s %7s\n", "held out", "D m", "f", "k", "w",
+           "h0 (km)", "cases", "none", "m32(h)", "layer");
+    double tot[3][WF_ML_KINDS] = { { 0 } };
+    size_t ntot[3] = { 0 };
+    for (int f = 0; f < w->n_flights; f++) {
+      wf_mixed_layer_t ho;
+      wind_error_model_t mf = lofo[f];
+      wf_fit_mixed_layer(w, &mf, -2 - f, y == 1, &ho);
+      mf.ml_depth_m = ho.depth_m;
+      mf.ml_shear_factor = ho.shear_factor;
+      mf.ml_coupling = ho.coupling;
+      mf.ml_common = ho.common;
+      for (int b = 0; b < 3; b++) {
+        double rms[WF_ML_KINDS];
+        size_t nc;
+        wf_ml_skill(w, &mf, f, true, hb[b], hb[b + 1], rms, &nc);
+        printf("  %-22s %6.0f %5.2f %5.2f %5.2f  %3.1f-%3.1f  %6zu %7.3f %7.3f %7.3f\n",
+               b ? "" : w->flight_name[f], ho.depth_m, ho.shear_factor, ho.coupling, ho.common,
+               hb[b] / 1000,
+               hb[b + 1] / 1000, nc, rms[0], rms[1], rms[2]);
+        for (int k = 0; k < WF_ML_KINDS && nc > 0; k++)
+          tot[b][k] += rms[k] * rms[k] * (double)nc;
+        ntot[b] += nc;
+      }
+    }
+    for (int b = 0; b < 3; b++)
+      printf("  %-22s %6s %5s %5s %5s  %3.1f-%3.1f  %6zu %7.3f %7.3f %7.3f\n", b ? "" : "all", "",
+             "", "", "",
+             hb[b] / 1000, hb[b + 1] / 1000, ntot[b], sqrt(tot[b][0] / (double)ntot[b]),
+             sqrt(tot[b][1] / (double)ntot[b]), sqrt(tot[b][2] / (double)ntot[b]));
+  }
+  printf("\n  the model's layer: D = %.0f m, f = %.2f, k = %.2f, w = %.2f (fitted on all "
+         "flights' youngest pairs)\n", m->ml_depth_m, m->ml_shear_factor, m->ml_coupling,
+         m->ml_common);
+}
+
 int main(int argc, char **argv)
 {
   const char *dir = NULL, *out = NULL;
@@ -304,10 +393,16 @@ int main(int argc, char **argv)
   for (size_t i = 0; i < nn; i++)
     free(names[i]);
   free(names);
-  wf_data_t w;
+  wf_data_t w, wml;
   fp_error_t err;
   if (rc == 0 && (!d || wf_pairs(d, nd, bin_m, &w, &err) != FP_OK)) {
     fprintf(stderr, "fp_wind_fit: %s\n", d ? err.msg : "out of memory");
+    rc = 1;
+  }
+  /* the mixed layer's pairs: finer bins (its depth is a few hundred m) */
+  if (rc == 0 && wf_pairs(d, nd, ML_BIN_M, &wml, &err) != FP_OK) {
+    fprintf(stderr, "fp_wind_fit: %s\n", err.msg);
+    wf_data_free(&w);
     rc = 1;
   }
   for (size_t i = 0; i < nd; i++)
@@ -416,6 +511,8 @@ int main(int argc, char **argv)
     return 1;
   }
   fit_model_nu(&w, &m, nl > 1 ? lofo : NULL);
+  fit_mixed_layer(&wml, &m, nl > 1 ? lofo : NULL);
+  wf_data_free(&wml);
   if (out) {
     char cmd[4400];
     snprintf(cmd, sizeof cmd, "fp_wind_fit DIR --out %s --bin %g  (DIR: the shared "

@@ -22,6 +22,7 @@
 typedef struct wf_obs {
   double age_s, dist_m, h_m;
   double de_mps, dn_mps;     /* later descent's wind minus the predecessor's */
+  double se_mps, sn_mps;     /* the predecessor's wind (the sounding), east, north */
 } wf_obs_t;
 
 typedef struct wf_pair {
@@ -147,5 +148,48 @@ fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char
 #define WF_COND_KINDS 4
 void wf_cond_skill(const wf_data_t *w, const wind_error_model_t *m, int flight, double h0_lo,
                    double h0_hi, double rms[WF_COND_KINDS], size_t *n_cases);
+
+/* The mixed layer (fp/wind_error.h, ml_*): in the lowest D above the
+ * surface the truth's wind departs from the layer's mean only by f times
+ * the sounding's departure, the error is a part common to the layer (share
+ * w of its variance, coupled to the error above by k) plus the Matern's, so
+ * what the track shows in the layer is carried down.  The conditional
+ * prediction of the mean error over a pair's bins below h0 from the error
+ * seen over [h0, h0 + WF_ML_SEEN_M) (the model's conditional mean given
+ * that one value): at each bin h below, the layer's prior mean (f - 1)(s(h)
+ * - s_mean) (wind_error_ml_mean(); s_mean the sounding's mean over the
+ * layer) plus sigma(h) / sigma(h0) wind_error_ml_corr(h, h0) times the
+ * seen error less the layer's prior mean over the seen window.  Given D,
+ * f, k and w are the least-squares fit of these predictions over the cases
+ * with h0 in [WF_ML_H0_LO_M, WF_ML_H0_HI_M) of the pairs of `flight`
+ * (selection as wf_spread(); latest_only: each descent's youngest
+ * predecessor only, the sounding the hindcast uses), both components; D
+ * the best of a grid (WF_ML_DEPTH_STEP_M up to WF_ML_DEPTH_MAX_M; 0: no
+ * layer). */
+#define WF_ML_SEEN_M 100.0
+#define WF_ML_H0_LO_M 100.0
+#define WF_ML_H0_HI_M 1500.0
+#define WF_ML_DEPTH_STEP_M 50.0
+#define WF_ML_DEPTH_MAX_M 1500.0
+typedef struct wf_mixed_layer {
+  double depth_m, shear_factor, coupling, common;
+  double rms, rms_none_layer;  /* of the fit's cases: with the layer, with D = 0 */
+  size_t n_cases;
+} wf_mixed_layer_t;
+void wf_fit_mixed_layer(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                        bool latest_only, wf_mixed_layer_t *out);
+
+/* The fit at a given depth over the cases with h0 in [lo, hi) of all
+ * flights (the criterion's profile in depth; rms_none_layer not set). */
+void wf_ml_profile(const wf_data_t *w, const wind_error_model_t *m, bool latest_only,
+                   double depth, double lo, double hi, wf_mixed_layer_t *out);
+
+/* The held-out skill of the mixed layer: rms per component (m/s) of the
+ * prediction above of the mean error below h0 for h0 in [h0_lo, h0_hi), for
+ * [0] none (the sounding alone), [1] the Matern 3/2 of the fitted lengths
+ * without a layer (m's ml_depth_m taken as 0), [2] with m's layer. */
+#define WF_ML_KINDS 3
+void wf_ml_skill(const wf_data_t *w, const wind_error_model_t *m, int flight, bool latest_only,
+                 double h0_lo, double h0_hi, double rms[WF_ML_KINDS], size_t *n_cases);
 
 #endif

@@ -26,7 +26,9 @@
  *
  * Invariant of a model that passed wind_error_validate(): every coefficient
  * is finite and >= 0, s0 > 0 or some g > 0, the nodes strictly increase and
- * corr_length_m > 0, nu is 0 or finite and > 2.
+ * corr_length_m > 0, nu is 0 or finite and > 2, ml_depth_m >= 0 and
+ * ml_shear_factor and ml_common in [0, 1] and ml_coupling in [0,
+ * sqrt(ml_common)] when ml_depth_m > 0.
  */
 #ifndef FP_WIND_ERROR_H
 #define FP_WIND_ERROR_H
@@ -34,6 +36,10 @@
 #include "fp/status.h"
 
 #define WIND_ERROR_MAX_NODES 16
+
+/* The step (m) at which the sounding's mean wind over the mixed layer is
+ * taken (the fit and the learner). */
+#define WIND_ERROR_ML_MEAN_STEP_M 10.0
 
 typedef struct wind_error_model {
   double s0_mps;             /* sigma at zero age and distance */
@@ -48,6 +54,14 @@ typedef struct wind_error_model {
    * Matern 3/2 over corr_length_m instead. */
   double node_len_m[WIND_ERROR_MAX_NODES];
   double nu;                 /* Student t of the height-mean deviate; 0: normal */
+  /* The mixed layer (docs/model.md, "The mixed layer"): the lowest
+   * ml_depth_m above the surface, where the truth's wind departs from the
+   * layer's mean only by ml_shear_factor times the sounding's departure
+   * (wind_error_ml_mean()), and the error is a part common to the layer
+   * (ml_common of its variance), correlated with the error above by
+   * ml_coupling times the Matern's at the top, plus the Matern's part
+   * (wind_error_ml_corr()).  ml_depth_m 0: none. */
+  double ml_depth_m, ml_shear_factor, ml_coupling, ml_common;
   /* Standard errors of the fit (0 when not fitted), for reports and tests. */
   double s0_se_mps, a_se_mps_per_s, b_se_mps_per_m, corr_length_se_m, nu_se;
   int n_pairs;               /* descent pairs the fit used */
@@ -83,6 +97,33 @@ double wind_error_corr_m32(const wind_error_model_t *m, double h1_m, double h2_m
 
 /* The Matern 3/2 length at altitude h (corr_length_m when not fitted). */
 double wind_error_m32_length(const wind_error_model_t *m, double height_m);
+
+/* The mixed layer: the height (above the surface) at which the error's
+ * correlation is evaluated, max(h, ml_depth_m) (inside the layer the error
+ * is one value, its top's); h itself without a layer. */
+double wind_error_ml_height(const wind_error_model_t *m, double h_agl_m);
+
+/* The correlation of the error between heights h1, h2 above a surface at
+ * site_msl_m MSL with the mixed layer of depth D: the layer's error is
+ * sqrt(w) c + sqrt(1 - w) b(h), c common to the layer with correlation k /
+ * sqrt(w) with the error at the top (w = ml_common, k = ml_coupling <=
+ * sqrt w), b the Matern's of the fitted lengths; so both inside: w + (1 - w)
+ * rho(h1, h2); one inside, one above: k rho(D, h_above); both above (or no
+ * layer): rho(h1, h2), rho = wind_error_corr_m32().  Positive definite by
+ * construction. */
+double wind_error_ml_corr(const wind_error_model_t *m, double h1_agl_m, double h2_agl_m,
+                          double site_msl_m);
+
+/* The mixed layer's prior mean of the error at height h above the surface
+ * (per component): the truth's wind in the layer departs from the layer's
+ * mean only by ml_shear_factor f times the sounding's departure, so the
+ * error there is (f - 1)(w_h - w_mean), w_h the sounding's wind component
+ * at h and w_mean its mean over the layer (the layer's mean wind is the
+ * sounding's, its shear damped); 0 at or above the top or without a
+ * layer. */
+double wind_error_ml_mean(const wind_error_model_t *m, double h_agl_m, double w_h,
+                          double w_mean);
+
 /* The p quantile (0 < p < 1) of the Student t of nu > 2 degrees of freedom
  * scaled to unit variance; nu 0: the standard normal's. */
 double wind_error_t_quantile(double p, double nu);

@@ -10,7 +10,10 @@
  * two heights correlated as exp(-|h1 - h2| / corr_length_m) (the sampler's
  * k_eff).  The learning from the track conditions the error below the body
  * on what it has flown through with a Matern 3/2 correlation whose length
- * varies with height (node_len_m, fitted per height band; wind_error_corr_m32()).
+ * varies with height (node_len_m, fitted per height band; wind_error_corr_m32()),
+ * and in the lowest ml_depth_m with a mixed layer: the sounding's shear
+ * there damped, the layer's error decoupled from the error above
+ * (wind_error_ml_mean(), wind_error_ml_corr()).
  *
  * The sampler's deviate of the height-mean error (one per component for a
  * whole fall, scaled by k_eff: predictor/lib/src/air.c) is a Student t of

@@ -44,6 +44,29 @@ static double paper_wind_sigma(const mission_t *m, double e, double n)
   return fmax(TRACKING_WIND_SIGMA_FLOOR_MPS, hypot(e, n) * sqrt(0.5 * (sv * sv + sd * sd)));
 }
 
+/* The scenarios of mis and mis_truth, and the truth's fall (drag times
+ * cd_scale) at 1 Hz into truth_y, truth_n, truth_land. */
+static void make_truth(double cd_scale)
+{
+  fp_error_t err;
+  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  CHECK_OK(traj_scenario_create(&sc_truth, &mis_truth, &err));
+  traj_integrator_t *it = traj_integrator_create(1, &err);
+  CHECK(it != NULL);
+  static double times[MAX_T];
+  for (int k = 0; k < MAX_T; k++)
+    times[k] = (double)k;
+  traj_sample_t smp = traj_sample_nominal;
+  smp.cd_scale = cd_scale;
+  traj_times_t tm = { MAX_T, times, &truth_y[0][0] };
+  CHECK_OK(traj_integrate_ex(it, &sc_truth, 0, 0.0, 1, sc_truth.y0, &smp, &truth_land, NULL, &tm,
+                             &err));
+  traj_integrator_destroy(it);
+  truth_n = (int)floor(truth_land.t_land_s);
+  if (truth_n > MAX_T)
+    truth_n = MAX_T;
+}
+
 /* As setup() below, the truth's wind error (de, dn) plus kappa times the
  * prior's sigma at each level along (cos phi, sin phi). */
 static void setup_ex(double de, double dn, double kappa, double phi, double cd_scale)
@@ -61,22 +84,7 @@ static void setup_ex(double de, double dn, double kappa, double phi, double cd_s
     l->speed_mps = hypot(e, n);
     l->dir_from_deg = fmod(atan2(-e, -n) / GEO_DEG + 360.0, 360.0);
   }
-  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
-  CHECK_OK(traj_scenario_create(&sc_truth, &mis_truth, &err));
-  traj_integrator_t *it = traj_integrator_create(1, &err);
-  CHECK(it != NULL);
-  static double times[MAX_T];
-  for (int k = 0; k < MAX_T; k++)
-    times[k] = (double)k;
-  traj_sample_t smp = traj_sample_nominal;
-  smp.cd_scale = cd_scale;
-  traj_times_t tm = { MAX_T, times, &truth_y[0][0] };
-  CHECK_OK(traj_integrate_ex(it, &sc_truth, 0, 0.0, 1, sc_truth.y0, &smp, &truth_land, NULL, &tm,
-                             &err));
-  traj_integrator_destroy(it);
-  truth_n = (int)floor(truth_land.t_land_s);
-  if (truth_n > MAX_T)
-    truth_n = MAX_T;
+  make_truth(cd_scale);
 }
 
 static void setup(double de, double dn, double cd_scale)
@@ -193,14 +201,11 @@ TEST_CASE(learning_recovers_a_known_drag_factor_and_wind_bias)
  * conditionals; the old kernel (Matern 3/2 over the exponential's 709 m)
  * lies outside that band a length below the body.
  */
-TEST_CASE(the_learned_mean_below_the_body_is_the_prior_conditional)
+/* The truth's fixes [0, stop) fed exactly (a track without noise) and the
+ * request the learner makes of them. */
+static pipe_request_t learn_exact(tracking_t *tr, int stop)
 {
-  const double kappa = 1.5, phi = 0.7;
-  setup_ex(0.0, 0.0, kappa, phi, 1.0);
   fp_error_t err;
-  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
-  CHECK(tr != NULL);
-  int stop = 3 * truth_n / 4;
   for (int k = 0; k < stop; k++) {
     tracking_fix_t f = { .t_s = (double)k, .pos_sigma_m = 0.05, .vel_sigma_mps = 0.01 };
     memcpy(f.y, truth_y[k], sizeof f.y);
@@ -209,6 +214,18 @@ TEST_CASE(the_learned_mean_below_the_body_is_the_prior_conditional)
   pipe_request_t rq = pipe_request_from_mission(&mis);
   CHECK_OK(tracking_fill_request(tr, &sc, &mis, 0, &rq, &err));
   CHECK(rq.learn.on && rq.learn.n_wind == TRACKING_GRID);
+  return rq;
+}
+
+TEST_CASE(the_learned_mean_below_the_body_is_the_prior_conditional)
+{
+  const double kappa = 1.5, phi = 0.7;
+  setup_ex(0.0, 0.0, kappa, phi, 1.0);
+  fp_error_t err;
+  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+  CHECK(tr != NULL);
+  int stop = 3 * truth_n / 4;
+  pipe_request_t rq = learn_exact(tr, stop);
   const tracking_fix_t *l = tracking_last(tr, 0);
   double site = sc.site_alt_msl_m, h_now = traj_height_agl(&sc, l->y);
   /* the newest window's middle: 5 to 14 s before the newest fix */
@@ -545,18 +562,7 @@ TEST_CASE(the_mixed_layer_carries_the_wind_seen_in_it_to_the_surface)
   mis.wind = snd;
   mis_truth = mis;
   mis_truth.wind = tru;
-  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
-  CHECK_OK(traj_scenario_create(&sc_truth, &mis_truth, &err));
-  traj_integrator_t *it = traj_integrator_create(1, &err);
-  CHECK(it != NULL);
-  static double times[MAX_T];
-  for (int k = 0; k < MAX_T; k++)
-    times[k] = (double)k;
-  traj_times_t tm = { MAX_T, times, &truth_y[0][0] };
-  CHECK_OK(traj_integrate_ex(it, &sc_truth, 0, 0.0, 1, sc_truth.y0, &traj_sample_nominal,
-                             &truth_land, NULL, &tm, &err));
-  traj_integrator_destroy(it);
-  truth_n = (int)fmin(MAX_T, floor(truth_land.t_land_s));
+  make_truth(1.0);
   int stop = 0;
   while (stop < truth_n && traj_height_agl(&sc, truth_y[stop]) > 0.5 * D)
     stop++;
@@ -576,14 +582,7 @@ TEST_CASE(the_mixed_layer_carries_the_wind_seen_in_it_to_the_surface)
     sc.wind_err_k = 1.0;
     tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
     CHECK(tr != NULL);
-    for (int k = 0; k < stop; k++) {
-      tracking_fix_t f = { .t_s = (double)k, .pos_sigma_m = 0.05, .vel_sigma_mps = 0.01 };
-      memcpy(f.y, truth_y[k], sizeof f.y);
-      CHECK(tracking_add_fix(tr, &sc, 0, &f, &err) == TRACKING_ACCEPTED);
-    }
-    pipe_request_t rq = pipe_request_from_mission(&mis);
-    CHECK_OK(tracking_fill_request(tr, &sc, &mis, 0, &rq, &err));
-    CHECK(rq.learn.on && rq.learn.n_wind == TRACKING_GRID);
+    pipe_request_t rq = learn_exact(tr, stop);
     double h_now = traj_height_agl(&sc, tracking_last(tr, 0)->y);
     int checked = 0;
     for (int g = 0; g < TRACKING_GRID; g++) {

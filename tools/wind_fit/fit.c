@@ -928,6 +928,25 @@ static bool pair_selected(const wf_pair_t *pp, int flight, bool latest_only)
   return select_flight(flight, pp->flight) && (!latest_only || pp->latest);
 }
 
+/* The cases of a selection with h0 in [lo, hi) in turn: pair *p, bin *i
+ * (from *p = *i = 0; a case has a bin below, so i >= 1); false when none
+ * is left. */
+static bool next_case(const wf_data_t *w, int flight, bool latest_only, double lo, double hi,
+                      size_t *p, size_t *i)
+{
+  for (; *p < w->n_pairs; (*p)++, *i = 0) {
+    const wf_pair_t *pp = &w->pair[*p];
+    if (!pair_selected(pp, flight, latest_only))
+      continue;
+    while (++*i < pp->n) {
+      double h0 = w->obs[pp->first + *i].h_m;
+      if (h0 >= lo && h0 < hi)
+        return true;
+    }
+  }
+  return false;
+}
+
 /* Least squares A x = r over the unknowns not fixed (fix[u]: x[u] given);
  * by Gaussian elimination of the free block.  false when singular. */
 static bool ls_solve3(double A[3][3], const double r[3], const bool fix[3], double x[3])
@@ -986,27 +1005,21 @@ static void ml_fit_depth(const wf_data_t *w, const wind_error_model_t *m, int fl
   for (int round = 0; round < (depth > 0.0 ? 3 : 1); round++) {
     double A[3][3] = { { 0 } }, r[3] = { 0 }, yy = 0.0;
     size_t nc = 0;
-    for (size_t p = 0; p < w->n_pairs; p++) {
-      const wf_pair_t *pp = &w->pair[p];
-      if (!pair_selected(pp, flight, latest_only))
+    for (size_t p = 0, i = 0; next_case(w, flight, latest_only, lo, hi, &p, &i);) {
+      ml_case_t c;
+      if (!ml_case(w, m, &w->pair[p], i, depth, x[2], &c))
         continue;
-      for (size_t i = 1; i < pp->n; i++) {
-        double h0 = w->obs[pp->first + i].h_m;
-        ml_case_t c;
-        if (!(h0 >= lo && h0 < hi) || !ml_case(w, m, pp, i, depth, x[2], &c))
-          continue;
-        for (int q = 0; q < 2; q++) {
-          double v[3] = { c.cf[q], c.a_x[q], c.a_1r[q] };
-          double y = c.t[q] - c.a_up[q] - c.a_r[q];
-          for (int u = 0; u < 3; u++) {
-            for (int k = 0; k < 3; k++)
-              A[u][k] += v[u] * v[k];
-            r[u] += v[u] * y;
-          }
-          yy += y * y;
+      for (int q = 0; q < 2; q++) {
+        double v[3] = { c.cf[q], c.a_x[q], c.a_1r[q] };
+        double y = c.t[q] - c.a_up[q] - c.a_r[q];
+        for (int u = 0; u < 3; u++) {
+          for (int k = 0; k < 3; k++)
+            A[u][k] += v[u] * v[k];
+          r[u] += v[u] * y;
         }
-        nc++;
+        yy += y * y;
       }
+      nc++;
     }
     *n = nc;
     bool fix[3] = { false, false, false };
@@ -1088,28 +1101,23 @@ void wf_ml_skill(const wf_data_t *w, const wind_error_model_t *m, int flight, bo
   double s2[WF_ML_KINDS] = { 0 };
   size_t nc = 0;
   bool on = m->ml_depth_m > 0.0;
-  for (size_t p = 0; p < w->n_pairs; p++) {
+  for (size_t p = 0, i = 0; next_case(w, flight, latest_only, h0_lo, h0_hi, &p, &i);) {
     const wf_pair_t *pp = &w->pair[p];
-    if (!pair_selected(pp, flight, latest_only))
+    ml_case_t c0, c1;
+    if (!ml_case(w, m, pp, i, 0.0, 1.0, &c0) ||
+        !ml_case(w, m, pp, i, m->ml_depth_m, on ? m->ml_common : 1.0, &c1))
       continue;
-    for (size_t i = 1; i < pp->n; i++) {
-      double h0 = w->obs[pp->first + i].h_m;
-      ml_case_t c0, c1;
-      if (!(h0 >= h0_lo && h0 < h0_hi) || !ml_case(w, m, pp, i, 0.0, 1.0, &c0) ||
-          !ml_case(w, m, pp, i, m->ml_depth_m, on ? m->ml_common : 1.0, &c1))
-        continue;
-      double fm1 = on ? m->ml_shear_factor - 1.0 : 0.0;
-      for (int q = 0; q < 2; q++) {
-        double e0 = c0.t[q], e1 = c0.t[q] - c0.a_up[q] - c0.a_r[q];
-        double e2 = c1.t[q] - c1.a_up[q] - c1.a_r[q] - fm1 * c1.cf[q];
-        if (on)
-          e2 -= m->ml_coupling * c1.a_x[q] + m->ml_common * c1.a_1r[q];
-        s2[0] += e0 * e0;
-        s2[1] += e1 * e1;
-        s2[2] += e2 * e2;
-      }
-      nc++;
+    double fm1 = on ? m->ml_shear_factor - 1.0 : 0.0;
+    for (int q = 0; q < 2; q++) {
+      double e0 = c0.t[q], e1 = c0.t[q] - c0.a_up[q] - c0.a_r[q];
+      double e2 = c1.t[q] - c1.a_up[q] - c1.a_r[q] - fm1 * c1.cf[q];
+      if (on)
+        e2 -= m->ml_coupling * c1.a_x[q] + m->ml_common * c1.a_1r[q];
+      s2[0] += e0 * e0;
+      s2[1] += e1 * e1;
+      s2[2] += e2 * e2;
     }
+    nc++;
   }
   for (int k = 0; k < WF_ML_KINDS; k++)
     rms[k] = nc ? sqrt(s2[k] / (2.0 * (double)nc)) : (double)NAN;

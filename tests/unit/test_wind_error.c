@@ -121,6 +121,102 @@ TEST_CASE(matern_correlation_with_length_per_height)
   CHECK(gsl_linalg_cholesky_decomp1(&v.matrix) == GSL_SUCCESS);
 }
 
+/* The mixed layer's correlation (wind_error_ml_corr()) against its
+ * construction, sampled: with e the Matern process of the model's lengths
+ * (heights at and above the layer's top D), the layer's error is sqrt(w) c
+ * + sqrt(1 - w) b(h), c = (k / sqrt w) e(D) + sqrt(1 - k^2 / w) eta, b an
+ * independent Matern process, eta an independent unit normal.  20,000
+ * draws (seeded) at two heights inside and two above: every sample
+ * correlation within 4 standard errors of the formula; the matrix on a 50 m
+ * grid through the layer positive definite; a coupling beyond sqrt w (no
+ * such construction) refused. */
+TEST_CASE(mixed_layer_correlation_is_its_construction)
+{
+  wind_error_model_t m = constant_model(0.85, 700.0);
+  m.n_nodes = 2;
+  m.node_h_m[0] = 0.0, m.node_h_m[1] = 5000.0;
+  m.node_g[1] = 1.0;
+  m.node_len_m[0] = 400.0, m.node_len_m[1] = 800.0;
+  m.ml_depth_m = 600.0;
+  m.ml_shear_factor = 0.2;
+  m.ml_common = 0.5;
+  m.ml_coupling = 0.6;
+  fp_error_t err;
+  CHECK_OK(wind_error_validate(&m, "t", &err));
+  const double h[4] = { 100.0, 450.0, 900.0, 1500.0 }; /* two inside, two above */
+  const double D = m.ml_depth_m, w = m.ml_common, k = m.ml_coupling;
+  /* the Matern at D, h[2], h[3] and at h[0], h[1] (b), by Cholesky */
+  double ha[3] = { D, h[2], h[3] }, la[9], lb[4];
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++)
+      la[i * 3 + j] = wind_error_corr_m32(&m, ha[i], ha[j]);
+  for (int i = 0; i < 2; i++)
+    for (int j = 0; j < 2; j++)
+      lb[i * 2 + j] = wind_error_corr_m32(&m, h[i], h[j]);
+  gsl_matrix_view va = gsl_matrix_view_array(la, 3, 3), vb = gsl_matrix_view_array(lb, 2, 2);
+  gsl_set_error_handler_off();
+  CHECK(gsl_linalg_cholesky_decomp1(&va.matrix) == GSL_SUCCESS);
+  CHECK(gsl_linalg_cholesky_decomp1(&vb.matrix) == GSL_SUCCESS);
+  gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(r, 20260418);
+  enum { NS = 20000 };
+  double s[4][4] = { { 0 } };
+  for (int n = 0; n < NS; n++) {
+    double za[3], zb[2], ea[3] = { 0, 0, 0 }, eb[2] = { 0, 0 };
+    for (int i = 0; i < 3; i++)
+      za[i] = gsl_ran_ugaussian(r);
+    for (int i = 0; i < 2; i++)
+      zb[i] = gsl_ran_ugaussian(r);
+    for (int i = 0; i < 3; i++)
+      for (int j = 0; j <= i; j++)
+        ea[i] += gsl_matrix_get(&va.matrix, (size_t)i, (size_t)j) * za[j];
+    for (int i = 0; i < 2; i++)
+      for (int j = 0; j <= i; j++)
+        eb[i] += gsl_matrix_get(&vb.matrix, (size_t)i, (size_t)j) * zb[j];
+    double c = k / sqrt(w) * ea[0] + sqrt(1.0 - k * k / w) * gsl_ran_ugaussian(r);
+    double e[4] = { sqrt(w) * c + sqrt(1.0 - w) * eb[0], sqrt(w) * c + sqrt(1.0 - w) * eb[1],
+                    ea[1], ea[2] };
+    for (int i = 0; i < 4; i++)
+      for (int j = 0; j < 4; j++)
+        s[i][j] += e[i] * e[j] / NS;
+  }
+  gsl_rng_free(r);
+  for (int i = 0; i < 4; i++)
+    for (int j = 0; j < i; j++) {
+      double got = s[i][j] / sqrt(s[i][i] * s[j][j]);
+      double want = wind_error_ml_corr(&m, h[i], h[j], 0.0);
+      double se = (1.0 - want * want) / sqrt((double)NS);
+      printf("heights %4.0f, %4.0f m: sampled %.4f, formula %.4f (se %.4f)\n", h[i], h[j],
+             got, want, se);
+      CHECK(fabs(got - want) < 4.0 * se + 1e-3);
+    }
+  /* positive definite through the layer's top on a 50 m grid */
+  enum { N = 40 };
+  static double cm[N * N];
+  for (int i = 0; i < N; i++)
+    for (int j = 0; j < N; j++)
+      cm[i * N + j] = wind_error_ml_corr(&m, 50.0 * i, 50.0 * j, 0.0);
+  gsl_matrix_view v = gsl_matrix_view_array(cm, N, N);
+  for (int i = 0; i < N; i++)
+    cm[i * N + i] += 1e-9;
+  CHECK(gsl_linalg_cholesky_decomp1(&v.matrix) == GSL_SUCCESS);
+  /* the prior's mean: the sounding's departure from its layer mean, less f */
+  CHECK_NEAR(wind_error_ml_mean(&m, 100.0, 7.0, 5.0), (0.2 - 1.0) * 2.0, 1e-15, "inside");
+  CHECK(wind_error_ml_mean(&m, 600.0, 7.0, 5.0) == 0.0);
+  wind_error_model_t b = m;
+  b.ml_coupling = 0.75; /* > sqrt 0.5 */
+  CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_RANGE && strstr(err.msg, "ml_coupling"));
+  b = m;
+  b.ml_shear_factor = 1.5;
+  CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_RANGE && strstr(err.msg, "ml_shear"));
+  b = m;
+  b.ml_depth_m = -1.0;
+  CHECK(wind_error_validate(&b, "t", &err) == FP_ERR_RANGE && strstr(err.msg, "ml_depth_m"));
+  b = m;
+  b.ml_depth_m = 0.0; /* no layer: the Matern */
+  CHECK(wind_error_ml_corr(&b, 100.0, 900.0, 0.0) == wind_error_corr_m32(&b, 100.0, 900.0));
+}
+
 /* The t_4 quantile in closed form (Hill 1970; the one even nu > 2 with
  * one): alpha = 4 p (1 - p), q = cos(acos(sqrt alpha) / 3) / sqrt alpha,
  * t = sign(p - 1/2) 2 sqrt(q - 1); variance nu / (nu - 2) = 2. */

@@ -728,3 +728,81 @@ TEST_CASE(enclosing_circle_matches_brute_force)
              "30 of 60 unit weights");
   CHECK_NEAR(circle_coverage_radius(x, y, w, N, 0.0, 0.0, 1.0, scratch), 60.0, 0.0, "all");
 }
+
+/* The level of body b at h_agl_m (a pipeline's levels lie on its step). */
+static pipe_level_t level_at(const pipe_result_t *r, int b, double h_agl_m)
+{
+  for (size_t j = 0; j < r->body[b].n_levels; j++)
+    if (fabs(r->body[b].level[j].h_agl_m - h_agl_m) < 1e-6)
+      return r->body[b].level[j];
+  harness_fail(__FILE__, __LINE__, "no level at %g m", h_agl_m);
+  return (pipe_level_t){ .state = PIPE_LEVEL_NOT_REACHED };
+}
+
+/* Common random numbers across re-predictions (docs/model.md, "Why the
+ * boundary moves"): every re-prediction of a deployment draws the same
+ * points (pipeline.seed), so two from start states 1 m apart carry every
+ * trajectory 1 m over.  The wind and the air depend on height alone, so the
+ * whole cloud at the working altitude moves by that metre and its spread
+ * does not change: the centre moves 1 m, and every radius about it (the
+ * envelope, the 0.97 and 0.9973 containment radii) by no more than 0.5 m
+ * (the offline re-predictions of the capsule and the cover from every second
+ * of a simulated track, 642 pairs, differ by at most 0.1 m; five times that
+ * is the bound).  Redrawn points move them by metres (the same state with
+ * another seed: 1.4 to 6.4 m here; checked to differ by more than 4 times
+ * the bound, so the test fails if the re-predictions stop sharing their
+ * points). */
+TEST_CASE(re_predictions_1_m_apart_share_their_random_numbers)
+{
+  load();
+  fp_error_t err;
+  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  unc_model_t u;
+  unc_init(&u, &mis);
+  double dev[MF_COUNT] = { 0 }, y0[6];
+  traj_sample_t smp;
+  unc_apply(&u, &sc, dev, y0, &smp);
+  traj_integrator_t *it = traj_integrator_create(1, &err);
+  traj_result_t res;
+  double t_track = 150.0, y_track[6];
+  traj_times_t tm = { 1, &t_track, y_track };
+  CHECK_OK(traj_integrate_ex(it, &sc, 0, 0.0, 1, y0, &smp, &res, NULL, &tm, &err));
+  traj_integrator_destroy(it);
+  pipe_request_t rq = pipe_request_from_mission(&mis);
+  rq.track_body = 0;
+  rq.track_t_s = t_track;
+  memcpy(rq.track_y, y_track, sizeof y_track);
+  rq.track_pos_3sigma_m = 90.0;
+  rq.track_vel_3sigma_mps = 1.5;
+  double H = mis.route.working_h_agl_m;
+  pipe_t *p = NULL;
+  pipe_level_t a = level_at(run(&p, rq), 0, H);
+  CHECK(a.state == PIPE_LEVEL_REACHED && a.radius_m > 100.0);
+  pipe_request_t moved = rq;
+  moved.track_y[0] += 1.0; /* 1 m east */
+  pipe_level_t b = level_at(run(&p, moved), 0, H);
+  pipe_request_t reseeded = rq;
+  reseeded.seed = rq.seed + 1;
+  pipe_level_t c = level_at(run(&p, reseeded), 0, H);
+  printf("at %.0f m: envelope %.1f m, 1 m east %+.3f m, another seed %+.1f m; centre moved "
+         "%.3f m east, %.3f m north\n", H, a.radius_m, b.radius_m - a.radius_m,
+         c.radius_m - a.radius_m, b.east_m - a.east_m, b.north_m - a.north_m);
+  CHECK_NEAR(b.east_m - a.east_m, 1.0, 0.1, "the centre moves with the start");
+  CHECK_NEAR(b.north_m - a.north_m, 0.0, 0.1, "and only east");
+  CHECK_NEAR(b.radius_m, a.radius_m, 0.5, "the envelope keeps its size");
+  double worst_c = fabs(c.radius_m - a.radius_m);
+  for (int k = 0; k < a.n_containment; k++) {
+    if (a.containment[k].probability < 0.97)
+      continue;
+    printf("  containment %.4g: %.1f m, 1 m east %+.3f m, another seed %+.1f m\n",
+           a.containment[k].probability, a.containment[k].radius_m,
+           b.containment[k].radius_m - a.containment[k].radius_m,
+           c.containment[k].radius_m - a.containment[k].radius_m);
+    CHECK_NEAR(b.containment[k].radius_m, a.containment[k].radius_m, 0.5,
+               "a containment radius keeps its size");
+    worst_c = fmax(worst_c, fabs(c.containment[k].radius_m - a.containment[k].radius_m));
+  }
+  CHECK(worst_c > 2.0); /* redrawn points would show: the test can fail */
+  pipe_destroy(p);
+  traj_scenario_destroy(&sc);
+}

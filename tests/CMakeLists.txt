@@ -127,6 +127,7 @@ fp_cli_help(fp_replay "fp_replay" $<TARGET_FILE:fp_replay>)
 fp_cli_help(fp_route_study "fp_route_study" $<TARGET_FILE:fp_route_study>)
 fp_cli_help(fp_reference "fp_reference" $<TARGET_FILE:fp_reference>)
 fp_cli_help(fp_tail_study "fp_tail_study" $<TARGET_FILE:fp_tail_study>)
+fp_cli_help(fp_jitter_study "fp_jitter_study" $<TARGET_FILE:fp_jitter_study>)
 fp_cli_help(fp_wind_fit "fp_wind_fit" $<TARGET_FILE:fp_wind_fit>)
 # fp_reference's containment radii against the recorded large run (cli/test_reference.sh)
 add_test(NAME cli.reference.containment COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_reference.sh
@@ -154,7 +155,7 @@ endforeach()
 # sanitizers a recomputation can outlast the predictor's 1 s liveliness lease,
 # and their verdicts would measure the sanitizers (the fault cases themselves
 # run there as test_range_netns.*).
-set(fp_tool_cases bench_latency bench_advisory route_study tail_study wind_fit
+set(fp_tool_cases bench_latency bench_advisory route_study tail_study jitter_study wind_fit
   wind_fit_hindcast demo)
 if(NOT SANITIZER)
   list(APPEND fp_tool_cases bench_flood bench_faults)

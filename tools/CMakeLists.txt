@@ -18,6 +18,8 @@ add_executable(fp_reference reference/main.c)
 target_link_libraries(fp_reference PRIVATE traj PkgConfig::GSL)
 add_executable(fp_tail_study tail_study/main.c)
 target_link_libraries(fp_tail_study PRIVATE traj PkgConfig::JSONC)
+add_executable(fp_jitter_study jitter_study/main.c)
+target_link_libraries(fp_jitter_study PRIVATE traj)
 add_library(wind_fit STATIC wind_fit/fit.c wind_fit/rate_fit.c)
 target_include_directories(wind_fit PUBLIC wind_fit)
 # the hindcast's rules (its sounding ages and reported times) and traj's k_eff

@@ -6,7 +6,7 @@
 #   test_tools.sh CASE SOURCE_DIR BUILD_DIR
 # CASE: bench_latency, bench_advisory, bench_flood, bench_faults (root:
 # network namespaces; skips otherwise, fails under FP_REQUIRE_ALL=1),
-# route_study, tail_study, wind_fit, wind_fit_hindcast (its --hindcast-pairs
+# route_study, tail_study, jitter_study, wind_fit, wind_fit_hindcast (its --hindcast-pairs
 # report), demo (tools/demo's live part in 12 s
 # at 50x, its summary and tools/pipeline-moves on its logs).  The DDS cases run on a domain of their own
 # (integration/itest.sh) on loopback.
@@ -89,6 +89,24 @@ case $case in
     rows=$(grep -cE '^(capsule|cover|drogue) +[0-9.]+ +[0-9.]+ +[0-9.]+ +-?[0-9.]+ +[0-9.]+ +[0-2]/2 +[0-2]/2$' <<<"$out")
     want=$(grep -cvE '^#|^$' "$src/tests/data/reference_containment.txt")
     [ "$rows" -eq "$want" ] || fail "$rows rows of finite figures, $want in the reference"
+    grep -qi 'nan\|inf' <<<"$out" && fail "a figure is not finite"
+    ;;
+  jitter_study)
+    # eleven re-predictions of the capsule; the five variants' rows finite;
+    # common random numbers: 1 m east moves the centre by 1 m, no radius by
+    # more than 0.5 m (test_pipeline's bound)
+    run "$build/tools/fp_jitter_study" capsule 150 170 2
+    num='([0-9]+\.[0-9])'
+    for v in "as live" "learning off" "wind ratio held" "seed per update"; do
+      re="$v +11( +$num){15}"
+      [[ $out =~ $re ]] || fail "$v: no row of 11 re-predictions with 15 figures"
+    done
+    re="1 m east +11 +$num +$num +$num +- +- +- +$num +$num +$num +- +- +- +$num +$num +$num"
+    [[ $out =~ $re ]] || fail "no row '1 m east' of 11 re-predictions"
+    f=("${BASH_REMATCH[@]:1}")
+    awk -v a="${f[2]}" -v b="${f[5]}" -v c="${f[6]}" -v d="${f[8]}" \
+      'BEGIN { exit !(a <= 0.5 && b <= 0.5 && c >= 0.9 && d <= 1.1) }' ||
+      fail "1 m east: radius max ${f[2]}, ${f[5]} m, centre ${f[6]}..${f[8]} m: not common random numbers"
     grep -qi 'nan\|inf' <<<"$out" && fail "a figure is not finite"
     ;;
   wind_fit)
@@ -195,6 +213,16 @@ case $case in
       [ "$want" -ge 2 ] || fail "$b: $want pipelines: nothing moved"
       awk -v a="$med" -v b="$p90" -v c="$max" \
         'BEGIN { exit !(a <= b && b <= c) }' || fail "$b: median, p90, max not in order"
+      # at the working altitude: radius, centre, edge and jitter, each in order
+      re="^$b +([0-9]+)"; for k in 1 2 3 4; do re="$re +([0-9]+)m +([0-9]+)m +([0-9]+)m"; done
+      [[ $(sed -n '/^at 2 km: /,$p' <<<"$out" | grep "^$b ") =~ $re ]] ||
+        fail "$b: no row of radius, centre, edge and jitter at 2 km"
+      g=("${BASH_REMATCH[@]:1}")
+      [ "${g[0]}" -ge 1 ] || fail "$b: no pair of pipelines at 2 km"
+      for k in 1 4 7 10; do
+        awk -v a="${g[k]}" -v b="${g[k+1]}" -v c="${g[k+2]}" 'BEGIN { exit !(a <= b && b <= c) }' ||
+          fail "$b at 2 km: median, p90, max not in order"
+      done
     done
     ;;
   *) echo "$usage" >&2; exit 2 ;;

@@ -572,13 +572,26 @@ TEST_CASE(pipeline_trends_and_schemes)
   traj_scenario_destroy(&sc);
 }
 
+/* The capsule of factors dev (sc, mis): its start y0 and sample, its
+ * state y_t at t_s and its landing. */
+static void capsule_truth(const double dev[MF_COUNT], double t_s, double y_t[6], double y0[6],
+                          traj_sample_t *smp, traj_result_t *truth)
+{
+  fp_error_t err;
+  unc_model_t u;
+  unc_init(&u, &mis);
+  unc_apply(&u, &sc, dev, y0, smp);
+  traj_integrator_t *it = traj_integrator_create(1, &err);
+  traj_times_t tm = { 1, &t_s, y_t };
+  CHECK_OK(traj_integrate_ex(it, &sc, 0, 0.0, 1, y0, smp, truth, NULL, &tm, &err));
+  traj_integrator_destroy(it);
+}
+
 TEST_CASE(tracking_narrows_the_pipeline_toward_the_truth)
 {
   load();
   fp_error_t err;
   CHECK_OK(traj_scenario_create(&sc, &mis, &err));
-  unc_model_t u;
-  unc_init(&u, &mis);
   /* The truth: one draw of the factors, 2.385 sigma-ish off in the winds. */
   double dev[MF_COUNT] = { 0 };
   dev[MF_ALTITUDE] = 120.0;
@@ -590,13 +603,10 @@ TEST_CASE(tracking_narrows_the_pipeline_toward_the_truth)
   dev[MF_WIND_DIR] = 6.0;
   double y0[6];
   traj_sample_t smp;
-  unc_apply(&u, &sc, dev, y0, &smp);
-  traj_integrator_t *it = traj_integrator_create(1, &err);
   traj_result_t truth;
   double t_track = 250.0, y_track[6];
-  traj_times_t tm = { 1, &t_track, y_track };
-  CHECK_OK(traj_integrate_ex(it, &sc, 0, 0.0, 1, y0, &smp, &truth, NULL, &tm, &err));
-  traj_integrator_destroy(it);
+  capsule_truth(dev, t_track, y_track, y0, &smp, &truth);
+  traj_integrator_t *it;
   /* Plan, then a track at 250 s with 50 m and 0.5 m/s (1 sigma) errors. */
   pipe_request_t rq = pipe_request_from_mission(&mis);
   rq.samples = 200;
@@ -757,17 +767,11 @@ TEST_CASE(re_predictions_1_m_apart_share_their_random_numbers)
   load();
   fp_error_t err;
   CHECK_OK(traj_scenario_create(&sc, &mis, &err));
-  unc_model_t u;
-  unc_init(&u, &mis);
-  double dev[MF_COUNT] = { 0 }, y0[6];
+  double dev[MF_COUNT] = { 0 }, y0[6]; /* the nominal capsule */
   traj_sample_t smp;
-  unc_apply(&u, &sc, dev, y0, &smp);
-  traj_integrator_t *it = traj_integrator_create(1, &err);
   traj_result_t res;
   double t_track = 150.0, y_track[6];
-  traj_times_t tm = { 1, &t_track, y_track };
-  CHECK_OK(traj_integrate_ex(it, &sc, 0, 0.0, 1, y0, &smp, &res, NULL, &tm, &err));
-  traj_integrator_destroy(it);
+  capsule_truth(dev, t_track, y_track, y0, &smp, &res);
   pipe_request_t rq = pipe_request_from_mission(&mis);
   rq.track_body = 0;
   rq.track_t_s = t_track;

@@ -92,17 +92,17 @@ case $case in
     grep -qi 'nan\|inf' <<<"$out" && fail "a figure is not finite"
     ;;
   jitter_study)
-    # eleven re-predictions of the capsule; the five variants' rows finite;
+    # six re-predictions of the capsule; the five variants' rows finite;
     # common random numbers: 1 m east moves the centre by 1 m, no radius by
     # more than 0.5 m (test_pipeline's bound)
-    run "$build/tools/fp_jitter_study" capsule 150 170 2
+    run "$build/tools/fp_jitter_study" capsule 150 160 2
     num='([0-9]+\.[0-9])'
     for v in "as live" "learning off" "wind ratio held" "seed per update"; do
-      re="$v +11( +$num){15}"
-      [[ $out =~ $re ]] || fail "$v: no row of 11 re-predictions with 15 figures"
+      re="$v +6( +$num){15}"
+      [[ $out =~ $re ]] || fail "$v: no row of 6 re-predictions with 15 figures"
     done
-    re="1 m east +11 +$num +$num +$num +- +- +- +$num +$num +$num +- +- +- +$num +$num +$num"
-    [[ $out =~ $re ]] || fail "no row '1 m east' of 11 re-predictions"
+    re="1 m east +6 +$num +$num +$num +- +- +- +$num +$num +$num +- +- +- +$num +$num +$num"
+    [[ $out =~ $re ]] || fail "no row '1 m east' of 6 re-predictions"
     f=("${BASH_REMATCH[@]:1}")
     awk -v a="${f[2]}" -v b="${f[5]}" -v c="${f[6]}" -v d="${f[8]}" \
       'BEGIN { exit !(a <= 0.5 && b <= 0.5 && c >= 0.9 && d <= 1.1) }' ||

@@ -147,9 +147,12 @@ void route_hold(calm_hold_t *h, const calm_release_t *rel, double t_origin_utc_s
   }
 }
 
-/* The candidate, with its risks only when asked (they cost most). */
+/* The candidate, with its risks only when asked (they cost most); grow_m
+ * (NULL: none) widens each body's circle by grow_m[k] for the departure's
+ * timing only (route_calm_depart), not for the start point nor "inside",
+ * and for the transit never past the start point. */
 static void candidate(const route_input_t *in, double bearing_deg, route_candidate_t *out,
-                      bool risks)
+                      bool risks, const double *grow_m)
 {
   memset(out, 0, sizeof *out);
   out->risk_printed = out->risk_samples = NAN;
@@ -191,8 +194,13 @@ static void candidate(const route_input_t *in, double bearing_deg, route_candida
         return;
       }
       bool inside;
+      route_circle_t ck = in->c[k];
+      if (grow_m) /* never past the start, which lies on the union's boundary */
+        ck.radius_m += fmin(grow_m[k], fmax(0.0, hypot(out->start_east_m - ck.east_m,
+                                                       out->start_north_m - ck.north_m) -
+                                                     ck.radius_m));
       double e = entry_offset(in->heli_east_m, in->heli_north_m, out->start_east_m,
-                              out->start_north_m, &in->c[k], 1.0, &inside);
+                              out->start_north_m, &ck, 1.0, &inside);
       if (e < 0.0 || in->c[k].safe_time_s <= in->now_s + e / in->speed_mps)
         continue;
       t0 = fmax(t0, in->c[k].safe_time_s - e / in->speed_mps);
@@ -211,8 +219,10 @@ static void candidate(const route_input_t *in, double bearing_deg, route_candida
   }
   for (size_t k = 1; !in->paper_rule && k < in->n; k++) {
     bool inside;
+    route_circle_t ck = in->c[k];
+    ck.radius_m += grow_m ? grow_m[k] : 0.0;
     double e = entry_offset(out->start_east_m, out->start_north_m, in->land_east_m,
-                            in->land_north_m, &in->c[k], 0.0, &inside);
+                            in->land_north_m, &ck, 0.0, &inside);
     if (e >= 0.0 && in->c[k].safe_time_s - e / in->speed_mps > out->depart_s) {
       out->depart_s = in->c[k].safe_time_s - e / in->speed_mps;
       out->held_by = (int)k;
@@ -224,6 +234,7 @@ static void candidate(const route_input_t *in, double bearing_deg, route_candida
              body_name(in, (size_t)out->held_by, nm, sizeof nm));
     return;
   }
+  out->rule_depart_s = out->depart_s;
   out->arrive_s = out->depart_s + out->flight_time_s;
   out->margin_expected_s = in->expected_landing_s - out->arrive_s;
   if (risks)
@@ -233,7 +244,7 @@ static void candidate(const route_input_t *in, double bearing_deg, route_candida
 
 void route_candidate(const route_input_t *in, double bearing_deg, route_candidate_t *out)
 {
-  candidate(in, bearing_deg, out, true);
+  candidate(in, bearing_deg, out, true, NULL);
 }
 
 bool route_plan(const route_input_t *in, route_candidate_t *best, route_candidate_t *due_east)
@@ -246,7 +257,7 @@ bool route_plan(const route_input_t *in, route_candidate_t *best, route_candidat
   /* the earliest arrival first, without the risks ... */
   double t_best = INFINITY;
   for (int i = 0; i < n; i++) {
-    candidate(in, i * step, &c, false);
+    candidate(in, i * step, &c, false, NULL);
     if (c.valid)
       t_best = fmin(t_best, c.arrive_s);
     else if (isinf(t_best))
@@ -258,7 +269,7 @@ bool route_plan(const route_input_t *in, route_candidate_t *best, route_candidat
    * printed risk */
   bool found = false;
   for (int i = 0; i < n; i++) {
-    candidate(in, i * step, &c, false);
+    candidate(in, i * step, &c, false, NULL);
     if (!c.valid || c.arrive_s > t_best + 1e-9)
       continue;
     add_risks(in, &c);
@@ -320,6 +331,34 @@ route_choice_t route_choose(const route_input_t *in, double kept_bearing_deg,
   }
   *out = *best;
   return choice;
+}
+
+bool route_calm_depart(const route_input_t *in, route_choice_t choice, double kept_depart_s,
+                       double keep_margin_s, route_candidate_t *out)
+{
+  out->depart_kept = false;
+  /* a new route, none, or the rule's departure at or after the kept one
+   * (the kept one would be unsafe): the rule's, at once */
+  if (choice != ROUTE_CHOICE_KEPT || !out->valid || !isfinite(kept_depart_s) ||
+      !(kept_depart_s > out->depart_s))
+    return false;
+  /* earlier by the rule: offered only when it still holds on every circle
+   * grown by its release margin, and is then earlier by keep_margin_s */
+  route_candidate_t g;
+  candidate(in, out->bearing_deg, &g, false, in->release_m);
+  double d = kept_depart_s;
+  if (g.valid && g.depart_s <= kept_depart_s - keep_margin_s) {
+    d = fmax(g.depart_s, out->depart_s); /* never before the rule's (g holds it anyway) */
+    out->held_by = g.held_by;
+  } else
+    out->depart_kept = true;
+  if (d == out->depart_s)
+    return false;
+  out->depart_s = d;
+  out->arrive_s = d + out->flight_time_s;
+  out->margin_expected_s = in->expected_landing_s - out->arrive_s;
+  add_risks(in, out);
+  return true;
 }
 
 const char *route_input_from_pipelines(const pv_pipeline_t *const *p, const char *const *names,

@@ -15,7 +15,10 @@
  * route.keep_margin_s earlier, and a helicopter found inside a pipeline (no
  * route: the safety advisory first) is held inside it by the safety
  * monitor's calm rule (route_hold(), fp/calm.h) until it is outside by the
- * release margin on the body's current and previous pipeline.  Inputs are validated (node_io.c,
+ * release margin on the body's current and previous pipeline; the kept
+ * route's departure is kept too unless the rule makes it later (taken at
+ * once) or an earlier one holds on the circles grown by the release margin
+ * and is route.keep_margin_s earlier (route_calm_depart()).  Inputs are validated (node_io.c,
  * fp/monitor_io.h); rejects are counted by reason on NodeStatus.  Without a
  * current pipeline for every body the route says ROUTE_NO_DATA, never a
  * route.
@@ -59,6 +62,7 @@ typedef struct heli {
   double last_plan_t;         /* message time of the last route published */
   bool due;                   /* the pipelines changed since the last route published */
   double kept_bearing_deg;    /* start bearing of the route published, NaN: none */
+  double kept_depart_s;       /* its departure (route_calm_depart), NaN: none */
   double plain_bearing_deg;   /* the same by the plain rule (the closing count) */
   calm_hold_t hold;           /* the bodies it is held inside (route_hold) */
   uint64_t seq;
@@ -78,14 +82,14 @@ typedef struct state {
   uint64_t routes, routes_ok, routes_kept;
   pv_definition_t def;         /* the mission's decision definition */
   calm_release_t release;      /* the mission's release margin (the calm hold) */
-  /* reroutes per helicopter id over the whole run, of the routes published
-   * (route.keep_margin_s and the hold) and of the ones the plain rule (keep
-   * margin 0, no hold) would have published on the same answers: printed
-   * on exit */
+  /* reroutes and re-timings per helicopter id over the whole run, of the
+   * routes published (route.keep_margin_s, the hold and calm departures)
+   * and of the ones the plain rule (keep margin 0, no hold, the rule's
+   * departure) would have published on the same answers: printed on exit */
   char tally_id[MIO_MAX_HELIS][33]; /* mio_id_index */
   struct {
     route_shown_t shown[2];    /* the plain rule, the mission's */
-    unsigned reroutes[2];
+    unsigned reroutes[2], retimes[2];
     unsigned long long answers;
   } tally[MIO_MAX_HELIS];
   size_t n_tally;
@@ -156,27 +160,33 @@ static void tally(const char *id, fp_RouteStatus plain, const route_candidate_t 
     return;
   }
   bool ok = plain == fp_ROUTE_OK;
-  st.tally[k].reroutes[0] +=
-      route_change(&st.tally[k].shown[0], (int)plain, ok, ok ? pr->distance_m : (double)NAN,
-                   ok ? pr->bearing_deg : (double)NAN, ok ? pr->arrive_s : (double)NAN) == ROUTE_CHANGE_REROUTED;
-  st.tally[k].reroutes[1] +=
-      route_change(&st.tally[k].shown[1], (int)msg->status, msg->status == fp_ROUTE_OK,
-                   msg->route.distance_m, msg->route.bearing_deg,
-                   msg->route.arrive_time_s) == ROUTE_CHANGE_REROUTED;
+  route_change_t c[2] = {
+    route_change(&st.tally[k].shown[0], (int)plain, ok, ok ? pr->distance_m : (double)NAN,
+                 ok ? pr->bearing_deg : (double)NAN, ok ? pr->arrive_s : (double)NAN),
+    route_change(&st.tally[k].shown[1], (int)msg->status, msg->status == fp_ROUTE_OK,
+                 msg->route.distance_m, msg->route.bearing_deg, msg->route.arrive_time_s)
+  };
+  for (int j = 0; j < 2; j++) {
+    st.tally[k].reroutes[j] += c[j] == ROUTE_CHANGE_REROUTED;
+    st.tally[k].retimes[j] += c[j] == ROUTE_CHANGE_RETIMED;
+  }
   st.tally[k].answers++;
 }
 
-/* On exit: the reroutes per helicopter by the plain rule and by the
- * mission's, over the same answers (tools/demo's summary prints these). */
+/* On exit: the reroutes and re-timings per helicopter by the plain rule
+ * and by the mission's, over the same answers (tools/demo's summary prints
+ * these). */
 static void print_tally(void)
 {
-  printf(NODE ": reroutes, plain rule (keep margin 0 s, no hold) -> calm rule (keep margin "
-         "%.0f s, held inside until %.0f %% of the radius, at least %.0f m, out), over the "
-         "same answers:\n", st.m.route.keep_margin_s, 100.0 * st.release.fraction,
-         st.release.min_m);
+  printf(NODE ": reroutes and re-timings, plain rule (keep margin 0 s, no hold, the rule's "
+         "departure) -> calm rule (keep margin %.0f s, held inside until %.0f %% of the "
+         "radius, at least %.0f m, out; an earlier departure only %.0f s earlier on the "
+         "circles grown by that margin), over the same answers:\n", st.m.route.keep_margin_s,
+         100.0 * st.release.fraction, st.release.min_m, st.m.route.keep_margin_s);
   for (size_t k = 0; k < st.n_tally; k++)
-    printf(NODE ":   %-10s %u -> %u  (%llu answers)\n", st.tally_id[k],
-           st.tally[k].reroutes[0], st.tally[k].reroutes[1], st.tally[k].answers);
+    printf(NODE ":   %-10s reroutes %u -> %u, re-timings %u -> %u  (%llu answers)\n",
+           st.tally_id[k], st.tally[k].reroutes[0], st.tally[k].reroutes[1],
+           st.tally[k].retimes[0], st.tally[k].retimes[1], st.tally[k].answers);
   if (st.untallied)
     printf(NODE ":   (%llu answers of helicopters beyond the first %d not counted)\n",
            st.untallied, MIO_MAX_HELIS);
@@ -246,6 +256,7 @@ static void plan(dds_entity_t wr, size_t i, double t)
     route_hold(&h->hold, &st.release, cap->t_origin_utc_s, before, &in);
     r.choice = route_choose(&in, h->kept_bearing_deg, st.m.route.keep_margin_s, &route, &best,
                             &east);
+    route_calm_depart(&in, r.choice, h->kept_depart_s, st.m.route.keep_margin_s, &route);
     /* the same answer by the plain rule, for the closing count only */
     route_candidate_t pb, pe;
     plain_status = route_choose(&plain_in, h->plain_bearing_deg, 0.0, &plain, &pb, &pe) ==
@@ -266,10 +277,11 @@ static void plan(dds_entity_t wr, size_t i, double t)
     fpn_reject(&st.counters, NODE, "route_unfit", "%s", err.msg);
   if (msg.status == fp_ROUTE_OK) {
     h->kept_bearing_deg = msg.route.bearing_deg;
+    h->kept_depart_s = msg.route.depart_time_s;
     st.routes_ok++;
     st.routes_kept += r.choice == ROUTE_CHOICE_KEPT;
   } else if (msg.status == fp_ROUTE_NONE) {
-    h->kept_bearing_deg = (double)NAN; /* no longer keeps the rules */
+    h->kept_bearing_deg = h->kept_depart_s = (double)NAN; /* no longer keeps the rules */
   } /* NO_DATA: not known either way; the kept one is judged when data is back */
   if (fpn_write(wr, &msg, &st.counters, NODE, "SearchRoute")) {
     st.routes++;
@@ -310,7 +322,7 @@ static int find_heli(const char *id, const char *topic, double now)
     heli_t *h = &st.heli[i];
     memset(h, 0, sizeof *h);
     h->last.t_utc_s = h->last_request_t = h->last_plan_t = -INFINITY;
-    h->kept_bearing_deg = h->plain_bearing_deg = (double)NAN;
+    h->kept_bearing_deg = h->kept_depart_s = h->plain_bearing_deg = (double)NAN;
     calm_hold_reset(&h->hold);
   }
   return i;

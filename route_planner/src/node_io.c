@@ -144,10 +144,13 @@ static const char *route_unfit(const rio_route_t *r)
 static void route_text(const rio_route_t *r, fp_SearchRoute *msg)
 {
   const route_candidate_t *c = r->route;
-  char why[96] = "";
+  char why[160] = "";
   if (r->choice == ROUTE_CHOICE_KEPT)
-    snprintf(why, sizeof why, " (kept: the best arrives %.0f s earlier, under the %.0f s margin)",
-             c->arrive_s - r->best->arrive_s, r->keep_margin_s);
+    snprintf(why, sizeof why, " (kept: the best arrives %.0f s earlier, under the %.0f s margin%s)",
+             c->arrive_s - (c->depart_s - c->rule_depart_s) - r->best->arrive_s,
+             r->keep_margin_s,
+             c->depart_kept ? "; the departure kept, an earlier one not clear by the release "
+                              "margin or not that much earlier" : "");
   else if (r->choice == ROUTE_CHOICE_INVALID || r->choice == ROUTE_CHOICE_BETTER)
     snprintf(why, sizeof why, " (%s)", route_choice_name(r->choice));
   snprintf(msg->status_text, sizeof msg->status_text,

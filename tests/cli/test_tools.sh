@@ -177,11 +177,12 @@ case $case in
       [ "${BASH_REMATCH[3]}" -eq 0 ] || fail "$h: ${BASH_REMATCH[3]} samples got ROUTE and NO ROUTE"
       [ "${BASH_REMATCH[2]}" -le "$lost" ] ||
         fail "$h: ${BASH_REMATCH[2]} samples answered more than once, $lost losses of the predictor"
-      # the route planner's reroutes by the plain rule and the calm one
-      re="route_planner:   $h +([0-9]+) -> ([0-9]+)  \(([0-9]+) answers\)"
+      # the route planner's reroutes and re-timings by the plain rule and
+      # the calm one
+      re="route_planner:   $h +reroutes ([0-9]+) -> ([0-9]+), re-timings ([0-9]+) -> ([0-9]+)  \(([0-9]+) answers\)"
       [[ $(cat "$out_dir/route_planner.log") =~ $re ]] ||
         fail "$h: no 'plain -> calm' line from the route planner"
-      positive "${BASH_REMATCH[3]}"
+      positive "${BASH_REMATCH[5]}"
     done
     # tools/pipeline-moves on the demo's logs: every body, its pipelines
     # counted as the log's distinct sequence numbers, finite moves

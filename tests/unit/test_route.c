@@ -610,3 +610,242 @@ TEST_CASE(the_hold_only_removes_routes_and_only_after_an_inside)
   CHECK(held_answers > 0);
   CHECK(calm_reroutes < plain_reroutes);
 }
+
+/*
+ * Calm departures (route_calm_depart).  The capsule's 1 km circle around
+ * the landing point (safe at 400 s, 50 m/s); the route kept starts due
+ * north at (0, 1000) and flies 20 s.  The helicopter at (3000, 1000) flies
+ * its transit west along north = 1000 m (60 s).  A part's circle centred
+ * at (1500, 1800), safe at 600 s, is 800 m from the transit's line: with a
+ * radius above 800 m the transit enters it and the rule makes the
+ * helicopter leave late enough to enter it only at 600 s, arriving at the
+ * start 60 s after leaving: the departure jumps from 400 s to about 630 s.
+ * Keep margin 20 s; the release margin max(2 % of the radius, 100 m) =
+ * 100 m, as route_hold() sets it.
+ */
+static route_input_t depart_input(double part_radius_m, double now_s)
+{
+  route_input_t in = base();
+  in.n = 2;
+  in.name[0] = "capsule";
+  in.name[1] = "cover";
+  in.c[1] = (route_circle_t){ 1500.0, 1800.0, part_radius_m, 600.0 };
+  in.from_heli = true;
+  in.heli_east_m = 3000.0;
+  in.heli_north_m = 1000.0;
+  in.now_s = now_s;
+  calm_hold_t h;
+  calm_hold_reset(&h);
+  route_hold(&h, &HOLD_REL, HOLD_T0, NULL, &in); /* outside both: only release_m[] */
+  CHECK(!in.held[0] && !in.held[1]);
+  return in;
+}
+
+/* The rule's departure for that geometry, in closed form: the transit
+ * enters the part's circle sqrt(r^2 - 800^2) before its closest point to
+ * the centre, 1500 m from the helicopter; it must get there at 600 s. */
+static double depart_by_hand(double part_radius_m, double now_s)
+{
+  double at_start = now_s + 3000.0 / 50.0;
+  if (part_radius_m <= 800.0)
+    return fmax(400.0, at_start);
+  double e = 1500.0 - sqrt(part_radius_m * part_radius_m - 800.0 * 800.0);
+  return fmax(400.0, 600.0 - e / 50.0 + 3000.0 / 50.0);
+}
+
+TEST_CASE(a_circle_edge_jittering_across_the_transit_retimes_once)
+{
+  /* the edge 4 to 12 m either side of the transit on each new pipeline,
+   * then off it by 150 m and 200 m: clear by the margin */
+  const double r[] = { 790.0, 810.0, 792.0, 808.0, 796.0, 812.0, 788.0, 805.0,
+                       795.0, 804.0, 791.0, 650.0, 600.0 };
+  const size_t n = sizeof r / sizeof r[0];
+  route_shown_t plain_shown = { 0 }, calm_shown = { 0 };
+  unsigned plain_retimes = 0, calm_retimes = 0;
+  double kept = NAN;
+  for (size_t i = 0; i < n; i++) {
+    double now = 100.0 + (double)i;
+    route_input_t in = depart_input(r[i], now);
+    route_candidate_t out;
+    route_candidate(&in, 0.0, &out);
+    CHECK(out.valid);
+    CHECK_NEAR(out.depart_s, depart_by_hand(r[i], now), 1e-6, "closed form, rounding only");
+    plain_retimes += route_change(&plain_shown, 0, true, out.distance_m, out.bearing_deg,
+                                  out.arrive_s) == ROUTE_CHANGE_RETIMED;
+    double rule = out.depart_s;
+    route_calm_depart(&in, i == 0 ? ROUTE_CHOICE_FIRST : ROUTE_CHOICE_KEPT, kept, 20.0, &out);
+    CHECK(out.depart_s >= rule);
+    CHECK_NEAR(out.rule_depart_s, rule, 0.0, "the rule's departure is kept beside");
+    CHECK_NEAR(out.arrive_s, out.depart_s + 20.0, 1e-9, "1000 m at 50 m/s");
+    calm_retimes += route_change(&calm_shown, 0, true, out.distance_m, out.bearing_deg,
+                                 out.arrive_s) == ROUTE_CHANGE_RETIMED;
+    if (i == 1)
+      CHECK_NEAR(out.depart_s, rule, 0.0, "the first crossing: the later departure at once");
+    if (i >= 2 && i <= 10) {
+      /* held at a later departure than the rule's at every non-crossing */
+      CHECK(out.depart_s > 600.0);
+      CHECK(r[i] > 800.0 || out.depart_kept);
+    }
+    if (i == n - 1) {
+      /* 200 m clear of the transit: the rule's again (400 s) */
+      CHECK(!out.depart_kept);
+      CHECK_NEAR(out.depart_s, 400.0, 0.0, "the capsule's safe time");
+    }
+    kept = out.depart_s;
+  }
+  printf("jitter: re-timings %u by the rule, %u calm\n", plain_retimes, calm_retimes);
+  CHECK(plain_retimes == 10); /* every crossing and uncrossing, then the release */
+  /* the one jump to the late departure, and the release beyond the margin */
+  CHECK(calm_retimes == 2);
+}
+
+TEST_CASE(a_departure_made_unsafe_is_retimed_at_once)
+{
+  /* kept at 420 s from a pipeline where the part was clear of the transit;
+   * the new pipeline's part crosses it by 10 m: the rule's later departure
+   * now, not the kept one */
+  route_input_t in = depart_input(810.0, 100.0);
+  route_candidate_t out;
+  route_candidate(&in, 0.0, &out);
+  double rule = out.depart_s;
+  CHECK(rule > 600.0);
+  CHECK(!route_calm_depart(&in, ROUTE_CHOICE_KEPT, 420.0, 20.0, &out));
+  CHECK(!out.depart_kept);
+  CHECK_NEAR(out.depart_s, rule, 0.0, "the rule's, at once");
+  /* the capsule's safe time put off past the kept departure: the same */
+  route_input_t late = base();
+  late.c[0].safe_time_s = 455.5;
+  route_candidate(&late, 0.0, &out);
+  CHECK(!route_calm_depart(&late, ROUTE_CHOICE_KEPT, 420.0, 20.0, &out));
+  CHECK_NEAR(out.depart_s, 455.5, 0.0, "the new safe time");
+  /* kept later than the rule: kept while the earlier one is not 20 s
+   * earlier on the grown circles (the transit clear by 10 m, not 100 m) */
+  in = depart_input(790.0, 100.0);
+  route_candidate(&in, 0.0, &out);
+  CHECK_NEAR(out.depart_s, 400.0, 0.0, "the rule: clear of the part");
+  CHECK(route_calm_depart(&in, ROUTE_CHOICE_KEPT, 633.0, 20.0, &out));
+  CHECK(out.depart_kept);
+  CHECK_NEAR(out.depart_s, 633.0, 0.0, "kept");
+  CHECK_NEAR(out.margin_expected_s, 500.0 - 653.0, 1e-9, "from the kept arrival");
+  /* kept much later: the grown circles' departure (by hand: radius 890 m) */
+  route_candidate(&in, 0.0, &out);
+  CHECK(route_calm_depart(&in, ROUTE_CHOICE_KEPT, 700.0, 20.0, &out));
+  CHECK(!out.depart_kept);
+  CHECK_NEAR(out.depart_s, depart_by_hand(890.0, 100.0), 1e-6, "the part grown by 100 m");
+  /* a new route (not kept) or none kept: the rule's, untouched */
+  route_candidate(&in, 0.0, &out);
+  route_candidate_t same = out;
+  CHECK(!route_calm_depart(&in, ROUTE_CHOICE_BETTER, 633.0, 20.0, &out));
+  CHECK(!route_calm_depart(&in, ROUTE_CHOICE_KEPT, NAN, 20.0, &out));
+  CHECK(memcmp(&same, &out, sizeof out) == 0);
+}
+
+/* Whether a helicopter flying c from (he, hn) leaving at c->transit_depart_s,
+ * waiting at the start until c->depart_s, is ever more than tol_m inside a
+ * circle of in before its safe time: sampled every 2 m of flight. */
+static bool flies_through_a_pipeline(const route_input_t *in, const route_candidate_t *c,
+                                     double tol_m)
+{
+  const double legs[2][5] = {
+    { in->heli_east_m, in->heli_north_m, c->start_east_m, c->start_north_m, c->transit_depart_s },
+    { c->start_east_m, c->start_north_m, in->land_east_m, in->land_north_m, c->depart_s },
+  };
+  for (int l = in->from_heli ? 0 : 1; l < 2; l++) {
+    double len = hypot(legs[l][2] - legs[l][0], legs[l][3] - legs[l][1]);
+    int n = (int)ceil(len / 2.0);
+    for (int i = 0; i <= n; i++) {
+      double f = n ? (double)i / n : 0.0;
+      double e = legs[l][0] + f * (legs[l][2] - legs[l][0]);
+      double no = legs[l][1] + f * (legs[l][3] - legs[l][1]);
+      double t = legs[l][4] + f * len / in->speed_mps;
+      for (size_t k = 1; k < in->n; k++)
+        if (hypot(e - in->c[k].east_m, no - in->c[k].north_m) < in->c[k].radius_m - tol_m &&
+            t < in->c[k].safe_time_s - 1e-6)
+          return true;
+    }
+  }
+  return false;
+}
+
+/*
+ * Property over random circles (one to three parts, boundaries jittering
+ * by up to 120 m per answer, safe times by up to 10 s) and a helicopter
+ * drifting around: every published departure (route_choose() and
+ * route_calm_depart(), as the route planner) is at or after the rule's for
+ * the published bearing under the current input, and the route flown from
+ * it (transit, wait at the start, the leg) enters no part's circle before
+ * its safe time, sampled every 2 m (an independent check of the rule); the
+ * re-timings fall against the same choice of routes with the rule's
+ * departures.
+ */
+TEST_CASE(calm_departures_are_never_earlier_than_the_rule)
+{
+  uint64_t rng = 0x1919u;
+  unsigned plain_retimes = 0, calm_retimes = 0, kept_later = 0, answers = 0;
+  for (int c = 0; c < 60; c++) {
+    route_input_t in = base();
+    in.step_deg = 6.0; /* 60 directions: the property, not the optimum */
+    in.n = 2 + (size_t)test_uni(&rng, 0.0, 2.999);
+    double r0[ROUTE_MAX_BODIES], s0[ROUTE_MAX_BODIES];
+    for (size_t k = 1; k < in.n; k++) {
+      double a = test_uni(&rng, 0.0, 6.2832), d = test_uni(&rng, 1500.0, 4000.0);
+      in.c[k] = (route_circle_t){ d * sin(a), d * cos(a), 0.0, 0.0 };
+      r0[k] = test_uni(&rng, 400.0, 1500.0);
+      s0[k] = test_uni(&rng, 420.0, 650.0);
+    }
+    double ha = test_uni(&rng, 0.0, 6.2832), hd = test_uni(&rng, 4000.0, 7000.0);
+    route_shown_t ps = { 0 }, cs = { 0 };
+    double kept_b = NAN, kept_d = NAN, plain_b = NAN;
+    calm_hold_t h;
+    calm_hold_reset(&h);
+    for (int i = 0; i < 40; i++) {
+      double now = 100.0 + 2.0 * i;
+      for (size_t k = 1; k < in.n; k++) {
+        in.c[k].radius_m = r0[k] + test_uni(&rng, -120.0, 120.0);
+        in.c[k].safe_time_s = s0[k] + test_uni(&rng, -10.0, 10.0);
+      }
+      ha += test_uni(&rng, -0.03, 0.03);
+      in.from_heli = true;
+      in.heli_east_m = hd * sin(ha);
+      in.heli_north_m = hd * cos(ha);
+      in.now_s = now;
+      route_hold(&h, &HOLD_REL, HOLD_T0, NULL, &in);
+      route_candidate_t out, best, east, pout;
+      route_choice_t ch = route_choose(&in, kept_b, 20.0, &out, &best, &east);
+      /* the same route without calm departures (the rule's departure for
+       * the same choice of route): what they alone change */
+      route_choice_t pch = route_choose(&in, plain_b, 20.0, &pout, &best, &east);
+      plain_b = pch == ROUTE_CHOICE_NONE ? (double)NAN : pout.bearing_deg;
+      route_calm_depart(&in, ch, kept_d, 20.0, &out);
+      bool pok = pch != ROUTE_CHOICE_NONE, ok = ch != ROUTE_CHOICE_NONE;
+      plain_retimes += route_change(&ps, pok ? 0 : 1, pok, pok ? pout.distance_m : (double)NAN,
+                                    pok ? pout.bearing_deg : (double)NAN,
+                                    pok ? pout.arrive_s : (double)NAN) == ROUTE_CHANGE_RETIMED;
+      calm_retimes += route_change(&cs, ok ? 0 : 1, ok, ok ? out.distance_m : (double)NAN,
+                                   ok ? out.bearing_deg : (double)NAN,
+                                   ok ? out.arrive_s : (double)NAN) == ROUTE_CHANGE_RETIMED;
+      answers++;
+      if (!ok) {
+        kept_b = kept_d = NAN;
+        continue;
+      }
+      /* the rule for the published bearing under this input */
+      route_candidate_t rule;
+      route_candidate(&in, out.bearing_deg, &rule);
+      CHECK(rule.valid);
+      CHECK(out.depart_s >= rule.depart_s);
+      CHECK_NEAR(out.rule_depart_s, rule.depart_s, 0.0, "the same rule");
+      CHECK_NEAR(out.transit_depart_s, rule.transit_depart_s, 0.0, "the transit is the rule's");
+      CHECK_NEAR(out.arrive_s, out.depart_s + out.flight_time_s, 1e-9, "depart + flight");
+      /* 1 m: the rule's own tolerance at the transit's end (entry_offset) */
+      CHECK(!flies_through_a_pipeline(&in, &out, 1.0));
+      kept_later += out.depart_s > rule.depart_s;
+      kept_b = out.bearing_deg;
+      kept_d = out.depart_s;
+    }
+  }
+  printf("calm departures: %u answers, %u later than the rule; re-timings %u -> %u\n",
+         answers, kept_later, plain_retimes, calm_retimes);
+  CHECK(kept_later > 0);
+  CHECK(calm_retimes < plain_retimes);
+}

@@ -101,6 +101,10 @@ typedef struct route_candidate {
   double risk_samples;       /* sum over parts of P(near); NAN without samples */
   double transit_distance_m, transit_time_s; /* from the helicopter (from_heli) */
   double transit_depart_s;   /* when to leave for the start point */
+  double rule_depart_s;      /* the rule's departure: depart_s but after
+                                route_calm_depart() */
+  bool depart_kept;          /* depart_s is the one published before, later than the
+                                rule's (route_calm_depart) */
 } route_candidate_t;
 
 /*
@@ -202,6 +206,29 @@ const char *route_choice_name(route_choice_t c);
 route_choice_t route_choose(const route_input_t *in, double kept_bearing_deg,
                             double keep_margin_s, route_candidate_t *out,
                             route_candidate_t *best, route_candidate_t *due_east);
+
+/*
+ * Calm departures: the departure to publish for the route route_choose()
+ * gave (*out, choice its answer), when the same route was published before
+ * with the departure kept_depart_s (NaN: none).  Hysteresis on the safe
+ * side only, on the rule's own candidate: a departure the rule makes later
+ * than the kept one (the kept one would enter a body's pipeline before its
+ * safe time, or the helicopter cannot be at the start by then) is taken at
+ * once; an earlier one is offered only when the same bearing's candidate
+ * with every circle grown by in->release_m[k] for the timing (the calm
+ * hold's release margin, route_hold(); 0: the circles as they are) departs
+ * keep_margin_s or more before the kept one, and then that candidate's
+ * departure is published; else the kept one (out->depart_kept).  So a
+ * circle edge jittering across the route within the release margin moves
+ * the departure once, not at every pipeline.  Never earlier than the
+ * rule's departure for the current input; the start, the transit and its
+ * departure stay the rule's (the helicopter waits longer at the start).
+ * Updates the departure, arrival, expected margin and risks of *out;
+ * returns whether the departure differs from the rule's.  Any other choice
+ * than ROUTE_CHOICE_KEPT leaves *out as it is (a new route: the rule's).
+ */
+bool route_calm_depart(const route_input_t *in, route_choice_t choice, double kept_depart_s,
+                       double keep_margin_s, route_candidate_t *out);
 
 /* Zou 2024, eq. (17) as printed: the integral along the straight segment
  * from a to b of the distances to the points p[k] (the parts' expected

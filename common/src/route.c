@@ -333,14 +333,16 @@ route_choice_t route_choose(const route_input_t *in, double kept_bearing_deg,
   return choice;
 }
 
-bool route_calm_depart(const route_input_t *in, route_choice_t choice, double kept_depart_s,
-                       double keep_margin_s, route_candidate_t *out)
+bool route_calm_depart(const route_input_t *in, route_choice_t choice, double kept_bearing_deg,
+                       double kept_depart_s, double keep_margin_s, route_candidate_t *out)
 {
   out->depart_kept = false;
-  /* a new route, none, or the rule's departure at or after the kept one
-   * (the kept one would be unsafe): the rule's, at once */
-  if (choice != ROUTE_CHOICE_KEPT || !out->valid || !isfinite(kept_depart_s) ||
-      !(kept_depart_s > out->depart_s))
+  /* none, another path (route_change()'s reroute), or the rule's departure
+   * at or after the kept one (the kept one would be unsafe): the rule's, at
+   * once */
+  if (choice == ROUTE_CHOICE_NONE || choice == ROUTE_CHOICE_FIRST || !out->valid ||
+      !isfinite(kept_depart_s) || !(kept_depart_s > out->depart_s) ||
+      !(fabs(remainder(out->bearing_deg - kept_bearing_deg, 360.0)) < ROUTE_REROUTE_DEG))
     return false;
   /* earlier by the rule: offered only when it still holds on every circle
    * grown by its release margin, and is then earlier by keep_margin_s */

@@ -88,8 +88,9 @@ typedef struct state {
    * departure) would have published on the same answers: printed on exit */
   char tally_id[MIO_MAX_HELIS][33]; /* mio_id_index */
   struct {
-    route_shown_t shown[2];    /* the plain rule, the mission's */
-    unsigned reroutes[2], retimes[2];
+    route_shown_t shown[3];    /* the plain rule, the mission's, the mission's routes
+                                  with the rule's departure */
+    unsigned reroutes[2], retimes[3];
     unsigned long long answers;
   } tally[MIO_MAX_HELIS];
   size_t n_tally;
@@ -152,7 +153,7 @@ static void build_geometry(void)
  * hold) and the mission's (published), by route_change() as fp_monitor
  * --timeline does. */
 static void tally(const char *id, fp_RouteStatus plain, const route_candidate_t *pr,
-                  const fp_SearchRoute *msg)
+                  const fp_SearchRoute *msg, const route_candidate_t *published)
 {
   int k = mio_id_index(st.tally_id, &st.n_tally, id);
   if (k < 0) {
@@ -170,6 +171,15 @@ static void tally(const char *id, fp_RouteStatus plain, const route_candidate_t 
     st.tally[k].reroutes[j] += c[j] == ROUTE_CHANGE_REROUTED;
     st.tally[k].retimes[j] += c[j] == ROUTE_CHANGE_RETIMED;
   }
+  /* the same routes at the rule's departure: route_choose() does not read
+   * the departure kept, so this is exactly what calm departures change */
+  bool mok = msg->status == fp_ROUTE_OK;
+  double rule_arrive = mok ? msg->route.arrive_time_s -
+                                 (published->depart_s - published->rule_depart_s)
+                           : (double)NAN;
+  st.tally[k].retimes[2] += route_change(&st.tally[k].shown[2], (int)msg->status, mok,
+                                         msg->route.distance_m, msg->route.bearing_deg,
+                                         rule_arrive) == ROUTE_CHANGE_RETIMED;
   st.tally[k].answers++;
 }
 
@@ -184,9 +194,10 @@ static void print_tally(void)
          "circles grown by that margin), over the same answers:\n", st.m.route.keep_margin_s,
          100.0 * st.release.fraction, st.release.min_m, st.m.route.keep_margin_s);
   for (size_t k = 0; k < st.n_tally; k++)
-    printf(NODE ":   %-10s reroutes %u -> %u, re-timings %u -> %u  (%llu answers)\n",
-           st.tally_id[k], st.tally[k].reroutes[0], st.tally[k].reroutes[1],
-           st.tally[k].retimes[0], st.tally[k].retimes[1], st.tally[k].answers);
+    printf(NODE ":   %-10s reroutes %u -> %u, re-timings %u -> %u  (%llu answers; %u "
+           "re-timings at the rule's departures)\n", st.tally_id[k], st.tally[k].reroutes[0],
+           st.tally[k].reroutes[1], st.tally[k].retimes[0], st.tally[k].retimes[1],
+           st.tally[k].answers, st.tally[k].retimes[2]);
   if (st.untallied)
     printf(NODE ":   (%llu answers of helicopters beyond the first %d not counted)\n",
            st.untallied, MIO_MAX_HELIS);
@@ -256,7 +267,8 @@ static void plan(dds_entity_t wr, size_t i, double t)
     route_hold(&h->hold, &st.release, cap->t_origin_utc_s, before, &in);
     r.choice = route_choose(&in, h->kept_bearing_deg, st.m.route.keep_margin_s, &route, &best,
                             &east);
-    route_calm_depart(&in, r.choice, h->kept_depart_s, st.m.route.keep_margin_s, &route);
+    route_calm_depart(&in, r.choice, h->kept_bearing_deg, h->kept_depart_s,
+                      st.m.route.keep_margin_s, &route);
     /* the same answer by the plain rule, for the closing count only */
     route_candidate_t pb, pe;
     plain_status = route_choose(&plain_in, h->plain_bearing_deg, 0.0, &plain, &pb, &pe) ==
@@ -285,7 +297,7 @@ static void plan(dds_entity_t wr, size_t i, double t)
   } /* NO_DATA: not known either way; the kept one is judged when data is back */
   if (fpn_write(wr, &msg, &st.counters, NODE, "SearchRoute")) {
     st.routes++;
-    tally(st.table.slot[i].id, plain_status, &plain, &msg);
+    tally(st.table.slot[i].id, plain_status, &plain, &msg, &route);
   }
   h->last_plan_t = t;
   h->due = false;

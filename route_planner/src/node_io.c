@@ -144,15 +144,15 @@ static const char *route_unfit(const rio_route_t *r)
 static void route_text(const rio_route_t *r, fp_SearchRoute *msg)
 {
   const route_candidate_t *c = r->route;
-  char why[160] = "";
+  char why[128] = "";
   if (r->choice == ROUTE_CHOICE_KEPT)
     snprintf(why, sizeof why, " (kept: the best arrives %.0f s earlier, under the %.0f s margin%s)",
              c->arrive_s - (c->depart_s - c->rule_depart_s) - r->best->arrive_s,
              r->keep_margin_s,
-             c->depart_kept ? "; the departure kept, an earlier one not clear by the release "
-                              "margin or not that much earlier" : "");
+             c->depart_kept ? "; the departure kept, no earlier one clear by both margins" : "");
   else if (r->choice == ROUTE_CHOICE_INVALID || r->choice == ROUTE_CHOICE_BETTER)
-    snprintf(why, sizeof why, " (%s)", route_choice_name(r->choice));
+    snprintf(why, sizeof why, " (%s%s)", route_choice_name(r->choice),
+             c->depart_kept ? "; the departure kept" : "");
   snprintf(msg->status_text, sizeof msg->status_text,
            "start %.1f deg from the landing point, %.0f m, heading %.1f deg, "
            "arrive %.0f s after deployment%s", c->bearing_deg, c->distance_m, c->heading_deg,

@@ -179,7 +179,7 @@ case $case in
         fail "$h: ${BASH_REMATCH[2]} samples answered more than once, $lost losses of the predictor"
       # the route planner's reroutes and re-timings by the plain rule and
       # the calm one
-      re="route_planner:   $h +reroutes ([0-9]+) -> ([0-9]+), re-timings ([0-9]+) -> ([0-9]+)  \(([0-9]+) answers\)"
+      re="route_planner:   $h +reroutes ([0-9]+) -> ([0-9]+), re-timings ([0-9]+) -> ([0-9]+)  \(([0-9]+) answers; ([0-9]+) re-timings at the rule's departures\)"
       [[ $(cat "$out_dir/route_planner.log") =~ $re ]] ||
         fail "$h: no 'plain -> calm' line from the route planner"
       positive "${BASH_REMATCH[5]}"

@@ -673,7 +673,8 @@ TEST_CASE(a_circle_edge_jittering_across_the_transit_retimes_once)
     plain_retimes += route_change(&plain_shown, 0, true, out.distance_m, out.bearing_deg,
                                   out.arrive_s) == ROUTE_CHANGE_RETIMED;
     double rule = out.depart_s;
-    route_calm_depart(&in, i == 0 ? ROUTE_CHOICE_FIRST : ROUTE_CHOICE_KEPT, kept, 20.0, &out);
+    route_calm_depart(&in, i == 0 ? ROUTE_CHOICE_FIRST : ROUTE_CHOICE_KEPT, 0.0, kept, 20.0,
+                      &out);
     CHECK(out.depart_s >= rule);
     CHECK_NEAR(out.rule_depart_s, rule, 0.0, "the rule's departure is kept beside");
     CHECK_NEAR(out.arrive_s, out.depart_s + 20.0, 1e-9, "1000 m at 50 m/s");
@@ -709,35 +710,41 @@ TEST_CASE(a_departure_made_unsafe_is_retimed_at_once)
   route_candidate(&in, 0.0, &out);
   double rule = out.depart_s;
   CHECK(rule > 600.0);
-  CHECK(!route_calm_depart(&in, ROUTE_CHOICE_KEPT, 420.0, 20.0, &out));
+  CHECK(!route_calm_depart(&in, ROUTE_CHOICE_KEPT, 0.0, 420.0, 20.0, &out));
   CHECK(!out.depart_kept);
   CHECK_NEAR(out.depart_s, rule, 0.0, "the rule's, at once");
   /* the capsule's safe time put off past the kept departure: the same */
   route_input_t late = base();
   late.c[0].safe_time_s = 455.5;
   route_candidate(&late, 0.0, &out);
-  CHECK(!route_calm_depart(&late, ROUTE_CHOICE_KEPT, 420.0, 20.0, &out));
+  CHECK(!route_calm_depart(&late, ROUTE_CHOICE_KEPT, 0.0, 420.0, 20.0, &out));
   CHECK_NEAR(out.depart_s, 455.5, 0.0, "the new safe time");
   /* kept later than the rule: kept while the earlier one is not 20 s
    * earlier on the grown circles (the transit clear by 10 m, not 100 m) */
   in = depart_input(790.0, 100.0);
   route_candidate(&in, 0.0, &out);
   CHECK_NEAR(out.depart_s, 400.0, 0.0, "the rule: clear of the part");
-  CHECK(route_calm_depart(&in, ROUTE_CHOICE_KEPT, 633.0, 20.0, &out));
+  CHECK(route_calm_depart(&in, ROUTE_CHOICE_KEPT, 0.0, 633.0, 20.0, &out));
   CHECK(out.depart_kept);
   CHECK_NEAR(out.depart_s, 633.0, 0.0, "kept");
   CHECK_NEAR(out.margin_expected_s, 500.0 - 653.0, 1e-9, "from the kept arrival");
   /* kept much later: the grown circles' departure (by hand: radius 890 m) */
   route_candidate(&in, 0.0, &out);
-  CHECK(route_calm_depart(&in, ROUTE_CHOICE_KEPT, 700.0, 20.0, &out));
+  CHECK(route_calm_depart(&in, ROUTE_CHOICE_KEPT, 0.0, 700.0, 20.0, &out));
   CHECK(!out.depart_kept);
   CHECK_NEAR(out.depart_s, depart_by_hand(890.0, 100.0), 1e-6, "the part grown by 100 m");
-  /* a new route (not kept) or none kept: the rule's, untouched */
+  /* the first route, none kept, or another path (5 degrees off): the
+   * rule's, untouched */
   route_candidate(&in, 0.0, &out);
   route_candidate_t same = out;
-  CHECK(!route_calm_depart(&in, ROUTE_CHOICE_BETTER, 633.0, 20.0, &out));
-  CHECK(!route_calm_depart(&in, ROUTE_CHOICE_KEPT, NAN, 20.0, &out));
+  CHECK(!route_calm_depart(&in, ROUTE_CHOICE_FIRST, 0.0, 633.0, 20.0, &out));
+  CHECK(!route_calm_depart(&in, ROUTE_CHOICE_KEPT, 0.0, NAN, 20.0, &out));
+  CHECK(!route_calm_depart(&in, ROUTE_CHOICE_BETTER, 5.0, 633.0, 20.0, &out)); /* a reroute */
+  CHECK(!route_calm_depart(&in, ROUTE_CHOICE_INVALID, 355.0, 633.0, 20.0, &out));
   CHECK(memcmp(&same, &out, sizeof out) == 0);
+  /* a route replacing the kept one 4.9 degrees off is the same path: calm */
+  CHECK(route_calm_depart(&in, ROUTE_CHOICE_BETTER, 355.1, 633.0, 20.0, &out));
+  CHECK(out.depart_kept);
 }
 
 /* Whether a helicopter flying c from (he, hn) leaving at c->transit_depart_s,
@@ -816,7 +823,7 @@ TEST_CASE(calm_departures_are_never_earlier_than_the_rule)
        * the same choice of route): what they alone change */
       route_choice_t pch = route_choose(&in, plain_b, 20.0, &pout, &best, &east);
       plain_b = pch == ROUTE_CHOICE_NONE ? (double)NAN : pout.bearing_deg;
-      route_calm_depart(&in, ch, kept_d, 20.0, &out);
+      route_calm_depart(&in, ch, kept_b, kept_d, 20.0, &out);
       bool pok = pch != ROUTE_CHOICE_NONE, ok = ch != ROUTE_CHOICE_NONE;
       plain_retimes += route_change(&ps, pok ? 0 : 1, pok, pok ? pout.distance_m : (double)NAN,
                                     pok ? pout.bearing_deg : (double)NAN,

@@ -209,8 +209,11 @@ route_choice_t route_choose(const route_input_t *in, double kept_bearing_deg,
 
 /*
  * Calm departures: the departure to publish for the route route_choose()
- * gave (*out, choice its answer), when the same route was published before
- * with the departure kept_depart_s (NaN: none).  Hysteresis on the safe
+ * gave (*out, choice its answer) when the route published before started
+ * at kept_bearing_deg with the departure kept_depart_s (NaN: none) and
+ * this one is on the same path (its start bearing within
+ * ROUTE_REROUTE_DEG, what route_change() counts as a re-timing, not a
+ * reroute: the kept route re-timed, or one replacing it a few degrees off).  Hysteresis on the safe
  * side only, on the rule's own candidate: a departure the rule makes later
  * than the kept one (the kept one would enter a body's pipeline before its
  * safe time, or the helicopter cannot be at the start by then) is taken at
@@ -224,11 +227,13 @@ route_choice_t route_choose(const route_input_t *in, double kept_bearing_deg,
  * rule's departure for the current input; the start, the transit and its
  * departure stay the rule's (the helicopter waits longer at the start).
  * Updates the departure, arrival, expected margin and risks of *out;
- * returns whether the departure differs from the rule's.  Any other choice
- * than ROUTE_CHOICE_KEPT leaves *out as it is (a new route: the rule's).
+ * returns whether the departure differs from the rule's.  ROUTE_CHOICE_NONE
+ * or _FIRST, or another path, leave *out as it is (the rule's).
+ * route_choose() never reads the departure kept, so the choice of route is
+ * the same with and without this.
  */
-bool route_calm_depart(const route_input_t *in, route_choice_t choice, double kept_depart_s,
-                       double keep_margin_s, route_candidate_t *out);
+bool route_calm_depart(const route_input_t *in, route_choice_t choice, double kept_bearing_deg,
+                       double kept_depart_s, double keep_margin_s, route_candidate_t *out);
 
 /* Zou 2024, eq. (17) as printed: the integral along the straight segment
  * from a to b of the distances to the points p[k] (the parts' expected

@@ -127,7 +127,7 @@ static void position(const route_input_t *in, const route_candidate_t *c, double
 
 /* What flying the routes of the random cases found. */
 typedef struct flown {
-  int cases, routed, none, checked, risky_now, waited, at_risk, kept;
+  int cases, routed, none, checked, risky_now, waited, at_risk, kept, calm;
   int verdicts[4];
   char first[512]; /* the first at-risk moment, described */
 } flown_t;
@@ -137,10 +137,12 @@ typedef struct flown {
  * paper's rule when asked; every moment judged by the safety decision.
  * kept: fly route_choose()'s answer for a route kept from before at a
  * random bearing (any margin: the kept one whenever it is valid) rather
- * than the best. */
+ * than the best; calm (with kept): then route_calm_depart()'s departure
+ * for a departure published before drawn 60 s before to 120 s after the
+ * rule's (release margin 100 m, keep margin 20 s). */
 static flown_t fly_random_cases_kept(double margin_m, double margin_s, bool paper_rule,
                                      const pv_definition_t *plan_def,
-                                     const pv_definition_t *fly_def, bool kept)
+                                     const pv_definition_t *fly_def, bool kept, bool calm)
 {
   static const char *const names[3] = { "capsule", "cover", "drogue" };
   static route_crossing_t store[3][PV_MAX_CROSSINGS];
@@ -182,6 +184,12 @@ static flown_t fly_random_cases_kept(double margin_m, double margin_s, bool pape
         continue;
       }
       r.kept += ch == ROUTE_CHOICE_KEPT;
+      if (calm) {
+        for (size_t k = 0; k < in.n; k++)
+          in.release_m[k] = 100.0;
+        double rule = best.depart_s;
+        r.calm += route_calm_depart(&in, ch, kb, rule + uni(-60.0, 120.0), 20.0, &best);
+      }
     } else if (!route_plan(&in, &best, &east)) {
       r.none++;
       continue;
@@ -216,7 +224,7 @@ static flown_t fly_random_cases_kept(double margin_m, double margin_s, bool pape
 static flown_t fly_random_cases(double margin_m, double margin_s, bool paper_rule,
                                 const pv_definition_t *plan_def, const pv_definition_t *fly_def)
 {
-  return fly_random_cases_kept(margin_m, margin_s, paper_rule, plan_def, fly_def, false);
+  return fly_random_cases_kept(margin_m, margin_s, paper_rule, plan_def, fly_def, false, false);
 }
 
 static bool routed_enough(const flown_t *r)
@@ -245,13 +253,30 @@ TEST_CASE(no_route_passes_where_the_monitor_says_at_risk)
  * replace decision never publishes what the monitor calls at risk. */
 TEST_CASE(kept_routes_pass_nowhere_the_monitor_says_at_risk)
 {
-  flown_t r = fly_random_cases_kept(ROUTE_MARGIN_M, ROUTE_MARGIN_S, false, NULL, NULL, true);
+  flown_t r = fly_random_cases_kept(ROUTE_MARGIN_M, ROUTE_MARGIN_S, false, NULL, NULL, true,
+                                    false);
   printf("%d random cases: %d routes flown, %d of them kept at a random bearing, %d without a "
          "route; %d moments judged\n", r.cases, r.routed, r.kept, r.none, r.checked);
   if (r.at_risk)
     harness_fail(__FILE__, __LINE__, "%d body-moments at risk; the first: %s", r.at_risk,
                  r.first);
   CHECK(routed_enough(&r) && r.kept > 500);
+}
+
+/* The same kept routes with calm departures (route_calm_depart(): a
+ * departure published before, earlier or later than the rule's, kept or
+ * replaced): the departure published is never one the monitor then finds
+ * at risk along the route. */
+TEST_CASE(calm_departures_pass_nowhere_the_monitor_says_at_risk)
+{
+  flown_t r = fly_random_cases_kept(ROUTE_MARGIN_M, ROUTE_MARGIN_S, false, NULL, NULL, true,
+                                    true);
+  printf("%d random cases: %d routes flown, %d kept, %d with a departure other than the "
+         "rule's; %d moments judged\n", r.cases, r.routed, r.kept, r.calm, r.checked);
+  if (r.at_risk)
+    harness_fail(__FILE__, __LINE__, "%d body-moments at risk; the first: %s", r.at_risk,
+                 r.first);
+  CHECK(routed_enough(&r) && r.calm > 200);
 }
 
 /* The property above can fail: the same cases flown without the margins

@@ -248,18 +248,27 @@ TEST_CASE(no_route_passes_where_the_monitor_says_at_risk)
   CHECK(routed_enough(&r));
 }
 
+/* The kept routes (calm: with calm departures) flown; fails on any
+ * body-moment at risk. */
+static flown_t fly_kept_never_at_risk(bool calm)
+{
+  flown_t r = fly_random_cases_kept(ROUTE_MARGIN_M, ROUTE_MARGIN_S, false, NULL, NULL, true,
+                                    calm);
+  printf("%d random cases: %d routes flown, %d of them kept at a random bearing, %d without a "
+         "route, %d with a departure other than the rule's; %d moments judged\n", r.cases,
+         r.routed, r.kept, r.none, r.calm, r.checked);
+  if (r.at_risk)
+    harness_fail(__FILE__, __LINE__, "%d body-moments at risk; the first: %s", r.at_risk,
+                 r.first);
+  return r;
+}
+
 /* A route kept from before (route_choose() with a random start bearing,
  * re-timed for the current pipelines) keeps the same rule: the keep-or-
  * replace decision never publishes what the monitor calls at risk. */
 TEST_CASE(kept_routes_pass_nowhere_the_monitor_says_at_risk)
 {
-  flown_t r = fly_random_cases_kept(ROUTE_MARGIN_M, ROUTE_MARGIN_S, false, NULL, NULL, true,
-                                    false);
-  printf("%d random cases: %d routes flown, %d of them kept at a random bearing, %d without a "
-         "route; %d moments judged\n", r.cases, r.routed, r.kept, r.none, r.checked);
-  if (r.at_risk)
-    harness_fail(__FILE__, __LINE__, "%d body-moments at risk; the first: %s", r.at_risk,
-                 r.first);
+  flown_t r = fly_kept_never_at_risk(false);
   CHECK(routed_enough(&r) && r.kept > 500);
 }
 
@@ -269,13 +278,7 @@ TEST_CASE(kept_routes_pass_nowhere_the_monitor_says_at_risk)
  * at risk along the route. */
 TEST_CASE(calm_departures_pass_nowhere_the_monitor_says_at_risk)
 {
-  flown_t r = fly_random_cases_kept(ROUTE_MARGIN_M, ROUTE_MARGIN_S, false, NULL, NULL, true,
-                                    true);
-  printf("%d random cases: %d routes flown, %d kept, %d with a departure other than the "
-         "rule's; %d moments judged\n", r.cases, r.routed, r.kept, r.calm, r.checked);
-  if (r.at_risk)
-    harness_fail(__FILE__, __LINE__, "%d body-moments at risk; the first: %s", r.at_risk,
-                 r.first);
+  flown_t r = fly_kept_never_at_risk(true);
   CHECK(routed_enough(&r) && r.calm > 200);
 }
 

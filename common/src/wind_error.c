@@ -76,6 +76,13 @@ double wind_error_ml_mean(const wind_error_model_t *m, double h_agl_m, double w_
              : 0.0;
 }
 
+double wind_error_ml_sigma_factor(const wind_error_model_t *m, double h_agl_m)
+{
+  return m->ml_depth_m > 0.0 && h_agl_m < m->ml_depth_m && m->ml_sigma_factor > 0.0
+             ? m->ml_sigma_factor
+             : 1.0;
+}
+
 double wind_error_sigma_mps(const wind_error_model_t *m, double age_s, double dist_m,
                             double height_m)
 {
@@ -136,7 +143,8 @@ fp_status_t wind_error_validate(const wind_error_model_t *m, const char *source,
       (rc = check(m->ml_shear_factor, "ml_shear_factor", source, err)) != FP_OK)
     return rc;
   if ((rc = check(m->ml_coupling, "ml_coupling", source, err)) != FP_OK ||
-      (rc = check(m->ml_common, "ml_common", source, err)) != FP_OK)
+      (rc = check(m->ml_common, "ml_common", source, err)) != FP_OK ||
+      (rc = check(m->ml_sigma_factor, "ml_sigma_factor", source, err)) != FP_OK)
     return rc;
   if (m->ml_depth_m > 0.0 &&
       !(m->ml_shear_factor <= 1.0 && m->ml_common <= 1.0 &&

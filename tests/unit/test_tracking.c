@@ -686,11 +686,17 @@ TEST_CASE(the_mixed_layer_carries_the_wind_seen_in_it_to_the_surface)
   none.ml_depth_m = 0.0;
   CHECK_OK(wind_error_validate(&layer, "test", &err));
   double worst_layer = 0.0, worst_none = INFINITY;
-  for (int pass = 0; pass < 2; pass++) {
+  /* without the layer first: the layer's pass damps the scenario's table */
+  for (int it = 0; it < 2; it++) {
+    int pass = 1 - it;
     /* the sounding model's learner (s->wind_err_model): the scenario's air
-     * table holds no error column here, so the prior sigma is the floor */
+     * table holds no error column here, so the prior sigma is the floor;
+     * with the layer, the table's wind there is the prior's mean (f = 0:
+     * the sounding's mean over the layer) */
     sc.wind_err_model = pass == 0 ? &layer : &none;
     sc.wind_err_k = 1.0;
+    if (pass == 0)
+      traj_air_set_mixed_layer(&sc.air, &layer, site);
     tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
     CHECK(tr != NULL);
     pipe_request_t rq = learn_exact(tr, stop);
@@ -701,12 +707,19 @@ TEST_CASE(the_mixed_layer_carries_the_wind_seen_in_it_to_the_surface)
       if (h > h_now - 100.0)
         continue;
       wind_at(&snd, site + h, &se, &sn);
-      /* the truth minus the sounding: independent of the model */
+      /* the truth minus the sounding: independent of the model; the
+       * learned error is on top of the prior's mean, which with the layer
+       * is the sounding's mean over it, (top - 3, top + 1.5) */
       double xe = top_e - 3.0 + off_e - se, xn = top_n + 1.5 + off_n - sn;
-      double d = hypot(rq.learn.wind_east_mps[g] - xe, rq.learn.wind_north_mps[g] - xn);
+      double air[TRAJ_AIR_COLS];
+      traj_air_at(&sc.air, site + h, air);
+      if (pass == 0)
+        CHECK(fabs(air[1] - (top_e - 3.0)) < 0.02 && fabs(air[2] - (top_n + 1.5)) < 0.02);
+      double le = rq.learn.wind_east_mps[g] + air[1] - se,
+             ln = rq.learn.wind_north_mps[g] + air[2] - sn;
+      double d = hypot(le - xe, ln - xn);
       printf("%s: %5.0f m: learned (%6.3f, %6.3f), truth - sounding (%6.3f, %6.3f)\n",
-             pass == 0 ? "layer" : "none ", h, rq.learn.wind_east_mps[g],
-             rq.learn.wind_north_mps[g], xe, xn);
+             pass == 0 ? "layer" : "none ", h, le, ln, xe, xn);
       if (pass == 0) {
         CHECK(d < 0.1 + 0.05 * hypot(xe, xn));
         worst_layer = fmax(worst_layer, d);

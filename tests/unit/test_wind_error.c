@@ -645,6 +645,93 @@ TEST_CASE(fit_recovers_a_known_nu)
   wf_data_free(&w);
 }
 
+/* The mixed layer's sigma factor (wf_fit_ml_sigma_factor()) against a known
+ * answer: synthetic pairs whose sounding is sheared in the lowest 1.5 km
+ * (a random slope per pair and component) and whose truth keeps f = 0.2 of
+ * the sounding's shear about its mean over the layer of D = 600 m, plus an
+ * error of q = 0.6 times the model's sigma (AR(1) in height); above D the
+ * error is sigma alone.  The residual about the layer's prior mean over
+ * sigma has rms q (the factor), the raw error's is larger by the shear
+ * left, and with the factor the residual's z has rms 1 and 90 % inside
+ * +-1.645; a pair's bins above D do not enter. */
+TEST_CASE(fit_recovers_a_known_mixed_layer_sigma_factor)
+{
+  const double D = 600.0, f = 0.2, q = 0.6, bin = 50.0;
+  wind_error_model_t truth = constant_model(1.2, 400.0);
+  truth.ml_depth_m = D;
+  truth.ml_shear_factor = f;
+  truth.ml_sigma_factor = q;
+  fp_error_t err;
+  CHECK_OK(wind_error_validate(&truth, "synthetic", &err));
+  CHECK(wind_error_ml_sigma_factor(&truth, 100.0) == q);
+  CHECK(wind_error_ml_sigma_factor(&truth, D) == 1.0);
+  wind_error_model_t nofit = truth;
+  nofit.ml_sigma_factor = 0.0; /* not fitted: 1 */
+  CHECK(wind_error_ml_sigma_factor(&nofit, 100.0) == 1.0);
+  gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(r, 6271);
+  enum { NP = 600, NB = 30 };
+  wf_data_t w;
+  memset(&w, 0, sizeof w);
+  w.bin_m = bin;
+  w.n_flights = 5;
+  w.obs = malloc(NP * NB * sizeof *w.obs);
+  w.pair = malloc(NP * sizeof *w.pair);
+  double rho = exp(-bin / truth.corr_length_m);
+  for (size_t p = 0; p < NP; p++) {
+    double age = 600.0, dist = 30e3;
+    /* every other pair not the youngest: the fit takes the youngest only */
+    w.pair[p] = (wf_pair_t){ (int)(p % 5), p, p, p * NB, NB, age, dist, p % 2 == 0 };
+    double ge = gsl_ran_gaussian(r, 6.0) / D, gn = gsl_ran_gaussian(r, 6.0) / D;
+    double e0 = gsl_ran_gaussian(r, 5.0), n0 = gsl_ran_gaussian(r, 5.0);
+    double ze = gsl_ran_ugaussian(r), zn = gsl_ran_ugaussian(r);
+    for (size_t k = 0; k < NB; k++) {
+      if (k > 0) {
+        ze = rho * ze + sqrt(1 - rho * rho) * gsl_ran_ugaussian(r);
+        zn = rho * zn + sqrt(1 - rho * rho) * gsl_ran_ugaussian(r);
+      }
+      double h = ((double)k + 0.5) * bin, sg = wind_error_sigma_mps(&truth, age, dist, h);
+      /* the sounding linear in h: its layer mean is its value at D / 2 */
+      double se = e0 + ge * (h - 0.5 * D), sn = n0 + gn * (h - 0.5 * D);
+      double de = sg * ze, dn = sg * zn;
+      if (h < D) {
+        de = (f - 1.0) * ge * (h - 0.5 * D) + q * sg * ze;
+        dn = (f - 1.0) * gn * (h - 0.5 * D) + q * sg * zn;
+      }
+      /* not the youngest: another law, which must not enter */
+      if (!w.pair[p].latest)
+        de *= 5.0, dn *= 5.0;
+      w.obs[w.n_obs++] = (wf_obs_t){ age, dist, h, de, dn, se, sn };
+    }
+  }
+  w.n_pairs = NP;
+  gsl_rng_free(r);
+  double qf = wf_fit_ml_sigma_factor(&w, &truth, -1, true);
+  wf_ml_spread_t raw, with;
+  wf_ml_spread(&w, &nofit, -1, true, -INFINITY, INFINITY, &raw);
+  wf_ml_spread(&w, &truth, -1, true, -INFINITY, INFINITY, &with);
+  printf("mixed layer sigma factor %.4f (%.2f); raw rms %.3f, with it rms %.3f, |z| < 1.645 "
+         "%.3f, %zu bins\n", qf, q, raw.rms_raw, with.rms, with.in90, with.n_bins);
+  /* 300 pairs x 12 bins x 2 components, correlated in height over ~4 bins
+   * (AR(1) of 0.88): ~900 independent values, sd of the rms ~q / sqrt(1800)
+   * = 0.014 (the seed's: 0.626): within 0.05, 3.5 sd */
+  CHECK(with.n_bins == (NP / 2) * 12);
+  CHECK_NEAR(qf, q, 0.05, "the factor: the residual's rms over sigma");
+  CHECK(raw.rms_raw > 2.0 * q);
+  CHECK_NEAR(raw.rms, qf, 1e-12, "the fit is the unscaled residual's rms");
+  CHECK_NEAR(with.rms, 1.0, 0.1, "scaled: unit spread");
+  CHECK_NEAR(with.in90, 0.90, 0.03, "scaled: 90 % inside 1.645");
+  /* held to the layer: a band above D has no bins */
+  wf_ml_spread_t above;
+  wf_ml_spread(&w, &truth, -1, true, D, INFINITY, &above);
+  CHECK(above.n_bins == 0);
+  /* no layer: no bins, the factor 1 */
+  wind_error_model_t none = truth;
+  none.ml_depth_m = 0.0;
+  CHECK(wf_fit_ml_sigma_factor(&w, &none, -1, true) == 1.0);
+  wf_data_free(&w);
+}
+
 /* The six real descents of tests/data/dropsondes (one flight); false (a
  * failure counted) when one does not load. */
 enum { N_TEST_DESCENTS = 6 };

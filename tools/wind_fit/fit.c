@@ -805,8 +805,8 @@ fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char
   for (int k = 0; k < m->n_nodes; k++)
     fprintf(f, "%s %.6g", k ? "," : "", m->node_len_m[k]);
   fprintf(f, " },\n  .ml_depth_m = %.6g, .ml_shear_factor = %.6g, .ml_coupling = %.6g, "
-             ".ml_common = %.6g,\n", m->ml_depth_m, m->ml_shear_factor, m->ml_coupling,
-          m->ml_common);
+             ".ml_common = %.6g,\n  .ml_sigma_factor = %.6g,\n", m->ml_depth_m,
+          m->ml_shear_factor, m->ml_coupling, m->ml_common, m->ml_sigma_factor);
   fprintf(f, "  .s0_se_mps = %.3g, .a_se_mps_per_s = %.3g, .b_se_mps_per_m = %.3g,\n",
           m->s0_se_mps, m->a_se_mps_per_s, m->b_se_mps_per_m);
   fprintf(f, "  .corr_length_se_m = %.3g, .nu_se = %.3g, .n_pairs = %d,\n};\n",
@@ -1195,4 +1195,54 @@ void wf_ml_skill(const wf_data_t *w, const wind_error_model_t *m, int flight, bo
   for (int k = 0; k < WF_ML_KINDS; k++)
     rms[k] = nc ? sqrt(s2[k] / (2.0 * (double)nc)) : (double)NAN;
   *n_cases = nc;
+}
+
+void wf_ml_spread(const wf_data_t *w, const wind_error_model_t *m, int flight, bool latest_only,
+                  double h_lo, double h_hi, wf_ml_spread_t *out)
+{
+  memset(out, 0, sizeof *out);
+  double s_raw = 0.0, s_res = 0.0;
+  size_t in = 0;
+  if (!(m->ml_depth_m > 0.0))
+    return;
+  for (size_t p = 0; p < w->n_pairs; p++) {
+    const wf_pair_t *pp = &w->pair[p];
+    if (!pair_selected(pp, flight, latest_only))
+      continue;
+    double me, mn;
+    pair_layer_mean(w, pp, m->ml_depth_m, &me, &mn);
+    for (size_t j = 0; j < pp->n; j++) {
+      const wf_obs_t *o = &w->obs[pp->first + j];
+      if (!(o->h_m >= h_lo && o->h_m < h_hi && o->h_m < m->ml_depth_m))
+        continue;
+      double sg = wind_error_sigma_mps(m, o->age_s, o->dist_m, o->h_m);
+      double q = wind_error_ml_sigma_factor(m, o->h_m);
+      double e[2] = { o->de_mps, o->dn_mps };
+      double r[2] = { e[0] - wind_error_ml_mean(m, o->h_m, o->se_mps, me),
+                      e[1] - wind_error_ml_mean(m, o->h_m, o->sn_mps, mn) };
+      for (int c = 0; c < 2; c++) {
+        double zr = e[c] / sg, z = r[c] / (q * sg);
+        s_raw += zr * zr;
+        s_res += z * z;
+        in += fabs(z) < 1.645;
+      }
+      out->n_bins++;
+    }
+  }
+  if (out->n_bins == 0)
+    return;
+  double nz = 2.0 * (double)out->n_bins;
+  out->rms_raw = sqrt(s_raw / nz);
+  out->rms = sqrt(s_res / nz);
+  out->in90 = (double)in / nz;
+}
+
+double wf_fit_ml_sigma_factor(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                              bool latest_only)
+{
+  wind_error_model_t u = *m;
+  u.ml_sigma_factor = 0.0;
+  wf_ml_spread_t sp;
+  wf_ml_spread(w, &u, flight, latest_only, -INFINITY, INFINITY, &sp);
+  return sp.n_bins > 0 && sp.rms > 0.0 ? sp.rms : 1.0;
 }

@@ -440,6 +440,30 @@ static void fit_mixed_layer(const wf_data_t *w, wind_error_model_t *m,
   m->ml_shear_factor = fit[1].shear_factor;
   m->ml_coupling = fit[1].coupling;
   m->ml_common = fit[1].common;
+  /* the spread about the layer's prior mean (wind_fit.h, wf_ml_spread()) */
+  m->ml_sigma_factor = wf_fit_ml_sigma_factor(w, m, -1, true);
+  printf("\n  the spread in the layer (D = %.0f m, f = %.2f): rms of e / sigma about the "
+         "sounding (raw)\n  and of r / sigma about the layer's prior mean (resid), all "
+         "flights' pairs by height:\n  %-9s %-11s %6s %7s %7s\n", m->ml_depth_m,
+         m->ml_shear_factor, "pairs", "h (m)", "bins", "raw", "resid");
+  static const double sb[] = { 0, 300, 600, INFINITY };
+  for (int y = 0; y < 2; y++)
+    for (int b = 0; b < 4; b++) {
+      wind_error_model_t u = *m;
+      u.ml_sigma_factor = 0.0;
+      wf_ml_spread_t sp;
+      double lo = b < 3 ? sb[b] : 0.0, hi = b < 3 ? sb[b + 1] : (double)INFINITY;
+      wf_ml_spread(w, &u, -1, y == 1, lo, hi, &sp);
+      char lab[32];
+      if (b < 3)
+        snprintf(lab, sizeof lab, "%.0f-%.0f", lo, fmin(hi, m->ml_depth_m));
+      else
+        snprintf(lab, sizeof lab, "all");
+      printf("  %-9s %-11s %6zu %7.3f %7.3f\n", sel_name[y], lab, sp.n_bins, sp.rms_raw,
+             sp.rms);
+    }
+  printf("  the layer's sigma factor q = %.3f (the resid rms, youngest pairs; "
+         "ml_sigma_factor)\n", m->ml_sigma_factor);
   /* the criterion's profile in depth, by the height of the error seen */
   static const double pd[] = { 0, 200, 300, 400, 500, 650, 800, 1000 };
   static const double pb[] = { 100, 400, 700, 1000, 1500 };
@@ -468,6 +492,8 @@ static void fit_mixed_layer(const wf_data_t *w, wind_error_model_t *m,
            "h0 (km)", "cases", "none", "m32(h)", "layer");
     double tot[3][WF_ML_KINDS] = { { 0 } };
     size_t ntot[3] = { 0 };
+    wf_ml_spread_t ho_sp[WF_MAX_FLIGHTS][2];
+    double ho_q[WF_MAX_FLIGHTS];
     for (int f = 0; f < w->n_flights; f++) {
       wf_mixed_layer_t ho;
       wind_error_model_t mf = lofo[f];
@@ -476,6 +502,12 @@ static void fit_mixed_layer(const wf_data_t *w, wind_error_model_t *m,
       mf.ml_shear_factor = ho.shear_factor;
       mf.ml_coupling = ho.coupling;
       mf.ml_common = ho.common;
+      /* the spread in the layer, the factor fitted on the others' youngest
+       * pairs: on the held-out's youngest without it and with it */
+      mf.ml_sigma_factor = 0.0;
+      wf_ml_spread(w, &mf, f, true, -INFINITY, INFINITY, &ho_sp[f][0]);
+      ho_q[f] = mf.ml_sigma_factor = wf_fit_ml_sigma_factor(w, &mf, -2 - f, true);
+      wf_ml_spread(w, &mf, f, true, -INFINITY, INFINITY, &ho_sp[f][1]);
       for (int b = 0; b < 3; b++) {
         double rms[WF_ML_KINDS];
         size_t nc;
@@ -494,10 +526,30 @@ static void fit_mixed_layer(const wf_data_t *w, wind_error_model_t *m,
              "", "", "",
              hb[b] / 1000, hb[b + 1] / 1000, ntot[b], sqrt(tot[b][0] / (double)ntot[b]),
              sqrt(tot[b][1] / (double)ntot[b]), sqrt(tot[b][2] / (double)ntot[b]));
+    printf("\n  the spread in the held-out's layer, its youngest pairs (z = e / sigma about "
+           "the sounding: raw;\n  r / sigma about the layer's prior mean: resid; r / (q sigma), "
+           "q fitted on the others' youngest):\n  %-22s %6s %6s %7s %7s %7s %7s %7s\n",
+           "held out", "q", "bins", "raw", "resid", "in90", "q", "in90");
+    double t2[3] = { 0 }, ti[2] = { 0 };
+    size_t tn = 0;
+    for (int f = 0; f < w->n_flights; f++) {
+      const wf_ml_spread_t *a = &ho_sp[f][0], *b = &ho_sp[f][1];
+      printf("  %-22s %6.3f %6zu %7.3f %7.3f %7.3f %7.3f %7.3f\n", w->flight_name[f], ho_q[f],
+             a->n_bins, a->rms_raw, a->rms, a->in90, b->rms, b->in90);
+      double nb = (double)a->n_bins;
+      t2[0] += a->rms_raw * a->rms_raw * nb, t2[1] += a->rms * a->rms * nb;
+      t2[2] += b->rms * b->rms * nb;
+      ti[0] += a->in90 * nb, ti[1] += b->in90 * nb;
+      tn += a->n_bins;
+    }
+    if (tn > 0)
+      printf("  %-22s %6s %6zu %7.3f %7.3f %7.3f %7.3f %7.3f\n", "all held out", "", tn,
+             sqrt(t2[0] / (double)tn), sqrt(t2[1] / (double)tn), ti[0] / (double)tn,
+             sqrt(t2[2] / (double)tn), ti[1] / (double)tn);
   }
-  printf("\n  the model's layer: D = %.0f m, f = %.2f, k = %.2f, w = %.2f (fitted on all "
-         "flights' youngest pairs)\n", m->ml_depth_m, m->ml_shear_factor, m->ml_coupling,
-         m->ml_common);
+  printf("\n  the model's layer: D = %.0f m, f = %.2f, k = %.2f, w = %.2f, q = %.3f (fitted "
+         "on all flights' youngest pairs)\n", m->ml_depth_m, m->ml_shear_factor,
+         m->ml_coupling, m->ml_common, m->ml_sigma_factor);
 }
 
 int main(int argc, char **argv)

@@ -276,4 +276,26 @@ void wf_ml_profile(const wf_data_t *w, const wind_error_model_t *m, bool latest_
 void wf_ml_skill(const wf_data_t *w, const wind_error_model_t *m, int flight, bool latest_only,
                  double h0_lo, double h0_hi, double rms[WF_ML_KINDS], size_t *n_cases);
 
+/* The mixed layer's spread (fp/wind_error.h, ml_sigma_factor): over the
+ * bins with h in [h_lo, h_hi) inside m's layer (h < ml_depth_m) of the
+ * pairs of `flight` (selection as wf_spread(); latest_only: youngest
+ * predecessors), both components, rms_raw the rms of e / sigma (e the
+ * error about the sounding, sigma the model's, wind_error_sigma_mps()) and
+ * rms the rms of z = r / (q sigma), r = e - wind_error_ml_mean() the
+ * residual about the layer's prior mean (the sounding's mean over the layer
+ * at WIND_ERROR_ML_MEAN_STEP_M steps), q = wind_error_ml_sigma_factor();
+ * in90 the share of |z| < 1.645.  With m's ml_sigma_factor 0 (q = 1), rms
+ * is the factor's maximum likelihood estimate under a normal
+ * (wf_fit_ml_sigma_factor()). */
+typedef struct wf_ml_spread {
+  double rms_raw, rms, in90;
+  size_t n_bins;              /* bins (each with two components) */
+} wf_ml_spread_t;
+void wf_ml_spread(const wf_data_t *w, const wind_error_model_t *m, int flight, bool latest_only,
+                  double h_lo, double h_hi, wf_ml_spread_t *out);
+/* The factor fitted over the whole layer: the rms of r / sigma (1 without
+ * a layer or bins). */
+double wf_fit_ml_sigma_factor(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                              bool latest_only);
+
 #endif

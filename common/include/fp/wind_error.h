@@ -31,7 +31,7 @@
  * is finite and >= 0, s0 > 0 or some g > 0, the nodes strictly increase and
  * corr_length_m > 0, nu is 0 or finite and > 2, ml_depth_m >= 0 and
  * ml_shear_factor and ml_common in [0, 1] and ml_coupling in [0,
- * sqrt(ml_common)] when ml_depth_m > 0.
+ * sqrt(ml_common)] when ml_depth_m > 0, ml_sigma_factor finite and >= 0.
  */
 #ifndef FP_WIND_ERROR_H
 #define FP_WIND_ERROR_H
@@ -63,8 +63,11 @@ typedef struct wind_error_model {
    * (wind_error_ml_mean()), and the error is a part common to the layer
    * (ml_common of its variance), correlated with the error above by
    * ml_coupling times the Matern's at the top, plus the Matern's part
-   * (wind_error_ml_corr()).  ml_depth_m 0: none. */
-  double ml_depth_m, ml_shear_factor, ml_coupling, ml_common;
+   * (wind_error_ml_corr()).  ml_depth_m 0: none.  ml_sigma_factor: the
+   * factor on sigma inside the layer (wind_error_ml_sigma_factor()), the
+   * spread of the error about the layer's prior mean, fitted on that
+   * residual; 0: not fitted, 1. */
+  double ml_depth_m, ml_shear_factor, ml_coupling, ml_common, ml_sigma_factor;
   /* Standard errors of the fit (0 when not fitted), for reports and tests. */
   double s0_se_mps, a_se_mps_per_s, b_se_mps_per_m, corr_length_se_m, nu_se;
   int n_pairs;               /* descent pairs the fit used */
@@ -126,6 +129,13 @@ double wind_error_ml_corr(const wind_error_model_t *m, double h1_agl_m, double h
  * layer. */
 double wind_error_ml_mean(const wind_error_model_t *m, double h_agl_m, double w_h,
                           double w_mean);
+
+/* The mixed layer's factor on sigma at height h above the surface: inside
+ * the layer the error's spread about the layer's prior mean
+ * (wind_error_ml_mean()) is ml_sigma_factor times the model's sigma
+ * (wind_error_sigma_mps(), fitted on the error about the sounding), 1 at or
+ * above the top, without a layer or when not fitted (0). */
+double wind_error_ml_sigma_factor(const wind_error_model_t *m, double h_agl_m);
 
 /* The p quantile (0 < p < 1) of the Student t of nu > 2 degrees of freedom
  * scaled to unit variance; nu 0: the standard normal's. */

@@ -74,6 +74,32 @@ void traj_air_set_wind_sigma(traj_air_t *air, const wind_error_model_t *m, doubl
         k_eff * wind_error_sigma_mps(m, age_s, dist_m, air->alt0_m + (double)k * air->step_m);
 }
 
+void traj_air_set_mixed_layer(traj_air_t *air, const wind_error_model_t *m, double site_msl_m)
+{
+  if (!(m->ml_depth_m > 0.0))
+    return;
+  /* the sounding's mean over the layer, before any node is damped */
+  double ref[2] = { 0.0, 0.0 };
+  int k = (int)ceil(m->ml_depth_m / WIND_ERROR_ML_MEAN_STEP_M);
+  for (int i = 0; i < k; i++) {
+    double a[TRAJ_AIR_COLS];
+    traj_air_at(air, site_msl_m + (i + 0.5) * m->ml_depth_m / k, a);
+    ref[0] += a[1] / k;
+    ref[1] += a[2] / k;
+  }
+  /* the node closing the layer (the first at or above its top) is the
+   * layer's too, so every height inside it (h < D) interpolates the prior's
+   * mean exactly; the jump at the top is smeared over one step above it */
+  for (size_t j = 0; j < air->n; j++) {
+    double h = air->alt0_m + (double)j * air->step_m - site_msl_m;
+    if (h - air->step_m < m->ml_depth_m)
+      h = fmin(h, 0.0);
+    air->node[j][1] += wind_error_ml_mean(m, h, air->node[j][1], ref[0]);
+    air->node[j][2] += wind_error_ml_mean(m, h, air->node[j][2], ref[1]);
+    air->node[j][3] *= wind_error_ml_sigma_factor(m, h);
+  }
+}
+
 void traj_wind_deviate_table(const wind_error_model_t *m, double tab[TRAJ_WIND_DEV_N])
 {
   for (int k = 0; k < TRAJ_WIND_DEV_N; k++)
@@ -100,7 +126,8 @@ double traj_wind_error_k_eff(const wind_error_model_t *m, double age_s, double d
   double s[N], h[N], sum = 0.0, var = 0.0;
   for (int i = 0; i < N; i++) {
     h[i] = h_lo_m + (h_hi_m - h_lo_m) * (i + 0.5) / N;
-    s[i] = wind_error_sigma_mps(m, age_s, dist_m, h[i]);
+    s[i] = wind_error_sigma_mps(m, age_s, dist_m, h[i]) *
+           wind_error_ml_sigma_factor(m, h[i] - h_lo_m);
     sum += s[i];
   }
   for (int i = 0; i < N; i++)

@@ -285,6 +285,7 @@ fp_status_t traj_scenario_create(traj_scenario_t *s, const mission_t *m, fp_erro
     double k = traj_wind_error_k_eff(&wind_error_default, age, dist, m->site.altitude_m,
                                      m->deployment.altitude_m);
     traj_air_set_wind_sigma(&s->air, &wind_error_default, age, dist, k);
+    traj_air_set_mixed_layer(&s->air, &wind_error_default, m->site.altitude_m);
     s->wind_err_model = &wind_error_default;
     s->wind_err_age_s = age;
     s->wind_err_dist_m = dist;

@@ -45,7 +45,7 @@ typedef struct window {
   double v_e_mps, v_n_mps;  /* horizontal velocity along local east and north */
   double sigma_v_mps;       /* from the fixes' stated position errors */
   double lnk, sig_lnk;      /* ln of the descent-rate factor it implies */
-  double wind_e_mps, wind_n_mps; /* the prior's mean wind there (prior_wind()) */
+  double wind_e_mps, wind_n_mps; /* the prior's mean wind there (the air table's) */
   double sig_w_mps;         /* the wind error's prior sigma there */
   int phase, fixes;
 } window_t;
@@ -339,40 +339,6 @@ static const wind_error_model_t *mixed_layer(const traj_scenario_t *s)
   return s->wind_err_model && s->wind_err_model->ml_depth_m > 0.0 ? s->wind_err_model : NULL;
 }
 
-/* The sounding's mean wind (east, north) over the mixed layer: the air
- * table at WIND_ERROR_ML_MEAN_STEP_M steps (the fit's rule: tools/wind_fit,
- * pair_layer_mean()); 0 without a layer. */
-static void layer_ref(const traj_scenario_t *s, double ref[2])
-{
-  ref[0] = ref[1] = 0.0;
-  const wind_error_model_t *ml = mixed_layer(s);
-  if (!ml)
-    return;
-  int k = (int)ceil(ml->ml_depth_m / WIND_ERROR_ML_MEAN_STEP_M);
-  for (int i = 0; i < k; i++) {
-    double air[TRAJ_AIR_COLS];
-    air_at(s, (i + 0.5) * ml->ml_depth_m / k, air);
-    ref[0] += air[1] / k;
-    ref[1] += air[2] / k;
-  }
-}
-
-/* The prior's mean wind at height h above the site (east, north): the
- * sounding's, its shear in the mixed layer damped by the layer's factor
- * about the sounding's mean there, ref (layer_ref(); wind_error_ml_mean());
- * air holds the sounding at h. */
-static void prior_wind(const traj_scenario_t *s, const double ref[2], double h_m,
-                       const double air[TRAJ_AIR_COLS], double *e, double *n)
-{
-  *e = air[1];
-  *n = air[2];
-  const wind_error_model_t *ml = mixed_layer(s);
-  if (!ml)
-    return;
-  *e += wind_error_ml_mean(ml, h_m, air[1], ref[0]);
-  *n += wind_error_ml_mean(ml, h_m, air[2], ref[1]);
-}
-
 static void reverse(window_t *w, int a, int b)
 {
   for (b--; a < b; a++, b--) {
@@ -390,8 +356,6 @@ static int make_windows(tracking_t *tr, const traj_scenario_t *s, const mission_
   const body_track_t *bt = &tr->body[body];
   const traj_body_t *tb = &s->body[body];
   int nw = 0, used = 0, i = 0;
-  double ref[2];
-  layer_ref(s, ref);
   while (i < bt->count - 1) {
     const tracking_fix_t *a = fix_at(tr, bt, i);
     int j = i + 1;
@@ -455,7 +419,10 @@ static int make_windows(tracking_t *tr, const traj_scenario_t *s, const mission_
     w->sigma_v_mps = by_vel ? svm : spd;
     w->lnk = 2.0 * log(vt / vdown);
     w->sig_lnk = 2.0 * w->sigma_v_mps / vdown;
-    prior_wind(s, ref, w->h_m, air, &w->wind_e_mps, &w->wind_n_mps);
+    /* the prior's mean wind: the sounding's, in the mixed layer with its
+     * shear damped (traj_air_set_mixed_layer() made the table so) */
+    w->wind_e_mps = air[1];
+    w->wind_n_mps = air[2];
     w->sig_w_mps = wind_prior_sigma(s, m, air);
     w->phase = ka;
     w->fixes = j - from;
@@ -728,10 +695,9 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
     gs[g] = wind_prior_sigma(s, m, air);
     wsum += gw[g];
   }
-  double wp2 = 0.0, ref[2];
+  double wp2 = 0.0;
   for (int g = 0; g < TRACKING_GRID; g++)
     wp2 += gw[g] * gs[g] * gs[g];
-  layer_ref(s, ref);
   L->wind_prior_sigma_mps = sqrt(wp2 / wsum);
   L->wind_sigma_mps = L->wind_prior_sigma_mps;
   if (n == 0)
@@ -822,13 +788,8 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
     double sv = 0.0;
     for (int g = 0; g < TRACKING_GRID; g++) {
       double var;
+      /* the error on top of the prior's mean (the air table's wind) */
       gp_at(tr, n, hh, ss, &kw, lam, gh[g], gs[g], true, &bt->grid_e[g], &bt->grid_n[g], &var);
-      /* the error on top of the sounding: the prior's mean's and the posterior's */
-      double air[TRAJ_AIR_COLS], pe, pn;
-      air_at(s, gh[g], air);
-      prior_wind(s, ref, gh[g], air, &pe, &pn);
-      bt->grid_e[g] += pe - air[1];
-      bt->grid_n[g] += pn - air[2];
       bt->grid_h[g] = gh[g];
       sv += gw[g] * var;
     }
@@ -838,10 +799,6 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
     double s_now = wind_prior_sigma(s, m, air);
     gp_at(tr, n, hh, ss, &kw, lam, h_now, s_now, true, &L->wind_east_mps, &L->wind_north_mps,
           &var);
-    double pe, pn;
-    prior_wind(s, ref, h_now, air, &pe, &pn);
-    L->wind_east_mps += pe - air[1];
-    L->wind_north_mps += pn - air[2];
     L->wind_sigma_mps = sqrt(var);
     L->wind_prior_sigma_mps = s_now;
     L->wind_inflation = infl;

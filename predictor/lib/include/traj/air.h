@@ -37,6 +37,16 @@ fp_status_t traj_air_create(traj_air_t *air, const wind_profile_t *w, double alt
 void traj_air_set_wind_sigma(traj_air_t *air, const wind_error_model_t *m, double age_s,
                              double dist_m, double k_eff);
 
+/* The mixed layer of model m (fp/wind_error.h, ml_*; nothing without one)
+ * over a surface at site_msl_m, applied to a table whose sigma column
+ * traj_air_set_wind_sigma() filled: in the lowest ml_depth_m the wind
+ * becomes the prior's mean, the sounding's with its shear about its layer
+ * mean damped (wind_error_ml_mean(); the mean at WIND_ERROR_ML_MEAN_STEP_M
+ * steps of the table), and sigma the spread about it
+ * (wind_error_ml_sigma_factor()), so the sampler (from the first fix on)
+ * and the learner (tracking.c) use one prior.  Call once. */
+void traj_air_set_mixed_layer(traj_air_t *air, const wind_error_model_t *m, double site_msl_m);
+
 /* The sampler's wind deviate wind_error_deviate() (the fitted t's
  * quantile at the normal deviate's probability; fp/wind_error.h) in a
  * table of TRAJ_WIND_DEV_N nodes on [0, 3] (the truncated normal's range;
@@ -54,7 +64,9 @@ double traj_wind_deviate(const wind_error_model_t *m, const double tab[TRAJ_WIND
  * k_eff * sigma(h) (fully correlated in height) give the same variance of
  * the height-mean wind error over [h_lo_m, h_hi_m] as the model's
  * correlated error: the drift variance of a body falling at constant speed
- * through that layer (docs/model.md, "Wind error from data"). */
+ * through that layer (docs/model.md, "Wind error from data"); h_lo_m is
+ * the surface, above which the mixed layer's sigma factor holds
+ * (wind_error_ml_sigma_factor()). */
 double traj_wind_error_k_eff(const wind_error_model_t *m, double age_s, double dist_m,
                              double h_lo_m, double h_hi_m);
 

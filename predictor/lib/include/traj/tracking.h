@@ -133,7 +133,9 @@ typedef struct tracking_learned {
   double rate_trend;          /* d ln k / d ln rho, posterior mean (mission_t.rate_trend:
                                  the prior's; no trend prior: its 0) */
   double rate_trend_sigma, rate_trend_prior_sigma;
-  double wind_east_mps, wind_north_mps; /* mean wind error (track minus sounding) */
+  double wind_east_mps, wind_north_mps; /* mean wind error at the body (track minus
+                                           the prior's mean: the sounding's, its shear
+                                           damped in the mixed layer) */
   double wind_sigma_mps, wind_prior_sigma_mps; /* per component */
   double wind_ratio;          /* posterior / prior sigma over the remaining fall (RMS),
                                  applied to the samples */

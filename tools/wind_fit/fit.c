@@ -626,15 +626,23 @@ void wf_cond_skill(const wf_data_t *w, const wind_error_model_t *m, int flight, 
   *n_cases = nc;
 }
 
-size_t wf_layer_deviates(const wf_data_t *w, const wind_error_model_t *m, int flight,
-                         bool latest_only, double top_m, double *u)
+static void pair_layer_mean(const wf_data_t *w, const wf_pair_t *pp, double depth, double *e,
+                            double *n);
+
+/* wf_layer_deviates() and wf_layer_deviates_ml(): with `ml`, the error
+ * about the layer's prior mean, sigma times its factor and the learner's
+ * correlation; else about the sounding under exp(-d / L). */
+static size_t layer_deviates(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                             bool latest_only, double top_m, bool ml, double *u)
 {
   size_t nu = 0;
   for (size_t p = 0; p < w->n_pairs; p++) {
     const wf_pair_t *pp = &w->pair[p];
     if (!select_flight(flight, pp->flight) || (latest_only && !pp->latest))
       continue;
-    double me = 0.0, mn = 0.0, vc = 0.0;
+    double me = 0.0, mn = 0.0, vc = 0.0, le = 0.0, ln = 0.0;
+    if (ml && m->ml_depth_m > 0.0)
+      pair_layer_mean(w, pp, m->ml_depth_m, &le, &ln);
     size_t k = 0;
     for (size_t i = pp->first; i < pp->first + pp->n; i++) {
       const wf_obs_t *o = &w->obs[i];
@@ -643,10 +651,17 @@ size_t wf_layer_deviates(const wf_data_t *w, const wind_error_model_t *m, int fl
       double s = wind_error_sigma_mps(m, o->age_s, o->dist_m, o->h_m);
       me += o->de_mps;
       mn += o->dn_mps;
+      if (ml) {
+        s *= wind_error_ml_sigma_factor(m, o->h_m);
+        me -= wind_error_ml_mean(m, o->h_m, o->se_mps, le);
+        mn -= wind_error_ml_mean(m, o->h_m, o->sn_mps, ln);
+      }
       for (size_t j = pp->first; j < pp->first + pp->n && w->obs[j].h_m <= top_m; j++) {
         const wf_obs_t *q = &w->obs[j];
-        vc += s * wind_error_sigma_mps(m, q->age_s, q->dist_m, q->h_m) *
-              wind_error_corr(m, o->h_m, q->h_m);
+        double sq = wind_error_sigma_mps(m, q->age_s, q->dist_m, q->h_m);
+        vc += ml ? s * sq * wind_error_ml_sigma_factor(m, q->h_m) *
+                       wind_error_ml_corr(m, o->h_m, q->h_m, 0.0)
+                 : s * sq * wind_error_corr(m, o->h_m, q->h_m);
       }
       k++;
     }
@@ -657,6 +672,18 @@ size_t wf_layer_deviates(const wf_data_t *w, const wind_error_model_t *m, int fl
     u[nu++] = mn / sqrt(vc);
   }
   return nu;
+}
+
+size_t wf_layer_deviates(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                         bool latest_only, double top_m, double *u)
+{
+  return layer_deviates(w, m, flight, latest_only, top_m, false, u);
+}
+
+size_t wf_layer_deviates_ml(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                            bool latest_only, double top_m, double *u)
+{
+  return layer_deviates(w, m, flight, latest_only, top_m, true, u);
 }
 
 double wf_t_unit_logpdf(double x, double nu)

@@ -110,6 +110,10 @@ static double held_out_row(const char *name, const double *v, size_t n, double n
   return llt - lln;
 }
 
+/* The names of wf_tail_layer_top_m's layers. */
+static const char *const tail_layer_name[WF_N_TAIL_LAYERS] = { "whole profile", "0-7 km",
+                                                               "0-3.5 km", "0-1.5 km" };
+
 /* The tails of the standardised errors: per bin (kurtosis) and per pair's
  * layer mean (what a fall integrates): the fitted Student-t nu, a QQ table
  * against the normal and the t, and leave one flight out. */
@@ -117,8 +121,6 @@ static int print_tails(const wf_data_t *w, const wind_error_model_t *m,
                        const wind_error_model_t *lofo, bool latest)
 {
   const double *top_m = wf_tail_layer_top_m;
-  static const char *const top_name[WF_N_TAIL_LAYERS] = { "whole profile", "0-7 km",
-                                                          "0-3.5 km", "0-1.5 km" };
   static const double ps[] = { 0.5, 0.9, 0.97, 0.99 };
   size_t cap = 2 * w->n_pairs + 2;
   double *u = malloc(cap * sizeof *u), *v = malloc(cap * sizeof *v);
@@ -163,7 +165,7 @@ static int print_tails(const wf_data_t *w, const wind_error_model_t *m,
     double r = cov / sqrt((ee / dn - se * se / (dn * dn)) * (nn2 / dn - sn * sn / (dn * dn)));
     memcpy(v, u, n * sizeof *u);
     qsort(v, n, sizeof *v, cmp_abs);
-    printf("  %-14s %5zu  %5.3f %5.2f  %6.2f+-%5.2f %8.4f  %6.2f %5.3f ", top_name[l], n, tf.rms,
+    printf("  %-14s %5zu  %5.3f %5.2f  %6.2f+-%5.2f %8.4f  %6.2f %5.3f ", tail_layer_name[l], n, tf.rms,
            tf.kurtosis, tf.nu, tf.nu_se, (tf.ll_t - tf.ll_normal) / (double)n, tf.nu_free, tf.scale_free);
     for (int k = 0; k < 4; k++)
       printf(" %.2f|%.2f|%.2f", fabs(v[(size_t)(ps[k] * (double)(n - 1))]),
@@ -176,7 +178,7 @@ static int print_tails(const wf_data_t *w, const wind_error_model_t *m,
            "t; dLL per value of the t against the normal):\n");
     for (int l = 0; l < WF_N_TAIL_LAYERS; l++) {
       printf("  layer %s\n  %-22s %5s %6s %8s   p=0.5        0.9          0.97         0.99\n",
-             top_name[l], "held out", "n", "nu", "dLL");
+             tail_layer_name[l], "held out", "n", "nu", "dLL");
       double sum_nu = 0.0, sum_nu2 = 0.0, dll = 0.0;
       size_t n_all = 0;
       for (int f = 0; f < w->n_flights; f++) {
@@ -415,6 +417,57 @@ static void print_rate_trend(const wf_rate_fit_t *r)
          3.0 * r->heldout_rms);
 }
 
+/* The height-mean spread of the layers a fall integrates, youngest pairs:
+ * rms of u (the height-mean error over its model sigma) under the
+ * sampler's exp(-d / L) about the sounding (wf_layer_deviates()) and under
+ * the learner's prior with the layer (wf_layer_deviates_ml()); on all
+ * flights with m and held out with ho (the layer fitted without the
+ * flight). */
+static void print_height_mean_spread(const wf_data_t *w, const wind_error_model_t *m,
+                                     const wind_error_model_t *ho)
+{
+  printf("\n  the height-mean error's spread, youngest pairs: rms of u = the mean over the "
+         "layer over its sigma,\n  exp: the sampler's exp(-d / L) about the sounding; layer: "
+         "the learner's prior (the layer's mean,\n  its sigma factor, wind_error_ml_corr()); "
+         "held out: the model fitted without the flight:\n  %-22s", "");
+  const double *top_m = wf_tail_layer_top_m;
+  for (int l = 0; l < WF_N_TAIL_LAYERS; l++)
+    printf("  %-15s", tail_layer_name[l]);
+  printf("\n  %-22s", "");
+  for (int l = 0; l < WF_N_TAIL_LAYERS; l++)
+    printf("  %7s %7s", "exp", "layer");
+  printf("\n");
+  double *u = malloc(2 * w->n_pairs * sizeof *u);
+  if (!u)
+    return;
+  double tot[WF_N_TAIL_LAYERS][2] = { { 0 } };
+  size_t ntot[WF_N_TAIL_LAYERS][2] = { { 0 } };
+  for (int f = -1; f < w->n_flights && ho; f++) {
+    const wind_error_model_t *mf = f < 0 ? m : &ho[f];
+    printf("  %-22s", f < 0 ? "all flights (in sample)" : w->flight_name[f]);
+    for (int l = 0; l < WF_N_TAIL_LAYERS; l++)
+      for (int k = 0; k < 2; k++) {
+        size_t n = k ? wf_layer_deviates_ml(w, mf, f, true, top_m[l], u)
+                     : wf_layer_deviates(w, mf, f, true, top_m[l], u);
+        double s2 = 0.0;
+        for (size_t i = 0; i < n; i++)
+          s2 += u[i] * u[i];
+        printf(" %7.3f", n ? sqrt(s2 / (double)n) : (double)NAN);
+        if (f >= 0)
+          tot[l][k] += s2, ntot[l][k] += n;
+      }
+    printf("\n");
+  }
+  if (ho) {
+    printf("  %-22s", "all held out");
+    for (int l = 0; l < WF_N_TAIL_LAYERS; l++)
+      for (int k = 0; k < 2; k++)
+        printf(" %7.3f", ntot[l][k] ? sqrt(tot[l][k] / (double)ntot[l][k]) : (double)NAN);
+    printf("\n");
+  }
+  free(u);
+}
+
 /* The mixed layer (wind_fit.h): fitted on each descent's youngest
  * predecessor (the sounding a range uses), on all flights into m and
  * without each flight (lofo, when given) for the held-out skill. */
@@ -484,6 +537,7 @@ static void fit_mixed_layer(const wf_data_t *w, wind_error_model_t *m,
   if (!lofo)
     return;
   static const double hb[] = { 100, 700, 1500, 4000 };
+  static wind_error_model_t ho_m[WF_MAX_FLIGHTS];
   for (int y = 0; y < 2; y++) {
     printf("\n  held out one flight at a time, the layer fitted on the others' %s pairs, "
            "skill on the held-out's\n  youngest pairs (none: the sounding alone; m32(h): the "
@@ -508,6 +562,8 @@ static void fit_mixed_layer(const wf_data_t *w, wind_error_model_t *m,
       wf_ml_spread(w, &mf, f, true, -INFINITY, INFINITY, &ho_sp[f][0]);
       ho_q[f] = mf.ml_sigma_factor = wf_fit_ml_sigma_factor(w, &mf, -2 - f, true);
       wf_ml_spread(w, &mf, f, true, -INFINITY, INFINITY, &ho_sp[f][1]);
+      if (y == 1)
+        ho_m[f] = mf;
       for (int b = 0; b < 3; b++) {
         double rms[WF_ML_KINDS];
         size_t nc;
@@ -547,6 +603,7 @@ static void fit_mixed_layer(const wf_data_t *w, wind_error_model_t *m,
              sqrt(t2[0] / (double)tn), sqrt(t2[1] / (double)tn), ti[0] / (double)tn,
              sqrt(t2[2] / (double)tn), ti[1] / (double)tn);
   }
+  print_height_mean_spread(w, m, ho_m);
   printf("\n  the model's layer: D = %.0f m, f = %.2f, k = %.2f, w = %.2f, q = %.3f (fitted "
          "on all flights' youngest pairs)\n", m->ml_depth_m, m->ml_shear_factor,
          m->ml_coupling, m->ml_common, m->ml_sigma_factor);

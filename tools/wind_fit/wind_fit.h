@@ -99,6 +99,14 @@ void wf_spread(const wf_data_t *w, const wind_error_model_t *m, int flight, doub
  * it wrote. */
 size_t wf_layer_deviates(const wf_data_t *w, const wind_error_model_t *m, int flight,
                          bool latest_only, double top_m, double *u);
+/* The same with the mixed layer (m's ml_*): the error about the layer's
+ * prior mean (wind_error_ml_mean()), sigma times its factor
+ * (wind_error_ml_sigma_factor()) and the learner's correlation
+ * (wind_error_ml_corr(), the Matern of the fitted lengths without a layer):
+ * the height-mean spread of the prior the learner uses, and with
+ * traj_wind_error_k_eff() the sampler's. */
+size_t wf_layer_deviates_ml(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                            bool latest_only, double top_m, double *u);
 
 /* The shape of a sample u[0..n) against a Student t of nu degrees of
  * freedom scaled to unit variance (the Gaussian fit's: same variance), by

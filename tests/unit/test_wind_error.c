@@ -445,6 +445,30 @@ TEST_CASE(sounding_mode_spread_is_sigma_times_fall_time)
                                       s.air.alt0_m + (double)j * s.air.step_m),
              1e-12, "table = k_eff sigma(h)");
   CHECK(s.wind_err_k == k && s.wind_err_model == &wind_error_default);
+  /* inside the mixed layer (traj_air_set_mixed_layer()): sigma times the
+   * layer's factor, the wind the sounding's with its shear about its mean
+   * over the layer damped (the mean from a table of the raw sounding) */
+  const wind_error_model_t *wd = &wind_error_default;
+  CHECK(wd->ml_depth_m > 300.0 && wd->ml_sigma_factor > 0.0);
+  traj_air_t raw;
+  CHECK_OK(traj_air_create(&raw, &m->wind, s.air.alt0_m, s.air.alt0_m + (double)(s.air.n - 1) *
+                                                              s.air.step_m, s.air.step_m, &err));
+  double lme = 0.0, lmn = 0.0;
+  int nl = (int)ceil(wd->ml_depth_m / WIND_ERROR_ML_MEAN_STEP_M);
+  for (int i = 0; i < nl; i++) {
+    double a[TRAJ_AIR_COLS];
+    traj_air_at(&raw, (i + 0.5) * wd->ml_depth_m / nl, a);
+    lme += a[1] / nl, lmn += a[2] / nl;
+  }
+  size_t jl = (size_t)((300.0 - s.air.alt0_m) / s.air.step_m);
+  double hl = s.air.alt0_m + (double)jl * s.air.step_m;
+  CHECK_NEAR(s.air.node[jl][3], k * wd->ml_sigma_factor * wind_error_sigma_mps(wd, age, dist, hl),
+             1e-12, "layer: k_eff q sigma(h)");
+  double fe = wd->ml_shear_factor;
+  CHECK_NEAR(s.air.node[jl][1], lme + fe * (raw.node[jl][1] - lme), 1e-9, "layer: damped east");
+  CHECK_NEAR(s.air.node[jl][2], lmn + fe * (raw.node[jl][2] - lmn), 1e-9, "layer: damped north");
+  CHECK(s.air.node[j][1] == raw.node[j][1]); /* above it: the sounding's */
+  traj_air_destroy(&raw);
   /* a start lower down (re-prediction from a track): fewer independent
    * layers left, a larger k_eff, the deviates scaled by the ratio */
   unc_model_t u;

@@ -66,7 +66,8 @@ double traj_wind_deviate(const wind_error_model_t *m, const double tab[TRAJ_WIND
  * correlated error: the drift variance of a body falling at constant speed
  * through that layer (docs/model.md, "Wind error from data"); h_lo_m is
  * the surface, above which the mixed layer's sigma factor holds
- * (wind_error_ml_sigma_factor()). */
+ * (wind_error_ml_sigma_factor()).  The model's correlation: with a mixed
+ * layer the learner's (wind_error_ml_corr()), else exp(-d / L). */
 double traj_wind_error_k_eff(const wind_error_model_t *m, double age_s, double dist_m,
                              double h_lo_m, double h_hi_m);
 

@@ -61,9 +61,9 @@ static void drain(dds_entity_t rd)
   }
 }
 
-/* Until the monitor decides (a verdict other than "no data") for a
- * helicopter "warmup" where h-0 flies: the pipelines are computed and
- * delivered.  False after timeout seconds. */
+/* Until the monitor decides (a verdict other than "no data") for every
+ * body of the mission for a helicopter "warmup" where h-0 flies: all the
+ * pipelines are computed and delivered.  False after timeout seconds. */
 static bool warm_up(dds_entity_t rd, dds_entity_t wr, double timeout)
 {
   double t0 = fp_mono_s();
@@ -85,8 +85,16 @@ static bool warm_up(dds_entity_t rd, dds_entity_t wr, double timeout)
     while ((n = dds_take(rd, ptrs, info, 64, 64)) > 0) {
       for (int i = 0; i < n; i++) {
         const fp_SafetyAdvisory *a = ptrs[i];
-        decided |= info[i].valid_data && strcmp(a->helicopter_id, "warmup") == 0 &&
-                   a->overall != fp_NO_DATA;
+        if (!info[i].valid_data || strcmp(a->helicopter_id, "warmup") != 0)
+          continue;
+        /* every body of the mission decided, not just the first pipeline
+         * to arrive: AT RISK from the capsule alone would end the warm-up
+         * while the parts' pipelines are still being computed (2 of 55
+         * samples "no data" under the sanitizers) */
+        bool all = a->bodies._length > 0;
+        for (uint32_t b = 0; b < a->bodies._length; b++)
+          all &= a->bodies._buffer[b].verdict != fp_NO_DATA;
+        decided |= all;
       }
       dds_return_loan(rd, ptrs, n);
     }

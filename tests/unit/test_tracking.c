@@ -252,7 +252,7 @@ TEST_CASE(learning_recovers_a_known_trend_of_the_descent_rate_factor)
              "%.3f, prior %.3f), rate %.3f (truth %.3f, sigma %.3f), x%.1f\n", seed, k, h, x,
              L->windows, L->rate_trend, L->rate_trend_sigma, L->rate_trend_prior_sigma,
              L->rate_factor, exp(lnk_true), L->rate_sigma, L->rate_inflation);
-      CHECK(L->on && rq.learn.on && rq.learn.n_rate == TRACKING_GRID);
+      CHECK(L->on && rq.learn.on && rq.learn.n_rate >= 2 && rq.learn.n_rate == rq.learn.n_wind);
       CHECK_NEAR(L->rate_trend_prior_sigma, 0.15, 1e-12, "the mission's 3 sigma / 3");
       CHECK(fabs(L->rate_trend - b_true) <= 3.0 * L->rate_trend_sigma);
       CHECK(L->rate_trend_sigma < L->rate_trend_prior_sigma);
@@ -260,7 +260,7 @@ TEST_CASE(learning_recovers_a_known_trend_of_the_descent_rate_factor)
       /* the profile handed to the pipeline: ln k rises toward the ground
        * (rho grows) by the learned trend over ln rho */
       double gx0 = 0.0, gxt = log(air[0] / air0[0]);
-      double d_prof = rq.learn.rate_dlnk[0] - rq.learn.rate_dlnk[TRACKING_GRID - 1];
+      double d_prof = rq.learn.rate_dlnk[0] - rq.learn.rate_dlnk[rq.learn.n_rate - 1];
       CHECK(d_prof > 0.0);
       CHECK(fabs(d_prof - L->rate_trend * (gx0 - gxt)) <= 0.5 * fabs(d_prof) + 0.01);
       if (seed == 1 && si == 1) {
@@ -324,7 +324,7 @@ static pipe_request_t learn_exact(tracking_t *tr, int stop)
   }
   pipe_request_t rq = pipe_request_from_mission(&mis);
   CHECK_OK(tracking_fill_request(tr, &sc, &mis, 0, &rq, &err));
-  CHECK(rq.learn.on && rq.learn.n_wind == TRACKING_GRID);
+  CHECK(rq.learn.on && rq.learn.n_wind >= 2 && rq.learn.n_wind <= TRACKING_GRID);
   return rq;
 }
 
@@ -344,7 +344,7 @@ TEST_CASE(the_learned_mean_below_the_body_is_the_prior_conditional)
   double h_far = traj_height_agl(&sc, truth_y[stop - 1 - 14]);
   const wind_error_model_t *wm = &wind_error_default;
   int checked = 0, old_outside = 0;
-  for (int g = 0; g < TRACKING_GRID; g++) {
+  for (size_t g = 0; g < rq.learn.n_wind; g++) {
     double h = rq.learn.wind_h_agl_m[g], we, wn;
     if (h > h_now - 200.0)
       continue; /* at the body the value itself: shown by the cases above */
@@ -696,7 +696,7 @@ TEST_CASE(the_mixed_layer_carries_the_wind_seen_in_it_to_the_surface)
     pipe_request_t rq = learn_exact(tr, stop);
     double h_now = traj_height_agl(&sc, tracking_last(tr, 0)->y);
     int checked = 0;
-    for (int g = 0; g < TRACKING_GRID; g++) {
+    for (size_t g = 0; g < rq.learn.n_wind; g++) {
       double h = rq.learn.wind_h_agl_m[g], se, sn;
       if (h > h_now - 100.0)
         continue;
@@ -723,5 +723,85 @@ TEST_CASE(the_mixed_layer_carries_the_wind_seen_in_it_to_the_surface)
   /* without the layer the error near the surface is far off (the
    * sounding's shear there not taken out) */
   CHECK(worst_none > 1.0);
+  teardown();
+}
+
+/*
+ * What is learned changes only with information (issues 18, 19; docs/model.md,
+ * "Why the boundary moves between pipelines"): between two windows the
+ * learned state (the windows' posterior) is the same.  The learned wind
+ * ratio is R = sqrt(N / D) over the remaining fall [0, h], N = int_0^h w v,
+ * D = int_0^h w s^2 (w = sqrt(rho), the time spent at a height; s the
+ * prior sigma; v the posterior variance, never above the inflated prior
+ * lam s^2); evaluated from the body's height h it moves, the windows the
+ * same, by d ln R / dh = (w v / N - w s^2 / D) / 2 and, v lying in
+ * [0, lam s^2] and N = R^2 D, by at most
+ *   |d ln R| <= dh / 2 * w(h) s(h)^2 / D(h) * max(1, lam / R^2),
+ * w, s and D computed here from the sounding and the paper's factors with
+ * a 1 m midpoint rule (independent of the learner's grid): 0.1-0.8 % for
+ * the body 4-18 m lower at 2 km, each step of a rise of 3-4 % per window
+ * that the next window takes back.  Evaluated from where the windows end
+ * (the information), the ratio must stay the same between windows (to
+ * 1e-12: the body within a window of the newest one, the track without
+ * gaps) and within that bound in any case; a new window, information,
+ * moves it beyond twice its fall's bound at some steps.
+ */
+static double ws2_at(double h)
+{
+  double air[TRAJ_AIR_COLS];
+  traj_air_at(&sc.air, h + sc.site_alt_msl_m, air);
+  double s = paper_wind_sigma(&mis, air[1], air[2]);
+  return sqrt(air[0]) * s * s;
+}
+
+TEST_CASE(the_learned_wind_ratio_moves_with_information_not_with_the_body)
+{
+  setup(3.0, -2.0, 1.2);
+  fp_error_t err;
+  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+  CHECK(tr != NULL);
+  double dir, phase;
+  gsl_rng *r = seeded_track(tr, 3, &dir, &phase);
+  int k0 = truth_n / 5;
+  CHECK(feed(tr, r, 0, k0, dir, phase) == k0);
+  double prev_ratio = NAN, prev_h = NAN, worst = 0.0, worst_same = 0.0, worst_new = 0.0;
+  int prev_win = -1, same = 0, beyond_new = 0, added = 0;
+  for (int k = k0; k < truth_n - 30; k++) {
+    CHECK(feed(tr, r, k, k + 1, dir, phase) == 1);
+    pipe_request_t rq = pipe_request_from_mission(&mis);
+    CHECK_OK(tracking_fill_request(tr, &sc, &mis, 0, &rq, &err));
+    const tracking_learned_t *L = tracking_learned(tr, 0);
+    CHECK(rq.learn.wind_ratio == L->wind_ratio);
+    double h = traj_height_agl(&sc, tracking_last(tr, 0)->y);
+    if (prev_win >= 0 && h < prev_h && h > 200.0) {
+      double D = 0.0;
+      for (double z = 0.5; z < h; z += 1.0)
+        D += ws2_at(z);
+      double lam = L->wind_inflation, R = L->wind_ratio;
+      double bound = 0.5 * (prev_h - h) * ws2_at(h) / D * fmax(1.0, lam / (R * R));
+      double step = fabs(log(R / prev_ratio));
+      if (L->windows == prev_win) {
+        worst = fmax(worst, step / bound);
+        worst_same = fmax(worst_same, step);
+        CHECK(step <= bound);
+        CHECK(step <= 1e-12);
+        same++;
+      } else {
+        worst_new = fmax(worst_new, step / bound);
+        beyond_new += step > 2.0 * bound;
+        added++;
+      }
+    }
+    prev_ratio = L->wind_ratio;
+    prev_h = h;
+    prev_win = L->windows;
+  }
+  printf("%d re-predictions between windows: largest |d ln R| %.2g (%.2f of its bound); %d "
+         "new windows, %d beyond twice the bound (largest %.1f)\n",
+         same, worst_same, worst, added, beyond_new, worst_new);
+  CHECK(same > 100 && added > 10);
+  CHECK(beyond_new > 0);
+  gsl_rng_free(r);
+  tracking_destroy(tr);
   teardown();
 }

@@ -41,6 +41,7 @@ typedef struct body_track {
 /* One velocity window of a body's steady fall. */
 typedef struct window {
   double h_m;               /* mean height above the site */
+  double h_end_m;           /* the height at its newest fix */
   double v_down_mps;        /* descent rate */
   double v_e_mps, v_n_mps;  /* horizontal velocity along local east and north */
   double sigma_v_mps;       /* from the fixes' stated position errors */
@@ -448,6 +449,7 @@ static int make_windows(tracking_t *tr, const traj_scenario_t *s, const mission_
       continue; /* not a steady fall: a factor of 25 lies beyond any prior */
     window_t *w = &tr->win[nw % TRACKING_MAX_WINDOWS];
     w->h_m = 0.5 * (ha + hb);
+    w->h_end_m = hb;
     air_at(s, w->h_m, air);
     w->v_down_mps = vdown;
     w->v_e_mps = v[0] * ea[0] + v[1] * ea[1] + v[2] * ea[2];
@@ -631,17 +633,17 @@ static void gp_at(tracking_t *tr, int n, const double *h, const double *sg, cons
  * (heights gh, covariates gx, weights gw), f the regressed function:
  * w^T K_gg w - |L^-1 K_dg w|^2, both lam-scaled. */
 static double weighted_mean_var(tracking_t *tr, int n, const double *h, const double *sg,
-                                const kern_t *k, double lam, const double *gh,
+                                const kern_t *k, double lam, int ng, const double *gh,
                                 const double *gx, const double *gw)
 {
   double *u = tr->kv, prior = 0.0;
   for (int i = 0; i < n; i++) {
     u[i] = 0.0;
-    for (int g = 0; g < TRACKING_GRID; g++)
+    for (int g = 0; g < ng; g++)
       u[i] += gw[g] * lam * kern(k, gh[g], gx[g], h[i], sg[i]);
   }
-  for (int g = 0; g < TRACKING_GRID; g++)
-    for (int q = 0; q < TRACKING_GRID; q++)
+  for (int g = 0; g < ng; g++)
+    for (int q = 0; q < ng; q++)
       prior += gw[g] * gw[q] * lam * kern(k, gh[g], gx[g], gh[q], gx[q]);
   forward(tr->mat, n, u);
   for (int i = 0; i < n; i++)
@@ -669,6 +671,26 @@ static double allan_var(const window_t *w, int n, int which)
     c++;
   }
   return c ? 0.5 * s2 / c : 0.0;
+}
+
+/* The heights of the remaining fall below h_m (TRACKING_GRID_STEP_M...:
+ * fixed to the site) into gh, h_m the last, and each one's share of the
+ * fall's length (the trapezoid rule's weights) into gl; returns how many.
+ * A smooth function of the body's height: as the body falls, only the
+ * last interval shrinks, and a node it passes leaves with weight 0. */
+static int site_grid(double h_m, double gh[TRACKING_GRID], double gl[TRACKING_GRID])
+{
+  int n = 0;
+  double z = 0.0, step = TRACKING_GRID_STEP_M;
+  while (n < TRACKING_GRID - 1 && z < h_m - 0.01) {
+    gh[n++] = z;
+    z += step;
+    step *= TRACKING_GRID_GROWTH;
+  }
+  gh[n++] = h_m;
+  for (int g = 0; g < n; g++)
+    gl[g] = 0.5 * ((g + 1 < n ? gh[g + 1] : gh[g]) - (g > 0 ? gh[g - 1] : gh[g]));
+  return n;
 }
 
 /* Learn body b's factors from its windows into bt->learned and rq->learn. */
@@ -717,19 +739,35 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
   L->rate_trend = b0;
   L->rate_trend_sigma = L->rate_trend_prior_sigma = sb;
   double h_now = traj_height_agl(s, last->y);
-  /* the remaining fall's heights and the time spent at each (~ sqrt rho) */
+  /* the remaining fall as the windows know it: from the newest window's
+   * end, where the information ends, not from the body, which falls up
+   * to one window (TRACKING_WINDOW_S) below it before the next window
+   * completes: evaluated from the body, the same windows' posterior lay
+   * ever farther above the fall, the ratio rose by 3-4 % per window and
+   * fell back at the next (a sawtooth, docs/model.md, "Why the boundary
+   * moves between pipelines"), where the track below the window, not yet
+   * in one, holds the posterior near the body as tight as at the window's
+   * end.  Never more than TRACKING_WINDOW_MAX_S of fall above the body (a
+   * gap, a new phase settling: the information lies too far above) */
+  double h_top = h_now;
+  if (n > 0)
+    h_top = fmax(h_now, fmin(tr->win[n - 1].h_end_m,
+                             h_now + TRACKING_WINDOW_MAX_S * tr->win[n - 1].v_down_mps));
+  /* its heights (fixed to the site: the same windows give the same
+   * posterior there whatever the body's height) and the time spent in
+   * each one's share of the fall (~ sqrt rho times its length) */
   double gh[TRACKING_GRID], gw[TRACKING_GRID], gs[TRACKING_GRID], gx[TRACKING_GRID], wsum = 0.0;
-  for (int g = 0; g < TRACKING_GRID; g++) {
+  int ng = site_grid(fmax(h_top, 1.0), gh, gw);
+  for (int g = 0; g < ng; g++) {
     double air[TRAJ_AIR_COLS];
-    gh[g] = fmax(h_now, 1.0) * g / (TRACKING_GRID - 1);
     air_at(s, gh[g], air);
-    gw[g] = sqrt(air[0]);
+    gw[g] *= sqrt(air[0]);
     gx[g] = trend ? log(air[0] / air0[0]) : 1.0;
     gs[g] = wind_prior_sigma(s, m, air);
     wsum += gw[g];
   }
   double wp2 = 0.0, ref[2];
-  for (int g = 0; g < TRACKING_GRID; g++)
+  for (int g = 0; g < ng; g++)
     wp2 += gw[g] * gs[g] * gs[g];
   layer_ref(s, ref);
   L->wind_prior_sigma_mps = sqrt(wp2 / wsum);
@@ -760,7 +798,7 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
     double infl;
     if (gp_fit(tr, n, hh, xr, tr->noise, ya, NULL, &kr, &lam, &infl)) {
       double sm1 = 0.0, sm2 = 0.0, sv = 0.0, gm[TRACKING_GRID];
-      for (int g = 0; g < TRACKING_GRID; g++) {
+      for (int g = 0; g < ng; g++) {
         double m1, m2, var;
         gp_at(tr, n, hh, xr, &kr, lam, gh[g], gx[g], false, &m1, &m2, &var);
         gm[g] = m1 + (trend ? b0 * gx[g] : 0.0);
@@ -778,7 +816,7 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
        * integrates), not the mean of the variances: a trend's error grows
        * away from the heights flown like a ramp, whose mean variance
        * overstates the mean's by 4/3 */
-      rvar = trend ? weighted_mean_var(tr, n, hh, xr, &kr, lam, gh, gx, gw) / (wsum * wsum)
+      rvar = trend ? weighted_mean_var(tr, n, hh, xr, &kr, lam, ng, gh, gx, gw) / (wsum * wsum)
                    : sv / wsum + fmax(0.0, sm2 / wsum - rmean * rmean);
       L->rate_inflation = infl;
       double m1, m2, var, air[TRAJ_AIR_COLS];
@@ -788,11 +826,11 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
       L->rate_factor = exp(m1 + (trend ? b0 * x_now : 0.0));
       L->rate_sigma = sqrt(var);
       if (trend) {
-        for (int g = 0; g < TRACKING_GRID; g++) {
+        for (int g = 0; g < ng; g++) {
           bt->grid_h[g] = gh[g];
           bt->grid_r[g] = gm[g] - rmean;
         }
-        rq->learn.n_rate = TRACKING_GRID;
+        rq->learn.n_rate = (size_t)ng;
         rq->learn.rate_h_agl_m = bt->grid_h;
         rq->learn.rate_dlnk = bt->grid_r;
         /* the trend's posterior: cov(b, y_i) = lam c2 x_i, c2 inflated */
@@ -820,7 +858,7 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
   double infl;
   if (gp_fit(tr, n, hh, ss, tr->noise, ya, yb, &kw, &lam, &infl)) {
     double sv = 0.0;
-    for (int g = 0; g < TRACKING_GRID; g++) {
+    for (int g = 0; g < ng; g++) {
       double var;
       gp_at(tr, n, hh, ss, &kw, lam, gh[g], gs[g], true, &bt->grid_e[g], &bt->grid_n[g], &var);
       /* the error on top of the sounding: the prior's mean's and the posterior's */
@@ -845,7 +883,7 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
     L->wind_sigma_mps = sqrt(var);
     L->wind_prior_sigma_mps = s_now;
     L->wind_inflation = infl;
-    rq->learn.n_wind = TRACKING_GRID;
+    rq->learn.n_wind = (size_t)ng;
     rq->learn.wind_h_agl_m = bt->grid_h;
     rq->learn.wind_east_mps = bt->grid_e;
     rq->learn.wind_north_mps = bt->grid_n;

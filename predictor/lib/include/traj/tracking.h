@@ -110,8 +110,18 @@ long tracking_rejected(const tracking_t *tr, int body); /* rejected since the re
 /* The wind error's prior sigma per component is never below this (the
  * paper's relative factors give none where the sounding is calm). */
 #define TRACKING_WIND_SIGMA_FLOOR_MPS 0.5
-/* Heights of the remaining fall the posterior is evaluated at. */
-#define TRACKING_GRID 32
+/* The heights of the remaining fall the posterior is evaluated at: fixed
+ * to the site, not to the body (docs/model.md, "Why the boundary moves
+ * between pipelines"): 0, then steps of TRACKING_GRID_STEP_M growing by
+ * TRACKING_GRID_GROWTH each (20 m at the surface, 140 m at 2 km, 620 m at
+ * 10 km), those below the body and the body's height the last; at most
+ * TRACKING_GRID of them (the last step reaches beyond 70 km).  Laid anew
+ * from the body's height at every fix, the same windows gave another
+ * quadrature of the remaining fall each time, and the learned wind ratio
+ * wobbled by +-1.5 % between windows. */
+#define TRACKING_GRID 96
+#define TRACKING_GRID_STEP_M 20.0
+#define TRACKING_GRID_GROWTH 1.06
 
 /* What a body's track has taught, as the last tracking_fill_request()
  * computed it: the posterior at the body's height (what the heights flown

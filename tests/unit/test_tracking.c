@@ -744,7 +744,9 @@ TEST_CASE(the_mixed_layer_carries_the_wind_seen_in_it_to_the_surface)
  * (the information), the ratio must stay the same between windows (to
  * 1e-12: the body within a window of the newest one, the track without
  * gaps) and within that bound in any case; a new window, information,
- * moves it beyond twice its fall's bound at some steps.
+ * moves it beyond twice its fall's bound at some steps.  After a gap of
+ * 40 s (TRACKING_WINDOW_MAX_S past the newest window) the fall is the
+ * body's again: the same windows farther above it, the ratio wider.
  */
 static double ws2_at(double h)
 {
@@ -801,6 +803,23 @@ TEST_CASE(the_learned_wind_ratio_moves_with_information_not_with_the_body)
          same, worst_same, worst, added, beyond_new, worst_new);
   CHECK(same > 100 && added > 10);
   CHECK(beyond_new > 0);
+  /* a gap of 40 s (no window formed across it): the information lies far
+   * above, the remaining fall is the body's again, farther from the
+   * windows: the ratio no smaller than before the gap, never narrower */
+  gsl_rng_set(r, 5);
+  tracking_reset(tr);
+  int stop = truth_n / 2;
+  CHECK(feed(tr, r, 0, stop, dir, phase) == stop);
+  pipe_request_t q = pipe_request_from_mission(&mis);
+  CHECK_OK(tracking_fill_request(tr, &sc, &mis, 0, &q, &err));
+  tracking_learned_t before = *tracking_learned(tr, 0);
+  CHECK(feed(tr, r, stop + 40, stop + 41, dir, phase) == 1);
+  CHECK_OK(tracking_fill_request(tr, &sc, &mis, 0, &q, &err));
+  const tracking_learned_t *after = tracking_learned(tr, 0);
+  printf("a 40 s gap: %d windows, ratio %.4f -> %.4f\n", after->windows, before.wind_ratio,
+         after->wind_ratio);
+  CHECK(after->windows == before.windows);
+  CHECK(after->wind_ratio > before.wind_ratio * (1.0 + 1e-6));
   gsl_rng_free(r);
   tracking_destroy(tr);
   teardown();

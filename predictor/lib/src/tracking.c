@@ -41,7 +41,7 @@ typedef struct body_track {
 /* One velocity window of a body's steady fall. */
 typedef struct window {
   double h_m;               /* mean height above the site */
-  double h_end_m;           /* the height at its newest fix */
+  double h_end_m, t_end_s;  /* the height and time of its newest fix */
   double v_down_mps;        /* descent rate */
   double v_e_mps, v_n_mps;  /* horizontal velocity along local east and north */
   double sigma_v_mps;       /* from the fixes' stated position errors */
@@ -450,6 +450,7 @@ static int make_windows(tracking_t *tr, const traj_scenario_t *s, const mission_
     window_t *w = &tr->win[nw % TRACKING_MAX_WINDOWS];
     w->h_m = 0.5 * (ha + hb);
     w->h_end_m = hb;
+    w->t_end_s = b->t_s;
     air_at(s, w->h_m, air);
     w->v_down_mps = vdown;
     w->v_e_mps = v[0] * ea[0] + v[1] * ea[1] + v[2] * ea[2];
@@ -747,12 +748,17 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
    * fell back at the next (a sawtooth, docs/model.md, "Why the boundary
    * moves between pipelines"), where the track below the window, not yet
    * in one, holds the posterior near the body as tight as at the window's
-   * end.  Never more than TRACKING_WINDOW_MAX_S of fall above the body (a
-   * gap, a new phase settling: the information lies too far above) */
+   * end.  The next window completes within TRACKING_WINDOW_S (and a fix);
+   * when none has for longer (a gap, a new phase settling: the
+   * information lies too far above), the top moves to the body linearly
+   * in time, reaching it TRACKING_WINDOW_MAX_S after the window's end */
   double h_top = h_now;
-  if (n > 0)
-    h_top = fmax(h_now, fmin(tr->win[n - 1].h_end_m,
-                             h_now + TRACKING_WINDOW_MAX_S * tr->win[n - 1].v_down_mps));
+  if (n > 0) {
+    const window_t *wn = &tr->win[n - 1];
+    double a = (TRACKING_WINDOW_MAX_S - (last->t_s - wn->t_end_s)) /
+               (TRACKING_WINDOW_MAX_S - TRACKING_WINDOW_S - 1.0);
+    h_top = h_now + fmax(0.0, wn->h_end_m - h_now) * fmin(1.0, fmax(0.0, a));
+  }
   /* its heights (fixed to the site: the same windows give the same
    * posterior there whatever the body's height) and the time spent in
    * each one's share of the fall (~ sqrt rho times its length) */

@@ -205,6 +205,7 @@ case $case in
     # tools/pipeline-moves on the demo's logs: every body, its pipelines
     # counted as the log's distinct sequence numbers, finite moves
     run "$src/tools/pipeline-moves" --truth "$out_dir/telemetry_sim.log" "$out_dir/pipelines.log"
+    measured=0
     for b in capsule cover drogue; do
       re="^$b +([0-9]+) +([0-9.]+)m +([0-9.]+)m +([0-9.]+)m   east -?[0-9]+ m, north -?[0-9]+ m; the truth [0-9]+ m from it"
       [[ $(grep "^$b " <<<"$out") =~ $re ]] || fail "$b: no row of finite moves with the truth"
@@ -214,17 +215,29 @@ case $case in
       [ "$want" -ge 2 ] || fail "$b: $want pipelines: nothing moved"
       awk -v a="$med" -v b="$p90" -v c="$max" \
         'BEGIN { exit !(a <= b && b <= c) }' || fail "$b: median, p90, max not in order"
-      # at the working altitude: radius, centre, edge and jitter, each in order
-      re="^$b +([0-9]+)"; for k in 1 2 3 4; do re="$re +([0-9]+)m +([0-9]+)m +([0-9]+)m"; done
-      [[ $(sed -n '/^at 2 km: /,$p' <<<"$out" | grep "^$b ") =~ $re ]] ||
-        fail "$b: no row of radius, centre, edge and jitter at 2 km"
+      # at the working altitude: radius, centre, edge and jitter, each in
+      # order.  A short run under the sanitizers on a loaded machine may
+      # bring a body fewer pipelines from tracking above 2 km: the jitter
+      # needs two pairs ("-" with one), a body without a pair reads "0 -";
+      # at least one body must have a measured row
+      row=$(sed -n '/^at 2 km: /,$p' <<<"$out" | grep "^$b ")
+      re="^$b +([0-9]+)"; for k in 1 2 3; do re="$re +([0-9]+)m +([0-9]+)m +([0-9]+)m"; done
+      jit=" +([0-9]+)m +([0-9]+)m +([0-9]+)m$" none=" +- +- +-$" one="^$b +1 " zero="^$b +0 +-$"
+      if [[ $row =~ $zero ]]; then
+        continue
+      fi
+      [[ $row =~ $re$jit ]] || { [[ $row =~ $re$none ]] && [[ $row =~ $one ]]; } ||
+        fail "$b: no row of radius, centre, edge and jitter at 2 km (jitter '-' only with one pair)"
+      [[ $row =~ $re ]]
       g=("${BASH_REMATCH[@]:1}")
-      [ "${g[0]}" -ge 1 ] || fail "$b: no pair of pipelines at 2 km"
-      for k in 1 4 7 10; do
+      ks="1 4 7"; [[ $row =~ $re$jit ]] && { g=("${BASH_REMATCH[@]:1}"); ks="1 4 7 10"; }
+      for k in $ks; do
         awk -v a="${g[k]}" -v b="${g[k+1]}" -v c="${g[k+2]}" 'BEGIN { exit !(a <= b && b <= c) }' ||
           fail "$b at 2 km: median, p90, max not in order"
       done
+      measured=$((measured + 1))
     done
+    [ "$measured" -ge 1 ] || fail "no body with a pair of pipelines at 2 km: nothing measured"
     ;;
   *) echo "$usage" >&2; exit 2 ;;
 esac

@@ -68,6 +68,13 @@ double wind_error_ml_corr(const wind_error_model_t *m, double h1_agl_m, double h
   return in1 != in2 ? m->ml_coupling * r : r;
 }
 
+double wind_error_sampler_corr(const wind_error_model_t *m, double h1_agl_m, double h2_agl_m,
+                               double site_msl_m)
+{
+  return m->ml_depth_m > 0.0 ? wind_error_ml_corr(m, h1_agl_m, h2_agl_m, site_msl_m)
+                             : wind_error_corr(m, h1_agl_m + site_msl_m, h2_agl_m + site_msl_m);
+}
+
 double wind_error_ml_mean(const wind_error_model_t *m, double h_agl_m, double w_h,
                           double w_mean)
 {

@@ -666,6 +666,107 @@ TEST_CASE(fit_recovers_a_known_nu)
   CHECK(one.nu_se < 1.5 && one.ll_t > one.ll_normal);
   /* the free scale agrees with the fixed unit variance: the sigma is right */
   CHECK_NEAR(one.scale_free, 1.0, 0.05, "scale: 3000 values of a t, sd of the sd ~2 %");
+  /* without a layer the sampler's spread is exp(-d / L): the fit the same
+   * as the one before */
+  wf_tail_fit_t before;
+  wf_fit_model_nu_exp(&w, &fit, -1, &before);
+  CHECK(before.nu == pooled.nu);
+  wf_data_free(&w);
+
+  /* With a mixed layer nu is fitted under the sampler's spread model (the
+   * layer's damped mean, its sigma factor, wind_error_sampler_corr()):
+   * pairs drawn from exactly that law, a t of 4.6 per pair (the scale
+   * mixture shared over heights) on a Gaussian of that covariance
+   * (Cholesky), plus the layer's mean (f - 1)(s - s_mean) about a sounding
+   * sheared per pair.  The fit recovers nu; the deviates about the sounding
+   * under exp(-d / L) (the spread model before) are off in the layers
+   * reaching into the mixed layer, and the old way's nu with them. */
+  enum { NB = 40, NP = 1500 };
+  const double bin = 250.0, D = 1000.0, f = 0.2, q = 1.4;
+  wind_error_model_t ml = constant_model(1.1, 600.0);
+  ml.nu = 4.6;
+  ml.ml_depth_m = D, ml.ml_shear_factor = f, ml.ml_sigma_factor = q;
+  CHECK_OK(wind_error_validate(&ml, "synthetic", &err));
+  static double cov[NB * NB];
+  double hb[NB];
+  for (int i = 0; i < NB; i++)
+    hb[i] = (i + 0.5) * bin;
+  for (int i = 0; i < NB; i++)
+    for (int j = 0; j < NB; j++)
+      cov[i * NB + j] = wind_error_sigma_mps(&ml, 600.0, 3e4, hb[i]) *
+                        wind_error_ml_sigma_factor(&ml, hb[i]) *
+                        wind_error_sigma_mps(&ml, 600.0, 3e4, hb[j]) *
+                        wind_error_ml_sigma_factor(&ml, hb[j]) *
+                        wind_error_sampler_corr(&ml, hb[i], hb[j], 0.0);
+  gsl_matrix_view cv = gsl_matrix_view_array(cov, NB, NB);
+  CHECK(gsl_linalg_cholesky_decomp1(&cv.matrix) == GSL_SUCCESS);
+  gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(r, 4411);
+  memset(&w, 0, sizeof w);
+  w.bin_m = bin;
+  w.n_flights = 5;
+  w.obs = malloc(NP * NB * sizeof *w.obs);
+  w.pair = malloc(NP * sizeof *w.pair);
+  for (size_t p = 0; p < NP; p++) {
+    w.pair[p] = (wf_pair_t){ (int)(p % 5), p, p, p * NB, NB, 600.0, 3e4, true };
+    double k[2], z[2][NB], e[2][NB], s0[2], g[2], mean[2];
+    for (int c = 0; c < 2; c++) {
+      k[c] = sqrt((ml.nu - 2.0) / gsl_ran_chisq(r, ml.nu));
+      for (int i = 0; i < NB; i++)
+        z[c][i] = gsl_ran_ugaussian(r);
+      for (int i = 0; i < NB; i++) {
+        e[c][i] = 0.0;
+        for (int j = 0; j <= i; j++)
+          e[c][i] += gsl_matrix_get(&cv.matrix, (size_t)i, (size_t)j) * z[c][j];
+        e[c][i] *= k[c];
+      }
+      /* the sounding: linear in height, 8 m/s per km of shear at most; its
+       * mean over the layer as the fit takes it (10 m steps, the profile
+       * linear between the bins and held below the lowest) */
+      s0[c] = gsl_ran_gaussian(r, 5.0);
+      g[c] = gsl_ran_flat(r, -8e-3, 8e-3);
+      mean[c] = 0.0;
+      int ns = (int)ceil(D / WIND_ERROR_ML_MEAN_STEP_M);
+      for (int i = 0; i < ns; i++)
+        mean[c] += (s0[c] + g[c] * fmax((i + 0.5) * D / ns, hb[0])) / ns;
+    }
+    for (int i = 0; i < NB; i++) {
+      double se = s0[0] + g[0] * hb[i], sn = s0[1] + g[1] * hb[i];
+      w.obs[w.n_obs++] = (wf_obs_t){ 600.0, 3e4, hb[i],
+                                     e[0][i] + wind_error_ml_mean(&ml, hb[i], se, mean[0]),
+                                     e[1][i] + wind_error_ml_mean(&ml, hb[i], sn, mean[1]),
+                                     se, sn };
+    }
+  }
+  w.n_pairs = NP;
+  gsl_rng_free(r);
+  wf_tail_fit_t with_ml, old_way;
+  CHECK(wf_fit_model_nu(&w, &ml, -1, &with_ml) == 2 * NP * WF_N_TAIL_LAYERS);
+  wf_fit_model_nu_exp(&w, &ml, -1, &old_way);
+  double *ul = malloc(2 * NP * sizeof *ul), *ue = malloc(2 * NP * sizeof *ue);
+  size_t nl = wf_layer_deviates_sampler(&w, &ml, -1, true, 1500.0, ul);
+  size_t ne = wf_layer_deviates(&w, &ml, -1, true, 1500.0, ue);
+  double rl = 0.0, re = 0.0;
+  for (size_t i = 0; i < nl; i++)
+    rl += ul[i] * ul[i];
+  for (size_t i = 0; i < ne; i++)
+    re += ue[i] * ue[i];
+  rl = sqrt(rl / (double)nl), re = sqrt(re / (double)ne);
+  wf_tail_fit_t whole;
+  size_t nw = wf_layer_deviates_sampler(&w, &ml, -1, true, INFINITY, ul);
+  wf_fit_nu(ul, nw, &whole);
+  free(ul);
+  free(ue);
+  printf("mixed layer (D %.0f m, f %.1f, q %.1f): nu %.2f pooled (4.6; whole profile %.2f +- "
+         "%.2f), rms of the 0-1.5 km deviates %.3f (exp about the sounding: %.3f, its nu "
+         "%.2f)\n", D, f, q, with_ml.nu, whole.nu, whole.nu_se, rl, re, old_way.nu);
+  CHECK(nl == 2 * NP && ne == 2 * NP);
+  /* 3000 values: the unit variance within 3 sd of an rms of a t of 4.6
+   * (its kurtosis ~7: sd of the rms some 2.2 %) */
+  CHECK_NEAR(rl, 1.0, 0.07, "the sampler's deviates: unit variance");
+  CHECK(re > 1.08); /* q and the layer's shear unmodelled: 1.15 at this seed, 3 sd above 1 */
+  CHECK_NEAR(with_ml.nu, 4.6, 3 * whole.nu_se, "nu under the sampler's spread");
+  CHECK(fabs(old_way.nu - 4.6) > fabs(with_ml.nu - 4.6));
   wf_data_free(&w);
 }
 

@@ -629,12 +629,18 @@ void wf_cond_skill(const wf_data_t *w, const wind_error_model_t *m, int flight, 
 static void pair_layer_mean(const wf_data_t *w, const wf_pair_t *pp, double depth, double *e,
                             double *n);
 
-/* wf_layer_deviates() and wf_layer_deviates_ml(): with `ml`, the error
- * about the layer's prior mean, sigma times its factor and the learner's
- * correlation; else about the sounding under exp(-d / L). */
+/* The correlation of layer_deviates(). */
+typedef enum { DEV_EXP, DEV_LEARNER, DEV_SAMPLER } dev_corr_t;
+
+/* wf_layer_deviates(), wf_layer_deviates_ml() and wf_layer_deviates_sampler():
+ * DEV_EXP about the sounding under exp(-d / L); else the error about the
+ * layer's prior mean, sigma times its factor, and the learner's correlation
+ * (DEV_LEARNER, wind_error_ml_corr()) or the sampler's (DEV_SAMPLER,
+ * wind_error_sampler_corr()). */
 static size_t layer_deviates(const wf_data_t *w, const wind_error_model_t *m, int flight,
-                             bool latest_only, double top_m, bool ml, double *u)
+                             bool latest_only, double top_m, dev_corr_t kind, double *u)
 {
+  bool ml = kind != DEV_EXP;
   size_t nu = 0;
   for (size_t p = 0; p < w->n_pairs; p++) {
     const wf_pair_t *pp = &w->pair[p];
@@ -659,9 +665,10 @@ static size_t layer_deviates(const wf_data_t *w, const wind_error_model_t *m, in
       for (size_t j = pp->first; j < pp->first + pp->n && w->obs[j].h_m <= top_m; j++) {
         const wf_obs_t *q = &w->obs[j];
         double sq = wind_error_sigma_mps(m, q->age_s, q->dist_m, q->h_m);
-        vc += ml ? s * sq * wind_error_ml_sigma_factor(m, q->h_m) *
-                       wind_error_ml_corr(m, o->h_m, q->h_m, 0.0)
-                 : s * sq * wind_error_corr(m, o->h_m, q->h_m);
+        vc += kind == DEV_EXP ? s * sq * wind_error_corr(m, o->h_m, q->h_m)
+              : s * sq * wind_error_ml_sigma_factor(m, q->h_m) *
+                    (kind == DEV_LEARNER ? wind_error_ml_corr(m, o->h_m, q->h_m, 0.0)
+                                         : wind_error_sampler_corr(m, o->h_m, q->h_m, 0.0));
       }
       k++;
     }
@@ -677,13 +684,19 @@ static size_t layer_deviates(const wf_data_t *w, const wind_error_model_t *m, in
 size_t wf_layer_deviates(const wf_data_t *w, const wind_error_model_t *m, int flight,
                          bool latest_only, double top_m, double *u)
 {
-  return layer_deviates(w, m, flight, latest_only, top_m, false, u);
+  return layer_deviates(w, m, flight, latest_only, top_m, DEV_EXP, u);
 }
 
 size_t wf_layer_deviates_ml(const wf_data_t *w, const wind_error_model_t *m, int flight,
                             bool latest_only, double top_m, double *u)
 {
-  return layer_deviates(w, m, flight, latest_only, top_m, true, u);
+  return layer_deviates(w, m, flight, latest_only, top_m, DEV_LEARNER, u);
+}
+
+size_t wf_layer_deviates_sampler(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                                 bool latest_only, double top_m, double *u)
+{
+  return layer_deviates(w, m, flight, latest_only, top_m, DEV_SAMPLER, u);
 }
 
 double wf_t_unit_logpdf(double x, double nu)
@@ -789,8 +802,8 @@ void wf_fit_nu(const double *u, size_t n, wf_tail_fit_t *out)
 
 const double wf_tail_layer_top_m[WF_N_TAIL_LAYERS] = { INFINITY, 7000.0, 3500.0, 1500.0 };
 
-size_t wf_fit_model_nu(const wf_data_t *w, const wind_error_model_t *m, int flight,
-                       wf_tail_fit_t *out)
+static size_t fit_model_nu(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                           dev_corr_t kind, wf_tail_fit_t *out)
 {
   memset(out, 0, sizeof *out);
   size_t per = 2 * w->n_pairs, n = 0;
@@ -798,11 +811,23 @@ size_t wf_fit_model_nu(const wf_data_t *w, const wind_error_model_t *m, int flig
   if (!u)
     return 0;
   for (int l = 0; l < WF_N_TAIL_LAYERS; l++)
-    n += wf_layer_deviates(w, m, flight, true, wf_tail_layer_top_m[l], u + n);
+    n += layer_deviates(w, m, flight, true, wf_tail_layer_top_m[l], kind, u + n);
   if (n > 0)
     wf_fit_nu(u, n, out);
   free(u);
   return n;
+}
+
+size_t wf_fit_model_nu(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                       wf_tail_fit_t *out)
+{
+  return fit_model_nu(w, m, flight, DEV_SAMPLER, out);
+}
+
+size_t wf_fit_model_nu_exp(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                           wf_tail_fit_t *out)
+{
+  return fit_model_nu(w, m, flight, DEV_EXP, out);
 }
 
 fp_status_t wf_write_c(const wind_error_model_t *m, const char *path, const char *command,

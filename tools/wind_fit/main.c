@@ -202,36 +202,51 @@ static int print_tails(const wf_data_t *w, const wind_error_model_t *m,
   return 0;
 }
 
-/* The model's nu (wf_fit_model_nu()) on all flights into m->nu, its
- * jackknife over flights into m->nu_se, and the held-out check: each
- * flight's layer deviates (youngest predecessors, the layers pooled)
- * under the nu and the sigma fitted without it. */
+/* The model's nu (wf_fit_model_nu(): the sampler's spread model, m's mixed
+ * layer fitted first) on all flights into m->nu, its jackknife over flights
+ * into m->nu_se, and the held-out check: each flight's deviates (youngest
+ * predecessors, the layers pooled, under the sampler's spread model of the
+ * model fitted without it, its layer too) under the nu fitted without it,
+ * this way and the way before (on the deviates under exp(-d / L) about the
+ * sounding, wf_fit_model_nu_exp()). */
 static void fit_model_nu(const wf_data_t *w, wind_error_model_t *m,
                          const wind_error_model_t *lofo)
 {
   static const double ps[] = { 0.5, 0.9, 0.97, 0.99 };
-  wf_tail_fit_t tf;
+  wf_tail_fit_t tf, te;
   wf_fit_model_nu(w, m, -1, &tf);
+  wf_fit_model_nu_exp(w, m, -1, &te);
   m->nu = tf.nu < WF_NU_MAX ? tf.nu : 0.0;
-  printf("\nthe model's nu: youngest predecessors, the %d layers pooled: nu = %.2f (+- %.2f "
-         "as if independent), %zu values, dLL per value %.4f\n", WF_N_TAIL_LAYERS, tf.nu,
-         tf.nu_se, tf.n, (tf.ll_t - tf.ll_normal) / (double)(tf.n ? tf.n : 1));
+  printf("\nthe model's nu: youngest predecessors, the %d layers pooled, the sampler's spread "
+         "(the layer's mean and q,\nwind_error_sampler_corr()): nu = %.2f (+- %.2f as if "
+         "independent), %zu values, dLL per value %.4f\n(on the deviates under exp(-d / L) "
+         "about the sounding, the fit before: nu = %.2f, dLL per value %.4f)\n",
+         WF_N_TAIL_LAYERS, tf.nu, tf.nu_se, tf.n,
+         (tf.ll_t - tf.ll_normal) / (double)(tf.n ? tf.n : 1), te.nu,
+         (te.ll_t - te.ll_normal) / (double)(te.n ? te.n : 1));
   if (!lofo)
     return;
-  printf("held out (nu and sigma fitted on the other flights; the held-out flight's values "
-         "inside the two-sided p quantile, normal | t):\n");
-  printf("  %-22s %5s %6s %8s   p=0.5        0.9          0.97         0.99\n", "held out",
-         "n", "nu", "dLL");
+  printf("held out (nu, sigma and the layer fitted on the other flights; the held-out "
+         "flight's sampler deviates\ninside the two-sided p quantile, normal | t; exp nu, "
+         "exp dLL: nu fitted the way before, its dLL\non the same deviates):\n");
+  printf("  %-22s %5s %6s %8s   p=0.5        0.9          0.97         0.99        %6s %8s\n",
+         "held out", "n", "nu", "dLL", "exp nu", "exp dLL");
   size_t cap = 2 * w->n_pairs * WF_N_TAIL_LAYERS + 1, n_all = 0;
-  double *v = malloc(cap * sizeof *v), sum = 0.0, sum2 = 0.0, dll = 0.0;
+  double *v = malloc(cap * sizeof *v), sum = 0.0, sum2 = 0.0, dll = 0.0, dll_e = 0.0;
   size_t in_n[4] = { 0 }, in_t[4] = { 0 };
   for (int f = 0; v && f < w->n_flights; f++) {
-    wf_tail_fit_t lf;
+    wf_tail_fit_t lf, le;
     wf_fit_model_nu(w, &lofo[f], -2 - f, &lf);
+    wf_fit_model_nu_exp(w, &lofo[f], -2 - f, &le);
     size_t nh = 0;
     for (int l = 0; l < WF_N_TAIL_LAYERS; l++)
-      nh += wf_layer_deviates(w, &lofo[f], f, true, wf_tail_layer_top_m[l], v + nh);
+      nh += wf_layer_deviates_sampler(w, &lofo[f], f, true, wf_tail_layer_top_m[l], v + nh);
     dll += held_out_row(w->flight_name[f], v, nh, lf.nu, ps, in_n, in_t);
+    double de = 0.0;
+    for (size_t i = 0; i < nh; i++)
+      de += wf_t_unit_logpdf(v[i], le.nu) - wf_t_unit_logpdf(v[i], INFINITY);
+    printf("  %-22s %73s %6.2f %8.4f\n", "", "", le.nu, nh ? de / (double)nh : (double)NAN);
+    dll_e += de;
     sum += lf.nu, sum2 += lf.nu * lf.nu, n_all += nh;
   }
   free(v);
@@ -242,7 +257,9 @@ static void fit_model_nu(const wf_data_t *w, wind_error_model_t *m,
   for (int j = 0; j < 4; j++)
     printf("  %.3f|%.3f", n_all ? (double)in_n[j] / (double)n_all : (double)NAN,
            n_all ? (double)in_t[j] / (double)n_all : (double)NAN);
-  printf("\n  nu = %.2f +- %.2f (jackknife over flights)\n", m->nu, m->nu_se);
+  printf("\n  held out, nu fitted the way before: dLL per value %.4f (this way %.4f)\n",
+         n_all ? dll_e / (double)n_all : (double)NAN, n_all ? dll / (double)n_all : (double)NAN);
+  printf("  nu = %.2f +- %.2f (jackknife over flights)\n", m->nu, m->nu_se);
 }
 
 /* The layer above the body whose mean error the ceiling carries down. */
@@ -604,6 +621,10 @@ static void fit_mixed_layer(const wf_data_t *w, wind_error_model_t *m,
              sqrt(t2[2] / (double)tn), ti[1] / (double)tn);
   }
   print_height_mean_spread(w, m, ho_m);
+  /* each flight's model with the layer fitted without it (its youngest
+   * pairs), for nu's held-out check */
+  for (int f = 0; f < w->n_flights; f++)
+    lofo[f] = ho_m[f];
   printf("\n  the model's layer: D = %.0f m, f = %.2f, k = %.2f, w = %.2f, q = %.3f (fitted "
          "on all flights' youngest pairs)\n", m->ml_depth_m, m->ml_shear_factor,
          m->ml_coupling, m->ml_common, m->ml_sigma_factor);
@@ -825,10 +846,12 @@ int main(int argc, char **argv)
     wf_data_free(&w);
     return 1;
   }
-  fit_model_nu(&w, &m, nl > 1 ? lofo : NULL);
   print_rate_trend(&rf);
+  /* the mixed layer first: nu is fitted under the sampler's spread, the
+   * layer's (its fit does not depend on nu) */
   fit_mixed_layer(&wml, &m, nl > 1 ? lofo : NULL);
   wf_data_free(&wml);
+  fit_model_nu(&w, &m, nl > 1 ? lofo : NULL);
   if (out) {
     char cmd[4400];
     snprintf(cmd, sizeof cmd, "fp_wind_fit DIR --out %s --bin %g  (DIR: the shared "

@@ -107,6 +107,13 @@ size_t wf_layer_deviates(const wf_data_t *w, const wind_error_model_t *m, int fl
  * traj_wind_error_k_eff() the sampler's. */
 size_t wf_layer_deviates_ml(const wf_data_t *w, const wind_error_model_t *m, int flight,
                             bool latest_only, double top_m, double *u);
+/* The same under the sampler's spread model: the layer's prior mean and
+ * sigma factor where m has a layer, the correlation
+ * wind_error_sampler_corr() (traj_wind_error_k_eff()'s): the deviate the
+ * sampler's one t per fall stands for.  Without a layer it is
+ * wf_layer_deviates(); with one, wf_layer_deviates_ml(). */
+size_t wf_layer_deviates_sampler(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                                 bool latest_only, double top_m, double *u);
 
 /* The shape of a sample u[0..n) against a Student t of nu degrees of
  * freedom scaled to unit variance (the Gaussian fit's: same variance), by
@@ -132,7 +139,9 @@ void wf_fit_nu(const double *u, size_t n, wf_tail_fit_t *out);
 extern const double wf_tail_layer_top_m[WF_N_TAIL_LAYERS];
 
 /* The model's nu: the unit-variance t fitted (wf_fit_nu()) to the layer
- * deviates of every layer of wf_tail_layer_top_m pooled (a composite
+ * deviates under the sampler's spread model (wf_layer_deviates_sampler():
+ * with m's mixed layer, so fit it first) of every layer of
+ * wf_tail_layer_top_m pooled (a composite
  * likelihood: the layers of one pair are nested, so nu_se understates),
  * for each descent's youngest predecessor only: the sounding a range (and
  * the hindcast) uses, whose errors are heavier-tailed than those of the
@@ -140,6 +149,12 @@ extern const double wf_tail_layer_top_m[WF_N_TAIL_LAYERS];
  * wf_spread().  Returns the values used (0: none, *out zeroed). */
 size_t wf_fit_model_nu(const wf_data_t *w, const wind_error_model_t *m, int flight,
                        wf_tail_fit_t *out);
+/* The same on the deviates about the sounding under exp(-d / L)
+ * (wf_layer_deviates(): m's layer ignored), the spread model nu was fitted
+ * on before the sampler took the layer's (kept for the held-out
+ * comparison). */
+size_t wf_fit_model_nu_exp(const wf_data_t *w, const wind_error_model_t *m, int flight,
+                           wf_tail_fit_t *out);
 
 /* Log-density of the unit-variance Student t with nu > 2 at x (nu >=
  * WF_NU_MAX or infinite: the standard normal's). */

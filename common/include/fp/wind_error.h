@@ -120,6 +120,13 @@ double wind_error_ml_height(const wind_error_model_t *m, double h_agl_m);
 double wind_error_ml_corr(const wind_error_model_t *m, double h1_agl_m, double h2_agl_m,
                           double site_msl_m);
 
+/* The correlation the sampler's height-mean deviate is scaled under
+ * (traj_wind_error_k_eff()) and the model's nu is fitted on
+ * (tools/wind_fit, wf_fit_model_nu()): with a mixed layer the learner's,
+ * wind_error_ml_corr(); without one exp(-d / L), wind_error_corr(). */
+double wind_error_sampler_corr(const wind_error_model_t *m, double h1_agl_m, double h2_agl_m,
+                               double site_msl_m);
+
 /* The mixed layer's prior mean of the error at height h above the surface
  * (per component): the truth's wind in the layer departs from the layer's
  * mean only by ml_shear_factor f times the sounding's departure, so the

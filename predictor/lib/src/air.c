@@ -135,12 +135,9 @@ double traj_wind_error_k_eff(const wind_error_model_t *m, double age_s, double d
    * layer decoupled, the Matern of the fitted lengths), so the sampler's
    * height-mean spread is the learner's (held out it is the nearer to the
    * data: docs/model.md, "The mixed layer"); else exp(-d / L) */
-  bool ml = m->ml_depth_m > 0.0;
   for (int i = 0; i < N; i++)
     for (int j = 0; j < N; j++)
-      var += s[i] * s[j] *
-             (ml ? wind_error_ml_corr(m, h[i] - h_lo_m, h[j] - h_lo_m, h_lo_m)
-                 : wind_error_corr(m, h[i], h[j]));
+      var += s[i] * s[j] * wind_error_sampler_corr(m, h[i] - h_lo_m, h[j] - h_lo_m, h_lo_m);
   /* var / N^2 against (sum / N)^2 */
   return sum > 0.0 ? sqrt(var) / sum : 1.0;
 }

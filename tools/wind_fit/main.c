@@ -435,17 +435,19 @@ static void print_rate_trend(const wf_rate_fit_t *r)
 }
 
 /* The height-mean spread of the layers a fall integrates, youngest pairs:
- * rms of u (the height-mean error over its model sigma) under the
- * sampler's exp(-d / L) about the sounding (wf_layer_deviates()) and under
- * the learner's prior with the layer (wf_layer_deviates_ml()); on all
+ * rms of u (the height-mean error over its model sigma) under exp(-d / L)
+ * about the sounding (wf_layer_deviates(), the sampler before) and under
+ * the learner's prior with the layer (wf_layer_deviates_ml(), the
+ * sampler's too when the model has a layer); on all
  * flights with m and held out with ho (the layer fitted without the
  * flight). */
 static void print_height_mean_spread(const wf_data_t *w, const wind_error_model_t *m,
                                      const wind_error_model_t *ho)
 {
   printf("\n  the height-mean error's spread, youngest pairs: rms of u = the mean over the "
-         "layer over its sigma,\n  exp: the sampler's exp(-d / L) about the sounding; layer: "
-         "the learner's prior (the layer's mean,\n  its sigma factor, wind_error_ml_corr()); "
+         "layer over its sigma,\n  exp: exp(-d / L) about the sounding (the sampler before); "
+         "layer: the learner's and the sampler's prior\n  (the layer's mean, its sigma factor, "
+         "wind_error_ml_corr()); "
          "held out: the model fitted without the flight:\n  %-22s", "");
   const double *top_m = wf_tail_layer_top_m;
   for (int l = 0; l < WF_N_TAIL_LAYERS; l++)

@@ -8,10 +8,10 @@ const wind_error_model_t wind_error_default = {
   .n_nodes = 11,
   .node_h_m = { 0, 1000, 2000, 3000, 4000, 5000, 6000, 7000, 8000, 9000, 10000 },
   .node_g = { 1, 1.14725, 2.01838, 1.71343, 1.69028, 1.62235, 1.09456, 1.48721, 1.40277, 1.6083, 1.66221 },
-  .corr_length_m = 741.134, .nu = 4.43177,
+  .corr_length_m = 741.134, .nu = 5.85754,
   .node_len_m = { 372.1, 432.227, 719.261, 465.841, 708.568, 752.319, 502.069, 719.261, 752.319, 1045.96, 425.801 },
   .ml_depth_m = 950, .ml_shear_factor = 0.165012, .ml_coupling = 0, .ml_common = 0,
   .ml_sigma_factor = 1.04684,
   .s0_se_mps = 0.0319, .a_se_mps_per_s = 0.00408, .b_se_mps_per_m = 2.35e-07,
-  .corr_length_se_m = 47.9, .nu_se = 1.13, .n_pairs = 1977,
+  .corr_length_se_m = 47.9, .nu_se = 2.6, .n_pairs = 1977,
 };

@@ -149,14 +149,15 @@ endforeach()
 # The predictor's own benchmark: test_predictor_cli.bench_prints_figures;
 # fp_reference: cli.reference.containment; rtps-summary: monitoring.tshark;
 # fp_replay: test_replay_dds; fp_monitor: test_monitor_dds and tools.demo
-# (its timeline), which also runs tools/pipeline-moves on the demo's logs;
+# (its timeline), which also runs tools/pipeline-moves on the demo's logs
+# (tools.pipeline_moves on committed logs, whatever the machine's load);
 # the fuzzers: fuzz.replay.* (tools/fuzz-campaign is random: not in ctest).
 # The flood and the fault figures are the optimised build's: under the
 # sanitizers a recomputation can outlast the predictor's 1 s liveliness lease,
 # and their verdicts would measure the sanitizers (the fault cases themselves
 # run there as test_range_netns.*).
 set(fp_tool_cases bench_latency bench_advisory route_study tail_study jitter_study wind_fit
-  wind_fit_hindcast demo)
+  wind_fit_hindcast pipeline_moves demo)
 if(NOT SANITIZER)
   list(APPEND fp_tool_cases bench_flood bench_faults)
 endif()

@@ -7,7 +7,7 @@
 # CASE: bench_latency, bench_advisory, bench_flood, bench_faults (root:
 # network namespaces; skips otherwise, fails under FP_REQUIRE_ALL=1),
 # route_study, tail_study, jitter_study, wind_fit, wind_fit_hindcast (its --hindcast-pairs
-# report), demo (tools/demo's live part in 12 s
+# report), pipeline_moves (tools/pipeline-moves on committed demo logs), demo (tools/demo's live part in 12 s
 # at 50x, its summary and tools/pipeline-moves on its logs).  The DDS cases run on a domain of their own
 # (integration/itest.sh) on loopback.
 set -u
@@ -36,6 +36,48 @@ run() {
   echo "$out"
   [ $rc -eq 0 ] || fail "$1 exits $rc"
 }
+# tools/pipeline-moves on DIR's pipelines.log and telemetry_sim.log: every
+# body, its pipelines counted as the log's distinct sequence numbers, finite
+# moves in order; at the working altitude NEED bodies (3: all, each with its
+# jitter) with a measured row.
+check_moves() {
+  local dir=$1 need=$2 b n med p90 max want row re jit none one zero g ks k measured
+  run "$src/tools/pipeline-moves" --truth "$dir/telemetry_sim.log" "$dir/pipelines.log"
+  measured=0
+  for b in capsule cover drogue; do
+    re="^$b +([0-9]+) +([0-9.]+)m +([0-9.]+)m +([0-9.]+)m   east -?[0-9]+ m, north -?[0-9]+ m; the truth [0-9]+ m from it"
+    [[ $(grep "^$b " <<<"$out") =~ $re ]] || fail "$b: no row of finite moves with the truth"
+    n=${BASH_REMATCH[1]} med=${BASH_REMATCH[2]} p90=${BASH_REMATCH[3]} max=${BASH_REMATCH[4]}
+    want=$(grep -E "^== $b \(seq [0-9]+, ok; " "$dir/pipelines.log" | awk '{print $4}' | sort -u | wc -l)
+    [ "$n" -eq "$want" ] || fail "$b: $n pipelines, the log has $want distinct ok ones"
+    [ "$want" -ge 2 ] || fail "$b: $want pipelines: nothing moved"
+    awk -v a="$med" -v b="$p90" -v c="$max" \
+      'BEGIN { exit !(a <= b && b <= c) }' || fail "$b: median, p90, max not in order"
+    # at the working altitude: radius, centre, edge and jitter, each in
+    # order.  A short run under the sanitizers on a loaded machine may
+    # bring a body fewer pipelines from tracking above 2 km: the jitter
+    # needs two pairs ("-" with one), a body without a pair reads "0 -"
+    # (accepted only when NEED is below 3)
+    row=$(sed -n '/^at 2 km: /,$p' <<<"$out" | grep "^$b ")
+    re="^$b +([0-9]+)"; for k in 1 2 3; do re="$re +([0-9]+)m +([0-9]+)m +([0-9]+)m"; done
+    jit=" +([0-9]+)m +([0-9]+)m +([0-9]+)m$" none=" +- +- +-$" one="^$b +1 " zero="^$b +0 +-$"
+    if [[ $row =~ $zero ]] && [ "$need" -lt 3 ]; then
+      continue
+    fi
+    [[ $row =~ $re$jit ]] || { [ "$need" -lt 3 ] && [[ $row =~ $re$none ]] && [[ $row =~ $one ]]; } ||
+      fail "$b: no row of radius, centre, edge and jitter at 2 km (jitter '-' only with one pair)"
+    [[ $row =~ $re ]]
+    g=("${BASH_REMATCH[@]:1}")
+    ks="1 4 7"; [[ $row =~ $re$jit ]] && { g=("${BASH_REMATCH[@]:1}"); ks="1 4 7 10"; }
+    for k in $ks; do
+      awk -v a="${g[k]}" -v b="${g[k+1]}" -v c="${g[k+2]}" 'BEGIN { exit !(a <= b && b <= c) }' ||
+        fail "$b at 2 km: median, p90, max not in order"
+    done
+    measured=$((measured + 1))
+  done
+  [ "$measured" -ge "$need" ] || fail "$measured bodies with a measured row at 2 km, $need wanted"
+}
+
 case $case in
   bench_latency)
     dds
@@ -202,42 +244,15 @@ case $case in
         fail "$h: no 'plain -> calm' line from the route planner"
       positive "${BASH_REMATCH[5]}"
     done
-    # tools/pipeline-moves on the demo's logs: every body, its pipelines
-    # counted as the log's distinct sequence numbers, finite moves
-    run "$src/tools/pipeline-moves" --truth "$out_dir/telemetry_sim.log" "$out_dir/pipelines.log"
-    measured=0
-    for b in capsule cover drogue; do
-      re="^$b +([0-9]+) +([0-9.]+)m +([0-9.]+)m +([0-9.]+)m   east -?[0-9]+ m, north -?[0-9]+ m; the truth [0-9]+ m from it"
-      [[ $(grep "^$b " <<<"$out") =~ $re ]] || fail "$b: no row of finite moves with the truth"
-      n=${BASH_REMATCH[1]} med=${BASH_REMATCH[2]} p90=${BASH_REMATCH[3]} max=${BASH_REMATCH[4]}
-      want=$(grep -E "^== $b \(seq [0-9]+, ok; " "$out_dir/pipelines.log" | awk '{print $4}' | sort -u | wc -l)
-      [ "$n" -eq "$want" ] || fail "$b: $n pipelines, the log has $want distinct ok ones"
-      [ "$want" -ge 2 ] || fail "$b: $want pipelines: nothing moved"
-      awk -v a="$med" -v b="$p90" -v c="$max" \
-        'BEGIN { exit !(a <= b && b <= c) }' || fail "$b: median, p90, max not in order"
-      # at the working altitude: radius, centre, edge and jitter, each in
-      # order.  A short run under the sanitizers on a loaded machine may
-      # bring a body fewer pipelines from tracking above 2 km: the jitter
-      # needs two pairs ("-" with one), a body without a pair reads "0 -";
-      # at least one body must have a measured row
-      row=$(sed -n '/^at 2 km: /,$p' <<<"$out" | grep "^$b ")
-      re="^$b +([0-9]+)"; for k in 1 2 3; do re="$re +([0-9]+)m +([0-9]+)m +([0-9]+)m"; done
-      jit=" +([0-9]+)m +([0-9]+)m +([0-9]+)m$" none=" +- +- +-$" one="^$b +1 " zero="^$b +0 +-$"
-      if [[ $row =~ $zero ]]; then
-        continue
-      fi
-      [[ $row =~ $re$jit ]] || { [[ $row =~ $re$none ]] && [[ $row =~ $one ]]; } ||
-        fail "$b: no row of radius, centre, edge and jitter at 2 km (jitter '-' only with one pair)"
-      [[ $row =~ $re ]]
-      g=("${BASH_REMATCH[@]:1}")
-      ks="1 4 7"; [[ $row =~ $re$jit ]] && { g=("${BASH_REMATCH[@]:1}"); ks="1 4 7 10"; }
-      for k in $ks; do
-        awk -v a="${g[k]}" -v b="${g[k+1]}" -v c="${g[k+2]}" 'BEGIN { exit !(a <= b && b <= c) }' ||
-          fail "$b at 2 km: median, p90, max not in order"
-      done
-      measured=$((measured + 1))
-    done
-    [ "$measured" -ge 1 ] || fail "no body with a pair of pipelines at 2 km: nothing measured"
+    # a short run on a loaded machine may bring a body no pair of tracked
+    # pipelines at 2 km (ASan, five test runs at once: two pipelines per
+    # body, none at 2 km): the rows must be well formed, none need be
+    # measured; the committed logs (case pipeline_moves) measure them all
+    check_moves "$out_dir" 0
+    ;;
+  pipeline_moves)
+    # a demo run's logs (tests/data/demo/README.md): every body measured
+    check_moves "$src/tests/data/demo" 3
     ;;
   *) echo "$usage" >&2; exit 2 ;;
 esac

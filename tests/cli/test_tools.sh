@@ -46,6 +46,13 @@ check_moves() {
   measured=0
   for b in capsule cover drogue; do
     re="^$b +([0-9]+) +([0-9.]+)m +([0-9.]+)m +([0-9.]+)m   east -?[0-9]+ m, north -?[0-9]+ m; the truth [0-9]+ m from it"
+    # NEED 0 (a live run's own logs): a body with one pipeline only (ASan,
+    # three test runs at once: the plan, nothing from tracking in 12 s)
+    # reads "1 - - -"; its row must still name the truth
+    one_re="^$b +1 +- +- +-   east -?[0-9]+ m, north -?[0-9]+ m; the truth [0-9]+ m from it"
+    if [ "$need" -eq 0 ] && [[ $(grep "^$b " <<<"$out") =~ $one_re ]]; then
+      continue
+    fi
     [[ $(grep "^$b " <<<"$out") =~ $re ]] || fail "$b: no row of finite moves with the truth"
     n=${BASH_REMATCH[1]} med=${BASH_REMATCH[2]} p90=${BASH_REMATCH[3]} max=${BASH_REMATCH[4]}
     want=$(grep -E "^== $b \(seq [0-9]+, ok; " "$dir/pipelines.log" | awk '{print $4}' | sort -u | wc -l)

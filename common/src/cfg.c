@@ -2,6 +2,7 @@
  * (see fp/cfg.h). */
 #define _POSIX_C_SOURCE 200809L
 #include "fp/cfg.h"
+#include "fp/text.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -333,7 +334,7 @@ static bool fail_at(syn_t *s, const char *key, const char *fmt, ...)
   size_t n = s->len < sizeof o->token - 1 ? s->len : sizeof o->token - 1;
   memcpy(o->token, s->start, n);
   o->token[n] = '\0';
-  snprintf(o->key, sizeof o->key, "%s", key ? key : "");
+  fp_strcpy(o->key, sizeof o->key, key ? key : "");
   o->bare_word = s->kind == TK_NAME && key && *key;
   va_list ap;
   va_start(ap, fmt);

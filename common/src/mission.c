@@ -17,6 +17,7 @@
 #include "fp/fileutil.h"
 #include "fp/geodesy.h"
 #include "fp/limits.h"
+#include "fp/text.h"
 
 #define NFIELDS(a) (sizeof(a) / sizeof((a)[0]))
 #define F_DBL(key, member, req, lo, hi, unit) \
@@ -589,7 +590,7 @@ fp_status_t mission_load_text(const char *text, const char *source, const char *
   if (!tmp)
     return fp_fail(err, FP_ERR_NOMEM, "%s: out of memory", source);
   set_defaults(tmp);
-  snprintf(tmp->source, sizeof tmp->source, "%s", source);
+  fp_strcpy(tmp->source, sizeof tmp->source, source);
   config_t cfg;
   config_init(&cfg);
   fp_status_t rc;

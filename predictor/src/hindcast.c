@@ -21,6 +21,7 @@
 #include "cli.h"
 #include "exports.h"
 #include "fp/fileutil.h"
+#include "fp/text.h"
 #include "hindcast_core.h"
 
 enum {
@@ -607,7 +608,7 @@ int cmd_mission_from_descent(int argc, char **argv)
   }
   char wpath[4200];
   if (wind_out)
-    snprintf(wpath, sizeof wpath, "%s", wind_out);
+    fp_strcpy(wpath, sizeof wpath, wind_out);
   else {
     size_t len = strlen(out);
     if (len > 4 && strcmp(out + len - 4, ".cfg") == 0)

@@ -4,6 +4,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "hindcast_core.h"
+#include "fp/text.h"
 
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_sort.h>
@@ -225,8 +226,8 @@ fp_status_t hc_evaluate(const fp_descent_t *d, const fp_descent_t *snd, const hc
   /* the descent starts at its deployment fix: the fixes before it (stale,
    * relocated, still at the aircraft's speed) are no track either */
   double t0 = dep.t_utc_s, ts = last->t_utc_s;
-  snprintf(h.name, sizeof h.name, "%s", d->name);
-  snprintf(h.sounding, sizeof h.sounding, "%s", snd->name);
+  fp_strcpy(h.name, sizeof h.name, d->name);
+  fp_strcpy(h.sounding, sizeof h.sounding, snd->name);
   h.splash_t_utc_s = ts;
   h.splash_lat_deg = last->lat_deg;
   h.splash_lon_deg = last->lon_deg;

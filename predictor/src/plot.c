@@ -19,6 +19,7 @@
 
 #include "cli.h"
 #include "fp/fileutil.h"
+#include "fp/text.h"
 
 /* Zou 2024 Fig. 6: the capsule's expected-landing error against N, one
  * series per estimator and sampler (plot_study's blocks: N, RMS error over
@@ -257,7 +258,7 @@ int plot_study(const char *script, const char *csv_path, const char *svg_path, c
         (int)nf <= c_b)
       continue;
     if (!first_body[0])
-      snprintf(first_body, sizeof first_body, "%s", f[c_body]);
+      fp_strcpy(first_body, sizeof first_body, f[c_body]);
     if (strcmp(f[c_body], first_body) != 0 || !*f[c_v])
       continue;
     char name[48];
@@ -277,7 +278,7 @@ int plot_study(const char *script, const char *csv_path, const char *svg_path, c
     if (k == ns) {
       if (ns == PS_MAX_SERIES)
         continue;
-      snprintf(ser[ns++].name, sizeof ser[0].name, "%s", name);
+      fp_strcpy(ser[ns++].name, sizeof ser[0].name, name);
     }
     double x = strtod(f[c_n], NULL), v = strtod(f[c_v], NULL);
     size_t j = 0;

@@ -19,6 +19,7 @@
 #include "fp/clock.h"
 #include "fp/node.h"
 #include "fp/node_loop.h"
+#include "fp/text.h"
 #include "node_io.h"
 #include "traj/pipeline.h"
 #include "traj/tracking.h"
@@ -221,7 +222,7 @@ static bool compute(run_state_t *st, int track_body, fp_error_t *err)
              "(%s)", what, r->samples, ad->probability, ad->rel_half_width, ad->target_rel_ci,
              ad->met ? "met" : "not met", pipe_stop_name(ad->stop));
   else
-    snprintf(text, sizeof text, "%s", what);
+    fp_strcpy(text, sizeof text, what);
   for (int b = 0; b < r->n_bodies; b++) {
     if (!r->body[b].computed)
       continue;

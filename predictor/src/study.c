@@ -13,6 +13,7 @@
 
 #include "cli.h"
 #include "fp/fileutil.h"
+#include "fp/text.h"
 #include "exports.h"
 #include "traj/pipeline.h"
 #include "traj/sampler.h"
@@ -109,7 +110,7 @@ static int study_convergence(const mission_t *m, traj_scenario_t *s, bool builti
          ref_n);
   for (int b = 0; b < nb; b++) {
     const pipe_body_t *pb = &r->body[b];
-    snprintf(names[b], sizeof names[b], "%s", pb->name);
+    fp_strcpy(names[b], sizeof names[b], pb->name);
     ref[b] = (conv_ref_t){ pb->exp_land_east_m,    pb->exp_land_north_m,    pb->exp_land_time_s,
                            pb->exp_land_east_se_m, pb->exp_land_north_se_m, pb->exp_land_time_se_s,
                            "f0-rqmc" };

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "fp/monitor_io.h"
+#include "fp/text.h"
 
 static fp_SafetyVerdict verdict(safety_verdict_t v)
 {
@@ -22,7 +23,7 @@ void sio_advisory_to_msg(const safety_advisory_t *a, const char *heli_id, uint64
                          double t_utc_s, fp_SafetyAdvisory *msg, fp_BodyAdvice *buf)
 {
   memset(msg, 0, sizeof *msg);
-  snprintf(msg->helicopter_id, sizeof msg->helicopter_id, "%s", heli_id);
+  fp_strcpy(msg->helicopter_id, sizeof msg->helicopter_id, heli_id);
   msg->seq = seq;
   msg->t_utc_s = t_utc_s;
   msg->overall = verdict(a->overall);
@@ -38,9 +39,9 @@ void sio_advisory_to_msg(const safety_advisory_t *a, const char *heli_id, uint64
     const safety_body_result_t *r = &a->body[k];
     fp_BodyAdvice *b = &buf[k];
     memset(b, 0, sizeof *b);
-    snprintf(b->body, sizeof b->body, "%s", r->body);
+    fp_strcpy(b->body, sizeof b->body, r->body);
     b->verdict = verdict(r->verdict);
-    snprintf(b->reason, sizeof b->reason, "%s", r->reason);
+    fp_strcpy(b->reason, sizeof b->reason, r->reason);
     b->time_until_safe_s = r->time_until_safe_s;
     b->distance_m = r->distance_m;
     b->radius_m = r->radius_m;

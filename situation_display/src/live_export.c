@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "fp/export.h"
+#include "fp/text.h"
 
 /* What one rendering needs: a copy of the scene's pipelines and routes. */
 typedef struct job {
@@ -43,11 +44,11 @@ void lx_offer(live_export_t *x, const scene_t *s, double now_utc_s)
   job_t *j = &x->offered;
   j->n_bodies = s->n_bodies;
   for (size_t k = 0; k < s->n_bodies; k++) {
-    snprintf(j->name[k], sizeof j->name[k], "%s", s->body[k].name);
+    fp_strcpy(j->name[k], sizeof j->name[k], s->body[k].name);
     const char *why = scene_body_no_data(s, k, now_utc_s, j->why[k], sizeof j->why[k]);
     j->no_data[k] = why != NULL;
     if (why && why != j->why[k])
-      snprintf(j->why[k], sizeof j->why[k], "%s", why);
+      fp_strcpy(j->why[k], sizeof j->why[k], why);
     if (!why)
       j->pipe[k] = s->body[k].pipe;
   }
@@ -128,7 +129,7 @@ live_export_t *lx_start(http_server_t *h, const char *title, double p, double bl
   if (!x)
     return NULL;
   x->h = h;
-  snprintf(x->title, sizeof x->title, "%s", title);
+  fp_strcpy(x->title, sizeof x->title, title);
   x->p = p;
   x->block_m = block_m;
   pthread_mutex_init(&x->lock, NULL);

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "fp/monitor_io.h"
+#include "fp/text.h"
 
 void dio_track_from_msg(const fp_BodyTrack *msg, scene_track_t *out)
 {
@@ -51,9 +52,9 @@ fp_status_t dio_advisory_from_msg(const fp_SafetyAdvisory *msg, scene_advisory_t
   for (uint32_t k = 0; k < msg->bodies._length; k++) {
     const fp_BodyAdvice *b = &msg->bodies._buffer[k];
     scene_advice_t *d = &a.body[k];
-    snprintf(d->body, sizeof d->body, "%s", b->body);
+    fp_strcpy(d->body, sizeof d->body, b->body);
     d->verdict = verdict(b->verdict);
-    snprintf(d->reason, sizeof d->reason, "%s", b->reason);
+    fp_strcpy(d->reason, sizeof d->reason, b->reason);
     d->time_until_safe_s = b->time_until_safe_s;
     d->distance_m = b->distance_m;
     d->radius_m = b->radius_m;
@@ -80,7 +81,7 @@ fp_status_t dio_route_from_msg(const fp_SearchRoute *msg, scene_route_t *out, fp
   case fp_ROUTE_NO_DATA: r.status = SCENE_ROUTE_NO_DATA; break;
   default: return fp_fail(err, FP_ERR_RANGE, "%s: status %d unknown", src, (int)msg->status);
   }
-  snprintf(r.text, sizeof r.text, "%s", msg->status_text);
+  fp_strcpy(r.text, sizeof r.text, msg->status_text);
   r.t_utc_s = msg->t_utc_s;
   r.t_origin_utc_s = msg->t_origin_utc_s;
   r.from_helicopter = msg->from_helicopter;
@@ -101,11 +102,11 @@ fp_status_t dio_route_from_msg(const fp_SearchRoute *msg, scene_route_t *out, fp
 void dio_node_from_msg(const fp_NodeStatus *msg, double heard_mono_s, scene_node_t *out)
 {
   memset(out, 0, sizeof *out);
-  snprintf(out->node, sizeof out->node, "%s", msg->node);
+  fp_strcpy(out->node, sizeof out->node, msg->node);
   out->t_utc_s = msg->t_utc_s;
   out->heard_mono_s = heard_mono_s;
-  snprintf(out->health, sizeof out->health, "%s", msg->health);
-  snprintf(out->clock, sizeof out->clock, "%s", msg->clock);
+  fp_strcpy(out->health, sizeof out->health, msg->health);
+  fp_strcpy(out->clock, sizeof out->clock, msg->clock);
   out->accepted = msg->accepted;
   out->written = msg->written;
   out->write_failed = msg->write_failed;
@@ -115,5 +116,5 @@ void dio_node_from_msg(const fp_NodeStatus *msg, double heard_mono_s, scene_node
              msg->rejected._buffer[i].reason);
     out->reject[out->n_rejects++].count = msg->rejected._buffer[i].count;
   }
-  snprintf(out->detail, sizeof out->detail, "%s", msg->detail);
+  fp_strcpy(out->detail, sizeof out->detail, msg->detail);
 }

@@ -1,5 +1,6 @@
 /* fp_monitor --timeline (timeline.h). */
 #include "timeline.h"
+#include "fp/text.h"
 
 #include <math.h>
 #include <stdbool.h>
@@ -52,7 +53,7 @@ static tl_body_t *body_slot(tl_state_t *s, const char *name)
   if (s->n_bodies == TL_MAX_BODIES)
     return NULL;
   tl_body_t *b = &s->body[s->n_bodies++];
-  snprintf(b->name, sizeof b->name, "%s", name);
+  fp_strcpy(b->name, sizeof b->name, name);
   return b;
 }
 
@@ -66,7 +67,7 @@ static tl_heli_t *heli_slot(tl_state_t *s, const char *id)
     return NULL;
   }
   tl_heli_t *h = &s->heli[s->n_helis++];
-  snprintf(h->id, sizeof h->id, "%s", id);
+  fp_strcpy(h->id, sizeof h->id, id);
   return h;
 }
 

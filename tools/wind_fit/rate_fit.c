@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "fp/descent_mission.h"
+#include "fp/text.h"
 
 /* One descent's windows: slope of y on x by least squares; its profile
  * offsets (y and x minus their means below 500 m) per 1 km bin into
@@ -104,7 +105,7 @@ void wf_rate_fit(const fp_descent_t *d, size_t n, wf_rate_fit_t *out)
     if (k == out->n_flights) {
       if (k == WF_MAX_FLIGHTS)
         continue;
-      snprintf(out->flight_name[k], sizeof out->flight_name[k], "%s", f);
+      fp_strcpy(out->flight_name[k], sizeof out->flight_name[k], f);
       out->n_flights++;
     }
     slope[nd] = b;

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "fp/descent_file.h"
+#include "fp/text.h"
 #include "fp/wind_error.h"
 #include "model_core.h"
 
@@ -60,7 +61,7 @@ static fp_status_t build_capsule(traj_body_t *b, const mission_t *m, fp_error_t 
                    TRAJ_MAX_PHASES);
 
   memset(b, 0, sizeof *b);
-  snprintf(b->name, sizeof b->name, "%s", m->capsule.name);
+  fp_strcpy(b->name, sizeof b->name, m->capsule.name);
   b->t_first_s = 0.0;
   b->part_index = -1;
   b->n_phases = nu;
@@ -101,7 +102,7 @@ static void build_part(traj_body_t *b, const mission_t *m, int i)
 {
   const mission_part_t *p = &m->part[i];
   memset(b, 0, sizeof *b);
-  snprintf(b->name, sizeof b->name, "%s", p->name);
+  fp_strcpy(b->name, sizeof b->name, p->name);
   b->t_first_s = p->separation_s;
   b->part_index = i;
   b->n_phases = 1;

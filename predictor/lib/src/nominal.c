@@ -1,5 +1,6 @@
 /* Nominal descent of every body (see traj/nominal.h). */
 #include "traj/nominal.h"
+#include "fp/text.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -25,7 +26,7 @@ fp_status_t traj_run_nominal(traj_integrator_t *it, const traj_scenario_t *s,
   traj_result_t capsule;
   for (int b = 0; b < s->n_bodies; b++) {
     traj_nominal_body_t *nb = &out->body[b];
-    snprintf(nb->name, sizeof nb->name, "%s", s->body[b].name);
+    fp_strcpy(nb->name, sizeof nb->name, s->body[b].name);
     nb->n_levels = n_levels;
     if (n_levels > 0)
       memcpy(nb->h_agl_m, h_agl_m, n_levels * sizeof *h_agl_m);

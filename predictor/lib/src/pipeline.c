@@ -16,6 +16,7 @@
 #include <time.h>
 
 #include "fp/clock.h"
+#include "fp/text.h"
 #include "pipe_internal.h"
 #include "traj/circle.h"
 #include "traj/sampler.h"
@@ -658,7 +659,7 @@ fp_status_t pipe_compute(pipe_t *p, const pipe_request_t *rq, const pipe_result_
   res->tail_fraction = mixture(rq) ? rq->tail_fraction : 0.0;
   res->tail_widen = mixture(rq) ? rq->tail_widen : 0.0;
   for (int b = 0; b < nbod; b++) {
-    snprintf(res->body[b].name, sizeof res->body[b].name, "%s", s->body[b].name);
+    fp_strcpy(res->body[b].name, sizeof res->body[b].name, s->body[b].name);
     res->body[b].computed = p->run[b];
   }
   if (rq->orthogonal_design)

@@ -7,6 +7,7 @@
 
 #include "fp/geodesy.h"
 #include "fp/limits.h"
+#include "fp/text.h"
 
 const char *safety_verdict_name(safety_verdict_t v)
 {
@@ -22,7 +23,7 @@ const char *safety_verdict_name(safety_verdict_t v)
 static void no_data(safety_body_result_t *r, const char *why)
 {
   r->verdict = SAFETY_NO_DATA;
-  snprintf(r->reason, sizeof r->reason, "%s", why);
+  fp_strcpy(r->reason, sizeof r->reason, why);
   r->time_until_safe_s = r->distance_m = r->radius_m = r->margin_m = NAN;
   r->escape_heading_deg = r->away_heading_deg = NAN;
 }
@@ -172,7 +173,7 @@ void safety_check_hist(const safety_heli_t *heli, const char *const *bodies, siz
   out->n = n_bodies < SAFETY_MAX_BODIES ? n_bodies : SAFETY_MAX_BODIES;
   for (size_t k = 0; k < out->n; k++) {
     safety_body_result_t *r = &out->body[k];
-    snprintf(r->body, sizeof r->body, "%s", bodies[k]);
+    fp_strcpy(r->body, sizeof r->body, bodies[k]);
     r->h_agl_m = NAN;
     if (!isfinite(heli->t_utc_s) || !isfinite(heli->lat_deg) || !isfinite(heli->lon_deg) ||
         !isfinite(heli->alt_m) || !(fabs(heli->lat_deg) <= FP_LAT_MAX_DEG) ||

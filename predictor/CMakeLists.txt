@@ -4,7 +4,7 @@ add_library(traj STATIC
   lib/src/nominal.c lib/src/nvec_fast.c lib/src/uncertainty.c lib/src/sampler.c
   lib/src/odesign.c lib/src/circle.c lib/src/pipeline.c lib/src/pipe_batch.c lib/src/tracking.c
   lib/src/pipe_stats.c lib/src/pipe_design.c lib/src/pipe_crossings.c
-  lib/src/pipe_control.c)
+  lib/src/pipe_control.c lib/src/sim_descent.c)
 target_include_directories(traj PUBLIC lib/include PRIVATE lib/src)
 # Let the batched right-hand side vectorise: `#pragma omp simd` without the
 # OpenMP runtime, and sqrt without errno (nothing here reads errno after it).

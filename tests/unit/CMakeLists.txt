@@ -7,6 +7,8 @@ fp_add_unit_test(test_descent SOURCES test_descent.c LIBS traj PkgConfig::GSL TI
 fp_add_unit_test(test_pipeline SOURCES test_pipeline.c LIBS traj PkgConfig::GSL TIMEOUT 300)
 fp_add_unit_test(test_containment SOURCES test_containment.c LIBS traj PkgConfig::GSL TIMEOUT 120)
 fp_add_unit_test(test_tracking SOURCES test_tracking.c LIBS traj PkgConfig::GSL TIMEOUT 300)
+# The simulated tracked descent of the benchmarks and studies (traj/sim_descent.h).
+fp_add_unit_test(test_sim_descent SOURCES test_sim_descent.c LIBS traj TIMEOUT 120)
 fp_add_unit_test(test_safety SOURCES test_safety.c LIBS safety)
 fp_add_unit_test(test_route SOURCES test_route.c LIBS fp_common)
 # The route planner's RouteRequest and SearchRoute conversions (node_io.c).

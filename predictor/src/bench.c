@@ -18,10 +18,9 @@
 #include "traj/nominal.h"
 #include "traj/pipeline.h"
 #include "traj/sampler.h"
+#include "traj/sim_descent.h"
 #include "traj/tracking.h"
 #include "traj/uncertainty.h"
-#include <gsl/gsl_randist.h>
-#include <gsl/gsl_rng.h>
 
 static double now_us(void)
 {
@@ -137,47 +136,27 @@ fp_status_t bench_learn_update(tracking_t *tr, const traj_scenario_t *s, const m
   return rc != FP_OK ? rc : pipe_compute(p, rq, r, err);
 }
 
-/* One live learning update of the capsule, on one thread, from a track of
- * 1 Hz fixes (10 m, 0.5 m/s noise, seeded) of a truth drawn off the model
- * (drag +6 %, wind +15 % and 6 deg) up to t_track s after deployment. */
+/* One live learning update of the capsule, on one thread, from the
+ * simulated track (traj/sim_descent.h: a truth drawn off the model, 1 Hz
+ * fixes with 10 m, 0.5 m/s seeded noise) up to t_track s after deployment. */
 static int bench_learn(const mission_t *m, traj_scenario_t *s, double t_track)
 {
   fp_error_t err;
-  int rc = 1, nt = (int)floor(t_track) + 1;
-  unc_model_t u;
-  unc_init(&u, m);
-  double dev[MF_COUNT] = { 0 }, y0[6];
-  dev[MF_DRAG_COEFF] = 0.06;
-  dev[MF_WIND_SPEED] = 0.15;
-  dev[MF_WIND_DIR] = 6.0;
-  traj_sample_t smp;
-  unc_apply(&u, s, dev, y0, &smp);
-  double *tt = malloc((size_t)nt * sizeof *tt), *yy = malloc((size_t)nt * 6 * sizeof *yy);
-  traj_integrator_t *it = traj_integrator_create(1, &err);
-  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+  int rc = 1;
+  const sim_descent_opts_t so = { .body = 0, .last_s = (int)floor(t_track),
+                                  .pos_sigma_m = 10.0, .vel_sigma_mps = 0.5, .seed = 1 };
+  sim_descent_t *sd = sim_descent_create(s, m, &so, &err);
+  tracking_t *tr = sd ? tracking_create(TRACKING_DEFAULT_CAPACITY, &err) : NULL;
   pipe_request_t rq = pipe_request_from_mission(m);
-  pipe_t *p = pipe_create(s, m, rq.samples, 1, &err);
-  gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
-  if (!tt || !yy || !it || !tr || !p || !g) {
-    fprintf(stderr, "predictor bench: %s\n", (!tt || !yy || !g) ? "out of memory" : err.msg);
-    goto done;
-  }
-  gsl_rng_set(g, 1);
-  for (int k = 0; k < nt; k++)
-    tt[k] = (double)k;
-  traj_result_t res;
-  traj_times_t tm = { (size_t)nt, tt, yy };
-  if (traj_integrate_ex(it, s, 0, 0.0, 1, y0, &smp, &res, NULL, &tm, &err) != FP_OK) {
+  pipe_t *p = tr ? pipe_create(s, m, rq.samples, 1, &err) : NULL;
+  if (!p) {
     fprintf(stderr, "predictor bench: %s\n", err.msg);
     goto done;
   }
   int fed = 0;
-  for (int k = 1; k < nt && !isnan(yy[6 * k]); k++) {
-    tracking_fix_t f = { .t_s = tt[k], .pos_sigma_m = 10.0, .vel_sigma_mps = 0.5 };
-    for (int j = 0; j < 6; j++)
-      f.y[j] = yy[6 * k + j] + gsl_ran_gaussian(g, j < 3 ? 10.0 : 0.5);
+  tracking_fix_t f;
+  while (sim_descent_next(sd, &f))
     fed += tracking_add_fix(tr, s, 0, &f, &err) == TRACKING_ACCEPTED;
-  }
   const pipe_result_t *r;
   double t0 = now_us();
   if (bench_learn_update(tr, s, m, p, &rq, &r, &err) != FP_OK) {
@@ -202,12 +181,9 @@ static int bench_learn(const mission_t *m, traj_scenario_t *s, double t_track)
          t_prior, rq.samples);
   rc = 0;
 done:
-  gsl_rng_free(g);
   pipe_destroy(p);
   tracking_destroy(tr);
-  traj_integrator_destroy(it);
-  free(tt);
-  free(yy);
+  sim_descent_destroy(sd);
   return rc;
 }
 

@@ -4,8 +4,8 @@
  *
  *   fp_jitter_study [BODY] [T0] [T1] [STEP]
  *
- * A truth of the default mission drawn off the model (drag +6 %, wind
- * +15 % and 6 deg, as `predictor bench --learn`) is tracked at 1 Hz with the
+ * The simulated truth of the default mission (traj/sim_descent.h: drawn off
+ * the model, as `predictor bench --learn`) is tracked at 1 Hz with the
  * demo's errors (30 m, 0.5 m/s, seeded); body BODY (capsule, cover or
  * drogue; default capsule) is re-predicted from its track every STEP s
  * (default 1) from T0 to T1 s after deployment (default 60 to 330), as
@@ -26,8 +26,6 @@
  * narrowing leaves); median, p90 (nearest rank) and max, m.
  */
 #define _POSIX_C_SOURCE 200809L
-#include <gsl/gsl_randist.h>
-#include <gsl/gsl_rng.h>
 #include <math.h>
 #include <stdbool.h>
 #include <stdio.h>
@@ -35,10 +33,9 @@
 #include <string.h>
 
 #include "fp/text.h"
-#include "traj/descent.h"
 #include "traj/pipeline.h"
+#include "traj/sim_descent.h"
 #include "traj/tracking.h"
-#include "traj/uncertainty.h"
 
 static const char *usage_text =
     "usage: fp_jitter_study [BODY] [T0] [T1] [STEP]\n"
@@ -167,61 +164,29 @@ int main(int argc, char **argv)
   }
   int rc = 1, nt = (int)floor(t1) + 2;
   double H = m.route.working_h_agl_m;
-  unc_model_t u;
-  unc_init(&u, &m);
-  double dev[MF_COUNT] = { 0 }, y0[6];
-  dev[MF_DRAG_COEFF] = 0.06;
-  dev[MF_WIND_SPEED] = 0.15;
-  dev[MF_WIND_DIR] = 6.0;
-  traj_sample_t smp;
-  unc_apply(&u, &s, dev, y0, &smp);
-  double *tt = malloc((size_t)nt * sizeof *tt), *yy = malloc((size_t)nt * 6 * sizeof *yy);
   double *buf = calloc((size_t)V_COUNT * 4 * (size_t)nt + (size_t)nt, sizeof *buf);
-  traj_integrator_t *it = traj_integrator_create(1, &err);
-  tracking_t *tr = it ? tracking_create(TRACKING_DEFAULT_CAPACITY, &err) : NULL;
+  const sim_descent_opts_t so = { .body = B, .last_s = nt - 1, .pos_sigma_m = 30.0,
+                                  .vel_sigma_mps = 0.5, .seed = 1 };
+  sim_descent_t *sd = buf ? sim_descent_create(&s, &m, &so, &err) : NULL;
+  tracking_t *tr = sd ? tracking_create(TRACKING_DEFAULT_CAPACITY, &err) : NULL;
   pipe_request_t rq0 = pipe_request_from_mission(&m);
   pipe_t *p = tr ? pipe_create(&s, &m, rq0.samples, m.pipeline.threads, &err) : NULL;
-  gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
   series_t ser[V_COUNT];
-  if (!tt || !yy || !buf || !g || !p) {
-    fprintf(stderr, "fp_jitter_study: %s\n", (!tt || !yy || !buf || !g) ? "out of memory" : err.msg);
+  if (!p) {
+    fprintf(stderr, "fp_jitter_study: %s\n", !buf ? "out of memory" : err.msg);
     goto done;
   }
   for (int v = 0; v < V_COUNT; v++) {
     double *b0 = buf + (size_t)v * 4 * (size_t)nt;
     ser[v] = (series_t){ 0, b0, b0 + nt, b0 + 2 * nt, b0 + 3 * nt };
   }
-  gsl_rng_set(g, 1);
-  /* the truth: the capsule from deployment, a part from its separation */
-  traj_result_t res;
-  for (int k = 0; k < nt; k++)
-    tt[k] = (double)k;
-  traj_times_t tm = { (size_t)nt, tt, yy };
-  if (traj_integrate_ex(it, &s, 0, 0.0, 1, y0, &smp, &res, NULL, &tm, &err) != FP_OK)
-    goto fail;
-  if (B > 0) {
-    double ys[6], tf = s.body[B].t_first_s;
-    memcpy(ys, res.sep_state[B - 1], sizeof ys);
-    for (int k = 0; k < nt; k++)
-      tt[k] = fmax(tf, (double)k);
-    traj_sample_t sp = smp;
-    sp.dmass_kg = 0.0; /* the mass factor is the capsule's */
-    if (traj_integrate_ex(it, &s, B, tf, 1, ys, &sp, &res, NULL, &tm, &err) != FP_OK)
-      goto fail;
-    for (int k = 0; k < nt; k++)
-      if (!((double)k > tf))
-        yy[6 * k] = (double)NAN;
-  }
   int held_windows = -1;
   double held_ratio = 1.0;
-  for (int k = 1; k < nt; k++) {
-    if (isnan(yy[6 * k]))
-      continue;
-    tracking_fix_t f = { .t_s = (double)k, .pos_sigma_m = 30.0, .vel_sigma_mps = 0.5 };
-    for (int j = 0; j < 6; j++)
-      f.y[j] = yy[6 * k + j] + gsl_ran_gaussian(g, j < 3 ? 30.0 : 0.5);
+  tracking_fix_t f;
+  while (sim_descent_next(sd, &f)) {
+    const double k = f.t_s; /* a whole second */
     tracking_add_fix(tr, &s, B, &f, &err);
-    if ((double)k < t0 || (double)k > t1 || fmod((double)k - t0, step) != 0.0)
+    if (k < t0 || k > t1 || fmod(k - t0, step) != 0.0)
       continue;
     pipe_request_t live = rq0;
     if (tracking_fill_request(tr, &s, &m, B, &live, &err) != FP_OK)
@@ -286,12 +251,9 @@ int main(int argc, char **argv)
 fail:
   fprintf(stderr, "fp_jitter_study: %s\n", err.msg);
 done:
-  gsl_rng_free(g);
   pipe_destroy(p);
   tracking_destroy(tr);
-  traj_integrator_destroy(it);
-  free(tt);
-  free(yy);
+  sim_descent_destroy(sd);
   free(buf);
   traj_scenario_destroy(&s);
   return rc;

@@ -59,10 +59,14 @@ TEST_CASE(the_capsule_is_fixed_every_second_until_it_lands)
   }
   /* falling all the way; the last fix within one second's fall of the site
    * (the capsule's descent rate under its main canopy: well below 30 m/s) */
-  CHECK(fa[n - 1].y[2] >= -1e-3 && fa[n - 1].y[2] < 30.0);
-  CHECK(fa[0].y[2] > 5000.0);
-  for (int i = 1; i < n; i++)
-    CHECK(fa[i].y[2] < fa[i - 1].y[2]);
+  double h_last = traj_height_agl(&sc, fa[n - 1].y), h = traj_height_agl(&sc, fa[0].y);
+  CHECK(h_last >= -1e-3 && h_last < 30.0);
+  CHECK(h > 5000.0);
+  for (int i = 1; i < n; i++) {
+    double hi = traj_height_agl(&sc, fa[i].y);
+    CHECK(hi < h);
+    h = hi;
+  }
   sim_descent_destroy(NULL);
   traj_scenario_destroy(&sc);
 }

@@ -4,7 +4,8 @@ add_subdirectory(unit)
 # the fuzz targets: libFuzzer executables with FP_FUZZ, else their replay of
 # the committed corpus and regression inputs as CTest entries fuzz.replay.*
 add_subdirectory(fuzz)
-fp_add_unit_test(test_predictor_cli SOURCES cli/test_predictor_cli.c LIBS PkgConfig::JSONC TIMEOUT 300)
+fp_add_unit_test(test_predictor_cli SOURCES cli/test_predictor_cli.c LIBS PkgConfig::JSONC traj
+  TIMEOUT 300)
 target_compile_definitions(test_predictor_cli PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
   SIM_EXE="$<TARGET_FILE:telemetry_sim>" MONITOR_EXE="$<TARGET_FILE:fp_monitor>")
 add_dependencies(test_predictor_cli predictor telemetry_sim fp_monitor)

@@ -13,6 +13,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "traj/sim_descent.h"
+
 static char out[65536];
 static char tmpdir[64];
 
@@ -181,6 +183,23 @@ TEST_CASE(bench_prints_figures)
 {
   CHECK(run("bench --repeat 3") == 0);
   CHECK(strstr(out, "us/traj") && strstr(out, "drogue"));
+}
+
+/* `bench --learn`: the capsule learns the simulated truth's drag
+ * (traj/sim_descent.h, drawn SIM_DESCENT_DRAG_DEV off the model: the
+ * descent-rate factor is drag x density / mass) within 3 of its sigma,
+ * from every one of the 300 fixes; 40 s is before the first window. */
+TEST_CASE(bench_learn_recovers_the_simulated_drag)
+{
+  int fixes = 0, windows = -1;
+  double k = NAN, sk = NAN;
+  CHECK(run("bench --learn 300") == 0);
+  CHECK(sscanf(out, "learning update of capsule from a track at 300 s (%d fixes, %d windows): "
+               "rate factor %lf (sigma %lf)", &fixes, &windows, &k, &sk) == 4);
+  CHECK(fixes == 300 && windows > 10);
+  CHECK_NEAR(k, 1.0 + SIM_DESCENT_DRAG_DEV, 3.0 * sk, "3 sigma of the learned factor");
+  CHECK(run("bench --learn 40") == 0);
+  CHECK(strstr(out, "(40 fixes, 0 windows): rate factor 1.000") != NULL);
 }
 
 TEST_CASE(offline_bad_arguments_write_nothing)

@@ -15,6 +15,7 @@
 
 #include "traj/air.h"
 #include "traj/tracking.h"
+#include "traj/uncertainty.h"
 
 const double hc_report_ttg_s[HC_N_REPORTS] = { NAN, 600.0, 300.0, 120.0, 60.0 };
 
@@ -84,25 +85,50 @@ static bool window_start(const fp_descent_t *d, size_t i, size_t *j)
   return true;
 }
 
-fp_status_t hc_peer_sondehub(const fp_descent_t *d, size_t i, const wind_profile_t *w,
-                             double *lat_deg, double *lon_deg, double *t_land_utc_s,
-                             fp_error_t *err)
+/* The wind the peers' fall goes through: the sounding's (SondeHub), or
+ * the model's mean (the scenario's air, the mixed layer's mean in it, plus
+ * the learned mean wind error), for the paired diagnosis (hc_point_t). */
+typedef struct peer_wind {
+  const wind_profile_t *w;        /* the sounding; its density always */
+  const traj_scenario_t *s;       /* NULL: the sounding's wind */
+  const unc_learn_t *learn;       /* with s: the learned mean wind error */
+} peer_wind_t;
+
+static void peer_wind_at(const peer_wind_t *pw, double h_msl_m, double *e, double *n)
+{
+  if (!pw->s) {
+    wind_at(pw->w, h_msl_m, e, n);
+    return;
+  }
+  double a[TRAJ_AIR_COLS], de, dn;
+  traj_air_at(&pw->s->air, h_msl_m, a);
+  unc_learn_wind(pw->learn, h_msl_m - pw->s->site_alt_msl_m, &de, &dn);
+  *e = a[1] + de;
+  *n = a[2] + dn;
+}
+
+/* SondeHub's fall from fix i: its sea-level rate v0 from the last 10 s
+ * times rate_scale, the density the sounding's, the wind pw's. */
+static fp_status_t peer_fall(const fp_descent_t *d, size_t i, const peer_wind_t *pw,
+                             double rate_scale, double *lat_deg, double *lon_deg,
+                             double *t_land_utc_s, fp_error_t *err)
 {
   size_t j;
   if (!window_start(d, i, &j))
     return fp_fail(err, FP_ERR_RANGE, "%s: no fix %g s before %.1f", d->name,
                    PEER_WINDOW_S, d->fix[i].t_utc_s);
   const fp_descent_fix_t *a = &d->fix[j], *b = &d->fix[i];
+  const wind_profile_t *w = pw->w;
   double vz = (a->height_m - b->height_m) / (b->t_utc_s - a->t_utc_s);
   if (!(vz > 0.0))
     return fp_fail(err, FP_ERR_RANGE, "%s: not descending at %.1f", d->name, b->t_utc_s);
-  double v0 = vz * sqrt(traj_air_density_exact(w, b->height_m) / PEER_RHO0);
+  double v0 = rate_scale * vz * sqrt(traj_air_density_exact(w, b->height_m) / PEER_RHO0);
   double e = 0.0, n = 0.0, t = 0.0, h = b->height_m;
   while (h > 0.0) {
     double dh = fmin(PEER_STEP_M, h), mid = h - 0.5 * dh;
     double v = v0 * sqrt(PEER_RHO0 / traj_air_density_exact(w, mid));
     double dt = dh / v, we, wn;
-    wind_at(w, mid, &we, &wn);
+    peer_wind_at(pw, mid, &we, &wn);
     e += we * dt;
     n += wn * dt;
     t += dt;
@@ -111,6 +137,14 @@ fp_status_t hc_peer_sondehub(const fp_descent_t *d, size_t i, const wind_profile
   fp_descent_offset_position(b->lat_deg, b->lon_deg, e, n, lat_deg, lon_deg);
   *t_land_utc_s = b->t_utc_s + t;
   return FP_OK;
+}
+
+fp_status_t hc_peer_sondehub(const fp_descent_t *d, size_t i, const wind_profile_t *w,
+                             double *lat_deg, double *lon_deg, double *t_land_utc_s,
+                             fp_error_t *err)
+{
+  peer_wind_t pw = { .w = w };
+  return peer_fall(d, i, &pw, 1.0, lat_deg, lon_deg, t_land_utc_s, err);
 }
 
 fp_status_t hc_peer_drift(const fp_descent_t *d, size_t i, double *lat_deg, double *lon_deg,
@@ -164,7 +198,9 @@ static void score_model(const pipe_result_t *r, double t_dep_utc_s, const double
 {
   const pipe_body_t *b = &r->body[0];
   const pipe_level_t *g = &b->level[0];
-  pt->model_err_m = hypot(b->exp_land_east_m - truth[0], b->exp_land_north_m - truth[1]);
+  pt->model_err_east_m = b->exp_land_east_m - truth[0];
+  pt->model_err_north_m = b->exp_land_north_m - truth[1];
+  pt->model_err_m = hypot(pt->model_err_east_m, pt->model_err_north_m);
   pt->model_time_err_s = t_dep_utc_s + b->exp_land_time_s - t_splash;
   double dc = hypot(g->east_m - truth[0], g->north_m - truth[1]);
   pt->n_containment = g->n_containment;
@@ -176,16 +212,41 @@ static void score_model(const pipe_result_t *r, double t_dep_utc_s, const double
   pt->envelope_held = dc <= g->radius_m;
 }
 
+/* The peers at fix i, and the paired diagnosis of the model against
+ * SondeHub's method (hc_point_t): SondeHub's fall with the model's fall
+ * time (its rate scaled: the steps are fixed in height, so the time scales
+ * as 1 / rate), with the model's mean wind (s's air and rq's learned mean),
+ * with both, and with the prior's mean wind (s's air alone). */
 static void score_peers(const fp_descent_t *d, size_t i, const wind_profile_t *w,
-                        hc_point_t *pt)
+                        const traj_scenario_t *s, const pipe_request_t *rq, hc_point_t *pt)
 {
   const fp_descent_fix_t *last = &d->fix[d->n - 1];
-  double lat, lon, t;
+  double lat, lon, t, e, n;
   pt->sondehub_err_m = pt->sondehub_time_err_s = NAN;
+  pt->sondehub_err_east_m = pt->sondehub_err_north_m = NAN;
+  pt->sh_model_rate_err_m = pt->sh_model_wind_err_m = pt->sh_model_both_err_m = NAN;
+  pt->sh_prior_wind_err_m = NAN;
   pt->drift_err_m = pt->drift_time_err_s = NAN;
   if (hc_peer_sondehub(d, i, w, &lat, &lon, &t, NULL) == FP_OK) {
     pt->sondehub_err_m = fp_descent_distance_m(last->lat_deg, last->lon_deg, lat, lon);
     pt->sondehub_time_err_s = t - last->t_utc_s;
+    fp_descent_offset_m(last->lat_deg, last->lon_deg, lat, lon, &e, &n);
+    pt->sondehub_err_east_m = e;
+    pt->sondehub_err_north_m = n;
+    double t_fix = d->fix[i].t_utc_s, t_sh = t - t_fix;
+    double t_model = last->t_utc_s + pt->model_time_err_s - t_fix;
+    double scale = t_model > 0.0 ? t_sh / t_model : (double)NAN;
+    unc_learn_t none = { .on = false };
+    peer_wind_t sw = { .w = w }, mw = { .w = w, .s = s, .learn = &rq->learn },
+                pw = { .w = w, .s = s, .learn = &none };
+    if (isfinite(scale) && peer_fall(d, i, &sw, scale, &lat, &lon, &t, NULL) == FP_OK)
+      pt->sh_model_rate_err_m = fp_descent_distance_m(last->lat_deg, last->lon_deg, lat, lon);
+    if (peer_fall(d, i, &mw, 1.0, &lat, &lon, &t, NULL) == FP_OK)
+      pt->sh_model_wind_err_m = fp_descent_distance_m(last->lat_deg, last->lon_deg, lat, lon);
+    if (isfinite(scale) && peer_fall(d, i, &mw, scale, &lat, &lon, &t, NULL) == FP_OK)
+      pt->sh_model_both_err_m = fp_descent_distance_m(last->lat_deg, last->lon_deg, lat, lon);
+    if (peer_fall(d, i, &pw, 1.0, &lat, &lon, &t, NULL) == FP_OK)
+      pt->sh_prior_wind_err_m = fp_descent_distance_m(last->lat_deg, last->lon_deg, lat, lon);
   }
   if (hc_peer_drift(d, i, &lat, &lon, &t, NULL) == FP_OK) {
     pt->drift_err_m = fp_descent_distance_m(last->lat_deg, last->lon_deg, lat, lon);
@@ -279,9 +340,12 @@ fp_status_t hc_evaluate(const fp_descent_t *d, const fp_descent_t *snd, const hc
     score_model(r, t0, ytruth, ts, pt);
     if (pt->report == 0) { /* the peers start from a track, not a deployment */
       pt->sondehub_err_m = pt->sondehub_time_err_s = NAN;
+      pt->sondehub_err_east_m = pt->sondehub_err_north_m = NAN;
+      pt->sh_model_rate_err_m = pt->sh_model_wind_err_m = pt->sh_model_both_err_m = NAN;
+      pt->sh_prior_wind_err_m = NAN;
       pt->drift_err_m = pt->drift_time_err_s = NAN;
     } else {
-      score_peers(d, i, w, pt);
+      score_peers(d, i, w, &s, &rq, pt);
     }
   }
   *out = h;

@@ -48,6 +48,7 @@ typedef struct hc_point {
   double height_m;
   int report;              /* index into hc_report_ttg_s, or -1 (a step point) */
   double model_err_m;      /* expected landing point to the splash point */
+  double model_err_east_m, model_err_north_m; /* its vector, the scenario's east, north */
   double model_time_err_s; /* expected landing time - splash time */
   int n_containment;
   double contain_r_m[MISSION_MAX_CONTAINMENT]; /* ground containment radii */
@@ -55,6 +56,15 @@ typedef struct hc_point {
   double envelope_r_m;
   bool envelope_held;
   double sondehub_err_m, sondehub_time_err_s;  /* NAN when it cannot be formed */
+  double sondehub_err_east_m, sondehub_err_north_m; /* its vector, east, north at the splash */
+  /* The paired diagnosis against SondeHub (docs/model.md, "Real descents"):
+   * SondeHub's fall from the same fix with the model's expected fall time
+   * (its sea-level rate scaled by the two times' ratio), with the model's
+   * mean wind (the scenario's air, the mixed layer's mean in it, plus the
+   * learned mean wind error), with both, and with the prior's mean wind
+   * alone (the air without the learned error); NAN with SondeHub's. */
+  double sh_model_rate_err_m, sh_model_wind_err_m, sh_model_both_err_m;
+  double sh_prior_wind_err_m;
   double drift_err_m, drift_time_err_s;
 } hc_point_t;
 

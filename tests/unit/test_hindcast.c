@@ -225,3 +225,56 @@ TEST_CASE(hindcast_narrows_toward_splash)
   for (int i = 0; i < 3; i++)
     hc_descent_free(&h[i]);
 }
+
+/* The paired diagnosis against SondeHub (hc_point_t's sh_* columns; docs/
+ * model.md, "Real descents"): SondeHub's fall with each of the model's
+ * parts swapped in.  Its two ends are known: in paper mode the prior's mean
+ * wind is the sounding's itself (no mixed layer), so the fall through it is
+ * SondeHub's to the table's interpolation; and with the model's fall time
+ * and mean wind both swapped in, the deterministic fall lands where the
+ * ensemble's expected landing does, up to the start (the smoothed state
+ * against the raw fix) and the ensemble's nonlinearity, small late in the
+ * fall. */
+TEST_CASE(paired_diagnosis_reproduces_its_ends)
+{
+  const char *names[2] = { "HALO_20200202_140706", "HALO_20200202_142141" };
+  const char *snds[2] = { "HALO_20200202_135908", "HALO_20200202_141205" };
+  for (int mode = 0; mode < 2; mode++)
+    for (int i = 0; i < 2; i++) {
+      hc_opts_t o = hc_defaults();
+      o.mission.samples = 100;
+      o.step_s = 3600.0;
+      o.mission.wind_model = mode == 0 ? MISSION_WIND_PAPER : MISSION_WIND_SOUNDING;
+      fp_descent_t d = load(names[i]), s = load(snds[i]);
+      fp_error_t err;
+      hc_descent_t h;
+      CHECK_OK(hc_evaluate(&d, &s, &o, &h, &err));
+      int late = 0;
+      for (size_t j = 0; j < h.n; j++) {
+        const hc_point_t *p = &h.pt[j];
+        if (p->report == 0) {
+          CHECK(isnan(p->sh_model_both_err_m) && isnan(p->sh_prior_wind_err_m));
+          continue;
+        }
+        CHECK(isfinite(p->sondehub_err_m) && isfinite(p->sh_model_rate_err_m) &&
+              isfinite(p->sh_model_wind_err_m) && isfinite(p->sh_model_both_err_m));
+        CHECK_NEAR(hypot(p->model_err_east_m, p->model_err_north_m), p->model_err_m, 1e-9,
+                   "the vector of the error");
+        CHECK_NEAR(hypot(p->sondehub_err_east_m, p->sondehub_err_north_m), p->sondehub_err_m,
+                   0.5 + 1e-3 * p->sondehub_err_m, "local offset against geodesic");
+        if (mode == 0)
+          CHECK_NEAR(p->sh_prior_wind_err_m, p->sondehub_err_m, 1.0,
+                     "paper mode: the prior's mean wind is the sounding's");
+        if (p->report >= 3) { /* 120 and 60 s */
+          double tol = p->report == 3 ? 40.0 : 20.0;
+          CHECK_NEAR(p->sh_model_both_err_m, p->model_err_m, tol,
+                     "the deterministic fall through the model's parts");
+          late++;
+        }
+      }
+      CHECK(late == 2);
+      hc_descent_free(&h);
+      fp_descent_free(&d);
+      fp_descent_free(&s);
+    }
+}

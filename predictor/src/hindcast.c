@@ -276,7 +276,8 @@ static void write_points(FILE *f, const hc_descent_t *h, size_t n)
              "model_time_err_s,sondehub_err_m,sondehub_time_err_s,drift_err_m,"
              "drift_time_err_s,envelope_r_m,envelope_held,model_err_east_m,model_err_north_m,"
              "sondehub_err_east_m,sondehub_err_north_m,sh_model_rate_err_m,"
-             "sh_model_wind_err_m,sh_model_both_err_m,sh_prior_wind_err_m");
+             "sh_model_wind_err_m,sh_model_both_err_m,sh_prior_wind_err_m,sh_true_rate_err_m,"
+             "sh_model_wind_true_rate_err_m");
   int nc = n ? h[0].n_containment : 0;
   for (int k = 0; k < nc; k++)
     fprintf(f, ",r_%g_m,held_%g", h[0].containment_p[k], h[0].containment_p[k]);
@@ -290,10 +291,10 @@ static void write_points(FILE *f, const hc_descent_t *h, size_t n)
               p->model_err_m, p->model_time_err_s, p->sondehub_err_m,
               p->sondehub_time_err_s, p->drift_err_m, p->drift_time_err_s, p->envelope_r_m,
               p->envelope_held);
-      fprintf(f, ",%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f", p->model_err_east_m,
+      fprintf(f, ",%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f", p->model_err_east_m,
               p->model_err_north_m, p->sondehub_err_east_m, p->sondehub_err_north_m,
               p->sh_model_rate_err_m, p->sh_model_wind_err_m, p->sh_model_both_err_m,
-              p->sh_prior_wind_err_m);
+              p->sh_prior_wind_err_m, p->sh_true_rate_err_m, p->sh_model_wind_true_rate_err_m);
       for (int k = 0; k < nc; k++)
         fprintf(f, ",%.2f,%d", p->contain_r_m[k], p->held[k]);
       fprintf(f, "\n");

@@ -216,7 +216,9 @@ static void score_model(const pipe_result_t *r, double t_dep_utc_s, const double
  * SondeHub's method (hc_point_t): SondeHub's fall with the model's fall
  * time (its rate scaled: the steps are fixed in height, so the time scales
  * as 1 / rate), with the model's mean wind (s's air and rq's learned mean),
- * with both, and with the prior's mean wind (s's air alone). */
+ * with both, and with the prior's mean wind (s's air alone); and the
+ * oracle of the rate, the real fall time with the sounding's wind and with
+ * the model's mean wind. */
 static void score_peers(const fp_descent_t *d, size_t i, const wind_profile_t *w,
                         const traj_scenario_t *s, const pipe_request_t *rq, hc_point_t *pt)
 {
@@ -225,7 +227,7 @@ static void score_peers(const fp_descent_t *d, size_t i, const wind_profile_t *w
   pt->sondehub_err_m = pt->sondehub_time_err_s = NAN;
   pt->sondehub_err_east_m = pt->sondehub_err_north_m = NAN;
   pt->sh_model_rate_err_m = pt->sh_model_wind_err_m = pt->sh_model_both_err_m = NAN;
-  pt->sh_prior_wind_err_m = NAN;
+  pt->sh_prior_wind_err_m = pt->sh_true_rate_err_m = pt->sh_model_wind_true_rate_err_m = NAN;
   pt->drift_err_m = pt->drift_time_err_s = NAN;
   if (hc_peer_sondehub(d, i, w, &lat, &lon, &t, NULL) == FP_OK) {
     pt->sondehub_err_m = fp_descent_distance_m(last->lat_deg, last->lon_deg, lat, lon);
@@ -247,6 +249,13 @@ static void score_peers(const fp_descent_t *d, size_t i, const wind_profile_t *w
       pt->sh_model_both_err_m = fp_descent_distance_m(last->lat_deg, last->lon_deg, lat, lon);
     if (peer_fall(d, i, &pw, 1.0, &lat, &lon, &t, NULL) == FP_OK)
       pt->sh_prior_wind_err_m = fp_descent_distance_m(last->lat_deg, last->lon_deg, lat, lon);
+    /* the oracle: the real fall time (scored only; no prediction uses it) */
+    double t_true = last->t_utc_s - t_fix, scale_true = t_true > 0.0 ? t_sh / t_true : (double)NAN;
+    if (isfinite(scale_true) && peer_fall(d, i, &sw, scale_true, &lat, &lon, &t, NULL) == FP_OK)
+      pt->sh_true_rate_err_m = fp_descent_distance_m(last->lat_deg, last->lon_deg, lat, lon);
+    if (isfinite(scale_true) && peer_fall(d, i, &mw, scale_true, &lat, &lon, &t, NULL) == FP_OK)
+      pt->sh_model_wind_true_rate_err_m =
+          fp_descent_distance_m(last->lat_deg, last->lon_deg, lat, lon);
   }
   if (hc_peer_drift(d, i, &lat, &lon, &t, NULL) == FP_OK) {
     pt->drift_err_m = fp_descent_distance_m(last->lat_deg, last->lon_deg, lat, lon);
@@ -342,7 +351,8 @@ fp_status_t hc_evaluate(const fp_descent_t *d, const fp_descent_t *snd, const hc
       pt->sondehub_err_m = pt->sondehub_time_err_s = NAN;
       pt->sondehub_err_east_m = pt->sondehub_err_north_m = NAN;
       pt->sh_model_rate_err_m = pt->sh_model_wind_err_m = pt->sh_model_both_err_m = NAN;
-      pt->sh_prior_wind_err_m = NAN;
+      pt->sh_prior_wind_err_m = pt->sh_true_rate_err_m = NAN;
+      pt->sh_model_wind_true_rate_err_m = NAN;
       pt->drift_err_m = pt->drift_time_err_s = NAN;
     } else {
       score_peers(d, i, w, &s, &rq, pt);

@@ -62,9 +62,11 @@ typedef struct hc_point {
    * (its sea-level rate scaled by the two times' ratio), with the model's
    * mean wind (the scenario's air, the mixed layer's mean in it, plus the
    * learned mean wind error), with both, and with the prior's mean wind
-   * alone (the air without the learned error); NAN with SondeHub's. */
+   * alone (the air without the learned error); the rate's oracle: the
+   * real fall time (the splash's: scored only, never predicted from) with
+   * the sounding's wind and with the model's mean wind; NAN with SondeHub's. */
   double sh_model_rate_err_m, sh_model_wind_err_m, sh_model_both_err_m;
-  double sh_prior_wind_err_m;
+  double sh_prior_wind_err_m, sh_true_rate_err_m, sh_model_wind_true_rate_err_m;
   double drift_err_m, drift_time_err_s;
 } hc_point_t;
 

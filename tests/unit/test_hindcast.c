@@ -257,7 +257,8 @@ TEST_CASE(paired_diagnosis_reproduces_its_ends)
           continue;
         }
         CHECK(isfinite(p->sondehub_err_m) && isfinite(p->sh_model_rate_err_m) &&
-              isfinite(p->sh_model_wind_err_m) && isfinite(p->sh_model_both_err_m));
+              isfinite(p->sh_model_wind_err_m) && isfinite(p->sh_model_both_err_m) &&
+              isfinite(p->sh_true_rate_err_m) && isfinite(p->sh_model_wind_true_rate_err_m));
         CHECK_NEAR(hypot(p->model_err_east_m, p->model_err_north_m), p->model_err_m, 1e-9,
                    "the vector of the error");
         CHECK_NEAR(hypot(p->sondehub_err_east_m, p->sondehub_err_north_m), p->sondehub_err_m,

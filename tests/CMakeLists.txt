@@ -135,7 +135,7 @@ add_test(NAME cli.reference.containment COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/
 set_tests_properties(cli.reference.containment PROPERTIES TIMEOUT 120)
 fp_cli_help(fp_barrage "fp_barrage" $<TARGET_FILE:fp_barrage>)
 foreach(tool install package demo bench-latency bench-advisory bench-flood bench-faults
-    fuzz fuzz-campaign install-deps pipeline-moves)
+    fuzz fuzz-campaign install-deps pipeline-moves hindcast-paired)
   fp_cli_help(tools_${tool} "tools/${tool}" ${PROJECT_SOURCE_DIR}/tools/${tool})
 endforeach()
 # tools without a synopsis in the README: --help and exit codes only

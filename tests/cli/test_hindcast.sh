@@ -60,6 +60,45 @@ if not float(summ["60 s"]["model_median_m"]) < 0.5 * float(summ["first_fix"]["mo
     fail("the median error at 60 s is not below half of the first fix's")
 sys.exit(bad)
 PY
+# tools/hindcast-paired on the same points: its medians are the summary's,
+# each pair's median difference the difference of its medians, and its
+# "first nearer" count the points' own (an independent recount here).
+"$src/tools/hindcast-paired" "$tmp/points.csv" >"$tmp/paired.txt" 2>"$tmp/paired.err" ||
+  { echo "FAIL: hindcast-paired exits $?"; cat "$tmp/paired.err"; fail=1; }
+python3 - "$tmp/points.csv" "$tmp/summary.csv" "$tmp/paired.txt" <<'PY' || fail=1
+import csv, math, statistics, sys
+pts = list(csv.DictReader(open(sys.argv[1])))
+summ = {r["time_to_go"]: r for r in csv.DictReader(open(sys.argv[2]))}
+out = open(sys.argv[3]).read().split("\n")
+bad = 0
+blocks = [i for i, l in enumerate(out) if l.endswith("with a SondeHub figure")]
+if len(blocks) != 4:
+    print("FAIL: hindcast-paired printed", len(blocks), "reported times, not 4"); sys.exit(1)
+for i in blocks:
+    rep = out[i].split(" before")[0]
+    rows = [p for p in pts if p["report"] == rep and not math.isnan(float(p["sondehub_err_m"]))]
+    med = dict(x.rsplit(" ", 1) for x in out[i + 1].split(": ", 1)[1].split(", "))
+    for name, col, scol in (("model", "model_err_m", "model_median_m"),
+                            ("SondeHub", "sondehub_err_m", "sondehub_median_m")):
+        got = float(med[name])
+        if len(rows) == int(summ[rep]["descents"]) and abs(got - float(summ[rep][scol])) > 0.11:  # both printed to 0.1
+            print(f"FAIL: {rep} {name}: {got}, summary {summ[rep][scol]}"); bad = 1
+    line = [l for l in out[i + 3:i + 12] if "rest: the model against both" in l][0]
+    f = line.split()
+    diff, nearer = float(f[6]), int(f[-3])
+    a = [float(p["model_err_m"]) for p in rows]
+    b = [float(p["sh_model_both_err_m"]) for p in rows]
+    if abs(diff - (statistics.median(a) - statistics.median(b))) > 0.051:
+        print(f"FAIL: {rep} rest: {diff}, the points say {statistics.median(a) - statistics.median(b):.2f}"); bad = 1
+    if nearer != sum(x < y for x, y in zip(a, b)):
+        print(f"FAIL: {rep} rest: {nearer} nearer, the points say {sum(x < y for x, y in zip(a, b))}"); bad = 1
+sys.exit(bad)
+PY
+"$src/tools/hindcast-paired" "$tmp/summary.csv" >/dev/null 2>"$tmp/paired.err"
+rc=$?
+[ $rc = 1 ] && grep -q "no column" "$tmp/paired.err" ||
+  { echo "FAIL: hindcast-paired on a summary exits $rc: $(cat "$tmp/paired.err")"; fail=1; }
+
 if [ ${#plot[@]} -gt 0 ]; then
   for f in hindcast_error.svg hindcast_coverage.svg; do
     grep -q "<svg" "$tmp/$f" 2>/dev/null || { echo "FAIL: no $f"; fail=1; }

@@ -290,6 +290,7 @@ fp_descent_mission_opts_t fp_descent_mission_defaults(void)
      * (docs/model.md, "The descent-rate factor's trend") */
     .rate_trend = 0.0,
     .rate_trend_3sigma = 0.0,
+    .learn = true,
     .samples = 500,
     /* the fitted wind error: on the shared descents its circles hold the
      * splash point far nearer their probability than the paper's fixed
@@ -370,12 +371,13 @@ fp_status_t fp_descent_mission_text(const fp_descent_t *d, const fp_descent_stat
                 "  wind_direction_deg = %g;\n  wind_speed_rel = %g;\n"
                 "  wind_model = \"%s\";\n"
                 "  rate_trend = %g;       # d ln k / d ln rho, a prior of the learning\n"
-                "  rate_trend_3sigma = %g;\n};\n\n",
+                "  rate_trend_3sigma = %g;\n"
+                "  learn = %s;            # learning from the track\n};\n\n",
             o->position_m, o->position_m / m_per_deg_lon, o->position_m / m_per_deg_lat,
             o->speed_mps, o->flight_path_deg, o->azimuth_deg, o->drag_rel, o->density_rel,
             o->wind_dir_deg, o->wind_speed_rel,
             o->wind_model == MISSION_WIND_SOUNDING ? "sounding" : "paper", o->rate_trend,
-            o->rate_trend_3sigma);
+            o->rate_trend_3sigma, o->learn ? "true" : "false");
   /* The working altitude: 2 km, or the highest 100 m multiple below the
    * deployment for a low release. */
   double work = fmin(2000.0, floor((dep->height_m - 100.0) / 100.0) * 100.0);

@@ -113,6 +113,7 @@ static const cfg_field_t uncertainty_fields[] = {
   U_DBL("wind_speed_rel", MF_WIND_SPEED, 0.9, ""),
   F_DBL("rate_trend", rate_trend, false, -2.0, 2.0, ""),
   F_DBL("rate_trend_3sigma", rate_trend_3sigma, false, 0.0, 3.0, ""),
+  F_BOOL("learn", learn, false),
 };
 
 static const char *const sampler_choices[] = { "halton", "mc", "rqmc", NULL };
@@ -301,6 +302,7 @@ static void set_defaults(mission_t *m)
   m->integrator.max_descent_s = 7200.0;
   m->deployment.t_utc_s = NAN;
   m->wind_model = MISSION_WIND_PAPER;
+  m->learn = true;
   /* Table 2, and the choices of docs/model.md for latitude, longitude and
    * wind direction. */
   static const double table2[MF_COUNT] = { 500.0, 0.004, 0.003, 20.0, 2.0, 20.0,

@@ -26,7 +26,7 @@
 enum {
   OPT_SOUNDING = 256, OPT_OUT_CSV, OPT_SUMMARY_CSV, OPT_PLOT_DIR, OPT_STEP, OPT_MASS,
   OPT_CDS, OPT_BIN, OPT_OUT, OPT_WIND_OUT, OPT_SAMPLES, OPT_THREADS, OPT_POS_SIGMA,
-  OPT_VEL_SIGMA, OPT_QUIET, OPT_WIND_MODEL, OPT_RATE_TREND, OPT_RATE_TREND_3S
+  OPT_VEL_SIGMA, OPT_QUIET, OPT_WIND_MODEL, OPT_RATE_TREND, OPT_RATE_TREND_3S, OPT_NO_LEARN
 };
 
 static const char *hindcast_usage =
@@ -34,7 +34,8 @@ static const char *hindcast_usage =
     "                          [--summary-csv FILE] [--plot-dir DIR] [--samples N]\n"
     "                          [--step S] [--threads T] [--mass KG] [--cds M2] [--bin M]\n"
     "                          [--pos-sigma M] [--vel-sigma MPS]\n"
-    "                          [--wind-model paper|sounding] [--quiet]\n"
+    "                          [--wind-model paper|sounding] [--rate-trend B]\n"
+    "                          [--rate-trend-3sigma S] [--no-learn] [--quiet]\n"
     "  every recorded descent (a DIR's *.csv but index.csv) predicted from its first fix\n"
     "  and then every S seconds (10) from its track so far, through the re-prediction of\n"
     "  `predictor run`; its sounding the latest descent of the same platform and day\n"
@@ -54,19 +55,23 @@ static const char *hindcast_usage =
     "                      the fixed wind factors +-20 %, +-18 deg)\n"
     "  --rate-trend B, --rate-trend-3sigma S  the descent-rate factor's trend prior,\n"
     "                      d ln k / d ln rho, and its 3 sigma (uncertainty.rate_trend;\n"
-    "                      0 0: none, the default; fp_wind_fit's fit: 0.099 0.205)\n";
+    "                      0 0: none, the default; fp_wind_fit's fit: 0.099 0.205)\n"
+    "  --no-learn          no learning from the track (uncertainty.learn = false):\n"
+    "                      every re-prediction from the newest smoothed state with\n"
+    "                      the prior's spread\n";
 
 static const char *mission_usage =
     "usage: predictor mission-from-descent DESCENT.csv --sounding OTHER.csv --out M.cfg\n"
     "                          [--wind-out FILE.wind] [--mass KG] [--cds M2] [--bin M]\n"
     "                          [--samples N] [--wind-model paper|sounding]\n"
-    "                          [--rate-trend B] [--rate-trend-3sigma S]\n"
+    "                          [--rate-trend B] [--rate-trend-3sigma S] [--no-learn]\n"
     "  writes the mission of a recorded descent: the deployment fitted robustly over\n"
     "  15 s from its first fix that passes, the site at sea level below it, one body of --mass (0.39 kg)\n"
     "  and drag area --cds (0.064 m^2) under its canopy, and as its sounding OTHER's\n"
     "  profile binned every --bin m (50) into --wind-out (default M.cfg with .wind);\n"
     "  --wind-model its uncertainty.wind_model (sounding); --rate-trend,\n"
-    "  --rate-trend-3sigma its uncertainty.rate_trend, rate_trend_3sigma (0, 0)\n";
+    "  --rate-trend-3sigma its uncertainty.rate_trend, rate_trend_3sigma (0, 0);\n"
+    "  --no-learn writes uncertainty.learn = false (default true)\n";
 
 /* Options both commands share; false on a bad value (printed). */
 static bool common_option(int c, const char *arg, hc_opts_t *o, bool *handled)
@@ -94,6 +99,9 @@ static bool common_option(int c, const char *arg, hc_opts_t *o, bool *handled)
     o->mission.samples = (int)n;
     return true;
   }
+  case OPT_NO_LEARN:
+    o->mission.learn = false;
+    return true;
   case OPT_WIND_MODEL:
     if (arg && strcmp(arg, "paper") == 0)
       o->mission.wind_model = MISSION_WIND_PAPER;
@@ -405,7 +413,8 @@ static int write_plots(const char *dir, const hc_descent_t *h, size_t n, const h
   { "cds", required_argument, NULL, OPT_CDS }, { "bin", required_argument, NULL, OPT_BIN }, \
   { "wind-model", required_argument, NULL, OPT_WIND_MODEL },                         \
   { "rate-trend", required_argument, NULL, OPT_RATE_TREND },                         \
-  { "rate-trend-3sigma", required_argument, NULL, OPT_RATE_TREND_3S }
+  { "rate-trend-3sigma", required_argument, NULL, OPT_RATE_TREND_3S },                \
+  { "no-learn", no_argument, NULL, OPT_NO_LEARN }
 
 static const struct option hindcast_opts[] = {
   { "sounding", required_argument, NULL, OPT_SOUNDING },

@@ -73,6 +73,7 @@ static const char *usage_text =
     "                     [--status-period SECONDS] [--samples N] [--method f0|paper]\n"
     "                     [--strength N] [--node-name NAME] [--republish-period S]\n"
     "                     [--clock SPEC] [--max-skew SECONDS] [--target-rel-ci X ...]\n"
+    "                     [--no-learn]\n"
     "  publishes FlightPipeline and NodeStatus; recomputes on every valid\n"
     "  DeploymentEvent, WindSounding and BodyTrack\n"
     "  --config FILE    mission file (default: the embedded default mission)\n"
@@ -94,6 +95,10 @@ static const char *usage_text =
     "  --clock SPEC     the clock it reasons on: system (default), or\n"
     "                   sim:ORIGIN_UTC_S:SCALE for a faster-than-real-time run\n"
     "  --max-skew S     input times more than S ahead of the clock are rejected (5)\n"
+    "  --no-learn       no learning from the track (uncertainty.learn = false): a\n"
+    "                   BodyTrack restarts the body's prediction from its newest\n"
+    "                   smoothed state with the prior's spread; FlightPipeline.learned\n"
+    "                   states nothing learned\n"
     "  seconds: from 0.05 to 86400\n";
 
 /* The samples a pipe_t must hold: the adaptive ceiling (by default what
@@ -440,8 +445,11 @@ typedef struct run_opts {
   double republish;
   mission_estimator_t method;
   bool method_set;
+  bool no_learn;
   cli_adaptive_t adapt;
 } run_opts_t;
+
+enum { RUN_OPT_NO_LEARN = 256 }; /* long only */
 
 static int run_option(void *ctx, int c, const char *arg)
 {
@@ -454,6 +462,9 @@ static int run_option(void *ctx, int c, const char *arg)
     if (cli_parse_method(arg, &ro->method))
       return -1;
     ro->method_set = true;
+    return 1;
+  case RUN_OPT_NO_LEARN:
+    ro->no_learn = true;
     return 1;
   case 'n':
     return cli_parse_long("--samples", arg, FP_SAMPLES_MIN, FP_SAMPLES_MAX, &ro->samples) ? -1
@@ -523,6 +534,7 @@ int cmd_run(int argc, char **argv)
     { "samples", required_argument, NULL, 'n' },
     { "republish-period", required_argument, NULL, 'R' },
     { "method", required_argument, NULL, 'm' },
+    { "no-learn", no_argument, NULL, RUN_OPT_NO_LEARN },
     CLI_ADAPTIVE_OPTIONS,
     { NULL, 0, NULL, 0 },
   };
@@ -560,6 +572,8 @@ int cmd_run(int argc, char **argv)
     st.m.pipeline.samples = (int)samples;
   if (ro.method_set)
     cli_apply_method(&st.m, ro.method);
+  if (ro.no_learn)
+    st.m.learn = false;
   cli_apply_adaptive(&st.m, &adapt);
   if (cli_check_adaptive(&st.m, &adapt, samples) != 0)
     return 2;

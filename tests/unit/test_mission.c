@@ -220,6 +220,14 @@ TEST_CASE(uncertainty_and_pipeline_keys)
          "uncertainty.rate_trend = 2.5");
   expect("density_rel = 0.20;", "density_rel = 0.20; rate_trend_3sigma = -0.1;", FP_ERR_RANGE,
          "uncertainty.rate_trend_3sigma = -0.1");
+  /* learning from the track: on unless the mission says false */
+  CHECK(m.learn);
+  char *t4 = variant("density_rel = 0.20;", "density_rel = 0.20; learn = false;");
+  CHECK_OK(mission_load_text(t4, "v.cfg", "builtin:", &mp, &err));
+  CHECK(!mp.learn);
+  free(t4);
+  expect("density_rel = 0.20;", "density_rel = 0.20; learn = 0.5;", FP_ERR_TYPE,
+         "uncertainty.learn");
 }
 
 TEST_CASE(containment_probabilities_key)
@@ -511,7 +519,15 @@ TEST_CASE(light_body_without_parts_at_sea_level)
   CHECK_NEAR(m.site.altitude_m, 0.0, 0.0, "sea level");
   CHECK_NEAR(m.deployment.altitude_m, dep.height_m, 0.05, "written to 0.1 m");
   CHECK(m.rate_trend == 0.0 && m.rate_trend_3sigma == 0.0); /* no trend by default */
+  CHECK(o.learn && m.learn);                                 /* learning by default */
   free(text);
+  o.learn = false; /* --no-learn */
+  CHECK_OK(fp_descent_mission_text(&d, &dep, "X", "siziwang-dec-synthetic.wind", &o, &text,
+                                   &err));
+  CHECK_OK(mission_load_text(text, "light.cfg", "builtin:", &m, &err));
+  CHECK(!m.learn);
+  free(text);
+  o.learn = true;
   o.rate_trend = 0.099;
   o.rate_trend_3sigma = 0.205;
   CHECK_OK(fp_descent_mission_text(&d, &dep, "X", "siziwang-dec-synthetic.wind", &o, &text,

@@ -426,6 +426,75 @@ TEST_CASE(a_track_contradicting_the_sounding_widens_the_pipeline)
   teardown();
 }
 
+/* uncertainty.learn = false (`--no-learn`): on the same track the body
+ * learns nothing (the learned state is the prior's: no window, rate and
+ * wind ratio 1) and the re-prediction starts from the same smoothed state
+ * as with learning, so its pipeline is the prior's from that state (the
+ * learning request switched off by hand: the diagnostic the switch
+ * replaces); with learning, on the same fixes, it learns and the pipeline
+ * differs. */
+TEST_CASE(learning_switched_off_learns_nothing_on_the_same_track)
+{
+  setup(3.0, -2.0, 1.2);
+  fp_error_t err;
+  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
+  CHECK(tr != NULL);
+  double dir, phase;
+  gsl_rng *r = seeded_track(tr, 3, &dir, &phase);
+  int stop = truth_n / 2;
+  CHECK(feed(tr, r, 0, stop, dir, phase) == stop);
+  static mission_t off;
+  off = mis;
+  off.learn = false;
+  CHECK(mis.learn); /* the default */
+  pipe_request_t on_rq = pipe_request_from_mission(&mis), off_rq = on_rq;
+  CHECK_OK(tracking_fill_request(tr, &sc, &mis, 0, &on_rq, &err));
+  tracking_learned_t on_l = *tracking_learned(tr, 0);
+  CHECK(on_l.on && on_l.windows > 3 && on_rq.learn.on);
+  CHECK(on_l.rate_sigma < 0.6 * on_l.rate_prior_sigma && fabs(on_l.rate_factor - 1.0) > 0.05);
+  CHECK_OK(tracking_fill_request(tr, &sc, &off, 0, &off_rq, &err));
+  const tracking_learned_t *L = tracking_learned(tr, 0);
+  printf("learning on: %d windows, rate %.3f (sigma %.3f), ratio %.2f; off: %d windows, rate "
+         "%.3f, ratio %.2f\n", on_l.windows, on_l.rate_factor, on_l.rate_sigma, on_l.wind_ratio,
+         L->windows, L->rate_factor, L->wind_ratio);
+  CHECK(!L->on && !off_rq.learn.on && L->windows == 0 && L->fixes_used == 0);
+  CHECK(L->rate_factor == 1.0 && L->wind_ratio == 1.0 && L->rate_sigma == 0.0);
+  CHECK(L->wind_east_mps == 0.0 && L->wind_north_mps == 0.0);
+  CHECK(L->fixes_rejected == on_l.fixes_rejected);
+  CHECK(off_rq.learn.n_rate == 0 && off_rq.learn.n_wind == 0 && off_rq.learn.rate_mean == 0.0);
+  /* the same start, smoothed over the last window */
+  CHECK(off_rq.track_body == on_rq.track_body && off_rq.track_t_s == on_rq.track_t_s);
+  CHECK(memcmp(off_rq.track_y, on_rq.track_y, sizeof on_rq.track_y) == 0);
+  CHECK(off_rq.track_pos_3sigma_m == on_rq.track_pos_3sigma_m &&
+        off_rq.track_vel_3sigma_mps == on_rq.track_vel_3sigma_mps);
+  pipe_t *p = pipe_create(&sc, &mis, 200, 2, &err);
+  CHECK(p != NULL);
+  on_rq.samples = off_rq.samples = 200;
+  on_rq.n_bodies = off_rq.n_bodies = 1;
+  pipe_request_t by_hand = on_rq;
+  by_hand.learn.on = false;
+  const pipe_result_t *res;
+  CHECK_OK(pipe_compute(p, &off_rq, &res, &err));
+  double e_off = res->body[0].exp_land_east_m, n_off = res->body[0].exp_land_north_m;
+  double r_off = radius_at(res, 0.9);
+  CHECK_OK(pipe_compute(p, &by_hand, &res, &err));
+  CHECK(res->body[0].exp_land_east_m == e_off && res->body[0].exp_land_north_m == n_off);
+  CHECK(radius_at(res, 0.9) == r_off);
+  CHECK_OK(pipe_compute(p, &on_rq, &res, &err));
+  double moved = hypot(res->body[0].exp_land_east_m - e_off, res->body[0].exp_land_north_m - n_off);
+  printf("0.9 radius off %.0f m, on %.0f m; expected landing moved %.0f m by the learning\n",
+         r_off, radius_at(res, 0.9), moved);
+  CHECK(moved > 50.0 && fabs(radius_at(res, 0.9) - r_off) > 50.0);
+  /* back on, the same fixes teach the same again */
+  CHECK_OK(tracking_fill_request(tr, &sc, &mis, 0, &on_rq, &err));
+  L = tracking_learned(tr, 0);
+  CHECK(L->on && L->windows == on_l.windows && L->rate_factor == on_l.rate_factor);
+  pipe_destroy(p);
+  gsl_rng_free(r);
+  tracking_destroy(tr);
+  teardown();
+}
+
 TEST_CASE(every_reject_reason_and_rejects_change_nothing)
 {
   setup(3.0, -2.0, 1.2);

@@ -115,6 +115,7 @@ typedef struct fp_descent_mission_opts {
    * only): 0, 0 (none; fp_wind_fit on the shared descents: 0.099, 3 sigma
    * 0.205) */
   double rate_trend, rate_trend_3sigma;
+  bool learn;              /* true: learning from the track (--no-learn: false) */
   int samples;             /* 500 */
   mission_wind_model_t wind_model; /* paper; sounding: the fitted wind error */
 } fp_descent_mission_opts_t;

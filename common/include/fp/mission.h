@@ -144,6 +144,12 @@ typedef struct mission {
    * ln k(h) = level + b ln(rho(h) / rho(site)), b normal with this mean and
    * 3 sigma; 0 and 0 (the default): no trend, the factor one level. */
   double rate_trend, rate_trend_3sigma;
+  /* Learning from the track (docs/model.md, "Learning from the track"):
+   * true (the default) lets a body's tracked history update the factors it
+   * reveals; false re-predicts from the newest (smoothed) state only, with
+   * the prior's spread, and states nothing learned.  `--no-learn` of
+   * `predictor run`, `hindcast` and `mission-from-descent` sets it. */
+  bool learn;
   struct {
     double level_step_m;      /* altitude grid above the site */
     int samples;              /* N of the paper (N - 2 sampled + 2 OD schemes) */

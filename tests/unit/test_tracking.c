@@ -458,7 +458,11 @@ TEST_CASE(learning_switched_off_learns_nothing_on_the_same_track)
          "%.3f, ratio %.2f\n", on_l.windows, on_l.rate_factor, on_l.rate_sigma, on_l.wind_ratio,
          L->windows, L->rate_factor, L->wind_ratio);
   CHECK(!L->on && !off_rq.learn.on && L->windows == 0 && L->fixes_used == 0);
-  CHECK(L->rate_factor == 1.0 && L->wind_ratio == 1.0 && L->rate_sigma == 0.0);
+  CHECK(L->rate_factor == 1.0 && L->wind_ratio == 1.0);
+  /* the stated sigma the prior's */
+  CHECK(L->rate_prior_sigma > 0.0 && L->rate_prior_sigma == on_l.rate_prior_sigma &&
+        L->rate_sigma == L->rate_prior_sigma);
+  CHECK(L->wind_prior_sigma_mps > 0.0 && L->wind_sigma_mps == L->wind_prior_sigma_mps);
   CHECK(L->wind_east_mps == 0.0 && L->wind_north_mps == 0.0);
   CHECK(L->fixes_rejected == on_l.fixes_rejected);
   CHECK(off_rq.learn.n_rate == 0 && off_rq.learn.n_wind == 0 && off_rq.learn.rate_mean == 0.0);

@@ -673,8 +673,6 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
   L->rate_factor = 1.0;
   L->wind_ratio = 1.0;
   L->rate_inflation = L->wind_inflation = 1.0;
-  if (!m->learn) /* uncertainty.learn = false (--no-learn): the prior, nothing learned */
-    return;
   int fixes = 0, n = make_windows(tr, s, m, body, &fixes);
   const tracking_fix_t *last = fix_at(tr, bt, bt->count - 1);
   const traj_body_t *tb = &s->body[body];
@@ -746,7 +744,8 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
     wp2 += gw[g] * gs[g] * gs[g];
   L->wind_prior_sigma_mps = sqrt(wp2 / wsum);
   L->wind_sigma_mps = L->wind_prior_sigma_mps;
-  if (n == 0)
+  /* uncertainty.learn = false (--no-learn): the prior, nothing learned */
+  if (n == 0 || !m->learn)
     return;
   window_t *w = tr->win;
   double *hh = tr->hh, *ss = tr->ss, *ya = tr->ya, *yb = tr->yb, *one = tr->one;

@@ -467,9 +467,15 @@ static double miss_m(double olat, double olon, double oalt, double east, double 
   return hypot(enu[0] - east, enu[1] - north);
 }
 
-TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
+/* The simulator's track of the capsule through the predictor; with
+ * no_learn the predictor runs with --no-learn (uncertainty.learn = false). */
+static void tracking_case(bool no_learn)
 {
+  static char o1[] = "--no-learn";
+  char *extra[] = { o1, NULL };
+  start_extra = no_learn ? extra : NULL;
   start();
+  start_extra = NULL;
   /* the plan, before any tracking */
   static fp_FlightPipeline plan;
   static fp_PipelineLevel plan_lv[fp_MAX_PIPELINE_LEVELS];
@@ -541,6 +547,23 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
          "%.0f m from the truth in the plan, %.0f m after tracking\n", plan_radius,
          last.track_seq, ground.radius_m, miss_plan, miss_track);
   CHECK(ground.radius_m < 0.7 * plan_radius);
+  if (no_learn) {
+    /* the track restarts the state, nothing is learned: the prior's state
+     * on the pipeline (no window, rate factor and wind ratio 1, the
+     * prior's sigma), where with learning (the same run) windows and a
+     * sharper rate are learned */
+    const fp_LearnedFactors *L = &last.learned;
+    printf("capsule with --no-learn: learning %d, %u windows, rate factor %.3f (sigma %.3f, "
+           "prior %.3f), wind ratio %.2f\n", (int)L->learning, L->windows, L->rate_factor,
+           L->rate_sigma, L->rate_prior_sigma, L->wind_ratio);
+    CHECK(!L->learning && L->windows == 0 && L->fixes_used == 0);
+    CHECK(L->rate_factor == 1.0 && L->wind_ratio == 1.0 && L->inflation == 1.0);
+    CHECK(L->rate_prior_sigma > 0.0 && L->rate_sigma == L->rate_prior_sigma);
+    CHECK(L->wind_bias_east_mps == 0.0 && L->wind_bias_north_mps == 0.0);
+    int status = stop(SIGTERM);
+    CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    return;
+  }
   CHECK(miss_track < miss_plan);
   CHECK(miss_track < ground.radius_m);
   /* what the capsule's track taught, on its pipeline (docs/model.md,
@@ -582,6 +605,16 @@ TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
   CHECK(reverted);
   int status = stop(SIGTERM);
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+}
+
+TEST_CASE(tracking_narrows_the_capsule_pipeline_toward_the_truth)
+{
+  tracking_case(false);
+}
+
+TEST_CASE(no_learn_tracks_without_learning)
+{
+  tracking_case(true);
 }
 
 static bool all_no_data(const seen_t *s)

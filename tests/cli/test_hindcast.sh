@@ -66,6 +66,31 @@ if [ ${#plot[@]} -gt 0 ]; then
   done
 fi
 
+# --no-learn (uncertainty.learn = false), the same descents: the first fix,
+# where nothing is learned yet, the same to the bit; later, where the
+# learning from the track acts, some prediction moves.
+"$exe" hindcast "$data" --samples 40 --step 60 --no-learn --out-csv "$tmp/points_nolearn.csv" \
+  >/dev/null 2>"$tmp/err_nolearn.txt" ||
+  { echo "FAIL: hindcast --no-learn exits $?"; cat "$tmp/err_nolearn.txt"; fail=1; }
+python3 - "$tmp/points.csv" "$tmp/points_nolearn.csv" <<'PY' || fail=1
+import csv, sys
+on = list(csv.DictReader(open(sys.argv[1])))
+off = list(csv.DictReader(open(sys.argv[2])))
+key = lambda p: (p["descent"], p["t_utc_s"])
+if sorted(map(key, on)) != sorted(map(key, off)):
+    print("FAIL: --no-learn predicted other times"); sys.exit(1)
+off_by = {key(p): p for p in off}
+first = [p for p in on if p["report"] == "first_fix"]
+same = all(p == off_by[key(p)] for p in first)
+moved = [p for p in on if p["report"] != "first_fix"
+         and abs(float(p["model_err_m"]) - float(off_by[key(p)]["model_err_m"])) > 1.0]
+print(f"--no-learn: {len(first)} first fixes the same: {same}; {len(moved)} of "
+      f"{len(on) - len(first)} later predictions moved by more than 1 m")
+if not (len(first) == 5 and same and moved):
+    print("FAIL: --no-learn should leave the first fix and change what is learned after it")
+    sys.exit(1)
+PY
+
 # Bad input: one broken file among good ones; exit 1, the place named, nothing written.
 bad_case() { # name expected-message-regex awk-program
   local name=$1 want=$2 prog=$3 d=$tmp/bad-$1

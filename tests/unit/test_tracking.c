@@ -159,6 +159,21 @@ static gsl_rng *seeded_track(tracking_t *tr, unsigned long seed, double *dir, do
   return r;
 }
 
+/* setup(3, -2, 1.2) and a tracker fed the track of seed 3 to truth_n / div
+ * s (none rejected), that time in *k1; the generator in *r for more (caller
+ * frees both). */
+static tracking_t *tracked_from_start(int div, int *k1, gsl_rng **r, double *dir, double *phase,
+                                      fp_error_t *err)
+{
+  setup(3.0, -2.0, 1.2);
+  *k1 = truth_n / div;
+  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, err);
+  CHECK(tr != NULL);
+  *r = seeded_track(tr, 3, dir, phase);
+  CHECK(feed(tr, *r, 0, *k1, *dir, *phase) == *k1);
+  return tr;
+}
+
 TEST_CASE(learning_recovers_a_known_drag_factor_and_wind_bias)
 {
   setup(3.0, -2.0, 1.2);
@@ -435,14 +450,11 @@ TEST_CASE(a_track_contradicting_the_sounding_widens_the_pipeline)
  * differs. */
 TEST_CASE(learning_switched_off_learns_nothing_on_the_same_track)
 {
-  setup(3.0, -2.0, 1.2);
   fp_error_t err;
-  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
-  CHECK(tr != NULL);
   double dir, phase;
-  gsl_rng *r = seeded_track(tr, 3, &dir, &phase);
-  int stop = truth_n / 2;
-  CHECK(feed(tr, r, 0, stop, dir, phase) == stop);
+  gsl_rng *r;
+  int stop;
+  tracking_t *tr = tracked_from_start(2, &stop, &r, &dir, &phase, &err);
   static mission_t off;
   off = mis;
   off.learn = false;
@@ -844,14 +856,11 @@ static double ws2_at(double h)
 
 TEST_CASE(the_learned_wind_ratio_moves_with_information_not_with_the_body)
 {
-  setup(3.0, -2.0, 1.2);
   fp_error_t err;
-  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
-  CHECK(tr != NULL);
   double dir, phase;
-  gsl_rng *r = seeded_track(tr, 3, &dir, &phase);
-  int k0 = truth_n / 5;
-  CHECK(feed(tr, r, 0, k0, dir, phase) == k0);
+  gsl_rng *r;
+  int k0;
+  tracking_t *tr = tracked_from_start(5, &k0, &r, &dir, &phase, &err);
   double prev_ratio = NAN, prev_h = NAN, worst = 0.0, worst_same = 0.0, worst_new = 0.0;
   int prev_win = -1, same = 0, beyond_new = 0, added = 0;
   for (int k = k0; k < truth_n - 30; k++) {

@@ -159,6 +159,21 @@ static gsl_rng *seeded_track(tracking_t *tr, unsigned long seed, double *dir, do
   return r;
 }
 
+/* setup(3, -2, 1.2) and a tracker fed the track of seed 3 to truth_n / div
+ * s (none rejected), that time in *k1; the generator in *r for more (caller
+ * frees both). */
+static tracking_t *tracked_from_start(int div, int *k1, gsl_rng **r, double *dir, double *phase,
+                                      fp_error_t *err)
+{
+  setup(3.0, -2.0, 1.2);
+  *k1 = truth_n / div;
+  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, err);
+  CHECK(tr != NULL);
+  *r = seeded_track(tr, 3, dir, phase);
+  CHECK(feed(tr, *r, 0, *k1, *dir, *phase) == *k1);
+  return tr;
+}
+
 TEST_CASE(learning_recovers_a_known_drag_factor_and_wind_bias)
 {
   setup(3.0, -2.0, 1.2);
@@ -420,6 +435,76 @@ TEST_CASE(a_track_contradicting_the_sounding_widens_the_pipeline)
   /* the truth, outside the prior's envelope, is inside the learned one */
   CHECK(miss_learn < env_learn);
   CHECK(miss_learn < miss_prior);
+  pipe_destroy(p);
+  gsl_rng_free(r);
+  tracking_destroy(tr);
+  teardown();
+}
+
+/* uncertainty.learn = false (`--no-learn`): on the same track the body
+ * learns nothing (the learned state is the prior's: no window, rate and
+ * wind ratio 1) and the re-prediction starts from the same smoothed state
+ * as with learning, so its pipeline is the prior's from that state (the
+ * learning request switched off by hand: the diagnostic the switch
+ * replaces); with learning, on the same fixes, it learns and the pipeline
+ * differs. */
+TEST_CASE(learning_switched_off_learns_nothing_on_the_same_track)
+{
+  fp_error_t err;
+  double dir, phase;
+  gsl_rng *r;
+  int stop;
+  tracking_t *tr = tracked_from_start(2, &stop, &r, &dir, &phase, &err);
+  static mission_t off;
+  off = mis;
+  off.learn = false;
+  CHECK(mis.learn); /* the default */
+  pipe_request_t on_rq = pipe_request_from_mission(&mis), off_rq = on_rq;
+  CHECK_OK(tracking_fill_request(tr, &sc, &mis, 0, &on_rq, &err));
+  tracking_learned_t on_l = *tracking_learned(tr, 0);
+  CHECK(on_l.on && on_l.windows > 3 && on_rq.learn.on);
+  CHECK(on_l.rate_sigma < 0.6 * on_l.rate_prior_sigma && fabs(on_l.rate_factor - 1.0) > 0.05);
+  CHECK_OK(tracking_fill_request(tr, &sc, &off, 0, &off_rq, &err));
+  const tracking_learned_t *L = tracking_learned(tr, 0);
+  printf("learning on: %d windows, rate %.3f (sigma %.3f), ratio %.2f; off: %d windows, rate "
+         "%.3f, ratio %.2f\n", on_l.windows, on_l.rate_factor, on_l.rate_sigma, on_l.wind_ratio,
+         L->windows, L->rate_factor, L->wind_ratio);
+  CHECK(!L->on && !off_rq.learn.on && L->windows == 0 && L->fixes_used == 0);
+  CHECK(L->rate_factor == 1.0 && L->wind_ratio == 1.0);
+  /* the stated sigma the prior's */
+  CHECK(L->rate_prior_sigma > 0.0 && L->rate_prior_sigma == on_l.rate_prior_sigma &&
+        L->rate_sigma == L->rate_prior_sigma);
+  CHECK(L->wind_prior_sigma_mps > 0.0 && L->wind_sigma_mps == L->wind_prior_sigma_mps);
+  CHECK(L->wind_east_mps == 0.0 && L->wind_north_mps == 0.0);
+  CHECK(L->fixes_rejected == on_l.fixes_rejected);
+  CHECK(off_rq.learn.n_rate == 0 && off_rq.learn.n_wind == 0 && off_rq.learn.rate_mean == 0.0);
+  /* the same start, smoothed over the last window */
+  CHECK(off_rq.track_body == on_rq.track_body && off_rq.track_t_s == on_rq.track_t_s);
+  CHECK(memcmp(off_rq.track_y, on_rq.track_y, sizeof on_rq.track_y) == 0);
+  CHECK(off_rq.track_pos_3sigma_m == on_rq.track_pos_3sigma_m &&
+        off_rq.track_vel_3sigma_mps == on_rq.track_vel_3sigma_mps);
+  pipe_t *p = pipe_create(&sc, &mis, 200, 2, &err);
+  CHECK(p != NULL);
+  on_rq.samples = off_rq.samples = 200;
+  on_rq.n_bodies = off_rq.n_bodies = 1;
+  pipe_request_t by_hand = on_rq;
+  by_hand.learn.on = false;
+  const pipe_result_t *res;
+  CHECK_OK(pipe_compute(p, &off_rq, &res, &err));
+  double e_off = res->body[0].exp_land_east_m, n_off = res->body[0].exp_land_north_m;
+  double r_off = radius_at(res, 0.9);
+  CHECK_OK(pipe_compute(p, &by_hand, &res, &err));
+  CHECK(res->body[0].exp_land_east_m == e_off && res->body[0].exp_land_north_m == n_off);
+  CHECK(radius_at(res, 0.9) == r_off);
+  CHECK_OK(pipe_compute(p, &on_rq, &res, &err));
+  double moved = hypot(res->body[0].exp_land_east_m - e_off, res->body[0].exp_land_north_m - n_off);
+  printf("0.9 radius off %.0f m, on %.0f m; expected landing moved %.0f m by the learning\n",
+         r_off, radius_at(res, 0.9), moved);
+  CHECK(moved > 50.0 && fabs(radius_at(res, 0.9) - r_off) > 50.0);
+  /* back on, the same fixes teach the same again */
+  CHECK_OK(tracking_fill_request(tr, &sc, &mis, 0, &on_rq, &err));
+  L = tracking_learned(tr, 0);
+  CHECK(L->on && L->windows == on_l.windows && L->rate_factor == on_l.rate_factor);
   pipe_destroy(p);
   gsl_rng_free(r);
   tracking_destroy(tr);
@@ -771,14 +856,11 @@ static double ws2_at(double h)
 
 TEST_CASE(the_learned_wind_ratio_moves_with_information_not_with_the_body)
 {
-  setup(3.0, -2.0, 1.2);
   fp_error_t err;
-  tracking_t *tr = tracking_create(TRACKING_DEFAULT_CAPACITY, &err);
-  CHECK(tr != NULL);
   double dir, phase;
-  gsl_rng *r = seeded_track(tr, 3, &dir, &phase);
-  int k0 = truth_n / 5;
-  CHECK(feed(tr, r, 0, k0, dir, phase) == k0);
+  gsl_rng *r;
+  int k0;
+  tracking_t *tr = tracked_from_start(5, &k0, &r, &dir, &phase, &err);
   double prev_ratio = NAN, prev_h = NAN, worst = 0.0, worst_same = 0.0, worst_new = 0.0;
   int prev_win = -1, same = 0, beyond_new = 0, added = 0;
   for (int k = k0; k < truth_n - 30; k++) {

@@ -744,7 +744,8 @@ static void learn(tracking_t *tr, const traj_scenario_t *s, const mission_t *m, 
     wp2 += gw[g] * gs[g] * gs[g];
   L->wind_prior_sigma_mps = sqrt(wp2 / wsum);
   L->wind_sigma_mps = L->wind_prior_sigma_mps;
-  if (n == 0)
+  /* uncertainty.learn = false (--no-learn): the prior, nothing learned */
+  if (n == 0 || !m->learn)
     return;
   window_t *w = tr->win;
   double *hh = tr->hh, *ss = tr->ss, *ya = tr->ya, *yb = tr->yb, *one = tr->one;

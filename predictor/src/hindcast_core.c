@@ -76,14 +76,22 @@ fp_status_t hc_mission(const fp_descent_t *d, const wind_profile_t *w,
   return rc;
 }
 
-/* The fix at or before t_utc_s - PEER_WINDOW_S; false when there is none. */
-static bool window_start(const fp_descent_t *d, size_t i, size_t *j)
+/* The peers' window ending at fix i: *a the fix at or before
+ * t_utc_s - PEER_WINDOW_S, *b fix i, *vz the mean descent rate between them;
+ * an error naming the descent when there is no such fix or it is not descending. */
+static fp_status_t peer_window(const fp_descent_t *d, size_t i, const fp_descent_fix_t **a,
+                               const fp_descent_fix_t **b, double *vz, fp_error_t *err)
 {
   double t0 = d->fix[i].t_utc_s - PEER_WINDOW_S;
   if (d->fix[0].t_utc_s > t0)
-    return false;
-  *j = fp_descent_index_at(d, t0);
-  return true;
+    return fp_fail(err, FP_ERR_RANGE, "%s: no fix %g s before %.1f", d->name,
+                   PEER_WINDOW_S, d->fix[i].t_utc_s);
+  *a = &d->fix[fp_descent_index_at(d, t0)];
+  *b = &d->fix[i];
+  *vz = ((*a)->height_m - (*b)->height_m) / ((*b)->t_utc_s - (*a)->t_utc_s);
+  if (!(*vz > 0.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: not descending at %.1f", d->name, (*b)->t_utc_s);
+  return FP_OK;
 }
 
 /* The wind the peers' fall goes through: the sounding's (SondeHub), or
@@ -114,15 +122,12 @@ static fp_status_t peer_fall(const fp_descent_t *d, size_t i, const peer_wind_t 
                              double rate_scale, double *lat_deg, double *lon_deg,
                              double *t_land_utc_s, fp_error_t *err)
 {
-  size_t j;
-  if (!window_start(d, i, &j))
-    return fp_fail(err, FP_ERR_RANGE, "%s: no fix %g s before %.1f", d->name,
-                   PEER_WINDOW_S, d->fix[i].t_utc_s);
-  const fp_descent_fix_t *a = &d->fix[j], *b = &d->fix[i];
+  const fp_descent_fix_t *a = NULL, *b = NULL;
+  double vz = 0.0;
+  fp_status_t rc = peer_window(d, i, &a, &b, &vz, err);
+  if (rc != FP_OK)
+    return rc;
   const wind_profile_t *w = pw->w;
-  double vz = (a->height_m - b->height_m) / (b->t_utc_s - a->t_utc_s);
-  if (!(vz > 0.0))
-    return fp_fail(err, FP_ERR_RANGE, "%s: not descending at %.1f", d->name, b->t_utc_s);
   double v0 = rate_scale * vz * sqrt(traj_air_density_exact(w, b->height_m) / PEER_RHO0);
   double e = 0.0, n = 0.0, t = 0.0, h = b->height_m;
   while (h > 0.0) {
@@ -151,15 +156,12 @@ fp_status_t hc_peer_sondehub(const fp_descent_t *d, size_t i, const wind_profile
 fp_status_t hc_peer_drift(const fp_descent_t *d, size_t i, double *lat_deg, double *lon_deg,
                           double *t_land_utc_s, fp_error_t *err)
 {
-  size_t j;
-  if (!window_start(d, i, &j))
-    return fp_fail(err, FP_ERR_RANGE, "%s: no fix %g s before %.1f", d->name,
-                   PEER_WINDOW_S, d->fix[i].t_utc_s);
-  const fp_descent_fix_t *a = &d->fix[j], *b = &d->fix[i];
+  const fp_descent_fix_t *a = NULL, *b = NULL;
+  double vz = 0.0;
+  fp_status_t rc = peer_window(d, i, &a, &b, &vz, err);
+  if (rc != FP_OK)
+    return rc;
   double dt = b->t_utc_s - a->t_utc_s, e, n;
-  double vz = (a->height_m - b->height_m) / dt;
-  if (!(vz > 0.0))
-    return fp_fail(err, FP_ERR_RANGE, "%s: not descending at %.1f", d->name, b->t_utc_s);
   fp_descent_offset_m(a->lat_deg, a->lon_deg, b->lat_deg, b->lon_deg, &e, &n);
   double tl = fmax(b->height_m, 0.0) / vz;
   fp_descent_offset_position(b->lat_deg, b->lon_deg, e / dt * tl, n / dt * tl, lat_deg,

@@ -110,15 +110,11 @@ void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ntot,
 {
   const body_store_t *st = &p->st[b];
   size_t L = p->n_levels;
-  double e[3], se[3], wsum, wall = p->weight_sum[b];
-  pipe_expectation(p, st, j, e, se, &wsum); /* eq. (16) at level j */
+  double wsum, wall = p->weight_sum[b];
+  pipe_expectation(p, st, j, /* eq. (16) at level j */
+                   (double *const[3]){ &lv->east_m, &lv->north_m, &lv->expected_time_s },
+                   (double *const[3]){ &lv->east_se_m, &lv->north_se_m, &lv->time_se_s }, &wsum);
   lv->h_agl_m = p->h[j];
-  lv->east_m = e[0];
-  lv->north_m = e[1];
-  lv->expected_time_s = e[2];
-  lv->east_se_m = se[0];
-  lv->north_se_m = se[1];
-  lv->time_se_s = se[2];
   lv->fraction = wall > 0 ? wsum / wall : (double)NAN; /* eq. (16) of g = 1[reaches j] */
   size_t k = 0, k_sampled = 0;
   double safe = -INFINITY, early = INFINITY, rmax = 0.0;
@@ -134,20 +130,21 @@ void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ntot,
     k_sampled += i < p->n_sampled;
     safe = fmax(safe, t); /* section 2 step 3: safe time t_h = latest crossing */
     early = fmin(early, t);
-    if (!isnan(e[0])) /* step 3: pipeline radius about the eq. (16) position */
-      rmax = fmax(rmax, sqrt((x - e[0]) * (x - e[0]) + (y - e[1]) * (y - e[1])));
+    double ex = x - lv->east_m, ny = y - lv->north_m;
+    if (!isnan(lv->east_m)) /* step 3: pipeline radius about the eq. (16) position */
+      rmax = fmax(rmax, sqrt(ex * ex + ny * ny));
   }
   lv->n_crossing = (int)k;
-  if (k > 0 && isnan(e[0])) {
+  if (k > 0 && isnan(lv->east_m)) {
     /* Only the design's extreme schemes reach this level: centre on their
      * own eq. (16) mean so that the level still has a radius. */
-    pipe_koopman_mean(p, st, 0, ntot, j, &e[0], &e[1], &e[2], &wsum);
-    lv->east_m = e[0];
-    lv->north_m = e[1];
-    lv->expected_time_s = e[2];
+    pipe_koopman_mean(p, st, 0, ntot, j, &lv->east_m, &lv->north_m, &lv->expected_time_s,
+                      &wsum);
     rmax = 0.0;
-    for (size_t i = 0; i < k; i++)
-      rmax = fmax(rmax, sqrt((ls->px[i] - e[0]) * (ls->px[i] - e[0]) + (ls->py[i] - e[1]) * (ls->py[i] - e[1])));
+    for (size_t i = 0; i < k; i++) {
+      double ex = ls->px[i] - lv->east_m, ny = ls->py[i] - lv->north_m;
+      rmax = fmax(rmax, sqrt(ex * ex + ny * ny));
+    }
   }
   lv->passed_time_s = (double)NAN;
   lv->n_containment = 0;
@@ -181,9 +178,11 @@ void pipe_level_stats(pipe_t *p, pipe_level_scratch_t *ls, int b, size_t ntot,
   /* the control variate where every sampled trajectory reaches the level
    * (pipe_control.c), else the weighted quantiles alone, for which one
    * sort serves the coverage radius and the containment radii */
-  if (k_sampled == p->n_sampled && pipe_control_containment(p, ls, rq, k, e[0], e[1], n_eff, lv))
+  if (k_sampled == p->n_sampled &&
+      pipe_control_containment(p, ls, rq, k, lv->east_m, lv->north_m, n_eff, lv))
     return;
-  total = circle_sorted_distances(ls->px, ls->py, ls->pw, k, e[0], e[1], ls->scratch);
+  total = circle_sorted_distances(ls->px, ls->py, ls->pw, k, lv->east_m, lv->north_m,
+                                  ls->scratch);
   containment(ls, rq, ls->scratch, k, total, n_eff, lv);
 }
 

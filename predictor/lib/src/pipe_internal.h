@@ -161,9 +161,10 @@ size_t pipe_rep_start(size_t ns, int reps, int r);
 void pipe_koopman_mean(const pipe_t *p, const body_store_t *st, size_t a, size_t b, size_t j,
                        double *e, double *n, double *t, double *wsum);
 /* eq. (16) over the replicates rep_off[] of the sampled set, at level j
- * (SIZE_MAX: landing), with the jackknife over replicates as standard error */
-void pipe_expectation(const pipe_t *p, const body_store_t *st, size_t j, double out[3],
-                      double se[3], double *wsum);
+ * (SIZE_MAX: landing), with the jackknife over replicates as standard error:
+ * out[] and se[] point at the result's east, north and time fields */
+void pipe_expectation(const pipe_t *p, const body_store_t *st, size_t j, double *const out[3],
+                      double *const se[3], double *wsum);
 void pipe_effective_samples(pipe_t *p, size_t ns);
 
 /* pipe_design.c: step 2.  pipe_design_runs() stores the 12 runs of

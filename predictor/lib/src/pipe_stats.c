@@ -58,8 +58,8 @@ size_t pipe_rep_start(size_t ns, int reps, int r)
  * each an independent randomisation), the estimate pools them (one ratio of sums:
  * averaging the replicates' own ratios would keep each small replicate's
  * ratio bias) and its standard error is the jackknife over replicates. */
-void pipe_expectation(const pipe_t *p, const body_store_t *st, size_t j, double out[3],
-                      double se[3], double *wsum)
+void pipe_expectation(const pipe_t *p, const body_store_t *st, size_t j, double *const out[3],
+                      double *const se[3], double *wsum)
 {
   enum { MAXR = PIPE_MAX_REPLICATES };
   double tot[4] = { 0, 0, 0, 0 }, part[MAXR][4];
@@ -71,8 +71,8 @@ void pipe_expectation(const pipe_t *p, const body_store_t *st, size_t j, double 
   }
   *wsum = tot[0];
   for (int k = 0; k < 3; k++) {
-    out[k] = tot[0] > 0 ? tot[k + 1] / tot[0] : (double)NAN; /* eq. (16), pooled */
-    se[k] = (double)NAN;
+    *out[k] = tot[0] > 0 ? tot[k + 1] / tot[0] : (double)NAN; /* eq. (16), pooled */
+    *se[k] = (double)NAN;
   }
   if (R < 2 || !(tot[0] > 0))
     return;
@@ -91,7 +91,7 @@ void pipe_expectation(const pipe_t *p, const body_store_t *st, size_t j, double 
     for (int r = 0; r < R; r++)
       ss += (loo[r] - mean) * (loo[r] - mean);
     /* jackknife variance (R - 1)/R sum (loo_r - mean)^2 of the ratio (not the paper's) */
-    se[k] = sqrt((double)(R - 1) / R * ss);
+    *se[k] = sqrt((double)(R - 1) / R * ss);
   }
 }
 

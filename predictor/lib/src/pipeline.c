@@ -337,14 +337,13 @@ static fp_status_t summarise(pipe_t *p, const pipe_request_t *rq, size_t ns, dou
     pipe_body_t *pb = &res->body[b];
     if (!p->run[b])
       continue;
-    double e[3], se[3], w;
-    pipe_expectation(p, &p->st[b], SIZE_MAX, e, se, &w); /* step 1, eq. (16) */
-    pb->exp_land_east_m = e[0];
-    pb->exp_land_north_m = e[1];
-    pb->exp_land_time_s = e[2];
-    pb->exp_land_east_se_m = se[0];
-    pb->exp_land_north_se_m = se[1];
-    pb->exp_land_time_se_s = se[2];
+    double w;
+    pipe_expectation(p, &p->st[b], SIZE_MAX, /* step 1, eq. (16) */
+                     (double *const[3]){ &pb->exp_land_east_m, &pb->exp_land_north_m,
+                                         &pb->exp_land_time_s },
+                     (double *const[3]){ &pb->exp_land_east_se_m, &pb->exp_land_north_se_m,
+                                         &pb->exp_land_time_se_s },
+                     &w);
   }
 
   size_t ntot = ns;

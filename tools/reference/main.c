@@ -107,6 +107,24 @@ static int parse_probabilities(const char *v, double *p, int *np)
   return 0;
 }
 
+/* Bisection between ok (cdf(ok, p, n) <= tail) and bad (not so, or not
+ * known), on either side of ok, for a cdf(k, p, n) monotone in k: the k
+ * with cdf <= tail next to the first one without. */
+static unsigned bisect_tail(double (*cdf)(unsigned, double, unsigned), unsigned n, double p,
+                            double tail, unsigned ok, unsigned bad)
+{
+  for (;;) {
+    unsigned lo = ok < bad ? ok : bad, hi = ok < bad ? bad : ok;
+    if (hi - lo <= 1)
+      return ok;
+    unsigned mid = lo + (hi - lo) / 2;
+    if (cdf(mid, p, n) <= tail)
+      ok = mid;
+    else
+      bad = mid;
+  }
+}
+
 /*
  * The 1-based ranks of the distribution-free interval for the p-quantile from
  * n independent samples: B ~ Binomial(n, p) samples fall below the quantile,
@@ -120,31 +138,13 @@ static void order_statistic_ranks(unsigned n, double p, double conf, long *l, lo
 {
   double tail = 0.5 * (1.0 - conf);
   *l = *u = 0;
-  /* P(B <= k) rises with k: bisect for the last k in [0, n-1] with it <= tail */
-  if (gsl_cdf_binomial_P(0, p, n) <= tail) {
-    unsigned ok = 0, bad = n; /* P(B <= n) = 1 > tail */
-    while (bad - ok > 1) {
-      unsigned mid = ok + (bad - ok) / 2;
-      if (gsl_cdf_binomial_P(mid, p, n) <= tail)
-        ok = mid;
-      else
-        bad = mid;
-    }
-    *l = (long)ok + 1;
-  }
+  /* P(B <= k) rises with k: the last k in [0, n-1] with it <= tail; P(B <= n) = 1 > tail */
+  if (gsl_cdf_binomial_P(0, p, n) <= tail)
+    *l = (long)bisect_tail(gsl_cdf_binomial_P, n, p, tail, 0, n) + 1;
   /* P(B >= k + 1) = Q(k) falls with k: the first k in [0, n-1] with it <= tail */
   if (gsl_cdf_binomial_Q(n - 1, p, n) <= tail) {
-    unsigned ok = n - 1, bad = 0; /* Q(ok) <= tail; Q(bad) unknown */
-    if (gsl_cdf_binomial_Q(0, p, n) <= tail)
-      ok = 0;
-    while (ok - bad > 1) {
-      unsigned mid = bad + (ok - bad) / 2;
-      if (gsl_cdf_binomial_Q(mid, p, n) <= tail)
-        ok = mid;
-      else
-        bad = mid;
-    }
-    *u = (long)ok + 1;
+    unsigned ok = gsl_cdf_binomial_Q(0, p, n) <= tail ? 0 : n - 1; /* Q(n - 1) <= tail */
+    *u = (long)bisect_tail(gsl_cdf_binomial_Q, n, p, tail, ok, 0) + 1;
   }
 }
 

@@ -76,21 +76,26 @@ fp_status_t hc_mission(const fp_descent_t *d, const wind_profile_t *w,
   return rc;
 }
 
-/* The peers' window ending at fix i: *a the fix at or before
- * t_utc_s - PEER_WINDOW_S, *b fix i, *vz the mean descent rate between them;
- * an error naming the descent when there is no such fix or it is not descending. */
-static fp_status_t peer_window(const fp_descent_t *d, size_t i, const fp_descent_fix_t **a,
-                               const fp_descent_fix_t **b, double *vz, fp_error_t *err)
+/* The peers' window ending at fix i: a the fix at or before
+ * t_utc_s - PEER_WINDOW_S, b fix i, vz the mean descent rate between them. */
+typedef struct peer_window {
+  const fp_descent_fix_t *a, *b;
+  double vz; /* m/s, > 0 */
+} peer_window_t;
+
+/* The window ending at fix i; an error naming the descent when there is no
+ * fix PEER_WINDOW_S before it or it is not descending. */
+static fp_status_t peer_window(const fp_descent_t *d, size_t i, peer_window_t *win,
+                               fp_error_t *err)
 {
   double t0 = d->fix[i].t_utc_s - PEER_WINDOW_S;
   if (d->fix[0].t_utc_s > t0)
     return fp_fail(err, FP_ERR_RANGE, "%s: no fix %g s before %.1f", d->name,
                    PEER_WINDOW_S, d->fix[i].t_utc_s);
-  *a = &d->fix[fp_descent_index_at(d, t0)];
-  *b = &d->fix[i];
-  *vz = ((*a)->height_m - (*b)->height_m) / ((*b)->t_utc_s - (*a)->t_utc_s);
-  if (!(*vz > 0.0))
-    return fp_fail(err, FP_ERR_RANGE, "%s: not descending at %.1f", d->name, (*b)->t_utc_s);
+  const fp_descent_fix_t *a = &d->fix[fp_descent_index_at(d, t0)], *b = &d->fix[i];
+  *win = (peer_window_t){ a, b, (a->height_m - b->height_m) / (b->t_utc_s - a->t_utc_s) };
+  if (!(win->vz > 0.0))
+    return fp_fail(err, FP_ERR_RANGE, "%s: not descending at %.1f", d->name, b->t_utc_s);
   return FP_OK;
 }
 
@@ -122,13 +127,13 @@ static fp_status_t peer_fall(const fp_descent_t *d, size_t i, const peer_wind_t 
                              double rate_scale, double *lat_deg, double *lon_deg,
                              double *t_land_utc_s, fp_error_t *err)
 {
-  const fp_descent_fix_t *a = NULL, *b = NULL;
-  double vz = 0.0;
-  fp_status_t rc = peer_window(d, i, &a, &b, &vz, err);
+  peer_window_t win = { 0 };
+  fp_status_t rc = peer_window(d, i, &win, err);
   if (rc != FP_OK)
     return rc;
   const wind_profile_t *w = pw->w;
-  double v0 = rate_scale * vz * sqrt(traj_air_density_exact(w, b->height_m) / PEER_RHO0);
+  const fp_descent_fix_t *b = win.b;
+  double v0 = rate_scale * win.vz * sqrt(traj_air_density_exact(w, b->height_m) / PEER_RHO0);
   double e = 0.0, n = 0.0, t = 0.0, h = b->height_m;
   while (h > 0.0) {
     double dh = fmin(PEER_STEP_M, h), mid = h - 0.5 * dh;
@@ -156,14 +161,14 @@ fp_status_t hc_peer_sondehub(const fp_descent_t *d, size_t i, const wind_profile
 fp_status_t hc_peer_drift(const fp_descent_t *d, size_t i, double *lat_deg, double *lon_deg,
                           double *t_land_utc_s, fp_error_t *err)
 {
-  const fp_descent_fix_t *a = NULL, *b = NULL;
-  double vz = 0.0;
-  fp_status_t rc = peer_window(d, i, &a, &b, &vz, err);
+  peer_window_t win = { 0 };
+  fp_status_t rc = peer_window(d, i, &win, err);
   if (rc != FP_OK)
     return rc;
+  const fp_descent_fix_t *a = win.a, *b = win.b;
   double dt = b->t_utc_s - a->t_utc_s, e, n;
   fp_descent_offset_m(a->lat_deg, a->lon_deg, b->lat_deg, b->lon_deg, &e, &n);
-  double tl = fmax(b->height_m, 0.0) / vz;
+  double tl = fmax(b->height_m, 0.0) / win.vz;
   fp_descent_offset_position(b->lat_deg, b->lon_deg, e / dt * tl, n / dt * tl, lat_deg,
                              lon_deg);
   *t_land_utc_s = b->t_utc_s + tl;

@@ -21,7 +21,14 @@ if(fastcdr_FOUND AND fastrtps_FOUND)
     COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}
     COMMAND ${FASTDDSGEN} -replace -d ${gen} ${idl}
     DEPENDS ${idl} COMMENT "fastddsgen ${idl}" VERBATIM)
+  # The generated headers as a target of their own that the client depends
+  # on: fastdds_client.cpp includes them, and with the Makefile generator an
+  # object has no dependency on a header the first build has not yet scanned,
+  # so `-j2` could compile it while fastddsgen still runs ("No such file").
+  add_custom_target(fastdds_types DEPENDS ${gen_src} ${gen}/flight_pipeline.h
+    ${gen}/flight_pipelinePubSubTypes.h)
   add_executable(fastdds_client fastdds_client.cpp ${gen_src})
+  add_dependencies(fastdds_client fastdds_types)
   # A foreign implementation's client: none of the project's C flags (its
   # warnings are C-only, its sanitizers would report Fast DDS's own at-exit
   # allocations); C++'s own warnings on our source, none on generated code.

@@ -37,14 +37,20 @@ static wind_error_model_t constant_model(double s0, double corr_m)
   return m;
 }
 
+/* m's height factors: g[i] at node_h_m h[i], i < n (ascending heights). */
+static void set_nodes(wind_error_model_t *m, int n, const double *h, const double *g)
+{
+  m->n_nodes = n;
+  for (int i = 0; i < n; i++)
+    m->node_h_m[i] = h[i], m->node_g[i] = g[i];
+}
+
 TEST_CASE(sigma_and_correlation_formula)
 {
   wind_error_model_t m = constant_model(0.85, 700.0);
   m.a_mps_per_s = 1.5 / 3600.0;
   m.b_mps_per_m = 0.009e-3;
-  m.n_nodes = 3;
-  m.node_h_m[0] = 0.0, m.node_h_m[1] = 2000.0, m.node_h_m[2] = 8000.0;
-  m.node_g[0] = 1.0, m.node_g[1] = 2.0, m.node_g[2] = 1.25;
+  set_nodes(&m, 3, (const double[]){ 0.0, 2000.0, 8000.0 }, (const double[]){ 1.0, 2.0, 1.25 });
   fp_error_t err;
   CHECK_OK(wind_error_validate(&m, "t", &err));
   /* 30 min, 60 km, 5 km: g = 2 + (1.25 - 2) * 0.5 */
@@ -86,9 +92,7 @@ TEST_CASE(sigma_and_correlation_formula)
 TEST_CASE(matern_correlation_with_length_per_height)
 {
   wind_error_model_t m = constant_model(0.85, 700.0);
-  m.n_nodes = 2;
-  m.node_h_m[0] = 0.0, m.node_h_m[1] = 5000.0;
-  m.node_g[1] = 1.0;
+  set_nodes(&m, 2, (const double[]){ 0.0, 5000.0 }, (const double[]){ 1.0, 1.0 });
   double x = sqrt(3.0) * 300.0 / 700.0;
   CHECK_NEAR(wind_error_corr_m32(&m, 1000.0, 1300.0), (1.0 + x) * exp(-x), 1e-15,
              "not fitted: over corr_length_m");
@@ -136,9 +140,7 @@ TEST_CASE(matern_correlation_with_length_per_height)
 TEST_CASE(mixed_layer_correlation_is_its_construction)
 {
   wind_error_model_t m = constant_model(0.85, 700.0);
-  m.n_nodes = 2;
-  m.node_h_m[0] = 0.0, m.node_h_m[1] = 5000.0;
-  m.node_g[1] = 1.0;
+  set_nodes(&m, 2, (const double[]){ 0.0, 5000.0 }, (const double[]){ 1.0, 1.0 });
   m.node_len_m[0] = 400.0, m.node_len_m[1] = 800.0;
   m.ml_depth_m = 600.0;
   m.ml_shear_factor = 0.2;
@@ -598,9 +600,7 @@ TEST_CASE(fit_recovers_known_coefficients)
   wind_error_model_t truth = constant_model(0.9, 600.0);
   truth.a_mps_per_s = 2.4 / 3600.0;
   truth.b_mps_per_m = 0.012e-3;
-  truth.n_nodes = 3;
-  truth.node_h_m[0] = 0, truth.node_h_m[1] = 5000, truth.node_h_m[2] = 10000;
-  truth.node_g[0] = 1.0, truth.node_g[1] = 1.6, truth.node_g[2] = 1.3;
+  set_nodes(&truth, 3, (const double[]){ 0, 5000, 10000 }, (const double[]){ 1.0, 1.6, 1.3 });
   wf_data_t w;
   synth(&truth, 1500, 2385, &w);
   wind_error_model_t fit;

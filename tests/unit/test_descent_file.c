@@ -8,6 +8,7 @@
 
 #include "fp/descent_file.h"
 #include "fp/geodesy.h"
+#include "test_descent.h"
 
 #define HEADER "t_utc_s,latitude_deg,longitude_deg,height_m,pressure_pa,temperature_k," \
                "relative_humidity_pct,wind_speed_mps,wind_from_deg\n"
@@ -144,12 +145,9 @@ TEST_CASE(sounding_from_drift_and_columns)
 
 TEST_CASE(sounding_of_shared_descent)
 {
-  char path[1024];
-  snprintf(path, sizeof path, "%s/data/dropsondes/HALO_20200202_134343.csv",
-           harness_source_dir());
   fp_descent_t d;
   fp_error_t err;
-  CHECK_OK(fp_descent_load(path, &d, &err));
+  CHECK_OK(test_descent_load("HALO_20200202_134343", &d));
   wind_profile_t w;
   CHECK_OK(fp_descent_sounding(&d, 50.0, &w, NULL, &err));
   CHECK(w.n > 150 && w.has_thermo);

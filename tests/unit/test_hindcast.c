@@ -8,18 +8,15 @@
 #include <string.h>
 
 #include "hindcast_core.h"
+#include "test_descent.h"
 
 #define R_SPHERE 6371008.8
 #define M_PI 3.14159265358979323846
 
 static fp_descent_t load(const char *name)
 {
-  char path[1024];
-  snprintf(path, sizeof path, "%s/data/dropsondes/%s.csv", harness_source_dir(), name);
   fp_descent_t d;
-  fp_error_t err;
-  if (fp_descent_load(path, &d, &err) != FP_OK)
-    harness_fail(__FILE__, __LINE__, "%s", err.msg);
+  test_descent_load(name, &d);
   return d;
 }
 

@@ -492,15 +492,13 @@ TEST_CASE(adaptive_sample_size_keys)
  * recorded descent gives (fp/descent_mission.h) loads; 0.05 kg is the
  * lightest body; the mass's spread must leave the sampled mass positive. */
 #include "fp/descent_mission.h"
+#include "test_descent.h"
 
 TEST_CASE(light_body_without_parts_at_sea_level)
 {
-  char path[1024];
-  snprintf(path, sizeof path, "%s/data/dropsondes/HALO_20200202_140706.csv",
-           harness_source_dir());
   fp_descent_t d;
   fp_error_t err;
-  CHECK_OK(fp_descent_load(path, &d, &err));
+  CHECK_OK(test_descent_load("HALO_20200202_140706", &d));
   fp_descent_state_t dep;
   CHECK_OK(fp_descent_fit_state(&d, d.fix[0].t_utc_s, d.fix[0].t_utc_s + 15.0,
                                 d.fix[0].t_utc_s, &dep, &err));

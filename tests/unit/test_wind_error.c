@@ -20,6 +20,7 @@
 
 #include "fp/mission.h"
 #include "fp/wind_error.h"
+#include "test_descent.h"
 #include "traj/atmosphere.h"
 #include "traj/descent.h"
 #include "traj/pipeline.h"
@@ -866,11 +867,7 @@ static bool load_test_descents(fp_descent_t d[N_TEST_DESCENTS])
                                  "HALO_20200202_135908", "HALO_20200202_140706",
                                  "HALO_20200202_141205", "HALO_20200202_142141" };
   for (int i = 0; i < N_TEST_DESCENTS; i++) {
-    char path[1024];
-    fp_error_t err;
-    snprintf(path, sizeof path, "%s/data/dropsondes/%s.csv", harness_source_dir(), names[i]);
-    if (fp_descent_load(path, &d[i], &err) != FP_OK) {
-      harness_fail(__FILE__, __LINE__, "%s", err.msg);
+    if (test_descent_load(names[i], &d[i]) != FP_OK) {
       while (i-- > 0)
         fp_descent_free(&d[i]);
       return false;

@@ -11,6 +11,7 @@
 #include <time.h>
 
 #include "fp/export.h"
+#include "test_pipeview.h"
 
 /* Vincenty (1975) inverse on WGS-84: the geodesic distance in metres and
  * the initial azimuth (degrees from north), converged to 1e-12 rad. */
@@ -72,14 +73,8 @@ static double shoelace(const double (*p)[2], size_t n)
 static void make_pipe(pv_pipeline_t *p, const char *name, double t_origin)
 {
   memset(p, 0, sizeof *p);
-  snprintf(p->body, sizeof p->body, "%s", name);
+  test_pv_ok(p, name, t_origin, 1797000000.0, 42.0, 111.5, 1260.0);
   p->seq = 7;
-  p->status = PV_PIPE_OK;
-  p->t_origin_utc_s = t_origin;
-  p->valid_from_utc_s = 1797000000.0;
-  p->origin_lat_deg = 42.0;
-  p->origin_lon_deg = 111.5;
-  p->origin_alt_m = 1260.0;
   p->exp_land_time_s = 612.5;
   p->exp_land_east_m = 8123.4;
   p->exp_land_north_m = -234.5;

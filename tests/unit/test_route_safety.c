@@ -18,6 +18,7 @@
 #include "geo_point.h"
 #include "route/route.h"
 #include "safety/safety.h"
+#include "test_pipeview.h"
 #include "test_rng.h"
 
 static const double O_LAT = 42.03, O_LON = 111.36, SITE = 1260.0, T0 = 1.8e9;
@@ -39,13 +40,7 @@ static pv_pipeline_t pipes[3];
 static void random_pipeline(pv_pipeline_t *p, const char *name, double land_e, double land_n)
 {
   memset(p, 0, offsetof(pv_pipeline_t, level));
-  snprintf(p->body, sizeof p->body, "%s", name);
-  p->status = PV_PIPE_OK;
-  p->t_origin_utc_s = T0;
-  p->valid_from_utc_s = T0 + 10.0;
-  p->origin_lat_deg = O_LAT;
-  p->origin_lon_deg = O_LON;
-  p->origin_alt_m = SITE;
+  test_pv_ok(p, name, T0, T0 + 10.0, O_LAT, O_LON, SITE);
   p->exp_land_east_m = land_e;
   p->exp_land_north_m = land_n;
   p->exp_land_time_s = uni(400.0, 900.0);

@@ -15,6 +15,7 @@
 #include "geo_point.h"
 #include "fp/limits.h"
 #include "safety/safety.h"
+#include "test_pipeview.h"
 
 static const double O_LAT = 42.0, O_LON = 111.0, SITE = 1000.0, T0 = 1.8e9;
 
@@ -47,13 +48,7 @@ static pv_level_t unreached(double h)
 static void make(pv_pipeline_t *p, const char *body)
 {
   memset(p, 0, sizeof *p);
-  snprintf(p->body, sizeof p->body, "%s", body);
-  p->status = PV_PIPE_OK;
-  p->t_origin_utc_s = T0;
-  p->valid_from_utc_s = T0 + 50.0;
-  p->origin_lat_deg = O_LAT;
-  p->origin_lon_deg = O_LON;
-  p->origin_alt_m = SITE;
+  test_pv_ok(p, body, T0, T0 + 50.0, O_LAT, O_LON, SITE);
   p->exp_land_east_m = 5000.0;
   p->exp_land_time_s = p->latest_land_time_s = 600.0;
   p->n = 4;

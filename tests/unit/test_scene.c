@@ -11,6 +11,7 @@
 #include "display/scene.h"
 #include "fp/geodesy.h"
 #include "fp/mission.h"
+#include "test_pipeview.h"
 
 static json_object *get(json_object *o, const char *k)
 {
@@ -45,12 +46,7 @@ TEST_CASE(rejected_pipeline_is_no_data_and_nan_is_null)
   s->predictor_alive = s->monitor_alive = true;
   static pv_pipeline_t p;
   memset(&p, 0, sizeof p);
-  p.status = PV_PIPE_OK;
-  p.t_origin_utc_s = 1.7e9;
-  p.valid_from_utc_s = 1.7e9 + 10.0;
-  p.origin_lat_deg = 41.7;
-  p.origin_lon_deg = 111.4;
-  p.origin_alt_m = 1100.0;
+  test_pv_ok(&p, "", 1.7e9, 1.7e9 + 10.0, 41.7, 111.4, 1100.0);
   p.exp_land_time_s = 600.0;
   p.n = 2;
   p.level[0] = (pv_level_t){ .h_agl_m = 0.0, .state = PV_LEVEL_REACHED, .radius_m = 100.0,

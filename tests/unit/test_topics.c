@@ -547,6 +547,16 @@ static void z_budget(double v) { zz()->has_time_budget = true; zz()->time_budget
 static void z_reached(double v) { zz()->reached_rel_ci = v; }
 static void z_height(double v) { zz()->worst_h_agl_m = v; }
 
+/* Body 1 of r to the wire, broken by the statements `...` (on zz() and
+ * msg), then refused as expect_refused(what, v, needle) says (v read after
+ * the breaking). */
+#define REFUSED_BROKEN(what, v, needle, ...)                                 \
+  do {                                                                      \
+    to_msg_of(pipe_ad, r, 1);                                               \
+    __VA_ARGS__;                                                            \
+    expect_refused(what, v, needle);                                        \
+  } while (0)
+
 TEST_CASE(every_bad_sample_size_is_refused)
 {
   /* target met at a finite width (the 0.5 radius), then broken */
@@ -572,60 +582,34 @@ TEST_CASE(every_bad_sample_size_is_refused)
     }
   /* beyond their ranges: a target above 1, a probability of 1, a budget
    * over a day */
-  to_msg_of(pipe_ad, r, 1);
-  z_target(1.5);
-  expect_refused("target_rel_ci", 1.5, "target_rel_ci = 1.5 not in (0, 1]");
-  to_msg_of(pipe_ad, r, 1);
-  z_prob(1.0);
-  expect_refused("target_probability", 1.0, "target_probability");
-  to_msg_of(pipe_ad, r, 1);
-  z_budget(86401.0);
-  expect_refused("time_budget_s", 86401.0, "time_budget_s");
+  REFUSED_BROKEN("target_rel_ci", 1.5, "target_rel_ci = 1.5 not in (0, 1]", z_target(1.5));
+  REFUSED_BROKEN("target_probability", 1.0, "target_probability", z_prob(1.0));
+  REFUSED_BROKEN("time_budget_s", 86401.0, "time_budget_s", z_budget(86401.0));
   /* unknown enum values */
-  to_msg_of(pipe_ad, r, 1);
-  zz()->mode = (fp_SampleSizeMode)2;
-  expect_refused("mode", 2, "sample_size.mode 2 unknown");
-  to_msg_of(pipe_ad, r, 1);
-  zz()->stop = (fp_SampleStop)4;
-  expect_refused("stop", 4, "sample_size.stop 4 unknown");
-  to_msg_of(pipe_ad, r, 1);
-  zz()->reached_state = (fp_WidthState)9;
-  expect_refused("reached_state", 9, "sample_size.reached_state 9 unknown");
+  REFUSED_BROKEN("mode", 2, "sample_size.mode 2 unknown", zz()->mode = (fp_SampleSizeMode)2);
+  REFUSED_BROKEN("stop", 4, "sample_size.stop 4 unknown", zz()->stop = (fp_SampleStop)4);
+  REFUSED_BROKEN("reached_state", 9, "sample_size.reached_state 9 unknown",
+                 zz()->reached_state = (fp_WidthState)9);
   /* states that contradict each other */
-  to_msg_of(pipe_ad, r, 1);
-  zz()->stop = fp_STOP_FIXED;
-  expect_refused("adaptive with STOP_FIXED", 0, "exactly when SAMPLES_FIXED");
-  to_msg_of(pipe_ad, r, 1);
-  zz()->reached_state = fp_WIDTH_NOT_JUDGED;
-  expect_refused("adaptive, not judged", 0, "exactly when SAMPLES_FIXED");
-  to_msg_of(pipe_ad, r, 1);
-  zz()->mode = fp_SAMPLES_FIXED;
-  expect_refused("fixed with a stop", 1, "exactly when SAMPLES_FIXED");
-  to_msg_of(pipe_ad, r, 1);
-  zz()->reached_rel_ci = zz()->target_rel_ci * 1.01;
-  expect_refused("met above the target", zz()->reached_rel_ci, "target not met");
-  to_msg_of(pipe_ad, r, 1);
-  zz()->stop = fp_STOP_MAX_SAMPLES;
-  expect_refused("max samples with the target met", 3, "target met");
-  to_msg_of(pipe_ad, r, 1);
-  zz()->reached_state = fp_WIDTH_INFINITE;
-  expect_refused("met at an infinite width", 2, "target not met");
-  to_msg_of(pipe_ad, r, 1);
-  zz()->reached_state = fp_WIDTH_NO_LEVEL;
-  expect_refused("met with no level", 3, "target not met");
-  to_msg_of(pipe_ad, r, 1);
-  zz()->stop = fp_STOP_TIME_BUDGET;
-  zz()->reached_rel_ci = 0.5;
-  expect_refused("time budget without one", 2, "without a time budget");
-  to_msg_of(pipe_ad, r, 1);
-  zz()->batches = 0;
-  expect_refused("batches", 0, "sample_size.batches = 0");
-  to_msg_of(pipe_ad, r, 1);
-  zz()->max_samples = msg.samples - 1;
-  expect_refused("max_samples", msg.samples - 1, "sample_size.max_samples");
-  to_msg_of(pipe_ad, r, 1);
-  zz()->worst_body[0] = '\0';
-  expect_refused("worst_body", 0, "sample_size.worst_body empty");
+  REFUSED_BROKEN("adaptive with STOP_FIXED", 0, "exactly when SAMPLES_FIXED",
+                 zz()->stop = fp_STOP_FIXED);
+  REFUSED_BROKEN("adaptive, not judged", 0, "exactly when SAMPLES_FIXED",
+                 zz()->reached_state = fp_WIDTH_NOT_JUDGED);
+  REFUSED_BROKEN("fixed with a stop", 1, "exactly when SAMPLES_FIXED",
+                 zz()->mode = fp_SAMPLES_FIXED);
+  REFUSED_BROKEN("met above the target", zz()->reached_rel_ci, "target not met",
+                 zz()->reached_rel_ci = zz()->target_rel_ci * 1.01);
+  REFUSED_BROKEN("max samples with the target met", 3, "target met",
+                 zz()->stop = fp_STOP_MAX_SAMPLES);
+  REFUSED_BROKEN("met at an infinite width", 2, "target not met",
+                 zz()->reached_state = fp_WIDTH_INFINITE);
+  REFUSED_BROKEN("met with no level", 3, "target not met", zz()->reached_state = fp_WIDTH_NO_LEVEL);
+  REFUSED_BROKEN("time budget without one", 2, "without a time budget",
+                 zz()->stop = fp_STOP_TIME_BUDGET; zz()->reached_rel_ci = 0.5);
+  REFUSED_BROKEN("batches", 0, "sample_size.batches = 0", zz()->batches = 0);
+  REFUSED_BROKEN("max_samples", msg.samples - 1, "sample_size.max_samples",
+                 zz()->max_samples = msg.samples - 1);
+  REFUSED_BROKEN("worst_body", 0, "sample_size.worst_body empty", zz()->worst_body[0] = '\0');
   /* fields a state does not use are not read: a fixed N's, an infinite
    * width's figure, no budget's figure */
   to_msg(compute(-1, 0.0, NULL), 1);

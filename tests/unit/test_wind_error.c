@@ -38,20 +38,27 @@ static wind_error_model_t constant_model(double s0, double corr_m)
   return m;
 }
 
-/* m's height factors: g[i] at node_h_m h[i], i < n (ascending heights). */
-static void set_nodes(wind_error_model_t *m, int n, const double *h, const double *g)
+/* constant_model(s0, corr_m) growing by a per second of age and b per
+ * metre of distance, with the height factor g[i] at node_h_m h[i], i < n
+ * (ascending heights). */
+static wind_error_model_t growing_model(double s0, double corr_m, double a_mps_per_s,
+                                        double b_mps_per_m, int n, const double *h,
+                                        const double *g)
 {
-  m->n_nodes = n;
+  wind_error_model_t m = constant_model(s0, corr_m);
+  m.a_mps_per_s = a_mps_per_s;
+  m.b_mps_per_m = b_mps_per_m;
+  m.n_nodes = n;
   for (int i = 0; i < n; i++)
-    m->node_h_m[i] = h[i], m->node_g[i] = g[i];
+    m.node_h_m[i] = h[i], m.node_g[i] = g[i];
+  return m;
 }
 
 TEST_CASE(sigma_and_correlation_formula)
 {
-  wind_error_model_t m = constant_model(0.85, 700.0);
-  m.a_mps_per_s = 1.5 / 3600.0;
-  m.b_mps_per_m = 0.009e-3;
-  set_nodes(&m, 3, (const double[]){ 0.0, 2000.0, 8000.0 }, (const double[]){ 1.0, 2.0, 1.25 });
+  wind_error_model_t m = growing_model(0.85, 700.0, 1.5 / 3600.0, 0.009e-3, 3,
+                                       (const double[]){ 0.0, 2000.0, 8000.0 },
+                                       (const double[]){ 1.0, 2.0, 1.25 });
   fp_error_t err;
   CHECK_OK(wind_error_validate(&m, "t", &err));
   /* 30 min, 60 km, 5 km: g = 2 + (1.25 - 2) * 0.5 */
@@ -92,8 +99,8 @@ TEST_CASE(sigma_and_correlation_formula)
  * 1 on its diagonal and positive definite (Cholesky) on a 50 m grid. */
 TEST_CASE(matern_correlation_with_length_per_height)
 {
-  wind_error_model_t m = constant_model(0.85, 700.0);
-  set_nodes(&m, 2, (const double[]){ 0.0, 5000.0 }, (const double[]){ 1.0, 1.0 });
+  wind_error_model_t m = growing_model(0.85, 700.0, 0.0, 0.0, 2, (const double[]){ 0.0, 5000.0 },
+                                       (const double[]){ 1.0, 1.0 });
   double x = sqrt(3.0) * 300.0 / 700.0;
   CHECK_NEAR(wind_error_corr_m32(&m, 1000.0, 1300.0), (1.0 + x) * exp(-x), 1e-15,
              "not fitted: over corr_length_m");
@@ -140,8 +147,8 @@ TEST_CASE(matern_correlation_with_length_per_height)
  * such construction) refused. */
 TEST_CASE(mixed_layer_correlation_is_its_construction)
 {
-  wind_error_model_t m = constant_model(0.85, 700.0);
-  set_nodes(&m, 2, (const double[]){ 0.0, 5000.0 }, (const double[]){ 1.0, 1.0 });
+  wind_error_model_t m = growing_model(0.85, 700.0, 0.0, 0.0, 2, (const double[]){ 0.0, 5000.0 },
+                                       (const double[]){ 1.0, 1.0 });
   m.node_len_m[0] = 400.0, m.node_len_m[1] = 800.0;
   m.ml_depth_m = 600.0;
   m.ml_shear_factor = 0.2;
@@ -598,10 +605,9 @@ static void synth(const wind_error_model_t *truth, size_t n_pairs, unsigned long
 
 TEST_CASE(fit_recovers_known_coefficients)
 {
-  wind_error_model_t truth = constant_model(0.9, 600.0);
-  truth.a_mps_per_s = 2.4 / 3600.0;
-  truth.b_mps_per_m = 0.012e-3;
-  set_nodes(&truth, 3, (const double[]){ 0, 5000, 10000 }, (const double[]){ 1.0, 1.6, 1.3 });
+  wind_error_model_t truth = growing_model(0.9, 600.0, 2.4 / 3600.0, 0.012e-3, 3,
+                                           (const double[]){ 0, 5000, 10000 },
+                                           (const double[]){ 1.0, 1.6, 1.3 });
   wf_data_t w;
   synth(&truth, 1500, 2385, &w);
   wind_error_model_t fit;

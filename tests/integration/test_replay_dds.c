@@ -64,6 +64,32 @@ static dds_entity_t pipeline_reader(dds_entity_t pp)
   return rd;
 }
 
+/* The tracked pipelines after the replay ended: counted on n_tracked, the
+ * last one's error of the expected landing from the splash point `last`,
+ * its ground radius and its track's time to go (the fall fall_s long). */
+typedef struct late {
+  const fp_descent_fix_t *last;
+  double fall_s;
+  int n_tracked;
+  double err_m, r_m, ttg_s;
+} late_t;
+
+static bool see_late(void *ctx, const void *sample)
+{
+  late_t *l = ctx;
+  const fp_FlightPipeline *p = sample;
+  if (p->status != fp_PIPELINE_OK || p->track_seq == 0 || p->levels._length == 0)
+    return false;
+  double e, nn;
+  fp_descent_offset_m(p->origin_latitude_deg, p->origin_longitude_deg, l->last->lat_deg,
+                      l->last->lon_deg, &e, &nn);
+  l->n_tracked++;
+  l->err_m = hypot(p->expected_landing_east_m - e, p->expected_landing_north_m - nn);
+  l->r_m = p->levels._buffer[0].radius_m;
+  l->ttg_s = l->fall_s - (p->track_t_utc_s - p->t_origin_utc_s);
+  return true;
+}
+
 TEST_CASE(replay_narrows_toward_splash)
 {
   itest_loopback();
@@ -163,25 +189,9 @@ TEST_CASE(replay_narrows_toward_splash)
     itest_stop(rep, SIGTERM);
   }
   /* drain what came after the replay ended */
-  void *ptrs[8] = { NULL };
-  dds_sample_info_t info[8];
-  int n;
-  while ((n = dds_take(rd, ptrs, info, 8, 8)) > 0) {
-    for (int i = 0; i < n; i++) {
-      const fp_FlightPipeline *p = ptrs[i];
-      if (!info[i].valid_data || p->status != fp_PIPELINE_OK || p->track_seq == 0 ||
-          p->levels._length == 0)
-        continue;
-      double e, nn;
-      fp_descent_offset_m(p->origin_latitude_deg, p->origin_longitude_deg, last->lat_deg,
-                          last->lon_deg, &e, &nn);
-      n_tracked++;
-      late_err = hypot(p->expected_landing_east_m - e, p->expected_landing_north_m - nn);
-      late_r = p->levels._buffer[0].radius_m;
-      late_ttg = fall_s - (p->track_t_utc_s - p->t_origin_utc_s);
-    }
-    dds_return_loan(rd, ptrs, n);
-  }
+  late_t lt = { last, fall_s, n_tracked, late_err, late_r, late_ttg };
+  (void)fpn_take_each(rd, see_late, &lt, NULL);
+  n_tracked = lt.n_tracked, late_err = lt.err_m, late_r = lt.r_m, late_ttg = lt.ttg_s;
   printf("FIGURE replay %s: the first pipeline %.0f m off (radius %.0f m); %d tracked "
          "pipelines, the last %.0f s before the splash %.0f m off (radius %.0f m); %.1f s "
          "simulated\n", DESCENT, first_err, first_r, n_tracked, late_ttg, late_err, late_r,
@@ -204,23 +214,22 @@ TEST_CASE(replay_narrows_toward_splash)
   fp_descent_free(&d);
 }
 
+static bool see_station(void *ctx, const void *sample)
+{
+  const fp_FlightPipeline *p = sample;
+  int *count = ctx; /* "no-place", "with-place" */
+  count[0] += strcmp(p->wind_station, "no-place") == 0;
+  count[1] += strcmp(p->wind_station, "with-place") == 0;
+  return false;
+}
+
 /* Pipelines taken from rd so far, counted by their sounding: on "no-place"
  * into *no, on "with-place" into *with (any body). */
 static void count_by_station(dds_entity_t rd, int *no, int *with)
 {
-  void *ptrs[8] = { NULL };
-  dds_sample_info_t info[8];
-  int n;
-  while ((n = dds_take(rd, ptrs, info, 8, 8)) > 0) {
-    for (int i = 0; i < n; i++) {
-      const fp_FlightPipeline *p = ptrs[i];
-      if (!info[i].valid_data)
-        continue;
-      *no += strcmp(p->wind_station, "no-place") == 0;
-      *with += strcmp(p->wind_station, "with-place") == 0;
-    }
-    dds_return_loan(rd, ptrs, n);
-  }
+  int count[2] = { *no, *with };
+  (void)fpn_take_each(rd, see_station, count, NULL);
+  *no = count[0], *with = count[1];
 }
 
 TEST_CASE(a_sounding_without_its_place_is_refused_live)

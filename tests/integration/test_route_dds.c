@@ -38,6 +38,17 @@ typedef struct circle {
 
 static dds_entity_t pp, rd_pipe, rd_route, rd_stat, rd_adv, wr_heli, wr_req;
 
+/* pp on domain with the readers and the writer every case uses (the
+ * callers check them; a case makes its own others). */
+static void open_entities(int domain)
+{
+  pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
+  rd_route = fpn_reader(pp, FPN_T_ROUTE, 0);
+  rd_adv = fpn_reader(pp, FPN_T_ADVISORY, 0);
+  wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
+}
+
 /* The newest pipeline per body, every sample also told to `settle`; true
  * once all have one from a deployment. */
 static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512],
@@ -162,13 +173,9 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   char *margv[] = { m0, m1, dom, m3, m4, c0, clk, NULL };
   pid_t pred = itest_spawn(pargv, NULL), route = itest_spawn(rargv, NULL);
   pid_t safe = itest_spawn(margv, NULL);
-  pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  open_entities(domain);
   CHECK(pp > 0);
-  rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
-  rd_route = fpn_reader(pp, FPN_T_ROUTE, 0);
   rd_stat = fpn_reader(pp, FPN_T_STATUS, 0);
-  rd_adv = fpn_reader(pp, FPN_T_ADVISORY, 0);
-  wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
   wr_req = fpn_writer(pp, FPN_T_ROUTE_REQUEST, 0, 0);
   /* every route while the simulator runs (keep-all: none overwritten) */
   dds_entity_t rd_every = fpn_reader(pp, FPN_T_ROUTE, -1);
@@ -397,12 +404,8 @@ TEST_CASE(advisory_and_route_carry_the_missions_definition)
   snprintf(route_log, sizeof route_log, "%s/route.out", dir);
   pid_t pred = itest_spawn(pargv, NULL), route = itest_spawn(rargv, route_log);
   pid_t safe = itest_spawn(margv, NULL);
-  pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  open_entities(domain);
   CHECK(pp > 0);
-  rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
-  rd_route = fpn_reader(pp, FPN_T_ROUTE, 0);
-  rd_adv = fpn_reader(pp, FPN_T_ADVISORY, 0);
-  wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
   dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0, 0);
   CHECK(rd_pipe > 0 && rd_route > 0 && rd_adv > 0 && wr_heli > 0 && wr_dep > 0);
   dds_sleepfor(DDS_MSECS(500));

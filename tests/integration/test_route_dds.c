@@ -49,25 +49,30 @@ static void open_entities(int domain)
   wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
 }
 
+typedef struct keep_ctx {
+  fp_FlightPipeline *keep;
+  fp_PipelineLevel (*lv)[512];
+  itest_settle_t *settle;
+} keep_ctx_t;
+
+static bool see_pipeline(void *ctx, const void *sample)
+{
+  keep_ctx_t *c = ctx;
+  const fp_FlightPipeline *p = sample;
+  itest_settle_see(c->settle, p->body, p->seq);
+  for (int k = 0; k < NB; k++)
+    if (strcmp(p->body, names[k]) == 0 && p->status == fp_PIPELINE_OK)
+      itest_keep_pipeline(&c->keep[k], c->lv[k], p);
+  return false;
+}
+
 /* The newest pipeline per body, every sample also told to `settle`; true
  * once all have one from a deployment. */
 static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512],
                            itest_settle_t *settle)
 {
-  void *ptrs[16] = { NULL };
-  dds_sample_info_t info[16];
-  int n;
-  while ((n = dds_take(rd_pipe, ptrs, info, 16, 16)) > 0) {
-    for (int i = 0; i < n; i++) {
-      const fp_FlightPipeline *p = ptrs[i];
-      if (info[i].valid_data)
-        itest_settle_see(settle, p->body, p->seq);
-      for (int k = 0; info[i].valid_data && k < NB; k++)
-        if (strcmp(p->body, names[k]) == 0 && p->status == fp_PIPELINE_OK)
-          itest_keep_pipeline(&keep[k], lv[k], p);
-    }
-    dds_return_loan(rd_pipe, ptrs, n);
-  }
+  keep_ctx_t c = { keep, lv, settle };
+  (void)fpn_take_each(rd_pipe, see_pipeline, &c, NULL);
   for (int k = 0; k < NB; k++)
     if (keep[k].deployment_seq == 0)
       return false;

@@ -215,24 +215,27 @@ for p in "${pids[@]}"; do
   alive "$p" || fail "an installed process exited early: see the logs above"
 done
 
+# tools/install --deb of the packages in $1 (step $2, its log $tmp/<step
+# without spaces>.log), then every package at version $3 ("not $4" if not)
+install_debs() {
+  local log="$tmp/${2// /}.log" p
+  "$src/tools/install" --deb "$1" --role all --no-start >"$log" 2>&1 ||
+    fail "$2: tools/install --deb: $(cat "$log")"
+  for p in "${pkg_names[@]}"; do
+    [ "$(dpkg-query -W -f='${Version}' "$p")" = "$3" ] || fail "$p is not $4"
+  done
+}
+
 # upgrade and roll back (docs/operations.md): a rebuild as revision 99 over
 # this one keeps the site's edited conffiles, and so does going back
 v1=$(dpkg-query -W -f='${Version}' flight-pipeline-common)
 pkg_build "$build" "$tmp/upgrade" 99
 v2=$(dpkg-deb -f "$tmp/upgrade"/flight-pipeline-common_*.deb Version)
 edited=$(cat "$etc/predictor.env")
-"$src/tools/install" --deb "$tmp/upgrade" --role all --no-start >"$tmp/upgrade.log" 2>&1 ||
-  fail "upgrade: tools/install --deb: $(cat "$tmp/upgrade.log")"
-for p in "${pkg_names[@]}"; do
-  [ "$(dpkg-query -W -f='${Version}' "$p")" = "$v2" ] || fail "$p is not at $v2 after the upgrade"
-done
+install_debs "$tmp/upgrade" upgrade "$v2" "at $v2 after the upgrade"
 [ "$(cat "$etc/predictor.env")" = "$edited" ] || fail "the upgrade replaced the site's predictor.env"
 grep -qx "FP_DOMAIN=$domain" "$etc/flight-pipeline.env" || fail "the upgrade replaced flight-pipeline.env"
-"$src/tools/install" --deb "$tmp" --role all --no-start >"$tmp/rollback.log" 2>&1 ||
-  fail "roll back: tools/install --deb: $(cat "$tmp/rollback.log")"
-for p in "${pkg_names[@]}"; do
-  [ "$(dpkg-query -W -f='${Version}' "$p")" = "$v1" ] || fail "$p is not back at $v1"
-done
+install_debs "$tmp" "roll back" "$v1" "back at $v1"
 [ "$(cat "$etc/predictor.env")" = "$edited" ] || fail "the roll back replaced the site's predictor.env"
 echo "upgrade $v1 -> $v2 and back: the site's conffiles kept"
 echo "package range test: ok"

@@ -580,31 +580,30 @@ static const char *label(fp_SafetyVerdict v)
 static struct { char id[33]; fp_SafetyVerdict v; uint64_t seq; } adv[MAX_H];
 static int n_adv;
 
+/* One advisory into adv[]: true when its helicopter's verdict changed (or
+ * it is the first). */
+static bool see_advisory(void *ctx, const void *sample)
+{
+  (void)ctx;
+  const fp_SafetyAdvisory *a = sample;
+  int k = 0;
+  while (k < n_adv && strcmp(adv[k].id, a->helicopter_id) != 0)
+    k++;
+  if (k == n_adv && n_adv < MAX_H)
+    snprintf(adv[n_adv++].id, 33, "%s", a->helicopter_id);
+  if (k == n_adv)
+    return false;
+  bool changed = adv[k].v != a->overall || adv[k].seq == 0;
+  adv[k].v = a->overall;
+  adv[k].seq = a->seq;
+  return changed;
+}
+
 /* The latest advisory per helicopter on the bus; true when any changed. */
 static bool take_advisories(dds_entity_t rd)
 {
-  void *ptrs[16] = { NULL };
-  dds_sample_info_t info[16];
   bool any = false;
-  dds_return_t n;
-  while ((n = dds_take(rd, ptrs, info, 16, 16)) > 0) {
-    for (int i = 0; i < n; i++) {
-      const fp_SafetyAdvisory *a = ptrs[i];
-      if (!info[i].valid_data)
-        continue;
-      int k = 0;
-      while (k < n_adv && strcmp(adv[k].id, a->helicopter_id) != 0)
-        k++;
-      if (k == n_adv && n_adv < MAX_H)
-        snprintf(adv[n_adv++].id, 33, "%s", a->helicopter_id);
-      if (k < n_adv) {
-        any |= adv[k].v != a->overall || adv[k].seq == 0;
-        adv[k].v = a->overall;
-        adv[k].seq = a->seq;
-      }
-    }
-    dds_return_loan(rd, ptrs, n);
-  }
+  (void)fpn_take_each(rd, see_advisory, NULL, &any);
   return any;
 }
 

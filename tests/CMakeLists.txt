@@ -4,43 +4,44 @@ add_subdirectory(unit)
 # the fuzz targets: libFuzzer executables with FP_FUZZ, else their replay of
 # the committed corpus and regression inputs as CTest entries fuzz.replay.*
 add_subdirectory(fuzz)
+# fp_test_uses(test DEFINE=target...): the test executable gets each DEFINE
+# as the path of target's executable and is built after target.
+function(fp_test_uses name)
+  foreach(use IN LISTS ARGN)
+    string(FIND "${use}" "=" eq)
+    string(SUBSTRING "${use}" 0 ${eq} def)
+    math(EXPR after "${eq} + 1")
+    string(SUBSTRING "${use}" ${after} -1 exe)
+    target_compile_definitions(${name} PRIVATE "${def}=\"$<TARGET_FILE:${exe}>\"")
+    add_dependencies(${name} ${exe})
+  endforeach()
+endfunction()
 fp_add_unit_test(test_predictor_cli SOURCES cli/test_predictor_cli.c LIBS PkgConfig::JSONC traj
   TIMEOUT 300)
-target_compile_definitions(test_predictor_cli PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
-  SIM_EXE="$<TARGET_FILE:telemetry_sim>" MONITOR_EXE="$<TARGET_FILE:fp_monitor>")
-add_dependencies(test_predictor_cli predictor telemetry_sim fp_monitor)
+fp_test_uses(test_predictor_cli PREDICTOR_EXE=predictor SIM_EXE=telemetry_sim
+  MONITOR_EXE=fp_monitor)
 
 # Integration: the real predictor process on a private DDS domain (loopback).
 fp_add_unit_test(test_predictor_dds SOURCES integration/test_predictor_dds.c
   integration/itest.c LIBS fp_node TIMEOUT 120)
-target_compile_definitions(test_predictor_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
-  SIM_EXE="$<TARGET_FILE:telemetry_sim>")
-add_dependencies(test_predictor_dds predictor telemetry_sim)
+fp_test_uses(test_predictor_dds PREDICTOR_EXE=predictor SIM_EXE=telemetry_sim)
 fp_add_unit_test(test_safety_dds SOURCES integration/test_safety_dds.c integration/itest.c
   LIBS fp_node TIMEOUT 120)
-target_compile_definitions(test_safety_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
-  SAFETY_EXE="$<TARGET_FILE:safety_monitor>")
-add_dependencies(test_safety_dds predictor safety_monitor)
+fp_test_uses(test_safety_dds PREDICTOR_EXE=predictor SAFETY_EXE=safety_monitor)
 fp_add_unit_test(test_route_dds SOURCES integration/test_route_dds.c integration/itest.c
   LIBS fp_node TIMEOUT 120)
-target_compile_definitions(test_route_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
-  ROUTE_EXE="$<TARGET_FILE:route_planner>" SIM_EXE="$<TARGET_FILE:telemetry_sim>"
-  SAFETY_EXE="$<TARGET_FILE:safety_monitor>" MONITOR_EXE="$<TARGET_FILE:fp_monitor>")
-add_dependencies(test_route_dds predictor route_planner telemetry_sim safety_monitor fp_monitor)
+fp_test_uses(test_route_dds PREDICTOR_EXE=predictor ROUTE_EXE=route_planner SIM_EXE=telemetry_sim
+  SAFETY_EXE=safety_monitor MONITOR_EXE=fp_monitor)
 
 # A recorded descent replayed through the live predictor (tools/replay).
 fp_add_unit_test(test_replay_dds SOURCES integration/test_replay_dds.c integration/itest.c
   LIBS fp_node TIMEOUT 180)
-target_compile_definitions(test_replay_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
-  REPLAY_EXE="$<TARGET_FILE:fp_replay>" SAFETY_EXE="$<TARGET_FILE:safety_monitor>"
-  ROUTE_EXE="$<TARGET_FILE:route_planner>" DISPLAY_EXE="$<TARGET_FILE:situation_display>")
-add_dependencies(test_replay_dds predictor fp_replay safety_monitor route_planner situation_display)
+fp_test_uses(test_replay_dds PREDICTOR_EXE=predictor REPLAY_EXE=fp_replay SAFETY_EXE=safety_monitor
+  ROUTE_EXE=route_planner DISPLAY_EXE=situation_display)
 
 fp_add_unit_test(test_monitor_dds SOURCES integration/test_monitor_dds.c integration/itest.c
   LIBS fp_node PkgConfig::JSONC TIMEOUT 60)
-target_compile_definitions(test_monitor_dds PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
-  MONITOR_EXE="$<TARGET_FILE:fp_monitor>")
-add_dependencies(test_monitor_dds predictor fp_monitor)
+fp_test_uses(test_monitor_dds PREDICTOR_EXE=predictor MONITOR_EXE=fp_monitor)
 
 fp_add_unit_test(test_node_status SOURCES integration/test_node_status.c LIBS fp_node)
 
@@ -66,12 +67,9 @@ add_executable(fp_forge integration/fp_forge.c)
 target_link_libraries(fp_forge PRIVATE fp_node)
 fp_add_unit_test(test_range_netns SOURCES integration/test_range_netns.c integration/itest.c
   integration/range.c LIBS fp_node TIMEOUT 120)
-target_compile_definitions(test_range_netns PRIVATE PREDICTOR_EXE="$<TARGET_FILE:predictor>"
-  SAFETY_EXE="$<TARGET_FILE:safety_monitor>" ROUTE_EXE="$<TARGET_FILE:route_planner>"
-  SIM_EXE="$<TARGET_FILE:telemetry_sim>" MONITOR_EXE="$<TARGET_FILE:fp_monitor>"
-  FORGE_EXE="$<TARGET_FILE:fp_forge>" FP_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_range_netns predictor safety_monitor route_planner telemetry_sim
-  fp_monitor fp_forge)
+fp_test_uses(test_range_netns PREDICTOR_EXE=predictor SAFETY_EXE=safety_monitor
+  ROUTE_EXE=route_planner SIM_EXE=telemetry_sim MONITOR_EXE=fp_monitor FORGE_EXE=fp_forge)
+target_compile_definitions(test_range_netns PRIVATE FP_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
 
 # Deployment: the install step into a staging root, and the shipped Cyclone
 # configurations against their generator.
@@ -192,14 +190,12 @@ set_tests_properties(cli.exports.convergence PROPERTIES TIMEOUT 1500)
 # screenshots go to display-output/ of this build folder.
 fp_add_unit_test(test_display SOURCES integration/test_display.c integration/itest.c
   LIBS fp_node PkgConfig::JSONC TIMEOUT 180)
-target_compile_definitions(test_display PRIVATE DISPLAY_EXE="$<TARGET_FILE:situation_display>"
-  PREDICTOR_EXE="$<TARGET_FILE:predictor>" SAFETY_EXE="$<TARGET_FILE:safety_monitor>"
-  ROUTE_EXE="$<TARGET_FILE:route_planner>" SIM_EXE="$<TARGET_FILE:telemetry_sim>"
+fp_test_uses(test_display DISPLAY_EXE=situation_display PREDICTOR_EXE=predictor
+  SAFETY_EXE=safety_monitor ROUTE_EXE=route_planner SIM_EXE=telemetry_sim)
+target_compile_definitions(test_display PRIVATE
   DISPLAY_WWW="${PROJECT_SOURCE_DIR}/situation_display/www"
   DISPLAY_BROWSER_PY="${CMAKE_CURRENT_SOURCE_DIR}/integration/display_browser.py"
   DISPLAY_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/display-output")
-add_dependencies(test_display situation_display predictor safety_monitor route_planner
-  telemetry_sim)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/display-output)
 fp_cli_help(situation_display "situation_display" $<TARGET_FILE:situation_display>)
 fp_cli_help(fp_latency "-" $<TARGET_FILE:fp_latency>)

@@ -34,34 +34,21 @@ static inline void fz_bytes(fz_t *f, void *dst, size_t len)
 
 static inline bool fz_empty(const fz_t *f) { return f->n == 0; }
 
-static inline uint8_t fz_u8(fz_t *f)
-{
-  uint8_t v;
-  fz_bytes(f, &v, sizeof v);
-  return v;
-}
-
-static inline uint16_t fz_u16(fz_t *f)
-{
-  uint16_t v;
-  fz_bytes(f, &v, sizeof v);
-  return v;
-}
-
-static inline uint32_t fz_u32(fz_t *f)
-{
-  uint32_t v;
-  fz_bytes(f, &v, sizeof v);
-  return v;
-}
-
-/* Eight raw bytes: every NaN, infinity, subnormal and huge value can occur. */
-static inline double fz_double(fz_t *f)
-{
-  double v;
-  fz_bytes(f, &v, sizeof v);
-  return v;
-}
+/* fz_u8, fz_u16, fz_u32 and fz_double: the next sizeof(type) raw bytes as
+ * a type (for a double every NaN, infinity, subnormal and huge value can
+ * occur). */
+#define FZ_SCALAR(name, type)                                               \
+  static inline type name(fz_t *f)                                          \
+  {                                                                         \
+    type v;                                                                 \
+    fz_bytes(f, &v, sizeof v);                                              \
+    return v;                                                               \
+  }
+FZ_SCALAR(fz_u8, uint8_t)
+FZ_SCALAR(fz_u16, uint16_t)
+FZ_SCALAR(fz_u32, uint32_t)
+FZ_SCALAR(fz_double, double)
+#undef FZ_SCALAR
 
 /* A string for a char[cap] field: a length byte (mod cap, so at most cap-1
  * characters, the IDL bound), that many bytes, then NUL. */

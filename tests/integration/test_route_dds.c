@@ -113,23 +113,22 @@ typedef struct answer {
 static answer_t answers[8192];
 static size_t n_answers;
 
+static bool see_answer(void *ctx, const void *sample)
+{
+  (void)ctx;
+  const fp_SearchRoute *r = sample;
+  if (n_answers == sizeof answers / sizeof answers[0])
+    return false;
+  answer_t *a = &answers[n_answers++];
+  snprintf(a->id, sizeof a->id, "%s", r->helicopter_id);
+  a->t = r->t_utc_s;
+  a->status = r->status;
+  return true;
+}
+
 static void take_answers(dds_entity_t rd)
 {
-  void *ptrs[64] = { NULL };
-  dds_sample_info_t info[64];
-  int n;
-  while ((n = dds_take(rd, ptrs, info, 64, 64)) > 0) {
-    for (int i = 0; i < n; i++) {
-      const fp_SearchRoute *r = ptrs[i];
-      if (!info[i].valid_data || n_answers == sizeof answers / sizeof answers[0])
-        continue;
-      answer_t *a = &answers[n_answers++];
-      snprintf(a->id, sizeof a->id, "%s", r->helicopter_id);
-      a->t = r->t_utc_s;
-      a->status = r->status;
-    }
-    dds_return_loan(rd, ptrs, n);
-  }
+  (void)fpn_take_each(rd, see_answer, NULL, NULL);
 }
 
 /* The route planner's count of reject `reason`. */

@@ -390,20 +390,19 @@ static uint64_t total_rejected(void)
 
 /* The newest good capsule track on the topic so far (the simulator numbers
  * its invalid samples from 1000000). */
+static bool see_capsule_track(void *ctx, const void *sample)
+{
+  uint32_t *newest = ctx;
+  const fp_BodyTrack *t = sample;
+  if (strcmp(t->body, "capsule") != 0 || t->seq >= 1000000 || t->seq <= *newest)
+    return false;
+  *newest = t->seq;
+  return true;
+}
+
 static uint32_t newest_good_capsule_track(dds_entity_t rd_track, uint32_t newest)
 {
-  void *ptrs[16] = { NULL };
-  dds_sample_info_t info[16];
-  int n;
-  while ((n = dds_take(rd_track, ptrs, info, 16, 16)) > 0) {
-    for (int i = 0; i < n; i++) {
-      const fp_BodyTrack *t = ptrs[i];
-      if (info[i].valid_data && strcmp(t->body, "capsule") == 0 && t->seq < 1000000 &&
-          t->seq > newest)
-        newest = t->seq;
-    }
-    dds_return_loan(rd_track, ptrs, n);
-  }
+  (void)fpn_take_each(rd_track, see_capsule_track, &newest, NULL);
   return newest;
 }
 
@@ -467,6 +466,41 @@ static double miss_m(double olat, double olon, double oalt, double east, double 
   return hypot(enu[0] - east, enu[1] - north);
 }
 
+/* A pipeline taken while the simulator tracks: told to settle, and the
+ * newest tracked capsule pipeline kept in *last (no levels) with its
+ * ground level in *ground. */
+typedef struct tracked {
+  itest_settle_t *settle;
+  fp_FlightPipeline *last;
+  fp_PipelineLevel *ground;
+} tracked_t;
+
+static bool see_tracked(void *ctx, const void *sample)
+{
+  const fp_FlightPipeline *p = sample;
+  tracked_t *tr = ctx;
+  itest_settle_see(tr->settle, p->body, p->seq);
+  if (strcmp(p->body, "capsule") != 0 || p->track_seq == 0 || !p->levels._length)
+    return false;
+  *tr->last = *p;
+  *tr->ground = p->levels._buffer[0];
+  tr->last->levels._buffer = NULL;
+  return true;
+}
+
+/* The capsule's pipeline from the new deployment event 99: the learned
+ * state back to the prior. */
+static bool see_reverted(void *ctx, const void *sample)
+{
+  (void)ctx;
+  const fp_FlightPipeline *p = sample;
+  if (strcmp(p->body, "capsule") != 0 || p->deployment_seq != 99)
+    return false;
+  CHECK(!p->learned.learning && p->learned.windows == 0 && p->track_seq == 0);
+  CHECK(p->learned.rate_factor == 1.0 && p->learned.wind_ratio == 1.0);
+  return true;
+}
+
 /* The simulator's track of the capsule through the predictor; with
  * no_learn the predictor runs with --no-learn (uncertainty.learn = false). */
 static void tracking_case(bool no_learn)
@@ -503,22 +537,8 @@ static void tracking_case(bool no_learn)
   /* until the simulator has ended and the predictor is idle (every track
    * computed); the simulator runs 12 s, 90 s only bounds a stuck predictor */
   while (!settled && fp_mono_s() - t0 < 90.0) {
-    void *ptrs[8] = { NULL };
-    dds_sample_info_t info[8];
-    int n = dds_take(rd_pipe, ptrs, info, 8, 8);
-    for (int i = 0; i < n; i++) {
-      const fp_FlightPipeline *p = ptrs[i];
-      if (!info[i].valid_data)
-        continue;
-      itest_settle_see(&settle, p->body, p->seq);
-      if (strcmp(p->body, "capsule") == 0 && p->track_seq > 0 && p->levels._length) {
-        last = *p;
-        ground = p->levels._buffer[0];
-        last.levels._buffer = NULL;
-      }
-    }
-    if (n > 0)
-      dds_return_loan(rd_pipe, ptrs, n);
+    tracked_t tr = { &settle, &last, &ground };
+    (void)fpn_take_each(rd_pipe, see_tracked, &tr, NULL);
     if (!sim_done && waitpid(sim, &sim_status, WNOHANG) == sim)
       sim_done = true;
     settled = sim_done && itest_settled(&settle, 3, 1.0);
@@ -584,25 +604,7 @@ static void tracking_case(bool no_learn)
   fp_DeploymentEvent e = { "change5", 99, itest_clock_now() - 1.0, 42.031, 111.361, 11050.0,
                            124.0, -79.5, 71.0 };
   CHECK(dds_write(wr_dep, &e) == 0);
-  bool reverted = false;
-  t0 = fp_mono_s();
-  while (!reverted && fp_mono_s() - t0 < 60.0) {
-    void *ptrs[8] = { NULL };
-    dds_sample_info_t info[8];
-    int n = dds_take(rd_pipe, ptrs, info, 8, 8);
-    for (int i = 0; i < n; i++) {
-      const fp_FlightPipeline *p = ptrs[i];
-      if (info[i].valid_data && strcmp(p->body, "capsule") == 0 && p->deployment_seq == 99) {
-        reverted = true;
-        CHECK(!p->learned.learning && p->learned.windows == 0 && p->track_seq == 0);
-        CHECK(p->learned.rate_factor == 1.0 && p->learned.wind_ratio == 1.0);
-      }
-    }
-    if (n > 0)
-      dds_return_loan(rd_pipe, ptrs, n);
-    dds_sleepfor(DDS_MSECS(20));
-  }
-  CHECK(reverted);
+  CHECK(fpn_take_until(rd_pipe, see_reverted, NULL, 60.0, 0.02));
   int status = stop(SIGTERM);
   CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 }

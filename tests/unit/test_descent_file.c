@@ -226,6 +226,15 @@ static void expect_true_state(const fp_descent_t *d, const fp_descent_state_t *s
   CHECK_NEAR(s->height_m, 10000.0 + TRUE_VU * (double)i, 1e-6, "true height");
 }
 
+/* The deployment fit of d (a 15 s window) is the true state at fix i. */
+static void expect_deployment_at(const fp_descent_t *d, size_t i)
+{
+  fp_descent_state_t s;
+  fp_error_t err;
+  CHECK_OK(fp_descent_fit_deployment(d, 15.0, &s, &err));
+  expect_true_state(d, &s, i);
+}
+
 TEST_CASE(deployment_clean_start_is_the_window_fit)
 {
   fp_descent_t d = true_track();
@@ -270,10 +279,7 @@ TEST_CASE(deployment_skips_extrapolated_run_then_jump)
     fp_descent_offset_position(13.5, -57.5, 4000.0 - 40.0 * t, -3000.0 + 35.0 * t,
                                &d.fix[i].lat_deg, &d.fix[i].lon_deg);
   }
-  fp_descent_state_t s;
-  fp_error_t err;
-  CHECK_OK(fp_descent_fit_deployment(&d, 15.0, &s, &err));
-  expect_true_state(&d, &s, 10);
+  expect_deployment_at(&d, 10);
   fp_descent_free(&d);
 }
 
@@ -299,12 +305,9 @@ TEST_CASE(deployment_after_release_transient_and_wild_fix)
   }
   CHECK(ahead > 200.0);
   fp_descent_offset_position(13.5, -57.5, 2000.0, 0.0, &d.fix[26].lat_deg, &d.fix[26].lon_deg);
-  fp_descent_state_t s;
-  fp_error_t err;
-  CHECK_OK(fp_descent_fit_deployment(&d, 15.0, &s, &err));
   /* the step out of fix 4 is 7 m/s too fast, beyond the window's 2 m/s
    * cut: the first settled step is fix 5's */
-  expect_true_state(&d, &s, 5);
+  expect_deployment_at(&d, 5);
   fp_descent_free(&d);
 }
 

@@ -188,6 +188,14 @@ TEST_CASE(koopman_expectation_of_known_maps)
 
 static traj_scenario_t sc;
 
+/* The built-in mission loaded (mis) and its scenario made (sc). */
+static void load_scenario(void)
+{
+  load();
+  fp_error_t err;
+  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+}
+
 static const pipe_result_t *run(pipe_t **pp, pipe_request_t rq)
 {
   fp_error_t err;
@@ -201,9 +209,7 @@ static const pipe_result_t *run(pipe_t **pp, pipe_request_t rq)
 
 TEST_CASE(halton_beats_monte_carlo_rmse)
 {
-  load();
-  fp_error_t err;
-  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  load_scenario();
   pipe_request_t rq = pipe_request_from_mission(&mis);
   rq.orthogonal_design = false;
   rq.n_bodies = 1;
@@ -384,9 +390,7 @@ static const double ref_east_m = 12420.9, ref_north_m = -297.7, ref_time_s = 535
 
 TEST_CASE(default_estimator_is_accurate_and_uses_its_samples)
 {
-  load();
-  fp_error_t err;
-  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  load_scenario();
   pipe_request_t rq = pipe_request_from_mission(&mis);
   CHECK(rq.method == MISSION_ESTIMATOR_F0 && rq.samples == 500);
   pipe_t *p = NULL;
@@ -443,9 +447,7 @@ TEST_CASE(rqmc_standard_errors_are_honest)
    * degrees of freedom: P(|t9| <= 2) = 0.923 per coordinate, so an honest
    * error meets 18 of 20 with probability 0.81 in any one coordinate; these
    * fixed seeds are measured in docs/model.md. */
-  load();
-  fp_error_t err;
-  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  load_scenario();
   pipe_request_t rq = pipe_request_from_mission(&mis);
   rq.orthogonal_design = false;
   rq.samples = 498;
@@ -483,9 +485,7 @@ TEST_CASE(rqmc_standard_errors_are_honest)
 
 TEST_CASE(pipeline_trends_and_schemes)
 {
-  load();
-  fp_error_t err;
-  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  load_scenario();
   pipe_request_t rq = pipe_request_from_mission(&mis);
   rq.samples = 200;
   pipe_t *p = NULL;
@@ -589,9 +589,8 @@ static void capsule_truth(const double dev[MF_COUNT], double t_s, double y_t[6],
 
 TEST_CASE(tracking_narrows_the_pipeline_toward_the_truth)
 {
-  load();
+  load_scenario();
   fp_error_t err;
-  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
   /* The truth: one draw of the factors, 2.385 sigma-ish off in the winds. */
   double dev[MF_COUNT] = { 0 };
   dev[MF_ALTITUDE] = 120.0;
@@ -764,9 +763,7 @@ static pipe_level_t level_at(const pipe_result_t *r, int b, double h_agl_m)
  * points). */
 TEST_CASE(re_predictions_1_m_apart_share_their_random_numbers)
 {
-  load();
-  fp_error_t err;
-  CHECK_OK(traj_scenario_create(&sc, &mis, &err));
+  load_scenario();
   double dev[MF_COUNT] = { 0 }, y0[6]; /* the nominal capsule */
   traj_sample_t smp;
   traj_result_t res;

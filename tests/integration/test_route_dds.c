@@ -38,25 +38,41 @@ typedef struct circle {
 
 static dds_entity_t pp, rd_pipe, rd_route, rd_stat, rd_adv, wr_heli, wr_req;
 
+/* pp on domain with the readers and the writer every case uses (the
+ * callers check them; a case makes its own others). */
+static void open_entities(int domain)
+{
+  pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
+  rd_route = fpn_reader(pp, FPN_T_ROUTE, 0);
+  rd_adv = fpn_reader(pp, FPN_T_ADVISORY, 0);
+  wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
+}
+
+typedef struct keep_ctx {
+  fp_FlightPipeline *keep;
+  fp_PipelineLevel (*lv)[512];
+  itest_settle_t *settle;
+} keep_ctx_t;
+
+static bool see_pipeline(void *ctx, const void *sample)
+{
+  keep_ctx_t *c = ctx;
+  const fp_FlightPipeline *p = sample;
+  itest_settle_see(c->settle, p->body, p->seq);
+  for (int k = 0; k < NB; k++)
+    if (strcmp(p->body, names[k]) == 0 && p->status == fp_PIPELINE_OK)
+      itest_keep_pipeline(&c->keep[k], c->lv[k], p);
+  return false;
+}
+
 /* The newest pipeline per body, every sample also told to `settle`; true
  * once all have one from a deployment. */
 static bool take_pipelines(fp_FlightPipeline *keep, fp_PipelineLevel lv[NB][512],
                            itest_settle_t *settle)
 {
-  void *ptrs[16] = { NULL };
-  dds_sample_info_t info[16];
-  int n;
-  while ((n = dds_take(rd_pipe, ptrs, info, 16, 16)) > 0) {
-    for (int i = 0; i < n; i++) {
-      const fp_FlightPipeline *p = ptrs[i];
-      if (info[i].valid_data)
-        itest_settle_see(settle, p->body, p->seq);
-      for (int k = 0; info[i].valid_data && k < NB; k++)
-        if (strcmp(p->body, names[k]) == 0 && p->status == fp_PIPELINE_OK)
-          itest_keep_pipeline(&keep[k], lv[k], p);
-    }
-    dds_return_loan(rd_pipe, ptrs, n);
-  }
+  keep_ctx_t c = { keep, lv, settle };
+  (void)fpn_take_each(rd_pipe, see_pipeline, &c, NULL);
   for (int k = 0; k < NB; k++)
     if (keep[k].deployment_seq == 0)
       return false;
@@ -97,23 +113,22 @@ typedef struct answer {
 static answer_t answers[8192];
 static size_t n_answers;
 
+static bool see_answer(void *ctx, const void *sample)
+{
+  (void)ctx;
+  const fp_SearchRoute *r = sample;
+  if (n_answers == sizeof answers / sizeof answers[0])
+    return false;
+  answer_t *a = &answers[n_answers++];
+  snprintf(a->id, sizeof a->id, "%s", r->helicopter_id);
+  a->t = r->t_utc_s;
+  a->status = r->status;
+  return true;
+}
+
 static void take_answers(dds_entity_t rd)
 {
-  void *ptrs[64] = { NULL };
-  dds_sample_info_t info[64];
-  int n;
-  while ((n = dds_take(rd, ptrs, info, 64, 64)) > 0) {
-    for (int i = 0; i < n; i++) {
-      const fp_SearchRoute *r = ptrs[i];
-      if (!info[i].valid_data || n_answers == sizeof answers / sizeof answers[0])
-        continue;
-      answer_t *a = &answers[n_answers++];
-      snprintf(a->id, sizeof a->id, "%s", r->helicopter_id);
-      a->t = r->t_utc_s;
-      a->status = r->status;
-    }
-    dds_return_loan(rd, ptrs, n);
-  }
+  (void)fpn_take_each(rd, see_answer, NULL, NULL);
 }
 
 /* The route planner's count of reject `reason`. */
@@ -162,13 +177,9 @@ TEST_CASE(routes_keep_the_rules_and_say_no_data_without_a_predictor)
   char *margv[] = { m0, m1, dom, m3, m4, c0, clk, NULL };
   pid_t pred = itest_spawn(pargv, NULL), route = itest_spawn(rargv, NULL);
   pid_t safe = itest_spawn(margv, NULL);
-  pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  open_entities(domain);
   CHECK(pp > 0);
-  rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
-  rd_route = fpn_reader(pp, FPN_T_ROUTE, 0);
   rd_stat = fpn_reader(pp, FPN_T_STATUS, 0);
-  rd_adv = fpn_reader(pp, FPN_T_ADVISORY, 0);
-  wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
   wr_req = fpn_writer(pp, FPN_T_ROUTE_REQUEST, 0, 0);
   /* every route while the simulator runs (keep-all: none overwritten) */
   dds_entity_t rd_every = fpn_reader(pp, FPN_T_ROUTE, -1);
@@ -397,12 +408,8 @@ TEST_CASE(advisory_and_route_carry_the_missions_definition)
   snprintf(route_log, sizeof route_log, "%s/route.out", dir);
   pid_t pred = itest_spawn(pargv, NULL), route = itest_spawn(rargv, route_log);
   pid_t safe = itest_spawn(margv, NULL);
-  pp = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  open_entities(domain);
   CHECK(pp > 0);
-  rd_pipe = fpn_reader(pp, FPN_T_PIPELINE, 0);
-  rd_route = fpn_reader(pp, FPN_T_ROUTE, 0);
-  rd_adv = fpn_reader(pp, FPN_T_ADVISORY, 0);
-  wr_heli = fpn_writer(pp, FPN_T_HELICOPTER, 0, 0);
   dds_entity_t wr_dep = fpn_writer(pp, FPN_T_DEPLOYMENT, 0, 0);
   CHECK(rd_pipe > 0 && rd_route > 0 && rd_adv > 0 && wr_heli > 0 && wr_dep > 0);
   dds_sleepfor(DDS_MSECS(500));

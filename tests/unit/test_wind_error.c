@@ -20,6 +20,7 @@
 
 #include "fp/mission.h"
 #include "fp/wind_error.h"
+#include "test_descent.h"
 #include "traj/atmosphere.h"
 #include "traj/descent.h"
 #include "traj/pipeline.h"
@@ -37,14 +38,27 @@ static wind_error_model_t constant_model(double s0, double corr_m)
   return m;
 }
 
+/* constant_model(s0, corr_m) growing by a per second of age and b per
+ * metre of distance, with the height factor g[i] at node_h_m h[i], i < n
+ * (ascending heights). */
+static wind_error_model_t growing_model(double s0, double corr_m, double a_mps_per_s,
+                                        double b_mps_per_m, int n, const double *h,
+                                        const double *g)
+{
+  wind_error_model_t m = constant_model(s0, corr_m);
+  m.a_mps_per_s = a_mps_per_s;
+  m.b_mps_per_m = b_mps_per_m;
+  m.n_nodes = n;
+  for (int i = 0; i < n; i++)
+    m.node_h_m[i] = h[i], m.node_g[i] = g[i];
+  return m;
+}
+
 TEST_CASE(sigma_and_correlation_formula)
 {
-  wind_error_model_t m = constant_model(0.85, 700.0);
-  m.a_mps_per_s = 1.5 / 3600.0;
-  m.b_mps_per_m = 0.009e-3;
-  m.n_nodes = 3;
-  m.node_h_m[0] = 0.0, m.node_h_m[1] = 2000.0, m.node_h_m[2] = 8000.0;
-  m.node_g[0] = 1.0, m.node_g[1] = 2.0, m.node_g[2] = 1.25;
+  wind_error_model_t m = growing_model(0.85, 700.0, 1.5 / 3600.0, 0.009e-3, 3,
+                                       (const double[]){ 0.0, 2000.0, 8000.0 },
+                                       (const double[]){ 1.0, 2.0, 1.25 });
   fp_error_t err;
   CHECK_OK(wind_error_validate(&m, "t", &err));
   /* 30 min, 60 km, 5 km: g = 2 + (1.25 - 2) * 0.5 */
@@ -85,10 +99,8 @@ TEST_CASE(sigma_and_correlation_formula)
  * 1 on its diagonal and positive definite (Cholesky) on a 50 m grid. */
 TEST_CASE(matern_correlation_with_length_per_height)
 {
-  wind_error_model_t m = constant_model(0.85, 700.0);
-  m.n_nodes = 2;
-  m.node_h_m[0] = 0.0, m.node_h_m[1] = 5000.0;
-  m.node_g[1] = 1.0;
+  wind_error_model_t m = growing_model(0.85, 700.0, 0.0, 0.0, 2, (const double[]){ 0.0, 5000.0 },
+                                       (const double[]){ 1.0, 1.0 });
   double x = sqrt(3.0) * 300.0 / 700.0;
   CHECK_NEAR(wind_error_corr_m32(&m, 1000.0, 1300.0), (1.0 + x) * exp(-x), 1e-15,
              "not fitted: over corr_length_m");
@@ -135,10 +147,8 @@ TEST_CASE(matern_correlation_with_length_per_height)
  * such construction) refused. */
 TEST_CASE(mixed_layer_correlation_is_its_construction)
 {
-  wind_error_model_t m = constant_model(0.85, 700.0);
-  m.n_nodes = 2;
-  m.node_h_m[0] = 0.0, m.node_h_m[1] = 5000.0;
-  m.node_g[1] = 1.0;
+  wind_error_model_t m = growing_model(0.85, 700.0, 0.0, 0.0, 2, (const double[]){ 0.0, 5000.0 },
+                                       (const double[]){ 1.0, 1.0 });
   m.node_len_m[0] = 400.0, m.node_len_m[1] = 800.0;
   m.ml_depth_m = 600.0;
   m.ml_shear_factor = 0.2;
@@ -595,12 +605,9 @@ static void synth(const wind_error_model_t *truth, size_t n_pairs, unsigned long
 
 TEST_CASE(fit_recovers_known_coefficients)
 {
-  wind_error_model_t truth = constant_model(0.9, 600.0);
-  truth.a_mps_per_s = 2.4 / 3600.0;
-  truth.b_mps_per_m = 0.012e-3;
-  truth.n_nodes = 3;
-  truth.node_h_m[0] = 0, truth.node_h_m[1] = 5000, truth.node_h_m[2] = 10000;
-  truth.node_g[0] = 1.0, truth.node_g[1] = 1.6, truth.node_g[2] = 1.3;
+  wind_error_model_t truth = growing_model(0.9, 600.0, 2.4 / 3600.0, 0.012e-3, 3,
+                                           (const double[]){ 0, 5000, 10000 },
+                                           (const double[]){ 1.0, 1.6, 1.3 });
   wf_data_t w;
   synth(&truth, 1500, 2385, &w);
   wind_error_model_t fit;
@@ -866,11 +873,7 @@ static bool load_test_descents(fp_descent_t d[N_TEST_DESCENTS])
                                  "HALO_20200202_135908", "HALO_20200202_140706",
                                  "HALO_20200202_141205", "HALO_20200202_142141" };
   for (int i = 0; i < N_TEST_DESCENTS; i++) {
-    char path[1024];
-    fp_error_t err;
-    snprintf(path, sizeof path, "%s/data/dropsondes/%s.csv", harness_source_dir(), names[i]);
-    if (fp_descent_load(path, &d[i], &err) != FP_OK) {
-      harness_fail(__FILE__, __LINE__, "%s", err.msg);
+    if (test_descent_load(names[i], &d[i]) != FP_OK) {
       while (i-- > 0)
         fp_descent_free(&d[i]);
       return false;
